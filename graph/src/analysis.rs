@@ -1,0 +1,655 @@
+//! Validation and type inference over a graph document.
+//!
+//! [`analyze`] checks the document's structure (ids, kinds, versions, ports,
+//! links, literals, settings, parameters, the output node), finds cycles
+//! (naming every node on each), infers the type of every output port with the
+//! implicit conversions of [`crate::types`], and orders the nodes the material
+//! output depends on. Errors carry the node ids and port they are about so an
+//! editor can mark them.
+
+use crate::document::{Graph, Link, NodeId, PortRef, Setting, is_identifier};
+use crate::library::{Library, NodeDef, OutputType, PortType, SettingKind};
+use crate::types::ValueType;
+use std::collections::{BTreeMap, BTreeSet, HashMap, HashSet};
+use std::fmt;
+
+/// One problem found in a graph.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum GraphError {
+    #[error("node {id}: the id is used by more than one node")]
+    DuplicateId { id: NodeId },
+    #[error("node {node}: unknown node kind {kind:?}")]
+    UnknownKind { node: NodeId, kind: String },
+    #[error(
+        "node {node} ({kind}): made with version {version} of the node, this library has version {supported}"
+    )]
+    UnsupportedVersion {
+        node: NodeId,
+        kind: String,
+        version: u32,
+        supported: u32,
+    },
+    #[error("node {node} ({kind}): has no {direction} port {port:?}")]
+    UnknownPort {
+        node: NodeId,
+        kind: String,
+        port: String,
+        direction: Direction,
+    },
+    #[error("link {link}: node {missing} does not exist")]
+    DanglingLink {
+        link: LinkText,
+        missing: NodeId,
+        other: NodeId,
+    },
+    #[error("node {node}: input {port:?} has more than one incoming link")]
+    MultipleLinks { node: NodeId, port: String },
+    #[error("node {node}: input {port:?} literal {found} cannot convert to {expected}")]
+    LiteralType {
+        node: NodeId,
+        port: String,
+        expected: ValueType,
+        found: ValueType,
+    },
+    #[error("node {node}: input {port:?} literal is not a finite number")]
+    NonFinite { node: NodeId, port: String },
+    #[error(
+        "node {node}: input {port:?} expects {expected}, but {from} gives {found}, which does not convert"
+    )]
+    TypeMismatch {
+        node: NodeId,
+        port: String,
+        from: PortRef,
+        found: ValueType,
+        expected: ValueType,
+    },
+    #[error(
+        "node {node}: output {port:?} (used by node {consumer}) reads a component that its {ty} input does not have"
+    )]
+    MissingComponent {
+        node: NodeId,
+        port: String,
+        ty: ValueType,
+        consumer: NodeId,
+    },
+    #[error("cycle through nodes {}", list(nodes))]
+    Cycle { nodes: Vec<NodeId> },
+    #[error(
+        "the graph has no material output node ({})",
+        crate::library::MATERIAL_OUTPUT
+    )]
+    MissingOutput,
+    #[error("the graph has {} output nodes ({}); it needs exactly one", nodes.len(), list(nodes))]
+    MultipleOutputs { nodes: Vec<NodeId> },
+    #[error("node {node}: setting {setting:?}: {message}")]
+    BadSetting {
+        node: NodeId,
+        setting: String,
+        message: String,
+    },
+    #[error("node {node}: reads parameter {name:?}, which the graph does not declare")]
+    UnknownParameter { node: NodeId, name: String },
+    #[error("parameter {name:?}: {message}")]
+    BadParameter { name: String, message: String },
+}
+
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Direction {
+    Input,
+    Output,
+}
+
+impl fmt::Display for Direction {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.write_str(match self {
+            Direction::Input => "input",
+            Direction::Output => "output",
+        })
+    }
+}
+
+/// A link, printed as `#1.out -> #2.a`.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct LinkText(pub Link);
+
+impl fmt::Display for LinkText {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        write!(f, "{} -> {}", self.0.from, self.0.to)
+    }
+}
+
+fn list(nodes: &[NodeId]) -> String {
+    nodes
+        .iter()
+        .map(|n| n.to_string())
+        .collect::<Vec<_>>()
+        .join(" -> ")
+}
+
+impl GraphError {
+    /// The nodes the error is about, first the one to mark.
+    pub fn nodes(&self) -> Vec<NodeId> {
+        use GraphError::*;
+        match self {
+            DuplicateId { id } => vec![*id],
+            UnknownKind { node, .. }
+            | UnsupportedVersion { node, .. }
+            | UnknownPort { node, .. }
+            | MultipleLinks { node, .. }
+            | LiteralType { node, .. }
+            | NonFinite { node, .. }
+            | BadSetting { node, .. }
+            | UnknownParameter { node, .. } => vec![*node],
+            TypeMismatch { node, from, .. } => vec![*node, from.node],
+            MissingComponent { node, consumer, .. } => vec![*node, *consumer],
+            DanglingLink { other, .. } => vec![*other],
+            Cycle { nodes } | MultipleOutputs { nodes } => nodes.clone(),
+            MissingOutput | BadParameter { .. } => vec![],
+        }
+    }
+
+    /// The port the error is about, if any.
+    pub fn port(&self) -> Option<&str> {
+        use GraphError::*;
+        match self {
+            UnknownPort { port, .. }
+            | MultipleLinks { port, .. }
+            | LiteralType { port, .. }
+            | NonFinite { port, .. }
+            | TypeMismatch { port, .. }
+            | MissingComponent { port, .. } => Some(port),
+            _ => None,
+        }
+    }
+
+    /// Structural errors make the document unusable wherever they are; type
+    /// errors and cycles only matter where the output depends on them.
+    pub fn is_structural(&self) -> bool {
+        !matches!(
+            self,
+            GraphError::TypeMismatch { .. }
+                | GraphError::MissingComponent { .. }
+                | GraphError::Cycle { .. }
+        )
+    }
+}
+
+/// What is known about a graph after analysis.
+#[derive(Debug, Clone, Default)]
+pub struct Analysis {
+    /// The material output node, when there is exactly one.
+    pub output: Option<NodeId>,
+    /// Nodes the output depends on, dependencies first, in an order that
+    /// depends only on the graph's structure (not on ids or file order).
+    pub order: Vec<NodeId>,
+    /// The resolved generic type `T` of each typed node.
+    pub generic: HashMap<NodeId, ValueType>,
+    /// The type of each typed output port.
+    pub outputs: HashMap<(NodeId, String), ValueType>,
+    /// Every problem found in the document.
+    pub errors: Vec<GraphError>,
+    reachable: HashSet<NodeId>,
+}
+
+impl Analysis {
+    /// Errors that stop the graph from compiling: structural errors anywhere,
+    /// and type errors or cycles in nodes the output depends on.
+    pub fn blocking_errors(&self) -> Vec<&GraphError> {
+        self.errors
+            .iter()
+            .filter(|e| e.is_structural() || self.touches_output(e))
+            .collect()
+    }
+
+    fn touches_output(&self, e: &GraphError) -> bool {
+        match e {
+            // what matters is whether the reader of the component is used
+            GraphError::MissingComponent { consumer, .. } => self.reachable.contains(consumer),
+            _ => e.nodes().iter().any(|n| self.reachable.contains(n)),
+        }
+    }
+
+    /// Errors in nodes the output does not use: worth a warning only.
+    pub fn warnings(&self) -> Vec<&GraphError> {
+        self.errors
+            .iter()
+            .filter(|e| !e.is_structural() && !self.touches_output(e))
+            .collect()
+    }
+
+    pub fn is_reachable(&self, node: NodeId) -> bool {
+        self.reachable.contains(&node)
+    }
+
+    pub fn output_type(&self, node: NodeId, port: &str) -> Option<ValueType> {
+        self.outputs.get(&(node, port.to_string())).copied()
+    }
+}
+
+/// The type a node's output port has, given its resolved generic type and,
+/// for parameter nodes, the parameter's type.
+pub fn output_port_type(
+    def: &NodeDef,
+    port: &str,
+    generic: ValueType,
+    parameter: Option<ValueType>,
+) -> Option<ValueType> {
+    let out = def.output(port)?;
+    let ty = match out.ty {
+        OutputType::Fixed(t) => t,
+        OutputType::Generic => generic,
+        OutputType::Parameter => parameter?,
+    };
+    if def.kind == "vector.split" {
+        let index = ["x", "y", "z", "w"].iter().position(|c| *c == port)?;
+        if index >= generic.components() {
+            return None;
+        }
+    }
+    Some(ty)
+}
+
+/// Checks and types a graph against a node library.
+pub fn analyze(graph: &Graph, lib: &Library) -> Analysis {
+    let mut a = Analysis::default();
+    let mut errors = Vec::new();
+
+    // ---- parameters
+    let mut param_names = HashSet::new();
+    for p in &graph.parameters {
+        if !is_identifier(&p.name) {
+            errors.push(GraphError::BadParameter {
+                name: p.name.clone(),
+                message:
+                    "the name must be an identifier (letters, digits, _; not starting with a digit)"
+                        .into(),
+            });
+        }
+        if !param_names.insert(p.name.as_str()) {
+            errors.push(GraphError::BadParameter {
+                name: p.name.clone(),
+                message: "declared twice".into(),
+            });
+        }
+        if p.default.ty() != p.ty {
+            errors.push(GraphError::BadParameter {
+                name: p.name.clone(),
+                message: format!(
+                    "the default is a {} but the parameter is a {}",
+                    p.default.ty(),
+                    p.ty
+                ),
+            });
+        }
+        if !p.default.is_finite() {
+            errors.push(GraphError::BadParameter {
+                name: p.name.clone(),
+                message: "the default is not finite".into(),
+            });
+        }
+        if let Some((lo, hi)) = p.range {
+            if !(lo.is_finite() && hi.is_finite() && lo <= hi) {
+                errors.push(GraphError::BadParameter {
+                    name: p.name.clone(),
+                    message: format!(
+                        "the range ({lo}, {hi}) is not an ordered pair of finite numbers"
+                    ),
+                });
+            }
+        }
+    }
+
+    // ---- nodes
+    let mut defs: BTreeMap<NodeId, &NodeDef> = BTreeMap::new();
+    let mut ids = HashSet::new();
+    let mut outputs = Vec::new();
+    for n in &graph.nodes {
+        if !ids.insert(n.id) {
+            errors.push(GraphError::DuplicateId { id: n.id });
+            continue;
+        }
+        let Some(def) = lib.get(&n.kind) else {
+            errors.push(GraphError::UnknownKind {
+                node: n.id,
+                kind: n.kind.clone(),
+            });
+            continue;
+        };
+        if n.version == 0 || n.version > def.version {
+            errors.push(GraphError::UnsupportedVersion {
+                node: n.id,
+                kind: n.kind.clone(),
+                version: n.version,
+                supported: def.version,
+            });
+        }
+        if def.is_output() {
+            outputs.push(n.id);
+        }
+        for (port, value) in &n.inputs {
+            let Some(input) = def.input(port) else {
+                errors.push(GraphError::UnknownPort {
+                    node: n.id,
+                    kind: n.kind.clone(),
+                    port: port.clone(),
+                    direction: Direction::Input,
+                });
+                continue;
+            };
+            if !value.is_finite() {
+                errors.push(GraphError::NonFinite {
+                    node: n.id,
+                    port: port.clone(),
+                });
+            }
+            if let PortType::Fixed(t) = input.ty {
+                if !value.ty().converts_to(t) {
+                    errors.push(GraphError::LiteralType {
+                        node: n.id,
+                        port: port.clone(),
+                        expected: t,
+                        found: value.ty(),
+                    });
+                }
+            }
+        }
+        for (name, value) in &n.settings {
+            let Some(sdef) = def.setting(name) else {
+                errors.push(GraphError::BadSetting {
+                    node: n.id,
+                    setting: name.clone(),
+                    message: format!("{} has no such setting", n.kind),
+                });
+                continue;
+            };
+            if let Some(message) = check_setting(&sdef.kind, value) {
+                errors.push(GraphError::BadSetting {
+                    node: n.id,
+                    setting: name.clone(),
+                    message,
+                });
+            }
+        }
+        for sdef in &def.settings {
+            let value = n.settings.get(sdef.name).unwrap_or(&sdef.default);
+            if matches!(
+                sdef.kind,
+                SettingKind::ParameterName | SettingKind::TextureName
+            ) {
+                let Setting::Text(name) = value else { continue };
+                if !n.settings.contains_key(sdef.name) && name.is_empty() {
+                    errors.push(GraphError::BadSetting {
+                        node: n.id,
+                        setting: sdef.name.into(),
+                        message: "no name is set".into(),
+                    });
+                } else if sdef.kind == SettingKind::ParameterName
+                    && !name.is_empty()
+                    && graph.parameter(name).is_none()
+                    && is_identifier(name)
+                {
+                    errors.push(GraphError::UnknownParameter {
+                        node: n.id,
+                        name: name.clone(),
+                    });
+                }
+            }
+        }
+        defs.insert(n.id, def);
+    }
+    match outputs.len() {
+        0 => errors.push(GraphError::MissingOutput),
+        1 => a.output = Some(outputs[0]),
+        _ => errors.push(GraphError::MultipleOutputs { nodes: outputs }),
+    }
+
+    // ---- links
+    let mut incoming: HashMap<NodeId, BTreeMap<&str, &PortRef>> = HashMap::new();
+    for l in &graph.links {
+        let mut ok = true;
+        for (end, other, dir) in [
+            (&l.from, &l.to, Direction::Output),
+            (&l.to, &l.from, Direction::Input),
+        ] {
+            match defs.get(&end.node) {
+                None if !ids.contains(&end.node) => {
+                    errors.push(GraphError::DanglingLink {
+                        link: LinkText(l.clone()),
+                        missing: end.node,
+                        other: other.node,
+                    });
+                    ok = false;
+                }
+                None => ok = false, // unknown kind, reported already
+                Some(def) => {
+                    let exists = match dir {
+                        Direction::Output => def.output(&end.port).is_some(),
+                        Direction::Input => def.input(&end.port).is_some(),
+                    };
+                    if !exists {
+                        errors.push(GraphError::UnknownPort {
+                            node: end.node,
+                            kind: def.kind.to_string(),
+                            port: end.port.clone(),
+                            direction: dir,
+                        });
+                        ok = false;
+                    }
+                }
+            }
+        }
+        if ok {
+            let e = incoming.entry(l.to.node).or_default();
+            if e.insert(l.to.port.as_str(), &l.from).is_some() {
+                errors.push(GraphError::MultipleLinks {
+                    node: l.to.node,
+                    port: l.to.port.clone(),
+                });
+            }
+        }
+    }
+    let structural = !errors.is_empty();
+
+    // ---- order (all nodes, for typing) and cycles
+    // Depth-first over inputs in definition order, so the order depends only
+    // on structure. `state`: 1 = on the stack, 2 = done.
+    let mut state: HashMap<NodeId, u8> = HashMap::new();
+    let mut topo = Vec::new();
+    let mut cycles: BTreeSet<Vec<NodeId>> = BTreeSet::new();
+    let mut in_cycle: HashSet<NodeId> = HashSet::new();
+    let deps = |id: NodeId| -> Vec<NodeId> {
+        let (Some(def), Some(inc)) = (defs.get(&id), incoming.get(&id)) else {
+            return vec![];
+        };
+        def.inputs
+            .iter()
+            .filter_map(|i| inc.get(i.name).map(|p| p.node))
+            .collect()
+    };
+    let roots: Vec<NodeId> = a.output.into_iter().chain(defs.keys().copied()).collect();
+    for root in roots {
+        if state.contains_key(&root) {
+            continue;
+        }
+        // iterative DFS: stack of (node, its deps, next dep index)
+        let mut stack: Vec<(NodeId, Vec<NodeId>, usize)> = vec![(root, deps(root), 0)];
+        state.insert(root, 1);
+        while let Some((node, ds, i)) = stack.last_mut() {
+            if *i < ds.len() {
+                let d = ds[*i];
+                *i += 1;
+                match state.get(&d) {
+                    None => {
+                        state.insert(d, 1);
+                        let dd = deps(d);
+                        stack.push((d, dd, 0));
+                    }
+                    Some(1) => {
+                        // back edge: the cycle is the stack from d up to here
+                        let start = stack.iter().position(|(n, _, _)| *n == d).unwrap_or(0);
+                        let mut cyc: Vec<NodeId> =
+                            stack[start..].iter().map(|(n, _, _)| *n).collect();
+                        in_cycle.extend(cyc.iter().copied());
+                        // canonical rotation: start at the smallest id
+                        let m = cyc
+                            .iter()
+                            .enumerate()
+                            .min_by_key(|(_, n)| **n)
+                            .map(|(i, _)| i)
+                            .unwrap_or(0);
+                        cyc.rotate_left(m);
+                        cycles.insert(cyc);
+                    }
+                    _ => {}
+                }
+            } else {
+                let node = *node;
+                state.insert(node, 2);
+                topo.push(node);
+                stack.pop();
+            }
+        }
+    }
+    for c in cycles {
+        errors.push(GraphError::Cycle { nodes: c });
+    }
+
+    // ---- reachability from the output, and its order
+    if let Some(out) = a.output {
+        let mut seen = HashSet::new();
+        let mut todo = vec![out];
+        while let Some(n) = todo.pop() {
+            if seen.insert(n) {
+                todo.extend(deps(n));
+            }
+        }
+        a.order = topo.iter().copied().filter(|n| seen.contains(n)).collect();
+        a.reachable = seen;
+    }
+
+    // ---- types, in topological order
+    if !structural {
+        for &id in &topo {
+            if in_cycle.contains(&id) {
+                continue;
+            }
+            let node = graph.node(id).expect("typed nodes exist");
+            let def = defs[&id];
+            let inc = incoming.get(&id);
+            let mut source_types: Vec<Option<ValueType>> = Vec::new();
+            let mut known = true;
+            for input in &def.inputs {
+                let t = match inc.and_then(|m| m.get(input.name)) {
+                    Some(from) => match a.outputs.get(&(from.node, from.port.clone())) {
+                        Some(t) => Some(*t),
+                        None => {
+                            // the source failed to type: say why if it is a
+                            // missing split component, else stay quiet
+                            if let (Some(sdef), Some(g)) =
+                                (defs.get(&from.node), a.generic.get(&from.node))
+                            {
+                                if sdef.kind == "vector.split" {
+                                    errors.push(GraphError::MissingComponent {
+                                        node: from.node,
+                                        port: from.port.clone(),
+                                        ty: *g,
+                                        consumer: id,
+                                    });
+                                }
+                            }
+                            known = false;
+                            None
+                        }
+                    },
+                    None => Some(node.inputs.get(input.name).unwrap_or(&input.default).ty()),
+                };
+                source_types.push(t);
+            }
+            if !known {
+                continue;
+            }
+            let generic = def
+                .inputs
+                .iter()
+                .zip(&source_types)
+                .filter(|(i, _)| i.ty == PortType::Generic)
+                .filter_map(|(_, t)| *t)
+                .max_by_key(|t| t.components())
+                .unwrap_or(ValueType::F32);
+            let mut ok = true;
+            for (input, t) in def.inputs.iter().zip(&source_types) {
+                let expected = match input.ty {
+                    PortType::Fixed(t) => t,
+                    PortType::Generic => generic,
+                };
+                let t = t.expect("known");
+                if !t.converts_to(expected) {
+                    ok = false;
+                    match inc.and_then(|m| m.get(input.name)) {
+                        Some(from) => errors.push(GraphError::TypeMismatch {
+                            node: id,
+                            port: input.name.to_string(),
+                            from: (*from).clone(),
+                            found: t,
+                            expected,
+                        }),
+                        None => errors.push(GraphError::LiteralType {
+                            node: id,
+                            port: input.name.to_string(),
+                            expected,
+                            found: t,
+                        }),
+                    }
+                }
+            }
+            if !ok {
+                continue;
+            }
+            let param = node
+                .settings
+                .get("name")
+                .and_then(|s| match s {
+                    Setting::Text(n) => graph.parameter(n),
+                    _ => None,
+                })
+                .map(|p| p.ty);
+            a.generic.insert(id, generic);
+            for out in &def.outputs {
+                if let Some(t) = output_port_type(def, out.name, generic, param) {
+                    a.outputs.insert((id, out.name.to_string()), t);
+                }
+            }
+        }
+    }
+    // one report per problem, whatever path found it
+    let mut seen = Vec::new();
+    errors.retain(|e| {
+        if seen.contains(e) {
+            false
+        } else {
+            seen.push(e.clone());
+            true
+        }
+    });
+    a.errors = errors;
+    a
+}
+
+fn check_setting(kind: &SettingKind, value: &Setting) -> Option<String> {
+    match (kind, value) {
+        (SettingKind::Int { min, max }, Setting::Int(i)) => {
+            (i < min || i > max).then(|| format!("{i} is outside {min}..={max}"))
+        }
+        (SettingKind::ParameterName | SettingKind::TextureName, Setting::Text(s)) => {
+            (!is_identifier(s)).then(|| {
+                format!(
+                    "{s:?} is not an identifier (letters, digits, _; not starting with a digit)"
+                )
+            })
+        }
+        (SettingKind::Choice(options), Setting::Text(s)) => (!options.contains(&s.as_str()))
+            .then(|| format!("{s:?} is not one of {}", options.join(", "))),
+        (SettingKind::Int { .. }, _) => Some("expects an integer, e.g. Int(3)".into()),
+        _ => Some("expects text, e.g. Text(\"name\")".into()),
+    }
+}

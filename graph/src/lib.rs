@@ -1,0 +1,17 @@
+//! The rainforge graph: the document artists edit, the node library, type
+//! rules, validation and undoable edits. Nothing here knows about GUIs or
+//! GPUs; the code generator and the editor are built on top of it.
+
+pub mod analysis;
+pub mod document;
+pub mod edit;
+pub mod library;
+pub mod types;
+
+pub use analysis::{Analysis, GraphError, analyze};
+pub use document::{
+    FORMAT_VERSION, Graph, Link, Node, NodeId, NodeLayout, Parameter, ParseError, PortRef, Setting,
+};
+pub use edit::{Edit, EditError, History};
+pub use library::{Category, Library, MATERIAL_OUTPUT, NodeDef, library};
+pub use types::{Conversion, Value, ValueType};
