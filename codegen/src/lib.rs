@@ -1,1 +1,761 @@
-pub fn x() {}
+//! Compiles a rainforge graph to a WGSL module that naga has validated.
+//!
+//! Passes, in order:
+//! 1. **analyse** the document (graph crate): structure, cycles, types with
+//!    implicit conversions; prune to what the material output uses;
+//! 2. **order** the used nodes depth-first from the output, inputs in
+//!    definition order, so the order depends on structure only;
+//! 3. **share** identical subexpressions: two nodes of the same kind, settings
+//!    and arguments become one value;
+//! 4. **name** values by their position in that order (`v3_mul`), never by
+//!    node id or file order;
+//! 5. **emit** the contract prelude, the parameter uniform block and texture
+//!    bindings, the helpers used (each once), `material()` and the G-buffer
+//!    entry point;
+//! 6. **validate** the whole module with naga; an error is mapped back through
+//!    the source map to the node whose line it points at.
+//!
+//! Other targets (SPIR-V, GLSL, HLSL, MSL) are written from the validated
+//! naga module, so nothing unvalidated reaches a back-end.
+
+pub mod contract;
+mod emit;
+mod helpers;
+
+use rainforge_graph::analysis::GraphError;
+use rainforge_graph::document::{Graph, NodeId, Setting};
+use rainforge_graph::library::{Library, PortType};
+use rainforge_graph::{Value, ValueType};
+use serde::{Deserialize, Serialize};
+use std::collections::{BTreeSet, HashMap};
+use std::fmt::Write as _;
+use std::ops::Range;
+use std::time::{Duration, Instant};
+
+pub use emit::literal;
+
+/// Why a graph did not compile.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum CompileError {
+    /// The graph itself is invalid.
+    #[error("{}", .0.iter().map(|e| e.to_string()).collect::<Vec<_>>().join("\n"))]
+    Graph(Vec<GraphError>),
+    /// naga refused the generated module. `nodes` are the nodes whose code
+    /// the error points at (empty when naga gave no usable location).
+    #[error("{message}")]
+    Shader {
+        nodes: Vec<NodeId>,
+        message: String,
+        rendered: String,
+    },
+    /// A back-end could not write the target language.
+    #[error("writing {target}: {message}")]
+    Backend { target: Target, message: String },
+}
+
+impl CompileError {
+    /// Every node the error names.
+    pub fn nodes(&self) -> Vec<NodeId> {
+        match self {
+            CompileError::Graph(errors) => {
+                let mut v: Vec<NodeId> = errors.iter().flat_map(|e| e.nodes()).collect();
+                v.dedup();
+                v
+            }
+            CompileError::Shader { nodes, .. } => nodes.clone(),
+            CompileError::Backend { .. } => vec![],
+        }
+    }
+}
+
+/// Output languages.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize, Deserialize)]
+pub enum Target {
+    Wgsl,
+    SpirV,
+    Glsl,
+    Hlsl,
+    Msl,
+}
+
+impl Target {
+    pub fn name(self) -> &'static str {
+        match self {
+            Target::Wgsl => "wgsl",
+            Target::SpirV => "spirv",
+            Target::Glsl => "glsl",
+            Target::Hlsl => "hlsl",
+            Target::Msl => "msl",
+        }
+    }
+}
+
+impl std::fmt::Display for Target {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(self.name())
+    }
+}
+
+/// One field of the material's parameter uniform block.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct UniformField {
+    /// The parameter's name in the graph.
+    pub name: String,
+    /// The field's name in WGSL.
+    pub wgsl_name: String,
+    pub ty: ValueType,
+    /// Byte offset in the block.
+    pub offset: u32,
+    pub size: u32,
+    pub default: Value,
+    pub range: Option<(f32, f32)>,
+    pub doc: String,
+}
+
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct UniformBlock {
+    pub group: u32,
+    pub binding: u32,
+    pub struct_name: String,
+    /// Size of the block in bytes.
+    pub size: u32,
+    pub fields: Vec<UniformField>,
+}
+
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct TextureBinding {
+    pub name: String,
+    pub group: u32,
+    pub binding: u32,
+}
+
+/// What the runtime must bind to run the module.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Interface {
+    pub contract_version: u32,
+    pub entry_point: String,
+    pub gbuffer_targets: u32,
+    pub uniforms: Option<UniformBlock>,
+    /// The sampler binding, when the material samples textures.
+    pub sampler: Option<(u32, u32)>,
+    pub textures: Vec<TextureBinding>,
+}
+
+impl Interface {
+    pub fn to_ron(&self) -> String {
+        let mut s = ron::ser::to_string_pretty(
+            self,
+            ron::ser::PrettyConfig::new().indentor("    ".to_string()),
+        )
+        .expect("an interface always serialises");
+        s.push('\n');
+        s
+    }
+}
+
+/// Figures about one compilation.
+#[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
+pub struct Stats {
+    /// Nodes the output uses.
+    pub nodes: usize,
+    /// Values emitted after sharing identical subexpressions.
+    pub values: usize,
+    /// naga expressions in `material()` and the helpers it calls.
+    pub naga_expressions: usize,
+    /// Texture samples in `material()`.
+    pub texture_samples: usize,
+    /// Lines of WGSL.
+    pub lines: usize,
+}
+
+/// Time spent per pass.
+#[derive(Debug, Clone, Copy, Default)]
+pub struct Timings {
+    /// Our passes: analysis, ordering, sharing, naming, emission.
+    pub passes: Duration,
+    /// naga's parse of the generated module.
+    pub naga_parse: Duration,
+    /// naga's validation of it.
+    pub naga_validate: Duration,
+}
+
+/// A span of the WGSL text and the nodes whose code it is.
+#[derive(Debug, Clone, PartialEq)]
+pub struct SourceSpan {
+    pub range: Range<usize>,
+    pub nodes: Vec<NodeId>,
+}
+
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct SourceMap {
+    pub spans: Vec<SourceSpan>,
+}
+
+impl SourceMap {
+    /// The nodes whose code covers byte `offset`.
+    pub fn nodes_at(&self, offset: usize) -> &[NodeId] {
+        self.spans
+            .iter()
+            .find(|s| s.range.contains(&offset))
+            .map(|s| s.nodes.as_slice())
+            .unwrap_or(&[])
+    }
+
+    /// The spans a node generated (for highlighting in the editor).
+    pub fn spans_of(&self, node: NodeId) -> impl Iterator<Item = Range<usize>> + '_ {
+        self.spans
+            .iter()
+            .filter(move |s| s.nodes.contains(&node))
+            .map(|s| s.range.clone())
+    }
+}
+
+/// A compiled material.
+#[derive(Debug, Clone)]
+pub struct CompiledShader {
+    pub wgsl: String,
+    pub interface: Interface,
+    pub stats: Stats,
+    pub source_map: SourceMap,
+    pub timings: Timings,
+    /// Problems in nodes the output does not use.
+    pub warnings: Vec<GraphError>,
+    module: naga::Module,
+    info: naga::valid::ModuleInfo,
+}
+
+/// Options of a compilation.
+#[derive(Debug, Clone, Default)]
+pub struct Options {
+    /// Shown as the file name in rendered naga diagnostics.
+    pub source_name: Option<String>,
+}
+
+/// Compiles a graph against the built-in library.
+pub fn compile(graph: &Graph) -> Result<CompiledShader, CompileError> {
+    compile_with(graph, rainforge_graph::library(), &Options::default())
+}
+
+/// Compiles a graph against a library.
+pub fn compile_with(
+    graph: &Graph,
+    lib: &Library,
+    options: &Options,
+) -> Result<CompiledShader, CompileError> {
+    let start = Instant::now();
+    let analysis = rainforge_graph::analyze(graph, lib);
+    let blocking: Vec<GraphError> = analysis.blocking_errors().into_iter().cloned().collect();
+    if !blocking.is_empty() {
+        return Err(CompileError::Graph(blocking));
+    }
+    let generated = generate(graph, lib, &analysis);
+    let passes = start.elapsed();
+
+    let t = Instant::now();
+    let module = naga::front::wgsl::parse_str(&generated.wgsl).map_err(|e| {
+        let nodes = e
+            .labels()
+            .flat_map(|(span, _)| nodes_for(&generated.source_map, span))
+            .collect();
+        shader_error(
+            nodes,
+            e.message().to_string(),
+            e.emit_to_string_with_path(&generated.wgsl, &source_path(options)),
+        )
+    })?;
+    let naga_parse = t.elapsed();
+    let t = Instant::now();
+    let info = validator().validate(&module).map_err(|e| {
+        let nodes = e
+            .spans()
+            .flat_map(|(span, _)| nodes_for(&generated.source_map, *span))
+            .collect();
+        shader_error(
+            nodes,
+            describe_validation(e.as_inner()),
+            e.emit_to_string_with_path(&generated.wgsl, &source_path(options)),
+        )
+    })?;
+    let naga_validate = t.elapsed();
+
+    let mut interface = generated.interface;
+    // offsets as naga laid the block out: the truth the runtime must match
+    if let Some(block) = &mut interface.uniforms {
+        if let Some(ty) = module
+            .types
+            .iter()
+            .find(|(_, t)| t.name.as_deref() == Some(block.struct_name.as_str()))
+        {
+            if let naga::TypeInner::Struct { members, span } = &ty.1.inner {
+                block.size = *span;
+                for (f, m) in block.fields.iter_mut().zip(members) {
+                    debug_assert_eq!(f.offset, m.offset, "uniform layout of {}", f.name);
+                    f.offset = m.offset;
+                }
+            }
+        }
+    }
+    let mut stats = generated.stats;
+    let (exprs, samples) = count_expressions(&module);
+    stats.naga_expressions = exprs;
+    stats.texture_samples = samples;
+    stats.lines = generated.wgsl.lines().count();
+    Ok(CompiledShader {
+        wgsl: generated.wgsl,
+        interface,
+        stats,
+        source_map: generated.source_map,
+        timings: Timings {
+            passes,
+            naga_parse,
+            naga_validate,
+        },
+        warnings: analysis.warnings().into_iter().cloned().collect(),
+        module,
+        info,
+    })
+}
+
+fn source_path(options: &Options) -> String {
+    options
+        .source_name
+        .clone()
+        .unwrap_or_else(|| "material.wgsl".into())
+}
+
+fn shader_error(mut nodes: Vec<NodeId>, message: String, rendered: String) -> CompileError {
+    let mut seen = BTreeSet::new();
+    nodes.retain(|n| seen.insert(*n));
+    CompileError::Shader {
+        nodes,
+        message,
+        rendered,
+    }
+}
+
+fn nodes_for(map: &SourceMap, span: naga::Span) -> Vec<NodeId> {
+    span.to_range()
+        .map(|r| map.nodes_at(r.start).to_vec())
+        .unwrap_or_default()
+}
+
+/// naga's validation messages name internal handles; say what they mean.
+fn describe_validation(e: &naga::valid::ValidationError) -> String {
+    use std::error::Error;
+    let mut msg = e.to_string();
+    let mut source = e.source();
+    while let Some(s) = source {
+        write!(msg, ": {s}").ok();
+        source = s.source();
+    }
+    msg
+}
+
+fn validator() -> naga::valid::Validator {
+    naga::valid::Validator::new(
+        naga::valid::ValidationFlags::all(),
+        naga::valid::Capabilities::empty(),
+    )
+}
+
+/// Expressions in `material()` plus every function it calls, and texture
+/// samples among them.
+fn count_expressions(module: &naga::Module) -> (usize, usize) {
+    let mut todo: Vec<naga::Handle<naga::Function>> = module
+        .functions
+        .iter()
+        .filter(|(_, f)| f.name.as_deref() == Some(contract::MATERIAL_FUNCTION))
+        .map(|(h, _)| h)
+        .collect();
+    let mut seen = BTreeSet::new();
+    let (mut exprs, mut samples) = (0, 0);
+    while let Some(h) = todo.pop() {
+        if !seen.insert(h) {
+            continue;
+        }
+        let f = &module.functions[h];
+        exprs += f.expressions.len();
+        for (_, e) in f.expressions.iter() {
+            if matches!(e, naga::Expression::ImageSample { .. }) {
+                samples += 1;
+            }
+        }
+        collect_calls(&f.body, &mut todo);
+    }
+    (exprs, samples)
+}
+
+fn collect_calls(block: &naga::Block, out: &mut Vec<naga::Handle<naga::Function>>) {
+    for s in block.iter() {
+        match s {
+            naga::Statement::Call { function, .. } => out.push(*function),
+            naga::Statement::Block(b) => collect_calls(b, out),
+            naga::Statement::If { accept, reject, .. } => {
+                collect_calls(accept, out);
+                collect_calls(reject, out);
+            }
+            naga::Statement::Loop {
+                body, continuing, ..
+            } => {
+                collect_calls(body, out);
+                collect_calls(continuing, out);
+            }
+            naga::Statement::Switch { cases, .. } => {
+                cases.iter().for_each(|c| collect_calls(&c.body, out))
+            }
+            _ => {}
+        }
+    }
+}
+
+struct Generated {
+    wgsl: String,
+    interface: Interface,
+    stats: Stats,
+    source_map: SourceMap,
+}
+
+/// Short name of a kind for value names: `math.one_minus` -> `one_minus`.
+fn short(kind: &str) -> &str {
+    kind.rsplit('.').next().unwrap_or(kind)
+}
+
+fn generate(graph: &Graph, lib: &Library, analysis: &rainforge_graph::Analysis) -> Generated {
+    // links into each input
+    let mut incoming: HashMap<(NodeId, &str), (NodeId, &str)> = HashMap::new();
+    for l in &graph.links {
+        incoming.insert(
+            (l.to.node, l.to.port.as_str()),
+            (l.from.node, l.from.port.as_str()),
+        );
+    }
+
+    // ---- parameters: the uniform block, laid out by WGSL rules; fields
+    // sorted by alignment (largest first), then name, to waste little space
+    let mut params: Vec<&rainforge_graph::Parameter> = graph.parameters.iter().collect();
+    params.sort_by(|a, b| b.ty.align().cmp(&a.ty.align()).then(a.name.cmp(&b.name)));
+    let mut offset = 0u32;
+    let mut fields = Vec::new();
+    for p in &params {
+        offset = offset.div_ceil(p.ty.align()) * p.ty.align();
+        fields.push(UniformField {
+            name: p.name.clone(),
+            wgsl_name: emit::param_field(&p.name),
+            ty: p.ty,
+            offset,
+            size: p.ty.size(),
+            default: p.default,
+            range: p.range,
+            doc: p.doc.clone(),
+        });
+        offset += p.ty.size();
+    }
+    let uniforms = (!fields.is_empty()).then(|| UniformBlock {
+        group: contract::MATERIAL_GROUP,
+        binding: contract::PARAMS_BINDING,
+        struct_name: "MaterialParams".into(),
+        size: offset.div_ceil(16) * 16,
+        fields,
+    });
+
+    // ---- values, in structural order, sharing identical ones
+    let mut body = String::new();
+    let mut spans: Vec<(Range<usize>, Vec<NodeId>)> = Vec::new();
+    let mut atoms: HashMap<(NodeId, &str), (String, ValueType)> = HashMap::new();
+    let mut shared: HashMap<String, (usize, String)> = HashMap::new(); // key -> (span, name)
+    let mut helpers_used: BTreeSet<&'static str> = BTreeSet::new();
+    let mut textures: BTreeSet<String> = BTreeSet::new();
+    let mut values = 0usize;
+    for &id in &analysis.order {
+        let node = graph.node(id).expect("ordered nodes exist");
+        let def = lib.get(&node.kind).expect("analysed kinds exist");
+        let t = analysis.generic.get(&id).copied().unwrap_or(ValueType::F32);
+        let args: Vec<String> = def
+            .inputs
+            .iter()
+            .map(|input| {
+                let to = match input.ty {
+                    PortType::Fixed(t) => t,
+                    PortType::Generic => t,
+                };
+                match incoming.get(&(id, input.name)) {
+                    Some(&(from, port)) => {
+                        let (atom, ty) = &atoms[&(from, port)];
+                        emit::convert(atom, *ty, to)
+                    }
+                    None => {
+                        let v = node.inputs.get(input.name).unwrap_or(&input.default);
+                        emit::literal(&v.convert(to).expect("analysis checked literal types"))
+                    }
+                }
+            })
+            .collect();
+        if def.is_output() {
+            let start = body.len();
+            let _ = writeln!(body, "    return MaterialOutput({});", args.join(", "));
+            spans.push((start..body.len(), vec![id]));
+            continue;
+        }
+        let code =
+            emit::emit(def, node, t, &args).expect("every library kind has an implementation");
+        // key: what the value is, independent of where it came from
+        let mut key = format!("{}@{}:{}", def.kind, def.version, t.wgsl());
+        for (name, value) in &node.settings {
+            let _ = write!(key, ";{name}={}", setting_key(value));
+        }
+        let _ = write!(key, "({})", code.expr);
+        let name = match shared.get(&key) {
+            Some((span, name)) => {
+                spans[*span].1.push(id);
+                spans[*span].1.sort();
+                name.clone()
+            }
+            None => {
+                let name = format!("v{values}_{}", short(def.kind));
+                values += 1;
+                let start = body.len();
+                let _ = writeln!(body, "    let {name} = {};", code.expr);
+                shared.insert(key, (spans.len(), name.clone()));
+                spans.push((start..body.len(), vec![id]));
+                if let Some(h) = code.helper {
+                    helpers_used.insert(h);
+                }
+                if let Some(tex) = &code.texture {
+                    textures.insert(tex.clone());
+                }
+                name
+            }
+        };
+        for (port, access) in &code.access {
+            let ty = analysis.output_type(id, port).unwrap_or(ValueType::F32);
+            atoms.insert((id, port), (format!("{name}{access}"), ty));
+        }
+    }
+
+    // ---- assemble the module
+    let mut wgsl = String::new();
+    wgsl.push_str("// Generated by rainforge from the material graph");
+    if !graph.name.is_empty() {
+        let _ = write!(wgsl, " \"{}\"", graph.name.replace(['\n', '\r'], " "));
+    }
+    wgsl.push_str(". Do not edit.\n");
+    wgsl.push_str(contract::PRELUDE);
+    if let Some(block) = &uniforms {
+        let _ = writeln!(
+            wgsl,
+            "\n// Exposed parameters.\nstruct {} {{",
+            block.struct_name
+        );
+        for f in &block.fields {
+            let _ = writeln!(
+                wgsl,
+                "    {}: {}, // offset {}",
+                f.wgsl_name,
+                f.ty.wgsl(),
+                f.offset
+            );
+        }
+        wgsl.push_str("}\n\n");
+        let _ = writeln!(
+            wgsl,
+            "@group({}) @binding({}) var<uniform> {}: {};",
+            block.group,
+            block.binding,
+            emit::PARAMS,
+            block.struct_name
+        );
+    }
+    let mut texture_bindings = Vec::new();
+    if !textures.is_empty() {
+        let _ = writeln!(
+            wgsl,
+            "\n@group({}) @binding({}) var {}: sampler;",
+            contract::MATERIAL_GROUP,
+            contract::SAMPLER_BINDING,
+            emit::SAMPLER
+        );
+        for (i, name) in textures.iter().enumerate() {
+            let binding = contract::FIRST_TEXTURE_BINDING + i as u32;
+            let _ = writeln!(
+                wgsl,
+                "@group({}) @binding({binding}) var {}: texture_2d<f32>;",
+                contract::MATERIAL_GROUP,
+                emit::texture_var(name)
+            );
+            texture_bindings.push(TextureBinding {
+                name: name.clone(),
+                group: contract::MATERIAL_GROUP,
+                binding,
+            });
+        }
+    }
+    let helpers = helpers::closure(&helpers_used);
+    if !helpers.is_empty() {
+        wgsl.push_str(
+            "\n// ---- helpers ----------------------------------------------------------------\n",
+        );
+        for h in helpers {
+            wgsl.push('\n');
+            wgsl.push_str(h.code);
+        }
+    }
+    let _ = write!(
+        wgsl,
+        "\n// ---- material -----------------------------------------------------------------\nfn {}({}: MaterialInput) -> MaterialOutput {{\n",
+        contract::MATERIAL_FUNCTION,
+        emit::SURFACE
+    );
+    let base = wgsl.len();
+    wgsl.push_str(&body);
+    wgsl.push_str("}\n");
+    wgsl.push_str(contract::EPILOGUE);
+
+    let source_map = SourceMap {
+        spans: spans
+            .into_iter()
+            .map(|(r, nodes)| SourceSpan {
+                range: base + r.start..base + r.end,
+                nodes,
+            })
+            .collect(),
+    };
+    Generated {
+        wgsl,
+        interface: Interface {
+            contract_version: contract::CONTRACT_VERSION,
+            entry_point: contract::FRAGMENT_ENTRY.into(),
+            gbuffer_targets: contract::GBUFFER_TARGETS,
+            uniforms,
+            sampler: (!texture_bindings.is_empty())
+                .then_some((contract::MATERIAL_GROUP, contract::SAMPLER_BINDING)),
+            textures: texture_bindings,
+        },
+        stats: Stats {
+            nodes: analysis.order.len(),
+            values,
+            ..Stats::default()
+        },
+        source_map,
+    }
+}
+
+fn setting_key(s: &Setting) -> String {
+    match s {
+        Setting::Int(i) => i.to_string(),
+        Setting::Text(t) => format!("{t:?}"),
+    }
+}
+
+impl CompiledShader {
+    /// Writes the module in another language, from the validated module.
+    pub fn emit(&self, target: Target) -> Result<Vec<u8>, CompileError> {
+        let err = |e: &dyn std::fmt::Display| CompileError::Backend {
+            target,
+            message: e.to_string(),
+        };
+        let stage = naga::ShaderStage::Fragment;
+        let entry = contract::FRAGMENT_ENTRY.to_string();
+        Ok(match target {
+            Target::Wgsl => self.wgsl.clone().into_bytes(),
+            Target::SpirV => {
+                let options = naga::back::spv::Options {
+                    lang_version: (1, 0),
+                    flags: naga::back::spv::WriterFlags::ADJUST_COORDINATE_SPACE
+                        | naga::back::spv::WriterFlags::LABEL_VARYINGS,
+                    ..Default::default()
+                };
+                let pipeline = naga::back::spv::PipelineOptions {
+                    shader_stage: stage,
+                    entry_point: entry,
+                };
+                let words =
+                    naga::back::spv::write_vec(&self.module, &self.info, &options, Some(&pipeline))
+                        .map_err(|e| err(&e))?;
+                words.iter().flat_map(|w| w.to_le_bytes()).collect()
+            }
+            Target::Glsl => {
+                let options = naga::back::glsl::Options {
+                    version: naga::back::glsl::Version::Desktop(450),
+                    ..Default::default()
+                };
+                let pipeline = naga::back::glsl::PipelineOptions {
+                    shader_stage: stage,
+                    entry_point: entry,
+                    multiview: None,
+                };
+                let mut out = String::new();
+                let mut w = naga::back::glsl::Writer::new(
+                    &mut out,
+                    &self.module,
+                    &self.info,
+                    &options,
+                    &pipeline,
+                    naga::proc::BoundsCheckPolicies::default(),
+                )
+                .map_err(|e| err(&e))?;
+                w.write().map_err(|e| err(&e))?;
+                out.into_bytes()
+            }
+            Target::Hlsl => {
+                let options = naga::back::hlsl::Options::default();
+                let pipeline = naga::back::hlsl::PipelineOptions {
+                    entry_point: Some((stage, entry)),
+                };
+                let mut out = String::new();
+                let mut w = naga::back::hlsl::Writer::new(&mut out, &options, &pipeline);
+                w.write(&self.module, &self.info, None)
+                    .map_err(|e| err(&e))?;
+                out.into_bytes()
+            }
+            Target::Msl => {
+                let options = naga::back::msl::Options {
+                    lang_version: (2, 0),
+                    ..Default::default()
+                };
+                let pipeline = naga::back::msl::PipelineOptions {
+                    entry_point: Some((stage, entry)),
+                    ..Default::default()
+                };
+                let (out, _) =
+                    naga::back::msl::write_string(&self.module, &self.info, &options, &pipeline)
+                        .map_err(|e| err(&e))?;
+                out.into_bytes()
+            }
+        })
+    }
+
+    /// The validated naga module.
+    pub fn module(&self) -> &naga::Module {
+        &self.module
+    }
+}
+
+/// Counts the naga expressions of a WGSL module's function named `function`
+/// and the functions it calls (for comparing generated and hand-written code).
+pub fn expression_count(wgsl: &str, function: &str) -> Option<usize> {
+    let module = naga::front::wgsl::parse_str(wgsl).ok()?;
+    let f = module
+        .functions
+        .iter()
+        .find(|(_, f)| f.name.as_deref() == Some(function))?;
+    let mut todo = vec![f.0];
+    let mut seen = BTreeSet::new();
+    let mut n = 0;
+    while let Some(h) = todo.pop() {
+        if seen.insert(h) {
+            n += module.functions[h].expressions.len();
+            collect_calls(&module.functions[h].body, &mut todo);
+        }
+    }
+    Some(n)
+}
+
+/// Parses and validates a WGSL module with the same settings the compiler
+/// uses; for checking output independently of the compiler.
+pub fn validate_wgsl(wgsl: &str) -> Result<(), String> {
+    let module = naga::front::wgsl::parse_str(wgsl).map_err(|e| e.emit_to_string(wgsl))?;
+    validator()
+        .validate(&module)
+        .map_err(|e| e.emit_to_string(wgsl))?;
+    Ok(())
+}

@@ -1,0 +1,297 @@
+//! The WGSL implementation of each node kind of the library.
+//!
+//! A node becomes one `let` binding whose value is [`NodeCode::expr`]; each
+//! of its output ports reads that value through an accessor (`""` for the
+//! value itself, `.rgb`, `.roughness`, ...). Arguments arrive already
+//! converted to the port's type, as WGSL atoms (names, literals, accessors).
+
+use rainforge_graph::document::{Node, Setting};
+use rainforge_graph::library::NodeDef;
+use rainforge_graph::{Value, ValueType};
+
+pub struct NodeCode {
+    pub expr: String,
+    /// (output port, accessor) for every output of the definition.
+    pub access: Vec<(&'static str, String)>,
+    pub helper: Option<&'static str>,
+    /// The texture this node samples.
+    pub texture: Option<String>,
+}
+
+/// Names of WGSL values the emitted code refers to.
+pub const SURFACE: &str = "surface";
+pub const PARAMS: &str = "params";
+pub const SAMPLER: &str = "material_sampler";
+
+pub fn param_field(name: &str) -> String {
+    format!("p_{name}")
+}
+
+pub fn texture_var(name: &str) -> String {
+    format!("tex_{name}")
+}
+
+/// A literal as a WGSL atom. The text depends only on the value.
+pub fn literal(v: &Value) -> String {
+    fn num(x: f32) -> String {
+        let x = if x == 0.0 { 0.0 } else { x }; // no negative zero
+        let mut s = format!("{x:?}");
+        if !s.contains(['.', 'e']) {
+            s.push_str(".0");
+        }
+        if x < 0.0 { format!("({s})") } else { s }
+    }
+    let c = v.components();
+    match v.ty() {
+        ValueType::F32 => num(c[0]),
+        t => {
+            if c.iter().all(|x| x.to_bits() == c[0].to_bits()) {
+                format!("{}({})", t.wgsl(), num(c[0]))
+            } else {
+                let parts: Vec<String> = c.iter().map(|x| num(*x)).collect();
+                format!("{}({})", t.wgsl(), parts.join(", "))
+            }
+        }
+    }
+}
+
+/// Converts an atom of type `from` for a port of type `to` (the types are
+/// known to convert).
+pub fn convert(atom: &str, from: ValueType, to: ValueType) -> String {
+    if from == to {
+        atom.to_string()
+    } else if from == ValueType::F32 {
+        format!("{}({atom})", to.wgsl())
+    } else {
+        let swizzle = &"xyzw"[..to.components()];
+        format!("{atom}.{swizzle}")
+    }
+}
+
+fn text_setting(node: &Node, def: &NodeDef, name: &str) -> String {
+    match node
+        .settings
+        .get(name)
+        .or(def.setting(name).map(|s| &s.default))
+    {
+        Some(Setting::Text(s)) => s.clone(),
+        _ => String::new(),
+    }
+}
+
+fn int_setting(node: &Node, def: &NodeDef, name: &str) -> i64 {
+    match node
+        .settings
+        .get(name)
+        .or(def.setting(name).map(|s| &s.default))
+    {
+        Some(Setting::Int(i)) => *i,
+        _ => 0,
+    }
+}
+
+fn single(def: &NodeDef, expr: String) -> NodeCode {
+    NodeCode {
+        expr,
+        access: def
+            .outputs
+            .iter()
+            .map(|o| (o.name, String::new()))
+            .collect(),
+        helper: None,
+        texture: None,
+    }
+}
+
+/// A helper call whose result has one field per output (or is the single
+/// output itself).
+fn call(def: &NodeDef, helper: &'static str, args: &[String]) -> NodeCode {
+    let multi = def.outputs.len() > 1;
+    NodeCode {
+        expr: format!("{helper}({})", args.join(", ")),
+        access: def
+            .outputs
+            .iter()
+            .map(|o| {
+                (
+                    o.name,
+                    if multi {
+                        format!(".{}", o.name)
+                    } else {
+                        String::new()
+                    },
+                )
+            })
+            .collect(),
+        helper: Some(helper),
+        texture: None,
+    }
+}
+
+fn fields(def: &NodeDef, expr: String, fields: &[&str]) -> NodeCode {
+    NodeCode {
+        expr,
+        access: def
+            .outputs
+            .iter()
+            .zip(fields)
+            .map(|(o, f)| (o.name, f.to_string()))
+            .collect(),
+        helper: None,
+        texture: None,
+    }
+}
+
+/// The code of one node. `t` is the node's resolved generic type, `a` its
+/// arguments in the definition's input order. `None` for kinds without an
+/// implementation here, or for the output node, which the compiler writes.
+pub fn emit(def: &NodeDef, node: &Node, t: ValueType, a: &[String]) -> Option<NodeCode> {
+    let seed = || format!("{}u", int_setting(node, def, "seed"));
+    let s = SURFACE;
+    Some(match def.kind {
+        "input.uv" => single(def, format!("{s}.uv")),
+        "input.world_position" => single(def, format!("{s}.world_position")),
+        "input.normal" => single(def, format!("{s}.normal")),
+        "input.view_dir" => single(def, format!("{s}.view_dir")),
+        "input.time" => single(def, format!("{s}.time")),
+        "input.weather" => fields(
+            def,
+            format!("{s}.weather"),
+            &[".rain_rate", ".wetness", ".water_level", ".wind"],
+        ),
+        "input.parameter" => single(
+            def,
+            format!("{PARAMS}.{}", param_field(&text_setting(node, def, "name"))),
+        ),
+        "const.float" | "const.vec2" | "const.vec3" | "const.color" | "const.vec4" => {
+            single(def, a[0].clone())
+        }
+        "math.add" => single(def, format!("{} + {}", a[0], a[1])),
+        "math.sub" => single(def, format!("{} - {}", a[0], a[1])),
+        "math.mul" => single(def, format!("{} * {}", a[0], a[1])),
+        "math.div" => single(def, format!("{} / {}", a[0], a[1])),
+        "math.min" => single(def, format!("min({}, {})", a[0], a[1])),
+        "math.max" => single(def, format!("max({}, {})", a[0], a[1])),
+        "math.pow" => single(def, format!("pow({}, {})", a[0], a[1])),
+        "math.step" => single(def, format!("step({}, {})", a[0], a[1])),
+        "math.lerp" => single(def, format!("mix({}, {}, {})", a[0], a[1], a[2])),
+        "math.clamp" => single(def, format!("clamp({}, {}, {})", a[0], a[1], a[2])),
+        "math.saturate" => single(def, format!("saturate({})", a[0])),
+        "math.one_minus" => single(def, format!("1.0 - {}", a[0])),
+        "math.abs" => single(def, format!("abs({})", a[0])),
+        "math.negate" => single(def, format!("-{}", a[0])),
+        "math.floor" => single(def, format!("floor({})", a[0])),
+        "math.fract" => single(def, format!("fract({})", a[0])),
+        "math.sqrt" => single(def, format!("sqrt({})", a[0])),
+        "math.sin" => single(def, format!("sin({})", a[0])),
+        "math.cos" => single(def, format!("cos({})", a[0])),
+        "math.smoothstep" => single(def, format!("smoothstep({}, {}, {})", a[0], a[1], a[2])),
+        "math.remap" => single(
+            def,
+            format!(
+                "{} + ({} - {}) / ({} - {}) * ({} - {})",
+                a[3], a[0], a[1], a[2], a[1], a[4], a[3]
+            ),
+        ),
+        "vector.dot" if t == ValueType::F32 => single(def, format!("{} * {}", a[0], a[1])),
+        "vector.dot" => single(def, format!("dot({}, {})", a[0], a[1])),
+        "vector.normalize" if t == ValueType::F32 => single(def, format!("sign({})", a[0])),
+        "vector.normalize" => single(def, format!("normalize({})", a[0])),
+        "vector.length" => single(def, format!("length({})", a[0])),
+        "vector.split" if t == ValueType::F32 => fields(def, a[0].clone(), &["", "", "", ""]),
+        "vector.split" => fields(def, a[0].clone(), &[".x", ".y", ".z", ".w"]),
+        "vector.combine" => fields(
+            def,
+            format!("vec4<f32>({}, {}, {}, {})", a[0], a[1], a[2], a[3]),
+            &[".xy", ".xyz", ""],
+        ),
+        "noise.value" => call(
+            def,
+            "rf_value_noise",
+            &[format!("{} * {}", a[0], a[1]), seed()],
+        ),
+        "noise.gradient" => call(
+            def,
+            "rf_gradient_noise",
+            &[format!("{} * {}", a[0], a[1]), seed()],
+        ),
+        "noise.fbm" => {
+            let helper = if text_setting(node, def, "basis") == "value" {
+                "rf_fbm_value"
+            } else {
+                "rf_fbm_gradient"
+            };
+            let octaves = format!("{}", int_setting(node, def, "octaves"));
+            call(
+                def,
+                helper,
+                &[
+                    format!("{} * {}", a[0], a[1]),
+                    octaves,
+                    a[2].clone(),
+                    a[3].clone(),
+                    seed(),
+                ],
+            )
+        }
+        "noise.cellular" => call(
+            def,
+            "rf_cellular",
+            &[format!("{} * {}", a[0], a[1]), a[2].clone(), seed()],
+        ),
+        "road.lane_markings" => call(def, "rf_lane_markings", a),
+        "road.rut_profile" => call(def, "rf_rut_profile", a),
+        "normal.from_height" => call(def, "rf_height_to_normal", a),
+        "normal.blend_udn" => call(def, "rf_normal_blend_udn", a),
+        "normal.strength" => call(def, "rf_normal_strength", a),
+        "texture.sample" => {
+            let name = text_setting(node, def, "texture");
+            NodeCode {
+                expr: format!("textureSample({}, {SAMPLER}, {})", texture_var(&name), a[0]),
+                access: vec![
+                    ("rgba", String::new()),
+                    ("rgb", ".rgb".into()),
+                    ("a", ".a".into()),
+                ],
+                helper: None,
+                texture: Some(name),
+            }
+        }
+        "wet.darken_gloss" => call(def, "rf_wet_darken_gloss", a),
+        "wet.porous" => call(def, "rf_wet_porous", a),
+        "wet.puddle_mask" => call(def, "rf_puddle_mask", a),
+        "wet.puddle_surface" => call(def, "rf_puddle_surface", a),
+        "wet.fresnel_schlick" => call(def, "rf_fresnel_schlick", a),
+        _ => return None,
+    })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn literals_are_valid_wgsl_atoms() {
+        assert_eq!(literal(&Value::F32(1.0)), "1.0");
+        assert_eq!(literal(&Value::F32(-0.5)), "(-0.5)");
+        assert_eq!(literal(&Value::F32(-0.0)), "0.0");
+        assert_eq!(literal(&Value::F32(1e-7)), "1e-7");
+        assert_eq!(literal(&Value::Vec3([0.5; 3])), "vec3<f32>(0.5)");
+        assert_eq!(literal(&Value::Vec2([1.0, -2.0])), "vec2<f32>(1.0, (-2.0))");
+    }
+
+    #[test]
+    fn every_library_kind_has_an_implementation() {
+        let lib = rainforge_graph::library();
+        for def in lib.defs() {
+            if def.is_output() {
+                continue;
+            }
+            let node = Node::new(rainforge_graph::NodeId(1), def.kind);
+            let args: Vec<String> = def.inputs.iter().map(|i| literal(&i.default)).collect();
+            let code = emit(def, &node, ValueType::Vec3, &args)
+                .unwrap_or_else(|| panic!("{} has no implementation", def.kind));
+            assert_eq!(code.access.len(), def.outputs.len(), "{}", def.kind);
+        }
+    }
+}

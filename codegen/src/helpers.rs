@@ -1,0 +1,321 @@
+//! Shared WGSL helper functions. Each is emitted at most once per module, in
+//! the order of [`HELPERS`], together with the helpers it depends on.
+
+pub struct Helper {
+    pub name: &'static str,
+    pub deps: &'static [&'static str],
+    pub code: &'static str,
+}
+
+pub const HELPERS: &[Helper] = &[
+    Helper {
+        name: "rf_hash_u32",
+        deps: &[],
+        code: r#"// PCG hash of one 32-bit word.
+fn rf_hash_u32(x: u32) -> u32 {
+    let s = x * 747796405u + 2891336453u;
+    let w = ((s >> ((s >> 28u) + 4u)) ^ s) * 277803737u;
+    return (w >> 22u) ^ w;
+}
+"#,
+    },
+    Helper {
+        name: "rf_hash_cell",
+        deps: &["rf_hash_u32"],
+        code: r#"// Hash of a lattice cell and a seed.
+fn rf_hash_cell(cell: vec2<i32>, seed: u32) -> u32 {
+    return rf_hash_u32(bitcast<u32>(cell.x) ^ rf_hash_u32(bitcast<u32>(cell.y) ^ rf_hash_u32(seed)));
+}
+"#,
+    },
+    Helper {
+        name: "rf_rand_cell",
+        deps: &["rf_hash_cell"],
+        code: r#"// Uniform random number in [0, 1] per lattice cell.
+fn rf_rand_cell(cell: vec2<i32>, seed: u32) -> f32 {
+    return f32(rf_hash_cell(cell, seed) >> 8u) * (1.0 / 16777215.0);
+}
+"#,
+    },
+    Helper {
+        name: "rf_value_noise",
+        deps: &["rf_rand_cell"],
+        code: r#"// Value noise in [0, 1].
+fn rf_value_noise(p: vec2<f32>, seed: u32) -> f32 {
+    let i = vec2<i32>(floor(p));
+    let f = fract(p);
+    let u = f * f * (3.0 - 2.0 * f);
+    let a = rf_rand_cell(i, seed);
+    let b = rf_rand_cell(i + vec2<i32>(1, 0), seed);
+    let c = rf_rand_cell(i + vec2<i32>(0, 1), seed);
+    let d = rf_rand_cell(i + vec2<i32>(1, 1), seed);
+    return mix(mix(a, b, u.x), mix(c, d, u.x), u.y);
+}
+"#,
+    },
+    Helper {
+        name: "rf_gradient_noise",
+        deps: &["rf_hash_cell"],
+        code: r#"// Unit gradient of a lattice cell.
+fn rf_cell_gradient(cell: vec2<i32>, seed: u32) -> vec2<f32> {
+    let a = f32(rf_hash_cell(cell, seed) >> 8u) * (6.2831853 / 16777216.0);
+    return vec2<f32>(cos(a), sin(a));
+}
+
+// Gradient (Perlin-style) noise remapped to [0, 1].
+fn rf_gradient_noise(p: vec2<f32>, seed: u32) -> f32 {
+    let i = vec2<i32>(floor(p));
+    let f = fract(p);
+    let u = f * f * f * (f * (f * 6.0 - 15.0) + 10.0);
+    let a = dot(rf_cell_gradient(i, seed), f);
+    let b = dot(rf_cell_gradient(i + vec2<i32>(1, 0), seed), f - vec2<f32>(1.0, 0.0));
+    let c = dot(rf_cell_gradient(i + vec2<i32>(0, 1), seed), f - vec2<f32>(0.0, 1.0));
+    let d = dot(rf_cell_gradient(i + vec2<i32>(1, 1), seed), f - vec2<f32>(1.0, 1.0));
+    return clamp(0.5 + 0.70710678 * mix(mix(a, b, u.x), mix(c, d, u.x), u.y), 0.0, 1.0);
+}
+"#,
+    },
+    Helper {
+        name: "rf_fbm_gradient",
+        deps: &["rf_gradient_noise"],
+        code: r#"// fBm of gradient noise, normalised to [0, 1].
+fn rf_fbm_gradient(p: vec2<f32>, octaves: i32, lacunarity: f32, gain: f32, seed: u32) -> f32 {
+    var sum = 0.0;
+    var amplitude = 1.0;
+    var norm = 0.0;
+    var q = p;
+    for (var o = 0; o < octaves; o++) {
+        sum += amplitude * rf_gradient_noise(q, seed + u32(o) * 1013u);
+        norm += amplitude;
+        amplitude *= gain;
+        q *= lacunarity;
+    }
+    return sum / max(norm, 1e-6);
+}
+"#,
+    },
+    Helper {
+        name: "rf_fbm_value",
+        deps: &["rf_value_noise"],
+        code: r#"// fBm of value noise, normalised to [0, 1].
+fn rf_fbm_value(p: vec2<f32>, octaves: i32, lacunarity: f32, gain: f32, seed: u32) -> f32 {
+    var sum = 0.0;
+    var amplitude = 1.0;
+    var norm = 0.0;
+    var q = p;
+    for (var o = 0; o < octaves; o++) {
+        sum += amplitude * rf_value_noise(q, seed + u32(o) * 1013u);
+        norm += amplitude;
+        amplitude *= gain;
+        q *= lacunarity;
+    }
+    return sum / max(norm, 1e-6);
+}
+"#,
+    },
+    Helper {
+        name: "rf_cellular",
+        deps: &["rf_hash_cell", "rf_hash_u32"],
+        code: r#"struct RfCellular {
+    distance: f32,
+    cell: f32,
+}
+
+// Worley noise: distance to the nearest feature point, one per cell.
+fn rf_cellular(p: vec2<f32>, jitter: f32, seed: u32) -> RfCellular {
+    let i = vec2<i32>(floor(p));
+    let f = fract(p);
+    var best = 8.0;
+    var id = 0.0;
+    for (var y = -1; y <= 1; y++) {
+        for (var x = -1; x <= 1; x++) {
+            let h = rf_hash_cell(i + vec2<i32>(x, y), seed);
+            let o = vec2<f32>(f32(h & 0xffffu), f32(h >> 16u)) * (1.0 / 65535.0);
+            let d = length(vec2<f32>(f32(x), f32(y)) + 0.5 + jitter * (o - 0.5) - f);
+            if d < best {
+                best = d;
+                id = f32(rf_hash_u32(h) >> 8u) * (1.0 / 16777215.0);
+            }
+        }
+    }
+    return RfCellular(best, id);
+}
+"#,
+    },
+    Helper {
+        name: "rf_lane_markings",
+        deps: &[],
+        code: r#"// Paint mask of a two-lane road: edge lines and a dashed centre line.
+fn rf_lane_markings(uv: vec2<f32>, road_width: f32, line_width: f32, edge_inset: f32, dash_length: f32, gap_length: f32) -> f32 {
+    let x = uv.x * road_width;
+    let hw = 0.5 * line_width;
+    let aa = max(fwidth(x), 1e-4);
+    let left = 1.0 - smoothstep(hw - aa, hw + aa, abs(x - edge_inset - hw));
+    let right = 1.0 - smoothstep(hw - aa, hw + aa, abs(x - (road_width - edge_inset - hw)));
+    let centre = 1.0 - smoothstep(hw - aa, hw + aa, abs(x - 0.5 * road_width));
+    let period = max(dash_length + gap_length, 1e-3);
+    let s = fract(uv.y / period) * period;
+    let av = max(fwidth(uv.y), 1e-4);
+    let dash = smoothstep(0.0, av, s) * (1.0 - smoothstep(dash_length - av, dash_length + av, s));
+    return max(max(left, right), centre * dash);
+}
+"#,
+    },
+    Helper {
+        name: "rf_rut_profile",
+        deps: &[],
+        code: r#"// Height across a lane worn by two wheel tracks: 0 on the crown, -depth in a rut.
+fn rf_rut_profile(uv: vec2<f32>, road_width: f32, track_width: f32, rut_width: f32, depth: f32) -> f32 {
+    let lane = max(0.5 * road_width, 1e-3);
+    let x = uv.x * road_width;
+    let lx = x - lane * floor(x / lane);
+    let c = 0.5 * lane;
+    let hw = max(0.5 * rut_width, 1e-3);
+    let d1 = (lx - (c - 0.5 * track_width)) / hw;
+    let d2 = (lx - (c + 0.5 * track_width)) / hw;
+    let r1 = max(0.0, 1.0 - d1 * d1);
+    let r2 = max(0.0, 1.0 - d2 * d2);
+    return -depth * max(r1 * r1, r2 * r2);
+}
+"#,
+    },
+    Helper {
+        name: "rf_safe_normalize",
+        deps: &[],
+        code: r#"// Unit vector, or +z for a zero vector.
+fn rf_safe_normalize(v: vec3<f32>) -> vec3<f32> {
+    let l = length(v);
+    return select(vec3<f32>(0.0, 0.0, 1.0), v / max(l, 1e-12), l > 1e-12);
+}
+"#,
+    },
+    Helper {
+        name: "rf_height_to_normal",
+        deps: &[],
+        code: r#"// Tangent-space normal of a height field h(uv) from screen-space derivatives.
+fn rf_height_to_normal(h: f32, uv: vec2<f32>, strength: f32) -> vec3<f32> {
+    let dhdx = dpdx(h);
+    let dhdy = dpdy(h);
+    let duvdx = dpdx(uv);
+    let duvdy = dpdy(uv);
+    let det = duvdx.x * duvdy.y - duvdx.y * duvdy.x;
+    let g = vec2<f32>(dhdx * duvdy.y - dhdy * duvdx.y, duvdx.x * dhdy - duvdy.x * dhdx) / select(1.0, det, abs(det) > 1e-20);
+    let grad = select(vec2<f32>(0.0), g, abs(det) > 1e-20);
+    return normalize(vec3<f32>(-strength * grad.x, -strength * grad.y, 1.0));
+}
+"#,
+    },
+    Helper {
+        name: "rf_normal_blend_udn",
+        deps: &["rf_safe_normalize"],
+        code: r#"// UDN blend of two tangent-space normals.
+fn rf_normal_blend_udn(base: vec3<f32>, detail: vec3<f32>) -> vec3<f32> {
+    return rf_safe_normalize(vec3<f32>(base.xy + detail.xy, base.z));
+}
+"#,
+    },
+    Helper {
+        name: "rf_normal_strength",
+        deps: &["rf_safe_normalize"],
+        code: r#"// Scales a tangent-space normal's deviation from flat.
+fn rf_normal_strength(n: vec3<f32>, strength: f32) -> vec3<f32> {
+    return rf_safe_normalize(vec3<f32>(n.xy * strength, n.z));
+}
+"#,
+    },
+    Helper {
+        name: "rf_wet",
+        deps: &[],
+        code: r#"struct RfWet {
+    albedo: vec3<f32>,
+    roughness: f32,
+}
+"#,
+    },
+    Helper {
+        name: "rf_wet_darken_gloss",
+        deps: &["rf_wet"],
+        code: r#"// Wet darkening and gloss: albedo *= lerp(1, 0.3, wet); smoothness = min(1, smoothness * lerp(1, 2.5, wet)).
+fn rf_wet_darken_gloss(albedo: vec3<f32>, roughness: f32, wetness: f32) -> RfWet {
+    let w = saturate(wetness);
+    let smoothness = min(1.0, (1.0 - roughness) * mix(1.0, 2.5, w));
+    return RfWet(albedo * mix(1.0, 0.3, w), 1.0 - smoothness);
+}
+"#,
+    },
+    Helper {
+        name: "rf_wet_porous",
+        deps: &["rf_wet"],
+        code: r#"// Lagarde's porous wet surface.
+fn rf_wet_porous(albedo: vec3<f32>, roughness: f32, metallic: f32, wetness: f32) -> RfWet {
+    let w = saturate(wetness);
+    let gloss = 1.0 - roughness;
+    let porosity = saturate(((1.0 - gloss) - 0.5) / 0.4);
+    let factor = mix(1.0, 0.2, (1.0 - metallic) * porosity);
+    let wet_gloss = mix(1.0, gloss, mix(1.0, factor, 0.5 * w));
+    return RfWet(albedo * mix(1.0, factor, w), 1.0 - wet_gloss);
+}
+"#,
+    },
+    Helper {
+        name: "rf_puddle_mask",
+        deps: &[],
+        code: r#"struct RfPuddle {
+    mask: f32,
+    depth: f32,
+}
+
+// Puddles where the water level rises above the blended ground (puddle map: 1 low; height: negative low).
+fn rf_puddle_mask(puddle_map: f32, height: f32, water_level: f32, height_weight: f32, softness: f32) -> RfPuddle {
+    let ground = mix(1.0 - puddle_map, saturate(1.0 + height), saturate(height_weight));
+    let depth = max(0.0, water_level - ground);
+    return RfPuddle(saturate(depth / max(softness, 1e-4)), depth);
+}
+"#,
+    },
+    Helper {
+        name: "rf_puddle_surface",
+        deps: &["rf_safe_normalize"],
+        code: r#"struct RfPuddleSurface {
+    albedo: vec3<f32>,
+    roughness: f32,
+    normal: vec3<f32>,
+}
+
+// Standing water over a surface.
+fn rf_puddle_surface(albedo: vec3<f32>, roughness: f32, normal: vec3<f32>, puddle: f32, water_normal: vec3<f32>, water_roughness: f32) -> RfPuddleSurface {
+    let p = saturate(puddle);
+    return RfPuddleSurface(mix(albedo, 0.8 * albedo, p), mix(roughness, water_roughness, p), rf_safe_normalize(mix(normal, water_normal, p)));
+}
+"#,
+    },
+    Helper {
+        name: "rf_fresnel_schlick",
+        deps: &[],
+        code: r#"// Schlick's Fresnel approximation.
+fn rf_fresnel_schlick(f0: f32, n: vec3<f32>, v: vec3<f32>) -> f32 {
+    let c = saturate(dot(n, v));
+    return f0 + (1.0 - f0) * pow(1.0 - c, 5.0);
+}
+"#,
+    },
+];
+
+pub fn get(name: &str) -> Option<&'static Helper> {
+    HELPERS.iter().find(|h| h.name == name)
+}
+
+/// The helpers needed for `used` and everything they depend on, in
+/// [`HELPERS`] order.
+pub fn closure(used: &std::collections::BTreeSet<&'static str>) -> Vec<&'static Helper> {
+    let mut need: std::collections::BTreeSet<&'static str> = std::collections::BTreeSet::new();
+    let mut todo: Vec<&'static str> = used.iter().copied().collect();
+    while let Some(n) = todo.pop() {
+        if need.insert(n) {
+            if let Some(h) = get(n) {
+                todo.extend(h.deps.iter().copied());
+            }
+        }
+    }
+    HELPERS.iter().filter(|h| need.contains(h.name)).collect()
+}
