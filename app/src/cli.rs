@@ -5,7 +5,7 @@ use clap::{Parser, Subcommand, ValueEnum};
 use rainforge_codegen::{CompileError, Target};
 use rainforge_graph::{Graph, NodeId};
 use std::ffi::OsString;
-use std::io::Write as _;
+use std::io::Write;
 use std::path::{Path, PathBuf};
 
 /// A failed command: what to print, and the exit code.
@@ -34,12 +34,19 @@ impl Failure {
         }
     }
 
-    pub fn report(&self) {
+    pub fn report(&self, io: &mut Io) {
         match self {
             Failure::Invalid => {}
-            Failure::Usage(m) => eprintln!("error: {m}"),
+            Failure::Usage(m) => {
+                let _ = writeln!(io.err, "error: {m}");
+            }
             Failure::Clap(e) => {
-                let _ = e.print();
+                let text = e.render().to_string();
+                if e.use_stderr() {
+                    let _ = write!(io.err, "{text}");
+                } else {
+                    let _ = write!(io.out, "{text}");
+                }
             }
         }
     }
@@ -113,7 +120,25 @@ impl From<TargetArg> for Target {
     }
 }
 
-pub fn run(args: impl IntoIterator<Item = OsString>) -> Result<(), Failure> {
+/// Standard output and error of a command run.
+pub struct Io<'a> {
+    pub out: &'a mut dyn Write,
+    pub err: &'a mut dyn Write,
+}
+
+/// Runs the command line `args` (program name first) and returns the exit
+/// code: 0 ok, 1 invalid input, 2 usage or I/O.
+pub fn run(args: impl IntoIterator<Item = OsString>, io: &mut Io) -> u8 {
+    match dispatch(args, io) {
+        Ok(()) => 0,
+        Err(e) => {
+            e.report(io);
+            e.code()
+        }
+    }
+}
+
+fn dispatch(args: impl IntoIterator<Item = OsString>, io: &mut Io) -> Result<(), Failure> {
     let cli = Cli::try_parse_from(args).map_err(Failure::Clap)?;
     match cli.command {
         Command::Compile {
@@ -123,23 +148,25 @@ pub fn run(args: impl IntoIterator<Item = OsString>) -> Result<(), Failure> {
             interface,
             stats,
         } => compile(
+            io,
             &file,
             output.as_deref(),
             target.into(),
             interface.as_deref(),
             stats,
         ),
-        Command::Validate { files } => validate(&files),
-        Command::Nodes { query } => nodes(&query.join(" ")),
+        Command::Validate { files } => validate(io, &files),
+        Command::Nodes { query } => nodes(io, &query.join(" ")),
     }
 }
 
 /// Reads and parses a graph file; syntax errors are printed with line and
 /// column.
-fn load(path: &Path) -> Result<Graph, Failure> {
+fn load(io: &mut Io, path: &Path) -> Result<Graph, Failure> {
     let text = std::fs::read_to_string(path).map_err(|e| io_error("cannot read", path, e))?;
     Graph::from_ron(&text).map_err(|e| {
-        eprintln!(
+        let _ = writeln!(
+            io.err,
             "{}:{}:{}: error: {}",
             path.display(),
             e.line,
@@ -158,19 +185,25 @@ fn node_label(graph: &Graph, id: NodeId) -> String {
 }
 
 /// Prints a compile error naming the file, nodes and port.
-fn report_compile_error(path: &Path, graph: &Graph, e: &CompileError) {
+fn report_compile_error(io: &mut Io, path: &Path, graph: &Graph, e: &CompileError) {
     let file = path.display();
     match e {
         CompileError::Graph(errors) => {
             for err in errors {
-                eprintln!("{file}: error: {err}");
+                let _ = writeln!(io.err, "{file}: error: {err}");
                 let nodes = err.nodes();
-                if !nodes.is_empty() {
-                    let labels: Vec<String> = nodes.iter().map(|n| node_label(graph, *n)).collect();
-                    match err.port() {
-                        Some(port) => eprintln!("  --> {}, port {port:?}", labels.join(", ")),
-                        None => eprintln!("  --> {}", labels.join(", ")),
+                let labels: Vec<String> = nodes.iter().map(|n| node_label(graph, *n)).collect();
+                match (err.port(), labels.split_first()) {
+                    (Some(port), Some((first, rest))) => {
+                        let _ = writeln!(io.err, "  --> {first}, port {port:?}");
+                        if !rest.is_empty() {
+                            let _ = writeln!(io.err, "  --> {}", rest.join(", "));
+                        }
                     }
+                    (None, Some(_)) => {
+                        let _ = writeln!(io.err, "  --> {}", labels.join(", "));
+                    }
+                    _ => {}
                 }
             }
         }
@@ -179,26 +212,33 @@ fn report_compile_error(path: &Path, graph: &Graph, e: &CompileError) {
             message,
             rendered,
         } => {
-            eprintln!("{file}: error: the generated shader is invalid: {message}");
+            let _ = writeln!(
+                io.err,
+                "{file}: error: the generated shader is invalid: {message}"
+            );
             if !nodes.is_empty() {
                 let labels: Vec<String> = nodes.iter().map(|n| node_label(graph, *n)).collect();
-                eprintln!("  --> {}", labels.join(", "));
+                let _ = writeln!(io.err, "  --> {}", labels.join(", "));
             }
-            eprintln!("{rendered}");
+            let _ = writeln!(io.err, "{rendered}");
         }
-        CompileError::Backend { .. } => eprintln!("{file}: error: {e}"),
+        CompileError::Backend { .. } => drop(writeln!(io.err, "{file}: error: {e}")),
     }
 }
 
-fn compile_file(path: &Path) -> Result<(Graph, rainforge_codegen::CompiledShader), Failure> {
-    let graph = load(path)?;
+fn compile_file(
+    io: &mut Io,
+    path: &Path,
+) -> Result<(Graph, rainforge_codegen::CompiledShader), Failure> {
+    let graph = load(io, path)?;
     let options = rainforge_codegen::Options {
-        source_name: Some(path.display().to_string()),
+        source_name: Some(format!("{} (generated WGSL)", path.display())),
     };
     match rainforge_codegen::compile_with(&graph, rainforge_graph::library(), &options) {
         Ok(c) => {
             for w in &c.warnings {
-                eprintln!(
+                let _ = writeln!(
+                    io.err,
                     "{}: warning: {w} (the output does not use this node)",
                     path.display()
                 );
@@ -206,13 +246,14 @@ fn compile_file(path: &Path) -> Result<(Graph, rainforge_codegen::CompiledShader
             Ok((graph, c))
         }
         Err(e) => {
-            report_compile_error(path, &graph, &e);
+            report_compile_error(io, path, &graph, &e);
             Err(Failure::Invalid)
         }
     }
 }
 
 fn compile(
+    io: &mut Io,
     path: &Path,
     output: Option<&Path>,
     target: Target,
@@ -224,15 +265,16 @@ fn compile(
             "SPIR-V is binary: name an output file with -o".into(),
         ));
     }
-    let (graph, compiled) = compile_file(path)?;
+    let (graph, compiled) = compile_file(io, path)?;
     let bytes = compiled.emit(target).map_err(|e| {
-        report_compile_error(path, &graph, &e);
+        report_compile_error(io, path, &graph, &e);
         Failure::Invalid
     })?;
     if stats {
         let s = &compiled.stats;
         let t = &compiled.timings;
-        eprintln!(
+        let _ = writeln!(
+            io.err,
             "{}: {} nodes, {} values, {} naga expressions, {} texture samples, {} lines; passes {:.3} ms, naga parse {:.3} ms, validate {:.3} ms",
             path.display(),
             s.nodes,
@@ -252,29 +294,29 @@ fn compile(
     match output {
         Some(out) => write_atomic(out, &bytes).map_err(|e| io_error("cannot write", out, e))?,
         None => {
-            let mut stdout = std::io::stdout().lock();
-            stdout
+            io.out
                 .write_all(&bytes)
-                .and_then(|_| stdout.flush())
+                .and_then(|_| io.out.flush())
                 .map_err(|e| Failure::Usage(format!("cannot write to standard output: {e}")))?;
         }
     }
     Ok(())
 }
 
-fn validate(files: &[PathBuf]) -> Result<(), Failure> {
+fn validate(io: &mut Io, files: &[PathBuf]) -> Result<(), Failure> {
     let (mut invalid, mut unreadable) = (0, 0);
     for f in files {
-        match compile_file(f) {
-            Ok((_, c)) => eprintln!(
+        match compile_file(io, f) {
+            Ok((_, c)) => drop(writeln!(
+                io.out,
                 "{}: ok ({} nodes, {} naga expressions)",
                 f.display(),
                 c.stats.nodes,
                 c.stats.naga_expressions
-            ),
+            )),
             Err(Failure::Invalid) => invalid += 1,
             Err(e) => {
-                e.report();
+                e.report(io);
                 unreadable += 1;
             }
         }
@@ -285,14 +327,14 @@ fn validate(files: &[PathBuf]) -> Result<(), Failure> {
             files.len()
         )))
     } else if invalid > 0 {
-        eprintln!("{invalid} of {} files are invalid", files.len());
+        let _ = writeln!(io.err, "{invalid} of {} files are invalid", files.len());
         Err(Failure::Invalid)
     } else {
         Ok(())
     }
 }
 
-fn nodes(query: &str) -> Result<(), Failure> {
+fn nodes(io: &mut Io, query: &str) -> Result<(), Failure> {
     use rainforge_graph::library::{OutputType, PortType};
     let lib = rainforge_graph::library();
     let mut out = String::new();
@@ -342,8 +384,7 @@ fn nodes(query: &str) -> Result<(), Failure> {
         }
     }
     out.push_str("\nT: the node's generic type, the widest of its generic inputs (f32 splats to vectors, vectors truncate to narrower ones).\n");
-    let mut stdout = std::io::stdout().lock();
-    stdout
+    io.out
         .write_all(out.trim_start().as_bytes())
         .map_err(|e| Failure::Usage(format!("cannot write to standard output: {e}")))
 }

@@ -1,18 +1,16 @@
-//! The `rainforge` command. Thin glue over the crates: parse arguments, read
-//! files, call the library, report. Exit codes are decided here only:
-//! 0 ok, 1 the input is invalid, 2 usage or I/O.
-
-mod cli;
-mod fsutil;
+//! The `rainforge` command. Thin glue over the crates; exit codes are decided
+//! in `cli::run` only: 0 ok, 1 the input is invalid, 2 usage or I/O.
 
 use std::process::ExitCode;
 
 fn main() -> ExitCode {
-    match cli::run(std::env::args_os()) {
-        Ok(()) => ExitCode::SUCCESS,
-        Err(e) => {
-            e.report();
-            ExitCode::from(e.code())
-        }
-    }
+    let (mut out, mut err) = (std::io::stdout().lock(), std::io::stderr().lock());
+    let code = rainforge::cli::run(
+        std::env::args_os(),
+        &mut rainforge::cli::Io {
+            out: &mut out,
+            err: &mut err,
+        },
+    );
+    ExitCode::from(code)
 }

@@ -39,6 +39,9 @@ pub fn literal(v: &Value) -> String {
         if !s.contains(['.', 'e']) {
             s.push_str(".0");
         }
+        // concrete f32 ('f' suffix): naga cannot give every built-in of
+        // abstract-float constants a concrete type
+        s.push('f');
         if x < 0.0 { format!("({s})") } else { s }
     }
     let c = v.components();
@@ -53,6 +56,15 @@ pub fn literal(v: &Value) -> String {
             }
         }
     }
+}
+
+/// Whether a generic input of `kind` accepts an f32 as it is, whatever the
+/// node's type (WGSL's scalar-vector arithmetic and `mix(v, v, f32)`).
+pub fn takes_scalar(kind: &str, input: &str) -> bool {
+    matches!(
+        (kind, input),
+        ("math.add" | "math.sub" | "math.mul" | "math.div", _) | ("math.lerp", "t")
+    )
 }
 
 /// Converts an atom of type `from` for a port of type `to` (the types are
@@ -177,7 +189,7 @@ pub fn emit(def: &NodeDef, node: &Node, t: ValueType, a: &[String]) -> Option<No
         "math.lerp" => single(def, format!("mix({}, {}, {})", a[0], a[1], a[2])),
         "math.clamp" => single(def, format!("clamp({}, {}, {})", a[0], a[1], a[2])),
         "math.saturate" => single(def, format!("saturate({})", a[0])),
-        "math.one_minus" => single(def, format!("1.0 - {}", a[0])),
+        "math.one_minus" => single(def, format!("1.0f - {}", a[0])),
         "math.abs" => single(def, format!("abs({})", a[0])),
         "math.negate" => single(def, format!("-{}", a[0])),
         "math.floor" => single(def, format!("floor({})", a[0])),
@@ -272,12 +284,15 @@ mod tests {
 
     #[test]
     fn literals_are_valid_wgsl_atoms() {
-        assert_eq!(literal(&Value::F32(1.0)), "1.0");
-        assert_eq!(literal(&Value::F32(-0.5)), "(-0.5)");
-        assert_eq!(literal(&Value::F32(-0.0)), "0.0");
-        assert_eq!(literal(&Value::F32(1e-7)), "1e-7");
-        assert_eq!(literal(&Value::Vec3([0.5; 3])), "vec3<f32>(0.5)");
-        assert_eq!(literal(&Value::Vec2([1.0, -2.0])), "vec2<f32>(1.0, (-2.0))");
+        assert_eq!(literal(&Value::F32(1.0)), "1.0f");
+        assert_eq!(literal(&Value::F32(-0.5)), "(-0.5f)");
+        assert_eq!(literal(&Value::F32(-0.0)), "0.0f");
+        assert_eq!(literal(&Value::F32(1e-7)), "1e-7f");
+        assert_eq!(literal(&Value::Vec3([0.5; 3])), "vec3<f32>(0.5f)");
+        assert_eq!(
+            literal(&Value::Vec2([1.0, -2.0])),
+            "vec2<f32>(1.0f, (-2.0f))"
+        );
     }
 
     #[test]

@@ -147,7 +147,7 @@ fn rf_cellular(p: vec2<f32>, jitter: f32, seed: u32) -> RfCellular {
         deps: &[],
         code: r#"// Paint mask of a two-lane road: edge lines and a dashed centre line.
 fn rf_lane_markings(uv: vec2<f32>, road_width: f32, line_width: f32, edge_inset: f32, dash_length: f32, gap_length: f32) -> f32 {
-    let x = uv.x * road_width;
+    let x = uv.x;
     let hw = 0.5 * line_width;
     let aa = max(fwidth(x), 1e-4);
     let left = 1.0 - smoothstep(hw - aa, hw + aa, abs(x - edge_inset - hw));
@@ -167,8 +167,7 @@ fn rf_lane_markings(uv: vec2<f32>, road_width: f32, line_width: f32, edge_inset:
         code: r#"// Height across a lane worn by two wheel tracks: 0 on the crown, -depth in a rut.
 fn rf_rut_profile(uv: vec2<f32>, road_width: f32, track_width: f32, rut_width: f32, depth: f32) -> f32 {
     let lane = max(0.5 * road_width, 1e-3);
-    let x = uv.x * road_width;
-    let lx = x - lane * floor(x / lane);
+    let lx = uv.x - lane * floor(uv.x / lane);
     let c = 0.5 * lane;
     let hw = max(0.5 * rut_width, 1e-3);
     let d1 = (lx - (c - 0.5 * track_width)) / hw;

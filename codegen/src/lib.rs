@@ -479,6 +479,14 @@ fn generate(graph: &Graph, lib: &Library, analysis: &rainforge_graph::Analysis) 
                     PortType::Generic => t,
                 };
                 match incoming.get(&(id, input.name)) {
+                    // WGSL mixes scalars and vectors in arithmetic and in
+                    // mix()'s blend factor: no splat needed there
+                    Some(&(from, port))
+                        if atoms[&(from, port)].1 == ValueType::F32
+                            && emit::takes_scalar(def.kind, input.name) =>
+                    {
+                        atoms[&(from, port)].0.clone()
+                    }
                     Some(&(from, port)) => {
                         let (atom, ty) = &atoms[&(from, port)];
                         emit::convert(atom, *ty, to)

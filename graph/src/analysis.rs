@@ -79,7 +79,7 @@ pub enum GraphError {
         crate::library::MATERIAL_OUTPUT
     )]
     MissingOutput,
-    #[error("the graph has {} output nodes ({}); it needs exactly one", nodes.len(), list(nodes))]
+    #[error("the graph has {} output nodes ({}); it needs exactly one", nodes.len(), nodes.iter().map(|n| n.to_string()).collect::<Vec<_>>().join(", "))]
     MultipleOutputs { nodes: Vec<NodeId> },
     #[error("node {node}: setting {setting:?}: {message}")]
     BadSetting {

@@ -216,7 +216,7 @@ impl Graph {
     /// Writes the graph as pretty RON. The output is deterministic.
     pub fn to_ron(&self) -> String {
         let config = ron::ser::PrettyConfig::new()
-            .depth_limit(4)
+            .depth_limit(2)
             .struct_names(false)
             .separate_tuple_members(false)
             .indentor("    ".to_string());

@@ -499,3 +499,133 @@ mod tests {
         assert!(!h.can_undo());
     }
 }
+
+#[cfg(test)]
+mod properties {
+    use super::*;
+    use crate::document::Parameter;
+    use crate::types::ValueType;
+    use proptest::prelude::*;
+
+    fn base() -> Graph {
+        Graph::from_ron(
+            r#"(
+            format_version: 1,
+            parameters: [(name: "k", ty: F32, default: F32(0.5))],
+            nodes: [
+                (id: 1, kind: "input.uv"),
+                (id: 2, kind: "noise.value", inputs: {"scale": F32(3.0)}),
+                (id: 3, kind: "math.mul"),
+                (id: 4, kind: "output.material"),
+            ],
+            links: [
+                (from: (node: 1, port: "uv"), to: (node: 2, port: "uv")),
+                (from: (node: 2, port: "value"), to: (node: 3, port: "a")),
+                (from: (node: 3, port: "out"), to: (node: 4, port: "roughness")),
+            ],
+            layout: {1: (x: 0.0, y: 0.0), 4: (x: 300.0, y: 0.0)},
+        )"#,
+        )
+        .expect("base graph parses")
+    }
+
+    const KINDS: &[&str] = &[
+        "math.add",
+        "input.uv",
+        "noise.fbm",
+        "wet.darken_gloss",
+        "output.material",
+    ];
+    const PORTS: &[&str] = &["a", "b", "uv", "out", "value", "albedo", "roughness", "x"];
+
+    /// Random edits; ids in 1..8 so many refer to existing nodes and some
+    /// fail (which must change nothing).
+    fn edit() -> impl Strategy<Value = Edit> {
+        let id = (1u32..8).prop_map(NodeId);
+        let port = proptest::sample::select(PORTS).prop_map(|p| p.to_string());
+        prop_oneof![
+            (id.clone(), proptest::sample::select(KINDS), any::<bool>()).prop_map(
+                |(id, k, placed)| Edit::AddNode {
+                    node: Node::new(id, k),
+                    layout: placed.then(|| NodeLayout::at(id.0 as f32, 1.0)),
+                }
+            ),
+            id.clone().prop_map(Edit::RemoveNode),
+            (id.clone(), port.clone(), id.clone(), port.clone()).prop_map(|(a, pa, b, pb)| {
+                Edit::Connect(Link::new(PortRef::new(a, pa), PortRef::new(b, pb)))
+            }),
+            (id.clone(), port.clone()).prop_map(|(n, p)| Edit::Disconnect(PortRef::new(n, p))),
+            (id.clone(), port.clone(), proptest::option::of(-5.0f32..5.0)).prop_map(
+                |(node, port, v)| Edit::SetLiteral {
+                    node,
+                    port,
+                    value: v.map(Value::F32),
+                }
+            ),
+            (id.clone(), proptest::option::of(0i64..100)).prop_map(|(node, s)| Edit::SetSetting {
+                node,
+                name: "seed".into(),
+                value: s.map(Setting::Int),
+            }),
+            (id.clone(), -100.0f32..100.0, -100.0f32..100.0).prop_map(|(node, x, y)| Edit::Move {
+                node,
+                x,
+                y
+            }),
+            proptest::sample::select(&["k", "m", "n"][..]).prop_map(|n| Edit::AddParameter(
+                Parameter {
+                    name: n.into(),
+                    ty: ValueType::F32,
+                    default: Value::F32(1.0),
+                    range: None,
+                    doc: String::new(),
+                }
+            )),
+            proptest::sample::select(&["k", "m"][..]).prop_map(|n| Edit::RemoveParameter(n.into())),
+            (
+                proptest::sample::select(&["k", "m"][..]),
+                proptest::sample::select(&["k", "m", "z"][..])
+            )
+                .prop_map(|(from, to)| Edit::UpdateParameter {
+                    name: from.into(),
+                    parameter: Parameter {
+                        name: to.into(),
+                        ty: ValueType::Vec2,
+                        default: Value::Vec2([0.0, 1.0]),
+                        range: Some((0.0, 1.0)),
+                        doc: "changed".into(),
+                    },
+                }),
+        ]
+    }
+
+    proptest! {
+        #![proptest_config(ProptestConfig::with_cases(2000))]
+
+        /// Any edit sequence, then undo all: the original document, exactly.
+        /// Then redo all: the edited document, exactly.
+        #[test]
+        fn undo_all_restores_and_redo_all_replays(edits in proptest::collection::vec(edit(), 0..40), groups in proptest::collection::vec(any::<bool>(), 40)) {
+            let original = base();
+            let mut g = original.clone();
+            let mut h = History::new();
+            let mut grouped = false;
+            for (e, open) in edits.into_iter().zip(groups) {
+                if open != grouped {
+                    if open { h.begin_group() } else { h.end_group() }
+                    grouped = open;
+                }
+                let before = g.clone();
+                if h.apply(&mut g, e).is_err() {
+                    prop_assert_eq!(&g, &before, "a failed edit changed the document");
+                }
+            }
+            h.end_group();
+            let edited = g.clone();
+            while h.undo(&mut g) {}
+            prop_assert_eq!(&g, &original);
+            while h.redo(&mut g) {}
+            prop_assert_eq!(&g, &edited);
+        }
+    }
+}

@@ -328,7 +328,7 @@ fn definitions() -> Vec<NodeDef> {
     use Category::*;
     let mut d = vec![
         // ---- inputs ---------------------------------------------------------
-        node("input.uv", "UV", Input, "Surface texture coordinates. On the road, u runs across the road (0 at the left kerb, 1 at the right) and v along it, in metres.")
+        node("input.uv", "UV", Input, "Surface texture coordinates. On the road both are in metres: u across the road from the left kerb (0 to the road width), v along it.")
             .o("uv", OV2, "Texture coordinates.").0,
         node("input.world_position", "World position", Input, "Position of the shaded point in world space, metres (y up).")
             .o("position", OV3, "World-space position.").0,
@@ -450,8 +450,8 @@ fn definitions() -> Vec<NodeDef> {
             .o("cell", OF, "A random value in [0, 1] per nearest cell.")
             .seed().0,
         // ---- road -----------------------------------------------------------
-        node("road.lane_markings", "Lane markings", Road, "Paint mask of a two-lane road: solid edge lines and a dashed centre line. u across the road in [0, 1], v along it in metres.")
-            .i("uv", V2, v2(0.0, 0.0), "Road coordinates (u across, v along in metres).")
+        node("road.lane_markings", "Lane markings", Road, "Paint mask of a two-lane road: solid edge lines and a dashed centre line. uv in metres: u across the road from the left kerb, v along it.")
+            .i("uv", V2, v2(0.0, 0.0), "Road coordinates in metres (u across from the left kerb, v along).")
             .r("road_width", F, f(7.0), (2.0, 30.0), "Width of the road, metres.")
             .r("line_width", F, f(0.15), (0.05, 0.5), "Width of a painted line, metres.")
             .r("edge_inset", F, f(0.3), (0.0, 2.0), "Distance of the edge lines from the kerb, metres.")
@@ -459,7 +459,7 @@ fn definitions() -> Vec<NodeDef> {
             .r("gap_length", F, f(9.0), (0.0, 30.0), "Gap between dashes, metres.")
             .o("mask", OF, "1 on paint, 0 on asphalt, anti-aliased.").0,
         node("road.rut_profile", "Rut profile", Road, "Height across a lane worn by wheel tracks: two ruts per lane, 0 on the crown, -depth at the bottom of a rut. Water gathers in the ruts first.")
-            .i("uv", V2, v2(0.0, 0.0), "Road coordinates (u across, v along in metres).")
+            .i("uv", V2, v2(0.0, 0.0), "Road coordinates in metres (u across from the left kerb, v along).")
             .r("road_width", F, f(7.0), (2.0, 30.0), "Width of the road, metres.")
             .r("track_width", F, f(1.8), (1.0, 2.5), "Distance between the two wheel tracks of a lane, metres.")
             .r("rut_width", F, f(0.6), (0.1, 1.5), "Width of one rut, metres.")

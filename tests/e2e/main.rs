@@ -1,1 +1,35 @@
+//! End-to-end tests across the crates. One test binary (each links the whole
+//! stack), with a module per area.
 
+mod cli;
+mod determinism;
+mod golden;
+mod random_graphs;
+
+use std::path::PathBuf;
+
+/// The repository root.
+pub fn root() -> PathBuf {
+    PathBuf::from(env!("CARGO_MANIFEST_DIR"))
+        .parent()
+        .expect("tests/ sits in the repository")
+        .to_path_buf()
+}
+
+/// The example graphs shipped in `examples/`, sorted by name.
+pub fn examples() -> Vec<(String, rainforge_graph::Graph)> {
+    let mut v: Vec<_> = std::fs::read_dir(root().join("examples"))
+        .expect("examples/ exists")
+        .map(|e| e.expect("readable entry").path())
+        .filter(|p| p.extension().is_some_and(|x| x == "ron"))
+        .map(|p| {
+            let text = std::fs::read_to_string(&p).expect("readable example");
+            let name = p.file_stem().unwrap().to_string_lossy().to_string();
+            let graph = rainforge_graph::Graph::from_ron(&text)
+                .unwrap_or_else(|e| panic!("{}: {e}", p.display()));
+            (name, graph)
+        })
+        .collect();
+    v.sort_by(|a, b| a.0.cmp(&b.0));
+    v
+}

@@ -1,0 +1,7 @@
+//! The `rainforge` command as a library, so the end-to-end tests run the
+//! exact code the binary runs.
+
+pub mod cli;
+mod fsutil;
+
+pub use fsutil::write_atomic;
