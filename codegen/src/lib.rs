@@ -316,6 +316,19 @@ pub fn compile_with(
     })
 }
 
+/// Our passes alone (analysis through emission), without naga; for
+/// benchmarks that split the cost. The text it returns is unvalidated.
+#[doc(hidden)]
+pub fn passes_only(graph: &Graph) -> Result<String, CompileError> {
+    let lib = rainforge_graph::library();
+    let analysis = rainforge_graph::analyze(graph, lib);
+    let blocking: Vec<GraphError> = analysis.blocking_errors().into_iter().cloned().collect();
+    if !blocking.is_empty() {
+        return Err(CompileError::Graph(blocking));
+    }
+    Ok(generate(graph, lib, &analysis).wgsl)
+}
+
 fn source_path(options: &Options) -> String {
     options
         .source_name
@@ -458,6 +471,13 @@ fn generate(graph: &Graph, lib: &Library, analysis: &rainforge_graph::Analysis) 
         fields,
     });
 
+    let index: HashMap<NodeId, usize> = graph
+        .nodes
+        .iter()
+        .enumerate()
+        .map(|(i, n)| (n.id, i))
+        .collect();
+
     // ---- values, in structural order, sharing identical ones
     let mut body = String::new();
     let mut spans: Vec<(Range<usize>, Vec<NodeId>)> = Vec::new();
@@ -467,7 +487,7 @@ fn generate(graph: &Graph, lib: &Library, analysis: &rainforge_graph::Analysis) 
     let mut textures: BTreeSet<String> = BTreeSet::new();
     let mut values = 0usize;
     for &id in &analysis.order {
-        let node = graph.node(id).expect("ordered nodes exist");
+        let node = &graph.nodes[index[&id]];
         let def = lib.get(&node.kind).expect("analysed kinds exist");
         let t = analysis.generic.get(&id).copied().unwrap_or(ValueType::F32);
         let args: Vec<String> = def

@@ -301,9 +301,10 @@ pub fn analyze(graph: &Graph, lib: &Library) -> Analysis {
 
     // ---- nodes
     let mut defs: BTreeMap<NodeId, &NodeDef> = BTreeMap::new();
+    let mut index: HashMap<NodeId, usize> = HashMap::new();
     let mut ids = HashSet::new();
     let mut outputs = Vec::new();
-    for n in &graph.nodes {
+    for (i, n) in graph.nodes.iter().enumerate() {
         if !ids.insert(n.id) {
             errors.push(GraphError::DuplicateId { id: n.id });
             continue;
@@ -396,6 +397,7 @@ pub fn analyze(graph: &Graph, lib: &Library) -> Analysis {
             }
         }
         defs.insert(n.id, def);
+        index.insert(n.id, i);
     }
     match outputs.len() {
         0 => errors.push(GraphError::MissingOutput),
@@ -533,7 +535,7 @@ pub fn analyze(graph: &Graph, lib: &Library) -> Analysis {
             if in_cycle.contains(&id) {
                 continue;
             }
-            let node = graph.node(id).expect("typed nodes exist");
+            let node = &graph.nodes[index[&id]];
             let def = defs[&id];
             let inc = incoming.get(&id);
             let mut source_types: Vec<Option<ValueType>> = Vec::new();

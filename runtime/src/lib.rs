@@ -1,1 +1,103 @@
+//! The runtime side of the rainforge shader contract: the vertex stage that
+//! feeds a compiled material's fragment entry point.
+//!
+//! A material module (from `rainforge-codegen`) declares the contract types,
+//! including `VertexOutput`; [`VERTEX_STAGE`] is WGSL written against those
+//! types. [`link`] appends it to a material module and validates the pair as
+//! one naga module, so a vertex stage and a material that link here agree on
+//! every location and type.
 
+use rainforge_codegen::CompiledShader;
+
+/// Entry point name of the vertex stage.
+pub const VERTEX_ENTRY: &str = "vs_main";
+
+/// Byte stride of one vertex: position, normal, uv, tangent (all f32).
+pub const VERTEX_STRIDE: u64 = (3 + 3 + 2 + 4) * 4;
+
+/// The vertex stage: world-space vertices transformed by the frame's
+/// view-projection; normals and tangents pass through in world space.
+pub const VERTEX_STAGE: &str = r#"
+// ---- rainforge runtime: vertex stage -----------------------------------------
+struct VertexInput {
+    @location(0) position: vec3<f32>,
+    @location(1) normal: vec3<f32>,
+    @location(2) uv: vec2<f32>,
+    @location(3) tangent: vec4<f32>,
+}
+
+@vertex
+fn vs_main(vin: VertexInput) -> VertexOutput {
+    var out: VertexOutput;
+    out.clip_position = frame.view_proj * vec4<f32>(vin.position, 1.0);
+    out.world_position = vin.position;
+    out.uv = vin.uv;
+    out.normal = vin.normal;
+    out.tangent = vin.tangent;
+    return out;
+}
+"#;
+
+#[derive(Debug, thiserror::Error)]
+pub enum LinkError {
+    #[error("the vertex stage does not link with the material: {0}")]
+    Invalid(String),
+}
+
+/// A material module with the runtime's vertex stage appended, validated.
+#[derive(Debug, Clone)]
+pub struct LinkedShader {
+    pub wgsl: String,
+    pub vertex_entry: &'static str,
+    pub fragment_entry: String,
+}
+
+/// Appends the vertex stage to a compiled material and validates the whole
+/// module.
+pub fn link(material: &CompiledShader) -> Result<LinkedShader, LinkError> {
+    let mut wgsl = material.wgsl.clone();
+    wgsl.push_str(VERTEX_STAGE);
+    rainforge_codegen::validate_wgsl(&wgsl).map_err(LinkError::Invalid)?;
+    Ok(LinkedShader {
+        wgsl,
+        vertex_entry: VERTEX_ENTRY,
+        fragment_entry: material.interface.entry_point.clone(),
+    })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn vertex_stage_links_with_a_material() {
+        let graph = rainforge_graph::Graph::from_ron(
+            r#"(format_version: 1, nodes: [(id: 1, kind: "input.uv"), (id: 2, kind: "noise.value"), (id: 3, kind: "output.material")],
+               links: [(from: (node: 1, port: "uv"), to: (node: 2, port: "uv")), (from: (node: 2, port: "value"), to: (node: 3, port: "roughness"))])"#,
+        )
+        .unwrap();
+        let compiled = rainforge_codegen::compile(&graph).unwrap();
+        let linked = link(&compiled).unwrap();
+        let module = naga::front::wgsl::parse_str(&linked.wgsl).unwrap();
+        let stages: Vec<_> = module
+            .entry_points
+            .iter()
+            .map(|e| (e.name.as_str(), e.stage))
+            .collect();
+        assert!(stages.contains(&(VERTEX_ENTRY, naga::ShaderStage::Vertex)));
+        assert!(stages.contains(&("fs_material", naga::ShaderStage::Fragment)));
+    }
+
+    #[test]
+    fn a_mismatched_vertex_stage_is_refused() {
+        let graph = rainforge_graph::Graph::from_ron(
+            r#"(format_version: 1, nodes: [(id: 1, kind: "output.material")])"#,
+        )
+        .unwrap();
+        let compiled = rainforge_codegen::compile(&graph).unwrap();
+        let mut broken = compiled.clone();
+        // a contract whose VertexOutput lacks the uv field the vertex stage writes
+        broken.wgsl = broken.wgsl.replace("    @location(1) uv: vec2<f32>,\n", "");
+        assert!(link(&broken).is_err());
+    }
+}
