@@ -1,0 +1,425 @@
+//! Bundles: what the runtime loads. A folder with
+//!
+//! - `preset.ron` — the preset (textures pointing into `textures/`);
+//! - `shader.wgsl` — the compiled, naga-validated material;
+//! - `interface.ron` — uniform layout and texture bindings;
+//! - `textures/NAME.png` — the textures the shader samples;
+//! - `manifest.ron` — bundle version, tool version, and every file with its
+//!   size and SHA-256.
+//!
+//! Export writes everything into a temporary folder beside the target and
+//! renames it into place, so a failed export leaves nothing. Loading checks
+//! the manifest, every path (relative, inside the bundle, no links), size and
+//! hash, texture dimensions and the shader before it returns anything.
+
+use crate::preset::{Preset, PresetError, PresetKind, TOOL_VERSION, hex, is_safe_relative_path};
+use rainforge_codegen::Interface;
+use serde::{Deserialize, Serialize};
+use sha2::{Digest, Sha256};
+use std::collections::BTreeMap;
+use std::path::{Path, PathBuf};
+
+pub const BUNDLE_VERSION: u32 = 1;
+/// Largest file a bundle may hold, bytes.
+pub const MAX_FILE_BYTES: u64 = 256 << 20;
+/// Largest manifest, bytes.
+pub const MAX_MANIFEST_BYTES: u64 = 1 << 20;
+/// Largest texture side, pixels.
+pub const MAX_TEXTURE_SIDE: u32 = 8192;
+
+pub const MANIFEST: &str = "manifest.ron";
+pub const PRESET: &str = "preset.ron";
+pub const SHADER: &str = "shader.wgsl";
+pub const INTERFACE: &str = "interface.ron";
+
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct FileEntry {
+    pub path: String,
+    pub size: u64,
+    pub sha256: String,
+}
+
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Manifest {
+    pub bundle_version: u32,
+    pub tool_version: String,
+    pub preset_schema_version: u32,
+    pub contract_version: u32,
+    pub name: String,
+    pub files: Vec<FileEntry>,
+}
+
+#[derive(Debug, thiserror::Error)]
+pub enum BundleError {
+    #[error("{}: {error}", path.display())]
+    Io {
+        path: PathBuf,
+        error: std::io::Error,
+    },
+    #[error("{}: already exists (choose another folder, or replace it with --force)", .0.display())]
+    Exists(PathBuf),
+    #[error("{}: {message}", path.display())]
+    Invalid { path: PathBuf, message: String },
+    #[error("{}: {error}", path.display())]
+    Preset { path: PathBuf, error: PresetError },
+    #[error("{}: {message}", path.display())]
+    Compile { path: PathBuf, message: String },
+}
+
+impl BundleError {
+    /// Whether the error is about the environment (files that cannot be read
+    /// or written, a target in the way) rather than the content.
+    pub fn is_io(&self) -> bool {
+        matches!(self, BundleError::Io { .. } | BundleError::Exists(_))
+    }
+}
+
+fn io(path: &Path) -> impl FnOnce(std::io::Error) -> BundleError + '_ {
+    move |error| BundleError::Io {
+        path: path.to_path_buf(),
+        error,
+    }
+}
+
+fn invalid(path: &Path, message: impl Into<String>) -> BundleError {
+    BundleError::Invalid {
+        path: path.to_path_buf(),
+        message: message.into(),
+    }
+}
+
+fn sha256(bytes: &[u8]) -> String {
+    hex(&Sha256::digest(bytes))
+}
+
+/// Width and height of an image file, checked against the limits.
+fn texture_dimensions(path: &Path) -> Result<(u32, u32), BundleError> {
+    let reader = image::ImageReader::open(path)
+        .map_err(io(path))?
+        .with_guessed_format()
+        .map_err(io(path))?;
+    if reader.format() != Some(image::ImageFormat::Png) {
+        return Err(invalid(path, "not a PNG image (textures must be PNG)"));
+    }
+    let (w, h) = reader
+        .into_dimensions()
+        .map_err(|e| invalid(path, format!("unreadable PNG: {e}")))?;
+    if w == 0 || h == 0 || w > MAX_TEXTURE_SIDE || h > MAX_TEXTURE_SIDE {
+        return Err(invalid(
+            path,
+            format!("texture is {w}x{h}; each side must be 1 to {MAX_TEXTURE_SIDE} pixels"),
+        ));
+    }
+    Ok((w, h))
+}
+
+fn check_file_size(path: &Path, limit: u64) -> Result<u64, BundleError> {
+    let meta = std::fs::symlink_metadata(path).map_err(|e| {
+        if e.kind() == std::io::ErrorKind::NotFound {
+            invalid(path, "missing")
+        } else {
+            BundleError::Io {
+                path: path.to_path_buf(),
+                error: e,
+            }
+        }
+    })?;
+    if !meta.file_type().is_file() {
+        return Err(invalid(
+            path,
+            "not a regular file (links and folders are refused)",
+        ));
+    }
+    if meta.len() > limit {
+        return Err(invalid(
+            path,
+            format!("{} bytes, more than the limit of {limit}", meta.len()),
+        ));
+    }
+    Ok(meta.len())
+}
+
+/// Exports `preset` (whose textures are relative to `base_dir`) as a bundle
+/// folder `out`.
+pub fn export(
+    preset: &Preset,
+    base_dir: &Path,
+    out: &Path,
+    force: bool,
+) -> Result<Manifest, BundleError> {
+    let label = PathBuf::from(format!("preset {:?}", preset.name));
+    let problems = preset.check();
+    if !problems.is_empty() {
+        return Err(BundleError::Preset {
+            path: label,
+            error: PresetError::Invalid(problems),
+        });
+    }
+    if preset.kind != PresetKind::Material {
+        return Err(invalid(
+            &label,
+            format!(
+                "{:?} presets cannot be exported yet: only materials compile",
+                preset.kind
+            ),
+        ));
+    }
+    if out.exists() && !force {
+        return Err(BundleError::Exists(out.to_path_buf()));
+    }
+    let compiled = rainforge_codegen::compile(&preset.graph_with_values()).map_err(|e| {
+        BundleError::Compile {
+            path: label.clone(),
+            message: e.to_string(),
+        }
+    })?;
+
+    // textures: every binding the shader samples needs a file
+    let mut textures: Vec<(String, PathBuf)> = Vec::new();
+    for t in &compiled.interface.textures {
+        let rel = preset.textures.get(&t.name).ok_or_else(|| {
+            invalid(
+                &label,
+                format!(
+                    "the shader samples texture {:?} but the preset gives no file for it",
+                    t.name
+                ),
+            )
+        })?;
+        let src = base_dir.join(rel);
+        check_file_size(&src, MAX_FILE_BYTES)?;
+        texture_dimensions(&src)?;
+        textures.push((t.name.clone(), src));
+    }
+
+    let parent = match out.parent() {
+        Some(p) if !p.as_os_str().is_empty() => p.to_path_buf(),
+        _ => PathBuf::from("."),
+    };
+    let name = out
+        .file_name()
+        .ok_or_else(|| invalid(out, "names no folder"))?
+        .to_string_lossy()
+        .to_string();
+    let tmp = parent.join(format!(".{name}.tmp-{}", std::process::id()));
+    let result = (|| {
+        if tmp.exists() {
+            std::fs::remove_dir_all(&tmp).map_err(io(&tmp))?;
+        }
+        std::fs::create_dir(&tmp).map_err(io(&tmp))?;
+        let mut files = Vec::new();
+        let mut write = |rel: &str, bytes: &[u8]| -> Result<(), BundleError> {
+            let path = tmp.join(rel);
+            if let Some(dir) = path.parent() {
+                std::fs::create_dir_all(dir).map_err(io(dir))?;
+            }
+            std::fs::write(&path, bytes).map_err(io(&path))?;
+            files.push(FileEntry {
+                path: rel.into(),
+                size: bytes.len() as u64,
+                sha256: sha256(bytes),
+            });
+            Ok(())
+        };
+        let mut bundled = preset.clone();
+        bundled.textures = BTreeMap::new();
+        for (tex, src) in &textures {
+            let rel = format!("textures/{tex}.png");
+            let bytes = std::fs::read(src).map_err(io(src))?;
+            write(&rel, &bytes)?;
+            bundled.textures.insert(tex.clone(), rel);
+        }
+        write(PRESET, bundled.to_ron().as_bytes())?;
+        write(SHADER, compiled.wgsl.as_bytes())?;
+        write(INTERFACE, compiled.interface.to_ron().as_bytes())?;
+        files.sort_by(|a, b| a.path.cmp(&b.path));
+        let manifest = Manifest {
+            bundle_version: BUNDLE_VERSION,
+            tool_version: TOOL_VERSION.into(),
+            preset_schema_version: crate::preset::SCHEMA_VERSION,
+            contract_version: compiled.interface.contract_version,
+            name: preset.name.clone(),
+            files,
+        };
+        let text = ron::ser::to_string_pretty(
+            &manifest,
+            ron::ser::PrettyConfig::new().indentor("    ".to_string()),
+        )
+        .expect("a manifest always serialises");
+        std::fs::write(tmp.join(MANIFEST), text + "\n").map_err(io(&tmp))?;
+        // swap into place
+        if out.exists() {
+            let old = parent.join(format!(".{name}.old-{}", std::process::id()));
+            std::fs::rename(out, &old).map_err(io(out))?;
+            if let Err(e) = std::fs::rename(&tmp, out) {
+                let _ = std::fs::rename(&old, out);
+                return Err(BundleError::Io {
+                    path: out.to_path_buf(),
+                    error: e,
+                });
+            }
+            let _ = std::fs::remove_dir_all(&old);
+        } else {
+            std::fs::rename(&tmp, out).map_err(io(out))?;
+        }
+        Ok(manifest)
+    })();
+    if result.is_err() {
+        let _ = std::fs::remove_dir_all(&tmp);
+    }
+    result
+}
+
+/// A bundle that passed every check, loaded into memory.
+#[derive(Debug, Clone)]
+pub struct Bundle {
+    pub dir: PathBuf,
+    pub manifest: Manifest,
+    pub preset: Preset,
+    pub wgsl: String,
+    pub interface: Interface,
+    /// Texture binding name -> file inside the bundle.
+    pub textures: BTreeMap<String, PathBuf>,
+}
+
+/// Loads and checks a bundle folder.
+pub fn load(dir: &Path) -> Result<Bundle, BundleError> {
+    let meta = std::fs::metadata(dir).map_err(io(dir))?;
+    if !meta.is_dir() {
+        return Err(invalid(dir, "not a bundle folder"));
+    }
+    let manifest_path = dir.join(MANIFEST);
+    check_file_size(&manifest_path, MAX_MANIFEST_BYTES)?;
+    let text = std::fs::read_to_string(&manifest_path).map_err(io(&manifest_path))?;
+    #[derive(Deserialize)]
+    struct Peek {
+        bundle_version: u32,
+    }
+    let peek: Peek = ron::from_str(&text).map_err(|e| {
+        invalid(
+            &manifest_path,
+            format!("{}:{}: {}", e.span.start.line, e.span.start.col, e.code),
+        )
+    })?;
+    if peek.bundle_version != BUNDLE_VERSION {
+        return Err(invalid(
+            &manifest_path,
+            format!(
+                "bundle version {} is not supported (this rainforge reads version {BUNDLE_VERSION})",
+                peek.bundle_version
+            ),
+        ));
+    }
+    let manifest: Manifest = ron::from_str(&text).map_err(|e| {
+        invalid(
+            &manifest_path,
+            format!("{}:{}: {}", e.span.start.line, e.span.start.col, e.code),
+        )
+    })?;
+    if manifest.contract_version != rainforge_codegen::contract::CONTRACT_VERSION {
+        return Err(invalid(
+            &manifest_path,
+            format!(
+                "shader contract version {} is not supported (this rainforge uses version {})",
+                manifest.contract_version,
+                rainforge_codegen::contract::CONTRACT_VERSION
+            ),
+        ));
+    }
+
+    // every listed file: safe path, present, right size and hash
+    let mut contents: BTreeMap<String, Vec<u8>> = BTreeMap::new();
+    for f in &manifest.files {
+        if !is_safe_relative_path(&f.path) {
+            return Err(invalid(
+                &manifest_path,
+                format!("file {:?} is not a relative path inside the bundle", f.path),
+            ));
+        }
+        if contents.contains_key(&f.path) {
+            return Err(invalid(
+                &manifest_path,
+                format!("file {:?} is listed twice", f.path),
+            ));
+        }
+        let path = dir.join(&f.path);
+        // no link anywhere on the way
+        let mut p = dir.to_path_buf();
+        for c in Path::new(&f.path).components() {
+            p.push(c);
+            if std::fs::symlink_metadata(&p).is_ok_and(|m| m.file_type().is_symlink()) {
+                return Err(invalid(&p, "is a link; bundles may not contain links"));
+            }
+        }
+        let size = check_file_size(&path, MAX_FILE_BYTES)?;
+        if size != f.size {
+            return Err(invalid(
+                &path,
+                format!("{size} bytes, the manifest says {}", f.size),
+            ));
+        }
+        let bytes = std::fs::read(&path).map_err(io(&path))?;
+        if sha256(&bytes) != f.sha256 {
+            return Err(invalid(
+                &path,
+                "content does not match its SHA-256 in the manifest (the file changed or is damaged)",
+            ));
+        }
+        contents.insert(f.path.clone(), bytes);
+    }
+    for required in [PRESET, SHADER, INTERFACE] {
+        if !contents.contains_key(required) {
+            return Err(invalid(&manifest_path, format!("lists no {required}")));
+        }
+    }
+    let text_of = |name: &str| -> Result<String, BundleError> {
+        String::from_utf8(contents[name].clone())
+            .map_err(|_| invalid(&dir.join(name), "not UTF-8 text"))
+    };
+    let preset_path = dir.join(PRESET);
+    let loaded = Preset::from_ron(&text_of(PRESET)?).map_err(|error| BundleError::Preset {
+        path: preset_path.clone(),
+        error,
+    })?;
+    let wgsl = text_of(SHADER)?;
+    rainforge_codegen::validate_wgsl(&wgsl)
+        .map_err(|e| invalid(&dir.join(SHADER), format!("invalid shader:\n{e}")))?;
+    let interface_path = dir.join(INTERFACE);
+    let interface: Interface = ron::from_str(&text_of(INTERFACE)?).map_err(|e| {
+        invalid(
+            &interface_path,
+            format!("{}:{}: {}", e.span.start.line, e.span.start.col, e.code),
+        )
+    })?;
+    let mut textures = BTreeMap::new();
+    for t in &interface.textures {
+        let rel = loaded.preset.textures.get(&t.name).ok_or_else(|| {
+            invalid(
+                &preset_path,
+                format!(
+                    "the shader samples texture {:?} but the preset gives no file for it",
+                    t.name
+                ),
+            )
+        })?;
+        if !contents.contains_key(rel) {
+            return Err(invalid(
+                &manifest_path,
+                format!("texture {:?} ({rel}) is not listed", t.name),
+            ));
+        }
+        let path = dir.join(rel);
+        texture_dimensions(&path)?;
+        textures.insert(t.name.clone(), path);
+    }
+    Ok(Bundle {
+        dir: dir.to_path_buf(),
+        manifest,
+        preset: loaded.preset,
+        wgsl,
+        interface,
+        textures,
+    })
+}

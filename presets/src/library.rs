@@ -1,0 +1,126 @@
+//! The built-in preset library, embedded in the binary. Each preset is a
+//! graph from `examples/` under a weather state; the same presets are kept
+//! as files in `presets/library/` (a test keeps the two identical).
+
+use crate::preset::Preset;
+use crate::weather::{Sky, Sun, Weather};
+use rainforge_graph::Graph;
+
+struct Spec {
+    name: &'static str,
+    description: &'static str,
+    graph: &'static str,
+    weather: fn() -> Weather,
+}
+
+const DRY: &str = include_str!("../../examples/dry_asphalt.ron");
+const WET: &str = include_str!("../../examples/wet_asphalt.ron");
+const PUDDLES: &str = include_str!("../../examples/puddles.ron");
+
+fn rain(rate: f32, time: f32) -> Weather {
+    Weather::raining(rate, time)
+}
+
+const SPECS: &[Spec] = &[
+    Spec {
+        name: "dry-asphalt",
+        description: "Dry two-lane asphalt on a clear day.",
+        graph: DRY,
+        weather: || rain(0.0, 0.0),
+    },
+    Spec {
+        name: "damp-asphalt",
+        description: "Ten minutes of drizzle (0.5 mm/h): the road darkens in patches, no standing water.",
+        graph: WET,
+        weather: || rain(0.5, 600.0),
+    },
+    Spec {
+        name: "wet-asphalt",
+        description: "Half an hour of moderate rain (5 mm/h) that stopped ten minutes ago: a wet, glossy road, no rain in the air.",
+        graph: WET,
+        weather: || Weather {
+            stopped_after: Some(1800.0),
+            ..rain(5.0, 2400.0)
+        },
+    },
+    Spec {
+        name: "shallow-puddles",
+        description: "Moderate rain (5 mm/h) for 30 minutes: the wheel ruts hold shallow water.",
+        graph: PUDDLES,
+        weather: || rain(5.0, 1800.0),
+    },
+    Spec {
+        name: "deep-puddles",
+        description: "An hour of very heavy rain (25 mm/h): ruts and low spots full of water.",
+        graph: PUDDLES,
+        weather: || rain(25.0, 3600.0),
+    },
+    Spec {
+        name: "light-rain",
+        description: "Light rain (2 mm/h) for 20 minutes: drops easily seen, the road wetting, puddles forming slowly.",
+        graph: PUDDLES,
+        weather: || rain(2.0, 1200.0),
+    },
+    Spec {
+        name: "moderate-rain",
+        description: "Moderate rain (5 mm/h) for 20 minutes: splashes noticeable, puddles forming fast.",
+        graph: PUDDLES,
+        weather: || rain(5.0, 1200.0),
+    },
+    Spec {
+        name: "heavy-rain",
+        description: "Heavy rain (10 mm/h) for 20 minutes: rain sheets, a drenched road, filling puddles.",
+        graph: PUDDLES,
+        weather: || Weather {
+            sky: Sky::Overcast,
+            ..rain(10.0, 1200.0)
+        },
+    },
+    Spec {
+        name: "cloudburst",
+        description: "A cloudburst (100 mm/h) for 15 minutes under an overcast sky: visibility down to a few hundred metres.",
+        graph: PUDDLES,
+        weather: || Weather {
+            sky: Sky::Overcast,
+            cloudiness: 1.0,
+            ..rain(100.0, 900.0)
+        },
+    },
+    Spec {
+        name: "wet-night-road",
+        description: "Night, moments after an hour of moderate rain: a drenched road with puddles mirroring lamps and headlights.",
+        graph: PUDDLES,
+        weather: || Weather {
+            stopped_after: Some(3300.0),
+            sky: Sky::Night,
+            sun: Sun {
+                azimuth_deg: 0.0,
+                altitude_deg: -20.0,
+            },
+            ..rain(5.0, 3600.0)
+        },
+    },
+];
+
+fn build(spec: &Spec) -> Preset {
+    let graph = Graph::from_ron(spec.graph).expect("built-in graphs parse");
+    let mut p = Preset::new(spec.name, graph, (spec.weather)());
+    p.description = spec.description.into();
+    p.seed = 1;
+    p
+}
+
+/// Names of the built-in presets, in library order.
+pub fn names() -> Vec<&'static str> {
+    SPECS.iter().map(|s| s.name).collect()
+}
+
+/// A built-in preset by name.
+pub fn get(name: &str) -> Option<Preset> {
+    SPECS.iter().find(|s| s.name == name).map(build)
+}
+
+/// All built-in presets.
+pub fn all() -> Vec<Preset> {
+    SPECS.iter().map(build).collect()
+}

@@ -1,0 +1,320 @@
+//! The preset document: a graph, values for its exposed parameters, the
+//! weather, a seed, texture references and metadata, saved as RON.
+//!
+//! # Schema versions
+//! - **1**: weather as a named intensity (`intensity: "moderate"`), minutes
+//!   since the rain began (`minutes_since_start`) and a bare `wind_speed`; no
+//!   metadata.
+//! - **2** (current): weather as a rain rate in mm/h, seconds since the start,
+//!   when the rain stopped, wind, sun, sky, fog, surface model and overrides;
+//!   metadata with the tool version and the graph's content hash.
+//!
+//! Loading applies the upgrade steps from the file's version to the current
+//! one, in order, and reports each step it applied.
+
+use crate::weather::{self, Weather, Wind};
+use rainforge_graph::{Graph, Value};
+use serde::{Deserialize, Serialize};
+use sha2::{Digest, Sha256};
+use std::collections::BTreeMap;
+
+pub const SCHEMA_VERSION: u32 = 2;
+pub const TOOL_VERSION: &str = env!("CARGO_PKG_VERSION");
+
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+pub enum PresetKind {
+    /// A surface material (road, pavement).
+    Material,
+    /// A particle-shading effect (streaks, splashes, spray).
+    Effect,
+    /// A field baked to textures (asphalt albedo, height, puddle map).
+    Field,
+}
+
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Metadata {
+    pub tool_version: String,
+    /// SHA-256 of the graph's semantic content (layout excluded).
+    pub graph_hash: String,
+}
+
+/// A preset, schema version [`SCHEMA_VERSION`].
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Preset {
+    pub schema_version: u32,
+    pub name: String,
+    #[serde(default)]
+    pub description: String,
+    pub kind: PresetKind,
+    pub graph: Graph,
+    /// Values of the graph's exposed parameters; missing ones take the
+    /// declared default.
+    #[serde(default)]
+    pub parameters: BTreeMap<String, Value>,
+    pub weather: Weather,
+    #[serde(default)]
+    pub seed: u64,
+    /// Texture binding name -> path relative to the preset file.
+    #[serde(default)]
+    pub textures: BTreeMap<String, String>,
+    pub metadata: Metadata,
+}
+
+/// Schema 1, kept to read old files.
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct PresetV1 {
+    #[allow(dead_code)]
+    schema_version: u32,
+    name: String,
+    #[serde(default)]
+    description: String,
+    kind: PresetKind,
+    graph: Graph,
+    #[serde(default)]
+    parameters: BTreeMap<String, Value>,
+    weather: WeatherV1,
+    #[serde(default)]
+    seed: u64,
+    #[serde(default)]
+    textures: BTreeMap<String, String>,
+}
+
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct WeatherV1 {
+    intensity: String,
+    #[serde(default)]
+    minutes_since_start: f32,
+    #[serde(default)]
+    wind_speed: f32,
+}
+
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum PresetError {
+    #[error("{line}:{column}: {message}")]
+    Syntax {
+        line: usize,
+        column: usize,
+        message: String,
+    },
+    #[error(
+        "schema version {found} is not supported (this rainforge reads versions 1 to {SCHEMA_VERSION})"
+    )]
+    UnsupportedVersion { found: u32 },
+    #[error("upgrading from schema version {from}: {message}")]
+    Migration { from: u32, message: String },
+    #[error("{}", .0.join("; "))]
+    Invalid(Vec<String>),
+}
+
+/// A loaded preset and what loading did to it.
+#[derive(Debug, Clone)]
+pub struct Loaded {
+    pub preset: Preset,
+    /// The upgrade steps applied, e.g. "schema 1 -> 2: ...".
+    pub migrations: Vec<String>,
+    /// Things worth telling the user that are not errors.
+    pub notes: Vec<String>,
+}
+
+fn syntax(e: ron::error::SpannedError) -> PresetError {
+    PresetError::Syntax {
+        line: e.span.start.line,
+        column: e.span.start.col,
+        message: e.code.to_string(),
+    }
+}
+
+#[derive(Deserialize)]
+struct Peek {
+    schema_version: u32,
+}
+
+/// SHA-256 of the graph's semantic content, as lowercase hex.
+pub fn graph_hash(graph: &Graph) -> String {
+    let mut g = graph.clone();
+    g.layout.clear();
+    hex(&Sha256::digest(g.to_ron().as_bytes()))
+}
+
+pub fn hex(bytes: &[u8]) -> String {
+    bytes.iter().map(|b| format!("{b:02x}")).collect()
+}
+
+/// Upgrade step 1 -> 2.
+fn upgrade_1_to_2(v1: PresetV1) -> Result<(Preset, String), PresetError> {
+    let rate =
+        weather::intensity_rate(&v1.weather.intensity).ok_or_else(|| PresetError::Migration {
+            from: 1,
+            message: format!(
+                "unknown intensity {:?} (known: {})",
+                v1.weather.intensity,
+                weather::INTENSITIES
+                    .iter()
+                    .map(|(n, _)| *n)
+                    .collect::<Vec<_>>()
+                    .join(", ")
+            ),
+        })?;
+    let mut weather = Weather::raining(rate, v1.weather.minutes_since_start * 60.0);
+    weather.wind = Wind {
+        speed: v1.weather.wind_speed,
+        direction_deg: 0.0,
+    };
+    let note = format!(
+        "schema 1 -> 2: intensity {:?} became rain_rate {rate} mm/h, minutes_since_start {} became time {} s, metadata added",
+        v1.weather.intensity, v1.weather.minutes_since_start, weather.time
+    );
+    let metadata = Metadata {
+        tool_version: TOOL_VERSION.into(),
+        graph_hash: graph_hash(&v1.graph),
+    };
+    Ok((
+        Preset {
+            schema_version: 2,
+            name: v1.name,
+            description: v1.description,
+            kind: v1.kind,
+            graph: v1.graph,
+            parameters: v1.parameters,
+            weather,
+            seed: v1.seed,
+            textures: v1.textures,
+            metadata,
+        },
+        note,
+    ))
+}
+
+/// Whether a texture reference stays inside the folder it is relative to.
+pub fn is_safe_relative_path(p: &str) -> bool {
+    use std::path::{Component, Path};
+    if p.is_empty() || p.contains('\\') || p.contains(':') || p.contains('\0') {
+        return false;
+    }
+    let path = Path::new(p);
+    !path.is_absolute()
+        && path
+            .components()
+            .all(|c| matches!(c, Component::Normal(_) | Component::CurDir))
+}
+
+impl Preset {
+    /// A new preset of the current schema around a graph.
+    pub fn new(name: &str, graph: Graph, weather: Weather) -> Preset {
+        let metadata = Metadata {
+            tool_version: TOOL_VERSION.into(),
+            graph_hash: graph_hash(&graph),
+        };
+        Preset {
+            schema_version: SCHEMA_VERSION,
+            name: name.into(),
+            description: String::new(),
+            kind: PresetKind::Material,
+            graph,
+            parameters: BTreeMap::new(),
+            weather,
+            seed: 0,
+            textures: BTreeMap::new(),
+            metadata,
+        }
+    }
+
+    /// Parses a preset of any supported schema version, upgrades it and
+    /// checks its values.
+    pub fn from_ron(text: &str) -> Result<Loaded, PresetError> {
+        let peek: Peek = ron::from_str(text).map_err(syntax)?;
+        let mut migrations = Vec::new();
+        let preset = match peek.schema_version {
+            1 => {
+                let v1: PresetV1 = ron::from_str(text).map_err(syntax)?;
+                let (p, note) = upgrade_1_to_2(v1)?;
+                migrations.push(note);
+                p
+            }
+            SCHEMA_VERSION => ron::from_str(text).map_err(syntax)?,
+            found => return Err(PresetError::UnsupportedVersion { found }),
+        };
+        let problems = preset.check();
+        if !problems.is_empty() {
+            return Err(PresetError::Invalid(problems));
+        }
+        let mut notes = Vec::new();
+        let hash = graph_hash(&preset.graph);
+        if preset.metadata.graph_hash != hash {
+            notes.push("the graph changed since the preset was saved (its content hash differs); saving updates it".into());
+        }
+        Ok(Loaded {
+            preset,
+            migrations,
+            notes,
+        })
+    }
+
+    /// Problems with the values, each naming the field.
+    pub fn check(&self) -> Vec<String> {
+        let mut bad = self.weather.check();
+        if self.name.trim().is_empty() {
+            bad.push("name is empty".into());
+        }
+        for (name, v) in &self.parameters {
+            match self.graph.parameter(name) {
+                None => bad.push(format!(
+                    "parameters.{name}: the graph declares no such parameter"
+                )),
+                Some(p) if p.ty != v.ty() => bad.push(format!(
+                    "parameters.{name}: a {} but the parameter is a {}",
+                    v.ty(),
+                    p.ty
+                )),
+                Some(_) if !v.is_finite() => {
+                    bad.push(format!("parameters.{name}: not a finite value"))
+                }
+                Some(_) => {}
+            }
+        }
+        for (name, path) in &self.textures {
+            if !rainforge_graph::document::is_identifier(name) {
+                bad.push(format!("textures.{name}: the name is not an identifier"));
+            }
+            if !is_safe_relative_path(path) {
+                bad.push(format!(
+                    "textures.{name}: {path:?} must be a relative path inside the preset's folder (no absolute paths, no '..')"
+                ));
+            }
+        }
+        bad
+    }
+
+    /// Writes the preset as RON (deterministic), refreshing its metadata.
+    pub fn to_ron(&self) -> String {
+        let mut p = self.clone();
+        p.schema_version = SCHEMA_VERSION;
+        p.metadata = Metadata {
+            tool_version: TOOL_VERSION.into(),
+            graph_hash: graph_hash(&p.graph),
+        };
+        let config = ron::ser::PrettyConfig::new()
+            .depth_limit(3)
+            .indentor("    ".to_string())
+            .struct_names(false);
+        let mut s = ron::ser::to_string_pretty(&p, config).expect("a preset always serialises");
+        s.push('\n');
+        s
+    }
+
+    /// The graph with the preset's parameter values as defaults, which is
+    /// what a compiled preset starts with.
+    pub fn graph_with_values(&self) -> Graph {
+        let mut g = self.graph.clone();
+        for p in &mut g.parameters {
+            if let Some(v) = self.parameters.get(&p.name) {
+                p.default = *v;
+            }
+        }
+        g
+    }
+}
