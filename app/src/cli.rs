@@ -52,7 +52,7 @@ impl Failure {
     }
 }
 
-fn io_error(what: &str, path: &Path, e: std::io::Error) -> Failure {
+pub(crate) fn io_error(what: &str, path: &Path, e: std::io::Error) -> Failure {
     Failure::Usage(format!("{what} {}: {e}", path.display()))
 }
 
@@ -86,12 +86,31 @@ enum Command {
         #[arg(long)]
         stats: bool,
     },
-    /// Check graph files: structure, types, cycles, and naga validation.
+    /// Check graphs, presets and bundles: structure, types, cycles, values,
+    /// hashes, and naga validation.
     Validate {
-        /// Graph files.
+        /// Graph or preset files, or bundle folders.
         #[arg(required = true)]
         files: Vec<PathBuf>,
     },
+    /// The built-in preset library.
+    Presets {
+        #[command(subcommand)]
+        command: crate::presets_cli::PresetsCommand,
+    },
+    /// Export a preset (or a bare graph) file as a bundle folder for the runtime.
+    Export {
+        /// A preset or graph file.
+        file: PathBuf,
+        /// The bundle folder to create.
+        #[arg(long)]
+        out: PathBuf,
+        /// Replace the folder if it exists.
+        #[arg(long)]
+        force: bool,
+    },
+    /// Print what the weather model derives from a rain rate and its history.
+    Weather(crate::presets_cli::WeatherArgs),
     /// List the node library with docs.
     Nodes {
         /// Show only kinds whose name, category or doc contain these words.
@@ -157,12 +176,17 @@ fn dispatch(args: impl IntoIterator<Item = OsString>, io: &mut Io) -> Result<(),
         ),
         Command::Validate { files } => validate(io, &files),
         Command::Nodes { query } => nodes(io, &query.join(" ")),
+        Command::Presets { command } => crate::presets_cli::presets(io, command),
+        Command::Export { file, out, force } => {
+            crate::presets_cli::export_file(io, &file, &out, force)
+        }
+        Command::Weather(args) => crate::presets_cli::weather(io, &args),
     }
 }
 
 /// Reads and parses a graph file; syntax errors are printed with line and
 /// column.
-fn load(io: &mut Io, path: &Path) -> Result<Graph, Failure> {
+pub(crate) fn load(io: &mut Io, path: &Path) -> Result<Graph, Failure> {
     let text = std::fs::read_to_string(path).map_err(|e| io_error("cannot read", path, e))?;
     Graph::from_ron(&text).map_err(|e| {
         let _ = writeln!(
@@ -230,7 +254,11 @@ fn compile_file(
     io: &mut Io,
     path: &Path,
 ) -> Result<(Graph, rainforge_codegen::CompiledShader), Failure> {
-    let graph = load(io, path)?;
+    let graph = match crate::presets_cli::load_document(io, path)? {
+        crate::presets_cli::Document::Graph(g) => g,
+        crate::presets_cli::Document::Preset(loaded, _) => loaded.preset.graph_with_values(),
+        crate::presets_cli::Document::Bundle(b) => b.preset.graph_with_values(),
+    };
     let options = rainforge_codegen::Options {
         source_name: Some(format!("{} (generated WGSL)", path.display())),
     };

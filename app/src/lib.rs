@@ -3,5 +3,6 @@
 
 pub mod cli;
 mod fsutil;
+mod presets_cli;
 
 pub use fsutil::write_atomic;

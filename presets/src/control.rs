@@ -59,7 +59,7 @@ impl Default for SurfaceModel {
         SurfaceModel {
             film_capacity_mm: 0.5,
             runoff_start: 0.5,
-            catchment: 8.0,
+            catchment: 4.0,
             puddle_depth_mm: 10.0,
             drainage_time_s: 1800.0,
             drying_delay_s: 300.0,

@@ -36,11 +36,11 @@ const SPECS: &[Spec] = &[
     },
     Spec {
         name: "wet-asphalt",
-        description: "Half an hour of moderate rain (5 mm/h) that stopped ten minutes ago: a wet, glossy road, no rain in the air.",
+        description: "Half an hour of moderate rain (5 mm/h) that stopped five minutes ago: a wet, glossy road, no rain in the air.",
         graph: WET,
         weather: || Weather {
             stopped_after: Some(1800.0),
-            ..rain(5.0, 2400.0)
+            ..rain(5.0, 2100.0)
         },
     },
     Spec {
@@ -123,4 +123,80 @@ pub fn get(name: &str) -> Option<Preset> {
 /// All built-in presets.
 pub fn all() -> Vec<Preset> {
     SPECS.iter().map(build).collect()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use std::path::PathBuf;
+
+    fn file(name: &str) -> PathBuf {
+        PathBuf::from(env!("CARGO_MANIFEST_DIR"))
+            .join("library")
+            .join(format!("{name}.ron"))
+    }
+
+    /// The files in `presets/library/` are the built-in presets, exactly.
+    /// `RAINFORGE_BLESS=1` rewrites them (review the diff).
+    #[test]
+    fn library_files_match_the_embedded_presets() {
+        assert_eq!(names().len(), 10);
+        for p in all() {
+            let text = p.to_ron();
+            let path = file(&p.name);
+            if std::env::var("RAINFORGE_BLESS").is_ok_and(|v| v == "1") {
+                std::fs::create_dir_all(path.parent().unwrap()).unwrap();
+                std::fs::write(&path, &text).unwrap();
+            }
+            let on_disk = std::fs::read_to_string(&path)
+                .unwrap_or_else(|e| panic!("{}: {e}", path.display()));
+            assert_eq!(
+                on_disk,
+                text,
+                "{} differs from the embedded preset",
+                path.display()
+            );
+            let loaded = Preset::from_ron(&on_disk).unwrap();
+            assert!(
+                loaded.migrations.is_empty() && loaded.notes.is_empty(),
+                "{:?}",
+                loaded.notes
+            );
+            assert_eq!(
+                loaded.preset.to_ron(),
+                text,
+                "{}: save -> load -> save changes it",
+                p.name
+            );
+        }
+    }
+
+    #[test]
+    fn every_builtin_preset_compiles_and_has_a_description() {
+        for p in all() {
+            assert!(!p.description.is_empty(), "{}", p.name);
+            assert!(p.check().is_empty(), "{}: {:?}", p.name, p.check());
+            rainforge_codegen::compile(&p.graph_with_values())
+                .unwrap_or_else(|e| panic!("{}: {e}", p.name));
+        }
+    }
+
+    #[test]
+    fn the_library_spans_the_rain_states() {
+        let d = |n: &str| get(n).unwrap().weather.derive();
+        assert_eq!(d("dry-asphalt").wetness.value, 0.0);
+        assert!(
+            d("damp-asphalt").wetness.value > 0.05 && d("damp-asphalt").water_level.value == 0.0
+        );
+        assert!(d("wet-asphalt").wetness.value > 0.9 && !d("wet-asphalt").raining);
+        assert!(d("shallow-puddles").water_level.value > 0.1);
+        assert!(d("deep-puddles").water_level.value > d("shallow-puddles").water_level.value);
+        let v = |n: &str| d(n).visibility_m.value;
+        assert!(
+            v("light-rain") > v("moderate-rain")
+                && v("moderate-rain") > v("heavy-rain")
+                && v("heavy-rain") > v("cloudburst")
+        );
+        assert_eq!(get("wet-night-road").unwrap().weather.sky, Sky::Night);
+    }
 }
