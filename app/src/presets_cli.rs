@@ -86,11 +86,15 @@ fn report_preset_error(io: &mut Io, path: &Path, e: &PresetError) {
     };
 }
 
-fn report_bundle_error(io: &mut Io, e: &BundleError) -> Failure {
+/// Prints a bundle error; `source` is the preset file being exported, if any.
+fn report_bundle_error(io: &mut Io, e: &BundleError, source: Option<&Path>) -> Failure {
+    let prefix = source
+        .map(|p| format!("{}: ", p.display()))
+        .unwrap_or_default();
     match e {
         BundleError::Preset { path, error } => report_preset_error(io, path, error),
         other => {
-            let _ = writeln!(io.err, "error: {other}");
+            let _ = writeln!(io.err, "{prefix}error: {other}");
         }
     }
     if e.is_io() {
@@ -105,7 +109,7 @@ pub fn load_document(io: &mut Io, path: &Path) -> Result<Document, Failure> {
     if path.is_dir() {
         return match bundle::load(path) {
             Ok(b) => Ok(Document::Bundle(Box::new(b))),
-            Err(e) => Err(report_bundle_error(io, &e)),
+            Err(e) => Err(report_bundle_error(io, &e, None)),
         };
     }
     let text = std::fs::read_to_string(path).map_err(|e| io_error("cannot read", path, e))?;
@@ -156,6 +160,7 @@ fn write_out(io: &mut Io, text: &str) -> Result<(), Failure> {
 
 fn do_export(
     io: &mut Io,
+    source: Option<&Path>,
     preset: &Preset,
     base: &Path,
     out: &Path,
@@ -172,7 +177,7 @@ fn do_export(
             );
             Ok(())
         }
-        Err(e) => Err(report_bundle_error(io, &e)),
+        Err(e) => Err(report_bundle_error(io, &e, source)),
     }
 }
 
@@ -191,14 +196,16 @@ pub fn presets(io: &mut Io, command: PresetsCommand) -> Result<(), Failure> {
         PresetsCommand::Show { name } => write_out(io, &builtin(&name)?.to_ron()),
         PresetsCommand::Export { name, out, force } => {
             let p = builtin(&name)?;
-            do_export(io, &p, Path::new("."), &out, force)
+            do_export(io, None, &p, Path::new("."), &out, force)
         }
     }
 }
 
 pub fn export_file(io: &mut Io, file: &Path, out: &Path, force: bool) -> Result<(), Failure> {
     match load_document(io, file)? {
-        Document::Preset(loaded, base) => do_export(io, &loaded.preset, &base, out, force),
+        Document::Preset(loaded, base) => {
+            do_export(io, Some(file), &loaded.preset, &base, out, force)
+        }
         Document::Graph(graph) => {
             // a bare graph exports as a preset with the default (dry) weather
             let name = file
@@ -210,7 +217,7 @@ pub fn export_file(io: &mut Io, file: &Path, out: &Path, force: bool) -> Result<
                 .parent()
                 .map(Path::to_path_buf)
                 .unwrap_or_else(|| PathBuf::from("."));
-            do_export(io, &preset, &base, out, force)
+            do_export(io, Some(file), &preset, &base, out, force)
         }
         Document::Bundle(_) => Err(Failure::Usage(format!(
             "{} is a bundle already",

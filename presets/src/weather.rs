@@ -260,7 +260,12 @@ pub struct Quantity {
 /// Every quantity the weather model derives.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct Derived {
+    /// The rate falling now (0 once the rain stopped).
     pub rain_rate_mm_h: f64,
+    /// The rate of the rain event.
+    pub event_rain_rate_mm_h: f64,
+    /// When the rain stopped, seconds after its start.
+    pub stopped_after_s: Option<f64>,
     pub intensity: &'static str,
     pub time_s: f64,
     pub raining: bool,
@@ -339,6 +344,8 @@ impl Derived {
         let (count, rate, splash) = physics::container_figures(r_air);
         let mut d = Derived {
             rain_rate_mm_h: r_air,
+            event_rain_rate_mm_h: r,
+            stopped_after_s: w.stopped_after.map(f64::from),
             intensity: intensity_class(r_air as f32),
             time_s: w.time as f64,
             raining,
@@ -425,17 +432,19 @@ impl Derived {
     pub fn report(&self) -> String {
         use std::fmt::Write;
         let mut s = String::new();
+        let history = match (self.raining, self.stopped_after_s) {
+            (true, _) => format!("raining for {:.0} s", self.time_s),
+            (false, Some(stop)) if self.event_rain_rate_mm_h > 0.0 => format!(
+                "{:.3} mm/h fell for {stop:.0} s and stopped {:.0} s ago",
+                self.event_rain_rate_mm_h,
+                self.time_s - stop
+            ),
+            _ => "no rain".to_string(),
+        };
         let _ = writeln!(
             s,
-            "rain rate {:.3} mm/h ({}), t = {:.1} s, {}",
-            self.rain_rate_mm_h,
-            self.intensity,
-            self.time_s,
-            if self.raining {
-                "raining"
-            } else {
-                "not raining"
-            }
+            "rain rate {:.3} mm/h ({}), t = {:.1} s: {history}",
+            self.rain_rate_mm_h, self.intensity, self.time_s
         );
         for (name, q) in self.quantities() {
             let v = format!("{:.4}", q.value);

@@ -3,19 +3,19 @@
 
 use std::path::{Path, PathBuf};
 
-struct Run {
-    code: u8,
-    out: Vec<u8>,
-    err: String,
+pub struct Run {
+    pub code: u8,
+    pub out: Vec<u8>,
+    pub err: String,
 }
 
 impl Run {
-    fn stdout(&self) -> String {
+    pub fn stdout(&self) -> String {
         String::from_utf8_lossy(&self.out).into_owned()
     }
 }
 
-fn run(args: &[&str]) -> Run {
+pub fn run(args: &[&str]) -> Run {
     let (mut out, mut err) = (Vec::new(), Vec::new());
     let argv = std::iter::once("rainforge")
         .chain(args.iter().copied())
@@ -42,7 +42,7 @@ fn data(name: &str) -> String {
     path(&format!("tests/data/{name}"))
 }
 
-fn files_in(dir: &Path) -> Vec<PathBuf> {
+pub fn files_in(dir: &Path) -> Vec<PathBuf> {
     let mut v: Vec<PathBuf> = std::fs::read_dir(dir)
         .unwrap()
         .map(|e| e.unwrap().path())

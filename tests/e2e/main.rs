@@ -4,6 +4,7 @@
 mod cli;
 mod determinism;
 mod golden;
+mod presets;
 mod random_graphs;
 
 use std::path::PathBuf;

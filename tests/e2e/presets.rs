@@ -1,0 +1,569 @@
+//! Presets, migrations, the weather command, CARLA mapping and bundles, end
+//! to end through the CLI; and a corpus of bad presets and bundles, each with
+//! its own message, exit code 1, and nothing written.
+
+use crate::cli::{files_in, run};
+use rainforge_presets::{Preset, bundle};
+use std::path::{Path, PathBuf};
+
+fn root(rel: &str) -> String {
+    crate::root().join(rel).display().to_string()
+}
+
+/// A small PNG.
+fn png(path: &Path, w: u32, h: u32) {
+    std::fs::create_dir_all(path.parent().unwrap()).unwrap();
+    image::RgbaImage::from_fn(w, h, |x, y| {
+        image::Rgba([(x * 40) as u8, (y * 40) as u8, 90, 255])
+    })
+    .save(path)
+    .unwrap();
+}
+
+fn crc32(bytes: &[u8]) -> u32 {
+    let mut crc = 0xffff_ffffu32;
+    for &b in bytes {
+        crc ^= b as u32;
+        for _ in 0..8 {
+            crc = if crc & 1 != 0 {
+                (crc >> 1) ^ 0xedb8_8320
+            } else {
+                crc >> 1
+            };
+        }
+    }
+    !crc
+}
+
+/// A PNG whose header claims `w` x `h` pixels (no image data follows).
+fn png_header_only(path: &Path, w: u32, h: u32) {
+    let mut ihdr = b"IHDR".to_vec();
+    ihdr.extend(w.to_be_bytes());
+    ihdr.extend(h.to_be_bytes());
+    ihdr.extend([8, 6, 0, 0, 0]);
+    let mut bytes = b"\x89PNG\r\n\x1a\n".to_vec();
+    bytes.extend(13u32.to_be_bytes());
+    bytes.extend(&ihdr);
+    bytes.extend(crc32(&ihdr).to_be_bytes());
+    for chunk in [&b"IDAT"[..], &b"IEND"[..]] {
+        bytes.extend(0u32.to_be_bytes());
+        bytes.extend(chunk);
+        bytes.extend(crc32(chunk).to_be_bytes());
+    }
+    std::fs::write(path, bytes).unwrap();
+}
+
+/// A textured preset in `dir` with its two textures.
+fn textured_preset(dir: &Path) -> PathBuf {
+    let graph = rainforge_graph::Graph::from_ron(
+        &std::fs::read_to_string(crate::root().join("tests/data/textured.ron")).unwrap(),
+    )
+    .unwrap();
+    let mut p = Preset::new(
+        "textured",
+        graph,
+        rainforge_presets::Weather::raining(5.0, 600.0),
+    );
+    p.textures.insert("albedo".into(), "tex/asphalt.png".into());
+    p.textures
+        .insert("roughness".into(), "tex/rough.png".into());
+    p.parameters
+        .insert("gain".into(), rainforge_graph::Value::F32(1.5));
+    png(&dir.join("tex/asphalt.png"), 8, 8);
+    png(&dir.join("tex/rough.png"), 4, 2);
+    let path = dir.join("textured.preset.ron");
+    std::fs::write(&path, p.to_ron()).unwrap();
+    path
+}
+
+#[test]
+fn presets_list_show_export() {
+    let r = run(&["presets", "list"]);
+    assert_eq!(r.code, 0);
+    let names = rainforge_presets::library::names();
+    for n in &names {
+        assert!(r.stdout().contains(n), "{n}");
+    }
+    for n in &names {
+        let r = run(&["presets", "show", n]);
+        assert_eq!(r.code, 0, "{n}");
+        let p = Preset::from_ron(&r.stdout()).unwrap().preset;
+        assert_eq!(&p.name, n);
+    }
+    assert_eq!(run(&["presets", "show", "no-such-preset"]).code, 2);
+
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("heavy");
+    let r = run(&[
+        "presets",
+        "export",
+        "heavy-rain",
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    assert_eq!(r.code, 0, "{}", r.err);
+    let b = bundle::load(&out).unwrap();
+    assert_eq!(b.preset.name, "heavy-rain");
+    assert!(b.wgsl.contains("fn material"));
+    // a second export refuses to overwrite, unless forced
+    let r = run(&[
+        "presets",
+        "export",
+        "heavy-rain",
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    assert_eq!(r.code, 2, "{}", r.err);
+    assert!(r.err.contains("already exists"), "{}", r.err);
+    let r = run(&[
+        "presets",
+        "export",
+        "cloudburst",
+        "--out",
+        out.to_str().unwrap(),
+        "--force",
+    ]);
+    assert_eq!(r.code, 0, "{}", r.err);
+    assert_eq!(bundle::load(&out).unwrap().preset.name, "cloudburst");
+    assert_eq!(
+        files_in(dir.path()).len(),
+        1,
+        "no temporaries: {:?}",
+        files_in(dir.path())
+    );
+}
+
+#[test]
+fn export_a_textured_preset_file_and_load_it() {
+    let dir = tempfile::tempdir().unwrap();
+    let preset = textured_preset(dir.path());
+    let out = dir.path().join("bundle");
+    let r = run(&[
+        "export",
+        preset.to_str().unwrap(),
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    assert_eq!(r.code, 0, "{}", r.err);
+    let b = bundle::load(&out).unwrap();
+    assert_eq!(b.textures.len(), 2);
+    assert!(b.textures["albedo"].ends_with("textures/albedo.png"));
+    assert_eq!(b.interface.textures.len(), 2);
+    // the parameter value is the compiled default
+    let gain = b
+        .interface
+        .uniforms
+        .as_ref()
+        .unwrap()
+        .fields
+        .iter()
+        .find(|f| f.name == "gain")
+        .unwrap()
+        .default;
+    assert_eq!(gain, rainforge_graph::Value::F32(1.5));
+    let listed: Vec<String> = b.manifest.files.iter().map(|f| f.path.clone()).collect();
+    assert_eq!(
+        listed,
+        [
+            "interface.ron",
+            "preset.ron",
+            "shader.wgsl",
+            "textures/albedo.png",
+            "textures/roughness.png"
+        ]
+    );
+    // validate accepts the bundle folder
+    let r = run(&["validate", out.to_str().unwrap()]);
+    assert_eq!(r.code, 0, "{}", r.err);
+    // and a bare graph exports with the default weather
+    let out2 = dir.path().join("graph-bundle");
+    let r = run(&[
+        "export",
+        &root("examples/puddles.ron"),
+        "--out",
+        out2.to_str().unwrap(),
+    ]);
+    assert_eq!(r.code, 0, "{}", r.err);
+    assert_eq!(bundle::load(&out2).unwrap().preset.name, "puddles");
+}
+
+#[test]
+fn historical_presets_load_and_upgrade() {
+    let mut seen = 0;
+    for e in std::fs::read_dir(crate::root().join("presets/history")).unwrap() {
+        let path = e.unwrap().path();
+        let text = std::fs::read_to_string(&path).unwrap();
+        let loaded = Preset::from_ron(&text).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
+        assert_eq!(loaded.migrations.len(), 1, "{}", path.display());
+        assert!(
+            loaded.migrations[0].starts_with("schema 1 -> 2"),
+            "{:?}",
+            loaded.migrations
+        );
+        assert_eq!(
+            loaded.preset.schema_version,
+            rainforge_presets::preset::SCHEMA_VERSION
+        );
+        assert!(loaded.preset.weather.rain_rate > 0.0);
+        assert!(loaded.preset.weather.time > 0.0);
+        // save -> load is lossless, and stays the current version
+        let saved = loaded.preset.to_ron();
+        let again = Preset::from_ron(&saved).unwrap();
+        assert!(again.migrations.is_empty() && again.notes.is_empty());
+        assert_eq!(again.preset, loaded.preset);
+        // the CLI reports the upgrade
+        let r = run(&["validate", path.to_str().unwrap()]);
+        assert_eq!(r.code, 0, "{}", r.err);
+        assert!(r.err.contains("upgraded: schema 1 -> 2"), "{}", r.err);
+        seen += 1;
+    }
+    assert!(seen >= 2);
+    let v1 = Preset::from_ron(
+        &std::fs::read_to_string(crate::root().join("presets/history/v1_moderate_rain.ron"))
+            .unwrap(),
+    )
+    .unwrap();
+    assert_eq!(v1.preset.weather.rain_rate, 5.0);
+    assert_eq!(v1.preset.weather.time, 1200.0);
+    assert_eq!(v1.preset.weather.wind.speed, 4.5);
+    assert_eq!(v1.preset.seed, 42);
+}
+
+#[test]
+fn weather_command_text_json_and_carla() {
+    let r = run(&["weather", "--rain-rate", "10", "--time", "900"]);
+    assert_eq!(r.code, 0, "{}", r.err);
+    let text = r.stdout();
+    for needle in [
+        "mm/h",
+        "visibility",
+        "g/m^3",
+        "1/(m^2 s)",
+        "drop-size histogram",
+        "wetness",
+    ] {
+        assert!(text.contains(needle), "{needle} missing:\n{text}");
+    }
+    let r = run(&["weather", "--intensity", "heavy", "--time", "900", "--json"]);
+    assert_eq!(r.code, 0, "{}", r.err);
+    let v: serde_json::Value = serde_json::from_str(&r.stdout()).unwrap();
+    assert_eq!(v["weather"]["rain_rate"], 10.0);
+    assert!(v["derived"]["visibility_m"]["value"].as_f64().unwrap() > 1000.0);
+    assert_eq!(v["derived"]["size_histogram"].as_array().unwrap().len(), 6);
+    // the rain-control model, not a hand-set number: longer rain is wetter
+    let wet = |t: &str| {
+        let r = run(&["weather", "--rain-rate", "5", "--time", t, "--json"]);
+        let v: serde_json::Value = serde_json::from_str(&r.stdout()).unwrap();
+        (
+            v["derived"]["wetness"]["value"].as_f64().unwrap(),
+            v["derived"]["water_level"]["value"].as_f64().unwrap(),
+        )
+    };
+    let (a, b) = (wet("60"), wet("1800"));
+    assert!(a.0 < b.0 && a.1 <= b.1, "{a:?} {b:?}");
+
+    let dir = tempfile::tempdir().unwrap();
+    let carla = dir.path().join("carla.json");
+    std::fs::write(
+        &carla,
+        r#"{"cloudiness": 90, "precipitation": 60, "precipitation_deposits": 40, "wetness": 70, "wind_intensity": 50,
+            "sun_azimuth_angle": 45, "sun_altitude_angle": 20, "fog_density": 10, "fog_distance": 5}"#,
+    )
+    .unwrap();
+    let r = run(&["weather", "--from-carla", carla.to_str().unwrap(), "--json"]);
+    assert_eq!(r.code, 0, "{}", r.err);
+    let v: serde_json::Value = serde_json::from_str(&r.stdout()).unwrap();
+    assert_eq!(v["weather"]["rain_rate"], 5.0);
+    assert_eq!(v["derived"]["wetness"]["overridden"], true);
+    assert!((v["derived"]["water_level"]["value"].as_f64().unwrap() - 0.4).abs() < 1e-6);
+    assert!(
+        r.err.contains("fog_distance"),
+        "dropped fields are reported: {}",
+        r.err
+    );
+    let r = run(&[
+        "weather",
+        "--from-carla",
+        carla.to_str().unwrap(),
+        "--to-carla",
+    ]);
+    let back: serde_json::Value = serde_json::from_str(&r.stdout()).unwrap();
+    assert!((back["precipitation"].as_f64().unwrap() - 60.0).abs() < 1e-3);
+    assert!((back["wetness"].as_f64().unwrap() - 70.0).abs() < 1e-3);
+    assert!((back["precipitation_deposits"].as_f64().unwrap() - 40.0).abs() < 1e-3);
+
+    // export couples what CARLA keeps apart: wetness follows the rain
+    let r = run(&["weather", "--preset", "heavy-rain", "--to-carla"]);
+    let c: serde_json::Value = serde_json::from_str(&r.stdout()).unwrap();
+    assert!(
+        c["wetness"].as_f64().unwrap() > 90.0
+            && c["precipitation_deposits"].as_f64().unwrap() > 50.0,
+        "{c}"
+    );
+    let r = run(&["weather", "--preset", "dry-asphalt", "--to-carla"]);
+    let c: serde_json::Value = serde_json::from_str(&r.stdout()).unwrap();
+    assert_eq!(c["wetness"], 0.0);
+
+    assert_eq!(run(&["weather", "--rain-rate", "500"]).code, 1);
+    assert_eq!(run(&["weather", "--rain-rate", "NaN"]).code, 1);
+    assert_eq!(run(&["weather", "--intensity", "biblical"]).code, 2);
+    std::fs::write(&carla, "{\"precipitation\": ").unwrap();
+    let r = run(&["weather", "--from-carla", carla.to_str().unwrap()]);
+    assert_eq!(r.code, 1);
+    assert!(r.err.contains("carla.json:1:"), "{}", r.err);
+}
+
+/// Writes `text` as a preset file and tries to export it: exit 1, the
+/// message, and no output folder.
+fn refuse_preset(name: &str, text: &str, needle: &str) {
+    let dir = tempfile::tempdir().unwrap();
+    png(&dir.path().join("tex/asphalt.png"), 4, 4);
+    let path = dir.path().join(format!("{name}.ron"));
+    std::fs::write(&path, text).unwrap();
+    let out = dir.path().join("out");
+    let before = files_in(dir.path());
+    let r = run(&[
+        "export",
+        path.to_str().unwrap(),
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    assert_eq!(r.code, 1, "{name}: {}", r.err);
+    assert!(
+        r.err.contains(needle),
+        "{name}: {needle:?} not in {}",
+        r.err
+    );
+    assert!(
+        r.err.contains(&format!("{name}.ron")),
+        "{name}: the message names the file: {}",
+        r.err
+    );
+    assert_eq!(
+        files_in(dir.path()),
+        before,
+        "{name}: something was written"
+    );
+}
+
+#[test]
+fn bad_presets_are_refused_with_their_own_message() {
+    let good = rainforge_presets::library::get("shallow-puddles")
+        .unwrap()
+        .to_ron();
+    let truncated = &good[..good.len() / 2];
+    refuse_preset("truncated", truncated, "truncated.ron:");
+    refuse_preset(
+        "wrong_version",
+        &good.replace("schema_version: 2", "schema_version: 9"),
+        "schema version 9 is not supported",
+    );
+    refuse_preset(
+        "unknown_field",
+        &good.replace("    seed: 1,", "    seed: 1,\n    colour: 3,"),
+        "colour",
+    );
+    refuse_preset(
+        "nan_values",
+        &good.replace("rain_rate: 5.0", "rain_rate: NaN"),
+        "weather.rain_rate is not a finite number",
+    );
+    refuse_preset(
+        "out_of_range",
+        &good.replace("rain_rate: 5.0", "rain_rate: 250.0"),
+        "outside 0..=200",
+    );
+
+    let dir = tempfile::tempdir().unwrap();
+    let textured = std::fs::read_to_string(textured_preset(dir.path())).unwrap();
+    refuse_preset(
+        "path_traversal",
+        &textured.replace("tex/asphalt.png", "../../etc/passwd"),
+        "must be a relative path inside the preset's folder",
+    );
+    refuse_preset(
+        "absolute_path",
+        &textured.replace("tex/asphalt.png", "/etc/passwd"),
+        "must be a relative path",
+    );
+    refuse_preset("missing_texture", &textured, "rough.png: missing");
+    refuse_preset(
+        "unbound_texture",
+        &textured.replace("        \"roughness\": \"tex/rough.png\",\n", ""),
+        "samples texture \"roughness\" but the preset gives no file",
+    );
+}
+
+#[test]
+fn bad_textures_are_refused() {
+    let dir = tempfile::tempdir().unwrap();
+    let preset = textured_preset(dir.path());
+    png_header_only(&dir.path().join("tex/rough.png"), 100_000, 100_000);
+    let out = dir.path().join("out");
+    let r = run(&[
+        "export",
+        preset.to_str().unwrap(),
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    assert_eq!(r.code, 1, "{}", r.err);
+    assert!(r.err.contains("100000x100000"), "{}", r.err);
+    assert!(!out.exists());
+    std::fs::write(dir.path().join("tex/rough.png"), b"GIF89a not a png").unwrap();
+    let r = run(&[
+        "export",
+        preset.to_str().unwrap(),
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    assert_eq!(r.code, 1, "{}", r.err);
+    assert!(r.err.contains("not a PNG"), "{}", r.err);
+    assert!(!out.exists());
+}
+
+/// Corrupts a good bundle with `f`; loading must refuse with `needle`.
+fn refuse_bundle(name: &str, needle: &str, f: impl FnOnce(&Path)) {
+    let dir = tempfile::tempdir().unwrap();
+    let preset = textured_preset(dir.path());
+    let out = dir.path().join("b");
+    assert_eq!(
+        run(&[
+            "export",
+            preset.to_str().unwrap(),
+            "--out",
+            out.to_str().unwrap()
+        ])
+        .code,
+        0
+    );
+    f(&out);
+    let before = files_in(&out);
+    let r = run(&["validate", out.to_str().unwrap()]);
+    assert_eq!(r.code, 1, "{name}: {}", r.err);
+    assert!(
+        r.err.contains(needle),
+        "{name}: {needle:?} not in {}",
+        r.err
+    );
+    assert_eq!(files_in(&out), before, "{name}: loading wrote something");
+    assert!(bundle::load(&out).is_err(), "{name}");
+}
+
+fn edit(path: &Path, from: &str, to: &str) {
+    let text = std::fs::read_to_string(path).unwrap();
+    assert!(text.contains(from), "{} lacks {from:?}", path.display());
+    std::fs::write(path, text.replace(from, to)).unwrap();
+}
+
+/// Rewrites a file and its manifest entry, so only the content is wrong.
+fn rewrite_listed(dir: &Path, rel: &str, bytes: &[u8]) {
+    use sha2::Digest as _;
+    let old = std::fs::read(dir.join(rel)).unwrap();
+    std::fs::write(dir.join(rel), bytes).unwrap();
+    let hex = |b: &[u8]| {
+        sha2::Sha256::digest(b)
+            .iter()
+            .map(|x| format!("{x:02x}"))
+            .collect::<String>()
+    };
+    let manifest = dir.join("manifest.ron");
+    edit(&manifest, &hex(&old), &hex(bytes));
+    edit(
+        &manifest,
+        &format!("size: {},", old.len()),
+        &format!("size: {},", bytes.len()),
+    );
+}
+
+#[test]
+fn bad_bundles_are_refused_with_their_own_message() {
+    refuse_bundle("truncated manifest", "manifest.ron", |b| {
+        let p = b.join("manifest.ron");
+        let t = std::fs::read_to_string(&p).unwrap();
+        std::fs::write(&p, &t[..t.len() / 3]).unwrap();
+    });
+    refuse_bundle("wrong version", "bundle version 7 is not supported", |b| {
+        edit(
+            &b.join("manifest.ron"),
+            "bundle_version: 1",
+            "bundle_version: 7",
+        )
+    });
+    refuse_bundle("unknown field", "colour", |b| {
+        edit(
+            &b.join("manifest.ron"),
+            "bundle_version: 1,",
+            "bundle_version: 1,\n    colour: 3,",
+        )
+    });
+    refuse_bundle(
+        "path traversal",
+        "is not a relative path inside the bundle",
+        |b| {
+            edit(
+                &b.join("manifest.ron"),
+                "path: \"shader.wgsl\"",
+                "path: \"../shader.wgsl\"",
+            )
+        },
+    );
+    refuse_bundle(
+        "absolute path",
+        "is not a relative path inside the bundle",
+        |b| {
+            edit(
+                &b.join("manifest.ron"),
+                "path: \"shader.wgsl\"",
+                "path: \"/etc/passwd\"",
+            )
+        },
+    );
+    refuse_bundle("missing texture", "albedo.png: missing", |b| {
+        std::fs::remove_file(b.join("textures/albedo.png")).unwrap()
+    });
+    refuse_bundle("hash mismatch", "does not match its SHA-256", |b| {
+        let p = b.join("shader.wgsl");
+        let mut t = std::fs::read(&p).unwrap();
+        let last = t.len() - 2;
+        t[last] ^= 1;
+        std::fs::write(&p, t).unwrap();
+    });
+    refuse_bundle("size mismatch", "the manifest says", |b| {
+        let p = b.join("shader.wgsl");
+        let mut t = std::fs::read(&p).unwrap();
+        t.push(b'\n');
+        std::fs::write(&p, t).unwrap();
+    });
+    refuse_bundle(
+        "huge dimensions",
+        "each side must be 1 to 8192 pixels",
+        |b| {
+            let tmp = b.join("../huge.png");
+            png_header_only(&tmp, 9000, 16);
+            let bytes = std::fs::read(&tmp).unwrap();
+            rewrite_listed(b, "textures/albedo.png", &bytes);
+        },
+    );
+    refuse_bundle(
+        "NaN values",
+        "weather.rain_rate is not a finite number",
+        |b| {
+            let text = std::fs::read_to_string(b.join("preset.ron"))
+                .unwrap()
+                .replace("rain_rate: 5.0", "rain_rate: NaN");
+            rewrite_listed(b, "preset.ron", text.as_bytes());
+        },
+    );
+    refuse_bundle("invalid shader", "invalid shader", |b| {
+        let text = std::fs::read_to_string(b.join("shader.wgsl"))
+            .unwrap()
+            .replace("fn material(", "fn material(x: f32, ");
+        rewrite_listed(b, "shader.wgsl", text.as_bytes());
+    });
+    refuse_bundle("link", "link", |b| {
+        let target = b.join("../outside.wgsl");
+        std::fs::copy(b.join("shader.wgsl"), &target).unwrap();
+        std::fs::remove_file(b.join("shader.wgsl")).unwrap();
+        std::os::unix::fs::symlink(&target, b.join("shader.wgsl")).unwrap();
+    });
+}
