@@ -111,6 +111,10 @@ enum Command {
     },
     /// Print what the weather model derives from a rain rate and its history.
     Weather(crate::presets_cli::WeatherArgs),
+    /// Render a preset or bundle on the road scene to PNG frames with metadata.
+    Render(crate::render_cli::RenderArgs),
+    /// Measure frame times of the road scene on the adapter found.
+    Bench(crate::render_cli::BenchArgs),
     /// List the node library with docs.
     Nodes {
         /// Show only kinds whose name, category or doc contain these words.
@@ -181,6 +185,8 @@ fn dispatch(args: impl IntoIterator<Item = OsString>, io: &mut Io) -> Result<(),
             crate::presets_cli::export_file(io, &file, &out, force)
         }
         Command::Weather(args) => crate::presets_cli::weather(io, &args),
+        Command::Render(args) => crate::render_cli::render(io, &args),
+        Command::Bench(args) => crate::render_cli::bench(io, &args),
     }
 }
 

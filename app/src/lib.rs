@@ -4,5 +4,6 @@
 pub mod cli;
 mod fsutil;
 mod presets_cli;
+mod render_cli;
 
 pub use fsutil::write_atomic;

@@ -7,6 +7,14 @@
 //! one naga module, so a vertex stage and a material that link here agree on
 //! every location and type.
 
+pub mod bench;
+pub mod frame;
+pub mod renderer;
+pub mod scene;
+
+pub use renderer::{FrameState, Gpu, Material, RenderError, Renderer};
+pub use scene::{Camera, CameraPreset, Scene, SceneOptions};
+
 use rainforge_codegen::CompiledShader;
 
 /// Entry point name of the vertex stage.
@@ -86,6 +94,13 @@ mod tests {
             .collect();
         assert!(stages.contains(&(VERTEX_ENTRY, naga::ShaderStage::Vertex)));
         assert!(stages.contains(&("fs_material", naga::ShaderStage::Fragment)));
+    }
+
+    #[test]
+    fn runtime_shaders_validate() {
+        for (name, src) in renderer::runtime_modules() {
+            rainforge_codegen::validate_wgsl(&src).unwrap_or_else(|e| panic!("{name}:\n{e}"));
+        }
     }
 
     #[test]

@@ -1,0 +1,312 @@
+//! `rainforge render` and `rainforge bench`.
+
+use crate::cli::{Failure, Io, io_error};
+use crate::presets_cli::{Document, load_document};
+use clap::Args;
+use rainforge_presets::weather::{self, Weather};
+use rainforge_presets::{Preset, library};
+use rainforge_runtime::frame::{frame_state, material_of_bundle, material_of_preset, weather_at};
+use rainforge_runtime::{CameraPreset, Gpu, Material, Renderer, SceneOptions, scene};
+use std::path::{Path, PathBuf};
+
+#[derive(Args, Debug)]
+pub struct RenderArgs {
+    /// A built-in preset name, a preset file, or a bundle folder.
+    source: String,
+    /// Rain rate in mm/h, instead of the preset's.
+    #[arg(long, conflicts_with = "intensity")]
+    rain_rate: Option<f32>,
+    /// A named intensity, instead of the preset's rate.
+    #[arg(long)]
+    intensity: Option<String>,
+    /// Seconds since the rain began, instead of the preset's.
+    #[arg(long)]
+    time: Option<f32>,
+    /// Image size, WIDTHxHEIGHT.
+    #[arg(long, default_value = "1280x720")]
+    size: String,
+    /// driver, roadside or top.
+    #[arg(long, default_value = "driver")]
+    camera: String,
+    /// Number of frames.
+    #[arg(long, default_value_t = 1)]
+    frames: u32,
+    /// Frames per second of a sequence.
+    #[arg(long, default_value_t = 30.0)]
+    fps: f32,
+    /// Scene seed (buildings, cars), instead of the preset's.
+    #[arg(long)]
+    seed: Option<u64>,
+    /// Leave out the planar reflection.
+    #[arg(long)]
+    no_reflections: bool,
+    /// Output folder for frame_NNNN.png and frame_NNNN.json.
+    #[arg(long)]
+    out: PathBuf,
+}
+
+fn parse_size(s: &str) -> Result<(u32, u32), Failure> {
+    let bad = || {
+        Failure::Usage(format!(
+            "--size {s:?}: expected WIDTHxHEIGHT, each 1 to {}",
+            rainforge_runtime::renderer::MAX_SIZE
+        ))
+    };
+    let (w, h) = s.split_once(['x', 'X']).ok_or_else(bad)?;
+    let (w, h): (u32, u32) = (
+        w.trim().parse().map_err(|_| bad())?,
+        h.trim().parse().map_err(|_| bad())?,
+    );
+    let max = rainforge_runtime::renderer::MAX_SIZE;
+    if w == 0 || h == 0 || w > max || h > max {
+        return Err(bad());
+    }
+    Ok((w, h))
+}
+
+fn parse_camera(s: &str) -> Result<CameraPreset, Failure> {
+    CameraPreset::from_name(s).ok_or_else(|| {
+        let names: Vec<&str> = CameraPreset::ALL.iter().map(|(n, _)| *n).collect();
+        Failure::Usage(format!(
+            "unknown camera {s:?} (known: {})",
+            names.join(", ")
+        ))
+    })
+}
+
+/// The preset and material behind a render source.
+fn resolve(io: &mut Io, source: &str) -> Result<(Preset, Material, String), Failure> {
+    let path = Path::new(source);
+    if !path.exists() {
+        let preset = library::get(source).ok_or_else(|| {
+            Failure::Usage(format!(
+                "{source:?} is neither a file, a bundle folder nor a built-in preset ({})",
+                library::names().join(", ")
+            ))
+        })?;
+        let material = material_of_preset(&preset, Path::new(".")).map_err(|e| {
+            let _ = writeln!(io.err, "{source}: error: {e}");
+            Failure::Invalid
+        })?;
+        let hash = preset.metadata.graph_hash.clone();
+        return Ok((preset, material, hash));
+    }
+    match load_document(io, path)? {
+        Document::Preset(loaded, base) => {
+            let m = material_of_preset(&loaded.preset, &base);
+            let hash = rainforge_presets::preset::graph_hash(&loaded.preset.graph);
+            match m {
+                Ok(m) => Ok((loaded.preset, m, hash)),
+                Err(e) => {
+                    let _ = writeln!(io.err, "{source}: error: {e}");
+                    Err(Failure::Invalid)
+                }
+            }
+        }
+        Document::Bundle(b) => {
+            let hash = b
+                .manifest
+                .files
+                .iter()
+                .find(|f| f.path == "preset.ron")
+                .map(|f| f.sha256.clone())
+                .unwrap_or_default();
+            match material_of_bundle(&b) {
+                Ok(m) => Ok((b.preset, m, hash)),
+                Err(e) => {
+                    let _ = writeln!(io.err, "{source}: error: {e}");
+                    Err(Failure::Invalid)
+                }
+            }
+        }
+        Document::Graph(_) => Err(Failure::Usage(format!(
+            "{source} is a graph; render a preset or a bundle (`rainforge export {source} --out DIR` makes one)"
+        ))),
+    }
+}
+
+pub fn render(io: &mut Io, a: &RenderArgs) -> Result<(), Failure> {
+    let (w, h) = parse_size(&a.size)?;
+    let camera = parse_camera(&a.camera)?;
+    if a.frames == 0 || a.frames > 100_000 {
+        return Err(Failure::Usage("--frames must be 1 to 100000".into()));
+    }
+    if !(a.fps.is_finite() && a.fps > 0.0 && a.fps <= 1000.0) {
+        return Err(Failure::Usage(
+            "--fps must be above 0 and at most 1000".into(),
+        ));
+    }
+    let (preset, material, hash) = resolve(io, &a.source)?;
+    let mut weather: Weather = preset.weather.clone();
+    if let Some(name) = &a.intensity {
+        weather.rain_rate = weather::intensity_rate(name)
+            .ok_or_else(|| Failure::Usage(format!("unknown intensity {name:?}")))?;
+    }
+    if let Some(r) = a.rain_rate {
+        weather.rain_rate = r;
+    }
+    if let Some(t) = a.time {
+        weather.time = t;
+    }
+    let problems = weather.check();
+    if !problems.is_empty() {
+        for p in problems {
+            let _ = writeln!(io.err, "error: {p}");
+        }
+        return Err(Failure::Invalid);
+    }
+    let seed = a.seed.unwrap_or(preset.seed);
+    std::fs::create_dir_all(&a.out).map_err(|e| io_error("cannot create", &a.out, e))?;
+
+    let gpu = Gpu::new().map_err(|e| Failure::Usage(e.to_string()))?;
+    let scene = scene::build(&SceneOptions { seed, cars: true });
+    let renderer = Renderer::new(&gpu, &material, &scene, w, h).map_err(|e| {
+        let _ = writeln!(io.err, "{}: error: {e}", a.source);
+        Failure::Invalid
+    })?;
+    let adapter = gpu.adapter_name();
+    let progress = (a.frames > 1).then(|| {
+        let bar = indicatif::ProgressBar::new(a.frames as u64);
+        bar.set_style(
+            indicatif::ProgressStyle::with_template(
+                "{bar:40} {pos}/{len} frames, {per_sec}, eta {eta}",
+            )
+            .expect("a valid template"),
+        );
+        bar
+    });
+    for k in 0..a.frames {
+        let t = weather.time + k as f32 / a.fps;
+        let (wk, derived) = weather_at(&weather, t);
+        let state = frame_state(&wk, &derived, camera, !a.no_reflections);
+        renderer
+            .render(&gpu, &state)
+            .map_err(|e| Failure::Usage(e.to_string()))?;
+        let image = renderer
+            .read_rgba(&gpu)
+            .map_err(|e| Failure::Usage(e.to_string()))?;
+        let stem = format!("frame_{k:04}");
+        let png_path = a.out.join(format!("{stem}.png"));
+        let mut png = Vec::new();
+        image::DynamicImage::ImageRgba8(image)
+            .write_to(&mut std::io::Cursor::new(&mut png), image::ImageFormat::Png)
+            .map_err(|e| Failure::Usage(format!("encoding {}: {e}", png_path.display())))?;
+        crate::write_atomic(&png_path, &png).map_err(|e| io_error("cannot write", &png_path, e))?;
+        let meta = serde_json::json!({
+            "preset": preset.name,
+            "preset_hash": hash,
+            "frame": k,
+            "frame_time_s": t,
+            "fps": a.fps,
+            "seed": seed,
+            "camera": camera.name(),
+            "size": [w, h],
+            "adapter": adapter,
+            "reflections": !a.no_reflections,
+            "weather": wk,
+            "derived": derived,
+        });
+        let json_path = a.out.join(format!("{stem}.json"));
+        let text = serde_json::to_string_pretty(&meta).expect("metadata serialises") + "\n";
+        crate::write_atomic(&json_path, text.as_bytes())
+            .map_err(|e| io_error("cannot write", &json_path, e))?;
+        if let Some(bar) = &progress {
+            bar.inc(1);
+        }
+    }
+    if let Some(bar) = progress {
+        bar.finish_and_clear();
+    }
+    let _ = writeln!(
+        io.out,
+        "rendered {} frame(s) of {:?} at {w}x{h} on {adapter} to {}",
+        a.frames,
+        preset.name,
+        a.out.display()
+    );
+    Ok(())
+}
+
+#[derive(Args, Debug)]
+pub struct BenchArgs {
+    /// Image size, WIDTHxHEIGHT.
+    #[arg(long, default_value = "1920x1080")]
+    size: String,
+    /// Frames measured per scene (the median is reported).
+    #[arg(long, default_value_t = 15)]
+    frames: u32,
+}
+
+pub fn bench(io: &mut Io, a: &BenchArgs) -> Result<(), Failure> {
+    let (w, h) = parse_size(&a.size)?;
+    if a.frames == 0 || a.frames > 10_000 {
+        return Err(Failure::Usage("--frames must be 1 to 10000".into()));
+    }
+    let gpu = Gpu::new().map_err(|e| Failure::Usage(e.to_string()))?;
+    let scene = scene::build(&SceneOptions::default());
+    let median = |mut v: Vec<f64>| {
+        v.sort_by(f64::total_cmp);
+        v[v.len() / 2]
+    };
+    let baseline = rainforge_runtime::bench::TrivialPass::new(&gpu, w, h);
+    baseline.run(&gpu); // warm-up
+    let base_ms = median(
+        (0..a.frames)
+            .map(|_| baseline.run(&gpu).as_secs_f64() * 1e3)
+            .collect(),
+    );
+    let mut rows = vec![(
+        "trivial full-screen pass (baseline)".to_string(),
+        2usize,
+        base_ms,
+    )];
+    for (label, name, reflections) in [
+        ("dry road", "dry-asphalt", false),
+        ("wet road", "wet-asphalt", false),
+        ("puddles with reflections", "deep-puddles", true),
+        ("night, wet, reflections", "wet-night-road", true),
+    ] {
+        let preset = library::get(name).expect("built-in preset");
+        let material = material_of_preset(&preset, Path::new("."))
+            .map_err(|e| Failure::Usage(e.to_string()))?;
+        let renderer = Renderer::new(&gpu, &material, &scene, w, h)
+            .map_err(|e| Failure::Usage(e.to_string()))?;
+        let (wk, d) = weather_at(&preset.weather, preset.weather.time);
+        let state = frame_state(&wk, &d, CameraPreset::Driver, reflections);
+        renderer
+            .render(&gpu, &state)
+            .map_err(|e| Failure::Usage(e.to_string()))?;
+        let mut times = Vec::new();
+        for _ in 0..a.frames {
+            let t = std::time::Instant::now();
+            renderer
+                .render(&gpu, &state)
+                .map_err(|e| Failure::Usage(e.to_string()))?;
+            times.push(t.elapsed().as_secs_f64() * 1e3);
+        }
+        rows.push((
+            format!("{label} ({name})"),
+            renderer.triangles(),
+            median(times),
+        ));
+    }
+    let mut s = format!(
+        "adapter: {}\nresolution: {w}x{h}, median of {} frames\n\n",
+        gpu.adapter_name(),
+        a.frames
+    );
+    s.push_str(&format!(
+        "{:<44} {:>10} {:>10} {:>8} {:>12}\n",
+        "scene", "triangles", "frame ms", "FPS", "x baseline"
+    ));
+    for (label, tris, ms) in &rows {
+        s.push_str(&format!(
+            "{label:<44} {tris:>10} {ms:>10.2} {:>8.1} {:>12.2}\n",
+            1000.0 / ms,
+            ms / base_ms
+        ));
+    }
+    io.out
+        .write_all(s.as_bytes())
+        .map_err(|e| Failure::Usage(format!("cannot write to standard output: {e}")))
+}

@@ -1,0 +1,94 @@
+//! From a preset (or bundle) and a weather state to what the renderer needs:
+//! the material and the per-frame state, through the weather model.
+
+use crate::renderer::{FrameState, Material, RenderError};
+use crate::scene::{Camera, CameraPreset};
+use glam::Vec3;
+use rainforge_presets::weather::{Derived, Sky, Weather};
+use rainforge_presets::{Bundle, Preset};
+use std::collections::BTreeMap;
+use std::path::Path;
+
+fn load_png(path: &Path) -> Result<image::RgbaImage, RenderError> {
+    image::open(path)
+        .map(|i| i.to_rgba8())
+        .map_err(|e| RenderError::Material(format!("{}: {e}", path.display())))
+}
+
+/// Compiles a preset's graph (with its parameter values) and loads its
+/// textures, relative to `base_dir`.
+pub fn material_of_preset(preset: &Preset, base_dir: &Path) -> Result<Material, RenderError> {
+    let compiled = rainforge_codegen::compile(&preset.graph_with_values())
+        .map_err(|e| RenderError::Material(format!("preset {:?}: {e}", preset.name)))?;
+    let mut textures = BTreeMap::new();
+    for t in &compiled.interface.textures {
+        let rel = preset.textures.get(&t.name).ok_or_else(|| {
+            RenderError::Material(format!(
+                "preset {:?}: the shader samples texture {:?} but the preset gives no file",
+                preset.name, t.name
+            ))
+        })?;
+        textures.insert(t.name.clone(), load_png(&base_dir.join(rel))?);
+    }
+    Ok(Material {
+        wgsl: compiled.wgsl,
+        interface: compiled.interface,
+        textures,
+    })
+}
+
+/// A bundle's material, as exported (no recompilation).
+pub fn material_of_bundle(bundle: &Bundle) -> Result<Material, RenderError> {
+    let mut textures = BTreeMap::new();
+    for (name, path) in &bundle.textures {
+        textures.insert(name.clone(), load_png(path)?);
+    }
+    Ok(Material {
+        wgsl: bundle.wgsl.clone(),
+        interface: bundle.interface.clone(),
+        textures,
+    })
+}
+
+/// Direction towards the sun for an azimuth (clockwise from +z) and altitude.
+pub fn sun_direction(azimuth_deg: f32, altitude_deg: f32) -> Vec3 {
+    let (az, alt) = (azimuth_deg.to_radians(), altitude_deg.to_radians());
+    Vec3::new(az.sin() * alt.cos(), alt.sin(), az.cos() * alt.cos())
+}
+
+/// The weather at `time` seconds since the rain began, and what it derives.
+pub fn weather_at(weather: &Weather, time: f32) -> (Weather, Derived) {
+    let w = Weather {
+        time,
+        ..weather.clone()
+    };
+    let d = w.derive();
+    (w, d)
+}
+
+/// The renderer's per-frame state for a weather state and camera.
+pub fn frame_state(
+    weather: &Weather,
+    derived: &Derived,
+    camera: CameraPreset,
+    reflections: bool,
+) -> FrameState {
+    let night = weather.sky == Sky::Night || weather.sun.altitude_deg < 0.0;
+    let cloudiness = match weather.sky {
+        Sky::Overcast => weather.cloudiness.max(0.85),
+        _ => weather.cloudiness,
+    };
+    FrameState {
+        camera: Camera::preset(camera),
+        time: weather.time,
+        rain_rate: derived.rain_rate_mm_h as f32,
+        wetness: derived.wetness.value as f32,
+        water_level: derived.water_level.value as f32,
+        wind: weather.wind.velocity(),
+        sun_dir: sun_direction(weather.sun.azimuth_deg, weather.sun.altitude_deg.max(1.0)),
+        night,
+        cloudiness: cloudiness.clamp(0.0, 1.0),
+        extinction: (derived.extinction_per_km.value / 1000.0) as f32,
+        reflections,
+    }
+}

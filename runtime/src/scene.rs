@@ -1,0 +1,502 @@
+//! The road scene: a straight two-lane road (the material surface), kerbs,
+//! pavements, buildings, street lamps and car proxies, built from a seed;
+//! its lights; and the camera presets.
+//!
+//! World: y up, the road runs along +z; x = 0 is the centre line. The road's
+//! uv is in metres: u across from the left kerb (0 .. [`ROAD_WIDTH`]), v
+//! along the road.
+
+use bytemuck::{Pod, Zeroable};
+use glam::{Mat4, Vec3};
+
+pub const ROAD_WIDTH: f32 = 7.0;
+pub const ROAD_START: f32 = -40.0;
+pub const ROAD_END: f32 = 400.0;
+const KERB_HEIGHT: f32 = 0.15;
+const KERB_WIDTH: f32 = 0.2;
+const PAVEMENT_WIDTH: f32 = 3.0;
+const LAMP_SPACING: f32 = 30.0;
+const LAMP_HEIGHT: f32 = 6.5;
+
+/// A vertex of the material surface (the layout the runtime's vertex stage reads).
+#[repr(C)]
+#[derive(Debug, Clone, Copy, Pod, Zeroable)]
+pub struct RoadVertex {
+    pub position: [f32; 3],
+    pub normal: [f32; 3],
+    pub uv: [f32; 2],
+    pub tangent: [f32; 4],
+}
+
+/// A vertex of a prop.
+#[repr(C)]
+#[derive(Debug, Clone, Copy, Pod, Zeroable)]
+pub struct PropVertex {
+    pub position: [f32; 3],
+    pub normal: [f32; 3],
+    pub albedo_roughness: [f32; 4],
+    /// rgb emission; w = 1 when lit only at night.
+    pub emission: [f32; 4],
+}
+
+/// A light of the scene.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Light {
+    pub position: Vec3,
+    /// Radiant intensity (rgb), in the renderer's units.
+    pub color: Vec3,
+    pub range: f32,
+    /// A spot's direction and cone cosine; none for omni lights.
+    pub spot: Option<(Vec3, f32)>,
+    /// Lit only at night.
+    pub night_only: bool,
+}
+
+/// Camera presets.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum CameraPreset {
+    /// From the driver's seat in the right lane, looking down the road.
+    Driver,
+    /// Standing on the left pavement, looking across and along the road.
+    Roadside,
+    /// Looking straight down on the road from 25 m.
+    Top,
+}
+
+impl CameraPreset {
+    pub const ALL: [(&'static str, CameraPreset); 3] = [
+        ("driver", CameraPreset::Driver),
+        ("roadside", CameraPreset::Roadside),
+        ("top", CameraPreset::Top),
+    ];
+
+    pub fn from_name(name: &str) -> Option<CameraPreset> {
+        Self::ALL.iter().find(|(n, _)| *n == name).map(|(_, c)| *c)
+    }
+
+    pub fn name(self) -> &'static str {
+        Self::ALL
+            .iter()
+            .find(|(_, c)| *c == self)
+            .map(|(n, _)| *n)
+            .unwrap_or("driver")
+    }
+}
+
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Camera {
+    pub position: Vec3,
+    pub target: Vec3,
+    pub up: Vec3,
+    /// Vertical field of view, degrees.
+    pub fov_y: f32,
+}
+
+impl Camera {
+    pub fn preset(p: CameraPreset) -> Camera {
+        match p {
+            CameraPreset::Driver => Camera {
+                position: Vec3::new(1.75, 1.25, 0.0),
+                target: Vec3::new(1.6, 0.85, 30.0),
+                up: Vec3::Y,
+                fov_y: 55.0,
+            },
+            CameraPreset::Roadside => Camera {
+                position: Vec3::new(-5.2, 1.7, 6.0),
+                target: Vec3::new(1.5, 0.2, 28.0),
+                up: Vec3::Y,
+                fov_y: 55.0,
+            },
+            CameraPreset::Top => Camera {
+                position: Vec3::new(0.0, 25.0, 20.0),
+                target: Vec3::new(0.0, 0.0, 20.0),
+                up: Vec3::Z,
+                fov_y: 40.0,
+            },
+        }
+    }
+
+    pub fn view_proj(&self, aspect: f32) -> Mat4 {
+        let proj = Mat4::perspective_rh(self.fov_y.to_radians(), aspect, 0.1, 800.0);
+        proj * Mat4::look_at_rh(self.position, self.target, self.up)
+    }
+}
+
+/// Scene options.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct SceneOptions {
+    pub seed: u64,
+    pub cars: bool,
+}
+
+impl Default for SceneOptions {
+    fn default() -> Self {
+        SceneOptions {
+            seed: 1,
+            cars: true,
+        }
+    }
+}
+
+/// The geometry and lights of a scene.
+#[derive(Debug, Clone)]
+pub struct Scene {
+    pub road: Vec<RoadVertex>,
+    pub props: Vec<PropVertex>,
+    pub lights: Vec<Light>,
+}
+
+impl Scene {
+    pub fn triangles(&self) -> usize {
+        (self.road.len() + self.props.len()) / 3
+    }
+}
+
+/// xorshift64*: deterministic per seed.
+struct Rng(u64);
+
+impl Rng {
+    fn new(seed: u64) -> Rng {
+        Rng(seed.wrapping_mul(0x9e37_79b9_7f4a_7c15) | 1)
+    }
+    fn next(&mut self) -> f32 {
+        self.0 ^= self.0 >> 12;
+        self.0 ^= self.0 << 25;
+        self.0 ^= self.0 >> 27;
+        ((self.0.wrapping_mul(0x2545_f491_4f6c_dd1d) >> 40) as f32) / ((1u64 << 24) as f32)
+    }
+    fn range(&mut self, a: f32, b: f32) -> f32 {
+        a + (b - a) * self.next()
+    }
+}
+
+struct Props(Vec<PropVertex>);
+
+impl Props {
+    /// An axis-aligned box from `min` to `max`.
+    fn cuboid(
+        &mut self,
+        min: Vec3,
+        max: Vec3,
+        albedo: Vec3,
+        roughness: f32,
+        emission: Vec3,
+        night_only: bool,
+    ) {
+        let e = [
+            emission.x,
+            emission.y,
+            emission.z,
+            if night_only { 1.0 } else { 0.0 },
+        ];
+        let ar = [albedo.x, albedo.y, albedo.z, roughness];
+        let c = |x: bool, y: bool, z: bool| {
+            Vec3::new(
+                if x { max.x } else { min.x },
+                if y { max.y } else { min.y },
+                if z { max.z } else { min.z },
+            )
+        };
+        // (normal, four corners counter-clockwise seen from outside)
+        let faces = [
+            (
+                Vec3::X,
+                [
+                    c(true, false, false),
+                    c(true, true, false),
+                    c(true, true, true),
+                    c(true, false, true),
+                ],
+            ),
+            (
+                -Vec3::X,
+                [
+                    c(false, false, true),
+                    c(false, true, true),
+                    c(false, true, false),
+                    c(false, false, false),
+                ],
+            ),
+            (
+                Vec3::Y,
+                [
+                    c(false, true, false),
+                    c(false, true, true),
+                    c(true, true, true),
+                    c(true, true, false),
+                ],
+            ),
+            (
+                -Vec3::Y,
+                [
+                    c(false, false, true),
+                    c(false, false, false),
+                    c(true, false, false),
+                    c(true, false, true),
+                ],
+            ),
+            (
+                Vec3::Z,
+                [
+                    c(true, false, true),
+                    c(true, true, true),
+                    c(false, true, true),
+                    c(false, false, true),
+                ],
+            ),
+            (
+                -Vec3::Z,
+                [
+                    c(false, false, false),
+                    c(false, true, false),
+                    c(true, true, false),
+                    c(true, false, false),
+                ],
+            ),
+        ];
+        for (n, q) in faces {
+            for i in [0, 1, 2, 0, 2, 3] {
+                self.0.push(PropVertex {
+                    position: q[i].to_array(),
+                    normal: n.to_array(),
+                    albedo_roughness: ar,
+                    emission: e,
+                });
+            }
+        }
+    }
+}
+
+/// Builds the scene for a seed.
+pub fn build(options: &SceneOptions) -> Scene {
+    let mut rng = Rng::new(options.seed);
+    let half = ROAD_WIDTH / 2.0;
+
+    // the road: strips along z so interpolation stays precise
+    let mut road = Vec::new();
+    let step = 20.0;
+    let mut z = ROAD_START;
+    while z < ROAD_END {
+        let z1 = (z + step).min(ROAD_END);
+        let v = |x: f32, z: f32| RoadVertex {
+            position: [x, 0.0, z],
+            normal: [0.0, 1.0, 0.0],
+            uv: [x + half, z],
+            tangent: [1.0, 0.0, 0.0, 1.0],
+        };
+        let (a, b, c, d) = (v(-half, z), v(half, z), v(half, z1), v(-half, z1));
+        road.extend([a, d, c, a, c, b]);
+        z = z1;
+    }
+
+    let mut p = Props(Vec::new());
+    let concrete = Vec3::new(0.32, 0.31, 0.3);
+    let kerb = Vec3::new(0.42, 0.41, 0.4);
+    let none = Vec3::ZERO;
+    for side in [-1.0f32, 1.0] {
+        let inner = half * side;
+        let kerb_outer = (half + KERB_WIDTH) * side;
+        let pave_outer = (half + KERB_WIDTH + PAVEMENT_WIDTH) * side;
+        let (x0, x1) = (inner.min(kerb_outer), inner.max(kerb_outer));
+        p.cuboid(
+            Vec3::new(x0, -0.05, ROAD_START),
+            Vec3::new(x1, KERB_HEIGHT, ROAD_END),
+            kerb,
+            0.7,
+            none,
+            false,
+        );
+        let (x0, x1) = (kerb_outer.min(pave_outer), kerb_outer.max(pave_outer));
+        p.cuboid(
+            Vec3::new(x0, -0.05, ROAD_START),
+            Vec3::new(x1, KERB_HEIGHT - 0.01, ROAD_END),
+            concrete,
+            0.8,
+            none,
+            false,
+        );
+        // buildings
+        let mut z = ROAD_START;
+        while z < ROAD_END {
+            let len = rng.range(10.0, 22.0);
+            let gap = rng.range(0.0, 4.0);
+            let height = rng.range(7.0, 26.0);
+            let setback = rng.range(0.5, 2.5);
+            let depth = 12.0;
+            let tone = rng.range(0.25, 0.55);
+            let tint = Vec3::new(
+                rng.range(0.9, 1.1),
+                rng.range(0.85, 1.0),
+                rng.range(0.75, 0.95),
+            );
+            let x_near = (half + KERB_WIDTH + PAVEMENT_WIDTH + setback) * side;
+            let x_far = x_near + depth * side;
+            p.cuboid(
+                Vec3::new(x_near.min(x_far), 0.0, z),
+                Vec3::new(x_near.max(x_far), height, z + len),
+                tint * tone,
+                0.85,
+                none,
+                false,
+            );
+            // lit windows at night: a band per floor on the street face
+            let floors = (height / 3.2) as i32;
+            for f in 0..floors {
+                if rng.next() < 0.45 {
+                    let y = 1.2 + f as f32 * 3.2;
+                    let wz0 = z + rng.range(1.0, len * 0.4);
+                    let wz1 = (wz0 + rng.range(1.5, len * 0.5)).min(z + len - 0.5);
+                    let face = x_near - 0.03 * side;
+                    let glow = Vec3::new(1.0, 0.75, 0.45) * rng.range(0.08, 0.3);
+                    p.cuboid(
+                        Vec3::new(face.min(face + 0.02 * side), y, wz0),
+                        Vec3::new(face.max(face + 0.02 * side), y + 1.4, wz1),
+                        Vec3::splat(0.05),
+                        0.2,
+                        glow,
+                        true,
+                    );
+                }
+            }
+            z += len + gap;
+        }
+    }
+
+    // street lamps: a pole on the pavement, an arm, an emissive head
+    let mut lights = Vec::new();
+    let lamp_color = Vec3::new(1.0, 0.72, 0.42);
+    let mut z = ROAD_START + 10.0;
+    let mut i = 0;
+    while z < ROAD_END {
+        let side = if i % 2 == 0 { 1.0 } else { -1.0 };
+        let pole_x = (half + KERB_WIDTH + 0.5) * side;
+        let head_x = (half - 0.8) * side;
+        let pole = Vec3::new(0.3, 0.3, 0.32);
+        p.cuboid(
+            Vec3::new(pole_x - 0.08, 0.0, z - 0.08),
+            Vec3::new(pole_x + 0.08, LAMP_HEIGHT, z + 0.08),
+            pole,
+            0.5,
+            none,
+            false,
+        );
+        let (ax0, ax1) = (pole_x.min(head_x), pole_x.max(head_x));
+        p.cuboid(
+            Vec3::new(ax0, LAMP_HEIGHT - 0.1, z - 0.05),
+            Vec3::new(ax1, LAMP_HEIGHT, z + 0.05),
+            pole,
+            0.5,
+            none,
+            false,
+        );
+        p.cuboid(
+            Vec3::new(head_x - 0.35, LAMP_HEIGHT - 0.22, z - 0.18),
+            Vec3::new(head_x + 0.35, LAMP_HEIGHT - 0.08, z + 0.18),
+            Vec3::splat(0.1),
+            0.3,
+            lamp_color * 25.0,
+            true,
+        );
+        lights.push(Light {
+            position: Vec3::new(head_x, LAMP_HEIGHT - 0.3, z),
+            color: lamp_color * 45.0,
+            range: 45.0,
+            spot: None,
+            night_only: true,
+        });
+        // alternate sides: each side has a lamp every LAMP_SPACING metres
+        z += LAMP_SPACING / 2.0;
+        i += 1;
+    }
+
+    if options.cars {
+        // a car ahead in the right lane (tail lights), one coming in the left
+        // lane (headlights)
+        let paint = Vec3::new(
+            rng.range(0.05, 0.6),
+            rng.range(0.05, 0.3),
+            rng.range(0.05, 0.3),
+        );
+        car(&mut p, &mut lights, Vec3::new(1.75, 0.0, 34.0), 1.0, paint);
+        let paint = Vec3::new(0.55, 0.56, 0.58);
+        car(
+            &mut p,
+            &mut lights,
+            Vec3::new(-1.75, 0.0, 70.0),
+            -1.0,
+            paint,
+        );
+    }
+    Scene {
+        road,
+        props: p.0,
+        lights,
+    }
+}
+
+/// A car proxy at `at` (ground centre) facing +z (`dir` = 1) or -z (-1).
+fn car(p: &mut Props, lights: &mut Vec<Light>, at: Vec3, dir: f32, paint: Vec3) {
+    let none = Vec3::ZERO;
+    let (hw, hl) = (0.9, 2.2);
+    p.cuboid(
+        at + Vec3::new(-hw, 0.3, -hl),
+        at + Vec3::new(hw, 0.95, hl),
+        paint,
+        0.3,
+        none,
+        false,
+    );
+    p.cuboid(
+        at + Vec3::new(-0.8, 0.95, -1.1),
+        at + Vec3::new(0.8, 1.45, 1.0),
+        Vec3::splat(0.05),
+        0.1,
+        none,
+        false,
+    );
+    for x in [-0.7f32, 0.7] {
+        // wheels
+        for zz in [-1.4f32, 1.4] {
+            p.cuboid(
+                at + Vec3::new(x - 0.15, 0.0, zz - 0.33),
+                at + Vec3::new(x + 0.15, 0.66, zz + 0.33),
+                Vec3::splat(0.03),
+                0.9,
+                none,
+                false,
+            );
+        }
+        let front = at + Vec3::new(x, 0.7, hl * dir);
+        let back = at + Vec3::new(x, 0.75, -hl * dir);
+        p.cuboid(
+            front - Vec3::new(0.18, 0.07, 0.03),
+            front + Vec3::new(0.18, 0.07, 0.03),
+            Vec3::splat(0.2),
+            0.1,
+            Vec3::new(1.0, 0.97, 0.9) * 30.0,
+            true,
+        );
+        p.cuboid(
+            back - Vec3::new(0.16, 0.06, 0.03),
+            back + Vec3::new(0.16, 0.06, 0.03),
+            Vec3::splat(0.2),
+            0.1,
+            Vec3::new(1.0, 0.05, 0.02) * 12.0,
+            true,
+        );
+        lights.push(Light {
+            position: front + Vec3::new(0.0, 0.0, 0.1 * dir),
+            color: Vec3::new(1.0, 0.97, 0.9) * 300.0,
+            range: 60.0,
+            spot: Some((Vec3::new(0.0, -0.08, dir).normalize(), 0.82)),
+            night_only: true,
+        });
+        lights.push(Light {
+            position: back - Vec3::new(0.0, 0.0, 0.1 * dir),
+            color: Vec3::new(1.0, 0.05, 0.02) * 6.0,
+            range: 10.0,
+            spot: None,
+            night_only: true,
+        });
+    }
+}

@@ -1,0 +1,75 @@
+// ---- rainforge runtime: lighting uniforms and shared functions --------------
+const MAX_LIGHTS: u32 = 16u;
+const PI: f32 = 3.14159265;
+
+struct Lighting {
+    inv_view_proj: mat4x4<f32>,
+    sun_dir: vec4<f32>,     // xyz: towards the sun, w: sun intensity (0 at night)
+    sun_color: vec4<f32>,   // rgb, w: sky mode (0 day, 1 overcast, 2 night)
+    sky: vec4<f32>,         // x: cloudiness, y: exposure, z: fog extinction 1/m, w: ambient scale
+    fog_color: vec4<f32>,   // rgb, w: wave strength
+    params: vec4<f32>,      // x: light count, y: reflections (0/1), z: reflection roughness spread, w: 1/viewport height
+    lights_pos: array<vec4<f32>, 16>,   // xyz position, w range (m)
+    lights_color: array<vec4<f32>, 16>, // rgb radiant intensity, w: cosine of the spot cone (-2 for omni)
+    lights_dir: array<vec4<f32>, 16>,   // xyz spot direction
+}
+
+@group(0) @binding(1) var<uniform> lighting: Lighting;
+
+fn night_factor() -> f32 {
+    return select(0.0, 1.0, lighting.sun_color.w > 1.5);
+}
+
+// Analytic sky: clear gradient with sun disk and glow, overcast grey, or night.
+fn sky_radiance(d_in: vec3<f32>) -> vec3<f32> {
+    let d = normalize(d_in);
+    let up = d.y;
+    let cloud = lighting.sky.x;
+    if lighting.sun_color.w > 1.5 {
+        let glow = vec3<f32>(0.012, 0.009, 0.006) * pow(1.0 - saturate(abs(up)), 6.0);
+        return mix(vec3<f32>(0.002, 0.0025, 0.005), vec3<f32>(0.0006, 0.0008, 0.002), saturate(up)) + glow;
+    }
+    let h = pow(saturate(up), 0.45);
+    let clear = mix(vec3<f32>(0.75, 0.82, 0.92), vec3<f32>(0.22, 0.4, 0.78), h) * 0.6;
+    let overcast = vec3<f32>(0.62, 0.64, 0.68) * (0.55 + 0.45 * saturate(up)) * 0.55;
+    var col = mix(clear, overcast, cloud);
+    let mu = dot(d, normalize(lighting.sun_dir.xyz));
+    let sun = lighting.sun_color.rgb * lighting.sun_dir.w;
+    col += sun * (smoothstep(0.99985, 0.99995, mu) * 60.0 + pow(saturate(mu), 48.0) * 0.6) * (1.0 - cloud);
+    if up < 0.0 {
+        // below the horizon: the ground's bounce light
+        col = mix(col, vec3<f32>(0.18, 0.17, 0.16) * (0.4 + 0.6 * lighting.sun_dir.w), saturate(-up * 8.0));
+    }
+    return col;
+}
+
+// Irradiance-like ambient from the sky for a normal.
+fn sky_ambient(n: vec3<f32>) -> vec3<f32> {
+    let up = sky_radiance(vec3<f32>(0.0, 1.0, 0.0));
+    let horizon = sky_radiance(vec3<f32>(0.7, 0.1, 0.7));
+    let ground = vec3<f32>(0.12, 0.115, 0.11) * (0.3 + 0.7 * lighting.sun_dir.w) + night_factor() * vec3<f32>(0.004, 0.0035, 0.003);
+    let t = n.y * 0.5 + 0.5;
+    return mix(ground, mix(horizon, up, saturate(n.y)), t) * lighting.sky.w;
+}
+
+// Radiance arriving from light `i` at `p`, and its direction.
+fn light_at(i: u32, p: vec3<f32>) -> vec4<f32> {
+    let lp = lighting.lights_pos[i];
+    let lc = lighting.lights_color[i];
+    let to = lp.xyz - p;
+    let d2 = max(dot(to, to), 1e-4);
+    let d = sqrt(d2);
+    let l = to / d;
+    let window = pow(saturate(1.0 - pow(d / lp.w, 4.0)), 2.0);
+    var spot = 1.0;
+    if lc.w > -1.5 {
+        let c = dot(-l, normalize(lighting.lights_dir[i].xyz));
+        spot = smoothstep(lc.w, mix(lc.w, 1.0, 0.3), c);
+    }
+    return vec4<f32>(l, window * spot / d2);
+}
+
+fn fog(col: vec3<f32>, dist: f32) -> vec3<f32> {
+    let t = exp(-lighting.sky.z * dist);
+    return col * t + lighting.fog_color.rgb * (1.0 - t);
+}

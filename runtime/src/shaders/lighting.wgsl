@@ -1,0 +1,137 @@
+// ---- rainforge runtime: deferred lighting ------------------------------------
+@group(1) @binding(0) var g_albedo: texture_2d<f32>;
+@group(1) @binding(1) var g_normal: texture_2d<f32>;
+@group(1) @binding(2) var g_emission: texture_2d<f32>;
+@group(1) @binding(3) var g_water: texture_2d<f32>;
+@group(1) @binding(4) var g_depth: texture_depth_2d;
+@group(1) @binding(5) var reflection: texture_2d<f32>;
+@group(1) @binding(6) var linear_clamp: sampler;
+
+fn d_ggx(nh: f32, a: f32) -> f32 {
+    let a2 = a * a;
+    let d = nh * nh * (a2 - 1.0) + 1.0;
+    return a2 / (PI * d * d);
+}
+
+fn g_smith(nv: f32, nl: f32, roughness: f32) -> f32 {
+    let k = (roughness + 1.0) * (roughness + 1.0) / 8.0;
+    return (nv / (nv * (1.0 - k) + k)) * (nl / (nl * (1.0 - k) + k));
+}
+
+fn f_schlick(f0: vec3<f32>, c: f32) -> vec3<f32> {
+    return f0 + (1.0 - f0) * pow(1.0 - saturate(c), 5.0);
+}
+
+fn f_schlick_rough(f0: vec3<f32>, c: f32, roughness: f32) -> vec3<f32> {
+    return f0 + (max(vec3<f32>(1.0 - roughness), f0) - f0) * pow(1.0 - saturate(c), 5.0);
+}
+
+// Two scrolled layers of small waves on standing water (thesis 4.4.1),
+// drifting with the wind; the slope of the surface (x, z).
+fn wave_slope(p: vec2<f32>, t: f32) -> vec2<f32> {
+    let wind = vec2<f32>(frame.wind.x, frame.wind.y);
+    let drift = 0.3 + 0.15 * length(wind);
+    var slope = vec2<f32>(0.0);
+    let dirs = array<vec2<f32>, 4>(vec2<f32>(0.96, 0.28), vec2<f32>(-0.37, 0.93), vec2<f32>(0.6, -0.8), vec2<f32>(-0.9, -0.43));
+    let ks = array<f32, 4>(7.0, 11.0, 17.0, 23.0);
+    for (var i = 0; i < 4; i++) {
+        let d = dirs[i];
+        let k = ks[i];
+        let phase = dot(p, d) * k + t * drift * sqrt(9.81 * k) * 0.35 + f32(i) * 1.7;
+        slope += d * cos(phase) * (0.03 / (1.0 + 0.3 * f32(i)));
+    }
+    return slope;
+}
+
+// Planar reflection, blurred along the screen's vertical in proportion to
+// roughness: glossy wet roads stretch reflections towards the viewer.
+fn planar_reflection(uv: vec2<f32>, offset: vec2<f32>, roughness: f32) -> vec3<f32> {
+    let spread = roughness * roughness * lighting.params.z;
+    var sum = vec3<f32>(0.0);
+    var wsum = 0.0;
+    for (var i = -4; i <= 4; i++) {
+        let t = f32(i) / 4.0;
+        let w = exp(-2.0 * t * t);
+        let suv = clamp(uv + offset + vec2<f32>(0.0, t * spread), vec2<f32>(0.0), vec2<f32>(1.0));
+        sum += textureSampleLevel(reflection, linear_clamp, suv, 0.0).rgb * w;
+        wsum += w;
+    }
+    return sum / wsum;
+}
+
+@fragment
+fn fs_lighting(s: Screen) -> @location(0) vec4<f32> {
+    let px = vec2<i32>(s.position.xy);
+    let depth = textureLoad(g_depth, px, 0);
+    let near = view_ray(s.uv, 0.0);
+    let far_p = view_ray(s.uv, 1.0);
+    let ray = normalize(far_p - near);
+    let water = textureLoad(g_water, px, 0);
+    if water.y < 0.5 {
+        return vec4<f32>(sky_with_fog(ray), 1.0);
+    }
+    let p = view_ray(s.uv, depth);
+    let a = textureLoad(g_albedo, px, 0);
+    let nr = textureLoad(g_normal, px, 0);
+    let em = textureLoad(g_emission, px, 0);
+    let albedo = a.rgb;
+    let metallic = a.a;
+    var roughness = clamp(nr.a, 0.02, 1.0);
+    var n = normalize(nr.xyz * 2.0 - 1.0);
+    let cam = frame.camera_time.xyz;
+    let v = normalize(cam - p);
+
+    // standing water: flat water with waves over the material
+    let puddle = saturate(water.x * 25.0);
+    if puddle > 0.0 {
+        let slope = wave_slope(p.xz, frame.camera_time.w) * lighting.fog_color.w;
+        n = normalize(mix(n, normalize(vec3<f32>(-slope.x, 1.0, -slope.y)), puddle));
+        roughness = mix(roughness, 0.02, puddle);
+    }
+    let f0 = mix(mix(vec3<f32>(0.04), albedo, metallic), vec3<f32>(0.02), puddle);
+    let nv = max(dot(n, v), 1e-3);
+    let diffuse_color = albedo * (1.0 - metallic);
+
+    var col = vec3<f32>(0.0);
+    // sun
+    let l = normalize(lighting.sun_dir.xyz);
+    let sun_rad = lighting.sun_color.rgb * lighting.sun_dir.w * (1.0 - 0.85 * lighting.sky.x) * PI;
+    col += brdf(n, v, l, nv, roughness, f0, diffuse_color) * sun_rad;
+    // lamps and headlights
+    let count = u32(lighting.params.x);
+    for (var i = 0u; i < count; i++) {
+        let li = light_at(i, p);
+        if li.w > 0.0 {
+            col += brdf(n, v, li.xyz, nv, roughness, f0, diffuse_color) * lighting.lights_color[i].rgb * li.w;
+        }
+    }
+    // ambient: sky light, and the mirrored scene where the road reflects
+    let fr = f_schlick_rough(f0, nv, roughness);
+    col += diffuse_color * (1.0 - fr) * sky_ambient(n);
+    let r = reflect(-v, n);
+    var env = sky_with_fog(r);
+    if lighting.params.y > 0.5 && p.y < 0.05 {
+        let flat_n = vec3<f32>(0.0, 1.0, 0.0);
+        let offset = (n.xz - flat_n.xz) * vec2<f32>(0.08, -0.08);
+        env = planar_reflection(s.uv, offset, roughness);
+    }
+    // rough surfaces see a blurred, dimmer environment
+    let spec_occlusion = mix(1.0, 0.35, roughness);
+    col += env * fr * spec_occlusion;
+    col += em.rgb;
+    col = fog(col, length(p - cam));
+    return vec4<f32>(col, 1.0);
+}
+
+fn brdf(n: vec3<f32>, v: vec3<f32>, l: vec3<f32>, nv: f32, roughness: f32, f0: vec3<f32>, diffuse_color: vec3<f32>) -> vec3<f32> {
+    let nl = dot(n, l);
+    if nl <= 0.0 {
+        return vec3<f32>(0.0);
+    }
+    let h = normalize(v + l);
+    let nh = max(dot(n, h), 0.0);
+    let f = f_schlick(f0, dot(h, v));
+    let spec = d_ggx(nh, roughness * roughness) * g_smith(nv, nl, roughness) * f / (4.0 * nv * nl + 1e-4);
+    let diffuse = (1.0 - f) * diffuse_color / PI;
+    return (diffuse + spec) * nl;
+}
