@@ -206,6 +206,7 @@ struct Targets {
     reflection: wgpu::TextureView,
     reflection_depth: wgpu::TextureView,
     hdr: wgpu::TextureView,
+    hdr_texture: wgpu::Texture,
     output: wgpu::Texture,
     output_view: wgpu::TextureView,
     lighting_group: wgpu::BindGroup,
@@ -857,66 +858,63 @@ impl Renderer {
         Ok(())
     }
 
-    /// Reads the output back as tightly packed RGBA8 rows (sRGB values).
+    /// Reads the output back (sRGB-encoded RGBA8).
     pub fn read_rgba(&self, gpu: &Gpu) -> Result<image::RgbaImage, RenderError> {
         let (w, h) = self.size();
-        let row = 4 * w;
-        let padded =
-            row.div_ceil(wgpu::COPY_BYTES_PER_ROW_ALIGNMENT) * wgpu::COPY_BYTES_PER_ROW_ALIGNMENT;
-        let buffer = gpu.device.create_buffer(&wgpu::BufferDescriptor {
-            label: Some("readback"),
-            size: (padded * h) as u64,
-            usage: wgpu::BufferUsages::COPY_DST | wgpu::BufferUsages::MAP_READ,
-            mapped_at_creation: false,
-        });
-        let mut enc = gpu
-            .device
-            .create_command_encoder(&wgpu::CommandEncoderDescriptor {
-                label: Some("readback"),
-            });
-        enc.copy_texture_to_buffer(
-            wgpu::TexelCopyTextureInfo {
-                texture: &self.targets.output,
-                mip_level: 0,
-                origin: wgpu::Origin3d::ZERO,
-                aspect: wgpu::TextureAspect::All,
-            },
-            wgpu::TexelCopyBufferInfo {
-                buffer: &buffer,
-                layout: wgpu::TexelCopyBufferLayout {
-                    offset: 0,
-                    bytes_per_row: Some(padded),
-                    rows_per_image: Some(h),
-                },
-            },
-            wgpu::Extent3d {
-                width: w,
-                height: h,
-                depth_or_array_layers: 1,
-            },
-        );
-        gpu.queue.submit([enc.finish()]);
-        let slice = buffer.slice(..);
-        slice.map_async(wgpu::MapMode::Read, |_| {});
-        gpu.device
-            .poll(wgpu::PollType::wait_indefinitely())
-            .map_err(|e| RenderError::Gpu {
-                what: "reading the frame back",
-                message: e.to_string(),
-            })?;
-        let data = slice.get_mapped_range().map_err(|e| RenderError::Gpu {
-            what: "reading the frame back",
-            message: e.to_string(),
-        })?;
-        let mut pixels = Vec::with_capacity((row * h) as usize);
-        for y in 0..h as usize {
-            let start = y * padded as usize;
-            pixels.extend_from_slice(&data[start..start + row as usize]);
-        }
-        drop(data);
-        buffer.unmap();
+        let pixels = read_texture(gpu, &self.targets.output, w, h, 4)?;
         Ok(image::RgbaImage::from_raw(w, h, pixels).expect("the buffer holds the whole image"))
     }
+
+    /// Reads the linear HDR radiance before tone mapping, RGBA per pixel.
+    pub fn read_hdr(&self, gpu: &Gpu) -> Result<Vec<[f32; 4]>, RenderError> {
+        let (w, h) = self.size();
+        let bytes = read_texture(gpu, &self.targets.hdr_texture, w, h, 8)?;
+        Ok(bytes
+            .chunks_exact(8)
+            .map(|p| {
+                let c = |i: usize| half::f16::from_le_bytes([p[2 * i], p[2 * i + 1]]).to_f32();
+                [c(0), c(1), c(2), c(3)]
+            })
+            .collect())
+    }
+}
+
+/// Copies a texture to the CPU as tightly packed rows.
+fn read_texture(gpu: &Gpu, texture: &wgpu::Texture, w: u32, h: u32, bytes_per_pixel: u32) -> Result<Vec<u8>, RenderError> {
+    let row = bytes_per_pixel * w;
+    let padded = row.div_ceil(wgpu::COPY_BYTES_PER_ROW_ALIGNMENT) * wgpu::COPY_BYTES_PER_ROW_ALIGNMENT;
+    let buffer = gpu.device.create_buffer(&wgpu::BufferDescriptor {
+        label: Some("readback"),
+        size: (padded * h) as u64,
+        usage: wgpu::BufferUsages::COPY_DST | wgpu::BufferUsages::MAP_READ,
+        mapped_at_creation: false,
+    });
+    let mut enc = gpu.device.create_command_encoder(&wgpu::CommandEncoderDescriptor { label: Some("readback") });
+    enc.copy_texture_to_buffer(
+        wgpu::TexelCopyTextureInfo { texture, mip_level: 0, origin: wgpu::Origin3d::ZERO, aspect: wgpu::TextureAspect::All },
+        wgpu::TexelCopyBufferInfo {
+            buffer: &buffer,
+            layout: wgpu::TexelCopyBufferLayout { offset: 0, bytes_per_row: Some(padded), rows_per_image: Some(h) },
+        },
+        wgpu::Extent3d { width: w, height: h, depth_or_array_layers: 1 },
+    );
+    gpu.queue.submit([enc.finish()]);
+    let slice = buffer.slice(..);
+    slice.map_async(wgpu::MapMode::Read, |_| {});
+    gpu.device
+        .poll(wgpu::PollType::wait_indefinitely())
+        .map_err(|e| RenderError::Gpu { what: "reading the frame back", message: e.to_string() })?;
+    let data = slice
+        .get_mapped_range()
+        .map_err(|e| RenderError::Gpu { what: "reading the frame back", message: e.to_string() })?;
+    let mut pixels = Vec::with_capacity((row * h) as usize);
+    for y in 0..h as usize {
+        let start = y * padded as usize;
+        pixels.extend_from_slice(&data[start..start + row as usize]);
+    }
+    drop(data);
+    buffer.unmap();
+    Ok(pixels)
 }
 
 fn make_targets(
@@ -947,7 +945,8 @@ fn make_targets(
     let (rw, rh) = (width.div_ceil(2), height.div_ceil(2));
     let reflection = view(texture(device, "reflection", rw, rh, HDR, none));
     let reflection_depth = view(texture(device, "reflection depth", rw, rh, DEPTH, none));
-    let hdr = view(texture(device, "hdr", width, height, HDR, none));
+    let hdr_texture = texture(device, "hdr", width, height, HDR, wgpu::TextureUsages::COPY_SRC);
+    let hdr = hdr_texture.create_view(&Default::default());
     let output = texture(
         device,
         "output",
@@ -998,6 +997,7 @@ fn make_targets(
         reflection,
         reflection_depth,
         hdr,
+        hdr_texture,
         output,
         output_view,
         lighting_group,

@@ -390,11 +390,11 @@ pub fn build(options: &SceneOptions) -> Scene {
             false,
         );
         p.cuboid(
-            Vec3::new(head_x - 0.35, LAMP_HEIGHT - 0.22, z - 0.18),
-            Vec3::new(head_x + 0.35, LAMP_HEIGHT - 0.08, z + 0.18),
+            Vec3::new(head_x - 0.3, LAMP_HEIGHT - 0.45, z - 0.2),
+            Vec3::new(head_x + 0.3, LAMP_HEIGHT - 0.08, z + 0.2),
             Vec3::splat(0.1),
             0.3,
-            lamp_color * 25.0,
+            lamp_color * 40.0,
             true,
         );
         lights.push(Light {

@@ -6,6 +6,7 @@ mod determinism;
 mod golden;
 mod presets;
 mod random_graphs;
+mod render;
 
 use std::path::PathBuf;
 

@@ -44,15 +44,21 @@ fn wave_slope(p: vec2<f32>, t: f32) -> vec2<f32> {
 }
 
 // Planar reflection, blurred along the screen's vertical in proportion to
-// roughness: glossy wet roads stretch reflections towards the viewer.
-fn planar_reflection(uv: vec2<f32>, offset: vec2<f32>, roughness: f32) -> vec3<f32> {
-    let spread = roughness * roughness * lighting.params.z;
+// roughness and more so at grazing angles: glossy wet roads stretch the
+// reflections of lamps and headlights towards the viewer.
+fn planar_reflection(uv: vec2<f32>, pixel: vec2<f32>, offset: vec2<f32>, roughness: f32, nv: f32) -> vec3<f32> {
+    // interleaved gradient noise: each pixel shifts its taps, so a small
+    // bright source blurs into a continuous streak rather than a row of dots
+    let jitter = fract(52.9829189 * fract(dot(pixel, vec2<f32>(0.06711056, 0.00583715))));
+    let spread = min(roughness * roughness * lighting.params.z / max(nv, 0.2), 0.25);
     var sum = vec3<f32>(0.0);
     var wsum = 0.0;
-    for (var i = -4; i <= 4; i++) {
-        let t = f32(i) / 4.0;
-        let w = exp(-2.0 * t * t);
-        let suv = clamp(uv + offset + vec2<f32>(0.0, t * spread), vec2<f32>(0.0), vec2<f32>(1.0));
+    for (var i = -8; i <= 8; i++) {
+        let t = (f32(i) + jitter - 0.5) / 8.0;
+        let w = exp(-3.0 * t * t);
+        // the streak reaches further down the screen (towards the viewer)
+        let side = (f32(i & 1) - 0.5) * 0.04 * spread;
+        let suv = clamp(uv + offset + vec2<f32>(side, (t + 0.35) * spread), vec2<f32>(0.0), vec2<f32>(1.0));
         sum += textureSampleLevel(reflection, linear_clamp, suv, 0.0).rgb * w;
         wsum += w;
     }
@@ -113,7 +119,7 @@ fn fs_lighting(s: Screen) -> @location(0) vec4<f32> {
     if lighting.params.y > 0.5 && p.y < 0.05 {
         let flat_n = vec3<f32>(0.0, 1.0, 0.0);
         let offset = (n.xz - flat_n.xz) * vec2<f32>(0.08, -0.08);
-        env = planar_reflection(s.uv, offset, roughness);
+        env = planar_reflection(s.uv, s.position.xy, offset, roughness, nv);
     }
     // rough surfaces see a blurred, dimmer environment
     let spec_occlusion = mix(1.0, 0.35, roughness);

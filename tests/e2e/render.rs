@@ -1,0 +1,345 @@
+//! The renderer on lavapipe (software Vulkan): reference images compared
+//! with SSIM, pixel properties that must hold, determinism, and the render
+//! command.
+//!
+//! References live in `references/`; a missing one fails. A failed
+//! comparison writes the actual image and a difference image next to the
+//! reference. `RAINFORGE_BLESS=1` rewrites the references (look at them).
+
+use crate::cli::{files_in, run};
+use rainforge_graph::Graph;
+use rainforge_presets::library;
+use rainforge_runtime::frame::{frame_state, material_of_preset, weather_at};
+use rainforge_runtime::{CameraPreset, FrameState, Gpu, Material, Renderer, SceneOptions, scene};
+use std::path::{Path, PathBuf};
+use std::sync::OnceLock;
+
+const W: u32 = 320;
+const H: u32 = 180;
+
+fn gpu() -> &'static Gpu {
+    static GPU: OnceLock<Gpu> = OnceLock::new();
+    GPU.get_or_init(|| {
+        // keep driver state out of the home folder
+        for var in ["XDG_RUNTIME_DIR", "MESA_SHADER_CACHE_DIR"] {
+            if std::env::var_os(var).is_none() {
+                let dir = std::env::temp_dir().join(format!("rainforge-{}", var.to_lowercase()));
+                std::fs::create_dir_all(&dir).unwrap();
+                // SAFETY: set once, before any GPU thread exists
+                unsafe { std::env::set_var(var, &dir) };
+            }
+        }
+        Gpu::new().expect("a Vulkan adapter (lavapipe: apt-get install mesa-vulkan-drivers)")
+    })
+}
+
+/// wgpu objects are used from one thread at a time here.
+fn lock() -> std::sync::MutexGuard<'static, ()> {
+    static LOCK: std::sync::Mutex<()> = std::sync::Mutex::new(());
+    LOCK.lock().unwrap_or_else(|e| e.into_inner())
+}
+
+fn preset_material(name: &str) -> (rainforge_presets::Preset, Material) {
+    let p = library::get(name).unwrap();
+    let m = material_of_preset(&p, Path::new(".")).unwrap();
+    (p, m)
+}
+
+fn renderer(m: &Material, cars: bool) -> Renderer {
+    let scene = scene::build(&SceneOptions { seed: 1, cars });
+    Renderer::new(gpu(), m, &scene, W, H).unwrap()
+}
+
+fn preset_state(name: &str, camera: CameraPreset) -> FrameState {
+    let p = library::get(name).unwrap();
+    let (w, d) = weather_at(&p.weather, p.weather.time);
+    frame_state(&w, &d, camera, true)
+}
+
+fn render_preset(name: &str, camera: CameraPreset) -> image::RgbaImage {
+    let (_, m) = preset_material(name);
+    let r = renderer(&m, true);
+    r.render(gpu(), &preset_state(name, camera)).unwrap();
+    r.read_rgba(gpu()).unwrap()
+}
+
+/// Mean SSIM of the luma over 8x8 windows.
+fn ssim(a: &image::RgbaImage, b: &image::RgbaImage) -> f64 {
+    assert_eq!(a.dimensions(), b.dimensions());
+    let luma = |img: &image::RgbaImage, x: u32, y: u32| {
+        let p = img.get_pixel(x, y);
+        0.299 * p[0] as f64 + 0.587 * p[1] as f64 + 0.114 * p[2] as f64
+    };
+    let (c1, c2) = ((0.01f64 * 255.0).powi(2), (0.03f64 * 255.0).powi(2));
+    let (w, h) = a.dimensions();
+    let (mut total, mut n) = (0.0, 0);
+    for by in (0..h - 7).step_by(4) {
+        for bx in (0..w - 7).step_by(4) {
+            let (mut sa, mut sb, mut saa, mut sbb, mut sab) = (0.0, 0.0, 0.0, 0.0, 0.0);
+            for y in by..by + 8 {
+                for x in bx..bx + 8 {
+                    let (va, vb) = (luma(a, x, y), luma(b, x, y));
+                    sa += va;
+                    sb += vb;
+                    saa += va * va;
+                    sbb += vb * vb;
+                    sab += va * vb;
+                }
+            }
+            let k = 64.0;
+            let (ma, mb) = (sa / k, sb / k);
+            let (va, vb, cov) = (saa / k - ma * ma, sbb / k - mb * mb, sab / k - ma * mb);
+            total += ((2.0 * ma * mb + c1) * (2.0 * cov + c2)) / ((ma * ma + mb * mb + c1) * (va + vb + c2));
+            n += 1;
+        }
+    }
+    total / n as f64
+}
+
+fn references() -> PathBuf {
+    PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("e2e/references")
+}
+
+fn compare_with_reference(name: &str, actual: &image::RgbaImage) {
+    let path = references().join(format!("{name}.png"));
+    if std::env::var("RAINFORGE_BLESS").is_ok_and(|v| v == "1") {
+        std::fs::create_dir_all(references()).unwrap();
+        actual.save(&path).unwrap();
+    }
+    let reference = image::open(&path)
+        .unwrap_or_else(|e| panic!("reference {} is missing ({e}); render it with RAINFORGE_BLESS=1 and look at it", path.display()))
+        .to_rgba8();
+    let score = ssim(actual, &reference);
+    // Threshold set on llvmpipe (LLVM 15, 256 bits), Mesa 22.3 lavapipe,
+    // Vulkan: identical inputs give 1.0; other drivers and GPUs round
+    // differently, 0.95 leaves room for that while a changed look fails.
+    if score < 0.95 {
+        let out = std::env::temp_dir().join("rainforge-render-failures");
+        std::fs::create_dir_all(&out).unwrap();
+        actual.save(out.join(format!("{name}.actual.png"))).unwrap();
+        let diff = image::RgbaImage::from_fn(W, H, |x, y| {
+            let (p, q) = (actual.get_pixel(x, y), reference.get_pixel(x, y));
+            let d = |i: usize| (p[i] as i32 - q[i] as i32).unsigned_abs().min(255) as u8 * 4;
+            image::Rgba([d(0), d(1), d(2), 255])
+        });
+        diff.save(out.join(format!("{name}.diff.png"))).unwrap();
+        panic!("{name}: SSIM {score:.4} against {} (actual and difference in {})", path.display(), out.display());
+    }
+}
+
+#[test]
+fn reference_images_dry_wet_puddles_night() {
+    let _g = lock();
+    for (name, preset) in [("dry", "dry-asphalt"), ("wet", "wet-asphalt"), ("puddles", "deep-puddles"), ("night", "wet-night-road")] {
+        let img = render_preset(preset, CameraPreset::Driver);
+        // not blank, not washed out
+        let lumas: Vec<f64> = img.pixels().map(|p| (p[0] as f64 + p[1] as f64 + p[2] as f64) / 3.0).collect();
+        let mean = lumas.iter().sum::<f64>() / lumas.len() as f64;
+        let spread = (lumas.iter().map(|l| (l - mean).powi(2)).sum::<f64>() / lumas.len() as f64).sqrt();
+        assert!(spread > 10.0, "{name}: the image is flat (spread {spread:.1})");
+        assert!((8.0..230.0).contains(&mean), "{name}: mean {mean:.1} is black or washed out");
+        compare_with_reference(name, &img);
+    }
+}
+
+/// Mean linear radiance (luminance) of a pixel block.
+fn mean_luminance(hdr: &[[f32; 4]], x0: u32, x1: u32, y0: u32, y1: u32) -> f64 {
+    let mut s = 0.0;
+    let mut n = 0;
+    for y in y0..y1 {
+        for x in x0..x1 {
+            let p = hdr[(y * W + x) as usize];
+            s += 0.2126 * p[0] as f64 + 0.7152 * p[1] as f64 + 0.0722 * p[2] as f64;
+            n += 1;
+        }
+    }
+    s / n as f64
+}
+
+#[test]
+fn wet_road_is_darker_by_the_wet_formula() {
+    let _g = lock();
+    // the same material, sky and camera; only the weather's wetness differs
+    let (_, m) = preset_material("wet-asphalt");
+    let r = renderer(&m, false);
+    let mut state = preset_state("wet-asphalt", CameraPreset::Top);
+    let mut road = |wetness: f32| {
+        state.wetness = wetness;
+        r.render(gpu(), &state).unwrap();
+        // the top camera sees the lanes between the markings in the centre
+        let hdr = r.read_hdr(gpu()).unwrap();
+        mean_luminance(&hdr, W / 2 + 12, W / 2 + 40, H / 4, 3 * H / 4)
+    };
+    let dry = road(0.0);
+    let wet = road(1.0);
+    let ratio = wet / dry;
+    // albedo * lerp(1, 0.3, 1) = 0.3 of the diffuse light; a little more
+    // comes back as the glossier surface's reflection of the sky
+    assert!((0.25..0.55).contains(&ratio), "wet/dry radiance {ratio:.3} (dry {dry:.4}, wet {wet:.4})");
+    let half = road(0.5);
+    assert!(wet < half && half < dry, "wetness 0.5 lies between: {dry} {half} {wet}");
+}
+
+#[test]
+fn puddles_mirror_more_at_grazing_angles() {
+    let _g = lock();
+    // a black mirror of water: everything seen on the road is reflection
+    let graph = Graph::from_ron(
+        r#"(format_version: 1, nodes: [(id: 1, kind: "output.material",
+            inputs: {"base_color": Vec3((0.0, 0.0, 0.0)), "roughness": F32(0.02), "water_depth": F32(1.0)})])"#,
+    )
+    .unwrap();
+    let c = rainforge_codegen::compile(&graph).unwrap();
+    let m = Material { wgsl: c.wgsl, interface: c.interface, textures: Default::default() };
+    let r = renderer(&m, false);
+    let mut state = preset_state("deep-puddles", CameraPreset::Driver);
+    state.wind = [0.0, 0.0];
+    r.render(gpu(), &state).unwrap();
+    let grazing_hdr = r.read_hdr(gpu()).unwrap();
+    // far down the road, just below the horizon: grazing incidence
+    let grazing = mean_luminance(&grazing_hdr, W / 2 - 6, W / 2 + 6, H / 2 + 8, H / 2 + 14);
+    let mut top = state;
+    top.camera = rainforge_runtime::Camera::preset(CameraPreset::Top);
+    r.render(gpu(), &top).unwrap();
+    let top_hdr = r.read_hdr(gpu()).unwrap();
+    let above = mean_luminance(&top_hdr, W / 2 + 12, W / 2 + 40, H / 4, 3 * H / 4);
+    // the overcast sky is at most twice as bright overhead as at the
+    // horizon; Fresnel for water (F0 = 0.02) rises about twentyfold
+    assert!(grazing > 4.0 * above, "grazing {grazing:.4} vs from above {above:.4}");
+}
+
+#[test]
+fn night_lamp_reflections_are_streaks_along_the_view() {
+    let _g = lock();
+    // a wet, glossy road without standing water, at night
+    let mut p = library::get("wet-night-road").unwrap();
+    p.graph = library::get("wet-asphalt").unwrap().graph;
+    let m = material_of_preset(&p, Path::new(".")).unwrap();
+    let r = renderer(&m, false);
+    // what the road mirrors: the frame with the planar reflection minus the
+    // frame without it (the night sky it falls back to is nearly black)
+    let state = preset_state("wet-night-road", CameraPreset::Driver);
+    r.render(gpu(), &state).unwrap();
+    let with = r.read_hdr(gpu()).unwrap();
+    r.render(gpu(), &FrameState { reflections: false, ..state }).unwrap();
+    let without = r.read_hdr(gpu()).unwrap();
+    let raw = |x: u32, y: u32| {
+        let i = (y * W + x) as usize;
+        let l = |p: [f32; 4]| 0.2126 * p[0] + 0.7152 * p[1] + 0.0722 * p[2];
+        (l(with[i]) - l(without[i])).max(0.0)
+    };
+    // a 3x3 box filter evens out the blur's per-pixel jitter
+    let smooth: Vec<f32> = (0..H)
+        .flat_map(|y| (0..W).map(move |x| (x, y)))
+        .map(|(x, y)| {
+            let mut s = 0.0;
+            for dy in -1i32..=1 {
+                for dx in -1i32..=1 {
+                    let (sx, sy) = ((x as i32 + dx).clamp(0, W as i32 - 1) as u32, (y as i32 + dy).clamp(0, H as i32 - 1) as u32);
+                    s += raw(sx, sy);
+                }
+            }
+            s / 9.0
+        })
+        .collect();
+    let lum = |x: u32, y: u32| smooth[(y * W + x) as usize];
+    // the road between the kerbs, below the horizon
+    let on_road = |x: u32, y: u32| y > H / 2 + 4 && x > W / 4 && x < 3 * W / 4;
+    let peak = (0..H).flat_map(|y| (0..W).map(move |x| (x, y))).filter(|&(x, y)| on_road(x, y)).map(|(x, y)| lum(x, y)).fold(0.0f32, f32::max);
+    // the reflections: pixels at a quarter of the brightest
+    let bright = |x: u32, y: u32| on_road(x, y) && lum(x, y) > peak / 4.0;
+    // connected components and their extents
+    let mut seen = vec![false; (W * H) as usize];
+    let mut elongations = Vec::new();
+    for y in 0..H {
+        for x in 0..W {
+            if seen[(y * W + x) as usize] || !bright(x, y) {
+                continue;
+            }
+            let mut stack = vec![(x, y)];
+            let (mut x0, mut x1, mut y0, mut y1, mut n) = (x, x, y, y, 0);
+            seen[(y * W + x) as usize] = true;
+            while let Some((cx, cy)) = stack.pop() {
+                n += 1;
+                (x0, x1, y0, y1) = (x0.min(cx), x1.max(cx), y0.min(cy), y1.max(cy));
+                for (dx, dy) in [(-1i32, 0i32), (1, 0), (0, -1), (0, 1)] {
+                    let (nx, ny) = (cx as i32 + dx, cy as i32 + dy);
+                    if nx < 0 || ny < 0 || nx >= W as i32 || ny >= H as i32 {
+                        continue;
+                    }
+                    let i = (ny as u32 * W + nx as u32) as usize;
+                    if !seen[i] && bright(nx as u32, ny as u32) {
+                        seen[i] = true;
+                        stack.push((nx as u32, ny as u32));
+                    }
+                }
+            }
+            if n >= 6 {
+                elongations.push(((y1 - y0 + 1) as f64 / (x1 - x0 + 1) as f64, n));
+            }
+        }
+    }
+    let debug = std::env::temp_dir().join("rainforge-render-failures");
+    std::fs::create_dir_all(&debug).unwrap();
+    let path = debug.join("night-reflection.png");
+    image::GrayImage::from_fn(W, H, |x, y| image::Luma([(lum(x, y) / peak.max(1e-6) * 255.0).min(255.0) as u8])).save(&path).unwrap();
+    assert!(!elongations.is_empty(), "no lamp reflection on the road");
+    let (best, _) = elongations.iter().copied().max_by(|a, b| a.1.cmp(&b.1)).unwrap();
+    assert!(best >= 2.0, "the largest reflection is {best:.2} times as tall as wide: {elongations:?}");
+}
+
+#[test]
+fn same_inputs_give_the_same_image() {
+    let _g = lock();
+    let a = render_preset("moderate-rain", CameraPreset::Roadside);
+    let b = render_preset("moderate-rain", CameraPreset::Roadside);
+    assert_eq!(a.as_raw(), b.as_raw());
+    // and the seed matters: another scene layout
+    let (_, m) = preset_material("moderate-rain");
+    let other = Renderer::new(gpu(), &m, &scene::build(&SceneOptions { seed: 99, cars: true }), W, H).unwrap();
+    other.render(gpu(), &preset_state("moderate-rain", CameraPreset::Roadside)).unwrap();
+    assert_ne!(a.as_raw(), other.read_rgba(gpu()).unwrap().as_raw());
+}
+
+#[test]
+fn render_command_writes_frames_and_metadata() {
+    let _g = lock();
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("frames");
+    let r = run(&[
+        "render", "light-rain", "--size", "96x54", "--frames", "3", "--fps", "10", "--camera", "roadside", "--seed", "4",
+        "--rain-rate", "7.5", "--out", out.to_str().unwrap(),
+    ]);
+    assert_eq!(r.code, 0, "{}", r.err);
+    let files: Vec<String> = files_in(&out).iter().map(|p| p.file_name().unwrap().to_string_lossy().into_owned()).collect();
+    assert_eq!(files, ["frame_0000.json", "frame_0000.png", "frame_0001.json", "frame_0001.png", "frame_0002.json", "frame_0002.png"]);
+    let img = image::open(out.join("frame_0002.png")).unwrap();
+    assert_eq!((img.width(), img.height()), (96, 54));
+    let meta: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(out.join("frame_0002.json")).unwrap()).unwrap();
+    assert_eq!(meta["weather"]["rain_rate"], 7.5);
+    assert_eq!(meta["seed"], 4);
+    assert_eq!(meta["camera"], "roadside");
+    let t0 = library::get("light-rain").unwrap().weather.time as f64;
+    assert!((meta["frame_time_s"].as_f64().unwrap() - (t0 + 0.2)).abs() < 1e-3);
+    assert!(meta["adapter"].as_str().unwrap().len() > 3);
+    assert!(meta["preset_hash"].as_str().unwrap().len() == 64);
+    assert!(meta["derived"]["wetness"]["value"].as_f64().unwrap() > 0.0);
+
+    // bad inputs: clear errors, nothing written
+    for (args, code, needle) in [
+        (vec!["render", "light-rain", "--camera", "helicopter"], 2, "unknown camera"),
+        (vec!["render", "light-rain", "--size", "0x10"], 2, "--size"),
+        (vec!["render", "light-rain", "--size", "100000x10"], 2, "--size"),
+        (vec!["render", "no-such-preset"], 2, "neither a file"),
+        (vec!["render", "light-rain", "--rain-rate", "900"], 1, "outside 0..=200"),
+        (vec!["render", "light-rain", "--frames", "0"], 2, "--frames"),
+    ] {
+        let bad = dir.path().join("bad");
+        let mut a = args.clone();
+        a.extend(["--out", bad.to_str().unwrap()]);
+        let r = run(&a);
+        assert_eq!(r.code, code, "{args:?}: {}", r.err);
+        assert!(r.err.contains(needle), "{args:?}: {needle:?} not in {}", r.err);
+        assert!(!bad.exists(), "{args:?} created the output folder");
+    }
+}
