@@ -40,6 +40,9 @@ pub struct RenderArgs {
     /// Leave out the planar reflection.
     #[arg(long)]
     no_reflections: bool,
+    /// Leave out the car proxies.
+    #[arg(long)]
+    no_cars: bool,
     /// Output folder for frame_NNNN.png and frame_NNNN.json.
     #[arg(long)]
     out: PathBuf,
@@ -159,7 +162,10 @@ pub fn render(io: &mut Io, a: &RenderArgs) -> Result<(), Failure> {
     std::fs::create_dir_all(&a.out).map_err(|e| io_error("cannot create", &a.out, e))?;
 
     let gpu = Gpu::new().map_err(|e| Failure::Usage(e.to_string()))?;
-    let scene = scene::build(&SceneOptions { seed, cars: true });
+    let scene = scene::build(&SceneOptions {
+        seed,
+        cars: !a.no_cars,
+    });
     let renderer = Renderer::new(&gpu, &material, &scene, w, h).map_err(|e| {
         let _ = writeln!(io.err, "{}: error: {e}", a.source);
         Failure::Invalid
@@ -203,6 +209,7 @@ pub fn render(io: &mut Io, a: &RenderArgs) -> Result<(), Failure> {
             "size": [w, h],
             "adapter": adapter,
             "reflections": !a.no_reflections,
+            "cars": !a.no_cars,
             "weather": wk,
             "derived": derived,
         });
@@ -260,13 +267,31 @@ pub fn bench(io: &mut Io, a: &BenchArgs) -> Result<(), Failure> {
         2usize,
         base_ms,
     )];
+    // the scene with a flat grey material: the cost of the runtime alone
+    let flat = rainforge_graph::Graph::from_ron(
+        r#"(format_version: 1, nodes: [(id: 1, kind: "output.material")])"#,
+    )
+    .expect("the flat graph parses");
+    let flat = Preset {
+        graph: flat,
+        ..library::get("dry-asphalt").expect("built-in preset")
+    };
+    let mut details = Vec::new();
+    let mut cases: Vec<(&str, Preset, bool)> = vec![("flat grey material, day", flat, false)];
     for (label, name, reflections) in [
         ("dry road", "dry-asphalt", false),
         ("wet road", "wet-asphalt", false),
         ("puddles with reflections", "deep-puddles", true),
         ("night, wet, reflections", "wet-night-road", true),
     ] {
-        let preset = library::get(name).expect("built-in preset");
+        cases.push((
+            label,
+            library::get(name).expect("built-in preset"),
+            reflections,
+        ));
+    }
+    for (label, preset, reflections) in cases {
+        let name = preset.name.clone();
         let material = material_of_preset(&preset, Path::new("."))
             .map_err(|e| Failure::Usage(e.to_string()))?;
         let renderer = Renderer::new(&gpu, &material, &scene, w, h)
@@ -284,6 +309,14 @@ pub fn bench(io: &mut Io, a: &BenchArgs) -> Result<(), Failure> {
                 .map_err(|e| Failure::Usage(e.to_string()))?;
             times.push(t.elapsed().as_secs_f64() * 1e3);
         }
+        let passes = renderer
+            .render_timed(&gpu, &state)
+            .map_err(|e| Failure::Usage(e.to_string()))?;
+        let split: Vec<String> = passes
+            .iter()
+            .map(|(n, d)| format!("{n} {:.1}", d.as_secs_f64() * 1e3))
+            .collect();
+        details.push(format!("{label}: {}", split.join(", ")));
         rows.push((
             format!("{label} ({name})"),
             renderer.triangles(),
@@ -305,6 +338,10 @@ pub fn bench(io: &mut Io, a: &BenchArgs) -> Result<(), Failure> {
             1000.0 / ms,
             ms / base_ms
         ));
+    }
+    s.push_str("\nper pass, one frame, each pass waited for (ms):\n");
+    for d in details {
+        s.push_str(&format!("  {d}\n"));
     }
     io.out
         .write_all(s.as_bytes())

@@ -118,7 +118,7 @@ fn rf_lane_markings(uv: vec2<f32>, road_width: f32, line_width: f32, edge_inset:
 
 // ---- material -----------------------------------------------------------------
 fn material(surface: MaterialInput) -> MaterialOutput {
-    let grain = rf_fbm_gradient(surface.uv * 6.0, 5, 2.0, 0.5, 11u);
+    let grain = rf_fbm_gradient(surface.uv * 6.0, 3, 2.0, 0.5, 11u);
     let asphalt = mix(vec3<f32>(0.035, 0.035, 0.04), vec3<f32>(0.11, 0.105, 0.1), grain);
     let paint = rf_lane_markings(surface.uv, 7.0, 0.15, 0.3, 3.0, 9.0);
     let albedo = mix(asphalt, vec3<f32>(0.75, 0.75, 0.72), paint);

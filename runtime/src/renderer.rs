@@ -26,7 +26,7 @@ const FULLSCREEN: &str = include_str!("shaders/fullscreen.wgsl");
 const LIGHTING: &str = include_str!("shaders/lighting.wgsl");
 const TONEMAP: &str = include_str!("shaders/tonemap.wgsl");
 
-pub const MAX_LIGHTS: usize = 16;
+pub const MAX_LIGHTS: usize = 12;
 /// Largest output side, pixels.
 pub const MAX_SIZE: u32 = 8192;
 const DEPTH: wgpu::TextureFormat = wgpu::TextureFormat::Depth32Float;
@@ -193,9 +193,31 @@ struct LightingUniform {
     sky: [f32; 4],
     fog_color: [f32; 4],
     params: [f32; 4],
+    ambient_up: [f32; 4],
+    ambient_horizon: [f32; 4],
+    ambient_ground: [f32; 4],
     lights_pos: [[f32; 4]; MAX_LIGHTS],
     lights_color: [[f32; 4]; MAX_LIGHTS],
     lights_dir: [[f32; 4]; MAX_LIGHTS],
+}
+
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum Pass {
+    Reflection,
+    GBuffer,
+    Lighting,
+    Tonemap,
+}
+
+impl Pass {
+    fn name(self) -> &'static str {
+        match self {
+            Pass::Reflection => "reflection",
+            Pass::GBuffer => "g-buffer",
+            Pass::Lighting => "lighting",
+            Pass::Tonemap => "tonemap",
+        }
+    }
 }
 
 struct Targets {
@@ -357,6 +379,29 @@ fn texture(
             | extra,
         view_formats: &[],
     })
+}
+
+/// The sky of `common.wgsl` without the sun's disk and glow, for the
+/// ambient light computed once per frame. `mode`: 0 day, 1 overcast, 2 night.
+fn sky_radiance(d: Vec3, mode: f32, cloud: f32, sun_intensity: f32) -> Vec3 {
+    let up = d.y;
+    if mode > 1.5 {
+        let glow = Vec3::new(0.012, 0.009, 0.006) * (1.0 - up.abs().clamp(0.0, 1.0)).powi(6);
+        return Vec3::new(0.002, 0.0025, 0.005)
+            .lerp(Vec3::new(0.0006, 0.0008, 0.002), up.clamp(0.0, 1.0))
+            + glow;
+    }
+    let h = up.clamp(0.0, 1.0).powf(0.45);
+    let clear = Vec3::new(0.75, 0.82, 0.92).lerp(Vec3::new(0.22, 0.4, 0.78), h) * 0.6;
+    let overcast = Vec3::new(0.62, 0.64, 0.68) * (0.55 + 0.45 * up.clamp(0.0, 1.0)) * 0.55;
+    let col = clear.lerp(overcast, cloud);
+    if up < 0.0 {
+        return col.lerp(
+            Vec3::new(0.18, 0.17, 0.16) * (0.4 + 0.6 * sun_intensity),
+            (-up * 8.0).clamp(0.0, 1.0),
+        );
+    }
+    col
 }
 
 fn mat(m: Mat4) -> [[f32; 4]; 4] {
@@ -731,6 +776,16 @@ impl Renderer {
         };
         let wind_speed = (f.wind[0] * f.wind[0] + f.wind[1] * f.wind[1]).sqrt();
         u.fog_color = [fog[0], fog[1], fog[2], 0.6 + 0.1 * wind_speed.min(10.0)];
+        let sky = |d: Vec3| sky_radiance(d, mode, f.cloudiness.clamp(0.0, 1.0), sun_intensity);
+        u.ambient_up = Vec4::from((sky(Vec3::Y), 0.0)).to_array();
+        u.ambient_horizon = Vec4::from((sky(Vec3::new(0.7, 0.1, 0.7).normalize()), 0.0)).to_array();
+        let night_ground = if f.night {
+            Vec3::new(0.004, 0.0035, 0.003)
+        } else {
+            Vec3::ZERO
+        };
+        let ground = Vec3::new(0.12, 0.115, 0.11) * (0.3 + 0.7 * sun_intensity) + night_ground;
+        u.ambient_ground = Vec4::from((ground, 0.0)).to_array();
         u.params = [
             lights.len() as f32,
             if f.reflections { 1.0 } else { 0.0 },
@@ -749,14 +804,71 @@ impl Renderer {
 
     /// Renders one frame into the output texture and waits for the GPU.
     pub fn render(&self, gpu: &Gpu, f: &FrameState) -> Result<(), RenderError> {
+        self.render_passes(gpu, f, false).map(|_| ())
+    }
+
+    /// Renders one frame with each pass submitted and waited for on its own,
+    /// and returns the time of each.
+    pub fn render_timed(
+        &self,
+        gpu: &Gpu,
+        f: &FrameState,
+    ) -> Result<Vec<(&'static str, std::time::Duration)>, RenderError> {
+        self.render_passes(gpu, f, true)
+    }
+
+    fn render_passes(
+        &self,
+        gpu: &Gpu,
+        f: &FrameState,
+        timed: bool,
+    ) -> Result<Vec<(&'static str, std::time::Duration)>, RenderError> {
         self.write_uniforms(gpu, f);
-        let t = &self.targets;
         let scope = gpu.device.push_error_scope(wgpu::ErrorFilter::Validation);
+        let wait = || {
+            gpu.device
+                .poll(wgpu::PollType::wait_indefinitely())
+                .map_err(|e| RenderError::Gpu {
+                    what: "waiting for the frame",
+                    message: e.to_string(),
+                })
+        };
+        let mut passes = vec![Pass::GBuffer, Pass::Lighting, Pass::Tonemap];
+        if f.reflections {
+            passes.insert(0, Pass::Reflection);
+        }
+        let mut times = Vec::new();
         let mut enc = gpu
             .device
             .create_command_encoder(&wgpu::CommandEncoderDescriptor {
                 label: Some("frame"),
             });
+        for pass in passes {
+            let start = std::time::Instant::now();
+            self.encode(&mut enc, pass);
+            if timed {
+                let done = std::mem::replace(
+                    &mut enc,
+                    gpu.device.create_command_encoder(&Default::default()),
+                );
+                gpu.queue.submit([done.finish()]);
+                wait()?;
+                times.push((pass.name(), start.elapsed()));
+            }
+        }
+        gpu.queue.submit([enc.finish()]);
+        wait()?;
+        if let Some(e) = pollster::block_on(scope.pop()) {
+            return Err(RenderError::Gpu {
+                what: "the frame",
+                message: e.to_string(),
+            });
+        }
+        Ok(times)
+    }
+
+    fn encode(&self, enc: &mut wgpu::CommandEncoder, which: Pass) {
+        let t = &self.targets;
         let clear = |view| {
             Some(wgpu::RenderPassColorAttachment {
                 view,
@@ -778,84 +890,64 @@ impl Renderer {
                 stencil_ops: None,
             })
         };
-        if f.reflections {
-            let mut pass = enc.begin_render_pass(&wgpu::RenderPassDescriptor {
-                label: Some("reflection"),
-                color_attachments: &[clear(&t.reflection)],
-                depth_stencil_attachment: depth(&t.reflection_depth),
-                timestamp_writes: None,
-                occlusion_query_set: None,
-                multiview_mask: None,
-            });
-            pass.set_bind_group(0, &self.reflect_frame_group, &[]);
-            pass.set_pipeline(&self.sky_pipeline);
-            pass.draw(0..3, 0..1);
-            pass.set_pipeline(&self.props_forward_pipeline);
-            pass.set_vertex_buffer(0, self.props.0.slice(..));
-            pass.draw(0..self.props.1, 0..1);
-        }
-        {
-            let attachments: Vec<_> = t.gbuffer.iter().map(clear).collect();
-            let mut pass = enc.begin_render_pass(&wgpu::RenderPassDescriptor {
-                label: Some("g-buffer"),
-                color_attachments: &attachments,
-                depth_stencil_attachment: depth(&t.depth),
-                timestamp_writes: None,
-                occlusion_query_set: None,
-                multiview_mask: None,
-            });
-            pass.set_bind_group(0, &self.frame_group, &[]);
-            pass.set_pipeline(&self.material_pipeline);
-            if let Some(g) = &self.material_group {
-                pass.set_bind_group(1, g, &[]);
+        match which {
+            Pass::Reflection => {
+                let mut pass = enc.begin_render_pass(&wgpu::RenderPassDescriptor {
+                    label: Some("reflection"),
+                    color_attachments: &[clear(&t.reflection)],
+                    depth_stencil_attachment: depth(&t.reflection_depth),
+                    timestamp_writes: None,
+                    occlusion_query_set: None,
+                    multiview_mask: None,
+                });
+                pass.set_bind_group(0, &self.reflect_frame_group, &[]);
+                pass.set_pipeline(&self.sky_pipeline);
+                pass.draw(0..3, 0..1);
+                pass.set_pipeline(&self.props_forward_pipeline);
+                pass.set_vertex_buffer(0, self.props.0.slice(..));
+                pass.draw(0..self.props.1, 0..1);
             }
-            pass.set_vertex_buffer(0, self.road.0.slice(..));
-            pass.draw(0..self.road.1, 0..1);
-            pass.set_pipeline(&self.props_pipeline);
-            pass.set_vertex_buffer(0, self.props.0.slice(..));
-            pass.draw(0..self.props.1, 0..1);
+            Pass::GBuffer => {
+                let attachments: Vec<_> = t.gbuffer.iter().map(clear).collect();
+                let mut pass = enc.begin_render_pass(&wgpu::RenderPassDescriptor {
+                    label: Some("g-buffer"),
+                    color_attachments: &attachments,
+                    depth_stencil_attachment: depth(&t.depth),
+                    timestamp_writes: None,
+                    occlusion_query_set: None,
+                    multiview_mask: None,
+                });
+                pass.set_bind_group(0, &self.frame_group, &[]);
+                // props first: they hide much of the road's fragments
+                pass.set_pipeline(&self.props_pipeline);
+                pass.set_vertex_buffer(0, self.props.0.slice(..));
+                pass.draw(0..self.props.1, 0..1);
+                pass.set_pipeline(&self.material_pipeline);
+                if let Some(g) = &self.material_group {
+                    pass.set_bind_group(1, g, &[]);
+                }
+                pass.set_vertex_buffer(0, self.road.0.slice(..));
+                pass.draw(0..self.road.1, 0..1);
+            }
+            Pass::Lighting | Pass::Tonemap => {
+                let (view, pipeline, group) = match which {
+                    Pass::Lighting => (&t.hdr, &self.lighting_pipeline, &t.lighting_group),
+                    _ => (&t.output_view, &self.tonemap_pipeline, &t.tonemap_group),
+                };
+                let mut pass = enc.begin_render_pass(&wgpu::RenderPassDescriptor {
+                    label: Some(which.name()),
+                    color_attachments: &[clear(view)],
+                    depth_stencil_attachment: None,
+                    timestamp_writes: None,
+                    occlusion_query_set: None,
+                    multiview_mask: None,
+                });
+                pass.set_bind_group(0, &self.frame_group, &[]);
+                pass.set_bind_group(1, group, &[]);
+                pass.set_pipeline(pipeline);
+                pass.draw(0..3, 0..1);
+            }
         }
-        for (label, view, pipeline, group) in [
-            (
-                "lighting",
-                &t.hdr,
-                &self.lighting_pipeline,
-                &t.lighting_group,
-            ),
-            (
-                "tonemap",
-                &t.output_view,
-                &self.tonemap_pipeline,
-                &t.tonemap_group,
-            ),
-        ] {
-            let mut pass = enc.begin_render_pass(&wgpu::RenderPassDescriptor {
-                label: Some(label),
-                color_attachments: &[clear(view)],
-                depth_stencil_attachment: None,
-                timestamp_writes: None,
-                occlusion_query_set: None,
-                multiview_mask: None,
-            });
-            pass.set_bind_group(0, &self.frame_group, &[]);
-            pass.set_bind_group(1, group, &[]);
-            pass.set_pipeline(pipeline);
-            pass.draw(0..3, 0..1);
-        }
-        gpu.queue.submit([enc.finish()]);
-        gpu.device
-            .poll(wgpu::PollType::wait_indefinitely())
-            .map_err(|e| RenderError::Gpu {
-                what: "waiting for the frame",
-                message: e.to_string(),
-            })?;
-        if let Some(e) = pollster::block_on(scope.pop()) {
-            return Err(RenderError::Gpu {
-                what: "the frame",
-                message: e.to_string(),
-            });
-        }
-        Ok(())
     }
 
     /// Reads the output back (sRGB-encoded RGBA8).
@@ -880,33 +972,61 @@ impl Renderer {
 }
 
 /// Copies a texture to the CPU as tightly packed rows.
-fn read_texture(gpu: &Gpu, texture: &wgpu::Texture, w: u32, h: u32, bytes_per_pixel: u32) -> Result<Vec<u8>, RenderError> {
+fn read_texture(
+    gpu: &Gpu,
+    texture: &wgpu::Texture,
+    w: u32,
+    h: u32,
+    bytes_per_pixel: u32,
+) -> Result<Vec<u8>, RenderError> {
     let row = bytes_per_pixel * w;
-    let padded = row.div_ceil(wgpu::COPY_BYTES_PER_ROW_ALIGNMENT) * wgpu::COPY_BYTES_PER_ROW_ALIGNMENT;
+    let padded =
+        row.div_ceil(wgpu::COPY_BYTES_PER_ROW_ALIGNMENT) * wgpu::COPY_BYTES_PER_ROW_ALIGNMENT;
     let buffer = gpu.device.create_buffer(&wgpu::BufferDescriptor {
         label: Some("readback"),
         size: (padded * h) as u64,
         usage: wgpu::BufferUsages::COPY_DST | wgpu::BufferUsages::MAP_READ,
         mapped_at_creation: false,
     });
-    let mut enc = gpu.device.create_command_encoder(&wgpu::CommandEncoderDescriptor { label: Some("readback") });
+    let mut enc = gpu
+        .device
+        .create_command_encoder(&wgpu::CommandEncoderDescriptor {
+            label: Some("readback"),
+        });
     enc.copy_texture_to_buffer(
-        wgpu::TexelCopyTextureInfo { texture, mip_level: 0, origin: wgpu::Origin3d::ZERO, aspect: wgpu::TextureAspect::All },
+        wgpu::TexelCopyTextureInfo {
+            texture,
+            mip_level: 0,
+            origin: wgpu::Origin3d::ZERO,
+            aspect: wgpu::TextureAspect::All,
+        },
         wgpu::TexelCopyBufferInfo {
             buffer: &buffer,
-            layout: wgpu::TexelCopyBufferLayout { offset: 0, bytes_per_row: Some(padded), rows_per_image: Some(h) },
+            layout: wgpu::TexelCopyBufferLayout {
+                offset: 0,
+                bytes_per_row: Some(padded),
+                rows_per_image: Some(h),
+            },
         },
-        wgpu::Extent3d { width: w, height: h, depth_or_array_layers: 1 },
+        wgpu::Extent3d {
+            width: w,
+            height: h,
+            depth_or_array_layers: 1,
+        },
     );
     gpu.queue.submit([enc.finish()]);
     let slice = buffer.slice(..);
     slice.map_async(wgpu::MapMode::Read, |_| {});
     gpu.device
         .poll(wgpu::PollType::wait_indefinitely())
-        .map_err(|e| RenderError::Gpu { what: "reading the frame back", message: e.to_string() })?;
-    let data = slice
-        .get_mapped_range()
-        .map_err(|e| RenderError::Gpu { what: "reading the frame back", message: e.to_string() })?;
+        .map_err(|e| RenderError::Gpu {
+            what: "reading the frame back",
+            message: e.to_string(),
+        })?;
+    let data = slice.get_mapped_range().map_err(|e| RenderError::Gpu {
+        what: "reading the frame back",
+        message: e.to_string(),
+    })?;
     let mut pixels = Vec::with_capacity((row * h) as usize);
     for y in 0..h as usize {
         let start = y * padded as usize;
@@ -945,7 +1065,14 @@ fn make_targets(
     let (rw, rh) = (width.div_ceil(2), height.div_ceil(2));
     let reflection = view(texture(device, "reflection", rw, rh, HDR, none));
     let reflection_depth = view(texture(device, "reflection depth", rw, rh, DEPTH, none));
-    let hdr_texture = texture(device, "hdr", width, height, HDR, wgpu::TextureUsages::COPY_SRC);
+    let hdr_texture = texture(
+        device,
+        "hdr",
+        width,
+        height,
+        HDR,
+        wgpu::TextureUsages::COPY_SRC,
+    );
     let hdr = hdr_texture.create_view(&Default::default());
     let output = texture(
         device,

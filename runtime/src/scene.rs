@@ -400,7 +400,7 @@ pub fn build(options: &SceneOptions) -> Scene {
         lights.push(Light {
             position: Vec3::new(head_x, LAMP_HEIGHT - 0.3, z),
             color: lamp_color * 45.0,
-            range: 45.0,
+            range: 28.0,
             spot: None,
             night_only: true,
         });

@@ -89,7 +89,8 @@ fn ssim(a: &image::RgbaImage, b: &image::RgbaImage) -> f64 {
             let k = 64.0;
             let (ma, mb) = (sa / k, sb / k);
             let (va, vb, cov) = (saa / k - ma * ma, sbb / k - mb * mb, sab / k - ma * mb);
-            total += ((2.0 * ma * mb + c1) * (2.0 * cov + c2)) / ((ma * ma + mb * mb + c1) * (va + vb + c2));
+            total += ((2.0 * ma * mb + c1) * (2.0 * cov + c2))
+                / ((ma * ma + mb * mb + c1) * (va + vb + c2));
             n += 1;
         }
     }
@@ -107,7 +108,12 @@ fn compare_with_reference(name: &str, actual: &image::RgbaImage) {
         actual.save(&path).unwrap();
     }
     let reference = image::open(&path)
-        .unwrap_or_else(|e| panic!("reference {} is missing ({e}); render it with RAINFORGE_BLESS=1 and look at it", path.display()))
+        .unwrap_or_else(|e| {
+            panic!(
+                "reference {} is missing ({e}); render it with RAINFORGE_BLESS=1 and look at it",
+                path.display()
+            )
+        })
         .to_rgba8();
     let score = ssim(actual, &reference);
     // Threshold set on llvmpipe (LLVM 15, 256 bits), Mesa 22.3 lavapipe,
@@ -123,21 +129,40 @@ fn compare_with_reference(name: &str, actual: &image::RgbaImage) {
             image::Rgba([d(0), d(1), d(2), 255])
         });
         diff.save(out.join(format!("{name}.diff.png"))).unwrap();
-        panic!("{name}: SSIM {score:.4} against {} (actual and difference in {})", path.display(), out.display());
+        panic!(
+            "{name}: SSIM {score:.4} against {} (actual and difference in {})",
+            path.display(),
+            out.display()
+        );
     }
 }
 
 #[test]
 fn reference_images_dry_wet_puddles_night() {
     let _g = lock();
-    for (name, preset) in [("dry", "dry-asphalt"), ("wet", "wet-asphalt"), ("puddles", "deep-puddles"), ("night", "wet-night-road")] {
+    for (name, preset) in [
+        ("dry", "dry-asphalt"),
+        ("wet", "wet-asphalt"),
+        ("puddles", "deep-puddles"),
+        ("night", "wet-night-road"),
+    ] {
         let img = render_preset(preset, CameraPreset::Driver);
         // not blank, not washed out
-        let lumas: Vec<f64> = img.pixels().map(|p| (p[0] as f64 + p[1] as f64 + p[2] as f64) / 3.0).collect();
+        let lumas: Vec<f64> = img
+            .pixels()
+            .map(|p| (p[0] as f64 + p[1] as f64 + p[2] as f64) / 3.0)
+            .collect();
         let mean = lumas.iter().sum::<f64>() / lumas.len() as f64;
-        let spread = (lumas.iter().map(|l| (l - mean).powi(2)).sum::<f64>() / lumas.len() as f64).sqrt();
-        assert!(spread > 10.0, "{name}: the image is flat (spread {spread:.1})");
-        assert!((8.0..230.0).contains(&mean), "{name}: mean {mean:.1} is black or washed out");
+        let spread =
+            (lumas.iter().map(|l| (l - mean).powi(2)).sum::<f64>() / lumas.len() as f64).sqrt();
+        assert!(
+            spread > 10.0,
+            "{name}: the image is flat (spread {spread:.1})"
+        );
+        assert!(
+            (8.0..230.0).contains(&mean),
+            "{name}: mean {mean:.1} is black or washed out"
+        );
         compare_with_reference(name, &img);
     }
 }
@@ -173,11 +198,21 @@ fn wet_road_is_darker_by_the_wet_formula() {
     let dry = road(0.0);
     let wet = road(1.0);
     let ratio = wet / dry;
-    // albedo * lerp(1, 0.3, 1) = 0.3 of the diffuse light; a little more
-    // comes back as the glossier surface's reflection of the sky
-    assert!((0.25..0.55).contains(&ratio), "wet/dry radiance {ratio:.3} (dry {dry:.4}, wet {wet:.4})");
+    // The wet formula keeps 0.3 of the diffuse light (albedo * lerp(1, 0.3,
+    // 1)): that is the floor. On top of it the glossier wet surface (its
+    // roughness falls from 0.85 to 0.625) mirrors the overcast sky with
+    // F0 = 0.04, about a third of the dry road's radiance seen from above,
+    // which puts the ratio near 0.55-0.6 (0.587 on llvmpipe). Without the
+    // darkening, or with a dry look, it would be 1 or more.
+    assert!(
+        (0.3..0.7).contains(&ratio),
+        "wet/dry radiance {ratio:.3} (dry {dry:.4}, wet {wet:.4})"
+    );
     let half = road(0.5);
-    assert!(wet < half && half < dry, "wetness 0.5 lies between: {dry} {half} {wet}");
+    assert!(
+        wet < half && half < dry,
+        "wetness 0.5 lies between: {dry} {half} {wet}"
+    );
 }
 
 #[test]
@@ -190,7 +225,11 @@ fn puddles_mirror_more_at_grazing_angles() {
     )
     .unwrap();
     let c = rainforge_codegen::compile(&graph).unwrap();
-    let m = Material { wgsl: c.wgsl, interface: c.interface, textures: Default::default() };
+    let m = Material {
+        wgsl: c.wgsl,
+        interface: c.interface,
+        textures: Default::default(),
+    };
     let r = renderer(&m, false);
     let mut state = preset_state("deep-puddles", CameraPreset::Driver);
     state.wind = [0.0, 0.0];
@@ -205,7 +244,10 @@ fn puddles_mirror_more_at_grazing_angles() {
     let above = mean_luminance(&top_hdr, W / 2 + 12, W / 2 + 40, H / 4, 3 * H / 4);
     // the overcast sky is at most twice as bright overhead as at the
     // horizon; Fresnel for water (F0 = 0.02) rises about twentyfold
-    assert!(grazing > 4.0 * above, "grazing {grazing:.4} vs from above {above:.4}");
+    assert!(
+        grazing > 4.0 * above,
+        "grazing {grazing:.4} vs from above {above:.4}"
+    );
 }
 
 #[test]
@@ -221,7 +263,14 @@ fn night_lamp_reflections_are_streaks_along_the_view() {
     let state = preset_state("wet-night-road", CameraPreset::Driver);
     r.render(gpu(), &state).unwrap();
     let with = r.read_hdr(gpu()).unwrap();
-    r.render(gpu(), &FrameState { reflections: false, ..state }).unwrap();
+    r.render(
+        gpu(),
+        &FrameState {
+            reflections: false,
+            ..state
+        },
+    )
+    .unwrap();
     let without = r.read_hdr(gpu()).unwrap();
     let raw = |x: u32, y: u32| {
         let i = (y * W + x) as usize;
@@ -235,7 +284,10 @@ fn night_lamp_reflections_are_streaks_along_the_view() {
             let mut s = 0.0;
             for dy in -1i32..=1 {
                 for dx in -1i32..=1 {
-                    let (sx, sy) = ((x as i32 + dx).clamp(0, W as i32 - 1) as u32, (y as i32 + dy).clamp(0, H as i32 - 1) as u32);
+                    let (sx, sy) = (
+                        (x as i32 + dx).clamp(0, W as i32 - 1) as u32,
+                        (y as i32 + dy).clamp(0, H as i32 - 1) as u32,
+                    );
                     s += raw(sx, sy);
                 }
             }
@@ -245,7 +297,11 @@ fn night_lamp_reflections_are_streaks_along_the_view() {
     let lum = |x: u32, y: u32| smooth[(y * W + x) as usize];
     // the road between the kerbs, below the horizon
     let on_road = |x: u32, y: u32| y > H / 2 + 4 && x > W / 4 && x < 3 * W / 4;
-    let peak = (0..H).flat_map(|y| (0..W).map(move |x| (x, y))).filter(|&(x, y)| on_road(x, y)).map(|(x, y)| lum(x, y)).fold(0.0f32, f32::max);
+    let peak = (0..H)
+        .flat_map(|y| (0..W).map(move |x| (x, y)))
+        .filter(|&(x, y)| on_road(x, y))
+        .map(|(x, y)| lum(x, y))
+        .fold(0.0f32, f32::max);
     // the reflections: pixels at a quarter of the brightest
     let bright = |x: u32, y: u32| on_road(x, y) && lum(x, y) > peak / 4.0;
     // connected components and their extents
@@ -282,10 +338,21 @@ fn night_lamp_reflections_are_streaks_along_the_view() {
     let debug = std::env::temp_dir().join("rainforge-render-failures");
     std::fs::create_dir_all(&debug).unwrap();
     let path = debug.join("night-reflection.png");
-    image::GrayImage::from_fn(W, H, |x, y| image::Luma([(lum(x, y) / peak.max(1e-6) * 255.0).min(255.0) as u8])).save(&path).unwrap();
+    image::GrayImage::from_fn(W, H, |x, y| {
+        image::Luma([(lum(x, y) / peak.max(1e-6) * 255.0).min(255.0) as u8])
+    })
+    .save(&path)
+    .unwrap();
     assert!(!elongations.is_empty(), "no lamp reflection on the road");
-    let (best, _) = elongations.iter().copied().max_by(|a, b| a.1.cmp(&b.1)).unwrap();
-    assert!(best >= 2.0, "the largest reflection is {best:.2} times as tall as wide: {elongations:?}");
+    let (best, _) = elongations
+        .iter()
+        .copied()
+        .max_by(|a, b| a.1.cmp(&b.1))
+        .unwrap();
+    assert!(
+        best >= 2.0,
+        "the largest reflection is {best:.2} times as tall as wide: {elongations:?}"
+    );
 }
 
 #[test]
@@ -296,8 +363,23 @@ fn same_inputs_give_the_same_image() {
     assert_eq!(a.as_raw(), b.as_raw());
     // and the seed matters: another scene layout
     let (_, m) = preset_material("moderate-rain");
-    let other = Renderer::new(gpu(), &m, &scene::build(&SceneOptions { seed: 99, cars: true }), W, H).unwrap();
-    other.render(gpu(), &preset_state("moderate-rain", CameraPreset::Roadside)).unwrap();
+    let other = Renderer::new(
+        gpu(),
+        &m,
+        &scene::build(&SceneOptions {
+            seed: 99,
+            cars: true,
+        }),
+        W,
+        H,
+    )
+    .unwrap();
+    other
+        .render(
+            gpu(),
+            &preset_state("moderate-rain", CameraPreset::Roadside),
+        )
+        .unwrap();
     assert_ne!(a.as_raw(), other.read_rgba(gpu()).unwrap().as_raw());
 }
 
@@ -307,15 +389,44 @@ fn render_command_writes_frames_and_metadata() {
     let dir = tempfile::tempdir().unwrap();
     let out = dir.path().join("frames");
     let r = run(&[
-        "render", "light-rain", "--size", "96x54", "--frames", "3", "--fps", "10", "--camera", "roadside", "--seed", "4",
-        "--rain-rate", "7.5", "--out", out.to_str().unwrap(),
+        "render",
+        "light-rain",
+        "--size",
+        "96x54",
+        "--frames",
+        "3",
+        "--fps",
+        "10",
+        "--camera",
+        "roadside",
+        "--seed",
+        "4",
+        "--rain-rate",
+        "7.5",
+        "--out",
+        out.to_str().unwrap(),
     ]);
     assert_eq!(r.code, 0, "{}", r.err);
-    let files: Vec<String> = files_in(&out).iter().map(|p| p.file_name().unwrap().to_string_lossy().into_owned()).collect();
-    assert_eq!(files, ["frame_0000.json", "frame_0000.png", "frame_0001.json", "frame_0001.png", "frame_0002.json", "frame_0002.png"]);
+    let files: Vec<String> = files_in(&out)
+        .iter()
+        .map(|p| p.file_name().unwrap().to_string_lossy().into_owned())
+        .collect();
+    assert_eq!(
+        files,
+        [
+            "frame_0000.json",
+            "frame_0000.png",
+            "frame_0001.json",
+            "frame_0001.png",
+            "frame_0002.json",
+            "frame_0002.png"
+        ]
+    );
     let img = image::open(out.join("frame_0002.png")).unwrap();
     assert_eq!((img.width(), img.height()), (96, 54));
-    let meta: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(out.join("frame_0002.json")).unwrap()).unwrap();
+    let meta: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("frame_0002.json")).unwrap())
+            .unwrap();
     assert_eq!(meta["weather"]["rain_rate"], 7.5);
     assert_eq!(meta["seed"], 4);
     assert_eq!(meta["camera"], "roadside");
@@ -325,13 +436,55 @@ fn render_command_writes_frames_and_metadata() {
     assert!(meta["preset_hash"].as_str().unwrap().len() == 64);
     assert!(meta["derived"]["wetness"]["value"].as_f64().unwrap() > 0.0);
 
+    // a bundle renders the same way, from its exported shader
+    let bundle = dir.path().join("bundle");
+    assert_eq!(
+        run(&[
+            "presets",
+            "export",
+            "heavy-rain",
+            "--out",
+            bundle.to_str().unwrap()
+        ])
+        .code,
+        0
+    );
+    let out2 = dir.path().join("from-bundle");
+    let r = run(&[
+        "render",
+        bundle.to_str().unwrap(),
+        "--size",
+        "64x36",
+        "--no-cars",
+        "--out",
+        out2.to_str().unwrap(),
+    ]);
+    assert_eq!(r.code, 0, "{}", r.err);
+    let meta: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out2.join("frame_0000.json")).unwrap())
+            .unwrap();
+    assert_eq!(meta["preset"], "heavy-rain");
+    assert_eq!(meta["cars"], false);
+
     // bad inputs: clear errors, nothing written
     for (args, code, needle) in [
-        (vec!["render", "light-rain", "--camera", "helicopter"], 2, "unknown camera"),
+        (
+            vec!["render", "light-rain", "--camera", "helicopter"],
+            2,
+            "unknown camera",
+        ),
         (vec!["render", "light-rain", "--size", "0x10"], 2, "--size"),
-        (vec!["render", "light-rain", "--size", "100000x10"], 2, "--size"),
+        (
+            vec!["render", "light-rain", "--size", "100000x10"],
+            2,
+            "--size",
+        ),
         (vec!["render", "no-such-preset"], 2, "neither a file"),
-        (vec!["render", "light-rain", "--rain-rate", "900"], 1, "outside 0..=200"),
+        (
+            vec!["render", "light-rain", "--rain-rate", "900"],
+            1,
+            "outside 0..=200",
+        ),
         (vec!["render", "light-rain", "--frames", "0"], 2, "--frames"),
     ] {
         let bad = dir.path().join("bad");
@@ -339,7 +492,11 @@ fn render_command_writes_frames_and_metadata() {
         a.extend(["--out", bad.to_str().unwrap()]);
         let r = run(&a);
         assert_eq!(r.code, code, "{args:?}: {}", r.err);
-        assert!(r.err.contains(needle), "{args:?}: {needle:?} not in {}", r.err);
+        assert!(
+            r.err.contains(needle),
+            "{args:?}: {needle:?} not in {}",
+            r.err
+        );
         assert!(!bad.exists(), "{args:?} created the output folder");
     }
 }

@@ -1,5 +1,5 @@
 // ---- rainforge runtime: lighting uniforms and shared functions --------------
-const MAX_LIGHTS: u32 = 16u;
+const MAX_LIGHTS: u32 = 12u;
 const PI: f32 = 3.14159265;
 
 struct Lighting {
@@ -9,9 +9,12 @@ struct Lighting {
     sky: vec4<f32>,         // x: cloudiness, y: exposure, z: fog extinction 1/m, w: ambient scale
     fog_color: vec4<f32>,   // rgb, w: wave strength
     params: vec4<f32>,      // x: light count, y: reflections (0/1), z: reflection roughness spread, w: 1/viewport height
-    lights_pos: array<vec4<f32>, 16>,   // xyz position, w range (m)
-    lights_color: array<vec4<f32>, 16>, // rgb radiant intensity, w: cosine of the spot cone (-2 for omni)
-    lights_dir: array<vec4<f32>, 16>,   // xyz spot direction
+    ambient_up: vec4<f32>,      // sky light from above (rgb), computed once per frame
+    ambient_horizon: vec4<f32>, // from the horizon
+    ambient_ground: vec4<f32>,  // bounced from the ground
+    lights_pos: array<vec4<f32>, 12>,   // xyz position, w range (m)
+    lights_color: array<vec4<f32>, 12>, // rgb radiant intensity, w: cosine of the spot cone (-2 for omni)
+    lights_dir: array<vec4<f32>, 12>,   // xyz spot direction
 }
 
 @group(0) @binding(1) var<uniform> lighting: Lighting;
@@ -43,27 +46,29 @@ fn sky_radiance(d_in: vec3<f32>) -> vec3<f32> {
     return col;
 }
 
-// Irradiance-like ambient from the sky for a normal.
+// Irradiance-like ambient from the sky for a normal: the sky's radiance
+// overhead, at the horizon and from the ground, blended by the normal.
 fn sky_ambient(n: vec3<f32>) -> vec3<f32> {
-    let up = sky_radiance(vec3<f32>(0.0, 1.0, 0.0));
-    let horizon = sky_radiance(vec3<f32>(0.7, 0.1, 0.7));
-    let ground = vec3<f32>(0.12, 0.115, 0.11) * (0.3 + 0.7 * lighting.sun_dir.w) + night_factor() * vec3<f32>(0.004, 0.0035, 0.003);
     let t = n.y * 0.5 + 0.5;
-    return mix(ground, mix(horizon, up, saturate(n.y)), t) * lighting.sky.w;
+    return mix(lighting.ambient_ground.rgb, mix(lighting.ambient_horizon.rgb, lighting.ambient_up.rgb, saturate(n.y)), t) * lighting.sky.w;
 }
 
-// Radiance arriving from light `i` at `p`, and its direction.
+// Radiance arriving from light `i` at `p` (w; 0 out of range), and its direction.
 fn light_at(i: u32, p: vec3<f32>) -> vec4<f32> {
     let lp = lighting.lights_pos[i];
-    let lc = lighting.lights_color[i];
     let to = lp.xyz - p;
     let d2 = max(dot(to, to), 1e-4);
+    if d2 >= lp.w * lp.w {
+        return vec4<f32>(0.0, 1.0, 0.0, 0.0);
+    }
+    let lc = lighting.lights_color[i];
     let d = sqrt(d2);
     let l = to / d;
-    let window = pow(saturate(1.0 - pow(d / lp.w, 4.0)), 2.0);
+    let x = d2 / (lp.w * lp.w);
+    let window = (1.0 - x * x) * (1.0 - x * x);
     var spot = 1.0;
     if lc.w > -1.5 {
-        let c = dot(-l, normalize(lighting.lights_dir[i].xyz));
+        let c = dot(-l, lighting.lights_dir[i].xyz);
         spot = smoothstep(lc.w, mix(lc.w, 1.0, 0.3), c);
     }
     return vec4<f32>(l, window * spot / d2);

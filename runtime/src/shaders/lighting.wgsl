@@ -53,8 +53,8 @@ fn planar_reflection(uv: vec2<f32>, pixel: vec2<f32>, offset: vec2<f32>, roughne
     let spread = min(roughness * roughness * lighting.params.z / max(nv, 0.2), 0.25);
     var sum = vec3<f32>(0.0);
     var wsum = 0.0;
-    for (var i = -8; i <= 8; i++) {
-        let t = (f32(i) + jitter - 0.5) / 8.0;
+    for (var i = -3; i <= 3; i++) {
+        let t = (f32(i) + jitter - 0.5) / 3.0;
         let w = exp(-3.0 * t * t);
         // the streak reaches further down the screen (towards the viewer)
         let side = (f32(i & 1) - 0.5) * 0.04 * spread;
@@ -114,12 +114,13 @@ fn fs_lighting(s: Screen) -> @location(0) vec4<f32> {
     // ambient: sky light, and the mirrored scene where the road reflects
     let fr = f_schlick_rough(f0, nv, roughness);
     col += diffuse_color * (1.0 - fr) * sky_ambient(n);
-    let r = reflect(-v, n);
-    var env = sky_with_fog(r);
+    var env: vec3<f32>;
     if lighting.params.y > 0.5 && p.y < 0.05 {
-        let flat_n = vec3<f32>(0.0, 1.0, 0.0);
-        let offset = (n.xz - flat_n.xz) * vec2<f32>(0.08, -0.08);
+        // the road plane: the mirrored scene, displaced by the normal
+        let offset = n.xz * vec2<f32>(0.08, -0.08);
         env = planar_reflection(s.uv, s.position.xy, offset, roughness, nv);
+    } else {
+        env = sky_with_fog(reflect(-v, n));
     }
     // rough surfaces see a blurred, dimmer environment
     let spec_occlusion = mix(1.0, 0.35, roughness);

@@ -17,19 +17,26 @@ fn ldr(uv: vec2<f32>) -> vec3<f32> {
     return aces(textureSampleLevel(hdr, hdr_sampler, uv, 0.0).rgb * lighting.sky.y);
 }
 
+// A texel without filtering (cheaper than a sample on software rasterisers).
+fn ldr_at(px: vec2<i32>, size: vec2<i32>) -> vec3<f32> {
+    return aces(textureLoad(hdr, clamp(px, vec2<i32>(0), size - 1), 0).rgb * lighting.sky.y);
+}
+
 fn luma(c: vec3<f32>) -> f32 {
     return sqrt(dot(c, vec3<f32>(0.299, 0.587, 0.114)));
 }
 
 @fragment
 fn fs_tonemap(s: Screen) -> @location(0) vec4<f32> {
-    let size = vec2<f32>(textureDimensions(hdr));
+    let isize = vec2<i32>(textureDimensions(hdr));
+    let size = vec2<f32>(isize);
     let px = 1.0 / size;
-    let c = ldr(s.uv);
-    let nw = ldr(s.uv + vec2<f32>(-1.0, -1.0) * px);
-    let ne = ldr(s.uv + vec2<f32>(1.0, -1.0) * px);
-    let sw = ldr(s.uv + vec2<f32>(-1.0, 1.0) * px);
-    let se = ldr(s.uv + vec2<f32>(1.0, 1.0) * px);
+    let p = vec2<i32>(s.position.xy);
+    let c = ldr_at(p, isize);
+    let nw = ldr_at(p + vec2<i32>(-1, -1), isize);
+    let ne = ldr_at(p + vec2<i32>(1, -1), isize);
+    let sw = ldr_at(p + vec2<i32>(-1, 1), isize);
+    let se = ldr_at(p + vec2<i32>(1, 1), isize);
     let lc = luma(c);
     let lnw = luma(nw);
     let lne = luma(ne);
