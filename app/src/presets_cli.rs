@@ -27,20 +27,68 @@ pub enum PresetsCommand {
     },
 }
 
+/// The rain flags `weather` and `render` share.
 #[derive(Args, Debug)]
-pub struct WeatherArgs {
+pub struct RainFlags {
     /// Rain rate in mm/h (0 to 200).
     #[arg(long, conflicts_with = "intensity")]
-    rain_rate: Option<f32>,
+    pub rain_rate: Option<f32>,
     /// A named intensity: drizzle, light, moderate, heavy, very-heavy, cloudburst.
     #[arg(long)]
-    intensity: Option<String>,
+    pub intensity: Option<String>,
     /// Seconds since the rain began.
     #[arg(long)]
-    time: Option<f32>,
+    pub time: Option<f32>,
     /// Seconds after its start when the rain stopped.
     #[arg(long)]
-    stopped_after: Option<f32>,
+    pub stopped_after: Option<f32>,
+}
+
+impl RainFlags {
+    /// The rate the flags ask for, if any.
+    fn rate(&self) -> Result<Option<f32>, Failure> {
+        match (&self.intensity, self.rain_rate) {
+            (Some(name), _) => weather::intensity_rate(name).map(Some).ok_or_else(|| {
+                Failure::Usage(format!(
+                    "unknown intensity {name:?} (known: {})",
+                    weather::INTENSITIES
+                        .iter()
+                        .map(|(n, r)| format!("{n} = {r} mm/h"))
+                        .collect::<Vec<_>>()
+                        .join(", ")
+                ))
+            }),
+            (None, r) => Ok(r),
+        }
+    }
+
+    /// Applies the flags to a weather state and checks the result; invalid
+    /// values are printed and give exit code 1.
+    pub fn apply(&self, io: &mut Io, w: &mut Weather) -> Result<(), Failure> {
+        if let Some(r) = self.rate()? {
+            w.rain_rate = r;
+        }
+        if let Some(t) = self.time {
+            w.time = t;
+        }
+        if let Some(s) = self.stopped_after {
+            w.stopped_after = Some(s);
+        }
+        let problems = w.check();
+        if !problems.is_empty() {
+            for p in problems {
+                let _ = writeln!(io.err, "error: {p}");
+            }
+            return Err(Failure::Invalid);
+        }
+        Ok(())
+    }
+}
+
+#[derive(Args, Debug)]
+pub struct WeatherArgs {
+    #[command(flatten)]
+    rain: RainFlags,
     /// Start from a built-in preset or a preset file's weather.
     #[arg(long, conflicts_with = "from_carla")]
     preset: Option<String>,
@@ -260,41 +308,11 @@ pub fn weather(io: &mut Io, a: &WeatherArgs) -> Result<(), Failure> {
     } else {
         Weather::raining(0.0, 0.0)
     };
-    if let Some(name) = &a.intensity {
-        w.rain_rate = weather::intensity_rate(name).ok_or_else(|| {
-            Failure::Usage(format!(
-                "unknown intensity {name:?} (known: {})",
-                weather::INTENSITIES
-                    .iter()
-                    .map(|(n, r)| format!("{n} = {r} mm/h"))
-                    .collect::<Vec<_>>()
-                    .join(", ")
-            ))
-        })?;
-    }
-    if let Some(r) = a.rain_rate {
-        w.rain_rate = r;
-    }
     if a.preset.is_none() && a.from_carla.is_none() {
         // a fresh state from the flags: the sky follows the rain
-        w = Weather {
-            overrides: w.overrides,
-            ..Weather::raining(w.rain_rate, w.time)
-        };
+        w = Weather::raining(a.rain.rate()?.unwrap_or(0.0), 0.0);
     }
-    if let Some(t) = a.time {
-        w.time = t;
-    }
-    if let Some(s) = a.stopped_after {
-        w.stopped_after = Some(s);
-    }
-    let problems = w.check();
-    if !problems.is_empty() {
-        for p in problems {
-            let _ = writeln!(io.err, "error: {p}");
-        }
-        return Err(Failure::Invalid);
-    }
+    a.rain.apply(io, &mut w)?;
     if a.to_carla {
         let text =
             serde_json::to_string_pretty(&carla::export(&w)).expect("CARLA parameters serialise");

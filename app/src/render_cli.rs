@@ -3,7 +3,7 @@
 use crate::cli::{Failure, Io, io_error};
 use crate::presets_cli::{Document, load_document};
 use clap::Args;
-use rainforge_presets::weather::{self, Weather};
+use rainforge_presets::weather::Weather;
 use rainforge_presets::{Preset, library};
 use rainforge_runtime::frame::{frame_state, material_of_bundle, material_of_preset, weather_at};
 use rainforge_runtime::{CameraPreset, Gpu, Material, Renderer, SceneOptions, scene};
@@ -13,15 +13,9 @@ use std::path::{Path, PathBuf};
 pub struct RenderArgs {
     /// A built-in preset name, a preset file, or a bundle folder.
     source: String,
-    /// Rain rate in mm/h, instead of the preset's.
-    #[arg(long, conflicts_with = "intensity")]
-    rain_rate: Option<f32>,
-    /// A named intensity, instead of the preset's rate.
-    #[arg(long)]
-    intensity: Option<String>,
-    /// Seconds since the rain began, instead of the preset's.
-    #[arg(long)]
-    time: Option<f32>,
+    /// Rain flags, instead of the preset's.
+    #[command(flatten)]
+    rain: crate::presets_cli::RainFlags,
     /// Image size, WIDTHxHEIGHT.
     #[arg(long, default_value = "1280x720")]
     size: String,
@@ -141,23 +135,7 @@ pub fn render(io: &mut Io, a: &RenderArgs) -> Result<(), Failure> {
     }
     let (preset, material, hash) = resolve(io, &a.source)?;
     let mut weather: Weather = preset.weather.clone();
-    if let Some(name) = &a.intensity {
-        weather.rain_rate = weather::intensity_rate(name)
-            .ok_or_else(|| Failure::Usage(format!("unknown intensity {name:?}")))?;
-    }
-    if let Some(r) = a.rain_rate {
-        weather.rain_rate = r;
-    }
-    if let Some(t) = a.time {
-        weather.time = t;
-    }
-    let problems = weather.check();
-    if !problems.is_empty() {
-        for p in problems {
-            let _ = writeln!(io.err, "error: {p}");
-        }
-        return Err(Failure::Invalid);
-    }
+    a.rain.apply(io, &mut weather)?;
     let seed = a.seed.unwrap_or(preset.seed);
     std::fs::create_dir_all(&a.out).map_err(|e| io_error("cannot create", &a.out, e))?;
 

@@ -161,11 +161,12 @@ fn bench(c: &mut Criterion) {
         .unwrap();
     let text = std::fs::read_to_string(root.join("examples/wet_asphalt.ron")).unwrap();
     let graph = Graph::from_ron(&text).unwrap();
-    let generated = rainforge_codegen::compile(&graph)
-        .unwrap()
-        .stats
-        .naga_expressions;
-    let hand = std::fs::read_to_string(root.join("codegen/benches/wet_asphalt_hand.wgsl")).unwrap();
+    let compiled = rainforge_codegen::compile(&graph).unwrap();
+    let generated = compiled.stats.naga_expressions;
+    // the hand-written material() in place of the generated one, same module
+    let hand_fn =
+        std::fs::read_to_string(root.join("codegen/benches/wet_asphalt_hand.wgsl")).unwrap();
+    let hand = rainforge_codegen::replace_material(&compiled.wgsl, &hand_fn).unwrap();
     let hand = rainforge_codegen::expression_count(&hand, "material").unwrap();
     eprintln!(
         "wet asphalt naga expressions: generated {generated}, hand-written {hand}, ratio {:.3}",

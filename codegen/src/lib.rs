@@ -778,6 +778,19 @@ pub fn expression_count(wgsl: &str, function: &str) -> Option<usize> {
     Some(n)
 }
 
+/// `module` with its `fn material(...)` replaced by `material_fn`: for
+/// comparing generated code with hand-written code in the same module.
+#[doc(hidden)]
+pub fn replace_material(module: &str, material_fn: &str) -> Option<String> {
+    let start = module.find("fn material(")?;
+    let end = start + module[start..].find("\n}\n")? + 3;
+    let mut out = module[..start].to_string();
+    out.push_str(material_fn[material_fn.find("fn material(")?..].trim_end());
+    out.push('\n');
+    out.push_str(&module[end..]);
+    Some(out)
+}
+
 /// Parses and validates a WGSL module with the same settings the compiler
 /// uses; for checking output independently of the compiler.
 pub fn validate_wgsl(wgsl: &str) -> Result<(), String> {

@@ -56,8 +56,14 @@ fn wet_asphalt_expression_count_is_close_to_hand_written() {
         .unwrap()
         .1;
     let compiled = rainforge_codegen::compile(&graph).unwrap();
-    let hand = std::fs::read_to_string(crate::root().join("codegen/benches/wet_asphalt_hand.wgsl"))
-        .unwrap();
+    let hand_fn =
+        std::fs::read_to_string(crate::root().join("codegen/benches/wet_asphalt_hand.wgsl"))
+            .unwrap();
+    let hand = rainforge_codegen::replace_material(&compiled.wgsl, &hand_fn).unwrap();
+    assert!(
+        !hand.contains("rf_wet_darken_gloss(v"),
+        "the generated material() was replaced"
+    );
     rainforge_codegen::validate_wgsl(&hand).expect("the hand-written module is valid");
     let hand_count = rainforge_codegen::expression_count(&hand, "material").unwrap();
     let ratio = compiled.stats.naga_expressions as f64 / hand_count as f64;
