@@ -32,9 +32,12 @@ pub const MAX_SIZE: u32 = 8192;
 const DEPTH: wgpu::TextureFormat = wgpu::TextureFormat::Depth32Float;
 const HDR: wgpu::TextureFormat = wgpu::TextureFormat::Rgba16Float;
 const OUTPUT: wgpu::TextureFormat = wgpu::TextureFormat::Rgba8Unorm;
+/// G-buffer formats: 8 bits where the values are in 0..1 and smooth (albedo
+/// and metallic, the encoded normal and roughness), half floats for emission
+/// (HDR) and water depth (small values that drive thresholds).
 const GBUFFER: [wgpu::TextureFormat; 4] = [
     wgpu::TextureFormat::Rgba8Unorm,
-    wgpu::TextureFormat::Rgba16Float,
+    wgpu::TextureFormat::Rgba8Unorm,
     wgpu::TextureFormat::Rgba16Float,
     wgpu::TextureFormat::Rgba16Float,
 ];
