@@ -72,11 +72,12 @@ fn fs_lighting(s: Screen) -> @location(0) vec4<f32> {
     let near = view_ray(s.uv, 0.0);
     let far_p = view_ray(s.uv, 1.0);
     let ray = normalize(far_p - near);
-    let water = textureLoad(g_water, px, 0);
-    if water.y < 0.5 {
+    if depth >= 1.0 {
+        // nothing was drawn here: the sky
         return vec4<f32>(sky_with_fog(ray), 1.0);
     }
     let p = view_ray(s.uv, depth);
+    let water = textureLoad(g_water, px, 0);
     let a = textureLoad(g_albedo, px, 0);
     let nr = textureLoad(g_normal, px, 0);
     let em = textureLoad(g_emission, px, 0);
