@@ -54,7 +54,7 @@ fn png_header_only(path: &Path, w: u32, h: u32) {
 }
 
 /// A textured preset in `dir` with its two textures.
-fn textured_preset(dir: &Path) -> PathBuf {
+pub fn textured_preset(dir: &Path) -> PathBuf {
     let graph = rainforge_graph::Graph::from_ron(
         &std::fs::read_to_string(crate::root().join("tests/data/textured.ron")).unwrap(),
     )
@@ -337,6 +337,11 @@ fn refuse_preset(name: &str, text: &str, needle: &str) {
     assert!(
         r.err.contains(&format!("{name}.ron")),
         "{name}: the message names the file: {}",
+        r.err
+    );
+    assert!(
+        !r.err.contains("in `Graph`"),
+        "{name}: a broken preset is reported as a preset: {}",
         r.err
     );
     assert_eq!(

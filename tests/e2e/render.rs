@@ -466,6 +466,24 @@ fn render_command_writes_frames_and_metadata() {
     assert_eq!(meta["preset"], "heavy-rain");
     assert_eq!(meta["cars"], false);
 
+    // a preset file with textures: they are uploaded and sampled
+    let preset = crate::presets::textured_preset(dir.path());
+    let out3 = dir.path().join("textured");
+    let r = run(&[
+        "render",
+        preset.to_str().unwrap(),
+        "--size",
+        "64x36",
+        "--camera",
+        "top",
+        "--out",
+        out3.to_str().unwrap(),
+    ]);
+    assert_eq!(r.code, 0, "{}", r.err);
+    let img = image::open(out3.join("frame_0000.png")).unwrap().to_rgba8();
+    let reds: std::collections::BTreeSet<u8> = img.pixels().map(|p| p[0]).collect();
+    assert!(reds.len() > 8, "the textured road varies: {reds:?}");
+
     // bad inputs: clear errors, nothing written
     for (args, code, needle) in [
         (
