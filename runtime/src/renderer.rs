@@ -31,7 +31,8 @@ pub const MAX_LIGHTS: usize = 12;
 pub const MAX_SIZE: u32 = 8192;
 const DEPTH: wgpu::TextureFormat = wgpu::TextureFormat::Depth32Float;
 const HDR: wgpu::TextureFormat = wgpu::TextureFormat::Rgba16Float;
-const OUTPUT: wgpu::TextureFormat = wgpu::TextureFormat::Rgba8Unorm;
+/// The output: 8-bit sRGB, encoded by the store (read back as sRGB bytes).
+pub const OUTPUT: wgpu::TextureFormat = wgpu::TextureFormat::Rgba8UnormSrgb;
 /// G-buffer formats: 8 bits where the values are in 0..1 and smooth (albedo
 /// and metallic, the encoded normal and roughness), half floats for emission
 /// (HDR) and water depth (small values that drive thresholds).
@@ -689,7 +690,7 @@ impl Renderer {
         &self.frame_layout
     }
 
-    /// The output texture (RGBA8, sRGB-encoded values).
+    /// The output texture ([`OUTPUT`]: RGBA8 sRGB).
     pub fn output(&self) -> &wgpu::Texture {
         &self.targets.output
     }

@@ -29,16 +29,25 @@ fn sky_radiance(d_in: vec3<f32>) -> vec3<f32> {
     let up = d.y;
     let cloud = lighting.sky.x;
     if lighting.sun_color.w > 1.5 {
-        let glow = vec3<f32>(0.012, 0.009, 0.006) * pow(1.0 - saturate(abs(up)), 6.0);
+        let g = 1.0 - saturate(abs(up));
+        let g2 = g * g;
+        let glow = vec3<f32>(0.012, 0.009, 0.006) * (g2 * g2 * g2);
         return mix(vec3<f32>(0.002, 0.0025, 0.005), vec3<f32>(0.0006, 0.0008, 0.002), saturate(up)) + glow;
     }
-    let h = pow(saturate(up), 0.45);
+    // powers by multiplication and sqrt: transcendental functions are slow
+    // on software rasterisers
+    let h = sqrt(saturate(up));
     let clear = mix(vec3<f32>(0.75, 0.82, 0.92), vec3<f32>(0.22, 0.4, 0.78), h) * 0.6;
     let overcast = vec3<f32>(0.62, 0.64, 0.68) * (0.55 + 0.45 * saturate(up)) * 0.55;
     var col = mix(clear, overcast, cloud);
     let mu = dot(d, normalize(lighting.sun_dir.xyz));
     let sun = lighting.sun_color.rgb * lighting.sun_dir.w;
-    col += sun * (smoothstep(0.99985, 0.99995, mu) * 60.0 + pow(saturate(mu), 48.0) * 0.6) * (1.0 - cloud);
+    let m3 = saturate(mu) * saturate(mu) * saturate(mu);
+    var m48 = m3 * m3;
+    m48 = m48 * m48;
+    m48 = m48 * m48;
+    m48 = m48 * m48;
+    col += sun * (smoothstep(0.99985, 0.99995, mu) * 60.0 + m48 * 0.6) * (1.0 - cloud);
     if up < 0.0 {
         // below the horizon: the ground's bounce light
         col = mix(col, vec3<f32>(0.18, 0.17, 0.16) * (0.4 + 0.6 * lighting.sun_dir.w), saturate(-up * 8.0));

@@ -18,12 +18,17 @@ fn g_smith(nv: f32, nl: f32, roughness: f32) -> f32 {
     return (nv / (nv * (1.0 - k) + k)) * (nl / (nl * (1.0 - k) + k));
 }
 
+fn pow5(x: f32) -> f32 {
+    let x2 = x * x;
+    return x2 * x2 * x;
+}
+
 fn f_schlick(f0: vec3<f32>, c: f32) -> vec3<f32> {
-    return f0 + (1.0 - f0) * pow(1.0 - saturate(c), 5.0);
+    return f0 + (1.0 - f0) * pow5(1.0 - saturate(c));
 }
 
 fn f_schlick_rough(f0: vec3<f32>, c: f32, roughness: f32) -> vec3<f32> {
-    return f0 + (max(vec3<f32>(1.0 - roughness), f0) - f0) * pow(1.0 - saturate(c), 5.0);
+    return f0 + (max(vec3<f32>(1.0 - roughness), f0) - f0) * pow5(1.0 - saturate(c));
 }
 
 // Two scrolled layers of small waves on standing water (thesis 4.4.1),

@@ -1,4 +1,4 @@
-// ---- rainforge runtime: tone mapping (ACES fit), sRGB encoding, FXAA ---------
+// ---- rainforge runtime: tone mapping (ACES fit) and FXAA into an sRGB target -
 @group(1) @binding(0) var hdr: texture_2d<f32>;
 @group(1) @binding(1) var hdr_sampler: sampler;
 
@@ -7,11 +7,6 @@ fn aces(x: vec3<f32>) -> vec3<f32> {
     return saturate((x * (2.51 * x + 0.03)) / (x * (2.43 * x + 0.59) + 0.14));
 }
 
-fn to_srgb(c: vec3<f32>) -> vec3<f32> {
-    let lo = c * 12.92;
-    let hi = 1.055 * pow(c, vec3<f32>(1.0 / 2.4)) - 0.055;
-    return select(hi, lo, c <= vec3<f32>(0.0031308));
-}
 
 fn ldr(uv: vec2<f32>) -> vec3<f32> {
     return aces(textureSampleLevel(hdr, hdr_sampler, uv, 0.0).rgb * lighting.sky.y);
@@ -23,7 +18,7 @@ fn ldr_at(px: vec2<i32>, size: vec2<i32>) -> vec3<f32> {
 }
 
 fn luma(c: vec3<f32>) -> f32 {
-    return sqrt(dot(c, vec3<f32>(0.299, 0.587, 0.114)));
+    return dot(c, vec3<f32>(0.299, 0.587, 0.114));
 }
 
 @fragment
@@ -56,5 +51,6 @@ fn fs_tonemap(s: Screen) -> @location(0) vec4<f32> {
         let lb = luma(b);
         out = select(b, a, lb < lmin || lb > lmax);
     }
-    return vec4<f32>(to_srgb(out), 1.0);
+    // the output target is sRGB: the store encodes
+    return vec4<f32>(out, 1.0);
 }
