@@ -356,6 +356,40 @@ fn night_lamp_reflections_are_streaks_along_the_view() {
 }
 
 #[test]
+fn waves_on_puddles_move_the_reflections_over_time() {
+    let _g = lock();
+    let frame = |preset: &str, dt: f32| {
+        let (_, m) = preset_material(preset);
+        let r = renderer(&m, false);
+        let mut s = preset_state(preset, CameraPreset::Driver);
+        s.time += dt;
+        r.render(gpu(), &s).unwrap();
+        r.read_rgba(gpu()).unwrap()
+    };
+    // the road below the horizon
+    let diff = |a: &image::RgbaImage, b: &image::RgbaImage| {
+        let mut d = 0u64;
+        for y in H / 2 + 10..H {
+            for x in W / 4..3 * W / 4 {
+                for c in 0..3 {
+                    d += (a.get_pixel(x, y)[c] as i64 - b.get_pixel(x, y)[c] as i64).unsigned_abs();
+                }
+            }
+        }
+        d
+    };
+    let (a, b) = (frame("deep-puddles", 0.0), frame("deep-puddles", 0.5));
+    assert!(
+        diff(&a, &b) > 2000,
+        "standing water does not move: {}",
+        diff(&a, &b)
+    );
+    // a dry road has nothing that moves
+    let (c, d) = (frame("dry-asphalt", 0.0), frame("dry-asphalt", 0.5));
+    assert_eq!(diff(&c, &d), 0);
+}
+
+#[test]
 fn same_inputs_give_the_same_image() {
     let _g = lock();
     let a = render_preset("moderate-rain", CameraPreset::Roadside);
