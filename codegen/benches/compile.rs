@@ -19,7 +19,7 @@ pub fn generated_graph(n: usize) -> Graph {
         rng ^= rng << 17;
         rng
     };
-    let mut add = |g: &mut Graph, kind: &str| {
+    let add = |g: &mut Graph, kind: &str| {
         let id = NodeId(g.nodes.len() as u32 + 1);
         g.nodes.push(Node::new(id, kind));
         id

@@ -310,10 +310,10 @@ pub fn closure(used: &std::collections::BTreeSet<&'static str>) -> Vec<&'static 
     let mut need: std::collections::BTreeSet<&'static str> = std::collections::BTreeSet::new();
     let mut todo: Vec<&'static str> = used.iter().copied().collect();
     while let Some(n) = todo.pop() {
-        if need.insert(n) {
-            if let Some(h) = get(n) {
-                todo.extend(h.deps.iter().copied());
-            }
+        if need.insert(n)
+            && let Some(h) = get(n)
+        {
+            todo.extend(h.deps.iter().copied());
         }
     }
     HELPERS.iter().filter(|h| need.contains(h.name)).collect()

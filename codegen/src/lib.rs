@@ -280,19 +280,17 @@ pub fn compile_with(
 
     let mut interface = generated.interface;
     // offsets as naga laid the block out: the truth the runtime must match
-    if let Some(block) = &mut interface.uniforms {
-        if let Some(ty) = module
+    if let Some(block) = &mut interface.uniforms
+        && let Some(ty) = module
             .types
             .iter()
             .find(|(_, t)| t.name.as_deref() == Some(block.struct_name.as_str()))
-        {
-            if let naga::TypeInner::Struct { members, span } = &ty.1.inner {
-                block.size = *span;
-                for (f, m) in block.fields.iter_mut().zip(members) {
-                    debug_assert_eq!(f.offset, m.offset, "uniform layout of {}", f.name);
-                    f.offset = m.offset;
-                }
-            }
+        && let naga::TypeInner::Struct { members, span } = &ty.1.inner
+    {
+        block.size = *span;
+        for (f, m) in block.fields.iter_mut().zip(members) {
+            debug_assert_eq!(f.offset, m.offset, "uniform layout of {}", f.name);
+            f.offset = m.offset;
         }
     }
     let mut stats = generated.stats;

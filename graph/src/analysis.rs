@@ -287,15 +287,13 @@ pub fn analyze(graph: &Graph, lib: &Library) -> Analysis {
                 message: "the default is not finite".into(),
             });
         }
-        if let Some((lo, hi)) = p.range {
-            if !(lo.is_finite() && hi.is_finite() && lo <= hi) {
-                errors.push(GraphError::BadParameter {
-                    name: p.name.clone(),
-                    message: format!(
-                        "the range ({lo}, {hi}) is not an ordered pair of finite numbers"
-                    ),
-                });
-            }
+        if let Some((lo, hi)) = p.range
+            && !(lo.is_finite() && hi.is_finite() && lo <= hi)
+        {
+            errors.push(GraphError::BadParameter {
+                name: p.name.clone(),
+                message: format!("the range ({lo}, {hi}) is not an ordered pair of finite numbers"),
+            });
         }
     }
 
@@ -343,15 +341,15 @@ pub fn analyze(graph: &Graph, lib: &Library) -> Analysis {
                     port: port.clone(),
                 });
             }
-            if let PortType::Fixed(t) = input.ty {
-                if !value.ty().converts_to(t) {
-                    errors.push(GraphError::LiteralType {
-                        node: n.id,
-                        port: port.clone(),
-                        expected: t,
-                        found: value.ty(),
-                    });
-                }
+            if let PortType::Fixed(t) = input.ty
+                && !value.ty().converts_to(t)
+            {
+                errors.push(GraphError::LiteralType {
+                    node: n.id,
+                    port: port.clone(),
+                    expected: t,
+                    found: value.ty(),
+                });
             }
         }
         for (name, value) in &n.settings {
@@ -549,15 +547,14 @@ pub fn analyze(graph: &Graph, lib: &Library) -> Analysis {
                             // missing split component, else stay quiet
                             if let (Some(sdef), Some(g)) =
                                 (defs.get(&from.node), a.generic.get(&from.node))
+                                && sdef.kind == "vector.split"
                             {
-                                if sdef.kind == "vector.split" {
-                                    errors.push(GraphError::MissingComponent {
-                                        node: from.node,
-                                        port: from.port.clone(),
-                                        ty: *g,
-                                        consumer: id,
-                                    });
-                                }
+                                errors.push(GraphError::MissingComponent {
+                                    node: from.node,
+                                    port: from.port.clone(),
+                                    ty: *g,
+                                    consumer: id,
+                                });
                             }
                             known = false;
                             None

@@ -369,12 +369,11 @@ impl History {
             return;
         }
         self.depth -= 1;
-        if self.depth == 0 {
-            if let Some(step) = self.open.take() {
-                if !step.forward.is_empty() {
-                    self.undo.push(step);
-                }
-            }
+        if self.depth == 0
+            && let Some(step) = self.open.take()
+            && !step.forward.is_empty()
+        {
+            self.undo.push(step);
         }
     }
 
