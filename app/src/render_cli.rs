@@ -37,6 +37,9 @@ pub struct RenderArgs {
     /// Leave out the car proxies.
     #[arg(long)]
     no_cars: bool,
+    /// Also write the linear HDR radiance before tone mapping as frame_NNNN.exr.
+    #[arg(long)]
+    hdr: bool,
     /// Output folder for frame_NNNN.png and frame_NNNN.json.
     #[arg(long)]
     out: PathBuf,
@@ -188,9 +191,30 @@ pub fn render(io: &mut Io, a: &RenderArgs) -> Result<(), Failure> {
             "adapter": adapter,
             "reflections": !a.no_reflections,
             "cars": !a.no_cars,
+            "hdr": a.hdr,
             "weather": wk,
             "derived": derived,
         });
+        if a.hdr {
+            let exr_path = a.out.join(format!("{stem}.exr"));
+            let radiance = renderer
+                .read_hdr(&gpu)
+                .map_err(|e| Failure::Usage(e.to_string()))?;
+            let flat: Vec<f32> = radiance
+                .iter()
+                .flat_map(|p| [p[0], p[1], p[2], 1.0])
+                .collect();
+            let img = image::Rgba32FImage::from_raw(w, h, flat).expect("one value per channel");
+            let mut exr = Vec::new();
+            image::DynamicImage::ImageRgba32F(img)
+                .write_to(
+                    &mut std::io::Cursor::new(&mut exr),
+                    image::ImageFormat::OpenExr,
+                )
+                .map_err(|e| Failure::Usage(format!("encoding {}: {e}", exr_path.display())))?;
+            crate::write_atomic(&exr_path, &exr)
+                .map_err(|e| io_error("cannot write", &exr_path, e))?;
+        }
         let json_path = a.out.join(format!("{stem}.json"));
         let text = serde_json::to_string_pretty(&meta).expect("metadata serialises") + "\n";
         crate::write_atomic(&json_path, text.as_bytes())

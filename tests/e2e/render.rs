@@ -500,6 +500,31 @@ fn render_command_writes_frames_and_metadata() {
     assert_eq!(meta["preset"], "heavy-rain");
     assert_eq!(meta["cars"], false);
 
+    // linear HDR beside the PNG
+    let out4 = dir.path().join("hdr");
+    let r = run(&[
+        "render",
+        "dry-asphalt",
+        "--size",
+        "32x18",
+        "--hdr",
+        "--out",
+        out4.to_str().unwrap(),
+    ]);
+    assert_eq!(r.code, 0, "{}", r.err);
+    let exr = image::open(out4.join("frame_0000.exr"))
+        .unwrap()
+        .to_rgba32f();
+    assert_eq!(exr.dimensions(), (32, 18));
+    let max = exr
+        .pixels()
+        .map(|p| p[0].max(p[1]).max(p[2]))
+        .fold(0.0f32, f32::max);
+    assert!(
+        max > 0.05 && max.is_finite(),
+        "linear radiance, not tone-mapped bytes: max {max}"
+    );
+
     // a preset file with textures: they are uploaded and sampled
     let preset = crate::presets::textured_preset(dir.path());
     let out3 = dir.path().join("textured");
