@@ -58,9 +58,12 @@ impl CompileError {
     pub fn nodes(&self) -> Vec<NodeId> {
         match self {
             CompileError::Graph(errors) => {
-                let mut v: Vec<NodeId> = errors.iter().flat_map(|e| e.nodes()).collect();
-                v.dedup();
-                v
+                let mut seen = BTreeSet::new();
+                errors
+                    .iter()
+                    .flat_map(|e| e.nodes())
+                    .filter(|n| seen.insert(*n))
+                    .collect()
             }
             CompileError::Shader { nodes, .. } => nodes.clone(),
             CompileError::Backend { .. } => vec![],

@@ -60,11 +60,16 @@ pub struct LinkedShader {
     pub fragment_entry: String,
 }
 
+/// A material module's WGSL with the runtime's vertex stage appended: the
+/// module the renderer builds its material pipeline from.
+pub fn linked_source(material_wgsl: &str) -> String {
+    format!("{material_wgsl}{VERTEX_STAGE}")
+}
+
 /// Appends the vertex stage to a compiled material and validates the whole
 /// module.
 pub fn link(material: &CompiledShader) -> Result<LinkedShader, LinkError> {
-    let mut wgsl = material.wgsl.clone();
-    wgsl.push_str(VERTEX_STAGE);
+    let wgsl = linked_source(&material.wgsl);
     rainforge_codegen::validate_wgsl(&wgsl).map_err(LinkError::Invalid)?;
     Ok(LinkedShader {
         wgsl,

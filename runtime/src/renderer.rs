@@ -59,7 +59,7 @@ pub enum RenderError {
     Material(String),
 }
 
-/// The Shaders of the runtime, without a material, as one WGSL text per
+/// The shaders of the runtime, without a material, as one WGSL text per
 /// module (for validation and tests).
 pub fn runtime_modules() -> [(&'static str, String); 4] {
     [
@@ -475,7 +475,7 @@ impl Renderer {
         let reflect_frame_group = frame_group_of(&reflect_frame_buffer);
 
         // ---- the material
-        let linked = format!("{}{}", material.wgsl, crate::VERTEX_STAGE);
+        let linked = crate::linked_source(&material.wgsl);
         let material_module = gpu.checked("the material shader", || {
             device.create_shader_module(wgpu::ShaderModuleDescriptor {
                 label: Some("material"),

@@ -335,20 +335,24 @@ fn night_lamp_reflections_are_streaks_along_the_view() {
             }
         }
     }
-    let debug = std::env::temp_dir().join("rainforge-render-failures");
-    std::fs::create_dir_all(&debug).unwrap();
-    let path = debug.join("night-reflection.png");
-    image::GrayImage::from_fn(W, H, |x, y| {
-        image::Luma([(lum(x, y) / peak.max(1e-6) * 255.0).min(255.0) as u8])
-    })
-    .save(&path)
-    .unwrap();
-    assert!(!elongations.is_empty(), "no lamp reflection on the road");
-    let (best, _) = elongations
+    let best = elongations
         .iter()
         .copied()
         .max_by(|a, b| a.1.cmp(&b.1))
+        .map(|(e, _)| e);
+    if best.is_none_or(|e| e < 2.0) {
+        // keep what the test saw, for a look
+        let debug = std::env::temp_dir().join("rainforge-render-failures");
+        std::fs::create_dir_all(&debug).unwrap();
+        let path = debug.join("night-reflection.png");
+        image::GrayImage::from_fn(W, H, |x, y| {
+            image::Luma([(lum(x, y) / peak.max(1e-6) * 255.0).min(255.0) as u8])
+        })
+        .save(&path)
         .unwrap();
+    }
+    assert!(!elongations.is_empty(), "no lamp reflection on the road");
+    let best = best.unwrap();
     assert!(
         best >= 2.0,
         "the largest reflection is {best:.2} times as tall as wide: {elongations:?}"
