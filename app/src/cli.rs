@@ -115,6 +115,8 @@ enum Command {
     Render(crate::render_cli::RenderArgs),
     /// Measure frame times of the road scene on the adapter found.
     Bench(crate::render_cli::BenchArgs),
+    /// Open the node editor with a live preview.
+    Edit(crate::gui::EditArgs),
     /// List the node library with docs.
     Nodes {
         /// Show only kinds whose name, category or doc contain these words.
@@ -187,6 +189,7 @@ fn dispatch(args: impl IntoIterator<Item = OsString>, io: &mut Io) -> Result<(),
         Command::Weather(args) => crate::presets_cli::weather(io, &args),
         Command::Render(args) => crate::render_cli::render(io, &args),
         Command::Bench(args) => crate::render_cli::bench(io, &args),
+        Command::Edit(args) => crate::gui::edit(io, &args),
     }
 }
 

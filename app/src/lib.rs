@@ -7,3 +7,5 @@ mod presets_cli;
 mod render_cli;
 
 pub use fsutil::write_atomic;
+pub mod editor;
+mod gui;

@@ -17,6 +17,7 @@ use bytemuck::{Pod, Zeroable};
 use glam::{Mat4, Vec3, Vec4};
 use rainforge_codegen::Interface;
 use rainforge_codegen::contract::PRELUDE;
+use rainforge_graph::Value;
 use std::collections::BTreeMap;
 use wgpu::util::DeviceExt;
 
@@ -145,18 +146,29 @@ pub struct Material {
 impl Material {
     /// The uniform block filled with the interface's defaults.
     fn uniform_bytes(&self) -> Vec<u8> {
-        let Some(block) = &self.interface.uniforms else {
-            return Vec::new();
-        };
-        let mut bytes = vec![0u8; block.size as usize];
-        for f in &block.fields {
-            for (i, c) in f.default.components().iter().enumerate() {
-                let at = f.offset as usize + 4 * i;
-                bytes[at..at + 4].copy_from_slice(&c.to_le_bytes());
-            }
-        }
-        bytes
+        uniform_bytes(&self.interface, &BTreeMap::new())
     }
+}
+
+/// The bytes of an interface's uniform block: each field takes its value
+/// from `values` (by parameter name) when given there with the field's
+/// type, and the interface's default otherwise.
+fn uniform_bytes(interface: &Interface, values: &BTreeMap<String, Value>) -> Vec<u8> {
+    let Some(block) = &interface.uniforms else {
+        return Vec::new();
+    };
+    let mut bytes = vec![0u8; block.size as usize];
+    for f in &block.fields {
+        let v = values
+            .get(&f.name)
+            .filter(|v| v.ty() == f.default.ty())
+            .unwrap_or(&f.default);
+        for (i, c) in v.components().iter().enumerate() {
+            let at = f.offset as usize + 4 * i;
+            bytes[at..at + 4].copy_from_slice(&c.to_le_bytes());
+        }
+    }
+    bytes
 }
 
 /// Everything that changes per frame.
@@ -251,6 +263,9 @@ pub struct Renderer {
     reflect_frame_group: wgpu::BindGroup,
     material_pipeline: wgpu::RenderPipeline,
     material_group: Option<wgpu::BindGroup>,
+    /// The material's parameter block and the interface that lays it out.
+    material_uniform: Option<wgpu::Buffer>,
+    material_interface: Interface,
     props_pipeline: wgpu::RenderPipeline,
     props_forward_pipeline: wgpu::RenderPipeline,
     sky_pipeline: wgpu::RenderPipeline,
@@ -482,7 +497,7 @@ impl Renderer {
                 source: wgpu::ShaderSource::Wgsl(linked.into()),
             })
         })?;
-        let (material_layout, material_group) = material_bindings(gpu, material)?;
+        let (material_layout, material_group, material_uniform) = material_bindings(gpu, material)?;
         let road_layout = wgpu::VertexBufferLayout {
             array_stride: std::mem::size_of::<RoadVertex>() as u64,
             step_mode: wgpu::VertexStepMode::Vertex,
@@ -647,6 +662,8 @@ impl Renderer {
             reflect_frame_group,
             material_pipeline,
             material_group,
+            material_uniform,
+            material_interface: material.interface.clone(),
             props_pipeline,
             props_forward_pipeline,
             sky_pipeline,
@@ -683,6 +700,17 @@ impl Renderer {
             height,
         );
         Ok(())
+    }
+
+    /// Sets the material's exposed parameters (by name) without rebuilding
+    /// anything: only the uniform block is rewritten. Parameters not named
+    /// take their defaults; names the material does not have, or values of
+    /// another type, are ignored.
+    pub fn set_parameters(&self, gpu: &Gpu, values: &BTreeMap<String, Value>) {
+        if let Some(buffer) = &self.material_uniform {
+            let bytes = uniform_bytes(&self.material_interface, values);
+            gpu.queue.write_buffer(buffer, 0, &bytes);
+        }
     }
 
     /// The frame-group layout (group 0), for callers building their own pipelines.
@@ -1136,15 +1164,18 @@ fn make_targets(
     }
 }
 
+type MaterialBindings = (
+    Option<wgpu::BindGroupLayout>,
+    Option<wgpu::BindGroup>,
+    Option<wgpu::Buffer>,
+);
+
 /// The material's bind group (group 1) from its interface.
-fn material_bindings(
-    gpu: &Gpu,
-    m: &Material,
-) -> Result<(Option<wgpu::BindGroupLayout>, Option<wgpu::BindGroup>), RenderError> {
+fn material_bindings(gpu: &Gpu, m: &Material) -> Result<MaterialBindings, RenderError> {
     let device = &gpu.device;
     let iface = &m.interface;
     if iface.uniforms.is_none() && iface.textures.is_empty() {
-        return Ok((None, None));
+        return Ok((None, None, None));
     }
     let mut entries = Vec::new();
     if let Some(u) = &iface.uniforms {
@@ -1245,5 +1276,5 @@ fn material_bindings(
             entries: &group_entries,
         })
     })?;
-    Ok((Some(layout), Some(group)))
+    Ok((Some(layout), Some(group), uniform.map(|(b, _)| b)))
 }

@@ -4,6 +4,7 @@
 mod cli;
 mod determinism;
 mod golden;
+mod gui;
 mod presets;
 mod random_graphs;
 mod render;

@@ -17,7 +17,7 @@ use std::sync::OnceLock;
 const W: u32 = 320;
 const H: u32 = 180;
 
-fn gpu() -> &'static Gpu {
+pub fn gpu() -> &'static Gpu {
     static GPU: OnceLock<Gpu> = OnceLock::new();
     GPU.get_or_init(|| {
         // keep driver state out of the home folder
@@ -34,7 +34,7 @@ fn gpu() -> &'static Gpu {
 }
 
 /// wgpu objects are used from one thread at a time here.
-fn lock() -> std::sync::MutexGuard<'static, ()> {
+pub fn lock() -> std::sync::MutexGuard<'static, ()> {
     static LOCK: std::sync::Mutex<()> = std::sync::Mutex::new(());
     LOCK.lock().unwrap_or_else(|e| e.into_inner())
 }

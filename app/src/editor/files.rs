@@ -1,0 +1,253 @@
+//! Documents on disk for the editor: opening graphs and presets, saving them
+//! atomically, the recent-files list and the recovery file.
+
+use crate::write_atomic;
+use rainforge_graph::Graph;
+use rainforge_presets::weather::Weather;
+use rainforge_presets::{Preset, PresetError};
+use serde::{Deserialize, Serialize};
+use std::path::{Path, PathBuf};
+
+/// What kind of file a document is saved as.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+pub enum DocKind {
+    /// A bare graph (`format_version`, nodes, links).
+    Graph,
+    /// A preset: graph, weather, parameters, seed, textures.
+    Preset,
+}
+
+/// The document being edited. The graph lives in `preset.graph`; a bare
+/// graph file is edited as a preset with the default weather and saved back
+/// as a bare graph.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Doc {
+    pub path: Option<PathBuf>,
+    pub kind: DocKind,
+    pub preset: Preset,
+}
+
+impl Doc {
+    /// A new document: one material output with its defaults.
+    pub fn untitled() -> Doc {
+        let mut graph = Graph::new();
+        graph.name = "untitled".into();
+        let id = graph.next_id();
+        graph.nodes.push(rainforge_graph::Node::new(
+            id,
+            rainforge_graph::MATERIAL_OUTPUT,
+        ));
+        graph
+            .layout
+            .insert(id, rainforge_graph::NodeLayout::at(400.0, 0.0));
+        Doc::from_graph(None, graph)
+    }
+
+    fn from_graph(path: Option<PathBuf>, graph: Graph) -> Doc {
+        let name = if graph.name.is_empty() {
+            "untitled".to_string()
+        } else {
+            graph.name.clone()
+        };
+        Doc {
+            path,
+            kind: DocKind::Graph,
+            preset: Preset::new(&name, graph, Weather::raining(10.0, 900.0)),
+        }
+    }
+
+    /// A built-in preset, as an untitled preset document.
+    pub fn builtin(name: &str) -> Option<Doc> {
+        rainforge_presets::library::get(name).map(|p| Doc::of_preset(None, p))
+    }
+
+    /// Exposed-parameter values of a preset are folded into the graph's
+    /// defaults, so that the parameter panel shows one value per parameter.
+    fn of_preset(path: Option<PathBuf>, mut preset: Preset) -> Doc {
+        preset.graph = preset.graph_with_values();
+        preset.parameters.clear();
+        Doc {
+            path,
+            kind: DocKind::Preset,
+            preset,
+        }
+    }
+
+    pub fn graph(&self) -> &Graph {
+        &self.preset.graph
+    }
+
+    /// The folder texture paths are relative to.
+    pub fn base_dir(&self) -> PathBuf {
+        self.path
+            .as_ref()
+            .and_then(|p| p.parent())
+            .filter(|p| !p.as_os_str().is_empty())
+            .map(Path::to_path_buf)
+            .unwrap_or_else(|| PathBuf::from("."))
+    }
+
+    /// The title shown in the window and the tabs.
+    pub fn title(&self) -> String {
+        match &self.path {
+            Some(p) => p
+                .file_name()
+                .map(|n| n.to_string_lossy().into_owned())
+                .unwrap_or_else(|| p.display().to_string()),
+            None => format!("{} (built-in or new)", self.preset.name),
+        }
+    }
+
+    /// The text the document is saved as.
+    pub fn to_text(&self) -> String {
+        match self.kind {
+            DocKind::Graph => self.preset.graph.to_ron(),
+            DocKind::Preset => self.preset.to_ron(),
+        }
+    }
+
+    /// Reads a document back from its saved text; `path` names it in errors.
+    pub fn from_text(path: Option<PathBuf>, text: &str) -> Result<Doc, String> {
+        let label = path
+            .as_ref()
+            .map(|p| p.display().to_string())
+            .unwrap_or_else(|| "document".into());
+        if is_preset_text(text) {
+            match Preset::from_ron(text) {
+                Ok(loaded) => Ok(Doc::of_preset(path, loaded.preset)),
+                Err(PresetError::Syntax {
+                    line,
+                    column,
+                    message,
+                }) => Err(format!("{label}:{line}:{column}: {message}")),
+                Err(e) => Err(format!("{label}: {e}")),
+            }
+        } else {
+            Graph::from_ron(text)
+                .map(|g| Doc::from_graph(path, g))
+                .map_err(|e| format!("{label}:{e}"))
+        }
+    }
+
+    pub fn open(path: &Path) -> Result<Doc, String> {
+        let text = std::fs::read_to_string(path)
+            .map_err(|e| format!("{}: cannot read: {e}", path.display()))?;
+        Doc::from_text(Some(path.to_path_buf()), &text)
+    }
+
+    /// Saves to `path` atomically (temporary file, then rename).
+    pub fn save_to(&self, path: &Path) -> Result<(), String> {
+        write_atomic(path, self.to_text().as_bytes())
+            .map_err(|e| format!("{}: cannot write: {e}", path.display()))
+    }
+}
+
+/// Presets carry a `schema_version` field; bare graphs do not.
+pub fn is_preset_text(text: &str) -> bool {
+    text.lines()
+        .map(|l| l.split("//").next().unwrap_or(""))
+        .any(|l| {
+            l.trim_start()
+                .trim_start_matches('(')
+                .trim_start()
+                .starts_with("schema_version")
+        })
+}
+
+/// Where the editor keeps its own state: `RAINFORGE_STATE_DIR`, else
+/// `$XDG_STATE_HOME/rainforge`, else `~/.local/state/rainforge`.
+pub fn state_dir() -> PathBuf {
+    if let Some(d) = std::env::var_os("RAINFORGE_STATE_DIR") {
+        return PathBuf::from(d);
+    }
+    if let Some(d) = std::env::var_os("XDG_STATE_HOME") {
+        return PathBuf::from(d).join("rainforge");
+    }
+    if let Some(h) = std::env::var_os("HOME") {
+        return PathBuf::from(h).join(".local/state/rainforge");
+    }
+    std::env::temp_dir().join("rainforge-state")
+}
+
+/// Most recently opened or saved files, newest first.
+#[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
+pub struct Recent {
+    pub files: Vec<PathBuf>,
+}
+
+const RECENT_MAX: usize = 10;
+
+impl Recent {
+    pub fn load(dir: &Path) -> Recent {
+        std::fs::read_to_string(dir.join("recent.ron"))
+            .ok()
+            .and_then(|t| ron::from_str(&t).ok())
+            .unwrap_or_default()
+    }
+
+    pub fn add(&mut self, dir: &Path, path: &Path) {
+        let path = path.canonicalize().unwrap_or_else(|_| path.to_path_buf());
+        self.files.retain(|p| *p != path);
+        self.files.insert(0, path);
+        self.files.truncate(RECENT_MAX);
+        if let Ok(text) = ron::to_string(self) {
+            let _ = std::fs::create_dir_all(dir);
+            let _ = write_atomic(&dir.join("recent.ron"), text.as_bytes());
+        }
+    }
+}
+
+/// Unsaved work, written every few seconds while the document has changes.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Recovery {
+    /// The file the work belongs to, if it has one.
+    pub path: Option<PathBuf>,
+    pub kind: DocKind,
+    /// Seconds since the Unix epoch when it was written.
+    pub saved_at: u64,
+    /// The document's text, as it would be saved.
+    pub text: String,
+}
+
+impl Recovery {
+    pub fn file(dir: &Path) -> PathBuf {
+        dir.join("recovery.ron")
+    }
+
+    pub fn of(doc: &Doc) -> Recovery {
+        Recovery {
+            path: doc.path.clone(),
+            kind: doc.kind,
+            saved_at: std::time::SystemTime::now()
+                .duration_since(std::time::UNIX_EPOCH)
+                .map(|d| d.as_secs())
+                .unwrap_or(0),
+            text: doc.to_text(),
+        }
+    }
+
+    pub fn write(&self, dir: &Path) -> Result<(), String> {
+        std::fs::create_dir_all(dir).map_err(|e| format!("{}: {e}", dir.display()))?;
+        let text = ron::ser::to_string_pretty(self, ron::ser::PrettyConfig::default())
+            .map_err(|e| e.to_string())?;
+        let file = Recovery::file(dir);
+        write_atomic(&file, text.as_bytes()).map_err(|e| format!("{}: {e}", file.display()))
+    }
+
+    /// The recovery file left by a session that did not end cleanly.
+    pub fn find(dir: &Path) -> Option<Recovery> {
+        let text = std::fs::read_to_string(Recovery::file(dir)).ok()?;
+        ron::from_str(&text).ok()
+    }
+
+    pub fn clear(dir: &Path) {
+        let _ = std::fs::remove_file(Recovery::file(dir));
+    }
+
+    /// The document it holds.
+    pub fn document(&self) -> Result<Doc, String> {
+        let mut doc = Doc::from_text(self.path.clone(), &self.text)?;
+        doc.kind = self.kind;
+        Ok(doc)
+    }
+}

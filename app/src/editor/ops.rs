@@ -1,0 +1,420 @@
+//! Graph operations behind the editor's commands, free of any UI: which
+//! links are allowed, copy and paste as RON, duplicate, delete.
+
+use rainforge_graph::library::{OutputType, PortType};
+use rainforge_graph::{Analysis, Edit, Graph, History, Library, NodeDef, NodeId, ValueType};
+use rainforge_graph::{Link, NodeLayout, PortRef};
+use std::collections::{BTreeMap, BTreeSet};
+
+/// "#3 Add" for messages.
+pub fn node_label(graph: &Graph, lib: &Library, id: NodeId) -> String {
+    match graph.node(id) {
+        Some(n) => match lib.get(&n.kind) {
+            Some(d) => format!("#{} {}", id.0, d.name),
+            None => format!("#{} ({})", id.0, n.kind),
+        },
+        None => format!("#{}", id.0),
+    }
+}
+
+/// The definition of a graph node, if its kind is known.
+pub fn def_of<'a>(graph: &Graph, lib: &'a Library, id: NodeId) -> Option<&'a NodeDef> {
+    graph.node(id).and_then(|n| lib.get(&n.kind))
+}
+
+fn type_name(t: ValueType) -> &'static str {
+    t.wgsl()
+}
+
+/// Checks a link from output `from` to input `to` and returns it, or the
+/// reason it is refused (shown to the user).
+pub fn check_link(
+    graph: &Graph,
+    lib: &Library,
+    analysis: &Analysis,
+    from: &PortRef,
+    to: &PortRef,
+) -> Result<Link, String> {
+    if from.node == to.node {
+        return Err("a node cannot feed its own input".into());
+    }
+    let (Some(fd), Some(td)) = (def_of(graph, lib, from.node), def_of(graph, lib, to.node)) else {
+        return Err("one of the nodes has an unknown kind".into());
+    };
+    let Some(input) = td.input(&to.port) else {
+        return Err(format!("{} has no input {:?}", td.name, to.port));
+    };
+    if fd.output(&from.port).is_none() {
+        return Err(format!("{} has no output {:?}", fd.name, from.port));
+    }
+    if depends_on(graph, from.node, to.node) {
+        return Err(format!(
+            "linking {} into {} would make a cycle",
+            node_label(graph, lib, from.node),
+            node_label(graph, lib, to.node)
+        ));
+    }
+    let out_ty = analysis.output_type(from.node, &from.port);
+    if let (PortType::Fixed(want), Some(have)) = (input.ty, out_ty)
+        && !have.converts_to(want)
+    {
+        let why = if want == ValueType::F32 {
+            "a vector never narrows to f32; use Split to pick a component"
+        } else {
+            "nothing widens; use Combine to build the wider vector"
+        };
+        return Err(format!(
+            "cannot link {}.{} ({}) into {}.{} ({}): {why}",
+            node_label(graph, lib, from.node),
+            from.port,
+            type_name(have),
+            node_label(graph, lib, to.node),
+            to.port,
+            type_name(want)
+        ));
+    }
+    Ok(Link::new(from.clone(), to.clone()))
+}
+
+/// True when `node` already depends on `upstream_of` (so a link from
+/// `node` into `upstream_of` would close a cycle).
+fn depends_on(graph: &Graph, node: NodeId, upstream_of: NodeId) -> bool {
+    // walk downstream from `upstream_of`: if we reach `node`, a cycle.
+    let mut stack = vec![upstream_of];
+    let mut seen = BTreeSet::new();
+    while let Some(n) = stack.pop() {
+        if n == node {
+            return true;
+        }
+        if !seen.insert(n) {
+            continue;
+        }
+        for l in &graph.links {
+            if l.from.node == n {
+                stack.push(l.to.node);
+            }
+        }
+    }
+    false
+}
+
+/// Kinds that have an input a value of type `ty` may flow into, with the
+/// first such input.
+pub fn kinds_accepting(lib: &Library, ty: Option<ValueType>) -> Vec<(&NodeDef, &'static str)> {
+    lib.defs()
+        .iter()
+        .filter_map(|d| {
+            d.inputs
+                .iter()
+                .find(|i| match (i.ty, ty) {
+                    (PortType::Generic, _) | (_, None) => true,
+                    (PortType::Fixed(want), Some(have)) => have.converts_to(want),
+                })
+                .map(|i| (d, i.name))
+        })
+        .collect()
+}
+
+/// Kinds that have an output able to feed an input of type `want`, with the
+/// first such output.
+pub fn kinds_feeding(lib: &Library, want: Option<ValueType>) -> Vec<(&NodeDef, &'static str)> {
+    lib.defs()
+        .iter()
+        .filter_map(|d| {
+            d.outputs
+                .iter()
+                .find(|o| match (o.ty, want) {
+                    (_, None) | (OutputType::Generic, _) | (OutputType::Parameter, _) => true,
+                    (OutputType::Fixed(have), Some(want)) => have.converts_to(want),
+                })
+                .map(|o| (d, o.name))
+        })
+        .collect()
+}
+
+/// The selected nodes, the links among them, their layout and the parameters
+/// they read, as a graph document (the clipboard format).
+pub fn copy_nodes(graph: &Graph, nodes: &[NodeId]) -> Graph {
+    let set: BTreeSet<NodeId> = nodes.iter().copied().collect();
+    let mut out = Graph::new();
+    out.nodes = graph
+        .nodes
+        .iter()
+        .filter(|n| set.contains(&n.id))
+        .cloned()
+        .collect();
+    out.links = graph
+        .links
+        .iter()
+        .filter(|l| set.contains(&l.from.node) && set.contains(&l.to.node))
+        .cloned()
+        .collect();
+    out.layout = graph
+        .layout
+        .iter()
+        .filter(|(id, _)| set.contains(id))
+        .map(|(id, l)| (*id, *l))
+        .collect();
+    let read: BTreeSet<&str> = out
+        .nodes
+        .iter()
+        .flat_map(|n| n.settings.values())
+        .filter_map(|s| match s {
+            rainforge_graph::Setting::Text(t) => Some(t.as_str()),
+            _ => None,
+        })
+        .collect();
+    out.parameters = graph
+        .parameters
+        .iter()
+        .filter(|p| read.contains(p.name.as_str()))
+        .cloned()
+        .collect();
+    out
+}
+
+/// Adds the nodes of `clip` to `graph` under fresh ids, moved so that their
+/// top-left corner lands at `at` (or offset by 40 when `at` is none), as one
+/// undo step. Parameters the graph lacks are declared; ones it has are
+/// shared. Returns the new ids.
+pub fn paste(
+    graph: &mut Graph,
+    history: &mut History,
+    clip: &Graph,
+    at: Option<(f32, f32)>,
+) -> Result<Vec<NodeId>, String> {
+    if clip.nodes.is_empty() {
+        return Err("the clipboard holds no nodes".into());
+    }
+    let min = clip.nodes.iter().fold((f32::MAX, f32::MAX), |m, n| {
+        let l = clip
+            .layout
+            .get(&n.id)
+            .copied()
+            .unwrap_or(NodeLayout::at(0.0, 0.0));
+        (m.0.min(l.x), m.1.min(l.y))
+    });
+    let offset = match at {
+        Some((x, y)) => (x - min.0, y - min.1),
+        None => (40.0, 40.0),
+    };
+    let mut next = graph.next_id().0;
+    let mut map = BTreeMap::new();
+    for n in &clip.nodes {
+        map.insert(n.id, NodeId(next));
+        next += 1;
+    }
+    history.begin_group();
+    let result = (|| {
+        for p in &clip.parameters {
+            if graph.parameter(&p.name).is_none() {
+                history
+                    .apply(graph, Edit::AddParameter(p.clone()))
+                    .map_err(|e| e.to_string())?;
+            }
+        }
+        for n in &clip.nodes {
+            let mut node = n.clone();
+            node.id = map[&n.id];
+            let l = clip
+                .layout
+                .get(&n.id)
+                .copied()
+                .unwrap_or(NodeLayout::at(0.0, 0.0));
+            history
+                .apply(
+                    graph,
+                    Edit::AddNode {
+                        node,
+                        layout: Some(NodeLayout::at(l.x + offset.0, l.y + offset.1)),
+                    },
+                )
+                .map_err(|e| e.to_string())?;
+        }
+        for l in &clip.links {
+            let (Some(f), Some(t)) = (map.get(&l.from.node), map.get(&l.to.node)) else {
+                continue;
+            };
+            let link = Link::new(
+                PortRef::new(*f, l.from.port.clone()),
+                PortRef::new(*t, l.to.port.clone()),
+            );
+            history
+                .apply(graph, Edit::Connect(link))
+                .map_err(|e| e.to_string())?;
+        }
+        Ok(())
+    })();
+    history.end_group();
+    if let Err(e) = result {
+        history.undo(graph);
+        return Err(e);
+    }
+    Ok(map.values().copied().collect())
+}
+
+/// Parses clipboard text as a graph.
+pub fn parse_clipboard(text: &str) -> Result<Graph, String> {
+    Graph::from_ron(text).map_err(|e| format!("the clipboard is not a rainforge graph: {e}"))
+}
+
+/// Removes nodes (and their links) as one undo step.
+pub fn delete_nodes(graph: &mut Graph, history: &mut History, nodes: &[NodeId]) {
+    if nodes.is_empty() {
+        return;
+    }
+    history.begin_group();
+    for n in nodes {
+        let _ = history.apply(graph, Edit::RemoveNode(*n));
+    }
+    history.end_group();
+}
+
+/// Renames a parameter and every node that reads it, as one undo step.
+pub fn rename_parameter(
+    graph: &mut Graph,
+    history: &mut History,
+    old: &str,
+    new: &str,
+) -> Result<(), String> {
+    if !rainforge_graph::document::is_identifier(new) {
+        return Err(format!(
+            "{new:?} is not a valid name (letters, digits and _, not starting with a digit)"
+        ));
+    }
+    if graph.parameter(new).is_some() {
+        return Err(format!("a parameter named {new:?} exists already"));
+    }
+    let Some(mut p) = graph.parameter(old).cloned() else {
+        return Err(format!("no parameter {old:?}"));
+    };
+    p.name = new.to_string();
+    let readers: Vec<(NodeId, String)> = graph
+        .nodes
+        .iter()
+        .flat_map(|n| {
+            n.settings
+                .iter()
+                .filter(|(_, v)| **v == rainforge_graph::Setting::Text(old.to_string()))
+                .map(move |(k, _)| (n.id, k.clone()))
+        })
+        .collect();
+    history.begin_group();
+    let r = history
+        .apply(
+            graph,
+            Edit::UpdateParameter {
+                name: old.to_string(),
+                parameter: p,
+            },
+        )
+        .map_err(|e| e.to_string());
+    if r.is_ok() {
+        for (node, name) in readers {
+            let _ = history.apply(
+                graph,
+                Edit::SetSetting {
+                    node,
+                    name,
+                    value: Some(rainforge_graph::Setting::Text(new.to_string())),
+                },
+            );
+        }
+    }
+    history.end_group();
+    r
+}
+
+/// The graph with parameter defaults and layout left out: two graphs with
+/// the same key compile to the same WGSL, so a change between them needs new
+/// uniform values only.
+pub fn structure_key(graph: &Graph) -> String {
+    let mut g = graph.clone();
+    g.layout.clear();
+    for p in &mut g.parameters {
+        p.default = rainforge_graph::Value::splat(p.ty, 0.0);
+        p.range = None;
+        p.doc.clear();
+    }
+    g.to_ron()
+}
+
+/// A deterministic graph of about `n` nodes for measuring the editor: chains
+/// of noise and arithmetic feeding the material output.
+pub fn big_graph(n: usize) -> Graph {
+    use rainforge_graph::{Node, Value};
+    let mut g = Graph::new();
+    g.name = format!("{n} nodes");
+    let out = NodeId(1);
+    g.nodes
+        .push(Node::new(out, rainforge_graph::MATERIAL_OUTPUT));
+    g.layout.insert(out, NodeLayout::at(0.0, 0.0));
+    let chains = 8usize;
+    let per = n.saturating_sub(1) / chains;
+    let mut id = 2u32;
+    let mut tails = Vec::new();
+    for c in 0..chains {
+        let mut prev: Option<NodeId> = None;
+        for k in 0..per {
+            let nid = NodeId(id);
+            id += 1;
+            let kind = if k % 2 == 0 { "math.add" } else { "math.mul" };
+            g.nodes.push(
+                Node::new(nid, kind)
+                    .with_input("a", Value::F32(0.1 + 0.01 * k as f32))
+                    .with_input("b", Value::F32(0.5)),
+            );
+            g.layout.insert(
+                nid,
+                NodeLayout::at(-200.0 * (k as f32 + 1.0), 120.0 * c as f32),
+            );
+            if let Some(p) = prev {
+                g.links
+                    .push(Link::new(PortRef::new(p, "out"), PortRef::new(nid, "a")));
+            }
+            prev = Some(nid);
+        }
+        tails.extend(prev);
+    }
+    // fold the chains pairwise into the roughness input
+    let mut level = tails;
+    while level.len() > 1 {
+        let mut next = Vec::new();
+        for pair in level.chunks(2) {
+            if pair.len() == 1 {
+                next.push(pair[0]);
+                continue;
+            }
+            let nid = NodeId(id);
+            id += 1;
+            g.nodes
+                .push(Node::new(nid, "math.lerp").with_input("t", Value::F32(0.5)));
+            g.layout
+                .insert(nid, NodeLayout::at(100.0, 60.0 * id as f32 % 900.0));
+            g.links.push(Link::new(
+                PortRef::new(pair[0], "out"),
+                PortRef::new(nid, "a"),
+            ));
+            g.links.push(Link::new(
+                PortRef::new(pair[1], "out"),
+                PortRef::new(nid, "b"),
+            ));
+            next.push(nid);
+        }
+        level = next;
+    }
+    if let Some(last) = level.first() {
+        let clamp = NodeId(id);
+        g.nodes.push(Node::new(clamp, "math.saturate"));
+        g.layout.insert(clamp, NodeLayout::at(200.0, 0.0));
+        g.links.push(Link::new(
+            PortRef::new(*last, "out"),
+            PortRef::new(clamp, "x"),
+        ));
+        g.links.push(Link::new(
+            PortRef::new(clamp, "out"),
+            PortRef::new(out, "roughness"),
+        ));
+    }
+    g
+}

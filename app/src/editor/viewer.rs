@@ -1,0 +1,585 @@
+//! The node editor's view of the graph: egui-snarl's viewer over the graph
+//! document. Snarl holds only node ids and positions for drawing; every
+//! change goes through the graph's edit history, and the snarl is brought
+//! back in line with the graph after each frame (see `Editor::sync_view`).
+
+use super::ops::{self, check_link, def_of, node_label};
+use egui::emath::TSTransform;
+use egui::{Color32, Pos2, Rect, Ui};
+use egui_snarl::ui::{AnyPins, PinInfo, SnarlViewer};
+use egui_snarl::{InPin, NodeId as SnarlId, OutPin, Snarl};
+use rainforge_graph::library::{Hint, OutputType, PortType, SettingKind};
+use rainforge_graph::{
+    Analysis, Edit, Graph, History, Library, Link, NodeId, NodeLayout, PortRef, Setting, Value,
+    ValueType,
+};
+use std::collections::BTreeMap;
+
+/// Pin and wire colours by value type.
+pub fn type_color(t: Option<ValueType>) -> Color32 {
+    match t {
+        Some(ValueType::F32) => Color32::from_rgb(160, 160, 170),
+        Some(ValueType::Vec2) => Color32::from_rgb(90, 190, 120),
+        Some(ValueType::Vec3) => Color32::from_rgb(230, 190, 60),
+        Some(ValueType::Vec4) => Color32::from_rgb(170, 110, 230),
+        None => Color32::from_rgb(90, 90, 90),
+    }
+}
+
+/// What the view asks the editor to do after the frame.
+#[derive(Debug, Clone, PartialEq)]
+pub enum Request {
+    /// Open the search palette at a graph position, optionally to link the
+    /// new node to a dragged wire.
+    Insert {
+        kind: String,
+        at: Pos2,
+        link_from: Option<PortRef>,
+        link_to: Option<PortRef>,
+    },
+    Delete(NodeId),
+    Duplicate(NodeId),
+}
+
+pub struct Viewer<'a> {
+    pub graph: &'a mut Graph,
+    pub history: &'a mut History,
+    pub lib: &'a Library,
+    pub analysis: &'a Analysis,
+    pub errors: &'a BTreeMap<NodeId, Vec<String>>,
+    /// Set when the graph changed.
+    pub changed: bool,
+    /// Why the last link was refused.
+    pub refusal: Option<String>,
+    pub requests: Vec<Request>,
+    /// The transform from graph to screen, read each frame; when
+    /// `set_transform` is given it replaces the current one.
+    pub transform: TSTransform,
+    pub set_transform: Option<TSTransform>,
+    /// Node rectangles in graph space, as drawn.
+    pub rects: BTreeMap<NodeId, Rect>,
+    /// The palette's query in context menus.
+    pub query: &'a mut String,
+}
+
+impl Viewer<'_> {
+    fn apply(&mut self, edit: Edit) {
+        match self.history.apply(self.graph, edit) {
+            Ok(()) => self.changed = true,
+            Err(e) => self.refusal = Some(e.to_string()),
+        }
+    }
+
+    fn in_port(&self, snarl: &Snarl<NodeId>, pin: &egui_snarl::InPinId) -> Option<PortRef> {
+        let id = *snarl.get_node(pin.node)?;
+        let def = def_of(self.graph, self.lib, id)?;
+        Some(PortRef::new(id, def.inputs.get(pin.input)?.name))
+    }
+
+    fn out_port(&self, snarl: &Snarl<NodeId>, pin: &egui_snarl::OutPinId) -> Option<PortRef> {
+        let id = *snarl.get_node(pin.node)?;
+        let def = def_of(self.graph, self.lib, id)?;
+        Some(PortRef::new(id, def.outputs.get(pin.output)?.name))
+    }
+
+    /// The palette: a search field and the kinds matching it; `filter`
+    /// narrows the list (compatible kinds for a dropped wire).
+    fn palette(
+        &mut self,
+        ui: &mut Ui,
+        at: Pos2,
+        candidates: Vec<(&'static str, &'static str)>,
+        link: (Option<PortRef>, Option<PortRef>),
+    ) {
+        ui.set_min_width(260.0);
+        let r = ui.add(
+            egui::TextEdit::singleline(self.query)
+                .hint_text("search nodes")
+                .id_salt("palette-query"),
+        );
+        r.request_focus();
+        let q = self.query.clone();
+        let matching: Vec<&rainforge_graph::NodeDef> = self.lib.search(&q).collect();
+        let list: Vec<(&'static str, &'static str)> = candidates
+            .into_iter()
+            .filter(|(k, _)| matching.iter().any(|d| d.kind == *k))
+            .collect();
+        let enter = ui.input(|i| i.key_pressed(egui::Key::Enter));
+        egui::ScrollArea::vertical()
+            .max_height(320.0)
+            .show(ui, |ui| {
+                for (i, (kind, _port)) in list.iter().enumerate() {
+                    let Some(def) = self.lib.get(kind) else {
+                        continue;
+                    };
+                    let label = format!("{}   ({})", def.name, def.category.name());
+                    let b = ui.button(label).on_hover_text(def.doc);
+                    if b.clicked() || (enter && i == 0) {
+                        self.requests.push(Request::Insert {
+                            kind: kind.to_string(),
+                            at,
+                            link_from: link.0.clone(),
+                            link_to: link.1.clone(),
+                        });
+                        self.query.clear();
+                        ui.close();
+                    }
+                }
+                if list.is_empty() {
+                    ui.weak("no node matches");
+                }
+            });
+    }
+
+    fn literal_ui(
+        &mut self,
+        ui: &mut Ui,
+        node: NodeId,
+        input: &rainforge_graph::library::InputDef,
+    ) {
+        let Some(n) = self.graph.node(node) else {
+            return;
+        };
+        let current = n
+            .inputs
+            .get(input.name)
+            .cloned()
+            .unwrap_or(input.default.clone());
+        let mut v = current.clone();
+        let mut comps: Vec<f32> = v.components().to_vec();
+        let mut changed = false;
+        match (current.ty(), input.hint) {
+            (ValueType::Vec3, Hint::Color) if comps.len() == 3 => {
+                let mut rgb = [comps[0], comps[1], comps[2]];
+                if ui.color_edit_button_rgb(&mut rgb).changed() {
+                    comps = rgb.to_vec();
+                    changed = true;
+                }
+            }
+            _ => {
+                for c in comps.iter_mut() {
+                    let r = match input.range {
+                        Some((lo, hi)) => ui.add(
+                            egui::DragValue::new(c)
+                                .range(lo..=hi)
+                                .speed(((hi - lo) / 200.0).max(1e-4)),
+                        ),
+                        None => ui.add(egui::DragValue::new(c).speed(0.01)),
+                    };
+                    changed |= r.changed();
+                }
+            }
+        }
+        if changed {
+            v = match comps.len() {
+                1 => Value::F32(comps[0]),
+                2 => Value::Vec2([comps[0], comps[1]]),
+                3 => Value::Vec3([comps[0], comps[1], comps[2]]),
+                _ => Value::Vec4([comps[0], comps[1], comps[2], comps[3]]),
+            };
+            if v != current && v.is_finite() {
+                self.apply(Edit::SetLiteral {
+                    node,
+                    port: input.name.to_string(),
+                    value: Some(v),
+                });
+            }
+        }
+    }
+}
+
+#[allow(refining_impl_trait)]
+impl SnarlViewer<NodeId> for Viewer<'_> {
+    fn title(&mut self, node: &NodeId) -> String {
+        node_label(self.graph, self.lib, *node)
+    }
+
+    fn show_header(
+        &mut self,
+        node: SnarlId,
+        _inputs: &[InPin],
+        _outputs: &[OutPin],
+        ui: &mut Ui,
+        snarl: &mut Snarl<NodeId>,
+    ) {
+        let id = snarl[node];
+        let title = self.title(&id);
+        match self.errors.get(&id) {
+            Some(msgs) => {
+                ui.label(
+                    egui::RichText::new(format!("⚠ {title}"))
+                        .color(Color32::from_rgb(255, 90, 80))
+                        .strong(),
+                )
+                .on_hover_text(msgs.join("\n"));
+            }
+            None => {
+                let r = ui.label(egui::RichText::new(title).strong());
+                if let Some(def) = def_of(self.graph, self.lib, id) {
+                    r.on_hover_text(def.doc);
+                }
+            }
+        }
+    }
+
+    fn inputs(&mut self, node: &NodeId) -> usize {
+        def_of(self.graph, self.lib, *node).map_or(0, |d| d.inputs.len())
+    }
+
+    fn outputs(&mut self, node: &NodeId) -> usize {
+        def_of(self.graph, self.lib, *node).map_or(0, |d| d.outputs.len())
+    }
+
+    fn show_input(&mut self, pin: &InPin, ui: &mut Ui, snarl: &mut Snarl<NodeId>) -> PinInfo {
+        let id = snarl[pin.id.node];
+        let Some(def) = def_of(self.graph, self.lib, id) else {
+            return PinInfo::circle();
+        };
+        let Some(input) = def.inputs.get(pin.id.input) else {
+            return PinInfo::circle();
+        };
+        let ty = match input.ty {
+            PortType::Fixed(t) => Some(t),
+            PortType::Generic => self.analysis.generic.get(&id).copied(),
+        };
+        ui.label(input.name).on_hover_text(input.doc);
+        let linked = self
+            .graph
+            .link_into(&PortRef::new(id, input.name))
+            .is_some();
+        if !linked {
+            self.literal_ui(ui, id, input);
+        }
+        let c = type_color(ty);
+        let info = PinInfo::circle().with_fill(c).with_wire_color(c);
+        if matches!(input.ty, PortType::Generic) {
+            info.with_stroke(egui::Stroke::new(1.5, Color32::WHITE))
+        } else {
+            info
+        }
+    }
+
+    fn show_output(&mut self, pin: &OutPin, ui: &mut Ui, snarl: &mut Snarl<NodeId>) -> PinInfo {
+        let id = snarl[pin.id.node];
+        let Some(def) = def_of(self.graph, self.lib, id) else {
+            return PinInfo::circle();
+        };
+        let Some(out) = def.outputs.get(pin.id.output) else {
+            return PinInfo::circle();
+        };
+        let ty = self.analysis.output_type(id, out.name);
+        let tname = ty.map(|t| t.wgsl()).unwrap_or("?");
+        ui.label(format!("{} : {tname}", out.name))
+            .on_hover_text(out.doc);
+        let c = type_color(ty);
+        PinInfo::circle().with_fill(c).with_wire_color(c)
+    }
+
+    fn has_body(&mut self, node: &NodeId) -> bool {
+        def_of(self.graph, self.lib, *node).is_some_and(|d| !d.settings.is_empty())
+    }
+
+    fn show_body(
+        &mut self,
+        node: SnarlId,
+        _inputs: &[InPin],
+        _outputs: &[OutPin],
+        ui: &mut Ui,
+        snarl: &mut Snarl<NodeId>,
+    ) {
+        let id = snarl[node];
+        let Some(def) = def_of(self.graph, self.lib, id) else {
+            return;
+        };
+        let Some(n) = self.graph.node(id) else { return };
+        let mut edits = Vec::new();
+        ui.vertical(|ui| {
+            for s in &def.settings {
+                let cur = n.settings.get(s.name).cloned().unwrap_or(s.default.clone());
+                ui.horizontal(|ui| {
+                    ui.label(s.name).on_hover_text(s.doc);
+                    match (&s.kind, &cur) {
+                        (SettingKind::Int { min, max }, Setting::Int(v)) => {
+                            let mut x = *v;
+                            if ui
+                                .add(egui::DragValue::new(&mut x).range(*min..=*max))
+                                .changed()
+                            {
+                                edits.push((s.name, Setting::Int(x)));
+                            }
+                        }
+                        (SettingKind::Choice(words), Setting::Text(t)) => {
+                            egui::ComboBox::from_id_salt((id.0, s.name))
+                                .selected_text(t.as_str())
+                                .show_ui(ui, |ui| {
+                                    for w in words.iter() {
+                                        if ui.selectable_label(t == w, *w).clicked() && t != w {
+                                            edits.push((s.name, Setting::Text(w.to_string())));
+                                        }
+                                    }
+                                });
+                        }
+                        (SettingKind::ParameterName, Setting::Text(t)) => {
+                            egui::ComboBox::from_id_salt((id.0, s.name))
+                                .selected_text(t.as_str())
+                                .show_ui(ui, |ui| {
+                                    for p in &self.graph.parameters {
+                                        if ui.selectable_label(*t == p.name, &p.name).clicked()
+                                            && *t != p.name
+                                        {
+                                            edits.push((s.name, Setting::Text(p.name.clone())));
+                                        }
+                                    }
+                                });
+                        }
+                        (_, Setting::Text(t)) => {
+                            let key = egui::Id::new(("setting-text", id.0, s.name));
+                            let mut text = ui
+                                .data(|d| d.get_temp::<String>(key))
+                                .unwrap_or_else(|| t.clone());
+                            let r =
+                                ui.add(egui::TextEdit::singleline(&mut text).desired_width(90.0));
+                            if r.lost_focus() {
+                                if text != *t {
+                                    edits.push((s.name, Setting::Text(text.clone())));
+                                }
+                                ui.data_mut(|d| d.remove::<String>(key));
+                            } else if r.has_focus() {
+                                ui.data_mut(|d| d.insert_temp(key, text));
+                            }
+                        }
+                        (_, other) => {
+                            ui.label(other.to_string());
+                        }
+                    }
+                });
+            }
+        });
+        for (name, value) in edits {
+            self.apply(Edit::SetSetting {
+                node: id,
+                name: name.to_string(),
+                value: Some(value),
+            });
+        }
+    }
+
+    fn has_on_hover_popup(&mut self, _node: &NodeId) -> bool {
+        false
+    }
+
+    fn connect(&mut self, from: &OutPin, to: &InPin, snarl: &mut Snarl<NodeId>) {
+        let (Some(f), Some(t)) = (self.out_port(snarl, &from.id), self.in_port(snarl, &to.id))
+        else {
+            return;
+        };
+        match check_link(self.graph, self.lib, self.analysis, &f, &t) {
+            Ok(link) => self.apply(Edit::Connect(link)),
+            Err(why) => self.refusal = Some(why),
+        }
+    }
+
+    fn disconnect(&mut self, _from: &OutPin, to: &InPin, snarl: &mut Snarl<NodeId>) {
+        if let Some(t) = self.in_port(snarl, &to.id) {
+            self.apply(Edit::Disconnect(t));
+        }
+    }
+
+    fn drop_inputs(&mut self, pin: &InPin, snarl: &mut Snarl<NodeId>) {
+        if let Some(t) = self.in_port(snarl, &pin.id)
+            && self.graph.link_into(&t).is_some()
+        {
+            self.apply(Edit::Disconnect(t));
+        }
+    }
+
+    fn drop_outputs(&mut self, pin: &OutPin, snarl: &mut Snarl<NodeId>) {
+        let Some(f) = self.out_port(snarl, &pin.id) else {
+            return;
+        };
+        let targets: Vec<PortRef> = self
+            .graph
+            .links
+            .iter()
+            .filter(|l| l.from == f)
+            .map(|l| l.to.clone())
+            .collect();
+        self.history.begin_group();
+        for t in targets {
+            self.apply(Edit::Disconnect(t));
+        }
+        self.history.end_group();
+    }
+
+    fn has_graph_menu(&mut self, _pos: Pos2, _snarl: &mut Snarl<NodeId>) -> bool {
+        true
+    }
+
+    fn show_graph_menu(&mut self, pos: Pos2, ui: &mut Ui, _snarl: &mut Snarl<NodeId>) {
+        ui.label("Add node");
+        let all = self.lib.defs().iter().map(|d| (d.kind, "")).collect();
+        self.palette(ui, pos, all, (None, None));
+    }
+
+    fn has_dropped_wire_menu(&mut self, _src: AnyPins, _snarl: &mut Snarl<NodeId>) -> bool {
+        true
+    }
+
+    fn show_dropped_wire_menu(
+        &mut self,
+        pos: Pos2,
+        ui: &mut Ui,
+        src: AnyPins,
+        snarl: &mut Snarl<NodeId>,
+    ) {
+        ui.label("Add a linked node");
+        match src {
+            AnyPins::Out(pins) => {
+                let Some(f) = pins.first().and_then(|p| self.out_port(snarl, p)) else {
+                    return;
+                };
+                let ty = self.analysis.output_type(f.node, &f.port);
+                let list = ops::kinds_accepting(self.lib, ty)
+                    .into_iter()
+                    .map(|(d, p)| (d.kind, p))
+                    .collect();
+                self.palette(ui, pos, list, (Some(f), None));
+            }
+            AnyPins::In(pins) => {
+                let Some(t) = pins.first().and_then(|p| self.in_port(snarl, p)) else {
+                    return;
+                };
+                let want = def_of(self.graph, self.lib, t.node)
+                    .and_then(|d| d.input(&t.port))
+                    .and_then(|i| match i.ty {
+                        PortType::Fixed(v) => Some(v),
+                        PortType::Generic => None,
+                    });
+                let list = ops::kinds_feeding(self.lib, want)
+                    .into_iter()
+                    .map(|(d, p)| (d.kind, p))
+                    .collect();
+                self.palette(ui, pos, list, (None, Some(t)));
+            }
+        }
+    }
+
+    fn has_node_menu(&mut self, _node: &NodeId) -> bool {
+        true
+    }
+
+    fn show_node_menu(
+        &mut self,
+        node: SnarlId,
+        _inputs: &[InPin],
+        _outputs: &[OutPin],
+        ui: &mut Ui,
+        snarl: &mut Snarl<NodeId>,
+    ) {
+        let id = snarl[node];
+        if ui.button("Duplicate   Ctrl+D").clicked() {
+            self.requests.push(Request::Duplicate(id));
+            ui.close();
+        }
+        if ui.button("Delete   Del").clicked() {
+            self.requests.push(Request::Delete(id));
+            ui.close();
+        }
+    }
+
+    fn final_node_rect(
+        &mut self,
+        node: SnarlId,
+        rect: Rect,
+        _ui: &mut Ui,
+        snarl: &mut Snarl<NodeId>,
+    ) {
+        self.rects.insert(snarl[node], rect);
+    }
+
+    fn current_transform(&mut self, to_global: &mut TSTransform, _snarl: &mut Snarl<NodeId>) {
+        if let Some(t) = self.set_transform.take() {
+            *to_global = t;
+        }
+        self.transform = *to_global;
+    }
+}
+
+/// Inserts a node of `kind` at `at` (graph space), linked to a wire when
+/// asked: the new node's first compatible port is used. One undo step.
+pub fn insert_node(
+    graph: &mut Graph,
+    history: &mut History,
+    lib: &Library,
+    kind: &str,
+    at: Pos2,
+    link_from: Option<PortRef>,
+    link_to: Option<PortRef>,
+) -> Result<NodeId, String> {
+    let def = lib
+        .get(kind)
+        .ok_or_else(|| format!("unknown node kind {kind:?}"))?;
+    let id = graph.next_id();
+    let mut node = rainforge_graph::Node::new(id, kind);
+    node.version = def.version;
+    for s in &def.settings {
+        if let (SettingKind::ParameterName, Some(p)) = (&s.kind, graph.parameters.first()) {
+            node.settings
+                .insert(s.name.to_string(), Setting::Text(p.name.clone()));
+        }
+    }
+    history.begin_group();
+    let mut result = history
+        .apply(
+            graph,
+            Edit::AddNode {
+                node,
+                layout: Some(NodeLayout::at(at.x, at.y)),
+            },
+        )
+        .map_err(|e| e.to_string());
+    if result.is_ok() {
+        let analysis = rainforge_graph::analyze(graph, lib);
+        if let Some(f) = link_from {
+            let ty = analysis.output_type(f.node, &f.port);
+            let port = ops::kinds_accepting(lib, ty)
+                .into_iter()
+                .find(|(d, _)| d.kind == kind)
+                .map(|(_, p)| p);
+            if let Some(p) = port {
+                result =
+                    check_link(graph, lib, &analysis, &f, &PortRef::new(id, p)).and_then(|l| {
+                        history
+                            .apply(graph, Edit::Connect(l))
+                            .map_err(|e| e.to_string())
+                    });
+            }
+        } else if let Some(t) = link_to {
+            let port = def.outputs.iter().find(|o| {
+                !matches!(o.ty, OutputType::Fixed(_)) || {
+                    let want = lib
+                        .get(
+                            &graph
+                                .node(t.node)
+                                .map(|n| n.kind.clone())
+                                .unwrap_or_default(),
+                        )
+                        .and_then(|d| d.input(&t.port))
+                        .map(|i| i.ty);
+                    match (o.ty, want) {
+                        (OutputType::Fixed(have), Some(PortType::Fixed(w))) => have.converts_to(w),
+                        _ => true,
+                    }
+                }
+            });
+            if let Some(o) = port {
+                let link = Link::new(PortRef::new(id, o.name), t);
+                result = history
+                    .apply(graph, Edit::Connect(link))
+                    .map_err(|e| e.to_string());
+            }
+        }
+    }
+    history.end_group();
+    result.map(|_| id)
+}

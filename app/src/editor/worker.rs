@@ -1,0 +1,248 @@
+//! Work off the UI thread: compiling the graph, and rendering the preview.
+//!
+//! Both workers take the newest request and drop older ones still queued, so
+//! a burst of edits (a slider drag) costs one compilation, not one per frame.
+
+use rainforge_codegen::{CompileError, CompiledShader, Interface};
+use rainforge_graph::{Graph, Value};
+use rainforge_runtime::renderer::{FrameState, Gpu, Material, Renderer};
+use rainforge_runtime::scene::{self, SceneOptions};
+use std::collections::BTreeMap;
+use std::path::PathBuf;
+use std::sync::mpsc::{Receiver, Sender, channel};
+use std::time::{Duration, Instant};
+
+/// Something to tell the UI that a result is waiting.
+pub type Wake = Box<dyn Fn() + Send + 'static>;
+
+/// The result of compiling one revision of the graph.
+pub struct CompileOutcome {
+    pub revision: u64,
+    pub result: Result<CompiledShader, CompileError>,
+    pub elapsed: Duration,
+}
+
+/// Compiles graphs on a thread of its own.
+pub struct Compiler {
+    jobs: Sender<(u64, Graph)>,
+    results: Receiver<CompileOutcome>,
+    /// The newest revision sent.
+    pub requested: Option<u64>,
+}
+
+impl Compiler {
+    pub fn spawn(wake: Wake) -> Compiler {
+        let (jobs, job_rx) = channel::<(u64, Graph)>();
+        let (result_tx, results) = channel();
+        std::thread::Builder::new()
+            .name("rainforge-compile".into())
+            .spawn(move || {
+                while let Ok(mut job) = job_rx.recv() {
+                    while let Ok(newer) = job_rx.try_recv() {
+                        job = newer;
+                    }
+                    let start = Instant::now();
+                    let result = rainforge_codegen::compile(&job.1);
+                    let outcome = CompileOutcome {
+                        revision: job.0,
+                        result,
+                        elapsed: start.elapsed(),
+                    };
+                    if result_tx.send(outcome).is_err() {
+                        break;
+                    }
+                    wake();
+                }
+            })
+            .expect("a thread can be started");
+        Compiler {
+            jobs,
+            results,
+            requested: None,
+        }
+    }
+
+    pub fn request(&mut self, revision: u64, graph: Graph) {
+        self.requested = Some(revision);
+        let _ = self.jobs.send((revision, graph));
+    }
+
+    /// The newest outcome that has arrived, if any.
+    pub fn poll(&mut self) -> Option<CompileOutcome> {
+        let mut last = None;
+        while let Ok(o) = self.results.try_recv() {
+            last = Some(o);
+        }
+        last
+    }
+
+    /// Waits for the outcome of the newest request.
+    pub fn wait(&mut self, timeout: Duration) -> Option<CompileOutcome> {
+        let want = self.requested?;
+        let deadline = Instant::now() + timeout;
+        loop {
+            let left = deadline.checked_duration_since(Instant::now())?;
+            match self.results.recv_timeout(left) {
+                Ok(o) if o.revision >= want => return Some(o),
+                Ok(_) => continue,
+                Err(_) => return None,
+            }
+        }
+    }
+}
+
+/// A compiled material and where its textures are.
+pub struct MaterialSource {
+    pub wgsl: String,
+    pub interface: Interface,
+    pub textures: BTreeMap<String, PathBuf>,
+}
+
+impl MaterialSource {
+    fn load(self) -> Result<Material, String> {
+        let mut textures = BTreeMap::new();
+        for (name, path) in &self.textures {
+            let img = image::open(path)
+                .map_err(|e| format!("texture {name:?} ({}): {e}", path.display()))?;
+            textures.insert(name.clone(), img.to_rgba8());
+        }
+        Ok(Material {
+            wgsl: self.wgsl,
+            interface: self.interface,
+            textures,
+        })
+    }
+}
+
+/// What the preview worker is asked to do.
+enum PreviewMsg {
+    /// A new material: WGSL, interface and texture files by binding name;
+    /// the renderer is rebuilt with it.
+    Material(Box<MaterialSource>),
+    Parameters(BTreeMap<String, Value>),
+    Frame(FrameState, u32, u32),
+}
+
+/// A rendered preview frame, or why there is none.
+pub enum PreviewEvent {
+    Image {
+        image: image::RgbaImage,
+        render: Duration,
+    },
+    Error(String),
+    /// The adapter the preview renders on.
+    Adapter(String),
+}
+
+/// Renders the preview on a thread of its own with its own device, so a
+/// slow frame (a software rasteriser) never stalls the editor.
+pub struct Preview {
+    tx: Sender<PreviewMsg>,
+    rx: Receiver<PreviewEvent>,
+}
+
+impl Preview {
+    pub fn spawn(wake: Wake) -> Preview {
+        let (tx, msg_rx) = channel::<PreviewMsg>();
+        let (event_tx, rx) = channel();
+        std::thread::Builder::new()
+            .name("rainforge-preview".into())
+            .spawn(move || preview_loop(msg_rx, event_tx, wake))
+            .expect("a thread can be started");
+        Preview { tx, rx }
+    }
+
+    pub fn set_material(&self, source: MaterialSource) {
+        let _ = self.tx.send(PreviewMsg::Material(Box::new(source)));
+    }
+
+    pub fn set_parameters(&self, values: BTreeMap<String, Value>) {
+        let _ = self.tx.send(PreviewMsg::Parameters(values));
+    }
+
+    pub fn render(&self, frame: FrameState, width: u32, height: u32) {
+        let _ = self.tx.send(PreviewMsg::Frame(frame, width, height));
+    }
+
+    pub fn poll(&self) -> Vec<PreviewEvent> {
+        self.rx.try_iter().collect()
+    }
+
+    /// Waits for the next event.
+    pub fn wait(&self, timeout: Duration) -> Option<PreviewEvent> {
+        self.rx.recv_timeout(timeout).ok()
+    }
+}
+
+fn preview_loop(rx: Receiver<PreviewMsg>, tx: Sender<PreviewEvent>, wake: Wake) {
+    let send = |e: PreviewEvent| {
+        let ok = tx.send(e).is_ok();
+        wake();
+        ok
+    };
+    let gpu = match Gpu::new() {
+        Ok(g) => g,
+        Err(e) => {
+            send(PreviewEvent::Error(format!("no preview: {e}")));
+            // Keep draining so senders never block or fail loudly.
+            while rx.recv().is_ok() {}
+            return;
+        }
+    };
+    send(PreviewEvent::Adapter(gpu.adapter_name()));
+    let scene = scene::build(&SceneOptions::default());
+    let mut renderer: Option<Renderer> = None;
+    let mut params = BTreeMap::new();
+    let mut frame: Option<(FrameState, u32, u32)> = None;
+    // kept across messages until there is a frame to render them with
+    let mut material = None;
+    let mut new_params = None;
+    while let Ok(first) = rx.recv() {
+        for msg in std::iter::once(first).chain(rx.try_iter()) {
+            match msg {
+                PreviewMsg::Material(m) => material = Some(m),
+                PreviewMsg::Parameters(v) => new_params = Some(v),
+                PreviewMsg::Frame(f, w, h) => frame = Some((f, w, h)),
+            }
+        }
+        let Some((state, w, h)) = frame else { continue };
+        if let Some(source) = material.take() {
+            let built = source
+                .load()
+                .and_then(|m| Renderer::new(&gpu, &m, &scene, w, h).map_err(|e| e.to_string()));
+            match built {
+                Ok(r) => {
+                    renderer = Some(r);
+                    // A new material starts from its own defaults.
+                    params.clear();
+                }
+                // The last good renderer stays on screen.
+                Err(e) => {
+                    if !send(PreviewEvent::Error(e)) {
+                        return;
+                    }
+                }
+            }
+        }
+        let Some(r) = renderer.as_mut() else { continue };
+        if let Some(v) = new_params.take() {
+            params = v;
+        }
+        r.set_parameters(&gpu, &params);
+        if r.size() != (w, h) && r.resize(&gpu, w, h).is_err() {
+            continue;
+        }
+        let start = Instant::now();
+        let result = r.render(&gpu, &state).and_then(|_| r.read_rgba(&gpu));
+        let event = match result {
+            Ok(image) => PreviewEvent::Image {
+                image,
+                render: start.elapsed(),
+            },
+            Err(e) => PreviewEvent::Error(e.to_string()),
+        };
+        if !send(event) {
+            return;
+        }
+    }
+}

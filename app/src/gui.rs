@@ -1,0 +1,214 @@
+//! `rainforge edit`: the editor in a window (eframe, wgpu back-end).
+
+use crate::cli::{Failure, Io};
+use crate::editor::files::Doc;
+use crate::editor::{Editor, Options};
+use clap::Args;
+use std::path::PathBuf;
+use std::sync::Arc;
+use std::time::{Duration, Instant};
+
+#[derive(Args, Debug)]
+pub struct EditArgs {
+    /// A graph or preset file to open.
+    pub file: Option<PathBuf>,
+    /// Open a built-in preset instead (see `rainforge presets list`).
+    #[arg(long, conflicts_with = "file")]
+    pub preset: Option<String>,
+    /// Window size in points, WxH.
+    #[arg(long, default_value = "1400x860")]
+    pub window: String,
+    /// Save a screenshot of the window (PNG) once the preview shows a frame;
+    /// a JSON file beside it gives the preview's rectangle in pixels.
+    #[arg(long, hide = true)]
+    pub screenshot: Option<PathBuf>,
+    /// Close the window after the screenshot is saved.
+    #[arg(long, hide = true, requires = "screenshot")]
+    pub exit_after_screenshot: bool,
+    /// Give up (exit 2) when no screenshot was taken after this many seconds.
+    #[arg(long, hide = true, default_value_t = 120.0)]
+    pub screenshot_timeout: f32,
+    /// Let the window's event loop run on a thread other than the main one
+    /// (headless test harnesses).
+    #[arg(long, hide = true)]
+    pub any_thread: bool,
+}
+
+struct App {
+    editor: Editor,
+    screenshot: Option<PathBuf>,
+    exit_after: bool,
+    requested_at: Option<u64>,
+    frames_since_preview: u32,
+    started: Instant,
+    timeout: Duration,
+    result: Arc<std::sync::Mutex<Result<(), String>>>,
+}
+
+impl eframe::App for App {
+    fn ui(&mut self, ui: &mut egui::Ui, _frame: &mut eframe::Frame) {
+        let ctx = ui.ctx().clone();
+        self.editor.ui(ui);
+        let title = format!(
+            "rainforge - {}{}",
+            self.editor.doc.title(),
+            if self.editor.is_dirty() { " *" } else { "" }
+        );
+        ctx.send_viewport_cmd(egui::ViewportCommand::Title(title));
+        if self.editor.quit {
+            ctx.send_viewport_cmd(egui::ViewportCommand::Close);
+        }
+        let Some(path) = self.screenshot.clone() else {
+            return;
+        };
+        // a few UI frames after the first preview frame, so that the texture
+        // is on screen
+        if self.editor.preview_frames >= 1 {
+            self.frames_since_preview += 1;
+        }
+        if self.requested_at.is_none() && self.frames_since_preview >= 3 {
+            self.requested_at = Some(self.editor.preview_frames);
+            ctx.send_viewport_cmd(egui::ViewportCommand::Screenshot(egui::UserData::default()));
+        }
+        let shot = ctx.input(|i| {
+            i.events.iter().find_map(|e| match e {
+                egui::Event::Screenshot { image, .. } => Some(image.clone()),
+                _ => None,
+            })
+        });
+        if let Some(image) = shot {
+            let r = save_screenshot(
+                &path,
+                &image,
+                self.editor.preview_rect,
+                ctx.pixels_per_point(),
+            );
+            *self.result.lock().unwrap_or_else(|p| p.into_inner()) = r;
+            self.screenshot = None;
+            if self.exit_after {
+                self.editor.quit = true;
+                ctx.send_viewport_cmd(egui::ViewportCommand::Close);
+            }
+        } else if self.started.elapsed() > self.timeout {
+            *self.result.lock().unwrap_or_else(|p| p.into_inner()) = Err(format!(
+                "no screenshot after {:.0} s (preview: {}, {} frames)",
+                self.timeout.as_secs_f32(),
+                self.editor.preview_status,
+                self.editor.preview_frames
+            ));
+            self.screenshot = None;
+            self.editor.quit = true;
+            ctx.send_viewport_cmd(egui::ViewportCommand::Close);
+        }
+        ctx.request_repaint_after(Duration::from_millis(50));
+    }
+}
+
+fn save_screenshot(
+    path: &std::path::Path,
+    image: &egui::ColorImage,
+    preview: Option<egui::Rect>,
+    ppp: f32,
+) -> Result<(), String> {
+    let [w, h] = image.size;
+    let mut rgba = Vec::with_capacity(w * h * 4);
+    for c in &image.pixels {
+        rgba.extend_from_slice(&c.to_srgba_unmultiplied());
+    }
+    let img = image::RgbaImage::from_raw(w as u32, h as u32, rgba)
+        .ok_or_else(|| "the screenshot has a bad size".to_string())?;
+    let mut png = Vec::new();
+    img.write_to(&mut std::io::Cursor::new(&mut png), image::ImageFormat::Png)
+        .map_err(|e| e.to_string())?;
+    crate::write_atomic(path, &png).map_err(|e| format!("{}: {e}", path.display()))?;
+    if let Some(r) = preview {
+        let json = format!(
+            "{{\"preview_rect\": [{}, {}, {}, {}], \"pixels_per_point\": {ppp}}}\n",
+            (r.min.x * ppp).round(),
+            (r.min.y * ppp).round(),
+            (r.width() * ppp).round(),
+            (r.height() * ppp).round()
+        );
+        crate::write_atomic(&path.with_extension("json"), json.as_bytes())
+            .map_err(|e| format!("{}: {e}", path.display()))?;
+    }
+    Ok(())
+}
+
+fn parse_window(s: &str) -> Option<(f32, f32)> {
+    let (w, h) = s.split_once(['x', 'X'])?;
+    let (w, h): (f32, f32) = (w.trim().parse().ok()?, h.trim().parse().ok()?);
+    (w >= 320.0 && h >= 240.0 && w <= 8192.0 && h <= 8192.0).then_some((w, h))
+}
+
+pub fn edit(io: &mut Io, args: &EditArgs) -> Result<(), Failure> {
+    let doc = match (&args.file, &args.preset) {
+        (Some(f), _) => Doc::open(f).map_err(|e| {
+            let io_problem = !f.exists();
+            if io_problem {
+                Failure::Usage(e)
+            } else {
+                let _ = writeln!(io.err, "error: {e}");
+                Failure::Invalid
+            }
+        })?,
+        (None, Some(name)) => Doc::builtin(name).ok_or_else(|| {
+            Failure::Usage(format!(
+                "no built-in preset {name:?} (known: {})",
+                rainforge_presets::library::names().join(", ")
+            ))
+        })?,
+        (None, None) => Doc::untitled(),
+    };
+    let (w, h) = parse_window(&args.window).ok_or_else(|| {
+        Failure::Usage(format!(
+            "--window {:?}: give WxH in points, each 320 to 8192 wide/high",
+            args.window
+        ))
+    })?;
+    let result = Arc::new(std::sync::Mutex::new(Ok(())));
+    let result2 = result.clone();
+    let any_thread = args.any_thread;
+    let mut options = eframe::NativeOptions {
+        viewport: egui::ViewportBuilder::default()
+            .with_inner_size([w, h])
+            .with_title("rainforge"),
+        renderer: eframe::Renderer::Wgpu,
+        ..Default::default()
+    };
+    if any_thread {
+        options.event_loop_builder = Some(Box::new(|b| {
+            use egui_winit::winit::platform::x11::EventLoopBuilderExtX11;
+            b.with_any_thread(true);
+        }));
+    }
+    let screenshot = args.screenshot.clone();
+    let exit_after = args.exit_after_screenshot;
+    let timeout = Duration::from_secs_f32(args.screenshot_timeout.max(1.0));
+    let run = eframe::run_native(
+        "rainforge",
+        options,
+        Box::new(move |cc| {
+            let ctx = cc.egui_ctx.clone();
+            let wake: Arc<dyn Fn() + Send + Sync> = Arc::new(move || ctx.request_repaint());
+            let editor = Editor::new(doc, Options::default(), wake);
+            Ok(Box::new(App {
+                editor,
+                screenshot,
+                exit_after,
+                requested_at: None,
+                frames_since_preview: 0,
+                started: Instant::now(),
+                timeout,
+                result: result2,
+            }))
+        }),
+    );
+    if let Err(e) = run {
+        return Err(Failure::Usage(format!(
+            "cannot open the editor window: {e}"
+        )));
+    }
+    let r = result.lock().unwrap_or_else(|p| p.into_inner()).clone();
+    r.map_err(Failure::Usage)
+}
