@@ -2,10 +2,10 @@
 //! `Editor::ui` the window runs), and a real-window smoke test under Xvfb.
 
 use egui_kittest::Harness;
-use egui_kittest::kittest::Queryable;
-use rainforge::editor::files::Doc;
+use egui_kittest::kittest::{NodeT, Queryable};
+use rainforge::editor::files::{Doc, Recovery};
 use rainforge::editor::{Editor, Options};
-use rainforge_graph::{Edit, NodeId};
+use rainforge_graph::{Edit, NodeId, Value};
 use std::path::Path;
 use std::sync::Arc;
 use std::time::Duration;
@@ -38,8 +38,370 @@ fn settle(h: &mut Harness<'_, Editor>) {
     h.run_steps(2);
 }
 
-fn kinds(e: &Editor) -> Vec<String> {
-    e.graph().nodes.iter().map(|n| n.kind.clone()).collect()
+fn count(e: &Editor, kind: &str) -> usize {
+    e.graph().nodes.iter().filter(|n| n.kind == kind).count()
+}
+
+fn node_of(e: &Editor, kind: &str) -> NodeId {
+    e.graph()
+        .nodes
+        .iter()
+        .find(|n| n.kind == kind)
+        .map(|n| n.id)
+        .unwrap_or_else(|| panic!("a {kind} node"))
+}
+
+fn open_example(name: &str, state: &Path) -> Editor {
+    let doc = Doc::open(&crate::root().join(name)).unwrap();
+    editor(doc, state, false)
+}
+
+#[test]
+fn palette_adds_a_node_and_undo_redo_take_it_back() {
+    let state = tempfile::tempdir().unwrap();
+    let mut h = harness(editor(Doc::untitled(), state.path(), false));
+    settle(&mut h);
+    assert_eq!(h.state().graph().nodes.len(), 1);
+
+    // Tab opens the palette; typing filters by name, category and doc
+    h.hover_at(egui::pos2(600.0, 300.0));
+    h.key_press(egui::Key::Tab);
+    h.run_steps(3);
+    h.get_by_label("Add node");
+    h.event(egui::Event::Text("schlick".into()));
+    h.run_steps(2);
+    assert!(
+        h.query_by_label_contains("Add   (").is_none(),
+        "the list is filtered"
+    );
+    h.get_by_label_contains("Fresnel").click();
+    h.run_steps(3);
+    assert_eq!(
+        count(h.state(), "wet.fresnel_schlick"),
+        1,
+        "{:?}",
+        h.state().graph().nodes
+    );
+    assert!(h.query_by_label("Add node").is_none(), "the palette closed");
+
+    // Ctrl+Z removes it, Ctrl+Shift+Z and Ctrl+Y bring it back
+    h.key_press_modifiers(egui::Modifiers::COMMAND, egui::Key::Z);
+    h.run_steps(2);
+    assert_eq!(count(h.state(), "wet.fresnel_schlick"), 0);
+    h.key_press_modifiers(
+        egui::Modifiers::COMMAND | egui::Modifiers::SHIFT,
+        egui::Key::Z,
+    );
+    h.run_steps(2);
+    assert_eq!(count(h.state(), "wet.fresnel_schlick"), 1);
+    h.key_press_modifiers(egui::Modifiers::COMMAND, egui::Key::Z);
+    h.run_steps(1);
+    h.key_press_modifiers(egui::Modifiers::COMMAND, egui::Key::Y);
+    h.run_steps(2);
+    assert_eq!(count(h.state(), "wet.fresnel_schlick"), 1);
+    // the new node shows in the editor
+    let id = node_of(h.state(), "wet.fresnel_schlick");
+    let name = rainforge_graph::library()
+        .get("wet.fresnel_schlick")
+        .unwrap()
+        .name;
+    h.get_by_label(&format!("#{} {name}", id.0));
+}
+
+#[test]
+fn compatible_links_connect_and_incompatible_ones_are_refused_with_a_reason() {
+    let state = tempfile::tempdir().unwrap();
+    let mut e = editor(Doc::untitled(), state.path(), false);
+    let out = node_of(&e, "output.material");
+    let uv = e.add_node("input.uv", egui::pos2(0.0, 0.0)).unwrap();
+    let split = e.add_node("vector.split", egui::pos2(150.0, 0.0)).unwrap();
+    let mut h = harness(e);
+    settle(&mut h);
+
+    // uv (vec2) into split's input: accepted
+    let split_in = input_index("vector.split", "v");
+    assert!(h.state_mut().drop_wire(uv, 0, split, split_in));
+    // split.x (f32) into roughness: accepted (f32 into f32)
+    let x = output_index("vector.split", "x");
+    let roughness = input_index("output.material", "roughness");
+    assert!(h.state_mut().drop_wire(split, x, out, roughness));
+    let links = h.state().graph().links.len();
+    assert_eq!(links, 2);
+
+    // uv (vec2) into base_color (vec3): nothing widens, refused
+    let base = input_index("output.material", "base_color");
+    assert!(!h.state_mut().drop_wire(uv, 0, out, base));
+    assert_eq!(h.state().graph().links.len(), links, "nothing changed");
+    h.run_steps(2);
+    h.get_by_label_contains("link refused");
+    let msg = h.state().status.clone().unwrap().0;
+    assert!(
+        msg.contains("vec2") && msg.contains("vec3") && msg.contains("Combine"),
+        "{msg}"
+    );
+
+    // and a cycle is refused too
+    let add = h
+        .state_mut()
+        .add_node("math.add", egui::pos2(0.0, 200.0))
+        .unwrap();
+    let add_a = input_index("math.add", "a");
+    assert!(h.state_mut().drop_wire(split, x, add, add_a));
+    let split_in_again = h.state_mut().drop_wire(add, 0, split, split_in);
+    assert!(!split_in_again);
+    h.run_steps(2);
+    h.get_by_label_contains("would make a cycle");
+}
+
+fn input_index(kind: &str, port: &str) -> usize {
+    let d = rainforge_graph::library().get(kind).unwrap();
+    d.inputs.iter().position(|i| i.name == port).unwrap()
+}
+
+fn output_index(kind: &str, port: &str) -> usize {
+    let d = rainforge_graph::library().get(kind).unwrap();
+    d.outputs.iter().position(|o| o.name == port).unwrap()
+}
+
+/// A click (press and release in separate frames, as a mouse gives) near
+/// the bottom edge of a node, where it has no widgets. (The node editor draws
+/// in a zoomed layer whose transform accessibility rectangles leave out, so
+/// nodes are found through the editor's own rectangles.)
+fn click_node(h: &mut Harness<'_, Editor>, id: NodeId) {
+    let r = h.state().node_screen_rect(id).expect("the node is drawn");
+    let p = egui::pos2(r.center().x, r.bottom() - 3.0);
+    h.hover_at(p);
+    h.run_steps(1);
+    for pressed in [true, false] {
+        h.event(egui::Event::PointerButton {
+            pos: p,
+            button: egui::PointerButton::Primary,
+            pressed,
+            modifiers: egui::Modifiers::default(),
+        });
+        h.run_steps(1);
+    }
+    h.run_steps(1);
+}
+
+#[test]
+fn clicking_selects_and_copy_paste_goes_through_the_clipboard_as_ron() {
+    let state = tempfile::tempdir().unwrap();
+    let e = open_example("examples/wet_asphalt.ron", state.path());
+    let before = e.graph().nodes.len();
+    let mut h = harness(e);
+    settle(&mut h);
+    // select a node by clicking it
+    let target = h.state().graph().nodes[0].id;
+    click_node(&mut h, target);
+    assert_eq!(h.state().selection, vec![target]);
+
+    h.event(egui::Event::Copy);
+    h.run_steps(1);
+    let copied = h
+        .output()
+        .platform_output
+        .commands
+        .iter()
+        .find_map(|c| match c {
+            egui::OutputCommand::CopyText(t) => Some(t.clone()),
+            _ => None,
+        })
+        .expect("copy puts text on the clipboard");
+    let clip = rainforge_graph::Graph::from_ron(&copied).expect("the clipboard holds a graph");
+    assert_eq!(clip.nodes.len(), 1);
+
+    h.event(egui::Event::Paste(copied.clone()));
+    h.run_steps(2);
+    let g = h.state().graph();
+    assert_eq!(g.nodes.len(), before + 1);
+    let new = g.nodes.last().unwrap();
+    assert_eq!(new.kind, clip.nodes[0].kind);
+    assert_ne!(new.id, target, "pasted nodes get fresh ids");
+
+    // Ctrl+D duplicates the selection; Delete removes it
+    h.key_press_modifiers(egui::Modifiers::COMMAND, egui::Key::D);
+    h.run_steps(2);
+    assert_eq!(h.state().graph().nodes.len(), before + 2);
+    click_node(&mut h, target);
+    let sel = h.state().selection.clone();
+    assert_eq!(sel.len(), 1, "a click selects one node");
+    h.key_press(egui::Key::Delete);
+    h.run_steps(2);
+    assert!(h.state().graph().node(sel[0]).is_none());
+    assert_eq!(h.state().graph().nodes.len(), before + 1);
+
+    // text that is not a graph is refused with a message
+    h.event(egui::Event::Paste("hello".into()));
+    h.run_steps(2);
+    h.get_by_label_contains("not a rainforge graph");
+}
+
+#[test]
+fn a_broken_node_is_marked_with_its_message() {
+    let state = tempfile::tempdir().unwrap();
+    let e = open_example("tests/data/type_mismatch.ron", state.path());
+    let mut h = harness(e);
+    settle(&mut h);
+    // the consumer of the bad link carries the mark
+    h.get_by_label_contains("⚠ #2");
+    assert!(h.state().node_errors.contains_key(&NodeId(2)));
+    // the diagnostics list names node and problem
+    let diag = h
+        .get_by_label_contains("#2 Material output:")
+        .accesskit_node()
+        .label()
+        .unwrap_or_default();
+    assert!(diag.contains("vec2") && diag.contains("vec3"), "{diag}");
+    h.get_by_label_contains("1 error");
+}
+
+#[test]
+fn the_last_good_shader_stays_while_the_graph_is_invalid() {
+    let state = tempfile::tempdir().unwrap();
+    let e = open_example("examples/wet_asphalt.ron", state.path());
+    let mut h = harness(e);
+    settle(&mut h);
+    let good = h.state().good.as_ref().unwrap().shader.wgsl.clone();
+    // remove the output: the graph no longer compiles
+    let out = node_of(h.state(), "output.material");
+    h.state_mut().apply(Edit::RemoveNode(out)).unwrap();
+    settle(&mut h);
+    assert!(h.state().failed.is_some());
+    assert_eq!(h.state().good.as_ref().unwrap().shader.wgsl, good);
+    h.get_by_label_contains("last good shader");
+    h.state_mut().undo();
+    settle(&mut h);
+    assert!(h.state().failed.is_none());
+}
+
+#[test]
+fn save_as_and_reopen_round_trips_the_document() {
+    let state = tempfile::tempdir().unwrap();
+    let dir = tempfile::tempdir().unwrap();
+    let mut e = editor(
+        Doc::builtin("shallow-puddles").unwrap(),
+        state.path(),
+        false,
+    );
+    let id = e.add_node("math.add", egui::pos2(10.0, 20.0)).unwrap();
+    assert!(e.is_dirty());
+    let mut h = harness(e);
+    settle(&mut h);
+    let path = dir.path().join("street.ron");
+    // File > Save As..., type the path, Enter
+    h.get_by_label("File").click();
+    h.run_steps(2);
+    h.get_by_label("Save As…").click();
+    h.run_steps(2);
+    let field = h.get_by_role(egui::accesskit::Role::TextInput);
+    field.focus();
+    h.run_steps(1);
+    h.key_press_modifiers(egui::Modifiers::COMMAND, egui::Key::A);
+    h.event(egui::Event::Text(path.display().to_string()));
+    h.run_steps(1);
+    h.key_press(egui::Key::Enter);
+    h.run_steps(3);
+    assert!(path.exists(), "saved");
+    assert!(!h.state().is_dirty());
+    let saved = h.state().doc.clone();
+    let back = Doc::open(&path).unwrap();
+    assert_eq!(back.preset.graph, saved.preset.graph);
+    assert_eq!(back.preset.weather, saved.preset.weather);
+    assert!(back.preset.graph.node(id).is_some());
+    // the recent list has it, and opening it again gives the same graph
+    assert!(
+        h.state()
+            .recent
+            .files
+            .iter()
+            .any(|p| p.ends_with("street.ron"))
+    );
+    h.state_mut().open(&path).unwrap();
+    assert_eq!(h.state().graph(), &saved.preset.graph);
+    // a failed save leaves no file
+    let bad = dir.path().join("missing-folder").join("x.ron");
+    assert!(h.state_mut().save_as(&bad).is_err());
+    assert!(!bad.exists());
+}
+
+#[test]
+fn unsaved_work_is_recovered_after_a_crash() {
+    let state = tempfile::tempdir().unwrap();
+    let mut e = editor(Doc::builtin("wet-asphalt").unwrap(), state.path(), false);
+    let id = e.add_node("noise.value", egui::pos2(-300.0, 0.0)).unwrap();
+    assert!(e.autosave(), "unsaved work is written");
+    assert!(!e.autosave(), "and not again while it has not changed");
+    let edited = e.graph().clone();
+    drop(e); // the process dies: no clean quit, the recovery file stays
+    assert!(Recovery::find(state.path()).is_some());
+
+    let mut h = harness(editor(Doc::untitled(), state.path(), false));
+    h.run_steps(2);
+    h.get_by_label("Recover unsaved work?");
+    h.get_by_label("Recover").click();
+    h.run_steps(3);
+    assert_eq!(h.state().graph(), &edited);
+    assert!(h.state().graph().node(id).is_some());
+    assert!(h.state().is_dirty(), "recovered work still needs saving");
+
+    // Discard removes the file
+    let mut e2 = editor(Doc::untitled(), state.path(), false);
+    e2.add_node("math.add", egui::pos2(0.0, 0.0)).unwrap();
+    e2.autosave();
+    drop(e2);
+    let mut h2 = harness(editor(Doc::untitled(), state.path(), false));
+    h2.run_steps(2);
+    h2.get_by_label("Discard").click();
+    h2.run_steps(2);
+    assert!(Recovery::find(state.path()).is_none());
+}
+
+#[test]
+fn a_slider_drag_is_one_undo_step() {
+    let state = tempfile::tempdir().unwrap();
+    let mut e = editor(Doc::untitled(), state.path(), false);
+    e.apply(Edit::AddParameter(rainforge_graph::Parameter {
+        name: "gloss".into(),
+        ty: rainforge_graph::ValueType::F32,
+        default: Value::F32(0.2),
+        range: Some((0.0, 1.0)),
+        doc: String::new(),
+    }))
+    .unwrap();
+    let mut h = harness(e);
+    settle(&mut h);
+    let steps = h.state().history.undo_len();
+    // drag the parameter's value slider across in several moves
+    // the parameter panel's slider is the topmost one
+    let slider = h
+        .get_all_by_role(egui::accesskit::Role::Slider)
+        .map(|n| n.rect())
+        .min_by(|a, b| a.top().total_cmp(&b.top()))
+        .unwrap();
+    let y = slider.center().y;
+    h.drag_at(egui::pos2(slider.left() + 5.0, y));
+    h.run_steps(1);
+    for k in 1..=6 {
+        h.hover_at(egui::pos2(slider.left() + 5.0 + 15.0 * k as f32, y));
+        h.run_steps(1);
+    }
+    h.drop_at(egui::pos2(slider.left() + 95.0, y));
+    h.run_steps(2);
+    let v = h
+        .state()
+        .graph()
+        .parameter("gloss")
+        .unwrap()
+        .default
+        .clone();
+    assert_ne!(v, Value::F32(0.2), "the drag changed the value");
+    assert_eq!(h.state().history.undo_len(), steps + 1, "one step");
+    h.state_mut().undo();
+    assert_eq!(
+        h.state().graph().parameter("gloss").unwrap().default,
+        Value::F32(0.2)
+    );
 }
 
 #[test]
@@ -47,16 +409,65 @@ fn preview_renders_and_parameter_changes_do_not_recompile() {
     let _gpu = crate::render::lock();
     crate::render::gpu();
     let state = tempfile::tempdir().unwrap();
-    let doc = Doc::builtin("wet-night-road").unwrap();
+    let mut doc = Doc::builtin("wet-asphalt").unwrap();
+    // expose the albedo through a parameter node
+    let g = &mut doc.preset.graph;
+    g.parameters.push(rainforge_graph::Parameter {
+        name: "tint".into(),
+        ty: rainforge_graph::ValueType::Vec3,
+        default: Value::Vec3([0.1, 0.1, 0.1]),
+        range: Some((0.0, 1.0)),
+        doc: String::new(),
+    });
+    let pid = g.next_id();
+    g.nodes.push(
+        rainforge_graph::Node::new(pid, "input.parameter")
+            .with_setting("name", rainforge_graph::Setting::Text("tint".into())),
+    );
+    let out = g
+        .nodes
+        .iter()
+        .find(|n| n.kind == "output.material")
+        .unwrap()
+        .id;
+    g.links
+        .retain(|l| !(l.to.node == out && l.to.port == "emission"));
+    g.links.push(rainforge_graph::Link::new(
+        rainforge_graph::PortRef::new(pid, "value"),
+        rainforge_graph::PortRef::new(out, "emission"),
+    ));
     let mut h = harness(editor(doc, state.path(), true));
     settle(&mut h);
+    assert!(h.state().failed.is_none(), "{:?}", h.state().failed);
     let ctx = h.ctx.clone();
     assert!(
         h.state_mut()
-            .wait_for_preview(&ctx, Duration::from_secs(60)),
+            .wait_for_preview(&ctx, 0, Duration::from_secs(60)),
         "a preview frame arrives: {}",
         h.state().preview_status
     );
     h.run_steps(2);
-    assert!(h.state().preview_frames >= 1);
+    let frames = h.state().preview_frames;
+    assert!(frames >= 1);
+    let compiled = h.state().good.as_ref().unwrap().revision;
+
+    // a parameter change: new uniforms, a new frame, no recompilation
+    let mut p = h.state().graph().parameter("tint").unwrap().clone();
+    p.default = Value::Vec3([1.0, 0.2, 0.1]);
+    h.state_mut()
+        .apply(Edit::UpdateParameter {
+            name: "tint".into(),
+            parameter: p,
+        })
+        .unwrap();
+    assert!(!h.state().compile_pending(), "no recompilation");
+    // the weather changes too: only the frame state changes
+    h.state_mut().doc.preset.weather.rain_rate = 40.0;
+    h.run_steps(2);
+    assert!(
+        h.state_mut()
+            .wait_for_preview(&ctx, frames, Duration::from_secs(60))
+    );
+    assert_eq!(h.state().good.as_ref().unwrap().revision, compiled);
+    assert!(h.state().preview_frames > frames);
 }

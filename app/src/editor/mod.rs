@@ -549,6 +549,58 @@ impl Editor {
         self.apply(Edit::Connect(link))
     }
 
+    /// Drops a wire from output pin `out` of one node onto input pin `input`
+    /// of another, as the mouse does: the view's `connect` hook decides, and
+    /// a refusal is shown in the status bar. Returns whether a link was made.
+    pub fn drop_wire(&mut self, from: NodeId, out: usize, to: NodeId, input: usize) -> bool {
+        use egui_snarl::ui::SnarlViewer;
+        let (Some(fs), Some(ts)) = (
+            self.to_snarl.get(&from).copied(),
+            self.to_snarl.get(&to).copied(),
+        ) else {
+            return false;
+        };
+        let out_pin = self.snarl.out_pin(OutPinId {
+            node: fs,
+            output: out,
+        });
+        let in_pin = self.snarl.in_pin(InPinId { node: ts, input });
+        let mut viewer = Viewer {
+            graph: &mut self.doc.preset.graph,
+            history: &mut self.history,
+            lib: self.lib,
+            analysis: &self.analysis,
+            errors: &self.node_errors,
+            changed: false,
+            refusal: None,
+            requests: Vec::new(),
+            transform: self.transform,
+            set_transform: None,
+            rects: BTreeMap::new(),
+            query: &mut self.menu_query,
+        };
+        viewer.connect(&out_pin, &in_pin, &mut self.snarl);
+        let (changed, refusal) = (viewer.changed, viewer.refusal);
+        if let Some(r) = refusal {
+            self.set_status(format!("link refused: {r}"));
+        }
+        if changed {
+            self.graph_changed();
+        }
+        changed
+    }
+
+    /// True while a compilation of the newest revision is outstanding.
+    pub fn compile_pending(&self) -> bool {
+        self.compiler.requested.is_some()
+    }
+
+    /// The graph-space rectangle of a node as last drawn, and the transform
+    /// from graph space to the screen.
+    pub fn node_screen_rect(&self, id: NodeId) -> Option<Rect> {
+        self.rects.get(&id).map(|r| self.transform * *r)
+    }
+
     pub fn copy_selection(&self) -> Option<String> {
         if self.selection.is_empty() {
             return None;
@@ -829,23 +881,21 @@ impl Editor {
         }
     }
 
-    /// Waits for the next preview frame (for tests and tools).
-    pub fn wait_for_preview(&mut self, ctx: &egui::Context, timeout: Duration) -> bool {
+    /// Waits until more than `after` preview frames have arrived (for tests
+    /// and tools).
+    pub fn wait_for_preview(&mut self, ctx: &egui::Context, after: u64, timeout: Duration) -> bool {
         let deadline = Instant::now() + timeout;
-        while let Some(left) = deadline.checked_duration_since(Instant::now()) {
+        while self.preview_frames <= after {
+            let Some(left) = deadline.checked_duration_since(Instant::now()) else {
+                return false;
+            };
             let Some(p) = &self.preview else { return false };
             match p.wait(left) {
-                Some(e) => {
-                    let is_image = matches!(e, PreviewEvent::Image { .. });
-                    self.take_preview_event(ctx, e);
-                    if is_image {
-                        return true;
-                    }
-                }
+                Some(e) => self.take_preview_event(ctx, e),
                 None => return false,
             }
         }
-        false
+        true
     }
 
     /// Everything done during one press of the pointer (a drag of a slider,
@@ -1540,7 +1590,28 @@ impl Editor {
         let widget = egui_snarl::ui::SnarlWidget::new()
             .id(egui::Id::new(("rainforge-graph", self.snarl_gen)))
             .style(snarl_style());
+        // A plain click selects only the node under the pointer and a plain
+        // click on empty space clears the selection, as in other node
+        // editors. The graph widget selects with Shift (add) and
+        // Shift+Ctrl (only this), so the click is shown to it that way.
+        let saved_modifiers = ui.input(|i| i.modifiers);
+        let plain_click = ui.input(|i| i.pointer.primary_clicked() && i.modifiers.is_none());
+        if plain_click
+            && let Some(pos) = ui.input(|i| i.pointer.interact_pos())
+            && self.graph_rect.contains(pos)
+        {
+            let on_node = self
+                .rects
+                .values()
+                .any(|r| (self.transform * *r).contains(pos));
+            ui.ctx().input_mut(|i| {
+                i.modifiers.shift = on_node;
+                i.modifiers.ctrl = true;
+                i.modifiers.command = true;
+            });
+        }
         widget.show(&mut self.snarl, &mut viewer, ui);
+        ui.ctx().input_mut(|i| i.modifiers = saved_modifiers);
         let Viewer {
             changed,
             refusal,

@@ -206,15 +206,19 @@ impl SnarlViewer<NodeId> for Viewer<'_> {
         let title = self.title(&id);
         match self.errors.get(&id) {
             Some(msgs) => {
-                ui.label(
-                    egui::RichText::new(format!("⚠ {title}"))
-                        .color(Color32::from_rgb(255, 90, 80))
-                        .strong(),
+                ui.add(
+                    egui::Label::new(
+                        egui::RichText::new(format!("⚠ {title}"))
+                            .color(Color32::from_rgb(255, 90, 80))
+                            .strong(),
+                    )
+                    .selectable(false),
                 )
                 .on_hover_text(msgs.join("\n"));
             }
             None => {
-                let r = ui.label(egui::RichText::new(title).strong());
+                let r =
+                    ui.add(egui::Label::new(egui::RichText::new(title).strong()).selectable(false));
                 if let Some(def) = def_of(self.graph, self.lib, id) {
                     r.on_hover_text(def.doc);
                 }
