@@ -244,13 +244,21 @@ pub struct BenchArgs {
     /// Frames measured per scene (the median is reported).
     #[arg(long, default_value_t = 15)]
     frames: u32,
+    /// Measure the editor's UI frame time on a graph of this many nodes
+    /// instead (headless: layout and tessellation of a 1400x860 window),
+    /// with the preview paused and running.
+    #[arg(long, value_name = "NODES")]
+    editor: Option<usize>,
 }
 
 pub fn bench(io: &mut Io, a: &BenchArgs) -> Result<(), Failure> {
-    let (w, h) = parse_size(&a.size)?;
     if a.frames == 0 || a.frames > 10_000 {
         return Err(Failure::Usage("--frames must be 1 to 10000".into()));
     }
+    if let Some(n) = a.editor {
+        return crate::editor::bench::run(io, n, a.frames);
+    }
+    let (w, h) = parse_size(&a.size)?;
     let gpu = Gpu::new().map_err(|e| Failure::Usage(e.to_string()))?;
     let scene = scene::build(&SceneOptions::default());
     let median = |mut v: Vec<f64>| {

@@ -471,3 +471,148 @@ fn preview_renders_and_parameter_changes_do_not_recompile() {
     assert_eq!(h.state().good.as_ref().unwrap().revision, compiled);
     assert!(h.state().preview_frames > frames);
 }
+
+/// An X server of our own for the window test.
+struct Xvfb {
+    child: std::process::Child,
+    display: String,
+}
+
+impl Xvfb {
+    fn start() -> Xvfb {
+        for n in 0..50u32 {
+            let num = 90 + (std::process::id() + n * 7) % 400;
+            let socket = format!("/tmp/.X11-unix/X{num}");
+            if Path::new(&socket).exists() || Path::new(&format!("/tmp/.X{num}-lock")).exists() {
+                continue;
+            }
+            let child = std::process::Command::new("Xvfb")
+                .args([&format!(":{num}"), "-screen", "0", "1600x1000x24", "-nolisten", "tcp"])
+                .stdout(std::process::Stdio::null())
+                .stderr(std::process::Stdio::null())
+                .spawn()
+                .expect("Xvfb runs (apt-get install xvfb)");
+            let mut x = Xvfb {
+                child,
+                display: format!(":{num}"),
+            };
+            for _ in 0..100 {
+                if Path::new(&socket).exists() {
+                    return x;
+                }
+                if let Ok(Some(_)) = x.child.try_wait() {
+                    break;
+                }
+                std::thread::sleep(Duration::from_millis(100));
+            }
+            let _ = x.child.kill();
+        }
+        panic!("could not start Xvfb on any display");
+    }
+}
+
+impl Drop for Xvfb {
+    fn drop(&mut self) {
+        let _ = self.child.kill();
+        let _ = self.child.wait();
+    }
+}
+
+/// Runs in a child process of `the_editor_window_shows_a_live_preview`,
+/// with the display and paths in the environment.
+#[test]
+#[ignore = "run by the_editor_window_shows_a_live_preview in a child process"]
+fn window_child() {
+    let shot = std::env::var("RAINFORGE_WINDOW_SHOT").expect("run by the window test");
+    let args = [
+        "edit",
+        "--preset",
+        "wet-night-road",
+        "--screenshot",
+        &shot,
+        "--exit-after-screenshot",
+        "--screenshot-timeout",
+        "150",
+        "--any-thread",
+    ];
+    let r = crate::cli::run(&args);
+    assert_eq!(r.code, 0, "the editor exits cleanly: {}", r.err);
+}
+
+#[test]
+fn the_editor_window_shows_a_live_preview() {
+    let dir = tempfile::tempdir().unwrap();
+    let shot = dir.path().join("editor.png");
+    let x = Xvfb::start();
+    let mut child = std::process::Command::new(std::env::current_exe().unwrap())
+        .args(["gui::window_child", "--exact", "--ignored", "--nocapture"])
+        .env("DISPLAY", &x.display)
+        .env_remove("WAYLAND_DISPLAY")
+        .env("RAINFORGE_WINDOW_SHOT", &shot)
+        .env("RAINFORGE_STATE_DIR", dir.path().join("state"))
+        .stdout(std::process::Stdio::piped())
+        .stderr(std::process::Stdio::piped())
+        .spawn()
+        .unwrap();
+    let start = std::time::Instant::now();
+    let status = loop {
+        if let Some(s) = child.try_wait().unwrap() {
+            break s;
+        }
+        if start.elapsed() > Duration::from_secs(240) {
+            let _ = child.kill();
+            panic!("the editor did not exit within 240 s");
+        }
+        std::thread::sleep(Duration::from_millis(200));
+    };
+    let out = child.wait_with_output().unwrap();
+    assert!(
+        status.success(),
+        "the window run failed:\n{}\n{}",
+        String::from_utf8_lossy(&out.stdout),
+        String::from_utf8_lossy(&out.stderr)
+    );
+    drop(x);
+
+    let img = image::open(&shot).expect("a screenshot was saved").to_rgba8();
+    assert!(img.width() >= 1000 && img.height() >= 600, "{}x{}", img.width(), img.height());
+    let meta: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(shot.with_extension("json")).unwrap())
+            .unwrap();
+    let r: Vec<u32> = meta["preview_rect"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|v| v.as_f64().unwrap() as u32)
+        .collect();
+    let (x0, y0, w, h) = (r[0], r[1], r[2], r[3]);
+    assert!(w > 100 && h > 50 && x0 + w <= img.width() && y0 + h <= img.height());
+    // the preview is not blank: its pixels vary, and it is neither black
+    // nor the placeholder grey
+    let lum: Vec<f64> = (y0 + 2..y0 + h - 2)
+        .flat_map(|y| (x0 + 2..x0 + w - 2).map(move |x| (x, y)))
+        .map(|(x, y)| {
+            let p = img.get_pixel(x, y);
+            0.2126 * p[0] as f64 + 0.7152 * p[1] as f64 + 0.0722 * p[2] as f64
+        })
+        .collect();
+    let mean = lum.iter().sum::<f64>() / lum.len() as f64;
+    let sd = (lum.iter().map(|l| (l - mean).powi(2)).sum::<f64>() / lum.len() as f64).sqrt();
+    assert!(sd > 12.0, "the preview varies (sd {sd:.1}, mean {mean:.1})");
+    assert!(mean > 8.0, "the preview is not black (mean {mean:.1})");
+    let distinct: std::collections::BTreeSet<[u8; 4]> = (y0..y0 + h)
+        .step_by(3)
+        .flat_map(|y| (x0..x0 + w).step_by(3).map(move |x| (x, y)))
+        .map(|(x, y)| img.get_pixel(x, y).0)
+        .collect();
+    assert!(distinct.len() > 200, "{} distinct colours", distinct.len());
+
+    // RAINFORGE_BLESS=1 refreshes the README's screenshot from this run
+    let docs = crate::root().join("docs/editor.png");
+    if std::env::var_os("RAINFORGE_BLESS").is_some() {
+        std::fs::create_dir_all(docs.parent().unwrap()).unwrap();
+        std::fs::copy(&shot, &docs).unwrap();
+    }
+    let readme = image::open(&docs).expect("docs/editor.png exists (RAINFORGE_BLESS=1 takes it)");
+    assert!(readme.width() >= 1000);
+}

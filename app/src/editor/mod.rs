@@ -3,6 +3,7 @@
 //! the same code runs in the window (`rainforge edit`) and in headless UI
 //! tests.
 
+pub mod bench;
 pub mod files;
 pub mod ops;
 pub mod viewer;
@@ -121,6 +122,7 @@ pub struct Editor {
     pub revision: u64,
     saved_text: String,
     weather_dirty: bool,
+    dirty_cache: std::cell::Cell<Option<(u64, bool)>>,
     pub lib: &'static Library,
     pub analysis: Analysis,
     /// Messages by node: analysis and compile errors.
@@ -195,6 +197,7 @@ impl Editor {
             history: History::new(),
             revision: 0,
             weather_dirty: false,
+            dirty_cache: std::cell::Cell::new(None),
             lib,
             analysis,
             node_errors: BTreeMap::new(),
@@ -259,7 +262,25 @@ impl Editor {
 
     /// True when there are changes not saved to the document's file.
     pub fn is_dirty(&self) -> bool {
-        self.weather_dirty || self.doc.to_text() != self.saved_text
+        if self.weather_dirty {
+            return true;
+        }
+        // comparing the text costs a serialisation: once per revision
+        if let Some((rev, d)) = self.dirty_cache.get()
+            && rev == self.revision
+        {
+            return d;
+        }
+        let d = self.doc.to_text() != self.saved_text;
+        self.dirty_cache.set(Some((self.revision, d)));
+        d
+    }
+
+    /// Marks the current text as saved.
+    fn mark_saved(&mut self) {
+        self.saved_text = self.doc.to_text();
+        self.weather_dirty = false;
+        self.dirty_cache.set(None);
     }
 
     /// Applies an edit through the history (one undo step).
@@ -667,8 +688,7 @@ impl Editor {
     pub fn new_document(&mut self, doc: Doc) {
         self.doc = doc;
         self.history = History::new();
-        self.saved_text = self.doc.to_text();
-        self.weather_dirty = false;
+        self.mark_saved();
         self.snarl = Snarl::new();
         self.to_snarl.clear();
         // a fresh widget state: no stale selection, framed on the new graph
@@ -717,8 +737,7 @@ impl Editor {
         self.doc.preset.metadata.graph_hash = rainforge_presets::preset::graph_hash(self.graph());
         self.doc.save_to(path)?;
         self.doc.path = Some(path.to_path_buf());
-        self.saved_text = self.doc.to_text();
-        self.weather_dirty = false;
+        self.mark_saved();
         self.recent.add(&self.state_dir, path);
         Recovery::clear(&self.state_dir);
         self.autosaved_text = None;
@@ -767,6 +786,7 @@ impl Editor {
         self.new_document(doc);
         // recovered work is unsaved work
         self.saved_text = saved;
+        self.dirty_cache.set(None);
         Ok(())
     }
 
@@ -1741,8 +1761,7 @@ impl Editor {
                     }
                     if ui.button("Discard").clicked() {
                         keep = false;
-                        self.weather_dirty = false;
-                        self.saved_text = self.doc.to_text();
+                        self.mark_saved();
                         self.run_after(then.clone());
                     }
                     if ui.button("Cancel").clicked() {

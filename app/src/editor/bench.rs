@@ -1,0 +1,86 @@
+//! `rainforge bench --editor N`: the editor's UI frame time on a large graph,
+//! headless (egui layout and tessellation, no window), with the preview
+//! paused and running.
+
+use super::files::Doc;
+use super::{Editor, Options};
+use crate::cli::{Failure, Io};
+use std::sync::Arc;
+use std::time::{Duration, Instant};
+
+fn frame(ctx: &egui::Context, editor: &mut Editor, t: f64, hover: egui::Pos2) -> Duration {
+    let input = egui::RawInput {
+        screen_rect: Some(egui::Rect::from_min_size(
+            egui::Pos2::ZERO,
+            egui::vec2(1400.0, 860.0),
+        )),
+        time: Some(t),
+        events: vec![egui::Event::PointerMoved(hover)],
+        ..Default::default()
+    };
+    let start = Instant::now();
+    let out = ctx.run_ui(input, |ui| editor.ui(ui));
+    let _ = ctx.tessellate(out.shapes, out.pixels_per_point);
+    start.elapsed()
+}
+
+pub fn run(io: &mut Io, nodes: usize, frames: u32) -> Result<(), Failure> {
+    if !(1..=20_000).contains(&nodes) {
+        return Err(Failure::Usage("--editor takes 1 to 20000 nodes".into()));
+    }
+    let state = std::env::temp_dir().join(format!("rainforge-bench-state-{}", std::process::id()));
+    let graph = super::ops::big_graph(nodes);
+    let n = graph.nodes.len();
+    let mut doc = Doc::builtin("wet-asphalt").ok_or_else(|| Failure::Usage("no preset".into()))?;
+    doc.preset.graph = graph;
+    let ctx = egui::Context::default();
+    let mut editor = Editor::new(
+        doc,
+        Options {
+            preview: true,
+            state_dir: state.clone(),
+        },
+        Arc::new(|| {}),
+    );
+    let mut t = 0.0;
+    // warm up: compile, first preview frame, fonts
+    for _ in 0..5 {
+        t += 1.0 / 60.0;
+        frame(&ctx, &mut editor, t, egui::pos2(600.0, 400.0));
+    }
+    editor.wait_for_compile(Duration::from_secs(60));
+    let median = |mut v: Vec<f64>| {
+        v.sort_by(f64::total_cmp);
+        v[v.len() / 2]
+    };
+    let mut measure = |editor: &mut Editor, paused: bool| {
+        editor.paused = paused;
+        editor.playing = !paused;
+        let mut v = Vec::new();
+        for i in 0..frames {
+            t += 1.0 / 60.0;
+            let hover = egui::pos2(400.0 + (i % 50) as f32 * 4.0, 400.0);
+            v.push(frame(&ctx, editor, t, hover).as_secs_f64() * 1e3);
+        }
+        median(v)
+    };
+    let paused = measure(&mut editor, true);
+    let before = editor.preview_frames;
+    let running = measure(&mut editor, false);
+    let shown = editor.preview_frames - before;
+    let _ = std::fs::remove_dir_all(&state);
+    let _ = writeln!(
+        io.out,
+        "editor UI frame, {n} nodes, 1400x860 points, median of {frames} (layout + tessellation, no window)"
+    );
+    let _ = writeln!(io.out, "{:<28} {:>9} {:>7}", "preview", "ms", "FPS");
+    for (label, ms) in [("paused", paused), ("running (rain clock on)", running)] {
+        let _ = writeln!(io.out, "{label:<28} {ms:>9.2} {:>7.1}", 1000.0 / ms);
+    }
+    let _ = writeln!(
+        io.out,
+        "preview frames shown while running: {shown} ({})",
+        editor.preview_status
+    );
+    Ok(())
+}
