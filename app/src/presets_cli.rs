@@ -104,6 +104,8 @@ pub struct WeatherArgs {
 }
 
 /// What a path on the command line holds.
+// one value per command: its size does not matter
+#[allow(clippy::large_enum_variant)]
 pub enum Document {
     Graph(Graph),
     /// A preset and the folder its texture paths are relative to.

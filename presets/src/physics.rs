@@ -381,7 +381,8 @@ mod published {
 
     #[test]
     fn derived_quantities_are_continuous_in_rain_rate() {
-        let fs: [(&str, fn(f64) -> f64); 6] = [
+        type Named = (&'static str, fn(f64) -> f64);
+        let fs: [Named; 6] = [
             ("drops", |r| drops_per_m3_above(r, 0.0)),
             ("lwc", liquid_water_content),
             ("extinction", extinction),

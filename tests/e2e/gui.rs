@@ -388,13 +388,7 @@ fn a_slider_drag_is_one_undo_step() {
     }
     h.drop_at(egui::pos2(slider.left() + 95.0, y));
     h.run_steps(2);
-    let v = h
-        .state()
-        .graph()
-        .parameter("gloss")
-        .unwrap()
-        .default
-        .clone();
+    let v = h.state().graph().parameter("gloss").unwrap().default;
     assert_ne!(v, Value::F32(0.2), "the drag changed the value");
     assert_eq!(h.state().history.undo_len(), steps + 1, "one step");
     h.state_mut().undo();
@@ -487,7 +481,14 @@ impl Xvfb {
                 continue;
             }
             let child = std::process::Command::new("Xvfb")
-                .args([&format!(":{num}"), "-screen", "0", "1600x1000x24", "-nolisten", "tcp"])
+                .args([
+                    &format!(":{num}"),
+                    "-screen",
+                    "0",
+                    "1600x1000x24",
+                    "-nolisten",
+                    "tcp",
+                ])
                 .stdout(std::process::Stdio::null())
                 .stderr(std::process::Stdio::null())
                 .spawn()
@@ -574,8 +575,15 @@ fn the_editor_window_shows_a_live_preview() {
     );
     drop(x);
 
-    let img = image::open(&shot).expect("a screenshot was saved").to_rgba8();
-    assert!(img.width() >= 1000 && img.height() >= 600, "{}x{}", img.width(), img.height());
+    let img = image::open(&shot)
+        .expect("a screenshot was saved")
+        .to_rgba8();
+    assert!(
+        img.width() >= 1000 && img.height() >= 600,
+        "{}x{}",
+        img.width(),
+        img.height()
+    );
     let meta: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(shot.with_extension("json")).unwrap())
             .unwrap();

@@ -335,7 +335,7 @@ impl Editor {
         self.graph()
             .parameters
             .iter()
-            .map(|p| (p.name.clone(), p.default.clone()))
+            .map(|p| (p.name.clone(), p.default))
             .collect()
     }
 
@@ -943,10 +943,10 @@ impl Editor {
         }
         let typing = ctx.egui_wants_keyboard_input();
         let cmd = |k: Key| ctx.input_mut(|i| i.consume_key(Modifiers::COMMAND, k));
-        if cmd(Key::S) {
-            if let Err(e) = self.save() {
-                self.set_status(e);
-            }
+        if cmd(Key::S)
+            && let Err(e) = self.save()
+        {
+            self.set_status(e);
         }
         if cmd(Key::O) {
             self.prompt = Some(Prompt::Path(PathAction::Open, String::new()));
@@ -1830,7 +1830,6 @@ impl Editor {
                 });
                 if keep {
                     self.prompt = Some(Prompt::Path(*action, text));
-                    return;
                 }
             }
         });

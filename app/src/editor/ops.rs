@@ -198,12 +198,12 @@ pub fn paste(
         Some((x, y)) => (x - min.0, y - min.1),
         None => (40.0, 40.0),
     };
-    let mut next = graph.next_id().0;
-    let mut map = BTreeMap::new();
-    for n in &clip.nodes {
-        map.insert(n.id, NodeId(next));
-        next += 1;
-    }
+    let map: BTreeMap<NodeId, NodeId> = clip
+        .nodes
+        .iter()
+        .zip(graph.next_id().0..)
+        .map(|(n, id)| (n.id, NodeId(id)))
+        .collect();
     history.begin_group();
     let result = (|| {
         for p in &clip.parameters {

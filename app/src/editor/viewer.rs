@@ -140,12 +140,8 @@ impl Viewer<'_> {
         let Some(n) = self.graph.node(node) else {
             return;
         };
-        let current = n
-            .inputs
-            .get(input.name)
-            .cloned()
-            .unwrap_or(input.default.clone());
-        let mut v = current.clone();
+        let current = n.inputs.get(input.name).cloned().unwrap_or(input.default);
+        let mut v = current;
         let mut comps: Vec<f32> = v.components().to_vec();
         let mut changed = false;
         match (current.ty(), input.hint) {
