@@ -624,3 +624,136 @@ fn the_editor_window_shows_a_live_preview() {
     let readme = image::open(&docs).expect("docs/editor.png exists (RAINFORGE_BLESS=1 takes it)");
     assert!(readme.width() >= 1000);
 }
+
+fn request_close(h: &mut Harness<'_, Editor>) {
+    h.input_mut()
+        .viewports
+        .entry(egui::ViewportId::ROOT)
+        .or_default()
+        .events
+        .push(egui::ViewportEvent::Close);
+    h.run_steps(1);
+    if let Some(v) = h.input_mut().viewports.get_mut(&egui::ViewportId::ROOT) {
+        v.events.clear();
+    }
+    h.run_steps(2);
+}
+
+#[test]
+fn quitting_with_unsaved_changes_asks_first() {
+    let state = tempfile::tempdir().unwrap();
+    // no changes: closes at once
+    let mut h = harness(editor(Doc::untitled(), state.path(), false));
+    h.run_steps(2);
+    request_close(&mut h);
+    assert!(h.state().quit);
+
+    let mut e = editor(Doc::untitled(), state.path(), false);
+    e.add_node("math.add", egui::pos2(0.0, 0.0)).unwrap();
+    let mut h = harness(e);
+    h.run_steps(2);
+    request_close(&mut h);
+    assert!(!h.state().quit, "the close is held back");
+    h.get_by_label("Unsaved changes");
+    h.get_by_label("Cancel").click();
+    h.run_steps(2);
+    assert!(!h.state().quit);
+    assert!(h.query_by_label("Unsaved changes").is_none());
+    request_close(&mut h);
+    h.get_by_label("Discard").click();
+    h.run_steps(2);
+    assert!(h.state().quit, "discarding closes");
+}
+
+#[test]
+fn renaming_a_parameter_renames_its_readers_in_one_step() {
+    let state = tempfile::tempdir().unwrap();
+    let doc = Doc::open(&crate::root().join("examples/porous_wet.ron")).unwrap();
+    let e = editor(doc, state.path(), false);
+    let old = e.graph().parameters[0].name.clone();
+    let readers = |e: &Editor, name: &str| {
+        e.graph()
+            .nodes
+            .iter()
+            .filter(|n| {
+                n.settings
+                    .values()
+                    .any(|s| *s == rainforge_graph::Setting::Text(name.into()))
+            })
+            .count()
+    };
+    let n = readers(&e, &old);
+    assert!(n > 0, "the example reads its parameter");
+    let mut h = harness(e);
+    settle(&mut h);
+    let steps = h.state().history.undo_len();
+    // type a new name into the parameter panel's name field
+    let field = h
+        .get_all_by_role(egui::accesskit::Role::TextInput)
+        .find(|f| f.value().as_deref() == Some(old.as_str()))
+        .expect("the name field");
+    field.focus();
+    h.run_steps(1);
+    h.key_press_modifiers(egui::Modifiers::COMMAND, egui::Key::A);
+    h.event(egui::Event::Text("wetness_gain".into()));
+    h.run_steps(1);
+    h.key_press(egui::Key::Enter);
+    h.run_steps(2);
+    let e = h.state();
+    assert!(e.graph().parameter("wetness_gain").is_some());
+    assert_eq!(readers(e, "wetness_gain"), n);
+    assert_eq!(readers(e, &old), 0);
+    assert_eq!(e.history.undo_len(), steps + 1);
+    settle(&mut h);
+    assert!(h.state().failed.is_none(), "still compiles");
+    h.state_mut().undo();
+    assert_eq!(readers(h.state(), &old), n);
+}
+
+#[test]
+fn home_frames_the_whole_graph() {
+    let state = tempfile::tempdir().unwrap();
+    let mut e = open_example("examples/puddles.ron", state.path());
+    // a node far away from the others
+    let far = e.add_node("math.add", egui::pos2(5000.0, 4000.0)).unwrap();
+    let mut h = harness(e);
+    h.run_steps(3);
+    h.hover_at(egui::pos2(600.0, 300.0));
+    h.key_press(egui::Key::Home);
+    h.run_steps(3);
+    let e = h.state();
+    let view = e.graph_view_rect();
+    for n in &e.graph().nodes {
+        let r = e.node_screen_rect(n.id).expect("drawn");
+        assert!(
+            view.contains_rect(r),
+            "node #{} at {r:?} is in view",
+            n.id.0
+        );
+    }
+    assert!(e.node_screen_rect(far).is_some());
+}
+
+#[test]
+fn selecting_a_node_highlights_its_wgsl() {
+    let state = tempfile::tempdir().unwrap();
+    let e = open_example("examples/wet_asphalt.ron", state.path());
+    let mut h = harness(e);
+    settle(&mut h);
+    h.get_by_label("WGSL").click();
+    h.run_steps(2);
+    let target = node_of(h.state(), "wet.darken_gloss");
+    click_node(&mut h, target);
+    let spans: Vec<_> = h
+        .state()
+        .good
+        .as_ref()
+        .unwrap()
+        .shader
+        .source_map
+        .spans_of(target)
+        .collect();
+    assert!(!spans.is_empty(), "the node generated code");
+    // the code view shows the module
+    h.get_by_label_contains("fn material(");
+}

@@ -616,6 +616,11 @@ impl Editor {
         self.compiler.requested.is_some()
     }
 
+    /// Where the node editor is on screen.
+    pub fn graph_view_rect(&self) -> Rect {
+        self.graph_rect
+    }
+
     /// The graph-space rectangle of a node as last drawn, and the transform
     /// from graph space to the screen.
     pub fn node_screen_rect(&self, id: NodeId) -> Option<Rect> {
@@ -680,7 +685,7 @@ impl Editor {
         let view = self.graph_rect;
         let scale = (view.width() / bb.width())
             .min(view.height() / bb.height())
-            .clamp(0.1, 2.0);
+            .clamp(MIN_SCALE, MAX_SCALE);
         let translation = view.center().to_vec2() - bb.center().to_vec2() * scale;
         self.set_transform = Some(TSTransform::new(translation, scale));
     }
@@ -1887,6 +1892,9 @@ fn ago(unix: u64) -> String {
     }
 }
 
+const MIN_SCALE: f32 = 0.05;
+const MAX_SCALE: f32 = 2.0;
+
 fn snarl_style() -> egui_snarl::ui::SnarlStyle {
     let mut s = egui_snarl::ui::SnarlStyle::new();
     s.collapsible = Some(true);
@@ -1895,6 +1903,8 @@ fn snarl_style() -> egui_snarl::ui::SnarlStyle {
         0.0,
     ));
     s.select_rect_contained = Some(true);
+    s.min_scale = Some(MIN_SCALE);
+    s.max_scale = Some(MAX_SCALE);
     s
 }
 
