@@ -757,3 +757,64 @@ fn selecting_a_node_highlights_its_wgsl() {
     // the code view shows the module
     h.get_by_label_contains("fn material(");
 }
+
+#[test]
+fn a_wire_dropped_on_empty_space_offers_compatible_nodes_and_links_the_new_one() {
+    use rainforge::editor::ops::{kinds_accepting, kinds_feeding};
+    use rainforge_graph::ValueType;
+    let lib = rainforge_graph::library();
+    // from a vec2 output: nodes with an input a vec2 can flow into
+    let from_vec2: Vec<&str> = kinds_accepting(lib, Some(ValueType::Vec2))
+        .iter()
+        .map(|(d, _)| d.kind)
+        .collect();
+    assert!(from_vec2.contains(&"vector.split"));
+    assert!(
+        from_vec2.contains(&"math.add"),
+        "generic inputs take anything"
+    );
+    // the material output has no input a vec2 converts to (f32 and vec3 only)
+    assert!(!from_vec2.contains(&"output.material"));
+    // into an f32 input: nodes with an output that is or becomes f32
+    let into_f32: Vec<&str> = kinds_feeding(lib, Some(ValueType::F32))
+        .iter()
+        .map(|(d, _)| d.kind)
+        .collect();
+    assert!(into_f32.contains(&"vector.split"));
+    assert!(!into_f32.contains(&"input.uv"), "uv is vec2 only");
+
+    // picking one from the dropped-wire menu adds it linked to the wire
+    let state = tempfile::tempdir().unwrap();
+    let mut e = editor(Doc::untitled(), state.path(), false);
+    let uv = e.add_node("input.uv", egui::pos2(0.0, 0.0)).unwrap();
+    let mut g = e.graph().clone();
+    let mut hist = rainforge_graph::History::new();
+    let id = rainforge::editor::viewer::insert_node(
+        &mut g,
+        &mut hist,
+        lib,
+        "vector.split",
+        egui::pos2(200.0, 0.0),
+        Some(rainforge_graph::PortRef::new(uv, "uv")),
+        None,
+    )
+    .unwrap();
+    assert!(g.links.iter().any(|l| l.from.node == uv && l.to.node == id));
+    assert_eq!(hist.undo_len(), 1, "node and link are one step");
+}
+
+#[test]
+fn export_bundle_from_the_editor_loads_in_the_runtime_format() {
+    let state = tempfile::tempdir().unwrap();
+    let dir = tempfile::tempdir().unwrap();
+    let mut e = editor(
+        Doc::builtin("shallow-puddles").unwrap(),
+        state.path(),
+        false,
+    );
+    let out = dir.path().join("bundle");
+    e.export_bundle(&out).unwrap();
+    let b = rainforge_presets::bundle::load(&out).expect("the bundle loads");
+    let compiled = rainforge_codegen::compile(e.graph()).unwrap();
+    assert_eq!(b.wgsl, compiled.wgsl);
+}
