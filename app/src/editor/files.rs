@@ -94,7 +94,7 @@ impl Doc {
                 .file_name()
                 .map(|n| n.to_string_lossy().into_owned())
                 .unwrap_or_else(|| p.display().to_string()),
-            None => format!("{} (built-in or new)", self.preset.name),
+            None => format!("{} (not saved yet)", self.preset.name),
         }
     }
 
