@@ -168,6 +168,9 @@ fn output_index(kind: &str, port: &str) -> usize {
 /// in a zoomed layer whose transform accessibility rectangles leave out, so
 /// nodes are found through the editor's own rectangles.)
 fn click_node(h: &mut Harness<'_, Editor>, id: NodeId) {
+    // zoom onto the node first, as a user would before clicking a small one
+    h.state_mut().frame_nodes(&[id]);
+    h.run_steps(2);
     let r = h.state().node_screen_rect(id).expect("the node is drawn");
     let p = egui::pos2(r.center().x, r.bottom() - 3.0);
     h.hover_at(p);
@@ -817,4 +820,73 @@ fn export_bundle_from_the_editor_loads_in_the_runtime_format() {
     let b = rainforge_presets::bundle::load(&out).expect("the bundle loads");
     let compiled = rainforge_codegen::compile(e.graph()).unwrap();
     assert_eq!(b.wgsl, compiled.wgsl);
+}
+
+#[test]
+fn arrange_lays_nodes_out_without_overlaps_in_one_step() {
+    let state = tempfile::tempdir().unwrap();
+    let mut e = open_example("examples/puddles.ron", state.path());
+    // pile every node on one spot
+    for id in e.graph().nodes.iter().map(|n| n.id).collect::<Vec<_>>() {
+        e.apply(Edit::Move {
+            node: id,
+            x: 0.0,
+            y: 0.0,
+        })
+        .unwrap();
+    }
+    let mut h = harness(e);
+    h.run_steps(3);
+    let steps = h.state().history.undo_len();
+    h.get_by_label("Edit").click();
+    h.run_steps(2);
+    h.get_by_label("Arrange nodes").click();
+    h.run_steps(4);
+    let e = h.state();
+    assert_eq!(e.history.undo_len(), steps + 1);
+    let rects: Vec<(NodeId, egui::Rect)> = e
+        .graph()
+        .nodes
+        .iter()
+        .map(|n| (n.id, e.node_screen_rect(n.id).expect("drawn")))
+        .collect();
+    for (i, (a, ra)) in rects.iter().enumerate() {
+        for (b, rb) in &rects[i + 1..] {
+            assert!(
+                !ra.shrink(1.0).intersects(rb.shrink(1.0)),
+                "#{} and #{} overlap",
+                a.0,
+                b.0
+            );
+        }
+    }
+    // the output is the rightmost node
+    let out = node_of(e, "output.material");
+    let right = e.node_screen_rect(out).unwrap().right();
+    assert!(rects.iter().all(|(_, r)| r.right() <= right + 0.5));
+}
+
+#[test]
+fn a_graph_without_positions_opens_arranged_and_unchanged() {
+    let state = tempfile::tempdir().unwrap();
+    let e = open_example("examples/porous_wet.ron", state.path());
+    assert!(e.graph().layout.is_empty(), "the example has no layout");
+    let mut h = harness(e);
+    h.run_steps(4);
+    assert!(!h.state().is_dirty(), "showing it changes nothing");
+    assert!(h.state().graph().layout.is_empty());
+    let e = h.state();
+    let rects: Vec<egui::Rect> = e
+        .graph()
+        .nodes
+        .iter()
+        .map(|n| e.node_screen_rect(n.id).expect("drawn"))
+        .collect();
+    let overlaps = rects
+        .iter()
+        .enumerate()
+        .flat_map(|(i, a)| rects[i + 1..].iter().map(move |b| (a, b)))
+        .filter(|(a, b)| a.shrink(1.0).intersects(b.shrink(1.0)))
+        .count();
+    assert_eq!(overlaps, 0, "estimated sizes keep nodes apart");
 }

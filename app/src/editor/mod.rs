@@ -149,6 +149,8 @@ pub struct Editor {
     pub camera: PreviewCamera,
     snarl: Snarl<NodeId>,
     to_snarl: BTreeMap<NodeId, SnarlId>,
+    /// Shown positions of nodes the document has no position for.
+    auto_pos: BTreeMap<NodeId, Pos2>,
     snarl_gen: u64,
     transform: TSTransform,
     set_transform: Option<TSTransform>,
@@ -226,6 +228,7 @@ impl Editor {
             },
             snarl: Snarl::new(),
             to_snarl: BTreeMap::new(),
+            auto_pos: BTreeMap::new(),
             snarl_gen: 0,
             transform: TSTransform::IDENTITY,
             set_transform: None,
@@ -449,12 +452,28 @@ impl Editor {
                 self.snarl.remove_node(s);
             }
         }
-        for (i, n) in graph.nodes.iter().enumerate() {
+        // nodes without a saved position (graphs written by scripts) are
+        // shown arranged; the document keeps no position until one is moved
+        self.auto_pos.clear();
+        if graph
+            .nodes
+            .iter()
+            .any(|n| !graph.layout.contains_key(&n.id))
+        {
+            let lib = self.lib;
+            for (id, (x, y)) in ops::arrange(graph, |id| ops::estimated_size(graph, lib, id)) {
+                if !graph.layout.contains_key(&id) {
+                    self.auto_pos.insert(id, Pos2::new(x, y));
+                }
+            }
+        }
+        for n in graph.nodes.iter() {
             let pos = graph
                 .layout
                 .get(&n.id)
                 .map(|l| Pos2::new(l.x, l.y))
-                .unwrap_or(Pos2::new(220.0 * (i % 6) as f32, 160.0 * (i / 6) as f32));
+                .or_else(|| self.auto_pos.get(&n.id).copied())
+                .unwrap_or(Pos2::ZERO);
             match self.to_snarl.get(&n.id) {
                 Some(s) => {
                     if let Some(info) = self.snarl.get_node_info_mut(*s) {
@@ -517,10 +536,14 @@ impl Editor {
                 continue;
             };
             let cur = self.graph().layout.get(id).map(|l| (l.x, l.y));
-            let moved = match cur {
-                Some((x, y)) => (x - info.pos.x).abs() > 0.01 || (y - info.pos.y).abs() > 0.01,
-                None => true,
+            let (x, y) = match cur {
+                Some(c) => c,
+                None => match self.auto_pos.get(id) {
+                    Some(p) => (p.x, p.y),
+                    None => continue,
+                },
             };
+            let moved = (x - info.pos.x).abs() > 0.01 || (y - info.pos.y).abs() > 0.01;
             if moved {
                 moves.push(Edit::Move {
                     node: *id,
@@ -616,6 +639,11 @@ impl Editor {
         self.compiler.requested.is_some()
     }
 
+    /// A node's rectangle in graph space as last drawn.
+    pub fn graph_rect_of(&self, id: NodeId) -> Option<Rect> {
+        self.rects.get(&id).copied()
+    }
+
     /// Where the node editor is on screen.
     pub fn graph_view_rect(&self) -> Rect {
         self.graph_rect
@@ -661,6 +689,12 @@ impl Editor {
 
     /// Makes the view show these nodes (all nodes when empty).
     pub fn frame_nodes(&mut self, nodes: &[NodeId]) {
+        self.frame_nodes_at_least(nodes, MIN_SCALE);
+    }
+
+    /// Like [`Editor::frame_nodes`], but never zooms out below `min_scale`:
+    /// when the nodes do not fit, the right-hand side (the output) is shown.
+    fn frame_nodes_at_least(&mut self, nodes: &[NodeId], min_scale: f32) {
         let ids: Vec<NodeId> = if nodes.is_empty() {
             self.graph().nodes.iter().map(|n| n.id).collect()
         } else {
@@ -683,11 +717,46 @@ impl Editor {
         }
         let bb = bb.expand(40.0);
         let view = self.graph_rect;
-        let scale = (view.width() / bb.width())
-            .min(view.height() / bb.height())
-            .clamp(MIN_SCALE, MAX_SCALE);
-        let translation = view.center().to_vec2() - bb.center().to_vec2() * scale;
+        let fit = (view.width() / bb.width()).min(view.height() / bb.height());
+        let scale = fit.clamp(min_scale.max(MIN_SCALE), MAX_SCALE);
+        let translation = if scale > fit {
+            // too big to show whole: keep the output end in view
+            view.right_center().to_vec2() - bb.right_center().to_vec2() * scale
+        } else {
+            view.center().to_vec2() - bb.center().to_vec2() * scale
+        };
         self.set_transform = Some(TSTransform::new(translation, scale));
+    }
+
+    /// Lays the graph out tidily (see [`ops::arrange`]), using the sizes the
+    /// nodes were drawn at, as one undo step.
+    pub fn arrange(&mut self) {
+        let scale_free = |r: &Rect| (r.width(), r.height());
+        let sizes: BTreeMap<NodeId, (f32, f32)> = self
+            .graph()
+            .nodes
+            .iter()
+            .map(|n| {
+                let s = self
+                    .rects
+                    .get(&n.id)
+                    .map(scale_free)
+                    .unwrap_or_else(|| ops::estimated_size(self.graph(), self.lib, n.id));
+                (n.id, s)
+            })
+            .collect();
+        let positions = ops::arrange(self.graph(), |id| {
+            sizes.get(&id).copied().unwrap_or((160.0, 60.0))
+        });
+        self.history.begin_group();
+        for (id, (x, y)) in positions {
+            let _ = self
+                .history
+                .apply(&mut self.doc.preset.graph, Edit::Move { node: id, x, y });
+        }
+        self.history.end_group();
+        self.graph_changed();
+        self.frame_nodes(&[]);
     }
 
     pub fn new_document(&mut self, doc: Doc) {
@@ -705,7 +774,7 @@ impl Editor {
         self.last_compile_key = None;
         self.autosaved_text = None;
         self.graph_changed();
-        self.frame_nodes(&[]);
+        self.frames = 0;
     }
 
     pub fn open(&mut self, path: &Path) -> Result<(), String> {
@@ -859,7 +928,9 @@ impl Editor {
         self.prompt_window(&ctx);
         self.frames += 1;
         if self.frames == 2 {
-            self.frame_nodes(&[]);
+            // text at its native size (the graph widget renders text at
+            // twice the scale): a large graph opens at its output end
+            self.frame_nodes_at_least(&[], 0.5);
             ctx.request_repaint();
         }
 
@@ -1115,6 +1186,10 @@ impl Editor {
                 ui.separator();
                 if ui.button("Add node…   Tab").clicked() {
                     self.palette = Some((self.graph_rect.center(), String::new()));
+                    ui.close();
+                }
+                if ui.button("Arrange nodes").clicked() {
+                    self.arrange();
                     ui.close();
                 }
                 if ui.button("Frame selection   F").clicked() {

@@ -418,3 +418,134 @@ pub fn big_graph(n: usize) -> Graph {
     }
     g
 }
+
+/// A tidy layout: the material output on the right, every other node in a
+/// column by its distance from the output (the longest path), columns ordered
+/// so that nodes sit near the nodes they feed. `size` gives each node's size
+/// in graph units. Nodes the output does not use go below, by the same rule
+/// among themselves. Returns the new position of every node.
+pub fn arrange(graph: &Graph, size: impl Fn(NodeId) -> (f32, f32)) -> BTreeMap<NodeId, (f32, f32)> {
+    const GAP_X: f32 = 70.0;
+    const GAP_Y: f32 = 30.0;
+    // consumers of each node
+    let mut consumers: BTreeMap<NodeId, Vec<NodeId>> = BTreeMap::new();
+    for l in &graph.links {
+        consumers.entry(l.from.node).or_default().push(l.to.node);
+    }
+    // column = longest path to a sink (memoised; cycles are cut)
+    fn depth(
+        n: NodeId,
+        consumers: &BTreeMap<NodeId, Vec<NodeId>>,
+        memo: &mut BTreeMap<NodeId, usize>,
+        on_path: &mut BTreeSet<NodeId>,
+    ) -> usize {
+        if let Some(d) = memo.get(&n) {
+            return *d;
+        }
+        if !on_path.insert(n) {
+            return 0;
+        }
+        let d = consumers
+            .get(&n)
+            .map(|cs| {
+                cs.iter()
+                    .map(|c| depth(*c, consumers, memo, on_path) + 1)
+                    .max()
+                    .unwrap_or(0)
+            })
+            .unwrap_or(0);
+        on_path.remove(&n);
+        memo.insert(n, d);
+        d
+    }
+    let mut memo = BTreeMap::new();
+    let mut cols: BTreeMap<usize, Vec<NodeId>> = BTreeMap::new();
+    for n in &graph.nodes {
+        let d = depth(n.id, &consumers, &mut memo, &mut BTreeSet::new());
+        cols.entry(d).or_default().push(n.id);
+    }
+    // x of each column, right to left
+    let mut out = BTreeMap::new();
+    let mut x = 0.0f32;
+    let mut row_of: BTreeMap<NodeId, f32> = BTreeMap::new();
+    for (_, ids) in cols.iter_mut() {
+        // order by the mean row of consumers already placed (barycentre)
+        let key = |id: &NodeId| {
+            let ys: Vec<f32> = consumers
+                .get(id)
+                .map(|cs| cs.iter().filter_map(|c| row_of.get(c)).copied().collect())
+                .unwrap_or_default();
+            if ys.is_empty() {
+                f32::MAX
+            } else {
+                ys.iter().sum::<f32>() / ys.len() as f32
+            }
+        };
+        let mut keyed: Vec<(f32, NodeId)> = ids.iter().map(|id| (key(id), *id)).collect();
+        keyed.sort_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)));
+        let width = keyed.iter().map(|(_, id)| size(*id).0).fold(0.0, f32::max);
+        x -= width;
+        let mut y = 0.0f32;
+        for (_, id) in &keyed {
+            out.insert(*id, (x, y));
+            row_of.insert(*id, y);
+            y += size(*id).1 + GAP_Y;
+        }
+        x -= GAP_X;
+    }
+    // centre each column vertically on the output's row
+    let mut by_col: BTreeMap<i64, Vec<NodeId>> = BTreeMap::new();
+    for (id, (x, _)) in &out {
+        by_col.entry(*x as i64).or_default().push(*id);
+    }
+    for ids in by_col.values() {
+        let bottom = ids
+            .iter()
+            .map(|id| out[id].1 + size(*id).1)
+            .fold(0.0, f32::max);
+        for id in ids {
+            if let Some(p) = out.get_mut(id) {
+                p.1 -= bottom / 2.0;
+            }
+        }
+    }
+    out
+}
+
+/// A node's size in graph units when it has not been drawn yet, from the
+/// lengths of its labels, its literal editors and its settings.
+pub fn estimated_size(graph: &Graph, lib: &Library, id: NodeId) -> (f32, f32) {
+    const CHAR: f32 = 7.0;
+    const FIELD: f32 = 45.0;
+    let Some(d) = def_of(graph, lib, id) else {
+        return (160.0, 60.0);
+    };
+    let left = d
+        .inputs
+        .iter()
+        .map(|i| {
+            let linked = graph.link_into(&PortRef::new(id, i.name)).is_some();
+            let comps = graph
+                .node(id)
+                .and_then(|n| n.inputs.get(i.name))
+                .unwrap_or(&i.default)
+                .components()
+                .len();
+            CHAR * i.name.len() as f32 + if linked { 0.0 } else { FIELD * comps as f32 }
+        })
+        .fold(0.0, f32::max);
+    let body = d
+        .settings
+        .iter()
+        .map(|s| CHAR * s.name.len() as f32 + 80.0)
+        .fold(0.0, f32::max);
+    let right = d
+        .outputs
+        .iter()
+        .map(|o| CHAR * (o.name.len() + 12) as f32)
+        .fold(0.0, f32::max);
+    let title = CHAR * (d.name.len() + 6) as f32;
+    let width = (40.0 + left + body + right).max(title) * 1.1 + 10.0;
+    let rows = d.inputs.len().max(d.outputs.len()).max(d.settings.len()) as f32;
+    (width, 34.0 + 22.0 * rows)
+}
