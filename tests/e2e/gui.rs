@@ -890,3 +890,26 @@ fn a_graph_without_positions_opens_arranged_and_unchanged() {
         .count();
     assert_eq!(overlaps, 0, "estimated sizes keep nodes apart");
 }
+
+#[test]
+fn bench_editor_reports_ui_frame_times() {
+    let _gpu = crate::render::lock();
+    crate::render::gpu();
+    let r = crate::cli::run(&["bench", "--editor", "40", "--frames", "3"]);
+    assert_eq!(r.code, 0, "{}", r.err);
+    let out = r.stdout();
+    for row in ["opening view, paused", "all nodes in view, running"] {
+        let line = out
+            .lines()
+            .find(|l| l.starts_with(row))
+            .unwrap_or_else(|| panic!("{out}"));
+        let ms: f64 = line[row.len()..]
+            .split_whitespace()
+            .next()
+            .unwrap()
+            .parse()
+            .unwrap();
+        assert!(ms > 0.0 && ms.is_finite());
+    }
+    assert_eq!(crate::cli::run(&["bench", "--editor", "0"]).code, 2);
+}

@@ -68,14 +68,23 @@ pub fn run(io: &mut Io, nodes: usize, frames: u32) -> Result<(), Failure> {
     let before = editor.preview_frames;
     let running = measure(&mut editor, false);
     let shown = editor.preview_frames - before;
+    // every node on screen at once (Home)
+    editor.frame_nodes(&[]);
+    let all_paused = measure(&mut editor, true);
+    let all_running = measure(&mut editor, false);
     let _ = std::fs::remove_dir_all(&state);
     let _ = writeln!(
         io.out,
         "editor UI frame, {n} nodes, 1400x860 points, median of {frames} (layout + tessellation, no window)"
     );
-    let _ = writeln!(io.out, "{:<28} {:>9} {:>7}", "preview", "ms", "FPS");
-    for (label, ms) in [("paused", paused), ("running (rain clock on)", running)] {
-        let _ = writeln!(io.out, "{label:<28} {ms:>9.2} {:>7.1}", 1000.0 / ms);
+    let _ = writeln!(io.out, "{:<30} {:>9} {:>7}", "view, preview", "ms", "FPS");
+    for (label, ms) in [
+        ("opening view, paused", paused),
+        ("opening view, running", running),
+        ("all nodes in view, paused", all_paused),
+        ("all nodes in view, running", all_running),
+    ] {
+        let _ = writeln!(io.out, "{label:<30} {ms:>9.2} {:>7.1}", 1000.0 / ms);
     }
     let _ = writeln!(
         io.out,
