@@ -19,8 +19,10 @@ fn frame(ctx: &egui::Context, editor: &mut Editor, t: f64, hover: egui::Pos2) ->
         ..Default::default()
     };
     let start = Instant::now();
-    let out = ctx.run_ui(input, |ui| editor.ui(ui));
-    let _ = ctx.tessellate(out.shapes, out.pixels_per_point);
+    let mut out = ctx.run_ui(input, |ui| editor.ui(ui));
+    let _ = ctx.tessellate(std::mem::take(&mut out.shapes), out.pixels_per_point);
+    // no painter here: the texture updates are measured as made, then dropped
+    out.textures_delta.clear();
     start.elapsed()
 }
 
