@@ -1927,7 +1927,13 @@ impl Editor {
     }
 }
 
-fn value_of(ty: ValueType, c: &[f32]) -> Value {
+/// A value of type `ty` from components; missing ones are 0 (a document may
+/// declare a parameter whose default has another type).
+fn value_of(ty: ValueType, comps: &[f32]) -> Value {
+    let mut c = [0.0f32; 4];
+    for (d, s) in c.iter_mut().zip(comps) {
+        *d = *s;
+    }
     match ty {
         ValueType::F32 => Value::F32(c[0]),
         ValueType::Vec2 => Value::Vec2([c[0], c[1]]),
