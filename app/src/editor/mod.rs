@@ -454,16 +454,18 @@ impl Editor {
         }
         // nodes without a saved position (graphs written by scripts) are
         // shown arranged; the document keeps no position until one is moved
-        self.auto_pos.clear();
+        // (once shown, a node keeps its place: later edits do not move it)
+        self.auto_pos
+            .retain(|id, _| graph.node(*id).is_some() && !graph.layout.contains_key(id));
         if graph
             .nodes
             .iter()
-            .any(|n| !graph.layout.contains_key(&n.id))
+            .any(|n| !graph.layout.contains_key(&n.id) && !self.auto_pos.contains_key(&n.id))
         {
             let lib = self.lib;
             for (id, (x, y)) in ops::arrange(graph, |id| ops::estimated_size(graph, lib, id)) {
                 if !graph.layout.contains_key(&id) {
-                    self.auto_pos.insert(id, Pos2::new(x, y));
+                    self.auto_pos.entry(id).or_insert(Pos2::new(x, y));
                 }
             }
         }
@@ -765,6 +767,7 @@ impl Editor {
         self.mark_saved();
         self.snarl = Snarl::new();
         self.to_snarl.clear();
+        self.auto_pos.clear();
         // a fresh widget state: no stale selection, framed on the new graph
         self.snarl_gen += 1;
         self.rects.clear();
@@ -1514,10 +1517,12 @@ impl Editor {
                 ui.painter().text(
                     rect.center(),
                     egui::Align2::CENTER_CENTER,
-                    if self.preview.is_some() {
-                        "rendering…"
-                    } else {
-                        "preview off"
+                    match (&self.preview, &self.good, &self.failed) {
+                        (None, _, _) => "preview off",
+                        (Some(_), None, Some(_)) => {
+                            "nothing to show: the graph does not compile yet"
+                        }
+                        _ => "rendering…",
                     },
                     egui::FontId::proportional(14.0),
                     Color32::GRAY,
