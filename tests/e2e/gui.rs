@@ -913,3 +913,67 @@ fn bench_editor_reports_ui_frame_times() {
     }
     assert_eq!(crate::cli::run(&["bench", "--editor", "0"]).code, 2);
 }
+
+#[test]
+fn the_path_prompt_lists_folders_and_ron_files_to_pick_from() {
+    use rainforge::editor::files::{folder_of, listing};
+    let dir = tempfile::tempdir().unwrap();
+    std::fs::create_dir(dir.path().join("sub")).unwrap();
+    std::fs::create_dir(dir.path().join(".hidden")).unwrap();
+    std::fs::copy(
+        crate::root().join("examples/puddles.ron"),
+        dir.path().join("b.ron"),
+    )
+    .unwrap();
+    std::fs::write(dir.path().join("a.txt"), "x").unwrap();
+    let l = listing(dir.path(), true, 100);
+    let names: Vec<(&str, bool)> = l.iter().map(|e| (e.name.as_str(), e.is_dir)).collect();
+    assert_eq!(names, vec![("sub", true), ("b.ron", false)]);
+    assert_eq!(
+        listing(dir.path(), false, 100).len(),
+        1,
+        "folders only for bundles"
+    );
+    assert_eq!(
+        folder_of(&dir.path().join("b.ron").display().to_string()),
+        dir.path()
+    );
+    assert_eq!(folder_of(""), Path::new("."));
+
+    // File > Open..., type the folder, pick the file
+    let state = tempfile::tempdir().unwrap();
+    let mut h = harness(editor(Doc::untitled(), state.path(), false));
+    h.run_steps(2);
+    h.get_by_label("File").click();
+    h.run_steps(2);
+    h.get_by_label("Open…   Ctrl+O").click();
+    h.run_steps(2);
+    let field = h.get_by_role(egui::accesskit::Role::TextInput);
+    field.focus();
+    h.run_steps(1);
+    h.event(egui::Event::Text(format!("{}/", dir.path().display())));
+    h.run_steps(2);
+    let item = h.get_by_label("   b.ron");
+    let p = item.rect().center();
+    h.hover_at(p);
+    h.run_steps(1);
+    for pressed in [true, false] {
+        h.event(egui::Event::PointerButton {
+            pos: p,
+            button: egui::PointerButton::Primary,
+            pressed,
+            modifiers: egui::Modifiers::default(),
+        });
+        h.run_steps(1);
+    }
+    // a click picks the file into the field; Enter opens it
+    h.key_press(egui::Key::Enter);
+    h.run_steps(3);
+    assert_eq!(
+        h.state().doc.path.as_deref(),
+        Some(dir.path().join("b.ron").as_path()),
+        "{:?}",
+        h.state().status
+    );
+    assert_eq!(count(h.state(), "wet.puddle_mask"), 1);
+}

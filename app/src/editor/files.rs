@@ -251,3 +251,49 @@ impl Recovery {
         Ok(doc)
     }
 }
+
+/// One entry of a folder listing in the path prompt.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct Entry {
+    pub is_dir: bool,
+    pub name: String,
+}
+
+/// The folder a typed path points into: the path itself when it is a folder,
+/// else its parent; the current folder when empty.
+pub fn folder_of(typed: &str) -> PathBuf {
+    let p = Path::new(typed.trim());
+    if typed.trim().is_empty() {
+        return PathBuf::from(".");
+    }
+    if p.is_dir() {
+        return p.to_path_buf();
+    }
+    match p.parent() {
+        Some(d) if !d.as_os_str().is_empty() => d.to_path_buf(),
+        _ => PathBuf::from("."),
+    }
+}
+
+/// Sub-folders and `.ron` files of `dir` (folders first, by name; hidden
+/// entries left out; `files` false lists folders only), at most `max`.
+pub fn listing(dir: &Path, files: bool, max: usize) -> Vec<Entry> {
+    let Ok(rd) = std::fs::read_dir(dir) else {
+        return Vec::new();
+    };
+    let mut v: Vec<Entry> = rd
+        .filter_map(|e| e.ok())
+        .filter_map(|e| {
+            let name = e.file_name().to_string_lossy().into_owned();
+            if name.starts_with('.') {
+                return None;
+            }
+            let is_dir = e.path().is_dir();
+            let wanted = is_dir || (files && name.ends_with(".ron"));
+            wanted.then_some(Entry { is_dir, name })
+        })
+        .collect();
+    v.sort_by(|a, b| b.is_dir.cmp(&a.is_dir).then_with(|| a.name.cmp(&b.name)));
+    v.truncate(max);
+    v
+}

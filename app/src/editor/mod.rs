@@ -691,12 +691,12 @@ impl Editor {
 
     /// Makes the view show these nodes (all nodes when empty).
     pub fn frame_nodes(&mut self, nodes: &[NodeId]) {
-        self.frame_nodes_at_least(nodes, MIN_SCALE);
+        self.frame_nodes_at_least(nodes, MIN_SCALE, MAX_SCALE);
     }
 
     /// Like [`Editor::frame_nodes`], but never zooms out below `min_scale`:
     /// when the nodes do not fit, the right-hand side (the output) is shown.
-    fn frame_nodes_at_least(&mut self, nodes: &[NodeId], min_scale: f32) {
+    fn frame_nodes_at_least(&mut self, nodes: &[NodeId], min_scale: f32, max_scale: f32) {
         let ids: Vec<NodeId> = if nodes.is_empty() {
             self.graph().nodes.iter().map(|n| n.id).collect()
         } else {
@@ -705,10 +705,14 @@ impl Editor {
         let mut bb = Rect::NOTHING;
         for id in &ids {
             let r = self.rects.get(id).copied().or_else(|| {
-                self.graph()
+                let (w, h) = ops::estimated_size(self.graph(), self.lib, *id);
+                let at = self
+                    .graph()
                     .layout
                     .get(id)
-                    .map(|l| Rect::from_min_size(Pos2::new(l.x, l.y), Vec2::new(180.0, 120.0)))
+                    .map(|l| Pos2::new(l.x, l.y))
+                    .or_else(|| self.auto_pos.get(id).copied())?;
+                Some(Rect::from_min_size(at, Vec2::new(w, h)))
             });
             if let Some(r) = r {
                 bb = bb.union(r);
@@ -720,7 +724,7 @@ impl Editor {
         let bb = bb.expand(40.0);
         let view = self.graph_rect;
         let fit = (view.width() / bb.width()).min(view.height() / bb.height());
-        let scale = fit.clamp(min_scale.max(MIN_SCALE), MAX_SCALE);
+        let scale = fit.clamp(min_scale.max(MIN_SCALE), max_scale.min(MAX_SCALE));
         let translation = if scale > fit {
             // too big to show whole: keep the output end in view
             view.right_center().to_vec2() - bb.right_center().to_vec2() * scale
@@ -933,7 +937,7 @@ impl Editor {
         if self.frames == 2 {
             // text at its native size (the graph widget renders text at
             // twice the scale): a large graph opens at its output end
-            self.frame_nodes_at_least(&[], 0.5);
+            self.frame_nodes_at_least(&[], 0.5, 0.8);
             ctx.request_repaint();
         }
 
@@ -1891,8 +1895,48 @@ impl Editor {
                         .desired_width(420.0)
                         .id(egui::Id::new("path-field")),
                 );
-                r.request_focus();
-                let go = ui.input(|i| i.key_pressed(Key::Enter));
+                if !ui.ctx().memory(|m| m.focused().is_some()) {
+                    r.request_focus();
+                }
+                let mut go = ui.input(|i| i.key_pressed(Key::Enter));
+                // the folder the path points into, to pick from
+                let dir = files::folder_of(&text);
+                ui.weak(format!("in {}", dir.display()));
+                let entries = files::listing(&dir, *action != PathAction::ExportBundle, 300);
+                egui::ScrollArea::vertical()
+                    .max_height(220.0)
+                    .auto_shrink([false, true])
+                    .show(ui, |ui| {
+                        if dir.parent().is_some() || dir == Path::new(".") {
+                            if ui.selectable_label(false, "▸ ../").clicked() {
+                                let up = if dir == Path::new(".") {
+                                    PathBuf::from("..")
+                                } else {
+                                    dir.parent().map(Path::to_path_buf).unwrap_or(dir.clone())
+                                };
+                                text = format!("{}/", up.display());
+                            }
+                        }
+                        for e in entries {
+                            let label = if e.is_dir {
+                                format!("▸ {}/", e.name)
+                            } else {
+                                format!("   {}", e.name)
+                            };
+                            let r = ui.selectable_label(false, label);
+                            let full = dir.join(&e.name);
+                            if r.double_clicked() && !e.is_dir {
+                                text = full.display().to_string();
+                                go = true;
+                            } else if r.clicked() {
+                                text = if e.is_dir {
+                                    format!("{}/", full.display())
+                                } else {
+                                    full.display().to_string()
+                                };
+                            }
+                        }
+                    });
                 ui.horizontal(|ui| {
                     if ui.button("OK").clicked() || go {
                         keep = false;
