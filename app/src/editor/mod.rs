@@ -1907,15 +1907,15 @@ impl Editor {
                     .max_height(220.0)
                     .auto_shrink([false, true])
                     .show(ui, |ui| {
-                        if dir.parent().is_some() || dir == Path::new(".") {
-                            if ui.selectable_label(false, "▸ ../").clicked() {
-                                let up = if dir == Path::new(".") {
-                                    PathBuf::from("..")
-                                } else {
-                                    dir.parent().map(Path::to_path_buf).unwrap_or(dir.clone())
-                                };
-                                text = format!("{}/", up.display());
-                            }
+                        if (dir.parent().is_some() || dir == Path::new("."))
+                            && ui.selectable_label(false, "▸ ../").clicked()
+                        {
+                            let up = if dir == Path::new(".") {
+                                PathBuf::from("..")
+                            } else {
+                                dir.parent().map(Path::to_path_buf).unwrap_or(dir.clone())
+                            };
+                            text = format!("{}/", up.display());
                         }
                         for e in entries {
                             let label = if e.is_dir {
