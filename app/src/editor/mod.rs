@@ -1261,7 +1261,7 @@ impl Editor {
         let mut edits: Vec<Edit> = Vec::new();
         let mut rename: Option<(String, String)> = None;
         for p in &params {
-            egui::CollapsingHeader::new(format!("{} : {}", p.name, p.ty.wgsl()))
+            egui::CollapsingHeader::new(format!("{} : {}", p.name, p.ty))
                 .id_salt(("param", &p.name))
                 .default_open(true)
                 .show(ui, |ui| {

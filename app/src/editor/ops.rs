@@ -22,8 +22,8 @@ pub fn def_of<'a>(graph: &Graph, lib: &'a Library, id: NodeId) -> Option<&'a Nod
     graph.node(id).and_then(|n| lib.get(&n.kind))
 }
 
-fn type_name(t: ValueType) -> &'static str {
-    t.wgsl()
+fn type_name(t: ValueType) -> String {
+    t.to_string()
 }
 
 /// Checks a link from output `from` to input `to` and returns it, or the

@@ -268,7 +268,7 @@ impl SnarlViewer<NodeId> for Viewer<'_> {
             return PinInfo::circle();
         };
         let ty = self.analysis.output_type(id, out.name);
-        let tname = ty.map(|t| t.wgsl()).unwrap_or("?");
+        let tname = ty.map(|t| t.to_string()).unwrap_or_else(|| "?".into());
         ui.label(format!("{} : {tname}", out.name))
             .on_hover_text(out.doc);
         let c = type_color(ty);
