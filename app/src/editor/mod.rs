@@ -141,6 +141,9 @@ pub struct Editor {
     pub preview_frames: u64,
     pub preview_status: String,
     pub preview_render: Option<Duration>,
+    /// Render time of the last frame at full preview resolution, and that width.
+    preview_full_render: Option<Duration>,
+    preview_full_width: u32,
     pub preview_rect: Option<Rect>,
     preview_sent: Option<(rainforge_runtime::renderer::FrameState, u32, u32)>,
     pub paused: bool,
@@ -215,6 +218,8 @@ impl Editor {
             preview_frames: 0,
             preview_status: "starting".into(),
             preview_render: None,
+            preview_full_render: None,
+            preview_full_width: 0,
             preview_rect: None,
             preview_sent: None,
             paused: false,
@@ -978,6 +983,9 @@ impl Editor {
                 }
                 self.preview_frames += 1;
                 self.preview_render = Some(render);
+                if image.width() == self.preview_full_width {
+                    self.preview_full_render = Some(render);
+                }
             }
             PreviewEvent::Error(m) => self.preview_status = m,
             PreviewEvent::Adapter(a) => self.preview_status = a,
@@ -1554,7 +1562,18 @@ impl Editor {
             && self.good.is_some()
         {
             let ppp = ui.ctx().pixels_per_point();
-            let w = ((size.x * ppp) as u32).clamp(64, 960);
+            let mut w = ((size.x * ppp) as u32).clamp(64, 960);
+            // while something is being dragged or the rain clock runs, a
+            // slow adapter (software rendering) previews at half resolution
+            // so the picture keeps up; full resolution once it settles
+            let busy = self.playing || ui.input(|i| i.pointer.any_down());
+            self.preview_full_width = w;
+            let slow = self
+                .preview_full_render
+                .is_some_and(|d| d > Duration::from_millis(50));
+            if busy && slow {
+                w = (w / 2).max(64);
+            }
             let h = (w * 9 / 16).max(36);
             let weather = &self.doc.preset.weather;
             let (wt, d) = weather_at(weather, weather.time);
