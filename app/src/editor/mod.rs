@@ -12,7 +12,7 @@ pub mod worker;
 use egui::emath::TSTransform;
 use egui::{Color32, Key, Modifiers, Pos2, Rect, Vec2};
 use egui_snarl::{InPinId, NodeId as SnarlId, OutPinId, Snarl};
-use files::{Doc, DocKind, Recent, Recovery};
+use files::{Doc, Recent, Recovery};
 use rainforge_codegen::{CompileError, CompiledShader};
 use rainforge_graph::{Analysis, Edit, Graph, History, Library, NodeId, Value, ValueType};
 use rainforge_presets::weather::{INTENSITIES, Sky};
@@ -179,7 +179,6 @@ pub struct Editor {
     code_focus: Option<NodeId>,
     /// UI frames drawn; the view is framed on the graph once node sizes are known.
     frames: u64,
-    wake: std::sync::Arc<dyn Fn() + Send + Sync>,
 }
 
 impl Editor {
@@ -255,7 +254,6 @@ impl Editor {
             code_scroll_to: None,
             code_focus: None,
             frames: 0,
-            wake,
         };
         e.graph_changed();
         e
@@ -1988,11 +1986,6 @@ impl Editor {
             self.prompt = Some(prompt);
         }
     }
-
-    /// The egui context repaint hook for the worker threads.
-    pub fn waker(&self) -> std::sync::Arc<dyn Fn() + Send + Sync> {
-        self.wake.clone()
-    }
 }
 
 /// A value of type `ty` from components; missing ones are 0 (a document may
@@ -2056,6 +2049,3 @@ fn snarl_style() -> egui_snarl::ui::SnarlStyle {
     s.max_scale = Some(MAX_SCALE);
     s
 }
-
-#[doc(hidden)]
-pub fn _unused(_: DocKind) {}
