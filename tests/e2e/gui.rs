@@ -168,6 +168,10 @@ fn output_index(kind: &str, port: &str) -> usize {
 /// in a zoomed layer whose transform accessibility rectangles leave out, so
 /// nodes are found through the editor's own rectangles.)
 fn click_node(h: &mut Harness<'_, Editor>, id: NodeId) {
+    click_node_with(h, id, egui::PointerButton::Primary);
+}
+
+fn click_node_with(h: &mut Harness<'_, Editor>, id: NodeId, button: egui::PointerButton) {
     // zoom onto the node first, as a user would before clicking a small one
     h.state_mut().frame_nodes(&[id]);
     h.run_steps(2);
@@ -178,7 +182,7 @@ fn click_node(h: &mut Harness<'_, Editor>, id: NodeId) {
     for pressed in [true, false] {
         h.event(egui::Event::PointerButton {
             pos: p,
-            button: egui::PointerButton::Primary,
+            button,
             pressed,
             modifiers: egui::Modifiers::default(),
         });
@@ -976,4 +980,73 @@ fn the_path_prompt_lists_folders_and_ron_files_to_pick_from() {
         h.state().status
     );
     assert_eq!(count(h.state(), "wet.puddle_mask"), 1);
+}
+
+#[test]
+fn an_input_is_exposed_as_a_parameter_from_the_node_menu() {
+    let state = tempfile::tempdir().unwrap();
+    let mut e = editor(Doc::untitled(), state.path(), false);
+    let out = node_of(&e, "output.material");
+    e.apply(Edit::SetLiteral {
+        node: out,
+        port: "roughness".into(),
+        value: Some(Value::F32(0.35)),
+    })
+    .unwrap();
+    let mut h = harness(e);
+    settle(&mut h);
+    let steps = h.state().history.undo_len();
+    // right-click the node, Expose as parameter > roughness
+    click_node_with(&mut h, out, egui::PointerButton::Secondary);
+    h.get_by_label_contains("Expose as parameter").hover();
+    h.run_steps(2);
+    h.get_by_role_and_label(egui::accesskit::Role::Button, "roughness")
+        .click();
+    h.run_steps(2);
+    let e = h.state();
+    let param = e.graph().parameter("roughness").expect("declared");
+    assert_eq!(param.default, Value::F32(0.35), "keeps the literal's value");
+    let link = e
+        .graph()
+        .link_into(&rainforge_graph::PortRef::new(out, "roughness"))
+        .expect("linked");
+    assert_eq!(
+        e.graph().node(link.from.node).unwrap().kind,
+        "input.parameter"
+    );
+    assert_eq!(e.history.undo_len(), steps + 1);
+    settle(&mut h);
+    assert!(h.state().failed.is_none(), "{:?}", h.state().failed);
+    let iface = &h.state().good.as_ref().unwrap().shader.interface;
+    assert!(
+        iface
+            .uniforms
+            .as_ref()
+            .is_some_and(|u| u.fields.iter().any(|f| f.name == "roughness")),
+        "the parameter is a uniform"
+    );
+    h.get_by_label("roughness : f32");
+    // a second exposure of the same name gets a fresh one
+    let mut g = h.state().graph().clone();
+    let mut hist = rainforge_graph::History::new();
+    let name = rainforge::editor::ops::expose_input(
+        &mut g,
+        &mut hist,
+        rainforge_graph::library(),
+        out,
+        "metallic",
+    )
+    .unwrap();
+    assert_eq!(name, "metallic");
+    assert!(
+        rainforge::editor::ops::expose_input(
+            &mut g,
+            &mut hist,
+            rainforge_graph::library(),
+            out,
+            "metallic"
+        )
+        .is_err(),
+        "a linked input cannot be exposed"
+    );
 }

@@ -660,6 +660,20 @@ impl Editor {
         self.rects.get(&id).map(|r| self.transform * *r)
     }
 
+    /// Exposes an unconnected input's literal as a parameter (see
+    /// [`ops::expose_input`]).
+    pub fn expose_input(&mut self, node: NodeId, port: &str) -> Result<String, String> {
+        let r = ops::expose_input(
+            &mut self.doc.preset.graph,
+            &mut self.history,
+            self.lib,
+            node,
+            port,
+        );
+        self.graph_changed();
+        r
+    }
+
     pub fn copy_selection(&self) -> Option<String> {
         if self.selection.is_empty() {
             return None;
@@ -1791,6 +1805,11 @@ impl Editor {
                     self.graph_changed();
                 }
                 Request::Duplicate(id) => self.duplicate(&[id]),
+                Request::Expose(id, port) => {
+                    if let Err(e) = self.expose_input(id, &port) {
+                        self.set_status(e);
+                    }
+                }
             }
         }
         if self.graph().nodes.is_empty() {

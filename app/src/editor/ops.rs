@@ -549,3 +549,90 @@ pub fn estimated_size(graph: &Graph, lib: &Library, id: NodeId) -> (f32, f32) {
     let rows = d.inputs.len().max(d.outputs.len()).max(d.settings.len()) as f32;
     (width, 34.0 + 22.0 * rows)
 }
+
+/// Exposes the literal of an unconnected input as a parameter: declares it
+/// (named after the input, made unique; its value, type and slider range
+/// taken from the input), adds a Parameter node beside the node and links it
+/// in. One undo step; returns the parameter's name.
+pub fn expose_input(
+    graph: &mut Graph,
+    history: &mut History,
+    lib: &Library,
+    node: NodeId,
+    port: &str,
+) -> Result<String, String> {
+    let def = def_of(graph, lib, node).ok_or_else(|| format!("#{} has an unknown kind", node.0))?;
+    let input = def
+        .input(port)
+        .ok_or_else(|| format!("{} has no input {port:?}", def.name))?;
+    if graph.link_into(&PortRef::new(node, port)).is_some() {
+        return Err(format!(
+            "{}.{port} is linked already",
+            node_label(graph, lib, node)
+        ));
+    }
+    let value = graph
+        .node(node)
+        .and_then(|n| n.inputs.get(port))
+        .copied()
+        .unwrap_or(input.default);
+    let name = (1..)
+        .map(|i| {
+            if i == 1 {
+                port.to_string()
+            } else {
+                format!("{port}_{i}")
+            }
+        })
+        .find(|n| graph.parameter(n).is_none())
+        .expect("some name is free");
+    let at = graph
+        .layout
+        .get(&node)
+        .map(|l| (l.x - 260.0, l.y))
+        .unwrap_or((0.0, 0.0));
+    let pid = graph.next_id();
+    let mut pnode = rainforge_graph::Node::new(pid, "input.parameter");
+    pnode
+        .settings
+        .insert("name".into(), rainforge_graph::Setting::Text(name.clone()));
+    history.begin_group();
+    let r = (|| {
+        history
+            .apply(
+                graph,
+                Edit::AddParameter(rainforge_graph::Parameter {
+                    name: name.clone(),
+                    ty: value.ty(),
+                    default: value,
+                    range: input.range.or(Some((0.0, 1.0))),
+                    doc: input.doc.to_string(),
+                }),
+            )
+            .map_err(|e| e.to_string())?;
+        history
+            .apply(
+                graph,
+                Edit::AddNode {
+                    node: pnode,
+                    layout: Some(NodeLayout::at(at.0, at.1)),
+                },
+            )
+            .map_err(|e| e.to_string())?;
+        history
+            .apply(
+                graph,
+                Edit::Connect(Link::new(
+                    PortRef::new(pid, "value"),
+                    PortRef::new(node, port),
+                )),
+            )
+            .map_err(|e| e.to_string())
+    })();
+    history.end_group();
+    if let Err(e) = r {
+        history.undo(graph);
+        return Err(e);
+    }
+    Ok(name)
+}

@@ -39,6 +39,8 @@ pub enum Request {
     },
     Delete(NodeId),
     Duplicate(NodeId),
+    /// Turn an unconnected input's literal into an exposed parameter.
+    Expose(NodeId, String),
 }
 
 pub struct Viewer<'a> {
@@ -242,7 +244,8 @@ impl SnarlViewer<NodeId> for Viewer<'_> {
             PortType::Fixed(t) => Some(t),
             PortType::Generic => self.analysis.generic.get(&id).copied(),
         };
-        ui.label(input.name).on_hover_text(input.doc);
+        ui.add(egui::Label::new(input.name).selectable(false))
+            .on_hover_text(input.doc);
         let linked = self
             .graph
             .link_into(&PortRef::new(id, input.name))
@@ -269,7 +272,7 @@ impl SnarlViewer<NodeId> for Viewer<'_> {
         };
         let ty = self.analysis.output_type(id, out.name);
         let tname = ty.map(|t| t.to_string()).unwrap_or_else(|| "?".into());
-        ui.label(format!("{} : {tname}", out.name))
+        ui.add(egui::Label::new(format!("{} : {tname}", out.name)).selectable(false))
             .on_hover_text(out.doc);
         let c = type_color(ty);
         PinInfo::circle().with_fill(c).with_wire_color(c)
@@ -297,7 +300,8 @@ impl SnarlViewer<NodeId> for Viewer<'_> {
             for s in &def.settings {
                 let cur = n.settings.get(s.name).cloned().unwrap_or(s.default.clone());
                 ui.horizontal(|ui| {
-                    ui.label(s.name).on_hover_text(s.doc);
+                    ui.add(egui::Label::new(s.name).selectable(false))
+                        .on_hover_text(s.doc);
                     match (&s.kind, &cur) {
                         (SettingKind::Int { min, max }, Setting::Int(v)) => {
                             let mut x = *v;
@@ -484,6 +488,26 @@ impl SnarlViewer<NodeId> for Viewer<'_> {
         if ui.button("Delete   Del").clicked() {
             self.requests.push(Request::Delete(id));
             ui.close();
+        }
+        let unlinked: Vec<&'static str> = def_of(self.graph, self.lib, id)
+            .map(|d| {
+                d.inputs
+                    .iter()
+                    .filter(|i| self.graph.link_into(&PortRef::new(id, i.name)).is_none())
+                    .map(|i| i.name)
+                    .collect()
+            })
+            .unwrap_or_default();
+        if !unlinked.is_empty() {
+            ui.separator();
+            ui.menu_button("Expose as parameter", |ui| {
+                for name in unlinked {
+                    if ui.button(name).clicked() {
+                        self.requests.push(Request::Expose(id, name.to_string()));
+                        ui.close();
+                    }
+                }
+            });
         }
     }
 
