@@ -117,10 +117,12 @@ fn save_screenshot(
     }
     let img = image::RgbaImage::from_raw(w as u32, h as u32, rgba)
         .ok_or_else(|| "the screenshot has a bad size".to_string())?;
-    let mut png = Vec::new();
-    img.write_to(&mut std::io::Cursor::new(&mut png), image::ImageFormat::Png)
-        .map_err(|e| e.to_string())?;
-    crate::write_atomic(path, &png).map_err(|e| format!("{}: {e}", path.display()))?;
+    crate::fsutil::write_image_atomic(
+        path,
+        image::DynamicImage::ImageRgba8(img),
+        image::ImageFormat::Png,
+    )
+    .map_err(|e| format!("{}: {e}", path.display()))?;
     if let Some(r) = preview {
         let json = format!(
             "{{\"preview_rect\": [{}, {}, {}, {}], \"pixels_per_point\": {ppp}}}\n",
@@ -136,8 +138,7 @@ fn save_screenshot(
 }
 
 fn parse_window(s: &str) -> Option<(f32, f32)> {
-    let (w, h) = s.split_once(['x', 'X'])?;
-    let (w, h): (f32, f32) = (w.trim().parse().ok()?, h.trim().parse().ok()?);
+    let (w, h): (f32, f32) = crate::fsutil::parse_wxh(s)?;
     (w >= 320.0 && h >= 240.0 && w <= 8192.0 && h <= 8192.0).then_some((w, h))
 }
 

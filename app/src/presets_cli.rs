@@ -154,20 +154,6 @@ fn report_bundle_error(io: &mut Io, e: &BundleError, source: Option<&Path>) -> F
     }
 }
 
-/// Whether a RON text is a preset (it has a `schema_version` field) rather
-/// than a graph (`format_version`), judged from the text so that a preset
-/// with a syntax error still gets the preset's error message.
-fn is_preset_text(text: &str) -> bool {
-    text.lines()
-        .map(|l| l.split("//").next().unwrap_or(""))
-        .any(|l| {
-            l.trim_start()
-                .trim_start_matches('(')
-                .trim_start()
-                .starts_with("schema_version")
-        })
-}
-
 /// Reads a graph file, a preset file (any schema version) or a bundle folder.
 pub fn load_document(io: &mut Io, path: &Path) -> Result<Document, Failure> {
     if path.is_dir() {
@@ -177,7 +163,7 @@ pub fn load_document(io: &mut Io, path: &Path) -> Result<Document, Failure> {
         };
     }
     let text = std::fs::read_to_string(path).map_err(|e| io_error("cannot read", path, e))?;
-    if !is_preset_text(&text) {
+    if !rainforge_presets::preset::is_preset_text(&text) {
         return crate::cli::load(io, path).map(Document::Graph);
     }
     match Preset::from_ron(&text) {

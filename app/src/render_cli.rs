@@ -45,6 +45,20 @@ pub struct RenderArgs {
     out: PathBuf,
 }
 
+/// Writes a rendered image atomically; failures name the file.
+fn write_image(
+    path: &Path,
+    image: image::DynamicImage,
+    format: image::ImageFormat,
+) -> Result<(), Failure> {
+    crate::fsutil::write_image_atomic(path, image, format).map_err(|e| match e {
+        crate::fsutil::ImageWriteError::Encode(m) => {
+            Failure::Usage(format!("encoding {}: {m}", path.display()))
+        }
+        crate::fsutil::ImageWriteError::Io(e) => io_error("cannot write", path, e),
+    })
+}
+
 fn parse_size(s: &str) -> Result<(u32, u32), Failure> {
     let bad = || {
         Failure::Usage(format!(
@@ -52,11 +66,7 @@ fn parse_size(s: &str) -> Result<(u32, u32), Failure> {
             rainforge_runtime::renderer::MAX_SIZE
         ))
     };
-    let (w, h) = s.split_once(['x', 'X']).ok_or_else(bad)?;
-    let (w, h): (u32, u32) = (
-        w.trim().parse().map_err(|_| bad())?,
-        h.trim().parse().map_err(|_| bad())?,
-    );
+    let (w, h): (u32, u32) = crate::fsutil::parse_wxh(s).ok_or_else(bad)?;
     let max = rainforge_runtime::renderer::MAX_SIZE;
     if w == 0 || h == 0 || w > max || h > max {
         return Err(bad());
@@ -174,11 +184,11 @@ pub fn render(io: &mut Io, a: &RenderArgs) -> Result<(), Failure> {
             .map_err(|e| Failure::Usage(e.to_string()))?;
         let stem = format!("frame_{k:04}");
         let png_path = a.out.join(format!("{stem}.png"));
-        let mut png = Vec::new();
-        image::DynamicImage::ImageRgba8(image)
-            .write_to(&mut std::io::Cursor::new(&mut png), image::ImageFormat::Png)
-            .map_err(|e| Failure::Usage(format!("encoding {}: {e}", png_path.display())))?;
-        crate::write_atomic(&png_path, &png).map_err(|e| io_error("cannot write", &png_path, e))?;
+        write_image(
+            &png_path,
+            image::DynamicImage::ImageRgba8(image),
+            image::ImageFormat::Png,
+        )?;
         let meta = serde_json::json!({
             "preset": preset.name,
             "preset_hash": hash,
@@ -205,15 +215,11 @@ pub fn render(io: &mut Io, a: &RenderArgs) -> Result<(), Failure> {
                 .flat_map(|p| [p[0], p[1], p[2], 1.0])
                 .collect();
             let img = image::Rgba32FImage::from_raw(w, h, flat).expect("one value per channel");
-            let mut exr = Vec::new();
-            image::DynamicImage::ImageRgba32F(img)
-                .write_to(
-                    &mut std::io::Cursor::new(&mut exr),
-                    image::ImageFormat::OpenExr,
-                )
-                .map_err(|e| Failure::Usage(format!("encoding {}: {e}", exr_path.display())))?;
-            crate::write_atomic(&exr_path, &exr)
-                .map_err(|e| io_error("cannot write", &exr_path, e))?;
+            write_image(
+                &exr_path,
+                image::DynamicImage::ImageRgba32F(img),
+                image::ImageFormat::OpenExr,
+            )?;
         }
         let json_path = a.out.join(format!("{stem}.json"));
         let text = serde_json::to_string_pretty(&meta).expect("metadata serialises") + "\n";

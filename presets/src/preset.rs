@@ -19,6 +19,20 @@ use sha2::{Digest, Sha256};
 use std::collections::BTreeMap;
 
 pub const SCHEMA_VERSION: u32 = 2;
+
+/// Whether a RON text is a preset (it has a `schema_version` field) rather
+/// than a graph (`format_version`), judged from the text so that a preset
+/// with a syntax error still gets the preset's error message.
+pub fn is_preset_text(text: &str) -> bool {
+    text.lines()
+        .map(|l| l.split("//").next().unwrap_or(""))
+        .any(|l| {
+            l.trim_start()
+                .trim_start_matches('(')
+                .trim_start()
+                .starts_with("schema_version")
+        })
+}
 pub const TOOL_VERSION: &str = env!("CARGO_PKG_VERSION");
 
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]

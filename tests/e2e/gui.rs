@@ -56,6 +56,15 @@ fn open_example(name: &str, state: &Path) -> Editor {
     editor(doc, state, false)
 }
 
+/// An editor (no preview) on a repository file, compiled; the state folder
+/// lives as long as the returned guard.
+fn settled_example<'a>(name: &str) -> (tempfile::TempDir, Harness<'a, Editor>) {
+    let state = tempfile::tempdir().unwrap();
+    let mut h = harness(open_example(name, state.path()));
+    settle(&mut h);
+    (state, h)
+}
+
 #[test]
 fn palette_adds_a_node_and_undo_redo_take_it_back() {
     let state = tempfile::tempdir().unwrap();
@@ -246,10 +255,7 @@ fn clicking_selects_and_copy_paste_goes_through_the_clipboard_as_ron() {
 
 #[test]
 fn a_broken_node_is_marked_with_its_message() {
-    let state = tempfile::tempdir().unwrap();
-    let e = open_example("tests/data/type_mismatch.ron", state.path());
-    let mut h = harness(e);
-    settle(&mut h);
+    let (_state, h) = settled_example("tests/data/type_mismatch.ron");
     // the consumer of the bad link carries the mark
     h.get_by_label_contains("⚠ #2");
     assert!(h.state().node_errors.contains_key(&NodeId(2)));
@@ -265,10 +271,7 @@ fn a_broken_node_is_marked_with_its_message() {
 
 #[test]
 fn the_last_good_shader_stays_while_the_graph_is_invalid() {
-    let state = tempfile::tempdir().unwrap();
-    let e = open_example("examples/wet_asphalt.ron", state.path());
-    let mut h = harness(e);
-    settle(&mut h);
+    let (_state, mut h) = settled_example("examples/wet_asphalt.ron");
     let good = h.state().good.as_ref().unwrap().shader.wgsl.clone();
     // remove the output: the graph no longer compiles
     let out = node_of(h.state(), "output.material");
@@ -743,10 +746,7 @@ fn home_frames_the_whole_graph() {
 
 #[test]
 fn selecting_a_node_highlights_its_wgsl() {
-    let state = tempfile::tempdir().unwrap();
-    let e = open_example("examples/wet_asphalt.ron", state.path());
-    let mut h = harness(e);
-    settle(&mut h);
+    let (_state, mut h) = settled_example("examples/wet_asphalt.ron");
     h.get_by_label("WGSL").click();
     h.run_steps(2);
     let target = node_of(h.state(), "wet.darken_gloss");

@@ -138,12 +138,7 @@ fn export_a_textured_preset_file_and_load_it() {
     let dir = tempfile::tempdir().unwrap();
     let preset = textured_preset(dir.path());
     let out = dir.path().join("bundle");
-    let r = run(&[
-        "export",
-        preset.to_str().unwrap(),
-        "--out",
-        out.to_str().unwrap(),
-    ]);
+    let r = export(&preset, &out);
     assert_eq!(r.code, 0, "{}", r.err);
     let b = bundle::load(&out).unwrap();
     assert_eq!(b.textures.len(), 2);
@@ -177,12 +172,7 @@ fn export_a_textured_preset_file_and_load_it() {
     assert_eq!(r.code, 0, "{}", r.err);
     // and a bare graph exports with the default weather
     let out2 = dir.path().join("graph-bundle");
-    let r = run(&[
-        "export",
-        &root("examples/puddles.ron"),
-        "--out",
-        out2.to_str().unwrap(),
-    ]);
+    let r = export(Path::new(&root("examples/puddles.ron")), &out2);
     assert_eq!(r.code, 0, "{}", r.err);
     assert_eq!(bundle::load(&out2).unwrap().preset.name, "puddles");
 }
@@ -322,12 +312,7 @@ fn refuse_preset(name: &str, text: &str, needle: &str) {
     std::fs::write(&path, text).unwrap();
     let out = dir.path().join("out");
     let before = files_in(dir.path());
-    let r = run(&[
-        "export",
-        path.to_str().unwrap(),
-        "--out",
-        out.to_str().unwrap(),
-    ]);
+    let r = export(&path, &out);
     assert_eq!(r.code, 1, "{name}: {}", r.err);
     assert!(
         r.err.contains(needle),
@@ -405,25 +390,25 @@ fn bad_textures_are_refused() {
     let preset = textured_preset(dir.path());
     png_header_only(&dir.path().join("tex/rough.png"), 100_000, 100_000);
     let out = dir.path().join("out");
-    let r = run(&[
-        "export",
-        preset.to_str().unwrap(),
-        "--out",
-        out.to_str().unwrap(),
-    ]);
+    let r = export(&preset, &out);
     assert_eq!(r.code, 1, "{}", r.err);
     assert!(r.err.contains("100000x100000"), "{}", r.err);
     assert!(!out.exists());
     std::fs::write(dir.path().join("tex/rough.png"), b"GIF89a not a png").unwrap();
-    let r = run(&[
-        "export",
-        preset.to_str().unwrap(),
-        "--out",
-        out.to_str().unwrap(),
-    ]);
+    let r = export(&preset, &out);
     assert_eq!(r.code, 1, "{}", r.err);
     assert!(r.err.contains("not a PNG"), "{}", r.err);
     assert!(!out.exists());
+}
+
+/// `rainforge export FILE --out OUT`.
+fn export(file: &Path, out: &Path) -> crate::cli::Run {
+    run(&[
+        "export",
+        file.to_str().unwrap(),
+        "--out",
+        out.to_str().unwrap(),
+    ])
 }
 
 /// Corrupts a good bundle with `f`; loading must refuse with `needle`.
@@ -431,16 +416,7 @@ fn refuse_bundle(name: &str, needle: &str, f: impl FnOnce(&Path)) {
     let dir = tempfile::tempdir().unwrap();
     let preset = textured_preset(dir.path());
     let out = dir.path().join("b");
-    assert_eq!(
-        run(&[
-            "export",
-            preset.to_str().unwrap(),
-            "--out",
-            out.to_str().unwrap()
-        ])
-        .code,
-        0
-    );
+    assert_eq!(export(&preset, &out).code, 0);
     f(&out);
     let before = files_in(&out);
     let r = run(&["validate", out.to_str().unwrap()]);

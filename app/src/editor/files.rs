@@ -112,7 +112,7 @@ impl Doc {
             .as_ref()
             .map(|p| p.display().to_string())
             .unwrap_or_else(|| "document".into());
-        if is_preset_text(text) {
+        if rainforge_presets::preset::is_preset_text(text) {
             match Preset::from_ron(text) {
                 Ok(loaded) => Ok(Doc::of_preset(path, loaded.preset)),
                 Err(PresetError::Syntax {
@@ -140,18 +140,6 @@ impl Doc {
         write_atomic(path, self.to_text().as_bytes())
             .map_err(|e| format!("{}: cannot write: {e}", path.display()))
     }
-}
-
-/// Presets carry a `schema_version` field; bare graphs do not.
-pub fn is_preset_text(text: &str) -> bool {
-    text.lines()
-        .map(|l| l.split("//").next().unwrap_or(""))
-        .any(|l| {
-            l.trim_start()
-                .trim_start_matches('(')
-                .trim_start()
-                .starts_with("schema_version")
-        })
 }
 
 /// Where the editor keeps its own state: `RAINFORGE_STATE_DIR`, else

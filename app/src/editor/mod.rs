@@ -614,29 +614,29 @@ impl Editor {
             output: out,
         });
         let in_pin = self.snarl.in_pin(InPinId { node: ts, input });
-        let mut viewer = Viewer {
-            graph: &mut self.doc.preset.graph,
-            history: &mut self.history,
-            lib: self.lib,
-            analysis: &self.analysis,
-            errors: &self.node_errors,
-            changed: false,
-            refusal: None,
-            requests: Vec::new(),
-            transform: self.transform,
-            set_transform: None,
-            rects: BTreeMap::new(),
-            query: &mut self.menu_query,
-        };
+        let mut viewer = Viewer::new(
+            &mut self.doc.preset.graph,
+            &mut self.history,
+            self.lib,
+            &self.analysis,
+            &self.node_errors,
+            self.transform,
+            &mut self.menu_query,
+        );
         viewer.connect(&out_pin, &in_pin, &mut self.snarl);
         let (changed, refusal) = (viewer.changed, viewer.refusal);
+        self.after_view_edits(changed, refusal);
+        changed
+    }
+
+    /// What a viewer reports after its edits: a refused link, a changed graph.
+    fn after_view_edits(&mut self, changed: bool, refusal: Option<String>) {
         if let Some(r) = refusal {
             self.set_status(format!("link refused: {r}"));
         }
         if changed {
             self.graph_changed();
         }
-        changed
     }
 
     /// True while a compilation of the newest revision is outstanding.
@@ -1713,20 +1713,16 @@ impl Editor {
     fn graph_view(&mut self, ui: &mut egui::Ui) {
         self.graph_rect = ui.max_rect();
         let hover = ui.input(|i| i.pointer.hover_pos());
-        let mut viewer = Viewer {
-            graph: &mut self.doc.preset.graph,
-            history: &mut self.history,
-            lib: self.lib,
-            analysis: &self.analysis,
-            errors: &self.node_errors,
-            changed: false,
-            refusal: None,
-            requests: Vec::new(),
-            transform: self.transform,
-            set_transform: self.set_transform.take(),
-            rects: BTreeMap::new(),
-            query: &mut self.menu_query,
-        };
+        let mut viewer = Viewer::new(
+            &mut self.doc.preset.graph,
+            &mut self.history,
+            self.lib,
+            &self.analysis,
+            &self.node_errors,
+            self.transform,
+            &mut self.menu_query,
+        );
+        viewer.set_transform = self.set_transform.take();
         let widget = egui_snarl::ui::SnarlWidget::new()
             .id(egui::Id::new(("rainforge-graph", self.snarl_gen)))
             .style(snarl_style());
@@ -1772,12 +1768,7 @@ impl Editor {
         .into_iter()
         .filter_map(|s| self.snarl.get_node(s).copied())
         .collect();
-        if let Some(r) = refusal {
-            self.set_status(format!("link refused: {r}"));
-        }
-        if changed {
-            self.graph_changed();
-        }
+        self.after_view_edits(changed, refusal);
         for r in requests {
             match r {
                 Request::Insert {

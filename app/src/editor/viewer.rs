@@ -64,7 +64,33 @@ pub struct Viewer<'a> {
     pub query: &'a mut String,
 }
 
-impl Viewer<'_> {
+impl<'a> Viewer<'a> {
+    /// A viewer over the document for one frame (or one hook call).
+    pub fn new(
+        graph: &'a mut Graph,
+        history: &'a mut History,
+        lib: &'a Library,
+        analysis: &'a Analysis,
+        errors: &'a BTreeMap<NodeId, Vec<String>>,
+        transform: TSTransform,
+        query: &'a mut String,
+    ) -> Viewer<'a> {
+        Viewer {
+            graph,
+            history,
+            lib,
+            analysis,
+            errors,
+            changed: false,
+            refusal: None,
+            requests: Vec::new(),
+            transform,
+            set_transform: None,
+            rects: BTreeMap::new(),
+            query,
+        }
+    }
+
     fn apply(&mut self, edit: Edit) {
         match self.history.apply(self.graph, edit) {
             Ok(()) => self.changed = true,
