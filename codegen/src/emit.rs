@@ -31,18 +31,36 @@ pub fn texture_var(name: &str) -> String {
     format!("tex_{name}")
 }
 
-/// A literal as a WGSL atom. The text depends only on the value.
+/// The decimal text of a finite f32 that a conforming WGSL compiler reads
+/// back as the same f32: the shortest decimal that rounds to it (Rust's
+/// `Debug`), except where that decimal lies beyond the f32 range, which the
+/// specification refuses even though it would round to a finite value.
+/// Only +-f32::MAX is such a value (its shortest decimal, 3.4028235e38, is
+/// above it); 3.4028234e38 lies below it and rounds to it. Magnitude only:
+/// the caller writes the sign.
+pub fn decimal(x: f32) -> String {
+    let x = x.abs();
+    let mut s = if x == f32::MAX {
+        "3.4028234e38".to_string()
+    } else {
+        format!("{x:?}")
+    };
+    if !s.contains(['.', 'e']) {
+        s.push_str(".0");
+    }
+    s
+}
+
+/// A literal as a WGSL atom. The text depends only on the value, which must
+/// be finite (analysis refuses non-finite literals).
 pub fn literal(v: &Value) -> String {
     fn num(x: f32) -> String {
         let x = if x == 0.0 { 0.0 } else { x }; // no negative zero
-        let mut s = format!("{x:?}");
-        if !s.contains(['.', 'e']) {
-            s.push_str(".0");
-        }
+        let mut s = decimal(x);
         // concrete f32 ('f' suffix): naga cannot give every built-in of
         // abstract-float constants a concrete type
         s.push('f');
-        if x < 0.0 { format!("({s})") } else { s }
+        if x < 0.0 { format!("(-{s})") } else { s }
     }
     let c = v.components();
     match v.ty() {
@@ -57,6 +75,9 @@ pub fn literal(v: &Value) -> String {
         }
     }
 }
+
+/// The remap helper per vector width (vec2, vec3, vec4).
+const REMAP_HELPERS: [&str; 3] = ["rf_remap2", "rf_remap3", "rf_remap4"];
 
 /// Whether a generic input of `kind` accepts an f32 as it is, whatever the
 /// node's type (WGSL's scalar-vector arithmetic and `mix(v, v, f32)`).
@@ -198,13 +219,16 @@ pub fn emit(def: &NodeDef, node: &Node, t: ValueType, a: &[String]) -> Option<No
         "math.sin" => single(def, format!("sin({})", a[0])),
         "math.cos" => single(def, format!("cos({})", a[0])),
         "math.smoothstep" => single(def, format!("smoothstep({}, {}, {})", a[0], a[1], a[2])),
-        "math.remap" => single(
-            def,
-            format!(
-                "{} + ({} - {}) / ({} - {}) * ({} - {})",
-                a[3], a[0], a[1], a[2], a[1], a[4], a[3]
-            ),
-        ),
+        // a helper, so that no operator combines two literal arguments into
+        // a constant expression that could overflow
+        "math.remap" => {
+            let mut c = call(def, "rf_remap", a);
+            if t != ValueType::F32 {
+                c.helper = Some(REMAP_HELPERS[t.components() - 2]);
+                c.expr = format!("{}({})", REMAP_HELPERS[t.components() - 2], a.join(", "));
+            }
+            c
+        }
         "vector.dot" if t == ValueType::F32 => single(def, format!("{} * {}", a[0], a[1])),
         "vector.dot" => single(def, format!("dot({}, {})", a[0], a[1])),
         "vector.normalize" if t == ValueType::F32 => single(def, format!("sign({})", a[0])),
@@ -283,11 +307,43 @@ mod tests {
     use super::*;
 
     #[test]
+    fn every_finite_f32_round_trips_within_range() {
+        // a spread of bit patterns over the whole range, and the edges
+        let mut bits: Vec<u32> = (0..200_000u32).map(|i| i.wrapping_mul(21_473)).collect();
+        bits.extend([
+            1,
+            0x007f_ffff,
+            0x0080_0000,
+            0x7f7f_ffff,
+            0x7f7f_fffe,
+            0x3f80_0000,
+        ]);
+        for b in bits {
+            let x = f32::from_bits(b & 0x7fff_ffff);
+            if !x.is_finite() {
+                continue;
+            }
+            let s = decimal(x);
+            assert_eq!(s.parse::<f32>(), Ok(x), "{s} for {x:e}");
+            assert!(
+                s.parse::<f64>().unwrap() <= f32::MAX as f64,
+                "{s} is above f32::MAX"
+            );
+        }
+    }
+
+    #[test]
     fn literals_are_valid_wgsl_atoms() {
         assert_eq!(literal(&Value::F32(1.0)), "1.0f");
         assert_eq!(literal(&Value::F32(-0.5)), "(-0.5f)");
         assert_eq!(literal(&Value::F32(-0.0)), "0.0f");
         assert_eq!(literal(&Value::F32(1e-7)), "1e-7f");
+        // the shortest decimal of f32::MAX is above it: refused by the spec
+        assert_eq!(literal(&Value::F32(f32::MAX)), "3.4028234e38f");
+        assert_eq!(literal(&Value::F32(-f32::MAX)), "(-3.4028234e38f)");
+        assert_eq!("3.4028234e38".parse::<f32>(), Ok(f32::MAX));
+        assert!("3.4028234e38".parse::<f64>().unwrap() <= f32::MAX as f64);
+        assert_eq!(literal(&Value::F32(f32::from_bits(1))), "1e-45f");
         assert_eq!(literal(&Value::Vec3([0.5; 3])), "vec3<f32>(0.5f)");
         assert_eq!(
             literal(&Value::Vec2([1.0, -2.0])),

@@ -143,6 +143,39 @@ fn rf_cellular(p: vec2<f32>, jitter: f32, seed: u32) -> RfCellular {
 "#,
     },
     Helper {
+        name: "rf_remap",
+        deps: &[],
+        code: r#"// x mapped linearly from [in_min, in_max] to [out_min, out_max].
+fn rf_remap(x: f32, in_min: f32, in_max: f32, out_min: f32, out_max: f32) -> f32 {
+    return out_min + (x - in_min) / (in_max - in_min) * (out_max - out_min);
+}
+"#,
+    },
+    Helper {
+        name: "rf_remap2",
+        deps: &[],
+        code: r#"fn rf_remap2(x: vec2<f32>, in_min: vec2<f32>, in_max: vec2<f32>, out_min: vec2<f32>, out_max: vec2<f32>) -> vec2<f32> {
+    return out_min + (x - in_min) / (in_max - in_min) * (out_max - out_min);
+}
+"#,
+    },
+    Helper {
+        name: "rf_remap3",
+        deps: &[],
+        code: r#"fn rf_remap3(x: vec3<f32>, in_min: vec3<f32>, in_max: vec3<f32>, out_min: vec3<f32>, out_max: vec3<f32>) -> vec3<f32> {
+    return out_min + (x - in_min) / (in_max - in_min) * (out_max - out_min);
+}
+"#,
+    },
+    Helper {
+        name: "rf_remap4",
+        deps: &[],
+        code: r#"fn rf_remap4(x: vec4<f32>, in_min: vec4<f32>, in_max: vec4<f32>, out_min: vec4<f32>, out_max: vec4<f32>) -> vec4<f32> {
+    return out_min + (x - in_min) / (in_max - in_min) * (out_max - out_min);
+}
+"#,
+    },
+    Helper {
         name: "rf_lane_markings",
         deps: &[],
         code: r#"// Paint mask of a two-lane road: edge lines and a dashed centre line.

@@ -8,8 +8,8 @@
 //! editor can mark them.
 
 use crate::document::{Graph, Link, NodeId, PortRef, Setting, is_identifier};
-use crate::library::{Library, NodeDef, OutputType, PortType, SettingKind};
-use crate::types::ValueType;
+use crate::library::{ConstRule, Library, NodeDef, OutputType, PortType, SettingKind};
+use crate::types::{Value, ValueType};
 use std::collections::{BTreeMap, BTreeSet, HashMap, HashSet};
 use std::fmt;
 
@@ -91,6 +91,32 @@ pub enum GraphError {
     UnknownParameter { node: NodeId, name: String },
     #[error("parameter {name:?}: {message}")]
     BadParameter { name: String, message: String },
+    #[error(
+        "the document has format version {found}; this rainforge reads graph format versions {}",
+        supported_formats()
+    )]
+    UnsupportedFormat { found: u32 },
+    /// A literal input breaks a rule of the WGSL specification on constant
+    /// arguments (the shader would be refused by a conforming compiler).
+    #[error("node {node}: input {port:?}: {message}")]
+    ConstantArgument {
+        node: NodeId,
+        port: String,
+        message: String,
+    },
+}
+
+/// The graph format versions this build reads, for messages.
+pub fn supported_formats() -> String {
+    let (lo, hi) = (
+        crate::document::OLDEST_FORMAT_VERSION,
+        crate::document::FORMAT_VERSION,
+    );
+    if lo == hi {
+        format!("{hi}")
+    } else {
+        format!("{lo} to {hi}")
+    }
 }
 
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -139,12 +165,13 @@ impl GraphError {
             | LiteralType { node, .. }
             | NonFinite { node, .. }
             | BadSetting { node, .. }
-            | UnknownParameter { node, .. } => vec![*node],
+            | UnknownParameter { node, .. }
+            | ConstantArgument { node, .. } => vec![*node],
             TypeMismatch { node, from, .. } => vec![*node, from.node],
             MissingComponent { node, consumer, .. } => vec![*node, *consumer],
             DanglingLink { other, .. } => vec![*other],
             Cycle { nodes } | MultipleOutputs { nodes } => nodes.clone(),
-            MissingOutput | BadParameter { .. } => vec![],
+            MissingOutput | BadParameter { .. } | UnsupportedFormat { .. } => vec![],
         }
     }
 
@@ -157,6 +184,7 @@ impl GraphError {
             | LiteralType { port, .. }
             | NonFinite { port, .. }
             | TypeMismatch { port, .. }
+            | ConstantArgument { port, .. }
             | MissingComponent { port, .. } => Some(port),
             _ => None,
         }
@@ -170,6 +198,7 @@ impl GraphError {
             GraphError::TypeMismatch { .. }
                 | GraphError::MissingComponent { .. }
                 | GraphError::Cycle { .. }
+                | GraphError::ConstantArgument { .. }
         )
     }
 }
@@ -253,6 +282,14 @@ pub fn output_port_type(
 pub fn analyze(graph: &Graph, lib: &Library) -> Analysis {
     let mut a = Analysis::default();
     let mut errors = Vec::new();
+
+    if !(crate::document::OLDEST_FORMAT_VERSION..=crate::document::FORMAT_VERSION)
+        .contains(&graph.format_version)
+    {
+        errors.push(GraphError::UnsupportedFormat {
+            found: graph.format_version,
+        });
+    }
 
     // ---- parameters
     let mut param_names = HashSet::new();
@@ -612,6 +649,7 @@ pub fn analyze(graph: &Graph, lib: &Library) -> Analysis {
                     _ => None,
                 })
                 .map(|p| p.ty);
+            check_constants(node, def, generic, inc, &mut errors);
             a.generic.insert(id, generic);
             for out in &def.outputs {
                 if let Some(t) = output_port_type(def, out.name, generic, param) {
@@ -632,6 +670,111 @@ pub fn analyze(graph: &Graph, lib: &Library) -> Analysis {
     });
     a.errors = errors;
     a
+}
+
+/// The rules of the WGSL specification on constant arguments: the node's
+/// [`ConstRule`]s on its literal inputs, and a finite value for a node whose
+/// code is a constant expression because every input is a literal.
+fn check_constants(
+    node: &crate::document::Node,
+    def: &NodeDef,
+    generic: ValueType,
+    inc: Option<&BTreeMap<&str, &PortRef>>,
+    errors: &mut Vec<GraphError>,
+) {
+    let literal = |name: &str| -> Option<Value> {
+        if inc.is_some_and(|m| m.contains_key(name)) {
+            return None;
+        }
+        let input = def.input(name)?;
+        let to = match input.ty {
+            PortType::Fixed(t) => t,
+            PortType::Generic => generic,
+        };
+        node.inputs.get(name).unwrap_or(&input.default).convert(to)
+    };
+    let mut refuse = |port: &str, message: String| {
+        errors.push(GraphError::ConstantArgument {
+            node: node.id,
+            port: port.to_string(),
+            message,
+        })
+    };
+    for rule in &def.rules {
+        match *rule {
+            ConstRule::NotAbove { lo, hi } | ConstRule::Below { lo, hi } => {
+                let (Some(l), Some(h)) = (literal(lo), literal(hi)) else {
+                    continue;
+                };
+                let strict = matches!(rule, ConstRule::Below { .. });
+                let bad = l
+                    .components()
+                    .iter()
+                    .zip(h.components())
+                    .any(|(l, h)| if strict { l >= h } else { l > h });
+                if bad {
+                    let (op, what) = if strict {
+                        ("below", "the two edges must differ and be in order")
+                    } else {
+                        ("at most", "swap them or link one")
+                    };
+                    refuse(
+                        hi,
+                        format!(
+                            "{lo} ({l}) must be {op} {hi} ({h}) when both are literals; WGSL refuses the shader otherwise ({what})"
+                        ),
+                    );
+                }
+            }
+            ConstRule::FiniteProduct { a: x, b: y } => {
+                let (Some(p), Some(q)) = (literal(x), literal(y)) else {
+                    continue;
+                };
+                let s = q.components()[0];
+                if p.components().iter().any(|c| !(c * s).is_finite()) {
+                    refuse(
+                        y,
+                        format!(
+                            "{x} ({p}) times {y} ({s}) is beyond the f32 range; WGSL refuses such a constant"
+                        ),
+                    );
+                }
+            }
+        }
+    }
+    if def.const_expr
+        && !def.inputs.is_empty()
+        && def.inputs.iter().all(|i| literal(i.name).is_some())
+    {
+        let inputs: Vec<Value> = def.inputs.iter().filter_map(|i| literal(i.name)).collect();
+        let zero: Vec<Value> = inputs.iter().map(|v| Value::splat(v.ty(), 0.0)).collect();
+        let args = crate::eval::Args {
+            def,
+            node,
+            t: generic,
+            inputs: &inputs,
+            ddx: &zero,
+            ddy: &zero,
+            surface: &crate::eval::Surface::default(),
+            parameters: &|_| None,
+            textures: &crate::eval::NoTextures,
+        };
+        if let Some((o, v)) = def
+            .outputs
+            .iter()
+            .zip((def.eval)(&args))
+            .find(|(_, v)| !v.is_finite())
+        {
+            let port = def.inputs.first().map(|i| i.name).unwrap_or("");
+            refuse(
+                port,
+                format!(
+                    "every input is a literal, and output {:?} evaluates to {v}, which is not a finite number; WGSL refuses such a constant (link an input or change the values)",
+                    o.name
+                ),
+            );
+        }
+    }
 }
 
 fn check_setting(kind: &SettingKind, value: &Setting) -> Option<String> {

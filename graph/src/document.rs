@@ -12,6 +12,8 @@ use std::fmt;
 
 /// The current version of the graph document format.
 pub const FORMAT_VERSION: u32 = 1;
+/// The oldest graph format version this build reads (and upgrades).
+pub const OLDEST_FORMAT_VERSION: u32 = 1;
 
 /// A node's stable id inside one document.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord, Serialize, Deserialize)]

@@ -5,6 +5,7 @@
 pub mod analysis;
 pub mod document;
 pub mod edit;
+pub mod eval;
 pub mod library;
 pub mod types;
 

@@ -4,6 +4,7 @@
 //! definition says *what* a node is, the generator says *how* it runs.
 
 use crate::document::Setting;
+use crate::eval::{self, EvalFn};
 use crate::types::{Value, ValueType};
 use std::collections::HashMap;
 use std::sync::OnceLock;
@@ -108,7 +109,7 @@ impl Category {
 }
 
 /// The definition of one node kind.
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Debug, Clone)]
 pub struct NodeDef {
     /// Stable id used in documents, e.g. `"math.add"`.
     pub kind: &'static str,
@@ -122,6 +123,29 @@ pub struct NodeDef {
     pub inputs: Vec<InputDef>,
     pub outputs: Vec<OutputDef>,
     pub settings: Vec<SettingDef>,
+    /// Rules the WGSL specification sets on constant arguments of the
+    /// built-ins this node's code calls: analysis refuses a literal input
+    /// that breaks one, on the node.
+    pub rules: Vec<ConstRule>,
+    /// Whether the node's code is a WGSL constant expression when every input
+    /// is a literal (built-ins and operators only, no helper calls, no
+    /// surface reads): then its value must be finite, or a conforming
+    /// compiler refuses the module.
+    pub const_expr: bool,
+    /// What the node computes, on the CPU ([`crate::eval`]).
+    pub eval: EvalFn,
+}
+
+/// A shader-creation rule of the WGSL specification on constant arguments.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum ConstRule {
+    /// `lo <= hi` per component when both are literals (`clamp`).
+    NotAbove { lo: &'static str, hi: &'static str },
+    /// `lo < hi` per component when both are literals (`smoothstep`).
+    Below { lo: &'static str, hi: &'static str },
+    /// `a * b` finite when both are literals (the product is a constant
+    /// expression inside the node's code).
+    FiniteProduct { a: &'static str, b: &'static str },
 }
 
 impl NodeDef {
@@ -200,9 +224,20 @@ fn node(kind: &'static str, name: &'static str, category: Category, doc: &'stati
         inputs: Vec::new(),
         outputs: Vec::new(),
         settings: Vec::new(),
+        rules: Vec::new(),
+        const_expr: matches!(
+            category,
+            Category::Math | Category::Vector | Category::Constant
+        ),
+        eval: eval::for_kind(kind).unwrap_or_else(|| panic!("{kind} has no evaluation")),
     })
 }
 
+/// Noise nodes scale their coordinates before the helper call.
+const UV_SCALE: ConstRule = ConstRule::FiniteProduct {
+    a: "uv",
+    b: "scale",
+};
 const T: PortType = PortType::Generic;
 const F: PortType = PortType::Fixed(ValueType::F32);
 const V2: PortType = PortType::Fixed(ValueType::Vec2);
@@ -224,6 +259,15 @@ fn v3(x: f32, y: f32, z: f32) -> Value {
 }
 
 impl B {
+    fn rule(mut self, rule: ConstRule) -> B {
+        self.0.rules.push(rule);
+        self
+    }
+    /// The node's code calls a helper function: never a constant expression.
+    fn helper(mut self) -> B {
+        self.0.const_expr = false;
+        self
+    }
     fn i(mut self, name: &'static str, ty: PortType, default: Value, doc: &'static str) -> B {
         self.0.inputs.push(InputDef {
             name,
@@ -375,7 +419,8 @@ fn definitions() -> Vec<NodeDef> {
             .i("x", T, f(0.0), "Input value.")
             .i("lo", T, f(0.0), "Lower bound.")
             .i("hi", T, f(1.0), "Upper bound.")
-            .o("out", OT, "Clamped value.").0,
+            .o("out", OT, "Clamped value.")
+            .rule(ConstRule::NotAbove { lo: "lo", hi: "hi" }).0,
         unary("math.saturate", "Saturate", "x clamped to [0, 1]."),
         unary("math.one_minus", "One minus", "1 - x."),
         unary("math.abs", "Absolute", "|x|, per component."),
@@ -389,14 +434,16 @@ fn definitions() -> Vec<NodeDef> {
             .i("edge0", T, f(0.0), "Where the step starts.")
             .i("edge1", T, f(1.0), "Where the step ends.")
             .i("x", T, f(0.5), "Input value.")
-            .o("out", OT, "Smoothed step.").0,
+            .o("out", OT, "Smoothed step.")
+            .rule(ConstRule::Below { lo: "edge0", hi: "edge1" }).0,
         node("math.remap", "Remap", Math, "Maps x linearly from [in_min, in_max] to [out_min, out_max] (not clamped).")
             .i("x", T, f(0.5), "Input value.")
             .i("in_min", T, f(0.0), "Input range start.")
             .i("in_max", T, f(1.0), "Input range end (must differ from in_min).")
             .i("out_min", T, f(0.0), "Output range start.")
             .i("out_max", T, f(1.0), "Output range end.")
-            .o("out", OT, "Remapped value.").0,
+            .o("out", OT, "Remapped value.")
+            .helper().0,
         // ---- vector ---------------------------------------------------------
         node("vector.dot", "Dot product", Vector, "a . b (for scalars, a * b).")
             .i("a", T, f(0.0), "First vector.")
@@ -427,12 +474,12 @@ fn definitions() -> Vec<NodeDef> {
             .i("uv", V2, v2(0.0, 0.0), "Coordinates.")
             .r("scale", F, f(1.0), (0.0, 100.0), "Lattice cells per unit.")
             .o("value", OF, "Noise in [0, 1].")
-            .seed().0,
+            .seed().rule(UV_SCALE).0,
         node("noise.gradient", "Gradient noise", Noise, "Perlin-style gradient noise, remapped to [0, 1].")
             .i("uv", V2, v2(0.0, 0.0), "Coordinates.")
             .r("scale", F, f(1.0), (0.0, 100.0), "Lattice cells per unit.")
             .o("value", OF, "Noise in [0, 1].")
-            .seed().0,
+            .seed().rule(UV_SCALE).0,
         node("noise.fbm", "fBm", Noise, "Fractal Brownian motion: octaves of gradient (or value) noise summed with falling amplitude, in [0, 1].")
             .i("uv", V2, v2(0.0, 0.0), "Coordinates.")
             .r("scale", F, f(1.0), (0.0, 100.0), "Cells per unit of the first octave.")
@@ -441,14 +488,15 @@ fn definitions() -> Vec<NodeDef> {
             .o("value", OF, "Noise in [0, 1].")
             .seed()
             .s("octaves", SettingKind::Int { min: 1, max: 12 }, Setting::Int(5), "Number of octaves.")
-            .s("basis", SettingKind::Choice(&["gradient", "value"]), Setting::Text("gradient".into()), "Noise summed per octave.").0,
+            .s("basis", SettingKind::Choice(&["gradient", "value"]), Setting::Text("gradient".into()), "Noise summed per octave.")
+            .rule(UV_SCALE).0,
         node("noise.cellular", "Cellular noise", Noise, "Worley noise: distance to the nearest of one random point per cell.")
             .i("uv", V2, v2(0.0, 0.0), "Coordinates.")
             .r("scale", F, f(1.0), (0.0, 100.0), "Cells per unit.")
             .r("jitter", F, f(1.0), (0.0, 1.0), "How far points wander from cell centres.")
             .o("distance", OF, "Distance to the nearest point, in cells (about 0 to 1).")
             .o("cell", OF, "A random value in [0, 1] per nearest cell.")
-            .seed().0,
+            .seed().rule(UV_SCALE).0,
         // ---- road -----------------------------------------------------------
         node("road.lane_markings", "Lane markings", Road, "Paint mask of a two-lane road: solid edge lines and a dashed centre line. uv in metres: u across the road from the left kerb, v along it.")
             .i("uv", V2, v2(0.0, 0.0), "Road coordinates in metres (u across from the left kerb, v along).")

@@ -3,6 +3,7 @@
 
 mod cli;
 mod determinism;
+mod differential;
 mod golden;
 mod gui;
 mod presets;
