@@ -2,6 +2,7 @@
 //! stack), with a module per area.
 
 mod cli;
+mod conformance;
 mod determinism;
 mod differential;
 mod golden;
