@@ -1,7 +1,12 @@
 //! Random graphs: random kinds, random links (ill-typed and cyclic ones
-//! included), random literals and settings. Compilation must never panic;
-//! every success must pass naga validation on its own; every failure must
-//! name at least one node.
+//! included), random literals (the edges of the f32 range, subnormals,
+//! negative zero and values just past each port's range among them) and
+//! settings, names and docs in any Unicode, now and then an unknown format
+//! version. Compilation must never panic; every success must pass naga
+//! validation on its own and the specification's rules naga does not check
+//! (`conformance::spec_problems`), and compile again to the same bytes after
+//! a save and reload; every failure must name at least one node (or the
+//! format version).
 
 use proptest::prelude::*;
 use proptest::test_runner::{Config, TestRunner};
@@ -21,7 +26,32 @@ struct Recipe {
     ids: Vec<u32>,
     params: Vec<u8>,
     second_output: bool,
+    /// Picks of edge values for literals.
+    edges: Vec<u8>,
+    /// Pieces of the graph name and of parameter docs.
+    text: Vec<u8>,
+    format: u8,
 }
+
+/// Literal values at the edges of f32.
+const EXTREMES: [f32; 9] = [
+    f32::MAX,
+    -f32::MAX,
+    f32::MIN_POSITIVE,
+    1e-45,
+    -1e-45,
+    -0.0,
+    1e30,
+    -1e30,
+    16_777_217.0,
+];
+
+/// Text that breaks naive comment writers: every WGSL line break, NUL,
+/// bidirectional controls, emoji, other scripts, comment delimiters.
+const PIECES: [&str; 16] = [
+    "wet road", "\u{2028}", "\0", "\u{202E}", "\u{200F}", "🌧️", "\u{85}", "*/", "/*", "\n", "\r",
+    "\u{b}", "\u{c}", "\u{2029}", "مطر", "\"",
+];
 
 fn recipe() -> impl Strategy<Value = Recipe> {
     let kinds = library().defs().iter().filter(|d| !d.is_output()).count();
@@ -34,16 +64,35 @@ fn recipe() -> impl Strategy<Value = Recipe> {
             Just((1..=(n as u32 + 1)).collect::<Vec<u32>>()).prop_shuffle(),
             proptest::collection::vec(any::<u8>(), 0..3),
             proptest::bool::weighted(0.03),
+            proptest::collection::vec(any::<u8>(), 8),
+            proptest::collection::vec(any::<u8>(), 0..6),
+            any::<u8>(),
         )
             .prop_map(
-                |(kinds, wiring, literals, settings, ids, params, second_output)| Recipe {
+                |(
                     kinds,
                     wiring,
                     literals,
                     settings,
-                    ids: ids.into_iter().map(|i| i * 7 + 3).collect(),
+                    ids,
                     params,
                     second_output,
+                    edges,
+                    text,
+                    format,
+                )| {
+                    Recipe {
+                        kinds,
+                        wiring,
+                        literals,
+                        settings,
+                        ids: ids.into_iter().map(|i| i * 7 + 3).collect(),
+                        params,
+                        second_output,
+                        edges,
+                        text,
+                        format,
+                    }
                 },
             )
     })
@@ -64,6 +113,19 @@ fn build(r: &Recipe) -> Graph {
     let lib = library();
     let defs: Vec<_> = lib.defs().iter().filter(|d| !d.is_output()).collect();
     let mut g = Graph::new();
+    let text = |skip: usize| -> String {
+        r.text
+            .iter()
+            .skip(skip)
+            .map(|&t| PIECES[t as usize % PIECES.len()])
+            .collect()
+    };
+    g.name = text(0);
+    // mostly the current format version, now and then one this build does not read
+    g.format_version = match r.format {
+        0..=3 => [0, 2, 99, u32::MAX][r.format as usize],
+        _ => rainforge_graph::FORMAT_VERSION,
+    };
     for (i, p) in r.params.iter().enumerate() {
         let ty = TYPES[(*p % 4) as usize];
         g.parameters.push(Parameter {
@@ -71,7 +133,7 @@ fn build(r: &Recipe) -> Graph {
             ty,
             default: value(ty, 0.5, 0.25),
             range: None,
-            doc: String::new(),
+            doc: text(i + 1),
         });
     }
     // nodes: the random ones, then the output (and rarely a second one)
@@ -87,6 +149,7 @@ fn build(r: &Recipe) -> Graph {
     let mut wiring = r.wiring.iter().cycle();
     let mut literals = r.literals.iter().cycle();
     let mut settings = r.settings.iter().cycle();
+    let mut edges = r.edges.iter().cycle();
     for (i, def) in kinds.iter().enumerate() {
         let mut node = Node::new(ids[i], def.kind);
         for input in &def.inputs {
@@ -122,6 +185,21 @@ fn build(r: &Recipe) -> Graph {
                 }
             }
             let &(lmode, a, b) = literals.next().unwrap();
+            // now and then an edge of f32, or a value just past (or at) an
+            // edge of the port's range
+            let e = *edges.next().unwrap();
+            let (a, b) = match (e % 8, input.range) {
+                (0, _) => (EXTREMES[(e / 8) as usize % EXTREMES.len()], b),
+                (1, Some((lo, hi))) => {
+                    let past = |x: f32, up: bool| {
+                        let bits = x.to_bits() as i64 + if (x >= 0.0) == up { 1 } else { -1 };
+                        f32::from_bits(bits.max(0) as u32)
+                    };
+                    let pick = [lo, hi, past(lo, false), past(hi, true)];
+                    (pick[(e / 8) as usize % 4], pick[(e / 32) as usize % 4])
+                }
+                _ => (a, b),
+            };
             if lmode % 3 == 0 {
                 // mostly a type the port takes; now and then any type
                 let any = TYPES[(lmode / 3 % 4) as usize];
@@ -173,12 +251,33 @@ fn ten_thousand_random_graphs() {
         let g = build(&r);
         match rainforge_codegen::compile(&g) {
             Ok(c) => {
-                OK.fetch_add(1, Ordering::Relaxed);
+                let n = OK.fetch_add(1, Ordering::Relaxed);
                 if let Err(e) = rainforge_codegen::validate_wgsl(&c.wgsl) {
                     return Err(TestCaseError::fail(format!(
                         "compiled WGSL does not validate:\n{e}\n{}",
                         c.wgsl
                     )));
+                }
+                let problems = crate::conformance::spec_problems(&c.wgsl);
+                if !problems.is_empty() {
+                    return Err(TestCaseError::fail(format!(
+                        "a conforming compiler would refuse: {problems:?}\n{}\n{}",
+                        g.to_ron(),
+                        c.wgsl
+                    )));
+                }
+                // saved and reloaded, the graph compiles to the same bytes
+                if n % 4 == 0 {
+                    let again = Graph::from_ron(&g.to_ron())
+                        .map_err(|e| TestCaseError::fail(format!("reload: {e}\n{}", g.to_ron())))?;
+                    let c2 = rainforge_codegen::compile(&again)
+                        .map_err(|e| TestCaseError::fail(format!("reloaded graph refused: {e}")))?;
+                    if c2.wgsl != c.wgsl {
+                        return Err(TestCaseError::fail(format!(
+                            "reloaded graph compiles differently\n{}",
+                            g.to_ron()
+                        )));
+                    }
                 }
             }
             Err(e) => {
@@ -195,7 +294,9 @@ fn ten_thousand_random_graphs() {
                     eprintln!("{e}\n{}", g.to_ron());
                 }
                 *REASONS.lock().unwrap().entry(reason).or_insert(0) += 1;
-                if e.nodes().is_empty() {
+                let format = matches!(&e, rainforge_codegen::CompileError::Graph(errs)
+                    if errs.iter().any(|e| matches!(e, rainforge_graph::GraphError::UnsupportedFormat { .. })));
+                if e.nodes().is_empty() && !format {
                     return Err(TestCaseError::fail(format!(
                         "error names no node: {e:?}\n{}",
                         g.to_ron()
