@@ -266,9 +266,14 @@ fn rand_cell(cell: [i32; 2], seed: u32) -> f32 {
     (hash_cell(cell, seed) >> 8) as f32 * k(1.0 / 16777215.0)
 }
 
+/// WGSL's `i32(x)` of an f32: rounds toward zero and clamps to the i32
+/// values an f32 can hold, [-2^31, 2^31 - 128].
+pub fn to_i32(x: f32) -> i32 {
+    x.clamp(-2_147_483_648.0, 2_147_483_520.0) as i32
+}
+
 fn floor_cell(p: [f32; 2]) -> [i32; 2] {
-    // WGSL's f32 -> i32 conversion saturates, as Rust's `as` does
-    [p[0].floor() as i32, p[1].floor() as i32]
+    [to_i32(p[0].floor()), to_i32(p[1].floor())]
 }
 
 fn add_cell(c: [i32; 2], x: i32, y: i32) -> [i32; 2] {

@@ -720,3 +720,143 @@ fn every_node_kind_computes_what_the_reference_evaluator_says() {
     eprintln!("{}", report.join("\n"));
     assert_eq!(tested, lib.defs().len() - 1);
 }
+
+/// The texture every binding of a random graph samples.
+fn graph_textures(interface: &rainforge_codegen::Interface) -> BTreeMap<String, Texels> {
+    interface
+        .textures
+        .iter()
+        .map(|t| (t.name.clone(), probe_texture()))
+        .collect()
+}
+
+#[test]
+fn random_graphs_compute_what_the_reference_evaluator_says() {
+    use proptest::strategy::{Strategy, ValueTree};
+    use proptest::test_runner::{Config, RngAlgorithm, TestRng, TestRunner};
+    let _g = lock();
+    let derivatives = adapter_derivatives();
+    let lib = library();
+    let mut runner = TestRunner::new_with_rng(
+        Config::default(),
+        TestRng::deterministic_rng(RngAlgorithm::ChaCha),
+    );
+    let strategy = crate::random_graphs::recipe();
+    let (mut graphs, mut compared, mut skipped, mut tries) = (0, 0usize, 0usize, 0);
+    let mut rng = Rng(0x9a9e);
+    while graphs < 60 && tries < 20_000 {
+        tries += 1;
+        let mut recipe = strategy.new_tree(&mut runner).unwrap().current();
+        recipe.format = 255;
+        let graph = crate::random_graphs::build(&recipe);
+        let Ok(compiled) = rainforge_codegen::compile(&graph) else {
+            continue;
+        };
+        graphs += 1;
+        let analysis = rainforge_graph::analyze(&graph, lib);
+        let probe = probe::material_module(&compiled, WIDTH);
+        let textures = graph_textures(&compiled.interface);
+        // values pass through many nodes; filtered texels carry 8-bit weights
+        let (abs, rel) = if textures.is_empty() {
+            (1e-3f32, 1e-3f32)
+        } else {
+            (8e-3, 8e-3)
+        };
+        let params = |name: &str| graph.parameter(name).map(|p| p.default);
+        // a surface per quad, moving a little along x and y
+        let mut surfaces = vec![Surface::default(); PIXELS];
+        for qy in 0..HEIGHT as usize / 2 {
+            for qx in 0..WIDTH as usize / 2 {
+                let s = random_surface(&mut rng);
+                let step = [rng.range(-0.05, 0.05), rng.range(-0.05, 0.05)];
+                for (dx, dy) in [(0, 0), (1, 0), (0, 1), (1, 1)] {
+                    let mut s = s;
+                    s.uv[0] += step[0] * dx as f32 + 0.01 * dy as f32;
+                    s.uv[1] += step[1] * dy as f32 + 0.01 * dx as f32;
+                    s.world_position[0] += 0.03 * dx as f32;
+                    s.world_position[2] += 0.03 * dy as f32;
+                    surfaces[(qy * 2 + dy) * WIDTH as usize + qx * 2 + dx] = s;
+                }
+            }
+        }
+        let buffer: Vec<[f32; 4]> = surfaces.iter().flat_map(probe::pack_surface).collect();
+        let mut group1 = Group1::default();
+        let iface = &compiled.interface;
+        if let Some(block) = &iface.uniforms {
+            let mut bytes = vec![0u8; block.size as usize];
+            for f in &block.fields {
+                for (i, c) in f.default.components().iter().enumerate() {
+                    let at = f.offset as usize + 4 * i;
+                    bytes[at..at + 4].copy_from_slice(&c.to_le_bytes());
+                }
+            }
+            group1.uniform = Some((block.binding, bytes));
+        }
+        group1.sampler = iface.sampler.map(|(_, b)| b);
+        group1.textures = iface
+            .textures
+            .iter()
+            .map(|t| (t.binding, probe_texture()))
+            .collect();
+        let out = run(&probe, &buffer, &group1);
+        for qy in 0..HEIGHT as usize / 2 {
+            for qx in 0..WIDTH as usize / 2 {
+                let at = |k: usize| (qy * 2 + k / 2) * WIDTH as usize + qx * 2 + k % 2;
+                let quad: [Surface; 4] = std::array::from_fn(|k| surfaces[at(k)]);
+                let eval = |quad: &[Surface; 4]| {
+                    eval::evaluate_quad(
+                        &graph,
+                        lib,
+                        &analysis,
+                        quad,
+                        &params,
+                        &textures,
+                        derivatives,
+                    )
+                    .expect("an accepted graph evaluates")
+                };
+                let (cpu, values) = eval(&quad);
+                // a value the specification leaves indeterminate (NaN, an
+                // infinity) on the way makes the pixel's result undefined
+                let defined: [bool; 4] =
+                    std::array::from_fn(|k| values.values().all(|v| v[k].is_finite()));
+                let nudged = quad.map(|mut s| {
+                    s.uv = s.uv.map(|c| c * (1.0 + 1.5e-7));
+                    s.world_position = s.world_position.map(|c| c * (1.0 + 1.5e-7));
+                    s
+                });
+                let cpu2 = eval(&nudged).0;
+                for k in 0..4 {
+                    if !defined[k] {
+                        skipped += probe.outputs;
+                        continue;
+                    }
+                    for (slot, ((port, ty), v)) in
+                        probe.output_types.iter().zip(&cpu[k]).enumerate()
+                    {
+                        let ty = ty.expect("material outputs have types");
+                        let g = out[at(k) * probe.outputs + slot];
+                        let gv = eval::from_components(ty, &g[..ty.components()]);
+                        if !v.is_finite() || !eval::close(cpu2[k][slot], *v, abs, rel) {
+                            skipped += 1;
+                            continue;
+                        }
+                        compared += 1;
+                        assert!(
+                            eval::close(gv, *v, abs, rel),
+                            "output {port}: GPU {gv}, reference {v} at {:?}\n{}\n{}",
+                            quad[k],
+                            graph.to_ron(),
+                            compiled.wgsl
+                        );
+                    }
+                }
+            }
+        }
+    }
+    eprintln!(
+        "random graphs on the GPU: {graphs} graphs, {compared} values compared, {skipped} skipped as ill-conditioned"
+    );
+    assert_eq!(graphs, 60, "too few random graphs compiled");
+    assert!(skipped * 4 <= compared, "{skipped} skipped of {compared}");
+}

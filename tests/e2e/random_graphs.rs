@@ -17,7 +17,7 @@ use std::sync::atomic::{AtomicUsize, Ordering};
 
 /// What a random graph is made of, as plain numbers proptest can shrink.
 #[derive(Debug, Clone)]
-struct Recipe {
+pub(crate) struct Recipe {
     kinds: Vec<usize>,
     /// For each input slot of each node: (connect?, source node pick, source port pick)
     wiring: Vec<(u8, usize, usize)>,
@@ -30,7 +30,7 @@ struct Recipe {
     edges: Vec<u8>,
     /// Pieces of the graph name and of parameter docs.
     text: Vec<u8>,
-    format: u8,
+    pub(crate) format: u8,
 }
 
 /// Literal values at the edges of f32.
@@ -53,7 +53,7 @@ const PIECES: [&str; 16] = [
     "\u{b}", "\u{c}", "\u{2029}", "مطر", "\"",
 ];
 
-fn recipe() -> impl Strategy<Value = Recipe> {
+pub(crate) fn recipe() -> impl Strategy<Value = Recipe> {
     let kinds = library().defs().iter().filter(|d| !d.is_output()).count();
     (1usize..14).prop_flat_map(move |n| {
         (
@@ -109,7 +109,7 @@ fn value(ty: ValueType, a: f32, b: f32) -> Value {
     }
 }
 
-fn build(r: &Recipe) -> Graph {
+pub(crate) fn build(r: &Recipe) -> Graph {
     let lib = library();
     let defs: Vec<_> = lib.defs().iter().filter(|d| !d.is_output()).collect();
     let mut g = Graph::new();
