@@ -352,13 +352,47 @@ mod published {
     }
 
     #[test]
-    fn flux_integration_recovers_the_rain_rate() {
-        for r in [1.0, 2.0, 5.0, 10.0, 25.0, 50.0, 100.0] {
-            let back = flux_rain_rate(r);
-            assert!(
-                (back - r).abs() / r <= 0.2,
-                "R={r}: the drop flux carries {back:.3} mm/h"
+    fn flux_integration_is_exact_where_the_integral_is_known() {
+        // With the Atlas fit v = 9.65 - 10.3 exp(-0.6 D) the water flux of a
+        // Marshall-Palmer distribution has a closed form:
+        // pi/6 N0 (9.65 * 3! / L^4 - 10.3 * 3! / (L + 0.6)^4) mm^3 m^-2 s^-1.
+        for r in [1.0, 2.0, 10.0, 25.0, 100.0] {
+            let l = lambda(r);
+            let exact = std::f64::consts::PI / 6.0
+                * N0
+                * (9.65 * 6.0 / l.powi(4) - 10.3 * 6.0 / (l + 0.6).powi(4));
+            let numeric = integrate(
+                |d| {
+                    drop_density(r, d) * (9.65 - 10.3 * (-0.6 * d).exp()) * std::f64::consts::PI
+                        / 6.0
+                        * d.powi(3)
+                },
+                0.0,
+                60.0,
+                4000,
             );
+            assert!(
+                (numeric - exact).abs() / exact < 1e-6,
+                "R={r}: {numeric} vs {exact}"
+            );
+        }
+    }
+
+    #[test]
+    fn flux_integration_recovers_the_rain_rate() {
+        // Marshall-Palmer with Gunn-Kinzer speeds, cut at D_MAX, carries a
+        // little more water than R: +18 % at 1 mm/h falling to +5 % at
+        // 100 mm/h (the fit was made for moderate rain), always more, and
+        // closer to R as the rate grows.
+        let mut last = f64::INFINITY;
+        for r in [1.0, 2.0, 5.0, 10.0, 25.0, 50.0, 100.0] {
+            let ratio = flux_rain_rate(r) / r;
+            assert!(
+                (1.03..1.2).contains(&ratio),
+                "R={r}: the drop flux carries {ratio:.3} R"
+            );
+            assert!(r < 3.0 || ratio < last, "R={r}: {ratio:.3} after {last:.3}");
+            last = ratio;
         }
     }
 

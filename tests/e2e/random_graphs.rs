@@ -267,7 +267,7 @@ fn ten_thousand_random_graphs() {
                     )));
                 }
                 // saved and reloaded, the graph compiles to the same bytes
-                if n % 4 == 0 {
+                if n.is_multiple_of(4) {
                     let again = Graph::from_ron(&g.to_ron())
                         .map_err(|e| TestCaseError::fail(format!("reload: {e}\n{}", g.to_ron())))?;
                     let c2 = rainforge_codegen::compile(&again)

@@ -63,13 +63,11 @@ fn render_preset(name: &str, camera: CameraPreset) -> image::RgbaImage {
     r.read_rgba(gpu()).unwrap()
 }
 
-/// Mean SSIM of the luma over 8x8 windows.
-fn ssim(a: &image::RgbaImage, b: &image::RgbaImage) -> f64 {
+/// Mean SSIM of one colour channel (0 red, 1 green, 2 blue) over 8x8
+/// windows.
+fn ssim_channel(a: &image::RgbaImage, b: &image::RgbaImage, channel: usize) -> f64 {
     assert_eq!(a.dimensions(), b.dimensions());
-    let luma = |img: &image::RgbaImage, x: u32, y: u32| {
-        let p = img.get_pixel(x, y);
-        0.299 * p[0] as f64 + 0.587 * p[1] as f64 + 0.114 * p[2] as f64
-    };
+    let luma = |img: &image::RgbaImage, x: u32, y: u32| img.get_pixel(x, y)[channel] as f64;
     let (c1, c2) = ((0.01f64 * 255.0).powi(2), (0.03f64 * 255.0).powi(2));
     let (w, h) = a.dimensions();
     let (mut total, mut n) = (0.0, 0);
@@ -97,6 +95,40 @@ fn ssim(a: &image::RgbaImage, b: &image::RgbaImage) -> f64 {
     total / n as f64
 }
 
+/// How far two images are apart in colour: the lowest per-channel SSIM
+/// (structure in each of red, green and blue) and the largest difference of
+/// a channel's mean (0-255), which SSIM alone does not see (it forgives a
+/// uniform brightening).
+#[derive(Debug, Clone, Copy)]
+pub struct ColourScore {
+    pub ssim: f64,
+    pub mean_shift: f64,
+}
+
+pub fn colour_score(a: &image::RgbaImage, b: &image::RgbaImage) -> ColourScore {
+    let mean = |img: &image::RgbaImage, c: usize| {
+        img.pixels().map(|p| p[c] as f64).sum::<f64>() / (img.width() * img.height()) as f64
+    };
+    ColourScore {
+        ssim: (0..3)
+            .map(|c| ssim_channel(a, b, c))
+            .fold(f64::INFINITY, f64::min),
+        mean_shift: (0..3)
+            .map(|c| (mean(a, c) - mean(b, c)).abs())
+            .fold(0.0, f64::max),
+    }
+}
+
+/// Threshold set on llvmpipe (LLVM 15, 256 bits), Mesa 22.3 lavapipe,
+/// Vulkan: identical inputs give SSIM 1 and no shift; other drivers and GPUs
+/// round differently, and 0.95 per channel with a mean shift of at most 1.5
+/// levels leaves room for that while a changed look fails (a 20 % brighter
+/// image shifts the means by 10 levels or more, swapped red and blue by the
+/// difference of the two channels' means and structure).
+pub fn looks_the_same(s: ColourScore) -> bool {
+    s.ssim >= 0.95 && s.mean_shift <= 1.5
+}
+
 fn references() -> PathBuf {
     PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("e2e/references")
 }
@@ -115,22 +147,22 @@ fn compare_with_reference(name: &str, actual: &image::RgbaImage) {
             )
         })
         .to_rgba8();
-    let score = ssim(actual, &reference);
-    // Threshold set on llvmpipe (LLVM 15, 256 bits), Mesa 22.3 lavapipe,
-    // Vulkan: identical inputs give 1.0; other drivers and GPUs round
-    // differently, 0.95 leaves room for that while a changed look fails.
-    if score < 0.95 {
+    let score = colour_score(actual, &reference);
+    if !looks_the_same(score) {
         let out = std::env::temp_dir().join("rainforge-render-failures");
         std::fs::create_dir_all(&out).unwrap();
         actual.save(out.join(format!("{name}.actual.png"))).unwrap();
         let diff = image::RgbaImage::from_fn(W, H, |x, y| {
             let (p, q) = (actual.get_pixel(x, y), reference.get_pixel(x, y));
-            let d = |i: usize| (p[i] as i32 - q[i] as i32).unsigned_abs().min(255) as u8 * 4;
+            // differences of 64 levels or more show white
+            let d = |i: usize| ((p[i] as i32 - q[i] as i32).unsigned_abs().min(63) * 4) as u8;
             image::Rgba([d(0), d(1), d(2), 255])
         });
         diff.save(out.join(format!("{name}.diff.png"))).unwrap();
         panic!(
-            "{name}: SSIM {score:.4} against {} (actual and difference in {})",
+            "{name}: lowest channel SSIM {:.4}, mean shift {:.2} levels against {} (actual and difference in {})",
+            score.ssim,
+            score.mean_shift,
             path.display(),
             out.display()
         );
@@ -200,12 +232,13 @@ fn wet_road_is_darker_by_the_wet_formula() {
     let ratio = wet / dry;
     // The wet formula keeps 0.3 of the diffuse light (albedo * lerp(1, 0.3,
     // 1)): that is the floor. On top of it the glossier wet surface (its
-    // roughness falls from 0.85 to 0.625) mirrors the overcast sky with
-    // F0 = 0.04, about a third of the dry road's radiance seen from above,
-    // which puts the ratio near 0.55-0.6 (0.587 on llvmpipe). Without the
-    // darkening, or with a dry look, it would be 1 or more.
+    // roughness falls from 0.85 to 0.625) mirrors more of the overcast sky
+    // (F0 = 0.04), which adds about 0.19 of the dry radiance: 0.490 on
+    // llvmpipe (LLVM 15, Mesa 22.3). The band is +-0.035 around that: a
+    // darkening factor of 0.4 instead of 0.3 gives 0.543, none gives 1 or
+    // more; other adapters round the lighting within a few thousandths.
     assert!(
-        (0.3..0.7).contains(&ratio),
+        (0.455..0.525).contains(&ratio),
         "wet/dry radiance {ratio:.3} (dry {dry:.4}, wet {wet:.4})"
     );
     let half = road(0.5);
@@ -580,4 +613,40 @@ fn render_command_writes_frames_and_metadata() {
         );
         assert!(!bad.exists(), "{args:?} created the output folder");
     }
+}
+
+#[test]
+fn the_reference_comparison_sees_colour_and_brightness() {
+    let mut swaps_seen = 0;
+    for name in ["dry", "wet", "puddles", "night"] {
+        let reference = image::open(references().join(format!("{name}.png")))
+            .unwrap()
+            .to_rgba8();
+        assert!(looks_the_same(colour_score(&reference, &reference)));
+        let mut swapped = reference.clone();
+        swapped.pixels_mut().for_each(|p| p.0.swap(0, 2));
+        let s = colour_score(&swapped, &reference);
+        // a swap is visible where red and blue differ: all scenes but the
+        // grey overcast wet road (0.8 levels apart on llvmpipe)
+        let mean = |c: usize| reference.pixels().map(|p| p[c] as f64).sum::<f64>() / (W * H) as f64;
+        if (mean(0) - mean(2)).abs() > 1.5 {
+            assert!(
+                !looks_the_same(s),
+                "{name}: red and blue swapped pass ({s:?})"
+            );
+            swaps_seen += 1;
+        }
+        let mut brighter = reference.clone();
+        brighter.pixels_mut().for_each(|p| {
+            for c in 0..3 {
+                p[c] = (p[c] as f32 * 1.2).min(255.0) as u8;
+            }
+        });
+        let s = colour_score(&brighter, &reference);
+        assert!(!looks_the_same(s), "{name}: 20 % brighter passes ({s:?})");
+    }
+    assert!(
+        swaps_seen >= 3,
+        "only {swaps_seen} scenes show a red-blue swap"
+    );
 }
