@@ -150,9 +150,9 @@ pub fn render(io: &mut Io, a: &RenderArgs) -> Result<(), Failure> {
     let mut weather: Weather = preset.weather.clone();
     a.rain.apply(io, &mut weather)?;
     let seed = a.seed.unwrap_or(preset.seed);
-    std::fs::create_dir_all(&a.out).map_err(|e| io_error("cannot create", &a.out, e))?;
-
+    // the adapter first: a machine that cannot render gets no empty folder
     let gpu = Gpu::new().map_err(|e| Failure::Usage(e.to_string()))?;
+    std::fs::create_dir_all(&a.out).map_err(|e| io_error("cannot create", &a.out, e))?;
     let scene = scene::build(&SceneOptions {
         seed,
         cars: !a.no_cars,

@@ -650,3 +650,68 @@ fn the_reference_comparison_sees_colour_and_brightness() {
         "only {swaps_seen} scenes show a red-blue swap"
     );
 }
+
+#[test]
+#[ignore = "run by an_adapter_the_renderer_cannot_use_is_refused_with_exit_2 in a child process"]
+fn render_child() {
+    let args: Vec<String> = std::env::var("RAINFORGE_CHILD_ARGS")
+        .expect("run by a parent test")
+        .split('\u{1f}')
+        .map(String::from)
+        .collect();
+    let args: Vec<&str> = args.iter().map(String::as_str).collect();
+    let r = run(&args);
+    eprint!("{}", r.err);
+    std::process::exit(r.code as i32);
+}
+
+/// Runs the CLI in a child process with extra environment variables (wgpu
+/// reads them once per process); returns the exit code and standard error.
+fn run_child(args: &[&str], env: &[(&str, &str)]) -> (i32, String) {
+    let mut cmd = std::process::Command::new(std::env::current_exe().unwrap());
+    cmd.args([
+        "render::render_child",
+        "--exact",
+        "--ignored",
+        "--nocapture",
+    ])
+    .env("RAINFORGE_CHILD_ARGS", args.join("\u{1f}"));
+    for (k, v) in env {
+        cmd.env(k, v);
+    }
+    let out = cmd.output().unwrap();
+    (
+        out.status.code().unwrap_or(-1),
+        String::from_utf8_lossy(&out.stderr).into_owned(),
+    )
+}
+
+#[test]
+fn an_adapter_the_renderer_cannot_use_is_refused_with_exit_2() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("frames");
+    let out = out.to_str().unwrap();
+    // wgpu's GL backend (Mesa's llvmpipe through EGL here), asked for by
+    // name, and a machine without a Vulkan driver, where GL is all there is
+    for env in [
+        &[("WGPU_BACKEND", "gl")][..],
+        &[("VK_ICD_FILENAMES", "/nonexistent.json")][..],
+    ] {
+        for args in [
+            &["render", "dry-asphalt", "--size", "64x36", "--out", out][..],
+            &["bench", "--size", "64x36", "--frames", "1"][..],
+        ] {
+            let (code, err) = run_child(args, env);
+            assert_eq!(code, 2, "{env:?} {args:?}: exit {code}\n{err}");
+            assert!(
+                err.contains("cannot run the renderer") || err.contains("no GPU adapter"),
+                "{env:?}: {err}"
+            );
+            assert!(
+                err.contains("mesa-vulkan-drivers") && !err.contains("panicked"),
+                "{err}"
+            );
+        }
+    }
+    assert!(!dir.path().join("frames").exists(), "nothing written");
+}
