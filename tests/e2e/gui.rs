@@ -483,42 +483,37 @@ struct Xvfb {
 }
 
 impl Xvfb {
+    /// Starts Xvfb on a display it picks itself (`-displayfd`): it writes the
+    /// number once it accepts connections. Guessing a free number and
+    /// waiting for its socket file raced with other X servers on a busy
+    /// machine (a display taken between the check and the start, or a
+    /// socket that exists before the server answers), which made the window
+    /// test fail now and then.
     fn start() -> Xvfb {
-        for n in 0..50u32 {
-            let num = 90 + (std::process::id() + n * 7) % 400;
-            let socket = format!("/tmp/.X11-unix/X{num}");
-            if Path::new(&socket).exists() || Path::new(&format!("/tmp/.X{num}-lock")).exists() {
-                continue;
-            }
-            let child = std::process::Command::new("Xvfb")
-                .args([
-                    &format!(":{num}"),
-                    "-screen",
-                    "0",
-                    "1600x1000x24",
-                    "-nolisten",
-                    "tcp",
-                ])
-                .stdout(std::process::Stdio::null())
-                .stderr(std::process::Stdio::null())
-                .spawn()
-                .expect("Xvfb runs (apt-get install xvfb)");
-            let mut x = Xvfb {
+        use std::io::BufRead;
+        let mut child = std::process::Command::new("Xvfb")
+            .args(["-displayfd", "1", "-screen", "0", "1600x1000x24", "-nolisten", "tcp"])
+            .stdout(std::process::Stdio::piped())
+            .stderr(std::process::Stdio::null())
+            .spawn()
+            .expect("Xvfb runs (apt-get install xvfb)");
+        let stdout = child.stdout.take().expect("piped");
+        let (tx, rx) = std::sync::mpsc::channel();
+        std::thread::spawn(move || {
+            let mut line = String::new();
+            let _ = std::io::BufReader::new(stdout).read_line(&mut line);
+            let _ = tx.send(line);
+        });
+        match rx.recv_timeout(Duration::from_secs(60)) {
+            Ok(line) if !line.trim().is_empty() => Xvfb {
                 child,
-                display: format!(":{num}"),
-            };
-            for _ in 0..100 {
-                if Path::new(&socket).exists() {
-                    return x;
-                }
-                if let Ok(Some(_)) = x.child.try_wait() {
-                    break;
-                }
-                std::thread::sleep(Duration::from_millis(100));
+                display: format!(":{}", line.trim()),
+            },
+            _ => {
+                let _ = child.kill();
+                panic!("Xvfb did not report a display within 60 s");
             }
-            let _ = x.child.kill();
         }
-        panic!("could not start Xvfb on any display");
     }
 }
 
