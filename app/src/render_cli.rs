@@ -34,9 +34,12 @@ pub struct RenderArgs {
     /// Leave out the planar reflection.
     #[arg(long)]
     no_reflections: bool,
-    /// Leave out the car proxies.
+    /// Leave out the cars.
     #[arg(long)]
     no_cars: bool,
+    /// Speed of the traffic in km/h, instead of the preset's (45 by default).
+    #[arg(long, value_name = "KMH")]
+    car_speed: Option<f32>,
     /// Also write the linear HDR radiance before tone mapping as frame_NNNN.exr.
     #[arg(long)]
     hdr: bool,
@@ -153,9 +156,22 @@ pub fn render(io: &mut Io, a: &RenderArgs) -> Result<(), Failure> {
     // the adapter first: a machine that cannot render gets no empty folder
     let gpu = Gpu::new().map_err(|e| Failure::Usage(e.to_string()))?;
     std::fs::create_dir_all(&a.out).map_err(|e| io_error("cannot create", &a.out, e))?;
+    let mut traffic = preset.traffic;
+    if let Some(kmh) = a.car_speed {
+        traffic.speed_kmh = kmh;
+    }
+    if let Some(problem) = traffic.check() {
+        return Err(Failure::Usage(
+            problem.replace("traffic.speed_kmh", "--car-speed"),
+        ));
+    }
     let scene = scene::build(&SceneOptions {
         seed,
         cars: !a.no_cars,
+        traffic: rainforge_runtime::traffic::Traffic {
+            cars: traffic.cars,
+            speed_kmh: traffic.speed_kmh,
+        },
     });
     let renderer = Renderer::new(&gpu, &material, &scene, w, h).map_err(|e| {
         let _ = writeln!(io.err, "{}: error: {e}", a.source);
@@ -200,7 +216,21 @@ pub fn render(io: &mut Io, a: &RenderArgs) -> Result<(), Failure> {
             "size": [w, h],
             "adapter": adapter,
             "reflections": !a.no_reflections,
-            "cars": !a.no_cars,
+            "cars": renderer
+                .cars_at(t, state.water_film_mm)
+                .iter()
+                .map(|c| serde_json::json!({
+                    "id": c.id,
+                    "position": c.position.to_array(),
+                    "velocity": c.velocity.to_array(),
+                    "speed_kmh": c.speed_kmh,
+                    "wheels": c.wheels.iter().map(|w| serde_json::json!({
+                        "contact": w.contact.to_array(),
+                        "velocity": w.velocity.to_array(),
+                        "water_film_mm": w.water_film_mm,
+                    })).collect::<Vec<_>>(),
+                }))
+                .collect::<Vec<_>>(),
             "hdr": a.hdr,
             "weather": wk,
             "derived": derived,

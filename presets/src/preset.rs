@@ -73,7 +73,64 @@ pub struct Preset {
     /// Texture binding name -> path relative to the preset file.
     #[serde(default)]
     pub textures: BTreeMap<String, String>,
+    /// The cars that drive through the scene (the thesis's five at 45 km/h
+    /// unless the preset says otherwise).
+    #[serde(default, skip_serializing_if = "Traffic::is_default")]
+    pub traffic: Traffic,
     pub metadata: Metadata,
+}
+
+/// How many cars drive and how fast.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Traffic {
+    #[serde(default = "Traffic::default_cars")]
+    pub cars: u32,
+    #[serde(default = "Traffic::default_speed")]
+    pub speed_kmh: f32,
+}
+
+impl Traffic {
+    /// Most cars a preset may ask for.
+    pub const MAX_CARS: u32 = 64;
+    /// Fastest speed a preset may ask for, km/h.
+    pub const MAX_SPEED_KMH: f32 = 250.0;
+    fn default_cars() -> u32 {
+        5
+    }
+    fn default_speed() -> f32 {
+        45.0
+    }
+    pub fn is_default(&self) -> bool {
+        *self == Traffic::default()
+    }
+    /// Why the values cannot be used, if they cannot.
+    pub fn check(&self) -> Option<String> {
+        if self.cars > Self::MAX_CARS {
+            return Some(format!(
+                "traffic.cars {} is above {}",
+                self.cars,
+                Self::MAX_CARS
+            ));
+        }
+        if !(self.speed_kmh.is_finite() && (0.0..=Self::MAX_SPEED_KMH).contains(&self.speed_kmh)) {
+            return Some(format!(
+                "traffic.speed_kmh {} is outside 0 to {}",
+                self.speed_kmh,
+                Self::MAX_SPEED_KMH
+            ));
+        }
+        None
+    }
+}
+
+impl Default for Traffic {
+    fn default() -> Self {
+        Traffic {
+            cars: Self::default_cars(),
+            speed_kmh: Self::default_speed(),
+        }
+    }
 }
 
 /// Schema 1, kept to read old files.
@@ -197,6 +254,7 @@ fn upgrade_1_to_2(v1: PresetV1) -> Result<(Preset, String), PresetError> {
             weather,
             seed: v1.seed,
             textures: v1.textures,
+            traffic: Traffic::default(),
             metadata,
         },
         note,
@@ -233,6 +291,7 @@ impl Preset {
             weather,
             seed: 0,
             textures: BTreeMap::new(),
+            traffic: Traffic::default(),
             metadata,
         }
     }
@@ -271,6 +330,7 @@ impl Preset {
     /// Problems with the values, each naming the field.
     pub fn check(&self) -> Vec<String> {
         let mut bad = self.weather.check();
+        bad.extend(self.traffic.check());
         if self.name.trim().is_empty() {
             bad.push("name is empty".into());
         }

@@ -90,5 +90,6 @@ pub fn frame_state(
         cloudiness: cloudiness.clamp(0.0, 1.0),
         extinction: (derived.extinction_per_km.value / 1000.0) as f32,
         reflections,
+        water_film_mm: derived.film_depth_mm.value as f32,
     }
 }

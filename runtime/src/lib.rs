@@ -11,6 +11,7 @@ pub mod bench;
 pub mod frame;
 pub mod renderer;
 pub mod scene;
+pub mod traffic;
 
 pub use renderer::{FrameState, Gpu, Material, RenderError, Renderer};
 pub use scene::{Camera, CameraPreset, Scene, SceneOptions};

@@ -13,6 +13,7 @@
 //! 4. **tone mapping**: exposure, the ACES fit, FXAA, sRGB encoding.
 
 use crate::scene::{Camera, Light, PropVertex, RoadVertex, Scene};
+use crate::traffic::{CarSpec, CarState};
 use bytemuck::{Pod, Zeroable};
 use glam::{Mat4, Vec3, Vec4};
 use rainforge_codegen::Interface;
@@ -282,6 +283,8 @@ pub struct FrameState {
     /// Extinction of rain and fog, 1/m.
     pub extinction: f32,
     pub reflections: bool,
+    /// Water film above the road texture, mm (under every wheel).
+    pub water_film_mm: f32,
 }
 
 #[repr(C)]
@@ -367,6 +370,11 @@ pub struct Renderer {
     road: (wgpu::Buffer, u32),
     props: (wgpu::Buffer, u32),
     lights: Vec<Light>,
+    /// The cars, and their vertices of the frame being drawn (rewritten
+    /// from the frame's time before each frame).
+    cars: Vec<CarSpec>,
+    car_buffer: wgpu::Buffer,
+    car_vertices: std::sync::atomic::AtomicU32,
     linear_clamp: wgpu::Sampler,
     targets: Targets,
     triangles: usize,
@@ -727,6 +735,14 @@ impl Renderer {
             vertex_buffer("props", bytemuck::cast_slice(&scene.props)),
             scene.props.len() as u32,
         );
+        let car_buffer = device.create_buffer(&wgpu::BufferDescriptor {
+            label: Some("cars"),
+            size: (scene.cars.len().max(1)
+                * crate::traffic::vertices_per_car()
+                * std::mem::size_of::<PropVertex>()) as u64,
+            usage: wgpu::BufferUsages::VERTEX | wgpu::BufferUsages::COPY_DST,
+            mapped_at_creation: false,
+        });
         let linear_clamp = device.create_sampler(&wgpu::SamplerDescriptor {
             label: Some("linear clamp"),
             address_mode_u: wgpu::AddressMode::ClampToEdge,
@@ -765,6 +781,9 @@ impl Renderer {
             road,
             props,
             lights: scene.lights.clone(),
+            cars: scene.cars.clone(),
+            car_buffer,
+            car_vertices: std::sync::atomic::AtomicU32::new(0),
             linear_clamp,
             targets,
             triangles: scene.triangles(),
@@ -845,9 +864,26 @@ impl Renderer {
             bytemuck::bytes_of(&reflected),
         );
 
+        // the cars where the frame's time puts them
+        let mut car_vertices = Vec::new();
+        let mut car_lights = Vec::new();
+        crate::traffic::geometry(
+            &self.cars_at(f.time, f.water_film_mm),
+            &mut car_vertices,
+            &mut car_lights,
+        );
+        if !car_vertices.is_empty() {
+            gpu.queue
+                .write_buffer(&self.car_buffer, 0, bytemuck::cast_slice(&car_vertices));
+        }
+        self.car_vertices.store(
+            car_vertices.len() as u32,
+            std::sync::atomic::Ordering::Relaxed,
+        );
         let mut lights: Vec<&Light> = self
             .lights
             .iter()
+            .chain(&car_lights)
             .filter(|l| f.night || !l.night_only)
             .collect();
         lights.sort_by(|a, b| {
@@ -927,6 +963,12 @@ impl Renderer {
             .write_buffer(&self.lighting_buffer, 0, bytemuck::bytes_of(&u));
     }
 
+    /// The cars at `time` seconds, over a water film of `film_mm`: where
+    /// they are, how fast, and their wheels.
+    pub fn cars_at(&self, time: f32, film_mm: f32) -> Vec<CarState> {
+        self.cars.iter().map(|c| c.at(time, film_mm)).collect()
+    }
+
     /// Renders one frame into the output texture and waits for the GPU.
     pub fn render(&self, gpu: &Gpu, f: &FrameState) -> Result<(), RenderError> {
         self.render_passes(gpu, f, false).map(|_| ())
@@ -987,6 +1029,14 @@ impl Renderer {
         Ok(times)
     }
 
+    fn draw_cars(&self, pass: &mut wgpu::RenderPass<'_>) {
+        let n = self.car_vertices.load(std::sync::atomic::Ordering::Relaxed);
+        if n > 0 {
+            pass.set_vertex_buffer(0, self.car_buffer.slice(..));
+            pass.draw(0..n, 0..1);
+        }
+    }
+
     fn encode(&self, enc: &mut wgpu::CommandEncoder, which: Pass) {
         let t = &self.targets;
         let clear = |view| {
@@ -1026,6 +1076,7 @@ impl Renderer {
                 pass.set_pipeline(&self.props_forward_pipeline);
                 pass.set_vertex_buffer(0, self.props.0.slice(..));
                 pass.draw(0..self.props.1, 0..1);
+                self.draw_cars(&mut pass);
             }
             Pass::GBuffer => {
                 let attachments: Vec<_> = t.gbuffer.iter().map(clear).collect();
@@ -1042,6 +1093,7 @@ impl Renderer {
                 pass.set_pipeline(&self.props_pipeline);
                 pass.set_vertex_buffer(0, self.props.0.slice(..));
                 pass.draw(0..self.props.1, 0..1);
+                self.draw_cars(&mut pass);
                 pass.set_pipeline(&self.material_pipeline);
                 if let Some(g) = &self.material_group {
                     pass.set_bind_group(1, g, &[]);

@@ -6,6 +6,7 @@
 //! uv is in metres: u across from the left kerb (0 .. [`ROAD_WIDTH`]), v
 //! along the road.
 
+use crate::traffic::{CarSpec, Traffic};
 use bytemuck::{Pod, Zeroable};
 use glam::{Mat4, Vec3};
 
@@ -126,7 +127,9 @@ impl Camera {
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct SceneOptions {
     pub seed: u64,
+    /// Whether cars drive (`--no-cars` turns them off).
     pub cars: bool,
+    pub traffic: Traffic,
 }
 
 impl Default for SceneOptions {
@@ -134,6 +137,7 @@ impl Default for SceneOptions {
         SceneOptions {
             seed: 1,
             cars: true,
+            traffic: Traffic::default(),
         }
     }
 }
@@ -142,13 +146,18 @@ impl Default for SceneOptions {
 #[derive(Debug, Clone)]
 pub struct Scene {
     pub road: Vec<RoadVertex>,
+    /// The props that stand still.
     pub props: Vec<PropVertex>,
+    /// The lights that stand still.
     pub lights: Vec<Light>,
+    /// The cars; where they are depends on the time ([`crate::traffic`]).
+    pub cars: Vec<CarSpec>,
 }
 
 impl Scene {
     pub fn triangles(&self) -> usize {
-        (self.road.len() + self.props.len()) / 3
+        (self.road.len() + self.props.len() + self.cars.len() * crate::traffic::vertices_per_car())
+            / 3
     }
 }
 
@@ -170,11 +179,11 @@ impl Rng {
     }
 }
 
-struct Props(Vec<PropVertex>);
+pub(crate) struct Props(pub(crate) Vec<PropVertex>);
 
 impl Props {
     /// An axis-aligned box from `min` to `max`.
-    fn cuboid(
+    pub(crate) fn cuboid(
         &mut self,
         min: Vec3,
         max: Vec3,
@@ -409,94 +418,15 @@ pub fn build(options: &SceneOptions) -> Scene {
         i += 1;
     }
 
-    if options.cars {
-        // a car ahead in the right lane (tail lights), one coming in the left
-        // lane (headlights)
-        let paint = Vec3::new(
-            rng.range(0.05, 0.6),
-            rng.range(0.05, 0.3),
-            rng.range(0.05, 0.3),
-        );
-        car(&mut p, &mut lights, Vec3::new(1.75, 0.0, 34.0), 1.0, paint);
-        let paint = Vec3::new(0.55, 0.56, 0.58);
-        car(
-            &mut p,
-            &mut lights,
-            Vec3::new(-1.75, 0.0, 70.0),
-            -1.0,
-            paint,
-        );
-    }
+    let cars = if options.cars {
+        crate::traffic::cars(options.seed, &options.traffic)
+    } else {
+        Vec::new()
+    };
     Scene {
         road,
         props: p.0,
         lights,
-    }
-}
-
-/// A car proxy at `at` (ground centre) facing +z (`dir` = 1) or -z (-1).
-fn car(p: &mut Props, lights: &mut Vec<Light>, at: Vec3, dir: f32, paint: Vec3) {
-    let none = Vec3::ZERO;
-    let (hw, hl) = (0.9, 2.2);
-    p.cuboid(
-        at + Vec3::new(-hw, 0.3, -hl),
-        at + Vec3::new(hw, 0.95, hl),
-        paint,
-        0.3,
-        none,
-        false,
-    );
-    p.cuboid(
-        at + Vec3::new(-0.8, 0.95, -1.1),
-        at + Vec3::new(0.8, 1.45, 1.0),
-        Vec3::splat(0.05),
-        0.1,
-        none,
-        false,
-    );
-    for x in [-0.7f32, 0.7] {
-        // wheels
-        for zz in [-1.4f32, 1.4] {
-            p.cuboid(
-                at + Vec3::new(x - 0.15, 0.0, zz - 0.33),
-                at + Vec3::new(x + 0.15, 0.66, zz + 0.33),
-                Vec3::splat(0.03),
-                0.9,
-                none,
-                false,
-            );
-        }
-        let front = at + Vec3::new(x, 0.7, hl * dir);
-        let back = at + Vec3::new(x, 0.75, -hl * dir);
-        p.cuboid(
-            front - Vec3::new(0.18, 0.07, 0.03),
-            front + Vec3::new(0.18, 0.07, 0.03),
-            Vec3::splat(0.2),
-            0.1,
-            Vec3::new(1.0, 0.97, 0.9) * 30.0,
-            true,
-        );
-        p.cuboid(
-            back - Vec3::new(0.16, 0.06, 0.03),
-            back + Vec3::new(0.16, 0.06, 0.03),
-            Vec3::splat(0.2),
-            0.1,
-            Vec3::new(1.0, 0.05, 0.02) * 12.0,
-            true,
-        );
-        lights.push(Light {
-            position: front + Vec3::new(0.0, 0.0, 0.1 * dir),
-            color: Vec3::new(1.0, 0.97, 0.9) * 300.0,
-            range: 60.0,
-            spot: Some((Vec3::new(0.0, -0.08, dir).normalize(), 0.82)),
-            night_only: true,
-        });
-        lights.push(Light {
-            position: back - Vec3::new(0.0, 0.0, 0.1 * dir),
-            color: Vec3::new(1.0, 0.05, 0.02) * 6.0,
-            range: 10.0,
-            spot: None,
-            night_only: true,
-        });
+        cars,
     }
 }

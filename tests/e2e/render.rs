@@ -46,7 +46,11 @@ fn preset_material(name: &str) -> (rainforge_presets::Preset, Material) {
 }
 
 fn renderer(m: &Material, cars: bool) -> Renderer {
-    let scene = scene::build(&SceneOptions { seed: 1, cars });
+    let scene = scene::build(&SceneOptions {
+        seed: 1,
+        cars,
+        ..SceneOptions::default()
+    });
     Renderer::new(gpu(), m, &scene, W, H).unwrap()
 }
 
@@ -439,7 +443,7 @@ fn same_inputs_give_the_same_image() {
         &m,
         &scene::build(&SceneOptions {
             seed: 99,
-            cars: true,
+            ..SceneOptions::default()
         }),
         W,
         H,
@@ -535,7 +539,7 @@ fn render_command_writes_frames_and_metadata() {
         serde_json::from_str(&std::fs::read_to_string(out2.join("frame_0000.json")).unwrap())
             .unwrap();
     assert_eq!(meta["preset"], "heavy-rain");
-    assert_eq!(meta["cars"], false);
+    assert_eq!(meta["cars"], serde_json::json!([]), "--no-cars: no cars");
 
     // linear HDR beside the PNG
     let out4 = dir.path().join("hdr");
@@ -714,4 +718,94 @@ fn an_adapter_the_renderer_cannot_use_is_refused_with_exit_2() {
         }
     }
     assert!(!dir.path().join("frames").exists(), "nothing written");
+}
+
+/// The cars of every frame of a render.
+fn cars_of(dir: &Path, frames: u32) -> Vec<Vec<serde_json::Value>> {
+    (0..frames)
+        .map(|k| {
+            let text = std::fs::read_to_string(dir.join(format!("frame_{k:04}.json"))).unwrap();
+            let meta: serde_json::Value = serde_json::from_str(&text).unwrap();
+            meta["cars"].as_array().unwrap().clone()
+        })
+        .collect()
+}
+
+#[test]
+fn cars_drive_at_the_set_speed_from_the_seed_and_the_time() {
+    let dir = tempfile::tempdir().unwrap();
+    let render = |name: &str, extra: &[&str]| {
+        let out = dir.path().join(name);
+        let mut args = vec![
+            "render",
+            "wet-night-road",
+            "--size",
+            "48x27",
+            "--frames",
+            "3",
+            "--fps",
+            "2",
+            "--out",
+        ];
+        let out_s = out.to_str().unwrap().to_string();
+        args.push(&out_s);
+        args.extend_from_slice(extra);
+        let r = run(&args);
+        assert_eq!(r.code, 0, "{}", r.err);
+        cars_of(&out, 3)
+    };
+    let a = render("a", &["--car-speed", "90"]);
+    assert_eq!(a[0].len(), 5, "five cars by default");
+    let pos = |c: &serde_json::Value, k: &str| -> Vec<f64> {
+        c[k].as_array()
+            .unwrap()
+            .iter()
+            .map(|v| v.as_f64().unwrap())
+            .collect()
+    };
+    let mut checked = 0;
+    for (c0, c1) in a[0].iter().zip(&a[1]) {
+        assert_eq!(c0["id"], c1["id"]);
+        assert!((c1["speed_kmh"].as_f64().unwrap() - 90.0).abs() < 1e-3);
+        let (p0, p1, v) = (
+            pos(c0, "position"),
+            pos(c1, "position"),
+            pos(c1, "velocity"),
+        );
+        let moved = ((p1[0] - p0[0]).powi(2) + (p1[2] - p0[2]).powi(2)).sqrt();
+        // 0.5 s at 90 km/h, unless the car wrapped round to its lane's start
+        if moved < 30.0 {
+            assert!((moved - 12.5).abs() <= 0.125, "moved {moved} m");
+            assert!(
+                (p1[2] - p0[2]).signum() == v[2].signum(),
+                "along its velocity"
+            );
+            checked += 1;
+        }
+        // each wheel sits on the road with the car's velocity
+        for w in c1["wheels"].as_array().unwrap() {
+            assert_eq!(pos(w, "contact")[1], 0.0);
+            assert_eq!(pos(w, "velocity"), v);
+        }
+    }
+    assert!(checked >= 4, "{checked}");
+    // both directions
+    let dirs: std::collections::BTreeSet<i64> = a[0]
+        .iter()
+        .map(|c| pos(c, "velocity")[2].signum() as i64)
+        .collect();
+    assert_eq!(dirs.len(), 2);
+    // a pure function of seed and time: the same again, another seed differs
+    assert_eq!(render("b", &["--car-speed", "90"]), a);
+    assert_ne!(render("c", &["--car-speed", "90", "--seed", "5"]), a);
+    // bad speeds are usage errors
+    let r = run(&[
+        "render",
+        "dry-asphalt",
+        "--car-speed=-3",
+        "--out",
+        dir.path().join("d").to_str().unwrap(),
+    ]);
+    assert_eq!(r.code, 2);
+    assert!(r.err.contains("--car-speed"), "{}", r.err);
 }
