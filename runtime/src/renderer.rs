@@ -227,6 +227,59 @@ impl Gpu {
     }
 }
 
+/// The material's pipeline and bindings: all a material swap replaces.
+struct MaterialPass {
+    pipeline: wgpu::RenderPipeline,
+    group: Option<wgpu::BindGroup>,
+    uniform: Option<wgpu::Buffer>,
+}
+
+fn material_pass(
+    gpu: &Gpu,
+    frame_layout: &wgpu::BindGroupLayout,
+    material: &Material,
+) -> Result<MaterialPass, RenderError> {
+    let device = &gpu.device;
+    let linked = crate::linked_source(&material.wgsl);
+    let module = gpu.checked("the material shader", || {
+        device.create_shader_module(wgpu::ShaderModuleDescriptor {
+            label: Some("material"),
+            source: wgpu::ShaderSource::Wgsl(linked.into()),
+        })
+    })?;
+    let (layout, group, uniform) = material_bindings(gpu, material)?;
+    let road_layout = wgpu::VertexBufferLayout {
+        array_stride: std::mem::size_of::<RoadVertex>() as u64,
+        step_mode: wgpu::VertexStepMode::Vertex,
+        attributes: &wgpu::vertex_attr_array![0 => Float32x3, 1 => Float32x3, 2 => Float32x2, 3 => Float32x4],
+    };
+    let gbuffer_targets: Vec<_> = GBUFFER.iter().map(|f| target(*f)).collect();
+    let mut layouts = vec![Some(frame_layout)];
+    if let Some(l) = &layout {
+        layouts.push(Some(l));
+    }
+    let pipeline = gpu.checked("the material pipeline", || {
+        pipeline(
+            device,
+            PipelineSpec {
+                label: "material",
+                module: &module,
+                vs: crate::VERTEX_ENTRY,
+                fs: rainforge_codegen::contract::FRAGMENT_ENTRY,
+                buffers: &[Some(road_layout)],
+                layouts: &layouts,
+                targets: &gbuffer_targets,
+                depth: depth_state(true, wgpu::CompareFunction::Less),
+            },
+        )
+    })?;
+    Ok(MaterialPass {
+        pipeline,
+        group,
+        uniform,
+    })
+}
+
 /// A material ready to bind: the compiled module, its interface, the values
 /// of its uniform block and its textures.
 #[derive(Debug, Clone)]
@@ -362,6 +415,7 @@ pub struct Renderer {
     /// The material's parameter block and the interface that lays it out.
     material_uniform: Option<wgpu::Buffer>,
     material_interface: Interface,
+    material_swaps: u64,
     props_pipeline: wgpu::RenderPipeline,
     props_forward_pipeline: wgpu::RenderPipeline,
     sky_pipeline: wgpu::RenderPipeline,
@@ -591,39 +645,12 @@ impl Renderer {
         let reflect_frame_group = frame_group_of(&reflect_frame_buffer);
 
         // ---- the material
-        let linked = crate::linked_source(&material.wgsl);
-        let material_module = gpu.checked("the material shader", || {
-            device.create_shader_module(wgpu::ShaderModuleDescriptor {
-                label: Some("material"),
-                source: wgpu::ShaderSource::Wgsl(linked.into()),
-            })
-        })?;
-        let (material_layout, material_group, material_uniform) = material_bindings(gpu, material)?;
-        let road_layout = wgpu::VertexBufferLayout {
-            array_stride: std::mem::size_of::<RoadVertex>() as u64,
-            step_mode: wgpu::VertexStepMode::Vertex,
-            attributes: &wgpu::vertex_attr_array![0 => Float32x3, 1 => Float32x3, 2 => Float32x2, 3 => Float32x4],
-        };
         let gbuffer_targets: Vec<_> = GBUFFER.iter().map(|f| target(*f)).collect();
-        let mut layouts = vec![Some(&frame_layout)];
-        if let Some(l) = &material_layout {
-            layouts.push(Some(l));
-        }
-        let material_pipeline = gpu.checked("the material pipeline", || {
-            pipeline(
-                device,
-                PipelineSpec {
-                    label: "material",
-                    module: &material_module,
-                    vs: crate::VERTEX_ENTRY,
-                    fs: rainforge_codegen::contract::FRAGMENT_ENTRY,
-                    buffers: &[Some(road_layout)],
-                    layouts: &layouts,
-                    targets: &gbuffer_targets,
-                    depth: depth_state(true, wgpu::CompareFunction::Less),
-                },
-            )
-        })?;
+        let MaterialPass {
+            pipeline: material_pipeline,
+            group: material_group,
+            uniform: material_uniform,
+        } = material_pass(gpu, &frame_layout, material)?;
 
         // ---- the runtime's own shaders
         let [props_src, sky_src, lighting_src, tonemap_src] = runtime_modules();
@@ -773,6 +800,7 @@ impl Renderer {
             material_group,
             material_uniform,
             material_interface: material.interface.clone(),
+            material_swaps: 0,
             props_pipeline,
             props_forward_pipeline,
             sky_pipeline,
@@ -823,6 +851,24 @@ impl Renderer {
             let bytes = uniform_bytes(&self.material_interface, values);
             gpu.queue.write_buffer(buffer, 0, &bytes);
         }
+    }
+
+    /// Swaps the material: only its pipeline and bindings are built; the
+    /// scene, targets and the other passes stay. On an error the old
+    /// material stays.
+    pub fn set_material(&mut self, gpu: &Gpu, material: &Material) -> Result<(), RenderError> {
+        let m = material_pass(gpu, &self.frame_layout, material)?;
+        self.material_pipeline = m.pipeline;
+        self.material_group = m.group;
+        self.material_uniform = m.uniform;
+        self.material_interface = material.interface.clone();
+        self.material_swaps += 1;
+        Ok(())
+    }
+
+    /// How many times [`Renderer::set_material`] swapped the material.
+    pub fn material_swaps(&self) -> u64 {
+        self.material_swaps
     }
 
     /// The frame-group layout (group 0), for callers building their own pipelines.

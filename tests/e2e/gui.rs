@@ -474,6 +474,38 @@ fn preview_renders_and_parameter_changes_do_not_recompile() {
     );
     assert_eq!(h.state().good.as_ref().unwrap().revision, compiled);
     assert!(h.state().preview_frames > frames);
+
+    // a structural edit: recompiled, and the preview swaps the material's
+    // pipeline into the renderer it has instead of building a new one
+    let before = h.state().preview_frames;
+    let first = h.state().preview_frames_image_hash();
+    h.state_mut()
+        .apply(Edit::Disconnect(rainforge_graph::PortRef::new(
+            out, "emission",
+        )))
+        .unwrap();
+    assert!(h.state_mut().wait_for_compile(Duration::from_secs(60)));
+    h.run_steps(2);
+    let deadline = std::time::Instant::now() + Duration::from_secs(60);
+    while h.state().preview_swaps == 0 && std::time::Instant::now() < deadline {
+        let seen = h.state().preview_frames;
+        h.state_mut()
+            .wait_for_preview(&ctx, seen, Duration::from_secs(5));
+        h.run_steps(1);
+    }
+    assert!(h.state().preview_frames > before);
+    assert_eq!(h.state().preview_builds, 1, "the renderer was built once");
+    assert!(h.state().preview_swaps >= 1, "the material was swapped");
+    let e = h
+        .state()
+        .structural_edit
+        .expect("the edit's time to pixels is known");
+    assert!(e.total() >= e.frame && e.pipeline > Duration::ZERO);
+    assert_ne!(
+        h.state().preview_frames_image_hash(),
+        first,
+        "the new material shows"
+    );
 }
 
 /// An X server of our own for the window test.

@@ -74,6 +74,40 @@ pub fn run(io: &mut Io, nodes: usize, frames: u32) -> Result<(), Failure> {
     editor.frame_nodes(&[]);
     let all_paused = measure(&mut editor, true);
     let all_running = measure(&mut editor, false);
+
+    // structural edits (a literal of the output changes, so the graph
+    // recompiles): compile, the new material's pipeline, one frame
+    let out = editor
+        .graph()
+        .nodes
+        .iter()
+        .find(|n| n.kind == rainforge_graph::MATERIAL_OUTPUT)
+        .map(|n| n.id);
+    let mut edits = Vec::new();
+    if let Some(out) = out {
+        for k in 0..5 {
+            let swaps = editor.preview_swaps;
+            let value = rainforge_graph::Value::F32(0.05 + 0.1 * k as f32);
+            let _ = editor.apply(rainforge_graph::Edit::SetLiteral {
+                node: out,
+                port: "metallic".into(),
+                value: Some(value),
+            });
+            let deadline = Instant::now() + Duration::from_secs(120);
+            while editor.preview_swaps == swaps && Instant::now() < deadline {
+                t += 1.0 / 60.0;
+                frame(&ctx, &mut editor, t, egui::pos2(600.0, 400.0));
+                let seen = editor.preview_frames;
+                editor.wait_for_preview(&ctx, seen, Duration::from_millis(50));
+            }
+            if let Some(e) = editor
+                .structural_edit
+                .filter(|_| editor.preview_swaps > swaps)
+            {
+                edits.push(e);
+            }
+        }
+    }
     let _ = std::fs::remove_dir_all(&state);
     let _ = writeln!(
         io.out,
@@ -93,5 +127,26 @@ pub fn run(io: &mut Io, nodes: usize, frames: u32) -> Result<(), Failure> {
         "preview frames shown while running: {shown} ({})",
         editor.preview_status
     );
+    if edits.is_empty() {
+        let _ = writeln!(
+            io.out,
+            "structural edit to pixels: no preview frame arrived"
+        );
+    } else {
+        let ms = |f: &dyn Fn(&super::StructuralEdit) -> Duration| {
+            median(edits.iter().map(|e| f(e).as_secs_f64() * 1e3).collect())
+        };
+        let _ = writeln!(
+            io.out,
+            "structural edit to pixels, median of {}: {:.1} ms (compile {:.1} + material pipeline {:.1} + frame {:.1}); renderer built {} time(s), material swapped {} time(s)",
+            edits.len(),
+            ms(&|e| e.total()),
+            ms(&|e| e.compile),
+            ms(&|e| e.pipeline),
+            ms(&|e| e.frame),
+            editor.preview_builds,
+            editor.preview_swaps
+        );
+    }
     Ok(())
 }

@@ -115,6 +115,21 @@ impl PreviewCamera {
     }
 }
 
+/// How long a structural edit took to reach the screen: compiling the graph
+/// (off the UI thread), building the new material pipeline, one frame.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct StructuralEdit {
+    pub compile: Duration,
+    pub pipeline: Duration,
+    pub frame: Duration,
+}
+
+impl StructuralEdit {
+    pub fn total(&self) -> Duration {
+        self.compile + self.pipeline + self.frame
+    }
+}
+
 pub struct Editor {
     pub doc: Doc,
     pub history: History,
@@ -139,6 +154,12 @@ pub struct Editor {
     preview: Option<Preview>,
     preview_tex: Option<egui::TextureHandle>,
     pub preview_frames: u64,
+    /// Renderers the preview built, and materials it swapped into one.
+    pub preview_builds: u64,
+    pub preview_swaps: u64,
+    /// The last structural edit's way to new pixels.
+    pub structural_edit: Option<StructuralEdit>,
+    preview_hash: u64,
     pub preview_status: String,
     pub preview_render: Option<Duration>,
     /// Render time of the last frame at full preview resolution, and that width.
@@ -215,6 +236,10 @@ impl Editor {
             preview,
             preview_tex: None,
             preview_frames: 0,
+            preview_builds: 0,
+            preview_swaps: 0,
+            structural_edit: None,
+            preview_hash: 0,
             preview_status: "starting".into(),
             preview_render: None,
             preview_full_render: None,
@@ -983,8 +1008,29 @@ impl Editor {
 
     fn take_preview_event(&mut self, ctx: &egui::Context, e: PreviewEvent) {
         match e {
-            PreviewEvent::Image { image, render } => {
+            PreviewEvent::Image {
+                image,
+                render,
+                swap,
+                builds,
+                swaps,
+            } => {
+                self.preview_builds = builds;
+                self.preview_swaps = swaps;
+                if let (Some(swap), Some(g)) = (swap, &self.good) {
+                    self.structural_edit = Some(StructuralEdit {
+                        compile: g.elapsed,
+                        pipeline: swap,
+                        frame: render,
+                    });
+                }
                 let size = [image.width() as usize, image.height() as usize];
+                self.preview_hash = {
+                    use std::hash::{Hash, Hasher};
+                    let mut h = std::collections::hash_map::DefaultHasher::new();
+                    image.as_raw().hash(&mut h);
+                    h.finish()
+                };
                 let color = egui::ColorImage::from_rgba_unmultiplied(size, image.as_raw());
                 match &mut self.preview_tex {
                     Some(t) => t.set(color, egui::TextureOptions::LINEAR),
@@ -1002,6 +1048,12 @@ impl Editor {
             PreviewEvent::Error(m) => self.preview_status = m,
             PreviewEvent::Adapter(a) => self.preview_status = a,
         }
+    }
+
+    /// A hash of the last preview image's pixels (for tests).
+    #[doc(hidden)]
+    pub fn preview_frames_image_hash(&self) -> u64 {
+        self.preview_hash
     }
 
     /// Waits until more than `after` preview frames have arrived (for tests
@@ -1615,6 +1667,15 @@ impl Editor {
                     s.lines,
                     g.elapsed.as_secs_f64() * 1000.0
                 ));
+                if let Some(e) = &self.structural_edit {
+                    ui.label(format!(
+                        "· edit to pixels {:.0} ms (compile {:.1} + pipeline {:.1} + frame {:.0})",
+                        e.total().as_secs_f64() * 1000.0,
+                        e.compile.as_secs_f64() * 1000.0,
+                        e.pipeline.as_secs_f64() * 1000.0,
+                        e.frame.as_secs_f64() * 1000.0
+                    ));
+                }
                 if g.revision != self.revision && self.failed.is_some() {
                     ui.colored_label(Color32::from_rgb(230, 190, 80), "(last good shader)");
                 }

@@ -117,7 +117,7 @@ impl MaterialSource {
 /// What the preview worker is asked to do.
 enum PreviewMsg {
     /// A new material: WGSL, interface and texture files by binding name;
-    /// the renderer is rebuilt with it.
+    /// the renderer swaps it in (the first one builds the renderer).
     Material(Box<MaterialSource>),
     Parameters(BTreeMap<String, Value>),
     Frame(FrameState, u32, u32),
@@ -128,6 +128,12 @@ pub enum PreviewEvent {
     Image {
         image: image::RgbaImage,
         render: Duration,
+        /// On the first frame after a new material: how long building its
+        /// pipeline took (the renderer swaps the material, nothing else).
+        swap: Option<Duration>,
+        /// Renderers built and materials swapped so far.
+        builds: u64,
+        swaps: u64,
     },
     Error(String),
     /// The adapter the preview renders on.
@@ -192,6 +198,7 @@ fn preview_loop(rx: Receiver<PreviewMsg>, tx: Sender<PreviewEvent>, wake: Wake) 
     send(PreviewEvent::Adapter(gpu.adapter_name()));
     let scene = scene::build(&SceneOptions::default());
     let mut renderer: Option<Renderer> = None;
+    let mut builds = 0u64;
     let mut params = BTreeMap::new();
     let mut frame: Option<(FrameState, u32, u32)> = None;
     // kept across messages until there is a frame to render them with
@@ -206,13 +213,23 @@ fn preview_loop(rx: Receiver<PreviewMsg>, tx: Sender<PreviewEvent>, wake: Wake) 
             }
         }
         let Some((state, w, h)) = frame else { continue };
+        let mut swap = None;
         if let Some(source) = material.take() {
-            let built = source
-                .load()
-                .and_then(|m| Renderer::new(&gpu, &m, &scene, w, h).map_err(|e| e.to_string()));
-            match built {
-                Ok(r) => {
-                    renderer = Some(r);
+            let start = Instant::now();
+            // the first material builds the renderer; later ones only swap
+            // the material's pipeline and bindings
+            let done = source.load().and_then(|m| match renderer.as_mut() {
+                Some(r) => r.set_material(&gpu, &m).map_err(|e| e.to_string()),
+                None => Renderer::new(&gpu, &m, &scene, w, h)
+                    .map(|r| {
+                        builds += 1;
+                        renderer = Some(r);
+                    })
+                    .map_err(|e| e.to_string()),
+            });
+            match done {
+                Ok(()) => {
+                    swap = Some(start.elapsed());
                     // A new material starts from its own defaults.
                     params.clear();
                 }
@@ -238,6 +255,9 @@ fn preview_loop(rx: Receiver<PreviewMsg>, tx: Sender<PreviewEvent>, wake: Wake) 
             Ok(image) => PreviewEvent::Image {
                 image,
                 render: start.elapsed(),
+                swap,
+                builds,
+                swaps: r.material_swaps(),
             },
             Err(e) => PreviewEvent::Error(e.to_string()),
         };
