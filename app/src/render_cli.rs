@@ -285,6 +285,10 @@ pub struct BenchArgs {
     /// with the preview paused and running.
     #[arg(long, value_name = "NODES")]
     editor: Option<usize>,
+    /// Print the figures as JSON: adapter, size, and per scene its stable id,
+    /// preset, median ms, ratio to the trivial pass and ms per pass.
+    #[arg(long)]
+    json: bool,
 }
 
 pub fn bench(io: &mut Io, a: &BenchArgs) -> Result<(), Failure> {
@@ -308,10 +312,22 @@ pub fn bench(io: &mut Io, a: &BenchArgs) -> Result<(), Failure> {
             .map(|_| baseline.run(&gpu).as_secs_f64() * 1e3)
             .collect(),
     );
-    let mut rows = vec![(
+    // (id, label, preset, triangles, ms, passes)
+    type Row = (
+        &'static str,
+        String,
+        String,
+        usize,
+        f64,
+        Vec<(&'static str, f64)>,
+    );
+    let mut rows: Vec<Row> = vec![(
+        "trivial",
         "trivial full-screen pass (baseline)".to_string(),
+        String::new(),
         2usize,
         base_ms,
+        vec![],
     )];
     // the scene with a flat grey material: the cost of the runtime alone
     let flat = rainforge_graph::Graph::from_ron(
@@ -322,21 +338,22 @@ pub fn bench(io: &mut Io, a: &BenchArgs) -> Result<(), Failure> {
         graph: flat,
         ..library::get("dry-asphalt").expect("built-in preset")
     };
-    let mut details = Vec::new();
-    let mut cases: Vec<(&str, Preset, bool)> = vec![("flat grey material, day", flat, false)];
-    for (label, name, reflections) in [
-        ("dry road", "dry-asphalt", false),
-        ("wet road", "wet-asphalt", false),
-        ("puddles with reflections", "deep-puddles", true),
-        ("night, wet, reflections", "wet-night-road", true),
+    let mut cases: Vec<(&str, &str, Preset, bool)> =
+        vec![("flat", "flat grey material, day", flat, false)];
+    for (id, label, name, reflections) in [
+        ("dry", "dry road", "dry-asphalt", false),
+        ("wet", "wet road", "wet-asphalt", false),
+        ("puddles", "puddles with reflections", "deep-puddles", true),
+        ("night", "night, wet, reflections", "wet-night-road", true),
     ] {
         cases.push((
+            id,
             label,
             library::get(name).expect("built-in preset"),
             reflections,
         ));
     }
-    for (label, preset, reflections) in cases {
+    for (id, label, preset, reflections) in cases {
         let name = preset.name.clone();
         let material = material_of_preset(&preset, Path::new("."))
             .map_err(|e| Failure::Usage(e.to_string()))?;
@@ -358,16 +375,43 @@ pub fn bench(io: &mut Io, a: &BenchArgs) -> Result<(), Failure> {
         let passes = renderer
             .render_timed(&gpu, &state)
             .map_err(|e| Failure::Usage(e.to_string()))?;
-        let split: Vec<String> = passes
-            .iter()
-            .map(|(n, d)| format!("{n} {:.1}", d.as_secs_f64() * 1e3))
-            .collect();
-        details.push(format!("{label}: {}", split.join(", ")));
         rows.push((
+            id,
             format!("{label} ({name})"),
+            name,
             renderer.triangles(),
             median(times),
+            passes
+                .iter()
+                .map(|(n, d)| (*n, d.as_secs_f64() * 1e3))
+                .collect(),
         ));
+    }
+    if a.json {
+        let scenes: Vec<serde_json::Value> = rows
+            .iter()
+            .map(|(id, _, preset, tris, ms, passes)| {
+                serde_json::json!({
+                    "id": id,
+                    "preset": if preset.is_empty() { serde_json::Value::Null } else { preset.as_str().into() },
+                    "ms": ms,
+                    "ratio": ms / base_ms,
+                    "triangles": tris,
+                    "passes": passes.iter().map(|(n, ms)| (n.to_string(), serde_json::json!(ms))).collect::<serde_json::Map<_, _>>(),
+                })
+            })
+            .collect();
+        let doc = serde_json::json!({
+            "adapter": gpu.adapter_name(),
+            "size": [w, h],
+            "frames": a.frames,
+            "scenes": scenes,
+        });
+        let text = serde_json::to_string_pretty(&doc).expect("figures serialise") + "\n";
+        return io
+            .out
+            .write_all(text.as_bytes())
+            .map_err(|e| Failure::Usage(format!("cannot write to standard output: {e}")));
     }
     let mut s = format!(
         "adapter: {}\nresolution: {w}x{h}, median of {} frames\n\n",
@@ -378,7 +422,7 @@ pub fn bench(io: &mut Io, a: &BenchArgs) -> Result<(), Failure> {
         "{:<44} {:>10} {:>10} {:>8} {:>12}\n",
         "scene", "triangles", "frame ms", "FPS", "x baseline"
     ));
-    for (label, tris, ms) in &rows {
+    for (_, label, _, tris, ms, _) in &rows {
         s.push_str(&format!(
             "{label:<44} {tris:>10} {ms:>10.2} {:>8.1} {:>12.2}\n",
             1000.0 / ms,
@@ -386,8 +430,12 @@ pub fn bench(io: &mut Io, a: &BenchArgs) -> Result<(), Failure> {
         ));
     }
     s.push_str("\nper pass, one frame, each pass waited for (ms):\n");
-    for d in details {
-        s.push_str(&format!("  {d}\n"));
+    for (_, label, _, _, _, passes) in rows.iter().skip(1) {
+        let split: Vec<String> = passes
+            .iter()
+            .map(|(n, ms)| format!("{n} {ms:.1}"))
+            .collect();
+        s.push_str(&format!("  {label}: {}\n", split.join(", ")));
     }
     io.out
         .write_all(s.as_bytes())

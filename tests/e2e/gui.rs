@@ -950,6 +950,12 @@ fn bench_editor_reports_ui_frame_times() {
             .unwrap();
         assert!(ms > 0.0 && ms.is_finite());
     }
+    // structural edits reach the screen by a material swap, not a new renderer
+    assert!(
+        out.contains("structural edit to pixels, median of")
+            && out.contains("renderer built 1 time(s)"),
+        "{out}"
+    );
     assert_eq!(crate::cli::run(&["bench", "--editor", "0"]).code, 2);
 }
 

@@ -809,3 +809,31 @@ fn cars_drive_at_the_set_speed_from_the_seed_and_the_time() {
     assert_eq!(r.code, 2);
     assert!(r.err.contains("--car-speed"), "{}", r.err);
 }
+
+#[test]
+fn bench_prints_its_figures_as_json_with_stable_scene_ids() {
+    let _g = lock();
+    let r = run(&["bench", "--size", "64x36", "--frames", "1", "--json"]);
+    assert_eq!(r.code, 0, "{}", r.err);
+    let doc: serde_json::Value = serde_json::from_str(&r.stdout()).expect("JSON");
+    assert!(doc["adapter"].as_str().unwrap().contains("Vulkan"));
+    assert_eq!(doc["size"], serde_json::json!([64, 36]));
+    let scenes = doc["scenes"].as_array().unwrap();
+    let ids: Vec<&str> = scenes.iter().map(|s| s["id"].as_str().unwrap()).collect();
+    assert_eq!(ids, ["trivial", "flat", "dry", "wet", "puddles", "night"]);
+    for s in scenes {
+        assert!(s["ms"].as_f64().unwrap() > 0.0);
+        assert!(s["ratio"].as_f64().unwrap() > 0.0);
+        if s["id"] != "trivial" {
+            assert!(s["preset"].is_string());
+            let passes = s["passes"].as_object().unwrap();
+            for p in ["g-buffer", "lighting", "tonemap"] {
+                assert!(passes[p].as_f64().unwrap() > 0.0, "{s}");
+            }
+        }
+    }
+    assert!(
+        scenes[4]["passes"]["reflection"].as_f64().is_some(),
+        "puddles reflect"
+    );
+}
