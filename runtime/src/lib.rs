@@ -9,9 +9,14 @@
 
 pub mod bench;
 pub mod frame;
+pub mod gpu;
+pub mod material;
+pub mod passes;
 pub mod renderer;
 pub mod scene;
+pub mod targets;
 pub mod traffic;
+pub mod uniforms;
 
 pub use renderer::{FrameState, Gpu, Material, RenderError, Renderer};
 pub use scene::{Camera, CameraPreset, Scene, SceneOptions};
@@ -104,7 +109,7 @@ mod tests {
 
     #[test]
     fn runtime_shaders_validate() {
-        for (name, src) in renderer::runtime_modules() {
+        for (name, src) in passes::runtime_modules() {
             rainforge_codegen::validate_wgsl(&src).unwrap_or_else(|e| panic!("{name}:\n{e}"));
         }
     }

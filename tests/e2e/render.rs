@@ -837,3 +837,32 @@ fn bench_prints_its_figures_as_json_with_stable_scene_ids() {
         "puddles reflect"
     );
 }
+
+#[test]
+fn the_cpu_sky_and_the_wgsl_sky_agree() {
+    use rainforge_runtime::uniforms::{sky_params, sky_radiance, wgsl_sky};
+    let _g = lock();
+    for preset in ["dry-asphalt", "wet-asphalt", "wet-night-road"] {
+        let state = preset_state(preset, CameraPreset::Driver);
+        let sun = state.sun_dir.normalize();
+        // directions away from the sun's disk and glow, which only the GPU
+        // sky draws: up, the horizon all round, below it
+        let dirs: Vec<glam::Vec3> = (0..64)
+            .map(|i| {
+                let a = i as f32 * 0.7;
+                let up = (i as f32 / 63.0) * 2.0 - 1.0;
+                glam::Vec3::new(a.cos(), up, a.sin()).normalize()
+            })
+            .filter(|d| d.dot(sun) < 0.3)
+            .collect();
+        let gpu_sky = wgsl_sky(gpu(), &state, &dirs).unwrap();
+        let (mode, cloud, sun_i) = sky_params(&state);
+        for (d, g) in dirs.iter().zip(&gpu_sky) {
+            let c = sky_radiance(*d, mode, cloud, sun_i);
+            assert!(
+                (c - *g).abs().max_element() <= 1e-4 + 1e-3 * c.max_element(),
+                "{preset}: {d:?}: CPU {c:?}, WGSL {g:?}"
+            );
+        }
+    }
+}

@@ -1,0 +1,242 @@
+//! The adapter, the device and its queue, and the errors of rendering:
+//! every wgpu error (validation, out of memory, internal, uncaptured, a lost
+//! device) ends up in a [`RenderError`]; wgpu's default handler, which
+//! panics, never runs.
+
+use crate::targets::MAX_SIZE;
+
+#[derive(Debug, thiserror::Error)]
+pub enum RenderError {
+    #[error(
+        "no GPU adapter found (install a Vulkan driver; for software rendering Mesa's lavapipe, Debian package mesa-vulkan-drivers): {0}"
+    )]
+    NoAdapter(String),
+    #[error("the GPU device could not be created: {0}")]
+    Device(String),
+    #[error(
+        "the adapter {0} cannot run the renderer: it needs Vulkan, Metal or DirectX 12, and wgpu's OpenGL backend lacks what the lighting pass reads (on Debian without a GPU: apt-get install mesa-vulkan-drivers, and leave WGPU_BACKEND unset or set it to vulkan)"
+    )]
+    UnsupportedAdapter(String),
+    #[error("the GPU refused {what}: {message}")]
+    Gpu { what: &'static str, message: String },
+    #[error("size {0}x{1} is not allowed: each side must be 1 to {MAX_SIZE} pixels")]
+    Size(u32, u32),
+    #[error("{0}")]
+    Material(String),
+}
+
+/// The adapter, device and queue.
+pub struct Gpu {
+    pub device: wgpu::Device,
+    pub queue: wgpu::Queue,
+    pub adapter_info: wgpu::AdapterInfo,
+    /// Errors no scope caught (and a lost device), kept for the next check
+    /// instead of reaching wgpu's default handler, which panics.
+    uncaptured: std::sync::Arc<std::sync::Mutex<Vec<String>>>,
+}
+
+/// Error scopes for every filter wgpu has, pushed together and popped in
+/// reverse order.
+pub struct Scopes {
+    guards: Vec<wgpu::ErrorScopeGuard>,
+}
+
+impl Scopes {
+    /// Pops the scopes; the first error any of them caught, or an error that
+    /// reached the device's uncaptured handler meanwhile, names `what`.
+    pub fn finish(mut self, gpu: &Gpu, what: &'static str) -> Result<(), RenderError> {
+        let mut first = None;
+        while let Some(g) = self.guards.pop() {
+            if let Some(e) = pollster::block_on(g.pop()) {
+                first.get_or_insert(e.to_string());
+            }
+        }
+        let uncaptured = gpu.take_uncaptured();
+        match first.or(uncaptured) {
+            None => Ok(()),
+            Some(message) => Err(RenderError::Gpu { what, message }),
+        }
+    }
+}
+
+impl Gpu {
+    /// Opens the first adapter (any backend wgpu finds; on a machine without
+    /// a GPU, lavapipe's software Vulkan).
+    pub fn new() -> Result<Gpu, RenderError> {
+        // Vulkan, Metal or DX12 unless WGPU_BACKEND says otherwise: wgpu's GL
+        // backend cannot run the renderer, and on a machine without a Vulkan
+        // driver it is all wgpu would find
+        let mut desc = wgpu::InstanceDescriptor::new_without_display_handle_from_env();
+        let chosen = std::env::var_os("WGPU_BACKEND").is_some();
+        if !chosen {
+            desc.backends = wgpu::Backends::PRIMARY;
+        }
+        let options = wgpu::RequestAdapterOptions {
+            power_preference: wgpu::PowerPreference::HighPerformance,
+            force_fallback_adapter: false,
+            compatible_surface: None,
+            apply_limit_buckets: false,
+        };
+        let adapter = match pollster::block_on(wgpu::Instance::new(desc).request_adapter(&options))
+        {
+            Ok(a) => a,
+            Err(e) => {
+                // name what there is instead, if anything
+                if !chosen {
+                    let mut all = wgpu::InstanceDescriptor::new_without_display_handle_from_env();
+                    all.backends = wgpu::Backends::all();
+                    if let Ok(a) =
+                        pollster::block_on(wgpu::Instance::new(all).request_adapter(&options))
+                    {
+                        let i = a.get_info();
+                        return Err(RenderError::UnsupportedAdapter(format!(
+                            "{} ({:?}, {:?})",
+                            i.name, i.backend, i.device_type
+                        )));
+                    }
+                }
+                return Err(RenderError::NoAdapter(e.to_string()));
+            }
+        };
+        let adapter_info = adapter.get_info();
+        if adapter_info.backend == wgpu::Backend::Gl {
+            return Err(RenderError::UnsupportedAdapter(format!(
+                "{} ({:?}, {:?})",
+                adapter_info.name, adapter_info.backend, adapter_info.device_type
+            )));
+        }
+        let (device, queue) = pollster::block_on(adapter.request_device(&wgpu::DeviceDescriptor {
+            label: Some("rainforge"),
+            required_features: wgpu::Features::empty(),
+            required_limits: wgpu::Limits::default(),
+            experimental_features: wgpu::ExperimentalFeatures::disabled(),
+            memory_hints: wgpu::MemoryHints::Performance,
+            trace: wgpu::Trace::Off,
+        }))
+        .map_err(|e| RenderError::Device(e.to_string()))?;
+        let uncaptured = std::sync::Arc::new(std::sync::Mutex::new(Vec::new()));
+        let sink = uncaptured.clone();
+        device.on_uncaptured_error(std::sync::Arc::new(move |e: wgpu::Error| {
+            if let Ok(mut v) = sink.lock() {
+                v.push(e.to_string());
+            }
+        }));
+        let sink = uncaptured.clone();
+        device.set_device_lost_callback(move |reason, message| {
+            if let Ok(mut v) = sink.lock() {
+                v.push(format!("the device was lost ({reason:?}): {message}"));
+            }
+        });
+        Ok(Gpu {
+            device,
+            queue,
+            adapter_info,
+            uncaptured,
+        })
+    }
+
+    /// Pushes error scopes for validation, out-of-memory and internal errors.
+    pub fn scopes(&self) -> Scopes {
+        Scopes {
+            guards: [
+                wgpu::ErrorFilter::Validation,
+                wgpu::ErrorFilter::OutOfMemory,
+                wgpu::ErrorFilter::Internal,
+            ]
+            .into_iter()
+            .map(|f| self.device.push_error_scope(f))
+            .collect(),
+        }
+    }
+
+    /// The first error that reached no scope since the last call, if any.
+    pub fn take_uncaptured(&self) -> Option<String> {
+        let mut v = self.uncaptured.lock().ok()?;
+        let first = v.first().cloned();
+        v.clear();
+        first
+    }
+
+    /// "name (backend, device type)".
+    pub fn adapter_name(&self) -> String {
+        format!(
+            "{} ({:?}, {:?})",
+            self.adapter_info.name, self.adapter_info.backend, self.adapter_info.device_type
+        )
+    }
+
+    /// Runs `f`, turning GPU validation errors into an error naming `what`.
+    pub fn checked<T>(&self, what: &'static str, f: impl FnOnce() -> T) -> Result<T, RenderError> {
+        let scopes = self.scopes();
+        let value = f();
+        scopes.finish(self, what).map(|_| value)
+    }
+}
+
+/// Copies a texture to the CPU as tightly packed rows.
+pub(crate) fn read_texture(
+    gpu: &Gpu,
+    texture: &wgpu::Texture,
+    w: u32,
+    h: u32,
+    bytes_per_pixel: u32,
+) -> Result<Vec<u8>, RenderError> {
+    let scopes = gpu.scopes();
+    let row = bytes_per_pixel * w;
+    let padded =
+        row.div_ceil(wgpu::COPY_BYTES_PER_ROW_ALIGNMENT) * wgpu::COPY_BYTES_PER_ROW_ALIGNMENT;
+    let buffer = gpu.device.create_buffer(&wgpu::BufferDescriptor {
+        label: Some("readback"),
+        size: (padded * h) as u64,
+        usage: wgpu::BufferUsages::COPY_DST | wgpu::BufferUsages::MAP_READ,
+        mapped_at_creation: false,
+    });
+    let mut enc = gpu
+        .device
+        .create_command_encoder(&wgpu::CommandEncoderDescriptor {
+            label: Some("readback"),
+        });
+    enc.copy_texture_to_buffer(
+        wgpu::TexelCopyTextureInfo {
+            texture,
+            mip_level: 0,
+            origin: wgpu::Origin3d::ZERO,
+            aspect: wgpu::TextureAspect::All,
+        },
+        wgpu::TexelCopyBufferInfo {
+            buffer: &buffer,
+            layout: wgpu::TexelCopyBufferLayout {
+                offset: 0,
+                bytes_per_row: Some(padded),
+                rows_per_image: Some(h),
+            },
+        },
+        wgpu::Extent3d {
+            width: w,
+            height: h,
+            depth_or_array_layers: 1,
+        },
+    );
+    gpu.queue.submit([enc.finish()]);
+    let slice = buffer.slice(..);
+    slice.map_async(wgpu::MapMode::Read, |_| {});
+    gpu.device
+        .poll(wgpu::PollType::wait_indefinitely())
+        .map_err(|e| RenderError::Gpu {
+            what: "reading the frame back",
+            message: e.to_string(),
+        })?;
+    scopes.finish(gpu, "reading the frame back")?;
+    let data = slice.get_mapped_range().map_err(|e| RenderError::Gpu {
+        what: "reading the frame back",
+        message: e.to_string(),
+    })?;
+    let mut pixels = Vec::with_capacity((row * h) as usize);
+    for y in 0..h as usize {
+        let start = y * padded as usize;
+        pixels.extend_from_slice(&data[start..start + row as usize]);
+    }
+    drop(data);
+    buffer.unmap();
+    Ok(pixels)
+}

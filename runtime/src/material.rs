@@ -1,0 +1,220 @@
+//! The material: the compiled module a graph became, its bindings (group 1:
+//! the parameter block, the sampler, the textures) and its pipeline in the
+//! G-buffer pass. A material swap replaces only what is here.
+
+use crate::gpu::{Gpu, RenderError};
+use crate::passes::{
+    FLOAT, PipelineSpec, depth_state, pipeline, sampler_entry, target, texture_entry, uniform_entry,
+};
+use crate::scene::RoadVertex;
+use crate::targets::GBUFFER;
+use rainforge_codegen::Interface;
+use rainforge_graph::Value;
+use std::collections::BTreeMap;
+use wgpu::util::DeviceExt;
+
+/// The material's pipeline and bindings: all a material swap replaces.
+pub(crate) struct MaterialPass {
+    pub(crate) pipeline: wgpu::RenderPipeline,
+    pub(crate) group: Option<wgpu::BindGroup>,
+    pub(crate) uniform: Option<wgpu::Buffer>,
+}
+
+pub(crate) fn material_pass(
+    gpu: &Gpu,
+    frame_layout: &wgpu::BindGroupLayout,
+    material: &Material,
+) -> Result<MaterialPass, RenderError> {
+    let device = &gpu.device;
+    let linked = crate::linked_source(&material.wgsl);
+    let module = gpu.checked("the material shader", || {
+        device.create_shader_module(wgpu::ShaderModuleDescriptor {
+            label: Some("material"),
+            source: wgpu::ShaderSource::Wgsl(linked.into()),
+        })
+    })?;
+    let (layout, group, uniform) = material_bindings(gpu, material)?;
+    let road_layout = wgpu::VertexBufferLayout {
+        array_stride: std::mem::size_of::<RoadVertex>() as u64,
+        step_mode: wgpu::VertexStepMode::Vertex,
+        attributes: &wgpu::vertex_attr_array![0 => Float32x3, 1 => Float32x3, 2 => Float32x2, 3 => Float32x4],
+    };
+    let gbuffer_targets: Vec<_> = GBUFFER.iter().map(|f| target(*f)).collect();
+    let mut layouts = vec![Some(frame_layout)];
+    if let Some(l) = &layout {
+        layouts.push(Some(l));
+    }
+    let pipeline = gpu.checked("the material pipeline", || {
+        pipeline(
+            device,
+            PipelineSpec {
+                label: "material",
+                module: &module,
+                vs: crate::VERTEX_ENTRY,
+                fs: rainforge_codegen::contract::FRAGMENT_ENTRY,
+                buffers: &[Some(road_layout)],
+                layouts: &layouts,
+                targets: &gbuffer_targets,
+                depth: depth_state(true, wgpu::CompareFunction::Less),
+            },
+        )
+    })?;
+    Ok(MaterialPass {
+        pipeline,
+        group,
+        uniform,
+    })
+}
+
+/// A material ready to bind: the compiled module, its interface, the values
+/// of its uniform block and its textures.
+#[derive(Debug, Clone)]
+pub struct Material {
+    pub wgsl: String,
+    pub interface: Interface,
+    /// RGBA8 textures by binding name.
+    pub textures: BTreeMap<String, image::RgbaImage>,
+}
+
+impl Material {
+    /// The uniform block filled with the interface's defaults.
+    pub(crate) fn uniform_bytes(&self) -> Vec<u8> {
+        uniform_bytes(&self.interface, &BTreeMap::new())
+    }
+}
+
+/// The bytes of an interface's uniform block: each field takes its value
+/// from `values` (by parameter name) when given there with the field's
+/// type, and the interface's default otherwise.
+pub(crate) fn uniform_bytes(interface: &Interface, values: &BTreeMap<String, Value>) -> Vec<u8> {
+    let Some(block) = &interface.uniforms else {
+        return Vec::new();
+    };
+    let mut bytes = vec![0u8; block.size as usize];
+    for f in &block.fields {
+        let v = values
+            .get(&f.name)
+            .filter(|v| v.ty() == f.default.ty())
+            .unwrap_or(&f.default);
+        for (i, c) in v.components().iter().enumerate() {
+            let at = f.offset as usize + 4 * i;
+            bytes[at..at + 4].copy_from_slice(&c.to_le_bytes());
+        }
+    }
+    bytes
+}
+
+type MaterialBindings = (
+    Option<wgpu::BindGroupLayout>,
+    Option<wgpu::BindGroup>,
+    Option<wgpu::Buffer>,
+);
+
+/// The material's bind group (group 1) from its interface.
+fn material_bindings(gpu: &Gpu, m: &Material) -> Result<MaterialBindings, RenderError> {
+    let device = &gpu.device;
+    let iface = &m.interface;
+    if iface.uniforms.is_none() && iface.textures.is_empty() {
+        return Ok((None, None, None));
+    }
+    let mut entries = Vec::new();
+    if let Some(u) = &iface.uniforms {
+        entries.push(uniform_entry(u.binding));
+    }
+    if let Some((_, binding)) = iface.sampler {
+        entries.push(sampler_entry(binding));
+    }
+    for t in &iface.textures {
+        entries.push(texture_entry(t.binding, FLOAT));
+    }
+    let layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
+        label: Some("material"),
+        entries: &entries,
+    });
+    let uniform = iface.uniforms.as_ref().map(|u| {
+        let buffer = device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
+            label: Some("material parameters"),
+            contents: &m.uniform_bytes(),
+            usage: wgpu::BufferUsages::UNIFORM | wgpu::BufferUsages::COPY_DST,
+        });
+        (buffer, u.binding)
+    });
+    let sampler = device.create_sampler(&wgpu::SamplerDescriptor {
+        label: Some("material sampler"),
+        address_mode_u: wgpu::AddressMode::Repeat,
+        address_mode_v: wgpu::AddressMode::Repeat,
+        mag_filter: wgpu::FilterMode::Linear,
+        min_filter: wgpu::FilterMode::Linear,
+        ..Default::default()
+    });
+    let mut views = Vec::new();
+    for t in &iface.textures {
+        let img = m.textures.get(&t.name).ok_or_else(|| {
+            RenderError::Material(format!(
+                "the material samples texture {:?}, which was not provided",
+                t.name
+            ))
+        })?;
+        let tex = device.create_texture(&wgpu::TextureDescriptor {
+            label: Some(&t.name),
+            size: wgpu::Extent3d {
+                width: img.width(),
+                height: img.height(),
+                depth_or_array_layers: 1,
+            },
+            mip_level_count: 1,
+            sample_count: 1,
+            dimension: wgpu::TextureDimension::D2,
+            format: wgpu::TextureFormat::Rgba8Unorm,
+            usage: wgpu::TextureUsages::TEXTURE_BINDING | wgpu::TextureUsages::COPY_DST,
+            view_formats: &[],
+        });
+        gpu.queue.write_texture(
+            wgpu::TexelCopyTextureInfo {
+                texture: &tex,
+                mip_level: 0,
+                origin: wgpu::Origin3d::ZERO,
+                aspect: wgpu::TextureAspect::All,
+            },
+            img.as_raw(),
+            wgpu::TexelCopyBufferLayout {
+                offset: 0,
+                bytes_per_row: Some(4 * img.width()),
+                rows_per_image: Some(img.height()),
+            },
+            wgpu::Extent3d {
+                width: img.width(),
+                height: img.height(),
+                depth_or_array_layers: 1,
+            },
+        );
+        views.push((t.binding, tex.create_view(&Default::default())));
+    }
+    let mut group_entries = Vec::new();
+    if let Some((buffer, binding)) = &uniform {
+        group_entries.push(wgpu::BindGroupEntry {
+            binding: *binding,
+            resource: buffer.as_entire_binding(),
+        });
+    }
+    if let Some((_, binding)) = iface.sampler {
+        group_entries.push(wgpu::BindGroupEntry {
+            binding,
+            resource: wgpu::BindingResource::Sampler(&sampler),
+        });
+    }
+    for (binding, v) in &views {
+        group_entries.push(wgpu::BindGroupEntry {
+            binding: *binding,
+            resource: wgpu::BindingResource::TextureView(v),
+        });
+    }
+    let group = gpu.checked("the material's bindings", || {
+        device.create_bind_group(&wgpu::BindGroupDescriptor {
+            label: Some("material"),
+            layout: &layout,
+            entries: &group_entries,
+        })
+    })?;
+    Ok((Some(layout), Some(group), uniform.map(|(b, _)| b)))
+}
