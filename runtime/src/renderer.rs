@@ -133,7 +133,6 @@ impl Renderer {
                 Box::new(passes::reflection::ReflectionPass::new(&shared)) as Box<dyn Pass>,
                 Box::new(passes::gbuffer::GBufferPass::new(&shared)),
                 Box::new(passes::lighting::LightingPass::new(&shared)),
-                Box::new(passes::post::PostPass::new(&shared)),
             ]
         })?;
         let order = passes::order(&passes.iter().map(|p| p.as_ref()).collect::<Vec<_>>()).map_err(

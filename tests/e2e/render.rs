@@ -827,7 +827,7 @@ fn bench_prints_its_figures_as_json_with_stable_scene_ids() {
         if s["id"] != "trivial" {
             assert!(s["preset"].is_string());
             let passes = s["passes"].as_object().unwrap();
-            for p in ["g-buffer", "lighting", "tonemap"] {
+            for p in ["g-buffer", "lighting"] {
                 assert!(passes[p].as_f64().unwrap() > 0.0, "{s}");
             }
         }

@@ -83,6 +83,11 @@ fn light_at(i: u32, p: vec3<f32>) -> vec4<f32> {
     return vec4<f32>(l, window * spot / d2);
 }
 
+// Narkowicz's fit of the ACES filmic curve.
+fn aces(x: vec3<f32>) -> vec3<f32> {
+    return saturate((x * (2.51 * x + 0.03)) / (x * (2.43 * x + 0.59) + 0.14));
+}
+
 fn fog(col: vec3<f32>, dist: f32) -> vec3<f32> {
     let t = exp(-lighting.sky.z * dist);
     return col * t + lighting.fog_color.rgb * (1.0 - t);

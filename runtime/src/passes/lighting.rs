@@ -1,11 +1,12 @@
 //! Deferred lighting (`lighting.wgsl`): reads the G-buffer, the depth and
-//! the planar reflection, writes linear radiance.
+//! the planar reflection; writes linear radiance and, tone mapped (exposure,
+//! ACES), the sRGB output.
 
 use super::{
     COMMON, FLOAT, FULLSCREEN, FrameContext, Pass, PipelineSpec, Resource, Shared, begin, clear,
     module, pipeline, sampler_entry, target, texture_entry,
 };
-use crate::targets::{HDR, Targets};
+use crate::targets::{HDR, OUTPUT, Targets};
 use rainforge_codegen::contract::PRELUDE;
 
 pub(crate) const WGSL: &str = include_str!("lighting.wgsl");
@@ -46,7 +47,7 @@ impl LightingPass {
                 fs: "fs_lighting",
                 buffers: &[],
                 layouts: &[Some(s.frame_layout), Some(&layout)],
-                targets: &[target(HDR)],
+                targets: &[target(HDR), target(OUTPUT)],
                 depth: None,
             },
         );
@@ -73,7 +74,7 @@ impl Pass for LightingPass {
         &[Resource::GBuffer, Resource::Depth, Resource::Reflection]
     }
     fn writes(&self) -> &'static [Resource] {
-        &[Resource::Hdr]
+        &[Resource::Hdr, Resource::Output]
     }
     fn bind(&mut self, s: &Shared, t: &Targets) {
         self.group = Some(s.device.create_bind_group(&wgpu::BindGroupDescriptor {
@@ -94,7 +95,13 @@ impl Pass for LightingPass {
         }));
     }
     fn encode(&self, ctx: &FrameContext, enc: &mut wgpu::CommandEncoder) {
-        let mut pass = begin(enc, "lighting", &[clear(&ctx.targets.hdr)], None);
+        let t = ctx.targets;
+        let mut pass = begin(
+            enc,
+            "lighting",
+            &[clear(&t.hdr), clear(&t.output_view)],
+            None,
+        );
         pass.set_bind_group(0, ctx.frame_group, &[]);
         pass.set_bind_group(1, self.group.as_ref().expect("bound to the targets"), &[]);
         pass.set_pipeline(&self.pipeline);

@@ -70,8 +70,19 @@ fn planar_reflection(uv: vec2<f32>, pixel: vec2<f32>, offset: vec2<f32>, roughne
     return sum / wsum;
 }
 
+// Linear radiance, and the tone-mapped image (the output target is sRGB:
+// the store encodes). Tone mapping here saves a full-screen pass.
+struct Lit {
+    @location(0) hdr: vec4<f32>,
+    @location(1) ldr: vec4<f32>,
+}
+
+fn lit(col: vec3<f32>) -> Lit {
+    return Lit(vec4<f32>(col, 1.0), vec4<f32>(aces(col * lighting.sky.y), 1.0));
+}
+
 @fragment
-fn fs_lighting(s: Screen) -> @location(0) vec4<f32> {
+fn fs_lighting(s: Screen) -> Lit {
     let px = vec2<i32>(s.position.xy);
     let depth = textureLoad(g_depth, px, 0);
     let near = view_ray(s.uv, 0.0);
@@ -79,7 +90,7 @@ fn fs_lighting(s: Screen) -> @location(0) vec4<f32> {
     let ray = normalize(far_p - near);
     if depth >= 1.0 {
         // nothing was drawn here: the sky
-        return vec4<f32>(sky_with_fog(ray), 1.0);
+        return lit(sky_with_fog(ray));
     }
     let p = view_ray(s.uv, depth);
     let water = textureLoad(g_water, px, 0);
@@ -133,7 +144,7 @@ fn fs_lighting(s: Screen) -> @location(0) vec4<f32> {
     col += env * fr * spec_occlusion;
     col += em.rgb;
     col = fog(col, length(p - cam));
-    return vec4<f32>(col, 1.0);
+    return lit(col);
 }
 
 fn brdf(n: vec3<f32>, v: vec3<f32>, l: vec3<f32>, nv: f32, roughness: f32, f0: vec3<f32>, diffuse_color: vec3<f32>) -> vec3<f32> {

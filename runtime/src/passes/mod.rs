@@ -10,14 +10,13 @@
 //! 2. [`gbuffer`]: the props with their own fragment stage and the road with
 //!    the material's generated `fs_material`, into the contract's targets;
 //! 3. [`lighting`]: GGX + Smith + Fresnel-Schlick for the sun, lamps and
-//!    headlights, energy-conserving diffuse, sky ambient, the planar
-//!    reflection (distorted by the normal, stretched by roughness), ambient
-//!    waves on standing water, extinction from the rain;
-//! 4. [`post`]: exposure, the ACES fit, FXAA, sRGB encoding.
+//!    headlights, energy-conserving diffuse, sky ambient, the planar reflection
+//!    (distorted by the normal, stretched by roughness), ambient waves on
+//!    standing water, extinction from the rain; then exposure and the ACES
+//!    fit into the sRGB output, beside the linear radiance.
 
 pub mod gbuffer;
 pub mod lighting;
-pub mod post;
 pub mod reflection;
 
 use crate::material::MaterialPass;
@@ -149,17 +148,13 @@ pub fn order(passes: &[&dyn Pass]) -> Result<Vec<usize>, String> {
 
 /// The shaders of the runtime, without a material, as one WGSL text per
 /// module (for validation and tests).
-pub fn runtime_modules() -> [(&'static str, String); 4] {
+pub fn runtime_modules() -> [(&'static str, String); 3] {
     [
         ("props", format!("{PRELUDE}{COMMON}{PROPS}")),
         ("sky", format!("{PRELUDE}{COMMON}{FULLSCREEN}")),
         (
             "lighting",
             format!("{PRELUDE}{COMMON}{FULLSCREEN}{}", lighting::WGSL),
-        ),
-        (
-            "tonemap",
-            format!("{PRELUDE}{COMMON}{FULLSCREEN}{}", post::WGSL),
         ),
     ]
 }
@@ -356,6 +351,8 @@ mod tests {
     const GBUF: Fake = Fake("g-buffer", &[], &[GBuffer, Depth]);
     const LIGHT: Fake = Fake("lighting", &[GBuffer, Depth, Reflection], &[Hdr]);
     const POST: Fake = Fake("post", &[Hdr], &[Output]);
+    // the renderer's own list: lighting writes the output itself
+    const LIT: Fake = Fake("lighting", &[GBuffer, Depth, Reflection], &[Hdr, Output]);
 
     fn names(passes: &[&dyn Pass]) -> Vec<&'static str> {
         order(passes)
@@ -377,6 +374,14 @@ mod tests {
         assert_eq!(
             names(&[&LIGHT, &POST, &REFLECT, &GBUF]),
             ["reflection", "g-buffer", "lighting", "post"]
+        );
+    }
+
+    #[test]
+    fn the_renderers_passes_are_in_order() {
+        assert_eq!(
+            names(&[&LIT, &GBUF, &REFLECT]),
+            ["g-buffer", "reflection", "lighting"]
         );
     }
 
