@@ -18,7 +18,8 @@ pub struct EditArgs {
     /// Window size in points, WxH.
     #[arg(long, default_value = "1400x860")]
     pub window: String,
-    /// Save a screenshot of the window (PNG) once the preview shows a frame;
+    /// Save a screenshot of the window (PNG) once the preview shows a frame
+    /// (or says it cannot run on this adapter);
     /// a JSON file beside it gives the preview's rectangle in pixels.
     #[arg(long, hide = true)]
     pub screenshot: Option<PathBuf>,
@@ -62,8 +63,8 @@ impl eframe::App for App {
             return;
         };
         // a few UI frames after the first preview frame, so that the texture
-        // is on screen
-        if self.editor.preview_frames >= 1 {
+        // is on screen (or after the preview said it cannot run here)
+        if self.editor.preview_frames >= 1 || self.editor.preview_status.starts_with("no preview") {
             self.frames_since_preview += 1;
         }
         if self.requested_at.is_none() && self.frames_since_preview >= 3 {
@@ -82,6 +83,7 @@ impl eframe::App for App {
                 &image,
                 self.editor.preview_rect,
                 ctx.pixels_per_point(),
+                &self.editor.preview_status,
             );
             *self.result.lock().unwrap_or_else(|p| p.into_inner()) = r;
             self.screenshot = None;
@@ -109,6 +111,7 @@ fn save_screenshot(
     image: &egui::ColorImage,
     preview: Option<egui::Rect>,
     ppp: f32,
+    status: &str,
 ) -> Result<(), String> {
     let [w, h] = image.size;
     let mut rgba = Vec::with_capacity(w * h * 4);
@@ -124,13 +127,18 @@ fn save_screenshot(
     )
     .map_err(|e| format!("{}: {e}", path.display()))?;
     if let Some(r) = preview {
-        let json = format!(
-            "{{\"preview_rect\": [{}, {}, {}, {}], \"pixels_per_point\": {ppp}}}\n",
-            (r.min.x * ppp).round(),
-            (r.min.y * ppp).round(),
-            (r.width() * ppp).round(),
-            (r.height() * ppp).round()
-        );
+        let json = serde_json::json!({
+            "preview_rect": [
+                (r.min.x * ppp).round(),
+                (r.min.y * ppp).round(),
+                (r.width() * ppp).round(),
+                (r.height() * ppp).round()
+            ],
+            "pixels_per_point": ppp,
+            "preview_status": status,
+        })
+        .to_string()
+            + "\n";
         crate::write_atomic(&path.with_extension("json"), json.as_bytes())
             .map_err(|e| format!("{}: {e}", path.display()))?;
     }

@@ -585,21 +585,22 @@ fn window_child() {
     assert_eq!(r.code, 0, "the editor exits cleanly: {}", r.err);
 }
 
-#[test]
-fn the_editor_window_shows_a_live_preview() {
-    let dir = tempfile::tempdir().unwrap();
-    let shot = dir.path().join("editor.png");
+/// Runs the editor in a real window (its own Xvfb) in a child process with
+/// extra environment variables, until it saved its screenshot and closed.
+fn window_run(shot: &Path, state: &Path, env: &[(&str, &str)]) {
     let x = Xvfb::start();
-    let mut child = std::process::Command::new(std::env::current_exe().unwrap())
-        .args(["gui::window_child", "--exact", "--ignored", "--nocapture"])
+    let mut cmd = std::process::Command::new(std::env::current_exe().unwrap());
+    cmd.args(["gui::window_child", "--exact", "--ignored", "--nocapture"])
         .env("DISPLAY", &x.display)
         .env_remove("WAYLAND_DISPLAY")
-        .env("RAINFORGE_WINDOW_SHOT", &shot)
-        .env("RAINFORGE_STATE_DIR", dir.path().join("state"))
+        .env("RAINFORGE_WINDOW_SHOT", shot)
+        .env("RAINFORGE_STATE_DIR", state)
         .stdout(std::process::Stdio::piped())
-        .stderr(std::process::Stdio::piped())
-        .spawn()
-        .unwrap();
+        .stderr(std::process::Stdio::piped());
+    for (k, v) in env {
+        cmd.env(k, v);
+    }
+    let mut child = cmd.spawn().unwrap();
     let start = std::time::Instant::now();
     let status = loop {
         if let Some(s) = child.try_wait().unwrap() {
@@ -619,6 +620,34 @@ fn the_editor_window_shows_a_live_preview() {
         String::from_utf8_lossy(&out.stderr)
     );
     drop(x);
+}
+
+#[test]
+fn without_a_usable_adapter_the_editor_works_and_says_why() {
+    // no Vulkan driver: wgpu would find only its GL backend
+    let dir = tempfile::tempdir().unwrap();
+    let shot = dir.path().join("editor.png");
+    window_run(
+        &shot,
+        &dir.path().join("state"),
+        &[("VK_ICD_FILENAMES", "/nonexistent.json")],
+    );
+    let meta: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(shot.with_extension("json")).unwrap())
+            .unwrap();
+    let status = meta["preview_status"].as_str().unwrap();
+    assert!(
+        status.starts_with("no preview") && status.contains("mesa-vulkan-drivers"),
+        "{status}"
+    );
+    assert!(image::open(&shot).is_ok(), "the window drew");
+}
+
+#[test]
+fn the_editor_window_shows_a_live_preview() {
+    let dir = tempfile::tempdir().unwrap();
+    let shot = dir.path().join("editor.png");
+    window_run(&shot, &dir.path().join("state"), &[]);
 
     let img = image::open(&shot)
         .expect("a screenshot was saved")

@@ -1588,6 +1588,18 @@ impl Editor {
                     Color32::WHITE,
                 );
             }
+            None if self.preview_status.starts_with("no preview") => {
+                // no adapter the renderer can use: say why, the editor works on
+                ui.painter().rect_filled(rect, 2.0, Color32::from_gray(30));
+                let galley = ui.painter().layout(
+                    self.preview_status.clone(),
+                    egui::FontId::proportional(13.0),
+                    Color32::from_rgb(230, 190, 80),
+                    (rect.width() - 16.0).max(40.0),
+                );
+                let at = rect.center() - galley.size() / 2.0;
+                ui.painter().galley(at, galley, Color32::WHITE);
+            }
             None => {
                 ui.painter().rect_filled(rect, 2.0, Color32::from_gray(30));
                 ui.painter().text(
@@ -1605,9 +1617,15 @@ impl Editor {
                 );
             }
         }
+        // the reason there is no preview is shown in its place
+        let status = if self.preview_status.starts_with("no preview") {
+            ""
+        } else {
+            self.preview_status.as_str()
+        };
         ui.weak(format!(
             "{}{}",
-            self.preview_status,
+            status,
             self.preview_render
                 .map(|d| format!(" · {:.0} ms a frame", d.as_secs_f64() * 1000.0))
                 .unwrap_or_default()
