@@ -262,7 +262,8 @@ impl Renderer {
         &self.targets.output
     }
 
-    fn write_uniforms(&self, gpu: &Gpu, f: &FrameState) {
+    /// Writes the frame's uniforms and car geometry; returns the cars.
+    fn write_uniforms(&self, gpu: &Gpu, f: &FrameState) -> Vec<CarState> {
         let (w, h) = self.size();
         let (frame, reflected) = frame_uniforms(f, w, h);
         gpu.queue
@@ -275,11 +276,8 @@ impl Renderer {
         // the cars where the frame's time puts them
         let mut car_vertices = Vec::new();
         let mut car_lights = Vec::new();
-        crate::traffic::geometry(
-            &self.cars_at(f.time, f.water_film_mm),
-            &mut car_vertices,
-            &mut car_lights,
-        );
+        let cars = self.cars_at(f.time, f.water_film_mm);
+        crate::traffic::geometry(&cars, &mut car_vertices, &mut car_lights);
         if !car_vertices.is_empty() {
             gpu.queue
                 .write_buffer(&self.geometry.cars, 0, bytemuck::cast_slice(&car_vertices));
@@ -290,6 +288,7 @@ impl Renderer {
         let u = lighting_uniform(f, self.lights.iter().chain(&car_lights), w, h);
         gpu.queue
             .write_buffer(&self.lighting_buffer, 0, bytemuck::bytes_of(&u));
+        cars
     }
 
     /// The cars at `time` seconds, over a water film of `film_mm`: where
@@ -319,7 +318,7 @@ impl Renderer {
         f: &FrameState,
         timed: bool,
     ) -> Result<Vec<(&'static str, std::time::Duration)>, RenderError> {
-        self.write_uniforms(gpu, f);
+        let cars = self.write_uniforms(gpu, f);
         let scopes = gpu.scopes();
         let wait = || {
             gpu.device
@@ -335,6 +334,7 @@ impl Renderer {
             frame_group: &self.frame_group,
             reflect_frame_group: &self.reflect_frame_group,
             geometry: &self.geometry,
+            cars: &cars,
             material: &self.material,
         };
         let mut times = Vec::new();

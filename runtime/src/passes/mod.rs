@@ -52,6 +52,9 @@ pub struct FrameContext<'a> {
     pub frame_group: &'a wgpu::BindGroup,
     pub reflect_frame_group: &'a wgpu::BindGroup,
     pub geometry: &'a Geometry,
+    /// The cars of this frame: where they are, how fast, and every wheel's
+    /// contact point, velocity and the water film under it.
+    pub cars: &'a [crate::traffic::CarState],
     pub(crate) material: &'a MaterialPass,
 }
 
