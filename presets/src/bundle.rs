@@ -203,6 +203,9 @@ pub fn export(
         .ok_or_else(|| invalid(out, "names no folder"))?
         .to_string_lossy()
         .to_string();
+    // the folders above the bundle are made as asked; errors name them, not
+    // the temporary folder beside the bundle
+    std::fs::create_dir_all(&parent).map_err(io(&parent))?;
     let tmp = parent.join(format!(".{name}.tmp-{}", std::process::id()));
     let result = (|| {
         if tmp.exists() {

@@ -259,8 +259,10 @@ fn failed_compile_writes_no_file_and_keeps_the_old_one() {
 
 #[test]
 fn unwritable_output_is_an_io_error() {
+    // missing folders are made; a file where a folder should be is not
     let dir = tempfile::tempdir().unwrap();
-    let out = dir.path().join("no/such/dir/shader.wgsl");
+    std::fs::write(dir.path().join("file"), "x").unwrap();
+    let out = dir.path().join("file/dir/shader.wgsl");
     let r = run(&[
         "compile",
         &path("examples/wet_asphalt.ron"),

@@ -329,8 +329,9 @@ fn save_as_and_reopen_round_trips_the_document() {
     );
     h.state_mut().open(&path).unwrap();
     assert_eq!(h.state().graph(), &saved.preset.graph);
-    // a failed save leaves no file
-    let bad = dir.path().join("missing-folder").join("x.ron");
+    // a failed save (a file where a folder should be) leaves no file
+    std::fs::write(dir.path().join("not-a-folder"), "x").unwrap();
+    let bad = dir.path().join("not-a-folder").join("x.ron");
     assert!(h.state_mut().save_as(&bad).is_err());
     assert!(!bad.exists());
 }

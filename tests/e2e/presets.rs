@@ -131,6 +131,30 @@ fn presets_list_show_export() {
         "no temporaries: {:?}",
         files_in(dir.path())
     );
+    // missing folders above --out are made (a bundle, a compiled shader)
+    let deep = dir.path().join("a/b/bundle");
+    let r = run(&[
+        "presets",
+        "export",
+        "wet-asphalt",
+        "--out",
+        deep.to_str().unwrap(),
+    ]);
+    assert_eq!(r.code, 0, "{}", r.err);
+    assert!(bundle::load(&deep).is_ok());
+    let wgsl = dir.path().join("x/y/shader.wgsl");
+    let r = run(&[
+        "compile",
+        &root("examples/wet_asphalt.ron"),
+        "-o",
+        wgsl.to_str().unwrap(),
+    ]);
+    assert_eq!(r.code, 0, "{}", r.err);
+    assert!(
+        std::fs::read_to_string(&wgsl)
+            .unwrap()
+            .contains("fn material")
+    );
 }
 
 #[test]
