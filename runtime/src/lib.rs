@@ -1,5 +1,17 @@
-//! The runtime side of the rainforge shader contract: the vertex stage that
-//! feeds a compiled material's fragment entry point.
+//! The rainforge runtime: renders a compiled material on the road scene
+//! under a weather state (headless or in the editor's preview).
+//!
+//! - [`renderer`]: the renderer, which owns what its passes share;
+//! - [`passes`]: the frame as a list of passes, each with its WGSL, ordered
+//!   by the targets they read and write;
+//! - [`gpu`], [`targets`], [`uniforms`], [`material`]: the adapter and its
+//!   errors, the render targets, the uniform blocks, the material's
+//!   bindings and pipeline;
+//! - [`scene`], [`traffic`]: the road scene and the cars driving through it;
+//! - [`frame`]: from a preset and a weather state to a frame.
+//!
+//! This file holds the runtime side of the shader contract: the vertex stage
+//! that feeds a compiled material's fragment entry point.
 //!
 //! A material module (from `rainforge-codegen`) declares the contract types,
 //! including `VertexOutput`; [`VERTEX_STAGE`] is WGSL written against those
