@@ -1,6 +1,6 @@
 //! The runtime's uniform blocks, laid out as the WGSL structs they mirror:
-//! [`FrameUniform`] is the contract's `Frame` (`codegen/src/contract.rs`),
-//! [`LightingUniform`] is `Lighting` in `passes/common.wgsl`. A test checks
+//! `FrameUniform` is the contract's `Frame` (`codegen/src/contract.rs`),
+//! `LightingUniform` is `Lighting` in `passes/common.wgsl`. A test checks
 //! both against naga's layout of the WGSL.
 
 use crate::renderer::FrameState;
