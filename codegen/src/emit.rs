@@ -5,7 +5,7 @@
 //! value itself, `.rgb`, `.roughness`, ...). Arguments arrive already
 //! converted to the port's type, as WGSL atoms (names, literals, accessors).
 
-use rainforge_graph::document::{Node, Setting};
+use rainforge_graph::document::Node;
 use rainforge_graph::library::NodeDef;
 use rainforge_graph::{Value, ValueType};
 
@@ -76,8 +76,8 @@ pub fn literal(v: &Value) -> String {
     }
 }
 
-/// The remap helper per vector width (vec2, vec3, vec4).
-const REMAP_HELPERS: [&str; 3] = ["rf_remap2", "rf_remap3", "rf_remap4"];
+/// The remap helper per width (f32, vec2, vec3, vec4).
+const REMAP_HELPERS: [&str; 4] = ["rf_remap", "rf_remap2", "rf_remap3", "rf_remap4"];
 
 /// Whether a generic input of `kind` accepts an f32 as it is, whatever the
 /// node's type (WGSL's scalar-vector arithmetic and `mix(v, v, f32)`).
@@ -98,28 +98,6 @@ pub fn convert(atom: &str, from: ValueType, to: ValueType) -> String {
     } else {
         let swizzle = &"xyzw"[..to.components()];
         format!("{atom}.{swizzle}")
-    }
-}
-
-fn text_setting(node: &Node, def: &NodeDef, name: &str) -> String {
-    match node
-        .settings
-        .get(name)
-        .or(def.setting(name).map(|s| &s.default))
-    {
-        Some(Setting::Text(s)) => s.clone(),
-        _ => String::new(),
-    }
-}
-
-fn int_setting(node: &Node, def: &NodeDef, name: &str) -> i64 {
-    match node
-        .settings
-        .get(name)
-        .or(def.setting(name).map(|s| &s.default))
-    {
-        Some(Setting::Int(i)) => *i,
-        _ => 0,
     }
 }
 
@@ -179,7 +157,7 @@ fn fields(def: &NodeDef, expr: String, fields: &[&str]) -> NodeCode {
 /// arguments in the definition's input order. `None` for kinds without an
 /// implementation here, or for the output node, which the compiler writes.
 pub fn emit(def: &NodeDef, node: &Node, t: ValueType, a: &[String]) -> Option<NodeCode> {
-    let seed = || format!("{}u", int_setting(node, def, "seed"));
+    let seed = || format!("{}u", def.int_setting(node, "seed"));
     let s = SURFACE;
     Some(match def.kind {
         "input.uv" => single(def, format!("{s}.uv")),
@@ -194,7 +172,7 @@ pub fn emit(def: &NodeDef, node: &Node, t: ValueType, a: &[String]) -> Option<No
         ),
         "input.parameter" => single(
             def,
-            format!("{PARAMS}.{}", param_field(&text_setting(node, def, "name"))),
+            format!("{PARAMS}.{}", param_field(&def.text_setting(node, "name"))),
         ),
         "const.float" | "const.vec2" | "const.vec3" | "const.color" | "const.vec4" => {
             single(def, a[0].clone())
@@ -221,14 +199,7 @@ pub fn emit(def: &NodeDef, node: &Node, t: ValueType, a: &[String]) -> Option<No
         "math.smoothstep" => single(def, format!("smoothstep({}, {}, {})", a[0], a[1], a[2])),
         // a helper, so that no operator combines two literal arguments into
         // a constant expression that could overflow
-        "math.remap" => {
-            let mut c = call(def, "rf_remap", a);
-            if t != ValueType::F32 {
-                c.helper = Some(REMAP_HELPERS[t.components() - 2]);
-                c.expr = format!("{}({})", REMAP_HELPERS[t.components() - 2], a.join(", "));
-            }
-            c
-        }
+        "math.remap" => call(def, REMAP_HELPERS[t.components() - 1], a),
         "vector.dot" if t == ValueType::F32 => single(def, format!("{} * {}", a[0], a[1])),
         "vector.dot" => single(def, format!("dot({}, {})", a[0], a[1])),
         "vector.normalize" if t == ValueType::F32 => single(def, format!("sign({})", a[0])),
@@ -252,12 +223,12 @@ pub fn emit(def: &NodeDef, node: &Node, t: ValueType, a: &[String]) -> Option<No
             &[format!("{} * {}", a[0], a[1]), seed()],
         ),
         "noise.fbm" => {
-            let helper = if text_setting(node, def, "basis") == "value" {
+            let helper = if def.text_setting(node, "basis") == "value" {
                 "rf_fbm_value"
             } else {
                 "rf_fbm_gradient"
             };
-            let octaves = format!("{}", int_setting(node, def, "octaves"));
+            let octaves = format!("{}", def.int_setting(node, "octaves"));
             call(
                 def,
                 helper,
@@ -281,7 +252,7 @@ pub fn emit(def: &NodeDef, node: &Node, t: ValueType, a: &[String]) -> Option<No
         "normal.blend_udn" => call(def, "rf_normal_blend_udn", a),
         "normal.strength" => call(def, "rf_normal_strength", a),
         "texture.sample" => {
-            let name = text_setting(node, def, "texture");
+            let name = def.text_setting(node, "texture");
             NodeCode {
                 expr: format!("textureSample({}, {SAMPLER}, {})", texture_var(&name), a[0]),
                 access: vec![

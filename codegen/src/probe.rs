@@ -86,6 +86,18 @@ fn bindings() -> String {
     )
 }
 
+/// Appends the probe's bindings and its fragment entry point running `body`
+/// with `p` (the pixel) and `pixel` (its index) in scope.
+fn push_entry(wgsl: &mut String, width: u32, body: &str) {
+    wgsl.push_str(&bindings());
+    let _ = write!(
+        wgsl,
+        "\n@fragment\nfn {ENTRY}(@builtin(position) position: vec4<f32>) -> @location(0) vec4<f32> {{\n    \
+         let p = vec2<u32>(position.xy);\n    \
+         let pixel = p.y * {width}u + p.x;\n{body}    return vec4<f32>(0.0);\n}}\n"
+    );
+}
+
 /// `expr` of type `ty` widened to a vec4 with zeros.
 fn to_vec4(expr: &str, ty: ValueType) -> String {
     match ty {
@@ -197,15 +209,11 @@ pub fn node_module(
         wgsl.push('\n');
         wgsl.push_str(h.code);
     }
-    wgsl.push_str(&bindings());
-    let _ = write!(
-        wgsl,
-        "\n@fragment\nfn {ENTRY}(@builtin(position) position: vec4<f32>) -> @location(0) vec4<f32> {{\n    \
-         let p = vec2<u32>(position.xy);\n    \
-         let pixel = p.y * {width}u + p.x;\n    \
-         let {} = probe_surface(p, {stride}u);\n{body}    return vec4<f32>(0.0);\n}}\n",
+    let body = format!(
+        "    let {} = probe_surface(p, {stride}u);\n{body}",
         emit::SURFACE
     );
+    push_entry(&mut wgsl, width, &body);
     Some(Probe {
         wgsl,
         stride,
@@ -238,15 +246,11 @@ pub fn material_module(compiled: &CompiledShader, width: u32) -> Probe {
         output_types.push((input.name, Some(ty)));
     }
     let mut wgsl = compiled.wgsl.clone();
-    wgsl.push_str(&bindings());
-    let _ = write!(
-        wgsl,
-        "\n@fragment\nfn {ENTRY}(@builtin(position) position: vec4<f32>) -> @location(0) vec4<f32> {{\n    \
-         let p = vec2<u32>(position.xy);\n    \
-         let pixel = p.y * {width}u + p.x;\n    \
-         let out = {}(probe_surface(p, {SURFACE_SLOTS}u));\n{body}    return vec4<f32>(0.0);\n}}\n",
+    let body = format!(
+        "    let out = {}(probe_surface(p, {SURFACE_SLOTS}u));\n{body}",
         contract::MATERIAL_FUNCTION
     );
+    push_entry(&mut wgsl, width, &body);
     Probe {
         wgsl,
         stride: SURFACE_SLOTS,

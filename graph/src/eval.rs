@@ -14,7 +14,7 @@
 //! differences of its inputs.
 
 use crate::analysis::Analysis;
-use crate::document::{Graph, Node, NodeId, Setting};
+use crate::document::{Graph, Node, NodeId};
 use crate::library::{Library, NodeDef, PortType};
 use crate::types::{Value, ValueType};
 use std::collections::{BTreeMap, HashMap};
@@ -132,26 +132,10 @@ impl Args<'_> {
         [c[0], c[1], c[2]]
     }
     pub fn int_setting(&self, name: &str) -> i64 {
-        match self
-            .node
-            .settings
-            .get(name)
-            .or(self.def.setting(name).map(|s| &s.default))
-        {
-            Some(Setting::Int(i)) => *i,
-            _ => 0,
-        }
+        self.def.int_setting(self.node, name)
     }
     pub fn text_setting(&self, name: &str) -> String {
-        match self
-            .node
-            .settings
-            .get(name)
-            .or(self.def.setting(name).map(|s| &s.default))
-        {
-            Some(Setting::Text(s)) => s.clone(),
-            _ => String::new(),
-        }
+        self.def.text_setting(self.node, name)
     }
     pub fn seed(&self) -> u32 {
         self.int_setting("seed") as u32

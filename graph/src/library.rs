@@ -161,6 +161,30 @@ impl NodeDef {
     pub fn is_output(&self) -> bool {
         self.category == Category::Output
     }
+    /// A node's value of setting `name`, or the definition's default.
+    pub fn setting_of<'a>(
+        &'a self,
+        node: &'a crate::document::Node,
+        name: &str,
+    ) -> Option<&'a Setting> {
+        node.settings
+            .get(name)
+            .or(self.setting(name).map(|s| &s.default))
+    }
+    /// A node's integer setting `name` (0 when it has none).
+    pub fn int_setting(&self, node: &crate::document::Node, name: &str) -> i64 {
+        match self.setting_of(node, name) {
+            Some(Setting::Int(i)) => *i,
+            _ => 0,
+        }
+    }
+    /// A node's text setting `name` (empty when it has none).
+    pub fn text_setting(&self, node: &crate::document::Node, name: &str) -> String {
+        match self.setting_of(node, name) {
+            Some(Setting::Text(t)) => t.clone(),
+            _ => String::new(),
+        }
+    }
 }
 
 /// The kind id of the material output node.

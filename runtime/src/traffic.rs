@@ -171,17 +171,19 @@ pub fn geometry(cars: &[CarState], out: &mut Vec<PropVertex>, lights: &mut Vec<L
 
 /// Vertices one car takes (for sizing buffers).
 pub fn vertices_per_car() -> usize {
-    let mut v = Vec::new();
-    let mut l = Vec::new();
-    let spec = CarSpec {
-        id: 0,
-        dir: 1.0,
-        start: 0.0,
-        speed: 0.0,
-        paint: Vec3::ONE,
-    };
-    geometry(&[spec.at(0.0, 0.0)], &mut v, &mut l);
-    v.len()
+    static N: std::sync::OnceLock<usize> = std::sync::OnceLock::new();
+    *N.get_or_init(|| {
+        let (mut v, mut l) = (Vec::new(), Vec::new());
+        let spec = CarSpec {
+            id: 0,
+            dir: 1.0,
+            start: 0.0,
+            speed: 0.0,
+            paint: Vec3::ONE,
+        };
+        geometry(&[spec.at(0.0, 0.0)], &mut v, &mut l);
+        v.len()
+    })
 }
 
 fn car(p: &mut Props, lights: &mut Vec<Light>, c: &CarState) {
