@@ -62,6 +62,12 @@ pub struct Texels {
 
 impl Texels {
     pub fn sample(&self, uv: [f32; 2]) -> [f32; 4] {
+        if self.width == 0
+            || self.height == 0
+            || self.data.len() < (self.width * self.height) as usize
+        {
+            return [0.0; 4]; // no texels: transparent black, as an unbound texture
+        }
         let (w, h) = (self.width as i64, self.height as i64);
         let x = uv[0] * self.width as f32 - 0.5;
         let y = uv[1] * self.height as f32 - 0.5;
