@@ -269,6 +269,61 @@ pub fn emit(def: &NodeDef, node: &Node, t: ValueType, a: &[String]) -> Option<No
         "wet.puddle_mask" => call(def, "rf_puddle_mask", a),
         "wet.puddle_surface" => call(def, "rf_puddle_surface", a),
         "wet.fresnel_schlick" => call(def, "rf_fresnel_schlick", a),
+        // ---- effects: `surface` is the context's EffectInput
+        "particle.attributes" => call(def, "rf_particle_attributes", &[format!("{s}.particle")]),
+        "particle.random" => {
+            let salt = if def.text_setting(node, "vary") == "step" {
+                format!("{s}.step + 1u")
+            } else {
+                "0x9e3779b9u".to_string()
+            };
+            NodeCode {
+                expr: format!("rf_random4({}, {s}.particle.id, {salt})", seed()),
+                access: vec![("value", ".x".into()), ("vector", ".yzw".into())],
+                helper: Some("rf_random4"),
+                texture: None,
+            }
+        }
+        "effect.delta_time" => single(def, format!("{s}.dt")),
+        "effect.camera" => fields(
+            def,
+            format!("{s}.camera"),
+            &[".position", ".forward", ".right", ".velocity", ".exposure"],
+        ),
+        "effect.collision" => call(def, "rf_collision", a),
+        "force.gravity" => single(
+            def,
+            format!("{} - vec3<f32>(0.0f, {} * {s}.dt, 0.0f)", a[0], a[1]),
+        ),
+        "force.drag" => NodeCode {
+            helper: Some("rf_drag"),
+            ..single(
+                def,
+                format!("rf_drag({}, {}, {}, {s}.dt)", a[0], a[1], a[2]),
+            )
+        },
+        "rain.terminal_velocity" => call(def, "rf_terminal_velocity", a),
+        "rain.drop_diameter" => {
+            let flux = def.text_setting(node, "weight") != "number";
+            NodeCode {
+                helper: Some("rf_rain"),
+                ..single(def, format!("rf_drop_diameter({}, {flux})", a.join(", ")))
+            }
+        }
+        "rain.drop_flux" => NodeCode {
+            helper: Some("rf_rain"),
+            ..single(def, format!("rf_drop_flux({})", a.join(", ")))
+        },
+        "rain.drop_density" => NodeCode {
+            helper: Some("rf_rain"),
+            ..single(def, format!("rf_drop_density({})", a.join(", ")))
+        },
+        "rain.container" => {
+            let mut args = a.to_vec();
+            args.push(format!("{s}.camera"));
+            call(def, "rf_rain_container", &args)
+        }
+        "rain.drop_radiance" => call(def, "rf_drop_radiance", a),
         _ => return None,
     })
 }

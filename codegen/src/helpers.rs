@@ -333,8 +333,14 @@ fn rf_fresnel_schlick(f0: f32, n: vec3<f32>, v: vec3<f32>) -> f32 {
     },
 ];
 
+/// Every helper, in emission order: the material helpers, then those of
+/// effects and rain.
+fn all() -> impl Iterator<Item = &'static Helper> {
+    HELPERS.iter().chain(crate::effect_helpers::helpers())
+}
+
 pub fn get(name: &str) -> Option<&'static Helper> {
-    HELPERS.iter().find(|h| h.name == name)
+    all().find(|h| h.name == name)
 }
 
 /// The helpers needed for `used` and everything they depend on, in
@@ -349,5 +355,5 @@ pub fn closure(used: &std::collections::BTreeSet<&'static str>) -> Vec<&'static 
             todo.extend(h.deps.iter().copied());
         }
     }
-    HELPERS.iter().filter(|h| need.contains(h.name)).collect()
+    all().filter(|h| need.contains(h.name)).collect()
 }

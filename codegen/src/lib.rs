@@ -19,15 +19,18 @@
 //! naga module, so nothing unvalidated reaches a back-end.
 
 pub mod contract;
+pub mod effect_contract;
+mod effect_helpers;
 mod emit;
+mod generate;
 mod helpers;
 
 use rainforge_graph::analysis::GraphError;
-use rainforge_graph::document::{Graph, NodeId, Setting};
-use rainforge_graph::library::{Library, PortType};
+use rainforge_graph::document::{Graph, NodeId};
+use rainforge_graph::library::Library;
 use rainforge_graph::{Value, ValueType};
 use serde::{Deserialize, Serialize};
-use std::collections::{BTreeSet, HashMap};
+use std::collections::BTreeSet;
 use std::fmt::Write as _;
 use std::ops::Range;
 use std::time::{Duration, Instant};
@@ -143,6 +146,10 @@ pub struct Interface {
     /// The sampler binding, when the material samples textures.
     pub sampler: Option<(u32, u32)>,
     pub textures: Vec<TextureBinding>,
+    /// What an effect module needs besides (its budget, step, entry points);
+    /// `None` for materials.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub effect: Option<effect_contract::EffectInterface>,
 }
 
 impl Interface {
@@ -252,7 +259,7 @@ pub fn compile_with(
     if !blocking.is_empty() {
         return Err(CompileError::Graph(blocking));
     }
-    let generated = generate(graph, lib, &analysis);
+    let generated = generate::generate(graph, lib, &analysis);
     let passes = start.elapsed();
 
     let t = Instant::now();
@@ -328,7 +335,7 @@ pub fn passes_only(graph: &Graph) -> Result<String, CompileError> {
     if !blocking.is_empty() {
         return Err(CompileError::Graph(blocking));
     }
-    Ok(generate(graph, lib, &analysis).wgsl)
+    Ok(generate::generate(graph, lib, &analysis).wgsl)
 }
 
 fn source_path(options: &Options) -> String {
@@ -423,252 +430,6 @@ fn collect_calls(block: &naga::Block, out: &mut Vec<naga::Handle<naga::Function>
     }
 }
 
-struct Generated {
-    wgsl: String,
-    interface: Interface,
-    stats: Stats,
-    source_map: SourceMap,
-}
-
-/// Short name of a kind for value names: `math.one_minus` -> `one_minus`.
-fn short(kind: &str) -> &str {
-    kind.rsplit('.').next().unwrap_or(kind)
-}
-
-fn generate(graph: &Graph, lib: &Library, analysis: &rainforge_graph::Analysis) -> Generated {
-    // links into each input
-    let mut incoming: HashMap<(NodeId, &str), (NodeId, &str)> = HashMap::new();
-    for l in &graph.links {
-        incoming.insert(
-            (l.to.node, l.to.port.as_str()),
-            (l.from.node, l.from.port.as_str()),
-        );
-    }
-
-    // ---- parameters: the uniform block, laid out by WGSL rules; fields
-    // sorted by alignment (largest first), then name, to waste little space
-    let mut params: Vec<&rainforge_graph::Parameter> = graph.parameters.iter().collect();
-    params.sort_by(|a, b| b.ty.align().cmp(&a.ty.align()).then(a.name.cmp(&b.name)));
-    let mut offset = 0u32;
-    let mut fields = Vec::new();
-    for p in &params {
-        offset = offset.div_ceil(p.ty.align()) * p.ty.align();
-        fields.push(UniformField {
-            name: p.name.clone(),
-            wgsl_name: emit::param_field(&p.name),
-            ty: p.ty,
-            offset,
-            size: p.ty.size(),
-            default: p.default,
-            range: p.range,
-            doc: p.doc.clone(),
-        });
-        offset += p.ty.size();
-    }
-    let uniforms = (!fields.is_empty()).then(|| UniformBlock {
-        group: contract::MATERIAL_GROUP,
-        binding: contract::PARAMS_BINDING,
-        struct_name: "MaterialParams".into(),
-        size: offset.div_ceil(16) * 16,
-        fields,
-    });
-
-    let index: HashMap<NodeId, usize> = graph
-        .nodes
-        .iter()
-        .enumerate()
-        .map(|(i, n)| (n.id, i))
-        .collect();
-
-    // ---- values, in structural order, sharing identical ones
-    let mut body = String::new();
-    let mut spans: Vec<(Range<usize>, Vec<NodeId>)> = Vec::new();
-    let mut atoms: HashMap<(NodeId, &str), (String, ValueType)> = HashMap::new();
-    let mut shared: HashMap<String, (usize, String)> = HashMap::new(); // key -> (span, name)
-    let mut helpers_used: BTreeSet<&'static str> = BTreeSet::new();
-    let mut textures: BTreeSet<String> = BTreeSet::new();
-    let mut values = 0usize;
-    for &id in &analysis.order {
-        let node = &graph.nodes[index[&id]];
-        let def = lib.get(&node.kind).expect("analysed kinds exist");
-        let t = analysis.generic.get(&id).copied().unwrap_or(ValueType::F32);
-        let args: Vec<String> = def
-            .inputs
-            .iter()
-            .map(|input| {
-                let to = match input.ty {
-                    PortType::Fixed(t) => t,
-                    PortType::Generic => t,
-                };
-                match incoming.get(&(id, input.name)) {
-                    // WGSL mixes scalars and vectors in arithmetic and in
-                    // mix()'s blend factor: no splat needed there
-                    Some(&(from, port))
-                        if atoms[&(from, port)].1 == ValueType::F32
-                            && emit::takes_scalar(def.kind, input.name) =>
-                    {
-                        atoms[&(from, port)].0.clone()
-                    }
-                    Some(&(from, port)) => {
-                        let (atom, ty) = &atoms[&(from, port)];
-                        emit::convert(atom, *ty, to)
-                    }
-                    None => {
-                        let v = node.inputs.get(input.name).unwrap_or(&input.default);
-                        emit::literal(&v.convert(to).expect("analysis checked literal types"))
-                    }
-                }
-            })
-            .collect();
-        if def.is_output() {
-            let start = body.len();
-            let _ = writeln!(body, "    return MaterialOutput({});", args.join(", "));
-            spans.push((start..body.len(), vec![id]));
-            continue;
-        }
-        let code =
-            emit::emit(def, node, t, &args).expect("every library kind has an implementation");
-        // key: what the value is, independent of where it came from
-        let mut key = format!("{}@{}:{}", def.kind, def.version, t.wgsl());
-        for (name, value) in &node.settings {
-            let _ = write!(key, ";{name}={}", setting_key(value));
-        }
-        let _ = write!(key, "({})", code.expr);
-        let name = match shared.get(&key) {
-            Some((span, name)) => {
-                spans[*span].1.push(id);
-                spans[*span].1.sort();
-                name.clone()
-            }
-            None => {
-                let name = format!("v{values}_{}", short(def.kind));
-                values += 1;
-                let start = body.len();
-                let _ = writeln!(body, "    let {name} = {};", code.expr);
-                shared.insert(key, (spans.len(), name.clone()));
-                spans.push((start..body.len(), vec![id]));
-                if let Some(h) = code.helper {
-                    helpers_used.insert(h);
-                }
-                if let Some(tex) = &code.texture {
-                    textures.insert(tex.clone());
-                }
-                name
-            }
-        };
-        for (port, access) in &code.access {
-            let ty = analysis.output_type(id, port).unwrap_or(ValueType::F32);
-            atoms.insert((id, port), (format!("{name}{access}"), ty));
-        }
-    }
-
-    // ---- assemble the module
-    let mut wgsl = String::new();
-    wgsl.push_str("// Generated by rainforge from the material graph");
-    if !graph.name.is_empty() {
-        let _ = write!(wgsl, " \"{}\"", comment_text(&graph.name));
-    }
-    wgsl.push_str(". Do not edit.\n");
-    wgsl.push_str(contract::PRELUDE);
-    if let Some(block) = &uniforms {
-        let _ = writeln!(
-            wgsl,
-            "\n// Exposed parameters.\nstruct {} {{",
-            block.struct_name
-        );
-        for f in &block.fields {
-            let _ = writeln!(
-                wgsl,
-                "    {}: {}, // offset {}",
-                f.wgsl_name,
-                f.ty.wgsl(),
-                f.offset
-            );
-        }
-        wgsl.push_str("}\n\n");
-        let _ = writeln!(
-            wgsl,
-            "@group({}) @binding({}) var<uniform> {}: {};",
-            block.group,
-            block.binding,
-            emit::PARAMS,
-            block.struct_name
-        );
-    }
-    let mut texture_bindings = Vec::new();
-    if !textures.is_empty() {
-        let _ = writeln!(
-            wgsl,
-            "\n@group({}) @binding({}) var {}: sampler;",
-            contract::MATERIAL_GROUP,
-            contract::SAMPLER_BINDING,
-            emit::SAMPLER
-        );
-        for (i, name) in textures.iter().enumerate() {
-            let binding = contract::FIRST_TEXTURE_BINDING + i as u32;
-            let _ = writeln!(
-                wgsl,
-                "@group({}) @binding({binding}) var {}: texture_2d<f32>;",
-                contract::MATERIAL_GROUP,
-                emit::texture_var(name)
-            );
-            texture_bindings.push(TextureBinding {
-                name: name.clone(),
-                group: contract::MATERIAL_GROUP,
-                binding,
-            });
-        }
-    }
-    let helpers = helpers::closure(&helpers_used);
-    if !helpers.is_empty() {
-        wgsl.push_str(
-            "\n// ---- helpers ----------------------------------------------------------------\n",
-        );
-        for h in helpers {
-            wgsl.push('\n');
-            wgsl.push_str(h.code);
-        }
-    }
-    let _ = write!(
-        wgsl,
-        "\n// ---- material -----------------------------------------------------------------\nfn {}({}: MaterialInput) -> MaterialOutput {{\n",
-        contract::MATERIAL_FUNCTION,
-        emit::SURFACE
-    );
-    let base = wgsl.len();
-    wgsl.push_str(&body);
-    wgsl.push_str("}\n");
-    wgsl.push_str(contract::EPILOGUE);
-
-    let source_map = SourceMap {
-        spans: spans
-            .into_iter()
-            .map(|(r, nodes)| SourceSpan {
-                range: base + r.start..base + r.end,
-                nodes,
-            })
-            .collect(),
-    };
-    Generated {
-        wgsl,
-        interface: Interface {
-            contract_version: contract::CONTRACT_VERSION,
-            entry_point: contract::FRAGMENT_ENTRY.into(),
-            gbuffer_targets: contract::GBUFFER_TARGETS,
-            uniforms,
-            sampler: (!texture_bindings.is_empty())
-                .then_some((contract::MATERIAL_GROUP, contract::SAMPLER_BINDING)),
-            textures: texture_bindings,
-        },
-        stats: Stats {
-            nodes: analysis.order.len(),
-            values,
-            ..Stats::default()
-        },
-        source_map,
-    }
-}
-
 /// Text from a document (names, docs, labels) made safe to stand inside a
 /// WGSL line comment: every character that WGSL takes as a line break (LF,
 /// VT, FF, CR, NEL, LINE SEPARATOR, PARAGRAPH SEPARATOR), NUL and every other
@@ -692,13 +453,6 @@ pub fn comment_text(text: &str) -> String {
         out = out.replace("*/", "* /").replace("/*", "/ *");
     }
     out
-}
-
-fn setting_key(s: &Setting) -> String {
-    match s {
-        Setting::Int(i) => i.to_string(),
-        Setting::Text(t) => format!("{t:?}"),
-    }
 }
 
 impl CompiledShader {

@@ -7,8 +7,10 @@
 //! output depends on. Errors carry the node ids and port they are about so an
 //! editor can mark them.
 
-use crate::document::{Graph, Link, NodeId, PortRef, Setting, is_identifier};
-use crate::library::{ConstRule, Library, NodeDef, OutputType, PortType, SettingKind};
+use crate::document::{Graph, GraphKind, Link, NodeId, PortRef, Setting, is_identifier};
+use crate::library::{
+    ConstRule, EFFECT_CONTEXTS, Library, NodeDef, OutputType, PortType, SettingKind, Stage,
+};
 use crate::types::{Value, ValueType};
 use std::collections::{BTreeMap, BTreeSet, HashMap, HashSet};
 use std::fmt;
@@ -104,6 +106,49 @@ pub enum GraphError {
         port: String,
         message: String,
     },
+    #[error(
+        "{kind} graphs are not supported by this build (it compiles material and effect graphs)"
+    )]
+    UnsupportedKind { kind: GraphKind },
+    #[error(
+        "node {node} ({kind}): cannot be used in {graph} graphs; it belongs in {}",
+        stages_of(allowed)
+    )]
+    WrongKind {
+        node: NodeId,
+        kind: String,
+        graph: GraphKind,
+        allowed: Vec<Stage>,
+    },
+    #[error(
+        "node {node} ({kind}): feeds the {context} context, where it cannot run; it belongs in {}",
+        stages_of(allowed)
+    )]
+    WrongContext {
+        node: NodeId,
+        kind: String,
+        context: Stage,
+        allowed: Vec<Stage>,
+    },
+    #[error("the effect has no {context} context (a {kind} node)")]
+    MissingContext { context: Stage, kind: &'static str },
+    #[error("the effect has {} {context} contexts ({}); it needs exactly one", nodes.len(), list(nodes))]
+    MultipleContexts { context: Stage, nodes: Vec<NodeId> },
+    #[error(
+        "node {node}: reads the particle attribute {attribute:?}, which nothing writes (connect or set it on the initialize or update context)"
+    )]
+    UnwrittenAttribute { node: NodeId, attribute: String },
+}
+
+fn stages_of(stages: &[Stage]) -> String {
+    let names: Vec<String> = stages
+        .iter()
+        .map(|s| match s {
+            Stage::Surface => "material graphs".to_string(),
+            s => format!("the {s} context"),
+        })
+        .collect();
+    names.join(", ")
 }
 
 /// The graph format versions this build reads, for messages.
@@ -166,12 +211,21 @@ impl GraphError {
             | NonFinite { node, .. }
             | BadSetting { node, .. }
             | UnknownParameter { node, .. }
-            | ConstantArgument { node, .. } => vec![*node],
+            | ConstantArgument { node, .. }
+            | WrongKind { node, .. }
+            | WrongContext { node, .. }
+            | UnwrittenAttribute { node, .. } => vec![*node],
             TypeMismatch { node, from, .. } => vec![*node, from.node],
             MissingComponent { node, consumer, .. } => vec![*node, *consumer],
             DanglingLink { other, .. } => vec![*other],
-            Cycle { nodes } | MultipleOutputs { nodes } => nodes.clone(),
-            MissingOutput | BadParameter { .. } | UnsupportedFormat { .. } => vec![],
+            Cycle { nodes } | MultipleOutputs { nodes } | MultipleContexts { nodes, .. } => {
+                nodes.clone()
+            }
+            MissingOutput
+            | BadParameter { .. }
+            | UnsupportedFormat { .. }
+            | UnsupportedKind { .. }
+            | MissingContext { .. } => vec![],
         }
     }
 
@@ -199,6 +253,8 @@ impl GraphError {
                 | GraphError::MissingComponent { .. }
                 | GraphError::Cycle { .. }
                 | GraphError::ConstantArgument { .. }
+                | GraphError::WrongContext { .. }
+                | GraphError::UnwrittenAttribute { .. }
         )
     }
 }
@@ -206,8 +262,14 @@ impl GraphError {
 /// What is known about a graph after analysis.
 #[derive(Debug, Clone, Default)]
 pub struct Analysis {
-    /// The material output node, when there is exactly one.
+    /// The material output node, when there is exactly one; in an effect,
+    /// its output context.
     pub output: Option<NodeId>,
+    /// The nodes whose inputs are the graph's results: the material output,
+    /// or an effect's context nodes (in the order they run).
+    pub roots: Vec<(Stage, NodeId)>,
+    /// The stages each used node runs in (the contexts that read it).
+    pub stages: HashMap<NodeId, BTreeSet<Stage>>,
     /// Nodes the output depends on, dependencies first, in an order that
     /// depends only on the graph's structure (not on ids or file order).
     pub order: Vec<NodeId>,
@@ -291,6 +353,10 @@ pub fn analyze(graph: &Graph, lib: &Library) -> Analysis {
         });
     }
 
+    if graph.kind == GraphKind::Field {
+        errors.push(GraphError::UnsupportedKind { kind: graph.kind });
+    }
+
     // ---- parameters
     let mut param_names = HashSet::new();
     for p in &graph.parameters {
@@ -359,8 +425,25 @@ pub fn analyze(graph: &Graph, lib: &Library) -> Analysis {
                 supported: def.version,
             });
         }
-        if def.is_output() {
+        if !def.allowed_in_kind(graph.kind) {
+            errors.push(GraphError::WrongKind {
+                node: n.id,
+                kind: n.kind.clone(),
+                graph: graph.kind,
+                allowed: def.stages.to_vec(),
+            });
+        } else if def.is_output() {
             outputs.push(n.id);
+        }
+        if def.kind == "effect.spawn"
+            && let Some(rate) = n.inputs.get("rate")
+            && rate.components().iter().any(|r| *r < 0.0)
+        {
+            errors.push(GraphError::ConstantArgument {
+                node: n.id,
+                port: "rate".into(),
+                message: "a spawn rate must not be negative".into(),
+            });
         }
         for (port, value) in &n.inputs {
             let Some(input) = def.input(port) else {
@@ -434,10 +517,40 @@ pub fn analyze(graph: &Graph, lib: &Library) -> Analysis {
         defs.insert(n.id, def);
         index.insert(n.id, i);
     }
-    match outputs.len() {
-        0 => errors.push(GraphError::MissingOutput),
-        1 => a.output = Some(outputs[0]),
-        _ => errors.push(GraphError::MultipleOutputs { nodes: outputs }),
+    match graph.kind {
+        GraphKind::Effect => {
+            for (stage, kind) in EFFECT_CONTEXTS {
+                let found: Vec<NodeId> = outputs
+                    .iter()
+                    .copied()
+                    .filter(|id| defs[id].kind == kind)
+                    .collect();
+                match found.len() {
+                    0 => errors.push(GraphError::MissingContext {
+                        context: stage,
+                        kind,
+                    }),
+                    1 => a.roots.push((stage, found[0])),
+                    _ => errors.push(GraphError::MultipleContexts {
+                        context: stage,
+                        nodes: found,
+                    }),
+                }
+            }
+            if a.roots.len() == EFFECT_CONTEXTS.len() {
+                a.output = a.roots.last().map(|r| r.1);
+            } else {
+                a.roots.clear();
+            }
+        }
+        _ => match outputs.len() {
+            0 => errors.push(GraphError::MissingOutput),
+            1 => {
+                a.output = Some(outputs[0]);
+                a.roots.push((Stage::Surface, outputs[0]));
+            }
+            _ => errors.push(GraphError::MultipleOutputs { nodes: outputs }),
+        },
     }
 
     // ---- links
@@ -503,7 +616,12 @@ pub fn analyze(graph: &Graph, lib: &Library) -> Analysis {
             .filter_map(|i| inc.get(i.name).map(|p| p.node))
             .collect()
     };
-    let roots: Vec<NodeId> = a.output.into_iter().chain(defs.keys().copied()).collect();
+    let roots: Vec<NodeId> = a
+        .roots
+        .iter()
+        .map(|r| r.1)
+        .chain(defs.keys().copied())
+        .collect();
     for root in roots {
         if state.contains_key(&root) {
             continue;
@@ -551,17 +669,38 @@ pub fn analyze(graph: &Graph, lib: &Library) -> Analysis {
         errors.push(GraphError::Cycle { nodes: c });
     }
 
-    // ---- reachability from the output, and its order
-    if let Some(out) = a.output {
-        let mut seen = HashSet::new();
-        let mut todo = vec![out];
+    // ---- reachability from the outputs (per stage), and the order
+    let mut seen = HashSet::new();
+    for &(stage, root) in &a.roots {
+        let mut here = HashSet::new();
+        let mut todo = vec![root];
         while let Some(n) = todo.pop() {
-            if seen.insert(n) {
+            if here.insert(n) {
                 todo.extend(deps(n));
             }
         }
-        a.order = topo.iter().copied().filter(|n| seen.contains(n)).collect();
-        a.reachable = seen;
+        for &n in &here {
+            a.stages.entry(n).or_default().insert(stage);
+        }
+        seen.extend(here);
+    }
+    a.order = topo.iter().copied().filter(|n| seen.contains(n)).collect();
+    a.reachable = seen;
+    if !structural {
+        for &id in &a.order {
+            let def = defs[&id];
+            for &stage in &a.stages[&id] {
+                if !def.allowed_in(stage) {
+                    errors.push(GraphError::WrongContext {
+                        node: id,
+                        kind: def.kind.to_string(),
+                        context: stage,
+                        allowed: def.stages.to_vec(),
+                    });
+                }
+            }
+        }
+        check_attributes(graph, &defs, &a, &incoming, &mut errors);
     }
 
     // ---- types, in topological order
@@ -670,6 +809,51 @@ pub fn analyze(graph: &Graph, lib: &Library) -> Analysis {
     });
     a.errors = errors;
     a
+}
+
+/// Attributes that exist only where an effect writes them (size, colour,
+/// custom): a read of one that neither the initialize context (connected or
+/// set) nor the update context (connected) writes is an error on the reader.
+fn check_attributes(
+    graph: &Graph,
+    defs: &BTreeMap<NodeId, &NodeDef>,
+    a: &Analysis,
+    incoming: &HashMap<NodeId, BTreeMap<&str, &PortRef>>,
+    errors: &mut Vec<GraphError>,
+) {
+    let root = |kind: &str| a.roots.iter().map(|r| r.1).find(|id| defs[id].kind == kind);
+    let (Some(init), Some(update)) = (root("effect.initialize"), root("effect.update")) else {
+        return;
+    };
+    let linked =
+        |node: NodeId, port: &str| incoming.get(&node).is_some_and(|m| m.contains_key(port));
+    let init_node = graph.node(init);
+    for attribute in ["size", "color", "custom"] {
+        let written = linked(init, attribute)
+            || init_node.is_some_and(|n| n.inputs.contains_key(attribute))
+            || linked(update, attribute);
+        if written {
+            continue;
+        }
+        let mut readers: BTreeSet<NodeId> = BTreeSet::new();
+        for l in &graph.links {
+            if l.from.port == attribute
+                && a.reachable.contains(&l.from.node)
+                && a.reachable.contains(&l.to.node)
+                && defs
+                    .get(&l.from.node)
+                    .is_some_and(|d| d.kind == "particle.attributes")
+            {
+                readers.insert(l.from.node);
+            }
+        }
+        for node in readers {
+            errors.push(GraphError::UnwrittenAttribute {
+                node,
+                attribute: attribute.into(),
+            });
+        }
+    }
 }
 
 /// The rules of the WGSL specification on constant arguments: the node's

@@ -159,11 +159,50 @@ impl NodeLayout {
     }
 }
 
+/// What a graph is: one document format, one node library, three
+/// contracts.
+#[derive(
+    Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord, Default, Serialize, Deserialize,
+)]
+#[serde(rename_all = "lowercase")]
+pub enum GraphKind {
+    /// A surface material, shaded per fragment (one `output.material`).
+    #[default]
+    Material,
+    /// A particle effect: the contexts spawn, initialize, update and output.
+    Effect,
+    /// A 2D procedural texture graph baked to images.
+    Field,
+}
+
+impl GraphKind {
+    pub fn name(self) -> &'static str {
+        match self {
+            GraphKind::Material => "material",
+            GraphKind::Effect => "effect",
+            GraphKind::Field => "field",
+        }
+    }
+    fn is_material(&self) -> bool {
+        *self == GraphKind::Material
+    }
+}
+
+impl fmt::Display for GraphKind {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.write_str(self.name())
+    }
+}
+
 /// A graph document.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct Graph {
     pub format_version: u32,
+    /// Material (the default, and what documents without the field are),
+    /// effect or field.
+    #[serde(default, skip_serializing_if = "GraphKind::is_material")]
+    pub kind: GraphKind,
     #[serde(default, skip_serializing_if = "String::is_empty")]
     pub name: String,
     #[serde(default, skip_serializing_if = "String::is_empty")]
@@ -197,6 +236,7 @@ impl Graph {
     pub fn new() -> Graph {
         Graph {
             format_version: FORMAT_VERSION,
+            kind: GraphKind::Material,
             name: String::new(),
             description: String::new(),
             parameters: Vec::new(),

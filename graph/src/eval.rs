@@ -32,6 +32,35 @@ pub struct Surface {
     pub wetness: f32,
     pub water_level: f32,
     pub wind: [f32; 2],
+    /// What an effect's contexts read (particle, camera, step); zero in
+    /// materials.
+    pub effect: EffectPoint,
+}
+
+/// The particle, camera and simulation step an effect context sees (the
+/// effect contract's `Particle` and `EffectFrame`).
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct EffectPoint {
+    pub position: [f32; 3],
+    pub velocity: [f32; 3],
+    pub age: f32,
+    pub lifetime: f32,
+    pub size: f32,
+    pub color: [f32; 3],
+    pub custom: [f32; 4],
+    /// Birth number of the particle.
+    pub id: u32,
+    /// Number of the simulation step.
+    pub step: u32,
+    /// Seconds per step.
+    pub dt: f32,
+    pub camera_position: [f32; 3],
+    pub camera_forward: [f32; 3],
+    pub camera_right: [f32; 3],
+    pub camera_velocity: [f32; 3],
+    pub exposure: f32,
+    /// Mean sky light around the particle (radiance, linear RGB).
+    pub ambient: [f32; 3],
 }
 
 /// Textures a graph samples, by binding name.
@@ -488,6 +517,63 @@ fn fresnel_schlick(a: &Args) -> Vec<Value> {
     vec![f(f0 + (1.0 - f0) * (1.0 - c).powf(5.0))]
 }
 
+/// Four random numbers in [0, 1) for a seed, a particle and a salt (the
+/// effect helper `rf_random4`).
+pub fn random4(seed: u32, id: u32, salt: u32) -> [f32; 4] {
+    let mut h = hash_u32(seed ^ hash_u32(id ^ hash_u32(salt)));
+    let mut out = [0.0; 4];
+    for o in &mut out {
+        *o = (h >> 8) as f32 * k(1.0 / 16777216.0);
+        h = hash_u32(h);
+    }
+    out
+}
+
+/// Half width of the road, width of a kerb and of a pavement, and their
+/// height, m (the runtime's scene).
+pub const ROAD_HALF_WIDTH: f32 = 3.5;
+pub const KERB_AND_PAVEMENT: f32 = 3.2;
+pub const KERB_HEIGHT: f32 = 0.15;
+
+/// Height of the ground at `x` across the road: the road at 0, kerbs and
+/// pavements at [`KERB_HEIGHT`], the ground beyond at 0.
+pub fn ground_height(x: f32) -> f32 {
+    let ax = x.abs();
+    if ax > ROAD_HALF_WIDTH && ax < ROAD_HALF_WIDTH + KERB_AND_PAVEMENT {
+        KERB_HEIGHT
+    } else {
+        0.0
+    }
+}
+
+fn rain_container(a: &Args) -> Vec<Value> {
+    let (u, width, depth, near, top, far) = (a.v2(0), a.f(1), a.f(2), a.f(3), a.f(4), a.f(5));
+    let p = &a.surface.effect;
+    let far = clamp(far, k(0.01), 1.0);
+    // density along the view falls linearly from 1 to `far`: sample z by
+    // inverting its cumulative distribution
+    let z01 = if (1.0 - far).abs() < k(1e-4) {
+        u[1]
+    } else {
+        let b = far - 1.0;
+        (-1.0 + (1.0 + 2.0 * b * u[1] * (1.0 + far) * 0.5).max(0.0).sqrt()) / b
+    };
+    let density = 1.0 + (far - 1.0) * z01;
+    let x = (u[0] - 0.5) * width;
+    let z = near + z01 * depth;
+    let (c, fw, r) = (p.camera_position, p.camera_forward, p.camera_right);
+    let position = [
+        c[0] + r[0] * x + fw[0] * z,
+        top,
+        c[2] + r[2] * x + fw[2] * z,
+    ];
+    vec![
+        v3(position),
+        f(1.0 / density),
+        f(width * depth * (1.0 + far) * 0.5),
+    ]
+}
+
 fn remap(x: f32, in_min: f32, in_max: f32, out_min: f32, out_max: f32) -> f32 {
     out_min + (x - in_min) / (in_max - in_min) * (out_max - out_min)
 }
@@ -605,6 +691,82 @@ pub fn for_kind(kind: &str) -> Option<EvalFn> {
         "wet.fresnel_schlick" => fresnel_schlick,
         // the material output: its inputs, as the runtime receives them
         crate::library::MATERIAL_OUTPUT => |a| a.inputs.to_vec(),
+        // effect contexts: likewise
+        "effect.spawn" | "effect.initialize" | "effect.update" | "effect.output" => {
+            |a| a.inputs.to_vec()
+        }
+        "particle.attributes" => |a| {
+            let p = &a.surface.effect;
+            vec![
+                v3(p.position),
+                v3(p.velocity),
+                f(p.age),
+                f(p.lifetime),
+                f(saturate(p.age / p.lifetime.max(k(1e-6)))),
+                f(p.size),
+                v3(p.color),
+                Value::Vec4(p.custom),
+                f(p.id as f32),
+            ]
+        },
+        "particle.random" => |a| {
+            let p = &a.surface.effect;
+            let salt = if a.text_setting("vary") == "step" {
+                p.step.wrapping_add(1)
+            } else {
+                0x9e37_79b9
+            };
+            let r = random4(a.seed(), p.id, salt);
+            vec![f(r[0]), v3([r[1], r[2], r[3]])]
+        },
+        "effect.delta_time" => |a| vec![f(a.surface.effect.dt)],
+        "effect.camera" => |a| {
+            let p = &a.surface.effect;
+            vec![
+                v3(p.camera_position),
+                v3(p.camera_forward),
+                v3(p.camera_right),
+                v3(p.camera_velocity),
+                f(p.exposure),
+            ]
+        },
+        "effect.collision" => |a| {
+            // the road and pavements; the cars are the runtime's
+            let p = a.v3(0);
+            let h = ground_height(p[0]);
+            vec![f(if p[1] <= h { 1.0 } else { 0.0 }), f(h)]
+        },
+        "force.gravity" => |a| {
+            let (v, g, dt) = (a.v3(0), a.f(1), a.surface.effect.dt);
+            vec![v3([v[0], v[1] - g * dt, v[2]])]
+        },
+        "force.drag" => |a| {
+            let (v, t, tau, dt) = (a.v3(0), a.v3(1), a.f(2), a.surface.effect.dt);
+            let k = 1.0 - (-dt / tau.max(self::k(1e-3))).exp();
+            vec![v3([
+                v[0] + (t[0] - v[0]) * k,
+                v[1] + (t[1] - v[1]) * k,
+                v[2] + (t[2] - v[2]) * k,
+            ])]
+        },
+        "rain.terminal_velocity" => |a| vec![f(crate::rain::terminal_velocity(a.f(0)))],
+        "rain.drop_diameter" => |a| {
+            let flux = a.text_setting("weight") != "number";
+            vec![f(crate::rain::drop_diameter(
+                a.f(0),
+                a.f(1),
+                a.f(2),
+                a.f(3),
+                flux,
+            ))]
+        },
+        "rain.drop_flux" => |a| vec![f(crate::rain::drop_flux(a.f(0), a.f(1), a.f(2)))],
+        "rain.drop_density" => |a| vec![f(crate::rain::drop_density(a.f(0), a.f(1), a.f(2)))],
+        "rain.container" => rain_container,
+        "rain.drop_radiance" => |a| {
+            // the sky light alone: the lamps of a frame are the runtime's
+            vec![v3(scale3(a.surface.effect.ambient, 0.94))]
+        },
         _ => return None,
     };
     Some(e)

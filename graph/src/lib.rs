@@ -7,6 +7,7 @@ pub mod document;
 pub mod edit;
 pub mod eval;
 pub mod library;
+pub mod rain;
 pub mod types;
 
 pub use analysis::{Analysis, GraphError, analyze};

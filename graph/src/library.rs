@@ -3,7 +3,7 @@
 //! shader code lives in the code generator, keyed by the kind id; the
 //! definition says *what* a node is, the generator says *how* it runs.
 
-use crate::document::Setting;
+use crate::document::{GraphKind, Setting};
 use crate::eval::{self, EvalFn};
 use crate::types::{Value, ValueType};
 use std::collections::HashMap;
@@ -88,7 +88,67 @@ pub enum Category {
     Normal,
     Texture,
     Wet,
+    Particle,
+    Force,
+    Rain,
     Output,
+}
+
+/// Where a node's code runs: per fragment of a surface (material graphs),
+/// or in one of an effect's contexts.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord, Hash)]
+pub enum Stage {
+    /// A material, per fragment (screen-space derivatives exist).
+    Surface,
+    /// An effect's spawn context: once per simulation step.
+    Spawn,
+    /// An effect's initialize context: once per particle, at its birth.
+    Initialize,
+    /// An effect's update context: per particle and simulation step.
+    Update,
+    /// An effect's output context: per particle and drawn frame.
+    Output,
+}
+
+impl Stage {
+    pub const ALL: [Stage; 5] = [
+        Stage::Surface,
+        Stage::Spawn,
+        Stage::Initialize,
+        Stage::Update,
+        Stage::Output,
+    ];
+    /// The effect contexts.
+    pub const EFFECT: [Stage; 4] = [
+        Stage::Spawn,
+        Stage::Initialize,
+        Stage::Update,
+        Stage::Output,
+    ];
+
+    pub fn name(self) -> &'static str {
+        match self {
+            Stage::Surface => "material",
+            Stage::Spawn => "spawn",
+            Stage::Initialize => "initialize",
+            Stage::Update => "update",
+            Stage::Output => "output",
+        }
+    }
+
+    /// The graph kind the stage belongs to.
+    pub fn graph_kind(self) -> GraphKind {
+        match self {
+            Stage::Surface => GraphKind::Material,
+            _ => GraphKind::Effect,
+        }
+    }
+}
+
+impl std::fmt::Display for Stage {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(self.name())
+    }
 }
 
 impl Category {
@@ -103,6 +163,9 @@ impl Category {
             Category::Normal => "Normal",
             Category::Texture => "Texture",
             Category::Wet => "Wet surface",
+            Category::Particle => "Particle",
+            Category::Force => "Force",
+            Category::Rain => "Rain",
             Category::Output => "Output",
         }
     }
@@ -134,6 +197,9 @@ pub struct NodeDef {
     pub const_expr: bool,
     /// What the node computes, on the CPU ([`crate::eval`]).
     pub eval: EvalFn,
+    /// Where the node may be used: the stages (material fragments, effect
+    /// contexts) its code can run in. Analysis refuses it elsewhere.
+    pub stages: &'static [Stage],
 }
 
 /// A shader-creation rule of the WGSL specification on constant arguments.
@@ -160,6 +226,24 @@ impl NodeDef {
     }
     pub fn is_output(&self) -> bool {
         self.category == Category::Output
+    }
+    /// Whether the node may run in `stage`.
+    pub fn allowed_in(&self, stage: Stage) -> bool {
+        self.stages.contains(&stage)
+    }
+    /// Whether the node may be used in a graph of `kind`.
+    pub fn allowed_in_kind(&self, kind: GraphKind) -> bool {
+        self.stages.iter().any(|s| s.graph_kind() == kind)
+    }
+    /// The context an output node stands for, if it is one.
+    pub fn context(&self) -> Option<Stage> {
+        if !self.is_output() {
+            return None;
+        }
+        match self.stages {
+            [one] => Some(*one),
+            _ => None,
+        }
     }
     /// A node's value of setting `name`, or the definition's default.
     pub fn setting_of<'a>(
@@ -189,6 +273,15 @@ impl NodeDef {
 
 /// The kind id of the material output node.
 pub const MATERIAL_OUTPUT: &str = "output.material";
+/// The largest particle budget of one effect.
+pub const MAX_CAPACITY: i64 = 16_777_216;
+/// The kind ids of an effect's context nodes, in the order they run.
+pub const EFFECT_CONTEXTS: [(Stage, &str); 4] = [
+    (Stage::Spawn, "effect.spawn"),
+    (Stage::Initialize, "effect.initialize"),
+    (Stage::Update, "effect.update"),
+    (Stage::Output, "effect.output"),
+];
 
 /// All node definitions, in library order (by category, then as listed).
 pub struct Library {
@@ -254,8 +347,14 @@ fn node(kind: &'static str, name: &'static str, category: Category, doc: &'stati
             Category::Math | Category::Vector | Category::Constant
         ),
         eval: eval::for_kind(kind).unwrap_or_else(|| panic!("{kind} has no evaluation")),
+        stages: &Stage::ALL,
     })
 }
+
+const SURFACE: &[Stage] = &[Stage::Surface];
+const PER_PARTICLE: &[Stage] = &[Stage::Initialize, Stage::Update, Stage::Output];
+const SIMULATION: &[Stage] = &[Stage::Spawn, Stage::Initialize, Stage::Update];
+const UPDATE: &[Stage] = &[Stage::Update];
 
 /// Noise nodes scale their coordinates before the helper call.
 const UV_SCALE: ConstRule = ConstRule::FiniteProduct {
@@ -283,6 +382,11 @@ fn v3(x: f32, y: f32, z: f32) -> Value {
 }
 
 impl B {
+    /// Where the node may be used.
+    fn only(mut self, stages: &'static [Stage]) -> B {
+        self.0.stages = stages;
+        self
+    }
     fn rule(mut self, rule: ConstRule) -> B {
         self.0.rules.push(rule);
         self
@@ -397,13 +501,13 @@ fn definitions() -> Vec<NodeDef> {
     let mut d = vec![
         // ---- inputs ---------------------------------------------------------
         node("input.uv", "UV", Input, "Surface texture coordinates. On the road both are in metres: u across the road from the left kerb (0 to the road width), v along it.")
-            .o("uv", OV2, "Texture coordinates.").0,
+            .o("uv", OV2, "Texture coordinates.").only(SURFACE).0,
         node("input.world_position", "World position", Input, "Position of the shaded point in world space, metres (y up).")
-            .o("position", OV3, "World-space position.").0,
+            .o("position", OV3, "World-space position.").only(SURFACE).0,
         node("input.normal", "Normal", Input, "Geometric normal of the surface, world space, unit length.")
-            .o("normal", OV3, "World-space normal.").0,
+            .o("normal", OV3, "World-space normal.").only(SURFACE).0,
         node("input.view_dir", "View direction", Input, "Unit vector from the shaded point towards the camera, world space.")
-            .o("view_dir", OV3, "Direction to the viewer.").0,
+            .o("view_dir", OV3, "Direction to the viewer.").only(SURFACE).0,
         node("input.time", "Time", Input, "Animation time in seconds.")
             .o("time", OF, "Seconds.").0,
         node("input.weather", "Weather", Input, "The weather block driven by the rain-control model: rain rate, surface wetness, water level and wind.")
@@ -542,7 +646,7 @@ fn definitions() -> Vec<NodeDef> {
             .i("height", F, f(0.0), "Height, in the units of uv.")
             .i("uv", V2, v2(0.0, 0.0), "The coordinates the height is a function of.")
             .r("strength", F, f(1.0), (0.0, 10.0), "Bump strength.")
-            .o("normal", OV3, "Tangent-space unit normal.").0,
+            .o("normal", OV3, "Tangent-space unit normal.").only(SURFACE).0,
         node("normal.blend_udn", "Blend normals (UDN)", Normal, "Combines a base and a detail tangent-space normal the UDN way: normalize(base.xy + detail.xy, base.z).")
             .dir("base", v3(0.0, 0.0, 1.0), "Base normal.")
             .dir("detail", v3(0.0, 0.0, 1.0), "Detail normal.")
@@ -557,7 +661,7 @@ fn definitions() -> Vec<NodeDef> {
             .s("texture", SettingKind::TextureName, Setting::Text("albedo".into()), "Name of the texture binding.")
             .o("rgba", OV4, "Colour and alpha.")
             .o("rgb", OV3, "Colour.")
-            .o("a", OF, "Alpha.").0,
+            .o("a", OF, "Alpha.").only(SURFACE).0,
         // ---- wet surfaces ---------------------------------------------------
         node("wet.darken_gloss", "Wet darkening", Wet, "Wet surface of the thesis and Lagarde: albedo *= lerp(1, 0.3, wetness); smoothness = min(1, smoothness * lerp(1, 2.5, wetness)).")
             .color("albedo", v3(0.5, 0.5, 0.5), "Dry albedo.")
@@ -603,7 +707,113 @@ fn definitions() -> Vec<NodeDef> {
             .dir("normal", v3(0.0, 0.0, 1.0), "Tangent-space normal.")
             .i("emission", V3, v3(0.0, 0.0, 0.0), "Emitted radiance (linear RGB).")
             .r("wetness", F, f(0.0), (0.0, 1.0), "Wetness the runtime uses for rain effects.")
-            .r("water_depth", F, f(0.0), (0.0, 1.0), "Standing water depth (puddle), normalised.").0,
+            .r("water_depth", F, f(0.0), (0.0, 1.0), "Standing water depth (puddle), normalised.").only(SURFACE).0,
+        // ---- effect contexts ------------------------------------------------
+        node("effect.spawn", "Spawn", Output, "Spawn context of an effect: how many particles are born per second, out of a fixed budget. Runs once per simulation step; the fractional part of rate x step carries over, so the same rate gives the same births at any frame rate.")
+            .r("rate", F, f(100.0), (0.0, 1_000_000.0), "Particles born per second (not negative).")
+            .s("capacity", SettingKind::Int { min: 1, max: MAX_CAPACITY }, Setting::Int(65_536), "Particle budget: most particles alive at once. Past it the oldest are replaced.")
+            .s("step_hz", SettingKind::Int { min: 10, max: 480 }, Setting::Int(60), "Simulation steps per second (fixed, independent of the frame rate).")
+            .s("prewarm_ms", SettingKind::Int { min: 0, max: 60_000 }, Setting::Int(0), "Milliseconds simulated before the first frame, so that a steady effect (rain) is already in its steady state.")
+            .only(&[Stage::Spawn]).0,
+        node("effect.initialize", "Initialize", Output, "Initialize context: the attributes of a particle at its birth. Size, colour and custom are written only where an input is connected or set.")
+            .i("position", V3, v3(0.0, 0.0, 0.0), "World position, m.")
+            .i("velocity", V3, v3(0.0, 0.0, 0.0), "Velocity, m/s.")
+            .r("lifetime", F, f(1.0), (0.0, 60.0), "Seconds until the particle dies (if nothing kills it before).")
+            .r("size", F, f(0.001), (0.0, 1.0), "Size (a drop's diameter), m.")
+            .color("color", v3(1.0, 1.0, 1.0), "Colour (linear RGB).")
+            .i("custom", PortType::Fixed(ValueType::Vec4), Value::Vec4([0.0; 4]), "A free attribute for the effect's own use.")
+            .only(&[Stage::Initialize]).0,
+        node("effect.update", "Update", Output, "Update context: runs per particle each simulation step. A connected input replaces the attribute; an unconnected one keeps it. Then the position moves by velocity x step, the age grows, and the particle dies when kill > 0.5 or its age passes its lifetime.")
+            .i("velocity", V3, v3(0.0, 0.0, 0.0), "New velocity, m/s (forces act here).")
+            .i("size", F, f(0.001), "New size, m.")
+            .color("color", v3(1.0, 1.0, 1.0), "New colour.")
+            .i("custom", PortType::Fixed(ValueType::Vec4), Value::Vec4([0.0; 4]), "New custom attribute.")
+            .r("kill", F, f(0.0), (0.0, 1.0), "The particle dies this step where kill > 0.5 (a collision).")
+            .only(UPDATE).0,
+        node("effect.output", "Output", Output, "Output context: how a live particle is drawn each frame, as a camera-facing quad stretched along `streak` (a motion-blurred streak) or, for a zero streak, a square. Blended over the lit scene before tone mapping, hidden behind geometry.")
+            .i("color", V3, v3(1.0, 1.0, 1.0), "Radiance of the particle (linear RGB, the units of the lit scene).")
+            .r("alpha", F, f(1.0), (0.0, 1.0), "Opacity where the particle covers the pixel fully.")
+            .r("width", F, f(0.001), (0.0, 1.0), "Width, m. Thinner than a pixel, it is drawn a pixel wide with its opacity scaled down, so that it keeps its weight.")
+            .i("streak", V3, v3(0.0, 0.0, 0.0), "World-space segment the particle covers behind its position (velocity x exposure).")
+            .only(&[Stage::Output]).0,
+        // ---- particles ------------------------------------------------------
+        node("particle.attributes", "Particle attributes", Particle, "The particle's attributes as the update or output context sees them.")
+            .o("position", OV3, "World position, m.")
+            .o("velocity", OV3, "Velocity, m/s.")
+            .o("age", OF, "Seconds since birth.")
+            .o("lifetime", OF, "Lifetime, s.")
+            .o("age_fraction", OF, "age / lifetime, 0 to 1.")
+            .o("size", OF, "Size, m (written by initialize or update).")
+            .o("color", OV3, "Colour (written by initialize or update).")
+            .o("custom", OV4, "The custom attribute (written by initialize or update).")
+            .o("id", OF, "The particle's birth number (exact below 2^24).")
+            .only(&[Stage::Update, Stage::Output]).0,
+        node("particle.random", "Random", Particle, "Random numbers in [0, 1), stable per particle and seed: the same particle gets the same numbers on every machine and at every frame rate. `vary` per step gives new numbers each simulation step.")
+            .o("value", OF, "One number.")
+            .o("vector", OV3, "Three independent numbers.")
+            .seed()
+            .s("vary", SettingKind::Choice(&["particle", "step"]), Setting::Text("particle".into()), "particle: fixed for the particle's life; step: new each simulation step.")
+            .only(PER_PARTICLE).0,
+        node("effect.delta_time", "Delta time", Input, "The fixed simulation step, seconds.")
+            .o("dt", OF, "Seconds per step.").only(SIMULATION).0,
+        node("effect.camera", "Camera", Input, "The camera the effect is seen from: its position, its horizontal forward and right axes, its velocity and its exposure time.")
+            .o("position", OV3, "World position, m.")
+            .o("forward", OV3, "Horizontal unit vector along the view.")
+            .o("right", OV3, "Horizontal unit vector to the right.")
+            .o("velocity", OV3, "Velocity, m/s.")
+            .o("exposure", OF, "Exposure time, s (motion blur of streaks).")
+            .only(&Stage::EFFECT).0,
+        node("effect.collision", "Collision", Force, "Whether the particle is at or below the scene's surfaces: the road, the kerbs and pavements, and the cars of the frame.")
+            .i("position", V3, v3(0.0, 0.0, 0.0), "The point tested (the particle's position).")
+            .o("hit", OF, "1 on or under a surface, else 0.")
+            .o("height", OF, "Height of the ground (road, kerb or pavement) under the point, m.")
+            .only(UPDATE).0,
+        // ---- forces ---------------------------------------------------------
+        node("force.gravity", "Gravity", Force, "velocity + (0, -g, 0) x step.")
+            .i("velocity", V3, v3(0.0, 0.0, 0.0), "Velocity, m/s.")
+            .r("g", F, f(9.81), (0.0, 30.0), "Acceleration, m/s².")
+            .o("velocity", OV3, "New velocity.").only(UPDATE).0,
+        node("force.drag", "Drag", Force, "Relaxes velocity towards a target velocity (the air's motion plus terminal fall) with a time constant: v + (target - v)(1 - exp(-step / tau)).")
+            .i("velocity", V3, v3(0.0, 0.0, 0.0), "Velocity, m/s.")
+            .i("target", V3, v3(0.0, 0.0, 0.0), "Velocity the drag pulls towards, m/s.")
+            .r("time_constant", F, f(0.5), (0.001, 10.0), "Seconds to close 63 % of the gap.")
+            .o("velocity", OV3, "New velocity.").only(UPDATE).0,
+        // ---- rain -----------------------------------------------------------
+        node("rain.terminal_velocity", "Terminal velocity", Rain, "Fall speed of a raindrop in still air at sea level, Gunn & Kinzer (1949): their table, linear between points.")
+            .r("diameter", F, f(1.0), (0.0, 8.0), "Drop diameter, mm.")
+            .o("speed", OF, "Fall speed, m/s.").helper().0,
+        node("rain.drop_diameter", "Drop diameter", Rain, "Samples a drop diameter from Marshall-Palmer N(D) = N0 exp(-Lambda D), Lambda = 4.1 R^-0.21, truncated to [min, max]. weight flux draws from N(D) v(D): the drops that cross a plane, which is how drops born at the top of a volume must be drawn for the volume to hold N(D).")
+            .r("u", F, f(0.5), (0.0, 1.0), "A uniform random number.")
+            .r("rain_rate", F, f(10.0), (0.0, 300.0), "Rain rate, mm/h.")
+            .r("min", F, f(0.5), (0.05, 8.0), "Smallest diameter, mm.")
+            .r("max", F, f(6.0), (0.05, 8.0), "Largest diameter, mm.")
+            .o("diameter", OF, "Diameter, mm.")
+            .s("weight", SettingKind::Choice(&["number", "flux"]), Setting::Text("flux".into()), "number: as the drops in a volume; flux: as the drops crossing a plane.")
+            .helper().0,
+        node("rain.drop_flux", "Drop flux", Rain, "Drops crossing a horizontal m² per second with diameters in [min, max]: the integral of N(D) v(D).")
+            .r("rain_rate", F, f(10.0), (0.0, 300.0), "Rain rate, mm/h.")
+            .r("min", F, f(0.5), (0.05, 8.0), "Smallest diameter, mm.")
+            .r("max", F, f(6.0), (0.05, 8.0), "Largest diameter, mm.")
+            .o("flux", OF, "Drops per m² per s.").helper().0,
+        node("rain.drop_density", "Drop density", Rain, "Drops per m³ with diameters in [min, max]: N0 / Lambda (exp(-Lambda min) - exp(-Lambda max)).")
+            .r("rain_rate", F, f(10.0), (0.0, 300.0), "Rain rate, mm/h.")
+            .r("min", F, f(0.5), (0.05, 8.0), "Smallest diameter, mm.")
+            .r("max", F, f(6.0), (0.05, 8.0), "Largest diameter, mm.")
+            .o("density", OF, "Drops per m³.").helper().0,
+        node("rain.container", "Rain container", Rain, "The thesis's rain container: a box that follows the camera (width across the view, depth along it from `near`, drops born at `top` and falling to the ground). Points are denser near the camera: the density falls linearly to far_density at the far end, and `scale` (1 / density) grows the drops there so the rain keeps its weight. `area` is the box's top area weighted by that density: spawn rate = drop flux x area keeps the volume at the physical drop density.")
+            .i("u", V2, v2(0.5, 0.5), "Two uniform random numbers (across, along).")
+            .r("width", F, f(10.0), (0.1, 200.0), "Width across the view, m.")
+            .r("depth", F, f(12.0), (0.1, 400.0), "Depth along the view, m.")
+            .r("near", F, f(-1.0), (-50.0, 50.0), "Where the box starts along the view from the camera, m (negative: behind it).")
+            .r("top", F, f(6.0), (0.1, 100.0), "Height of the box's top above the road, m.")
+            .r("far_density", F, f(0.25), (0.01, 1.0), "Density at the far end relative to the near end.")
+            .o("position", OV3, "A point on the box's top, world space.")
+            .o("scale", OF, "1 / relative density at that point.")
+            .o("area", OF, "Density-weighted top area, m².")
+            .helper().only(&[Stage::Spawn, Stage::Initialize]).0,
+        node("rain.drop_radiance", "Drop radiance", Rain, "Radiance of a raindrop, after Garg & Nayar: a drop refracts a wide view (about 165 degrees) of its surroundings, passing about 94 % of it, so it looks like the mean radiance around it, brighter than the background it covers. Here: 0.94 x (sky light + the irradiance of the lamps and headlights at the drop / pi).")
+            .i("position", V3, v3(0.0, 1.0, 0.0), "The drop's world position.")
+            .o("radiance", OV3, "Radiance, linear RGB.").helper().only(&[Stage::Output]).0,
     ];
     d.sort_by_key(|n| n.category);
     d

@@ -26,42 +26,7 @@ const RHO_WATER_G_PER_MM3: f64 = 1e-3;
 
 /// Gunn & Kinzer (1949) terminal velocity of water drops in still air at sea
 /// level: (diameter mm, velocity m/s).
-pub const GUNN_KINZER: [(f64, f64); 34] = [
-    (0.1, 0.27),
-    (0.2, 0.72),
-    (0.3, 1.17),
-    (0.4, 1.62),
-    (0.5, 2.06),
-    (0.6, 2.47),
-    (0.7, 2.87),
-    (0.8, 3.27),
-    (0.9, 3.67),
-    (1.0, 4.03),
-    (1.2, 4.64),
-    (1.4, 5.17),
-    (1.6, 5.65),
-    (1.8, 6.09),
-    (2.0, 6.49),
-    (2.2, 6.90),
-    (2.4, 7.27),
-    (2.6, 7.57),
-    (2.8, 7.82),
-    (3.0, 8.06),
-    (3.2, 8.26),
-    (3.4, 8.44),
-    (3.6, 8.60),
-    (3.8, 8.72),
-    (4.0, 8.83),
-    (4.2, 8.92),
-    (4.4, 8.98),
-    (4.6, 9.03),
-    (4.8, 9.07),
-    (5.0, 9.09),
-    (5.2, 9.12),
-    (5.4, 9.14),
-    (5.6, 9.16),
-    (5.8, 9.17),
-];
+pub use rainforge_graph::rain::GUNN_KINZER;
 
 /// Largest drop diameter integrated over, mm (larger drops break up).
 pub const D_MAX: f64 = 8.0;

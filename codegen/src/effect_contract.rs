@@ -1,0 +1,424 @@
+//! The shader contract between generated effects and the runtime.
+//!
+//! An effect graph compiles to one module with a function per context
+//! (`effect_spawn`, `effect_initialize`, `effect_update`, `effect_output`)
+//! and the entry points below, which run them:
+//!
+//! | entry point      | stage    | runs                                             |
+//! |------------------|----------|--------------------------------------------------|
+//! | `cs_spawn`       | compute  | once per step: births this step (rate x step + carry) |
+//! | `cs_initialize`  | compute  | per birth (indirect dispatch): the new particle   |
+//! | `cs_update`      | compute  | per slot: forces, kill, integration, live count per workgroup |
+//! | `cs_scan`        | compute  | once per frame: workgroup offsets, live count, draw arguments |
+//! | `cs_compact`     | compute  | per slot: the output context of each live particle, in slot order |
+//! | `vs_effect`, `fs_effect` | render | per live particle (indirect draw): a camera-facing quad |
+//!
+//! Particles live in a ring of `capacity` slots: birth number `id` goes to
+//! slot `id % capacity`, so where a particle lives depends only on the order
+//! of births, never on thread timing, and the image is the same on every
+//! run. Live particles are drawn in slot order.
+//!
+//! Bind groups: [`FRAME_GROUP`] binding 0 is the runtime's [`EffectFrame`
+//! uniform](FRAME_STRUCT); [`PARAMS_GROUP`] binding 0 the effect's exposed
+//! parameters; [`STORAGE_GROUP`] the particle storage written by the compute
+//! entry points (bindings 0 particles, 1 state, 2 indirect arguments, 3
+//! workgroup counts, 4 draw items); [`DRAW_GROUP`] binding 0 the draw items,
+//! read-only, for the render entry points. The fragment stage
+//! writes premultiplied radiance to the HDR target (location 0) and the
+//! tone-mapped colour to the output (location 1).
+
+use serde::{Deserialize, Serialize};
+
+pub const CONTRACT_VERSION: u32 = 1;
+pub const FRAME_GROUP: u32 = 0;
+pub const PARAMS_GROUP: u32 = 1;
+pub const STORAGE_GROUP: u32 = 2;
+pub const DRAW_GROUP: u32 = 3;
+/// Invocations per workgroup of the per-slot entry points.
+pub const WORKGROUP: u32 = 64;
+/// Bytes per particle (the WGSL `Particle`).
+pub const PARTICLE_STRIDE: u32 = 80;
+/// Bytes per drawn particle (the WGSL `DrawItem`).
+pub const DRAW_ITEM_STRIDE: u32 = 48;
+/// Bytes of the WGSL `EffectState`.
+pub const STATE_SIZE: u32 = 32;
+/// u32 words of indirect arguments: a dispatch (3, padded to 4) then a draw (4).
+pub const INDIRECT_WORDS: u32 = 8;
+/// Byte offset of the draw arguments in the indirect buffer.
+pub const DRAW_ARGS_OFFSET: u64 = 16;
+pub const MAX_LIGHTS: usize = 12;
+pub const MAX_CARS: usize = 16;
+/// Name of the frame uniform struct.
+pub const FRAME_STRUCT: &str = "EffectFrame";
+
+pub const SPAWN_ENTRY: &str = "cs_spawn";
+pub const INITIALIZE_ENTRY: &str = "cs_initialize";
+pub const UPDATE_ENTRY: &str = "cs_update";
+pub const SCAN_ENTRY: &str = "cs_scan";
+pub const COMPACT_ENTRY: &str = "cs_compact";
+pub const VERTEX_ENTRY: &str = "vs_effect";
+pub const FRAGMENT_ENTRY: &str = "fs_effect";
+
+/// What the runtime needs to know of an effect module, besides its
+/// parameter block.
+#[derive(Debug, Clone, PartialEq, Eq, Serialize, Deserialize)]
+pub struct EffectInterface {
+    /// The node that set the budget (for messages).
+    pub spawn_node: u32,
+    /// Most live particles.
+    pub capacity: u32,
+    /// Fixed simulation steps per second.
+    pub step_hz: u32,
+    /// Simulated before the first frame, ms.
+    pub prewarm_ms: u32,
+    pub workgroup: u32,
+    /// Workgroups of the per-slot entry points: capacity / workgroup, rounded up.
+    pub groups: u32,
+    pub particle_stride: u32,
+    /// Compute entry points in the order a step runs them, then the
+    /// per-frame ones.
+    pub compute: Vec<String>,
+    pub vertex: String,
+    pub fragment: String,
+}
+
+/// Types, the frame uniform and the storage every effect module starts with.
+pub const PRELUDE: &str = r#"// ---- rainforge effect contract v1 -------------------------------------------
+struct Weather {
+    rain_rate: f32,     // mm/h
+    wetness: f32,       // 0 dry .. 1 drenched
+    water_level: f32,   // 0 none .. 1 full puddles
+    wind: vec2<f32>,    // m/s over the ground (x, z)
+}
+
+struct Camera {
+    position: vec3<f32>,
+    forward: vec3<f32>,  // horizontal, unit
+    right: vec3<f32>,    // horizontal, unit
+    velocity: vec3<f32>, // m/s
+    exposure: f32,       // s
+}
+
+// Frame and step uniforms, owned by the runtime.
+struct EffectFrame {
+    view_proj: mat4x4<f32>,
+    camera_pos: vec4<f32>,      // xyz: position, w: exposure time s
+    camera_forward: vec4<f32>,  // xyz: horizontal forward, w: tan(vertical fov / 2)
+    camera_right: vec4<f32>,    // xyz: horizontal right, w: viewport height px
+    camera_velocity: vec4<f32>, // xyz: m/s, w: viewport width px
+    time: vec4<f32>,            // x: time of the step s, y: step s, z: frame time - step time s
+    weather: vec4<f32>,         // rain rate mm/h, wetness, water level, tone-map exposure
+    wind: vec4<f32>,            // xy: wind (x, z) m/s, z: lights, w: cars
+    ambient: vec4<f32>,         // rgb: mean sky light around the camera
+    counters: vec4<u32>,        // x: step number
+    lights_pos: array<vec4<f32>, 12>,   // xyz position, w range m
+    lights_color: array<vec4<f32>, 12>, // rgb radiant intensity, w: cosine of the spot cone (-2 omni)
+    lights_dir: array<vec4<f32>, 12>,   // xyz spot direction
+    cars: array<vec4<f32>, 16>,         // x, z of the car's ground centre, w: 1
+}
+
+@group(0) @binding(0) var<uniform> fx: EffectFrame;
+
+// One particle: 80 bytes.
+struct Particle {
+    position: vec3<f32>,
+    age: f32,
+    velocity: vec3<f32>,
+    lifetime: f32,
+    color: vec3<f32>,
+    size: f32,
+    custom: vec4<f32>,
+    id: u32,     // birth number
+    alive: u32,
+    pad0: u32,
+    pad1: u32,
+}
+
+// What every context function receives.
+struct EffectInput {
+    time: f32,
+    dt: f32,
+    step: u32,
+    weather: Weather,
+    camera: Camera,
+    particle: Particle,
+}
+
+struct SpawnOutput {
+    rate: f32,
+}
+
+struct InitializeOutput {
+    position: vec3<f32>,
+    velocity: vec3<f32>,
+    lifetime: f32,
+    size: f32,
+    color: vec3<f32>,
+    custom: vec4<f32>,
+}
+
+struct UpdateOutput {
+    velocity: vec3<f32>,
+    size: f32,
+    color: vec3<f32>,
+    custom: vec4<f32>,
+    kill: f32,
+}
+
+struct DrawOutput {
+    color: vec3<f32>,
+    alpha: f32,
+    width: f32,
+    streak: vec3<f32>,
+}
+
+// A live particle as drawn this frame (the output context's result).
+struct DrawItem {
+    head: vec3<f32>,
+    width: f32,
+    streak: vec3<f32>,
+    alpha: f32,
+    color: vec3<f32>,
+    pad: f32,
+}
+
+struct EffectState {
+    spawned: u32,     // births so far: the next birth number
+    spawn_base: u32,  // first birth number of this step
+    spawn_count: u32, // births this step
+    live: u32,        // live particles at the last scan
+    carry: f32,       // fraction of a birth carried to the next step
+    rate: f32,        // spawn rate of the last step, per s
+    pad0: u32,
+    pad1: u32,
+}
+
+@group(2) @binding(0) var<storage, read_write> particles: array<Particle>;
+@group(2) @binding(1) var<storage, read_write> state: EffectState;
+@group(2) @binding(2) var<storage, read_write> indirect: array<u32, 8>;
+@group(2) @binding(3) var<storage, read_write> groups: array<u32>;
+@group(2) @binding(4) var<storage, read_write> draws: array<DrawItem>;
+@group(3) @binding(0) var<storage, read> draw_items: array<DrawItem>;
+
+fn rf_effect_input(p: Particle) -> EffectInput {
+    return EffectInput(
+        fx.time.x,
+        fx.time.y,
+        fx.counters.x,
+        Weather(fx.weather.x, fx.weather.y, fx.weather.z, fx.wind.xy),
+        Camera(fx.camera_pos.xyz, fx.camera_forward.xyz, fx.camera_right.xyz, fx.camera_velocity.xyz, fx.camera_pos.w),
+        p,
+    );
+}
+
+fn rf_no_particle() -> Particle {
+    return Particle(vec3<f32>(0.0), 0.0, vec3<f32>(0.0), 0.0, vec3<f32>(0.0), 0.0, vec4<f32>(0.0), 0u, 0u, 0u, 0u);
+}
+
+fn rf_finite3(v: vec3<f32>) -> bool {
+    // NaN fails every comparison; infinity fails the bound
+    return all(abs(v) < vec3<f32>(1e30));
+}
+"#;
+
+/// The entry points every effect module ends with. `RF_CAPACITY` and
+/// `RF_GROUPS` are declared just before.
+pub const EPILOGUE: &str = r#"
+// ---- rainforge effect contract v1: entry points ---------------------------
+@compute @workgroup_size(1)
+fn cs_spawn() {
+    let out = effect_spawn(rf_effect_input(rf_no_particle()));
+    // NaN and negative rates spawn nothing
+    let rate = select(0.0, min(out.rate, 1e9), out.rate > 0.0);
+    let total = state.carry + rate * fx.time.y;
+    let n = min(floor(total), f32(RF_CAPACITY));
+    state.carry = clamp(total - n, 0.0, 1.0);
+    let count = u32(n);
+    state.spawn_base = state.spawned;
+    state.spawn_count = count;
+    state.spawned = state.spawned + count;
+    state.rate = rate;
+    indirect[0] = (count + 63u) / 64u;
+    indirect[1] = 1u;
+    indirect[2] = 1u;
+}
+
+@compute @workgroup_size(64)
+fn cs_initialize(@builtin(global_invocation_id) gid: vec3<u32>) {
+    let i = gid.x;
+    if i >= state.spawn_count {
+        return;
+    }
+    var p = rf_no_particle();
+    p.id = state.spawn_base + i;
+    p.alive = 1u;
+    let o = effect_initialize(rf_effect_input(p));
+    p.position = o.position;
+    p.velocity = o.velocity;
+    p.lifetime = o.lifetime;
+    p.size = o.size;
+    p.color = o.color;
+    p.custom = o.custom;
+    particles[p.id % RF_CAPACITY] = p;
+}
+
+var<workgroup> rf_live: atomic<u32>;
+
+@compute @workgroup_size(64)
+fn cs_update(@builtin(global_invocation_id) gid: vec3<u32>, @builtin(local_invocation_index) li: u32, @builtin(workgroup_id) wid: vec3<u32>) {
+    if li == 0u {
+        atomicStore(&rf_live, 0u);
+    }
+    workgroupBarrier();
+    let slot = gid.x;
+    if slot < RF_CAPACITY && particles[slot].alive != 0u {
+        var p = particles[slot];
+        let o = effect_update(rf_effect_input(p));
+        p.velocity = o.velocity;
+        p.size = o.size;
+        p.color = o.color;
+        p.custom = o.custom;
+        p.position = p.position + p.velocity * fx.time.y;
+        p.age = p.age + fx.time.y;
+        if o.kill > 0.5 || !(p.age < p.lifetime) || !rf_finite3(p.position) || !rf_finite3(p.velocity) {
+            p.alive = 0u;
+        }
+        particles[slot] = p;
+        if p.alive != 0u {
+            atomicAdd(&rf_live, 1u);
+        }
+    }
+    workgroupBarrier();
+    if li == 0u {
+        groups[wid.x] = atomicLoad(&rf_live);
+    }
+}
+
+var<workgroup> rf_sums: array<u32, 256>;
+
+@compute @workgroup_size(256)
+fn cs_scan(@builtin(local_invocation_index) li: u32) {
+    let per = (RF_GROUPS + 255u) / 256u;
+    let begin = min(li * per, RF_GROUPS);
+    let end = min(begin + per, RF_GROUPS);
+    var sum = 0u;
+    for (var i = begin; i < end; i = i + 1u) {
+        sum = sum + groups[i];
+    }
+    rf_sums[li] = sum;
+    workgroupBarrier();
+    if li == 0u {
+        var acc = 0u;
+        for (var i = 0u; i < 256u; i = i + 1u) {
+            let v = rf_sums[i];
+            rf_sums[i] = acc;
+            acc = acc + v;
+        }
+        state.live = acc;
+        indirect[4] = 6u;
+        indirect[5] = acc;
+        indirect[6] = 0u;
+        indirect[7] = 0u;
+    }
+    workgroupBarrier();
+    var offset = rf_sums[li];
+    for (var i = begin; i < end; i = i + 1u) {
+        let v = groups[i];
+        groups[i] = offset;
+        offset = offset + v;
+    }
+}
+
+var<workgroup> rf_flags: array<u32, 64>;
+
+// The live particles in slot order, each with its output context evaluated
+// where the particle is at the frame's time (between two steps).
+@compute @workgroup_size(64)
+fn cs_compact(@builtin(global_invocation_id) gid: vec3<u32>, @builtin(local_invocation_index) li: u32, @builtin(workgroup_id) wid: vec3<u32>) {
+    let slot = gid.x;
+    var live = 0u;
+    if slot < RF_CAPACITY && particles[slot].alive != 0u {
+        live = 1u;
+    }
+    rf_flags[li] = live;
+    workgroupBarrier();
+    if live == 1u {
+        var before = 0u;
+        for (var i = 0u; i < li; i = i + 1u) {
+            before = before + rf_flags[i];
+        }
+        var p = particles[slot];
+        p.position = p.position + p.velocity * fx.time.z;
+        let o = effect_output(rf_effect_input(p));
+        draws[groups[wid.x] + before] = DrawItem(p.position, o.width, o.streak, o.alpha, o.color, 0.0);
+    }
+}
+
+struct EffectVertex {
+    @builtin(position) clip: vec4<f32>,
+    @location(0) color: vec4<f32>, // rgb: radiance, a: opacity at the centre line
+    @location(1) across: f32,      // -1 .. 1 across the quad
+}
+
+struct EffectTargets {
+    @location(0) hdr: vec4<f32>,
+    @location(1) output: vec4<f32>,
+}
+
+@vertex
+fn vs_effect(@builtin(vertex_index) vi: u32, @builtin(instance_index) ii: u32) -> EffectVertex {
+    let o = draw_items[ii];
+    let head = o.head;
+    let centre = head - 0.5 * o.streak;
+    let to_camera = fx.camera_pos.xyz - centre;
+    let dist = max(length(to_camera), 1e-3);
+    let view = to_camera / dist;
+    // a pixel's size at the particle's distance
+    let pixel = 2.0 * dist * fx.camera_forward.w / max(fx.camera_right.w, 1.0);
+    let width = max(o.width, 0.0);
+    let drawn = max(width, pixel);
+    var axis = o.streak;
+    var len = length(axis);
+    var side = fx.camera_right.xyz;
+    if len > 1e-6 {
+        let s = cross(axis / len, view);
+        if length(s) > 1e-4 {
+            side = normalize(s);
+        }
+    }
+    if len < drawn {
+        // shorter than it is wide: a square around the centre
+        let up = normalize(cross(view, side));
+        axis = up * drawn;
+        len = drawn;
+    }
+    let corner = array<vec2<f32>, 6>(
+        vec2<f32>(0.0, -1.0), vec2<f32>(0.0, 1.0), vec2<f32>(1.0, 1.0),
+        vec2<f32>(0.0, -1.0), vec2<f32>(1.0, 1.0), vec2<f32>(1.0, -1.0),
+    )[vi % 6u];
+    let start = centre + 0.5 * axis;
+    let pos = start - axis * corner.x + side * (corner.y * 0.5 * drawn);
+    var out: EffectVertex;
+    out.clip = fx.view_proj * vec4<f32>(pos, 1.0);
+    // thinner than a pixel: a pixel wide, its opacity scaled by the coverage
+    let alpha = saturate(o.alpha) * width / drawn;
+    out.color = vec4<f32>(max(o.color, vec3<f32>(0.0)), saturate(alpha));
+    out.across = corner.y;
+    return out;
+}
+
+fn rf_aces(x: vec3<f32>) -> vec3<f32> {
+    return saturate((x * (2.51 * x + 0.03)) / (x * (2.43 * x + 0.59) + 0.14));
+}
+
+@fragment
+fn fs_effect(v: EffectVertex) -> EffectTargets {
+    // a soft profile across the quad whose mean is the opacity
+    let a = saturate(v.color.a * 1.5 * (1.0 - v.across * v.across));
+    let rgb = v.color.rgb;
+    return EffectTargets(
+        vec4<f32>(rgb * a, a),
+        vec4<f32>(rf_aces(rgb * fx.weather.w), a),
+    );
+}
+"#;

@@ -1,0 +1,265 @@
+//! WGSL helpers of the effect and rain nodes. The Gunn-Kinzer table is
+//! written from `rainforge_graph::rain`, the one copy of its numbers.
+
+use crate::helpers::Helper;
+use rainforge_graph::rain::{BINS, GUNN_KINZER, N0};
+use std::sync::OnceLock;
+
+fn leak(s: String) -> &'static str {
+    Box::leak(s.into_boxed_str())
+}
+
+fn terminal_velocity() -> &'static str {
+    let table: Vec<String> = GUNN_KINZER
+        .iter()
+        .map(|(_, v)| crate::emit::literal(&rainforge_graph::Value::F32(*v as f32)))
+        .collect();
+    leak(format!(
+        r#"// Gunn & Kinzer (1949) fall speed, m/s, of a drop of diameter d mm:
+// their table, linear between points (0.1 mm steps to 1 mm, then 0.2 mm).
+fn rf_terminal_velocity(d: f32) -> f32 {{
+    var v = array<f32, 34>({});
+    if d <= 0.1 {{
+        let x = max(d, 0.0) / 0.1;
+        return v[0] * x * x;
+    }}
+    if d >= 5.8 {{
+        return v[33];
+    }}
+    let x = select(9.0 + (d - 1.0) / 0.2, (d - 0.1) / 0.1, d < 1.0);
+    let i = u32(clamp(i32(floor(x)), 0, 32));
+    let t = x - f32(i);
+    return v[i] + (v[i + 1u] - v[i]) * t;
+}}
+"#,
+        table.join(", ")
+    ))
+}
+
+fn rain_functions() -> &'static str {
+    let n0 = crate::emit::decimal(N0);
+    leak(format!(
+        r#"// Marshall-Palmer Lambda, 1/mm.
+fn rf_lambda(rain_rate: f32) -> f32 {{
+    return 4.1 * pow(max(rain_rate, 0.001), -0.21);
+}}
+
+// Drops per m3 with diameters in [lo, hi] mm.
+fn rf_drop_density(rain_rate: f32, lo: f32, hi: f32) -> f32 {{
+    if rain_rate <= 0.0 || hi <= lo {{
+        return 0.0;
+    }}
+    let l = rf_lambda(rain_rate);
+    return {n0} / l * (exp(-l * lo) - exp(-l * hi));
+}}
+
+// Drops through a horizontal m2 per s with diameters in [lo, hi] mm.
+fn rf_drop_flux(rain_rate: f32, lo: f32, hi: f32) -> f32 {{
+    if rain_rate <= 0.0 || hi <= lo {{
+        return 0.0;
+    }}
+    let l = rf_lambda(rain_rate);
+    let w = (hi - lo) / {bins}.0;
+    var s = 0.0;
+    for (var i = 0u; i < {bins}u; i = i + 1u) {{
+        let d = lo + (f32(i) + 0.5) * w;
+        s = s + {n0} * exp(-l * d) * rf_terminal_velocity(d) * w;
+    }}
+    return s;
+}}
+
+// Inverse of the exponential N(D) truncated to [a, b], for u in [0, 1).
+fn rf_drop_inverse(u: f32, a: f32, b: f32, l: f32) -> f32 {{
+    let span = 1.0 - exp(-l * (b - a));
+    return a - log(1.0 - u * span) / l;
+}}
+
+// A drop diameter in [lo, hi] mm for u in [0, 1), distributed as N(D) or,
+// with flux, as N(D) v(D).
+fn rf_drop_diameter(u_in: f32, rain_rate: f32, lo: f32, hi_in: f32, flux: bool) -> f32 {{
+    let hi = max(hi_in, lo);
+    let l = rf_lambda(rain_rate);
+    let u = clamp(u_in, 0.0, 0.999999);
+    if !flux {{
+        return clamp(rf_drop_inverse(u, lo, hi, l), lo, hi);
+    }}
+    let w = (hi - lo) / {bins}.0;
+    var total = 0.0;
+    for (var i = 0u; i < {bins}u; i = i + 1u) {{
+        let d = lo + (f32(i) + 0.5) * w;
+        total = total + exp(-l * (d - lo)) * rf_terminal_velocity(d);
+    }}
+    let target_weight = u * total;
+    var acc = 0.0;
+    for (var i = 0u; i < {bins}u; i = i + 1u) {{
+        let d = lo + (f32(i) + 0.5) * w;
+        let wi = exp(-l * (d - lo)) * rf_terminal_velocity(d);
+        if acc + wi > target_weight || i == {bins}u - 1u {{
+            let a = lo + f32(i) * w;
+            let t = clamp((target_weight - acc) / max(wi, 1e-30), 0.0, 0.999999);
+            return clamp(rf_drop_inverse(t, a, a + w, l), lo, hi);
+        }}
+        acc = acc + wi;
+    }}
+    return hi;
+}}
+"#,
+        bins = BINS
+    ))
+}
+
+const EFFECT: &[Helper] = &[
+    Helper {
+        name: "rf_random4",
+        deps: &["rf_hash_u32"],
+        code: r#"// Four random numbers in [0, 1) for a seed, a particle and a salt.
+fn rf_random4(seed: u32, id: u32, salt: u32) -> vec4<f32> {
+    var h = rf_hash_u32(seed ^ rf_hash_u32(id ^ rf_hash_u32(salt)));
+    var out = vec4<f32>(0.0);
+    for (var i = 0u; i < 4u; i = i + 1u) {
+        out[i] = f32(h >> 8u) * (1.0 / 16777216.0);
+        h = rf_hash_u32(h);
+    }
+    return out;
+}
+"#,
+    },
+    Helper {
+        name: "rf_particle_attributes",
+        deps: &[],
+        code: r#"struct RfAttributes {
+    position: vec3<f32>,
+    velocity: vec3<f32>,
+    age: f32,
+    lifetime: f32,
+    age_fraction: f32,
+    size: f32,
+    color: vec3<f32>,
+    custom: vec4<f32>,
+    id: f32,
+}
+
+fn rf_particle_attributes(p: Particle) -> RfAttributes {
+    return RfAttributes(p.position, p.velocity, p.age, p.lifetime, saturate(p.age / max(p.lifetime, 1e-6)), p.size, p.color, p.custom, f32(p.id));
+}
+"#,
+    },
+    Helper {
+        name: "rf_collision",
+        deps: &[],
+        code: r#"struct RfCollision {
+    hit: f32,
+    height: f32,
+}
+
+// The road at 0, kerbs and pavements 0.15 m up (3.5 to 6.7 m from the
+// centre line), and the cars of the frame (a body 1.8 x 0.95 x 4.4 m, a
+// cabin up to 1.45 m).
+fn rf_collision(p: vec3<f32>) -> RfCollision {
+    let ax = abs(p.x);
+    let ground = select(0.0, 0.15, ax > 3.5 && ax < 6.7);
+    var hit = p.y <= ground;
+    let cars = u32(fx.wind.w);
+    for (var i = 0u; i < min(cars, 16u); i = i + 1u) {
+        let c = fx.cars[i];
+        let d = abs(p.xz - c.xy);
+        if d.x < 0.9 && d.y < 2.2 {
+            let cabin = d.x < 0.8 && d.y < 1.05;
+            hit = hit || p.y < select(0.95, 1.45, cabin);
+        }
+    }
+    return RfCollision(select(0.0, 1.0, hit), ground);
+}
+"#,
+    },
+    Helper {
+        name: "rf_drag",
+        deps: &[],
+        code: r#"// Relaxes v towards target with time constant tau over a step dt.
+fn rf_drag(v: vec3<f32>, target_v: vec3<f32>, tau: f32, dt: f32) -> vec3<f32> {
+    let k = 1.0 - exp(-dt / max(tau, 1e-3));
+    return v + (target_v - v) * k;
+}
+"#,
+    },
+    Helper {
+        name: "rf_rain_container",
+        deps: &[],
+        code: r#"struct RfContainer {
+    position: vec3<f32>,
+    scale: f32,
+    area: f32,
+}
+
+// A point on the top of the box that follows the camera, denser near it
+// (density falling linearly to far along the view), 1 / density, and the
+// density-weighted top area.
+fn rf_rain_container(u: vec2<f32>, width: f32, depth: f32, near: f32, top: f32, far_in: f32, cam: Camera) -> RfContainer {
+    let far = clamp(far_in, 0.01, 1.0);
+    var z01 = u.y;
+    if abs(1.0 - far) >= 1e-4 {
+        let b = far - 1.0;
+        z01 = (-1.0 + sqrt(max(1.0 + 2.0 * b * u.y * (1.0 + far) * 0.5, 0.0))) / b;
+    }
+    let density = 1.0 + (far - 1.0) * z01;
+    let x = (u.x - 0.5) * width;
+    let z = near + z01 * depth;
+    let p = cam.position + cam.right * x + cam.forward * z;
+    return RfContainer(vec3<f32>(p.x, top, p.z), 1.0 / density, width * depth * (1.0 + far) * 0.5);
+}
+"#,
+    },
+    Helper {
+        name: "rf_drop_radiance",
+        deps: &[],
+        code: r#"// Radiance of a drop (Garg & Nayar): it refracts a ~165 degree view of
+// its surroundings and passes ~94 % of it: 0.94 x (sky light + the
+// irradiance of the lamps and headlights at the drop / pi).
+fn rf_drop_radiance(p: vec3<f32>) -> vec3<f32> {
+    var e = vec3<f32>(0.0);
+    let n = u32(fx.wind.z);
+    for (var i = 0u; i < min(n, 12u); i = i + 1u) {
+        let lp = fx.lights_pos[i];
+        let to = lp.xyz - p;
+        let d2 = max(dot(to, to), 0.04);
+        if d2 < lp.w * lp.w {
+            let lc = fx.lights_color[i];
+            let l = to * inverseSqrt(d2);
+            let x = d2 / (lp.w * lp.w);
+            var spot = 1.0;
+            if lc.w > -1.5 {
+                spot = smoothstep(lc.w, mix(lc.w, 1.0, 0.3), dot(-l, fx.lights_dir[i].xyz));
+            }
+            e = e + lc.rgb * ((1.0 - x * x) * (1.0 - x * x) * spot / d2);
+        }
+    }
+    return 0.94 * (fx.ambient.rgb + e / 3.14159265);
+}
+"#,
+    },
+];
+
+/// The effect and rain helpers.
+pub fn helpers() -> &'static [Helper] {
+    static ALL: OnceLock<Vec<Helper>> = OnceLock::new();
+    ALL.get_or_init(|| {
+        let mut v = vec![
+            Helper {
+                name: "rf_terminal_velocity",
+                deps: &[],
+                code: terminal_velocity(),
+            },
+            Helper {
+                name: "rf_rain",
+                deps: &["rf_terminal_velocity"],
+                code: rain_functions(),
+            },
+        ];
+        v.extend(EFFECT.iter().map(|h| Helper {
+            name: h.name,
+            deps: h.deps,
+            code: h.code,
+        }));
+        v
+    })
+}

@@ -1,0 +1,492 @@
+//! The passes that turn an analysed graph into WGSL text: ordering,
+//! sharing, naming and emission, shared by every graph kind. A material is
+//! one function (`material`) over the surface; an effect is one function per
+//! context. Each kind's contract (`contract`, `effect_contract`) adds the
+//! prelude, bindings and entry points around them.
+
+use crate::emit;
+use crate::helpers;
+use crate::{Interface, SourceMap, SourceSpan, Stats, TextureBinding, UniformBlock, UniformField};
+use rainforge_graph::document::{Graph, NodeId, Setting};
+use rainforge_graph::library::{Library, PortType, Stage};
+use rainforge_graph::{Analysis, ValueType};
+use std::collections::{BTreeSet, HashMap};
+use std::fmt::Write as _;
+use std::ops::Range;
+
+pub(crate) struct Generated {
+    pub(crate) wgsl: String,
+    pub(crate) interface: Interface,
+    pub(crate) stats: Stats,
+    pub(crate) source_map: SourceMap,
+}
+
+/// Short name of a kind for value names: `math.one_minus` -> `one_minus`.
+fn short(kind: &str) -> &str {
+    kind.rsplit('.').next().unwrap_or(kind)
+}
+
+fn setting_key(s: &Setting) -> String {
+    match s {
+        Setting::Int(i) => i.to_string(),
+        Setting::Text(t) => format!("{t:?}"),
+    }
+}
+
+/// The body of one generated function: its text and, per span of it, the
+/// nodes whose code it is.
+pub(crate) struct Body {
+    pub(crate) text: String,
+    pub(crate) spans: Vec<(Range<usize>, Vec<NodeId>)>,
+}
+
+/// Emits the values of a graph's nodes, function by function.
+pub(crate) struct Emitter<'g> {
+    pub(crate) graph: &'g Graph,
+    lib: &'g Library,
+    pub(crate) analysis: &'g Analysis,
+    incoming: HashMap<(NodeId, &'g str), (NodeId, &'g str)>,
+    index: HashMap<NodeId, usize>,
+    pub(crate) helpers_used: BTreeSet<&'static str>,
+    pub(crate) textures: BTreeSet<String>,
+    /// Values emitted so far, over all functions (names stay unique).
+    pub(crate) values: usize,
+}
+
+impl<'g> Emitter<'g> {
+    pub(crate) fn new(graph: &'g Graph, lib: &'g Library, analysis: &'g Analysis) -> Emitter<'g> {
+        let mut incoming = HashMap::new();
+        for l in &graph.links {
+            incoming.insert(
+                (l.to.node, l.to.port.as_str()),
+                (l.from.node, l.from.port.as_str()),
+            );
+        }
+        let index = graph
+            .nodes
+            .iter()
+            .enumerate()
+            .map(|(i, n)| (n.id, i))
+            .collect();
+        Emitter {
+            graph,
+            lib,
+            analysis,
+            incoming,
+            index,
+            helpers_used: BTreeSet::new(),
+            textures: BTreeSet::new(),
+            values: 0,
+        }
+    }
+
+    /// The body of the function of `stage`, which ends at `root`: the nodes
+    /// the root uses in the analysis's order, identical values shared, then
+    /// `ret` of the root's arguments (one atom per input, in definition
+    /// order). `unlinked` may replace the literal of an unconnected root
+    /// input (an update context keeps the attribute there).
+    pub(crate) fn body(
+        &mut self,
+        stage: Stage,
+        root: NodeId,
+        ret: &dyn Fn(&[String]) -> String,
+        unlinked: &dyn Fn(&str) -> Option<String>,
+    ) -> Body {
+        let mut text = String::new();
+        let mut spans: Vec<(Range<usize>, Vec<NodeId>)> = Vec::new();
+        let mut atoms: HashMap<(NodeId, &str), (String, ValueType)> = HashMap::new();
+        let mut shared: HashMap<String, (usize, String)> = HashMap::new();
+        let order: Vec<NodeId> = self
+            .analysis
+            .order
+            .iter()
+            .copied()
+            .filter(|id| {
+                self.analysis
+                    .stages
+                    .get(id)
+                    .is_some_and(|s| s.contains(&stage))
+            })
+            .collect();
+        for id in order {
+            let node = &self.graph.nodes[self.index[&id]];
+            let def = self.lib.get(&node.kind).expect("analysed kinds exist");
+            let t = self
+                .analysis
+                .generic
+                .get(&id)
+                .copied()
+                .unwrap_or(ValueType::F32);
+            let args: Vec<String> = def
+                .inputs
+                .iter()
+                .map(|input| {
+                    let to = match input.ty {
+                        PortType::Fixed(t) => t,
+                        PortType::Generic => t,
+                    };
+                    match self.incoming.get(&(id, input.name)) {
+                        // WGSL mixes scalars and vectors in arithmetic and in
+                        // mix()'s blend factor: no splat needed there
+                        Some(&(from, port))
+                            if atoms[&(from, port)].1 == ValueType::F32
+                                && emit::takes_scalar(def.kind, input.name) =>
+                        {
+                            atoms[&(from, port)].0.clone()
+                        }
+                        Some(&(from, port)) => {
+                            let (atom, ty) = &atoms[&(from, port)];
+                            emit::convert(atom, *ty, to)
+                        }
+                        None => match (id == root).then(|| unlinked(input.name)).flatten() {
+                            Some(kept) => kept,
+                            None => {
+                                let v = node.inputs.get(input.name).unwrap_or(&input.default);
+                                emit::literal(
+                                    &v.convert(to).expect("analysis checked literal types"),
+                                )
+                            }
+                        },
+                    }
+                })
+                .collect();
+            if id == root {
+                let start = text.len();
+                let _ = writeln!(text, "    {}", ret(&args));
+                spans.push((start..text.len(), vec![id]));
+                continue;
+            }
+            let code =
+                emit::emit(def, node, t, &args).expect("every library kind has an implementation");
+            // key: what the value is, independent of where it came from
+            let mut key = format!("{}@{}:{}", def.kind, def.version, t.wgsl());
+            for (name, value) in &node.settings {
+                let _ = write!(key, ";{name}={}", setting_key(value));
+            }
+            let _ = write!(key, "({})", code.expr);
+            let name = match shared.get(&key) {
+                Some((span, name)) => {
+                    spans[*span].1.push(id);
+                    spans[*span].1.sort();
+                    name.clone()
+                }
+                None => {
+                    let name = format!("v{}_{}", self.values, short(def.kind));
+                    self.values += 1;
+                    let start = text.len();
+                    let _ = writeln!(text, "    let {name} = {};", code.expr);
+                    shared.insert(key, (spans.len(), name.clone()));
+                    spans.push((start..text.len(), vec![id]));
+                    if let Some(h) = code.helper {
+                        self.helpers_used.insert(h);
+                    }
+                    if let Some(tex) = &code.texture {
+                        self.textures.insert(tex.clone());
+                    }
+                    name
+                }
+            };
+            for (port, access) in &code.access {
+                let ty = self
+                    .analysis
+                    .output_type(id, port)
+                    .unwrap_or(ValueType::F32);
+                atoms.insert((id, port), (format!("{name}{access}"), ty));
+            }
+        }
+        Body { text, spans }
+    }
+}
+
+/// The exposed parameters as a uniform block at (`group`, binding 0), laid
+/// out by WGSL rules; fields sorted by alignment (largest first), then
+/// name, to waste little space.
+pub(crate) fn parameter_block(
+    graph: &Graph,
+    group: u32,
+    struct_name: &str,
+) -> Option<UniformBlock> {
+    let mut params: Vec<&rainforge_graph::Parameter> = graph.parameters.iter().collect();
+    params.sort_by(|a, b| b.ty.align().cmp(&a.ty.align()).then(a.name.cmp(&b.name)));
+    let mut offset = 0u32;
+    let mut fields = Vec::new();
+    for p in &params {
+        offset = offset.div_ceil(p.ty.align()) * p.ty.align();
+        fields.push(UniformField {
+            name: p.name.clone(),
+            wgsl_name: emit::param_field(&p.name),
+            ty: p.ty,
+            offset,
+            size: p.ty.size(),
+            default: p.default,
+            range: p.range,
+            doc: p.doc.clone(),
+        });
+        offset += p.ty.size();
+    }
+    (!fields.is_empty()).then(|| UniformBlock {
+        group,
+        binding: crate::contract::PARAMS_BINDING,
+        struct_name: struct_name.into(),
+        size: offset.div_ceil(16) * 16,
+        fields,
+    })
+}
+
+/// Writes the parameter block's struct and binding.
+pub(crate) fn write_parameter_block(wgsl: &mut String, block: &UniformBlock) {
+    let _ = writeln!(
+        wgsl,
+        "\n// Exposed parameters.\nstruct {} {{",
+        block.struct_name
+    );
+    for f in &block.fields {
+        let _ = writeln!(
+            wgsl,
+            "    {}: {}, // offset {}",
+            f.wgsl_name,
+            f.ty.wgsl(),
+            f.offset
+        );
+    }
+    wgsl.push_str("}\n\n");
+    let _ = writeln!(
+        wgsl,
+        "@group({}) @binding({}) var<uniform> {}: {};",
+        block.group,
+        block.binding,
+        emit::PARAMS,
+        block.struct_name
+    );
+}
+
+/// Writes the helpers the emitted code uses, each once.
+pub(crate) fn write_helpers(wgsl: &mut String, used: &BTreeSet<&'static str>) {
+    let helpers = helpers::closure(used);
+    if !helpers.is_empty() {
+        wgsl.push_str(
+            "\n// ---- helpers ----------------------------------------------------------------\n",
+        );
+        for h in helpers {
+            wgsl.push('\n');
+            wgsl.push_str(h.code);
+        }
+    }
+}
+
+/// The first line of a generated module.
+pub(crate) fn header(wgsl: &mut String, graph: &Graph) {
+    let _ = write!(
+        wgsl,
+        "// Generated by rainforge from the {} graph",
+        graph.kind
+    );
+    if !graph.name.is_empty() {
+        let _ = write!(wgsl, " \"{}\"", crate::comment_text(&graph.name));
+    }
+    wgsl.push_str(". Do not edit.\n");
+}
+
+/// Spans of a body placed at `base` in the module.
+pub(crate) fn place(
+    spans: Vec<(Range<usize>, Vec<NodeId>)>,
+    base: usize,
+    out: &mut Vec<SourceSpan>,
+) {
+    out.extend(spans.into_iter().map(|(r, nodes)| SourceSpan {
+        range: base + r.start..base + r.end,
+        nodes,
+    }));
+}
+
+/// A material module: the contract prelude, parameters, textures, helpers,
+/// `material()` and the G-buffer entry point.
+pub(crate) fn material(graph: &Graph, lib: &Library, analysis: &Analysis) -> Generated {
+    use crate::contract;
+    let uniforms = parameter_block(graph, contract::MATERIAL_GROUP, "MaterialParams");
+    let mut em = Emitter::new(graph, lib, analysis);
+    let output = analysis.output.expect("an analysed material has an output");
+    let body = em.body(
+        Stage::Surface,
+        output,
+        &|args| format!("return MaterialOutput({});", args.join(", ")),
+        &|_| None,
+    );
+
+    let mut wgsl = String::new();
+    header(&mut wgsl, graph);
+    wgsl.push_str(contract::PRELUDE);
+    if let Some(block) = &uniforms {
+        write_parameter_block(&mut wgsl, block);
+    }
+    let mut texture_bindings = Vec::new();
+    if !em.textures.is_empty() {
+        let _ = writeln!(
+            wgsl,
+            "\n@group({}) @binding({}) var {}: sampler;",
+            contract::MATERIAL_GROUP,
+            contract::SAMPLER_BINDING,
+            emit::SAMPLER
+        );
+        for (i, name) in em.textures.iter().enumerate() {
+            let binding = contract::FIRST_TEXTURE_BINDING + i as u32;
+            let _ = writeln!(
+                wgsl,
+                "@group({}) @binding({binding}) var {}: texture_2d<f32>;",
+                contract::MATERIAL_GROUP,
+                emit::texture_var(name)
+            );
+            texture_bindings.push(TextureBinding {
+                name: name.clone(),
+                group: contract::MATERIAL_GROUP,
+                binding,
+            });
+        }
+    }
+    write_helpers(&mut wgsl, &em.helpers_used);
+    let _ = write!(
+        wgsl,
+        "\n// ---- material -----------------------------------------------------------------\nfn {}({}: MaterialInput) -> MaterialOutput {{\n",
+        contract::MATERIAL_FUNCTION,
+        emit::SURFACE
+    );
+    let mut spans = Vec::new();
+    place(body.spans, wgsl.len(), &mut spans);
+    wgsl.push_str(&body.text);
+    wgsl.push_str("}\n");
+    wgsl.push_str(contract::EPILOGUE);
+
+    Generated {
+        wgsl,
+        interface: Interface {
+            contract_version: contract::CONTRACT_VERSION,
+            entry_point: contract::FRAGMENT_ENTRY.into(),
+            gbuffer_targets: contract::GBUFFER_TARGETS,
+            uniforms,
+            sampler: (!texture_bindings.is_empty())
+                .then_some((contract::MATERIAL_GROUP, contract::SAMPLER_BINDING)),
+            textures: texture_bindings,
+            effect: None,
+        },
+        stats: Stats {
+            nodes: analysis.order.len(),
+            values: em.values,
+            ..Stats::default()
+        },
+        source_map: SourceMap { spans },
+    }
+}
+
+/// The module of a graph of any kind.
+pub(crate) fn generate(graph: &Graph, lib: &Library, analysis: &Analysis) -> Generated {
+    match graph.kind {
+        rainforge_graph::document::GraphKind::Effect => effect(graph, lib, analysis),
+        _ => material(graph, lib, analysis),
+    }
+}
+
+/// An effect module: the effect contract's prelude, parameters, helpers,
+/// one function per context, the budget constants and the entry points.
+pub(crate) fn effect(graph: &Graph, lib: &Library, analysis: &Analysis) -> Generated {
+    use crate::effect_contract as fx;
+    let uniforms = parameter_block(graph, fx::PARAMS_GROUP, "EffectParams");
+    let mut em = Emitter::new(graph, lib, analysis);
+    let s = emit::SURFACE;
+    let mut functions: Vec<(String, Body)> = Vec::new();
+    let mut spawn = None;
+    for &(stage, root) in &analysis.roots {
+        let (name, ret_ty): (&str, &str) = match stage {
+            Stage::Spawn => {
+                spawn = Some(root);
+                ("effect_spawn", "SpawnOutput")
+            }
+            Stage::Initialize => ("effect_initialize", "InitializeOutput"),
+            Stage::Update => ("effect_update", "UpdateOutput"),
+            _ => ("effect_output", "DrawOutput"),
+        };
+        // an update input left unconnected keeps the attribute
+        let keep = |port: &str| {
+            (stage == Stage::Update && port != "kill").then(|| format!("{s}.particle.{port}"))
+        };
+        let body = em.body(
+            stage,
+            root,
+            &|args| format!("return {ret_ty}({});", args.join(", ")),
+            &keep,
+        );
+        functions.push((
+            format!("fn {name}({s}: EffectInput) -> {ret_ty} {{\n"),
+            body,
+        ));
+    }
+    let spawn = spawn.expect("an analysed effect has a spawn context");
+    let spawn_node = graph.node(spawn).expect("the root exists");
+    let spawn_def = lib.get(&spawn_node.kind).expect("analysed kinds exist");
+    let int = |name: &str| spawn_def.int_setting(spawn_node, name).max(0) as u32;
+    let capacity = int("capacity").max(1);
+    let groups = capacity.div_ceil(fx::WORKGROUP);
+
+    let mut wgsl = String::new();
+    header(&mut wgsl, graph);
+    wgsl.push_str(fx::PRELUDE);
+    if let Some(block) = &uniforms {
+        write_parameter_block(&mut wgsl, block);
+    }
+    write_helpers(&mut wgsl, &em.helpers_used);
+    wgsl.push_str(
+        "\n// ---- contexts -----------------------------------------------------------------\n",
+    );
+    let mut spans = Vec::new();
+    for (head, body) in functions {
+        wgsl.push('\n');
+        wgsl.push_str(&head);
+        place(body.spans, wgsl.len(), &mut spans);
+        wgsl.push_str(&body.text);
+        wgsl.push_str("}\n");
+    }
+    let _ = write!(
+        wgsl,
+        "\n// The particle budget (spawn node {}), and workgroups of {} slots over it.\nconst RF_CAPACITY: u32 = {capacity}u;\nconst RF_GROUPS: u32 = {groups}u;\n",
+        spawn,
+        fx::WORKGROUP
+    );
+    wgsl.push_str(fx::EPILOGUE);
+
+    Generated {
+        wgsl,
+        interface: Interface {
+            contract_version: fx::CONTRACT_VERSION,
+            entry_point: fx::FRAGMENT_ENTRY.into(),
+            gbuffer_targets: 0,
+            uniforms,
+            sampler: None,
+            textures: Vec::new(),
+            effect: Some(fx::EffectInterface {
+                spawn_node: spawn.0,
+                capacity,
+                step_hz: int("step_hz").max(1),
+                prewarm_ms: int("prewarm_ms"),
+                workgroup: fx::WORKGROUP,
+                groups,
+                particle_stride: fx::PARTICLE_STRIDE,
+                compute: [
+                    fx::SPAWN_ENTRY,
+                    fx::INITIALIZE_ENTRY,
+                    fx::UPDATE_ENTRY,
+                    fx::SCAN_ENTRY,
+                    fx::COMPACT_ENTRY,
+                ]
+                .map(String::from)
+                .to_vec(),
+                vertex: fx::VERTEX_ENTRY.into(),
+                fragment: fx::FRAGMENT_ENTRY.into(),
+            }),
+        },
+        stats: Stats {
+            nodes: analysis.order.len(),
+            values: em.values,
+            ..Stats::default()
+        },
+        source_map: SourceMap { spans },
+    }
+}
