@@ -30,7 +30,8 @@ pub enum PresetsCommand {
 /// The rain flags `weather` and `render` share.
 #[derive(Args, Debug)]
 pub struct RainFlags {
-    /// Rain rate in mm/h (0 to 200).
+    /// Rain rate in mm/h (0 to 200). It rains at that rate now: a stop the
+    /// preset had is dropped unless --stopped-after gives one.
     #[arg(long, conflicts_with = "intensity")]
     pub rain_rate: Option<f32>,
     /// A named intensity: drizzle, light, moderate, heavy, very-heavy, cloudburst.
@@ -67,6 +68,8 @@ impl RainFlags {
     pub fn apply(&self, io: &mut Io, w: &mut Weather) -> Result<(), Failure> {
         if let Some(r) = self.rate()? {
             w.rain_rate = r;
+            // asking for a rate asks for rain falling now
+            w.stopped_after = None;
         }
         if let Some(t) = self.time {
             w.time = t;

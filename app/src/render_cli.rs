@@ -5,7 +5,11 @@ use crate::presets_cli::{Document, load_document};
 use clap::Args;
 use rainforge_presets::weather::Weather;
 use rainforge_presets::{Preset, library};
-use rainforge_runtime::frame::{frame_state, material_of_bundle, material_of_preset, weather_at};
+use rainforge_runtime::frame::{
+    effects_of_bundle, effects_of_preset, frame_state, material_of_bundle, material_of_preset,
+    weather_at,
+};
+use rainforge_runtime::passes::effects::EffectModule;
 use rainforge_runtime::{CameraPreset, Gpu, Material, Renderer, SceneOptions, scene};
 use std::path::{Path, PathBuf};
 
@@ -40,6 +44,12 @@ pub struct RenderArgs {
     /// Speed of the traffic in km/h, instead of the preset's (45 by default).
     #[arg(long, value_name = "KMH")]
     car_speed: Option<f32>,
+    /// Leave out the effects (rain in the air).
+    #[arg(long)]
+    no_effects: bool,
+    /// The camera's exposure time in seconds (the length of rain streaks).
+    #[arg(long, value_name = "S", default_value_t = rainforge_runtime::renderer::DEFAULT_EXPOSURE_S)]
+    exposure: f32,
     /// Also write the linear HDR radiance before tone mapping as frame_NNNN.exr.
     #[arg(long)]
     hdr: bool,
@@ -87,8 +97,12 @@ fn parse_camera(s: &str) -> Result<CameraPreset, Failure> {
     })
 }
 
-/// The preset and material behind a render source.
-fn resolve(io: &mut Io, source: &str) -> Result<(Preset, Material, String), Failure> {
+/// What a render source gives: the preset, its material, its effects and
+/// the hash reports name it by.
+pub(crate) type Resolved = (Preset, Material, Vec<EffectModule>, String);
+
+/// The preset, material and effects behind a render source.
+pub(crate) fn resolve(io: &mut Io, source: &str) -> Result<Resolved, Failure> {
     let path = Path::new(source);
     if !path.exists() {
         let preset = library::get(source).ok_or_else(|| {
@@ -97,19 +111,22 @@ fn resolve(io: &mut Io, source: &str) -> Result<(Preset, Material, String), Fail
                 library::names().join(", ")
             ))
         })?;
-        let material = material_of_preset(&preset, Path::new(".")).map_err(|e| {
+        let invalid = |io: &mut Io, e: rainforge_runtime::RenderError| {
             let _ = writeln!(io.err, "{source}: error: {e}");
             Failure::Invalid
-        })?;
+        };
+        let material = material_of_preset(&preset, Path::new(".")).map_err(|e| invalid(io, e))?;
+        let effects = effects_of_preset(&preset, Path::new(".")).map_err(|e| invalid(io, e))?;
         let hash = preset.metadata.graph_hash.clone();
-        return Ok((preset, material, hash));
+        return Ok((preset, material, effects, hash));
     }
     match load_document(io, path)? {
         Document::Preset(loaded, base) => {
-            let m = material_of_preset(&loaded.preset, &base);
+            let m = material_of_preset(&loaded.preset, &base)
+                .and_then(|m| Ok((m, effects_of_preset(&loaded.preset, &base)?)));
             let hash = rainforge_presets::preset::graph_hash(&loaded.preset.graph);
             match m {
-                Ok(m) => Ok((loaded.preset, m, hash)),
+                Ok((m, fx)) => Ok((loaded.preset, m, fx, hash)),
                 Err(e) => {
                     let _ = writeln!(io.err, "{source}: error: {e}");
                     Err(Failure::Invalid)
@@ -125,7 +142,10 @@ fn resolve(io: &mut Io, source: &str) -> Result<(Preset, Material, String), Fail
                 .map(|f| f.sha256.clone())
                 .unwrap_or_default();
             match material_of_bundle(&b) {
-                Ok(m) => Ok((b.preset, m, hash)),
+                Ok(m) => {
+                    let fx = effects_of_bundle(&b);
+                    Ok((b.preset, m, fx, hash))
+                }
                 Err(e) => {
                     let _ = writeln!(io.err, "{source}: error: {e}");
                     Err(Failure::Invalid)
@@ -149,7 +169,12 @@ pub fn render(io: &mut Io, a: &RenderArgs) -> Result<(), Failure> {
             "--fps must be above 0 and at most 1000".into(),
         ));
     }
-    let (preset, material, hash) = resolve(io, &a.source)?;
+    if !(a.exposure.is_finite() && a.exposure > 0.0 && a.exposure <= 1.0) {
+        return Err(Failure::Usage(
+            "--exposure must be above 0 and at most 1 second".into(),
+        ));
+    }
+    let (preset, material, effects, hash) = resolve(io, &a.source)?;
     let mut weather: Weather = preset.weather.clone();
     a.rain.apply(io, &mut weather)?;
     let seed = a.seed.unwrap_or(preset.seed);
@@ -173,10 +198,16 @@ pub fn render(io: &mut Io, a: &RenderArgs) -> Result<(), Failure> {
             speed_kmh: traffic.speed_kmh,
         },
     });
-    let renderer = Renderer::new(&gpu, &material, &scene, w, h).map_err(|e| {
+    let mut renderer = Renderer::new(&gpu, &material, &scene, w, h).map_err(|e| {
         let _ = writeln!(io.err, "{}: error: {e}", a.source);
         Failure::Invalid
     })?;
+    if !a.no_effects {
+        renderer.set_effects(&gpu, &effects).map_err(|e| {
+            let _ = writeln!(io.err, "{}: error: {e}", a.source);
+            Failure::Invalid
+        })?;
+    }
     let adapter = gpu.adapter_name();
     let progress = (a.frames > 1).then(|| {
         let bar = indicatif::ProgressBar::new(a.frames as u64);
@@ -191,10 +222,28 @@ pub fn render(io: &mut Io, a: &RenderArgs) -> Result<(), Failure> {
     for k in 0..a.frames {
         let t = weather.time + k as f32 / a.fps;
         let (wk, derived) = weather_at(&weather, t);
-        let state = frame_state(&wk, &derived, camera, !a.no_reflections);
+        let mut state = frame_state(&wk, &derived, camera, !a.no_reflections);
+        state.exposure = a.exposure;
+        state.effects = !a.no_effects;
         renderer
             .render(&gpu, &state)
             .map_err(|e| Failure::Usage(e.to_string()))?;
+        let effect_stats = renderer
+            .effect_stats(&gpu)
+            .map_err(|e| Failure::Usage(e.to_string()))?;
+        let effects_json: serde_json::Map<String, serde_json::Value> = effect_stats
+            .iter()
+            .map(|(name, s)| {
+                (
+                    name.clone(),
+                    serde_json::json!({
+                        "live": s.live,
+                        "spawned_per_s": s.spawned_per_s,
+                        "steps": s.steps,
+                    }),
+                )
+            })
+            .collect();
         let image = renderer
             .read_rgba(&gpu)
             .map_err(|e| Failure::Usage(e.to_string()))?;
@@ -216,6 +265,8 @@ pub fn render(io: &mut Io, a: &RenderArgs) -> Result<(), Failure> {
             "size": [w, h],
             "adapter": adapter,
             "reflections": !a.no_reflections,
+            "exposure_s": a.exposure,
+            "effects": effects_json,
             "cars": renderer
                 .cars_at(t, state.water_film_mm)
                 .iter()

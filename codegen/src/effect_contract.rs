@@ -6,7 +6,7 @@
 //!
 //! | entry point      | stage    | runs                                             |
 //! |------------------|----------|--------------------------------------------------|
-//! | `cs_spawn`       | compute  | once per step: births this step (rate x step + carry) |
+//! | `cs_spawn`       | compute  | once per step: births this step (rate x step + carry); the runtime then copies `state.dispatch` into its indirect-dispatch buffer |
 //! | `cs_initialize`  | compute  | per birth (indirect dispatch): the new particle   |
 //! | `cs_update`      | compute  | per slot: forces, kill, integration, live count per workgroup |
 //! | `cs_scan`        | compute  | once per frame: workgroup offsets, live count, draw arguments |
@@ -41,8 +41,13 @@ pub const PARTICLE_STRIDE: u32 = 80;
 /// Bytes per drawn particle (the WGSL `DrawItem`).
 pub const DRAW_ITEM_STRIDE: u32 = 48;
 /// Bytes of the WGSL `EffectState`.
-pub const STATE_SIZE: u32 = 32;
-/// u32 words of indirect arguments: a dispatch (3, padded to 4) then a draw (4).
+pub const STATE_SIZE: u32 = 48;
+/// Byte offset of `EffectState::dispatch`: the runtime copies its three
+/// words into an indirect-dispatch buffer between `cs_spawn` and
+/// `cs_initialize` (a buffer bound for storage cannot be an indirect
+/// argument in the same dispatch).
+pub const STATE_DISPATCH_OFFSET: u64 = 32;
+/// u32 words of the indirect buffer (its words 4 to 7 are the draw).
 pub const INDIRECT_WORDS: u32 = 8;
 /// Byte offset of the draw arguments in the indirect buffer.
 pub const DRAW_ARGS_OFFSET: u64 = 16;
@@ -191,6 +196,7 @@ struct EffectState {
     rate: f32,        // spawn rate of the last step, per s
     pad0: u32,
     pad1: u32,
+    dispatch: vec4<u32>, // workgroups of this step's initialize (xyz), copied to the indirect dispatch buffer
 }
 
 @group(2) @binding(0) var<storage, read_write> particles: array<Particle>;
@@ -238,9 +244,7 @@ fn cs_spawn() {
     state.spawn_count = count;
     state.spawned = state.spawned + count;
     state.rate = rate;
-    indirect[0] = (count + 63u) / 64u;
-    indirect[1] = 1u;
-    indirect[2] = 1u;
+    state.dispatch = vec4<u32>((count + 63u) / 64u, 1u, 1u, 0u);
 }
 
 @compute @workgroup_size(64)

@@ -4,6 +4,9 @@
 //! - `shader.wgsl` — the compiled, naga-validated material;
 //! - `interface.ron` — uniform layout and texture bindings;
 //! - `textures/NAME.png` — the textures the shader samples;
+//! - `effects/NAME.ron`, `effects/NAME.wgsl`, `effects/NAME.interface.ron` —
+//!   each effect the preset runs: its graph (the preset's parameter values
+//!   as defaults), its compiled module and its interface;
 //! - `manifest.ron` — bundle version, tool version, and every file with its
 //!   size and SHA-256.
 //!
@@ -176,6 +179,36 @@ pub fn export(
         }
     })?;
 
+    // effects: resolved and compiled before anything is written
+    let mut effects: Vec<(
+        String,
+        crate::effects::ResolvedEffect,
+        rainforge_codegen::CompiledShader,
+    )> = Vec::new();
+    for (i, r) in preset.effects.iter().enumerate() {
+        let resolved = crate::effects::resolve(r, base_dir).map_err(|m| invalid(&label, m))?;
+        let compiled =
+            rainforge_codegen::compile(&resolved.graph).map_err(|e| BundleError::Compile {
+                path: PathBuf::from(format!("preset {:?}, effect {:?}", preset.name, r.effect)),
+                message: e.to_string(),
+            })?;
+        let mut stem: String = resolved
+            .name
+            .chars()
+            .map(|c| {
+                if c.is_ascii_alphanumeric() || c == '-' || c == '_' {
+                    c
+                } else {
+                    '_'
+                }
+            })
+            .collect();
+        if stem.is_empty() || effects.iter().any(|(s, _, _)| *s == stem) {
+            stem = format!("{stem}{i}");
+        }
+        effects.push((stem, resolved, compiled));
+    }
+
     // textures: every binding the shader samples needs a file
     let mut textures: Vec<(String, PathBuf)> = Vec::new();
     for t in &compiled.interface.textures {
@@ -234,6 +267,20 @@ pub fn export(
             write(&rel, &bytes)?;
             bundled.textures.insert(tex.clone(), rel);
         }
+        bundled.effects = Vec::new();
+        for ((stem, resolved, compiled), r) in effects.iter().zip(&preset.effects) {
+            let graph_rel = format!("effects/{stem}.ron");
+            write(&graph_rel, resolved.graph.to_ron().as_bytes())?;
+            write(&format!("effects/{stem}.wgsl"), compiled.wgsl.as_bytes())?;
+            write(
+                &format!("effects/{stem}.interface.ron"),
+                compiled.interface.to_ron().as_bytes(),
+            )?;
+            bundled.effects.push(crate::effects::EffectRef {
+                effect: graph_rel,
+                parameters: r.parameters.clone(),
+            });
+        }
         write(PRESET, bundled.to_ron().as_bytes())?;
         write(SHADER, compiled.wgsl.as_bytes())?;
         write(INTERFACE, compiled.interface.to_ron().as_bytes())?;
@@ -285,6 +332,16 @@ pub struct Bundle {
     pub interface: Interface,
     /// Texture binding name -> file inside the bundle.
     pub textures: BTreeMap<String, PathBuf>,
+    /// The effects, compiled, in the preset's order.
+    pub effects: Vec<BundledEffect>,
+}
+
+/// An effect inside a bundle, as exported (no recompilation).
+#[derive(Debug, Clone)]
+pub struct BundledEffect {
+    pub name: String,
+    pub wgsl: String,
+    pub interface: Interface,
 }
 
 /// Loads and checks a bundle folder.
@@ -417,6 +474,68 @@ pub fn load(dir: &Path) -> Result<Bundle, BundleError> {
         texture_dimensions(&path)?;
         textures.insert(t.name.clone(), path);
     }
+    let mut effects = Vec::new();
+    for (i, r) in loaded.preset.effects.iter().enumerate() {
+        let Some(stem) = r
+            .effect
+            .strip_prefix("effects/")
+            .and_then(|s| s.strip_suffix(".ron"))
+        else {
+            return Err(invalid(
+                &preset_path,
+                format!(
+                    "effects[{i}]: {:?} is not an effect file of the bundle (effects/NAME.ron)",
+                    r.effect
+                ),
+            ));
+        };
+        let (graph_rel, wgsl_rel, iface_rel) = (
+            r.effect.clone(),
+            format!("effects/{stem}.wgsl"),
+            format!("effects/{stem}.interface.ron"),
+        );
+        for f in [&graph_rel, &wgsl_rel, &iface_rel] {
+            if !contents.contains_key(f.as_str()) {
+                return Err(invalid(
+                    &manifest_path,
+                    format!("effect {:?} needs {f}, which is not listed", r.effect),
+                ));
+            }
+        }
+        let graph = rainforge_graph::Graph::from_ron(&text_of(&graph_rel)?)
+            .map_err(|e| invalid(&dir.join(&graph_rel), e.to_string()))?;
+        let wgsl = text_of(&wgsl_rel)?;
+        rainforge_codegen::validate_wgsl(&wgsl)
+            .map_err(|e| invalid(&dir.join(&wgsl_rel), format!("invalid shader:\n{e}")))?;
+        let iface_path = dir.join(&iface_rel);
+        let interface: Interface = ron::from_str(&text_of(&iface_rel)?).map_err(|e| {
+            invalid(
+                &iface_path,
+                format!("{}:{}: {}", e.span.start.line, e.span.start.col, e.code),
+            )
+        })?;
+        if interface.effect.is_none()
+            || interface.contract_version != rainforge_codegen::effect_contract::CONTRACT_VERSION
+        {
+            return Err(invalid(
+                &iface_path,
+                format!(
+                    "not an interface of effect contract version {}",
+                    rainforge_codegen::effect_contract::CONTRACT_VERSION
+                ),
+            ));
+        }
+        let name = if graph.name.is_empty() {
+            stem.to_string()
+        } else {
+            graph.name.clone()
+        };
+        effects.push(BundledEffect {
+            name,
+            wgsl,
+            interface,
+        });
+    }
     Ok(Bundle {
         dir: dir.to_path_buf(),
         manifest,
@@ -424,5 +543,6 @@ pub fn load(dir: &Path) -> Result<Bundle, BundleError> {
         wgsl,
         interface,
         textures,
+        effects,
     })
 }

@@ -11,6 +11,7 @@
 pub mod bundle;
 pub mod carla;
 pub mod control;
+pub mod effects;
 pub mod library;
 pub mod physics;
 pub mod preset;

@@ -5,20 +5,25 @@
 //! - **1**: weather as a named intensity (`intensity: "moderate"`), minutes
 //!   since the rain began (`minutes_since_start`) and a bare `wind_speed`; no
 //!   metadata.
-//! - **2** (current): weather as a rain rate in mm/h, seconds since the start,
+//! - **2**: weather as a rain rate in mm/h, seconds since the start,
 //!   when the rain stopped, wind, sun, sky, fog, surface model and overrides;
 //!   metadata with the tool version and the graph's content hash.
+//! - **3** (current): the effects the preset runs (`effects`, built-in
+//!   names or effect graph files, with parameter values). Upgrading from 2
+//!   adds the built-in rain, which falls at the weather's rain rate (and not
+//!   at all when it is dry).
 //!
 //! Loading applies the upgrade steps from the file's version to the current
 //! one, in order, and reports each step it applied.
 
+pub use crate::effects::EffectRef;
 use crate::weather::{self, Weather, Wind};
 use rainforge_graph::{Graph, Value};
 use serde::{Deserialize, Serialize};
 use sha2::{Digest, Sha256};
 use std::collections::BTreeMap;
 
-pub const SCHEMA_VERSION: u32 = 2;
+pub const SCHEMA_VERSION: u32 = 3;
 
 /// Whether a RON text is a preset (it has a `schema_version` field) rather
 /// than a graph (`format_version`), judged from the text so that a preset
@@ -77,6 +82,9 @@ pub struct Preset {
     /// unless the preset says otherwise).
     #[serde(default, skip_serializing_if = "Traffic::is_default")]
     pub traffic: Traffic,
+    /// The effects the preset runs, in the order they are drawn.
+    #[serde(default)]
+    pub effects: Vec<EffectRef>,
     pub metadata: Metadata,
 }
 
@@ -255,10 +263,21 @@ fn upgrade_1_to_2(v1: PresetV1) -> Result<(Preset, String), PresetError> {
             seed: v1.seed,
             textures: v1.textures,
             traffic: Traffic::default(),
+            effects: Vec::new(),
             metadata,
         },
         note,
     ))
+}
+
+/// Schema 2 had no effects: the rain the weather describes was not drawn.
+fn upgrade_2_to_3(mut p: Preset) -> (Preset, String) {
+    p.schema_version = 3;
+    p.effects = vec![EffectRef::builtin(crate::effects::RAIN)];
+    (
+        p,
+        "schema 2 -> 3: the built-in rain effect added (effects: [rain]); it falls at the weather's rain rate".into(),
+    )
 }
 
 /// Whether a texture reference stays inside the folder it is relative to.
@@ -292,6 +311,7 @@ impl Preset {
             seed: 0,
             textures: BTreeMap::new(),
             traffic: Traffic::default(),
+            effects: vec![EffectRef::builtin(crate::effects::RAIN)],
             metadata,
         }
     }
@@ -305,6 +325,14 @@ impl Preset {
             1 => {
                 let v1: PresetV1 = ron::from_str(text).map_err(syntax)?;
                 let (p, note) = upgrade_1_to_2(v1)?;
+                migrations.push(note);
+                let (p, note) = upgrade_2_to_3(p);
+                migrations.push(note);
+                p
+            }
+            2 => {
+                let v2: Preset = ron::from_str(text).map_err(syntax)?;
+                let (p, note) = upgrade_2_to_3(v2);
                 migrations.push(note);
                 p
             }
@@ -348,6 +376,28 @@ impl Preset {
                     bad.push(format!("parameters.{name}: not a finite value"))
                 }
                 Some(_) => {}
+            }
+        }
+        for (i, e) in self.effects.iter().enumerate() {
+            if !e.is_builtin() && !(is_safe_relative_path(&e.effect) && e.effect.ends_with(".ron"))
+            {
+                bad.push(format!(
+                    "effects[{i}]: {:?} is neither a built-in effect ({}) nor a relative path to an effect graph (.ron) inside the preset's folder",
+                    e.effect,
+                    crate::effects::BUILTIN.iter().map(|(n, _)| *n).collect::<Vec<_>>().join(", ")
+                ));
+            }
+            for (name, v) in &e.parameters {
+                if !v.is_finite() {
+                    bad.push(format!(
+                        "effects[{i}].parameters.{name}: not a finite value"
+                    ));
+                }
+            }
+            if e.is_builtin()
+                && let Err(m) = crate::effects::resolve(e, std::path::Path::new("."))
+            {
+                bad.push(format!("effects[{i}]: {m}"));
             }
         }
         for (name, path) in &self.textures {

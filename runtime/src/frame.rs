@@ -37,6 +37,46 @@ pub fn material_of_preset(preset: &Preset, base_dir: &Path) -> Result<Material, 
     })
 }
 
+/// Compiles the effects a preset runs (effect files relative to
+/// `base_dir`). Errors name the preset and the effect.
+pub fn effects_of_preset(
+    preset: &Preset,
+    base_dir: &Path,
+) -> Result<Vec<crate::passes::effects::EffectModule>, RenderError> {
+    let mut out = Vec::new();
+    for r in &preset.effects {
+        let resolved = rainforge_presets::effects::resolve(r, base_dir)
+            .map_err(|m| RenderError::Material(format!("preset {:?}: {m}", preset.name)))?;
+        let compiled = rainforge_codegen::compile(&resolved.graph).map_err(|e| {
+            RenderError::Material(format!(
+                "preset {:?}, effect {:?}: {e}",
+                preset.name, r.effect
+            ))
+        })?;
+        out.push(crate::passes::effects::EffectModule {
+            name: resolved.name,
+            wgsl: compiled.wgsl,
+            interface: compiled.interface,
+            parameters: BTreeMap::new(),
+        });
+    }
+    Ok(out)
+}
+
+/// A bundle's effects, as exported (no recompilation).
+pub fn effects_of_bundle(bundle: &Bundle) -> Vec<crate::passes::effects::EffectModule> {
+    bundle
+        .effects
+        .iter()
+        .map(|e| crate::passes::effects::EffectModule {
+            name: e.name.clone(),
+            wgsl: e.wgsl.clone(),
+            interface: e.interface.clone(),
+            parameters: BTreeMap::new(),
+        })
+        .collect()
+}
+
 /// A bundle's material, as exported (no recompilation).
 pub fn material_of_bundle(bundle: &Bundle) -> Result<Material, RenderError> {
     let mut textures = BTreeMap::new();
@@ -91,5 +131,8 @@ pub fn frame_state(
         extinction: (derived.extinction_per_km.value / 1000.0) as f32,
         reflections,
         water_film_mm: derived.film_depth_mm.value as f32,
+        exposure: crate::renderer::DEFAULT_EXPOSURE_S,
+        camera_velocity: Vec3::ZERO,
+        effects: true,
     }
 }

@@ -108,7 +108,13 @@ impl Gpu {
         let (device, queue) = pollster::block_on(adapter.request_device(&wgpu::DeviceDescriptor {
             label: Some("rainforge"),
             required_features: wgpu::Features::empty(),
-            required_limits: wgpu::Limits::default(),
+            // effects bind their particle rings whole: as large as the
+            // adapter allows
+            required_limits: wgpu::Limits {
+                max_storage_buffer_binding_size: adapter.limits().max_storage_buffer_binding_size,
+                max_buffer_size: adapter.limits().max_buffer_size,
+                ..wgpu::Limits::default()
+            },
             experimental_features: wgpu::ExperimentalFeatures::disabled(),
             memory_hints: wgpu::MemoryHints::Performance,
             trace: wgpu::Trace::Off,
@@ -171,6 +177,45 @@ impl Gpu {
         let value = f();
         scopes.finish(self, what).map(|_| value)
     }
+}
+
+/// Copies the first `size` bytes of a buffer (with COPY_SRC) to the CPU.
+pub(crate) fn read_buffer(
+    gpu: &Gpu,
+    buffer: &wgpu::Buffer,
+    size: u64,
+) -> Result<Vec<u8>, RenderError> {
+    let scopes = gpu.scopes();
+    let size = size.div_ceil(4) * 4;
+    let staging = gpu.device.create_buffer(&wgpu::BufferDescriptor {
+        label: Some("readback"),
+        size,
+        usage: wgpu::BufferUsages::COPY_DST | wgpu::BufferUsages::MAP_READ,
+        mapped_at_creation: false,
+    });
+    let mut enc = gpu
+        .device
+        .create_command_encoder(&wgpu::CommandEncoderDescriptor {
+            label: Some("readback"),
+        });
+    enc.copy_buffer_to_buffer(buffer, 0, &staging, 0, size);
+    gpu.queue.submit([enc.finish()]);
+    let slice = staging.slice(..);
+    slice.map_async(wgpu::MapMode::Read, |_| {});
+    let fail = |message: String| RenderError::Gpu {
+        what: "reading a buffer back",
+        message,
+    };
+    gpu.device
+        .poll(wgpu::PollType::wait_indefinitely())
+        .map_err(|e| fail(e.to_string()))?;
+    scopes.finish(gpu, "reading a buffer back")?;
+    let data = slice
+        .get_mapped_range()
+        .map_err(|e| fail(e.to_string()))?
+        .to_vec();
+    staging.unmap();
+    Ok(data)
 }
 
 /// Copies a texture to the CPU as tightly packed rows.

@@ -41,7 +41,16 @@ pub struct FrameState {
     pub reflections: bool,
     /// Water film above the road texture, mm (under every wheel).
     pub water_film_mm: f32,
+    /// The camera's exposure time, s (the motion blur of rain streaks).
+    pub exposure: f32,
+    /// The camera's velocity, m/s (streaks lean against it).
+    pub camera_velocity: Vec3,
+    /// Whether the effects run (`render --no-effects` turns them off).
+    pub effects: bool,
 }
+
+/// The default exposure time of the camera, s.
+pub const DEFAULT_EXPOSURE_S: f32 = 1.0 / 60.0;
 
 /// A renderer of one material on one scene at one size.
 pub struct Renderer {
@@ -247,6 +256,69 @@ impl Renderer {
         Ok(())
     }
 
+    /// Sets the effects the frame runs (replacing those it had): their
+    /// pipelines and particle buffers are built; the rest stays. On an
+    /// error the old effects stay.
+    pub fn set_effects(
+        &mut self,
+        gpu: &Gpu,
+        effects: &[passes::effects::EffectModule],
+    ) -> Result<(), RenderError> {
+        let built = passes::effects::EffectsPass::new(gpu, effects, &self.cars)?;
+        self.passes.retain(|p| p.as_effects().is_none());
+        if !effects.is_empty() {
+            self.passes.push(Box::new(built));
+        }
+        self.order = passes::order(&self.passes.iter().map(|p| p.as_ref()).collect::<Vec<_>>())
+            .map_err(|message| RenderError::Gpu {
+                what: "the pass list",
+                message,
+            })?;
+        Ok(())
+    }
+
+    fn effects(&self) -> Option<&passes::effects::EffectsPass> {
+        self.passes.iter().find_map(|p| p.as_effects())
+    }
+
+    /// The names of the effects the frame runs.
+    pub fn effect_names(&self) -> Vec<String> {
+        self.effects()
+            .map(|e| e.names().into_iter().map(String::from).collect())
+            .unwrap_or_default()
+    }
+
+    /// Each effect's figures at the last frame (waits for the GPU).
+    pub fn effect_stats(
+        &self,
+        gpu: &Gpu,
+    ) -> Result<Vec<(String, passes::effects::EffectStats)>, RenderError> {
+        match self.effects() {
+            Some(e) => e.stats(gpu),
+            None => Ok(Vec::new()),
+        }
+    }
+
+    /// The particle ring of effect `index` (for tests and tools).
+    pub fn effect_particles(
+        &self,
+        gpu: &Gpu,
+        index: usize,
+    ) -> Result<Vec<passes::effects::ParticleData>, RenderError> {
+        match self.effects() {
+            Some(e) => e.particles(gpu, index),
+            None => Ok(Vec::new()),
+        }
+    }
+
+    /// Sets the exposed parameters of the effect named `name`: only its
+    /// uniform is rewritten.
+    pub fn set_effect_parameters(&self, gpu: &Gpu, name: &str, values: &BTreeMap<String, Value>) {
+        if let Some(e) = self.effects() {
+            e.set_parameters(gpu, name, values);
+        }
+    }
+
     /// How many times [`Renderer::set_material`] swapped the material.
     pub fn material_swaps(&self) -> u64 {
         self.material_swaps
@@ -262,8 +334,13 @@ impl Renderer {
         &self.targets.output
     }
 
-    /// Writes the frame's uniforms and car geometry; returns the cars.
-    fn write_uniforms(&self, gpu: &Gpu, f: &FrameState) -> Vec<CarState> {
+    /// Writes the frame's uniforms and car geometry; returns the cars and
+    /// the uniforms.
+    fn write_uniforms(
+        &self,
+        gpu: &Gpu,
+        f: &FrameState,
+    ) -> (Vec<CarState>, FrameUniform, LightingUniform) {
         let (w, h) = self.size();
         let (frame, reflected) = frame_uniforms(f, w, h);
         gpu.queue
@@ -288,7 +365,7 @@ impl Renderer {
         let u = lighting_uniform(f, self.lights.iter().chain(&car_lights), w, h);
         gpu.queue
             .write_buffer(&self.lighting_buffer, 0, bytemuck::bytes_of(&u));
-        cars
+        (cars, frame, u)
     }
 
     /// The cars at `time` seconds, over a water film of `film_mm`: where
@@ -318,7 +395,7 @@ impl Renderer {
         f: &FrameState,
         timed: bool,
     ) -> Result<Vec<(&'static str, std::time::Duration)>, RenderError> {
-        let cars = self.write_uniforms(gpu, f);
+        let (cars, frame, lighting) = self.write_uniforms(gpu, f);
         let scopes = gpu.scopes();
         let wait = || {
             gpu.device
@@ -336,7 +413,15 @@ impl Renderer {
             geometry: &self.geometry,
             cars: &cars,
             material: &self.material,
+            frame: &frame,
+            lighting: &lighting,
         };
+        for &i in &self.order {
+            let pass = &self.passes[i];
+            if pass.enabled(f) {
+                pass.prepare(gpu, &ctx)?;
+            }
+        }
         let mut times = Vec::new();
         let mut enc = gpu
             .device

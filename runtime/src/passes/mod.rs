@@ -13,8 +13,11 @@
 //!    headlights, energy-conserving diffuse, sky ambient, the planar reflection
 //!    (distorted by the normal, stretched by roughness), ambient waves on
 //!    standing water, extinction from the rain; then exposure and the ACES
-//!    fit into the sRGB output, beside the linear radiance.
+//!    fit into the sRGB output, beside the linear radiance;
+//! 4. [`effects`] (when the frame has effects): the particle systems of
+//!    effect graphs, simulated at a fixed step and blended over both.
 
+pub mod effects;
 pub mod gbuffer;
 pub mod lighting;
 pub mod reflection;
@@ -56,6 +59,8 @@ pub struct FrameContext<'a> {
     /// contact point, velocity and the water film under it.
     pub cars: &'a [crate::traffic::CarState],
     pub(crate) material: &'a MaterialPass,
+    pub(crate) frame: &'a crate::uniforms::FrameUniform,
+    pub(crate) lighting: &'a crate::uniforms::LightingUniform,
 }
 
 /// The scene's vertex buffers, with their vertex counts.
@@ -105,7 +110,21 @@ pub trait Pass {
     fn bind(&mut self, shared: &Shared, targets: &Targets) {
         let _ = (shared, targets);
     }
+    /// Work before the frame's encoder: what must be submitted first
+    /// (simulation steps).
+    fn prepare(
+        &self,
+        gpu: &crate::gpu::Gpu,
+        ctx: &FrameContext,
+    ) -> Result<(), crate::gpu::RenderError> {
+        let _ = (gpu, ctx);
+        Ok(())
+    }
     fn encode(&self, ctx: &FrameContext, enc: &mut wgpu::CommandEncoder);
+    /// The effects pass, if this is it.
+    fn as_effects(&self) -> Option<&effects::EffectsPass> {
+        None
+    }
 }
 
 /// An order for the passes in which every pass comes after the passes that

@@ -1,0 +1,751 @@
+//! Effects: particle systems compiled from effect graphs (the effect
+//! contract of `rainforge-codegen`), simulated on the GPU at a fixed step
+//! and drawn over the lit scene.
+//!
+//! Each effect owns its particle ring, state, indirect arguments and the
+//! pipelines of its module's entry points. Before a frame, [`EffectsPass`]
+//! runs the steps between the last frame's time and this one's (a step is
+//! spawn, initialize through an indirect dispatch, update); the frame then
+//! scans the live counts, writes the live particles' draw items in slot
+//! order and draws them with an indirect draw, blended into the HDR target
+//! and the tone-mapped output, depth-tested against the scene.
+//!
+//! Time: an effect's steps lie on a grid from an epoch, the first frame's
+//! time minus the prewarm. The state at a time is the same whatever frame
+//! rate reached it. A frame earlier than the last one, or more than
+//! [`MAX_GAP_S`] after it, starts the effect again (with its prewarm).
+
+use super::{FrameContext, Pass, Resource};
+use crate::gpu::{Gpu, RenderError};
+use crate::traffic::CarSpec;
+use crate::uniforms::LightingUniform;
+use bytemuck::{Pod, Zeroable};
+use rainforge_codegen::Interface;
+use rainforge_codegen::effect_contract::{self as fx, EffectInterface};
+use rainforge_graph::Value;
+use std::collections::BTreeMap;
+use std::sync::Mutex;
+
+/// A frame later than this after the last one restarts the effects.
+pub const MAX_GAP_S: f64 = 10.0;
+/// Steps written to the step uniform ring per submission.
+const STEPS_PER_SUBMIT: usize = 64;
+
+/// An effect to run: its compiled module and parameter values.
+#[derive(Debug, Clone)]
+pub struct EffectModule {
+    /// The name reports use (the effect graph's name).
+    pub name: String,
+    pub wgsl: String,
+    pub interface: Interface,
+    /// Values of exposed parameters (defaults for those not named).
+    pub parameters: BTreeMap<String, Value>,
+}
+
+/// What an effect reports after a frame.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct EffectStats {
+    /// Particles alive at the frame.
+    pub live: u32,
+    /// Births per second of the last step.
+    pub spawned_per_s: f32,
+    /// Births so far.
+    pub spawned: u32,
+    /// Steps simulated since the effect (re)started, prewarm included.
+    pub steps: u64,
+}
+
+/// One particle as the GPU holds it (the contract's `Particle`).
+#[repr(C)]
+#[derive(Debug, Clone, Copy, PartialEq, Pod, Zeroable)]
+pub struct ParticleData {
+    pub position: [f32; 3],
+    pub age: f32,
+    pub velocity: [f32; 3],
+    pub lifetime: f32,
+    pub color: [f32; 3],
+    pub size: f32,
+    pub custom: [f32; 4],
+    pub id: u32,
+    pub alive: u32,
+    pub pad: [u32; 2],
+}
+
+/// The contract's `EffectFrame`.
+#[repr(C)]
+#[derive(Clone, Copy, Pod, Zeroable)]
+pub(crate) struct EffectFrameUniform {
+    pub(crate) view_proj: [[f32; 4]; 4],
+    pub(crate) camera_pos: [f32; 4],
+    pub(crate) camera_forward: [f32; 4],
+    pub(crate) camera_right: [f32; 4],
+    pub(crate) camera_velocity: [f32; 4],
+    pub(crate) time: [f32; 4],
+    pub(crate) weather: [f32; 4],
+    pub(crate) wind: [f32; 4],
+    pub(crate) ambient: [f32; 4],
+    pub(crate) counters: [u32; 4],
+    pub(crate) lights_pos: [[f32; 4]; fx::MAX_LIGHTS],
+    pub(crate) lights_color: [[f32; 4]; fx::MAX_LIGHTS],
+    pub(crate) lights_dir: [[f32; 4]; fx::MAX_LIGHTS],
+    pub(crate) cars: [[f32; 4]; fx::MAX_CARS],
+}
+
+/// Bytes between two step uniforms in the ring (a multiple of the dynamic
+/// offset alignment every adapter accepts).
+const SLOT: u64 = (std::mem::size_of::<EffectFrameUniform>() as u64).div_ceil(256) * 256;
+
+struct Sim {
+    started: bool,
+    /// Time of step 0, s.
+    epoch: f64,
+    /// Steps done.
+    steps: u64,
+    last_time: f64,
+}
+
+struct Effect {
+    name: String,
+    interface: EffectInterface,
+    /// The module's whole interface (its parameter block).
+    module_interface: Interface,
+    params: Option<wgpu::Buffer>,
+    spawn: wgpu::ComputePipeline,
+    initialize: wgpu::ComputePipeline,
+    update: wgpu::ComputePipeline,
+    scan: wgpu::ComputePipeline,
+    compact: wgpu::ComputePipeline,
+    draw: wgpu::RenderPipeline,
+    frames: wgpu::Buffer,
+    frame_group: wgpu::BindGroup,
+    params_group: wgpu::BindGroup,
+    storage_group: wgpu::BindGroup,
+    draw_group: wgpu::BindGroup,
+    particles: wgpu::Buffer,
+    state: wgpu::Buffer,
+    indirect: wgpu::Buffer,
+    dispatch: wgpu::Buffer,
+    groups: wgpu::Buffer,
+    sim: Mutex<Sim>,
+}
+
+/// The effects of a frame, as one pass.
+pub struct EffectsPass {
+    effects: Vec<Effect>,
+    cars: Vec<CarSpec>,
+}
+
+fn buffer_entry(
+    binding: u32,
+    visibility: wgpu::ShaderStages,
+    ty: wgpu::BufferBindingType,
+    dynamic: bool,
+) -> wgpu::BindGroupLayoutEntry {
+    wgpu::BindGroupLayoutEntry {
+        binding,
+        visibility,
+        ty: wgpu::BindingType::Buffer {
+            ty,
+            has_dynamic_offset: dynamic,
+            min_binding_size: None,
+        },
+        count: None,
+    }
+}
+
+fn storage(
+    device: &wgpu::Device,
+    label: &str,
+    size: u64,
+    extra: wgpu::BufferUsages,
+) -> wgpu::Buffer {
+    device.create_buffer(&wgpu::BufferDescriptor {
+        label: Some(label),
+        size: size.max(16),
+        usage: wgpu::BufferUsages::STORAGE | wgpu::BufferUsages::COPY_DST | extra,
+        mapped_at_creation: false,
+    })
+}
+
+impl EffectsPass {
+    /// Builds the effects' pipelines and buffers. An effect whose budget
+    /// does not fit the adapter is refused with a message naming the effect
+    /// and its spawn node.
+    pub fn new(
+        gpu: &Gpu,
+        modules: &[EffectModule],
+        cars: &[CarSpec],
+    ) -> Result<EffectsPass, RenderError> {
+        let mut effects = Vec::new();
+        for m in modules {
+            effects.push(build(gpu, m)?);
+        }
+        Ok(EffectsPass {
+            effects,
+            cars: cars.to_vec(),
+        })
+    }
+
+    pub fn names(&self) -> Vec<&str> {
+        self.effects.iter().map(|e| e.name.as_str()).collect()
+    }
+
+    /// Runs the steps up to the frame's time (and the prewarm of effects
+    /// that start), submitting as it goes.
+    pub(crate) fn prepare(&self, gpu: &Gpu, ctx: &FrameContext) -> Result<(), RenderError> {
+        for e in &self.effects {
+            self.advance(gpu, e, ctx)?;
+        }
+        Ok(())
+    }
+
+    fn advance(&self, gpu: &Gpu, e: &Effect, ctx: &FrameContext) -> Result<(), RenderError> {
+        let t = ctx.state.time as f64;
+        let hz = e.interface.step_hz.max(1) as f64;
+        let dt = 1.0 / hz;
+        let mut sim = e.sim.lock().map_err(|_| RenderError::Gpu {
+            what: "an effect",
+            message: "a previous frame failed while simulating it".into(),
+        })?;
+        let restart = !sim.started || t < sim.last_time - 1e-9 || t - sim.last_time > MAX_GAP_S;
+        let mut enc = gpu
+            .device
+            .create_command_encoder(&wgpu::CommandEncoderDescriptor {
+                label: Some("effect steps"),
+            });
+        if restart {
+            let prewarm = (e.interface.prewarm_ms as f64 / 1000.0 * hz).ceil();
+            sim.epoch = t - prewarm * dt;
+            sim.steps = 0;
+            sim.started = true;
+            for b in [&e.particles, &e.state, &e.indirect, &e.groups] {
+                enc.clear_buffer(b, 0, None);
+            }
+        }
+        sim.last_time = t;
+        let target = ((t - sim.epoch) * hz + 1e-6).floor().max(0.0) as u64;
+        let mut pending = 0usize;
+        let mut bytes = Vec::with_capacity(STEPS_PER_SUBMIT * SLOT as usize);
+        while sim.steps < target {
+            let step = sim.steps;
+            let step_time = sim.epoch + step as f64 * dt;
+            let u = self.frame_uniform(ctx, step_time, dt, 0.0, step);
+            bytes.resize(pending * SLOT as usize, 0);
+            bytes.extend_from_slice(bytemuck::bytes_of(&u));
+            let offset = pending as u32 * SLOT as u32;
+            let bind = |pass: &mut wgpu::ComputePass<'_>| {
+                pass.set_bind_group(0, &e.frame_group, &[offset]);
+                pass.set_bind_group(1, &e.params_group, &[]);
+                pass.set_bind_group(2, &e.storage_group, &[]);
+            };
+            {
+                let mut pass = enc.begin_compute_pass(&wgpu::ComputePassDescriptor {
+                    label: Some("effect spawn"),
+                    timestamp_writes: None,
+                });
+                bind(&mut pass);
+                pass.set_pipeline(&e.spawn);
+                pass.dispatch_workgroups(1, 1, 1);
+            }
+            enc.copy_buffer_to_buffer(&e.state, fx::STATE_DISPATCH_OFFSET, &e.dispatch, 0, 12);
+            {
+                let mut pass = enc.begin_compute_pass(&wgpu::ComputePassDescriptor {
+                    label: Some("effect step"),
+                    timestamp_writes: None,
+                });
+                bind(&mut pass);
+                pass.set_pipeline(&e.initialize);
+                pass.dispatch_workgroups_indirect(&e.dispatch, 0);
+                pass.set_pipeline(&e.update);
+                pass.dispatch_workgroups(e.interface.groups, 1, 1);
+            }
+            sim.steps += 1;
+            pending += 1;
+            if pending == STEPS_PER_SUBMIT || sim.steps == target {
+                gpu.queue.write_buffer(&e.frames, 0, &bytes);
+                let done = std::mem::replace(
+                    &mut enc,
+                    gpu.device.create_command_encoder(&Default::default()),
+                );
+                gpu.queue.submit([done.finish()]);
+                if sim.steps < target {
+                    // the ring is rewritten for the next batch
+                    gpu.device
+                        .poll(wgpu::PollType::wait_indefinitely())
+                        .map_err(|err| RenderError::Gpu {
+                            what: "simulating an effect",
+                            message: err.to_string(),
+                        })?;
+                }
+                pending = 0;
+                bytes.clear();
+            }
+        }
+        // the frame's own uniform (in the last slot): where the frame lies
+        // between two steps
+        let frame_step = sim.steps;
+        let last_step_time = sim.epoch + frame_step as f64 * dt;
+        let offset = (t - last_step_time).clamp(0.0, dt);
+        let u = self.frame_uniform(ctx, last_step_time, dt, offset as f32, frame_step);
+        gpu.queue.write_buffer(
+            &e.frames,
+            STEPS_PER_SUBMIT as u64 * SLOT,
+            bytemuck::bytes_of(&u),
+        );
+        if restart && target == 0 {
+            gpu.queue.submit([enc.finish()]);
+        }
+        Ok(())
+    }
+
+    fn frame_uniform(
+        &self,
+        ctx: &FrameContext,
+        step_time: f64,
+        dt: f64,
+        offset: f32,
+        step: u64,
+    ) -> EffectFrameUniform {
+        let f = ctx.state;
+        let l: &LightingUniform = ctx.lighting;
+        let (w, h) = (ctx.targets.width, ctx.targets.height);
+        let cam = f.camera;
+        let fwd = cam.target - cam.position;
+        let fwd = glam::Vec3::new(fwd.x, 0.0, fwd.z)
+            .try_normalize()
+            .unwrap_or(glam::Vec3::Z);
+        let right = fwd.cross(glam::Vec3::Y).normalize();
+        let mut u = EffectFrameUniform::zeroed();
+        u.view_proj = ctx.frame.view_proj;
+        u.camera_pos = [cam.position.x, cam.position.y, cam.position.z, f.exposure];
+        u.camera_forward = [fwd.x, fwd.y, fwd.z, (cam.fov_y.to_radians() * 0.5).tan()];
+        u.camera_right = [right.x, right.y, right.z, h as f32];
+        u.camera_velocity = [
+            f.camera_velocity.x,
+            f.camera_velocity.y,
+            f.camera_velocity.z,
+            w as f32,
+        ];
+        u.time = [step_time as f32, dt as f32, offset, 0.0];
+        u.weather = [f.rain_rate, f.wetness, f.water_level, l.sky[1]];
+        let cars: Vec<[f32; 4]> = {
+            let mut states: Vec<_> = self
+                .cars
+                .iter()
+                .map(|c| c.at(step_time as f32, f.water_film_mm))
+                .collect();
+            states.sort_by(|a, b| {
+                a.position
+                    .distance_squared(cam.position)
+                    .total_cmp(&b.position.distance_squared(cam.position))
+            });
+            states
+                .iter()
+                .take(fx::MAX_CARS)
+                .map(|c| [c.position.x, c.position.z, 0.0, 1.0])
+                .collect()
+        };
+        u.wind = [f.wind[0], f.wind[1], l.params[0], cars.len() as f32];
+        let mean = |i: usize| {
+            (l.ambient_up[i] + l.ambient_horizon[i] * 2.0 + l.ambient_ground[i]) * 0.25 * l.sky[3]
+        };
+        u.ambient = [mean(0), mean(1), mean(2), 0.0];
+        u.counters = [step as u32, 0, 0, 0];
+        u.lights_pos = l.lights_pos;
+        u.lights_color = l.lights_color;
+        u.lights_dir = l.lights_dir;
+        for (i, c) in cars.iter().enumerate() {
+            u.cars[i] = *c;
+        }
+        u
+    }
+
+    /// Reads each effect's figures back (waits for the GPU).
+    pub fn stats(&self, gpu: &Gpu) -> Result<Vec<(String, EffectStats)>, RenderError> {
+        let mut out = Vec::new();
+        for e in &self.effects {
+            let bytes = crate::gpu::read_buffer(gpu, &e.state, fx::STATE_SIZE as u64)?;
+            let word =
+                |i: usize| u32::from_le_bytes(bytes[4 * i..4 * i + 4].try_into().expect("4 bytes"));
+            let steps = e.sim.lock().map(|s| s.steps).unwrap_or(0);
+            out.push((
+                e.name.clone(),
+                EffectStats {
+                    live: word(3),
+                    spawned_per_s: f32::from_bits(word(5)),
+                    spawned: word(0),
+                    steps,
+                },
+            ));
+        }
+        Ok(out)
+    }
+
+    /// Reads an effect's particle ring back (for tests and tools).
+    pub fn particles(&self, gpu: &Gpu, index: usize) -> Result<Vec<ParticleData>, RenderError> {
+        let Some(e) = self.effects.get(index) else {
+            return Ok(Vec::new());
+        };
+        let size = e.interface.capacity as u64 * fx::PARTICLE_STRIDE as u64;
+        let bytes = crate::gpu::read_buffer(gpu, &e.particles, size)?;
+        Ok(bytemuck::pod_collect_to_vec(&bytes))
+    }
+
+    /// Sets the exposed parameters of the effect named `name` (defaults for
+    /// those not named): only its uniform is rewritten.
+    pub fn set_parameters(&self, gpu: &Gpu, name: &str, values: &BTreeMap<String, Value>) {
+        for e in self.effects.iter().filter(|e| e.name == name) {
+            if let Some(buffer) = &e.params {
+                let bytes = crate::material::uniform_bytes(&e.module_interface, values);
+                gpu.queue.write_buffer(buffer, 0, &bytes);
+            }
+        }
+    }
+}
+
+impl Pass for EffectsPass {
+    fn name(&self) -> &'static str {
+        "effects"
+    }
+    fn reads(&self) -> &'static [Resource] {
+        &[Resource::Depth, Resource::Hdr, Resource::Output]
+    }
+    fn writes(&self) -> &'static [Resource] {
+        &[Resource::Hdr, Resource::Output]
+    }
+    fn enabled(&self, state: &crate::renderer::FrameState) -> bool {
+        state.effects && !self.effects.is_empty()
+    }
+    fn prepare(&self, gpu: &Gpu, ctx: &FrameContext) -> Result<(), RenderError> {
+        EffectsPass::prepare(self, gpu, ctx)
+    }
+    fn as_effects(&self) -> Option<&EffectsPass> {
+        Some(self)
+    }
+    fn encode(&self, ctx: &FrameContext, enc: &mut wgpu::CommandEncoder) {
+        let frame_offset = (STEPS_PER_SUBMIT as u64 * SLOT) as u32;
+        for e in &self.effects {
+            {
+                let mut pass = enc.begin_compute_pass(&wgpu::ComputePassDescriptor {
+                    label: Some("effect draw list"),
+                    timestamp_writes: None,
+                });
+                pass.set_bind_group(0, &e.frame_group, &[frame_offset]);
+                pass.set_bind_group(1, &e.params_group, &[]);
+                pass.set_bind_group(2, &e.storage_group, &[]);
+                pass.set_pipeline(&e.scan);
+                pass.dispatch_workgroups(1, 1, 1);
+                pass.set_pipeline(&e.compact);
+                pass.dispatch_workgroups(e.interface.groups, 1, 1);
+            }
+            let t = ctx.targets;
+            let load = |view| {
+                Some(wgpu::RenderPassColorAttachment {
+                    view,
+                    depth_slice: None,
+                    resolve_target: None,
+                    ops: wgpu::Operations {
+                        load: wgpu::LoadOp::Load,
+                        store: wgpu::StoreOp::Store,
+                    },
+                })
+            };
+            let mut pass = super::begin(
+                enc,
+                "effect",
+                &[load(&t.hdr), load(&t.output_view)],
+                Some(wgpu::RenderPassDepthStencilAttachment {
+                    view: &t.depth,
+                    depth_ops: Some(wgpu::Operations {
+                        load: wgpu::LoadOp::Load,
+                        store: wgpu::StoreOp::Store,
+                    }),
+                    stencil_ops: None,
+                }),
+            );
+            pass.set_pipeline(&e.draw);
+            pass.set_bind_group(0, &e.frame_group, &[frame_offset]);
+            pass.set_bind_group(1, &e.params_group, &[]);
+            pass.set_bind_group(3, &e.draw_group, &[]);
+            pass.draw_indirect(&e.indirect, fx::DRAW_ARGS_OFFSET);
+        }
+    }
+}
+
+fn build(gpu: &Gpu, m: &EffectModule) -> Result<Effect, RenderError> {
+    let device = &gpu.device;
+    let Some(interface) = m.interface.effect.clone() else {
+        return Err(RenderError::Material(format!(
+            "effect {:?}: the module is not an effect (its interface has no effect part)",
+            m.name
+        )));
+    };
+    // the budget against what the adapter can bind
+    let limits = device.limits();
+    let particle_bytes = interface.capacity as u64 * fx::PARTICLE_STRIDE as u64;
+    let draw_bytes = interface.capacity as u64 * fx::DRAW_ITEM_STRIDE as u64;
+    let most = limits
+        .max_storage_buffer_binding_size
+        .min(limits.max_buffer_size);
+    if particle_bytes > most || interface.groups > limits.max_compute_workgroups_per_dimension {
+        return Err(RenderError::Material(format!(
+            "effect {:?}: node #{} (effect.spawn): a budget of {} particles needs {} MiB of particle storage and {} workgroups; this adapter ({}) binds at most {} MiB and dispatches at most {} workgroups, so at most {} particles",
+            m.name,
+            interface.spawn_node,
+            interface.capacity,
+            particle_bytes.div_ceil(1 << 20),
+            interface.groups,
+            gpu.adapter_info.name,
+            most >> 20,
+            limits.max_compute_workgroups_per_dimension,
+            (most / fx::PARTICLE_STRIDE as u64)
+                .min(limits.max_compute_workgroups_per_dimension as u64 * fx::WORKGROUP as u64),
+        )));
+    }
+    let scopes = gpu.scopes();
+    let module = device.create_shader_module(wgpu::ShaderModuleDescriptor {
+        label: Some("effect"),
+        source: wgpu::ShaderSource::Wgsl(m.wgsl.as_str().into()),
+    });
+    let all =
+        wgpu::ShaderStages::COMPUTE | wgpu::ShaderStages::VERTEX | wgpu::ShaderStages::FRAGMENT;
+    let rw = wgpu::BufferBindingType::Storage { read_only: false };
+    let frame_layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
+        label: Some("effect frame"),
+        entries: &[buffer_entry(0, all, wgpu::BufferBindingType::Uniform, true)],
+    });
+    let params_entries: Vec<_> = m
+        .interface
+        .uniforms
+        .iter()
+        .map(|_| buffer_entry(0, all, wgpu::BufferBindingType::Uniform, false))
+        .collect();
+    let params_layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
+        label: Some("effect parameters"),
+        entries: &params_entries,
+    });
+    let storage_layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
+        label: Some("effect storage"),
+        entries: &(0..5)
+            .map(|b| buffer_entry(b, wgpu::ShaderStages::COMPUTE, rw, false))
+            .collect::<Vec<_>>(),
+    });
+    let draw_layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
+        label: Some("effect draw"),
+        entries: &[buffer_entry(
+            0,
+            wgpu::ShaderStages::VERTEX,
+            wgpu::BufferBindingType::Storage { read_only: true },
+            false,
+        )],
+    });
+    let frames = device.create_buffer(&wgpu::BufferDescriptor {
+        label: Some("effect frames"),
+        size: SLOT * (STEPS_PER_SUBMIT as u64 + 1),
+        usage: wgpu::BufferUsages::UNIFORM | wgpu::BufferUsages::COPY_DST,
+        mapped_at_creation: false,
+    });
+    let params = m.interface.uniforms.as_ref().map(|block| {
+        let bytes = crate::material::uniform_bytes(&m.interface, &m.parameters);
+        let b = device.create_buffer(&wgpu::BufferDescriptor {
+            label: Some("effect parameters"),
+            size: (block.size as u64).max(16),
+            usage: wgpu::BufferUsages::UNIFORM | wgpu::BufferUsages::COPY_DST,
+            mapped_at_creation: false,
+        });
+        gpu.queue.write_buffer(&b, 0, &bytes);
+        b
+    });
+    let particles = storage(
+        device,
+        "particles",
+        particle_bytes,
+        wgpu::BufferUsages::COPY_SRC,
+    );
+    let state = storage(
+        device,
+        "effect state",
+        fx::STATE_SIZE as u64,
+        wgpu::BufferUsages::COPY_SRC,
+    );
+    let indirect = storage(
+        device,
+        "effect indirect",
+        fx::INDIRECT_WORDS as u64 * 4,
+        wgpu::BufferUsages::INDIRECT,
+    );
+    let dispatch = device.create_buffer(&wgpu::BufferDescriptor {
+        label: Some("effect dispatch"),
+        size: 16,
+        usage: wgpu::BufferUsages::INDIRECT | wgpu::BufferUsages::COPY_DST,
+        mapped_at_creation: false,
+    });
+    let groups = storage(
+        device,
+        "effect groups",
+        interface.groups as u64 * 4,
+        wgpu::BufferUsages::empty(),
+    );
+    let draws = storage(
+        device,
+        "effect draws",
+        draw_bytes,
+        wgpu::BufferUsages::empty(),
+    );
+    let frame_group = device.create_bind_group(&wgpu::BindGroupDescriptor {
+        label: Some("effect frame"),
+        layout: &frame_layout,
+        entries: &[wgpu::BindGroupEntry {
+            binding: 0,
+            resource: wgpu::BindingResource::Buffer(wgpu::BufferBinding {
+                buffer: &frames,
+                offset: 0,
+                size: std::num::NonZeroU64::new(std::mem::size_of::<EffectFrameUniform>() as u64),
+            }),
+        }],
+    });
+    let params_group = device.create_bind_group(&wgpu::BindGroupDescriptor {
+        label: Some("effect parameters"),
+        layout: &params_layout,
+        entries: &params
+            .iter()
+            .map(|b| wgpu::BindGroupEntry {
+                binding: 0,
+                resource: b.as_entire_binding(),
+            })
+            .collect::<Vec<_>>(),
+    });
+    let storage_group = device.create_bind_group(&wgpu::BindGroupDescriptor {
+        label: Some("effect storage"),
+        layout: &storage_layout,
+        entries: &[&particles, &state, &indirect, &groups, &draws]
+            .iter()
+            .enumerate()
+            .map(|(i, b)| wgpu::BindGroupEntry {
+                binding: i as u32,
+                resource: b.as_entire_binding(),
+            })
+            .collect::<Vec<_>>(),
+    });
+    let draw_group = device.create_bind_group(&wgpu::BindGroupDescriptor {
+        label: Some("effect draw"),
+        layout: &draw_layout,
+        entries: &[wgpu::BindGroupEntry {
+            binding: 0,
+            resource: draws.as_entire_binding(),
+        }],
+    });
+    let compute_layout = device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
+        label: Some("effect compute"),
+        bind_group_layouts: &[
+            Some(&frame_layout),
+            Some(&params_layout),
+            Some(&storage_layout),
+        ],
+        immediate_size: 0,
+    });
+    let compute = |entry: &str| {
+        device.create_compute_pipeline(&wgpu::ComputePipelineDescriptor {
+            label: Some("effect"),
+            layout: Some(&compute_layout),
+            module: &module,
+            entry_point: Some(entry),
+            compilation_options: Default::default(),
+            cache: None,
+        })
+    };
+    let spawn = compute(fx::SPAWN_ENTRY);
+    let initialize = compute(fx::INITIALIZE_ENTRY);
+    let update = compute(fx::UPDATE_ENTRY);
+    let scan = compute(fx::SCAN_ENTRY);
+    let compact = compute(fx::COMPACT_ENTRY);
+    let render_layout = device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
+        label: Some("effect draw"),
+        bind_group_layouts: &[
+            Some(&frame_layout),
+            Some(&params_layout),
+            None,
+            Some(&draw_layout),
+        ],
+        immediate_size: 0,
+    });
+    // premultiplied radiance into the HDR target; the tone-mapped colour
+    // over the output
+    let premultiplied = wgpu::BlendState {
+        color: wgpu::BlendComponent {
+            src_factor: wgpu::BlendFactor::One,
+            dst_factor: wgpu::BlendFactor::OneMinusSrcAlpha,
+            operation: wgpu::BlendOperation::Add,
+        },
+        alpha: wgpu::BlendComponent::OVER,
+    };
+    let targets = [
+        Some(wgpu::ColorTargetState {
+            format: crate::targets::HDR,
+            blend: Some(premultiplied),
+            write_mask: wgpu::ColorWrites::ALL,
+        }),
+        Some(wgpu::ColorTargetState {
+            format: crate::targets::OUTPUT,
+            blend: Some(wgpu::BlendState::ALPHA_BLENDING),
+            write_mask: wgpu::ColorWrites::COLOR,
+        }),
+    ];
+    let draw = device.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
+        label: Some("effect draw"),
+        layout: Some(&render_layout),
+        vertex: wgpu::VertexState {
+            module: &module,
+            entry_point: Some(fx::VERTEX_ENTRY),
+            compilation_options: Default::default(),
+            buffers: &[],
+        },
+        primitive: wgpu::PrimitiveState::default(),
+        depth_stencil: super::depth_state(false, wgpu::CompareFunction::Less),
+        multisample: Default::default(),
+        fragment: Some(wgpu::FragmentState {
+            module: &module,
+            entry_point: Some(fx::FRAGMENT_ENTRY),
+            compilation_options: Default::default(),
+            targets: &targets,
+        }),
+        multiview_mask: None,
+        cache: None,
+    });
+    scopes
+        .finish(gpu, "the effect's pipelines")
+        .map_err(|e| match e {
+            RenderError::Gpu { message, .. } => {
+                RenderError::Material(format!("effect {:?}: {message}", m.name))
+            }
+            other => other,
+        })?;
+    Ok(Effect {
+        name: m.name.clone(),
+        interface,
+        module_interface: m.interface.clone(),
+        params,
+        spawn,
+        initialize,
+        update,
+        scan,
+        compact,
+        draw,
+        frames,
+        frame_group,
+        params_group,
+        storage_group,
+        draw_group,
+        particles,
+        state,
+        indirect,
+        dispatch,
+        groups,
+        sim: Mutex::new(Sim {
+            started: false,
+            epoch: 0.0,
+            steps: 0,
+            last_time: 0.0,
+        }),
+    })
+}
