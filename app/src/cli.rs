@@ -69,7 +69,7 @@ struct Cli {
 
 #[derive(Subcommand, Debug)]
 enum Command {
-    /// Compile a material graph (.ron) to a shader.
+    /// Compile a material or effect graph (.ron) to a shader.
     Compile {
         /// The graph file.
         file: PathBuf,
@@ -82,6 +82,11 @@ enum Command {
         /// Also write the interface (uniform layout, textures) as RON.
         #[arg(long, value_name = "OUT")]
         interface: Option<PathBuf>,
+        /// Write only this entry point (GLSL takes one per file; an effect
+        /// has several: cs_spawn, cs_initialize, cs_update, cs_scan,
+        /// cs_compact, vs_effect, fs_effect).
+        #[arg(long, value_name = "NAME")]
+        entry: Option<String>,
         /// Print compilation statistics on standard error.
         #[arg(long)]
         stats: bool,
@@ -171,6 +176,7 @@ fn dispatch(args: impl IntoIterator<Item = OsString>, io: &mut Io) -> Result<(),
             output,
             target,
             interface,
+            entry,
             stats,
         } => compile(
             io,
@@ -178,6 +184,7 @@ fn dispatch(args: impl IntoIterator<Item = OsString>, io: &mut Io) -> Result<(),
             output.as_deref(),
             target.into(),
             interface.as_deref(),
+            entry.as_deref(),
             stats,
         ),
         Command::Validate { files } => validate(io, &files),
@@ -295,6 +302,7 @@ fn compile(
     output: Option<&Path>,
     target: Target,
     interface: Option<&Path>,
+    entry: Option<&str>,
     stats: bool,
 ) -> Result<(), Failure> {
     if target == Target::SpirV && output.is_none() {
@@ -303,7 +311,7 @@ fn compile(
         ));
     }
     let (graph, compiled) = compile_file(io, path)?;
-    let bytes = compiled.emit(target).map_err(|e| {
+    let bytes = compiled.emit_entry(target, entry).map_err(|e| {
         report_compile_error(io, path, &graph, &e);
         Failure::Invalid
     })?;

@@ -438,6 +438,135 @@ pub fn bench(io: &mut Io, a: &BenchArgs) -> Result<(), Failure> {
                 .collect(),
         ));
     }
+    // rain: the night wet road at 25 mm/h with its effects on and off; the
+    // frames advance at 30 fps, so each runs one simulation step
+    let night = library::get("wet-night-road").expect("built-in preset");
+    let mut rain_weather = night.weather.clone();
+    rain_weather.rain_rate = 25.0;
+    rain_weather.stopped_after = None;
+    let material =
+        material_of_preset(&night, Path::new(".")).map_err(|e| Failure::Usage(e.to_string()))?;
+    let effects =
+        effects_of_preset(&night, Path::new(".")).map_err(|e| Failure::Usage(e.to_string()))?;
+    let mut renderer =
+        Renderer::new(&gpu, &material, &scene, w, h).map_err(|e| Failure::Usage(e.to_string()))?;
+    renderer
+        .set_effects(&gpu, &effects)
+        .map_err(|e| Failure::Usage(e.to_string()))?;
+    for (id, label, on) in [
+        ("rain-25", "night, wet, 25 mm/h, effects on", true),
+        ("rain-25-off", "night, wet, 25 mm/h, effects off", false),
+    ] {
+        let t0 = rain_weather.time;
+        let state_at = |k: u32| {
+            let (wk, d) = weather_at(&rain_weather, t0 + k as f32 / 30.0);
+            let mut s = frame_state(&wk, &d, CameraPreset::Driver, true);
+            s.effects = on;
+            s
+        };
+        // the first frame pays the prewarm
+        renderer
+            .render(&gpu, &state_at(0))
+            .map_err(|e| Failure::Usage(e.to_string()))?;
+        let mut times = Vec::new();
+        for k in 1..=a.frames {
+            let t = std::time::Instant::now();
+            renderer
+                .render(&gpu, &state_at(k))
+                .map_err(|e| Failure::Usage(e.to_string()))?;
+            times.push(t.elapsed().as_secs_f64() * 1e3);
+        }
+        let passes = renderer
+            .render_timed(&gpu, &state_at(a.frames + 1))
+            .map_err(|e| Failure::Usage(e.to_string()))?;
+        let live = renderer
+            .effect_stats(&gpu)
+            .map_err(|e| Failure::Usage(e.to_string()))?
+            .first()
+            .map(|(_, s)| s.live)
+            .unwrap_or(0);
+        let label = if on {
+            format!("{label}, {live} live drops (wet-night-road)")
+        } else {
+            format!("{label} (wet-night-road)")
+        };
+        rows.push((
+            id,
+            label,
+            night.name.clone(),
+            renderer.triangles(),
+            median(times),
+            passes
+                .iter()
+                .map(|(n, d)| (*n, d.as_secs_f64() * 1e3))
+                .collect(),
+        ));
+    }
+    // one simulation step over a million particles: the rain effect with a
+    // budget of 2^20 and a box wide enough to fill it at 25 mm/h; a frame
+    // that advances one step minus a frame at the same time (no step)
+    let mut big = rainforge_presets::effects::builtin(rainforge_presets::effects::RAIN)
+        .expect("the built-in rain");
+    if let Some(n) = big.nodes.iter_mut().find(|n| n.kind == "effect.spawn") {
+        n.settings
+            .insert("capacity".into(), rainforge_graph::Setting::Int(1 << 20));
+    }
+    if let Some(p) = big
+        .parameters
+        .iter_mut()
+        .find(|p| p.name == "container_width")
+    {
+        p.default = rainforge_graph::Value::F32(26.0);
+    }
+    let compiled = rainforge_codegen::compile(&big).map_err(|e| Failure::Usage(e.to_string()))?;
+    renderer
+        .set_effects(
+            &gpu,
+            &[rainforge_runtime::passes::effects::EffectModule {
+                name: "rain (1M budget)".into(),
+                wgsl: compiled.wgsl,
+                interface: compiled.interface,
+                parameters: Default::default(),
+            }],
+        )
+        .map_err(|e| Failure::Usage(e.to_string()))?;
+    let (mut stepped, mut still) = (Vec::new(), Vec::new());
+    let t0 = rain_weather.time;
+    let at = |t: f32| {
+        let (wk, d) = weather_at(&rain_weather, t);
+        frame_state(&wk, &d, CameraPreset::Driver, true)
+    };
+    renderer
+        .render(&gpu, &at(t0))
+        .map_err(|e| Failure::Usage(e.to_string()))?;
+    for k in 1..=a.frames {
+        let t = t0 + k as f32 / 30.0;
+        let start = std::time::Instant::now();
+        renderer
+            .render(&gpu, &at(t))
+            .map_err(|e| Failure::Usage(e.to_string()))?;
+        stepped.push(start.elapsed().as_secs_f64() * 1e3);
+        let start = std::time::Instant::now();
+        renderer
+            .render(&gpu, &at(t))
+            .map_err(|e| Failure::Usage(e.to_string()))?;
+        still.push(start.elapsed().as_secs_f64() * 1e3);
+    }
+    let live = renderer
+        .effect_stats(&gpu)
+        .map_err(|e| Failure::Usage(e.to_string()))?
+        .first()
+        .map(|(_, s)| s.live)
+        .unwrap_or(0);
+    let step_ms = (median(stepped) - median(still)).max(0.0);
+    rows.push((
+        "update-1m",
+        format!("one simulation step of 1,048,576 particle slots, {live} live"),
+        night.name.clone(),
+        0,
+        step_ms,
+        vec![],
+    ));
     if a.json {
         let scenes: Vec<serde_json::Value> = rows
             .iter()

@@ -22,10 +22,10 @@
 //! uniform](FRAME_STRUCT); [`PARAMS_GROUP`] binding 0 the effect's exposed
 //! parameters; [`STORAGE_GROUP`] the particle storage written by the compute
 //! entry points (bindings 0 particles, 1 state, 2 indirect arguments, 3
-//! workgroup counts, 4 draw items); [`DRAW_GROUP`] binding 0 the draw items,
-//! read-only, for the render entry points. The fragment stage
-//! writes premultiplied radiance to the HDR target (location 0) and the
-//! tone-mapped colour to the output (location 1).
+//! workgroup counts, 4 draw items); for the render entry points the same
+//! group index holds only [`DRAW_BINDING`], the draw items read-only. The fragment stage writes
+//! premultiplied radiance (location 0), which the runtime blends over the
+//! lit scene's linear radiance before it tone maps the frame.
 
 use serde::{Deserialize, Serialize};
 
@@ -33,7 +33,10 @@ pub const CONTRACT_VERSION: u32 = 1;
 pub const FRAME_GROUP: u32 = 0;
 pub const PARAMS_GROUP: u32 = 1;
 pub const STORAGE_GROUP: u32 = 2;
-pub const DRAW_GROUP: u32 = 3;
+/// The render entry points' group: the storage group's index, with only
+/// [`DRAW_BINDING`] (the compute entry points use bindings 0 to 4).
+pub const DRAW_GROUP: u32 = 2;
+pub const DRAW_BINDING: u32 = 5;
 /// Invocations per workgroup of the per-slot entry points.
 pub const WORKGROUP: u32 = 64;
 /// Bytes per particle (the WGSL `Particle`).
@@ -202,9 +205,9 @@ struct EffectState {
 @group(2) @binding(0) var<storage, read_write> particles: array<Particle>;
 @group(2) @binding(1) var<storage, read_write> state: EffectState;
 @group(2) @binding(2) var<storage, read_write> indirect: array<u32, 8>;
-@group(2) @binding(3) var<storage, read_write> groups: array<u32>;
+@group(2) @binding(3) var<storage, read_write> groups: array<u32>; // live per workgroup, then their offsets
 @group(2) @binding(4) var<storage, read_write> draws: array<DrawItem>;
-@group(3) @binding(0) var<storage, read> draw_items: array<DrawItem>;
+@group(2) @binding(5) var<storage, read> draw_items: array<DrawItem>;
 
 fn rf_effect_input(p: Particle) -> EffectInput {
     return EffectInput(
@@ -325,11 +328,12 @@ fn cs_scan(@builtin(local_invocation_index) li: u32) {
         indirect[7] = 0u;
     }
     workgroupBarrier();
+    // offsets after the counts: the counts stay for the next scan of a
+    // frame without a step
     var offset = rf_sums[li];
     for (var i = begin; i < end; i = i + 1u) {
-        let v = groups[i];
-        groups[i] = offset;
-        offset = offset + v;
+        groups[RF_GROUPS + i] = offset;
+        offset = offset + groups[i];
     }
 }
 
@@ -354,7 +358,7 @@ fn cs_compact(@builtin(global_invocation_id) gid: vec3<u32>, @builtin(local_invo
         var p = particles[slot];
         p.position = p.position + p.velocity * fx.time.z;
         let o = effect_output(rf_effect_input(p));
-        draws[groups[wid.x] + before] = DrawItem(p.position, o.width, o.streak, o.alpha, o.color, 0.0);
+        draws[groups[RF_GROUPS + wid.x] + before] = DrawItem(p.position, o.width, o.streak, o.alpha, o.color, 0.0);
     }
 }
 
@@ -364,24 +368,24 @@ struct EffectVertex {
     @location(1) across: f32,      // -1 .. 1 across the quad
 }
 
-struct EffectTargets {
-    @location(0) hdr: vec4<f32>,
-    @location(1) output: vec4<f32>,
-}
-
 @vertex
 fn vs_effect(@builtin(vertex_index) vi: u32, @builtin(instance_index) ii: u32) -> EffectVertex {
-    let o = draw_items[ii];
-    let head = o.head;
-    let centre = head - 0.5 * o.streak;
+    // field by field: a whole-struct load from storage in a vertex stage
+    // reads garbage on some drivers (lavapipe)
+    let head = draw_items[ii].head;
+    let streak = draw_items[ii].streak;
+    let o_width = draw_items[ii].width;
+    let o_alpha = draw_items[ii].alpha;
+    let o_color = draw_items[ii].color;
+    let centre = head - 0.5 * streak;
     let to_camera = fx.camera_pos.xyz - centre;
     let dist = max(length(to_camera), 1e-3);
     let view = to_camera / dist;
     // a pixel's size at the particle's distance
     let pixel = 2.0 * dist * fx.camera_forward.w / max(fx.camera_right.w, 1.0);
-    let width = max(o.width, 0.0);
+    let width = max(o_width, 0.0);
     let drawn = max(width, pixel);
-    var axis = o.streak;
+    var axis = streak;
     var len = length(axis);
     var side = fx.camera_right.xyz;
     if len > 1e-6 {
@@ -396,33 +400,28 @@ fn vs_effect(@builtin(vertex_index) vi: u32, @builtin(instance_index) ii: u32) -
         axis = up * drawn;
         len = drawn;
     }
-    let corner = array<vec2<f32>, 6>(
-        vec2<f32>(0.0, -1.0), vec2<f32>(0.0, 1.0), vec2<f32>(1.0, 1.0),
-        vec2<f32>(0.0, -1.0), vec2<f32>(1.0, 1.0), vec2<f32>(1.0, -1.0),
-    )[vi % 6u];
+    // two triangles: (0,-1) (0,1) (1,1) and (0,-1) (1,1) (1,-1)
+    let k = vi % 6u;
+    let corner = vec2<f32>(
+        select(0.0, 1.0, k == 2u || k == 4u || k == 5u),
+        select(-1.0, 1.0, k == 1u || k == 2u || k == 4u),
+    );
     let start = centre + 0.5 * axis;
     let pos = start - axis * corner.x + side * (corner.y * 0.5 * drawn);
     var out: EffectVertex;
     out.clip = fx.view_proj * vec4<f32>(pos, 1.0);
     // thinner than a pixel: a pixel wide, its opacity scaled by the coverage
-    let alpha = saturate(o.alpha) * width / drawn;
-    out.color = vec4<f32>(max(o.color, vec3<f32>(0.0)), saturate(alpha));
+    let alpha = saturate(o_alpha) * width / drawn;
+    out.color = vec4<f32>(max(o_color, vec3<f32>(0.0)), saturate(alpha));
     out.across = corner.y;
     return out;
 }
 
-fn rf_aces(x: vec3<f32>) -> vec3<f32> {
-    return saturate((x * (2.51 * x + 0.03)) / (x * (2.43 * x + 0.59) + 0.14));
-}
-
 @fragment
-fn fs_effect(v: EffectVertex) -> EffectTargets {
+fn fs_effect(v: EffectVertex) -> @location(0) vec4<f32> {
     // a soft profile across the quad whose mean is the opacity
     let a = saturate(v.color.a * 1.5 * (1.0 - v.across * v.across));
-    let rgb = v.color.rgb;
-    return EffectTargets(
-        vec4<f32>(rgb * a, a),
-        vec4<f32>(rf_aces(rgb * fx.weather.w), a),
-    );
+    // premultiplied radiance, blended over the lit scene's radiance
+    return vec4<f32>(v.color.rgb * a, a);
 }
 "#;

@@ -456,14 +456,64 @@ pub fn comment_text(text: &str) -> String {
 }
 
 impl CompiledShader {
-    /// Writes the module in another language, from the validated module.
+    /// Writes the module in another language, from the validated module:
+    /// a material's fragment entry point, or every entry point of an effect
+    /// (GLSL holds one entry point per file: use [`CompiledShader::emit_entry`]).
     pub fn emit(&self, target: Target) -> Result<Vec<u8>, CompileError> {
+        self.emit_entry(target, None)
+    }
+
+    /// The entry points of the module, with their stages.
+    pub fn entry_points(&self) -> Vec<(String, naga::ShaderStage)> {
+        self.module
+            .entry_points
+            .iter()
+            .map(|e| (e.name.clone(), e.stage))
+            .collect()
+    }
+
+    /// Writes the module in another language; `entry` picks one entry point
+    /// (by name). Without one: a material's fragment entry point, or all of
+    /// an effect's, where the language holds several.
+    pub fn emit_entry(&self, target: Target, entry: Option<&str>) -> Result<Vec<u8>, CompileError> {
         let err = |e: &dyn std::fmt::Display| CompileError::Backend {
             target,
             message: e.to_string(),
         };
-        let stage = naga::ShaderStage::Fragment;
-        let entry = contract::FRAGMENT_ENTRY.to_string();
+        let names = || {
+            self.entry_points()
+                .iter()
+                .map(|(n, _)| n.clone())
+                .collect::<Vec<_>>()
+                .join(", ")
+        };
+        let chosen: Option<(naga::ShaderStage, String)> = match entry {
+            Some(name) => {
+                let found = self.entry_points().into_iter().find(|(n, _)| n == name);
+                let Some((n, stage)) = found else {
+                    return Err(err(&format!(
+                        "the module has no entry point {name:?} (it has {})",
+                        names()
+                    )));
+                };
+                Some((stage, n))
+            }
+            None if self.interface.effect.is_none() => Some((
+                naga::ShaderStage::Fragment,
+                contract::FRAGMENT_ENTRY.to_string(),
+            )),
+            None => None,
+        };
+        if chosen.is_none() && target == Target::Glsl {
+            return Err(err(&format!(
+                "GLSL holds one entry point per file; pick one with --entry ({})",
+                names()
+            )));
+        }
+        let (stage, entry) = chosen
+            .clone()
+            .unwrap_or((naga::ShaderStage::Fragment, String::new()));
+        let all = chosen.is_none();
         Ok(match target {
             Target::Wgsl => self.wgsl.clone().into_bytes(),
             Target::SpirV => {
@@ -477,9 +527,13 @@ impl CompiledShader {
                     shader_stage: stage,
                     entry_point: entry,
                 };
-                let words =
-                    naga::back::spv::write_vec(&self.module, &self.info, &options, Some(&pipeline))
-                        .map_err(|e| err(&e))?;
+                let words = naga::back::spv::write_vec(
+                    &self.module,
+                    &self.info,
+                    &options,
+                    (!all).then_some(&pipeline),
+                )
+                .map_err(|e| err(&e))?;
                 words.iter().flat_map(|w| w.to_le_bytes()).collect()
             }
             Target::Glsl => {
@@ -508,7 +562,7 @@ impl CompiledShader {
             Target::Hlsl => {
                 let options = naga::back::hlsl::Options::default();
                 let pipeline = naga::back::hlsl::PipelineOptions {
-                    entry_point: Some((stage, entry)),
+                    entry_point: (!all).then_some((stage, entry)),
                 };
                 let mut out = String::new();
                 let mut w = naga::back::hlsl::Writer::new(&mut out, &options, &pipeline);
@@ -522,7 +576,7 @@ impl CompiledShader {
                     ..Default::default()
                 };
                 let pipeline = naga::back::msl::PipelineOptions {
-                    entry_point: Some((stage, entry)),
+                    entry_point: (!all).then_some((stage, entry)),
                     ..Default::default()
                 };
                 let (out, _) =

@@ -264,7 +264,12 @@ impl Renderer {
         gpu: &Gpu,
         effects: &[passes::effects::EffectModule],
     ) -> Result<(), RenderError> {
-        let built = passes::effects::EffectsPass::new(gpu, effects, &self.cars)?;
+        let shared = Shared {
+            device: &gpu.device,
+            frame_layout: &self.frame_layout,
+            linear_clamp: &self.linear_clamp,
+        };
+        let built = passes::effects::EffectsPass::new(gpu, &shared, effects, &self.cars)?;
         self.passes.retain(|p| p.as_effects().is_none());
         if !effects.is_empty() {
             self.passes.push(Box::new(built));
@@ -274,6 +279,7 @@ impl Renderer {
                 what: "the pass list",
                 message,
             })?;
+        self.bind_passes(gpu);
         Ok(())
     }
 

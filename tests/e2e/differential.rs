@@ -410,6 +410,7 @@ fn random_surface(rng: &mut Rng) -> Surface {
         wetness: rng.unit(),
         water_level: rng.unit(),
         wind: [rng.range(-10.0, 10.0), rng.range(-10.0, 10.0)],
+        effect: Default::default(),
     }
 }
 
@@ -441,6 +442,8 @@ fn tolerance(kind: &str) -> (f32, f32) {
         k if k.starts_with("noise.") => (5e-5, 1e-4),
         // bilinear filtering weights carry 8 bits on lavapipe
         "texture.sample" => (5e-3, 0.0),
+        // exp, log and pow over a table and a 32-bin sum
+        k if k.starts_with("rain.") => (1e-4, 5e-4),
         _ => (2e-6, 2e-5),
     }
 }
@@ -462,6 +465,7 @@ fn settings_of(def: &NodeDef, variant: usize) -> BTreeMap<String, Setting> {
             "seed" => Setting::Int([0, 1, 4_294_967_295, 77_777][variant % 4]),
             "octaves" => Setting::Int([5, 1, 12, 3][variant % 4]),
             "basis" => Setting::Text(["gradient", "value"][variant % 2].into()),
+            "weight" => Setting::Text(["flux", "number"][variant % 2].into()),
             // the names the probe binds
             "texture" => Setting::Text(probe::PROBE_TEXTURE.into()),
             "name" => Setting::Text(probe::PROBE_PARAMETER.into()),
@@ -545,10 +549,14 @@ fn every_node_kind_computes_what_the_reference_evaluator_says() {
         [(probe::PROBE_TEXTURE.to_string(), probe_texture())].into();
     let mut report = Vec::new();
     let mut tested = 0;
-    for def in lib.defs() {
-        if def.is_output() {
-            continue;
-        }
+    // the probe is a material: the kinds a material may hold (the effect
+    // contexts' own nodes run in effect modules, tested in `effects`)
+    let probed: Vec<_> = lib
+        .defs()
+        .iter()
+        .filter(|d| !d.is_output() && d.allowed_in(rainforge_graph::library::Stage::Surface))
+        .collect();
+    for def in probed.iter().copied() {
         tested += 1;
         let mut rng = Rng(def
             .kind
@@ -718,7 +726,8 @@ fn every_node_kind_computes_what_the_reference_evaluator_says() {
         );
     }
     eprintln!("{}", report.join("\n"));
-    assert_eq!(tested, lib.defs().len() - 1);
+    assert_eq!(tested, probed.len());
+    assert!(tested >= 40, "only {tested} kinds probed");
 }
 
 /// The texture every binding of a random graph samples.
@@ -748,6 +757,7 @@ fn random_graphs_compute_what_the_reference_evaluator_says() {
         tries += 1;
         let mut recipe = strategy.new_tree(&mut runner).unwrap().current();
         recipe.format = 255;
+        recipe.effect = false;
         let graph = crate::random_graphs::build(&recipe);
         let Ok(compiled) = rainforge_codegen::compile(&graph) else {
             continue;

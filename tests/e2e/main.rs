@@ -5,6 +5,7 @@ mod cli;
 mod conformance;
 mod determinism;
 mod differential;
+mod effects;
 mod golden;
 mod gui;
 mod presets;

@@ -31,6 +31,8 @@ pub(crate) struct Recipe {
     /// Pieces of the graph name and of parameter docs.
     text: Vec<u8>,
     pub(crate) format: u8,
+    /// An effect graph (its four contexts as outputs) instead of a material.
+    pub(crate) effect: bool,
 }
 
 /// Literal values at the edges of f32.
@@ -66,7 +68,7 @@ pub(crate) fn recipe() -> impl Strategy<Value = Recipe> {
             proptest::bool::weighted(0.03),
             proptest::collection::vec(any::<u8>(), 8),
             proptest::collection::vec(any::<u8>(), 0..6),
-            any::<u8>(),
+            (any::<u8>(), proptest::bool::weighted(0.35)),
         )
             .prop_map(
                 |(
@@ -79,7 +81,7 @@ pub(crate) fn recipe() -> impl Strategy<Value = Recipe> {
                     second_output,
                     edges,
                     text,
-                    format,
+                    (format, effect),
                 )| {
                     Recipe {
                         kinds,
@@ -92,6 +94,7 @@ pub(crate) fn recipe() -> impl Strategy<Value = Recipe> {
                         edges,
                         text,
                         format,
+                        effect,
                     }
                 },
             )
@@ -111,8 +114,19 @@ fn value(ty: ValueType, a: f32, b: f32) -> Value {
 
 pub(crate) fn build(r: &Recipe) -> Graph {
     let lib = library();
-    let defs: Vec<_> = lib.defs().iter().filter(|d| !d.is_output()).collect();
+    let kind = if r.effect {
+        rainforge_graph::document::GraphKind::Effect
+    } else {
+        rainforge_graph::document::GraphKind::Material
+    };
+    // the nodes a graph of the kind may hold (now and then one it may not)
+    let defs: Vec<_> = lib
+        .defs()
+        .iter()
+        .filter(|d| !d.is_output() && (d.allowed_in_kind(kind) || r.format == 7))
+        .collect();
     let mut g = Graph::new();
+    g.kind = kind;
     let text = |skip: usize| -> String {
         r.text
             .iter()
@@ -138,10 +152,20 @@ pub(crate) fn build(r: &Recipe) -> Graph {
     }
     // nodes: the random ones, then the output (and rarely a second one)
     let mut kinds: Vec<&'static rainforge_graph::NodeDef> =
-        r.kinds.iter().map(|&k| defs[k]).collect();
-    kinds.push(lib.get(rainforge_graph::MATERIAL_OUTPUT).unwrap());
+        r.kinds.iter().map(|&k| defs[k % defs.len()]).collect();
+    let outputs: Vec<&str> = if r.effect {
+        rainforge_graph::library::EFFECT_CONTEXTS
+            .iter()
+            .map(|c| c.1)
+            .collect()
+    } else {
+        vec![rainforge_graph::MATERIAL_OUTPUT]
+    };
+    for o in &outputs {
+        kinds.push(lib.get(o).unwrap());
+    }
     if r.second_output {
-        kinds.insert(0, lib.get(rainforge_graph::MATERIAL_OUTPUT).unwrap());
+        kinds.insert(0, lib.get(outputs[0]).unwrap());
     }
     let ids: Vec<NodeId> = (0..kinds.len())
         .map(|i| NodeId(*r.ids.get(i).unwrap_or(&(1000 + i as u32))))
@@ -220,6 +244,9 @@ pub(crate) fn build(r: &Recipe) -> Graph {
                     ["albedo", "height", "roughness"][v.rem_euclid(3) as usize].into(),
                 ),
                 "basis" => Setting::Text(if v % 2 == 0 { "value" } else { "gradient" }.into()),
+                "vary" => Setting::Text(if v % 2 == 0 { "particle" } else { "step" }.into()),
+                "weight" => Setting::Text(if v % 2 == 0 { "number" } else { "flux" }.into()),
+                "capacity" => Setting::Int(v * 977),
                 _ => continue,
             };
             if smode % 2 == 0 {

@@ -129,11 +129,19 @@ struct Effect {
     sim: Mutex<Sim>,
 }
 
-/// The effects of a frame, as one pass.
+/// The effects of a frame, as one pass: their steps, their draws into the
+/// linear radiance, then the frame tone mapped again into the output (the
+/// streaks of a drop are often a fraction of a level of an 8-bit image;
+/// they add up in the HDR target, not in the output).
 pub struct EffectsPass {
     effects: Vec<Effect>,
     cars: Vec<CarSpec>,
+    tonemap: wgpu::RenderPipeline,
+    tonemap_layout: wgpu::BindGroupLayout,
+    tonemap_group: Option<wgpu::BindGroup>,
 }
+
+pub(crate) const TONEMAP: &str = include_str!("tonemap.wgsl");
 
 fn buffer_entry(
     binding: u32,
@@ -173,6 +181,7 @@ impl EffectsPass {
     /// and its spawn node.
     pub fn new(
         gpu: &Gpu,
+        shared: &super::Shared,
         modules: &[EffectModule],
         cars: &[CarSpec],
     ) -> Result<EffectsPass, RenderError> {
@@ -180,9 +189,44 @@ impl EffectsPass {
         for m in modules {
             effects.push(build(gpu, m)?);
         }
+        let (tonemap, tonemap_layout) = gpu.checked("the tone-map pipeline", || {
+            let layout = shared
+                .device
+                .create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
+                    label: Some("tone map input"),
+                    entries: &[super::texture_entry(0, super::FLOAT)],
+                });
+            let m = super::module(
+                shared.device,
+                "tone map",
+                format!(
+                    "{}{}{}{TONEMAP}",
+                    rainforge_codegen::contract::PRELUDE,
+                    super::COMMON,
+                    super::FULLSCREEN
+                ),
+            );
+            let p = super::pipeline(
+                shared.device,
+                super::PipelineSpec {
+                    label: "tone map",
+                    module: &m,
+                    vs: "vs_fullscreen",
+                    fs: "fs_tonemap",
+                    buffers: &[],
+                    layouts: &[Some(shared.frame_layout), Some(&layout)],
+                    targets: &[super::target(crate::targets::OUTPUT)],
+                    depth: None,
+                },
+            );
+            (p, layout)
+        })?;
         Ok(EffectsPass {
             effects,
             cars: cars.to_vec(),
+            tonemap,
+            tonemap_layout,
+            tonemap_group: None,
         })
     }
 
@@ -419,6 +463,16 @@ impl Pass for EffectsPass {
     fn prepare(&self, gpu: &Gpu, ctx: &FrameContext) -> Result<(), RenderError> {
         EffectsPass::prepare(self, gpu, ctx)
     }
+    fn bind(&mut self, s: &super::Shared, t: &crate::targets::Targets) {
+        self.tonemap_group = Some(s.device.create_bind_group(&wgpu::BindGroupDescriptor {
+            label: Some("tone map input"),
+            layout: &self.tonemap_layout,
+            entries: &[wgpu::BindGroupEntry {
+                binding: 0,
+                resource: wgpu::BindingResource::TextureView(&t.hdr),
+            }],
+        }));
+    }
     fn as_effects(&self) -> Option<&EffectsPass> {
         Some(self)
     }
@@ -439,21 +493,18 @@ impl Pass for EffectsPass {
                 pass.dispatch_workgroups(e.interface.groups, 1, 1);
             }
             let t = ctx.targets;
-            let load = |view| {
-                Some(wgpu::RenderPassColorAttachment {
-                    view,
+            let mut pass = super::begin(
+                enc,
+                "effect",
+                &[Some(wgpu::RenderPassColorAttachment {
+                    view: &t.hdr,
                     depth_slice: None,
                     resolve_target: None,
                     ops: wgpu::Operations {
                         load: wgpu::LoadOp::Load,
                         store: wgpu::StoreOp::Store,
                     },
-                })
-            };
-            let mut pass = super::begin(
-                enc,
-                "effect",
-                &[load(&t.hdr), load(&t.output_view)],
+                })],
                 Some(wgpu::RenderPassDepthStencilAttachment {
                     view: &t.depth,
                     depth_ops: Some(wgpu::Operations {
@@ -466,9 +517,24 @@ impl Pass for EffectsPass {
             pass.set_pipeline(&e.draw);
             pass.set_bind_group(0, &e.frame_group, &[frame_offset]);
             pass.set_bind_group(1, &e.params_group, &[]);
-            pass.set_bind_group(3, &e.draw_group, &[]);
+            pass.set_bind_group(fx::DRAW_GROUP, &e.draw_group, &[]);
             pass.draw_indirect(&e.indirect, fx::DRAW_ARGS_OFFSET);
         }
+        // the frame with its effects, tone mapped into the output
+        let mut pass = super::begin(
+            enc,
+            "tone map",
+            &[super::clear(&ctx.targets.output_view)],
+            None,
+        );
+        pass.set_pipeline(&self.tonemap);
+        pass.set_bind_group(0, ctx.frame_group, &[]);
+        pass.set_bind_group(
+            1,
+            self.tonemap_group.as_ref().expect("bound to the targets"),
+            &[],
+        );
+        pass.draw(0..3, 0..1);
     }
 }
 
@@ -533,7 +599,7 @@ fn build(gpu: &Gpu, m: &EffectModule) -> Result<Effect, RenderError> {
     let draw_layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
         label: Some("effect draw"),
         entries: &[buffer_entry(
-            0,
+            fx::DRAW_BINDING,
             wgpu::ShaderStages::VERTEX,
             wgpu::BufferBindingType::Storage { read_only: true },
             false,
@@ -542,7 +608,9 @@ fn build(gpu: &Gpu, m: &EffectModule) -> Result<Effect, RenderError> {
     let frames = device.create_buffer(&wgpu::BufferDescriptor {
         label: Some("effect frames"),
         size: SLOT * (STEPS_PER_SUBMIT as u64 + 1),
-        usage: wgpu::BufferUsages::UNIFORM | wgpu::BufferUsages::COPY_DST,
+        usage: wgpu::BufferUsages::UNIFORM
+            | wgpu::BufferUsages::COPY_DST
+            | wgpu::BufferUsages::COPY_SRC,
         mapped_at_creation: false,
     });
     let params = m.interface.uniforms.as_ref().map(|block| {
@@ -572,7 +640,7 @@ fn build(gpu: &Gpu, m: &EffectModule) -> Result<Effect, RenderError> {
         device,
         "effect indirect",
         fx::INDIRECT_WORDS as u64 * 4,
-        wgpu::BufferUsages::INDIRECT,
+        wgpu::BufferUsages::INDIRECT | wgpu::BufferUsages::COPY_SRC,
     );
     let dispatch = device.create_buffer(&wgpu::BufferDescriptor {
         label: Some("effect dispatch"),
@@ -583,14 +651,14 @@ fn build(gpu: &Gpu, m: &EffectModule) -> Result<Effect, RenderError> {
     let groups = storage(
         device,
         "effect groups",
-        interface.groups as u64 * 4,
+        interface.groups as u64 * 8, // live counts per workgroup, then their offsets
         wgpu::BufferUsages::empty(),
     );
     let draws = storage(
         device,
         "effect draws",
         draw_bytes,
-        wgpu::BufferUsages::empty(),
+        wgpu::BufferUsages::COPY_SRC,
     );
     let frame_group = device.create_bind_group(&wgpu::BindGroupDescriptor {
         label: Some("effect frame"),
@@ -631,7 +699,7 @@ fn build(gpu: &Gpu, m: &EffectModule) -> Result<Effect, RenderError> {
         label: Some("effect draw"),
         layout: &draw_layout,
         entries: &[wgpu::BindGroupEntry {
-            binding: 0,
+            binding: fx::DRAW_BINDING,
             resource: draws.as_entire_binding(),
         }],
     });
@@ -664,13 +732,11 @@ fn build(gpu: &Gpu, m: &EffectModule) -> Result<Effect, RenderError> {
         bind_group_layouts: &[
             Some(&frame_layout),
             Some(&params_layout),
-            None,
             Some(&draw_layout),
         ],
         immediate_size: 0,
     });
-    // premultiplied radiance into the HDR target; the tone-mapped colour
-    // over the output
+    // premultiplied radiance into the HDR target
     let premultiplied = wgpu::BlendState {
         color: wgpu::BlendComponent {
             src_factor: wgpu::BlendFactor::One,
@@ -679,18 +745,11 @@ fn build(gpu: &Gpu, m: &EffectModule) -> Result<Effect, RenderError> {
         },
         alpha: wgpu::BlendComponent::OVER,
     };
-    let targets = [
-        Some(wgpu::ColorTargetState {
-            format: crate::targets::HDR,
-            blend: Some(premultiplied),
-            write_mask: wgpu::ColorWrites::ALL,
-        }),
-        Some(wgpu::ColorTargetState {
-            format: crate::targets::OUTPUT,
-            blend: Some(wgpu::BlendState::ALPHA_BLENDING),
-            write_mask: wgpu::ColorWrites::COLOR,
-        }),
-    ];
+    let targets = [Some(wgpu::ColorTargetState {
+        format: crate::targets::HDR,
+        blend: Some(premultiplied),
+        write_mask: wgpu::ColorWrites::ALL,
+    })];
     let draw = device.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
         label: Some("effect draw"),
         layout: Some(&render_layout),

@@ -15,7 +15,8 @@
 //!    standing water, extinction from the rain; then exposure and the ACES
 //!    fit into the sRGB output, beside the linear radiance;
 //! 4. [`effects`] (when the frame has effects): the particle systems of
-//!    effect graphs, simulated at a fixed step and blended over both.
+//!    effect graphs, simulated at a fixed step and blended over the linear
+//!    radiance, which it then tone maps into the output again.
 
 pub mod effects;
 pub mod gbuffer;
@@ -170,13 +171,17 @@ pub fn order(passes: &[&dyn Pass]) -> Result<Vec<usize>, String> {
 
 /// The shaders of the runtime, without a material, as one WGSL text per
 /// module (for validation and tests).
-pub fn runtime_modules() -> [(&'static str, String); 3] {
+pub fn runtime_modules() -> [(&'static str, String); 4] {
     [
         ("props", format!("{PRELUDE}{COMMON}{PROPS}")),
         ("sky", format!("{PRELUDE}{COMMON}{FULLSCREEN}")),
         (
             "lighting",
             format!("{PRELUDE}{COMMON}{FULLSCREEN}{}", lighting::WGSL),
+        ),
+        (
+            "tonemap",
+            format!("{PRELUDE}{COMMON}{FULLSCREEN}{}", effects::TONEMAP),
         ),
     ]
 }

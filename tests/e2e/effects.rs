@@ -1,0 +1,593 @@
+//! Effect graphs end to end: the built-in rainfall against the physics it
+//! claims (Marshall-Palmer counts, Gunn-Kinzer speeds), its streaks at
+//! night, frame-rate independence, determinism, golden WGSL, and the bad
+//! input an effect can get.
+
+use crate::cli::{files_in, run};
+use crate::render::{gpu, lock};
+use rainforge_graph::Graph;
+use rainforge_presets::{library, physics};
+use rainforge_runtime::frame::{effects_of_preset, frame_state, material_of_preset, weather_at};
+use rainforge_runtime::passes::effects::ParticleData;
+use rainforge_runtime::{CameraPreset, FrameState, Renderer, SceneOptions, scene};
+use std::path::Path;
+
+const W: u32 = 320;
+const H: u32 = 180;
+
+fn rain_graph() -> Graph {
+    let text = std::fs::read_to_string(crate::root().join("examples/effects/rain.ron")).unwrap();
+    Graph::from_ron(&text).unwrap()
+}
+
+/// A renderer of a built-in preset with its effects, and the preset's frame
+/// state at `rain_rate` (wind as given).
+fn rain_renderer(preset: &str, cars: bool, w: u32, h: u32) -> Renderer {
+    let p = library::get(preset).unwrap();
+    let m = material_of_preset(&p, Path::new(".")).unwrap();
+    let scene = scene::build(&SceneOptions {
+        seed: 1,
+        cars,
+        ..SceneOptions::default()
+    });
+    let mut r = Renderer::new(gpu(), &m, &scene, w, h).unwrap();
+    r.set_effects(gpu(), &effects_of_preset(&p, Path::new(".")).unwrap())
+        .unwrap();
+    r
+}
+
+fn state(preset: &str, rain_rate: f32, wind: (f32, f32), time: f32) -> FrameState {
+    let p = library::get(preset).unwrap();
+    let mut weather = p.weather.clone();
+    weather.rain_rate = rain_rate;
+    weather.stopped_after = None;
+    weather.wind.speed = wind.0;
+    weather.wind.direction_deg = wind.1;
+    let (w, d) = weather_at(&weather, time);
+    frame_state(&w, &d, CameraPreset::Driver, true)
+}
+
+/// The rain graph's container parameter, by name (its default).
+fn param(g: &Graph, name: &str) -> f64 {
+    g.parameter(name).unwrap().default.components()[0] as f64
+}
+
+/// Drops the rain container holds at `rate` by Marshall-Palmer: N(D)
+/// integrated over the drawn sizes, times the box's density-weighted volume.
+fn marshall_palmer_count(rate: f64) -> f64 {
+    let g = rain_graph();
+    let (lo, hi) = (param(&g, "min_diameter"), param(&g, "max_diameter"));
+    let per_m3 = physics::drops_per_m3_above(rate, lo) - physics::drops_per_m3_above(rate, hi);
+    let (w, d, top, far) = (
+        param(&g, "container_width"),
+        param(&g, "container_depth"),
+        param(&g, "container_top"),
+        param(&g, "far_density"),
+    );
+    per_m3 * w * d * (1.0 + far) / 2.0 * top
+}
+
+fn live(r: &Renderer) -> u32 {
+    let stats = r.effect_stats(gpu()).unwrap();
+    let (name, s) = &stats[0];
+    assert!(name.contains("rain"), "{name}");
+    s.live
+}
+
+#[test]
+fn live_drops_follow_marshall_palmer_at_2_10_and_25_mm_h() {
+    let _g = lock();
+    let r = rain_renderer("heavy-rain", false, 64, 36);
+    let mut counts = Vec::new();
+    for rate in [2.0f32, 10.0, 25.0] {
+        // a fresh start at each rate: the prewarm reaches the steady state
+        r.render(gpu(), &state("heavy-rain", rate, (0.0, 0.0), 100.0 + rate))
+            .unwrap();
+        r.render(
+            gpu(),
+            &state("heavy-rain", rate, (0.0, 0.0), 100.0 + rate - 1.0),
+        )
+        .unwrap();
+        let n = live(&r) as f64;
+        let want = marshall_palmer_count(rate as f64);
+        eprintln!("{rate} mm/h: {n} live drops, Marshall-Palmer {want:.0}");
+        assert!(
+            (n - want).abs() <= 0.1 * want,
+            "{rate} mm/h: {n} live drops, Marshall-Palmer gives {want:.0}"
+        );
+        counts.push(n);
+    }
+    assert!(counts[2] >= 280_000.0, "{counts:?}");
+    // the count follows the rate continuously, not in classes
+    r.render(gpu(), &state("heavy-rain", 11.0, (0.0, 0.0), 300.0))
+        .unwrap();
+    let n11 = live(&r) as f64;
+    assert!(
+        n11 > counts[1] * 1.02 && n11 < counts[2],
+        "{n11} vs {counts:?}"
+    );
+    // no rain, no drops
+    r.render(gpu(), &state("heavy-rain", 0.0, (0.0, 0.0), 400.0))
+        .unwrap();
+    assert_eq!(live(&r), 0);
+}
+
+fn alive(r: &Renderer) -> Vec<ParticleData> {
+    r.effect_particles(gpu(), 0)
+        .unwrap()
+        .into_iter()
+        .filter(|p| p.alive != 0)
+        .collect()
+}
+
+#[test]
+fn drops_fall_at_gunn_kinzer_speeds_with_marshall_palmer_sizes_and_end_at_the_surfaces() {
+    let _g = lock();
+    let r = rain_renderer("heavy-rain", true, 64, 36);
+    let rate = 10.0;
+    // wind towards +x at 5 m/s
+    let s = state("heavy-rain", rate, (5.0, 90.0), 50.0);
+    r.render(gpu(), &s).unwrap();
+    let drops = alive(&r);
+    assert!(drops.len() > 100_000, "{}", drops.len());
+    let g = rain_graph();
+    let (lo, hi) = (param(&g, "min_diameter"), param(&g, "max_diameter"));
+    let mut mean_d = 0.0;
+    for p in &drops {
+        let d = p.custom[0] as f64;
+        assert!((lo - 1e-4..=hi + 1e-4).contains(&d), "diameter {d}");
+        let v = physics::terminal_velocity(d);
+        assert!(
+            (-p.velocity[1] as f64 - v).abs() <= 0.01 * v + 1e-3,
+            "a {d} mm drop falls at {} m/s, Gunn-Kinzer gives {v}",
+            -p.velocity[1]
+        );
+        assert!((p.velocity[0] - 5.0).abs() < 1e-3 && p.velocity[2].abs() < 1e-3);
+        // above the road and pavements, below the box's top
+        assert!(
+            p.position[1] > -0.35 && p.position[1] <= 6.0 + 1e-3,
+            "{:?}",
+            p.position
+        );
+        mean_d += d / drops.len() as f64;
+    }
+    // the drops in the air are distributed as N(D) on [lo, hi]
+    let l = physics::lambda(rate as f64);
+    let (mut s0, mut s1) = (0.0, 0.0);
+    for k in 0..10_000 {
+        let d = lo + (k as f64 + 0.5) * (hi - lo) / 10_000.0;
+        let n = (-l * d).exp();
+        s0 += n;
+        s1 += n * d;
+    }
+    let want = s1 / s0;
+    assert!(
+        (mean_d - want).abs() < 0.02 * want,
+        "mean diameter {mean_d:.4} mm, Marshall-Palmer {want:.4} mm"
+    );
+    // no drops inside or under a car
+    let cars = r.cars_at(s.time, s.water_film_mm);
+    assert!(!cars.is_empty());
+    for c in &cars {
+        let under = drops
+            .iter()
+            .filter(|p| {
+                (p.position[0] - c.position.x).abs() < 0.8
+                    && (p.position[2] - c.position.z).abs() < 2.0
+                    && p.position[1] < 0.9
+            })
+            .count();
+        assert_eq!(under, 0, "drops under the car at {:?}", c.position);
+    }
+}
+
+#[test]
+fn thirty_and_sixty_fps_reach_the_same_particle_state() {
+    let _g = lock();
+    let a = rain_renderer("heavy-rain", true, 32, 18);
+    let b = rain_renderer("heavy-rain", true, 32, 18);
+    let t0 = 20.0f32;
+    for k in 0..=10 {
+        a.render(
+            gpu(),
+            &state("heavy-rain", 10.0, (3.0, 45.0), t0 + k as f32 / 30.0),
+        )
+        .unwrap();
+    }
+    for k in 0..=20 {
+        b.render(
+            gpu(),
+            &state("heavy-rain", 10.0, (3.0, 45.0), t0 + k as f32 / 60.0),
+        )
+        .unwrap();
+    }
+    let (pa, pb) = (
+        a.effect_particles(gpu(), 0).unwrap(),
+        b.effect_particles(gpu(), 0).unwrap(),
+    );
+    assert_eq!(pa.len(), pb.len());
+    let differ = pa.iter().zip(&pb).filter(|(x, y)| x != y).count();
+    assert_eq!(differ, 0, "{differ} particles differ between 30 and 60 fps");
+    assert_eq!(
+        a.effect_stats(gpu()).unwrap()[0].1.steps,
+        b.effect_stats(gpu()).unwrap()[0].1.steps
+    );
+    assert!(alive(&a).len() > 100_000);
+}
+
+/// Luminance (0..1) of a pixel.
+fn luma(p: &image::Rgba<u8>) -> f64 {
+    (0.2126 * p[0] as f64 + 0.7152 * p[1] as f64 + 0.0722 * p[2] as f64) / 255.0
+}
+
+/// Where the rain frame is brighter than the frame without effects, and the
+/// orientation of those differences: (fraction of pixels changed, coherence
+/// of the structure tensor 0..1, tilt of the streaks from vertical in
+/// degrees, positive when their tops lean right).
+fn streaks(on: &image::RgbaImage, off: &image::RgbaImage) -> (f64, f64, f64) {
+    let (w, h) = on.dimensions();
+    let d: Vec<f64> = (0..h)
+        .flat_map(|y| (0..w).map(move |x| (x, y)))
+        .map(|(x, y)| (luma(on.get_pixel(x, y)) - luma(off.get_pixel(x, y))).max(0.0))
+        .collect();
+    let at = |x: u32, y: u32| d[(y * w + x) as usize];
+    let changed = d.iter().filter(|v| **v > 2.0 / 255.0).count() as f64 / d.len() as f64;
+    let (mut jxx, mut jyy, mut jxy) = (0.0, 0.0, 0.0);
+    for y in 1..h - 1 {
+        for x in 1..w - 1 {
+            let gx = at(x + 1, y) - at(x - 1, y);
+            let gy = at(x, y + 1) - at(x, y - 1);
+            jxx += gx * gx;
+            jyy += gy * gy;
+            jxy += gx * gy;
+        }
+    }
+    let coherence = ((jxx - jyy).powi(2) + 4.0 * jxy * jxy).sqrt() / (jxx + jyy).max(1e-12);
+    // the dominant gradient direction; streaks run across it
+    let theta = 0.5 * (2.0 * jxy).atan2(jxx - jyy);
+    // streak direction (image y down): theta + 90 degrees; tilt from vertical
+    let (sx, sy) = (
+        (theta + std::f64::consts::FRAC_PI_2).cos(),
+        (theta + std::f64::consts::FRAC_PI_2).sin(),
+    );
+    // orient it pointing up the image (sy < 0) and measure its lean
+    let (sx, sy) = if sy > 0.0 { (-sx, -sy) } else { (sx, sy) };
+    let tilt = sx.atan2(-sy).to_degrees();
+    (changed, coherence, tilt)
+}
+
+#[test]
+fn rain_at_night_is_thin_streaks_along_the_fall_tilted_by_the_wind() {
+    let _g = lock();
+    let (w, h) = (480, 270);
+    let r = rain_renderer("wet-night-road", false, w, h);
+    let frame = |wind: (f32, f32), effects: bool| {
+        let mut s = state("wet-night-road", 25.0, wind, 3600.0);
+        s.effects = effects;
+        r.render(gpu(), &s).unwrap();
+        r.read_rgba(gpu()).unwrap()
+    };
+    let off = frame((0.0, 0.0), false);
+    let calm = frame((0.0, 0.0), true);
+    let (changed, coherence, tilt) = streaks(&calm, &off);
+    eprintln!("calm: {changed:.3} changed, coherence {coherence:.2}, tilt {tilt:.1}");
+    assert!(changed > 0.02 && changed < 0.6, "{changed}");
+    assert!(
+        coherence > 0.5,
+        "the differences are not streaks: coherence {coherence}"
+    );
+    assert!(tilt.abs() < 8.0, "calm rain leans {tilt} degrees");
+    // wind towards +x: the camera looks along +z, so +x is to the left of
+    // the image; drops drift left as they fall, the streaks' tops lean right
+    let (_, c_left, tilt_left) = streaks(&frame((8.0, 90.0), true), &off);
+    let (_, c_right, tilt_right) = streaks(&frame((8.0, 270.0), true), &off);
+    eprintln!(
+        "wind +x: tilt {tilt_left:.1} (coherence {c_left:.2}); wind -x: tilt {tilt_right:.1}"
+    );
+    assert!(c_left > 0.4 && c_right > 0.4);
+    assert!(
+        tilt_left > 10.0 && tilt_right < -10.0,
+        "{tilt_left} {tilt_right}"
+    );
+    // the same frame twice is the same image
+    assert_eq!(frame((8.0, 90.0), true), frame((8.0, 90.0), true));
+}
+
+#[test]
+fn heavy_rain_by_day_has_rain_in_the_air() {
+    let _g = lock();
+    let r = rain_renderer("heavy-rain", true, W, H);
+    let p = library::get("heavy-rain").unwrap();
+    let (wk, d) = weather_at(&p.weather, p.weather.time);
+    let mut s = frame_state(&wk, &d, CameraPreset::Driver, true);
+    r.render(gpu(), &s).unwrap();
+    let on = r.read_rgba(gpu()).unwrap();
+    s.effects = false;
+    r.render(gpu(), &s).unwrap();
+    let off = r.read_rgba(gpu()).unwrap();
+    let (changed, coherence, _) = streaks(&on, &off);
+    eprintln!("heavy rain by day: {changed:.3} changed, coherence {coherence:.2}");
+    assert!(changed > 0.01, "heavy-rain shows no rain: {changed}");
+}
+
+#[test]
+fn the_built_in_rain_matches_its_golden_wgsl_and_interface() {
+    let compiled = rainforge_codegen::compile(&rain_graph()).unwrap();
+    insta::assert_snapshot!("wgsl_effect_rain", compiled.wgsl);
+    insta::assert_snapshot!("interface_effect_rain", compiled.interface.to_ron());
+    // the same graph, the same bytes
+    assert_eq!(
+        rainforge_codegen::compile(&Graph::from_ron(&rain_graph().to_ron()).unwrap())
+            .unwrap()
+            .wgsl,
+        compiled.wgsl
+    );
+    // every entry point of the contract is there and validated
+    let module = compiled.module();
+    for e in [
+        "cs_spawn",
+        "cs_initialize",
+        "cs_update",
+        "cs_scan",
+        "cs_compact",
+        "vs_effect",
+        "fs_effect",
+    ] {
+        assert!(module.entry_points.iter().any(|p| p.name == e), "{e}");
+    }
+    assert!(crate::conformance::spec_problems(&compiled.wgsl).is_empty());
+}
+
+/// An effect graph from the rain graph with one change.
+fn broken(change: impl FnOnce(&mut Graph)) -> std::path::PathBuf {
+    let mut g = rain_graph();
+    change(&mut g);
+    let dir = tempfile::tempdir().unwrap().keep();
+    let path = dir.join("broken.ron");
+    std::fs::write(&path, g.to_ron()).unwrap();
+    path
+}
+
+#[test]
+fn bad_effect_graphs_are_refused_naming_the_node() {
+    use rainforge_graph::{Link, Node, NodeId, PortRef, Setting, Value};
+    let cases: Vec<(&str, std::path::PathBuf, &str)> = vec![
+        (
+            "a node outside its context",
+            broken(|g| {
+                // a per-particle random number cannot feed the spawn rate
+                g.nodes.push(Node::new(NodeId(90), "particle.random"));
+                g.links
+                    .retain(|l| l.to.node != NodeId(11) || l.to.port != "b");
+                g.links.push(Link::new(
+                    PortRef::new(NodeId(90), "value"),
+                    PortRef::new(NodeId(11), "b"),
+                ));
+            }),
+            "#90",
+        ),
+        (
+            "a material node in an effect",
+            broken(|g| g.nodes.push(Node::new(NodeId(91), "input.uv"))),
+            "#91",
+        ),
+        (
+            "a missing output context",
+            broken(|g| {
+                g.nodes.retain(|n| n.kind != "effect.output");
+                g.links.retain(|l| l.to.node != NodeId(62));
+            }),
+            "output context",
+        ),
+        (
+            "an attribute nothing writes",
+            broken(|g| {
+                // the colour is never written; the output reads it
+                g.links
+                    .retain(|l| l.to.node != NodeId(62) || l.to.port != "color");
+                g.links.push(Link::new(
+                    PortRef::new(NodeId(50), "color"),
+                    PortRef::new(NodeId(62), "color"),
+                ));
+            }),
+            "#50",
+        ),
+        (
+            "a negative spawn rate",
+            broken(|g| {
+                g.links.retain(|l| l.to.node != NodeId(12));
+                g.node_mut(NodeId(12))
+                    .unwrap()
+                    .inputs
+                    .insert("rate".into(), Value::F32(-5.0));
+            }),
+            "#12",
+        ),
+        (
+            "a budget past the library's limit",
+            broken(|g| {
+                g.node_mut(NodeId(12))
+                    .unwrap()
+                    .settings
+                    .insert("capacity".into(), Setting::Int(1 << 30));
+            }),
+            "#12",
+        ),
+    ];
+    for (what, path, needle) in cases {
+        let out = path.with_extension("wgsl");
+        let r = run(&[
+            "compile",
+            path.to_str().unwrap(),
+            "--output",
+            out.to_str().unwrap(),
+        ]);
+        assert_eq!(r.code, 1, "{what}: {}", r.err);
+        assert!(r.err.contains(needle), "{what}: {}", r.err);
+        assert!(!out.exists(), "{what}: something was written");
+        let v = run(&["validate", path.to_str().unwrap()]);
+        assert_eq!(v.code, 1, "{what}: validate: {}", v.err);
+    }
+}
+
+#[test]
+fn a_budget_beyond_the_adapter_is_refused_naming_the_node() {
+    let _g = lock();
+    let limit = gpu().device.limits().max_storage_buffer_binding_size;
+    let capacity = (limit / 80 + 1).min(rainforge_graph::library::MAX_CAPACITY as u64) as i64;
+    let mut g = rain_graph();
+    g.node_mut(rainforge_graph::NodeId(12))
+        .unwrap()
+        .settings
+        .insert("capacity".into(), rainforge_graph::Setting::Int(capacity));
+    let dir = tempfile::tempdir().unwrap();
+    std::fs::write(dir.path().join("big.ron"), g.to_ron()).unwrap();
+    let mut preset = library::get("heavy-rain").unwrap();
+    preset.effects = vec![rainforge_presets::preset::EffectRef {
+        effect: "big.ron".into(),
+        parameters: Default::default(),
+    }];
+    std::fs::write(dir.path().join("p.ron"), preset.to_ron()).unwrap();
+    let out = dir.path().join("frames");
+    let r = run(&[
+        "render",
+        dir.path().join("p.ron").to_str().unwrap(),
+        "--size",
+        "32x18",
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    if capacity as u64 * 80 <= limit {
+        // this adapter binds every budget the library allows
+        assert_eq!(r.code, 0, "{}", r.err);
+        return;
+    }
+    assert_eq!(r.code, 1, "{}", r.err);
+    assert!(
+        r.err.contains("#12") && r.err.contains("effect.spawn"),
+        "{}",
+        r.err
+    );
+    assert!(!out.exists() || files_in(&out).is_empty());
+}
+
+#[test]
+fn a_preset_naming_a_missing_effect_file_is_refused_naming_both() {
+    let dir = tempfile::tempdir().unwrap();
+    let mut preset = library::get("heavy-rain").unwrap();
+    preset.name = "my rain".into();
+    preset.effects = vec![rainforge_presets::preset::EffectRef {
+        effect: "effects/nowhere.ron".into(),
+        parameters: Default::default(),
+    }];
+    let path = dir.path().join("p.ron");
+    std::fs::write(&path, preset.to_ron()).unwrap();
+    let out = dir.path().join("frames");
+    let r = run(&[
+        "render",
+        path.to_str().unwrap(),
+        "--size",
+        "32x18",
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    assert_eq!(r.code, 1, "{}", r.err);
+    assert!(
+        r.err.contains("my rain") && r.err.contains("nowhere.ron"),
+        "{}",
+        r.err
+    );
+    assert!(!out.exists());
+    let b = run(&[
+        "export",
+        path.to_str().unwrap(),
+        "--out",
+        dir.path().join("bundle").to_str().unwrap(),
+    ]);
+    assert_eq!(b.code, 1, "{}", b.err);
+    assert!(b.err.contains("nowhere.ron"), "{}", b.err);
+    assert!(!dir.path().join("bundle").exists());
+}
+
+#[test]
+fn rain_renders_from_the_command_line_and_from_an_exported_bundle() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("frames");
+    let r = run(&[
+        "render",
+        "heavy-rain",
+        "--size",
+        "64x36",
+        "--frames",
+        "2",
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    assert_eq!(r.code, 0, "{}", r.err);
+    let meta: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("frame_0001.json")).unwrap())
+            .unwrap();
+    let effects = meta["effects"].as_object().unwrap();
+    let (name, rain) = effects.iter().next().unwrap();
+    assert!(name.contains("rain"));
+    assert!(rain["live"].as_u64().unwrap() > 100_000, "{rain}");
+    assert!(rain["spawned_per_s"].as_f64().unwrap() > 1000.0, "{rain}");
+    // --no-effects: none
+    let out2 = dir.path().join("off");
+    let r = run(&[
+        "render",
+        "heavy-rain",
+        "--size",
+        "64x36",
+        "--no-effects",
+        "--out",
+        out2.to_str().unwrap(),
+    ]);
+    assert_eq!(r.code, 0, "{}", r.err);
+    let meta: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out2.join("frame_0000.json")).unwrap())
+            .unwrap();
+    assert!(meta["effects"].as_object().unwrap().is_empty());
+    // a bundle carries the compiled effect, and renders the same rain
+    let bundle = dir.path().join("bundle");
+    let e = run(&["export", "heavy-rain", "--out", bundle.to_str().unwrap()]);
+    assert_eq!(e.code, 0, "{}", e.err);
+    for f in [
+        "effects/rain.ron",
+        "effects/rain.wgsl",
+        "effects/rain.interface.ron",
+    ] {
+        assert!(bundle.join(f).exists(), "{f}");
+        let manifest = std::fs::read_to_string(bundle.join("manifest.ron")).unwrap();
+        assert!(manifest.contains(f), "the manifest lists no {f}");
+    }
+    let out3 = dir.path().join("from-bundle");
+    let r = run(&[
+        "render",
+        bundle.to_str().unwrap(),
+        "--size",
+        "64x36",
+        "--frames",
+        "2",
+        "--out",
+        out3.to_str().unwrap(),
+    ]);
+    assert_eq!(r.code, 0, "{}", r.err);
+    assert_eq!(
+        std::fs::read(out.join("frame_0001.png")).unwrap(),
+        std::fs::read(out3.join("frame_0001.png")).unwrap(),
+        "the bundle renders differently from the preset"
+    );
+    // a damaged effect shader is caught by the manifest
+    std::fs::write(bundle.join("effects/rain.wgsl"), "fn broken(").unwrap();
+    let r = run(&[
+        "render",
+        bundle.to_str().unwrap(),
+        "--size",
+        "64x36",
+        "--out",
+        dir.path().join("x").to_str().unwrap(),
+    ]);
+    assert_ne!(r.code, 0);
+    assert!(r.err.contains("rain.wgsl"), "{}", r.err);
+}
