@@ -633,7 +633,8 @@ fn definitions() -> Vec<NodeDef> {
             .r("edge_inset", F, f(0.3), (0.0, 2.0), "Distance of the edge lines from the kerb, metres.")
             .r("dash_length", F, f(3.0), (0.5, 20.0), "Length of a centre-line dash, metres.")
             .r("gap_length", F, f(9.0), (0.0, 30.0), "Gap between dashes, metres.")
-            .o("mask", OF, "1 on paint, 0 on asphalt, anti-aliased.").0,
+            .o("mask", OF, "1 on paint, 0 on asphalt, anti-aliased (by screen-space derivatives: materials only).")
+            .only(SURFACE).0,
         node("road.rut_profile", "Rut profile", Road, "Height across a lane worn by wheel tracks: two ruts per lane, 0 on the crown, -depth at the bottom of a rut. Water gathers in the ruts first.")
             .i("uv", V2, v2(0.0, 0.0), "Road coordinates in metres (u across from the left kerb, v along).")
             .r("road_width", F, f(7.0), (2.0, 30.0), "Width of the road, metres.")

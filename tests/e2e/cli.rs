@@ -131,8 +131,13 @@ fn spirv_to_stdout_is_a_usage_error() {
 #[test]
 fn validate_examples_ok_and_broken_files_invalid() {
     let mut args = vec!["validate".to_string()];
-    for e in std::fs::read_dir(crate::root().join("examples")).unwrap() {
-        args.push(e.unwrap().path().display().to_string());
+    for dir in ["examples", "examples/effects"] {
+        for e in std::fs::read_dir(crate::root().join(dir)).unwrap() {
+            let p = e.unwrap().path();
+            if p.is_file() {
+                args.push(p.display().to_string());
+            }
+        }
     }
     let a: Vec<&str> = args.iter().map(String::as_str).collect();
     let r = run(&a);

@@ -232,6 +232,11 @@ fn streaks(on: &image::RgbaImage, off: &image::RgbaImage) -> (f64, f64, f64) {
         .collect();
     let at = |x: u32, y: u32| d[(y * w + x) as usize];
     let changed = d.iter().filter(|v| **v > 2.0 / 255.0).count() as f64 / d.len() as f64;
+    let mean = d.iter().sum::<f64>() / d.len() as f64;
+    assert!(
+        mean < 0.08,
+        "the rain is a veil over the frame, not streaks: mean change {mean}"
+    );
     let (mut jxx, mut jyy, mut jxy) = (0.0, 0.0, 0.0);
     for y in 1..h - 1 {
         for x in 1..w - 1 {
@@ -261,8 +266,12 @@ fn rain_at_night_is_thin_streaks_along_the_fall_tilted_by_the_wind() {
     let _g = lock();
     let (w, h) = (480, 270);
     let r = rain_renderer("wet-night-road", false, w, h);
+    // each frame a fresh start (more than the effects' gap apart), so the
+    // rain of each wind is simulated from its own prewarm
+    let at = std::cell::Cell::new(3600.0f32);
     let frame = |wind: (f32, f32), effects: bool| {
-        let mut s = state("wet-night-road", 25.0, wind, 3600.0);
+        at.set(at.get() + 100.0);
+        let mut s = state("wet-night-road", 25.0, wind, at.get());
         s.effects = effects;
         r.render(gpu(), &s).unwrap();
         r.read_rgba(gpu()).unwrap()
@@ -271,7 +280,7 @@ fn rain_at_night_is_thin_streaks_along_the_fall_tilted_by_the_wind() {
     let calm = frame((0.0, 0.0), true);
     let (changed, coherence, tilt) = streaks(&calm, &off);
     eprintln!("calm: {changed:.3} changed, coherence {coherence:.2}, tilt {tilt:.1}");
-    assert!(changed > 0.02 && changed < 0.6, "{changed}");
+    assert!(changed > 0.05, "no rain to see: {changed}");
     assert!(
         coherence > 0.5,
         "the differences are not streaks: coherence {coherence}"
@@ -289,8 +298,15 @@ fn rain_at_night_is_thin_streaks_along_the_fall_tilted_by_the_wind() {
         tilt_left > 10.0 && tilt_right < -10.0,
         "{tilt_left} {tilt_right}"
     );
-    // the same frame twice is the same image
-    assert_eq!(frame((8.0, 90.0), true), frame((8.0, 90.0), true));
+    // the same frame on another renderer is the same image
+    let t = at.get() + 100.0;
+    let image = |r: &Renderer| {
+        r.render(gpu(), &state("wet-night-road", 25.0, (8.0, 90.0), t))
+            .unwrap();
+        r.read_rgba(gpu()).unwrap()
+    };
+    let other = rain_renderer("wet-night-road", false, w, h);
+    assert_eq!(image(&r), image(&other));
 }
 
 #[test]
@@ -550,7 +566,14 @@ fn rain_renders_from_the_command_line_and_from_an_exported_bundle() {
     assert!(meta["effects"].as_object().unwrap().is_empty());
     // a bundle carries the compiled effect, and renders the same rain
     let bundle = dir.path().join("bundle");
-    let e = run(&["export", "heavy-rain", "--out", bundle.to_str().unwrap()]);
+    let preset_file = dir.path().join("heavy-rain.ron");
+    std::fs::write(&preset_file, library::get("heavy-rain").unwrap().to_ron()).unwrap();
+    let e = run(&[
+        "export",
+        preset_file.to_str().unwrap(),
+        "--out",
+        bundle.to_str().unwrap(),
+    ]);
     assert_eq!(e.code, 0, "{}", e.err);
     for f in [
         "effects/rain.ron",

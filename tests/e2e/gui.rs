@@ -1121,3 +1121,87 @@ fn an_input_is_exposed_as_a_parameter_from_the_node_menu() {
         "a linked input cannot be exposed"
     );
 }
+
+#[test]
+fn an_effect_graph_opens_with_its_contexts_and_previews_live() {
+    let _gpu = crate::render::lock();
+    crate::render::gpu();
+    let state = tempfile::tempdir().unwrap();
+    let doc = Doc::builtin_effect("rain").unwrap();
+    let mut h = harness(editor(doc, state.path(), true));
+    settle(&mut h);
+    assert!(h.state().failed.is_none(), "{:?}", h.state().failed);
+    assert!(
+        h.state()
+            .good
+            .as_ref()
+            .is_some_and(|g| g.shader.interface.effect.is_some()),
+        "the effect compiled as an effect"
+    );
+    // the contexts show as nodes
+    for (kind, name) in [("effect.spawn", "Spawn"), ("effect.update", "Update")] {
+        let id = node_of(h.state(), kind);
+        h.get_by_label(&format!("#{} {name}", id.0));
+    }
+    // the palette offers effect nodes and no material-only ones
+    h.hover_at(egui::pos2(700.0, 500.0));
+    h.key_press(egui::Key::Tab);
+    h.run_steps(3);
+    h.event(egui::Event::Text("uv".into()));
+    h.run_steps(2);
+    assert!(
+        h.query_by_label_contains("UV   (").is_none(),
+        "a material input offered in an effect"
+    );
+    h.key_press(egui::Key::Escape);
+    h.run_steps(2);
+
+    // the preview renders the rain over the road
+    let ctx = h.ctx.clone();
+    assert!(
+        h.state_mut()
+            .wait_for_preview(&ctx, 0, Duration::from_secs(120)),
+        "a preview frame arrives: {}",
+        h.state().preview_status
+    );
+    h.run_steps(2);
+    let (frames, hash) = (h.state().preview_frames, h.state().preview_hash);
+    let revision = h.state().good.as_ref().unwrap().revision;
+    // a parameter edit: new uniforms only, a different frame
+    let mut p = h.state().graph().parameter("brightness").unwrap().clone();
+    p.default = Value::F32(6.0);
+    h.state_mut()
+        .apply(Edit::UpdateParameter {
+            name: "brightness".into(),
+            parameter: p,
+        })
+        .unwrap();
+    assert!(!h.state().compile_pending(), "a parameter edit recompiles");
+    h.run_steps(2);
+    assert!(
+        h.state_mut()
+            .wait_for_preview(&ctx, frames, Duration::from_secs(120))
+    );
+    h.run_steps(2);
+    assert_eq!(h.state().good.as_ref().unwrap().revision, revision);
+    assert_ne!(h.state().preview_hash, hash, "brighter drops, same picture");
+    // a structural edit: the effect recompiles and the preview follows
+    let (frames, hash) = (h.state().preview_frames, h.state().preview_hash);
+    let spawn = node_of(h.state(), "effect.spawn");
+    h.state_mut()
+        .apply(Edit::SetSetting {
+            node: spawn,
+            name: "capacity".into(),
+            value: Some(rainforge_graph::Setting::Int(20_000)),
+        })
+        .unwrap();
+    settle(&mut h);
+    assert!(h.state().failed.is_none(), "{:?}", h.state().failed);
+    assert!(h.state().good.as_ref().unwrap().revision > revision);
+    assert!(
+        h.state_mut()
+            .wait_for_preview(&ctx, frames, Duration::from_secs(120))
+    );
+    h.run_steps(2);
+    assert_ne!(h.state().preview_hash, hash, "fewer drops, same picture");
+}

@@ -184,6 +184,9 @@ fn export_a_textured_preset_file_and_load_it() {
     assert_eq!(
         listed,
         [
+            "effects/rain.interface.ron",
+            "effects/rain.ron",
+            "effects/rain.wgsl",
             "interface.ron",
             "preset.ron",
             "shader.wgsl",
@@ -208,12 +211,16 @@ fn historical_presets_load_and_upgrade() {
         let path = e.unwrap().path();
         let text = std::fs::read_to_string(&path).unwrap();
         let loaded = Preset::from_ron(&text).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
-        assert_eq!(loaded.migrations.len(), 1, "{}", path.display());
+        assert_eq!(loaded.migrations.len(), 2, "{}", path.display());
         assert!(
-            loaded.migrations[0].starts_with("schema 1 -> 2"),
+            loaded.migrations[0].starts_with("schema 1 -> 2")
+                && loaded.migrations[1].starts_with("schema 2 -> 3"),
             "{:?}",
             loaded.migrations
         );
+        // schema 2 had no effects; the upgrade brings the rain
+        assert_eq!(loaded.preset.effects.len(), 1);
+        assert_eq!(loaded.preset.effects[0].effect, "rain");
         assert_eq!(
             loaded.preset.schema_version,
             rainforge_presets::preset::SCHEMA_VERSION
@@ -369,7 +376,7 @@ fn bad_presets_are_refused_with_their_own_message() {
     refuse_preset("truncated", truncated, "truncated.ron:");
     refuse_preset(
         "wrong_version",
-        &good.replace("schema_version: 2", "schema_version: 9"),
+        &good.replace("schema_version: 3", "schema_version: 9"),
         "schema version 9 is not supported",
     );
     refuse_preset(

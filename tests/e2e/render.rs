@@ -820,10 +820,26 @@ fn bench_prints_its_figures_as_json_with_stable_scene_ids() {
     assert_eq!(doc["size"], serde_json::json!([64, 36]));
     let scenes = doc["scenes"].as_array().unwrap();
     let ids: Vec<&str> = scenes.iter().map(|s| s["id"].as_str().unwrap()).collect();
-    assert_eq!(ids, ["trivial", "flat", "dry", "wet", "puddles", "night"]);
+    assert_eq!(
+        ids,
+        [
+            "trivial",
+            "flat",
+            "dry",
+            "wet",
+            "puddles",
+            "night",
+            "rain-25",
+            "rain-25-off",
+            "update-1m"
+        ]
+    );
     for s in scenes {
         assert!(s["ms"].as_f64().unwrap() > 0.0);
         assert!(s["ratio"].as_f64().unwrap() > 0.0);
+        if s["id"] == "update-1m" {
+            continue;
+        }
         if s["id"] != "trivial" {
             assert!(s["preset"].is_string());
             let passes = s["passes"].as_object().unwrap();
@@ -836,6 +852,14 @@ fn bench_prints_its_figures_as_json_with_stable_scene_ids() {
         scenes[4]["passes"]["reflection"].as_f64().is_some(),
         "puddles reflect"
     );
+    let by = |id: &str| scenes.iter().find(|s| s["id"] == id).unwrap();
+    assert!(
+        by("rain-25")["passes"]["effects"].as_f64().is_some(),
+        "{}",
+        by("rain-25")
+    );
+    assert!(by("rain-25-off")["passes"].get("effects").is_none());
+    assert!(by("update-1m")["ms"].as_f64().is_some());
 }
 
 #[test]

@@ -43,6 +43,31 @@ impl Doc {
         Doc::from_graph(None, graph)
     }
 
+    /// A new effect graph: the four contexts, nothing in them yet.
+    pub fn untitled_effect() -> Doc {
+        let mut graph = Graph::new();
+        graph.kind = rainforge_graph::document::GraphKind::Effect;
+        graph.name = "untitled effect".into();
+        for (i, (_, kind)) in rainforge_graph::library::EFFECT_CONTEXTS.iter().enumerate() {
+            let id = graph.next_id();
+            graph.nodes.push(rainforge_graph::Node::new(id, *kind));
+            graph
+                .layout
+                .insert(id, rainforge_graph::NodeLayout::at(400.0, i as f32 * 220.0));
+        }
+        Doc::from_graph(None, graph)
+    }
+
+    /// A built-in effect graph (`rain`), as an untitled graph document.
+    pub fn builtin_effect(name: &str) -> Option<Doc> {
+        rainforge_presets::effects::builtin(name).map(|g| Doc::from_graph(None, g))
+    }
+
+    /// Whether the document is an effect graph.
+    pub fn is_effect(&self) -> bool {
+        self.preset.graph.kind == rainforge_graph::document::GraphKind::Effect
+    }
+
     fn from_graph(path: Option<PathBuf>, graph: Graph) -> Doc {
         let name = if graph.name.is_empty() {
             "untitled".to_string()

@@ -70,6 +70,8 @@ pub enum AfterPrompt {
     New,
     Open(PathBuf),
     OpenBuiltin(String),
+    NewEffect,
+    OpenBuiltinEffect(String),
 }
 
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -159,7 +161,7 @@ pub struct Editor {
     pub preview_swaps: u64,
     /// The last structural edit's way to new pixels.
     pub structural_edit: Option<StructuralEdit>,
-    preview_hash: u64,
+    pub preview_hash: u64,
     pub preview_status: String,
     pub preview_render: Option<Duration>,
     /// Render time of the last frame at full preview resolution, and that width.
@@ -281,6 +283,7 @@ impl Editor {
             frames: 0,
         };
         e.graph_changed();
+        e.send_preview_context();
         e
     }
 
@@ -351,7 +354,11 @@ impl Editor {
             let values = self.parameter_values();
             if values != self.compiled_params {
                 if let Some(p) = &self.preview {
-                    p.set_parameters(values.clone());
+                    if self.doc.is_effect() {
+                        p.set_effect_parameters(&self.effect_name(), values.clone());
+                    } else {
+                        p.set_parameters(values.clone());
+                    }
                 }
                 self.compiled_params = values;
             }
@@ -360,6 +367,46 @@ impl Editor {
             self.compiler.request(self.revision, self.graph().clone());
         }
         self.collect_errors();
+    }
+
+    /// The name the preview runs the edited effect graph under.
+    fn effect_name(&self) -> String {
+        let n = &self.graph().name;
+        if n.is_empty() {
+            "effect".into()
+        } else {
+            n.clone()
+        }
+    }
+
+    /// What the preview runs besides the graph: for a material, the
+    /// preset's effects (the rain the weather panel's rain rate drives); for
+    /// an effect graph, the road's puddle material under it.
+    fn send_preview_context(&mut self) {
+        let Some(p) = &self.preview else { return };
+        if self.doc.is_effect() {
+            let road = rainforge_presets::library::get("heavy-rain").expect("a built-in preset");
+            match rainforge_runtime::frame::material_of_preset(&road, Path::new(".")) {
+                Ok(m) => p.set_material(MaterialSource {
+                    wgsl: m.wgsl,
+                    interface: m.interface,
+                    textures: BTreeMap::new(),
+                }),
+                Err(e) => self.errors.push(e.to_string()),
+            }
+        } else {
+            match rainforge_runtime::frame::effects_of_preset(
+                &self.doc.preset,
+                &self.doc.base_dir(),
+            ) {
+                Ok(fx) => p.set_effects(fx),
+                Err(e) => {
+                    p.set_effects(Vec::new());
+                    self.status = Some((format!("effects: {e}"), Instant::now()));
+                }
+            }
+        }
+        self.preview_sent = None;
     }
 
     fn parameter_values(&self) -> BTreeMap<String, Value> {
@@ -433,7 +480,17 @@ impl Editor {
                 self.failed = None;
                 self.compiled_key = self.last_compile_key.clone();
                 self.compiled_params = self.parameter_values();
-                if let Some(p) = &self.preview {
+                if let Some(p) = &self.preview
+                    && shader.interface.effect.is_some()
+                {
+                    p.set_effects(vec![rainforge_runtime::passes::effects::EffectModule {
+                        name: self.effect_name(),
+                        wgsl: shader.wgsl.clone(),
+                        interface: shader.interface.clone(),
+                        parameters: self.compiled_params.clone(),
+                    }]);
+                    self.preview_sent = None;
+                } else if let Some(p) = &self.preview {
                     let base = self.doc.base_dir();
                     let textures = shader
                         .interface
@@ -823,6 +880,7 @@ impl Editor {
         self.last_compile_key = None;
         self.autosaved_text = None;
         self.graph_changed();
+        self.send_preview_context();
         self.frames = 0;
     }
 
@@ -935,6 +993,17 @@ impl Editor {
             }
             AfterPrompt::Open(p) => self.open(&p),
             AfterPrompt::OpenBuiltin(n) => self.open_builtin(&n),
+            AfterPrompt::NewEffect => {
+                self.new_document(Doc::untitled_effect());
+                Ok(())
+            }
+            AfterPrompt::OpenBuiltinEffect(n) => match Doc::builtin_effect(&n) {
+                Some(doc) => {
+                    self.new_document(doc);
+                    Ok(())
+                }
+                None => Err(format!("no built-in effect {n:?}")),
+            },
         };
         if let Err(e) = r {
             self.set_status(e);
@@ -1186,6 +1255,18 @@ impl Editor {
                     for name in rainforge_presets::library::names() {
                         if ui.button(name).clicked() {
                             self.guarded(AfterPrompt::OpenBuiltin(name.to_string()));
+                            ui.close();
+                        }
+                    }
+                });
+                if ui.button("New effect").clicked() {
+                    self.guarded(AfterPrompt::NewEffect);
+                    ui.close();
+                }
+                ui.menu_button("Open built-in effect", |ui| {
+                    for (name, _) in rainforge_presets::effects::BUILTIN {
+                        if ui.button(*name).clicked() {
+                            self.guarded(AfterPrompt::OpenBuiltinEffect(name.to_string()));
                             ui.close();
                         }
                     }
@@ -1912,7 +1993,13 @@ impl Editor {
                 egui::ScrollArea::vertical()
                     .max_height(300.0)
                     .show(ui, |ui| {
-                        let found: Vec<_> = self.lib.search(&query).collect();
+                        // the kinds this graph may hold (material or effect)
+                        let kind = self.doc.preset.graph.kind;
+                        let found: Vec<_> = self
+                            .lib
+                            .search(&query)
+                            .filter(|d| d.allowed_in_kind(kind))
+                            .collect();
                         for (i, d) in found.iter().enumerate() {
                             let b = ui
                                 .button(format!("{}   ({})", d.name, d.category.name()))

@@ -127,7 +127,21 @@ impl<'a> Viewer<'a> {
         );
         r.request_focus();
         let q = self.query.clone();
-        let matching: Vec<&rainforge_graph::NodeDef> = self.lib.search(&q).collect();
+        // the kinds this graph may hold, and where the wire's other end
+        // runs (an effect context) the kinds that may run there
+        let kind = self.graph.kind;
+        let stages: Vec<rainforge_graph::library::Stage> = [&link.0, &link.1]
+            .into_iter()
+            .flatten()
+            .filter_map(|p| self.analysis.stages.get(&p.node))
+            .flatten()
+            .copied()
+            .collect();
+        let matching: Vec<&rainforge_graph::NodeDef> = self
+            .lib
+            .search(&q)
+            .filter(|d| d.allowed_in_kind(kind) && stages.iter().all(|s| d.allowed_in(*s)))
+            .collect();
         let list: Vec<(&'static str, &'static str)> = candidates
             .into_iter()
             .filter(|(k, _)| matching.iter().any(|d| d.kind == *k))

@@ -5,6 +5,7 @@
 
 use rainforge_codegen::{CompileError, CompiledShader, Interface};
 use rainforge_graph::{Graph, Value};
+use rainforge_runtime::passes::effects::EffectModule;
 use rainforge_runtime::renderer::{FrameState, Gpu, Material, Renderer};
 use rainforge_runtime::scene::{self, SceneOptions};
 use std::collections::BTreeMap;
@@ -120,6 +121,10 @@ enum PreviewMsg {
     /// the renderer swaps it in (the first one builds the renderer).
     Material(Box<MaterialSource>),
     Parameters(BTreeMap<String, Value>),
+    /// The effects the preview runs (replacing those it had).
+    Effects(Vec<EffectModule>),
+    /// New parameter values of the effect of that name (uniforms only).
+    EffectParameters(String, BTreeMap<String, Value>),
     Frame(FrameState, u32, u32),
 }
 
@@ -166,6 +171,19 @@ impl Preview {
         let _ = self.tx.send(PreviewMsg::Parameters(values));
     }
 
+    /// The effects to run over the material (an effect graph being edited,
+    /// or a preset's effects).
+    pub fn set_effects(&self, effects: Vec<EffectModule>) {
+        let _ = self.tx.send(PreviewMsg::Effects(effects));
+    }
+
+    /// New parameter values of one effect: only its uniform is rewritten.
+    pub fn set_effect_parameters(&self, name: &str, values: BTreeMap<String, Value>) {
+        let _ = self
+            .tx
+            .send(PreviewMsg::EffectParameters(name.to_string(), values));
+    }
+
     pub fn render(&self, frame: FrameState, width: u32, height: u32) {
         let _ = self.tx.send(PreviewMsg::Frame(frame, width, height));
     }
@@ -204,11 +222,20 @@ fn preview_loop(rx: Receiver<PreviewMsg>, tx: Sender<PreviewEvent>, wake: Wake) 
     // kept across messages until there is a frame to render them with
     let mut material = None;
     let mut new_params = None;
+    let mut effects: Option<Vec<EffectModule>> = None;
+    let mut effect_params: BTreeMap<String, BTreeMap<String, Value>> = BTreeMap::new();
     while let Ok(first) = rx.recv() {
         for msg in std::iter::once(first).chain(rx.try_iter()) {
             match msg {
                 PreviewMsg::Material(m) => material = Some(m),
                 PreviewMsg::Parameters(v) => new_params = Some(v),
+                PreviewMsg::Effects(e) => {
+                    effect_params.clear();
+                    effects = Some(e);
+                }
+                PreviewMsg::EffectParameters(name, v) => {
+                    effect_params.insert(name, v);
+                }
                 PreviewMsg::Frame(f, w, h) => frame = Some((f, w, h)),
             }
         }
@@ -246,6 +273,17 @@ fn preview_loop(rx: Receiver<PreviewMsg>, tx: Sender<PreviewEvent>, wake: Wake) 
             params = v;
         }
         r.set_parameters(&gpu, &params);
+        if let Some(fx) = effects.take() {
+            // on an error the effects that ran stay
+            if let Err(e) = r.set_effects(&gpu, &fx)
+                && !send(PreviewEvent::Error(e.to_string()))
+            {
+                return;
+            }
+        }
+        for (name, values) in &effect_params {
+            r.set_effect_parameters(&gpu, name, values);
+        }
         if r.size() != (w, h) && r.resize(&gpu, w, h).is_err() {
             continue;
         }
