@@ -10,6 +10,7 @@
 //! | `cs_initialize`  | compute  | per birth (indirect dispatch): the new particle   |
 //! | `cs_update`      | compute  | per slot: forces, kill, integration, live count per workgroup |
 //! | `cs_scan`        | compute  | once per frame: workgroup offsets, live count, draw arguments |
+//! | `cs_event_scan`, `cs_event_compact` | compute | per step, where update raises events: the events of the step, in slot order |
 //! | `cs_compact`     | compute  | per slot: the output context of each live particle, in slot order |
 //! | `vs_effect`, `fs_effect` | render | per live particle (indirect draw): a camera-facing quad |
 //!
@@ -22,7 +23,8 @@
 //! uniform](FRAME_STRUCT); [`PARAMS_GROUP`] binding 0 the effect's exposed
 //! parameters; [`STORAGE_GROUP`] the particle storage written by the compute
 //! entry points (bindings 0 particles, 1 state, 2 indirect arguments, 3
-//! workgroup counts, 4 draw items); for the render entry points the same
+//! workgroup counts, 4 draw items, 6 events; for an effect spawning on
+//! another's events, 7 and 8 that effect's events and state, read-only); for the render entry points the same
 //! group index holds only [`DRAW_BINDING`], the draw items read-only. The fragment stage writes
 //! premultiplied radiance (location 0), which the runtime blends over the
 //! lit scene's linear radiance before it tone maps the frame.
@@ -63,6 +65,14 @@ pub const SPAWN_ENTRY: &str = "cs_spawn";
 pub const INITIALIZE_ENTRY: &str = "cs_initialize";
 pub const UPDATE_ENTRY: &str = "cs_update";
 pub const SCAN_ENTRY: &str = "cs_scan";
+pub const EVENT_SCAN_ENTRY: &str = "cs_event_scan";
+pub const EVENT_COMPACT_ENTRY: &str = "cs_event_compact";
+/// Bytes per event (the WGSL `EventRecord`).
+pub const EVENT_STRIDE: u32 = 48;
+/// Storage bindings of an effect spawning on another's events: the
+/// source's events and state, read-only.
+pub const SOURCE_EVENTS_BINDING: u32 = 7;
+pub const SOURCE_STATE_BINDING: u32 = 8;
 pub const COMPACT_ENTRY: &str = "cs_compact";
 pub const VERTEX_ENTRY: &str = "vs_effect";
 pub const FRAGMENT_ENTRY: &str = "fs_effect";
@@ -86,6 +96,13 @@ pub struct EffectInterface {
     /// Compute entry points in the order a step runs them, then the
     /// per-frame ones.
     pub compute: Vec<String>,
+    /// Whether the update context raises events (its `event` input is
+    /// connected or set): the runtime then gathers them each step.
+    #[serde(default)]
+    pub raises_events: bool,
+    /// The effect whose events spawn particles here (spawn's `events_of`).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub events_of: Option<String>,
     pub vertex: String,
     pub fragment: String,
 }
@@ -138,8 +155,18 @@ struct Particle {
     custom: vec4<f32>,
     id: u32,     // birth number
     alive: u32,
-    pad0: u32,
+    raised: u32, // 1 + the step it raised an event at, 0 for none
     pad1: u32,
+}
+
+// An event a particle raised (update's `event`): what a particle born from
+// it (an effect spawning on this one's events) sees as `Particle event`.
+struct EventRecord {
+    position: vec3<f32>,
+    size: f32,
+    velocity: vec3<f32>,
+    from_event: f32,
+    custom: vec4<f32>,
 }
 
 // What every context function receives.
@@ -150,6 +177,7 @@ struct EffectInput {
     weather: Weather,
     camera: Camera,
     particle: Particle,
+    event: EventRecord, // the event the particle was born from (initialize)
 }
 
 struct SpawnOutput {
@@ -171,6 +199,7 @@ struct UpdateOutput {
     color: vec3<f32>,
     custom: vec4<f32>,
     kill: f32,
+    event: f32,
 }
 
 struct DrawOutput {
@@ -197,8 +226,8 @@ struct EffectState {
     live: u32,        // live particles at the last scan
     carry: f32,       // fraction of a birth carried to the next step
     rate: f32,        // spawn rate of the last step, per s
-    pad0: u32,
-    pad1: u32,
+    events: u32,      // events raised at the last step (compacted in `events`)
+    event_births: u32, // births this step from the source effect's events
     dispatch: vec4<u32>, // workgroups of this step's initialize (xyz), copied to the indirect dispatch buffer
 }
 
@@ -207,9 +236,18 @@ struct EffectState {
 @group(2) @binding(2) var<storage, read_write> indirect: array<u32, 8>;
 @group(2) @binding(3) var<storage, read_write> groups: array<u32>; // live per workgroup, then their offsets
 @group(2) @binding(4) var<storage, read_write> draws: array<DrawItem>;
+@group(2) @binding(6) var<storage, read_write> events: array<EventRecord>;
 @group(2) @binding(5) var<storage, read> draw_items: array<DrawItem>;
 
+fn rf_no_event() -> EventRecord {
+    return EventRecord(vec3<f32>(0.0), 0.0, vec3<f32>(0.0), 0.0, vec4<f32>(0.0));
+}
+
 fn rf_effect_input(p: Particle) -> EffectInput {
+    return rf_effect_input_of(p, rf_no_event());
+}
+
+fn rf_effect_input_of(p: Particle, ev: EventRecord) -> EffectInput {
     return EffectInput(
         fx.time.x,
         fx.time.y,
@@ -217,6 +255,7 @@ fn rf_effect_input(p: Particle) -> EffectInput {
         Weather(fx.weather.x, fx.weather.y, fx.weather.z, fx.wind.xy),
         Camera(fx.camera_pos.xyz, fx.camera_forward.xyz, fx.camera_right.xyz, fx.camera_velocity.xyz, fx.camera_pos.w),
         p,
+        ev,
     );
 }
 
@@ -242,7 +281,10 @@ fn cs_spawn() {
     let total = state.carry + rate * fx.time.y;
     let n = min(floor(total), f32(RF_CAPACITY));
     state.carry = clamp(total - n, 0.0, 1.0);
-    let count = u32(n);
+    // one birth per event of the source effect's step, first
+    let from_events = min(rf_event_births(), RF_CAPACITY);
+    state.event_births = from_events;
+    let count = min(u32(n) + from_events, RF_CAPACITY);
     state.spawn_base = state.spawned;
     state.spawn_count = count;
     state.spawned = state.spawned + count;
@@ -259,7 +301,12 @@ fn cs_initialize(@builtin(global_invocation_id) gid: vec3<u32>) {
     var p = rf_no_particle();
     p.id = state.spawn_base + i;
     p.alive = 1u;
-    let o = effect_initialize(rf_effect_input(p));
+    var ev = rf_no_event();
+    if i < state.event_births {
+        ev = rf_source_event(i);
+        ev.from_event = 1.0;
+    }
+    let o = effect_initialize(rf_effect_input_of(p, ev));
     p.position = o.position;
     p.velocity = o.velocity;
     p.lifetime = o.lifetime;
@@ -270,17 +317,25 @@ fn cs_initialize(@builtin(global_invocation_id) gid: vec3<u32>) {
 }
 
 var<workgroup> rf_live: atomic<u32>;
+var<workgroup> rf_raised: atomic<u32>;
 
 @compute @workgroup_size(64)
 fn cs_update(@builtin(global_invocation_id) gid: vec3<u32>, @builtin(local_invocation_index) li: u32, @builtin(workgroup_id) wid: vec3<u32>) {
     if li == 0u {
         atomicStore(&rf_live, 0u);
+        atomicStore(&rf_raised, 0u);
     }
     workgroupBarrier();
     let slot = gid.x;
     if slot < RF_CAPACITY && particles[slot].alive != 0u {
         var p = particles[slot];
         let o = effect_update(rf_effect_input(p));
+        // an event where it is now, before the step moves it
+        p.raised = 0u;
+        if o.event > 0.5 {
+            p.raised = fx.counters.x + 1u;
+            atomicAdd(&rf_raised, 1u);
+        }
         p.velocity = o.velocity;
         p.size = o.size;
         p.color = o.color;
@@ -298,22 +353,25 @@ fn cs_update(@builtin(global_invocation_id) gid: vec3<u32>, @builtin(local_invoc
     workgroupBarrier();
     if li == 0u {
         groups[wid.x] = atomicLoad(&rf_live);
+        groups[2u * RF_GROUPS + wid.x] = atomicLoad(&rf_raised);
     }
 }
 
 var<workgroup> rf_sums: array<u32, 256>;
 
-@compute @workgroup_size(256)
-fn cs_scan(@builtin(local_invocation_index) li: u32) {
+// The exclusive prefix sums of the workgroup counts at groups[base ..
+// base + RF_GROUPS], written after them; returns the total (to invocation 0).
+fn rf_scan(li: u32, base: u32) -> u32 {
     let per = (RF_GROUPS + 255u) / 256u;
     let begin = min(li * per, RF_GROUPS);
     let end = min(begin + per, RF_GROUPS);
     var sum = 0u;
     for (var i = begin; i < end; i = i + 1u) {
-        sum = sum + groups[i];
+        sum = sum + groups[base + i];
     }
     rf_sums[li] = sum;
     workgroupBarrier();
+    var total = 0u;
     if li == 0u {
         var acc = 0u;
         for (var i = 0u; i < 256u; i = i + 1u) {
@@ -321,19 +379,60 @@ fn cs_scan(@builtin(local_invocation_index) li: u32) {
             rf_sums[i] = acc;
             acc = acc + v;
         }
-        state.live = acc;
-        indirect[4] = 6u;
-        indirect[5] = acc;
-        indirect[6] = 0u;
-        indirect[7] = 0u;
+        total = acc;
     }
     workgroupBarrier();
     // offsets after the counts: the counts stay for the next scan of a
     // frame without a step
     var offset = rf_sums[li];
     for (var i = begin; i < end; i = i + 1u) {
-        groups[RF_GROUPS + i] = offset;
-        offset = offset + groups[i];
+        groups[base + RF_GROUPS + i] = offset;
+        offset = offset + groups[base + i];
+    }
+    return total;
+}
+
+@compute @workgroup_size(256)
+fn cs_scan(@builtin(local_invocation_index) li: u32) {
+    let total = rf_scan(li, 0u);
+    if li == 0u {
+        state.live = total;
+        indirect[4] = 6u;
+        indirect[5] = total;
+        indirect[6] = 0u;
+        indirect[7] = 0u;
+    }
+}
+
+@compute @workgroup_size(256)
+fn cs_event_scan(@builtin(local_invocation_index) li: u32) {
+    let total = rf_scan(li, 2u * RF_GROUPS);
+    if li == 0u {
+        state.events = total;
+    }
+}
+
+var<workgroup> rf_event_flags: array<u32, 64>;
+
+// The events raised at this step, in slot order.
+@compute @workgroup_size(64)
+fn cs_event_compact(@builtin(global_invocation_id) gid: vec3<u32>, @builtin(local_invocation_index) li: u32, @builtin(workgroup_id) wid: vec3<u32>) {
+    let slot = gid.x;
+    var raised = 0u;
+    if slot < RF_CAPACITY && particles[slot].raised == fx.counters.x + 1u {
+        raised = 1u;
+    }
+    rf_event_flags[li] = raised;
+    workgroupBarrier();
+    if raised == 1u {
+        var before = 0u;
+        for (var i = 0u; i < li; i = i + 1u) {
+            before = before + rf_event_flags[i];
+        }
+        let p = particles[slot];
+        // where it was when it raised the event: one step back
+        let at = p.position - p.velocity * fx.time.y;
+        events[groups[3u * RF_GROUPS + wid.x] + before] = EventRecord(at, p.size, p.velocity, 0.0, p.custom);
     }
 }
 

@@ -285,6 +285,11 @@ pub fn emit(def: &NodeDef, node: &Node, t: ValueType, a: &[String]) -> Option<No
             }
         }
         "effect.delta_time" => single(def, format!("{s}.dt")),
+        "particle.event" => fields(
+            def,
+            format!("{s}.event"),
+            &[".position", ".velocity", ".size", ".custom", ".from_event"],
+        ),
         "effect.camera" => fields(
             def,
             format!("{s}.camera"),

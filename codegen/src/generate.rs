@@ -406,7 +406,8 @@ pub(crate) fn effect(graph: &Graph, lib: &Library, analysis: &Analysis) -> Gener
         };
         // an update input left unconnected keeps the attribute
         let keep = |port: &str| {
-            (stage == Stage::Update && port != "kill").then(|| format!("{s}.particle.{port}"))
+            (stage == Stage::Update && ["velocity", "size", "color", "custom"].contains(&port))
+                .then(|| format!("{s}.particle.{port}"))
         };
         let body = em.body(
             stage,
@@ -425,6 +426,20 @@ pub(crate) fn effect(graph: &Graph, lib: &Library, analysis: &Analysis) -> Gener
     let int = |name: &str| spawn_def.int_setting(spawn_node, name).max(0) as u32;
     let capacity = int("capacity").max(1);
     let groups = capacity.div_ceil(fx::WORKGROUP);
+    let events_of = spawn_def.text_setting(spawn_node, "events_of");
+    let events_of = (!events_of.is_empty()).then_some(events_of);
+    let raises_events = analysis
+        .roots
+        .iter()
+        .find(|r| r.0 == Stage::Update)
+        .and_then(|r| graph.node(r.1))
+        .is_some_and(|n| {
+            n.inputs.contains_key("event")
+                || graph
+                    .links
+                    .iter()
+                    .any(|l| l.to.node == n.id && l.to.port == "event")
+        });
 
     let mut wgsl = String::new();
     header(&mut wgsl, graph);
@@ -450,6 +465,21 @@ pub(crate) fn effect(graph: &Graph, lib: &Library, analysis: &Analysis) -> Gener
         spawn,
         fx::WORKGROUP
     );
+    // where births from events come from
+    match &events_of {
+        Some(source) => {
+            let _ = write!(
+                wgsl,
+                "\n// Births from the events of effect \"{}\".\n@group(2) @binding({}) var<storage, read> source_events: array<EventRecord>;\n@group(2) @binding({}) var<storage, read> source_state: EffectState;\n\nfn rf_event_births() -> u32 {{\n    return source_state.events;\n}}\n\nfn rf_source_event(i: u32) -> EventRecord {{\n    return source_events[i];\n}}\n",
+                crate::comment_text(source),
+                fx::SOURCE_EVENTS_BINDING,
+                fx::SOURCE_STATE_BINDING
+            );
+        }
+        None => wgsl.push_str(
+            "\n// No births from events.\nfn rf_event_births() -> u32 {\n    return 0u;\n}\n\nfn rf_source_event(i: u32) -> EventRecord {\n    return rf_no_event();\n}\n",
+        ),
+    }
     wgsl.push_str(fx::EPILOGUE);
 
     Generated {
@@ -473,11 +503,15 @@ pub(crate) fn effect(graph: &Graph, lib: &Library, analysis: &Analysis) -> Gener
                     fx::SPAWN_ENTRY,
                     fx::INITIALIZE_ENTRY,
                     fx::UPDATE_ENTRY,
+                    fx::EVENT_SCAN_ENTRY,
+                    fx::EVENT_COMPACT_ENTRY,
                     fx::SCAN_ENTRY,
                     fx::COMPACT_ENTRY,
                 ]
                 .map(String::from)
                 .to_vec(),
+                raises_events,
+                events_of,
                 vertex: fx::VERTEX_ENTRY.into(),
                 fragment: fx::FRAGMENT_ENTRY.into(),
             }),

@@ -973,6 +973,11 @@ fn check_setting(kind: &SettingKind, value: &Setting) -> Option<String> {
                 )
             })
         }
+        (SettingKind::EffectName, Setting::Text(s)) => (s.chars().count() > 64
+            || s.chars().any(char::is_control))
+        .then(|| {
+            format!("{s:?} is not an effect name (at most 64 characters, no control characters)")
+        }),
         (SettingKind::Choice(options), Setting::Text(s)) => (!options.contains(&s.as_str()))
             .then(|| format!("{s:?} is not one of {}", options.join(", "))),
         (SettingKind::Int { .. }, _) => Some("expects an integer, e.g. Int(3)".into()),

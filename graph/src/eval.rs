@@ -61,6 +61,13 @@ pub struct EffectPoint {
     pub exposure: f32,
     /// Mean sky light around the particle (radiance, linear RGB).
     pub ambient: [f32; 3],
+    /// The event the particle was born from: position, velocity, size,
+    /// custom, and whether there was one.
+    pub event_position: [f32; 3],
+    pub event_velocity: [f32; 3],
+    pub event_size: f32,
+    pub event_custom: [f32; 4],
+    pub from_event: bool,
 }
 
 /// Textures a graph samples, by binding name.
@@ -720,6 +727,16 @@ pub fn for_kind(kind: &str) -> Option<EvalFn> {
             vec![f(r[0]), v3([r[1], r[2], r[3]])]
         },
         "effect.delta_time" => |a| vec![f(a.surface.effect.dt)],
+        "particle.event" => |a| {
+            let p = &a.surface.effect;
+            vec![
+                v3(p.event_position),
+                v3(p.event_velocity),
+                f(p.event_size),
+                Value::Vec4(p.event_custom),
+                f(if p.from_event { 1.0 } else { 0.0 }),
+            ]
+        },
         "effect.camera" => |a| {
             let p = &a.surface.effect;
             vec![

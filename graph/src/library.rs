@@ -67,6 +67,8 @@ pub enum SettingKind {
     TextureName,
     /// One of a fixed set of words.
     Choice(&'static [&'static str]),
+    /// Empty, or the name of another effect of the preset.
+    EffectName,
 }
 
 #[derive(Debug, Clone, PartialEq)]
@@ -715,6 +717,7 @@ fn definitions() -> Vec<NodeDef> {
             .s("capacity", SettingKind::Int { min: 1, max: MAX_CAPACITY }, Setting::Int(65_536), "Particle budget: most particles alive at once. Past it the oldest are replaced.")
             .s("step_hz", SettingKind::Int { min: 10, max: 480 }, Setting::Int(60), "Simulation steps per second (fixed, independent of the frame rate).")
             .s("prewarm_ms", SettingKind::Int { min: 0, max: 60_000 }, Setting::Int(0), "Milliseconds simulated before the first frame, so that a steady effect (rain) is already in its steady state.")
+            .s("events_of", SettingKind::EffectName, Setting::Text(String::new()), "The effect (by name, earlier in the preset, at the same step rate) whose events spawn one particle each here, besides the rate; empty for none. The new particle reads its event with Particle event.")
             .only(&[Stage::Spawn]).0,
         node("effect.initialize", "Initialize", Output, "Initialize context: the attributes of a particle at its birth. Size, colour and custom are written only where an input is connected or set.")
             .i("position", V3, v3(0.0, 0.0, 0.0), "World position, m.")
@@ -730,6 +733,7 @@ fn definitions() -> Vec<NodeDef> {
             .color("color", v3(1.0, 1.0, 1.0), "New colour.")
             .i("custom", PortType::Fixed(ValueType::Vec4), Value::Vec4([0.0; 4]), "New custom attribute.")
             .r("kill", F, f(0.0), (0.0, 1.0), "The particle dies this step where kill > 0.5 (a collision).")
+            .r("event", F, f(0.0), (0.0, 1.0), "The particle raises the effect's event this step where event > 0.5 (a collision, a death): an effect that spawns on this one's events gets a particle for it, at its position.")
             .only(UPDATE).0,
         node("effect.output", "Output", Output, "Output context: how a live particle is drawn each frame, as a camera-facing quad stretched along `streak` (a motion-blurred streak) or, for a zero streak, a square. Blended over the lit scene before tone mapping, hidden behind geometry.")
             .i("color", V3, v3(1.0, 1.0, 1.0), "Radiance of the particle (linear RGB, the units of the lit scene).")
@@ -755,6 +759,13 @@ fn definitions() -> Vec<NodeDef> {
             .seed()
             .s("vary", SettingKind::Choice(&["particle", "step"]), Setting::Text("particle".into()), "particle: fixed for the particle's life; step: new each simulation step.")
             .only(PER_PARTICLE).0,
+        node("particle.event", "Particle event", Particle, "The event a particle was born from (spawn's events_of): where the source particle was, its velocity, size and custom attribute. Zero for particles born from the rate.")
+            .o("position", OV3, "The source particle's position, m.")
+            .o("velocity", OV3, "Its velocity, m/s.")
+            .o("size", OF, "Its size, m.")
+            .o("custom", OV4, "Its custom attribute.")
+            .o("from_event", OF, "1 when born from an event, else 0.")
+            .only(&[Stage::Initialize]).0,
         node("effect.delta_time", "Delta time", Input, "The fixed simulation step, seconds.")
             .o("dt", OF, "Seconds per step.").only(SIMULATION).0,
         node("effect.camera", "Camera", Input, "The camera the effect is seen from: its position, its horizontal forward and right axes, its velocity and its exposure time.")

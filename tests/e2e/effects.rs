@@ -614,3 +614,122 @@ fn rain_renders_from_the_command_line_and_from_an_exported_bundle() {
     assert_ne!(r.code, 0);
     assert!(r.err.contains("rain.wgsl"), "{}", r.err);
 }
+
+/// A preset file in `dir` running the built-in rain and, after it (or
+/// before it), the test splash effect on the rain's events.
+fn splash_preset(dir: &Path, splash_first: bool) -> rainforge_presets::Preset {
+    std::fs::copy(
+        crate::root().join("tests/data/effects/splash.ron"),
+        dir.join("splash.ron"),
+    )
+    .unwrap();
+    let mut p = library::get("heavy-rain").unwrap();
+    let splash = rainforge_presets::preset::EffectRef {
+        effect: "splash.ron".into(),
+        parameters: Default::default(),
+    };
+    if splash_first {
+        p.effects.insert(0, splash);
+    } else {
+        p.effects.push(splash);
+    }
+    std::fs::write(dir.join("p.ron"), p.to_ron()).unwrap();
+    p
+}
+
+#[test]
+fn drops_raise_events_where_they_land_and_another_effect_spawns_on_them() {
+    let _g = lock();
+    let dir = tempfile::tempdir().unwrap();
+    let p = splash_preset(dir.path(), false);
+    let m = material_of_preset(&p, Path::new(".")).unwrap();
+    let scene = scene::build(&SceneOptions {
+        seed: 1,
+        cars: false,
+        ..SceneOptions::default()
+    });
+    let build = || {
+        let mut r = Renderer::new(gpu(), &m, &scene, 64, 36).unwrap();
+        r.set_effects(gpu(), &effects_of_preset(&p, dir.path()).unwrap())
+            .unwrap();
+        r
+    };
+    let r = build();
+    let t0 = 40.0f32;
+    for k in 0..=12 {
+        r.render(
+            gpu(),
+            &state("heavy-rain", 10.0, (0.0, 0.0), t0 + k as f32 / 30.0),
+        )
+        .unwrap();
+    }
+    let stats = r.effect_stats(gpu()).unwrap();
+    let (rain, splash) = (&stats[0].1, &stats[1].1);
+    assert_eq!(stats[1].0, "splash");
+    // in the steady state as many drops land per step as are born
+    let born_per_step = rain.spawned_per_s as f64 / 30.0;
+    assert!(
+        (rain.events as f64 - born_per_step).abs() < 0.15 * born_per_step,
+        "{} events, {born_per_step} births per step",
+        rain.events
+    );
+    // a splash lives 0.2 s: six steps of events
+    let per_step = rain.events as f64;
+    assert!(
+        splash.live as f64 > 3.0 * per_step && (splash.live as f64) < 7.5 * per_step,
+        "{} splashes for {per_step} events a step",
+        splash.live
+    );
+    // where the drops landed, carrying the drop's custom attribute
+    let splashes: Vec<ParticleData> = r
+        .effect_particles(gpu(), 1)
+        .unwrap()
+        .into_iter()
+        .filter(|q| q.alive != 0)
+        .collect();
+    assert_eq!(splashes.len(), splash.live as usize);
+    for q in &splashes {
+        assert!(
+            q.position[1] > -0.2 && q.position[1] < 0.6,
+            "{:?}",
+            q.position
+        );
+        assert!(
+            (0.5..=6.0).contains(&q.custom[0]),
+            "diameter {:?}",
+            q.custom
+        );
+    }
+    // the same on another renderer: events are gathered in slot order
+    let again = build();
+    for k in 0..=12 {
+        again
+            .render(
+                gpu(),
+                &state("heavy-rain", 10.0, (0.0, 0.0), t0 + k as f32 / 30.0),
+            )
+            .unwrap();
+    }
+    assert_eq!(
+        r.effect_particles(gpu(), 1).unwrap(),
+        again.effect_particles(gpu(), 1).unwrap()
+    );
+    // an effect spawning on one that comes after it is refused, naming both
+    let dir2 = tempfile::tempdir().unwrap();
+    splash_preset(dir2.path(), true);
+    let out = dir2.path().join("frames");
+    let r = run(&[
+        "render",
+        dir2.path().join("p.ron").to_str().unwrap(),
+        "--size",
+        "32x18",
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    assert_eq!(r.code, 1, "{}", r.err);
+    assert!(
+        r.err.contains("splash") && r.err.contains("\"rain\"") && r.err.contains("effect.spawn"),
+        "{}",
+        r.err
+    );
+}

@@ -47,8 +47,12 @@ pub struct EffectModule {
 pub struct EffectStats {
     /// Particles alive at the frame.
     pub live: u32,
-    /// Births per second of the last step.
+    /// Births per second at the last step (its births x the step rate,
+    /// births from events included).
     pub spawned_per_s: f32,
+    /// Events raised at the last step (gathered only where another effect
+    /// spawns on them).
+    pub events: u32,
     /// Births so far.
     pub spawned: u32,
     /// Steps simulated since the effect (re)started, prewarm included.
@@ -115,6 +119,8 @@ struct Effect {
     update: wgpu::ComputePipeline,
     scan: wgpu::ComputePipeline,
     compact: wgpu::ComputePipeline,
+    event_scan: wgpu::ComputePipeline,
+    event_compact: wgpu::ComputePipeline,
     draw: wgpu::RenderPipeline,
     frames: wgpu::Buffer,
     frame_group: wgpu::BindGroup,
@@ -126,6 +132,11 @@ struct Effect {
     indirect: wgpu::Buffer,
     dispatch: wgpu::Buffer,
     groups: wgpu::Buffer,
+    /// The events raised at the last step, compacted.
+    events: wgpu::Buffer,
+    /// Whether an effect spawns on this one's events (then each step
+    /// gathers them).
+    gather_events: bool,
     sim: Mutex<Sim>,
 }
 
@@ -185,9 +196,19 @@ impl EffectsPass {
         modules: &[EffectModule],
         cars: &[CarSpec],
     ) -> Result<EffectsPass, RenderError> {
-        let mut effects = Vec::new();
+        let mut effects: Vec<Effect> = Vec::new();
         for m in modules {
-            effects.push(build(gpu, m)?);
+            let e = build(gpu, m, &effects)?;
+            effects.push(e);
+        }
+        // events are gathered only where another effect spawns on them
+        let names: Vec<Option<String>> = effects
+            .iter()
+            .map(|e| e.interface.events_of.clone())
+            .collect();
+        for e in &mut effects {
+            e.gather_events = e.interface.raises_events
+                && names.iter().any(|n| n.as_deref() == Some(e.name.as_str()));
         }
         let (tonemap, tonemap_layout) = gpu.checked("the tone-map pipeline", || {
             let layout = shared
@@ -235,85 +256,92 @@ impl EffectsPass {
     }
 
     /// Runs the steps up to the frame's time (and the prewarm of effects
-    /// that start), submitting as it goes.
+    /// that start), submitting as it goes. The effects' steps run in the
+    /// order of their times (an effect before the ones after it in the list
+    /// at equal times), so an effect spawning on another's events reads the
+    /// events of the same step.
     pub(crate) fn prepare(&self, gpu: &Gpu, ctx: &FrameContext) -> Result<(), RenderError> {
-        for e in &self.effects {
-            self.advance(gpu, e, ctx)?;
+        if self.effects.is_empty() {
+            return Ok(());
         }
-        Ok(())
-    }
-
-    fn advance(&self, gpu: &Gpu, e: &Effect, ctx: &FrameContext) -> Result<(), RenderError> {
         let t = ctx.state.time as f64;
-        let hz = e.interface.step_hz.max(1) as f64;
-        let dt = 1.0 / hz;
-        let mut sim = e.sim.lock().map_err(|_| RenderError::Gpu {
-            what: "an effect",
-            message: "a previous frame failed while simulating it".into(),
-        })?;
-        let restart = !sim.started || t < sim.last_time - 1e-9 || t - sim.last_time > MAX_GAP_S;
+        let mut sims = Vec::with_capacity(self.effects.len());
+        for e in &self.effects {
+            sims.push(e.sim.lock().map_err(|_| RenderError::Gpu {
+                what: "an effect",
+                message: "a previous frame failed while simulating it".into(),
+            })?);
+        }
+        let dt = |e: &Effect| 1.0 / e.interface.step_hz.max(1) as f64;
+        // one effect starting again starts them all: events couple them
+        let restart = sims
+            .iter()
+            .any(|s| !s.started || t < s.last_time - 1e-9 || t - s.last_time > MAX_GAP_S);
         let mut enc = gpu
             .device
             .create_command_encoder(&wgpu::CommandEncoderDescriptor {
                 label: Some("effect steps"),
             });
+        let mut encoded = false;
         if restart {
-            let prewarm = (e.interface.prewarm_ms as f64 / 1000.0 * hz).ceil();
-            sim.epoch = t - prewarm * dt;
-            sim.steps = 0;
-            sim.started = true;
-            for b in [&e.particles, &e.state, &e.indirect, &e.groups] {
-                enc.clear_buffer(b, 0, None);
+            for (e, sim) in self.effects.iter().zip(sims.iter_mut()) {
+                let prewarm = (e.interface.prewarm_ms as f64 / 1000.0 / dt(e)).ceil();
+                sim.epoch = t - prewarm * dt(e);
+                sim.steps = 0;
+                sim.started = true;
+                for b in [&e.particles, &e.state, &e.indirect, &e.groups, &e.events] {
+                    enc.clear_buffer(b, 0, None);
+                }
             }
+            encoded = true;
         }
-        sim.last_time = t;
-        let target = ((t - sim.epoch) * hz + 1e-6).floor().max(0.0) as u64;
-        let mut pending = 0usize;
-        let mut bytes = Vec::with_capacity(STEPS_PER_SUBMIT * SLOT as usize);
-        while sim.steps < target {
-            let step = sim.steps;
-            let step_time = sim.epoch + step as f64 * dt;
-            let u = self.frame_uniform(ctx, step_time, dt, 0.0, step);
-            bytes.resize(pending * SLOT as usize, 0);
-            bytes.extend_from_slice(bytemuck::bytes_of(&u));
-            let offset = pending as u32 * SLOT as u32;
-            let bind = |pass: &mut wgpu::ComputePass<'_>| {
-                pass.set_bind_group(0, &e.frame_group, &[offset]);
-                pass.set_bind_group(1, &e.params_group, &[]);
-                pass.set_bind_group(2, &e.storage_group, &[]);
-            };
-            {
-                let mut pass = enc.begin_compute_pass(&wgpu::ComputePassDescriptor {
-                    label: Some("effect spawn"),
-                    timestamp_writes: None,
+        let targets: Vec<u64> = self
+            .effects
+            .iter()
+            .zip(sims.iter_mut())
+            .map(|(e, sim)| {
+                sim.last_time = t;
+                ((t - sim.epoch) / dt(e) + 1e-6).floor().max(0.0) as u64
+            })
+            .collect();
+        let n = self.effects.len();
+        let mut pending = vec![0usize; n];
+        let mut bytes: Vec<Vec<u8>> = vec![Vec::new(); n];
+        loop {
+            let next = (0..n)
+                .filter(|&i| sims[i].steps < targets[i])
+                .min_by(|&a, &b| {
+                    let at = |i: usize| sims[i].epoch + sims[i].steps as f64 * dt(&self.effects[i]);
+                    at(a).total_cmp(&at(b)).then(a.cmp(&b))
                 });
-                bind(&mut pass);
-                pass.set_pipeline(&e.spawn);
-                pass.dispatch_workgroups(1, 1, 1);
-            }
-            enc.copy_buffer_to_buffer(&e.state, fx::STATE_DISPATCH_OFFSET, &e.dispatch, 0, 12);
-            {
-                let mut pass = enc.begin_compute_pass(&wgpu::ComputePassDescriptor {
-                    label: Some("effect step"),
-                    timestamp_writes: None,
-                });
-                bind(&mut pass);
-                pass.set_pipeline(&e.initialize);
-                pass.dispatch_workgroups_indirect(&e.dispatch, 0);
-                pass.set_pipeline(&e.update);
-                pass.dispatch_workgroups(e.interface.groups, 1, 1);
-            }
-            sim.steps += 1;
-            pending += 1;
-            if pending == STEPS_PER_SUBMIT || sim.steps == target {
-                gpu.queue.write_buffer(&e.frames, 0, &bytes);
-                let done = std::mem::replace(
+            let Some(i) = next else { break };
+            let e = &self.effects[i];
+            let step = sims[i].steps;
+            let step_time = sims[i].epoch + step as f64 * dt(e);
+            let u = self.frame_uniform(ctx, step_time, dt(e), 0.0, step);
+            bytes[i].resize(pending[i] * SLOT as usize, 0);
+            bytes[i].extend_from_slice(bytemuck::bytes_of(&u));
+            self.encode_step(&mut enc, e, pending[i] as u32 * SLOT as u32);
+            encoded = true;
+            sims[i].steps += 1;
+            pending[i] += 1;
+            let done = (0..n).all(|j| sims[j].steps >= targets[j]);
+            if pending[i] == STEPS_PER_SUBMIT || done {
+                for (j, e) in self.effects.iter().enumerate() {
+                    if pending[j] > 0 {
+                        gpu.queue.write_buffer(&e.frames, 0, &bytes[j]);
+                    }
+                    pending[j] = 0;
+                    bytes[j].clear();
+                }
+                let batch = std::mem::replace(
                     &mut enc,
                     gpu.device.create_command_encoder(&Default::default()),
                 );
-                gpu.queue.submit([done.finish()]);
-                if sim.steps < target {
-                    // the ring is rewritten for the next batch
+                gpu.queue.submit([batch.finish()]);
+                encoded = false;
+                if !done {
+                    // the rings are rewritten for the next batch
                     gpu.device
                         .poll(wgpu::PollType::wait_indefinitely())
                         .map_err(|err| RenderError::Gpu {
@@ -321,25 +349,59 @@ impl EffectsPass {
                             message: err.to_string(),
                         })?;
                 }
-                pending = 0;
-                bytes.clear();
             }
         }
-        // the frame's own uniform (in the last slot): where the frame lies
-        // between two steps
-        let frame_step = sim.steps;
-        let last_step_time = sim.epoch + frame_step as f64 * dt;
-        let offset = (t - last_step_time).clamp(0.0, dt);
-        let u = self.frame_uniform(ctx, last_step_time, dt, offset as f32, frame_step);
-        gpu.queue.write_buffer(
-            &e.frames,
-            STEPS_PER_SUBMIT as u64 * SLOT,
-            bytemuck::bytes_of(&u),
-        );
-        if restart && target == 0 {
+        if encoded {
             gpu.queue.submit([enc.finish()]);
         }
+        // each effect's frame uniform (in the last slot): where the frame
+        // lies between two steps
+        for (e, sim) in self.effects.iter().zip(sims.iter()) {
+            let last_step_time = sim.epoch + sim.steps as f64 * dt(e);
+            let offset = (t - last_step_time).clamp(0.0, dt(e));
+            let u = self.frame_uniform(ctx, last_step_time, dt(e), offset as f32, sim.steps);
+            gpu.queue.write_buffer(
+                &e.frames,
+                STEPS_PER_SUBMIT as u64 * SLOT,
+                bytemuck::bytes_of(&u),
+            );
+        }
         Ok(())
+    }
+
+    /// One step of one effect: spawn, initialize (indirect), update, and
+    /// the step's events where the effect raises them.
+    fn encode_step(&self, enc: &mut wgpu::CommandEncoder, e: &Effect, offset: u32) {
+        let bind = |pass: &mut wgpu::ComputePass<'_>| {
+            pass.set_bind_group(0, &e.frame_group, &[offset]);
+            pass.set_bind_group(1, &e.params_group, &[]);
+            pass.set_bind_group(2, &e.storage_group, &[]);
+        };
+        {
+            let mut pass = enc.begin_compute_pass(&wgpu::ComputePassDescriptor {
+                label: Some("effect spawn"),
+                timestamp_writes: None,
+            });
+            bind(&mut pass);
+            pass.set_pipeline(&e.spawn);
+            pass.dispatch_workgroups(1, 1, 1);
+        }
+        enc.copy_buffer_to_buffer(&e.state, fx::STATE_DISPATCH_OFFSET, &e.dispatch, 0, 12);
+        let mut pass = enc.begin_compute_pass(&wgpu::ComputePassDescriptor {
+            label: Some("effect step"),
+            timestamp_writes: None,
+        });
+        bind(&mut pass);
+        pass.set_pipeline(&e.initialize);
+        pass.dispatch_workgroups_indirect(&e.dispatch, 0);
+        pass.set_pipeline(&e.update);
+        pass.dispatch_workgroups(e.interface.groups, 1, 1);
+        if e.gather_events {
+            pass.set_pipeline(&e.event_scan);
+            pass.dispatch_workgroups(1, 1, 1);
+            pass.set_pipeline(&e.event_compact);
+            pass.dispatch_workgroups(e.interface.groups, 1, 1);
+        }
     }
 
     fn frame_uniform(
@@ -416,7 +478,8 @@ impl EffectsPass {
                 e.name.clone(),
                 EffectStats {
                     live: word(3),
-                    spawned_per_s: f32::from_bits(word(5)),
+                    spawned_per_s: word(2) as f32 * e.interface.step_hz as f32,
+                    events: word(6),
                     spawned: word(0),
                     steps,
                 },
@@ -538,7 +601,7 @@ impl Pass for EffectsPass {
     }
 }
 
-fn build(gpu: &Gpu, m: &EffectModule) -> Result<Effect, RenderError> {
+fn build(gpu: &Gpu, m: &EffectModule, before: &[Effect]) -> Result<Effect, RenderError> {
     let device = &gpu.device;
     let Some(interface) = m.interface.effect.clone() else {
         return Err(RenderError::Material(format!(
@@ -568,6 +631,48 @@ fn build(gpu: &Gpu, m: &EffectModule) -> Result<Effect, RenderError> {
                 .min(limits.max_compute_workgroups_per_dimension as u64 * fx::WORKGROUP as u64),
         )));
     }
+    // the effect whose events spawn particles here
+    let source = match &interface.events_of {
+        None => None,
+        Some(name) => {
+            let Some(src) = before.iter().find(|e| &e.name == name) else {
+                return Err(RenderError::Material(format!(
+                    "effect {:?}: node #{} (effect.spawn): spawns on the events of effect {name:?}, which does not come before it ({})",
+                    m.name,
+                    interface.spawn_node,
+                    if before.is_empty() {
+                        "it is the first effect".to_string()
+                    } else {
+                        format!(
+                            "before it: {}",
+                            before
+                                .iter()
+                                .map(|e| format!("{:?}", e.name))
+                                .collect::<Vec<_>>()
+                                .join(", ")
+                        )
+                    }
+                )));
+            };
+            if src.interface.step_hz != interface.step_hz || !src.interface.raises_events {
+                return Err(RenderError::Material(format!(
+                    "effect {:?}: node #{} (effect.spawn): effect {name:?} {}",
+                    m.name,
+                    interface.spawn_node,
+                    if src.interface.raises_events {
+                        format!(
+                            "steps {} times a second and this one {}: events need the same step",
+                            src.interface.step_hz, interface.step_hz
+                        )
+                    } else {
+                        "raises no events (its update context's event input is not used)"
+                            .to_string()
+                    }
+                )));
+            }
+            Some(src)
+        }
+    };
     let scopes = gpu.scopes();
     let module = device.create_shader_module(wgpu::ShaderModuleDescriptor {
         label: Some("effect"),
@@ -590,11 +695,19 @@ fn build(gpu: &Gpu, m: &EffectModule) -> Result<Effect, RenderError> {
         label: Some("effect parameters"),
         entries: &params_entries,
     });
+    let mut storage_entries: Vec<_> = [0, 1, 2, 3, 4, 6]
+        .into_iter()
+        .map(|b| buffer_entry(b, wgpu::ShaderStages::COMPUTE, rw, false))
+        .collect();
+    if source.is_some() {
+        let ro = wgpu::BufferBindingType::Storage { read_only: true };
+        for b in [fx::SOURCE_EVENTS_BINDING, fx::SOURCE_STATE_BINDING] {
+            storage_entries.push(buffer_entry(b, wgpu::ShaderStages::COMPUTE, ro, false));
+        }
+    }
     let storage_layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
         label: Some("effect storage"),
-        entries: &(0..5)
-            .map(|b| buffer_entry(b, wgpu::ShaderStages::COMPUTE, rw, false))
-            .collect::<Vec<_>>(),
+        entries: &storage_entries,
     });
     let draw_layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
         label: Some("effect draw"),
@@ -651,7 +764,7 @@ fn build(gpu: &Gpu, m: &EffectModule) -> Result<Effect, RenderError> {
     let groups = storage(
         device,
         "effect groups",
-        interface.groups as u64 * 8, // live counts per workgroup, then their offsets
+        interface.groups as u64 * 16, // live and event counts per workgroup, each then their offsets
         wgpu::BufferUsages::empty(),
     );
     let draws = storage(
@@ -683,14 +796,31 @@ fn build(gpu: &Gpu, m: &EffectModule) -> Result<Effect, RenderError> {
             })
             .collect::<Vec<_>>(),
     });
+    let events = storage(
+        device,
+        "effect events",
+        interface.capacity as u64 * fx::EVENT_STRIDE as u64,
+        wgpu::BufferUsages::COPY_SRC,
+    );
+    let mut bound: Vec<(u32, &wgpu::Buffer)> = vec![
+        (0, &particles),
+        (1, &state),
+        (2, &indirect),
+        (3, &groups),
+        (4, &draws),
+        (6, &events),
+    ];
+    if let Some(src) = source {
+        bound.push((fx::SOURCE_EVENTS_BINDING, &src.events));
+        bound.push((fx::SOURCE_STATE_BINDING, &src.state));
+    }
     let storage_group = device.create_bind_group(&wgpu::BindGroupDescriptor {
         label: Some("effect storage"),
         layout: &storage_layout,
-        entries: &[&particles, &state, &indirect, &groups, &draws]
+        entries: &bound
             .iter()
-            .enumerate()
-            .map(|(i, b)| wgpu::BindGroupEntry {
-                binding: i as u32,
+            .map(|(binding, b)| wgpu::BindGroupEntry {
+                binding: *binding,
                 resource: b.as_entire_binding(),
             })
             .collect::<Vec<_>>(),
@@ -727,6 +857,8 @@ fn build(gpu: &Gpu, m: &EffectModule) -> Result<Effect, RenderError> {
     let update = compute(fx::UPDATE_ENTRY);
     let scan = compute(fx::SCAN_ENTRY);
     let compact = compute(fx::COMPACT_ENTRY);
+    let event_scan = compute(fx::EVENT_SCAN_ENTRY);
+    let event_compact = compute(fx::EVENT_COMPACT_ENTRY);
     let render_layout = device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
         label: Some("effect draw"),
         bind_group_layouts: &[
@@ -789,6 +921,8 @@ fn build(gpu: &Gpu, m: &EffectModule) -> Result<Effect, RenderError> {
         update,
         scan,
         compact,
+        event_scan,
+        event_compact,
         draw,
         frames,
         frame_group,
@@ -800,6 +934,8 @@ fn build(gpu: &Gpu, m: &EffectModule) -> Result<Effect, RenderError> {
         indirect,
         dispatch,
         groups,
+        events,
+        gather_events: false,
         sim: Mutex::new(Sim {
             started: false,
             epoch: 0.0,
