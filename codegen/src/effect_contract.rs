@@ -412,7 +412,19 @@ fn cs_event_scan(@builtin(local_invocation_index) li: u32) {
     }
 }
 
-var<workgroup> rf_event_flags: array<u32, 64>;
+var<workgroup> rf_flags: array<u32, 64>;
+
+// How many invocations before `li` of this workgroup set their flag, after
+// every invocation set `rf_flags[li]` to 0 or 1: a rank in slot order.
+fn rf_rank(li: u32, flag: u32) -> u32 {
+    rf_flags[li] = flag;
+    workgroupBarrier();
+    var before = 0u;
+    for (var i = 0u; i < li; i = i + 1u) {
+        before = before + rf_flags[i];
+    }
+    return before;
+}
 
 // The events raised at this step, in slot order.
 @compute @workgroup_size(64)
@@ -422,21 +434,14 @@ fn cs_event_compact(@builtin(global_invocation_id) gid: vec3<u32>, @builtin(loca
     if slot < RF_CAPACITY && particles[slot].raised == fx.counters.x + 1u {
         raised = 1u;
     }
-    rf_event_flags[li] = raised;
-    workgroupBarrier();
+    let before = rf_rank(li, raised);
     if raised == 1u {
-        var before = 0u;
-        for (var i = 0u; i < li; i = i + 1u) {
-            before = before + rf_event_flags[i];
-        }
         let p = particles[slot];
         // where it was when it raised the event: one step back
         let at = p.position - p.velocity * fx.time.y;
         events[groups[3u * RF_GROUPS + wid.x] + before] = EventRecord(at, p.size, p.velocity, 0.0, p.custom);
     }
 }
-
-var<workgroup> rf_flags: array<u32, 64>;
 
 // The live particles in slot order, each with its output context evaluated
 // where the particle is at the frame's time (between two steps).
@@ -447,13 +452,8 @@ fn cs_compact(@builtin(global_invocation_id) gid: vec3<u32>, @builtin(local_invo
     if slot < RF_CAPACITY && particles[slot].alive != 0u {
         live = 1u;
     }
-    rf_flags[li] = live;
-    workgroupBarrier();
+    let before = rf_rank(li, live);
     if live == 1u {
-        var before = 0u;
-        for (var i = 0u; i < li; i = i + 1u) {
-            before = before + rf_flags[i];
-        }
         var p = particles[slot];
         p.position = p.position + p.velocity * fx.time.z;
         let o = effect_output(rf_effect_input(p));

@@ -384,6 +384,12 @@ fn v3(x: f32, y: f32, z: f32) -> Value {
 }
 
 impl B {
+    /// A rain rate and a range of drop diameters.
+    fn sizes(self) -> B {
+        self.r("rain_rate", F, f(10.0), (0.0, 300.0), "Rain rate, mm/h.")
+            .r("min", F, f(0.5), (0.05, 8.0), "Smallest diameter, mm.")
+            .r("max", F, f(6.0), (0.05, 8.0), "Largest diameter, mm.")
+    }
     /// Where the node may be used.
     fn only(mut self, stages: &'static [Stage]) -> B {
         self.0.stages = stages;
@@ -796,21 +802,15 @@ fn definitions() -> Vec<NodeDef> {
             .o("speed", OF, "Fall speed, m/s.").helper().0,
         node("rain.drop_diameter", "Drop diameter", Rain, "Samples a drop diameter from Marshall-Palmer N(D) = N0 exp(-Lambda D), Lambda = 4.1 R^-0.21, truncated to [min, max]. weight flux draws from N(D) v(D): the drops that cross a plane, which is how drops born at the top of a volume must be drawn for the volume to hold N(D).")
             .r("u", F, f(0.5), (0.0, 1.0), "A uniform random number.")
-            .r("rain_rate", F, f(10.0), (0.0, 300.0), "Rain rate, mm/h.")
-            .r("min", F, f(0.5), (0.05, 8.0), "Smallest diameter, mm.")
-            .r("max", F, f(6.0), (0.05, 8.0), "Largest diameter, mm.")
+            .sizes()
             .o("diameter", OF, "Diameter, mm.")
             .s("weight", SettingKind::Choice(&["number", "flux"]), Setting::Text("flux".into()), "number: as the drops in a volume; flux: as the drops crossing a plane.")
             .helper().0,
         node("rain.drop_flux", "Drop flux", Rain, "Drops crossing a horizontal m² per second with diameters in [min, max]: the integral of N(D) v(D).")
-            .r("rain_rate", F, f(10.0), (0.0, 300.0), "Rain rate, mm/h.")
-            .r("min", F, f(0.5), (0.05, 8.0), "Smallest diameter, mm.")
-            .r("max", F, f(6.0), (0.05, 8.0), "Largest diameter, mm.")
+            .sizes()
             .o("flux", OF, "Drops per m² per s.").helper().0,
         node("rain.drop_density", "Drop density", Rain, "Drops per m³ with diameters in [min, max]: N0 / Lambda (exp(-Lambda min) - exp(-Lambda max)).")
-            .r("rain_rate", F, f(10.0), (0.0, 300.0), "Rain rate, mm/h.")
-            .r("min", F, f(0.5), (0.05, 8.0), "Smallest diameter, mm.")
-            .r("max", F, f(6.0), (0.05, 8.0), "Largest diameter, mm.")
+            .sizes()
             .o("density", OF, "Drops per m³.").helper().0,
         node("rain.container", "Rain container", Rain, "The thesis's rain container: a box that follows the camera (width across the view, depth along it from `near`, drops born at `top` and falling to the ground). Points are denser near the camera: the density falls linearly to far_density at the far end, and `scale` (1 / density) grows the drops there so the rain keeps its weight. `area` is the box's top area weighted by that density: spawn rate = drop flux x area keeps the volume at the physical drop density.")
             .i("u", V2, v2(0.5, 0.5), "Two uniform random numbers (across, along).")

@@ -464,15 +464,7 @@ fn a_budget_beyond_the_adapter_is_refused_naming_the_node() {
         parameters: Default::default(),
     }];
     std::fs::write(dir.path().join("p.ron"), preset.to_ron()).unwrap();
-    let out = dir.path().join("frames");
-    let r = run(&[
-        "render",
-        dir.path().join("p.ron").to_str().unwrap(),
-        "--size",
-        "32x18",
-        "--out",
-        out.to_str().unwrap(),
-    ]);
+    let (r, out) = render_preset_file(dir.path());
     if capacity as u64 * 80 <= limit {
         // this adapter binds every budget the library allows
         assert_eq!(r.code, 0, "{}", r.err);
@@ -615,6 +607,20 @@ fn rain_renders_from_the_command_line_and_from_an_exported_bundle() {
     assert!(r.err.contains("rain.wgsl"), "{}", r.err);
 }
 
+/// `rainforge render DIR/p.ron` at a tiny size into DIR/frames.
+fn render_preset_file(dir: &Path) -> (crate::cli::Run, std::path::PathBuf) {
+    let out = dir.join("frames");
+    let r = run(&[
+        "render",
+        dir.join("p.ron").to_str().unwrap(),
+        "--size",
+        "32x18",
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    (r, out)
+}
+
 /// A preset file in `dir` running the built-in rain and, after it (or
 /// before it), the test splash effect on the rain's events.
 fn splash_preset(dir: &Path, splash_first: bool) -> rainforge_presets::Preset {
@@ -717,15 +723,7 @@ fn drops_raise_events_where_they_land_and_another_effect_spawns_on_them() {
     // an effect spawning on one that comes after it is refused, naming both
     let dir2 = tempfile::tempdir().unwrap();
     splash_preset(dir2.path(), true);
-    let out = dir2.path().join("frames");
-    let r = run(&[
-        "render",
-        dir2.path().join("p.ron").to_str().unwrap(),
-        "--size",
-        "32x18",
-        "--out",
-        out.to_str().unwrap(),
-    ]);
+    let (r, _) = render_preset_file(dir2.path());
     assert_eq!(r.code, 1, "{}", r.err);
     assert!(
         r.err.contains("splash") && r.err.contains("\"rain\"") && r.err.contains("effect.spawn"),
