@@ -44,7 +44,7 @@ pub const WORKGROUP: u32 = 64;
 /// Bytes per particle (the WGSL `Particle`).
 pub const PARTICLE_STRIDE: u32 = 80;
 /// Bytes per drawn particle (the WGSL `DrawItem`).
-pub const DRAW_ITEM_STRIDE: u32 = 48;
+pub const DRAW_ITEM_STRIDE: u32 = 80;
 /// Bytes of the WGSL `EffectState`.
 pub const STATE_SIZE: u32 = 48;
 /// Byte offset of `EffectState::dispatch`: the runtime copies its three
@@ -210,13 +210,12 @@ struct DrawOutput {
 }
 
 // A live particle as drawn this frame (the output context's result).
+// Its quad in clip space, worked out once per particle by the compute
+// stage: corners (start, -1), (start, +1), (end, -1), (end, +1) as a
+// triangle strip, and its radiance and opacity.
 struct DrawItem {
-    head: vec3<f32>,
-    width: f32,
-    streak: vec3<f32>,
-    alpha: f32,
-    color: vec3<f32>,
-    pad: f32,
+    corners: array<vec4<f32>, 4>,
+    color: vec4<f32>, // rgb: radiance, a: opacity at the centre line
 }
 
 struct EffectState {
@@ -397,7 +396,7 @@ fn cs_scan(@builtin(local_invocation_index) li: u32) {
     let total = rf_scan(li, 0u);
     if li == 0u {
         state.live = total;
-        indirect[4] = 6u;
+        indirect[4] = 4u;
         indirect[5] = total;
         indirect[6] = 0u;
         indirect[7] = 0u;
@@ -457,8 +456,48 @@ fn cs_compact(@builtin(global_invocation_id) gid: vec3<u32>, @builtin(local_invo
         var p = particles[slot];
         p.position = p.position + p.velocity * fx.time.z;
         let o = effect_output(rf_effect_input(p));
-        draws[groups[RF_GROUPS + wid.x] + before] = DrawItem(p.position, o.width, o.streak, o.alpha, o.color, 0.0);
+        draws[groups[RF_GROUPS + wid.x] + before] = rf_draw_item(p.position, o);
     }
+}
+
+// A camera-facing quad from the particle's head back along its streak;
+// thinner than a pixel, it is drawn a pixel wide with its opacity scaled by
+// its coverage, so that it keeps its weight.
+fn rf_draw_item(head: vec3<f32>, o: DrawOutput) -> DrawItem {
+    let centre = head - 0.5 * o.streak;
+    let to_camera = fx.camera_pos.xyz - centre;
+    let dist = max(length(to_camera), 1e-3);
+    let view = to_camera / dist;
+    // a pixel's size at the particle's distance
+    let pixel = 2.0 * dist * fx.camera_forward.w / max(fx.camera_right.w, 1.0);
+    let width = max(o.width, 0.0);
+    let drawn = max(width, pixel);
+    var axis = o.streak;
+    let len = length(axis);
+    var side = fx.camera_right.xyz;
+    if len > 1e-6 {
+        let s = cross(axis / len, view);
+        if length(s) > 1e-4 {
+            side = normalize(s);
+        }
+    }
+    if len < drawn {
+        // shorter than it is wide: a square around the centre
+        axis = normalize(cross(view, side)) * drawn;
+    }
+    let start = centre + 0.5 * axis;
+    let end = centre - 0.5 * axis;
+    let half = side * (0.5 * drawn);
+    let alpha = saturate(o.alpha) * width / drawn;
+    return DrawItem(
+        array<vec4<f32>, 4>(
+            fx.view_proj * vec4<f32>(start - half, 1.0),
+            fx.view_proj * vec4<f32>(start + half, 1.0),
+            fx.view_proj * vec4<f32>(end - half, 1.0),
+            fx.view_proj * vec4<f32>(end + half, 1.0),
+        ),
+        vec4<f32>(max(o.color, vec3<f32>(0.0)), saturate(alpha)),
+    );
 }
 
 struct EffectVertex {
@@ -469,50 +508,11 @@ struct EffectVertex {
 
 @vertex
 fn vs_effect(@builtin(vertex_index) vi: u32, @builtin(instance_index) ii: u32) -> EffectVertex {
-    // field by field: a whole-struct load from storage in a vertex stage
-    // reads garbage on some drivers (lavapipe)
-    let head = draw_items[ii].head;
-    let streak = draw_items[ii].streak;
-    let o_width = draw_items[ii].width;
-    let o_alpha = draw_items[ii].alpha;
-    let o_color = draw_items[ii].color;
-    let centre = head - 0.5 * streak;
-    let to_camera = fx.camera_pos.xyz - centre;
-    let dist = max(length(to_camera), 1e-3);
-    let view = to_camera / dist;
-    // a pixel's size at the particle's distance
-    let pixel = 2.0 * dist * fx.camera_forward.w / max(fx.camera_right.w, 1.0);
-    let width = max(o_width, 0.0);
-    let drawn = max(width, pixel);
-    var axis = streak;
-    var len = length(axis);
-    var side = fx.camera_right.xyz;
-    if len > 1e-6 {
-        let s = cross(axis / len, view);
-        if length(s) > 1e-4 {
-            side = normalize(s);
-        }
-    }
-    if len < drawn {
-        // shorter than it is wide: a square around the centre
-        let up = normalize(cross(view, side));
-        axis = up * drawn;
-        len = drawn;
-    }
-    // two triangles: (0,-1) (0,1) (1,1) and (0,-1) (1,1) (1,-1)
-    let k = vi % 6u;
-    let corner = vec2<f32>(
-        select(0.0, 1.0, k == 2u || k == 4u || k == 5u),
-        select(-1.0, 1.0, k == 1u || k == 2u || k == 4u),
-    );
-    let start = centre + 0.5 * axis;
-    let pos = start - axis * corner.x + side * (corner.y * 0.5 * drawn);
+    let k = vi & 3u;
     var out: EffectVertex;
-    out.clip = fx.view_proj * vec4<f32>(pos, 1.0);
-    // thinner than a pixel: a pixel wide, its opacity scaled by the coverage
-    let alpha = saturate(o_alpha) * width / drawn;
-    out.color = vec4<f32>(max(o_color, vec3<f32>(0.0)), saturate(alpha));
-    out.across = corner.y;
+    out.clip = draw_items[ii].corners[k];
+    out.color = draw_items[ii].color;
+    out.across = select(-1.0, 1.0, (k & 1u) == 1u);
     return out;
 }
 
