@@ -63,6 +63,13 @@ impl Gpu {
     /// Opens the first adapter (any backend wgpu finds; on a machine without
     /// a GPU, lavapipe's software Vulkan).
     pub fn new() -> Result<Gpu, RenderError> {
+        Gpu::with_storage_limit(u64::MAX)
+    }
+
+    /// A device that binds at most `max_bytes` per storage buffer (or what
+    /// the adapter allows, if less): to check effect budgets against a
+    /// smaller GPU than this one.
+    pub fn with_storage_limit(max_bytes: u64) -> Result<Gpu, RenderError> {
         // Vulkan, Metal or DX12 unless WGPU_BACKEND says otherwise: wgpu's GL
         // backend cannot run the renderer, and on a machine without a Vulkan
         // driver it is all wgpu would find
@@ -105,20 +112,25 @@ impl Gpu {
                 adapter_info.name, adapter_info.backend, adapter_info.device_type
             )));
         }
-        let (device, queue) = pollster::block_on(adapter.request_device(&wgpu::DeviceDescriptor {
-            label: Some("rainforge"),
-            required_features: wgpu::Features::empty(),
-            // effects bind their particle rings whole: as large as the
-            // adapter allows
-            required_limits: wgpu::Limits {
-                max_storage_buffer_binding_size: adapter.limits().max_storage_buffer_binding_size,
-                max_buffer_size: adapter.limits().max_buffer_size,
-                ..wgpu::Limits::default()
-            },
-            experimental_features: wgpu::ExperimentalFeatures::disabled(),
-            memory_hints: wgpu::MemoryHints::Performance,
-            trace: wgpu::Trace::Off,
-        }))
+        let (device, queue) = pollster::block_on(
+            adapter.request_device(&wgpu::DeviceDescriptor {
+                label: Some("rainforge"),
+                required_features: wgpu::Features::empty(),
+                // effects bind their particle rings whole: as large as the
+                // adapter allows
+                required_limits: wgpu::Limits {
+                    max_storage_buffer_binding_size: adapter
+                        .limits()
+                        .max_storage_buffer_binding_size
+                        .min(max_bytes),
+                    max_buffer_size: adapter.limits().max_buffer_size,
+                    ..wgpu::Limits::default()
+                },
+                experimental_features: wgpu::ExperimentalFeatures::disabled(),
+                memory_hints: wgpu::MemoryHints::Performance,
+                trace: wgpu::Trace::Off,
+            }),
+        )
         .map_err(|e| RenderError::Device(e.to_string()))?;
         let uncaptured = std::sync::Arc::new(std::sync::Mutex::new(Vec::new()));
         let sink = uncaptured.clone();

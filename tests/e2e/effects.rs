@@ -449,34 +449,53 @@ fn bad_effect_graphs_are_refused_naming_the_node() {
 #[test]
 fn a_budget_beyond_the_adapter_is_refused_naming_the_node() {
     let _g = lock();
-    let limit = gpu().device.limits().max_storage_buffer_binding_size;
-    let capacity = (limit / 80 + 1).min(rainforge_graph::library::MAX_CAPACITY as u64) as i64;
+    gpu(); // the driver's folders, set once
+    // a device that binds 64 MiB per storage buffer, and a budget of a
+    // million particles (80 MiB)
+    let small = rainforge_runtime::Gpu::with_storage_limit(64 << 20).unwrap();
+    let limit = small.device.limits().max_storage_buffer_binding_size;
+    assert!(limit <= 64 << 20, "{limit}");
     let mut g = rain_graph();
     g.node_mut(rainforge_graph::NodeId(12))
         .unwrap()
         .settings
-        .insert("capacity".into(), rainforge_graph::Setting::Int(capacity));
-    let dir = tempfile::tempdir().unwrap();
-    std::fs::write(dir.path().join("big.ron"), g.to_ron()).unwrap();
-    let mut preset = library::get("heavy-rain").unwrap();
-    preset.effects = vec![rainforge_presets::preset::EffectRef {
-        effect: "big.ron".into(),
+        .insert("capacity".into(), rainforge_graph::Setting::Int(1 << 20));
+    let compiled = rainforge_codegen::compile(&g).unwrap();
+    let module = rainforge_runtime::passes::effects::EffectModule {
+        name: "rain".into(),
+        wgsl: compiled.wgsl,
+        interface: compiled.interface,
         parameters: Default::default(),
-    }];
-    std::fs::write(dir.path().join("p.ron"), preset.to_ron()).unwrap();
-    let (r, out) = render_preset_file(dir.path());
-    if capacity as u64 * 80 <= limit {
-        // this adapter binds every budget the library allows
-        assert_eq!(r.code, 0, "{}", r.err);
-        return;
-    }
-    assert_eq!(r.code, 1, "{}", r.err);
+    };
+    let p = library::get("heavy-rain").unwrap();
+    let m = material_of_preset(&p, Path::new(".")).unwrap();
+    let scene = scene::build(&SceneOptions::default());
+    let mut r = Renderer::new(&small, &m, &scene, 32, 18).unwrap();
+    let e = r
+        .set_effects(&small, std::slice::from_ref(&module))
+        .unwrap_err()
+        .to_string();
     assert!(
-        r.err.contains("#12") && r.err.contains("effect.spawn"),
-        "{}",
-        r.err
+        e.contains("\"rain\"") && e.contains("#12 (effect.spawn)") && e.contains("1048576"),
+        "{e}"
     );
-    assert!(!out.exists() || files_in(&out).is_empty());
+    // the renderer goes on without it; the same budget fits this adapter
+    r.render(&small, &state("heavy-rain", 10.0, (0.0, 0.0), 10.0))
+        .unwrap();
+    assert!(r.effect_names().is_empty());
+    let mut big = Renderer::new(gpu(), &m, &scene, 32, 18).unwrap();
+    big.set_effects(gpu(), &[module]).unwrap();
+    // and the library refuses what no adapter could run, on the node
+    let mut g = rain_graph();
+    g.node_mut(rainforge_graph::NodeId(12))
+        .unwrap()
+        .settings
+        .insert(
+            "capacity".into(),
+            rainforge_graph::Setting::Int(rainforge_graph::library::MAX_CAPACITY + 1),
+        );
+    let e = rainforge_codegen::compile(&g).unwrap_err().to_string();
+    assert!(e.contains("#12") && e.contains("capacity"), "{e}");
 }
 
 #[test]
