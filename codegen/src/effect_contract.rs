@@ -12,7 +12,7 @@
 //! | `cs_scan`        | compute  | once per frame: workgroup offsets, live count, draw arguments |
 //! | `cs_event_scan`, `cs_event_compact` | compute | per step, where update raises events: the events of the step, in slot order |
 //! | `cs_compact`     | compute  | per slot: the output context of each live particle, in slot order |
-//! | `vs_effect`, `fs_effect` | render | per live particle (indirect draw): a camera-facing quad |
+//! | `vs_effect`, `fs_effect` | render | six vertices per live particle (one indirect, non-instanced draw): a camera-facing quad |
 //!
 //! Particles live in a ring of `capacity` slots: birth number `id` goes to
 //! slot `id % capacity`, so where a particle lives depends only on the order
@@ -211,8 +211,8 @@ struct DrawOutput {
 
 // A live particle as drawn this frame (the output context's result).
 // Its quad in clip space, worked out once per particle by the compute
-// stage: corners (start, -1), (start, +1), (end, -1), (end, +1) as a
-// triangle strip, and its radiance and opacity.
+// stage: corners (start, -1), (start, +1), (end, -1), (end, +1), and its
+// radiance and opacity.
 struct DrawItem {
     corners: array<vec4<f32>, 4>,
     color: vec4<f32>, // rgb: radiance, a: opacity at the centre line
@@ -396,8 +396,8 @@ fn cs_scan(@builtin(local_invocation_index) li: u32) {
     let total = rf_scan(li, 0u);
     if li == 0u {
         state.live = total;
-        indirect[4] = 4u;
-        indirect[5] = total;
+        indirect[4] = 6u * total;
+        indirect[5] = 1u;
         indirect[6] = 0u;
         indirect[7] = 0u;
     }
@@ -506,12 +506,16 @@ struct EffectVertex {
     @location(1) across: f32,      // -1 .. 1 across the quad
 }
 
+// One draw of six vertices per particle (no instancing: software
+// rasterisers run an instanced draw instance by instance).
 @vertex
-fn vs_effect(@builtin(vertex_index) vi: u32, @builtin(instance_index) ii: u32) -> EffectVertex {
-    let k = vi & 3u;
+fn vs_effect(@builtin(vertex_index) vi: u32) -> EffectVertex {
+    let item = vi / 6u;
+    // two triangles of the strip (0 1 2) and (2 1 3)
+    let k = array<u32, 6>(0u, 1u, 2u, 2u, 1u, 3u)[vi % 6u];
     var out: EffectVertex;
-    out.clip = draw_items[ii].corners[k];
-    out.color = draw_items[ii].color;
+    out.clip = draw_items[item].corners[k];
+    out.color = draw_items[item].color;
     out.across = select(-1.0, 1.0, (k & 1u) == 1u);
     return out;
 }

@@ -891,11 +891,7 @@ fn build(gpu: &Gpu, m: &EffectModule, before: &[Effect]) -> Result<Effect, Rende
             compilation_options: Default::default(),
             buffers: &[],
         },
-        // one strip of two triangles per particle
-        primitive: wgpu::PrimitiveState {
-            topology: wgpu::PrimitiveTopology::TriangleStrip,
-            ..Default::default()
-        },
+        primitive: wgpu::PrimitiveState::default(),
         depth_stencil: super::depth_state(false, wgpu::CompareFunction::Less),
         multisample: Default::default(),
         fragment: Some(wgpu::FragmentState {
