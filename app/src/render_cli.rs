@@ -504,8 +504,8 @@ pub fn bench(io: &mut Io, a: &BenchArgs) -> Result<(), Failure> {
         ));
     }
     // one simulation step over a million particles: the rain effect with a
-    // budget of 2^20 and a box wide enough to fill it at 25 mm/h; a frame
-    // that advances one step minus a frame at the same time (no step)
+    // budget of 2^20 and a box wide enough to fill it at 25 mm/h; the time
+    // of the steps of frames that advance one step each
     let mut big = rainforge_presets::effects::builtin(rainforge_presets::effects::RAIN)
         .expect("the built-in rain");
     if let Some(n) = big.nodes.iter_mut().find(|n| n.kind == "effect.spawn") {
@@ -531,7 +531,7 @@ pub fn bench(io: &mut Io, a: &BenchArgs) -> Result<(), Failure> {
             }],
         )
         .map_err(|e| Failure::Usage(e.to_string()))?;
-    let (mut stepped, mut still) = (Vec::new(), Vec::new());
+    let mut steps = Vec::new();
     let t0 = rain_weather.time;
     let at = |t: f32| {
         let (wk, d) = weather_at(&rain_weather, t);
@@ -541,17 +541,13 @@ pub fn bench(io: &mut Io, a: &BenchArgs) -> Result<(), Failure> {
         .render(&gpu, &at(t0))
         .map_err(|e| Failure::Usage(e.to_string()))?;
     for k in 1..=a.frames {
-        let t = t0 + k as f32 / 30.0;
-        let start = std::time::Instant::now();
-        renderer
-            .render(&gpu, &at(t))
+        let t = t0 + k as f32 / 30.0 + 0.001;
+        let passes = renderer
+            .render_timed(&gpu, &at(t))
             .map_err(|e| Failure::Usage(e.to_string()))?;
-        stepped.push(start.elapsed().as_secs_f64() * 1e3);
-        let start = std::time::Instant::now();
-        renderer
-            .render(&gpu, &at(t))
-            .map_err(|e| Failure::Usage(e.to_string()))?;
-        still.push(start.elapsed().as_secs_f64() * 1e3);
+        if let Some((_, d)) = passes.iter().find(|(n, _)| *n == "effect steps") {
+            steps.push(d.as_secs_f64() * 1e3);
+        }
     }
     let live = renderer
         .effect_stats(&gpu)
@@ -559,7 +555,7 @@ pub fn bench(io: &mut Io, a: &BenchArgs) -> Result<(), Failure> {
         .first()
         .map(|(_, s)| s.live)
         .unwrap_or(0);
-    let step_ms = (median(stepped) - median(still)).max(0.0);
+    let step_ms = if steps.is_empty() { 0.0 } else { median(steps) };
     rows.push((
         "update-1m",
         format!("one simulation step of 1,048,576 particle slots, {live} live"),

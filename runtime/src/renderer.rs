@@ -422,13 +422,19 @@ impl Renderer {
             frame: &frame,
             lighting: &lighting,
         };
+        let mut times = Vec::new();
         for &i in &self.order {
             let pass = &self.passes[i];
             if pass.enabled(f) {
+                let start = std::time::Instant::now();
                 pass.prepare(gpu, &ctx)?;
+                if timed && pass.as_effects().is_some() {
+                    // the simulation steps the frame ran, waited for
+                    wait()?;
+                    times.push(("effect steps", start.elapsed()));
+                }
             }
         }
-        let mut times = Vec::new();
         let mut enc = gpu
             .device
             .create_command_encoder(&wgpu::CommandEncoderDescriptor {

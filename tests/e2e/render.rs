@@ -859,7 +859,8 @@ fn bench_prints_its_figures_as_json_with_stable_scene_ids() {
         by("rain-25")
     );
     assert!(by("rain-25-off")["passes"].get("effects").is_none());
-    assert!(by("update-1m")["ms"].as_f64().is_some());
+    assert!(by("update-1m")["ms"].as_f64().unwrap() > 0.0);
+    assert!(by("rain-25")["passes"]["effect steps"].as_f64().is_some());
 }
 
 #[test]
