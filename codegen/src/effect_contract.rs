@@ -46,10 +46,10 @@ pub const PARTICLE_STRIDE: u32 = 80;
 /// Bytes per drawn particle (the WGSL `DrawItem`).
 pub const DRAW_ITEM_STRIDE: u32 = 80;
 /// Bytes of the WGSL `EffectState`.
-pub const STATE_SIZE: u32 = 48;
-/// Byte offset of `EffectState::dispatch`: the runtime copies its three
-/// words into an indirect-dispatch buffer between `cs_spawn` and
-/// `cs_initialize` (a buffer bound for storage cannot be an indirect
+pub const STATE_SIZE: u32 = 64;
+/// Byte offset of `EffectState::dispatch` (then `update_dispatch`): the
+/// runtime copies both into an indirect-dispatch buffer between `cs_spawn`
+/// and `cs_initialize` (a buffer bound for storage cannot be an indirect
 /// argument in the same dispatch).
 pub const STATE_DISPATCH_OFFSET: u64 = 32;
 /// u32 words of the indirect buffer (its words 4 to 7 are the draw).
@@ -228,6 +228,7 @@ struct EffectState {
     events: u32,      // events raised at the last step (compacted in `events`)
     event_births: u32, // births this step from the source effect's events
     dispatch: vec4<u32>, // workgroups of this step's initialize (xyz), copied to the indirect dispatch buffer
+    update_dispatch: vec4<u32>, // workgroups of its update: the slots births have reached (xyz), copied beside it
 }
 
 @group(2) @binding(0) var<storage, read_write> particles: array<Particle>;
@@ -289,6 +290,13 @@ fn cs_spawn() {
     state.spawned = state.spawned + count;
     state.rate = rate;
     state.dispatch = vec4<u32>((count + 63u) / 64u, 1u, 1u, 0u);
+    // only slots a birth has reached can hold a particle: a ring not yet
+    // filled (a prewarm, a dry sky) updates only those
+    var used = RF_CAPACITY;
+    if state.spawned < RF_CAPACITY && state.spawned >= count {
+        used = state.spawned;
+    }
+    state.update_dispatch = vec4<u32>((used + 63u) / 64u, 1u, 1u, 0u);
 }
 
 @compute @workgroup_size(64)

@@ -386,7 +386,7 @@ impl EffectsPass {
             pass.set_pipeline(&e.spawn);
             pass.dispatch_workgroups(1, 1, 1);
         }
-        enc.copy_buffer_to_buffer(&e.state, fx::STATE_DISPATCH_OFFSET, &e.dispatch, 0, 12);
+        enc.copy_buffer_to_buffer(&e.state, fx::STATE_DISPATCH_OFFSET, &e.dispatch, 0, 32);
         let mut pass = enc.begin_compute_pass(&wgpu::ComputePassDescriptor {
             label: Some("effect step"),
             timestamp_writes: None,
@@ -395,7 +395,7 @@ impl EffectsPass {
         pass.set_pipeline(&e.initialize);
         pass.dispatch_workgroups_indirect(&e.dispatch, 0);
         pass.set_pipeline(&e.update);
-        pass.dispatch_workgroups(e.interface.groups, 1, 1);
+        pass.dispatch_workgroups_indirect(&e.dispatch, 16);
         if e.gather_events {
             pass.set_pipeline(&e.event_scan);
             pass.dispatch_workgroups(1, 1, 1);
@@ -757,7 +757,7 @@ fn build(gpu: &Gpu, m: &EffectModule, before: &[Effect]) -> Result<Effect, Rende
     );
     let dispatch = device.create_buffer(&wgpu::BufferDescriptor {
         label: Some("effect dispatch"),
-        size: 16,
+        size: 32,
         usage: wgpu::BufferUsages::INDIRECT | wgpu::BufferUsages::COPY_DST,
         mapped_at_creation: false,
     });
