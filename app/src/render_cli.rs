@@ -343,6 +343,16 @@ pub struct BenchArgs {
     json: bool,
 }
 
+/// Live particles of the renderer's first effect at the last frame.
+fn first_live(renderer: &Renderer, gpu: &Gpu) -> Result<u32, Failure> {
+    Ok(renderer
+        .effect_stats(gpu)
+        .map_err(|e| Failure::Usage(e.to_string()))?
+        .first()
+        .map(|(_, s)| s.live)
+        .unwrap_or(0))
+}
+
 pub fn bench(io: &mut Io, a: &BenchArgs) -> Result<(), Failure> {
     if a.frames == 0 || a.frames > 10_000 {
         return Err(Failure::Usage("--frames must be 1 to 10000".into()));
@@ -480,12 +490,7 @@ pub fn bench(io: &mut Io, a: &BenchArgs) -> Result<(), Failure> {
         let passes = renderer
             .render_timed(&gpu, &state_at(a.frames + 1))
             .map_err(|e| Failure::Usage(e.to_string()))?;
-        let live = renderer
-            .effect_stats(&gpu)
-            .map_err(|e| Failure::Usage(e.to_string()))?
-            .first()
-            .map(|(_, s)| s.live)
-            .unwrap_or(0);
+        let live = first_live(&renderer, &gpu)?;
         let label = if on {
             format!("{label}, {live} live drops (wet-night-road)")
         } else {
@@ -549,12 +554,7 @@ pub fn bench(io: &mut Io, a: &BenchArgs) -> Result<(), Failure> {
             steps.push(d.as_secs_f64() * 1e3);
         }
     }
-    let live = renderer
-        .effect_stats(&gpu)
-        .map_err(|e| Failure::Usage(e.to_string()))?
-        .first()
-        .map(|(_, s)| s.live)
-        .unwrap_or(0);
+    let live = first_live(&renderer, &gpu)?;
     let step_ms = if steps.is_empty() { 0.0 } else { median(steps) };
     rows.push((
         "update-1m",

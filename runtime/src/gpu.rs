@@ -191,43 +191,58 @@ impl Gpu {
     }
 }
 
+/// A buffer the GPU copies into and the CPU maps.
+fn staging(gpu: &Gpu, size: u64) -> wgpu::Buffer {
+    gpu.device.create_buffer(&wgpu::BufferDescriptor {
+        label: Some("readback"),
+        size,
+        usage: wgpu::BufferUsages::COPY_DST | wgpu::BufferUsages::MAP_READ,
+        mapped_at_creation: false,
+    })
+}
+
+/// Runs `copy` into a staging buffer of `size` bytes, waits, and returns
+/// its bytes; errors (the copy's included) name `what`.
+fn read_back(
+    gpu: &Gpu,
+    size: u64,
+    what: &'static str,
+    copy: impl FnOnce(&mut wgpu::CommandEncoder, &wgpu::Buffer),
+) -> Result<Vec<u8>, RenderError> {
+    let scopes = gpu.scopes();
+    let buffer = staging(gpu, size);
+    let mut enc = gpu
+        .device
+        .create_command_encoder(&wgpu::CommandEncoderDescriptor {
+            label: Some("readback"),
+        });
+    copy(&mut enc, &buffer);
+    gpu.queue.submit([enc.finish()]);
+    let slice = buffer.slice(..);
+    slice.map_async(wgpu::MapMode::Read, |_| {});
+    let fail = |message: String| RenderError::Gpu { what, message };
+    gpu.device
+        .poll(wgpu::PollType::wait_indefinitely())
+        .map_err(|e| fail(e.to_string()))?;
+    scopes.finish(gpu, what)?;
+    let data = slice
+        .get_mapped_range()
+        .map_err(|e| fail(e.to_string()))?
+        .to_vec();
+    buffer.unmap();
+    Ok(data)
+}
+
 /// Copies the first `size` bytes of a buffer (with COPY_SRC) to the CPU.
 pub(crate) fn read_buffer(
     gpu: &Gpu,
     buffer: &wgpu::Buffer,
     size: u64,
 ) -> Result<Vec<u8>, RenderError> {
-    let scopes = gpu.scopes();
     let size = size.div_ceil(4) * 4;
-    let staging = gpu.device.create_buffer(&wgpu::BufferDescriptor {
-        label: Some("readback"),
-        size,
-        usage: wgpu::BufferUsages::COPY_DST | wgpu::BufferUsages::MAP_READ,
-        mapped_at_creation: false,
-    });
-    let mut enc = gpu
-        .device
-        .create_command_encoder(&wgpu::CommandEncoderDescriptor {
-            label: Some("readback"),
-        });
-    enc.copy_buffer_to_buffer(buffer, 0, &staging, 0, size);
-    gpu.queue.submit([enc.finish()]);
-    let slice = staging.slice(..);
-    slice.map_async(wgpu::MapMode::Read, |_| {});
-    let fail = |message: String| RenderError::Gpu {
-        what: "reading a buffer back",
-        message,
-    };
-    gpu.device
-        .poll(wgpu::PollType::wait_indefinitely())
-        .map_err(|e| fail(e.to_string()))?;
-    scopes.finish(gpu, "reading a buffer back")?;
-    let data = slice
-        .get_mapped_range()
-        .map_err(|e| fail(e.to_string()))?
-        .to_vec();
-    staging.unmap();
-    Ok(data)
+    read_back(gpu, size, "reading a buffer back", |enc, staging| {
+        enc.copy_buffer_to_buffer(buffer, 0, staging, 0, size)
+    })
 }
 
 /// Copies a texture to the CPU as tightly packed rows.
@@ -238,62 +253,41 @@ pub(crate) fn read_texture(
     h: u32,
     bytes_per_pixel: u32,
 ) -> Result<Vec<u8>, RenderError> {
-    let scopes = gpu.scopes();
     let row = bytes_per_pixel * w;
     let padded =
         row.div_ceil(wgpu::COPY_BYTES_PER_ROW_ALIGNMENT) * wgpu::COPY_BYTES_PER_ROW_ALIGNMENT;
-    let buffer = gpu.device.create_buffer(&wgpu::BufferDescriptor {
-        label: Some("readback"),
-        size: (padded * h) as u64,
-        usage: wgpu::BufferUsages::COPY_DST | wgpu::BufferUsages::MAP_READ,
-        mapped_at_creation: false,
-    });
-    let mut enc = gpu
-        .device
-        .create_command_encoder(&wgpu::CommandEncoderDescriptor {
-            label: Some("readback"),
-        });
-    enc.copy_texture_to_buffer(
-        wgpu::TexelCopyTextureInfo {
-            texture,
-            mip_level: 0,
-            origin: wgpu::Origin3d::ZERO,
-            aspect: wgpu::TextureAspect::All,
+    let data = read_back(
+        gpu,
+        (padded * h) as u64,
+        "reading the frame back",
+        |enc, buffer| {
+            enc.copy_texture_to_buffer(
+                wgpu::TexelCopyTextureInfo {
+                    texture,
+                    mip_level: 0,
+                    origin: wgpu::Origin3d::ZERO,
+                    aspect: wgpu::TextureAspect::All,
+                },
+                wgpu::TexelCopyBufferInfo {
+                    buffer,
+                    layout: wgpu::TexelCopyBufferLayout {
+                        offset: 0,
+                        bytes_per_row: Some(padded),
+                        rows_per_image: Some(h),
+                    },
+                },
+                wgpu::Extent3d {
+                    width: w,
+                    height: h,
+                    depth_or_array_layers: 1,
+                },
+            )
         },
-        wgpu::TexelCopyBufferInfo {
-            buffer: &buffer,
-            layout: wgpu::TexelCopyBufferLayout {
-                offset: 0,
-                bytes_per_row: Some(padded),
-                rows_per_image: Some(h),
-            },
-        },
-        wgpu::Extent3d {
-            width: w,
-            height: h,
-            depth_or_array_layers: 1,
-        },
-    );
-    gpu.queue.submit([enc.finish()]);
-    let slice = buffer.slice(..);
-    slice.map_async(wgpu::MapMode::Read, |_| {});
-    gpu.device
-        .poll(wgpu::PollType::wait_indefinitely())
-        .map_err(|e| RenderError::Gpu {
-            what: "reading the frame back",
-            message: e.to_string(),
-        })?;
-    scopes.finish(gpu, "reading the frame back")?;
-    let data = slice.get_mapped_range().map_err(|e| RenderError::Gpu {
-        what: "reading the frame back",
-        message: e.to_string(),
-    })?;
+    )?;
     let mut pixels = Vec::with_capacity((row * h) as usize);
     for y in 0..h as usize {
         let start = y * padded as usize;
         pixels.extend_from_slice(&data[start..start + row as usize]);
     }
-    drop(data);
-    buffer.unmap();
     Ok(pixels)
 }

@@ -551,9 +551,7 @@ fn rain_renders_from_the_command_line_and_from_an_exported_bundle() {
         out.to_str().unwrap(),
     ]);
     assert_eq!(r.code, 0, "{}", r.err);
-    let meta: serde_json::Value =
-        serde_json::from_str(&std::fs::read_to_string(out.join("frame_0001.json")).unwrap())
-            .unwrap();
+    let meta = crate::json_file(&out.join("frame_0001.json"));
     let effects = meta["effects"].as_object().unwrap();
     let (name, rain) = effects.iter().next().unwrap();
     assert!(name.contains("rain"));
@@ -571,9 +569,7 @@ fn rain_renders_from_the_command_line_and_from_an_exported_bundle() {
         out2.to_str().unwrap(),
     ]);
     assert_eq!(r.code, 0, "{}", r.err);
-    let meta: serde_json::Value =
-        serde_json::from_str(&std::fs::read_to_string(out2.join("frame_0000.json")).unwrap())
-            .unwrap();
+    let meta = crate::json_file(&out2.join("frame_0000.json"));
     assert!(meta["effects"].as_object().unwrap().is_empty());
     // a bundle carries the compiled effect, and renders the same rain
     let bundle = dir.path().join("bundle");

@@ -633,9 +633,7 @@ fn without_a_usable_adapter_the_editor_works_and_says_why() {
         &dir.path().join("state"),
         &[("VK_ICD_FILENAMES", "/nonexistent.json")],
     );
-    let meta: serde_json::Value =
-        serde_json::from_str(&std::fs::read_to_string(shot.with_extension("json")).unwrap())
-            .unwrap();
+    let meta = crate::json_file(&shot.with_extension("json"));
     let status = meta["preview_status"].as_str().unwrap();
     assert!(
         status.starts_with("no preview") && status.contains("mesa-vulkan-drivers"),
@@ -659,9 +657,7 @@ fn the_editor_window_shows_a_live_preview() {
         img.width(),
         img.height()
     );
-    let meta: serde_json::Value =
-        serde_json::from_str(&std::fs::read_to_string(shot.with_extension("json")).unwrap())
-            .unwrap();
+    let meta = crate::json_file(&shot.with_extension("json"));
     let r: Vec<u32> = meta["preview_rect"]
         .as_array()
         .unwrap()

@@ -499,9 +499,7 @@ fn render_command_writes_frames_and_metadata() {
     );
     let img = image::open(out.join("frame_0002.png")).unwrap();
     assert_eq!((img.width(), img.height()), (96, 54));
-    let meta: serde_json::Value =
-        serde_json::from_str(&std::fs::read_to_string(out.join("frame_0002.json")).unwrap())
-            .unwrap();
+    let meta = crate::json_file(&out.join("frame_0002.json"));
     assert_eq!(meta["weather"]["rain_rate"], 7.5);
     assert_eq!(meta["seed"], 4);
     assert_eq!(meta["camera"], "roadside");
@@ -535,9 +533,7 @@ fn render_command_writes_frames_and_metadata() {
         out2.to_str().unwrap(),
     ]);
     assert_eq!(r.code, 0, "{}", r.err);
-    let meta: serde_json::Value =
-        serde_json::from_str(&std::fs::read_to_string(out2.join("frame_0000.json")).unwrap())
-            .unwrap();
+    let meta = crate::json_file(&out2.join("frame_0000.json"));
     assert_eq!(meta["preset"], "heavy-rain");
     assert_eq!(meta["cars"], serde_json::json!([]), "--no-cars: no cars");
 
