@@ -239,6 +239,7 @@ pub fn render(io: &mut Io, a: &RenderArgs) -> Result<(), Failure> {
                     serde_json::json!({
                         "live": s.live,
                         "spawned_per_s": s.spawned_per_s,
+                        "from_events_per_s": s.from_events_per_s,
                         "events": s.events,
                         "steps": s.steps,
                     }),

@@ -46,7 +46,7 @@ pub const PARTICLE_STRIDE: u32 = 80;
 /// Bytes per drawn particle (the WGSL `DrawItem`).
 pub const DRAW_ITEM_STRIDE: u32 = 80;
 /// Bytes of the WGSL `EffectState`.
-pub const STATE_SIZE: u32 = 64;
+pub const STATE_SIZE: u32 = 592;
 /// Byte offset of `EffectState::dispatch` (then `update_dispatch`): the
 /// runtime copies both into an indirect-dispatch buffer between `cs_spawn`
 /// and `cs_initialize` (a buffer bound for storage cannot be an indirect
@@ -58,6 +58,8 @@ pub const INDIRECT_WORDS: u32 = 8;
 pub const DRAW_ARGS_OFFSET: u64 = 16;
 pub const MAX_LIGHTS: usize = 12;
 pub const MAX_CARS: usize = 16;
+/// Most wheels, and most glows (lit lights), an effect frame carries.
+pub const MAX_SOURCES: usize = 64;
 /// Name of the frame uniform struct.
 pub const FRAME_STRUCT: &str = "EffectFrame";
 
@@ -100,11 +102,20 @@ pub struct EffectInterface {
     /// connected or set): the runtime then gathers them each step.
     #[serde(default)]
     pub raises_events: bool,
+    /// What spawn runs for (spawn's `emitter`): "none", "wheels" or
+    /// "lights"; the runtime fills the frame's sources only where an
+    /// effect reads them.
+    #[serde(default = "no_emitter")]
+    pub emitter: String,
     /// The effect whose events spawn particles here (spawn's `events_of`).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub events_of: Option<String>,
     pub vertex: String,
     pub fragment: String,
+}
+
+fn no_emitter() -> String {
+    "none".into()
 }
 
 /// Types, the frame uniform and the storage every effect module starts with.
@@ -124,6 +135,17 @@ struct Camera {
     exposure: f32,       // s
 }
 
+// A source a spawn context may run for (spawn's `emitter`): a wheel of a
+// car or a light.
+struct Source {
+    position: vec4<f32>,  // xyz: a wheel's road contact or a light's position, w: wheel radius m
+    velocity: vec4<f32>,  // xyz: m/s, w: speed m/s
+    direction: vec4<f32>, // xyz: a wheel's travel direction or a spot's axis (zero: omni), w: tyre width m
+    outward: vec4<f32>,   // xyz: horizontal unit vector from the car's centre line out past the wheel, w: index
+    water: vec4<f32>,     // under a wheel, mm: x total depth, y puddle, z film above the texture, w held in the texture
+    light: vec4<f32>,     // rgb: radiant intensity, w: spot cone cosine (-2: omni)
+}
+
 // Frame and step uniforms, owned by the runtime.
 struct EffectFrame {
     view_proj: mat4x4<f32>,
@@ -140,6 +162,10 @@ struct EffectFrame {
     lights_color: array<vec4<f32>, 12>, // rgb radiant intensity, w: cosine of the spot cone (-2 omni)
     lights_dir: array<vec4<f32>, 12>,   // xyz spot direction
     cars: array<vec4<f32>, 16>,         // x, z of the car's ground centre, w: 1
+    surface: vec4<f32>,         // x: extinction 1/m (rain and fog), y: water film above the road texture mm, z: water held in the texture mm, w: puddle depth at a full water level mm
+    sources: vec4<u32>,         // x: wheels, y: glows (lit lights)
+    wheels: array<Source, 64>,  // the wheels of the cars nearest the camera
+    glows: array<Source, 64>,   // the lit lamps, headlights and tail lights nearest the camera
 }
 
 @group(0) @binding(0) var<uniform> fx: EffectFrame;
@@ -178,10 +204,13 @@ struct EffectInput {
     camera: Camera,
     particle: Particle,
     event: EventRecord, // the event the particle was born from (initialize)
+    source: Source,     // the source spawn runs for, the source a particle was born from (initialize)
 }
 
 struct SpawnOutput {
     rate: f32,
+    per_event: f32,
+    burst: f32,
 }
 
 struct InitializeOutput {
@@ -229,6 +258,12 @@ struct EffectState {
     event_births: u32, // births this step from the source effect's events
     dispatch: vec4<u32>, // workgroups of this step's initialize (xyz), copied to the indirect dispatch buffer
     update_dispatch: vec4<u32>, // workgroups of its update: the slots births have reached (xyz), copied beside it
+    event_carry: f32,   // fraction of a birth from events carried to the next step
+    sources_used: u32,  // sources spawn ran for this step
+    pad0: u32,
+    pad1: u32,
+    source_carry: array<f32, 64>, // per source: fraction of a birth carried
+    source_end: array<u32, 64>,   // per source: births of this step's rate up to and including it
 }
 
 @group(2) @binding(0) var<storage, read_write> particles: array<Particle>;
@@ -243,11 +278,15 @@ fn rf_no_event() -> EventRecord {
     return EventRecord(vec3<f32>(0.0), 0.0, vec3<f32>(0.0), 0.0, vec4<f32>(0.0));
 }
 
-fn rf_effect_input(p: Particle) -> EffectInput {
-    return rf_effect_input_of(p, rf_no_event());
+fn rf_no_source() -> Source {
+    return Source(vec4<f32>(0.0), vec4<f32>(0.0), vec4<f32>(0.0), vec4<f32>(0.0), vec4<f32>(0.0), vec4<f32>(0.0, 0.0, 0.0, -2.0));
 }
 
-fn rf_effect_input_of(p: Particle, ev: EventRecord) -> EffectInput {
+fn rf_effect_input(p: Particle) -> EffectInput {
+    return rf_effect_input_of(p, rf_no_event(), rf_no_source());
+}
+
+fn rf_effect_input_of(p: Particle, ev: EventRecord, src: Source) -> EffectInput {
     return EffectInput(
         fx.time.x,
         fx.time.y,
@@ -256,11 +295,17 @@ fn rf_effect_input_of(p: Particle, ev: EventRecord) -> EffectInput {
         Camera(fx.camera_pos.xyz, fx.camera_forward.xyz, fx.camera_right.xyz, fx.camera_velocity.xyz, fx.camera_pos.w),
         p,
         ev,
+        src,
     );
 }
 
 fn rf_no_particle() -> Particle {
     return Particle(vec3<f32>(0.0), 0.0, vec3<f32>(0.0), 0.0, vec3<f32>(0.0), 0.0, vec4<f32>(0.0), 0u, 0u, 0u, 0u);
+}
+
+// A rate or count as spawn may use it: NaN and negative give none.
+fn rf_count(r: f32) -> f32 {
+    return select(0.0, min(r, 1e9), r > 0.0);
 }
 
 fn rf_finite3(v: vec3<f32>) -> bool {
@@ -275,20 +320,51 @@ pub const EPILOGUE: &str = r#"
 // ---- rainforge effect contract v1: entry points ---------------------------
 @compute @workgroup_size(1)
 fn cs_spawn() {
-    let out = effect_spawn(rf_effect_input(rf_no_particle()));
-    // NaN and negative rates spawn nothing
-    let rate = select(0.0, min(out.rate, 1e9), out.rate > 0.0);
-    let total = state.carry + rate * fx.time.y;
-    let n = min(floor(total), f32(RF_CAPACITY));
-    state.carry = clamp(total - n, 0.0, 1.0);
-    // one birth per event of the source effect's step, first
-    let from_events = min(rf_event_births(), RF_CAPACITY);
+    let dt = fx.time.y;
+    var births = 0u;
+    var rate_sum = 0.0;
+    var per_event = 0.0;
+    var ns = 0u;
+    if RF_EMITTER == 0u {
+        let out = effect_spawn(rf_effect_input(rf_no_particle()));
+        let rate = rf_count(out.rate);
+        let total = state.carry + rate * dt + floor(rf_count(out.burst));
+        let n = min(floor(total), f32(RF_CAPACITY));
+        state.carry = clamp(total - n, 0.0, 1.0);
+        births = u32(n);
+        rate_sum = rate;
+        per_event = rf_count(out.per_event);
+    } else {
+        // once per source: each source keeps its own carry
+        ns = rf_source_count();
+        for (var s = 0u; s < ns; s = s + 1u) {
+            let out = effect_spawn(rf_effect_input_of(rf_no_particle(), rf_no_event(), rf_source(s)));
+            let rate = rf_count(out.rate);
+            let total = state.source_carry[s] + rate * dt + floor(rf_count(out.burst));
+            let n = min(floor(total), f32(RF_CAPACITY));
+            state.source_carry[s] = clamp(total - n, 0.0, 1.0);
+            births = min(births + u32(n), RF_CAPACITY);
+            state.source_end[s] = births;
+            rate_sum = rate_sum + rate;
+        }
+    }
+    state.sources_used = ns;
+    // births from the source effect's events: per_event each, spread
+    // evenly over the step's events (0.25: one event in four)
+    let events = min(rf_event_count(), RF_CAPACITY);
+    let ev_total = state.event_carry + f32(events) * per_event;
+    let ev_n = min(floor(ev_total), f32(RF_CAPACITY));
+    state.event_carry = clamp(ev_total - ev_n, 0.0, 1.0);
+    var from_events = u32(ev_n);
+    if events == 0u {
+        from_events = 0u;
+    }
     state.event_births = from_events;
-    let count = min(u32(n) + from_events, RF_CAPACITY);
+    let count = min(births + from_events, RF_CAPACITY);
     state.spawn_base = state.spawned;
     state.spawn_count = count;
     state.spawned = state.spawned + count;
-    state.rate = rate;
+    state.rate = rate_sum;
     state.dispatch = vec4<u32>((count + 63u) / 64u, 1u, 1u, 0u);
     // only slots a birth has reached can hold a particle: a ring not yet
     // filled (a prewarm, a dry sky) updates only those
@@ -297,6 +373,23 @@ fn cs_spawn() {
         used = state.spawned;
     }
     state.update_dispatch = vec4<u32>((used + 63u) / 64u, 1u, 1u, 0u);
+}
+
+fn rf_source_count() -> u32 {
+    if RF_EMITTER == 1u {
+        return min(fx.sources.x, 64u);
+    }
+    if RF_EMITTER == 2u {
+        return min(fx.sources.y, 64u);
+    }
+    return 0u;
+}
+
+fn rf_source(s: u32) -> Source {
+    if RF_EMITTER == 1u {
+        return fx.wheels[min(s, 63u)];
+    }
+    return fx.glows[min(s, 63u)];
 }
 
 @compute @workgroup_size(64)
@@ -309,11 +402,22 @@ fn cs_initialize(@builtin(global_invocation_id) gid: vec3<u32>) {
     p.id = state.spawn_base + i;
     p.alive = 1u;
     var ev = rf_no_event();
-    if i < state.event_births {
-        ev = rf_source_event(i);
+    var src = rf_no_source();
+    let events = rf_event_count();
+    if i < state.event_births && events > 0u {
+        // the births spread evenly over the events
+        let k = min(u32((f32(i) + 0.5) * f32(events) / f32(state.event_births)), events - 1u);
+        ev = rf_source_event(k);
         ev.from_event = 1.0;
+    } else if RF_EMITTER != 0u && state.sources_used > 0u {
+        let j = i - state.event_births;
+        var s = 0u;
+        while s + 1u < state.sources_used && state.source_end[s] <= j {
+            s = s + 1u;
+        }
+        src = rf_source(s);
     }
-    let o = effect_initialize(rf_effect_input_of(p, ev));
+    let o = effect_initialize(rf_effect_input_of(p, ev, src));
     p.position = o.position;
     p.velocity = o.velocity;
     p.lifetime = o.lifetime;
@@ -512,6 +616,7 @@ struct EffectVertex {
     @builtin(position) clip: vec4<f32>,
     @location(0) color: vec4<f32>, // rgb: radiance, a: opacity at the centre line
     @location(1) across: f32,      // -1 .. 1 across the quad
+    @location(2) along: f32,       // -1 .. 1 along it, head to tail
 }
 
 // One draw of six vertices per particle (no instancing: software
@@ -525,12 +630,21 @@ fn vs_effect(@builtin(vertex_index) vi: u32) -> EffectVertex {
     out.clip = draw_items[item].corners[k];
     out.color = draw_items[item].color;
     out.across = select(-1.0, 1.0, (k & 1u) == 1u);
+    out.along = select(-1.0, 1.0, k >= 2u);
     return out;
 }
 
 @fragment
 fn fs_effect(v: EffectVertex) -> @location(0) vec4<f32> {
-    // a soft profile across the quad whose mean is the opacity
+    if RF_SHAPE == 1u {
+        // soft: a round blob whose mean over the disc is 1; the colour is
+        // radiance it adds, the opacity how much of what is behind it hides
+        let r2 = v.across * v.across + v.along * v.along;
+        let f = max(1.0 - r2, 0.0);
+        let w = 3.0 * f * f;
+        return vec4<f32>(v.color.rgb * w, saturate(v.color.a * w));
+    }
+    // a streak: a soft profile across the quad whose mean is the opacity
     let a = saturate(v.color.a * 1.5 * (1.0 - v.across * v.across));
     // premultiplied radiance, blended over the lit scene's radiance
     return vec4<f32>(v.color.rgb * a, a);

@@ -154,21 +154,21 @@ fn rf_particle_attributes(p: Particle) -> RfAttributes {
 
 // The road at 0, kerbs and pavements 0.15 m up (3.5 to 6.7 m from the
 // centre line), and the cars of the frame (a body 1.8 x 0.95 x 4.4 m, a
-// cabin up to 1.45 m).
-fn rf_collision(p: vec3<f32>) -> RfCollision {
+// cabin up to 1.45 m). `height`: the top of what is under the point.
+// Without `with_cars`, only the ground (road, kerbs, pavements).
+fn rf_collision(p: vec3<f32>, with_cars: bool) -> RfCollision {
     let ax = abs(p.x);
-    let ground = select(0.0, 0.15, ax > 3.5 && ax < 6.7);
-    var hit = p.y <= ground;
-    let cars = u32(fx.wind.w);
+    var top = select(0.0, 0.15, ax > 3.5 && ax < 6.7);
+    let cars = select(0u, u32(fx.wind.w), with_cars);
     for (var i = 0u; i < min(cars, 16u); i = i + 1u) {
         let c = fx.cars[i];
         let d = abs(p.xz - c.xy);
         if d.x < 0.9 && d.y < 2.2 {
             let cabin = d.x < 0.8 && d.y < 1.05;
-            hit = hit || p.y < select(0.95, 1.45, cabin);
+            top = max(top, select(0.95, 1.45, cabin));
         }
     }
-    return RfCollision(select(0.0, 1.0, hit), ground);
+    return RfCollision(select(0.0, 1.0, p.y <= top), top);
 }
 "#,
     },
@@ -234,6 +234,89 @@ fn rf_drop_radiance(p: vec3<f32>) -> vec3<f32> {
         }
     }
     return 0.94 * (fx.ambient.rgb + e / 3.14159265);
+}
+"#,
+    },
+    Helper {
+        name: "rf_splash_fraction",
+        deps: &[],
+        code: r#"// Fraction of landing drops that splash (thesis Table 4.4): 0.5 at
+// 2 mm/h and below, 0.33 at 5, 0.25 from 10, interpolated in log R; 0
+// without rain.
+fn rf_splash_fraction(r: f32) -> f32 {
+    if r <= 0.0 {
+        return 0.0;
+    }
+    if r <= 2.0 {
+        return 0.5;
+    }
+    if r <= 5.0 {
+        return mix(0.5, 0.33, log(r / 2.0) / log(2.5));
+    }
+    return mix(0.33, 0.25, min(log(r / 5.0) / log(2.0), 1.0));
+}
+"#,
+    },
+    Helper {
+        name: "rf_spray_water",
+        deps: &[],
+        code: r#"struct RfSprayWater {
+    available: f32,
+    mist: f32,
+    tread_pickup: f32,
+    waves: f32,
+}
+
+// Water a tyre can throw (Flintsch et al.): M_w = v b WFD rho_w, kg/s,
+// spent on capillary adhesion (the first `capillary` mm), tread pickup (up
+// to `tread` mm), then bow and side waves; thrown from the onset speed on,
+// all of it from the full speed.
+fn rf_spray_water(v: f32, b: f32, depth_mm: f32, capillary: f32, tread: f32, onset_kmh: f32, full_kmh: f32) -> RfSprayWater {
+    let speed = max(v, 0.0);
+    let per_mm = speed * max(b, 0.0) * 1e-3 * 1000.0;
+    let d = max(depth_mm, 0.0);
+    let kmh = speed * 3.6;
+    var thrown = select(0.0, 1.0, kmh >= full_kmh);
+    if full_kmh > onset_kmh {
+        thrown = smoothstep(onset_kmh, full_kmh, kmh);
+    }
+    thrown = select(0.0, thrown, kmh > onset_kmh);
+    let c = min(d, max(capillary, 0.0));
+    let t = min(d, max(tread, c)) - c;
+    let w = d - c - t;
+    return RfSprayWater(per_mm * d, per_mm * c * thrown, per_mm * t * thrown, per_mm * w * thrown);
+}
+"#,
+    },
+    Helper {
+        name: "rf_glow",
+        deps: &[],
+        code: r#"struct RfGlow {
+    radius: f32,
+    radiance: vec3<f32>,
+}
+
+// Glow of a point light in rain (after Sun et al. 2005): over the optical
+// thickness T = beta d to the camera a share T exp(-T) of the light reaching
+// it is scattered once into a halo, whose angular radius grows with T.
+// Returns the halo's radius at the light and its mean radiance.
+fn rf_glow(p: vec3<f32>, intensity: vec3<f32>, axis: vec3<f32>, cone: f32, beta: f32, spread: f32, eye: vec3<f32>) -> RfGlow {
+    let to_eye = eye - p;
+    let d = max(length(to_eye), 0.5);
+    let t = max(beta, 0.0) * d;
+    // a spot seen from outside its cone still lights the rain in its beam
+    var facing = 1.0;
+    if cone > -1.5 && dot(axis, axis) > 1e-6 {
+        facing = mix(0.05, 1.0, smoothstep(cone, mix(cone, 1.0, 0.3), dot(normalize(axis), to_eye / d)));
+    }
+    let theta = min(max(spread, 0.0) * (0.02 + 0.6 * sqrt(t)), 0.6);
+    let solid = 3.14159265 * theta * theta;
+    let scattered = max(intensity, vec3<f32>(0.0)) * facing / (d * d) * t * exp(-t);
+    var radiance = vec3<f32>(0.0);
+    if solid > 1e-8 {
+        radiance = scattered / solid;
+    }
+    return RfGlow(d * tan(theta), radiance);
 }
 "#,
     },

@@ -295,7 +295,10 @@ pub fn emit(def: &NodeDef, node: &Node, t: ValueType, a: &[String]) -> Option<No
             format!("{s}.camera"),
             &[".position", ".forward", ".right", ".velocity", ".exposure"],
         ),
-        "effect.collision" => call(def, "rf_collision", a),
+        "effect.collision" => {
+            let cars = def.text_setting(node, "with") != "ground";
+            call(def, "rf_collision", &[a[0].clone(), cars.to_string()])
+        }
         "force.gravity" => single(
             def,
             format!("{} - vec3<f32>(0.0f, {} * {s}.dt, 0.0f)", a[0], a[1]),
@@ -329,6 +332,32 @@ pub fn emit(def: &NodeDef, node: &Node, t: ValueType, a: &[String]) -> Option<No
             call(def, "rf_rain_container", &args)
         }
         "rain.drop_radiance" => call(def, "rf_drop_radiance", a),
+        "particle.source" => fields(
+            def,
+            format!("{s}.source"),
+            &[
+                ".position.xyz",
+                ".velocity.xyz",
+                ".velocity.w",
+                ".direction.xyz",
+                ".outward.xyz",
+                ".direction.w",
+                ".position.w",
+                ".water.x",
+                ".water.y",
+                ".light.rgb",
+                ".light.w",
+                ".outward.w",
+            ],
+        ),
+        "rain.splash_fraction" => call(def, "rf_splash_fraction", a),
+        "rain.extinction" => single(def, "fx.surface.x".into()),
+        "spray.water" => call(def, "rf_spray_water", a),
+        "light.glow" => {
+            let mut args = a.to_vec();
+            args.push(format!("{s}.camera.position"));
+            call(def, "rf_glow", &args)
+        }
         _ => return None,
     })
 }

@@ -426,6 +426,18 @@ pub(crate) fn effect(graph: &Graph, lib: &Library, analysis: &Analysis) -> Gener
     let int = |name: &str| spawn_def.int_setting(spawn_node, name).max(0) as u32;
     let capacity = int("capacity").max(1);
     let groups = capacity.div_ceil(fx::WORKGROUP);
+    let emitter: usize = match spawn_def.text_setting(spawn_node, "emitter").as_str() {
+        "wheels" => 1,
+        "lights" => 2,
+        _ => 0,
+    };
+    let shape = analysis
+        .roots
+        .iter()
+        .find(|r| r.0 == Stage::Output)
+        .and_then(|r| graph.node(r.1))
+        .and_then(|n| lib.get(&n.kind).map(|d| d.text_setting(n, "shape")))
+        .is_some_and(|s| s == "soft") as u32;
     let events_of = spawn_def.text_setting(spawn_node, "events_of");
     let events_of = (!events_of.is_empty()).then_some(events_of);
     let raises_events = analysis
@@ -461,7 +473,7 @@ pub(crate) fn effect(graph: &Graph, lib: &Library, analysis: &Analysis) -> Gener
     }
     let _ = write!(
         wgsl,
-        "\n// The particle budget (spawn node {}), and workgroups of {} slots over it.\nconst RF_CAPACITY: u32 = {capacity}u;\nconst RF_GROUPS: u32 = {groups}u;\n",
+        "\n// The particle budget (spawn node {}), and workgroups of {} slots over it.\nconst RF_CAPACITY: u32 = {capacity}u;\nconst RF_GROUPS: u32 = {groups}u;\n// Sources spawn runs for: 0 none (once a step), 1 the wheels, 2 the lit lights.\nconst RF_EMITTER: u32 = {emitter}u;\n// How a particle is drawn: 0 a streak, 1 a soft round blob.\nconst RF_SHAPE: u32 = {shape}u;\n",
         spawn,
         fx::WORKGROUP
     );
@@ -470,14 +482,14 @@ pub(crate) fn effect(graph: &Graph, lib: &Library, analysis: &Analysis) -> Gener
         Some(source) => {
             let _ = write!(
                 wgsl,
-                "\n// Births from the events of effect \"{}\".\n@group(2) @binding({}) var<storage, read> source_events: array<EventRecord>;\n@group(2) @binding({}) var<storage, read> source_state: EffectState;\n\nfn rf_event_births() -> u32 {{\n    return source_state.events;\n}}\n\nfn rf_source_event(i: u32) -> EventRecord {{\n    return source_events[i];\n}}\n",
+                "\n// Births from the events of effect \"{}\".\n@group(2) @binding({}) var<storage, read> source_events: array<EventRecord>;\n@group(2) @binding({}) var<storage, read> source_state: EffectState;\n\nfn rf_event_count() -> u32 {{\n    return source_state.events;\n}}\n\nfn rf_source_event(i: u32) -> EventRecord {{\n    return source_events[i];\n}}\n",
                 crate::comment_text(source),
                 fx::SOURCE_EVENTS_BINDING,
                 fx::SOURCE_STATE_BINDING
             );
         }
         None => wgsl.push_str(
-            "\n// No births from events.\nfn rf_event_births() -> u32 {\n    return 0u;\n}\n\nfn rf_source_event(i: u32) -> EventRecord {\n    return rf_no_event();\n}\n",
+            "\n// No births from events.\nfn rf_event_count() -> u32 {\n    return 0u;\n}\n\nfn rf_source_event(i: u32) -> EventRecord {\n    return rf_no_event();\n}\n",
         ),
     }
     wgsl.push_str(fx::EPILOGUE);
@@ -511,6 +523,7 @@ pub(crate) fn effect(graph: &Graph, lib: &Library, analysis: &Analysis) -> Gener
                 .map(String::from)
                 .to_vec(),
                 raises_events,
+                emitter: ["none", "wheels", "lights"][emitter].into(),
                 events_of,
                 vertex: fx::VERTEX_ENTRY.into(),
                 fragment: fx::FRAGMENT_ENTRY.into(),

@@ -435,15 +435,37 @@ pub fn analyze(graph: &Graph, lib: &Library) -> Analysis {
         } else if def.is_output() {
             outputs.push(n.id);
         }
-        if def.kind == "effect.spawn"
-            && let Some(rate) = n.inputs.get("rate")
-            && rate.components().iter().any(|r| *r < 0.0)
-        {
-            errors.push(GraphError::ConstantArgument {
-                node: n.id,
-                port: "rate".into(),
-                message: "a spawn rate must not be negative".into(),
-            });
+        if def.kind == "effect.spawn" {
+            for (port, what) in [
+                ("rate", "a spawn rate"),
+                ("per_event", "births per event"),
+                ("burst", "a burst"),
+            ] {
+                if let Some(v) = n.inputs.get(port)
+                    && v.components().iter().any(|r| *r < 0.0)
+                {
+                    errors.push(GraphError::ConstantArgument {
+                        node: n.id,
+                        port: port.into(),
+                        message: format!("{what} must not be negative"),
+                    });
+                }
+            }
+            let setting = |name: &str| match n.settings.get(name) {
+                Some(crate::document::Setting::Text(t)) => t.clone(),
+                _ => String::new(),
+            };
+            let emitter = setting("emitter");
+            if !setting("events_of").is_empty() && !emitter.is_empty() && emitter != "none" {
+                errors.push(GraphError::ConstantArgument {
+                    node: n.id,
+                    port: "emitter".into(),
+                    message: format!(
+                        "spawn runs for the {emitter} and on events of {:?}: an effect takes one of the two",
+                        setting("events_of")
+                    ),
+                });
+            }
         }
         for (port, value) in &n.inputs {
             let Some(input) = def.input(port) else {

@@ -68,6 +68,11 @@ pub struct EffectPoint {
     pub event_size: f32,
     pub event_custom: [f32; 4],
     pub from_event: bool,
+    /// The emitter's source (the contract's `Source`, field by field:
+    /// position, velocity, direction, outward, water, light).
+    pub source: [[f32; 4]; 6],
+    /// Extinction of the air, 1/m.
+    pub extinction: f32,
 }
 
 /// Textures a graph samples, by binding name.
@@ -780,6 +785,43 @@ pub fn for_kind(kind: &str) -> Option<EvalFn> {
         "rain.drop_flux" => |a| vec![f(crate::rain::drop_flux(a.f(0), a.f(1), a.f(2)))],
         "rain.drop_density" => |a| vec![f(crate::rain::drop_density(a.f(0), a.f(1), a.f(2)))],
         "rain.container" => rain_container,
+        "particle.source" => |a| {
+            let [p, v, d, o, w, l] = a.surface.effect.source;
+            let xyz = |q: [f32; 4]| v3([q[0], q[1], q[2]]);
+            vec![
+                xyz(p),
+                xyz(v),
+                f(v[3]),
+                xyz(d),
+                xyz(o),
+                f(d[3]),
+                f(p[3]),
+                f(w[0]),
+                f(w[1]),
+                xyz(l),
+                f(l[3]),
+                f(o[3]),
+            ]
+        },
+        "rain.splash_fraction" => |a| vec![f(crate::rain::splash_fraction(a.f(0)))],
+        "rain.extinction" => |a| vec![f(a.surface.effect.extinction)],
+        "spray.water" => |a| {
+            crate::rain::spray_water(a.f(0), a.f(1), a.f(2), a.f(3), a.f(4), a.f(5), a.f(6))
+                .map(f)
+                .to_vec()
+        },
+        "light.glow" => |a| {
+            let (r, l) = crate::rain::glow(
+                a.v3(0),
+                a.v3(1),
+                a.v3(2),
+                a.f(3),
+                a.f(4),
+                a.f(5),
+                a.surface.effect.camera_position,
+            );
+            vec![f(r), v3(l)]
+        },
         "rain.drop_radiance" => |a| {
             // the sky light alone: the lamps of a frame are the runtime's
             vec![v3(scale3(a.surface.effect.ambient, 0.94))]

@@ -718,12 +718,15 @@ fn definitions() -> Vec<NodeDef> {
             .r("wetness", F, f(0.0), (0.0, 1.0), "Wetness the runtime uses for rain effects.")
             .r("water_depth", F, f(0.0), (0.0, 1.0), "Standing water depth (puddle), normalised.").only(SURFACE).0,
         // ---- effect contexts ------------------------------------------------
-        node("effect.spawn", "Spawn", Output, "Spawn context of an effect: how many particles are born per second, out of a fixed budget. Runs once per simulation step; the fractional part of rate x step carries over, so the same rate gives the same births at any frame rate.")
-            .r("rate", F, f(100.0), (0.0, 1_000_000.0), "Particles born per second (not negative).")
+        node("effect.spawn", "Spawn", Output, "Spawn context of an effect: how many particles are born per second, out of a fixed budget. Runs once per simulation step, or once per source of its emitter (each wheel of the cars, each lit light), where Source reads the source; the fractional part of rate x step carries over, so the same rate gives the same births at any frame rate.")
+            .r("rate", F, f(100.0), (0.0, 1_000_000.0), "Particles born per second (per source of the emitter; not negative).")
+            .r("per_event", F, f(1.0), (0.0, 1000.0), "Births per event of events_of (not negative): 0.25 takes one event in four, spread evenly over the step's events; 3 gives three per event. Read once a step (not per source).")
+            .r("burst", F, f(0.0), (0.0, 100_000.0), "Births every step (per source of the emitter), besides the rate: 1 keeps one particle per source alive when it lives one step.")
             .s("capacity", SettingKind::Int { min: 1, max: MAX_CAPACITY }, Setting::Int(65_536), "Particle budget: most particles alive at once. Past it the oldest are replaced.")
             .s("step_hz", SettingKind::Int { min: 10, max: 480 }, Setting::Int(60), "Simulation steps per second (fixed, independent of the frame rate).")
             .s("prewarm_ms", SettingKind::Int { min: 0, max: 60_000 }, Setting::Int(0), "Milliseconds simulated before the first frame, so that a steady effect (rain) is already in its steady state.")
-            .s("events_of", SettingKind::EffectName, Setting::Text(String::new()), "The effect (by name, earlier in the preset, at the same step rate) whose events spawn one particle each here, besides the rate; empty for none. The new particle reads its event with Particle event.")
+            .s("events_of", SettingKind::EffectName, Setting::Text(String::new()), "The effect (by name, earlier in the preset, at the same step rate) whose events spawn particles here (per_event each), besides the rate; empty for none. The new particle reads its event with Particle event.")
+            .s("emitter", SettingKind::Choice(&["none", "wheels", "lights"]), Setting::Text("none".into()), "What spawn runs for: none: once a step; wheels: each wheel of the cars nearest the camera; lights: each lit street lamp, headlight and tail light nearest it. Source reads the one spawn runs for, and the one a particle was born from.")
             .only(&[Stage::Spawn]).0,
         node("effect.initialize", "Initialize", Output, "Initialize context: the attributes of a particle at its birth. Size, colour and custom are written only where an input is connected or set.")
             .i("position", V3, v3(0.0, 0.0, 0.0), "World position, m.")
@@ -746,6 +749,7 @@ fn definitions() -> Vec<NodeDef> {
             .r("alpha", F, f(1.0), (0.0, 1.0), "Opacity where the particle covers the pixel fully.")
             .r("width", F, f(0.001), (0.0, 1.0), "Width, m. Thinner than a pixel, it is drawn a pixel wide with its opacity scaled down, so that it keeps its weight.")
             .i("streak", V3, v3(0.0, 0.0, 0.0), "World-space segment the particle covers behind its position (velocity x exposure).")
+            .s("shape", SettingKind::Choice(&["streak", "soft"]), Setting::Text("streak".into()), "streak: a quad along `streak` with a soft edge across, colour blended by alpha; soft: a round blob `width` wide whose colour is radiance added (over a profile of mean 1) and alpha how much of what is behind it hides (a glow: alpha 0; a mist: both).")
             .only(&[Stage::Output]).0,
         // ---- particles ------------------------------------------------------
         node("particle.attributes", "Particle attributes", Particle, "The particle's attributes as the update or output context sees them.")
@@ -772,6 +776,20 @@ fn definitions() -> Vec<NodeDef> {
             .o("custom", OV4, "Its custom attribute.")
             .o("from_event", OF, "1 when born from an event, else 0.")
             .only(&[Stage::Initialize]).0,
+        node("particle.source", "Source", Particle, "The source of spawn's emitter: in spawn the one it runs for, in initialize the one the particle was born from (zero for none). A wheel: its road contact, velocity, travel direction, tyre width and radius, the outward side, and the water under it (texture + film + puddle, mm). A light: its position, velocity, spot axis, radiant intensity and cone.")
+            .o("position", OV3, "A wheel's road contact or a light's position, m.")
+            .o("velocity", OV3, "Velocity, m/s.")
+            .o("speed", OF, "Speed, m/s.")
+            .o("direction", OV3, "A wheel's travel direction; a spot light's axis (zero for omni lights).")
+            .o("outward", OV3, "Horizontal unit vector from the car's centre line out past the wheel.")
+            .o("width", OF, "Tyre width, m.")
+            .o("radius", OF, "Wheel radius, m.")
+            .o("water_depth", OF, "Water under the wheel, mm: held in the road texture (its mean depth x wetness) + the film above it + the puddle there.")
+            .o("puddle_depth", OF, "The puddle's part of water_depth, mm.")
+            .o("intensity", OV3, "A light's radiant intensity (linear RGB, the scene's units).")
+            .o("cone", OF, "A spot light's cone cosine (-2 for omni lights).")
+            .o("index", OF, "The source's index in this step's list.")
+            .only(&[Stage::Spawn, Stage::Initialize]).0,
         node("effect.delta_time", "Delta time", Input, "The fixed simulation step, seconds.")
             .o("dt", OF, "Seconds per step.").only(SIMULATION).0,
         node("effect.camera", "Camera", Input, "The camera the effect is seen from: its position, its horizontal forward and right axes, its velocity and its exposure time.")
@@ -784,8 +802,9 @@ fn definitions() -> Vec<NodeDef> {
         node("effect.collision", "Collision", Force, "Whether the particle is at or below the scene's surfaces: the road, the kerbs and pavements, and the cars of the frame.")
             .i("position", V3, v3(0.0, 0.0, 0.0), "The point tested (the particle's position).")
             .o("hit", OF, "1 on or under a surface, else 0.")
-            .o("height", OF, "Height of the ground (road, kerb or pavement) under the point, m.")
-            .only(UPDATE).0,
+            .o("height", OF, "Height of the top of what is under the point (road, kerb, pavement or a car), m.")
+            .s("with", SettingKind::Choice(&["scene", "ground"]), Setting::Text("scene".into()), "scene: the ground and the cars; ground: the road, kerbs and pavements only (spray born at a wheel, under the car's body).")
+            .only(&[Stage::Initialize, Stage::Update]).0,
         // ---- forces ---------------------------------------------------------
         node("force.gravity", "Gravity", Force, "velocity + (0, -g, 0) x step.")
             .i("velocity", V3, v3(0.0, 0.0, 0.0), "Velocity, m/s.")
@@ -823,6 +842,33 @@ fn definitions() -> Vec<NodeDef> {
             .o("scale", OF, "1 / relative density at that point.")
             .o("area", OF, "Density-weighted top area, m².")
             .helper().only(&[Stage::Spawn, Stage::Initialize]).0,
+        node("rain.splash_fraction", "Splash fraction", Rain, "Fraction of the drops landing that splash, after the thesis (Table 4.4): 0.5 for light rain (2 mm/h and below), 0.33 for moderate (5 mm/h), 0.25 for heavy (10 mm/h and above), interpolated in log R between; 0 without rain. The weather model's splash probability is the same function.")
+            .r("rain_rate", F, f(10.0), (0.0, 300.0), "Rain rate, mm/h.")
+            .o("fraction", OF, "Splashing fraction, 0 to 1.").helper().0,
+        node("rain.extinction", "Extinction", Rain, "Extinction coefficient of the air this frame, 1/m: the rain's drops (large-sphere extinction of the Marshall-Palmer distribution) plus the fog, as the weather model derives it.")
+            .o("beta", OF, "Extinction, 1/m.").only(&Stage::EFFECT).0,
+        node("spray.water", "Tyre water", Rain, "Water a tyre can throw, Flintsch et al.: M_w = v b WFD rho_w (kg/s), spent on the mechanisms in Flintsch's order: capillary adhesion (the first `capillary` mm of water: fine mist behind the tyre), tread pickup (up to `tread` mm: drops flung up and back), then bow and side waves (the rest: large drops, low and sideways). Thrown water fades in between the onset and full speeds (no measurable spray below about 48 km/h).")
+            .r("speed", F, f(25.0), (0.0, 80.0), "Tyre speed, m/s.")
+            .r("width", F, f(0.205), (0.05, 0.5), "Tyre width, m.")
+            .r("depth", F, f(1.0), (0.0, 100.0), "Water depth under the tyre, mm.")
+            .r("capillary", F, f(0.3), (0.0, 5.0), "Water depth capillary adhesion takes, mm.")
+            .r("tread", F, f(1.0), (0.0, 10.0), "Water depth up to which tread pickup takes the rest, mm.")
+            .r("onset_kmh", F, f(48.0), (0.0, 200.0), "Speed below which nothing is thrown, km/h.")
+            .r("full_kmh", F, f(64.0), (0.0, 250.0), "Speed from which all the water is thrown, km/h.")
+            .o("available", OF, "M_w: water under the tyre's path, kg/s.")
+            .o("mist", OF, "Thrown by capillary adhesion, kg/s.")
+            .o("tread_pickup", OF, "Thrown by tread pickup, kg/s.")
+            .o("waves", OF, "Thrown by the bow and side waves, kg/s.").helper().0,
+        node("light.glow", "Glow", Rain, "Glow of a point light seen through rain, after Sun et al. (2005): light scattered once on its way to the camera, whose share grows with the optical thickness T = beta d (strength T exp(-T)) and whose angular size grows with it; zero in clear air. Gives the halo's size at the light and its mean radiance over it.")
+            .i("position", V3, v3(0.0, 5.0, 0.0), "The light's position.")
+            .i("intensity", V3, v3(10.0, 10.0, 10.0), "Its radiant intensity (linear RGB).")
+            .i("direction", V3, v3(0.0, 0.0, 0.0), "A spot's axis (zero: omni).")
+            .r("cone", F, f(-2.0), (-2.0, 1.0), "A spot's cone cosine (-2: omni).")
+            .r("beta", F, f(0.0), (0.0, 1.0), "Extinction coefficient, 1/m.")
+            .r("spread", F, f(1.0), (0.0, 10.0), "Gain on the halo's angular size.")
+            .o("radius", OF, "Halo radius at the light, m.")
+            .o("radiance", OV3, "Mean radiance over the halo (linear RGB).")
+            .helper().only(&[Stage::Output]).0,
         node("rain.drop_radiance", "Drop radiance", Rain, "Radiance of a raindrop, after Garg & Nayar: a drop refracts a wide view (about 165 degrees) of its surroundings, passing about 94 % of it, so it looks like the mean radiance around it, brighter than the background it covers. Here: 0.94 x (sky light + the irradiance of the lamps and headlights at the drop / pi).")
             .i("position", V3, v3(0.0, 1.0, 0.0), "The drop's world position.")
             .o("radiance", OV3, "Radiance, linear RGB.").helper().only(&[Stage::Output]).0,

@@ -146,6 +146,94 @@ pub fn drop_diameter(u: f32, rain_rate: f32, lo: f32, hi: f32, flux: bool) -> f3
     hi
 }
 
+/// Fraction of the drops landing that splash, after the thesis (Table 4.4):
+/// 0.5 for light rain (2 mm/h and below), 0.33 for moderate (5 mm/h), 0.25
+/// for heavy (10 mm/h and above), interpolated in log R between; 0 without
+/// rain. The WGSL `rf_splash_fraction` is the same function.
+pub fn splash_fraction(rain_rate: f32) -> f32 {
+    let mix = |a: f32, b: f32, t: f32| a + (b - a) * t;
+    if rain_rate <= 0.0 {
+        0.0
+    } else if rain_rate <= 2.0 {
+        0.5
+    } else if rain_rate <= 5.0 {
+        mix(0.5, 0.33, (rain_rate / 2.0).ln() / 2.5f32.ln())
+    } else if rain_rate <= 10.0 {
+        mix(0.33, 0.25, (rain_rate / 5.0).ln() / 2.0f32.ln())
+    } else {
+        0.25
+    }
+}
+
+/// Water a tyre can throw (Flintsch et al.), kg/s: (available, mist, tread
+/// pickup, waves), as the WGSL `rf_spray_water`.
+pub fn spray_water(
+    speed: f32,
+    width: f32,
+    depth_mm: f32,
+    capillary: f32,
+    tread: f32,
+    onset_kmh: f32,
+    full_kmh: f32,
+) -> [f32; 4] {
+    let speed = speed.max(0.0);
+    let per_mm = speed * width.max(0.0);
+    let d = depth_mm.max(0.0);
+    let kmh = speed * 3.6;
+    let mut thrown = if kmh >= full_kmh { 1.0 } else { 0.0 };
+    if full_kmh > onset_kmh {
+        let t = ((kmh - onset_kmh) / (full_kmh - onset_kmh)).clamp(0.0, 1.0);
+        thrown = t * t * (3.0 - 2.0 * t);
+    }
+    if kmh <= onset_kmh {
+        thrown = 0.0;
+    }
+    let c = d.min(capillary.max(0.0));
+    let t = d.min(tread.max(c)) - c;
+    let w = d - c - t;
+    [
+        per_mm * d,
+        per_mm * c * thrown,
+        per_mm * t * thrown,
+        per_mm * w * thrown,
+    ]
+}
+
+/// Glow of a point light in rain (after Sun et al. 2005), as the WGSL
+/// `rf_glow`: (halo radius at the light m, mean radiance over it).
+pub fn glow(
+    p: [f32; 3],
+    intensity: [f32; 3],
+    axis: [f32; 3],
+    cone: f32,
+    beta: f32,
+    spread: f32,
+    eye: [f32; 3],
+) -> (f32, [f32; 3]) {
+    let to = [eye[0] - p[0], eye[1] - p[1], eye[2] - p[2]];
+    let len = (to[0] * to[0] + to[1] * to[1] + to[2] * to[2]).sqrt();
+    let d = len.max(0.5);
+    let t = beta.max(0.0) * d;
+    let mut facing = 1.0;
+    let a2 = axis[0] * axis[0] + axis[1] * axis[1] + axis[2] * axis[2];
+    if cone > -1.5 && a2 > 1e-6 {
+        let al = a2.sqrt();
+        let c = (axis[0] * to[0] + axis[1] * to[1] + axis[2] * to[2]) / (al * d);
+        let e1 = cone + (1.0 - cone) * 0.3;
+        let x = ((c - cone) / (e1 - cone)).clamp(0.0, 1.0);
+        facing = 0.05 + 0.95 * x * x * (3.0 - 2.0 * x);
+    }
+    let theta = (spread.max(0.0) * (0.02 + 0.6 * t.sqrt())).min(0.6);
+    let solid = std::f32::consts::PI * theta * theta;
+    let k = facing / (d * d) * t * (-t).exp();
+    let radiance = if solid > 1e-8 {
+        intensity.map(|i| i.max(0.0) * k / solid)
+    } else {
+        [0.0; 3]
+    };
+    (d * theta.tan(), radiance)
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

@@ -7,7 +7,16 @@ use std::collections::BTreeMap;
 use std::path::Path;
 
 /// The built-in effect graphs, by name (the files under `examples/effects/`).
-pub const BUILTIN: &[(&str, &str)] = &[("rain", include_str!("../../examples/effects/rain.ron"))];
+pub const BUILTIN: &[(&str, &str)] = &[
+    ("rain", include_str!("../../examples/effects/rain.ron")),
+    ("splash", include_str!("../../examples/effects/splash.ron")),
+    ("spray", include_str!("../../examples/effects/spray.ron")),
+    (
+        "spray_mist",
+        include_str!("../../examples/effects/spray_mist.ron"),
+    ),
+    ("glow", include_str!("../../examples/effects/glow.ron")),
+];
 
 /// The built-in effect every built-in preset runs, and that presets of
 /// schema 2 gain when they are upgraded.

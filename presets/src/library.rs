@@ -2,6 +2,7 @@
 //! graph from `examples/` under a weather state; the same presets are kept
 //! as files in `presets/library/` (a test keeps the two identical).
 
+use crate::effects::EffectRef;
 use crate::preset::Preset;
 use crate::weather::{Sky, Sun, Weather};
 use rainforge_graph::Graph;
@@ -88,10 +89,9 @@ const SPECS: &[Spec] = &[
     },
     Spec {
         name: "wet-night-road",
-        description: "Night, moments after an hour of moderate rain: a drenched road with puddles mirroring lamps and headlights.",
+        description: "Night, an hour into moderate rain (5 mm/h): a drenched road with puddles mirroring lamps and headlights, glows around them, splashes on the road and spray behind the cars.",
         graph: PUDDLES,
         weather: || Weather {
-            stopped_after: Some(3300.0),
             sky: Sky::Night,
             sun: Sun {
                 azimuth_deg: 0.0,
@@ -102,11 +102,38 @@ const SPECS: &[Spec] = &[
     },
 ];
 
+/// The rain's other effects, for the presets of heavy rain and of the wet
+/// night: splashes, tyre spray and mist, glows around the lights.
+const RAIN_EFFECTS: &[&str] = &["rain", "splash", "spray", "spray_mist", "glow"];
+
 fn build(spec: &Spec) -> Preset {
     let graph = Graph::from_ron(spec.graph).expect("built-in graphs parse");
     let mut p = Preset::new(spec.name, graph, (spec.weather)());
     p.description = spec.description.into();
     p.seed = 1;
+    match spec.name {
+        "heavy-rain" | "wet-night-road" => {
+            p.effects = RAIN_EFFECTS.iter().map(|e| EffectRef::builtin(e)).collect();
+        }
+        "cloudburst" => {
+            p.effects = RAIN_EFFECTS.iter().map(|e| EffectRef::builtin(e)).collect();
+            // a cloudburst's splashes are larger and its spray denser
+            let set = |p: &mut Preset, effect: &str, name: &str, v: f32| {
+                if let Some(e) = p.effects.iter_mut().find(|e| e.effect == effect) {
+                    e.parameters
+                        .insert(name.into(), rainforge_graph::Value::F32(v));
+                }
+            };
+            set(&mut p, "splash", "droplets", 6.0);
+            set(&mut p, "splash", "rise", 1.4);
+            set(&mut p, "spray_mist", "density", 0.2);
+        }
+        _ => {}
+    }
+    if matches!(spec.name, "heavy-rain" | "cloudburst") {
+        // traffic at motorway speed: tyres throw spray above about 48 km/h
+        p.traffic.speed_kmh = 90.0;
+    }
     p
 }
 

@@ -202,7 +202,8 @@ pub fn size_histogram(rain_rate: f64) -> Vec<SizeBin> {
 
 /// The thesis's rain-container figures (Table 4.4, for a 40 x 15 x 80 box)
 /// at rates light 2, moderate 5, heavy 10 mm/h, interpolated in log R and
-/// held outside: (raindrop count, spawn rate per s, splash probability).
+/// held outside: (raindrop count, spawn rate per s, splash probability,
+/// which is [`rainforge_graph::rain::splash_fraction`]).
 pub fn container_figures(rain_rate: f64) -> (f64, f64, f64) {
     const TABLE: [(f64, f64, f64, f64); 3] = [
         (2.0, 9.0, 50.0, 0.5),
@@ -212,27 +213,24 @@ pub fn container_figures(rain_rate: f64) -> (f64, f64, f64) {
     if rain_rate <= 0.0 {
         return (0.0, 0.0, 0.0);
     }
+    let splash = rainforge_graph::rain::splash_fraction(rain_rate as f32) as f64;
     if rain_rate <= TABLE[0].0 {
         // fade in linearly from no rain
         let k = rain_rate / TABLE[0].0;
-        return (TABLE[0].1 * k, TABLE[0].2 * k, TABLE[0].3);
+        return (TABLE[0].1 * k, TABLE[0].2 * k, splash);
     }
     let x = rain_rate.ln();
     for w in TABLE.windows(2) {
         let (a, b) = (w[0], w[1]);
         if rain_rate <= b.0 {
             let t = (x - a.0.ln()) / (b.0.ln() - a.0.ln());
-            return (
-                a.1 + (b.1 - a.1) * t,
-                a.2 + (b.2 - a.2) * t,
-                a.3 + (b.3 - a.3) * t,
-            );
+            return (a.1 + (b.1 - a.1) * t, a.2 + (b.2 - a.2) * t, splash);
         }
     }
     // above heavy: count grows with the drop density, the rest holds
     let last = TABLE[2];
     let k = drops_per_m3_above(rain_rate, 0.5) / drops_per_m3_above(last.0, 0.5);
-    (last.1 * k, last.2, last.3)
+    (last.1 * k, last.2, splash)
 }
 
 #[cfg(test)]

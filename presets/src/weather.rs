@@ -281,6 +281,8 @@ pub struct Derived {
     pub mean_fall_speed_m_s: Quantity,
     pub ripple_rate_m2_s: Quantity,
     pub splash_probability: Quantity,
+    /// Splashes per m² per s: the drop flux x the splash probability.
+    pub splash_rate_m2_s: Quantity,
     pub extinction_per_km: Quantity,
     pub visibility_m: Quantity,
     pub visibility_wmo_m: Quantity,
@@ -293,7 +295,8 @@ pub struct Derived {
 
 /// Gallaway defaults: 1 mm texture, 3.5 m drainage path (one lane), 2 %
 /// cross slope.
-const TEXTURE_MM: f64 = 1.0;
+/// Mean texture depth of the road, mm: the water it holds when saturated.
+pub const TEXTURE_MM: f64 = 1.0;
 const DRAINAGE_M: f64 = 3.5;
 const CROSS_SLOPE: f64 = 0.02;
 /// Visibility of clear air, m.
@@ -364,6 +367,7 @@ impl Derived {
                 "1/(m^2 s)",
             ),
             splash_probability: q(splash, "0-1"),
+            splash_rate_m2_s: q(0.0, "1/(m^2 s)"),
             extinction_per_km: q(beta * 1000.0, "1/km"),
             visibility_m: q(vis(3.912), "m"),
             visibility_wmo_m: q(vis(2.996), "m"),
@@ -398,6 +402,11 @@ impl Derived {
         pin(&mut d.ripple_rate_m2_s, o.ripple_rate_m2_s);
         pin(&mut d.splash_probability, o.splash_probability);
         pin(&mut d.film_depth_mm, o.film_depth_mm);
+        d.splash_rate_m2_s = Quantity {
+            value: d.drop_flux_m2_s.value * d.splash_probability.value,
+            unit: "1/(m^2 s)",
+            overridden: d.splash_probability.overridden,
+        };
         d
     }
 
@@ -416,6 +425,7 @@ impl Derived {
             ("mean fall speed (D >= 0.5 mm)", &self.mean_fall_speed_m_s),
             ("ripple rate (D >= 0.5 mm)", &self.ripple_rate_m2_s),
             ("splash probability", &self.splash_probability),
+            ("splash rate", &self.splash_rate_m2_s),
             ("extinction", &self.extinction_per_km),
             ("visibility (2 % contrast)", &self.visibility_m),
             ("visibility (WMO, 5 %)", &self.visibility_wmo_m),

@@ -34,6 +34,8 @@ pub fn material_of_preset(preset: &Preset, base_dir: &Path) -> Result<Material, 
         wgsl: compiled.wgsl,
         interface: compiled.interface,
         textures,
+        water: crate::material::WaterProbe::new(&preset.graph_with_values())
+            .map(std::sync::Arc::new),
     })
 }
 
@@ -87,6 +89,8 @@ pub fn material_of_bundle(bundle: &Bundle) -> Result<Material, RenderError> {
         wgsl: bundle.wgsl.clone(),
         interface: bundle.interface.clone(),
         textures,
+        water: crate::material::WaterProbe::new(&bundle.preset.graph_with_values())
+            .map(std::sync::Arc::new),
     })
 }
 
@@ -130,7 +134,9 @@ pub fn frame_state(
         cloudiness: cloudiness.clamp(0.0, 1.0),
         extinction: (derived.extinction_per_km.value / 1000.0) as f32,
         reflections,
-        water_film_mm: derived.film_depth_mm.value as f32,
+        water_film_mm: derived.film_depth_mm.value.max(0.0) as f32,
+        texture_water_mm: (rainforge_presets::weather::TEXTURE_MM * derived.wetness.value) as f32,
+        puddle_depth_mm: weather.surface.puddle_depth_mm,
         exposure: crate::renderer::DEFAULT_EXPOSURE_S,
         camera_velocity: Vec3::ZERO,
         effects: true,

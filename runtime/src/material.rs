@@ -74,6 +74,75 @@ pub struct Material {
     pub interface: Interface,
     /// RGBA8 textures by binding name.
     pub textures: BTreeMap<String, image::RgbaImage>,
+    /// Where the material holds standing water, for what reads it on the
+    /// CPU (the puddle under each wheel); none: no puddles there.
+    pub water: Option<std::sync::Arc<WaterProbe>>,
+}
+
+/// A material graph evaluated on the CPU at points of the road: the
+/// material output's `water_depth` (0 none .. 1 a full puddle). Textures
+/// the graph samples read as black here.
+#[derive(Debug)]
+pub struct WaterProbe {
+    graph: rainforge_graph::Graph,
+    analysis: rainforge_graph::Analysis,
+    index: usize,
+}
+
+impl WaterProbe {
+    /// The probe of a material graph (with its parameter values set); none
+    /// where the graph does not analyse or never writes water depth.
+    pub fn new(graph: &rainforge_graph::Graph) -> Option<WaterProbe> {
+        let lib = rainforge_graph::library();
+        let analysis = rainforge_graph::analyze(graph, lib);
+        if !analysis.errors.is_empty()
+            || graph.kind != rainforge_graph::document::GraphKind::Material
+        {
+            return None;
+        }
+        let out = graph.node(analysis.output?)?;
+        let def = lib.get(&out.kind)?;
+        let index = def.inputs.iter().position(|i| i.name == "water_depth")?;
+        let written = out.inputs.contains_key("water_depth")
+            || graph
+                .links
+                .iter()
+                .any(|l| l.to.node == out.id && l.to.port == "water_depth");
+        written.then(|| WaterProbe {
+            graph: graph.clone(),
+            analysis,
+            index,
+        })
+    }
+
+    /// Standing water at a point of the road (y = 0), 0 .. 1.
+    pub fn depth(&self, at: glam::Vec3, state: &crate::renderer::FrameState) -> f32 {
+        let surface = rainforge_graph::eval::Surface {
+            world_position: at.to_array(),
+            uv: [at.x + crate::scene::ROAD_WIDTH / 2.0, at.z],
+            normal: [0.0, 1.0, 0.0],
+            view_dir: (state.camera.position - at).normalize_or_zero().to_array(),
+            time: state.time,
+            rain_rate: state.rain_rate,
+            wetness: state.wetness,
+            water_level: state.water_level,
+            wind: state.wind,
+            ..Default::default()
+        };
+        let params = |_: &str| None;
+        rainforge_graph::eval::evaluate_point(
+            &self.graph,
+            rainforge_graph::library(),
+            &self.analysis,
+            &surface,
+            &params,
+            &rainforge_graph::eval::NoTextures,
+        )
+        .ok()
+        .and_then(|v| v.get(self.index).map(|v| v.components()[0]))
+        .filter(|d| d.is_finite())
+        .map_or(0.0, |d| d.clamp(0.0, 1.0))
+    }
 }
 
 impl Material {

@@ -41,6 +41,10 @@ pub struct FrameState {
     pub reflections: bool,
     /// Water film above the road texture, mm (under every wheel).
     pub water_film_mm: f32,
+    /// Water held in the road's texture, mm (its mean depth x wetness).
+    pub texture_water_mm: f32,
+    /// Depth of a full puddle, mm (the material's water depth 1).
+    pub puddle_depth_mm: f32,
     /// The camera's exposure time, s (the motion blur of rain streaks).
     pub exposure: f32,
     /// The camera's velocity, m/s (streaks lean against it).
@@ -63,6 +67,7 @@ pub struct Renderer {
     material: MaterialPass,
     /// The interface that lays out the material's parameter block.
     material_interface: Interface,
+    water: Option<std::sync::Arc<crate::material::WaterProbe>>,
     material_swaps: u64,
     /// The passes, and the order they run in.
     passes: Vec<Box<dyn Pass>>,
@@ -187,6 +192,7 @@ impl Renderer {
             reflect_frame_group,
             material: material_built,
             material_interface: material.interface.clone(),
+            water: material.water.clone(),
             material_swaps: 0,
             passes,
             order,
@@ -252,6 +258,7 @@ impl Renderer {
     pub fn set_material(&mut self, gpu: &Gpu, material: &Material) -> Result<(), RenderError> {
         self.material = material_pass(gpu, &self.frame_layout, material)?;
         self.material_interface = material.interface.clone();
+        self.water = material.water.clone();
         self.material_swaps += 1;
         Ok(())
     }
@@ -269,7 +276,8 @@ impl Renderer {
             frame_layout: &self.frame_layout,
             linear_clamp: &self.linear_clamp,
         };
-        let built = passes::effects::EffectsPass::new(gpu, &shared, effects, &self.cars)?;
+        let built =
+            passes::effects::EffectsPass::new(gpu, &shared, effects, &self.cars, &self.lights)?;
         self.passes.retain(|p| p.as_effects().is_none());
         if !effects.is_empty() {
             self.passes.push(Box::new(built));
@@ -419,6 +427,7 @@ impl Renderer {
             geometry: &self.geometry,
             cars: &cars,
             material: &self.material,
+            water: self.water.as_deref(),
             frame: &frame,
             lighting: &lighting,
         };

@@ -233,6 +233,16 @@ fn car(p: &mut Props, lights: &mut Vec<Light>, c: &CarState) {
             Vec3::new(1.0, 0.05, 0.02) * 12.0,
             true,
         );
+    }
+    lights_of(c, lights);
+}
+
+/// A car's headlights and tail lights (lit at night).
+pub fn lights_of(c: &CarState, lights: &mut Vec<Light>) {
+    let (at, dir, hl) = (c.position, c.dir, 2.2);
+    for x in [-0.7f32, 0.7] {
+        let front = at + Vec3::new(x, 0.7, hl * dir);
+        let back = at + Vec3::new(x, 0.75, -hl * dir);
         lights.push(Light {
             position: front + Vec3::new(0.0, 0.0, 0.1 * dir),
             color: Vec3::new(1.0, 0.97, 0.9) * 300.0,

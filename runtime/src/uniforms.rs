@@ -323,12 +323,12 @@ fn mat(m: Mat4) -> [[f32; 4]; 4] {
 }
 
 #[cfg(test)]
-mod tests {
+pub(crate) mod tests {
     use super::*;
     use std::mem::{offset_of, size_of};
 
     /// (size, member offsets) of a struct in naga's layout of `wgsl`.
-    fn naga_layout(wgsl: &str, name: &str) -> (u32, Vec<(String, u32)>) {
+    pub(crate) fn naga_layout(wgsl: &str, name: &str) -> (u32, Vec<(String, u32)>) {
         let module = naga::front::wgsl::parse_str(wgsl).expect("the runtime's WGSL parses");
         let (_, ty) = module
             .types

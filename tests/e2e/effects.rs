@@ -3,7 +3,7 @@
 //! night, frame-rate independence, determinism, golden WGSL, and the bad
 //! input an effect can get.
 
-use crate::cli::{files_in, run};
+use crate::cli::run;
 use crate::render::{gpu, lock};
 use rainforge_graph::Graph;
 use rainforge_presets::{library, physics};
@@ -31,8 +31,14 @@ fn rain_renderer(preset: &str, cars: bool, w: u32, h: u32) -> Renderer {
         ..SceneOptions::default()
     });
     let mut r = Renderer::new(gpu(), &m, &scene, w, h).unwrap();
-    r.set_effects(gpu(), &effects_of_preset(&p, Path::new(".")).unwrap())
-        .unwrap();
+    // the rain alone (the presets' splashes, spray and glows have tests of
+    // their own)
+    let rain: Vec<_> = effects_of_preset(&p, Path::new("."))
+        .unwrap()
+        .into_iter()
+        .filter(|e| e.name == "rain")
+        .collect();
+    r.set_effects(gpu(), &rain).unwrap();
     r
 }
 

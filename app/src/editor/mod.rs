@@ -391,6 +391,7 @@ impl Editor {
                     wgsl: m.wgsl,
                     interface: m.interface,
                     textures: BTreeMap::new(),
+                    water: m.water,
                 }),
                 Err(e) => self.errors.push(e.to_string()),
             }
@@ -508,6 +509,10 @@ impl Editor {
                         wgsl: shader.wgsl.clone(),
                         interface: shader.interface.clone(),
                         textures,
+                        water: rainforge_runtime::material::WaterProbe::new(
+                            &self.doc.preset.graph_with_values(),
+                        )
+                        .map(std::sync::Arc::new),
                     });
                     self.preview_sent = None;
                 }

@@ -97,6 +97,8 @@ pub struct MaterialSource {
     pub wgsl: String,
     pub interface: Interface,
     pub textures: BTreeMap<String, PathBuf>,
+    /// Where the material holds standing water (the wheels' puddles).
+    pub water: Option<std::sync::Arc<rainforge_runtime::material::WaterProbe>>,
 }
 
 impl MaterialSource {
@@ -111,6 +113,7 @@ impl MaterialSource {
             wgsl: self.wgsl,
             interface: self.interface,
             textures,
+            water: self.water,
         })
     }
 }

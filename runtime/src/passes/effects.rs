@@ -57,6 +57,9 @@ pub struct EffectStats {
     pub spawned: u32,
     /// Steps simulated since the effect (re)started, prewarm included.
     pub steps: u64,
+    /// Births from another effect's events per second at the last step
+    /// (part of `spawned_per_s`).
+    pub from_events_per_s: f32,
 }
 
 /// One particle as the GPU holds it (the contract's `Particle`).
@@ -93,6 +96,22 @@ pub(crate) struct EffectFrameUniform {
     pub(crate) lights_color: [[f32; 4]; fx::MAX_LIGHTS],
     pub(crate) lights_dir: [[f32; 4]; fx::MAX_LIGHTS],
     pub(crate) cars: [[f32; 4]; fx::MAX_CARS],
+    pub(crate) surface: [f32; 4],
+    pub(crate) sources: [u32; 4],
+    pub(crate) wheels: [SourceRecord; fx::MAX_SOURCES],
+    pub(crate) glows: [SourceRecord; fx::MAX_SOURCES],
+}
+
+/// The contract's `Source`: a wheel or a light a spawn context runs for.
+#[repr(C)]
+#[derive(Debug, Clone, Copy, PartialEq, Pod, Zeroable)]
+pub(crate) struct SourceRecord {
+    pub(crate) position: [f32; 4],
+    pub(crate) velocity: [f32; 4],
+    pub(crate) direction: [f32; 4],
+    pub(crate) outward: [f32; 4],
+    pub(crate) water: [f32; 4],
+    pub(crate) light: [f32; 4],
 }
 
 /// Bytes between two step uniforms in the ring (a multiple of the dynamic
@@ -147,6 +166,8 @@ struct Effect {
 pub struct EffectsPass {
     effects: Vec<Effect>,
     cars: Vec<CarSpec>,
+    /// The scene's fixed lights (street lamps).
+    lights: Vec<crate::scene::Light>,
     tonemap: wgpu::RenderPipeline,
     tonemap_layout: wgpu::BindGroupLayout,
     tonemap_group: Option<wgpu::BindGroup>,
@@ -195,6 +216,7 @@ impl EffectsPass {
         shared: &super::Shared,
         modules: &[EffectModule],
         cars: &[CarSpec],
+        lights: &[crate::scene::Light],
     ) -> Result<EffectsPass, RenderError> {
         let mut effects: Vec<Effect> = Vec::new();
         for m in modules {
@@ -245,6 +267,7 @@ impl EffectsPass {
         Ok(EffectsPass {
             effects,
             cars: cars.to_vec(),
+            lights: lights.to_vec(),
             tonemap,
             tonemap_layout,
             tonemap_group: None,
@@ -318,7 +341,7 @@ impl EffectsPass {
             let e = &self.effects[i];
             let step = sims[i].steps;
             let step_time = sims[i].epoch + step as f64 * dt(e);
-            let u = self.frame_uniform(ctx, step_time, dt(e), 0.0, step);
+            let u = self.frame_uniform(ctx, step_time, dt(e), 0.0, step, &e.interface.emitter);
             bytes[i].resize(pending[i] * SLOT as usize, 0);
             bytes[i].extend_from_slice(bytemuck::bytes_of(&u));
             self.encode_step(&mut enc, e, pending[i] as u32 * SLOT as u32);
@@ -359,7 +382,14 @@ impl EffectsPass {
         for (e, sim) in self.effects.iter().zip(sims.iter()) {
             let last_step_time = sim.epoch + sim.steps as f64 * dt(e);
             let offset = (t - last_step_time).clamp(0.0, dt(e));
-            let u = self.frame_uniform(ctx, last_step_time, dt(e), offset as f32, sim.steps);
+            let u = self.frame_uniform(
+                ctx,
+                last_step_time,
+                dt(e),
+                offset as f32,
+                sim.steps,
+                &e.interface.emitter,
+            );
             gpu.queue.write_buffer(
                 &e.frames,
                 STEPS_PER_SUBMIT as u64 * SLOT,
@@ -411,6 +441,7 @@ impl EffectsPass {
         dt: f64,
         offset: f32,
         step: u64,
+        emitter: &str,
     ) -> EffectFrameUniform {
         let f = ctx.state;
         let l: &LightingUniform = ctx.lighting;
@@ -434,23 +465,57 @@ impl EffectsPass {
         ];
         u.time = [step_time as f32, dt as f32, offset, 0.0];
         u.weather = [f.rain_rate, f.wetness, f.water_level, l.sky[1]];
-        let cars: Vec<[f32; 4]> = {
-            let mut states: Vec<_> = self
-                .cars
-                .iter()
-                .map(|c| c.at(step_time as f32, f.water_film_mm))
-                .collect();
-            states.sort_by(|a, b| {
-                a.position
-                    .distance_squared(cam.position)
-                    .total_cmp(&b.position.distance_squared(cam.position))
-            });
-            states
-                .iter()
-                .take(fx::MAX_CARS)
-                .map(|c| [c.position.x, c.position.z, 0.0, 1.0])
-                .collect()
-        };
+        // the cars nearest the camera, in the order of the scene (a
+        // source keeps its index from step to step)
+        let mut states: Vec<_> = self
+            .cars
+            .iter()
+            .map(|c| c.at(step_time as f32, f.water_film_mm))
+            .collect();
+        states.sort_by(|a, b| {
+            a.position
+                .distance_squared(cam.position)
+                .total_cmp(&b.position.distance_squared(cam.position))
+        });
+        states.truncate(fx::MAX_CARS);
+        states.sort_by_key(|c| c.id);
+        let cars: Vec<[f32; 4]> = states
+            .iter()
+            .map(|c| [c.position.x, c.position.z, 0.0, 1.0])
+            .collect();
+        u.surface = [
+            f.extinction,
+            f.water_film_mm,
+            f.texture_water_mm,
+            f.puddle_depth_mm,
+        ];
+        match emitter {
+            "wheels" => {
+                let wheels = wheel_sources(&states, f, ctx.water);
+                u.sources[0] = wheels.len() as u32;
+                u.wheels[..wheels.len()].copy_from_slice(&wheels);
+            }
+            "lights" if f.night => {
+                let mut lights = self.lights.clone();
+                for c in &states {
+                    crate::traffic::lights_of(c, &mut lights);
+                }
+                lights.sort_by(|a, b| {
+                    a.position
+                        .distance_squared(cam.position)
+                        .total_cmp(&b.position.distance_squared(cam.position))
+                });
+                let glows: Vec<SourceRecord> = lights
+                    .iter()
+                    .take(fx::MAX_SOURCES)
+                    .enumerate()
+                    .map(|(i, l)| light_source(l, i))
+                    .collect();
+                u.sources[1] = glows.len() as u32;
+                u.glows[..glows.len()].copy_from_slice(&glows);
+            }
+            _ => {}
+        }
         u.wind = [f.wind[0], f.wind[1], l.params[0], cars.len() as f32];
         let mean = |i: usize| {
             (l.ambient_up[i] + l.ambient_horizon[i] * 2.0 + l.ambient_ground[i]) * 0.25 * l.sky[3]
@@ -482,6 +547,7 @@ impl EffectsPass {
                     events: word(6),
                     spawned: word(0),
                     steps,
+                    from_events_per_s: word(7) as f32 * e.interface.step_hz as f32,
                 },
             ));
         }
@@ -598,6 +664,62 @@ impl Pass for EffectsPass {
             &[],
         );
         pass.draw(0..3, 0..1);
+    }
+}
+
+/// The wheels of the cars as sources: contact, velocity, travel direction,
+/// tyre, the outward side, and the water under each (held in the texture,
+/// the film above it, the material's puddle there).
+fn wheel_sources(
+    cars: &[crate::traffic::CarState],
+    f: &crate::renderer::FrameState,
+    water: Option<&crate::material::WaterProbe>,
+) -> Vec<SourceRecord> {
+    let mut out = Vec::new();
+    for c in cars {
+        let forward = glam::Vec3::new(0.0, 0.0, c.dir);
+        for w in &c.wheels {
+            if out.len() == fx::MAX_SOURCES {
+                return out;
+            }
+            let side = (w.contact.x - c.position.x).signum();
+            let puddle = water.map_or(0.0, |p| p.depth(w.contact, f)) * f.puddle_depth_mm;
+            let film = w.water_film_mm.max(0.0);
+            let texture = f.texture_water_mm.max(0.0);
+            let index = out.len() as f32;
+            out.push(SourceRecord {
+                position: [
+                    w.contact.x,
+                    w.contact.y,
+                    w.contact.z,
+                    crate::traffic::WHEEL_RADIUS,
+                ],
+                velocity: [
+                    w.velocity.x,
+                    w.velocity.y,
+                    w.velocity.z,
+                    w.velocity.length(),
+                ],
+                direction: [forward.x, forward.y, forward.z, crate::traffic::TYRE_WIDTH],
+                outward: [side, 0.0, 0.0, index],
+                water: [texture + film + puddle, puddle, film, texture],
+                light: [0.0, 0.0, 0.0, -2.0],
+            });
+        }
+    }
+    out
+}
+
+/// A light as a source: where, its spot, its intensity.
+fn light_source(l: &crate::scene::Light, index: usize) -> SourceRecord {
+    let (axis, cone) = l.spot.map_or((glam::Vec3::ZERO, -2.0), |(d, c)| (d, c));
+    SourceRecord {
+        position: [l.position.x, l.position.y, l.position.z, 0.0],
+        velocity: [0.0; 4],
+        direction: [axis.x, axis.y, axis.z, 0.0],
+        outward: [0.0, 0.0, 0.0, index as f32],
+        water: [0.0; 4],
+        light: [l.color.x, l.color.y, l.color.z, cone],
     }
 }
 
@@ -943,4 +1065,43 @@ fn build(gpu: &Gpu, m: &EffectModule, before: &[Effect]) -> Result<Effect, Rende
             last_time: 0.0,
         }),
     })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use std::mem::{offset_of, size_of};
+
+    /// (size, member offsets) of a struct in naga's layout of the contract.
+    fn naga_layout(name: &str) -> (u32, Vec<(String, u32)>) {
+        let wgsl = format!(
+            "{}\nconst RF_CAPACITY: u32 = 64u;\nconst RF_GROUPS: u32 = 1u;\nconst RF_EMITTER: u32 = 0u;\nconst RF_SHAPE: u32 = 0u;\nfn rf_event_count() -> u32 {{ return 0u; }}\nfn rf_source_event(i: u32) -> EventRecord {{ return rf_no_event(); }}\nfn effect_spawn(s: EffectInput) -> SpawnOutput {{ return SpawnOutput(0.0, 0.0, 0.0); }}\nfn effect_initialize(s: EffectInput) -> InitializeOutput {{ return InitializeOutput(vec3<f32>(0.0), vec3<f32>(0.0), 1.0, 0.0, vec3<f32>(0.0), vec4<f32>(0.0)); }}\nfn effect_update(s: EffectInput) -> UpdateOutput {{ return UpdateOutput(vec3<f32>(0.0), 0.0, vec3<f32>(0.0), vec4<f32>(0.0), 0.0, 0.0); }}\nfn effect_output(s: EffectInput) -> DrawOutput {{ return DrawOutput(vec3<f32>(0.0), 0.0, 0.0, vec3<f32>(0.0)); }}\n{}",
+            fx::PRELUDE,
+            fx::EPILOGUE
+        );
+        crate::uniforms::tests::naga_layout(&wgsl, name)
+    }
+
+    #[test]
+    fn the_effect_frame_matches_the_contract_layout() {
+        let (size, members) = naga_layout("EffectFrame");
+        assert_eq!(size as usize, size_of::<EffectFrameUniform>());
+        macro_rules! offsets {
+            ($t:ty: $($f:ident),*) => {
+                vec![$((stringify!($f).to_string(), offset_of!($t, $f) as u32)),*]
+            };
+        }
+        let rust = offsets!(EffectFrameUniform: view_proj, camera_pos, camera_forward, camera_right,
+            camera_velocity, time, weather, wind, ambient, counters, lights_pos, lights_color,
+            lights_dir, cars, surface, sources, wheels, glows);
+        assert_eq!(members, rust);
+        let (size, members) = naga_layout("Source");
+        assert_eq!(size as usize, size_of::<SourceRecord>());
+        let rust = offsets!(SourceRecord: position, velocity, direction, outward, water, light);
+        assert_eq!(members, rust);
+        let (size, _) = naga_layout("EffectState");
+        assert_eq!(size, fx::STATE_SIZE);
+        let (size, _) = naga_layout("Particle");
+        assert_eq!(size, fx::PARTICLE_STRIDE);
+    }
 }

@@ -60,6 +60,8 @@ pub struct FrameContext<'a> {
     /// contact point, velocity and the water film under it.
     pub cars: &'a [crate::traffic::CarState],
     pub(crate) material: &'a MaterialPass,
+    /// Where the material holds standing water.
+    pub(crate) water: Option<&'a crate::material::WaterProbe>,
     pub(crate) frame: &'a crate::uniforms::FrameUniform,
     pub(crate) lighting: &'a crate::uniforms::LightingUniform,
 }
