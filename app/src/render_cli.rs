@@ -270,7 +270,7 @@ pub fn render(io: &mut Io, a: &RenderArgs) -> Result<(), Failure> {
             "exposure_s": a.exposure,
             "effects": effects_json,
             "cars": renderer
-                .cars_at(t, state.water_film_mm)
+                .cars_of(&state)
                 .iter()
                 .map(|c| serde_json::json!({
                     "id": c.id,
@@ -345,6 +345,14 @@ pub struct BenchArgs {
 }
 
 /// Live particles of the renderer's first effect at the last frame.
+/// Each pass's time in ms.
+fn pass_ms(passes: &[(&'static str, std::time::Duration)]) -> Vec<(&'static str, f64)> {
+    passes
+        .iter()
+        .map(|(n, d)| (*n, d.as_secs_f64() * 1e3))
+        .collect()
+}
+
 fn first_live(renderer: &Renderer, gpu: &Gpu) -> Result<u32, Failure> {
     Ok(renderer
         .effect_stats(gpu)
@@ -444,71 +452,107 @@ pub fn bench(io: &mut Io, a: &BenchArgs) -> Result<(), Failure> {
             name,
             renderer.triangles(),
             median(times),
-            passes
-                .iter()
-                .map(|(n, d)| (*n, d.as_secs_f64() * 1e3))
-                .collect(),
+            pass_ms(&passes),
         ));
     }
-    // rain: the night wet road at 25 mm/h with its effects on and off; the
+    // effects, on and off in the same run: the night wet road at 25 mm/h
+    // with its rain alone, and at 10 mm/h with every effect (rain,
+    // splashes, tyre spray and mist, glows) and the cars at 90 km/h; the
     // frames advance at 30 fps, so each runs one simulation step
     let night = library::get("wet-night-road").expect("built-in preset");
-    let mut rain_weather = night.weather.clone();
-    rain_weather.rain_rate = 25.0;
-    rain_weather.stopped_after = None;
     let material =
         material_of_preset(&night, Path::new(".")).map_err(|e| Failure::Usage(e.to_string()))?;
-    let effects =
+    let all_effects =
         effects_of_preset(&night, Path::new(".")).map_err(|e| Failure::Usage(e.to_string()))?;
-    let mut renderer =
-        Renderer::new(&gpu, &material, &scene, w, h).map_err(|e| Failure::Usage(e.to_string()))?;
-    renderer
-        .set_effects(&gpu, &effects)
-        .map_err(|e| Failure::Usage(e.to_string()))?;
-    for (id, label, on) in [
-        ("rain-25", "night, wet, 25 mm/h, effects on", true),
-        ("rain-25-off", "night, wet, 25 mm/h, effects off", false),
-    ] {
-        let t0 = rain_weather.time;
-        let state_at = |k: u32| {
-            let (wk, d) = weather_at(&rain_weather, t0 + k as f32 / 30.0);
-            let mut s = frame_state(&wk, &d, CameraPreset::Driver, true);
-            s.effects = on;
-            s
-        };
-        // the first frame pays the prewarm
+    let rain_only: Vec<_> = all_effects
+        .iter()
+        .filter(|e| e.name == rainforge_presets::effects::RAIN)
+        .cloned()
+        .collect();
+    let fast = scene::build(&SceneOptions {
+        traffic: rainforge_runtime::traffic::Traffic {
+            speed_kmh: 90.0,
+            ..Default::default()
+        },
+        ..SceneOptions::default()
+    });
+    let mut rain_weather = night.weather.clone();
+    rain_weather.stopped_after = None;
+    let effect_cases = [
+        (
+            "rain-25",
+            "rain-25-off",
+            25.0,
+            &scene,
+            &rain_only,
+            "live drops",
+            "night, wet, 25 mm/h",
+        ),
+        (
+            "spray-90",
+            "spray-90-off",
+            10.0,
+            &fast,
+            &all_effects,
+            "live particles",
+            "night, wet, 10 mm/h, cars at 90 km/h, rain, splashes, spray, glows",
+        ),
+    ];
+    let mut renderer = None;
+    for (on_id, off_id, rate, scene, effects, what, label) in effect_cases {
+        let r = Renderer::new(&gpu, &material, scene, w, h)
+            .map_err(|e| Failure::Usage(e.to_string()))?;
+        renderer = Some(r);
+        let renderer = renderer.as_mut().expect("just set");
         renderer
-            .render(&gpu, &state_at(0))
+            .set_effects(&gpu, effects)
             .map_err(|e| Failure::Usage(e.to_string()))?;
-        let mut times = Vec::new();
-        for k in 1..=a.frames {
-            let t = std::time::Instant::now();
+        rain_weather.rain_rate = rate;
+        for (id, on) in [(on_id, true), (off_id, false)] {
+            let t0 = rain_weather.time;
+            let state_at = |k: u32| {
+                let (wk, d) = weather_at(&rain_weather, t0 + k as f32 / 30.0);
+                let mut s = frame_state(&wk, &d, CameraPreset::Driver, true);
+                s.effects = on;
+                s
+            };
+            // the first frame pays the prewarm
             renderer
-                .render(&gpu, &state_at(k))
+                .render(&gpu, &state_at(0))
                 .map_err(|e| Failure::Usage(e.to_string()))?;
-            times.push(t.elapsed().as_secs_f64() * 1e3);
+            let mut times = Vec::new();
+            for k in 1..=a.frames {
+                let t = std::time::Instant::now();
+                renderer
+                    .render(&gpu, &state_at(k))
+                    .map_err(|e| Failure::Usage(e.to_string()))?;
+                times.push(t.elapsed().as_secs_f64() * 1e3);
+            }
+            let passes = renderer
+                .render_timed(&gpu, &state_at(a.frames + 1))
+                .map_err(|e| Failure::Usage(e.to_string()))?;
+            let label = if on {
+                let live: u32 = renderer
+                    .effect_stats(&gpu)
+                    .map_err(|e| Failure::Usage(e.to_string()))?
+                    .iter()
+                    .map(|(_, s)| s.live)
+                    .sum();
+                format!("{label}, effects on, {live} {what} (wet-night-road)")
+            } else {
+                format!("{label}, effects off (wet-night-road)")
+            };
+            rows.push((
+                id,
+                label,
+                night.name.clone(),
+                renderer.triangles(),
+                median(times),
+                pass_ms(&passes),
+            ));
         }
-        let passes = renderer
-            .render_timed(&gpu, &state_at(a.frames + 1))
-            .map_err(|e| Failure::Usage(e.to_string()))?;
-        let live = first_live(&renderer, &gpu)?;
-        let label = if on {
-            format!("{label}, {live} live drops (wet-night-road)")
-        } else {
-            format!("{label} (wet-night-road)")
-        };
-        rows.push((
-            id,
-            label,
-            night.name.clone(),
-            renderer.triangles(),
-            median(times),
-            passes
-                .iter()
-                .map(|(n, d)| (*n, d.as_secs_f64() * 1e3))
-                .collect(),
-        ));
     }
+    let mut renderer = renderer.expect("the effect cases ran");
     // one simulation step over a million particles: the rain effect with a
     // budget of 2^20 and a box wide enough to fill it at 25 mm/h; the time
     // of the steps of frames that advance one step each
@@ -565,6 +609,12 @@ pub fn bench(io: &mut Io, a: &BenchArgs) -> Result<(), Failure> {
         step_ms,
         vec![],
     ));
+    // each effects-on frame against the same scene with its effects off
+    let ms_of = |id: &str| rows.iter().find(|r| r.0 == id).map(|r| r.4);
+    let effect_ratios: Vec<(&str, f64)> = ["rain-25", "spray-90"]
+        .iter()
+        .filter_map(|id| Some((*id, ms_of(id)? / ms_of(&format!("{id}-off"))?)))
+        .collect();
     if a.json {
         let scenes: Vec<serde_json::Value> = rows
             .iter()
@@ -584,6 +634,10 @@ pub fn bench(io: &mut Io, a: &BenchArgs) -> Result<(), Failure> {
             "size": [w, h],
             "frames": a.frames,
             "scenes": scenes,
+            "effects_on_over_off": effect_ratios
+                .iter()
+                .map(|(id, r)| (id.to_string(), serde_json::json!(r)))
+                .collect::<serde_json::Map<_, _>>(),
         });
         let text = serde_json::to_string_pretty(&doc).expect("figures serialise") + "\n";
         return io
@@ -607,6 +661,11 @@ pub fn bench(io: &mut Io, a: &BenchArgs) -> Result<(), Failure> {
             ms / base_ms
         ));
     }
+    s.push_str("\neffects on / the same frame with effects off:");
+    for (id, r) in &effect_ratios {
+        s.push_str(&format!(" {id} {r:.2}x"));
+    }
+    s.push('\n');
     s.push_str("\nper pass, one frame, each pass waited for (ms):\n");
     for (_, label, _, _, _, passes) in rows.iter().skip(1) {
         let split: Vec<String> = passes

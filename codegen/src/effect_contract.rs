@@ -6,13 +6,13 @@
 //!
 //! | entry point      | stage    | runs                                             |
 //! |------------------|----------|--------------------------------------------------|
-//! | `cs_spawn`       | compute  | once per step: births this step (rate x step + carry); the runtime then copies `state.dispatch` into its indirect-dispatch buffer |
+//! | `cs_spawn`       | compute  | once per step: births this step (rate x step + burst + carry, once per source of the emitter: each wheel or lit light in the frame uniform; plus per_event per event of the source effect, spread evenly over them); the runtime then copies `state.dispatch` into its indirect-dispatch buffer |
 //! | `cs_initialize`  | compute  | per birth (indirect dispatch): the new particle   |
 //! | `cs_update`      | compute  | per slot: forces, kill, integration, live count per workgroup |
 //! | `cs_scan`        | compute  | once per frame: workgroup offsets, live count, draw arguments |
 //! | `cs_event_scan`, `cs_event_compact` | compute | per step, where update raises events: the events of the step, in slot order |
 //! | `cs_compact`     | compute  | per slot: the output context of each live particle, in slot order |
-//! | `vs_effect`, `fs_effect` | render | six vertices per live particle (one indirect, non-instanced draw): a camera-facing quad |
+//! | `vs_effect`, `fs_effect` | render | six vertices per live particle (one indirect, non-instanced draw): a camera-facing quad, a streak or a soft blob (`RF_SHAPE`) |
 //!
 //! Particles live in a ring of `capacity` slots: birth number `id` goes to
 //! slot `id % capacity`, so where a particle lives depends only on the order

@@ -138,6 +138,16 @@ pub enum GraphError {
         "node {node}: reads the particle attribute {attribute:?}, which nothing writes (connect or set it on the initialize or update context)"
     )]
     UnwrittenAttribute { node: NodeId, attribute: String },
+    #[error(
+        "node {node} ({kind}): reads {what}, but the spawn context ({spawn}) has none: set its {setting}"
+    )]
+    NoSource {
+        node: NodeId,
+        kind: &'static str,
+        what: &'static str,
+        spawn: NodeId,
+        setting: &'static str,
+    },
 }
 
 fn stages_of(stages: &[Stage]) -> String {
@@ -215,6 +225,7 @@ impl GraphError {
             | WrongKind { node, .. }
             | WrongContext { node, .. }
             | UnwrittenAttribute { node, .. } => vec![*node],
+            NoSource { node, spawn, .. } => vec![*node, *spawn],
             TypeMismatch { node, from, .. } => vec![*node, from.node],
             MissingComponent { node, consumer, .. } => vec![*node, *consumer],
             DanglingLink { other, .. } => vec![*other],
@@ -844,6 +855,42 @@ fn check_attributes(
     errors: &mut Vec<GraphError>,
 ) {
     let root = |kind: &str| a.roots.iter().map(|r| r.1).find(|id| defs[id].kind == kind);
+    // what a particle is born from must exist: events, or an emitter's sources
+    if let Some(spawn) = root("effect.spawn").and_then(|id| graph.node(id)) {
+        let text = |name: &str| match spawn.settings.get(name) {
+            Some(crate::document::Setting::Text(t)) => t.as_str(),
+            _ => "",
+        };
+        let no_events = text("events_of").is_empty();
+        let no_sources = matches!(text("emitter"), "" | "none");
+        for n in &graph.nodes {
+            if !a.reachable.contains(&n.id) {
+                continue;
+            }
+            let missing = match n.kind.as_str() {
+                "particle.event" if no_events => Some((
+                    "particle.event",
+                    "the event a particle was born from",
+                    "events_of (the effect whose events spawn particles)",
+                )),
+                "particle.source" if no_sources => Some((
+                    "particle.source",
+                    "the source spawn runs for",
+                    "emitter (wheels or lights)",
+                )),
+                _ => None,
+            };
+            if let Some((kind, what, setting)) = missing {
+                errors.push(GraphError::NoSource {
+                    node: n.id,
+                    kind,
+                    what,
+                    spawn: spawn.id,
+                    setting,
+                });
+            }
+        }
+    }
     let (Some(init), Some(update)) = (root("effect.initialize"), root("effect.update")) else {
         return;
     };

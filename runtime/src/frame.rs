@@ -137,6 +137,7 @@ pub fn frame_state(
         water_film_mm: derived.film_depth_mm.value.max(0.0) as f32,
         texture_water_mm: (rainforge_presets::weather::TEXTURE_MM * derived.wetness.value) as f32,
         puddle_depth_mm: weather.surface.puddle_depth_mm,
+        car_speed_kmh: None,
         exposure: crate::renderer::DEFAULT_EXPOSURE_S,
         camera_velocity: Vec3::ZERO,
         effects: true,

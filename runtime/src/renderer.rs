@@ -45,6 +45,9 @@ pub struct FrameState {
     pub texture_water_mm: f32,
     /// Depth of a full puddle, mm (the material's water depth 1).
     pub puddle_depth_mm: f32,
+    /// Speed of the traffic, km/h, instead of the scene's; none: the
+    /// scene's.
+    pub car_speed_kmh: Option<f32>,
     /// The camera's exposure time, s (the motion blur of rain streaks).
     pub exposure: f32,
     /// The camera's velocity, m/s (streaks lean against it).
@@ -367,7 +370,7 @@ impl Renderer {
         // the cars where the frame's time puts them
         let mut car_vertices = Vec::new();
         let mut car_lights = Vec::new();
-        let cars = self.cars_at(f.time, f.water_film_mm);
+        let cars = self.cars_of(f);
         crate::traffic::geometry(&cars, &mut car_vertices, &mut car_lights);
         if !car_vertices.is_empty() {
             gpu.queue
@@ -386,6 +389,14 @@ impl Renderer {
     /// they are, how fast, and their wheels.
     pub fn cars_at(&self, time: f32, film_mm: f32) -> Vec<CarState> {
         self.cars.iter().map(|c| c.at(time, film_mm)).collect()
+    }
+
+    /// The cars of a frame: at its time, its traffic speed, over its film.
+    pub fn cars_of(&self, f: &FrameState) -> Vec<CarState> {
+        self.cars
+            .iter()
+            .map(|c| c.with_speed(f.car_speed_kmh).at(f.time, f.water_film_mm))
+            .collect()
     }
 
     /// Renders one frame into the output texture and waits for the GPU.

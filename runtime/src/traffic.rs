@@ -133,6 +133,14 @@ pub fn cars(seed: u64, traffic: &Traffic) -> Vec<CarSpec> {
 }
 
 impl CarSpec {
+    /// The car at another speed (km/h); none: as it is.
+    pub fn with_speed(&self, kmh: Option<f32>) -> CarSpec {
+        CarSpec {
+            speed: kmh.map_or(self.speed, |k| k.max(0.0) / 3.6),
+            ..*self
+        }
+    }
+
     /// The car at `time` seconds, over a water film of `film_mm`.
     pub fn at(&self, time: f32, film_mm: f32) -> CarState {
         let distance = self.speed * time;

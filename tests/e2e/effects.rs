@@ -426,6 +426,55 @@ fn bad_effect_graphs_are_refused_naming_the_node() {
             "#12",
         ),
         (
+            "births per event that are negative",
+            broken(|g| {
+                g.node_mut(NodeId(12))
+                    .unwrap()
+                    .inputs
+                    .insert("per_event".into(), Value::F32(-1.0));
+            }),
+            "#12",
+        ),
+        (
+            "an event read where no effect's events spawn particles",
+            broken(|g| {
+                g.nodes.push(Node::new(NodeId(92), "particle.event"));
+                g.links
+                    .retain(|l| l.to.node != NodeId(31) || l.to.port != "position");
+                g.links.push(Link::new(
+                    PortRef::new(NodeId(92), "position"),
+                    PortRef::new(NodeId(31), "position"),
+                ));
+            }),
+            "#92",
+        ),
+        (
+            "a source read where spawn has no emitter",
+            broken(|g| {
+                g.nodes.push(Node::new(NodeId(93), "particle.source"));
+                g.links
+                    .retain(|l| l.to.node != NodeId(31) || l.to.port != "velocity");
+                g.links.push(Link::new(
+                    PortRef::new(NodeId(93), "velocity"),
+                    PortRef::new(NodeId(31), "velocity"),
+                ));
+            }),
+            "#93",
+        ),
+        (
+            "an emitter that also spawns on events",
+            broken(|g| {
+                let spawn = g.node_mut(NodeId(12)).unwrap();
+                spawn
+                    .settings
+                    .insert("emitter".into(), Setting::Text("wheels".into()));
+                spawn
+                    .settings
+                    .insert("events_of".into(), Setting::Text("rain".into()));
+            }),
+            "#12",
+        ),
+        (
             "a budget past the library's limit",
             broken(|g| {
                 g.node_mut(NodeId(12))
@@ -559,8 +608,11 @@ fn rain_renders_from_the_command_line_and_from_an_exported_bundle() {
     assert_eq!(r.code, 0, "{}", r.err);
     let meta = crate::json_file(&out.join("frame_0001.json"));
     let effects = meta["effects"].as_object().unwrap();
-    let (name, rain) = effects.iter().next().unwrap();
-    assert!(name.contains("rain"));
+    // heavy rain runs its splashes, spray and glows beside the rain
+    for name in ["rain", "splash", "spray", "spray_mist", "glow"] {
+        assert!(effects.contains_key(name), "no {name}: {effects:?}");
+    }
+    let rain = &effects["rain"];
     assert!(rain["live"].as_u64().unwrap() > 100_000, "{rain}");
     assert!(rain["spawned_per_s"].as_f64().unwrap() > 1000.0, "{rain}");
     // --no-effects: none
@@ -588,11 +640,11 @@ fn rain_renders_from_the_command_line_and_from_an_exported_bundle() {
         bundle.to_str().unwrap(),
     ]);
     assert_eq!(e.code, 0, "{}", e.err);
-    for f in [
-        "effects/rain.ron",
-        "effects/rain.wgsl",
-        "effects/rain.interface.ron",
-    ] {
+    for f in ["rain", "splash", "spray", "spray_mist", "glow"]
+        .iter()
+        .flat_map(|e| ["ron", "wgsl", "interface.ron"].map(|x| format!("effects/{e}.{x}")))
+    {
+        let f = f.as_str();
         assert!(bundle.join(f).exists(), "{f}");
         let manifest = std::fs::read_to_string(bundle.join("manifest.ron")).unwrap();
         assert!(manifest.contains(f), "the manifest lists no {f}");
@@ -651,6 +703,8 @@ fn splash_preset(dir: &Path, splash_first: bool) -> rainforge_presets::Preset {
     )
     .unwrap();
     let mut p = library::get("heavy-rain").unwrap();
+    // the rain alone, then the test's splash (the built-in one has its own tests)
+    p.effects.retain(|e| e.effect == "rain");
     let splash = rainforge_presets::preset::EffectRef {
         effect: "splash.ron".into(),
         parameters: Default::default(),

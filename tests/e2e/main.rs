@@ -11,6 +11,7 @@ mod gui;
 mod presets;
 mod random_graphs;
 mod render;
+mod splashes;
 
 use std::path::PathBuf;
 

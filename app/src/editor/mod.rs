@@ -1587,6 +1587,19 @@ impl Editor {
             ui.label("clouds");
             ui.add(egui::Slider::new(&mut w.cloudiness, 0.0..=1.0));
         });
+        let speed_before = self.doc.preset.traffic.speed_kmh;
+        ui.horizontal(|ui| {
+            ui.label("cars");
+            ui.add(
+                egui::Slider::new(
+                    &mut self.doc.preset.traffic.speed_kmh,
+                    0.0..=rainforge_presets::preset::Traffic::MAX_SPEED_KMH,
+                )
+                .suffix(" km/h"),
+            )
+            .on_hover_text("speed of the traffic: tyres throw spray above about 48 km/h");
+        });
+        let w = &mut self.doc.preset.weather;
         ui.horizontal(|ui| {
             ui.label("wind");
             ui.add(
@@ -1618,7 +1631,9 @@ impl Editor {
             ui.label(format!("{:.0} /m³", d.drops_per_m3.value));
             ui.end_row();
         });
-        if self.doc.preset.weather != before && !self.playing {
+        if (self.doc.preset.weather != before && !self.playing)
+            || self.doc.preset.traffic.speed_kmh != speed_before
+        {
             self.weather_dirty = true;
         }
     }
@@ -1747,6 +1762,7 @@ impl Editor {
             let (wt, d) = weather_at(weather, weather.time);
             let mut f = frame_state(&wt, &d, self.camera.preset, self.reflections);
             f.camera = self.camera.camera();
+            f.car_speed_kmh = Some(self.doc.preset.traffic.speed_kmh);
             let state = (f, w, h);
             if self.preview_sent.as_ref() != Some(&state) {
                 p.render(f, w, h);

@@ -324,7 +324,10 @@ impl EffectsPass {
             .zip(sims.iter_mut())
             .map(|(e, sim)| {
                 sim.last_time = t;
-                ((t - sim.epoch) / dt(e) + 1e-6).floor().max(0.0) as u64
+                // a frame time is an f32: a time on the step grid may come
+                // a rounding error short of it
+                let slack = 1e-6 + 2.0 * t.abs() * f32::EPSILON as f64 / dt(e);
+                ((t - sim.epoch) / dt(e) + slack).floor().max(0.0) as u64
             })
             .collect();
         let n = self.effects.len();
@@ -470,7 +473,10 @@ impl EffectsPass {
         let mut states: Vec<_> = self
             .cars
             .iter()
-            .map(|c| c.at(step_time as f32, f.water_film_mm))
+            .map(|c| {
+                c.with_speed(f.car_speed_kmh)
+                    .at(step_time as f32, f.water_film_mm)
+            })
             .collect();
         states.sort_by(|a, b| {
             a.position

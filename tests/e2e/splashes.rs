@@ -1,0 +1,439 @@
+//! Splashes, tyre spray and glows end to end: the built-in effect graphs
+//! against what they claim (Flintsch's water under the wheels and the
+//! speed onset of spray, the drop flux x the splash probability, splashes
+//! on the surfaces the drops hit, glows that follow the extinction),
+//! determinism, golden WGSL of every built-in effect, and the command line.
+
+use crate::cli::run;
+use crate::render::{gpu, lock};
+use rainforge_graph::Value;
+use rainforge_presets::{Preset, library, physics};
+use rainforge_runtime::frame::{effects_of_preset, frame_state, material_of_preset, weather_at};
+use rainforge_runtime::passes::effects::{EffectModule, EffectStats};
+use rainforge_runtime::traffic::Traffic;
+use rainforge_runtime::{CameraPreset, FrameState, Renderer, SceneOptions, scene};
+use std::collections::BTreeMap;
+use std::path::Path;
+
+/// The built-in effects of `wet-night-road` (all of them) named in `names`.
+fn effects(names: &[&str]) -> Vec<EffectModule> {
+    let p = library::get("wet-night-road").unwrap();
+    let all = effects_of_preset(&p, Path::new(".")).unwrap();
+    names
+        .iter()
+        .map(|n| all.iter().find(|e| e.name == *n).unwrap().clone())
+        .collect()
+}
+
+/// A renderer of a built-in preset's material running `effects`, its cars
+/// (if any) at `speed_kmh`.
+fn renderer(preset: &Preset, cars: bool, speed_kmh: f32, fx: &[EffectModule]) -> Renderer {
+    let m = material_of_preset(preset, Path::new(".")).unwrap();
+    let scene = scene::build(&SceneOptions {
+        seed: 1,
+        cars,
+        traffic: Traffic {
+            speed_kmh,
+            ..Traffic::default()
+        },
+    });
+    let mut r = Renderer::new(gpu(), &m, &scene, 64, 36).unwrap();
+    r.set_effects(gpu(), fx).unwrap();
+    r
+}
+
+/// The preset's frame state at `rain_rate` (raining now), `time` s in.
+fn state_of(p: &Preset, rain_rate: f32, time: f32) -> FrameState {
+    let mut weather = p.weather.clone();
+    weather.rain_rate = rain_rate;
+    weather.stopped_after = None;
+    let (w, d) = weather_at(&weather, time);
+    frame_state(&w, &d, CameraPreset::Driver, false)
+}
+
+fn stats(r: &Renderer, name: &str) -> EffectStats {
+    r.effect_stats(gpu())
+        .unwrap()
+        .into_iter()
+        .find(|(n, _)| n == name)
+        .unwrap_or_else(|| panic!("no effect {name}"))
+        .1
+}
+
+/// Renders frames at 30 fps from `t0`; returns the states rendered.
+fn run_frames(r: &Renderer, at: &dyn Fn(f32) -> FrameState, t0: f32, frames: u32) -> FrameState {
+    let mut last = at(t0);
+    for k in 0..frames {
+        last = at(t0 + k as f32 / 30.0);
+        r.render(gpu(), &last).unwrap();
+    }
+    last
+}
+
+/// Births per second the spray graph asks for: drops_per_kg x (tread
+/// pickup + waves) of Flintsch's M_w, over every wheel of the frame's cars,
+/// with the water the wheel stands in (texture + film + puddle).
+fn expected_spray_rate(p: &Preset, r: &Renderer, s: &FrameState) -> f64 {
+    let probe = rainforge_runtime::material::WaterProbe::new(&p.graph_with_values());
+    let mut total = 0.0;
+    for c in r.cars_of(s) {
+        for w in &c.wheels {
+            let puddle = probe.as_ref().map_or(0.0, |q| q.depth(w.contact, s)) * s.puddle_depth_mm;
+            let depth = s.texture_water_mm + s.water_film_mm + puddle;
+            let [_, _, tread, waves] = rainforge_graph::rain::spray_water(
+                w.velocity.length(),
+                rainforge_runtime::traffic::TYRE_WIDTH,
+                depth,
+                0.3,
+                1.0,
+                48.0,
+                64.0,
+            );
+            total += 2000.0 * (tread + waves) as f64;
+        }
+    }
+    total
+}
+
+#[test]
+fn tyres_throw_spray_above_48_km_h_growing_with_speed_and_none_on_a_dry_road() {
+    let _g = lock();
+    let fx = effects(&["spray", "spray_mist"]);
+    let wet = library::get("heavy-rain").unwrap();
+    let dry = library::get("dry-asphalt").unwrap();
+    let damp = library::get("damp-asphalt").unwrap();
+    let mut spawned = BTreeMap::new();
+    // heavy rain at 10 mm/h; the dry and the damp road as their presets are
+    for (name, p) in [("wet", &wet), ("dry", &dry), ("damp", &damp)] {
+        for kmh in [20.0f32, 90.0, 120.0] {
+            let r = renderer(p, true, kmh, &fx);
+            let t = p.weather.time.max(60.0);
+            let at = |t: f32| {
+                let (w, d) = weather_at(&p.weather, t);
+                frame_state(&w, &d, CameraPreset::Driver, false)
+            };
+            let s = run_frames(&r, &at, t, 4);
+            let spray = stats(&r, "spray");
+            let mist = stats(&r, "spray_mist");
+            spawned.insert((name, kmh as u32), (spray, mist));
+            if name == "wet" && kmh > 50.0 {
+                // the graph's births are the physics': M_w under every wheel
+                // (the last step ran a step before the frame's time)
+                let step = FrameState {
+                    time: s.time - 1.0 / 30.0,
+                    ..s
+                };
+                let expected = expected_spray_rate(p, &r, &step);
+                assert!(
+                    (spray.spawned_per_s as f64 - expected).abs() < 0.05 * expected,
+                    "{kmh} km/h: {} births/s, Flintsch gives {expected}",
+                    spray.spawned_per_s
+                );
+            }
+        }
+    }
+    let (s20, m20) = spawned[&("wet", 20)];
+    let (s90, m90) = spawned[&("wet", 90)];
+    let (s120, m120) = spawned[&("wet", 120)];
+    assert_eq!(
+        (s20.live, m20.live, s20.spawned, m20.spawned),
+        (0, 0, 0, 0),
+        "spray at 20 km/h"
+    );
+    assert!(s90.live > 1000 && m90.live > 100, "{s90:?} {m90:?}");
+    assert!(
+        s120.spawned_per_s > 1.2 * s90.spawned_per_s && m120.spawned_per_s > m90.spawned_per_s,
+        "120 km/h: {s120:?} {m120:?}, 90 km/h: {s90:?} {m90:?}"
+    );
+    for kmh in [20, 90, 120] {
+        let (s, m) = spawned[&("dry", kmh)];
+        assert_eq!((s.spawned, m.spawned), (0, 0), "dry road at {kmh} km/h");
+    }
+    // a damp road (no film, a little water in the texture) barely throws any
+    let (d90, _) = spawned[&("damp", 90)];
+    assert!(
+        (d90.spawned_per_s as f64) < 0.5 * s90.spawned_per_s as f64,
+        "damp {d90:?} against wet {s90:?}"
+    );
+}
+
+#[test]
+fn splashes_follow_the_drop_flux_times_the_splash_probability() {
+    let _g = lock();
+    let p = library::get("heavy-rain").unwrap();
+    let fx = effects(&["rain", "splash"]);
+    let droplets = 4.0; // the splash graph's default
+    for rate in [2.0f32, 10.0, 25.0] {
+        let r = renderer(&p, false, 45.0, &fx);
+        let t0 = 200.0 + rate;
+        let at = |t: f32| state_of(&p, rate, t);
+        r.render(gpu(), &at(t0)).unwrap();
+        let (mut births, mut rain_births, mut n) = (0.0f64, 0.0f64, 0.0f64);
+        for k in 1..=24 {
+            r.render(gpu(), &at(t0 + k as f32 / 30.0)).unwrap();
+            births += stats(&r, "splash").from_events_per_s as f64;
+            rain_births += stats(&r, "rain").spawned_per_s as f64;
+            n += 1.0;
+        }
+        // the ground the rain covers: its births over the flux of the sizes it draws
+        let drawn =
+            physics::drop_flux_above(rate as f64, 0.5) - physics::drop_flux_above(rate as f64, 6.0);
+        let area = rain_births / n / drawn;
+        let measured = births / n / droplets / area;
+        let mut w = p.weather.clone();
+        w.rain_rate = rate;
+        w.stopped_after = None;
+        let (_, d) = weather_at(&w, t0);
+        let expected = d.splash_rate_m2_s.value;
+        assert!(
+            (d.drop_flux_m2_s.value * d.splash_probability.value - expected).abs()
+                < 1e-9 * expected
+        );
+        assert!(
+            (measured - expected).abs() < 0.10 * expected,
+            "{rate} mm/h: {measured} splashes per m2 s, the weather model {expected} ({} x {})",
+            d.drop_flux_m2_s.value,
+            d.splash_probability.value
+        );
+    }
+}
+
+/// The top of what is under (x, z): the road, a kerb or pavement, a car.
+fn surface_top(x: f32, z: f32, cars: &[rainforge_runtime::traffic::CarState]) -> f32 {
+    let ax = x.abs();
+    let mut top: f32 = if ax > 3.5 && ax < 6.7 { 0.15 } else { 0.0 };
+    for c in cars {
+        let (dx, dz) = ((x - c.position.x).abs(), (z - c.position.z).abs());
+        if dx < 0.9 && dz < 2.2 {
+            top = top.max(if dx < 0.8 && dz < 1.05 { 1.45 } else { 0.95 });
+        }
+    }
+    top
+}
+
+#[test]
+fn splashes_start_where_drops_land_on_the_road_and_cars_not_in_the_air_or_under_cars() {
+    let _g = lock();
+    let p = library::get("heavy-rain").unwrap();
+    let fx = effects(&["rain", "splash"]);
+    // parked cars, and a camera behind the first: the rain falls on it
+    let r = renderer(&p, true, 0.0, &fx);
+    let probe = state_of(&p, 25.0, 300.0);
+    let cars = r.cars_of(&probe);
+    let car = cars[0].position;
+    let at = |t: f32| {
+        let mut s = state_of(&p, 25.0, t);
+        s.camera.position = car + glam::Vec3::new(0.0, 1.6, -5.0);
+        s.camera.target = car + glam::Vec3::new(0.0, 0.8, 0.0);
+        s
+    };
+    run_frames(&r, &at, 300.0, 8);
+    let index = r.effect_names().iter().position(|n| n == "splash").unwrap();
+    let splashes: Vec<_> = r
+        .effect_particles(gpu(), index)
+        .unwrap()
+        .into_iter()
+        .filter(|q| q.alive != 0)
+        .collect();
+    assert!(splashes.len() > 1000, "{} splashes", splashes.len());
+    let (mut on_cars, mut on_ground) = (0, 0);
+    for q in &splashes {
+        let [x, y, z] = q.position;
+        // the surfaces within a droplet's flight (35 cm: 1.1 m/s for 0.3 s)
+        // of where it is: near an edge (a roof's, a kerb's) it may be over
+        // either side
+        let steps = [-0.35f32, -0.175, 0.0, 0.175, 0.35];
+        let near: Vec<f32> = steps
+            .iter()
+            .flat_map(|dx| steps.map(|dz| surface_top(x + dx, z + dz, &cars)))
+            .collect();
+        let (lo, hi) = near
+            .iter()
+            .fold((f32::MAX, f32::MIN), |(a, b), &t| (a.min(t), b.max(t)));
+        let top = surface_top(x, z, &cars);
+        // a crown rises a few centimetres; a droplet falling back ends at
+        // the step after it passes the surface (at most 8 cm in)
+        assert!(
+            y >= lo - 0.08 && y <= hi + 0.15,
+            "a splash at {:?} over surfaces at {lo} .. {hi}",
+            q.position
+        );
+        if q.age < 1.5 / 30.0 {
+            // one step after its birth on the surface, on its way up
+            assert!(
+                y >= lo && y <= hi + 0.08,
+                "a new splash at {:?} over surfaces at {lo} .. {hi}",
+                q.position
+            );
+        }
+        if top > 0.5 {
+            on_cars += 1;
+        } else {
+            on_ground += 1;
+        }
+    }
+    assert!(
+        on_cars > 50 && on_ground > 500,
+        "{on_cars} on cars, {on_ground} on the ground"
+    );
+}
+
+/// Pixels of `on` brighter than `off` by more than 2 levels, and the sum of
+/// the difference (levels).
+fn added_light(on: &image::RgbaImage, off: &image::RgbaImage) -> (usize, f64) {
+    let luma =
+        |p: &image::Rgba<u8>| 0.2126 * p[0] as f64 + 0.7152 * p[1] as f64 + 0.0722 * p[2] as f64;
+    let mut count = 0;
+    let mut sum = 0.0;
+    for (a, b) in on.pixels().zip(off.pixels()) {
+        let d = luma(a) - luma(b);
+        if d > 2.0 {
+            count += 1;
+        }
+        sum += d.max(0.0);
+    }
+    (count, sum)
+}
+
+#[test]
+fn glows_around_the_lamps_grow_with_the_rain_and_vanish_in_clear_air() {
+    let _g = lock();
+    let p = library::get("wet-night-road").unwrap();
+    let fx = effects(&["glow"]);
+    let m = material_of_preset(&p, Path::new(".")).unwrap();
+    let scene = scene::build(&SceneOptions {
+        seed: 1,
+        cars: false,
+        ..SceneOptions::default()
+    });
+    let mut r = Renderer::new(gpu(), &m, &scene, 160, 90).unwrap();
+    r.set_effects(gpu(), &fx).unwrap();
+    let strength = |v: f32| BTreeMap::from([("strength".to_string(), Value::F32(v))]);
+    let mut figures = Vec::new();
+    for rate in [0.0f32, 5.0, 25.0] {
+        let s = state_of(&p, rate, 3600.0);
+        r.set_effect_parameters(gpu(), "glow", &strength(1.0));
+        r.render(gpu(), &s).unwrap();
+        let on = r.read_rgba(gpu()).unwrap();
+        assert!(stats(&r, "glow").live > 3, "a glow per lit lamp");
+        r.set_effect_parameters(gpu(), "glow", &strength(0.0));
+        r.render(gpu(), &s).unwrap();
+        let off = r.read_rgba(gpu()).unwrap();
+        figures.push((rate, added_light(&on, &off)));
+    }
+    let [(_, clear), (_, moderate), (_, heavy)] = figures[..] else {
+        unreachable!()
+    };
+    assert_eq!(clear.0, 0, "glows in clear air: {figures:?}");
+    assert!(clear.1 < 1.0, "glows in clear air: {figures:?}");
+    assert!(moderate.0 > 30, "no glow at 5 mm/h: {figures:?}");
+    assert!(
+        heavy.0 > moderate.0 && heavy.1 > 1.5 * moderate.1,
+        "glows must grow with the rain: {figures:?}"
+    );
+}
+
+#[test]
+fn the_night_road_with_every_effect_renders_the_same_frame_twice() {
+    let _g = lock();
+    let p = library::get("wet-night-road").unwrap();
+    let fx = effects_of_preset(&p, Path::new(".")).unwrap();
+    let images: Vec<_> = (0..2)
+        .map(|_| {
+            let r = renderer(&p, true, 90.0, &fx);
+            let at = |t: f32| state_of(&p, 10.0, t);
+            run_frames(&r, &at, 3612.0, 3);
+            (r.read_rgba(gpu()).unwrap(), r.effect_stats(gpu()).unwrap())
+        })
+        .collect();
+    assert_eq!(images[0].1.len(), 5);
+    assert!(
+        images[0].0 == images[1].0,
+        "two renders of one frame differ"
+    );
+    let live = |i: usize| {
+        images[i]
+            .1
+            .iter()
+            .map(|(n, s)| (n.clone(), s.live))
+            .collect::<Vec<_>>()
+    };
+    assert_eq!(live(0), live(1));
+}
+
+#[test]
+fn every_built_in_effect_matches_its_golden_wgsl() {
+    for (name, text) in rainforge_presets::effects::BUILTIN {
+        let graph = rainforge_graph::Graph::from_ron(text).unwrap();
+        let compiled = rainforge_codegen::compile(&graph).unwrap();
+        if *name != "rain" {
+            // the rain's snapshots are its own test's
+            insta::assert_snapshot!(format!("wgsl_effect_{name}"), compiled.wgsl);
+            insta::assert_snapshot!(
+                format!("interface_effect_{name}"),
+                compiled.interface.to_ron()
+            );
+        }
+        assert!(
+            crate::conformance::spec_problems(&compiled.wgsl).is_empty(),
+            "{name}"
+        );
+        // the same graph, the same bytes
+        let again = rainforge_graph::Graph::from_ron(&graph.to_ron()).unwrap();
+        assert_eq!(
+            rainforge_codegen::compile(&again).unwrap().wgsl,
+            compiled.wgsl,
+            "{name}"
+        );
+    }
+}
+
+#[test]
+fn render_reports_splashes_spray_and_glows_and_takes_the_car_speed() {
+    let _g = lock();
+    let dir = tempfile::tempdir().unwrap();
+    let frame = |kmh: &str| {
+        let out = dir.path().join(kmh);
+        let r = run(&[
+            "render",
+            "wet-night-road",
+            "--size",
+            "64x36",
+            "--car-speed",
+            kmh,
+            "--time",
+            "3612",
+            "--out",
+            out.to_str().unwrap(),
+        ]);
+        assert_eq!(r.code, 0, "{}", r.err);
+        crate::json_file(&out.join("frame_0000.json"))
+    };
+    let fast = frame("90");
+    let slow = frame("20");
+    for name in ["rain", "splash", "spray", "spray_mist", "glow"] {
+        let e = &fast["effects"][name];
+        assert!(e["live"].as_u64().unwrap() > 0, "{name}: {e}");
+        assert!(e["spawned_per_s"].as_f64().unwrap() > 0.0, "{name}: {e}");
+    }
+    assert!(fast["cars"][0]["speed_kmh"].as_f64().unwrap() == 90.0);
+    assert_eq!(slow["effects"]["spray"]["live"], 0);
+    assert_eq!(slow["effects"]["spray_mist"]["live"], 0);
+    let d = &fast["derived"];
+    let flux = d["drop_flux_m2_s"]["value"].as_f64().unwrap();
+    let fraction = d["splash_probability"]["value"].as_f64().unwrap();
+    let splash_rate = d["splash_rate_m2_s"]["value"].as_f64().unwrap();
+    assert!(flux > 0.0 && (splash_rate - flux * fraction).abs() < 1e-6 * splash_rate);
+    // a negative speed is refused before anything is written
+    let out = dir.path().join("bad");
+    let r = run(&[
+        "render",
+        "wet-night-road",
+        "--car-speed",
+        "-5",
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    assert_eq!(r.code, 2, "{}", r.err);
+    assert!(!out.exists());
+}
