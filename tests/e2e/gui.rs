@@ -1201,3 +1201,75 @@ fn an_effect_graph_opens_with_its_contexts_and_previews_live() {
     h.run_steps(2);
     assert_ne!(h.state().preview_hash, hash, "fewer drops, same picture");
 }
+
+#[test]
+fn the_built_in_splash_spray_and_glow_effects_open_change_and_preview() {
+    let _gpu = crate::render::lock();
+    crate::render::gpu();
+    // a time when the first car drives 15 m ahead of the preview's camera
+    let traffic = rainforge_runtime::traffic::Traffic {
+        speed_kmh: 90.0,
+        ..Default::default()
+    };
+    let car = rainforge_runtime::traffic::cars(1, &traffic)[0];
+    let span = 400.0 - 5.0 - rainforge_runtime::traffic::EGO_GAP;
+    let ahead = (15.0 - rainforge_runtime::traffic::EGO_GAP - car.start - car.speed * 900.0)
+        .rem_euclid(span);
+    let near_car = 900.0 + ahead / car.speed;
+    for (effect, parameter, value) in [
+        ("splash", "droplets", 12.0),
+        ("spray", "opacity", 40.0),
+        ("spray_mist", "density", 0.8),
+        ("glow", "strength", 8.0),
+    ] {
+        let state = tempfile::tempdir().unwrap();
+        let doc = Doc::builtin_effect(effect).unwrap();
+        let mut h = harness(editor(doc, state.path(), true));
+        h.state_mut().doc.preset.weather.time = near_car;
+        settle(&mut h);
+        assert!(
+            h.state().failed.is_none(),
+            "{effect}: {:?}",
+            h.state().failed
+        );
+        // the weather panel has the traffic's speed; the spray's document
+        // drives at motorway speed, the glow's at night
+        h.get_by_label("cars");
+        let p = &h.state().doc.preset;
+        match effect {
+            "spray" | "spray_mist" => assert_eq!(p.traffic.speed_kmh, 90.0),
+            "glow" => assert_eq!(p.weather.sky, rainforge_presets::weather::Sky::Night),
+            _ => {}
+        }
+        let ctx = h.ctx.clone();
+        assert!(
+            h.state_mut()
+                .wait_for_preview(&ctx, 0, Duration::from_secs(120)),
+            "{effect}: a preview frame arrives: {}",
+            h.state().preview_status
+        );
+        h.run_steps(2);
+        let (frames, hash) = (h.state().preview_frames, h.state().preview_hash);
+        // an artist's change: the preview follows
+        let mut param = h.state().graph().parameter(parameter).unwrap().clone();
+        param.default = Value::F32(value);
+        h.state_mut()
+            .apply(Edit::UpdateParameter {
+                name: parameter.into(),
+                parameter: param,
+            })
+            .unwrap();
+        h.run_steps(2);
+        assert!(
+            h.state_mut()
+                .wait_for_preview(&ctx, frames, Duration::from_secs(120)),
+            "{effect}: no new frame"
+        );
+        h.run_steps(2);
+        assert_ne!(
+            h.state().preview_hash,
+            hash,
+            "{effect}: {parameter} changed nothing"
+        );
+    }
+}

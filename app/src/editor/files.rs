@@ -74,10 +74,27 @@ impl Doc {
         } else {
             graph.name.clone()
         };
+        let mut preset = Preset::new(&name, graph, Weather::raining(10.0, 900.0));
+        // an effect previews where it shows: spray behind cars at motorway
+        // speed, glows around the lamps at night
+        let emitter = preset
+            .graph
+            .nodes
+            .iter()
+            .find(|n| n.kind == "effect.spawn")
+            .and_then(|n| match n.settings.get("emitter") {
+                Some(rainforge_graph::Setting::Text(t)) => Some(t.clone()),
+                _ => None,
+            });
+        match emitter.as_deref() {
+            Some("wheels") => preset.traffic.speed_kmh = 90.0,
+            Some("lights") => preset.weather.sky = rainforge_presets::weather::Sky::Night,
+            _ => {}
+        }
         Doc {
             path,
             kind: DocKind::Graph,
-            preset: Preset::new(&name, graph, Weather::raining(10.0, 900.0)),
+            preset,
         }
     }
 

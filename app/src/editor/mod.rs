@@ -484,12 +484,34 @@ impl Editor {
                 if let Some(p) = &self.preview
                     && shader.interface.effect.is_some()
                 {
-                    p.set_effects(vec![rainforge_runtime::passes::effects::EffectModule {
+                    // an effect on another's events previews with it (a
+                    // built-in one) before it
+                    let mut effects = Vec::new();
+                    if let Some(source) = shader
+                        .interface
+                        .effect
+                        .as_ref()
+                        .and_then(|e| e.events_of.clone())
+                        .and_then(|name| {
+                            let g = rainforge_presets::effects::builtin(&name)?;
+                            Some((name, rainforge_codegen::compile(&g).ok()?))
+                        })
+                    {
+                        let (name, source) = source;
+                        effects.push(rainforge_runtime::passes::effects::EffectModule {
+                            name,
+                            wgsl: source.wgsl,
+                            interface: source.interface,
+                            parameters: BTreeMap::new(),
+                        });
+                    }
+                    effects.push(rainforge_runtime::passes::effects::EffectModule {
                         name: self.effect_name(),
                         wgsl: shader.wgsl.clone(),
                         interface: shader.interface.clone(),
                         parameters: self.compiled_params.clone(),
-                    }]);
+                    });
+                    p.set_effects(effects);
                     self.preview_sent = None;
                 } else if let Some(p) = &self.preview {
                     let base = self.doc.base_dir();
