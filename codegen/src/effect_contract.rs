@@ -12,7 +12,7 @@
 //! | `cs_scan`        | compute  | once per frame: workgroup offsets, live count, draw arguments |
 //! | `cs_event_scan`, `cs_event_compact` | compute | per step, where update raises events: the events of the step, in slot order |
 //! | `cs_compact`     | compute  | per slot: the output context of each live particle, in slot order |
-//! | `vs_effect`, `fs_effect` | render | six vertices per live particle (one indirect, non-instanced draw): a camera-facing quad, a streak or a soft blob (`RF_SHAPE`) |
+//! | `vs_effect`, `fs_effect` | render | three vertices per live particle (one indirect, non-instanced draw): a triangle around a camera-facing quad, a streak or a soft blob (`RF_SHAPE`) |
 //!
 //! Particles live in a ring of `capacity` slots: birth number `id` goes to
 //! slot `id % capacity`, so where a particle lives depends only on the order
@@ -508,7 +508,7 @@ fn cs_scan(@builtin(local_invocation_index) li: u32) {
     let total = rf_scan(li, 0u);
     if li == 0u {
         state.live = total;
-        indirect[4] = 6u * total;
+        indirect[4] = 3u * total;
         indirect[5] = 1u;
         indirect[6] = 0u;
         indirect[7] = 0u;
@@ -601,15 +601,29 @@ fn rf_draw_item(head: vec3<f32>, o: DrawOutput) -> DrawItem {
     let end = centre - 0.5 * axis;
     let half = side * (0.5 * drawn);
     let alpha = saturate(o.alpha) * width / drawn;
-    return DrawItem(
-        array<vec4<f32>, 4>(
-            fx.view_proj * vec4<f32>(start - half, 1.0),
-            fx.view_proj * vec4<f32>(start + half, 1.0),
-            fx.view_proj * vec4<f32>(end - half, 1.0),
-            fx.view_proj * vec4<f32>(end + half, 1.0),
-        ),
-        vec4<f32>(max(o.color, vec3<f32>(0.0)), saturate(alpha)),
-    );
+    let color = max(o.color, vec3<f32>(0.0));
+    let c0 = fx.view_proj * vec4<f32>(start - half, 1.0);
+    let c1 = fx.view_proj * vec4<f32>(start + half, 1.0);
+    let c2 = fx.view_proj * vec4<f32>(end - half, 1.0);
+    let c3 = fx.view_proj * vec4<f32>(end + half, 1.0);
+    // a quad wholly beyond one side of the view (or behind the camera), or
+    // of no weight, becomes a point outside it, which the rasteriser drops
+    // at once
+    if rf_outside(c0, c1, c2, c3) || (alpha <= 0.0 && all(color <= vec3<f32>(0.0))) {
+        let away = vec4<f32>(2.0, 2.0, 0.5, 1.0);
+        return DrawItem(array<vec4<f32>, 4>(away, away, away, away), vec4<f32>(0.0));
+    }
+    return DrawItem(array<vec4<f32>, 4>(c0, c1, c2, c3), vec4<f32>(color, saturate(alpha)));
+}
+
+// Whether four clip-space points lie beyond one plane of the view volume.
+fn rf_outside(a: vec4<f32>, b: vec4<f32>, c: vec4<f32>, d: vec4<f32>) -> bool {
+    let left = a.x < -a.w && b.x < -b.w && c.x < -c.w && d.x < -d.w;
+    let right = a.x > a.w && b.x > b.w && c.x > c.w && d.x > d.w;
+    let below = a.y < -a.w && b.y < -b.w && c.y < -c.w && d.y < -d.w;
+    let above = a.y > a.w && b.y > b.w && c.y > c.w && d.y > d.w;
+    let behind = a.z < 0.0 && b.z < 0.0 && c.z < 0.0 && d.z < 0.0;
+    return left || right || below || above || behind;
 }
 
 struct EffectVertex {
@@ -619,23 +633,41 @@ struct EffectVertex {
     @location(2) along: f32,       // -1 .. 1 along it, head to tail
 }
 
-// One draw of six vertices per particle (no instancing: software
-// rasterisers run an instanced draw instance by instance).
+// One draw of three vertices per particle (no instancing: software
+// rasterisers run an instanced draw instance by instance): one triangle
+// that holds the particle's quad, whose fragments keep to the quad (a
+// software rasteriser pays more per triangle than per pixel).
 @vertex
 fn vs_effect(@builtin(vertex_index) vi: u32) -> EffectVertex {
-    let item = vi / 6u;
-    // two triangles of the strip (0 1 2) and (2 1 3)
-    let k = array<u32, 6>(0u, 1u, 2u, 2u, 1u, 3u)[vi % 6u];
+    let item = vi / 3u;
+    // the quad's corners (along, across): 0 (-1, -1), 1 (-1, 1), 2 (1, -1), 3 (1, 1)
+    let c0 = draw_items[item].corners[0];
+    let c1 = draw_items[item].corners[1];
+    let c2 = draw_items[item].corners[2];
+    let c3 = draw_items[item].corners[3];
+    let centre = 0.25 * (c0 + c1 + c2 + c3);
+    let along = 0.25 * (c2 + c3 - c0 - c1);
+    let across = 0.25 * (c1 + c3 - c0 - c2);
+    // a triangle around the square (a streak) or around the disc (a blob),
+    // in the quad's coordinates
+    var q = array<vec2<f32>, 3>(vec2<f32>(-1.0, -1.0), vec2<f32>(3.0, -1.0), vec2<f32>(-1.0, 3.0))[vi % 3u];
+    if RF_SHAPE == 1u {
+        q = array<vec2<f32>, 3>(vec2<f32>(0.0, 2.0), vec2<f32>(-1.7320508, -1.0), vec2<f32>(1.7320508, -1.0))[vi % 3u];
+    }
     var out: EffectVertex;
-    out.clip = draw_items[item].corners[k];
+    // the quad is planar: perspective-correct varyings give its coordinates
+    out.clip = centre + q.x * along + q.y * across;
     out.color = draw_items[item].color;
-    out.across = select(-1.0, 1.0, (k & 1u) == 1u);
-    out.along = select(-1.0, 1.0, k >= 2u);
+    out.along = q.x;
+    out.across = q.y;
     return out;
 }
 
 @fragment
 fn fs_effect(v: EffectVertex) -> @location(0) vec4<f32> {
+    if abs(v.along) > 1.0 || abs(v.across) > 1.0 {
+        discard;
+    }
     if RF_SHAPE == 1u {
         // soft: a round blob whose mean over the disc is 1; the colour is
         // radiance it adds, the opacity how much of what is behind it hides

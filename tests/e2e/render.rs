@@ -835,7 +835,10 @@ fn bench_prints_its_figures_as_json_with_stable_scene_ids() {
     );
     // each effects-on frame over the same frame with its effects off
     for id in ["rain-25", "spray-90"] {
-        assert!(doc["effects_on_over_off"][id].as_f64().unwrap() > 0.0, "{id}");
+        assert!(
+            doc["effects_on_over_off"][id].as_f64().unwrap() > 0.0,
+            "{id}"
+        );
     }
     for s in scenes {
         assert!(s["ms"].as_f64().unwrap() > 0.0);
