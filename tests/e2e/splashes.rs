@@ -437,3 +437,53 @@ fn render_reports_splashes_spray_and_glows_and_takes_the_car_speed() {
     assert_eq!(r.code, 2, "{}", r.err);
     assert!(!out.exists());
 }
+
+#[test]
+fn tyres_in_a_puddle_throw_bow_and_side_waves_and_on_a_film_only_tread_pickup() {
+    let _g = lock();
+    let fx = effects(&["spray"]);
+    let heavy = library::get("heavy-rain").unwrap();
+    // the same wet road, without puddles and all puddle (water depth 1)
+    let road = |water: &str| {
+        Preset {
+        graph: rainforge_graph::Graph::from_ron(&format!(
+            r#"(format_version: 1, nodes: [(id: 1, kind: "output.material", inputs: {{"base_color": Vec3((0.1, 0.1, 0.1)){water}}})])"#
+        ))
+        .unwrap(),
+        ..heavy.clone()
+    }
+    };
+    for (puddles, p) in [
+        (false, road("")),
+        (true, road(r#", "water_depth": F32(1.0)"#)),
+    ] {
+        let r = renderer(&p, true, 90.0, &fx);
+        let at = |t: f32| state_of(&p, 10.0, t);
+        let s = run_frames(&r, &at, 600.0, 4);
+        // drops one step old: tread pickup leaves the top of the tyre
+        // (0.53 m up), the waves its foot (3 cm up)
+        let young: Vec<_> = r
+            .effect_particles(gpu(), 0)
+            .unwrap()
+            .into_iter()
+            .filter(|q| q.alive != 0 && q.age < 1.5 / 30.0)
+            .collect();
+        let waves = young.iter().filter(|q| q.position[1] < 0.3).count() as f64;
+        let n = young.len() as f64;
+        assert!(n > 500.0, "{n} new spray drops");
+        let depth =
+            s.texture_water_mm + s.water_film_mm + if puddles { s.puddle_depth_mm } else { 0.0 };
+        let [_, _, tread, wave] =
+            rainforge_graph::rain::spray_water(25.0, 0.205, depth, 0.3, 1.0, 48.0, 64.0);
+        let share = (wave / (tread + wave)) as f64;
+        if puddles {
+            assert!(share > 0.8, "{depth} mm: {share}");
+        } else {
+            assert_eq!(share, 0.0, "{depth} mm of water is all tread pickup");
+        }
+        assert!(
+            (waves / n - share).abs() < 0.05,
+            "puddles {puddles}: {waves} of {n} new drops from the waves, Flintsch's share {share}"
+        );
+    }
+}
