@@ -379,8 +379,8 @@ impl Preset {
             }
         }
         for (i, e) in self.effects.iter().enumerate() {
-            if !e.is_builtin() && !(is_safe_relative_path(&e.effect) && e.effect.ends_with(".ron"))
-            {
+            let a_file = is_safe_relative_path(&e.effect) && e.effect.ends_with(".ron");
+            if !(e.is_builtin() || a_file) {
                 bad.push(format!(
                     "effects[{i}]: {:?} is neither a built-in effect ({}) nor a relative path to an effect graph (.ron) inside the preset's folder",
                     e.effect,
