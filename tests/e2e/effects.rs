@@ -370,6 +370,19 @@ fn broken(change: impl FnOnce(&mut Graph)) -> std::path::PathBuf {
     path
 }
 
+/// A new node `id` of `kind` whose `port` replaces what fed the rain's
+/// initialize context there.
+fn feed_initialize(g: &mut Graph, id: u32, kind: &str, port: &str) {
+    use rainforge_graph::{Link, Node, NodeId, PortRef};
+    g.nodes.push(Node::new(NodeId(id), kind));
+    g.links
+        .retain(|l| l.to.node != NodeId(31) || l.to.port != port);
+    g.links.push(Link::new(
+        PortRef::new(NodeId(id), port),
+        PortRef::new(NodeId(31), port),
+    ));
+}
+
 #[test]
 fn bad_effect_graphs_are_refused_naming_the_node() {
     use rainforge_graph::{Link, Node, NodeId, PortRef, Setting, Value};
@@ -437,28 +450,12 @@ fn bad_effect_graphs_are_refused_naming_the_node() {
         ),
         (
             "an event read where no effect's events spawn particles",
-            broken(|g| {
-                g.nodes.push(Node::new(NodeId(92), "particle.event"));
-                g.links
-                    .retain(|l| l.to.node != NodeId(31) || l.to.port != "position");
-                g.links.push(Link::new(
-                    PortRef::new(NodeId(92), "position"),
-                    PortRef::new(NodeId(31), "position"),
-                ));
-            }),
+            broken(|g| feed_initialize(g, 92, "particle.event", "position")),
             "#92",
         ),
         (
             "a source read where spawn has no emitter",
-            broken(|g| {
-                g.nodes.push(Node::new(NodeId(93), "particle.source"));
-                g.links
-                    .retain(|l| l.to.node != NodeId(31) || l.to.port != "velocity");
-                g.links.push(Link::new(
-                    PortRef::new(NodeId(93), "velocity"),
-                    PortRef::new(NodeId(31), "velocity"),
-                ));
-            }),
+            broken(|g| feed_initialize(g, 93, "particle.source", "velocity")),
             "#93",
         ),
         (

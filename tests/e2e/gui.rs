@@ -29,6 +29,18 @@ fn harness<'a>(e: Editor) -> Harness<'a, Editor> {
 }
 
 /// Steps until the newest graph revision is compiled.
+/// Sets an exposed parameter's value, as its panel does (one undo step).
+fn set_parameter(h: &mut Harness<'_, Editor>, name: &str, value: Value) {
+    let mut p = h.state().graph().parameter(name).unwrap().clone();
+    p.default = value;
+    h.state_mut()
+        .apply(Edit::UpdateParameter {
+            name: name.into(),
+            parameter: p,
+        })
+        .unwrap();
+}
+
 fn settle(h: &mut Harness<'_, Editor>) {
     h.run_steps(2);
     assert!(
@@ -457,14 +469,7 @@ fn preview_renders_and_parameter_changes_do_not_recompile() {
     let compiled = h.state().good.as_ref().unwrap().revision;
 
     // a parameter change: new uniforms, a new frame, no recompilation
-    let mut p = h.state().graph().parameter("tint").unwrap().clone();
-    p.default = Value::Vec3([1.0, 0.2, 0.1]);
-    h.state_mut()
-        .apply(Edit::UpdateParameter {
-            name: "tint".into(),
-            parameter: p,
-        })
-        .unwrap();
+    set_parameter(&mut h, "tint", Value::Vec3([1.0, 0.2, 0.1]));
     assert!(!h.state().compile_pending(), "no recompilation");
     // the weather changes too: only the frame state changes
     h.state_mut().doc.preset.weather.rain_rate = 40.0;
@@ -1164,14 +1169,7 @@ fn an_effect_graph_opens_with_its_contexts_and_previews_live() {
     let (frames, hash) = (h.state().preview_frames, h.state().preview_hash);
     let revision = h.state().good.as_ref().unwrap().revision;
     // a parameter edit: new uniforms only, a different frame
-    let mut p = h.state().graph().parameter("brightness").unwrap().clone();
-    p.default = Value::F32(6.0);
-    h.state_mut()
-        .apply(Edit::UpdateParameter {
-            name: "brightness".into(),
-            parameter: p,
-        })
-        .unwrap();
+    set_parameter(&mut h, "brightness", Value::F32(6.0));
     assert!(!h.state().compile_pending(), "a parameter edit recompiles");
     h.run_steps(2);
     assert!(
@@ -1251,14 +1249,7 @@ fn the_built_in_splash_spray_and_glow_effects_open_change_and_preview() {
         h.run_steps(2);
         let (frames, hash) = (h.state().preview_frames, h.state().preview_hash);
         // an artist's change: the preview follows
-        let mut param = h.state().graph().parameter(parameter).unwrap().clone();
-        param.default = Value::F32(value);
-        h.state_mut()
-            .apply(Edit::UpdateParameter {
-                name: parameter.into(),
-                parameter: param,
-            })
-            .unwrap();
+        set_parameter(&mut h, parameter, Value::F32(value));
         h.run_steps(2);
         assert!(
             h.state_mut()

@@ -75,6 +75,25 @@ fn run_frames(r: &Renderer, at: &dyn Fn(f32) -> FrameState, t0: f32, frames: u32
 /// with the water the wheel stands in (texture + film + puddle).
 fn expected_spray_rate(p: &Preset, r: &Renderer, s: &FrameState) -> f64 {
     let probe = rainforge_runtime::material::WaterProbe::new(&p.graph_with_values());
+    // the spray graph's drops per kg and its Tyre water node's settings
+    let graph = rainforge_presets::effects::builtin("spray").unwrap();
+    let per_kg = graph
+        .parameter("drops_per_kg")
+        .unwrap()
+        .default
+        .components()[0] as f64;
+    let node = graph
+        .nodes
+        .iter()
+        .find(|n| n.kind == "spray.water")
+        .unwrap();
+    let def = rainforge_graph::library().get("spray.water").unwrap();
+    let input = |name: &str| {
+        node.inputs
+            .get(name)
+            .unwrap_or(&def.input(name).unwrap().default)
+            .components()[0]
+    };
     let mut total = 0.0;
     for c in r.cars_of(s) {
         for w in &c.wheels {
@@ -84,12 +103,12 @@ fn expected_spray_rate(p: &Preset, r: &Renderer, s: &FrameState) -> f64 {
                 w.velocity.length(),
                 rainforge_runtime::traffic::TYRE_WIDTH,
                 depth,
-                0.3,
-                1.0,
-                48.0,
-                64.0,
+                input("capillary"),
+                input("tread"),
+                input("onset_kmh"),
+                input("full_kmh"),
             );
-            total += 2000.0 * (tread + waves) as f64;
+            total += per_kg * (tread + waves) as f64;
         }
     }
     total

@@ -118,6 +118,16 @@ pub(crate) struct SourceRecord {
 /// offset alignment every adapter accepts).
 const SLOT: u64 = (std::mem::size_of::<EffectFrameUniform>() as u64).div_ceil(256) * 256;
 
+/// The step a frame uniform is for: its time and length, s, where the
+/// frame lies after it (s), its number.
+#[derive(Clone, Copy)]
+struct StepAt {
+    time: f64,
+    dt: f64,
+    offset: f32,
+    step: u64,
+}
+
 struct Sim {
     started: bool,
     /// Time of step 0, s.
@@ -331,6 +341,9 @@ impl EffectsPass {
             })
             .collect();
         let n = self.effects.len();
+        // the wheels at each step time, for every wheel effect of the step
+        // (the water under them costs a graph evaluation per wheel)
+        let mut wheels = BTreeMap::new();
         let mut pending = vec![0usize; n];
         let mut bytes: Vec<Vec<u8>> = vec![Vec::new(); n];
         loop {
@@ -344,7 +357,17 @@ impl EffectsPass {
             let e = &self.effects[i];
             let step = sims[i].steps;
             let step_time = sims[i].epoch + step as f64 * dt(e);
-            let u = self.frame_uniform(ctx, step_time, dt(e), 0.0, step, &e.interface.emitter);
+            let u = self.frame_uniform(
+                ctx,
+                StepAt {
+                    time: step_time,
+                    dt: dt(e),
+                    offset: 0.0,
+                    step,
+                },
+                &e.interface.emitter,
+                &mut wheels,
+            );
             bytes[i].resize(pending[i] * SLOT as usize, 0);
             bytes[i].extend_from_slice(bytemuck::bytes_of(&u));
             self.encode_step(&mut enc, e, pending[i] as u32 * SLOT as u32);
@@ -385,13 +408,17 @@ impl EffectsPass {
         for (e, sim) in self.effects.iter().zip(sims.iter()) {
             let last_step_time = sim.epoch + sim.steps as f64 * dt(e);
             let offset = (t - last_step_time).clamp(0.0, dt(e));
+            // drawing reads no sources
             let u = self.frame_uniform(
                 ctx,
-                last_step_time,
-                dt(e),
-                offset as f32,
-                sim.steps,
-                &e.interface.emitter,
+                StepAt {
+                    time: last_step_time,
+                    dt: dt(e),
+                    offset: offset as f32,
+                    step: sim.steps,
+                },
+                "none",
+                &mut wheels,
             );
             gpu.queue.write_buffer(
                 &e.frames,
@@ -440,11 +467,9 @@ impl EffectsPass {
     fn frame_uniform(
         &self,
         ctx: &FrameContext,
-        step_time: f64,
-        dt: f64,
-        offset: f32,
-        step: u64,
+        at: StepAt,
         emitter: &str,
+        wheel_cache: &mut BTreeMap<u64, Vec<SourceRecord>>,
     ) -> EffectFrameUniform {
         let f = ctx.state;
         let l: &LightingUniform = ctx.lighting;
@@ -466,6 +491,12 @@ impl EffectsPass {
             f.camera_velocity.z,
             w as f32,
         ];
+        let StepAt {
+            time: step_time,
+            dt,
+            offset,
+            step,
+        } = at;
         u.time = [step_time as f32, dt as f32, offset, 0.0];
         u.weather = [f.rain_rate, f.wetness, f.water_level, l.sky[1]];
         // the cars nearest the camera, in the order of the scene (a
@@ -497,9 +528,11 @@ impl EffectsPass {
         ];
         match emitter {
             "wheels" => {
-                let wheels = wheel_sources(&states, f, ctx.water);
+                let wheels = wheel_cache
+                    .entry(step_time.to_bits())
+                    .or_insert_with(|| wheel_sources(&states, f, ctx.water));
                 u.sources[0] = wheels.len() as u32;
-                u.wheels[..wheels.len()].copy_from_slice(&wheels);
+                u.wheels[..wheels.len()].copy_from_slice(wheels);
             }
             "lights" if f.night => {
                 let mut lights = self.lights.clone();
