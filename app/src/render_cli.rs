@@ -47,6 +47,10 @@ pub struct RenderArgs {
     /// Leave out the effects (rain in the air).
     #[arg(long)]
     no_effects: bool,
+    /// Leave out the water simulations (rain ripples, puddle waves): the
+    /// water stays still but for its ambient waves.
+    #[arg(long)]
+    no_simulation: bool,
     /// The camera's exposure time in seconds (the length of rain streaks).
     #[arg(long, value_name = "S", default_value_t = rainforge_runtime::renderer::DEFAULT_EXPOSURE_S)]
     exposure: f32,
@@ -208,6 +212,10 @@ pub fn render(io: &mut Io, a: &RenderArgs) -> Result<(), Failure> {
             Failure::Invalid
         })?;
     }
+    renderer.set_water(&gpu, &preset.water, seed).map_err(|e| {
+        let _ = writeln!(io.err, "{}: error: {e}", a.source);
+        Failure::Invalid
+    })?;
     let adapter = gpu.adapter_name();
     let progress = (a.frames > 1).then(|| {
         let bar = indicatif::ProgressBar::new(a.frames as u64);
@@ -225,6 +233,7 @@ pub fn render(io: &mut Io, a: &RenderArgs) -> Result<(), Failure> {
         let mut state = frame_state(&wk, &derived, camera, !a.no_reflections);
         state.exposure = a.exposure;
         state.effects = !a.no_effects;
+        state.simulation = !a.no_simulation;
         renderer
             .render(&gpu, &state)
             .map_err(|e| Failure::Usage(e.to_string()))?;
@@ -269,6 +278,20 @@ pub fn render(io: &mut Io, a: &RenderArgs) -> Result<(), Failure> {
             "reflections": !a.no_reflections,
             "exposure_s": a.exposure,
             "effects": effects_json,
+            "simulations": renderer
+                .simulation_stats()
+                .iter()
+                .map(|(name, s)| {
+                    (
+                        name.to_string(),
+                        serde_json::json!({
+                            "impacts_per_s": s.impacts_per_s,
+                            "grid": s.grid,
+                            "steps": s.steps,
+                        }),
+                    )
+                })
+                .collect::<serde_json::Map<_, _>>(),
             "cars": renderer
                 .cars_of(&state)
                 .iter()
@@ -455,6 +478,76 @@ pub fn bench(io: &mut Io, a: &BenchArgs) -> Result<(), Failure> {
             pass_ms(&passes),
         ));
     }
+    // the water simulations, on and off in the same run: the puddles at
+    // 10 mm/h, frames at 30 fps (two steps of each grid a frame)
+    let puddles = library::get("deep-puddles").expect("built-in preset");
+    let mut water_weather = puddles.weather.clone();
+    water_weather.rain_rate = 10.0;
+    water_weather.stopped_after = None;
+    let material =
+        material_of_preset(&puddles, Path::new(".")).map_err(|e| Failure::Usage(e.to_string()))?;
+    let mut water_renderer =
+        Renderer::new(&gpu, &material, &scene, w, h).map_err(|e| Failure::Usage(e.to_string()))?;
+    water_renderer
+        .set_water(&gpu, &puddles.water, puddles.seed)
+        .map_err(|e| Failure::Usage(e.to_string()))?;
+    for (id, on) in [("ripples", true), ("ripples-off", false)] {
+        let t0 = water_weather.time;
+        let state_at = |k: u32| {
+            let (wk, d) = weather_at(&water_weather, t0 + k as f32 / 30.0);
+            let mut s = frame_state(&wk, &d, CameraPreset::Driver, true);
+            s.simulation = on;
+            s
+        };
+        // the first frame pays the prewarm
+        water_renderer
+            .render(&gpu, &state_at(0))
+            .map_err(|e| Failure::Usage(e.to_string()))?;
+        let mut times = Vec::new();
+        for k in 1..=a.frames {
+            let t = std::time::Instant::now();
+            water_renderer
+                .render(&gpu, &state_at(k))
+                .map_err(|e| Failure::Usage(e.to_string()))?;
+            times.push(t.elapsed().as_secs_f64() * 1e3);
+        }
+        let passes = water_renderer
+            .render_timed(&gpu, &state_at(a.frames + 1))
+            .map_err(|e| Failure::Usage(e.to_string()))?;
+        let what = if on {
+            "simulations on"
+        } else {
+            "simulations off"
+        };
+        rows.push((
+            id,
+            format!("puddles, 10 mm/h, {what} ({})", puddles.name),
+            puddles.name.clone(),
+            water_renderer.triangles(),
+            median(times),
+            pass_ms(&passes),
+        ));
+    }
+    let (ripple_ms, puddle_ms) = water_renderer
+        .water()
+        .time_steps(&gpu, 32)
+        .map_err(|e| Failure::Usage(e.to_string()))?;
+    let ws = &puddles.water;
+    for (id, label, ms) in [
+        (
+            "ripple-step",
+            format!("one ripple step, {0} x {0}", ws.ripples.grid),
+            ripple_ms,
+        ),
+        (
+            "puddle-step",
+            format!("one puddle step, {0} x {0}", ws.waves.grid),
+            puddle_ms,
+        ),
+    ] {
+        rows.push((id, label, puddles.name.clone(), 0, ms, vec![]));
+    }
+    drop(water_renderer);
     // effects, on and off in the same run: the night wet road at 25 mm/h
     // with its rain alone, and at 10 mm/h with every effect (rain,
     // splashes, tyre spray and mist, glows) and the cars at 90 km/h; the
@@ -611,7 +704,7 @@ pub fn bench(io: &mut Io, a: &BenchArgs) -> Result<(), Failure> {
     ));
     // each effects-on frame against the same scene with its effects off
     let ms_of = |id: &str| rows.iter().find(|r| r.0 == id).map(|r| r.4);
-    let effect_ratios: Vec<(&str, f64)> = ["rain-25", "spray-90"]
+    let effect_ratios: Vec<(&str, f64)> = ["rain-25", "spray-90", "ripples"]
         .iter()
         .filter_map(|id| Some((*id, ms_of(id)? / ms_of(&format!("{id}-off"))?)))
         .collect();
@@ -661,7 +754,7 @@ pub fn bench(io: &mut Io, a: &BenchArgs) -> Result<(), Failure> {
             ms / base_ms
         ));
     }
-    s.push_str("\neffects on / the same frame with effects off:");
+    s.push_str("\neffects (simulations) on / the same frame with them off:");
     for (id, r) in &effect_ratios {
         s.push_str(&format!(" {id} {r:.2}x"));
     }

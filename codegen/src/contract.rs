@@ -15,12 +15,17 @@
 //! | 3      | x: water depth, y: 1 where shaded |  |
 //!
 //! Bind groups: group [`FRAME_GROUP`] belongs to the runtime (binding 0: the
-//! `Frame` uniform below); group [`MATERIAL_GROUP`] to the material (binding 0:
+//! `Frame` uniform below; since version 2, bindings 2 to 5: the water
+//! simulations' uniform, ripple map, wave map and sampler, declared by the
+//! `rf_water` helper only in modules whose graph samples them, so a version 1
+//! module is a version 2 module that samples no water); group
+//! [`MATERIAL_GROUP`] to the material (binding 0:
 //! its parameter uniform, binding 1: the sampler, then one binding per
 //! texture, in the order the interface lists them).
 
-/// Version of this contract; bundles record it.
-pub const CONTRACT_VERSION: u32 = 1;
+/// Version of this contract; bundles record it, and the runtime reads every
+/// version up to this one.
+pub const CONTRACT_VERSION: u32 = 2;
 pub const FRAME_GROUP: u32 = 0;
 pub const MATERIAL_GROUP: u32 = 1;
 pub const PARAMS_BINDING: u32 = 0;

@@ -268,6 +268,21 @@ pub fn emit(def: &NodeDef, node: &Node, t: ValueType, a: &[String]) -> Option<No
         "wet.porous" => call(def, "rf_wet_porous", a),
         "wet.puddle_mask" => call(def, "rf_puddle_mask", a),
         "wet.puddle_surface" => call(def, "rf_puddle_surface", a),
+        "water.ambient" => NodeCode {
+            expr: format!(
+                "rf_water_ambient({s}.world_position, {s}.time, {s}.weather.wind, {})",
+                a.join(", ")
+            ),
+            ..call(def, "rf_water_ambient", a)
+        },
+        "water.ripples" => NodeCode {
+            expr: format!("rf_water_ripples({s}.world_position, {})", a.join(", ")),
+            ..call(def, "rf_water_ripples", a)
+        },
+        "water.waves" => NodeCode {
+            expr: format!("rf_water_waves({s}.world_position, {})", a.join(", ")),
+            ..call(def, "rf_water_waves", a)
+        },
         "wet.fresnel_schlick" => call(def, "rf_fresnel_schlick", a),
         // ---- effects: `surface` is the context's EffectInput
         "particle.attributes" => call(def, "rf_particle_attributes", &[format!("{s}.particle")]),

@@ -322,6 +322,82 @@ fn rf_puddle_surface(albedo: vec3<f32>, roughness: f32, normal: vec3<f32>, puddl
 "#,
     },
     Helper {
+        name: "rf_water",
+        deps: &["rf_safe_normalize"],
+        code: r#"// ---- rainforge shader contract v2: the runtime's water simulations --------
+// Both maps are rgba: x the height (mm), yz its slope along world x and z
+// (m per m). The ripple map tiles; the wave map covers one road section.
+struct RfWaterFrame {
+    ripples: vec4<f32>, // x: tile side, m; y: 1 while the simulation runs
+    waves: vec4<f32>,   // xy: the section's corner (x, z), m; z: its side, m; w: 1 while it runs
+}
+
+@group(0) @binding(2) var<uniform> rf_water_frame: RfWaterFrame;
+@group(0) @binding(3) var rf_ripple_map: texture_2d<f32>;
+@group(0) @binding(4) var rf_wave_map: texture_2d<f32>;
+@group(0) @binding(5) var rf_water_sampler: sampler;
+
+struct RfWater {
+    height: f32,
+    normal: vec3<f32>,
+}
+
+// A height (mm) and its world slope added to a tangent-space normal of the
+// road (tangent +x, bitangent -z).
+fn rf_water_add(normal: vec3<f32>, height: f32, slope: vec2<f32>) -> RfWater {
+    return RfWater(height, rf_safe_normalize(vec3<f32>(normal.x - slope.x, normal.y + slope.y, normal.z)));
+}
+"#,
+    },
+    Helper {
+        name: "rf_water_ambient",
+        deps: &["rf_water"],
+        code: r#"// Four swells scrolled with the wind (thesis 4.4.1): deep-water speeds,
+// slopes falling with frequency.
+fn rf_water_ambient(p: vec3<f32>, t: f32, wind: vec2<f32>, normal: vec3<f32>, strength: f32, scale: f32, speed: f32) -> RfWater {
+    let gust = 0.6 + 0.1 * min(length(wind), 10.0);
+    let drift = (0.3 + 0.15 * length(wind)) * speed;
+    let s = max(scale, 1e-3);
+    var height = 0.0;
+    var slope = vec2<f32>(0.0);
+    let dirs = array<vec2<f32>, 4>(vec2<f32>(0.96, 0.28), vec2<f32>(-0.37, 0.93), vec2<f32>(0.6, -0.8), vec2<f32>(-0.9, -0.43));
+    let ks = array<f32, 4>(7.0, 11.0, 17.0, 23.0);
+    for (var i = 0; i < 4; i++) {
+        let d = dirs[i];
+        let k = ks[i] / s;
+        let phase = dot(p.xz, d) * k + t * drift * sqrt(9.81 * ks[i]) * 0.35 + f32(i) * 1.7;
+        let steep = strength * gust * 0.03 / (1.0 + 0.3 * f32(i));
+        slope += d * cos(phase) * steep;
+        height += sin(phase) * steep / k * 1000.0;
+    }
+    return rf_water_add(normal, height, slope);
+}
+"#,
+    },
+    Helper {
+        name: "rf_water_ripples",
+        deps: &["rf_water"],
+        code: r#"// The rain-ripple tile at a road point.
+fn rf_water_ripples(p: vec3<f32>, normal: vec3<f32>, strength: f32, scale: f32) -> RfWater {
+    let side = rf_water_frame.ripples.x * max(scale, 1e-3);
+    let m = textureSampleLevel(rf_ripple_map, rf_water_sampler, p.xz / side, 0.0) * rf_water_frame.ripples.y;
+    return rf_water_add(normal, m.x * strength, m.yz * (strength / max(scale, 1e-3)));
+}
+"#,
+    },
+    Helper {
+        name: "rf_water_waves",
+        deps: &["rf_water"],
+        code: r#"// The puddle-wave grid at a road point (flat outside its section).
+fn rf_water_waves(p: vec3<f32>, normal: vec3<f32>, strength: f32) -> RfWater {
+    let uv = (p.xz - rf_water_frame.waves.xy) / max(rf_water_frame.waves.z, 1e-3);
+    let inside = f32(all(uv > vec2<f32>(0.0)) && all(uv < vec2<f32>(1.0))) * rf_water_frame.waves.w;
+    let m = textureSampleLevel(rf_wave_map, rf_water_sampler, uv, 0.0) * inside;
+    return rf_water_add(normal, m.x * strength, m.yz * strength);
+}
+"#,
+    },
+    Helper {
         name: "rf_fresnel_schlick",
         deps: &[],
         code: r#"// Schlick's Fresnel approximation.

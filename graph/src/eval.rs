@@ -523,6 +523,43 @@ fn puddle_surface(a: &Args) -> Vec<Value> {
     ]
 }
 
+/// A height (mm) and world slope added to a road tangent-space normal.
+fn water_add(normal: [f32; 3], height: f32, slope: [f32; 2]) -> Vec<Value> {
+    vec![
+        f(height),
+        v3(safe_normalize([
+            normal[0] - slope[0],
+            normal[1] + slope[1],
+            normal[2],
+        ])),
+    ]
+}
+
+/// `water.ambient`: the four swells of `rf_water_ambient`.
+fn water_ambient(a: &Args) -> Vec<Value> {
+    let (normal, strength, scale, speed) = (a.v3(0), a.f(1), a.f(2), a.f(3));
+    let p = a.surface.world_position;
+    let wind = length(&a.surface.wind);
+    let gust = k(0.6) + k(0.1) * wind.min(k(10.0));
+    let drift = (k(0.3) + k(0.15) * wind) * speed;
+    let s = scale.max(k(1e-3));
+    let dirs = [[0.96f32, 0.28], [-0.37, 0.93], [0.6, -0.8], [-0.9, -0.43]];
+    let ks = [7.0f32, 11.0, 17.0, 23.0];
+    let (mut height, mut slope) = (0.0f32, [0.0f32; 2]);
+    for i in 0..4 {
+        let d = dirs[i];
+        let kk = ks[i] / s;
+        let phase = (p[0] * d[0] + p[2] * d[1]) * kk
+            + a.surface.time * drift * (k(9.81) * ks[i]).sqrt() * k(0.35)
+            + i as f32 * k(1.7);
+        let steep = strength * gust * k(0.03) / (k(1.0) + k(0.3) * i as f32);
+        slope[0] += d[0] * phase.cos() * steep;
+        slope[1] += d[1] * phase.cos() * steep;
+        height += phase.sin() * steep / kk * k(1000.0);
+    }
+    water_add(normal, height, slope)
+}
+
 fn fresnel_schlick(a: &Args) -> Vec<Value> {
     let (f0, n, v) = (a.f(0), a.v3(1), a.v3(2));
     let c = saturate(dot(&n, &v));
@@ -701,6 +738,9 @@ pub fn for_kind(kind: &str) -> Option<EvalFn> {
         "wet.puddle_mask" => puddle_mask,
         "wet.puddle_surface" => puddle_surface,
         "wet.fresnel_schlick" => fresnel_schlick,
+        "water.ambient" => water_ambient,
+        // the simulations live on the GPU: on the CPU the water is still
+        "water.ripples" | "water.waves" => |a| water_add(a.v3(0), 0.0, [0.0, 0.0]),
         // the material output: its inputs, as the runtime receives them
         crate::library::MATERIAL_OUTPUT => |a| a.inputs.to_vec(),
         // effect contexts: likewise

@@ -90,6 +90,7 @@ pub enum Category {
     Normal,
     Texture,
     Wet,
+    Water,
     Particle,
     Force,
     Rain,
@@ -165,6 +166,7 @@ impl Category {
             Category::Normal => "Normal",
             Category::Texture => "Texture",
             Category::Wet => "Wet surface",
+            Category::Water => "Water",
             Category::Particle => "Particle",
             Category::Force => "Force",
             Category::Rain => "Rain",
@@ -703,6 +705,25 @@ fn definitions() -> Vec<NodeDef> {
             .o("albedo", OV3, "Albedo.")
             .o("roughness", OF, "Roughness.")
             .o("normal", OV3, "Tangent-space normal.").0,
+        // ---- dynamic water ---------------------------------------------------
+        node("water.ambient", "Ambient waves", Water, "Small wind-driven waves on standing water (thesis 4.4.1): four directional swells scrolled with the wind, added to the incoming normal. Height in mm; the normal is the road's tangent space (x across, y along the road).")
+            .dir("normal", v3(0.0, 0.0, 1.0), "Tangent-space normal to add the waves to.")
+            .r("strength", F, f(1.0), (0.0, 4.0), "Steepness of the waves (wave displacement).")
+            .r("scale", F, f(1.0), (0.05, 10.0), "Size of the waves: 1 gives wavelengths of about 0.3 to 0.9 m.")
+            .r("speed", F, f(1.0), (0.0, 4.0), "How fast the waves travel, times their deep-water speed.")
+            .o("height", OF, "Surface height, mm.")
+            .o("normal", OV3, "Tangent-space normal with the waves.").only(SURFACE).0,
+        node("water.ripples", "Rain ripples", Water, "Rings of the rain's drops on standing water: samples the runtime's ripple simulation (a wave-equation grid struck at the weather's drop flux), tiled over the road. Flat where the simulation is off.")
+            .dir("normal", v3(0.0, 0.0, 1.0), "Tangent-space normal to add the ripples to.")
+            .r("strength", F, f(1.0), (0.0, 4.0), "Steepness of the rings.")
+            .r("scale", F, f(1.0), (0.1, 10.0), "Size of the tile, times the simulation's.")
+            .o("height", OF, "Surface height, mm.")
+            .o("normal", OV3, "Tangent-space normal with the ripples.").only(SURFACE).0,
+        node("water.waves", "Puddle waves", Water, "Waves the cars' wheels push through standing water: samples the runtime's puddle simulation over the road in front of the camera. Flat outside it and where the simulation is off.")
+            .dir("normal", v3(0.0, 0.0, 1.0), "Tangent-space normal to add the waves to.")
+            .r("strength", F, f(1.0), (0.0, 4.0), "Steepness of the waves.")
+            .o("height", OF, "Surface height, mm.")
+            .o("normal", OV3, "Tangent-space normal with the waves.").only(SURFACE).0,
         node("wet.fresnel_schlick", "Fresnel (Schlick)", Wet, "Schlick's approximation F = f0 + (1 - f0)(1 - cos)^5; water has f0 = 0.02 (IOR 1.33), so reflections rise steeply at grazing angles.")
             .r("f0", F, f(0.02), (0.0, 1.0), "Reflectance at normal incidence.")
             .dir("normal", v3(0.0, 1.0, 0.0), "World-space normal.")

@@ -378,11 +378,11 @@ pub fn load(dir: &Path) -> Result<Bundle, BundleError> {
             format!("{}:{}: {}", e.span.start.line, e.span.start.col, e.code),
         )
     })?;
-    if manifest.contract_version != rainforge_codegen::contract::CONTRACT_VERSION {
+    if !(1..=rainforge_codegen::contract::CONTRACT_VERSION).contains(&manifest.contract_version) {
         return Err(invalid(
             &manifest_path,
             format!(
-                "shader contract version {} is not supported (this rainforge uses version {})",
+                "shader contract version {} is not supported (this rainforge reads versions 1 to {})",
                 manifest.contract_version,
                 rainforge_codegen::contract::CONTRACT_VERSION
             ),

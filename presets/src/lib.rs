@@ -15,6 +15,7 @@ pub mod effects;
 pub mod library;
 pub mod physics;
 pub mod preset;
+pub mod water;
 pub mod weather;
 
 pub use bundle::{Bundle, BundleError, Manifest};

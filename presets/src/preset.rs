@@ -85,6 +85,10 @@ pub struct Preset {
     /// The effects the preset runs, in the order they are drawn.
     #[serde(default)]
     pub effects: Vec<EffectRef>,
+    /// The water simulations: rain ripples and the waves wheels push
+    /// through puddles, which material nodes sample.
+    #[serde(default, skip_serializing_if = "crate::water::WaterSim::is_default")]
+    pub water: crate::water::WaterSim,
     pub metadata: Metadata,
 }
 
@@ -264,6 +268,7 @@ fn upgrade_1_to_2(v1: PresetV1) -> Result<(Preset, String), PresetError> {
             textures: v1.textures,
             traffic: Traffic::default(),
             effects: Vec::new(),
+            water: Default::default(),
             metadata,
         },
         note,
@@ -312,6 +317,7 @@ impl Preset {
             textures: BTreeMap::new(),
             traffic: Traffic::default(),
             effects: vec![EffectRef::builtin(crate::effects::RAIN)],
+            water: Default::default(),
             metadata,
         }
     }
@@ -359,6 +365,7 @@ impl Preset {
     pub fn check(&self) -> Vec<String> {
         let mut bad = self.weather.check();
         bad.extend(self.traffic.check());
+        bad.extend(self.water.check());
         if self.name.trim().is_empty() {
             bad.push("name is empty".into());
         }

@@ -141,5 +141,7 @@ pub fn frame_state(
         exposure: crate::renderer::DEFAULT_EXPOSURE_S,
         camera_velocity: Vec3::ZERO,
         effects: true,
+        simulation: true,
+        drop_flux_m2_s: derived.drop_flux_m2_s.value as f32,
     }
 }

@@ -18,6 +18,9 @@ pub(crate) struct MaterialPass {
     pub(crate) pipeline: wgpu::RenderPipeline,
     pub(crate) group: Option<wgpu::BindGroup>,
     pub(crate) uniform: Option<wgpu::Buffer>,
+    /// Whether the material samples the rain ripples, and the puddle waves
+    /// (only those simulations run).
+    pub(crate) samples_water: [bool; 2],
 }
 
 pub(crate) fn material_pass(
@@ -63,6 +66,10 @@ pub(crate) fn material_pass(
         pipeline,
         group,
         uniform,
+        samples_water: [
+            material.wgsl.contains("rf_water_ripples("),
+            material.wgsl.contains("rf_water_waves("),
+        ],
     })
 }
 
@@ -129,7 +136,8 @@ impl WaterProbe {
             wind: state.wind,
             ..Default::default()
         };
-        let params = |_: &str| None;
+        // the graph's parameters at the values it was built with
+        let params = |name: &str| self.graph.parameter(name).map(|p| p.default);
         rainforge_graph::eval::evaluate_point(
             &self.graph,
             rainforge_graph::library(),

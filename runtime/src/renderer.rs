@@ -54,6 +54,11 @@ pub struct FrameState {
     pub camera_velocity: Vec3,
     /// Whether the effects run (`render --no-effects` turns them off).
     pub effects: bool,
+    /// Whether the water simulations run (`render --no-simulation` turns
+    /// them off; the preset's `water.simulation` too).
+    pub simulation: bool,
+    /// Drops through a horizontal m² per second (the weather model's).
+    pub drop_flux_m2_s: f32,
 }
 
 /// The default exposure time of the camera, s.
@@ -95,9 +100,10 @@ impl Renderer {
             return Err(RenderError::Size(width, height));
         }
         let device = &gpu.device;
+        let [w2, w3, w4, w5] = passes::water::frame_entries();
         let frame_layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
             label: Some("frame"),
-            entries: &[uniform_entry(0), uniform_entry(1)],
+            entries: &[uniform_entry(0), uniform_entry(1), w2, w3, w4, w5],
         });
         let uniform = |label, size: usize| {
             device.create_buffer(&wgpu::BufferDescriptor {
@@ -110,24 +116,19 @@ impl Renderer {
         let frame_buffer = uniform("frame", std::mem::size_of::<FrameUniform>());
         let reflect_frame_buffer = uniform("reflected frame", std::mem::size_of::<FrameUniform>());
         let lighting_buffer = uniform("lighting", std::mem::size_of::<LightingUniform>());
-        let frame_group_of = |buf: &wgpu::Buffer| {
-            device.create_bind_group(&wgpu::BindGroupDescriptor {
-                label: Some("frame"),
-                layout: &frame_layout,
-                entries: &[
-                    wgpu::BindGroupEntry {
-                        binding: 0,
-                        resource: buf.as_entire_binding(),
-                    },
-                    wgpu::BindGroupEntry {
-                        binding: 1,
-                        resource: lighting_buffer.as_entire_binding(),
-                    },
-                ],
-            })
-        };
-        let frame_group = frame_group_of(&frame_buffer);
-        let reflect_frame_group = frame_group_of(&reflect_frame_buffer);
+        let water = passes::water::WaterPass::new(
+            gpu,
+            &rainforge_presets::water::WaterSim::default(),
+            0,
+            &scene.cars,
+        )?;
+        let (frame_group, reflect_frame_group) = frame_groups(
+            device,
+            &frame_layout,
+            [&frame_buffer, &reflect_frame_buffer],
+            &lighting_buffer,
+            &water,
+        );
         let material_built = material_pass(gpu, &frame_layout, material)?;
         let linear_clamp = device.create_sampler(&wgpu::SamplerDescriptor {
             label: Some("linear clamp"),
@@ -147,7 +148,8 @@ impl Renderer {
         };
         let passes: Vec<Box<dyn Pass>> = gpu.checked("the runtime pipelines", || {
             vec![
-                Box::new(passes::reflection::ReflectionPass::new(&shared)) as Box<dyn Pass>,
+                Box::new(water) as Box<dyn Pass>,
+                Box::new(passes::reflection::ReflectionPass::new(&shared)),
                 Box::new(passes::gbuffer::GBufferPass::new(&shared)),
                 Box::new(passes::lighting::LightingPass::new(&shared)),
             ]
@@ -292,6 +294,59 @@ impl Renderer {
             })?;
         self.bind_passes(gpu);
         Ok(())
+    }
+
+    /// Sets the water simulations (replacing those the frame had, and
+    /// starting them again): `settings` are checked first, and on an error
+    /// the old ones stay. `seed` draws the drops' impacts.
+    pub fn set_water(
+        &mut self,
+        gpu: &Gpu,
+        settings: &rainforge_presets::water::WaterSim,
+        seed: u64,
+    ) -> Result<(), RenderError> {
+        let water = passes::water::WaterPass::new(gpu, settings, seed, &self.cars)?;
+        let (a, b) = frame_groups(
+            &gpu.device,
+            &self.frame_layout,
+            [&self.frame_buffer, &self.reflect_frame_buffer],
+            &self.lighting_buffer,
+            &water,
+        );
+        self.frame_group = a;
+        self.reflect_frame_group = b;
+        for p in &mut self.passes {
+            if p.as_water().is_some() {
+                *p = Box::new(water);
+                break;
+            }
+        }
+        Ok(())
+    }
+
+    fn water_pass(&self) -> &passes::water::WaterPass {
+        self.passes
+            .iter()
+            .find_map(|p| p.as_water())
+            .expect("the renderer always has its water pass")
+    }
+
+    /// The water simulations' figures at the last frame: those the material
+    /// samples, while they run.
+    pub fn simulation_stats(&self) -> Vec<(&'static str, passes::water::SimStats)> {
+        let w = self.water_pass();
+        let used = self.material.samples_water;
+        w.stats()
+            .into_iter()
+            .zip(used)
+            .filter(|((_, s), used)| *used && s.steps > 0)
+            .map(|(s, _)| s)
+            .collect()
+    }
+
+    /// The water simulations (for tests and tools).
+    pub fn water(&self) -> &passes::water::WaterPass {
+        self.water_pass()
     }
 
     fn effects(&self) -> Option<&passes::effects::EffectsPass> {
@@ -453,6 +508,10 @@ impl Renderer {
                     wait()?;
                     times.push(("effect steps", start.elapsed()));
                 }
+                if timed && pass.as_water().is_some() {
+                    wait()?;
+                    times.push(("water steps", start.elapsed()));
+                }
             }
         }
         let mut enc = gpu
@@ -502,4 +561,36 @@ impl Renderer {
             })
             .collect())
     }
+}
+
+/// The frame groups (group 0) of the main and the mirrored camera.
+fn frame_groups(
+    device: &wgpu::Device,
+    layout: &wgpu::BindGroupLayout,
+    frames: [&wgpu::Buffer; 2],
+    lighting: &wgpu::Buffer,
+    water: &passes::water::WaterPass,
+) -> (wgpu::BindGroup, wgpu::BindGroup) {
+    let group = |buf: &wgpu::Buffer| {
+        let [w2, w3, w4, w5] = water.frame_bindings();
+        device.create_bind_group(&wgpu::BindGroupDescriptor {
+            label: Some("frame"),
+            layout,
+            entries: &[
+                wgpu::BindGroupEntry {
+                    binding: 0,
+                    resource: buf.as_entire_binding(),
+                },
+                wgpu::BindGroupEntry {
+                    binding: 1,
+                    resource: lighting.as_entire_binding(),
+                },
+                w2,
+                w3,
+                w4,
+                w5,
+            ],
+        })
+    };
+    (group(frames[0]), group(frames[1]))
 }

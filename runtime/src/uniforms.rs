@@ -113,8 +113,7 @@ pub(crate) fn lighting_uniform<'a>(
             0.62 * (1.0 - 0.2 * f.cloudiness),
         ]
     };
-    let wind_speed = (f.wind[0] * f.wind[0] + f.wind[1] * f.wind[1]).sqrt();
-    u.fog_color = [fog[0], fog[1], fog[2], 0.6 + 0.1 * wind_speed.min(10.0)];
+    u.fog_color = [fog[0], fog[1], fog[2], 0.0];
     let sky = |d: Vec3| sky_radiance(d, mode, f.cloudiness.clamp(0.0, 1.0), sun_intensity);
     u.ambient_up = Vec4::from((sky(Vec3::Y), 0.0)).to_array();
     u.ambient_horizon = Vec4::from((sky(Vec3::new(0.7, 0.1, 0.7).normalize()), 0.0)).to_array();

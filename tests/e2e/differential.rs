@@ -134,9 +134,87 @@ fn run(probe: &Probe, inputs: &[[f32; 4]], group1: &Group1) -> Vec<[f32; 4]> {
         label: Some("probe material"),
         entries: &entries1,
     });
+    // the runtime's water maps (group 0), with the simulations off: the
+    // reference evaluator's water is still
+    let water = probe.wgsl.contains("rf_water_frame").then(|| {
+        let texture = |binding| wgpu::BindGroupLayoutEntry {
+            binding,
+            visibility: wgpu::ShaderStages::FRAGMENT,
+            ty: wgpu::BindingType::Texture {
+                sample_type: wgpu::TextureSampleType::Float { filterable: true },
+                view_dimension: wgpu::TextureViewDimension::D2,
+                multisampled: false,
+            },
+            count: None,
+        };
+        let layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
+            label: Some("probe water"),
+            entries: &[
+                wgpu::BindGroupLayoutEntry {
+                    binding: 2,
+                    visibility: wgpu::ShaderStages::FRAGMENT,
+                    ty: wgpu::BindingType::Buffer {
+                        ty: wgpu::BufferBindingType::Uniform,
+                        has_dynamic_offset: false,
+                        min_binding_size: None,
+                    },
+                    count: None,
+                },
+                texture(3),
+                texture(4),
+                wgpu::BindGroupLayoutEntry {
+                    binding: 5,
+                    visibility: wgpu::ShaderStages::FRAGMENT,
+                    ty: wgpu::BindingType::Sampler(wgpu::SamplerBindingType::Filtering),
+                    count: None,
+                },
+            ],
+        });
+        // tile 2 m, section from (-8, 0), 16 m; both off
+        let frame: Vec<u8> = [2.0f32, 0.0, 0.0, 0.0, -8.0, 0.0, 16.0, 0.0]
+            .iter()
+            .flat_map(|f| f.to_le_bytes())
+            .collect();
+        let uniform = device.create_buffer(&wgpu::BufferDescriptor {
+            label: Some("probe water frame"),
+            size: 32,
+            usage: wgpu::BufferUsages::UNIFORM | wgpu::BufferUsages::COPY_DST,
+            mapped_at_creation: false,
+        });
+        g.queue.write_buffer(&uniform, 0, &frame);
+        let map = upload(1, 1, wgpu::TextureFormat::Rgba8Unorm, &[128, 128, 128, 0]);
+        let sampler = device.create_sampler(&Default::default());
+        let group = device.create_bind_group(&wgpu::BindGroupDescriptor {
+            label: Some("probe water"),
+            layout: &layout,
+            entries: &[
+                wgpu::BindGroupEntry {
+                    binding: 2,
+                    resource: uniform.as_entire_binding(),
+                },
+                wgpu::BindGroupEntry {
+                    binding: 3,
+                    resource: wgpu::BindingResource::TextureView(&map),
+                },
+                wgpu::BindGroupEntry {
+                    binding: 4,
+                    resource: wgpu::BindingResource::TextureView(&map),
+                },
+                wgpu::BindGroupEntry {
+                    binding: 5,
+                    resource: wgpu::BindingResource::Sampler(&sampler),
+                },
+            ],
+        });
+        (layout, group)
+    });
     let layout = device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
         label: Some("probe"),
-        bind_group_layouts: &[None, Some(&layout1), Some(&probe_layout)],
+        bind_group_layouts: &[
+            water.as_ref().map(|w| &w.0),
+            Some(&layout1),
+            Some(&probe_layout),
+        ],
         immediate_size: 0,
     });
     let pipeline = device.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
@@ -291,6 +369,9 @@ fn run(probe: &Probe, inputs: &[[f32; 4]], group1: &Group1) -> Vec<[f32; 4]> {
             multiview_mask: None,
         });
         pass.set_pipeline(&pipeline);
+        if let Some((_, group)) = &water {
+            pass.set_bind_group(0, group, &[]);
+        }
         pass.set_bind_group(1, &group1_bind, &[]);
         pass.set_bind_group(2, &probe_bind, &[]);
         pass.draw(0..3, 0..1);
@@ -442,6 +523,10 @@ fn tolerance(kind: &str) -> (f32, f32) {
         k if k.starts_with("noise.") => (5e-5, 1e-4),
         // bilinear filtering weights carry 8 bits on lavapipe
         "texture.sample" => (5e-3, 0.0),
+        // sin and cos of phases of hundreds of radians (metres x wave
+        // numbers and times): an ulp of the phase, times swells of up to
+        // a hundred mm
+        "water.ambient" => (2e-2, 2e-3),
         // exp, log and pow over a table and a 32-bin sum
         k if k.starts_with("rain.") => (1e-4, 5e-4),
         _ => (2e-6, 2e-5),

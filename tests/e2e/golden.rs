@@ -41,6 +41,9 @@ fn examples_use_the_wet_surface_nodes() {
         "road.rut_profile",
         "noise.fbm",
         "noise.cellular",
+        "water.ambient",
+        "water.ripples",
+        "water.waves",
     ] {
         assert!(kinds.contains(k), "no example uses {k}");
     }

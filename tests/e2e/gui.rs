@@ -316,7 +316,22 @@ fn save_as_and_reopen_round_trips_the_document() {
     h.run_steps(2);
     h.get_by_label("Save As…").click();
     h.run_steps(2);
-    let field = h.get_by_role(egui::accesskit::Role::TextInput);
+    // the prompt's path field (the graph's parameter nodes have name fields)
+    let names: Vec<String> = h
+        .state()
+        .graph()
+        .parameters
+        .iter()
+        .map(|p| p.name.clone())
+        .collect();
+    let field = h
+        .get_all_by_role(egui::accesskit::Role::TextInput)
+        .find(|f| {
+            !names
+                .iter()
+                .any(|n| f.value().as_deref() == Some(n.as_str()))
+        })
+        .expect("the path field");
     field.focus();
     h.run_steps(1);
     h.key_press_modifiers(egui::Modifiers::COMMAND, egui::Key::A);

@@ -12,6 +12,7 @@ mod presets;
 mod random_graphs;
 mod render;
 mod splashes;
+mod water;
 
 use std::path::PathBuf;
 

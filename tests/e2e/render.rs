@@ -826,6 +826,10 @@ fn bench_prints_its_figures_as_json_with_stable_scene_ids() {
             "wet",
             "puddles",
             "night",
+            "ripples",
+            "ripples-off",
+            "ripple-step",
+            "puddle-step",
             "rain-25",
             "rain-25-off",
             "spray-90",
@@ -834,16 +838,19 @@ fn bench_prints_its_figures_as_json_with_stable_scene_ids() {
         ]
     );
     // each effects-on frame over the same frame with its effects off
-    for id in ["rain-25", "spray-90"] {
+    for id in ["rain-25", "spray-90", "ripples"] {
         assert!(
             doc["effects_on_over_off"][id].as_f64().unwrap() > 0.0,
             "{id}"
         );
     }
+    // the simulations' frames ran their steps, the others none
+    let passes = |id: &str| scenes.iter().find(|s| s["id"] == id).unwrap()["passes"].clone();
+    assert!(passes("ripples")["water steps"].as_f64().unwrap() > 0.0);
     for s in scenes {
         assert!(s["ms"].as_f64().unwrap() > 0.0);
         assert!(s["ratio"].as_f64().unwrap() > 0.0);
-        if s["id"] == "update-1m" {
+        if ["update-1m", "ripple-step", "puddle-step"].contains(&s["id"].as_str().unwrap()) {
             continue;
         }
         if s["id"] != "trivial" {

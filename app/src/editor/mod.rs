@@ -384,6 +384,7 @@ impl Editor {
     /// an effect graph, the road's puddle material under it.
     fn send_preview_context(&mut self) {
         let Some(p) = &self.preview else { return };
+        p.set_water(self.doc.preset.water, self.doc.preset.seed);
         if self.doc.is_effect() {
             let road = rainforge_presets::library::get("heavy-rain").expect("a built-in preset");
             match rainforge_runtime::frame::material_of_preset(&road, Path::new(".")) {
@@ -1621,6 +1622,7 @@ impl Editor {
             )
             .on_hover_text("speed of the traffic: tyres throw spray above about 48 km/h");
         });
+        self.water_controls(ui);
         let w = &mut self.doc.preset.weather;
         ui.horizontal(|ui| {
             ui.label("wind");
@@ -1657,6 +1659,57 @@ impl Editor {
             || self.doc.preset.traffic.speed_kmh != speed_before
         {
             self.weather_dirty = true;
+        }
+    }
+
+    /// The water simulations' knobs (the preset's `water`): on/off, and per
+    /// grid its wave speed, damping and strength. Unstable or malformed
+    /// values are shown, not sent.
+    fn water_controls(&mut self, ui: &mut egui::Ui) {
+        let before = self.doc.preset.water;
+        let water = &mut self.doc.preset.water;
+        ui.collapsing("water", |ui| {
+            ui.checkbox(&mut water.simulation, "simulation")
+                .on_hover_text("rain ripples and the waves wheels push through puddles");
+            for (name, g, fastest) in [
+                ("ripples", &mut water.ripples, 1.0),
+                ("waves", &mut water.waves, 5.0),
+            ] {
+                ui.label(name);
+                ui.horizontal(|ui| {
+                    ui.add(
+                        egui::DragValue::new(&mut g.speed_m_s)
+                            .range(0.01..=fastest)
+                            .speed(0.01)
+                            .suffix(" m/s"),
+                    )
+                    .on_hover_text("wave speed");
+                    ui.add(
+                        egui::DragValue::new(&mut g.damping)
+                            .range(0.5..=1.0)
+                            .speed(0.001)
+                            .prefix("damping "),
+                    );
+                    ui.add(
+                        egui::DragValue::new(&mut g.strength)
+                            .range(0.0..=10.0)
+                            .speed(0.05)
+                            .prefix("strength "),
+                    );
+                });
+            }
+        });
+        if self.doc.preset.water != before {
+            self.weather_dirty = true;
+            let problems = self.doc.preset.water.check();
+            match (problems.first(), &self.preview) {
+                (Some(problem), _) => self.status = Some((problem.clone(), Instant::now())),
+                (None, Some(p)) => {
+                    p.set_water(self.doc.preset.water, self.doc.preset.seed);
+                    self.preview_sent = None;
+                }
+                (None, None) => {}
+            }
         }
     }
 

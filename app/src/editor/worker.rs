@@ -128,6 +128,8 @@ enum PreviewMsg {
     Effects(Vec<EffectModule>),
     /// New parameter values of the effect of that name (uniforms only).
     EffectParameters(String, BTreeMap<String, Value>),
+    /// The water simulations' settings and seed (the preset's).
+    Water(rainforge_presets::water::WaterSim, u64),
     Frame(FrameState, u32, u32),
 }
 
@@ -187,6 +189,11 @@ impl Preview {
             .send(PreviewMsg::EffectParameters(name.to_string(), values));
     }
 
+    /// The water simulations to run (the preset's settings and seed).
+    pub fn set_water(&self, water: rainforge_presets::water::WaterSim, seed: u64) {
+        let _ = self.tx.send(PreviewMsg::Water(water, seed));
+    }
+
     pub fn render(&self, frame: FrameState, width: u32, height: u32) {
         let _ = self.tx.send(PreviewMsg::Frame(frame, width, height));
     }
@@ -227,6 +234,9 @@ fn preview_loop(rx: Receiver<PreviewMsg>, tx: Sender<PreviewEvent>, wake: Wake) 
     let mut new_params = None;
     let mut effects: Option<Vec<EffectModule>> = None;
     let mut effect_params: BTreeMap<String, BTreeMap<String, Value>> = BTreeMap::new();
+    // the water wanted, and what the renderer runs
+    let mut water: Option<(rainforge_presets::water::WaterSim, u64)> = None;
+    let mut water_set: Option<(rainforge_presets::water::WaterSim, u64, u64)> = None;
     while let Ok(first) = rx.recv() {
         for msg in std::iter::once(first).chain(rx.try_iter()) {
             match msg {
@@ -239,6 +249,7 @@ fn preview_loop(rx: Receiver<PreviewMsg>, tx: Sender<PreviewEvent>, wake: Wake) 
                 PreviewMsg::EffectParameters(name, v) => {
                     effect_params.insert(name, v);
                 }
+                PreviewMsg::Water(w, seed) => water = Some((w, seed)),
                 PreviewMsg::Frame(f, w, h) => frame = Some((f, w, h)),
             }
         }
@@ -286,6 +297,17 @@ fn preview_loop(rx: Receiver<PreviewMsg>, tx: Sender<PreviewEvent>, wake: Wake) 
         }
         for (name, values) in &effect_params {
             r.set_effect_parameters(&gpu, name, values);
+        }
+        // a new renderer starts with the default water: set it again
+        if let Some((w, seed)) = water
+            && water_set != Some((w, seed, builds))
+        {
+            water_set = Some((w, seed, builds));
+            if let Err(e) = r.set_water(&gpu, &w, seed)
+                && !send(PreviewEvent::Error(e.to_string()))
+            {
+                return;
+            }
         }
         if r.size() != (w, h) && r.resize(&gpu, w, h).is_err() {
             continue;

@@ -7,7 +7,7 @@ struct Lighting {
     sun_dir: vec4<f32>,     // xyz: towards the sun, w: sun intensity (0 at night)
     sun_color: vec4<f32>,   // rgb, w: sky mode (0 day, 1 overcast, 2 night)
     sky: vec4<f32>,         // x: cloudiness, y: exposure, z: fog extinction 1/m, w: ambient scale
-    fog_color: vec4<f32>,   // rgb, w: wave strength
+    fog_color: vec4<f32>,   // rgb, w: unused
     params: vec4<f32>,      // x: light count, y: reflections (0/1), z: reflection roughness spread, w: 1/viewport height
     ambient_up: vec4<f32>,      // sky light from above (rgb), computed once per frame
     ambient_horizon: vec4<f32>, // from the horizon

@@ -40,7 +40,8 @@ impl Pass for GBufferPass {
         "g-buffer"
     }
     fn reads(&self) -> &'static [Resource] {
-        &[]
+        // the material samples the water maps
+        &[Resource::Water]
     }
     fn writes(&self) -> &'static [Resource] {
         &[Resource::GBuffer, Resource::Depth]

@@ -31,23 +31,6 @@ fn f_schlick_rough(f0: vec3<f32>, c: f32, roughness: f32) -> vec3<f32> {
     return f0 + (max(vec3<f32>(1.0 - roughness), f0) - f0) * pow5(1.0 - saturate(c));
 }
 
-// Two scrolled layers of small waves on standing water (thesis 4.4.1),
-// drifting with the wind; the slope of the surface (x, z).
-fn wave_slope(p: vec2<f32>, t: f32) -> vec2<f32> {
-    let wind = vec2<f32>(frame.wind.x, frame.wind.y);
-    let drift = 0.3 + 0.15 * length(wind);
-    var slope = vec2<f32>(0.0);
-    let dirs = array<vec2<f32>, 4>(vec2<f32>(0.96, 0.28), vec2<f32>(-0.37, 0.93), vec2<f32>(0.6, -0.8), vec2<f32>(-0.9, -0.43));
-    let ks = array<f32, 4>(7.0, 11.0, 17.0, 23.0);
-    for (var i = 0; i < 4; i++) {
-        let d = dirs[i];
-        let k = ks[i];
-        let phase = dot(p, d) * k + t * drift * sqrt(9.81 * k) * 0.35 + f32(i) * 1.7;
-        slope += d * cos(phase) * (0.03 / (1.0 + 0.3 * f32(i)));
-    }
-    return slope;
-}
-
 // Planar reflection, blurred along the screen's vertical in proportion to
 // roughness and more so at grazing angles: glossy wet roads stretch the
 // reflections of lamps and headlights towards the viewer.
@@ -100,17 +83,14 @@ fn fs_lighting(s: Screen) -> Lit {
     let albedo = a.rgb;
     let metallic = a.a;
     var roughness = clamp(nr.a, 0.02, 1.0);
-    var n = normalize(nr.xyz * 2.0 - 1.0);
+    let n = normalize(nr.xyz * 2.0 - 1.0);
     let cam = frame.camera_time.xyz;
     let v = normalize(cam - p);
 
-    // standing water: flat water with waves over the material
+    // standing water: a water surface (its normal, with the ripples and
+    // waves the material gave it, is the G-buffer's)
     let puddle = saturate(water.x * 25.0);
-    if puddle > 0.0 {
-        let slope = wave_slope(p.xz, frame.camera_time.w) * lighting.fog_color.w;
-        n = normalize(mix(n, normalize(vec3<f32>(-slope.x, 1.0, -slope.y)), puddle));
-        roughness = mix(roughness, 0.02, puddle);
-    }
+    roughness = mix(roughness, 0.02, puddle);
     let f0 = mix(mix(vec3<f32>(0.04), albedo, metallic), vec3<f32>(0.02), puddle);
     let nv = max(dot(n, v), 1e-3);
     let diffuse_color = albedo * (1.0 - metallic);

@@ -5,14 +5,17 @@
 //! more entry in the renderer's list.
 //!
 //! The passes of the road scene, in the order the declarations give:
+//! 0. [`water`]: the rain ripples and the puddle waves, stepped on the GPU;
+//!    their maps are the frame group's bindings 2 to 5, which materials
+//!    sample;
 //! 1. [`reflection`] (half resolution): the sky and the props mirrored in the
 //!    road plane, shaded forward: the planar reflection of the thesis;
 //! 2. [`gbuffer`]: the props with their own fragment stage and the road with
 //!    the material's generated `fs_material`, into the contract's targets;
 //! 3. [`lighting`]: GGX + Smith + Fresnel-Schlick for the sun, lamps and
 //!    headlights, energy-conserving diffuse, sky ambient, the planar reflection
-//!    (distorted by the normal, stretched by roughness), ambient waves on
-//!    standing water, extinction from the rain; then exposure and the ACES
+//!    (distorted by the normal, stretched by roughness), standing water as
+//!    water (its waves are the material's normal), extinction from the rain; then exposure and the ACES
 //!    fit into the sRGB output, beside the linear radiance;
 //! 4. [`effects`] (when the frame has effects): the particle systems of
 //!    effect graphs, simulated at a fixed step and blended over the linear
@@ -22,6 +25,7 @@ pub mod effects;
 pub mod gbuffer;
 pub mod lighting;
 pub mod reflection;
+pub mod water;
 
 use crate::material::MaterialPass;
 use crate::renderer::FrameState;
@@ -45,6 +49,8 @@ pub enum Resource {
     Hdr,
     /// The tone-mapped image.
     Output,
+    /// The water simulations' maps (frame group, bindings 2 to 5).
+    Water,
 }
 
 /// What every pass of a frame may use: the targets, the frame's uniforms
@@ -126,6 +132,10 @@ pub trait Pass {
     fn encode(&self, ctx: &FrameContext, enc: &mut wgpu::CommandEncoder);
     /// The effects pass, if this is it.
     fn as_effects(&self) -> Option<&effects::EffectsPass> {
+        None
+    }
+    /// The water pass, if this is it.
+    fn as_water(&self) -> Option<&water::WaterPass> {
         None
     }
 }
@@ -377,7 +387,8 @@ mod tests {
 
     use Resource::*;
     const REFLECT: Fake = Fake("reflection", &[], &[Reflection]);
-    const GBUF: Fake = Fake("g-buffer", &[], &[GBuffer, Depth]);
+    const WATER: Fake = Fake("water", &[], &[Water]);
+    const GBUF: Fake = Fake("g-buffer", &[Water], &[GBuffer, Depth]);
     const LIGHT: Fake = Fake("lighting", &[GBuffer, Depth, Reflection], &[Hdr]);
     const POST: Fake = Fake("post", &[Hdr], &[Output]);
     // the renderer's own list: lighting writes the output itself
@@ -393,24 +404,24 @@ mod tests {
 
     #[test]
     fn passes_run_after_what_they_read() {
-        let want = ["reflection", "g-buffer", "lighting", "post"];
-        assert_eq!(names(&[&REFLECT, &GBUF, &LIGHT, &POST]), want);
+        let want = ["water", "reflection", "g-buffer", "lighting", "post"];
+        assert_eq!(names(&[&WATER, &REFLECT, &GBUF, &LIGHT, &POST]), want);
         // whatever the list's order
         assert_eq!(
-            names(&[&POST, &LIGHT, &GBUF, &REFLECT]),
-            ["g-buffer", "reflection", "lighting", "post"]
+            names(&[&POST, &LIGHT, &GBUF, &REFLECT, &WATER]),
+            ["reflection", "water", "g-buffer", "lighting", "post"]
         );
         assert_eq!(
-            names(&[&LIGHT, &POST, &REFLECT, &GBUF]),
-            ["reflection", "g-buffer", "lighting", "post"]
+            names(&[&LIGHT, &POST, &REFLECT, &GBUF, &WATER]),
+            ["reflection", "water", "g-buffer", "lighting", "post"]
         );
     }
 
     #[test]
     fn the_renderers_passes_are_in_order() {
         assert_eq!(
-            names(&[&LIT, &GBUF, &REFLECT]),
-            ["g-buffer", "reflection", "lighting"]
+            names(&[&WATER, &LIT, &GBUF, &REFLECT]),
+            ["water", "g-buffer", "reflection", "lighting"]
         );
     }
 
