@@ -272,11 +272,16 @@ fn a_wheel_leaves_a_wake_behind_it_and_none_ahead_of_it() {
 fn thirty_and_sixty_fps_give_the_same_grids_at_the_same_time() {
     let _g = lock();
     let p = library::get("deep-puddles").unwrap();
+    // a second ending as a wheel crosses the waves' section
+    let t0 = {
+        let r = renderer_of(&p, true, &WaterSim::default(), 32, 18);
+        wheel_in_section(&r, &state_at(&p, 25.0, 0.0)).0 - 1.0
+    };
     let grids = |fps: f32| {
         let r = renderer_of(&p, true, &WaterSim::default(), 32, 18);
         let frames = fps as u32;
         for k in 0..=frames {
-            let s = state_at(&p, 25.0, 40.0 + k as f32 / fps);
+            let s = state_at(&p, 25.0, t0 + k as f32 / fps);
             r.render(gpu(), &s).unwrap();
         }
         let steps = r.simulation_stats()[0].1.steps;
@@ -289,7 +294,7 @@ fn thirty_and_sixty_fps_give_the_same_grids_at_the_same_time() {
     let (r30, w30, s30) = grids(30.0);
     let (r60, w60, s60) = grids(60.0);
     assert_eq!(s30, s60);
-    assert!(energy(&r30) > 0.0);
+    assert!(energy(&r30) > 0.0 && energy(&w30) > 0.0);
     assert!(r30 == r60, "the ripples differ between 30 and 60 fps");
     assert!(w30 == w60, "the waves differ between 30 and 60 fps");
 }

@@ -45,10 +45,12 @@ const SLOT: u64 = 2304;
 /// Samples along each side of the waves' water mask (the material's water
 /// depth, evaluated on the CPU).
 const MASK_SAMPLES: usize = 64;
-/// Height a 2 mm drop pushes, mm (strength 1).
-const DROP_PUSH_MM: f32 = 0.5;
-/// Height a wheel pushes per step at 10 m/s through 1 mm of water, mm.
-const WHEEL_PUSH_MM: f32 = 0.08;
+/// Depth of the crater a 2 mm drop pushes, mm (strength 1): about its
+/// diameter.
+const DROP_PUSH_MM: f32 = 2.5;
+/// Share of the water under a tyre it pushes down per step at 10 m/s (up to
+/// twice that at 20 m/s and above).
+const WHEEL_PUSH: f32 = 0.6;
 
 const SHADER: &str = include_str!("water.wgsl");
 
@@ -619,7 +621,7 @@ impl WaterPass {
                 let puddle = depth[(y * n + x) as usize];
                 let water_mm = puddle * f.puddle_depth_mm + f.water_film_mm;
                 let speed = b.velocity.length();
-                let push = g.strength * WHEEL_PUSH_MM * water_mm * (speed / 10.0).min(4.0);
+                let push = g.strength * WHEEL_PUSH * water_mm * (speed / 10.0).min(2.0);
                 if puddle <= 0.0 || push <= 0.0 {
                     continue;
                 }
