@@ -1279,3 +1279,27 @@ fn the_built_in_splash_spray_and_glow_effects_open_change_and_preview() {
         );
     }
 }
+
+#[test]
+fn the_weather_panel_turns_the_water_simulations_off() {
+    let state = tempfile::tempdir().unwrap();
+    let e = editor(Doc::builtin("deep-puddles").unwrap(), state.path(), false);
+    // tall enough for the whole side panel
+    let mut h = Harness::builder()
+        .with_size(egui::vec2(1400.0, 2000.0))
+        .with_max_steps(40)
+        .build_ui_state(|ui, e: &mut Editor| e.ui(ui), e);
+    settle(&mut h);
+    assert!(h.state().doc.preset.water.simulation);
+    assert!(!h.state().is_dirty());
+    h.get_by_label("water").click();
+    h.run_steps(3);
+    h.get_by_label("simulation").click();
+    h.run_steps(3);
+    assert!(!h.state().doc.preset.water.simulation);
+    assert!(h.state().is_dirty(), "a water change is a change to save");
+    // the saved preset keeps it
+    let text = h.state().doc.preset.to_ron();
+    let back = rainforge_presets::Preset::from_ron(&text).unwrap().preset;
+    assert!(!back.water.simulation);
+}
