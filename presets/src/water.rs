@@ -76,12 +76,13 @@ impl Default for WaterSim {
 
 impl Grid {
     /// The thesis's rain-ripple tile: 256 x 256 over 2 x 2 m; rings of a
-    /// few centimetres (the speed of capillary-gravity waves of 2.2 cm)
+    /// few centimetres (the speed of capillary-gravity waves of 3.5 cm;
+    /// the scheme runs waves of 2.5 to 4 cm within 10 % of theirs)
     /// that fade within about a second.
     pub const RIPPLES: Grid = Grid {
         grid: 256,
         size_m: 2.0,
-        speed_m_s: 0.24,
+        speed_m_s: 0.26,
         damping: 0.95,
         strength: 1.0,
     };
@@ -196,7 +197,7 @@ mod tests {
         assert!(w.waves.courant(w.step_hz) < 0.5);
         // the ripples spread at about the speed of capillary-gravity waves
         // of a few centimetres
-        let c = capillary_gravity_speed(0.022);
+        let c = capillary_gravity_speed(0.035);
         assert!((w.ripples.speed_m_s as f64 - c).abs() / c < 0.05, "{c}");
         assert!((capillary_gravity_speed(0.017) - 0.23).abs() < 0.01);
     }

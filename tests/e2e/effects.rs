@@ -279,6 +279,9 @@ fn rain_at_night_is_thin_streaks_along_the_fall_tilted_by_the_wind() {
         at.set(at.get() + 100.0);
         let mut s = state("wet-night-road", 25.0, wind, at.get());
         s.effects = effects;
+        // still water: the frames lie 100 s apart, and the rings in the
+        // puddles would differ too
+        s.simulation = false;
         r.render(gpu(), &s).unwrap();
         r.read_rgba(gpu()).unwrap()
     };

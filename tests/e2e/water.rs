@@ -133,7 +133,7 @@ fn unstable_or_malformed_water_settings_are_refused_naming_the_field() {
     let base = library::get("deep-puddles").unwrap().to_ron();
     let cases = [
         (
-            "speed_m_s: 0.24",
+            "speed_m_s: 0.26",
             "speed_m_s: 3.0",
             "water.ripples.speed_m_s",
         ),

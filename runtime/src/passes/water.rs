@@ -921,9 +921,41 @@ impl Pass for WaterPass {
     }
 }
 
+/// Phase speed, m/s, of a wave of `wavelength_m` along a grid axis in the
+/// discrete scheme: sin²(ω dt / 2) = c sin²(k h / 2) (the 5-point stencil's
+/// dispersion), so short waves run slower than `speed_m_s`.
+pub fn scheme_phase_speed(grid: &Grid, step_hz: u32, wavelength_m: f64) -> f64 {
+    let dt = 1.0 / step_hz.max(1) as f64;
+    let h = grid.cell_m() as f64;
+    let k = std::f64::consts::TAU / wavelength_m;
+    let s = (grid.courant(step_hz) as f64).sqrt() * (k * h / 2.0).sin();
+    2.0 / dt * s.clamp(-1.0, 1.0).asin() / k
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// The rings of the default tile (a drop's crater and rim span about
+    /// 2.5 cm; rings widen to a few cm as they spread) run at the speed of
+    /// capillary-gravity waves of their wavelength, within 10 %. (Longer
+    /// waves, in the gravity range, run slower than on real water: 6 cm at
+    /// about 0.25 m/s instead of 0.33.)
+    #[test]
+    fn ripples_spread_at_about_the_capillary_gravity_speed() {
+        let g = Grid::RIPPLES;
+        let ring = 2.0 * 1.6 * g.cell_m() as f64;
+        for wavelength in [ring, 0.03, 0.035, 0.04] {
+            let scheme = scheme_phase_speed(&g, 60, wavelength);
+            let water = rainforge_presets::water::capillary_gravity_speed(wavelength);
+            assert!(
+                (scheme - water).abs() / water < 0.10,
+                "{wavelength} m: {scheme} vs {water} m/s"
+            );
+        }
+        // long waves run at the wave speed itself
+        assert!((scheme_phase_speed(&g, 60, 1.0) - g.speed_m_s as f64).abs() < 1e-3);
+    }
 
     #[test]
     fn impacts_follow_the_flux_and_the_seed() {
