@@ -340,12 +340,30 @@ struct RfWaterFrame {
 struct RfWater {
     height: f32,
     normal: vec3<f32>,
+    roughness: f32,
+}
+
+// How much of a map with cells of `cell` m a pixel sees: a pixel over n x n
+// cells sees their mean slope, whose spread over uncorrelated ripples falls
+// as 1 / n (sampling the map's one level instead would alias into speckle).
+fn rf_water_resolved(p: vec3<f32>, cell: f32) -> f32 {
+    return 1.0 / max(1.0, length(fwidth(p.xz)) / max(cell, 1e-6));
 }
 
 // A height (mm) and its world slope added to a tangent-space normal of the
 // road (tangent +x, bitangent -z).
 fn rf_water_add(normal: vec3<f32>, height: f32, slope: vec2<f32>) -> RfWater {
-    return RfWater(height, rf_safe_normalize(vec3<f32>(normal.x - slope.x, normal.y + slope.y, normal.z)));
+    return RfWater(height, rf_safe_normalize(vec3<f32>(normal.x - slope.x, normal.y + slope.y, normal.z)), 0.0);
+}
+
+// A map's sample seen by a pixel that resolves `seen` of it: the resolved
+// slope tilts the normal, the rest roughens the water (its slope variance
+// added to the squared roughness).
+fn rf_water_seen(normal: vec3<f32>, roughness: f32, m: vec4<f32>, strength: f32, seen: f32) -> RfWater {
+    let slope = m.yz * strength;
+    var w = rf_water_add(normal, m.x * strength, slope * seen);
+    w.roughness = min(1.0, sqrt(roughness * roughness + 2.0 * dot(slope, slope) * (1.0 - seen * seen)));
+    return w;
 }
 "#,
     },
@@ -378,10 +396,13 @@ fn rf_water_ambient(p: vec3<f32>, t: f32, wind: vec2<f32>, normal: vec3<f32>, st
         name: "rf_water_ripples",
         deps: &["rf_water"],
         code: r#"// The rain-ripple tile at a road point.
-fn rf_water_ripples(p: vec3<f32>, normal: vec3<f32>, strength: f32, scale: f32) -> RfWater {
-    let side = rf_water_frame.ripples.x * max(scale, 1e-3);
-    let m = textureSampleLevel(rf_ripple_map, rf_water_sampler, p.xz / side, 0.0) * rf_water_frame.ripples.y;
-    return rf_water_add(normal, m.x * strength, m.yz * (strength / max(scale, 1e-3)));
+fn rf_water_ripples(p: vec3<f32>, normal: vec3<f32>, roughness: f32, strength: f32, scale: f32) -> RfWater {
+    let s = max(scale, 1e-3);
+    let side = rf_water_frame.ripples.x * s;
+    let cell = side / f32(textureDimensions(rf_ripple_map).x);
+    // heights scale with the tile, slopes stay
+    let m = textureSampleLevel(rf_ripple_map, rf_water_sampler, p.xz / side, 0.0) * rf_water_frame.ripples.y * vec4<f32>(s, 1.0, 1.0, 1.0);
+    return rf_water_seen(normal, roughness, m, strength, rf_water_resolved(p, cell));
 }
 "#,
     },
@@ -389,11 +410,12 @@ fn rf_water_ripples(p: vec3<f32>, normal: vec3<f32>, strength: f32, scale: f32) 
         name: "rf_water_waves",
         deps: &["rf_water"],
         code: r#"// The puddle-wave grid at a road point (flat outside its section).
-fn rf_water_waves(p: vec3<f32>, normal: vec3<f32>, strength: f32) -> RfWater {
+fn rf_water_waves(p: vec3<f32>, normal: vec3<f32>, roughness: f32, strength: f32) -> RfWater {
     let uv = (p.xz - rf_water_frame.waves.xy) / max(rf_water_frame.waves.z, 1e-3);
     let inside = f32(all(uv > vec2<f32>(0.0)) && all(uv < vec2<f32>(1.0))) * rf_water_frame.waves.w;
+    let cell = rf_water_frame.waves.z / f32(textureDimensions(rf_wave_map).x);
     let m = textureSampleLevel(rf_wave_map, rf_water_sampler, uv, 0.0) * inside;
-    return rf_water_add(normal, m.x * strength, m.yz * strength);
+    return rf_water_seen(normal, roughness, m, strength, rf_water_resolved(p, cell));
 }
 "#,
     },

@@ -740,7 +740,12 @@ pub fn for_kind(kind: &str) -> Option<EvalFn> {
         "wet.fresnel_schlick" => fresnel_schlick,
         "water.ambient" => water_ambient,
         // the simulations live on the GPU: on the CPU the water is still
-        "water.ripples" | "water.waves" => |a| water_add(a.v3(0), 0.0, [0.0, 0.0]),
+        "water.ripples" | "water.waves" => |a| {
+            let mut out = water_add(a.v3(0), 0.0, [0.0, 0.0]);
+            // min(1, sqrt(r² + 0)), as the helper
+            out.push(f(a.f(1).abs().min(1.0)));
+            out
+        },
         // the material output: its inputs, as the runtime receives them
         crate::library::MATERIAL_OUTPUT => |a| a.inputs.to_vec(),
         // effect contexts: likewise

@@ -713,17 +713,21 @@ fn definitions() -> Vec<NodeDef> {
             .r("speed", F, f(1.0), (0.0, 4.0), "How fast the waves travel, times their deep-water speed.")
             .o("height", OF, "Surface height, mm.")
             .o("normal", OV3, "Tangent-space normal with the waves.").only(SURFACE).0,
-        node("water.ripples", "Rain ripples", Water, "Rings of the rain's drops on standing water: samples the runtime's ripple simulation (a wave-equation grid struck at the weather's drop flux), tiled over the road. Flat where the simulation is off.")
+        node("water.ripples", "Rain ripples", Water, "Rings of the rain's drops on standing water: samples the runtime's ripple simulation (a wave-equation grid struck at the weather's drop flux), tiled over the road. A pixel that spans n x n cells sees their mean slope (1/n of it) and the rest as roughness. Flat where the simulation is off.")
             .dir("normal", v3(0.0, 0.0, 1.0), "Tangent-space normal to add the ripples to.")
+            .r("roughness", F, f(0.02), (0.0, 1.0), "Roughness of the water without the ripples.")
             .r("strength", F, f(1.0), (0.0, 4.0), "Steepness of the rings.")
             .r("scale", F, f(1.0), (0.1, 10.0), "Size of the tile, times the simulation's.")
             .o("height", OF, "Surface height, mm.")
-            .o("normal", OV3, "Tangent-space normal with the ripples.").only(SURFACE).0,
+            .o("normal", OV3, "Tangent-space normal with the rings a pixel resolves.")
+            .o("roughness", OF, "Roughness with the rings too fine for a pixel (their slopes' spread).").only(SURFACE).0,
         node("water.waves", "Puddle waves", Water, "Waves the cars' wheels push through standing water: samples the runtime's puddle simulation over the road in front of the camera. Flat outside it and where the simulation is off.")
             .dir("normal", v3(0.0, 0.0, 1.0), "Tangent-space normal to add the waves to.")
+            .r("roughness", F, f(0.02), (0.0, 1.0), "Roughness of the water without the waves.")
             .r("strength", F, f(1.0), (0.0, 4.0), "Steepness of the waves.")
             .o("height", OF, "Surface height, mm.")
-            .o("normal", OV3, "Tangent-space normal with the waves.").only(SURFACE).0,
+            .o("normal", OV3, "Tangent-space normal with the waves a pixel resolves.")
+            .o("roughness", OF, "Roughness with the waves too fine for a pixel.").only(SURFACE).0,
         node("wet.fresnel_schlick", "Fresnel (Schlick)", Wet, "Schlick's approximation F = f0 + (1 - f0)(1 - cos)^5; water has f0 = 0.02 (IOR 1.33), so reflections rise steeply at grazing angles.")
             .r("f0", F, f(0.02), (0.0, 1.0), "Reflectance at normal incidence.")
             .dir("normal", v3(0.0, 1.0, 0.0), "World-space normal.")

@@ -82,15 +82,14 @@ fn fs_lighting(s: Screen) -> Lit {
     let em = textureLoad(g_emission, px, 0);
     let albedo = a.rgb;
     let metallic = a.a;
-    var roughness = clamp(nr.a, 0.02, 1.0);
+    let roughness = clamp(nr.a, 0.02, 1.0);
     let n = normalize(nr.xyz * 2.0 - 1.0);
     let cam = frame.camera_time.xyz;
     let v = normalize(cam - p);
 
-    // standing water: a water surface (its normal, with the ripples and
-    // waves the material gave it, is the G-buffer's)
+    // standing water reflects as water (f0 0.02); its normal and roughness,
+    // with the ripples and waves the material gave it, are the G-buffer's
     let puddle = saturate(water.x * 25.0);
-    roughness = mix(roughness, 0.02, puddle);
     let f0 = mix(mix(vec3<f32>(0.04), albedo, metallic), vec3<f32>(0.02), puddle);
     let nv = max(dot(n, v), 1e-3);
     let diffuse_color = albedo * (1.0 - metallic);
