@@ -12,10 +12,10 @@ struct Step {
     wheels: array<vec4<f32>, 128>, // per wheel: (a.x, a.z, b.x, b.z), (radius m, push mm, 0, 0)
 }
 
-@group(0) @binding(0) var<uniform> step: Step;
+@group(0) @binding(0) var<uniform> grid_step: Step;
 @group(0) @binding(1) var<storage, read> cur: array<f32>;
 // the state before, overwritten with the next one
-@group(0) @binding(2) var<storage, read_write> next: array<f32>;
+@group(0) @binding(2) var<storage, read_write> next_state: array<f32>;
 // pushes of the step's impacts, 1/65536 mm
 @group(0) @binding(3) var<storage, read_write> impulse: array<atomic<i32>>;
 // per impact: cell x, cell y, push mm, radius in cells
@@ -26,15 +26,15 @@ struct Step {
 const IMPULSE_SCALE: f32 = 65536.0;
 
 fn cell_index(x: i32, y: i32) -> u32 {
-    let n = i32(step.grid.x);
+    let n = i32(grid_step.grid.x);
     return u32((y & (n - 1)) * n + (x & (n - 1)));
 }
 
 // The height at a cell: tiles wrap around, walled grids are flat outside.
 fn height_at(x: i32, y: i32) -> f32 {
-    let n = i32(step.grid.x);
+    let n = i32(grid_step.grid.x);
     let inside = x >= 0 && y >= 0 && x < n && y < n;
-    if step.params.w < 0.5 && !inside {
+    if grid_step.params.w < 0.5 && !inside {
         return 0.0;
     }
     return cur[cell_index(x, y)];
@@ -52,10 +52,10 @@ fn impact_shape(d: f32) -> f32 {
 // made (an undamped tile would otherwise drift away from its level).
 @compute @workgroup_size(64)
 fn cs_impacts(@builtin(global_invocation_id) id: vec3<u32>) {
-    if id.x >= step.grid.y {
+    if id.x >= grid_step.grid.y {
         return;
     }
-    let m = impacts[step.grid.z + id.x];
+    let m = impacts[grid_step.grid.z + id.x];
     let r = max(m.w, 0.5);
     let reach = i32(ceil(r));
     let c = vec2<i32>(floor(m.xy));
@@ -91,41 +91,41 @@ fn segment_distance(p: vec2<f32>, a: vec2<f32>, b: vec2<f32>) -> f32 {
 
 @compute @workgroup_size(8, 8)
 fn cs_step(@builtin(global_invocation_id) id: vec3<u32>) {
-    let n = step.grid.x;
+    let n = grid_step.grid.x;
     if id.x >= n || id.y >= n {
         return;
     }
     let x = i32(id.x);
     let y = i32(id.y);
     let i = cell_index(x, y);
-    let c = step.params.x;
+    let c = grid_step.params.x;
     let around = height_at(x + 1, y) + height_at(x - 1, y) + height_at(x, y + 1) + height_at(x, y - 1);
-    var z = c * around + (2.0 - 4.0 * c) * cur[i] - next[i];
+    var z = c * around + (2.0 - 4.0 * c) * cur[i] - next_state[i];
     z += f32(atomicExchange(&impulse[i], 0)) / IMPULSE_SCALE;
     // the wheels rolling through the cell during the step, each a moving
     // depression along its path from the last step (a continuous wake)
-    let p = step.origin.xy + (vec2<f32>(f32(x), f32(y)) + 0.5) * step.params.z;
-    for (var k = 0u; k < step.grid.w; k++) {
-        let seg = step.wheels[2u * k];
-        let tyre = step.wheels[2u * k + 1u];
+    let p = grid_step.origin.xy + (vec2<f32>(f32(x), f32(y)) + 0.5) * grid_step.params.z;
+    for (var k = 0u; k < grid_step.grid.w; k++) {
+        let seg = grid_step.wheels[2u * k];
+        let tyre = grid_step.wheels[2u * k + 1u];
         let d = segment_distance(p, seg.xy, seg.zw) / max(tyre.x, 1e-4);
         if d < 1.0 {
             z -= tyre.y * (1.0 - d * d) * (1.0 - d * d);
         }
     }
-    next[i] = z * step.params.y * water_mask[i];
+    next_state[i] = z * grid_step.params.y * water_mask[i];
 }
 
 // The latest heights and their slopes, into the map materials sample.
 @compute @workgroup_size(8, 8)
 fn cs_pack(@builtin(global_invocation_id) id: vec3<u32>) {
-    let n = step.grid.x;
+    let n = grid_step.grid.x;
     if id.x >= n || id.y >= n {
         return;
     }
     let x = i32(id.x);
     let y = i32(id.y);
-    let per_m = 1.0 / (2.0 * step.params.z * 1000.0);
+    let per_m = 1.0 / (2.0 * grid_step.params.z * 1000.0);
     let sx = (height_at(x + 1, y) - height_at(x - 1, y)) * per_m;
     let sz = (height_at(x, y + 1) - height_at(x, y - 1)) * per_m;
     textureStore(packed, vec2<i32>(x, y), vec4<f32>(cur[cell_index(x, y)], sx, sz, 0.0));
