@@ -456,3 +456,31 @@ fn render_reports_the_simulations_and_turns_them_off() {
     assert!(meta["simulations"].as_object().unwrap().is_empty());
     assert_eq!(files_in(&off).len(), 2);
 }
+
+/// The water probe (the wheels' and the waves' water on the CPU) reads the
+/// graph's parameters at their values: the puddles' `puddle_intensity`
+/// fills or empties them.
+#[test]
+fn the_water_probe_reads_the_graphs_parameters_at_their_values() {
+    let p = library::get("deep-puddles").unwrap();
+    let s = state_at(&p, 25.0, 0.0);
+    let wet = |intensity: f32| {
+        let mut q = p.clone();
+        q.parameters.insert(
+            "puddle_intensity".into(),
+            rainforge_graph::Value::F32(intensity),
+        );
+        let probe = rainforge_runtime::material::WaterProbe::new(&q.graph_with_values()).unwrap();
+        // the share of 2,000 points across the road with standing water
+        (0..2000)
+            .filter(|&i| {
+                let x = -3.4 + 6.8 * (i % 40) as f32 / 39.0;
+                let z = 2.0 + (i / 40) as f32 * 0.5;
+                probe.depth(glam::Vec3::new(x, 0.0, z), &s) > 0.0
+            })
+            .count()
+    };
+    let (none, some, more) = (wet(0.0), wet(0.75), wet(1.5));
+    assert_eq!(none, 0);
+    assert!(some > 100 && more > some, "{none} {some} {more}");
+}
