@@ -215,9 +215,11 @@ pub fn ripple_impacts(
         .collect()
 }
 
-/// Where the waves' grid lies for a camera: its corner (x, z). The section
-/// starts a metre ahead of the camera, centred on its line of sight; a camera
-/// looking straight down gets the section centred under it.
+/// Where the waves' grid lies for a camera: its corner (x, z), on whole
+/// metres (a camera that moves a little, as the editor's orbit does, keeps
+/// the section and its waves). The section starts about a metre ahead of
+/// the camera, centred on its line of sight; a camera looking straight down
+/// gets the section centred under it.
 pub fn waves_origin(camera: &crate::scene::Camera, side: f32) -> [f32; 2] {
     let p = glam::Vec2::new(camera.position.x, camera.position.z);
     let d = glam::Vec2::new(
@@ -229,7 +231,10 @@ pub fn waves_origin(camera: &crate::scene::Camera, side: f32) -> [f32; 2] {
     } else {
         p + d.normalize() * (1.0 + side / 2.0)
     };
-    [centre.x - side / 2.0, centre.y - side / 2.0]
+    [
+        (centre.x - side / 2.0).round(),
+        (centre.y - side / 2.0).round(),
+    ]
 }
 
 impl GridSim {
