@@ -376,6 +376,32 @@ fn pass_ms(passes: &[(&'static str, std::time::Duration)]) -> Vec<(&'static str,
         .collect()
 }
 
+/// Each pass of a frame and its time.
+type PassTimes = Vec<(&'static str, std::time::Duration)>;
+
+/// Frames 1..=`frames` of a sequence (`state_at(k)`: frame k), timed each,
+/// after frame 0 (which pays the simulations' prewarm), and one more frame
+/// with each pass timed: the frame times in ms and the passes.
+fn time_sequence(
+    renderer: &Renderer,
+    gpu: &Gpu,
+    state_at: &dyn Fn(u32) -> rainforge_runtime::FrameState,
+    frames: u32,
+) -> Result<(Vec<f64>, PassTimes), Failure> {
+    let usage = |e: rainforge_runtime::RenderError| Failure::Usage(e.to_string());
+    renderer.render(gpu, &state_at(0)).map_err(usage)?;
+    let mut times = Vec::new();
+    for k in 1..=frames {
+        let t = std::time::Instant::now();
+        renderer.render(gpu, &state_at(k)).map_err(usage)?;
+        times.push(t.elapsed().as_secs_f64() * 1e3);
+    }
+    let passes = renderer
+        .render_timed(gpu, &state_at(frames + 1))
+        .map_err(usage)?;
+    Ok((times, passes))
+}
+
 fn first_live(renderer: &Renderer, gpu: &Gpu) -> Result<u32, Failure> {
     Ok(renderer
         .effect_stats(gpu)
@@ -499,21 +525,7 @@ pub fn bench(io: &mut Io, a: &BenchArgs) -> Result<(), Failure> {
             s.simulation = on;
             s
         };
-        // the first frame pays the prewarm
-        water_renderer
-            .render(&gpu, &state_at(0))
-            .map_err(|e| Failure::Usage(e.to_string()))?;
-        let mut times = Vec::new();
-        for k in 1..=a.frames {
-            let t = std::time::Instant::now();
-            water_renderer
-                .render(&gpu, &state_at(k))
-                .map_err(|e| Failure::Usage(e.to_string()))?;
-            times.push(t.elapsed().as_secs_f64() * 1e3);
-        }
-        let passes = water_renderer
-            .render_timed(&gpu, &state_at(a.frames + 1))
-            .map_err(|e| Failure::Usage(e.to_string()))?;
+        let (times, passes) = time_sequence(&water_renderer, &gpu, &state_at, a.frames)?;
         let what = if on {
             "simulations on"
         } else {
@@ -609,21 +621,7 @@ pub fn bench(io: &mut Io, a: &BenchArgs) -> Result<(), Failure> {
                 s.effects = on;
                 s
             };
-            // the first frame pays the prewarm
-            renderer
-                .render(&gpu, &state_at(0))
-                .map_err(|e| Failure::Usage(e.to_string()))?;
-            let mut times = Vec::new();
-            for k in 1..=a.frames {
-                let t = std::time::Instant::now();
-                renderer
-                    .render(&gpu, &state_at(k))
-                    .map_err(|e| Failure::Usage(e.to_string()))?;
-                times.push(t.elapsed().as_secs_f64() * 1e3);
-            }
-            let passes = renderer
-                .render_timed(&gpu, &state_at(a.frames + 1))
-                .map_err(|e| Failure::Usage(e.to_string()))?;
+            let (times, passes) = time_sequence(renderer, &gpu, &state_at, a.frames)?;
             let label = if on {
                 let live: u32 = renderer
                     .effect_stats(&gpu)

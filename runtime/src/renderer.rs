@@ -494,6 +494,7 @@ impl Renderer {
             cars: &cars,
             material: &self.material,
             water: self.water.as_deref(),
+            material_generation: self.material_swaps,
             frame: &frame,
             lighting: &lighting,
         };

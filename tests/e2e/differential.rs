@@ -118,17 +118,18 @@ fn run(probe: &Probe, inputs: &[[f32; 4]], group1: &Group1) -> Vec<[f32; 4]> {
             count: None,
         });
     }
+    let texture = |binding| wgpu::BindGroupLayoutEntry {
+        binding,
+        visibility: wgpu::ShaderStages::FRAGMENT,
+        ty: wgpu::BindingType::Texture {
+            sample_type: wgpu::TextureSampleType::Float { filterable: true },
+            view_dimension: wgpu::TextureViewDimension::D2,
+            multisampled: false,
+        },
+        count: None,
+    };
     for (binding, _) in &group1.textures {
-        entries1.push(wgpu::BindGroupLayoutEntry {
-            binding: *binding,
-            visibility: wgpu::ShaderStages::FRAGMENT,
-            ty: wgpu::BindingType::Texture {
-                sample_type: wgpu::TextureSampleType::Float { filterable: true },
-                view_dimension: wgpu::TextureViewDimension::D2,
-                multisampled: false,
-            },
-            count: None,
-        });
+        entries1.push(texture(*binding));
     }
     let layout1 = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
         label: Some("probe material"),
@@ -137,16 +138,6 @@ fn run(probe: &Probe, inputs: &[[f32; 4]], group1: &Group1) -> Vec<[f32; 4]> {
     // the runtime's water maps (group 0), with the simulations off: the
     // reference evaluator's water is still
     let water = probe.wgsl.contains("rf_water_frame").then(|| {
-        let texture = |binding| wgpu::BindGroupLayoutEntry {
-            binding,
-            visibility: wgpu::ShaderStages::FRAGMENT,
-            ty: wgpu::BindingType::Texture {
-                sample_type: wgpu::TextureSampleType::Float { filterable: true },
-                view_dimension: wgpu::TextureViewDimension::D2,
-                multisampled: false,
-            },
-            count: None,
-        };
         let layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
             label: Some("probe water"),
             entries: &[

@@ -68,6 +68,8 @@ pub struct FrameContext<'a> {
     pub(crate) material: &'a MaterialPass,
     /// Where the material holds standing water.
     pub(crate) water: Option<&'a crate::material::WaterProbe>,
+    /// Which material this is (it counts the renderer's material swaps).
+    pub(crate) material_generation: u64,
     pub(crate) frame: &'a crate::uniforms::FrameUniform,
     pub(crate) lighting: &'a crate::uniforms::LightingUniform,
 }

@@ -69,8 +69,9 @@ struct GridSim {
     name: &'static str,
     grid: Grid,
     periodic: bool,
-    /// Two states: step K writes into `state[(K + 1) % 2]` from
-    /// `state[K % 2]`... counted from the simulation's first step.
+    /// The heights before and now: step s (counted from the simulation's
+    /// first) reads `state[s % 2]` and overwrites `state[(s + 1) % 2]`,
+    /// which held the heights before, with the next ones.
     state: [wgpu::Buffer; 2],
     impulse: wgpu::Buffer,
     impacts: wgpu::Buffer,
@@ -91,7 +92,7 @@ struct SimState {
     last_time: f64,
     origin: [f32; 2],
     used: [bool; 2],
-    mask_key: Option<(usize, [u32; 5])>,
+    mask_key: Option<(u64, [u32; 5])>,
     /// The waves' mask on the CPU (water depth 0..1 per cell).
     depth: Vec<f32>,
     stats: [SimStats; 2],
@@ -697,10 +698,13 @@ impl WaterPass {
             self.waves.clear(&mut enc);
         }
         sim.last_time = t;
-        // the waves' mask, where the material's water changed
-        let q = |x: f32| (x * 200.0).round() as u32;
+        // the waves' mask, where the material or its water changed: the
+        // material's water depth under the weather in steps of 1/200, so
+        // the mask of a frame depends on its weather alone, not on the
+        // frames before it
+        let q = |x: f32| (x.max(0.0) * 200.0).round() as u32;
         let key = (
-            ctx.water.map_or(0, |p| p as *const _ as usize),
+            ctx.material_generation,
             [
                 q(f.water_level),
                 q(f.wetness),
@@ -710,7 +714,14 @@ impl WaterPass {
             ],
         );
         if used[1] && sim.mask_key != Some(key) {
-            sim.depth = self.depth_grid(ctx.water, f, origin);
+            let [level, wetness, rain, _, _] = key.1.map(|v| v as f32 / 200.0);
+            let weather = crate::renderer::FrameState {
+                water_level: level,
+                wetness,
+                rain_rate: rain,
+                ..*f
+            };
+            sim.depth = self.depth_grid(ctx.water, &weather, origin);
             let mask: Vec<f32> = sim
                 .depth
                 .iter()
