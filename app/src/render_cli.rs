@@ -240,6 +240,9 @@ pub fn render(io: &mut Io, a: &RenderArgs) -> Result<(), Failure> {
         let effect_stats = renderer
             .effect_stats(&gpu)
             .map_err(|e| Failure::Usage(e.to_string()))?;
+        let simulation_stats = renderer
+            .simulation_stats(&gpu)
+            .map_err(|e| Failure::Usage(e.to_string()))?;
         let effects_json: serde_json::Map<String, serde_json::Value> = effect_stats
             .iter()
             .map(|(name, s)| {
@@ -278,14 +281,14 @@ pub fn render(io: &mut Io, a: &RenderArgs) -> Result<(), Failure> {
             "reflections": !a.no_reflections,
             "exposure_s": a.exposure,
             "effects": effects_json,
-            "simulations": renderer
-                .simulation_stats()
+            "simulations": simulation_stats
                 .iter()
                 .map(|(name, s)| {
                     (
                         name.to_string(),
                         serde_json::json!({
                             "impacts_per_s": s.impacts_per_s,
+                            "landings_per_s": s.landings_per_s,
                             "grid": s.grid,
                             "steps": s.steps,
                         }),

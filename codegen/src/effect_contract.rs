@@ -110,6 +110,10 @@ pub struct EffectInterface {
     /// The effect whose events spawn particles here (spawn's `events_of`).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub events_of: Option<String>,
+    /// Whether the events are drops landing that strike the rain-ripple
+    /// simulation (update's `landings`: `ripples`).
+    #[serde(default, skip_serializing_if = "std::ops::Not::not")]
+    pub landings: bool,
     pub vertex: String,
     pub fragment: String,
 }

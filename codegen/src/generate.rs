@@ -431,13 +431,17 @@ pub(crate) fn effect(graph: &Graph, lib: &Library, analysis: &Analysis) -> Gener
         "lights" => 2,
         _ => 0,
     };
-    let shape = analysis
-        .roots
-        .iter()
-        .find(|r| r.0 == Stage::Output)
-        .and_then(|r| graph.node(r.1))
-        .and_then(|n| lib.get(&n.kind).map(|d| d.text_setting(n, "shape")))
-        .is_some_and(|s| s == "soft") as u32;
+    // a text setting of a context's node
+    let context_setting = |stage: Stage, name: &str| {
+        analysis
+            .roots
+            .iter()
+            .find(|r| r.0 == stage)
+            .and_then(|r| graph.node(r.1))
+            .and_then(|n| lib.get(&n.kind).map(|d| d.text_setting(n, name)))
+            .unwrap_or_default()
+    };
+    let shape = (context_setting(Stage::Output, "shape") == "soft") as u32;
     let events_of = spawn_def.text_setting(spawn_node, "events_of");
     let events_of = (!events_of.is_empty()).then_some(events_of);
     let raises_events = analysis
@@ -452,6 +456,8 @@ pub(crate) fn effect(graph: &Graph, lib: &Library, analysis: &Analysis) -> Gener
                     .iter()
                     .any(|l| l.to.node == n.id && l.to.port == "event")
         });
+
+    let landings = context_setting(Stage::Update, "landings") == "ripples";
 
     let mut wgsl = String::new();
     header(&mut wgsl, graph);
@@ -525,6 +531,7 @@ pub(crate) fn effect(graph: &Graph, lib: &Library, analysis: &Analysis) -> Gener
                 raises_events,
                 emitter: ["none", "wheels", "lights"][emitter].into(),
                 events_of,
+                landings,
                 vertex: fx::VERTEX_ENTRY.into(),
                 fragment: fx::FRAGMENT_ENTRY.into(),
             }),

@@ -891,11 +891,25 @@ fn check_attributes(
             }
         }
     }
+    let linked =
+        |node: NodeId, port: &str| incoming.get(&node).is_some_and(|m| m.contains_key(port));
+    // landings are events: they need the event input
+    if let Some(update) = root("effect.update").and_then(|id| graph.node(id))
+        && matches!(update.settings.get("landings"), Some(crate::document::Setting::Text(t)) if t == "ripples")
+        && !linked(update.id, "event")
+        && !update.inputs.contains_key("event")
+    {
+        errors.push(GraphError::BadSetting {
+            node: update.id,
+            setting: "landings".into(),
+            message:
+                "landings on the ripples are the effect's events: connect or set the event input"
+                    .into(),
+        });
+    }
     let (Some(init), Some(update)) = (root("effect.initialize"), root("effect.update")) else {
         return;
     };
-    let linked =
-        |node: NodeId, port: &str| incoming.get(&node).is_some_and(|m| m.contains_key(port));
     let init_node = graph.node(init);
     for attribute in ["size", "color", "custom"] {
         let written = linked(init, attribute)

@@ -768,6 +768,7 @@ fn definitions() -> Vec<NodeDef> {
             .i("custom", PortType::Fixed(ValueType::Vec4), Value::Vec4([0.0; 4]), "New custom attribute.")
             .r("kill", F, f(0.0), (0.0, 1.0), "The particle dies this step where kill > 0.5 (a collision).")
             .r("event", F, f(0.0), (0.0, 1.0), "The particle raises the effect's event this step where event > 0.5 (a collision, a death): an effect that spawns on this one's events gets a particle for it, at its position.")
+            .s("landings", SettingKind::Choice(&["none", "ripples"]), Setting::Text("none".into()), "none: the events are for other effects only; ripples: they are drops landing, and those on the road (below 0.25 m) in the ripple tile ahead of the camera strike the rain-ripple simulation where they land, with the energy of their diameter (custom.x in mm where positive, else size) and speed, in place of as many of its seeded drops (rings spread where the drawn drops land on standing water). Needs the event input.")
             .only(UPDATE).0,
         node("effect.output", "Output", Output, "Output context: how a live particle is drawn each frame, as a camera-facing quad stretched along `streak` (a motion-blurred streak) or, for a zero streak, a square. Blended over the lit scene before tone mapping, hidden behind geometry.")
             .i("color", V3, v3(1.0, 1.0, 1.0), "Radiance of the particle (linear RGB, the units of the lit scene).")

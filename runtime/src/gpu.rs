@@ -239,9 +239,20 @@ pub(crate) fn read_buffer(
     buffer: &wgpu::Buffer,
     size: u64,
 ) -> Result<Vec<u8>, RenderError> {
+    read_buffer_at(gpu, buffer, 0, size)
+}
+
+/// Copies `size` bytes of a buffer (with COPY_SRC) from `offset` (a
+/// multiple of 4) to the CPU.
+pub(crate) fn read_buffer_at(
+    gpu: &Gpu,
+    buffer: &wgpu::Buffer,
+    offset: u64,
+    size: u64,
+) -> Result<Vec<u8>, RenderError> {
     let size = size.div_ceil(4) * 4;
     read_back(gpu, size, "reading a buffer back", |enc, staging| {
-        enc.copy_buffer_to_buffer(buffer, 0, staging, 0, size)
+        enc.copy_buffer_to_buffer(buffer, offset, staging, 0, size)
     })
 }
 

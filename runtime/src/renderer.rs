@@ -86,6 +86,8 @@ pub struct Renderer {
     linear_clamp: wgpu::Sampler,
     targets: Targets,
     triangles: usize,
+    /// The effects' drops landing on the ripple tile, for the water.
+    landings: passes::landings::Landings,
 }
 
 impl Renderer {
@@ -116,11 +118,13 @@ impl Renderer {
         let frame_buffer = uniform("frame", std::mem::size_of::<FrameUniform>());
         let reflect_frame_buffer = uniform("reflected frame", std::mem::size_of::<FrameUniform>());
         let lighting_buffer = uniform("lighting", std::mem::size_of::<LightingUniform>());
+        let landings = passes::landings::Landings::new(gpu)?;
         let water = passes::water::WaterPass::new(
             gpu,
             &rainforge_presets::water::WaterSim::default(),
             0,
             &scene.cars,
+            &landings,
         )?;
         let (frame_group, reflect_frame_group) = frame_groups(
             device,
@@ -207,6 +211,7 @@ impl Renderer {
             linear_clamp,
             targets,
             triangles: scene.triangles(),
+            landings,
         };
         r.bind_passes(gpu);
         Ok(r)
@@ -281,8 +286,14 @@ impl Renderer {
             frame_layout: &self.frame_layout,
             linear_clamp: &self.linear_clamp,
         };
-        let built =
-            passes::effects::EffectsPass::new(gpu, &shared, effects, &self.cars, &self.lights)?;
+        let built = passes::effects::EffectsPass::new(
+            gpu,
+            &shared,
+            effects,
+            &self.cars,
+            &self.lights,
+            &self.landings,
+        )?;
         self.passes.retain(|p| p.as_effects().is_none());
         if !effects.is_empty() {
             self.passes.push(Box::new(built));
@@ -305,7 +316,7 @@ impl Renderer {
         settings: &rainforge_presets::water::WaterSim,
         seed: u64,
     ) -> Result<(), RenderError> {
-        let water = passes::water::WaterPass::new(gpu, settings, seed, &self.cars)?;
+        let water = passes::water::WaterPass::new(gpu, settings, seed, &self.cars, &self.landings)?;
         let (a, b) = frame_groups(
             &gpu.device,
             &self.frame_layout,
@@ -333,15 +344,18 @@ impl Renderer {
 
     /// The water simulations' figures at the last frame: those the material
     /// samples, while they run.
-    pub fn simulation_stats(&self) -> Vec<(&'static str, passes::water::SimStats)> {
+    pub fn simulation_stats(
+        &self,
+        gpu: &Gpu,
+    ) -> Result<Vec<(&'static str, passes::water::SimStats)>, RenderError> {
         let w = self.water_pass();
         let used = self.material.samples_water;
-        w.stats()
+        Ok(w.stats(gpu)?
             .into_iter()
             .zip(used)
             .filter(|((_, s), used)| *used && s.steps > 0)
             .map(|(s, _)| s)
-            .collect()
+            .collect())
     }
 
     /// The water simulations (for tests and tools).
@@ -494,12 +508,23 @@ impl Renderer {
             cars: &cars,
             material: &self.material,
             water: self.water.as_deref(),
+            water_sim: self.water_pass(),
             material_generation: self.material_swaps,
             frame: &frame,
             lighting: &lighting,
         };
         let mut times = Vec::new();
-        for &i in &self.order {
+        // the effects simulate first: the water takes their drops' landings
+        let effects_first = self
+            .order
+            .iter()
+            .filter(|&&i| self.passes[i].as_effects().is_some())
+            .chain(
+                self.order
+                    .iter()
+                    .filter(|&&i| self.passes[i].as_effects().is_none()),
+            );
+        for &i in effects_first {
             let pass = &self.passes[i];
             if pass.enabled(f) {
                 let start = std::time::Instant::now();

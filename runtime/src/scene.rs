@@ -94,6 +94,21 @@ pub struct Camera {
 }
 
 impl Camera {
+    /// The road point (x, z) `metres` ahead of the camera along its line of
+    /// sight, or the point under it where it looks straight down.
+    pub fn ground_ahead(&self, metres: f32) -> glam::Vec2 {
+        let p = glam::Vec2::new(self.position.x, self.position.z);
+        let d = glam::Vec2::new(
+            self.target.x - self.position.x,
+            self.target.z - self.position.z,
+        );
+        if d.length() < 1e-3 {
+            p
+        } else {
+            p + d.normalize() * metres
+        }
+    }
+
     pub fn preset(p: CameraPreset) -> Camera {
         match p {
             CameraPreset::Driver => Camera {

@@ -475,6 +475,16 @@ fn bad_effect_graphs_are_refused_naming_the_node() {
             "#12",
         ),
         (
+            "landings on the ripples without events",
+            broken(|g| {
+                // the rain's update raises no event, and its drops still
+                // claim to land on the ripples
+                g.links
+                    .retain(|l| l.to.node != NodeId(42) || l.to.port != "event");
+            }),
+            "#42",
+        ),
+        (
             "a budget past the library's limit",
             broken(|g| {
                 g.node_mut(NodeId(12))

@@ -8,7 +8,9 @@ use crate::cli::{files_in, run};
 use crate::render::{gpu, lock};
 use rainforge_presets::water::WaterSim;
 use rainforge_presets::{Preset, library};
-use rainforge_runtime::frame::{frame_state, material_of_preset, weather_at};
+use rainforge_runtime::frame::{effects_of_preset, frame_state, material_of_preset, weather_at};
+use rainforge_runtime::passes::effects::EffectModule;
+use rainforge_runtime::passes::landings::ripple_window;
 use rainforge_runtime::passes::water::{RIPPLES, WAVES};
 use rainforge_runtime::traffic::Traffic;
 use rainforge_runtime::{CameraPreset, FrameState, Renderer, SceneOptions, scene};
@@ -51,6 +53,25 @@ fn ripple_preset() -> Preset {
     p.graph = graph;
     p.parameters.clear();
     p
+}
+
+/// The built-in rain effect, its drops' landings striking the ripples or
+/// not.
+fn rain_effect(landings: bool) -> Vec<EffectModule> {
+    let p = library::get("heavy-rain").unwrap();
+    let mut fx: Vec<EffectModule> = effects_of_preset(&p, Path::new("."))
+        .unwrap()
+        .into_iter()
+        .filter(|e| e.name == "rain")
+        .collect();
+    assert_eq!(fx.len(), 1);
+    let interface = fx[0].interface.effect.as_mut().unwrap();
+    assert!(
+        interface.landings,
+        "the built-in rain's drops strike the ripples"
+    );
+    interface.landings = landings;
+    fx
 }
 
 fn energy(z: &[f32]) -> f64 {
@@ -107,7 +128,7 @@ fn the_ripple_grid_stays_bounded_and_decays_with_damping_over_10000_steps() {
                 );
             }
             last = e;
-            steps = r.simulation_stats()[0].1.steps;
+            steps = r.simulation_stats(gpu()).unwrap()[0].1.steps;
         }
         if damping < 1.0 {
             assert!(last < e0 * 1e-6, "damped energy {e0} -> {last}");
@@ -173,28 +194,128 @@ fn unstable_or_malformed_water_settings_are_refused_naming_the_field() {
 fn impacts_per_second_follow_the_drop_flux_over_the_tile() {
     let _g = lock();
     let p = ripple_preset();
-    let r = renderer_of(&p, false, &WaterSim::default(), 32, 18);
-    for (k, rate) in [2.0f32, 10.0, 25.0, 0.0].into_iter().enumerate() {
-        // each rate starts the water again (a frame 20 s after the last)
-        let s = state_at(&p, rate, 20.0 * (k as f32 + 1.0));
-        r.render(gpu(), &s).unwrap();
-        let stats = r.simulation_stats();
-        let (name, ripples) = stats[0];
-        assert_eq!(name, RIPPLES);
-        assert_eq!(ripples.grid, [256, 256]);
-        let expected = s.drop_flux_m2_s as f64 * 4.0;
-        if rate == 0.0 {
-            assert_eq!(s.drop_flux_m2_s, 0.0);
-            assert_eq!(ripples.impacts_per_s, 0.0);
-        } else {
-            assert!(expected > 100.0, "{rate} mm/h: flux {}", s.drop_flux_m2_s);
-            let got = ripples.impacts_per_s as f64;
-            assert!(
-                (got - expected).abs() / expected < 0.10,
-                "{rate} mm/h: {got} impacts/s, flux x area {expected}"
-            );
+    // seeded drops alone, and with the rain effect's drops landing on the
+    // tile in place of as many seeded ones: the flux either way
+    for drawn in [false, true] {
+        let mut r = renderer_of(&p, false, &WaterSim::default(), 32, 18);
+        if drawn {
+            r.set_effects(gpu(), &rain_effect(true)).unwrap();
+        }
+        for (k, rate) in [2.0f32, 10.0, 25.0, 0.0].into_iter().enumerate() {
+            // each rate starts the water again (a frame 20 s after the
+            // last), then one frame 1/30 s on
+            let s = state_at(&p, rate, 20.0 * (k as f32 + 1.0));
+            r.render(gpu(), &s).unwrap();
+            let s = state_at(&p, rate, 20.0 * (k as f32 + 1.0) + 1.0 / 30.0);
+            r.render(gpu(), &s).unwrap();
+            let stats = r.simulation_stats(gpu()).unwrap();
+            let (name, ripples) = stats[0];
+            assert_eq!(name, RIPPLES);
+            assert_eq!(ripples.grid, [256, 256]);
+            let expected = s.drop_flux_m2_s as f64 * 4.0;
+            let what = format!("{rate} mm/h, drawn drops {drawn}");
+            if rate == 0.0 {
+                assert_eq!(s.drop_flux_m2_s, 0.0);
+                assert_eq!(ripples.impacts_per_s, 0.0, "{what}");
+                assert_eq!(ripples.landings_per_s, 0.0, "{what}");
+            } else {
+                assert!(expected > 100.0, "{what}: flux {}", s.drop_flux_m2_s);
+                let got = ripples.impacts_per_s as f64;
+                assert!(
+                    (got - expected).abs() / expected < 0.10,
+                    "{what}: {got} impacts/s, flux x area {expected}"
+                );
+                let landed = ripples.landings_per_s as f64;
+                if drawn {
+                    // the drawn sizes (0.5 mm and up) are a good part of
+                    // the flux, near the camera at their true density
+                    assert!(
+                        landed > 0.1 * expected && landed < expected,
+                        "{what}: {landed} landings/s of {expected}"
+                    );
+                } else {
+                    assert_eq!(landed, 0.0, "{what}");
+                }
+            }
         }
     }
+}
+
+#[test]
+fn the_rain_effects_drops_ring_the_ripples_where_they_land() {
+    let _g = lock();
+    let p = ripple_preset();
+    let last_frame = state_at(&p, 2.0, 20.0 + 1.0 / 30.0);
+    let run = |landings: bool| {
+        let mut r = renderer_of(&p, false, &WaterSim::default(), 32, 18);
+        r.set_effects(gpu(), &rain_effect(landings)).unwrap();
+        r.render(gpu(), &state_at(&p, 2.0, 20.0)).unwrap();
+        r.render(gpu(), &last_frame).unwrap();
+        r
+    };
+    let on = run(true);
+    let off = run(false);
+    assert!(off.water().landings(gpu()).unwrap().is_empty());
+    let last = on.water().last_step();
+    assert_eq!(last, off.water().last_step());
+    let landings = on.water().landings(gpu()).unwrap();
+    let fresh: Vec<_> = landings.iter().filter(|l| l.step == last).collect();
+    assert!(
+        fresh.len() >= 5,
+        "{} of {} landings in the last step",
+        fresh.len(),
+        landings.len()
+    );
+    let (z_on, n) = on.water().heights(gpu(), RIPPLES).unwrap();
+    let (z_off, _) = off.water().heights(gpu(), RIPPLES).unwrap();
+    let n = n as i64;
+    // the difference of the two grids: the drawn drops' rings less those
+    // of the seeded drops they stand in for; each drop that just landed
+    // has its crater under it
+    let at = |z: &[f32], x: i64, y: i64| z[(y.rem_euclid(n) * n + x.rem_euclid(n)) as usize];
+    let mut craters = 0;
+    // the square of the tile ahead of the camera that the drops strike
+    let window = ripple_window(&last_frame.camera, 2.0);
+    let cam = last_frame.camera;
+    let mut along = cam.target - cam.position;
+    along.y = 0.0;
+    let ahead = cam.position + 3.0 * along.normalize();
+    for k in [0, 1] {
+        let a = [ahead.x, ahead.z][k];
+        assert!(
+            window[k] <= a && a < window[k] + 2.0 && window[k] % 2.0 == 0.0,
+            "{window:?}"
+        );
+    }
+    for l in &fresh {
+        // where it landed, on the tile's grid
+        for k in [0, 1] {
+            let p = l.position[k];
+            assert!(
+                window[k] <= p && p < window[k] + 2.0,
+                "{l:?} outside the square at {window:?}"
+            );
+            let cell = (p / 2.0).rem_euclid(1.0) * n as f32;
+            assert!(
+                (cell - l.cell[k]).abs() < 1e-2,
+                "{l:?}: cell {k} should be {cell}"
+            );
+        }
+        assert!(l.push_mm > 0.0 && l.radius_cells >= 1.6, "{l:?}");
+        let (cx, cy) = (l.cell[0].floor() as i64, l.cell[1].floor() as i64);
+        let deepest = (-1..=1)
+            .flat_map(|dy| (-1..=1).map(move |dx| (dx, dy)))
+            .map(|(dx, dy)| at(&z_on, cx + dx, cy + dy) - at(&z_off, cx + dx, cy + dy))
+            .fold(f32::INFINITY, f32::min);
+        if deepest < -0.1 * l.push_mm {
+            craters += 1;
+        }
+    }
+    assert!(
+        craters * 10 >= fresh.len() * 8,
+        "{craters} of {} drops that just landed have a crater under them",
+        fresh.len()
+    );
 }
 
 /// A time at which a car's wheel is in the middle of the waves' section,
@@ -230,7 +351,8 @@ fn a_wheel_leaves_a_wake_behind_it_and_none_ahead_of_it() {
     s.time = t;
     r.render(gpu(), &s).unwrap();
     let waves = r
-        .simulation_stats()
+        .simulation_stats(gpu())
+        .unwrap()
         .into_iter()
         .find(|(n, _)| *n == WAVES)
         .unwrap()
@@ -284,7 +406,7 @@ fn thirty_and_sixty_fps_give_the_same_grids_at_the_same_time() {
             let s = state_at(&p, 25.0, t0 + k as f32 / fps);
             r.render(gpu(), &s).unwrap();
         }
-        let steps = r.simulation_stats()[0].1.steps;
+        let steps = r.simulation_stats(gpu()).unwrap()[0].1.steps;
         (
             r.water().heights(gpu(), RIPPLES).unwrap().0,
             r.water().heights(gpu(), WAVES).unwrap().0,
@@ -410,7 +532,7 @@ fn the_same_frame_renders_the_same_image_and_grids_twice() {
     s.simulation = false;
     r.render(gpu(), &s).unwrap();
     assert!(r.read_rgba(gpu()).unwrap().into_raw() != a);
-    assert!(r.simulation_stats().is_empty());
+    assert!(r.simulation_stats(gpu()).unwrap().is_empty());
 }
 
 /// `render deep-puddles` at 64x36 without effects into `out`, with `extra`

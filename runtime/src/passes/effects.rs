@@ -166,6 +166,9 @@ struct Effect {
     /// Whether an effect spawns on this one's events (then each step
     /// gathers them).
     gather_events: bool,
+    /// Where its events are drops landing on the ripples (update's
+    /// `landings`): their bindings and the ring of their step uniforms.
+    landing: Option<(wgpu::BindGroup, wgpu::Buffer)>,
     sim: Mutex<Sim>,
 }
 
@@ -181,6 +184,7 @@ pub struct EffectsPass {
     tonemap: wgpu::RenderPipeline,
     tonemap_layout: wgpu::BindGroupLayout,
     tonemap_group: Option<wgpu::BindGroup>,
+    landings: super::landings::Landings,
 }
 
 pub(crate) const TONEMAP: &str = include_str!("tonemap.wgsl");
@@ -227,10 +231,19 @@ impl EffectsPass {
         modules: &[EffectModule],
         cars: &[CarSpec],
         lights: &[crate::scene::Light],
+        landings: &super::landings::Landings,
     ) -> Result<EffectsPass, RenderError> {
         let mut effects: Vec<Effect> = Vec::new();
         for m in modules {
-            let e = build(gpu, m, &effects)?;
+            let mut e = build(gpu, m, &effects)?;
+            if e.interface.landings && e.interface.raises_events {
+                e.landing = Some(landings.effect_group(
+                    shared.device,
+                    &e.events,
+                    &e.state,
+                    STEPS_PER_SUBMIT,
+                ));
+            }
             effects.push(e);
         }
         // events are gathered only where another effect spawns on them
@@ -281,6 +294,7 @@ impl EffectsPass {
             tonemap,
             tonemap_layout,
             tonemap_group: None,
+            landings: landings.clone(),
         })
     }
 
@@ -316,6 +330,14 @@ impl EffectsPass {
                 label: Some("effect steps"),
             });
         let mut encoded = false;
+        // drops landing on the ripples, where the water runs them
+        let feed = ctx.water_sim.landing_feed(ctx);
+        let feeds = |e: &Effect| feed.is_some() && e.landing.is_some();
+        if self.effects.iter().any(feeds) {
+            self.landings.encode_start(&mut enc);
+            encoded = true;
+        }
+        let mut landing_bytes: Vec<Vec<u8>> = vec![Vec::new(); self.effects.len()];
         if restart {
             for (e, sim) in self.effects.iter().zip(sims.iter_mut()) {
                 let prewarm = (e.interface.prewarm_ms as f64 / 1000.0 / dt(e)).ceil();
@@ -370,7 +392,16 @@ impl EffectsPass {
             );
             bytes[i].resize(pending[i] * SLOT as usize, 0);
             bytes[i].extend_from_slice(bytemuck::bytes_of(&u));
-            self.encode_step(&mut enc, e, pending[i] as u32 * SLOT as u32);
+            let land = match (&feed, feeds(e)) {
+                (Some(feed), true) => {
+                    let b = &mut landing_bytes[i];
+                    b.resize(pending[i] * super::landings::STEP_SLOT as usize, 0);
+                    b.extend_from_slice(bytemuck::bytes_of(&feed.step(step_time + dt(e))));
+                    Some(pending[i] as u32)
+                }
+                _ => None,
+            };
+            self.encode_step(&mut enc, e, pending[i] as u32 * SLOT as u32, land);
             encoded = true;
             sims[i].steps += 1;
             pending[i] += 1;
@@ -380,8 +411,14 @@ impl EffectsPass {
                     if pending[j] > 0 {
                         gpu.queue.write_buffer(&e.frames, 0, &bytes[j]);
                     }
+                    if let Some((_, ring)) = &e.landing
+                        && !landing_bytes[j].is_empty()
+                    {
+                        gpu.queue.write_buffer(ring, 0, &landing_bytes[j]);
+                    }
                     pending[j] = 0;
                     bytes[j].clear();
+                    landing_bytes[j].clear();
                 }
                 let batch = std::mem::replace(
                     &mut enc,
@@ -431,7 +468,13 @@ impl EffectsPass {
 
     /// One step of one effect: spawn, initialize (indirect), update, and
     /// the step's events where the effect raises them.
-    fn encode_step(&self, enc: &mut wgpu::CommandEncoder, e: &Effect, offset: u32) {
+    fn encode_step(
+        &self,
+        enc: &mut wgpu::CommandEncoder,
+        e: &Effect,
+        offset: u32,
+        land: Option<u32>,
+    ) {
         let bind = |pass: &mut wgpu::ComputePass<'_>| {
             pass.set_bind_group(0, &e.frame_group, &[offset]);
             pass.set_bind_group(1, &e.params_group, &[]);
@@ -456,11 +499,14 @@ impl EffectsPass {
         pass.dispatch_workgroups_indirect(&e.dispatch, 0);
         pass.set_pipeline(&e.update);
         pass.dispatch_workgroups_indirect(&e.dispatch, 16);
-        if e.gather_events {
+        if e.gather_events || land.is_some() {
             pass.set_pipeline(&e.event_scan);
             pass.dispatch_workgroups(1, 1, 1);
             pass.set_pipeline(&e.event_compact);
             pass.dispatch_workgroups(e.interface.groups, 1, 1);
+        }
+        if let (Some(slot), Some((group, _))) = (land, &e.landing) {
+            self.landings.encode_append(&mut pass, group, slot);
         }
     }
 
@@ -1097,6 +1143,7 @@ fn build(gpu: &Gpu, m: &EffectModule, before: &[Effect]) -> Result<Effect, Rende
         groups,
         events,
         gather_events: false,
+        landing: None,
         sim: Mutex::new(Sim {
             started: false,
             epoch: 0.0,

@@ -20,9 +20,14 @@
 //! 4. [`effects`] (when the frame has effects): the particle systems of
 //!    effect graphs, simulated at a fixed step and blended over the linear
 //!    radiance, which it then tone maps into the output again.
+//!
+//! Before the frame is encoded each pass prepares what must be submitted
+//! first (the simulations' steps), the effects before the rest: the water
+//! takes the [`landings`] of the effects' drops on the ripple tile.
 
 pub mod effects;
 pub mod gbuffer;
+pub mod landings;
 pub mod lighting;
 pub mod reflection;
 pub mod water;
@@ -68,6 +73,8 @@ pub struct FrameContext<'a> {
     pub(crate) material: &'a MaterialPass,
     /// Where the material holds standing water.
     pub(crate) water: Option<&'a crate::material::WaterProbe>,
+    /// The water simulations (the effects' landings strike the ripples).
+    pub(crate) water_sim: &'a water::WaterPass,
     /// Which material this is (it counts the renderer's material swaps).
     pub(crate) material_generation: u64,
     pub(crate) frame: &'a crate::uniforms::FrameUniform,

@@ -40,7 +40,7 @@ pub const MAX_WHEELS: usize = 64;
 const STEPS_PER_SUBMIT: usize = 64;
 /// Bytes of one step uniform (`Step` of water.wgsl), and between two in the
 /// ring (a multiple of the dynamic-offset alignment).
-const STEP_BYTES: usize = 48 + 2 * MAX_WHEELS * 16;
+const STEP_BYTES: usize = 64 + 2 * MAX_WHEELS * 16;
 const SLOT: u64 = 2304;
 /// Samples along each side of the waves' water mask (the material's water
 /// depth, evaluated on the CPU).
@@ -53,12 +53,20 @@ const DROP_PUSH_MM: f32 = 2.5;
 const WHEEL_PUSH: f32 = 0.6;
 
 const SHADER: &str = include_str!("water.wgsl");
+/// Bytes of the impacts' counters after the cells' pushes (all struck,
+/// those of drawn drops, 2 spare).
+const COUNTER_BYTES: u64 = 16;
+/// The plan of a step that landings do not strike.
+const NOT_PLANNED: [i32; 3] = [-1, 0, 0];
 
 /// A simulation's figures at the last frame.
 #[derive(Debug, Clone, Copy, Default, PartialEq)]
 pub struct SimStats {
     /// Impacts (drops; wheels in water) per second over the frame's steps.
     pub impacts_per_s: f32,
+    /// Of the ripples' drops, those an effect drew that landed on the tile,
+    /// per second.
+    pub landings_per_s: f32,
     /// Cells along x and z.
     pub grid: [u32; 2],
     /// Steps since the simulation started.
@@ -96,6 +104,9 @@ struct SimState {
     /// The waves' mask on the CPU (water depth 0..1 per cell).
     depth: Vec<f32>,
     stats: [SimStats; 2],
+    /// The steps of the last frame the ripples ran, until the impacts it
+    /// struck are read back.
+    unread: Option<u64>,
 }
 
 /// The water simulations of a frame, as one pass (it runs before the
@@ -106,8 +117,12 @@ pub struct WaterPass {
     ripples: GridSim,
     waves: GridSim,
     impacts: wgpu::ComputePipeline,
+    /// Strikes a step's landings of drawn drops.
+    land: wgpu::ComputePipeline,
     step: wgpu::ComputePipeline,
     pack: wgpu::ComputePipeline,
+    landings: super::landings::Landings,
+    plan: super::landings::Plan,
     /// The uniform materials read (binding 2 of the frame group).
     frame: wgpu::Buffer,
     sampler: wgpu::Sampler,
@@ -171,6 +186,13 @@ fn unit(seed: u64, step: i64, index: u64, salt: u64) -> f64 {
     (h >> 11) as f64 / (1u64 << 53) as f64
 }
 
+/// A drop's kinetic energy at its terminal speed, up to a constant: d^3 v^2
+/// (mm, m/s).
+fn drop_energy(d: f32) -> f32 {
+    let v = rainforge_graph::rain::terminal_velocity(d);
+    d * d * d * v * v
+}
+
 /// The drops striking the ripple tile at absolute step `k`: how many (the
 /// flux over the tile's area in one step, its fraction drawn), and per drop
 /// (cell x, cell y, push mm, radius in cells).
@@ -191,10 +213,7 @@ pub fn ripple_impacts(
     let n = grid.grid as f64;
     let cell_mm = grid.cell_m() * 1000.0;
     // kinetic energy of a 2 mm drop: the push of `DROP_PUSH_MM`
-    let energy = |d: f32| {
-        let v = rainforge_graph::rain::terminal_velocity(d);
-        d * d * d * v * v
-    };
+    let energy = drop_energy;
     let reference = energy(2.0);
     (0..count as u64)
         .map(|i| {
@@ -222,16 +241,7 @@ pub fn ripple_impacts(
 /// the camera, centred on its line of sight; a camera looking straight down
 /// gets the section centred under it.
 pub fn waves_origin(camera: &crate::scene::Camera, side: f32) -> [f32; 2] {
-    let p = glam::Vec2::new(camera.position.x, camera.position.z);
-    let d = glam::Vec2::new(
-        camera.target.x - camera.position.x,
-        camera.target.z - camera.position.z,
-    );
-    let centre = if d.length() < 1e-3 {
-        p
-    } else {
-        p + d.normalize() * (1.0 + side / 2.0)
-    };
+    let centre = camera.ground_ahead(1.0 + side / 2.0);
     [
         (centre.x - side / 2.0).round(),
         (centre.y - side / 2.0).round(),
@@ -246,6 +256,7 @@ impl GridSim {
         grid: Grid,
         periodic: bool,
         impact_slots: usize,
+        landings: (&wgpu::Buffer, &wgpu::Buffer),
     ) -> GridSim {
         let n = grid.grid as u64;
         let storage = |label: &str, size: u64| {
@@ -262,7 +273,8 @@ impl GridSim {
             storage("water state a", n * n * 4),
             storage("water state b", n * n * 4),
         ];
-        let impulse = storage("water impulses", n * n * 4);
+        // the cells' pushes, then the counters of impacts struck
+        let impulse = storage("water impulses", n * n * 4 + COUNTER_BYTES);
         let impacts = storage("water impacts", impact_slots as u64 * 16);
         let mask = storage("water mask", n * n * 4);
         let uniforms = device.create_buffer(&wgpu::BufferDescriptor {
@@ -323,6 +335,14 @@ impl GridSim {
                         binding: 6,
                         resource: wgpu::BindingResource::TextureView(&view),
                     },
+                    wgpu::BindGroupEntry {
+                        binding: 7,
+                        resource: landings.0.as_entire_binding(),
+                    },
+                    wgpu::BindGroupEntry {
+                        binding: 8,
+                        resource: landings.1.as_entire_binding(),
+                    },
                 ],
             })
         };
@@ -352,6 +372,7 @@ impl GridSim {
         step_hz: u32,
         origin: [f32; 2],
         impacts: (u32, u32),
+        plan: [i32; 3],
         wheels: &[[f32; 8]],
     ) -> Vec<u8> {
         let mut b = Vec::with_capacity(SLOT as usize);
@@ -372,6 +393,9 @@ impl GridSim {
         ] {
             b.extend_from_slice(&f.to_le_bytes());
         }
+        for w in [plan[0], plan[1], plan[2], 0] {
+            b.extend_from_slice(&w.to_le_bytes());
+        }
         for w in wheels {
             for f in w {
                 b.extend_from_slice(&f.to_le_bytes());
@@ -388,6 +412,7 @@ impl GridSim {
         parity: usize,
         slot: usize,
         impacts: u32,
+        planned: Option<usize>,
     ) {
         let mut c = enc.begin_compute_pass(&wgpu::ComputePassDescriptor {
             label: Some(self.name),
@@ -398,6 +423,10 @@ impl GridSim {
         if impacts > 0 {
             c.set_pipeline(&pass.impacts);
             c.dispatch_workgroups(impacts.div_ceil(64), 1, 1);
+        }
+        if let Some(j) = planned {
+            c.set_pipeline(&pass.land);
+            c.dispatch_workgroups_indirect(&pass.plan.args, j as u64 * 16);
         }
         c.set_pipeline(&pass.step);
         let g = self.cells().div_ceil(8);
@@ -431,6 +460,7 @@ impl WaterPass {
         settings: &WaterSim,
         seed: u64,
         cars: &[CarSpec],
+        landings: &super::landings::Landings,
     ) -> Result<WaterPass, RenderError> {
         if let Some(problem) = settings.check().into_iter().next() {
             return Err(RenderError::Material(problem));
@@ -465,6 +495,8 @@ impl WaterPass {
                         },
                         count: None,
                     },
+                    storage_entry(7, true),
+                    storage_entry(8, true),
                 ],
             });
             let pipeline_layout = device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
@@ -472,7 +504,12 @@ impl WaterPass {
                 bind_group_layouts: &[Some(&layout)],
                 immediate_size: 0,
             });
-            let module = super::module(device, "water", SHADER.to_string());
+            let module = super::module(
+                device,
+                "water",
+                format!("{}{SHADER}", super::landings::STRUCTS),
+            );
+            let plan = landings.plan(device);
             let compute = |entry: &str| {
                 device.create_compute_pipeline(&wgpu::ComputePipelineDescriptor {
                     label: Some("water"),
@@ -490,8 +527,17 @@ impl WaterPass {
                 settings.ripples,
                 true,
                 STEPS_PER_SUBMIT * MAX_IMPACTS_PER_STEP,
+                (&landings.list, &plan.plan),
             );
-            let waves = GridSim::new(device, &layout, WAVES, settings.waves, false, 1);
+            let waves = GridSim::new(
+                device,
+                &layout,
+                WAVES,
+                settings.waves,
+                false,
+                1,
+                (&landings.list, &plan.plan),
+            );
             let frame = device.create_buffer(&wgpu::BufferDescriptor {
                 label: Some("water frame"),
                 size: FRAME_BYTES,
@@ -511,7 +557,8 @@ impl WaterPass {
             gpu.queue
                 .write_buffer(&ripples.mask, 0, bytemuck::cast_slice(&vec![1.0f32; n * n]));
             for g in [&ripples, &waves] {
-                let constants = g.step_bytes(settings.step_hz, [0.0, 0.0], (0, 0), &[]);
+                let constants =
+                    g.step_bytes(settings.step_hz, [0.0, 0.0], (0, 0), NOT_PLANNED, &[]);
                 gpu.queue
                     .write_buffer(&g.uniforms, STEPS_PER_SUBMIT as u64 * SLOT, &constants);
             }
@@ -521,7 +568,10 @@ impl WaterPass {
                 ripples,
                 waves,
                 impacts: compute("cs_impacts"),
+                land: compute("cs_land_impacts"),
                 step: compute("cs_step"),
+                landings: landings.clone(),
+                plan,
                 pack: compute("cs_pack"),
                 frame,
                 sampler,
@@ -560,6 +610,28 @@ impl WaterPass {
     /// Whether the simulations run in this frame.
     fn running(&self, f: &crate::renderer::FrameState) -> bool {
         self.settings.simulation && f.simulation
+    }
+
+    /// What an effect's drops landing this frame strike: the square of the
+    /// ripple tile ahead of the camera and the push of a drop; `None` where
+    /// the ripples do not run (off, or the material does not sample them).
+    pub(crate) fn landing_feed(&self, ctx: &FrameContext) -> Option<super::landings::LandingFeed> {
+        let f = ctx.state;
+        if !(self.running(f) && ctx.material.samples_water[0]) {
+            return None;
+        }
+        let g = &self.settings.ripples;
+        let corner = super::landings::ripple_window(&f.camera, g.size_m);
+        Some(super::landings::LandingFeed {
+            window: [corner[0], corner[1], g.size_m, g.grid as f32],
+            drop: [
+                g.strength * DROP_PUSH_MM,
+                drop_energy(2.0),
+                g.cell_m() * 1000.0,
+                super::landings::ROAD_HEIGHT_M,
+            ],
+            step_hz: self.settings.step_hz,
+        })
     }
 
     /// The waves' water mask over the grid at `origin`: the material's water
@@ -696,6 +768,7 @@ impl WaterPass {
             sim.stats = Default::default();
             self.ripples.clear(&mut enc);
             self.waves.clear(&mut enc);
+            self.landings.encode_restart(&mut enc);
         }
         sim.last_time = t;
         // the waves' mask, where the material or its water changed: the
@@ -736,6 +809,34 @@ impl WaterPass {
         let slack = 1e-6 + 2.0 * t.abs() * f32::EPSILON as f64 * hz;
         let target = ((t * hz + slack).floor() as i64 - sim.epoch).max(0) as u64;
         let first = sim.steps;
+        let first_k = sim.epoch + first as i64 + 1;
+        // the seeded drops of every step of the frame, and the plan of the
+        // drawn drops' landings that stand in for some of them
+        let seeded: Vec<Vec<[f32; 4]>> = if used[0] {
+            (first..target.max(first))
+                .map(|s| {
+                    ripple_impacts(
+                        &self.settings.ripples,
+                        self.settings.step_hz,
+                        self.seed,
+                        sim.epoch + s as i64 + 1,
+                        f.drop_flux_m2_s,
+                        f.rain_rate,
+                    )
+                })
+                .collect()
+        } else {
+            Vec::new()
+        };
+        let planned = seeded.len().min(super::landings::MAX_PLANNED_STEPS);
+        if used[0] && !seeded.is_empty() {
+            // the frame's counts of impacts struck
+            let n = self.ripples.cells() as u64;
+            enc.clear_buffer(&self.ripples.impulse, n * n * 4, Some(COUNTER_BYTES));
+            let counts: Vec<u32> = seeded.iter().map(|h| h.len() as u32).collect();
+            self.landings
+                .encode_plan(gpu, &mut enc, &self.plan, first_k, &counts);
+        }
         let (mut drops, mut wheels_in_water) = (0usize, 0usize);
         let mut batch_uniforms = [Vec::new(), Vec::new()];
         let mut impacts: Vec<[f32; 4]> = Vec::new();
@@ -743,25 +844,22 @@ impl WaterPass {
         while sim.steps < target {
             let k = sim.epoch + sim.steps as i64 + 1;
             let parity = (sim.steps % 2) as usize;
-            let hits = if !used[0] {
-                Vec::new()
-            } else {
-                ripple_impacts(
-                    &self.settings.ripples,
-                    self.settings.step_hz,
-                    self.seed,
-                    k,
-                    f.drop_flux_m2_s,
-                    f.rain_rate,
-                )
+            let j = (sim.steps - first) as usize;
+            let empty = Vec::new();
+            let hits = seeded.get(j).unwrap_or(&empty);
+            let plan_of_step = (j < planned).then_some(j);
+            let plan = match plan_of_step {
+                Some(j) => [j as i32, first_k as i32, planned as i32],
+                None => NOT_PLANNED,
             };
             let first_hit = impacts.len() as u32;
             drops += hits.len();
-            impacts.extend_from_slice(&hits);
+            impacts.extend_from_slice(hits);
             batch_uniforms[0].extend(self.ripples.step_bytes(
                 self.settings.step_hz,
                 [0.0, 0.0],
                 (hits.len() as u32, first_hit),
+                plan,
                 &[],
             ));
             let wheels = if used[1] {
@@ -774,14 +872,22 @@ impl WaterPass {
                 self.settings.step_hz,
                 origin,
                 (0, 0),
+                NOT_PLANNED,
                 &wheels,
             ));
             if used[0] {
-                self.ripples
-                    .encode_step(&mut enc, self, parity, pending, hits.len() as u32);
+                self.ripples.encode_step(
+                    &mut enc,
+                    self,
+                    parity,
+                    pending,
+                    hits.len() as u32,
+                    plan_of_step,
+                );
             }
             if used[1] {
-                self.waves.encode_step(&mut enc, self, parity, pending, 0);
+                self.waves
+                    .encode_step(&mut enc, self, parity, pending, 0, None);
             }
             sim.steps += 1;
             pending += 1;
@@ -816,6 +922,9 @@ impl WaterPass {
                 batch_uniforms = [Vec::new(), Vec::new()];
             }
         }
+        // the frame's landings are taken (those of a frame the water
+        // does not step are dropped)
+        self.landings.encode_start(&mut enc);
         let parity = (sim.steps % 2) as usize;
         if used[0] {
             self.ripples.encode_pack(&mut enc, self, parity);
@@ -826,6 +935,9 @@ impl WaterPass {
         gpu.queue.submit([enc.finish()]);
         let ran = sim.steps - first;
         let steps = sim.steps;
+        if used[0] && ran > 0 {
+            sim.unread = Some(ran);
+        }
         for (i, (g, count)) in [(&self.ripples, drops), (&self.waves, wheels_in_water)]
             .into_iter()
             .enumerate()
@@ -840,11 +952,25 @@ impl WaterPass {
         Ok(())
     }
 
-    /// Each simulation's figures at the last frame, by name.
-    pub fn stats(&self) -> Vec<(&'static str, SimStats)> {
-        let s = self.sim.lock().map(|s| s.stats).unwrap_or_default();
+    /// Each simulation's figures at the last frame, by name (the ripples'
+    /// drops with the landings of drawn drops, read back).
+    pub fn stats(&self, gpu: &Gpu) -> Result<Vec<(&'static str, SimStats)>, RenderError> {
+        let mut sim = self.sim.lock().map_err(|_| RenderError::Gpu {
+            what: "the water simulations",
+            message: "a previous frame failed while simulating them".into(),
+        })?;
+        if let Some(ran) = sim.unread.take() {
+            let n = self.ripples.cells() as u64;
+            let bytes = crate::gpu::read_buffer_at(gpu, &self.ripples.impulse, n * n * 4, 8)?;
+            let counts: &[u32] = bytemuck::cast_slice(&bytes);
+            let per_s = |c: u32| (c as f64 * self.settings.step_hz as f64 / ran as f64) as f32;
+            let r = &mut sim.stats[0];
+            r.impacts_per_s = per_s(counts[0]);
+            r.landings_per_s = per_s(counts[1]);
+        }
+        let s = sim.stats;
         let grid = |g: &GridSim| [g.cells(), g.cells()];
-        vec![
+        Ok(vec![
             (
                 RIPPLES,
                 SimStats {
@@ -859,7 +985,7 @@ impl WaterPass {
                     ..s[1]
                 },
             ),
-        ]
+        ])
     }
 
     /// The heights (mm) of simulation `name` at the last frame, row by row
@@ -874,6 +1000,20 @@ impl WaterPass {
         let n = g.cells() as u64;
         let bytes = crate::gpu::read_buffer(gpu, &g.state[(steps % 2) as usize], n * n * 4)?;
         Ok((bytemuck::cast_slice(&bytes).to_vec(), g.cells()))
+    }
+
+    /// The drawn drops' landings the ripples took at the last frame they
+    /// ran, with the absolute step each struck.
+    pub fn landings(&self, gpu: &Gpu) -> Result<Vec<super::landings::LandingRecord>, RenderError> {
+        self.landings.records(gpu)
+    }
+
+    /// The absolute step of the heights [`Self::heights`] reads.
+    pub fn last_step(&self) -> i64 {
+        self.sim
+            .lock()
+            .map(|s| s.epoch + s.steps as i64)
+            .unwrap_or(0)
     }
 
     /// Where the waves' grid lies (its corner, x and z) and its side, m.
@@ -896,14 +1036,14 @@ impl WaterPass {
         };
         let mut out = [0.0; 2];
         for (i, g) in [&self.ripples, &self.waves].into_iter().enumerate() {
-            let bytes = g.step_bytes(self.settings.step_hz, [0.0, 0.0], (0, 0), &[]);
+            let bytes = g.step_bytes(self.settings.step_hz, [0.0, 0.0], (0, 0), NOT_PLANNED, &[]);
             let ring: Vec<u8> = (0..n).flat_map(|_| bytes.iter().copied()).collect();
             gpu.queue.write_buffer(&g.uniforms, 0, &ring);
             wait()?;
             let start = std::time::Instant::now();
             let mut enc = gpu.device.create_command_encoder(&Default::default());
             for s in 0..n {
-                g.encode_step(&mut enc, self, s % 2, s, 0);
+                g.encode_step(&mut enc, self, s % 2, s, 0, None);
             }
             g.encode_pack(&mut enc, self, n % 2);
             gpu.queue.submit([enc.finish()]);

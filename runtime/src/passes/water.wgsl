@@ -9,6 +9,7 @@ struct Step {
     grid: vec4<u32>,   // x: cells per side, y: impacts of the step, z: its first impact, w: wheels
     params: vec4<f32>, // x: c, y: damping, z: cell side m, w: 1 tiles (wraps), 0 walled
     origin: vec4<f32>, // xy: the grid's corner (x, z), m
+    plan: vec4<i32>,   // x: the step in the frame's plan of landings (-1: none), y: the frame's first step, z: steps planned
     wheels: array<vec4<f32>, 128>, // per wheel: (a.x, a.z, b.x, b.z), (radius m, push mm, 0, 0)
 }
 
@@ -16,14 +17,37 @@ struct Step {
 @group(0) @binding(1) var<storage, read> cur: array<f32>;
 // the state before, overwritten with the next one
 @group(0) @binding(2) var<storage, read_write> next_state: array<f32>;
-// pushes of the step's impacts, 1/65536 mm
+// pushes of the step's impacts, 1/65536 mm, per cell; then the impacts
+// struck since the frame began: all, and those of drawn drops that landed
 @group(0) @binding(3) var<storage, read_write> impulse: array<atomic<i32>>;
 // per impact: cell x, cell y, push mm, radius in cells
 @group(0) @binding(4) var<storage, read> impacts: array<vec4<f32>>;
 @group(0) @binding(5) var<storage, read> water_mask: array<f32>;
 @group(0) @binding(6) var packed: texture_storage_2d<rgba16float, write>;
 
+// The drops an effect drew that landed on the tile this frame (see
+// landings.wgsl), and per planned step: seeded drops left out, landings,
+// seeded drops, 0.
+struct LandingRecords {
+    count: u32,
+    surplus: u32,
+    taken: u32,
+    first: i32,
+    steps: i32,
+    pad0: u32,
+    pad1: u32,
+    pad2: u32,
+    records: array<Landing>,
+}
+@group(0) @binding(7) var<storage, read> landings: LandingRecords;
+@group(0) @binding(8) var<storage, read> plan: array<u32>;
+
 const IMPULSE_SCALE: f32 = 65536.0;
+
+// Where the impulses' counters of impacts struck begin (after the cells).
+fn struck_slot() -> u32 {
+    return grid_step.grid.x * grid_step.grid.x;
+}
 
 fn cell_index(x: i32, y: i32) -> u32 {
     let n = i32(grid_step.grid.x);
@@ -47,15 +71,10 @@ fn impact_shape(d: f32) -> f32 {
     return select(0.0, (1.0 - 4.0 * u) * (1.0 - u) * (1.0 - u), u < 1.0);
 }
 
-// Each impact pushes a crater and its rim into the next state. The rim is
+// An impact pushes a crater and its rim into the next state. The rim is
 // scaled so that the cells' pushes add up to nothing: water moves, none is
 // made (an undamped tile would otherwise drift away from its level).
-@compute @workgroup_size(64)
-fn cs_impacts(@builtin(global_invocation_id) id: vec3<u32>) {
-    if id.x >= grid_step.grid.y {
-        return;
-    }
-    let m = impacts[grid_step.grid.z + id.x];
+fn push_impact(m: vec4<f32>) {
     let r = max(m.w, 0.5);
     let reach = i32(ceil(r));
     let c = vec2<i32>(floor(m.xy));
@@ -80,6 +99,35 @@ fn cs_impacts(@builtin(global_invocation_id) id: vec3<u32>) {
                 atomicAdd(&impulse[cell_index(cell.x, cell.y)], i32(round(-m.z * w * IMPULSE_SCALE)));
             }
         }
+    }
+}
+
+// The step's seeded impacts, less the first ones that drawn drops landing
+// stand in for.
+@compute @workgroup_size(64)
+fn cs_impacts(@builtin(global_invocation_id) id: vec3<u32>) {
+    if id.x >= grid_step.grid.y {
+        return;
+    }
+    if grid_step.plan.x >= 0 && id.x < plan[4u * u32(grid_step.plan.x)] {
+        return;
+    }
+    push_impact(impacts[grid_step.grid.z + id.x]);
+    atomicAdd(&impulse[struck_slot()], 1);
+}
+
+// The drawn drops that landed in the step.
+@compute @workgroup_size(64)
+fn cs_land_impacts(@builtin(global_invocation_id) id: vec3<u32>) {
+    let n = min(landings.count, arrayLength(&landings.records));
+    if id.x >= n || grid_step.plan.x < 0 {
+        return;
+    }
+    let r = landings.records[id.x];
+    if landing_slot(r.step.x, grid_step.plan.y, grid_step.plan.z) == grid_step.plan.x {
+        push_impact(r.hit);
+        atomicAdd(&impulse[struck_slot()], 1);
+        atomicAdd(&impulse[struck_slot() + 1u], 1);
     }
 }
 
