@@ -393,12 +393,12 @@ impl EffectsPass {
             bytes[i].resize(pending[i] * SLOT as usize, 0);
             bytes[i].extend_from_slice(bytemuck::bytes_of(&u));
             let land = match (&feed, feeds(e)) {
-                (Some(feed), true) => {
+                (Some(feed), true) => feed.step(step_time + dt(e)).map(|u| {
                     let b = &mut landing_bytes[i];
                     b.resize(pending[i] * super::landings::STEP_SLOT as usize, 0);
-                    b.extend_from_slice(bytemuck::bytes_of(&feed.step(step_time + dt(e))));
-                    Some(pending[i] as u32)
-                }
+                    b.extend_from_slice(bytemuck::bytes_of(&u));
+                    pending[i] as u32
+                }),
                 _ => None,
             };
             self.encode_step(&mut enc, e, pending[i] as u32 * SLOT as u32, land);

@@ -19,8 +19,10 @@
 use crate::gpu::Gpu;
 use bytemuck::{Pod, Zeroable};
 
-/// Most landings one frame takes (the rest are dropped).
-pub const MAX_LANDINGS: u64 = 16384;
+/// Most landings one frame takes: a frame with more (a long gap between
+/// frames under heavy rain) takes none, and its seeded drops strike alone
+/// (which landings would be kept is not deterministic).
+pub const MAX_LANDINGS: u64 = 32768;
 /// Most water steps of one frame that landings strike (steps past them get
 /// their seeded drops alone).
 pub const MAX_PLANNED_STEPS: usize = 4096;
@@ -71,18 +73,22 @@ pub struct LandingFeed {
     pub drop: [f32; 4],
     /// Water steps a second.
     pub step_hz: u32,
+    /// The first water step of the frame: the landings of effect steps
+    /// that end before it are not taken.
+    pub first_step: i64,
 }
 
 impl LandingFeed {
     /// The uniform of an effect step that ends at `end_s`: the water step
-    /// it ends in.
-    pub fn step(&self, end_s: f64) -> LandingStep {
+    /// it ends in; `None` for a step before the frame's water steps (an
+    /// effect's prewarm longer than the water's).
+    pub fn step(&self, end_s: f64) -> Option<LandingStep> {
         let k = (end_s * self.step_hz as f64 + 1e-6).floor();
-        LandingStep {
+        (k >= (self.first_step - 2) as f64).then(|| LandingStep {
             window: self.window,
             drop: self.drop,
             step: [k.clamp(i32::MIN as f64, i32::MAX as f64) as i32, 0, 0, 0],
-        }
+        })
     }
 }
 

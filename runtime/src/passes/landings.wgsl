@@ -74,8 +74,11 @@ fn cs_land(@builtin(global_invocation_id) id: vec3<u32>) {
     }
 }
 
+// The landings of the frame: none where more landed than the list holds
+// (which would be kept depends on the order threads ran in).
 fn landings_taken() -> u32 {
-    return min(atomicLoad(&list.count), arrayLength(&list.records));
+    let n = atomicLoad(&list.count);
+    return select(n, 0u, n > arrayLength(&list.records));
 }
 
 @compute @workgroup_size(64)

@@ -109,6 +109,23 @@ struct SimState {
     unread: Option<u64>,
 }
 
+impl SimState {
+    /// Whether a frame at time `t` starts the simulations again.
+    fn restarts(&self, t: f64, origin: [f32; 2], used: [bool; 2]) -> bool {
+        !self.started
+            || t < self.last_time - 1e-9
+            || t - self.last_time > super::effects::MAX_GAP_S
+            || self.origin != origin
+            || self.used != used
+    }
+}
+
+/// The absolute step before the first of simulations that start again at
+/// `t`.
+fn restart_epoch(t: f64, hz: f64) -> i64 {
+    ((t - PREWARM_S) * hz).floor() as i64
+}
+
 /// The water simulations of a frame, as one pass (it runs before the
 /// G-buffer, which samples its maps).
 pub struct WaterPass {
@@ -622,7 +639,16 @@ impl WaterPass {
         }
         let g = &self.settings.ripples;
         let corner = super::landings::ripple_window(&f.camera, g.size_m);
+        // the first step the frame will run: landings before it strike none
+        let origin = waves_origin(&f.camera, self.settings.waves.size_m);
+        let used = ctx.material.samples_water;
+        let (t, hz) = (f.time as f64, self.settings.step_hz as f64);
+        let first_step = match self.sim.lock() {
+            Ok(sim) if !sim.restarts(t, origin, used) => sim.epoch + sim.steps as i64 + 1,
+            _ => restart_epoch(t, hz) + 1,
+        };
         Some(super::landings::LandingFeed {
+            first_step,
             window: [corner[0], corner[1], g.size_m, g.grid as f32],
             drop: [
                 g.strength * DROP_PUSH_MM,
@@ -753,14 +779,10 @@ impl WaterPass {
             .create_command_encoder(&wgpu::CommandEncoderDescriptor {
                 label: Some("water steps"),
             });
-        let restart = !sim.started
-            || t < sim.last_time - 1e-9
-            || t - sim.last_time > super::effects::MAX_GAP_S
-            || sim.origin != origin
-            || sim.used != used;
+        let restart = sim.restarts(t, origin, used);
         if restart {
             sim.started = true;
-            sim.epoch = ((t - PREWARM_S) * hz).floor() as i64;
+            sim.epoch = restart_epoch(t, hz);
             sim.steps = 0;
             sim.origin = origin;
             sim.used = used;

@@ -119,7 +119,7 @@ fn cs_impacts(@builtin(global_invocation_id) id: vec3<u32>) {
 // The drawn drops that landed in the step.
 @compute @workgroup_size(64)
 fn cs_land_impacts(@builtin(global_invocation_id) id: vec3<u32>) {
-    let n = min(landings.count, arrayLength(&landings.records));
+    let n = landings.taken;
     if id.x >= n || grid_step.plan.x < 0 {
         return;
     }
