@@ -118,6 +118,8 @@ enum Command {
     Weather(crate::presets_cli::WeatherArgs),
     /// Render a preset or bundle on the road scene to PNG frames with metadata.
     Render(crate::render_cli::RenderArgs),
+    /// Bake a field graph to textures (one per output) and bake.json.
+    Bake(crate::bake_cli::BakeArgs),
     /// Measure frame times of the road scene on the adapter found.
     Bench(crate::render_cli::BenchArgs),
     /// Open the node editor with a live preview.
@@ -196,6 +198,7 @@ fn dispatch(args: impl IntoIterator<Item = OsString>, io: &mut Io) -> Result<(),
         Command::Weather(args) => crate::presets_cli::weather(io, &args),
         Command::Render(args) => crate::render_cli::render(io, &args),
         Command::Bench(args) => crate::render_cli::bench(io, &args),
+        Command::Bake(args) => crate::bake_cli::bake(io, &args),
         Command::Edit(args) => crate::gui::edit(io, &args),
     }
 }
@@ -275,6 +278,16 @@ fn compile_file(
         crate::presets_cli::Document::Preset(loaded, _) => loaded.preset.graph_with_values(),
         crate::presets_cli::Document::Bundle(b) => b.preset.graph_with_values(),
     };
+    compile_graph(io, path, graph)
+}
+
+/// Compiles a graph read from `path`, printing its warnings, or its errors
+/// naming the file and nodes.
+pub(crate) fn compile_graph(
+    io: &mut Io,
+    path: &Path,
+    graph: Graph,
+) -> Result<(Graph, rainforge_codegen::CompiledShader), Failure> {
     let options = rainforge_codegen::Options {
         source_name: Some(format!("{} (generated WGSL)", path.display())),
     };
@@ -331,7 +344,19 @@ fn compile(
             t.naga_parse.as_secs_f64() * 1e3,
             t.naga_validate.as_secs_f64() * 1e3
         );
+        // a field's pass plan: the outputs each pass writes
+        if let Some(f) = &compiled.interface.field {
+            for p in &f.passes {
+                let names: Vec<&str> = p
+                    .outputs
+                    .iter()
+                    .map(|&i| f.outputs[i].name.as_str())
+                    .collect();
+                let _ = writeln!(io.err, "  pass {}: {}", p.entry, names.join(", "));
+            }
+        }
     }
+
     if let Some(ipath) = interface {
         write_atomic(ipath, compiled.interface.to_ron().as_bytes())
             .map_err(|e| io_error("cannot write", ipath, e))?;

@@ -241,6 +241,41 @@ pub fn emit(def: &NodeDef, node: &Node, t: ValueType, a: &[String]) -> Option<No
                 ],
             )
         }
+        "field.uv" => single(def, format!("{s}.uv")),
+        // an output the pass function returns beside its root's
+        rainforge_graph::library::FIELD_OUTPUT => NodeCode {
+            expr: crate::field_contract::texel_of(&a[0], t),
+            access: Vec::new(),
+            helper: None,
+            texture: None,
+        },
+        "field.noise" => call(
+            def,
+            "rf_tiled_fbm",
+            &[
+                format!("{s}.uv + {}", a[0]),
+                format!("rf_period({})", a[1]),
+                format!("{}", def.int_setting(node, "octaves")),
+                a[2].clone(),
+                format!("rf_field_seed({s}.seed, {})", seed()),
+                if def.text_setting(node, "basis") == "value" {
+                    "1u"
+                } else {
+                    "0u"
+                }
+                .into(),
+            ],
+        ),
+        "field.cells" => call(
+            def,
+            "rf_tiled_cells",
+            &[
+                format!("{s}.uv + {}", a[0]),
+                format!("rf_period({})", a[1]),
+                a[2].clone(),
+                format!("rf_field_seed({s}.seed, {})", seed()),
+            ],
+        ),
         "noise.cellular" => call(
             def,
             "rf_cellular",

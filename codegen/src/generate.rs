@@ -21,6 +21,27 @@ pub(crate) struct Generated {
     pub(crate) source_map: SourceMap,
 }
 
+impl Generated {
+    fn new(
+        wgsl: String,
+        interface: Interface,
+        analysis: &Analysis,
+        values: usize,
+        spans: Vec<SourceSpan>,
+    ) -> Generated {
+        Generated {
+            wgsl,
+            interface,
+            stats: Stats {
+                nodes: analysis.order.len(),
+                values,
+                ..Stats::default()
+            },
+            source_map: SourceMap { spans },
+        }
+    }
+}
+
 /// Short name of a kind for value names: `math.one_minus` -> `one_minus`.
 fn short(kind: &str) -> &str {
     kind.rsplit('.').next().unwrap_or(kind)
@@ -51,6 +72,10 @@ pub(crate) struct Emitter<'g> {
     pub(crate) textures: BTreeSet<String>,
     /// Values emitted so far, over all functions (names stay unique).
     pub(crate) values: usize,
+    /// Where set, the nodes a body emits (those its root uses).
+    pub(crate) only: Option<std::collections::HashSet<NodeId>>,
+    /// The value name of every node emitted so far (but roots).
+    pub(crate) names: HashMap<NodeId, String>,
 }
 
 impl<'g> Emitter<'g> {
@@ -77,6 +102,8 @@ impl<'g> Emitter<'g> {
             helpers_used: BTreeSet::new(),
             textures: BTreeSet::new(),
             values: 0,
+            only: None,
+            names: HashMap::new(),
         }
     }
 
@@ -106,6 +133,7 @@ impl<'g> Emitter<'g> {
                     .stages
                     .get(id)
                     .is_some_and(|s| s.contains(&stage))
+                    && self.only.as_ref().is_none_or(|o| o.contains(id))
             })
             .collect();
         for id in order {
@@ -186,6 +214,7 @@ impl<'g> Emitter<'g> {
                     name
                 }
             };
+            self.names.insert(id, name.clone());
             for (port, access) in &code.access {
                 let ty = self
                     .analysis
@@ -287,6 +316,27 @@ pub(crate) fn header(wgsl: &mut String, graph: &Graph) {
     wgsl.push_str(". Do not edit.\n");
 }
 
+/// The start of a module: its header line, the contract's prelude, the
+/// parameter block, the helpers used, and the heading of `section`.
+fn module_head(
+    graph: &Graph,
+    prelude: &str,
+    uniforms: &Option<UniformBlock>,
+    helpers: &BTreeSet<&'static str>,
+    section: &str,
+) -> String {
+    let mut wgsl = String::new();
+    header(&mut wgsl, graph);
+    wgsl.push_str(prelude);
+    if let Some(block) = uniforms {
+        write_parameter_block(&mut wgsl, block);
+    }
+    write_helpers(&mut wgsl, helpers);
+    let rule = "-".repeat(82 - 9 - section.len());
+    let _ = writeln!(wgsl, "\n// ---- {section} {rule}");
+    wgsl
+}
+
 /// Spans of a body placed at `base` in the module.
 pub(crate) fn place(
     spans: Vec<(Range<usize>, Vec<NodeId>)>,
@@ -356,9 +406,9 @@ pub(crate) fn material(graph: &Graph, lib: &Library, analysis: &Analysis) -> Gen
     wgsl.push_str("}\n");
     wgsl.push_str(contract::EPILOGUE);
 
-    Generated {
+    Generated::new(
         wgsl,
-        interface: Interface {
+        Interface {
             contract_version: contract::CONTRACT_VERSION,
             entry_point: contract::FRAGMENT_ENTRY.into(),
             gbuffer_targets: contract::GBUFFER_TARGETS,
@@ -367,20 +417,19 @@ pub(crate) fn material(graph: &Graph, lib: &Library, analysis: &Analysis) -> Gen
                 .then_some((contract::MATERIAL_GROUP, contract::SAMPLER_BINDING)),
             textures: texture_bindings,
             effect: None,
+            field: None,
         },
-        stats: Stats {
-            nodes: analysis.order.len(),
-            values: em.values,
-            ..Stats::default()
-        },
-        source_map: SourceMap { spans },
-    }
+        analysis,
+        em.values,
+        spans,
+    )
 }
 
 /// The module of a graph of any kind.
 pub(crate) fn generate(graph: &Graph, lib: &Library, analysis: &Analysis) -> Generated {
     match graph.kind {
         rainforge_graph::document::GraphKind::Effect => effect(graph, lib, analysis),
+        rainforge_graph::document::GraphKind::Field => field(graph, lib, analysis),
         _ => material(graph, lib, analysis),
     }
 }
@@ -459,16 +508,7 @@ pub(crate) fn effect(graph: &Graph, lib: &Library, analysis: &Analysis) -> Gener
 
     let landings = context_setting(Stage::Update, "landings") == "ripples";
 
-    let mut wgsl = String::new();
-    header(&mut wgsl, graph);
-    wgsl.push_str(fx::PRELUDE);
-    if let Some(block) = &uniforms {
-        write_parameter_block(&mut wgsl, block);
-    }
-    write_helpers(&mut wgsl, &em.helpers_used);
-    wgsl.push_str(
-        "\n// ---- contexts -----------------------------------------------------------------\n",
-    );
+    let mut wgsl = module_head(graph, fx::PRELUDE, &uniforms, &em.helpers_used, "contexts");
     let mut spans = Vec::new();
     for (head, body) in functions {
         wgsl.push('\n');
@@ -500,9 +540,9 @@ pub(crate) fn effect(graph: &Graph, lib: &Library, analysis: &Analysis) -> Gener
     }
     wgsl.push_str(fx::EPILOGUE);
 
-    Generated {
+    Generated::new(
         wgsl,
-        interface: Interface {
+        Interface {
             contract_version: fx::CONTRACT_VERSION,
             entry_point: fx::FRAGMENT_ENTRY.into(),
             gbuffer_targets: 0,
@@ -535,12 +575,163 @@ pub(crate) fn effect(graph: &Graph, lib: &Library, analysis: &Analysis) -> Gener
                 vertex: fx::VERTEX_ENTRY.into(),
                 fragment: fx::FRAGMENT_ENTRY.into(),
             }),
+            field: None,
         },
-        stats: Stats {
-            nodes: analysis.order.len(),
-            values: em.values,
-            ..Stats::default()
-        },
-        source_map: SourceMap { spans },
+        analysis,
+        em.values,
+        spans,
+    )
+}
+
+/// The nodes `root` uses, itself included.
+fn upstream(graph: &Graph, root: NodeId) -> std::collections::HashSet<NodeId> {
+    let mut seen = std::collections::HashSet::new();
+    let mut todo = vec![root];
+    while let Some(n) = todo.pop() {
+        if seen.insert(n) {
+            todo.extend(
+                graph
+                    .links
+                    .iter()
+                    .filter(|l| l.to.node == n)
+                    .map(|l| l.from.node),
+            );
+        }
     }
+    seen
+}
+
+/// A field module: the field contract's prelude, parameters, helpers, one
+/// function per output and the entry points that store them per texel.
+pub(crate) fn field(graph: &Graph, lib: &Library, analysis: &Analysis) -> Generated {
+    use crate::field_contract as fc;
+    let uniforms = parameter_block(graph, fc::PARAMS_GROUP, "FieldParams");
+    let mut em = Emitter::new(graph, lib, analysis);
+    let s = emit::SURFACE;
+    let mut outputs = Vec::new();
+    for (i, &(_, root)) in analysis.roots.iter().enumerate() {
+        let node = graph.node(root).expect("roots exist");
+        let def = lib.get(&node.kind).expect("analysed kinds exist");
+        let (channels, bits) = (
+            def.text_setting(node, "channels"),
+            def.text_setting(node, "bits"),
+        );
+        outputs.push(fc::FieldOutput {
+            name: def.text_setting(node, "name"),
+            node: root.0,
+            format: fc::storage_format(&channels, &bits).into(),
+            channels,
+            bits,
+            binding: i as u32,
+        });
+    }
+    // one function per pass, computing its outputs together (what they
+    // share, once)
+    let mut passes = Vec::new();
+    let mut functions: Vec<(usize, Body)> = Vec::new();
+    let indices: Vec<usize> = (0..outputs.len()).collect();
+    for (p, chunk) in indices.chunks(fc::OUTPUTS_PER_PASS).enumerate() {
+        let roots: Vec<NodeId> = chunk.iter().map(|&i| analysis.roots[i].1).collect();
+        let last = *roots.last().expect("chunks are not empty");
+        em.only = Some(roots.iter().flat_map(|&r| upstream(graph, r)).collect());
+        let ty = analysis
+            .generic
+            .get(&last)
+            .copied()
+            .unwrap_or(ValueType::F32);
+        let body = em.body(
+            Stage::Field,
+            last,
+            &|args| format!("let rf_last = {};", fc::texel_of(&args[0], ty)),
+            &|_| None,
+        );
+        functions.push((p, body));
+        passes.push(fc::FieldPass {
+            entry: format!("cs_field_{p}"),
+            outputs: chunk.to_vec(),
+        });
+    }
+    em.only = None;
+
+    let mut wgsl = module_head(graph, fc::PRELUDE, &uniforms, &em.helpers_used, "outputs");
+    let mut spans = Vec::new();
+    for (pass, (p, body)) in passes.iter().zip(functions) {
+        let _ = write!(
+            wgsl,
+            "\n// The outputs of pass {p}.\nstruct FieldPass{p} {{\n"
+        );
+        for &i in &pass.outputs {
+            let _ = writeln!(wgsl, "    out_{i}: vec4<f32>, // \"{}\"", outputs[i].name);
+        }
+        let _ = write!(
+            wgsl,
+            "}}\n\nfn field_pass_{p}({s}: FieldInput) -> FieldPass{p} {{\n"
+        );
+        place(body.spans, wgsl.len(), &mut spans);
+        wgsl.push_str(&body.text);
+        let values: Vec<String> = pass
+            .outputs
+            .iter()
+            .map(|&i| {
+                let root = analysis.roots[i].1;
+                if Some(&i) == pass.outputs.last() {
+                    "rf_last".to_string()
+                } else {
+                    em.names[&root].clone()
+                }
+            })
+            .collect();
+        let _ = write!(
+            wgsl,
+            "    return FieldPass{p}({});\n}}\n",
+            values.join(", ")
+        );
+    }
+    wgsl.push('\n');
+    for o in &outputs {
+        let _ = writeln!(
+            wgsl,
+            "@group({}) @binding({}) var rf_out_{}: texture_storage_2d<{}, write>;",
+            fc::OUTPUT_GROUP,
+            o.binding,
+            o.binding,
+            o.format
+        );
+    }
+    for (p, pass) in passes.iter().enumerate() {
+        let _ = write!(
+            wgsl,
+            "\n@compute @workgroup_size({w}, {w})\nfn {}(@builtin(global_invocation_id) id: vec3<u32>) {{\n    if id.x >= rf_field_frame.tile || id.y >= rf_field_frame.tile {{\n        return;\n    }}\n    let texel = field_pass_{p}(rf_field_input(rf_field_frame.origin + id.xy));\n",
+            pass.entry,
+            w = fc::WORKGROUP
+        );
+        for &i in &pass.outputs {
+            let _ = writeln!(
+                wgsl,
+                "    textureStore(rf_out_{i}, vec2<i32>(id.xy), texel.out_{i});"
+            );
+        }
+        wgsl.push_str("}\n");
+    }
+
+    Generated::new(
+        wgsl,
+        Interface {
+            contract_version: fc::CONTRACT_VERSION,
+            entry_point: passes.first().map(|p| p.entry.clone()).unwrap_or_default(),
+            gbuffer_targets: 0,
+            uniforms,
+            sampler: None,
+            textures: Vec::new(),
+            effect: None,
+            field: Some(fc::FieldInterface {
+                outputs,
+                passes,
+                workgroup: fc::WORKGROUP,
+            }),
+        },
+        analysis,
+        em.values,
+        spans,
+    )
 }

@@ -429,6 +429,134 @@ fn rf_fresnel_schlick(f0: f32, n: vec3<f32>, v: vec3<f32>) -> f32 {
 }
 "#,
     },
+    Helper {
+        name: "rf_field_seed",
+        deps: &["rf_hash_u32"],
+        code: r#"// The seed of a field node in a bake: the bake's seed and the node's own.
+fn rf_field_seed(bake: u32, node: u32) -> u32 {
+    return rf_hash_u32(bake ^ rf_hash_u32(node));
+}
+"#,
+    },
+    Helper {
+        name: "rf_tiled_cell",
+        deps: &["rf_hash_cell"],
+        code: r#"// The hash of a lattice cell wrapped around a period of cells.
+fn rf_tiled_cell(c: vec2<i32>, period: i32, seed: u32) -> u32 {
+    return rf_hash_cell(((c % period) + period) % period, seed);
+}
+
+// A generator's period: its scale rounded, at least one cell.
+fn rf_period(scale: f32) -> i32 {
+    return max(i32(round(scale)), 1);
+}
+"#,
+    },
+    Helper {
+        name: "rf_tiled_value",
+        deps: &["rf_tiled_cell"],
+        code: r#"// Value noise in [0, 1] on a lattice of `period` cells.
+fn rf_tiled_value(p: vec2<f32>, period: i32, seed: u32) -> f32 {
+    let i = vec2<i32>(floor(p));
+    let f = fract(p);
+    let u = f * f * (3.0 - 2.0 * f);
+    let a = f32(rf_tiled_cell(i, period, seed) >> 8u) * (1.0 / 16777215.0);
+    let b = f32(rf_tiled_cell(i + vec2<i32>(1, 0), period, seed) >> 8u) * (1.0 / 16777215.0);
+    let c = f32(rf_tiled_cell(i + vec2<i32>(0, 1), period, seed) >> 8u) * (1.0 / 16777215.0);
+    let d = f32(rf_tiled_cell(i + vec2<i32>(1, 1), period, seed) >> 8u) * (1.0 / 16777215.0);
+    return mix(mix(a, b, u.x), mix(c, d, u.x), u.y);
+}
+"#,
+    },
+    Helper {
+        name: "rf_tiled_gradient",
+        deps: &["rf_tiled_cell"],
+        code: r#"// A lattice corner's gradient dotted with the offset to it.
+fn rf_tiled_corner(i: vec2<i32>, corner: vec2<i32>, f: vec2<f32>, period: i32, seed: u32) -> f32 {
+    let a = f32(rf_tiled_cell(i + corner, period, seed) >> 8u) * (6.2831853 / 16777216.0);
+    let d = f - vec2<f32>(corner);
+    return cos(a) * d.x + sin(a) * d.y;
+}
+
+// Gradient noise in [0, 1] on a lattice of `period` cells.
+fn rf_tiled_gradient(p: vec2<f32>, period: i32, seed: u32) -> f32 {
+    let i = vec2<i32>(floor(p));
+    let f = fract(p);
+    let u = f * f * f * (f * (f * 6.0 - 15.0) + 10.0);
+    let a = rf_tiled_corner(i, vec2<i32>(0, 0), f, period, seed);
+    let b = rf_tiled_corner(i, vec2<i32>(1, 0), f, period, seed);
+    let c = rf_tiled_corner(i, vec2<i32>(0, 1), f, period, seed);
+    let d = rf_tiled_corner(i, vec2<i32>(1, 1), f, period, seed);
+    return clamp(0.5 + 0.70710678 * mix(mix(a, b, u.x), mix(c, d, u.x), u.y), 0.0, 1.0);
+}
+"#,
+    },
+    Helper {
+        name: "rf_tiled_fbm",
+        deps: &["rf_tiled_gradient", "rf_tiled_value", "rf_field_seed"],
+        code: r#"// fBm over texture coordinates that tiles (octave o: 2^o x period
+// cells) of gradient noise (basis 0) or value noise (1), normalised to
+// [0, 1].
+fn rf_tiled_fbm(uv: vec2<f32>, period: i32, octaves: i32, gain: f32, seed: u32, basis: u32) -> f32 {
+    var sum = 0.0;
+    var amplitude = 1.0;
+    var norm = 0.0;
+    var cells = period;
+    for (var o = 0; o < octaves; o++) {
+        let p = uv * f32(cells);
+        let s = seed + u32(o) * 1013u;
+        var n: f32;
+        if basis == 1u {
+            n = rf_tiled_value(p, cells, s);
+        } else {
+            n = rf_tiled_gradient(p, cells, s);
+        }
+        sum += amplitude * n;
+        norm += amplitude;
+        amplitude *= gain;
+        cells *= 2;
+    }
+    return sum / max(norm, 1e-6);
+}
+"#,
+    },
+    Helper {
+        name: "rf_tiled_cells",
+        deps: &["rf_tiled_cell", "rf_hash_u32", "rf_field_seed"],
+        code: r#"struct RfCells {
+    distance: f32,
+    edge: f32,
+    cell: f32,
+}
+
+// Cellular noise over texture coordinates with period x period cells that
+// tiles: F1, F2 - F1 and the nearest cell's random value.
+fn rf_tiled_cells(uv: vec2<f32>, period: i32, jitter: f32, seed: u32) -> RfCells {
+    let p = uv * f32(period);
+    let i = vec2<i32>(floor(p));
+    let f = fract(p);
+    var f1 = 8.0;
+    var f2 = 8.0;
+    var id = 0.0;
+    for (var y = -1; y <= 1; y++) {
+        for (var x = -1; x <= 1; x++) {
+            let h = rf_tiled_cell(i + vec2<i32>(x, y), period, seed);
+            let o = vec2<f32>(f32(h & 0xffffu), f32(h >> 16u)) * (1.0 / 65535.0);
+            let v = vec2<f32>(f32(x), f32(y)) + 0.5 + jitter * (o - 0.5) - f;
+            let d = sqrt(v.x * v.x + v.y * v.y);
+            if d < f1 {
+                f2 = f1;
+                f1 = d;
+                id = f32(rf_hash_u32(h) >> 8u) * (1.0 / 16777215.0);
+            } else if d < f2 {
+                f2 = d;
+            }
+        }
+    }
+    return RfCells(f1, f2 - f1, id);
+}
+"#,
+    },
 ];
 
 /// Every helper, in emission order: the material helpers, then those of

@@ -22,6 +22,7 @@ pub mod contract;
 pub mod effect_contract;
 mod effect_helpers;
 mod emit;
+pub mod field_contract;
 mod generate;
 mod helpers;
 
@@ -150,6 +151,10 @@ pub struct Interface {
     /// `None` for materials.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub effect: Option<effect_contract::EffectInterface>,
+    /// What a field module writes and in which passes; `None` for the
+    /// other kinds.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub field: Option<field_contract::FieldInterface>,
 }
 
 impl Interface {
@@ -380,13 +385,18 @@ fn validator() -> naga::valid::Validator {
     )
 }
 
-/// Expressions in `material()` plus every function it calls, and texture
-/// samples among them.
+/// Expressions in `material()` (a field's pass functions) plus every
+/// function it calls, and texture samples among them.
 fn count_expressions(module: &naga::Module) -> (usize, usize) {
     let mut todo: Vec<naga::Handle<naga::Function>> = module
         .functions
         .iter()
-        .filter(|(_, f)| f.name.as_deref() == Some(contract::MATERIAL_FUNCTION))
+        .filter(|(_, f)| {
+            f.name.as_deref() == Some(contract::MATERIAL_FUNCTION)
+                || f.name
+                    .as_deref()
+                    .is_some_and(|n| n.starts_with("field_pass_"))
+        })
         .map(|(h, _)| h)
         .collect();
     let mut seen = BTreeSet::new();

@@ -364,10 +364,6 @@ pub fn analyze(graph: &Graph, lib: &Library) -> Analysis {
         });
     }
 
-    if graph.kind == GraphKind::Field {
-        errors.push(GraphError::UnsupportedKind { kind: graph.kind });
-    }
-
     // ---- parameters
     let mut param_names = HashSet::new();
     for p in &graph.parameters {
@@ -574,6 +570,28 @@ pub fn analyze(graph: &Graph, lib: &Library) -> Analysis {
                 a.output = a.roots.last().map(|r| r.1);
             } else {
                 a.roots.clear();
+            }
+        }
+        GraphKind::Field => {
+            // every output is a texture of the bake, named once
+            let mut names: BTreeMap<String, NodeId> = BTreeMap::new();
+            for &id in &outputs {
+                let name = match graph.node(id).and_then(|n| n.settings.get("name")) {
+                    Some(Setting::Text(t)) => t.clone(),
+                    _ => "out".to_string(),
+                };
+                if let Some(first) = names.insert(name.clone(), id) {
+                    errors.push(GraphError::BadSetting {
+                        node: id,
+                        setting: "name".into(),
+                        message: format!("{name:?} is the name of node {first}'s output too"),
+                    });
+                }
+                a.roots.push((Stage::Field, id));
+            }
+            match a.roots.first() {
+                Some(r) => a.output = Some(r.1),
+                None => errors.push(GraphError::MissingOutput),
             }
         }
         _ => match outputs.len() {
@@ -1061,6 +1079,12 @@ fn check_setting(kind: &SettingKind, value: &Setting) -> Option<String> {
         .then(|| {
             format!("{s:?} is not an effect name (at most 64 characters, no control characters)")
         }),
+        (SettingKind::OutputName, Setting::Text(s)) => (s.is_empty()
+            || s.len() > 64
+            || !s
+                .chars()
+                .all(|c| c.is_ascii_alphanumeric() || c == '_' || c == '-'))
+        .then(|| format!("{s:?} is not an output name (1 to 64 letters, digits, _ and -)")),
         (SettingKind::Choice(options), Setting::Text(s)) => (!options.contains(&s.as_str()))
             .then(|| format!("{s:?} is not one of {}", options.join(", "))),
         (SettingKind::Int { .. }, _) => Some("expects an integer, e.g. Int(3)".into()),

@@ -32,6 +32,8 @@ pub struct Surface {
     pub wetness: f32,
     pub water_level: f32,
     pub wind: [f32; 2],
+    /// The bake's seed (field graphs: `FieldInput.seed`).
+    pub seed: u32,
     /// What an effect's contexts read (particle, camera, step); zero in
     /// materials.
     pub effect: EffectPoint,
@@ -632,6 +634,31 @@ fn remap(x: f32, in_min: f32, in_max: f32, out_min: f32, out_max: f32) -> f32 {
 pub fn for_kind(kind: &str) -> Option<EvalFn> {
     let e: EvalFn = match kind {
         "input.uv" => |a| vec![v2(a.surface.uv)],
+        "field.uv" => |a| vec![v2(a.surface.uv)],
+        "field.noise" => |a| {
+            let (w, uv) = (a.v2(0), a.surface.uv);
+            let seed = crate::field::field_seed(a.surface.seed, a.seed());
+            vec![f(crate::field::tiled_fbm(
+                [uv[0] + w[0], uv[1] + w[1]],
+                crate::field::period(a.f(1)),
+                a.int_setting("octaves"),
+                a.f(2),
+                seed,
+                a.text_setting("basis") != "value",
+            ))]
+        },
+        "field.cells" => |a| {
+            let (w, uv) = (a.v2(0), a.surface.uv);
+            let seed = crate::field::field_seed(a.surface.seed, a.seed());
+            let c = crate::field::tiled_cells(
+                [uv[0] + w[0], uv[1] + w[1]],
+                crate::field::period(a.f(1)),
+                a.f(2),
+                seed,
+            );
+            vec![f(c[0]), f(c[1]), f(c[2])]
+        },
+        crate::library::FIELD_OUTPUT => |a| a.inputs.to_vec(),
         "input.world_position" => |a| vec![v3(a.surface.world_position)],
         "input.normal" => |a| vec![v3(a.surface.normal)],
         "input.view_dir" => |a| vec![v3(a.surface.view_dir)],

@@ -6,6 +6,7 @@ pub mod analysis;
 pub mod document;
 pub mod edit;
 pub mod eval;
+pub mod field;
 pub mod library;
 pub mod rain;
 pub mod types;

@@ -69,6 +69,9 @@ pub enum SettingKind {
     Choice(&'static [&'static str]),
     /// Empty, or the name of another effect of the preset.
     EffectName,
+    /// The name of a field's output (and of its file): 1 to 64 letters,
+    /// digits, `_` and `-`.
+    OutputName,
 }
 
 #[derive(Debug, Clone, PartialEq)]
@@ -94,6 +97,7 @@ pub enum Category {
     Particle,
     Force,
     Rain,
+    Field,
     Output,
 }
 
@@ -111,6 +115,8 @@ pub enum Stage {
     Update,
     /// An effect's output context: per particle and drawn frame.
     Output,
+    /// A field graph, per texel of the baked texture.
+    Field,
 }
 
 impl Stage {
@@ -129,8 +135,19 @@ impl Stage {
         Stage::Output,
     ];
 
+    /// Every stage, fields included (math, vectors, constants, parameters).
+    pub const EVERY: [Stage; 6] = [
+        Stage::Surface,
+        Stage::Spawn,
+        Stage::Initialize,
+        Stage::Update,
+        Stage::Output,
+        Stage::Field,
+    ];
+
     pub fn name(self) -> &'static str {
         match self {
+            Stage::Field => "field",
             Stage::Surface => "material",
             Stage::Spawn => "spawn",
             Stage::Initialize => "initialize",
@@ -143,6 +160,7 @@ impl Stage {
     pub fn graph_kind(self) -> GraphKind {
         match self {
             Stage::Surface => GraphKind::Material,
+            Stage::Field => GraphKind::Field,
             _ => GraphKind::Effect,
         }
     }
@@ -170,6 +188,7 @@ impl Category {
             Category::Particle => "Particle",
             Category::Force => "Force",
             Category::Rain => "Rain",
+            Category::Field => "Field",
             Category::Output => "Output",
         }
     }
@@ -275,6 +294,8 @@ impl NodeDef {
     }
 }
 
+/// The kind id of the field output node.
+pub const FIELD_OUTPUT: &str = "field.output";
 /// The kind id of the material output node.
 pub const MATERIAL_OUTPUT: &str = "output.material";
 /// The largest particle budget of one effect.
@@ -351,11 +372,20 @@ fn node(kind: &'static str, name: &'static str, category: Category, doc: &'stati
             Category::Math | Category::Vector | Category::Constant
         ),
         eval: eval::for_kind(kind).unwrap_or_else(|| panic!("{kind} has no evaluation")),
-        stages: &Stage::ALL,
+        // arithmetic works in fields too
+        stages: if matches!(
+            category,
+            Category::Math | Category::Vector | Category::Constant
+        ) {
+            &Stage::EVERY
+        } else {
+            &Stage::ALL
+        },
     })
 }
 
 const SURFACE: &[Stage] = &[Stage::Surface];
+const FIELD: &[Stage] = &[Stage::Field];
 const PER_PARTICLE: &[Stage] = &[Stage::Initialize, Stage::Update, Stage::Output];
 const SIMULATION: &[Stage] = &[Stage::Spawn, Stage::Initialize, Stage::Update];
 const UPDATE: &[Stage] = &[Stage::Update];
@@ -527,7 +557,7 @@ fn definitions() -> Vec<NodeDef> {
             .o("wind", OV2, "Wind velocity over the ground (x, z), m/s.").0,
         node("input.parameter", "Parameter", Input, "Reads an exposed parameter of the graph; the runtime sets it as a uniform without recompiling.")
             .s("name", SettingKind::ParameterName, Setting::Text(String::new()), "Name of the exposed parameter.")
-            .o("value", OutputType::Parameter, "The parameter's value.").0,
+            .o("value", OutputType::Parameter, "The parameter's value.").only(&Stage::EVERY).0,
         // ---- constants ------------------------------------------------------
         node("const.float", "Float", Constant, "A constant number. Also passes through a connected value.")
             .i("value", F, f(0.0), "The value.").o("out", OF, "The value.").0,
@@ -742,6 +772,31 @@ fn definitions() -> Vec<NodeDef> {
             .i("emission", V3, v3(0.0, 0.0, 0.0), "Emitted radiance (linear RGB).")
             .r("wetness", F, f(0.0), (0.0, 1.0), "Wetness the runtime uses for rain effects.")
             .r("water_depth", F, f(0.0), (0.0, 1.0), "Standing water depth (puddle), normalised.").only(SURFACE).0,
+        // ---- fields ---------------------------------------------------------
+        node("field.uv", "Texture coordinates", Field, "Where the texel lies in the field, [0, 1) along each side (its centre).")
+            .o("uv", OV2, "Texture coordinates.").only(FIELD).0,
+        node("field.noise", "Tiling noise", Field, "fBm of value or gradient noise over the field that tiles: octave o has 2^o x scale cells across it (scale rounded to whole cells), amplitude gain^o; normalised to [0, 1]. Its seed derives from the bake's seed and its own.")
+            .i("warp", V2, v2(0.0, 0.0), "Offset of the texture coordinates, in fields (a field that tiles keeps the result tiling).")
+            .r("scale", F, f(8.0), (1.0, 256.0), "Cells across the field at the first octave (whole cells: it tiles).")
+            .r("gain", F, f(0.5), (0.0, 1.0), "Amplitude kept per octave (roughness).")
+            .s("basis", SettingKind::Choice(&["gradient", "value"]), Setting::Text("gradient".into()), "Noise summed per octave.")
+            .s("octaves", SettingKind::Int { min: 1, max: 12 }, Setting::Int(5), "Octaves summed.")
+            .seed()
+            .o("value", OF, "Noise in [0, 1].").helper().only(FIELD).0,
+        node("field.cells", "Tiling cells", Field, "Cellular (Worley) noise over the field that tiles: scale x scale cells, each with a feature point jittered inside it. Gives the distance to the nearest point (in cells), the distance to the edge between the two nearest (F2 - F1: small along the edges, which makes cracks and stones) and the nearest cell's random value.")
+            .i("warp", V2, v2(0.0, 0.0), "Offset of the texture coordinates, in fields.")
+            .r("scale", F, f(8.0), (1.0, 256.0), "Cells across the field (whole cells: it tiles).")
+            .r("jitter", F, f(1.0), (0.0, 1.0), "How far feature points stray from their cell's centre.")
+            .seed()
+            .o("distance", OF, "Distance to the nearest feature point, cells.")
+            .o("edge", OF, "F2 - F1: distance to the nearest cell edge (0 on the edge), cells.")
+            .o("cell", OF, "Random value of the nearest cell, [0, 1].").helper().only(FIELD).0,
+        node(FIELD_OUTPUT, "Field output", Output, "One texture the bake writes: named (the file name), grey (the first component) or colour, 8 or 16 bits per channel or float. A field graph has one or more.")
+            .i("value", T, f(0.0), "The texel's value: a scalar fills the colour channels, a vector fills them in order (alpha 1 where it has no fourth); in [0, 1] per channel for PNG, stored as it is (no gamma).")
+            .s("name", SettingKind::OutputName, Setting::Text("out".into()), "Name of the output and of its file (letters, digits, _ and -).")
+            .s("channels", SettingKind::Choice(&["grey", "rgb", "rgba"]), Setting::Text("grey".into()), "Channels written: grey takes the first component.")
+            .s("bits", SettingKind::Choice(&["8", "16", "float"]), Setting::Text("8".into()), "Bits per channel: 8 or 16 (PNG, values clamped to [0, 1]) or float (OpenEXR, as they are). `bake --format` overrides it.")
+            .only(FIELD).0,
         // ---- effect contexts ------------------------------------------------
         node("effect.spawn", "Spawn", Output, "Spawn context of an effect: how many particles are born per second, out of a fixed budget. Runs once per simulation step, or once per source of its emitter (each wheel of the cars, each lit light), where Source reads the source; the fractional part of rate x step carries over, so the same rate gives the same births at any frame rate.")
             .r("rate", F, f(100.0), (0.0, 1_000_000.0), "Particles born per second (per source of the emitter; not negative).")

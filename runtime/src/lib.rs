@@ -19,6 +19,7 @@
 //! one naga module, so a vertex stage and a material that link here agree on
 //! every location and type.
 
+pub mod bake;
 pub mod bench;
 pub mod frame;
 pub mod gpu;

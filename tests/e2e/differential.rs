@@ -482,6 +482,7 @@ fn random_surface(rng: &mut Rng) -> Surface {
         wetness: rng.unit(),
         water_level: rng.unit(),
         wind: [rng.range(-10.0, 10.0), rng.range(-10.0, 10.0)],
+        seed: 0,
         effect: Default::default(),
     }
 }

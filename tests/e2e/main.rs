@@ -6,6 +6,7 @@ mod conformance;
 mod determinism;
 mod differential;
 mod effects;
+mod fields;
 mod golden;
 mod gui;
 mod presets;

@@ -1,0 +1,160 @@
+//! The tiling generators of field graphs, on the CPU: lattice noise and
+//! cellular noise whose lattice wraps around after `period` cells, so that a
+//! field over texture coordinates [0, 1)^2 tiles seamlessly. They follow the
+//! WGSL helpers of the code generator (`rf_tiled_*`) operation by operation.
+
+use crate::eval::{hash_u32, to_i32};
+
+fn fract(x: f32) -> f32 {
+    x - x.floor()
+}
+
+fn mix(a: f32, b: f32, t: f32) -> f32 {
+    a * (1.0 - t) + b * t
+}
+
+/// The seed of a node in a bake: the bake's seed and the node's own.
+pub fn field_seed(bake: u32, node: u32) -> u32 {
+    hash_u32(bake ^ hash_u32(node))
+}
+
+/// The period of a generator: its scale rounded, at least 1 cell.
+pub fn period(scale: f32) -> i32 {
+    to_i32(scale.round()).max(1)
+}
+
+fn wrap(c: i32, period: i32) -> i32 {
+    c.wrapping_rem(period)
+        .wrapping_add(period)
+        .wrapping_rem(period)
+}
+
+fn cell_hash(c: [i32; 2], period: i32, seed: u32) -> u32 {
+    crate::eval::hash_cell([wrap(c[0], period), wrap(c[1], period)], seed)
+}
+
+fn corners(p: [f32; 2]) -> ([i32; 2], [f32; 2]) {
+    (
+        [to_i32(p[0].floor()), to_i32(p[1].floor())],
+        [fract(p[0]), fract(p[1])],
+    )
+}
+
+/// Value noise in [0, 1] with a lattice of `period` cells.
+pub fn tiled_value(p: [f32; 2], period: i32, seed: u32) -> f32 {
+    let (i, fr) = corners(p);
+    let u = [
+        fr[0] * fr[0] * (3.0 - 2.0 * fr[0]),
+        fr[1] * fr[1] * (3.0 - 2.0 * fr[1]),
+    ];
+    let r = |x: i32, y: i32| {
+        (cell_hash([i[0].wrapping_add(x), i[1].wrapping_add(y)], period, seed) >> 8) as f32
+            * (1.0 / 16777215.0)
+    };
+    mix(
+        mix(r(0, 0), r(1, 0), u[0]),
+        mix(r(0, 1), r(1, 1), u[0]),
+        u[1],
+    )
+}
+
+// the digits of the WGSL helper's constant, not the library's TAU
+#[allow(clippy::approx_constant)]
+/// Gradient noise in [0, 1] with a lattice of `period` cells.
+pub fn tiled_gradient(p: [f32; 2], period: i32, seed: u32) -> f32 {
+    let (i, fr) = corners(p);
+    let fade = |f: f32| f * f * f * (f * (f * 6.0 - 15.0) + 10.0);
+    let u = [fade(fr[0]), fade(fr[1])];
+    let g = |x: i32, y: i32| {
+        let h = cell_hash([i[0].wrapping_add(x), i[1].wrapping_add(y)], period, seed);
+        let a = (h >> 8) as f32 * (6.2831853 / 16777216.0);
+        let (dx, dy) = (fr[0] - x as f32, fr[1] - y as f32);
+        a.cos() * dx + a.sin() * dy
+    };
+    (0.5 + 0.70710678
+        * mix(
+            mix(g(0, 0), g(1, 0), u[0]),
+            mix(g(0, 1), g(1, 1), u[0]),
+            u[1],
+        ))
+    .clamp(0.0, 1.0)
+}
+
+/// fBm over texture coordinates: octave o has 2^o x `period` cells (so
+/// every octave tiles), amplitude gain^o, normalised to [0, 1].
+pub fn tiled_fbm(
+    uv: [f32; 2],
+    period: i32,
+    octaves: i64,
+    gain: f32,
+    seed: u32,
+    gradient: bool,
+) -> f32 {
+    let (mut sum, mut amplitude, mut norm) = (0.0f32, 1.0f32, 0.0f32);
+    let mut cells = period;
+    for o in 0..octaves.max(0) {
+        let s = seed.wrapping_add((o as u32).wrapping_mul(1013));
+        let p = [uv[0] * cells as f32, uv[1] * cells as f32];
+        let n = if gradient {
+            tiled_gradient(p, cells, s)
+        } else {
+            tiled_value(p, cells, s)
+        };
+        sum += amplitude * n;
+        norm += amplitude;
+        amplitude *= gain;
+        cells = cells.wrapping_mul(2);
+    }
+    sum / norm.max(1e-6)
+}
+
+/// Cellular noise over texture coordinates with `period` x `period` cells:
+/// the distance to the nearest feature point (in cells), the distance to
+/// the edge between it and the second nearest (F2 - F1: cracks where it is
+/// small), and the nearest cell's random value.
+pub fn tiled_cells(uv: [f32; 2], period: i32, jitter: f32, seed: u32) -> [f32; 3] {
+    let (i, fr) = corners([uv[0] * period as f32, uv[1] * period as f32]);
+    let (mut f1, mut f2, mut id) = (8.0f32, 8.0f32, 0.0f32);
+    for y in -1..=1 {
+        for x in -1..=1 {
+            let h = cell_hash([i[0].wrapping_add(x), i[1].wrapping_add(y)], period, seed);
+            let o = [
+                (h & 0xffff) as f32 * (1.0 / 65535.0),
+                (h >> 16) as f32 * (1.0 / 65535.0),
+            ];
+            let dx = x as f32 + 0.5 + jitter * (o[0] - 0.5) - fr[0];
+            let dy = y as f32 + 0.5 + jitter * (o[1] - 0.5) - fr[1];
+            let d = (dx * dx + dy * dy).sqrt();
+            if d < f1 {
+                f2 = f1;
+                f1 = d;
+                id = (hash_u32(h) >> 8) as f32 * (1.0 / 16777215.0);
+            } else if d < f2 {
+                f2 = d;
+            }
+        }
+    }
+    [f1, f2 - f1, id]
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn generators_wrap_around_their_period() {
+        for period in [1, 3, 8] {
+            for k in 0..20 {
+                let u = k as f32 / 20.0;
+                let a = tiled_fbm([u, 0.0], period, 4, 0.5, 9, true);
+                let b = tiled_fbm([u, 1.0], period, 4, 0.5, 9, true);
+                assert!((a - b).abs() < 1e-4, "{period} {u}: {a} {b}");
+                let a = tiled_cells([0.0, u], period, 1.0, 9);
+                let b = tiled_cells([1.0, u], period, 1.0, 9);
+                for c in 0..3 {
+                    assert!((a[c] - b[c]).abs() < 1e-4, "{period} {u}: {a:?} {b:?}");
+                }
+            }
+        }
+    }
+}

@@ -1,0 +1,363 @@
+//! Field graphs baked to textures: the outputs tile, a bake is reproducible
+//! to the byte, another seed gives another image of the same statistics,
+//! the GPU computes what the reference evaluator says, 16-bit outputs use
+//! their levels, golden WGSL, and bad input refused before anything is
+//! written.
+
+use crate::cli::run;
+use crate::render::{gpu, lock};
+use rainforge_graph::document::Setting;
+use rainforge_graph::{Graph, NodeId};
+use rainforge_runtime::bake::{self, Baked, Bits};
+use std::collections::BTreeMap;
+use std::path::PathBuf;
+
+fn field_path(name: &str) -> PathBuf {
+    crate::root()
+        .join("examples/fields")
+        .join(format!("{name}.ron"))
+}
+
+fn field(name: &str) -> Graph {
+    Graph::from_ron(&std::fs::read_to_string(field_path(name)).unwrap()).unwrap()
+}
+
+/// Bakes a field graph on the test adapter.
+fn bake_graph(g: &Graph, size: u32, seed: u32, bits: Option<Bits>) -> Vec<Baked> {
+    let g = match bits {
+        Some(b) => bake::at_bits(g, b),
+        None => g.clone(),
+    };
+    let c = rainforge_codegen::compile(&g).unwrap();
+    bake::bake(gpu(), &c.wgsl, &c.interface, size, seed, &BTreeMap::new())
+        .unwrap()
+        .outputs
+}
+
+/// A texel's coordinates.
+type Texel = (u32, u32);
+
+/// Mean absolute difference of channel `c` between the texels of each pair.
+fn mean_step(o: &Baked, c: usize, pairs: &[(Texel, Texel)]) -> f64 {
+    pairs
+        .iter()
+        .map(|&((x0, y0), (x1, y1))| (o.value(x0, y0, c) - o.value(x1, y1, c)).abs() as f64)
+        .sum::<f64>()
+        / pairs.len() as f64
+}
+
+#[test]
+fn every_output_of_the_built_in_fields_tiles_seamlessly() {
+    let _g = lock();
+    for name in ["asphalt", "cobblestones"] {
+        let outputs = bake_graph(&field(name), 256, 7, None);
+        assert!(!outputs.is_empty());
+        for o in &outputs {
+            let n = o.size;
+            for c in 0..o.channels {
+                for vertical in [false, true] {
+                    let at = |i: u32, j: u32| if vertical { (j, i) } else { (i, j) };
+                    // across the wrap-around edge, and between interior
+                    // neighbours along the same axis
+                    let wrap: Vec<_> = (0..n).map(|j| (at(n - 1, j), at(0, j))).collect();
+                    let inner: Vec<_> = (0..n)
+                        .flat_map(|j| (1..n - 2).step_by(7).map(move |i| (i, j)))
+                        .map(|(i, j)| (at(i, j), at(i + 1, j)))
+                        .collect();
+                    let (w, i) = (mean_step(o, c, &wrap), mean_step(o, c, &inner));
+                    assert!(
+                        w <= 1.5 * i + 2.0 / 255.0,
+                        "{name}.{} channel {c} ({}): {w:.5} across the edge, {i:.5} inside",
+                        o.name,
+                        if vertical { "top/bottom" } else { "left/right" }
+                    );
+                }
+            }
+        }
+    }
+}
+
+#[test]
+fn the_gpu_bakes_what_the_reference_evaluator_computes() {
+    let _g = lock();
+    let g = field("asphalt");
+    let (size, seed) = (64u32, 11u32);
+    let outputs = bake_graph(&g, size, seed, Some(Bits::Float));
+    let lib = rainforge_graph::library();
+    for (k, o) in outputs.iter().enumerate() {
+        // the graph with this output alone: the evaluator's result is it
+        let mut one = g.clone();
+        let keep = one
+            .nodes
+            .iter()
+            .filter(|n| n.kind == "field.output")
+            .nth(k)
+            .map(|n| n.id)
+            .unwrap();
+        one.nodes
+            .retain(|n| n.kind != "field.output" || n.id == keep);
+        one.links
+            .retain(|l| one.nodes.iter().any(|n| n.id == l.to.node));
+        let a = rainforge_graph::analyze(&one, lib);
+        assert!(a.blocking_errors().is_empty(), "{:?}", a.errors);
+        for (x, y) in [(0, 0), (5, 9), (31, 17), (63, 63), (40, 2), (12, 50)] {
+            let surface = rainforge_graph::eval::Surface {
+                uv: [
+                    (x as f32 + 0.5) / size as f32,
+                    (y as f32 + 0.5) / size as f32,
+                ],
+                seed,
+                ..Default::default()
+            };
+            let v = rainforge_graph::eval::evaluate_point(
+                &one,
+                lib,
+                &a,
+                &surface,
+                &|name| g.parameter(name).map(|p| p.default),
+                &rainforge_graph::eval::NoTextures,
+            )
+            .unwrap();
+            let want = rainforge_codegen::field_contract::texel_value(&v[0]);
+            for (c, want) in want.iter().enumerate().take(o.channels) {
+                let got = o.value(x, y, c);
+                assert!(
+                    (got - want).abs() < 2e-3,
+                    "{} at ({x}, {y}) channel {c}: GPU {got}, reference {want}",
+                    o.name
+                );
+            }
+        }
+    }
+}
+
+#[test]
+fn a_bake_is_reproducible_and_another_seed_varies_it_with_the_same_statistics() {
+    let _g = lock();
+    let g = field("asphalt");
+    let a = bake_graph(&g, 512, 1, None);
+    assert_eq!(a, bake_graph(&g, 512, 1, None), "the same bake twice");
+    let b = bake_graph(&g, 512, 2, None);
+    let stats = |o: &Baked, c: usize| {
+        let n = o.size;
+        let v: Vec<f64> = (0..n * n)
+            .map(|i| o.value(i % n, i / n, c) as f64)
+            .collect();
+        let mean = v.iter().sum::<f64>() / v.len() as f64;
+        let var = v.iter().map(|x| (x - mean).powi(2)).sum::<f64>() / v.len() as f64;
+        (mean, var.sqrt())
+    };
+    for (x, y) in a.iter().zip(&b) {
+        assert_eq!(x.name, y.name);
+        let n = x.size;
+        for c in 0..x.channels {
+            let ((m1, s1), (m2, s2)) = (stats(x, c), stats(y, c));
+            // another image: texels as far apart as two draws of the
+            // pattern (for independent draws, about the spread or more)
+            let apart = (0..n * n)
+                .map(|i| (x.value(i % n, i / n, c) - y.value(i % n, i / n, c)).abs() as f64)
+                .sum::<f64>()
+                / (n * n) as f64;
+            assert!(
+                apart > 0.5 * s1,
+                "{} channel {c}: seeds differ by {apart:.4} (spread {s1:.4})",
+                x.name
+            );
+            assert!(
+                (m1 - m2).abs() <= 0.05 * m1.abs().max(m2.abs()),
+                "{} channel {c}: mean {m1:.4} and {m2:.4}",
+                x.name
+            );
+            assert!(
+                (s1 - s2).abs() <= 0.05 * s1.max(s2),
+                "{} channel {c}: spread {s1:.4} and {s2:.4}",
+                x.name
+            );
+        }
+    }
+}
+
+#[test]
+fn a_16_bit_output_uses_more_than_256_levels() {
+    let _g = lock();
+    let outputs = bake_graph(&field("asphalt"), 128, 0, None);
+    let height = outputs.iter().find(|o| o.name == "height").unwrap();
+    assert_eq!(height.bits, Bits::Sixteen);
+    let levels: std::collections::BTreeSet<u16> = height
+        .data
+        .chunks_exact(2)
+        .map(|b| u16::from_le_bytes([b[0], b[1]]))
+        .collect();
+    assert!(levels.len() > 256, "{} levels", levels.len());
+}
+
+#[test]
+fn the_built_in_fields_match_their_golden_wgsl() {
+    for name in ["asphalt", "cobblestones"] {
+        let c = rainforge_codegen::compile(&field(name)).unwrap();
+        insta::assert_snapshot!(format!("field_{name}"), c.wgsl);
+        insta::assert_snapshot!(format!("field_{name}_interface"), c.interface.to_ron());
+    }
+}
+
+#[test]
+fn bake_writes_one_file_per_output_and_its_record() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("a/b");
+    let file = field_path("asphalt");
+    let args = |out: &std::path::Path, seed: &str| {
+        vec![
+            "bake".to_string(),
+            file.to_str().unwrap().into(),
+            "--size".into(),
+            "64".into(),
+            "--seed".into(),
+            seed.into(),
+            "--set".into(),
+            "crack_width=0.1".into(),
+            "--out".into(),
+            out.to_str().unwrap().into(),
+        ]
+    };
+    let call = |a: Vec<String>| run(&a.iter().map(String::as_str).collect::<Vec<_>>());
+    let r = call(args(&out, "5"));
+    assert_eq!(r.code, 0, "{}", r.err);
+    let names: Vec<String> = crate::cli::files_in(&out)
+        .iter()
+        .map(|p| p.file_name().unwrap().to_string_lossy().into_owned())
+        .collect();
+    assert_eq!(
+        names,
+        [
+            "albedo.png",
+            "bake.json",
+            "height.png",
+            "puddle_map.png",
+            "roughness.png"
+        ]
+    );
+    let meta = crate::json_file(&out.join("bake.json"));
+    assert_eq!(meta["seed"], 5);
+    assert_eq!(meta["size"], 64);
+    assert_eq!(meta["graph_hash"].as_str().unwrap().len(), 64);
+    assert!((meta["parameters"]["crack_width"][0].as_f64().unwrap() - 0.1).abs() < 1e-6);
+    assert!(meta["passes"][0]["gpu_ms"].as_f64().unwrap() >= 0.0);
+    let height = image::open(out.join("height.png")).unwrap();
+    assert!(matches!(height, image::DynamicImage::ImageLuma16(_)));
+    assert_eq!((height.width(), height.height()), (64, 64));
+    let albedo = image::open(out.join("albedo.png")).unwrap();
+    assert!(matches!(albedo, image::DynamicImage::ImageRgb8(_)));
+    // the same bake again: the same bytes; another seed: other bytes
+    let again = dir.path().join("again");
+    assert_eq!(call(args(&again, "5")).code, 0);
+    let other = dir.path().join("other");
+    assert_eq!(call(args(&other, "6")).code, 0);
+    for f in [
+        "albedo.png",
+        "height.png",
+        "roughness.png",
+        "puddle_map.png",
+    ] {
+        let bytes = |d: &std::path::Path| std::fs::read(d.join(f)).unwrap();
+        assert_eq!(bytes(&out), bytes(&again), "{f}");
+        assert_ne!(bytes(&out), bytes(&other), "{f}");
+    }
+    // float: OpenEXR
+    let exr = dir.path().join("exr");
+    let mut a = args(&exr, "5");
+    a.extend(["--format".into(), "exr".into()]);
+    assert_eq!(call(a).code, 0);
+    assert!(exr.join("height.exr").exists() && !exr.join("height.png").exists());
+}
+
+#[test]
+fn bad_bakes_are_refused_naming_the_flag_or_node_and_write_nothing() {
+    let dir = tempfile::tempdir().unwrap();
+    let file = field_path("asphalt");
+    let file = file.to_str().unwrap();
+    let material = crate::root().join("examples/wet_asphalt.ron");
+    let twice = dir.path().join("twice.ron");
+    let mut g = field("asphalt");
+    for n in g.nodes.iter_mut().filter(|n| n.kind == "field.output") {
+        n.settings
+            .insert("name".into(), Setting::Text("same".into()));
+    }
+    std::fs::write(&twice, g.to_ron()).unwrap();
+    let wrong_node = dir.path().join("wrong.ron");
+    let mut g = field("asphalt");
+    g.nodes
+        .push(rainforge_graph::Node::new(NodeId(900), "input.uv"));
+    g.links
+        .retain(|l| !(l.to.node == NodeId(1) && l.to.port == "warp"));
+    g.links.push(rainforge_graph::Link::new(
+        rainforge_graph::PortRef::new(NodeId(900), "uv"),
+        rainforge_graph::PortRef::new(NodeId(1), "warp"),
+    ));
+    std::fs::write(&wrong_node, g.to_ron()).unwrap();
+    let cases: Vec<(&str, Vec<&str>, u8, &str)> = vec![
+        (
+            "a size that is not a power of two",
+            vec![file, "--size", "300"],
+            2,
+            "--size",
+        ),
+        (
+            "a size above 8192",
+            vec![file, "--size", "16384"],
+            2,
+            "--size",
+        ),
+        (
+            "an unknown format",
+            vec![file, "--format", "bmp"],
+            2,
+            "--format",
+        ),
+        (
+            "an unknown parameter",
+            vec![file, "--set", "nope=1"],
+            2,
+            "nope",
+        ),
+        (
+            "a value of the wrong type",
+            vec![file, "--set", "crack_width=1,2"],
+            2,
+            "crack_width",
+        ),
+        (
+            "not a number",
+            vec![file, "--set", "crack_width=wide"],
+            2,
+            "crack_width",
+        ),
+        (
+            "a material graph",
+            vec![material.to_str().unwrap()],
+            1,
+            "not a field graph",
+        ),
+        (
+            "two outputs of one name",
+            vec![twice.to_str().unwrap()],
+            1,
+            "\"same\"",
+        ),
+        (
+            "a material node in a field",
+            vec![wrong_node.to_str().unwrap()],
+            1,
+            "#900",
+        ),
+    ];
+    for (what, args, code, needle) in cases {
+        let out = dir.path().join("out");
+        let mut argv = vec!["bake"];
+        argv.extend(args);
+        argv.extend(["--out", out.to_str().unwrap()]);
+        let r = run(&argv);
+        assert_eq!(r.code, code, "{what}: {}", r.err);
+        assert!(r.err.contains(needle), "{what}: {}", r.err);
+        assert!(!out.exists(), "{what}: nothing is written");
+    }
+}
