@@ -347,12 +347,26 @@ fn compile(
         // a field's pass plan: the outputs each pass writes
         if let Some(f) = &compiled.interface.field {
             for p in &f.passes {
-                let names: Vec<&str> = p
+                let mut names: Vec<String> = p
                     .outputs
                     .iter()
-                    .map(|&i| f.outputs[i].name.as_str())
+                    .map(|&i| f.outputs[i].name.clone())
                     .collect();
-                let _ = writeln!(io.err, "  pass {}: {}", p.entry, names.join(", "));
+                let mid = |k: usize| {
+                    let m = &f.intermediates[k];
+                    format!("#{}.{}", m.node, m.port)
+                };
+                names.extend(
+                    p.writes
+                        .iter()
+                        .map(|&k| format!("{} (for a filter)", mid(k))),
+                );
+                let reads: Vec<String> = p.reads.iter().map(|&k| mid(k)).collect();
+                let _ = write!(io.err, "  pass {}: {}", p.entry, names.join(", "));
+                if !reads.is_empty() {
+                    let _ = write!(io.err, "; reads {}", reads.join(", "));
+                }
+                let _ = writeln!(io.err);
             }
         }
     }

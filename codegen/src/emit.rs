@@ -266,6 +266,26 @@ pub fn emit(def: &NodeDef, node: &Node, t: ValueType, a: &[String]) -> Option<No
                 .into(),
             ],
         ),
+        "field.blur" => NodeCode {
+            expr: format!("rf_field_blur({}, {s}.id, {})", a[0], a[1]),
+            access: vec![(
+                "out",
+                match t {
+                    ValueType::F32 => ".x",
+                    ValueType::Vec2 => ".xy",
+                    ValueType::Vec3 => ".xyz",
+                    ValueType::Vec4 => "",
+                }
+                .to_string(),
+            )],
+            helper: Some("rf_field_blur"),
+            texture: None,
+        },
+        "field.normal" => call(
+            def,
+            "rf_field_normal",
+            &[a[0].clone(), format!("{s}.id"), a[1].clone()],
+        ),
         "field.cells" => call(
             def,
             "rf_tiled_cells",

@@ -23,7 +23,7 @@ pub const PARAMS_GROUP: u32 = 1;
 pub const OUTPUT_GROUP: u32 = 2;
 /// Texels per side of a workgroup.
 pub const WORKGROUP: u32 = 8;
-/// Most outputs one entry point writes.
+/// Most textures (outputs and intermediates) one entry point writes.
 pub const OUTPUTS_PER_PASS: usize = 4;
 
 /// One texture a field writes.
@@ -54,18 +54,47 @@ pub fn storage_format(channels: &str, bits: &str) -> &'static str {
     }
 }
 
-/// One compute pass of a bake: its entry point and the outputs it writes.
+/// A value a filter reads around the texel: baked whole (not in tiles) by
+/// an earlier pass, into its own texture.
+#[derive(Debug, Clone, PartialEq, Eq, Serialize, Deserialize)]
+pub struct FieldIntermediate {
+    /// The node and output port whose value it holds.
+    pub node: u32,
+    pub port: String,
+    /// `r32float` for a scalar, `rgba32float` for a vector.
+    pub format: String,
+    /// Its number k: a pass writes it at binding
+    /// [`WRITE_BINDING_OFFSET`] + k, and reads it at
+    /// [`READ_BINDING_OFFSET`] + k.
+    pub binding: u32,
+}
+
+/// Bindings of intermediates a pass writes start here (outputs take the
+/// first).
+pub const WRITE_BINDING_OFFSET: u32 = 100;
+/// And where a pass reads them, here.
+pub const READ_BINDING_OFFSET: u32 = 200;
+
+/// One compute pass of a bake: its entry point, the outputs and
+/// intermediates it writes and the intermediates it reads.
 #[derive(Debug, Clone, PartialEq, Eq, Serialize, Deserialize)]
 pub struct FieldPass {
     pub entry: String,
     /// Indices into [`FieldInterface::outputs`].
     pub outputs: Vec<usize>,
+    /// Indices into [`FieldInterface::intermediates`].
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub writes: Vec<usize>,
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub reads: Vec<usize>,
 }
 
 /// What the baker needs to know of a field module, besides its parameters.
 #[derive(Debug, Clone, PartialEq, Eq, Serialize, Deserialize)]
 pub struct FieldInterface {
     pub outputs: Vec<FieldOutput>,
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub intermediates: Vec<FieldIntermediate>,
     /// The passes, in the order they run.
     pub passes: Vec<FieldPass>,
     pub workgroup: u32,
@@ -78,6 +107,7 @@ struct FieldInput {
     uv: vec2<f32>, // the texel's centre, [0, 1) along each side
     texel: f32,    // side of a texel, in fields (1 / size)
     seed: u32,     // the bake's seed
+    id: vec2<u32>, // the texel, 0 to size - 1 along each side
 }
 
 struct FieldFrame {
@@ -94,7 +124,7 @@ struct FieldFrame {
 
 fn rf_field_input(texel: vec2<u32>) -> FieldInput {
     let n = f32(rf_field_frame.size);
-    return FieldInput((vec2<f32>(texel) + 0.5) / n, 1.0 / n, rf_field_frame.seed);
+    return FieldInput((vec2<f32>(texel) + 0.5) / n, 1.0 / n, rf_field_frame.seed, texel);
 }
 "#;
 

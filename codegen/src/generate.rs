@@ -76,6 +76,11 @@ pub(crate) struct Emitter<'g> {
     pub(crate) only: Option<std::collections::HashSet<NodeId>>,
     /// The value name of every node emitted so far (but roots).
     pub(crate) names: HashMap<NodeId, String>,
+    /// Every output port's atom emitted so far, and its type.
+    pub(crate) port_atoms: HashMap<(NodeId, String), (String, ValueType)>,
+    /// Values a filter reads around the texel, as the texture variables
+    /// that hold them (field graphs).
+    pub(crate) textures_in: HashMap<(NodeId, String), String>,
 }
 
 impl<'g> Emitter<'g> {
@@ -104,6 +109,8 @@ impl<'g> Emitter<'g> {
             values: 0,
             only: None,
             names: HashMap::new(),
+            port_atoms: HashMap::new(),
+            textures_in: HashMap::new(),
         }
     }
 
@@ -154,6 +161,15 @@ impl<'g> Emitter<'g> {
                         PortType::Generic => t,
                     };
                     match self.incoming.get(&(id, input.name)) {
+                        // a filter reads its input from the texture an
+                        // earlier pass baked it into
+                        Some(&(from, port))
+                            if rainforge_graph::library::neighbour_port(def.kind)
+                                == Some(input.name)
+                                && self.textures_in.contains_key(&(from, port.to_string())) =>
+                        {
+                            self.textures_in[&(from, port.to_string())].clone()
+                        }
                         // WGSL mixes scalars and vectors in arithmetic and in
                         // mix()'s blend factor: no splat needed there
                         Some(&(from, port))
@@ -221,6 +237,8 @@ impl<'g> Emitter<'g> {
                     .output_type(id, port)
                     .unwrap_or(ValueType::F32);
                 atoms.insert((id, port), (format!("{name}{access}"), ty));
+                self.port_atoms
+                    .insert((id, port.to_string()), (format!("{name}{access}"), ty));
             }
         }
         Body { text, spans }
@@ -583,35 +601,57 @@ pub(crate) fn effect(graph: &Graph, lib: &Library, analysis: &Analysis) -> Gener
     )
 }
 
-/// The nodes `root` uses, itself included.
-fn upstream(graph: &Graph, root: NodeId) -> std::collections::HashSet<NodeId> {
-    let mut seen = std::collections::HashSet::new();
-    let mut todo = vec![root];
-    while let Some(n) = todo.pop() {
-        if seen.insert(n) {
-            todo.extend(
-                graph
-                    .links
-                    .iter()
-                    .filter(|l| l.to.node == n)
-                    .map(|l| l.from.node),
-            );
-        }
-    }
-    seen
-}
-
 /// A field module: the field contract's prelude, parameters, helpers, one
-/// function per output and the entry points that store them per texel.
+/// function per pass computing the pass's outputs (and the intermediates
+/// later filters read) together, and the entry points that store them per
+/// texel. A filter (a node that reads its input around the texel) reads it
+/// from a texture an earlier pass wrote: a node's level is the number of
+/// filters on its longest path from the generators, and level L's outputs
+/// and intermediates are written by the passes of level L, at most
+/// [`OUTPUTS_PER_PASS`](crate::field_contract::OUTPUTS_PER_PASS) each.
 pub(crate) fn field(graph: &Graph, lib: &Library, analysis: &Analysis) -> Generated {
     use crate::field_contract as fc;
+    use rainforge_graph::library::neighbour_port;
     let uniforms = parameter_block(graph, fc::PARAMS_GROUP, "FieldParams");
     let mut em = Emitter::new(graph, lib, analysis);
     let s = emit::SURFACE;
+    let node_def = |id: NodeId| {
+        let node = graph.node(id).expect("analysed nodes exist");
+        (node, lib.get(&node.kind).expect("analysed kinds exist"))
+    };
+    let source = |id: NodeId, port: &str| {
+        graph
+            .links
+            .iter()
+            .find(|l| l.to.node == id && l.to.port == port)
+            .map(|l| (l.from.node, l.from.port.clone()))
+    };
+    // levels, and the values filters read (in the order the analysis
+    // visits the nodes, inputs in definition order)
+    let mut level: HashMap<NodeId, usize> = HashMap::new();
+    let mut mids: Vec<(NodeId, String)> = Vec::new();
+    for &id in &analysis.order {
+        let (_, def) = node_def(id);
+        let filter = neighbour_port(def.kind);
+        let mut l = 0;
+        for input in &def.inputs {
+            if let Some((from, port)) = source(id, input.name) {
+                let below = level.get(&from).copied().unwrap_or(0);
+                if filter == Some(input.name) {
+                    l = l.max(below + 1);
+                    if !mids.contains(&(from, port.clone())) {
+                        mids.push((from, port));
+                    }
+                } else {
+                    l = l.max(below);
+                }
+            }
+        }
+        level.insert(id, l);
+    }
     let mut outputs = Vec::new();
     for (i, &(_, root)) in analysis.roots.iter().enumerate() {
-        let node = graph.node(root).expect("roots exist");
-        let def = lib.get(&node.kind).expect("analysed kinds exist");
+        let (node, def) = node_def(root);
         let (channels, bits) = (
             def.text_setting(node, "channels"),
             def.text_setting(node, "bits"),
@@ -625,43 +665,128 @@ pub(crate) fn field(graph: &Graph, lib: &Library, analysis: &Analysis) -> Genera
             binding: i as u32,
         });
     }
-    // one function per pass, computing its outputs together (what they
-    // share, once)
+    let intermediates: Vec<fc::FieldIntermediate> = mids
+        .iter()
+        .enumerate()
+        .map(|(k, (node, port))| fc::FieldIntermediate {
+            node: node.0,
+            port: port.clone(),
+            format: match analysis.output_type(*node, port) {
+                Some(ValueType::F32) | None => "r32float".into(),
+                _ => "rgba32float".into(),
+            },
+            binding: k as u32,
+        })
+        .collect();
+    em.textures_in = mids
+        .iter()
+        .enumerate()
+        .map(|(k, m)| (m.clone(), format!("rf_mid_{k}")))
+        .collect();
+    // what each level writes, in passes of at most OUTPUTS_PER_PASS
+    #[derive(Clone, Copy)]
+    enum Item {
+        Output(usize),
+        Mid(usize),
+    }
+    let levels = level.values().copied().max().unwrap_or(0);
     let mut passes = Vec::new();
-    let mut functions: Vec<(usize, Body)> = Vec::new();
-    let indices: Vec<usize> = (0..outputs.len()).collect();
-    for (p, chunk) in indices.chunks(fc::OUTPUTS_PER_PASS).enumerate() {
-        let roots: Vec<NodeId> = chunk.iter().map(|&i| analysis.roots[i].1).collect();
-        let last = *roots.last().expect("chunks are not empty");
-        em.only = Some(roots.iter().flat_map(|&r| upstream(graph, r)).collect());
-        let ty = analysis
-            .generic
-            .get(&last)
-            .copied()
-            .unwrap_or(ValueType::F32);
-        let body = em.body(
-            Stage::Field,
-            last,
-            &|args| format!("let rf_last = {};", fc::texel_of(&args[0], ty)),
-            &|_| None,
-        );
-        functions.push((p, body));
-        passes.push(fc::FieldPass {
-            entry: format!("cs_field_{p}"),
-            outputs: chunk.to_vec(),
-        });
+    let mut bodies: Vec<(Vec<Item>, Body, Vec<String>)> = Vec::new();
+    for l in 0..=levels {
+        // intermediates first: an output of the value a filter reads then
+        // shares its pass
+        let items: Vec<Item> = (0..mids.len())
+            .filter(|&k| level.get(&mids[k].0).copied().unwrap_or(0) == l)
+            .map(Item::Mid)
+            .chain(
+                (0..outputs.len())
+                    .filter(|&i| level[&analysis.roots[i].1] == l)
+                    .map(Item::Output),
+            )
+            .collect();
+        for chunk in items.chunks(fc::OUTPUTS_PER_PASS) {
+            // the nodes the chunk needs, filters' inputs read from textures
+            let mut only = std::collections::HashSet::new();
+            let mut todo: Vec<NodeId> = chunk
+                .iter()
+                .map(|it| match *it {
+                    Item::Output(i) => analysis.roots[i].1,
+                    Item::Mid(k) => mids[k].0,
+                })
+                .collect();
+            while let Some(n) = todo.pop() {
+                if !only.insert(n) {
+                    continue;
+                }
+                let filter = neighbour_port(node_def(n).1.kind);
+                for link in graph.links.iter().filter(|x| x.to.node == n) {
+                    if filter != Some(link.to.port.as_str()) {
+                        todo.push(link.from.node);
+                    }
+                }
+            }
+            // the intermediates its filters read
+            let reads: Vec<usize> = (0..mids.len())
+                .filter(|&k| {
+                    only.iter().any(|&n| {
+                        neighbour_port(node_def(n).1.kind)
+                            .is_some_and(|p| source(n, p).as_ref() == Some(&mids[k]))
+                    })
+                })
+                .collect();
+            em.only = Some(only);
+            // no root: every output is a value the pass returns
+            let body = em.body(Stage::Field, NodeId(u32::MAX), &|_| String::new(), &|_| {
+                None
+            });
+            let entry = format!("cs_field_{}", passes.len());
+            passes.push(fc::FieldPass {
+                entry,
+                outputs: chunk
+                    .iter()
+                    .filter_map(|it| match *it {
+                        Item::Output(i) => Some(i),
+                        Item::Mid(_) => None,
+                    })
+                    .collect(),
+                writes: chunk
+                    .iter()
+                    .filter_map(|it| match *it {
+                        Item::Mid(k) => Some(k),
+                        Item::Output(_) => None,
+                    })
+                    .collect(),
+                reads,
+            });
+            // the values the pass returns
+            let values: Vec<String> = chunk
+                .iter()
+                .map(|it| match *it {
+                    Item::Output(i) => em.names[&analysis.roots[i].1].clone(),
+                    Item::Mid(k) => {
+                        let (atom, ty) = &em.port_atoms[&mids[k]];
+                        fc::texel_of(atom, *ty)
+                    }
+                })
+                .collect();
+            bodies.push((chunk.to_vec(), body, values));
+        }
     }
     em.only = None;
 
     let mut wgsl = module_head(graph, fc::PRELUDE, &uniforms, &em.helpers_used, "outputs");
     let mut spans = Vec::new();
-    for (pass, (p, body)) in passes.iter().zip(functions) {
-        let _ = write!(
-            wgsl,
-            "\n// The outputs of pass {p}.\nstruct FieldPass{p} {{\n"
-        );
-        for &i in &pass.outputs {
-            let _ = writeln!(wgsl, "    out_{i}: vec4<f32>, // \"{}\"", outputs[i].name);
+    for (p, (items, body, values)) in bodies.into_iter().enumerate() {
+        let _ = write!(wgsl, "\n// What pass {p} writes.\nstruct FieldPass{p} {{\n");
+        for it in &items {
+            match *it {
+                Item::Output(i) => {
+                    let _ = writeln!(wgsl, "    out_{i}: vec4<f32>, // \"{}\"", outputs[i].name);
+                }
+                Item::Mid(k) => {
+                    let _ = writeln!(wgsl, "    mid_{k}: vec4<f32>, // read by a filter");
+                }
+            }
         }
         let _ = write!(
             wgsl,
@@ -669,23 +794,7 @@ pub(crate) fn field(graph: &Graph, lib: &Library, analysis: &Analysis) -> Genera
         );
         place(body.spans, wgsl.len(), &mut spans);
         wgsl.push_str(&body.text);
-        let values: Vec<String> = pass
-            .outputs
-            .iter()
-            .map(|&i| {
-                let root = analysis.roots[i].1;
-                if Some(&i) == pass.outputs.last() {
-                    "rf_last".to_string()
-                } else {
-                    em.names[&root].clone()
-                }
-            })
-            .collect();
-        let _ = write!(
-            wgsl,
-            "    return FieldPass{p}({});\n}}\n",
-            values.join(", ")
-        );
+        let _ = writeln!(wgsl, "    return FieldPass{p}({});\n}}", values.join(", "));
     }
     wgsl.push('\n');
     for o in &outputs {
@@ -698,10 +807,21 @@ pub(crate) fn field(graph: &Graph, lib: &Library, analysis: &Analysis) -> Genera
             o.format
         );
     }
+    for m in &intermediates {
+        let _ = writeln!(
+            wgsl,
+            "@group({g}) @binding({}) var rf_mid_write_{k}: texture_storage_2d<{}, write>;\n@group({g}) @binding({}) var rf_mid_{k}: texture_2d<f32>;",
+            fc::WRITE_BINDING_OFFSET + m.binding,
+            m.format,
+            fc::READ_BINDING_OFFSET + m.binding,
+            g = fc::OUTPUT_GROUP,
+            k = m.binding
+        );
+    }
     for (p, pass) in passes.iter().enumerate() {
         let _ = write!(
             wgsl,
-            "\n@compute @workgroup_size({w}, {w})\nfn {}(@builtin(global_invocation_id) id: vec3<u32>) {{\n    if id.x >= rf_field_frame.tile || id.y >= rf_field_frame.tile {{\n        return;\n    }}\n    let texel = field_pass_{p}(rf_field_input(rf_field_frame.origin + id.xy));\n",
+            "\n@compute @workgroup_size({w}, {w})\nfn {}(@builtin(global_invocation_id) id: vec3<u32>) {{\n    if id.x >= rf_field_frame.tile || id.y >= rf_field_frame.tile {{\n        return;\n    }}\n    let at = rf_field_frame.origin + id.xy;\n    let texel = field_pass_{p}(rf_field_input(at));\n",
             pass.entry,
             w = fc::WORKGROUP
         );
@@ -709,6 +829,12 @@ pub(crate) fn field(graph: &Graph, lib: &Library, analysis: &Analysis) -> Genera
             let _ = writeln!(
                 wgsl,
                 "    textureStore(rf_out_{i}, vec2<i32>(id.xy), texel.out_{i});"
+            );
+        }
+        for &k in &pass.writes {
+            let _ = writeln!(
+                wgsl,
+                "    textureStore(rf_mid_write_{k}, vec2<i32>(at), texel.mid_{k});"
             );
         }
         wgsl.push_str("}\n");
@@ -726,6 +852,7 @@ pub(crate) fn field(graph: &Graph, lib: &Library, analysis: &Analysis) -> Genera
             effect: None,
             field: Some(fc::FieldInterface {
                 outputs,
+                intermediates,
                 passes,
                 workgroup: fc::WORKGROUP,
             }),

@@ -441,9 +441,19 @@ fn rf_field_seed(bake: u32, node: u32) -> u32 {
     Helper {
         name: "rf_tiled_cell",
         deps: &["rf_hash_cell"],
-        code: r#"// The hash of a lattice cell wrapped around a period of cells.
+        code: r#"// The hash of a lattice cell wrapped around a period of cells: a cell
+// of a point wrapped into [0, period) and its neighbours, -1 to period
+// (compares, no integer division).
 fn rf_tiled_cell(c: vec2<i32>, period: i32, seed: u32) -> u32 {
-    return rf_hash_cell(((c % period) + period) % period, seed);
+    let p = vec2<i32>(period);
+    let w = select(select(c, c - p, c >= p), c + p, c < vec2<i32>(0));
+    return rf_hash_cell(w, seed);
+}
+
+// A point wrapped into [0, period) along each axis.
+fn rf_tiled_point(p: vec2<f32>, period: i32) -> vec2<f32> {
+    let n = f32(period);
+    return p - n * floor(p / n);
 }
 
 // A generator's period: its scale rounded, at least one cell.
@@ -456,7 +466,8 @@ fn rf_period(scale: f32) -> i32 {
         name: "rf_tiled_value",
         deps: &["rf_tiled_cell"],
         code: r#"// Value noise in [0, 1] on a lattice of `period` cells.
-fn rf_tiled_value(p: vec2<f32>, period: i32, seed: u32) -> f32 {
+fn rf_tiled_value(point: vec2<f32>, period: i32, seed: u32) -> f32 {
+    let p = rf_tiled_point(point, period);
     let i = vec2<i32>(floor(p));
     let f = fract(p);
     let u = f * f * (3.0 - 2.0 * f);
@@ -479,7 +490,8 @@ fn rf_tiled_corner(i: vec2<i32>, corner: vec2<i32>, f: vec2<f32>, period: i32, s
 }
 
 // Gradient noise in [0, 1] on a lattice of `period` cells.
-fn rf_tiled_gradient(p: vec2<f32>, period: i32, seed: u32) -> f32 {
+fn rf_tiled_gradient(point: vec2<f32>, period: i32, seed: u32) -> f32 {
+    let p = rf_tiled_point(point, period);
     let i = vec2<i32>(floor(p));
     let f = fract(p);
     let u = f * f * f * (f * (f * 6.0 - 15.0) + 10.0);
@@ -521,6 +533,52 @@ fn rf_tiled_fbm(uv: vec2<f32>, period: i32, octaves: i32, gain: f32, seed: u32, 
 "#,
     },
     Helper {
+        name: "rf_field_blur",
+        deps: &[],
+        code: r#"// A texel of a baked intermediate, wrapping around the field.
+fn rf_field_texel(t: texture_2d<f32>, id: vec2<i32>) -> vec4<f32> {
+    let n = i32(rf_field_frame.size);
+    return textureLoad(t, ((id % n) + n) % n, 0);
+}
+
+// Gaussian blur of an intermediate: 7 x 7 taps over `radius` (fields).
+fn rf_field_blur(t: texture_2d<f32>, id: vec2<u32>, radius: f32) -> vec4<f32> {
+    let step = radius * f32(rf_field_frame.size) / 3.0;
+    var sum = vec4<f32>(0.0);
+    var weight = 0.0;
+    for (var y = -3; y <= 3; y++) {
+        for (var x = -3; x <= 3; x++) {
+            let w = exp(-0.5 * f32(x * x + y * y) * (4.0 / 9.0));
+            let at = vec2<i32>(id) + vec2<i32>(round(vec2<f32>(f32(x), f32(y)) * step));
+            sum += w * rf_field_texel(t, at);
+            weight += w;
+        }
+    }
+    return sum / weight;
+}
+"#,
+    },
+    Helper {
+        name: "rf_field_normal",
+        deps: &["rf_field_blur"],
+        code: r#"struct RfFieldNormal {
+    normal: vec3<f32>,
+    encoded: vec3<f32>,
+}
+
+// The normal of a baked height from central differences (slopes per
+// 1/256 of the field, times strength).
+fn rf_field_normal(t: texture_2d<f32>, id: vec2<u32>, strength: f32) -> RfFieldNormal {
+    let c = vec2<i32>(id);
+    let dx = rf_field_texel(t, c + vec2<i32>(1, 0)).x - rf_field_texel(t, c - vec2<i32>(1, 0)).x;
+    let dy = rf_field_texel(t, c + vec2<i32>(0, 1)).x - rf_field_texel(t, c - vec2<i32>(0, 1)).x;
+    let per = 0.5 * f32(rf_field_frame.size) / 256.0 * strength;
+    let n = normalize(vec3<f32>(-dx * per, -dy * per, 1.0));
+    return RfFieldNormal(n, n * 0.5 + 0.5);
+}
+"#,
+    },
+    Helper {
         name: "rf_tiled_cells",
         deps: &["rf_tiled_cell", "rf_hash_u32", "rf_field_seed"],
         code: r#"struct RfCells {
@@ -532,7 +590,7 @@ fn rf_tiled_fbm(uv: vec2<f32>, period: i32, octaves: i32, gain: f32, seed: u32, 
 // Cellular noise over texture coordinates with period x period cells that
 // tiles: F1, F2 - F1 and the nearest cell's random value.
 fn rf_tiled_cells(uv: vec2<f32>, period: i32, jitter: f32, seed: u32) -> RfCells {
-    let p = uv * f32(period);
+    let p = rf_tiled_point(uv * f32(period), period);
     let i = vec2<i32>(floor(p));
     let f = fract(p);
     var f1 = 8.0;

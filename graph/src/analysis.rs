@@ -911,6 +911,19 @@ fn check_attributes(
     }
     let linked =
         |node: NodeId, port: &str| incoming.get(&node).is_some_and(|m| m.contains_key(port));
+    // a filter reads its input around the texel: it must come from a node
+    for n in &graph.nodes {
+        if let Some(port) = crate::library::neighbour_port(&n.kind)
+            && a.reachable.contains(&n.id)
+            && !linked(n.id, port)
+        {
+            errors.push(GraphError::ConstantArgument {
+                node: n.id,
+                port: port.into(),
+                message: "a filter reads its input around the texel: connect a node to it (a constant has nothing to filter)".into(),
+            });
+        }
+    }
     // landings are events: they need the event input
     if let Some(update) = root("effect.update").and_then(|id| graph.node(id))
         && matches!(update.settings.get("landings"), Some(crate::document::Setting::Text(t)) if t == "ripples")

@@ -658,6 +658,10 @@ pub fn for_kind(kind: &str) -> Option<EvalFn> {
             );
             vec![f(c[0]), f(c[1]), f(c[2])]
         },
+        // filters read neighbours, which one point does not have: a blur of
+        // one point is the point, its slope flat
+        "field.blur" => |a| vec![a.inputs[0]],
+        "field.normal" => |_| vec![v3([0.0, 0.0, 1.0]), v3([0.5, 0.5, 1.0])],
         crate::library::FIELD_OUTPUT => |a| a.inputs.to_vec(),
         "input.world_position" => |a| vec![v3(a.surface.world_position)],
         "input.normal" => |a| vec![v3(a.surface.normal)],

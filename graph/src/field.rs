@@ -23,10 +23,22 @@ pub fn period(scale: f32) -> i32 {
     to_i32(scale.round()).max(1)
 }
 
+/// A cell of a point wrapped into [0, period), or a neighbour of one (-1
+/// to period), wrapped.
 fn wrap(c: i32, period: i32) -> i32 {
-    c.wrapping_rem(period)
-        .wrapping_add(period)
-        .wrapping_rem(period)
+    if c < 0 {
+        c.wrapping_add(period)
+    } else if c >= period {
+        c.wrapping_sub(period)
+    } else {
+        c
+    }
+}
+
+/// A point wrapped into [0, period) along each axis.
+fn wrap_point(p: [f32; 2], period: i32) -> [f32; 2] {
+    let n = period as f32;
+    [p[0] - n * (p[0] / n).floor(), p[1] - n * (p[1] / n).floor()]
 }
 
 fn cell_hash(c: [i32; 2], period: i32, seed: u32) -> u32 {
@@ -42,7 +54,7 @@ fn corners(p: [f32; 2]) -> ([i32; 2], [f32; 2]) {
 
 /// Value noise in [0, 1] with a lattice of `period` cells.
 pub fn tiled_value(p: [f32; 2], period: i32, seed: u32) -> f32 {
-    let (i, fr) = corners(p);
+    let (i, fr) = corners(wrap_point(p, period));
     let u = [
         fr[0] * fr[0] * (3.0 - 2.0 * fr[0]),
         fr[1] * fr[1] * (3.0 - 2.0 * fr[1]),
@@ -62,7 +74,7 @@ pub fn tiled_value(p: [f32; 2], period: i32, seed: u32) -> f32 {
 #[allow(clippy::approx_constant)]
 /// Gradient noise in [0, 1] with a lattice of `period` cells.
 pub fn tiled_gradient(p: [f32; 2], period: i32, seed: u32) -> f32 {
-    let (i, fr) = corners(p);
+    let (i, fr) = corners(wrap_point(p, period));
     let fade = |f: f32| f * f * f * (f * (f * 6.0 - 15.0) + 10.0);
     let u = [fade(fr[0]), fade(fr[1])];
     let g = |x: i32, y: i32| {
@@ -113,7 +125,10 @@ pub fn tiled_fbm(
 /// the edge between it and the second nearest (F2 - F1: cracks where it is
 /// small), and the nearest cell's random value.
 pub fn tiled_cells(uv: [f32; 2], period: i32, jitter: f32, seed: u32) -> [f32; 3] {
-    let (i, fr) = corners([uv[0] * period as f32, uv[1] * period as f32]);
+    let (i, fr) = corners(wrap_point(
+        [uv[0] * period as f32, uv[1] * period as f32],
+        period,
+    ));
     let (mut f1, mut f2, mut id) = (8.0f32, 8.0f32, 0.0f32);
     for y in -1..=1 {
         for x in -1..=1 {

@@ -294,6 +294,16 @@ impl NodeDef {
     }
 }
 
+/// The input a filter node reads around the texel (baked in an earlier
+/// pass), for the kinds that read neighbours.
+pub fn neighbour_port(kind: &str) -> Option<&'static str> {
+    match kind {
+        "field.blur" => Some("value"),
+        "field.normal" => Some("height"),
+        _ => None,
+    }
+}
+
 /// The kind id of the field output node.
 pub const FIELD_OUTPUT: &str = "field.output";
 /// The kind id of the material output node.
@@ -791,6 +801,15 @@ fn definitions() -> Vec<NodeDef> {
             .o("distance", OF, "Distance to the nearest feature point, cells.")
             .o("edge", OF, "F2 - F1: distance to the nearest cell edge (0 on the edge), cells.")
             .o("cell", OF, "Random value of the nearest cell, [0, 1].").helper().only(FIELD).0,
+        node("field.blur", "Blur", Field, "Gaussian blur of its input over the field (a filter: the input is baked in an earlier pass, read around the texel, wrapping at the edges so that a tiling input stays tiling). 7 x 7 taps spread over the radius.")
+            .i("value", T, f(0.0), "What is blurred.")
+            .r("radius", F, f(0.01), (0.0, 0.25), "Radius (about 3 sigma), in fields.")
+            .o("out", OT, "The blurred value.").helper().only(FIELD).0,
+        node("field.normal", "Height to normal", Field, "Tangent-space normal of a height over the field, from central differences of the neighbouring texels (a filter: the height is baked in an earlier pass; wraps at the edges). x along u, y along v, z up.")
+            .i("height", F, f(0.0), "Height, 0 to 1.")
+            .r("strength", F, f(1.0), (0.0, 100.0), "Steepness: at 1, a height step of 1 over 1/256 of the field tilts the normal by 45 degrees.")
+            .o("normal", OV3, "Unit normal.")
+            .o("encoded", OV3, "The normal as a colour, n * 0.5 + 0.5 (a normal map).").helper().only(FIELD).0,
         node(FIELD_OUTPUT, "Field output", Output, "One texture the bake writes: named (the file name), grey (the first component) or colour, 8 or 16 bits per channel or float. A field graph has one or more.")
             .i("value", T, f(0.0), "The texel's value: a scalar fills the colour channels, a vector fills them in order (alpha 1 where it has no fourth); in [0, 1] per channel for PNG, stored as it is (no gamma).")
             .s("name", SettingKind::OutputName, Setting::Text("out".into()), "Name of the output and of its file (letters, digits, _ and -).")

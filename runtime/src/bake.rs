@@ -235,24 +235,79 @@ pub fn bake(
                 (t, v)
             })
             .collect();
+        // the values filters read, whole
+        let mids: Vec<(wgpu::Texture, wgpu::TextureView)> = field
+            .intermediates
+            .iter()
+            .map(|m| {
+                let t = device.create_texture(&wgpu::TextureDescriptor {
+                    label: Some("field intermediate"),
+                    size: wgpu::Extent3d {
+                        width: size,
+                        height: size,
+                        depth_or_array_layers: 1,
+                    },
+                    mip_level_count: 1,
+                    sample_count: 1,
+                    dimension: wgpu::TextureDimension::D2,
+                    format: texture_format(&m.format),
+                    usage: wgpu::TextureUsages::STORAGE_BINDING
+                        | wgpu::TextureUsages::TEXTURE_BINDING,
+                    view_formats: &[],
+                });
+                let v = t.create_view(&Default::default());
+                (t, v)
+            })
+            .collect();
         let passes: Vec<(String, wgpu::ComputePipeline, wgpu::BindGroup)> = field
             .passes
             .iter()
             .map(|p| {
-                let entries: Vec<wgpu::BindGroupLayoutEntry> = p
+                let store = |format: &str| wgpu::BindingType::StorageTexture {
+                    access: wgpu::StorageTextureAccess::WriteOnly,
+                    format: texture_format(format),
+                    view_dimension: wgpu::TextureViewDimension::D2,
+                };
+                let mid = |k: usize| &field.intermediates[k];
+                // outputs (tiles), intermediates written whole, and read
+                let mut entries: Vec<wgpu::BindGroupLayoutEntry> = p
                     .outputs
                     .iter()
-                    .map(|&i| {
-                        entry(
-                            field.outputs[i].binding,
-                            wgpu::BindingType::StorageTexture {
-                                access: wgpu::StorageTextureAccess::WriteOnly,
-                                format: texture_format(&field.outputs[i].format),
-                                view_dimension: wgpu::TextureViewDimension::D2,
-                            },
-                        )
+                    .map(|&i| entry(field.outputs[i].binding, store(&field.outputs[i].format)))
+                    .collect();
+                entries.extend(p.writes.iter().map(|&k| {
+                    entry(
+                        fc::WRITE_BINDING_OFFSET + mid(k).binding,
+                        store(&mid(k).format),
+                    )
+                }));
+                entries.extend(p.reads.iter().map(|&k| {
+                    entry(
+                        fc::READ_BINDING_OFFSET + mid(k).binding,
+                        wgpu::BindingType::Texture {
+                            sample_type: wgpu::TextureSampleType::Float { filterable: false },
+                            view_dimension: wgpu::TextureViewDimension::D2,
+                            multisampled: false,
+                        },
+                    )
+                }));
+                let mut resources: Vec<wgpu::BindGroupEntry> = p
+                    .outputs
+                    .iter()
+                    .map(|&i| wgpu::BindGroupEntry {
+                        binding: field.outputs[i].binding,
+                        resource: wgpu::BindingResource::TextureView(&textures[i].1),
                     })
                     .collect();
+                for (offset, list) in [
+                    (fc::WRITE_BINDING_OFFSET, &p.writes),
+                    (fc::READ_BINDING_OFFSET, &p.reads),
+                ] {
+                    resources.extend(list.iter().map(|&k| wgpu::BindGroupEntry {
+                        binding: offset + mid(k).binding,
+                        resource: wgpu::BindingResource::TextureView(&mids[k].1),
+                    }));
+                }
                 let layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
                     label: Some("field outputs"),
                     entries: &entries,
@@ -260,14 +315,7 @@ pub fn bake(
                 let group = device.create_bind_group(&wgpu::BindGroupDescriptor {
                     label: Some("field outputs"),
                     layout: &layout,
-                    entries: &p
-                        .outputs
-                        .iter()
-                        .map(|&i| wgpu::BindGroupEntry {
-                            binding: field.outputs[i].binding,
-                            resource: wgpu::BindingResource::TextureView(&textures[i].1),
-                        })
-                        .collect::<Vec<_>>(),
+                    entries: &resources,
                 });
                 let pl = device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
                     label: Some("field"),
@@ -289,8 +337,9 @@ pub fn bake(
                 (p.entry.clone(), pipeline, group)
             })
             .collect();
-        (frame_layout, frame_buffer, params, passes, textures)
+        (frame_layout, frame_buffer, params, passes, (textures, mids))
     })?;
+    let (textures, _mids) = textures;
     let frame_group = device.create_bind_group(&wgpu::BindGroupDescriptor {
         label: Some("field frame"),
         layout: &frame_layout,

@@ -85,6 +85,11 @@ fn the_gpu_bakes_what_the_reference_evaluator_computes() {
     let outputs = bake_graph(&g, size, seed, Some(Bits::Float));
     let lib = rainforge_graph::library();
     for (k, o) in outputs.iter().enumerate() {
+        // filters read neighbours, which the evaluator at one point has
+        // not (the normal map has its own test)
+        if o.name == "normal" {
+            continue;
+        }
         // the graph with this output alone: the evaluator's result is it
         let mut one = g.clone();
         let keep = one
@@ -178,6 +183,60 @@ fn a_bake_is_reproducible_and_another_seed_varies_it_with_the_same_statistics() 
 }
 
 #[test]
+fn the_normal_map_follows_the_heights_finite_differences_from_a_later_pass() {
+    let _g = lock();
+    let g = field("asphalt");
+    // the pass plan: the height a filter reads is written before the
+    // pass that reads it
+    let c = rainforge_codegen::compile(&g).unwrap();
+    let f = c.interface.field.as_ref().unwrap();
+    let normal = f.outputs.iter().position(|o| o.name == "normal").unwrap();
+    let reader = f
+        .passes
+        .iter()
+        .position(|p| p.outputs.contains(&normal))
+        .unwrap();
+    let k = f.passes[reader].reads[0];
+    let writer = f.passes.iter().position(|p| p.writes.contains(&k)).unwrap();
+    assert!(writer < reader, "{:?}", f.passes);
+    let size = 128u32;
+    let outputs = bake_graph(&g, size, 4, Some(Bits::Float));
+    let get = |name: &str| outputs.iter().find(|o| o.name == name).unwrap();
+    let (h, n) = (get("height"), get("normal"));
+    let at = |x: i64, y: i64| {
+        let m = size as i64;
+        h.value(x.rem_euclid(m) as u32, y.rem_euclid(m) as u32, 0)
+    };
+    // the node's strength (2), per 1/256 of the field
+    let per = 0.5 * size as f32 / 256.0 * 2.0;
+    let mut worst = 0.0f32;
+    for y in 0..size as i64 {
+        for x in 0..size as i64 {
+            let (dx, dy) = (at(x + 1, y) - at(x - 1, y), at(x, y + 1) - at(x, y - 1));
+            let v = [-dx * per, -dy * per, 1.0];
+            let l = (v[0] * v[0] + v[1] * v[1] + v[2] * v[2]).sqrt();
+            for (c, component) in v.iter().enumerate() {
+                let want = component / l * 0.5 + 0.5;
+                worst = worst.max((n.value(x as u32, y as u32, c) - want).abs());
+            }
+        }
+    }
+    assert!(
+        worst < 1e-4,
+        "the normal map is {worst} away from the height's slopes"
+    );
+    // and the slopes are there: the grain tilts most texels a little, the
+    // cracks some a lot
+    let z = |i: u32| n.value(i % size, i / size, 2) * 2.0 - 1.0;
+    let tilted = (0..size * size).filter(|&i| z(i) < 0.9995).count();
+    let steep = (0..size * size).filter(|&i| z(i) < 0.996).count();
+    assert!(
+        tilted * 10 > (size * size) as usize && steep > 0,
+        "{tilted} texels tilted by 2 degrees or more, {steep} by 5"
+    );
+}
+
+#[test]
 fn a_16_bit_output_uses_more_than_256_levels() {
     let _g = lock();
     let outputs = bake_graph(&field("asphalt"), 128, 0, None);
@@ -232,6 +291,7 @@ fn bake_writes_one_file_per_output_and_its_record() {
             "albedo.png",
             "bake.json",
             "height.png",
+            "normal.png",
             "puddle_map.png",
             "roughness.png"
         ]
@@ -255,6 +315,7 @@ fn bake_writes_one_file_per_output_and_its_record() {
     for f in [
         "albedo.png",
         "height.png",
+        "normal.png",
         "roughness.png",
         "puddle_map.png",
     ] {
@@ -294,6 +355,11 @@ fn bad_bakes_are_refused_naming_the_flag_or_node_and_write_nothing() {
         rainforge_graph::PortRef::new(NodeId(1), "warp"),
     ));
     std::fs::write(&wrong_node, g.to_ron()).unwrap();
+    let constant = dir.path().join("constant.ron");
+    let mut g = field("asphalt");
+    g.links
+        .retain(|l| !(l.to.node == NodeId(70) && l.to.port == "height"));
+    std::fs::write(&constant, g.to_ron()).unwrap();
     let cases: Vec<(&str, Vec<&str>, u8, &str)> = vec![
         (
             "a size that is not a power of two",
@@ -348,6 +414,12 @@ fn bad_bakes_are_refused_naming_the_flag_or_node_and_write_nothing() {
             vec![wrong_node.to_str().unwrap()],
             1,
             "#900",
+        ),
+        (
+            "a filter of a constant",
+            vec![constant.to_str().unwrap()],
+            1,
+            "#70",
         ),
     ];
     for (what, args, code, needle) in cases {
