@@ -703,6 +703,63 @@ pub fn bench(io: &mut Io, a: &BenchArgs) -> Result<(), Failure> {
         step_ms,
         vec![],
     ));
+    drop(renderer);
+    // the built-in asphalt field baked at 1024 and 2048 (every output), the
+    // median of a few bakes, with the time of each pass
+    let asphalt =
+        rainforge_presets::fields::builtin("asphalt").expect("the built-in asphalt field");
+    let compiled =
+        rainforge_codegen::compile(&asphalt).map_err(|e| Failure::Usage(e.to_string()))?;
+    for (id, size) in [("bake-1024", 1024u32), ("bake-2048", 2048)] {
+        let mut totals = Vec::new();
+        let mut last = None;
+        for _ in 0..a.frames.clamp(1, 3) {
+            let t = std::time::Instant::now();
+            let b = rainforge_runtime::bake::bake(
+                &gpu,
+                &compiled.wgsl,
+                &compiled.interface,
+                size,
+                0,
+                &Default::default(),
+            )
+            .map_err(|e| Failure::Usage(e.to_string()))?;
+            totals.push(t.elapsed().as_secs_f64() * 1e3);
+            last = Some(b);
+        }
+        let passes: Vec<(&'static str, f64)> = last
+            .map(|b| {
+                b.passes
+                    .iter()
+                    .enumerate()
+                    .map(|(i, p)| {
+                        (
+                            ["bake pass 0", "bake pass 1", "bake pass 2", "bake pass 3"]
+                                .get(i)
+                                .copied()
+                                .unwrap_or("bake pass"),
+                            (p.computed + p.read_back).as_secs_f64() * 1e3,
+                        )
+                    })
+                    .collect()
+            })
+            .unwrap_or_default();
+        rows.push((
+            id,
+            format!(
+                "bake the asphalt field at {size} x {size}, {} outputs",
+                compiled
+                    .interface
+                    .field
+                    .as_ref()
+                    .map_or(0, |f| f.outputs.len())
+            ),
+            String::new(),
+            0,
+            median(totals),
+            passes,
+        ));
+    }
     // each effects-on frame against the same scene with its effects off
     let ms_of = |id: &str| rows.iter().find(|r| r.0 == id).map(|r| r.4);
     let effect_ratios: Vec<(&str, f64)> = ["rain-25", "spray-90", "ripples"]

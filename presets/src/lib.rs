@@ -12,6 +12,7 @@ pub mod bundle;
 pub mod carla;
 pub mod control;
 pub mod effects;
+pub mod fields;
 pub mod library;
 pub mod physics;
 pub mod preset;
