@@ -266,6 +266,63 @@ pub fn emit(def: &NodeDef, node: &Node, t: ValueType, a: &[String]) -> Option<No
                 .into(),
             ],
         ),
+        "field.gradient" => {
+            let uv = format!("({s}.uv + {})", a[0]);
+            let expr = match def.text_setting(node, "shape").as_str() {
+                "ramp_u" => format!("1.0 - 2.0 * abs(fract({uv}.x) - 0.5)"),
+                "ramp_v" => format!("1.0 - 2.0 * abs(fract({uv}.y) - 0.5)"),
+                "square" => {
+                    format!("2.0 * max(abs(fract({uv}.x) - 0.5), abs(fract({uv}.y) - 0.5))")
+                }
+                _ => format!("2.0 * length(fract({uv}) - 0.5)"),
+            };
+            single(def, expr)
+        }
+        "field.bricks" => call(
+            def,
+            "rf_field_bricks",
+            &[
+                format!("{s}.uv + {}", a[0]),
+                a[1].clone(),
+                a[2].clone(),
+                a[3].clone(),
+                a[4].clone(),
+                format!("rf_field_seed({s}.seed, {})", seed()),
+            ],
+        ),
+        "field.levels" => {
+            let ty = t.wgsl();
+            single(
+                def,
+                format!(
+                    "mix({ty}({o0}), {ty}({o1}), pow(clamp(({x} - {ty}({i0})) / max({i1} - {i0}, 1e-6), {ty}(0.0), {ty}(1.0)), {ty}(1.0 / max({g}, 1e-3))))",
+                    x = a[0],
+                    i0 = a[1],
+                    i1 = a[2],
+                    g = a[3],
+                    o0 = a[4],
+                    o1 = a[5]
+                ),
+            )
+        }
+        "field.blend" => {
+            let ty = t.wgsl();
+            let (b, l) = (&a[0], &a[1]);
+            let one = format!("{ty}(1.0)");
+            let mixed = match def.text_setting(node, "mode").as_str() {
+                "multiply" => format!("{b} * {l}"),
+                "screen" => format!("{one} - ({one} - {b}) * ({one} - {l})"),
+                "overlay" => format!(
+                    "select({one} - 2.0 * ({one} - {b}) * ({one} - {l}), 2.0 * {b} * {l}, {b} < {ty}(0.5))"
+                ),
+                "add" => format!("{b} + {l}"),
+                "subtract" => format!("{b} - {l}"),
+                "lighten" => format!("max({b}, {l})"),
+                "darken" => format!("min({b}, {l})"),
+                _ => l.clone(),
+            };
+            single(def, format!("mix({b}, {mixed}, {})", a[2]))
+        }
         "field.blur" => NodeCode {
             expr: format!("rf_field_blur({}, {s}.id, {})", a[0], a[1]),
             access: vec![(

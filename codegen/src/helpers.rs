@@ -533,6 +533,34 @@ fn rf_tiled_fbm(uv: vec2<f32>, period: i32, octaves: i32, gain: f32, seed: u32, 
 "#,
     },
     Helper {
+        name: "rf_field_bricks",
+        deps: &["rf_tiled_cell", "rf_field_seed"],
+        code: r#"struct RfBricks {
+    mask: f32,
+    edge: f32,
+    brick: f32,
+}
+
+// Running-bond bricks over texture coordinates that tile.
+fn rf_field_bricks(uv: vec2<f32>, columns: f32, rows: f32, mortar: f32, offset: f32, seed: u32) -> RfBricks {
+    let n = vec2<i32>(rf_period(columns), rf_period(rows));
+    let nf = vec2<f32>(n);
+    let q = uv * nf;
+    let p = q - nf * floor(q / nf);
+    let row = i32(floor(p.y));
+    let x = p.x + select(0.0, offset, (row & 1) == 1);
+    let col = i32(floor(x));
+    let lx = fract(x);
+    let ly = fract(p.y);
+    let edge = min(min(lx, 1.0 - lx) * (nf.y / nf.x), min(ly, 1.0 - ly));
+    let c = vec2<i32>(col, row);
+    let w = select(select(c, c - n, c >= n), c + n, c < vec2<i32>(0));
+    let id = f32(rf_hash_cell(w, seed) >> 8u) * (1.0 / 16777215.0);
+    return RfBricks(select(0.0, 1.0, edge >= 0.5 * mortar), edge, id);
+}
+"#,
+    },
+    Helper {
         name: "rf_field_blur",
         deps: &[],
         code: r#"// A texel of a baked intermediate, wrapping around the field.

@@ -658,6 +658,35 @@ pub fn for_kind(kind: &str) -> Option<EvalFn> {
             );
             vec![f(c[0]), f(c[1]), f(c[2])]
         },
+        "field.gradient" => |a| {
+            let (w, uv) = (a.v2(0), a.surface.uv);
+            let shape = a.text_setting("shape");
+            vec![f(crate::field::gradient(
+                [uv[0] + w[0], uv[1] + w[1]],
+                &shape,
+            ))]
+        },
+        "field.bricks" => |a| {
+            let (w, uv) = (a.v2(0), a.surface.uv);
+            let seed = crate::field::field_seed(a.surface.seed, a.seed());
+            let b = crate::field::bricks(
+                [uv[0] + w[0], uv[1] + w[1]],
+                a.f(1),
+                a.f(2),
+                a.f(3),
+                a.f(4),
+                seed,
+            );
+            vec![f(b[0]), f(b[1]), f(b[2])]
+        },
+        "field.levels" => |a| {
+            let (lo, hi, g, olo, ohi) = (a.f(1), a.f(2), a.f(3), a.f(4), a.f(5));
+            vec![a.map(&[0], |x| crate::field::levels(x[0], lo, hi, g, olo, ohi))]
+        },
+        "field.blend" => |a| {
+            let (opacity, mode) = (a.f(2), a.text_setting("mode"));
+            vec![a.map(&[0, 1], |x| crate::field::blend(x[0], x[1], opacity, &mode))]
+        },
         // filters read neighbours, which one point does not have: a blur of
         // one point is the point, its slope flat
         "field.blur" => |a| vec![a.inputs[0]],

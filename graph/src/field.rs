@@ -152,6 +152,74 @@ pub fn tiled_cells(uv: [f32; 2], period: i32, jitter: f32, seed: u32) -> [f32; 3
     [f1, f2 - f1, id]
 }
 
+/// The value of a tiling gradient `shape` at texture coordinates `uv`.
+pub fn gradient(uv: [f32; 2], shape: &str) -> f32 {
+    let f = [fract(uv[0]) - 0.5, fract(uv[1]) - 0.5];
+    match shape {
+        "ramp_u" => 1.0 - 2.0 * f[0].abs(),
+        "ramp_v" => 1.0 - 2.0 * f[1].abs(),
+        "square" => 2.0 * f[0].abs().max(f[1].abs()),
+        _ => 2.0 * (f[0] * f[0] + f[1] * f[1]).sqrt(),
+    }
+}
+
+/// Bricks over texture coordinates: (mask, edge distance in brick
+/// heights, the brick's random value).
+pub fn bricks(
+    uv: [f32; 2],
+    columns: f32,
+    rows: f32,
+    mortar: f32,
+    offset: f32,
+    seed: u32,
+) -> [f32; 3] {
+    let (nc, nr) = (period(columns), period(rows));
+    let (fc, fr) = (nc as f32, nr as f32);
+    let p = [uv[0] * fc, uv[1] * fr];
+    let p = [
+        p[0] - fc * (p[0] / fc).floor(),
+        p[1] - fr * (p[1] / fr).floor(),
+    ];
+    let row = crate::eval::to_i32(p[1].floor());
+    let shift = if row & 1 == 1 { offset } else { 0.0 };
+    let x = p[0] + shift;
+    let col = crate::eval::to_i32(x.floor());
+    let (lx, ly) = (fract(x), fract(p[1]));
+    let aspect = fr / fc;
+    let edge = ((lx.min(1.0 - lx)) * aspect).min(ly.min(1.0 - ly));
+    let mask = if edge >= 0.5 * mortar { 1.0 } else { 0.0 };
+    let id = (crate::eval::hash_cell([wrap(col, nc), wrap(row, nr)], seed) >> 8) as f32
+        * (1.0 / 16777215.0);
+    [mask, edge, id]
+}
+
+/// Levels of one component.
+pub fn levels(x: f32, in_low: f32, in_high: f32, gamma: f32, out_low: f32, out_high: f32) -> f32 {
+    let t = ((x - in_low) / (in_high - in_low).max(1e-6)).clamp(0.0, 1.0);
+    mix(out_low, out_high, t.powf(1.0 / gamma.max(1e-3)))
+}
+
+/// One component of a blend of `layer` over `base`.
+pub fn blend(base: f32, layer: f32, opacity: f32, mode: &str) -> f32 {
+    let b = match mode {
+        "multiply" => base * layer,
+        "screen" => 1.0 - (1.0 - base) * (1.0 - layer),
+        "overlay" => {
+            if base < 0.5 {
+                2.0 * base * layer
+            } else {
+                1.0 - 2.0 * (1.0 - base) * (1.0 - layer)
+            }
+        }
+        "add" => base + layer,
+        "subtract" => base - layer,
+        "lighten" => base.max(layer),
+        "darken" => base.min(layer),
+        _ => layer,
+    };
+    mix(base, b, opacity)
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

@@ -34,6 +34,37 @@ fn bake_graph(g: &Graph, size: u32, seed: u32, bits: Option<Bits>) -> Vec<Baked>
         .outputs
 }
 
+/// The texel (x, y) of a bake of `size` with `seed`, as the reference
+/// evaluator computes the graph's only output there (parameters at their
+/// defaults).
+fn reference_texel(
+    one: &Graph,
+    a: &rainforge_graph::Analysis,
+    size: u32,
+    seed: u32,
+    x: u32,
+    y: u32,
+) -> [f32; 4] {
+    let surface = rainforge_graph::eval::Surface {
+        uv: [
+            (x as f32 + 0.5) / size as f32,
+            (y as f32 + 0.5) / size as f32,
+        ],
+        seed,
+        ..Default::default()
+    };
+    let v = rainforge_graph::eval::evaluate_point(
+        one,
+        rainforge_graph::library(),
+        a,
+        &surface,
+        &|name| one.parameter(name).map(|p| p.default),
+        &rainforge_graph::eval::NoTextures,
+    )
+    .unwrap();
+    rainforge_codegen::field_contract::texel_value(&v[0])
+}
+
 /// A texel's coordinates.
 type Texel = (u32, u32);
 
@@ -106,24 +137,7 @@ fn the_gpu_bakes_what_the_reference_evaluator_computes() {
         let a = rainforge_graph::analyze(&one, lib);
         assert!(a.blocking_errors().is_empty(), "{:?}", a.errors);
         for (x, y) in [(0, 0), (5, 9), (31, 17), (63, 63), (40, 2), (12, 50)] {
-            let surface = rainforge_graph::eval::Surface {
-                uv: [
-                    (x as f32 + 0.5) / size as f32,
-                    (y as f32 + 0.5) / size as f32,
-                ],
-                seed,
-                ..Default::default()
-            };
-            let v = rainforge_graph::eval::evaluate_point(
-                &one,
-                lib,
-                &a,
-                &surface,
-                &|name| g.parameter(name).map(|p| p.default),
-                &rainforge_graph::eval::NoTextures,
-            )
-            .unwrap();
-            let want = rainforge_codegen::field_contract::texel_value(&v[0]);
+            let want = reference_texel(&one, &a, size, seed, x, y);
             for (c, want) in want.iter().enumerate().take(o.channels) {
                 let got = o.value(x, y, c);
                 assert!(
@@ -432,4 +446,139 @@ fn bad_bakes_are_refused_naming_the_flag_or_node_and_write_nothing() {
         assert!(r.err.contains(needle), "{what}: {}", r.err);
         assert!(!out.exists(), "{what}: nothing is written");
     }
+}
+
+/// A small deterministic generator of test inputs.
+struct Rng(u64);
+
+impl Rng {
+    fn unit(&mut self) -> f32 {
+        self.0 = self
+            .0
+            .wrapping_mul(6364136223846793005)
+            .wrapping_add(1442695040888963407);
+        (self.0 >> 40) as f32 / (1u64 << 24) as f32
+    }
+    fn range(&mut self, lo: f32, hi: f32) -> f32 {
+        lo + (hi - lo) * self.unit()
+    }
+}
+
+#[test]
+fn every_field_node_kind_bakes_what_the_reference_evaluator_computes() {
+    use rainforge_graph::library::{PortType, SettingKind, Stage};
+    use rainforge_graph::{Link, Node, PortRef, ValueType};
+    let _g = lock();
+    let lib = rainforge_graph::library();
+    let mut rng = Rng(5);
+    let mut checked = 0;
+    for def in lib.defs() {
+        let generator = def.allowed_in(Stage::Field)
+            && !def.allowed_in(Stage::Surface)
+            && !def.is_output()
+            && rainforge_graph::library::neighbour_port(def.kind).is_none();
+        if !generator {
+            continue;
+        }
+        let generic = def.inputs.iter().any(|i| i.ty == PortType::Generic);
+        let types: &[ValueType] = if generic {
+            &[ValueType::F32, ValueType::Vec3]
+        } else {
+            &[ValueType::F32]
+        };
+        // every option of its choice setting, if it has one
+        let choices: Vec<(&str, &str)> = def
+            .settings
+            .iter()
+            .find_map(|s| match s.kind {
+                SettingKind::Choice(options) => {
+                    Some(options.iter().map(|o| (s.name, *o)).collect())
+                }
+                _ => None,
+            })
+            .unwrap_or_else(|| vec![("", "")]);
+        for &ty in types {
+            for &(setting, option) in &choices {
+                let mut g = Graph::new();
+                g.kind = rainforge_graph::document::GraphKind::Field;
+                let mut n = Node::new(NodeId(1), def.kind);
+                for input in &def.inputs {
+                    let (lo, hi) = input.range.unwrap_or((0.0, 1.0));
+                    let (lo, hi) = if input.name == "warp" {
+                        (-1.0, 1.0)
+                    } else {
+                        (lo, hi)
+                    };
+                    let t = match input.ty {
+                        PortType::Generic => ty,
+                        PortType::Fixed(t) => t,
+                    };
+                    let c: Vec<f32> = (0..t.components()).map(|_| rng.range(lo, hi)).collect();
+                    n.inputs.insert(
+                        input.name.into(),
+                        rainforge_graph::eval::from_components(t, &c),
+                    );
+                }
+                for s in &def.settings {
+                    if let SettingKind::Int { min, max } = s.kind {
+                        let v = min + ((rng.unit() * 5.0) as i64).min(max - min);
+                        n.settings.insert(s.name.into(), Setting::Int(v));
+                    }
+                }
+                if !setting.is_empty() {
+                    n.settings
+                        .insert(setting.into(), Setting::Text(option.into()));
+                }
+                g.nodes.push(n);
+                for (k, o) in def.outputs.iter().enumerate() {
+                    let mut out = Node::new(NodeId(10 + k as u32), "field.output");
+                    out.settings
+                        .insert("name".into(), Setting::Text(o.name.into()));
+                    out.settings
+                        .insert("channels".into(), Setting::Text("rgba".into()));
+                    out.settings
+                        .insert("bits".into(), Setting::Text("float".into()));
+                    g.nodes.push(out);
+                    g.links.push(Link::new(
+                        PortRef::new(NodeId(1), o.name),
+                        PortRef::new(NodeId(10 + k as u32), "value"),
+                    ));
+                }
+                let what = format!("{} ({ty}, {setting} {option})", def.kind);
+                let size = 32u32;
+                let seed = 3;
+                let baked = bake_graph(&g, size, seed, None);
+                for (k, o) in baked.iter().enumerate() {
+                    let mut one = g.clone();
+                    one.nodes
+                        .retain(|n| n.kind != "field.output" || n.id == NodeId(10 + k as u32));
+                    one.links
+                        .retain(|l| one.nodes.iter().any(|n| n.id == l.to.node));
+                    let a = rainforge_graph::analyze(&one, lib);
+                    assert!(a.blocking_errors().is_empty(), "{what}: {:?}", a.errors);
+                    let mut misses = 0;
+                    for i in 0..size * size {
+                        let (x, y) = (i % size, i / size);
+                        let want = reference_texel(&one, &a, size, seed, x, y);
+                        let bad = (0..4).any(|c| {
+                            let (got, w) = (o.value(x, y, c), want[c]);
+                            (got - w).abs() > 2e-3 * w.abs().max(1.0)
+                        });
+                        if bad {
+                            misses += 1;
+                        }
+                    }
+                    // a texel exactly on a threshold may fall either way
+                    assert!(
+                        misses <= 2,
+                        "{what}, output {}: {misses} of {} texels differ from the reference",
+                        o.name,
+                        size * size
+                    );
+                }
+                checked += 1;
+            }
+        }
+    }
+    assert!(checked >= 12, "{checked} variants");
 }
