@@ -1303,3 +1303,64 @@ fn the_weather_panel_turns_the_water_simulations_off() {
     let back = rainforge_presets::Preset::from_ron(&text).unwrap().preset;
     assert!(!back.water.simulation);
 }
+
+#[test]
+fn a_field_graph_previews_its_outputs_baked_and_tiled() {
+    let _gpu = crate::render::lock();
+    crate::render::gpu();
+    let state = tempfile::tempdir().unwrap();
+    let doc = Doc::open(&crate::root().join("examples/fields/cobblestones.ron")).unwrap();
+    let mut h = harness(editor(doc, state.path(), true));
+    settle(&mut h);
+    assert!(h.state().failed.is_none(), "{:?}", h.state().failed);
+    let ctx = h.ctx.clone();
+    assert!(
+        h.state_mut()
+            .wait_for_preview(&ctx, 0, Duration::from_secs(60)),
+        "a preview arrives: {}",
+        h.state().preview_status
+    );
+    let first = h.state().preview_frames_image_hash();
+    // another output: another image
+    let frames = h.state().preview_frames;
+    h.get_by_label("albedo").click();
+    h.run_steps(3);
+    assert!(
+        h.state_mut()
+            .wait_for_preview(&ctx, frames, Duration::from_secs(60)),
+        "{} ({} frames)",
+        h.state().preview_status,
+        frames
+    );
+    let albedo = h.state().preview_frames_image_hash();
+    assert_ne!(first, albedo, "the albedo shows, not the height");
+    // a parameter edit bakes again
+    let frames = h.state().preview_frames;
+    set_parameter(&mut h, "stones", Value::F32(20.0));
+    assert!(
+        h.state_mut()
+            .wait_for_preview(&ctx, frames, Duration::from_secs(60))
+    );
+    assert_ne!(h.state().preview_frames_image_hash(), albedo);
+    // the preview tiles the output 2 x 2: the quarters are the same texture
+    let g = crate::fields_graph("cobblestones");
+    let c = rainforge_codegen::compile(&g).unwrap();
+    let baked = rainforge_runtime::bake::bake(
+        crate::render::gpu(),
+        &c.wgsl,
+        &c.interface,
+        64,
+        0,
+        &Default::default(),
+    )
+    .unwrap();
+    let img = rainforge::editor::worker::field_preview(&baked.outputs[1], 256, 144);
+    let side = 72;
+    let x0 = (256 - 2 * side) / 2;
+    for y in 0..side {
+        for x in 0..side {
+            let p = *img.get_pixel(x0 + x, y);
+            assert_eq!(p, *img.get_pixel(x0 + x + side, y + side), "({x}, {y})");
+        }
+    }
+}

@@ -23,6 +23,11 @@ pub fn json_file(path: &std::path::Path) -> serde_json::Value {
     serde_json::from_str(&text).unwrap_or_else(|e| panic!("{}: {e}", path.display()))
 }
 
+/// A built-in field graph of `examples/fields/`.
+pub fn fields_graph(name: &str) -> rainforge_graph::Graph {
+    rainforge_presets::fields::builtin(name).expect("a built-in field")
+}
+
 /// The repository root.
 pub fn root() -> PathBuf {
     PathBuf::from(env!("CARGO_MANIFEST_DIR"))

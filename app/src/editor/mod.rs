@@ -169,6 +169,8 @@ pub struct Editor {
     preview_full_width: u32,
     pub preview_rect: Option<Rect>,
     preview_sent: Option<(rainforge_runtime::renderer::FrameState, u32, u32)>,
+    /// The output a field graph's preview shows.
+    field_output: usize,
     pub paused: bool,
     pub playing: bool,
     pub reflections: bool,
@@ -248,6 +250,7 @@ impl Editor {
             preview_full_width: 0,
             preview_rect: None,
             preview_sent: None,
+            field_output: 0,
             paused: false,
             playing: false,
             reflections: true,
@@ -1719,6 +1722,30 @@ impl Editor {
             ui.checkbox(&mut self.paused, "pause");
             ui.checkbox(&mut self.reflections, "reflections");
         });
+        // a field graph: its outputs, baked and tiled 2 x 2
+        let outputs: Vec<String> = self
+            .good
+            .as_ref()
+            .and_then(|g| g.shader.interface.field.as_ref())
+            .map(|f| f.outputs.iter().map(|o| o.name.clone()).collect())
+            .unwrap_or_default();
+        if !outputs.is_empty() {
+            ui.horizontal_wrapped(|ui| {
+                ui.label(format!(
+                    "field, baked at {0} x {0}, tiled 2 x 2; output:",
+                    worker::FIELD_PREVIEW_SIZE
+                ));
+                for (i, name) in outputs.iter().enumerate() {
+                    if ui.selectable_label(self.field_output == i, name).clicked() {
+                        self.field_output = i;
+                        if let Some(p) = &self.preview {
+                            p.set_field_output(i);
+                        }
+                        self.preview_sent = None;
+                    }
+                }
+            });
+        }
         ui.horizontal(|ui| {
             for (name, c) in CameraPreset::ALL {
                 if ui

@@ -130,7 +130,36 @@ enum PreviewMsg {
     EffectParameters(String, BTreeMap<String, Value>),
     /// The water simulations' settings and seed (the preset's).
     Water(rainforge_presets::water::WaterSim, u64),
+    /// Which output of a field graph the preview shows.
+    FieldOutput(usize),
     Frame(FrameState, u32, u32),
+}
+
+/// Texels a side of the editor's field bakes.
+pub const FIELD_PREVIEW_SIZE: u32 = 256;
+
+/// A baked field output as a preview: tiled 2 x 2 (so that seams would
+/// show) in a `w` x `h` image, on a dark ground.
+pub fn field_preview(o: &rainforge_runtime::bake::Baked, w: u32, h: u32) -> image::RgbaImage {
+    let mut img = image::RgbaImage::from_pixel(w, h, image::Rgba([24, 24, 28, 255]));
+    let n = o.size;
+    let side = (w.min(h) / 2).max(1);
+    let (x0, y0) = ((w - 2 * side.min(w / 2)) / 2, (h - 2 * side.min(h / 2)) / 2);
+    let byte = |v: f32| (v.clamp(0.0, 1.0) * 255.0).round() as u8;
+    for y in 0..(2 * side).min(h) {
+        for x in 0..(2 * side).min(w) {
+            let (tx, ty) = ((x % side) * n / side, (y % side) * n / side);
+            let c = |k: usize| byte(o.value(tx, ty, k.min(o.channels - 1)));
+            let px = match o.channels {
+                1 => [c(0), c(0), c(0), 255],
+                _ => [c(0), c(1), c(2), 255],
+            };
+            if x0 + x < w && y0 + y < h {
+                img.put_pixel(x0 + x, y0 + y, image::Rgba(px));
+            }
+        }
+    }
+    img
 }
 
 /// A rendered preview frame, or why there is none.
@@ -194,6 +223,11 @@ impl Preview {
         let _ = self.tx.send(PreviewMsg::Water(water, seed));
     }
 
+    /// The output of a field graph to show (by its index).
+    pub fn set_field_output(&self, index: usize) {
+        let _ = self.tx.send(PreviewMsg::FieldOutput(index));
+    }
+
     pub fn render(&self, frame: FrameState, width: u32, height: u32) {
         let _ = self.tx.send(PreviewMsg::Frame(frame, width, height));
     }
@@ -237,6 +271,11 @@ fn preview_loop(rx: Receiver<PreviewMsg>, tx: Sender<PreviewEvent>, wake: Wake) 
     // the water wanted, and what the renderer runs
     let mut water: Option<(rainforge_presets::water::WaterSim, u64)> = None;
     let mut water_set: Option<(rainforge_presets::water::WaterSim, u64, u64)> = None;
+    // a field graph: its module, its bake (redone when it or its values
+    // change) and the output shown
+    let mut field: Option<Box<MaterialSource>> = None;
+    let mut field_bake: Option<rainforge_runtime::bake::Bake> = None;
+    let mut field_output = 0usize;
     while let Ok(first) = rx.recv() {
         for msg in std::iter::once(first).chain(rx.try_iter()) {
             match msg {
@@ -250,10 +289,62 @@ fn preview_loop(rx: Receiver<PreviewMsg>, tx: Sender<PreviewEvent>, wake: Wake) 
                     effect_params.insert(name, v);
                 }
                 PreviewMsg::Water(w, seed) => water = Some((w, seed)),
+                PreviewMsg::FieldOutput(i) => field_output = i,
                 PreviewMsg::Frame(f, w, h) => frame = Some((f, w, h)),
             }
         }
         let Some((state, w, h)) = frame else { continue };
+        // a field graph is baked and shown flat, not on the road
+        if material
+            .as_ref()
+            .is_some_and(|m| m.interface.field.is_some())
+        {
+            field = material.take();
+            field_bake = None;
+        } else if material.is_some() {
+            field = None;
+        }
+        if let Some(f) = &field {
+            if let Some(v) = new_params.take() {
+                params = v;
+                field_bake = None;
+            }
+            let start = Instant::now();
+            if field_bake.is_none() {
+                match rainforge_runtime::bake::bake(
+                    &gpu,
+                    &f.wgsl,
+                    &f.interface,
+                    FIELD_PREVIEW_SIZE,
+                    0,
+                    &params,
+                ) {
+                    Ok(b) => field_bake = Some(b),
+                    Err(e) => {
+                        if !send(PreviewEvent::Error(e.to_string())) {
+                            return;
+                        }
+                        continue;
+                    }
+                }
+            }
+            if let Some(o) = field_bake.as_ref().and_then(|b| {
+                b.outputs
+                    .get(field_output.min(b.outputs.len().saturating_sub(1)))
+            }) {
+                let event = PreviewEvent::Image {
+                    image: field_preview(o, w, h),
+                    render: start.elapsed(),
+                    swap: None,
+                    builds,
+                    swaps: 0,
+                };
+                if !send(event) {
+                    return;
+                }
+            }
+            continue;
+        }
         let mut swap = None;
         if let Some(source) = material.take() {
             let start = Instant::now();
