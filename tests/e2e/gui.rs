@@ -1304,6 +1304,19 @@ fn the_weather_panel_turns_the_water_simulations_off() {
     assert!(!back.water.simulation);
 }
 
+/// Waits for a preview frame after the first `after`.
+fn await_frame(h: &mut Harness<'_, Editor>, after: u64) {
+    let ctx = h.ctx.clone();
+    let arrived = h
+        .state_mut()
+        .wait_for_preview(&ctx, after, Duration::from_secs(60));
+    assert!(
+        arrived,
+        "a preview frame after {after}: {}",
+        h.state().preview_status
+    );
+}
+
 #[test]
 fn a_field_graph_previews_its_outputs_baked_and_tiled() {
     let _gpu = crate::render::lock();
@@ -1313,34 +1326,19 @@ fn a_field_graph_previews_its_outputs_baked_and_tiled() {
     let mut h = harness(editor(doc, state.path(), true));
     settle(&mut h);
     assert!(h.state().failed.is_none(), "{:?}", h.state().failed);
-    let ctx = h.ctx.clone();
-    assert!(
-        h.state_mut()
-            .wait_for_preview(&ctx, 0, Duration::from_secs(60)),
-        "a preview arrives: {}",
-        h.state().preview_status
-    );
+    await_frame(&mut h, 0);
     let first = h.state().preview_frames_image_hash();
     // another output: another image
     let frames = h.state().preview_frames;
     h.get_by_label("albedo").click();
     h.run_steps(3);
-    assert!(
-        h.state_mut()
-            .wait_for_preview(&ctx, frames, Duration::from_secs(60)),
-        "{} ({} frames)",
-        h.state().preview_status,
-        frames
-    );
+    await_frame(&mut h, frames);
     let albedo = h.state().preview_frames_image_hash();
     assert_ne!(first, albedo, "the albedo shows, not the height");
     // a parameter edit bakes again
     let frames = h.state().preview_frames;
     set_parameter(&mut h, "stones", Value::F32(20.0));
-    assert!(
-        h.state_mut()
-            .wait_for_preview(&ctx, frames, Duration::from_secs(60))
-    );
+    await_frame(&mut h, frames);
     assert_ne!(h.state().preview_frames_image_hash(), albedo);
     // the preview tiles the output 2 x 2: the quarters are the same texture
     let g = crate::fields_graph("cobblestones");
