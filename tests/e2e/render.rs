@@ -834,9 +834,17 @@ fn bench_prints_its_figures_as_json_with_stable_scene_ids() {
             "rain-25-off",
             "spray-90",
             "spray-90-off",
-            "update-1m"
+            "update-1m",
+            "bake-1024",
+            "bake-2048"
         ]
     );
+    // the bakes time each pass of the asphalt field
+    for id in ["bake-1024", "bake-2048"] {
+        let s = scenes.iter().find(|s| s["id"] == id).unwrap();
+        assert!(s["ms"].as_f64().unwrap() > 0.0, "{id}");
+        assert!(s["passes"]["bake pass 0"].as_f64().unwrap() > 0.0, "{id}");
+    }
     // each effects-on frame over the same frame with its effects off
     for id in ["rain-25", "spray-90", "ripples"] {
         assert!(
@@ -850,7 +858,15 @@ fn bench_prints_its_figures_as_json_with_stable_scene_ids() {
     for s in scenes {
         assert!(s["ms"].as_f64().unwrap() > 0.0);
         assert!(s["ratio"].as_f64().unwrap() > 0.0);
-        if ["update-1m", "ripple-step", "puddle-step"].contains(&s["id"].as_str().unwrap()) {
+        if [
+            "update-1m",
+            "ripple-step",
+            "puddle-step",
+            "bake-1024",
+            "bake-2048",
+        ]
+        .contains(&s["id"].as_str().unwrap())
+        {
             continue;
         }
         if s["id"] != "trivial" {
