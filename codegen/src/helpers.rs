@@ -561,23 +561,27 @@ fn rf_field_bricks(uv: vec2<f32>, columns: f32, rows: f32, mortar: f32, offset: 
 "#,
     },
     Helper {
-        name: "rf_field_blur",
+        name: "rf_field_texel",
         deps: &[],
         code: r#"// A texel of a baked intermediate, wrapping around the field.
 fn rf_field_texel(t: texture_2d<f32>, id: vec2<i32>) -> vec4<f32> {
     let n = i32(rf_field_frame.size);
     return textureLoad(t, ((id % n) + n) % n, 0);
 }
-
-// Gaussian blur of an intermediate: 7 x 7 taps over `radius` (fields).
+"#,
+    },
+    Helper {
+        name: "rf_field_blur",
+        deps: &["rf_field_texel"],
+        code: r#"// Gaussian blur of an intermediate: 7 x 7 taps over `radius` (fields).
 fn rf_field_blur(t: texture_2d<f32>, id: vec2<u32>, radius: f32) -> vec4<f32> {
-    let step = radius * f32(rf_field_frame.size) / 3.0;
+    let spacing = radius * f32(rf_field_frame.size) / 3.0;
     var sum = vec4<f32>(0.0);
     var weight = 0.0;
     for (var y = -3; y <= 3; y++) {
         for (var x = -3; x <= 3; x++) {
             let w = exp(-0.5 * f32(x * x + y * y) * (4.0 / 9.0));
-            let at = vec2<i32>(id) + vec2<i32>(round(vec2<f32>(f32(x), f32(y)) * step));
+            let at = vec2<i32>(id) + vec2<i32>(round(vec2<f32>(f32(x), f32(y)) * spacing));
             sum += w * rf_field_texel(t, at);
             weight += w;
         }
@@ -588,7 +592,7 @@ fn rf_field_blur(t: texture_2d<f32>, id: vec2<u32>, radius: f32) -> vec4<f32> {
     },
     Helper {
         name: "rf_field_normal",
-        deps: &["rf_field_blur"],
+        deps: &["rf_field_texel"],
         code: r#"struct RfFieldNormal {
     normal: vec3<f32>,
     encoded: vec3<f32>,

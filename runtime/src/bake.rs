@@ -212,27 +212,35 @@ pub fn bake(
             });
             (layout, group)
         });
+        let texture = |label, side: u32, format: &str, usage| {
+            let t = device.create_texture(&wgpu::TextureDescriptor {
+                label: Some(label),
+                size: wgpu::Extent3d {
+                    width: side,
+                    height: side,
+                    depth_or_array_layers: 1,
+                },
+                mip_level_count: 1,
+                sample_count: 1,
+                dimension: wgpu::TextureDimension::D2,
+                format: texture_format(format),
+                usage: wgpu::TextureUsages::STORAGE_BINDING | usage,
+                view_formats: &[],
+            });
+            let v = t.create_view(&Default::default());
+            (t, v)
+        };
+        // the outputs, a tile at a time, read back
         let textures: Vec<(wgpu::Texture, wgpu::TextureView)> = field
             .outputs
             .iter()
             .map(|o| {
-                let format = texture_format(&o.format);
-                let t = device.create_texture(&wgpu::TextureDescriptor {
-                    label: Some("field output"),
-                    size: wgpu::Extent3d {
-                        width: tile,
-                        height: tile,
-                        depth_or_array_layers: 1,
-                    },
-                    mip_level_count: 1,
-                    sample_count: 1,
-                    dimension: wgpu::TextureDimension::D2,
-                    format,
-                    usage: wgpu::TextureUsages::STORAGE_BINDING | wgpu::TextureUsages::COPY_SRC,
-                    view_formats: &[],
-                });
-                let v = t.create_view(&Default::default());
-                (t, v)
+                texture(
+                    "field output",
+                    tile,
+                    &o.format,
+                    wgpu::TextureUsages::COPY_SRC,
+                )
             })
             .collect();
         // the values filters read, whole
@@ -240,23 +248,12 @@ pub fn bake(
             .intermediates
             .iter()
             .map(|m| {
-                let t = device.create_texture(&wgpu::TextureDescriptor {
-                    label: Some("field intermediate"),
-                    size: wgpu::Extent3d {
-                        width: size,
-                        height: size,
-                        depth_or_array_layers: 1,
-                    },
-                    mip_level_count: 1,
-                    sample_count: 1,
-                    dimension: wgpu::TextureDimension::D2,
-                    format: texture_format(&m.format),
-                    usage: wgpu::TextureUsages::STORAGE_BINDING
-                        | wgpu::TextureUsages::TEXTURE_BINDING,
-                    view_formats: &[],
-                });
-                let v = t.create_view(&Default::default());
-                (t, v)
+                texture(
+                    "field intermediate",
+                    size,
+                    &m.format,
+                    wgpu::TextureUsages::TEXTURE_BINDING,
+                )
             })
             .collect();
         let passes: Vec<(String, wgpu::ComputePipeline, wgpu::BindGroup)> = field
@@ -402,12 +399,7 @@ pub fn bake(
                 }
                 gpu.queue.submit([enc.finish()]);
                 let t0 = Instant::now();
-                gpu.device
-                    .poll(wgpu::PollType::wait_indefinitely())
-                    .map_err(|e| RenderError::Gpu {
-                        what: "baking a field",
-                        message: e.to_string(),
-                    })?;
+                gpu.wait("baking a field")?;
                 computed += t0.elapsed();
                 let t0 = Instant::now();
                 for &i in pass.map(|p| p.outputs.as_slice()).unwrap_or(&[]) {

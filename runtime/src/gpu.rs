@@ -183,6 +183,18 @@ impl Gpu {
         )
     }
 
+    /// Waits until the work submitted so far is done; an error names
+    /// `what`.
+    pub fn wait(&self, what: &'static str) -> Result<(), RenderError> {
+        self.device
+            .poll(wgpu::PollType::wait_indefinitely())
+            .map(|_| ())
+            .map_err(|e| RenderError::Gpu {
+                what,
+                message: e.to_string(),
+            })
+    }
+
     /// Runs `f`, turning GPU validation errors into an error naming `what`.
     pub fn checked<T>(&self, what: &'static str, f: impl FnOnce() -> T) -> Result<T, RenderError> {
         let scopes = self.scopes();

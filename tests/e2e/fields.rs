@@ -65,6 +65,28 @@ fn reference_texel(
     rainforge_codegen::field_contract::texel_value(&v[0])
 }
 
+/// Whether a filter (a node that reads neighbours) lies upstream of `node`.
+fn downstream_of_a_filter(g: &Graph, node: NodeId) -> bool {
+    let mut todo = vec![node];
+    let mut seen = std::collections::BTreeSet::new();
+    while let Some(n) = todo.pop() {
+        if !seen.insert(n) {
+            continue;
+        }
+        let kind = g.node(n).map(|x| x.kind.as_str()).unwrap_or("");
+        if rainforge_graph::library::neighbour_port(kind).is_some() {
+            return true;
+        }
+        todo.extend(
+            g.links
+                .iter()
+                .filter(|l| l.to.node == n)
+                .map(|l| l.from.node),
+        );
+    }
+    false
+}
+
 /// A texel's coordinates.
 type Texel = (u32, u32);
 
@@ -118,7 +140,14 @@ fn the_gpu_bakes_what_the_reference_evaluator_computes() {
     for (k, o) in outputs.iter().enumerate() {
         // filters read neighbours, which the evaluator at one point has
         // not (the normal map has its own test)
-        if o.name == "normal" {
+        let node = g
+            .nodes
+            .iter()
+            .filter(|n| n.kind == "field.output")
+            .nth(k)
+            .unwrap()
+            .id;
+        if downstream_of_a_filter(&g, node) {
             continue;
         }
         // the graph with this output alone: the evaluator's result is it
@@ -581,4 +610,65 @@ fn every_field_node_kind_bakes_what_the_reference_evaluator_computes() {
         }
     }
     assert!(checked >= 12, "{checked} variants");
+}
+
+#[test]
+fn a_blur_is_the_weighted_mean_of_its_input_around_each_texel_wrapping() {
+    use rainforge_graph::{Link, Node, PortRef};
+    let _g = lock();
+    let mut g = Graph::new();
+    g.kind = rainforge_graph::document::GraphKind::Field;
+    g.nodes.push(Node::new(NodeId(1), "field.noise"));
+    let mut blur = Node::new(NodeId(2), "field.blur");
+    blur.inputs
+        .insert("radius".into(), rainforge_graph::Value::F32(0.05));
+    g.nodes.push(blur);
+    for (id, name) in [(3, "noise"), (4, "blurred")] {
+        let mut o = Node::new(NodeId(id), "field.output");
+        o.settings.insert("name".into(), Setting::Text(name.into()));
+        g.nodes.push(o);
+    }
+    let link = |a: (u32, &str), b: (u32, &str)| {
+        Link::new(
+            PortRef::new(NodeId(a.0), a.1),
+            PortRef::new(NodeId(b.0), b.1),
+        )
+    };
+    g.links.push(link((1, "value"), (2, "value")));
+    g.links.push(link((1, "value"), (3, "value")));
+    g.links.push(link((2, "out"), (4, "value")));
+    let size = 64u32;
+    let outputs = bake_graph(&g, size, 2, Some(Bits::Float));
+    let (noise, blurred) = (&outputs[0], &outputs[1]);
+    let spacing = 0.05 * size as f32 / 3.0;
+    let m = size as i64;
+    let mut worst = 0.0f32;
+    for y in 0..m {
+        for x in 0..m {
+            let (mut sum, mut weight) = (0.0f32, 0.0f32);
+            for j in -3i64..=3 {
+                for i in -3i64..=3 {
+                    let w = (-0.5 * (i * i + j * j) as f32 * (4.0 / 9.0)).exp();
+                    let (sx, sy) = (
+                        x + (i as f32 * spacing).round() as i64,
+                        y + (j as f32 * spacing).round() as i64,
+                    );
+                    sum += w * noise.value(sx.rem_euclid(m) as u32, sy.rem_euclid(m) as u32, 0);
+                    weight += w;
+                }
+            }
+            worst = worst.max((blurred.value(x as u32, y as u32, 0) - sum / weight).abs());
+        }
+    }
+    assert!(
+        worst < 1e-4,
+        "the blur is {worst} away from the weighted mean"
+    );
+    // and it smooths: neighbours differ less than in its input
+    let step = |o: &Baked| {
+        (0..size * size - 1)
+            .map(|i| (o.value(i % size, i / size, 0) - o.value((i + 1) % size, i / size, 0)).abs())
+            .sum::<f32>()
+    };
+    assert!(step(blurred) < 0.5 * step(noise));
 }

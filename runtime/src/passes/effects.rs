@@ -428,12 +428,7 @@ impl EffectsPass {
                 encoded = false;
                 if !done {
                     // the rings are rewritten for the next batch
-                    gpu.device
-                        .poll(wgpu::PollType::wait_indefinitely())
-                        .map_err(|err| RenderError::Gpu {
-                            what: "simulating an effect",
-                            message: err.to_string(),
-                        })?;
+                    gpu.wait("simulating an effect")?;
                 }
             }
         }
@@ -1154,18 +1149,22 @@ fn build(gpu: &Gpu, m: &EffectModule, before: &[Effect]) -> Result<Effect, Rende
 }
 
 #[cfg(test)]
-mod tests {
+pub(crate) mod tests {
     use super::*;
     use std::mem::{offset_of, size_of};
 
     /// (size, member offsets) of a struct in naga's layout of the contract.
     fn naga_layout(name: &str) -> (u32, Vec<(String, u32)>) {
-        let wgsl = format!(
+        crate::uniforms::tests::naga_layout(&contract_module(), name)
+    }
+
+    /// The effect contract with stub contexts: a module naga lays out.
+    pub(crate) fn contract_module() -> String {
+        format!(
             "{}\nconst RF_CAPACITY: u32 = 64u;\nconst RF_GROUPS: u32 = 1u;\nconst RF_EMITTER: u32 = 0u;\nconst RF_SHAPE: u32 = 0u;\nfn rf_event_count() -> u32 {{ return 0u; }}\nfn rf_source_event(i: u32) -> EventRecord {{ return rf_no_event(); }}\nfn effect_spawn(s: EffectInput) -> SpawnOutput {{ return SpawnOutput(0.0, 0.0, 0.0); }}\nfn effect_initialize(s: EffectInput) -> InitializeOutput {{ return InitializeOutput(vec3<f32>(0.0), vec3<f32>(0.0), 1.0, 0.0, vec3<f32>(0.0), vec4<f32>(0.0)); }}\nfn effect_update(s: EffectInput) -> UpdateOutput {{ return UpdateOutput(vec3<f32>(0.0), 0.0, vec3<f32>(0.0), vec4<f32>(0.0), 0.0, 0.0); }}\nfn effect_output(s: EffectInput) -> DrawOutput {{ return DrawOutput(vec3<f32>(0.0), 0.0, 0.0, vec3<f32>(0.0)); }}\n{}",
             fx::PRELUDE,
             fx::EPILOGUE
-        );
-        crate::uniforms::tests::naga_layout(&wgsl, name)
+        )
     }
 
     #[test]

@@ -38,6 +38,10 @@ const RECORD_BYTES: u64 = 32;
 /// Bytes between two landing-step uniforms (the dynamic-offset alignment).
 pub(crate) const STEP_SLOT: u64 = 256;
 
+/// The effect state's word holding its last step's events (`EffectState`
+/// of the effect contract; landings.wgsl: `EVENTS_WORD`).
+pub const EVENTS_WORD: u32 = 6;
+
 pub(crate) const STRUCTS: &str = include_str!("landing.wgsl");
 const SHADER: &str = include_str!("landings.wgsl");
 
@@ -367,5 +371,29 @@ impl Landings {
                 })
             })
             .collect())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use rainforge_codegen::effect_contract as fx;
+
+    /// The landings read the effects' events and state by the contract's
+    /// layout: the events' records field by field, and the word of the
+    /// state that counts them.
+    #[test]
+    fn landings_read_the_effect_contracts_layout() {
+        let ours = format!("{STRUCTS}{SHADER}");
+        assert!(ours.contains(&format!("const EVENTS_WORD: u32 = {EVENTS_WORD}u;")));
+        let (size, members) = crate::uniforms::tests::naga_layout(&ours, "LandingEvent");
+        assert_eq!(size, fx::EVENT_STRIDE);
+        let effect = crate::passes::effects::tests::contract_module();
+        let (size, theirs) = crate::uniforms::tests::naga_layout(&effect, "EventRecord");
+        assert_eq!(size, fx::EVENT_STRIDE);
+        assert_eq!(members, theirs);
+        let (_, state) = crate::uniforms::tests::naga_layout(&effect, "EffectState");
+        let events = state.iter().find(|(n, _)| n == "events").unwrap();
+        assert_eq!(events.1, 4 * EVENTS_WORD);
     }
 }

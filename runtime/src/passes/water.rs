@@ -932,12 +932,7 @@ impl WaterPass {
                 gpu.queue.submit([batch.finish()]);
                 if sim.steps < target {
                     // the rings are rewritten for the next batch
-                    gpu.device
-                        .poll(wgpu::PollType::wait_indefinitely())
-                        .map_err(|e| RenderError::Gpu {
-                            what: "simulating the water",
-                            message: e.to_string(),
-                        })?;
+                    gpu.wait("simulating the water")?;
                 }
                 pending = 0;
                 impacts.clear();
