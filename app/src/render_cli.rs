@@ -178,10 +178,12 @@ pub fn render(io: &mut Io, a: &RenderArgs) -> Result<(), Failure> {
             "--exposure must be above 0 and at most 1 second".into(),
         ));
     }
-    let (preset, material, effects, hash) = resolve(io, &a.source)?;
+    let (preset, mut material, effects, hash) = resolve(io, &a.source)?;
     let mut weather: Weather = preset.weather.clone();
     a.rain.apply(io, &mut weather)?;
     let seed = a.seed.unwrap_or(preset.seed);
+    // the fields that follow the preset's seed follow --seed
+    material.fields = material.fields.iter().map(|f| f.reseeded(seed)).collect();
     // the adapter first: a machine that cannot render gets no empty folder
     let gpu = Gpu::new().map_err(|e| Failure::Usage(e.to_string()))?;
     std::fs::create_dir_all(&a.out).map_err(|e| io_error("cannot create", &a.out, e))?;
@@ -217,6 +219,30 @@ pub fn render(io: &mut Io, a: &RenderArgs) -> Result<(), Failure> {
         Failure::Invalid
     })?;
     let adapter = gpu.adapter_name();
+    let fields_json: Vec<serde_json::Value> = renderer
+        .field_reports()
+        .iter()
+        .map(|f| {
+            let _ = writeln!(
+                io.err,
+                "field {:?} ({}x{}, seed {}): {} in {:.0} ms",
+                f.name,
+                f.size,
+                f.size,
+                f.seed,
+                f.source.name(),
+                f.ms
+            );
+            serde_json::json!({
+                "name": f.name,
+                "size": f.size,
+                "seed": f.seed,
+                "key": f.key,
+                "from": f.source.name(),
+                "ms": f.ms,
+            })
+        })
+        .collect();
     let progress = (a.frames > 1).then(|| {
         let bar = indicatif::ProgressBar::new(a.frames as u64);
         bar.set_style(
@@ -281,6 +307,7 @@ pub fn render(io: &mut Io, a: &RenderArgs) -> Result<(), Failure> {
             "reflections": !a.no_reflections,
             "exposure_s": a.exposure,
             "effects": effects_json,
+            "fields": fields_json,
             "simulations": simulation_stats
                 .iter()
                 .map(|(name, s)| {

@@ -278,6 +278,19 @@ pub fn emit(def: &NodeDef, node: &Node, t: ValueType, a: &[String]) -> Option<No
             };
             single(def, expr)
         }
+        "field.wheel_paths" => call(
+            def,
+            "rf_field_wheel_paths",
+            &[
+                format!("{s}.uv + {}", a[0]),
+                a[1].clone(),
+                a[2].clone(),
+                a[3].clone(),
+                a[4].clone(),
+                a[5].clone(),
+                format!("rf_field_seed({s}.seed, {})", seed()),
+            ],
+        ),
         "field.bricks" => call(
             def,
             "rf_field_bricks",

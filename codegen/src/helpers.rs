@@ -561,6 +561,34 @@ fn rf_field_bricks(uv: vec2<f32>, columns: f32, rows: f32, mortar: f32, offset: 
 "#,
     },
     Helper {
+        name: "rf_field_wheel_paths",
+        deps: &["rf_tiled_cell", "rf_field_seed"],
+        code: r#"struct RfWheelPaths {
+    rut: f32,
+    track: f32,
+    centre: f32,
+}
+
+// The wheel paths of lanes along v: ruts, tyre tracks, distance from the
+// lane's centre line; whole lanes across and whole waves down, so it tiles.
+fn rf_field_wheel_paths(uv: vec2<f32>, lanes: f32, track_width: f32, rut_width: f32, wander: f32, waves: f32, seed: u32) -> RfWheelPaths {
+    let n = f32(rf_period(lanes));
+    let k = f32(rf_period(waves));
+    let phase = f32(rf_hash_u32(seed) >> 8u) * (1.0 / 16777215.0);
+    let shift = wander * sin(6.2831855 * (k * uv.y + phase));
+    let x = fract(uv.x * n + shift);
+    let hw = max(0.5 * rut_width, 1e-3);
+    let d1 = (x - (0.5 - 0.5 * track_width)) / hw;
+    let d2 = (x - (0.5 + 0.5 * track_width)) / hw;
+    let r1 = max(1.0 - d1 * d1, 0.0);
+    let r2 = max(1.0 - d2 * d2, 0.0);
+    let t1 = max(1.0 - 4.0 * d1 * d1, 0.0);
+    let t2 = max(1.0 - 4.0 * d2 * d2, 0.0);
+    return RfWheelPaths(max(r1 * r1, r2 * r2), max(t1, t2), abs(x - 0.5) * 2.0);
+}
+"#,
+    },
+    Helper {
         name: "rf_field_texel",
         deps: &[],
         code: r#"// A texel of a baked intermediate, wrapping around the field.

@@ -666,6 +666,20 @@ pub fn for_kind(kind: &str) -> Option<EvalFn> {
                 &shape,
             ))]
         },
+        "field.wheel_paths" => |a| {
+            let (w, uv) = (a.v2(0), a.surface.uv);
+            let seed = crate::field::field_seed(a.surface.seed, a.seed());
+            let p = crate::field::wheel_paths(
+                [uv[0] + w[0], uv[1] + w[1]],
+                a.f(1),
+                a.f(2),
+                a.f(3),
+                a.f(4),
+                a.f(5),
+                seed,
+            );
+            vec![f(p[0]), f(p[1]), f(p[2])]
+        },
         "field.bricks" => |a| {
             let (w, uv) = (a.v2(0), a.surface.uv);
             let seed = crate::field::field_seed(a.surface.seed, a.seed());

@@ -193,6 +193,31 @@ pub fn bricks(
     [mask, edge, id]
 }
 
+/// The wheel paths of lanes along v: (rut depth, tyre track, distance
+/// from the lane's centre line).
+pub fn wheel_paths(
+    uv: [f32; 2],
+    lanes: f32,
+    track_width: f32,
+    rut_width: f32,
+    wander: f32,
+    waves: f32,
+    seed: u32,
+) -> [f32; 3] {
+    let (n, k) = (period(lanes) as f32, period(waves) as f32);
+    let phase = (hash_u32(seed) >> 8) as f32 * (1.0 / 16777215.0);
+    let shift = wander * (std::f32::consts::TAU * (k * uv[1] + phase)).sin();
+    let x = fract(uv[0] * n + shift);
+    let hw = (0.5 * rut_width).max(1e-3);
+    let d1 = (x - (0.5 - 0.5 * track_width)) / hw;
+    let d2 = (x - (0.5 + 0.5 * track_width)) / hw;
+    let r1 = (1.0 - d1 * d1).max(0.0);
+    let r2 = (1.0 - d2 * d2).max(0.0);
+    let t1 = (1.0 - 4.0 * d1 * d1).max(0.0);
+    let t2 = (1.0 - 4.0 * d2 * d2).max(0.0);
+    [(r1 * r1).max(r2 * r2), t1.max(t2), (x - 0.5).abs() * 2.0]
+}
+
 /// Levels of one component.
 pub fn levels(x: f32, in_low: f32, in_high: f32, gamma: f32, out_low: f32, out_high: f32) -> f32 {
     let t = ((x - in_low) / (in_high - in_low).max(1e-6)).clamp(0.0, 1.0);

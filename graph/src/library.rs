@@ -815,6 +815,17 @@ fn definitions() -> Vec<NodeDef> {
             .o("mask", OF, "1 on a brick, 0 in the mortar.")
             .o("edge", OF, "Distance to the brick's edge, in brick heights (0 on the edge).")
             .o("brick", OF, "Random value of the brick, [0, 1].").helper().only(FIELD).0,
+        node("field.wheel_paths", "Wheel paths", Field, "The wheel paths of lanes that run along v, for worn roads: per lane two ruts (pressed down by the wheels, deepest under them), the tyre tracks in their middle (polished, rubber-stained) and the distance from the lane's centre line (where oil drips). The lanes wander sideways in whole waves down the field, so it tiles.")
+            .i("warp", V2, v2(0.0, 0.0), "Offset of the texture coordinates, in fields.")
+            .r("lanes", F, f(2.0), (1.0, 16.0), "Lanes across the field (whole lanes).")
+            .r("track_width", F, f(0.51), (0.0, 1.0), "Distance between a lane's two wheel paths, in lane widths (1.8 m of a 3.5 m lane: 0.51).")
+            .r("rut_width", F, f(0.17), (0.01, 1.0), "Width of a rut, in lane widths (the tyre track is half of it).")
+            .r("wander", F, f(0.02), (0.0, 0.5), "How far the paths wander sideways, in lane widths.")
+            .r("waves", F, f(2.0), (1.0, 64.0), "Sideways waves down the field (whole waves).")
+            .seed()
+            .o("rut", OF, "Rut depth: 0 on the crown, 1 at the bottom of a rut ((1 - d^2)^2 across it).")
+            .o("track", OF, "Tyre track: 1 under the wheels, falling to 0 at half the rut's width.")
+            .o("centre", OF, "Distance from the lane's centre line, in half lane widths (0 on it, 1 at the lane's edge).").helper().only(FIELD).0,
         node("field.levels", "Levels", Field, "Levels as in an image editor: [in_low, in_high] stretched to [0, 1], a midtone gamma, then mapped to [out_low, out_high], per component.")
             .i("value", T, f(0.5), "Input.")
             .i("in_low", F, f(0.0), "Input black point.")

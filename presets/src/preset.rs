@@ -85,6 +85,10 @@ pub struct Preset {
     /// The effects the preset runs, in the order they are drawn.
     #[serde(default)]
     pub effects: Vec<EffectRef>,
+    /// Field graphs baked for the material's textures (each binding comes
+    /// from a file in `textures` or from a field here, not both).
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub fields: Vec<crate::fields::FieldRef>,
     /// The water simulations: rain ripples and the waves wheels push
     /// through puddles, which material nodes sample.
     #[serde(default, skip_serializing_if = "crate::water::WaterSim::is_default")]
@@ -268,6 +272,7 @@ fn upgrade_1_to_2(v1: PresetV1) -> Result<(Preset, String), PresetError> {
             textures: v1.textures,
             traffic: Traffic::default(),
             effects: Vec::new(),
+            fields: Vec::new(),
             water: Default::default(),
             metadata,
         },
@@ -299,8 +304,10 @@ pub fn is_safe_relative_path(p: &str) -> bool {
 }
 
 impl Preset {
-    /// A new preset of the current schema around a graph.
+    /// A new preset of the current schema around a graph (with the built-in
+    /// asphalt field for the textures it samples by its outputs' names).
     pub fn new(name: &str, graph: Graph, weather: Weather) -> Preset {
+        let fields = crate::fields::defaults_for(&graph);
         let metadata = Metadata {
             tool_version: TOOL_VERSION.into(),
             graph_hash: graph_hash(&graph),
@@ -317,6 +324,7 @@ impl Preset {
             textures: BTreeMap::new(),
             traffic: Traffic::default(),
             effects: vec![EffectRef::builtin(crate::effects::RAIN)],
+            fields,
             water: Default::default(),
             metadata,
         }
@@ -405,6 +413,38 @@ impl Preset {
                 && let Err(m) = crate::effects::resolve(e, std::path::Path::new("."))
             {
                 bad.push(format!("effects[{i}]: {m}"));
+            }
+        }
+        for (i, f) in self.fields.iter().enumerate() {
+            for (name, v) in &f.parameters {
+                if !v.is_finite() {
+                    bad.push(format!("fields[{i}].parameters.{name}: not a finite value"));
+                }
+            }
+            for binding in f.textures.keys() {
+                if !rainforge_graph::document::is_identifier(binding) {
+                    bad.push(format!(
+                        "fields[{i}].textures.{binding}: the name is not an identifier"
+                    ));
+                }
+                if self.textures.contains_key(binding) {
+                    bad.push(format!(
+                        "fields[{i}].textures.{binding}: the binding also has a file in textures; give it one source"
+                    ));
+                }
+                if let Some(j) = self.fields[..i]
+                    .iter()
+                    .position(|o| o.textures.contains_key(binding))
+                {
+                    bad.push(format!(
+                        "fields[{i}].textures.{binding}: fields[{j}] already feeds the binding"
+                    ));
+                }
+            }
+            if crate::fields::builtin(&f.field).is_some()
+                && let Err(m) = crate::fields::resolve(f, std::path::Path::new("."))
+            {
+                bad.push(format!("fields[{i}]: {m}"));
             }
         }
         for (name, path) in &self.textures {

@@ -9,10 +9,37 @@ use rainforge_presets::{Bundle, Preset};
 use std::collections::BTreeMap;
 use std::path::Path;
 
-fn load_png(path: &Path) -> Result<image::RgbaImage, RenderError> {
+/// A texture file: 16-bit PNGs keep their precision, the rest is RGBA8.
+pub fn load_texture(path: &Path) -> Result<image::DynamicImage, RenderError> {
     image::open(path)
-        .map(|i| i.to_rgba8())
+        .map(|i| match i {
+            image::DynamicImage::ImageLuma16(_)
+            | image::DynamicImage::ImageLumaA16(_)
+            | image::DynamicImage::ImageRgb16(_)
+            | image::DynamicImage::ImageRgba16(_) => {
+                image::DynamicImage::ImageRgba16(i.to_rgba16())
+            }
+            other => image::DynamicImage::ImageRgba8(other.to_rgba8()),
+        })
         .map_err(|e| RenderError::Material(format!("{}: {e}", path.display())))
+}
+
+/// The fields a preset bakes for its textures, compiled (files relative to
+/// `base_dir`). Errors name the preset and the field.
+pub fn fields_of_preset(
+    preset: &Preset,
+    base_dir: &Path,
+) -> Result<Vec<crate::fields::FieldSource>, RenderError> {
+    preset
+        .fields
+        .iter()
+        .enumerate()
+        .map(|(i, r)| {
+            crate::fields::FieldSource::of(r, base_dir, preset.seed).map_err(|m| {
+                RenderError::Material(format!("preset {:?}: fields[{i}]: {m}", preset.name))
+            })
+        })
+        .collect()
 }
 
 /// Compiles a preset's graph (with its parameter values) and loads its
@@ -20,20 +47,25 @@ fn load_png(path: &Path) -> Result<image::RgbaImage, RenderError> {
 pub fn material_of_preset(preset: &Preset, base_dir: &Path) -> Result<Material, RenderError> {
     let compiled = rainforge_codegen::compile(&preset.graph_with_values())
         .map_err(|e| RenderError::Material(format!("preset {:?}: {e}", preset.name)))?;
+    let fields = fields_of_preset(preset, base_dir)?;
     let mut textures = BTreeMap::new();
     for t in &compiled.interface.textures {
+        if fields.iter().any(|f| f.textures.contains_key(&t.name)) {
+            continue;
+        }
         let rel = preset.textures.get(&t.name).ok_or_else(|| {
             RenderError::Material(format!(
-                "preset {:?}: the shader samples texture {:?} but the preset gives no file",
+                "preset {:?}: the shader samples texture {:?} but the preset gives no file or field for it",
                 preset.name, t.name
             ))
         })?;
-        textures.insert(t.name.clone(), load_png(&base_dir.join(rel))?);
+        textures.insert(t.name.clone(), load_texture(&base_dir.join(rel))?);
     }
     Ok(Material {
         wgsl: compiled.wgsl,
         interface: compiled.interface,
         textures,
+        fields,
         water: crate::material::WaterProbe::new(&preset.graph_with_values())
             .map(std::sync::Arc::new),
     })
@@ -83,12 +115,13 @@ pub fn effects_of_bundle(bundle: &Bundle) -> Vec<crate::passes::effects::EffectM
 pub fn material_of_bundle(bundle: &Bundle) -> Result<Material, RenderError> {
     let mut textures = BTreeMap::new();
     for (name, path) in &bundle.textures {
-        textures.insert(name.clone(), load_png(path)?);
+        textures.insert(name.clone(), load_texture(path)?);
     }
     Ok(Material {
         wgsl: bundle.wgsl.clone(),
         interface: bundle.interface.clone(),
         textures,
+        fields: Vec::new(),
         water: crate::material::WaterProbe::new(&bundle.preset.graph_with_values())
             .map(std::sync::Arc::new),
     })

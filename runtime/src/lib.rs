@@ -8,7 +8,9 @@
 //!   errors, the render targets, the uniform blocks, the material's
 //!   bindings and pipeline;
 //! - [`scene`], [`traffic`]: the road scene and the cars driving through it;
-//! - [`frame`]: from a preset and a weather state to a frame.
+//! - [`frame`]: from a preset and a weather state to a frame;
+//! - [`bake`], [`fields`]: field graphs baked to textures, and the fields a
+//!   material's textures come from (baked when it is bound, cached).
 //!
 //! This file holds the runtime side of the shader contract: the vertex stage
 //! that feeds a compiled material's fragment entry point.
@@ -21,6 +23,7 @@
 
 pub mod bake;
 pub mod bench;
+pub mod fields;
 pub mod frame;
 pub mod gpu;
 pub mod material;

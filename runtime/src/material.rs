@@ -10,6 +10,7 @@ use crate::scene::RoadVertex;
 use crate::targets::GBUFFER;
 use rainforge_codegen::Interface;
 use rainforge_graph::Value;
+use std::borrow::Cow;
 use std::collections::BTreeMap;
 use wgpu::util::DeviceExt;
 
@@ -79,8 +80,12 @@ pub(crate) fn material_pass(
 pub struct Material {
     pub wgsl: String,
     pub interface: Interface,
-    /// RGBA8 textures by binding name.
-    pub textures: BTreeMap<String, image::RgbaImage>,
+    /// Textures by binding name: 8 bits per channel upload as RGBA8,
+    /// 16 bits and float as RGBA16 float.
+    pub textures: BTreeMap<String, image::DynamicImage>,
+    /// Fields baked for the other bindings when the material is bound
+    /// ([`crate::fields::bind`]).
+    pub fields: Vec<crate::fields::FieldSource>,
     /// Where the material holds standing water, for what reads it on the
     /// CPU (the puddle under each wheel); none: no puddles there.
     pub water: Option<std::sync::Arc<WaterProbe>>,
@@ -88,12 +93,14 @@ pub struct Material {
 
 /// A material graph evaluated on the CPU at points of the road: the
 /// material output's `water_depth` (0 none .. 1 a full puddle). Textures
-/// the graph samples read as black here.
+/// the graph samples read as the material's (once bound: files and baked
+/// fields), sampled as the GPU's sampler does; unbound ones read black.
 #[derive(Debug)]
 pub struct WaterProbe {
     graph: rainforge_graph::Graph,
     analysis: rainforge_graph::Analysis,
     index: usize,
+    textures: BTreeMap<String, rainforge_graph::eval::Texels>,
 }
 
 impl WaterProbe {
@@ -119,7 +126,43 @@ impl WaterProbe {
             graph: graph.clone(),
             analysis,
             index,
+            textures: BTreeMap::new(),
         })
+    }
+
+    /// The same probe reading `textures` (those the graph samples).
+    pub fn with_textures(&self, textures: &BTreeMap<String, image::DynamicImage>) -> WaterProbe {
+        let sampled: Vec<String> = self
+            .graph
+            .nodes
+            .iter()
+            .filter(|n| n.kind == "texture.sample")
+            .filter_map(|n| match n.settings.get("texture") {
+                Some(rainforge_graph::document::Setting::Text(t)) => Some(t.clone()),
+                _ => None,
+            })
+            .collect();
+        let textures = textures
+            .iter()
+            .filter(|(name, _)| sampled.contains(name))
+            .map(|(name, img)| {
+                let f = img.to_rgba32f();
+                (
+                    name.clone(),
+                    rainforge_graph::eval::Texels {
+                        width: f.width(),
+                        height: f.height(),
+                        data: f.pixels().map(|p| p.0).collect(),
+                    },
+                )
+            })
+            .collect();
+        WaterProbe {
+            graph: self.graph.clone(),
+            analysis: self.analysis.clone(),
+            index: self.index,
+            textures,
+        }
     }
 
     /// Standing water at a point of the road (y = 0), 0 .. 1.
@@ -144,7 +187,7 @@ impl WaterProbe {
             &self.analysis,
             &surface,
             &params,
-            &rainforge_graph::eval::NoTextures,
+            &self.textures,
         )
         .ok()
         .and_then(|v| v.get(self.index).map(|v| v.components()[0]))
@@ -232,6 +275,34 @@ fn material_bindings(gpu: &Gpu, m: &Material) -> Result<MaterialBindings, Render
                 t.name
             ))
         })?;
+        // 8 bits as they are; more precision as half floats (filterable
+        // everywhere, unlike 16-bit normalised or 32-bit float)
+        let (format, bytes, per_texel): (_, Cow<[u8]>, u32) = match img {
+            image::DynamicImage::ImageRgba8(i) => (
+                wgpu::TextureFormat::Rgba8Unorm,
+                Cow::Borrowed(i.as_raw()),
+                4,
+            ),
+            image::DynamicImage::ImageLuma16(_)
+            | image::DynamicImage::ImageLumaA16(_)
+            | image::DynamicImage::ImageRgb16(_)
+            | image::DynamicImage::ImageRgba16(_)
+            | image::DynamicImage::ImageRgb32F(_)
+            | image::DynamicImage::ImageRgba32F(_) => {
+                let halves: Vec<u8> = img
+                    .to_rgba32f()
+                    .as_raw()
+                    .iter()
+                    .flat_map(|&v| half::f16::from_f32(v).to_bits().to_le_bytes())
+                    .collect();
+                (wgpu::TextureFormat::Rgba16Float, Cow::Owned(halves), 8)
+            }
+            other => (
+                wgpu::TextureFormat::Rgba8Unorm,
+                Cow::Owned(other.to_rgba8().into_raw()),
+                4,
+            ),
+        };
         let tex = device.create_texture(&wgpu::TextureDescriptor {
             label: Some(&t.name),
             size: wgpu::Extent3d {
@@ -242,7 +313,7 @@ fn material_bindings(gpu: &Gpu, m: &Material) -> Result<MaterialBindings, Render
             mip_level_count: 1,
             sample_count: 1,
             dimension: wgpu::TextureDimension::D2,
-            format: wgpu::TextureFormat::Rgba8Unorm,
+            format,
             usage: wgpu::TextureUsages::TEXTURE_BINDING | wgpu::TextureUsages::COPY_DST,
             view_formats: &[],
         });
@@ -253,10 +324,10 @@ fn material_bindings(gpu: &Gpu, m: &Material) -> Result<MaterialBindings, Render
                 origin: wgpu::Origin3d::ZERO,
                 aspect: wgpu::TextureAspect::All,
             },
-            img.as_raw(),
+            &bytes,
             wgpu::TexelCopyBufferLayout {
                 offset: 0,
-                bytes_per_row: Some(4 * img.width()),
+                bytes_per_row: Some(per_texel * img.width()),
                 rows_per_image: Some(img.height()),
             },
             wgpu::Extent3d {

@@ -75,6 +75,8 @@ pub struct Renderer {
     material: MaterialPass,
     /// The interface that lays out the material's parameter block.
     material_interface: Interface,
+    /// What binding the material's fields did (baked or cached).
+    field_reports: Vec<crate::fields::FieldReport>,
     water: Option<std::sync::Arc<crate::material::WaterProbe>>,
     material_swaps: u64,
     /// The passes, and the order they run in.
@@ -133,6 +135,8 @@ impl Renderer {
             &lighting_buffer,
             &water,
         );
+        let (material, field_reports) = crate::fields::bind(gpu, material)?;
+        let material = material.as_ref();
         let material_built = material_pass(gpu, &frame_layout, material)?;
         let linear_clamp = device.create_sampler(&wgpu::SamplerDescriptor {
             label: Some("linear clamp"),
@@ -203,6 +207,7 @@ impl Renderer {
             material_interface: material.interface.clone(),
             water: material.water.clone(),
             material_swaps: 0,
+            field_reports,
             passes,
             order,
             geometry,
@@ -262,11 +267,20 @@ impl Renderer {
         }
     }
 
+    /// What binding the current material's fields did: per field, baked
+    /// now or read from a cache, and how long it took.
+    pub fn field_reports(&self) -> &[crate::fields::FieldReport] {
+        &self.field_reports
+    }
+
     /// Swaps the material: only its pipeline and bindings are built; the
     /// scene, targets and the other passes stay. On an error the old
     /// material stays.
     pub fn set_material(&mut self, gpu: &Gpu, material: &Material) -> Result<(), RenderError> {
+        let (material, reports) = crate::fields::bind(gpu, material)?;
+        let material = material.as_ref();
         self.material = material_pass(gpu, &self.frame_layout, material)?;
+        self.field_reports = reports;
         self.material_interface = material.interface.clone();
         self.water = material.water.clone();
         self.material_swaps += 1;

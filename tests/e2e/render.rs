@@ -266,6 +266,7 @@ fn puddles_mirror_more_at_grazing_angles() {
         wgsl: c.wgsl,
         interface: c.interface,
         textures: Default::default(),
+        fields: Vec::new(),
         water: None,
     };
     let r = renderer(&m, false);

@@ -395,6 +395,7 @@ impl Editor {
                     wgsl: m.wgsl,
                     interface: m.interface,
                     textures: BTreeMap::new(),
+                    fields: m.fields,
                     water: m.water,
                 }),
                 Err(e) => self.errors.push(e.to_string()),
@@ -531,10 +532,19 @@ impl Editor {
                                 .map(|rel| (t.name.clone(), base.join(rel)))
                         })
                         .collect();
+                    let fields =
+                        match rainforge_runtime::frame::fields_of_preset(&self.doc.preset, &base) {
+                            Ok(f) => f,
+                            Err(e) => {
+                                self.status = Some((format!("fields: {e}"), Instant::now()));
+                                Vec::new()
+                            }
+                        };
                     p.set_material(MaterialSource {
                         wgsl: shader.wgsl.clone(),
                         interface: shader.interface.clone(),
                         textures,
+                        fields,
                         water: rainforge_runtime::material::WaterProbe::new(
                             &self.doc.preset.graph_with_values(),
                         )

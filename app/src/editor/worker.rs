@@ -97,6 +97,8 @@ pub struct MaterialSource {
     pub wgsl: String,
     pub interface: Interface,
     pub textures: BTreeMap<String, PathBuf>,
+    /// Fields baked (or taken from the cache) for the other bindings.
+    pub fields: Vec<rainforge_runtime::fields::FieldSource>,
     /// Where the material holds standing water (the wheels' puddles).
     pub water: Option<std::sync::Arc<rainforge_runtime::material::WaterProbe>>,
 }
@@ -105,14 +107,15 @@ impl MaterialSource {
     fn load(self) -> Result<Material, String> {
         let mut textures = BTreeMap::new();
         for (name, path) in &self.textures {
-            let img = image::open(path)
-                .map_err(|e| format!("texture {name:?} ({}): {e}", path.display()))?;
-            textures.insert(name.clone(), img.to_rgba8());
+            let img = rainforge_runtime::frame::load_texture(path)
+                .map_err(|e| format!("texture {name:?}: {e}"))?;
+            textures.insert(name.clone(), img);
         }
         Ok(Material {
             wgsl: self.wgsl,
             interface: self.interface,
             textures,
+            fields: self.fields,
             water: self.water,
         })
     }

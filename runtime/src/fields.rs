@@ -1,0 +1,351 @@
+//! Field graphs that a material's textures come from. A preset names them
+//! (`fields: [(field: "asphalt", size: 1024, textures: {"albedo":
+//! "albedo"})]`); they are baked on the GPU when the material is bound,
+//! once per graph, values, size and seed: kept in memory for the process
+//! and in the bake cache on disk between runs ([`cache_dir`]).
+
+use crate::gpu::Gpu;
+use crate::renderer::{Material, RenderError};
+use rainforge_codegen::Interface;
+use std::borrow::Cow;
+use std::collections::BTreeMap;
+use std::path::{Path, PathBuf};
+use std::sync::{Arc, Mutex};
+use std::time::Instant;
+
+/// A field to bake for a material: its compiled module and what it feeds.
+#[derive(Debug, Clone)]
+pub struct FieldSource {
+    /// The field's name, for messages.
+    pub name: String,
+    pub wgsl: String,
+    pub interface: Interface,
+    pub size: u32,
+    pub seed: u32,
+    /// Whether the seed is the preset's (so that the scene's seed, e.g.
+    /// `render --seed`, replaces it).
+    pub follows_seed: bool,
+    /// The cache key of the graph at this size and seed
+    /// ([`rainforge_presets::fields::cache_key`]).
+    pub key: String,
+    /// The graph, with its parameter values as defaults (for the key).
+    pub graph: rainforge_graph::Graph,
+    /// Texture binding -> output.
+    pub textures: BTreeMap<String, String>,
+}
+
+impl FieldSource {
+    /// Compiles a preset's field reference (files relative to `base_dir`)
+    /// under the preset's seed. Errors name the field.
+    pub fn of(
+        r: &rainforge_presets::fields::FieldRef,
+        base_dir: &Path,
+        preset_seed: u64,
+    ) -> Result<FieldSource, String> {
+        let resolved = rainforge_presets::fields::resolve(r, base_dir)?;
+        let compiled = rainforge_codegen::compile(&resolved.graph)
+            .map_err(|e| format!("field {:?}: {e}", r.field))?;
+        let seed = r.seed_under(preset_seed);
+        Ok(FieldSource {
+            name: resolved.name,
+            wgsl: compiled.wgsl,
+            interface: compiled.interface,
+            size: r.size,
+            seed,
+            follows_seed: r.seed.is_none(),
+            key: rainforge_presets::fields::cache_key(&resolved.graph, r.size, seed),
+            graph: resolved.graph,
+            textures: r.textures.clone(),
+        })
+    }
+
+    /// The same field under another preset seed (unchanged where the
+    /// reference fixes its own seed).
+    pub fn reseeded(&self, preset_seed: u64) -> FieldSource {
+        if !self.follows_seed {
+            return self.clone();
+        }
+        let seed = (preset_seed ^ (preset_seed >> 32)) as u32;
+        FieldSource {
+            seed,
+            key: rainforge_presets::fields::cache_key(&self.graph, self.size, seed),
+            ..self.clone()
+        }
+    }
+}
+
+/// Where a field bake came from.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Source {
+    /// Baked on the GPU now.
+    Baked,
+    /// Read from the bake cache on disk.
+    Disk,
+    /// Already in memory (an earlier bind in this process).
+    Memory,
+}
+
+impl Source {
+    pub fn name(self) -> &'static str {
+        match self {
+            Source::Baked => "baked",
+            Source::Disk => "disk cache",
+            Source::Memory => "memory",
+        }
+    }
+}
+
+/// A field's outputs, each as an RGBA image at the bits it was baked at
+/// (8 or 16 per channel, or 32-bit float).
+#[derive(Debug)]
+pub struct FieldTextures {
+    pub outputs: BTreeMap<String, image::DynamicImage>,
+}
+
+/// What binding a material's fields did: per field, where its textures
+/// came from and how long it took.
+#[derive(Debug, Clone, PartialEq)]
+pub struct FieldReport {
+    pub name: String,
+    pub key: String,
+    pub size: u32,
+    pub seed: u32,
+    pub source: Source,
+    pub ms: f64,
+}
+
+/// The bake cache folder: `RAINFORGE_CACHE_DIR` (empty: no disk cache),
+/// else `$XDG_CACHE_HOME/rainforge`, else `$HOME/.cache/rainforge`.
+pub fn cache_dir() -> Option<PathBuf> {
+    if let Some(d) = std::env::var_os("RAINFORGE_CACHE_DIR") {
+        return (!d.is_empty()).then(|| PathBuf::from(d));
+    }
+    if let Some(d) = std::env::var_os("XDG_CACHE_HOME").filter(|d| !d.is_empty()) {
+        return Some(PathBuf::from(d).join("rainforge"));
+    }
+    std::env::var_os("HOME")
+        .filter(|d| !d.is_empty())
+        .map(|h| PathBuf::from(h).join(".cache").join("rainforge"))
+}
+
+/// Bakes kept in memory, most recent last (a few: an editor session
+/// switching between seeds or sizes).
+static MEMORY: Mutex<Vec<(String, Arc<FieldTextures>)>> = Mutex::new(Vec::new());
+const MEMORY_ENTRIES: usize = 6;
+
+fn remember(key: &str, t: &Arc<FieldTextures>) {
+    let mut m = MEMORY.lock().unwrap_or_else(|e| e.into_inner());
+    m.retain(|(k, _)| k != key);
+    m.push((key.to_string(), t.clone()));
+    if m.len() > MEMORY_ENTRIES {
+        m.remove(0);
+    }
+}
+
+fn recall(key: &str) -> Option<Arc<FieldTextures>> {
+    let m = MEMORY.lock().unwrap_or_else(|e| e.into_inner());
+    m.iter().find(|(k, _)| k == key).map(|(_, t)| t.clone())
+}
+
+/// Forgets the bakes kept in memory (the disk cache stays).
+pub fn forget_memory() {
+    MEMORY.lock().unwrap_or_else(|e| e.into_inner()).clear();
+}
+
+/// The file of an output in a cache entry.
+fn cache_file(entry: &Path, output: &crate::bake::Baked) -> PathBuf {
+    let ext = match output.bits {
+        crate::bake::Bits::Float => "exr",
+        _ => "png",
+    };
+    entry.join(format!("{}.{ext}", output.name))
+}
+
+/// An output as an RGBA image at its bits.
+pub fn image_of(o: &crate::bake::Baked) -> image::DynamicImage {
+    let (n, size) = (o.size, o.channels);
+    let px = |i: usize, c: usize| -> usize {
+        // grey fills the colour channels; alpha is 1 where there is none
+        match (size, c) {
+            (1, 3) | (3, 3) => usize::MAX,
+            (1, _) => i * size,
+            _ => i * size + c,
+        }
+    };
+    let texels = (n * n) as usize;
+    match o.bits {
+        crate::bake::Bits::Eight => {
+            let mut data = Vec::with_capacity(texels * 4);
+            for i in 0..texels {
+                for c in 0..4 {
+                    let at = px(i, c);
+                    data.push(if at == usize::MAX { 255 } else { o.data[at] });
+                }
+            }
+            image::DynamicImage::ImageRgba8(
+                image::RgbaImage::from_raw(n, n, data).expect("the size matches"),
+            )
+        }
+        crate::bake::Bits::Sixteen => {
+            let mut data = Vec::with_capacity(texels * 4);
+            for i in 0..texels {
+                for c in 0..4 {
+                    let at = px(i, c);
+                    data.push(if at == usize::MAX {
+                        u16::MAX
+                    } else {
+                        u16::from_le_bytes([o.data[2 * at], o.data[2 * at + 1]])
+                    });
+                }
+            }
+            image::DynamicImage::ImageRgba16(
+                image::ImageBuffer::from_raw(n, n, data).expect("the size matches"),
+            )
+        }
+        crate::bake::Bits::Float => {
+            let mut data = Vec::with_capacity(texels * 4);
+            for i in 0..texels {
+                for c in 0..4 {
+                    let at = px(i, c);
+                    data.push(if at == usize::MAX {
+                        1.0
+                    } else {
+                        f32::from_le_bytes([
+                            o.data[4 * at],
+                            o.data[4 * at + 1],
+                            o.data[4 * at + 2],
+                            o.data[4 * at + 3],
+                        ])
+                    });
+                }
+            }
+            image::DynamicImage::ImageRgba32F(
+                image::ImageBuffer::from_raw(n, n, data).expect("the size matches"),
+            )
+        }
+    }
+}
+
+/// Reads a cache entry: every output the interface declares, at its size.
+fn read_cache(entry: &Path, src: &FieldSource) -> Option<FieldTextures> {
+    let field = src.interface.field.as_ref()?;
+    if !entry.join("complete").is_file() {
+        return None;
+    }
+    let mut outputs = BTreeMap::new();
+    for o in &field.outputs {
+        let ext = if o.bits == "float" { "exr" } else { "png" };
+        let img = image::open(entry.join(format!("{}.{ext}", o.name))).ok()?;
+        if img.width() != src.size || img.height() != src.size {
+            return None;
+        }
+        outputs.insert(o.name.clone(), img);
+    }
+    Some(FieldTextures { outputs })
+}
+
+/// Writes a cache entry as a whole (a temporary folder renamed into place;
+/// another process that wrote it first wins). Failures leave no entry.
+fn write_cache(entry: &Path, bake: &crate::bake::Bake, images: &FieldTextures) {
+    let Some(parent) = entry.parent() else { return };
+    let tmp = parent.join(format!(
+        ".{}.tmp-{}",
+        entry.file_name().unwrap_or_default().to_string_lossy(),
+        std::process::id()
+    ));
+    let ok = (|| -> Option<()> {
+        std::fs::create_dir_all(&tmp).ok()?;
+        for o in &bake.outputs {
+            images
+                .outputs
+                .get(&o.name)?
+                .save(cache_file(&tmp, o))
+                .ok()?;
+        }
+        std::fs::write(tmp.join("complete"), b"").ok()?;
+        std::fs::rename(&tmp, entry).ok()
+    })();
+    if ok.is_none() {
+        let _ = std::fs::remove_dir_all(&tmp);
+    }
+}
+
+/// The textures of a field: from memory, the disk cache, or a bake now.
+pub fn textures_of(
+    gpu: &Gpu,
+    src: &FieldSource,
+) -> Result<(Arc<FieldTextures>, FieldReport), RenderError> {
+    let t0 = Instant::now();
+    let report = |source| FieldReport {
+        name: src.name.clone(),
+        key: src.key.clone(),
+        size: src.size,
+        seed: src.seed,
+        source,
+        ms: t0.elapsed().as_secs_f64() * 1000.0,
+    };
+    if let Some(t) = recall(&src.key) {
+        return Ok((t, report(Source::Memory)));
+    }
+    let entry = cache_dir().map(|d| d.join("fields").join(&src.key));
+    if let Some(t) = entry.as_deref().and_then(|e| read_cache(e, src)) {
+        let t = Arc::new(t);
+        remember(&src.key, &t);
+        return Ok((t, report(Source::Disk)));
+    }
+    let bake = crate::bake::bake(
+        gpu,
+        &src.wgsl,
+        &src.interface,
+        src.size,
+        src.seed,
+        &BTreeMap::new(),
+    )
+    .map_err(|e| RenderError::Material(format!("field {:?}: {e}", src.name)))?;
+    let images = FieldTextures {
+        outputs: bake
+            .outputs
+            .iter()
+            .map(|o| (o.name.clone(), image_of(o)))
+            .collect(),
+    };
+    if let Some(e) = &entry {
+        write_cache(e, &bake, &images);
+    }
+    let t = Arc::new(images);
+    remember(&src.key, &t);
+    Ok((t, report(Source::Baked)))
+}
+
+/// The material with the textures its fields feed filled in (baked or
+/// cached), and its water probe reading them. A material without fields
+/// comes back as it is.
+pub fn bind<'m>(
+    gpu: &Gpu,
+    material: &'m Material,
+) -> Result<(Cow<'m, Material>, Vec<FieldReport>), RenderError> {
+    if material.fields.is_empty() {
+        return Ok((Cow::Borrowed(material), Vec::new()));
+    }
+    let mut m = material.clone();
+    let mut reports = Vec::new();
+    for src in &material.fields {
+        let (t, report) = textures_of(gpu, src)?;
+        for (binding, output) in &src.textures {
+            let img = t.outputs.get(output).ok_or_else(|| {
+                RenderError::Material(format!(
+                    "field {:?} has no output {output:?} for texture {binding:?}",
+                    src.name
+                ))
+            })?;
+            m.textures.insert(binding.clone(), img.clone());
+        }
+        reports.push(report);
+    }
+    m.fields.clear();
+    m.water = material
+        .water
+        .as_ref()
+        .map(|w| Arc::new(w.with_textures(&m.textures)));
+    Ok((Cow::Owned(m), reports))
+}
