@@ -214,7 +214,29 @@ fn do_export(
     out: &Path,
     force: bool,
 ) -> Result<(), Failure> {
-    match bundle::export(preset, base, out, force) {
+    // the fields the preset bakes need a GPU (a machine without one can
+    // still export a preset that bakes none)
+    let fields = if preset.fields.is_empty() {
+        Vec::new()
+    } else {
+        if out.exists() && !force {
+            return Err(report_bundle_error(
+                io,
+                &bundle::BundleError::Exists(out.to_path_buf()),
+                source,
+            ));
+        }
+        let gpu = rainforge_runtime::Gpu::new().map_err(|e| Failure::Usage(e.to_string()))?;
+        match rainforge_runtime::fields::bake_for_bundle(&gpu, preset, base) {
+            Ok(f) => f,
+            Err(e) => {
+                let label = source.map_or(preset.name.clone(), |s| s.display().to_string());
+                let _ = writeln!(io.err, "{label}: error: {e}");
+                return Err(Failure::Invalid);
+            }
+        }
+    };
+    match bundle::export(preset, base, out, force, &fields) {
         Ok(m) => {
             let _ = writeln!(
                 io.out,

@@ -144,13 +144,30 @@ fn check_file_size(path: &Path, limit: u64) -> Result<u64, BundleError> {
     Ok(meta.len())
 }
 
+/// A field of the preset, baked for its bundle (the bake needs a GPU: the
+/// runtime's `fields::bake_for_bundle` makes these).
+#[derive(Debug, Clone)]
+pub struct BakedField {
+    /// File stem under `fields/` in the bundle.
+    pub stem: String,
+    /// The field graph as baked (RON, its parameter values as defaults).
+    pub graph: String,
+    /// What was baked: field, size, seed, cache key (JSON).
+    pub record: String,
+    /// Texture binding -> PNG bytes of the output that feeds it.
+    pub textures: BTreeMap<String, Vec<u8>>,
+}
+
 /// Exports `preset` (whose textures are relative to `base_dir`) as a bundle
-/// folder `out`.
+/// folder `out`; `fields` are its fields, baked (one per entry of
+/// `preset.fields`, in order). The bundle holds the baked textures as
+/// files, so that it renders without baking.
 pub fn export(
     preset: &Preset,
     base_dir: &Path,
     out: &Path,
     force: bool,
+    fields: &[BakedField],
 ) -> Result<Manifest, BundleError> {
     let label = PathBuf::from(format!("preset {:?}", preset.name));
     let problems = preset.check();
@@ -209,14 +226,29 @@ pub fn export(
         effects.push((stem, resolved, compiled));
     }
 
-    // textures: every binding the shader samples needs a file
+    if fields.len() != preset.fields.len() {
+        return Err(invalid(
+            &label,
+            format!(
+                "the preset bakes {} field(s) but {} were baked for the bundle",
+                preset.fields.len(),
+                fields.len()
+            ),
+        ));
+    }
+    // textures: every binding the shader samples needs a file or a field
     let mut textures: Vec<(String, PathBuf)> = Vec::new();
+    let mut baked: Vec<(String, &[u8])> = Vec::new();
     for t in &compiled.interface.textures {
+        if let Some(bytes) = fields.iter().find_map(|f| f.textures.get(&t.name)) {
+            baked.push((t.name.clone(), bytes));
+            continue;
+        }
         let rel = preset.textures.get(&t.name).ok_or_else(|| {
             invalid(
                 &label,
                 format!(
-                    "the shader samples texture {:?} but the preset gives no file for it",
+                    "the shader samples texture {:?} but the preset gives no file or field for it",
                     t.name
                 ),
             )
@@ -267,6 +299,17 @@ pub fn export(
             write(&rel, &bytes)?;
             bundled.textures.insert(tex.clone(), rel);
         }
+        // baked fields: their textures as files, the graphs and records beside
+        for (tex, bytes) in &baked {
+            let rel = format!("textures/{tex}.png");
+            write(&rel, bytes)?;
+            bundled.textures.insert(tex.clone(), rel);
+        }
+        for f in fields {
+            write(&format!("fields/{}.ron", f.stem), f.graph.as_bytes())?;
+            write(&format!("fields/{}.bake.json", f.stem), f.record.as_bytes())?;
+        }
+        bundled.fields = Vec::new();
         bundled.effects = Vec::new();
         for ((stem, resolved, compiled), r) in effects.iter().zip(&preset.effects) {
             let graph_rel = format!("effects/{stem}.ron");

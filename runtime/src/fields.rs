@@ -349,3 +349,93 @@ pub fn bind<'m>(
         .map(|w| Arc::new(w.with_textures(&m.textures)));
     Ok((Cow::Owned(m), reports))
 }
+
+/// A baked output as PNG bytes in its channels (`grey`, `rgb`, `rgba`):
+/// 8 bits per channel as they are, 16 bits and float as 16-bit (floats
+/// clamped to [0, 1]).
+pub fn png_bytes(img: &image::DynamicImage, channels: &str) -> Result<Vec<u8>, RenderError> {
+    use image::DynamicImage as D;
+    let mut out = std::io::Cursor::new(Vec::new());
+    let eight = matches!(img, D::ImageRgba8(_));
+    let img = match (channels, eight) {
+        ("grey", true) => D::ImageLuma8(img.to_luma8()),
+        ("grey", false) => D::ImageLuma16(img.to_luma16()),
+        ("rgb", true) => D::ImageRgb8(img.to_rgb8()),
+        ("rgb", false) => D::ImageRgb16(img.to_rgb16()),
+        (_, true) => img.clone(),
+        (_, false) => D::ImageRgba16(img.to_rgba16()),
+    };
+    img.write_to(&mut out, image::ImageFormat::Png)
+        .map_err(|e| RenderError::Material(format!("encoding a baked texture: {e}")))?;
+    Ok(out.into_inner())
+}
+
+/// A preset's fields baked for its bundle (from the caches where they are
+/// there): each field's textures as PNG, its graph and a record of the bake.
+pub fn bake_for_bundle(
+    gpu: &Gpu,
+    preset: &rainforge_presets::Preset,
+    base_dir: &Path,
+) -> Result<Vec<rainforge_presets::bundle::BakedField>, RenderError> {
+    let sources = crate::frame::fields_of_preset(preset, base_dir)?;
+    let mut out = Vec::new();
+    for (i, src) in sources.iter().enumerate() {
+        let (t, _) = textures_of(gpu, src)?;
+        let mut textures = BTreeMap::new();
+        for (binding, output) in &src.textures {
+            let img = t.outputs.get(output).ok_or_else(|| {
+                RenderError::Material(format!(
+                    "field {:?} has no output {output:?} for texture {binding:?}",
+                    src.name
+                ))
+            })?;
+            let channels = src
+                .interface
+                .field
+                .as_ref()
+                .and_then(|f| f.outputs.iter().find(|o| &o.name == output))
+                .map_or("rgba", |o| o.channels.as_str());
+            textures.insert(binding.clone(), png_bytes(img, channels)?);
+        }
+        let stem: String = src
+            .name
+            .chars()
+            .map(|c| {
+                if c.is_ascii_alphanumeric() || c == '-' || c == '_' {
+                    c
+                } else {
+                    '_'
+                }
+            })
+            .collect();
+        let stem = if out
+            .iter()
+            .any(|f: &rainforge_presets::bundle::BakedField| f.stem == stem)
+        {
+            format!("{stem}{i}")
+        } else {
+            stem
+        };
+        let bindings: Vec<String> = src
+            .textures
+            .iter()
+            .map(|(b, o)| format!("{b:?}: {o:?}"))
+            .collect();
+        // what was baked, not how (the same preset gives the same bundle)
+        let record = format!(
+            "{{\n  \"field\": {:?},\n  \"size\": {},\n  \"seed\": {},\n  \"key\": {:?},\n  \"textures\": {{{}}}\n}}\n",
+            src.name,
+            src.size,
+            src.seed,
+            src.key,
+            bindings.join(", "),
+        );
+        out.push(rainforge_presets::bundle::BakedField {
+            stem,
+            graph: src.graph.to_ron(),
+            record,
+            textures,
+        });
+    }
+    Ok(out)
+}

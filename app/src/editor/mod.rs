@@ -970,7 +970,16 @@ impl Editor {
     pub fn export_bundle(&mut self, out: &Path) -> Result<(), String> {
         let mut preset = self.doc.preset.clone();
         preset.kind = rainforge_presets::PresetKind::Material;
-        rainforge_presets::bundle::export(&preset, &self.doc.base_dir(), out, true)
+        let base = self.doc.base_dir();
+        let fields = if preset.fields.is_empty() {
+            Vec::new()
+        } else {
+            // baked already for the preview, in most cases: from memory
+            let gpu = rainforge_runtime::Gpu::new().map_err(|e| e.to_string())?;
+            rainforge_runtime::fields::bake_for_bundle(&gpu, &preset, &base)
+                .map_err(|e| e.to_string())?
+        };
+        rainforge_presets::bundle::export(&preset, &base, out, true, &fields)
             .map_err(|e| e.to_string())?;
         self.set_status(format!("exported bundle {}", out.display()));
         Ok(())
