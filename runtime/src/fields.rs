@@ -270,10 +270,20 @@ fn write_cache(entry: &Path, bake: &crate::bake::Bake, images: &FieldTextures) {
     }
 }
 
-/// The textures of a field: from memory, the disk cache, or a bake now.
+/// The textures of a field: from memory, the disk cache ([`cache_dir`]),
+/// or a bake now.
 pub fn textures_of(
     gpu: &Gpu,
     src: &FieldSource,
+) -> Result<(Arc<FieldTextures>, FieldReport), RenderError> {
+    textures_in(gpu, src, cache_dir().as_deref())
+}
+
+/// [`textures_of`] with the disk cache in `cache` (none: no disk cache).
+pub fn textures_in(
+    gpu: &Gpu,
+    src: &FieldSource,
+    cache: Option<&Path>,
 ) -> Result<(Arc<FieldTextures>, FieldReport), RenderError> {
     let t0 = Instant::now();
     let report = |source| FieldReport {
@@ -287,7 +297,7 @@ pub fn textures_of(
     if let Some(t) = recall(&src.key) {
         return Ok((t, report(Source::Memory)));
     }
-    let entry = cache_dir().map(|d| d.join("fields").join(&src.key));
+    let entry = cache.map(|d| d.join("fields").join(&src.key));
     if let Some(t) = entry.as_deref().and_then(|e| read_cache(e, src)) {
         let t = Arc::new(t);
         remember(&src.key, &t);

@@ -672,3 +672,343 @@ fn a_blur_is_the_weighted_mean_of_its_input_around_each_texel_wrapping() {
     };
     assert!(step(blurred) < 0.5 * step(noise));
 }
+
+/// A field reference to the built-in asphalt, feeding `albedo`.
+fn asphalt_ref(size: u32, seed: u32) -> rainforge_presets::fields::FieldRef {
+    rainforge_presets::fields::FieldRef {
+        field: "asphalt".into(),
+        size,
+        seed: Some(seed),
+        parameters: BTreeMap::new(),
+        textures: [("albedo".to_string(), "albedo".to_string())].into(),
+    }
+}
+
+#[test]
+fn a_field_is_baked_once_then_read_from_memory_or_the_disk_cache_keyed_by_graph_values_size_and_seed()
+ {
+    use rainforge_runtime::fields::{self, FieldSource, Source};
+    let _g = lock();
+    let dir = tempfile::tempdir().unwrap();
+    let base = std::path::Path::new(".");
+    // a size and seed no other test bakes: its key is this test's own
+    let src = FieldSource::of(&asphalt_ref(64, 40_013), base, 0).unwrap();
+    fields::forget_memory();
+    let (baked, r) = fields::textures_in(gpu(), &src, Some(dir.path())).unwrap();
+    assert_eq!(r.source, Source::Baked);
+    let entry = dir.path().join("fields").join(&src.key);
+    assert!(
+        entry.join("complete").is_file(),
+        "the entry is written whole"
+    );
+    assert!(entry.join("albedo.png").is_file() && entry.join("height.png").is_file());
+    let (again, r) = fields::textures_in(gpu(), &src, Some(dir.path())).unwrap();
+    assert_eq!(r.source, Source::Memory);
+    assert!(std::sync::Arc::ptr_eq(&baked, &again));
+    fields::forget_memory();
+    let (disk, r) = fields::textures_in(gpu(), &src, Some(dir.path())).unwrap();
+    assert_eq!(r.source, Source::Disk);
+    for (name, img) in &baked.outputs {
+        assert_eq!(
+            img, &disk.outputs[name],
+            "{name}: the cache gives back what was baked"
+        );
+    }
+    // 16 bits stay 16 bits through the cache
+    assert!(matches!(
+        disk.outputs["height"],
+        image::DynamicImage::ImageRgba16(_)
+    ));
+    // another value, size or seed is another entry
+    let mut other = asphalt_ref(64, 40_013);
+    other
+        .parameters
+        .insert("crack_width".into(), rainforge_graph::Value::F32(0.2));
+    let keys = [
+        FieldSource::of(&other, base, 0).unwrap().key,
+        FieldSource::of(&asphalt_ref(128, 40_013), base, 0)
+            .unwrap()
+            .key,
+        FieldSource::of(&asphalt_ref(64, 40_014), base, 0)
+            .unwrap()
+            .key,
+    ];
+    for k in &keys {
+        assert_ne!(k, &src.key);
+    }
+    let (changed, r) = fields::textures_in(
+        gpu(),
+        &FieldSource::of(&other, base, 0).unwrap(),
+        Some(dir.path()),
+    )
+    .unwrap();
+    assert_eq!(r.source, Source::Baked);
+    assert_ne!(changed.outputs["albedo"], baked.outputs["albedo"]);
+    // a seed the reference leaves to the preset follows the scene's
+    let mut follows = asphalt_ref(64, 0);
+    follows.seed = None;
+    let s = FieldSource::of(&follows, base, 5).unwrap();
+    assert_eq!(s.seed, 5);
+    assert_eq!(s.reseeded(6).seed, 6);
+    assert_ne!(s.reseeded(6).key, s.key);
+    assert_eq!(src.reseeded(6).key, src.key, "a fixed seed stays");
+}
+
+/// A field with one colour, `level` of red against green, and a material
+/// that shows it and stands water as deep as its red.
+fn tint_preset(dir: &std::path::Path, level: f32) -> PathBuf {
+    std::fs::write(
+        dir.join("tint.ron"),
+        r#"(format_version: 1, kind: field, name: "tint",
+    parameters: [(name: "level", ty: F32, default: F32(0.5), range: Some((0.0, 1.0)))],
+    nodes: [
+        (id: 1, kind: "input.parameter", settings: {"name": Text("level")}),
+        (id: 2, kind: "math.one_minus"),
+        (id: 3, kind: "vector.combine", inputs: {"z": F32(0.05)}),
+        (id: 4, kind: "field.output", settings: {"name": Text("colour"), "channels": Text("rgb")}),
+    ],
+    links: [
+        (from: (node: 1, port: "value"), to: (node: 2, port: "x")),
+        (from: (node: 1, port: "value"), to: (node: 3, port: "x")),
+        (from: (node: 2, port: "out"), to: (node: 3, port: "y")),
+        (from: (node: 3, port: "xyz"), to: (node: 4, port: "value")),
+    ])"#,
+    )
+    .unwrap();
+    let graph = Graph::from_ron(
+        r#"(format_version: 1, name: "tinted",
+    nodes: [
+        (id: 1, kind: "input.uv"),
+        (id: 2, kind: "texture.sample", settings: {"texture": Text("paint")}),
+        (id: 3, kind: "vector.split"),
+        (id: 4, kind: "output.material", inputs: {"roughness": F32(0.9)}),
+    ],
+    links: [
+        (from: (node: 1, port: "uv"), to: (node: 2, port: "uv")),
+        (from: (node: 2, port: "rgb"), to: (node: 4, port: "base_color")),
+        (from: (node: 2, port: "rgb"), to: (node: 3, port: "v")),
+        (from: (node: 3, port: "x"), to: (node: 4, port: "water_depth")),
+    ])"#,
+    )
+    .unwrap();
+    let mut p = rainforge_presets::Preset::new(
+        "tinted",
+        graph,
+        rainforge_presets::weather::Weather::raining(0.0, 0.0),
+    );
+    assert!(p.fields.is_empty(), "`paint` is no asphalt output");
+    p.effects.clear();
+    p.fields = vec![rainforge_presets::fields::FieldRef {
+        field: "tint.ron".into(),
+        size: 16,
+        seed: None,
+        parameters: [("level".to_string(), rainforge_graph::Value::F32(level))].into(),
+        textures: [("paint".to_string(), "colour".to_string())].into(),
+    }];
+    let path = dir.join(format!("tinted_{level}.ron"));
+    std::fs::write(&path, p.to_ron()).unwrap();
+    path
+}
+
+/// Mean colour of the road in front of the camera (bottom middle).
+fn road_colour(png: &std::path::Path) -> [f64; 3] {
+    let img = image::open(png).unwrap().to_rgb8();
+    let (w, h) = img.dimensions();
+    let mut sum = [0.0; 3];
+    let mut n = 0.0;
+    for y in h * 3 / 4..h {
+        for x in w * 2 / 5..w * 3 / 5 {
+            let p = img.get_pixel(x, y);
+            for c in 0..3 {
+                sum[c] += p[c] as f64;
+            }
+            n += 1.0;
+        }
+    }
+    sum.map(|s| s / n)
+}
+
+#[test]
+fn a_material_samples_a_field_output_the_preset_bakes_and_its_bundle_renders_the_same() {
+    let _g = lock();
+    let dir = tempfile::tempdir().unwrap();
+    let mut colours = Vec::new();
+    for level in [0.9f32, 0.1] {
+        let preset = tint_preset(dir.path(), level);
+        let out = dir.path().join(format!("r{level}"));
+        let r = run(&[
+            "render",
+            preset.to_str().unwrap(),
+            "--size",
+            "160x90",
+            "--no-effects",
+            "--out",
+            out.to_str().unwrap(),
+        ]);
+        assert_eq!(r.code, 0, "{}", r.err);
+        assert!(r.err.contains("field \"tint\" (16x16"), "{}", r.err);
+        let meta: serde_json::Value =
+            serde_json::from_str(&std::fs::read_to_string(out.join("frame_0000.json")).unwrap())
+                .unwrap();
+        assert_eq!(meta["fields"][0]["name"], "tint");
+        assert_eq!(meta["fields"][0]["size"], 16);
+        colours.push(road_colour(&out.join("frame_0000.png")));
+        // the water probe reads the baked texture too: water stands as deep
+        // as the field's red
+        let loaded =
+            rainforge_presets::Preset::from_ron(&std::fs::read_to_string(&preset).unwrap())
+                .unwrap()
+                .preset;
+        let m = rainforge_runtime::frame::material_of_preset(&loaded, dir.path()).unwrap();
+        let (bound, _) = rainforge_runtime::fields::bind(gpu(), &m).unwrap();
+        let probe = bound
+            .water
+            .as_ref()
+            .expect("the material writes water depth");
+        let state =
+            crate::render::preset_state("dry-asphalt", rainforge_runtime::CameraPreset::Driver);
+        let d = probe.depth(glam::Vec3::new(1.0, 0.0, 10.0), &state);
+        assert!(
+            (d - level).abs() < 0.01,
+            "water depth {d} for level {level}"
+        );
+        let unbound = m
+            .water
+            .as_ref()
+            .unwrap()
+            .depth(glam::Vec3::new(1.0, 0.0, 10.0), &state);
+        assert_eq!(unbound, 0.0, "before the bind the texture reads black");
+    }
+    let ([r0, g0, _], [r1, g1, _]) = (colours[0], colours[1]);
+    assert!(r0 > g0 + 20.0, "red field, red road: {:?}", colours[0]);
+    assert!(g1 > r1 + 20.0, "green field, green road: {:?}", colours[1]);
+
+    // the bundle carries the baked texture and renders without baking
+    let preset = tint_preset(dir.path(), 0.9);
+    let bundle = dir.path().join("bundle");
+    let r = run(&[
+        "export",
+        preset.to_str().unwrap(),
+        "--out",
+        bundle.to_str().unwrap(),
+    ]);
+    assert_eq!(r.code, 0, "{}", r.err);
+    let manifest = std::fs::read_to_string(bundle.join("manifest.ron")).unwrap();
+    for f in [
+        "textures/paint.png",
+        "fields/tint.ron",
+        "fields/tint.bake.json",
+    ] {
+        assert!(manifest.contains(f), "{f} is in the manifest");
+        assert!(bundle.join(f).is_file(), "{f}");
+    }
+    let bundled = std::fs::read_to_string(bundle.join("preset.ron")).unwrap();
+    assert!(
+        !bundled.contains("fields:"),
+        "the bundle's preset bakes nothing"
+    );
+    let out = dir.path().join("rb");
+    let r = run(&[
+        "render",
+        bundle.to_str().unwrap(),
+        "--size",
+        "160x90",
+        "--no-effects",
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    assert_eq!(r.code, 0, "{}", r.err);
+    assert!(!r.err.contains("field \""), "nothing baked: {}", r.err);
+    let c = road_colour(&out.join("frame_0000.png"));
+    for k in 0..3 {
+        assert!(
+            (c[k] - colours[0][k]).abs() < 2.0,
+            "{c:?} vs {:?}",
+            colours[0]
+        );
+    }
+}
+
+#[test]
+fn bad_field_references_are_refused_naming_the_entry() {
+    let _g = lock();
+    let dir = tempfile::tempdir().unwrap();
+    let good = std::fs::read_to_string(tint_preset(dir.path(), 0.5)).unwrap();
+    std::fs::write(
+        dir.path().join("mat.ron"),
+        r#"(format_version: 1, nodes: [(id: 1, kind: "output.material")])"#,
+    )
+    .unwrap();
+    let cases: [(&str, &str, &str, &str); 5] = [
+        (
+            "missing output",
+            "\"paint\": \"colour\"",
+            "\"paint\": \"shade\"",
+            "has no output \"shade\"",
+        ),
+        (
+            "size",
+            "size: 16",
+            "size: 1000",
+            "size 1000 is not a power of two",
+        ),
+        (
+            "unknown field",
+            "field: \"tint.ron\"",
+            "field: \"nowhere.ron\"",
+            "nowhere.ron",
+        ),
+        (
+            "parameter",
+            "\"level\": F32",
+            "\"depth\": F32",
+            "parameters.depth",
+        ),
+        (
+            "not a field",
+            "field: \"tint.ron\"",
+            "field: \"mat.ron\"",
+            "is a material graph",
+        ),
+    ];
+    for (what, from, to, needle) in cases {
+        assert!(good.contains(from), "{what}: {from}");
+        let path = dir
+            .path()
+            .join(format!("bad_{}.ron", what.replace(' ', "_")));
+        std::fs::write(&path, good.replace(from, to)).unwrap();
+        let out = dir.path().join(format!("out_{}", what.replace(' ', "_")));
+        let r = run(&[
+            "render",
+            path.to_str().unwrap(),
+            "--size",
+            "64x36",
+            "--out",
+            out.to_str().unwrap(),
+        ]);
+        assert_eq!(r.code, 1, "{what}: {}", r.err);
+        assert!(
+            r.err.contains("fields[0]") && r.err.contains(needle),
+            "{what}: {}",
+            r.err
+        );
+        assert!(!out.exists(), "{what}: nothing written");
+    }
+    // one binding, two sources
+    let both = good.replace("textures: {}", "textures: {\"paint\": \"paint.png\"}");
+    assert_ne!(both, good);
+    let path = dir.path().join("bad_both.ron");
+    std::fs::write(&path, both).unwrap();
+    let r = run(&[
+        "render",
+        path.to_str().unwrap(),
+        "--out",
+        dir.path().join("o").to_str().unwrap(),
+    ]);
+    assert_eq!(r.code, 1, "{}", r.err);
+    assert!(
+        r.err.contains("fields[0].textures.paint") && r.err.contains("one source"),
+        "{}",
+        r.err
+    );
+}

@@ -38,7 +38,7 @@ fn examples_use_the_wet_surface_nodes() {
         "wet.darken_gloss",
         "wet.porous",
         "wet.puddle_mask",
-        "road.rut_profile",
+        "texture.sample",
         "noise.fbm",
         "noise.cellular",
         "water.ambient",

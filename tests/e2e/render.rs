@@ -54,7 +54,7 @@ fn renderer(m: &Material, cars: bool) -> Renderer {
     Renderer::new(gpu(), m, &scene, W, H).unwrap()
 }
 
-fn preset_state(name: &str, camera: CameraPreset) -> FrameState {
+pub fn preset_state(name: &str, camera: CameraPreset) -> FrameState {
     let p = library::get(name).unwrap();
     let (w, d) = weather_at(&p.weather, p.weather.time);
     frame_state(&w, &d, camera, true)
