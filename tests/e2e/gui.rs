@@ -1339,7 +1339,23 @@ fn a_field_graph_previews_its_outputs_baked_and_tiled() {
     let frames = h.state().preview_frames;
     set_parameter(&mut h, "stones", Value::F32(20.0));
     await_frame(&mut h, frames);
-    assert_ne!(h.state().preview_frames_image_hash(), albedo);
+    let edited = h.state().preview_frames_image_hash();
+    assert_ne!(edited, albedo);
+    // the seed: the next one bakes another pattern
+    let frames = h.state().preview_frames;
+    h.get_by_label("next").click();
+    h.run_steps(3);
+    await_frame(&mut h, frames);
+    assert_ne!(
+        h.state().preview_frames_image_hash(),
+        edited,
+        "another seed"
+    );
+    // a field has no weather
+    assert!(
+        h.query_by_label("Weather").is_none(),
+        "no weather panel for a field"
+    );
     // the preview tiles the output 2 x 2: the quarters are the same texture
     let g = crate::fields_graph("cobblestones");
     let c = rainforge_codegen::compile(&g).unwrap();

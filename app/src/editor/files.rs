@@ -63,6 +63,12 @@ impl Doc {
         rainforge_presets::effects::builtin(name).map(|g| Doc::from_graph(None, g))
     }
 
+    /// Whether the document is a field graph (baked to textures: no road,
+    /// no weather).
+    pub fn is_field(&self) -> bool {
+        self.preset.graph.kind == rainforge_graph::document::GraphKind::Field
+    }
+
     /// Whether the document is an effect graph.
     pub fn is_effect(&self) -> bool {
         self.preset.graph.kind == rainforge_graph::document::GraphKind::Effect

@@ -171,6 +171,8 @@ pub struct Editor {
     preview_sent: Option<(rainforge_runtime::renderer::FrameState, u32, u32)>,
     /// The output a field graph's preview shows.
     field_output: usize,
+    /// The seed the field preview bakes with (as `bake --seed`).
+    field_seed: u32,
     pub paused: bool,
     pub playing: bool,
     pub reflections: bool,
@@ -251,6 +253,7 @@ impl Editor {
             preview_rect: None,
             preview_sent: None,
             field_output: 0,
+            field_seed: 0,
             paused: false,
             playing: false,
             reflections: true,
@@ -1078,8 +1081,11 @@ impl Editor {
             .show(ui, |ui| {
                 egui::ScrollArea::vertical().show(ui, |ui| {
                     self.parameters_panel(ui);
-                    ui.separator();
-                    self.weather_panel(ui);
+                    // a field has no road and no weather: it is baked flat
+                    if !self.doc.is_field() {
+                        ui.separator();
+                        self.weather_panel(ui);
+                    }
                 });
             });
         egui::Panel::right("preview")
@@ -1762,6 +1768,26 @@ impl Editor {
                         }
                         self.preview_sent = None;
                     }
+                }
+            });
+            ui.horizontal(|ui| {
+                ui.label("seed");
+                let seed = ui
+                    .add(egui::DragValue::new(&mut self.field_seed).range(0..=u32::MAX))
+                    .on_hover_text(
+                        "The bake's seed (bake --seed): every random node derives its own from it.",
+                    );
+                let next = ui
+                    .small_button("next")
+                    .on_hover_text("Bake with the next seed.");
+                if next.clicked() {
+                    self.field_seed = self.field_seed.wrapping_add(1);
+                }
+                if seed.changed() || next.clicked() {
+                    if let Some(p) = &self.preview {
+                        p.set_field_seed(self.field_seed);
+                    }
+                    self.preview_sent = None;
                 }
             });
         }

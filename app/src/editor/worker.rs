@@ -135,6 +135,8 @@ enum PreviewMsg {
     Water(rainforge_presets::water::WaterSim, u64),
     /// Which output of a field graph the preview shows.
     FieldOutput(usize),
+    /// The seed a field graph's preview bakes with.
+    FieldSeed(u32),
     Frame(FrameState, u32, u32),
 }
 
@@ -231,6 +233,11 @@ impl Preview {
         let _ = self.tx.send(PreviewMsg::FieldOutput(index));
     }
 
+    /// The seed the field graph's preview bakes with.
+    pub fn set_field_seed(&self, seed: u32) {
+        let _ = self.tx.send(PreviewMsg::FieldSeed(seed));
+    }
+
     pub fn render(&self, frame: FrameState, width: u32, height: u32) {
         let _ = self.tx.send(PreviewMsg::Frame(frame, width, height));
     }
@@ -279,6 +286,7 @@ fn preview_loop(rx: Receiver<PreviewMsg>, tx: Sender<PreviewEvent>, wake: Wake) 
     let mut field: Option<Box<MaterialSource>> = None;
     let mut field_bake: Option<rainforge_runtime::bake::Bake> = None;
     let mut field_output = 0usize;
+    let mut field_seed = 0u32;
     while let Ok(first) = rx.recv() {
         for msg in std::iter::once(first).chain(rx.try_iter()) {
             match msg {
@@ -293,6 +301,12 @@ fn preview_loop(rx: Receiver<PreviewMsg>, tx: Sender<PreviewEvent>, wake: Wake) 
                 }
                 PreviewMsg::Water(w, seed) => water = Some((w, seed)),
                 PreviewMsg::FieldOutput(i) => field_output = i,
+                PreviewMsg::FieldSeed(s) => {
+                    if s != field_seed {
+                        field_seed = s;
+                        field_bake = None;
+                    }
+                }
                 PreviewMsg::Frame(f, w, h) => frame = Some((f, w, h)),
             }
         }
@@ -319,7 +333,7 @@ fn preview_loop(rx: Receiver<PreviewMsg>, tx: Sender<PreviewEvent>, wake: Wake) 
                     &f.wgsl,
                     &f.interface,
                     FIELD_PREVIEW_SIZE,
-                    0,
+                    field_seed,
                     &params,
                 ) {
                     Ok(b) => field_bake = Some(b),
