@@ -318,6 +318,41 @@ pub fn emit(def: &NodeDef, node: &Node, t: ValueType, a: &[String]) -> Option<No
                 ),
             )
         }
+        "field.histogram_scan" => {
+            let ty = t.wgsl();
+            single(
+                def,
+                format!(
+                    "clamp(({x} - {ty}((1.0 - {p}) - 0.5 * (1.0 - {c}))) / max(1.0 - {c}, 1e-4), {ty}(0.0), {ty}(1.0))",
+                    x = a[0],
+                    p = a[1],
+                    c = a[2]
+                ),
+            )
+        }
+        "field.curves" => {
+            let smooth = def.text_setting(node, "interpolation") == "smooth";
+            let one = |x: &str| {
+                format!(
+                    "rf_field_curve({x}, {}, {}, {}, {}, {}, {smooth})",
+                    a[1], a[2], a[3], a[4], a[5]
+                )
+            };
+            let n = t.components();
+            let expr = if n == 1 {
+                one(&a[0])
+            } else {
+                let parts: Vec<String> = ["x", "y", "z", "w"][..n]
+                    .iter()
+                    .map(|c| one(&format!("{}.{c}", a[0])))
+                    .collect();
+                format!("{}({})", t.wgsl(), parts.join(", "))
+            };
+            NodeCode {
+                expr,
+                ..call(def, "rf_field_curve", a)
+            }
+        }
         "field.blend" => {
             let ty = t.wgsl();
             let (b, l) = (&a[0], &a[1]);

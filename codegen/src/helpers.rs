@@ -589,6 +589,30 @@ fn rf_field_wheel_paths(uv: vec2<f32>, lanes: f32, track_width: f32, rut_width: 
 "#,
     },
     Helper {
+        name: "rf_field_curve",
+        deps: &[],
+        code: r#"// A curve through five points in order of x, at one component.
+fn rf_field_curve(x: f32, p0: vec2<f32>, p1: vec2<f32>, p2: vec2<f32>, p3: vec2<f32>, p4: vec2<f32>, smooth_: bool) -> f32 {
+    if x <= p0.x {
+        return p0.y;
+    }
+    var p = array<vec2<f32>, 5>(p0, p1, p2, p3, p4);
+    for (var i = 0; i < 4; i++) {
+        let a = p[i];
+        let b = p[i + 1];
+        if x <= b.x {
+            var t = clamp((x - a.x) / max(b.x - a.x, 1e-6), 0.0, 1.0);
+            if smooth_ {
+                t = t * t * (3.0 - 2.0 * t);
+            }
+            return mix(a.y, b.y, t);
+        }
+    }
+    return p4.y;
+}
+"#,
+    },
+    Helper {
         name: "rf_field_texel",
         deps: &[],
         code: r#"// A texel of a baked intermediate, wrapping around the field.

@@ -697,6 +697,17 @@ pub fn for_kind(kind: &str) -> Option<EvalFn> {
             let (lo, hi, g, olo, ohi) = (a.f(1), a.f(2), a.f(3), a.f(4), a.f(5));
             vec![a.map(&[0], |x| crate::field::levels(x[0], lo, hi, g, olo, ohi))]
         },
+        "field.histogram_scan" => |a| {
+            let (position, contrast) = (a.f(1), a.f(2));
+            vec![a.map(&[0], |x| {
+                crate::field::histogram_scan(x[0], position, contrast)
+            })]
+        },
+        "field.curves" => |a| {
+            let p = [a.v2(1), a.v2(2), a.v2(3), a.v2(4), a.v2(5)];
+            let smooth = a.text_setting("interpolation") == "smooth";
+            vec![a.map(&[0], |x| crate::field::curve(x[0], p, smooth))]
+        },
         "field.blend" => |a| {
             let (opacity, mode) = (a.f(2), a.text_setting("mode"));
             vec![a.map(&[0, 1], |x| crate::field::blend(x[0], x[1], opacity, &mode))]

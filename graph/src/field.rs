@@ -218,6 +218,29 @@ pub fn wheel_paths(
     [(r1 * r1).max(r2 * r2), t1.max(t2), (x - 0.5).abs() * 2.0]
 }
 
+/// A histogram scan of one component.
+pub fn histogram_scan(x: f32, position: f32, contrast: f32) -> f32 {
+    let width = 1.0 - contrast;
+    let low = (1.0 - position) - 0.5 * width;
+    ((x - low) / width.max(1e-4)).clamp(0.0, 1.0)
+}
+
+/// A curve through five points (in order of x) at one component.
+pub fn curve(x: f32, p: [[f32; 2]; 5], smooth: bool) -> f32 {
+    if x <= p[0][0] {
+        return p[0][1];
+    }
+    for i in 0..4 {
+        let (a, b) = (p[i], p[i + 1]);
+        if x <= b[0] {
+            let t = ((x - a[0]) / (b[0] - a[0]).max(1e-6)).clamp(0.0, 1.0);
+            let t = if smooth { t * t * (3.0 - 2.0 * t) } else { t };
+            return mix(a[1], b[1], t);
+        }
+    }
+    p[4][1]
+}
+
 /// Levels of one component.
 pub fn levels(x: f32, in_low: f32, in_high: f32, gamma: f32, out_low: f32, out_high: f32) -> f32 {
     let t = ((x - in_low) / (in_high - in_low).max(1e-6)).clamp(0.0, 1.0);

@@ -834,6 +834,20 @@ fn definitions() -> Vec<NodeDef> {
             .i("out_low", F, f(0.0), "Output black.")
             .i("out_high", F, f(1.0), "Output white.")
             .o("out", OT, "The adjusted value.").only(FIELD).0,
+        node("field.histogram_scan", "Histogram scan", Field, "A threshold with a soft edge, per component, to cut masks out of noise: values above 1 - position go to 1, below to 0, over a ramp 1 - contrast wide centred there.")
+            .i("value", T, f(0.5), "Input.")
+            .r("position", F, f(0.5), (0.0, 1.0), "Where the cut lies: 0 keeps nothing, 1 keeps everything.")
+            .r("contrast", F, f(0.5), (0.0, 1.0), "Hardness of the edge: 1 is a hard threshold, 0 a ramp over [0, 1].")
+            .o("out", OT, "The mask.").only(FIELD).0,
+        node("field.curves", "Curves", Field, "A tone curve through five points (x, y) in order of x, per component: below the first point its y, above the last its y, between two points linear or smooth (smoothstep) interpolation.")
+            .i("value", T, f(0.5), "Input.")
+            .i("p0", V2, v2(0.0, 0.0), "First point (x, y).")
+            .i("p1", V2, v2(0.25, 0.25), "Second point.")
+            .i("p2", V2, v2(0.5, 0.5), "Third point.")
+            .i("p3", V2, v2(0.75, 0.75), "Fourth point.")
+            .i("p4", V2, v2(1.0, 1.0), "Fifth point.")
+            .s("interpolation", SettingKind::Choice(&["linear", "smooth"]), Setting::Text("linear".into()), "Between two points: straight, or eased in and out.")
+            .o("out", OT, "The curve's value.").helper().only(FIELD).0,
         node("field.blend", "Blend", Field, "Blends a layer over a base with a blend mode and an opacity, per component (values in [0, 1]).")
             .i("base", T, f(0.0), "The base.")
             .i("layer", T, f(1.0), "The layer blended over it.")
