@@ -116,6 +116,26 @@ fn single(def: &NodeDef, expr: String) -> NodeCode {
 
 /// A helper call whose result has one field per output (or is the single
 /// output itself).
+/// A filter's code: a helper returning vec4 of which the node's type
+/// takes its first components.
+fn filter(t: ValueType, helper: &'static str, expr: String) -> NodeCode {
+    NodeCode {
+        expr,
+        access: vec![(
+            "out",
+            match t {
+                ValueType::F32 => ".x",
+                ValueType::Vec2 => ".xy",
+                ValueType::Vec3 => ".xyz",
+                ValueType::Vec4 => "",
+            }
+            .to_string(),
+        )],
+        helper: Some(helper),
+        texture: None,
+    }
+}
+
 fn call(def: &NodeDef, helper: &'static str, args: &[String]) -> NodeCode {
     let multi = def.outputs.len() > 1;
     NodeCode {
@@ -371,20 +391,59 @@ pub fn emit(def: &NodeDef, node: &Node, t: ValueType, a: &[String]) -> Option<No
             };
             single(def, format!("mix({b}, {mixed}, {})", a[2]))
         }
-        "field.blur" => NodeCode {
-            expr: format!("rf_field_blur({}, {s}.id, {})", a[0], a[1]),
-            access: vec![(
-                "out",
-                match t {
-                    ValueType::F32 => ".x",
-                    ValueType::Vec2 => ".xy",
-                    ValueType::Vec3 => ".xyz",
-                    ValueType::Vec4 => "",
-                }
-                .to_string(),
-            )],
-            helper: Some("rf_field_blur"),
-            texture: None,
+        "field.blur" => filter(
+            t,
+            "rf_field_blur",
+            format!("rf_field_blur({}, {s}.id, {})", a[0], a[1]),
+        ),
+        "field.transform" => filter(
+            t,
+            "rf_field_transform",
+            format!(
+                "rf_field_transform({}, {s}.uv, {}, {}, {}, {})",
+                a[0],
+                a[1],
+                a[2],
+                a[3],
+                def.text_setting(node, "mode") != "free"
+            ),
+        ),
+        "field.warp" => filter(
+            t,
+            "rf_field_bilinear",
+            format!("rf_field_bilinear({}, {s}.uv + {} * {})", a[0], a[2], a[1]),
+        ),
+        "field.directional_blur" => filter(
+            t,
+            "rf_field_directional_blur",
+            format!(
+                "rf_field_directional_blur({}, {s}.uv, {}, {})",
+                a[0], a[1], a[2]
+            ),
+        ),
+        "field.slope_blur" => filter(
+            t,
+            "rf_field_slope_blur",
+            format!("rf_field_slope_blur({}, {s}.uv, {} * {})", a[0], a[1], a[2]),
+        ),
+        "field.edge_detect" => filter(
+            t,
+            "rf_field_edge_detect",
+            format!("rf_field_edge_detect({}, {s}.id, {})", a[0], a[1]),
+        ),
+        "field.morphology" => filter(
+            t,
+            "rf_field_morphology",
+            format!(
+                "rf_field_morphology({}, {s}.id, {}, {})",
+                a[0],
+                a[1],
+                def.text_setting(node, "mode") == "erode"
+            ),
+        ),
+        "field.distance" => NodeCode {
+            expr: format!("rf_field_distance({}, {s}.id, {})", a[0], a[1]),
+            ..call(def, "rf_field_distance", a)
         },
         "field.normal" => call(
             def,

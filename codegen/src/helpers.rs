@@ -643,6 +643,140 @@ fn rf_field_blur(t: texture_2d<f32>, id: vec2<u32>, radius: f32) -> vec4<f32> {
 "#,
     },
     Helper {
+        name: "rf_field_bilinear",
+        deps: &["rf_field_texel"],
+        code: r#"// A baked intermediate read bilinearly at texture coordinates (texel
+// centres at half texels), wrapping around the field.
+fn rf_field_bilinear(t: texture_2d<f32>, uv: vec2<f32>) -> vec4<f32> {
+    let n = f32(rf_field_frame.size);
+    let p = (uv - floor(uv)) * n - 0.5;
+    let f = floor(p);
+    let w = p - f;
+    let i = vec2<i32>(f);
+    let a = rf_field_texel(t, i);
+    let b = rf_field_texel(t, i + vec2<i32>(1, 0));
+    let c = rf_field_texel(t, i + vec2<i32>(0, 1));
+    let d = rf_field_texel(t, i + vec2<i32>(1, 1));
+    return mix(mix(a, b, w.x), mix(c, d, w.x), w.y);
+}
+"#,
+    },
+    Helper {
+        name: "rf_field_transform",
+        deps: &["rf_field_bilinear"],
+        code: r#"// Where a transformed field reads its input: about the field's centre,
+// tile repeats, rotated by `degrees`, shifted by `offset`; safe rounds the
+// tiling to whole repeats and the rotation to quarter turns.
+fn rf_field_transform(t: texture_2d<f32>, uv: vec2<f32>, tile: f32, offset: vec2<f32>, degrees: f32, safe: bool) -> vec4<f32> {
+    var k = tile;
+    var c = cos(radians(degrees));
+    var s = sin(radians(degrees));
+    if safe {
+        k = max(round(tile), 1.0);
+        let q = ((i32(round(degrees / 90.0)) % 4) + 4) % 4;
+        c = select(select(select(0.0, -1.0, q == 2), 0.0, q == 1), 1.0, q == 0);
+        s = select(select(select(-1.0, 0.0, q == 2), 1.0, q == 1), 0.0, q == 0);
+    }
+    let v = uv - 0.5 - offset;
+    let r = vec2<f32>(c * v.x + s * v.y, c * v.y - s * v.x);
+    return rf_field_bilinear(t, r * k + 0.5);
+}
+"#,
+    },
+    Helper {
+        name: "rf_field_directional_blur",
+        deps: &["rf_field_bilinear"],
+        code: r#"// 9 even taps along a direction, centred on the texel.
+fn rf_field_directional_blur(t: texture_2d<f32>, uv: vec2<f32>, degrees: f32, length: f32) -> vec4<f32> {
+    let d = vec2<f32>(cos(radians(degrees)), sin(radians(degrees))) * length;
+    var sum = vec4<f32>(0.0);
+    for (var k = 0; k < 9; k++) {
+        sum += rf_field_bilinear(t, uv + d * (f32(k) / 8.0 - 0.5));
+    }
+    return sum / 9.0;
+}
+"#,
+    },
+    Helper {
+        name: "rf_field_slope_blur",
+        deps: &["rf_field_bilinear"],
+        code: r#"// 9 even taps from the texel to uv + reach, one-sided.
+fn rf_field_slope_blur(t: texture_2d<f32>, uv: vec2<f32>, reach: vec2<f32>) -> vec4<f32> {
+    var sum = vec4<f32>(0.0);
+    for (var k = 0; k < 9; k++) {
+        sum += rf_field_bilinear(t, uv + reach * (f32(k) / 8.0));
+    }
+    return sum / 9.0;
+}
+"#,
+    },
+    Helper {
+        name: "rf_field_edge_detect",
+        deps: &["rf_field_texel"],
+        code: r#"// The Sobel gradient's magnitude per component, a unit step giving 1.
+fn rf_field_edge_detect(t: texture_2d<f32>, id: vec2<u32>, strength: f32) -> vec4<f32> {
+    let c = vec2<i32>(id);
+    let tl = rf_field_texel(t, c + vec2<i32>(-1, -1));
+    let tc = rf_field_texel(t, c + vec2<i32>(0, -1));
+    let tr = rf_field_texel(t, c + vec2<i32>(1, -1));
+    let ml = rf_field_texel(t, c + vec2<i32>(-1, 0));
+    let mr = rf_field_texel(t, c + vec2<i32>(1, 0));
+    let bl = rf_field_texel(t, c + vec2<i32>(-1, 1));
+    let bc = rf_field_texel(t, c + vec2<i32>(0, 1));
+    let br = rf_field_texel(t, c + vec2<i32>(1, 1));
+    let gx = (tr + 2.0 * mr + br) - (tl + 2.0 * ml + bl);
+    let gy = (bl + 2.0 * bc + br) - (tl + 2.0 * tc + tr);
+    return clamp(sqrt(gx * gx + gy * gy) * (0.25 * strength), vec4<f32>(0.0), vec4<f32>(1.0));
+}
+"#,
+    },
+    Helper {
+        name: "rf_field_morphology",
+        deps: &["rf_field_texel"],
+        code: r#"// The maximum (or, eroding, the minimum) over the 7 x 7 taps inside a
+// disc of `radius` (fields).
+fn rf_field_morphology(t: texture_2d<f32>, id: vec2<u32>, radius: f32, erode: bool) -> vec4<f32> {
+    let spacing = radius * f32(rf_field_frame.size) / 3.0;
+    var out = rf_field_texel(t, vec2<i32>(id));
+    for (var y = -3; y <= 3; y++) {
+        for (var x = -3; x <= 3; x++) {
+            if x * x + y * y > 9 {
+                continue;
+            }
+            let at = vec2<i32>(id) + vec2<i32>(round(vec2<f32>(f32(x), f32(y)) * spacing));
+            let v = rf_field_texel(t, at);
+            out = select(max(out, v), min(out, v), erode);
+        }
+    }
+    return out;
+}
+"#,
+    },
+    Helper {
+        name: "rf_field_distance",
+        deps: &["rf_field_texel"],
+        code: r#"// Distance to the nearest texel at or above 0.5 over 15 x 15 taps of a
+// disc of `radius` (fields), over the radius: 0 on the mask, 1 beyond.
+fn rf_field_distance(t: texture_2d<f32>, id: vec2<u32>, radius: f32) -> f32 {
+    let spacing = radius * f32(rf_field_frame.size) / 7.0;
+    var best = 1.0;
+    for (var y = -7; y <= 7; y++) {
+        for (var x = -7; x <= 7; x++) {
+            let r = sqrt(f32(x * x + y * y)) / 7.0;
+            if r > 1.0 || r >= best {
+                continue;
+            }
+            let at = vec2<i32>(id) + vec2<i32>(round(vec2<f32>(f32(x), f32(y)) * spacing));
+            if rf_field_texel(t, at).x >= 0.5 {
+                best = r;
+            }
+        }
+    }
+    return best;
+}
+"#,
+    },
+    Helper {
         name: "rf_field_normal",
         deps: &["rf_field_texel"],
         code: r#"struct RfFieldNormal {

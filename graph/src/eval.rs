@@ -714,7 +714,14 @@ pub fn for_kind(kind: &str) -> Option<EvalFn> {
         },
         // filters read neighbours, which one point does not have: a blur of
         // one point is the point, its slope flat
-        "field.blur" => |a| vec![a.inputs[0]],
+        "field.blur"
+        | "field.transform"
+        | "field.warp"
+        | "field.directional_blur"
+        | "field.slope_blur"
+        | "field.morphology" => |a| vec![a.inputs[0]],
+        "field.edge_detect" => |a| vec![a.map(&[0], |_| 0.0)],
+        "field.distance" => |a| vec![f(if a.f(0) >= 0.5 { 0.0 } else { 1.0 })],
         "field.normal" => |_| vec![v3([0.0, 0.0, 1.0]), v3([0.5, 0.5, 1.0])],
         crate::library::FIELD_OUTPUT => |a| a.inputs.to_vec(),
         "input.world_position" => |a| vec![v3(a.surface.world_position)],

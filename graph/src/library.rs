@@ -300,6 +300,13 @@ pub fn neighbour_port(kind: &str) -> Option<&'static str> {
     match kind {
         "field.blur" => Some("value"),
         "field.normal" => Some("height"),
+        "field.transform"
+        | "field.warp"
+        | "field.directional_blur"
+        | "field.slope_blur"
+        | "field.edge_detect"
+        | "field.morphology" => Some("value"),
+        "field.distance" => Some("mask"),
         _ => None,
     }
 }
@@ -863,6 +870,41 @@ fn definitions() -> Vec<NodeDef> {
             .r("strength", F, f(1.0), (0.0, 100.0), "Steepness: at 1, a height step of 1 over 1/256 of the field tilts the normal by 45 degrees.")
             .o("normal", OV3, "Unit normal.")
             .o("encoded", OV3, "The normal as a colour, n * 0.5 + 0.5 (a normal map).").helper().only(FIELD).0,
+        node("field.transform", "Transform", Field, "Tiles, rotates and offsets its input over the field (a filter: the input is baked in an earlier pass and read bilinearly, wrapping). Safe mode keeps a tiling input tiling: the tiling is rounded to whole repeats and the rotation to quarter turns.")
+            .i("value", T, f(0.0), "What is transformed.")
+            .r("tile", F, f(1.0), (0.05, 64.0), "Repeats of the input across the field.")
+            .i("offset", V2, v2(0.0, 0.0), "Shift, in fields.")
+            .r("rotation", F, f(0.0), (-360.0, 360.0), "Rotation, degrees counterclockwise.")
+            .s("mode", SettingKind::Choice(&["safe", "free"]), Setting::Text("safe".into()), "safe: whole repeats and quarter turns, so that the result tiles; free: as given.")
+            .o("out", OT, "The transformed input.").helper().only(FIELD).0,
+        node("field.warp", "Warp", Field, "Displaces its input by a vector per texel (a filter: the input is baked in an earlier pass and read bilinearly at uv + intensity x vector, wrapping). A vector that tiles keeps a tiling input tiling.")
+            .i("value", T, f(0.0), "What is warped.")
+            .i("vector", V2, v2(0.0, 0.0), "Direction and amount per texel (a noise, a normal's xy; centred on 0).")
+            .r("intensity", F, f(0.05), (0.0, 1.0), "Displacement for a vector of length 1, in fields.")
+            .o("out", OT, "The warped input.").helper().only(FIELD).0,
+        node("field.directional_blur", "Directional blur", Field, "Blurs its input along one direction (a filter: 9 bilinear taps, evenly weighted, centred on the texel, wrapping): streaks, brushed and dragged looks.")
+            .i("value", T, f(0.0), "What is blurred.")
+            .r("angle", F, f(90.0), (-360.0, 360.0), "Direction, degrees counterclockwise from +u (90: along v, down the road).")
+            .r("length", F, f(0.02), (0.0, 0.5), "Length of the streak, in fields.")
+            .o("out", OT, "The blurred input.").helper().only(FIELD).0,
+        node("field.slope_blur", "Slope blur", Field, "Smears its input along a direction per texel, one-sided (a filter: 9 bilinear taps from the texel to uv + intensity x slope, evenly weighted, wrapping): fed a height's slope (a normal's xy), it drags the input downhill as rain and wear do.")
+            .i("value", T, f(0.0), "What is smeared.")
+            .i("slope", V2, v2(0.0, 0.0), "Direction per texel (a normal's xy: downhill).")
+            .r("intensity", F, f(0.05), (0.0, 1.0), "Length of the smear for a slope of length 1, in fields.")
+            .o("out", OT, "The smeared input.").helper().only(FIELD).0,
+        node("field.edge_detect", "Edge detect", Field, "Where its input changes: the Sobel gradient's magnitude per component (a filter over the 3 x 3 texels around, wrapping), a step from 0 to 1 giving 1 at strength 1.")
+            .i("value", T, f(0.0), "What is searched for edges.")
+            .r("strength", F, f(1.0), (0.0, 16.0), "Gain: edges of a smaller step show at a higher strength.")
+            .o("out", OT, "Edges, 0 to 1.").helper().only(FIELD).0,
+        node("field.morphology", "Dilate / erode", Field, "Grows (dilate: the maximum) or shrinks (erode: the minimum) its input over a disc of the given radius, per component (a filter: 7 x 7 taps spread over the radius, those inside the disc, wrapping).")
+            .i("value", T, f(0.0), "What is grown or shrunk.")
+            .r("radius", F, f(0.01), (0.0, 0.25), "Radius, in fields.")
+            .s("mode", SettingKind::Choice(&["dilate", "erode"]), Setting::Text("dilate".into()), "dilate: the maximum around; erode: the minimum.")
+            .o("out", OT, "The grown or shrunk input.").helper().only(FIELD).0,
+        node("field.distance", "Distance", Field, "Distance to the nearest texel of a mask (its first component at or above 0.5), as a share of the radius: 0 on the mask, 1 at the radius and beyond (a filter: 15 x 15 taps over a disc of the radius, wrapping; exact to a seventh of the radius).")
+            .i("mask", F, f(0.0), "The mask.")
+            .r("radius", F, f(0.05), (0.0, 0.5), "How far to search, in fields.")
+            .o("distance", OF, "Distance to the mask over the radius, 0 to 1.").helper().only(FIELD).0,
         node(FIELD_OUTPUT, "Field output", Output, "One texture the bake writes: named (the file name), grey (the first component) or colour, 8 or 16 bits per channel or float. A field graph has one or more.")
             .i("value", T, f(0.0), "The texel's value: a scalar fills the colour channels, a vector fills them in order (alpha 1 where it has no fourth); in [0, 1] per channel for PNG, stored as it is (no gamma).")
             .s("name", SettingKind::OutputName, Setting::Text("out".into()), "Name of the output and of its file (letters, digits, _ and -).")

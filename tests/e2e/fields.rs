@@ -1012,3 +1012,256 @@ fn bad_field_references_are_refused_naming_the_entry() {
         r.err
     );
 }
+
+/// A baked float output read bilinearly at texture coordinates, wrapping
+/// (as `rf_field_bilinear`).
+fn bilinear(o: &Baked, uv: [f32; 2]) -> f32 {
+    let n = o.size as f32;
+    let p = [
+        (uv[0] - uv[0].floor()) * n - 0.5,
+        (uv[1] - uv[1].floor()) * n - 0.5,
+    ];
+    let f = [p[0].floor(), p[1].floor()];
+    let w = [p[0] - f[0], p[1] - f[1]];
+    let m = o.size as i64;
+    let at = |i: i64, j: i64| o.value(i.rem_euclid(m) as u32, j.rem_euclid(m) as u32, 0);
+    let (i, j) = (f[0] as i64, f[1] as i64);
+    let top = at(i, j) * (1.0 - w[0]) + at(i + 1, j) * w[0];
+    let bottom = at(i, j + 1) * (1.0 - w[0]) + at(i + 1, j + 1) * w[0];
+    top * (1.0 - w[1]) + bottom * w[1]
+}
+
+#[test]
+fn every_filter_computes_from_its_baked_input_what_its_definition_says() {
+    use rainforge_graph::{Link, Node, PortRef, Value};
+    let _g = lock();
+    let size = 64u32;
+    let m = size as i64;
+    let texel =
+        move |o: &Baked, x: i64, y: i64| o.value(x.rem_euclid(m) as u32, y.rem_euclid(m) as u32, 0);
+    type Reference = Box<dyn Fn(&Baked, i64, i64) -> f32>;
+    let uv = move |x: i64, y: i64| {
+        [
+            (x as f32 + 0.5) / size as f32,
+            (y as f32 + 0.5) / size as f32,
+        ]
+    };
+    let cases: Vec<(&str, Vec<(&str, Value)>, Vec<(&str, &str)>, Reference)> = vec![
+        (
+            "field.transform",
+            vec![
+                ("tile", Value::F32(2.3)),
+                ("offset", Value::Vec2([0.1, 0.25])),
+                ("rotation", Value::F32(100.0)),
+            ],
+            vec![],
+            // safe: 2 repeats, a quarter turn
+            Box::new(move |o, x, y| {
+                let p = uv(x, y);
+                let v = [p[0] - 0.5 - 0.1, p[1] - 0.5 - 0.25];
+                let r = [v[1], -v[0]];
+                bilinear(o, [r[0] * 2.0 + 0.5, r[1] * 2.0 + 0.5])
+            }),
+        ),
+        (
+            "field.transform",
+            vec![("tile", Value::F32(1.5)), ("rotation", Value::F32(30.0))],
+            vec![("mode", "free")],
+            Box::new(move |o, x, y| {
+                let p = uv(x, y);
+                let (c, s) = (30f32.to_radians().cos(), 30f32.to_radians().sin());
+                let v = [p[0] - 0.5, p[1] - 0.5];
+                let r = [c * v[0] + s * v[1], c * v[1] - s * v[0]];
+                bilinear(o, [r[0] * 1.5 + 0.5, r[1] * 1.5 + 0.5])
+            }),
+        ),
+        (
+            "field.warp",
+            vec![
+                ("vector", Value::Vec2([0.6, -0.8])),
+                ("intensity", Value::F32(0.1)),
+            ],
+            vec![],
+            Box::new(move |o, x, y| {
+                let p = uv(x, y);
+                bilinear(o, [p[0] + 0.1 * 0.6, p[1] - 0.1 * 0.8])
+            }),
+        ),
+        (
+            "field.directional_blur",
+            vec![("angle", Value::F32(30.0)), ("length", Value::F32(0.1))],
+            vec![],
+            Box::new(move |o, x, y| {
+                let p = uv(x, y);
+                let d = [
+                    30f32.to_radians().cos() * 0.1,
+                    30f32.to_radians().sin() * 0.1,
+                ];
+                (0..9)
+                    .map(|k| {
+                        let t = k as f32 / 8.0 - 0.5;
+                        bilinear(o, [p[0] + d[0] * t, p[1] + d[1] * t])
+                    })
+                    .sum::<f32>()
+                    / 9.0
+            }),
+        ),
+        (
+            "field.slope_blur",
+            vec![
+                ("slope", Value::Vec2([0.3, 0.4])),
+                ("intensity", Value::F32(0.2)),
+            ],
+            vec![],
+            Box::new(move |o, x, y| {
+                let p = uv(x, y);
+                (0..9)
+                    .map(|k| {
+                        let t = k as f32 / 8.0;
+                        bilinear(o, [p[0] + 0.06 * t, p[1] + 0.08 * t])
+                    })
+                    .sum::<f32>()
+                    / 9.0
+            }),
+        ),
+        (
+            "field.edge_detect",
+            vec![("strength", Value::F32(3.0))],
+            vec![],
+            Box::new(move |o, x, y| {
+                let t = |i: i64, j: i64| texel(o, x + i, y + j);
+                let gx =
+                    (t(1, -1) + 2.0 * t(1, 0) + t(1, 1)) - (t(-1, -1) + 2.0 * t(-1, 0) + t(-1, 1));
+                let gy =
+                    (t(-1, 1) + 2.0 * t(0, 1) + t(1, 1)) - (t(-1, -1) + 2.0 * t(0, -1) + t(1, -1));
+                ((gx * gx + gy * gy).sqrt() * 0.75).clamp(0.0, 1.0)
+            }),
+        ),
+        (
+            "field.morphology",
+            vec![("radius", Value::F32(0.05))],
+            vec![],
+            Box::new(move |o, x, y| morph(o, x, y, 0.05, true)),
+        ),
+        (
+            "field.morphology",
+            vec![("radius", Value::F32(0.05))],
+            vec![("mode", "erode")],
+            Box::new(move |o, x, y| morph(o, x, y, 0.05, false)),
+        ),
+    ];
+    fn morph(o: &Baked, x: i64, y: i64, radius: f32, dilate: bool) -> f32 {
+        let m = o.size as i64;
+        let spacing = radius * o.size as f32 / 3.0;
+        let mut out = o.value(x.rem_euclid(m) as u32, y.rem_euclid(m) as u32, 0);
+        for j in -3i64..=3 {
+            for i in -3i64..=3 {
+                if i * i + j * j > 9 {
+                    continue;
+                }
+                let (sx, sy) = (
+                    x + (i as f32 * spacing).round() as i64,
+                    y + (j as f32 * spacing).round() as i64,
+                );
+                let v = o.value(sx.rem_euclid(m) as u32, sy.rem_euclid(m) as u32, 0);
+                out = if dilate { out.max(v) } else { out.min(v) };
+            }
+        }
+        out
+    }
+    let link = |a: (u32, &str), b: (u32, &str)| {
+        Link::new(
+            PortRef::new(NodeId(a.0), a.1),
+            PortRef::new(NodeId(b.0), b.1),
+        )
+    };
+    for (kind, inputs, settings, reference) in &cases {
+        let mut g = Graph::new();
+        g.kind = rainforge_graph::document::GraphKind::Field;
+        let mut noise = Node::new(NodeId(1), "field.noise");
+        noise.inputs.insert("scale".into(), Value::F32(6.0));
+        g.nodes.push(noise);
+        let mut f = Node::new(NodeId(2), *kind);
+        for (k, v) in inputs {
+            f.inputs.insert((*k).into(), *v);
+        }
+        for (k, v) in settings {
+            f.settings.insert((*k).into(), Setting::Text((*v).into()));
+        }
+        g.nodes.push(f);
+        for (id, name) in [(3, "input"), (4, "filtered")] {
+            let mut o = Node::new(NodeId(id), "field.output");
+            o.settings.insert("name".into(), Setting::Text(name.into()));
+            g.nodes.push(o);
+        }
+        g.links.push(link((1, "value"), (2, "value")));
+        g.links.push(link((1, "value"), (3, "value")));
+        g.links.push(link((2, "out"), (4, "value")));
+        let outputs = bake_graph(&g, size, 4, Some(Bits::Float));
+        let (input, filtered) = (&outputs[0], &outputs[1]);
+        let mut worst = 0.0f32;
+        for y in 0..m {
+            for x in 0..m {
+                let want = reference(input, x, y);
+                worst = worst.max((filtered.value(x as u32, y as u32, 0) - want).abs());
+            }
+        }
+        assert!(
+            worst < 2e-3,
+            "{kind} {settings:?}: {worst} from its definition"
+        );
+        // and it did something
+        let moved = (0..size * size)
+            .map(|i| {
+                (filtered.value(i % size, i / size, 0) - input.value(i % size, i / size, 0)).abs()
+            })
+            .fold(0.0f32, f32::max);
+        assert!(moved > 0.01, "{kind}: the output is its input");
+    }
+}
+
+#[test]
+fn a_distance_is_zero_on_the_mask_and_grows_away_from_it_to_the_radius() {
+    use rainforge_graph::{Link, Node, PortRef, Value};
+    let _g = lock();
+    // a mask: a band of the field (u in [0.25, 0.75) of a ramp)
+    let mut g = Graph::new();
+    g.kind = rainforge_graph::document::GraphKind::Field;
+    let mut ramp = Node::new(NodeId(1), "field.gradient");
+    ramp.settings
+        .insert("shape".into(), Setting::Text("ramp_u".into()));
+    g.nodes.push(ramp);
+    let mut d = Node::new(NodeId(2), "field.distance");
+    d.inputs.insert("radius".into(), Value::F32(0.125));
+    g.nodes.push(d);
+    let mut o = Node::new(NodeId(3), "field.output");
+    o.settings.insert("name".into(), Setting::Text("d".into()));
+    g.nodes.push(o);
+    g.links.push(Link::new(
+        PortRef::new(NodeId(1), "value"),
+        PortRef::new(NodeId(2), "mask"),
+    ));
+    g.links.push(Link::new(
+        PortRef::new(NodeId(2), "distance"),
+        PortRef::new(NodeId(3), "value"),
+    ));
+    let size = 64u32;
+    let out = &bake_graph(&g, size, 0, Some(Bits::Float))[0];
+    for x in 0..size {
+        let u = (x as f32 + 0.5) / size as f32;
+        let ramp = 1.0 - 2.0 * (u - 0.5).abs();
+        // distance to the band's edge in fields, over the radius
+        let want = if ramp >= 0.5 {
+            0.0
+        } else {
+            ((u - nearest).abs() / 0.125).min(1.0)
+        };
+        let got = out.value(x, 7, 0);
+        // exact to a seventh of the radius
+        assert!(
+            (got - want).abs() <= 1.0 / 7.0 + 1e-3,
+            "u {u}: {got} vs {want}"
+        );
+        assert_eq!(got, out.value(x, 40, 0), "the same down the field");
+    }
+}
