@@ -1254,6 +1254,9 @@ fn a_distance_is_zero_on_the_mask_and_grows_away_from_it_to_the_radius() {
         let want = if ramp >= 0.5 {
             0.0
         } else {
+            // the centre of the nearest texel on the mask
+            let half = 0.5 / size as f32;
+            let nearest = if u < 0.5 { 0.25 + half } else { 0.75 - half };
             ((u - nearest).abs() / 0.125).min(1.0)
         };
         let got = out.value(x, 7, 0);
