@@ -282,7 +282,9 @@ pub fn export_file(io: &mut Io, file: &Path, out: &Path, force: bool) -> Result<
                 .file_stem()
                 .map(|s| s.to_string_lossy().to_string())
                 .unwrap_or_else(|| "graph".into());
-            let preset = Preset::new(&name, graph, Weather::default());
+            let mut preset = Preset::new(&name, graph, Weather::default());
+            // textures named after the asphalt field's outputs come from it
+            preset.fields = rainforge_presets::fields::defaults_for(&preset.graph);
             let base = file
                 .parent()
                 .map(Path::to_path_buf)

@@ -311,6 +311,18 @@ pub fn emit(def: &NodeDef, node: &Node, t: ValueType, a: &[String]) -> Option<No
                 format!("rf_field_seed({s}.seed, {})", seed()),
             ],
         ),
+        "field.patches" => call(
+            def,
+            "rf_field_patches",
+            &[
+                format!("{s}.uv + {}", a[0]),
+                a[1].clone(),
+                a[2].clone(),
+                a[3].clone(),
+                a[4].clone(),
+                format!("rf_field_seed({s}.seed, {})", seed()),
+            ],
+        ),
         "field.bricks" => call(
             def,
             "rf_field_bricks",

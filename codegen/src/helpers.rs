@@ -383,7 +383,10 @@ fn rf_water_ambient(p: vec3<f32>, t: f32, wind: vec2<f32>, normal: vec3<f32>, st
     for (var i = 0; i < 4; i++) {
         let d = dirs[i];
         let k = ks[i] / s;
-        let phase = dot(p.xz, d) * k + t * drift * sqrt(9.81 * ks[i]) * 0.35 + f32(i) * 1.7;
+        let grow = dot(p.xz, d) * k + t * drift * sqrt(9.81 * ks[i]) * 0.35 + f32(i) * 1.7;
+        // into [-pi, pi]: sin and cos are only accurate there, and the
+        // phase grows with the time
+        let phase = grow - 6.2831855 * floor(grow * 0.15915494 + 0.5);
         let steep = strength * gust * 0.03 / (1.0 + 0.3 * f32(i));
         slope += d * cos(phase) * steep;
         height += sin(phase) * steep / k * 1000.0;
@@ -609,6 +612,45 @@ fn rf_field_curve(x: f32, p0: vec2<f32>, p1: vec2<f32>, p2: vec2<f32>, p3: vec2<
         }
     }
     return p4.y;
+}
+"#,
+    },
+    Helper {
+        name: "rf_field_patches",
+        deps: &["rf_tiled_cell", "rf_field_seed"],
+        code: r#"struct RfPatches {
+    mask: f32,
+    edge: f32,
+    tone: f32,
+}
+
+// Random number k of a patch's cell hash.
+fn rf_patch_rand(h: u32, k: u32) -> f32 {
+    return f32(rf_hash_u32(h ^ (k * 0x9e3779b9u)) >> 8u) * (1.0 / 16777215.0);
+}
+
+// Rectangular patches, at most one per cell of a lattice that tiles.
+fn rf_field_patches(uv: vec2<f32>, scale: f32, amount: f32, min_size: f32, max_size: f32, seed: u32) -> RfPatches {
+    let n = rf_period(scale);
+    let p = rf_tiled_point(uv * f32(n), n);
+    let i = vec2<i32>(floor(p));
+    let f = fract(p);
+    let h = rf_tiled_cell(i, n, seed);
+    if rf_patch_rand(h, 1u) >= amount {
+        return RfPatches(0.0, 0.0, 0.0);
+    }
+    // a margin of 0.05 cells: patches never touch the cells' edges
+    let lo = clamp(min_size, 0.0, 0.9);
+    let hi = clamp(max_size, 0.0, 0.9);
+    let w = mix(lo, hi, rf_patch_rand(h, 2u));
+    let ht = mix(lo, hi, rf_patch_rand(h, 3u));
+    let cx = mix(0.05 + 0.5 * w, 0.95 - 0.5 * w, rf_patch_rand(h, 4u));
+    let cy = mix(0.05 + 0.5 * ht, 0.95 - 0.5 * ht, rf_patch_rand(h, 5u));
+    let edge = min(0.5 * w - abs(f.x - cx), 0.5 * ht - abs(f.y - cy));
+    if edge > 0.0 {
+        return RfPatches(1.0, edge, rf_patch_rand(h, 6u));
+    }
+    return RfPatches(0.0, 0.0, 0.0);
 }
 "#,
     },

@@ -551,9 +551,10 @@ fn water_ambient(a: &Args) -> Vec<Value> {
     for i in 0..4 {
         let d = dirs[i];
         let kk = ks[i] / s;
-        let phase = (p[0] * d[0] + p[2] * d[1]) * kk
+        let grow = (p[0] * d[0] + p[2] * d[1]) * kk
             + a.surface.time * drift * (k(9.81) * ks[i]).sqrt() * k(0.35)
             + i as f32 * k(1.7);
+        let phase = grow - k(6.2831855) * (grow * k(0.15915494) + k(0.5)).floor();
         let steep = strength * gust * k(0.03) / (k(1.0) + k(0.3) * i as f32);
         slope[0] += d[0] * phase.cos() * steep;
         slope[1] += d[1] * phase.cos() * steep;
@@ -676,6 +677,19 @@ pub fn for_kind(kind: &str) -> Option<EvalFn> {
                 a.f(3),
                 a.f(4),
                 a.f(5),
+                seed,
+            );
+            vec![f(p[0]), f(p[1]), f(p[2])]
+        },
+        "field.patches" => |a| {
+            let (w, uv) = (a.v2(0), a.surface.uv);
+            let seed = crate::field::field_seed(a.surface.seed, a.seed());
+            let p = crate::field::patches(
+                [uv[0] + w[0], uv[1] + w[1]],
+                a.f(1),
+                a.f(2),
+                a.f(3),
+                a.f(4),
                 seed,
             );
             vec![f(p[0]), f(p[1]), f(p[2])]

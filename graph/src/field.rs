@@ -218,6 +218,40 @@ pub fn wheel_paths(
     [(r1 * r1).max(r2 * r2), t1.max(t2), (x - 0.5).abs() * 2.0]
 }
 
+/// Patches over texture coordinates: (mask, edge distance in cells, the
+/// patch's random value).
+pub fn patches(
+    uv: [f32; 2],
+    scale: f32,
+    amount: f32,
+    min_size: f32,
+    max_size: f32,
+    seed: u32,
+) -> [f32; 3] {
+    let n = period(scale);
+    let nf = n as f32;
+    let (i, f) = corners(wrap_point([uv[0] * nf, uv[1] * nf], n));
+    let h = cell_hash(i, n, seed);
+    let r = |k: u32| (hash_u32(h ^ k.wrapping_mul(0x9e37_79b9)) >> 8) as f32 * (1.0 / 16777215.0);
+    if r(1) >= amount {
+        return [0.0; 3];
+    }
+    // a margin of 0.05 cells: patches never touch the cells' edges (nor,
+    // so, the field's)
+    let (lo, hi) = (min_size.clamp(0.0, 0.9), max_size.clamp(0.0, 0.9));
+    let (w, hgt) = (mix(lo, hi, r(2)), mix(lo, hi, r(3)));
+    let (cx, cy) = (
+        mix(0.05 + 0.5 * w, 0.95 - 0.5 * w, r(4)),
+        mix(0.05 + 0.5 * hgt, 0.95 - 0.5 * hgt, r(5)),
+    );
+    let edge = (0.5 * w - (f[0] - cx).abs()).min(0.5 * hgt - (f[1] - cy).abs());
+    if edge > 0.0 {
+        [1.0, edge, r(6)]
+    } else {
+        [0.0; 3]
+    }
+}
+
 /// A histogram scan of one component.
 pub fn histogram_scan(x: f32, position: f32, contrast: f32) -> f32 {
     let width = 1.0 - contrast;

@@ -833,6 +833,16 @@ fn definitions() -> Vec<NodeDef> {
             .o("rut", OF, "Rut depth: 0 on the crown, 1 at the bottom of a rut ((1 - d^2)^2 across it).")
             .o("track", OF, "Tyre track: 1 under the wheels, falling to 0 at half the rut's width.")
             .o("centre", OF, "Distance from the lane's centre line, in half lane widths (0 on it, 1 at the lane's edge).").helper().only(FIELD).0,
+        node("field.patches", "Patches", Field, "Rectangles of repaired surface over the field that tiles (asphalt patches, utility cuts): in each of scale x scale cells, with a chance of amount, one axis-aligned patch of random width and height inside the cell, at least 0.05 cells from its edges (so that patches never touch, nor meet the field's edge).")
+            .i("warp", V2, v2(0.0, 0.0), "Offset of the texture coordinates, in fields.")
+            .r("scale", F, f(4.0), (1.0, 64.0), "Cells across the field (whole cells: it tiles).")
+            .r("amount", F, f(0.3), (0.0, 1.0), "Chance that a cell has a patch.")
+            .r("min_size", F, f(0.3), (0.0, 1.0), "Smallest side of a patch, in cells (at most 0.9).")
+            .r("max_size", F, f(0.8), (0.0, 1.0), "Largest side of a patch, in cells (at most 0.9).")
+            .seed()
+            .o("mask", OF, "1 on a patch, 0 elsewhere.")
+            .o("edge", OF, "Distance to the patch's edge, in cells (0 off a patch).")
+            .o("tone", OF, "Random value of the patch (its shade), [0, 1] (0 off a patch).").helper().only(FIELD).0,
         node("field.levels", "Levels", Field, "Levels as in an image editor: [in_low, in_high] stretched to [0, 1], a midtone gamma, then mapped to [out_low, out_high], per component.")
             .i("value", T, f(0.5), "Input.")
             .i("in_low", F, f(0.0), "Input black point.")

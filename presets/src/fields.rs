@@ -177,7 +177,8 @@ pub fn cache_key(graph: &Graph, size: u32, seed: u32) -> String {
         .collect()
 }
 
-/// The built-in field a new preset bakes for its graph: the built-in
+/// The field a preset around a bare graph bakes (the library's presets,
+/// the editor and `export` of a graph file): the built-in
 /// asphalt, feeding every texture binding the graph samples that is named
 /// after one of its outputs (`albedo`, `height`, `normal`, `roughness`,
 /// `puddle_map`), at 1024 x 1024 and the preset's seed; none where the

@@ -109,6 +109,8 @@ const RAIN_EFFECTS: &[&str] = &["rain", "splash", "spray", "spray_mist", "glow"]
 fn build(spec: &Spec) -> Preset {
     let graph = Graph::from_ron(spec.graph).expect("built-in graphs parse");
     let mut p = Preset::new(spec.name, graph, (spec.weather)());
+    // the road graphs sample the built-in asphalt field
+    p.fields = crate::fields::defaults_for(&p.graph);
     p.description = spec.description.into();
     p.seed = 1;
     match spec.name {

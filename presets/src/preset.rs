@@ -304,10 +304,8 @@ pub fn is_safe_relative_path(p: &str) -> bool {
 }
 
 impl Preset {
-    /// A new preset of the current schema around a graph (with the built-in
-    /// asphalt field for the textures it samples by its outputs' names).
+    /// A new preset of the current schema around a graph.
     pub fn new(name: &str, graph: Graph, weather: Weather) -> Preset {
-        let fields = crate::fields::defaults_for(&graph);
         let metadata = Metadata {
             tool_version: TOOL_VERSION.into(),
             graph_hash: graph_hash(&graph),
@@ -324,7 +322,7 @@ impl Preset {
             textures: BTreeMap::new(),
             traffic: Traffic::default(),
             effects: vec![EffectRef::builtin(crate::effects::RAIN)],
-            fields,
+            fields: Vec::new(),
             water: Default::default(),
             metadata,
         }

@@ -328,13 +328,14 @@ pub fn textures_in(
 }
 
 /// The material with the textures its fields feed filled in (baked or
-/// cached), and its water probe reading them. A material without fields
-/// comes back as it is.
+/// cached), and its water probe reading its textures (files and fields).
+/// A material with nothing to bake and no probe comes back as it is.
 pub fn bind<'m>(
     gpu: &Gpu,
     material: &'m Material,
 ) -> Result<(Cow<'m, Material>, Vec<FieldReport>), RenderError> {
-    if material.fields.is_empty() {
+    // nothing to bake, and no probe to give the textures to
+    if material.fields.is_empty() && (material.textures.is_empty() || material.water.is_none()) {
         return Ok((Cow::Borrowed(material), Vec::new()));
     }
     let mut m = material.clone();

@@ -10,7 +10,6 @@ use crate::scene::RoadVertex;
 use crate::targets::GBUFFER;
 use rainforge_codegen::Interface;
 use rainforge_graph::Value;
-use std::borrow::Cow;
 use std::collections::BTreeMap;
 use wgpu::util::DeviceExt;
 
@@ -224,6 +223,40 @@ pub(crate) fn uniform_bytes(interface: &Interface, values: &BTreeMap<String, Val
     bytes
 }
 
+/// A texture's mip chain as RGBA floats, level 0 the texture: each level
+/// the 2 x 2 mean of the one above (the last row or column of an odd side
+/// repeated), down to 1 x 1.
+fn mip_chain(img: &image::DynamicImage) -> Vec<(u32, u32, Vec<f32>)> {
+    let top = img.to_rgba32f();
+    let mut levels = vec![(top.width(), top.height(), top.into_raw())];
+    loop {
+        let (w, h, above) = levels.last().expect("level 0");
+        let (w, h) = (*w, *h);
+        if w == 1 && h == 1 {
+            break;
+        }
+        let (nw, nh) = ((w / 2).max(1), (h / 2).max(1));
+        let at =
+            |x: u32, y: u32, c: usize| above[((y.min(h - 1) * w + x.min(w - 1)) * 4) as usize + c];
+        let mut next = Vec::with_capacity((nw * nh * 4) as usize);
+        for y in 0..nh {
+            for x in 0..nw {
+                let (x0, y0) = (2 * x, 2 * y);
+                for c in 0..4 {
+                    next.push(
+                        0.25 * (at(x0, y0, c)
+                            + at(x0 + 1, y0, c)
+                            + at(x0, y0 + 1, c)
+                            + at(x0 + 1, y0 + 1, c)),
+                    );
+                }
+            }
+        }
+        levels.push((nw, nh, next));
+    }
+    levels
+}
+
 type MaterialBindings = (
     Option<wgpu::BindGroupLayout>,
     Option<wgpu::BindGroup>,
@@ -265,6 +298,8 @@ fn material_bindings(gpu: &Gpu, m: &Material) -> Result<MaterialBindings, Render
         address_mode_v: wgpu::AddressMode::Repeat,
         mag_filter: wgpu::FilterMode::Linear,
         min_filter: wgpu::FilterMode::Linear,
+        mipmap_filter: wgpu::MipmapFilterMode::Linear,
+        anisotropy_clamp: 8,
         ..Default::default()
     });
     let mut views = Vec::new();
@@ -276,33 +311,22 @@ fn material_bindings(gpu: &Gpu, m: &Material) -> Result<MaterialBindings, Render
             ))
         })?;
         // 8 bits as they are; more precision as half floats (filterable
-        // everywhere, unlike 16-bit normalised or 32-bit float)
-        let (format, bytes, per_texel): (_, Cow<[u8]>, u32) = match img {
-            image::DynamicImage::ImageRgba8(i) => (
-                wgpu::TextureFormat::Rgba8Unorm,
-                Cow::Borrowed(i.as_raw()),
-                4,
-            ),
-            image::DynamicImage::ImageLuma16(_)
-            | image::DynamicImage::ImageLumaA16(_)
-            | image::DynamicImage::ImageRgb16(_)
-            | image::DynamicImage::ImageRgba16(_)
-            | image::DynamicImage::ImageRgb32F(_)
-            | image::DynamicImage::ImageRgba32F(_) => {
-                let halves: Vec<u8> = img
-                    .to_rgba32f()
-                    .as_raw()
-                    .iter()
-                    .flat_map(|&v| half::f16::from_f32(v).to_bits().to_le_bytes())
-                    .collect();
-                (wgpu::TextureFormat::Rgba16Float, Cow::Owned(halves), 8)
-            }
-            other => (
-                wgpu::TextureFormat::Rgba8Unorm,
-                Cow::Owned(other.to_rgba8().into_raw()),
-                4,
-            ),
+        // everywhere, unlike 16-bit normalised or 32-bit float); a full mip
+        // chain, so that the road far away and at grazing angles does not
+        // alias
+        let eight = matches!(
+            img,
+            image::DynamicImage::ImageRgba8(_)
+                | image::DynamicImage::ImageRgb8(_)
+                | image::DynamicImage::ImageLuma8(_)
+                | image::DynamicImage::ImageLumaA8(_)
+        );
+        let (format, per_texel) = if eight {
+            (wgpu::TextureFormat::Rgba8Unorm, 4)
+        } else {
+            (wgpu::TextureFormat::Rgba16Float, 8)
         };
+        let levels = mip_chain(img);
         let tex = device.create_texture(&wgpu::TextureDescriptor {
             label: Some(&t.name),
             size: wgpu::Extent3d {
@@ -310,32 +334,45 @@ fn material_bindings(gpu: &Gpu, m: &Material) -> Result<MaterialBindings, Render
                 height: img.height(),
                 depth_or_array_layers: 1,
             },
-            mip_level_count: 1,
+            mip_level_count: levels.len() as u32,
             sample_count: 1,
             dimension: wgpu::TextureDimension::D2,
             format,
             usage: wgpu::TextureUsages::TEXTURE_BINDING | wgpu::TextureUsages::COPY_DST,
             view_formats: &[],
         });
-        gpu.queue.write_texture(
-            wgpu::TexelCopyTextureInfo {
-                texture: &tex,
-                mip_level: 0,
-                origin: wgpu::Origin3d::ZERO,
-                aspect: wgpu::TextureAspect::All,
-            },
-            &bytes,
-            wgpu::TexelCopyBufferLayout {
-                offset: 0,
-                bytes_per_row: Some(per_texel * img.width()),
-                rows_per_image: Some(img.height()),
-            },
-            wgpu::Extent3d {
-                width: img.width(),
-                height: img.height(),
-                depth_or_array_layers: 1,
-            },
-        );
+        for (level, (w, h, texels)) in levels.iter().enumerate() {
+            let bytes: Vec<u8> = if eight {
+                texels
+                    .iter()
+                    .map(|&v| (v.clamp(0.0, 1.0) * 255.0).round() as u8)
+                    .collect()
+            } else {
+                texels
+                    .iter()
+                    .flat_map(|&v| half::f16::from_f32(v).to_bits().to_le_bytes())
+                    .collect()
+            };
+            gpu.queue.write_texture(
+                wgpu::TexelCopyTextureInfo {
+                    texture: &tex,
+                    mip_level: level as u32,
+                    origin: wgpu::Origin3d::ZERO,
+                    aspect: wgpu::TextureAspect::All,
+                },
+                &bytes,
+                wgpu::TexelCopyBufferLayout {
+                    offset: 0,
+                    bytes_per_row: Some(per_texel * w),
+                    rows_per_image: Some(*h),
+                },
+                wgpu::Extent3d {
+                    width: *w,
+                    height: *h,
+                    depth_or_array_layers: 1,
+                },
+            );
+        }
         views.push((t.binding, tex.create_view(&Default::default())));
     }
     let mut group_entries = Vec::new();

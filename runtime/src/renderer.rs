@@ -267,6 +267,12 @@ impl Renderer {
         }
     }
 
+    /// The water probe of the bound material (reading its textures): where
+    /// the wheels stand in puddles.
+    pub fn water_probe(&self) -> Option<&crate::material::WaterProbe> {
+        self.water.as_deref()
+    }
+
     /// What binding the current material's fields did: per field, baked
     /// now or read from a cache, and how long it took.
     pub fn field_reports(&self) -> &[crate::fields::FieldReport] {

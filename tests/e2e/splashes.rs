@@ -73,8 +73,9 @@ fn run_frames(r: &Renderer, at: &dyn Fn(f32) -> FrameState, t0: f32, frames: u32
 /// Births per second the spray graph asks for: drops_per_kg x (tread
 /// pickup + waves) of Flintsch's M_w, over every wheel of the frame's cars,
 /// with the water the wheel stands in (texture + film + puddle).
-fn expected_spray_rate(p: &Preset, r: &Renderer, s: &FrameState) -> f64 {
-    let probe = rainforge_runtime::material::WaterProbe::new(&p.graph_with_values());
+fn expected_spray_rate(r: &Renderer, s: &FrameState) -> f64 {
+    // the probe the renderer reads (its textures bound)
+    let probe = r.water_probe();
     // the spray graph's drops per kg and its Tyre water node's settings
     let graph = rainforge_presets::effects::builtin("spray").unwrap();
     let per_kg = graph
@@ -142,7 +143,7 @@ fn tyres_throw_spray_above_48_km_h_growing_with_speed_and_none_on_a_dry_road() {
                     time: s.time - 1.0 / 30.0,
                     ..s
                 };
-                let expected = expected_spray_rate(p, &r, &step);
+                let expected = expected_spray_rate(&r, &step);
                 assert!(
                     (spray.spawned_per_s as f64 - expected).abs() < 0.05 * expected,
                     "{kmh} km/h: {} births/s, Flintsch gives {expected}",

@@ -421,10 +421,21 @@ fn thirty_and_sixty_fps_give_the_same_grids_at_the_same_time() {
     assert!(w30 == w60, "the waves differ between 30 and 60 fps");
 }
 
+/// The water probe of a preset's material, bound: it reads the textures
+/// the GPU samples (the asphalt field's puddle map and height).
+fn bound_probe(p: &Preset) -> std::sync::Arc<rainforge_runtime::material::WaterProbe> {
+    let m = material_of_preset(p, Path::new(".")).unwrap();
+    let (bound, _) = rainforge_runtime::fields::bind(gpu(), &m).unwrap();
+    bound
+        .water
+        .clone()
+        .expect("the material writes water depth")
+}
+
 /// Pixels of the road (no cars) whose ground point stands in water, grown
 /// by `grow` pixels, from the material's water depth on the CPU.
 fn water_pixels(p: &Preset, s: &FrameState, w: u32, h: u32, grow: i32) -> (Vec<bool>, Vec<bool>) {
-    let probe = rainforge_runtime::material::WaterProbe::new(&p.graph_with_values()).unwrap();
+    let probe = bound_probe(p);
     let inv = s.camera.view_proj(w as f32 / h as f32).inverse();
     let mut full = vec![false; (w * h) as usize];
     let mut any = vec![false; (w * h) as usize];
@@ -592,7 +603,7 @@ fn the_water_probe_reads_the_graphs_parameters_at_their_values() {
             "puddle_intensity".into(),
             rainforge_graph::Value::F32(intensity),
         );
-        let probe = rainforge_runtime::material::WaterProbe::new(&q.graph_with_values()).unwrap();
+        let probe = bound_probe(&q);
         // the share of 2,000 points across the road with standing water
         (0..2000)
             .filter(|&i| {

@@ -81,6 +81,8 @@ impl Doc {
             graph.name.clone()
         };
         let mut preset = Preset::new(&name, graph, Weather::raining(10.0, 900.0));
+        // a graph that samples the asphalt field's outputs previews on it
+        preset.fields = rainforge_presets::fields::defaults_for(&preset.graph);
         // an effect previews where it shows: spray behind cars at motorway
         // speed, glows around the lamps at night
         let emitter = preset
