@@ -298,43 +298,18 @@ pub fn emit(def: &NodeDef, node: &Node, t: ValueType, a: &[String]) -> Option<No
             };
             single(def, expr)
         }
-        "field.wheel_paths" => call(
-            def,
-            "rf_field_wheel_paths",
-            &[
-                format!("{s}.uv + {}", a[0]),
-                a[1].clone(),
-                a[2].clone(),
-                a[3].clone(),
-                a[4].clone(),
-                a[5].clone(),
-                format!("rf_field_seed({s}.seed, {})", seed()),
-            ],
-        ),
-        "field.patches" => call(
-            def,
-            "rf_field_patches",
-            &[
-                format!("{s}.uv + {}", a[0]),
-                a[1].clone(),
-                a[2].clone(),
-                a[3].clone(),
-                a[4].clone(),
-                format!("rf_field_seed({s}.seed, {})", seed()),
-            ],
-        ),
-        "field.bricks" => call(
-            def,
-            "rf_field_bricks",
-            &[
-                format!("{s}.uv + {}", a[0]),
-                a[1].clone(),
-                a[2].clone(),
-                a[3].clone(),
-                a[4].clone(),
-                format!("rf_field_seed({s}.seed, {})", seed()),
-            ],
-        ),
+        // generators: the warped texel, their scalar inputs, their seed
+        "field.wheel_paths" | "field.patches" | "field.bricks" => {
+            let mut args = vec![format!("{s}.uv + {}", a[0])];
+            args.extend(a[1..].iter().cloned());
+            args.push(format!("rf_field_seed({s}.seed, {})", seed()));
+            let helper = match def.kind {
+                "field.wheel_paths" => "rf_field_wheel_paths",
+                "field.patches" => "rf_field_patches",
+                _ => "rf_field_bricks",
+            };
+            call(def, helper, &args)
+        }
         "field.levels" => {
             let ty = t.wgsl();
             single(

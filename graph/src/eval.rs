@@ -538,6 +538,17 @@ fn water_add(normal: [f32; 3], height: f32, slope: [f32; 2]) -> Vec<Value> {
 }
 
 /// `water.ambient`: the four swells of `rf_water_ambient`.
+/// A field generator of three scalar outputs: its warped texture
+/// coordinates (input 0 the warp), its other inputs as scalars, and its
+/// seed under the bake's.
+fn generator(a: &Args, pattern: impl Fn([f32; 2], &[f32], u32) -> [f32; 3]) -> Vec<Value> {
+    let (w, uv) = (a.v2(0), a.surface.uv);
+    let seed = crate::field::field_seed(a.surface.seed, a.seed());
+    let x: Vec<f32> = (1..a.inputs.len()).map(|i| a.f(i)).collect();
+    let out = pattern([uv[0] + w[0], uv[1] + w[1]], &x, seed);
+    out.iter().map(|&v| f(v)).collect()
+}
+
 fn water_ambient(a: &Args) -> Vec<Value> {
     let (normal, strength, scale, speed) = (a.v3(0), a.f(1), a.f(2), a.f(3));
     let p = a.surface.world_position;
@@ -668,44 +679,19 @@ pub fn for_kind(kind: &str) -> Option<EvalFn> {
             ))]
         },
         "field.wheel_paths" => |a| {
-            let (w, uv) = (a.v2(0), a.surface.uv);
-            let seed = crate::field::field_seed(a.surface.seed, a.seed());
-            let p = crate::field::wheel_paths(
-                [uv[0] + w[0], uv[1] + w[1]],
-                a.f(1),
-                a.f(2),
-                a.f(3),
-                a.f(4),
-                a.f(5),
-                seed,
-            );
-            vec![f(p[0]), f(p[1]), f(p[2])]
+            generator(a, |uv, x, seed| {
+                crate::field::wheel_paths(uv, x[0], x[1], x[2], x[3], x[4], seed)
+            })
         },
         "field.patches" => |a| {
-            let (w, uv) = (a.v2(0), a.surface.uv);
-            let seed = crate::field::field_seed(a.surface.seed, a.seed());
-            let p = crate::field::patches(
-                [uv[0] + w[0], uv[1] + w[1]],
-                a.f(1),
-                a.f(2),
-                a.f(3),
-                a.f(4),
-                seed,
-            );
-            vec![f(p[0]), f(p[1]), f(p[2])]
+            generator(a, |uv, x, seed| {
+                crate::field::patches(uv, x[0], x[1], x[2], x[3], seed)
+            })
         },
         "field.bricks" => |a| {
-            let (w, uv) = (a.v2(0), a.surface.uv);
-            let seed = crate::field::field_seed(a.surface.seed, a.seed());
-            let b = crate::field::bricks(
-                [uv[0] + w[0], uv[1] + w[1]],
-                a.f(1),
-                a.f(2),
-                a.f(3),
-                a.f(4),
-                seed,
-            );
-            vec![f(b[0]), f(b[1]), f(b[2])]
+            generator(a, |uv, x, seed| {
+                crate::field::bricks(uv, x[0], x[1], x[2], x[3], seed)
+            })
         },
         "field.levels" => |a| {
             let (lo, hi, g, olo, ohi) = (a.f(1), a.f(2), a.f(3), a.f(4), a.f(5));
