@@ -298,8 +298,9 @@ fn material_bindings(gpu: &Gpu, m: &Material) -> Result<MaterialBindings, Render
         address_mode_v: wgpu::AddressMode::Repeat,
         mag_filter: wgpu::FilterMode::Linear,
         min_filter: wgpu::FilterMode::Linear,
+        // trilinear; anisotropic filtering cost the G-buffer pass 3x on
+        // lavapipe
         mipmap_filter: wgpu::MipmapFilterMode::Linear,
-        anisotropy_clamp: 8,
         ..Default::default()
     });
     let mut views = Vec::new();
