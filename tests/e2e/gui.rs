@@ -1356,6 +1356,10 @@ fn a_field_graph_previews_its_outputs_baked_and_tiled() {
         h.query_by_label("Weather").is_none(),
         "no weather panel for a field"
     );
+    assert!(
+        h.query_by_label("driver").is_none(),
+        "no cameras for a flat field"
+    );
     // the preview tiles the output 2 x 2: the quarters are the same texture
     let g = crate::fields_graph("cobblestones");
     let c = rainforge_codegen::compile(&g).unwrap();

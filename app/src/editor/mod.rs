@@ -1745,7 +1745,10 @@ impl Editor {
         ui.horizontal(|ui| {
             ui.heading("Preview");
             ui.checkbox(&mut self.paused, "pause");
-            ui.checkbox(&mut self.reflections, "reflections");
+            // a field is shown flat: no road to reflect in, no camera
+            if !self.doc.is_field() {
+                ui.checkbox(&mut self.reflections, "reflections");
+            }
         });
         // a field graph: its outputs, baked and tiled 2 x 2
         let outputs: Vec<String> = self
@@ -1791,27 +1794,29 @@ impl Editor {
                 }
             });
         }
-        ui.horizontal(|ui| {
-            for (name, c) in CameraPreset::ALL {
-                if ui
-                    .selectable_label(
-                        self.camera.preset == c
-                            && self.camera.yaw == 0.0
-                            && self.camera.pitch == 0.0
-                            && self.camera.zoom == 1.0,
-                        name,
-                    )
-                    .clicked()
-                {
-                    self.camera = PreviewCamera {
-                        preset: c,
-                        yaw: 0.0,
-                        pitch: 0.0,
-                        zoom: 1.0,
-                    };
+        if !self.doc.is_field() {
+            ui.horizontal(|ui| {
+                for (name, c) in CameraPreset::ALL {
+                    if ui
+                        .selectable_label(
+                            self.camera.preset == c
+                                && self.camera.yaw == 0.0
+                                && self.camera.pitch == 0.0
+                                && self.camera.zoom == 1.0,
+                            name,
+                        )
+                        .clicked()
+                    {
+                        self.camera = PreviewCamera {
+                            preset: c,
+                            yaw: 0.0,
+                            pitch: 0.0,
+                            zoom: 1.0,
+                        };
+                    }
                 }
-            }
-        });
+            });
+        }
         let width = ui.available_width().max(64.0);
         let size = Vec2::new(width, (width * 9.0 / 16.0).round());
         let (rect, resp) = ui.allocate_exact_size(size, egui::Sense::click_and_drag());
@@ -1878,7 +1883,9 @@ impl Editor {
                 .map(|d| format!(" · {:.0} ms a frame", d.as_secs_f64() * 1000.0))
                 .unwrap_or_default()
         ));
-        ui.weak("drag to orbit, scroll to zoom");
+        if !self.doc.is_field() {
+            ui.weak("drag to orbit, scroll to zoom");
+        }
 
         if self.playing {
             let dt = ui.input(|i| i.stable_dt).min(0.1);
