@@ -144,6 +144,27 @@ fn check_file_size(path: &Path, limit: u64) -> Result<u64, BundleError> {
     Ok(meta.len())
 }
 
+/// The file stem inside a bundle for the `i`-th effect or field named
+/// `name`: letters, digits, `-` and `_` kept, the rest `_`; the index
+/// appended where that is empty or `taken`.
+pub fn file_stem(name: &str, i: usize, taken: impl Fn(&str) -> bool) -> String {
+    let stem: String = name
+        .chars()
+        .map(|c| {
+            if c.is_ascii_alphanumeric() || c == '-' || c == '_' {
+                c
+            } else {
+                '_'
+            }
+        })
+        .collect();
+    if stem.is_empty() || taken(&stem) {
+        format!("{stem}{i}")
+    } else {
+        stem
+    }
+}
+
 /// A field of the preset, baked for its bundle (the bake needs a GPU: the
 /// runtime's `fields::bake_for_bundle` makes these).
 #[derive(Debug, Clone)]
@@ -209,20 +230,9 @@ pub fn export(
                 path: PathBuf::from(format!("preset {:?}, effect {:?}", preset.name, r.effect)),
                 message: e.to_string(),
             })?;
-        let mut stem: String = resolved
-            .name
-            .chars()
-            .map(|c| {
-                if c.is_ascii_alphanumeric() || c == '-' || c == '_' {
-                    c
-                } else {
-                    '_'
-                }
-            })
-            .collect();
-        if stem.is_empty() || effects.iter().any(|(s, _, _)| *s == stem) {
-            stem = format!("{stem}{i}");
-        }
+        let stem = file_stem(&resolved.name, i, |s| {
+            effects.iter().any(|(t, _, _)| t == s)
+        });
         effects.push((stem, resolved, compiled));
     }
 

@@ -52,6 +52,19 @@ pub struct ResolvedField {
     pub graph: Graph,
 }
 
+/// The texture bindings a graph's `texture.sample` nodes name.
+pub fn sampled_textures(graph: &Graph) -> Vec<String> {
+    graph
+        .nodes
+        .iter()
+        .filter(|n| n.kind == "texture.sample")
+        .filter_map(|n| match n.settings.get("texture") {
+            Some(rainforge_graph::document::Setting::Text(t)) => Some(t.clone()),
+            _ => None,
+        })
+        .collect()
+}
+
 /// The names of a field graph's outputs.
 pub fn output_names(graph: &Graph) -> Vec<String> {
     graph
@@ -104,25 +117,7 @@ pub fn resolve(r: &FieldRef, base_dir: &Path) -> Result<ResolvedField, String> {
             r.field, r.size
         ));
     }
-    for (name, v) in &r.parameters {
-        match graph.parameters.iter_mut().find(|p| &p.name == name) {
-            None => {
-                return Err(format!(
-                    "field {:?}: parameters.{name}: the field declares no such parameter",
-                    r.field
-                ));
-            }
-            Some(p) if p.ty != v.ty() => {
-                return Err(format!(
-                    "field {:?}: parameters.{name}: a {} but the parameter is a {}",
-                    r.field,
-                    v.ty(),
-                    p.ty
-                ));
-            }
-            Some(p) => p.default = *v,
-        }
-    }
+    crate::effects::apply_parameters(&mut graph, &r.parameters, "field", &r.field)?;
     let outputs = output_names(&graph);
     for (binding, output) in &r.textures {
         if !outputs.contains(output) {
@@ -188,14 +183,8 @@ pub fn defaults_for(graph: &Graph) -> Vec<FieldRef> {
         return Vec::new();
     };
     let outputs = output_names(&asphalt);
-    let textures: BTreeMap<String, String> = graph
-        .nodes
-        .iter()
-        .filter(|n| n.kind == "texture.sample")
-        .filter_map(|n| match n.settings.get("texture") {
-            Some(rainforge_graph::document::Setting::Text(t)) => Some(t.clone()),
-            _ => None,
-        })
+    let textures: BTreeMap<String, String> = sampled_textures(graph)
+        .into_iter()
         .filter(|t| outputs.contains(t))
         .map(|t| (t.clone(), t))
         .collect();

@@ -161,68 +161,52 @@ fn cache_file(entry: &Path, output: &crate::bake::Baked) -> PathBuf {
     entry.join(format!("{}.{ext}", output.name))
 }
 
-/// An output as an RGBA image at its bits.
+/// An output as an RGBA image at its bits: grey fills the colour channels,
+/// alpha is 1 where the output has none.
 pub fn image_of(o: &crate::bake::Baked) -> image::DynamicImage {
-    let (n, size) = (o.size, o.channels);
-    let px = |i: usize, c: usize| -> usize {
-        // grey fills the colour channels; alpha is 1 where there is none
-        match (size, c) {
-            (1, 3) | (3, 3) => usize::MAX,
-            (1, _) => i * size,
-            _ => i * size + c,
+    let n = o.size;
+    // the RGBA texels from channel `c` of texel `i` (none: alpha)
+    fn expand<T: Copy>(o: &crate::bake::Baked, one: T, read: impl Fn(usize) -> T) -> Vec<T> {
+        let k = o.channels;
+        let texels = (o.size * o.size) as usize;
+        let mut data = Vec::with_capacity(texels * 4);
+        for i in 0..texels {
+            for c in 0..4 {
+                data.push(match (k, c) {
+                    (1, 3) | (3, 3) => one,
+                    (1, _) => read(i),
+                    _ => read(i * k + c),
+                });
+            }
         }
-    };
-    let texels = (n * n) as usize;
+        data
+    }
+    let d = &o.data;
+    let fits = "the size matches";
     match o.bits {
-        crate::bake::Bits::Eight => {
-            let mut data = Vec::with_capacity(texels * 4);
-            for i in 0..texels {
-                for c in 0..4 {
-                    let at = px(i, c);
-                    data.push(if at == usize::MAX { 255 } else { o.data[at] });
-                }
-            }
-            image::DynamicImage::ImageRgba8(
-                image::RgbaImage::from_raw(n, n, data).expect("the size matches"),
+        crate::bake::Bits::Eight => image::DynamicImage::ImageRgba8(
+            image::RgbaImage::from_raw(n, n, expand(o, 255u8, |at| d[at])).expect(fits),
+        ),
+        crate::bake::Bits::Sixteen => image::DynamicImage::ImageRgba16(
+            image::ImageBuffer::from_raw(
+                n,
+                n,
+                expand(o, u16::MAX, |at| {
+                    u16::from_le_bytes([d[2 * at], d[2 * at + 1]])
+                }),
             )
-        }
-        crate::bake::Bits::Sixteen => {
-            let mut data = Vec::with_capacity(texels * 4);
-            for i in 0..texels {
-                for c in 0..4 {
-                    let at = px(i, c);
-                    data.push(if at == usize::MAX {
-                        u16::MAX
-                    } else {
-                        u16::from_le_bytes([o.data[2 * at], o.data[2 * at + 1]])
-                    });
-                }
-            }
-            image::DynamicImage::ImageRgba16(
-                image::ImageBuffer::from_raw(n, n, data).expect("the size matches"),
+            .expect(fits),
+        ),
+        crate::bake::Bits::Float => image::DynamicImage::ImageRgba32F(
+            image::ImageBuffer::from_raw(
+                n,
+                n,
+                expand(o, 1.0f32, |at| {
+                    f32::from_le_bytes([d[4 * at], d[4 * at + 1], d[4 * at + 2], d[4 * at + 3]])
+                }),
             )
-        }
-        crate::bake::Bits::Float => {
-            let mut data = Vec::with_capacity(texels * 4);
-            for i in 0..texels {
-                for c in 0..4 {
-                    let at = px(i, c);
-                    data.push(if at == usize::MAX {
-                        1.0
-                    } else {
-                        f32::from_le_bytes([
-                            o.data[4 * at],
-                            o.data[4 * at + 1],
-                            o.data[4 * at + 2],
-                            o.data[4 * at + 3],
-                        ])
-                    });
-                }
-            }
-            image::DynamicImage::ImageRgba32F(
-                image::ImageBuffer::from_raw(n, n, data).expect("the size matches"),
-            )
-        }
+            .expect(fits),
+        ),
     }
 }
 
@@ -408,25 +392,10 @@ pub fn bake_for_bundle(
                 .map_or("rgba", |o| o.channels.as_str());
             textures.insert(binding.clone(), png_bytes(img, channels)?);
         }
-        let stem: String = src
-            .name
-            .chars()
-            .map(|c| {
-                if c.is_ascii_alphanumeric() || c == '-' || c == '_' {
-                    c
-                } else {
-                    '_'
-                }
-            })
-            .collect();
-        let stem = if out
-            .iter()
-            .any(|f: &rainforge_presets::bundle::BakedField| f.stem == stem)
-        {
-            format!("{stem}{i}")
-        } else {
-            stem
-        };
+        let stem = rainforge_presets::bundle::file_stem(&src.name, i, |s| {
+            out.iter()
+                .any(|f: &rainforge_presets::bundle::BakedField| f.stem == s)
+        });
         let bindings: Vec<String> = src
             .textures
             .iter()

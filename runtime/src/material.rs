@@ -131,16 +131,7 @@ impl WaterProbe {
 
     /// The same probe reading `textures` (those the graph samples).
     pub fn with_textures(&self, textures: &BTreeMap<String, image::DynamicImage>) -> WaterProbe {
-        let sampled: Vec<String> = self
-            .graph
-            .nodes
-            .iter()
-            .filter(|n| n.kind == "texture.sample")
-            .filter_map(|n| match n.settings.get("texture") {
-                Some(rainforge_graph::document::Setting::Text(t)) => Some(t.clone()),
-                _ => None,
-            })
-            .collect();
+        let sampled = rainforge_presets::fields::sampled_textures(&self.graph);
         let textures = textures
             .iter()
             .filter(|(name, _)| sampled.contains(name))
