@@ -52,7 +52,7 @@ impl eframe::App for App {
         self.editor.ui(ui);
         let title = format!(
             "rainforge - {}{}",
-            self.editor.doc.title(),
+            self.editor.doc().title(),
             if self.editor.is_dirty() { " *" } else { "" }
         );
         ctx.send_viewport_cmd(egui::ViewportCommand::Title(title));

@@ -270,7 +270,7 @@ fn a_broken_node_is_marked_with_its_message() {
     let (_state, h) = settled_example("tests/data/type_mismatch.ron");
     // the consumer of the bad link carries the mark
     h.get_by_label_contains("⚠ #2");
-    assert!(h.state().node_errors.contains_key(&NodeId(2)));
+    assert!(h.state().session.node_errors.contains_key(&NodeId(2)));
     // the diagnostics list names node and problem
     let diag = h
         .get_by_label_contains("#2 Material output:")
@@ -284,17 +284,17 @@ fn a_broken_node_is_marked_with_its_message() {
 #[test]
 fn the_last_good_shader_stays_while_the_graph_is_invalid() {
     let (_state, mut h) = settled_example("examples/wet_asphalt.ron");
-    let good = h.state().good.as_ref().unwrap().shader.wgsl.clone();
+    let good = h.state().session.good.as_ref().unwrap().shader.wgsl.clone();
     // remove the output: the graph no longer compiles
     let out = node_of(h.state(), "output.material");
     h.state_mut().apply(Edit::RemoveNode(out)).unwrap();
     settle(&mut h);
-    assert!(h.state().failed.is_some());
-    assert_eq!(h.state().good.as_ref().unwrap().shader.wgsl, good);
+    assert!(h.state().session.failed.is_some());
+    assert_eq!(h.state().session.good.as_ref().unwrap().shader.wgsl, good);
     h.get_by_label_contains("last good shader");
     h.state_mut().undo();
     settle(&mut h);
-    assert!(h.state().failed.is_none());
+    assert!(h.state().session.failed.is_none());
 }
 
 #[test]
@@ -341,7 +341,7 @@ fn save_as_and_reopen_round_trips_the_document() {
     h.run_steps(3);
     assert!(path.exists(), "saved");
     assert!(!h.state().is_dirty());
-    let saved = h.state().doc.clone();
+    let saved = h.state().session.doc.clone();
     let back = Doc::open(&path).unwrap();
     assert_eq!(back.preset.graph, saved.preset.graph);
     assert_eq!(back.preset.weather, saved.preset.weather);
@@ -349,6 +349,7 @@ fn save_as_and_reopen_round_trips_the_document() {
     // the recent list has it, and opening it again gives the same graph
     assert!(
         h.state()
+            .session
             .recent
             .files
             .iter()
@@ -395,10 +396,9 @@ fn unsaved_work_is_recovered_after_a_crash() {
     assert!(Recovery::find(state.path()).is_none());
 }
 
-#[test]
-fn a_slider_drag_is_one_undo_step() {
-    let state = tempfile::tempdir().unwrap();
-    let mut e = editor(Doc::untitled(), state.path(), false);
+/// A new document with an exposed parameter `gloss` (0.2 in 0..1), compiled.
+fn with_gloss<'a>(state: &Path) -> Harness<'a, Editor> {
+    let mut e = editor(Doc::untitled(), state, false);
     e.apply(Edit::AddParameter(rainforge_graph::Parameter {
         name: "gloss".into(),
         ty: rainforge_graph::ValueType::F32,
@@ -409,31 +409,99 @@ fn a_slider_drag_is_one_undo_step() {
     .unwrap();
     let mut h = harness(e);
     settle(&mut h);
-    let steps = h.state().history.undo_len();
-    // drag the parameter's value slider across in several moves
-    // the parameter panel's slider is the topmost one
-    let slider = h
-        .get_all_by_role(egui::accesskit::Role::Slider)
-        .map(|n| n.rect())
-        .min_by(|a, b| a.top().total_cmp(&b.top()))
-        .unwrap();
-    let y = slider.center().y;
-    h.drag_at(egui::pos2(slider.left() + 5.0, y));
-    h.run_steps(1);
-    for k in 1..=6 {
-        h.hover_at(egui::pos2(slider.left() + 5.0 + 15.0 * k as f32, y));
-        h.run_steps(1);
-    }
-    h.drop_at(egui::pos2(slider.left() + 95.0, y));
-    h.run_steps(2);
+    h
+}
+
+#[test]
+fn a_slider_drag_is_one_undo_step() {
+    let state = tempfile::tempdir().unwrap();
+    let mut h = with_gloss(state.path());
+    let steps = h.state().session.history.undo_len();
+    // drag the parameter's value slider (the topmost) across in several moves
+    drag_slider(&mut h, 0, 90.0);
     let v = h.state().graph().parameter("gloss").unwrap().default;
     assert_ne!(v, Value::F32(0.2), "the drag changed the value");
-    assert_eq!(h.state().history.undo_len(), steps + 1, "one step");
+    assert_eq!(h.state().session.history.undo_len(), steps + 1, "one step");
     h.state_mut().undo();
     assert_eq!(
         h.state().graph().parameter("gloss").unwrap().default,
         Value::F32(0.2)
     );
+}
+
+/// Drags the slider that sits `index`-th from the top of the left panel
+/// (0: the topmost) by `dx` pixels, in several moves: one pointer press.
+fn drag_slider(h: &mut Harness<'_, Editor>, index: usize, dx: f32) {
+    let mut sliders: Vec<egui::Rect> = h
+        .get_all_by_role(egui::accesskit::Role::Slider)
+        .map(|n| n.rect())
+        .filter(|r| r.left() < 300.0)
+        .collect();
+    sliders.sort_by(|a, b| a.top().total_cmp(&b.top()));
+    let slider = sliders[index];
+    let (x, y) = (slider.left() + 5.0, slider.center().y);
+    h.drag_at(egui::pos2(x, y));
+    h.run_steps(1);
+    for k in 1..=6 {
+        h.hover_at(egui::pos2(x + dx * k as f32 / 6.0, y));
+        h.run_steps(1);
+    }
+    h.drop_at(egui::pos2(x + dx, y));
+    h.run_steps(2);
+}
+
+#[test]
+fn weather_parameter_and_graph_edits_undo_in_one_history() {
+    let state = tempfile::tempdir().unwrap();
+    let mut h = with_gloss(state.path());
+    let rain = |h: &Harness<'_, Editor>| h.state().doc().preset.weather.rain_rate;
+    let gloss = |h: &Harness<'_, Editor>| h.state().graph().parameter("gloss").unwrap().default;
+    let rain0 = rain(&h);
+    // 1. a weather preset button, 2. a drag of the rain slider (the second
+    // slider: the parameter's is first), 3. the parameter's slider, 4. a node
+    h.get_by_label("cloudburst").click();
+    h.run_steps(2);
+    assert_eq!(rain(&h), 100.0);
+    drag_slider(&mut h, 1, 60.0);
+    let rain2 = rain(&h);
+    assert!(rain2 < 100.0, "the drag lowered the rain rate: {rain2}");
+    drag_slider(&mut h, 0, 90.0);
+    let gloss3 = gloss(&h);
+    assert_ne!(gloss3, Value::F32(0.2));
+    h.state_mut()
+        .add_node("math.add", egui::pos2(0.0, 0.0))
+        .unwrap();
+    assert_eq!(count(h.state(), "math.add"), 1);
+    assert!(h.state().is_dirty());
+
+    // Ctrl+Z walks back through all four, newest first
+    let undo = |h: &mut Harness<'_, Editor>| {
+        h.key_press_modifiers(egui::Modifiers::COMMAND, egui::Key::Z);
+        h.run_steps(2);
+    };
+    undo(&mut h);
+    assert_eq!(count(h.state(), "math.add"), 0);
+    assert_eq!(gloss(&h), gloss3);
+    undo(&mut h);
+    assert_eq!(gloss(&h), Value::F32(0.2), "the parameter drag is one step");
+    assert_eq!(rain(&h), rain2);
+    undo(&mut h);
+    assert_eq!(rain(&h), 100.0, "the rain slider's drag is one step");
+    undo(&mut h);
+    assert_eq!(rain(&h), rain0, "the preset button's click is one step");
+    // and redo brings them back in order
+    h.key_press_modifiers(egui::Modifiers::COMMAND, egui::Key::Y);
+    h.run_steps(2);
+    assert_eq!(rain(&h), 100.0);
+    h.key_press_modifiers(egui::Modifiers::COMMAND, egui::Key::Y);
+    h.run_steps(2);
+    assert_eq!(rain(&h), rain2);
+    assert_eq!(gloss(&h), Value::F32(0.2));
+    // a new edit after an undo drops the redo steps
+    h.get_by_label("moderate").click();
+    h.run_steps(2);
+    assert!(!h.state_mut().session.can_redo());
+    assert_eq!(rain(&h), 5.0);
 }
 
 #[test]
@@ -470,7 +538,11 @@ fn preview_renders_and_parameter_changes_do_not_recompile() {
     ));
     let mut h = harness(editor(doc, state.path(), true));
     settle(&mut h);
-    assert!(h.state().failed.is_none(), "{:?}", h.state().failed);
+    assert!(
+        h.state().session.failed.is_none(),
+        "{:?}",
+        h.state().session.failed
+    );
     let ctx = h.ctx.clone();
     assert!(
         h.state_mut()
@@ -481,19 +553,19 @@ fn preview_renders_and_parameter_changes_do_not_recompile() {
     h.run_steps(2);
     let frames = h.state().preview_frames;
     assert!(frames >= 1);
-    let compiled = h.state().good.as_ref().unwrap().revision;
+    let compiled = h.state().session.good.as_ref().unwrap().revision;
 
     // a parameter change: new uniforms, a new frame, no recompilation
     set_parameter(&mut h, "tint", Value::Vec3([1.0, 0.2, 0.1]));
     assert!(!h.state().compile_pending(), "no recompilation");
     // the weather changes too: only the frame state changes
-    h.state_mut().doc.preset.weather.rain_rate = 40.0;
+    h.state_mut().session.doc.preset.weather.rain_rate = 40.0;
     h.run_steps(2);
     assert!(
         h.state_mut()
             .wait_for_preview(&ctx, frames, Duration::from_secs(60))
     );
-    assert_eq!(h.state().good.as_ref().unwrap().revision, compiled);
+    assert_eq!(h.state().session.good.as_ref().unwrap().revision, compiled);
     assert!(h.state().preview_frames > frames);
 
     // a structural edit: recompiled, and the preview swaps the material's
@@ -777,7 +849,7 @@ fn renaming_a_parameter_renames_its_readers_in_one_step() {
     assert!(n > 0, "the example reads its parameter");
     let mut h = harness(e);
     settle(&mut h);
-    let steps = h.state().history.undo_len();
+    let steps = h.state().session.history.undo_len();
     // type a new name into the parameter panel's name field
     let field = h
         .get_all_by_role(egui::accesskit::Role::TextInput)
@@ -794,9 +866,9 @@ fn renaming_a_parameter_renames_its_readers_in_one_step() {
     assert!(e.graph().parameter("wetness_gain").is_some());
     assert_eq!(readers(e, "wetness_gain"), n);
     assert_eq!(readers(e, &old), 0);
-    assert_eq!(e.history.undo_len(), steps + 1);
+    assert_eq!(e.session.history.undo_len(), steps + 1);
     settle(&mut h);
-    assert!(h.state().failed.is_none(), "still compiles");
+    assert!(h.state().session.failed.is_none(), "still compiles");
     h.state_mut().undo();
     assert_eq!(readers(h.state(), &old), n);
 }
@@ -834,6 +906,7 @@ fn selecting_a_node_highlights_its_wgsl() {
     click_node(&mut h, target);
     let spans: Vec<_> = h
         .state()
+        .session
         .good
         .as_ref()
         .unwrap()
@@ -922,13 +995,13 @@ fn arrange_lays_nodes_out_without_overlaps_in_one_step() {
     }
     let mut h = harness(e);
     h.run_steps(3);
-    let steps = h.state().history.undo_len();
+    let steps = h.state().session.history.undo_len();
     h.get_by_label("Edit").click();
     h.run_steps(2);
     h.get_by_label("Arrange nodes").click();
     h.run_steps(4);
     let e = h.state();
-    assert_eq!(e.history.undo_len(), steps + 1);
+    assert_eq!(e.session.history.undo_len(), steps + 1);
     let rects: Vec<(NodeId, egui::Rect)> = e
         .graph()
         .nodes
@@ -1061,7 +1134,7 @@ fn the_path_prompt_lists_folders_and_ron_files_to_pick_from() {
     h.key_press(egui::Key::Enter);
     h.run_steps(3);
     assert_eq!(
-        h.state().doc.path.as_deref(),
+        h.state().session.doc.path.as_deref(),
         Some(dir.path().join("b.ron").as_path()),
         "{:?}",
         h.state().status
@@ -1082,7 +1155,7 @@ fn an_input_is_exposed_as_a_parameter_from_the_node_menu() {
     .unwrap();
     let mut h = harness(e);
     settle(&mut h);
-    let steps = h.state().history.undo_len();
+    let steps = h.state().session.history.undo_len();
     // right-click the node, Expose as parameter > roughness
     click_node_with(&mut h, out, egui::PointerButton::Secondary);
     h.get_by_label_contains("Expose as parameter").hover();
@@ -1101,10 +1174,14 @@ fn an_input_is_exposed_as_a_parameter_from_the_node_menu() {
         e.graph().node(link.from.node).unwrap().kind,
         "input.parameter"
     );
-    assert_eq!(e.history.undo_len(), steps + 1);
+    assert_eq!(e.session.history.undo_len(), steps + 1);
     settle(&mut h);
-    assert!(h.state().failed.is_none(), "{:?}", h.state().failed);
-    let iface = &h.state().good.as_ref().unwrap().shader.interface;
+    assert!(
+        h.state().session.failed.is_none(),
+        "{:?}",
+        h.state().session.failed
+    );
+    let iface = &h.state().session.good.as_ref().unwrap().shader.interface;
     assert!(
         iface
             .uniforms
@@ -1146,9 +1223,14 @@ fn an_effect_graph_opens_with_its_contexts_and_previews_live() {
     let doc = Doc::builtin_effect("rain").unwrap();
     let mut h = harness(editor(doc, state.path(), true));
     settle(&mut h);
-    assert!(h.state().failed.is_none(), "{:?}", h.state().failed);
+    assert!(
+        h.state().session.failed.is_none(),
+        "{:?}",
+        h.state().session.failed
+    );
     assert!(
         h.state()
+            .session
             .good
             .as_ref()
             .is_some_and(|g| g.shader.interface.effect.is_some()),
@@ -1182,7 +1264,7 @@ fn an_effect_graph_opens_with_its_contexts_and_previews_live() {
     );
     h.run_steps(2);
     let (frames, hash) = (h.state().preview_frames, h.state().preview_hash);
-    let revision = h.state().good.as_ref().unwrap().revision;
+    let revision = h.state().session.good.as_ref().unwrap().revision;
     // a parameter edit: new uniforms only, a different frame
     set_parameter(&mut h, "brightness", Value::F32(6.0));
     assert!(!h.state().compile_pending(), "a parameter edit recompiles");
@@ -1192,7 +1274,7 @@ fn an_effect_graph_opens_with_its_contexts_and_previews_live() {
             .wait_for_preview(&ctx, frames, Duration::from_secs(120))
     );
     h.run_steps(2);
-    assert_eq!(h.state().good.as_ref().unwrap().revision, revision);
+    assert_eq!(h.state().session.good.as_ref().unwrap().revision, revision);
     assert_ne!(h.state().preview_hash, hash, "brighter drops, same picture");
     // a structural edit: the effect recompiles and the preview follows
     let (frames, hash) = (h.state().preview_frames, h.state().preview_hash);
@@ -1205,8 +1287,12 @@ fn an_effect_graph_opens_with_its_contexts_and_previews_live() {
         })
         .unwrap();
     settle(&mut h);
-    assert!(h.state().failed.is_none(), "{:?}", h.state().failed);
-    assert!(h.state().good.as_ref().unwrap().revision > revision);
+    assert!(
+        h.state().session.failed.is_none(),
+        "{:?}",
+        h.state().session.failed
+    );
+    assert!(h.state().session.good.as_ref().unwrap().revision > revision);
     assert!(
         h.state_mut()
             .wait_for_preview(&ctx, frames, Duration::from_secs(120))
@@ -1238,17 +1324,17 @@ fn the_built_in_splash_spray_and_glow_effects_open_change_and_preview() {
         let state = tempfile::tempdir().unwrap();
         let doc = Doc::builtin_effect(effect).unwrap();
         let mut h = harness(editor(doc, state.path(), true));
-        h.state_mut().doc.preset.weather.time = near_car;
+        h.state_mut().session.doc.preset.weather.time = near_car;
         settle(&mut h);
         assert!(
-            h.state().failed.is_none(),
+            h.state().session.failed.is_none(),
             "{effect}: {:?}",
-            h.state().failed
+            h.state().session.failed
         );
         // the weather panel has the traffic's speed; the spray's document
         // drives at motorway speed, the glow's at night
         h.get_by_label("cars");
-        let p = &h.state().doc.preset;
+        let p = &h.state().session.doc.preset;
         match effect {
             "spray" | "spray_mist" => assert_eq!(p.traffic.speed_kmh, 90.0),
             "glow" => assert_eq!(p.weather.sky, rainforge_presets::weather::Sky::Night),
@@ -1290,16 +1376,16 @@ fn the_weather_panel_turns_the_water_simulations_off() {
         .with_max_steps(40)
         .build_ui_state(|ui, e: &mut Editor| e.ui(ui), e);
     settle(&mut h);
-    assert!(h.state().doc.preset.water.simulation);
+    assert!(h.state().session.doc.preset.water.simulation);
     assert!(!h.state().is_dirty());
     h.get_by_label("water").click();
     h.run_steps(3);
     h.get_by_label("simulation").click();
     h.run_steps(3);
-    assert!(!h.state().doc.preset.water.simulation);
+    assert!(!h.state().session.doc.preset.water.simulation);
     assert!(h.state().is_dirty(), "a water change is a change to save");
     // the saved preset keeps it
-    let text = h.state().doc.preset.to_ron();
+    let text = h.state().session.doc.preset.to_ron();
     let back = rainforge_presets::Preset::from_ron(&text).unwrap().preset;
     assert!(!back.water.simulation);
 }
@@ -1325,7 +1411,11 @@ fn a_field_graph_previews_its_outputs_baked_and_tiled() {
     let doc = Doc::open(&crate::root().join("examples/fields/cobblestones.ron")).unwrap();
     let mut h = harness(editor(doc, state.path(), true));
     settle(&mut h);
-    assert!(h.state().failed.is_none(), "{:?}", h.state().failed);
+    assert!(
+        h.state().session.failed.is_none(),
+        "{:?}",
+        h.state().session.failed
+    );
     await_frame(&mut h, 0);
     let first = h.state().preview_frames_image_hash();
     // another output: another image

@@ -67,20 +67,16 @@ pub struct Viewer<'a> {
 impl<'a> Viewer<'a> {
     /// A viewer over the document for one frame (or one hook call).
     pub fn new(
-        graph: &'a mut Graph,
-        history: &'a mut History,
-        lib: &'a Library,
-        analysis: &'a Analysis,
-        errors: &'a BTreeMap<NodeId, Vec<String>>,
+        session: &'a mut super::Session,
         transform: TSTransform,
         query: &'a mut String,
     ) -> Viewer<'a> {
         Viewer {
-            graph,
-            history,
-            lib,
-            analysis,
-            errors,
+            graph: &mut session.doc.preset.graph,
+            history: &mut session.history,
+            lib: session.lib,
+            analysis: &session.analysis,
+            errors: &session.node_errors,
             changed: false,
             refusal: None,
             requests: Vec::new(),

@@ -1,0 +1,176 @@
+//! The weather, traffic and water knobs the preview runs under.
+
+use super::super::*;
+
+impl Editor {
+    pub(in crate::editor) fn weather_panel(&mut self, ui: &mut egui::Ui) {
+        ui.heading("Weather");
+        // every change made here is one undo step (one per pointer press)
+        let scene_before = self.session.scene();
+        let w = &mut self.session.doc.preset.weather;
+        ui.horizontal(|ui| {
+            ui.label("rain");
+            ui.add(
+                egui::Slider::new(&mut w.rain_rate, 0.0..=200.0)
+                    .logarithmic(true)
+                    .suffix(" mm/h"),
+            );
+        });
+        ui.horizontal_wrapped(|ui| {
+            for (name, rate) in INTENSITIES {
+                if ui
+                    .selectable_label((w.rain_rate - rate).abs() < 1e-3, name)
+                    .clicked()
+                {
+                    w.rain_rate = rate;
+                }
+            }
+        });
+        ui.horizontal(|ui| {
+            ui.label("time");
+            ui.add(egui::Slider::new(&mut w.time, 0.0..=7200.0).suffix(" s"));
+            let label = if self.playing { "⏸" } else { "▶" };
+            if ui
+                .button(label)
+                .on_hover_text("run the rain clock")
+                .clicked()
+            {
+                self.playing = !self.playing;
+            }
+        });
+        let mut stops = w.stopped_after.is_some();
+        ui.horizontal(|ui| {
+            ui.checkbox(&mut stops, "rain stops after");
+            let mut s = w.stopped_after.unwrap_or(600.0);
+            if stops {
+                ui.add(
+                    egui::DragValue::new(&mut s)
+                        .range(0.0..=86400.0)
+                        .suffix(" s"),
+                );
+            }
+            w.stopped_after = stops.then_some(s);
+        });
+        ui.horizontal(|ui| {
+            for (label, sky) in [
+                ("day", Sky::Day),
+                ("overcast", Sky::Overcast),
+                ("night", Sky::Night),
+            ] {
+                ui.radio_value(&mut w.sky, sky, label);
+            }
+        });
+        ui.horizontal(|ui| {
+            ui.label("sun");
+            ui.add(
+                egui::DragValue::new(&mut w.sun.altitude_deg)
+                    .range(-30.0..=90.0)
+                    .suffix("° alt"),
+            );
+            ui.add(
+                egui::DragValue::new(&mut w.sun.azimuth_deg)
+                    .range(0.0..=360.0)
+                    .suffix("° az"),
+            );
+        });
+        ui.horizontal(|ui| {
+            ui.label("clouds");
+            ui.add(egui::Slider::new(&mut w.cloudiness, 0.0..=1.0));
+        });
+        ui.horizontal(|ui| {
+            ui.label("cars");
+            ui.add(
+                egui::Slider::new(
+                    &mut self.session.doc.preset.traffic.speed_kmh,
+                    0.0..=rainforge_presets::preset::Traffic::MAX_SPEED_KMH,
+                )
+                .suffix(" km/h"),
+            )
+            .on_hover_text("speed of the traffic: tyres throw spray above about 48 km/h");
+        });
+        self.water_controls(ui);
+        let w = &mut self.session.doc.preset.weather;
+        ui.horizontal(|ui| {
+            ui.label("wind");
+            ui.add(
+                egui::DragValue::new(&mut w.wind.speed)
+                    .range(0.0..=40.0)
+                    .suffix(" m/s"),
+            );
+            ui.add(
+                egui::DragValue::new(&mut w.wind.direction_deg)
+                    .range(0.0..=360.0)
+                    .suffix("°"),
+            );
+        });
+        let (_, d) = weather_at(w, w.time);
+        egui::Grid::new("derived").num_columns(2).show(ui, |ui| {
+            ui.label("intensity");
+            ui.label(d.intensity);
+            ui.end_row();
+            ui.label("wetness");
+            ui.label(format!("{:.2}", d.wetness.value));
+            ui.end_row();
+            ui.label("water level");
+            ui.label(format!("{:.2}", d.water_level.value));
+            ui.end_row();
+            ui.label("visibility");
+            ui.label(format!("{:.0} m", d.visibility_m.value));
+            ui.end_row();
+            ui.label("drops");
+            ui.label(format!("{:.0} /m³", d.drops_per_m3.value));
+            ui.end_row();
+        });
+        self.session.scene_edited(scene_before);
+    }
+
+    /// The water simulations' knobs (the preset's `water`): on/off, and per
+    /// grid its wave speed, damping and strength. Unstable or malformed
+    /// values are shown, not sent.
+    pub(in crate::editor) fn water_controls(&mut self, ui: &mut egui::Ui) {
+        let before = self.session.doc.preset.water;
+        let water = &mut self.session.doc.preset.water;
+        ui.collapsing("water", |ui| {
+            ui.checkbox(&mut water.simulation, "simulation")
+                .on_hover_text("rain ripples and the waves wheels push through puddles");
+            for (name, g, fastest) in [
+                ("ripples", &mut water.ripples, 1.0),
+                ("waves", &mut water.waves, 5.0),
+            ] {
+                ui.label(name);
+                ui.horizontal(|ui| {
+                    ui.add(
+                        egui::DragValue::new(&mut g.speed_m_s)
+                            .range(0.01..=fastest)
+                            .speed(0.01)
+                            .suffix(" m/s"),
+                    )
+                    .on_hover_text("wave speed");
+                    ui.add(
+                        egui::DragValue::new(&mut g.damping)
+                            .range(0.5..=1.0)
+                            .speed(0.001)
+                            .prefix("damping "),
+                    );
+                    ui.add(
+                        egui::DragValue::new(&mut g.strength)
+                            .range(0.0..=10.0)
+                            .speed(0.05)
+                            .prefix("strength "),
+                    );
+                });
+            }
+        });
+        if self.session.doc.preset.water != before {
+            let problems = self.session.doc.preset.water.check();
+            match (problems.first(), &self.preview) {
+                (Some(problem), _) => self.status = Some((problem.clone(), Instant::now())),
+                (None, Some(p)) => {
+                    p.set_water(self.session.doc.preset.water, self.session.doc.preset.seed);
+                    self.preview_sent = None;
+                }
+                (None, None) => {}
+            }
+        }
+    }
+}
