@@ -8,6 +8,7 @@ pub mod edit;
 pub mod eval;
 pub mod field;
 pub mod library;
+pub mod ops;
 pub mod rain;
 pub mod types;
 

@@ -4,7 +4,7 @@
 
 use super::files::Doc;
 use super::{Editor, Options};
-use crate::cli::{Failure, Io};
+use std::io::Write;
 use std::sync::Arc;
 use std::time::{Duration, Instant};
 
@@ -26,14 +26,16 @@ fn frame(ctx: &egui::Context, editor: &mut Editor, t: f64, hover: egui::Pos2) ->
     start.elapsed()
 }
 
-pub fn run(io: &mut Io, nodes: usize, frames: u32) -> Result<(), Failure> {
+/// Measures and writes the figures to `report`; the error says what was asked
+/// wrong.
+pub fn run(report: &mut dyn Write, nodes: usize, frames: u32) -> Result<(), String> {
     if !(1..=20_000).contains(&nodes) {
-        return Err(Failure::Usage("--editor takes 1 to 20000 nodes".into()));
+        return Err("--editor takes 1 to 20000 nodes".into());
     }
     let state = std::env::temp_dir().join(format!("rainforge-bench-state-{}", std::process::id()));
-    let graph = super::ops::big_graph(nodes);
+    let graph = rainforge_graph::ops::big_graph(nodes);
     let n = graph.nodes.len();
-    let mut doc = Doc::builtin("wet-asphalt").ok_or_else(|| Failure::Usage("no preset".into()))?;
+    let mut doc = Doc::builtin("wet-asphalt").ok_or("no preset")?;
     doc.preset.graph = graph;
     let ctx = egui::Context::default();
     let mut editor = Editor::new(
@@ -110,26 +112,26 @@ pub fn run(io: &mut Io, nodes: usize, frames: u32) -> Result<(), Failure> {
     }
     let _ = std::fs::remove_dir_all(&state);
     let _ = writeln!(
-        io.out,
+        report,
         "editor UI frame, {n} nodes, 1400x860 points, median of {frames} (layout + tessellation, no window)"
     );
-    let _ = writeln!(io.out, "{:<30} {:>9} {:>7}", "view, preview", "ms", "FPS");
+    let _ = writeln!(report, "{:<30} {:>9} {:>7}", "view, preview", "ms", "FPS");
     for (label, ms) in [
         ("opening view, paused", paused),
         ("opening view, running", running),
         ("all nodes in view, paused", all_paused),
         ("all nodes in view, running", all_running),
     ] {
-        let _ = writeln!(io.out, "{label:<30} {ms:>9.2} {:>7.1}", 1000.0 / ms);
+        let _ = writeln!(report, "{label:<30} {ms:>9.2} {:>7.1}", 1000.0 / ms);
     }
     let _ = writeln!(
-        io.out,
+        report,
         "preview frames shown while running: {shown} ({})",
         editor.preview_status
     );
     if edits.is_empty() {
         let _ = writeln!(
-            io.out,
+            report,
             "structural edit to pixels: no preview frame arrived"
         );
     } else {
@@ -137,7 +139,7 @@ pub fn run(io: &mut Io, nodes: usize, frames: u32) -> Result<(), Failure> {
             median(edits.iter().map(|e| f(e).as_secs_f64() * 1e3).collect())
         };
         let _ = writeln!(
-            io.out,
+            report,
             "structural edit to pixels, median of {}: {:.1} ms (compile {:.1} + material pipeline {:.1} + frame {:.1}); renderer built {} time(s), material swapped {} time(s)",
             edits.len(),
             ms(&|e| e.total()),

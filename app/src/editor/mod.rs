@@ -5,7 +5,7 @@
 
 pub mod bench;
 pub mod files;
-pub mod ops;
+pub use rainforge_graph::ops;
 mod panels;
 pub mod session;
 pub mod viewer;

@@ -1,9 +1,10 @@
 //! Graph operations behind the editor's commands, free of any UI: which
-//! links are allowed, copy and paste as RON, duplicate, delete.
+//! links are allowed, copy and paste as RON, duplicate, delete, renaming a
+//! parameter, exposing an input, and the automatic layout.
 
-use rainforge_graph::library::{OutputType, PortType};
-use rainforge_graph::{Analysis, Edit, Graph, History, Library, NodeDef, NodeId, ValueType};
-use rainforge_graph::{Link, NodeLayout, PortRef};
+use crate::library::{OutputType, PortType};
+use crate::{Analysis, Edit, Graph, History, Library, NodeDef, NodeId, ValueType};
+use crate::{Link, NodeLayout, PortRef};
 use std::collections::{BTreeMap, BTreeSet};
 
 /// "#3 Add" for messages.
@@ -160,7 +161,7 @@ pub fn copy_nodes(graph: &Graph, nodes: &[NodeId]) -> Graph {
         .iter()
         .flat_map(|n| n.settings.values())
         .filter_map(|s| match s {
-            rainforge_graph::Setting::Text(t) => Some(t.as_str()),
+            crate::Setting::Text(t) => Some(t.as_str()),
             _ => None,
         })
         .collect();
@@ -277,7 +278,7 @@ pub fn rename_parameter(
     old: &str,
     new: &str,
 ) -> Result<(), String> {
-    if !rainforge_graph::document::is_identifier(new) {
+    if !crate::document::is_identifier(new) {
         return Err(format!(
             "{new:?} is not a valid name (letters, digits and _, not starting with a digit)"
         ));
@@ -295,7 +296,7 @@ pub fn rename_parameter(
         .flat_map(|n| {
             n.settings
                 .iter()
-                .filter(|(_, v)| **v == rainforge_graph::Setting::Text(old.to_string()))
+                .filter(|(_, v)| **v == crate::Setting::Text(old.to_string()))
                 .map(move |(k, _)| (n.id, k.clone()))
         })
         .collect();
@@ -316,7 +317,7 @@ pub fn rename_parameter(
                 Edit::SetSetting {
                     node,
                     name,
-                    value: Some(rainforge_graph::Setting::Text(new.to_string())),
+                    value: Some(crate::Setting::Text(new.to_string())),
                 },
             );
         }
@@ -332,7 +333,7 @@ pub fn structure_key(graph: &Graph) -> String {
     let mut g = graph.clone();
     g.layout.clear();
     for p in &mut g.parameters {
-        p.default = rainforge_graph::Value::splat(p.ty, 0.0);
+        p.default = crate::Value::splat(p.ty, 0.0);
         p.range = None;
         p.doc.clear();
     }
@@ -342,12 +343,11 @@ pub fn structure_key(graph: &Graph) -> String {
 /// A deterministic graph of about `n` nodes for measuring the editor: chains
 /// of noise and arithmetic feeding the material output.
 pub fn big_graph(n: usize) -> Graph {
-    use rainforge_graph::{Node, Value};
+    use crate::{Node, Value};
     let mut g = Graph::new();
     g.name = format!("{n} nodes");
     let out = NodeId(1);
-    g.nodes
-        .push(Node::new(out, rainforge_graph::MATERIAL_OUTPUT));
+    g.nodes.push(Node::new(out, crate::MATERIAL_OUTPUT));
     g.layout.insert(out, NodeLayout::at(0.0, 0.0));
     let chains = 8usize;
     let per = n.saturating_sub(1) / chains;
@@ -592,16 +592,16 @@ pub fn expose_input(
         .map(|l| (l.x - 260.0, l.y))
         .unwrap_or((0.0, 0.0));
     let pid = graph.next_id();
-    let mut pnode = rainforge_graph::Node::new(pid, "input.parameter");
+    let mut pnode = crate::Node::new(pid, "input.parameter");
     pnode
         .settings
-        .insert("name".into(), rainforge_graph::Setting::Text(name.clone()));
+        .insert("name".into(), crate::Setting::Text(name.clone()));
     history.begin_group();
     let r = (|| {
         history
             .apply(
                 graph,
-                Edit::AddParameter(rainforge_graph::Parameter {
+                Edit::AddParameter(crate::Parameter {
                     name: name.clone(),
                     ty: value.ty(),
                     default: value,

@@ -1,39 +1,11 @@
-//! `rainforge edit`: the editor in a window (eframe, wgpu back-end).
+//! The editor in a window (eframe, wgpu back-end), and its screenshot
+//! for tests.
 
-use crate::cli::{Failure, Io};
 use crate::editor::files::Doc;
 use crate::editor::{Editor, Options};
-use clap::Args;
 use std::path::PathBuf;
 use std::sync::Arc;
 use std::time::{Duration, Instant};
-
-#[derive(Args, Debug)]
-pub struct EditArgs {
-    /// A graph or preset file to open.
-    pub file: Option<PathBuf>,
-    /// Open a built-in preset instead (see `rainforge presets list`).
-    #[arg(long, conflicts_with = "file")]
-    pub preset: Option<String>,
-    /// Window size in points, WxH.
-    #[arg(long, default_value = "1400x860")]
-    pub window: String,
-    /// Save a screenshot of the window (PNG) once the preview shows a frame
-    /// (or says it cannot run on this adapter);
-    /// a JSON file beside it gives the preview's rectangle in pixels.
-    #[arg(long, hide = true)]
-    pub screenshot: Option<PathBuf>,
-    /// Close the window after the screenshot is saved.
-    #[arg(long, hide = true, requires = "screenshot")]
-    pub exit_after_screenshot: bool,
-    /// Give up (exit 2) when no screenshot was taken after this many seconds.
-    #[arg(long, hide = true, default_value_t = 120.0)]
-    pub screenshot_timeout: f32,
-    /// Let the window's event loop run on a thread other than the main one
-    /// (headless test harnesses).
-    #[arg(long, hide = true)]
-    pub any_thread: bool,
-}
 
 struct App {
     editor: Editor,
@@ -145,40 +117,28 @@ fn save_screenshot(
     Ok(())
 }
 
-fn parse_window(s: &str) -> Option<(f32, f32)> {
-    let (w, h): (f32, f32) = crate::fsutil::parse_wxh(s)?;
-    (w >= 320.0 && h >= 240.0 && w <= 8192.0 && h <= 8192.0).then_some((w, h))
+/// How the window opens.
+pub struct WindowOptions {
+    /// Inner size in points.
+    pub size: (f32, f32),
+    /// Save a screenshot here once the preview shows a frame (or says it
+    /// cannot run on this adapter); a JSON file beside it gives the
+    /// preview's rectangle in pixels.
+    pub screenshot: Option<PathBuf>,
+    pub exit_after_screenshot: bool,
+    /// Give up when no screenshot was taken after this long.
+    pub screenshot_timeout: Duration,
+    /// Let the event loop run on a thread other than the main one.
+    pub any_thread: bool,
 }
 
-pub fn edit(io: &mut Io, args: &EditArgs) -> Result<(), Failure> {
-    let doc = match (&args.file, &args.preset) {
-        (Some(f), _) => Doc::open(f).map_err(|e| {
-            let io_problem = !f.exists();
-            if io_problem {
-                Failure::Usage(e)
-            } else {
-                let _ = writeln!(io.err, "error: {e}");
-                Failure::Invalid
-            }
-        })?,
-        (None, Some(name)) => Doc::builtin(name).ok_or_else(|| {
-            Failure::Usage(format!(
-                "no built-in preset {name:?} (known: {})",
-                rainforge_presets::library::names().join(", ")
-            ))
-        })?,
-        (None, None) => Doc::untitled(),
-    };
-    let (w, h) = parse_window(&args.window).ok_or_else(|| {
-        Failure::Usage(format!(
-            "--window {:?}: give WxH in points, each 320 to 8192 wide/high",
-            args.window
-        ))
-    })?;
+/// Opens the editor on `doc` in a window and returns when it closes.
+pub fn open(doc: Doc, options: &WindowOptions) -> Result<(), String> {
+    let (w, h) = options.size;
     let result = Arc::new(std::sync::Mutex::new(Ok(())));
     let result2 = result.clone();
-    let any_thread = args.any_thread;
-    let mut options = eframe::NativeOptions {
+    let any_thread = options.any_thread;
+    let mut native = eframe::NativeOptions {
         viewport: egui::ViewportBuilder::default()
             .with_inner_size([w, h])
             .with_title("rainforge"),
@@ -186,17 +146,17 @@ pub fn edit(io: &mut Io, args: &EditArgs) -> Result<(), Failure> {
         ..Default::default()
     };
     if any_thread {
-        options.event_loop_builder = Some(Box::new(|b| {
+        native.event_loop_builder = Some(Box::new(|b| {
             use egui_winit::winit::platform::x11::EventLoopBuilderExtX11;
             b.with_any_thread(true);
         }));
     }
-    let screenshot = args.screenshot.clone();
-    let exit_after = args.exit_after_screenshot;
-    let timeout = Duration::from_secs_f32(args.screenshot_timeout.max(1.0));
+    let screenshot = options.screenshot.clone();
+    let exit_after = options.exit_after_screenshot;
+    let timeout = options.screenshot_timeout;
     let run = eframe::run_native(
         "rainforge",
-        options,
+        native,
         Box::new(move |cc| {
             let ctx = cc.egui_ctx.clone();
             let wake: Arc<dyn Fn() + Send + Sync> = Arc::new(move || ctx.request_repaint());
@@ -214,10 +174,7 @@ pub fn edit(io: &mut Io, args: &EditArgs) -> Result<(), Failure> {
         }),
     );
     if let Err(e) = run {
-        return Err(Failure::Usage(format!(
-            "cannot open the editor window: {e}"
-        )));
+        return Err(format!("cannot open the editor window: {e}"));
     }
-    let r = result.lock().unwrap_or_else(|p| p.into_inner()).clone();
-    r.map_err(Failure::Usage)
+    result.lock().unwrap_or_else(|p| p.into_inner()).clone()
 }

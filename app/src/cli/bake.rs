@@ -1,7 +1,7 @@
 //! `rainforge bake`: a field graph baked to textures (one file per output)
 //! and `bake.json`.
 
-use crate::cli::{Failure, Io, io_error};
+use super::common::*;
 use crate::fsutil::{write_atomic, write_image_atomic};
 use rainforge_graph::document::GraphKind;
 use rainforge_graph::{Value, ValueType};
@@ -100,7 +100,7 @@ fn parse_set(graph: &rainforge_graph::Graph, arg: &str) -> Result<(String, Value
 }
 
 pub fn bake(io: &mut Io, a: &BakeArgs) -> Result<(), Failure> {
-    let graph = crate::cli::load(io, &a.file)?;
+    let graph = load(io, &a.file)?;
     if graph.kind != GraphKind::Field {
         let _ = writeln!(
             io.err,
@@ -122,7 +122,7 @@ pub fn bake(io: &mut Io, a: &BakeArgs) -> Result<(), Failure> {
         Some(FormatArg::Exr) => bake::at_bits(&graph, Bits::Float),
         None => graph,
     };
-    let (graph, compiled) = crate::cli::compile_graph(io, &a.file, graph)?;
+    let (graph, compiled) = compile_graph(io, &a.file, graph)?;
     let gpu = Gpu::new().map_err(|e| Failure::Usage(e.to_string()))?;
     let baked = bake::bake(
         &gpu,

@@ -1,0 +1,285 @@
+//! What the subcommands share: standard output and error, the failure
+//! type and its exit code (0 ok, 1 invalid input, 2 usage or I/O),
+//! loading graphs, presets and bundles, and reporting their errors naming
+//! the file, line and node.
+
+use rainforge_codegen::CompileError;
+use rainforge_graph::{Graph, NodeId};
+use rainforge_presets::bundle::{self, BundleError};
+use rainforge_presets::{Loaded, Preset, PresetError, library};
+use std::io::Write;
+use std::path::{Path, PathBuf};
+
+/// A failed command: what to print, and the exit code.
+#[derive(Debug)]
+pub enum Failure {
+    /// The input is invalid (exit 1). The diagnostics were printed already.
+    Invalid,
+    /// Usage or I/O problem (exit 2).
+    Usage(String),
+    /// clap's own message (help, version, usage errors).
+    Clap(clap::Error),
+}
+
+impl Failure {
+    pub fn code(&self) -> u8 {
+        match self {
+            Failure::Invalid => 1,
+            Failure::Usage(_) => 2,
+            Failure::Clap(e) => {
+                if e.use_stderr() {
+                    2
+                } else {
+                    0
+                }
+            }
+        }
+    }
+
+    pub fn report(&self, io: &mut Io) {
+        match self {
+            Failure::Invalid => {}
+            Failure::Usage(m) => {
+                let _ = writeln!(io.err, "error: {m}");
+            }
+            Failure::Clap(e) => {
+                let text = e.render().to_string();
+                if e.use_stderr() {
+                    let _ = write!(io.err, "{text}");
+                } else {
+                    let _ = write!(io.out, "{text}");
+                }
+            }
+        }
+    }
+}
+
+pub(crate) fn io_error(what: &str, path: &Path, e: std::io::Error) -> Failure {
+    Failure::Usage(format!("{what} {}: {e}", path.display()))
+}
+
+/// Standard output and error of a command run.
+pub struct Io<'a> {
+    pub out: &'a mut dyn Write,
+    pub err: &'a mut dyn Write,
+}
+
+/// Reads and parses a graph file; syntax errors are printed with line and
+/// column.
+pub(crate) fn load(io: &mut Io, path: &Path) -> Result<Graph, Failure> {
+    let text = std::fs::read_to_string(path).map_err(|e| io_error("cannot read", path, e))?;
+    Graph::from_ron(&text).map_err(|e| {
+        let _ = writeln!(
+            io.err,
+            "{}:{}:{}: error: {}",
+            path.display(),
+            e.line,
+            e.column,
+            e.message
+        );
+        Failure::Invalid
+    })
+}
+
+pub(crate) fn node_label(graph: &Graph, id: NodeId) -> String {
+    match graph.node(id) {
+        Some(n) => format!("{id} ({})", n.kind),
+        None => id.to_string(),
+    }
+}
+
+/// Prints a compile error naming the file, nodes and port.
+pub(crate) fn report_compile_error(io: &mut Io, path: &Path, graph: &Graph, e: &CompileError) {
+    let file = path.display();
+    match e {
+        CompileError::Graph(errors) => {
+            for err in errors {
+                let _ = writeln!(io.err, "{file}: error: {err}");
+                let nodes = err.nodes();
+                let labels: Vec<String> = nodes.iter().map(|n| node_label(graph, *n)).collect();
+                match (err.port(), labels.split_first()) {
+                    (Some(port), Some((first, rest))) => {
+                        let _ = writeln!(io.err, "  --> {first}, port {port:?}");
+                        if !rest.is_empty() {
+                            let _ = writeln!(io.err, "  --> {}", rest.join(", "));
+                        }
+                    }
+                    (None, Some(_)) => {
+                        let _ = writeln!(io.err, "  --> {}", labels.join(", "));
+                    }
+                    _ => {}
+                }
+            }
+        }
+        CompileError::Shader {
+            nodes,
+            message,
+            rendered,
+        } => {
+            let _ = writeln!(
+                io.err,
+                "{file}: error: the generated shader is invalid: {message}"
+            );
+            if !nodes.is_empty() {
+                let labels: Vec<String> = nodes.iter().map(|n| node_label(graph, *n)).collect();
+                let _ = writeln!(io.err, "  --> {}", labels.join(", "));
+            }
+            let _ = writeln!(io.err, "{rendered}");
+        }
+        CompileError::Backend { .. } => drop(writeln!(io.err, "{file}: error: {e}")),
+    }
+}
+
+pub(crate) fn compile_file(
+    io: &mut Io,
+    path: &Path,
+) -> Result<(Graph, rainforge_codegen::CompiledShader), Failure> {
+    let graph = match load_document(io, path)? {
+        Document::Graph(g) => g,
+        Document::Preset(loaded, _) => loaded.preset.graph_with_values(),
+        Document::Bundle(b) => b.preset.graph_with_values(),
+    };
+    compile_graph(io, path, graph)
+}
+
+/// Compiles a graph read from `path`, printing its warnings, or its errors
+/// naming the file and nodes.
+pub(crate) fn compile_graph(
+    io: &mut Io,
+    path: &Path,
+    graph: Graph,
+) -> Result<(Graph, rainforge_codegen::CompiledShader), Failure> {
+    let options = rainforge_codegen::Options {
+        source_name: Some(format!("{} (generated WGSL)", path.display())),
+    };
+    match rainforge_codegen::compile_with(&graph, rainforge_graph::library(), &options) {
+        Ok(c) => {
+            for w in &c.warnings {
+                let _ = writeln!(
+                    io.err,
+                    "{}: warning: {w} (the output does not use this node)",
+                    path.display()
+                );
+            }
+            Ok((graph, c))
+        }
+        Err(e) => {
+            report_compile_error(io, path, &graph, &e);
+            Err(Failure::Invalid)
+        }
+    }
+}
+
+/// What a path on the command line holds.
+// one value per command: its size does not matter
+#[allow(clippy::large_enum_variant)]
+pub enum Document {
+    Graph(Graph),
+    /// A preset and the folder its texture paths are relative to.
+    Preset(Loaded, PathBuf),
+    Bundle(Box<bundle::Bundle>),
+}
+
+pub(crate) fn report_preset_error(io: &mut Io, path: &Path, e: &PresetError) {
+    let _ = match e {
+        PresetError::Syntax {
+            line,
+            column,
+            message,
+        } => {
+            writeln!(
+                io.err,
+                "{}:{line}:{column}: error: {message}",
+                path.display()
+            )
+        }
+        PresetError::Invalid(problems) => {
+            for p in problems {
+                let _ = writeln!(io.err, "{}: error: {p}", path.display());
+            }
+            Ok(())
+        }
+        other => writeln!(io.err, "{}: error: {other}", path.display()),
+    };
+}
+
+/// Prints a bundle error; `source` is the preset file being exported, if any.
+pub(crate) fn report_bundle_error(io: &mut Io, e: &BundleError, source: Option<&Path>) -> Failure {
+    let prefix = source
+        .map(|p| format!("{}: ", p.display()))
+        .unwrap_or_default();
+    match e {
+        BundleError::Preset { path, error } => report_preset_error(io, path, error),
+        other => {
+            let _ = writeln!(io.err, "{prefix}error: {other}");
+        }
+    }
+    if e.is_io() {
+        Failure::Usage("the bundle could not be written or read".into())
+    } else {
+        Failure::Invalid
+    }
+}
+
+/// Reads a graph file, a preset file (any schema version) or a bundle folder.
+pub(crate) fn load_document(io: &mut Io, path: &Path) -> Result<Document, Failure> {
+    if path.is_dir() {
+        return match bundle::load(path) {
+            Ok(b) => Ok(Document::Bundle(Box::new(b))),
+            Err(e) => Err(report_bundle_error(io, &e, None)),
+        };
+    }
+    let text = std::fs::read_to_string(path).map_err(|e| io_error("cannot read", path, e))?;
+    if !rainforge_presets::preset::is_preset_text(&text) {
+        return load(io, path).map(Document::Graph);
+    }
+    match Preset::from_ron(&text) {
+        Ok(loaded) => {
+            for m in &loaded.migrations {
+                let _ = writeln!(io.err, "{}: upgraded: {m}", path.display());
+            }
+            for n in &loaded.notes {
+                let _ = writeln!(io.err, "{}: note: {n}", path.display());
+            }
+            let base = path
+                .parent()
+                .map(Path::to_path_buf)
+                .unwrap_or_else(|| PathBuf::from("."));
+            Ok(Document::Preset(loaded, base))
+        }
+        Err(e) => {
+            report_preset_error(io, path, &e);
+            Err(Failure::Invalid)
+        }
+    }
+}
+
+pub(crate) fn builtin(name: &str) -> Result<Preset, Failure> {
+    library::get(name).ok_or_else(|| {
+        Failure::Usage(format!(
+            "no built-in preset {name:?} (see `rainforge presets list`: {})",
+            library::names().join(", ")
+        ))
+    })
+}
+
+pub(crate) fn write_out(io: &mut Io, text: &str) -> Result<(), Failure> {
+    io.out
+        .write_all(text.as_bytes())
+        .and_then(|_| io.out.flush())
+        .map_err(|e| Failure::Usage(format!("cannot write to standard output: {e}")))
+}
+
+/// Writes a rendered image atomically; failures name the file.
+pub(crate) fn write_image(
+    path: &Path,
+    image: image::DynamicImage,
+    format: image::ImageFormat,
+) -> Result<(), Failure> {
+    crate::fsutil::write_image_atomic(path, image, format).map_err(|e| match e {
+        crate::fsutil::ImageWriteError::Encode(m) => {
+            Failure::Usage(format!("encoding {}: {m}", path.display()))
+        }
+        crate::fsutil::ImageWriteError::Io(e) => io_error("cannot write", path, e),
+    })
+}

@@ -1,0 +1,141 @@
+//! The `rainforge` command line: parsing and dispatch. Each subcommand
+//! lives in its own file; what they share (loading documents, reporting
+//! errors, exit codes) is in `common`, typed flag values in `flags`.
+
+mod bake;
+mod bench;
+mod common;
+mod compile;
+mod edit;
+mod export;
+mod flags;
+mod nodes;
+mod presets;
+mod render;
+mod validate;
+mod weather;
+
+pub use common::{Failure, Io};
+
+use clap::{Parser, Subcommand};
+use flags::TargetArg;
+use std::ffi::OsString;
+use std::path::PathBuf;
+
+#[derive(Parser, Debug)]
+#[command(
+    name = "rainforge",
+    version,
+    about = "Build rain looks for driving simulation as node graphs"
+)]
+struct Cli {
+    #[command(subcommand)]
+    command: Command,
+}
+
+#[derive(Subcommand, Debug)]
+enum Command {
+    /// Compile a material or effect graph (.ron) to a shader.
+    Compile {
+        /// The graph file.
+        file: PathBuf,
+        /// Where to write the shader; standard output when left out (text targets only).
+        #[arg(short, long)]
+        output: Option<PathBuf>,
+        /// The shader language to write.
+        #[arg(long, value_enum, default_value_t = TargetArg::Wgsl)]
+        target: TargetArg,
+        /// Also write the interface (uniform layout, textures) as RON.
+        #[arg(long, value_name = "OUT")]
+        interface: Option<PathBuf>,
+        /// Write only this entry point (GLSL takes one per file; an effect
+        /// has several: cs_spawn, cs_initialize, cs_update, cs_scan,
+        /// cs_compact, vs_effect, fs_effect).
+        #[arg(long, value_name = "NAME")]
+        entry: Option<String>,
+        /// Print compilation statistics on standard error.
+        #[arg(long)]
+        stats: bool,
+    },
+    /// Check graphs, presets and bundles: structure, types, cycles, values,
+    /// hashes, and naga validation.
+    Validate {
+        /// Graph or preset files, or bundle folders.
+        #[arg(required = true)]
+        files: Vec<PathBuf>,
+    },
+    /// The built-in preset library.
+    Presets {
+        #[command(subcommand)]
+        command: presets::PresetsCommand,
+    },
+    /// Export a preset (or a bare graph) file as a bundle folder for the runtime.
+    Export {
+        /// A preset or graph file.
+        file: PathBuf,
+        /// The bundle folder to create.
+        #[arg(long)]
+        out: PathBuf,
+        /// Replace the folder if it exists.
+        #[arg(long)]
+        force: bool,
+    },
+    /// Print what the weather model derives from a rain rate and its history.
+    Weather(weather::WeatherArgs),
+    /// Render a preset or bundle on the road scene to PNG frames with metadata.
+    Render(render::RenderArgs),
+    /// Bake a field graph to textures (one per output) and bake.json.
+    Bake(bake::BakeArgs),
+    /// Measure frame times of the road scene on the adapter found.
+    Bench(bench::BenchArgs),
+    /// Open the node editor with a live preview.
+    Edit(edit::EditArgs),
+    /// List the node library with docs.
+    Nodes {
+        /// Show only kinds whose name, category or doc contain these words.
+        query: Vec<String>,
+    },
+}
+
+/// Runs the command line `args` (program name first) and returns the exit
+/// code: 0 ok, 1 invalid input, 2 usage or I/O.
+pub fn run(args: impl IntoIterator<Item = OsString>, io: &mut Io) -> u8 {
+    match dispatch(args, io) {
+        Ok(()) => 0,
+        Err(e) => {
+            e.report(io);
+            e.code()
+        }
+    }
+}
+
+fn dispatch(args: impl IntoIterator<Item = OsString>, io: &mut Io) -> Result<(), Failure> {
+    let cli = Cli::try_parse_from(args).map_err(Failure::Clap)?;
+    match cli.command {
+        Command::Compile {
+            file,
+            output,
+            target,
+            interface,
+            entry,
+            stats,
+        } => compile::compile(
+            io,
+            &file,
+            output.as_deref(),
+            target.into(),
+            interface.as_deref(),
+            entry.as_deref(),
+            stats,
+        ),
+        Command::Validate { files } => validate::validate(io, &files),
+        Command::Nodes { query } => nodes::nodes(io, &query.join(" ")),
+        Command::Presets { command } => presets::presets(io, command),
+        Command::Export { file, out, force } => export::export_file(io, &file, &out, force),
+        Command::Weather(args) => weather::weather(io, &args),
+        Command::Render(args) => render::render(io, &args),
+        Command::Bench(args) => bench::bench(io, &args),
+        Command::Bake(args) => bake::bake(io, &args),
+        Command::Edit(args) => edit::edit(io, &args),
+    }
+}

@@ -1,0 +1,340 @@
+//! `rainforge render`: a preset or bundle on the road scene to PNG frames
+//! with metadata.
+
+use super::common::*;
+use super::flags::RainFlags;
+use clap::Args;
+use rainforge_presets::weather::Weather;
+use rainforge_presets::{Preset, library};
+use rainforge_runtime::frame::{
+    effects_of_bundle, effects_of_preset, frame_state, material_of_bundle, material_of_preset,
+    weather_at,
+};
+use rainforge_runtime::passes::effects::EffectModule;
+use rainforge_runtime::{CameraPreset, Gpu, Material, Renderer, SceneOptions, scene};
+use std::path::{Path, PathBuf};
+
+#[derive(Args, Debug)]
+pub struct RenderArgs {
+    /// A built-in preset name, a preset file, or a bundle folder.
+    source: String,
+    /// Rain flags, instead of the preset's.
+    #[command(flatten)]
+    rain: RainFlags,
+    /// Image size, WIDTHxHEIGHT.
+    #[arg(long, default_value = "1280x720", value_parser = super::flags::size)]
+    size: (u32, u32),
+    /// driver, roadside or top.
+    #[arg(long, default_value = "driver", value_parser = super::flags::camera)]
+    camera: CameraPreset,
+    /// Number of frames.
+    #[arg(long, default_value_t = 1)]
+    frames: u32,
+    /// Frames per second of a sequence.
+    #[arg(long, default_value_t = 30.0)]
+    fps: f32,
+    /// Scene seed (buildings, cars), instead of the preset's.
+    #[arg(long)]
+    seed: Option<u64>,
+    /// Leave out the planar reflection.
+    #[arg(long)]
+    no_reflections: bool,
+    /// Leave out the cars.
+    #[arg(long)]
+    no_cars: bool,
+    /// Speed of the traffic in km/h, instead of the preset's (45 by default).
+    #[arg(long, value_name = "KMH")]
+    car_speed: Option<f32>,
+    /// Leave out the effects (rain in the air).
+    #[arg(long)]
+    no_effects: bool,
+    /// Leave out the water simulations (rain ripples, puddle waves): the
+    /// water stays still but for its ambient waves.
+    #[arg(long)]
+    no_simulation: bool,
+    /// The camera's exposure time in seconds (the length of rain streaks).
+    #[arg(long, value_name = "S", default_value_t = rainforge_runtime::renderer::DEFAULT_EXPOSURE_S)]
+    exposure: f32,
+    /// Also write the linear HDR radiance before tone mapping as frame_NNNN.exr.
+    #[arg(long)]
+    hdr: bool,
+    /// Output folder for frame_NNNN.png and frame_NNNN.json.
+    #[arg(long)]
+    out: PathBuf,
+}
+
+/// What a render source gives: the preset, its material, its effects and
+/// the hash reports name it by.
+pub(crate) type Resolved = (Preset, Material, Vec<EffectModule>, String);
+
+/// The preset, material and effects behind a render source.
+pub(crate) fn resolve(io: &mut Io, source: &str) -> Result<Resolved, Failure> {
+    let path = Path::new(source);
+    if !path.exists() {
+        let preset = library::get(source).ok_or_else(|| {
+            Failure::Usage(format!(
+                "{source:?} is neither a file, a bundle folder nor a built-in preset ({})",
+                library::names().join(", ")
+            ))
+        })?;
+        let invalid = |io: &mut Io, e: rainforge_runtime::RenderError| {
+            let _ = writeln!(io.err, "{source}: error: {e}");
+            Failure::Invalid
+        };
+        let material = material_of_preset(&preset, Path::new(".")).map_err(|e| invalid(io, e))?;
+        let effects = effects_of_preset(&preset, Path::new(".")).map_err(|e| invalid(io, e))?;
+        let hash = preset.metadata.graph_hash.clone();
+        return Ok((preset, material, effects, hash));
+    }
+    match load_document(io, path)? {
+        Document::Preset(loaded, base) => {
+            let m = material_of_preset(&loaded.preset, &base)
+                .and_then(|m| Ok((m, effects_of_preset(&loaded.preset, &base)?)));
+            let hash = rainforge_presets::preset::graph_hash(&loaded.preset.graph);
+            match m {
+                Ok((m, fx)) => Ok((loaded.preset, m, fx, hash)),
+                Err(e) => {
+                    let _ = writeln!(io.err, "{source}: error: {e}");
+                    Err(Failure::Invalid)
+                }
+            }
+        }
+        Document::Bundle(b) => {
+            let hash = b
+                .manifest
+                .files
+                .iter()
+                .find(|f| f.path == "preset.ron")
+                .map(|f| f.sha256.clone())
+                .unwrap_or_default();
+            match material_of_bundle(&b) {
+                Ok(m) => {
+                    let fx = effects_of_bundle(&b);
+                    Ok((b.preset, m, fx, hash))
+                }
+                Err(e) => {
+                    let _ = writeln!(io.err, "{source}: error: {e}");
+                    Err(Failure::Invalid)
+                }
+            }
+        }
+        Document::Graph(_) => Err(Failure::Usage(format!(
+            "{source} is a graph; render a preset or a bundle (`rainforge export {source} --out DIR` makes one)"
+        ))),
+    }
+}
+
+pub fn render(io: &mut Io, a: &RenderArgs) -> Result<(), Failure> {
+    let ((w, h), camera) = (a.size, a.camera);
+    if a.frames == 0 || a.frames > 100_000 {
+        return Err(Failure::Usage("--frames must be 1 to 100000".into()));
+    }
+    if !(a.fps.is_finite() && a.fps > 0.0 && a.fps <= 1000.0) {
+        return Err(Failure::Usage(
+            "--fps must be above 0 and at most 1000".into(),
+        ));
+    }
+    if !(a.exposure.is_finite() && a.exposure > 0.0 && a.exposure <= 1.0) {
+        return Err(Failure::Usage(
+            "--exposure must be above 0 and at most 1 second".into(),
+        ));
+    }
+    let (preset, mut material, effects, hash) = resolve(io, &a.source)?;
+    let mut weather: Weather = preset.weather.clone();
+    a.rain.apply(io, &mut weather)?;
+    let seed = a.seed.unwrap_or(preset.seed);
+    // the fields that follow the preset's seed follow --seed
+    material.fields = material.fields.iter().map(|f| f.reseeded(seed)).collect();
+    // the adapter first: a machine that cannot render gets no empty folder
+    let gpu = Gpu::new().map_err(|e| Failure::Usage(e.to_string()))?;
+    std::fs::create_dir_all(&a.out).map_err(|e| io_error("cannot create", &a.out, e))?;
+    let mut traffic = preset.traffic;
+    if let Some(kmh) = a.car_speed {
+        traffic.speed_kmh = kmh;
+    }
+    if let Some(problem) = traffic.check() {
+        return Err(Failure::Usage(
+            problem.replace("traffic.speed_kmh", "--car-speed"),
+        ));
+    }
+    let scene = scene::build(&SceneOptions {
+        seed,
+        cars: !a.no_cars,
+        traffic: rainforge_runtime::traffic::Traffic {
+            cars: traffic.cars,
+            speed_kmh: traffic.speed_kmh,
+        },
+    });
+    let mut renderer = Renderer::new(&gpu, &material, &scene, w, h).map_err(|e| {
+        let _ = writeln!(io.err, "{}: error: {e}", a.source);
+        Failure::Invalid
+    })?;
+    if !a.no_effects {
+        renderer.set_effects(&gpu, &effects).map_err(|e| {
+            let _ = writeln!(io.err, "{}: error: {e}", a.source);
+            Failure::Invalid
+        })?;
+    }
+    renderer.set_water(&gpu, &preset.water, seed).map_err(|e| {
+        let _ = writeln!(io.err, "{}: error: {e}", a.source);
+        Failure::Invalid
+    })?;
+    let adapter = gpu.adapter_name();
+    let fields_json: Vec<serde_json::Value> = renderer
+        .field_reports()
+        .iter()
+        .map(|f| {
+            let _ = writeln!(
+                io.err,
+                "field {:?} ({}x{}, seed {}): {} in {:.0} ms",
+                f.name,
+                f.size,
+                f.size,
+                f.seed,
+                f.source.name(),
+                f.ms
+            );
+            serde_json::json!({
+                "name": f.name,
+                "size": f.size,
+                "seed": f.seed,
+                "key": f.key,
+                "from": f.source.name(),
+                "ms": f.ms,
+            })
+        })
+        .collect();
+    let progress = (a.frames > 1).then(|| {
+        let bar = indicatif::ProgressBar::new(a.frames as u64);
+        bar.set_style(
+            indicatif::ProgressStyle::with_template(
+                "{bar:40} {pos}/{len} frames, {per_sec}, eta {eta}",
+            )
+            .expect("a valid template"),
+        );
+        bar
+    });
+    for k in 0..a.frames {
+        let t = weather.time + k as f32 / a.fps;
+        let (wk, derived) = weather_at(&weather, t);
+        let mut state = frame_state(&wk, &derived, camera, !a.no_reflections);
+        state.exposure = a.exposure;
+        state.effects = !a.no_effects;
+        state.simulation = !a.no_simulation;
+        renderer
+            .render(&gpu, &state)
+            .map_err(|e| Failure::Usage(e.to_string()))?;
+        let effect_stats = renderer
+            .effect_stats(&gpu)
+            .map_err(|e| Failure::Usage(e.to_string()))?;
+        let simulation_stats = renderer
+            .simulation_stats(&gpu)
+            .map_err(|e| Failure::Usage(e.to_string()))?;
+        let effects_json: serde_json::Map<String, serde_json::Value> = effect_stats
+            .iter()
+            .map(|(name, s)| {
+                (
+                    name.clone(),
+                    serde_json::json!({
+                        "live": s.live,
+                        "spawned_per_s": s.spawned_per_s,
+                        "from_events_per_s": s.from_events_per_s,
+                        "events": s.events,
+                        "steps": s.steps,
+                    }),
+                )
+            })
+            .collect();
+        let image = renderer
+            .read_rgba(&gpu)
+            .map_err(|e| Failure::Usage(e.to_string()))?;
+        let stem = format!("frame_{k:04}");
+        let png_path = a.out.join(format!("{stem}.png"));
+        write_image(
+            &png_path,
+            image::DynamicImage::ImageRgba8(image),
+            image::ImageFormat::Png,
+        )?;
+        let meta = serde_json::json!({
+            "preset": preset.name,
+            "preset_hash": hash,
+            "frame": k,
+            "frame_time_s": t,
+            "fps": a.fps,
+            "seed": seed,
+            "camera": camera.name(),
+            "size": [w, h],
+            "adapter": adapter,
+            "reflections": !a.no_reflections,
+            "exposure_s": a.exposure,
+            "effects": effects_json,
+            "fields": fields_json,
+            "simulations": simulation_stats
+                .iter()
+                .map(|(name, s)| {
+                    (
+                        name.to_string(),
+                        serde_json::json!({
+                            "impacts_per_s": s.impacts_per_s,
+                            "landings_per_s": s.landings_per_s,
+                            "grid": s.grid,
+                            "steps": s.steps,
+                        }),
+                    )
+                })
+                .collect::<serde_json::Map<_, _>>(),
+            "cars": renderer
+                .cars_of(&state)
+                .iter()
+                .map(|c| serde_json::json!({
+                    "id": c.id,
+                    "position": c.position.to_array(),
+                    "velocity": c.velocity.to_array(),
+                    "speed_kmh": c.speed_kmh,
+                    "wheels": c.wheels.iter().map(|w| serde_json::json!({
+                        "contact": w.contact.to_array(),
+                        "velocity": w.velocity.to_array(),
+                        "water_film_mm": w.water_film_mm,
+                    })).collect::<Vec<_>>(),
+                }))
+                .collect::<Vec<_>>(),
+            "hdr": a.hdr,
+            "weather": wk,
+            "derived": derived,
+        });
+        if a.hdr {
+            let exr_path = a.out.join(format!("{stem}.exr"));
+            let radiance = renderer
+                .read_hdr(&gpu)
+                .map_err(|e| Failure::Usage(e.to_string()))?;
+            let flat: Vec<f32> = radiance
+                .iter()
+                .flat_map(|p| [p[0], p[1], p[2], 1.0])
+                .collect();
+            let img = image::Rgba32FImage::from_raw(w, h, flat).expect("one value per channel");
+            write_image(
+                &exr_path,
+                image::DynamicImage::ImageRgba32F(img),
+                image::ImageFormat::OpenExr,
+            )?;
+        }
+        let json_path = a.out.join(format!("{stem}.json"));
+        let text = serde_json::to_string_pretty(&meta).expect("metadata serialises") + "\n";
+        crate::write_atomic(&json_path, text.as_bytes())
+            .map_err(|e| io_error("cannot write", &json_path, e))?;
+        if let Some(bar) = &progress {
+            bar.inc(1);
+        }
+    }
+    if let Some(bar) = progress {
+        bar.finish_and_clear();
+    }
+    let _ = writeln!(
+        io.out,
+        "rendered {} frame(s) of {:?} at {w}x{h} on {adapter} to {}",
+        a.frames,
+        preset.name,
+        a.out.display()
+    );
+    Ok(())
+}
