@@ -262,6 +262,29 @@ pub fn emit(def: &NodeDef, node: &Node, t: ValueType, a: &[String]) -> Option<No
             )
         }
         "field.uv" => single(def, format!("{s}.uv")),
+        // a function's output: the value its function returns
+        rainforge_graph::library::FUNCTION_OUTPUT => single(def, a[0].clone()),
+        // a call of a function graph, written once as a WGSL function
+        rainforge_graph::library::FUNCTION_CALL => {
+            let name = def.function?;
+            let mut args = vec![s.to_string()];
+            args.extend(a.iter().cloned());
+            NodeCode {
+                expr: format!("{name}({})", args.join(", ")),
+                access: def
+                    .outputs
+                    .iter()
+                    .map(|o| {
+                        (
+                            o.name,
+                            format!(".{}", rainforge_graph::function::output_field(o.name)),
+                        )
+                    })
+                    .collect(),
+                helper: None,
+                texture: None,
+            }
+        }
         // an output the pass function returns beside its root's
         rainforge_graph::library::FIELD_OUTPUT => NodeCode {
             expr: crate::field_contract::texel_of(&a[0], t),
@@ -636,7 +659,8 @@ mod tests {
     fn every_library_kind_has_an_implementation() {
         let lib = rainforge_graph::library();
         for def in lib.defs() {
-            if def.is_output() {
+            // a call's code is its function's (the function tests cover it)
+            if def.is_output() || def.kind == rainforge_graph::library::FUNCTION_CALL {
                 continue;
             }
             let node = Node::new(rainforge_graph::NodeId(1), def.kind);

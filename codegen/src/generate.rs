@@ -81,6 +81,8 @@ pub(crate) struct Emitter<'g> {
     /// Values a filter reads around the texel, as the texture variables
     /// that hold them (field graphs).
     pub(crate) textures_in: HashMap<(NodeId, String), String>,
+    /// Inside a function: parameters are the function's arguments.
+    pub(crate) arguments: bool,
 }
 
 impl<'g> Emitter<'g> {
@@ -111,6 +113,7 @@ impl<'g> Emitter<'g> {
             names: HashMap::new(),
             port_atoms: HashMap::new(),
             textures_in: HashMap::new(),
+            arguments: false,
         }
     }
 
@@ -145,7 +148,10 @@ impl<'g> Emitter<'g> {
             .collect();
         for id in order {
             let node = &self.graph.nodes[self.index[&id]];
-            let def = self.lib.get(&node.kind).expect("analysed kinds exist");
+            let def = self
+                .lib
+                .def_of(self.graph, node)
+                .expect("analysed kinds exist");
             let t = self
                 .analysis
                 .generic
@@ -200,8 +206,11 @@ impl<'g> Emitter<'g> {
                 spans.push((start..text.len(), vec![id]));
                 continue;
             }
-            let code =
+            let mut code =
                 emit::emit(def, node, t, &args).expect("every library kind has an implementation");
+            if self.arguments && def.kind == "input.parameter" {
+                code.expr = argument(&def.text_setting(node, "name"));
+            }
             // key: what the value is, independent of where it came from
             let mut key = format!("{}@{}:{}", def.kind, def.version, t.wgsl());
             for (name, value) in &node.settings {
@@ -367,12 +376,174 @@ pub(crate) fn place(
     }));
 }
 
+/// The WGSL name of a function's argument for its parameter `name`.
+fn argument(name: &str) -> String {
+    format!("a_{name}")
+}
+
+/// The WGSL functions a graph calls, each once, callees before callers: the
+/// text, with the helpers and textures their code uses merged into `into`.
+pub(crate) fn functions(graph: &Graph, lib: &Library, into: &mut Emitter) -> String {
+    let mut done = BTreeSet::new();
+    let mut text = String::new();
+    write_functions(graph, lib, into, &mut done, &mut text);
+    text
+}
+
+fn write_functions(
+    graph: &Graph,
+    lib: &Library,
+    into: &mut Emitter,
+    done: &mut BTreeSet<String>,
+    text: &mut String,
+) {
+    for f in graph.functions.values() {
+        let name = rainforge_graph::function::wgsl_name(f);
+        if done.contains(&name) {
+            continue;
+        }
+        write_functions(f, lib, into, done, text);
+        done.insert(name.clone());
+        let analysis = rainforge_graph::analyze(f, lib);
+        let sig = rainforge_graph::function::signature(f, lib);
+        let mut em = Emitter::new(f, lib, &analysis);
+        em.arguments = true;
+        // no root: every output is a value the function returns
+        let body = em.body(
+            Stage::Surface,
+            NodeId(u32::MAX),
+            &|_| String::new(),
+            &|_| None,
+        );
+        let _ = write!(
+            text,
+            "\n// The function {:?}, version {}{}\nstruct {name}_out {{\n",
+            crate::comment_text(&f.name),
+            f.version,
+            if f.description.is_empty() {
+                ".".to_string()
+            } else {
+                format!(": {}", crate::comment_text(&f.description))
+            },
+        );
+        for (o, t) in &sig.outputs {
+            let _ = writeln!(
+                text,
+                "    {}: {},",
+                rainforge_graph::function::output_field(o),
+                t.wgsl()
+            );
+        }
+        let mut params = vec![format!("{}: MaterialInput", emit::SURFACE)];
+        params.extend(
+            sig.inputs
+                .iter()
+                .map(|p| format!("{}: {}", argument(&p.name), p.ty.wgsl())),
+        );
+        let _ = write!(
+            text,
+            "}}\n\nfn {name}({}) -> {name}_out {{\n",
+            params.join(", ")
+        );
+        text.push_str(&body.text);
+        let values: Vec<String> = f
+            .nodes
+            .iter()
+            .filter(|n| n.kind == rainforge_graph::library::FUNCTION_OUTPUT)
+            .zip(&sig.outputs)
+            .map(|(n, (_, t))| {
+                let v = em.names.get(&n.id).cloned().unwrap_or_default();
+                // the output's value, at the output's type
+                match analysis.generic.get(&n.id) {
+                    Some(have) if have != t => emit::convert(&v, *have, *t),
+                    _ => v,
+                }
+            })
+            .collect();
+        let _ = writeln!(text, "    return {name}_out({});\n}}", values.join(", "));
+        into.helpers_used.extend(em.helpers_used.iter().copied());
+        into.textures.extend(em.textures.iter().cloned());
+    }
+}
+
+/// A function graph's module: the material contract's prelude (the
+/// surface its code reads), its parameters' uniforms where it is compiled
+/// alone, the helpers and the functions.
+pub(crate) fn function_module(graph: &Graph, lib: &Library, analysis: &Analysis) -> Generated {
+    use crate::contract;
+    let mut em = Emitter::new(graph, lib, analysis);
+    // the graph itself as a function, after the ones it calls
+    let mut wrapper = Graph::new();
+    wrapper.functions.insert(String::new(), graph.clone());
+    let text = functions(&wrapper, lib, &mut em);
+    let mut wgsl = String::new();
+    header(&mut wgsl, graph);
+    wgsl.push_str(contract::PRELUDE);
+    texture_bindings(&mut wgsl, &em.textures);
+    write_helpers(&mut wgsl, &em.helpers_used);
+    wgsl.push_str(
+        "\n// ---- functions ----------------------------------------------------------------\n",
+    );
+    wgsl.push_str(&text);
+    Generated::new(
+        wgsl,
+        Interface {
+            contract_version: contract::CONTRACT_VERSION,
+            entry_point: String::new(),
+            gbuffer_targets: 0,
+            uniforms: None,
+            sampler: None,
+            textures: Vec::new(),
+            effect: None,
+            field: None,
+        },
+        analysis,
+        em.values,
+        Vec::new(),
+    )
+}
+
+/// The material group's sampler and one texture binding per name sampled,
+/// written into `wgsl`; the bindings as the interface lists them.
+fn texture_bindings(wgsl: &mut String, names: &BTreeSet<String>) -> Vec<TextureBinding> {
+    use crate::contract;
+    if names.is_empty() {
+        return Vec::new();
+    }
+    let _ = writeln!(
+        wgsl,
+        "\n@group({}) @binding({}) var {}: sampler;",
+        contract::MATERIAL_GROUP,
+        contract::SAMPLER_BINDING,
+        emit::SAMPLER
+    );
+    names
+        .iter()
+        .enumerate()
+        .map(|(i, name)| {
+            let binding = contract::FIRST_TEXTURE_BINDING + i as u32;
+            let _ = writeln!(
+                wgsl,
+                "@group({}) @binding({binding}) var {}: texture_2d<f32>;",
+                contract::MATERIAL_GROUP,
+                emit::texture_var(name)
+            );
+            TextureBinding {
+                name: name.clone(),
+                group: contract::MATERIAL_GROUP,
+                binding,
+            }
+        })
+        .collect()
+}
+
 /// A material module: the contract prelude, parameters, textures, helpers,
 /// `material()` and the G-buffer entry point.
 pub(crate) fn material(graph: &Graph, lib: &Library, analysis: &Analysis) -> Generated {
     use crate::contract;
     let uniforms = parameter_block(graph, contract::MATERIAL_GROUP, "MaterialParams");
     let mut em = Emitter::new(graph, lib, analysis);
+    let called = functions(graph, lib, &mut em);
     let output = analysis.output.expect("an analysed material has an output");
     let body = em.body(
         Stage::Surface,
@@ -387,31 +558,12 @@ pub(crate) fn material(graph: &Graph, lib: &Library, analysis: &Analysis) -> Gen
     if let Some(block) = &uniforms {
         write_parameter_block(&mut wgsl, block);
     }
-    let mut texture_bindings = Vec::new();
-    if !em.textures.is_empty() {
-        let _ = writeln!(
-            wgsl,
-            "\n@group({}) @binding({}) var {}: sampler;",
-            contract::MATERIAL_GROUP,
-            contract::SAMPLER_BINDING,
-            emit::SAMPLER
-        );
-        for (i, name) in em.textures.iter().enumerate() {
-            let binding = contract::FIRST_TEXTURE_BINDING + i as u32;
-            let _ = writeln!(
-                wgsl,
-                "@group({}) @binding({binding}) var {}: texture_2d<f32>;",
-                contract::MATERIAL_GROUP,
-                emit::texture_var(name)
-            );
-            texture_bindings.push(TextureBinding {
-                name: name.clone(),
-                group: contract::MATERIAL_GROUP,
-                binding,
-            });
-        }
-    }
+    let texture_bindings = texture_bindings(&mut wgsl, &em.textures);
     write_helpers(&mut wgsl, &em.helpers_used);
+    if !called.is_empty() {
+        wgsl.push_str("\n// ---- functions ----------------------------------------------------------------\n");
+        wgsl.push_str(&called);
+    }
     let _ = write!(
         wgsl,
         "\n// ---- material -----------------------------------------------------------------\nfn {}({}: MaterialInput) -> MaterialOutput {{\n",
@@ -448,6 +600,7 @@ pub(crate) fn generate(graph: &Graph, lib: &Library, analysis: &Analysis) -> Gen
     match graph.kind {
         rainforge_graph::document::GraphKind::Effect => effect(graph, lib, analysis),
         rainforge_graph::document::GraphKind::Field => field(graph, lib, analysis),
+        rainforge_graph::document::GraphKind::Function => function_module(graph, lib, analysis),
         _ => material(graph, lib, analysis),
     }
 }

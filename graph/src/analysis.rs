@@ -18,6 +18,16 @@ use std::fmt;
 /// One problem found in a graph.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 pub enum GraphError {
+    #[error(
+        "node {node}: the function {path:?} is not loaded (its file was not read with the graph)"
+    )]
+    FunctionNotLoaded { node: NodeId, path: String },
+    #[error("node {node}: in the function {path:?}: {message}")]
+    InFunction {
+        node: NodeId,
+        path: String,
+        message: String,
+    },
     #[error("node {id}: the id is used by more than one node")]
     DuplicateId { id: NodeId },
     #[error("node {node}: unknown node kind {kind:?}")]
@@ -224,7 +234,9 @@ impl GraphError {
             | ConstantArgument { node, .. }
             | WrongKind { node, .. }
             | WrongContext { node, .. }
-            | UnwrittenAttribute { node, .. } => vec![*node],
+            | UnwrittenAttribute { node, .. }
+            | FunctionNotLoaded { node, .. }
+            | InFunction { node, .. } => vec![*node],
             NoSource { node, spawn, .. } => vec![*node, *spawn],
             TypeMismatch { node, from, .. } => vec![*node, from.node],
             MissingComponent { node, consumer, .. } => vec![*node, *consumer],
@@ -417,7 +429,16 @@ pub fn analyze(graph: &Graph, lib: &Library) -> Analysis {
             errors.push(GraphError::DuplicateId { id: n.id });
             continue;
         }
-        let Some(def) = lib.get(&n.kind) else {
+        if n.kind == crate::library::FUNCTION_CALL
+            && let Some(path) = crate::function::path_of(n)
+            && !graph.functions.contains_key(path)
+        {
+            errors.push(GraphError::FunctionNotLoaded {
+                node: n.id,
+                path: path.to_string(),
+            });
+        }
+        let Some(def) = lib.def_of(graph, n) else {
             errors.push(GraphError::UnknownKind {
                 node: n.id,
                 kind: n.kind.clone(),
@@ -543,6 +564,19 @@ pub fn analyze(graph: &Graph, lib: &Library) -> Analysis {
                 }
             }
         }
+        if n.kind == crate::library::FUNCTION_CALL
+            && let Some((path, f)) =
+                crate::function::path_of(n).and_then(|p| graph.functions.get(p).map(|f| (p, f)))
+        {
+            // a call compiles only when its function does
+            for e in analyze(f, lib).blocking_errors() {
+                errors.push(GraphError::InFunction {
+                    node: n.id,
+                    path: path.to_string(),
+                    message: e.to_string(),
+                });
+            }
+        }
         defs.insert(n.id, def);
         index.insert(n.id, i);
     }
@@ -572,8 +606,14 @@ pub fn analyze(graph: &Graph, lib: &Library) -> Analysis {
                 a.roots.clear();
             }
         }
-        GraphKind::Field => {
-            // every output is a texture of the bake, named once
+        // every output is one of a function's results or a texture of a
+        // bake, named once
+        GraphKind::Function | GraphKind::Field => {
+            let stage = if graph.kind == GraphKind::Field {
+                Stage::Field
+            } else {
+                Stage::Surface
+            };
             let mut names: BTreeMap<String, NodeId> = BTreeMap::new();
             for &id in &outputs {
                 let name = match graph.node(id).and_then(|n| n.settings.get("name")) {
@@ -587,7 +627,7 @@ pub fn analyze(graph: &Graph, lib: &Library) -> Analysis {
                         message: format!("{name:?} is the name of node {first}'s output too"),
                     });
                 }
-                a.roots.push((Stage::Field, id));
+                a.roots.push((stage, id));
             }
             match a.roots.first() {
                 Some(r) => a.output = Some(r.1),
@@ -1098,6 +1138,12 @@ fn check_setting(kind: &SettingKind, value: &Setting) -> Option<String> {
                 .chars()
                 .all(|c| c.is_ascii_alphanumeric() || c == '_' || c == '-'))
         .then(|| format!("{s:?} is not an output name (1 to 64 letters, digits, _ and -)")),
+        (SettingKind::Identifier, Setting::Text(s)) => (!is_identifier(s)).then(|| {
+            format!("{s:?} is not an identifier (letters, digits, _; not starting with a digit)")
+        }),
+        (SettingKind::FunctionPath, Setting::Text(s)) => (!s.ends_with(".ron")
+            || s.chars().any(char::is_control))
+        .then(|| format!("{s:?} is not the path of a function graph file (.ron)")),
         (SettingKind::Choice(options), Setting::Text(s)) => (!options.contains(&s.as_str()))
             .then(|| format!("{s:?} is not one of {}", options.join(", "))),
         (SettingKind::Int { .. }, _) => Some("expects an integer, e.g. Int(3)".into()),

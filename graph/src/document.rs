@@ -173,6 +173,10 @@ pub enum GraphKind {
     Effect,
     /// A 2D procedural texture graph baked to images.
     Field,
+    /// A reusable part of a material: its parameters are its inputs, its
+    /// `output.function` nodes its outputs; material graphs (and other
+    /// functions) call it with a `function.call` node.
+    Function,
 }
 
 impl GraphKind {
@@ -181,6 +185,7 @@ impl GraphKind {
             GraphKind::Material => "material",
             GraphKind::Effect => "effect",
             GraphKind::Field => "field",
+            GraphKind::Function => "function",
         }
     }
     fn is_material(&self) -> bool {
@@ -215,6 +220,19 @@ pub struct Graph {
     /// Positions of nodes in the editor, beside the semantic graph.
     #[serde(default, skip_serializing_if = "BTreeMap::is_empty")]
     pub layout: BTreeMap<NodeId, NodeLayout>,
+    /// A function's version: raise it when its inputs or outputs change, so
+    /// that calls made with an older one say so.
+    #[serde(default = "one", skip_serializing_if = "is_one")]
+    pub version: u32,
+    /// The function graphs this graph's `function.call` nodes name, by the
+    /// path they give (relative to this graph's file), read from disk by
+    /// [`crate::function::load`]; not saved with the graph.
+    #[serde(skip)]
+    pub functions: BTreeMap<String, Graph>,
+}
+
+fn is_one(v: &u32) -> bool {
+    *v == 1
 }
 
 impl Default for Graph {
@@ -243,6 +261,8 @@ impl Graph {
             nodes: Vec::new(),
             links: Vec::new(),
             layout: BTreeMap::new(),
+            version: 1,
+            functions: BTreeMap::new(),
         }
     }
 

@@ -7,6 +7,7 @@ pub mod document;
 pub mod edit;
 pub mod eval;
 pub mod field;
+pub mod function;
 pub mod library;
 pub mod ops;
 pub mod rain;

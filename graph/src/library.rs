@@ -3,7 +3,7 @@
 //! shader code lives in the code generator, keyed by the kind id; the
 //! definition says *what* a node is, the generator says *how* it runs.
 
-use crate::document::{GraphKind, Setting};
+use crate::document::{Graph, GraphKind, Setting};
 use crate::eval::{self, EvalFn};
 use crate::types::{Value, ValueType};
 use std::collections::HashMap;
@@ -72,6 +72,11 @@ pub enum SettingKind {
     /// The name of a field's output (and of its file): 1 to 64 letters,
     /// digits, `_` and `-`.
     OutputName,
+    /// An identifier naming a function's output.
+    Identifier,
+    /// The path of a function graph file (`.ron`), relative to the file of
+    /// the graph that calls it.
+    FunctionPath,
 }
 
 #[derive(Debug, Clone, PartialEq)]
@@ -98,6 +103,7 @@ pub enum Category {
     Force,
     Rain,
     Field,
+    Function,
     Output,
 }
 
@@ -189,6 +195,7 @@ impl Category {
             Category::Force => "Force",
             Category::Rain => "Rain",
             Category::Field => "Field",
+            Category::Function => "Function",
             Category::Output => "Output",
         }
     }
@@ -223,6 +230,8 @@ pub struct NodeDef {
     /// Where the node may be used: the stages (material fragments, effect
     /// contexts) its code can run in. Analysis refuses it elsewhere.
     pub stages: &'static [Stage],
+    /// For a function call's definition: the WGSL function it calls.
+    pub function: Option<&'static str>,
 }
 
 /// A shader-creation rule of the WGSL specification on constant arguments.
@@ -256,7 +265,14 @@ impl NodeDef {
     }
     /// Whether the node may be used in a graph of `kind`.
     pub fn allowed_in_kind(&self, kind: GraphKind) -> bool {
-        self.stages.iter().any(|s| s.graph_kind() == kind)
+        match (self.kind, kind) {
+            // a function has outputs of its own instead of the material's
+            (FUNCTION_OUTPUT, k) => k == GraphKind::Function,
+            (MATERIAL_OUTPUT, GraphKind::Function) => false,
+            // its nodes are those of a material surface
+            (_, GraphKind::Function) => self.stages.contains(&Stage::Surface),
+            _ => self.stages.iter().any(|s| s.graph_kind() == kind),
+        }
     }
     /// The context an output node stands for, if it is one.
     pub fn context(&self) -> Option<Stage> {
@@ -315,6 +331,10 @@ pub fn neighbour_port(kind: &str) -> Option<&'static str> {
 pub const FIELD_OUTPUT: &str = "field.output";
 /// The kind id of the material output node.
 pub const MATERIAL_OUTPUT: &str = "output.material";
+/// The kind id of a function graph's output nodes.
+pub const FUNCTION_OUTPUT: &str = "output.function";
+/// The kind id of the node that calls a function graph.
+pub const FUNCTION_CALL: &str = "function.call";
 /// The largest particle budget of one effect.
 pub const MAX_CAPACITY: i64 = 16_777_216;
 /// The kind ids of an effect's context nodes, in the order they run.
@@ -334,6 +354,19 @@ pub struct Library {
 impl Library {
     pub fn get(&self, kind: &str) -> Option<&NodeDef> {
         self.by_kind.get(kind).map(|&i| &self.defs[i])
+    }
+    /// The definition of a node of `graph`: its kind's, or for a function
+    /// call the function's signature (ports named after its inputs and
+    /// outputs), when the function is loaded.
+    pub fn def_of<'a>(
+        &'a self,
+        graph: &Graph,
+        node: &crate::document::Node,
+    ) -> Option<&'a NodeDef> {
+        if node.kind == FUNCTION_CALL {
+            return crate::function::call_def(graph, node, self).or_else(|| self.get(&node.kind));
+        }
+        self.get(&node.kind)
     }
     pub fn defs(&self) -> &[NodeDef] {
         &self.defs
@@ -398,6 +431,7 @@ fn node(kind: &'static str, name: &'static str, category: Category, doc: &'stati
         } else {
             &Stage::ALL
         },
+        function: None,
     })
 }
 
@@ -921,6 +955,14 @@ fn definitions() -> Vec<NodeDef> {
             .s("channels", SettingKind::Choice(&["grey", "rgb", "rgba"]), Setting::Text("grey".into()), "Channels written: grey takes the first component.")
             .s("bits", SettingKind::Choice(&["8", "16", "float"]), Setting::Text("8".into()), "Bits per channel: 8 or 16 (PNG, values clamped to [0, 1]) or float (OpenEXR, as they are). `bake --format` overrides it.")
             .only(FIELD).0,
+        // ---- functions ------------------------------------------------------
+        node(FUNCTION_OUTPUT, "Function output", Output, "One output of a function graph, named: the function's callers read it from the port of that name. A function has one or more; its parameters are its inputs.")
+            .i("value", T, f(0.0), "The output's value (its type is the function output's type).")
+            .s("name", SettingKind::Identifier, Setting::Text("out".into()), "Name of the output (an identifier).")
+            .only(SURFACE).0,
+        node(FUNCTION_CALL, "Function", Function, "Calls a function graph (its own .ron file, named by path relative to this graph's file): its inputs are the function's parameters, its outputs the function's outputs. The code generator writes the function once, as a WGSL function, however many nodes call it.")
+            .s("path", SettingKind::FunctionPath, Setting::Text(String::new()), "The function graph file, relative to this graph's file.")
+            .only(SURFACE).0,
         // ---- effect contexts ------------------------------------------------
         node("effect.spawn", "Spawn", Output, "Spawn context of an effect: how many particles are born per second, out of a fixed budget. Runs once per simulation step, or once per source of its emitter (each wheel of the cars, each lit light), where Source reads the source; the fractional part of rate x step carries over, so the same rate gives the same births at any frame rate.")
             .r("rate", F, f(100.0), (0.0, 1_000_000.0), "Particles born per second (per source of the emitter; not negative).")
@@ -1093,8 +1135,9 @@ mod tests {
         for d in lib.defs() {
             assert!(seen.insert(d.kind), "duplicate kind {}", d.kind);
             assert!(!d.doc.is_empty(), "{} has no doc", d.kind);
+            // a call's outputs are its function's
             assert!(
-                !d.outputs.is_empty() || d.is_output(),
+                !d.outputs.is_empty() || d.is_output() || d.kind == FUNCTION_CALL,
                 "{} has no outputs",
                 d.kind
             );

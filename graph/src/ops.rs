@@ -10,7 +10,7 @@ use std::collections::{BTreeMap, BTreeSet};
 /// "#3 Add" for messages.
 pub fn node_label(graph: &Graph, lib: &Library, id: NodeId) -> String {
     match graph.node(id) {
-        Some(n) => match lib.get(&n.kind) {
+        Some(n) => match lib.def_of(graph, n) {
             Some(d) => format!("#{} {}", id.0, d.name),
             None => format!("#{} ({})", id.0, n.kind),
         },
@@ -20,7 +20,7 @@ pub fn node_label(graph: &Graph, lib: &Library, id: NodeId) -> String {
 
 /// The definition of a graph node, if its kind is known.
 pub fn def_of<'a>(graph: &Graph, lib: &'a Library, id: NodeId) -> Option<&'a NodeDef> {
-    graph.node(id).and_then(|n| lib.get(&n.kind))
+    graph.node(id).and_then(|n| lib.def_of(graph, n))
 }
 
 fn type_name(t: ValueType) -> String {

@@ -210,11 +210,16 @@ pub fn export(
     if out.exists() && !force {
         return Err(BundleError::Exists(out.to_path_buf()));
     }
-    let compiled = rainforge_codegen::compile(&preset.graph_with_values()).map_err(|e| {
-        BundleError::Compile {
-            path: label.clone(),
-            message: e.to_string(),
-        }
+    // the functions the graph calls, read from beside the preset unless
+    // they were read with it
+    let mut graph = preset.graph_with_values();
+    if rainforge_graph::function::has_calls(&graph) && graph.functions.is_empty() {
+        rainforge_graph::function::load(&mut graph, base_dir, None)
+            .map_err(|e| invalid(&label, e.to_string()))?;
+    }
+    let compiled = rainforge_codegen::compile(&graph).map_err(|e| BundleError::Compile {
+        path: label.clone(),
+        message: e.to_string(),
     })?;
 
     // effects: resolved and compiled before anything is written
@@ -302,6 +307,13 @@ pub fn export(
             Ok(())
         };
         let mut bundled = preset.clone();
+        // functions: one file each under functions/, named by content, the
+        // calls pointing at them
+        bundled.graph.functions = graph.functions.clone();
+        for (rel, text) in bundle_functions(&mut bundled.graph, "functions/") {
+            write(&rel, text.as_bytes())?;
+        }
+        bundled.graph.functions.clear();
         bundled.textures = BTreeMap::new();
         for (tex, src) in &textures {
             let rel = format!("textures/{tex}.png");
@@ -373,6 +385,30 @@ pub fn export(
         let _ = std::fs::remove_dir_all(&tmp);
     }
     result
+}
+
+/// Points the calls of `graph` (and of the functions it calls) at files
+/// named after their functions' WGSL names, under `prefix` for the top
+/// graph and beside each other for the functions; returns each function
+/// file once (bundle path, text).
+fn bundle_functions(graph: &mut rainforge_graph::Graph, prefix: &str) -> BTreeMap<String, String> {
+    let mut files = BTreeMap::new();
+    let functions = std::mem::take(&mut graph.functions);
+    for node in graph.nodes.iter_mut() {
+        let Some(f) = rainforge_graph::function::path_of(node).and_then(|p| functions.get(p))
+        else {
+            continue;
+        };
+        let mut f = f.clone();
+        let file = format!("{}.ron", rainforge_graph::function::wgsl_name(&f));
+        files.extend(bundle_functions(&mut f, ""));
+        files.insert(format!("functions/{file}"), f.to_ron());
+        node.settings.insert(
+            "path".into(),
+            rainforge_graph::Setting::Text(format!("{prefix}{file}")),
+        );
+    }
+    files
 }
 
 /// A bundle that passed every check, loaded into memory.
@@ -492,10 +528,13 @@ pub fn load(dir: &Path) -> Result<Bundle, BundleError> {
             .map_err(|_| invalid(&dir.join(name), "not UTF-8 text"))
     };
     let preset_path = dir.join(PRESET);
-    let loaded = Preset::from_ron(&text_of(PRESET)?).map_err(|error| BundleError::Preset {
+    let mut loaded = Preset::from_ron(&text_of(PRESET)?).map_err(|error| BundleError::Preset {
         path: preset_path.clone(),
         error,
     })?;
+    // the functions its graph calls, from the bundle's functions/
+    rainforge_graph::function::load(&mut loaded.preset.graph, dir, None)
+        .map_err(|e| invalid(&preset_path, e.to_string()))?;
     let wgsl = text_of(SHADER)?;
     rainforge_codegen::validate_wgsl(&wgsl)
         .map_err(|e| invalid(&dir.join(SHADER), format!("invalid shader:\n{e}")))?;

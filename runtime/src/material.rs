@@ -107,6 +107,14 @@ impl WaterProbe {
     /// where the graph does not analyse or never writes water depth.
     pub fn new(graph: &rainforge_graph::Graph) -> Option<WaterProbe> {
         let lib = rainforge_graph::library();
+        // the CPU evaluates a function's nodes in place of its calls
+        let inlined;
+        let graph = if rainforge_graph::function::has_calls(graph) {
+            inlined = rainforge_graph::function::inline(graph, lib);
+            &inlined
+        } else {
+            graph
+        };
         let analysis = rainforge_graph::analyze(graph, lib);
         if !analysis.errors.is_empty()
             || graph.kind != rainforge_graph::document::GraphKind::Material

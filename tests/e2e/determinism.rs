@@ -47,7 +47,10 @@ fn compiling_twice_gives_identical_bytes() {
 fn saving_and_loading_keeps_the_graph() {
     for (name, g) in crate::examples() {
         let again = Graph::from_ron(&g.to_ron()).unwrap_or_else(|e| panic!("{name}: {e}"));
-        assert_eq!(again, g, "{name}");
+        // the functions it calls are read from their own files, not saved
+        let mut saved = g.clone();
+        saved.functions.clear();
+        assert_eq!(again, saved, "{name}");
     }
 }
 

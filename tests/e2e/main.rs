@@ -7,6 +7,7 @@ mod determinism;
 mod differential;
 mod effects;
 mod fields;
+mod functions;
 mod golden;
 mod gui;
 mod presets;
@@ -45,7 +46,10 @@ pub fn examples() -> Vec<(String, rainforge_graph::Graph)> {
         .map(|p| {
             let text = std::fs::read_to_string(&p).expect("readable example");
             let name = p.file_stem().unwrap().to_string_lossy().to_string();
-            let graph = rainforge_graph::Graph::from_ron(&text)
+            let mut graph = rainforge_graph::Graph::from_ron(&text)
+                .unwrap_or_else(|e| panic!("{}: {e}", p.display()));
+            // the functions it calls, from examples/functions/
+            rainforge_graph::function::load(&mut graph, &root().join("examples"), Some(&p))
                 .unwrap_or_else(|e| panic!("{}: {e}", p.display()));
             (name, graph)
         })

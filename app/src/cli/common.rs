@@ -68,7 +68,7 @@ pub struct Io<'a> {
 /// column.
 pub(crate) fn load(io: &mut Io, path: &Path) -> Result<Graph, Failure> {
     let text = std::fs::read_to_string(path).map_err(|e| io_error("cannot read", path, e))?;
-    Graph::from_ron(&text).map_err(|e| {
+    let mut graph = Graph::from_ron(&text).map_err(|e| {
         let _ = writeln!(
             io.err,
             "{}:{}:{}: error: {}",
@@ -77,6 +77,31 @@ pub(crate) fn load(io: &mut Io, path: &Path) -> Result<Graph, Failure> {
             e.column,
             e.message
         );
+        Failure::Invalid
+    })?;
+    load_functions(io, path, &mut graph, &folder_of(path), Some(path))?;
+    Ok(graph)
+}
+
+/// The folder a file's relative paths start from.
+pub(crate) fn folder_of(path: &Path) -> PathBuf {
+    path.parent()
+        .filter(|p| !p.as_os_str().is_empty())
+        .map(Path::to_path_buf)
+        .unwrap_or_else(|| PathBuf::from("."))
+}
+
+/// Reads the functions a graph of file `path` calls; a missing, broken or
+/// recursive one is an error naming the file and the node.
+pub(crate) fn load_functions(
+    io: &mut Io,
+    path: &Path,
+    graph: &mut Graph,
+    dir: &Path,
+    own: Option<&Path>,
+) -> Result<(), Failure> {
+    rainforge_graph::function::load(graph, dir, own).map_err(|e| {
+        let _ = writeln!(io.err, "{}: error: {e}", path.display());
         Failure::Invalid
     })
 }
@@ -245,6 +270,8 @@ pub(crate) fn load_document(io: &mut Io, path: &Path) -> Result<Document, Failur
                 .parent()
                 .map(Path::to_path_buf)
                 .unwrap_or_else(|| PathBuf::from("."));
+            let mut loaded = loaded;
+            load_functions(io, path, &mut loaded.preset.graph, &folder_of(path), None)?;
             Ok(Document::Preset(loaded, base))
         }
         Err(e) => {
