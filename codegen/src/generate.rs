@@ -397,7 +397,19 @@ fn write_functions(
     done: &mut BTreeSet<String>,
     text: &mut String,
 ) {
-    for f in graph.functions.values() {
+    // the functions its calls name (in node order), not every one read
+    let called: Vec<&Graph> = graph
+        .nodes
+        .iter()
+        .filter_map(|n| rainforge_graph::function::path_of(n).and_then(|p| graph.functions.get(p)))
+        .collect();
+    let called = if graph.nodes.is_empty() {
+        // a function compiled alone
+        graph.functions.values().collect()
+    } else {
+        called
+    };
+    for f in called {
         let name = rainforge_graph::function::wgsl_name(f);
         if done.contains(&name) {
             continue;

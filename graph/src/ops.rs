@@ -337,7 +337,20 @@ pub fn structure_key(graph: &Graph) -> String {
         p.range = None;
         p.doc.clear();
     }
-    g.to_ron()
+    // the functions it calls are part of its code
+    let mut key = g.to_ron();
+    for (path, f) in graph.functions.iter().filter(|(p, _)| {
+        graph
+            .nodes
+            .iter()
+            .any(|n| crate::function::path_of(n) == Some(p))
+    }) {
+        key.push_str(&format!(
+            "\n{path}={:016x}",
+            crate::function::content_hash(f)
+        ));
+    }
+    key
 }
 
 /// A deterministic graph of about `n` nodes for measuring the editor: chains

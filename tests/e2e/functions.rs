@@ -35,6 +35,41 @@ fn puddles_made_into_a_function(dir: &Path) -> (Graph, Graph) {
     (made.function, g)
 }
 
+/// A graph or preset file exported to a bundle and rendered at 160x90
+/// (driver camera): the frame.
+pub fn render_through_a_bundle(src: &Path, dir: &Path, name: &str) -> image::RgbaImage {
+    let _ = crate::render::gpu();
+    let _gpu = crate::render::lock();
+    let bundle = dir.join(format!("bundle_{name}"));
+    let r = run(&[
+        "export",
+        &src.display().to_string(),
+        "--out",
+        &bundle.display().to_string(),
+    ]);
+    assert_eq!(r.code, 0, "{}", r.err);
+    let out = dir.join(format!("frames_{name}"));
+    let r = run(&[
+        "render",
+        &bundle.display().to_string(),
+        "--size",
+        "160x90",
+        "--out",
+        &out.display().to_string(),
+    ]);
+    assert_eq!(r.code, 0, "{}", r.err);
+    image::open(out.join("frame_0000.png")).unwrap().to_rgba8()
+}
+
+/// The largest difference of one colour channel between two images.
+pub fn worst_difference(a: &image::RgbaImage, b: &image::RgbaImage) -> u8 {
+    a.pixels()
+        .zip(b.pixels())
+        .flat_map(|(a, b)| (0..3).map(move |c| a[c].abs_diff(b[c])))
+        .max()
+        .unwrap_or(0)
+}
+
 #[test]
 fn make_function_writes_one_wgsl_function_and_keeps_the_values() {
     let dir = tempfile::tempdir().unwrap();
@@ -121,49 +156,28 @@ fn the_example_graph_calls_a_shipped_function_and_renders_as_the_original() {
 
     // exported, the bundle carries the function and renders the pixels of
     // the graph it was made from
-    let _ = crate::render::gpu();
-    let _gpu = crate::render::lock();
     let dir = tempfile::tempdir().unwrap();
-    let mut images = Vec::new();
-    for (name, src) in [
-        ("orig", "examples/puddles.ron"),
-        ("fn", "examples/puddles_function.ron"),
-    ] {
-        let bundle = dir.path().join(format!("b_{name}"));
-        let src = crate::root().join(src).display().to_string();
-        let r = run(&["export", &src, "--out", &bundle.display().to_string()]);
-        assert_eq!(r.code, 0, "{}", r.err);
-        let out = dir.path().join(format!("r_{name}"));
-        let r = run(&[
-            "render",
-            &bundle.display().to_string(),
-            "--size",
-            "160x90",
-            "--out",
-            &out.display().to_string(),
-        ]);
-        assert_eq!(r.code, 0, "{}", r.err);
-        images.push(image::open(out.join("frame_0000.png")).unwrap().to_rgba8());
-        if name == "fn" {
-            let files: Vec<_> = std::fs::read_dir(bundle.join("functions"))
-                .unwrap()
-                .map(|e| e.unwrap().file_name().to_string_lossy().to_string())
-                .collect();
-            assert_eq!(files.len(), 1, "{files:?}");
-            let manifest = std::fs::read_to_string(bundle.join("manifest.ron")).unwrap();
-            assert!(manifest.contains(&format!("functions/{}", files[0])));
-            // the bundle validates (its functions are read from inside it)
-            let r = run(&["validate", &bundle.display().to_string()]);
-            assert_eq!(r.code, 0, "{}", r.err);
-        }
-    }
-    let worst = images[0]
-        .pixels()
-        .zip(images[1].pixels())
-        .flat_map(|(a, b)| (0..3).map(move |c| a[c].abs_diff(b[c])))
-        .max()
-        .unwrap();
-    assert!(worst <= 2, "the function renders differently: {worst}");
+    let orig = render_through_a_bundle(
+        &crate::root().join("examples/puddles.ron"),
+        dir.path(),
+        "orig",
+    );
+    let made = render_through_a_bundle(&example, dir.path(), "fn");
+    assert!(
+        worst_difference(&orig, &made) <= 2,
+        "the function renders differently"
+    );
+    let bundle = dir.path().join("bundle_fn");
+    let files: Vec<_> = std::fs::read_dir(bundle.join("functions"))
+        .unwrap()
+        .map(|e| e.unwrap().file_name().to_string_lossy().to_string())
+        .collect();
+    assert_eq!(files.len(), 1, "{files:?}");
+    let manifest = std::fs::read_to_string(bundle.join("manifest.ron")).unwrap();
+    assert!(manifest.contains(&format!("functions/{}", files[0])));
+    // the bundle validates (its functions are read from inside it)
+    let r = run(&["validate", &bundle.display().to_string()]);
+    assert_eq!(r.code, 0, "{}", r.err);
 }
 
 #[test]

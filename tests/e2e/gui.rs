@@ -316,29 +316,7 @@ fn save_as_and_reopen_round_trips_the_document() {
     h.run_steps(2);
     h.get_by_label("Save As…").click();
     h.run_steps(2);
-    // the prompt's path field (the graph's parameter nodes have name fields)
-    let names: Vec<String> = h
-        .state()
-        .graph()
-        .parameters
-        .iter()
-        .map(|p| p.name.clone())
-        .collect();
-    let field = h
-        .get_all_by_role(egui::accesskit::Role::TextInput)
-        .find(|f| {
-            !names
-                .iter()
-                .any(|n| f.value().as_deref() == Some(n.as_str()))
-        })
-        .expect("the path field");
-    field.focus();
-    h.run_steps(1);
-    h.key_press_modifiers(egui::Modifiers::COMMAND, egui::Key::A);
-    h.event(egui::Event::Text(path.display().to_string()));
-    h.run_steps(1);
-    h.key_press(egui::Key::Enter);
-    h.run_steps(3);
+    answer_path_prompt(&mut h, &path.display().to_string());
     assert!(path.exists(), "saved");
     assert!(!h.state().is_dirty());
     let saved = h.state().session.doc.clone();
@@ -1471,4 +1449,179 @@ fn a_field_graph_previews_its_outputs_baked_and_tiled() {
             assert_eq!(p, *img.get_pixel(x0 + x + side, y + side), "({x}, {y})");
         }
     }
+}
+
+/// A double click on the title of a node.
+fn double_click_header(h: &mut Harness<'_, Editor>, id: NodeId) {
+    h.state_mut().frame_nodes(&[id]);
+    h.run_steps(2);
+    let r = h.state().node_screen_rect(id).expect("the node is drawn");
+    // on the title: past the collapse button, in the header's middle (60
+    // and 14 points of graph space from the corner)
+    let scale = r.width() / h.state().graph_rect_of(id).unwrap().width();
+    let p = egui::pos2(r.left() + 60.0 * scale, r.top() + 14.0 * scale);
+    h.hover_at(p);
+    h.run_steps(1);
+    // both clicks in one frame: the harness runs a frame per queued event,
+    // a quarter second apart, slower than a double click
+    for _ in 0..2 {
+        for pressed in [true, false] {
+            h.input_mut().events.push(egui::Event::PointerButton {
+                pos: p,
+                button: egui::PointerButton::Primary,
+                pressed,
+                modifiers: egui::Modifiers::default(),
+            });
+        }
+    }
+    h.run_steps(3);
+}
+
+/// Types `text` into the open path prompt (the field holding a .ron path;
+/// the graph's parameter nodes have name fields) and confirms it.
+fn answer_path_prompt(h: &mut Harness<'_, Editor>, text: &str) {
+    let names: Vec<String> = h
+        .state()
+        .graph()
+        .parameters
+        .iter()
+        .map(|p| p.name.clone())
+        .collect();
+    let field = h
+        .get_all_by_role(egui::accesskit::Role::TextInput)
+        .find(|f| {
+            f.value().is_some_and(|v| v.ends_with(".ron"))
+                && !names
+                    .iter()
+                    .any(|n| f.value().as_deref() == Some(n.as_str()))
+        })
+        .expect("the path field");
+    field.focus();
+    h.run_steps(1);
+    h.key_press_modifiers(egui::Modifiers::COMMAND, egui::Key::A);
+    h.event(egui::Event::Text(text.into()));
+    h.run_steps(1);
+    h.key_press(egui::Key::Enter);
+    h.run_steps(3);
+}
+
+fn function_definitions(e: &Editor) -> usize {
+    let g = e.session.good.as_ref().expect("compiled");
+    g.shader
+        .wgsl
+        .lines()
+        .filter(|l| l.starts_with("fn fn_"))
+        .count()
+}
+
+#[test]
+fn make_function_enter_edit_and_leave_keep_the_look_in_one_history() {
+    let state = tempfile::tempdir().unwrap();
+    let dir = tempfile::tempdir().unwrap();
+    let src = dir.path().join("puddles.ron");
+    std::fs::copy(crate::root().join("examples/puddles.ron"), &src).unwrap();
+    let mut h = harness(editor(Doc::open(&src).unwrap(), state.path(), false));
+    settle(&mut h);
+    let before = h.state().session.good.as_ref().unwrap().shader.wgsl.clone();
+    assert_eq!(function_definitions(h.state()), 0);
+
+    // select the puddle nodes, Ctrl+G, name the file
+    h.state_mut().selection = [8, 9, 11, 12, 13, 14].map(NodeId).to_vec();
+    h.key_press_modifiers(egui::Modifiers::COMMAND, egui::Key::G);
+    h.run_steps(2);
+    answer_path_prompt(&mut h, "functions/stack.ron");
+    settle(&mut h);
+    assert!(
+        dir.path().join("functions/stack.ron").exists(),
+        "the function's file"
+    );
+    assert_eq!(count(h.state(), "function.call"), 1);
+    assert_eq!(count(h.state(), "wet.puddle_mask"), 0);
+    assert_eq!(function_definitions(h.state()), 1, "one WGSL function");
+    assert!(
+        h.state().session.node_errors.is_empty(),
+        "{:?}",
+        h.state().session.node_errors
+    );
+
+    // the same pixels: the saved graph renders as the original
+    let made = dir.path().join("puddles_fn.ron");
+    h.state_mut().save_as(&made).unwrap();
+    let a = crate::functions::render_through_a_bundle(&src, dir.path(), "a");
+    let b = crate::functions::render_through_a_bundle(&made, dir.path(), "b");
+    assert_eq!(crate::functions::worst_difference(&a, &b), 0);
+
+    // double-click enters the function; an edit inside previews in the graph
+    let call = node_of(h.state(), "function.call");
+    double_click_header(&mut h, call);
+    assert_eq!(h.state().stack.len(), 1, "entered: {:?}", h.state().status);
+    assert!(h.state().session.doc.is_function());
+    h.get_by_label("⬆ leave");
+    let mask = node_of(h.state(), "wet.puddle_mask");
+    h.state_mut()
+        .apply(Edit::SetLiteral {
+            node: mask,
+            port: "height_weight".into(),
+            value: Some(Value::F32(0.9)),
+        })
+        .unwrap();
+    settle(&mut h);
+    let inside = h.state().session.good.as_ref().unwrap().shader.wgsl.clone();
+    assert!(
+        inside.contains("0.9f") && inside.contains("fn material("),
+        "the preview compiles the graph with the edited function"
+    );
+
+    // leaving saves the function; the graph above reads it again
+    h.get_by_label("⬆ leave").click();
+    h.run_steps(2);
+    settle(&mut h);
+    assert!(h.state().stack.is_empty());
+    assert!(
+        std::fs::read_to_string(dir.path().join("functions/stack.ron"))
+            .unwrap()
+            .contains("0.9")
+    );
+    let after = h.state().session.good.as_ref().unwrap().shader.wgsl.clone();
+    assert!(after.contains("0.9f"), "the edit reached the caller");
+
+    // a call of the function inside itself is refused naming the chain
+    double_click_header(&mut h, call);
+    assert_eq!(h.state().stack.len(), 1);
+    let id = h
+        .state_mut()
+        .add_node("function.call", egui::pos2(0.0, 0.0))
+        .unwrap();
+    h.state_mut()
+        .apply(Edit::SetSetting {
+            node: id,
+            name: "path".into(),
+            value: Some(rainforge_graph::Setting::Text("stack.ron".into())),
+        })
+        .unwrap();
+    settle(&mut h);
+    let msgs = h
+        .state()
+        .session
+        .node_errors
+        .get(&id)
+        .cloned()
+        .unwrap_or_default()
+        .join("\n");
+    assert!(
+        msgs.contains("a function calls itself") && msgs.contains("stack.ron"),
+        "{msgs}"
+    );
+    h.state_mut().undo();
+    h.state_mut().undo();
+    h.state_mut().leave_function(1).unwrap();
+    settle(&mut h);
+
+    // Ctrl+Z in the graph takes the function back out (the file stays)
+    h.key_press_modifiers(egui::Modifiers::COMMAND, egui::Key::Z);
+    h.run_steps(2);
+    settle(&mut h);
+    assert_eq!(count(h.state(), "function.call"), 0);
+    assert_eq!(count(h.state(), "wet.puddle_mask"), 1);
+    assert_eq!(h.state().session.good.as_ref().unwrap().shader.wgsl, before);
 }

@@ -182,7 +182,24 @@ impl Doc {
     pub fn open(path: &Path) -> Result<Doc, String> {
         let text = std::fs::read_to_string(path)
             .map_err(|e| format!("{}: cannot read: {e}", path.display()))?;
-        Doc::from_text(Some(path.to_path_buf()), &text)
+        let mut doc = Doc::from_text(Some(path.to_path_buf()), &text)?;
+        // the functions it calls; a problem shows on the calling node
+        let _ = doc.load_functions();
+        Ok(doc)
+    }
+
+    /// Reads the functions the graph calls from beside the document.
+    pub fn load_functions(&mut self) -> Result<(), rainforge_graph::function::FunctionError> {
+        let own = (self.kind == DocKind::Graph)
+            .then(|| self.path.clone())
+            .flatten();
+        let dir = self.base_dir();
+        rainforge_graph::function::load(&mut self.preset.graph, &dir, own.as_deref())
+    }
+
+    /// Whether the document is a function graph.
+    pub fn is_function(&self) -> bool {
+        self.preset.graph.kind == rainforge_graph::document::GraphKind::Function
     }
 
     /// Saves to `path` atomically (temporary file, then rename).

@@ -75,6 +75,9 @@ pub enum PathAction {
     Open,
     SaveAs,
     ExportBundle,
+    /// The file of a function made of the selection, relative to the
+    /// document's folder.
+    MakeFunction,
 }
 
 /// Which tab of the bottom panel is shown.
@@ -170,6 +173,8 @@ pub struct Editor {
     /// Graph-space position for nodes added by keyboard.
     pointer_graph_pos: Option<Pos2>,
     pub selection: Vec<NodeId>,
+    /// The selection the graph view showed last frame.
+    view_selection: Vec<NodeId>,
     palette: Option<(Pos2, String)>,
     menu_query: String,
     /// A transient message: refused links, errors of commands.
@@ -178,6 +183,10 @@ pub struct Editor {
     pub bottom: BottomTab,
     last_autosave: Instant,
     pointer_group_open: bool,
+    /// Wakes the window when a worker has a result (new sessions get it).
+    wake: std::sync::Arc<dyn Fn() + Send + Sync>,
+    /// The documents a function was entered from, outermost first.
+    pub stack: Vec<Session>,
     /// Set when the window may close.
     pub quit: bool,
     code_scroll_to: Option<usize>,
@@ -234,6 +243,7 @@ impl Editor {
             graph_rect: Rect::from_min_size(Pos2::ZERO, Vec2::splat(400.0)),
             pointer_graph_pos: None,
             selection: Vec::new(),
+            view_selection: Vec::new(),
             palette: None,
             menu_query: String::new(),
             status: None,
@@ -245,6 +255,8 @@ impl Editor {
             code_scroll_to: None,
             code_focus: None,
             frames: 0,
+            wake: wake.clone(),
+            stack: Vec::new(),
         };
         e.sync_view();
         e.send_preview_context();
@@ -789,6 +801,7 @@ impl Editor {
 
     pub fn new_document(&mut self, doc: Doc) {
         self.session.replace(doc);
+        self.stack.clear();
         self.reset_view();
     }
 
@@ -801,6 +814,7 @@ impl Editor {
         self.snarl_gen += 1;
         self.rects.clear();
         self.selection.clear();
+        self.view_selection.clear();
         self.sync_view();
         self.send_preview_context();
         self.frames = 0;
@@ -808,6 +822,141 @@ impl Editor {
 
     pub fn open(&mut self, path: &Path) -> Result<(), String> {
         self.session.open(path)?;
+        self.stack.clear();
+        self.reset_view();
+        Ok(())
+    }
+
+    // ------------------------------------------------------------------
+    // functions
+
+    /// Asks for the file of a function made of the selection.
+    pub fn ask_make_function(&mut self) {
+        if self.selection.is_empty() {
+            self.set_status("select the nodes to make a function of");
+            return;
+        }
+        let mut k = 1;
+        let default = loop {
+            let p = format!("functions/function_{k}.ron");
+            if !self.session.doc.base_dir().join(&p).exists() {
+                break p;
+            }
+            k += 1;
+        };
+        self.prompt = Some(Prompt::Path(PathAction::MakeFunction, default));
+    }
+
+    /// Makes a function of the selected nodes, saved at `rel` (relative to
+    /// the document's folder), and puts one call of it in their place (one
+    /// undo step; the file stays).
+    pub fn make_function(&mut self, rel: &str) -> Result<NodeId, String> {
+        let rel = rel.trim();
+        if !rel.ends_with(".ron") {
+            return Err(format!("{rel}: a function is saved as a .ron file"));
+        }
+        let full = self.session.doc.base_dir().join(rel);
+        if full.exists() {
+            return Err(format!(
+                "{}: exists already; choose another name",
+                full.display()
+            ));
+        }
+        let name = Path::new(rel)
+            .file_stem()
+            .map(|s| s.to_string_lossy().replace('_', " "))
+            .unwrap_or_else(|| "function".into());
+        let made = rainforge_graph::function::make_function(
+            self.graph(),
+            self.lib,
+            &self.selection,
+            rel,
+            &name,
+        )?;
+        crate::write_atomic(&full, made.function.to_ron().as_bytes())
+            .map_err(|e| format!("{}: cannot write: {e}", full.display()))?;
+        let g = &mut self.session.doc.preset.graph;
+        g.functions.insert(rel.to_string(), made.function);
+        self.session.history.begin_group();
+        let mut result = Ok(());
+        for e in made.edits {
+            if let Err(e) = self.session.history.apply(g, e) {
+                result = Err(e.to_string());
+                break;
+            }
+        }
+        self.session.history.end_group();
+        self.graph_changed();
+        result?;
+        self.selection = vec![made.call];
+        self.set_status(format!("made the function {}", full.display()));
+        Ok(made.call)
+    }
+
+    /// Edits the function call node `id` calls: its file becomes the
+    /// document until [`Editor::leave_function`]; the preview shows the
+    /// graph it was entered from with the function as edited.
+    pub fn enter_function(&mut self, id: NodeId) -> Result<(), String> {
+        let node = self.graph().node(id).ok_or("no such node")?;
+        let rel = rainforge_graph::function::path_of(node)
+            .ok_or("the call names no function file")?
+            .to_string();
+        if !self.graph().functions.contains_key(&rel) {
+            return Err(match &self.session.function_error {
+                Some(e) => e.to_string(),
+                None => format!("{rel} is not loaded"),
+            });
+        }
+        let path = self.session.doc.base_dir().join(&rel);
+        let mut doc = Doc::open(&path)?;
+        // it previews under the weather, fields and water of where it is used
+        let scene = self.session.scene();
+        let context = match &self.session.context {
+            Some(c) => session::FunctionContext {
+                root: c.root.clone(),
+                chain: c.chain.iter().cloned().chain([rel]).collect(),
+            },
+            None => session::FunctionContext {
+                root: self.graph().clone(),
+                chain: vec![rel],
+            },
+        };
+        doc.preset.weather = scene.weather;
+        doc.preset.fields = scene.fields;
+        doc.preset.textures = scene.textures;
+        doc.preset.water = scene.water;
+        doc.preset.seed = scene.seed;
+        let w = self.wake.clone();
+        let mut inner = Session::new(doc, self.session.state_dir.clone(), Box::new(move || w()));
+        inner.context = Some(context);
+        inner.mark_saved();
+        inner.changed();
+        let outer = std::mem::replace(&mut self.session, inner);
+        self.stack.push(outer);
+        self.reset_view();
+        Ok(())
+    }
+
+    /// Goes back up `levels` documents (1: to the one the function was
+    /// entered from), saving each function left that has changes; the
+    /// graphs above read the functions again.
+    pub fn leave_function(&mut self, levels: usize) -> Result<(), String> {
+        for _ in 0..levels {
+            if self.stack.is_empty() {
+                break;
+            }
+            if self.session.is_dirty() {
+                let path = self
+                    .session
+                    .doc
+                    .path
+                    .clone()
+                    .ok_or("the function has no file")?;
+                self.session.save_as(&path)?;
+            }
+            self.session = self.stack.pop().expect("checked");
+            self.session.reload_functions();
+        }
         self.reset_view();
         Ok(())
     }
@@ -858,6 +1007,7 @@ impl Editor {
     /// Restores the work of a recovery file.
     pub fn recover(&mut self, r: &Recovery) -> Result<(), String> {
         self.session.recover(r)?;
+        self.stack.clear();
         self.reset_view();
         Ok(())
     }
@@ -1082,6 +1232,9 @@ impl Editor {
         }
         if cmd(Key::Z) {
             self.undo();
+        }
+        if cmd(Key::G) {
+            self.ask_make_function();
         }
         if cmd(Key::D) {
             let sel = self.selection.clone();

@@ -87,6 +87,31 @@ enum Step {
     Scene(Box<Scene>),
 }
 
+/// Where a function being edited is used: the graph the editor entered it
+/// from (with its functions), and the path of calls down to this one.
+#[derive(Debug, Clone)]
+pub struct FunctionContext {
+    pub root: Graph,
+    pub chain: Vec<String>,
+}
+
+impl FunctionContext {
+    /// The root graph with the function at the end of the chain replaced by
+    /// `function`.
+    pub fn with(&self, function: &Graph) -> Graph {
+        let mut root = self.root.clone();
+        let mut at = &mut root;
+        for key in &self.chain {
+            match at.functions.get_mut(key) {
+                Some(f) => at = f,
+                None => return root,
+            }
+        }
+        *at = function.clone();
+        root
+    }
+}
+
 pub struct Session {
     pub doc: Doc,
     /// The graph's edits; [`Session::undo`] interleaves them with the
@@ -118,6 +143,11 @@ pub struct Session {
     pub state_dir: PathBuf,
     pub recent: Recent,
     autosaved_text: Option<String>,
+    /// Why the functions the graph calls could not be read.
+    pub function_error: Option<rainforge_graph::function::FunctionError>,
+    /// Set while a function is edited: what compiles is the graph it was
+    /// entered from, with the function as edited.
+    pub context: Option<FunctionContext>,
 }
 
 impl Session {
@@ -150,6 +180,8 @@ impl Session {
             state_dir,
             recent,
             autosaved_text: None,
+            function_error: None,
+            context: None,
         };
         s.changed();
         s
@@ -332,8 +364,10 @@ impl Session {
     /// compile request or new parameter values.
     pub fn changed(&mut self) -> Change {
         self.revision += 1;
+        self.load_functions();
         self.analysis = rainforge_graph::analyze(self.graph(), self.lib);
-        let key = ops::structure_key(self.graph());
+        let target = self.compile_target();
+        let key = ops::structure_key(&target);
         let change = if self.last_compile_key.as_ref() == Some(&key) {
             let values = self.parameter_values();
             if values != self.compiled_params {
@@ -344,11 +378,40 @@ impl Session {
             }
         } else {
             self.last_compile_key = Some(key);
-            self.compiler.request(self.revision, self.graph().clone());
+            self.compiler.request(self.revision, target);
             Change::Structure
         };
         self.collect_errors();
         change
+    }
+
+    /// What compiles: the graph, or inside a function the graph it was
+    /// entered from with the function as edited.
+    pub fn compile_target(&self) -> Graph {
+        match &self.context {
+            Some(c) => c.with(self.graph()),
+            None => self.graph().clone(),
+        }
+    }
+
+    /// Reads functions that calls name and that are not read yet (a new
+    /// call, a changed path).
+    fn load_functions(&mut self) {
+        let g = self.graph();
+        let missing = g.nodes.iter().any(|n| {
+            rainforge_graph::function::path_of(n).is_some_and(|p| !g.functions.contains_key(p))
+        });
+        if missing || (self.function_error.is_some() && rainforge_graph::function::has_calls(g)) {
+            self.function_error = self.doc.load_functions().err();
+        } else if !rainforge_graph::function::has_calls(g) {
+            self.function_error = None;
+        }
+    }
+
+    /// Reads every function the graph calls again (one was edited).
+    pub fn reload_functions(&mut self) -> Change {
+        self.doc.preset.graph.functions.clear();
+        self.changed()
     }
 
     /// The exposed parameters' values the graph holds.
@@ -394,6 +457,9 @@ impl Session {
             }
         } else if let Some(CompileError::Backend { .. }) = &self.failed {
             loose.extend(self.failed.as_ref().map(|e| e.to_string()));
+        }
+        if let Some(e) = &self.function_error {
+            by_node.entry(e.node()).or_default().push(e.to_string());
         }
         self.node_errors = by_node;
         self.errors = loose;

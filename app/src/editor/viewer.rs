@@ -41,6 +41,10 @@ pub enum Request {
     Duplicate(NodeId),
     /// Turn an unconnected input's literal into an exposed parameter.
     Expose(NodeId, String),
+    /// Edit the function a call node calls.
+    Enter(NodeId),
+    /// Make a function of the selection (or of this node).
+    MakeFunction(NodeId),
 }
 
 pub struct Viewer<'a> {
@@ -251,10 +255,37 @@ impl SnarlViewer<NodeId> for Viewer<'_> {
                 .on_hover_text(msgs.join("\n"));
             }
             None => {
-                let r =
-                    ui.add(egui::Label::new(egui::RichText::new(title).strong()).selectable(false));
+                let call = self
+                    .graph
+                    .node(id)
+                    .is_some_and(|n| n.kind == rainforge_graph::library::FUNCTION_CALL);
+                let text = if call { format!("ƒ {title}") } else { title };
+                let r = ui.add(
+                    egui::Label::new(egui::RichText::new(text).strong())
+                        .selectable(false)
+                        .sense(egui::Sense::click()),
+                );
+                // the node's frame takes the clicks: a double click over
+                // the title is read from the pointer
+                let on_screen = self.transform * r.rect;
+                if call
+                    && ui.input(|i| {
+                        i.pointer
+                            .button_double_clicked(egui::PointerButton::Primary)
+                            && i.pointer
+                                .latest_pos()
+                                .is_some_and(|p| on_screen.contains(p))
+                    })
+                {
+                    self.requests.push(Request::Enter(id));
+                }
                 if let Some(def) = def_of(self.graph, self.lib, id) {
-                    r.on_hover_text(def.doc);
+                    let hint = if call {
+                        format!("{}\n(double-click to edit the function)", def.doc)
+                    } else {
+                        def.doc.to_string()
+                    };
+                    r.on_hover_text(hint);
                 }
             }
         }
@@ -523,6 +554,19 @@ impl SnarlViewer<NodeId> for Viewer<'_> {
         }
         if ui.button("Delete   Del").clicked() {
             self.requests.push(Request::Delete(id));
+            ui.close();
+        }
+        if ui.button("Make function…   Ctrl+G").clicked() {
+            self.requests.push(Request::MakeFunction(id));
+            ui.close();
+        }
+        if self
+            .graph
+            .node(id)
+            .is_some_and(|n| n.kind == rainforge_graph::library::FUNCTION_CALL)
+            && ui.button("Edit function   double-click").clicked()
+        {
+            self.requests.push(Request::Enter(id));
             ui.close();
         }
         let unlinked: Vec<&'static str> = def_of(self.graph, self.lib, id)

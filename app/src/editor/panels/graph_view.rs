@@ -3,7 +3,39 @@
 use super::super::*;
 
 impl Editor {
+    /// Inside a function: the documents it was entered from, each a button
+    /// back to it, and the function's own name.
+    fn breadcrumb(&mut self, ui: &mut egui::Ui) {
+        let mut back = None;
+        ui.horizontal(|ui| {
+            let depth = self.stack.len();
+            for (i, s) in self.stack.iter().enumerate() {
+                if ui
+                    .button(s.doc.title())
+                    .on_hover_text("back to this graph (the function is saved)")
+                    .clicked()
+                {
+                    back = Some(depth - i);
+                }
+                ui.label("›");
+            }
+            ui.strong(format!("ƒ {}", self.session.doc.title()));
+            if ui.small_button("⬆ leave").clicked() {
+                back = Some(1);
+            }
+        });
+        ui.separator();
+        if let Some(levels) = back
+            && let Err(e) = self.leave_function(levels)
+        {
+            self.set_status(e);
+        }
+    }
+
     pub(in crate::editor) fn graph_view(&mut self, ui: &mut egui::Ui) {
+        if !self.stack.is_empty() {
+            self.breadcrumb(ui);
+        }
         self.graph_rect = ui.max_rect();
         let hover = ui.input(|i| i.pointer.hover_pos());
         let mut viewer = Viewer::new(&mut self.session, self.transform, &mut self.menu_query);
@@ -46,13 +78,19 @@ impl Editor {
         self.pointer_graph_pos = hover
             .filter(|p| self.graph_rect.contains(*p))
             .map(|p| self.transform.inverse() * p);
-        self.selection = egui_snarl::ui::get_selected_nodes(
+        // the view's selection, when it changed there (a selection the
+        // editor set stays until then)
+        let in_view: Vec<NodeId> = egui_snarl::ui::get_selected_nodes(
             egui::Id::new(("rainforge-graph", self.snarl_gen)),
             ui.ctx(),
         )
         .into_iter()
         .filter_map(|s| self.snarl.get_node(s).copied())
         .collect();
+        if in_view != self.view_selection {
+            self.selection = in_view.clone();
+            self.view_selection = in_view;
+        }
         self.after_view_edits(changed, refusal);
         for r in requests {
             match r {
@@ -89,6 +127,17 @@ impl Editor {
                     if let Err(e) = self.expose_input(id, &port) {
                         self.set_status(e);
                     }
+                }
+                Request::Enter(id) => {
+                    if let Err(e) = self.enter_function(id) {
+                        self.set_status(e);
+                    }
+                }
+                Request::MakeFunction(id) => {
+                    if !self.selection.contains(&id) {
+                        self.selection = vec![id];
+                    }
+                    self.ask_make_function();
                 }
             }
         }

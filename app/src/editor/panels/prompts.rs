@@ -61,6 +61,9 @@ impl Editor {
                     PathAction::Open => "Open a graph or preset (.ron)",
                     PathAction::SaveAs => "Save as (.ron)",
                     PathAction::ExportBundle => "Export a bundle to a folder",
+                    PathAction::MakeFunction => {
+                        "Make a function of the selection: its file (.ron, relative to the document's folder)"
+                    }
                 };
                 ui.heading(title);
                 let r = ui.add(
@@ -121,6 +124,9 @@ impl Editor {
                             }
                             PathAction::SaveAs => self.save_as(&path),
                             PathAction::ExportBundle => self.export_bundle(&path),
+                            PathAction::MakeFunction => {
+                                self.make_function(&path.to_string_lossy()).map(|_| ())
+                            }
                         };
                         if let Err(e) = res {
                             self.set_status(e);
