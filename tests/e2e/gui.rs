@@ -1625,3 +1625,115 @@ fn make_function_enter_edit_and_leave_keep_the_look_in_one_history() {
     assert_eq!(count(h.state(), "wet.puddle_mask"), 1);
     assert_eq!(h.state().session.good.as_ref().unwrap().shader.wgsl, before);
 }
+
+/// A file dropped on the window.
+#[derive(Debug)]
+struct Dropped(std::path::PathBuf);
+
+impl egui::DroppedFile for Dropped {
+    fn path(&self) -> &Path {
+        &self.0
+    }
+    fn bytes(&self) -> Result<Vec<u8>, String> {
+        std::fs::read(&self.0).map_err(|e| e.to_string())
+    }
+}
+
+#[test]
+fn a_texture_file_set_through_the_prompt_or_dropped_appears_in_the_preset() {
+    let state = tempfile::tempdir().unwrap();
+    let dir = tempfile::tempdir().unwrap();
+    let preset = dir.path().join("road.ron");
+    Doc::builtin("wet-asphalt")
+        .unwrap()
+        .save_to(&preset)
+        .unwrap();
+    std::fs::create_dir_all(dir.path().join("tex")).unwrap();
+    let png = dir.path().join("tex/stripes.png");
+    image::RgbaImage::from_fn(8, 8, |x, _| image::Rgba([(x * 30) as u8, 90, 40, 255]))
+        .save(&png)
+        .unwrap();
+    let mut h = harness(editor(Doc::open(&preset).unwrap(), state.path(), false));
+    settle(&mut h);
+    let field_binds = |h: &Harness<'_, Editor>, b: &str| {
+        h.state()
+            .doc()
+            .preset
+            .fields
+            .iter()
+            .any(|f| f.textures.contains_key(b))
+    };
+    assert!(
+        field_binds(&h, "albedo"),
+        "the asphalt field feeds the albedo"
+    );
+
+    // the texture node's menu asks for the file
+    let albedo = h
+        .state()
+        .graph()
+        .nodes
+        .iter()
+        .find(|n| {
+            n.kind == "texture.sample"
+                && n.settings.get("texture")
+                    == Some(&rainforge_graph::Setting::Text("albedo".into()))
+        })
+        .unwrap()
+        .id;
+    click_node_with(&mut h, albedo, egui::PointerButton::Secondary);
+    h.get_by_label("Set texture file…   or drop a PNG").click();
+    h.run_steps(3);
+    h.key_press_modifiers(egui::Modifiers::COMMAND, egui::Key::A);
+    h.event(egui::Event::Text(png.display().to_string()));
+    h.run_steps(1);
+    h.key_press(egui::Key::Enter);
+    h.run_steps(3);
+    settle(&mut h);
+    assert_eq!(
+        h.state()
+            .doc()
+            .preset
+            .textures
+            .get("albedo")
+            .map(String::as_str),
+        Some("tex/stripes.png"),
+        "recorded relative to the preset: {:?}",
+        h.state().status
+    );
+    assert!(!field_binds(&h, "albedo"), "a binding has one source");
+    assert!(h.state().session.failed.is_none());
+    // one undo step puts the field back
+    h.key_press_modifiers(egui::Modifiers::COMMAND, egui::Key::Z);
+    h.run_steps(2);
+    assert!(!h.state().doc().preset.textures.contains_key("albedo"));
+    assert!(field_binds(&h, "albedo"));
+
+    // a dropped image with no texture node selected becomes one
+    h.state_mut().selection.clear();
+    let nodes = count(h.state(), "texture.sample");
+    h.input_mut()
+        .dropped_files
+        .push(std::sync::Arc::new(Dropped(png.clone())));
+    h.run_steps(3);
+    settle(&mut h);
+    assert_eq!(count(h.state(), "texture.sample"), nodes + 1);
+    assert_eq!(
+        h.state()
+            .doc()
+            .preset
+            .textures
+            .get("stripes")
+            .map(String::as_str),
+        Some("tex/stripes.png")
+    );
+    // and is saved with the preset
+    h.state_mut().save_as(&preset).unwrap();
+    let text = std::fs::read_to_string(&preset).unwrap();
+    assert!(text.contains(r#""stripes": "tex/stripes.png""#), "{text}");
+    // a file that is no image is refused with its name
+    let bad = dir.path().join("notes.png");
+    std::fs::write(&bad, "not an image").unwrap();
+    let e = h.state_mut().set_texture("albedo", &bad).unwrap_err();
+    assert!(e.contains("notes.png"), "{e}");
+}

@@ -333,6 +333,11 @@ pub fn folder_of(typed: &str) -> PathBuf {
 /// Sub-folders and `.ron` files of `dir` (folders first, by name; hidden
 /// entries left out; `files` false lists folders only), at most `max`.
 pub fn listing(dir: &Path, files: bool, max: usize) -> Vec<Entry> {
+    listing_of(dir, files.then_some(".ron"), max)
+}
+
+/// The folders in `dir`, and its files ending in `ext` when one is given.
+pub fn listing_of(dir: &Path, ext: Option<&str>, max: usize) -> Vec<Entry> {
     let Ok(rd) = std::fs::read_dir(dir) else {
         return Vec::new();
     };
@@ -344,11 +349,50 @@ pub fn listing(dir: &Path, files: bool, max: usize) -> Vec<Entry> {
                 return None;
             }
             let is_dir = e.path().is_dir();
-            let wanted = is_dir || (files && name.ends_with(".ron"));
+            let wanted = is_dir || ext.is_some_and(|x| name.to_lowercase().ends_with(x));
             wanted.then_some(Entry { is_dir, name })
         })
         .collect();
     v.sort_by(|a, b| b.is_dir.cmp(&a.is_dir).then_with(|| a.name.cmp(&b.name)));
     v.truncate(max);
     v
+}
+
+/// `path` relative to the folder `base` (both as given, made absolute from
+/// the working folder): what a preset records for a texture file.
+pub fn relative_to(path: &Path, base: &Path) -> PathBuf {
+    let abs = |p: &Path| {
+        if p.is_absolute() {
+            p.to_path_buf()
+        } else {
+            std::env::current_dir().unwrap_or_default().join(p)
+        }
+    };
+    let clean = |p: PathBuf| {
+        let mut out = PathBuf::new();
+        for c in p.components() {
+            match c {
+                std::path::Component::CurDir => {}
+                std::path::Component::ParentDir => {
+                    out.pop();
+                }
+                other => out.push(other.as_os_str()),
+            }
+        }
+        out
+    };
+    let (p, b) = (clean(abs(path)), clean(abs(base)));
+    let common = p
+        .components()
+        .zip(b.components())
+        .take_while(|(x, y)| x == y)
+        .count();
+    let mut rel = PathBuf::new();
+    for _ in b.components().skip(common) {
+        rel.push("..");
+    }
+    for c in p.components().skip(common) {
+        rel.push(c.as_os_str());
+    }
+    rel
 }

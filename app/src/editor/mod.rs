@@ -8,6 +8,7 @@ pub mod files;
 pub use rainforge_graph::ops;
 mod panels;
 pub mod session;
+mod textures;
 pub mod viewer;
 pub mod worker;
 
@@ -78,6 +79,8 @@ pub enum PathAction {
     /// The file of a function made of the selection, relative to the
     /// document's folder.
     MakeFunction,
+    /// The image file of the texture binding `Editor::texture_target`.
+    Texture,
 }
 
 /// Which tab of the bottom panel is shown.
@@ -187,6 +190,8 @@ pub struct Editor {
     wake: std::sync::Arc<dyn Fn() + Send + Sync>,
     /// The documents a function was entered from, outermost first.
     pub stack: Vec<Session>,
+    /// The texture binding the path prompt picks a file for.
+    texture_target: Option<String>,
     /// Set when the window may close.
     pub quit: bool,
     code_scroll_to: Option<usize>,
@@ -257,6 +262,7 @@ impl Editor {
             frames: 0,
             wake: wake.clone(),
             stack: Vec::new(),
+            texture_target: None,
         };
         e.sync_view();
         e.send_preview_context();
@@ -1058,6 +1064,7 @@ impl Editor {
     pub fn ui(&mut self, ui: &mut egui::Ui) {
         let ctx = ui.ctx().clone();
         self.poll_workers(&ctx);
+        self.take_dropped_files(&ctx);
         self.pointer_grouping(&ctx);
         self.shortcuts(&ctx);
 

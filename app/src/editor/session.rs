@@ -252,11 +252,16 @@ impl Session {
         true
     }
 
-    /// Replaces the preset-level state as one undo step.
-    pub fn set_scene(&mut self, scene: Scene) -> bool {
+    /// Replaces the preset-level state as one undo step; the material is
+    /// bound again (its textures may have changed).
+    pub fn set_scene(&mut self, scene: Scene) -> Change {
         let before = self.scene();
         scene.put(&mut self.doc.preset);
-        self.scene_edited(before)
+        if self.scene_edited(before) {
+            self.scene_changed()
+        } else {
+            Change::Layout
+        }
     }
 
     /// Starts a group: the graph edits and the preset-level edits until

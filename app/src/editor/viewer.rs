@@ -45,6 +45,8 @@ pub enum Request {
     Enter(NodeId),
     /// Make a function of the selection (or of this node).
     MakeFunction(NodeId),
+    /// Pick the image file of a texture binding.
+    SetTexture(String),
 }
 
 pub struct Viewer<'a> {
@@ -567,6 +569,13 @@ impl SnarlViewer<NodeId> for Viewer<'_> {
             && ui.button("Edit function   double-click").clicked()
         {
             self.requests.push(Request::Enter(id));
+            ui.close();
+        }
+        if let Some(n) = self.graph.node(id).filter(|n| n.kind == "texture.sample")
+            && let Some(rainforge_graph::Setting::Text(binding)) = n.settings.get("texture")
+            && ui.button("Set texture file…   or drop a PNG").clicked()
+        {
+            self.requests.push(Request::SetTexture(binding.clone()));
             ui.close();
         }
         let unlinked: Vec<&'static str> = def_of(self.graph, self.lib, id)

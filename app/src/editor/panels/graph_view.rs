@@ -133,6 +133,7 @@ impl Editor {
                         self.set_status(e);
                     }
                 }
+                Request::SetTexture(binding) => self.ask_texture(&binding),
                 Request::MakeFunction(id) => {
                     if !self.selection.contains(&id) {
                         self.selection = vec![id];

@@ -64,6 +64,7 @@ impl Editor {
                     PathAction::MakeFunction => {
                         "Make a function of the selection: its file (.ron, relative to the document's folder)"
                     }
+                    PathAction::Texture => "The texture's image file (PNG)",
                 };
                 ui.heading(title);
                 let r = ui.add(
@@ -78,7 +79,12 @@ impl Editor {
                 // the folder the path points into, to pick from
                 let dir = files::folder_of(&text);
                 ui.weak(format!("in {}", dir.display()));
-                let entries = files::listing(&dir, *action != PathAction::ExportBundle, 300);
+                let ext = match action {
+                    PathAction::ExportBundle => None,
+                    PathAction::Texture => Some(".png"),
+                    _ => Some(".ron"),
+                };
+                let entries = files::listing_of(&dir, ext, 300);
                 egui::ScrollArea::vertical()
                     .max_height(220.0)
                     .auto_shrink([false, true])
@@ -127,6 +133,10 @@ impl Editor {
                             PathAction::MakeFunction => {
                                 self.make_function(&path.to_string_lossy()).map(|_| ())
                             }
+                            PathAction::Texture => match self.texture_target.take() {
+                                Some(binding) => self.set_texture(&binding, &path),
+                                None => Ok(()),
+                            },
                         };
                         if let Err(e) = res {
                             self.set_status(e);
