@@ -262,6 +262,8 @@ pub fn emit(def: &NodeDef, node: &Node, t: ValueType, a: &[String]) -> Option<No
             )
         }
         "field.uv" => single(def, format!("{s}.uv")),
+        // linked through before analysis; alone it passes its literal on
+        rainforge_graph::library::REROUTE => single(def, a[0].clone()),
         // a function's output: the value its function returns
         rainforge_graph::library::FUNCTION_OUTPUT => single(def, a[0].clone()),
         // a call of a function graph, written once as a WGSL function

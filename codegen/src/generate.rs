@@ -416,6 +416,8 @@ fn write_functions(
         }
         write_functions(f, lib, into, done, text);
         done.insert(name.clone());
+        let linked = rainforge_graph::ops::without_reroutes(f);
+        let f = linked.as_ref().unwrap_or(f);
         let analysis = rainforge_graph::analyze(f, lib);
         let sig = rainforge_graph::function::signature(f, lib);
         let mut em = Emitter::new(f, lib, &analysis);

@@ -259,6 +259,9 @@ pub fn compile_with(
     options: &Options,
 ) -> Result<CompiledShader, CompileError> {
     let start = Instant::now();
+    // reroutes write no code: their wires are linked through
+    let linked = rainforge_graph::ops::without_reroutes(graph);
+    let graph = linked.as_ref().unwrap_or(graph);
     let analysis = rainforge_graph::analyze(graph, lib);
     let blocking: Vec<GraphError> = analysis.blocking_errors().into_iter().cloned().collect();
     if !blocking.is_empty() {

@@ -159,6 +159,18 @@ impl NodeLayout {
     }
 }
 
+/// A comment box of the editor: a titled frame around some nodes, drawn
+/// behind them and moving with them. Layout only: the compiler ignores it.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Comment {
+    /// Unique among the graph's comments.
+    pub id: u32,
+    pub text: String,
+    /// The nodes it frames.
+    pub nodes: Vec<NodeId>,
+}
+
 /// What a graph is: one document format, one node library, three
 /// contracts.
 #[derive(
@@ -220,6 +232,9 @@ pub struct Graph {
     /// Positions of nodes in the editor, beside the semantic graph.
     #[serde(default, skip_serializing_if = "BTreeMap::is_empty")]
     pub layout: BTreeMap<NodeId, NodeLayout>,
+    /// Comment boxes framing nodes, beside the layout (editor only).
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub comments: Vec<Comment>,
     /// A function's version: raise it when its inputs or outputs change, so
     /// that calls made with an older one say so.
     #[serde(default = "one", skip_serializing_if = "is_one")]
@@ -261,6 +276,7 @@ impl Graph {
             nodes: Vec::new(),
             links: Vec::new(),
             layout: BTreeMap::new(),
+            comments: Vec::new(),
             version: 1,
             functions: BTreeMap::new(),
         }

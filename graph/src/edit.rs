@@ -43,6 +43,11 @@ pub enum Edit {
     RemoveParameter(String),
     /// Replaces the declaration of parameter `name` (rename, range, default).
     UpdateParameter { name: String, parameter: Parameter },
+    /// Adds, replaces (same id) or with `None` removes comment `id`.
+    SetComment {
+        id: u32,
+        comment: Option<crate::document::Comment>,
+    },
 }
 
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
@@ -107,10 +112,26 @@ enum Op {
         index: usize,
         parameter: Parameter,
     },
+    SetComment {
+        id: u32,
+        comment: Option<crate::document::Comment>,
+    },
 }
 
 fn apply_op(g: &mut Graph, op: Op) -> Result<Op, EditError> {
     Ok(match op {
+        Op::SetComment { id, comment } => {
+            let old = g.comments.iter().position(|c| c.id == id);
+            let before = old.map(|i| g.comments.remove(i));
+            if let Some(mut c) = comment {
+                c.id = id;
+                g.comments.insert(old.unwrap_or(g.comments.len()), c);
+            }
+            Op::SetComment {
+                id,
+                comment: before,
+            }
+        }
         Op::InsertNode {
             index,
             node,
@@ -292,6 +313,7 @@ fn plan(g: &Graph, edit: Edit) -> Result<Vec<Op>, EditError> {
             parameter,
         }],
         Edit::RemoveParameter(name) => vec![Op::RemoveParameter { name }],
+        Edit::SetComment { id, comment } => vec![Op::SetComment { id, comment }],
         Edit::UpdateParameter { name, parameter } => {
             let index = g
                 .parameters

@@ -725,6 +725,7 @@ pub fn for_kind(kind: &str) -> Option<EvalFn> {
         "field.normal" => |_| vec![v3([0.0, 0.0, 1.0]), v3([0.5, 0.5, 1.0])],
         crate::library::FIELD_OUTPUT => |a| a.inputs.to_vec(),
         crate::library::FUNCTION_OUTPUT => |a| a.inputs.to_vec(),
+        crate::library::REROUTE => |a| a.inputs.to_vec(),
         // evaluated through its function's nodes, inlined (crate::function::inline)
         crate::library::FUNCTION_CALL => |_| Vec::new(),
         "input.world_position" => |a| vec![v3(a.surface.world_position)],

@@ -195,7 +195,7 @@ pub fn signature(f: &Graph, lib: &Library) -> Signature {
 }
 
 /// A stable 64-bit hash (FNV-1a) of a function graph's text (but its
-/// layout and the paths of its calls) and of the functions it calls: the
+/// layout, comments, reroutes and the paths of its calls) and of the functions it calls: the
 /// same content gives the same hash on every run, wherever it is saved.
 pub fn content_hash(f: &Graph) -> u64 {
     let mut h: u64 = 0xcbf2_9ce4_8422_2325;
@@ -206,11 +206,13 @@ pub fn content_hash(f: &Graph) -> u64 {
         }
     };
     // where the functions it calls live does not change what it computes
-    let mut g = f.clone();
+    // nor do its layout, comments and reroutes
+    let mut g = crate::ops::without_reroutes(f).unwrap_or_else(|| f.clone());
     for n in g.nodes.iter_mut().filter(|n| n.kind == FUNCTION_CALL) {
         n.settings.remove("path");
     }
     g.layout.clear();
+    g.comments.clear();
     eat(g.to_ron().as_bytes());
     let mut called: Vec<u64> = f.functions.values().map(content_hash).collect();
     called.sort();

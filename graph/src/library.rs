@@ -104,6 +104,7 @@ pub enum Category {
     Rain,
     Field,
     Function,
+    Utility,
     Output,
 }
 
@@ -196,6 +197,7 @@ impl Category {
             Category::Rain => "Rain",
             Category::Field => "Field",
             Category::Function => "Function",
+            Category::Utility => "Utility",
             Category::Output => "Output",
         }
     }
@@ -333,6 +335,9 @@ pub const FIELD_OUTPUT: &str = "field.output";
 pub const MATERIAL_OUTPUT: &str = "output.material";
 /// The kind id of a function graph's output nodes.
 pub const FUNCTION_OUTPUT: &str = "output.function";
+/// The kind id of a reroute: a dot on a wire that passes its value on (the
+/// code generator links through it).
+pub const REROUTE: &str = "util.reroute";
 /// The kind id of the node that calls a function graph.
 pub const FUNCTION_CALL: &str = "function.call";
 /// The largest particle budget of one effect.
@@ -955,6 +960,10 @@ fn definitions() -> Vec<NodeDef> {
             .s("channels", SettingKind::Choice(&["grey", "rgb", "rgba"]), Setting::Text("grey".into()), "Channels written: grey takes the first component.")
             .s("bits", SettingKind::Choice(&["8", "16", "float"]), Setting::Text("8".into()), "Bits per channel: 8 or 16 (PNG, values clamped to [0, 1]) or float (OpenEXR, as they are). `bake --format` overrides it.")
             .only(FIELD).0,
+        // ---- utility --------------------------------------------------------
+        node(REROUTE, "Reroute", Utility, "A dot on a wire that passes its value on unchanged, to route wires tidily. The code generator links through it: it writes no code.")
+            .i("in", T, f(0.0), "The value.")
+            .o("out", OT, "The same value.").only(&Stage::EVERY).0,
         // ---- functions ------------------------------------------------------
         node(FUNCTION_OUTPUT, "Function output", Output, "One output of a function graph, named: the function's callers read it from the port of that name. A function has one or more; its parameters are its inputs.")
             .i("value", T, f(0.0), "The output's value (its type is the function output's type).")

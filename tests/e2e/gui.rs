@@ -1737,3 +1737,86 @@ fn a_texture_file_set_through_the_prompt_or_dropped_appears_in_the_preset() {
     let e = h.state_mut().set_texture("albedo", &bad).unwrap_err();
     assert!(e.contains("notes.png"), "{e}");
 }
+
+#[test]
+fn comments_and_reroutes_survive_save_and_reopen_and_leave_the_wgsl_alone() {
+    let state = tempfile::tempdir().unwrap();
+    let dir = tempfile::tempdir().unwrap();
+    let src = dir.path().join("puddles.ron");
+    std::fs::copy(crate::root().join("examples/puddles.ron"), &src).unwrap();
+    let wgsl_of = |path: &Path| {
+        let r = crate::cli::run(&["compile", &path.display().to_string()]);
+        assert_eq!(r.code, 0, "{}", r.err);
+        r.stdout()
+    };
+    let before = wgsl_of(&src);
+    let mut h = harness(editor(Doc::open(&src).unwrap(), state.path(), false));
+    settle(&mut h);
+    let compiles = h.state().session.good.as_ref().unwrap().revision;
+
+    // a comment around the puddle nodes, a reroute on the wire into the mask
+    h.state_mut().selection = [8, 9].map(NodeId).to_vec();
+    let c = h.state_mut().comment_selection("puddle stack").unwrap();
+    let reroute = h
+        .state_mut()
+        .insert_reroute(&rainforge_graph::PortRef::new(NodeId(8), "water_level"))
+        .unwrap();
+    settle(&mut h);
+    assert_eq!(
+        h.state().session.good.as_ref().unwrap().revision,
+        compiles,
+        "layout only: no recompilation"
+    );
+    assert!(h.state().session.node_errors.is_empty());
+    h.get_by_label("▤ puddle stack");
+
+    // dragging the comment's title moves the nodes it frames, one step
+    let at = |h: &Harness<'_, Editor>, n: u32| {
+        let l = h.state().graph().layout[&NodeId(n)];
+        (l.x, l.y)
+    };
+    let (p8, p9, p10) = (at(&h, 8), at(&h, 9), at(&h, 10));
+    let title = h.get_by_label("▤ puddle stack").rect().center();
+    h.drag_at(title);
+    h.run_steps(1);
+    for k in 1..=4 {
+        h.hover_at(title + egui::vec2(20.0 * k as f32, 10.0 * k as f32));
+        h.run_steps(1);
+    }
+    h.drop_at(title + egui::vec2(80.0, 40.0));
+    h.run_steps(2);
+    let (q8, q9) = (at(&h, 8), at(&h, 9));
+    assert!(q8.0 > p8.0 + 10.0 && q8.1 > p8.1 + 5.0, "{p8:?} -> {q8:?}");
+    assert!(
+        ((q8.0 - p8.0) - (q9.0 - p9.0)).abs() < 0.01
+            && ((q8.1 - p8.1) - (q9.1 - p9.1)).abs() < 0.01,
+        "the framed nodes move together"
+    );
+    assert_eq!(at(&h, 10), p10, "a node outside the comment stays");
+    h.state_mut().undo();
+    assert_eq!(
+        (at(&h, 8), at(&h, 9)),
+        (p8, p9),
+        "the drag is one undo step"
+    );
+    h.state_mut().redo();
+
+    // saved and reopened, both are there and the code is the same
+    let saved = dir.path().join("commented.ron");
+    h.state_mut().save_as(&saved).unwrap();
+    let back = Doc::open(&saved).unwrap();
+    let g = back.graph();
+    assert_eq!(g.comments.len(), 1);
+    assert_eq!(g.comments[0].id, c);
+    assert_eq!(g.comments[0].text, "puddle stack");
+    assert_eq!(g.comments[0].nodes, vec![NodeId(8), NodeId(9)]);
+    assert_eq!(
+        g.node(reroute).map(|n| n.kind.as_str()),
+        Some("util.reroute")
+    );
+    assert_eq!(
+        wgsl_of(&saved),
+        before,
+        "comments and reroutes write no code"
+    );
+}

@@ -192,6 +192,8 @@ pub struct Editor {
     pub stack: Vec<Session>,
     /// The texture binding the path prompt picks a file for.
     texture_target: Option<String>,
+    /// A comment whose title is being edited, and its text so far.
+    comment_edit: Option<(u32, String)>,
     /// Set when the window may close.
     pub quit: bool,
     code_scroll_to: Option<usize>,
@@ -263,6 +265,7 @@ impl Editor {
             wake: wake.clone(),
             stack: Vec::new(),
             texture_target: None,
+            comment_edit: None,
         };
         e.sync_view();
         e.send_preview_context();
@@ -570,15 +573,19 @@ impl Editor {
                 });
             }
         }
-        if moves.is_empty() {
-            return;
+        if !moves.is_empty() {
+            self.apply_group(moves);
         }
+    }
+
+    /// Applies edits as one undo step (those that apply).
+    pub(crate) fn apply_group(&mut self, edits: Vec<Edit>) {
         self.session.history.begin_group();
-        for m in moves {
+        for e in edits {
             let _ = self
                 .session
                 .history
-                .apply(&mut self.session.doc.preset.graph, m);
+                .apply(&mut self.session.doc.preset.graph, e);
         }
         self.session.history.end_group();
         self.graph_changed();
@@ -1275,6 +1282,9 @@ impl Editor {
         let plain = |k: Key| ctx.input_mut(|i| i.consume_key(Modifiers::NONE, k));
         if plain(Key::Delete) || plain(Key::X) || plain(Key::Backspace) {
             self.delete_selection();
+        }
+        if plain(Key::C) {
+            self.comment_selection("comment");
         }
         if plain(Key::F) {
             let sel = self.selection.clone();

@@ -45,6 +45,10 @@ pub enum Request {
     Enter(NodeId),
     /// Make a function of the selection (or of this node).
     MakeFunction(NodeId),
+    /// Frame the selection (or this node) in a comment box.
+    Comment(NodeId),
+    /// Put a reroute dot on the wire into this input.
+    Reroute(PortRef),
     /// Pick the image file of a texture binding.
     SetTexture(String),
 }
@@ -66,6 +70,8 @@ pub struct Viewer<'a> {
     pub set_transform: Option<TSTransform>,
     /// Node rectangles in graph space, as drawn.
     pub rects: BTreeMap<NodeId, Rect>,
+    /// Last frame's node rectangles: where comment boxes are drawn.
+    pub last_rects: BTreeMap<NodeId, Rect>,
     /// The palette's query in context menus.
     pub query: &'a mut String,
 }
@@ -89,6 +95,7 @@ impl<'a> Viewer<'a> {
             transform,
             set_transform: None,
             rects: BTreeMap::new(),
+            last_rects: BTreeMap::new(),
             query,
         }
     }
@@ -231,6 +238,13 @@ impl<'a> Viewer<'a> {
 #[allow(refining_impl_trait)]
 impl SnarlViewer<NodeId> for Viewer<'_> {
     fn title(&mut self, node: &NodeId) -> String {
+        if self
+            .graph
+            .node(*node)
+            .is_some_and(|n| n.kind == rainforge_graph::library::REROUTE)
+        {
+            return "•".into();
+        }
         node_label(self.graph, self.lib, *node)
     }
 
@@ -558,6 +572,10 @@ impl SnarlViewer<NodeId> for Viewer<'_> {
             self.requests.push(Request::Delete(id));
             ui.close();
         }
+        if ui.button("Comment   C").clicked() {
+            self.requests.push(Request::Comment(id));
+            ui.close();
+        }
         if ui.button("Make function…   Ctrl+G").clicked() {
             self.requests.push(Request::MakeFunction(id));
             ui.close();
@@ -578,15 +596,22 @@ impl SnarlViewer<NodeId> for Viewer<'_> {
             self.requests.push(Request::SetTexture(binding.clone()));
             ui.close();
         }
-        let unlinked: Vec<&'static str> = def_of(self.graph, self.lib, id)
-            .map(|d| {
-                d.inputs
-                    .iter()
-                    .filter(|i| self.graph.link_into(&PortRef::new(id, i.name)).is_none())
-                    .map(|i| i.name)
-                    .collect()
-            })
-            .unwrap_or_default();
+        let (linked, unlinked): (Vec<&'static str>, Vec<&'static str>) =
+            def_of(self.graph, self.lib, id)
+                .map(|d| d.inputs.iter().map(|i| i.name).collect::<Vec<_>>())
+                .unwrap_or_default()
+                .into_iter()
+                .partition(|name| self.graph.link_into(&PortRef::new(id, *name)).is_some());
+        if !linked.is_empty() {
+            ui.menu_button("Reroute the wire into", |ui| {
+                for name in linked {
+                    if ui.button(name).clicked() {
+                        self.requests.push(Request::Reroute(PortRef::new(id, name)));
+                        ui.close();
+                    }
+                }
+            });
+        }
         if !unlinked.is_empty() {
             ui.separator();
             ui.menu_button("Expose as parameter", |ui| {
@@ -608,6 +633,33 @@ impl SnarlViewer<NodeId> for Viewer<'_> {
         snarl: &mut Snarl<NodeId>,
     ) {
         self.rects.insert(snarl[node], rect);
+    }
+
+    fn draw_background(
+        &mut self,
+        background: Option<&egui_snarl::ui::BackgroundPattern>,
+        viewport: &Rect,
+        snarl_style: &egui_snarl::ui::SnarlStyle,
+        style: &egui::Style,
+        painter: &egui::Painter,
+        _snarl: &Snarl<NodeId>,
+    ) {
+        if let Some(b) = background {
+            b.draw(viewport, snarl_style, style, painter);
+        }
+        // comment boxes behind the nodes they frame
+        for c in &self.graph.comments {
+            let Some(r) = comment_rect(c, &self.last_rects) else {
+                continue;
+            };
+            painter.rect(
+                r,
+                6.0,
+                Color32::from_rgba_unmultiplied(90, 120, 160, 38),
+                egui::Stroke::new(1.5, Color32::from_rgb(110, 140, 180)),
+                egui::StrokeKind::Inside,
+            );
+        }
     }
 
     fn current_transform(&mut self, to_global: &mut TSTransform, _snarl: &mut Snarl<NodeId>) {
@@ -695,4 +747,25 @@ pub fn insert_node(
     }
     history.end_group();
     result.map(|_| id)
+}
+
+/// Height of a comment box's title bar, in graph units.
+pub const COMMENT_TITLE: f32 = 30.0;
+
+/// A comment box in graph space: around its nodes as drawn, with room for
+/// its title above them. `None` while none of its nodes is drawn.
+pub fn comment_rect(
+    c: &rainforge_graph::document::Comment,
+    rects: &BTreeMap<NodeId, Rect>,
+) -> Option<Rect> {
+    let mut bb = Rect::NOTHING;
+    for id in &c.nodes {
+        if let Some(r) = rects.get(id) {
+            bb = bb.union(*r);
+        }
+    }
+    bb.is_positive().then(|| {
+        let r = bb.expand(18.0);
+        Rect::from_min_max(egui::pos2(r.min.x, r.min.y - COMMENT_TITLE), r.max)
+    })
 }

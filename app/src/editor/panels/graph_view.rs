@@ -3,6 +3,195 @@
 use super::super::*;
 
 impl Editor {
+    /// Frames the selected nodes in a new comment box (one undo step).
+    pub fn comment_selection(&mut self, text: &str) -> Option<u32> {
+        if self.selection.is_empty() {
+            self.set_status("select the nodes to comment");
+            return None;
+        }
+        let id = self
+            .graph()
+            .comments
+            .iter()
+            .map(|c| c.id + 1)
+            .max()
+            .unwrap_or(1);
+        let mut nodes = self.selection.clone();
+        nodes.sort();
+        let r = self.apply(Edit::SetComment {
+            id,
+            comment: Some(rainforge_graph::document::Comment {
+                id,
+                text: text.to_string(),
+                nodes,
+            }),
+        });
+        if let Err(e) = r {
+            self.set_status(e);
+            return None;
+        }
+        Some(id)
+    }
+
+    /// Puts a reroute dot on the wire into input `to`, halfway along it
+    /// (one undo step).
+    pub fn insert_reroute(&mut self, to: &rainforge_graph::PortRef) -> Result<NodeId, String> {
+        let link = self
+            .graph()
+            .link_into(to)
+            .cloned()
+            .ok_or_else(|| format!("no wire into {to}"))?;
+        let pos = |e: &Editor, n: NodeId| {
+            e.graph()
+                .layout
+                .get(&n)
+                .map(|l| Pos2::new(l.x, l.y))
+                .or_else(|| e.auto_pos.get(&n).copied())
+                .unwrap_or(Pos2::ZERO)
+        };
+        let (a, b) = (pos(self, link.from.node), pos(self, link.to.node));
+        let id = self.graph().next_id();
+        let at = a + (b - a) * 0.5 + Vec2::new(80.0, 0.0);
+        self.session.history.begin_group();
+        let edits = [
+            Edit::AddNode {
+                node: rainforge_graph::Node::new(id, rainforge_graph::library::REROUTE),
+                layout: Some(rainforge_graph::NodeLayout::at(at.x, at.y)),
+            },
+            Edit::Connect(rainforge_graph::Link::new(
+                link.from.clone(),
+                rainforge_graph::PortRef::new(id, "in"),
+            )),
+            Edit::Connect(rainforge_graph::Link::new(
+                rainforge_graph::PortRef::new(id, "out"),
+                link.to.clone(),
+            )),
+        ];
+        let mut r = Ok(id);
+        for e in edits {
+            if let Err(e) = self
+                .session
+                .history
+                .apply(&mut self.session.doc.preset.graph, e)
+            {
+                r = Err(e.to_string());
+                break;
+            }
+        }
+        self.session.history.end_group();
+        self.graph_changed();
+        r
+    }
+
+    /// Moves a comment's nodes by `delta` (graph units).
+    pub fn move_comment(&mut self, id: u32, delta: Vec2) {
+        let Some(c) = self.graph().comments.iter().find(|c| c.id == id).cloned() else {
+            return;
+        };
+        let moves: Vec<Edit> = c
+            .nodes
+            .iter()
+            .filter_map(|n| {
+                let at = self
+                    .graph()
+                    .layout
+                    .get(n)
+                    .map(|l| Pos2::new(l.x, l.y))
+                    .or_else(|| self.auto_pos.get(n).copied())?;
+                Some(Edit::Move {
+                    node: *n,
+                    x: at.x + delta.x,
+                    y: at.y + delta.y,
+                })
+            })
+            .collect();
+        self.apply_group(moves);
+    }
+
+    /// Each comment's title over its box: drag it to move the framed
+    /// nodes, double-click to rename, right-click to remove.
+    fn comment_titles(&mut self, ui: &mut egui::Ui) {
+        let comments = self.graph().comments.clone();
+        let scale = self.transform.scaling;
+        for c in comments {
+            let Some(r) = viewer::comment_rect(&c, &self.rects) else {
+                continue;
+            };
+            let at = self.transform * r.min;
+            if !self.graph_rect.contains(at) {
+                continue;
+            }
+            let mut drag = Vec2::ZERO;
+            let mut rename = None;
+            let mut remove = false;
+            let mut edit = self.comment_edit.take();
+            egui::Area::new(egui::Id::new(("comment", self.snarl_gen, c.id)))
+                .fixed_pos(at + Vec2::new(6.0, 4.0))
+                .order(egui::Order::Foreground)
+                .show(ui.ctx(), |ui| {
+                    ui.set_max_width((r.width() * scale - 12.0).max(60.0));
+                    match &mut edit {
+                        Some((id, text)) if *id == c.id => {
+                            let t = ui.text_edit_singleline(text);
+                            if t.lost_focus() {
+                                rename = Some(text.clone());
+                            } else {
+                                t.request_focus();
+                            }
+                        }
+                        _ => {
+                            let l = ui.add(
+                                egui::Label::new(
+                                    egui::RichText::new(format!("▤ {}", c.text))
+                                        .strong()
+                                        .color(Color32::from_rgb(190, 210, 240)),
+                                )
+                                .selectable(false)
+                                .sense(egui::Sense::click_and_drag()),
+                            );
+                            if l.dragged() {
+                                drag = l.drag_delta() / scale.max(1e-3);
+                            }
+                            if l.double_clicked() {
+                                edit = Some((c.id, c.text.clone()));
+                            }
+                            l.on_hover_text(
+                                "drag to move the framed nodes, double-click to rename",
+                            )
+                            .context_menu(|ui| {
+                                if ui.button("Rename").clicked() {
+                                    edit = Some((c.id, c.text.clone()));
+                                    ui.close();
+                                }
+                                if ui.button("Remove comment").clicked() {
+                                    remove = true;
+                                    ui.close();
+                                }
+                            });
+                        }
+                    }
+                });
+            self.comment_edit = if rename.is_some() { None } else { edit };
+            if drag != Vec2::ZERO {
+                self.move_comment(c.id, drag);
+            }
+            if let Some(text) = rename {
+                let mut c2 = c.clone();
+                c2.text = text;
+                let _ = self.apply(Edit::SetComment {
+                    id: c.id,
+                    comment: Some(c2),
+                });
+            }
+            if remove {
+                let _ = self.apply(Edit::SetComment {
+                    id: c.id,
+                    comment: None,
+                });
+            }
+        }
+    }
+
     /// Inside a function: the documents it was entered from, each a button
     /// back to it, and the function's own name.
     fn breadcrumb(&mut self, ui: &mut egui::Ui) {
@@ -40,6 +229,7 @@ impl Editor {
         let hover = ui.input(|i| i.pointer.hover_pos());
         let mut viewer = Viewer::new(&mut self.session, self.transform, &mut self.menu_query);
         viewer.set_transform = self.set_transform.take();
+        viewer.last_rects = self.rects.clone();
         let widget = egui_snarl::ui::SnarlWidget::new()
             .id(egui::Id::new(("rainforge-graph", self.snarl_gen)))
             .style(snarl_style());
@@ -75,6 +265,7 @@ impl Editor {
         } = viewer;
         self.transform = transform;
         self.rects = rects;
+        self.comment_titles(ui);
         self.pointer_graph_pos = hover
             .filter(|p| self.graph_rect.contains(*p))
             .map(|p| self.transform.inverse() * p);
@@ -134,6 +325,17 @@ impl Editor {
                     }
                 }
                 Request::SetTexture(binding) => self.ask_texture(&binding),
+                Request::Reroute(to) => {
+                    if let Err(e) = self.insert_reroute(&to) {
+                        self.set_status(e);
+                    }
+                }
+                Request::Comment(id) => {
+                    if !self.selection.contains(&id) {
+                        self.selection = vec![id];
+                    }
+                    self.comment_selection("comment");
+                }
                 Request::MakeFunction(id) => {
                     if !self.selection.contains(&id) {
                         self.selection = vec![id];
