@@ -307,6 +307,8 @@ pub fn export(
             Ok(())
         };
         let mut bundled = preset.clone();
+        // a bundle carries its graph: an instance's is written out
+        bundled.parent = None;
         // functions: one file each under functions/, named by content, the
         // calls pointing at them
         bundled.graph.functions = graph.functions.clone();

@@ -18,6 +18,22 @@ const DRY: &str = include_str!("../../examples/dry_asphalt.ron");
 const WET: &str = include_str!("../../examples/wet_asphalt.ron");
 const PUDDLES: &str = include_str!("../../examples/puddles.ron");
 
+/// The base graphs the built-in presets are instances of, by the name a
+/// preset's `parent` gives.
+pub const BASE_GRAPHS: &[(&str, &str)] = &[
+    ("dry_asphalt", DRY),
+    ("wet_asphalt", WET),
+    ("puddles", PUDDLES),
+];
+
+/// A built-in base graph by name.
+pub fn base_graph(name: &str) -> Option<Graph> {
+    BASE_GRAPHS
+        .iter()
+        .find(|(n, _)| *n == name)
+        .map(|(_, text)| Graph::from_ron(text).expect("built-in graphs parse"))
+}
+
 fn rain(rate: f32, time: f32) -> Weather {
     Weather::raining(rate, time)
 }
@@ -109,6 +125,11 @@ const RAIN_EFFECTS: &[&str] = &["rain", "splash", "spray", "spray_mist", "glow"]
 fn build(spec: &Spec) -> Preset {
     let graph = Graph::from_ron(spec.graph).expect("built-in graphs parse");
     let mut p = Preset::new(spec.name, graph, (spec.weather)());
+    // an instance of its base graph: no copy of the graph in the file
+    p.parent = BASE_GRAPHS
+        .iter()
+        .find(|(_, text)| *text == spec.graph)
+        .map(|(name, _)| name.to_string());
     // the road graphs sample the built-in asphalt field
     p.fields = crate::fields::defaults_for(&p.graph);
     p.description = spec.description.into();

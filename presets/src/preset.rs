@@ -23,7 +23,7 @@ use serde::{Deserialize, Serialize};
 use sha2::{Digest, Sha256};
 use std::collections::BTreeMap;
 
-pub const SCHEMA_VERSION: u32 = 3;
+pub const SCHEMA_VERSION: u32 = 4;
 
 /// Whether a RON text is a preset (it has a `schema_version` field) rather
 /// than a graph (`format_version`), judged from the text so that a preset
@@ -39,6 +39,19 @@ pub fn is_preset_text(text: &str) -> bool {
         })
 }
 pub const TOOL_VERSION: &str = env!("CARGO_PKG_VERSION");
+
+/// The placeholder an instance writes instead of its parent's graph.
+fn is_unsaved_graph(g: &Graph) -> bool {
+    g.format_version == 0
+}
+
+/// A graph that is not saved (an instance's).
+fn unsaved_graph() -> Graph {
+    Graph {
+        format_version: 0,
+        ..Graph::new()
+    }
+}
 
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
 pub enum PresetKind {
@@ -67,6 +80,15 @@ pub struct Preset {
     #[serde(default)]
     pub description: String,
     pub kind: PresetKind,
+    /// What the preset is an instance of: a built-in base graph
+    /// (`dry_asphalt`, `wet_asphalt`, `puddles`), a built-in preset, or a
+    /// preset or graph file (`.ron`, relative to the preset's file). An
+    /// instance saves no graph: it takes its parent's, and `parameters`
+    /// override the parent's values.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub parent: Option<String>,
+    /// The graph (for an instance, its parent's, read when it is loaded).
+    #[serde(default, skip_serializing_if = "is_unsaved_graph")]
     pub graph: Graph,
     /// Values of the graph's exposed parameters; missing ones take the
     /// declared default.
@@ -265,6 +287,7 @@ fn upgrade_1_to_2(v1: PresetV1) -> Result<(Preset, String), PresetError> {
             name: v1.name,
             description: v1.description,
             kind: v1.kind,
+            parent: None,
             graph: v1.graph,
             parameters: v1.parameters,
             weather,
@@ -281,6 +304,32 @@ fn upgrade_1_to_2(v1: PresetV1) -> Result<(Preset, String), PresetError> {
 }
 
 /// Schema 2 had no effects: the rain the weather describes was not drawn.
+/// Schema 4 adds instances: a preset whose graph is one of the built-in
+/// base graphs becomes an instance of it (its parameter values kept as
+/// overrides where they differ).
+fn upgrade_3_to_4(mut p: Preset) -> (Preset, String) {
+    p.schema_version = 4;
+    let hash = graph_hash(&p.graph);
+    let base = crate::library::BASE_GRAPHS
+        .iter()
+        .find(|(name, _)| crate::library::base_graph(name).is_some_and(|g| graph_hash(&g) == hash));
+    match base {
+        Some((name, _)) => {
+            p.parent = Some(name.to_string());
+            (
+                p,
+                format!(
+                    "schema 3 -> 4: the graph is the built-in {name:?}: the preset is an instance of it (parent: {name:?})"
+                ),
+            )
+        }
+        None => (
+            p,
+            "schema 3 -> 4: no field changed (a preset may now name a parent)".into(),
+        ),
+    }
+}
+
 fn upgrade_2_to_3(mut p: Preset) -> (Preset, String) {
     p.schema_version = 3;
     p.effects = vec![EffectRef::builtin(crate::effects::RAIN)];
@@ -315,6 +364,7 @@ impl Preset {
             name: name.into(),
             description: String::new(),
             kind: PresetKind::Material,
+            parent: None,
             graph,
             parameters: BTreeMap::new(),
             weather,
@@ -331,26 +381,51 @@ impl Preset {
     /// Parses a preset of any supported schema version, upgrades it and
     /// checks its values.
     pub fn from_ron(text: &str) -> Result<Loaded, PresetError> {
+        Preset::from_ron_in(text, None)
+    }
+
+    /// Like [`Preset::from_ron`], for a preset read from a file in `dir`:
+    /// a parent named by path is read from there.
+    pub fn from_ron_in(text: &str, dir: Option<&std::path::Path>) -> Result<Loaded, PresetError> {
+        Preset::from_ron_within(text, dir, &mut Vec::new())
+    }
+
+    fn from_ron_within(
+        text: &str,
+        dir: Option<&std::path::Path>,
+        parents: &mut Vec<String>,
+    ) -> Result<Loaded, PresetError> {
         let peek: Peek = ron::from_str(text).map_err(syntax)?;
         let mut migrations = Vec::new();
-        let preset = match peek.schema_version {
+        let upgrade = |p: Preset, from: u32, migrations: &mut Vec<String>| {
+            let mut p = p;
+            if from <= 2 {
+                let (q, note) = upgrade_2_to_3(p);
+                migrations.push(note);
+                p = q;
+            }
+            if from <= 3 {
+                let (q, note) = upgrade_3_to_4(p);
+                migrations.push(note);
+                p = q;
+            }
+            p
+        };
+        let mut preset = match peek.schema_version {
             1 => {
                 let v1: PresetV1 = ron::from_str(text).map_err(syntax)?;
                 let (p, note) = upgrade_1_to_2(v1)?;
                 migrations.push(note);
-                let (p, note) = upgrade_2_to_3(p);
-                migrations.push(note);
-                p
+                upgrade(p, 2, &mut migrations)
             }
-            2 => {
-                let v2: Preset = ron::from_str(text).map_err(syntax)?;
-                let (p, note) = upgrade_2_to_3(v2);
-                migrations.push(note);
-                p
-            }
+            2 => upgrade(ron::from_str(text).map_err(syntax)?, 2, &mut migrations),
+            3 => upgrade(ron::from_str(text).map_err(syntax)?, 3, &mut migrations),
             SCHEMA_VERSION => ron::from_str(text).map_err(syntax)?,
             found => return Err(PresetError::UnsupportedVersion { found }),
         };
+        if preset.parent.is_some() && peek.schema_version == SCHEMA_VERSION {
+            preset.graph = preset.parent_graph(dir, parents)?;
+        }
         let problems = preset.check();
         if !problems.is_empty() {
             return Err(PresetError::Invalid(problems));
@@ -365,6 +440,59 @@ impl Preset {
             migrations,
             notes,
         })
+    }
+
+    /// The graph an instance takes from its parent: the parent's own (a
+    /// preset parent's with its values as defaults).
+    fn parent_graph(
+        &self,
+        dir: Option<&std::path::Path>,
+        parents: &mut Vec<String>,
+    ) -> Result<Graph, PresetError> {
+        let name = self.parent.clone().unwrap_or_default();
+        let bad = |m: String| PresetError::Invalid(vec![format!("parent: {m}")]);
+        if parents.contains(&name) || parents.len() > 16 {
+            let mut chain = parents.clone();
+            chain.push(name.clone());
+            return Err(bad(format!(
+                "instances name each other in a loop: {}",
+                chain.join(" -> ")
+            )));
+        }
+        if let Some(g) = crate::library::base_graph(&name) {
+            return Ok(g);
+        }
+        if let Some(p) = crate::library::get(&name) {
+            return Ok(p.graph_with_values());
+        }
+        if !name.ends_with(".ron") {
+            return Err(bad(format!(
+                "{name:?} is no built-in base graph ({}), built-in preset or .ron file",
+                crate::library::BASE_GRAPHS
+                    .iter()
+                    .map(|(n, _)| *n)
+                    .collect::<Vec<_>>()
+                    .join(", ")
+            )));
+        }
+        let Some(dir) = dir else {
+            return Err(bad(format!(
+                "{name:?} is a file: read the preset from its own file"
+            )));
+        };
+        let path = dir.join(&name);
+        let text = std::fs::read_to_string(&path)
+            .map_err(|e| bad(format!("cannot read {}: {e}", path.display())))?;
+        if is_preset_text(&text) {
+            parents.push(name.clone());
+            let pdir = path.parent().map(std::path::Path::to_path_buf);
+            let loaded = Preset::from_ron_within(&text, pdir.as_deref(), parents)
+                .map_err(|e| bad(format!("{}: {e}", path.display())))?;
+            parents.pop();
+            Ok(loaded.preset.graph_with_values())
+        } else {
+            Graph::from_ron(&text).map_err(|e| bad(format!("{}:{e}", path.display())))
+        }
     }
 
     /// Problems with the values, each naming the field.
@@ -466,6 +594,10 @@ impl Preset {
             tool_version: TOOL_VERSION.into(),
             graph_hash: graph_hash(&p.graph),
         };
+        // an instance saves no copy of its parent's graph
+        if p.parent.is_some() {
+            p.graph = unsaved_graph();
+        }
         let config = ron::ser::PrettyConfig::new()
             .depth_limit(3)
             .indentor("    ".to_string())

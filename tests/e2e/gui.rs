@@ -1820,3 +1820,77 @@ fn comments_and_reroutes_survive_save_and_reopen_and_leave_the_wgsl_alone() {
         "comments and reroutes write no code"
     );
 }
+
+#[test]
+fn instances_show_their_overrides_reset_them_and_follow_their_parent() {
+    use rainforge_presets::Preset;
+    let state = tempfile::tempdir().unwrap();
+    let dir = tempfile::tempdir().unwrap();
+    let base = dir.path().join("base.ron");
+    let base_text = std::fs::read_to_string(crate::root().join("examples/puddles.ron")).unwrap();
+    std::fs::write(&base, &base_text).unwrap();
+    // three instances of one base graph, values only
+    for (name, intensity) in [("a", 1.2), ("b", 0.3), ("c", 0.75)] {
+        let graph = rainforge_graph::Graph::from_ron(&base_text).unwrap();
+        let mut p = Preset::new(
+            name,
+            graph,
+            rainforge_presets::weather::Weather::raining(10.0, 1800.0),
+        );
+        p.parent = Some("base.ron".into());
+        p.fields = rainforge_presets::fields::defaults_for(&p.graph);
+        if intensity != 0.75 {
+            p.parameters
+                .insert("puddle_intensity".into(), Value::F32(intensity));
+        }
+        let text = p.to_ron();
+        assert!(!text.contains("nodes:"), "an instance saves no graph");
+        std::fs::write(dir.path().join(format!("{name}.ron")), text).unwrap();
+    }
+    let a = dir.path().join("a.ron");
+    let mut h = harness(editor(Doc::open(&a).unwrap(), state.path(), false));
+    settle(&mut h);
+    h.get_by_label("an instance of base.ron: values only");
+    h.get_by_label("overrides 0.75");
+    assert!(h.state().doc().overrides("puddle_intensity"));
+    assert!(!h.state().doc().overrides("wave_speed"));
+
+    // reset takes the parent's value back, as one undo step
+    h.get_by_label("reset").click();
+    h.run_steps(2);
+    let value = |h: &Harness<'_, Editor>, n: &str| h.state().graph().parameter(n).unwrap().default;
+    assert_eq!(value(&h, "puddle_intensity"), Value::F32(0.75));
+    assert!(!h.state().doc().overrides("puddle_intensity"));
+    h.key_press_modifiers(egui::Modifiers::COMMAND, egui::Key::Z);
+    h.run_steps(2);
+    assert_eq!(value(&h, "puddle_intensity"), Value::F32(1.2));
+
+    // another override, saved: values only, still no graph
+    set_parameter(&mut h, "wave_speed", Value::F32(2.5));
+    h.run_steps(2);
+    h.state_mut().save_as(&a).unwrap();
+    let saved = std::fs::read_to_string(&a).unwrap();
+    assert!(!saved.contains("nodes:"), "{saved}");
+    assert!(
+        saved.contains("\"wave_speed\": F32(2.5)")
+            && saved.contains("\"puddle_intensity\": F32(1.2)"),
+        "{saved}"
+    );
+
+    // an edit of the parent reaches every instance
+    std::fs::write(
+        &base,
+        base_text.replace(
+            r#""height_weight": F32(0.6)"#,
+            r#""height_weight": F32(0.9)"#,
+        ),
+    )
+    .unwrap();
+    for name in ["a", "b", "c"] {
+        let doc = Doc::open(&dir.path().join(format!("{name}.ron"))).unwrap();
+        let wgsl = rainforge_codegen::compile(doc.graph()).unwrap().wgsl;
+        assert!(wgsl.contains("0.9f"), "{name} follows its parent");
+    }
+    let r = crate::cli::run(&["validate", &dir.path().join("b.ron").display().to_string()]);
+    assert_eq!(r.code, 0, "{}", r.err);
+}

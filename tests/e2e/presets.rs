@@ -211,10 +211,48 @@ fn historical_presets_load_and_upgrade() {
         let path = e.unwrap().path();
         let text = std::fs::read_to_string(&path).unwrap();
         let loaded = Preset::from_ron(&text).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
-        assert_eq!(loaded.migrations.len(), 2, "{}", path.display());
+        if path
+            .file_name()
+            .unwrap()
+            .to_string_lossy()
+            .starts_with("v3_")
+        {
+            // schema 3 -> 4: a preset on a built-in base graph becomes an
+            // instance of it, saved without a copy of the graph
+            assert_eq!(loaded.migrations.len(), 1, "{:?}", loaded.migrations);
+            assert!(
+                loaded.migrations[0].starts_with("schema 3 -> 4"),
+                "{:?}",
+                loaded.migrations
+            );
+            assert_eq!(loaded.preset.parent.as_deref(), Some("puddles"));
+            let saved = loaded.preset.to_ron();
+            assert!(
+                !saved.contains("nodes:") && saved.len() < text.len() / 3,
+                "{saved}"
+            );
+            let again = Preset::from_ron(&saved).unwrap();
+            assert!(
+                again.migrations.is_empty() && again.notes.is_empty(),
+                "{:?}",
+                again.notes
+            );
+            assert_eq!(
+                again.preset.graph, loaded.preset.graph,
+                "the parent's graph, read again"
+            );
+            assert_eq!(again.preset, loaded.preset);
+            let r = run(&["validate", path.to_str().unwrap()]);
+            assert_eq!(r.code, 0, "{}", r.err);
+            assert!(r.err.contains("upgraded: schema 3 -> 4"), "{}", r.err);
+            seen += 1;
+            continue;
+        }
+        assert_eq!(loaded.migrations.len(), 3, "{}", path.display());
         assert!(
             loaded.migrations[0].starts_with("schema 1 -> 2")
-                && loaded.migrations[1].starts_with("schema 2 -> 3"),
+                && loaded.migrations[1].starts_with("schema 2 -> 3")
+                && loaded.migrations[2].starts_with("schema 3 -> 4"),
             "{:?}",
             loaded.migrations
         );
@@ -238,7 +276,7 @@ fn historical_presets_load_and_upgrade() {
         assert!(r.err.contains("upgraded: schema 1 -> 2"), "{}", r.err);
         seen += 1;
     }
-    assert!(seen >= 2);
+    assert!(seen >= 3);
     let v1 = Preset::from_ron(
         &std::fs::read_to_string(crate::root().join("presets/history/v1_moderate_rain.ron"))
             .unwrap(),
@@ -376,7 +414,7 @@ fn bad_presets_are_refused_with_their_own_message() {
     refuse_preset("truncated", truncated, "truncated.ron:");
     refuse_preset(
         "wrong_version",
-        &good.replace("schema_version: 3", "schema_version: 9"),
+        &good.replace("schema_version: 4", "schema_version: 9"),
         "schema version 9 is not supported",
     );
     refuse_preset(
@@ -578,4 +616,80 @@ fn bad_bundles_are_refused_with_their_own_message() {
         std::fs::remove_file(b.join("shader.wgsl")).unwrap();
         std::os::unix::fs::symlink(&target, b.join("shader.wgsl")).unwrap();
     });
+}
+
+#[test]
+fn built_in_presets_are_instances_of_three_base_graphs() {
+    let mut parents = std::collections::BTreeSet::new();
+    for name in rainforge_presets::library::names() {
+        let path = crate::root().join(format!("presets/library/{name}.ron"));
+        let text = std::fs::read_to_string(&path).unwrap();
+        assert!(!text.contains("nodes:"), "{name}: no copy of the graph");
+        let p = Preset::from_ron(&text).unwrap().preset;
+        let parent = p.parent.clone().expect("an instance");
+        assert_eq!(
+            p.graph,
+            rainforge_presets::library::base_graph(&parent).unwrap(),
+            "{name}"
+        );
+        parents.insert(parent);
+    }
+    assert_eq!(
+        parents.into_iter().collect::<Vec<_>>(),
+        ["dry_asphalt", "puddles", "wet_asphalt"]
+    );
+    // `presets show` prints the instance as saved
+    let r = run(&["presets", "show", "deep-puddles"]);
+    assert_eq!(r.code, 0);
+    assert!(
+        r.stdout().contains("parent: Some(\"puddles\")"),
+        "{}",
+        r.stdout()
+    );
+}
+
+#[test]
+fn bad_parents_are_refused_naming_them() {
+    let dir = tempfile::tempdir().unwrap();
+    let instance = |parent: &str| {
+        let mut p = rainforge_presets::library::get("light-rain").unwrap();
+        p.parent = Some(parent.into());
+        p.to_ron()
+    };
+    let write = |name: &str, parent: &str| {
+        let path = dir.path().join(name);
+        std::fs::write(&path, instance(parent)).unwrap();
+        path
+    };
+    let unknown = write("unknown.ron", "granite");
+    let r = run(&["validate", unknown.to_str().unwrap()]);
+    assert_eq!(r.code, 1);
+    assert!(
+        r.err
+            .contains("parent: \"granite\" is no built-in base graph"),
+        "{}",
+        r.err
+    );
+    let missing = write("missing.ron", "nowhere.ron");
+    let r = run(&["validate", missing.to_str().unwrap()]);
+    assert_eq!(r.code, 1);
+    assert!(r.err.contains("nowhere.ron"), "{}", r.err);
+    write("x.ron", "y.ron");
+    let y = write("y.ron", "x.ron");
+    let r = run(&["validate", y.to_str().unwrap()]);
+    assert_eq!(r.code, 1);
+    assert!(
+        r.err.contains("in a loop") && r.err.contains("x.ron -> y.ron"),
+        "{}",
+        r.err
+    );
+    // an override of a parameter the parent does not have
+    let mut p = rainforge_presets::library::get("light-rain").unwrap();
+    p.parameters
+        .insert("gloss".into(), rainforge_graph::Value::F32(0.5));
+    let path = dir.path().join("gloss.ron");
+    std::fs::write(&path, p.to_ron()).unwrap();
+    let r = run(&["validate", path.to_str().unwrap()]);
+    assert_eq!(r.code, 1);
+    assert!(r.err.contains("parameters.gloss"), "{}", r.err);
 }

@@ -258,7 +258,7 @@ pub(crate) fn load_document(io: &mut Io, path: &Path) -> Result<Document, Failur
     if !rainforge_presets::preset::is_preset_text(&text) {
         return load(io, path).map(Document::Graph);
     }
-    match Preset::from_ron(&text) {
+    match Preset::from_ron_in(&text, Some(&folder_of(path))) {
         Ok(loaded) => {
             for m in &loaded.migrations {
                 let _ = writeln!(io.err, "{}: upgraded: {m}", path.display());

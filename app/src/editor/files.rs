@@ -25,6 +25,9 @@ pub struct Doc {
     pub path: Option<PathBuf>,
     pub kind: DocKind,
     pub preset: Preset,
+    /// For an instance: its parent's graph, whose parameter values it
+    /// overrides (the document's graph holds the values it shows).
+    pub base: Option<rainforge_graph::Graph>,
 }
 
 impl Doc {
@@ -103,6 +106,7 @@ impl Doc {
             path,
             kind: DocKind::Graph,
             preset,
+            base: None,
         }
     }
 
@@ -114,13 +118,56 @@ impl Doc {
     /// Exposed-parameter values of a preset are folded into the graph's
     /// defaults, so that the parameter panel shows one value per parameter.
     fn of_preset(path: Option<PathBuf>, mut preset: Preset) -> Doc {
+        let base = preset.parent.is_some().then(|| preset.graph.clone());
         preset.graph = preset.graph_with_values();
         preset.parameters.clear();
         Doc {
             path,
             kind: DocKind::Preset,
             preset,
+            base,
         }
+    }
+
+    /// For an instance: the parent's value of parameter `name`.
+    pub fn parent_value(&self, name: &str) -> Option<rainforge_graph::Value> {
+        self.base.as_ref()?.parameter(name).map(|p| p.default)
+    }
+
+    /// Whether an instance overrides parameter `name` of its parent.
+    pub fn overrides(&self, name: &str) -> bool {
+        let mine = self.preset.graph.parameter(name).map(|p| p.default);
+        self.parent_value(name).is_some_and(|v| Some(v) != mine)
+    }
+
+    /// The preset as saved: an instance keeps only the values that differ
+    /// from its parent's; one whose graph was changed is saved with its own
+    /// graph (no longer an instance).
+    pub fn saved_preset(&self) -> Preset {
+        let mut p = self.preset.clone();
+        if let Some(base) = &self.base {
+            let key = |g: &rainforge_graph::Graph| {
+                let mut g = g.clone();
+                for q in &mut g.parameters {
+                    q.default = rainforge_graph::Value::splat(q.ty, 0.0);
+                }
+                rainforge_graph::ops::structure_key(&g)
+            };
+            if key(base) == key(&self.preset.graph) {
+                p.parameters = self
+                    .preset
+                    .graph
+                    .parameters
+                    .iter()
+                    .filter(|q| self.overrides(&q.name))
+                    .map(|q| (q.name.clone(), q.default))
+                    .collect();
+                p.graph = base.clone();
+            } else {
+                p.parent = None;
+            }
+        }
+        p
     }
 
     pub fn graph(&self) -> &Graph {
@@ -152,7 +199,7 @@ impl Doc {
     pub fn to_text(&self) -> String {
         match self.kind {
             DocKind::Graph => self.preset.graph.to_ron(),
-            DocKind::Preset => self.preset.to_ron(),
+            DocKind::Preset => self.saved_preset().to_ron(),
         }
     }
 
@@ -163,7 +210,14 @@ impl Doc {
             .map(|p| p.display().to_string())
             .unwrap_or_else(|| "document".into());
         if rainforge_presets::preset::is_preset_text(text) {
-            match Preset::from_ron(text) {
+            let dir = path.as_ref().and_then(|p| p.parent()).map(|d| {
+                if d.as_os_str().is_empty() {
+                    Path::new(".")
+                } else {
+                    d
+                }
+            });
+            match Preset::from_ron_in(text, dir) {
                 Ok(loaded) => Ok(Doc::of_preset(path, loaded.preset)),
                 Err(PresetError::Syntax {
                     line,

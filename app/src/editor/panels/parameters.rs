@@ -5,6 +5,9 @@ use super::super::*;
 impl Editor {
     pub(in crate::editor) fn parameters_panel(&mut self, ui: &mut egui::Ui) {
         ui.heading("Parameters");
+        if let Some(parent) = self.session.doc.preset.parent.clone() {
+            ui.label(format!("an instance of {parent}: values only"));
+        }
         let params = self.graph().parameters.clone();
         if params.is_empty() {
             ui.weak("No exposed parameters. Add one, then read it with a Parameter node.");
@@ -62,6 +65,31 @@ impl Editor {
                                 parameter: q,
                             });
                         }
+                    }
+                    // an instance: its value overrides the parent's, or is it
+                    if let Some(parent) = self.session.doc.parent_value(&p.name) {
+                        ui.horizontal(|ui| {
+                            if self.session.doc.overrides(&p.name) {
+                                ui.colored_label(
+                                    Color32::from_rgb(230, 190, 80),
+                                    format!("overrides {parent}"),
+                                );
+                                if ui
+                                    .small_button("reset")
+                                    .on_hover_text("back to the parent's value")
+                                    .clicked()
+                                {
+                                    let mut q = p.clone();
+                                    q.default = parent;
+                                    edits.push(Edit::UpdateParameter {
+                                        name: p.name.clone(),
+                                        parameter: q,
+                                    });
+                                }
+                            } else {
+                                ui.weak("the parent's value");
+                            }
+                        });
                     }
                     if !p.doc.is_empty() {
                         ui.weak(&p.doc);
