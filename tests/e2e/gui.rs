@@ -1034,7 +1034,11 @@ fn bench_editor_reports_ui_frame_times() {
     let r = crate::cli::run(&["bench", "--editor", "40", "--frames", "3"]);
     assert_eq!(r.code, 0, "{}", r.err);
     let out = r.stdout();
-    for row in ["opening view, paused", "all nodes in view, running"] {
+    for row in [
+        "opening view, paused",
+        "all nodes in view, running",
+        "opening view, node previews",
+    ] {
         let line = out
             .lines()
             .find(|l| l.starts_with(row))
@@ -1053,6 +1057,12 @@ fn bench_editor_reports_ui_frame_times() {
             && out.contains("renderer built 1 time(s)"),
         "{out}"
     );
+    // node previews: drawn, and refreshed in the background
+    assert!(
+        out.contains("node previews of the") && out.contains("refreshed in"),
+        "{out}"
+    );
+    assert!(!out.contains("(0 node previews drawn)"), "{out}");
     assert_eq!(crate::cli::run(&["bench", "--editor", "0"]).code, 2);
 }
 
@@ -1893,4 +1903,82 @@ fn instances_show_their_overrides_reset_them_and_follow_their_parent() {
     }
     let r = crate::cli::run(&["validate", &dir.path().join("b.ron").display().to_string()]);
     assert_eq!(r.code, 0, "{}", r.err);
+}
+
+#[test]
+fn a_node_preview_shows_its_output_and_follows_an_upstream_literal() {
+    let (_state, mut h) = settled_example("examples/porous_wet.ron");
+    let (noise, tone, dark) = (NodeId(2), NodeId(5), NodeId(3));
+    // the preview toggle is on every node's title
+    assert!(h.query_all_by_label("○").count() >= h.state().graph().nodes.len());
+    for id in [tone, dark] {
+        h.state_mut().set_node_preview(id, true);
+    }
+    // previews are computed for the nodes in view
+    h.state_mut().frame_nodes(&[tone, dark, noise]);
+    h.run_steps(3);
+    let ctx = h.ctx.clone();
+    assert!(
+        h.state_mut()
+            .wait_for_previews(&ctx, Duration::from_secs(60))
+    );
+    h.run_steps(2);
+    assert!(
+        h.state().previews_drawn.contains(&tone),
+        "drawn in the node"
+    );
+    assert!(
+        !h.state().previews_drawn.contains(&noise),
+        "off for the others"
+    );
+    let before = h.state().node_preview(tone).unwrap();
+    // the tone varies over the patch (noise between two tones) ...
+    let distinct: std::collections::BTreeSet<&[u8]> = before.chunks(4).collect();
+    assert!(distinct.len() > 20, "{} colours", distinct.len());
+    // ... a parameter read is one colour: the parameter's, through sRGB
+    let swatch = h.state().node_preview(dark).unwrap();
+    let one: std::collections::BTreeSet<&[u8]> = swatch.chunks(4).collect();
+    assert_eq!(one.len(), 1);
+    let v = h
+        .state()
+        .graph()
+        .parameter("asphalt_dark")
+        .unwrap()
+        .default
+        .components()
+        .to_vec();
+    let srgb = |x: f32| {
+        (if x <= 0.0031308 {
+            12.92 * x
+        } else {
+            1.055 * x.powf(1.0 / 2.4) - 0.055
+        } * 255.0)
+            .round() as u8
+    };
+    assert_eq!(&swatch[..3], &[srgb(v[0]), srgb(v[1]), srgb(v[2])]);
+
+    // an upstream literal (the noise's scale) changes the image
+    h.state_mut()
+        .apply(Edit::SetLiteral {
+            node: noise,
+            port: "scale".into(),
+            value: Some(Value::F32(1.5)),
+        })
+        .unwrap();
+    h.run_steps(2);
+    assert!(
+        h.state_mut()
+            .wait_for_previews(&ctx, Duration::from_secs(60))
+    );
+    let after = h.state().node_preview(tone).unwrap();
+    assert_ne!(before, after, "the preview follows the edit");
+    assert_eq!(
+        h.state().node_preview(dark).unwrap(),
+        swatch,
+        "unrelated previews stay"
+    );
+    // off again: not drawn
+    h.state_mut().set_node_preview(tone, false);
+    h.run_steps(2);
+    assert!(!h.state().previews_drawn.contains(&tone));
 }

@@ -76,6 +76,19 @@ pub fn run(report: &mut dyn Write, nodes: usize, frames: u32) -> Result<(), Stri
     editor.frame_nodes(&[]);
     let all_paused = measure(&mut editor, true);
     let all_running = measure(&mut editor, false);
+    // node previews on for every node, at the opening view: the UI frame
+    // with them drawn, and their refresh in the background
+    editor.opening_view();
+    editor.previews_all = true;
+    measure(&mut editor, true);
+    editor.wait_for_previews(&ctx, Duration::from_secs(120));
+    let refresh = editor
+        .atlas
+        .as_ref()
+        .map(|a| (a.tiles.len(), a.elapsed.as_secs_f64() * 1e3));
+    let with_previews = measure(&mut editor, true);
+    let drawn = editor.previews_drawn.len();
+    editor.previews_all = false;
 
     // structural edits (a literal of the output changes, so the graph
     // recompiles): compile, the new material's pipeline, one frame
@@ -123,6 +136,20 @@ pub fn run(report: &mut dyn Write, nodes: usize, frames: u32) -> Result<(), Stri
         ("all nodes in view, running", all_running),
     ] {
         let _ = writeln!(report, "{label:<30} {ms:>9.2} {:>7.1}", 1000.0 / ms);
+    }
+    let _ = writeln!(
+        report,
+        "{:<30} {with_previews:>9.2} {:>7.1}   ({drawn} node previews drawn)",
+        "opening view, node previews",
+        1000.0 / with_previews
+    );
+    match refresh {
+        Some((n, ms)) => drop(writeln!(
+            report,
+            "node previews of the {n} nodes in view: refreshed in {ms:.1} ms in the background (one evaluation of the graph per texel of a {0}x{0} patch, one atlas)",
+            super::previews::TILE
+        )),
+        None => drop(writeln!(report, "node previews: none arrived")),
     }
     let _ = writeln!(
         report,

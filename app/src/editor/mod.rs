@@ -7,6 +7,7 @@ pub mod bench;
 pub mod files;
 pub use rainforge_graph::ops;
 mod panels;
+pub mod previews;
 pub mod session;
 mod textures;
 pub mod viewer;
@@ -194,6 +195,17 @@ pub struct Editor {
     texture_target: Option<String>,
     /// A comment whose title is being edited, and its text so far.
     comment_edit: Option<(u32, String)>,
+    /// Node previews: on for every node, or for these.
+    pub previews_all: bool,
+    pub previews_on: std::collections::BTreeSet<NodeId>,
+    previewer: previews::Previewer,
+    /// The newest atlas of node previews, and its texture.
+    pub atlas: Option<previews::PreviewAtlas>,
+    atlas_tex: Option<egui::TextureHandle>,
+    /// The nodes the last request covered, and its revision.
+    atlas_asked: Option<(u64, Vec<NodeId>)>,
+    /// Nodes whose preview the last frame drew.
+    pub previews_drawn: Vec<NodeId>,
     /// Set when the window may close.
     pub quit: bool,
     code_scroll_to: Option<usize>,
@@ -266,6 +278,16 @@ impl Editor {
             stack: Vec::new(),
             texture_target: None,
             comment_edit: None,
+            previews_all: false,
+            previews_on: Default::default(),
+            previewer: {
+                let w = wake.clone();
+                previews::Previewer::spawn(Box::new(move || w()))
+            },
+            atlas: None,
+            atlas_tex: None,
+            atlas_asked: None,
+            previews_drawn: Vec::new(),
         };
         e.sync_view();
         e.send_preview_context();
@@ -735,6 +757,12 @@ impl Editor {
         self.graph_changed();
     }
 
+    /// The view a document opens with: text at its native size, a large
+    /// graph at its output end.
+    pub fn opening_view(&mut self) {
+        self.frame_nodes_at_least(&[], 0.5, 0.8);
+    }
+
     /// Makes the view show these nodes (all nodes when empty).
     pub fn frame_nodes(&mut self, nodes: &[NodeId]) {
         self.frame_nodes_at_least(nodes, MIN_SCALE, MAX_SCALE);
@@ -1106,7 +1134,7 @@ impl Editor {
         if self.frames == 2 {
             // text at its native size (the graph widget renders text at
             // twice the scale): a large graph opens at its output end
-            self.frame_nodes_at_least(&[], 0.5, 0.8);
+            self.opening_view();
             ctx.request_repaint();
         }
 
@@ -1117,13 +1145,110 @@ impl Editor {
             self.last_autosave = Instant::now();
             self.autosave();
         }
-        if self.session.compile_pending() || self.playing {
+        self.request_previews();
+        if self.session.compile_pending() || self.playing || self.previewer.requested.is_some() {
             ctx.request_repaint_after(Duration::from_millis(30));
         }
         ctx.request_repaint_after(AUTOSAVE_EVERY);
     }
 
+    /// Whether node `id` shows its preview.
+    pub fn previewed(&self, id: NodeId) -> bool {
+        self.previews_all || self.previews_on.contains(&id)
+    }
+
+    /// Whether the shown previews are older than the graph.
+    fn previewer_pending(&self) -> bool {
+        self.atlas
+            .as_ref()
+            .is_some_and(|a| a.revision != self.session.revision)
+            || self.previewer.requested.is_some()
+    }
+
+    /// Turns one node's preview on or off.
+    pub fn set_node_preview(&mut self, id: NodeId, on: bool) {
+        if on {
+            self.previews_on.insert(id);
+        } else {
+            self.previews_on.remove(&id);
+        }
+    }
+
+    /// Asks for the previews of the previewed nodes in view when the graph
+    /// or the set changed since the last request.
+    fn request_previews(&mut self) {
+        let view = self.transform.inverse() * self.graph_rect;
+        let mut nodes: Vec<NodeId> = self
+            .graph()
+            .nodes
+            .iter()
+            .map(|n| n.id)
+            .filter(|id| self.previewed(*id))
+            .filter(|id| self.rects.get(id).is_none_or(|r| r.intersects(view)))
+            .collect();
+        nodes.sort();
+        if nodes.is_empty() {
+            return;
+        }
+        let rev = self.session.revision;
+        if self.atlas_asked.as_ref() == Some(&(rev, nodes.clone())) {
+            return;
+        }
+        let w = &self.session.doc.preset.weather;
+        let (wk, d) = weather_at(w, w.time);
+        self.previewer.request(previews::PreviewJob {
+            revision: rev,
+            graph: self.session.compile_target_for_previews(),
+            nodes: nodes.clone(),
+            weather: [
+                wk.rain_rate,
+                d.wetness.value as f32,
+                d.water_level.value as f32,
+                0.0,
+            ],
+            wind: [0.0, 0.0],
+            time: w.time,
+        });
+        self.atlas_asked = Some((rev, nodes));
+    }
+
+    fn take_atlas(&mut self, ctx: &egui::Context, a: previews::PreviewAtlas) {
+        let size = [a.image.width() as usize, a.image.height() as usize];
+        let color = egui::ColorImage::from_rgba_unmultiplied(size, a.image.as_raw());
+        match &mut self.atlas_tex {
+            Some(t) => t.set(color, egui::TextureOptions::NEAREST),
+            None => {
+                self.atlas_tex =
+                    Some(ctx.load_texture("node-previews", color, egui::TextureOptions::NEAREST))
+            }
+        }
+        self.atlas = Some(a);
+    }
+
+    /// Waits until the previews of the newest request arrived (for tests
+    /// and tools).
+    pub fn wait_for_previews(&mut self, ctx: &egui::Context, timeout: Duration) -> bool {
+        if self.previewer.requested.is_none() {
+            return self.atlas.is_some();
+        }
+        match self.previewer.wait(timeout) {
+            Some(a) => {
+                self.take_atlas(ctx, a);
+                true
+            }
+            None => false,
+        }
+    }
+
+    /// The pixels of a node's preview in the newest atlas.
+    pub fn node_preview(&self, id: NodeId) -> Option<Vec<u8>> {
+        self.atlas.as_ref()?.tile_pixels(id)
+    }
+
     fn poll_workers(&mut self, ctx: &egui::Context) {
+        if let Some(a) = self.previewer.poll() {
+            self.take_atlas(ctx, a);
+        }
         if self.session.poll() {
             self.compiled();
         }

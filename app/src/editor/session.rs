@@ -399,6 +399,12 @@ impl Session {
         }
     }
 
+    /// What node previews evaluate: the graph itself (with its functions;
+    /// inside a function, the function).
+    pub fn compile_target_for_previews(&self) -> Graph {
+        self.graph().clone()
+    }
+
     /// Reads functions that calls name and that are not read yet (a new
     /// call, a changed path).
     fn load_functions(&mut self) {

@@ -49,8 +49,25 @@ pub enum Request {
     Comment(NodeId),
     /// Put a reroute dot on the wire into this input.
     Reroute(PortRef),
+    /// Turn a node's preview on or off.
+    TogglePreview(NodeId),
     /// Pick the image file of a texture binding.
     SetTexture(String),
+}
+
+/// What the node previews are for one frame.
+pub struct PreviewsView<'a> {
+    pub all: bool,
+    pub on: &'a std::collections::BTreeSet<NodeId>,
+    pub atlas: Option<(&'a super::previews::PreviewAtlas, egui::TextureId)>,
+    /// The atlas is older than the graph: a refresh is under way.
+    pub stale: bool,
+}
+
+impl PreviewsView<'_> {
+    fn shows(&self, id: NodeId) -> bool {
+        self.all || self.on.contains(&id)
+    }
 }
 
 pub struct Viewer<'a> {
@@ -72,6 +89,10 @@ pub struct Viewer<'a> {
     pub rects: BTreeMap<NodeId, Rect>,
     /// Last frame's node rectangles: where comment boxes are drawn.
     pub last_rects: BTreeMap<NodeId, Rect>,
+    /// Node previews to draw in node bodies.
+    pub previews: Option<PreviewsView<'a>>,
+    /// Nodes whose preview was drawn.
+    pub previews_drawn: Vec<NodeId>,
     /// The palette's query in context menus.
     pub query: &'a mut String,
 }
@@ -96,6 +117,8 @@ impl<'a> Viewer<'a> {
             set_transform: None,
             rects: BTreeMap::new(),
             last_rects: BTreeMap::new(),
+            previews: None,
+            previews_drawn: Vec::new(),
             query,
         }
     }
@@ -295,6 +318,16 @@ impl SnarlViewer<NodeId> for Viewer<'_> {
                 {
                     self.requests.push(Request::Enter(id));
                 }
+                if self.previews.is_some() {
+                    let on = self.previews.as_ref().is_some_and(|p| p.shows(id));
+                    if ui
+                        .small_button(if on { "👁" } else { "○" })
+                        .on_hover_text("show the node's output on it")
+                        .clicked()
+                    {
+                        self.requests.push(Request::TogglePreview(id));
+                    }
+                }
                 if let Some(def) = def_of(self.graph, self.lib, id) {
                     let hint = if call {
                         format!("{}\n(double-click to edit the function)", def.doc)
@@ -362,7 +395,8 @@ impl SnarlViewer<NodeId> for Viewer<'_> {
     }
 
     fn has_body(&mut self, node: &NodeId) -> bool {
-        def_of(self.graph, self.lib, *node).is_some_and(|d| !d.settings.is_empty())
+        self.previews.as_ref().is_some_and(|p| p.shows(*node))
+            || def_of(self.graph, self.lib, *node).is_some_and(|d| !d.settings.is_empty())
     }
 
     fn show_body(
@@ -378,6 +412,32 @@ impl SnarlViewer<NodeId> for Viewer<'_> {
             return;
         };
         let Some(n) = self.graph.node(id) else { return };
+        if let Some(p) = self.previews.as_ref().filter(|p| p.shows(id)) {
+            let size = egui::vec2(96.0, 96.0);
+            match p.atlas.and_then(|(a, tex)| a.uv_of(id).map(|uv| (tex, uv))) {
+                Some((tex, uv)) => {
+                    let tint = if p.stale {
+                        Color32::from_gray(130)
+                    } else {
+                        Color32::WHITE
+                    };
+                    let r = ui.add(egui::Image::new((tex, size)).uv(uv).tint(tint));
+                    if p.stale {
+                        ui.painter().text(
+                            r.rect.left_top() + egui::vec2(4.0, 2.0),
+                            egui::Align2::LEFT_TOP,
+                            "updating",
+                            egui::FontId::proportional(11.0),
+                            Color32::WHITE,
+                        );
+                    }
+                    self.previews_drawn.push(id);
+                }
+                None => {
+                    ui.allocate_ui(size, |ui| ui.weak("preview…"));
+                }
+            }
+        }
         let mut edits = Vec::new();
         ui.vertical(|ui| {
             for s in &def.settings {

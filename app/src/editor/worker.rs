@@ -23,6 +23,33 @@ pub struct CompileOutcome {
     pub elapsed: Duration,
 }
 
+/// A thread that runs `work` on the newest job sent (older ones still
+/// queued are dropped: a burst of edits costs one run) and sends each
+/// result back, waking the UI.
+pub fn spawn_latest<J: Send + 'static, R: Send + 'static>(
+    name: &str,
+    work: impl Fn(J) -> R + Send + 'static,
+    wake: Wake,
+) -> (Sender<J>, Receiver<R>) {
+    let (jobs, job_rx) = channel::<J>();
+    let (result_tx, results) = channel();
+    std::thread::Builder::new()
+        .name(name.into())
+        .spawn(move || {
+            while let Ok(mut job) = job_rx.recv() {
+                while let Ok(newer) = job_rx.try_recv() {
+                    job = newer;
+                }
+                if result_tx.send(work(job)).is_err() {
+                    break;
+                }
+                wake();
+            }
+        })
+        .expect("a thread can be started");
+    (jobs, results)
+}
+
 /// Compiles graphs on a thread of its own.
 pub struct Compiler {
     jobs: Sender<(u64, Graph)>,
@@ -33,29 +60,19 @@ pub struct Compiler {
 
 impl Compiler {
     pub fn spawn(wake: Wake) -> Compiler {
-        let (jobs, job_rx) = channel::<(u64, Graph)>();
-        let (result_tx, results) = channel();
-        std::thread::Builder::new()
-            .name("rainforge-compile".into())
-            .spawn(move || {
-                while let Ok(mut job) = job_rx.recv() {
-                    while let Ok(newer) = job_rx.try_recv() {
-                        job = newer;
-                    }
-                    let start = Instant::now();
-                    let result = rainforge_codegen::compile(&job.1);
-                    let outcome = CompileOutcome {
-                        revision: job.0,
-                        result,
-                        elapsed: start.elapsed(),
-                    };
-                    if result_tx.send(outcome).is_err() {
-                        break;
-                    }
-                    wake();
+        let (jobs, results) = spawn_latest(
+            "rainforge-compile",
+            |(revision, graph): (u64, Graph)| {
+                let start = Instant::now();
+                let result = rainforge_codegen::compile(&graph);
+                CompileOutcome {
+                    revision,
+                    result,
+                    elapsed: start.elapsed(),
                 }
-            })
-            .expect("a thread can be started");
+            },
+            wake,
+        );
         Compiler {
             jobs,
             results,

@@ -227,9 +227,19 @@ impl Editor {
         }
         self.graph_rect = ui.max_rect();
         let hover = ui.input(|i| i.pointer.hover_pos());
+        let stale = self.previewer_pending();
         let mut viewer = Viewer::new(&mut self.session, self.transform, &mut self.menu_query);
         viewer.set_transform = self.set_transform.take();
         viewer.last_rects = self.rects.clone();
+        viewer.previews = Some(viewer::PreviewsView {
+            all: self.previews_all,
+            on: &self.previews_on,
+            atlas: self
+                .atlas
+                .as_ref()
+                .zip(self.atlas_tex.as_ref().map(|t| t.id())),
+            stale,
+        });
         let widget = egui_snarl::ui::SnarlWidget::new()
             .id(egui::Id::new(("rainforge-graph", self.snarl_gen)))
             .style(snarl_style());
@@ -261,8 +271,10 @@ impl Editor {
             requests,
             transform,
             rects,
+            previews_drawn,
             ..
         } = viewer;
+        self.previews_drawn = previews_drawn;
         self.transform = transform;
         self.rects = rects;
         self.comment_titles(ui);
@@ -325,6 +337,15 @@ impl Editor {
                     }
                 }
                 Request::SetTexture(binding) => self.ask_texture(&binding),
+                Request::TogglePreview(id) => {
+                    let on = !self.previewed(id);
+                    if self.previews_all && !on {
+                        // one off of all: the others stay on
+                        self.previews_all = false;
+                        self.previews_on = self.graph().nodes.iter().map(|n| n.id).collect();
+                    }
+                    self.set_node_preview(id, on);
+                }
                 Request::Reroute(to) => {
                     if let Err(e) = self.insert_reroute(&to) {
                         self.set_status(e);

@@ -72,12 +72,13 @@ impl Editor {
                     ui.close();
                 }
             });
+            ui.checkbox(&mut self.previews_all, "Node previews")
+                .on_hover_text(
+                    "show every node's output on it (or turn them on one by one with a node's ○)",
+                );
             ui.menu_button("Edit", |ui| {
                 if ui
-                    .add_enabled(
-                        self.session.history.can_undo(),
-                        egui::Button::new("Undo   Ctrl+Z"),
-                    )
+                    .add_enabled(self.session.can_undo(), egui::Button::new("Undo   Ctrl+Z"))
                     .clicked()
                 {
                     self.undo();
@@ -85,7 +86,7 @@ impl Editor {
                 }
                 if ui
                     .add_enabled(
-                        self.session.history.can_redo(),
+                        self.session.can_redo(),
                         egui::Button::new("Redo   Ctrl+Shift+Z"),
                     )
                     .clicked()
@@ -103,6 +104,14 @@ impl Editor {
                 if ui.button("Duplicate   Ctrl+D").clicked() {
                     let sel = self.selection.clone();
                     self.duplicate(&sel);
+                    ui.close();
+                }
+                if ui.button("Comment the selection   C").clicked() {
+                    self.comment_selection("comment");
+                    ui.close();
+                }
+                if ui.button("Make function…   Ctrl+G").clicked() {
+                    self.ask_make_function();
                     ui.close();
                 }
                 if ui.button("Delete   Del").clicked() {

@@ -1,0 +1,250 @@
+//! Node previews: every node's output over a flat patch of road, computed
+//! off the UI thread in one pass for all of them. The graph is evaluated
+//! once per texel of the patch (the reference evaluator gives every port's
+//! value at once), and each previewed node's value fills its tile of one
+//! atlas image: one evaluation and one texture however many nodes show a
+//! preview.
+
+use rainforge_graph::eval::{Derivatives, NoTextures, Surface, evaluate_quad};
+use rainforge_graph::library::{FUNCTION_OUTPUT, MATERIAL_OUTPUT};
+use rainforge_graph::{Graph, NodeId, PortRef, Value};
+use std::collections::BTreeMap;
+use std::sync::mpsc::{Receiver, Sender};
+use std::time::{Duration, Instant};
+
+/// Texels along each side of a node's preview.
+pub const TILE: u32 = 32;
+/// Metres of road the patch spans.
+pub const PATCH_M: f32 = 4.0;
+
+/// What the previews are computed for.
+pub struct PreviewJob {
+    pub revision: u64,
+    pub graph: Graph,
+    pub nodes: Vec<NodeId>,
+    /// The weather at the preview's time: rain rate, wetness, water level,
+    /// wind; and the time in seconds.
+    pub weather: [f32; 4],
+    pub wind: [f32; 2],
+    pub time: f32,
+}
+
+/// The atlas of the previewed nodes' outputs.
+pub struct PreviewAtlas {
+    pub revision: u64,
+    pub image: image::RgbaImage,
+    /// The tile of each previewed node (index in row-major tile order).
+    pub tiles: BTreeMap<NodeId, usize>,
+    pub columns: u32,
+    pub elapsed: Duration,
+}
+
+impl PreviewAtlas {
+    /// The pixels of a node's tile, row by row (for tests and tools).
+    pub fn tile_pixels(&self, id: NodeId) -> Option<Vec<u8>> {
+        let &k = self.tiles.get(&id)?;
+        let (x0, y0) = (
+            (k as u32 % self.columns) * TILE,
+            (k as u32 / self.columns) * TILE,
+        );
+        let mut out = Vec::with_capacity((TILE * TILE * 4) as usize);
+        for y in 0..TILE {
+            for x in 0..TILE {
+                out.extend_from_slice(&self.image.get_pixel(x0 + x, y0 + y).0);
+            }
+        }
+        Some(out)
+    }
+
+    /// A node's tile in the atlas's texture coordinates.
+    pub fn uv_of(&self, id: NodeId) -> Option<egui::Rect> {
+        let &k = self.tiles.get(&id)?;
+        let (w, h) = (self.image.width() as f32, self.image.height() as f32);
+        let (x0, y0) = (
+            ((k as u32 % self.columns) * TILE) as f32,
+            ((k as u32 / self.columns) * TILE) as f32,
+        );
+        Some(egui::Rect::from_min_max(
+            egui::pos2(x0 / w, y0 / h),
+            egui::pos2((x0 + TILE as f32) / w, (y0 + TILE as f32) / h),
+        ))
+    }
+}
+
+/// A value as a display colour: a scalar grey, a vector's components as
+/// red, green and blue; linear values shown through the sRGB curve.
+fn colour(v: Value) -> [u8; 4] {
+    let c = v.components();
+    let rgb = match c.len() {
+        1 => [c[0]; 3],
+        2 => [c[0], c[1], 0.0],
+        _ => [c[0], c[1], c[2]],
+    };
+    let srgb = |x: f32| {
+        let x = if x.is_finite() {
+            x.clamp(0.0, 1.0)
+        } else {
+            0.0
+        };
+        let s = if x <= 0.003_130_8 {
+            12.92 * x
+        } else {
+            1.055 * x.powf(1.0 / 2.4) - 0.055
+        };
+        (s * 255.0).round() as u8
+    };
+    [srgb(rgb[0]), srgb(rgb[1]), srgb(rgb[2]), 255]
+}
+
+/// The value a node's preview shows from an evaluation: its first output,
+/// or for an output node the value feeding its first input.
+fn shown(
+    graph: &Graph,
+    lib: &rainforge_graph::Library,
+    id: NodeId,
+    values: &rainforge_graph::eval::QuadValues,
+    pixel: usize,
+) -> Option<Value> {
+    let node = graph.node(id)?;
+    let def = lib.def_of(graph, node)?;
+    if node.kind == MATERIAL_OUTPUT || node.kind == FUNCTION_OUTPUT {
+        let input = def.inputs.first()?;
+        return match graph.link_into(&PortRef::new(id, input.name)) {
+            Some(l) => values
+                .iter()
+                .find(|((n, p), _)| *n == l.from.node && *p == l.from.port)
+                .map(|(_, v)| v[pixel]),
+            None => Some(*node.inputs.get(input.name).unwrap_or(&input.default)),
+        };
+    }
+    let out = def.outputs.first()?;
+    values.get(&(id, out.name)).map(|v| v[pixel])
+}
+
+/// Computes the atlas: the graph evaluated once per texel of the patch.
+pub fn compute(job: &PreviewJob) -> PreviewAtlas {
+    let start = Instant::now();
+    let lib = rainforge_graph::library();
+    let graph = if rainforge_graph::function::has_calls(&job.graph) {
+        rainforge_graph::function::inline(&job.graph, lib)
+    } else {
+        job.graph.clone()
+    };
+    let graph = rainforge_graph::ops::without_reroutes(&graph).unwrap_or(graph);
+    let analysis = rainforge_graph::analyze(&graph, lib);
+    let n = job.nodes.len().max(1) as u32;
+    let columns = (n as f32).sqrt().ceil() as u32;
+    let rows = n.div_ceil(columns);
+    let mut image =
+        image::RgbaImage::from_pixel(columns * TILE, rows * TILE, image::Rgba([40, 40, 40, 255]));
+    let tiles: BTreeMap<NodeId, usize> = job
+        .nodes
+        .iter()
+        .enumerate()
+        .map(|(k, id)| (*id, k))
+        .collect();
+    let params = |name: &str| graph.parameter(name).map(|p| p.default);
+    let texel = |x: u32, y: u32| {
+        let u = (x as f32 + 0.5) / TILE as f32 * PATCH_M;
+        let v = (y as f32 + 0.5) / TILE as f32 * PATCH_M;
+        Surface {
+            world_position: [u - PATCH_M / 2.0, 0.0, v + 8.0],
+            uv: [u, v],
+            normal: [0.0, 1.0, 0.0],
+            view_dir: [0.0, 0.6, -0.8],
+            time: job.time,
+            rain_rate: job.weather[0],
+            wetness: job.weather[1],
+            water_level: job.weather[2],
+            wind: job.wind,
+            ..Default::default()
+        }
+    };
+    // quads of 2 x 2 texels, so that derivative nodes see their neighbours
+    for qy in (0..TILE).step_by(2) {
+        for qx in (0..TILE).step_by(2) {
+            let quad = [
+                texel(qx, qy),
+                texel(qx + 1, qy),
+                texel(qx, qy + 1),
+                texel(qx + 1, qy + 1),
+            ];
+            let Ok((_, values)) = evaluate_quad(
+                &graph,
+                lib,
+                &analysis,
+                &quad,
+                &params,
+                &NoTextures,
+                Derivatives::Fine,
+            ) else {
+                continue;
+            };
+            for (id, &k) in &tiles {
+                let (x0, y0) = ((k as u32 % columns) * TILE, (k as u32 / columns) * TILE);
+                for (p, (dx, dy)) in [(0, 0), (1, 0), (0, 1), (1, 1)].into_iter().enumerate() {
+                    if let Some(v) = shown(&graph, lib, *id, &values, p) {
+                        image.put_pixel(x0 + qx + dx, y0 + qy + dy, image::Rgba(colour(v)));
+                    }
+                }
+            }
+        }
+    }
+    PreviewAtlas {
+        revision: job.revision,
+        image,
+        tiles,
+        columns,
+        elapsed: start.elapsed(),
+    }
+}
+
+/// Computes previews on a thread of its own, newest job first.
+pub struct Previewer {
+    jobs: Sender<PreviewJob>,
+    results: Receiver<PreviewAtlas>,
+    /// The newest revision sent.
+    pub requested: Option<u64>,
+}
+
+impl Previewer {
+    pub fn spawn(wake: super::worker::Wake) -> Previewer {
+        let (jobs, results) =
+            super::worker::spawn_latest("rainforge-previews", |job| compute(&job), wake);
+        Previewer {
+            jobs,
+            results,
+            requested: None,
+        }
+    }
+
+    pub fn request(&mut self, job: PreviewJob) {
+        self.requested = Some(job.revision);
+        let _ = self.jobs.send(job);
+    }
+
+    /// The newest finished atlas, if one arrived.
+    pub fn poll(&mut self) -> Option<PreviewAtlas> {
+        let mut last = None;
+        while let Ok(a) = self.results.try_recv() {
+            last = Some(a);
+        }
+        if last.as_ref().map(|a| Some(a.revision)) == Some(self.requested) {
+            self.requested = None;
+        }
+        last
+    }
+
+    /// Waits for the atlas of the newest request.
+    pub fn wait(&mut self, timeout: Duration) -> Option<PreviewAtlas> {
+        let deadline = Instant::now() + timeout;
+        loop {
+            let left = deadline.checked_duration_since(Instant::now())?;
+            let a = self.results.recv_timeout(left).ok()?;
+            if Some(a.revision) == self.requested {
+                self.requested = None;
+                return Some(a);
+            }
+        }
+    }
+}
