@@ -39,7 +39,9 @@ impl eframe::App for App {
         if self.editor.preview_frames >= 1 || self.editor.preview_status.starts_with("no preview") {
             self.frames_since_preview += 1;
         }
-        if self.requested_at.is_none() && self.frames_since_preview >= 3 {
+        // with node previews on, once they are there too
+        let previews_ready = !self.editor.previews_all || self.editor.atlas.is_some();
+        if self.requested_at.is_none() && self.frames_since_preview >= 3 && previews_ready {
             self.requested_at = Some(self.editor.preview_frames);
             ctx.send_viewport_cmd(egui::ViewportCommand::Screenshot(egui::UserData::default()));
         }
@@ -130,6 +132,8 @@ pub struct WindowOptions {
     pub screenshot_timeout: Duration,
     /// Let the event loop run on a thread other than the main one.
     pub any_thread: bool,
+    /// Every node's preview on from the start.
+    pub node_previews: bool,
 }
 
 /// Opens the editor on `doc` in a window and returns when it closes.
@@ -151,6 +155,7 @@ pub fn open(doc: Doc, options: &WindowOptions) -> Result<(), String> {
             b.with_any_thread(true);
         }));
     }
+    let node_previews = options.node_previews;
     let screenshot = options.screenshot.clone();
     let exit_after = options.exit_after_screenshot;
     let timeout = options.screenshot_timeout;
@@ -160,7 +165,8 @@ pub fn open(doc: Doc, options: &WindowOptions) -> Result<(), String> {
         Box::new(move |cc| {
             let ctx = cc.egui_ctx.clone();
             let wake: Arc<dyn Fn() + Send + Sync> = Arc::new(move || ctx.request_repaint());
-            let editor = Editor::new(doc, Options::default(), wake);
+            let mut editor = Editor::new(doc, Options::default(), wake);
+            editor.previews_all = node_previews;
             Ok(Box::new(App {
                 editor,
                 screenshot,

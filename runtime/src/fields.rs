@@ -147,6 +147,17 @@ fn recall(key: &str) -> Option<Arc<FieldTextures>> {
     m.iter().find(|(k, _)| k == key).map(|(_, t)| t.clone())
 }
 
+/// A field's textures if they were baked already (in memory, or in the
+/// disk cache), without baking: for readers with no GPU of their own.
+pub fn remembered(src: &FieldSource) -> Option<Arc<FieldTextures>> {
+    recall(&src.key).or_else(|| {
+        let entry = cache_dir()?.join("fields").join(&src.key);
+        let t = Arc::new(read_cache(&entry, src)?);
+        remember(&src.key, &t);
+        Some(t)
+    })
+}
+
 /// Forgets the bakes kept in memory (the disk cache stays).
 pub fn forget_memory() {
     MEMORY.lock().unwrap_or_else(|e| e.into_inner()).clear();

@@ -12,6 +12,9 @@ pub struct EditArgs {
     /// Open a built-in preset instead (see `rainforge presets list`).
     #[arg(long, conflicts_with = "file")]
     pub preset: Option<String>,
+    /// Start with every node's preview on.
+    #[arg(long)]
+    pub node_previews: bool,
     /// Window size in points, WxH.
     #[arg(long, default_value = "1400x860", value_parser = super::flags::window)]
     pub window: (f32, f32),
@@ -61,6 +64,7 @@ pub fn edit(io: &mut Io, args: &EditArgs) -> Result<(), Failure> {
                 args.screenshot_timeout.max(1.0),
             ),
             any_thread: args.any_thread,
+            node_previews: args.node_previews,
         },
     )
     .map_err(Failure::Usage)

@@ -202,10 +202,18 @@ pub struct Editor {
     /// The newest atlas of node previews, and its texture.
     pub atlas: Option<previews::PreviewAtlas>,
     atlas_tex: Option<egui::TextureHandle>,
-    /// The nodes the last request covered, and its revision.
-    atlas_asked: Option<(u64, Vec<NodeId>)>,
+    /// The nodes the last request covered, its revision, and when it was
+    /// made if some textures it samples were not baked yet.
+    atlas_asked: Option<(u64, Vec<NodeId>, Option<Instant>)>,
     /// Nodes whose preview the last frame drew.
     pub previews_drawn: Vec<NodeId>,
+    /// The textures the previews sample, for the preset's files and fields
+    /// (by what they were read for), and whether all of them were there.
+    preview_textures: Option<(
+        String,
+        bool,
+        std::sync::Arc<BTreeMap<String, rainforge_graph::eval::Texels>>,
+    )>,
     /// Set when the window may close.
     pub quit: bool,
     code_scroll_to: Option<usize>,
@@ -288,6 +296,7 @@ impl Editor {
             atlas_tex: None,
             atlas_asked: None,
             previews_drawn: Vec::new(),
+            preview_textures: None,
         };
         e.sync_view();
         e.send_preview_context();
@@ -1191,12 +1200,19 @@ impl Editor {
             return;
         }
         let rev = self.session.revision;
-        if self.atlas_asked.as_ref() == Some(&(rev, nodes.clone())) {
+        if let Some((r, n, incomplete)) = &self.atlas_asked
+            && *r == rev
+            && *n == nodes
+            // textures still baking: asked again now and then
+            && incomplete.is_none_or(|t| t.elapsed() < Duration::from_secs(1))
+        {
             return;
         }
+        let textures = self.textures_for_previews();
         let w = &self.session.doc.preset.weather;
         let (wk, d) = weather_at(w, w.time);
         self.previewer.request(previews::PreviewJob {
+            textures,
             revision: rev,
             graph: self.session.compile_target_for_previews(),
             nodes: nodes.clone(),
@@ -1209,7 +1225,55 @@ impl Editor {
             wind: [0.0, 0.0],
             time: w.time,
         });
-        self.atlas_asked = Some((rev, nodes));
+        let complete = self.preview_textures.as_ref().is_some_and(|t| t.1);
+        self.atlas_asked = Some((rev, nodes, (!complete).then(Instant::now)));
+    }
+
+    /// The preset's texture files and baked fields as the previews read
+    /// them; fields not baked yet (the live preview bakes them) read black
+    /// until they are.
+    fn textures_for_previews(
+        &mut self,
+    ) -> std::sync::Arc<BTreeMap<String, rainforge_graph::eval::Texels>> {
+        let preset = &self.session.doc.preset;
+        let key = format!("{:?}{:?}", preset.textures, preset.fields);
+        if let Some((k, complete, t)) = &self.preview_textures
+            && *k == key
+            && *complete
+        {
+            return t.clone();
+        }
+        let base = self.session.doc.base_dir();
+        let mut map = BTreeMap::new();
+        let mut complete = true;
+        for (name, rel) in &preset.textures {
+            match image::open(base.join(rel)) {
+                Ok(img) => {
+                    map.insert(name.clone(), previews::texels_of(&img));
+                }
+                Err(_) => complete = false,
+            }
+        }
+        match rainforge_runtime::frame::fields_of_preset(preset, &base) {
+            Ok(sources) => {
+                for src in sources {
+                    match rainforge_runtime::fields::remembered(&src) {
+                        Some(t) => {
+                            for (binding, output) in &src.textures {
+                                if let Some(img) = t.outputs.get(output) {
+                                    map.insert(binding.clone(), previews::texels_of(img));
+                                }
+                            }
+                        }
+                        None => complete = false,
+                    }
+                }
+            }
+            Err(_) => complete = false,
+        }
+        let t = std::sync::Arc::new(map);
+        self.preview_textures = Some((key, complete, t.clone()));
+        t
     }
 
     fn take_atlas(&mut self, ctx: &egui::Context, a: previews::PreviewAtlas) {

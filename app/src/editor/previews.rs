@@ -5,7 +5,7 @@
 //! atlas image: one evaluation and one texture however many nodes show a
 //! preview.
 
-use rainforge_graph::eval::{Derivatives, NoTextures, Surface, evaluate_quad};
+use rainforge_graph::eval::{Derivatives, Surface, Texels, evaluate_quad};
 use rainforge_graph::library::{FUNCTION_OUTPUT, MATERIAL_OUTPUT};
 use rainforge_graph::{Graph, NodeId, PortRef, Value};
 use std::collections::BTreeMap;
@@ -27,6 +27,25 @@ pub struct PreviewJob {
     pub weather: [f32; 4],
     pub wind: [f32; 2],
     pub time: f32,
+    /// The textures the graph samples (files and baked fields), as far as
+    /// they are read yet.
+    pub textures: std::sync::Arc<BTreeMap<String, Texels>>,
+}
+
+/// Texels of an image for the previews, at most 256 a side (the patch is
+/// a few metres: finer detail would not show in a tile).
+pub fn texels_of(img: &image::DynamicImage) -> Texels {
+    let img = if img.width() > 256 || img.height() > 256 {
+        img.resize(256, 256, image::imageops::FilterType::Triangle)
+    } else {
+        img.clone()
+    };
+    let f = img.to_rgba32f();
+    Texels {
+        width: f.width(),
+        height: f.height(),
+        data: f.pixels().map(|p| p.0).collect(),
+    }
 }
 
 /// The atlas of the previewed nodes' outputs.
@@ -175,7 +194,7 @@ pub fn compute(job: &PreviewJob) -> PreviewAtlas {
                 &analysis,
                 &quad,
                 &params,
-                &NoTextures,
+                job.textures.as_ref(),
                 Derivatives::Fine,
             ) else {
                 continue;

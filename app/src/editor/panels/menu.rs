@@ -72,10 +72,6 @@ impl Editor {
                     ui.close();
                 }
             });
-            ui.checkbox(&mut self.previews_all, "Node previews")
-                .on_hover_text(
-                    "show every node's output on it (or turn them on one by one with a node's ○)",
-                );
             ui.menu_button("Edit", |ui| {
                 if ui
                     .add_enabled(self.session.can_undo(), egui::Button::new("Undo   Ctrl+Z"))
@@ -137,6 +133,10 @@ impl Editor {
                     ui.close();
                 }
             });
+            ui.checkbox(&mut self.previews_all, "Node previews")
+                .on_hover_text(
+                    "show every node's output on it (or turn them on one by one with a node's ○)",
+                );
             ui.separator();
             let dirty = if self.is_dirty() { " •" } else { "" };
             ui.label(format!("{}{dirty}", self.session.doc.title()));
