@@ -1909,11 +1909,14 @@ fn instances_show_their_overrides_reset_them_and_follow_their_parent() {
 fn a_node_preview_shows_its_output_and_follows_an_upstream_literal() {
     let (_state, mut h) = settled_example("examples/porous_wet.ron");
     let (noise, tone, dark) = (NodeId(2), NodeId(5), NodeId(3));
-    // the preview toggle is on every node's title
-    assert!(h.query_all_by_label("○").count() >= h.state().graph().nodes.len());
-    for id in [tone, dark] {
-        h.state_mut().set_node_preview(id, true);
-    }
+    // a node's menu turns its preview on; a shown one has a switch on its
+    // title
+    click_node_with(&mut h, tone, egui::PointerButton::Secondary);
+    h.get_by_label("Show preview").click();
+    h.run_steps(2);
+    assert!(h.state().previewed(tone));
+    h.get_by_label("👁");
+    h.state_mut().set_node_preview(dark, true);
     // previews are computed for the nodes in view
     h.state_mut().frame_nodes(&[tone, dark, noise]);
     h.run_steps(3);

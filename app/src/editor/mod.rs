@@ -1212,6 +1212,7 @@ impl Editor {
         let w = &self.session.doc.preset.weather;
         let (wk, d) = weather_at(w, w.time);
         self.previewer.request(previews::PreviewJob {
+            seq: 0,
             textures,
             revision: rev,
             graph: self.session.compile_target_for_previews(),

@@ -19,6 +19,8 @@ pub const PATCH_M: f32 = 4.0;
 
 /// What the previews are computed for.
 pub struct PreviewJob {
+    /// The request's number (each request has its own).
+    pub seq: u64,
     pub revision: u64,
     pub graph: Graph,
     pub nodes: Vec<NodeId>,
@@ -50,6 +52,7 @@ pub fn texels_of(img: &image::DynamicImage) -> Texels {
 
 /// The atlas of the previewed nodes' outputs.
 pub struct PreviewAtlas {
+    pub seq: u64,
     pub revision: u64,
     pub image: image::RgbaImage,
     /// The tile of each previewed node (index in row-major tile order).
@@ -210,6 +213,7 @@ pub fn compute(job: &PreviewJob) -> PreviewAtlas {
         }
     }
     PreviewAtlas {
+        seq: job.seq,
         revision: job.revision,
         image,
         tiles,
@@ -222,8 +226,9 @@ pub fn compute(job: &PreviewJob) -> PreviewAtlas {
 pub struct Previewer {
     jobs: Sender<PreviewJob>,
     results: Receiver<PreviewAtlas>,
-    /// The newest revision sent.
+    /// The newest request sent, while it is outstanding.
     pub requested: Option<u64>,
+    sent: u64,
 }
 
 impl Previewer {
@@ -234,11 +239,14 @@ impl Previewer {
             jobs,
             results,
             requested: None,
+            sent: 0,
         }
     }
 
-    pub fn request(&mut self, job: PreviewJob) {
-        self.requested = Some(job.revision);
+    pub fn request(&mut self, mut job: PreviewJob) {
+        self.sent += 1;
+        job.seq = self.sent;
+        self.requested = Some(job.seq);
         let _ = self.jobs.send(job);
     }
 
@@ -248,7 +256,7 @@ impl Previewer {
         while let Ok(a) = self.results.try_recv() {
             last = Some(a);
         }
-        if last.as_ref().map(|a| Some(a.revision)) == Some(self.requested) {
+        if last.as_ref().map(|a| Some(a.seq)) == Some(self.requested) {
             self.requested = None;
         }
         last
@@ -260,7 +268,7 @@ impl Previewer {
         loop {
             let left = deadline.checked_duration_since(Instant::now())?;
             let a = self.results.recv_timeout(left).ok()?;
-            if Some(a.revision) == self.requested {
+            if Some(a.seq) == self.requested {
                 self.requested = None;
                 return Some(a);
             }

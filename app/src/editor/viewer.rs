@@ -299,11 +299,8 @@ impl SnarlViewer<NodeId> for Viewer<'_> {
                     .node(id)
                     .is_some_and(|n| n.kind == rainforge_graph::library::FUNCTION_CALL);
                 let text = if call { format!("ƒ {title}") } else { title };
-                let r = ui.add(
-                    egui::Label::new(egui::RichText::new(text).strong())
-                        .selectable(false)
-                        .sense(egui::Sense::click()),
-                );
+                let r =
+                    ui.add(egui::Label::new(egui::RichText::new(text).strong()).selectable(false));
                 // the node's frame takes the clicks: a double click over
                 // the title is read from the pointer
                 let on_screen = self.transform * r.rect;
@@ -318,15 +315,14 @@ impl SnarlViewer<NodeId> for Viewer<'_> {
                 {
                     self.requests.push(Request::Enter(id));
                 }
-                if self.previews.is_some() {
-                    let on = self.previews.as_ref().is_some_and(|p| p.shows(id));
-                    if ui
-                        .small_button(if on { "👁" } else { "○" })
-                        .on_hover_text("show the node's output on it")
+                // a shown preview's switch (the node menu turns one on)
+                if self.previews.as_ref().is_some_and(|p| p.shows(id))
+                    && ui
+                        .small_button("👁")
+                        .on_hover_text("hide the node's preview")
                         .clicked()
-                    {
-                        self.requests.push(Request::TogglePreview(id));
-                    }
+                {
+                    self.requests.push(Request::TogglePreview(id));
                 }
                 if let Some(def) = def_of(self.graph, self.lib, id) {
                     let hint = if call {
@@ -630,6 +626,18 @@ impl SnarlViewer<NodeId> for Viewer<'_> {
         }
         if ui.button("Delete   Del").clicked() {
             self.requests.push(Request::Delete(id));
+            ui.close();
+        }
+        let shown = self.previews.as_ref().is_some_and(|p| p.shows(id));
+        if ui
+            .button(if shown {
+                "Hide preview"
+            } else {
+                "Show preview"
+            })
+            .clicked()
+        {
+            self.requests.push(Request::TogglePreview(id));
             ui.close();
         }
         if ui.button("Comment   C").clicked() {

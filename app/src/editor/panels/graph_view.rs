@@ -230,7 +230,9 @@ impl Editor {
         let stale = self.previewer_pending();
         let mut viewer = Viewer::new(&mut self.session, self.transform, &mut self.menu_query);
         viewer.set_transform = self.set_transform.take();
-        viewer.last_rects = self.rects.clone();
+        if !viewer.graph.comments.is_empty() {
+            viewer.last_rects = self.rects.clone();
+        }
         viewer.previews = Some(viewer::PreviewsView {
             all: self.previews_all,
             on: &self.previews_on,

@@ -135,7 +135,7 @@ impl Editor {
             });
             ui.checkbox(&mut self.previews_all, "Node previews")
                 .on_hover_text(
-                    "show every node's output on it (or turn them on one by one with a node's ○)",
+                    "show every node's output on it (or one by one: Show preview in a node's menu)",
                 );
             ui.separator();
             let dirty = if self.is_dirty() { " •" } else { "" };
