@@ -632,6 +632,8 @@ fn every_node_kind_computes_what_the_reference_evaluator_says() {
         .defs()
         .iter()
         .filter(|d| !d.is_output() && d.allowed_in(rainforge_graph::library::Stage::Surface))
+        // a call computes its function's nodes (compared in `functions`)
+        .filter(|d| d.kind != rainforge_graph::library::FUNCTION_CALL)
         .collect();
     for def in probed.iter().copied() {
         tested += 1;
