@@ -209,11 +209,7 @@ pub struct Editor {
     pub previews_drawn: Vec<NodeId>,
     /// The textures the previews sample, for the preset's files and fields
     /// (by what they were read for), and whether all of them were there.
-    preview_textures: Option<(
-        String,
-        bool,
-        std::sync::Arc<BTreeMap<String, rainforge_graph::eval::Texels>>,
-    )>,
+    preview_textures: Option<(String, bool, previews::TextureSet)>,
     /// Set when the window may close.
     pub quit: bool,
     code_scroll_to: Option<usize>,
@@ -1233,9 +1229,7 @@ impl Editor {
     /// The preset's texture files and baked fields as the previews read
     /// them; fields not baked yet (the live preview bakes them) read black
     /// until they are.
-    fn textures_for_previews(
-        &mut self,
-    ) -> std::sync::Arc<BTreeMap<String, rainforge_graph::eval::Texels>> {
+    fn textures_for_previews(&mut self) -> previews::TextureSet {
         let preset = &self.session.doc.preset;
         let key = format!("{:?}{:?}", preset.textures, preset.fields);
         if let Some((k, complete, t)) = &self.preview_textures

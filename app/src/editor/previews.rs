@@ -12,6 +12,9 @@ use std::collections::BTreeMap;
 use std::sync::mpsc::{Receiver, Sender};
 use std::time::{Duration, Instant};
 
+/// The textures previews sample, by binding name.
+pub type TextureSet = std::sync::Arc<BTreeMap<String, Texels>>;
+
 /// Texels along each side of a node's preview.
 pub const TILE: u32 = 32;
 /// Metres of road the patch spans.
@@ -31,7 +34,7 @@ pub struct PreviewJob {
     pub time: f32,
     /// The textures the graph samples (files and baked fields), as far as
     /// they are read yet.
-    pub textures: std::sync::Arc<BTreeMap<String, Texels>>,
+    pub textures: TextureSet,
 }
 
 /// Texels of an image for the previews, at most 256 a side (the patch is
