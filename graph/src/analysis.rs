@@ -424,6 +424,8 @@ pub fn analyze(graph: &Graph, lib: &Library) -> Analysis {
     let mut index: HashMap<NodeId, usize> = HashMap::new();
     let mut ids = HashSet::new();
     let mut outputs = Vec::new();
+    // the blocking errors of each called function, by path
+    let mut called: HashMap<&str, Vec<String>> = HashMap::new();
     for (i, n) in graph.nodes.iter().enumerate() {
         if !ids.insert(n.id) {
             errors.push(GraphError::DuplicateId { id: n.id });
@@ -569,11 +571,18 @@ pub fn analyze(graph: &Graph, lib: &Library) -> Analysis {
                 crate::function::path_of(n).and_then(|p| graph.functions.get(p).map(|f| (p, f)))
         {
             // a call compiles only when its function does
-            for e in analyze(f, lib).blocking_errors() {
+            let messages = called.entry(path).or_insert_with(|| {
+                analyze(f, lib)
+                    .blocking_errors()
+                    .iter()
+                    .map(|e| e.to_string())
+                    .collect()
+            });
+            for message in messages.iter() {
                 errors.push(GraphError::InFunction {
                     node: n.id,
                     path: path.to_string(),
-                    message: e.to_string(),
+                    message: message.clone(),
                 });
             }
         }

@@ -409,20 +409,24 @@ pub fn inline(graph: &Graph, lib: &Library) -> Graph {
             }
             g.nodes.push(m);
         }
-        let port_out = |n: NodeId, port: &str| -> PortRef {
+        let port_out = |n: NodeId, port: &str| -> Option<PortRef> {
             match replaced.get(&n) {
-                Some(c) => PortRef::new(*c, "out"),
-                None => PortRef::new(ids[&n], port),
+                Some(c) => Some(PortRef::new(*c, "out")),
+                None => ids.get(&n).map(|id| PortRef::new(*id, port)),
             }
         };
+        // a link to or from a node the function lacks is left out (analysis
+        // reports it on the call)
         for l in &f.links {
             if replaced.contains_key(&l.to.node) {
                 continue;
             }
-            g.links.push(Link::new(
-                port_out(l.from.node, &l.from.port),
-                PortRef::new(ids[&l.to.node], l.to.port.clone()),
-            ));
+            if let (Some(from), Some(to)) =
+                (port_out(l.from.node, &l.from.port), ids.get(&l.to.node))
+            {
+                g.links
+                    .push(Link::new(from, PortRef::new(*to, l.to.port.clone())));
+            }
         }
         // the call's readers read the outputs' constants
         for l in g.links.iter_mut() {
@@ -636,6 +640,34 @@ pub fn make_function(
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// A function file with a link to a node it lacks: inlined without it
+    /// (analysis reports the link on the call), not a panic.
+    #[test]
+    fn inlining_a_function_with_a_dangling_link_leaves_the_link_out() {
+        let mut f = Graph::new();
+        f.kind = GraphKind::Function;
+        f.nodes.push(Node::new(NodeId(1), FUNCTION_OUTPUT));
+        f.links.push(Link::new(
+            PortRef::new(NodeId(9), "out"),
+            PortRef::new(NodeId(1), "value"),
+        ));
+        let mut g = Graph::new();
+        g.nodes
+            .push(Node::new(NodeId(1), crate::library::MATERIAL_OUTPUT));
+        g.nodes.push(
+            Node::new(NodeId(2), FUNCTION_CALL).with_setting("path", Setting::Text("f.ron".into())),
+        );
+        g.functions.insert("f.ron".into(), f);
+        let inlined = inline(&g, crate::library());
+        assert!(!has_calls(&inlined));
+        assert!(
+            inlined
+                .links
+                .iter()
+                .all(|l| inlined.node(l.from.node).is_some())
+        );
+    }
 
     #[test]
     fn normalize_removes_dots() {

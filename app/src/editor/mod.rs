@@ -762,6 +762,16 @@ impl Editor {
         self.graph_changed();
     }
 
+    /// Where a node is shown: its saved position, or the one the view gave
+    /// a node the document places nowhere.
+    pub(crate) fn node_pos(&self, id: NodeId) -> Option<Pos2> {
+        self.graph()
+            .layout
+            .get(&id)
+            .map(|l| Pos2::new(l.x, l.y))
+            .or_else(|| self.auto_pos.get(&id).copied())
+    }
+
     /// The view a document opens with: text at its native size, a large
     /// graph at its output end.
     pub fn opening_view(&mut self) {
@@ -785,12 +795,7 @@ impl Editor {
         for id in &ids {
             let r = self.rects.get(id).copied().or_else(|| {
                 let (w, h) = ops::estimated_size(self.graph(), self.lib, *id);
-                let at = self
-                    .graph()
-                    .layout
-                    .get(id)
-                    .map(|l| Pos2::new(l.x, l.y))
-                    .or_else(|| self.auto_pos.get(id).copied())?;
+                let at = self.node_pos(*id)?;
                 Some(Rect::from_min_size(at, Vec2::new(w, h)))
             });
             if let Some(r) = r {
@@ -1211,7 +1216,7 @@ impl Editor {
             seq: 0,
             textures,
             revision: rev,
-            graph: self.session.compile_target_for_previews(),
+            graph: self.graph().clone(),
             nodes: nodes.clone(),
             weather: [
                 wk.rain_rate,

@@ -135,10 +135,11 @@ fn shown(
     if node.kind == MATERIAL_OUTPUT || node.kind == FUNCTION_OUTPUT {
         let input = def.inputs.first()?;
         return match graph.link_into(&PortRef::new(id, input.name)) {
-            Some(l) => values
-                .iter()
-                .find(|((n, p), _)| *n == l.from.node && *p == l.from.port)
-                .map(|(_, v)| v[pixel]),
+            Some(l) => {
+                let from = graph.node(l.from.node)?;
+                let port = lib.def_of(graph, from)?.output(&l.from.port)?.name;
+                values.get(&(l.from.node, port)).map(|v| v[pixel])
+            }
             None => Some(*node.inputs.get(input.name).unwrap_or(&input.default)),
         };
     }

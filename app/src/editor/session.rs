@@ -371,8 +371,9 @@ impl Session {
         self.revision += 1;
         self.load_functions();
         self.analysis = rainforge_graph::analyze(self.graph(), self.lib);
-        let target = self.compile_target();
-        let key = ops::structure_key(&target);
+        // inside a function, the graph it was entered from
+        let outer = self.context.as_ref().map(|c| c.with(self.graph()));
+        let key = ops::structure_key(outer.as_ref().unwrap_or(self.graph()));
         let change = if self.last_compile_key.as_ref() == Some(&key) {
             let values = self.parameter_values();
             if values != self.compiled_params {
@@ -383,26 +384,12 @@ impl Session {
             }
         } else {
             self.last_compile_key = Some(key);
+            let target = outer.unwrap_or_else(|| self.graph().clone());
             self.compiler.request(self.revision, target);
             Change::Structure
         };
         self.collect_errors();
         change
-    }
-
-    /// What compiles: the graph, or inside a function the graph it was
-    /// entered from with the function as edited.
-    pub fn compile_target(&self) -> Graph {
-        match &self.context {
-            Some(c) => c.with(self.graph()),
-            None => self.graph().clone(),
-        }
-    }
-
-    /// What node previews evaluate: the graph itself (with its functions;
-    /// inside a function, the function).
-    pub fn compile_target_for_previews(&self) -> Graph {
-        self.graph().clone()
     }
 
     /// Reads functions that calls name and that are not read yet (a new

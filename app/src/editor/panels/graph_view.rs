@@ -41,14 +41,7 @@ impl Editor {
             .link_into(to)
             .cloned()
             .ok_or_else(|| format!("no wire into {to}"))?;
-        let pos = |e: &Editor, n: NodeId| {
-            e.graph()
-                .layout
-                .get(&n)
-                .map(|l| Pos2::new(l.x, l.y))
-                .or_else(|| e.auto_pos.get(&n).copied())
-                .unwrap_or(Pos2::ZERO)
-        };
+        let pos = |e: &Editor, n: NodeId| e.node_pos(n).unwrap_or(Pos2::ZERO);
         let (a, b) = (pos(self, link.from.node), pos(self, link.to.node));
         let id = self.graph().next_id();
         let at = a + (b - a) * 0.5 + Vec2::new(80.0, 0.0);
@@ -92,12 +85,7 @@ impl Editor {
             .nodes
             .iter()
             .filter_map(|n| {
-                let at = self
-                    .graph()
-                    .layout
-                    .get(n)
-                    .map(|l| Pos2::new(l.x, l.y))
-                    .or_else(|| self.auto_pos.get(n).copied())?;
+                let at = self.node_pos(*n)?;
                 Some(Edit::Move {
                     node: *n,
                     x: at.x + delta.x,
