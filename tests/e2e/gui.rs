@@ -888,6 +888,90 @@ fn home_frames_the_whole_graph() {
     assert!(e.node_screen_rect(far).is_some());
 }
 
+/// Node rectangles in graph space, by node.
+fn node_rects(e: &Editor) -> Vec<(NodeId, egui::Rect)> {
+    e.graph()
+        .nodes
+        .iter()
+        .map(|n| (n.id, e.graph_rect_of(n.id).expect("drawn")))
+        .collect()
+}
+
+fn title_shown(h: &Harness<'_, Editor>, id: NodeId) -> bool {
+    h.query_by_label_contains(&format!("#{} ", id.0)).is_some()
+}
+
+#[test]
+fn nodes_outside_the_view_keep_their_place_and_size_without_being_drawn() {
+    let state = tempfile::tempdir().unwrap();
+    let mut doc = Doc::builtin("wet-asphalt").unwrap();
+    doc.preset.graph = rainforge_graph::ops::big_graph(150);
+    let mut h = harness(editor(doc, state.path(), false));
+    settle(&mut h);
+    h.state_mut().opening_view();
+    h.run_steps(3);
+    for previews in [false, true] {
+        h.state_mut().previews_all = previews;
+        h.run_steps(3);
+        let culled = h.state().culled;
+        let opening = node_rects(h.state());
+        let view = h.state().graph_view_rect();
+        let outside: Vec<NodeId> = opening
+            .iter()
+            .filter(|(id, _)| {
+                let r = h.state().node_screen_rect(*id).unwrap();
+                !r.expand(40.0).intersects(view)
+            })
+            .map(|(id, _)| *id)
+            .collect();
+        assert!(
+            culled >= outside.len() && outside.len() > 20,
+            "previews {previews}: {culled} nodes drawn as room only, {} well outside",
+            outside.len()
+        );
+        // the nodes in view are drawn, those outside it only take their room
+        let inside = opening
+            .iter()
+            .find(|(id, _)| view.contains_rect(h.state().node_screen_rect(*id).unwrap()))
+            .map(|(id, _)| *id)
+            .expect("a node in view");
+        assert!(title_shown(&h, inside));
+        assert!(!title_shown(&h, outside[0]));
+        // the widget draws the wires that may show: every one with an end
+        // in view, not those far from it
+        let e = h.state();
+        let (given, wires) = e.wires_given();
+        assert!(given < wires / 2, "{given} of {wires} wires given");
+        let near = |id: NodeId| e.node_screen_rect(id).unwrap().intersects(view);
+        let mut into_view = 0;
+        for l in &e.graph().links {
+            if near(l.from.node) || near(l.to.node) {
+                into_view += 1;
+                assert!(e.wire_shown(l), "the wire {l:?} in view is drawn");
+            }
+        }
+        assert!(into_view > 10);
+        // every node in view (Home): all drawn, each where and as large as
+        // it was while outside
+        h.state_mut().frame_nodes(&[]);
+        h.run_steps(3);
+        assert_eq!(h.state().culled, 0);
+        assert!(title_shown(&h, outside[0]));
+        let (given, wires) = h.state().wires_given();
+        assert_eq!(given, wires);
+        let all = node_rects(h.state());
+        for ((id, a), (_, b)) in opening.iter().zip(&all) {
+            assert!(
+                (a.min - b.min).length() < 0.6 && (a.max - b.max).length() < 0.6,
+                "previews {previews}: node #{} at {a:?} outside the view, at {b:?} in it",
+                id.0
+            );
+        }
+        h.state_mut().opening_view();
+        h.run_steps(3);
+    }
+}
+
 #[test]
 fn selecting_a_node_highlights_its_wgsl() {
     let (_state, mut h) = settled_example("examples/wet_asphalt.ron");

@@ -74,6 +74,8 @@ pub fn run(report: &mut dyn Write, nodes: usize, frames: u32) -> Result<(), Stri
     let shown = editor.preview_frames - before;
     // every node on screen at once (Home)
     editor.frame_nodes(&[]);
+    let culled = editor.culled;
+    let (given, wires) = editor.wires_given();
     let all_paused = measure(&mut editor, true);
     let all_running = measure(&mut editor, false);
     // node previews on for every node, at the opening view: the UI frame
@@ -127,6 +129,10 @@ pub fn run(report: &mut dyn Write, nodes: usize, frames: u32) -> Result<(), Stri
     let _ = writeln!(
         report,
         "editor UI frame, {n} nodes, 1400x860 points, median of {frames} (layout + tessellation, no window)"
+    );
+    let _ = writeln!(
+        report,
+        "(at the opening view {culled} of the {n} nodes are outside it and only take their room; {given} of the {wires} wires may show there and are drawn)"
     );
     let _ = writeln!(report, "{:<30} {:>9} {:>7}", "view, preview", "ms", "FPS");
     for (label, ms) in [

@@ -167,6 +167,9 @@ pub struct Editor {
     pub camera: PreviewCamera,
     snarl: Snarl<NodeId>,
     to_snarl: BTreeMap<NodeId, SnarlId>,
+    /// Every link as a wire of the graph widget, with the nodes it joins
+    /// (the widget holds those that may show: `cull_wires`).
+    wires: Vec<(OutPinId, InPinId, NodeId, NodeId)>,
     /// Shown positions of nodes the document has no position for.
     auto_pos: BTreeMap<NodeId, Pos2>,
     snarl_gen: u64,
@@ -207,6 +210,12 @@ pub struct Editor {
     atlas_asked: Option<(u64, Vec<NodeId>, Option<Instant>)>,
     /// Nodes whose preview the last frame drew.
     pub previews_drawn: Vec<NodeId>,
+    /// Where the parts of nodes were last drawn (nodes outside the view
+    /// take that room only), and what they were measured under.
+    parts: viewer::PartRects,
+    parts_key: Option<(u64, bool, std::collections::BTreeSet<NodeId>)>,
+    /// Nodes outside the view drawn as room only in the last frame.
+    pub culled: usize,
     /// The textures the previews sample, for the preset's files and fields
     /// (by what they were read for), and whether all of them were there.
     preview_textures: Option<(String, bool, previews::TextureSet)>,
@@ -258,6 +267,7 @@ impl Editor {
             },
             snarl: Snarl::new(),
             to_snarl: BTreeMap::new(),
+            wires: Vec::new(),
             auto_pos: BTreeMap::new(),
             snarl_gen: 0,
             transform: TSTransform::IDENTITY,
@@ -292,6 +302,9 @@ impl Editor {
             atlas_tex: None,
             atlas_asked: None,
             previews_drawn: Vec::new(),
+            parts: Default::default(),
+            parts_key: None,
+            culled: 0,
             preview_textures: None,
         };
         e.sync_view();
@@ -487,10 +500,11 @@ impl Editor {
     /// wires. Snarl ids of surviving nodes stay the same.
     fn sync_view(&mut self) {
         let graph = &self.session.doc.preset.graph;
+        let ids: std::collections::HashSet<NodeId> = graph.nodes.iter().map(|n| n.id).collect();
         let gone: Vec<NodeId> = self
             .to_snarl
             .keys()
-            .filter(|id| graph.node(**id).is_none())
+            .filter(|id| !ids.contains(id))
             .copied()
             .collect();
         for id in gone {
@@ -502,7 +516,7 @@ impl Editor {
         // shown arranged; the document keeps no position until one is moved
         // (once shown, a node keeps its place: later edits do not move it)
         self.auto_pos
-            .retain(|id, _| graph.node(*id).is_some() && !graph.layout.contains_key(id));
+            .retain(|id, _| ids.contains(id) && !graph.layout.contains_key(id));
         if graph
             .nodes
             .iter()
@@ -534,6 +548,11 @@ impl Editor {
                 }
             }
         }
+        let defs: std::collections::HashMap<NodeId, &rainforge_graph::NodeDef> = graph
+            .nodes
+            .iter()
+            .filter_map(|n| Some((n.id, self.lib.def_of(graph, n)?)))
+            .collect();
         let mut want = std::collections::BTreeSet::new();
         for l in &graph.links {
             let (Some(fs), Some(ts)) = (
@@ -542,10 +561,7 @@ impl Editor {
             ) else {
                 continue;
             };
-            let (Some(fd), Some(td)) = (
-                ops::def_of(graph, self.lib, l.from.node),
-                ops::def_of(graph, self.lib, l.to.node),
-            ) else {
+            let (Some(fd), Some(td)) = (defs.get(&l.from.node), defs.get(&l.to.node)) else {
                 continue;
             };
             let (Some(o), Some(i)) = (
@@ -554,26 +570,72 @@ impl Editor {
             ) else {
                 continue;
             };
-            want.insert((fs.0, o, ts.0, i));
+            want.insert((fs.0, o, ts.0, i, l.from.node, l.to.node));
         }
-        let have: Vec<(OutPinId, InPinId)> = self.snarl.wires().collect();
-        for (o, i) in have {
-            if !want.remove(&(o.node.0, o.output, i.node.0, i.input)) {
-                self.snarl.disconnect(o, i);
-            }
-        }
-        for (fs, o, ts, i) in want {
-            self.snarl.connect(
-                OutPinId {
+        self.wires = want
+            .into_iter()
+            .map(|(fs, o, ts, i, from, to)| {
+                let out = OutPinId {
                     node: SnarlId(fs),
                     output: o,
-                },
-                InPinId {
-                    node: SnarlId(ts),
-                    input: i,
-                },
-            );
+                };
+                (
+                    out,
+                    InPinId {
+                        node: SnarlId(ts),
+                        input: i,
+                    },
+                    from,
+                    to,
+                )
+            })
+            .collect();
+        self.cull_wires();
+    }
+
+    /// Gives the graph widget the wires that may show in the view: those
+    /// whose ends' rectangles (as last drawn), with room for the curve, meet
+    /// it. The widget looks every wire up for every pin of every node, so a
+    /// large graph's wires far from the view cost most of a frame; a wire
+    /// both of whose ends are unknown or in view is always given.
+    fn cull_wires(&mut self) {
+        let view = (self.transform.inverse() * self.graph_rect).expand(WIRE_MARGIN);
+        let shows = |a: NodeId, b: NodeId| match (self.rects.get(&a), self.rects.get(&b)) {
+            (Some(ra), Some(rb)) => ra.union(*rb).intersects(view),
+            _ => true,
+        };
+        let want: std::collections::HashSet<(OutPinId, InPinId)> = self
+            .wires
+            .iter()
+            .filter(|(_, _, a, b)| !self.graph_rect.is_positive() || shows(*a, *b))
+            .map(|(o, i, _, _)| (*o, *i))
+            .collect();
+        let have: Vec<(OutPinId, InPinId)> = self.snarl.wires().collect();
+        let mut missing = want.clone();
+        for w in have {
+            if !missing.remove(&w) {
+                self.snarl.disconnect(w.0, w.1);
+            }
         }
+        for (o, i) in missing {
+            self.snarl.connect(o, i);
+        }
+    }
+
+    /// How many wires the graph widget holds, of how many links it shows
+    /// (see `cull_wires`).
+    pub fn wires_given(&self) -> (usize, usize) {
+        (self.snarl.wires().count(), self.wires.len())
+    }
+
+    /// Whether the graph widget was given the wire of a link (see
+    /// `cull_wires`).
+    pub fn wire_shown(&self, link: &rainforge_graph::Link) -> bool {
+        self.wires.iter().any(|(o, i, from, to)| {
+            *from == link.from.node
+                && *to == link.to.node
+                && self.snarl.wires().any(|w| w == (*o, *i))
+        })
     }
 
     /// Records node moves made by dragging in the view as one undo step.
@@ -1514,3 +1576,6 @@ fn default_save_name(doc: &Doc) -> String {
 
 const MIN_SCALE: f32 = 0.05;
 const MAX_SCALE: f32 = 2.0;
+
+/// How far beyond the view a wire's curve may reach (graph units).
+const WIRE_MARGIN: f32 = 200.0;

@@ -95,7 +95,34 @@ pub struct Viewer<'a> {
     pub previews_drawn: Vec<NodeId>,
     /// The palette's query in context menus.
     pub query: &'a mut String,
+    /// The graph-space rectangle the view shows, read before the nodes are
+    /// drawn.
+    pub viewport: Option<Rect>,
+    /// Where each part of a node was when it was last drawn, relative to its
+    /// place (see `part`).
+    pub parts: PartRects,
+    /// Nodes drawn as room only this frame (outside the view).
+    pub culled: usize,
+    /// Where each node is in the graph's list, and its definition, as the
+    /// frame began (looked up for every pin of every node).
+    index: std::collections::HashMap<NodeId, (usize, Option<&'a rainforge_graph::NodeDef>)>,
 }
+
+/// A part of a drawn node: its header, an input or output row, its body.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+pub enum Part {
+    Header,
+    In(usize),
+    Out(usize),
+    Body,
+}
+
+/// The sizes of the parts of nodes as last drawn.
+pub type PartRects = std::collections::HashMap<(NodeId, Part), egui::Vec2>;
+
+/// How far outside the view a node still has its contents drawn (graph
+/// units).
+const CULL_MARGIN: f32 = 24.0;
 
 impl<'a> Viewer<'a> {
     /// A viewer over the document for one frame (or one hook call).
@@ -104,8 +131,17 @@ impl<'a> Viewer<'a> {
         transform: TSTransform,
         query: &'a mut String,
     ) -> Viewer<'a> {
+        let graph = &mut session.doc.preset.graph;
+        let lib = session.lib;
+        let index = graph
+            .nodes
+            .iter()
+            .enumerate()
+            .map(|(i, n)| (n.id, (i, lib.def_of(graph, n))))
+            .collect();
         Viewer {
-            graph: &mut session.doc.preset.graph,
+            index,
+            graph,
             history: &mut session.history,
             lib: session.lib,
             analysis: &session.analysis,
@@ -120,7 +156,63 @@ impl<'a> Viewer<'a> {
             previews: None,
             previews_drawn: Vec::new(),
             query,
+            viewport: None,
+            parts: PartRects::new(),
+            culled: 0,
         }
+    }
+
+    /// A node of the graph.
+    fn node(&self, id: NodeId) -> Option<&rainforge_graph::Node> {
+        self.index
+            .get(&id)
+            .and_then(|(i, _)| self.graph.nodes.get(*i))
+            .filter(|n| n.id == id)
+            .or_else(|| self.graph.node(id))
+    }
+
+    /// A node's definition (looked up again once the graph changed).
+    fn def(&self, id: NodeId) -> Option<&'a rainforge_graph::NodeDef> {
+        match self.index.get(&id) {
+            Some((_, d)) if !self.changed => *d,
+            _ => def_of(self.graph, self.lib, id),
+        }
+    }
+
+    /// True for a node whose last drawn rectangle lies well outside the
+    /// view: its contents are not drawn.
+    fn outside(&self, id: NodeId) -> bool {
+        match (self.viewport, self.last_rects.get(&id)) {
+            (Some(view), Some(r)) => !r.expand(CULL_MARGIN).intersects(view),
+            _ => false,
+        }
+    }
+
+    /// Draws one part of a node; for a node outside the view (whose part was
+    /// drawn before) it only takes the room the part took then, so that the
+    /// node keeps its size and its pins stay where they were: the wires that
+    /// lead into the view end where they should. Laying out the labels and
+    /// fields of every node of a large graph each frame is most of the
+    /// view's cost.
+    fn part<R>(
+        &mut self,
+        id: NodeId,
+        part: Part,
+        ui: &mut Ui,
+        draw: impl FnOnce(&mut Self, &mut Ui) -> R,
+    ) -> Option<R> {
+        if self.outside(id)
+            && let Some(size) = self.parts.get(&(id, part))
+        {
+            ui.allocate_space(*size);
+            if part == Part::Header {
+                self.culled += 1;
+            }
+            return None;
+        }
+        let r = ui.scope(|ui| draw(self, ui));
+        self.parts.insert((id, part), r.response.rect.size());
+        Some(r.inner)
     }
 
     fn apply(&mut self, edit: Edit) {
@@ -132,13 +224,13 @@ impl<'a> Viewer<'a> {
 
     fn in_port(&self, snarl: &Snarl<NodeId>, pin: &egui_snarl::InPinId) -> Option<PortRef> {
         let id = *snarl.get_node(pin.node)?;
-        let def = def_of(self.graph, self.lib, id)?;
+        let def = self.def(id)?;
         Some(PortRef::new(id, def.inputs.get(pin.input)?.name))
     }
 
     fn out_port(&self, snarl: &Snarl<NodeId>, pin: &egui_snarl::OutPinId) -> Option<PortRef> {
         let id = *snarl.get_node(pin.node)?;
-        let def = def_of(self.graph, self.lib, id)?;
+        let def = self.def(id)?;
         Some(PortRef::new(id, def.outputs.get(pin.output)?.name))
     }
 
@@ -211,7 +303,7 @@ impl<'a> Viewer<'a> {
         node: NodeId,
         input: &rainforge_graph::library::InputDef,
     ) {
-        let Some(n) = self.graph.node(node) else {
+        let Some(n) = self.node(node) else {
             return;
         };
         let current = n.inputs.get(input.name).cloned().unwrap_or(input.default);
@@ -256,31 +348,21 @@ impl<'a> Viewer<'a> {
             }
         }
     }
-}
-
-#[allow(refining_impl_trait)]
-impl SnarlViewer<NodeId> for Viewer<'_> {
-    fn title(&mut self, node: &NodeId) -> String {
+    fn title_of(&self, node: NodeId) -> String {
         if self
             .graph
-            .node(*node)
+            .node(node)
             .is_some_and(|n| n.kind == rainforge_graph::library::REROUTE)
         {
             return "•".into();
         }
-        node_label(self.graph, self.lib, *node)
+        node_label(self.graph, self.lib, node)
     }
 
-    fn show_header(
-        &mut self,
-        node: SnarlId,
-        _inputs: &[InPin],
-        _outputs: &[OutPin],
-        ui: &mut Ui,
-        snarl: &mut Snarl<NodeId>,
-    ) {
-        let id = snarl[node];
-        let title = self.title(&id);
+    /// A node's title: its label (a warning with the errors when it has
+    /// any), the preview's switch, the function call's double-click.
+    fn header_ui(&mut self, id: NodeId, ui: &mut Ui) {
+        let title = self.title_of(id);
         match self.errors.get(&id) {
             Some(msgs) => {
                 ui.add(
@@ -324,7 +406,7 @@ impl SnarlViewer<NodeId> for Viewer<'_> {
                 {
                     self.requests.push(Request::TogglePreview(id));
                 }
-                if let Some(def) = def_of(self.graph, self.lib, id) {
+                if let Some(def) = self.def(id) {
                     let hint = if call {
                         format!("{}\n(double-click to edit the function)", def.doc)
                     } else {
@@ -335,76 +417,9 @@ impl SnarlViewer<NodeId> for Viewer<'_> {
             }
         }
     }
-
-    fn inputs(&mut self, node: &NodeId) -> usize {
-        def_of(self.graph, self.lib, *node).map_or(0, |d| d.inputs.len())
-    }
-
-    fn outputs(&mut self, node: &NodeId) -> usize {
-        def_of(self.graph, self.lib, *node).map_or(0, |d| d.outputs.len())
-    }
-
-    fn show_input(&mut self, pin: &InPin, ui: &mut Ui, snarl: &mut Snarl<NodeId>) -> PinInfo {
-        let id = snarl[pin.id.node];
-        let Some(def) = def_of(self.graph, self.lib, id) else {
-            return PinInfo::circle();
-        };
-        let Some(input) = def.inputs.get(pin.id.input) else {
-            return PinInfo::circle();
-        };
-        let ty = match input.ty {
-            PortType::Fixed(t) => Some(t),
-            PortType::Generic => self.analysis.generic.get(&id).copied(),
-        };
-        ui.add(egui::Label::new(input.name).selectable(false))
-            .on_hover_text(input.doc);
-        let linked = self
-            .graph
-            .link_into(&PortRef::new(id, input.name))
-            .is_some();
-        if !linked {
-            self.literal_ui(ui, id, input);
-        }
-        let c = type_color(ty);
-        let info = PinInfo::circle().with_fill(c).with_wire_color(c);
-        if matches!(input.ty, PortType::Generic) {
-            info.with_stroke(egui::Stroke::new(1.5, Color32::WHITE))
-        } else {
-            info
-        }
-    }
-
-    fn show_output(&mut self, pin: &OutPin, ui: &mut Ui, snarl: &mut Snarl<NodeId>) -> PinInfo {
-        let id = snarl[pin.id.node];
-        let Some(def) = def_of(self.graph, self.lib, id) else {
-            return PinInfo::circle();
-        };
-        let Some(out) = def.outputs.get(pin.id.output) else {
-            return PinInfo::circle();
-        };
-        let ty = self.analysis.output_type(id, out.name);
-        let tname = ty.map(|t| t.to_string()).unwrap_or_else(|| "?".into());
-        ui.add(egui::Label::new(format!("{} : {tname}", out.name)).selectable(false))
-            .on_hover_text(out.doc);
-        let c = type_color(ty);
-        PinInfo::circle().with_fill(c).with_wire_color(c)
-    }
-
-    fn has_body(&mut self, node: &NodeId) -> bool {
-        self.previews.as_ref().is_some_and(|p| p.shows(*node))
-            || def_of(self.graph, self.lib, *node).is_some_and(|d| !d.settings.is_empty())
-    }
-
-    fn show_body(
-        &mut self,
-        node: SnarlId,
-        _inputs: &[InPin],
-        _outputs: &[OutPin],
-        ui: &mut Ui,
-        snarl: &mut Snarl<NodeId>,
-    ) {
-        let id = snarl[node];
-        let Some(def) = def_of(self.graph, self.lib, id) else {
+    /// A node's body: its preview when shown, and its settings.
+    fn body_ui(&mut self, id: NodeId, ui: &mut Ui) {
+        let Some(def) = self.def(id) else {
             return;
         };
         let Some(n) = self.graph.node(id) else { return };
@@ -506,6 +521,97 @@ impl SnarlViewer<NodeId> for Viewer<'_> {
             });
         }
     }
+}
+
+#[allow(refining_impl_trait)]
+impl SnarlViewer<NodeId> for Viewer<'_> {
+    fn title(&mut self, node: &NodeId) -> String {
+        self.title_of(*node)
+    }
+
+    fn show_header(
+        &mut self,
+        node: SnarlId,
+        _inputs: &[InPin],
+        _outputs: &[OutPin],
+        ui: &mut Ui,
+        snarl: &mut Snarl<NodeId>,
+    ) {
+        let id = snarl[node];
+        self.part(id, Part::Header, ui, |v, ui| v.header_ui(id, ui));
+    }
+
+    fn inputs(&mut self, node: &NodeId) -> usize {
+        self.def(*node).map_or(0, |d| d.inputs.len())
+    }
+
+    fn outputs(&mut self, node: &NodeId) -> usize {
+        self.def(*node).map_or(0, |d| d.outputs.len())
+    }
+
+    fn show_input(&mut self, pin: &InPin, ui: &mut Ui, snarl: &mut Snarl<NodeId>) -> PinInfo {
+        let id = snarl[pin.id.node];
+        let Some(def) = self.def(id) else {
+            return PinInfo::circle();
+        };
+        let Some(input) = def.inputs.get(pin.id.input) else {
+            return PinInfo::circle();
+        };
+        let ty = match input.ty {
+            PortType::Fixed(t) => Some(t),
+            PortType::Generic => self.analysis.generic.get(&id).copied(),
+        };
+        self.part(id, Part::In(pin.id.input), ui, |v, ui| {
+            ui.add(egui::Label::new(input.name).selectable(false))
+                .on_hover_text(input.doc);
+            let linked = v.graph.link_into(&PortRef::new(id, input.name)).is_some();
+            if !linked {
+                v.literal_ui(ui, id, input);
+            }
+        });
+        let c = type_color(ty);
+        let info = PinInfo::circle().with_fill(c).with_wire_color(c);
+        if matches!(input.ty, PortType::Generic) {
+            info.with_stroke(egui::Stroke::new(1.5, Color32::WHITE))
+        } else {
+            info
+        }
+    }
+
+    fn show_output(&mut self, pin: &OutPin, ui: &mut Ui, snarl: &mut Snarl<NodeId>) -> PinInfo {
+        let id = snarl[pin.id.node];
+        let Some(def) = self.def(id) else {
+            return PinInfo::circle();
+        };
+        let Some(out) = def.outputs.get(pin.id.output) else {
+            return PinInfo::circle();
+        };
+        let ty = self.analysis.output_type(id, out.name);
+        self.part(id, Part::Out(pin.id.output), ui, |_, ui| {
+            let tname = ty.map(|t| t.to_string()).unwrap_or_else(|| "?".into());
+            ui.add(egui::Label::new(format!("{} : {tname}", out.name)).selectable(false))
+                .on_hover_text(out.doc);
+        });
+        let c = type_color(ty);
+        PinInfo::circle().with_fill(c).with_wire_color(c)
+    }
+
+    fn has_body(&mut self, node: &NodeId) -> bool {
+        self.previews.as_ref().is_some_and(|p| p.shows(*node))
+            || self.def(*node).is_some_and(|d| !d.settings.is_empty())
+    }
+
+    fn show_body(
+        &mut self,
+        node: SnarlId,
+        _inputs: &[InPin],
+        _outputs: &[OutPin],
+        ui: &mut Ui,
+        snarl: &mut Snarl<NodeId>,
+    ) {
+        let id = snarl[node];
+        self.part(id, Part::Body, ui, |v, ui| v.body_ui(id, ui));
+    }
 
     fn has_on_hover_popup(&mut self, _node: &NodeId) -> bool {
         false
@@ -592,7 +698,8 @@ impl SnarlViewer<NodeId> for Viewer<'_> {
                 let Some(t) = pins.first().and_then(|p| self.in_port(snarl, p)) else {
                     return;
                 };
-                let want = def_of(self.graph, self.lib, t.node)
+                let want = self
+                    .def(t.node)
                     .and_then(|d| d.input(&t.port))
                     .and_then(|i| match i.ty {
                         PortType::Fixed(v) => Some(v),
@@ -657,19 +764,19 @@ impl SnarlViewer<NodeId> for Viewer<'_> {
             self.requests.push(Request::Enter(id));
             ui.close();
         }
-        if let Some(n) = self.graph.node(id).filter(|n| n.kind == "texture.sample")
+        if let Some(n) = self.node(id).filter(|n| n.kind == "texture.sample")
             && let Some(rainforge_graph::Setting::Text(binding)) = n.settings.get("texture")
             && ui.button("Set texture file…   or drop a PNG").clicked()
         {
             self.requests.push(Request::SetTexture(binding.clone()));
             ui.close();
         }
-        let (linked, unlinked): (Vec<&'static str>, Vec<&'static str>) =
-            def_of(self.graph, self.lib, id)
-                .map(|d| d.inputs.iter().map(|i| i.name).collect::<Vec<_>>())
-                .unwrap_or_default()
-                .into_iter()
-                .partition(|name| self.graph.link_into(&PortRef::new(id, *name)).is_some());
+        let (linked, unlinked): (Vec<&'static str>, Vec<&'static str>) = self
+            .def(id)
+            .map(|d| d.inputs.iter().map(|i| i.name).collect::<Vec<_>>())
+            .unwrap_or_default()
+            .into_iter()
+            .partition(|name| self.graph.link_into(&PortRef::new(id, *name)).is_some());
         if !linked.is_empty() {
             ui.menu_button("Reroute the wire into", |ui| {
                 for name in linked {
@@ -712,6 +819,7 @@ impl SnarlViewer<NodeId> for Viewer<'_> {
         painter: &egui::Painter,
         _snarl: &Snarl<NodeId>,
     ) {
+        self.viewport = Some(*viewport);
         if let Some(b) = background {
             b.draw(viewport, snarl_style, style, painter);
         }

@@ -216,11 +216,21 @@ impl Editor {
         self.graph_rect = ui.max_rect();
         let hover = ui.input(|i| i.pointer.hover_pos());
         let stale = self.previewer_pending();
+        self.cull_wires();
+        // the rooms of the parts of nodes hold while nothing that sizes a
+        // node changed
+        let parts_key = (
+            self.session.revision,
+            self.previews_all,
+            self.previews_on.clone(),
+        );
+        if self.parts_key.as_ref() != Some(&parts_key) {
+            self.parts.clear();
+            self.parts_key = Some(parts_key);
+        }
         let mut viewer = Viewer::new(&mut self.session, self.transform, &mut self.menu_query);
         viewer.set_transform = self.set_transform.take();
-        if !viewer.graph.comments.is_empty() {
-            viewer.last_rects = self.rects.clone();
-        }
+        viewer.parts = std::mem::take(&mut self.parts);
         viewer.previews = Some(viewer::PreviewsView {
             all: self.previews_all,
             on: &self.previews_on,
@@ -253,6 +263,7 @@ impl Editor {
                 i.modifiers.command = true;
             });
         }
+        viewer.last_rects = std::mem::take(&mut self.rects);
         widget.show(&mut self.snarl, &mut viewer, ui);
         ui.ctx().input_mut(|i| i.modifiers = saved_modifiers);
         let Viewer {
@@ -262,8 +273,12 @@ impl Editor {
             transform,
             rects,
             previews_drawn,
+            parts,
+            culled,
             ..
         } = viewer;
+        self.parts = parts;
+        self.culled = culled;
         self.previews_drawn = previews_drawn;
         self.transform = transform;
         self.rects = rects;
