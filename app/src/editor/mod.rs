@@ -213,7 +213,7 @@ pub struct Editor {
     /// Where the parts of nodes were last drawn (nodes outside the view
     /// take that room only), and what they were measured under.
     parts: viewer::PartRects,
-    parts_key: Option<(u64, bool, std::collections::BTreeSet<NodeId>)>,
+    parts_key: Option<PartsKey>,
     /// Nodes outside the view drawn as room only in the last frame.
     pub culled: usize,
     /// The textures the previews sample, for the preset's files and fields
@@ -599,7 +599,9 @@ impl Editor {
     /// large graph's wires far from the view cost most of a frame; a wire
     /// both of whose ends are unknown or in view is always given.
     fn cull_wires(&mut self) {
-        let view = (self.transform.inverse() * self.graph_rect).expand(WIRE_MARGIN);
+        // a view set this frame (Home, framing) is the one drawn
+        let transform = self.set_transform.unwrap_or(self.transform);
+        let view = (transform.inverse() * self.graph_rect).expand(WIRE_MARGIN);
         let shows = |a: NodeId, b: NodeId| match (self.rects.get(&a), self.rects.get(&b)) {
             (Some(ra), Some(rb)) => ra.union(*rb).intersects(view),
             _ => true,
@@ -1576,6 +1578,11 @@ fn default_save_name(doc: &Doc) -> String {
 
 const MIN_SCALE: f32 = 0.05;
 const MAX_SCALE: f32 = 2.0;
+
+/// What the sizes of the parts of nodes depend on besides the graph's
+/// revision: the previews shown (all, the chosen ones) and the nodes' errors
+/// (a title with errors is longer), by a hash of them.
+type PartsKey = (u64, bool, std::collections::BTreeSet<NodeId>, u64);
 
 /// How far beyond the view a wire's curve may reach (graph units).
 const WIRE_MARGIN: f32 = 200.0;

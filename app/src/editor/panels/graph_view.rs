@@ -219,10 +219,17 @@ impl Editor {
         self.cull_wires();
         // the rooms of the parts of nodes hold while nothing that sizes a
         // node changed
+        let errors = {
+            use std::hash::{Hash, Hasher};
+            let mut h = std::collections::hash_map::DefaultHasher::new();
+            self.session.node_errors.hash(&mut h);
+            h.finish()
+        };
         let parts_key = (
             self.session.revision,
             self.previews_all,
             self.previews_on.clone(),
+            errors,
         );
         if self.parts_key.as_ref() != Some(&parts_key) {
             self.parts.clear();
