@@ -212,7 +212,7 @@ pub struct Editor {
     pub previews_drawn: Vec<NodeId>,
     /// Where the parts of nodes were last drawn (nodes outside the view
     /// take that room only), and what they were measured under.
-    parts: viewer::PartRects,
+    parts: viewer::PartSizes,
     parts_key: Option<PartsKey>,
     /// Nodes outside the view drawn as room only in the last frame.
     pub culled: usize,
@@ -553,7 +553,7 @@ impl Editor {
             .iter()
             .filter_map(|n| Some((n.id, self.lib.def_of(graph, n)?)))
             .collect();
-        let mut want = std::collections::BTreeSet::new();
+        let mut wires = Vec::with_capacity(graph.links.len());
         for l in &graph.links {
             let (Some(fs), Some(ts)) = (
                 self.to_snarl.get(&l.from.node),
@@ -570,34 +570,25 @@ impl Editor {
             ) else {
                 continue;
             };
-            want.insert((fs.0, o, ts.0, i, l.from.node, l.to.node));
+            let out = OutPinId {
+                node: *fs,
+                output: o,
+            };
+            let input = InPinId {
+                node: *ts,
+                input: i,
+            };
+            wires.push((out, input, l.from.node, l.to.node));
         }
-        self.wires = want
-            .into_iter()
-            .map(|(fs, o, ts, i, from, to)| {
-                let out = OutPinId {
-                    node: SnarlId(fs),
-                    output: o,
-                };
-                (
-                    out,
-                    InPinId {
-                        node: SnarlId(ts),
-                        input: i,
-                    },
-                    from,
-                    to,
-                )
-            })
-            .collect();
+        self.wires = wires;
         self.cull_wires();
     }
 
     /// Gives the graph widget the wires that may show in the view: those
     /// whose ends' rectangles (as last drawn), with room for the curve, meet
     /// it. The widget looks every wire up for every pin of every node, so a
-    /// large graph's wires far from the view cost most of a frame; a wire
-    /// both of whose ends are unknown or in view is always given.
+    /// large graph's wires far from the view cost most of a frame. A wire
+    /// with an end not drawn yet, or before the view has a size, is given.
     fn cull_wires(&mut self) {
         // a view set this frame (Home, framing) is the one drawn
         let transform = self.set_transform.unwrap_or(self.transform);
@@ -613,7 +604,7 @@ impl Editor {
             .map(|(o, i, _, _)| (*o, *i))
             .collect();
         let have: Vec<(OutPinId, InPinId)> = self.snarl.wires().collect();
-        let mut missing = want.clone();
+        let mut missing = want;
         for w in have {
             if !missing.remove(&w) {
                 self.snarl.disconnect(w.0, w.1);

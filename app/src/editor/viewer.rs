@@ -98,9 +98,9 @@ pub struct Viewer<'a> {
     /// The graph-space rectangle the view shows, read before the nodes are
     /// drawn.
     pub viewport: Option<Rect>,
-    /// Where each part of a node was when it was last drawn, relative to its
-    /// place (see `part`).
-    pub parts: PartRects,
+    /// The size each part of a node took when it was last drawn (see
+    /// `part`).
+    pub parts: PartSizes,
     /// Nodes drawn as room only this frame (outside the view).
     pub culled: usize,
     /// Where each node is in the graph's list, and its definition, as the
@@ -118,7 +118,7 @@ pub enum Part {
 }
 
 /// The sizes of the parts of nodes as last drawn.
-pub type PartRects = std::collections::HashMap<(NodeId, Part), egui::Vec2>;
+pub type PartSizes = std::collections::HashMap<(NodeId, Part), egui::Vec2>;
 
 /// How far outside the view a node still has its contents drawn (graph
 /// units).
@@ -157,7 +157,7 @@ impl<'a> Viewer<'a> {
             previews_drawn: Vec::new(),
             query,
             viewport: None,
-            parts: PartRects::new(),
+            parts: PartSizes::new(),
             culled: 0,
         }
     }
@@ -348,6 +348,8 @@ impl<'a> Viewer<'a> {
             }
         }
     }
+
+    /// A node's title: its label, a dot for a reroute.
     fn title_of(&self, node: NodeId) -> String {
         if self
             .graph
@@ -417,6 +419,7 @@ impl<'a> Viewer<'a> {
             }
         }
     }
+
     /// A node's body: its preview when shown, and its settings.
     fn body_ui(&mut self, id: NodeId, ui: &mut Ui) {
         let Some(def) = self.def(id) else {
@@ -445,7 +448,16 @@ impl<'a> Viewer<'a> {
                     self.previews_drawn.push(id);
                 }
                 None => {
-                    ui.allocate_ui(size, |ui| ui.weak("preview…"));
+                    // the room the preview will take, so that the node
+                    // keeps its size when it arrives
+                    let (r, _) = ui.allocate_exact_size(size, egui::Sense::hover());
+                    ui.painter().text(
+                        r.left_top() + egui::vec2(4.0, 2.0),
+                        egui::Align2::LEFT_TOP,
+                        "preview…",
+                        egui::FontId::proportional(11.0),
+                        ui.visuals().weak_text_color(),
+                    );
                 }
             }
         }
