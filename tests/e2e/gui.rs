@@ -1401,7 +1401,9 @@ fn the_built_in_splash_spray_and_glow_effects_open_change_and_preview() {
         .rem_euclid(span);
     let near_car = 900.0 + ahead / car.speed;
     for (effect, parameter, value) in [
-        ("splash", "droplets", 12.0),
+        // the preview's clock stands still: a value of the output context
+        // shows at once (one of spawn or initialize with the next steps)
+        ("splash", "brightness", 8.0),
         ("spray", "opacity", 40.0),
         ("spray_mist", "density", 0.8),
         ("glow", "strength", 8.0),

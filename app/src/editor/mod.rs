@@ -144,6 +144,8 @@ pub struct Editor {
     preview: Option<Preview>,
     preview_tex: Option<egui::TextureHandle>,
     pub preview_frames: u64,
+    /// The last message to the preview the last frame shows.
+    preview_seen: u64,
     /// Renderers the preview built, and materials it swapped into one.
     pub preview_builds: u64,
     pub preview_swaps: u64,
@@ -244,6 +246,7 @@ impl Editor {
             preview,
             preview_tex: None,
             preview_frames: 0,
+            preview_seen: 0,
             preview_builds: 0,
             preview_swaps: 0,
             structural_edit: None,
@@ -1385,7 +1388,9 @@ impl Editor {
                 swap,
                 builds,
                 swaps,
+                seen,
             } => {
+                self.preview_seen = seen;
                 self.preview_builds = builds;
                 self.preview_swaps = swaps;
                 if let (Some(swap), Some(g)) = (swap, &self.session.good) {
@@ -1427,11 +1432,13 @@ impl Editor {
         self.preview_hash
     }
 
-    /// Waits until more than `after` preview frames have arrived (for tests
-    /// and tools).
+    /// Waits until more than `after` preview frames have arrived, the last
+    /// of them showing everything sent to the preview so far (a frame in
+    /// flight from before an edit does not count), for tests and tools.
     pub fn wait_for_preview(&mut self, ctx: &egui::Context, after: u64, timeout: Duration) -> bool {
         let deadline = Instant::now() + timeout;
-        while self.preview_frames <= after {
+        let wanted = self.preview.as_ref().map(|p| p.sent()).unwrap_or(0);
+        while self.preview_frames <= after || self.preview_seen < wanted {
             let Some(left) = deadline.checked_duration_since(Instant::now()) else {
                 return false;
             };

@@ -195,6 +195,9 @@ pub enum PreviewEvent {
         /// Renderers built and materials swapped so far.
         builds: u64,
         swaps: u64,
+        /// The number of the last message to the preview this frame
+        /// reflects (see [`Preview::sent`]).
+        seen: u64,
     },
     Error(String),
     /// The adapter the preview renders on.
@@ -204,59 +207,74 @@ pub enum PreviewEvent {
 /// Renders the preview on a thread of its own with its own device, so a
 /// slow frame (a software rasteriser) never stalls the editor.
 pub struct Preview {
-    tx: Sender<PreviewMsg>,
+    tx: Sender<(u64, PreviewMsg)>,
     rx: Receiver<PreviewEvent>,
+    /// Messages sent so far: each frame says up to which it reflects.
+    sent: std::sync::atomic::AtomicU64,
 }
 
 impl Preview {
     pub fn spawn(wake: Wake) -> Preview {
-        let (tx, msg_rx) = channel::<PreviewMsg>();
+        let (tx, msg_rx) = channel::<(u64, PreviewMsg)>();
         let (event_tx, rx) = channel();
         std::thread::Builder::new()
             .name("rainforge-preview".into())
             .spawn(move || preview_loop(msg_rx, event_tx, wake))
             .expect("a thread can be started");
-        Preview { tx, rx }
+        Preview {
+            tx,
+            rx,
+            sent: Default::default(),
+        }
+    }
+
+    fn send(&self, msg: PreviewMsg) {
+        let n = self.sent.fetch_add(1, std::sync::atomic::Ordering::Relaxed) + 1;
+        let _ = self.tx.send((n, msg));
+    }
+
+    /// How many messages (materials, values, frames wanted) were sent: a
+    /// frame whose `seen` is at least this shows all of them.
+    pub fn sent(&self) -> u64 {
+        self.sent.load(std::sync::atomic::Ordering::Relaxed)
     }
 
     pub fn set_material(&self, source: MaterialSource) {
-        let _ = self.tx.send(PreviewMsg::Material(Box::new(source)));
+        self.send(PreviewMsg::Material(Box::new(source)));
     }
 
     pub fn set_parameters(&self, values: BTreeMap<String, Value>) {
-        let _ = self.tx.send(PreviewMsg::Parameters(values));
+        self.send(PreviewMsg::Parameters(values));
     }
 
     /// The effects to run over the material (an effect graph being edited,
     /// or a preset's effects).
     pub fn set_effects(&self, effects: Vec<EffectModule>) {
-        let _ = self.tx.send(PreviewMsg::Effects(effects));
+        self.send(PreviewMsg::Effects(effects));
     }
 
     /// New parameter values of one effect: only its uniform is rewritten.
     pub fn set_effect_parameters(&self, name: &str, values: BTreeMap<String, Value>) {
-        let _ = self
-            .tx
-            .send(PreviewMsg::EffectParameters(name.to_string(), values));
+        self.send(PreviewMsg::EffectParameters(name.to_string(), values));
     }
 
     /// The water simulations to run (the preset's settings and seed).
     pub fn set_water(&self, water: rainforge_presets::water::WaterSim, seed: u64) {
-        let _ = self.tx.send(PreviewMsg::Water(water, seed));
+        self.send(PreviewMsg::Water(water, seed));
     }
 
     /// The output of a field graph to show (by its index).
     pub fn set_field_output(&self, index: usize) {
-        let _ = self.tx.send(PreviewMsg::FieldOutput(index));
+        self.send(PreviewMsg::FieldOutput(index));
     }
 
     /// The seed the field graph's preview bakes with.
     pub fn set_field_seed(&self, seed: u32) {
-        let _ = self.tx.send(PreviewMsg::FieldSeed(seed));
+        self.send(PreviewMsg::FieldSeed(seed));
     }
 
     pub fn render(&self, frame: FrameState, width: u32, height: u32) {
-        let _ = self.tx.send(PreviewMsg::Frame(frame, width, height));
+        self.send(PreviewMsg::Frame(frame, width, height));
     }
 
     pub fn poll(&self) -> Vec<PreviewEvent> {
@@ -269,7 +287,7 @@ impl Preview {
     }
 }
 
-fn preview_loop(rx: Receiver<PreviewMsg>, tx: Sender<PreviewEvent>, wake: Wake) {
+fn preview_loop(rx: Receiver<(u64, PreviewMsg)>, tx: Sender<PreviewEvent>, wake: Wake) {
     let send = |e: PreviewEvent| {
         let ok = tx.send(e).is_ok();
         wake();
@@ -304,8 +322,10 @@ fn preview_loop(rx: Receiver<PreviewMsg>, tx: Sender<PreviewEvent>, wake: Wake) 
     let mut field_bake: Option<rainforge_runtime::bake::Bake> = None;
     let mut field_output = 0usize;
     let mut field_seed = 0u32;
+    let mut seen = 0u64;
     while let Ok(first) = rx.recv() {
-        for msg in std::iter::once(first).chain(rx.try_iter()) {
+        for (n, msg) in std::iter::once(first).chain(rx.try_iter()) {
+            seen = n;
             match msg {
                 PreviewMsg::Material(m) => material = Some(m),
                 PreviewMsg::Parameters(v) => new_params = Some(v),
@@ -372,6 +392,7 @@ fn preview_loop(rx: Receiver<PreviewMsg>, tx: Sender<PreviewEvent>, wake: Wake) 
                     swap: None,
                     builds,
                     swaps: 0,
+                    seen,
                 };
                 if !send(event) {
                     return;
@@ -446,6 +467,7 @@ fn preview_loop(rx: Receiver<PreviewMsg>, tx: Sender<PreviewEvent>, wake: Wake) 
                 swap,
                 builds,
                 swaps: r.material_swaps(),
+                seen,
             },
             Err(e) => PreviewEvent::Error(e.to_string()),
         };
