@@ -152,6 +152,10 @@ fn compare_with_reference(name: &str, actual: &image::RgbaImage) {
         })
         .to_rgba8();
     let score = colour_score(actual, &reference);
+    eprintln!(
+        "{name}: lowest channel SSIM {:.4}, mean shift {:.2} levels",
+        score.ssim, score.mean_shift
+    );
     if !looks_the_same(score) {
         let out = std::env::temp_dir().join("rainforge-render-failures");
         std::fs::create_dir_all(&out).unwrap();

@@ -41,11 +41,16 @@ fn planar_reflection(uv: vec2<f32>, pixel: vec2<f32>, offset: vec2<f32>, roughne
     let spread = min(roughness * roughness * lighting.params.z / max(nv, 0.2), 0.25);
     var sum = vec3<f32>(0.0);
     var wsum = 0.0;
-    for (var i = -3; i <= 3; i++) {
-        let t = (f32(i) + jitter - 0.5) / 3.0;
+    // as many taps as the blur is texels long (up to seven): a still
+    // puddle's mirror needs one
+    let texels = 2.34 * spread * f32(textureDimensions(reflection).y);
+    let n = clamp(i32(ceil(texels)), 1, 7);
+    let stratum = 7.0 / (3.0 * f32(n));
+    for (var i = 0; i < n; i++) {
+        let t = (f32(i) + jitter) * stratum - 7.0 / 6.0;
         let w = exp(-3.0 * t * t);
         // the streak reaches further down the screen (towards the viewer)
-        let side = (f32(i & 1) - 0.5) * 0.04 * spread;
+        let side = (f32((i + 1) & 1) - 0.5) * 0.04 * spread;
         let suv = clamp(uv + offset + vec2<f32>(side, (t + 0.35) * spread), vec2<f32>(0.0), vec2<f32>(1.0));
         sum += textureSampleLevel(reflection, linear_clamp, suv, 0.0).rgb * w;
         wsum += w;
