@@ -42,7 +42,8 @@ fn planar_reflection(uv: vec2<f32>, pixel: vec2<f32>, offset: vec2<f32>, roughne
     var sum = vec3<f32>(0.0);
     var wsum = 0.0;
     // as many taps as the blur is texels long (up to seven): a still
-    // puddle's mirror needs one
+    // puddle's mirror needs one. The taps' t spans 7/3 of the spread (2.34:
+    // rounded up, so that neighbouring taps lie at most a texel apart)
     let texels = 2.34 * spread * f32(textureDimensions(reflection).y);
     let n = clamp(i32(ceil(texels)), 1, 7);
     let stratum = 7.0 / (3.0 * f32(n));
