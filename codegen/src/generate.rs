@@ -206,8 +206,8 @@ impl<'g> Emitter<'g> {
                 spans.push((start..text.len(), vec![id]));
                 continue;
             }
-            let mut code =
-                emit::emit(def, node, t, &args).expect("every library kind has an implementation");
+            let mut code = crate::nodes::emit(def, node, t, &args)
+                .expect("every library kind has an implementation");
             if self.arguments && def.kind == "input.parameter" {
                 code.expr = argument(&def.text_setting(node, "name"));
             }

@@ -25,6 +25,7 @@ mod emit;
 pub mod field_contract;
 mod generate;
 mod helpers;
+mod nodes;
 
 use rainforge_graph::analysis::GraphError;
 use rainforge_graph::document::{Graph, NodeId};

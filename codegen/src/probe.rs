@@ -162,7 +162,7 @@ pub fn node_module(
         );
         args.push(format!("a{i}"));
     }
-    let code = emit::emit(def, &node, t, &args)?;
+    let code = crate::nodes::emit(def, &node, t, &args)?;
     let _ = writeln!(body, "    let v = {};", code.expr);
     let mut output_types = Vec::new();
     for (k, (port, access)) in code.access.iter().enumerate() {

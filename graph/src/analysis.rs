@@ -432,7 +432,7 @@ pub fn analyze(graph: &Graph, lib: &Library) -> Analysis {
             continue;
         }
         if n.kind == crate::library::FUNCTION_CALL
-            && let Some(path) = crate::function::path_of(n)
+            && let Some(path) = crate::document::path_of(n)
             && !graph.functions.contains_key(path)
         {
             errors.push(GraphError::FunctionNotLoaded {
@@ -568,7 +568,7 @@ pub fn analyze(graph: &Graph, lib: &Library) -> Analysis {
         }
         if n.kind == crate::library::FUNCTION_CALL
             && let Some((path, f)) =
-                crate::function::path_of(n).and_then(|p| graph.functions.get(p).map(|f| (p, f)))
+                crate::document::path_of(n).and_then(|p| graph.functions.get(p).map(|f| (p, f)))
         {
             // a call compiles only when its function does
             let messages = called.entry(path).or_insert_with(|| {
@@ -1095,16 +1095,16 @@ fn check_constants(
     {
         let inputs: Vec<Value> = def.inputs.iter().filter_map(|i| literal(i.name)).collect();
         let zero: Vec<Value> = inputs.iter().map(|v| Value::splat(v.ty(), 0.0)).collect();
-        let args = crate::eval::Args {
+        let args = crate::definition::Args {
             def,
             node,
             t: generic,
             inputs: &inputs,
             ddx: &zero,
             ddy: &zero,
-            surface: &crate::eval::Surface::default(),
+            surface: &crate::definition::Surface::default(),
             parameters: &|_| None,
-            textures: &crate::eval::NoTextures,
+            textures: &crate::definition::NoTextures,
         };
         if let Some((o, v)) = def
             .outputs

@@ -342,3 +342,11 @@ pub fn is_identifier(name: &str) -> bool {
         && !name.starts_with("__")
         && chars.all(|c| c.is_ascii_alphanumeric() || c == '_')
 }
+
+/// The path a call node names, if it names one.
+pub fn path_of(node: &Node) -> Option<&str> {
+    match node.settings.get("path") {
+        Some(Setting::Text(t)) if !t.is_empty() => Some(t),
+        _ => None,
+    }
+}

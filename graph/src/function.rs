@@ -14,7 +14,7 @@ use crate::library::{
     OutputType, PortType, SettingDef, SettingKind, Stage,
 };
 use crate::types::ValueType;
-use std::collections::{BTreeMap, HashMap, HashSet};
+use std::collections::{BTreeMap, BTreeSet, HashMap, HashSet};
 use std::path::{Component, Path, PathBuf};
 use std::sync::{Mutex, OnceLock};
 
@@ -60,13 +60,7 @@ impl FunctionError {
     }
 }
 
-/// The path a call node names, if it names one.
-pub fn path_of(node: &Node) -> Option<&str> {
-    match node.settings.get("path") {
-        Some(Setting::Text(t)) if !t.is_empty() => Some(t),
-        _ => None,
-    }
-}
+pub use crate::document::path_of;
 
 /// `a/./b/../c` as `a/c`, without touching the disk.
 fn normalize(p: &Path) -> PathBuf {
@@ -207,7 +201,7 @@ pub fn content_hash(f: &Graph) -> u64 {
     };
     // where the functions it calls live does not change what it computes
     // nor do its layout, comments and reroutes
-    let mut g = crate::ops::without_reroutes(f).unwrap_or_else(|| f.clone());
+    let mut g = without_reroutes(f).unwrap_or_else(|| f.clone());
     for n in g.nodes.iter_mut().filter(|n| n.kind == FUNCTION_CALL) {
         n.settings.remove("path");
     }
@@ -635,6 +629,66 @@ pub fn make_function(
         edits,
         call,
     })
+}
+
+/// `graph` with its reroutes linked through: every link out of a reroute
+/// starts where the reroute's input comes from. `None` when it has no
+/// reroute to remove (a reroute whose input is unlinked stays: it passes
+/// its literal on).
+pub fn without_reroutes(graph: &Graph) -> Option<Graph> {
+    use crate::library::REROUTE;
+    let reroutes: BTreeSet<NodeId> = graph
+        .nodes
+        .iter()
+        .filter(|n| n.kind == REROUTE)
+        .filter(|n| graph.link_into(&PortRef::new(n.id, "in")).is_some())
+        .map(|n| n.id)
+        .collect();
+    if reroutes.is_empty() {
+        return None;
+    }
+    // the source behind a chain of reroutes (a cycle of them stays put)
+    let source = |from: &PortRef| -> PortRef {
+        let mut at = from.clone();
+        for _ in 0..=reroutes.len() {
+            if !reroutes.contains(&at.node) {
+                return at;
+            }
+            match graph.link_into(&PortRef::new(at.node, "in")) {
+                Some(l) => at = l.from.clone(),
+                None => return at,
+            }
+        }
+        from.clone()
+    };
+    let mut g = graph.clone();
+    g.links = graph
+        .links
+        .iter()
+        .filter(|l| !reroutes.contains(&l.to.node))
+        .map(|l| Link::new(source(&l.from), l.to.clone()))
+        .collect();
+    g.nodes.retain(|n| !reroutes.contains(&n.id));
+    for id in &reroutes {
+        g.layout.remove(id);
+    }
+    Some(g)
+}
+
+impl Library {
+    /// The definition of a node of `graph`: its kind's, or for a function
+    /// call the function's signature (ports named after its inputs and
+    /// outputs), when the function is loaded.
+    pub fn def_of<'a>(
+        &'a self,
+        graph: &Graph,
+        node: &crate::document::Node,
+    ) -> Option<&'a NodeDef> {
+        if node.kind == FUNCTION_CALL {
+            return call_def(graph, node, self).or_else(|| self.get(&node.kind));
+        }
+        self.get(&node.kind)
+    }
 }
 
 #[cfg(test)]

@@ -3,12 +3,14 @@
 //! GPUs; the code generator and the editor are built on top of it.
 
 pub mod analysis;
+pub mod builtins;
+pub mod definition;
 pub mod document;
 pub mod edit;
 pub mod eval;
-pub mod field;
 pub mod function;
 pub mod library;
+pub mod nodes;
 pub mod ops;
 pub mod rain;
 pub mod types;

@@ -2,6 +2,7 @@
 //! links are allowed, copy and paste as RON, duplicate, delete, renaming a
 //! parameter, exposing an input, and the automatic layout.
 
+pub use crate::function::without_reroutes;
 use crate::library::{OutputType, PortType};
 use crate::{Analysis, Edit, Graph, History, Library, NodeDef, NodeId, ValueType};
 use crate::{Link, NodeLayout, PortRef};
@@ -653,48 +654,4 @@ pub fn expose_input(
         return Err(e);
     }
     Ok(name)
-}
-
-/// `graph` with its reroutes linked through: every link out of a reroute
-/// starts where the reroute's input comes from. `None` when it has no
-/// reroute to remove (a reroute whose input is unlinked stays: it passes
-/// its literal on).
-pub fn without_reroutes(graph: &Graph) -> Option<Graph> {
-    use crate::library::REROUTE;
-    let reroutes: BTreeSet<NodeId> = graph
-        .nodes
-        .iter()
-        .filter(|n| n.kind == REROUTE)
-        .filter(|n| graph.link_into(&PortRef::new(n.id, "in")).is_some())
-        .map(|n| n.id)
-        .collect();
-    if reroutes.is_empty() {
-        return None;
-    }
-    // the source behind a chain of reroutes (a cycle of them stays put)
-    let source = |from: &PortRef| -> PortRef {
-        let mut at = from.clone();
-        for _ in 0..=reroutes.len() {
-            if !reroutes.contains(&at.node) {
-                return at;
-            }
-            match graph.link_into(&PortRef::new(at.node, "in")) {
-                Some(l) => at = l.from.clone(),
-                None => return at,
-            }
-        }
-        from.clone()
-    };
-    let mut g = graph.clone();
-    g.links = graph
-        .links
-        .iter()
-        .filter(|l| !reroutes.contains(&l.to.node))
-        .map(|l| Link::new(source(&l.from), l.to.clone()))
-        .collect();
-    g.nodes.retain(|n| !reroutes.contains(&n.id));
-    for id in &reroutes {
-        g.layout.remove(id);
-    }
-    Some(g)
 }

@@ -1,0 +1,71 @@
+//! Nodes that read what the runtime gives a graph: surface coordinates, the weather, time, parameters, the camera and step of an effect.
+//!
+//! Each node's definition (ports, defaults, ranges, docs) in [`definitions`],
+//! what it computes on the CPU in [`eval`], keyed by kind; its WGSL is in
+//! `codegen/src/nodes/input.rs`.
+
+use super::*;
+
+pub(super) fn definitions() -> Vec<NodeDef> {
+    vec![
+        node("input.uv", "UV", Input, "Surface texture coordinates. On the road both are in metres: u across the road from the left kerb (0 to the road width), v along it.")
+            .o("uv", OV2, "Texture coordinates.").only(SURFACE).0,
+        node("input.world_position", "World position", Input, "Position of the shaded point in world space, metres (y up).")
+            .o("position", OV3, "World-space position.").only(SURFACE).0,
+        node("input.normal", "Normal", Input, "Geometric normal of the surface, world space, unit length.")
+            .o("normal", OV3, "World-space normal.").only(SURFACE).0,
+        node("input.view_dir", "View direction", Input, "Unit vector from the shaded point towards the camera, world space.")
+            .o("view_dir", OV3, "Direction to the viewer.").only(SURFACE).0,
+        node("input.time", "Time", Input, "Animation time in seconds.")
+            .o("time", OF, "Seconds.").0,
+        node("input.weather", "Weather", Input, "The weather block driven by the rain-control model: rain rate, surface wetness, water level and wind.")
+            .o("rain_rate", OF, "Rain rate in mm/h.")
+            .o("wetness", OF, "Surface wetness, 0 dry to 1 drenched.")
+            .o("water_level", OF, "Standing-water level, 0 none to 1 full puddles.")
+            .o("wind", OV2, "Wind velocity over the ground (x, z), m/s.").0,
+        node("input.parameter", "Parameter", Input, "Reads an exposed parameter of the graph; the runtime sets it as a uniform without recompiling.")
+            .s("name", SettingKind::ParameterName, Setting::Text(String::new()), "Name of the exposed parameter.")
+            .o("value", OutputType::Parameter, "The parameter's value.").only(&Stage::EVERY).0,
+        node("effect.delta_time", "Delta time", Input, "The fixed simulation step, seconds.")
+            .o("dt", OF, "Seconds per step.").only(SIMULATION).0,
+        node("effect.camera", "Camera", Input, "The camera the effect is seen from: its position, its horizontal forward and right axes, its velocity and its exposure time.")
+            .o("position", OV3, "World position, m.")
+            .o("forward", OV3, "Horizontal unit vector along the view.")
+            .o("right", OV3, "Horizontal unit vector to the right.")
+            .o("velocity", OV3, "Velocity, m/s.")
+            .o("exposure", OF, "Exposure time, s (motion blur of streaks).")
+            .only(&Stage::EFFECT).0,
+    ]
+}
+
+/// What each kind of this file computes.
+pub(super) fn eval(kind: &str) -> Option<EvalFn> {
+    let e: EvalFn = match kind {
+        "input.uv" => |a| vec![v2(a.surface.uv)],
+        "input.world_position" => |a| vec![v3(a.surface.world_position)],
+        "input.normal" => |a| vec![v3(a.surface.normal)],
+        "input.view_dir" => |a| vec![v3(a.surface.view_dir)],
+        "input.time" => |a| vec![f(a.surface.time)],
+        "input.weather" => |a| {
+            let s = a.surface;
+            vec![f(s.rain_rate), f(s.wetness), f(s.water_level), v2(s.wind)]
+        },
+        "input.parameter" => |a| {
+            let name = a.text_setting("name");
+            vec![(a.parameters)(&name).unwrap_or(Value::F32(0.0))]
+        },
+        "effect.delta_time" => |a| vec![f(a.surface.effect.dt)],
+        "effect.camera" => |a| {
+            let p = &a.surface.effect;
+            vec![
+                v3(p.camera_position),
+                v3(p.camera_forward),
+                v3(p.camera_right),
+                v3(p.camera_velocity),
+                f(p.exposure),
+            ]
+        },
+        _ => return None,
+    };
+    Some(e)
+}
