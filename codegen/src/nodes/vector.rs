@@ -18,6 +18,7 @@ pub(super) fn emit(def: &NodeDef, _node: &Node, t: ValueType, a: &[String]) -> O
             format!("vec4<f32>({}, {}, {}, {})", a[0], a[1], a[2], a[3]),
             &[".xy", ".xyz", ""],
         ),
+        "vector.cross" => single(def, format!("cross({}, {})", a[0], a[1])),
         _ => return None,
     })
 }
