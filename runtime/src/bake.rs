@@ -178,7 +178,7 @@ pub fn bake(
         min_binding_size: None,
     };
     let (frame_layout, frame_buffer, params, passes, textures) = gpu.checked("the bake", || {
-        let module = crate::passes::module(device, "field", wgsl.to_string());
+        let module = crate::gpu::module(device, "field", wgsl.to_string());
         let frame_layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
             label: Some("field frame"),
             entries: &[entry(0, uniform)],
@@ -194,7 +194,7 @@ pub fn bake(
                 label: Some("field parameters"),
                 entries: &[entry(0, uniform)],
             });
-            let bytes = crate::material::uniform_bytes(interface, values);
+            let bytes = crate::gpu::uniform_bytes(interface, values);
             let buffer = device.create_buffer(&wgpu::BufferDescriptor {
                 label: Some("field parameters"),
                 size: bytes.len().max(16) as u64,

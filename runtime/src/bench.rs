@@ -1,7 +1,7 @@
 //! The baseline of `rainforge bench`: a trivial full-screen pass writing a
 //! constant colour at the same size, timed the same way as a frame.
 
-use crate::renderer::Gpu;
+use crate::gpu::Gpu;
 use std::time::{Duration, Instant};
 
 const SHADER: &str = r#"

@@ -5,74 +5,14 @@
 //! and in the bake cache on disk between runs ([`cache_dir`]).
 
 use crate::gpu::Gpu;
-use crate::renderer::{Material, RenderError};
-use rainforge_codegen::Interface;
+use crate::gpu::RenderError;
+pub use crate::material::FieldSource;
+use crate::material::Material;
 use std::borrow::Cow;
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 use std::sync::{Arc, Mutex};
 use std::time::Instant;
-
-/// A field to bake for a material: its compiled module and what it feeds.
-#[derive(Debug, Clone)]
-pub struct FieldSource {
-    /// The field's name, for messages.
-    pub name: String,
-    pub wgsl: String,
-    pub interface: Interface,
-    pub size: u32,
-    pub seed: u32,
-    /// Whether the seed is the preset's (so that the scene's seed, e.g.
-    /// `render --seed`, replaces it).
-    pub follows_seed: bool,
-    /// The cache key of the graph at this size and seed
-    /// ([`rainforge_presets::fields::cache_key`]).
-    pub key: String,
-    /// The graph, with its parameter values as defaults (for the key).
-    pub graph: rainforge_graph::Graph,
-    /// Texture binding -> output.
-    pub textures: BTreeMap<String, String>,
-}
-
-impl FieldSource {
-    /// Compiles a preset's field reference (files relative to `base_dir`)
-    /// under the preset's seed. Errors name the field.
-    pub fn of(
-        r: &rainforge_presets::fields::FieldRef,
-        base_dir: &Path,
-        preset_seed: u64,
-    ) -> Result<FieldSource, String> {
-        let resolved = rainforge_presets::fields::resolve(r, base_dir)?;
-        let compiled = rainforge_codegen::compile(&resolved.graph)
-            .map_err(|e| format!("field {:?}: {e}", r.field))?;
-        let seed = r.seed_under(preset_seed);
-        Ok(FieldSource {
-            name: resolved.name,
-            wgsl: compiled.wgsl,
-            interface: compiled.interface,
-            size: r.size,
-            seed,
-            follows_seed: r.seed.is_none(),
-            key: rainforge_presets::fields::cache_key(&resolved.graph, r.size, seed),
-            graph: resolved.graph,
-            textures: r.textures.clone(),
-        })
-    }
-
-    /// The same field under another preset seed (unchanged where the
-    /// reference fixes its own seed).
-    pub fn reseeded(&self, preset_seed: u64) -> FieldSource {
-        if !self.follows_seed {
-            return self.clone();
-        }
-        let seed = (preset_seed ^ (preset_seed >> 32)) as u32;
-        FieldSource {
-            seed,
-            key: rainforge_presets::fields::cache_key(&self.graph, self.size, seed),
-            ..self.clone()
-        }
-    }
-}
 
 /// Where a field bake came from.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -383,7 +323,7 @@ pub fn bake_for_bundle(
     preset: &rainforge_presets::Preset,
     base_dir: &Path,
 ) -> Result<Vec<rainforge_presets::bundle::BakedField>, RenderError> {
-    let sources = crate::frame::fields_of_preset(preset, base_dir)?;
+    let sources = crate::preset::fields_of_preset(preset, base_dir)?;
     let mut out = Vec::new();
     for (i, src) in sources.iter().enumerate() {
         let (t, _) = textures_of(gpu, src)?;

@@ -314,3 +314,188 @@ pub(crate) fn read_texture(
     }
     Ok(pixels)
 }
+
+/// The bytes of an interface's uniform block: each field takes its value
+/// from `values` (by parameter name) when given there with the field's
+/// type, and the interface's default otherwise.
+pub(crate) fn uniform_bytes(
+    interface: &rainforge_codegen::Interface,
+    values: &std::collections::BTreeMap<String, rainforge_graph::Value>,
+) -> Vec<u8> {
+    let Some(block) = &interface.uniforms else {
+        return Vec::new();
+    };
+    let mut bytes = vec![0u8; block.size as usize];
+    for f in &block.fields {
+        let v = values
+            .get(&f.name)
+            .filter(|v| v.ty() == f.default.ty())
+            .unwrap_or(&f.default);
+        for (i, c) in v.components().iter().enumerate() {
+            let at = f.offset as usize + 4 * i;
+            bytes[at..at + 4].copy_from_slice(&c.to_le_bytes());
+        }
+    }
+    bytes
+}
+
+// ---------------------------------------------------------------------------
+// Pipeline helpers: attachments, bind group entries, pipelines.
+
+/// A colour attachment cleared to transparent black.
+pub(crate) fn clear(view: &wgpu::TextureView) -> Option<wgpu::RenderPassColorAttachment<'_>> {
+    Some(wgpu::RenderPassColorAttachment {
+        view,
+        depth_slice: None,
+        resolve_target: None,
+        ops: wgpu::Operations {
+            load: wgpu::LoadOp::Clear(wgpu::Color::TRANSPARENT),
+            store: wgpu::StoreOp::Store,
+        },
+    })
+}
+
+/// A depth attachment cleared to the far plane.
+pub(crate) fn clear_depth(
+    view: &wgpu::TextureView,
+) -> Option<wgpu::RenderPassDepthStencilAttachment<'_>> {
+    Some(wgpu::RenderPassDepthStencilAttachment {
+        view,
+        depth_ops: Some(wgpu::Operations {
+            load: wgpu::LoadOp::Clear(1.0),
+            store: wgpu::StoreOp::Store,
+        }),
+        stencil_ops: None,
+    })
+}
+
+/// A render pass over `color` (and `depth`), labelled.
+pub(crate) fn begin<'e>(
+    enc: &'e mut wgpu::CommandEncoder,
+    label: &'static str,
+    color: &[Option<wgpu::RenderPassColorAttachment<'_>>],
+    depth: Option<wgpu::RenderPassDepthStencilAttachment<'_>>,
+) -> wgpu::RenderPass<'e> {
+    enc.begin_render_pass(&wgpu::RenderPassDescriptor {
+        label: Some(label),
+        color_attachments: color,
+        depth_stencil_attachment: depth,
+        timestamp_writes: None,
+        occlusion_query_set: None,
+        multiview_mask: None,
+    })
+}
+
+/// A shader module from WGSL.
+pub(crate) fn module(
+    device: &wgpu::Device,
+    label: &'static str,
+    wgsl: String,
+) -> wgpu::ShaderModule {
+    device.create_shader_module(wgpu::ShaderModuleDescriptor {
+        label: Some(label),
+        source: wgpu::ShaderSource::Wgsl(wgsl.into()),
+    })
+}
+
+pub(crate) fn uniform_entry(binding: u32) -> wgpu::BindGroupLayoutEntry {
+    wgpu::BindGroupLayoutEntry {
+        binding,
+        visibility: wgpu::ShaderStages::VERTEX | wgpu::ShaderStages::FRAGMENT,
+        ty: wgpu::BindingType::Buffer {
+            ty: wgpu::BufferBindingType::Uniform,
+            has_dynamic_offset: false,
+            min_binding_size: None,
+        },
+        count: None,
+    }
+}
+
+pub(crate) fn texture_entry(
+    binding: u32,
+    sample_type: wgpu::TextureSampleType,
+) -> wgpu::BindGroupLayoutEntry {
+    wgpu::BindGroupLayoutEntry {
+        binding,
+        visibility: wgpu::ShaderStages::FRAGMENT,
+        ty: wgpu::BindingType::Texture {
+            sample_type,
+            view_dimension: wgpu::TextureViewDimension::D2,
+            multisampled: false,
+        },
+        count: None,
+    }
+}
+
+pub(crate) fn sampler_entry(binding: u32) -> wgpu::BindGroupLayoutEntry {
+    wgpu::BindGroupLayoutEntry {
+        binding,
+        visibility: wgpu::ShaderStages::FRAGMENT,
+        ty: wgpu::BindingType::Sampler(wgpu::SamplerBindingType::Filtering),
+        count: None,
+    }
+}
+
+pub(crate) const FLOAT: wgpu::TextureSampleType =
+    wgpu::TextureSampleType::Float { filterable: true };
+
+pub(crate) fn target(format: wgpu::TextureFormat) -> Option<wgpu::ColorTargetState> {
+    Some(wgpu::ColorTargetState {
+        format,
+        blend: None,
+        write_mask: wgpu::ColorWrites::ALL,
+    })
+}
+
+pub(crate) fn depth_state(
+    write: bool,
+    compare: wgpu::CompareFunction,
+) -> Option<wgpu::DepthStencilState> {
+    Some(wgpu::DepthStencilState {
+        format: crate::targets::DEPTH,
+        depth_write_enabled: Some(write),
+        depth_compare: Some(compare),
+        stencil: Default::default(),
+        bias: Default::default(),
+    })
+}
+
+pub(crate) struct PipelineSpec<'a> {
+    pub(crate) label: &'static str,
+    pub(crate) module: &'a wgpu::ShaderModule,
+    pub(crate) vs: &'static str,
+    pub(crate) fs: &'static str,
+    pub(crate) buffers: &'a [Option<wgpu::VertexBufferLayout<'a>>],
+    pub(crate) layouts: &'a [Option<&'a wgpu::BindGroupLayout>],
+    pub(crate) targets: &'a [Option<wgpu::ColorTargetState>],
+    pub(crate) depth: Option<wgpu::DepthStencilState>,
+}
+
+pub(crate) fn pipeline(device: &wgpu::Device, s: PipelineSpec) -> wgpu::RenderPipeline {
+    let layout = device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
+        label: Some(s.label),
+        bind_group_layouts: s.layouts,
+        immediate_size: 0,
+    });
+    device.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
+        label: Some(s.label),
+        layout: Some(&layout),
+        vertex: wgpu::VertexState {
+            module: s.module,
+            entry_point: Some(s.vs),
+            compilation_options: Default::default(),
+            buffers: s.buffers,
+        },
+        primitive: wgpu::PrimitiveState::default(),
+        depth_stencil: s.depth,
+        multisample: Default::default(),
+        fragment: Some(wgpu::FragmentState {
+            module: s.module,
+            entry_point: Some(s.fs),
+            compilation_options: Default::default(),
+            targets: s.targets,
+        }),
+        multiview_mask: None,
+        cache: None,
+    })
+}

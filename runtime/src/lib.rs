@@ -28,11 +28,13 @@ pub mod frame;
 pub mod gpu;
 pub mod material;
 pub mod passes;
+pub mod preset;
 pub mod renderer;
+pub mod resources;
 pub mod scene;
 pub mod targets;
-pub mod traffic;
-pub mod uniforms;
+pub use frame::uniforms;
+pub use scene::traffic;
 
 pub use renderer::{FrameState, Gpu, Material, RenderError, Renderer};
 pub use scene::{Camera, CameraPreset, Scene, SceneOptions};

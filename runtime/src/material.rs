@@ -2,14 +2,13 @@
 //! the parameter block, the sampler, the textures) and its pipeline in the
 //! G-buffer pass. A material swap replaces only what is here.
 
-use crate::gpu::{Gpu, RenderError};
-use crate::passes::{
+use crate::gpu::{
     FLOAT, PipelineSpec, depth_state, pipeline, sampler_entry, target, texture_entry, uniform_entry,
 };
+use crate::gpu::{Gpu, RenderError};
 use crate::scene::RoadVertex;
 use crate::targets::GBUFFER;
 use rainforge_codegen::Interface;
-use rainforge_graph::Value;
 use std::collections::BTreeMap;
 use wgpu::util::DeviceExt;
 
@@ -84,7 +83,7 @@ pub struct Material {
     pub textures: BTreeMap<String, image::DynamicImage>,
     /// Fields baked for the other bindings when the material is bound
     /// ([`crate::fields::bind`]).
-    pub fields: Vec<crate::fields::FieldSource>,
+    pub fields: Vec<FieldSource>,
     /// Where the material holds standing water, for what reads it on the
     /// CPU (the puddle under each wheel); none: no puddles there.
     pub water: Option<std::sync::Arc<WaterProbe>>,
@@ -163,27 +162,16 @@ impl WaterProbe {
         }
     }
 
-    /// Standing water at a point of the road (y = 0), 0 .. 1.
-    pub fn depth(&self, at: glam::Vec3, state: &crate::renderer::FrameState) -> f32 {
-        let surface = rainforge_graph::eval::Surface {
-            world_position: at.to_array(),
-            uv: [at.x + crate::scene::ROAD_WIDTH / 2.0, at.z],
-            normal: [0.0, 1.0, 0.0],
-            view_dir: (state.camera.position - at).normalize_or_zero().to_array(),
-            time: state.time,
-            rain_rate: state.rain_rate,
-            wetness: state.wetness,
-            water_level: state.water_level,
-            wind: state.wind,
-            ..Default::default()
-        };
+    /// Standing water at a point of the road (y = 0), 0 .. 1, where
+    /// `surface` is what the material sees there (`FrameState::surface_at`).
+    pub fn depth(&self, surface: &rainforge_graph::eval::Surface) -> f32 {
         // the graph's parameters at the values it was built with
         let params = |name: &str| self.graph.parameter(name).map(|p| p.default);
         rainforge_graph::eval::evaluate_point(
             &self.graph,
             rainforge_graph::library(),
             &self.analysis,
-            &surface,
+            surface,
             &params,
             &self.textures,
         )
@@ -197,29 +185,8 @@ impl WaterProbe {
 impl Material {
     /// The uniform block filled with the interface's defaults.
     pub(crate) fn uniform_bytes(&self) -> Vec<u8> {
-        uniform_bytes(&self.interface, &BTreeMap::new())
+        crate::gpu::uniform_bytes(&self.interface, &BTreeMap::new())
     }
-}
-
-/// The bytes of an interface's uniform block: each field takes its value
-/// from `values` (by parameter name) when given there with the field's
-/// type, and the interface's default otherwise.
-pub(crate) fn uniform_bytes(interface: &Interface, values: &BTreeMap<String, Value>) -> Vec<u8> {
-    let Some(block) = &interface.uniforms else {
-        return Vec::new();
-    };
-    let mut bytes = vec![0u8; block.size as usize];
-    for f in &block.fields {
-        let v = values
-            .get(&f.name)
-            .filter(|v| v.ty() == f.default.ty())
-            .unwrap_or(&f.default);
-        for (i, c) in v.components().iter().enumerate() {
-            let at = f.offset as usize + 4 * i;
-            bytes[at..at + 4].copy_from_slice(&c.to_le_bytes());
-        }
-    }
-    bytes
 }
 
 /// A texture's mip chain as RGBA floats, level 0 the texture: each level
@@ -402,4 +369,65 @@ fn material_bindings(gpu: &Gpu, m: &Material) -> Result<MaterialBindings, Render
         })
     })?;
     Ok((Some(layout), Some(group), uniform.map(|(b, _)| b)))
+}
+
+/// A field to bake for a material: its compiled module and what it feeds.
+#[derive(Debug, Clone)]
+pub struct FieldSource {
+    /// The field's name, for messages.
+    pub name: String,
+    pub wgsl: String,
+    pub interface: Interface,
+    pub size: u32,
+    pub seed: u32,
+    /// Whether the seed is the preset's (so that the scene's seed, e.g.
+    /// `render --seed`, replaces it).
+    pub follows_seed: bool,
+    /// The cache key of the graph at this size and seed
+    /// ([`rainforge_presets::fields::cache_key`]).
+    pub key: String,
+    /// The graph, with its parameter values as defaults (for the key).
+    pub graph: rainforge_graph::Graph,
+    /// Texture binding -> output.
+    pub textures: BTreeMap<String, String>,
+}
+
+impl FieldSource {
+    /// Compiles a preset's field reference (files relative to `base_dir`)
+    /// under the preset's seed. Errors name the field.
+    pub fn of(
+        r: &rainforge_presets::fields::FieldRef,
+        base_dir: &std::path::Path,
+        preset_seed: u64,
+    ) -> Result<FieldSource, String> {
+        let resolved = rainforge_presets::fields::resolve(r, base_dir)?;
+        let compiled = rainforge_codegen::compile(&resolved.graph)
+            .map_err(|e| format!("field {:?}: {e}", r.field))?;
+        let seed = r.seed_under(preset_seed);
+        Ok(FieldSource {
+            name: resolved.name,
+            wgsl: compiled.wgsl,
+            interface: compiled.interface,
+            size: r.size,
+            seed,
+            follows_seed: r.seed.is_none(),
+            key: rainforge_presets::fields::cache_key(&resolved.graph, r.size, seed),
+            graph: resolved.graph,
+            textures: r.textures.clone(),
+        })
+    }
+
+    /// The same field under another preset seed (unchanged where the
+    /// reference fixes its own seed).
+    pub fn reseeded(&self, preset_seed: u64) -> FieldSource {
+        if !self.follows_seed {
+            return self.clone();
+        }
+        let seed = (preset_seed ^ (preset_seed >> 32)) as u32;
+        FieldSource {
+            seed,
+            key: rainforge_presets::fields::cache_key(&self.graph, self.size, seed),
+            ..self.clone()
+        }
+    }
 }

@@ -3,66 +3,26 @@
 //! [`crate::passes`], ordered by what each reads and writes; the renderer
 //! owns what they share (targets, frame uniforms, geometry, the material).
 
+pub use crate::frame::uniforms::MAX_LIGHTS;
+use crate::frame::uniforms::{FrameUniform, LightingUniform, frame_uniforms, lighting_uniform};
+pub use crate::frame::{DEFAULT_EXPOSURE_S, FrameState};
+use crate::frame::{FrameContext, Geometry, Shared};
 use crate::gpu::read_texture;
+use crate::gpu::uniform_bytes;
+use crate::gpu::uniform_entry;
 pub use crate::gpu::{Gpu, RenderError, Scopes};
 pub use crate::material::Material;
-use crate::material::{MaterialPass, material_pass, uniform_bytes};
-use crate::passes::{self, FrameContext, Geometry, Pass, Shared, uniform_entry};
-use crate::scene::{Camera, Light, PropVertex, Scene};
+use crate::material::{MaterialPass, material_pass};
+use crate::passes::{self, Pass};
+use crate::scene::traffic::{CarSpec, CarState};
+use crate::scene::{Light, PropVertex, Scene};
 pub use crate::targets::{MAX_SIZE, OUTPUT};
 use crate::targets::{Targets, make_targets};
-use crate::traffic::{CarSpec, CarState};
-pub use crate::uniforms::MAX_LIGHTS;
-use crate::uniforms::{FrameUniform, LightingUniform, frame_uniforms, lighting_uniform};
-use glam::Vec3;
 use rainforge_codegen::Interface;
 use rainforge_graph::Value;
 use std::collections::BTreeMap;
 use std::sync::atomic::Ordering;
 use wgpu::util::DeviceExt;
-
-/// Everything that changes per frame.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct FrameState {
-    pub camera: Camera,
-    /// Animation time, seconds.
-    pub time: f32,
-    pub rain_rate: f32,
-    pub wetness: f32,
-    pub water_level: f32,
-    /// Wind over the ground (x, z), m/s.
-    pub wind: [f32; 2],
-    /// Towards the sun.
-    pub sun_dir: Vec3,
-    pub night: bool,
-    pub cloudiness: f32,
-    /// Extinction of rain and fog, 1/m.
-    pub extinction: f32,
-    pub reflections: bool,
-    /// Water film above the road texture, mm (under every wheel).
-    pub water_film_mm: f32,
-    /// Water held in the road's texture, mm (its mean depth x wetness).
-    pub texture_water_mm: f32,
-    /// Depth of a full puddle, mm (the material's water depth 1).
-    pub puddle_depth_mm: f32,
-    /// Speed of the traffic, km/h, instead of the scene's; none: the
-    /// scene's.
-    pub car_speed_kmh: Option<f32>,
-    /// The camera's exposure time, s (the motion blur of rain streaks).
-    pub exposure: f32,
-    /// The camera's velocity, m/s (streaks lean against it).
-    pub camera_velocity: Vec3,
-    /// Whether the effects run (`render --no-effects` turns them off).
-    pub effects: bool,
-    /// Whether the water simulations run (`render --no-simulation` turns
-    /// them off; the preset's `water.simulation` too).
-    pub simulation: bool,
-    /// Drops through a horizontal m² per second (the weather model's).
-    pub drop_flux_m2_s: f32,
-}
-
-/// The default exposure time of the camera, s.
-pub const DEFAULT_EXPOSURE_S: f32 = 1.0 / 60.0;
 
 /// A renderer of one material on one scene at one size.
 pub struct Renderer {
@@ -89,7 +49,7 @@ pub struct Renderer {
     targets: Targets,
     triangles: usize,
     /// The effects' drops landing on the ripple tile, for the water.
-    landings: passes::landings::Landings,
+    landings: crate::resources::landings::Landings,
 }
 
 impl Renderer {
@@ -120,7 +80,7 @@ impl Renderer {
         let frame_buffer = uniform("frame", std::mem::size_of::<FrameUniform>());
         let reflect_frame_buffer = uniform("reflected frame", std::mem::size_of::<FrameUniform>());
         let lighting_buffer = uniform("lighting", std::mem::size_of::<LightingUniform>());
-        let landings = passes::landings::Landings::new(gpu)?;
+        let landings = crate::resources::landings::Landings::new(gpu)?;
         let water = passes::water::WaterPass::new(
             gpu,
             &rainforge_presets::water::WaterSim::default(),
@@ -188,7 +148,7 @@ impl Renderer {
             cars: device.create_buffer(&wgpu::BufferDescriptor {
                 label: Some("cars"),
                 size: (scene.cars.len().max(1)
-                    * crate::traffic::vertices_per_car()
+                    * crate::scene::traffic::vertices_per_car()
                     * std::mem::size_of::<PropVertex>()) as u64,
                 usage: wgpu::BufferUsages::VERTEX | wgpu::BufferUsages::COPY_DST,
                 mapped_at_creation: false,
@@ -460,7 +420,7 @@ impl Renderer {
         let mut car_vertices = Vec::new();
         let mut car_lights = Vec::new();
         let cars = self.cars_of(f);
-        crate::traffic::geometry(&cars, &mut car_vertices, &mut car_lights);
+        crate::scene::traffic::geometry(&cars, &mut car_vertices, &mut car_lights);
         if !car_vertices.is_empty() {
             gpu.queue
                 .write_buffer(&self.geometry.cars, 0, bytemuck::cast_slice(&car_vertices));
@@ -528,7 +488,7 @@ impl Renderer {
             cars: &cars,
             material: &self.material,
             water: self.water.as_deref(),
-            water_sim: self.water_pass(),
+            landing_feed: self.water_pass().landing_feed(f, &self.material),
             material_generation: self.material_swaps,
             frame: &frame,
             lighting: &lighting,

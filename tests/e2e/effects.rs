@@ -7,8 +7,8 @@ use crate::cli::run;
 use crate::render::{gpu, lock};
 use rainforge_graph::Graph;
 use rainforge_presets::{library, physics};
-use rainforge_runtime::frame::{effects_of_preset, frame_state, material_of_preset, weather_at};
 use rainforge_runtime::passes::effects::ParticleData;
+use rainforge_runtime::preset::{effects_of_preset, frame_state, material_of_preset, weather_at};
 use rainforge_runtime::{CameraPreset, FrameState, Renderer, SceneOptions, scene};
 use std::path::Path;
 

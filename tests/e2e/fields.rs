@@ -859,7 +859,7 @@ fn a_material_samples_a_field_output_the_preset_bakes_and_its_bundle_renders_the
             rainforge_presets::Preset::from_ron(&std::fs::read_to_string(&preset).unwrap())
                 .unwrap()
                 .preset;
-        let m = rainforge_runtime::frame::material_of_preset(&loaded, dir.path()).unwrap();
+        let m = rainforge_runtime::preset::material_of_preset(&loaded, dir.path()).unwrap();
         let (bound, _) = rainforge_runtime::fields::bind(gpu(), &m).unwrap();
         let probe = bound
             .water
@@ -867,7 +867,7 @@ fn a_material_samples_a_field_output_the_preset_bakes_and_its_bundle_renders_the
             .expect("the material writes water depth");
         let state =
             crate::render::preset_state("dry-asphalt", rainforge_runtime::CameraPreset::Driver);
-        let d = probe.depth(glam::Vec3::new(1.0, 0.0, 10.0), &state);
+        let d = probe.depth(&state.surface_at(glam::Vec3::new(1.0, 0.0, 10.0)));
         assert!(
             (d - level).abs() < 0.01,
             "water depth {d} for level {level}"
@@ -876,7 +876,7 @@ fn a_material_samples_a_field_output_the_preset_bakes_and_its_bundle_renders_the
             .water
             .as_ref()
             .unwrap()
-            .depth(glam::Vec3::new(1.0, 0.0, 10.0), &state);
+            .depth(&state.surface_at(glam::Vec3::new(1.0, 0.0, 10.0)));
         assert_eq!(unbound, 0.0, "before the bind the texture reads black");
     }
     let ([r0, g0, _], [r1, g1, _]) = (colours[0], colours[1]);

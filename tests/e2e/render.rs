@@ -9,7 +9,7 @@
 use crate::cli::{files_in, run};
 use rainforge_graph::Graph;
 use rainforge_presets::library;
-use rainforge_runtime::frame::{frame_state, material_of_preset, weather_at};
+use rainforge_runtime::preset::{frame_state, material_of_preset, weather_at};
 use rainforge_runtime::{CameraPreset, FrameState, Gpu, Material, Renderer, SceneOptions, scene};
 use std::path::{Path, PathBuf};
 use std::sync::OnceLock;

@@ -8,8 +8,8 @@ use crate::cli::run;
 use crate::render::{gpu, lock};
 use rainforge_graph::Value;
 use rainforge_presets::{Preset, library, physics};
-use rainforge_runtime::frame::{effects_of_preset, frame_state, material_of_preset, weather_at};
 use rainforge_runtime::passes::effects::{EffectModule, EffectStats};
+use rainforge_runtime::preset::{effects_of_preset, frame_state, material_of_preset, weather_at};
 use rainforge_runtime::traffic::Traffic;
 use rainforge_runtime::{CameraPreset, FrameState, Renderer, SceneOptions, scene};
 use std::collections::BTreeMap;
@@ -98,7 +98,10 @@ fn expected_spray_rate(r: &Renderer, s: &FrameState) -> f64 {
     let mut total = 0.0;
     for c in r.cars_of(s) {
         for w in &c.wheels {
-            let puddle = probe.as_ref().map_or(0.0, |q| q.depth(w.contact, s)) * s.puddle_depth_mm;
+            let puddle = probe
+                .as_ref()
+                .map_or(0.0, |q| q.depth(&s.surface_at(w.contact)))
+                * s.puddle_depth_mm;
             let depth = s.texture_water_mm + s.water_film_mm + puddle;
             let [_, _, tread, waves] = rainforge_graph::rain::spray_water(
                 w.velocity.length(),

@@ -8,10 +8,10 @@ use crate::cli::{files_in, run};
 use crate::render::{gpu, lock};
 use rainforge_presets::water::WaterSim;
 use rainforge_presets::{Preset, library};
-use rainforge_runtime::frame::{effects_of_preset, frame_state, material_of_preset, weather_at};
 use rainforge_runtime::passes::effects::EffectModule;
-use rainforge_runtime::passes::landings::ripple_window;
 use rainforge_runtime::passes::water::{RIPPLES, WAVES};
+use rainforge_runtime::preset::{effects_of_preset, frame_state, material_of_preset, weather_at};
+use rainforge_runtime::resources::landings::ripple_window;
 use rainforge_runtime::traffic::Traffic;
 use rainforge_runtime::{CameraPreset, FrameState, Renderer, SceneOptions, scene};
 use std::path::Path;
@@ -455,7 +455,7 @@ fn water_pixels(p: &Preset, s: &FrameState, w: u32, h: u32, grow: i32) -> (Vec<b
             if g.x.abs() > rainforge_runtime::scene::ROAD_WIDTH / 2.0 || g.z > 60.0 {
                 continue;
             }
-            let depth = probe.depth(g, s);
+            let depth = probe.depth(&s.surface_at(g));
             let i = (y * w + x) as usize;
             full[i] = depth * 25.0 >= 1.0;
             any[i] = depth > 0.0;
@@ -609,7 +609,7 @@ fn the_water_probe_reads_the_graphs_parameters_at_their_values() {
             .filter(|&i| {
                 let x = -3.4 + 6.8 * (i % 40) as f32 / 39.0;
                 let z = 2.0 + (i / 40) as f32 * 0.5;
-                probe.depth(glam::Vec3::new(x, 0.0, z), &s) > 0.0
+                probe.depth(&s.surface_at(glam::Vec3::new(x, 0.0, z))) > 0.0
             })
             .count()
     };

@@ -4,7 +4,7 @@
 use super::common::*;
 use clap::Args;
 use rainforge_presets::{Preset, library};
-use rainforge_runtime::frame::{effects_of_preset, frame_state, material_of_preset, weather_at};
+use rainforge_runtime::preset::{effects_of_preset, frame_state, material_of_preset, weather_at};
 use rainforge_runtime::{CameraPreset, Gpu, Renderer, SceneOptions, scene};
 use std::path::Path;
 

@@ -6,11 +6,11 @@ use super::flags::RainFlags;
 use clap::Args;
 use rainforge_presets::weather::Weather;
 use rainforge_presets::{Preset, library};
-use rainforge_runtime::frame::{
+use rainforge_runtime::passes::effects::EffectModule;
+use rainforge_runtime::preset::{
     effects_of_bundle, effects_of_preset, frame_state, material_of_bundle, material_of_preset,
     weather_at,
 };
-use rainforge_runtime::passes::effects::EffectModule;
 use rainforge_runtime::{CameraPreset, Gpu, Material, Renderer, SceneOptions, scene};
 use std::path::{Path, PathBuf};
 

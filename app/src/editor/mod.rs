@@ -20,7 +20,7 @@ use files::{Doc, Recovery};
 use rainforge_codegen::CompileError;
 use rainforge_graph::{Edit, Graph, Library, NodeId, Value, ValueType};
 use rainforge_presets::weather::{INTENSITIES, Sky};
-use rainforge_runtime::frame::{frame_state, weather_at};
+use rainforge_runtime::preset::{frame_state, weather_at};
 use rainforge_runtime::scene::CameraPreset;
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
@@ -395,7 +395,7 @@ impl Editor {
         p.set_water(self.session.doc.preset.water, self.session.doc.preset.seed);
         if self.session.doc.is_effect() {
             let road = rainforge_presets::library::get("heavy-rain").expect("a built-in preset");
-            match rainforge_runtime::frame::material_of_preset(&road, Path::new(".")) {
+            match rainforge_runtime::preset::material_of_preset(&road, Path::new(".")) {
                 Ok(m) => p.set_material(MaterialSource {
                     wgsl: m.wgsl,
                     interface: m.interface,
@@ -406,7 +406,7 @@ impl Editor {
                 Err(e) => self.session.errors.push(e.to_string()),
             }
         } else {
-            match rainforge_runtime::frame::effects_of_preset(
+            match rainforge_runtime::preset::effects_of_preset(
                 &self.session.doc.preset,
                 &self.session.doc.base_dir(),
             ) {
@@ -475,7 +475,7 @@ impl Editor {
                 })
                 .collect();
             let mut problem = None;
-            let fields = match rainforge_runtime::frame::fields_of_preset(&doc.preset, &base) {
+            let fields = match rainforge_runtime::preset::fields_of_preset(&doc.preset, &base) {
                 Ok(f) => f,
                 Err(e) => {
                     problem = Some(format!("fields: {e}"));
@@ -1312,7 +1312,7 @@ impl Editor {
                 Err(_) => complete = false,
             }
         }
-        match rainforge_runtime::frame::fields_of_preset(preset, &base) {
+        match rainforge_runtime::preset::fields_of_preset(preset, &base) {
             Ok(sources) => {
                 for src in sources {
                     match rainforge_runtime::fields::remembered(&src) {

@@ -124,7 +124,7 @@ impl MaterialSource {
     fn load(self) -> Result<Material, String> {
         let mut textures = BTreeMap::new();
         for (name, path) in &self.textures {
-            let img = rainforge_runtime::frame::load_texture(path)
+            let img = rainforge_runtime::preset::load_texture(path)
                 .map_err(|e| format!("texture {name:?}: {e}"))?;
             textures.insert(name.clone(), img);
         }

@@ -16,9 +16,9 @@
 //! [`MAX_GAP_S`] after it, starts the effect again (with its prewarm).
 
 use super::{FrameContext, Pass, Resource};
+use crate::frame::uniforms::LightingUniform;
 use crate::gpu::{Gpu, RenderError};
-use crate::traffic::CarSpec;
-use crate::uniforms::LightingUniform;
+use crate::scene::traffic::CarSpec;
 use bytemuck::{Pod, Zeroable};
 use rainforge_codegen::Interface;
 use rainforge_codegen::effect_contract::{self as fx, EffectInterface};
@@ -184,7 +184,7 @@ pub struct EffectsPass {
     tonemap: wgpu::RenderPipeline,
     tonemap_layout: wgpu::BindGroupLayout,
     tonemap_group: Option<wgpu::BindGroup>,
-    landings: super::landings::Landings,
+    landings: crate::resources::landings::Landings,
 }
 
 pub(crate) const TONEMAP: &str = include_str!("tonemap.wgsl");
@@ -231,7 +231,7 @@ impl EffectsPass {
         modules: &[EffectModule],
         cars: &[CarSpec],
         lights: &[crate::scene::Light],
-        landings: &super::landings::Landings,
+        landings: &crate::resources::landings::Landings,
     ) -> Result<EffectsPass, RenderError> {
         let mut effects: Vec<Effect> = Vec::new();
         for m in modules {
@@ -260,9 +260,9 @@ impl EffectsPass {
                 .device
                 .create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
                     label: Some("tone map input"),
-                    entries: &[super::texture_entry(0, super::FLOAT)],
+                    entries: &[crate::gpu::texture_entry(0, crate::gpu::FLOAT)],
                 });
-            let m = super::module(
+            let m = crate::gpu::module(
                 shared.device,
                 "tone map",
                 format!(
@@ -272,16 +272,16 @@ impl EffectsPass {
                     super::FULLSCREEN
                 ),
             );
-            let p = super::pipeline(
+            let p = crate::gpu::pipeline(
                 shared.device,
-                super::PipelineSpec {
+                crate::gpu::PipelineSpec {
                     label: "tone map",
                     module: &m,
                     vs: "vs_fullscreen",
                     fs: "fs_tonemap",
                     buffers: &[],
                     layouts: &[Some(shared.frame_layout), Some(&layout)],
-                    targets: &[super::target(crate::targets::OUTPUT)],
+                    targets: &[crate::gpu::target(crate::targets::OUTPUT)],
                     depth: None,
                 },
             );
@@ -331,7 +331,7 @@ impl EffectsPass {
             });
         let mut encoded = false;
         // drops landing on the ripples, where the water runs them
-        let feed = ctx.water_sim.landing_feed(ctx);
+        let feed = ctx.landing_feed;
         let feeds = |e: &Effect| feed.is_some() && e.landing.is_some();
         if self.effects.iter().any(feeds) {
             self.landings.encode_start(&mut enc);
@@ -395,7 +395,10 @@ impl EffectsPass {
             let land = match (&feed, feeds(e)) {
                 (Some(feed), true) => feed.step(step_time + dt(e)).map(|u| {
                     let b = &mut landing_bytes[i];
-                    b.resize(pending[i] * super::landings::STEP_SLOT as usize, 0);
+                    b.resize(
+                        pending[i] * crate::resources::landings::STEP_SLOT as usize,
+                        0,
+                    );
                     b.extend_from_slice(bytemuck::bytes_of(&u));
                     pending[i] as u32
                 }),
@@ -578,7 +581,7 @@ impl EffectsPass {
             "lights" if f.night => {
                 let mut lights = self.lights.clone();
                 for c in &states {
-                    crate::traffic::lights_of(c, &mut lights);
+                    crate::scene::traffic::lights_of(c, &mut lights);
                 }
                 lights.sort_by(|a, b| {
                     a.position
@@ -649,7 +652,7 @@ impl EffectsPass {
     pub fn set_parameters(&self, gpu: &Gpu, name: &str, values: &BTreeMap<String, Value>) {
         for e in self.effects.iter().filter(|e| e.name == name) {
             if let Some(buffer) = &e.params {
-                let bytes = crate::material::uniform_bytes(&e.module_interface, values);
+                let bytes = crate::gpu::uniform_bytes(&e.module_interface, values);
                 gpu.queue.write_buffer(buffer, 0, &bytes);
             }
         }
@@ -666,7 +669,7 @@ impl Pass for EffectsPass {
     fn writes(&self) -> &'static [Resource] {
         &[Resource::Hdr, Resource::Output]
     }
-    fn enabled(&self, state: &crate::renderer::FrameState) -> bool {
+    fn enabled(&self, state: &crate::frame::FrameState) -> bool {
         state.effects && !self.effects.is_empty()
     }
     fn prepare(&self, gpu: &Gpu, ctx: &FrameContext) -> Result<(), RenderError> {
@@ -702,7 +705,7 @@ impl Pass for EffectsPass {
                 pass.dispatch_workgroups(e.interface.groups, 1, 1);
             }
             let t = ctx.targets;
-            let mut pass = super::begin(
+            let mut pass = crate::gpu::begin(
                 enc,
                 "effect",
                 &[Some(wgpu::RenderPassColorAttachment {
@@ -730,10 +733,10 @@ impl Pass for EffectsPass {
             pass.draw_indirect(&e.indirect, fx::DRAW_ARGS_OFFSET);
         }
         // the frame with its effects, tone mapped into the output
-        let mut pass = super::begin(
+        let mut pass = crate::gpu::begin(
             enc,
             "tone map",
-            &[super::clear(&ctx.targets.output_view)],
+            &[crate::gpu::clear(&ctx.targets.output_view)],
             None,
         );
         pass.set_pipeline(&self.tonemap);
@@ -751,8 +754,8 @@ impl Pass for EffectsPass {
 /// tyre, the outward side, and the water under each (held in the texture,
 /// the film above it, the material's puddle there).
 fn wheel_sources(
-    cars: &[crate::traffic::CarState],
-    f: &crate::renderer::FrameState,
+    cars: &[crate::scene::traffic::CarState],
+    f: &crate::frame::FrameState,
     water: Option<&crate::material::WaterProbe>,
 ) -> Vec<SourceRecord> {
     let mut out = Vec::new();
@@ -763,7 +766,8 @@ fn wheel_sources(
                 return out;
             }
             let side = (w.contact.x - c.position.x).signum();
-            let puddle = water.map_or(0.0, |p| p.depth(w.contact, f)) * f.puddle_depth_mm;
+            let puddle =
+                water.map_or(0.0, |p| p.depth(&f.surface_at(w.contact))) * f.puddle_depth_mm;
             let film = w.water_film_mm.max(0.0);
             let texture = f.texture_water_mm.max(0.0);
             let index = out.len() as f32;
@@ -772,7 +776,7 @@ fn wheel_sources(
                     w.contact.x,
                     w.contact.y,
                     w.contact.z,
-                    crate::traffic::WHEEL_RADIUS,
+                    crate::scene::traffic::WHEEL_RADIUS,
                 ],
                 velocity: [
                     w.velocity.x,
@@ -780,7 +784,12 @@ fn wheel_sources(
                     w.velocity.z,
                     w.velocity.length(),
                 ],
-                direction: [forward.x, forward.y, forward.z, crate::traffic::TYRE_WIDTH],
+                direction: [
+                    forward.x,
+                    forward.y,
+                    forward.z,
+                    crate::scene::traffic::TYRE_WIDTH,
+                ],
                 outward: [side, 0.0, 0.0, index],
                 water: [texture + film + puddle, puddle, film, texture],
                 light: [0.0, 0.0, 0.0, -2.0],
@@ -929,7 +938,7 @@ fn build(gpu: &Gpu, m: &EffectModule, before: &[Effect]) -> Result<Effect, Rende
         mapped_at_creation: false,
     });
     let params = m.interface.uniforms.as_ref().map(|block| {
-        let bytes = crate::material::uniform_bytes(&m.interface, &m.parameters);
+        let bytes = crate::gpu::uniform_bytes(&m.interface, &m.parameters);
         let b = device.create_buffer(&wgpu::BufferDescriptor {
             label: Some("effect parameters"),
             size: (block.size as u64).max(16),
@@ -1094,7 +1103,7 @@ fn build(gpu: &Gpu, m: &EffectModule, before: &[Effect]) -> Result<Effect, Rende
             buffers: &[],
         },
         primitive: wgpu::PrimitiveState::default(),
-        depth_stencil: super::depth_state(false, wgpu::CompareFunction::Less),
+        depth_stencil: crate::gpu::depth_state(false, wgpu::CompareFunction::Less),
         multisample: Default::default(),
         fragment: Some(wgpu::FragmentState {
             module: &module,
@@ -1155,7 +1164,7 @@ pub(crate) mod tests {
 
     /// (size, member offsets) of a struct in naga's layout of the contract.
     fn naga_layout(name: &str) -> (u32, Vec<(String, u32)>) {
-        crate::uniforms::tests::naga_layout(&contract_module(), name)
+        crate::frame::uniforms::tests::naga_layout(&contract_module(), name)
     }
 
     /// The effect contract with stub contexts: a module naga lays out.

@@ -3,10 +3,10 @@
 //! lives in [`crate::material`], so a material swap touches nothing here),
 //! into the contract's four targets and the depth.
 
-use super::{
-    COMMON, FrameContext, PROPS, Pass, PipelineSpec, Resource, Shared, begin, clear, clear_depth,
-    depth_state, module, pipeline, prop_layout, target,
-};
+use super::{FrameContext, PROPS, Pass, Resource, Shared};
+use crate::frame::COMMON;
+use crate::frame::prop_layout;
+use crate::gpu::{PipelineSpec, begin, clear, clear_depth, depth_state, module, pipeline, target};
 use crate::targets::GBUFFER;
 use rainforge_codegen::contract::PRELUDE;
 

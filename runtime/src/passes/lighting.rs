@@ -2,9 +2,10 @@
 //! the planar reflection; writes linear radiance and, tone mapped (exposure,
 //! ACES), the sRGB output.
 
-use super::{
-    COMMON, FLOAT, FULLSCREEN, FrameContext, Pass, PipelineSpec, Resource, Shared, begin, clear,
-    module, pipeline, sampler_entry, target, texture_entry,
+use super::{FrameContext, Pass, Resource, Shared};
+use crate::frame::{COMMON, FULLSCREEN};
+use crate::gpu::{
+    FLOAT, PipelineSpec, begin, clear, module, pipeline, sampler_entry, target, texture_entry,
 };
 use crate::targets::{HDR, OUTPUT, Targets};
 use rainforge_codegen::contract::PRELUDE;

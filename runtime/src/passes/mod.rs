@@ -27,18 +27,15 @@
 
 pub mod effects;
 pub mod gbuffer;
-pub mod landings;
 pub mod lighting;
 pub mod reflection;
 pub mod water;
 
-use crate::material::MaterialPass;
-use crate::renderer::FrameState;
+use crate::frame::{FrameContext, FrameState, Shared};
 use crate::targets::Targets;
 use rainforge_codegen::contract::PRELUDE;
 
-pub(crate) const COMMON: &str = include_str!("common.wgsl");
-pub(crate) const FULLSCREEN: &str = include_str!("fullscreen.wgsl");
+use crate::frame::{COMMON, FULLSCREEN};
 pub(crate) const PROPS: &str = include_str!("props.wgsl");
 
 /// A target passes read and write.
@@ -56,60 +53,6 @@ pub enum Resource {
     Output,
     /// The water simulations' maps (frame group, bindings 2 to 5).
     Water,
-}
-
-/// What every pass of a frame may use: the targets, the frame's uniforms
-/// (as bind groups), the scene's geometry and the material.
-pub struct FrameContext<'a> {
-    pub targets: &'a Targets,
-    pub state: &'a FrameState,
-    /// Group 0 for the main camera, and for the camera mirrored in the road.
-    pub frame_group: &'a wgpu::BindGroup,
-    pub reflect_frame_group: &'a wgpu::BindGroup,
-    pub geometry: &'a Geometry,
-    /// The cars of this frame: where they are, how fast, and every wheel's
-    /// contact point, velocity and the water film under it.
-    pub cars: &'a [crate::traffic::CarState],
-    pub(crate) material: &'a MaterialPass,
-    /// Where the material holds standing water.
-    pub(crate) water: Option<&'a crate::material::WaterProbe>,
-    /// The water simulations (the effects' landings strike the ripples).
-    pub(crate) water_sim: &'a water::WaterPass,
-    /// Which material this is (it counts the renderer's material swaps).
-    pub(crate) material_generation: u64,
-    pub(crate) frame: &'a crate::uniforms::FrameUniform,
-    pub(crate) lighting: &'a crate::uniforms::LightingUniform,
-}
-
-/// The scene's vertex buffers, with their vertex counts.
-pub struct Geometry {
-    pub road: (wgpu::Buffer, u32),
-    pub props: (wgpu::Buffer, u32),
-    /// The cars of the frame, rewritten from the frame's time before each
-    /// frame, and how many of its vertices are in use.
-    pub cars: wgpu::Buffer,
-    pub car_vertices: std::sync::atomic::AtomicU32,
-}
-
-impl Geometry {
-    /// Draws the props and the cars with the pipeline set.
-    pub fn draw_props(&self, pass: &mut wgpu::RenderPass<'_>) {
-        let cars = self.car_vertices.load(std::sync::atomic::Ordering::Relaxed);
-        for (buffer, n) in [(&self.props.0, self.props.1), (&self.cars, cars)] {
-            if n > 0 {
-                pass.set_vertex_buffer(0, buffer.slice(..));
-                pass.draw(0..n, 0..1);
-            }
-        }
-    }
-}
-
-/// What the passes share when they are built.
-pub struct Shared<'a> {
-    pub device: &'a wgpu::Device,
-    /// Group 0: the frame uniform (binding 0) and the lighting uniform (1).
-    pub frame_layout: &'a wgpu::BindGroupLayout,
-    pub linear_clamp: &'a wgpu::Sampler,
 }
 
 /// One pass of the frame.
@@ -205,175 +148,6 @@ pub fn runtime_modules() -> [(&'static str, String); 4] {
             format!("{PRELUDE}{COMMON}{FULLSCREEN}{}", effects::TONEMAP),
         ),
     ]
-}
-
-/// A colour attachment cleared to transparent black.
-pub(crate) fn clear(view: &wgpu::TextureView) -> Option<wgpu::RenderPassColorAttachment<'_>> {
-    Some(wgpu::RenderPassColorAttachment {
-        view,
-        depth_slice: None,
-        resolve_target: None,
-        ops: wgpu::Operations {
-            load: wgpu::LoadOp::Clear(wgpu::Color::TRANSPARENT),
-            store: wgpu::StoreOp::Store,
-        },
-    })
-}
-
-/// A depth attachment cleared to the far plane.
-pub(crate) fn clear_depth(
-    view: &wgpu::TextureView,
-) -> Option<wgpu::RenderPassDepthStencilAttachment<'_>> {
-    Some(wgpu::RenderPassDepthStencilAttachment {
-        view,
-        depth_ops: Some(wgpu::Operations {
-            load: wgpu::LoadOp::Clear(1.0),
-            store: wgpu::StoreOp::Store,
-        }),
-        stencil_ops: None,
-    })
-}
-
-/// A render pass over `color` (and `depth`), labelled.
-pub(crate) fn begin<'e>(
-    enc: &'e mut wgpu::CommandEncoder,
-    label: &'static str,
-    color: &[Option<wgpu::RenderPassColorAttachment<'_>>],
-    depth: Option<wgpu::RenderPassDepthStencilAttachment<'_>>,
-) -> wgpu::RenderPass<'e> {
-    enc.begin_render_pass(&wgpu::RenderPassDescriptor {
-        label: Some(label),
-        color_attachments: color,
-        depth_stencil_attachment: depth,
-        timestamp_writes: None,
-        occlusion_query_set: None,
-        multiview_mask: None,
-    })
-}
-
-/// A shader module from WGSL.
-pub(crate) fn module(
-    device: &wgpu::Device,
-    label: &'static str,
-    wgsl: String,
-) -> wgpu::ShaderModule {
-    device.create_shader_module(wgpu::ShaderModuleDescriptor {
-        label: Some(label),
-        source: wgpu::ShaderSource::Wgsl(wgsl.into()),
-    })
-}
-
-/// The vertex layout of props (and cars).
-pub(crate) fn prop_layout() -> wgpu::VertexBufferLayout<'static> {
-    const ATTRS: [wgpu::VertexAttribute; 4] =
-        wgpu::vertex_attr_array![0 => Float32x3, 1 => Float32x3, 2 => Float32x4, 3 => Float32x4];
-    wgpu::VertexBufferLayout {
-        array_stride: std::mem::size_of::<crate::scene::PropVertex>() as u64,
-        step_mode: wgpu::VertexStepMode::Vertex,
-        attributes: &ATTRS,
-    }
-}
-
-pub(crate) fn uniform_entry(binding: u32) -> wgpu::BindGroupLayoutEntry {
-    wgpu::BindGroupLayoutEntry {
-        binding,
-        visibility: wgpu::ShaderStages::VERTEX | wgpu::ShaderStages::FRAGMENT,
-        ty: wgpu::BindingType::Buffer {
-            ty: wgpu::BufferBindingType::Uniform,
-            has_dynamic_offset: false,
-            min_binding_size: None,
-        },
-        count: None,
-    }
-}
-
-pub(crate) fn texture_entry(
-    binding: u32,
-    sample_type: wgpu::TextureSampleType,
-) -> wgpu::BindGroupLayoutEntry {
-    wgpu::BindGroupLayoutEntry {
-        binding,
-        visibility: wgpu::ShaderStages::FRAGMENT,
-        ty: wgpu::BindingType::Texture {
-            sample_type,
-            view_dimension: wgpu::TextureViewDimension::D2,
-            multisampled: false,
-        },
-        count: None,
-    }
-}
-
-pub(crate) fn sampler_entry(binding: u32) -> wgpu::BindGroupLayoutEntry {
-    wgpu::BindGroupLayoutEntry {
-        binding,
-        visibility: wgpu::ShaderStages::FRAGMENT,
-        ty: wgpu::BindingType::Sampler(wgpu::SamplerBindingType::Filtering),
-        count: None,
-    }
-}
-
-pub(crate) const FLOAT: wgpu::TextureSampleType =
-    wgpu::TextureSampleType::Float { filterable: true };
-
-pub(crate) fn target(format: wgpu::TextureFormat) -> Option<wgpu::ColorTargetState> {
-    Some(wgpu::ColorTargetState {
-        format,
-        blend: None,
-        write_mask: wgpu::ColorWrites::ALL,
-    })
-}
-
-pub(crate) fn depth_state(
-    write: bool,
-    compare: wgpu::CompareFunction,
-) -> Option<wgpu::DepthStencilState> {
-    Some(wgpu::DepthStencilState {
-        format: crate::targets::DEPTH,
-        depth_write_enabled: Some(write),
-        depth_compare: Some(compare),
-        stencil: Default::default(),
-        bias: Default::default(),
-    })
-}
-
-pub(crate) struct PipelineSpec<'a> {
-    pub(crate) label: &'static str,
-    pub(crate) module: &'a wgpu::ShaderModule,
-    pub(crate) vs: &'static str,
-    pub(crate) fs: &'static str,
-    pub(crate) buffers: &'a [Option<wgpu::VertexBufferLayout<'a>>],
-    pub(crate) layouts: &'a [Option<&'a wgpu::BindGroupLayout>],
-    pub(crate) targets: &'a [Option<wgpu::ColorTargetState>],
-    pub(crate) depth: Option<wgpu::DepthStencilState>,
-}
-
-pub(crate) fn pipeline(device: &wgpu::Device, s: PipelineSpec) -> wgpu::RenderPipeline {
-    let layout = device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
-        label: Some(s.label),
-        bind_group_layouts: s.layouts,
-        immediate_size: 0,
-    });
-    device.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
-        label: Some(s.label),
-        layout: Some(&layout),
-        vertex: wgpu::VertexState {
-            module: s.module,
-            entry_point: Some(s.vs),
-            compilation_options: Default::default(),
-            buffers: s.buffers,
-        },
-        primitive: wgpu::PrimitiveState::default(),
-        depth_stencil: s.depth,
-        multisample: Default::default(),
-        fragment: Some(wgpu::FragmentState {
-            module: s.module,
-            entry_point: Some(s.fs),
-            compilation_options: Default::default(),
-            targets: s.targets,
-        }),
-        multiview_mask: None,
-        cache: None,
-    })
 }
 
 #[cfg(test)]

@@ -3,11 +3,11 @@
 //! pass reads it where the road reflects. The sky's fragment stage is in
 //! `fullscreen.wgsl`, the props' in `props.wgsl`.
 
-use super::{
-    COMMON, FULLSCREEN, FrameContext, PROPS, Pass, PipelineSpec, Resource, Shared, begin, clear,
-    clear_depth, depth_state, module, pipeline, prop_layout, target,
-};
-use crate::renderer::FrameState;
+use super::{FrameContext, PROPS, Pass, Resource, Shared};
+use crate::frame::FrameState;
+use crate::frame::prop_layout;
+use crate::frame::{COMMON, FULLSCREEN};
+use crate::gpu::{PipelineSpec, begin, clear, clear_depth, depth_state, module, pipeline, target};
 use crate::targets::HDR;
 use rainforge_codegen::contract::PRELUDE;
 

@@ -22,7 +22,7 @@
 
 use super::{FrameContext, Pass, Resource};
 use crate::gpu::{Gpu, RenderError};
-use crate::traffic::CarSpec;
+use crate::scene::traffic::CarSpec;
 use rainforge_presets::water::{Grid, WaterSim};
 use std::sync::Mutex;
 
@@ -138,8 +138,8 @@ pub struct WaterPass {
     land: wgpu::ComputePipeline,
     step: wgpu::ComputePipeline,
     pack: wgpu::ComputePipeline,
-    landings: super::landings::Landings,
-    plan: super::landings::Plan,
+    landings: crate::resources::landings::Landings,
+    plan: crate::resources::landings::Plan,
     /// The uniform materials read (binding 2 of the frame group).
     frame: wgpu::Buffer,
     sampler: wgpu::Sampler,
@@ -164,7 +164,7 @@ pub(crate) fn frame_entries() -> [wgpu::BindGroupLayoutEntry; 4] {
         count: None,
     };
     [
-        super::uniform_entry(2),
+        crate::gpu::uniform_entry(2),
         map(3),
         map(4),
         wgpu::BindGroupLayoutEntry {
@@ -477,7 +477,7 @@ impl WaterPass {
         settings: &WaterSim,
         seed: u64,
         cars: &[CarSpec],
-        landings: &super::landings::Landings,
+        landings: &crate::resources::landings::Landings,
     ) -> Result<WaterPass, RenderError> {
         if let Some(problem) = settings.check().into_iter().next() {
             return Err(RenderError::Material(problem));
@@ -521,10 +521,10 @@ impl WaterPass {
                 bind_group_layouts: &[Some(&layout)],
                 immediate_size: 0,
             });
-            let module = super::module(
+            let module = crate::gpu::module(
                 device,
                 "water",
-                format!("{}{SHADER}", super::landings::STRUCTS),
+                format!("{}{SHADER}", crate::resources::landings::STRUCTS),
             );
             let plan = landings.plan(device);
             let compute = |entry: &str| {
@@ -625,36 +625,39 @@ impl WaterPass {
     }
 
     /// Whether the simulations run in this frame.
-    fn running(&self, f: &crate::renderer::FrameState) -> bool {
+    fn running(&self, f: &crate::frame::FrameState) -> bool {
         self.settings.simulation && f.simulation
     }
 
     /// What an effect's drops landing this frame strike: the square of the
     /// ripple tile ahead of the camera and the push of a drop; `None` where
     /// the ripples do not run (off, or the material does not sample them).
-    pub(crate) fn landing_feed(&self, ctx: &FrameContext) -> Option<super::landings::LandingFeed> {
-        let f = ctx.state;
-        if !(self.running(f) && ctx.material.samples_water[0]) {
+    pub(crate) fn landing_feed(
+        &self,
+        f: &crate::frame::FrameState,
+        material: &crate::material::MaterialPass,
+    ) -> Option<crate::resources::landings::LandingFeed> {
+        if !(self.running(f) && material.samples_water[0]) {
             return None;
         }
         let g = &self.settings.ripples;
-        let corner = super::landings::ripple_window(&f.camera, g.size_m);
+        let corner = crate::resources::landings::ripple_window(&f.camera, g.size_m);
         // the first step the frame will run: landings before it strike none
         let origin = waves_origin(&f.camera, self.settings.waves.size_m);
-        let used = ctx.material.samples_water;
+        let used = material.samples_water;
         let (t, hz) = (f.time as f64, self.settings.step_hz as f64);
         let first_step = match self.sim.lock() {
             Ok(sim) if !sim.restarts(t, origin, used) => sim.epoch + sim.steps as i64 + 1,
             _ => restart_epoch(t, hz) + 1,
         };
-        Some(super::landings::LandingFeed {
+        Some(crate::resources::landings::LandingFeed {
             first_step,
             window: [corner[0], corner[1], g.size_m, g.grid as f32],
             drop: [
                 g.strength * DROP_PUSH_MM,
                 drop_energy(2.0),
                 g.cell_m() * 1000.0,
-                super::landings::ROAD_HEIGHT_M,
+                crate::resources::landings::ROAD_HEIGHT_M,
             ],
             step_hz: self.settings.step_hz,
         })
@@ -665,7 +668,7 @@ impl WaterPass {
     fn depth_grid(
         &self,
         probe: Option<&crate::material::WaterProbe>,
-        f: &crate::renderer::FrameState,
+        f: &crate::frame::FrameState,
         origin: [f32; 2],
     ) -> Vec<f32> {
         let n = self.waves.cells() as usize;
@@ -677,7 +680,7 @@ impl WaterPass {
         let at = |i: usize, j: usize| {
             let x = origin[0] + (i as f32 + 0.5) / m as f32 * side;
             let z = origin[1] + (j as f32 + 0.5) / m as f32 * side;
-            probe.depth(glam::Vec3::new(x, 0.0, z), f)
+            probe.depth(&f.surface_at(glam::Vec3::new(x, 0.0, z)))
         };
         let coarse: Vec<f32> = (0..m * m).map(|k| at(k % m, k / m)).collect();
         let sample = |u: f32, v: f32| {
@@ -703,7 +706,7 @@ impl WaterPass {
     /// since the step before, tyre half-width and push.
     fn wheels_at(
         &self,
-        f: &crate::renderer::FrameState,
+        f: &crate::frame::FrameState,
         k: i64,
         origin: [f32; 2],
         depth: &[f32],
@@ -810,7 +813,7 @@ impl WaterPass {
         );
         if used[1] && sim.mask_key != Some(key) {
             let [level, wetness, rain, _, _] = key.1.map(|v| v as f32 / 200.0);
-            let weather = crate::renderer::FrameState {
+            let weather = crate::frame::FrameState {
                 water_level: level,
                 wetness,
                 rain_rate: rain,
@@ -850,7 +853,9 @@ impl WaterPass {
         } else {
             Vec::new()
         };
-        let planned = seeded.len().min(super::landings::MAX_PLANNED_STEPS);
+        let planned = seeded
+            .len()
+            .min(crate::resources::landings::MAX_PLANNED_STEPS);
         if used[0] && !seeded.is_empty() {
             // the frame's counts of impacts struck
             let n = self.ripples.cells() as u64;
@@ -1021,7 +1026,10 @@ impl WaterPass {
 
     /// The drawn drops' landings the ripples took at the last frame they
     /// ran, with the absolute step each struck.
-    pub fn landings(&self, gpu: &Gpu) -> Result<Vec<super::landings::LandingRecord>, RenderError> {
+    pub fn landings(
+        &self,
+        gpu: &Gpu,
+    ) -> Result<Vec<crate::resources::landings::LandingRecord>, RenderError> {
         self.landings.records(gpu)
     }
 

@@ -181,7 +181,7 @@ impl Landings {
                     entry(6, Uniform, false),
                 ],
             });
-            let module = super::module(device, "landings", format!("{STRUCTS}{SHADER}"));
+            let module = crate::gpu::module(device, "landings", format!("{STRUCTS}{SHADER}"));
             let compute = |layout: &wgpu::BindGroupLayout, entry: &str| {
                 let pl = device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
                     label: Some("landings"),
@@ -386,13 +386,13 @@ mod tests {
     fn landings_read_the_effect_contracts_layout() {
         let ours = format!("{STRUCTS}{SHADER}");
         assert!(ours.contains(&format!("const EVENTS_WORD: u32 = {EVENTS_WORD}u;")));
-        let (size, members) = crate::uniforms::tests::naga_layout(&ours, "LandingEvent");
+        let (size, members) = crate::frame::uniforms::tests::naga_layout(&ours, "LandingEvent");
         assert_eq!(size, fx::EVENT_STRIDE);
         let effect = crate::passes::effects::tests::contract_module();
-        let (size, theirs) = crate::uniforms::tests::naga_layout(&effect, "EventRecord");
+        let (size, theirs) = crate::frame::uniforms::tests::naga_layout(&effect, "EventRecord");
         assert_eq!(size, fx::EVENT_STRIDE);
         assert_eq!(members, theirs);
-        let (_, state) = crate::uniforms::tests::naga_layout(&effect, "EffectState");
+        let (_, state) = crate::frame::uniforms::tests::naga_layout(&effect, "EffectState");
         let events = state.iter().find(|(n, _)| n == "events").unwrap();
         assert_eq!(events.1, 4 * EVENTS_WORD);
     }

@@ -6,7 +6,9 @@
 //! uv is in metres: u across from the left kerb (0 .. [`ROAD_WIDTH`]), v
 //! along the road.
 
-use crate::traffic::{CarSpec, Traffic};
+pub mod traffic;
+
+use crate::scene::traffic::{CarSpec, Traffic};
 use bytemuck::{Pod, Zeroable};
 use glam::{Mat4, Vec3};
 
@@ -171,7 +173,9 @@ pub struct Scene {
 
 impl Scene {
     pub fn triangles(&self) -> usize {
-        (self.road.len() + self.props.len() + self.cars.len() * crate::traffic::vertices_per_car())
+        (self.road.len()
+            + self.props.len()
+            + self.cars.len() * crate::scene::traffic::vertices_per_car())
             / 3
     }
 }
@@ -434,7 +438,7 @@ pub fn build(options: &SceneOptions) -> Scene {
     }
 
     let cars = if options.cars {
-        crate::traffic::cars(options.seed, &options.traffic)
+        crate::scene::traffic::cars(options.seed, &options.traffic)
     } else {
         Vec::new()
     };

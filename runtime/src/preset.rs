@@ -1,7 +1,9 @@
 //! From a preset (or bundle) and a weather state to what the renderer needs:
 //! the material and the per-frame state, through the weather model.
 
-use crate::renderer::{FrameState, Material, RenderError};
+use crate::frame::FrameState;
+use crate::gpu::RenderError;
+use crate::material::Material;
 use crate::scene::{Camera, CameraPreset};
 use glam::Vec3;
 use rainforge_presets::weather::{Derived, Sky, Weather};
@@ -29,13 +31,13 @@ pub fn load_texture(path: &Path) -> Result<image::DynamicImage, RenderError> {
 pub fn fields_of_preset(
     preset: &Preset,
     base_dir: &Path,
-) -> Result<Vec<crate::fields::FieldSource>, RenderError> {
+) -> Result<Vec<crate::material::FieldSource>, RenderError> {
     preset
         .fields
         .iter()
         .enumerate()
         .map(|(i, r)| {
-            crate::fields::FieldSource::of(r, base_dir, preset.seed).map_err(|m| {
+            crate::material::FieldSource::of(r, base_dir, preset.seed).map_err(|m| {
                 RenderError::Material(format!("preset {:?}: fields[{i}]: {m}", preset.name))
             })
         })
@@ -177,7 +179,7 @@ pub fn frame_state(
         texture_water_mm: (rainforge_presets::weather::TEXTURE_MM * derived.wetness.value) as f32,
         puddle_depth_mm: weather.surface.puddle_depth_mm,
         car_speed_kmh: None,
-        exposure: crate::renderer::DEFAULT_EXPOSURE_S,
+        exposure: crate::frame::DEFAULT_EXPOSURE_S,
         camera_velocity: Vec3::ZERO,
         effects: true,
         simulation: true,

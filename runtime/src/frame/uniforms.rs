@@ -3,7 +3,7 @@
 //! `LightingUniform` is `Lighting` in `passes/common.wgsl`. A test checks
 //! both against naga's layout of the WGSL.
 
-use crate::renderer::FrameState;
+use crate::frame::FrameState;
 use crate::scene::Light;
 use bytemuck::{Pod, Zeroable};
 use glam::{Mat4, Vec3, Vec4};
@@ -173,16 +173,13 @@ pub fn wgsl_sky(
          @fragment\nfn fs_sky_probe(s: Screen) -> @location(0) vec4<f32> {{\n    \
          return vec4<f32>(sky_radiance(dirs[u32(s.position.x)].xyz), 1.0);\n}}\n",
         rainforge_codegen::contract::PRELUDE,
-        crate::passes::COMMON,
-        crate::passes::FULLSCREEN
+        crate::frame::COMMON,
+        crate::frame::FULLSCREEN
     );
     gpu.checked("the sky probe", || {
         let frame_layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
             label: Some("frame"),
-            entries: &[
-                crate::passes::uniform_entry(0),
-                crate::passes::uniform_entry(1),
-            ],
+            entries: &[crate::gpu::uniform_entry(0), crate::gpu::uniform_entry(1)],
         });
         let dirs_layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
             label: Some("sky probe"),
@@ -197,17 +194,17 @@ pub fn wgsl_sky(
                 count: None,
             }],
         });
-        let module = crate::passes::module(device, "sky probe", src);
-        let pipeline = crate::passes::pipeline(
+        let module = crate::gpu::module(device, "sky probe", src);
+        let pipeline = crate::gpu::pipeline(
             device,
-            crate::passes::PipelineSpec {
+            crate::gpu::PipelineSpec {
                 label: "sky probe",
                 module: &module,
                 vs: "vs_fullscreen",
                 fs: "fs_sky_probe",
                 buffers: &[],
                 layouts: &[Some(&frame_layout), Some(&dirs_layout)],
-                targets: &[crate::passes::target(wgpu::TextureFormat::Rgba32Float)],
+                targets: &[crate::gpu::target(wgpu::TextureFormat::Rgba32Float)],
                 depth: None,
             },
         );
@@ -270,7 +267,7 @@ pub fn wgsl_sky(
         let mut enc = device.create_command_encoder(&Default::default());
         {
             let mut pass =
-                crate::passes::begin(&mut enc, "sky probe", &[crate::passes::clear(&view)], None);
+                crate::gpu::begin(&mut enc, "sky probe", &[crate::gpu::clear(&view)], None);
             pass.set_pipeline(&pipeline);
             pass.set_bind_group(0, &g0, &[]);
             pass.set_bind_group(1, &g1, &[]);

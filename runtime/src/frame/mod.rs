@@ -1,0 +1,143 @@
+//! What the passes of a frame share: the state that changes per frame,
+//! the context every pass encodes with, the scene's geometry and what
+//! passes are built with. Nothing here knows a pass.
+
+pub mod uniforms;
+
+use crate::material::MaterialPass;
+use crate::targets::Targets;
+use glam::Vec3;
+
+/// The WGSL every pass of the frame links with: the frame and lighting
+/// uniforms, the sky, shared lighting functions.
+pub(crate) const COMMON: &str = include_str!("common.wgsl");
+/// The full-screen triangle of post passes.
+pub(crate) const FULLSCREEN: &str = include_str!("fullscreen.wgsl");
+
+/// Everything that changes per frame.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct FrameState {
+    pub camera: crate::scene::Camera,
+    /// Animation time, seconds.
+    pub time: f32,
+    pub rain_rate: f32,
+    pub wetness: f32,
+    pub water_level: f32,
+    /// Wind over the ground (x, z), m/s.
+    pub wind: [f32; 2],
+    /// Towards the sun.
+    pub sun_dir: Vec3,
+    pub night: bool,
+    pub cloudiness: f32,
+    /// Extinction of rain and fog, 1/m.
+    pub extinction: f32,
+    pub reflections: bool,
+    /// Water film above the road texture, mm (under every wheel).
+    pub water_film_mm: f32,
+    /// Water held in the road's texture, mm (its mean depth x wetness).
+    pub texture_water_mm: f32,
+    /// Depth of a full puddle, mm (the material's water depth 1).
+    pub puddle_depth_mm: f32,
+    /// Speed of the traffic, km/h, instead of the scene's; none: the
+    /// scene's.
+    pub car_speed_kmh: Option<f32>,
+    /// The camera's exposure time, s (the motion blur of rain streaks).
+    pub exposure: f32,
+    /// The camera's velocity, m/s (streaks lean against it).
+    pub camera_velocity: Vec3,
+    /// Whether the effects run (`render --no-effects` turns them off).
+    pub effects: bool,
+    /// Whether the water simulations run (`render --no-simulation` turns
+    /// them off; the preset's `water.simulation` too).
+    pub simulation: bool,
+    /// Drops through a horizontal m² per second (the weather model's).
+    pub drop_flux_m2_s: f32,
+}
+
+/// The default exposure time of the camera, s.
+pub const DEFAULT_EXPOSURE_S: f32 = 1.0 / 60.0;
+
+impl FrameState {
+    /// What a material sees at a point of the road (y = 0) in this frame,
+    /// for its evaluation on the CPU.
+    pub fn surface_at(&self, at: Vec3) -> rainforge_graph::eval::Surface {
+        rainforge_graph::eval::Surface {
+            world_position: at.to_array(),
+            uv: [at.x + crate::scene::ROAD_WIDTH / 2.0, at.z],
+            normal: [0.0, 1.0, 0.0],
+            view_dir: (self.camera.position - at).normalize_or_zero().to_array(),
+            time: self.time,
+            rain_rate: self.rain_rate,
+            wetness: self.wetness,
+            water_level: self.water_level,
+            wind: self.wind,
+            ..Default::default()
+        }
+    }
+}
+
+/// What every pass of a frame may use: the targets, the frame's uniforms
+/// (as bind groups), the scene's geometry and the material.
+pub struct FrameContext<'a> {
+    pub targets: &'a Targets,
+    pub state: &'a FrameState,
+    /// Group 0 for the main camera, and for the camera mirrored in the road.
+    pub frame_group: &'a wgpu::BindGroup,
+    pub reflect_frame_group: &'a wgpu::BindGroup,
+    pub geometry: &'a Geometry,
+    /// The cars of this frame: where they are, how fast, and every wheel's
+    /// contact point, velocity and the water film under it.
+    pub cars: &'a [crate::scene::traffic::CarState],
+    pub(crate) material: &'a MaterialPass,
+    /// Where the material holds standing water.
+    pub(crate) water: Option<&'a crate::material::WaterProbe>,
+    /// Where this frame's landings of the effects' drops strike the
+    /// ripples, as the water runs them; none: they strike nothing.
+    pub(crate) landing_feed: Option<crate::resources::landings::LandingFeed>,
+    /// Which material this is (it counts the renderer's material swaps).
+    pub(crate) material_generation: u64,
+    pub(crate) frame: &'a crate::frame::uniforms::FrameUniform,
+    pub(crate) lighting: &'a crate::frame::uniforms::LightingUniform,
+}
+
+/// The scene's vertex buffers, with their vertex counts.
+pub struct Geometry {
+    pub road: (wgpu::Buffer, u32),
+    pub props: (wgpu::Buffer, u32),
+    /// The cars of the frame, rewritten from the frame's time before each
+    /// frame, and how many of its vertices are in use.
+    pub cars: wgpu::Buffer,
+    pub car_vertices: std::sync::atomic::AtomicU32,
+}
+
+impl Geometry {
+    /// Draws the props and the cars with the pipeline set.
+    pub fn draw_props(&self, pass: &mut wgpu::RenderPass<'_>) {
+        let cars = self.car_vertices.load(std::sync::atomic::Ordering::Relaxed);
+        for (buffer, n) in [(&self.props.0, self.props.1), (&self.cars, cars)] {
+            if n > 0 {
+                pass.set_vertex_buffer(0, buffer.slice(..));
+                pass.draw(0..n, 0..1);
+            }
+        }
+    }
+}
+
+/// What the passes share when they are built.
+pub struct Shared<'a> {
+    pub device: &'a wgpu::Device,
+    /// Group 0: the frame uniform (binding 0) and the lighting uniform (1).
+    pub frame_layout: &'a wgpu::BindGroupLayout,
+    pub linear_clamp: &'a wgpu::Sampler,
+}
+
+/// The vertex layout of props (and cars).
+pub(crate) fn prop_layout() -> wgpu::VertexBufferLayout<'static> {
+    const ATTRS: [wgpu::VertexAttribute; 4] =
+        wgpu::vertex_attr_array![0 => Float32x3, 1 => Float32x3, 2 => Float32x4, 3 => Float32x4];
+    wgpu::VertexBufferLayout {
+        array_stride: std::mem::size_of::<crate::scene::PropVertex>() as u64,
+        step_mode: wgpu::VertexStepMode::Vertex,
+        attributes: &ATTRS,
+    }
+}
