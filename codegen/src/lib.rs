@@ -20,7 +20,6 @@
 
 pub mod contract;
 pub mod effect_contract;
-mod effect_helpers;
 mod emit;
 pub mod field_contract;
 mod generate;

@@ -218,7 +218,7 @@ fn generator(a: &Args, pattern: impl Fn([f32; 2], &[f32], u32) -> [f32; 3]) -> V
 }
 
 // ---------------------------------------------------------------------------
-// The field helpers, as `codegen/src/helpers.rs` writes them in WGSL.
+// The field helpers, as `codegen/src/helpers/shared.rs` writes them in WGSL.
 
 fn fract(x: f32) -> f32 {
     x - x.floor()

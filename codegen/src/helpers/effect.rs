@@ -1,7 +1,7 @@
 //! WGSL helpers of the effect and rain nodes. The Gunn-Kinzer table is
 //! written from `rainforge_graph::rain`, the one copy of its numbers.
 
-use crate::helpers::Helper;
+use super::Helper;
 use rainforge_graph::rain::{BINS, GUNN_KINZER, N0};
 use std::sync::OnceLock;
 

@@ -1,11 +1,7 @@
-//! Shared WGSL helper functions. Each is emitted at most once per module, in
-//! the order of [`HELPERS`], together with the helpers it depends on.
+//! The WGSL helpers of the material and field nodes (noise, road, normals,
+//! wet surfaces, water, fields), in emission order.
 
-pub struct Helper {
-    pub name: &'static str,
-    pub deps: &'static [&'static str],
-    pub code: &'static str,
-}
+use super::Helper;
 
 pub const HELPERS: &[Helper] = &[
     Helper {
@@ -876,28 +872,3 @@ fn rf_tiled_cells(uv: vec2<f32>, period: i32, jitter: f32, seed: u32) -> RfCells
 "#,
     },
 ];
-
-/// Every helper, in emission order: the material helpers, then those of
-/// effects and rain.
-fn all() -> impl Iterator<Item = &'static Helper> {
-    HELPERS.iter().chain(crate::effect_helpers::helpers())
-}
-
-pub fn get(name: &str) -> Option<&'static Helper> {
-    all().find(|h| h.name == name)
-}
-
-/// The helpers needed for `used` and everything they depend on, in
-/// [`HELPERS`] order.
-pub fn closure(used: &std::collections::BTreeSet<&'static str>) -> Vec<&'static Helper> {
-    let mut need: std::collections::BTreeSet<&'static str> = std::collections::BTreeSet::new();
-    let mut todo: Vec<&'static str> = used.iter().copied().collect();
-    while let Some(n) = todo.pop() {
-        if need.insert(n)
-            && let Some(h) = get(n)
-        {
-            todo.extend(h.deps.iter().copied());
-        }
-    }
-    all().filter(|h| need.contains(h.name)).collect()
-}
