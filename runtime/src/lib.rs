@@ -4,11 +4,16 @@
 //! - [`renderer`]: the renderer, which owns what its passes share;
 //! - [`passes`]: the frame as a list of passes, each with its WGSL, ordered
 //!   by the targets they read and write;
-//! - [`gpu`], [`targets`], [`uniforms`], [`material`]: the adapter and its
-//!   errors, the render targets, the uniform blocks, the material's
+//! - [`frame`]: what every pass shares: the frame state and context, the
+//!   scene's geometry, the frame's uniforms; [`resources`]: buffers one pass
+//!   writes and another reads (the landings of drops);
+//! - [`gpu`], [`targets`], [`material`]: the adapter, its errors and the
+//!   pipeline helpers, the render targets, the material's description,
 //!   bindings and pipeline;
-//! - [`scene`], [`traffic`]: the road scene and the cars driving through it;
-//! - [`frame`]: from a preset and a weather state to a frame;
+//! - [`scene`] (with [`traffic`]): the road scene and the cars driving
+//!   through it;
+//! - [`preset`]: from a preset or bundle and a weather state to a material
+//!   and a frame;
 //! - [`bake`], [`fields`]: field graphs baked to textures, and the fields a
 //!   material's textures come from (baked when it is bound, cached).
 //!

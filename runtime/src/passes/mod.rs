@@ -1,8 +1,19 @@
-//! The frame as a list of passes. Each pass is a module with its WGSL beside
-//! it; it declares the targets it reads and writes, and the renderer orders
-//! the list by those declarations ([`order`]) and encodes each pass in turn.
-//! A new pass (an effect, a water simulation, a bake) is a new module and one
-//! more entry in the renderer's list.
+//! The frame as a list of passes. Each pass is a module (a folder for the
+//! larger ones: [`effects`], [`water`]) with its WGSL beside it and an
+//! implementation of [`Pass`]; it declares the targets it reads and writes,
+//! and the renderer orders the list by those declarations ([`order`]) and
+//! encodes each pass in turn. What passes share lives below them: the frame
+//! state and context in [`crate::frame`], pipeline helpers in
+//! [`crate::gpu`], buffers one pass writes and another reads in
+//! [`crate::resources`].
+//!
+//! The reflection, G-buffer and lighting passes are the list
+//! `Renderer::new` makes; the water pass is put in it by `Renderer::new`
+//! and replaced by `Renderer::set_water`, the effects pass by
+//! `Renderer::set_effects`. The renderer still reaches those two through
+//! [`Pass::as_water`] and [`Pass::as_effects`] (for the frame group's water
+//! maps, their statistics and parameters, and to prepare the effects
+//! first).
 //!
 //! The passes of the road scene, in the order the declarations give:
 //! 0. [`water`]: the rain ripples and the puddle waves, stepped on the GPU;
@@ -23,7 +34,8 @@
 //!
 //! Before the frame is encoded each pass prepares what must be submitted
 //! first (the simulations' steps), the effects before the rest: the water
-//! takes the [`landings`] of the effects' drops on the ripple tile.
+//! takes the [`crate::resources::landings`] of the effects' drops on the
+//! ripple tile.
 
 pub mod effects;
 pub mod gbuffer;

@@ -1,0 +1,68 @@
+//! The effects' draws: the live particles' draw items, drawn into the
+//! linear radiance, and the frame tone mapped again into the output.
+
+use super::*;
+
+impl EffectsPass {
+    /// Encodes the frame's draws of every effect.
+    pub(super) fn draw(&self, ctx: &FrameContext, enc: &mut wgpu::CommandEncoder) {
+        let frame_offset = (STEPS_PER_SUBMIT as u64 * SLOT) as u32;
+        for e in &self.effects {
+            {
+                let mut pass = enc.begin_compute_pass(&wgpu::ComputePassDescriptor {
+                    label: Some("effect draw list"),
+                    timestamp_writes: None,
+                });
+                pass.set_bind_group(0, &e.frame_group, &[frame_offset]);
+                pass.set_bind_group(1, &e.params_group, &[]);
+                pass.set_bind_group(2, &e.storage_group, &[]);
+                pass.set_pipeline(&e.scan);
+                pass.dispatch_workgroups(1, 1, 1);
+                pass.set_pipeline(&e.compact);
+                pass.dispatch_workgroups(e.interface.groups, 1, 1);
+            }
+            let t = ctx.targets;
+            let mut pass = crate::gpu::begin(
+                enc,
+                "effect",
+                &[Some(wgpu::RenderPassColorAttachment {
+                    view: &t.hdr,
+                    depth_slice: None,
+                    resolve_target: None,
+                    ops: wgpu::Operations {
+                        load: wgpu::LoadOp::Load,
+                        store: wgpu::StoreOp::Store,
+                    },
+                })],
+                Some(wgpu::RenderPassDepthStencilAttachment {
+                    view: &t.depth,
+                    depth_ops: Some(wgpu::Operations {
+                        load: wgpu::LoadOp::Load,
+                        store: wgpu::StoreOp::Store,
+                    }),
+                    stencil_ops: None,
+                }),
+            );
+            pass.set_pipeline(&e.draw);
+            pass.set_bind_group(0, &e.frame_group, &[frame_offset]);
+            pass.set_bind_group(1, &e.params_group, &[]);
+            pass.set_bind_group(fx::DRAW_GROUP, &e.draw_group, &[]);
+            pass.draw_indirect(&e.indirect, fx::DRAW_ARGS_OFFSET);
+        }
+        // the frame with its effects, tone mapped into the output
+        let mut pass = crate::gpu::begin(
+            enc,
+            "tone map",
+            &[crate::gpu::clear(&ctx.targets.output_view)],
+            None,
+        );
+        pass.set_pipeline(&self.tonemap);
+        pass.set_bind_group(0, ctx.frame_group, &[]);
+        pass.set_bind_group(
+            1,
+            self.tonemap_group.as_ref().expect("bound to the targets"),
+            &[],
+        );
+        pass.draw(0..3, 0..1);
+    }
+}

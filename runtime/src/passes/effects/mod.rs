@@ -1,0 +1,429 @@
+//! Effects: particle systems compiled from effect graphs (the effect
+//! contract of `rainforge-codegen`), simulated on the GPU at a fixed step
+//! and drawn over the lit scene.
+//!
+//! Each effect owns its particle ring, state, indirect arguments and the
+//! pipelines of its module's entry points. Before a frame, [`EffectsPass`]
+//! runs the steps between the last frame's time and this one's (a step is
+//! spawn, initialize through an indirect dispatch, update); the frame then
+//! scans the live counts, writes the live particles' draw items in slot
+//! order and draws them with an indirect draw, blended into the HDR target
+//! and the tone-mapped output, depth-tested against the scene.
+//!
+//! Time: an effect's steps lie on a grid from an epoch, the first frame's
+//! time minus the prewarm. The state at a time is the same whatever frame
+//! rate reached it. A frame earlier than the last one, or more than
+//! [`MAX_GAP_S`] after it, starts the effect again (with its prewarm).
+
+mod build;
+mod draw;
+mod simulate;
+
+use super::{FrameContext, Pass, Resource};
+use crate::frame::uniforms::LightingUniform;
+use crate::gpu::{Gpu, RenderError};
+use crate::scene::traffic::CarSpec;
+use bytemuck::{Pod, Zeroable};
+use rainforge_codegen::Interface;
+use rainforge_codegen::effect_contract::{self as fx, EffectInterface};
+use rainforge_graph::Value;
+use std::collections::BTreeMap;
+use std::sync::Mutex;
+
+/// A frame later than this after the last one restarts the effects.
+pub const MAX_GAP_S: f64 = 10.0;
+/// Steps written to the step uniform ring per submission.
+const STEPS_PER_SUBMIT: usize = 64;
+
+/// An effect to run: its compiled module and parameter values.
+#[derive(Debug, Clone)]
+pub struct EffectModule {
+    /// The name reports use (the effect graph's name).
+    pub name: String,
+    pub wgsl: String,
+    pub interface: Interface,
+    /// Values of exposed parameters (defaults for those not named).
+    pub parameters: BTreeMap<String, Value>,
+}
+
+/// What an effect reports after a frame.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct EffectStats {
+    /// Particles alive at the frame.
+    pub live: u32,
+    /// Births per second at the last step (its births x the step rate,
+    /// births from events included).
+    pub spawned_per_s: f32,
+    /// Events raised at the last step (gathered only where another effect
+    /// spawns on them).
+    pub events: u32,
+    /// Births so far.
+    pub spawned: u32,
+    /// Steps simulated since the effect (re)started, prewarm included.
+    pub steps: u64,
+    /// Births from another effect's events per second at the last step
+    /// (part of `spawned_per_s`).
+    pub from_events_per_s: f32,
+}
+
+/// One particle as the GPU holds it (the contract's `Particle`).
+#[repr(C)]
+#[derive(Debug, Clone, Copy, PartialEq, Pod, Zeroable)]
+pub struct ParticleData {
+    pub position: [f32; 3],
+    pub age: f32,
+    pub velocity: [f32; 3],
+    pub lifetime: f32,
+    pub color: [f32; 3],
+    pub size: f32,
+    pub custom: [f32; 4],
+    pub id: u32,
+    pub alive: u32,
+    pub pad: [u32; 2],
+}
+
+/// The contract's `EffectFrame`.
+#[repr(C)]
+#[derive(Clone, Copy, Pod, Zeroable)]
+pub(crate) struct EffectFrameUniform {
+    pub(crate) view_proj: [[f32; 4]; 4],
+    pub(crate) camera_pos: [f32; 4],
+    pub(crate) camera_forward: [f32; 4],
+    pub(crate) camera_right: [f32; 4],
+    pub(crate) camera_velocity: [f32; 4],
+    pub(crate) time: [f32; 4],
+    pub(crate) weather: [f32; 4],
+    pub(crate) wind: [f32; 4],
+    pub(crate) ambient: [f32; 4],
+    pub(crate) counters: [u32; 4],
+    pub(crate) lights_pos: [[f32; 4]; fx::MAX_LIGHTS],
+    pub(crate) lights_color: [[f32; 4]; fx::MAX_LIGHTS],
+    pub(crate) lights_dir: [[f32; 4]; fx::MAX_LIGHTS],
+    pub(crate) cars: [[f32; 4]; fx::MAX_CARS],
+    pub(crate) surface: [f32; 4],
+    pub(crate) sources: [u32; 4],
+    pub(crate) wheels: [SourceRecord; fx::MAX_SOURCES],
+    pub(crate) glows: [SourceRecord; fx::MAX_SOURCES],
+}
+
+/// The contract's `Source`: a wheel or a light a spawn context runs for.
+#[repr(C)]
+#[derive(Debug, Clone, Copy, PartialEq, Pod, Zeroable)]
+pub(crate) struct SourceRecord {
+    pub(crate) position: [f32; 4],
+    pub(crate) velocity: [f32; 4],
+    pub(crate) direction: [f32; 4],
+    pub(crate) outward: [f32; 4],
+    pub(crate) water: [f32; 4],
+    pub(crate) light: [f32; 4],
+}
+
+/// Bytes between two step uniforms in the ring (a multiple of the dynamic
+/// offset alignment every adapter accepts).
+const SLOT: u64 = (std::mem::size_of::<EffectFrameUniform>() as u64).div_ceil(256) * 256;
+
+/// The step a frame uniform is for: its time and length, s, where the
+/// frame lies after it (s), its number.
+#[derive(Clone, Copy)]
+struct StepAt {
+    time: f64,
+    dt: f64,
+    offset: f32,
+    step: u64,
+}
+
+struct Sim {
+    started: bool,
+    /// Time of step 0, s.
+    epoch: f64,
+    /// Steps done.
+    steps: u64,
+    last_time: f64,
+}
+
+struct Effect {
+    name: String,
+    interface: EffectInterface,
+    /// The module's whole interface (its parameter block).
+    module_interface: Interface,
+    params: Option<wgpu::Buffer>,
+    spawn: wgpu::ComputePipeline,
+    initialize: wgpu::ComputePipeline,
+    update: wgpu::ComputePipeline,
+    scan: wgpu::ComputePipeline,
+    compact: wgpu::ComputePipeline,
+    event_scan: wgpu::ComputePipeline,
+    event_compact: wgpu::ComputePipeline,
+    draw: wgpu::RenderPipeline,
+    frames: wgpu::Buffer,
+    frame_group: wgpu::BindGroup,
+    params_group: wgpu::BindGroup,
+    storage_group: wgpu::BindGroup,
+    draw_group: wgpu::BindGroup,
+    particles: wgpu::Buffer,
+    state: wgpu::Buffer,
+    indirect: wgpu::Buffer,
+    dispatch: wgpu::Buffer,
+    groups: wgpu::Buffer,
+    /// The events raised at the last step, compacted.
+    events: wgpu::Buffer,
+    /// Whether an effect spawns on this one's events (then each step
+    /// gathers them).
+    gather_events: bool,
+    /// Where its events are drops landing on the ripples (update's
+    /// `landings`): their bindings and the ring of their step uniforms.
+    landing: Option<(wgpu::BindGroup, wgpu::Buffer)>,
+    sim: Mutex<Sim>,
+}
+
+/// The effects of a frame, as one pass: their steps, their draws into the
+/// linear radiance, then the frame tone mapped again into the output (the
+/// streaks of a drop are often a fraction of a level of an 8-bit image;
+/// they add up in the HDR target, not in the output).
+pub struct EffectsPass {
+    effects: Vec<Effect>,
+    cars: Vec<CarSpec>,
+    /// The scene's fixed lights (street lamps).
+    lights: Vec<crate::scene::Light>,
+    tonemap: wgpu::RenderPipeline,
+    tonemap_layout: wgpu::BindGroupLayout,
+    tonemap_group: Option<wgpu::BindGroup>,
+    landings: crate::resources::landings::Landings,
+}
+
+pub(crate) const TONEMAP: &str = include_str!("tonemap.wgsl");
+
+fn buffer_entry(
+    binding: u32,
+    visibility: wgpu::ShaderStages,
+    ty: wgpu::BufferBindingType,
+    dynamic: bool,
+) -> wgpu::BindGroupLayoutEntry {
+    wgpu::BindGroupLayoutEntry {
+        binding,
+        visibility,
+        ty: wgpu::BindingType::Buffer {
+            ty,
+            has_dynamic_offset: dynamic,
+            min_binding_size: None,
+        },
+        count: None,
+    }
+}
+
+fn storage(
+    device: &wgpu::Device,
+    label: &str,
+    size: u64,
+    extra: wgpu::BufferUsages,
+) -> wgpu::Buffer {
+    device.create_buffer(&wgpu::BufferDescriptor {
+        label: Some(label),
+        size: size.max(16),
+        usage: wgpu::BufferUsages::STORAGE | wgpu::BufferUsages::COPY_DST | extra,
+        mapped_at_creation: false,
+    })
+}
+
+impl EffectsPass {
+    /// Builds the effects' pipelines and buffers. An effect whose budget
+    /// does not fit the adapter is refused with a message naming the effect
+    /// and its spawn node.
+    pub fn new(
+        gpu: &Gpu,
+        shared: &super::Shared,
+        modules: &[EffectModule],
+        cars: &[CarSpec],
+        lights: &[crate::scene::Light],
+        landings: &crate::resources::landings::Landings,
+    ) -> Result<EffectsPass, RenderError> {
+        let mut effects: Vec<Effect> = Vec::new();
+        for m in modules {
+            let mut e = build::build(gpu, m, &effects)?;
+            if e.interface.landings && e.interface.raises_events {
+                e.landing = Some(landings.effect_group(
+                    shared.device,
+                    &e.events,
+                    &e.state,
+                    STEPS_PER_SUBMIT,
+                ));
+            }
+            effects.push(e);
+        }
+        // events are gathered only where another effect spawns on them
+        let names: Vec<Option<String>> = effects
+            .iter()
+            .map(|e| e.interface.events_of.clone())
+            .collect();
+        for e in &mut effects {
+            e.gather_events = e.interface.raises_events
+                && names.iter().any(|n| n.as_deref() == Some(e.name.as_str()));
+        }
+        let (tonemap, tonemap_layout) = gpu.checked("the tone-map pipeline", || {
+            let layout = shared
+                .device
+                .create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
+                    label: Some("tone map input"),
+                    entries: &[crate::gpu::texture_entry(0, crate::gpu::FLOAT)],
+                });
+            let m = crate::gpu::module(
+                shared.device,
+                "tone map",
+                format!(
+                    "{}{}{}{TONEMAP}",
+                    rainforge_codegen::contract::PRELUDE,
+                    super::COMMON,
+                    super::FULLSCREEN
+                ),
+            );
+            let p = crate::gpu::pipeline(
+                shared.device,
+                crate::gpu::PipelineSpec {
+                    label: "tone map",
+                    module: &m,
+                    vs: "vs_fullscreen",
+                    fs: "fs_tonemap",
+                    buffers: &[],
+                    layouts: &[Some(shared.frame_layout), Some(&layout)],
+                    targets: &[crate::gpu::target(crate::targets::OUTPUT)],
+                    depth: None,
+                },
+            );
+            (p, layout)
+        })?;
+        Ok(EffectsPass {
+            effects,
+            cars: cars.to_vec(),
+            lights: lights.to_vec(),
+            tonemap,
+            tonemap_layout,
+            tonemap_group: None,
+            landings: landings.clone(),
+        })
+    }
+
+    pub fn names(&self) -> Vec<&str> {
+        self.effects.iter().map(|e| e.name.as_str()).collect()
+    }
+
+    /// Reads each effect's figures back (waits for the GPU).
+    pub fn stats(&self, gpu: &Gpu) -> Result<Vec<(String, EffectStats)>, RenderError> {
+        let mut out = Vec::new();
+        for e in &self.effects {
+            let bytes = crate::gpu::read_buffer(gpu, &e.state, fx::STATE_SIZE as u64)?;
+            let word =
+                |i: usize| u32::from_le_bytes(bytes[4 * i..4 * i + 4].try_into().expect("4 bytes"));
+            let steps = e.sim.lock().map(|s| s.steps).unwrap_or(0);
+            out.push((
+                e.name.clone(),
+                EffectStats {
+                    live: word(3),
+                    spawned_per_s: word(2) as f32 * e.interface.step_hz as f32,
+                    events: word(6),
+                    spawned: word(0),
+                    steps,
+                    from_events_per_s: word(7) as f32 * e.interface.step_hz as f32,
+                },
+            ));
+        }
+        Ok(out)
+    }
+
+    /// Reads an effect's particle ring back (for tests and tools).
+    pub fn particles(&self, gpu: &Gpu, index: usize) -> Result<Vec<ParticleData>, RenderError> {
+        let Some(e) = self.effects.get(index) else {
+            return Ok(Vec::new());
+        };
+        let size = e.interface.capacity as u64 * fx::PARTICLE_STRIDE as u64;
+        let bytes = crate::gpu::read_buffer(gpu, &e.particles, size)?;
+        Ok(bytemuck::pod_collect_to_vec(&bytes))
+    }
+
+    /// Sets the exposed parameters of the effect named `name` (defaults for
+    /// those not named): only its uniform is rewritten.
+    pub fn set_parameters(&self, gpu: &Gpu, name: &str, values: &BTreeMap<String, Value>) {
+        for e in self.effects.iter().filter(|e| e.name == name) {
+            if let Some(buffer) = &e.params {
+                let bytes = crate::gpu::uniform_bytes(&e.module_interface, values);
+                gpu.queue.write_buffer(buffer, 0, &bytes);
+            }
+        }
+    }
+}
+
+impl Pass for EffectsPass {
+    fn name(&self) -> &'static str {
+        "effects"
+    }
+    fn reads(&self) -> &'static [Resource] {
+        &[Resource::Depth, Resource::Hdr, Resource::Output]
+    }
+    fn writes(&self) -> &'static [Resource] {
+        &[Resource::Hdr, Resource::Output]
+    }
+    fn enabled(&self, state: &crate::frame::FrameState) -> bool {
+        state.effects && !self.effects.is_empty()
+    }
+    fn prepare(&self, gpu: &Gpu, ctx: &FrameContext) -> Result<(), RenderError> {
+        EffectsPass::prepare(self, gpu, ctx)
+    }
+    fn bind(&mut self, s: &super::Shared, t: &crate::targets::Targets) {
+        self.tonemap_group = Some(s.device.create_bind_group(&wgpu::BindGroupDescriptor {
+            label: Some("tone map input"),
+            layout: &self.tonemap_layout,
+            entries: &[wgpu::BindGroupEntry {
+                binding: 0,
+                resource: wgpu::BindingResource::TextureView(&t.hdr),
+            }],
+        }));
+    }
+    fn as_effects(&self) -> Option<&EffectsPass> {
+        Some(self)
+    }
+    fn encode(&self, ctx: &FrameContext, enc: &mut wgpu::CommandEncoder) {
+        self.draw(ctx, enc);
+    }
+}
+
+#[cfg(test)]
+pub(crate) mod tests {
+    use super::*;
+    use std::mem::{offset_of, size_of};
+
+    /// (size, member offsets) of a struct in naga's layout of the contract.
+    fn naga_layout(name: &str) -> (u32, Vec<(String, u32)>) {
+        crate::frame::uniforms::tests::naga_layout(&contract_module(), name)
+    }
+
+    /// The effect contract with stub contexts: a module naga lays out.
+    pub(crate) fn contract_module() -> String {
+        format!(
+            "{}\nconst RF_CAPACITY: u32 = 64u;\nconst RF_GROUPS: u32 = 1u;\nconst RF_EMITTER: u32 = 0u;\nconst RF_SHAPE: u32 = 0u;\nfn rf_event_count() -> u32 {{ return 0u; }}\nfn rf_source_event(i: u32) -> EventRecord {{ return rf_no_event(); }}\nfn effect_spawn(s: EffectInput) -> SpawnOutput {{ return SpawnOutput(0.0, 0.0, 0.0); }}\nfn effect_initialize(s: EffectInput) -> InitializeOutput {{ return InitializeOutput(vec3<f32>(0.0), vec3<f32>(0.0), 1.0, 0.0, vec3<f32>(0.0), vec4<f32>(0.0)); }}\nfn effect_update(s: EffectInput) -> UpdateOutput {{ return UpdateOutput(vec3<f32>(0.0), 0.0, vec3<f32>(0.0), vec4<f32>(0.0), 0.0, 0.0); }}\nfn effect_output(s: EffectInput) -> DrawOutput {{ return DrawOutput(vec3<f32>(0.0), 0.0, 0.0, vec3<f32>(0.0)); }}\n{}",
+            fx::PRELUDE,
+            fx::EPILOGUE
+        )
+    }
+
+    #[test]
+    fn the_effect_frame_matches_the_contract_layout() {
+        let (size, members) = naga_layout("EffectFrame");
+        assert_eq!(size as usize, size_of::<EffectFrameUniform>());
+        macro_rules! offsets {
+            ($t:ty: $($f:ident),*) => {
+                vec![$((stringify!($f).to_string(), offset_of!($t, $f) as u32)),*]
+            };
+        }
+        let rust = offsets!(EffectFrameUniform: view_proj, camera_pos, camera_forward, camera_right,
+            camera_velocity, time, weather, wind, ambient, counters, lights_pos, lights_color,
+            lights_dir, cars, surface, sources, wheels, glows);
+        assert_eq!(members, rust);
+        let (size, members) = naga_layout("Source");
+        assert_eq!(size as usize, size_of::<SourceRecord>());
+        let rust = offsets!(SourceRecord: position, velocity, direction, outward, water, light);
+        assert_eq!(members, rust);
+        let (size, _) = naga_layout("EffectState");
+        assert_eq!(size, fx::STATE_SIZE);
+        let (size, _) = naga_layout("Particle");
+        assert_eq!(size, fx::PARTICLE_STRIDE);
+    }
+}
