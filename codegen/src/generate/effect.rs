@@ -1,0 +1,153 @@
+//! An effect module: one function per context, around the effect
+//! contract.
+
+use super::*;
+
+/// An effect module: the effect contract's prelude, parameters, helpers,
+/// one function per context, the budget constants and the entry points.
+pub(crate) fn effect(graph: &Graph, lib: &Library, analysis: &Analysis) -> Generated {
+    use crate::effect_contract as fx;
+    let uniforms = parameter_block(graph, fx::PARAMS_GROUP, "EffectParams");
+    let mut em = Emitter::new(graph, lib, analysis);
+    let s = emit::SURFACE;
+    let mut functions: Vec<(String, Body)> = Vec::new();
+    let mut spawn = None;
+    for &(stage, root) in &analysis.roots {
+        let (name, ret_ty): (&str, &str) = match stage {
+            Stage::Spawn => {
+                spawn = Some(root);
+                ("effect_spawn", "SpawnOutput")
+            }
+            Stage::Initialize => ("effect_initialize", "InitializeOutput"),
+            Stage::Update => ("effect_update", "UpdateOutput"),
+            _ => ("effect_output", "DrawOutput"),
+        };
+        // an update input left unconnected keeps the attribute
+        let keep = |port: &str| {
+            (stage == Stage::Update && ["velocity", "size", "color", "custom"].contains(&port))
+                .then(|| format!("{s}.particle.{port}"))
+        };
+        let body = em.body(
+            stage,
+            root,
+            &|args| format!("return {ret_ty}({});", args.join(", ")),
+            &keep,
+        );
+        functions.push((
+            format!("fn {name}({s}: EffectInput) -> {ret_ty} {{\n"),
+            body,
+        ));
+    }
+    let spawn = spawn.expect("an analysed effect has a spawn context");
+    let spawn_node = graph.node(spawn).expect("the root exists");
+    let spawn_def = lib.get(&spawn_node.kind).expect("analysed kinds exist");
+    let int = |name: &str| spawn_def.int_setting(spawn_node, name).max(0) as u32;
+    let capacity = int("capacity").max(1);
+    let groups = capacity.div_ceil(fx::WORKGROUP);
+    let emitter: usize = match spawn_def.text_setting(spawn_node, "emitter").as_str() {
+        "wheels" => 1,
+        "lights" => 2,
+        _ => 0,
+    };
+    // a text setting of a context's node
+    let context_setting = |stage: Stage, name: &str| {
+        analysis
+            .roots
+            .iter()
+            .find(|r| r.0 == stage)
+            .and_then(|r| graph.node(r.1))
+            .and_then(|n| lib.get(&n.kind).map(|d| d.text_setting(n, name)))
+            .unwrap_or_default()
+    };
+    let shape = (context_setting(Stage::Output, "shape") == "soft") as u32;
+    let events_of = spawn_def.text_setting(spawn_node, "events_of");
+    let events_of = (!events_of.is_empty()).then_some(events_of);
+    let raises_events = analysis
+        .roots
+        .iter()
+        .find(|r| r.0 == Stage::Update)
+        .and_then(|r| graph.node(r.1))
+        .is_some_and(|n| {
+            n.inputs.contains_key("event")
+                || graph
+                    .links
+                    .iter()
+                    .any(|l| l.to.node == n.id && l.to.port == "event")
+        });
+
+    let landings = context_setting(Stage::Update, "landings") == "ripples";
+
+    let mut wgsl = module_head(graph, fx::PRELUDE, &uniforms, &em.helpers_used, "contexts");
+    let mut spans = Vec::new();
+    for (head, body) in functions {
+        wgsl.push('\n');
+        wgsl.push_str(&head);
+        place(body.spans, wgsl.len(), &mut spans);
+        wgsl.push_str(&body.text);
+        wgsl.push_str("}\n");
+    }
+    let _ = write!(
+        wgsl,
+        "\n// The particle budget (spawn node {}), and workgroups of {} slots over it.\nconst RF_CAPACITY: u32 = {capacity}u;\nconst RF_GROUPS: u32 = {groups}u;\n// Sources spawn runs for: 0 none (once a step), 1 the wheels, 2 the lit lights.\nconst RF_EMITTER: u32 = {emitter}u;\n// How a particle is drawn: 0 a streak, 1 a soft round blob.\nconst RF_SHAPE: u32 = {shape}u;\n",
+        spawn,
+        fx::WORKGROUP
+    );
+    // where births from events come from
+    match &events_of {
+        Some(source) => {
+            let _ = write!(
+                wgsl,
+                "\n// Births from the events of effect \"{}\".\n@group(2) @binding({}) var<storage, read> source_events: array<EventRecord>;\n@group(2) @binding({}) var<storage, read> source_state: EffectState;\n\nfn rf_event_count() -> u32 {{\n    return source_state.events;\n}}\n\nfn rf_source_event(i: u32) -> EventRecord {{\n    return source_events[i];\n}}\n",
+                crate::comment_text(source),
+                fx::SOURCE_EVENTS_BINDING,
+                fx::SOURCE_STATE_BINDING
+            );
+        }
+        None => wgsl.push_str(
+            "\n// No births from events.\nfn rf_event_count() -> u32 {\n    return 0u;\n}\n\nfn rf_source_event(i: u32) -> EventRecord {\n    return rf_no_event();\n}\n",
+        ),
+    }
+    wgsl.push_str(fx::EPILOGUE);
+
+    Generated::new(
+        wgsl,
+        Interface {
+            contract_version: fx::CONTRACT_VERSION,
+            entry_point: fx::FRAGMENT_ENTRY.into(),
+            gbuffer_targets: 0,
+            uniforms,
+            sampler: None,
+            textures: Vec::new(),
+            effect: Some(fx::EffectInterface {
+                spawn_node: spawn.0,
+                capacity,
+                step_hz: int("step_hz").max(1),
+                prewarm_ms: int("prewarm_ms"),
+                workgroup: fx::WORKGROUP,
+                groups,
+                particle_stride: fx::PARTICLE_STRIDE,
+                compute: [
+                    fx::SPAWN_ENTRY,
+                    fx::INITIALIZE_ENTRY,
+                    fx::UPDATE_ENTRY,
+                    fx::EVENT_SCAN_ENTRY,
+                    fx::EVENT_COMPACT_ENTRY,
+                    fx::SCAN_ENTRY,
+                    fx::COMPACT_ENTRY,
+                ]
+                .map(String::from)
+                .to_vec(),
+                raises_events,
+                emitter: ["none", "wheels", "lights"][emitter].into(),
+                events_of,
+                landings,
+                vertex: fx::VERTEX_ENTRY.into(),
+                fragment: fx::FRAGMENT_ENTRY.into(),
+            }),
+            field: None,
+        },
+        analysis,
+        em.values,
+        spans,
+    )
+}
