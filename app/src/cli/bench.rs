@@ -71,45 +71,116 @@ fn first_live(renderer: &Renderer, gpu: &Gpu) -> Result<u32, Failure> {
         .unwrap_or(0))
 }
 
+/// What `bench` was asked for, checked.
+struct BenchSettings {
+    size: (u32, u32),
+    frames: u32,
+    json: bool,
+}
+
+impl BenchSettings {
+    fn resolve(a: &BenchArgs) -> Result<BenchSettings, Failure> {
+        if a.frames == 0 || a.frames > 10_000 {
+            return Err(Failure::Usage("--frames must be 1 to 10000".into()));
+        }
+        Ok(BenchSettings {
+            size: a.size,
+            frames: a.frames,
+            json: a.json,
+        })
+    }
+}
+
+/// One measured case: its stable id, its label, the preset it renders,
+/// its triangles, its median ms and each pass's ms.
+struct Row {
+    id: &'static str,
+    label: String,
+    preset: String,
+    triangles: usize,
+    ms: f64,
+    passes: Vec<(&'static str, f64)>,
+}
+
+/// A bench run: the adapter, the street, the settings, and the rows
+/// measured so far.
+struct Bench<'a> {
+    gpu: &'a Gpu,
+    scene: rainforge_runtime::Scene,
+    size: (u32, u32),
+    frames: u32,
+    rows: Vec<Row>,
+}
+
+/// Adds a row.
+fn push(
+    rows: &mut Vec<Row>,
+    id: &'static str,
+    label: String,
+    preset: String,
+    triangles: usize,
+    ms: f64,
+    passes: Vec<(&'static str, f64)>,
+) {
+    rows.push(Row {
+        id,
+        label,
+        preset,
+        triangles,
+        ms,
+        passes,
+    });
+}
+
+fn median_of(mut v: Vec<f64>) -> f64 {
+    v.sort_by(f64::total_cmp);
+    v[v.len() / 2]
+}
+
+fn usage(e: impl std::fmt::Display) -> Failure {
+    Failure::Usage(e.to_string())
+}
+
 pub fn bench(io: &mut Io, a: &BenchArgs) -> Result<(), Failure> {
-    if a.frames == 0 || a.frames > 10_000 {
-        return Err(Failure::Usage("--frames must be 1 to 10000".into()));
-    }
+    let settings = BenchSettings::resolve(a)?;
     if let Some(n) = a.editor {
-        return crate::editor::bench::run(io.out, n, a.frames).map_err(Failure::Usage);
+        return crate::editor::bench::run(io.out, n, settings.frames).map_err(Failure::Usage);
     }
-    let (w, h) = a.size;
-    let gpu = Gpu::new().map_err(|e| Failure::Usage(e.to_string()))?;
-    let scene = scene::build(&SceneOptions::default());
-    let median = |mut v: Vec<f64>| {
-        v.sort_by(f64::total_cmp);
-        v[v.len() / 2]
+    let gpu = Gpu::new().map_err(usage)?;
+    let mut b = Bench {
+        gpu: &gpu,
+        scene: scene::build(&SceneOptions::default()),
+        size: settings.size,
+        frames: settings.frames,
+        rows: Vec::new(),
     };
-    let baseline = rainforge_runtime::bench::TrivialPass::new(&gpu, w, h);
+    let baseline = rainforge_runtime::bench::TrivialPass::new(&gpu, b.size.0, b.size.1);
     baseline.run(&gpu); // warm-up
-    let base_ms = median(
-        (0..a.frames)
+    let base_ms = median_of(
+        (0..b.frames)
             .map(|_| baseline.run(&gpu).as_secs_f64() * 1e3)
             .collect(),
     );
-    // (id, label, preset, triangles, ms, passes)
-    type Row = (
-        &'static str,
-        String,
-        String,
-        usize,
-        f64,
-        Vec<(&'static str, f64)>,
-    );
-    let mut rows: Vec<Row> = vec![(
+    push(
+        &mut b.rows,
         "trivial",
         "trivial full-screen pass (baseline)".to_string(),
         String::new(),
         2usize,
         base_ms,
         vec![],
-    )];
-    // the scene with a flat grey material: the cost of the runtime alone
+    );
+    scene_rows(&mut b)?;
+    water_rows(&mut b)?;
+    let renderer = effect_rows(&mut b)?;
+    update_row(&mut b, renderer)?;
+    bake_rows(&mut b)?;
+    report(io, &b, &settings, base_ms)
+}
+
+/// The street with each road preset, and with a flat grey material (the
+/// cost of the runtime alone).
+fn scene_rows(b: &mut Bench) -> Result<(), Failure> {
     let flat = rainforge_graph::Graph::from_ron(
         r#"(format_version: 1, nodes: [(id: 1, kind: "output.material")])"#,
     )
@@ -137,45 +208,50 @@ pub fn bench(io: &mut Io, a: &BenchArgs) -> Result<(), Failure> {
         let name = preset.name.clone();
         let material = material_of_preset(&preset, Path::new("."))
             .map_err(|e| Failure::Usage(e.to_string()))?;
-        let renderer = Renderer::new(&gpu, &material, &scene, w, h)
+        let renderer = Renderer::new(b.gpu, &material, &b.scene, b.size.0, b.size.1)
             .map_err(|e| Failure::Usage(e.to_string()))?;
         let (wk, d) = weather_at(&preset.weather, preset.weather.time);
         let state = frame_state(&wk, &d, CameraPreset::Driver, reflections);
         renderer
-            .render(&gpu, &state)
+            .render(b.gpu, &state)
             .map_err(|e| Failure::Usage(e.to_string()))?;
         let mut times = Vec::new();
-        for _ in 0..a.frames {
+        for _ in 0..b.frames {
             let t = std::time::Instant::now();
             renderer
-                .render(&gpu, &state)
+                .render(b.gpu, &state)
                 .map_err(|e| Failure::Usage(e.to_string()))?;
             times.push(t.elapsed().as_secs_f64() * 1e3);
         }
         let passes = renderer
-            .render_timed(&gpu, &state)
+            .render_timed(b.gpu, &state)
             .map_err(|e| Failure::Usage(e.to_string()))?;
-        rows.push((
+        push(
+            &mut b.rows,
             id,
             format!("{label} ({name})"),
             name,
             renderer.triangles(),
-            median(times),
+            median_of(times),
             pass_ms(&passes),
-        ));
+        );
     }
-    // the water simulations, on and off in the same run: the puddles at
-    // 10 mm/h, frames at 30 fps (two steps of each grid a frame)
+    Ok(())
+}
+
+/// The water simulations, on and off in the same run: the puddles at
+/// 10 mm/h, frames at 30 fps (two steps of each grid a frame).
+fn water_rows(b: &mut Bench) -> Result<(), Failure> {
     let puddles = library::get("deep-puddles").expect("built-in preset");
     let mut water_weather = puddles.weather.clone();
     water_weather.rain_rate = 10.0;
     water_weather.stopped_after = None;
     let material =
         material_of_preset(&puddles, Path::new(".")).map_err(|e| Failure::Usage(e.to_string()))?;
-    let mut water_renderer =
-        Renderer::new(&gpu, &material, &scene, w, h).map_err(|e| Failure::Usage(e.to_string()))?;
+    let mut water_renderer = Renderer::new(b.gpu, &material, &b.scene, b.size.0, b.size.1)
+        .map_err(|e| Failure::Usage(e.to_string()))?;
     water_renderer
-        .set_water(&gpu, &puddles.water, puddles.seed)
+        .set_water(b.gpu, &puddles.water, puddles.seed)
         .map_err(|e| Failure::Usage(e.to_string()))?;
     for (id, on) in [("ripples", true), ("ripples-off", false)] {
         let t0 = water_weather.time;
@@ -185,24 +261,25 @@ pub fn bench(io: &mut Io, a: &BenchArgs) -> Result<(), Failure> {
             s.simulation = on;
             s
         };
-        let (times, passes) = time_sequence(&water_renderer, &gpu, &state_at, a.frames)?;
+        let (times, passes) = time_sequence(&water_renderer, b.gpu, &state_at, b.frames)?;
         let what = if on {
             "simulations on"
         } else {
             "simulations off"
         };
-        rows.push((
+        push(
+            &mut b.rows,
             id,
             format!("puddles, 10 mm/h, {what} ({})", puddles.name),
             puddles.name.clone(),
             water_renderer.triangles(),
-            median(times),
+            median_of(times),
             pass_ms(&passes),
-        ));
+        );
     }
     let (ripple_ms, puddle_ms) = water_renderer
         .water()
-        .time_steps(&gpu, 32)
+        .time_steps(b.gpu, 32)
         .map_err(|e| Failure::Usage(e.to_string()))?;
     let ws = &puddles.water;
     for (id, label, ms) in [
@@ -217,13 +294,17 @@ pub fn bench(io: &mut Io, a: &BenchArgs) -> Result<(), Failure> {
             puddle_ms,
         ),
     ] {
-        rows.push((id, label, puddles.name.clone(), 0, ms, vec![]));
+        push(&mut b.rows, id, label, puddles.name.clone(), 0, ms, vec![]);
     }
     drop(water_renderer);
-    // effects, on and off in the same run: the night wet road at 25 mm/h
-    // with its rain alone, and at 10 mm/h with every effect (rain,
-    // splashes, tyre spray and mist, glows) and the cars at 90 km/h; the
-    // frames advance at 30 fps, so each runs one simulation step
+    Ok(())
+}
+
+/// Effects, on and off in the same run: the night wet road at 25 mm/h
+/// with its rain alone, and at 10 mm/h with every effect (rain, splashes,
+/// tyre spray and mist, glows) and the cars at 90 km/h; the frames advance
+/// at 30 fps, so each runs one simulation step. Returns the last renderer.
+fn effect_rows(b: &mut Bench) -> Result<Renderer, Failure> {
     let night = library::get("wet-night-road").expect("built-in preset");
     let material =
         material_of_preset(&night, Path::new(".")).map_err(|e| Failure::Usage(e.to_string()))?;
@@ -248,7 +329,7 @@ pub fn bench(io: &mut Io, a: &BenchArgs) -> Result<(), Failure> {
             "rain-25",
             "rain-25-off",
             25.0,
-            &scene,
+            &b.scene,
             &rain_only,
             "live drops",
             "night, wet, 25 mm/h",
@@ -265,12 +346,12 @@ pub fn bench(io: &mut Io, a: &BenchArgs) -> Result<(), Failure> {
     ];
     let mut renderer = None;
     for (on_id, off_id, rate, scene, effects, what, label) in effect_cases {
-        let r = Renderer::new(&gpu, &material, scene, w, h)
+        let r = Renderer::new(b.gpu, &material, scene, b.size.0, b.size.1)
             .map_err(|e| Failure::Usage(e.to_string()))?;
         renderer = Some(r);
         let renderer = renderer.as_mut().expect("just set");
         renderer
-            .set_effects(&gpu, effects)
+            .set_effects(b.gpu, effects)
             .map_err(|e| Failure::Usage(e.to_string()))?;
         rain_weather.rain_rate = rate;
         for (id, on) in [(on_id, true), (off_id, false)] {
@@ -281,10 +362,10 @@ pub fn bench(io: &mut Io, a: &BenchArgs) -> Result<(), Failure> {
                 s.effects = on;
                 s
             };
-            let (times, passes) = time_sequence(renderer, &gpu, &state_at, a.frames)?;
+            let (times, passes) = time_sequence(renderer, b.gpu, &state_at, b.frames)?;
             let label = if on {
                 let live: u32 = renderer
-                    .effect_stats(&gpu)
+                    .effect_stats(b.gpu)
                     .map_err(|e| Failure::Usage(e.to_string()))?
                     .iter()
                     .map(|(_, s)| s.live)
@@ -293,20 +374,28 @@ pub fn bench(io: &mut Io, a: &BenchArgs) -> Result<(), Failure> {
             } else {
                 format!("{label}, effects off (wet-night-road)")
             };
-            rows.push((
+            push(
+                &mut b.rows,
                 id,
                 label,
                 night.name.clone(),
                 renderer.triangles(),
-                median(times),
+                median_of(times),
                 pass_ms(&passes),
-            ));
+            );
         }
     }
-    let mut renderer = renderer.expect("the effect cases ran");
-    // one simulation step over a million particles: the rain effect with a
-    // budget of 2^20 and a box wide enough to fill it at 25 mm/h; the time
-    // of the steps of frames that advance one step each
+    Ok(renderer.expect("the effect cases ran"))
+}
+
+/// One simulation step over a million particles: the rain effect with a
+/// budget of 2^20 and a box wide enough to fill it at 25 mm/h; the time of
+/// the steps of frames that advance one step each.
+fn update_row(b: &mut Bench, mut renderer: Renderer) -> Result<(), Failure> {
+    let night = library::get("wet-night-road").expect("built-in preset");
+    let mut rain_weather = night.weather.clone();
+    rain_weather.stopped_after = None;
+    rain_weather.rain_rate = 10.0;
     let mut big = rainforge_presets::effects::builtin(rainforge_presets::effects::RAIN)
         .expect("the built-in rain");
     if let Some(n) = big.nodes.iter_mut().find(|n| n.kind == "effect.spawn") {
@@ -323,7 +412,7 @@ pub fn bench(io: &mut Io, a: &BenchArgs) -> Result<(), Failure> {
     let compiled = rainforge_codegen::compile(&big).map_err(|e| Failure::Usage(e.to_string()))?;
     renderer
         .set_effects(
-            &gpu,
+            b.gpu,
             &[rainforge_runtime::passes::effects::EffectModule {
                 name: "rain (1M budget)".into(),
                 wgsl: compiled.wgsl,
@@ -339,30 +428,39 @@ pub fn bench(io: &mut Io, a: &BenchArgs) -> Result<(), Failure> {
         frame_state(&wk, &d, CameraPreset::Driver, true)
     };
     renderer
-        .render(&gpu, &at(t0))
+        .render(b.gpu, &at(t0))
         .map_err(|e| Failure::Usage(e.to_string()))?;
-    for k in 1..=a.frames {
+    for k in 1..=b.frames {
         let t = t0 + k as f32 / 30.0 + 0.001;
         let passes = renderer
-            .render_timed(&gpu, &at(t))
+            .render_timed(b.gpu, &at(t))
             .map_err(|e| Failure::Usage(e.to_string()))?;
         if let Some((_, d)) = passes.iter().find(|(n, _)| *n == "effect steps") {
             steps.push(d.as_secs_f64() * 1e3);
         }
     }
-    let live = first_live(&renderer, &gpu)?;
-    let step_ms = if steps.is_empty() { 0.0 } else { median(steps) };
-    rows.push((
+    let live = first_live(&renderer, b.gpu)?;
+    let step_ms = if steps.is_empty() {
+        0.0
+    } else {
+        median_of(steps)
+    };
+    push(
+        &mut b.rows,
         "update-1m",
         format!("one simulation step of 1,048,576 particle slots, {live} live"),
         night.name.clone(),
         0,
         step_ms,
         vec![],
-    ));
+    );
     drop(renderer);
-    // the built-in asphalt field baked at 1024 and 2048 (every output), the
-    // median of a few bakes, with the time of each pass
+    Ok(())
+}
+
+/// The built-in asphalt field baked at 1024 and 2048 (every output), the
+/// median of a few bakes, with the time of each pass.
+fn bake_rows(b: &mut Bench) -> Result<(), Failure> {
     let asphalt =
         rainforge_presets::fields::builtin("asphalt").expect("the built-in asphalt field");
     let compiled =
@@ -370,10 +468,10 @@ pub fn bench(io: &mut Io, a: &BenchArgs) -> Result<(), Failure> {
     for (id, size) in [("bake-1024", 1024u32), ("bake-2048", 2048)] {
         let mut totals = Vec::new();
         let mut last = None;
-        for _ in 0..a.frames.clamp(1, 3) {
+        for _ in 0..b.frames.clamp(1, 3) {
             let t = std::time::Instant::now();
             let b = rainforge_runtime::bake::bake(
-                &gpu,
+                b.gpu,
                 &compiled.wgsl,
                 &compiled.interface,
                 size,
@@ -401,7 +499,8 @@ pub fn bench(io: &mut Io, a: &BenchArgs) -> Result<(), Failure> {
                     .collect()
             })
             .unwrap_or_default();
-        rows.push((
+        push(
+            &mut b.rows,
             id,
             format!(
                 "bake the asphalt field at {size} x {size}, {} outputs",
@@ -413,20 +512,27 @@ pub fn bench(io: &mut Io, a: &BenchArgs) -> Result<(), Failure> {
             ),
             String::new(),
             0,
-            median(totals),
+            median_of(totals),
             passes,
-        ));
+        );
     }
+    Ok(())
+}
+
+/// The figures, as text or JSON.
+fn report(io: &mut Io, b: &Bench, settings: &BenchSettings, base_ms: f64) -> Result<(), Failure> {
+    let (w, h) = b.size;
+    let rows = &b.rows;
     // each effects-on frame against the same scene with its effects off
-    let ms_of = |id: &str| rows.iter().find(|r| r.0 == id).map(|r| r.4);
+    let ms_of = |id: &str| rows.iter().find(|r| r.id == id).map(|r| r.ms);
     let effect_ratios: Vec<(&str, f64)> = ["rain-25", "spray-90", "ripples"]
         .iter()
         .filter_map(|id| Some((*id, ms_of(id)? / ms_of(&format!("{id}-off"))?)))
         .collect();
-    if a.json {
+    if settings.json {
         let scenes: Vec<serde_json::Value> = rows
             .iter()
-            .map(|(id, _, preset, tris, ms, passes)| {
+            .map(|Row { id, preset, triangles: tris, ms, passes, .. }| {
                 serde_json::json!({
                     "id": id,
                     "preset": if preset.is_empty() { serde_json::Value::Null } else { preset.as_str().into() },
@@ -438,9 +544,9 @@ pub fn bench(io: &mut Io, a: &BenchArgs) -> Result<(), Failure> {
             })
             .collect();
         let doc = serde_json::json!({
-            "adapter": gpu.adapter_name(),
+            "adapter": b.gpu.adapter_name(),
             "size": [w, h],
-            "frames": a.frames,
+            "frames": b.frames,
             "scenes": scenes,
             "effects_on_over_off": effect_ratios
                 .iter()
@@ -455,14 +561,20 @@ pub fn bench(io: &mut Io, a: &BenchArgs) -> Result<(), Failure> {
     }
     let mut s = format!(
         "adapter: {}\nresolution: {w}x{h}, median of {} frames\n\n",
-        gpu.adapter_name(),
-        a.frames
+        b.gpu.adapter_name(),
+        b.frames
     );
     s.push_str(&format!(
         "{:<44} {:>10} {:>10} {:>8} {:>12}\n",
         "scene", "triangles", "frame ms", "FPS", "x baseline"
     ));
-    for (_, label, _, tris, ms, _) in &rows {
+    for Row {
+        label,
+        triangles: tris,
+        ms,
+        ..
+    } in rows
+    {
         s.push_str(&format!(
             "{label:<44} {tris:>10} {ms:>10.2} {:>8.1} {:>12.2}\n",
             1000.0 / ms,
@@ -475,7 +587,7 @@ pub fn bench(io: &mut Io, a: &BenchArgs) -> Result<(), Failure> {
     }
     s.push('\n');
     s.push_str("\nper pass, one frame, each pass waited for (ms):\n");
-    for (_, label, _, _, _, passes) in rows.iter().skip(1) {
+    for Row { label, passes, .. } in rows.iter().skip(1) {
         let split: Vec<String> = passes
             .iter()
             .map(|(n, ms)| format!("{n} {ms:.1}"))

@@ -124,63 +124,129 @@ pub(crate) fn resolve(io: &mut Io, source: &str) -> Result<Resolved, Failure> {
     }
 }
 
+/// What `render` was asked for, checked and resolved from its flags
+/// before anything is rendered or written.
+struct RenderSettings {
+    preset: Preset,
+    material: Material,
+    effects: Vec<EffectModule>,
+    /// The hash reports name the preset by.
+    hash: String,
+    /// The preset's weather with the rain flags applied.
+    weather: Weather,
+    seed: u64,
+    traffic: rainforge_runtime::traffic::Traffic,
+    size: (u32, u32),
+    camera: CameraPreset,
+    frames: u32,
+    fps: f32,
+    exposure: f32,
+    reflections: bool,
+    cars: bool,
+    effects_on: bool,
+    simulation: bool,
+    hdr: bool,
+    out: PathBuf,
+}
+
+impl RenderSettings {
+    /// Checks the flags and resolves the source (exit 2 for a bad flag, 1
+    /// for an invalid source).
+    fn resolve(io: &mut Io, a: &RenderArgs) -> Result<RenderSettings, Failure> {
+        if a.frames == 0 || a.frames > 100_000 {
+            return Err(Failure::Usage("--frames must be 1 to 100000".into()));
+        }
+        if !(a.fps.is_finite() && a.fps > 0.0 && a.fps <= 1000.0) {
+            return Err(Failure::Usage(
+                "--fps must be above 0 and at most 1000".into(),
+            ));
+        }
+        if !(a.exposure.is_finite() && a.exposure > 0.0 && a.exposure <= 1.0) {
+            return Err(Failure::Usage(
+                "--exposure must be above 0 and at most 1 second".into(),
+            ));
+        }
+        let (preset, mut material, effects, hash) = resolve(io, &a.source)?;
+        let mut weather: Weather = preset.weather.clone();
+        a.rain.apply(io, &mut weather)?;
+        let seed = a.seed.unwrap_or(preset.seed);
+        // the fields that follow the preset's seed follow --seed
+        material.fields = material.fields.iter().map(|f| f.reseeded(seed)).collect();
+        let mut traffic = preset.traffic;
+        if let Some(kmh) = a.car_speed {
+            traffic.speed_kmh = kmh;
+        }
+        if let Some(problem) = traffic.check() {
+            return Err(Failure::Usage(
+                problem.replace("traffic.speed_kmh", "--car-speed"),
+            ));
+        }
+        Ok(RenderSettings {
+            traffic: rainforge_runtime::traffic::Traffic {
+                cars: traffic.cars,
+                speed_kmh: traffic.speed_kmh,
+            },
+            preset,
+            material,
+            effects,
+            hash,
+            weather,
+            seed,
+            size: a.size,
+            camera: a.camera,
+            frames: a.frames,
+            fps: a.fps,
+            exposure: a.exposure,
+            reflections: !a.no_reflections,
+            cars: !a.no_cars,
+            effects_on: !a.no_effects,
+            simulation: !a.no_simulation,
+            hdr: a.hdr,
+            out: a.out.clone(),
+        })
+    }
+}
+
 pub fn render(io: &mut Io, a: &RenderArgs) -> Result<(), Failure> {
-    let ((w, h), camera) = (a.size, a.camera);
-    if a.frames == 0 || a.frames > 100_000 {
-        return Err(Failure::Usage("--frames must be 1 to 100000".into()));
-    }
-    if !(a.fps.is_finite() && a.fps > 0.0 && a.fps <= 1000.0) {
-        return Err(Failure::Usage(
-            "--fps must be above 0 and at most 1000".into(),
-        ));
-    }
-    if !(a.exposure.is_finite() && a.exposure > 0.0 && a.exposure <= 1.0) {
-        return Err(Failure::Usage(
-            "--exposure must be above 0 and at most 1 second".into(),
-        ));
-    }
-    let (preset, mut material, effects, hash) = resolve(io, &a.source)?;
-    let mut weather: Weather = preset.weather.clone();
-    a.rain.apply(io, &mut weather)?;
-    let seed = a.seed.unwrap_or(preset.seed);
-    // the fields that follow the preset's seed follow --seed
-    material.fields = material.fields.iter().map(|f| f.reseeded(seed)).collect();
-    // the adapter first: a machine that cannot render gets no empty folder
-    let gpu = Gpu::new().map_err(|e| Failure::Usage(e.to_string()))?;
-    std::fs::create_dir_all(&a.out).map_err(|e| io_error("cannot create", &a.out, e))?;
-    let mut traffic = preset.traffic;
-    if let Some(kmh) = a.car_speed {
-        traffic.speed_kmh = kmh;
-    }
-    if let Some(problem) = traffic.check() {
-        return Err(Failure::Usage(
-            problem.replace("traffic.speed_kmh", "--car-speed"),
-        ));
-    }
+    let settings = RenderSettings::resolve(io, a)?;
+    let source = a.source.as_str();
+    run(io, source, &settings)
+}
+
+/// The renderer of the settings' scene, material, effects and water; an
+/// error names the source.
+fn renderer_of(
+    io: &mut Io,
+    gpu: &Gpu,
+    source: &str,
+    s: &RenderSettings,
+) -> Result<Renderer, Failure> {
     let scene = scene::build(&SceneOptions {
-        seed,
-        cars: !a.no_cars,
-        traffic: rainforge_runtime::traffic::Traffic {
-            cars: traffic.cars,
-            speed_kmh: traffic.speed_kmh,
-        },
+        seed: s.seed,
+        cars: s.cars,
+        traffic: s.traffic,
     });
-    let mut renderer = Renderer::new(&gpu, &material, &scene, w, h).map_err(|e| {
-        let _ = writeln!(io.err, "{}: error: {e}", a.source);
+    let (w, h) = s.size;
+    let mut invalid = |e: rainforge_runtime::RenderError| {
+        let _ = writeln!(io.err, "{source}: error: {e}");
         Failure::Invalid
-    })?;
-    if !a.no_effects {
-        renderer.set_effects(&gpu, &effects).map_err(|e| {
-            let _ = writeln!(io.err, "{}: error: {e}", a.source);
-            Failure::Invalid
-        })?;
+    };
+    let mut renderer = Renderer::new(gpu, &s.material, &scene, w, h).map_err(&mut invalid)?;
+    if s.effects_on {
+        renderer
+            .set_effects(gpu, &s.effects)
+            .map_err(&mut invalid)?;
     }
-    renderer.set_water(&gpu, &preset.water, seed).map_err(|e| {
-        let _ = writeln!(io.err, "{}: error: {e}", a.source);
-        Failure::Invalid
-    })?;
-    let adapter = gpu.adapter_name();
-    let fields_json: Vec<serde_json::Value> = renderer
+    renderer
+        .set_water(gpu, &s.preset.water, s.seed)
+        .map_err(&mut invalid)?;
+    Ok(renderer)
+}
+
+/// Where each of the material's fields came from, said on standard error
+/// and as the frames' `fields` metadata.
+fn field_reports(io: &mut Io, renderer: &Renderer) -> Vec<serde_json::Value> {
+    renderer
         .field_reports()
         .iter()
         .map(|f| {
@@ -203,9 +269,19 @@ pub fn render(io: &mut Io, a: &RenderArgs) -> Result<(), Failure> {
                 "ms": f.ms,
             })
         })
-        .collect();
-    let progress = (a.frames > 1).then(|| {
-        let bar = indicatif::ProgressBar::new(a.frames as u64);
+        .collect()
+}
+
+fn run(io: &mut Io, source: &str, s: &RenderSettings) -> Result<(), Failure> {
+    let (w, h) = s.size;
+    // the adapter first: a machine that cannot render gets no empty folder
+    let gpu = Gpu::new().map_err(|e| Failure::Usage(e.to_string()))?;
+    std::fs::create_dir_all(&s.out).map_err(|e| io_error("cannot create", &s.out, e))?;
+    let renderer = renderer_of(io, &gpu, source, s)?;
+    let adapter = gpu.adapter_name();
+    let fields_json = field_reports(io, &renderer);
+    let progress = (s.frames > 1).then(|| {
+        let bar = indicatif::ProgressBar::new(s.frames as u64);
         bar.set_style(
             indicatif::ProgressStyle::with_template(
                 "{bar:40} {pos}/{len} frames, {per_sec}, eta {eta}",
@@ -214,114 +290,25 @@ pub fn render(io: &mut Io, a: &RenderArgs) -> Result<(), Failure> {
         );
         bar
     });
-    for k in 0..a.frames {
-        let t = weather.time + k as f32 / a.fps;
-        let (wk, derived) = weather_at(&weather, t);
-        let mut state = frame_state(&wk, &derived, camera, !a.no_reflections);
-        state.exposure = a.exposure;
-        state.effects = !a.no_effects;
-        state.simulation = !a.no_simulation;
+    for k in 0..s.frames {
+        let t = s.weather.time + k as f32 / s.fps;
+        let (wk, derived) = weather_at(&s.weather, t);
+        let mut state = frame_state(&wk, &derived, s.camera, s.reflections);
+        state.exposure = s.exposure;
+        state.effects = s.effects_on;
+        state.simulation = s.simulation;
         renderer
             .render(&gpu, &state)
             .map_err(|e| Failure::Usage(e.to_string()))?;
-        let effect_stats = renderer
-            .effect_stats(&gpu)
-            .map_err(|e| Failure::Usage(e.to_string()))?;
-        let simulation_stats = renderer
-            .simulation_stats(&gpu)
-            .map_err(|e| Failure::Usage(e.to_string()))?;
-        let effects_json: serde_json::Map<String, serde_json::Value> = effect_stats
-            .iter()
-            .map(|(name, s)| {
-                (
-                    name.clone(),
-                    serde_json::json!({
-                        "live": s.live,
-                        "spawned_per_s": s.spawned_per_s,
-                        "from_events_per_s": s.from_events_per_s,
-                        "events": s.events,
-                        "steps": s.steps,
-                    }),
-                )
-            })
-            .collect();
-        let image = renderer
-            .read_rgba(&gpu)
-            .map_err(|e| Failure::Usage(e.to_string()))?;
-        let stem = format!("frame_{k:04}");
-        let png_path = a.out.join(format!("{stem}.png"));
-        write_image(
-            &png_path,
-            image::DynamicImage::ImageRgba8(image),
-            image::ImageFormat::Png,
-        )?;
-        let meta = serde_json::json!({
-            "preset": preset.name,
-            "preset_hash": hash,
-            "frame": k,
-            "frame_time_s": t,
-            "fps": a.fps,
-            "seed": seed,
-            "camera": camera.name(),
-            "size": [w, h],
-            "adapter": adapter,
-            "reflections": !a.no_reflections,
-            "exposure_s": a.exposure,
-            "effects": effects_json,
-            "fields": fields_json,
-            "simulations": simulation_stats
-                .iter()
-                .map(|(name, s)| {
-                    (
-                        name.to_string(),
-                        serde_json::json!({
-                            "impacts_per_s": s.impacts_per_s,
-                            "landings_per_s": s.landings_per_s,
-                            "grid": s.grid,
-                            "steps": s.steps,
-                        }),
-                    )
-                })
-                .collect::<serde_json::Map<_, _>>(),
-            "cars": renderer
-                .cars_of(&state)
-                .iter()
-                .map(|c| serde_json::json!({
-                    "id": c.id,
-                    "position": c.position.to_array(),
-                    "velocity": c.velocity.to_array(),
-                    "speed_kmh": c.speed_kmh,
-                    "wheels": c.wheels.iter().map(|w| serde_json::json!({
-                        "contact": w.contact.to_array(),
-                        "velocity": w.velocity.to_array(),
-                        "water_film_mm": w.water_film_mm,
-                    })).collect::<Vec<_>>(),
-                }))
-                .collect::<Vec<_>>(),
-            "hdr": a.hdr,
-            "weather": wk,
-            "derived": derived,
-        });
-        if a.hdr {
-            let exr_path = a.out.join(format!("{stem}.exr"));
-            let radiance = renderer
-                .read_hdr(&gpu)
-                .map_err(|e| Failure::Usage(e.to_string()))?;
-            let flat: Vec<f32> = radiance
-                .iter()
-                .flat_map(|p| [p[0], p[1], p[2], 1.0])
-                .collect();
-            let img = image::Rgba32FImage::from_raw(w, h, flat).expect("one value per channel");
-            write_image(
-                &exr_path,
-                image::DynamicImage::ImageRgba32F(img),
-                image::ImageFormat::OpenExr,
-            )?;
-        }
-        let json_path = a.out.join(format!("{stem}.json"));
-        let text = serde_json::to_string_pretty(&meta).expect("metadata serialises") + "\n";
-        crate::write_atomic(&json_path, text.as_bytes())
-            .map_err(|e| io_error("cannot write", &json_path, e))?;
+        let frame = Frame {
+            index: k,
+            time: t,
+            state: &state,
+            weather: &wk,
+            derived: &derived,
+        };
+        let meta = frame_metadata(&gpu, &renderer, s, &frame, &adapter, &fields_json)?;
+        write_frame(&gpu, &renderer, s, k, &meta)?;
         if let Some(bar) = &progress {
             bar.inc(1);
         }
@@ -332,9 +319,141 @@ pub fn render(io: &mut Io, a: &RenderArgs) -> Result<(), Failure> {
     let _ = writeln!(
         io.out,
         "rendered {} frame(s) of {:?} at {w}x{h} on {adapter} to {}",
-        a.frames,
-        preset.name,
-        a.out.display()
+        s.frames,
+        s.preset.name,
+        s.out.display()
     );
     Ok(())
+}
+
+/// One frame of a render: its number, time, state and weather.
+struct Frame<'a> {
+    index: u32,
+    time: f32,
+    state: &'a rainforge_runtime::FrameState,
+    weather: &'a Weather,
+    derived: &'a rainforge_presets::weather::Derived,
+}
+
+/// The frame's `frame_NNNN.json`: the preset, the camera and image, the
+/// effects' and simulations' figures, the cars, the weather.
+fn frame_metadata(
+    gpu: &Gpu,
+    renderer: &Renderer,
+    s: &RenderSettings,
+    f: &Frame,
+    adapter: &str,
+    fields_json: &[serde_json::Value],
+) -> Result<serde_json::Value, Failure> {
+    let (w, h) = s.size;
+    let effect_stats = renderer
+        .effect_stats(gpu)
+        .map_err(|e| Failure::Usage(e.to_string()))?;
+    let simulation_stats = renderer
+        .simulation_stats(gpu)
+        .map_err(|e| Failure::Usage(e.to_string()))?;
+    let effects_json: serde_json::Map<String, serde_json::Value> = effect_stats
+        .iter()
+        .map(|(name, s)| {
+            (
+                name.clone(),
+                serde_json::json!({
+                    "live": s.live,
+                    "spawned_per_s": s.spawned_per_s,
+                    "from_events_per_s": s.from_events_per_s,
+                    "events": s.events,
+                    "steps": s.steps,
+                }),
+            )
+        })
+        .collect();
+    Ok(serde_json::json!({
+        "preset": s.preset.name,
+        "preset_hash": s.hash,
+        "frame": f.index,
+        "frame_time_s": f.time,
+        "fps": s.fps,
+        "seed": s.seed,
+        "camera": s.camera.name(),
+        "size": [w, h],
+        "adapter": adapter,
+        "reflections": s.reflections,
+        "exposure_s": s.exposure,
+        "effects": effects_json,
+        "fields": fields_json,
+        "simulations": simulation_stats
+            .iter()
+            .map(|(name, s)| {
+                (
+                    name.to_string(),
+                    serde_json::json!({
+                        "impacts_per_s": s.impacts_per_s,
+                        "landings_per_s": s.landings_per_s,
+                        "grid": s.grid,
+                        "steps": s.steps,
+                    }),
+                )
+            })
+            .collect::<serde_json::Map<_, _>>(),
+        "cars": renderer
+            .cars_of(f.state)
+            .iter()
+            .map(|c| serde_json::json!({
+                "id": c.id,
+                "position": c.position.to_array(),
+                "velocity": c.velocity.to_array(),
+                "speed_kmh": c.speed_kmh,
+                "wheels": c.wheels.iter().map(|w| serde_json::json!({
+                    "contact": w.contact.to_array(),
+                    "velocity": w.velocity.to_array(),
+                    "water_film_mm": w.water_film_mm,
+                })).collect::<Vec<_>>(),
+            }))
+            .collect::<Vec<_>>(),
+        "hdr": s.hdr,
+        "weather": f.weather,
+        "derived": f.derived,
+    }))
+}
+
+/// Writes frame `k`: its PNG, its EXR when asked, and its metadata (each
+/// file atomically).
+fn write_frame(
+    gpu: &Gpu,
+    renderer: &Renderer,
+    s: &RenderSettings,
+    k: u32,
+    meta: &serde_json::Value,
+) -> Result<(), Failure> {
+    let (w, h) = s.size;
+    let image = renderer
+        .read_rgba(gpu)
+        .map_err(|e| Failure::Usage(e.to_string()))?;
+    let stem = format!("frame_{k:04}");
+    let png_path = s.out.join(format!("{stem}.png"));
+    write_image(
+        &png_path,
+        image::DynamicImage::ImageRgba8(image),
+        image::ImageFormat::Png,
+    )?;
+    if s.hdr {
+        let exr_path = s.out.join(format!("{stem}.exr"));
+        let radiance = renderer
+            .read_hdr(gpu)
+            .map_err(|e| Failure::Usage(e.to_string()))?;
+        let flat: Vec<f32> = radiance
+            .iter()
+            .flat_map(|p| [p[0], p[1], p[2], 1.0])
+            .collect();
+        let img = image::Rgba32FImage::from_raw(w, h, flat).expect("one value per channel");
+        write_image(
+            &exr_path,
+            image::DynamicImage::ImageRgba32F(img),
+            image::ImageFormat::OpenExr,
+        )?;
+    }
+    let json_path = s.out.join(format!("{stem}.json"));
+    let text = serde_json::to_string_pretty(meta).expect("metadata serialises") + "\n";
+    crate::write_atomic(&json_path, text.as_bytes())
+        .map_err(|e| io_error("cannot write", &json_path, e))
 }
