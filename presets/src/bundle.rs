@@ -223,23 +223,7 @@ pub fn export(
     })?;
 
     // effects: resolved and compiled before anything is written
-    let mut effects: Vec<(
-        String,
-        crate::effects::ResolvedEffect,
-        rainforge_codegen::CompiledShader,
-    )> = Vec::new();
-    for (i, r) in preset.effects.iter().enumerate() {
-        let resolved = crate::effects::resolve(r, base_dir).map_err(|m| invalid(&label, m))?;
-        let compiled =
-            rainforge_codegen::compile(&resolved.graph).map_err(|e| BundleError::Compile {
-                path: PathBuf::from(format!("preset {:?}, effect {:?}", preset.name, r.effect)),
-                message: e.to_string(),
-            })?;
-        let stem = file_stem(&resolved.name, i, |s| {
-            effects.iter().any(|(t, _, _)| t == s)
-        });
-        effects.push((stem, resolved, compiled));
-    }
+    let effects = compile_effects(preset, base_dir, &label)?;
 
     if fields.len() != preset.fields.len() {
         return Err(invalid(
@@ -251,28 +235,7 @@ pub fn export(
             ),
         ));
     }
-    // textures: every binding the shader samples needs a file or a field
-    let mut textures: Vec<(String, PathBuf)> = Vec::new();
-    let mut baked: Vec<(String, &[u8])> = Vec::new();
-    for t in &compiled.interface.textures {
-        if let Some(bytes) = fields.iter().find_map(|f| f.textures.get(&t.name)) {
-            baked.push((t.name.clone(), bytes));
-            continue;
-        }
-        let rel = preset.textures.get(&t.name).ok_or_else(|| {
-            invalid(
-                &label,
-                format!(
-                    "the shader samples texture {:?} but the preset gives no file or field for it",
-                    t.name
-                ),
-            )
-        })?;
-        let src = base_dir.join(rel);
-        check_file_size(&src, MAX_FILE_BYTES)?;
-        texture_dimensions(&src)?;
-        textures.push((t.name.clone(), src));
-    }
+    let (textures, baked) = texture_sources(preset, base_dir, &compiled, fields, &label)?;
 
     let parent = match out.parent() {
         Some(p) if !p.as_os_str().is_empty() => p.to_path_buf(),
@@ -389,6 +352,73 @@ pub fn export(
     result
 }
 
+/// An effect of a preset as a bundle writes it: its file stem, its graph
+/// and its compiled module.
+type CompiledEffect = (
+    String,
+    crate::effects::ResolvedEffect,
+    rainforge_codegen::CompiledShader,
+);
+
+/// The preset's effects, resolved (files relative to `base_dir`) and
+/// compiled, each with a file stem of its own.
+fn compile_effects(
+    preset: &Preset,
+    base_dir: &Path,
+    label: &Path,
+) -> Result<Vec<CompiledEffect>, BundleError> {
+    let mut effects: Vec<CompiledEffect> = Vec::new();
+    for (i, r) in preset.effects.iter().enumerate() {
+        let resolved = crate::effects::resolve(r, base_dir).map_err(|m| invalid(label, m))?;
+        let compiled =
+            rainforge_codegen::compile(&resolved.graph).map_err(|e| BundleError::Compile {
+                path: PathBuf::from(format!("preset {:?}, effect {:?}", preset.name, r.effect)),
+                message: e.to_string(),
+            })?;
+        let stem = file_stem(&resolved.name, i, |s| {
+            effects.iter().any(|(t, _, _)| t == s)
+        });
+        effects.push((stem, resolved, compiled));
+    }
+
+    Ok(effects)
+}
+
+/// The texture files a bundle copies and the baked field textures it
+/// writes: every binding the shader samples needs a file or a field.
+#[allow(clippy::type_complexity)]
+fn texture_sources<'f>(
+    preset: &Preset,
+    base_dir: &Path,
+    compiled: &rainforge_codegen::CompiledShader,
+    fields: &'f [BakedField],
+    label: &Path,
+) -> Result<(Vec<(String, PathBuf)>, Vec<(String, &'f [u8])>), BundleError> {
+    let mut textures: Vec<(String, PathBuf)> = Vec::new();
+    let mut baked: Vec<(String, &[u8])> = Vec::new();
+    for t in &compiled.interface.textures {
+        if let Some(bytes) = fields.iter().find_map(|f| f.textures.get(&t.name)) {
+            baked.push((t.name.clone(), bytes));
+            continue;
+        }
+        let rel = preset.textures.get(&t.name).ok_or_else(|| {
+            invalid(
+                label,
+                format!(
+                    "the shader samples texture {:?} but the preset gives no file or field for it",
+                    t.name
+                ),
+            )
+        })?;
+        let src = base_dir.join(rel);
+        check_file_size(&src, MAX_FILE_BYTES)?;
+        texture_dimensions(&src)?;
+        textures.push((t.name.clone(), src));
+    }
+
+    Ok((textures, baked))
+}
+
 /// Points the calls of `graph` (and of the functions it calls) at files
 /// named after their functions' WGSL names, under `prefix` for the top
 /// graph and beside each other for the functions; returns each function
@@ -435,12 +465,9 @@ pub struct BundledEffect {
     pub interface: Interface,
 }
 
-/// Loads and checks a bundle folder.
-pub fn load(dir: &Path) -> Result<Bundle, BundleError> {
-    let meta = std::fs::metadata(dir).map_err(io(dir))?;
-    if !meta.is_dir() {
-        return Err(invalid(dir, "not a bundle folder"));
-    }
+/// The manifest of a bundle folder, of a bundle and contract version this
+/// build reads, and its path.
+fn read_manifest(dir: &Path) -> Result<(PathBuf, Manifest), BundleError> {
     let manifest_path = dir.join(MANIFEST);
     check_file_size(&manifest_path, MAX_MANIFEST_BYTES)?;
     let text = std::fs::read_to_string(&manifest_path).map_err(io(&manifest_path))?;
@@ -480,18 +507,27 @@ pub fn load(dir: &Path) -> Result<Bundle, BundleError> {
         ));
     }
 
+    Ok((manifest_path, manifest))
+}
+
+/// The files the manifest lists, read and checked.
+fn read_listed(
+    dir: &Path,
+    manifest_path: &Path,
+    manifest: &Manifest,
+) -> Result<BTreeMap<String, Vec<u8>>, BundleError> {
     // every listed file: safe path, present, right size and hash
     let mut contents: BTreeMap<String, Vec<u8>> = BTreeMap::new();
     for f in &manifest.files {
         if !is_safe_relative_path(&f.path) {
             return Err(invalid(
-                &manifest_path,
+                manifest_path,
                 format!("file {:?} is not a relative path inside the bundle", f.path),
             ));
         }
         if contents.contains_key(&f.path) {
             return Err(invalid(
-                &manifest_path,
+                manifest_path,
                 format!("file {:?} is listed twice", f.path),
             ));
         }
@@ -520,6 +556,17 @@ pub fn load(dir: &Path) -> Result<Bundle, BundleError> {
         }
         contents.insert(f.path.clone(), bytes);
     }
+    Ok(contents)
+}
+
+/// Loads and checks a bundle folder.
+pub fn load(dir: &Path) -> Result<Bundle, BundleError> {
+    let meta = std::fs::metadata(dir).map_err(io(dir))?;
+    if !meta.is_dir() {
+        return Err(invalid(dir, "not a bundle folder"));
+    }
+    let (manifest_path, manifest) = read_manifest(dir)?;
+    let contents = read_listed(dir, &manifest_path, &manifest)?;
     for required in [PRESET, SHADER, INTERFACE] {
         if !contents.contains_key(required) {
             return Err(invalid(&manifest_path, format!("lists no {required}")));

@@ -166,12 +166,6 @@ pub fn bake(
     }
     let device = &gpu.device;
     let tile = size.min(TILE);
-    let entry = |binding, ty| wgpu::BindGroupLayoutEntry {
-        binding,
-        visibility: wgpu::ShaderStages::COMPUTE,
-        ty,
-        count: None,
-    };
     let uniform = wgpu::BindingType::Buffer {
         ty: wgpu::BufferBindingType::Uniform,
         has_dynamic_offset: false,
@@ -181,7 +175,7 @@ pub fn bake(
         let module = crate::gpu::module(device, "field", wgsl.to_string());
         let frame_layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
             label: Some("field frame"),
-            entries: &[entry(0, uniform)],
+            entries: &[compute_entry(0, uniform)],
         });
         let frame_buffer = device.create_buffer(&wgpu::BufferDescriptor {
             label: Some("field frame"),
@@ -192,7 +186,7 @@ pub fn bake(
         let params = interface.uniforms.as_ref().map(|_| {
             let layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
                 label: Some("field parameters"),
-                entries: &[entry(0, uniform)],
+                entries: &[compute_entry(0, uniform)],
             });
             let bytes = crate::gpu::uniform_bytes(interface, values);
             let buffer = device.create_buffer(&wgpu::BufferDescriptor {
@@ -260,78 +254,12 @@ pub fn bake(
             .passes
             .iter()
             .map(|p| {
-                let store = |format: &str| wgpu::BindingType::StorageTexture {
-                    access: wgpu::StorageTextureAccess::WriteOnly,
-                    format: texture_format(format),
-                    view_dimension: wgpu::TextureViewDimension::D2,
+                let targets = PassTargets {
+                    outputs: &textures,
+                    mids: &mids,
                 };
-                let mid = |k: usize| &field.intermediates[k];
-                // outputs (tiles), intermediates written whole, and read
-                let mut entries: Vec<wgpu::BindGroupLayoutEntry> = p
-                    .outputs
-                    .iter()
-                    .map(|&i| entry(field.outputs[i].binding, store(&field.outputs[i].format)))
-                    .collect();
-                entries.extend(p.writes.iter().map(|&k| {
-                    entry(
-                        fc::WRITE_BINDING_OFFSET + mid(k).binding,
-                        store(&mid(k).format),
-                    )
-                }));
-                entries.extend(p.reads.iter().map(|&k| {
-                    entry(
-                        fc::READ_BINDING_OFFSET + mid(k).binding,
-                        wgpu::BindingType::Texture {
-                            sample_type: wgpu::TextureSampleType::Float { filterable: false },
-                            view_dimension: wgpu::TextureViewDimension::D2,
-                            multisampled: false,
-                        },
-                    )
-                }));
-                let mut resources: Vec<wgpu::BindGroupEntry> = p
-                    .outputs
-                    .iter()
-                    .map(|&i| wgpu::BindGroupEntry {
-                        binding: field.outputs[i].binding,
-                        resource: wgpu::BindingResource::TextureView(&textures[i].1),
-                    })
-                    .collect();
-                for (offset, list) in [
-                    (fc::WRITE_BINDING_OFFSET, &p.writes),
-                    (fc::READ_BINDING_OFFSET, &p.reads),
-                ] {
-                    resources.extend(list.iter().map(|&k| wgpu::BindGroupEntry {
-                        binding: offset + mid(k).binding,
-                        resource: wgpu::BindingResource::TextureView(&mids[k].1),
-                    }));
-                }
-                let layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
-                    label: Some("field outputs"),
-                    entries: &entries,
-                });
-                let group = device.create_bind_group(&wgpu::BindGroupDescriptor {
-                    label: Some("field outputs"),
-                    layout: &layout,
-                    entries: &resources,
-                });
-                let pl = device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
-                    label: Some("field"),
-                    bind_group_layouts: &[
-                        Some(&frame_layout),
-                        params.as_ref().map(|p| &p.0),
-                        Some(&layout),
-                    ],
-                    immediate_size: 0,
-                });
-                let pipeline = device.create_compute_pipeline(&wgpu::ComputePipelineDescriptor {
-                    label: Some("field"),
-                    layout: Some(&pl),
-                    module: &module,
-                    entry_point: Some(p.entry.as_str()),
-                    compilation_options: Default::default(),
-                    cache: None,
-                });
-                (p.entry.clone(), pipeline, group)
+                let layouts = [Some(&frame_layout), params.as_ref().map(|p| &p.0)];
+                pass_pipeline(device, &module, field, p, &targets, layouts)
             })
             .collect();
         (frame_layout, frame_buffer, params, passes, (textures, mids))
@@ -345,26 +273,7 @@ pub fn bake(
             resource: frame_buffer.as_entire_binding(),
         }],
     });
-    let mut outputs: Vec<Baked> = field
-        .outputs
-        .iter()
-        .map(|o| {
-            let bits = Bits::parse(&o.bits).unwrap_or(Bits::Eight);
-            let channels = channels_of(&o.channels);
-            let per = match bits {
-                Bits::Eight => 1,
-                Bits::Sixteen => 2,
-                Bits::Float => 4,
-            };
-            Baked {
-                name: o.name.clone(),
-                size,
-                channels,
-                bits,
-                data: vec![0; size as usize * size as usize * channels * per],
-            }
-        })
-        .collect();
+    let mut outputs = empty_outputs(field, size);
     let mut times = Vec::new();
     let scopes = gpu.scopes();
     let tiles = size / tile;
@@ -402,34 +311,9 @@ pub fn bake(
                 gpu.wait("baking a field")?;
                 computed += t0.elapsed();
                 let t0 = Instant::now();
+                let tile_at = [tx * tile, ty * tile, tile];
                 for &i in pass.map(|p| p.outputs.as_slice()).unwrap_or(&[]) {
-                    let format = texture_format(&field.outputs[i].format);
-                    let (per, floats) = match format {
-                        wgpu::TextureFormat::Rgba8Unorm => (4, false),
-                        wgpu::TextureFormat::R32Float => (1, true),
-                        _ => (4, true),
-                    };
-                    let bpp = if floats { 4 * per } else { 4 };
-                    let bytes = crate::gpu::read_texture(gpu, &textures[i].0, tile, tile, bpp)?;
-                    let out = &mut outputs[i];
-                    let n = out.channels;
-                    for y in 0..tile as usize {
-                        let row = ((ty * tile) as usize + y) * size as usize + (tx * tile) as usize;
-                        for x in 0..tile as usize {
-                            let at = (row + x) * n;
-                            let texel = (y * tile as usize + x) * bpp as usize;
-                            if floats {
-                                let t: &[f32] =
-                                    bytemuck::cast_slice(&bytes[texel..texel + bpp as usize]);
-                                for c in 0..n {
-                                    out.put(at + c, t[c.min(per as usize - 1)]);
-                                }
-                            } else {
-                                // 8 bits: the bytes the GPU wrote
-                                out.data[at..at + n].copy_from_slice(&bytes[texel..texel + n]);
-                            }
-                        }
-                    }
+                    read_tile(gpu, field, &textures[i].0, i, &mut outputs[i], tile_at)?;
                 }
                 read += t0.elapsed();
             }
@@ -445,6 +329,165 @@ pub fn bake(
         outputs,
         passes: times,
     })
+}
+
+/// The outputs of a bake, zeroed, at their channels and bits.
+fn empty_outputs(field: &fc::FieldInterface, size: u32) -> Vec<Baked> {
+    field
+        .outputs
+        .iter()
+        .map(|o| {
+            let bits = Bits::parse(&o.bits).unwrap_or(Bits::Eight);
+            let channels = channels_of(&o.channels);
+            let per = match bits {
+                Bits::Eight => 1,
+                Bits::Sixteen => 2,
+                Bits::Float => 4,
+            };
+            Baked {
+                name: o.name.clone(),
+                size,
+                channels,
+                bits,
+                data: vec![0; size as usize * size as usize * channels * per],
+            }
+        })
+        .collect()
+}
+
+/// Reads output `i`'s tile back from `texture` into `out`, at texel
+/// `[x0, y0]` of the whole output, `tile` texels a side.
+fn read_tile(
+    gpu: &Gpu,
+    field: &fc::FieldInterface,
+    texture: &wgpu::Texture,
+    i: usize,
+    out: &mut Baked,
+    [x0, y0, tile]: [u32; 3],
+) -> Result<(), RenderError> {
+    let format = texture_format(&field.outputs[i].format);
+    let (per, floats) = match format {
+        wgpu::TextureFormat::Rgba8Unorm => (4, false),
+        wgpu::TextureFormat::R32Float => (1, true),
+        _ => (4, true),
+    };
+    let bpp = if floats { 4 * per } else { 4 };
+    let bytes = crate::gpu::read_texture(gpu, texture, tile, tile, bpp)?;
+    let n = out.channels;
+    for y in 0..tile as usize {
+        let row = (y0 as usize + y) * out.size as usize + x0 as usize;
+        for x in 0..tile as usize {
+            let at = (row + x) * n;
+            let texel = (y * tile as usize + x) * bpp as usize;
+            if floats {
+                let t: &[f32] = bytemuck::cast_slice(&bytes[texel..texel + bpp as usize]);
+                for c in 0..n {
+                    out.put(at + c, t[c.min(per as usize - 1)]);
+                }
+            } else {
+                // 8 bits: the bytes the GPU wrote
+                out.data[at..at + n].copy_from_slice(&bytes[texel..texel + n]);
+            }
+        }
+    }
+    Ok(())
+}
+
+/// The textures a field pass writes and reads: the output tiles and the
+/// intermediates, whole.
+struct PassTargets<'a> {
+    outputs: &'a [(wgpu::Texture, wgpu::TextureView)],
+    mids: &'a [(wgpu::Texture, wgpu::TextureView)],
+}
+
+/// A compute binding of a bake.
+fn compute_entry(binding: u32, ty: wgpu::BindingType) -> wgpu::BindGroupLayoutEntry {
+    wgpu::BindGroupLayoutEntry {
+        binding,
+        visibility: wgpu::ShaderStages::COMPUTE,
+        ty,
+        count: None,
+    }
+}
+
+/// One pass of a field: its entry point's pipeline over the frame and
+/// parameter layouts, and the bind group of what it writes and reads.
+fn pass_pipeline(
+    device: &wgpu::Device,
+    module: &wgpu::ShaderModule,
+    field: &fc::FieldInterface,
+    p: &fc::FieldPass,
+    t: &PassTargets,
+    [frame_layout, params_layout]: [Option<&wgpu::BindGroupLayout>; 2],
+) -> (String, wgpu::ComputePipeline, wgpu::BindGroup) {
+    let store = |format: &str| wgpu::BindingType::StorageTexture {
+        access: wgpu::StorageTextureAccess::WriteOnly,
+        format: texture_format(format),
+        view_dimension: wgpu::TextureViewDimension::D2,
+    };
+    let mid = |k: usize| &field.intermediates[k];
+    // outputs (tiles), intermediates written whole, and read
+    let mut entries: Vec<wgpu::BindGroupLayoutEntry> = p
+        .outputs
+        .iter()
+        .map(|&i| compute_entry(field.outputs[i].binding, store(&field.outputs[i].format)))
+        .collect();
+    entries.extend(p.writes.iter().map(|&k| {
+        compute_entry(
+            fc::WRITE_BINDING_OFFSET + mid(k).binding,
+            store(&mid(k).format),
+        )
+    }));
+    entries.extend(p.reads.iter().map(|&k| {
+        compute_entry(
+            fc::READ_BINDING_OFFSET + mid(k).binding,
+            wgpu::BindingType::Texture {
+                sample_type: wgpu::TextureSampleType::Float { filterable: false },
+                view_dimension: wgpu::TextureViewDimension::D2,
+                multisampled: false,
+            },
+        )
+    }));
+    let mut resources: Vec<wgpu::BindGroupEntry> = p
+        .outputs
+        .iter()
+        .map(|&i| wgpu::BindGroupEntry {
+            binding: field.outputs[i].binding,
+            resource: wgpu::BindingResource::TextureView(&t.outputs[i].1),
+        })
+        .collect();
+    for (offset, list) in [
+        (fc::WRITE_BINDING_OFFSET, &p.writes),
+        (fc::READ_BINDING_OFFSET, &p.reads),
+    ] {
+        resources.extend(list.iter().map(|&k| wgpu::BindGroupEntry {
+            binding: offset + mid(k).binding,
+            resource: wgpu::BindingResource::TextureView(&t.mids[k].1),
+        }));
+    }
+    let layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
+        label: Some("field outputs"),
+        entries: &entries,
+    });
+    let group = device.create_bind_group(&wgpu::BindGroupDescriptor {
+        label: Some("field outputs"),
+        layout: &layout,
+        entries: &resources,
+    });
+    let pl = device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
+        label: Some("field"),
+        bind_group_layouts: &[frame_layout, params_layout, Some(&layout)],
+        immediate_size: 0,
+    });
+    let pipeline = device.create_compute_pipeline(&wgpu::ComputePipelineDescriptor {
+        label: Some("field"),
+        layout: Some(&pl),
+        module,
+        entry_point: Some(p.entry.as_str()),
+        compilation_options: Default::default(),
+        cache: None,
+    });
+    (p.entry.clone(), pipeline, group)
 }
 
 #[cfg(test)]
