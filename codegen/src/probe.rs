@@ -44,10 +44,15 @@ pub fn pack_surface(s: &Surface) -> [[f32; 4]; SURFACE_SLOTS] {
             s.world_position[2],
             s.time,
         ],
-        [s.uv[0], s.uv[1], s.wind[0], s.wind[1]],
-        [s.normal[0], s.normal[1], s.normal[2], s.rain_rate],
-        [s.view_dir[0], s.view_dir[1], s.view_dir[2], s.wetness],
-        [s.water_level, 0.0, 0.0, 0.0],
+        [s.uv[0], s.uv[1], s.weather.wind[0], s.weather.wind[1]],
+        [s.normal[0], s.normal[1], s.normal[2], s.weather.rain_rate],
+        [
+            s.view_dir[0],
+            s.view_dir[1],
+            s.view_dir[2],
+            s.weather.wetness,
+        ],
+        [s.weather.water_level, 0.0, 0.0, 0.0],
     ]
 }
 

@@ -1,6 +1,6 @@
 //! What a node kind is: its ports, settings, rules, stages and the
 //! signature of its CPU evaluation. Every kind is defined with these in
-//! its category's file under [`crate::nodes`]; [`crate::library`] gathers
+//! its category's file under [`crate::nodes`]; [`crate::library`](mod@crate::library) gathers
 //! them.
 
 use crate::document::{GraphKind, Node, Setting};
@@ -386,10 +386,8 @@ pub struct Surface {
     pub normal: [f32; 3],
     pub view_dir: [f32; 3],
     pub time: f32,
-    pub rain_rate: f32,
-    pub wetness: f32,
-    pub water_level: f32,
-    pub wind: [f32; 2],
+    /// The weather block at the point ([`crate::weather`]).
+    pub weather: crate::weather::WeatherBlock,
     /// The bake's seed (field graphs: `FieldInput.seed`).
     pub seed: u32,
     /// What an effect's contexts read (particle, camera, step); zero in

@@ -14,6 +14,7 @@ pub mod nodes;
 pub mod ops;
 pub mod rain;
 pub mod types;
+pub mod weather;
 
 pub use analysis::{Analysis, GraphError, analyze};
 pub use document::{
@@ -22,3 +23,4 @@ pub use document::{
 pub use edit::{Edit, EditError, History};
 pub use library::{Category, Library, MATERIAL_OUTPUT, NodeDef, library};
 pub use types::{Conversion, Value, ValueType};
+pub use weather::WeatherBlock;

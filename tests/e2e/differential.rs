@@ -478,10 +478,12 @@ fn random_surface(rng: &mut Rng) -> Surface {
         normal: unit3(rng),
         view_dir: unit3(rng),
         time: rng.range(0.0, 100.0),
-        rain_rate: rng.range(0.0, 100.0),
-        wetness: rng.unit(),
-        water_level: rng.unit(),
-        wind: [rng.range(-10.0, 10.0), rng.range(-10.0, 10.0)],
+        weather: rainforge_graph::WeatherBlock {
+            rain_rate: rng.range(0.0, 100.0),
+            wetness: rng.unit(),
+            water_level: rng.unit(),
+            wind: [rng.range(-10.0, 10.0), rng.range(-10.0, 10.0)],
+        },
         seed: 0,
         effect: Default::default(),
     }

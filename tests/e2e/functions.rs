@@ -123,8 +123,11 @@ fn make_function_writes_one_wgsl_function_and_keeps_the_values() {
             normal: [0.0, 1.0, 0.0],
             view_dir: [0.0, 0.6, 0.8],
             time: 3.0,
-            wetness: 0.9,
-            water_level: 0.7,
+            weather: rainforge_graph::WeatherBlock {
+                wetness: 0.9,
+                water_level: 0.7,
+                ..Default::default()
+            },
             ..Default::default()
         };
         let v0 = rainforge_graph::eval::evaluate_point(&original, lib, &a0, &s, &p0, &tex).unwrap();

@@ -1276,13 +1276,12 @@ impl Editor {
             revision: rev,
             graph: self.graph().clone(),
             nodes: nodes.clone(),
-            weather: [
-                wk.rain_rate,
-                d.wetness.value as f32,
-                d.water_level.value as f32,
-                0.0,
-            ],
-            wind: [0.0, 0.0],
+            weather: rainforge_graph::WeatherBlock {
+                rain_rate: wk.rain_rate,
+                wetness: d.wetness.value as f32,
+                water_level: d.water_level.value as f32,
+                wind: [0.0, 0.0],
+            },
             time: w.time,
         });
         let complete = self.preview_textures.as_ref().is_some_and(|t| t.1);

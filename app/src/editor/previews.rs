@@ -27,10 +27,8 @@ pub struct PreviewJob {
     pub revision: u64,
     pub graph: Graph,
     pub nodes: Vec<NodeId>,
-    /// The weather at the preview's time: rain rate, wetness, water level,
-    /// wind; and the time in seconds.
-    pub weather: [f32; 4],
-    pub wind: [f32; 2],
+    /// The weather at the preview's time, and the time in seconds.
+    pub weather: rainforge_graph::WeatherBlock,
     pub time: f32,
     /// The textures the graph samples (files and baked fields), as far as
     /// they are read yet.
@@ -179,10 +177,7 @@ pub fn compute(job: &PreviewJob) -> PreviewAtlas {
             normal: [0.0, 1.0, 0.0],
             view_dir: [0.0, 0.6, -0.8],
             time: job.time,
-            rain_rate: job.weather[0],
-            wetness: job.weather[1],
-            water_level: job.weather[2],
-            wind: job.wind,
+            weather: job.weather,
             ..Default::default()
         }
     };

@@ -18,11 +18,11 @@ pub(super) fn definitions() -> Vec<NodeDef> {
             .o("view_dir", OV3, "Direction to the viewer.").only(SURFACE).0,
         node("input.time", "Time", Input, "Animation time in seconds.")
             .o("time", OF, "Seconds.").0,
-        node("input.weather", "Weather", Input, "The weather block driven by the rain-control model: rain rate, surface wetness, water level and wind.")
-            .o("rain_rate", OF, "Rain rate in mm/h.")
-            .o("wetness", OF, "Surface wetness, 0 dry to 1 drenched.")
-            .o("water_level", OF, "Standing-water level, 0 none to 1 full puddles.")
-            .o("wind", OV2, "Wind velocity over the ground (x, z), m/s.").0,
+        // its outputs are the weather block's, as declared
+        crate::weather::FIELDS.iter().fold(
+            node("input.weather", "Weather", Input, "The weather block driven by the rain-control model: rain rate, surface wetness, water level and wind."),
+            |b, f| b.o(f.name, OutputType::Fixed(f.ty), f.doc),
+        ).0,
         node("input.parameter", "Parameter", Input, "Reads an exposed parameter of the graph; the runtime sets it as a uniform without recompiling.")
             .s("name", SettingKind::ParameterName, Setting::Text(String::new()), "Name of the exposed parameter.")
             .o("value", OutputType::Parameter, "The parameter's value.").only(&Stage::EVERY).0,
@@ -46,10 +46,7 @@ pub(super) fn eval(kind: &str) -> Option<EvalFn> {
         "input.normal" => |a| vec![v3(a.surface.normal)],
         "input.view_dir" => |a| vec![v3(a.surface.view_dir)],
         "input.time" => |a| vec![f(a.surface.time)],
-        "input.weather" => |a| {
-            let s = a.surface;
-            vec![f(s.rain_rate), f(s.wetness), f(s.water_level), v2(s.wind)]
-        },
+        "input.weather" => |a| a.surface.weather.values().to_vec(),
         "input.parameter" => |a| {
             let name = a.text_setting("name");
             vec![(a.parameters)(&name).unwrap_or(Value::F32(0.0))]

@@ -64,7 +64,7 @@ fn water_add(normal: [f32; 3], height: f32, slope: [f32; 2]) -> Vec<Value> {
 fn water_ambient(a: &Args) -> Vec<Value> {
     let (normal, strength, scale, speed) = (a.v3(0), a.f(1), a.f(2), a.f(3));
     let p = a.surface.world_position;
-    let wind = length(&a.surface.wind);
+    let wind = length(&a.surface.weather.wind);
     let gust = k(0.6) + k(0.1) * wind.min(k(10.0));
     let drift = (k(0.3) + k(0.15) * wind) * speed;
     let s = scale.max(k(1e-3));

@@ -58,6 +58,16 @@ pub struct FrameState {
 pub const DEFAULT_EXPOSURE_S: f32 = 1.0 / 60.0;
 
 impl FrameState {
+    /// The frame's weather block, as materials and effects read it.
+    pub fn weather_block(&self) -> rainforge_graph::WeatherBlock {
+        rainforge_graph::WeatherBlock {
+            rain_rate: self.rain_rate,
+            wetness: self.wetness,
+            water_level: self.water_level,
+            wind: self.wind,
+        }
+    }
+
     /// What a material sees at a point of the road (y = 0) in this frame,
     /// for its evaluation on the CPU.
     pub fn surface_at(&self, at: Vec3) -> rainforge_graph::eval::Surface {
@@ -67,10 +77,7 @@ impl FrameState {
             normal: [0.0, 1.0, 0.0],
             view_dir: (self.camera.position - at).normalize_or_zero().to_array(),
             time: self.time,
-            rain_rate: self.rain_rate,
-            wetness: self.wetness,
-            water_level: self.water_level,
-            wind: self.wind,
+            weather: self.weather_block(),
             ..Default::default()
         }
     }

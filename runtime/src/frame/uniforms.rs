@@ -45,8 +45,7 @@ pub(crate) fn frame_uniforms(
 ) -> (FrameUniform, FrameUniform) {
     let vp = f.camera.view_proj(width as f32 / height as f32);
     let cam = f.camera.position;
-    let weather = [f.rain_rate, f.wetness, f.water_level, 0.0];
-    let wind = [f.wind[0], f.wind[1], 0.0, 0.0];
+    let (weather, wind) = f.weather_block().packed(0.0, [0.0, 0.0]);
     let frame = FrameUniform {
         view_proj: mat(vp),
         camera_time: [cam.x, cam.y, cam.z, f.time],

@@ -245,7 +245,8 @@ impl EffectsPass {
             step,
         } = at;
         u.time = [step_time as f32, dt as f32, offset, 0.0];
-        u.weather = [f.rain_rate, f.wetness, f.water_level, l.sky[1]];
+        let block = f.weather_block();
+        u.weather = block.packed(l.sky[1], [0.0, 0.0]).0;
         // the cars nearest the camera, in the order of the scene (a
         // source keeps its index from step to step)
         let mut states: Vec<_> = self
@@ -302,7 +303,7 @@ impl EffectsPass {
             }
             _ => {}
         }
-        u.wind = [f.wind[0], f.wind[1], l.params[0], cars.len() as f32];
+        u.wind = block.packed(0.0, [l.params[0], cars.len() as f32]).1;
         let mean = |i: usize| {
             (l.ambient_up[i] + l.ambient_horizon[i] * 2.0 + l.ambient_ground[i]) * 0.25 * l.sky[3]
         };
