@@ -3,18 +3,18 @@
 //! [`analyze`] runs one check per concern, in order, each adding to the
 //! [`Analysis`] and its errors: the document's structure (ids, kinds,
 //! versions, ports, literals, settings, parameters, links:
-//! [`structure`]), the outputs and contexts a graph of its kind needs and
-//! where each node may run ([`stages`]), the order of the nodes and their
-//! cycles, naming every node on each ([`order`]), what an effect's
-//! particles read and are born from ([`attributes`]), the type of every
+//! `structure`), the outputs and contexts a graph of its kind needs and
+//! where each node may run (`stages`), the order of the nodes and their
+//! cycles, naming every node on each (`order`), what an effect's
+//! particles read and are born from (`attributes`), the type of every
 //! output port with the implicit conversions of [`crate::types`]
-//! ([`types`]), the WGSL rules on constant arguments and the settings'
-//! values ([`constants`]), and the function graphs a graph calls
-//! ([`functions`]). Errors carry the node ids and port they are about so
-//! an editor can mark them ([`error`]).
+//! (`types`), the WGSL rules on constant arguments and the settings'
+//! values (`constants`), and the function graphs a graph calls
+//! (`functions`). Errors carry the node ids and port they are about so
+//! an editor can mark them (`error`).
 //!
 //! A new check is a function in the module of its concern (or a module of
-//! its own) that reads and adds to [`Pass`], and one line in [`analyze`].
+//! its own) that reads and adds to `Pass`, and one line in [`analyze`].
 
 mod attributes;
 mod constants;
