@@ -65,42 +65,13 @@ pub struct ResolvedEffect {
     pub graph: Graph,
 }
 
-/// Sets a graph's parameter defaults to `values` (of an `effect` or `field`
-/// reference `what`); an undeclared parameter or a value of another type
-/// is an error naming both.
-pub(crate) fn apply_parameters(
-    graph: &mut Graph,
-    values: &std::collections::BTreeMap<String, rainforge_graph::Value>,
-    kind: &str,
-    what: &str,
-) -> Result<(), String> {
-    for (name, v) in values {
-        match graph.parameters.iter_mut().find(|p| &p.name == name) {
-            None => {
-                return Err(format!(
-                    "{kind} {what:?}: parameters.{name}: the {kind} declares no such parameter"
-                ));
-            }
-            Some(p) if p.ty != v.ty() => {
-                return Err(format!(
-                    "{kind} {what:?}: parameters.{name}: a {} but the parameter is a {}",
-                    v.ty(),
-                    p.ty
-                ));
-            }
-            Some(p) => p.default = *v,
-        }
-    }
-    Ok(())
-}
-
 /// The graph behind an effect reference (files relative to `base_dir`),
 /// with the reference's parameter values applied. Errors name the file.
 pub fn resolve(r: &EffectRef, base_dir: &Path) -> Result<ResolvedEffect, String> {
     let mut graph = match builtin(&r.effect) {
         Some(g) => g,
         None => {
-            if !crate::preset::is_safe_relative_path(&r.effect) {
+            if !crate::common::is_safe_relative_path(&r.effect) {
                 return Err(format!(
                     "effect {:?} is neither a built-in effect ({}) nor a relative path to an effect graph",
                     r.effect,
@@ -123,7 +94,7 @@ pub fn resolve(r: &EffectRef, base_dir: &Path) -> Result<ResolvedEffect, String>
             r.effect, graph.kind
         ));
     }
-    apply_parameters(&mut graph, &r.parameters, "effect", &r.effect)?;
+    crate::common::apply_parameters(&mut graph, &r.parameters, "effect", &r.effect)?;
     let name = if graph.name.is_empty() {
         Path::new(&r.effect)
             .file_stem()

@@ -92,7 +92,7 @@ pub fn resolve(r: &FieldRef, base_dir: &Path) -> Result<ResolvedField, String> {
     let mut graph = match builtin(&r.field) {
         Some(g) => g,
         None => {
-            if !crate::preset::is_safe_relative_path(&r.field) {
+            if !crate::common::is_safe_relative_path(&r.field) {
                 return Err(format!(
                     "field {:?} is neither a built-in field ({}) nor a relative path to a field graph",
                     r.field,
@@ -117,7 +117,7 @@ pub fn resolve(r: &FieldRef, base_dir: &Path) -> Result<ResolvedField, String> {
             r.field, r.size
         ));
     }
-    crate::effects::apply_parameters(&mut graph, &r.parameters, "field", &r.field)?;
+    crate::common::apply_parameters(&mut graph, &r.parameters, "field", &r.field)?;
     let outputs = output_names(&graph);
     for (binding, output) in &r.textures {
         if !outputs.contains(output) {
@@ -163,8 +163,8 @@ pub fn cache_key(graph: &Graph, size: u32, seed: u32) -> String {
     use sha2::{Digest, Sha256};
     let text = format!(
         "rainforge {}\nfield {}\nsize {size}\nseed {seed}\n",
-        crate::preset::TOOL_VERSION,
-        crate::preset::graph_hash(graph)
+        crate::common::TOOL_VERSION,
+        crate::common::graph_hash(graph)
     );
     Sha256::digest(text.as_bytes())
         .iter()

@@ -8,8 +8,10 @@
 //! [`library`] holds the built-in presets; [`carla`] maps to and from
 //! CARLA's weather parameters.
 
+pub mod base;
 pub mod bundle;
 pub mod carla;
+pub mod common;
 pub mod control;
 pub mod effects;
 pub mod fields;

@@ -1,7 +1,13 @@
 //! The built-in preset library, embedded in the binary. Each preset is a
 //! graph from `examples/` under a weather state; the same presets are kept
 //! as files in `presets/library/` (a test keeps the two identical).
+//!
+//! Reading a preset file (`Preset::from_ron`, `from_ron_in`) is here too:
+//! an instance takes its graph from its parent, which may be one of the
+//! built-ins ([`crate::base`] holds the base graphs).
 
+pub use crate::base::{BASE_GRAPHS, base_graph};
+use crate::base::{DRY, PUDDLES, WET};
 use crate::effects::EffectRef;
 use crate::preset::Preset;
 use crate::weather::{Sky, Sun, Weather};
@@ -12,26 +18,6 @@ struct Spec {
     description: &'static str,
     graph: &'static str,
     weather: fn() -> Weather,
-}
-
-const DRY: &str = include_str!("../../examples/dry_asphalt.ron");
-const WET: &str = include_str!("../../examples/wet_asphalt.ron");
-const PUDDLES: &str = include_str!("../../examples/puddles.ron");
-
-/// The base graphs the built-in presets are instances of, by the name a
-/// preset's `parent` gives.
-pub const BASE_GRAPHS: &[(&str, &str)] = &[
-    ("dry_asphalt", DRY),
-    ("wet_asphalt", WET),
-    ("puddles", PUDDLES),
-];
-
-/// A built-in base graph by name.
-pub fn base_graph(name: &str) -> Option<Graph> {
-    BASE_GRAPHS
-        .iter()
-        .find(|(n, _)| *n == name)
-        .map(|(_, text)| Graph::from_ron(text).expect("built-in graphs parse"))
 }
 
 fn rain(rate: f32, time: f32) -> Weather {
@@ -173,6 +159,135 @@ pub fn get(name: &str) -> Option<Preset> {
 /// All built-in presets.
 pub fn all() -> Vec<Preset> {
     SPECS.iter().map(build).collect()
+}
+
+// ---------------------------------------------------------------------------
+// Reading presets: an instance takes its graph from its parent, which may be
+// a built-in base graph or preset, so reading presets lives beside the
+// built-ins.
+
+use crate::preset::{
+    Loaded, Peek, PresetError, PresetV1, SCHEMA_VERSION, graph_hash, is_preset_text, syntax,
+    upgrade_1_to_2, upgrade_2_to_3, upgrade_3_to_4,
+};
+
+impl Preset {
+    /// Parses a preset of any supported schema version, upgrades it and
+    /// checks its values.
+    pub fn from_ron(text: &str) -> Result<Loaded, PresetError> {
+        Preset::from_ron_in(text, None)
+    }
+
+    /// Like [`Preset::from_ron`], for a preset read from a file in `dir`:
+    /// a parent named by path is read from there.
+    pub fn from_ron_in(text: &str, dir: Option<&std::path::Path>) -> Result<Loaded, PresetError> {
+        Preset::from_ron_within(text, dir, &mut Vec::new())
+    }
+
+    fn from_ron_within(
+        text: &str,
+        dir: Option<&std::path::Path>,
+        parents: &mut Vec<String>,
+    ) -> Result<Loaded, PresetError> {
+        let peek: Peek = ron::from_str(text).map_err(syntax)?;
+        let mut migrations = Vec::new();
+        let upgrade = |p: Preset, from: u32, migrations: &mut Vec<String>| {
+            let mut p = p;
+            if from <= 2 {
+                let (q, note) = upgrade_2_to_3(p);
+                migrations.push(note);
+                p = q;
+            }
+            if from <= 3 {
+                let (q, note) = upgrade_3_to_4(p);
+                migrations.push(note);
+                p = q;
+            }
+            p
+        };
+        let mut preset = match peek.schema_version {
+            1 => {
+                let v1: PresetV1 = ron::from_str(text).map_err(syntax)?;
+                let (p, note) = upgrade_1_to_2(v1)?;
+                migrations.push(note);
+                upgrade(p, 2, &mut migrations)
+            }
+            2 => upgrade(ron::from_str(text).map_err(syntax)?, 2, &mut migrations),
+            3 => upgrade(ron::from_str(text).map_err(syntax)?, 3, &mut migrations),
+            SCHEMA_VERSION => ron::from_str(text).map_err(syntax)?,
+            found => return Err(PresetError::UnsupportedVersion { found }),
+        };
+        if preset.parent.is_some() && peek.schema_version == SCHEMA_VERSION {
+            preset.graph = preset.parent_graph(dir, parents)?;
+        }
+        let problems = preset.check();
+        if !problems.is_empty() {
+            return Err(PresetError::Invalid(problems));
+        }
+        let mut notes = Vec::new();
+        let hash = graph_hash(&preset.graph);
+        if preset.metadata.graph_hash != hash {
+            notes.push("the graph changed since the preset was saved (its content hash differs); saving updates it".into());
+        }
+        Ok(Loaded {
+            preset,
+            migrations,
+            notes,
+        })
+    }
+
+    /// The graph an instance takes from its parent: the parent's own (a
+    /// preset parent's with its values as defaults).
+    fn parent_graph(
+        &self,
+        dir: Option<&std::path::Path>,
+        parents: &mut Vec<String>,
+    ) -> Result<Graph, PresetError> {
+        let name = self.parent.clone().unwrap_or_default();
+        let bad = |m: String| PresetError::Invalid(vec![format!("parent: {m}")]);
+        if parents.contains(&name) || parents.len() > 16 {
+            let mut chain = parents.clone();
+            chain.push(name.clone());
+            return Err(bad(format!(
+                "instances name each other in a loop: {}",
+                chain.join(" -> ")
+            )));
+        }
+        if let Some(g) = base_graph(&name) {
+            return Ok(g);
+        }
+        if let Some(p) = get(&name) {
+            return Ok(p.graph_with_values());
+        }
+        if !name.ends_with(".ron") {
+            return Err(bad(format!(
+                "{name:?} is no built-in base graph ({}), built-in preset or .ron file",
+                BASE_GRAPHS
+                    .iter()
+                    .map(|(n, _)| *n)
+                    .collect::<Vec<_>>()
+                    .join(", ")
+            )));
+        }
+        let Some(dir) = dir else {
+            return Err(bad(format!(
+                "{name:?} is a file: read the preset from its own file"
+            )));
+        };
+        let path = dir.join(&name);
+        let text = std::fs::read_to_string(&path)
+            .map_err(|e| bad(format!("cannot read {}: {e}", path.display())))?;
+        if is_preset_text(&text) {
+            parents.push(name.clone());
+            let pdir = path.parent().map(std::path::Path::to_path_buf);
+            let loaded = Preset::from_ron_within(&text, pdir.as_deref(), parents)
+                .map_err(|e| bad(format!("{}: {e}", path.display())))?;
+            parents.pop();
+            Ok(loaded.preset.graph_with_values())
+        } else {
+            Graph::from_ron(&text).map_err(|e| bad(format!("{}:{e}", path.display())))
+        }
+    }
 }
 
 #[cfg(test)]

@@ -16,11 +16,11 @@
 //! Loading applies the upgrade steps from the file's version to the current
 //! one, in order, and reports each step it applied.
 
+pub use crate::common::{TOOL_VERSION, graph_hash, hex, is_safe_relative_path};
 pub use crate::effects::EffectRef;
 use crate::weather::{self, Weather, Wind};
 use rainforge_graph::{Graph, Value};
 use serde::{Deserialize, Serialize};
-use sha2::{Digest, Sha256};
 use std::collections::BTreeMap;
 
 pub const SCHEMA_VERSION: u32 = 4;
@@ -38,7 +38,6 @@ pub fn is_preset_text(text: &str) -> bool {
                 .starts_with("schema_version")
         })
 }
-pub const TOOL_VERSION: &str = env!("CARGO_PKG_VERSION");
 
 /// The placeholder an instance writes instead of its parent's graph.
 fn is_unsaved_graph(g: &Graph) -> bool {
@@ -174,7 +173,7 @@ impl Default for Traffic {
 /// Schema 1, kept to read old files.
 #[derive(Debug, Clone, Deserialize)]
 #[serde(deny_unknown_fields)]
-struct PresetV1 {
+pub(crate) struct PresetV1 {
     #[allow(dead_code)]
     schema_version: u32,
     name: String,
@@ -229,7 +228,7 @@ pub struct Loaded {
     pub notes: Vec<String>,
 }
 
-fn syntax(e: ron::error::SpannedError) -> PresetError {
+pub(crate) fn syntax(e: ron::error::SpannedError) -> PresetError {
     PresetError::Syntax {
         line: e.span.start.line,
         column: e.span.start.col,
@@ -238,23 +237,12 @@ fn syntax(e: ron::error::SpannedError) -> PresetError {
 }
 
 #[derive(Deserialize)]
-struct Peek {
-    schema_version: u32,
-}
-
-/// SHA-256 of the graph's semantic content, as lowercase hex.
-pub fn graph_hash(graph: &Graph) -> String {
-    let mut g = graph.clone();
-    g.layout.clear();
-    hex(&Sha256::digest(g.to_ron().as_bytes()))
-}
-
-pub fn hex(bytes: &[u8]) -> String {
-    bytes.iter().map(|b| format!("{b:02x}")).collect()
+pub(crate) struct Peek {
+    pub(crate) schema_version: u32,
 }
 
 /// Upgrade step 1 -> 2.
-fn upgrade_1_to_2(v1: PresetV1) -> Result<(Preset, String), PresetError> {
+pub(crate) fn upgrade_1_to_2(v1: PresetV1) -> Result<(Preset, String), PresetError> {
     let rate =
         weather::intensity_rate(&v1.weather.intensity).ok_or_else(|| PresetError::Migration {
             from: 1,
@@ -307,12 +295,12 @@ fn upgrade_1_to_2(v1: PresetV1) -> Result<(Preset, String), PresetError> {
 /// Schema 4 adds instances: a preset whose graph is one of the built-in
 /// base graphs becomes an instance of it (its parameter values kept as
 /// overrides where they differ).
-fn upgrade_3_to_4(mut p: Preset) -> (Preset, String) {
+pub(crate) fn upgrade_3_to_4(mut p: Preset) -> (Preset, String) {
     p.schema_version = 4;
     let hash = graph_hash(&p.graph);
-    let base = crate::library::BASE_GRAPHS
+    let base = crate::base::BASE_GRAPHS
         .iter()
-        .find(|(name, _)| crate::library::base_graph(name).is_some_and(|g| graph_hash(&g) == hash));
+        .find(|(name, _)| crate::base::base_graph(name).is_some_and(|g| graph_hash(&g) == hash));
     match base {
         Some((name, _)) => {
             p.parent = Some(name.to_string());
@@ -330,26 +318,13 @@ fn upgrade_3_to_4(mut p: Preset) -> (Preset, String) {
     }
 }
 
-fn upgrade_2_to_3(mut p: Preset) -> (Preset, String) {
+pub(crate) fn upgrade_2_to_3(mut p: Preset) -> (Preset, String) {
     p.schema_version = 3;
     p.effects = vec![EffectRef::builtin(crate::effects::RAIN)];
     (
         p,
         "schema 2 -> 3: the built-in rain effect added (effects: [rain]); it falls at the weather's rain rate".into(),
     )
-}
-
-/// Whether a texture reference stays inside the folder it is relative to.
-pub fn is_safe_relative_path(p: &str) -> bool {
-    use std::path::{Component, Path};
-    if p.is_empty() || p.contains('\\') || p.contains(':') || p.contains('\0') {
-        return false;
-    }
-    let path = Path::new(p);
-    !path.is_absolute()
-        && path
-            .components()
-            .all(|c| matches!(c, Component::Normal(_) | Component::CurDir))
 }
 
 impl Preset {
@@ -375,123 +350,6 @@ impl Preset {
             fields: Vec::new(),
             water: Default::default(),
             metadata,
-        }
-    }
-
-    /// Parses a preset of any supported schema version, upgrades it and
-    /// checks its values.
-    pub fn from_ron(text: &str) -> Result<Loaded, PresetError> {
-        Preset::from_ron_in(text, None)
-    }
-
-    /// Like [`Preset::from_ron`], for a preset read from a file in `dir`:
-    /// a parent named by path is read from there.
-    pub fn from_ron_in(text: &str, dir: Option<&std::path::Path>) -> Result<Loaded, PresetError> {
-        Preset::from_ron_within(text, dir, &mut Vec::new())
-    }
-
-    fn from_ron_within(
-        text: &str,
-        dir: Option<&std::path::Path>,
-        parents: &mut Vec<String>,
-    ) -> Result<Loaded, PresetError> {
-        let peek: Peek = ron::from_str(text).map_err(syntax)?;
-        let mut migrations = Vec::new();
-        let upgrade = |p: Preset, from: u32, migrations: &mut Vec<String>| {
-            let mut p = p;
-            if from <= 2 {
-                let (q, note) = upgrade_2_to_3(p);
-                migrations.push(note);
-                p = q;
-            }
-            if from <= 3 {
-                let (q, note) = upgrade_3_to_4(p);
-                migrations.push(note);
-                p = q;
-            }
-            p
-        };
-        let mut preset = match peek.schema_version {
-            1 => {
-                let v1: PresetV1 = ron::from_str(text).map_err(syntax)?;
-                let (p, note) = upgrade_1_to_2(v1)?;
-                migrations.push(note);
-                upgrade(p, 2, &mut migrations)
-            }
-            2 => upgrade(ron::from_str(text).map_err(syntax)?, 2, &mut migrations),
-            3 => upgrade(ron::from_str(text).map_err(syntax)?, 3, &mut migrations),
-            SCHEMA_VERSION => ron::from_str(text).map_err(syntax)?,
-            found => return Err(PresetError::UnsupportedVersion { found }),
-        };
-        if preset.parent.is_some() && peek.schema_version == SCHEMA_VERSION {
-            preset.graph = preset.parent_graph(dir, parents)?;
-        }
-        let problems = preset.check();
-        if !problems.is_empty() {
-            return Err(PresetError::Invalid(problems));
-        }
-        let mut notes = Vec::new();
-        let hash = graph_hash(&preset.graph);
-        if preset.metadata.graph_hash != hash {
-            notes.push("the graph changed since the preset was saved (its content hash differs); saving updates it".into());
-        }
-        Ok(Loaded {
-            preset,
-            migrations,
-            notes,
-        })
-    }
-
-    /// The graph an instance takes from its parent: the parent's own (a
-    /// preset parent's with its values as defaults).
-    fn parent_graph(
-        &self,
-        dir: Option<&std::path::Path>,
-        parents: &mut Vec<String>,
-    ) -> Result<Graph, PresetError> {
-        let name = self.parent.clone().unwrap_or_default();
-        let bad = |m: String| PresetError::Invalid(vec![format!("parent: {m}")]);
-        if parents.contains(&name) || parents.len() > 16 {
-            let mut chain = parents.clone();
-            chain.push(name.clone());
-            return Err(bad(format!(
-                "instances name each other in a loop: {}",
-                chain.join(" -> ")
-            )));
-        }
-        if let Some(g) = crate::library::base_graph(&name) {
-            return Ok(g);
-        }
-        if let Some(p) = crate::library::get(&name) {
-            return Ok(p.graph_with_values());
-        }
-        if !name.ends_with(".ron") {
-            return Err(bad(format!(
-                "{name:?} is no built-in base graph ({}), built-in preset or .ron file",
-                crate::library::BASE_GRAPHS
-                    .iter()
-                    .map(|(n, _)| *n)
-                    .collect::<Vec<_>>()
-                    .join(", ")
-            )));
-        }
-        let Some(dir) = dir else {
-            return Err(bad(format!(
-                "{name:?} is a file: read the preset from its own file"
-            )));
-        };
-        let path = dir.join(&name);
-        let text = std::fs::read_to_string(&path)
-            .map_err(|e| bad(format!("cannot read {}: {e}", path.display())))?;
-        if is_preset_text(&text) {
-            parents.push(name.clone());
-            let pdir = path.parent().map(std::path::Path::to_path_buf);
-            let loaded = Preset::from_ron_within(&text, pdir.as_deref(), parents)
-                .map_err(|e| bad(format!("{}: {e}", path.display())))?;
-            parents.pop();
-            Ok(loaded.preset.graph_with_values())
-        } else {
-            Graph::from_ron(&text).map_err(|e| bad(format!("{}:{e}", path.display())))
         }
     }
 

@@ -1,0 +1,24 @@
+//! The built-in base graphs: the graphs of `examples/` that the built-in
+//! presets are instances of, by the name a preset's `parent` gives.
+
+use rainforge_graph::Graph;
+
+pub(crate) const DRY: &str = include_str!("../../examples/dry_asphalt.ron");
+pub(crate) const WET: &str = include_str!("../../examples/wet_asphalt.ron");
+pub(crate) const PUDDLES: &str = include_str!("../../examples/puddles.ron");
+
+/// The base graphs the built-in presets are instances of, by the name a
+/// preset's `parent` gives.
+pub const BASE_GRAPHS: &[(&str, &str)] = &[
+    ("dry_asphalt", DRY),
+    ("wet_asphalt", WET),
+    ("puddles", PUDDLES),
+];
+
+/// A built-in base graph by name.
+pub fn base_graph(name: &str) -> Option<Graph> {
+    BASE_GRAPHS
+        .iter()
+        .find(|(n, _)| *n == name)
+        .map(|(_, text)| Graph::from_ron(text).expect("built-in graphs parse"))
+}
