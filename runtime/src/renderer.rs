@@ -37,10 +37,14 @@ pub struct Renderer {
     material_interface: Interface,
     /// What binding the material's fields did (baked or cached).
     field_reports: Vec<crate::fields::FieldReport>,
-    water: Option<std::sync::Arc<crate::material::WaterProbe>>,
+    water_probe: Option<std::sync::Arc<crate::material::WaterProbe>>,
     material_swaps: u64,
-    /// The passes, and the order they run in.
+    /// The passes of the road scene (reflection, G-buffer, lighting), the
+    /// water simulations and the effects; `order` is the order the passes
+    /// of [`Renderer::passes`] run in.
     passes: Vec<Box<dyn Pass>>,
+    water: passes::water::WaterPass,
+    effects: Option<passes::effects::EffectsPass>,
     order: Vec<usize>,
     geometry: Geometry,
     lights: Vec<Light>,
@@ -116,18 +120,11 @@ impl Renderer {
         };
         let passes: Vec<Box<dyn Pass>> = gpu.checked("the runtime pipelines", || {
             vec![
-                Box::new(water) as Box<dyn Pass>,
-                Box::new(passes::reflection::ReflectionPass::new(&shared)),
+                Box::new(passes::reflection::ReflectionPass::new(&shared)) as Box<dyn Pass>,
                 Box::new(passes::gbuffer::GBufferPass::new(&shared)),
                 Box::new(passes::lighting::LightingPass::new(&shared)),
             ]
         })?;
-        let order = passes::order(&passes.iter().map(|p| p.as_ref()).collect::<Vec<_>>()).map_err(
-            |message| RenderError::Gpu {
-                what: "the pass list",
-                message,
-            },
-        )?;
 
         let vertex_buffer = |label, bytes: &[u8]| {
             device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
@@ -165,11 +162,13 @@ impl Renderer {
             reflect_frame_group,
             material: material_built,
             material_interface: material.interface.clone(),
-            water: material.water.clone(),
+            water_probe: material.water.clone(),
             material_swaps: 0,
             field_reports,
             passes,
-            order,
+            water,
+            effects: None,
+            order: Vec::new(),
             geometry,
             lights: scene.lights.clone(),
             cars: scene.cars.clone(),
@@ -178,8 +177,29 @@ impl Renderer {
             triangles: scene.triangles(),
             landings,
         };
+        r.order_passes()?;
         r.bind_passes(gpu);
         Ok(r)
+    }
+
+    /// Every pass of the frame, in the list's order: the water simulations,
+    /// the road scene's passes, the effects (when there are any).
+    fn passes(&self) -> Vec<&dyn Pass> {
+        let mut list: Vec<&dyn Pass> = vec![&self.water];
+        list.extend(self.passes.iter().map(|p| p.as_ref()));
+        if let Some(e) = &self.effects {
+            list.push(e);
+        }
+        list
+    }
+
+    /// Orders the passes by what each reads and writes.
+    fn order_passes(&mut self) -> Result<(), RenderError> {
+        self.order = passes::order(&self.passes()).map_err(|message| RenderError::Gpu {
+            what: "the pass list",
+            message,
+        })?;
+        Ok(())
     }
 
     fn bind_passes(&mut self, gpu: &Gpu) {
@@ -188,14 +208,19 @@ impl Renderer {
             frame_layout: &self.frame_layout,
             linear_clamp: &self.linear_clamp,
         };
+        self.water.bind(&shared, &self.targets);
         for p in &mut self.passes {
             p.bind(&shared, &self.targets);
+        }
+        if let Some(e) = &mut self.effects {
+            e.bind(&shared, &self.targets);
         }
     }
 
     /// The names of the passes in the order they run.
     pub fn pass_order(&self) -> Vec<&'static str> {
-        self.order.iter().map(|&i| self.passes[i].name()).collect()
+        let list = self.passes();
+        self.order.iter().map(|&i| list[i].name()).collect()
     }
 
     pub fn size(&self) -> (u32, u32) {
@@ -230,7 +255,7 @@ impl Renderer {
     /// The water probe of the bound material (reading its textures): where
     /// the wheels stand in puddles.
     pub fn water_probe(&self) -> Option<&crate::material::WaterProbe> {
-        self.water.as_deref()
+        self.water_probe.as_deref()
     }
 
     /// What binding the current material's fields did: per field, baked
@@ -248,7 +273,7 @@ impl Renderer {
         self.material = material_pass(gpu, &self.frame_layout, material)?;
         self.field_reports = reports;
         self.material_interface = material.interface.clone();
-        self.water = material.water.clone();
+        self.water_probe = material.water.clone();
         self.material_swaps += 1;
         Ok(())
     }
@@ -274,15 +299,15 @@ impl Renderer {
             &self.lights,
             &self.landings,
         )?;
-        self.passes.retain(|p| p.as_effects().is_none());
-        if !effects.is_empty() {
-            self.passes.push(Box::new(built));
+        let before = self.effects.replace(built);
+        if effects.is_empty() {
+            self.effects = None;
         }
-        self.order = passes::order(&self.passes.iter().map(|p| p.as_ref()).collect::<Vec<_>>())
-            .map_err(|message| RenderError::Gpu {
-                what: "the pass list",
-                message,
-            })?;
+        if let Err(e) = self.order_passes() {
+            self.effects = before;
+            self.order_passes()?;
+            return Err(e);
+        }
         self.bind_passes(gpu);
         Ok(())
     }
@@ -306,20 +331,12 @@ impl Renderer {
         );
         self.frame_group = a;
         self.reflect_frame_group = b;
-        for p in &mut self.passes {
-            if p.as_water().is_some() {
-                *p = Box::new(water);
-                break;
-            }
-        }
+        self.water = water;
         Ok(())
     }
 
     fn water_pass(&self) -> &passes::water::WaterPass {
-        self.passes
-            .iter()
-            .find_map(|p| p.as_water())
-            .expect("the renderer always has its water pass")
+        &self.water
     }
 
     /// The water simulations' figures at the last frame: those the material
@@ -344,7 +361,7 @@ impl Renderer {
     }
 
     fn effects(&self) -> Option<&passes::effects::EffectsPass> {
-        self.passes.iter().find_map(|p| p.as_effects())
+        self.effects.as_ref()
     }
 
     /// The names of the effects the frame runs.
@@ -487,7 +504,7 @@ impl Renderer {
             geometry: &self.geometry,
             cars: &cars,
             material: &self.material,
-            water: self.water.as_deref(),
+            water: self.water_probe.as_deref(),
             landing_feed: self.water_pass().landing_feed(f, &self.material),
             material_generation: self.material_swaps,
             frame: &frame,
@@ -495,26 +512,22 @@ impl Renderer {
         };
         let mut times = Vec::new();
         // the effects simulate first: the water takes their drops' landings
-        let effects_first = self
-            .order
+        let list = self.passes();
+        let (water_at, effects_at) = (0, self.effects.as_ref().map(|_| list.len() - 1));
+        let effects_first = effects_at
             .iter()
-            .filter(|&&i| self.passes[i].as_effects().is_some())
-            .chain(
-                self.order
-                    .iter()
-                    .filter(|&&i| self.passes[i].as_effects().is_none()),
-            );
+            .chain(self.order.iter().filter(|&&i| Some(i) != effects_at));
         for &i in effects_first {
-            let pass = &self.passes[i];
+            let pass = list[i];
             if pass.enabled(f) {
                 let start = std::time::Instant::now();
                 pass.prepare(gpu, &ctx)?;
-                if timed && pass.as_effects().is_some() {
+                if timed && Some(i) == effects_at {
                     // the simulation steps the frame ran, waited for
                     wait()?;
                     times.push(("effect steps", start.elapsed()));
                 }
-                if timed && pass.as_water().is_some() {
+                if timed && i == water_at {
                     wait()?;
                     times.push(("water steps", start.elapsed()));
                 }
@@ -526,7 +539,7 @@ impl Renderer {
                 label: Some("frame"),
             });
         for &i in &self.order {
-            let pass = &self.passes[i];
+            let pass = list[i];
             if !pass.enabled(f) {
                 continue;
             }

@@ -8,12 +8,11 @@
 //! [`crate::resources`].
 //!
 //! The reflection, G-buffer and lighting passes are the list
-//! `Renderer::new` makes; the water pass is put in it by `Renderer::new`
-//! and replaced by `Renderer::set_water`, the effects pass by
-//! `Renderer::set_effects`. The renderer still reaches those two through
-//! [`Pass::as_water`] and [`Pass::as_effects`] (for the frame group's water
-//! maps, their statistics and parameters, and to prepare the effects
-//! first).
+//! `Renderer::new` makes; the renderer holds the water pass and the effects
+//! pass beside them (it reads their statistics and sets their parameters),
+//! replaced by `Renderer::set_water` and `Renderer::set_effects`, and
+//! orders all of them as one list (water first, effects last, as their
+//! declarations allow). No pass is looked up by its type.
 //!
 //! The passes of the road scene, in the order the declarations give:
 //! 0. [`water`]: the rain ripples and the puddle waves, stepped on the GPU;
@@ -94,14 +93,6 @@ pub trait Pass {
         Ok(())
     }
     fn encode(&self, ctx: &FrameContext, enc: &mut wgpu::CommandEncoder);
-    /// The effects pass, if this is it.
-    fn as_effects(&self) -> Option<&effects::EffectsPass> {
-        None
-    }
-    /// The water pass, if this is it.
-    fn as_water(&self) -> Option<&water::WaterPass> {
-        None
-    }
 }
 
 /// An order for the passes in which every pass comes after the passes that

@@ -377,9 +377,6 @@ impl Pass for EffectsPass {
             }],
         }));
     }
-    fn as_effects(&self) -> Option<&EffectsPass> {
-        Some(self)
-    }
     fn encode(&self, ctx: &FrameContext, enc: &mut wgpu::CommandEncoder) {
         self.draw(ctx, enc);
     }

@@ -482,9 +482,6 @@ impl Pass for WaterPass {
         self.run(gpu, ctx)
     }
     fn encode(&self, _ctx: &FrameContext, _enc: &mut wgpu::CommandEncoder) {}
-    fn as_water(&self) -> Option<&WaterPass> {
-        Some(self)
-    }
 }
 
 /// Phase speed, m/s, of a wave of `wavelength_m` along a grid axis in the
