@@ -65,7 +65,7 @@ fn time_sequence(
 fn first_live(renderer: &Renderer, gpu: &Gpu) -> Result<u32, Failure> {
     Ok(renderer
         .effect_stats(gpu)
-        .map_err(|e| Failure::Usage(e.to_string()))?
+        .map_err(usage)?
         .first()
         .map(|(_, s)| s.live)
         .unwrap_or(0))
@@ -206,26 +206,19 @@ fn scene_rows(b: &mut Bench) -> Result<(), Failure> {
     }
     for (id, label, preset, reflections) in cases {
         let name = preset.name.clone();
-        let material = material_of_preset(&preset, Path::new("."))
-            .map_err(|e| Failure::Usage(e.to_string()))?;
-        let renderer = Renderer::new(b.gpu, &material, &b.scene, b.size.0, b.size.1)
-            .map_err(|e| Failure::Usage(e.to_string()))?;
+        let material = material_of_preset(&preset, Path::new(".")).map_err(usage)?;
+        let renderer =
+            Renderer::new(b.gpu, &material, &b.scene, b.size.0, b.size.1).map_err(usage)?;
         let (wk, d) = weather_at(&preset.weather, preset.weather.time);
         let state = frame_state(&wk, &d, CameraPreset::Driver, reflections);
-        renderer
-            .render(b.gpu, &state)
-            .map_err(|e| Failure::Usage(e.to_string()))?;
+        renderer.render(b.gpu, &state).map_err(usage)?;
         let mut times = Vec::new();
         for _ in 0..b.frames {
             let t = std::time::Instant::now();
-            renderer
-                .render(b.gpu, &state)
-                .map_err(|e| Failure::Usage(e.to_string()))?;
+            renderer.render(b.gpu, &state).map_err(usage)?;
             times.push(t.elapsed().as_secs_f64() * 1e3);
         }
-        let passes = renderer
-            .render_timed(b.gpu, &state)
-            .map_err(|e| Failure::Usage(e.to_string()))?;
+        let passes = renderer.render_timed(b.gpu, &state).map_err(usage)?;
         push(
             &mut b.rows,
             id,
@@ -246,13 +239,12 @@ fn water_rows(b: &mut Bench) -> Result<(), Failure> {
     let mut water_weather = puddles.weather.clone();
     water_weather.rain_rate = 10.0;
     water_weather.stopped_after = None;
-    let material =
-        material_of_preset(&puddles, Path::new(".")).map_err(|e| Failure::Usage(e.to_string()))?;
-    let mut water_renderer = Renderer::new(b.gpu, &material, &b.scene, b.size.0, b.size.1)
-        .map_err(|e| Failure::Usage(e.to_string()))?;
+    let material = material_of_preset(&puddles, Path::new(".")).map_err(usage)?;
+    let mut water_renderer =
+        Renderer::new(b.gpu, &material, &b.scene, b.size.0, b.size.1).map_err(usage)?;
     water_renderer
         .set_water(b.gpu, &puddles.water, puddles.seed)
-        .map_err(|e| Failure::Usage(e.to_string()))?;
+        .map_err(usage)?;
     for (id, on) in [("ripples", true), ("ripples-off", false)] {
         let t0 = water_weather.time;
         let state_at = |k: u32| {
@@ -280,7 +272,7 @@ fn water_rows(b: &mut Bench) -> Result<(), Failure> {
     let (ripple_ms, puddle_ms) = water_renderer
         .water()
         .time_steps(b.gpu, 32)
-        .map_err(|e| Failure::Usage(e.to_string()))?;
+        .map_err(usage)?;
     let ws = &puddles.water;
     for (id, label, ms) in [
         (
@@ -306,10 +298,8 @@ fn water_rows(b: &mut Bench) -> Result<(), Failure> {
 /// at 30 fps, so each runs one simulation step. Returns the last renderer.
 fn effect_rows(b: &mut Bench) -> Result<Renderer, Failure> {
     let night = library::get("wet-night-road").expect("built-in preset");
-    let material =
-        material_of_preset(&night, Path::new(".")).map_err(|e| Failure::Usage(e.to_string()))?;
-    let all_effects =
-        effects_of_preset(&night, Path::new(".")).map_err(|e| Failure::Usage(e.to_string()))?;
+    let material = material_of_preset(&night, Path::new(".")).map_err(usage)?;
+    let all_effects = effects_of_preset(&night, Path::new(".")).map_err(usage)?;
     let rain_only: Vec<_> = all_effects
         .iter()
         .filter(|e| e.name == rainforge_presets::effects::RAIN)
@@ -346,13 +336,10 @@ fn effect_rows(b: &mut Bench) -> Result<Renderer, Failure> {
     ];
     let mut renderer = None;
     for (on_id, off_id, rate, scene, effects, what, label) in effect_cases {
-        let r = Renderer::new(b.gpu, &material, scene, b.size.0, b.size.1)
-            .map_err(|e| Failure::Usage(e.to_string()))?;
+        let r = Renderer::new(b.gpu, &material, scene, b.size.0, b.size.1).map_err(usage)?;
         renderer = Some(r);
         let renderer = renderer.as_mut().expect("just set");
-        renderer
-            .set_effects(b.gpu, effects)
-            .map_err(|e| Failure::Usage(e.to_string()))?;
+        renderer.set_effects(b.gpu, effects).map_err(usage)?;
         rain_weather.rain_rate = rate;
         for (id, on) in [(on_id, true), (off_id, false)] {
             let t0 = rain_weather.time;
@@ -366,7 +353,7 @@ fn effect_rows(b: &mut Bench) -> Result<Renderer, Failure> {
             let label = if on {
                 let live: u32 = renderer
                     .effect_stats(b.gpu)
-                    .map_err(|e| Failure::Usage(e.to_string()))?
+                    .map_err(usage)?
                     .iter()
                     .map(|(_, s)| s.live)
                     .sum();
@@ -409,7 +396,7 @@ fn update_row(b: &mut Bench, mut renderer: Renderer) -> Result<(), Failure> {
     {
         p.default = rainforge_graph::Value::F32(26.0);
     }
-    let compiled = rainforge_codegen::compile(&big).map_err(|e| Failure::Usage(e.to_string()))?;
+    let compiled = rainforge_codegen::compile(&big).map_err(usage)?;
     renderer
         .set_effects(
             b.gpu,
@@ -420,21 +407,17 @@ fn update_row(b: &mut Bench, mut renderer: Renderer) -> Result<(), Failure> {
                 parameters: Default::default(),
             }],
         )
-        .map_err(|e| Failure::Usage(e.to_string()))?;
+        .map_err(usage)?;
     let mut steps = Vec::new();
     let t0 = rain_weather.time;
     let at = |t: f32| {
         let (wk, d) = weather_at(&rain_weather, t);
         frame_state(&wk, &d, CameraPreset::Driver, true)
     };
-    renderer
-        .render(b.gpu, &at(t0))
-        .map_err(|e| Failure::Usage(e.to_string()))?;
+    renderer.render(b.gpu, &at(t0)).map_err(usage)?;
     for k in 1..=b.frames {
         let t = t0 + k as f32 / 30.0 + 0.001;
-        let passes = renderer
-            .render_timed(b.gpu, &at(t))
-            .map_err(|e| Failure::Usage(e.to_string()))?;
+        let passes = renderer.render_timed(b.gpu, &at(t)).map_err(usage)?;
         if let Some((_, d)) = passes.iter().find(|(n, _)| *n == "effect steps") {
             steps.push(d.as_secs_f64() * 1e3);
         }
@@ -463,8 +446,7 @@ fn update_row(b: &mut Bench, mut renderer: Renderer) -> Result<(), Failure> {
 fn bake_rows(b: &mut Bench) -> Result<(), Failure> {
     let asphalt =
         rainforge_presets::fields::builtin("asphalt").expect("the built-in asphalt field");
-    let compiled =
-        rainforge_codegen::compile(&asphalt).map_err(|e| Failure::Usage(e.to_string()))?;
+    let compiled = rainforge_codegen::compile(&asphalt).map_err(usage)?;
     for (id, size) in [("bake-1024", 1024u32), ("bake-2048", 2048)] {
         let mut totals = Vec::new();
         let mut last = None;
@@ -478,7 +460,7 @@ fn bake_rows(b: &mut Bench) -> Result<(), Failure> {
                 0,
                 &Default::default(),
             )
-            .map_err(|e| Failure::Usage(e.to_string()))?;
+            .map_err(usage)?;
             totals.push(t.elapsed().as_secs_f64() * 1e3);
             last = Some(b);
         }

@@ -16,17 +16,8 @@ pub(crate) fn field(graph: &Graph, lib: &Library, analysis: &Analysis) -> Genera
     let uniforms = parameter_block(graph, fc::PARAMS_GROUP, "FieldParams");
     let mut em = Emitter::new(graph, lib, analysis);
     let s = emit::SURFACE;
-    let node_def = |id: NodeId| {
-        let node = graph.node(id).expect("analysed nodes exist");
-        (node, lib.get(&node.kind).expect("analysed kinds exist"))
-    };
-    let source = |id: NodeId, port: &str| {
-        graph
-            .links
-            .iter()
-            .find(|l| l.to.node == id && l.to.port == port)
-            .map(|l| (l.from.node, l.from.port.clone()))
-    };
+    let node_def = |id: NodeId| node_def(graph, lib, id);
+    let source = |id: NodeId, port: &str| source(graph, id, port);
     let (level, mids) = levels(graph, lib, analysis);
     let outputs = field_outputs(graph, lib, analysis);
     let intermediates = intermediates_of(&mids, analysis);
@@ -182,17 +173,8 @@ fn levels(
     analysis: &Analysis,
 ) -> (HashMap<NodeId, usize>, Vec<(NodeId, String)>) {
     use rainforge_graph::library::neighbour_port;
-    let node_def = |id: NodeId| {
-        let node = graph.node(id).expect("analysed nodes exist");
-        (node, lib.get(&node.kind).expect("analysed kinds exist"))
-    };
-    let source = |id: NodeId, port: &str| {
-        graph
-            .links
-            .iter()
-            .find(|l| l.to.node == id && l.to.port == port)
-            .map(|l| (l.from.node, l.from.port.clone()))
-    };
+    let node_def = |id: NodeId| node_def(graph, lib, id);
+    let source = |id: NodeId, port: &str| source(graph, id, port);
     let mut level: HashMap<NodeId, usize> = HashMap::new();
     let mut mids: Vec<(NodeId, String)> = Vec::new();
     for &id in &analysis.order {
@@ -224,10 +206,7 @@ fn field_outputs(
     analysis: &Analysis,
 ) -> Vec<crate::field_contract::FieldOutput> {
     use crate::field_contract as fc;
-    let node_def = |id: NodeId| {
-        let node = graph.node(id).expect("analysed nodes exist");
-        (node, lib.get(&node.kind).expect("analysed kinds exist"))
-    };
+    let node_def = |id: NodeId| node_def(graph, lib, id);
     let mut outputs = Vec::new();
     for (i, &(_, root)) in analysis.roots.iter().enumerate() {
         let (node, def) = node_def(root);
@@ -319,4 +298,26 @@ fn write_bindings_and_entries(
         }
         wgsl.push_str("}\n");
     }
+}
+
+/// An analysed node and its definition.
+fn node_def<'g>(
+    graph: &'g Graph,
+    lib: &'g Library,
+    id: NodeId,
+) -> (
+    &'g rainforge_graph::Node,
+    &'g rainforge_graph::library::NodeDef,
+) {
+    let node = graph.node(id).expect("analysed nodes exist");
+    (node, lib.get(&node.kind).expect("analysed kinds exist"))
+}
+
+/// The output linked into `port` of node `id`, if one is.
+fn source(graph: &Graph, id: NodeId, port: &str) -> Option<(NodeId, String)> {
+    graph
+        .links
+        .iter()
+        .find(|l| l.to.node == id && l.to.port == port)
+        .map(|l| (l.from.node, l.from.port.clone()))
 }
