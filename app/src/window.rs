@@ -36,13 +36,13 @@ impl eframe::App for App {
         };
         // a few UI frames after the first preview frame, so that the texture
         // is on screen (or after the preview said it cannot run here)
-        if self.editor.preview_frames >= 1 || self.editor.preview_status.starts_with("no preview") {
+        if self.editor.live.frames >= 1 || self.editor.live.status.starts_with("no preview") {
             self.frames_since_preview += 1;
         }
         // with node previews on, once they are there too
-        let previews_ready = !self.editor.previews_all || self.editor.atlas.is_some();
+        let previews_ready = !self.editor.previews.all || self.editor.previews.atlas.is_some();
         if self.requested_at.is_none() && self.frames_since_preview >= 3 && previews_ready {
-            self.requested_at = Some(self.editor.preview_frames);
+            self.requested_at = Some(self.editor.live.frames);
             ctx.send_viewport_cmd(egui::ViewportCommand::Screenshot(egui::UserData::default()));
         }
         let shot = ctx.input(|i| {
@@ -55,9 +55,9 @@ impl eframe::App for App {
             let r = save_screenshot(
                 &path,
                 &image,
-                self.editor.preview_rect,
+                self.editor.live.rect,
                 ctx.pixels_per_point(),
-                &self.editor.preview_status,
+                &self.editor.live.status,
             );
             *self.result.lock().unwrap_or_else(|p| p.into_inner()) = r;
             self.screenshot = None;
@@ -69,8 +69,8 @@ impl eframe::App for App {
             *self.result.lock().unwrap_or_else(|p| p.into_inner()) = Err(format!(
                 "no screenshot after {:.0} s (preview: {}, {} frames)",
                 self.timeout.as_secs_f32(),
-                self.editor.preview_status,
-                self.editor.preview_frames
+                self.editor.live.status,
+                self.editor.live.frames
             ));
             self.screenshot = None;
             self.editor.quit = true;
@@ -166,7 +166,7 @@ pub fn open(doc: Doc, options: &WindowOptions) -> Result<(), String> {
             let ctx = cc.egui_ctx.clone();
             let wake: Arc<dyn Fn() + Send + Sync> = Arc::new(move || ctx.request_repaint());
             let mut editor = Editor::new(doc, Options::default(), wake);
-            editor.previews_all = node_previews;
+            editor.previews.all = node_previews;
             Ok(Box::new(App {
                 editor,
                 screenshot,

@@ -569,6 +569,88 @@ pub fn estimated_size(graph: &Graph, lib: &Library, id: NodeId) -> (f32, f32) {
     (width, 34.0 + 22.0 * rows)
 }
 
+/// Inserts a node of `kind` at `at` (graph space), linked to a wire when
+/// asked: the new node's first compatible port is used. One undo step
+/// (the editor's palette and its dropped-wire menu).
+pub fn insert_node(
+    graph: &mut Graph,
+    history: &mut History,
+    lib: &Library,
+    kind: &str,
+    at: (f32, f32),
+    link_from: Option<PortRef>,
+    link_to: Option<PortRef>,
+) -> Result<NodeId, String> {
+    let def = lib
+        .get(kind)
+        .ok_or_else(|| format!("unknown node kind {kind:?}"))?;
+    let id = graph.next_id();
+    let mut node = crate::Node::new(id, kind);
+    node.version = def.version;
+    for s in &def.settings {
+        if let (crate::library::SettingKind::ParameterName, Some(p)) =
+            (&s.kind, graph.parameters.first())
+        {
+            node.settings
+                .insert(s.name.to_string(), crate::Setting::Text(p.name.clone()));
+        }
+    }
+    history.begin_group();
+    let mut result = history
+        .apply(
+            graph,
+            Edit::AddNode {
+                node,
+                layout: Some(NodeLayout::at(at.0, at.1)),
+            },
+        )
+        .map_err(|e| e.to_string());
+    if result.is_ok() {
+        let analysis = crate::analyze(graph, lib);
+        if let Some(f) = link_from {
+            let ty = analysis.output_type(f.node, &f.port);
+            let port = kinds_accepting(lib, ty)
+                .into_iter()
+                .find(|(d, _)| d.kind == kind)
+                .map(|(_, p)| p);
+            if let Some(p) = port {
+                result =
+                    check_link(graph, lib, &analysis, &f, &PortRef::new(id, p)).and_then(|l| {
+                        history
+                            .apply(graph, Edit::Connect(l))
+                            .map_err(|e| e.to_string())
+                    });
+            }
+        } else if let Some(t) = link_to {
+            let port = def.outputs.iter().find(|o| {
+                !matches!(o.ty, OutputType::Fixed(_)) || {
+                    let want = lib
+                        .get(
+                            &graph
+                                .node(t.node)
+                                .map(|n| n.kind.clone())
+                                .unwrap_or_default(),
+                        )
+                        .and_then(|d| d.input(&t.port))
+                        .map(|i| i.ty);
+                    match (o.ty, want) {
+                        (OutputType::Fixed(have), Some(PortType::Fixed(w))) => have.converts_to(w),
+                        _ => true,
+                    }
+                }
+            });
+            if let Some(o) = port {
+                let link = Link::new(PortRef::new(id, o.name), t);
+                result = history
+                    .apply(graph, Edit::Connect(link))
+                    .map_err(|e| e.to_string());
+            }
+        }
+    }
+    history.end_group();
+    result.map(|_| id)
+}
+
 /// Exposes the literal of an unconnected input as a parameter: declares it
 /// (named after the input, made unique; its value, type and slider range
 /// taken from the input), adds a Parameter node beside the node and links it

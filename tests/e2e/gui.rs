@@ -155,7 +155,7 @@ fn compatible_links_connect_and_incompatible_ones_are_refused_with_a_reason() {
     assert_eq!(h.state().graph().links.len(), links, "nothing changed");
     h.run_steps(2);
     h.get_by_label_contains("link refused");
-    let msg = h.state().status.clone().unwrap().0;
+    let msg = h.state().panels.status.clone().unwrap().0;
     assert!(
         msg.contains("vec2") && msg.contains("vec3") && msg.contains("Combine"),
         "{msg}"
@@ -222,7 +222,7 @@ fn clicking_selects_and_copy_paste_goes_through_the_clipboard_as_ron() {
     // select a node by clicking it
     let target = h.state().graph().nodes[0].id;
     click_node(&mut h, target);
-    assert_eq!(h.state().selection, vec![target]);
+    assert_eq!(h.state().view.selection, vec![target]);
 
     h.event(egui::Event::Copy);
     h.run_steps(1);
@@ -252,7 +252,7 @@ fn clicking_selects_and_copy_paste_goes_through_the_clipboard_as_ron() {
     h.run_steps(2);
     assert_eq!(h.state().graph().nodes.len(), before + 2);
     click_node(&mut h, target);
-    let sel = h.state().selection.clone();
+    let sel = h.state().view.selection.clone();
     assert_eq!(sel.len(), 1, "a click selects one node");
     h.key_press(egui::Key::Delete);
     h.run_steps(2);
@@ -270,7 +270,7 @@ fn a_broken_node_is_marked_with_its_message() {
     let (_state, h) = settled_example("tests/data/type_mismatch.ron");
     // the consumer of the bad link carries the mark
     h.get_by_label_contains("⚠ #2");
-    assert!(h.state().session.node_errors.contains_key(&NodeId(2)));
+    assert!(h.state().session.node_errors().contains_key(&NodeId(2)));
     // the diagnostics list names node and problem
     let diag = h
         .get_by_label_contains("#2 Material output:")
@@ -284,17 +284,17 @@ fn a_broken_node_is_marked_with_its_message() {
 #[test]
 fn the_last_good_shader_stays_while_the_graph_is_invalid() {
     let (_state, mut h) = settled_example("examples/wet_asphalt.ron");
-    let good = h.state().session.good.as_ref().unwrap().shader.wgsl.clone();
+    let good = h.state().session.good().unwrap().shader.wgsl.clone();
     // remove the output: the graph no longer compiles
     let out = node_of(h.state(), "output.material");
     h.state_mut().apply(Edit::RemoveNode(out)).unwrap();
     settle(&mut h);
-    assert!(h.state().session.failed.is_some());
-    assert_eq!(h.state().session.good.as_ref().unwrap().shader.wgsl, good);
+    assert!(h.state().session.failed().is_some());
+    assert_eq!(h.state().session.good().unwrap().shader.wgsl, good);
     h.get_by_label_contains("last good shader");
     h.state_mut().undo();
     settle(&mut h);
-    assert!(h.state().session.failed.is_none());
+    assert!(h.state().session.failed().is_none());
 }
 
 #[test]
@@ -319,7 +319,7 @@ fn save_as_and_reopen_round_trips_the_document() {
     answer_path_prompt(&mut h, &path.display().to_string());
     assert!(path.exists(), "saved");
     assert!(!h.state().is_dirty());
-    let saved = h.state().session.doc.clone();
+    let saved = h.state().session.doc().clone();
     let back = Doc::open(&path).unwrap();
     assert_eq!(back.preset.graph, saved.preset.graph);
     assert_eq!(back.preset.weather, saved.preset.weather);
@@ -328,7 +328,7 @@ fn save_as_and_reopen_round_trips_the_document() {
     assert!(
         h.state()
             .session
-            .recent
+            .recent()
             .files
             .iter()
             .any(|p| p.ends_with("street.ron"))
@@ -394,12 +394,16 @@ fn with_gloss<'a>(state: &Path) -> Harness<'a, Editor> {
 fn a_slider_drag_is_one_undo_step() {
     let state = tempfile::tempdir().unwrap();
     let mut h = with_gloss(state.path());
-    let steps = h.state().session.history.undo_len();
+    let steps = h.state().session.history().undo_len();
     // drag the parameter's value slider (the topmost) across in several moves
     drag_slider(&mut h, 0, 90.0);
     let v = h.state().graph().parameter("gloss").unwrap().default;
     assert_ne!(v, Value::F32(0.2), "the drag changed the value");
-    assert_eq!(h.state().session.history.undo_len(), steps + 1, "one step");
+    assert_eq!(
+        h.state().session.history().undo_len(),
+        steps + 1,
+        "one step"
+    );
     h.state_mut().undo();
     assert_eq!(
         h.state().graph().parameter("gloss").unwrap().default,
@@ -517,38 +521,40 @@ fn preview_renders_and_parameter_changes_do_not_recompile() {
     let mut h = harness(editor(doc, state.path(), true));
     settle(&mut h);
     assert!(
-        h.state().session.failed.is_none(),
+        h.state().session.failed().is_none(),
         "{:?}",
-        h.state().session.failed
+        h.state().session.failed()
     );
     let ctx = h.ctx.clone();
     assert!(
         h.state_mut()
             .wait_for_preview(&ctx, 0, Duration::from_secs(60)),
         "a preview frame arrives: {}",
-        h.state().preview_status
+        h.state().live.status
     );
     h.run_steps(2);
-    let frames = h.state().preview_frames;
+    let frames = h.state().live.frames;
     assert!(frames >= 1);
-    let compiled = h.state().session.good.as_ref().unwrap().revision;
+    let compiled = h.state().session.good().unwrap().revision;
 
     // a parameter change: new uniforms, a new frame, no recompilation
     set_parameter(&mut h, "tint", Value::Vec3([1.0, 0.2, 0.1]));
     assert!(!h.state().compile_pending(), "no recompilation");
     // the weather changes too: only the frame state changes
-    h.state_mut().session.doc.preset.weather.rain_rate = 40.0;
+    let mut scene = h.state().session.scene();
+    scene.weather.rain_rate = 40.0;
+    assert!(h.state_mut().session.set_conditions(scene));
     h.run_steps(2);
     assert!(
         h.state_mut()
             .wait_for_preview(&ctx, frames, Duration::from_secs(60))
     );
-    assert_eq!(h.state().session.good.as_ref().unwrap().revision, compiled);
-    assert!(h.state().preview_frames > frames);
+    assert_eq!(h.state().session.good().unwrap().revision, compiled);
+    assert!(h.state().live.frames > frames);
 
     // a structural edit: recompiled, and the preview swaps the material's
     // pipeline into the renderer it has instead of building a new one
-    let before = h.state().preview_frames;
+    let before = h.state().live.frames;
     let first = h.state().preview_frames_image_hash();
     h.state_mut()
         .apply(Edit::Disconnect(rainforge_graph::PortRef::new(
@@ -558,17 +564,18 @@ fn preview_renders_and_parameter_changes_do_not_recompile() {
     assert!(h.state_mut().wait_for_compile(Duration::from_secs(60)));
     h.run_steps(2);
     let deadline = std::time::Instant::now() + Duration::from_secs(60);
-    while h.state().preview_swaps == 0 && std::time::Instant::now() < deadline {
-        let seen = h.state().preview_frames;
+    while h.state().live.swaps == 0 && std::time::Instant::now() < deadline {
+        let seen = h.state().live.frames;
         h.state_mut()
             .wait_for_preview(&ctx, seen, Duration::from_secs(5));
         h.run_steps(1);
     }
-    assert!(h.state().preview_frames > before);
-    assert_eq!(h.state().preview_builds, 1, "the renderer was built once");
-    assert!(h.state().preview_swaps >= 1, "the material was swapped");
+    assert!(h.state().live.frames > before);
+    assert_eq!(h.state().live.builds, 1, "the renderer was built once");
+    assert!(h.state().live.swaps >= 1, "the material was swapped");
     let e = h
         .state()
+        .live
         .structural_edit
         .expect("the edit's time to pixels is known");
     assert!(e.total() >= e.frame && e.pipeline > Duration::ZERO);
@@ -840,7 +847,7 @@ fn renaming_a_parameter_renames_its_readers_in_one_step() {
     assert!(n > 0, "the example reads its parameter");
     let mut h = harness(e);
     settle(&mut h);
-    let steps = h.state().session.history.undo_len();
+    let steps = h.state().session.history().undo_len();
     // type a new name into the parameter panel's name field
     let field = h
         .get_all_by_role(egui::accesskit::Role::TextInput)
@@ -857,9 +864,9 @@ fn renaming_a_parameter_renames_its_readers_in_one_step() {
     assert!(e.graph().parameter("wetness_gain").is_some());
     assert_eq!(readers(e, "wetness_gain"), n);
     assert_eq!(readers(e, &old), 0);
-    assert_eq!(e.session.history.undo_len(), steps + 1);
+    assert_eq!(e.session.history().undo_len(), steps + 1);
     settle(&mut h);
-    assert!(h.state().session.failed.is_none(), "still compiles");
+    assert!(h.state().session.failed().is_none(), "still compiles");
     h.state_mut().undo();
     assert_eq!(readers(h.state(), &old), n);
 }
@@ -911,9 +918,9 @@ fn nodes_outside_the_view_keep_their_place_and_size_without_being_drawn() {
     h.state_mut().opening_view();
     h.run_steps(3);
     for previews in [false, true] {
-        h.state_mut().previews_all = previews;
+        h.state_mut().previews.all = previews;
         h.run_steps(3);
-        let culled = h.state().culled;
+        let culled = h.state().view.culled;
         let opening = node_rects(h.state());
         let view = h.state().graph_view_rect();
         let outside: Vec<NodeId> = opening
@@ -940,14 +947,14 @@ fn nodes_outside_the_view_keep_their_place_and_size_without_being_drawn() {
         // the widget draws the wires that may show: every one with an end
         // in view, not those far from it
         let e = h.state();
-        let (given, wires) = e.wires_given();
+        let (given, wires) = e.view.wires_given();
         assert!(given < wires / 2, "{given} of {wires} wires given");
         let near = |id: NodeId| e.node_screen_rect(id).unwrap().intersects(view);
         let mut into_view = 0;
         for l in &e.graph().links {
             if near(l.from.node) || near(l.to.node) {
                 into_view += 1;
-                assert!(e.wire_shown(l), "the wire {l:?} in view is drawn");
+                assert!(e.view.wire_shown(l), "the wire {l:?} in view is drawn");
             }
         }
         assert!(into_view > 10);
@@ -955,9 +962,9 @@ fn nodes_outside_the_view_keep_their_place_and_size_without_being_drawn() {
         // it was while outside
         h.state_mut().frame_nodes(&[]);
         h.run_steps(3);
-        assert_eq!(h.state().culled, 0);
+        assert_eq!(h.state().view.culled, 0);
         assert!(title_shown(&h, outside[0]));
-        let (given, wires) = h.state().wires_given();
+        let (given, wires) = h.state().view.wires_given();
         assert_eq!(given, wires);
         let all = node_rects(h.state());
         for ((id, a), (_, b)) in opening.iter().zip(&all) {
@@ -982,8 +989,7 @@ fn selecting_a_node_highlights_its_wgsl() {
     let spans: Vec<_> = h
         .state()
         .session
-        .good
-        .as_ref()
+        .good()
         .unwrap()
         .shader
         .source_map
@@ -1025,12 +1031,12 @@ fn a_wire_dropped_on_empty_space_offers_compatible_nodes_and_links_the_new_one()
     let uv = e.add_node("input.uv", egui::pos2(0.0, 0.0)).unwrap();
     let mut g = e.graph().clone();
     let mut hist = rainforge_graph::History::new();
-    let id = rainforge::editor::viewer::insert_node(
+    let id = rainforge_graph::ops::insert_node(
         &mut g,
         &mut hist,
         lib,
         "vector.split",
-        egui::pos2(200.0, 0.0),
+        (200.0, 0.0),
         Some(rainforge_graph::PortRef::new(uv, "uv")),
         None,
     )
@@ -1070,13 +1076,13 @@ fn arrange_lays_nodes_out_without_overlaps_in_one_step() {
     }
     let mut h = harness(e);
     h.run_steps(3);
-    let steps = h.state().session.history.undo_len();
+    let steps = h.state().session.history().undo_len();
     h.get_by_label("Edit").click();
     h.run_steps(2);
     h.get_by_label("Arrange nodes").click();
     h.run_steps(4);
     let e = h.state();
-    assert_eq!(e.session.history.undo_len(), steps + 1);
+    assert_eq!(e.session.history().undo_len(), steps + 1);
     let rects: Vec<(NodeId, egui::Rect)> = e
         .graph()
         .nodes
@@ -1219,10 +1225,10 @@ fn the_path_prompt_lists_folders_and_ron_files_to_pick_from() {
     h.key_press(egui::Key::Enter);
     h.run_steps(3);
     assert_eq!(
-        h.state().session.doc.path.as_deref(),
+        h.state().session.doc().path.as_deref(),
         Some(dir.path().join("b.ron").as_path()),
         "{:?}",
-        h.state().status
+        h.state().panels.status
     );
     assert_eq!(count(h.state(), "wet.puddle_mask"), 1);
 }
@@ -1240,7 +1246,7 @@ fn an_input_is_exposed_as_a_parameter_from_the_node_menu() {
     .unwrap();
     let mut h = harness(e);
     settle(&mut h);
-    let steps = h.state().session.history.undo_len();
+    let steps = h.state().session.history().undo_len();
     // right-click the node, Expose as parameter > roughness
     click_node_with(&mut h, out, egui::PointerButton::Secondary);
     h.get_by_label_contains("Expose as parameter").hover();
@@ -1259,14 +1265,14 @@ fn an_input_is_exposed_as_a_parameter_from_the_node_menu() {
         e.graph().node(link.from.node).unwrap().kind,
         "input.parameter"
     );
-    assert_eq!(e.session.history.undo_len(), steps + 1);
+    assert_eq!(e.session.history().undo_len(), steps + 1);
     settle(&mut h);
     assert!(
-        h.state().session.failed.is_none(),
+        h.state().session.failed().is_none(),
         "{:?}",
-        h.state().session.failed
+        h.state().session.failed()
     );
-    let iface = &h.state().session.good.as_ref().unwrap().shader.interface;
+    let iface = &h.state().session.good().unwrap().shader.interface;
     assert!(
         iface
             .uniforms
@@ -1309,15 +1315,14 @@ fn an_effect_graph_opens_with_its_contexts_and_previews_live() {
     let mut h = harness(editor(doc, state.path(), true));
     settle(&mut h);
     assert!(
-        h.state().session.failed.is_none(),
+        h.state().session.failed().is_none(),
         "{:?}",
-        h.state().session.failed
+        h.state().session.failed()
     );
     assert!(
         h.state()
             .session
-            .good
-            .as_ref()
+            .good()
             .is_some_and(|g| g.shader.interface.effect.is_some()),
         "the effect compiled as an effect"
     );
@@ -1345,11 +1350,11 @@ fn an_effect_graph_opens_with_its_contexts_and_previews_live() {
         h.state_mut()
             .wait_for_preview(&ctx, 0, Duration::from_secs(120)),
         "a preview frame arrives: {}",
-        h.state().preview_status
+        h.state().live.status
     );
     h.run_steps(2);
-    let (frames, hash) = (h.state().preview_frames, h.state().preview_hash);
-    let revision = h.state().session.good.as_ref().unwrap().revision;
+    let (frames, hash) = (h.state().live.frames, h.state().live.hash);
+    let revision = h.state().session.good().unwrap().revision;
     // a parameter edit: new uniforms only, a different frame
     set_parameter(&mut h, "brightness", Value::F32(6.0));
     assert!(!h.state().compile_pending(), "a parameter edit recompiles");
@@ -1359,10 +1364,10 @@ fn an_effect_graph_opens_with_its_contexts_and_previews_live() {
             .wait_for_preview(&ctx, frames, Duration::from_secs(120))
     );
     h.run_steps(2);
-    assert_eq!(h.state().session.good.as_ref().unwrap().revision, revision);
-    assert_ne!(h.state().preview_hash, hash, "brighter drops, same picture");
+    assert_eq!(h.state().session.good().unwrap().revision, revision);
+    assert_ne!(h.state().live.hash, hash, "brighter drops, same picture");
     // a structural edit: the effect recompiles and the preview follows
-    let (frames, hash) = (h.state().preview_frames, h.state().preview_hash);
+    let (frames, hash) = (h.state().live.frames, h.state().live.hash);
     let spawn = node_of(h.state(), "effect.spawn");
     h.state_mut()
         .apply(Edit::SetSetting {
@@ -1373,17 +1378,17 @@ fn an_effect_graph_opens_with_its_contexts_and_previews_live() {
         .unwrap();
     settle(&mut h);
     assert!(
-        h.state().session.failed.is_none(),
+        h.state().session.failed().is_none(),
         "{:?}",
-        h.state().session.failed
+        h.state().session.failed()
     );
-    assert!(h.state().session.good.as_ref().unwrap().revision > revision);
+    assert!(h.state().session.good().unwrap().revision > revision);
     assert!(
         h.state_mut()
             .wait_for_preview(&ctx, frames, Duration::from_secs(120))
     );
     h.run_steps(2);
-    assert_ne!(h.state().preview_hash, hash, "fewer drops, same picture");
+    assert_ne!(h.state().live.hash, hash, "fewer drops, same picture");
 }
 
 #[test]
@@ -1409,19 +1414,19 @@ fn the_built_in_splash_spray_and_glow_effects_open_change_and_preview() {
         ("glow", "strength", 8.0),
     ] {
         let state = tempfile::tempdir().unwrap();
-        let doc = Doc::builtin_effect(effect).unwrap();
+        let mut doc = Doc::builtin_effect(effect).unwrap();
+        doc.preset.weather.time = near_car;
         let mut h = harness(editor(doc, state.path(), true));
-        h.state_mut().session.doc.preset.weather.time = near_car;
         settle(&mut h);
         assert!(
-            h.state().session.failed.is_none(),
+            h.state().session.failed().is_none(),
             "{effect}: {:?}",
-            h.state().session.failed
+            h.state().session.failed()
         );
         // the weather panel has the traffic's speed; the spray's document
         // drives at motorway speed, the glow's at night
         h.get_by_label("cars");
-        let p = &h.state().session.doc.preset;
+        let p = &h.state().session.doc().preset;
         match effect {
             "spray" | "spray_mist" => assert_eq!(p.traffic.speed_kmh, 90.0),
             "glow" => assert_eq!(p.weather.sky, rainforge_presets::weather::Sky::Night),
@@ -1432,10 +1437,10 @@ fn the_built_in_splash_spray_and_glow_effects_open_change_and_preview() {
             h.state_mut()
                 .wait_for_preview(&ctx, 0, Duration::from_secs(120)),
             "{effect}: a preview frame arrives: {}",
-            h.state().preview_status
+            h.state().live.status
         );
         h.run_steps(2);
-        let (frames, hash) = (h.state().preview_frames, h.state().preview_hash);
+        let (frames, hash) = (h.state().live.frames, h.state().live.hash);
         // an artist's change: the preview follows
         set_parameter(&mut h, parameter, Value::F32(value));
         h.run_steps(2);
@@ -1446,7 +1451,7 @@ fn the_built_in_splash_spray_and_glow_effects_open_change_and_preview() {
         );
         h.run_steps(2);
         assert_ne!(
-            h.state().preview_hash,
+            h.state().live.hash,
             hash,
             "{effect}: {parameter} changed nothing"
         );
@@ -1463,16 +1468,16 @@ fn the_weather_panel_turns_the_water_simulations_off() {
         .with_max_steps(40)
         .build_ui_state(|ui, e: &mut Editor| e.ui(ui), e);
     settle(&mut h);
-    assert!(h.state().session.doc.preset.water.simulation);
+    assert!(h.state().session.doc().preset.water.simulation);
     assert!(!h.state().is_dirty());
     h.get_by_label("water").click();
     h.run_steps(3);
     h.get_by_label("simulation").click();
     h.run_steps(3);
-    assert!(!h.state().session.doc.preset.water.simulation);
+    assert!(!h.state().session.doc().preset.water.simulation);
     assert!(h.state().is_dirty(), "a water change is a change to save");
     // the saved preset keeps it
-    let text = h.state().session.doc.preset.to_ron();
+    let text = h.state().session.doc().preset.to_ron();
     let back = rainforge_presets::Preset::from_ron(&text).unwrap().preset;
     assert!(!back.water.simulation);
 }
@@ -1486,7 +1491,7 @@ fn await_frame(h: &mut Harness<'_, Editor>, after: u64) {
     assert!(
         arrived,
         "a preview frame after {after}: {}",
-        h.state().preview_status
+        h.state().live.status
     );
 }
 
@@ -1499,27 +1504,27 @@ fn a_field_graph_previews_its_outputs_baked_and_tiled() {
     let mut h = harness(editor(doc, state.path(), true));
     settle(&mut h);
     assert!(
-        h.state().session.failed.is_none(),
+        h.state().session.failed().is_none(),
         "{:?}",
-        h.state().session.failed
+        h.state().session.failed()
     );
     await_frame(&mut h, 0);
     let first = h.state().preview_frames_image_hash();
     // another output: another image
-    let frames = h.state().preview_frames;
+    let frames = h.state().live.frames;
     h.get_by_label("albedo").click();
     h.run_steps(3);
     await_frame(&mut h, frames);
     let albedo = h.state().preview_frames_image_hash();
     assert_ne!(first, albedo, "the albedo shows, not the height");
     // a parameter edit bakes again
-    let frames = h.state().preview_frames;
+    let frames = h.state().live.frames;
     set_parameter(&mut h, "stones", Value::F32(20.0));
     await_frame(&mut h, frames);
     let edited = h.state().preview_frames_image_hash();
     assert_ne!(edited, albedo);
     // the seed: the next one bakes another pattern
-    let frames = h.state().preview_frames;
+    let frames = h.state().live.frames;
     h.get_by_label("next").click();
     h.run_steps(3);
     await_frame(&mut h, frames);
@@ -1615,7 +1620,7 @@ fn answer_path_prompt(h: &mut Harness<'_, Editor>, text: &str) {
 }
 
 fn function_definitions(e: &Editor) -> usize {
-    let g = e.session.good.as_ref().expect("compiled");
+    let g = e.session.good().expect("compiled");
     g.shader
         .wgsl
         .lines()
@@ -1631,11 +1636,11 @@ fn make_function_enter_edit_and_leave_keep_the_look_in_one_history() {
     std::fs::copy(crate::root().join("examples/puddles.ron"), &src).unwrap();
     let mut h = harness(editor(Doc::open(&src).unwrap(), state.path(), false));
     settle(&mut h);
-    let before = h.state().session.good.as_ref().unwrap().shader.wgsl.clone();
+    let before = h.state().session.good().unwrap().shader.wgsl.clone();
     assert_eq!(function_definitions(h.state()), 0);
 
     // select the puddle nodes, Ctrl+G, name the file
-    h.state_mut().selection = [8, 9, 11, 12, 13, 14].map(NodeId).to_vec();
+    h.state_mut().view.selection = [8, 9, 11, 12, 13, 14].map(NodeId).to_vec();
     h.key_press_modifiers(egui::Modifiers::COMMAND, egui::Key::G);
     h.run_steps(2);
     answer_path_prompt(&mut h, "functions/stack.ron");
@@ -1648,9 +1653,9 @@ fn make_function_enter_edit_and_leave_keep_the_look_in_one_history() {
     assert_eq!(count(h.state(), "wet.puddle_mask"), 0);
     assert_eq!(function_definitions(h.state()), 1, "one WGSL function");
     assert!(
-        h.state().session.node_errors.is_empty(),
+        h.state().session.node_errors().is_empty(),
         "{:?}",
-        h.state().session.node_errors
+        h.state().session.node_errors()
     );
 
     // the same pixels: the saved graph renders as the original
@@ -1663,8 +1668,13 @@ fn make_function_enter_edit_and_leave_keep_the_look_in_one_history() {
     // double-click enters the function; an edit inside previews in the graph
     let call = node_of(h.state(), "function.call");
     double_click_header(&mut h, call);
-    assert_eq!(h.state().stack.len(), 1, "entered: {:?}", h.state().status);
-    assert!(h.state().session.doc.is_function());
+    assert_eq!(
+        h.state().session.depth(),
+        1,
+        "entered: {:?}",
+        h.state().panels.status
+    );
+    assert!(h.state().session.doc().is_function());
     h.get_by_label("⬆ leave");
     let mask = node_of(h.state(), "wet.puddle_mask");
     h.state_mut()
@@ -1675,7 +1685,7 @@ fn make_function_enter_edit_and_leave_keep_the_look_in_one_history() {
         })
         .unwrap();
     settle(&mut h);
-    let inside = h.state().session.good.as_ref().unwrap().shader.wgsl.clone();
+    let inside = h.state().session.good().unwrap().shader.wgsl.clone();
     assert!(
         inside.contains("0.9f") && inside.contains("fn material("),
         "the preview compiles the graph with the edited function"
@@ -1685,18 +1695,18 @@ fn make_function_enter_edit_and_leave_keep_the_look_in_one_history() {
     h.get_by_label("⬆ leave").click();
     h.run_steps(2);
     settle(&mut h);
-    assert!(h.state().stack.is_empty());
+    assert!((h.state().session.depth() == 0));
     assert!(
         std::fs::read_to_string(dir.path().join("functions/stack.ron"))
             .unwrap()
             .contains("0.9")
     );
-    let after = h.state().session.good.as_ref().unwrap().shader.wgsl.clone();
+    let after = h.state().session.good().unwrap().shader.wgsl.clone();
     assert!(after.contains("0.9f"), "the edit reached the caller");
 
     // a call of the function inside itself is refused naming the chain
     double_click_header(&mut h, call);
-    assert_eq!(h.state().stack.len(), 1);
+    assert_eq!(h.state().session.depth(), 1);
     let id = h
         .state_mut()
         .add_node("function.call", egui::pos2(0.0, 0.0))
@@ -1712,7 +1722,7 @@ fn make_function_enter_edit_and_leave_keep_the_look_in_one_history() {
     let msgs = h
         .state()
         .session
-        .node_errors
+        .node_errors()
         .get(&id)
         .cloned()
         .unwrap_or_default()
@@ -1732,7 +1742,7 @@ fn make_function_enter_edit_and_leave_keep_the_look_in_one_history() {
     settle(&mut h);
     assert_eq!(count(h.state(), "function.call"), 0);
     assert_eq!(count(h.state(), "wet.puddle_mask"), 1);
-    assert_eq!(h.state().session.good.as_ref().unwrap().shader.wgsl, before);
+    assert_eq!(h.state().session.good().unwrap().shader.wgsl, before);
 }
 
 /// A file dropped on the window.
@@ -1808,10 +1818,10 @@ fn a_texture_file_set_through_the_prompt_or_dropped_appears_in_the_preset() {
             .map(String::as_str),
         Some("tex/stripes.png"),
         "recorded relative to the preset: {:?}",
-        h.state().status
+        h.state().panels.status
     );
     assert!(!field_binds(&h, "albedo"), "a binding has one source");
-    assert!(h.state().session.failed.is_none());
+    assert!(h.state().session.failed().is_none());
     // one undo step puts the field back
     h.key_press_modifiers(egui::Modifiers::COMMAND, egui::Key::Z);
     h.run_steps(2);
@@ -1819,7 +1829,7 @@ fn a_texture_file_set_through_the_prompt_or_dropped_appears_in_the_preset() {
     assert!(field_binds(&h, "albedo"));
 
     // a dropped image with no texture node selected becomes one
-    h.state_mut().selection.clear();
+    h.state_mut().view.selection.clear();
     let nodes = count(h.state(), "texture.sample");
     h.input_mut()
         .dropped_files
@@ -1861,10 +1871,10 @@ fn comments_and_reroutes_survive_save_and_reopen_and_leave_the_wgsl_alone() {
     let before = wgsl_of(&src);
     let mut h = harness(editor(Doc::open(&src).unwrap(), state.path(), false));
     settle(&mut h);
-    let compiles = h.state().session.good.as_ref().unwrap().revision;
+    let compiles = h.state().session.good().unwrap().revision;
 
     // a comment around the puddle nodes, a reroute on the wire into the mask
-    h.state_mut().selection = [8, 9].map(NodeId).to_vec();
+    h.state_mut().view.selection = [8, 9].map(NodeId).to_vec();
     let c = h.state_mut().comment_selection("puddle stack").unwrap();
     let reroute = h
         .state_mut()
@@ -1872,11 +1882,11 @@ fn comments_and_reroutes_survive_save_and_reopen_and_leave_the_wgsl_alone() {
         .unwrap();
     settle(&mut h);
     assert_eq!(
-        h.state().session.good.as_ref().unwrap().revision,
+        h.state().session.good().unwrap().revision,
         compiles,
         "layout only: no recompilation"
     );
-    assert!(h.state().session.node_errors.is_empty());
+    assert!(h.state().session.node_errors().is_empty());
     h.get_by_label("▤ puddle stack");
 
     // dragging the comment's title moves the nodes it frames, one step
@@ -2026,11 +2036,11 @@ fn a_node_preview_shows_its_output_and_follows_an_upstream_literal() {
     );
     h.run_steps(2);
     assert!(
-        h.state().previews_drawn.contains(&tone),
+        h.state().previews.drawn.contains(&tone),
         "drawn in the node"
     );
     assert!(
-        !h.state().previews_drawn.contains(&noise),
+        !h.state().previews.drawn.contains(&noise),
         "off for the others"
     );
     let before = h.state().node_preview(tone).unwrap();
@@ -2082,5 +2092,5 @@ fn a_node_preview_shows_its_output_and_follows_an_upstream_literal() {
     // off again: not drawn
     h.state_mut().set_node_preview(tone, false);
     h.run_steps(2);
-    assert!(!h.state().previews_drawn.contains(&tone));
+    assert!(!h.state().previews.drawn.contains(&tone));
 }

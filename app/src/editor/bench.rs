@@ -58,8 +58,8 @@ pub fn run(report: &mut dyn Write, nodes: usize, frames: u32) -> Result<(), Stri
         v[v.len() / 2]
     };
     let mut measure = |editor: &mut Editor, paused: bool| {
-        editor.paused = paused;
-        editor.playing = !paused;
+        editor.live.paused = paused;
+        editor.live.playing = !paused;
         let mut v = Vec::new();
         for i in 0..frames {
             t += 1.0 / 60.0;
@@ -69,28 +69,29 @@ pub fn run(report: &mut dyn Write, nodes: usize, frames: u32) -> Result<(), Stri
         median(v)
     };
     let paused = measure(&mut editor, true);
-    let before = editor.preview_frames;
+    let before = editor.live.frames;
     let running = measure(&mut editor, false);
-    let shown = editor.preview_frames - before;
+    let shown = editor.live.frames - before;
     // every node on screen at once (Home)
     editor.frame_nodes(&[]);
-    let culled = editor.culled;
-    let (given, wires) = editor.wires_given();
+    let culled = editor.view.culled;
+    let (given, wires) = editor.view.wires_given();
     let all_paused = measure(&mut editor, true);
     let all_running = measure(&mut editor, false);
     // node previews on for every node, at the opening view: the UI frame
     // with them drawn, and their refresh in the background
     editor.opening_view();
-    editor.previews_all = true;
+    editor.previews.all = true;
     measure(&mut editor, true);
     editor.wait_for_previews(&ctx, Duration::from_secs(120));
     let refresh = editor
+        .previews
         .atlas
         .as_ref()
         .map(|a| (a.tiles.len(), a.elapsed.as_secs_f64() * 1e3));
     let with_previews = measure(&mut editor, true);
-    let drawn = editor.previews_drawn.len();
-    editor.previews_all = false;
+    let drawn = editor.previews.drawn.len();
+    editor.previews.all = false;
 
     // structural edits (a literal of the output changes, so the graph
     // recompiles): compile, the new material's pipeline, one frame
@@ -103,7 +104,7 @@ pub fn run(report: &mut dyn Write, nodes: usize, frames: u32) -> Result<(), Stri
     let mut edits = Vec::new();
     if let Some(out) = out {
         for k in 0..5 {
-            let swaps = editor.preview_swaps;
+            let swaps = editor.live.swaps;
             let value = rainforge_graph::Value::F32(0.05 + 0.1 * k as f32);
             let _ = editor.apply(rainforge_graph::Edit::SetLiteral {
                 node: out,
@@ -111,15 +112,16 @@ pub fn run(report: &mut dyn Write, nodes: usize, frames: u32) -> Result<(), Stri
                 value: Some(value),
             });
             let deadline = Instant::now() + Duration::from_secs(120);
-            while editor.preview_swaps == swaps && Instant::now() < deadline {
+            while editor.live.swaps == swaps && Instant::now() < deadline {
                 t += 1.0 / 60.0;
                 frame(&ctx, &mut editor, t, egui::pos2(600.0, 400.0));
-                let seen = editor.preview_frames;
+                let seen = editor.live.frames;
                 editor.wait_for_preview(&ctx, seen, Duration::from_millis(50));
             }
             if let Some(e) = editor
+                .live
                 .structural_edit
-                .filter(|_| editor.preview_swaps > swaps)
+                .filter(|_| editor.live.swaps > swaps)
             {
                 edits.push(e);
             }
@@ -160,7 +162,7 @@ pub fn run(report: &mut dyn Write, nodes: usize, frames: u32) -> Result<(), Stri
     let _ = writeln!(
         report,
         "preview frames shown while running: {shown} ({})",
-        editor.preview_status
+        editor.live.status
     );
     if edits.is_empty() {
         let _ = writeln!(
@@ -179,8 +181,8 @@ pub fn run(report: &mut dyn Write, nodes: usize, frames: u32) -> Result<(), Stri
             ms(&|e| e.compile),
             ms(&|e| e.pipeline),
             ms(&|e| e.frame),
-            editor.preview_builds,
-            editor.preview_swaps
+            editor.live.builds,
+            editor.live.swaps
         );
     }
     Ok(())

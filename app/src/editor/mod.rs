@@ -2,31 +2,44 @@
 //! diagnostics and code. `Editor::ui` draws one frame into any egui `Ui`, so
 //! the same code runs in the window (`rainforge edit`) and in headless UI
 //! tests.
+//!
+//! Its parts, each a struct in its own file: the [`Session`] (the document,
+//! its one undo history and everything about it that is not on screen,
+//! changed only through its commands), the [`live::LivePreview`], the
+//! [`graph_view::GraphView`], the [`previews::NodePreviews`] and the
+//! [`panels::Panels`] (menus, side and bottom panels, prompts). The view
+//! and the panels read the session and hand back what the user asked for;
+//! the editor passes it to the session and brings the parts in line with
+//! the [`Change`] it reports.
 
 pub mod bench;
 pub mod files;
 pub use rainforge_graph::ops;
-mod panels;
+pub mod graph_view;
+mod input;
+pub mod live;
+pub mod panels;
 pub mod previews;
 pub mod session;
 mod textures;
 pub mod viewer;
 pub mod worker;
 
-use egui::emath::TSTransform;
-use egui::{Color32, Key, Modifiers, Pos2, Rect, Vec2};
-use egui_snarl::{InPinId, NodeId as SnarlId, OutPinId, Snarl};
+use egui::{Pos2, Rect, Vec2};
 use files::{Doc, Recovery};
-use rainforge_codegen::CompileError;
-use rainforge_graph::{Edit, Graph, Library, NodeId, Value, ValueType};
-use rainforge_presets::weather::{INTENSITIES, Sky};
-use rainforge_runtime::preset::{frame_state, weather_at};
-use rainforge_runtime::scene::CameraPreset;
-use std::collections::BTreeMap;
-use std::path::{Path, PathBuf};
+use graph_view::{GraphView, MAX_SCALE, MIN_SCALE};
+use live::LivePreview;
+use panels::Panels;
+pub use panels::{AfterPrompt, BottomTab, PathAction, Prompt};
+use previews::NodePreviews;
+use rainforge_graph::{Edit, Graph, Library, NodeId};
+use std::path::Path;
+use std::path::PathBuf;
 use std::time::{Duration, Instant};
-use viewer::{Request, Viewer, insert_node};
-use worker::{MaterialSource, Preview, PreviewEvent};
+use viewer::Request;
+
+pub use live::{PreviewCamera, StructuralEdit};
+pub use session::{Change, Good, Session};
 
 /// How often unsaved work is written to the recovery file.
 pub const AUTOSAVE_EVERY: Duration = Duration::from_secs(5);
@@ -49,182 +62,19 @@ impl Default for Options {
     }
 }
 
-pub use session::{Change, Good, Session};
-
-/// A modal question.
-#[derive(Debug, Clone, PartialEq)]
-pub enum Prompt {
-    /// Unsaved changes: save, discard or cancel before `then`.
-    Unsaved(AfterPrompt),
-    /// A recovery file was found.
-    Recover(Box<Recovery>),
-    /// A path to open, save to or export to.
-    Path(PathAction, String),
-}
-
-#[derive(Debug, Clone, PartialEq)]
-pub enum AfterPrompt {
-    Quit,
-    New,
-    Open(PathBuf),
-    OpenBuiltin(String),
-    NewEffect,
-    OpenBuiltinEffect(String),
-}
-
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum PathAction {
-    Open,
-    SaveAs,
-    ExportBundle,
-    /// The file of a function made of the selection, relative to the
-    /// document's folder.
-    MakeFunction,
-    /// The image file of the texture binding `Editor::texture_target`.
-    Texture,
-}
-
-/// Which tab of the bottom panel is shown.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum BottomTab {
-    Diagnostics,
-    Code,
-}
-
-/// The preview's camera: a preset, turned and pulled by orbit drags.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct PreviewCamera {
-    pub preset: CameraPreset,
-    pub yaw: f32,
-    pub pitch: f32,
-    pub zoom: f32,
-}
-
-impl PreviewCamera {
-    fn camera(&self) -> rainforge_runtime::scene::Camera {
-        let mut c = rainforge_runtime::scene::Camera::preset(self.preset);
-        let arm = c.position - c.target;
-        let rot = glam::Quat::from_rotation_y(self.yaw);
-        let side = arm.cross(c.up).normalize_or_zero();
-        let tilt = if side.length_squared() > 0.0 {
-            glam::Quat::from_axis_angle(side, self.pitch)
-        } else {
-            glam::Quat::IDENTITY
-        };
-        let arm = rot * tilt * arm * self.zoom;
-        c.position = c.target + arm;
-        if c.position.y < 0.3 {
-            c.position.y = 0.3;
-        }
-        c
-    }
-}
-
-/// How long a structural edit took to reach the screen: compiling the graph
-/// (off the UI thread), building the new material pipeline, one frame.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct StructuralEdit {
-    pub compile: Duration,
-    pub pipeline: Duration,
-    pub frame: Duration,
-}
-
-impl StructuralEdit {
-    pub fn total(&self) -> Duration {
-        self.compile + self.pipeline + self.frame
-    }
-}
-
-/// The editor's view of a [`Session`]: the graph widget, the preview and
-/// the panels' own state.
+/// The editor: its parts, and what passes between them.
 pub struct Editor {
     /// The document and everything about it that is not on screen.
     pub session: Session,
     pub lib: &'static Library,
-    preview: Option<Preview>,
-    preview_tex: Option<egui::TextureHandle>,
-    pub preview_frames: u64,
-    /// The last message to the preview the last frame shows.
-    preview_seen: u64,
-    /// Renderers the preview built, and materials it swapped into one.
-    pub preview_builds: u64,
-    pub preview_swaps: u64,
-    /// The last structural edit's way to new pixels.
-    pub structural_edit: Option<StructuralEdit>,
-    pub preview_hash: u64,
-    pub preview_status: String,
-    pub preview_render: Option<Duration>,
-    /// Render time of the last frame at full preview resolution, and that width.
-    preview_full_render: Option<Duration>,
-    preview_full_width: u32,
-    pub preview_rect: Option<Rect>,
-    preview_sent: Option<(rainforge_runtime::renderer::FrameState, u32, u32)>,
-    /// The output a field graph's preview shows.
-    field_output: usize,
-    /// The seed the field preview bakes with (as `bake --seed`).
-    field_seed: u32,
-    pub paused: bool,
-    pub playing: bool,
-    pub reflections: bool,
-    pub camera: PreviewCamera,
-    snarl: Snarl<NodeId>,
-    to_snarl: BTreeMap<NodeId, SnarlId>,
-    /// Every link as a wire of the graph widget, with the nodes it joins
-    /// (the widget holds those that may show: `cull_wires`).
-    wires: Vec<(OutPinId, InPinId, NodeId, NodeId)>,
-    /// Shown positions of nodes the document has no position for.
-    auto_pos: BTreeMap<NodeId, Pos2>,
-    snarl_gen: u64,
-    transform: TSTransform,
-    set_transform: Option<TSTransform>,
-    rects: BTreeMap<NodeId, Rect>,
-    graph_rect: Rect,
-    /// Graph-space position for nodes added by keyboard.
-    pointer_graph_pos: Option<Pos2>,
-    pub selection: Vec<NodeId>,
-    /// The selection the graph view showed last frame.
-    view_selection: Vec<NodeId>,
-    palette: Option<(Pos2, String)>,
-    menu_query: String,
-    /// A transient message: refused links, errors of commands.
-    pub status: Option<(String, Instant)>,
-    pub prompt: Option<Prompt>,
-    pub bottom: BottomTab,
+    pub live: LivePreview,
+    pub view: GraphView,
+    pub previews: NodePreviews,
+    pub panels: Panels,
     last_autosave: Instant,
     pointer_group_open: bool,
-    /// Wakes the window when a worker has a result (new sessions get it).
-    wake: std::sync::Arc<dyn Fn() + Send + Sync>,
-    /// The documents a function was entered from, outermost first.
-    pub stack: Vec<Session>,
-    /// The texture binding the path prompt picks a file for.
-    texture_target: Option<String>,
-    /// A comment whose title is being edited, and its text so far.
-    comment_edit: Option<(u32, String)>,
-    /// Node previews: on for every node, or for these.
-    pub previews_all: bool,
-    pub previews_on: std::collections::BTreeSet<NodeId>,
-    previewer: previews::Previewer,
-    /// The newest atlas of node previews, and its texture.
-    pub atlas: Option<previews::PreviewAtlas>,
-    atlas_tex: Option<egui::TextureHandle>,
-    /// The nodes the last request covered, its revision, and when it was
-    /// made if some textures it samples were not baked yet.
-    atlas_asked: Option<(u64, Vec<NodeId>, Option<Instant>)>,
-    /// Nodes whose preview the last frame drew.
-    pub previews_drawn: Vec<NodeId>,
-    /// Where the parts of nodes were last drawn (nodes outside the view
-    /// take that room only), and what they were measured under.
-    parts: viewer::PartSizes,
-    parts_key: Option<PartsKey>,
-    /// Nodes outside the view drawn as room only in the last frame.
-    pub culled: usize,
-    /// The textures the previews sample, for the preset's files and fields
-    /// (by what they were read for), and whether all of them were there.
-    preview_textures: Option<(String, bool, previews::TextureSet)>,
     /// Set when the window may close.
     pub quit: bool,
-    code_scroll_to: Option<usize>,
-    code_focus: Option<NodeId>,
     /// UI frames drawn; the view is framed on the graph once node sizes are known.
     frames: u64,
 }
@@ -233,82 +83,19 @@ impl Editor {
     /// An editor on `doc`. `wake` is called from the worker threads when a
     /// result is ready (the window requests a repaint with it).
     pub fn new(doc: Doc, options: Options, wake: std::sync::Arc<dyn Fn() + Send + Sync>) -> Editor {
-        let w1 = wake.clone();
-        let preview = options.preview.then(|| {
-            let w2 = wake.clone();
-            Preview::spawn(Box::new(move || w2()))
-        });
         let recovery = Recovery::find(&options.state_dir);
-        let session = Session::new(doc, options.state_dir, Box::new(move || w1()));
+        let session = Session::new(doc, options.state_dir, wake.clone());
         let mut e = Editor {
-            lib: session.lib,
+            lib: session.lib(),
             session,
-            preview,
-            preview_tex: None,
-            preview_frames: 0,
-            preview_seen: 0,
-            preview_builds: 0,
-            preview_swaps: 0,
-            structural_edit: None,
-            preview_hash: 0,
-            preview_status: "starting".into(),
-            preview_render: None,
-            preview_full_render: None,
-            preview_full_width: 0,
-            preview_rect: None,
-            preview_sent: None,
-            field_output: 0,
-            field_seed: 0,
-            paused: false,
-            playing: false,
-            reflections: true,
-            camera: PreviewCamera {
-                preset: CameraPreset::Driver,
-                yaw: 0.0,
-                pitch: 0.0,
-                zoom: 1.0,
-            },
-            snarl: Snarl::new(),
-            to_snarl: BTreeMap::new(),
-            wires: Vec::new(),
-            auto_pos: BTreeMap::new(),
-            snarl_gen: 0,
-            transform: TSTransform::IDENTITY,
-            set_transform: None,
-            rects: BTreeMap::new(),
-            graph_rect: Rect::from_min_size(Pos2::ZERO, Vec2::splat(400.0)),
-            pointer_graph_pos: None,
-            selection: Vec::new(),
-            view_selection: Vec::new(),
-            palette: None,
-            menu_query: String::new(),
-            status: None,
-            prompt: recovery.map(|r| Prompt::Recover(Box::new(r))),
-            bottom: BottomTab::Diagnostics,
+            live: LivePreview::new(options.preview, wake.clone()),
+            view: GraphView::default(),
+            previews: NodePreviews::new(wake),
+            panels: Panels::new(recovery.map(|r| Prompt::Recover(Box::new(r)))),
             last_autosave: Instant::now(),
             pointer_group_open: false,
             quit: false,
-            code_scroll_to: None,
-            code_focus: None,
             frames: 0,
-            wake: wake.clone(),
-            stack: Vec::new(),
-            texture_target: None,
-            comment_edit: None,
-            previews_all: false,
-            previews_on: Default::default(),
-            previewer: {
-                let w = wake.clone();
-                previews::Previewer::spawn(Box::new(move || w()))
-            },
-            atlas: None,
-            atlas_tex: None,
-            atlas_asked: None,
-            previews_drawn: Vec::new(),
-            parts: Default::default(),
-            parts_key: None,
-            culled: 0,
-            preview_textures: None,
         };
         e.sync_view();
         e.send_preview_context();
@@ -324,7 +111,7 @@ impl Editor {
 
     /// The document being edited.
     pub fn doc(&self) -> &Doc {
-        &self.session.doc
+        self.session.doc()
     }
 
     /// True when there are changes not saved to the document's file.
@@ -337,6 +124,12 @@ impl Editor {
         let c = self.session.apply(edit)?;
         self.after(c);
         Ok(())
+    }
+
+    /// Applies edits as one undo step (those that apply).
+    pub(crate) fn apply_group(&mut self, edits: Vec<Edit>) {
+        let (c, _) = self.session.apply_group(edits);
+        self.after(c);
     }
 
     /// Undoes the newest step: a graph edit, or a weather, parameter or
@@ -353,71 +146,32 @@ impl Editor {
         }
     }
 
-    /// After the view edited the graph in place (through the history).
-    fn graph_changed(&mut self) {
-        let c = self.session.changed();
-        self.after(c);
+    /// Takes the outcome of a session command: the view and the preview
+    /// follow its change, and its result is handed on.
+    fn run<T>(&mut self, (change, result): (Change, T)) -> T {
+        self.after(change);
+        result
     }
 
     /// Brings the view and the preview in line with a change.
     fn after(&mut self, c: Change) {
         self.sync_view();
         match c {
-            Change::Parameters(values) => {
-                if let Some(p) = &self.preview {
-                    if self.session.doc.is_effect() {
-                        p.set_effect_parameters(&self.effect_name(), values);
-                    } else {
-                        p.set_parameters(values);
-                    }
-                }
-            }
+            Change::Parameters(values) => self.live.send_parameters(&self.session, values),
             Change::Scene => self.send_preview_context(),
             Change::Structure | Change::Layout => {}
         }
     }
 
-    /// The name the preview runs the edited effect graph under.
-    fn effect_name(&self) -> String {
-        let n = &self.graph().name;
-        if n.is_empty() {
-            "effect".into()
-        } else {
-            n.clone()
-        }
+    fn sync_view(&mut self) {
+        self.view.sync(self.session.graph(), self.lib);
     }
 
-    /// What the preview runs besides the graph: for a material, the
-    /// preset's effects (the rain the weather panel's rain rate drives); for
-    /// an effect graph, the road's puddle material under it.
+    /// Sends the live preview what it runs besides the graph.
     fn send_preview_context(&mut self) {
-        let Some(p) = &self.preview else { return };
-        p.set_water(self.session.doc.preset.water, self.session.doc.preset.seed);
-        if self.session.doc.is_effect() {
-            let road = rainforge_presets::library::get("heavy-rain").expect("a built-in preset");
-            match rainforge_runtime::preset::material_of_preset(&road, Path::new(".")) {
-                Ok(m) => p.set_material(MaterialSource {
-                    wgsl: m.wgsl,
-                    interface: m.interface,
-                    textures: BTreeMap::new(),
-                    fields: m.fields,
-                    water: m.water,
-                }),
-                Err(e) => self.session.errors.push(e.to_string()),
-            }
-        } else {
-            match rainforge_runtime::preset::effects_of_preset(
-                &self.session.doc.preset,
-                &self.session.doc.base_dir(),
-            ) {
-                Ok(fx) => p.set_effects(fx),
-                Err(e) => {
-                    p.set_effects(Vec::new());
-                    self.status = Some((format!("effects: {e}"), Instant::now()));
-                }
-            }
+        if let Some(m) = self.live.send_context(&mut self.session) {
+            self.set_status(m);
         }
-        self.preview_sent = None;
     }
 
     /// Waits until the newest revision is compiled (for tests and tools).
@@ -435,266 +189,37 @@ impl Editor {
 
     /// Sends the newest compilation to the preview.
     fn compiled(&mut self) {
-        let (Some(p), Some(good)) = (&self.preview, &self.session.good) else {
-            return;
-        };
-        let (wgsl, interface) = (good.shader.wgsl.clone(), good.shader.interface.clone());
-        let doc = &self.session.doc;
-        if let Some(effect) = &interface.effect {
-            // an effect on another's events previews with it (a built-in
-            // one) before it
-            let mut effects = Vec::new();
-            if let Some((name, source)) = effect.events_of.clone().and_then(|name| {
-                let g = rainforge_presets::effects::builtin(&name)?;
-                Some((name, rainforge_codegen::compile(&g).ok()?))
-            }) {
-                effects.push(rainforge_runtime::passes::effects::EffectModule {
-                    name,
-                    wgsl: source.wgsl,
-                    interface: source.interface,
-                    parameters: BTreeMap::new(),
-                });
-            }
-            effects.push(rainforge_runtime::passes::effects::EffectModule {
-                name: self.effect_name(),
-                wgsl,
-                interface,
-                parameters: self.session.compiled_parameters().clone(),
-            });
-            p.set_effects(effects);
-        } else {
-            let base = doc.base_dir();
-            let textures = interface
-                .textures
-                .iter()
-                .filter_map(|t| {
-                    doc.preset
-                        .textures
-                        .get(&t.name)
-                        .map(|rel| (t.name.clone(), base.join(rel)))
-                })
-                .collect();
-            let mut problem = None;
-            let fields = match rainforge_runtime::preset::fields_of_preset(&doc.preset, &base) {
-                Ok(f) => f,
-                Err(e) => {
-                    problem = Some(format!("fields: {e}"));
-                    Vec::new()
-                }
-            };
-            p.set_material(MaterialSource {
-                wgsl,
-                interface,
-                textures,
-                fields,
-                water: rainforge_runtime::material::WaterProbe::new(
-                    &doc.preset.graph_with_values(),
-                )
-                .map(std::sync::Arc::new),
-            });
-            if let Some(m) = problem {
-                self.set_status(m);
-            }
-        }
-        self.preview_sent = None;
-    }
-
-    /// Brings the snarl view in line with the graph: nodes, positions and
-    /// wires. Snarl ids of surviving nodes stay the same.
-    fn sync_view(&mut self) {
-        let graph = &self.session.doc.preset.graph;
-        let ids: std::collections::HashSet<NodeId> = graph.nodes.iter().map(|n| n.id).collect();
-        let gone: Vec<NodeId> = self
-            .to_snarl
-            .keys()
-            .filter(|id| !ids.contains(id))
-            .copied()
-            .collect();
-        for id in gone {
-            if let Some(s) = self.to_snarl.remove(&id) {
-                self.snarl.remove_node(s);
-            }
-        }
-        // nodes without a saved position (graphs written by scripts) are
-        // shown arranged; the document keeps no position until one is moved
-        // (once shown, a node keeps its place: later edits do not move it)
-        self.auto_pos
-            .retain(|id, _| ids.contains(id) && !graph.layout.contains_key(id));
-        if graph
-            .nodes
-            .iter()
-            .any(|n| !graph.layout.contains_key(&n.id) && !self.auto_pos.contains_key(&n.id))
-        {
-            let lib = self.lib;
-            for (id, (x, y)) in ops::arrange(graph, |id| ops::estimated_size(graph, lib, id)) {
-                if !graph.layout.contains_key(&id) {
-                    self.auto_pos.entry(id).or_insert(Pos2::new(x, y));
-                }
-            }
-        }
-        for n in graph.nodes.iter() {
-            let pos = graph
-                .layout
-                .get(&n.id)
-                .map(|l| Pos2::new(l.x, l.y))
-                .or_else(|| self.auto_pos.get(&n.id).copied())
-                .unwrap_or(Pos2::ZERO);
-            match self.to_snarl.get(&n.id) {
-                Some(s) => {
-                    if let Some(info) = self.snarl.get_node_info_mut(*s) {
-                        info.pos = pos;
-                    }
-                }
-                None => {
-                    let s = self.snarl.insert_node(pos, n.id);
-                    self.to_snarl.insert(n.id, s);
-                }
-            }
-        }
-        let defs: std::collections::HashMap<NodeId, &rainforge_graph::NodeDef> = graph
-            .nodes
-            .iter()
-            .filter_map(|n| Some((n.id, self.lib.def_of(graph, n)?)))
-            .collect();
-        let mut wires = Vec::with_capacity(graph.links.len());
-        for l in &graph.links {
-            let (Some(fs), Some(ts)) = (
-                self.to_snarl.get(&l.from.node),
-                self.to_snarl.get(&l.to.node),
-            ) else {
-                continue;
-            };
-            let (Some(fd), Some(td)) = (defs.get(&l.from.node), defs.get(&l.to.node)) else {
-                continue;
-            };
-            let (Some(o), Some(i)) = (
-                fd.outputs.iter().position(|o| o.name == l.from.port),
-                td.inputs.iter().position(|i| i.name == l.to.port),
-            ) else {
-                continue;
-            };
-            let out = OutPinId {
-                node: *fs,
-                output: o,
-            };
-            let input = InPinId {
-                node: *ts,
-                input: i,
-            };
-            wires.push((out, input, l.from.node, l.to.node));
-        }
-        self.wires = wires;
-        self.cull_wires();
-    }
-
-    /// Gives the graph widget the wires that may show in the view: those
-    /// whose ends' rectangles (as last drawn), with room for the curve, meet
-    /// it. The widget looks every wire up for every pin of every node, so a
-    /// large graph's wires far from the view cost most of a frame. A wire
-    /// with an end not drawn yet, or before the view has a size, is given.
-    fn cull_wires(&mut self) {
-        // a view set this frame (Home, framing) is the one drawn
-        let transform = self.set_transform.unwrap_or(self.transform);
-        let view = (transform.inverse() * self.graph_rect).expand(WIRE_MARGIN);
-        let shows = |a: NodeId, b: NodeId| match (self.rects.get(&a), self.rects.get(&b)) {
-            (Some(ra), Some(rb)) => ra.union(*rb).intersects(view),
-            _ => true,
-        };
-        let want: std::collections::HashSet<(OutPinId, InPinId)> = self
-            .wires
-            .iter()
-            .filter(|(_, _, a, b)| !self.graph_rect.is_positive() || shows(*a, *b))
-            .map(|(o, i, _, _)| (*o, *i))
-            .collect();
-        let have: Vec<(OutPinId, InPinId)> = self.snarl.wires().collect();
-        let mut missing = want;
-        for w in have {
-            if !missing.remove(&w) {
-                self.snarl.disconnect(w.0, w.1);
-            }
-        }
-        for (o, i) in missing {
-            self.snarl.connect(o, i);
+        if let Some(m) = self.live.send_compiled(&self.session) {
+            self.set_status(m);
         }
     }
 
-    /// How many wires the graph widget holds, of how many links it shows
-    /// (see `cull_wires`).
-    pub fn wires_given(&self) -> (usize, usize) {
-        (self.snarl.wires().count(), self.wires.len())
-    }
-
-    /// Whether the graph widget was given the wire of a link (see
-    /// `cull_wires`).
-    pub fn wire_shown(&self, link: &rainforge_graph::Link) -> bool {
-        self.wires.iter().any(|(o, i, from, to)| {
-            *from == link.from.node
-                && *to == link.to.node
-                && self.snarl.wires().any(|w| w == (*o, *i))
-        })
-    }
-
-    /// Records node moves made by dragging in the view as one undo step.
-    fn commit_moves(&mut self) {
-        let mut moves = Vec::new();
-        for (id, s) in &self.to_snarl {
-            let Some(info) = self.snarl.get_node_info(*s) else {
-                continue;
-            };
-            let cur = self.graph().layout.get(id).map(|l| (l.x, l.y));
-            let (x, y) = match cur {
-                Some(c) => c,
-                None => match self.auto_pos.get(id) {
-                    Some(p) => (p.x, p.y),
-                    None => continue,
-                },
-            };
-            let moved = (x - info.pos.x).abs() > 0.01 || (y - info.pos.y).abs() > 0.01;
-            if moved {
-                moves.push(Edit::Move {
-                    node: *id,
-                    x: info.pos.x,
-                    y: info.pos.y,
-                });
-            }
+    /// Hands the edits the view asked for to the session, one undo step
+    /// each, and shows a refused link. Returns whether the graph changed.
+    fn take_view_edits(&mut self, edits: Vec<Vec<Edit>>, mut refusal: Option<String>) -> bool {
+        let mut changed = false;
+        for step in edits.into_iter().filter(|s| !s.is_empty()) {
+            let (c, refused) = self.session.apply_group(step);
+            changed |= refused.is_none();
+            refusal = refused.or(refusal);
+            self.after(c);
         }
-        if !moves.is_empty() {
-            self.apply_group(moves);
+        if let Some(r) = refusal {
+            self.set_status(format!("link refused: {r}"));
         }
-    }
-
-    /// Applies edits as one undo step (those that apply).
-    pub(crate) fn apply_group(&mut self, edits: Vec<Edit>) {
-        self.session.history.begin_group();
-        for e in edits {
-            let _ = self
-                .session
-                .history
-                .apply(&mut self.session.doc.preset.graph, e);
-        }
-        self.session.history.end_group();
-        self.graph_changed();
+        changed
     }
 
     // ------------------------------------------------------------------
     // commands
 
     pub fn set_status(&mut self, msg: impl Into<String>) {
-        self.status = Some((msg.into(), Instant::now()));
+        self.panels.status = Some((msg.into(), Instant::now()));
     }
 
     pub fn add_node(&mut self, kind: &str, at: Pos2) -> Result<NodeId, String> {
-        let r = insert_node(
-            &mut self.session.doc.preset.graph,
-            &mut self.session.history,
-            self.lib,
-            kind,
-            at,
-            None,
-            None,
-        );
-        self.graph_changed();
-        r
+        let done = self.session.insert_node(kind, (at.x, at.y), None, None);
+        self.run(done)
     }
 
     /// Links output `from.port` of one node into input `to.port` of another,
@@ -702,7 +227,7 @@ impl Editor {
     pub fn connect(&mut self, from: (NodeId, &str), to: (NodeId, &str)) -> Result<(), String> {
         let f = rainforge_graph::PortRef::new(from.0, from.1);
         let t = rainforge_graph::PortRef::new(to.0, to.1);
-        let link = ops::check_link(self.graph(), self.lib, &self.session.analysis, &f, &t)?;
+        let link = ops::check_link(self.graph(), self.lib, self.session.analysis(), &f, &t)?;
         self.apply(Edit::Connect(link))
     }
 
@@ -710,32 +235,9 @@ impl Editor {
     /// of another, as the mouse does: the view's `connect` hook decides, and
     /// a refusal is shown in the status bar. Returns whether a link was made.
     pub fn drop_wire(&mut self, from: NodeId, out: usize, to: NodeId, input: usize) -> bool {
-        use egui_snarl::ui::SnarlViewer;
-        let (Some(fs), Some(ts)) = (
-            self.to_snarl.get(&from).copied(),
-            self.to_snarl.get(&to).copied(),
-        ) else {
-            return false;
-        };
-        let out_pin = self.snarl.out_pin(OutPinId {
-            node: fs,
-            output: out,
-        });
-        let in_pin = self.snarl.in_pin(InPinId { node: ts, input });
-        let mut viewer = Viewer::new(&mut self.session, self.transform, &mut self.menu_query);
-        viewer.connect(&out_pin, &in_pin, &mut self.snarl);
-        let (changed, refusal) = (viewer.changed, viewer.refusal);
-        self.after_view_edits(changed, refusal);
-        changed
-    }
-
-    /// What a viewer reports after its edits: a refused link, a changed graph.
-    fn after_view_edits(&mut self, changed: bool, refusal: Option<String>) {
-        if let Some(r) = refusal {
-            self.set_status(format!("link refused: {r}"));
-        }
-        if changed {
-            self.graph_changed();
+        match self.view.drop_wire(&self.session, (from, out), (to, input)) {
+            Some(asked) => self.take_view_edits(asked.edits, asked.refusal),
+            None => false,
         }
     }
 
@@ -746,62 +248,44 @@ impl Editor {
 
     /// A node's rectangle in graph space as last drawn.
     pub fn graph_rect_of(&self, id: NodeId) -> Option<Rect> {
-        self.rects.get(&id).copied()
+        self.view.graph_rect_of(id)
     }
 
     /// Where the node editor is on screen.
     pub fn graph_view_rect(&self) -> Rect {
-        self.graph_rect
+        self.view.rect()
     }
 
-    /// The graph-space rectangle of a node as last drawn, and the transform
-    /// from graph space to the screen.
+    /// A node's rectangle on screen as last drawn.
     pub fn node_screen_rect(&self, id: NodeId) -> Option<Rect> {
-        self.rects.get(&id).map(|r| self.transform * *r)
+        self.view.node_screen_rect(id)
     }
 
     /// Exposes an unconnected input's literal as a parameter (see
     /// [`ops::expose_input`]).
     pub fn expose_input(&mut self, node: NodeId, port: &str) -> Result<String, String> {
-        let r = ops::expose_input(
-            &mut self.session.doc.preset.graph,
-            &mut self.session.history,
-            self.lib,
-            node,
-            port,
-        );
-        self.graph_changed();
-        r
+        let done = self.session.expose_input(node, port);
+        self.run(done)
     }
 
     pub fn copy_selection(&self) -> Option<String> {
-        if self.selection.is_empty() {
+        if self.view.selection.is_empty() {
             return None;
         }
-        Some(ops::copy_nodes(self.graph(), &self.selection).to_ron())
+        Some(ops::copy_nodes(self.graph(), &self.view.selection).to_ron())
     }
 
     pub fn paste_text(&mut self, text: &str) -> Result<Vec<NodeId>, String> {
         let clip = ops::parse_clipboard(text)?;
-        let at = self.pointer_graph_pos.map(|p| (p.x, p.y));
-        let r = ops::paste(
-            &mut self.session.doc.preset.graph,
-            &mut self.session.history,
-            &clip,
-            at,
-        );
-        self.graph_changed();
-        r
+        let at = self.view.pointer().map(|p| (p.x, p.y));
+        let done = self.session.paste(&clip, at);
+        self.run(done)
     }
 
     pub fn delete_selection(&mut self) {
-        let sel = std::mem::take(&mut self.selection);
-        ops::delete_nodes(
-            &mut self.session.doc.preset.graph,
-            &mut self.session.history,
-            &sel,
-        );
-        self.graph_changed();
+        let sel = std::mem::take(&mut self.view.selection);
+        let c = self.session.delete_nodes(&sel);
+        self.after(c);
     }
 
     pub fn duplicate(&mut self, nodes: &[NodeId]) {
@@ -809,131 +293,126 @@ impl Editor {
             return;
         }
         let clip = ops::copy_nodes(self.graph(), nodes);
-        if let Err(e) = ops::paste(
-            &mut self.session.doc.preset.graph,
-            &mut self.session.history,
-            &clip,
-            None,
-        ) {
+        let done = self.session.paste(&clip, None);
+        if let Err(e) = self.run(done) {
             self.set_status(e);
         }
-        self.graph_changed();
     }
 
     /// Where a node is shown: its saved position, or the one the view gave
     /// a node the document places nowhere.
     pub(crate) fn node_pos(&self, id: NodeId) -> Option<Pos2> {
-        self.graph()
-            .layout
-            .get(&id)
-            .map(|l| Pos2::new(l.x, l.y))
-            .or_else(|| self.auto_pos.get(&id).copied())
+        self.view.node_pos(self.graph(), id)
     }
 
     /// The view a document opens with: text at its native size, a large
     /// graph at its output end.
     pub fn opening_view(&mut self) {
-        self.frame_nodes_at_least(&[], 0.5, 0.8);
+        self.view
+            .frame_nodes(self.session.graph(), self.lib, &[], 0.5, 0.8);
     }
 
     /// Makes the view show these nodes (all nodes when empty).
     pub fn frame_nodes(&mut self, nodes: &[NodeId]) {
-        self.frame_nodes_at_least(nodes, MIN_SCALE, MAX_SCALE);
-    }
-
-    /// Like [`Editor::frame_nodes`], but never zooms out below `min_scale`:
-    /// when the nodes do not fit, the right-hand side (the output) is shown.
-    fn frame_nodes_at_least(&mut self, nodes: &[NodeId], min_scale: f32, max_scale: f32) {
-        let ids: Vec<NodeId> = if nodes.is_empty() {
-            self.graph().nodes.iter().map(|n| n.id).collect()
-        } else {
-            nodes.to_vec()
-        };
-        let mut bb = Rect::NOTHING;
-        for id in &ids {
-            let r = self.rects.get(id).copied().or_else(|| {
-                let (w, h) = ops::estimated_size(self.graph(), self.lib, *id);
-                let at = self.node_pos(*id)?;
-                Some(Rect::from_min_size(at, Vec2::new(w, h)))
-            });
-            if let Some(r) = r {
-                bb = bb.union(r);
-            }
-        }
-        if !bb.is_finite() || !self.graph_rect.is_finite() {
-            return;
-        }
-        let bb = bb.expand(40.0);
-        let view = self.graph_rect;
-        let fit = (view.width() / bb.width()).min(view.height() / bb.height());
-        let scale = fit.clamp(min_scale.max(MIN_SCALE), max_scale.min(MAX_SCALE));
-        let translation = if scale > fit {
-            // too big to show whole: keep the output end in view
-            view.right_center().to_vec2() - bb.right_center().to_vec2() * scale
-        } else {
-            view.center().to_vec2() - bb.center().to_vec2() * scale
-        };
-        self.set_transform = Some(TSTransform::new(translation, scale));
+        self.view
+            .frame_nodes(self.session.graph(), self.lib, nodes, MIN_SCALE, MAX_SCALE);
     }
 
     /// Lays the graph out tidily (see [`ops::arrange`]), using the sizes the
     /// nodes were drawn at, as one undo step.
     pub fn arrange(&mut self) {
-        let scale_free = |r: &Rect| (r.width(), r.height());
-        let sizes: BTreeMap<NodeId, (f32, f32)> = self
-            .graph()
-            .nodes
-            .iter()
-            .map(|n| {
-                let s = self
-                    .rects
-                    .get(&n.id)
-                    .map(scale_free)
-                    .unwrap_or_else(|| ops::estimated_size(self.graph(), self.lib, n.id));
-                (n.id, s)
-            })
-            .collect();
-        let positions = ops::arrange(self.graph(), |id| {
-            sizes.get(&id).copied().unwrap_or((160.0, 60.0))
-        });
-        self.session.history.begin_group();
-        for (id, (x, y)) in positions {
-            let _ = self.session.history.apply(
-                &mut self.session.doc.preset.graph,
-                Edit::Move { node: id, x, y },
-            );
-        }
-        self.session.history.end_group();
-        self.graph_changed();
+        let moves = self.view.arranged(self.session.graph(), self.lib);
+        self.apply_group(moves);
         self.frame_nodes(&[]);
     }
 
     pub fn new_document(&mut self, doc: Doc) {
         self.session.replace(doc);
-        self.stack.clear();
         self.reset_view();
     }
 
     /// A fresh widget state for a new document: no stale selection, framed
     /// on the new graph.
     fn reset_view(&mut self) {
-        self.snarl = Snarl::new();
-        self.to_snarl.clear();
-        self.auto_pos.clear();
-        self.snarl_gen += 1;
-        self.rects.clear();
-        self.selection.clear();
-        self.view_selection.clear();
-        self.sync_view();
+        self.view.reset(self.session.graph(), self.lib);
         self.send_preview_context();
         self.frames = 0;
     }
 
     pub fn open(&mut self, path: &Path) -> Result<(), String> {
         self.session.open(path)?;
-        self.stack.clear();
         self.reset_view();
         Ok(())
+    }
+
+    /// Frames the selected nodes in a new comment box (one undo step).
+    pub fn comment_selection(&mut self, text: &str) -> Option<u32> {
+        if self.view.selection.is_empty() {
+            self.set_status("select the nodes to comment");
+            return None;
+        }
+        let id = self
+            .graph()
+            .comments
+            .iter()
+            .map(|c| c.id + 1)
+            .max()
+            .unwrap_or(1);
+        let mut nodes = self.view.selection.clone();
+        nodes.sort();
+        let r = self.apply(Edit::SetComment {
+            id,
+            comment: Some(rainforge_graph::document::Comment {
+                id,
+                text: text.to_string(),
+                nodes,
+            }),
+        });
+        if let Err(e) = r {
+            self.set_status(e);
+            return None;
+        }
+        Some(id)
+    }
+
+    /// Puts a reroute dot on the wire into input `to`, halfway along it
+    /// (one undo step).
+    pub fn insert_reroute(&mut self, to: &rainforge_graph::PortRef) -> Result<NodeId, String> {
+        let link = self
+            .graph()
+            .link_into(to)
+            .cloned()
+            .ok_or_else(|| format!("no wire into {to}"))?;
+        let pos = |e: &Editor, n: NodeId| e.node_pos(n).unwrap_or(Pos2::ZERO);
+        let (a, b) = (pos(self, link.from.node), pos(self, link.to.node));
+        let id = self.graph().next_id();
+        let at = a + (b - a) * 0.5 + Vec2::new(80.0, 0.0);
+        let edits = vec![
+            Edit::AddNode {
+                node: rainforge_graph::Node::new(id, rainforge_graph::library::REROUTE),
+                layout: Some(rainforge_graph::NodeLayout::at(at.x, at.y)),
+            },
+            Edit::Connect(rainforge_graph::Link::new(
+                link.from.clone(),
+                rainforge_graph::PortRef::new(id, "in"),
+            )),
+            Edit::Connect(rainforge_graph::Link::new(
+                rainforge_graph::PortRef::new(id, "out"),
+                link.to.clone(),
+            )),
+        ];
+        let done = self.session.apply_all(edits);
+        self.run(done).map(|()| id)
+    }
+
+    /// Moves a comment's nodes by `delta` (graph units).
+    pub fn move_comment(&mut self, id: u32, delta: Vec2) {
+        let graph = self.session.graph();
+        let Some(c) = graph.comments.iter().find(|c| c.id == id) else {
+            return;
+        };
+        let moves = self.view.comment_moves(graph, c, delta);
+        self.apply_group(moves);
     }
 
     // ------------------------------------------------------------------
@@ -941,107 +420,38 @@ impl Editor {
 
     /// Asks for the file of a function made of the selection.
     pub fn ask_make_function(&mut self) {
-        if self.selection.is_empty() {
+        if self.view.selection.is_empty() {
             self.set_status("select the nodes to make a function of");
             return;
         }
         let mut k = 1;
         let default = loop {
             let p = format!("functions/function_{k}.ron");
-            if !self.session.doc.base_dir().join(&p).exists() {
+            if !self.session.doc().base_dir().join(&p).exists() {
                 break p;
             }
             k += 1;
         };
-        self.prompt = Some(Prompt::Path(PathAction::MakeFunction, default));
+        self.panels.prompt = Some(Prompt::Path(PathAction::MakeFunction, default));
     }
 
     /// Makes a function of the selected nodes, saved at `rel` (relative to
     /// the document's folder), and puts one call of it in their place (one
     /// undo step; the file stays).
     pub fn make_function(&mut self, rel: &str) -> Result<NodeId, String> {
-        let rel = rel.trim();
-        if !rel.ends_with(".ron") {
-            return Err(format!("{rel}: a function is saved as a .ron file"));
-        }
-        let full = self.session.doc.base_dir().join(rel);
-        if full.exists() {
-            return Err(format!(
-                "{}: exists already; choose another name",
-                full.display()
-            ));
-        }
-        let name = Path::new(rel)
-            .file_stem()
-            .map(|s| s.to_string_lossy().replace('_', " "))
-            .unwrap_or_else(|| "function".into());
-        let made = rainforge_graph::function::make_function(
-            self.graph(),
-            self.lib,
-            &self.selection,
-            rel,
-            &name,
-        )?;
-        crate::write_atomic(&full, made.function.to_ron().as_bytes())
-            .map_err(|e| format!("{}: cannot write: {e}", full.display()))?;
-        let g = &mut self.session.doc.preset.graph;
-        g.functions.insert(rel.to_string(), made.function);
-        self.session.history.begin_group();
-        let mut result = Ok(());
-        for e in made.edits {
-            if let Err(e) = self.session.history.apply(g, e) {
-                result = Err(e.to_string());
-                break;
-            }
-        }
-        self.session.history.end_group();
-        self.graph_changed();
-        result?;
-        self.selection = vec![made.call];
+        let selection = self.view.selection.clone();
+        let done = self.session.make_function(rel, &selection)?;
+        let (call, full) = self.run(done)?;
+        self.view.selection = vec![call];
         self.set_status(format!("made the function {}", full.display()));
-        Ok(made.call)
+        Ok(call)
     }
 
     /// Edits the function call node `id` calls: its file becomes the
     /// document until [`Editor::leave_function`]; the preview shows the
     /// graph it was entered from with the function as edited.
     pub fn enter_function(&mut self, id: NodeId) -> Result<(), String> {
-        let node = self.graph().node(id).ok_or("no such node")?;
-        let rel = rainforge_graph::function::path_of(node)
-            .ok_or("the call names no function file")?
-            .to_string();
-        if !self.graph().functions.contains_key(&rel) {
-            return Err(match &self.session.function_error {
-                Some(e) => e.to_string(),
-                None => format!("{rel} is not loaded"),
-            });
-        }
-        let path = self.session.doc.base_dir().join(&rel);
-        let mut doc = Doc::open(&path)?;
-        // it previews under the weather, fields and water of where it is used
-        let scene = self.session.scene();
-        let context = match &self.session.context {
-            Some(c) => session::FunctionContext {
-                root: c.root.clone(),
-                chain: c.chain.iter().cloned().chain([rel]).collect(),
-            },
-            None => session::FunctionContext {
-                root: self.graph().clone(),
-                chain: vec![rel],
-            },
-        };
-        doc.preset.weather = scene.weather;
-        doc.preset.fields = scene.fields;
-        doc.preset.textures = scene.textures;
-        doc.preset.water = scene.water;
-        doc.preset.seed = scene.seed;
-        let w = self.wake.clone();
-        let mut inner = Session::new(doc, self.session.state_dir.clone(), Box::new(move || w()));
-        inner.context = Some(context);
-        inner.mark_saved();
-        inner.changed();
-        let outer = std::mem::replace(&mut self.session, inner);
-        self.stack.push(outer);
+        self.session.enter_function(id)?;
         self.reset_view();
         Ok(())
     }
@@ -1050,24 +460,9 @@ impl Editor {
     /// entered from), saving each function left that has changes; the
     /// graphs above read the functions again.
     pub fn leave_function(&mut self, levels: usize) -> Result<(), String> {
-        for _ in 0..levels {
-            if self.stack.is_empty() {
-                break;
-            }
-            if self.session.is_dirty() {
-                let path = self
-                    .session
-                    .doc
-                    .path
-                    .clone()
-                    .ok_or("the function has no file")?;
-                self.session.save_as(&path)?;
-            }
-            self.session = self.stack.pop().expect("checked");
-            self.session.reload_functions();
-        }
+        let r = self.session.leave_function(levels);
         self.reset_view();
-        Ok(())
+        r
     }
 
     pub fn open_builtin(&mut self, name: &str) -> Result<(), String> {
@@ -1077,12 +472,12 @@ impl Editor {
     }
 
     pub fn save(&mut self) -> Result<(), String> {
-        match self.session.doc.path.clone() {
+        match self.session.doc().path.clone() {
             Some(p) => self.save_as(&p),
             None => {
-                self.prompt = Some(Prompt::Path(
+                self.panels.prompt = Some(Prompt::Path(
                     PathAction::SaveAs,
-                    default_save_name(&self.session.doc),
+                    default_save_name(self.session.doc()),
                 ));
                 Ok(())
             }
@@ -1116,7 +511,6 @@ impl Editor {
     /// Restores the work of a recovery file.
     pub fn recover(&mut self, r: &Recovery) -> Result<(), String> {
         self.session.recover(r)?;
-        self.stack.clear();
         self.reset_view();
         Ok(())
     }
@@ -1124,7 +518,7 @@ impl Editor {
     /// Asks to run `then`, first prompting when there are unsaved changes.
     pub fn guarded(&mut self, then: AfterPrompt) {
         if self.is_dirty() {
-            self.prompt = Some(Prompt::Unsaved(then));
+            self.panels.prompt = Some(Prompt::Unsaved(then));
         } else {
             self.run_after(then);
         }
@@ -1180,7 +574,7 @@ impl Editor {
                 egui::ScrollArea::vertical().show(ui, |ui| {
                     self.parameters_panel(ui);
                     // a field has no road and no weather: it is baked flat
-                    if !self.session.doc.is_field() {
+                    if !self.session.doc().is_field() {
                         ui.separator();
                         self.weather_panel(ui);
                     }
@@ -1189,14 +583,21 @@ impl Editor {
         egui::Panel::right("preview")
             .default_size(420.0)
             .resizable(true)
-            .show(ui, |ui| self.preview_panel(ui));
+            .show(ui, |ui| self.live.ui(ui, &mut self.session));
         egui::Panel::bottom("bottom")
             .default_size(190.0)
             .resizable(true)
             .show(ui, |ui| self.bottom_panel(ui));
-        egui::CentralPanel::default().show(ui, |ui| self.graph_view(ui));
+        egui::CentralPanel::default().show(ui, |ui| {
+            let asked = self.view.show(ui, &self.session, &mut self.previews);
+            self.take_asked(asked);
+        });
 
-        self.palette_window(&ctx);
+        if let Some((kind, at)) = self.view.palette_window(&ctx, &self.session)
+            && let Err(e) = self.add_node(kind, at)
+        {
+            self.set_status(e);
+        }
         self.prompt_window(&ctx);
         self.frames += 1;
         if self.frames == 2 {
@@ -1207,351 +608,129 @@ impl Editor {
         }
 
         if !ctx.input(|i| i.pointer.any_down()) {
-            self.commit_moves();
+            let moves = self.view.moved_nodes(self.session.graph());
+            if !moves.is_empty() {
+                self.apply_group(moves);
+            }
         }
         if self.last_autosave.elapsed() >= AUTOSAVE_EVERY {
             self.last_autosave = Instant::now();
             self.autosave();
         }
-        self.request_previews();
-        if self.session.compile_pending() || self.playing || self.previewer.requested.is_some() {
+        let view = &self.view;
+        self.previews.request(&self.session, |id| view.in_view(id));
+        if self.session.compile_pending() || self.live.playing || self.previews.busy() {
             ctx.request_repaint_after(Duration::from_millis(30));
         }
         ctx.request_repaint_after(AUTOSAVE_EVERY);
     }
 
-    /// Whether node `id` shows its preview.
-    pub fn previewed(&self, id: NodeId) -> bool {
-        self.previews_all || self.previews_on.contains(&id)
+    /// Does what the graph view was asked this frame.
+    fn take_asked(&mut self, asked: graph_view::Asked) {
+        if let Some(levels) = asked.leave
+            && let Err(e) = self.leave_function(levels)
+        {
+            self.set_status(e);
+        }
+        self.take_view_edits(asked.edits, asked.refusal);
+        for r in asked.requests {
+            self.take_request(r);
+        }
     }
 
-    /// Whether the shown previews are older than the graph.
-    fn previewer_pending(&self) -> bool {
-        self.atlas
-            .as_ref()
-            .is_some_and(|a| a.revision != self.session.revision)
-            || self.previewer.requested.is_some()
+    fn take_request(&mut self, r: Request) {
+        let problem = match r {
+            Request::Insert {
+                kind,
+                at,
+                link_from,
+                link_to,
+            } => {
+                let done = self
+                    .session
+                    .insert_node(&kind, (at.x, at.y), link_from, link_to);
+                self.run(done).err()
+            }
+            Request::Delete(id) => {
+                let c = self.session.delete_nodes(&[id]);
+                self.after(c);
+                None
+            }
+            Request::Duplicate(id) => {
+                self.duplicate(&[id]);
+                None
+            }
+            Request::Expose(id, port) => self.expose_input(id, &port).err(),
+            Request::Enter(id) => self.enter_function(id).err(),
+            Request::SetTexture(binding) => {
+                self.ask_texture(&binding);
+                None
+            }
+            Request::TogglePreview(id) => {
+                self.previews.toggle(id, self.session.graph());
+                None
+            }
+            Request::Reroute(to) => self.insert_reroute(&to).err(),
+            Request::Comment(id) => {
+                if !self.view.selection.contains(&id) {
+                    self.view.selection = vec![id];
+                }
+                self.comment_selection("comment");
+                None
+            }
+            Request::MakeFunction(id) => {
+                if !self.view.selection.contains(&id) {
+                    self.view.selection = vec![id];
+                }
+                self.ask_make_function();
+                None
+            }
+        };
+        if let Some(e) = problem {
+            self.set_status(e);
+        }
+    }
+
+    /// Whether node `id` shows its preview.
+    pub fn previewed(&self, id: NodeId) -> bool {
+        self.previews.shows(id)
     }
 
     /// Turns one node's preview on or off.
     pub fn set_node_preview(&mut self, id: NodeId, on: bool) {
-        if on {
-            self.previews_on.insert(id);
-        } else {
-            self.previews_on.remove(&id);
-        }
-    }
-
-    /// Asks for the previews of the previewed nodes in view when the graph
-    /// or the set changed since the last request.
-    fn request_previews(&mut self) {
-        let view = self.transform.inverse() * self.graph_rect;
-        let mut nodes: Vec<NodeId> = self
-            .graph()
-            .nodes
-            .iter()
-            .map(|n| n.id)
-            .filter(|id| self.previewed(*id))
-            .filter(|id| self.rects.get(id).is_none_or(|r| r.intersects(view)))
-            .collect();
-        nodes.sort();
-        if nodes.is_empty() {
-            return;
-        }
-        let rev = self.session.revision;
-        if let Some((r, n, incomplete)) = &self.atlas_asked
-            && *r == rev
-            && *n == nodes
-            // textures still baking: asked again now and then
-            && incomplete.is_none_or(|t| t.elapsed() < Duration::from_secs(1))
-        {
-            return;
-        }
-        let textures = self.textures_for_previews();
-        let w = &self.session.doc.preset.weather;
-        let (wk, d) = weather_at(w, w.time);
-        self.previewer.request(previews::PreviewJob {
-            seq: 0,
-            textures,
-            revision: rev,
-            graph: self.graph().clone(),
-            nodes: nodes.clone(),
-            weather: rainforge_graph::WeatherBlock {
-                rain_rate: wk.rain_rate,
-                wetness: d.wetness.value as f32,
-                water_level: d.water_level.value as f32,
-                wind: [0.0, 0.0],
-            },
-            time: w.time,
-        });
-        let complete = self.preview_textures.as_ref().is_some_and(|t| t.1);
-        self.atlas_asked = Some((rev, nodes, (!complete).then(Instant::now)));
-    }
-
-    /// The preset's texture files and baked fields as the previews read
-    /// them; fields not baked yet (the live preview bakes them) read black
-    /// until they are.
-    fn textures_for_previews(&mut self) -> previews::TextureSet {
-        let preset = &self.session.doc.preset;
-        let key = format!("{:?}{:?}", preset.textures, preset.fields);
-        if let Some((k, complete, t)) = &self.preview_textures
-            && *k == key
-            && *complete
-        {
-            return t.clone();
-        }
-        let base = self.session.doc.base_dir();
-        let mut map = BTreeMap::new();
-        let mut complete = true;
-        for (name, rel) in &preset.textures {
-            match image::open(base.join(rel)) {
-                Ok(img) => {
-                    map.insert(name.clone(), previews::texels_of(&img));
-                }
-                Err(_) => complete = false,
-            }
-        }
-        match rainforge_runtime::preset::fields_of_preset(preset, &base) {
-            Ok(sources) => {
-                for src in sources {
-                    match rainforge_runtime::fields::remembered(&src) {
-                        Some(t) => {
-                            for (binding, output) in &src.textures {
-                                if let Some(img) = t.outputs.get(output) {
-                                    map.insert(binding.clone(), previews::texels_of(img));
-                                }
-                            }
-                        }
-                        None => complete = false,
-                    }
-                }
-            }
-            Err(_) => complete = false,
-        }
-        let t = std::sync::Arc::new(map);
-        self.preview_textures = Some((key, complete, t.clone()));
-        t
-    }
-
-    fn take_atlas(&mut self, ctx: &egui::Context, a: previews::PreviewAtlas) {
-        let size = [a.image.width() as usize, a.image.height() as usize];
-        let color = egui::ColorImage::from_rgba_unmultiplied(size, a.image.as_raw());
-        match &mut self.atlas_tex {
-            Some(t) => t.set(color, egui::TextureOptions::NEAREST),
-            None => {
-                self.atlas_tex =
-                    Some(ctx.load_texture("node-previews", color, egui::TextureOptions::NEAREST))
-            }
-        }
-        self.atlas = Some(a);
+        self.previews.set(id, on);
     }
 
     /// Waits until the previews of the newest request arrived (for tests
     /// and tools).
     pub fn wait_for_previews(&mut self, ctx: &egui::Context, timeout: Duration) -> bool {
-        if self.previewer.requested.is_none() {
-            return self.atlas.is_some();
-        }
-        match self.previewer.wait(timeout) {
-            Some(a) => {
-                self.take_atlas(ctx, a);
-                true
-            }
-            None => false,
-        }
+        self.previews.wait(ctx, timeout)
     }
 
     /// The pixels of a node's preview in the newest atlas.
     pub fn node_preview(&self, id: NodeId) -> Option<Vec<u8>> {
-        self.atlas.as_ref()?.tile_pixels(id)
+        self.previews.pixels(id)
     }
 
     fn poll_workers(&mut self, ctx: &egui::Context) {
-        if let Some(a) = self.previewer.poll() {
-            self.take_atlas(ctx, a);
-        }
+        self.previews.poll(ctx);
         if self.session.poll() {
             self.compiled();
         }
-        let events = self.preview.as_ref().map(|p| p.poll()).unwrap_or_default();
-        for e in events {
-            self.take_preview_event(ctx, e);
-        }
-    }
-
-    fn take_preview_event(&mut self, ctx: &egui::Context, e: PreviewEvent) {
-        match e {
-            PreviewEvent::Image {
-                image,
-                render,
-                swap,
-                builds,
-                swaps,
-                seen,
-            } => {
-                self.preview_seen = seen;
-                self.preview_builds = builds;
-                self.preview_swaps = swaps;
-                if let (Some(swap), Some(g)) = (swap, &self.session.good) {
-                    self.structural_edit = Some(StructuralEdit {
-                        compile: g.elapsed,
-                        pipeline: swap,
-                        frame: render,
-                    });
-                }
-                let size = [image.width() as usize, image.height() as usize];
-                self.preview_hash = {
-                    use std::hash::{Hash, Hasher};
-                    let mut h = std::collections::hash_map::DefaultHasher::new();
-                    image.as_raw().hash(&mut h);
-                    h.finish()
-                };
-                let color = egui::ColorImage::from_rgba_unmultiplied(size, image.as_raw());
-                match &mut self.preview_tex {
-                    Some(t) => t.set(color, egui::TextureOptions::LINEAR),
-                    None => {
-                        self.preview_tex =
-                            Some(ctx.load_texture("preview", color, egui::TextureOptions::LINEAR))
-                    }
-                }
-                self.preview_frames += 1;
-                self.preview_render = Some(render);
-                if image.width() == self.preview_full_width {
-                    self.preview_full_render = Some(render);
-                }
-            }
-            PreviewEvent::Error(m) => self.preview_status = m,
-            PreviewEvent::Adapter(a) => self.preview_status = a,
-        }
+        self.live.poll(ctx, self.session.good());
     }
 
     /// A hash of the last preview image's pixels (for tests).
     #[doc(hidden)]
     pub fn preview_frames_image_hash(&self) -> u64 {
-        self.preview_hash
+        self.live.hash
     }
 
     /// Waits until more than `after` preview frames have arrived, the last
     /// of them showing everything sent to the preview so far (a frame in
     /// flight from before an edit does not count), for tests and tools.
     pub fn wait_for_preview(&mut self, ctx: &egui::Context, after: u64, timeout: Duration) -> bool {
-        let deadline = Instant::now() + timeout;
-        let wanted = self.preview.as_ref().map(|p| p.sent()).unwrap_or(0);
-        while self.preview_frames <= after || self.preview_seen < wanted {
-            let Some(left) = deadline.checked_duration_since(Instant::now()) else {
-                return false;
-            };
-            let Some(p) = &self.preview else { return false };
-            match p.wait(left) {
-                Some(e) => self.take_preview_event(ctx, e),
-                None => return false,
-            }
-        }
-        true
-    }
-
-    /// Everything done during one press of the pointer (a drag of a slider,
-    /// a node or a wire) undoes as one step.
-    fn pointer_grouping(&mut self, ctx: &egui::Context) {
-        let down = ctx.input(|i| i.pointer.any_down());
-        if down && !self.pointer_group_open {
-            self.session.begin_group();
-            self.pointer_group_open = true;
-        } else if !down && self.pointer_group_open {
-            self.session.end_group();
-            self.pointer_group_open = false;
-        }
-    }
-
-    fn shortcuts(&mut self, ctx: &egui::Context) {
-        if ctx.input(|i| i.viewport().close_requested()) && !self.quit {
-            if self.is_dirty() {
-                ctx.send_viewport_cmd(egui::ViewportCommand::CancelClose);
-                self.prompt = Some(Prompt::Unsaved(AfterPrompt::Quit));
-            } else {
-                self.session.clear_recovery();
-                self.quit = true;
-            }
-        }
-        let typing = ctx.egui_wants_keyboard_input();
-        let cmd = |k: Key| ctx.input_mut(|i| i.consume_key(Modifiers::COMMAND, k));
-        if cmd(Key::S)
-            && let Err(e) = self.save()
-        {
-            self.set_status(e);
-        }
-        if cmd(Key::O) {
-            self.prompt = Some(Prompt::Path(PathAction::Open, String::new()));
-        }
-        if cmd(Key::N) {
-            self.guarded(AfterPrompt::New);
-        }
-        if typing || self.prompt.is_some() {
-            return;
-        }
-        if ctx.input_mut(|i| i.consume_key(Modifiers::COMMAND | Modifiers::SHIFT, Key::Z))
-            || cmd(Key::Y)
-        {
-            self.redo();
-        }
-        if cmd(Key::Z) {
-            self.undo();
-        }
-        if cmd(Key::G) {
-            self.ask_make_function();
-        }
-        if cmd(Key::D) {
-            let sel = self.selection.clone();
-            self.duplicate(&sel);
-        }
-        let (copy, cut, paste) = ctx.input(|i| {
-            let mut r = (false, false, None);
-            for e in &i.events {
-                match e {
-                    egui::Event::Copy => r.0 = true,
-                    egui::Event::Cut => r.1 = true,
-                    egui::Event::Paste(t) => r.2 = Some(t.clone()),
-                    _ => {}
-                }
-            }
-            r
-        });
-        if (copy || cut)
-            && let Some(text) = self.copy_selection()
-        {
-            ctx.copy_text(text);
-            if cut {
-                self.delete_selection();
-            }
-        }
-        if let Some(t) = paste
-            && let Err(e) = self.paste_text(&t)
-        {
-            self.set_status(e);
-        }
-        let plain = |k: Key| ctx.input_mut(|i| i.consume_key(Modifiers::NONE, k));
-        if plain(Key::Delete) || plain(Key::X) || plain(Key::Backspace) {
-            self.delete_selection();
-        }
-        if plain(Key::C) {
-            self.comment_selection("comment");
-        }
-        if plain(Key::F) {
-            let sel = self.selection.clone();
-            self.frame_nodes(&sel);
-        }
-        if plain(Key::Home) {
-            self.frame_nodes(&[]);
-        }
-        if plain(Key::Tab) {
-            let at = ctx
-                .input(|i| i.pointer.hover_pos())
-                .unwrap_or(self.graph_rect.center());
-            self.palette = Some((at, String::new()));
-        }
-        if plain(Key::Escape) {
-            self.palette = None;
-        }
+        self.live.wait(ctx, after, timeout, self.session.good())
     }
 }
 
@@ -1572,14 +751,3 @@ fn default_save_name(doc: &Doc) -> String {
         ),
     }
 }
-
-const MIN_SCALE: f32 = 0.05;
-const MAX_SCALE: f32 = 2.0;
-
-/// What the sizes of the parts of nodes depend on besides the graph's
-/// revision: the previews shown (all, the chosen ones) and the nodes' errors
-/// (a title with errors is longer), by a hash of them.
-type PartsKey = (u64, bool, std::collections::BTreeSet<NodeId>, u64);
-
-/// How far beyond the view a wire's curve may reach (graph units).
-const WIRE_MARGIN: f32 = 200.0;

@@ -274,3 +274,211 @@ impl Previewer {
         }
     }
 }
+
+/// The editor's node previews: which nodes show one, the newest atlas and
+/// its texture, and the requests made of the [`Previewer`].
+pub struct NodePreviews {
+    /// On for every node, or for these.
+    pub all: bool,
+    pub on: std::collections::BTreeSet<NodeId>,
+    previewer: Previewer,
+    /// The newest atlas, and its texture.
+    pub atlas: Option<PreviewAtlas>,
+    tex: Option<egui::TextureHandle>,
+    /// The nodes the last request covered, its revision, and when it was
+    /// made if some textures it samples were not baked yet.
+    asked: Option<(u64, Vec<NodeId>, Option<Instant>)>,
+    /// Nodes whose preview the last frame drew.
+    pub drawn: Vec<NodeId>,
+    /// The textures the previews sample, for the preset's files and fields
+    /// (by what they were read for), and whether all of them were there.
+    textures: Option<(String, bool, TextureSet)>,
+}
+
+impl NodePreviews {
+    pub fn new(wake: super::session::Wake) -> NodePreviews {
+        NodePreviews {
+            all: false,
+            on: Default::default(),
+            previewer: Previewer::spawn(Box::new(move || wake())),
+            atlas: None,
+            tex: None,
+            asked: None,
+            drawn: Vec::new(),
+            textures: None,
+        }
+    }
+
+    /// Whether node `id` shows its preview.
+    pub fn shows(&self, id: NodeId) -> bool {
+        self.all || self.on.contains(&id)
+    }
+
+    /// Turns one node's preview on or off.
+    pub fn set(&mut self, id: NodeId, on: bool) {
+        if on {
+            self.on.insert(id);
+        } else {
+            self.on.remove(&id);
+        }
+    }
+
+    /// Turns one node's preview over; one off of all leaves the others on.
+    pub fn toggle(&mut self, id: NodeId, graph: &Graph) {
+        let on = !self.shows(id);
+        if self.all && !on {
+            self.all = false;
+            self.on = graph.nodes.iter().map(|n| n.id).collect();
+        }
+        self.set(id, on);
+    }
+
+    /// Whether the shown previews are older than revision `revision`.
+    pub fn pending(&self, revision: u64) -> bool {
+        self.atlas.as_ref().is_some_and(|a| a.revision != revision)
+            || self.previewer.requested.is_some()
+    }
+
+    /// Whether a request is being computed.
+    pub fn busy(&self) -> bool {
+        self.previewer.requested.is_some()
+    }
+
+    /// What the graph view draws in node bodies.
+    pub fn view(&self, revision: u64) -> super::viewer::PreviewsView<'_> {
+        super::viewer::PreviewsView {
+            all: self.all,
+            on: &self.on,
+            atlas: self.atlas.as_ref().zip(self.tex.as_ref().map(|t| t.id())),
+            stale: self.pending(revision),
+        }
+    }
+
+    /// Asks for the previews of the previewed nodes in view (`in_view`)
+    /// when the graph or the set changed since the last request.
+    pub fn request(&mut self, session: &super::Session, in_view: impl Fn(NodeId) -> bool) {
+        let mut nodes: Vec<NodeId> = session
+            .graph()
+            .nodes
+            .iter()
+            .map(|n| n.id)
+            .filter(|id| self.shows(*id) && in_view(*id))
+            .collect();
+        nodes.sort();
+        if nodes.is_empty() {
+            return;
+        }
+        let rev = session.revision();
+        if let Some((r, n, incomplete)) = &self.asked
+            && *r == rev
+            && *n == nodes
+            // textures still baking: asked again now and then
+            && incomplete.is_none_or(|t| t.elapsed() < Duration::from_secs(1))
+        {
+            return;
+        }
+        let textures = self.textures_for(session.doc());
+        let w = &session.doc().preset.weather;
+        let (wk, d) = rainforge_runtime::preset::weather_at(w, w.time);
+        self.previewer.request(PreviewJob {
+            seq: 0,
+            textures,
+            revision: rev,
+            graph: session.graph().clone(),
+            nodes: nodes.clone(),
+            weather: rainforge_graph::WeatherBlock {
+                rain_rate: wk.rain_rate,
+                wetness: d.wetness.value as f32,
+                water_level: d.water_level.value as f32,
+                wind: [0.0, 0.0],
+            },
+            time: w.time,
+        });
+        let complete = self.textures.as_ref().is_some_and(|t| t.1);
+        self.asked = Some((rev, nodes, (!complete).then(Instant::now)));
+    }
+
+    /// The preset's texture files and baked fields as the previews read
+    /// them; fields not baked yet (the live preview bakes them) read black
+    /// until they are.
+    fn textures_for(&mut self, doc: &super::files::Doc) -> TextureSet {
+        let preset = &doc.preset;
+        let key = format!("{:?}{:?}", preset.textures, preset.fields);
+        if let Some((k, complete, t)) = &self.textures
+            && *k == key
+            && *complete
+        {
+            return t.clone();
+        }
+        let base = doc.base_dir();
+        let mut map = BTreeMap::new();
+        let mut complete = true;
+        for (name, rel) in &preset.textures {
+            match image::open(base.join(rel)) {
+                Ok(img) => {
+                    map.insert(name.clone(), texels_of(&img));
+                }
+                Err(_) => complete = false,
+            }
+        }
+        match rainforge_runtime::preset::fields_of_preset(preset, &base) {
+            Ok(sources) => {
+                for src in sources {
+                    match rainforge_runtime::fields::remembered(&src) {
+                        Some(t) => {
+                            for (binding, output) in &src.textures {
+                                if let Some(img) = t.outputs.get(output) {
+                                    map.insert(binding.clone(), texels_of(img));
+                                }
+                            }
+                        }
+                        None => complete = false,
+                    }
+                }
+            }
+            Err(_) => complete = false,
+        }
+        let t = std::sync::Arc::new(map);
+        self.textures = Some((key, complete, t.clone()));
+        t
+    }
+
+    fn take(&mut self, ctx: &egui::Context, a: PreviewAtlas) {
+        let size = [a.image.width() as usize, a.image.height() as usize];
+        let color = egui::ColorImage::from_rgba_unmultiplied(size, a.image.as_raw());
+        match &mut self.tex {
+            Some(t) => t.set(color, egui::TextureOptions::NEAREST),
+            None => {
+                self.tex =
+                    Some(ctx.load_texture("node-previews", color, egui::TextureOptions::NEAREST))
+            }
+        }
+        self.atlas = Some(a);
+    }
+
+    /// Takes the newest atlas if one arrived.
+    pub fn poll(&mut self, ctx: &egui::Context) {
+        if let Some(a) = self.previewer.poll() {
+            self.take(ctx, a);
+        }
+    }
+
+    /// Waits until the previews of the newest request arrived.
+    pub fn wait(&mut self, ctx: &egui::Context, timeout: Duration) -> bool {
+        if self.previewer.requested.is_none() {
+            return self.atlas.is_some();
+        }
+        match self.previewer.wait(timeout) {
+            Some(a) => {
+                self.take(ctx, a);
+                true
+            }
+            None => false,
+        }
+    }
+
+    /// The pixels of a node's preview in the newest atlas.
+    pub fn pixels(&self, id: NodeId) -> Option<Vec<u8>> {
+        self.atlas.as_ref()?.tile_pixels(id)
+    }
+}

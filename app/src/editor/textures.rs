@@ -7,15 +7,16 @@ use super::*;
 impl Editor {
     /// Asks for the image file of texture binding `binding`.
     pub fn ask_texture(&mut self, binding: &str) {
-        self.texture_target = Some(binding.to_string());
-        let current = self
-            .session
-            .doc
-            .preset
-            .textures
-            .get(binding)
-            .map(|rel| self.session.doc.base_dir().join(rel).display().to_string());
-        self.prompt = Some(Prompt::Path(
+        self.panels.texture_target = Some(binding.to_string());
+        let current = self.session.doc().preset.textures.get(binding).map(|rel| {
+            self.session
+                .doc()
+                .base_dir()
+                .join(rel)
+                .display()
+                .to_string()
+        });
+        self.panels.prompt = Some(Prompt::Path(
             PathAction::Texture,
             current.unwrap_or_default(),
         ));
@@ -29,7 +30,7 @@ impl Editor {
         }
         image::image_dimensions(path)
             .map_err(|e| format!("{}: not an image the runtime reads: {e}", path.display()))?;
-        let rel = files::relative_to(path, &self.session.doc.base_dir());
+        let rel = files::relative_to(path, &self.session.doc().base_dir());
         let rel_text = rel.to_string_lossy().replace('\\', "/");
         let mut scene = self.session.scene();
         scene.textures.insert(binding.to_string(), rel_text.clone());
@@ -40,7 +41,7 @@ impl Editor {
         scene.fields.retain(|f| !f.textures.is_empty());
         let c = self.session.set_scene(scene);
         self.after(c);
-        let note = if self.session.doc.kind == files::DocKind::Graph {
+        let note = if self.session.doc().kind == files::DocKind::Graph {
             " (a bare graph file does not keep it: save as a preset)"
         } else {
             ""
@@ -60,7 +61,7 @@ impl Editor {
                 .collect()
         });
         for path in dropped {
-            let selected = self.selection.iter().find_map(|id| {
+            let selected = self.view.selection.iter().find_map(|id| {
                 let n = self.graph().node(*id)?;
                 (n.kind == "texture.sample").then(|| match n.settings.get("texture") {
                     Some(rainforge_graph::Setting::Text(t)) => t.clone(),
@@ -98,7 +99,7 @@ impl Editor {
         } else {
             format!("tex_{stem}")
         };
-        let at = self.pointer_graph_pos.unwrap_or(Pos2::ZERO);
+        let at = self.view.pointer().unwrap_or(Pos2::ZERO);
         let id = self.add_node("texture.sample", at)?;
         self.apply(Edit::SetSetting {
             node: id,

@@ -1,6 +1,9 @@
 //! The menu bar and the status bar.
 
-use super::super::*;
+use crate::editor::{AfterPrompt, Editor, PathAction, Prompt, default_save_name};
+use egui::Color32;
+use rainforge_codegen::CompileError;
+use std::time::Duration;
 
 impl Editor {
     pub(in crate::editor) fn menu_bar(&mut self, ui: &mut egui::Ui) {
@@ -11,7 +14,7 @@ impl Editor {
                     ui.close();
                 }
                 if ui.button("Open…   Ctrl+O").clicked() {
-                    self.prompt = Some(Prompt::Path(PathAction::Open, String::new()));
+                    self.panels.prompt = Some(Prompt::Path(PathAction::Open, String::new()));
                     ui.close();
                 }
                 ui.menu_button("Open built-in preset", |ui| {
@@ -35,10 +38,10 @@ impl Editor {
                     }
                 });
                 ui.menu_button("Open recent", |ui| {
-                    if self.session.recent.files.is_empty() {
+                    if self.session.recent().files.is_empty() {
                         ui.weak("no recent files");
                     }
-                    for p in self.session.recent.files.clone() {
+                    for p in self.session.recent().files.clone() {
                         if ui.button(p.display().to_string()).clicked() {
                             self.guarded(AfterPrompt::Open(p));
                             ui.close();
@@ -53,16 +56,19 @@ impl Editor {
                     ui.close();
                 }
                 if ui.button("Save As…").clicked() {
-                    self.prompt = Some(Prompt::Path(
+                    self.panels.prompt = Some(Prompt::Path(
                         PathAction::SaveAs,
-                        default_save_name(&self.session.doc),
+                        default_save_name(self.session.doc()),
                     ));
                     ui.close();
                 }
                 if ui.button("Export bundle…").clicked() {
-                    self.prompt = Some(Prompt::Path(
+                    self.panels.prompt = Some(Prompt::Path(
                         PathAction::ExportBundle,
-                        format!("{}-bundle", self.session.doc.preset.name.replace(' ', "-")),
+                        format!(
+                            "{}-bundle",
+                            self.session.doc().preset.name.replace(' ', "-")
+                        ),
                     ));
                     ui.close();
                 }
@@ -98,7 +104,7 @@ impl Editor {
                     ui.close();
                 }
                 if ui.button("Duplicate   Ctrl+D").clicked() {
-                    let sel = self.selection.clone();
+                    let sel = self.view.selection.clone();
                     self.duplicate(&sel);
                     ui.close();
                 }
@@ -116,7 +122,7 @@ impl Editor {
                 }
                 ui.separator();
                 if ui.button("Add node…   Tab").clicked() {
-                    self.palette = Some((self.graph_rect.center(), String::new()));
+                    self.view.palette = Some((self.view.rect().center(), String::new()));
                     ui.close();
                 }
                 if ui.button("Arrange nodes").clicked() {
@@ -124,7 +130,7 @@ impl Editor {
                     ui.close();
                 }
                 if ui.button("Frame selection   F").clicked() {
-                    let sel = self.selection.clone();
+                    let sel = self.view.selection.clone();
                     self.frame_nodes(&sel);
                     ui.close();
                 }
@@ -133,25 +139,25 @@ impl Editor {
                     ui.close();
                 }
             });
-            ui.checkbox(&mut self.previews_all, "Node previews")
+            ui.checkbox(&mut self.previews.all, "Node previews")
                 .on_hover_text(
                     "show every node's output on it (or one by one: Show preview in a node's menu)",
                 );
             ui.separator();
             let dirty = if self.is_dirty() { " •" } else { "" };
-            ui.label(format!("{}{dirty}", self.session.doc.title()));
+            ui.label(format!("{}{dirty}", self.session.doc().title()));
         });
     }
 
     pub(in crate::editor) fn status_bar(&mut self, ui: &mut egui::Ui) {
         ui.horizontal(|ui| {
             let (n_err, n_warn) = (
-                self.session.analysis.blocking_errors().len()
+                self.session.analysis().blocking_errors().len()
                     + usize::from(matches!(
-                        self.session.failed,
+                        self.session.failed(),
                         Some(CompileError::Shader { .. })
                     )),
-                self.session.analysis.warnings().len(),
+                self.session.analysis().warnings().len(),
             );
             if n_err > 0 {
                 ui.colored_label(Color32::from_rgb(255, 100, 90), format!("{n_err} error(s)"));
@@ -174,7 +180,7 @@ impl Editor {
                 self.graph().nodes.len(),
                 self.graph().links.len()
             ));
-            if let Some((msg, at)) = &self.status
+            if let Some((msg, at)) = &self.panels.status
                 && at.elapsed() < Duration::from_secs(8)
             {
                 ui.separator();

@@ -1,11 +1,13 @@
 //! The exposed parameters: values, ranges, names.
 
-use super::super::*;
+use crate::editor::Editor;
+use egui::Color32;
+use rainforge_graph::{Edit, Value, ValueType};
 
 impl Editor {
     pub(in crate::editor) fn parameters_panel(&mut self, ui: &mut egui::Ui) {
         ui.heading("Parameters");
-        if let Some(parent) = self.session.doc.preset.parent.clone() {
+        if let Some(parent) = self.session.doc().preset.parent.clone() {
             ui.label(format!("an instance of {parent}: values only"));
         }
         let params = self.graph().parameters.clone();
@@ -67,9 +69,9 @@ impl Editor {
                         }
                     }
                     // an instance: its value overrides the parent's, or is it
-                    if let Some(parent) = self.session.doc.parent_value(&p.name) {
+                    if let Some(parent) = self.session.doc().parent_value(&p.name) {
                         ui.horizontal(|ui| {
-                            if self.session.doc.overrides(&p.name) {
+                            if self.session.doc().overrides(&p.name) {
                                 ui.colored_label(
                                     Color32::from_rgb(230, 190, 80),
                                     format!("overrides {parent}"),
@@ -126,14 +128,8 @@ impl Editor {
             }
         }
         if let Some((old, new)) = rename {
-            let r = ops::rename_parameter(
-                &mut self.session.doc.preset.graph,
-                &mut self.session.history,
-                &old,
-                &new,
-            );
-            self.graph_changed();
-            if let Err(m) = r {
+            let done = self.session.rename_parameter(&old, &new);
+            if let Err(m) = self.run(done) {
                 self.set_status(m);
             }
         }

@@ -1,17 +1,20 @@
 //! The modal prompts: paths, unsaved changes, recovery.
 
-use super::super::*;
+use crate::editor::files;
+use crate::editor::{AfterPrompt, Editor, PathAction, Prompt};
+use egui::Key;
+use std::path::{Path, PathBuf};
 
 impl Editor {
     pub(in crate::editor) fn prompt_window(&mut self, ctx: &egui::Context) {
-        let Some(prompt) = self.prompt.take() else {
+        let Some(prompt) = self.panels.prompt.take() else {
             return;
         };
         let mut keep = true;
         let modal = egui::Modal::new(egui::Id::new("prompt")).show(ctx, |ui| match &prompt {
             Prompt::Unsaved(then) => {
                 ui.heading("Unsaved changes");
-                ui.label(format!("Save the changes to {}?", self.session.doc.title()));
+                ui.label(format!("Save the changes to {}?", self.session.doc().title()));
                 ui.horizontal(|ui| {
                     if ui.button("Save").clicked() {
                         keep = false;
@@ -133,7 +136,7 @@ impl Editor {
                             PathAction::MakeFunction => {
                                 self.make_function(&path.to_string_lossy()).map(|_| ())
                             }
-                            PathAction::Texture => match self.texture_target.take() {
+                            PathAction::Texture => match self.panels.texture_target.take() {
                                 Some(binding) => self.set_texture(&binding, &path),
                                 None => Ok(()),
                             },
@@ -147,15 +150,15 @@ impl Editor {
                     }
                 });
                 if keep {
-                    self.prompt = Some(Prompt::Path(*action, text));
+                    self.panels.prompt = Some(Prompt::Path(*action, text));
                 }
             }
         });
         if modal.should_close() {
             keep = false;
         }
-        if keep && self.prompt.is_none() {
-            self.prompt = Some(prompt);
+        if keep && self.panels.prompt.is_none() {
+            self.panels.prompt = Some(prompt);
         }
     }
 }

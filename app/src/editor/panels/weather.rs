@@ -1,13 +1,16 @@
 //! The weather, traffic and water knobs the preview runs under.
 
-use super::super::*;
+use crate::editor::Editor;
+use rainforge_presets::weather::{INTENSITIES, Sky};
+use rainforge_runtime::preset::weather_at;
 
 impl Editor {
     pub(in crate::editor) fn weather_panel(&mut self, ui: &mut egui::Ui) {
         ui.heading("Weather");
-        // every change made here is one undo step (one per pointer press)
-        let scene_before = self.session.scene();
-        let w = &mut self.session.doc.preset.weather;
+        // the controls change a copy, handed to the session: one undo step
+        // per pointer press
+        let mut scene = self.session.scene();
+        let w = &mut scene.weather;
         ui.horizontal(|ui| {
             ui.label("rain");
             ui.add(
@@ -29,13 +32,13 @@ impl Editor {
         ui.horizontal(|ui| {
             ui.label("time");
             ui.add(egui::Slider::new(&mut w.time, 0.0..=7200.0).suffix(" s"));
-            let label = if self.playing { "⏸" } else { "▶" };
+            let label = if self.live.playing { "⏸" } else { "▶" };
             if ui
                 .button(label)
                 .on_hover_text("run the rain clock")
                 .clicked()
             {
-                self.playing = !self.playing;
+                self.live.playing = !self.live.playing;
             }
         });
         let mut stops = w.stopped_after.is_some();
@@ -81,15 +84,15 @@ impl Editor {
             ui.label("cars");
             ui.add(
                 egui::Slider::new(
-                    &mut self.session.doc.preset.traffic.speed_kmh,
+                    &mut scene.traffic.speed_kmh,
                     0.0..=rainforge_presets::preset::Traffic::MAX_SPEED_KMH,
                 )
                 .suffix(" km/h"),
             )
             .on_hover_text("speed of the traffic: tyres throw spray above about 48 km/h");
         });
-        self.water_controls(ui);
-        let w = &mut self.session.doc.preset.weather;
+        water_controls(ui, &mut scene.water);
+        let w = &mut scene.weather;
         ui.horizontal(|ui| {
             ui.label("wind");
             ui.add(
@@ -121,56 +124,55 @@ impl Editor {
             ui.label(format!("{:.0} /m³", d.drops_per_m3.value));
             ui.end_row();
         });
-        self.session.scene_edited(scene_before);
-    }
-
-    /// The water simulations' knobs (the preset's `water`): on/off, and per
-    /// grid its wave speed, damping and strength. Unstable or malformed
-    /// values are shown, not sent.
-    pub(in crate::editor) fn water_controls(&mut self, ui: &mut egui::Ui) {
-        let before = self.session.doc.preset.water;
-        let water = &mut self.session.doc.preset.water;
-        ui.collapsing("water", |ui| {
-            ui.checkbox(&mut water.simulation, "simulation")
-                .on_hover_text("rain ripples and the waves wheels push through puddles");
-            for (name, g, fastest) in [
-                ("ripples", &mut water.ripples, 1.0),
-                ("waves", &mut water.waves, 5.0),
-            ] {
-                ui.label(name);
-                ui.horizontal(|ui| {
-                    ui.add(
-                        egui::DragValue::new(&mut g.speed_m_s)
-                            .range(0.01..=fastest)
-                            .speed(0.01)
-                            .suffix(" m/s"),
-                    )
-                    .on_hover_text("wave speed");
-                    ui.add(
-                        egui::DragValue::new(&mut g.damping)
-                            .range(0.5..=1.0)
-                            .speed(0.001)
-                            .prefix("damping "),
-                    );
-                    ui.add(
-                        egui::DragValue::new(&mut g.strength)
-                            .range(0.0..=10.0)
-                            .speed(0.05)
-                            .prefix("strength "),
-                    );
-                });
-            }
-        });
-        if self.session.doc.preset.water != before {
-            let problems = self.session.doc.preset.water.check();
-            match (problems.first(), &self.preview) {
-                (Some(problem), _) => self.status = Some((problem.clone(), Instant::now())),
-                (None, Some(p)) => {
-                    p.set_water(self.session.doc.preset.water, self.session.doc.preset.seed);
-                    self.preview_sent = None;
-                }
-                (None, None) => {}
-            }
+        let seed = scene.seed;
+        let water = scene.water;
+        let water_changed = water != self.session.doc().preset.water;
+        self.session.set_conditions(scene);
+        if water_changed {
+            self.water_changed(water, seed);
         }
     }
+
+    /// New water knobs: shown when unstable or malformed, else sent.
+    fn water_changed(&mut self, water: rainforge_presets::water::WaterSim, seed: u64) {
+        if let Some(problem) = self.live.send_water(water, seed) {
+            self.set_status(problem);
+        }
+    }
+}
+
+/// The water simulations' knobs (the preset's `water`): on/off, and per
+/// grid its wave speed, damping and strength.
+fn water_controls(ui: &mut egui::Ui, water: &mut rainforge_presets::water::WaterSim) {
+    ui.collapsing("water", |ui| {
+        ui.checkbox(&mut water.simulation, "simulation")
+            .on_hover_text("rain ripples and the waves wheels push through puddles");
+        for (name, g, fastest) in [
+            ("ripples", &mut water.ripples, 1.0),
+            ("waves", &mut water.waves, 5.0),
+        ] {
+            ui.label(name);
+            ui.horizontal(|ui| {
+                ui.add(
+                    egui::DragValue::new(&mut g.speed_m_s)
+                        .range(0.01..=fastest)
+                        .speed(0.01)
+                        .suffix(" m/s"),
+                )
+                .on_hover_text("wave speed");
+                ui.add(
+                    egui::DragValue::new(&mut g.damping)
+                        .range(0.5..=1.0)
+                        .speed(0.001)
+                        .prefix("damping "),
+                );
+                ui.add(
+                    egui::DragValue::new(&mut g.strength)
+                        .range(0.0..=10.0)
+                        .speed(0.05)
+                        .prefix("strength "),
+                );
+            });
+        }
+    });
 }

@@ -1,18 +1,19 @@
 //! The node editor's view of the graph: egui-snarl's viewer over the graph
-//! document. Snarl holds only node ids and positions for drawing; every
-//! change goes through the graph's edit history, and the snarl is brought
-//! back in line with the graph after each frame (see `Editor::sync_view`).
+//! document, which it reads only. Snarl holds only node ids and positions
+//! for drawing; what the user changes comes back as edits (one undo step
+//! each) and requests, which the editor hands to the session after the
+//! frame; the snarl is then brought back in line with the graph (see
+//! `GraphView::sync`).
 
-use super::ops::{self, check_link, def_of, node_label};
+mod node;
+
+use super::ops::{self, check_link, def_of};
 use egui::emath::TSTransform;
 use egui::{Color32, Pos2, Rect, Ui};
 use egui_snarl::ui::{AnyPins, PinInfo, SnarlViewer};
 use egui_snarl::{InPin, NodeId as SnarlId, OutPin, Snarl};
-use rainforge_graph::library::{Hint, OutputType, PortType, SettingKind};
-use rainforge_graph::{
-    Analysis, Edit, Graph, History, Library, Link, NodeId, NodeLayout, PortRef, Setting, Value,
-    ValueType,
-};
+use rainforge_graph::library::PortType;
+use rainforge_graph::{Analysis, Edit, Graph, Library, NodeId, PortRef, ValueType};
 use std::collections::BTreeMap;
 
 /// Pin and wire colours by value type.
@@ -71,13 +72,12 @@ impl PreviewsView<'_> {
 }
 
 pub struct Viewer<'a> {
-    pub graph: &'a mut Graph,
-    pub history: &'a mut History,
+    pub graph: &'a Graph,
     pub lib: &'a Library,
     pub analysis: &'a Analysis,
     pub errors: &'a BTreeMap<NodeId, Vec<String>>,
-    /// Set when the graph changed.
-    pub changed: bool,
+    /// The edits made this frame, one undo step each, in order.
+    pub edits: Vec<Vec<Edit>>,
     /// Why the last link was refused.
     pub refusal: Option<String>,
     pub requests: Vec<Request>,
@@ -127,12 +127,12 @@ const CULL_MARGIN: f32 = 24.0;
 impl<'a> Viewer<'a> {
     /// A viewer over the document for one frame (or one hook call).
     pub fn new(
-        session: &'a mut super::Session,
+        session: &'a super::Session,
         transform: TSTransform,
         query: &'a mut String,
     ) -> Viewer<'a> {
-        let graph = &mut session.doc.preset.graph;
-        let lib = session.lib;
+        let graph = session.graph();
+        let lib = session.lib();
         let index = graph
             .nodes
             .iter()
@@ -142,11 +142,10 @@ impl<'a> Viewer<'a> {
         Viewer {
             index,
             graph,
-            history: &mut session.history,
-            lib: session.lib,
-            analysis: &session.analysis,
-            errors: &session.node_errors,
-            changed: false,
+            lib,
+            analysis: session.analysis(),
+            errors: session.node_errors(),
+            edits: Vec::new(),
             refusal: None,
             requests: Vec::new(),
             transform,
@@ -171,11 +170,11 @@ impl<'a> Viewer<'a> {
             .or_else(|| self.graph.node(id))
     }
 
-    /// A node's definition (looked up again once the graph changed).
+    /// A node's definition.
     fn def(&self, id: NodeId) -> Option<&'a rainforge_graph::NodeDef> {
         match self.index.get(&id) {
-            Some((_, d)) if !self.changed => *d,
-            _ => def_of(self.graph, self.lib, id),
+            Some((_, d)) => *d,
+            None => def_of(self.graph, self.lib, id),
         }
     }
 
@@ -215,11 +214,9 @@ impl<'a> Viewer<'a> {
         Some(r.inner)
     }
 
+    /// Asks for an edit (one undo step).
     fn apply(&mut self, edit: Edit) {
-        match self.history.apply(self.graph, edit) {
-            Ok(()) => self.changed = true,
-            Err(e) => self.refusal = Some(e.to_string()),
-        }
+        self.edits.push(vec![edit]);
     }
 
     fn in_port(&self, snarl: &Snarl<NodeId>, pin: &egui_snarl::InPinId) -> Option<PortRef> {
@@ -232,306 +229,6 @@ impl<'a> Viewer<'a> {
         let id = *snarl.get_node(pin.node)?;
         let def = self.def(id)?;
         Some(PortRef::new(id, def.outputs.get(pin.output)?.name))
-    }
-
-    /// The palette: a search field and the kinds matching it; `filter`
-    /// narrows the list (compatible kinds for a dropped wire).
-    fn palette(
-        &mut self,
-        ui: &mut Ui,
-        at: Pos2,
-        candidates: Vec<(&'static str, &'static str)>,
-        link: (Option<PortRef>, Option<PortRef>),
-    ) {
-        ui.set_min_width(260.0);
-        let r = ui.add(
-            egui::TextEdit::singleline(self.query)
-                .hint_text("search nodes")
-                .id_salt("palette-query"),
-        );
-        r.request_focus();
-        let q = self.query.clone();
-        // the kinds this graph may hold, and where the wire's other end
-        // runs (an effect context) the kinds that may run there
-        let kind = self.graph.kind;
-        let stages: Vec<rainforge_graph::library::Stage> = [&link.0, &link.1]
-            .into_iter()
-            .flatten()
-            .filter_map(|p| self.analysis.stages.get(&p.node))
-            .flatten()
-            .copied()
-            .collect();
-        let matching: Vec<&rainforge_graph::NodeDef> = self
-            .lib
-            .search(&q)
-            .filter(|d| d.allowed_in_kind(kind) && stages.iter().all(|s| d.allowed_in(*s)))
-            .collect();
-        let list: Vec<(&'static str, &'static str)> = candidates
-            .into_iter()
-            .filter(|(k, _)| matching.iter().any(|d| d.kind == *k))
-            .collect();
-        let enter = ui.input(|i| i.key_pressed(egui::Key::Enter));
-        egui::ScrollArea::vertical()
-            .max_height(320.0)
-            .show(ui, |ui| {
-                for (i, (kind, _port)) in list.iter().enumerate() {
-                    let Some(def) = self.lib.get(kind) else {
-                        continue;
-                    };
-                    let label = format!("{}   ({})", def.name, def.category.name());
-                    let b = ui.button(label).on_hover_text(def.doc);
-                    if b.clicked() || (enter && i == 0) {
-                        self.requests.push(Request::Insert {
-                            kind: kind.to_string(),
-                            at,
-                            link_from: link.0.clone(),
-                            link_to: link.1.clone(),
-                        });
-                        self.query.clear();
-                        ui.close();
-                    }
-                }
-                if list.is_empty() {
-                    ui.weak("no node matches");
-                }
-            });
-    }
-
-    fn literal_ui(
-        &mut self,
-        ui: &mut Ui,
-        node: NodeId,
-        input: &rainforge_graph::library::InputDef,
-    ) {
-        let Some(n) = self.node(node) else {
-            return;
-        };
-        let current = n.inputs.get(input.name).cloned().unwrap_or(input.default);
-        let mut v = current;
-        let mut comps: Vec<f32> = v.components().to_vec();
-        let mut changed = false;
-        match (current.ty(), input.hint) {
-            (ValueType::Vec3, Hint::Color) if comps.len() == 3 => {
-                let mut rgb = [comps[0], comps[1], comps[2]];
-                if ui.color_edit_button_rgb(&mut rgb).changed() {
-                    comps = rgb.to_vec();
-                    changed = true;
-                }
-            }
-            _ => {
-                for c in comps.iter_mut() {
-                    let r = match input.range {
-                        Some((lo, hi)) => ui.add(
-                            egui::DragValue::new(c)
-                                .range(lo..=hi)
-                                .speed(((hi - lo) / 200.0).max(1e-4)),
-                        ),
-                        None => ui.add(egui::DragValue::new(c).speed(0.01)),
-                    };
-                    changed |= r.changed();
-                }
-            }
-        }
-        if changed {
-            v = match comps.len() {
-                1 => Value::F32(comps[0]),
-                2 => Value::Vec2([comps[0], comps[1]]),
-                3 => Value::Vec3([comps[0], comps[1], comps[2]]),
-                _ => Value::Vec4([comps[0], comps[1], comps[2], comps[3]]),
-            };
-            if v != current && v.is_finite() {
-                self.apply(Edit::SetLiteral {
-                    node,
-                    port: input.name.to_string(),
-                    value: Some(v),
-                });
-            }
-        }
-    }
-
-    /// A node's title: its label, a dot for a reroute.
-    fn title_of(&self, node: NodeId) -> String {
-        if self
-            .graph
-            .node(node)
-            .is_some_and(|n| n.kind == rainforge_graph::library::REROUTE)
-        {
-            return "•".into();
-        }
-        node_label(self.graph, self.lib, node)
-    }
-
-    /// A node's title: its label (a warning with the errors when it has
-    /// any), the preview's switch, the function call's double-click.
-    fn header_ui(&mut self, id: NodeId, ui: &mut Ui) {
-        let title = self.title_of(id);
-        match self.errors.get(&id) {
-            Some(msgs) => {
-                ui.add(
-                    egui::Label::new(
-                        egui::RichText::new(format!("⚠ {title}"))
-                            .color(Color32::from_rgb(255, 90, 80))
-                            .strong(),
-                    )
-                    .selectable(false),
-                )
-                .on_hover_text(msgs.join("\n"));
-            }
-            None => {
-                let call = self
-                    .graph
-                    .node(id)
-                    .is_some_and(|n| n.kind == rainforge_graph::library::FUNCTION_CALL);
-                let text = if call { format!("ƒ {title}") } else { title };
-                let r =
-                    ui.add(egui::Label::new(egui::RichText::new(text).strong()).selectable(false));
-                // the node's frame takes the clicks: a double click over
-                // the title is read from the pointer
-                let on_screen = self.transform * r.rect;
-                if call
-                    && ui.input(|i| {
-                        i.pointer
-                            .button_double_clicked(egui::PointerButton::Primary)
-                            && i.pointer
-                                .latest_pos()
-                                .is_some_and(|p| on_screen.contains(p))
-                    })
-                {
-                    self.requests.push(Request::Enter(id));
-                }
-                // a shown preview's switch (the node menu turns one on)
-                if self.previews.as_ref().is_some_and(|p| p.shows(id))
-                    && ui
-                        .small_button("👁")
-                        .on_hover_text("hide the node's preview")
-                        .clicked()
-                {
-                    self.requests.push(Request::TogglePreview(id));
-                }
-                if let Some(def) = self.def(id) {
-                    let hint = if call {
-                        format!("{}\n(double-click to edit the function)", def.doc)
-                    } else {
-                        def.doc.to_string()
-                    };
-                    r.on_hover_text(hint);
-                }
-            }
-        }
-    }
-
-    /// A node's body: its preview when shown, and its settings.
-    fn body_ui(&mut self, id: NodeId, ui: &mut Ui) {
-        let Some(def) = self.def(id) else {
-            return;
-        };
-        let Some(n) = self.graph.node(id) else { return };
-        if let Some(p) = self.previews.as_ref().filter(|p| p.shows(id)) {
-            let size = egui::vec2(96.0, 96.0);
-            match p.atlas.and_then(|(a, tex)| a.uv_of(id).map(|uv| (tex, uv))) {
-                Some((tex, uv)) => {
-                    let tint = if p.stale {
-                        Color32::from_gray(130)
-                    } else {
-                        Color32::WHITE
-                    };
-                    let r = ui.add(egui::Image::new((tex, size)).uv(uv).tint(tint));
-                    if p.stale {
-                        ui.painter().text(
-                            r.rect.left_top() + egui::vec2(4.0, 2.0),
-                            egui::Align2::LEFT_TOP,
-                            "updating",
-                            egui::FontId::proportional(11.0),
-                            Color32::WHITE,
-                        );
-                    }
-                    self.previews_drawn.push(id);
-                }
-                None => {
-                    // the room the preview will take, so that the node
-                    // keeps its size when it arrives
-                    let (r, _) = ui.allocate_exact_size(size, egui::Sense::hover());
-                    ui.painter().text(
-                        r.left_top() + egui::vec2(4.0, 2.0),
-                        egui::Align2::LEFT_TOP,
-                        "preview…",
-                        egui::FontId::proportional(11.0),
-                        ui.visuals().weak_text_color(),
-                    );
-                }
-            }
-        }
-        let mut edits = Vec::new();
-        ui.vertical(|ui| {
-            for s in &def.settings {
-                let cur = n.settings.get(s.name).cloned().unwrap_or(s.default.clone());
-                ui.horizontal(|ui| {
-                    ui.add(egui::Label::new(s.name).selectable(false))
-                        .on_hover_text(s.doc);
-                    match (&s.kind, &cur) {
-                        (SettingKind::Int { min, max }, Setting::Int(v)) => {
-                            let mut x = *v;
-                            if ui
-                                .add(egui::DragValue::new(&mut x).range(*min..=*max))
-                                .changed()
-                            {
-                                edits.push((s.name, Setting::Int(x)));
-                            }
-                        }
-                        (SettingKind::Choice(words), Setting::Text(t)) => {
-                            egui::ComboBox::from_id_salt((id.0, s.name))
-                                .selected_text(t.as_str())
-                                .show_ui(ui, |ui| {
-                                    for w in words.iter() {
-                                        if ui.selectable_label(t == w, *w).clicked() && t != w {
-                                            edits.push((s.name, Setting::Text(w.to_string())));
-                                        }
-                                    }
-                                });
-                        }
-                        (SettingKind::ParameterName, Setting::Text(t)) => {
-                            egui::ComboBox::from_id_salt((id.0, s.name))
-                                .selected_text(t.as_str())
-                                .show_ui(ui, |ui| {
-                                    for p in &self.graph.parameters {
-                                        if ui.selectable_label(*t == p.name, &p.name).clicked()
-                                            && *t != p.name
-                                        {
-                                            edits.push((s.name, Setting::Text(p.name.clone())));
-                                        }
-                                    }
-                                });
-                        }
-                        (_, Setting::Text(t)) => {
-                            let key = egui::Id::new(("setting-text", id.0, s.name));
-                            let mut text = ui
-                                .data(|d| d.get_temp::<String>(key))
-                                .unwrap_or_else(|| t.clone());
-                            let r =
-                                ui.add(egui::TextEdit::singleline(&mut text).desired_width(90.0));
-                            if r.lost_focus() {
-                                if text != *t {
-                                    edits.push((s.name, Setting::Text(text.clone())));
-                                }
-                                ui.data_mut(|d| d.remove::<String>(key));
-                            } else if r.has_focus() {
-                                ui.data_mut(|d| d.insert_temp(key, text));
-                            }
-                        }
-                        (_, other) => {
-                            ui.label(other.to_string());
-                        }
-                    }
-                });
-            }
-        });
-        for (name, value) in edits {
-            self.apply(Edit::SetSetting {
-                node: id,
-                name: name.to_string(),
-                value: Some(value),
-            });
-        }
     }
 }
 
@@ -665,11 +362,8 @@ impl SnarlViewer<NodeId> for Viewer<'_> {
             .filter(|l| l.from == f)
             .map(|l| l.to.clone())
             .collect();
-        self.history.begin_group();
-        for t in targets {
-            self.apply(Edit::Disconnect(t));
-        }
-        self.history.end_group();
+        self.edits
+            .push(targets.into_iter().map(Edit::Disconnect).collect());
     }
 
     fn has_graph_menu(&mut self, _pos: Pos2, _snarl: &mut Snarl<NodeId>) -> bool {
@@ -856,85 +550,6 @@ impl SnarlViewer<NodeId> for Viewer<'_> {
         }
         self.transform = *to_global;
     }
-}
-
-/// Inserts a node of `kind` at `at` (graph space), linked to a wire when
-/// asked: the new node's first compatible port is used. One undo step.
-pub fn insert_node(
-    graph: &mut Graph,
-    history: &mut History,
-    lib: &Library,
-    kind: &str,
-    at: Pos2,
-    link_from: Option<PortRef>,
-    link_to: Option<PortRef>,
-) -> Result<NodeId, String> {
-    let def = lib
-        .get(kind)
-        .ok_or_else(|| format!("unknown node kind {kind:?}"))?;
-    let id = graph.next_id();
-    let mut node = rainforge_graph::Node::new(id, kind);
-    node.version = def.version;
-    for s in &def.settings {
-        if let (SettingKind::ParameterName, Some(p)) = (&s.kind, graph.parameters.first()) {
-            node.settings
-                .insert(s.name.to_string(), Setting::Text(p.name.clone()));
-        }
-    }
-    history.begin_group();
-    let mut result = history
-        .apply(
-            graph,
-            Edit::AddNode {
-                node,
-                layout: Some(NodeLayout::at(at.x, at.y)),
-            },
-        )
-        .map_err(|e| e.to_string());
-    if result.is_ok() {
-        let analysis = rainforge_graph::analyze(graph, lib);
-        if let Some(f) = link_from {
-            let ty = analysis.output_type(f.node, &f.port);
-            let port = ops::kinds_accepting(lib, ty)
-                .into_iter()
-                .find(|(d, _)| d.kind == kind)
-                .map(|(_, p)| p);
-            if let Some(p) = port {
-                result =
-                    check_link(graph, lib, &analysis, &f, &PortRef::new(id, p)).and_then(|l| {
-                        history
-                            .apply(graph, Edit::Connect(l))
-                            .map_err(|e| e.to_string())
-                    });
-            }
-        } else if let Some(t) = link_to {
-            let port = def.outputs.iter().find(|o| {
-                !matches!(o.ty, OutputType::Fixed(_)) || {
-                    let want = lib
-                        .get(
-                            &graph
-                                .node(t.node)
-                                .map(|n| n.kind.clone())
-                                .unwrap_or_default(),
-                        )
-                        .and_then(|d| d.input(&t.port))
-                        .map(|i| i.ty);
-                    match (o.ty, want) {
-                        (OutputType::Fixed(have), Some(PortType::Fixed(w))) => have.converts_to(w),
-                        _ => true,
-                    }
-                }
-            });
-            if let Some(o) = port {
-                let link = Link::new(PortRef::new(id, o.name), t);
-                result = history
-                    .apply(graph, Edit::Connect(link))
-                    .map_err(|e| e.to_string());
-            }
-        }
-    }
-    history.end_group();
-    result.map(|_| id)
 }
 
 /// Height of a comment box's title bar, in graph units.

@@ -1,0 +1,538 @@
+//! The live preview: the renderer's worker, the image it sends back, its
+//! camera and clock controls, and what is sent to it when the session's
+//! document compiles or its preset-level state changes. It reads the
+//! session; the one thing it changes there is the rain clock while playing.
+
+use super::session::{Good, Session};
+use super::worker::{self, MaterialSource, Preview, PreviewEvent};
+use egui::{Color32, Pos2, Rect, Vec2};
+use rainforge_graph::{Graph, Value};
+use rainforge_runtime::preset::{frame_state, weather_at};
+use rainforge_runtime::renderer::FrameState;
+use rainforge_runtime::scene::CameraPreset;
+use std::collections::BTreeMap;
+use std::path::Path;
+use std::time::{Duration, Instant};
+
+/// The preview's camera: a preset, turned and pulled by orbit drags.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct PreviewCamera {
+    pub preset: CameraPreset,
+    pub yaw: f32,
+    pub pitch: f32,
+    pub zoom: f32,
+}
+
+impl PreviewCamera {
+    fn of(preset: CameraPreset) -> PreviewCamera {
+        PreviewCamera {
+            preset,
+            yaw: 0.0,
+            pitch: 0.0,
+            zoom: 1.0,
+        }
+    }
+
+    fn camera(&self) -> rainforge_runtime::scene::Camera {
+        let mut c = rainforge_runtime::scene::Camera::preset(self.preset);
+        let arm = c.position - c.target;
+        let rot = glam::Quat::from_rotation_y(self.yaw);
+        let side = arm.cross(c.up).normalize_or_zero();
+        let tilt = if side.length_squared() > 0.0 {
+            glam::Quat::from_axis_angle(side, self.pitch)
+        } else {
+            glam::Quat::IDENTITY
+        };
+        let arm = rot * tilt * arm * self.zoom;
+        c.position = c.target + arm;
+        if c.position.y < 0.3 {
+            c.position.y = 0.3;
+        }
+        c
+    }
+}
+
+/// How long a structural edit took to reach the screen: compiling the graph
+/// (off the UI thread), building the new material pipeline, one frame.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct StructuralEdit {
+    pub compile: Duration,
+    pub pipeline: Duration,
+    pub frame: Duration,
+}
+
+impl StructuralEdit {
+    pub fn total(&self) -> Duration {
+        self.compile + self.pipeline + self.frame
+    }
+}
+
+/// The live preview's state.
+pub struct LivePreview {
+    worker: Option<Preview>,
+    tex: Option<egui::TextureHandle>,
+    /// Frames received.
+    pub frames: u64,
+    /// The last message to the worker the last frame shows.
+    seen: u64,
+    /// Renderers the worker built, and materials it swapped into one.
+    pub builds: u64,
+    pub swaps: u64,
+    /// The last structural edit's way to new pixels.
+    pub structural_edit: Option<StructuralEdit>,
+    /// A hash of the last image's pixels.
+    pub hash: u64,
+    pub status: String,
+    pub render: Option<Duration>,
+    /// Render time of the last frame at full resolution, and that width.
+    full_render: Option<Duration>,
+    full_width: u32,
+    /// Where the image is on screen.
+    pub rect: Option<Rect>,
+    sent: Option<(FrameState, u32, u32)>,
+    /// The output a field graph's preview shows.
+    field_output: usize,
+    /// The seed the field preview bakes with (as `bake --seed`).
+    field_seed: u32,
+    pub paused: bool,
+    pub playing: bool,
+    pub reflections: bool,
+    pub camera: PreviewCamera,
+}
+
+impl LivePreview {
+    /// A preview whose worker runs when `on` (off in most UI tests); `wake`
+    /// is called from it when an image is ready.
+    pub fn new(on: bool, wake: std::sync::Arc<dyn Fn() + Send + Sync>) -> LivePreview {
+        LivePreview {
+            worker: on.then(|| Preview::spawn(Box::new(move || wake()))),
+            tex: None,
+            frames: 0,
+            seen: 0,
+            builds: 0,
+            swaps: 0,
+            structural_edit: None,
+            hash: 0,
+            status: "starting".into(),
+            render: None,
+            full_render: None,
+            full_width: 0,
+            rect: None,
+            sent: None,
+            field_output: 0,
+            field_seed: 0,
+            paused: false,
+            playing: false,
+            reflections: true,
+            camera: PreviewCamera::of(CameraPreset::Driver),
+        }
+    }
+
+    /// New values of the exposed parameters (no recompilation).
+    pub fn send_parameters(&self, session: &Session, values: BTreeMap<String, Value>) {
+        if let Some(p) = &self.worker {
+            if session.doc().is_effect() {
+                p.set_effect_parameters(&effect_name(session.graph()), values);
+            } else {
+                p.set_parameters(values);
+            }
+        }
+    }
+
+    /// What the preview runs besides the graph: for a material, the
+    /// preset's effects (the rain the weather panel's rain rate drives); for
+    /// an effect graph, the road's puddle material under it. Returns a
+    /// problem to show.
+    pub fn send_context(&mut self, session: &mut Session) -> Option<String> {
+        let p = self.worker.as_ref()?;
+        let doc = session.doc();
+        p.set_water(doc.preset.water, doc.preset.seed);
+        let mut problem = None;
+        if doc.is_effect() {
+            let road = rainforge_presets::library::get("heavy-rain").expect("a built-in preset");
+            match rainforge_runtime::preset::material_of_preset(&road, Path::new(".")) {
+                Ok(m) => p.set_material(MaterialSource {
+                    wgsl: m.wgsl,
+                    interface: m.interface,
+                    textures: BTreeMap::new(),
+                    fields: m.fields,
+                    water: m.water,
+                }),
+                Err(e) => session.report(e.to_string()),
+            }
+        } else {
+            match rainforge_runtime::preset::effects_of_preset(&doc.preset, &doc.base_dir()) {
+                Ok(fx) => p.set_effects(fx),
+                Err(e) => {
+                    p.set_effects(Vec::new());
+                    problem = Some(format!("effects: {e}"));
+                }
+            }
+        }
+        self.sent = None;
+        problem
+    }
+
+    /// Sends the newest compilation to the preview. Returns a problem to
+    /// show.
+    pub fn send_compiled(&mut self, session: &Session) -> Option<String> {
+        let (Some(p), Some(good)) = (&self.worker, session.good()) else {
+            return None;
+        };
+        let (wgsl, interface) = (good.shader.wgsl.clone(), good.shader.interface.clone());
+        let doc = session.doc();
+        let mut problem = None;
+        if let Some(effect) = &interface.effect {
+            // an effect on another's events previews with it (a built-in
+            // one) before it
+            let mut effects = Vec::new();
+            if let Some((name, source)) = effect.events_of.clone().and_then(|name| {
+                let g = rainforge_presets::effects::builtin(&name)?;
+                Some((name, rainforge_codegen::compile(&g).ok()?))
+            }) {
+                effects.push(rainforge_runtime::passes::effects::EffectModule {
+                    name,
+                    wgsl: source.wgsl,
+                    interface: source.interface,
+                    parameters: BTreeMap::new(),
+                });
+            }
+            effects.push(rainforge_runtime::passes::effects::EffectModule {
+                name: effect_name(session.graph()),
+                wgsl,
+                interface,
+                parameters: session.compiled_parameters().clone(),
+            });
+            p.set_effects(effects);
+        } else {
+            let base = doc.base_dir();
+            let textures = interface
+                .textures
+                .iter()
+                .filter_map(|t| {
+                    doc.preset
+                        .textures
+                        .get(&t.name)
+                        .map(|rel| (t.name.clone(), base.join(rel)))
+                })
+                .collect();
+            let fields = match rainforge_runtime::preset::fields_of_preset(&doc.preset, &base) {
+                Ok(f) => f,
+                Err(e) => {
+                    problem = Some(format!("fields: {e}"));
+                    Vec::new()
+                }
+            };
+            p.set_material(MaterialSource {
+                wgsl,
+                interface,
+                textures,
+                fields,
+                water: rainforge_runtime::material::WaterProbe::new(
+                    &doc.preset.graph_with_values(),
+                )
+                .map(std::sync::Arc::new),
+            });
+        }
+        self.sent = None;
+        problem
+    }
+
+    /// New water knobs: a problem to show when unstable or malformed, else
+    /// sent.
+    pub fn send_water(
+        &mut self,
+        water: rainforge_presets::water::WaterSim,
+        seed: u64,
+    ) -> Option<String> {
+        if let Some(problem) = water.check().into_iter().next() {
+            return Some(problem);
+        }
+        if let Some(p) = &self.worker {
+            p.set_water(water, seed);
+            self.sent = None;
+        }
+        None
+    }
+
+    /// Takes the images and messages that arrived.
+    pub fn poll(&mut self, ctx: &egui::Context, good: Option<&Good>) {
+        let events = self.worker.as_ref().map(|p| p.poll()).unwrap_or_default();
+        for e in events {
+            self.take_event(ctx, e, good);
+        }
+    }
+
+    fn take_event(&mut self, ctx: &egui::Context, e: PreviewEvent, good: Option<&Good>) {
+        match e {
+            PreviewEvent::Image {
+                image,
+                render,
+                swap,
+                builds,
+                swaps,
+                seen,
+            } => {
+                self.seen = seen;
+                self.builds = builds;
+                self.swaps = swaps;
+                if let (Some(swap), Some(g)) = (swap, good) {
+                    self.structural_edit = Some(StructuralEdit {
+                        compile: g.elapsed,
+                        pipeline: swap,
+                        frame: render,
+                    });
+                }
+                let size = [image.width() as usize, image.height() as usize];
+                self.hash = {
+                    use std::hash::{Hash, Hasher};
+                    let mut h = std::collections::hash_map::DefaultHasher::new();
+                    image.as_raw().hash(&mut h);
+                    h.finish()
+                };
+                let color = egui::ColorImage::from_rgba_unmultiplied(size, image.as_raw());
+                match &mut self.tex {
+                    Some(t) => t.set(color, egui::TextureOptions::LINEAR),
+                    None => {
+                        self.tex =
+                            Some(ctx.load_texture("preview", color, egui::TextureOptions::LINEAR))
+                    }
+                }
+                self.frames += 1;
+                self.render = Some(render);
+                if image.width() == self.full_width {
+                    self.full_render = Some(render);
+                }
+            }
+            PreviewEvent::Error(m) => self.status = m,
+            PreviewEvent::Adapter(a) => self.status = a,
+        }
+    }
+
+    /// Waits until more than `after` frames have arrived, the last of them
+    /// showing everything sent to the worker so far (a frame in flight from
+    /// before an edit does not count).
+    pub fn wait(
+        &mut self,
+        ctx: &egui::Context,
+        after: u64,
+        timeout: Duration,
+        good: Option<&Good>,
+    ) -> bool {
+        let deadline = Instant::now() + timeout;
+        let wanted = self.worker.as_ref().map(|p| p.sent()).unwrap_or(0);
+        while self.frames <= after || self.seen < wanted {
+            let Some(left) = deadline.checked_duration_since(Instant::now()) else {
+                return false;
+            };
+            let Some(p) = &self.worker else { return false };
+            match p.wait(left) {
+                Some(e) => self.take_event(ctx, e, good),
+                None => return false,
+            }
+        }
+        true
+    }
+
+    /// The preview panel: the image, its camera, pause and reflections, a
+    /// field's outputs and seed; sends the frame to render.
+    pub fn ui(&mut self, ui: &mut egui::Ui, session: &mut Session) {
+        let field = session.doc().is_field();
+        ui.horizontal(|ui| {
+            ui.heading("Preview");
+            ui.checkbox(&mut self.paused, "pause");
+            // a field is shown flat: no road to reflect in, no camera
+            if !field {
+                ui.checkbox(&mut self.reflections, "reflections");
+            }
+        });
+        self.field_controls(ui, session);
+        if !field {
+            self.camera_presets(ui);
+        }
+        let size = self.image(ui, session);
+        // the reason there is no preview is shown in its place
+        let status = if self.status.starts_with("no preview") {
+            ""
+        } else {
+            self.status.as_str()
+        };
+        ui.weak(format!(
+            "{}{}",
+            status,
+            self.render
+                .map(|d| format!(" · {:.0} ms a frame", d.as_secs_f64() * 1000.0))
+                .unwrap_or_default()
+        ));
+        if !field {
+            ui.weak("drag to orbit, scroll to zoom");
+        }
+
+        if self.playing {
+            let dt = ui.input(|i| i.stable_dt).min(0.1);
+            // one second of the rain clock per 1/60 of a second shown: a
+            // minute of rain a second
+            session.advance_clock(dt * 60.0);
+        }
+        self.send_frame(ui, session, size);
+    }
+
+    /// A field graph: its outputs, baked and tiled 2 x 2, and the seed.
+    fn field_controls(&mut self, ui: &mut egui::Ui, session: &Session) {
+        let outputs: Vec<String> = session
+            .good()
+            .and_then(|g| g.shader.interface.field.as_ref())
+            .map(|f| f.outputs.iter().map(|o| o.name.clone()).collect())
+            .unwrap_or_default();
+        if outputs.is_empty() {
+            return;
+        }
+        ui.horizontal_wrapped(|ui| {
+            ui.label(format!(
+                "field, baked at {0} x {0}, tiled 2 x 2; output:",
+                worker::FIELD_PREVIEW_SIZE
+            ));
+            for (i, name) in outputs.iter().enumerate() {
+                if ui.selectable_label(self.field_output == i, name).clicked() {
+                    self.field_output = i;
+                    if let Some(p) = &self.worker {
+                        p.set_field_output(i);
+                    }
+                    self.sent = None;
+                }
+            }
+        });
+        ui.horizontal(|ui| {
+            ui.label("seed");
+            let seed = ui
+                .add(egui::DragValue::new(&mut self.field_seed).range(0..=u32::MAX))
+                .on_hover_text(
+                    "The bake's seed (bake --seed): every random node derives its own from it.",
+                );
+            let next = ui
+                .small_button("next")
+                .on_hover_text("Bake with the next seed.");
+            if next.clicked() {
+                self.field_seed = self.field_seed.wrapping_add(1);
+            }
+            if seed.changed() || next.clicked() {
+                if let Some(p) = &self.worker {
+                    p.set_field_seed(self.field_seed);
+                }
+                self.sent = None;
+            }
+        });
+    }
+
+    fn camera_presets(&mut self, ui: &mut egui::Ui) {
+        ui.horizontal(|ui| {
+            for (name, c) in CameraPreset::ALL {
+                if ui
+                    .selectable_label(self.camera == PreviewCamera::of(c), name)
+                    .clicked()
+                {
+                    self.camera = PreviewCamera::of(c);
+                }
+            }
+        });
+    }
+
+    /// The image, orbited by drags and zoomed by scrolling; its size.
+    fn image(&mut self, ui: &mut egui::Ui, session: &Session) -> Vec2 {
+        let width = ui.available_width().max(64.0);
+        let size = Vec2::new(width, (width * 9.0 / 16.0).round());
+        let (rect, resp) = ui.allocate_exact_size(size, egui::Sense::click_and_drag());
+        self.rect = Some(rect);
+        if resp.dragged() {
+            let d = resp.drag_delta();
+            self.camera.yaw -= d.x * 0.01;
+            self.camera.pitch = (self.camera.pitch + d.y * 0.005).clamp(-0.6, 0.6);
+        }
+        if resp.hovered() {
+            let scroll = ui.input(|i| i.smooth_scroll_delta.y);
+            if scroll != 0.0 {
+                self.camera.zoom = (self.camera.zoom * (1.0 - scroll * 0.002)).clamp(0.3, 3.0);
+            }
+        }
+        match &self.tex {
+            Some(t) => {
+                ui.painter().image(
+                    t.id(),
+                    rect,
+                    Rect::from_min_max(Pos2::ZERO, Pos2::new(1.0, 1.0)),
+                    Color32::WHITE,
+                );
+            }
+            None if self.status.starts_with("no preview") => {
+                // no adapter the renderer can use: say why, the editor works on
+                ui.painter().rect_filled(rect, 2.0, Color32::from_gray(30));
+                let galley = ui.painter().layout(
+                    self.status.clone(),
+                    egui::FontId::proportional(13.0),
+                    Color32::from_rgb(230, 190, 80),
+                    (rect.width() - 16.0).max(40.0),
+                );
+                let at = rect.center() - galley.size() / 2.0;
+                ui.painter().galley(at, galley, Color32::WHITE);
+            }
+            None => {
+                ui.painter().rect_filled(rect, 2.0, Color32::from_gray(30));
+                ui.painter().text(
+                    rect.center(),
+                    egui::Align2::CENTER_CENTER,
+                    match (&self.worker, session.good(), session.failed()) {
+                        (None, _, _) => "preview off",
+                        (Some(_), None, Some(_)) => {
+                            "nothing to show: the graph does not compile yet"
+                        }
+                        _ => "rendering…",
+                    },
+                    egui::FontId::proportional(14.0),
+                    Color32::GRAY,
+                );
+            }
+        }
+        size
+    }
+
+    /// Sends the frame to render when it differs from the last one sent.
+    fn send_frame(&mut self, ui: &egui::Ui, session: &Session, size: Vec2) {
+        let Some(p) = &self.worker else { return };
+        if self.paused || session.good().is_none() {
+            return;
+        }
+        let ppp = ui.ctx().pixels_per_point();
+        let mut w = ((size.x * ppp) as u32).clamp(64, 960);
+        // while something is being dragged or the rain clock runs, a slow
+        // adapter (software rendering) previews at half resolution so the
+        // picture keeps up; full resolution once it settles
+        let busy = self.playing || ui.input(|i| i.pointer.any_down());
+        self.full_width = w;
+        let slow = self
+            .full_render
+            .is_some_and(|d| d > Duration::from_millis(50));
+        if busy && slow {
+            w = (w / 2).max(64);
+        }
+        let h = (w * 9 / 16).max(36);
+        let weather = &session.doc().preset.weather;
+        let (wt, d) = weather_at(weather, weather.time);
+        let mut f = frame_state(&wt, &d, self.camera.preset, self.reflections);
+        f.camera = self.camera.camera();
+        f.car_speed_kmh = Some(session.doc().preset.traffic.speed_kmh);
+        let state = (f, w, h);
+        if self.sent.as_ref() != Some(&state) {
+            p.render(f, w, h);
+            self.sent = Some(state);
+        }
+    }
+}
+
+/// The name the preview runs an edited effect graph under.
+fn effect_name(graph: &Graph) -> String {
+    if graph.name.is_empty() {
+        "effect".into()
+    } else {
+        graph.name.clone()
+    }
+}
