@@ -212,11 +212,8 @@ pub fn export(
     }
     // the functions the graph calls, read from beside the preset unless
     // they were read with it
-    let mut graph = preset.graph_with_values();
-    if rainforge_graph::function::has_calls(&graph) && graph.functions.is_empty() {
-        rainforge_graph::function::load(&mut graph, base_dir, None)
-            .map_err(|e| invalid(&label, e.to_string()))?;
-    }
+    let graph = crate::document::graph_with_functions(preset, base_dir)
+        .map_err(|e| invalid(&label, e.to_string()))?;
     let compiled = rainforge_codegen::compile(&graph).map_err(|e| BundleError::Compile {
         path: label.clone(),
         message: e.to_string(),

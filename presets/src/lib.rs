@@ -13,6 +13,7 @@ pub mod bundle;
 pub mod carla;
 pub mod common;
 pub mod control;
+pub mod document;
 pub mod effects;
 pub mod fields;
 pub mod library;
@@ -22,5 +23,6 @@ pub mod water;
 pub mod weather;
 
 pub use bundle::{Bundle, BundleError, Manifest};
+pub use document::{Document, OpenError};
 pub use preset::{Loaded, Preset, PresetError, PresetKind};
 pub use weather::{Derived, Weather};

@@ -47,13 +47,10 @@ pub fn fields_of_preset(
 /// Compiles a preset's graph (with its parameter values) and loads its
 /// textures, relative to `base_dir`.
 pub fn material_of_preset(preset: &Preset, base_dir: &Path) -> Result<Material, RenderError> {
-    let mut graph = preset.graph_with_values();
     // the functions it calls, from files beside the preset, unless read
     // with it already
-    if rainforge_graph::function::has_calls(&graph) && graph.functions.is_empty() {
-        rainforge_graph::function::load(&mut graph, base_dir, None)
-            .map_err(|e| RenderError::Material(format!("preset {:?}: {e}", preset.name)))?;
-    }
+    let graph = rainforge_presets::document::graph_with_functions(preset, base_dir)
+        .map_err(|e| RenderError::Material(format!("preset {:?}: {e}", preset.name)))?;
     let compiled = rainforge_codegen::compile(&graph)
         .map_err(|e| RenderError::Material(format!("preset {:?}: {e}", preset.name)))?;
     let fields = fields_of_preset(preset, base_dir)?;

@@ -5,10 +5,10 @@
 
 use rainforge_codegen::CompileError;
 use rainforge_graph::{Graph, NodeId};
-use rainforge_presets::bundle::{self, BundleError};
-use rainforge_presets::{Loaded, Preset, PresetError, library};
+use rainforge_presets::bundle::BundleError;
+use rainforge_presets::{OpenError, Preset, PresetError, library};
 use std::io::Write;
-use std::path::{Path, PathBuf};
+use std::path::Path;
 
 /// A failed command: what to print, and the exit code.
 #[derive(Debug)]
@@ -64,46 +64,10 @@ pub struct Io<'a> {
     pub err: &'a mut dyn Write,
 }
 
-/// Reads and parses a graph file; syntax errors are printed with line and
-/// column.
+/// Reads a graph file with the functions it calls; errors are printed
+/// naming the file (syntax errors with line and column).
 pub(crate) fn load(io: &mut Io, path: &Path) -> Result<Graph, Failure> {
-    let text = std::fs::read_to_string(path).map_err(|e| io_error("cannot read", path, e))?;
-    let mut graph = Graph::from_ron(&text).map_err(|e| {
-        let _ = writeln!(
-            io.err,
-            "{}:{}:{}: error: {}",
-            path.display(),
-            e.line,
-            e.column,
-            e.message
-        );
-        Failure::Invalid
-    })?;
-    load_functions(io, path, &mut graph, &folder_of(path), Some(path))?;
-    Ok(graph)
-}
-
-/// The folder a file's relative paths start from.
-pub(crate) fn folder_of(path: &Path) -> PathBuf {
-    path.parent()
-        .filter(|p| !p.as_os_str().is_empty())
-        .map(Path::to_path_buf)
-        .unwrap_or_else(|| PathBuf::from("."))
-}
-
-/// Reads the functions a graph of file `path` calls; a missing, broken or
-/// recursive one is an error naming the file and the node.
-pub(crate) fn load_functions(
-    io: &mut Io,
-    path: &Path,
-    graph: &mut Graph,
-    dir: &Path,
-    own: Option<&Path>,
-) -> Result<(), Failure> {
-    rainforge_graph::function::load(graph, dir, own).map_err(|e| {
-        let _ = writeln!(io.err, "{}: error: {e}", path.display());
-        Failure::Invalid
-    })
+    Document::open_graph(path).map_err(|e| report_open_error(io, path, e))
 }
 
 pub(crate) fn node_label(graph: &Graph, id: NodeId) -> String {
@@ -195,15 +159,7 @@ pub(crate) fn compile_graph(
     }
 }
 
-/// What a path on the command line holds.
-// one value per command: its size does not matter
-#[allow(clippy::large_enum_variant)]
-pub enum Document {
-    Graph(Graph),
-    /// A preset and the folder its texture paths are relative to.
-    Preset(Loaded, PathBuf),
-    Bundle(Box<bundle::Bundle>),
-}
+pub(crate) use rainforge_presets::Document;
 
 pub(crate) fn report_preset_error(io: &mut Io, path: &Path, e: &PresetError) {
     let _ = match e {
@@ -246,39 +202,44 @@ pub(crate) fn report_bundle_error(io: &mut Io, e: &BundleError, source: Option<&
     }
 }
 
-/// Reads a graph file, a preset file (any schema version) or a bundle folder.
+/// Opens a graph file, a preset file (any schema version) or a bundle
+/// folder with [`Document::open`], printing its upgrades and notes, or its
+/// error naming the file.
 pub(crate) fn load_document(io: &mut Io, path: &Path) -> Result<Document, Failure> {
-    if path.is_dir() {
-        return match bundle::load(path) {
-            Ok(b) => Ok(Document::Bundle(Box::new(b))),
-            Err(e) => Err(report_bundle_error(io, &e, None)),
-        };
-    }
-    let text = std::fs::read_to_string(path).map_err(|e| io_error("cannot read", path, e))?;
-    if !rainforge_presets::preset::is_preset_text(&text) {
-        return load(io, path).map(Document::Graph);
-    }
-    match Preset::from_ron_in(&text, Some(&folder_of(path))) {
-        Ok(loaded) => {
-            for m in &loaded.migrations {
-                let _ = writeln!(io.err, "{}: upgraded: {m}", path.display());
-            }
-            for n in &loaded.notes {
-                let _ = writeln!(io.err, "{}: note: {n}", path.display());
-            }
-            let base = path
-                .parent()
-                .map(Path::to_path_buf)
-                .unwrap_or_else(|| PathBuf::from("."));
-            let mut loaded = loaded;
-            load_functions(io, path, &mut loaded.preset.graph, &folder_of(path), None)?;
-            Ok(Document::Preset(loaded, base))
+    let doc = Document::open(path).map_err(|e| report_open_error(io, path, e))?;
+    if let Document::Preset(loaded, _) = &doc {
+        for m in &loaded.migrations {
+            let _ = writeln!(io.err, "{}: upgraded: {m}", path.display());
         }
-        Err(e) => {
-            report_preset_error(io, path, &e);
-            Err(Failure::Invalid)
+        for n in &loaded.notes {
+            let _ = writeln!(io.err, "{}: note: {n}", path.display());
         }
     }
+    Ok(doc)
+}
+
+/// Prints why a document could not be opened, naming the file (and the
+/// line and column of a syntax error).
+fn report_open_error(io: &mut Io, path: &Path, e: OpenError) -> Failure {
+    match e {
+        OpenError::Read { error, .. } => return io_error("cannot read", path, error),
+        OpenError::Graph { error: e, .. } => {
+            let _ = writeln!(
+                io.err,
+                "{}:{}:{}: error: {}",
+                path.display(),
+                e.line,
+                e.column,
+                e.message
+            );
+        }
+        OpenError::Preset { error, .. } => report_preset_error(io, path, &error),
+        OpenError::Bundle(e) => return report_bundle_error(io, &e, None),
+        OpenError::Functions { error, .. } => {
+            let _ = writeln!(io.err, "{}: error: {error}", path.display());
+        }
+    }
+    Failure::Invalid
 }
 
 pub(crate) fn builtin(name: &str) -> Result<Preset, Failure> {

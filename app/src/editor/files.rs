@@ -203,41 +203,48 @@ impl Doc {
         }
     }
 
-    /// Reads a document back from its saved text; `path` names it in errors.
+    /// Reads a document back from its saved text (see
+    /// [`rainforge_presets::Document::from_text`]); `path` names it in
+    /// errors.
     pub fn from_text(path: Option<PathBuf>, text: &str) -> Result<Doc, String> {
+        use rainforge_presets::{Document, OpenError};
         let label = path
             .as_ref()
             .map(|p| p.display().to_string())
             .unwrap_or_else(|| "document".into());
-        if rainforge_presets::preset::is_preset_text(text) {
-            let dir = path.as_ref().and_then(|p| p.parent()).map(|d| {
-                if d.as_os_str().is_empty() {
-                    Path::new(".")
-                } else {
-                    d
-                }
-            });
-            match Preset::from_ron_in(text, dir) {
-                Ok(loaded) => Ok(Doc::of_preset(path, loaded.preset)),
-                Err(PresetError::Syntax {
-                    line,
-                    column,
-                    message,
-                }) => Err(format!("{label}:{line}:{column}: {message}")),
-                Err(e) => Err(format!("{label}: {e}")),
+        match Document::from_text(text, path.as_deref()) {
+            Ok(Document::Graph(g)) => Ok(Doc::from_graph(path, g)),
+            Ok(Document::Preset(loaded, _)) => Ok(Doc::of_preset(path, loaded.preset)),
+            Ok(Document::Bundle(_)) => Err(format!("{label}: a bundle, not a document")),
+            Err(OpenError::Graph { error: e, .. }) => {
+                Err(format!("{label}:{}:{}: {}", e.line, e.column, e.message))
             }
-        } else {
-            Graph::from_ron(text)
-                .map(|g| Doc::from_graph(path, g))
-                .map_err(|e| format!("{label}:{e}"))
+            Err(OpenError::Preset {
+                error:
+                    PresetError::Syntax {
+                        line,
+                        column,
+                        message,
+                    },
+                ..
+            }) => Err(format!("{label}:{line}:{column}: {message}")),
+            Err(OpenError::Preset { error, .. }) => Err(format!("{label}: {error}")),
+            Err(e) => Err(e.to_string()),
         }
     }
 
+    /// Opens a graph or preset file (a problem of the functions it calls
+    /// shows on the calling node).
     pub fn open(path: &Path) -> Result<Doc, String> {
+        if path.is_dir() {
+            return Err(format!(
+                "{}: a folder (a bundle is run, not edited: open its preset.ron)",
+                path.display()
+            ));
+        }
         let text = std::fs::read_to_string(path)
             .map_err(|e| format!("{}: cannot read: {e}", path.display()))?;
         let mut doc = Doc::from_text(Some(path.to_path_buf()), &text)?;
-        // the functions it calls; a problem shows on the calling node
         let _ = doc.load_functions();
         Ok(doc)
     }
