@@ -1,6 +1,7 @@
 //! The renderer: a compiled material on the road scene under a weather
 //! state, rendered offscreen and read back. A frame is the list of passes in
-//! [`crate::passes`], ordered by what each reads and writes; the renderer
+//! [`crate::passes`], ordered by what each reads and writes as it prepares
+//! and as it draws; the renderer
 //! owns what they share (targets, frame uniforms, geometry, the material).
 
 pub use crate::frame::uniforms::MAX_LIGHTS;
@@ -41,11 +42,11 @@ pub struct Renderer {
     material_swaps: u64,
     /// The passes of the road scene (reflection, G-buffer, lighting), the
     /// water simulations and the effects; `order` is the order the passes
-    /// of [`Renderer::passes`] run in.
+    /// of [`Renderer::passes`] prepare and draw in.
     passes: Vec<Box<dyn Pass>>,
     water: passes::water::WaterPass,
     effects: Option<passes::effects::EffectsPass>,
-    order: Vec<usize>,
+    order: passes::Order,
     geometry: Geometry,
     lights: Vec<Light>,
     cars: Vec<CarSpec>,
@@ -168,7 +169,7 @@ impl Renderer {
             passes,
             water,
             effects: None,
-            order: Vec::new(),
+            order: passes::Order::default(),
             geometry,
             lights: scene.lights.clone(),
             cars: scene.cars.clone(),
@@ -217,10 +218,10 @@ impl Renderer {
         }
     }
 
-    /// The names of the passes in the order they run.
+    /// The names of the passes in the order they draw.
     pub fn pass_order(&self) -> Vec<&'static str> {
         let list = self.passes();
-        self.order.iter().map(|&i| list[i].name()).collect()
+        self.order.encode.iter().map(|&i| list[i].name()).collect()
     }
 
     pub fn size(&self) -> (u32, u32) {
@@ -511,25 +512,16 @@ impl Renderer {
             lighting: &lighting,
         };
         let mut times = Vec::new();
-        // the effects simulate first: the water takes their drops' landings
         let list = self.passes();
-        let (water_at, effects_at) = (0, self.effects.as_ref().map(|_| list.len() - 1));
-        let effects_first = effects_at
-            .iter()
-            .chain(self.order.iter().filter(|&&i| Some(i) != effects_at));
-        for &i in effects_first {
+        for &i in &self.order.prepare {
             let pass = list[i];
             if pass.enabled(f) {
                 let start = std::time::Instant::now();
                 pass.prepare(gpu, &ctx)?;
-                if timed && Some(i) == effects_at {
-                    // the simulation steps the frame ran, waited for
+                if let (true, Some(name)) = (timed, pass.prepare_name()) {
+                    // the steps the frame ran, waited for
                     wait()?;
-                    times.push(("effect steps", start.elapsed()));
-                }
-                if timed && i == water_at {
-                    wait()?;
-                    times.push(("water steps", start.elapsed()));
+                    times.push((name, start.elapsed()));
                 }
             }
         }
@@ -538,7 +530,7 @@ impl Renderer {
             .create_command_encoder(&wgpu::CommandEncoderDescriptor {
                 label: Some("frame"),
             });
-        for &i in &self.order {
+        for &i in &self.order.encode {
             let pass = list[i];
             if !pass.enabled(f) {
                 continue;

@@ -356,10 +356,22 @@ impl Pass for EffectsPass {
         "effects"
     }
     fn reads(&self) -> &'static [Resource] {
-        &[Resource::Depth, Resource::Hdr, Resource::Output]
+        &[
+            Resource::Particles,
+            Resource::Depth,
+            Resource::Hdr,
+            Resource::Output,
+        ]
     }
     fn writes(&self) -> &'static [Resource] {
         &[Resource::Hdr, Resource::Output]
+    }
+    // the systems step at a fixed rate before the frame is drawn
+    fn prepare_writes(&self) -> &'static [Resource] {
+        &[Resource::Landings, Resource::Particles]
+    }
+    fn prepare_name(&self) -> Option<&'static str> {
+        Some("effect steps")
     }
     fn enabled(&self, state: &crate::frame::FrameState) -> bool {
         state.effects && !self.effects.is_empty()

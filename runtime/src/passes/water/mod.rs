@@ -476,7 +476,18 @@ impl Pass for WaterPass {
         &[]
     }
     fn writes(&self) -> &'static [Resource] {
+        &[]
+    }
+    // the ripples take the drawn drops' landings; the maps are stepped
+    // before the frame is drawn
+    fn prepare_reads(&self) -> &'static [Resource] {
+        &[Resource::Landings]
+    }
+    fn prepare_writes(&self) -> &'static [Resource] {
         &[Resource::Water]
+    }
+    fn prepare_name(&self) -> Option<&'static str> {
+        Some("water steps")
     }
     fn prepare(&self, gpu: &Gpu, ctx: &FrameContext) -> Result<(), RenderError> {
         self.run(gpu, ctx)

@@ -292,9 +292,9 @@ impl WaterPass {
         let key = (
             ctx.material_generation,
             [
-                q(f.water_level),
-                q(f.wetness),
-                q(f.rain_rate),
+                q(f.weather.water_level),
+                q(f.weather.wetness),
+                q(f.weather.rain_rate),
                 origin[0].to_bits(),
                 origin[1].to_bits(),
             ],
@@ -302,9 +302,12 @@ impl WaterPass {
         if sim.mask_key != Some(key) {
             let [level, wetness, rain, _, _] = key.1.map(|v| v as f32 / 200.0);
             let weather = crate::frame::FrameState {
-                water_level: level,
-                wetness,
-                rain_rate: rain,
+                weather: rainforge_graph::WeatherBlock {
+                    water_level: level,
+                    wetness,
+                    rain_rate: rain,
+                    ..f.weather
+                },
                 ..*f
             };
             sim.depth = self.depth_grid(ctx.water, &weather, origin);
@@ -335,7 +338,7 @@ impl WaterPass {
                     self.seed,
                     epoch + s as i64 + 1,
                     f.drop_flux_m2_s,
-                    f.rain_rate,
+                    f.weather.rain_rate,
                 )
             })
             .collect()
