@@ -3,8 +3,9 @@
 //!
 //! [`FIELDS`] is the declaration: each value's name, type, unit, range and
 //! doc. The `input.weather` node's outputs are made from it, the CPU
-//! evaluator's surface holds a [`WeatherBlock`], and the runtime's frame
-//! uniforms and the editor's previews pack one. The material and effect
+//! evaluator's surface and the runtime's frame state hold a
+//! [`WeatherBlock`], and the runtime's frame uniforms and the editor's
+//! previews pack one. The material and effect
 //! contracts' WGSL `Weather` structs are checked against it by a test of the
 //! code generator, so a copy that drifts fails.
 

@@ -4,7 +4,7 @@
 //! files through [`Document::open`] (or [`Document::read`] and
 //! [`Document::load_functions`] where a missing function is shown rather
 //! than refused); a preset already in memory reads its functions with
-//! [`graph_with_functions`].
+//! [`Preset::graph_with_functions`].
 
 use crate::bundle::{self, Bundle, BundleError};
 use crate::preset::{Loaded, Preset, PresetError};
@@ -129,16 +129,6 @@ impl Document {
             Document::Bundle(_) => Ok(()),
         }
     }
-}
-
-/// A preset's graph with its parameter values and the functions it calls,
-/// read from `base_dir` unless they were read with it.
-pub fn graph_with_functions(preset: &Preset, base_dir: &Path) -> Result<Graph, FunctionError> {
-    let mut graph = preset.graph_with_values();
-    if rainforge_graph::function::has_calls(&graph) && graph.functions.is_empty() {
-        rainforge_graph::function::load(&mut graph, base_dir, None)?;
-    }
-    Ok(graph)
 }
 
 /// The folder a file's relative paths start from.

@@ -476,4 +476,17 @@ impl Preset {
         }
         g
     }
+
+    /// The graph with the preset's parameter values and the functions it
+    /// calls, read from `base_dir` unless they were read with it.
+    pub fn graph_with_functions(
+        &self,
+        base_dir: &std::path::Path,
+    ) -> Result<Graph, rainforge_graph::function::FunctionError> {
+        let mut graph = self.graph_with_values();
+        if rainforge_graph::function::has_calls(&graph) && graph.functions.is_empty() {
+            rainforge_graph::function::load(&mut graph, base_dir, None)?;
+        }
+        Ok(graph)
+    }
 }

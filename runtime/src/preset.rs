@@ -49,7 +49,7 @@ pub fn fields_of_preset(
 pub fn material_of_preset(preset: &Preset, base_dir: &Path) -> Result<Material, RenderError> {
     // the functions it calls, from files beside the preset, unless read
     // with it already
-    let graph = rainforge_presets::document::graph_with_functions(preset, base_dir)
+    let graph = preset.graph_with_functions(base_dir)
         .map_err(|e| RenderError::Material(format!("preset {:?}: {e}", preset.name)))?;
     let compiled = rainforge_codegen::compile(&graph)
         .map_err(|e| RenderError::Material(format!("preset {:?}: {e}", preset.name)))?;
@@ -163,10 +163,12 @@ pub fn frame_state(
     FrameState {
         camera: Camera::preset(camera),
         time: weather.time,
-        rain_rate: derived.rain_rate_mm_h as f32,
-        wetness: derived.wetness.value as f32,
-        water_level: derived.water_level.value as f32,
-        wind: weather.wind.velocity(),
+        weather: rainforge_graph::WeatherBlock {
+            rain_rate: derived.rain_rate_mm_h as f32,
+            wetness: derived.wetness.value as f32,
+            water_level: derived.water_level.value as f32,
+            wind: weather.wind.velocity(),
+        },
         sun_dir: sun_direction(weather.sun.azimuth_deg, weather.sun.altitude_deg.max(1.0)),
         night,
         cloudiness: cloudiness.clamp(0.0, 1.0),

@@ -229,7 +229,7 @@ fn wet_road_is_darker_by_the_wet_formula() {
     let r = renderer(&m, false);
     let mut state = preset_state("wet-asphalt", CameraPreset::Top);
     let mut road = |wetness: f32| {
-        state.wetness = wetness;
+        state.weather.wetness = wetness;
         r.render(gpu(), &state).unwrap();
         // the top camera sees the lanes between the markings in the centre
         let hdr = r.read_hdr(gpu()).unwrap();
@@ -275,7 +275,7 @@ fn puddles_mirror_more_at_grazing_angles() {
     };
     let r = renderer(&m, false);
     let mut state = preset_state("deep-puddles", CameraPreset::Driver);
-    state.wind = [0.0, 0.0];
+    state.weather.wind = [0.0, 0.0];
     r.render(gpu(), &state).unwrap();
     let grazing_hdr = r.read_hdr(gpu()).unwrap();
     // far down the road, just below the horizon: grazing incidence

@@ -100,7 +100,7 @@ fn the_ripple_grid_stays_bounded_and_decays_with_damping_over_10000_steps() {
         let e0 = energy(&z0);
         assert!(e0 > 1.0, "the rain struck the grid: energy {e0}");
         s.drop_flux_m2_s = 0.0;
-        s.rain_rate = 0.0;
+        s.weather.rain_rate = 0.0;
         let mut last = e0;
         let mut steps = 0u64;
         let mut t = 1.0f32;

@@ -345,8 +345,8 @@ impl NodePreviews {
     }
 
     /// What the graph view draws in node bodies.
-    pub fn view(&self, revision: u64) -> super::viewer::PreviewsView<'_> {
-        super::viewer::PreviewsView {
+    pub fn view(&self, revision: u64) -> PreviewsView<'_> {
+        PreviewsView {
             all: self.all,
             on: &self.on,
             atlas: self.atlas.as_ref().zip(self.tex.as_ref().map(|t| t.id())),
@@ -480,5 +480,20 @@ impl NodePreviews {
     /// The pixels of a node's preview in the newest atlas.
     pub fn pixels(&self, id: NodeId) -> Option<Vec<u8>> {
         self.atlas.as_ref()?.tile_pixels(id)
+    }
+}
+
+/// What the node previews are for one frame.
+pub struct PreviewsView<'a> {
+    pub all: bool,
+    pub on: &'a std::collections::BTreeSet<NodeId>,
+    pub atlas: Option<(&'a PreviewAtlas, egui::TextureId)>,
+    /// The atlas is older than the graph: a refresh is under way.
+    pub stale: bool,
+}
+
+impl PreviewsView<'_> {
+    pub(crate) fn shows(&self, id: NodeId) -> bool {
+        self.all || self.on.contains(&id)
     }
 }

@@ -20,11 +20,9 @@ pub struct FrameState {
     pub camera: crate::scene::Camera,
     /// Animation time, seconds.
     pub time: f32,
-    pub rain_rate: f32,
-    pub wetness: f32,
-    pub water_level: f32,
-    /// Wind over the ground (x, z), m/s.
-    pub wind: [f32; 2],
+    /// What materials and effects read of the weather (rain rate, wetness,
+    /// water level, wind), as the weather declaration lays it out.
+    pub weather: rainforge_graph::WeatherBlock,
     /// Towards the sun.
     pub sun_dir: Vec3,
     pub night: bool,
@@ -60,12 +58,7 @@ pub const DEFAULT_EXPOSURE_S: f32 = 1.0 / 60.0;
 impl FrameState {
     /// The frame's weather block, as materials and effects read it.
     pub fn weather_block(&self) -> rainforge_graph::WeatherBlock {
-        rainforge_graph::WeatherBlock {
-            rain_rate: self.rain_rate,
-            wetness: self.wetness,
-            water_level: self.water_level,
-            wind: self.wind,
-        }
+        self.weather
     }
 
     /// What a material sees at a point of the road (y = 0) in this frame,

@@ -56,20 +56,7 @@ pub enum Request {
     SetTexture(String),
 }
 
-/// What the node previews are for one frame.
-pub struct PreviewsView<'a> {
-    pub all: bool,
-    pub on: &'a std::collections::BTreeSet<NodeId>,
-    pub atlas: Option<(&'a super::previews::PreviewAtlas, egui::TextureId)>,
-    /// The atlas is older than the graph: a refresh is under way.
-    pub stale: bool,
-}
-
-impl PreviewsView<'_> {
-    fn shows(&self, id: NodeId) -> bool {
-        self.all || self.on.contains(&id)
-    }
-}
+pub use super::previews::PreviewsView;
 
 pub struct Viewer<'a> {
     pub graph: &'a Graph,
