@@ -225,12 +225,13 @@ impl Weather {
             range(&format!("surface.{name}"), v, 0.0, hi);
         }
         for (name, v) in self.overrides.fields() {
-            if let Some(v) = v {
-                let hi = match name {
-                    "wetness" | "water_level" | "splash_probability" => 1.0,
-                    _ => 1e9,
-                };
-                range(&format!("overrides.{name}"), v, 0.0, hi);
+            if let (Some(v), Some(f)) = (v, derived_field(name)) {
+                range(
+                    &format!("overrides.{name}"),
+                    v,
+                    f.range.0 as f32,
+                    f.range.1 as f32,
+                );
             }
         }
         bad
@@ -255,6 +256,72 @@ pub struct Quantity {
     pub value: f64,
     pub unit: &'static str,
     pub overridden: bool,
+}
+
+/// One quantity of the derived block.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct DerivedField {
+    /// Its name in [`Derived`], in a frame's JSON and, where it can be
+    /// pinned, in `weather.overrides`.
+    pub name: &'static str,
+    /// How the report (`rainforge weather`) names it.
+    pub label: &'static str,
+    pub unit: &'static str,
+    /// The values it takes (for a pinnable one, the values a pin may set).
+    pub range: (f64, f64),
+    /// Whether `weather.overrides` may pin it.
+    pub pinnable: bool,
+}
+
+const fn field(
+    name: &'static str,
+    label: &'static str,
+    unit: &'static str,
+    range: (f64, f64),
+    pinnable: bool,
+) -> DerivedField {
+    DerivedField {
+        name,
+        label,
+        unit,
+        range,
+        pinnable,
+    }
+}
+
+/// A pin's largest value where no physical bound is nearer.
+const PIN_MAX: f64 = 1e9;
+
+/// The derived block, declared once: every quantity of [`Derived`] in
+/// report order, with its unit and range and whether it can be pinned.
+/// The units of a derived state, the report, and the checks of
+/// `weather.overrides` are made from it; a test checks [`Derived`]'s
+/// fields and [`Overrides`]' against it.
+pub const DERIVED: [DerivedField; 19] = [
+    field("wetness", "wetness", "0-1", (0.0, 1.0), true),
+    field("water_level", "water level", "0-1", (0.0, 1.0), true),
+    field("lambda_per_mm", "Marshall-Palmer lambda", "1/mm", (0.0, 1e3), false),
+    field("drops_per_m3", "drops per m^3", "1/m^3", (0.0, 1e5), false),
+    field("median_volume_diameter_mm", "median volume diameter", "mm", (0.0, 10.0), false),
+    field("liquid_water_content_g_m3", "liquid water content", "g/m^3", (0.0, 20.0), false),
+    field("drop_flux_m2_s", "drop flux", "1/(m^2 s)", (0.0, 1e5), false),
+    field("flux_rain_rate_mm_h", "rain rate from drop flux", "mm/h", (0.0, 400.0), false),
+    field("streak_density_m3", "streak density (D >= 0.5 mm)", "1/m^3", (0.0, PIN_MAX), true),
+    field("mean_fall_speed_m_s", "mean fall speed (D >= 0.5 mm)", "m/s", (0.0, 10.0), false),
+    field("ripple_rate_m2_s", "ripple rate (D >= 0.5 mm)", "1/(m^2 s)", (0.0, PIN_MAX), true),
+    field("splash_probability", "splash probability", "0-1", (0.0, 1.0), true),
+    field("splash_rate_m2_s", "splash rate", "1/(m^2 s)", (0.0, PIN_MAX), false),
+    field("extinction_per_km", "extinction", "1/km", (0.0, PIN_MAX), false),
+    field("visibility_m", "visibility (2 % contrast)", "m", (0.0, PIN_MAX), true),
+    field("visibility_wmo_m", "visibility (WMO, 5 %)", "m", (0.0, PIN_MAX), false),
+    field("film_depth_mm", "water film depth", "mm", (0.0, PIN_MAX), true),
+    field("container_drop_count", "container drop count (40x15x80)", "drops", (0.0, 1e9), false),
+    field("container_spawn_rate_s", "container spawn rate", "1/s", (0.0, 1e9), false),
+];
+
+/// The declaration of derived quantity `name`.
+pub fn derived_field(name: &str) -> Option<&'static DerivedField> {
+    DERIVED.iter().find(|f| f.name == name)
 }
 
 /// Every quantity the weather model derives.
@@ -304,10 +371,11 @@ pub const CLEAR_AIR_M: f64 = 100_000.0;
 /// Smallest drop seen as a streak and making a visible ripple, mm.
 const VISIBLE_DROP_MM: f64 = 0.5;
 
-fn q(value: f64, unit: &'static str) -> Quantity {
+/// Quantity `name` of the derived block at `value`, in its declared unit.
+fn q(name: &str, value: f64) -> Quantity {
     Quantity {
         value,
-        unit,
+        unit: derived_field(name).map_or("", |f| f.unit),
         overridden: false,
     }
 }
@@ -352,31 +420,25 @@ impl Derived {
             intensity: intensity_class(r_air as f32),
             time_s: w.time as f64,
             raining,
-            wetness: q(wet, "0-1"),
-            water_level: q(level, "0-1"),
-            lambda_per_mm: q(if l.is_finite() { l } else { 0.0 }, "1/mm"),
-            drops_per_m3: q(physics::drops_per_m3_above(r_air, 0.0), "1/m^3"),
-            median_volume_diameter_mm: q(if l.is_finite() { 3.67 / l } else { 0.0 }, "mm"),
-            liquid_water_content_g_m3: q(physics::liquid_water_content(r_air), "g/m^3"),
-            drop_flux_m2_s: q(physics::drop_flux_above(r_air, 0.0), "1/(m^2 s)"),
-            flux_rain_rate_mm_h: q(physics::flux_rain_rate(r_air), "mm/h"),
-            streak_density_m3: q(streaks, "1/m^3"),
-            mean_fall_speed_m_s: q(mean_speed, "m/s"),
-            ripple_rate_m2_s: q(
-                physics::drop_flux_above(r_air, VISIBLE_DROP_MM),
-                "1/(m^2 s)",
-            ),
-            splash_probability: q(splash, "0-1"),
-            splash_rate_m2_s: q(0.0, "1/(m^2 s)"),
-            extinction_per_km: q(beta * 1000.0, "1/km"),
-            visibility_m: q(vis(3.912), "m"),
-            visibility_wmo_m: q(vis(2.996), "m"),
-            film_depth_mm: q(
-                physics::water_film_depth(r_air, TEXTURE_MM, DRAINAGE_M, CROSS_SLOPE),
-                "mm",
-            ),
-            container_drop_count: q(count, "drops"),
-            container_spawn_rate_s: q(rate, "1/s"),
+            wetness: q("wetness", wet),
+            water_level: q("water_level", level),
+            lambda_per_mm: q("lambda_per_mm", if l.is_finite() { l } else { 0.0 }),
+            drops_per_m3: q("drops_per_m3", physics::drops_per_m3_above(r_air, 0.0)),
+            median_volume_diameter_mm: q("median_volume_diameter_mm", if l.is_finite() { 3.67 / l } else { 0.0 }),
+            liquid_water_content_g_m3: q("liquid_water_content_g_m3", physics::liquid_water_content(r_air)),
+            drop_flux_m2_s: q("drop_flux_m2_s", physics::drop_flux_above(r_air, 0.0)),
+            flux_rain_rate_mm_h: q("flux_rain_rate_mm_h", physics::flux_rain_rate(r_air)),
+            streak_density_m3: q("streak_density_m3", streaks),
+            mean_fall_speed_m_s: q("mean_fall_speed_m_s", mean_speed),
+            ripple_rate_m2_s: q("ripple_rate_m2_s", physics::drop_flux_above(r_air, VISIBLE_DROP_MM)),
+            splash_probability: q("splash_probability", splash),
+            splash_rate_m2_s: q("splash_rate_m2_s", 0.0),
+            extinction_per_km: q("extinction_per_km", beta * 1000.0),
+            visibility_m: q("visibility_m", vis(3.912)),
+            visibility_wmo_m: q("visibility_wmo_m", vis(2.996)),
+            film_depth_mm: q("film_depth_mm", physics::water_film_depth(r_air, TEXTURE_MM, DRAINAGE_M, CROSS_SLOPE)),
+            container_drop_count: q("container_drop_count", count),
+            container_spawn_rate_s: q("container_spawn_rate_s", rate),
             wind_velocity_m_s: w.wind.velocity(),
             size_histogram: physics::size_histogram(r_air),
         };
@@ -389,13 +451,13 @@ impl Derived {
             let beta = 3.912 / v.max(1e-3) as f64;
             d.extinction_per_km = Quantity {
                 value: beta * 1000.0,
-                unit: "1/km",
                 overridden: true,
+                ..d.extinction_per_km
             };
             d.visibility_wmo_m = Quantity {
                 value: 2.996 / beta,
-                unit: "m",
                 overridden: true,
+                ..d.visibility_wmo_m
             };
         }
         pin(&mut d.streak_density_m3, o.streak_density_m3);
@@ -404,38 +466,44 @@ impl Derived {
         pin(&mut d.film_depth_mm, o.film_depth_mm);
         d.splash_rate_m2_s = Quantity {
             value: d.drop_flux_m2_s.value * d.splash_probability.value,
-            unit: "1/(m^2 s)",
             overridden: d.splash_probability.overridden,
+            ..d.splash_rate_m2_s
         };
         d
     }
 
-    /// (name, quantity) for every scalar, in report order.
+    /// Quantity `name` of the block (its [`DERIVED`] name).
+    pub fn get(&self, name: &str) -> Option<&Quantity> {
+        Some(match name {
+            "wetness" => &self.wetness,
+            "water_level" => &self.water_level,
+            "lambda_per_mm" => &self.lambda_per_mm,
+            "drops_per_m3" => &self.drops_per_m3,
+            "median_volume_diameter_mm" => &self.median_volume_diameter_mm,
+            "liquid_water_content_g_m3" => &self.liquid_water_content_g_m3,
+            "drop_flux_m2_s" => &self.drop_flux_m2_s,
+            "flux_rain_rate_mm_h" => &self.flux_rain_rate_mm_h,
+            "streak_density_m3" => &self.streak_density_m3,
+            "mean_fall_speed_m_s" => &self.mean_fall_speed_m_s,
+            "ripple_rate_m2_s" => &self.ripple_rate_m2_s,
+            "splash_probability" => &self.splash_probability,
+            "splash_rate_m2_s" => &self.splash_rate_m2_s,
+            "extinction_per_km" => &self.extinction_per_km,
+            "visibility_m" => &self.visibility_m,
+            "visibility_wmo_m" => &self.visibility_wmo_m,
+            "film_depth_mm" => &self.film_depth_mm,
+            "container_drop_count" => &self.container_drop_count,
+            "container_spawn_rate_s" => &self.container_spawn_rate_s,
+            _ => return None,
+        })
+    }
+
+    /// (label, quantity) for every scalar, in report order.
     pub fn quantities(&self) -> Vec<(&'static str, &Quantity)> {
-        vec![
-            ("wetness", &self.wetness),
-            ("water level", &self.water_level),
-            ("Marshall-Palmer lambda", &self.lambda_per_mm),
-            ("drops per m^3", &self.drops_per_m3),
-            ("median volume diameter", &self.median_volume_diameter_mm),
-            ("liquid water content", &self.liquid_water_content_g_m3),
-            ("drop flux", &self.drop_flux_m2_s),
-            ("rain rate from drop flux", &self.flux_rain_rate_mm_h),
-            ("streak density (D >= 0.5 mm)", &self.streak_density_m3),
-            ("mean fall speed (D >= 0.5 mm)", &self.mean_fall_speed_m_s),
-            ("ripple rate (D >= 0.5 mm)", &self.ripple_rate_m2_s),
-            ("splash probability", &self.splash_probability),
-            ("splash rate", &self.splash_rate_m2_s),
-            ("extinction", &self.extinction_per_km),
-            ("visibility (2 % contrast)", &self.visibility_m),
-            ("visibility (WMO, 5 %)", &self.visibility_wmo_m),
-            ("water film depth", &self.film_depth_mm),
-            (
-                "container drop count (40x15x80)",
-                &self.container_drop_count,
-            ),
-            ("container spawn rate", &self.container_spawn_rate_s),
-        ]
+        DERIVED
+            .iter()
+            .filter_map(|f| Some((f.label, self.get(f.name)?)))
+            .collect()
     }
 
     /// A human-readable report, one quantity a line, with units.
@@ -488,5 +556,83 @@ impl Derived {
             );
         }
         s
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The names of the quantities a derived state serializes (its fields
+    /// shaped as a [`Quantity`]), with their units.
+    fn serialized(d: &Derived) -> Vec<(String, String)> {
+        let json = serde_json::to_value(d).unwrap();
+        let mut out: Vec<(String, String)> = json
+            .as_object()
+            .unwrap()
+            .iter()
+            .filter(|(_, v)| v.get("value").is_some() && v.get("overridden").is_some())
+            .map(|(k, v)| (k.clone(), v["unit"].as_str().unwrap().to_string()))
+            .collect();
+        out.sort();
+        out
+    }
+
+    #[test]
+    fn the_derived_block_follows_its_declaration() {
+        let d = Weather::raining(10.0, 600.0).derive();
+        let mut declared: Vec<(String, String)> = DERIVED
+            .iter()
+            .map(|f| (f.name.to_string(), f.unit.to_string()))
+            .collect();
+        declared.sort();
+        assert_eq!(serialized(&d), declared);
+        for f in &DERIVED {
+            let q = d.get(f.name).unwrap_or_else(|| panic!("{} has no quantity", f.name));
+            assert_eq!(q.unit, f.unit, "{}", f.name);
+        }
+        let labels: Vec<_> = d.quantities().iter().map(|(l, _)| *l).collect();
+        assert_eq!(labels, DERIVED.map(|f| f.label));
+        // what can be pinned is what the overrides hold
+        let mut pins: Vec<_> = Overrides::default().fields().map(|(n, _)| n).to_vec();
+        pins.sort();
+        let mut pinnable: Vec<_> = DERIVED.iter().filter(|f| f.pinnable).map(|f| f.name).collect();
+        pinnable.sort();
+        assert_eq!(pins, pinnable);
+    }
+
+    #[test]
+    fn the_model_stays_in_the_declared_ranges() {
+        for rate in [0.0, 0.1, 0.5, 2.0, 10.0, 50.0, 100.0, 200.0] {
+            for time in [0.0, 60.0, 600.0, 3600.0, 36_000.0] {
+                let d = Weather::raining(rate, time).derive();
+                for f in &DERIVED {
+                    let v = d.get(f.name).unwrap().value;
+                    assert!(
+                        v >= f.range.0 && v <= f.range.1,
+                        "{} = {v} at {rate} mm/h, {time} s: outside {:?}",
+                        f.name,
+                        f.range
+                    );
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn pins_are_checked_against_the_declared_ranges() {
+        let mut w = Weather::raining(5.0, 60.0);
+        w.overrides.splash_probability = Some(0.3);
+        w.overrides.film_depth_mm = Some(2.0);
+        assert!(w.check().is_empty(), "{:?}", w.check());
+        let d = w.derive();
+        assert_eq!(d.splash_probability.value, 0.3f32 as f64);
+        assert!(d.splash_probability.overridden && d.splash_rate_m2_s.overridden);
+        w.overrides.splash_probability = Some(1.5);
+        w.overrides.film_depth_mm = Some(-1.0);
+        let bad = w.check();
+        assert_eq!(bad.len(), 2, "{bad:?}");
+        assert!(bad[0].contains("overrides.splash_probability = 1.5 is outside 0..=1"), "{bad:?}");
+        assert!(bad[1].contains("overrides.film_depth_mm"), "{bad:?}");
     }
 }
