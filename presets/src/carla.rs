@@ -141,6 +141,7 @@ pub fn import(c: &CarlaWeather) -> (Weather, Vec<String>) {
         rain_rate: rain_rate_of_precipitation(c.precipitation),
         time: 0.0,
         stopped_after: None,
+        rain_timeline: None,
         wind: Wind {
             speed: pct(c.wind_intensity) * WIND_FULL_M_S,
             direction_deg: 0.0,
@@ -175,7 +176,7 @@ pub fn export(w: &Weather) -> CarlaWeather {
     CarlaWeather {
         cloudiness: (w.cloudiness * 100.0).clamp(0.0, 100.0),
         precipitation: if d.raining {
-            precipitation_of_rain_rate(w.rain_rate)
+            precipitation_of_rain_rate(d.rain_rate_mm_h as f32)
         } else {
             0.0
         },

@@ -168,7 +168,7 @@ pub fn all() -> Vec<Preset> {
 
 use crate::preset::{
     Loaded, Peek, PresetError, PresetV1, SCHEMA_VERSION, graph_hash, is_preset_text, syntax,
-    upgrade_1_to_2, upgrade_2_to_3, upgrade_3_to_4,
+    upgrade_1_to_2, upgrade_2_to_3, upgrade_3_to_4, upgrade_4_to_5,
 };
 
 impl Preset {
@@ -203,6 +203,11 @@ impl Preset {
                 migrations.push(note);
                 p = q;
             }
+            if from <= 4 {
+                let (q, note) = upgrade_4_to_5(p);
+                migrations.push(note);
+                p = q;
+            }
             p
         };
         let mut preset = match peek.schema_version {
@@ -214,10 +219,13 @@ impl Preset {
             }
             2 => upgrade(ron::from_str(text).map_err(syntax)?, 2, &mut migrations),
             3 => upgrade(ron::from_str(text).map_err(syntax)?, 3, &mut migrations),
+            4 => upgrade(ron::from_str(text).map_err(syntax)?, 4, &mut migrations),
             SCHEMA_VERSION => ron::from_str(text).map_err(syntax)?,
             found => return Err(PresetError::UnsupportedVersion { found }),
         };
-        if preset.parent.is_some() && peek.schema_version == SCHEMA_VERSION {
+        // schema 4 named parents first; an upgrade to 4 makes one of a
+        // built-in base graph, whose graph it already holds
+        if preset.parent.is_some() && peek.schema_version >= 4 {
             preset.graph = preset.parent_graph(dir, parents)?;
         }
         let problems = preset.check();

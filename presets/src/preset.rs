@@ -23,7 +23,7 @@ use rainforge_graph::{Graph, Value};
 use serde::{Deserialize, Serialize};
 use std::collections::BTreeMap;
 
-pub const SCHEMA_VERSION: u32 = 4;
+pub const SCHEMA_VERSION: u32 = 5;
 
 /// Whether a RON text is a preset (it has a `schema_version` field) rather
 /// than a graph (`format_version`), judged from the text so that a preset
@@ -316,6 +316,16 @@ pub(crate) fn upgrade_3_to_4(mut p: Preset) -> (Preset, String) {
             "schema 3 -> 4: no field changed (a preset may now name a parent)".into(),
         ),
     }
+}
+
+/// Schema 5 adds storm timelines (`weather.rain_timeline`); a constant
+/// rate (`rain_rate`, `stopped_after`) stays as their shorthand.
+pub(crate) fn upgrade_4_to_5(mut p: Preset) -> (Preset, String) {
+    p.schema_version = 5;
+    (
+        p,
+        "schema 4 -> 5: no field changed (the rain may now be a storm timeline: weather.rain_timeline)".into(),
+    )
 }
 
 pub(crate) fn upgrade_2_to_3(mut p: Preset) -> (Preset, String) {

@@ -7,6 +7,7 @@
 //! any derived value with an override; the override is stored in the preset
 //! and reported as such.
 
+pub use crate::control::Interpolation;
 use crate::control::{RainEvent, SurfaceModel, surface_at};
 use crate::physics;
 use serde::{Deserialize, Serialize};
@@ -137,11 +138,93 @@ impl Overrides {
     }
 }
 
+/// A storm: the rain rate over time, as keys of (seconds, mm/h) in time
+/// order, linear or stepped between them. Before the first key the rate is
+/// the first key's, after the last the last's.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RainTimeline {
+    pub keys: Vec<(f32, f32)>,
+    #[serde(default, skip_serializing_if = "is_linear")]
+    pub interpolation: Interpolation,
+}
+
+fn is_linear(i: &Interpolation) -> bool {
+    *i == Interpolation::Linear
+}
+
+impl RainTimeline {
+    /// Reads `T:R,T:R,...` (seconds:mm/h, linear between keys; `step:` in
+    /// front for steps). The keys are not checked here ([`Weather::check`]
+    /// does, naming the key).
+    pub fn parse(text: &str) -> Result<RainTimeline, String> {
+        let (interpolation, body) = match text.trim().strip_prefix("step:") {
+            Some(rest) => (Interpolation::Step, rest),
+            None => (Interpolation::Linear, text.trim()),
+        };
+        let mut keys = Vec::new();
+        for (i, part) in body.split(',').enumerate() {
+            let part = part.trim();
+            if part.is_empty() && body.trim().is_empty() {
+                break;
+            }
+            let bad = || {
+                format!(
+                    "key {} ({part:?}): expected SECONDS:MM_PER_H, e.g. 600:25",
+                    i + 1
+                )
+            };
+            let (t, r) = part.split_once(':').ok_or_else(bad)?;
+            let t: f32 = t.trim().parse().map_err(|_| bad())?;
+            let r: f32 = r.trim().parse().map_err(|_| bad())?;
+            keys.push((t, r));
+        }
+        Ok(RainTimeline {
+            keys,
+            interpolation,
+        })
+    }
+
+    /// Problems with the keys, each naming the key (1-based).
+    pub fn check(&self) -> Vec<String> {
+        let mut bad = Vec::new();
+        if self.keys.is_empty() {
+            bad.push("weather.rain_timeline has no key: give at least one (seconds, mm/h)".into());
+        }
+        for (i, &(t, r)) in self.keys.iter().enumerate() {
+            let key = format!("weather.rain_timeline key {} ({t} s, {r} mm/h)", i + 1);
+            if !t.is_finite() || !(0.0..=1e7).contains(&t) {
+                bad.push(format!("{key}: the time is outside 0..=10000000 s"));
+            }
+            if !r.is_finite() || !(0.0..=MAX_RAIN_RATE).contains(&r) {
+                bad.push(format!("{key}: the rate is outside 0..={MAX_RAIN_RATE} mm/h"));
+            }
+            if i > 0 {
+                let before = self.keys[i - 1].0;
+                if t == before {
+                    bad.push(format!("{key}: the same time as key {i}"));
+                } else if t < before {
+                    bad.push(format!("{key}: before key {i} ({before} s): keys go in time order"));
+                }
+            }
+        }
+        bad
+    }
+
+    pub fn event(&self) -> RainEvent {
+        RainEvent::timeline(
+            self.keys.iter().map(|&(t, r)| (t as f64, r as f64)).collect(),
+            self.interpolation,
+        )
+    }
+}
+
 /// The weather state of a preset.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct Weather {
-    /// Rain rate, mm/h (0 to 200).
+    /// Rain rate, mm/h (0 to 200); 0 where a storm timeline gives the rain.
+    #[serde(default)]
     pub rain_rate: f32,
     /// Seconds since the rain began.
     #[serde(default)]
@@ -149,6 +232,11 @@ pub struct Weather {
     /// Seconds after its start when the rain stopped; none: still raining.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub stopped_after: Option<f32>,
+    /// A storm whose rate changes over time, instead of `rain_rate` and
+    /// `stopped_after` (which are its shorthand: a constant rate from time
+    /// 0 that may stop once); `time` is then the time on the timeline.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub rain_timeline: Option<RainTimeline>,
     #[serde(default)]
     pub wind: Wind,
     #[serde(default)]
@@ -189,6 +277,7 @@ impl Weather {
             rain_rate,
             time,
             stopped_after: None,
+            rain_timeline: None,
             wind: Wind::default(),
             sun: Sun::default(),
             sky: Sky::Day,
@@ -234,20 +323,92 @@ impl Weather {
                 );
             }
         }
+        if let Some(tl) = &self.rain_timeline {
+            bad.extend(tl.check());
+            if self.rain_rate != 0.0 || self.stopped_after.is_some() {
+                bad.push(
+                    "weather.rain_timeline and weather.rain_rate/stopped_after both give the rain: keep the timeline and set rain_rate to 0 without stopped_after, or drop the timeline".into(),
+                );
+            }
+        }
         bad
     }
 
+    /// The rain over time: the timeline, or the constant rate that may
+    /// stop once.
     pub fn event(&self) -> RainEvent {
-        RainEvent {
-            rain_rate: self.rain_rate as f64,
-            stopped_after: self.stopped_after.map(f64::from),
+        match &self.rain_timeline {
+            Some(tl) => tl.event(),
+            None => RainEvent::constant(self.rain_rate as f64, self.stopped_after.map(f64::from)),
         }
+    }
+
+    /// The rate falling at `time`, mm/h.
+    pub fn rate_at(&self, time: f32) -> f32 {
+        self.event().rate_at(time as f64) as f32
+    }
+
+    /// Rain at `rain_rate` from now on: the timeline and a stop are dropped.
+    pub fn set_constant_rate(&mut self, rain_rate: f32) {
+        self.rain_rate = rain_rate;
+        self.stopped_after = None;
+        self.rain_timeline = None;
+    }
+
+    /// The storm `timeline` instead of a constant rate.
+    pub fn set_timeline(&mut self, timeline: RainTimeline) {
+        self.rain_rate = 0.0;
+        self.stopped_after = None;
+        self.rain_timeline = Some(timeline);
+    }
+
+    /// The rain and the surface over time, sampled at `samples` evenly
+    /// spaced times from 0 to `until` seconds (pinned wetness and water
+    /// level stay at their pins). Cheaper than deriving at each time: one
+    /// rain-control clock steps through them.
+    pub fn over_time(&self, until: f32, samples: usize) -> Vec<Sample> {
+        let ev = self.event();
+        let mut clock = crate::control::RainClock::new(self.surface, ev.clone());
+        let n = samples.max(2);
+        (0..n)
+            .map(|i| {
+                let t = until.max(0.0) as f64 * i as f64 / (n - 1) as f64;
+                let (w, l) = clock.at(t);
+                Sample {
+                    time_s: t,
+                    rain_rate_mm_h: ev.rate_at(t).clamp(0.0, MAX_RAIN_RATE as f64),
+                    wetness: self.overrides.wetness.map_or(w, f64::from),
+                    water_level: self.overrides.water_level.map_or(l, f64::from),
+                }
+            })
+            .collect()
+    }
+
+    /// How long a plot of the weather should run: the storm, and an hour
+    /// after its last key (or the stop) to show the drying, and past the
+    /// state's own time.
+    pub fn plot_span(&self) -> f32 {
+        let end = match (&self.rain_timeline, self.stopped_after) {
+            (Some(tl), _) => tl.keys.last().map_or(0.0, |k| k.0),
+            (None, Some(stop)) => stop,
+            (None, None) => 0.0,
+        };
+        (end + 3600.0).max(self.time * 1.25).max(600.0)
     }
 
     /// Everything derived from the state, with overrides applied.
     pub fn derive(&self) -> Derived {
         Derived::of(self)
     }
+}
+
+/// The rain and the surface at one time ([`Weather::over_time`]).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct Sample {
+    pub time_s: f64,
+    pub rain_rate_mm_h: f64,
+    pub wetness: f64,
+    pub water_level: f64,
 }
 
 /// A derived quantity: its value and whether an override set it.
@@ -329,10 +490,14 @@ pub fn derived_field(name: &str) -> Option<&'static DerivedField> {
 pub struct Derived {
     /// The rate falling now (0 once the rain stopped).
     pub rain_rate_mm_h: f64,
-    /// The rate of the rain event.
+    /// The rate of the rain event (a storm timeline's: its peak).
     pub event_rain_rate_mm_h: f64,
-    /// When the rain stopped, seconds after its start.
+    /// When the rain stopped, seconds after its start (a storm timeline's:
+    /// the last stop before now).
     pub stopped_after_s: Option<f64>,
+    /// The keys of the storm timeline; none: a constant rate.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub timeline_keys: Option<usize>,
     pub intensity: &'static str,
     pub time_s: f64,
     pub raining: bool,
@@ -389,11 +554,17 @@ fn pin(q: &mut Quantity, o: Option<f32>) {
 
 impl Derived {
     pub fn of(w: &Weather) -> Derived {
-        let r = w.rain_rate.clamp(0.0, MAX_RAIN_RATE) as f64;
         let ev = w.event();
-        let raining = ev.rain_rate > 0.0 && ev.stopped_after.is_none_or(|s| (w.time as f64) < s);
+        let t = w.time as f64;
+        // the rate of the event: the constant rate, or the timeline's now
+        let r = match &w.rain_timeline {
+            Some(_) => ev.rate_at(t),
+            None => w.rain_rate as f64,
+        }
+        .clamp(0.0, MAX_RAIN_RATE as f64);
+        let raining = ev.rate_at(t) > 0.0;
         // the surface follows the history; the air holds rain only while it falls
-        let (wet, level) = surface_at(&w.surface, ev, w.time as f64);
+        let (wet, level) = surface_at(&w.surface, &ev, t);
         let r_air = if raining { r } else { 0.0 };
         let l = physics::lambda(r_air);
         let streaks = physics::drops_per_m3_above(r_air, VISIBLE_DROP_MM);
@@ -415,8 +586,15 @@ impl Derived {
         let (count, rate, splash) = physics::container_figures(r_air);
         let mut d = Derived {
             rain_rate_mm_h: r_air,
-            event_rain_rate_mm_h: r,
-            stopped_after_s: w.stopped_after.map(f64::from),
+            event_rain_rate_mm_h: match &w.rain_timeline {
+                Some(_) => ev.peak_rate(),
+                None => r,
+            },
+            stopped_after_s: match &w.rain_timeline {
+                Some(_) => ev.stopped_at(t),
+                None => w.stopped_after.map(f64::from),
+            },
+            timeline_keys: w.rain_timeline.as_ref().map(|tl| tl.keys.len()),
             intensity: intensity_class(r_air as f32),
             time_s: w.time as f64,
             raining,
@@ -510,9 +688,15 @@ impl Derived {
     pub fn report(&self) -> String {
         use std::fmt::Write;
         let mut s = String::new();
-        let history = match (self.raining, self.stopped_after_s) {
-            (true, _) => format!("raining for {:.0} s", self.time_s),
-            (false, Some(stop)) if self.event_rain_rate_mm_h > 0.0 => format!(
+        let history = match (self.raining, self.stopped_after_s, self.timeline_keys) {
+            (true, _, Some(n)) => format!("raining, on a storm timeline of {n} keys"),
+            (false, Some(stop), Some(n)) => format!(
+                "the rain stopped {:.0} s ago, on a storm timeline of {n} keys",
+                self.time_s - stop
+            ),
+            (false, None, Some(n)) => format!("no rain yet, on a storm timeline of {n} keys"),
+            (true, _, None) => format!("raining for {:.0} s", self.time_s),
+            (false, Some(stop), None) if self.event_rain_rate_mm_h > 0.0 => format!(
                 "{:.3} mm/h fell for {stop:.0} s and stopped {:.0} s ago",
                 self.event_rain_rate_mm_h,
                 self.time_s - stop

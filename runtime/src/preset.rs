@@ -148,6 +148,18 @@ pub fn weather_at(weather: &Weather, time: f32) -> (Weather, Derived) {
     (w, d)
 }
 
+/// What materials and effects read of a weather state: the rate falling
+/// now, the derived wetness and water level, the wind. The renderer's frame
+/// state and the editor's node previews both take it from here.
+pub fn weather_block(weather: &Weather, derived: &Derived) -> rainforge_graph::WeatherBlock {
+    rainforge_graph::WeatherBlock {
+        rain_rate: derived.rain_rate_mm_h as f32,
+        wetness: derived.wetness.value as f32,
+        water_level: derived.water_level.value as f32,
+        wind: weather.wind.velocity(),
+    }
+}
+
 /// The renderer's per-frame state for a weather state and camera.
 pub fn frame_state(
     weather: &Weather,
@@ -163,12 +175,7 @@ pub fn frame_state(
     FrameState {
         camera: Camera::preset(camera),
         time: weather.time,
-        weather: rainforge_graph::WeatherBlock {
-            rain_rate: derived.rain_rate_mm_h as f32,
-            wetness: derived.wetness.value as f32,
-            water_level: derived.water_level.value as f32,
-            wind: weather.wind.velocity(),
-        },
+        weather: weather_block(weather, derived),
         sun_dir: sun_direction(weather.sun.azimuth_deg, weather.sun.altitude_deg.max(1.0)),
         night,
         cloudiness: cloudiness.clamp(0.0, 1.0),

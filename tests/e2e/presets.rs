@@ -211,17 +211,34 @@ fn historical_presets_load_and_upgrade() {
         let path = e.unwrap().path();
         let text = std::fs::read_to_string(&path).unwrap();
         let loaded = Preset::from_ron(&text).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
-        if path
-            .file_name()
-            .unwrap()
-            .to_string_lossy()
-            .starts_with("v3_")
-        {
+        let file = path.file_name().unwrap().to_string_lossy().to_string();
+        if file.starts_with("v4_") {
+            // schema 4 -> 5: no field changes; the instance still reads its
+            // parent's graph, and saves as schema 5 without a copy of it
+            assert_eq!(loaded.migrations.len(), 1, "{:?}", loaded.migrations);
+            assert!(loaded.migrations[0].starts_with("schema 4 -> 5"), "{:?}", loaded.migrations);
+            assert_eq!(loaded.preset.parent.as_deref(), Some("puddles"));
+            assert_eq!(
+                loaded.preset.graph,
+                rainforge_presets::library::base_graph("puddles").unwrap()
+            );
+            let now = rainforge_presets::library::get("heavy-rain").unwrap();
+            assert_eq!(loaded.preset.weather, now.weather);
+            let saved = loaded.preset.to_ron();
+            assert!(saved.contains("schema_version: 5") && !saved.contains("nodes:"), "{saved}");
+            let r = run(&["validate", path.to_str().unwrap()]);
+            assert_eq!(r.code, 0, "{}", r.err);
+            assert!(r.err.contains("upgraded: schema 4 -> 5"), "{}", r.err);
+            seen += 1;
+            continue;
+        }
+        if file.starts_with("v3_") {
             // schema 3 -> 4: a preset on a built-in base graph becomes an
             // instance of it, saved without a copy of the graph
-            assert_eq!(loaded.migrations.len(), 1, "{:?}", loaded.migrations);
+            assert_eq!(loaded.migrations.len(), 2, "{:?}", loaded.migrations);
             assert!(
-                loaded.migrations[0].starts_with("schema 3 -> 4"),
+                loaded.migrations[0].starts_with("schema 3 -> 4")
+                    && loaded.migrations[1].starts_with("schema 4 -> 5"),
                 "{:?}",
                 loaded.migrations
             );
@@ -248,11 +265,12 @@ fn historical_presets_load_and_upgrade() {
             seen += 1;
             continue;
         }
-        assert_eq!(loaded.migrations.len(), 3, "{}", path.display());
+        assert_eq!(loaded.migrations.len(), 4, "{}", path.display());
         assert!(
             loaded.migrations[0].starts_with("schema 1 -> 2")
                 && loaded.migrations[1].starts_with("schema 2 -> 3")
-                && loaded.migrations[2].starts_with("schema 3 -> 4"),
+                && loaded.migrations[2].starts_with("schema 3 -> 4")
+                && loaded.migrations[3].starts_with("schema 4 -> 5"),
             "{:?}",
             loaded.migrations
         );
@@ -276,7 +294,7 @@ fn historical_presets_load_and_upgrade() {
         assert!(r.err.contains("upgraded: schema 1 -> 2"), "{}", r.err);
         seen += 1;
     }
-    assert!(seen >= 3);
+    assert!(seen >= 4);
     let v1 = Preset::from_ron(
         &std::fs::read_to_string(crate::root().join("presets/history/v1_moderate_rain.ron"))
             .unwrap(),
@@ -286,6 +304,119 @@ fn historical_presets_load_and_upgrade() {
     assert_eq!(v1.preset.weather.time, 1200.0);
     assert_eq!(v1.preset.weather.wind.speed, 4.5);
     assert_eq!(v1.preset.seed, 42);
+}
+
+#[test]
+fn weather_follows_a_storm_timeline_given_on_the_command_line_or_in_a_preset() {
+    let at = |args: &[&str]| {
+        let mut all = vec!["weather", "--json"];
+        all.extend_from_slice(args);
+        let r = run(&all);
+        assert_eq!(r.code, 0, "{}", r.err);
+        let v: serde_json::Value = serde_json::from_str(&r.stdout()).unwrap();
+        v["derived"].clone()
+    };
+    let storm = "0:0.5,600:50,1200:0";
+    let d = at(&["--rain-timeline", storm, "--at", "300"]);
+    assert!((d["rain_rate_mm_h"].as_f64().unwrap() - 25.25).abs() < 1e-4, "{d}");
+    assert_eq!(d["raining"], true);
+    let d = at(&["--rain-timeline", storm, "--at", "1500"]);
+    assert_eq!((d["raining"].clone(), d["stopped_after_s"].as_f64()), (false.into(), Some(1200.0)));
+    assert!(d["wetness"]["value"].as_f64().unwrap() > 0.99, "{d}");
+    let d = at(&["--rain-timeline", &format!("step:{storm}"), "--at", "599"]);
+    assert_eq!(d["rain_rate_mm_h"].as_f64(), Some(0.5));
+    // the text report says where on the timeline it is
+    let r = run(&["weather", "--rain-timeline", storm, "--at", "1500"]);
+    assert!(r.stdout().contains("the rain stopped 300 s ago, on a storm timeline of 3 keys"), "{}", r.stdout());
+
+    // bad keys: exit 1 naming the key
+    for (keys, want) in [
+        ("0:5,600:2,300:3", "key 3 (300 s, 3 mm/h): before key 2"),
+        ("0:5,600:2,600:3", "key 3 (600 s, 3 mm/h): the same time as key 2"),
+        ("0:5,60:-1", "key 2 (60 s, -1 mm/h): the rate is outside 0..=200"),
+        ("0:5,60:250", "key 2 (60 s, 250 mm/h): the rate is outside 0..=200"),
+        ("", "has no key"),
+    ] {
+        let r = run(&["weather", "--rain-timeline", keys]);
+        assert_eq!(r.code, 1, "{keys}: {}", r.err);
+        assert!(r.err.contains(want), "{keys}: {}", r.err);
+    }
+    let r = run(&["weather", "--rain-timeline", "0:5;60:2"]);
+    assert_eq!(r.code, 2, "{}", r.err);
+    assert!(r.err.contains("key 1"), "{}", r.err);
+    let r = run(&["weather", "--rain-timeline", storm, "--rain-rate", "5"]);
+    assert_eq!(r.code, 2, "{}", r.err);
+
+    // a preset holds one; it loads, saves and loads the same
+    let path = crate::root().join("examples/presets/storm.ron");
+    let loaded = Preset::from_ron_in(&std::fs::read_to_string(&path).unwrap(), Some(&crate::root().join("examples/presets"))).unwrap();
+    assert!(loaded.migrations.is_empty(), "{:?}", loaded.migrations);
+    let tl = loaded.preset.weather.rain_timeline.clone().expect("a timeline");
+    assert_eq!(tl.keys.len(), 4);
+    let again = Preset::from_ron(&loaded.preset.to_ron()).unwrap().preset;
+    assert_eq!(again.weather, loaded.preset.weather);
+    let d = at(&["--preset", path.to_str().unwrap(), "--at", "750"]);
+    assert_eq!(d["rain_rate_mm_h"].as_f64(), Some(50.0));
+    // a rate on the command line replaces the storm
+    let d = at(&["--preset", path.to_str().unwrap(), "--rain-rate", "2"]);
+    assert_eq!(d["rain_rate_mm_h"].as_f64(), Some(2.0));
+    // and the preset may not give both
+    let saved = loaded.preset.to_ron();
+    assert!(saved.contains("rain_rate: 0.0,"), "{saved}");
+    let both = saved.replace("rain_rate: 0.0,", "rain_rate: 3.0,");
+    let e = Preset::from_ron(&both).unwrap_err().to_string();
+    assert!(e.contains("both give the rain"), "{e}");
+}
+
+/// `weather --plot` draws the storm: the mark of the time sits where
+/// `--at` puts it, and the rate's curve is highest between the keys of its
+/// peak (600 to 900 s), with wetness and water level beside it.
+#[test]
+fn weather_plot_draws_the_storm_where_its_keys_are() {
+    use rainforge::cli::plot;
+    let dir = tempfile::tempdir().unwrap();
+    let storm = "0:0.5,600:50,900:50,1200:0";
+    let draw = |at: &str| {
+        let path = dir.path().join(format!("at_{at}.png"));
+        let r = run(&["weather", "--rain-timeline", storm, "--at", at, "--plot", path.to_str().unwrap()]);
+        assert_eq!(r.code, 0, "{}", r.err);
+        let img = image::open(&path).unwrap().to_rgb8();
+        assert_eq!(img.dimensions(), plot::SIZE);
+        img
+    };
+    // the columns and rows of the pixels of one colour
+    let pixels = |img: &image::RgbImage, (r, g, b): (u8, u8, u8)| -> Vec<(u32, u32)> {
+        img.enumerate_pixels()
+            .filter(|(_, _, p)| p.0 == [r, g, b])
+            .map(|(x, y, _)| (x, y))
+            .collect()
+    };
+    let mark = |img: &image::RgbImage| {
+        // the legend's sample of the mark is short: the line is the column
+        // with the most of its pixels
+        let mut count = std::collections::BTreeMap::new();
+        for (x, _) in pixels(img, plot::NOW) {
+            *count.entry(x).or_insert(0) += 1;
+        }
+        let (&x, &n) = count.iter().max_by_key(|(_, n)| **n).expect("the mark of the time");
+        assert!(n > 200, "the mark spans the plot ({n} pixels)");
+        x
+    };
+    let (a, b) = (draw("600"), draw("900"));
+    let (x600, x900) = (mark(&a), mark(&b));
+    assert!(x900 > x600 + 30, "the mark moves with --at: {x600} -> {x900}");
+    // the legend's samples sit in the right third, above the curves
+    let plot_width = plot::SIZE.0 * 2 / 3;
+    let rate: Vec<(u32, u32)> = pixels(&a, plot::RATE).into_iter().filter(|p| p.0 < plot_width).collect();
+    let top = rate.iter().map(|p| p.1).min().expect("the rate's curve");
+    let at_top: Vec<u32> = rate.iter().filter(|p| p.1 <= top + 1).map(|p| p.0).collect();
+    for x in &at_top {
+        assert!((x600 - 2..=x900 + 2).contains(x), "the rate peaks at column {x}, outside {x600}..{x900}");
+    }
+    assert!(at_top.len() > 20, "{at_top:?}");
+    for c in [plot::WETNESS, plot::WATER_LEVEL] {
+        assert!(pixels(&a, c).len() > 300, "{c:?}");
+    }
 }
 
 #[test]
@@ -414,7 +545,7 @@ fn bad_presets_are_refused_with_their_own_message() {
     refuse_preset("truncated", truncated, "truncated.ron:");
     refuse_preset(
         "wrong_version",
-        &good.replace("schema_version: 4", "schema_version: 9"),
+        &good.replace("schema_version: 5", "schema_version: 9"),
         "schema version 9 is not supported",
     );
     refuse_preset(

@@ -464,6 +464,75 @@ fn same_inputs_give_the_same_image() {
     assert_ne!(a.as_raw(), other.read_rgba(gpu()).unwrap().as_raw());
 }
 
+/// A sequence over a storm: dry at first, then 40 mm/h, then stopped. Each
+/// frame's JSON follows the timeline at its time, and so do its pixels and
+/// its effects: no drops, splashes or ripples before the rain or after it,
+/// a road that stays wet after it stops and is darker than the dry one.
+#[test]
+fn a_storm_timeline_drives_each_frame_of_a_sequence() {
+    let _g = lock();
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("storm");
+    let r = run(&[
+        "render",
+        "heavy-rain",
+        "--size",
+        "64x36",
+        "--frames",
+        "3",
+        "--fps",
+        "0.01",
+        "--no-cars",
+        "--rain-timeline",
+        "step:0:0,100:40,200:0",
+        "--time",
+        "50",
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    assert_eq!(r.code, 0, "{}", r.err);
+    let meta: Vec<serde_json::Value> = (0..3)
+        .map(|k| crate::json_file(&out.join(format!("frame_{k:04}.json"))))
+        .collect();
+    let value = |m: &serde_json::Value, path: &[&str]| {
+        let mut v = m;
+        for p in path {
+            v = &v[*p];
+        }
+        v.as_f64().unwrap_or_else(|| panic!("{path:?} in {m}"))
+    };
+    let rates: Vec<f64> = meta.iter().map(|m| value(m, &["derived", "rain_rate_mm_h"])).collect();
+    assert_eq!(rates, [0.0, 40.0, 0.0]);
+    for (k, m) in meta.iter().enumerate() {
+        let raining = k == 1;
+        for effect in ["rain", "splash"] {
+            let live = value(m, &["effects", effect, "live"]);
+            assert_eq!(live > 0.0, raining, "frame {k}: {effect} live {live}");
+        }
+        let impacts = value(m, &["simulations", "ripples", "impacts_per_s"]);
+        assert_eq!(impacts > 0.0, raining, "frame {k}: ripple impacts {impacts}/s");
+    }
+    let wetness: Vec<f64> = meta.iter().map(|m| value(m, &["derived", "wetness", "value"])).collect();
+    assert!(wetness[0] == 0.0 && wetness[1] > 0.5 && wetness[2] >= wetness[1], "{wetness:?}");
+    // the road (the image's lower middle) is darker wet than dry
+    let road = |k: usize| {
+        let img = image::open(out.join(format!("frame_{k:04}.png"))).unwrap().to_rgb8();
+        let (w, h) = img.dimensions();
+        let mut sum = 0.0;
+        let mut n = 0.0;
+        for y in h * 3 / 4..h {
+            for x in w * 3 / 8..w * 5 / 8 {
+                let p = img.get_pixel(x, y);
+                sum += (p[0] as f64 + p[1] as f64 + p[2] as f64) / 3.0;
+                n += 1.0;
+            }
+        }
+        sum / n
+    };
+    let (dry, wet) = (road(0), road(2));
+    assert!(wet < dry * 0.9, "dry road {dry:.1}, wet road after the storm {wet:.1}");
+}
+
 #[test]
 fn render_command_writes_frames_and_metadata() {
     let _g = lock();

@@ -31,19 +31,29 @@ impl From<TargetArg> for Target {
 /// The rain flags `weather` and `render` share.
 #[derive(Args, Debug)]
 pub struct RainFlags {
-    /// Rain rate in mm/h (0 to 200). It rains at that rate now: a stop the
-    /// preset had is dropped unless --stopped-after gives one.
-    #[arg(long, conflicts_with = "intensity")]
+    /// Rain rate in mm/h (0 to 200). It rains at that rate now: a stop or a
+    /// storm timeline the preset had is dropped unless --stopped-after gives
+    /// a stop.
+    #[arg(long, conflicts_with_all = ["intensity", "rain_timeline"])]
     pub rain_rate: Option<f32>,
     /// A named intensity: drizzle, light, moderate, heavy, very-heavy, cloudburst.
-    #[arg(long)]
+    #[arg(long, conflicts_with = "rain_timeline")]
     pub intensity: Option<String>,
-    /// Seconds since the rain began.
-    #[arg(long)]
+    /// A storm: the rain rate over time as SECONDS:MM_PER_H keys in time
+    /// order, linear between them ("0:0.5,600:50,1200:0"); `step:` in front
+    /// holds each rate until the next key. Replaces the preset's rain.
+    #[arg(long, value_name = "KEYS", value_parser = timeline)]
+    pub rain_timeline: Option<weather::RainTimeline>,
+    /// Seconds since the rain began (on a storm timeline: its time).
+    #[arg(long, visible_alias = "at")]
     pub time: Option<f32>,
     /// Seconds after its start when the rain stopped.
-    #[arg(long)]
+    #[arg(long, conflicts_with = "rain_timeline")]
     pub stopped_after: Option<f32>,
+}
+
+fn timeline(s: &str) -> Result<weather::RainTimeline, String> {
+    weather::RainTimeline::parse(s)
 }
 
 impl RainFlags {
@@ -68,9 +78,11 @@ impl RainFlags {
     /// values are printed and give exit code 1.
     pub fn apply(&self, io: &mut Io, w: &mut Weather) -> Result<(), Failure> {
         if let Some(r) = self.rate()? {
-            w.rain_rate = r;
             // asking for a rate asks for rain falling now
-            w.stopped_after = None;
+            w.set_constant_rate(r);
+        }
+        if let Some(tl) = &self.rain_timeline {
+            w.set_timeline(tl.clone());
         }
         if let Some(t) = self.time {
             w.time = t;

@@ -10,6 +10,7 @@ mod edit;
 mod export;
 mod flags;
 mod nodes;
+pub mod plot;
 mod presets;
 mod render;
 mod validate;

@@ -24,6 +24,10 @@ pub struct WeatherArgs {
     /// Print the weather state and every derived quantity as JSON.
     #[arg(long)]
     json: bool,
+    /// Also draw the rain rate, wetness and water level over time (the
+    /// storm and the hour after it) to a PNG file, the time marked.
+    #[arg(long, value_name = "FILE.png")]
+    plot: Option<PathBuf>,
 }
 
 pub fn weather(io: &mut Io, a: &WeatherArgs) -> Result<(), Failure> {
@@ -65,6 +69,15 @@ pub fn weather(io: &mut Io, a: &WeatherArgs) -> Result<(), Failure> {
         w = Weather::raining(a.rain.rate()?.unwrap_or(0.0), 0.0);
     }
     a.rain.apply(io, &mut w)?;
+    if let Some(path) = &a.plot {
+        super::plot::write(&w, path)?;
+        let _ = writeln!(
+            io.err,
+            "plotted 0 to {:.0} s to {}",
+            w.plot_span(),
+            path.display()
+        );
+    }
     if a.to_carla {
         let text =
             serde_json::to_string_pretty(&carla::export(&w)).expect("CARLA parameters serialise");

@@ -386,12 +386,7 @@ impl NodePreviews {
             revision: rev,
             graph: session.graph().clone(),
             nodes: nodes.clone(),
-            weather: rainforge_graph::WeatherBlock {
-                rain_rate: wk.rain_rate,
-                wetness: d.wetness.value as f32,
-                water_level: d.water_level.value as f32,
-                wind: [0.0, 0.0],
-            },
+            weather: rainforge_runtime::preset::weather_block(&wk, &d),
             time: w.time,
         });
         let complete = self.textures.as_ref().is_some_and(|t| t.1);
