@@ -11,12 +11,13 @@
 //! | `wetness` 0-100 | wetness / 100: the same, override on import, derived on export |
 //! | `wind_intensity` 0-100 | wind speed, 100 = 20 m/s (linear) |
 //! | `fog_density` 0-100 | background fog extinction, 100 = 0.03 /m (about 130 m visibility) |
-//! | `fog_distance` m | not modelled (our fog starts at the camera); kept nowhere |
+//! | `fog_distance` m, `fog_falloff`, `scattering_intensity`, `mie_scattering_scale`, `rayleigh_scattering_scale`, `dust_storm` | not modelled (our fog starts at the camera, our sky has no scattering knobs): kept as they are in `weather.carla` and written back on export |
 //! | `sun_azimuth_angle`, `sun_altitude_angle` deg | sun azimuth and altitude; altitude < 0 means night |
 //! | `cloudiness` 0-100 | cloudiness / 100; >= 80 with the sun up means an overcast sky |
 //!
-//! Lost on import: every CARLA field not in the table (fog_falloff,
-//! scattering_intensity, mie / rayleigh scales, dust_storm), and any
+//! So an import followed by an export gives CARLA back what it gave, within
+//! float precision, but for precipitation above 100 (CARLA's own range) and
+//! angles beyond ours (sun altitude is kept in -90..90). Lost on import:
 //! consistency: CARLA's wetness and deposits become overrides rather than
 //! results of the rain. Lost on export: the rain's history (time since
 //! start, when it stopped), the surface model, the drop-size distribution
@@ -24,6 +25,51 @@
 //! density, ripple and splash rates, film depth).
 
 use crate::weather::{Overrides, Sky, Sun, Weather, Wind};
+
+/// CARLA's parameters that rainforge does not model, kept with an imported
+/// weather (`weather.carla`) and written back on export.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct CarlaKept {
+    pub fog_distance: f32,
+    pub fog_falloff: f32,
+    pub scattering_intensity: f32,
+    pub mie_scattering_scale: f32,
+    pub rayleigh_scattering_scale: f32,
+    pub dust_storm: f32,
+}
+
+impl Default for CarlaKept {
+    fn default() -> Self {
+        let d = CarlaWeather::default();
+        CarlaKept::of(&d)
+    }
+}
+
+impl CarlaKept {
+    fn of(c: &CarlaWeather) -> CarlaKept {
+        CarlaKept {
+            fog_distance: c.fog_distance,
+            fog_falloff: c.fog_falloff,
+            scattering_intensity: c.scattering_intensity,
+            mie_scattering_scale: c.mie_scattering_scale,
+            rayleigh_scattering_scale: c.rayleigh_scattering_scale,
+            dust_storm: c.dust_storm,
+        }
+    }
+
+    /// (name, value) of each field, for messages and checks.
+    pub fn fields(&self) -> [(&'static str, f32); 6] {
+        [
+            ("fog_distance", self.fog_distance),
+            ("fog_falloff", self.fog_falloff),
+            ("scattering_intensity", self.scattering_intensity),
+            ("mie_scattering_scale", self.mie_scattering_scale),
+            ("rayleigh_scattering_scale", self.rayleigh_scattering_scale),
+            ("dust_storm", self.dust_storm),
+        ]
+    }
+}
 use serde::{Deserialize, Serialize};
 
 /// CARLA's weather parameters (the fields it documents; missing ones take
@@ -107,30 +153,12 @@ pub fn precipitation_of_rain_rate(r: f32) -> f32 {
 /// What an import could not carry over, as messages for the user.
 pub fn import(c: &CarlaWeather) -> (Weather, Vec<String>) {
     let mut notes = Vec::new();
-    let d = CarlaWeather::default();
-    for (name, v, dv) in [
-        ("fog_distance", c.fog_distance, d.fog_distance),
-        ("fog_falloff", c.fog_falloff, d.fog_falloff),
-        (
-            "scattering_intensity",
-            c.scattering_intensity,
-            d.scattering_intensity,
-        ),
-        (
-            "mie_scattering_scale",
-            c.mie_scattering_scale,
-            d.mie_scattering_scale,
-        ),
-        (
-            "rayleigh_scattering_scale",
-            c.rayleigh_scattering_scale,
-            d.rayleigh_scattering_scale,
-        ),
-        ("dust_storm", c.dust_storm, d.dust_storm),
-    ] {
+    let kept = CarlaKept::of(c);
+    let d = CarlaKept::default();
+    for ((name, v), (_, dv)) in kept.fields().into_iter().zip(d.fields()) {
         if v != dv {
             notes.push(format!(
-                "CARLA {name} = {v} has no counterpart and is dropped"
+                "CARLA {name} = {v} has no counterpart: kept in weather.carla and written back by --to-carla"
             ));
         }
     }
@@ -142,6 +170,7 @@ pub fn import(c: &CarlaWeather) -> (Weather, Vec<String>) {
         time: 0.0,
         stopped_after: None,
         rain_timeline: None,
+        carla: (kept != d).then_some(kept),
         wind: Wind {
             speed: pct(c.wind_intensity) * WIND_FULL_M_S,
             direction_deg: 0.0,
@@ -173,6 +202,16 @@ pub fn import(c: &CarlaWeather) -> (Weather, Vec<String>) {
 /// into CARLA's independent knobs, so CARLA shows a coupled state.
 pub fn export(w: &Weather) -> CarlaWeather {
     let d = w.derive();
+    let k = w.carla.unwrap_or_default();
+    let kept = CarlaWeather {
+        fog_distance: k.fog_distance,
+        fog_falloff: k.fog_falloff,
+        scattering_intensity: k.scattering_intensity,
+        mie_scattering_scale: k.mie_scattering_scale,
+        rayleigh_scattering_scale: k.rayleigh_scattering_scale,
+        dust_storm: k.dust_storm,
+        ..CarlaWeather::default()
+    };
     CarlaWeather {
         cloudiness: (w.cloudiness * 100.0).clamp(0.0, 100.0),
         precipitation: if d.raining {
@@ -189,6 +228,6 @@ pub fn export(w: &Weather) -> CarlaWeather {
         },
         fog_density: (w.fog_extinction / FOG_FULL_PER_M * 100.0).clamp(0.0, 100.0),
         wetness: (d.wetness.value * 100.0) as f32,
-        ..CarlaWeather::default()
+        ..kept
     }
 }

@@ -254,6 +254,10 @@ pub struct Weather {
     pub surface: SurfaceModel,
     #[serde(default, skip_serializing_if = "is_default_overrides")]
     pub overrides: Overrides,
+    /// CARLA's parameters that rainforge does not model, kept from an
+    /// import (`weather --from-carla`) for the way back (`--to-carla`).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub carla: Option<crate::carla::CarlaKept>,
 }
 
 fn is_default_surface(s: &SurfaceModel) -> bool {
@@ -285,6 +289,7 @@ impl Weather {
             fog_extinction: 0.0,
             surface: SurfaceModel::default(),
             overrides: Overrides::default(),
+            carla: None,
         }
     }
 

@@ -325,6 +325,17 @@ fn weather_follows_a_storm_timeline_given_on_the_command_line_or_in_a_preset() {
     assert!(d["wetness"]["value"].as_f64().unwrap() > 0.99, "{d}");
     let d = at(&["--rain-timeline", &format!("step:{storm}"), "--at", "599"]);
     assert_eq!(d["rain_rate_mm_h"].as_f64(), Some(0.5));
+    // CARLA takes one WeatherParameters per time
+    let carla_at = |t: &str| {
+        let r = run(&["weather", "--rain-timeline", "0:0,600:10,1200:0", "--at", t, "--to-carla"]);
+        assert_eq!(r.code, 0, "{}", r.err);
+        let c: serde_json::Value = serde_json::from_str(&r.stdout()).unwrap();
+        (c["precipitation"].as_f64().unwrap(), c["wetness"].as_f64().unwrap())
+    };
+    let (p300, p600, p1500) = (carla_at("300"), carla_at("600"), carla_at("1500"));
+    // 5 and 10 mm/h are CARLA's 60 and 80
+    assert!((p300.0 - 60.0).abs() < 1e-3 && (p600.0 - 80.0).abs() < 1e-3, "{p300:?} {p600:?}");
+    assert!(p1500.0 == 0.0 && p1500.1 > 90.0, "{p1500:?}: stopped, the road still wet");
     // the text report says where on the timeline it is
     let r = run(&["weather", "--rain-timeline", storm, "--at", "1500"]);
     assert!(r.stdout().contains("the rain stopped 300 s ago, on a storm timeline of 3 keys"), "{}", r.stdout());
@@ -419,6 +430,34 @@ fn weather_plot_draws_the_storm_where_its_keys_are() {
     }
 }
 
+/// CARLA -> rainforge -> CARLA gives every field back within float
+/// precision, read from files as CARLA's Python API writes them (every
+/// field of `WeatherParameters`); the fields rainforge does not model ride
+/// along in `weather.carla`.
+#[test]
+fn carla_weather_survives_a_round_trip() {
+    for name in ["hard_rain_sunset", "mid_rain_night"] {
+        let path = crate::root().join(format!("tests/data/carla/{name}.json"));
+        let given: serde_json::Value =
+            serde_json::from_str(&std::fs::read_to_string(&path).unwrap()).unwrap();
+        let r = run(&["weather", "--from-carla", path.to_str().unwrap(), "--to-carla"]);
+        assert_eq!(r.code, 0, "{}", r.err);
+        assert!(r.err.contains("kept in weather.carla"), "{}", r.err);
+        let back: serde_json::Value = serde_json::from_str(&r.stdout()).unwrap();
+        let fields = given.as_object().unwrap();
+        assert_eq!(fields.len(), 14, "every field of WeatherParameters");
+        assert_eq!(back.as_object().unwrap().len(), 14, "{back}");
+        for (k, v) in fields {
+            let (a, b) = (v.as_f64().unwrap(), back[k].as_f64().unwrap_or(f64::NAN));
+            assert!((a - b).abs() <= 1e-4 * a.abs().max(1.0), "{name}: {k} {a} came back as {b}");
+        }
+        // the weather holds them
+        let r = run(&["weather", "--from-carla", path.to_str().unwrap(), "--json"]);
+        let v: serde_json::Value = serde_json::from_str(&r.stdout()).unwrap();
+        assert_eq!(v["weather"]["carla"]["fog_distance"], given["fog_distance"], "{}", v["weather"]);
+    }
+}
+
 #[test]
 fn weather_command_text_json_and_carla() {
     let r = run(&["weather", "--rain-rate", "10", "--time", "900"]);
@@ -467,8 +506,8 @@ fn weather_command_text_json_and_carla() {
     assert_eq!(v["derived"]["wetness"]["overridden"], true);
     assert!((v["derived"]["water_level"]["value"].as_f64().unwrap() - 0.4).abs() < 1e-6);
     assert!(
-        r.err.contains("fog_distance"),
-        "dropped fields are reported: {}",
+        r.err.contains("fog_distance = 5 has no counterpart: kept in weather.carla"),
+        "kept fields are reported: {}",
         r.err
     );
     let r = run(&[
