@@ -212,7 +212,8 @@ pub fn export(
     }
     // the functions the graph calls, read from beside the preset unless
     // they were read with it
-    let graph = preset.graph_with_functions(base_dir)
+    let graph = preset
+        .graph_with_functions(base_dir)
         .map_err(|e| invalid(&label, e.to_string()))?;
     let compiled = rainforge_codegen::compile(&graph).map_err(|e| BundleError::Compile {
         path: label.clone(),

@@ -146,7 +146,11 @@ impl RainEvent {
 
     /// A timeline of (seconds, mm/h) keys in time order (none: no rain).
     pub fn timeline(keys: Vec<(f64, f64)>, interpolation: Interpolation) -> RainEvent {
-        let keys = if keys.is_empty() { vec![(0.0, 0.0)] } else { keys };
+        let keys = if keys.is_empty() {
+            vec![(0.0, 0.0)]
+        } else {
+            keys
+        };
         RainEvent {
             keys,
             interpolation,
@@ -181,9 +185,9 @@ impl RainEvent {
         }
         self.keys
             .windows(2)
-            .filter(|w| w[1].0 <= t && w[0].1 > 0.0 && w[1].1 <= 0.0)
+            .rev()
+            .find(|w| w[1].0 <= t && w[0].1 > 0.0 && w[1].1 <= 0.0)
             .map(|w| w[1].0)
-            .last()
     }
 
     /// The highest rate of the timeline, mm/h.
@@ -449,7 +453,10 @@ mod tests {
 
     #[test]
     fn timelines_interpolate_and_hold_their_ends() {
-        let lin = RainEvent::timeline(vec![(100.0, 2.0), (300.0, 10.0), (400.0, 0.0)], Interpolation::Linear);
+        let lin = RainEvent::timeline(
+            vec![(100.0, 2.0), (300.0, 10.0), (400.0, 0.0)],
+            Interpolation::Linear,
+        );
         let step = RainEvent::timeline(lin.keys().to_vec(), Interpolation::Step);
         for (t, want_lin, want_step) in [
             (0.0, 2.0, 2.0),
@@ -461,7 +468,11 @@ mod tests {
             (400.0, 0.0, 0.0),
             (9000.0, 0.0, 0.0),
         ] {
-            assert!((lin.rate_at(t) - want_lin).abs() < 1e-9, "linear at {t}: {}", lin.rate_at(t));
+            assert!(
+                (lin.rate_at(t) - want_lin).abs() < 1e-9,
+                "linear at {t}: {}",
+                lin.rate_at(t)
+            );
             assert_eq!(step.rate_at(t), want_step, "step at {t}");
         }
         assert_eq!(lin.stopped_at(350.0), None);
@@ -470,7 +481,10 @@ mod tests {
         // no rain yet: nothing stopped
         let later = RainEvent::timeline(vec![(0.0, 0.0), (600.0, 5.0)], Interpolation::Step);
         assert_eq!(later.stopped_at(300.0), None);
-        assert_eq!(surface_at(&SurfaceModel::default(), &later, 599.0), (0.0, 0.0));
+        assert_eq!(
+            surface_at(&SurfaceModel::default(), &later, 599.0),
+            (0.0, 0.0)
+        );
     }
 
     /// A storm that builds to 2 mm/h over 30 min and eases to nothing over
@@ -482,7 +496,10 @@ mod tests {
     fn a_storm_that_builds_and_eases_wets_then_dries_in_order() {
         let m = SurfaceModel::default();
         let (peak, stop) = (1800.0, 3600.0);
-        let ev = RainEvent::timeline(vec![(0.0, 0.0), (peak, 2.0), (stop, 0.0)], Interpolation::Linear);
+        let ev = RainEvent::timeline(
+            vec![(0.0, 0.0), (peak, 2.0), (stop, 0.0)],
+            Interpolation::Linear,
+        );
         let mut c = RainClock::new(m, ev);
         let (mut standing_peak, mut peak_at) = (0.0, 0.0);
         let mut film_full_at = None;
@@ -493,7 +510,10 @@ mod tests {
         while t < 8.0 * 3600.0 {
             let s = c.state_at(t);
             if t <= stop + m.drying_delay_s as f64 {
-                assert!(s.film_mm >= last.film_mm - 1e-12, "the film fell at {t} s before drying");
+                assert!(
+                    s.film_mm >= last.film_mm - 1e-12,
+                    "the film fell at {t} s before drying"
+                );
             }
             if s.standing_mm > standing_peak {
                 (standing_peak, peak_at) = (s.standing_mm, t);
@@ -504,7 +524,11 @@ mod tests {
             if t > stop && s.wetness(&m) <= 0.01 && film_dry_at.is_none() {
                 film_dry_at = Some(t);
             }
-            if t > peak_at && peak_at > 0.0 && s.standing_mm <= 0.01 * standing_peak && standing_dry_at.is_none() {
+            if t > peak_at
+                && peak_at > 0.0
+                && s.standing_mm <= 0.01 * standing_peak
+                && standing_dry_at.is_none()
+            {
                 standing_dry_at = Some(t);
             }
             last = s;
@@ -512,9 +536,21 @@ mod tests {
         }
         let full = film_full_at.expect("the film fills");
         assert!(full < stop, "the film filled at {full} s");
-        assert!(peak_at > peak && peak_at < stop, "standing water peaked at {peak_at} s");
-        let (film_dry, dry) = (film_dry_at.expect("the film dries"), standing_dry_at.expect("the puddles dry"));
-        assert!(film_dry > stop + m.drying_delay_s as f64, "film dry at {film_dry} s");
-        assert!(film_dry < dry, "film dry at {film_dry} s, puddles at {dry} s");
+        assert!(
+            peak_at > peak && peak_at < stop,
+            "standing water peaked at {peak_at} s"
+        );
+        let (film_dry, dry) = (
+            film_dry_at.expect("the film dries"),
+            standing_dry_at.expect("the puddles dry"),
+        );
+        assert!(
+            film_dry > stop + m.drying_delay_s as f64,
+            "film dry at {film_dry} s"
+        );
+        assert!(
+            film_dry < dry,
+            "film dry at {film_dry} s, puddles at {dry} s"
+        );
     }
 }

@@ -197,23 +197,81 @@ impl RainTimeline {
                 bad.push(format!("{key}: the time is outside 0..=10000000 s"));
             }
             if !r.is_finite() || !(0.0..=MAX_RAIN_RATE).contains(&r) {
-                bad.push(format!("{key}: the rate is outside 0..={MAX_RAIN_RATE} mm/h"));
+                bad.push(format!(
+                    "{key}: the rate is outside 0..={MAX_RAIN_RATE} mm/h"
+                ));
             }
             if i > 0 {
                 let before = self.keys[i - 1].0;
                 if t == before {
                     bad.push(format!("{key}: the same time as key {i}"));
                 } else if t < before {
-                    bad.push(format!("{key}: before key {i} ({before} s): keys go in time order"));
+                    bad.push(format!(
+                        "{key}: before key {i} ({before} s): keys go in time order"
+                    ));
                 }
             }
         }
         bad
     }
 
+    /// The closest two keys may come, seconds.
+    pub const KEY_GAP_S: f32 = 1.0;
+
+    /// Moves key `i` to (`t`, `rate`): the time stays between its
+    /// neighbours' (keys keep their order) and at or above 0, the rate in
+    /// 0..=200 mm/h.
+    pub fn move_key(&mut self, i: usize, t: f32, rate: f32) {
+        let lo = if i == 0 {
+            0.0
+        } else {
+            self.keys[i - 1].0 + Self::KEY_GAP_S
+        };
+        let hi = self.keys.get(i + 1).map_or(1e7, |k| k.0 - Self::KEY_GAP_S);
+        if let Some(k) = self.keys.get_mut(i) {
+            *k = (t.clamp(lo, hi.max(lo)), rate.clamp(0.0, MAX_RAIN_RATE));
+        }
+    }
+
+    /// Adds a key at (`t`, `rate`) in time order; none closer than
+    /// [`Self::KEY_GAP_S`] to another key. Its index, if it was added.
+    pub fn add_key(&mut self, t: f32, rate: f32) -> Option<usize> {
+        let t = t.max(0.0);
+        if self.keys.iter().any(|k| (k.0 - t).abs() < Self::KEY_GAP_S) {
+            return None;
+        }
+        let at = self.keys.partition_point(|k| k.0 < t);
+        self.keys.insert(at, (t, rate.clamp(0.0, MAX_RAIN_RATE)));
+        Some(at)
+    }
+
+    /// Removes key `i`, unless it is the last one left.
+    pub fn remove_key(&mut self, i: usize) -> bool {
+        if self.keys.len() <= 1 || i >= self.keys.len() {
+            return false;
+        }
+        self.keys.remove(i);
+        true
+    }
+
+    /// The timeline a constant rate (that may stop once) is shorthand for.
+    pub fn of_constant(rain_rate: f32, stopped_after: Option<f32>) -> RainTimeline {
+        let mut keys = vec![(0.0, rain_rate)];
+        if let Some(stop) = stopped_after.filter(|s| *s > 0.0) {
+            keys.push((stop, 0.0));
+        }
+        RainTimeline {
+            keys,
+            interpolation: Interpolation::Step,
+        }
+    }
+
     pub fn event(&self) -> RainEvent {
         RainEvent::timeline(
-            self.keys.iter().map(|&(t, r)| (t as f64, r as f64)).collect(),
+            self.keys
+                .iter()
+                .map(|&(t, r)| (t as f64, r as f64))
+                .collect(),
             self.interpolation,
         )
     }
@@ -466,23 +524,119 @@ const PIN_MAX: f64 = 1e9;
 pub const DERIVED: [DerivedField; 19] = [
     field("wetness", "wetness", "0-1", (0.0, 1.0), true),
     field("water_level", "water level", "0-1", (0.0, 1.0), true),
-    field("lambda_per_mm", "Marshall-Palmer lambda", "1/mm", (0.0, 1e3), false),
+    field(
+        "lambda_per_mm",
+        "Marshall-Palmer lambda",
+        "1/mm",
+        (0.0, 1e3),
+        false,
+    ),
     field("drops_per_m3", "drops per m^3", "1/m^3", (0.0, 1e5), false),
-    field("median_volume_diameter_mm", "median volume diameter", "mm", (0.0, 10.0), false),
-    field("liquid_water_content_g_m3", "liquid water content", "g/m^3", (0.0, 20.0), false),
-    field("drop_flux_m2_s", "drop flux", "1/(m^2 s)", (0.0, 1e5), false),
-    field("flux_rain_rate_mm_h", "rain rate from drop flux", "mm/h", (0.0, 400.0), false),
-    field("streak_density_m3", "streak density (D >= 0.5 mm)", "1/m^3", (0.0, PIN_MAX), true),
-    field("mean_fall_speed_m_s", "mean fall speed (D >= 0.5 mm)", "m/s", (0.0, 10.0), false),
-    field("ripple_rate_m2_s", "ripple rate (D >= 0.5 mm)", "1/(m^2 s)", (0.0, PIN_MAX), true),
-    field("splash_probability", "splash probability", "0-1", (0.0, 1.0), true),
-    field("splash_rate_m2_s", "splash rate", "1/(m^2 s)", (0.0, PIN_MAX), false),
-    field("extinction_per_km", "extinction", "1/km", (0.0, PIN_MAX), false),
-    field("visibility_m", "visibility (2 % contrast)", "m", (0.0, PIN_MAX), true),
-    field("visibility_wmo_m", "visibility (WMO, 5 %)", "m", (0.0, PIN_MAX), false),
-    field("film_depth_mm", "water film depth", "mm", (0.0, PIN_MAX), true),
-    field("container_drop_count", "container drop count (40x15x80)", "drops", (0.0, 1e9), false),
-    field("container_spawn_rate_s", "container spawn rate", "1/s", (0.0, 1e9), false),
+    field(
+        "median_volume_diameter_mm",
+        "median volume diameter",
+        "mm",
+        (0.0, 10.0),
+        false,
+    ),
+    field(
+        "liquid_water_content_g_m3",
+        "liquid water content",
+        "g/m^3",
+        (0.0, 20.0),
+        false,
+    ),
+    field(
+        "drop_flux_m2_s",
+        "drop flux",
+        "1/(m^2 s)",
+        (0.0, 1e5),
+        false,
+    ),
+    field(
+        "flux_rain_rate_mm_h",
+        "rain rate from drop flux",
+        "mm/h",
+        (0.0, 400.0),
+        false,
+    ),
+    field(
+        "streak_density_m3",
+        "streak density (D >= 0.5 mm)",
+        "1/m^3",
+        (0.0, PIN_MAX),
+        true,
+    ),
+    field(
+        "mean_fall_speed_m_s",
+        "mean fall speed (D >= 0.5 mm)",
+        "m/s",
+        (0.0, 10.0),
+        false,
+    ),
+    field(
+        "ripple_rate_m2_s",
+        "ripple rate (D >= 0.5 mm)",
+        "1/(m^2 s)",
+        (0.0, PIN_MAX),
+        true,
+    ),
+    field(
+        "splash_probability",
+        "splash probability",
+        "0-1",
+        (0.0, 1.0),
+        true,
+    ),
+    field(
+        "splash_rate_m2_s",
+        "splash rate",
+        "1/(m^2 s)",
+        (0.0, PIN_MAX),
+        false,
+    ),
+    field(
+        "extinction_per_km",
+        "extinction",
+        "1/km",
+        (0.0, PIN_MAX),
+        false,
+    ),
+    field(
+        "visibility_m",
+        "visibility (2 % contrast)",
+        "m",
+        (0.0, PIN_MAX),
+        true,
+    ),
+    field(
+        "visibility_wmo_m",
+        "visibility (WMO, 5 %)",
+        "m",
+        (0.0, PIN_MAX),
+        false,
+    ),
+    field(
+        "film_depth_mm",
+        "water film depth",
+        "mm",
+        (0.0, PIN_MAX),
+        true,
+    ),
+    field(
+        "container_drop_count",
+        "container drop count (40x15x80)",
+        "drops",
+        (0.0, 1e9),
+        false,
+    ),
+    field(
+        "container_spawn_rate_s",
+        "container spawn rate",
+        "1/s",
+        (0.0, 1e9),
+        false,
+    ),
 ];
 
 /// The declaration of derived quantity `name`.
@@ -607,19 +761,31 @@ impl Derived {
             water_level: q("water_level", level),
             lambda_per_mm: q("lambda_per_mm", if l.is_finite() { l } else { 0.0 }),
             drops_per_m3: q("drops_per_m3", physics::drops_per_m3_above(r_air, 0.0)),
-            median_volume_diameter_mm: q("median_volume_diameter_mm", if l.is_finite() { 3.67 / l } else { 0.0 }),
-            liquid_water_content_g_m3: q("liquid_water_content_g_m3", physics::liquid_water_content(r_air)),
+            median_volume_diameter_mm: q(
+                "median_volume_diameter_mm",
+                if l.is_finite() { 3.67 / l } else { 0.0 },
+            ),
+            liquid_water_content_g_m3: q(
+                "liquid_water_content_g_m3",
+                physics::liquid_water_content(r_air),
+            ),
             drop_flux_m2_s: q("drop_flux_m2_s", physics::drop_flux_above(r_air, 0.0)),
             flux_rain_rate_mm_h: q("flux_rain_rate_mm_h", physics::flux_rain_rate(r_air)),
             streak_density_m3: q("streak_density_m3", streaks),
             mean_fall_speed_m_s: q("mean_fall_speed_m_s", mean_speed),
-            ripple_rate_m2_s: q("ripple_rate_m2_s", physics::drop_flux_above(r_air, VISIBLE_DROP_MM)),
+            ripple_rate_m2_s: q(
+                "ripple_rate_m2_s",
+                physics::drop_flux_above(r_air, VISIBLE_DROP_MM),
+            ),
             splash_probability: q("splash_probability", splash),
             splash_rate_m2_s: q("splash_rate_m2_s", 0.0),
             extinction_per_km: q("extinction_per_km", beta * 1000.0),
             visibility_m: q("visibility_m", vis(3.912)),
             visibility_wmo_m: q("visibility_wmo_m", vis(2.996)),
-            film_depth_mm: q("film_depth_mm", physics::water_film_depth(r_air, TEXTURE_MM, DRAINAGE_M, CROSS_SLOPE)),
+            film_depth_mm: q(
+                "film_depth_mm",
+                physics::water_film_depth(r_air, TEXTURE_MM, DRAINAGE_M, CROSS_SLOPE),
+            ),
             container_drop_count: q("container_drop_count", count),
             container_spawn_rate_s: q("container_spawn_rate_s", rate),
             wind_velocity_m_s: w.wind.velocity(),
@@ -777,7 +943,9 @@ mod tests {
         declared.sort();
         assert_eq!(serialized(&d), declared);
         for f in &DERIVED {
-            let q = d.get(f.name).unwrap_or_else(|| panic!("{} has no quantity", f.name));
+            let q = d
+                .get(f.name)
+                .unwrap_or_else(|| panic!("{} has no quantity", f.name));
             assert_eq!(q.unit, f.unit, "{}", f.name);
         }
         let labels: Vec<_> = d.quantities().iter().map(|(l, _)| *l).collect();
@@ -785,7 +953,11 @@ mod tests {
         // what can be pinned is what the overrides hold
         let mut pins: Vec<_> = Overrides::default().fields().map(|(n, _)| n).to_vec();
         pins.sort();
-        let mut pinnable: Vec<_> = DERIVED.iter().filter(|f| f.pinnable).map(|f| f.name).collect();
+        let mut pinnable: Vec<_> = DERIVED
+            .iter()
+            .filter(|f| f.pinnable)
+            .map(|f| f.name)
+            .collect();
         pinnable.sort();
         assert_eq!(pins, pinnable);
     }
@@ -809,6 +981,33 @@ mod tests {
     }
 
     #[test]
+    fn timeline_keys_move_between_their_neighbours_and_stay_in_range() {
+        let mut tl = RainTimeline::parse("0:1,600:50,1200:0").unwrap();
+        tl.move_key(1, 5000.0, 300.0);
+        assert_eq!(tl.keys[1], (1199.0, MAX_RAIN_RATE));
+        tl.move_key(1, -10.0, -5.0);
+        assert_eq!(tl.keys[1], (1.0, 0.0));
+        tl.move_key(0, -3.0, 2.0);
+        assert_eq!(tl.keys[0], (0.0, 2.0));
+        assert_eq!(tl.add_key(900.0, 20.0), Some(2));
+        assert_eq!(tl.add_key(900.5, 20.0), None);
+        assert_eq!(tl.keys.len(), 4);
+        assert!(tl.check().is_empty(), "{:?}", tl.check());
+        assert!(tl.remove_key(0) && tl.remove_key(0) && tl.remove_key(0));
+        assert!(!tl.remove_key(0), "the last key stays");
+        // the shorthand's timeline gives the shorthand's weather
+        let mut a = Weather::raining(7.0, 1500.0);
+        a.stopped_after = Some(1000.0);
+        let mut b = a.clone();
+        b.set_timeline(RainTimeline::of_constant(7.0, Some(1000.0)));
+        let (da, db) = (a.derive(), b.derive());
+        assert_eq!(
+            (da.wetness, da.water_level, da.raining),
+            (db.wetness, db.water_level, db.raining)
+        );
+    }
+
+    #[test]
     fn pins_are_checked_against_the_declared_ranges() {
         let mut w = Weather::raining(5.0, 60.0);
         w.overrides.splash_probability = Some(0.3);
@@ -821,7 +1020,10 @@ mod tests {
         w.overrides.film_depth_mm = Some(-1.0);
         let bad = w.check();
         assert_eq!(bad.len(), 2, "{bad:?}");
-        assert!(bad[0].contains("overrides.splash_probability = 1.5 is outside 0..=1"), "{bad:?}");
+        assert!(
+            bad[0].contains("overrides.splash_probability = 1.5 is outside 0..=1"),
+            "{bad:?}"
+        );
         assert!(bad[1].contains("overrides.film_depth_mm"), "{bad:?}");
     }
 }

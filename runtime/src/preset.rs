@@ -49,7 +49,8 @@ pub fn fields_of_preset(
 pub fn material_of_preset(preset: &Preset, base_dir: &Path) -> Result<Material, RenderError> {
     // the functions it calls, from files beside the preset, unless read
     // with it already
-    let graph = preset.graph_with_functions(base_dir)
+    let graph = preset
+        .graph_with_functions(base_dir)
         .map_err(|e| RenderError::Material(format!("preset {:?}: {e}", preset.name)))?;
     let compiled = rainforge_codegen::compile(&graph)
         .map_err(|e| RenderError::Material(format!("preset {:?}: {e}", preset.name)))?;

@@ -432,6 +432,109 @@ fn drag_slider(h: &mut Harness<'_, Editor>, index: usize, dx: f32) {
     h.run_steps(2);
 }
 
+/// The weather panel's storm: a constant rate becomes a timeline, a double
+/// click in the plot adds a key where it points, a drag moves it, a right
+/// click removes it; each is one undo step.
+#[test]
+fn storm_keys_are_added_dragged_and_removed_in_the_plot_and_undone() {
+    use rainforge::editor::panels::storm::screen_of;
+    let state = tempfile::tempdir().unwrap();
+    // frames of 1/60 s: a double click is two clicks within 0.3 s
+    let mut h = Harness::builder()
+        .with_size(egui::vec2(1400.0, 860.0))
+        .with_max_steps(40)
+        .with_step_dt(1.0 / 60.0)
+        .build_ui_state(
+            |ui, e: &mut Editor| e.ui(ui),
+            editor(Doc::untitled(), state.path(), false),
+        );
+    settle(&mut h);
+    let keys = |h: &Harness<'_, Editor>| {
+        h.state()
+            .doc()
+            .preset
+            .weather
+            .rain_timeline
+            .as_ref()
+            .map(|tl| tl.keys.clone())
+    };
+    let rate0 = h.state().doc().preset.weather.rain_rate;
+    assert_eq!(keys(&h), None);
+    h.get_by_label("storm timeline").click();
+    h.run_steps(3);
+    assert_eq!(keys(&h), Some(vec![(0.0, rate0)]));
+    let ctx = h.ctx.clone();
+    // a press and a release a frame each
+    let click = |h: &mut Harness<'_, Editor>,
+                 pos: egui::Pos2,
+                 button: egui::PointerButton,
+                 times: usize| {
+        h.hover_at(pos);
+        h.run_steps(1);
+        for _ in 0..times {
+            for pressed in [true, false] {
+                h.event(egui::Event::PointerButton {
+                    pos,
+                    button,
+                    pressed,
+                    modifiers: egui::Modifiers::NONE,
+                });
+                h.run_steps(1);
+            }
+        }
+    };
+    // a double click at 10 min, 6 mm/h (the plot reaches a little above
+    // the highest key's rate), a second after the button's click (else
+    // egui counts a triple click)
+    h.run_steps(60);
+    let at = screen_of(&ctx, 600.0, 6.0).expect("the storm plot is shown");
+    click(&mut h, at, egui::PointerButton::Primary, 2);
+    h.run_steps(2);
+    let added = keys(&h).unwrap();
+    assert_eq!(added.len(), 2, "{added:?}");
+    let (t, r) = added[1];
+    assert!(
+        (t - 600.0).abs() < 30.0 && (r - 6.0).abs() < 0.5,
+        "added at {t} s, {r} mm/h"
+    );
+    // drag it up and right, in several moves
+    let from = screen_of(&ctx, t, r).unwrap();
+    let to = screen_of(&ctx, t + 300.0, r + 3.0).unwrap();
+    h.drag_at(from);
+    h.run_steps(1);
+    for k in 1..=6 {
+        h.hover_at(from + (to - from) * (k as f32 / 6.0));
+        h.run_steps(1);
+    }
+    h.drop_at(to);
+    h.run_steps(2);
+    let moved = keys(&h).unwrap();
+    assert_eq!(moved.len(), 2, "{moved:?}");
+    let (t2, r2) = moved[1];
+    assert!(
+        (t2 - (t + 300.0)).abs() < 30.0 && (r2 - (r + 3.0)).abs() < 0.5,
+        "dragged to {t2} s, {r2} mm/h"
+    );
+    // a right click removes it
+    let on = screen_of(&ctx, t2, r2).unwrap();
+    click(&mut h, on, egui::PointerButton::Secondary, 1);
+    h.run_steps(2);
+    assert_eq!(keys(&h).unwrap().len(), 1);
+    // undo walks back one step each: the key, where it was dragged, where
+    // it was added, the timeline
+    let undo = |h: &mut Harness<'_, Editor>| {
+        h.key_press_modifiers(egui::Modifiers::COMMAND, egui::Key::Z);
+        h.run_steps(2);
+    };
+    undo(&mut h);
+    assert_eq!(keys(&h), Some(moved));
+    undo(&mut h);
+    assert_eq!(keys(&h), Some(added));
+    undo(&mut h);
+    undo(&mut h);
+    assert_eq!(keys(&h), None, "and back to the constant rate");
+}
+
 #[test]
 fn weather_parameter_and_graph_edits_undo_in_one_history() {
     let state = tempfile::tempdir().unwrap();

@@ -216,7 +216,11 @@ fn historical_presets_load_and_upgrade() {
             // schema 4 -> 5: no field changes; the instance still reads its
             // parent's graph, and saves as schema 5 without a copy of it
             assert_eq!(loaded.migrations.len(), 1, "{:?}", loaded.migrations);
-            assert!(loaded.migrations[0].starts_with("schema 4 -> 5"), "{:?}", loaded.migrations);
+            assert!(
+                loaded.migrations[0].starts_with("schema 4 -> 5"),
+                "{:?}",
+                loaded.migrations
+            );
             assert_eq!(loaded.preset.parent.as_deref(), Some("puddles"));
             assert_eq!(
                 loaded.preset.graph,
@@ -225,7 +229,10 @@ fn historical_presets_load_and_upgrade() {
             let now = rainforge_presets::library::get("heavy-rain").unwrap();
             assert_eq!(loaded.preset.weather, now.weather);
             let saved = loaded.preset.to_ron();
-            assert!(saved.contains("schema_version: 5") && !saved.contains("nodes:"), "{saved}");
+            assert!(
+                saved.contains("schema_version: 5") && !saved.contains("nodes:"),
+                "{saved}"
+            );
             let r = run(&["validate", path.to_str().unwrap()]);
             assert_eq!(r.code, 0, "{}", r.err);
             assert!(r.err.contains("upgraded: schema 4 -> 5"), "{}", r.err);
@@ -318,34 +325,70 @@ fn weather_follows_a_storm_timeline_given_on_the_command_line_or_in_a_preset() {
     };
     let storm = "0:0.5,600:50,1200:0";
     let d = at(&["--rain-timeline", storm, "--at", "300"]);
-    assert!((d["rain_rate_mm_h"].as_f64().unwrap() - 25.25).abs() < 1e-4, "{d}");
+    assert!(
+        (d["rain_rate_mm_h"].as_f64().unwrap() - 25.25).abs() < 1e-4,
+        "{d}"
+    );
     assert_eq!(d["raining"], true);
     let d = at(&["--rain-timeline", storm, "--at", "1500"]);
-    assert_eq!((d["raining"].clone(), d["stopped_after_s"].as_f64()), (false.into(), Some(1200.0)));
+    assert_eq!(
+        (d["raining"].clone(), d["stopped_after_s"].as_f64()),
+        (false.into(), Some(1200.0))
+    );
     assert!(d["wetness"]["value"].as_f64().unwrap() > 0.99, "{d}");
     let d = at(&["--rain-timeline", &format!("step:{storm}"), "--at", "599"]);
     assert_eq!(d["rain_rate_mm_h"].as_f64(), Some(0.5));
     // CARLA takes one WeatherParameters per time
     let carla_at = |t: &str| {
-        let r = run(&["weather", "--rain-timeline", "0:0,600:10,1200:0", "--at", t, "--to-carla"]);
+        let r = run(&[
+            "weather",
+            "--rain-timeline",
+            "0:0,600:10,1200:0",
+            "--at",
+            t,
+            "--to-carla",
+        ]);
         assert_eq!(r.code, 0, "{}", r.err);
         let c: serde_json::Value = serde_json::from_str(&r.stdout()).unwrap();
-        (c["precipitation"].as_f64().unwrap(), c["wetness"].as_f64().unwrap())
+        (
+            c["precipitation"].as_f64().unwrap(),
+            c["wetness"].as_f64().unwrap(),
+        )
     };
     let (p300, p600, p1500) = (carla_at("300"), carla_at("600"), carla_at("1500"));
     // 5 and 10 mm/h are CARLA's 60 and 80
-    assert!((p300.0 - 60.0).abs() < 1e-3 && (p600.0 - 80.0).abs() < 1e-3, "{p300:?} {p600:?}");
-    assert!(p1500.0 == 0.0 && p1500.1 > 90.0, "{p1500:?}: stopped, the road still wet");
+    assert!(
+        (p300.0 - 60.0).abs() < 1e-3 && (p600.0 - 80.0).abs() < 1e-3,
+        "{p300:?} {p600:?}"
+    );
+    assert!(
+        p1500.0 == 0.0 && p1500.1 > 90.0,
+        "{p1500:?}: stopped, the road still wet"
+    );
     // the text report says where on the timeline it is
     let r = run(&["weather", "--rain-timeline", storm, "--at", "1500"]);
-    assert!(r.stdout().contains("the rain stopped 300 s ago, on a storm timeline of 3 keys"), "{}", r.stdout());
+    assert!(
+        r.stdout()
+            .contains("the rain stopped 300 s ago, on a storm timeline of 3 keys"),
+        "{}",
+        r.stdout()
+    );
 
     // bad keys: exit 1 naming the key
     for (keys, want) in [
         ("0:5,600:2,300:3", "key 3 (300 s, 3 mm/h): before key 2"),
-        ("0:5,600:2,600:3", "key 3 (600 s, 3 mm/h): the same time as key 2"),
-        ("0:5,60:-1", "key 2 (60 s, -1 mm/h): the rate is outside 0..=200"),
-        ("0:5,60:250", "key 2 (60 s, 250 mm/h): the rate is outside 0..=200"),
+        (
+            "0:5,600:2,600:3",
+            "key 3 (600 s, 3 mm/h): the same time as key 2",
+        ),
+        (
+            "0:5,60:-1",
+            "key 2 (60 s, -1 mm/h): the rate is outside 0..=200",
+        ),
+        (
+            "0:5,60:250",
+            "key 2 (60 s, 250 mm/h): the rate is outside 0..=200",
+        ),
         ("", "has no key"),
     ] {
         let r = run(&["weather", "--rain-timeline", keys]);
@@ -360,9 +403,18 @@ fn weather_follows_a_storm_timeline_given_on_the_command_line_or_in_a_preset() {
 
     // a preset holds one; it loads, saves and loads the same
     let path = crate::root().join("examples/presets/storm.ron");
-    let loaded = Preset::from_ron_in(&std::fs::read_to_string(&path).unwrap(), Some(&crate::root().join("examples/presets"))).unwrap();
+    let loaded = Preset::from_ron_in(
+        &std::fs::read_to_string(&path).unwrap(),
+        Some(&crate::root().join("examples/presets")),
+    )
+    .unwrap();
     assert!(loaded.migrations.is_empty(), "{:?}", loaded.migrations);
-    let tl = loaded.preset.weather.rain_timeline.clone().expect("a timeline");
+    let tl = loaded
+        .preset
+        .weather
+        .rain_timeline
+        .clone()
+        .expect("a timeline");
     assert_eq!(tl.keys.len(), 4);
     let again = Preset::from_ron(&loaded.preset.to_ron()).unwrap().preset;
     assert_eq!(again.weather, loaded.preset.weather);
@@ -389,7 +441,15 @@ fn weather_plot_draws_the_storm_where_its_keys_are() {
     let storm = "0:0.5,600:50,900:50,1200:0";
     let draw = |at: &str| {
         let path = dir.path().join(format!("at_{at}.png"));
-        let r = run(&["weather", "--rain-timeline", storm, "--at", at, "--plot", path.to_str().unwrap()]);
+        let r = run(&[
+            "weather",
+            "--rain-timeline",
+            storm,
+            "--at",
+            at,
+            "--plot",
+            path.to_str().unwrap(),
+        ]);
         assert_eq!(r.code, 0, "{}", r.err);
         let img = image::open(&path).unwrap().to_rgb8();
         assert_eq!(img.dimensions(), plot::SIZE);
@@ -409,20 +469,36 @@ fn weather_plot_draws_the_storm_where_its_keys_are() {
         for (x, _) in pixels(img, plot::NOW) {
             *count.entry(x).or_insert(0) += 1;
         }
-        let (&x, &n) = count.iter().max_by_key(|(_, n)| **n).expect("the mark of the time");
+        let (&x, &n) = count
+            .iter()
+            .max_by_key(|(_, n)| **n)
+            .expect("the mark of the time");
         assert!(n > 200, "the mark spans the plot ({n} pixels)");
         x
     };
     let (a, b) = (draw("600"), draw("900"));
     let (x600, x900) = (mark(&a), mark(&b));
-    assert!(x900 > x600 + 30, "the mark moves with --at: {x600} -> {x900}");
+    assert!(
+        x900 > x600 + 30,
+        "the mark moves with --at: {x600} -> {x900}"
+    );
     // the legend's samples sit in the right third, above the curves
     let plot_width = plot::SIZE.0 * 2 / 3;
-    let rate: Vec<(u32, u32)> = pixels(&a, plot::RATE).into_iter().filter(|p| p.0 < plot_width).collect();
+    let rate: Vec<(u32, u32)> = pixels(&a, plot::RATE)
+        .into_iter()
+        .filter(|p| p.0 < plot_width)
+        .collect();
     let top = rate.iter().map(|p| p.1).min().expect("the rate's curve");
-    let at_top: Vec<u32> = rate.iter().filter(|p| p.1 <= top + 1).map(|p| p.0).collect();
+    let at_top: Vec<u32> = rate
+        .iter()
+        .filter(|p| p.1 <= top + 1)
+        .map(|p| p.0)
+        .collect();
     for x in &at_top {
-        assert!((x600 - 2..=x900 + 2).contains(x), "the rate peaks at column {x}, outside {x600}..{x900}");
+        assert!(
+            (x600 - 2..=x900 + 2).contains(x),
+            "the rate peaks at column {x}, outside {x600}..{x900}"
+        );
     }
     assert!(at_top.len() > 20, "{at_top:?}");
     for c in [plot::WETNESS, plot::WATER_LEVEL] {
@@ -440,7 +516,12 @@ fn carla_weather_survives_a_round_trip() {
         let path = crate::root().join(format!("tests/data/carla/{name}.json"));
         let given: serde_json::Value =
             serde_json::from_str(&std::fs::read_to_string(&path).unwrap()).unwrap();
-        let r = run(&["weather", "--from-carla", path.to_str().unwrap(), "--to-carla"]);
+        let r = run(&[
+            "weather",
+            "--from-carla",
+            path.to_str().unwrap(),
+            "--to-carla",
+        ]);
         assert_eq!(r.code, 0, "{}", r.err);
         assert!(r.err.contains("kept in weather.carla"), "{}", r.err);
         let back: serde_json::Value = serde_json::from_str(&r.stdout()).unwrap();
@@ -449,12 +530,19 @@ fn carla_weather_survives_a_round_trip() {
         assert_eq!(back.as_object().unwrap().len(), 14, "{back}");
         for (k, v) in fields {
             let (a, b) = (v.as_f64().unwrap(), back[k].as_f64().unwrap_or(f64::NAN));
-            assert!((a - b).abs() <= 1e-4 * a.abs().max(1.0), "{name}: {k} {a} came back as {b}");
+            assert!(
+                (a - b).abs() <= 1e-4 * a.abs().max(1.0),
+                "{name}: {k} {a} came back as {b}"
+            );
         }
         // the weather holds them
         let r = run(&["weather", "--from-carla", path.to_str().unwrap(), "--json"]);
         let v: serde_json::Value = serde_json::from_str(&r.stdout()).unwrap();
-        assert_eq!(v["weather"]["carla"]["fog_distance"], given["fog_distance"], "{}", v["weather"]);
+        assert_eq!(
+            v["weather"]["carla"]["fog_distance"], given["fog_distance"],
+            "{}",
+            v["weather"]
+        );
     }
 }
 
@@ -506,7 +594,8 @@ fn weather_command_text_json_and_carla() {
     assert_eq!(v["derived"]["wetness"]["overridden"], true);
     assert!((v["derived"]["water_level"]["value"].as_f64().unwrap() - 0.4).abs() < 1e-6);
     assert!(
-        r.err.contains("fog_distance = 5 has no counterpart: kept in weather.carla"),
+        r.err
+            .contains("fog_distance = 5 has no counterpart: kept in weather.carla"),
         "kept fields are reported: {}",
         r.err
     );

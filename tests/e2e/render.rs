@@ -501,7 +501,10 @@ fn a_storm_timeline_drives_each_frame_of_a_sequence() {
         }
         v.as_f64().unwrap_or_else(|| panic!("{path:?} in {m}"))
     };
-    let rates: Vec<f64> = meta.iter().map(|m| value(m, &["derived", "rain_rate_mm_h"])).collect();
+    let rates: Vec<f64> = meta
+        .iter()
+        .map(|m| value(m, &["derived", "rain_rate_mm_h"]))
+        .collect();
     assert_eq!(rates, [0.0, 40.0, 0.0]);
     for (k, m) in meta.iter().enumerate() {
         let raining = k == 1;
@@ -510,13 +513,25 @@ fn a_storm_timeline_drives_each_frame_of_a_sequence() {
             assert_eq!(live > 0.0, raining, "frame {k}: {effect} live {live}");
         }
         let impacts = value(m, &["simulations", "ripples", "impacts_per_s"]);
-        assert_eq!(impacts > 0.0, raining, "frame {k}: ripple impacts {impacts}/s");
+        assert_eq!(
+            impacts > 0.0,
+            raining,
+            "frame {k}: ripple impacts {impacts}/s"
+        );
     }
-    let wetness: Vec<f64> = meta.iter().map(|m| value(m, &["derived", "wetness", "value"])).collect();
-    assert!(wetness[0] == 0.0 && wetness[1] > 0.5 && wetness[2] >= wetness[1], "{wetness:?}");
+    let wetness: Vec<f64> = meta
+        .iter()
+        .map(|m| value(m, &["derived", "wetness", "value"]))
+        .collect();
+    assert!(
+        wetness[0] == 0.0 && wetness[1] > 0.5 && wetness[2] >= wetness[1],
+        "{wetness:?}"
+    );
     // the road (the image's lower middle) is darker wet than dry
     let road = |k: usize| {
-        let img = image::open(out.join(format!("frame_{k:04}.png"))).unwrap().to_rgb8();
+        let img = image::open(out.join(format!("frame_{k:04}.png")))
+            .unwrap()
+            .to_rgb8();
         let (w, h) = img.dimensions();
         let mut sum = 0.0;
         let mut n = 0.0;
@@ -530,7 +545,10 @@ fn a_storm_timeline_drives_each_frame_of_a_sequence() {
         sum / n
     };
     let (dry, wet) = (road(0), road(2));
-    assert!(wet < dry * 0.9, "dry road {dry:.1}, wet road after the storm {wet:.1}");
+    assert!(
+        wet < dry * 0.9,
+        "dry road {dry:.1}, wet road after the storm {wet:.1}"
+    );
 }
 
 #[test]

@@ -30,12 +30,12 @@ pub fn write(w: &Weather, path: &Path) -> Result<(), Failure> {
     draw(w, &mut rgb).map_err(|e| Failure::Usage(format!("drawing the weather plot: {e}")))?;
     let img = image::RgbImage::from_raw(width, height, rgb)
         .ok_or_else(|| Failure::Usage("the weather plot's buffer has the wrong size".into()))?;
-    crate::fsutil::write_image_atomic(path, img.into(), image::ImageFormat::Png).map_err(|e| {
-        match e {
+    crate::fsutil::write_image_atomic(path, img.into(), image::ImageFormat::Png).map_err(
+        |e| match e {
             crate::fsutil::ImageWriteError::Io(e) => io_error("cannot write", path, e),
             other => Failure::Usage(format!("cannot write {}: {other}", path.display())),
-        }
-    })
+        },
+    )
 }
 
 fn draw(w: &Weather, rgb: &mut [u8]) -> Result<(), Box<dyn std::error::Error>> {
@@ -51,10 +51,7 @@ fn draw(w: &Weather, rgb: &mut [u8]) -> Result<(), Box<dyn std::error::Error>> {
     let span = w.plot_span();
     let samples = w.over_time(span, SAMPLES);
     let minutes = |t: f64| t / 60.0;
-    let peak = samples
-        .iter()
-        .map(|s| s.rain_rate_mm_h)
-        .fold(0.0, f64::max);
+    let peak = samples.iter().map(|s| s.rain_rate_mm_h).fold(0.0, f64::max);
     let rate_top = if peak > 0.0 { peak * 1.1 } else { 1.0 };
     let x_end = minutes(span as f64);
 
@@ -96,7 +93,11 @@ fn draw(w: &Weather, rgb: &mut [u8]) -> Result<(), Box<dyn std::error::Error>> {
         .label("rain rate")
         .legend(|(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], stroke(RATE)));
     for (name, c, value) in [
-        ("wetness", WETNESS, (|s| s.wetness) as fn(&rainforge_presets::weather::Sample) -> f64),
+        (
+            "wetness",
+            WETNESS,
+            (|s| s.wetness) as fn(&rainforge_presets::weather::Sample) -> f64,
+        ),
         ("water level", WATER_LEVEL, |s| s.water_level),
     ] {
         chart

@@ -159,7 +159,11 @@ pub fn order(passes: &[&dyn Pass]) -> Result<Order, String> {
 }
 
 /// The passes in list order, each after those it `needs`.
-fn stage_order(passes: &[&dyn Pass], needs: &[Vec<usize>], what: &str) -> Result<Vec<usize>, String> {
+fn stage_order(
+    passes: &[&dyn Pass],
+    needs: &[Vec<usize>],
+    what: &str,
+) -> Result<Vec<usize>, String> {
     let n = passes.len();
     let mut done = vec![false; n];
     let mut out = Vec::with_capacity(n);
@@ -237,7 +241,13 @@ mod tests {
     const LIGHT: Fake = Fake("lighting", &[GBuffer, Depth, Reflection], &[Hdr], &[], &[]);
     const POST: Fake = Fake("post", &[Hdr], &[Output], &[], &[]);
     // the renderer's own list: lighting writes the output itself
-    const LIT: Fake = Fake("lighting", &[GBuffer, Depth, Reflection], &[Hdr, Output], &[], &[]);
+    const LIT: Fake = Fake(
+        "lighting",
+        &[GBuffer, Depth, Reflection],
+        &[Hdr, Output],
+        &[],
+        &[],
+    );
     const EFFECTS: Fake = Fake(
         "effects",
         &[Particles, Depth, Hdr, Output],
@@ -298,10 +308,18 @@ mod tests {
         assert!(e.contains("lighting") && e.contains("GBuffer"), "{e}");
         let a = Fake("a", &[Hdr], &[Output], &[], &[]);
         let b = Fake("b", &[Output], &[Hdr], &[], &[]);
-        assert!(order(&[&a, &b]).unwrap_err().contains("each other's targets"));
+        assert!(
+            order(&[&a, &b])
+                .unwrap_err()
+                .contains("each other's targets")
+        );
         let c = Fake("c", &[], &[], &[Water], &[Landings]);
         let d = Fake("d", &[], &[], &[Landings], &[Water]);
-        assert!(order(&[&c, &d]).unwrap_err().contains("each other's preparations"));
+        assert!(
+            order(&[&c, &d])
+                .unwrap_err()
+                .contains("each other's preparations")
+        );
         // the drawing of what no pass draws, but one prepares, is ordered
         let e = Fake("e", &[Particles], &[Output], &[], &[]);
         assert!(order(&[&e]).is_err());

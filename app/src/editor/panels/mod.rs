@@ -7,6 +7,7 @@ mod bottom;
 mod menu;
 mod parameters;
 mod prompts;
+pub mod storm;
 mod weather;
 
 use super::files::Recovery;

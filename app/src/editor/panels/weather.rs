@@ -11,27 +11,31 @@ impl Editor {
         // per pointer press
         let mut scene = self.session.scene();
         let w = &mut scene.weather;
-        ui.horizontal(|ui| {
-            ui.label("rain");
-            ui.add(
-                egui::Slider::new(&mut w.rain_rate, 0.0..=200.0)
-                    .logarithmic(true)
-                    .suffix(" mm/h"),
-            );
-        });
-        ui.horizontal_wrapped(|ui| {
-            for (name, rate) in INTENSITIES {
-                if ui
-                    .selectable_label((w.rain_rate - rate).abs() < 1e-3, name)
-                    .clicked()
-                {
-                    w.rain_rate = rate;
+        if w.rain_timeline.is_none() {
+            ui.horizontal(|ui| {
+                ui.label("rain");
+                ui.add(
+                    egui::Slider::new(&mut w.rain_rate, 0.0..=200.0)
+                        .logarithmic(true)
+                        .suffix(" mm/h"),
+                );
+            });
+            ui.horizontal_wrapped(|ui| {
+                for (name, rate) in INTENSITIES {
+                    if ui
+                        .selectable_label((w.rain_rate - rate).abs() < 1e-3, name)
+                        .clicked()
+                    {
+                        w.rain_rate = rate;
+                    }
                 }
-            }
-        });
+            });
+        }
+        super::storm::storm_ui(ui, w);
         ui.horizontal(|ui| {
             ui.label("time");
-            ui.add(egui::Slider::new(&mut w.time, 0.0..=7200.0).suffix(" s"));
+            let end = w.plot_span().max(7200.0);
+            ui.add(egui::Slider::new(&mut w.time, 0.0..=end).suffix(" s"));
             let label = if self.live.playing { "⏸" } else { "▶" };
             if ui
                 .button(label)
@@ -41,19 +45,21 @@ impl Editor {
                 self.live.playing = !self.live.playing;
             }
         });
-        let mut stops = w.stopped_after.is_some();
-        ui.horizontal(|ui| {
-            ui.checkbox(&mut stops, "rain stops after");
-            let mut s = w.stopped_after.unwrap_or(600.0);
-            if stops {
-                ui.add(
-                    egui::DragValue::new(&mut s)
-                        .range(0.0..=86400.0)
-                        .suffix(" s"),
-                );
-            }
-            w.stopped_after = stops.then_some(s);
-        });
+        if w.rain_timeline.is_none() {
+            let mut stops = w.stopped_after.is_some();
+            ui.horizontal(|ui| {
+                ui.checkbox(&mut stops, "rain stops after");
+                let mut s = w.stopped_after.unwrap_or(600.0);
+                if stops {
+                    ui.add(
+                        egui::DragValue::new(&mut s)
+                            .range(0.0..=86400.0)
+                            .suffix(" s"),
+                    );
+                }
+                w.stopped_after = stops.then_some(s);
+            });
+        }
         ui.horizontal(|ui| {
             for (label, sky) in [
                 ("day", Sky::Day),
