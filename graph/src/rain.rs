@@ -1,60 +1,22 @@
-//! The rain physics the node library computes: Marshall-Palmer drop sizes
-//! and Gunn-Kinzer fall speeds, in the f32 arithmetic the generated WGSL
-//! uses. The tables here are the one source of the numbers: the weather
-//! model (`rainforge-presets`) integrates them in f64, the code generator
-//! writes them into its WGSL helpers.
+//! The rain physics the node library computes, in the f32 arithmetic the
+//! generated WGSL uses: the f32 copy of [`rainforge_physics`], whose
+//! constants (Marshall-Palmer's N0 and Λ, the Gunn-Kinzer table, the splash
+//! table, the bins of the integrals) it takes; a test checks each function
+//! against the f64 one over 0-200 mm/h and 0.1-6 mm. The code generator
+//! writes the same constants into its WGSL helpers.
+
+pub use rainforge_physics::{BINS, GUNN_KINZER};
 
 /// Marshall-Palmer intercept, m⁻³ mm⁻¹.
-pub const N0: f32 = 8000.0;
-
-/// Gunn & Kinzer (1949) terminal velocity of water drops in still air at sea
-/// level: (diameter mm, velocity m/s). Steps of 0.1 mm up to 1 mm, then of
-/// 0.2 mm.
-pub const GUNN_KINZER: [(f64, f64); 34] = [
-    (0.1, 0.27),
-    (0.2, 0.72),
-    (0.3, 1.17),
-    (0.4, 1.62),
-    (0.5, 2.06),
-    (0.6, 2.47),
-    (0.7, 2.87),
-    (0.8, 3.27),
-    (0.9, 3.67),
-    (1.0, 4.03),
-    (1.2, 4.64),
-    (1.4, 5.17),
-    (1.6, 5.65),
-    (1.8, 6.09),
-    (2.0, 6.49),
-    (2.2, 6.90),
-    (2.4, 7.27),
-    (2.6, 7.57),
-    (2.8, 7.82),
-    (3.0, 8.06),
-    (3.2, 8.26),
-    (3.4, 8.44),
-    (3.6, 8.60),
-    (3.8, 8.72),
-    (4.0, 8.83),
-    (4.2, 8.92),
-    (4.4, 8.98),
-    (4.6, 9.03),
-    (4.8, 9.07),
-    (5.0, 9.09),
-    (5.2, 9.12),
-    (5.4, 9.14),
-    (5.6, 9.16),
-    (5.8, 9.17),
-];
-
-/// Bins of the numerical integrals over drop diameter (flux, the
-/// flux-weighted size distribution).
-pub const BINS: u32 = 32;
+pub const N0: f32 = rainforge_physics::N0 as f32;
+const LAMBDA_A: f32 = rainforge_physics::LAMBDA_A as f32;
+const LAMBDA_B: f32 = rainforge_physics::LAMBDA_B as f32;
+const LAMBDA_MIN_RATE: f32 = rainforge_physics::LAMBDA_MIN_RATE as f32;
 
 /// Λ of the Marshall-Palmer distribution, mm⁻¹ (rain rate clamped at
 /// 0.001 mm/h so that it stays finite).
 pub fn lambda(rain_rate: f32) -> f32 {
-    4.1 * rain_rate.max(0.001).powf(-0.21)
+    LAMBDA_A * rain_rate.max(LAMBDA_MIN_RATE).powf(LAMBDA_B)
 }
 
 /// Fall speed, m/s, of a drop of diameter `d` mm: the Gunn-Kinzer table,
@@ -90,8 +52,28 @@ pub fn drop_density(rain_rate: f32, lo: f32, hi: f32) -> f32 {
     N0 / l * ((-l * lo).exp() - (-l * hi).exp())
 }
 
+/// The exponential e^(-l D) over [a, a + w] mm integrated exactly, and the
+/// diameter at its centroid: a bin of the integrals over drop size, whose
+/// fall speed is taken at that centroid (exact where the speed is linear in
+/// the bin). As the WGSL `rf_exp_bin`.
+pub fn exp_bin(l: f32, a: f32, w: f32) -> (f32, f32) {
+    let x = l * w;
+    // (1 - e^-x) / x and the centroid's offset in bins, 1/x - 1/(e^x - 1):
+    // their series where the direct forms cancel
+    let (mass, offset) = if x < 0.1 {
+        (
+            1.0 - x * (0.5 - x * (1.0 / 6.0 - x / 24.0)),
+            0.5 - x * (1.0 / 12.0 - x * x / 720.0),
+        )
+    } else {
+        let e = (-x).exp();
+        ((1.0 - e) / x, 1.0 / x - e / (1.0 - e))
+    };
+    ((-l * a).exp() * w * mass, a + w * offset)
+}
+
 /// Drops through a horizontal m² per second with diameters in [lo, hi] mm:
-/// ∫ N(D) v(D) dD by the midpoint rule over [`BINS`] bins.
+/// ∫ N(D) v(D) dD over [`BINS`] bins, each [`exp_bin`].
 pub fn drop_flux(rain_rate: f32, lo: f32, hi: f32) -> f32 {
     if rain_rate <= 0.0 || hi <= lo {
         return 0.0;
@@ -100,8 +82,8 @@ pub fn drop_flux(rain_rate: f32, lo: f32, hi: f32) -> f32 {
     let w = (hi - lo) / BINS as f32;
     let mut s = 0.0;
     for i in 0..BINS {
-        let d = lo + (i as f32 + 0.5) * w;
-        s += N0 * (-l * d).exp() * terminal_velocity(d) * w;
+        let (mass, d) = exp_bin(l, lo + i as f32 * w, w);
+        s += N0 * mass * terminal_velocity(d);
     }
     s
 }
@@ -125,8 +107,8 @@ pub fn drop_diameter(u: f32, rain_rate: f32, lo: f32, hi: f32, flux: bool) -> f3
     }
     let w = (hi - lo) / BINS as f32;
     let weight = |i: u32| {
-        let d = lo + (i as f32 + 0.5) * w;
-        (-l * (d - lo)).exp() * terminal_velocity(d)
+        let (mass, d) = exp_bin(l, i as f32 * w, w);
+        mass * terminal_velocity(lo + d)
     };
     let mut total = 0.0;
     for i in 0..BINS {
@@ -146,22 +128,32 @@ pub fn drop_diameter(u: f32, rain_rate: f32, lo: f32, hi: f32, flux: bool) -> f3
     hi
 }
 
-/// Fraction of the drops landing that splash, after the thesis (Table 4.4):
-/// 0.5 for light rain (2 mm/h and below), 0.33 for moderate (5 mm/h), 0.25
-/// for heavy (10 mm/h and above), interpolated in log R between; 0 without
-/// rain. The WGSL `rf_splash_fraction` is the same function.
+/// Fraction of the drops landing that splash, after the thesis (Table 4.4,
+/// [`rainforge_physics::SPLASH`]): 0.5 for light rain (2 mm/h and below),
+/// 0.33 for moderate (5 mm/h), 0.25 for heavy (10 mm/h and above),
+/// interpolated in log R between; 0 without rain. The WGSL
+/// `rf_splash_fraction` is the same function.
 pub fn splash_fraction(rain_rate: f32) -> f32 {
+    let t = rainforge_physics::SPLASH.map(|(r, f)| (r as f32, f as f32));
     let mix = |a: f32, b: f32, t: f32| a + (b - a) * t;
     if rain_rate <= 0.0 {
         0.0
-    } else if rain_rate <= 2.0 {
-        0.5
-    } else if rain_rate <= 5.0 {
-        mix(0.5, 0.33, (rain_rate / 2.0).ln() / 2.5f32.ln())
-    } else if rain_rate <= 10.0 {
-        mix(0.33, 0.25, (rain_rate / 5.0).ln() / 2.0f32.ln())
+    } else if rain_rate <= t[0].0 {
+        t[0].1
+    } else if rain_rate <= t[1].0 {
+        mix(
+            t[0].1,
+            t[1].1,
+            (rain_rate / t[0].0).ln() / (t[1].0 / t[0].0).ln(),
+        )
+    } else if rain_rate <= t[2].0 {
+        mix(
+            t[1].1,
+            t[2].1,
+            (rain_rate / t[1].0).ln() / (t[2].0 / t[1].0).ln(),
+        )
     } else {
-        0.25
+        t[2].1
     }
 }
 
@@ -278,6 +270,73 @@ mod tests {
                 "flux {flux}: {mean} vs {}",
                 s / sw
             );
+        }
+    }
+
+    /// Rates over 0-200 mm/h, denser where the functions bend most.
+    fn rates() -> Vec<f32> {
+        let mut v = vec![0.0, 0.0005, 0.001, 0.01];
+        let mut r = 0.05f32;
+        while r <= 200.0 {
+            v.push(r);
+            r *= 1.07;
+        }
+        v.extend([2.0, 5.0, 10.0, 200.0]);
+        v
+    }
+
+    fn close(a: f32, b: f64, rel: f64, what: &str) {
+        let tol = rel * b.abs().max(1e-30) + 1e-30;
+        assert!(((a as f64) - b).abs() <= tol, "{what}: f32 {a} vs f64 {b}");
+    }
+
+    /// The f32 copy computes what `rainforge_physics` does, within f32
+    /// precision (and, for the flux, within 0.1 % of the f64 Simpson
+    /// integral: its bins integrate the exponential exactly; a midpoint
+    /// rule over the same 32 bins was 9 % off in drizzle).
+    #[test]
+    fn the_f32_physics_is_the_f64_physics() {
+        use rainforge_physics as p;
+        for r in rates() {
+            if r > 0.0 {
+                let r64 = (r as f64).max(p::LAMBDA_MIN_RATE);
+                close(lambda(r), p::lambda(r64), 1e-6, &format!("lambda({r})"));
+            }
+            close(
+                splash_fraction(r),
+                p::splash_fraction(r as f64),
+                1e-6,
+                &format!("splash({r})"),
+            );
+            for (lo, hi) in [(0.1, 6.0), (0.5, 6.0), (0.1, 1.0), (1.0, 3.0)] {
+                let what = format!("R={r} [{lo}, {hi}]");
+                if r >= 0.01 {
+                    close(
+                        drop_density(r, lo, hi),
+                        p::drops_between(r as f64, lo as f64, hi as f64),
+                        1e-5,
+                        &format!("density {what}"),
+                    );
+                    close(
+                        drop_flux(r, lo, hi),
+                        p::drop_flux_between(r as f64, lo as f64, hi as f64),
+                        1e-3,
+                        &format!("flux {what}"),
+                    );
+                } else if r == 0.0 {
+                    assert_eq!((drop_density(r, lo, hi), drop_flux(r, lo, hi)), (0.0, 0.0));
+                }
+            }
+        }
+        let mut d = 0.0f32;
+        while d <= 6.5 {
+            close(
+                terminal_velocity(d),
+                p::terminal_velocity(d as f64),
+                1e-5,
+                &format!("v({d})"),
+            );
+            d += 0.01;
         }
     }
 }

@@ -1,5 +1,8 @@
-//! WGSL helpers of the effect and rain nodes. The Gunn-Kinzer table is
-//! written from `rainforge_graph::rain`, the one copy of its numbers.
+//! WGSL helpers of the effect and rain nodes. The rain physics' numbers
+//! (the Gunn-Kinzer table, Marshall-Palmer's N0 and Λ, the splash table,
+//! the bins of the integrals) are written from `rainforge_physics`, their
+//! one copy; the node library's f32 evaluation, which the differential test
+//! runs against this WGSL, is tested against the same functions in f64.
 
 use super::Helper;
 use rainforge_graph::rain::{BINS, GUNN_KINZER, N0};
@@ -38,10 +41,21 @@ fn rf_terminal_velocity(d: f32) -> f32 {{
 
 fn rain_functions() -> &'static str {
     let n0 = crate::emit::decimal(N0);
+    let d = |x: f64| crate::emit::decimal(x as f32);
+    let (la, lb, lmin) = (
+        d(rainforge_physics::LAMBDA_A),
+        d(rainforge_physics::LAMBDA_B),
+        d(rainforge_physics::LAMBDA_MIN_RATE),
+    );
+    let sign = if rainforge_physics::LAMBDA_B < 0.0 {
+        "-"
+    } else {
+        ""
+    };
     leak(format!(
         r#"// Marshall-Palmer Lambda, 1/mm.
 fn rf_lambda(rain_rate: f32) -> f32 {{
-    return 4.1 * pow(max(rain_rate, 0.001), -0.21);
+    return {la} * pow(max(rain_rate, {lmin}), {sign}{lb});
 }}
 
 // Drops per m3 with diameters in [lo, hi] mm.
@@ -53,6 +67,22 @@ fn rf_drop_density(rain_rate: f32, lo: f32, hi: f32) -> f32 {{
     return {n0} / l * (exp(-l * lo) - exp(-l * hi));
 }}
 
+// exp(-l D) over [a, a + w] mm integrated exactly (x), and the D of its
+// centroid (y): a bin of the integrals over drop size.
+fn rf_exp_bin(l: f32, a: f32, w: f32) -> vec2<f32> {{
+    let x = l * w;
+    // (1 - e^-x) / x and the centroid's offset in bins, 1/x - 1/(e^x - 1):
+    // their series where the direct forms cancel
+    var mass = 1.0 - x * (0.5 - x * (1.0 / 6.0 - x / 24.0));
+    var offset = 0.5 - x * (1.0 / 12.0 - x * x / 720.0);
+    if x >= 0.1 {{
+        let e = exp(-x);
+        mass = (1.0 - e) / x;
+        offset = 1.0 / x - e / (1.0 - e);
+    }}
+    return vec2<f32>(exp(-l * a) * w * mass, a + w * offset);
+}}
+
 // Drops through a horizontal m2 per s with diameters in [lo, hi] mm.
 fn rf_drop_flux(rain_rate: f32, lo: f32, hi: f32) -> f32 {{
     if rain_rate <= 0.0 || hi <= lo {{
@@ -62,8 +92,8 @@ fn rf_drop_flux(rain_rate: f32, lo: f32, hi: f32) -> f32 {{
     let w = (hi - lo) / {bins}.0;
     var s = 0.0;
     for (var i = 0u; i < {bins}u; i = i + 1u) {{
-        let d = lo + (f32(i) + 0.5) * w;
-        s = s + {n0} * exp(-l * d) * rf_terminal_velocity(d) * w;
+        let bin = rf_exp_bin(l, lo + f32(i) * w, w);
+        s = s + {n0} * bin.x * rf_terminal_velocity(bin.y);
     }}
     return s;
 }}
@@ -86,14 +116,14 @@ fn rf_drop_diameter(u_in: f32, rain_rate: f32, lo: f32, hi_in: f32, flux: bool) 
     let w = (hi - lo) / {bins}.0;
     var total = 0.0;
     for (var i = 0u; i < {bins}u; i = i + 1u) {{
-        let d = lo + (f32(i) + 0.5) * w;
-        total = total + exp(-l * (d - lo)) * rf_terminal_velocity(d);
+        let bin = rf_exp_bin(l, f32(i) * w, w);
+        total = total + bin.x * rf_terminal_velocity(lo + bin.y);
     }}
     let target_weight = u * total;
     var acc = 0.0;
     for (var i = 0u; i < {bins}u; i = i + 1u) {{
-        let d = lo + (f32(i) + 0.5) * w;
-        let wi = exp(-l * (d - lo)) * rf_terminal_velocity(d);
+        let bin = rf_exp_bin(l, f32(i) * w, w);
+        let wi = bin.x * rf_terminal_velocity(lo + bin.y);
         if acc + wi > target_weight || i == {bins}u - 1u {{
             let a = lo + f32(i) * w;
             let t = clamp((target_weight - acc) / max(wi, 1e-30), 0.0, 0.999999);
@@ -105,6 +135,37 @@ fn rf_drop_diameter(u_in: f32, rain_rate: f32, lo: f32, hi_in: f32, flux: bool) 
 }}
 "#,
         bins = BINS
+    ))
+}
+
+/// The splash fraction of thesis Table 4.4, from `rainforge_physics::SPLASH`.
+fn splash_fraction() -> &'static str {
+    let [(r0, f0), (r1, f1), (r2, f2)] = rainforge_physics::SPLASH;
+    let d = |x: f64| crate::emit::decimal(x as f32);
+    leak(format!(
+        r#"// Fraction of landing drops that splash (thesis Table 4.4): {f0} at
+// {r0} mm/h and below, {f1} at {r1}, {f2} from {r2}, interpolated in log R; 0
+// without rain.
+fn rf_splash_fraction(r: f32) -> f32 {{
+    if r <= 0.0 {{
+        return 0.0;
+    }}
+    if r <= {r0d} {{
+        return {f0d};
+    }}
+    if r <= {r1d} {{
+        return mix({f0d}, {f1d}, log(r / {r0d}) / log({q1}));
+    }}
+    return mix({f1d}, {f2d}, min(log(r / {r1d}) / log({q2}), 1.0));
+}}
+"#,
+        r0d = d(r0),
+        r1d = d(r1),
+        f0d = d(f0),
+        f1d = d(f1),
+        f2d = d(f2),
+        q1 = d(r1 / r0),
+        q2 = d(r2 / r1),
     ))
 }
 
@@ -240,22 +301,8 @@ fn rf_drop_radiance(p: vec3<f32>) -> vec3<f32> {
     Helper {
         name: "rf_splash_fraction",
         deps: &[],
-        code: r#"// Fraction of landing drops that splash (thesis Table 4.4): 0.5 at
-// 2 mm/h and below, 0.33 at 5, 0.25 from 10, interpolated in log R; 0
-// without rain.
-fn rf_splash_fraction(r: f32) -> f32 {
-    if r <= 0.0 {
-        return 0.0;
-    }
-    if r <= 2.0 {
-        return 0.5;
-    }
-    if r <= 5.0 {
-        return mix(0.5, 0.33, log(r / 2.0) / log(2.5));
-    }
-    return mix(0.33, 0.25, min(log(r / 5.0) / log(2.0), 1.0));
-}
-"#,
+        // written by `splash_fraction` from the physics' table
+        code: "",
     },
     Helper {
         name: "rf_spray_water",
@@ -341,7 +388,10 @@ pub fn helpers() -> &'static [Helper] {
         v.extend(EFFECT.iter().map(|h| Helper {
             name: h.name,
             deps: h.deps,
-            code: h.code,
+            code: match h.name {
+                "rf_splash_fraction" => splash_fraction(),
+                _ => h.code,
+            },
         }));
         v
     })
