@@ -43,6 +43,8 @@ struct Weather {
     wetness: f32,       // 0 dry .. 1 drenched
     water_level: f32,   // 0 none .. 1 full puddles
     wind: vec2<f32>,    // m/s over the ground (x, z)
+    drop_scale: f32,    // drops relative to the rate's (a pinned streak density; 1 unpinned)
+    splash_probability: f32, // share of landing drops that splash
 }
 
 struct MaterialInput {
@@ -70,6 +72,7 @@ struct Frame {
     camera_time: vec4<f32>, // xyz: camera position, w: time in seconds
     weather: vec4<f32>,     // rain rate mm/h, wetness, water level, unused
     wind: vec4<f32>,        // xy: wind (x, z) m/s
+    rain: vec4<f32>,        // x: drop scale, y: splash probability
 }
 
 @group(0) @binding(0) var<uniform> frame: Frame;
@@ -103,7 +106,7 @@ fn fs_material(v: VertexOutput) -> GBuffer {
         n,
         normalize(frame.camera_time.xyz - v.world_position),
         frame.camera_time.w,
-        Weather(frame.weather.x, frame.weather.y, frame.weather.z, frame.wind.xy),
+        Weather(frame.weather.x, frame.weather.y, frame.weather.z, frame.wind.xy, frame.rain.x, frame.rain.y),
     );
     let m = material(surface);
     let t = normalize(v.tangent.xyz - n * dot(n, v.tangent.xyz));

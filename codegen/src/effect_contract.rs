@@ -129,6 +129,8 @@ struct Weather {
     wetness: f32,       // 0 dry .. 1 drenched
     water_level: f32,   // 0 none .. 1 full puddles
     wind: vec2<f32>,    // m/s over the ground (x, z)
+    drop_scale: f32,    // drops relative to the rate's (a pinned streak density; 1 unpinned)
+    splash_probability: f32, // share of landing drops that splash
 }
 
 struct Camera {
@@ -160,6 +162,7 @@ struct EffectFrame {
     time: vec4<f32>,            // x: time of the step s, y: step s, z: frame time - step time s
     weather: vec4<f32>,         // rain rate mm/h, wetness, water level, tone-map exposure
     wind: vec4<f32>,            // xy: wind (x, z) m/s, z: lights, w: cars
+    rain: vec4<f32>,            // x: drop scale, y: splash probability
     ambient: vec4<f32>,         // rgb: mean sky light around the camera
     counters: vec4<u32>,        // x: step number
     lights_pos: array<vec4<f32>, 12>,   // xyz position, w range m
@@ -295,7 +298,7 @@ fn rf_effect_input_of(p: Particle, ev: EventRecord, src: Source) -> EffectInput 
         fx.time.x,
         fx.time.y,
         fx.counters.x,
-        Weather(fx.weather.x, fx.weather.y, fx.weather.z, fx.wind.xy),
+        Weather(fx.weather.x, fx.weather.y, fx.weather.z, fx.wind.xy, fx.rain.x, fx.rain.y),
         Camera(fx.camera_pos.xyz, fx.camera_forward.xyz, fx.camera_right.xyz, fx.camera_velocity.xyz, fx.camera_pos.w),
         p,
         ev,

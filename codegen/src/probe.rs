@@ -52,7 +52,12 @@ pub fn pack_surface(s: &Surface) -> [[f32; 4]; SURFACE_SLOTS] {
             s.view_dir[2],
             s.weather.wetness,
         ],
-        [s.weather.water_level, 0.0, 0.0, 0.0],
+        [
+            s.weather.water_level,
+            s.weather.drop_scale,
+            s.weather.splash_probability,
+            0.0,
+        ],
     ]
 }
 
@@ -79,7 +84,7 @@ fn probe_surface(p: vec2<u32>, stride: u32) -> MaterialInput {
     let s2 = probe_load(p, stride, 2u);
     let s3 = probe_load(p, stride, 3u);
     let s4 = probe_load(p, stride, 4u);
-    return MaterialInput(s0.xyz, s1.xy, s2.xyz, s3.xyz, s0.w, Weather(s2.w, s3.w, s4.x, s1.zw));
+    return MaterialInput(s0.xyz, s1.xy, s2.xyz, s3.xyz, s0.w, Weather(s2.w, s3.w, s4.x, s1.zw, s4.y, s4.z));
 }
 "#;
 

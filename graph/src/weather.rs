@@ -1,5 +1,7 @@
 //! The weather block: what the rain-control model gives every graph at a
-//! point and time (rain rate, wetness, water level, wind), declared once.
+//! point and time (rain rate, wetness, water level, wind, and what the
+//! rain's pinned figures ask of it: the drops' scale and the splash
+//! probability), declared once.
 //!
 //! [`FIELDS`] is the declaration: each value's name, type, unit, range and
 //! doc. The `input.weather` node's outputs are made from it, the CPU
@@ -24,7 +26,7 @@ pub struct Field {
 }
 
 /// The weather block, in the order of the contracts' `Weather` struct.
-pub const FIELDS: [Field; 4] = [
+pub const FIELDS: [Field; 6] = [
     Field {
         name: "rain_rate",
         ty: ValueType::F32,
@@ -53,36 +55,70 @@ pub const FIELDS: [Field; 4] = [
         range: (-60.0, 60.0),
         doc: "Wind velocity over the ground (x, z), m/s.",
     },
+    Field {
+        name: "drop_scale",
+        ty: ValueType::F32,
+        unit: "",
+        range: (0.0, 1e6),
+        doc: "Drops in the air relative to what the rain rate gives: a pinned streak density over the model's (1 unpinned). Rain effects multiply their spawn rate by it.",
+    },
+    Field {
+        name: "splash_probability",
+        ty: ValueType::F32,
+        unit: "",
+        range: (0.0, 1.0),
+        doc: "Share of the drops landing that splash: the weather model's (thesis Table 4.4), or its pin.",
+    },
 ];
 
 /// The weather block's values.
-#[derive(Debug, Clone, Copy, PartialEq, Default)]
+#[derive(Debug, Clone, Copy, PartialEq)]
 pub struct WeatherBlock {
     pub rain_rate: f32,
     pub wetness: f32,
     pub water_level: f32,
     /// Over the ground (x, z).
     pub wind: [f32; 2],
+    pub drop_scale: f32,
+    pub splash_probability: f32,
+}
+
+impl Default for WeatherBlock {
+    /// Dry, still air: no rain, and drops at the rate's own density.
+    fn default() -> Self {
+        WeatherBlock {
+            rain_rate: 0.0,
+            wetness: 0.0,
+            water_level: 0.0,
+            wind: [0.0, 0.0],
+            drop_scale: 1.0,
+            splash_probability: 0.0,
+        }
+    }
 }
 
 impl WeatherBlock {
     /// The values in [`FIELDS`] order.
-    pub fn values(&self) -> [Value; 4] {
+    pub fn values(&self) -> [Value; 6] {
         [
             Value::F32(self.rain_rate),
             Value::F32(self.wetness),
             Value::F32(self.water_level),
             Value::Vec2(self.wind),
+            Value::F32(self.drop_scale),
+            Value::F32(self.splash_probability),
         ]
     }
 
     /// As the contracts' frame uniforms carry it: `weather` (rain rate,
-    /// wetness, water level, and `w`, a value of the contract's own) and
-    /// `wind` (x, z, then `rest`).
-    pub fn packed(&self, w: f32, rest: [f32; 2]) -> ([f32; 4], [f32; 4]) {
+    /// wetness, water level, and `w`, a value of the contract's own),
+    /// `wind` (x, z, then `rest`) and `rain` (drop scale, splash
+    /// probability, two zeros).
+    pub fn packed(&self, w: f32, rest: [f32; 2]) -> ([f32; 4], [f32; 4], [f32; 4]) {
         (
             [self.rain_rate, self.wetness, self.water_level, w],
             [self.wind[0], self.wind[1], rest[0], rest[1]],
+            [self.drop_scale, self.splash_probability, 0.0, 0.0],
         )
     }
 }
@@ -98,13 +134,19 @@ mod tests {
             wetness: 2.0,
             water_level: 3.0,
             wind: [4.0, 5.0],
+            drop_scale: 6.0,
+            splash_probability: 0.5,
         };
         for (f, v) in FIELDS.iter().zip(b.values()) {
             assert_eq!(v.ty(), f.ty, "{}", f.name);
         }
         assert_eq!(
             b.packed(9.0, [7.0, 8.0]),
-            ([1.0, 2.0, 3.0, 9.0], [4.0, 5.0, 7.0, 8.0])
+            (
+                [1.0, 2.0, 3.0, 9.0],
+                [4.0, 5.0, 7.0, 8.0],
+                [6.0, 0.5, 0.0, 0.0]
+            )
         );
         // the input.weather node's outputs are the block's
         let def = crate::library().get("input.weather").expect("defined");

@@ -682,6 +682,16 @@ pub struct Derived {
     pub container_spawn_rate_s: Quantity,
     pub wind_velocity_m_s: [f32; 2],
     pub size_histogram: Vec<physics::SizeBin>,
+    /// What a pinned streak density asks of the drops in the air: the pin
+    /// over the model's streak density (1 unpinned). The rain effects'
+    /// spawn rates follow it (the weather block's `drop_scale`).
+    #[serde(skip)]
+    pub drop_scale: f64,
+    /// What a pinned ripple rate asks of the ripples' impacts: the pin over
+    /// the model's rate (1 unpinned). The water simulation's drop flux
+    /// follows it.
+    #[serde(skip)]
+    pub ripple_scale: f64,
 }
 
 /// Gallaway defaults: 1 mm texture, 3.5 m drainage path (one lane), 2 %
@@ -790,6 +800,8 @@ impl Derived {
             container_spawn_rate_s: q("container_spawn_rate_s", rate),
             wind_velocity_m_s: w.wind.velocity(),
             size_histogram: physics::size_histogram(r_air),
+            drop_scale: 1.0,
+            ripple_scale: 1.0,
         };
         let o = &w.overrides;
         pin(&mut d.wetness, o.wetness);
@@ -809,8 +821,22 @@ impl Derived {
                 ..d.visibility_wmo_m
             };
         }
-        pin(&mut d.streak_density_m3, o.streak_density_m3);
-        pin(&mut d.ripple_rate_m2_s, o.ripple_rate_m2_s);
+        // a pinned figure of the rain scales the rain there is: without
+        // rain it stays 0 (a pin makes no drops of none)
+        let model = (d.streak_density_m3.value, d.ripple_rate_m2_s.value);
+        if raining {
+            pin(&mut d.streak_density_m3, o.streak_density_m3);
+            pin(&mut d.ripple_rate_m2_s, o.ripple_rate_m2_s);
+        }
+        let ratio = |q: &Quantity, model: f64| {
+            if q.overridden && model > 0.0 {
+                q.value / model
+            } else {
+                1.0
+            }
+        };
+        d.drop_scale = ratio(&d.streak_density_m3, model.0);
+        d.ripple_scale = ratio(&d.ripple_rate_m2_s, model.1);
         pin(&mut d.splash_probability, o.splash_probability);
         pin(&mut d.film_depth_mm, o.film_depth_mm);
         d.splash_rate_m2_s = Quantity {

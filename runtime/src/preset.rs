@@ -158,6 +158,8 @@ pub fn weather_block(weather: &Weather, derived: &Derived) -> rainforge_graph::W
         wetness: derived.wetness.value as f32,
         water_level: derived.water_level.value as f32,
         wind: weather.wind.velocity(),
+        drop_scale: derived.drop_scale as f32,
+        splash_probability: derived.splash_probability.value as f32,
     }
 }
 
@@ -190,6 +192,7 @@ pub fn frame_state(
         camera_velocity: Vec3::ZERO,
         effects: true,
         simulation: true,
-        drop_flux_m2_s: derived.drop_flux_m2_s.value as f32,
+        // the ripples' drops: the flux, scaled by a pinned ripple rate
+        drop_flux_m2_s: (derived.drop_flux_m2_s.value * derived.ripple_scale) as f32,
     }
 }

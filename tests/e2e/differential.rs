@@ -468,7 +468,7 @@ fn random_surface(rng: &mut Rng) -> Surface {
         ];
         eval::safe_normalize(v)
     };
-    Surface {
+    let mut s = Surface {
         world_position: [
             rng.range(-20.0, 20.0),
             rng.range(0.0, 2.0),
@@ -483,10 +483,17 @@ fn random_surface(rng: &mut Rng) -> Surface {
             wetness: rng.unit(),
             water_level: rng.unit(),
             wind: [rng.range(-10.0, 10.0), rng.range(-10.0, 10.0)],
+            drop_scale: 0.0,
+            splash_probability: 0.0,
         },
         seed: 0,
         effect: Default::default(),
-    }
+    };
+    // from the draws above, so the random inputs after them stay as they
+    // were
+    s.weather.drop_scale = 3.0 * s.weather.wetness;
+    s.weather.splash_probability = s.weather.water_level;
+    s
 }
 
 /// A probe texture with distinct texels (multiples of 1/255, exact in RGBA8).

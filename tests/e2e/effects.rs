@@ -816,3 +816,124 @@ fn drops_raise_events_where_they_land_and_another_effect_spawns_on_them() {
         r.err
     );
 }
+
+/// What a pinned figure of the rain drives, in the frames whose JSON
+/// reports it: a streak density pinned at twice the model's doubles the
+/// drops in the air (and leaves the splashes per second, which follow the
+/// drop flux, as they were); a splash probability pinned at twice the
+/// model's doubles the splashes; a ripple rate pinned at twice the model's
+/// doubles the ripples' impacts. The film depth and visibility pins reach
+/// the frame state the spray and the lighting read.
+#[test]
+fn pinned_rain_figures_reach_the_drops_splashes_and_ripples() {
+    use rainforge_presets::weather::Overrides;
+    let _g = lock();
+    let p = library::get("heavy-rain").unwrap();
+    let m = material_of_preset(&p, Path::new(".")).unwrap();
+    let scene = scene::build(&SceneOptions {
+        seed: 1,
+        cars: false,
+        ..SceneOptions::default()
+    });
+    let mut r = Renderer::new(gpu(), &m, &scene, 64, 36).unwrap();
+    let fx: Vec<_> = effects_of_preset(&p, Path::new("."))
+        .unwrap()
+        .into_iter()
+        .filter(|e| e.name == "rain" || e.name == "splash")
+        .collect();
+    r.set_effects(gpu(), &fx).unwrap();
+    let model = p.weather.derive();
+    let mut t0 = 500.0;
+    let mut measure = |pins: Overrides| {
+        let mut w = p.weather.clone();
+        w.overrides = pins;
+        // a jump back restarts the effects at their steady state; then a
+        // few frames forward step the ripples
+        for t in [t0 + 1.0, t0, t0 + 0.2, t0 + 0.4] {
+            let (wk, d) = weather_at(&w, t);
+            r.render(gpu(), &frame_state(&wk, &d, CameraPreset::Driver, true))
+                .unwrap();
+        }
+        t0 += 10.0;
+        let stats = r.effect_stats(gpu()).unwrap();
+        let of = |name: &str| stats.iter().find(|(n, _)| n == name).unwrap().1;
+        let ripples = r.simulation_stats(gpu()).unwrap();
+        let impacts = ripples
+            .iter()
+            .find(|(n, _)| *n == "ripples")
+            .unwrap()
+            .1
+            .impacts_per_s;
+        (
+            of("rain").live as f64,
+            of("splash").spawned_per_s as f64,
+            impacts as f64,
+        )
+    };
+    let base = measure(Overrides::default());
+    assert!(
+        base.0 > 1000.0 && base.1 > 100.0 && base.2 > 10.0,
+        "{base:?}"
+    );
+    let ratio = |a: f64, b: f64| a / b;
+    let streaks = measure(Overrides {
+        streak_density_m3: Some(2.0 * model.streak_density_m3.value as f32),
+        ..Overrides::default()
+    });
+    assert!(
+        (ratio(streaks.0, base.0) - 2.0).abs() < 0.2,
+        "drops {base:?} -> {streaks:?}"
+    );
+    assert!(
+        (ratio(streaks.1, base.1) - 1.0).abs() < 0.2,
+        "splashes {base:?} -> {streaks:?}"
+    );
+    assert!(
+        (ratio(streaks.2, base.2) - 1.0).abs() < 0.2,
+        "ripples {base:?} -> {streaks:?}"
+    );
+    let splashes = measure(Overrides {
+        splash_probability: Some(2.0 * model.splash_probability.value as f32),
+        ..Overrides::default()
+    });
+    assert!(
+        (ratio(splashes.1, base.1) - 2.0).abs() < 0.3,
+        "splashes {base:?} -> {splashes:?}"
+    );
+    assert!(
+        (ratio(splashes.0, base.0) - 1.0).abs() < 0.1,
+        "drops {base:?} -> {splashes:?}"
+    );
+    let ripples = measure(Overrides {
+        ripple_rate_m2_s: Some(2.0 * model.ripple_rate_m2_s.value as f32),
+        ..Overrides::default()
+    });
+    assert!(
+        (ratio(ripples.2, base.2) - 2.0).abs() < 0.3,
+        "ripples {base:?} -> {ripples:?}"
+    );
+    assert!(
+        (ratio(ripples.0, base.0) - 1.0).abs() < 0.1,
+        "drops {base:?} -> {ripples:?}"
+    );
+
+    // film depth and visibility: the frame state the spray and the
+    // lighting read
+    let mut w = p.weather.clone();
+    w.overrides.film_depth_mm = Some(1.5);
+    w.overrides.visibility_m = Some(250.0);
+    let (wk, d) = weather_at(&w, w.time);
+    let f = frame_state(&wk, &d, CameraPreset::Driver, true);
+    assert_eq!(f.water_film_mm, 1.5);
+    assert!(
+        (f.extinction - 3.912 / 250.0).abs() < 1e-6,
+        "{}",
+        f.extinction
+    );
+    // without rain a rain figure's pin makes no drops: it reports 0
+    let mut dry = w.clone();
+    dry.set_constant_rate(0.0);
+    dry.overrides.streak_density_m3 = Some(500.0);
+    let d = dry.derive();
+    assert_eq!((d.streak_density_m3.value, d.drop_scale), (0.0, 1.0));
+}

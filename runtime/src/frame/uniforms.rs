@@ -17,6 +17,7 @@ pub(crate) struct FrameUniform {
     pub(crate) camera_time: [f32; 4],
     pub(crate) weather: [f32; 4],
     pub(crate) wind: [f32; 4],
+    pub(crate) rain: [f32; 4],
 }
 
 #[repr(C)]
@@ -45,12 +46,13 @@ pub(crate) fn frame_uniforms(
 ) -> (FrameUniform, FrameUniform) {
     let vp = f.camera.view_proj(width as f32 / height as f32);
     let cam = f.camera.position;
-    let (weather, wind) = f.weather_block().packed(0.0, [0.0, 0.0]);
+    let (weather, wind, rain) = f.weather_block().packed(0.0, [0.0, 0.0]);
     let frame = FrameUniform {
         view_proj: mat(vp),
         camera_time: [cam.x, cam.y, cam.z, f.time],
         weather,
         wind,
+        rain,
     };
     let mirror = Mat4::from_scale(Vec3::new(1.0, -1.0, 1.0));
     let reflected = FrameUniform {
@@ -58,6 +60,7 @@ pub(crate) fn frame_uniforms(
         camera_time: [cam.x, -cam.y, cam.z, f.time],
         weather,
         wind,
+        rain,
     };
     (frame, reflected)
 }
@@ -380,6 +383,7 @@ pub(crate) mod tests {
             ("camera_time", offset_of!(FrameUniform, camera_time)),
             ("weather", offset_of!(FrameUniform, weather)),
             ("wind", offset_of!(FrameUniform, wind)),
+            ("rain", offset_of!(FrameUniform, rain)),
         ];
         let rust: Vec<(String, u32)> = rust
             .iter()

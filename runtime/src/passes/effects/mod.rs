@@ -94,6 +94,7 @@ pub(crate) struct EffectFrameUniform {
     pub(crate) time: [f32; 4],
     pub(crate) weather: [f32; 4],
     pub(crate) wind: [f32; 4],
+    pub(crate) rain: [f32; 4],
     pub(crate) ambient: [f32; 4],
     pub(crate) counters: [u32; 4],
     pub(crate) lights_pos: [[f32; 4]; fx::MAX_LIGHTS],
@@ -423,7 +424,7 @@ pub(crate) mod tests {
             };
         }
         let rust = offsets!(EffectFrameUniform: view_proj, camera_pos, camera_forward, camera_right,
-            camera_velocity, time, weather, wind, ambient, counters, lights_pos, lights_color,
+            camera_velocity, time, weather, wind, rain, ambient, counters, lights_pos, lights_color,
             lights_dir, cars, surface, sources, wheels, glows);
         assert_eq!(members, rust);
         let (size, members) = naga_layout("Source");

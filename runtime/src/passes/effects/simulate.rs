@@ -247,6 +247,7 @@ impl EffectsPass {
         u.time = [step_time as f32, dt as f32, offset, 0.0];
         let block = f.weather_block();
         u.weather = block.packed(l.sky[1], [0.0, 0.0]).0;
+        u.rain = block.packed(0.0, [0.0, 0.0]).2;
         // the cars nearest the camera, in the order of the scene (a
         // source keeps its index from step to step)
         let mut states: Vec<_> = self
