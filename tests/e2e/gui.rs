@@ -2117,6 +2117,46 @@ fn instances_show_their_overrides_reset_them_and_follow_their_parent() {
     assert_eq!(r.code, 0, "{}", r.err);
 }
 
+/// Node previews show the weather the live preview and a render at the same
+/// time show: after the rain stopped they see none falling (the set rate is
+/// the event's), and the wind blows in them too.
+#[test]
+fn node_previews_take_the_weather_of_the_live_preview() {
+    let state = tempfile::tempdir().unwrap();
+    let mut doc = Doc::open(&crate::root().join("examples/porous_wet.ron")).unwrap();
+    let w = &mut doc.preset.weather;
+    w.rain_rate = 10.0;
+    w.stopped_after = Some(600.0);
+    w.time = 900.0;
+    w.wind.speed = 6.0;
+    let mut h = harness(editor(doc, state.path(), false));
+    settle(&mut h);
+    let tone = NodeId(5);
+    h.state_mut().set_node_preview(tone, true);
+    h.state_mut().frame_nodes(&[tone]);
+    h.run_steps(3);
+    let ctx = h.ctx.clone();
+    assert!(
+        h.state_mut()
+            .wait_for_previews(&ctx, Duration::from_secs(60))
+    );
+    let shown = h.state().previews.weather.expect("a preview was asked for");
+    let w = h.state().doc().preset.weather.clone();
+    let (wk, d) = rainforge_runtime::preset::weather_at(&w, w.time);
+    let live = rainforge_runtime::preset::frame_state(
+        &wk,
+        &d,
+        rainforge_runtime::CameraPreset::Driver,
+        true,
+    );
+    assert_eq!(shown, live.weather);
+    assert_eq!(shown.rain_rate, 0.0, "the rain stopped 300 s ago");
+    assert!(
+        shown.wetness > 0.5 && (shown.wind[0].hypot(shown.wind[1]) - 6.0).abs() < 1e-4,
+        "{shown:?}"
+    );
+}
+
 #[test]
 fn a_node_preview_shows_its_output_and_follows_an_upstream_literal() {
     let (_state, mut h) = settled_example("examples/porous_wet.ron");

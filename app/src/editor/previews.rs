@@ -290,6 +290,10 @@ pub struct NodePreviews {
     asked: Option<(u64, Vec<NodeId>, Option<Instant>)>,
     /// Nodes whose preview the last frame drew.
     pub drawn: Vec<NodeId>,
+    /// The weather the last request was computed under: the live
+    /// preview's (`rainforge_runtime::preset::weather_block` of the
+    /// preset's weather at its time).
+    pub weather: Option<rainforge_graph::WeatherBlock>,
     /// The textures the previews sample, for the preset's files and fields
     /// (by what they were read for), and whether all of them were there.
     textures: Option<(String, bool, TextureSet)>,
@@ -305,6 +309,7 @@ impl NodePreviews {
             tex: None,
             asked: None,
             drawn: Vec::new(),
+            weather: None,
             textures: None,
         }
     }
@@ -380,13 +385,15 @@ impl NodePreviews {
         let textures = self.textures_for(session.doc());
         let w = &session.doc().preset.weather;
         let (wk, d) = rainforge_runtime::preset::weather_at(w, w.time);
+        let weather = rainforge_runtime::preset::weather_block(&wk, &d);
+        self.weather = Some(weather);
         self.previewer.request(PreviewJob {
             seq: 0,
             textures,
             revision: rev,
             graph: session.graph().clone(),
             nodes: nodes.clone(),
-            weather: rainforge_runtime::preset::weather_block(&wk, &d),
+            weather,
             time: w.time,
         });
         let complete = self.textures.as_ref().is_some_and(|t| t.1);
