@@ -144,11 +144,7 @@ impl Session {
     /// document's folder; it must not exist), and puts one call of it in
     /// their place: one undo step (the file stays). Returns the call node
     /// and the file written.
-    pub fn make_function(
-        &mut self,
-        rel: &str,
-        nodes: &[NodeId],
-    ) -> Result<(Change, Result<(NodeId, PathBuf), String>), String> {
+    pub fn make_function(&mut self, rel: &str, nodes: &[NodeId]) -> Result<MadeFunction, String> {
         let rel = rel.trim();
         if !rel.ends_with(".ron") {
             return Err(format!("{rel}: a function is saved as a .ron file"));
@@ -329,3 +325,7 @@ impl Session {
         Change::Scene
     }
 }
+
+/// What making a function changed, and the call node and the file written
+/// (or why the edit could not be made after the file was).
+pub type MadeFunction = (Change, Result<(NodeId, PathBuf), String>);
