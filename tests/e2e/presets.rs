@@ -676,6 +676,16 @@ fn bad_presets_are_refused_with_their_own_message() {
         &good.replace("schema_version: 5", "schema_version: 9"),
         "schema version 9 is not supported",
     );
+    // a pin only of what the weather model lets be pinned, named
+    assert!(good.contains("fog_extinction: 0.0,"));
+    refuse_preset(
+        "unknown_pin",
+        &good.replace(
+            "fog_extinction: 0.0,",
+            "fog_extinction: 0.0,\n        overrides: (drop_count: Some(5.0)),",
+        ),
+        "`drop_count` in `Overrides`, expected one of `wetness`, `water_level`, `visibility_m`, `streak_density_m3`, `ripple_rate_m2_s`, `splash_probability`, or `film_depth_mm`",
+    );
     refuse_preset(
         "unknown_field",
         &good.replace("    seed: 1,", "    seed: 1,\n    colour: 3,"),

@@ -551,6 +551,66 @@ fn a_storm_timeline_drives_each_frame_of_a_sequence() {
     );
 }
 
+/// The film depth and visibility pins, rendered from preset files: a deep
+/// pinned film makes the tyres throw more spray, a short pinned visibility
+/// washes the street out into the fog, and each frame's JSON reports the
+/// pin it was rendered with.
+#[test]
+fn pinned_film_depth_and_visibility_show_in_the_frames() {
+    let _g = lock();
+    let dir = tempfile::tempdir().unwrap();
+    let render = |name: &str, pin: &dyn Fn(&mut rainforge_presets::weather::Overrides)| {
+        let mut p = library::get("heavy-rain").unwrap();
+        pin(&mut p.weather.overrides);
+        let file = dir.path().join(format!("{name}.ron"));
+        std::fs::write(&file, p.to_ron()).unwrap();
+        let out = dir.path().join(name);
+        let r = run(&[
+            "render",
+            file.to_str().unwrap(),
+            "--size",
+            "64x36",
+            "--camera",
+            "roadside",
+            "--out",
+            out.to_str().unwrap(),
+        ]);
+        assert_eq!(r.code, 0, "{}", r.err);
+        let meta = crate::json_file(&out.join("frame_0000.json"));
+        let img = image::open(out.join("frame_0000.png")).unwrap().to_rgb8();
+        (meta, img)
+    };
+    let spray = |m: &serde_json::Value| m["effects"]["spray"]["live"].as_f64().unwrap();
+    let contrast = |img: &image::RgbImage| {
+        let l: Vec<f64> = img
+            .pixels()
+            .map(|p| (p[0] as f64 + p[1] as f64 + p[2] as f64) / 3.0)
+            .collect();
+        let mean = l.iter().sum::<f64>() / l.len() as f64;
+        (l.iter().map(|v| (v - mean).powi(2)).sum::<f64>() / l.len() as f64).sqrt()
+    };
+    let (base, base_img) = render("base", &|_| {});
+    let (film, _) = render("film", &|o| o.film_depth_mm = Some(3.0));
+    assert_eq!(
+        film["derived"]["film_depth_mm"]["value"].as_f64(),
+        Some(3.0)
+    );
+    assert_eq!(film["derived"]["film_depth_mm"]["overridden"], true);
+    assert!(
+        spray(&film) > 1.5 * spray(&base),
+        "spray {} -> {}",
+        spray(&base),
+        spray(&film)
+    );
+    let (fog, fog_img) = render("fog", &|o| o.visibility_m = Some(30.0));
+    assert!((fog["derived"]["visibility_m"]["value"].as_f64().unwrap() - 30.0).abs() < 1e-3);
+    let (a, b) = (contrast(&base_img), contrast(&fog_img));
+    assert!(
+        b < 0.7 * a,
+        "contrast {a:.1} in the rain, {b:.1} in 30 m of fog"
+    );
+}
+
 #[test]
 fn render_command_writes_frames_and_metadata() {
     let _g = lock();
