@@ -471,7 +471,8 @@ pub fn comment_text(text: &str) -> String {
 impl CompiledShader {
     /// Writes the module in another language, from the validated module:
     /// a material's fragment entry point, or every entry point of an effect
-    /// (GLSL holds one entry point per file: use [`CompiledShader::emit_entry`]).
+    /// or a field (GLSL holds one entry point per file: use
+    /// [`CompiledShader::emit_entry`]).
     pub fn emit(&self, target: Target) -> Result<Vec<u8>, CompileError> {
         self.emit_entry(target, None)
     }
@@ -486,8 +487,9 @@ impl CompiledShader {
     }
 
     /// Writes the module in another language; `entry` picks one entry point
-    /// (by name). Without one: a material's fragment entry point, or all of
-    /// an effect's, where the language holds several.
+    /// (by name). Without one: a material's fragment entry point, the one
+    /// entry point of a module that has one, or all of them where the
+    /// language holds several (GLSL holds one: pick it).
     pub fn emit_entry(&self, target: Target, entry: Option<&str>) -> Result<Vec<u8>, CompileError> {
         let err = |e: &dyn std::fmt::Display| CompileError::Backend {
             target,
@@ -511,11 +513,21 @@ impl CompiledShader {
                 };
                 Some((stage, n))
             }
-            None if self.interface.effect.is_none() => Some((
-                naga::ShaderStage::Fragment,
-                contract::FRAGMENT_ENTRY.to_string(),
-            )),
-            None => None,
+            // a material's fragment stage; the one entry point of a
+            // module that has one; else all of them
+            None => {
+                let all = self.entry_points();
+                match all
+                    .iter()
+                    .find(|(n, s)| {
+                        n == contract::FRAGMENT_ENTRY && *s == naga::ShaderStage::Fragment
+                    })
+                    .or(if all.len() == 1 { all.first() } else { None })
+                {
+                    Some((n, s)) => Some((*s, n.clone())),
+                    None => None,
+                }
+            }
         };
         if chosen.is_none() && target == Target::Glsl {
             return Err(err(&format!(

@@ -305,3 +305,53 @@ fn usage_errors_exit_2_and_help_exits_0() {
     assert!(r.stdout().contains("compile"));
     assert_eq!(run(&["compile", &data("does_not_exist.ron")]).code, 2);
 }
+
+/// A field graph compiles from the command line to every target: all its
+/// compute passes where the language holds several, one named pass in GLSL
+/// (asking for GLSL without one is a usage error naming the passes, exit 2).
+#[test]
+fn a_field_graph_compiles_to_every_target_from_the_command_line() {
+    let dir = tempfile::tempdir().unwrap();
+    let field = crate::root().join("examples/fields/asphalt.ron");
+    let field = field.to_str().unwrap();
+    for target in ["spirv", "hlsl", "msl", "wgsl"] {
+        let out = dir.path().join(format!("asphalt.{target}"));
+        let r = run(&[
+            "compile",
+            field,
+            "--target",
+            target,
+            "-o",
+            out.to_str().unwrap(),
+        ]);
+        assert_eq!(r.code, 0, "{target}: {}", r.err);
+        assert!(std::fs::metadata(&out).unwrap().len() > 100, "{target}");
+    }
+    let out = dir.path().join("asphalt.glsl");
+    let r = run(&[
+        "compile",
+        field,
+        "--target",
+        "glsl",
+        "-o",
+        out.to_str().unwrap(),
+    ]);
+    assert_eq!(r.code, 2, "{}", r.err);
+    assert!(r.err.contains("--entry (cs_field_0"), "{}", r.err);
+    let r = run(&[
+        "compile",
+        field,
+        "--target",
+        "glsl",
+        "--entry",
+        "cs_field_1",
+        "-o",
+        out.to_str().unwrap(),
+    ]);
+    assert_eq!(r.code, 0, "{}", r.err);
+    assert!(
+        std::fs::read_to_string(&out)
+            .unwrap()
+            .contains("#version 450")
+    );
+}

@@ -79,11 +79,45 @@ fn wet_asphalt_expression_count_is_close_to_hand_written() {
 
 /// Every back-end writes every example; the SPIR-V reads back into naga and
 /// validates.
+/// Every example graph of every kind (materials, effects, fields), read
+/// from `examples/` and its folders as a user names them.
+fn every_example_graph() -> Vec<(String, rainforge_graph::Graph)> {
+    let mut all: Vec<_> = examples();
+    for folder in ["effects", "fields"] {
+        let dir = crate::root().join("examples").join(folder);
+        let mut files: Vec<_> = std::fs::read_dir(&dir)
+            .unwrap()
+            .map(|e| e.unwrap().path())
+            .filter(|p| p.extension().is_some_and(|x| x == "ron"))
+            .collect();
+        files.sort();
+        for p in files {
+            let g = rainforge_graph::Graph::from_ron(&std::fs::read_to_string(&p).unwrap())
+                .unwrap_or_else(|e| panic!("{}: {e}", p.display()));
+            all.push((
+                format!("{folder}/{}", p.file_stem().unwrap().to_string_lossy()),
+                g,
+            ));
+        }
+    }
+    all
+}
+
 #[test]
 fn every_example_compiles_to_every_target() {
     use rainforge_codegen::Target;
-    for (name, graph) in examples() {
-        let compiled = rainforge_codegen::compile(&graph).unwrap();
+    let spirv_val = std::process::Command::new("spirv-val")
+        .arg("--version")
+        .output()
+        .is_ok_and(|o| o.status.success());
+    let kinds: std::collections::BTreeSet<String> = every_example_graph()
+        .iter()
+        .map(|(_, g)| format!("{:?}", g.kind))
+        .collect();
+    assert_eq!(kinds.len(), 3, "materials, effects and fields: {kinds:?}");
+    for (name, graph) in every_example_graph() {
+        let compiled = rainforge_codegen::compile(&graph).unwrap_or_else(|e| panic!("{name}: {e}"));
+        let entries = compiled.entry_points();
         let spv = compiled
             .emit(Target::SpirV)
             .unwrap_or_else(|e| panic!("{name}: {e}"));
@@ -94,17 +128,38 @@ fn every_example_compiles_to_every_target() {
         );
         let module = naga::front::spv::parse_u8_slice(&spv, &naga::front::spv::Options::default())
             .unwrap_or_else(|e| panic!("{name}: SPIR-V does not read back: {e}"));
-        naga::valid::Validator::new(
-            naga::valid::ValidationFlags::all(),
-            naga::valid::Capabilities::all(),
-        )
-        .validate(&module)
-        .unwrap_or_else(|e| panic!("{name}: SPIR-V read back is invalid: {e}"));
-        for (target, marker) in [
-            (Target::Glsl, "#version 450"),
-            (Target::Hlsl, "fs_material"),
-            (Target::Msl, "fragment"),
-        ] {
+        if spirv_val {
+            // the SPIR-V tools' validator (the test command installs it)
+            let file = tempfile::NamedTempFile::new().unwrap();
+            std::fs::write(file.path(), &spv).unwrap();
+            let out = std::process::Command::new("spirv-val")
+                .arg(file.path())
+                .output()
+                .unwrap();
+            assert!(
+                out.status.success(),
+                "{name}: spirv-val: {}",
+                String::from_utf8_lossy(&out.stderr)
+            );
+        } else if graph.kind != rainforge_graph::document::GraphKind::Field {
+            // naga's own validation of what it reads back (its SPIR-V
+            // reader does not follow a field's compute passes, which
+            // spirv-val accepts)
+            naga::valid::Validator::new(
+                naga::valid::ValidationFlags::all(),
+                naga::valid::Capabilities::all(),
+            )
+            .validate(&module)
+            .unwrap_or_else(|e| panic!("{name}: SPIR-V read back is invalid: {e}"));
+        }
+        // a material's one fragment stage, or every entry point
+        let material = entries.iter().any(|(n, _)| n == "fs_material");
+        let wanted: Vec<&str> = if material {
+            vec!["fs_material"]
+        } else {
+            entries.iter().map(|(n, _)| n.as_str()).collect()
+        };
+        for (target, marker) in [(Target::Hlsl, ""), (Target::Msl, "#include <metal_stdlib>")] {
             let text = String::from_utf8(
                 compiled
                     .emit(target)
@@ -115,6 +170,22 @@ fn every_example_compiles_to_every_target() {
                 text.contains(marker),
                 "{name}: {target} output lacks {marker:?}"
             );
+            for entry in &wanted {
+                assert!(
+                    text.contains(entry),
+                    "{name}: {target} lacks entry point {entry}"
+                );
+            }
+        }
+        // GLSL holds one entry point a file: each of them
+        for (entry, _) in &entries {
+            let text = String::from_utf8(
+                compiled
+                    .emit_entry(Target::Glsl, Some(entry))
+                    .unwrap_or_else(|e| panic!("{name} glsl {entry}: {e}")),
+            )
+            .unwrap();
+            assert!(text.contains("#version 450"), "{name}: glsl {entry}");
         }
     }
 }

@@ -19,11 +19,12 @@ pub(super) fn compile(
             "SPIR-V is binary: name an output file with -o".into(),
         ));
     }
-    let (graph, compiled) = compile_file(io, path)?;
-    let bytes = compiled.emit_entry(target, entry).map_err(|e| {
-        report_compile_error(io, path, &graph, &e);
-        Failure::Invalid
-    })?;
+    let (_, compiled) = compile_file(io, path)?;
+    // the graph is valid here: what the back-end refuses is the choice of
+    // entry point, or a limit of the language (usage, exit 2)
+    let bytes = compiled
+        .emit_entry(target, entry)
+        .map_err(|e| Failure::Usage(format!("{}: {e}", path.display())))?;
     if stats {
         let s = &compiled.stats;
         let t = &compiled.timings;
