@@ -155,7 +155,20 @@ pub struct Interface {
     /// other kinds.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub field: Option<field_contract::FieldInterface>,
+    /// The water simulations the module samples (names of [`SIMULATIONS`]),
+    /// so the runtime runs those and no others.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub simulations: Vec<String>,
 }
+
+/// The runtime's water simulations a material may sample: (name, the WGSL
+/// helper of the node that samples it). The interface lists a simulation
+/// when a node of the graph (or of a function it calls) needs its helper,
+/// whatever the functions of the module are called.
+pub const SIMULATIONS: [(&str, &str); 2] = [
+    ("ripples", "rf_water_ripples"),
+    ("puddle_waves", "rf_water_waves"),
+];
 
 impl Interface {
     pub fn to_ron(&self) -> String {

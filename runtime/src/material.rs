@@ -65,10 +65,9 @@ pub(crate) fn material_pass(
         pipeline,
         group,
         uniform,
-        samples_water: [
-            material.wgsl.contains("rf_water_ripples("),
-            material.wgsl.contains("rf_water_waves("),
-        ],
+        // the simulations the compiled interface says the material samples
+        samples_water: [crate::passes::water::RIPPLES, crate::passes::water::WAVES]
+            .map(|name| material.interface.simulations.iter().any(|s| s == name)),
     })
 }
 

@@ -123,9 +123,17 @@ pub fn material_of_bundle(bundle: &Bundle) -> Result<Material, RenderError> {
     for (name, path) in &bundle.textures {
         textures.insert(name.clone(), load_texture(path)?);
     }
+    let mut interface = bundle.interface.clone();
+    if interface.simulations.is_empty() {
+        // a bundle exported before interfaces listed the simulations: the
+        // compiled graph says which it samples
+        if let Ok(c) = rainforge_codegen::compile(&bundle.preset.graph_with_values()) {
+            interface.simulations = c.interface.simulations;
+        }
+    }
     Ok(Material {
         wgsl: bundle.wgsl.clone(),
-        interface: bundle.interface.clone(),
+        interface,
         textures,
         fields: Vec::new(),
         water: crate::material::WaterProbe::new(&bundle.preset.graph_with_values())

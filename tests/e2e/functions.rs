@@ -331,3 +331,61 @@ fn a_function_that_calls_itself_is_refused_naming_the_chain() {
         r.err
     );
 }
+
+/// The compiled interface says which water simulations a material samples:
+/// a function of a user's named like a simulation's WGSL helper starts
+/// none, and the puddles sample both, directly or through a function.
+#[test]
+fn the_interface_lists_the_simulations_a_material_samples_whatever_its_functions_are_called() {
+    let lib = rainforge_graph::library();
+    let dir = tempfile::tempdir().unwrap();
+    let mut g = read(&crate::root().join("examples/dry_asphalt.ron"));
+    // the lane markings' blend, made into a function called like the
+    // ripples' helper
+    let made = function::make_function(
+        &g,
+        lib,
+        &[NodeId(5)],
+        "functions/rf_water_ripples.ron",
+        "rf_water_ripples",
+    )
+    .unwrap();
+    std::fs::create_dir_all(dir.path().join("functions")).unwrap();
+    std::fs::write(
+        dir.path().join("functions/rf_water_ripples.ron"),
+        made.function.to_ron(),
+    )
+    .unwrap();
+    let mut h = History::new();
+    for e in made.edits {
+        h.apply(&mut g, e).unwrap();
+    }
+    function::load(&mut g, dir.path(), None).unwrap();
+    // and a name that names both helpers, in the WGSL's header comment
+    g.name = "blends like rf_water_ripples( and rf_water_waves( would".into();
+    let c = rainforge_codegen::compile(&g).unwrap();
+    assert!(
+        c.wgsl.contains("fn fn_rf_water_ripples"),
+        "the function keeps its name"
+    );
+    assert!(c.wgsl.contains("rf_water_ripples(") && c.wgsl.contains("rf_water_waves("));
+    assert!(
+        c.interface.simulations.is_empty(),
+        "{:?}",
+        c.interface.simulations
+    );
+    let both = ["ripples", "puddle_waves"].map(String::from).to_vec();
+    for example in ["examples/puddles.ron", "examples/puddles_function.ron"] {
+        let path = crate::root().join(example);
+        let mut g = read(&path);
+        function::load(&mut g, &crate::root().join("examples"), Some(&path)).unwrap();
+        assert_eq!(
+            rainforge_codegen::compile(&g)
+                .unwrap()
+                .interface
+                .simulations,
+            both,
+            "{example}"
+        );
+    }
+}

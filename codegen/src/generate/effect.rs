@@ -145,6 +145,7 @@ pub(crate) fn effect(graph: &Graph, lib: &Library, analysis: &Analysis) -> Gener
                 fragment: fx::FRAGMENT_ENTRY.into(),
             }),
             field: None,
+            simulations: Vec::new(),
         },
         analysis,
         em.values,

@@ -157,6 +157,7 @@ pub(crate) fn field(graph: &Graph, lib: &Library, analysis: &Analysis) -> Genera
                 passes,
                 workgroup: fc::WORKGROUP,
             }),
+            simulations: Vec::new(),
         },
         analysis,
         em.values,

@@ -132,6 +132,7 @@ pub(crate) fn function_module(graph: &Graph, lib: &Library, analysis: &Analysis)
             textures: Vec::new(),
             effect: None,
             field: None,
+            simulations: Vec::new(),
         },
         analysis,
         em.values,

@@ -54,6 +54,11 @@ pub(crate) fn material(graph: &Graph, lib: &Library, analysis: &Analysis) -> Gen
             textures: texture_bindings,
             effect: None,
             field: None,
+            simulations: crate::SIMULATIONS
+                .iter()
+                .filter(|(_, helper)| em.helpers_used.contains(helper))
+                .map(|(name, _)| name.to_string())
+                .collect(),
         },
         analysis,
         em.values,

@@ -33,10 +33,10 @@ pub use impacts::{ripple_impacts, waves_origin};
 use rainforge_presets::water::{Grid, WaterSim};
 use std::sync::Mutex;
 
-/// The name of the rain-ripple simulation.
-pub const RIPPLES: &str = "ripples";
+/// The name of the rain-ripple simulation (as compiled interfaces list it).
+pub const RIPPLES: &str = rainforge_codegen::SIMULATIONS[0].0;
 /// The name of the puddle-wave simulation.
-pub const WAVES: &str = "puddle_waves";
+pub const WAVES: &str = rainforge_codegen::SIMULATIONS[1].0;
 /// Seconds of water simulated before the first frame.
 pub const PREWARM_S: f64 = 1.0;
 /// Most impacts of one step (a cloudburst on a 2 x 2 m tile has ~1,300 at
