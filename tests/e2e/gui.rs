@@ -795,21 +795,11 @@ fn window_run(shot: &Path, state: &Path, env: &[(&str, &str)]) {
     };
     let out = child.wait_with_output().unwrap();
     let stdout = String::from_utf8_lossy(&out.stdout);
-    // the editor closed and its test passed, but the process died of a
-    // signal while it tore down (the software driver under a loaded
-    // machine): what the test checks happened, so say so and go on
-    #[cfg(unix)]
-    let torn_down = {
-        use std::os::unix::process::ExitStatusExt;
-        status.signal().is_some() && stdout.contains("test result: ok. 1 passed") && shot.exists()
-    };
-    #[cfg(not(unix))]
-    let torn_down = false;
-    if torn_down {
-        eprintln!("the window process passed, then died of {status} at exit");
-    }
+    // a process that died of a signal failed, whatever it printed before
+    // (the editor waits for its preview thread to drop its device, so the
+    // software driver is not torn down under it at exit)
     assert!(
-        status.success() || torn_down,
+        status.success(),
         "the window run failed ({status}):\n{stdout}\n{}",
         String::from_utf8_lossy(&out.stderr)
     );

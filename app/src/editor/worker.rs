@@ -207,30 +207,47 @@ pub enum PreviewEvent {
 /// Renders the preview on a thread of its own with its own device, so a
 /// slow frame (a software rasteriser) never stalls the editor.
 pub struct Preview {
-    tx: Sender<(u64, PreviewMsg)>,
+    tx: Option<Sender<(u64, PreviewMsg)>>,
     rx: Receiver<PreviewEvent>,
     /// Messages sent so far: each frame says up to which it reflects.
     sent: std::sync::atomic::AtomicU64,
+    thread: Option<std::thread::JoinHandle<()>>,
+}
+
+impl Drop for Preview {
+    /// Closes the preview's channel and waits for its thread to drop its
+    /// device (at most the frame it is rendering): a process that exits
+    /// while a software driver still renders on another thread can die of
+    /// a signal as the driver is torn down.
+    fn drop(&mut self) {
+        self.tx = None;
+        if let Some(t) = self.thread.take() {
+            let _ = t.join();
+        }
+    }
 }
 
 impl Preview {
     pub fn spawn(wake: Wake) -> Preview {
         let (tx, msg_rx) = channel::<(u64, PreviewMsg)>();
         let (event_tx, rx) = channel();
-        std::thread::Builder::new()
+        let thread = std::thread::Builder::new()
             .name("rainforge-preview".into())
             .spawn(move || preview_loop(msg_rx, event_tx, wake))
             .expect("a thread can be started");
         Preview {
-            tx,
+            tx: Some(tx),
             rx,
             sent: Default::default(),
+            thread: Some(thread),
         }
     }
 
     fn send(&self, msg: PreviewMsg) {
         let n = self.sent.fetch_add(1, std::sync::atomic::Ordering::Relaxed) + 1;
-        let _ = self.tx.send((n, msg));
+        if let Some(tx) = &self.tx {
+            let _ = tx.send((n, msg));
+        }
     }
 
     /// How many messages (materials, values, frames wanted) were sent: a
