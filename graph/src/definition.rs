@@ -258,6 +258,10 @@ pub struct NodeDef {
     pub stages: &'static [Stage],
     /// For a function call's definition: the WGSL function it calls.
     pub function: Option<&'static str>,
+    /// Where the CPU evaluation (and so a node preview) shows less than the
+    /// GPU computes: what it shows instead. The editor writes it on the
+    /// node's preview.
+    pub preview_note: Option<&'static str>,
 }
 
 /// A shader-creation rule of the WGSL specification on constant arguments.

@@ -311,6 +311,7 @@ pub fn call_def(graph: &Graph, node: &Node, lib: &Library) -> Option<&'static No
         eval: base.eval,
         stages: &[Stage::Surface],
         function: Some(intern(&wgsl_name(f))),
+        preview_note: None,
     };
     let def: &'static NodeDef = Box::leak(Box::new(def));
     defs.lock()

@@ -2147,6 +2147,31 @@ fn node_previews_take_the_weather_of_the_live_preview() {
     );
 }
 
+/// A node preview the CPU cannot compute as the GPU does says what it shows
+/// instead: the ripples' and the waves' still water.
+#[test]
+fn the_water_nodes_previews_say_they_show_still_water() {
+    let (_state, mut h) = settled_example("examples/puddles.ron");
+    let (ripples, waves) = (
+        node_of(h.state(), "water.ripples"),
+        node_of(h.state(), "water.waves"),
+    );
+    for id in [ripples, waves] {
+        h.state_mut().set_node_preview(id, true);
+    }
+    h.state_mut().frame_nodes(&[ripples, waves]);
+    h.run_steps(3);
+    let ctx = h.ctx.clone();
+    assert!(
+        h.state_mut()
+            .wait_for_previews(&ctx, Duration::from_secs(60))
+    );
+    h.run_steps(2);
+    assert!(h.state().previews.drawn.contains(&ripples));
+    h.get_by_label("still water: the rings run in the live preview");
+    h.get_by_label("still water: the waves run in the live preview");
+}
+
 #[test]
 fn a_node_preview_shows_its_output_and_follows_an_upstream_literal() {
     let (_state, mut h) = settled_example("examples/porous_wet.ron");

@@ -127,6 +127,7 @@ fn node(kind: &'static str, name: &'static str, category: Category, doc: &'stati
             &Stage::ALL
         },
         function: None,
+        preview_note: None,
     })
 }
 
@@ -167,6 +168,11 @@ impl B {
         self.r("rain_rate", F, f(10.0), (0.0, 300.0), "Rain rate, mm/h.")
             .r("min", F, f(0.5), (0.05, 8.0), "Smallest diameter, mm.")
             .r("max", F, f(6.0), (0.05, 8.0), "Largest diameter, mm.")
+    }
+    /// What the node's preview shows where the CPU cannot follow the GPU.
+    fn preview_note(mut self, note: &'static str) -> B {
+        self.0.preview_note = Some(note);
+        self
     }
     /// Where the node may be used.
     fn only(mut self, stages: &'static [Stage]) -> B {

@@ -63,7 +63,8 @@ pub(super) fn definitions() -> Vec<NodeDef> {
             .helper().only(&[Stage::Output]).0,
         node("rain.drop_radiance", "Drop radiance", Rain, "Radiance of a raindrop, after Garg & Nayar: a drop refracts a wide view (about 165 degrees) of its surroundings, passing about 94 % of it, so it looks like the mean radiance around it, brighter than the background it covers. Here: 0.94 x (sky light + the irradiance of the lamps and headlights at the drop / pi).")
             .i("position", V3, vec3(0.0, 1.0, 0.0), "The drop's world position.")
-            .o("radiance", OV3, "Radiance, linear RGB.").helper().only(&[Stage::Output]).0,
+            .o("radiance", OV3, "Radiance, linear RGB.").helper().only(&[Stage::Output])
+            .preview_note("sky light only: the lamps and headlights shine in the live preview").0,
     ]
 }
 

@@ -22,14 +22,16 @@ pub(super) fn definitions() -> Vec<NodeDef> {
             .r("scale", F, f(1.0), (0.1, 10.0), "Size of the tile, times the simulation's.")
             .o("height", OF, "Surface height, mm.")
             .o("normal", OV3, "Tangent-space normal with the rings a pixel resolves.")
-            .o("roughness", OF, "Roughness with the rings too fine for a pixel (their slopes' spread).").only(SURFACE).0,
+            .o("roughness", OF, "Roughness with the rings too fine for a pixel (their slopes' spread).").only(SURFACE)
+            .preview_note("still water: the rings run in the live preview").0,
         node("water.waves", "Puddle waves", Water, "Waves the cars' wheels push through standing water: samples the runtime's puddle simulation over the road in front of the camera. Flat outside it and where the simulation is off.")
             .dir("normal", vec3(0.0, 0.0, 1.0), "Tangent-space normal to add the waves to.")
             .r("roughness", F, f(0.02), (0.0, 1.0), "Roughness of the water without the waves.")
             .r("strength", F, f(1.0), (0.0, 4.0), "Steepness of the waves.")
             .o("height", OF, "Surface height, mm.")
             .o("normal", OV3, "Tangent-space normal with the waves a pixel resolves.")
-            .o("roughness", OF, "Roughness with the waves too fine for a pixel.").only(SURFACE).0,
+            .o("roughness", OF, "Roughness with the waves too fine for a pixel.").only(SURFACE)
+            .preview_note("still water: the waves run in the live preview").0,
     ]
 }
 

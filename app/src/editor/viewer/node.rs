@@ -220,6 +220,17 @@ impl Viewer<'_> {
                             Color32::WHITE,
                         );
                     }
+                    if let Some(note) = def.preview_note {
+                        ui.scope(|ui| {
+                            ui.set_max_width(size.x);
+                            ui.add(
+                                egui::Label::new(egui::RichText::new(note).small().weak())
+                                    .wrap()
+                                    .selectable(false),
+                            )
+                            .on_hover_text("node previews evaluate the graph on the CPU, which does not run the simulations");
+                        });
+                    }
                     self.previews_drawn.push(id);
                 }
                 None => {
