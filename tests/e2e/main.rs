@@ -14,6 +14,7 @@ mod presets;
 mod random_graphs;
 mod render;
 mod splashes;
+mod thesis;
 mod water;
 
 use std::path::PathBuf;
