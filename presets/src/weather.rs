@@ -255,13 +255,15 @@ impl RainTimeline {
     }
 
     /// The timeline a constant rate (that may stop once) is shorthand for.
+    /// (One definition of the shorthand: [`RainEvent::constant`]'s keys.)
     pub fn of_constant(rain_rate: f32, stopped_after: Option<f32>) -> RainTimeline {
-        let mut keys = vec![(0.0, rain_rate)];
-        if let Some(stop) = stopped_after.filter(|s| *s > 0.0) {
-            keys.push((stop, 0.0));
-        }
+        let ev = RainEvent::constant(rain_rate as f64, stopped_after.map(f64::from));
         RainTimeline {
-            keys,
+            keys: ev
+                .keys()
+                .iter()
+                .map(|&(t, r)| (t as f32, r as f32))
+                .collect(),
             interpolation: Interpolation::Step,
         }
     }

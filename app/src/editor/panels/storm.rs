@@ -91,7 +91,30 @@ pub(super) fn storm_ui(ui: &mut egui::Ui, w: &mut Weather) {
     let span = held.map_or(w.plot_span() as f64, |h| h.1);
     let dragged = held.and_then(|h| h.0);
     let minutes = |t: f64| t / 60.0;
-    let samples = w.over_time(span as f32, SAMPLES);
+    // the curves do not depend on the preview's time: stepped again only
+    // when the storm or the span changes, not every frame the clock runs
+    let key = (
+        Weather {
+            time: 0.0,
+            ..w.clone()
+        },
+        span,
+    );
+    let cache = ui.id().with("storm curves");
+    type Curves = (
+        Weather,
+        f64,
+        std::sync::Arc<Vec<rainforge_presets::weather::Sample>>,
+    );
+    let cached: Option<Curves> = ui.data(|d| d.get_temp(cache));
+    let samples = match cached {
+        Some((cw, cs, samples)) if cw == key.0 && cs == key.1 => samples,
+        _ => {
+            let samples = std::sync::Arc::new(w.over_time(span as f32, SAMPLES));
+            ui.data_mut(|d| d.insert_temp(cache, (key.0, key.1, samples.clone())));
+            samples
+        }
+    };
     let peak = tl.keys.iter().map(|k| k.1 as f64).fold(1.0, f64::max);
     let now = minutes(w.time as f64);
     let keys: Vec<[f64; 2]> = tl
