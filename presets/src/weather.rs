@@ -222,6 +222,10 @@ impl RainTimeline {
     /// neighbours' (keys keep their order) and at or above 0, the rate in
     /// 0..=200 mm/h.
     pub fn move_key(&mut self, i: usize, t: f32, rate: f32) {
+        // a key that is gone (an undo during a drag) moves nothing
+        if i >= self.keys.len() {
+            return;
+        }
         let lo = if i == 0 {
             0.0
         } else {
@@ -1023,6 +1027,8 @@ mod tests {
         assert!(tl.check().is_empty(), "{:?}", tl.check());
         assert!(tl.remove_key(0) && tl.remove_key(0) && tl.remove_key(0));
         assert!(!tl.remove_key(0), "the last key stays");
+        tl.move_key(5, 1.0, 1.0);
+        assert_eq!(tl.keys.len(), 1, "a key that is gone moves nothing");
         // the shorthand's timeline gives the shorthand's weather
         let mut a = Weather::raining(7.0, 1500.0);
         a.stopped_after = Some(1000.0);
