@@ -21,13 +21,23 @@
 //! module is a version 2 module that samples no water); group
 //! [`MATERIAL_GROUP`] to the material (binding 0:
 //! its parameter uniform, binding 1: the sampler, then one binding per
-//! texture, in the order the interface lists them).
+//! texture, in the order the interface lists them). Since version 3, group
+//! [`SURFACE_GROUP`] belongs to the scene's surface the material is drawn on,
+//! bound per draw (binding 0: its glTF factors, 1: a sampler, 2 to 5: its
+//! base colour, metallic-roughness, normal and emissive textures), declared
+//! by the `rf_surface` helper only in modules that read `input.surface`; a
+//! module records version 3 only then, so one that does not runs where
+//! version 2 does.
 
-/// Version of this contract; bundles record it, and the runtime reads every
-/// version up to this one.
-pub const CONTRACT_VERSION: u32 = 2;
+/// Version of this contract; a module records the oldest version that runs
+/// it, bundles record that, and the runtime reads every version up to this
+/// one.
+pub const CONTRACT_VERSION: u32 = 3;
+/// The version a module needs that reads no scene surface.
+pub const CONTRACT_VERSION_WITHOUT_SURFACE: u32 = 2;
 pub const FRAME_GROUP: u32 = 0;
 pub const MATERIAL_GROUP: u32 = 1;
+pub const SURFACE_GROUP: u32 = 3;
 pub const PARAMS_BINDING: u32 = 0;
 pub const SAMPLER_BINDING: u32 = 1;
 pub const FIRST_TEXTURE_BINDING: u32 = 2;

@@ -159,6 +159,10 @@ pub struct Interface {
     /// so the runtime runs those and no others.
     #[serde(default, skip_serializing_if = "Vec::is_empty")]
     pub simulations: Vec<String>,
+    /// Whether the module reads the scene surface's own material
+    /// (`input.surface`: group [`contract::SURFACE_GROUP`], bound per draw).
+    #[serde(default, skip_serializing_if = "std::ops::Not::not")]
+    pub surface: bool,
 }
 
 /// The runtime's water simulations a material may sample: (name, the WGSL

@@ -397,6 +397,37 @@ pub struct Surface {
     /// What an effect's contexts read (particle, camera, step); zero in
     /// materials.
     pub effect: EffectPoint,
+    /// The scene asset's own material at the point (`input.surface`).
+    pub asset: AssetSurface,
+}
+
+/// What a scene's surface carries of its own (glTF metallic-roughness)
+/// material at a point: its factors times its textures there.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct AssetSurface {
+    /// Linear RGB.
+    pub base_color: [f32; 3],
+    pub roughness: f32,
+    pub metallic: f32,
+    /// Tangent space, unit (the normal map's, scaled).
+    pub normal: [f32; 3],
+    /// Linear RGB radiance.
+    pub emission: [f32; 3],
+}
+
+impl Default for AssetSurface {
+    /// A surface without a material, as glTF defines it: white, fully
+    /// rough, metallic 1 (the specification's defaults), flat, dark. The
+    /// runtime gives a surface of the built-in street its own values.
+    fn default() -> Self {
+        AssetSurface {
+            base_color: [1.0; 3],
+            roughness: 1.0,
+            metallic: 1.0,
+            normal: [0.0, 0.0, 1.0],
+            emission: [0.0; 3],
+        }
+    }
 }
 
 /// The particle, camera and simulation step an effect context sees (the

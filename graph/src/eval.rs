@@ -22,7 +22,7 @@ use std::collections::HashMap;
 
 pub use crate::builtins::*;
 pub use crate::definition::{
-    Args, EffectPoint, EvalFn, NoTextures, Surface, Texels, Textures, from_components,
+    Args, AssetSurface, EffectPoint, EvalFn, NoTextures, Surface, Texels, Textures, from_components,
 };
 pub use crate::nodes::{
     KERB_AND_PAVEMENT, KERB_HEIGHT, ROAD_HALF_WIDTH, cellular, fbm, gradient_noise, ground_height,

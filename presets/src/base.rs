@@ -6,6 +6,8 @@ use rainforge_graph::Graph;
 pub(crate) const DRY: &str = include_str!("../../examples/dry_asphalt.ron");
 pub(crate) const WET: &str = include_str!("../../examples/wet_asphalt.ron");
 pub(crate) const PUDDLES: &str = include_str!("../../examples/puddles.ron");
+/// The wet layer over a scene surface's own material (`input.surface`).
+pub const WET_LAYER: &str = include_str!("../../examples/wet_layer.ron");
 
 /// The base graphs the built-in presets are instances of, by the name a
 /// preset's `parent` gives.
@@ -13,6 +15,7 @@ pub const BASE_GRAPHS: &[(&str, &str)] = &[
     ("dry_asphalt", DRY),
     ("wet_asphalt", WET),
     ("puddles", PUDDLES),
+    ("wet_layer", WET_LAYER),
 ];
 
 /// A built-in base graph by name.

@@ -37,6 +37,7 @@ pub mod preset;
 pub mod renderer;
 pub mod resources;
 pub mod scene;
+pub(crate) mod surfaces;
 pub mod targets;
 pub use frame::uniforms;
 pub use scene::traffic;

@@ -20,11 +20,14 @@ pub(crate) struct MaterialPass {
     /// Whether the material samples the rain ripples, and the puddle waves
     /// (only those simulations run).
     pub(crate) samples_water: [bool; 2],
+    /// Whether the material reads the surface's own material (group 3).
+    pub(crate) surface: bool,
 }
 
 pub(crate) fn material_pass(
     gpu: &Gpu,
     frame_layout: &wgpu::BindGroupLayout,
+    surface_layout: &wgpu::BindGroupLayout,
     material: &Material,
 ) -> Result<MaterialPass, RenderError> {
     let device = &gpu.device;
@@ -42,9 +45,10 @@ pub(crate) fn material_pass(
         attributes: &wgpu::vertex_attr_array![0 => Float32x3, 1 => Float32x3, 2 => Float32x2, 3 => Float32x4],
     };
     let gbuffer_targets: Vec<_> = GBUFFER.iter().map(|f| target(*f)).collect();
-    let mut layouts = vec![Some(frame_layout)];
-    if let Some(l) = &layout {
-        layouts.push(Some(l));
+    let mut layouts = vec![Some(frame_layout), layout.as_ref()];
+    if material.interface.surface {
+        // group 2 is the probes'; the surface's own material is group 3
+        layouts.extend([None, Some(surface_layout)]);
     }
     let pipeline = gpu.checked("the material pipeline", || {
         pipeline(
@@ -68,6 +72,7 @@ pub(crate) fn material_pass(
         // the simulations the compiled interface says the material samples
         samples_water: [crate::passes::water::RIPPLES, crate::passes::water::WAVES]
             .map(|name| material.interface.simulations.iter().any(|s| s == name)),
+        surface: material.interface.surface,
     })
 }
 
@@ -182,6 +187,18 @@ impl WaterProbe {
 }
 
 impl Material {
+    /// A material graph that samples no textures, compiled.
+    pub fn of_graph(graph: &rainforge_graph::Graph) -> Result<Material, String> {
+        let compiled = rainforge_codegen::compile(graph).map_err(|e| e.to_string())?;
+        Ok(Material {
+            wgsl: compiled.wgsl,
+            interface: compiled.interface,
+            textures: BTreeMap::new(),
+            fields: Vec::new(),
+            water: WaterProbe::new(graph).map(std::sync::Arc::new),
+        })
+    }
+
     /// The uniform block filled with the interface's defaults.
     pub(crate) fn uniform_bytes(&self) -> Vec<u8> {
         crate::gpu::uniform_bytes(&self.interface, &BTreeMap::new())
@@ -276,70 +293,7 @@ fn material_bindings(gpu: &Gpu, m: &Material) -> Result<MaterialBindings, Render
                 t.name
             ))
         })?;
-        // 8 bits as they are; more precision as half floats (filterable
-        // everywhere, unlike 16-bit normalised or 32-bit float); a full mip
-        // chain, so that the road far away and at grazing angles does not
-        // alias
-        let eight = matches!(
-            img,
-            image::DynamicImage::ImageRgba8(_)
-                | image::DynamicImage::ImageRgb8(_)
-                | image::DynamicImage::ImageLuma8(_)
-                | image::DynamicImage::ImageLumaA8(_)
-        );
-        let (format, per_texel) = if eight {
-            (wgpu::TextureFormat::Rgba8Unorm, 4)
-        } else {
-            (wgpu::TextureFormat::Rgba16Float, 8)
-        };
-        let levels = mip_chain(img);
-        let tex = device.create_texture(&wgpu::TextureDescriptor {
-            label: Some(&t.name),
-            size: wgpu::Extent3d {
-                width: img.width(),
-                height: img.height(),
-                depth_or_array_layers: 1,
-            },
-            mip_level_count: levels.len() as u32,
-            sample_count: 1,
-            dimension: wgpu::TextureDimension::D2,
-            format,
-            usage: wgpu::TextureUsages::TEXTURE_BINDING | wgpu::TextureUsages::COPY_DST,
-            view_formats: &[],
-        });
-        for (level, (w, h, texels)) in levels.iter().enumerate() {
-            let bytes: Vec<u8> = if eight {
-                texels
-                    .iter()
-                    .map(|&v| (v.clamp(0.0, 1.0) * 255.0).round() as u8)
-                    .collect()
-            } else {
-                texels
-                    .iter()
-                    .flat_map(|&v| half::f16::from_f32(v).to_bits().to_le_bytes())
-                    .collect()
-            };
-            gpu.queue.write_texture(
-                wgpu::TexelCopyTextureInfo {
-                    texture: &tex,
-                    mip_level: level as u32,
-                    origin: wgpu::Origin3d::ZERO,
-                    aspect: wgpu::TextureAspect::All,
-                },
-                &bytes,
-                wgpu::TexelCopyBufferLayout {
-                    offset: 0,
-                    bytes_per_row: Some(per_texel * w),
-                    rows_per_image: Some(*h),
-                },
-                wgpu::Extent3d {
-                    width: *w,
-                    height: *h,
-                    depth_or_array_layers: 1,
-                },
-            );
-        }
-        views.push((t.binding, tex.create_view(&Default::default())));
+        views.push((t.binding, upload_texture(gpu, &t.name, img, false)));
     }
     let mut group_entries = Vec::new();
     if let Some((buffer, binding)) = &uniform {
@@ -368,6 +322,85 @@ fn material_bindings(gpu: &Gpu, m: &Material) -> Result<MaterialBindings, Render
         })
     })?;
     Ok((Some(layout), Some(group), uniform.map(|(b, _)| b)))
+}
+
+/// Uploads a texture with its full mip chain: 8 bits per channel as RGBA8
+/// (sRGB-encoded where `srgb`), more precision as half floats (filterable
+/// everywhere, unlike 16-bit normalised or 32-bit float), so that surfaces
+/// far away and at grazing angles do not alias.
+pub(crate) fn upload_texture(
+    gpu: &Gpu,
+    label: &str,
+    img: &image::DynamicImage,
+    srgb: bool,
+) -> wgpu::TextureView {
+    let device = &gpu.device;
+    // 8 bits as they are; more precision as half floats (filterable
+    // everywhere, unlike 16-bit normalised or 32-bit float); a full mip
+    // chain, so that the road far away and at grazing angles does not
+    // alias
+    let eight = matches!(
+        img,
+        image::DynamicImage::ImageRgba8(_)
+            | image::DynamicImage::ImageRgb8(_)
+            | image::DynamicImage::ImageLuma8(_)
+            | image::DynamicImage::ImageLumaA8(_)
+    );
+    let (format, per_texel) = if eight && srgb {
+        (wgpu::TextureFormat::Rgba8UnormSrgb, 4)
+    } else if eight {
+        (wgpu::TextureFormat::Rgba8Unorm, 4)
+    } else {
+        (wgpu::TextureFormat::Rgba16Float, 8)
+    };
+    let levels = mip_chain(img);
+    let tex = device.create_texture(&wgpu::TextureDescriptor {
+        label: Some(label),
+        size: wgpu::Extent3d {
+            width: img.width(),
+            height: img.height(),
+            depth_or_array_layers: 1,
+        },
+        mip_level_count: levels.len() as u32,
+        sample_count: 1,
+        dimension: wgpu::TextureDimension::D2,
+        format,
+        usage: wgpu::TextureUsages::TEXTURE_BINDING | wgpu::TextureUsages::COPY_DST,
+        view_formats: &[],
+    });
+    for (level, (w, h, texels)) in levels.iter().enumerate() {
+        let bytes: Vec<u8> = if eight {
+            texels
+                .iter()
+                .map(|&v| (v.clamp(0.0, 1.0) * 255.0).round() as u8)
+                .collect()
+        } else {
+            texels
+                .iter()
+                .flat_map(|&v| half::f16::from_f32(v).to_bits().to_le_bytes())
+                .collect()
+        };
+        gpu.queue.write_texture(
+            wgpu::TexelCopyTextureInfo {
+                texture: &tex,
+                mip_level: level as u32,
+                origin: wgpu::Origin3d::ZERO,
+                aspect: wgpu::TextureAspect::All,
+            },
+            &bytes,
+            wgpu::TexelCopyBufferLayout {
+                offset: 0,
+                bytes_per_row: Some(per_texel * w),
+                rows_per_image: Some(*h),
+            },
+            wgpu::Extent3d {
+                width: *w,
+                height: *h,
+                depth_or_array_layers: 1,
+            },
+        );
+    }
+    tex.create_view(&Default::default())
 }
 
 /// A field to bake for a material: its compiled module and what it feeds.

@@ -44,6 +44,19 @@ pub fn fields_of_preset(
         .collect()
 }
 
+/// The built-in wet layer, compiled once: the graph that draws a scene's
+/// surfaces that no binding names.
+pub fn wet_layer() -> Result<Material, RenderError> {
+    static WET: std::sync::OnceLock<Result<Material, String>> = std::sync::OnceLock::new();
+    WET.get_or_init(|| {
+        let graph = rainforge_graph::Graph::from_ron(rainforge_presets::base::WET_LAYER)
+            .map_err(|e| format!("the wet layer: {e}"))?;
+        Material::of_graph(&graph).map_err(|e| format!("the wet layer: {e}"))
+    })
+    .clone()
+    .map_err(RenderError::Material)
+}
+
 /// Compiles a preset's graph (with its parameter values) and loads its
 /// textures, relative to `base_dir`.
 pub fn material_of_preset(preset: &Preset, base_dir: &Path) -> Result<Material, RenderError> {

@@ -33,7 +33,12 @@ pub struct Renderer {
     lighting_buffer: wgpu::Buffer,
     frame_group: wgpu::BindGroup,
     reflect_frame_group: wgpu::BindGroup,
+    /// The road's material (the preset's, which `set_material` swaps).
     material: MaterialPass,
+    /// The wet layer and the graphs the scene binds, in that order: the
+    /// pipelines of the surfaces that are not the road.
+    surface_materials: Vec<MaterialPass>,
+    surfaces: crate::surfaces::Surfaces,
     /// The interface that lays out the material's parameter block.
     material_interface: Interface,
     /// What binding the material's fields did (baked or cached).
@@ -58,10 +63,27 @@ pub struct Renderer {
 }
 
 impl Renderer {
+    /// A renderer of `scene` with the road's surfaces drawn by `material`
+    /// and every other surface by the wet layer.
     pub fn new(
         gpu: &Gpu,
         material: &Material,
         scene: &Scene,
+        width: u32,
+        height: u32,
+    ) -> Result<Renderer, RenderError> {
+        Renderer::with_bindings(gpu, material, scene, &[], &[], width, height)
+    }
+
+    /// A renderer of `scene` whose surfaces are drawn by the graphs
+    /// `bindings` give them (indices into `bound`), the road's by
+    /// `material`, the rest by the wet layer ([`crate::scene::binding`]).
+    pub fn with_bindings(
+        gpu: &Gpu,
+        material: &Material,
+        scene: &Scene,
+        bindings: &[crate::scene::binding::Binding],
+        bound: &[Material],
         width: u32,
         height: u32,
     ) -> Result<Renderer, RenderError> {
@@ -100,9 +122,29 @@ impl Renderer {
             &lighting_buffer,
             &water,
         );
+        let surface_layout = crate::surfaces::surface_layout(device);
         let (material, field_reports) = crate::fields::bind(gpu, material)?;
         let material = material.as_ref();
-        let material_built = material_pass(gpu, &frame_layout, material)?;
+        let material_built = material_pass(gpu, &frame_layout, &surface_layout, material)?;
+        let slots = crate::scene::binding::slots(scene, bindings);
+        if let Some(i) = bindings.iter().map(|b| b.graph).find(|&i| i >= bound.len()) {
+            return Err(RenderError::Material(format!(
+                "a surface binding names graph {i}, of {} bound",
+                bound.len()
+            )));
+        }
+        let mut surface_materials = Vec::new();
+        let wet_layer = crate::preset::wet_layer()?;
+        for m in std::iter::once(&wet_layer).chain(bound) {
+            let (m, _) = crate::fields::bind(gpu, m)?;
+            surface_materials.push(material_pass(
+                gpu,
+                &frame_layout,
+                &surface_layout,
+                m.as_ref(),
+            )?);
+        }
+        let surfaces = crate::surfaces::Surfaces::new(gpu, surface_layout.clone(), scene, &slots)?;
         let linear_clamp = device.create_sampler(&wgpu::SamplerDescriptor {
             label: Some("linear clamp"),
             address_mode_u: wgpu::AddressMode::ClampToEdge,
@@ -118,6 +160,7 @@ impl Renderer {
             device,
             frame_layout: &frame_layout,
             linear_clamp: &linear_clamp,
+            surface_layout: &surface_layout,
         };
         let passes: Vec<Box<dyn Pass>> = gpu.checked("the runtime pipelines", || {
             vec![
@@ -134,15 +177,8 @@ impl Renderer {
                 usage: wgpu::BufferUsages::VERTEX,
             })
         };
+        let _ = vertex_buffer;
         let geometry = Geometry {
-            road: (
-                vertex_buffer("road", bytemuck::cast_slice(&scene.road)),
-                scene.road.len() as u32,
-            ),
-            props: (
-                vertex_buffer("props", bytemuck::cast_slice(&scene.props)),
-                scene.props.len() as u32,
-            ),
             cars: device.create_buffer(&wgpu::BufferDescriptor {
                 label: Some("cars"),
                 size: (scene.cars.len().max(1)
@@ -162,6 +198,8 @@ impl Renderer {
             frame_group,
             reflect_frame_group,
             material: material_built,
+            surface_materials,
+            surfaces,
             material_interface: material.interface.clone(),
             water_probe: material.water.clone(),
             material_swaps: 0,
@@ -208,6 +246,7 @@ impl Renderer {
             device: &gpu.device,
             frame_layout: &self.frame_layout,
             linear_clamp: &self.linear_clamp,
+            surface_layout: &self.surfaces.layout,
         };
         self.water.bind(&shared, &self.targets);
         for p in &mut self.passes {
@@ -271,7 +310,7 @@ impl Renderer {
     pub fn set_material(&mut self, gpu: &Gpu, material: &Material) -> Result<(), RenderError> {
         let (material, reports) = crate::fields::bind(gpu, material)?;
         let material = material.as_ref();
-        self.material = material_pass(gpu, &self.frame_layout, material)?;
+        self.material = material_pass(gpu, &self.frame_layout, &self.surfaces.layout, material)?;
         self.field_reports = reports;
         self.material_interface = material.interface.clone();
         self.water_probe = material.water.clone();
@@ -291,6 +330,7 @@ impl Renderer {
             device: &gpu.device,
             frame_layout: &self.frame_layout,
             linear_clamp: &self.linear_clamp,
+            surface_layout: &self.surfaces.layout,
         };
         let built = passes::effects::EffectsPass::new(
             gpu,
@@ -424,7 +464,7 @@ impl Renderer {
         &self,
         gpu: &Gpu,
         f: &FrameState,
-    ) -> (Vec<CarState>, FrameUniform, LightingUniform) {
+    ) -> (Vec<CarState>, FrameUniform, FrameUniform, LightingUniform) {
         let (w, h) = self.size();
         let (frame, reflected) = frame_uniforms(f, w, h);
         gpu.queue
@@ -446,10 +486,11 @@ impl Renderer {
         self.geometry
             .car_vertices
             .store(car_vertices.len() as u32, Ordering::Relaxed);
+        self.surfaces.write(gpu, f.night);
         let u = lighting_uniform(f, self.lights.iter().chain(&car_lights), w, h);
         gpu.queue
             .write_buffer(&self.lighting_buffer, 0, bytemuck::bytes_of(&u));
-        (cars, frame, u)
+        (cars, frame, reflected, u)
     }
 
     /// The cars at `time` seconds, over a water film of `film_mm`: where
@@ -487,7 +528,7 @@ impl Renderer {
         f: &FrameState,
         timed: bool,
     ) -> Result<Vec<(&'static str, std::time::Duration)>, RenderError> {
-        let (cars, frame, lighting) = self.write_uniforms(gpu, f);
+        let (cars, frame, reflect_frame, lighting) = self.write_uniforms(gpu, f);
         let scopes = gpu.scopes();
         let wait = || {
             gpu.device
@@ -505,10 +546,13 @@ impl Renderer {
             geometry: &self.geometry,
             cars: &cars,
             material: &self.material,
+            surface_materials: &self.surface_materials,
+            surfaces: &self.surfaces,
             water: self.water_probe.as_deref(),
             landing_feed: self.water_pass().landing_feed(f, &self.material),
             material_generation: self.material_swaps,
             frame: &frame,
+            reflect_frame: &reflect_frame,
             lighting: &lighting,
         };
         let mut times = Vec::new();

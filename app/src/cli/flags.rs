@@ -5,7 +5,6 @@ use super::common::{Failure, Io};
 use clap::{Args, ValueEnum};
 use rainforge_codegen::Target;
 use rainforge_presets::weather::{self, Weather};
-use rainforge_runtime::CameraPreset;
 
 #[derive(Clone, Copy, Debug, ValueEnum)]
 pub(super) enum TargetArg {
@@ -110,14 +109,6 @@ pub(crate) fn size(s: &str) -> Result<(u32, u32), String> {
         return Err(bad());
     }
     Ok((w, h))
-}
-
-/// `--camera NAME`: one of the scene's camera presets.
-pub(crate) fn camera(s: &str) -> Result<CameraPreset, String> {
-    CameraPreset::from_name(s).ok_or_else(|| {
-        let names: Vec<&str> = CameraPreset::ALL.iter().map(|(n, _)| *n).collect();
-        format!("unknown camera {s:?} (known: {})", names.join(", "))
-    })
 }
 
 /// `--window WxH` in points.

@@ -13,6 +13,7 @@ mod nodes;
 pub mod plot;
 mod presets;
 mod render;
+mod scene;
 mod validate;
 mod weather;
 
@@ -85,6 +86,11 @@ enum Command {
     Weather(weather::WeatherArgs),
     /// Render a preset or bundle on the road scene to PNG frames with metadata.
     Render(render::RenderArgs),
+    /// Scenes: the built-in street as glTF, and what a scene file holds.
+    Scene {
+        #[command(subcommand)]
+        command: scene::SceneCommand,
+    },
     /// Bake a field graph to textures (one per output) and bake.json.
     Bake(bake::BakeArgs),
     /// Measure frame times of the road scene on the adapter found.
@@ -137,6 +143,7 @@ fn dispatch(args: impl IntoIterator<Item = OsString>, io: &mut Io) -> Result<(),
         Command::Render(args) => render::render(io, &args),
         Command::Bench(args) => bench::bench(io, &args),
         Command::Bake(args) => bake::bake(io, &args),
+        Command::Scene { command } => scene::scene(io, &command),
         Command::Edit(args) => edit::edit(io, &args),
     }
 }

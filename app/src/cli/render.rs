@@ -24,9 +24,15 @@ pub struct RenderArgs {
     /// Image size, WIDTHxHEIGHT.
     #[arg(long, default_value = "1280x720", value_parser = super::flags::size)]
     size: (u32, u32),
-    /// driver, roadside or top.
-    #[arg(long, default_value = "driver", value_parser = super::flags::camera)]
-    camera: CameraPreset,
+    /// driver, roadside or top, or a camera of the scene by name.
+    #[arg(long, default_value = "driver")]
+    camera: String,
+    /// A scene to render instead of the built-in street: a glTF file
+    /// (.gltf, .glb) or a scene binding (.ron) that names one and binds its
+    /// surfaces to graphs. Surfaces named like a road get the preset's
+    /// material, the rest the wet layer.
+    #[arg(long, value_name = "FILE")]
+    scene: Option<PathBuf>,
     /// Number of frames.
     #[arg(long, default_value_t = 1)]
     frames: u32,
@@ -137,7 +143,8 @@ struct RenderSettings {
     seed: u64,
     traffic: rainforge_runtime::traffic::Traffic,
     size: (u32, u32),
-    camera: CameraPreset,
+    camera: String,
+    scene: Option<PathBuf>,
     frames: u32,
     fps: f32,
     exposure: f32,
@@ -193,7 +200,8 @@ impl RenderSettings {
             weather,
             seed,
             size: a.size,
-            camera: a.camera,
+            camera: a.camera.clone(),
+            scene: a.scene.clone(),
             frames: a.frames,
             fps: a.fps,
             exposure: a.exposure,
@@ -220,18 +228,37 @@ fn renderer_of(
     gpu: &Gpu,
     source: &str,
     s: &RenderSettings,
-) -> Result<Renderer, Failure> {
-    let scene = scene::build(&SceneOptions {
-        seed: s.seed,
-        cars: s.cars,
-        traffic: s.traffic,
-    });
+) -> Result<(Renderer, rainforge_runtime::scene::Camera), Failure> {
+    let (scene, bindings, bound) = match &s.scene {
+        Some(path) => {
+            let loaded = super::scene::load_scene(io, path)?;
+            (loaded.scene, loaded.bindings, loaded.bound)
+        }
+        None => (
+            scene::build(&SceneOptions {
+                seed: s.seed,
+                cars: s.cars,
+                traffic: s.traffic,
+            }),
+            Vec::new(),
+            Vec::new(),
+        ),
+    };
+    let camera = scene.camera(&s.camera).ok_or_else(|| {
+        let names: Vec<&str> = scene.cameras.iter().map(|(n, _)| n.as_str()).collect();
+        Failure::Usage(format!(
+            "--camera {:?}: the scene has no camera of that name (it has {})",
+            s.camera,
+            names.join(", ")
+        ))
+    })?;
     let (w, h) = s.size;
     let mut invalid = |e: rainforge_runtime::RenderError| {
         let _ = writeln!(io.err, "{source}: error: {e}");
         Failure::Invalid
     };
-    let mut renderer = Renderer::new(gpu, &s.material, &scene, w, h).map_err(&mut invalid)?;
+    let mut renderer = Renderer::with_bindings(gpu, &s.material, &scene, &bindings, &bound, w, h)
+        .map_err(&mut invalid)?;
     if s.effects_on {
         renderer
             .set_effects(gpu, &s.effects)
@@ -240,7 +267,7 @@ fn renderer_of(
     renderer
         .set_water(gpu, &s.preset.water, s.seed)
         .map_err(&mut invalid)?;
-    Ok(renderer)
+    Ok((renderer, camera))
 }
 
 /// Where each of the material's fields came from, said on standard error
@@ -276,8 +303,9 @@ fn run(io: &mut Io, source: &str, s: &RenderSettings) -> Result<(), Failure> {
     let (w, h) = s.size;
     // the adapter first: a machine that cannot render gets no empty folder
     let gpu = Gpu::new().map_err(|e| Failure::Usage(e.to_string()))?;
+    // and the scene: an invalid one gets no folder either
+    let (renderer, camera) = renderer_of(io, &gpu, source, s)?;
     std::fs::create_dir_all(&s.out).map_err(|e| io_error("cannot create", &s.out, e))?;
-    let renderer = renderer_of(io, &gpu, source, s)?;
     let adapter = gpu.adapter_name();
     let fields_json = field_reports(io, &renderer);
     let progress = (s.frames > 1).then(|| {
@@ -293,7 +321,8 @@ fn run(io: &mut Io, source: &str, s: &RenderSettings) -> Result<(), Failure> {
     for k in 0..s.frames {
         let t = s.weather.time + k as f32 / s.fps;
         let (wk, derived) = weather_at(&s.weather, t);
-        let mut state = frame_state(&wk, &derived, s.camera, s.reflections);
+        let mut state = frame_state(&wk, &derived, CameraPreset::Driver, s.reflections);
+        state.camera = camera;
         state.exposure = s.exposure;
         state.effects = s.effects_on;
         state.simulation = s.simulation;
@@ -374,7 +403,7 @@ fn frame_metadata(
         "frame_time_s": f.time,
         "fps": s.fps,
         "seed": s.seed,
-        "camera": s.camera.name(),
+        "camera": s.camera,
         "size": [w, h],
         "adapter": adapter,
         "reflections": s.reflections,

@@ -146,6 +146,7 @@ pub(crate) fn effect(graph: &Graph, lib: &Library, analysis: &Analysis) -> Gener
             }),
             field: None,
             simulations: Vec::new(),
+            surface: false,
         },
         analysis,
         em.values,

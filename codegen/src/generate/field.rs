@@ -158,6 +158,7 @@ pub(crate) fn field(graph: &Graph, lib: &Library, analysis: &Analysis) -> Genera
                 workgroup: fc::WORKGROUP,
             }),
             simulations: Vec::new(),
+            surface: false,
         },
         analysis,
         em.values,

@@ -124,7 +124,7 @@ pub(crate) fn function_module(graph: &Graph, lib: &Library, analysis: &Analysis)
     Generated::new(
         wgsl,
         Interface {
-            contract_version: contract::CONTRACT_VERSION,
+            contract_version: contract::CONTRACT_VERSION_WITHOUT_SURFACE,
             entry_point: String::new(),
             gbuffer_targets: 0,
             uniforms: None,
@@ -133,6 +133,7 @@ pub(crate) fn function_module(graph: &Graph, lib: &Library, analysis: &Analysis)
             effect: None,
             field: None,
             simulations: Vec::new(),
+            surface: false,
         },
         analysis,
         em.values,

@@ -45,7 +45,11 @@ pub(crate) fn material(graph: &Graph, lib: &Library, analysis: &Analysis) -> Gen
     Generated::new(
         wgsl,
         Interface {
-            contract_version: contract::CONTRACT_VERSION,
+            contract_version: if em.helpers_used.contains("rf_surface") {
+                contract::CONTRACT_VERSION
+            } else {
+                contract::CONTRACT_VERSION_WITHOUT_SURFACE
+            },
             entry_point: contract::FRAGMENT_ENTRY.into(),
             gbuffer_targets: contract::GBUFFER_TARGETS,
             uniforms,
@@ -59,6 +63,7 @@ pub(crate) fn material(graph: &Graph, lib: &Library, analysis: &Analysis) -> Gen
                 .filter(|(_, helper)| em.helpers_used.contains(helper))
                 .map(|(name, _)| name.to_string())
                 .collect(),
+            surface: em.helpers_used.contains("rf_surface"),
         },
         analysis,
         em.values,

@@ -871,4 +871,44 @@ fn rf_tiled_cells(uv: vec2<f32>, period: i32, jitter: f32, seed: u32) -> RfCells
 }
 "#,
     },
+    Helper {
+        name: "rf_surface",
+        deps: &["rf_safe_normalize"],
+        code: r#"// ---- rainforge shader contract v3: the scene surface's own material ------
+// Group 3, bound per draw by the runtime: the glTF metallic-roughness
+// factors and their textures (1 x 1 white, or a flat normal, where the
+// asset has none).
+struct RfSurfaceBlock {
+    base_color: vec4<f32>, // linear rgb, a: alpha
+    pbr: vec4<f32>,        // x: metallic, y: roughness, z: normal scale
+    emission: vec4<f32>,   // linear rgb (the night's lamps already dark by day)
+}
+
+@group(3) @binding(0) var<uniform> rf_surface_block: RfSurfaceBlock;
+@group(3) @binding(1) var rf_surface_sampler: sampler;
+@group(3) @binding(2) var rf_surface_base: texture_2d<f32>;
+@group(3) @binding(3) var rf_surface_mr: texture_2d<f32>;
+@group(3) @binding(4) var rf_surface_normal: texture_2d<f32>;
+@group(3) @binding(5) var rf_surface_emissive: texture_2d<f32>;
+
+struct RfSurface {
+    base_color: vec3<f32>,
+    roughness: f32,
+    metallic: f32,
+    normal: vec3<f32>,
+    emission: vec3<f32>,
+    uv: vec2<f32>,
+}
+
+fn rf_surface(uv: vec2<f32>) -> RfSurface {
+    let base = rf_surface_block.base_color.rgb * textureSample(rf_surface_base, rf_surface_sampler, uv).rgb;
+    // glTF: roughness in green, metalness in blue
+    let mr = textureSample(rf_surface_mr, rf_surface_sampler, uv);
+    let t = textureSample(rf_surface_normal, rf_surface_sampler, uv).xyz * 2.0 - 1.0;
+    let n = rf_safe_normalize(vec3<f32>(t.xy * rf_surface_block.pbr.z, t.z));
+    let e = rf_surface_block.emission.rgb * textureSample(rf_surface_emissive, rf_surface_sampler, uv).rgb;
+    return RfSurface(base, saturate(rf_surface_block.pbr.y * mr.g), saturate(rf_surface_block.pbr.x * mr.b), n, e, uv);
+}
+"#,
+    },
 ];

@@ -11,6 +11,10 @@ pub(super) fn emit(def: &NodeDef, node: &Node, _t: ValueType, _a: &[String]) -> 
         "input.world_position" => single(def, format!("{s}.world_position")),
         "input.normal" => single(def, format!("{s}.normal")),
         "input.view_dir" => single(def, format!("{s}.view_dir")),
+        "input.surface" => NodeCode {
+            expr: format!("rf_surface({s}.uv)"),
+            ..call(def, "rf_surface", &[])
+        },
         "input.time" => single(def, format!("{s}.time")),
         // a member of the contracts' Weather per output: both are the
         // weather block's fields (a test holds the WGSL structs to them)

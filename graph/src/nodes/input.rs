@@ -16,6 +16,14 @@ pub(super) fn definitions() -> Vec<NodeDef> {
             .o("normal", OV3, "World-space normal.").only(SURFACE).0,
         node("input.view_dir", "View direction", Input, "Unit vector from the shaded point towards the camera, world space.")
             .o("view_dir", OV3, "Direction to the viewer.").only(SURFACE).0,
+        node("input.surface", "Surface", Input, "The scene asset's own material where the graph is drawn: the glTF metallic-roughness factors times their textures at the asset's uv (base colour, roughness, metallic, normal map, emission). The wet layer darkens and glosses these by the weather; on the built-in street each surface carries its own.")
+            .o("base_color", OV3, "Base colour, linear RGB.")
+            .o("roughness", OF, "Perceptual roughness, 0 .. 1.")
+            .o("metallic", OF, "Metalness, 0 .. 1.")
+            .o("normal", OV3, "The normal map's normal, tangent space (0, 0, 1 where it has none).")
+            .o("emission", OV3, "Emitted radiance, linear RGB (lamps and windows lit at night are dark by day).")
+            .o("uv", OV2, "The asset's texture coordinates (planar, in metres, where it has none).")
+            .only(SURFACE).0,
         node("input.time", "Time", Input, "Animation time in seconds.")
             .o("time", OF, "Seconds.").0,
         // its outputs are the weather block's, as declared
@@ -45,6 +53,17 @@ pub(super) fn eval(kind: &str) -> Option<EvalFn> {
         "input.world_position" => |a| vec![v3(a.surface.world_position)],
         "input.normal" => |a| vec![v3(a.surface.normal)],
         "input.view_dir" => |a| vec![v3(a.surface.view_dir)],
+        "input.surface" => |a| {
+            let m = &a.surface.asset;
+            vec![
+                v3(m.base_color),
+                f(m.roughness),
+                f(m.metallic),
+                v3(m.normal),
+                v3(m.emission),
+                v2(a.surface.uv),
+            ]
+        },
         "input.time" => |a| vec![f(a.surface.time)],
         "input.weather" => |a| a.surface.weather.values().to_vec(),
         "input.parameter" => |a| {

@@ -88,7 +88,11 @@ pub struct FrameContext<'a> {
     /// The cars of this frame: where they are, how fast, and every wheel's
     /// contact point, velocity and the water film under it.
     pub cars: &'a [crate::scene::traffic::CarState],
+    /// The road's material.
     pub(crate) material: &'a MaterialPass,
+    /// The wet layer's and the bound graphs' ([`crate::scene::binding::Slot`]).
+    pub(crate) surface_materials: &'a [MaterialPass],
+    pub(crate) surfaces: &'a crate::surfaces::Surfaces,
     /// Where the material holds standing water.
     pub(crate) water: Option<&'a crate::material::WaterProbe>,
     /// Where this frame's landings of the effects' drops strike the
@@ -97,13 +101,14 @@ pub struct FrameContext<'a> {
     /// Which material this is (it counts the renderer's material swaps).
     pub(crate) material_generation: u64,
     pub(crate) frame: &'a crate::frame::uniforms::FrameUniform,
+    /// The frame uniform of the camera mirrored in the road.
+    pub(crate) reflect_frame: &'a crate::frame::uniforms::FrameUniform,
     pub(crate) lighting: &'a crate::frame::uniforms::LightingUniform,
 }
 
-/// The scene's vertex buffers, with their vertex counts.
+/// The cars' vertex buffer (the scene's surfaces are in
+/// [`crate::surfaces`]).
 pub struct Geometry {
-    pub road: (wgpu::Buffer, u32),
-    pub props: (wgpu::Buffer, u32),
     /// The cars of the frame, rewritten from the frame's time before each
     /// frame, and how many of its vertices are in use.
     pub cars: wgpu::Buffer,
@@ -111,14 +116,12 @@ pub struct Geometry {
 }
 
 impl Geometry {
-    /// Draws the props and the cars with the pipeline set.
-    pub fn draw_props(&self, pass: &mut wgpu::RenderPass<'_>) {
-        let cars = self.car_vertices.load(std::sync::atomic::Ordering::Relaxed);
-        for (buffer, n) in [(&self.props.0, self.props.1), (&self.cars, cars)] {
-            if n > 0 {
-                pass.set_vertex_buffer(0, buffer.slice(..));
-                pass.draw(0..n, 0..1);
-            }
+    /// Draws the cars with the pipeline set.
+    pub fn draw_cars(&self, pass: &mut wgpu::RenderPass<'_>) {
+        let n = self.car_vertices.load(std::sync::atomic::Ordering::Relaxed);
+        if n > 0 {
+            pass.set_vertex_buffer(0, self.cars.slice(..));
+            pass.draw(0..n, 0..1);
         }
     }
 }
@@ -129,6 +132,8 @@ pub struct Shared<'a> {
     /// Group 0: the frame uniform (binding 0) and the lighting uniform (1).
     pub frame_layout: &'a wgpu::BindGroupLayout,
     pub linear_clamp: &'a wgpu::Sampler,
+    /// The surface group (group 3) of the scene's surfaces.
+    pub surface_layout: &'a wgpu::BindGroupLayout,
 }
 
 /// The vertex layout of props (and cars).
@@ -137,6 +142,18 @@ pub(crate) fn prop_layout() -> wgpu::VertexBufferLayout<'static> {
         wgpu::vertex_attr_array![0 => Float32x3, 1 => Float32x3, 2 => Float32x4, 3 => Float32x4];
     wgpu::VertexBufferLayout {
         array_stride: std::mem::size_of::<crate::scene::PropVertex>() as u64,
+        step_mode: wgpu::VertexStepMode::Vertex,
+        attributes: &ATTRS,
+    }
+}
+
+/// The vertex layout of the scene's surfaces (the material contract's
+/// vertex stage: position, normal, uv, tangent).
+pub(crate) fn surface_vertex_layout() -> wgpu::VertexBufferLayout<'static> {
+    const ATTRS: [wgpu::VertexAttribute; 4] =
+        wgpu::vertex_attr_array![0 => Float32x3, 1 => Float32x3, 2 => Float32x2, 3 => Float32x4];
+    wgpu::VertexBufferLayout {
+        array_stride: std::mem::size_of::<crate::scene::RoadVertex>() as u64,
         step_mode: wgpu::VertexStepMode::Vertex,
         attributes: &ATTRS,
     }

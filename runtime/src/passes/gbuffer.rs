@@ -1,5 +1,6 @@
-//! The G-buffer: the props with their own fragment stage (`props.wgsl`),
-//! then the road with the material's generated `fs_material` (its pipeline
+//! The G-buffer: the cars with their own fragment stage (`props.wgsl`),
+//! then the scene's surfaces, each with its graph's generated `fs_material`
+//! (the wet layer, a bound graph; the road's last) (its pipeline
 //! lives in [`crate::material`], so a material swap touches nothing here),
 //! into the contract's four targets and the depth.
 
@@ -7,8 +8,9 @@ use super::{FrameContext, PROPS, Pass, Resource, Shared};
 use crate::frame::COMMON;
 use crate::frame::prop_layout;
 use crate::gpu::{PipelineSpec, begin, clear, clear_depth, depth_state, module, pipeline, target};
+use crate::scene::binding::Slot;
 use crate::targets::GBUFFER;
-use rainforge_codegen::contract::PRELUDE;
+use rainforge_codegen::contract::{PRELUDE, SURFACE_GROUP};
 
 pub struct GBufferPass {
     props: wgpu::RenderPipeline,
@@ -51,15 +53,25 @@ impl Pass for GBufferPass {
         let attachments: Vec<_> = t.gbuffer.iter().map(clear).collect();
         let mut pass = begin(enc, "g-buffer", &attachments, clear_depth(&t.depth));
         pass.set_bind_group(0, ctx.frame_group, &[]);
-        // props first: they hide much of the road's fragments
+        // the cars and what stands beside the road first: they hide much
+        // of the road's fragments
         pass.set_pipeline(&self.props);
-        ctx.geometry.draw_props(&mut pass);
-        pass.set_pipeline(&ctx.material.pipeline);
-        if let Some(g) = &ctx.material.group {
-            pass.set_bind_group(1, g, &[]);
+        ctx.geometry.draw_cars(&mut pass);
+        let vp = glam::Mat4::from_cols_array_2d(&ctx.frame.view_proj);
+        let mut slots = ctx.surfaces.slots();
+        slots.sort_by_key(|s| *s == Slot::Road);
+        for slot in slots {
+            let m = match slot {
+                Slot::Road => ctx.material,
+                Slot::WetLayer => &ctx.surface_materials[0],
+                Slot::Bound(i) => &ctx.surface_materials[1 + i],
+            };
+            pass.set_pipeline(&m.pipeline);
+            if let Some(g) = &m.group {
+                pass.set_bind_group(1, g, &[]);
+            }
+            ctx.surfaces
+                .draw(&mut pass, slot, vp, m.surface.then_some(SURFACE_GROUP));
         }
-        let (road, n) = &ctx.geometry.road;
-        pass.set_vertex_buffer(0, road.slice(..));
-        pass.draw(0..*n, 0..1);
     }
 }

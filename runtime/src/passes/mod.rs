@@ -47,6 +47,7 @@ use rainforge_codegen::contract::PRELUDE;
 
 use crate::frame::{COMMON, FULLSCREEN};
 pub(crate) const PROPS: &str = include_str!("props.wgsl");
+pub(crate) const SURFACE_FORWARD: &str = include_str!("surface_forward.wgsl");
 
 /// A target passes read and write.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord)]
@@ -188,9 +189,13 @@ fn stage_order(
 
 /// The shaders of the runtime, without a material, as one WGSL text per
 /// module (for validation and tests).
-pub fn runtime_modules() -> [(&'static str, String); 4] {
+pub fn runtime_modules() -> [(&'static str, String); 5] {
     [
         ("props", format!("{PRELUDE}{COMMON}{PROPS}")),
+        (
+            "surfaces (reflected)",
+            format!("{PRELUDE}{COMMON}{PROPS}{SURFACE_FORWARD}"),
+        ),
         ("sky", format!("{PRELUDE}{COMMON}{FULLSCREEN}")),
         (
             "lighting",

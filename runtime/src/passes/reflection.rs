@@ -1,9 +1,10 @@
-//! The planar reflection (thesis 4.4.1): the sky and the props mirrored in
+//! The planar reflection (thesis 4.4.1): the sky, the surfaces standing on the road and the cars mirrored in
 //! the road plane y = 0, shaded forward at half resolution. The lighting
 //! pass reads it where the road reflects. The sky's fragment stage is in
-//! `fullscreen.wgsl`, the props' in `props.wgsl`.
+//! `fullscreen.wgsl`, the cars' in `props.wgsl`, the surfaces' vertex stage
+//! in `surface_forward.wgsl`.
 
-use super::{FrameContext, PROPS, Pass, Resource, Shared};
+use super::{FrameContext, PROPS, Pass, Resource, SURFACE_FORWARD, Shared};
 use crate::frame::FrameState;
 use crate::frame::prop_layout;
 use crate::frame::{COMMON, FULLSCREEN};
@@ -14,6 +15,7 @@ use rainforge_codegen::contract::PRELUDE;
 pub struct ReflectionPass {
     sky: wgpu::RenderPipeline,
     props: wgpu::RenderPipeline,
+    surfaces: wgpu::RenderPipeline,
 }
 
 impl ReflectionPass {
@@ -46,7 +48,29 @@ impl ReflectionPass {
                 depth: depth_state(true, wgpu::CompareFunction::Less),
             },
         );
-        ReflectionPass { sky, props }
+        let surface_module = module(
+            s.device,
+            "surfaces (reflected)",
+            format!("{PRELUDE}{COMMON}{PROPS}{SURFACE_FORWARD}"),
+        );
+        let surfaces = pipeline(
+            s.device,
+            PipelineSpec {
+                label: "surfaces (reflected)",
+                module: &surface_module,
+                vs: "vs_surface",
+                fs: "fs_props_forward",
+                buffers: &[Some(crate::frame::surface_vertex_layout())],
+                layouts: &[Some(s.frame_layout), None, None, Some(s.surface_layout)],
+                targets: &[target(HDR)],
+                depth: depth_state(true, wgpu::CompareFunction::Less),
+            },
+        );
+        ReflectionPass {
+            sky,
+            props,
+            surfaces,
+        }
     }
 }
 
@@ -75,6 +99,14 @@ impl Pass for ReflectionPass {
         pass.set_pipeline(&self.sky);
         pass.draw(0..3, 0..1);
         pass.set_pipeline(&self.props);
-        ctx.geometry.draw_props(&mut pass);
+        ctx.geometry.draw_cars(&mut pass);
+        // what stands on the road, not the road (the mirror's plane)
+        pass.set_pipeline(&self.surfaces);
+        let vp = glam::Mat4::from_cols_array_2d(&ctx.reflect_frame.view_proj);
+        for slot in ctx.surfaces.slots() {
+            if slot != crate::scene::binding::Slot::Road {
+                ctx.surfaces.draw(&mut pass, slot, vp, Some(3));
+            }
+        }
     }
 }

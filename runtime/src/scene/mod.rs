@@ -6,6 +6,10 @@
 //! uv is in metres: u across from the left kerb (0 .. [`ROAD_WIDTH`]), v
 //! along the road.
 
+pub mod binding;
+pub mod file;
+pub mod gltf_export;
+pub mod gltf_import;
 pub mod traffic;
 
 use crate::scene::traffic::{CarSpec, Traffic};
@@ -13,6 +17,10 @@ use bytemuck::{Pod, Zeroable};
 use glam::{Mat4, Vec3};
 
 pub const ROAD_WIDTH: f32 = 7.0;
+/// Candela per unit of the renderer's radiant intensity: what a glTF
+/// light's `intensity` is divided by (a built-in street lamp, 45 units,
+/// is 2,250 cd).
+pub const CANDELA_PER_UNIT: f32 = 50.0;
 pub const ROAD_START: f32 = -40.0;
 pub const ROAD_END: f32 = 400.0;
 const KERB_HEIGHT: f32 = 0.15;
@@ -159,24 +167,105 @@ impl Default for SceneOptions {
     }
 }
 
-/// The geometry and lights of a scene.
+/// A surface's own material, as glTF's metallic-roughness model gives it:
+/// what `input.surface` reads where the surface is drawn.
+#[derive(Debug, Clone, PartialEq)]
+pub struct SurfaceMaterial {
+    pub name: String,
+    /// Linear RGBA.
+    pub base_color: [f32; 4],
+    pub metallic: f32,
+    pub roughness: f32,
+    /// Linear RGB radiance (the factor times the emissive strength).
+    pub emissive: [f32; 3],
+    /// Lit only at night (lamp heads, windows); the glTF material's extras
+    /// `{"night_only": true}`.
+    pub night_only: bool,
+    pub normal_scale: f32,
+    pub textures: SurfaceTextures,
+}
+
+impl SurfaceMaterial {
+    /// A material of one colour and roughness, not metallic, not lit.
+    pub fn plain(name: &str, albedo: Vec3, roughness: f32) -> SurfaceMaterial {
+        SurfaceMaterial {
+            name: name.to_string(),
+            base_color: [albedo.x, albedo.y, albedo.z, 1.0],
+            metallic: 0.0,
+            roughness,
+            emissive: [0.0; 3],
+            night_only: false,
+            normal_scale: 1.0,
+            textures: SurfaceTextures::default(),
+        }
+    }
+}
+
+/// The textures of a surface's material (RGBA8, as the asset stores them:
+/// base colour and emission sRGB-encoded, the others linear).
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct SurfaceTextures {
+    pub base_color: Option<std::sync::Arc<image::RgbaImage>>,
+    pub metallic_roughness: Option<std::sync::Arc<image::RgbaImage>>,
+    pub normal: Option<std::sync::Arc<image::RgbaImage>>,
+    pub emissive: Option<std::sync::Arc<image::RgbaImage>>,
+}
+
+/// A drawable part of a scene: triangles of one material, in world space.
+#[derive(Debug, Clone)]
+pub struct Surface {
+    /// The mesh's (or its node's) name, which bindings match.
+    pub name: String,
+    /// Index into [`Scene::materials`].
+    pub material: usize,
+    pub vertices: Vec<RoadVertex>,
+}
+
+impl Surface {
+    /// The surface's bounding box (min, max).
+    pub fn bounds(&self) -> (Vec3, Vec3) {
+        self.vertices.iter().fold(
+            (Vec3::splat(f32::INFINITY), Vec3::splat(f32::NEG_INFINITY)),
+            |(lo, hi), v| {
+                let p = Vec3::from(v.position);
+                (lo.min(p), hi.max(p))
+            },
+        )
+    }
+}
+
+/// The geometry, materials, lights and cameras of a scene.
 #[derive(Debug, Clone)]
 pub struct Scene {
-    pub road: Vec<RoadVertex>,
-    /// The props that stand still.
-    pub props: Vec<PropVertex>,
+    /// What stands still, each surface bound to a material graph when the
+    /// scene is drawn ([`binding`]).
+    pub surfaces: Vec<Surface>,
+    pub materials: Vec<SurfaceMaterial>,
     /// The lights that stand still.
     pub lights: Vec<Light>,
     /// The cars; where they are depends on the time ([`crate::traffic`]).
     pub cars: Vec<CarSpec>,
+    /// The scene's own cameras, by name.
+    pub cameras: Vec<(String, Camera)>,
 }
 
 impl Scene {
     pub fn triangles(&self) -> usize {
-        (self.road.len()
-            + self.props.len()
+        (self
+            .surfaces
+            .iter()
+            .map(|s| s.vertices.len())
+            .sum::<usize>()
             + self.cars.len() * crate::scene::traffic::vertices_per_car())
             / 3
+    }
+
+    /// The scene's camera named `name`.
+    pub fn camera(&self, name: &str) -> Option<Camera> {
+        self.cameras
+            .iter()
+            .find(|(n, _)| n == name)
+            .map(|(_, c)| *c)
     }
 }
 
@@ -295,13 +384,104 @@ impl Props {
     }
 }
 
-/// Builds the scene for a seed.
+/// The surfaces of a scene as they are built, one per material (in the
+/// order their materials first appear).
+#[derive(Default)]
+pub(crate) struct Meshes {
+    materials: Vec<SurfaceMaterial>,
+    vertices: Vec<Vec<RoadVertex>>,
+}
+
+impl Meshes {
+    /// The index of material `m`, added where no material of its name is.
+    fn material(&mut self, m: SurfaceMaterial) -> usize {
+        if let Some(i) = self.materials.iter().position(|x| x.name == m.name) {
+            return i;
+        }
+        self.materials.push(m);
+        self.vertices.push(Vec::new());
+        self.materials.len() - 1
+    }
+
+    /// An axis-aligned box from `min` to `max` of material `m`, its faces
+    /// mapped in metres (u and v along the face's two axes).
+    pub(crate) fn cuboid(&mut self, min: Vec3, max: Vec3, m: SurfaceMaterial) {
+        let i = self.material(m);
+        let out = &mut self.vertices[i];
+        for axis in 0..3 {
+            for positive in [false, true] {
+                // the face's normal, and its u and v axes
+                let n = Vec3::AXES[axis] * if positive { 1.0 } else { -1.0 };
+                let (ua, va) = match axis {
+                    0 => (2, 1),
+                    1 => (0, 2),
+                    _ => (0, 1),
+                };
+                let at = |u: bool, v: bool| {
+                    let mut p = if positive { max } else { min };
+                    p[ua] = if u { max[ua] } else { min[ua] };
+                    p[va] = if v { max[va] } else { min[va] };
+                    p
+                };
+                let t = Vec3::AXES[ua];
+                let w = n.cross(t).dot(Vec3::AXES[va]).signum();
+                let mut q = [
+                    at(false, false),
+                    at(true, false),
+                    at(true, true),
+                    at(false, true),
+                ];
+                // counter-clockwise seen from outside
+                if (q[1] - q[0]).cross(q[2] - q[0]).dot(n) < 0.0 {
+                    q.reverse();
+                }
+                for k in [0, 1, 2, 0, 2, 3] {
+                    let p = q[k];
+                    out.push(RoadVertex {
+                        position: p.to_array(),
+                        normal: n.to_array(),
+                        uv: [p[ua], p[va]],
+                        tangent: [t.x, t.y, t.z, w],
+                    });
+                }
+            }
+        }
+    }
+
+    pub(crate) fn into_surfaces(self) -> (Vec<Surface>, Vec<SurfaceMaterial>) {
+        let surfaces = self
+            .vertices
+            .into_iter()
+            .enumerate()
+            .filter(|(_, v)| !v.is_empty())
+            .map(|(i, vertices)| Surface {
+                name: self.materials[i].name.clone(),
+                material: i,
+                vertices,
+            })
+            .collect();
+        (surfaces, self.materials)
+    }
+}
+
+/// The built-in street's cameras, by the names of [`CameraPreset`].
+pub fn preset_cameras() -> Vec<(String, Camera)> {
+    CameraPreset::ALL
+        .iter()
+        .map(|(n, c)| (n.to_string(), Camera::preset(*c)))
+        .collect()
+}
+
+/// Builds the built-in street for a seed: the road ("Road"), kerbs,
+/// pavements, buildings with their windows, street lamps, each a surface
+/// of its own material as an imported scene's would be.
 pub fn build(options: &SceneOptions) -> Scene {
     let mut rng = Rng::new(options.seed);
     let half = ROAD_WIDTH / 2.0;
+    let mut m = Meshes::default();
 
     // the road: strips along z so interpolation stays precise
-    let mut road = Vec::new();
+    let road = m.material(SurfaceMaterial::plain("Road", Vec3::splat(0.08), 0.9));
     let step = 20.0;
     let mut z = ROAD_START;
     while z < ROAD_END {
@@ -313,35 +493,28 @@ pub fn build(options: &SceneOptions) -> Scene {
             tangent: [1.0, 0.0, 0.0, 1.0],
         };
         let (a, b, c, d) = (v(-half, z), v(half, z), v(half, z1), v(-half, z1));
-        road.extend([a, d, c, a, c, b]);
+        m.vertices[road].extend([a, d, c, a, c, b]);
         z = z1;
     }
 
-    let mut p = Props(Vec::new());
     let concrete = Vec3::new(0.32, 0.31, 0.3);
     let kerb = Vec3::new(0.42, 0.41, 0.4);
-    let none = Vec3::ZERO;
+    let mut building = 0;
     for side in [-1.0f32, 1.0] {
         let inner = half * side;
         let kerb_outer = (half + KERB_WIDTH) * side;
         let pave_outer = (half + KERB_WIDTH + PAVEMENT_WIDTH) * side;
         let (x0, x1) = (inner.min(kerb_outer), inner.max(kerb_outer));
-        p.cuboid(
+        m.cuboid(
             Vec3::new(x0, -0.05, ROAD_START),
             Vec3::new(x1, KERB_HEIGHT, ROAD_END),
-            kerb,
-            0.7,
-            none,
-            false,
+            SurfaceMaterial::plain("Kerb", kerb, 0.7),
         );
         let (x0, x1) = (kerb_outer.min(pave_outer), kerb_outer.max(pave_outer));
-        p.cuboid(
+        m.cuboid(
             Vec3::new(x0, -0.05, ROAD_START),
             Vec3::new(x1, KERB_HEIGHT - 0.01, ROAD_END),
-            concrete,
-            0.8,
-            none,
-            false,
+            SurfaceMaterial::plain("Pavement", concrete, 0.8),
         );
         // buildings
         let mut z = ROAD_START;
@@ -359,16 +532,16 @@ pub fn build(options: &SceneOptions) -> Scene {
             );
             let x_near = (half + KERB_WIDTH + PAVEMENT_WIDTH + setback) * side;
             let x_far = x_near + depth * side;
-            p.cuboid(
+            building += 1;
+            m.cuboid(
                 Vec3::new(x_near.min(x_far), 0.0, z),
                 Vec3::new(x_near.max(x_far), height, z + len),
-                tint * tone,
-                0.85,
-                none,
-                false,
+                SurfaceMaterial::plain(&format!("Facade.{building:03}"), tint * tone, 0.85),
             );
-            // lit windows at night: a band per floor on the street face
+            // lit windows at night: a band per floor on the street face;
+            // a building's windows are one material, of its first one's glow
             let floors = (height / 3.2) as i32;
+            let mut window: Option<SurfaceMaterial> = None;
             for f in 0..floors {
                 if rng.next() < 0.45 {
                     let y = 1.2 + f as f32 * 3.2;
@@ -376,13 +549,19 @@ pub fn build(options: &SceneOptions) -> Scene {
                     let wz1 = (wz0 + rng.range(1.5, len * 0.5)).min(z + len - 0.5);
                     let face = x_near - 0.03 * side;
                     let glow = Vec3::new(1.0, 0.75, 0.45) * rng.range(0.08, 0.3);
-                    p.cuboid(
+                    let w = window.get_or_insert_with(|| SurfaceMaterial {
+                        emissive: glow.to_array(),
+                        night_only: true,
+                        ..SurfaceMaterial::plain(
+                            &format!("Window.{building:03}"),
+                            Vec3::splat(0.05),
+                            0.2,
+                        )
+                    });
+                    m.cuboid(
                         Vec3::new(face.min(face + 0.02 * side), y, wz0),
                         Vec3::new(face.max(face + 0.02 * side), y + 1.4, wz1),
-                        Vec3::splat(0.05),
-                        0.2,
-                        glow,
-                        true,
+                        w.clone(),
                     );
                 }
             }
@@ -393,37 +572,33 @@ pub fn build(options: &SceneOptions) -> Scene {
     // street lamps: a pole on the pavement, an arm, an emissive head
     let mut lights = Vec::new();
     let lamp_color = Vec3::new(1.0, 0.72, 0.42);
+    let pole = SurfaceMaterial::plain("LampPole", Vec3::new(0.3, 0.3, 0.32), 0.5);
+    let head = SurfaceMaterial {
+        emissive: (lamp_color * 40.0).to_array(),
+        night_only: true,
+        ..SurfaceMaterial::plain("LampHead", Vec3::splat(0.1), 0.3)
+    };
     let mut z = ROAD_START + 10.0;
     let mut i = 0;
     while z < ROAD_END {
         let side = if i % 2 == 0 { 1.0 } else { -1.0 };
         let pole_x = (half + KERB_WIDTH + 0.5) * side;
         let head_x = (half - 0.8) * side;
-        let pole = Vec3::new(0.3, 0.3, 0.32);
-        p.cuboid(
+        m.cuboid(
             Vec3::new(pole_x - 0.08, 0.0, z - 0.08),
             Vec3::new(pole_x + 0.08, LAMP_HEIGHT, z + 0.08),
-            pole,
-            0.5,
-            none,
-            false,
+            pole.clone(),
         );
         let (ax0, ax1) = (pole_x.min(head_x), pole_x.max(head_x));
-        p.cuboid(
+        m.cuboid(
             Vec3::new(ax0, LAMP_HEIGHT - 0.1, z - 0.05),
             Vec3::new(ax1, LAMP_HEIGHT, z + 0.05),
-            pole,
-            0.5,
-            none,
-            false,
+            pole.clone(),
         );
-        p.cuboid(
+        m.cuboid(
             Vec3::new(head_x - 0.3, LAMP_HEIGHT - 0.45, z - 0.2),
             Vec3::new(head_x + 0.3, LAMP_HEIGHT - 0.08, z + 0.2),
-            Vec3::splat(0.1),
-            0.3,
-            lamp_color * 40.0,
-            true,
+            head.clone(),
         );
         lights.push(Light {
             position: Vec3::new(head_x, LAMP_HEIGHT - 0.3, z),
@@ -442,10 +617,12 @@ pub fn build(options: &SceneOptions) -> Scene {
     } else {
         Vec::new()
     };
+    let (surfaces, materials) = m.into_surfaces();
     Scene {
-        road,
-        props: p.0,
+        surfaces,
+        materials,
         lights,
         cars,
+        cameras: preset_cameras(),
     }
 }

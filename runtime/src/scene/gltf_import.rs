@@ -1,0 +1,616 @@
+//! glTF 2.0 scenes (`.gltf` with its buffers and images, or `.glb`) read
+//! into a [`Scene`]: the default scene's node hierarchy with its
+//! transforms; every triangle primitive a surface (normals flat where the
+//! asset has none, as the specification says; uvs planar in metres where
+//! it has none; tangents from the uvs where it has none); materials'
+//! metallic-roughness inputs (base colour factor and texture, metallic,
+//! roughness and their texture, normal map, emission and its strength);
+//! perspective cameras; `KHR_lights_punctual` point and spot lights, whose
+//! candela become the renderer's units ([`CANDELA_PER_UNIT`]).
+//!
+//! Errors name the file and the place in it as a JSON pointer
+//! (`/meshes/3/primitives/0`); sizes past [`Limits`] are refused before
+//! anything is drawn. What the asset uses and rainforge does not read is
+//! listed in [`Imported::warnings`].
+
+use crate::scene::{
+    CANDELA_PER_UNIT, Camera, Light, RoadVertex, Scene, Surface, SurfaceMaterial, SurfaceTextures,
+};
+use glam::{Mat3, Mat4, Vec2, Vec3, Vec4};
+use std::path::Path;
+use std::sync::Arc;
+
+/// The extensions rainforge reads.
+pub const READ_EXTENSIONS: [&str; 2] = ["KHR_lights_punctual", "KHR_materials_emissive_strength"];
+
+/// What a scene may hold.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Limits {
+    pub triangles: usize,
+    /// The longest side of a texture, texels.
+    pub texture_side: u32,
+    pub nodes: usize,
+}
+
+impl Default for Limits {
+    fn default() -> Self {
+        Limits {
+            triangles: 20_000_000,
+            texture_side: 8192,
+            nodes: 200_000,
+        }
+    }
+}
+
+/// A scene read from a file, with what was left out.
+#[derive(Debug, Clone)]
+pub struct Imported {
+    pub scene: Scene,
+    /// Optional extensions the asset uses that rainforge does not read, and
+    /// parts it skipped (non-triangle primitives, directional lights).
+    pub warnings: Vec<String>,
+}
+
+/// Why a scene cannot be read: the file, the place in it, what is wrong.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+#[error("{file}: {pointer}: {message}")]
+pub struct ImportError {
+    pub file: String,
+    /// A JSON pointer into the asset ("" for the whole file).
+    pub pointer: String,
+    pub message: String,
+}
+
+/// `meshes[3].primitives[0]` as `/meshes/3/primitives/0`.
+fn pointer_of(path: &str) -> String {
+    let mut out = String::new();
+    for part in path.split('.') {
+        let mut rest = part;
+        while let Some(open) = rest.find('[') {
+            let (name, tail) = rest.split_at(open);
+            if !name.is_empty() {
+                out.push('/');
+                out.push_str(name);
+            }
+            let close = tail.find(']').unwrap_or(tail.len() - 1);
+            out.push('/');
+            out.push_str(&tail[1..close]);
+            rest = &tail[close + 1..];
+        }
+        if !rest.is_empty() {
+            out.push('/');
+            out.push_str(rest);
+        }
+    }
+    out
+}
+
+/// Reads the scene of `path` under the default [`Limits`].
+pub fn import(path: &Path) -> Result<Imported, ImportError> {
+    import_with(path, &Limits::default())
+}
+
+pub fn import_with(path: &Path, limits: &Limits) -> Result<Imported, ImportError> {
+    let file = path.display().to_string();
+    let fail = |pointer: &str, message: String| ImportError {
+        file: file.clone(),
+        pointer: pointer.to_string(),
+        message,
+    };
+    let bytes = std::fs::read(path).map_err(|e| fail("", format!("cannot read: {e}")))?;
+    let gltf = gltf::Gltf::from_slice_without_validation(&bytes)
+        .map_err(|e| fail("", format!("not a glTF 2.0 asset: {e}")))?;
+    let doc = &gltf.document;
+    let mut warnings = Vec::new();
+    for (i, ext) in doc.extensions_required().enumerate() {
+        if !READ_EXTENSIONS.contains(&ext) {
+            return Err(fail(
+                &format!("/extensionsRequired/{i}"),
+                format!(
+                    "requires extension {ext}, which rainforge does not read (it reads {})",
+                    READ_EXTENSIONS.join(", ")
+                ),
+            ));
+        }
+    }
+    for ext in doc.extensions_used() {
+        if !READ_EXTENSIONS.contains(&ext) {
+            warnings.push(format!(
+                "{file}: uses extension {ext}, which rainforge does not read: it is left out"
+            ));
+        }
+    }
+    let json = doc.clone().into_json();
+    if let Err(gltf::Error::Validation(errors)) = validate(&json) {
+        let (p, e) = &errors[0];
+        return Err(fail(&pointer_of(&p.to_string()), e.to_string()));
+    }
+    if doc.nodes().len() > limits.nodes {
+        return Err(fail(
+            "/nodes",
+            format!(
+                "{} nodes, more than the {} a scene may hold",
+                doc.nodes().len(),
+                limits.nodes
+            ),
+        ));
+    }
+    let base = path.parent().unwrap_or(Path::new("."));
+    let buffers = gltf::import_buffers(doc, Some(base), gltf.blob.clone()).map_err(|e| {
+        let which = doc
+            .buffers()
+            .find(|b| match b.source() {
+                gltf::buffer::Source::Bin => gltf.blob.is_none(),
+                gltf::buffer::Source::Uri(uri) => {
+                    !uri.starts_with("data:") && !base.join(uri).exists()
+                }
+            })
+            .map(|b| format!("/buffers/{}", b.index()))
+            .unwrap_or_else(|| "/buffers".into());
+        fail(&which, format!("cannot read the buffer: {e}"))
+    })?;
+    for (i, (b, data)) in doc.buffers().zip(&buffers).enumerate() {
+        if data.len() < b.length() {
+            return Err(fail(
+                &format!("/buffers/{i}"),
+                format!(
+                    "holds {} bytes of the {} it declares",
+                    data.len(),
+                    b.length()
+                ),
+            ));
+        }
+    }
+    let materials = read_materials(doc, base, &buffers, limits, &fail)?;
+    let default_material = materials.len();
+    let mut scene = Scene {
+        surfaces: Vec::new(),
+        materials,
+        lights: Vec::new(),
+        cars: Vec::new(),
+        cameras: Vec::new(),
+    };
+    scene.materials.push(SurfaceMaterial {
+        metallic: 1.0,
+        roughness: 1.0,
+        ..SurfaceMaterial::plain("(default)", Vec3::ONE, 1.0)
+    });
+    let roots: Vec<gltf::Node> = match doc.default_scene().or_else(|| doc.scenes().next()) {
+        Some(s) => s.nodes().collect(),
+        None => Vec::new(),
+    };
+    let mut triangles = 0usize;
+    let mut todo: Vec<(gltf::Node, Mat4)> = roots
+        .into_iter()
+        .rev()
+        .map(|n| (n, Mat4::IDENTITY))
+        .collect();
+    let mut visited = 0usize;
+    while let Some((node, parent)) = todo.pop() {
+        visited += 1;
+        if visited > limits.nodes {
+            return Err(fail(
+                "/nodes",
+                "the node hierarchy has a cycle or is too deep".into(),
+            ));
+        }
+        let world = parent * Mat4::from_cols_array_2d(&node.transform().matrix());
+        if let Some(mesh) = node.mesh() {
+            for prim in mesh.primitives() {
+                let at = format!("/meshes/{}/primitives/{}", mesh.index(), prim.index());
+                if prim.mode() != gltf::mesh::Mode::Triangles {
+                    warnings.push(format!(
+                        "{file}: {at}: {:?} primitives are not drawn",
+                        prim.mode()
+                    ));
+                    continue;
+                }
+                let vertices = read_primitive(&prim, &buffers, world).map_err(|m| fail(&at, m))?;
+                triangles += vertices.len() / 3;
+                if triangles > limits.triangles {
+                    return Err(fail(
+                        &at,
+                        format!(
+                            "the scene passes {} triangles, the most it may hold",
+                            limits.triangles
+                        ),
+                    ));
+                }
+                let name = mesh
+                    .name()
+                    .or(node.name())
+                    .map(String::from)
+                    .unwrap_or_else(|| format!("mesh.{}", mesh.index()));
+                scene.surfaces.push(Surface {
+                    name,
+                    material: prim.material().index().unwrap_or(default_material),
+                    vertices,
+                });
+            }
+        }
+        if let Some(cam) = node.camera() {
+            match cam.projection() {
+                gltf::camera::Projection::Perspective(p) => {
+                    let position = world.transform_point3(Vec3::ZERO);
+                    let forward = world.transform_vector3(Vec3::NEG_Z).normalize_or_zero();
+                    let up = world.transform_vector3(Vec3::Y).normalize_or_zero();
+                    let name = cam
+                        .name()
+                        .or(node.name())
+                        .map(String::from)
+                        .unwrap_or_else(|| format!("camera.{}", cam.index()));
+                    scene.cameras.push((
+                        name,
+                        Camera {
+                            position,
+                            target: position + forward,
+                            up,
+                            fov_y: p.yfov().to_degrees().clamp(1.0, 170.0),
+                        },
+                    ));
+                }
+                gltf::camera::Projection::Orthographic(_) => warnings.push(format!(
+                    "{file}: /cameras/{}: orthographic cameras are not read",
+                    cam.index()
+                )),
+            }
+        }
+        if let Some(light) = node.light() {
+            let at = format!("/extensions/KHR_lights_punctual/lights/{}", light.index());
+            let color = Vec3::from(light.color()) * light.intensity() / CANDELA_PER_UNIT;
+            let range = light
+                .range()
+                .unwrap_or_else(|| (color.max_element() / 0.05).sqrt())
+                .max(0.1);
+            let position = world.transform_point3(Vec3::ZERO);
+            let direction = world.transform_vector3(Vec3::NEG_Z).normalize_or_zero();
+            let night_only = extras_flag(light.extras(), "night_only");
+            let spot = match light.kind() {
+                gltf::khr_lights_punctual::Kind::Point => None,
+                gltf::khr_lights_punctual::Kind::Spot {
+                    outer_cone_angle, ..
+                } => Some((direction, outer_cone_angle.cos())),
+                gltf::khr_lights_punctual::Kind::Directional => {
+                    warnings.push(format!(
+                        "{file}: {at}: directional lights are not read (the weather sets the sun)"
+                    ));
+                    continue;
+                }
+            };
+            scene.lights.push(Light {
+                position,
+                color,
+                range,
+                spot,
+                night_only,
+            });
+        }
+        // depth first, in the asset's order
+        let children: Vec<gltf::Node> = node.children().collect();
+        for child in children.into_iter().rev() {
+            todo.push((child, world));
+        }
+    }
+    if scene
+        .surfaces
+        .iter()
+        .all(|s| s.material != default_material)
+    {
+        scene.materials.pop();
+    }
+    Ok(Imported { scene, warnings })
+}
+
+/// glTF's own validation of a document, as its importer runs it.
+fn validate(json: &gltf::json::Root) -> Result<(), gltf::Error> {
+    let mut errors = Vec::new();
+    gltf::json::validation::Validate::validate(
+        json,
+        json,
+        gltf::json::Path::new,
+        &mut |path, error| errors.push((path(), error)),
+    );
+    if errors.is_empty() {
+        Ok(())
+    } else {
+        Err(gltf::Error::Validation(errors))
+    }
+}
+
+fn extras_flag(extras: &gltf::json::Extras, key: &str) -> bool {
+    extras
+        .as_ref()
+        .and_then(|raw| serde_json::from_str::<serde_json::Value>(raw.get()).ok())
+        .and_then(|v| v.get(key).and_then(|b| b.as_bool()))
+        .unwrap_or(false)
+}
+
+/// The triangles of a primitive in world space, unindexed.
+fn read_primitive(
+    prim: &gltf::Primitive,
+    buffers: &[gltf::buffer::Data],
+    world: Mat4,
+) -> Result<Vec<RoadVertex>, String> {
+    let reader = prim.reader(|b| buffers.get(b.index()).map(|d| &d.0[..]));
+    let positions: Vec<Vec3> = reader
+        .read_positions()
+        .ok_or("the primitive has no POSITION")?
+        .map(Vec3::from)
+        .collect();
+    let n = positions.len();
+    let normals: Option<Vec<Vec3>> = reader.read_normals().map(|r| r.map(Vec3::from).collect());
+    let uvs: Option<Vec<Vec2>> = reader
+        .read_tex_coords(0)
+        .map(|r| r.into_f32().map(Vec2::from).collect());
+    let tangents: Option<Vec<Vec4>> = reader.read_tangents().map(|r| r.map(Vec4::from).collect());
+    for (what, len) in [
+        ("NORMAL", normals.as_ref().map(|v| v.len())),
+        ("TEXCOORD_0", uvs.as_ref().map(|v| v.len())),
+        ("TANGENT", tangents.as_ref().map(|v| v.len())),
+    ] {
+        if let Some(len) = len
+            && len != n
+        {
+            return Err(format!("{what} has {len} elements, POSITION {n}"));
+        }
+    }
+    let indices: Vec<u32> = match reader.read_indices() {
+        Some(i) => i.into_u32().collect(),
+        None => (0..n as u32).collect(),
+    };
+    if let Some(bad) = indices.iter().find(|&&i| i as usize >= n) {
+        return Err(format!("index {bad} is past the {n} vertices"));
+    }
+    let normal_matrix = Mat3::from_mat4(world).inverse().transpose();
+    // a mirroring transform turns the winding
+    let flip = Mat3::from_mat4(world).determinant() < 0.0;
+    let mut out = Vec::with_capacity(indices.len());
+    for tri in indices.chunks_exact(3) {
+        let mut tri = [tri[0] as usize, tri[1] as usize, tri[2] as usize];
+        if flip {
+            tri.swap(1, 2);
+        }
+        let p = tri.map(|i| world.transform_point3(positions[i]));
+        let face = (p[1] - p[0]).cross(p[2] - p[0]).normalize_or_zero();
+        if face == Vec3::ZERO {
+            continue;
+        }
+        // flat normals where the asset has none; planar uvs in metres
+        // across the face's two largest axes
+        let planar = |q: Vec3| {
+            let a = face.abs();
+            if a.y >= a.x && a.y >= a.z {
+                Vec2::new(q.x, q.z)
+            } else if a.x >= a.z {
+                Vec2::new(q.z, q.y)
+            } else {
+                Vec2::new(q.x, q.y)
+            }
+        };
+        let uv = tri.map(|i| uvs.as_ref().map_or(Vec2::ZERO, |u| u[i]));
+        let uv = if uvs.is_some() {
+            uv
+        } else {
+            [planar(p[0]), planar(p[1]), planar(p[2])]
+        };
+        let face_tangent = triangle_tangent(p, uv, face);
+        for k in 0..3 {
+            let i = tri[k];
+            let normal = normals
+                .as_ref()
+                .map(|v| (normal_matrix * v[i]).normalize_or_zero())
+                .filter(|v| *v != Vec3::ZERO)
+                .unwrap_or(face);
+            let tangent = tangents
+                .as_ref()
+                .map(|t| {
+                    let d = Mat3::from_mat4(world) * t[i].truncate();
+                    (d.normalize_or_zero(), t[i].w)
+                })
+                .filter(|(d, _)| *d != Vec3::ZERO)
+                .unwrap_or(face_tangent);
+            out.push(RoadVertex {
+                position: p[k].to_array(),
+                normal: normal.to_array(),
+                uv: uv[k].to_array(),
+                tangent: [tangent.0.x, tangent.0.y, tangent.0.z, tangent.1],
+            });
+        }
+    }
+    Ok(out)
+}
+
+/// A triangle's tangent along +u and the sign of its bitangent (+v).
+fn triangle_tangent(p: [Vec3; 3], uv: [Vec2; 3], n: Vec3) -> (Vec3, f32) {
+    let (e1, e2) = (p[1] - p[0], p[2] - p[0]);
+    let (d1, d2) = (uv[1] - uv[0], uv[2] - uv[0]);
+    let det = d1.x * d2.y - d2.x * d1.y;
+    if det.abs() < 1e-12 {
+        let t = n.any_orthonormal_vector();
+        return (t, 1.0);
+    }
+    let r = 1.0 / det;
+    let t = ((e1 * d2.y - e2 * d1.y) * r).normalize_or_zero();
+    let b = (e2 * d1.x - e1 * d2.x) * r;
+    let t = (t - n * n.dot(t)).normalize_or_zero();
+    let w = if n.cross(t).dot(b) < 0.0 { -1.0 } else { 1.0 };
+    (
+        if t == Vec3::ZERO {
+            n.any_orthonormal_vector()
+        } else {
+            t
+        },
+        w,
+    )
+}
+
+type Fail<'a> = dyn Fn(&str, String) -> ImportError + 'a;
+
+fn read_materials(
+    doc: &gltf::Document,
+    base: &Path,
+    buffers: &[gltf::buffer::Data],
+    limits: &Limits,
+    fail: &Fail,
+) -> Result<Vec<SurfaceMaterial>, ImportError> {
+    // images decoded once, when a material uses them
+    let mut images: Vec<Option<Arc<image::RgbaImage>>> = vec![None; doc.images().len()];
+    let mut image = |tex: gltf::Texture,
+                     at: String|
+     -> Result<Arc<image::RgbaImage>, ImportError> {
+        let src = tex.source();
+        let i = src.index();
+        if let Some(img) = &images[i] {
+            return Ok(img.clone());
+        }
+        let at_image = format!("/images/{i}");
+        let bytes: Vec<u8> = match src.source() {
+            gltf::image::Source::View { view, .. } => {
+                let data = &buffers[view.buffer().index()].0;
+                let (start, end) = (view.offset(), view.offset() + view.length());
+                data.get(start..end)
+                    .ok_or_else(|| fail(&at_image, "its buffer view is past its buffer".into()))?
+                    .to_vec()
+            }
+            gltf::image::Source::Uri { uri, .. } => {
+                if uri.starts_with("data:") {
+                    let comma = uri
+                        .find(',')
+                        .ok_or_else(|| fail(&at_image, "a data uri without data".into()))?;
+                    base64_decode(&uri[comma + 1..])
+                        .ok_or_else(|| fail(&at_image, "bad base64 data".into()))?
+                } else {
+                    let file = base.join(percent_decode(uri));
+                    std::fs::read(&file).map_err(|e| {
+                        fail(&at_image, format!("cannot read {}: {e}", file.display()))
+                    })?
+                }
+            }
+        };
+        let reader = image::ImageReader::new(std::io::Cursor::new(&bytes))
+            .with_guessed_format()
+            .map_err(|e| fail(&at_image, e.to_string()))?;
+        let (w, h) = reader
+            .into_dimensions()
+            .map_err(|e| fail(&at_image, format!("cannot decode the image: {e}")))?;
+        if w.max(h) > limits.texture_side {
+            return Err(fail(
+                &at_image,
+                format!(
+                    "{w}x{h} texels, past the {} a texture side may have ({at} uses it)",
+                    limits.texture_side
+                ),
+            ));
+        }
+        let img = image::load_from_memory(&bytes)
+            .map_err(|e| fail(&at_image, format!("cannot decode the image: {e}")))?
+            .to_rgba8();
+        let img = Arc::new(img);
+        images[i] = Some(img.clone());
+        Ok(img)
+    };
+    let mut out = Vec::new();
+    for m in doc.materials() {
+        let i = m.index().unwrap_or(out.len());
+        let at = format!("/materials/{i}");
+        let pbr = m.pbr_metallic_roughness();
+        let strength = m.emissive_strength().unwrap_or(1.0);
+        let mut textures = SurfaceTextures::default();
+        if let Some(t) = pbr.base_color_texture() {
+            textures.base_color = Some(image(t.texture(), at.clone())?);
+        }
+        if let Some(t) = pbr.metallic_roughness_texture() {
+            textures.metallic_roughness = Some(image(t.texture(), at.clone())?);
+        }
+        if let Some(t) = m.normal_texture() {
+            textures.normal = Some(image(t.texture(), at.clone())?);
+        }
+        if let Some(t) = m.emissive_texture() {
+            textures.emissive = Some(image(t.texture(), at.clone())?);
+        }
+        out.push(SurfaceMaterial {
+            name: m
+                .name()
+                .map(String::from)
+                .unwrap_or_else(|| format!("material.{i}")),
+            base_color: pbr.base_color_factor(),
+            metallic: pbr.metallic_factor(),
+            roughness: pbr.roughness_factor(),
+            emissive: m.emissive_factor().map(|e| e * strength),
+            night_only: extras_flag(m.extras(), "night_only"),
+            normal_scale: m.normal_texture().map_or(1.0, |t| t.scale()),
+            textures,
+        });
+    }
+    Ok(out)
+}
+
+fn percent_decode(s: &str) -> String {
+    let b = s.as_bytes();
+    let mut out = Vec::with_capacity(b.len());
+    let mut i = 0;
+    while i < b.len() {
+        if b[i] == b'%'
+            && i + 2 < b.len() + 0
+            && let Ok(v) = u8::from_str_radix(&s[i + 1..i + 3], 16)
+        {
+            out.push(v);
+            i += 3;
+        } else {
+            out.push(b[i]);
+            i += 1;
+        }
+    }
+    String::from_utf8_lossy(&out).into_owned()
+}
+
+fn base64_decode(s: &str) -> Option<Vec<u8>> {
+    let val = |c: u8| -> Option<u32> {
+        Some(match c {
+            b'A'..=b'Z' => c - b'A',
+            b'a'..=b'z' => c - b'a' + 26,
+            b'0'..=b'9' => c - b'0' + 52,
+            b'+' | b'-' => 62,
+            b'/' | b'_' => 63,
+            _ => return None,
+        } as u32)
+    };
+    let clean: Vec<u8> = s
+        .bytes()
+        .filter(|c| !c.is_ascii_whitespace() && *c != b'=')
+        .collect();
+    let mut out = Vec::with_capacity(clean.len() * 3 / 4);
+    for chunk in clean.chunks(4) {
+        let mut acc = 0u32;
+        for (k, &c) in chunk.iter().enumerate() {
+            acc |= val(c)? << (18 - 6 * k);
+        }
+        let bytes = acc.to_be_bytes();
+        out.extend(&bytes[1..chunk.len()]);
+    }
+    Some(out)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn validation_paths_become_json_pointers() {
+        assert_eq!(
+            pointer_of("meshes[3].primitives[0]"),
+            "/meshes/3/primitives/0"
+        );
+        assert_eq!(
+            pointer_of("meshes[3].primitives[0].attributes"),
+            "/meshes/3/primitives/0/attributes"
+        );
+        assert_eq!(pointer_of("nodes[12]"), "/nodes/12");
+    }
+
+    #[test]
+    fn base64_decodes() {
+        assert_eq!(base64_decode("aGVsbG8=").unwrap(), b"hello");
+        assert_eq!(base64_decode("aGk=").unwrap(), b"hi");
+    }
+}
