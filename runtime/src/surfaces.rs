@@ -97,7 +97,17 @@ impl Surfaces {
             ..Default::default()
         });
         let white = texel(gpu, "white", [255; 4]);
-        let flat = texel(gpu, "flat normal", [128, 128, 255, 255]);
+        // a flat normal map, exact in half floats (128 / 255 is not 0.5)
+        let flat = crate::material::upload_texture(
+            gpu,
+            "flat normal",
+            &image::DynamicImage::ImageRgba32F(image::Rgba32FImage::from_pixel(
+                1,
+                1,
+                image::Rgba([0.5, 0.5, 1.0, 1.0]),
+            )),
+            false,
+        );
         // a material's textures, uploaded once however many surfaces use it
         let mut views: Vec<[Option<wgpu::TextureView>; 4]> = Vec::new();
         for m in &scene.materials {

@@ -199,12 +199,94 @@ fn run(probe: &Probe, inputs: &[[f32; 4]], group1: &Group1) -> Vec<[f32; 4]> {
         });
         (layout, group)
     });
+    // the scene surface's own material (group 3) at the reference
+    // evaluator's defaults: the factors of `AssetSurface::default()`, white
+    // textures and a flat normal map (exact in half floats)
+    let surface = probe.wgsl.contains("rf_surface_block").then(|| {
+        let a = rainforge_graph::eval::AssetSurface::default();
+        let block: Vec<u8> = [
+            a.base_color[0],
+            a.base_color[1],
+            a.base_color[2],
+            1.0,
+            a.metallic,
+            a.roughness,
+            1.0,
+            0.0,
+            a.emission[0],
+            a.emission[1],
+            a.emission[2],
+            0.0,
+        ]
+        .iter()
+        .flat_map(|f| f.to_le_bytes())
+        .collect();
+        let uniform = device.create_buffer(&wgpu::BufferDescriptor {
+            label: Some("probe surface"),
+            size: block.len() as u64,
+            usage: wgpu::BufferUsages::UNIFORM | wgpu::BufferUsages::COPY_DST,
+            mapped_at_creation: false,
+        });
+        g.queue.write_buffer(&uniform, 0, &block);
+        let white = upload(1, 1, wgpu::TextureFormat::Rgba8Unorm, &[255; 4]);
+        // 0.5, 0.5, 1, 1 as half floats
+        let flat = [0x00, 0x38, 0x00, 0x38, 0x00, 0x3c, 0x00, 0x3c];
+        let flat = upload(1, 1, wgpu::TextureFormat::Rgba16Float, &flat);
+        let sampler = device.create_sampler(&Default::default());
+        let mut entries = vec![
+            wgpu::BindGroupLayoutEntry {
+                binding: 0,
+                visibility: wgpu::ShaderStages::FRAGMENT,
+                ty: wgpu::BindingType::Buffer {
+                    ty: wgpu::BufferBindingType::Uniform,
+                    has_dynamic_offset: false,
+                    min_binding_size: None,
+                },
+                count: None,
+            },
+            wgpu::BindGroupLayoutEntry {
+                binding: 1,
+                visibility: wgpu::ShaderStages::FRAGMENT,
+                ty: wgpu::BindingType::Sampler(wgpu::SamplerBindingType::Filtering),
+                count: None,
+            },
+        ];
+        entries.extend((2..6).map(texture));
+        let layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
+            label: Some("probe surface"),
+            entries: &entries,
+        });
+        let views = [&white, &white, &flat, &white];
+        let mut group_entries = vec![
+            wgpu::BindGroupEntry {
+                binding: 0,
+                resource: uniform.as_entire_binding(),
+            },
+            wgpu::BindGroupEntry {
+                binding: 1,
+                resource: wgpu::BindingResource::Sampler(&sampler),
+            },
+        ];
+        for (i, v) in views.iter().enumerate() {
+            group_entries.push(wgpu::BindGroupEntry {
+                binding: 2 + i as u32,
+                resource: wgpu::BindingResource::TextureView(v),
+            });
+        }
+        let group = device.create_bind_group(&wgpu::BindGroupDescriptor {
+            label: Some("probe surface"),
+            layout: &layout,
+            entries: &group_entries,
+        });
+        (layout, group)
+    });
     let layout = device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
         label: Some("probe"),
         bind_group_layouts: &[
             water.as_ref().map(|w| &w.0),
             Some(&layout1),
             Some(&probe_layout),
+            surface.as_ref().map(|s| &s.0),
         ],
         immediate_size: 0,
     });
@@ -365,6 +447,9 @@ fn run(probe: &Probe, inputs: &[[f32; 4]], group1: &Group1) -> Vec<[f32; 4]> {
         }
         pass.set_bind_group(1, &group1_bind, &[]);
         pass.set_bind_group(2, &probe_bind, &[]);
+        if let Some((_, group)) = &surface {
+            pass.set_bind_group(3, group, &[]);
+        }
         pass.draw(0..3, 0..1);
     }
     enc.copy_buffer_to_buffer(&output, 0, &readback, 0, out_size);
@@ -488,6 +573,7 @@ fn random_surface(rng: &mut Rng) -> Surface {
         },
         seed: 0,
         effect: Default::default(),
+        asset: Default::default(),
     };
     // from the draws above, so the random inputs after them stay as they
     // were

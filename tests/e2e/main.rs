@@ -13,6 +13,7 @@ mod gui;
 mod presets;
 mod random_graphs;
 mod render;
+mod scenes;
 mod splashes;
 mod thesis;
 mod water;

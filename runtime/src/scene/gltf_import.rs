@@ -121,7 +121,15 @@ pub fn import_with(path: &Path, limits: &Limits) -> Result<Imported, ImportError
         }
     }
     let json = doc.clone().into_json();
-    if let Err(gltf::Error::Validation(errors)) = validate(&json) {
+    let value = serde_json::to_value(&json).map_err(|e| fail("", e.to_string()))?;
+    if let Some((pointer, message)) = dangling_reference(&value) {
+        return Err(fail(&pointer, message));
+    }
+    // the validator indexes what it checks: a reference past its array
+    // that the check above missed must not take the program down
+    let validated = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| validate(&json)))
+        .map_err(|_| fail("", "an index refers past its array".into()))?;
+    if let Err(gltf::Error::Validation(errors)) = validated {
         let (p, e) = &errors[0];
         return Err(fail(&pointer_of(&p.to_string()), e.to_string()));
     }
@@ -299,6 +307,142 @@ pub fn import_with(path: &Path, limits: &Limits) -> Result<Imported, ImportError
         scene.materials.pop();
     }
     Ok(Imported { scene, warnings })
+}
+
+/// The first index of the asset that refers past the array it indexes.
+fn dangling_reference(root: &serde_json::Value) -> Option<(String, String)> {
+    let len = |key: &str| {
+        root.get(key)
+            .and_then(|v| v.as_array())
+            .map_or(0, |a| a.len())
+    };
+    let check = |at: String, v: Option<&serde_json::Value>, target: &str| {
+        let i = v?.as_u64()? as usize;
+        (i >= len(target)).then(|| {
+            (
+                at,
+                format!("refers to {target} {i}, and the asset has {}", len(target)),
+            )
+        })
+    };
+    let items = |key: &str| {
+        root.get(key)
+            .and_then(|v| v.as_array())
+            .cloned()
+            .unwrap_or_default()
+            .into_iter()
+            .enumerate()
+    };
+    for (i, m) in items("meshes") {
+        let prims = m
+            .get("primitives")
+            .and_then(|p| p.as_array())
+            .cloned()
+            .unwrap_or_default();
+        for (j, p) in prims.iter().enumerate() {
+            let at = format!("/meshes/{i}/primitives/{j}");
+            if let Some(attrs) = p.get("attributes").and_then(|a| a.as_object()) {
+                for (name, v) in attrs {
+                    if let Some(e) = check(format!("{at}/attributes/{name}"), Some(v), "accessors")
+                    {
+                        return Some(e);
+                    }
+                }
+            }
+            for (key, target) in [("indices", "accessors"), ("material", "materials")] {
+                if let Some(e) = check(format!("{at}/{key}"), p.get(key), target) {
+                    return Some(e);
+                }
+            }
+        }
+    }
+    for (i, a) in items("accessors") {
+        if let Some(e) = check(
+            format!("/accessors/{i}/bufferView"),
+            a.get("bufferView"),
+            "bufferViews",
+        ) {
+            return Some(e);
+        }
+    }
+    for (i, v) in items("bufferViews") {
+        if let Some(e) = check(
+            format!("/bufferViews/{i}/buffer"),
+            v.get("buffer"),
+            "buffers",
+        ) {
+            return Some(e);
+        }
+    }
+    for (i, img) in items("images") {
+        if let Some(e) = check(
+            format!("/images/{i}/bufferView"),
+            img.get("bufferView"),
+            "bufferViews",
+        ) {
+            return Some(e);
+        }
+    }
+    for (i, t) in items("textures") {
+        if let Some(e) = check(format!("/textures/{i}/source"), t.get("source"), "images") {
+            return Some(e);
+        }
+    }
+    for (i, m) in items("materials") {
+        let pbr = m.get("pbrMetallicRoughness");
+        let slots = [
+            (
+                "pbrMetallicRoughness/baseColorTexture",
+                pbr.and_then(|p| p.get("baseColorTexture")),
+            ),
+            (
+                "pbrMetallicRoughness/metallicRoughnessTexture",
+                pbr.and_then(|p| p.get("metallicRoughnessTexture")),
+            ),
+            ("normalTexture", m.get("normalTexture")),
+            ("occlusionTexture", m.get("occlusionTexture")),
+            ("emissiveTexture", m.get("emissiveTexture")),
+        ];
+        for (key, t) in slots {
+            if let Some(e) = check(
+                format!("/materials/{i}/{key}/index"),
+                t.and_then(|t| t.get("index")),
+                "textures",
+            ) {
+                return Some(e);
+            }
+        }
+    }
+    for (i, n) in items("nodes") {
+        for (key, target) in [("mesh", "meshes"), ("camera", "cameras")] {
+            if let Some(e) = check(format!("/nodes/{i}/{key}"), n.get(key), target) {
+                return Some(e);
+            }
+        }
+        let children = n
+            .get("children")
+            .and_then(|c| c.as_array())
+            .cloned()
+            .unwrap_or_default();
+        for (k, c) in children.iter().enumerate() {
+            if let Some(e) = check(format!("/nodes/{i}/children/{k}"), Some(c), "nodes") {
+                return Some(e);
+            }
+        }
+    }
+    for (i, sc) in items("scenes") {
+        let nodes = sc
+            .get("nodes")
+            .and_then(|c| c.as_array())
+            .cloned()
+            .unwrap_or_default();
+        for (k, c) in nodes.iter().enumerate() {
+            if let Some(e) = check(format!("/scenes/{i}/nodes/{k}"), Some(c), "nodes") {
+                return Some(e);
+            }
+        }
+    }
+    check("/scene".into(), root.get("scene"), "scenes")
 }
 
 /// glTF's own validation of a document, as its importer runs it.

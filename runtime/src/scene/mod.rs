@@ -384,10 +384,10 @@ impl Props {
     }
 }
 
-/// The surfaces of a scene as they are built, one per material (in the
+/// A scene's surfaces as they are built, one per material (in the
 /// order their materials first appear).
 #[derive(Default)]
-pub(crate) struct Meshes {
+pub struct Meshes {
     materials: Vec<SurfaceMaterial>,
     vertices: Vec<Vec<RoadVertex>>,
 }
@@ -405,7 +405,7 @@ impl Meshes {
 
     /// An axis-aligned box from `min` to `max` of material `m`, its faces
     /// mapped in metres (u and v along the face's two axes).
-    pub(crate) fn cuboid(&mut self, min: Vec3, max: Vec3, m: SurfaceMaterial) {
+    pub fn cuboid(&mut self, min: Vec3, max: Vec3, m: SurfaceMaterial) {
         let i = self.material(m);
         let out = &mut self.vertices[i];
         for axis in 0..3 {
@@ -448,7 +448,7 @@ impl Meshes {
         }
     }
 
-    pub(crate) fn into_surfaces(self) -> (Vec<Surface>, Vec<SurfaceMaterial>) {
+    pub fn into_surfaces(self) -> (Vec<Surface>, Vec<SurfaceMaterial>) {
         let surfaces = self
             .vertices
             .into_iter()

@@ -1,0 +1,292 @@
+//! Scenes beyond the built-in street: the street exported as glTF and read
+//! back, a facade of an imported scene wet by the rain, and the errors a
+//! bad scene gets (the file and a JSON pointer into it, nothing written).
+
+use crate::cli::run;
+use crate::render::{colour_score, gpu, lock, looks_the_same, preset_state};
+use glam::Vec3;
+use rainforge_presets::library;
+use rainforge_runtime::preset::material_of_preset;
+use rainforge_runtime::scene::gltf_export::to_glb;
+use rainforge_runtime::scene::gltf_import::import;
+use rainforge_runtime::scene::{Camera, Meshes, Scene, SurfaceMaterial};
+use rainforge_runtime::{CameraPreset, FrameState, Renderer, SceneOptions, scene};
+use std::path::Path;
+
+const W: u32 = 160;
+const H: u32 = 90;
+
+fn render(scene: &Scene, preset: &str, state: &FrameState) -> (image::RgbaImage, Vec<[f32; 4]>) {
+    let p = library::get(preset).unwrap();
+    let m = material_of_preset(&p, Path::new(".")).unwrap();
+    let r = Renderer::new(gpu(), &m, scene, W, H).unwrap();
+    r.render(gpu(), state).unwrap();
+    (r.read_rgba(gpu()).unwrap(), r.read_hdr(gpu()).unwrap())
+}
+
+#[test]
+fn the_exported_street_renders_like_the_built_in_one() {
+    let dir = tempfile::tempdir().unwrap();
+    let file = dir.path().join("street.glb");
+    let out = run(&["scene", "export", "--out", file.to_str().unwrap()]);
+    assert_eq!(out.code, 0, "{}", out.err);
+    let built = scene::build(&SceneOptions {
+        cars: false,
+        ..Default::default()
+    });
+    let read = import(&file).unwrap();
+    assert!(read.warnings.is_empty(), "{:?}", read.warnings);
+    let names = |s: &Scene| {
+        s.surfaces
+            .iter()
+            .map(|s| s.name.clone())
+            .collect::<Vec<_>>()
+    };
+    assert_eq!(names(&read.scene), names(&built));
+    assert_eq!(read.scene.lights.len(), built.lights.len());
+    assert_eq!(read.scene.cameras.len(), 3);
+    let _g = lock();
+    for (preset, camera) in [
+        ("heavy-rain", CameraPreset::Roadside),
+        ("wet-night-road", CameraPreset::Driver),
+    ] {
+        let mut state = preset_state(preset, camera);
+        // the file's camera, as `--camera` takes it
+        state.camera = read.scene.camera(camera.name()).unwrap();
+        let (a, _) = render(&built, preset, &state);
+        let (b, _) = render(&read.scene, preset, &state);
+        let score = colour_score(&a, &b);
+        assert!(looks_the_same(score), "{preset}: {score:?}");
+    }
+}
+
+/// A wall of `facade` 12 m ahead of a camera at 1.5 m, above a road.
+fn wall_scene(facade: SurfaceMaterial) -> Scene {
+    let mut m = Meshes::default();
+    m.cuboid(
+        Vec3::new(-40.0, -0.1, -5.0),
+        Vec3::new(40.0, 0.0, 60.0),
+        SurfaceMaterial::plain("Road", Vec3::splat(0.1), 0.9),
+    );
+    m.cuboid(
+        Vec3::new(-20.0, 0.0, 12.0),
+        Vec3::new(20.0, 20.0, 13.0),
+        facade,
+    );
+    let (surfaces, materials) = m.into_surfaces();
+    Scene {
+        surfaces,
+        materials,
+        lights: Vec::new(),
+        cars: Vec::new(),
+        cameras: Vec::new(),
+    }
+}
+
+fn centre_luminance(hdr: &[[f32; 4]]) -> f64 {
+    let mut sum = 0.0;
+    let mut n = 0;
+    for y in H / 4..H / 2 {
+        for x in W / 3..2 * W / 3 {
+            let p = hdr[(y * W + x) as usize];
+            sum += (0.2126 * p[0] + 0.7152 * p[1] + 0.0722 * p[2]) as f64;
+            n += 1;
+        }
+    }
+    sum / n as f64
+}
+
+#[test]
+fn a_facade_of_an_imported_scene_is_darker_wet_than_dry() {
+    let dir = tempfile::tempdir().unwrap();
+    let file = dir.path().join("wall.glb");
+    let wall = wall_scene(SurfaceMaterial::plain(
+        "Plaster",
+        Vec3::new(0.6, 0.55, 0.5),
+        0.85,
+    ));
+    std::fs::write(&file, to_glb(&wall)).unwrap();
+    let read = import(&file).unwrap().scene;
+    let mut dry = preset_state("dry-asphalt", CameraPreset::Driver);
+    dry.camera = Camera {
+        position: Vec3::new(0.0, 1.5, 0.0),
+        target: Vec3::new(0.0, 3.0, 12.0),
+        up: Vec3::Y,
+        fov_y: 50.0,
+    };
+    let mut wet = dry;
+    wet.weather.wetness = 1.0;
+    wet.weather.rain_rate = 20.0;
+    let _g = lock();
+    let (_, dry_hdr) = render(&read, "dry-asphalt", &dry);
+    let (_, wet_hdr) = render(&read, "dry-asphalt", &wet);
+    let (d, w) = (centre_luminance(&dry_hdr), centre_luminance(&wet_hdr));
+    assert!(d > 0.05, "the wall is lit: {d}");
+    // porous plaster on a wall: the wet layer's darkening at the wall's
+    // exposure (0.6) is 0.58 of the albedo
+    assert!(w < 0.8 * d, "wet {w} against dry {d}");
+    assert!(w > 0.3 * d, "wet {w} against dry {d}: not black");
+    // a metal wall does not darken (Lagarde): the wet layer reads the
+    // surface's own metallic
+    let metal = wall_scene(SurfaceMaterial {
+        metallic: 1.0,
+        ..SurfaceMaterial::plain("Steel", Vec3::splat(0.6), 0.85)
+    });
+    let (_, md) = render(&metal, "dry-asphalt", &dry);
+    let (_, mw) = render(&metal, "dry-asphalt", &wet);
+    let (md, mw) = (centre_luminance(&md), centre_luminance(&mw));
+    assert!(mw > 0.85 * md, "metal: wet {mw} against dry {md}");
+}
+
+/// Runs `scene info` and `render --scene` on `file`; both must exit 1
+/// with `wants` in their message, and render must write nothing.
+fn refused(file: &Path, wants: &[&str]) {
+    let info = run(&["scene", "info", file.to_str().unwrap()]);
+    assert_eq!(info.code, 1, "{}", info.err);
+    for w in wants {
+        assert!(info.err.contains(w), "{w:?} in {}", info.err);
+    }
+    assert!(
+        info.err.contains(&file.display().to_string()),
+        "{}",
+        info.err
+    );
+}
+
+fn gltf_with(dir: &Path, name: &str, body: serde_json::Value) -> std::path::PathBuf {
+    let mut root = serde_json::json!({"asset": {"version": "2.0"}});
+    for (k, v) in body.as_object().unwrap() {
+        root[k] = v.clone();
+    }
+    let file = dir.join(name);
+    std::fs::write(&file, serde_json::to_vec(&root).unwrap()).unwrap();
+    file
+}
+
+#[test]
+fn bad_scenes_are_refused_naming_the_file_and_the_place() {
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    // malformed
+    let bad = d.join("bad.gltf");
+    std::fs::write(&bad, "{\"asset\": {\"version\": ").unwrap();
+    refused(&bad, &["not a glTF 2.0 asset"]);
+    // a buffer that is not there
+    let f = gltf_with(
+        d,
+        "nobuffer.gltf",
+        serde_json::json!({"buffers": [{"byteLength": 36, "uri": "missing.bin"}]}),
+    );
+    refused(&f, &["/buffers/0", "cannot read the buffer"]);
+    // a required extension rainforge does not read
+    let f = gltf_with(
+        d,
+        "draco.gltf",
+        serde_json::json!({"extensionsUsed": ["KHR_draco_mesh_compression"], "extensionsRequired": ["KHR_draco_mesh_compression"]}),
+    );
+    refused(&f, &["/extensionsRequired/0", "KHR_draco_mesh_compression"]);
+    // a mesh whose accessor is not there
+    let f = gltf_with(
+        d,
+        "accessor.gltf",
+        serde_json::json!({"meshes": [{"primitives": [{"attributes": {"POSITION": 4}}]}]}),
+    );
+    refused(
+        &f,
+        &["/meshes/0/primitives/0/attributes/POSITION", "accessors 4"],
+    );
+    // a texture past the limit on a side
+    let png = d.join("wide.png");
+    image::RgbaImage::new(8193, 1).save(&png).unwrap();
+    let f = gltf_with(
+        d,
+        "texture.gltf",
+        serde_json::json!({
+            "images": [{"uri": "wide.png"}],
+            "textures": [{"source": 0}],
+            "materials": [{"name": "Wide", "pbrMetallicRoughness": {"baseColorTexture": {"index": 0}}}],
+        }),
+    );
+    refused(&f, &["/images/0", "8193x1", "/materials/0"]);
+    // bindings that name a missing graph, or no surface
+    let street = d.join("street.glb");
+    std::fs::write(&street, to_glb(&scene::build(&SceneOptions::default()))).unwrap();
+    let binding = d.join("scene.ron");
+    std::fs::write(
+        &binding,
+        r#"(gltf: "street.glb", surfaces: [(match: "Facade*", material: "nope.ron")])"#,
+    )
+    .unwrap();
+    refused(&binding, &["surfaces[0]", "nope.ron"]);
+    std::fs::write(
+        &binding,
+        r#"(gltf: "street.glb", surfaces: [(match: "Balcony*", material: "wet-asphalt")])"#,
+    )
+    .unwrap();
+    refused(
+        &binding,
+        &["surfaces[0]", "Balcony*", "no material or mesh"],
+    );
+    // an optional extension it does not read is a warning
+    let f = gltf_with(
+        d,
+        "optional.gltf",
+        serde_json::json!({"extensionsUsed": ["KHR_materials_clearcoat"]}),
+    );
+    let info = run(&["scene", "info", f.to_str().unwrap()]);
+    assert_eq!(info.code, 0, "{}", info.err);
+    assert!(
+        info.err.contains("warning") && info.err.contains("KHR_materials_clearcoat"),
+        "{}",
+        info.err
+    );
+    // render writes nothing for a bad scene
+    let out = d.join("frames");
+    let _g = lock();
+    let r = run(&[
+        "render",
+        "wet-asphalt",
+        "--scene",
+        bad.to_str().unwrap(),
+        "--size",
+        "32x18",
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    assert_eq!(r.code, 1, "{}", r.err);
+    assert!(!out.exists());
+    // a binding that draws the facades with another graph, and an unknown
+    // camera
+    std::fs::write(
+        d.join("porous_wet.ron"),
+        include_str!("../../examples/porous_wet.ron"),
+    )
+    .unwrap();
+    std::fs::write(
+        &binding,
+        r#"(gltf: "street.glb", surfaces: [(match: "Facade*", material: "porous_wet.ron")])"#,
+    )
+    .unwrap();
+    let info = run(&["scene", "info", binding.to_str().unwrap()]);
+    assert_eq!(info.code, 0, "{}", info.err);
+    let listing = String::from_utf8_lossy(&info.out);
+    assert!(
+        listing.contains("Facade.001 (material \"Facade.001\", 12 triangles): bound graph 1"),
+        "{listing}"
+    );
+    let r = run(&[
+        "render",
+        "wet-asphalt",
+        "--scene",
+        binding.to_str().unwrap(),
+        "--camera",
+        "nowhere",
+        "--size",
+        "32x18",
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    assert_eq!(r.code, 2, "{}", r.err);
+    assert!(r.err.contains("driver, roadside, top"), "{}", r.err);
+    assert!(!out.exists());
+}
