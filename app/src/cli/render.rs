@@ -247,7 +247,7 @@ fn renderer_of(
     let camera = scene.camera(&s.camera).ok_or_else(|| {
         let names: Vec<&str> = scene.cameras.iter().map(|(n, _)| n.as_str()).collect();
         Failure::Usage(format!(
-            "--camera {:?}: the scene has no camera of that name (it has {})",
+            "--camera: unknown camera {:?}: the scene has none of that name (it has {})",
             s.camera,
             names.join(", ")
         ))
