@@ -268,7 +268,7 @@ fn streaks(on: &image::RgbaImage, off: &image::RgbaImage) -> (f64, f64, f64) {
 }
 
 #[test]
-fn rain_at_night_is_thin_streaks_along_the_fall_tilted_by_the_wind() {
+fn rain_at_night_is_thin_streaks_along_the_fall_tilted_by_the_wind_and_the_camera_motion() {
     let _g = lock();
     let (w, h) = (480, 270);
     let r = rain_renderer("wet-night-road", false, w, h);
@@ -306,6 +306,27 @@ fn rain_at_night_is_thin_streaks_along_the_fall_tilted_by_the_wind() {
     assert!(
         tilt_left > 10.0 && tilt_right < -10.0,
         "{tilt_left} {tilt_right}"
+    );
+    // a camera that moves sees the drops move against it (thesis 4.3.4):
+    // moving towards +x (left in the image) in calm air, the streaks lean
+    // as in a wind towards -x, and the other way moving to -x
+    let moving = |vx: f32| {
+        at.set(at.get() + 100.0);
+        let mut s = state("wet-night-road", 25.0, (0.0, 0.0), at.get());
+        s.simulation = false;
+        s.camera_velocity = glam::Vec3::new(vx, 0.0, 0.0);
+        r.render(gpu(), &s).unwrap();
+        r.read_rgba(gpu()).unwrap()
+    };
+    let (_, c_plus, tilt_plus) = streaks(&moving(8.0), &off);
+    let (_, c_minus, tilt_minus) = streaks(&moving(-8.0), &off);
+    eprintln!(
+        "camera to +x: tilt {tilt_plus:.1} (coherence {c_plus:.2}); to -x: tilt {tilt_minus:.1}"
+    );
+    assert!(c_plus > 0.3 && c_minus > 0.3, "{c_plus} {c_minus}");
+    assert!(
+        tilt_plus < -10.0 && tilt_minus > 10.0,
+        "camera moving: {tilt_plus} {tilt_minus}"
     );
     // the same frame on another renderer is the same image
     let t = at.get() + 100.0;

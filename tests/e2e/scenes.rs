@@ -290,3 +290,96 @@ fn bad_scenes_are_refused_naming_the_file_and_the_place() {
     assert!(r.err.contains("driver, roadside, top"), "{}", r.err);
     assert!(!out.exists());
 }
+
+#[test]
+fn the_ego_camera_drives_and_the_frames_record_its_pose_and_velocity() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("ego");
+    let _g = lock();
+    let r = run(&[
+        "render",
+        "light-rain",
+        "--camera",
+        "ego",
+        "--car-speed",
+        "72",
+        "--frames",
+        "2",
+        "--fps",
+        "10",
+        "--size",
+        "64x36",
+        "--no-effects",
+        "--no-simulation",
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    assert_eq!(r.code, 0, "{}", r.err);
+    let frame = |k: u32| -> serde_json::Value {
+        serde_json::from_str(
+            &std::fs::read_to_string(out.join(format!("frame_{k:04}.json"))).unwrap(),
+        )
+        .unwrap()
+    };
+    let (a, b) = (frame(0), frame(1));
+    let v3 = |j: &serde_json::Value| -> Vec3 {
+        let a: Vec<f32> = serde_json::from_value(j.clone()).unwrap();
+        Vec3::new(a[0], a[1], a[2])
+    };
+    let (pa, pb) = (
+        v3(&a["camera_pose"]["position"]),
+        v3(&b["camera_pose"]["position"]),
+    );
+    // 72 km/h is 20 m/s: 2 m in a tenth of a second, along the road
+    assert!(
+        (pb - pa - Vec3::new(0.0, 0.0, 2.0)).length() < 1e-3,
+        "{pa} {pb}"
+    );
+    assert!((v3(&b["camera_pose"]["velocity"]) - Vec3::new(0.0, 0.0, 20.0)).length() < 1e-3);
+    // the intrinsics and the pose put a point where the renderer's
+    // projection puts it
+    let pose = &b["camera_pose"];
+    let k = &pose["intrinsics"];
+    let f = |j: &serde_json::Value| j.as_f64().unwrap() as f32;
+    let rows: Vec<[f32; 4]> = serde_json::from_value(pose["world_to_camera"].clone()).unwrap();
+    let view = glam::Mat4::from_cols_array_2d(&[rows[0], rows[1], rows[2], rows[3]]).transpose();
+    let camera = Camera {
+        position: pb,
+        target: v3(&pose["target"]),
+        up: v3(&pose["up"]),
+        fov_y: f(&pose["fov_y_deg"]),
+    };
+    let vp = camera.view_proj(64.0 / 36.0);
+    for p in [
+        Vec3::new(3.0, 0.0, 20.0),
+        Vec3::new(-4.0, 6.0, 35.0),
+        Vec3::new(0.5, 1.0, 8.0),
+    ] {
+        let c = view.transform_point3(p);
+        let (u, v) = (
+            f(&k["cx"]) + f(&k["fx"]) * c.x / -c.z,
+            f(&k["cy"]) - f(&k["fy"]) * c.y / -c.z,
+        );
+        let ndc = vp.project_point3(p);
+        let (pu, pv) = ((ndc.x + 1.0) * 32.0, (1.0 - ndc.y) * 18.0);
+        assert!(
+            (u - pu).abs() < 1e-2 && (v - pv).abs() < 1e-2,
+            "{p}: ({u}, {v}) against ({pu}, {pv})"
+        );
+    }
+    // a bad camera path is a usage error, before anything is written
+    let r = run(&[
+        "render",
+        "light-rain",
+        "--camera-path",
+        "0:0,1,0>0,1,9;0:0,1,1>0,1,9",
+        "--out",
+        out.join("x").to_str().unwrap(),
+    ]);
+    assert_eq!(r.code, 2, "{}", r.err);
+    assert!(
+        r.err.contains("key 2") && r.err.contains("not after"),
+        "{}",
+        r.err
+    );
+}

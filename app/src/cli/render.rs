@@ -11,6 +11,7 @@ use rainforge_runtime::preset::{
     effects_of_bundle, effects_of_preset, frame_state, material_of_bundle, material_of_preset,
     weather_at,
 };
+use rainforge_runtime::scene::rig::CameraRig;
 use rainforge_runtime::{CameraPreset, Gpu, Material, Renderer, SceneOptions, scene};
 use std::path::{Path, PathBuf};
 
@@ -24,9 +25,16 @@ pub struct RenderArgs {
     /// Image size, WIDTHxHEIGHT.
     #[arg(long, default_value = "1280x720", value_parser = super::flags::size)]
     size: (u32, u32),
-    /// driver, roadside or top, or a camera of the scene by name.
+    /// driver, roadside or top, a camera of the scene by name, or ego: the
+    /// driver's seat riding along the road at the traffic's speed.
     #[arg(long, default_value = "driver")]
     camera: String,
+    /// A camera path for sequences instead of --camera:
+    /// "T:X,Y,Z>TX,TY,TZ[,FOV];..." (seconds from the first frame, the
+    /// position and the point looked at, metres; the vertical field of view,
+    /// degrees), linear between keys.
+    #[arg(long, value_name = "KEYS")]
+    camera_path: Option<String>,
     /// A scene to render instead of the built-in street: a glTF file
     /// (.gltf, .glb) or a scene binding (.ron) that names one and binds its
     /// surfaces to graphs. Surfaces named like a road get the preset's
@@ -144,6 +152,7 @@ struct RenderSettings {
     traffic: rainforge_runtime::traffic::Traffic,
     size: (u32, u32),
     camera: String,
+    camera_path: Option<rainforge_runtime::scene::rig::CameraRig>,
     scene: Option<PathBuf>,
     frames: u32,
     fps: f32,
@@ -201,6 +210,13 @@ impl RenderSettings {
             seed,
             size: a.size,
             camera: a.camera.clone(),
+            camera_path: match &a.camera_path {
+                Some(text) => Some(
+                    rainforge_runtime::scene::rig::parse_path(text)
+                        .map_err(|e| Failure::Usage(format!("--camera-path: {e}")))?,
+                ),
+                None => None,
+            },
             scene: a.scene.clone(),
             frames: a.frames,
             fps: a.fps,
@@ -228,7 +244,7 @@ fn renderer_of(
     gpu: &Gpu,
     source: &str,
     s: &RenderSettings,
-) -> Result<(Renderer, rainforge_runtime::scene::Camera), Failure> {
+) -> Result<(Renderer, CameraRig), Failure> {
     let (scene, bindings, bound) = match &s.scene {
         Some(path) => {
             let loaded = super::scene::load_scene(io, path)?;
@@ -244,7 +260,23 @@ fn renderer_of(
             Vec::new(),
         ),
     };
-    let camera = scene.camera(&s.camera).ok_or_else(|| {
+    let named = |name: &str| scene.camera(name);
+    let rig = if let Some(path) = &s.camera_path {
+        Some(path.clone())
+    } else if s.camera == "ego" {
+        // the driver's seat, moving with the traffic of its lane
+        let seat = named("driver").unwrap_or(rainforge_runtime::scene::Camera::preset(
+            CameraPreset::Driver,
+        ));
+        Some(CameraRig::Ego {
+            seat,
+            speed: s.traffic.speed_kmh / 3.6,
+            start: s.weather.time,
+        })
+    } else {
+        named(&s.camera).map(CameraRig::Fixed)
+    };
+    let camera = rig.ok_or_else(|| {
         let names: Vec<&str> = scene.cameras.iter().map(|(n, _)| n.as_str()).collect();
         Failure::Usage(format!(
             "--camera: unknown camera {:?}: the scene has none of that name (it has {})",
@@ -322,7 +354,13 @@ fn run(io: &mut Io, source: &str, s: &RenderSettings) -> Result<(), Failure> {
         let t = s.weather.time + k as f32 / s.fps;
         let (wk, derived) = weather_at(&s.weather, t);
         let mut state = frame_state(&wk, &derived, CameraPreset::Driver, s.reflections);
-        state.camera = camera;
+        // a path's keys count from the first frame
+        let pose = match &s.camera_path {
+            Some(_) => camera.at(t - s.weather.time),
+            None => camera.at(t),
+        };
+        state.camera = pose.camera;
+        state.camera_velocity = pose.velocity;
         state.exposure = s.exposure;
         state.effects = s.effects_on;
         state.simulation = s.simulation;
@@ -403,7 +441,8 @@ fn frame_metadata(
         "frame_time_s": f.time,
         "fps": s.fps,
         "seed": s.seed,
-        "camera": s.camera,
+        "camera": if s.camera_path.is_some() { "path" } else { s.camera.as_str() },
+        "camera_pose": camera_json(f.state, w, h),
         "size": [w, h],
         "adapter": adapter,
         "reflections": s.reflections,
@@ -443,6 +482,27 @@ fn frame_metadata(
         "weather": f.weather,
         "derived": f.derived,
     }))
+}
+
+/// The frame's camera: its pose (position, the point looked at, up, the
+/// world-to-camera matrix, row-major, camera looking down -z), its
+/// velocity, and its pinhole intrinsics in pixels (y down from the top row).
+fn camera_json(f: &rainforge_runtime::FrameState, w: u32, h: u32) -> serde_json::Value {
+    let c = &f.camera;
+    let fy = 0.5 * h as f32 / (0.5 * c.fov_y.to_radians()).tan();
+    let view = glam::Mat4::look_at_rh(c.position, c.target, c.up);
+    let rows: Vec<[f32; 4]> = (0..4).map(|r| view.row(r).to_array()).collect();
+    serde_json::json!({
+        "position": c.position.to_array(),
+        "target": c.target.to_array(),
+        "up": c.up.to_array(),
+        "velocity": f.camera_velocity.to_array(),
+        "fov_y_deg": c.fov_y,
+        "intrinsics": {"fx": fy, "fy": fy, "cx": 0.5 * w as f32, "cy": 0.5 * h as f32, "width": w, "height": h},
+        "world_to_camera": rows,
+        "near_m": 0.1,
+        "far_m": 800.0,
+    })
 }
 
 /// Writes frame `k`: its PNG, its EXR when asked, and its metadata (each

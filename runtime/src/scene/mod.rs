@@ -10,6 +10,7 @@ pub mod binding;
 pub mod file;
 pub mod gltf_export;
 pub mod gltf_import;
+pub mod rig;
 pub mod traffic;
 
 use crate::scene::traffic::{CarSpec, Traffic};

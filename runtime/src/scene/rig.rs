@@ -1,0 +1,211 @@
+//! Cameras that move: where the camera is at a time and how fast it goes.
+//! The velocity reaches the effects, which draw streaks along the drops'
+//! motion relative to the camera (thesis 4.3.4: rain leans towards a camera
+//! that drives into it).
+
+use crate::scene::Camera;
+use glam::Vec3;
+
+/// How the camera moves over a sequence.
+#[derive(Debug, Clone, PartialEq)]
+pub enum CameraRig {
+    /// Stands still.
+    Fixed(Camera),
+    /// Rides in the ego car: the seat's camera driven along the road (+z)
+    /// at `speed` m/s from where it stands at time `start` s.
+    Ego {
+        seat: Camera,
+        speed: f32,
+        start: f32,
+    },
+    /// Keyframes (time s, camera) in time order; position, target, up and
+    /// field of view linear between them, held before the first and after
+    /// the last.
+    Path(Vec<(f32, Camera)>),
+}
+
+/// The camera seen over a pose's frame: where it is and how fast it moves.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct CameraAt {
+    pub camera: Camera,
+    /// m/s.
+    pub velocity: Vec3,
+}
+
+impl CameraRig {
+    /// The camera at time `t` s.
+    pub fn at(&self, t: f32) -> CameraAt {
+        match self {
+            CameraRig::Fixed(c) => CameraAt {
+                camera: *c,
+                velocity: Vec3::ZERO,
+            },
+            CameraRig::Ego { seat, speed, start } => {
+                let d = Vec3::Z * speed * (t - start);
+                CameraAt {
+                    camera: Camera {
+                        position: seat.position + d,
+                        target: seat.target + d,
+                        ..*seat
+                    },
+                    velocity: Vec3::Z * *speed,
+                }
+            }
+            CameraRig::Path(keys) => {
+                let pose = |t: f32| path_pose(keys, t);
+                // the velocity over the segment the time is in: exact for
+                // linear keys, and zero where the camera is held
+                let camera = pose(t);
+                let i = keys.iter().position(|(kt, _)| *kt > t);
+                let velocity = match i {
+                    Some(i) if i > 0 => {
+                        let (t0, a) = keys[i - 1];
+                        let (t1, b) = keys[i];
+                        (b.position - a.position) / (t1 - t0)
+                    }
+                    _ => Vec3::ZERO,
+                };
+                CameraAt { camera, velocity }
+            }
+        }
+    }
+}
+
+fn path_pose(keys: &[(f32, Camera)], t: f32) -> Camera {
+    let Some(first) = keys.first() else {
+        return Camera::preset(crate::scene::CameraPreset::Driver);
+    };
+    if t <= first.0 {
+        return first.1;
+    }
+    for w in keys.windows(2) {
+        let ((t0, a), (t1, b)) = (w[0], w[1]);
+        if t < t1 {
+            let s = (t - t0) / (t1 - t0);
+            return Camera {
+                position: a.position.lerp(b.position, s),
+                target: a.target.lerp(b.target, s),
+                up: a.up.lerp(b.up, s).normalize_or(Vec3::Y),
+                fov_y: a.fov_y + (b.fov_y - a.fov_y) * s,
+            };
+        }
+    }
+    keys[keys.len() - 1].1
+}
+
+/// Reads a camera path: `T:X,Y,Z>TX,TY,TZ[,FOV];...` (seconds, the
+/// position and the point looked at in metres, the vertical field of view
+/// in degrees, 55 unless given), keys in strictly rising time.
+pub fn parse_path(text: &str) -> Result<CameraRig, String> {
+    let mut keys: Vec<(f32, Camera)> = Vec::new();
+    for (i, key) in text
+        .split(';')
+        .map(str::trim)
+        .filter(|k| !k.is_empty())
+        .enumerate()
+    {
+        let bad = |why: &str| format!("camera path key {} ({key:?}): {why}", i + 1);
+        let (t, rest) = key
+            .split_once(':')
+            .ok_or_else(|| bad("wants T:X,Y,Z>TX,TY,TZ"))?;
+        let t: f32 = t
+            .trim()
+            .parse()
+            .map_err(|_| bad("the time is not a number"))?;
+        let (from, to) = rest
+            .split_once('>')
+            .ok_or_else(|| bad("wants a '>' between the position and the point looked at"))?;
+        let numbers = |s: &str| -> Result<Vec<f32>, String> {
+            s.split(',')
+                .map(|v| {
+                    v.trim()
+                        .parse::<f32>()
+                        .map_err(|_| bad(&format!("{v:?} is not a number")))
+                })
+                .collect()
+        };
+        let p = numbers(from)?;
+        let q = numbers(to)?;
+        if p.len() != 3 || !(q.len() == 3 || q.len() == 4) {
+            return Err(bad(
+                "wants three numbers for the position and three (and a field of view) for the point looked at",
+            ));
+        }
+        if p.iter().chain(&q).any(|v| !v.is_finite()) || !t.is_finite() {
+            return Err(bad("the numbers must be finite"));
+        }
+        let fov = q.get(3).copied().unwrap_or(55.0);
+        if !(1.0..=170.0).contains(&fov) {
+            return Err(bad("the field of view must be 1 to 170 degrees"));
+        }
+        let (position, target) = (Vec3::new(p[0], p[1], p[2]), Vec3::new(q[0], q[1], q[2]));
+        if position.distance(target) < 1e-3 {
+            return Err(bad(
+                "the camera must look at a point other than where it is",
+            ));
+        }
+        if let Some((last, _)) = keys.last()
+            && t <= *last
+        {
+            return Err(bad(&format!(
+                "its time {t} s is not after the key before ({last} s)"
+            )));
+        }
+        keys.push((
+            t,
+            Camera {
+                position,
+                target,
+                up: Vec3::Y,
+                fov_y: fov,
+            },
+        ));
+    }
+    if keys.is_empty() {
+        return Err("a camera path needs a key".into());
+    }
+    Ok(CameraRig::Path(keys))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_ego_camera_drives_along_the_road_at_its_speed() {
+        let seat = Camera::preset(crate::scene::CameraPreset::Driver);
+        let rig = CameraRig::Ego {
+            seat,
+            speed: 25.0,
+            start: 10.0,
+        };
+        let a = rig.at(12.0);
+        assert_eq!(a.velocity, Vec3::new(0.0, 0.0, 25.0));
+        assert!((a.camera.position.z - (seat.position.z + 50.0)).abs() < 1e-4);
+        assert_eq!(
+            a.camera.target - a.camera.position,
+            seat.target - seat.position
+        );
+    }
+
+    #[test]
+    fn a_path_moves_linearly_between_its_keys() {
+        let rig = parse_path("0:0,1.5,0>0,1.5,10; 4:8,1.5,0>8,1.5,10,40").unwrap();
+        let mid = rig.at(2.0);
+        assert!((mid.camera.position.x - 4.0).abs() < 1e-5);
+        assert!((mid.camera.fov_y - 47.5).abs() < 1e-4);
+        assert_eq!(mid.velocity, Vec3::new(2.0, 0.0, 0.0));
+        assert_eq!(rig.at(-1.0).velocity, Vec3::ZERO);
+        assert_eq!(rig.at(9.0).camera.position, Vec3::new(8.0, 1.5, 0.0));
+        for bad in [
+            "",
+            "0:0,0,0>0,0,0",
+            "1:0,1,0>0,1,5;1:0,2,0>0,1,5",
+            "x:0,1,0>0,1,5",
+            "0:0,1,0",
+            "0:0,1,0>0,1,5,500",
+        ] {
+            assert!(parse_path(bad).is_err(), "{bad:?}");
+        }
+    }
+}
