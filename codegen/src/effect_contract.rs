@@ -20,7 +20,9 @@
 //! run. Live particles are drawn in slot order.
 //!
 //! Bind groups: [`FRAME_GROUP`] binding 0 is the runtime's [`EffectFrame`
-//! uniform](FRAME_STRUCT); [`PARAMS_GROUP`] binding 0 the effect's exposed
+//! uniform](FRAME_STRUCT), and since version 2 bindings 6 and 7 the
+//! rain-occlusion map (its projection and depth, declared by the
+//! `rf_rain_map` helper in modules whose `Collision` reads it); [`PARAMS_GROUP`] binding 0 the effect's exposed
 //! parameters; [`STORAGE_GROUP`] the particle storage written by the compute
 //! entry points (bindings 0 particles, 1 state, 2 indirect arguments, 3
 //! workgroup counts, 4 draw items, 6 events; for an effect spawning on
@@ -31,7 +33,9 @@
 
 use serde::{Deserialize, Serialize};
 
-pub const CONTRACT_VERSION: u32 = 1;
+/// Version of this contract; the runtime reads every version up to this
+/// one (a version 1 module collides with the built-in street's ground).
+pub const CONTRACT_VERSION: u32 = 2;
 pub const FRAME_GROUP: u32 = 0;
 pub const PARAMS_GROUP: u32 = 1;
 pub const STORAGE_GROUP: u32 = 2;

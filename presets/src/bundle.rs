@@ -654,12 +654,13 @@ pub fn load(dir: &Path) -> Result<Bundle, BundleError> {
             )
         })?;
         if interface.effect.is_none()
-            || interface.contract_version != rainforge_codegen::effect_contract::CONTRACT_VERSION
+            || !(1..=rainforge_codegen::effect_contract::CONTRACT_VERSION)
+                .contains(&interface.contract_version)
         {
             return Err(invalid(
                 &iface_path,
                 format!(
-                    "not an interface of effect contract version {}",
+                    "not an interface of effect contract version 1 to {}",
                     rainforge_codegen::effect_contract::CONTRACT_VERSION
                 ),
             ));

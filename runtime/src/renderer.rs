@@ -39,6 +39,7 @@ pub struct Renderer {
     /// pipelines of the surfaces that are not the road.
     surface_materials: Vec<MaterialPass>,
     surfaces: crate::surfaces::Surfaces,
+    rain_map: std::sync::Arc<crate::resources::rain_map::RainMap>,
     /// The interface that lays out the material's parameter block.
     material_interface: Interface,
     /// What binding the material's fields did (baked or cached).
@@ -92,10 +93,14 @@ impl Renderer {
         }
         let device = &gpu.device;
         let [w2, w3, w4, w5] = passes::water::frame_entries();
+        let [r6, r7] = crate::resources::rain_map::layout_entries(
+            wgpu::ShaderStages::VERTEX | wgpu::ShaderStages::FRAGMENT,
+        );
         let frame_layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
             label: Some("frame"),
-            entries: &[uniform_entry(0), uniform_entry(1), w2, w3, w4, w5],
+            entries: &[uniform_entry(0), uniform_entry(1), w2, w3, w4, w5, r6, r7],
         });
+        let rain_map = std::sync::Arc::new(crate::resources::rain_map::RainMap::new(gpu)?);
         let uniform = |label, size: usize| {
             device.create_buffer(&wgpu::BufferDescriptor {
                 label: Some(label),
@@ -121,6 +126,7 @@ impl Renderer {
             [&frame_buffer, &reflect_frame_buffer],
             &lighting_buffer,
             &water,
+            &rain_map,
         );
         let surface_layout = crate::surfaces::surface_layout(device);
         let (material, field_reports) = crate::fields::bind(gpu, material)?;
@@ -161,10 +167,13 @@ impl Renderer {
             frame_layout: &frame_layout,
             linear_clamp: &linear_clamp,
             surface_layout: &surface_layout,
+            rain_map: &rain_map,
         };
         let passes: Vec<Box<dyn Pass>> = gpu.checked("the runtime pipelines", || {
             vec![
-                Box::new(passes::reflection::ReflectionPass::new(&shared)) as Box<dyn Pass>,
+                Box::new(crate::resources::rain_map::RainMapPass(rain_map.clone()))
+                    as Box<dyn Pass>,
+                Box::new(passes::reflection::ReflectionPass::new(&shared)),
                 Box::new(passes::gbuffer::GBufferPass::new(&shared)),
                 Box::new(passes::lighting::LightingPass::new(&shared)),
             ]
@@ -200,6 +209,7 @@ impl Renderer {
             material: material_built,
             surface_materials,
             surfaces,
+            rain_map,
             material_interface: material.interface.clone(),
             water_probe: material.water.clone(),
             material_swaps: 0,
@@ -247,6 +257,7 @@ impl Renderer {
             frame_layout: &self.frame_layout,
             linear_clamp: &self.linear_clamp,
             surface_layout: &self.surfaces.layout,
+            rain_map: &self.rain_map,
         };
         self.water.bind(&shared, &self.targets);
         for p in &mut self.passes {
@@ -331,6 +342,7 @@ impl Renderer {
             frame_layout: &self.frame_layout,
             linear_clamp: &self.linear_clamp,
             surface_layout: &self.surfaces.layout,
+            rain_map: &self.rain_map,
         };
         let built = passes::effects::EffectsPass::new(
             gpu,
@@ -369,6 +381,7 @@ impl Renderer {
             [&self.frame_buffer, &self.reflect_frame_buffer],
             &self.lighting_buffer,
             &water,
+            &self.rain_map,
         );
         self.frame_group = a;
         self.reflect_frame_group = b;
@@ -625,9 +638,11 @@ fn frame_groups(
     frames: [&wgpu::Buffer; 2],
     lighting: &wgpu::Buffer,
     water: &passes::water::WaterPass,
+    rain_map: &crate::resources::rain_map::RainMap,
 ) -> (wgpu::BindGroup, wgpu::BindGroup) {
     let group = |buf: &wgpu::Buffer| {
         let [w2, w3, w4, w5] = water.frame_bindings();
+        let [r6, r7] = rain_map.bindings();
         device.create_bind_group(&wgpu::BindGroupDescriptor {
             label: Some("frame"),
             layout,
@@ -644,6 +659,8 @@ fn frame_groups(
                 w3,
                 w4,
                 w5,
+                r6,
+                r7,
             ],
         })
     };

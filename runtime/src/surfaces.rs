@@ -234,6 +234,19 @@ impl Surfaces {
     }
 }
 
+impl Surfaces {
+    /// Draws every surface that `view_proj` sees, whatever graph draws it,
+    /// with a pipeline set that reads only positions (the rain map).
+    pub(crate) fn draw_every(&self, pass: &mut wgpu::RenderPass<'_>, view_proj: Mat4) {
+        for d in &self.draws {
+            if visible(view_proj, d.bounds) {
+                pass.set_vertex_buffer(0, d.buffer.slice(..));
+                pass.draw(0..d.count, 0..1);
+            }
+        }
+    }
+}
+
 /// Whether any of box `bounds` may be inside the frustum of `view_proj`:
 /// false only where all eight corners lie beyond one of its planes.
 pub(crate) fn visible(view_proj: Mat4, (lo, hi): (Vec3, Vec3)) -> bool {

@@ -60,6 +60,18 @@ fn the_exported_street_renders_like_the_built_in_one() {
     }
 }
 
+/// A scene of `m`'s surfaces alone: no lights, cars or cameras.
+fn scene_of(m: Meshes) -> Scene {
+    let (surfaces, materials) = m.into_surfaces();
+    Scene {
+        surfaces,
+        materials,
+        lights: Vec::new(),
+        cars: Vec::new(),
+        cameras: Vec::new(),
+    }
+}
+
 /// A wall of `facade` 12 m ahead of a camera at 1.5 m, above a road.
 fn wall_scene(facade: SurfaceMaterial) -> Scene {
     let mut m = Meshes::default();
@@ -73,14 +85,7 @@ fn wall_scene(facade: SurfaceMaterial) -> Scene {
         Vec3::new(20.0, 20.0, 13.0),
         facade,
     );
-    let (surfaces, materials) = m.into_surfaces();
-    Scene {
-        surfaces,
-        materials,
-        lights: Vec::new(),
-        cars: Vec::new(),
-        cameras: Vec::new(),
-    }
+    scene_of(m)
 }
 
 fn centre_luminance(hdr: &[[f32; 4]]) -> f64 {
@@ -381,5 +386,163 @@ fn the_ego_camera_drives_and_the_frames_record_its_pose_and_velocity() {
         r.err.contains("key 2") && r.err.contains("not after"),
         "{}",
         r.err
+    );
+}
+
+/// A road with a roof over it: a slab 3 m up over x -4 .. 4, z 8 .. 18.
+fn roofed_road() -> Scene {
+    let mut m = Meshes::default();
+    m.cuboid(
+        Vec3::new(-20.0, -0.1, -20.0),
+        Vec3::new(20.0, 0.0, 80.0),
+        SurfaceMaterial::plain("Road", Vec3::splat(0.1), 0.9),
+    );
+    m.cuboid(
+        Vec3::new(-4.0, 3.0, 8.0),
+        Vec3::new(4.0, 3.2, 18.0),
+        SurfaceMaterial::plain("Roof", Vec3::splat(0.3), 0.8),
+    );
+    scene_of(m)
+}
+
+#[test]
+fn drops_stop_on_a_roof_and_splash_there() {
+    let p = library::get("wet-night-road").unwrap();
+    let m = material_of_preset(&p, Path::new(".")).unwrap();
+    let fx: Vec<_> = rainforge_runtime::preset::effects_of_preset(&p, Path::new("."))
+        .unwrap()
+        .into_iter()
+        .filter(|e| e.name == "rain" || e.name == "splash")
+        .collect();
+    let _g = lock();
+    let mut r = Renderer::new(gpu(), &m, &roofed_road(), W, H).unwrap();
+    r.set_effects(gpu(), &fx).unwrap();
+    let mut weather = p.weather.clone();
+    weather.rain_rate = 25.0;
+    weather.stopped_after = None;
+    weather.wind.speed = 0.0;
+    let (w, d) = rainforge_runtime::preset::weather_at(&weather, 3600.0);
+    let mut s = rainforge_runtime::preset::frame_state(&w, &d, CameraPreset::Driver, false);
+    s.simulation = false;
+    r.render(gpu(), &s).unwrap();
+    let names = r.effect_names();
+    let of = |name: &str| {
+        let i = names.iter().position(|n| n == name).unwrap();
+        r.effect_particles(gpu(), i)
+            .unwrap()
+            .into_iter()
+            .filter(|p| p.alive != 0)
+            .collect::<Vec<_>>()
+    };
+    let under = |p: &[f32; 3], y0: f32, y1: f32| {
+        p[0] > -3.8 && p[0] < 3.8 && p[2] > 8.2 && p[2] < 17.8 && p[1] > y0 && p[1] < y1
+    };
+    let rain = of("rain");
+    // a drop that passed the roof's top within the last step (0.28 m at
+    // 8.4 m/s and 30 steps a second) is stopped at the next: under the roof
+    // means more than two steps below its top
+    // drops fill the air beside the roof, none is under it
+    let beside = rain
+        .iter()
+        .filter(|p| {
+            under(&p.position, 0.2, 2.8) == false
+                && p.position[1] < 2.8
+                && p.position[2] > 8.2
+                && p.position[2] < 17.8
+        })
+        .count();
+    let below = rain
+        .iter()
+        .filter(|p| under(&p.position, 0.05, 2.6))
+        .count();
+    let above = rain
+        .iter()
+        .filter(|p| under(&p.position, 3.25, 20.0))
+        .count();
+    eprintln!(
+        "rain: {} live, {above} above the roof, {below} under it, {beside} beside it",
+        rain.len()
+    );
+    assert!(above > 50 && beside > 50, "{above} above, {beside} beside");
+    for p in rain.iter().filter(|p| under(&p.position, 0.05, 2.6)) {
+        eprintln!(
+            "under the roof: {:?} v {:?} age {} life {}",
+            p.position, p.velocity, p.age, p.lifetime
+        );
+    }
+    assert_eq!(below, 0, "drops under the roof");
+    // the splashes of the drops stopped by the roof are on the roof
+    let splashes = of("splash");
+    let on_roof = splashes
+        .iter()
+        .filter(|p| under(&p.position, 3.15, 4.5))
+        .count();
+    let under_roof = splashes
+        .iter()
+        .filter(|p| under(&p.position, -0.1, 2.9))
+        .count();
+    eprintln!(
+        "splashes: {} live, {on_roof} on the roof, {under_roof} under it",
+        splashes.len()
+    );
+    assert!(on_roof > 20, "{on_roof} splashes on the roof");
+    assert_eq!(under_roof, 0, "splashes under the roof");
+}
+
+#[test]
+fn the_ground_under_a_balcony_stays_dry() {
+    // pavement, and a balcony 2.5 m up over its left half (x < 0)
+    let mut m = Meshes::default();
+    m.cuboid(
+        Vec3::new(-20.0, -0.1, -5.0),
+        Vec3::new(20.0, 0.0, 60.0),
+        SurfaceMaterial::plain("Pavement", Vec3::new(0.4, 0.38, 0.36), 0.85),
+    );
+    m.cuboid(
+        Vec3::new(-20.0, 2.5, -5.0),
+        Vec3::new(0.0, 2.7, 60.0),
+        SurfaceMaterial::plain("Balcony", Vec3::splat(0.3), 0.8),
+    );
+    let scene = scene_of(m);
+    let mut dry = preset_state("dry-asphalt", CameraPreset::Driver);
+    dry.camera = Camera {
+        position: Vec3::new(0.0, 1.5, 0.0),
+        target: Vec3::new(0.0, 0.0, 8.0),
+        up: Vec3::Y,
+        fov_y: 60.0,
+    };
+    dry.reflections = false;
+    let mut wet = dry;
+    wet.weather.wetness = 1.0;
+    wet.weather.rain_rate = 10.0;
+    wet.weather.water_level = 0.0;
+    let _g = lock();
+    let (_, dh) = render(&scene, "dry-asphalt", &dry);
+    let (_, wh) = render(&scene, "dry-asphalt", &wet);
+    // the lower quarter of the image: the pavement; the camera looks along
+    // +z, so the left of the image is +x, in the open, and the right is
+    // under the balcony
+    let mean = |hdr: &[[f32; 4]], x0: u32, x1: u32| {
+        let mut sum = 0.0;
+        let mut n = 0;
+        for y in 3 * H / 4..H {
+            for x in x0..x1 {
+                let p = hdr[(y * W + x) as usize];
+                sum += (0.2126 * p[0] + 0.7152 * p[1] + 0.0722 * p[2]) as f64;
+                n += 1;
+            }
+        }
+        sum / n as f64
+    };
+    let (d_open, d_under) = (mean(&dh, 0, W / 3), mean(&dh, 2 * W / 3, W));
+    let (w_open, w_under) = (mean(&wh, 0, W / 3), mean(&wh, 2 * W / 3, W));
+    eprintln!("dry: open {d_open:.4} under {d_under:.4}; wet: open {w_open:.4} under {w_under:.4}");
+    assert!(
+        w_open < 0.8 * d_open,
+        "the open pavement darkens wet: {w_open} against {d_open}"
+    );
+    assert!(
+        (w_under - d_under).abs() < 0.05 * d_under,
+        "under the balcony it stays dry: {w_under} against {d_under}"
     );
 }

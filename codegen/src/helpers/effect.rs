@@ -207,29 +207,38 @@ fn rf_particle_attributes(p: Particle) -> RfAttributes {
     },
     Helper {
         name: "rf_collision",
-        deps: &[],
+        deps: &["rf_rain_map"],
         code: r#"struct RfCollision {
     hit: f32,
     height: f32,
 }
 
-// The road at 0, kerbs and pavements 0.15 m up (3.5 to 6.7 m from the
-// centre line), and the cars of the frame (a body 1.8 x 0.95 x 4.4 m, a
-// cabin up to 1.45 m). `height`: the top of what is under the point.
-// Without `with_cars`, only the ground (road, kerbs, pavements).
+// What is under the point: the first surface of the scene a drop falling
+// along the rain map's direction meets (the runtime's rain-occlusion map:
+// the road, kerbs, roofs, balconies), and the cars of the frame (a body
+// 1.8 x 0.95 x 4.4 m, a cabin up to 1.45 m). `height`: the top of what is
+// under the point. Without `with_cars`, the scene's surfaces only.
 fn rf_collision(p: vec3<f32>, with_cars: bool) -> RfCollision {
-    let ax = abs(p.x);
-    var top = select(0.0, 0.15, ax > 3.5 && ax < 6.7);
+    let m = rf_rain_map_at(p);
+    // the surface under the point, along the fall
+    var top = (p + rf_rain_map.fall.xyz * (m.y - m.x) * rf_rain_map.params.z).y;
+    var hit = m.x >= m.y - m.z;
     let cars = select(0u, u32(fx.wind.w), with_cars);
     for (var i = 0u; i < min(cars, 16u); i = i + 1u) {
         let c = fx.cars[i];
         let d = abs(p.xz - c.xy);
         if d.x < 0.9 && d.y < 2.2 {
             let cabin = d.x < 0.8 && d.y < 1.05;
-            top = max(top, select(0.95, 1.45, cabin));
+            let car_top = select(0.95, 1.45, cabin);
+            if p.y <= car_top && !hit {
+                hit = true;
+                top = car_top;
+            } else if !hit {
+                top = max(top, car_top);
+            }
         }
     }
-    return RfCollision(select(0.0, 1.0, p.y <= top), top);
+    return RfCollision(select(0.0, 1.0, hit), top);
 }
 "#,
     },

@@ -911,4 +911,78 @@ fn rf_surface(uv: vec2<f32>) -> RfSurface {
 }
 "#,
     },
+    Helper {
+        name: "rf_rain_map",
+        deps: &[],
+        code: r#"// ---- rainforge runtime: the rain-occlusion map (group 0, bindings 6, 7) ---
+// The scene's surfaces seen along the rain's fall: the depth of the first
+// surface a drop meets, over a square around the camera.
+struct RfRainMap {
+    view_proj: mat4x4<f32>,
+    params: vec4<f32>, // x: texels on a side, y: 1 once drawn, z: depth range m
+    fall: vec4<f32>,   // xyz: the fall direction (unit, down)
+}
+
+@group(0) @binding(6) var<uniform> rf_rain_map: RfRainMap;
+@group(0) @binding(7) var rf_rain_depth: texture_2d<f32>;
+
+// The map at the texel `t` (clamped to the map).
+fn rf_rain_texel(t: vec2<i32>) -> f32 {
+    let n = i32(rf_rain_map.params.x);
+    return textureLoad(rf_rain_depth, clamp(t, vec2<i32>(0), vec2<i32>(n - 1)), 0).x;
+}
+
+// Where `p` is in the map: x its depth, y the depth of the first surface
+// over it (1 outside the map, or before it is drawn: the open sky), z a
+// depth bias of a millimetre (the map is exact on flat ground).
+fn rf_rain_map_at(p: vec3<f32>) -> vec3<f32> {
+    let c = rf_rain_map.view_proj * vec4<f32>(p, 1.0);
+    let uv = vec2<f32>(c.x * 0.5 + 0.5, 0.5 - c.y * 0.5);
+    let n = rf_rain_map.params.x;
+    let inside = rf_rain_map.params.y > 0.5 && all(uv >= vec2<f32>(0.0)) && all(uv < vec2<f32>(1.0)) && c.z <= 1.0;
+    let t = vec2<i32>(floor(uv * n));
+    let d = select(1.0, rf_rain_texel(t), inside);
+    return vec3<f32>(c.z, d, 0.001 / max(rf_rain_map.params.z, 1.0));
+}
+
+"#,
+    },
+    Helper {
+        name: "rf_sheltered",
+        deps: &["rf_rain_map"],
+        code: r#"// How covered `p` is from the rain, 0 open .. 1 under cover, soft over a
+// few texels at the edge of a cover (a 4 x 4 texel filter); `n` lifts the
+// point off its own surface.
+fn rf_sheltered(p: vec3<f32>, n: vec3<f32>) -> f32 {
+    if rf_rain_map.params.y < 0.5 {
+        return 0.0;
+    }
+    let q = p + n * 0.05;
+    let c = rf_rain_map.view_proj * vec4<f32>(q, 1.0);
+    let uv = vec2<f32>(c.x * 0.5 + 0.5, 0.5 - c.y * 0.5);
+    if any(uv < vec2<f32>(0.0)) || any(uv >= vec2<f32>(1.0)) {
+        return 0.0;
+    }
+    let size = rf_rain_map.params.x;
+    let f = uv * size - 0.5;
+    let base = vec2<i32>(floor(f)) - vec2<i32>(1);
+    let w = fract(f);
+    let bias = 0.1 / max(rf_rain_map.params.z, 1.0);
+    var covered = 0.0;
+    var total = 0.0;
+    for (var y = 0; y < 4; y = y + 1) {
+        for (var x = 0; x < 4; x = x + 1) {
+            // a tent over the 4 x 4 texels
+            let wx = select(select(1.0, 1.0 - w.x, x == 0), w.x, x == 3);
+            let wy = select(select(1.0, 1.0 - w.y, y == 0), w.y, y == 3);
+            let k = wx * wy;
+            let d = rf_rain_texel(base + vec2<i32>(x, y));
+            covered += k * select(0.0, 1.0, c.z > d + bias);
+            total += k;
+        }
+    }
+    return covered / total;
+}
+"#,
+    },
 ];

@@ -15,6 +15,10 @@ pub(super) fn emit(def: &NodeDef, node: &Node, _t: ValueType, _a: &[String]) -> 
             expr: format!("rf_surface({s}.uv)"),
             ..call(def, "rf_surface", &[])
         },
+        "input.sheltered" => NodeCode {
+            expr: format!("rf_sheltered({s}.world_position, {s}.normal)"),
+            ..call(def, "rf_sheltered", &[])
+        },
         "input.time" => single(def, format!("{s}.time")),
         // a member of the contracts' Weather per output: both are the
         // weather block's fields (a test holds the WGSL structs to them)

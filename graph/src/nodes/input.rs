@@ -23,7 +23,12 @@ pub(super) fn definitions() -> Vec<NodeDef> {
             .o("normal", OV3, "The normal map's normal, tangent space (0, 0, 1 where it has none).")
             .o("emission", OV3, "Emitted radiance, linear RGB (lamps and windows lit at night are dark by day).")
             .o("uv", OV2, "The asset's texture coordinates (planar, in metres, where it has none).")
-            .only(SURFACE).0,
+            .only(SURFACE)
+            .preview_note("glTF's default material: a surface's own shows in the live preview").0,
+        node("input.sheltered", "Sheltered", Input, "How covered the point is from the rain: 0 in the open, 1 under a roof, balcony or awning, soft at the edge of a cover. From the runtime's rain-occlusion map (the scene seen along the rain's fall, which the wind tilts). The CPU reference and node previews see open sky (0).")
+            .o("sheltered", OF, "0 open .. 1 under cover.")
+            .only(SURFACE)
+            .preview_note("open sky: the cover shows in the live preview").0,
         node("input.time", "Time", Input, "Animation time in seconds.")
             .o("time", OF, "Seconds.").0,
         // its outputs are the weather block's, as declared
@@ -64,6 +69,8 @@ pub(super) fn eval(kind: &str) -> Option<EvalFn> {
                 v2(a.surface.uv),
             ]
         },
+        // no scene on the CPU: the open sky
+        "input.sheltered" => |_| vec![f(0.0)],
         "input.time" => |a| vec![f(a.surface.time)],
         "input.weather" => |a| a.surface.weather.values().to_vec(),
         "input.parameter" => |a| {

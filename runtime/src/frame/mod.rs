@@ -134,6 +134,8 @@ pub struct Shared<'a> {
     pub linear_clamp: &'a wgpu::Sampler,
     /// The surface group (group 3) of the scene's surfaces.
     pub surface_layout: &'a wgpu::BindGroupLayout,
+    /// The rain-occlusion map the effects collide with.
+    pub rain_map: &'a crate::resources::rain_map::RainMap,
 }
 
 /// The vertex layout of props (and cars).

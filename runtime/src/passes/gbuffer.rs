@@ -42,8 +42,8 @@ impl Pass for GBufferPass {
         "g-buffer"
     }
     fn reads(&self) -> &'static [Resource] {
-        // the material samples the water maps
-        &[Resource::Water]
+        // the materials sample the water maps and the rain map
+        &[Resource::Water, Resource::RainMap]
     }
     fn writes(&self) -> &'static [Resource] {
         &[Resource::GBuffer, Resource::Depth]

@@ -68,6 +68,8 @@ pub enum Resource {
     Landings,
     /// The effects' particles, simulated and listed for drawing.
     Particles,
+    /// The rain-occlusion map ([`crate::resources::rain_map`]).
+    RainMap,
 }
 
 /// One pass of the frame.

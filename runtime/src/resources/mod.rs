@@ -5,3 +5,4 @@
 //!   by the effects' steps and struck into the ripples by the water.
 
 pub mod landings;
+pub mod rain_map;

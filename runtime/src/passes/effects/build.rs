@@ -2,7 +2,12 @@
 
 use super::*;
 
-pub(super) fn build(gpu: &Gpu, m: &EffectModule, before: &[Effect]) -> Result<Effect, RenderError> {
+pub(super) fn build(
+    gpu: &Gpu,
+    m: &EffectModule,
+    before: &[Effect],
+    rain_map: &crate::resources::rain_map::RainMap,
+) -> Result<Effect, RenderError> {
     let device = &gpu.device;
     let Some(interface) = m.interface.effect.clone() else {
         return Err(RenderError::Material(format!(
@@ -76,17 +81,24 @@ pub(super) fn build(gpu: &Gpu, m: &EffectModule, before: &[Effect]) -> Result<Ef
         draw_bytes,
         wgpu::BufferUsages::COPY_SRC,
     );
+    let [map_projection, map_depth] = rain_map.bindings();
     let frame_group = device.create_bind_group(&wgpu::BindGroupDescriptor {
         label: Some("effect frame"),
         layout: &frame_layout,
-        entries: &[wgpu::BindGroupEntry {
-            binding: 0,
-            resource: wgpu::BindingResource::Buffer(wgpu::BufferBinding {
-                buffer: &frames,
-                offset: 0,
-                size: std::num::NonZeroU64::new(std::mem::size_of::<EffectFrameUniform>() as u64),
-            }),
-        }],
+        entries: &[
+            wgpu::BindGroupEntry {
+                binding: 0,
+                resource: wgpu::BindingResource::Buffer(wgpu::BufferBinding {
+                    buffer: &frames,
+                    offset: 0,
+                    size: std::num::NonZeroU64::new(
+                        std::mem::size_of::<EffectFrameUniform>() as u64
+                    ),
+                }),
+            },
+            map_projection,
+            map_depth,
+        ],
     });
     let params_group = device.create_bind_group(&wgpu::BindGroupDescriptor {
         label: Some("effect parameters"),
@@ -384,7 +396,14 @@ fn layouts(
     let rw = wgpu::BufferBindingType::Storage { read_only: false };
     let frame_layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
         label: Some("effect frame"),
-        entries: &[buffer_entry(0, all, wgpu::BufferBindingType::Uniform, true)],
+        entries: &{
+            let [a, b] = crate::resources::rain_map::layout_entries(all);
+            [
+                buffer_entry(0, all, wgpu::BufferBindingType::Uniform, true),
+                a,
+                b,
+            ]
+        },
     });
     let params_entries: Vec<_> = m
         .interface

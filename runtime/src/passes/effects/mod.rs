@@ -240,7 +240,7 @@ impl EffectsPass {
     ) -> Result<EffectsPass, RenderError> {
         let mut effects: Vec<Effect> = Vec::new();
         for m in modules {
-            let mut e = build::build(gpu, m, &effects)?;
+            let mut e = build::build(gpu, m, &effects, shared.rain_map)?;
             if e.interface.landings && e.interface.raises_events {
                 e.landing = Some(landings.effect_group(
                     shared.device,
@@ -368,6 +368,10 @@ impl Pass for EffectsPass {
         &[Resource::Hdr, Resource::Output]
     }
     // the systems step at a fixed rate before the frame is drawn
+    fn prepare_reads(&self) -> &'static [Resource] {
+        // drops stop on what the rain map holds
+        &[Resource::RainMap]
+    }
     fn prepare_writes(&self) -> &'static [Resource] {
         &[Resource::Landings, Resource::Particles]
     }

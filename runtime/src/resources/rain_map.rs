@@ -1,0 +1,338 @@
+//! The rain-occlusion map: the scene's surfaces seen from the sky along the
+//! rain's fall direction (tilted by the wind), as the depth of the first
+//! surface a falling drop meets, over a square around the camera. The
+//! effects' `Collision` stops drops on whatever it holds (roofs, balconies,
+//! awnings, the kerbs), and materials' `input.sheltered` keeps dry what it
+//! covers. It is drawn again only when the square or the fall direction
+//! moves (the scene's surfaces stand still).
+//!
+//! Frame group bindings 6 (its projection) and 7 (the depth), in the
+//! materials' and the effects' group 0 alike; declared by the `rf_rain_map`
+//! helper only in modules that read it.
+
+use crate::frame::FrameState;
+use crate::gpu::{Gpu, RenderError};
+use bytemuck::{Pod, Zeroable};
+use glam::{Mat4, Vec3};
+use wgpu::util::DeviceExt;
+
+/// Texels on a side.
+pub const TEXELS: u32 = 1024;
+/// Half the side of the square the map covers, m.
+pub const HALF_SIDE_M: f32 = 64.0;
+/// How far above the square the map looks from, m (and twice: its depth).
+pub const HEIGHT_M: f32 = 150.0;
+/// The fall speed the map tilts with: a drop of about 2 mm (m/s).
+pub const FALL_SPEED: f32 = 6.5;
+/// The map's square follows the camera in steps of this, m.
+const SNAP_M: f32 = 8.0;
+
+pub const PROJECTION_BINDING: u32 = 6;
+pub const DEPTH_BINDING: u32 = 7;
+
+/// `RfRainMap` of the `rf_rain_map` helper.
+#[repr(C)]
+#[derive(Clone, Copy, Pod, Zeroable, PartialEq)]
+pub(crate) struct RainMapUniform {
+    view_proj: [[f32; 4]; 4],
+    /// x: texels on a side; y: 1 when drawn; z: depth range m; w: unused.
+    params: [f32; 4],
+    /// xyz: the fall direction (unit, down).
+    fall: [f32; 4],
+}
+
+/// Where the map is for a frame: its centre and fall direction, quantised,
+/// so that a frame that moves neither draws nothing.
+#[derive(Debug, Clone, Copy, PartialEq)]
+struct Placement {
+    centre: [i32; 2],
+    fall: [i32; 3],
+}
+
+impl Placement {
+    fn of(f: &FrameState) -> Placement {
+        let c = f.camera.ground_ahead(HALF_SIDE_M * 0.35);
+        let d = fall_direction(f);
+        Placement {
+            centre: [(c.x / SNAP_M).round() as i32, (c.y / SNAP_M).round() as i32],
+            fall: [
+                (d.x * 100.0).round() as i32,
+                (d.y * 100.0).round() as i32,
+                (d.z * 100.0).round() as i32,
+            ],
+        }
+    }
+
+    fn direction(&self) -> Vec3 {
+        Vec3::new(
+            self.fall[0] as f32,
+            self.fall[1] as f32,
+            self.fall[2] as f32,
+        )
+        .normalize()
+    }
+
+    fn view_proj(&self) -> Mat4 {
+        let centre = Vec3::new(
+            self.centre[0] as f32 * SNAP_M,
+            0.0,
+            self.centre[1] as f32 * SNAP_M,
+        );
+        let d = self.direction();
+        let eye = centre - d * (HEIGHT_M / -d.y);
+        let view = Mat4::look_at_rh(eye, eye + d, Vec3::Z);
+        let s = HALF_SIDE_M;
+        Mat4::orthographic_rh(-s, s, -s, s, 0.0, 2.0 * HEIGHT_M / -d.y) * view
+    }
+}
+
+/// The direction drops fall in a frame: the fall speed and the wind.
+pub fn fall_direction(f: &FrameState) -> Vec3 {
+    let w = f.weather.wind;
+    Vec3::new(w[0], -FALL_SPEED, w[1]).normalize()
+}
+
+/// The map and what it was last drawn for.
+pub struct RainMap {
+    pub(crate) uniform: wgpu::Buffer,
+    pub(crate) view: wgpu::TextureView,
+    depth: wgpu::TextureView,
+    pipeline: wgpu::RenderPipeline,
+    frame_layout: wgpu::BindGroupLayout,
+    drawn: std::sync::Mutex<Option<Placement>>,
+    /// How many times it was drawn (for tests and the bench).
+    pub(crate) draws: std::sync::atomic::AtomicU64,
+}
+
+// The map's depth written as a colour: a float texture every shading
+// language can load from (GLSL cannot load from a depth texture).
+const SHADER: &str = r#"
+struct RainMapDraw { view_proj: mat4x4<f32> }
+@group(0) @binding(0) var<uniform> map: RainMapDraw;
+@vertex
+fn vs_map(@location(0) position: vec3<f32>) -> @builtin(position) vec4<f32> {
+    return map.view_proj * vec4<f32>(position, 1.0);
+}
+@fragment
+fn fs_map(@builtin(position) p: vec4<f32>) -> @location(0) vec4<f32> {
+    return vec4<f32>(p.z, 0.0, 0.0, 1.0);
+}
+"#;
+
+/// The format of the map.
+const FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::R32Float;
+
+impl RainMap {
+    pub fn new(gpu: &Gpu) -> Result<RainMap, RenderError> {
+        let device = &gpu.device;
+        gpu.checked("the rain map", || {
+            let size = wgpu::Extent3d {
+                width: TEXELS,
+                height: TEXELS,
+                depth_or_array_layers: 1,
+            };
+            let depth = device.create_texture(&wgpu::TextureDescriptor {
+                label: Some("rain map depth"),
+                size,
+                mip_level_count: 1,
+                sample_count: 1,
+                dimension: wgpu::TextureDimension::D2,
+                format: crate::targets::DEPTH,
+                usage: wgpu::TextureUsages::RENDER_ATTACHMENT,
+                view_formats: &[],
+            });
+            let texture = device.create_texture(&wgpu::TextureDescriptor {
+                label: Some("rain map"),
+                size: wgpu::Extent3d {
+                    width: TEXELS,
+                    height: TEXELS,
+                    depth_or_array_layers: 1,
+                },
+                mip_level_count: 1,
+                sample_count: 1,
+                dimension: wgpu::TextureDimension::D2,
+                format: FORMAT,
+                usage: wgpu::TextureUsages::RENDER_ATTACHMENT
+                    | wgpu::TextureUsages::TEXTURE_BINDING,
+                view_formats: &[],
+            });
+            let uniform = device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
+                label: Some("rain map projection"),
+                contents: bytemuck::bytes_of(&RainMapUniform::zeroed()),
+                usage: wgpu::BufferUsages::UNIFORM | wgpu::BufferUsages::COPY_DST,
+            });
+            let frame_layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
+                label: Some("rain map draw"),
+                entries: &[crate::gpu::uniform_entry(0)],
+            });
+            let module = crate::gpu::module(device, "rain map", SHADER.to_string());
+            let layout = device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
+                label: Some("rain map"),
+                bind_group_layouts: &[Some(&frame_layout)],
+                immediate_size: 0,
+            });
+            let pipeline = device.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
+                label: Some("rain map"),
+                layout: Some(&layout),
+                vertex: wgpu::VertexState {
+                    module: &module,
+                    entry_point: Some("vs_map"),
+                    compilation_options: Default::default(),
+                    buffers: &[Some(crate::frame::surface_vertex_layout())],
+                },
+                primitive: wgpu::PrimitiveState::default(),
+                depth_stencil: crate::gpu::depth_state(true, wgpu::CompareFunction::Less),
+                multisample: Default::default(),
+                fragment: Some(wgpu::FragmentState {
+                    module: &module,
+                    entry_point: Some("fs_map"),
+                    compilation_options: Default::default(),
+                    targets: &[Some(FORMAT.into())],
+                }),
+                multiview_mask: None,
+                cache: None,
+            });
+            RainMap {
+                uniform,
+                view: texture.create_view(&Default::default()),
+                depth: depth.create_view(&Default::default()),
+                pipeline,
+                frame_layout,
+                drawn: std::sync::Mutex::new(None),
+                draws: std::sync::atomic::AtomicU64::new(0),
+            }
+        })
+    }
+
+    /// Draws the map for frame `f` where it moved since it was last drawn.
+    pub(crate) fn update(
+        &self,
+        gpu: &Gpu,
+        f: &FrameState,
+        surfaces: &crate::surfaces::Surfaces,
+    ) -> Result<(), RenderError> {
+        let place = Placement::of(f);
+        let mut drawn = self.drawn.lock().unwrap_or_else(|e| e.into_inner());
+        if *drawn == Some(place) {
+            return Ok(());
+        }
+        let vp = place.view_proj();
+        let d = place.direction();
+        let u = RainMapUniform {
+            view_proj: vp.to_cols_array_2d(),
+            params: [TEXELS as f32, 1.0, 2.0 * HEIGHT_M / -d.y, 0.0],
+            fall: [d.x, d.y, d.z, 0.0],
+        };
+        let device = &gpu.device;
+        let draw_uniform = device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
+            label: Some("rain map draw"),
+            contents: bytemuck::bytes_of(&u.view_proj),
+            usage: wgpu::BufferUsages::UNIFORM,
+        });
+        let group = device.create_bind_group(&wgpu::BindGroupDescriptor {
+            label: Some("rain map draw"),
+            layout: &self.frame_layout,
+            entries: &[wgpu::BindGroupEntry {
+                binding: 0,
+                resource: draw_uniform.as_entire_binding(),
+            }],
+        });
+        let mut enc = device.create_command_encoder(&wgpu::CommandEncoderDescriptor {
+            label: Some("rain map"),
+        });
+        {
+            // cleared to the far end: the open sky
+            let colour = wgpu::RenderPassColorAttachment {
+                view: &self.view,
+                resolve_target: None,
+                depth_slice: None,
+                ops: wgpu::Operations {
+                    load: wgpu::LoadOp::Clear(wgpu::Color::WHITE),
+                    store: wgpu::StoreOp::Store,
+                },
+            };
+            let mut pass = crate::gpu::begin(
+                &mut enc,
+                "rain map",
+                &[Some(colour)],
+                crate::gpu::clear_depth(&self.depth),
+            );
+            pass.set_pipeline(&self.pipeline);
+            pass.set_bind_group(0, &group, &[]);
+            surfaces.draw_every(&mut pass, vp);
+        }
+        gpu.queue
+            .write_buffer(&self.uniform, 0, bytemuck::bytes_of(&u));
+        gpu.queue.submit([enc.finish()]);
+        self.draws
+            .fetch_add(1, std::sync::atomic::Ordering::Relaxed);
+        *drawn = Some(place);
+        Ok(())
+    }
+
+    /// The frame group's entries for the map (bindings 6 and 7).
+    pub(crate) fn bindings(&self) -> [wgpu::BindGroupEntry<'_>; 2] {
+        [
+            wgpu::BindGroupEntry {
+                binding: PROJECTION_BINDING,
+                resource: self.uniform.as_entire_binding(),
+            },
+            wgpu::BindGroupEntry {
+                binding: DEPTH_BINDING,
+                resource: wgpu::BindingResource::TextureView(&self.view),
+            },
+        ]
+    }
+}
+
+/// The layout entries of bindings 6 and 7, visible to `stages`.
+pub(crate) fn layout_entries(stages: wgpu::ShaderStages) -> [wgpu::BindGroupLayoutEntry; 2] {
+    [
+        wgpu::BindGroupLayoutEntry {
+            binding: PROJECTION_BINDING,
+            visibility: stages,
+            ty: wgpu::BindingType::Buffer {
+                ty: wgpu::BufferBindingType::Uniform,
+                has_dynamic_offset: false,
+                min_binding_size: None,
+            },
+            count: None,
+        },
+        wgpu::BindGroupLayoutEntry {
+            binding: DEPTH_BINDING,
+            visibility: stages,
+            ty: wgpu::BindingType::Texture {
+                sample_type: wgpu::TextureSampleType::Float { filterable: false },
+                view_dimension: wgpu::TextureViewDimension::D2,
+                multisampled: false,
+            },
+            count: None,
+        },
+    ]
+}
+
+/// The pass that draws the map before the effects step and the surfaces
+/// are drawn.
+pub struct RainMapPass(pub(crate) std::sync::Arc<RainMap>);
+
+impl crate::passes::Pass for RainMapPass {
+    fn name(&self) -> &'static str {
+        "rain map"
+    }
+    fn reads(&self) -> &'static [crate::passes::Resource] {
+        &[]
+    }
+    fn writes(&self) -> &'static [crate::passes::Resource] {
+        &[]
+    }
+    fn prepare_writes(&self) -> &'static [crate::passes::Resource] {
+        &[crate::passes::Resource::RainMap]
+    }
+    fn prepare_name(&self) -> Option<&'static str> {
+        Some("rain map")
+    }
+    fn prepare(&self, gpu: &Gpu, ctx: &crate::frame::FrameContext) -> Result<(), RenderError> {
+        self.0.update(gpu, ctx.state, ctx.surfaces)
+    }
+    fn encode(&self, _: &crate::frame::FrameContext, _: &mut wgpu::CommandEncoder) {}
+}
