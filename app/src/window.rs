@@ -134,6 +134,8 @@ pub struct WindowOptions {
     pub any_thread: bool,
     /// Every node's preview on from the start.
     pub node_previews: bool,
+    /// The scene the live preview draws instead of the built-in street.
+    pub scene: Option<rainforge_runtime::scene::file::LoadedScene>,
 }
 
 /// Opens the editor on `doc` in a window and returns when it closes.
@@ -156,6 +158,7 @@ pub fn open(doc: Doc, options: &WindowOptions) -> Result<(), String> {
         }));
     }
     let node_previews = options.node_previews;
+    let scene = std::sync::Mutex::new(options.scene.clone());
     let screenshot = options.screenshot.clone();
     let exit_after = options.exit_after_screenshot;
     let timeout = options.screenshot_timeout;
@@ -167,6 +170,9 @@ pub fn open(doc: Doc, options: &WindowOptions) -> Result<(), String> {
             let wake: Arc<dyn Fn() + Send + Sync> = Arc::new(move || ctx.request_repaint());
             let mut editor = Editor::new(doc, Options::default(), wake);
             editor.previews.all = node_previews;
+            if let Some(s) = scene.lock().ok().and_then(|mut s| s.take()) {
+                editor.live.set_scene(s);
+            }
             Ok(Box::new(App {
                 editor,
                 screenshot,

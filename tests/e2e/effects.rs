@@ -131,8 +131,9 @@ fn drops_fall_at_gunn_kinzer_speeds_with_marshall_palmer_sizes_and_end_at_the_su
     let _g = lock();
     let r = rain_renderer("heavy-rain", true, 64, 36);
     let rate = 10.0;
-    // wind towards +x at 5 m/s
-    let s = state("heavy-rain", rate, (5.0, 90.0), 50.0);
+    // wind along the road at 5 m/s (across it, the buildings upwind would
+    // shelter the street from the slanting rain)
+    let s = state("heavy-rain", rate, (5.0, 0.0), 50.0);
     r.render(gpu(), &s).unwrap();
     let drops = alive(&r);
     assert!(drops.len() > 100_000, "{}", drops.len());
@@ -148,7 +149,7 @@ fn drops_fall_at_gunn_kinzer_speeds_with_marshall_palmer_sizes_and_end_at_the_su
             "a {d} mm drop falls at {} m/s, Gunn-Kinzer gives {v}",
             -p.velocity[1]
         );
-        assert!((p.velocity[0] - 5.0).abs() < 1e-3 && p.velocity[2].abs() < 1e-3);
+        assert!(p.velocity[0].abs() < 1e-3 && (p.velocity[2].abs() - 5.0).abs() < 1e-3);
         // above the road and pavements, below the box's top
         assert!(
             p.position[1] > -0.35 && p.position[1] <= 6.0 + 1e-3,
@@ -801,9 +802,17 @@ fn drops_raise_events_where_they_land_and_another_effect_spawns_on_them() {
         .collect();
     assert_eq!(splashes.len(), splash.live as usize);
     for q in &splashes {
+        // on the road, the kerbs and pavements, or a lamp's head or arm
+        let top = crate::splashes::surface_top(q.position[0], q.position[2], &[]);
+        let near = (-4..=4)
+            .flat_map(|i| (-4..=4).map(move |j| (i as f32 * 0.1, j as f32 * 0.1)))
+            .map(|(dx, dz)| {
+                crate::splashes::surface_top(q.position[0] + dx, q.position[2] + dz, &[])
+            })
+            .fold(top, f32::max);
         assert!(
-            q.position[1] > -0.2 && q.position[1] < 0.6,
-            "{:?}",
+            q.position[1] > -0.2 && q.position[1] < near + 0.6,
+            "{:?} over a surface at {top} .. {near}",
             q.position
         );
         assert!(

@@ -962,7 +962,16 @@ fn cars_drive_at_the_set_speed_from_the_seed_and_the_time() {
 #[test]
 fn bench_prints_its_figures_as_json_with_stable_scene_ids() {
     let _g = lock();
-    let r = run(&["bench", "--size", "64x36", "--frames", "1", "--json"]);
+    let r = run(&[
+        "bench",
+        "--size",
+        "64x36",
+        "--frames",
+        "1",
+        "--json",
+        "--scene-triangles",
+        "24000",
+    ]);
     assert_eq!(r.code, 0, "{}", r.err);
     let doc: serde_json::Value = serde_json::from_str(&r.stdout()).expect("JSON");
     assert!(doc["adapter"].as_str().unwrap().contains("Vulkan"));
@@ -978,6 +987,7 @@ fn bench_prints_its_figures_as_json_with_stable_scene_ids() {
             "wet",
             "puddles",
             "night",
+            "scene-1m",
             "ripples",
             "ripples-off",
             "ripple-step",
@@ -991,6 +1001,17 @@ fn bench_prints_its_figures_as_json_with_stable_scene_ids() {
             "bake-2048"
         ]
     );
+    // the generated scene: its triangles beside the street's, its import
+    // timed, its frame against the puddles'
+    let big = scenes.iter().find(|s| s["id"] == "scene-1m").unwrap();
+    let street = scenes.iter().find(|s| s["id"] == "puddles").unwrap();
+    let extra = big["triangles"].as_u64().unwrap() - street["triangles"].as_u64().unwrap();
+    assert!(
+        (20_000..=28_000).contains(&extra),
+        "{extra} triangles added"
+    );
+    assert!(doc["scene_1m_import_ms"].as_f64().unwrap() > 0.0);
+    assert!(doc["scene_1m_over_puddles"].as_f64().unwrap() > 0.0);
     // the bakes time each pass of the asphalt field
     for id in ["bake-1024", "bake-2048"] {
         let s = scenes.iter().find(|s| s["id"] == id).unwrap();

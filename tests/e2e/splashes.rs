@@ -222,9 +222,43 @@ fn splashes_follow_the_drop_flux_times_the_splash_probability() {
 }
 
 /// The top of what is under (x, z): the road, a kerb or pavement, a car.
-fn surface_top(x: f32, z: f32, cars: &[rainforge_runtime::traffic::CarState]) -> f32 {
-    let ax = x.abs();
-    let mut top: f32 = if ax > 3.5 && ax < 6.7 { 0.15 } else { 0.0 };
+/// The tops of the built-in street's surfaces (seed 1): each upward face's
+/// rectangle in x, z and its height (the street is made of boxes).
+fn street_tops() -> &'static [([f32; 4], f32)] {
+    static TOPS: std::sync::OnceLock<Vec<([f32; 4], f32)>> = std::sync::OnceLock::new();
+    TOPS.get_or_init(|| {
+        let street = rainforge_runtime::scene::build(&rainforge_runtime::SceneOptions::default());
+        let mut tops = Vec::new();
+        for s in &street.surfaces {
+            for t in s.vertices.chunks_exact(3) {
+                if t[0].normal[1] > 0.9 {
+                    let xs = t.iter().map(|v| v.position[0]);
+                    let zs = t.iter().map(|v| v.position[2]);
+                    let (x0, x1) = (
+                        xs.clone().fold(f32::MAX, f32::min),
+                        xs.fold(f32::MIN, f32::max),
+                    );
+                    let (z0, z1) = (
+                        zs.clone().fold(f32::MAX, f32::min),
+                        zs.fold(f32::MIN, f32::max),
+                    );
+                    tops.push(([x0, x1, z0, z1], t[0].position[1]));
+                }
+            }
+        }
+        tops
+    })
+}
+
+/// The top of what is under (x, z): the street's surfaces (its geometry,
+/// not a copy of it), the ground at 0 and the cars.
+pub(crate) fn surface_top(x: f32, z: f32, cars: &[rainforge_runtime::traffic::CarState]) -> f32 {
+    let mut top: f32 = 0.0;
+    for ([x0, x1, z0, z1], y) in street_tops() {
+        if x >= *x0 && x <= *x1 && z >= *z0 && z <= *z1 {
+            top = top.max(*y);
+        }
+    }
     for c in cars {
         let (dx, dz) = ((x - c.position.x).abs(), (z - c.position.z).abs());
         if dx < 0.9 && dz < 2.2 {

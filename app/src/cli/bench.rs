@@ -25,6 +25,10 @@ pub struct BenchArgs {
     /// preset, median ms, ratio to the trivial pass and ms per pass.
     #[arg(long)]
     json: bool,
+    /// Triangles of the generated scene `scene-1m` measures (in 500 meshes
+    /// of 50 materials, beside the street), written as glTF and imported.
+    #[arg(long, value_name = "N", default_value_t = 1_000_000)]
+    scene_triangles: usize,
 }
 
 /// Each pass's time in ms.
@@ -76,6 +80,7 @@ struct BenchSettings {
     size: (u32, u32),
     frames: u32,
     json: bool,
+    scene_triangles: usize,
 }
 
 impl BenchSettings {
@@ -83,10 +88,16 @@ impl BenchSettings {
         if a.frames == 0 || a.frames > 10_000 {
             return Err(Failure::Usage("--frames must be 1 to 10000".into()));
         }
+        if a.scene_triangles < 12_000 || a.scene_triangles > 20_000_000 {
+            return Err(Failure::Usage(
+                "--scene-triangles must be 12000 to 20000000".into(),
+            ));
+        }
         Ok(BenchSettings {
             size: a.size,
             frames: a.frames,
             json: a.json,
+            scene_triangles: a.scene_triangles,
         })
     }
 }
@@ -171,11 +182,80 @@ pub fn bench(io: &mut Io, a: &BenchArgs) -> Result<(), Failure> {
         vec![],
     );
     scene_rows(&mut b)?;
+    let import_ms = big_scene_row(&mut b, settings.scene_triangles)?;
     water_rows(&mut b)?;
     let renderer = effect_rows(&mut b)?;
     update_row(&mut b, renderer)?;
     bake_rows(&mut b)?;
-    report(io, &b, &settings, base_ms)
+    report(io, &b, &settings, base_ms, import_ms)
+}
+
+/// A generated scene of `triangles` triangles in 500 meshes (subdivided
+/// boxes) of 50 materials along both sides of the street, beside the
+/// street's own surfaces, written as a glTF binary and imported (timed),
+/// drawn with the puddles preset: the `scene-1m` row, against `puddles`.
+/// Returns the import's ms.
+fn big_scene_row(b: &mut Bench, triangles: usize) -> Result<f64, Failure> {
+    use glam::Vec3;
+    use rainforge_runtime::scene::{Meshes, SurfaceMaterial};
+    const MESHES: usize = 500;
+    // a box of n x n quads a face: 12 n^2 triangles
+    let n = ((triangles as f64 / MESHES as f64 / 12.0).sqrt().round() as usize).max(1);
+    let street = scene::build(&SceneOptions::default());
+    let mut m = Meshes::default();
+    let mut scene = street.clone();
+    let mut rng = 0x2545_f491_4f6c_dd1du64;
+    let mut next = || {
+        rng ^= rng << 13;
+        rng ^= rng >> 7;
+        rng ^= rng << 17;
+        (rng >> 40) as f32 / (1u64 << 24) as f32
+    };
+    for i in 0..MESHES {
+        let side = if i % 2 == 0 { 1.0 } else { -1.0 };
+        let z = -40.0 + 440.0 * (i / 2) as f32 / (MESHES / 2) as f32;
+        let x = side * (8.0 + 10.0 * next());
+        let size = Vec3::new(1.0 + 3.0 * next(), 2.0 + 10.0 * next(), 1.0 + 3.0 * next());
+        let tone = 0.2 + 0.5 * (i % 50) as f32 / 50.0;
+        let material =
+            SurfaceMaterial::plain(&format!("Detail.{:02}", i % 50), Vec3::splat(tone), 0.8);
+        m.subdivided_box(Vec3::new(x, 0.0, z), size, n, material);
+    }
+    let (surfaces, materials) = m.into_surfaces();
+    let offset = scene.materials.len();
+    scene.materials.extend(materials);
+    scene.surfaces.extend(surfaces.into_iter().map(|mut s| {
+        s.material += offset;
+        s
+    }));
+    let file = std::env::temp_dir().join(format!("rainforge-scene-1m-{}.glb", std::process::id()));
+    std::fs::write(&file, rainforge_runtime::scene::gltf_export::to_glb(&scene))
+        .map_err(|e| io_error("cannot write", &file, e))?;
+    let t = std::time::Instant::now();
+    let imported = rainforge_runtime::scene::gltf_import::import(&file);
+    let import_ms = t.elapsed().as_secs_f64() * 1e3;
+    let _ = std::fs::remove_file(&file);
+    let imported = imported.map_err(usage)?;
+    let preset = library::get("deep-puddles").expect("built-in preset");
+    let material = material_of_preset(&preset, Path::new(".")).map_err(usage)?;
+    let renderer =
+        Renderer::new(b.gpu, &material, &imported.scene, b.size.0, b.size.1).map_err(usage)?;
+    let (wk, d) = weather_at(&preset.weather, preset.weather.time);
+    let state = frame_state(&wk, &d, CameraPreset::Driver, true);
+    let (times, passes) = time_sequence(&renderer, b.gpu, &|_| state, b.frames)?;
+    push(
+        &mut b.rows,
+        "scene-1m",
+        format!(
+            "a glTF scene of {} triangles, 500 meshes, 50 materials (deep-puddles)",
+            imported.scene.triangles()
+        ),
+        preset.name.clone(),
+        renderer.triangles(),
+        median_of(times),
+        pass_ms(&passes),
+    );
+    Ok(import_ms)
 }
 
 /// The street with each road preset, and with a flat grey material (the
@@ -502,7 +582,13 @@ fn bake_rows(b: &mut Bench) -> Result<(), Failure> {
 }
 
 /// The figures, as text or JSON.
-fn report(io: &mut Io, b: &Bench, settings: &BenchSettings, base_ms: f64) -> Result<(), Failure> {
+fn report(
+    io: &mut Io,
+    b: &Bench,
+    settings: &BenchSettings,
+    base_ms: f64,
+    import_ms: f64,
+) -> Result<(), Failure> {
     let (w, h) = b.size;
     let rows = &b.rows;
     // each effects-on frame against the same scene with its effects off
@@ -511,6 +597,7 @@ fn report(io: &mut Io, b: &Bench, settings: &BenchSettings, base_ms: f64) -> Res
         .iter()
         .filter_map(|id| Some((*id, ms_of(id)? / ms_of(&format!("{id}-off"))?)))
         .collect();
+    let scene_ratio = ms_of("scene-1m").zip(ms_of("puddles")).map(|(a, b)| a / b);
     if settings.json {
         let scenes: Vec<serde_json::Value> = rows
             .iter()
@@ -530,6 +617,8 @@ fn report(io: &mut Io, b: &Bench, settings: &BenchSettings, base_ms: f64) -> Res
             "size": [w, h],
             "frames": b.frames,
             "scenes": scenes,
+            "scene_1m_over_puddles": scene_ratio,
+            "scene_1m_import_ms": import_ms,
             "effects_on_over_off": effect_ratios
                 .iter()
                 .map(|(id, r)| (id.to_string(), serde_json::json!(r)))

@@ -12,6 +12,10 @@ pub struct EditArgs {
     /// Open a built-in preset instead (see `rainforge presets list`).
     #[arg(long, conflicts_with = "file")]
     pub preset: Option<String>,
+    /// A scene for the live preview instead of the built-in street: a glTF
+    /// file or a scene binding (.ron), as `render --scene` takes.
+    #[arg(long, value_name = "FILE")]
+    pub scene: Option<PathBuf>,
     /// Start with every node's preview on.
     #[arg(long)]
     pub node_previews: bool,
@@ -54,6 +58,10 @@ pub fn edit(io: &mut Io, args: &EditArgs) -> Result<(), Failure> {
         })?,
         (None, None) => Doc::untitled(),
     };
+    let scene = match &args.scene {
+        Some(path) => Some(super::scene::load_scene(io, path)?),
+        None => None,
+    };
     crate::window::open(
         doc,
         &crate::window::WindowOptions {
@@ -65,6 +73,7 @@ pub fn edit(io: &mut Io, args: &EditArgs) -> Result<(), Failure> {
             ),
             any_thread: args.any_thread,
             node_previews: args.node_previews,
+            scene,
         },
     )
     .map_err(Failure::Usage)

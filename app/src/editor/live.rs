@@ -101,6 +101,13 @@ pub struct LivePreview {
 }
 
 impl LivePreview {
+    /// Draws `scene` instead of the built-in street.
+    pub fn set_scene(&self, scene: rainforge_runtime::scene::file::LoadedScene) {
+        if let Some(w) = &self.worker {
+            w.set_scene(scene);
+        }
+    }
+
     /// A preview whose worker runs when `on` (off in most UI tests); `wake`
     /// is called from it when an image is ready.
     pub fn new(on: bool, wake: std::sync::Arc<dyn Fn() + Send + Sync>) -> LivePreview {

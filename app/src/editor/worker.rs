@@ -155,6 +155,9 @@ enum PreviewMsg {
     /// The seed a field graph's preview bakes with.
     FieldSeed(u32),
     Frame(FrameState, u32, u32),
+    /// The scene the preview draws instead of the built-in street, before
+    /// its first material.
+    Scene(Box<rainforge_runtime::scene::file::LoadedScene>),
 }
 
 /// Texels a side of the editor's field bakes.
@@ -290,6 +293,12 @@ impl Preview {
         self.send(PreviewMsg::FieldSeed(seed));
     }
 
+    /// The scene to draw instead of the built-in street (sent before the
+    /// first material; later, it replaces the renderer at the next one).
+    pub fn set_scene(&self, scene: rainforge_runtime::scene::file::LoadedScene) {
+        self.send(PreviewMsg::Scene(Box::new(scene)));
+    }
+
     pub fn render(&self, frame: FrameState, width: u32, height: u32) {
         self.send(PreviewMsg::Frame(frame, width, height));
     }
@@ -320,7 +329,9 @@ fn preview_loop(rx: Receiver<(u64, PreviewMsg)>, tx: Sender<PreviewEvent>, wake:
         }
     };
     send(PreviewEvent::Adapter(gpu.adapter_name()));
-    let scene = scene::build(&SceneOptions::default());
+    let mut scene = scene::build(&SceneOptions::default());
+    let mut bindings: Vec<rainforge_runtime::scene::binding::Binding> = Vec::new();
+    let mut bound: Vec<Material> = Vec::new();
     let mut renderer: Option<Renderer> = None;
     let mut builds = 0u64;
     let mut params = BTreeMap::new();
@@ -362,6 +373,13 @@ fn preview_loop(rx: Receiver<(u64, PreviewMsg)>, tx: Sender<PreviewEvent>, wake:
                     }
                 }
                 PreviewMsg::Frame(f, w, h) => frame = Some((f, w, h)),
+                PreviewMsg::Scene(loaded) => {
+                    scene = loaded.scene;
+                    bindings = loaded.bindings;
+                    bound = loaded.bound;
+                    // built again with the next material
+                    renderer = None;
+                }
             }
         }
         let Some((state, w, h)) = frame else { continue };
@@ -424,7 +442,7 @@ fn preview_loop(rx: Receiver<(u64, PreviewMsg)>, tx: Sender<PreviewEvent>, wake:
             // the material's pipeline and bindings
             let done = source.load().and_then(|m| match renderer.as_mut() {
                 Some(r) => r.set_material(&gpu, &m).map_err(|e| e.to_string()),
-                None => Renderer::new(&gpu, &m, &scene, w, h)
+                None => Renderer::with_bindings(&gpu, &m, &scene, &bindings, &bound, w, h)
                     .map(|r| {
                         builds += 1;
                         renderer = Some(r);

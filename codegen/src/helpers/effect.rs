@@ -211,6 +211,7 @@ fn rf_particle_attributes(p: Particle) -> RfAttributes {
         code: r#"struct RfCollision {
     hit: f32,
     height: f32,
+    landed: f32,
 }
 
 // What is under the point: the first surface of the scene a drop falling
@@ -238,7 +239,10 @@ fn rf_collision(p: vec3<f32>, with_cars: bool) -> RfCollision {
             }
         }
     }
-    return RfCollision(select(0.0, 1.0, hit), top);
+    // landed: on the surface or less than a step's fall (0.5 m) under it;
+    // a point deeper in (born inside a building) is hit, not landed
+    let landed = hit && top - p.y <= 0.5;
+    return RfCollision(select(0.0, 1.0, hit), top, select(0.0, 1.0, landed));
 }
 "#,
     },

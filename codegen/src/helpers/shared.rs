@@ -933,16 +933,21 @@ fn rf_rain_texel(t: vec2<i32>) -> f32 {
 }
 
 // Where `p` is in the map: x its depth, y the depth of the first surface
-// over it (1 outside the map, or before it is drawn: the open sky), z a
-// depth bias of a millimetre (the map is exact on flat ground).
+// over it, z a depth bias of a millimetre (the map is exact on flat
+// ground). Under every scene lies the ground plane y = 0, which is all
+// there is outside the map (or before it is drawn).
 fn rf_rain_map_at(p: vec3<f32>) -> vec3<f32> {
     let c = rf_rain_map.view_proj * vec4<f32>(p, 1.0);
     let uv = vec2<f32>(c.x * 0.5 + 0.5, 0.5 - c.y * 0.5);
     let n = rf_rain_map.params.x;
     let inside = rf_rain_map.params.y > 0.5 && all(uv >= vec2<f32>(0.0)) && all(uv < vec2<f32>(1.0)) && c.z <= 1.0;
     let t = vec2<i32>(floor(uv * n));
-    let d = select(1.0, rf_rain_texel(t), inside);
-    return vec3<f32>(c.z, d, 0.001 / max(rf_rain_map.params.z, 1.0));
+    // the ground: p + fall * s with y = 0, its depth along the fall
+    let fall = select(vec3<f32>(0.0, -1.0, 0.0), rf_rain_map.fall.xyz, rf_rain_map.params.y > 0.5);
+    let range = max(rf_rain_map.params.z, 1.0);
+    let ground = c.z + (p.y / max(-fall.y, 1e-3)) / range;
+    let d = select(ground, min(rf_rain_texel(t), ground), inside);
+    return vec3<f32>(c.z, d, 0.001 / range);
 }
 
 "#,

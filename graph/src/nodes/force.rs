@@ -8,10 +8,11 @@ use super::*;
 
 pub(super) fn definitions() -> Vec<NodeDef> {
     vec![
-        node("effect.collision", "Collision", Force, "Whether the particle is at or below the scene's surfaces: the road, the kerbs and pavements, and the cars of the frame.")
+        node("effect.collision", "Collision", Force, "Whether the particle is at or below the scene's surfaces: the first surface a drop falling along the rain meets (the runtime's rain-occlusion map of the scene: road, kerbs, roofs, balconies; the ground plane y = 0 under it all), and the cars of the frame. The CPU reference knows the built-in street's ground only.")
             .i("position", V3, vec3(0.0, 0.0, 0.0), "The point tested (the particle's position).")
             .o("hit", OF, "1 on or under a surface, else 0.")
             .o("height", OF, "Height of the top of what is under the point (road, kerb, pavement or a car), m.")
+            .o("landed", OF, "1 on a surface or less than a step's fall (0.5 m) under it: where a drop lands. A point deeper in (born inside a building) is hit but has not landed.")
             .s("with", SettingKind::Choice(&["scene", "ground"]), Setting::Text("scene".into()), "scene: the ground and the cars; ground: the road, kerbs and pavements only (spray born at a wheel, under the car's body).")
             .only(&[Stage::Initialize, Stage::Update]).0,
         node("force.gravity", "Gravity", Force, "velocity + (0, -g, 0) x step.")
@@ -33,7 +34,13 @@ pub(super) fn eval(kind: &str) -> Option<EvalFn> {
             // the road and pavements; the cars are the runtime's
             let p = a.v3(0);
             let h = ground_height(p[0]);
-            vec![f(if p[1] <= h { 1.0 } else { 0.0 }), f(h)]
+            let hit = p[1] <= h;
+            let landed = hit && h - p[1] <= 0.5;
+            vec![
+                f(if hit { 1.0 } else { 0.0 }),
+                f(h),
+                f(if landed { 1.0 } else { 0.0 }),
+            ]
         },
         "force.gravity" => |a| {
             let (v, g, dt) = (a.v3(0), a.f(1), a.surface.effect.dt);

@@ -42,6 +42,7 @@ pub struct SceneSpec {
 }
 
 /// A scene read from a file with its bindings and their compiled graphs.
+#[derive(Clone)]
 pub struct LoadedScene {
     pub scene: Scene,
     pub bindings: Vec<Binding>,

@@ -449,6 +449,58 @@ impl Meshes {
         }
     }
 
+    /// A box standing on `base` (the centre of its bottom) of `size`, each
+    /// face `n` x `n` quads (12 n² triangles), of material `m`.
+    pub fn subdivided_box(&mut self, base: Vec3, size: Vec3, n: usize, m: SurfaceMaterial) {
+        let i = self.material(m);
+        let out = &mut self.vertices[i];
+        let lo = base - Vec3::new(size.x / 2.0, 0.0, size.z / 2.0);
+        let n = n.max(1);
+        for axis in 0..3 {
+            for positive in [false, true] {
+                let normal = Vec3::AXES[axis] * if positive { 1.0 } else { -1.0 };
+                let (ua, va) = match axis {
+                    0 => (2, 1),
+                    1 => (0, 2),
+                    _ => (0, 1),
+                };
+                let at = |u: f32, v: f32| {
+                    let mut p = lo;
+                    p[axis] += if positive { size[axis] } else { 0.0 };
+                    p[ua] += u * size[ua];
+                    p[va] += v * size[va];
+                    p
+                };
+                let t = Vec3::AXES[ua];
+                let w = normal.cross(t).dot(Vec3::AXES[va]).signum();
+                let step = 1.0 / n as f32;
+                for a in 0..n {
+                    for b in 0..n {
+                        let (u0, v0) = (a as f32 * step, b as f32 * step);
+                        let mut q = [
+                            at(u0, v0),
+                            at(u0 + step, v0),
+                            at(u0 + step, v0 + step),
+                            at(u0, v0 + step),
+                        ];
+                        if (q[1] - q[0]).cross(q[2] - q[0]).dot(normal) < 0.0 {
+                            q.reverse();
+                        }
+                        for k in [0, 1, 2, 0, 2, 3] {
+                            let p = q[k];
+                            out.push(RoadVertex {
+                                position: p.to_array(),
+                                normal: normal.to_array(),
+                                uv: [p[ua], p[va]],
+                                tangent: [t.x, t.y, t.z, w],
+                            });
+                        }
+                    }
+                }
+            }
+        }
+    }
+
     pub fn into_surfaces(self) -> (Vec<Surface>, Vec<SurfaceMaterial>) {
         let surfaces = self
             .vertices
