@@ -54,6 +54,8 @@ pub(crate) struct Surfaces {
     pub(crate) layout: wgpu::BindGroupLayout,
     pub(crate) draws: Vec<SurfaceDraw>,
     materials: Vec<SurfaceMaterial>,
+    /// Whether the groups were last written for the night (none: not yet).
+    written: std::sync::Mutex<Option<bool>>,
 }
 
 /// The layout of the surface group.
@@ -192,11 +194,18 @@ impl Surfaces {
             layout,
             draws,
             materials: scene.materials.clone(),
+            written: std::sync::Mutex::new(Some(false)),
         })
     }
 
-    /// Writes every surface's group for the frame (lamps lit at night).
+    /// Writes every surface's group for the frame (lamps lit at night),
+    /// where the night came or went since they were written.
     pub(crate) fn write(&self, gpu: &Gpu, night: bool) {
+        let mut written = self.written.lock().unwrap_or_else(|e| e.into_inner());
+        if *written == Some(night) {
+            return;
+        }
+        *written = Some(night);
         for d in &self.draws {
             let block = SurfaceBlock::of(&self.materials[d.material], night);
             gpu.queue

@@ -23,14 +23,31 @@ fn rain_graph() -> Graph {
 /// A renderer of a built-in preset with its effects, and the preset's frame
 /// state at `rain_rate` (wind as given).
 fn rain_renderer(preset: &str, cars: bool, w: u32, h: u32) -> Renderer {
-    let p = library::get(preset).unwrap();
-    let m = material_of_preset(&p, Path::new(".")).unwrap();
     let scene = scene::build(&SceneOptions {
         seed: 1,
         cars,
         ..SceneOptions::default()
     });
-    let mut r = Renderer::new(gpu(), &m, &scene, w, h).unwrap();
+    rain_renderer_on(preset, &scene, w, h)
+}
+
+/// The street without its buildings: a crosswind's rain reaches the road
+/// (with them, the buildings upwind shelter it from the slanting drops).
+fn open_street() -> rainforge_runtime::Scene {
+    let mut s = scene::build(&SceneOptions {
+        seed: 1,
+        cars: false,
+        ..SceneOptions::default()
+    });
+    s.surfaces
+        .retain(|x| !x.name.starts_with("Facade") && !x.name.starts_with("Window"));
+    s
+}
+
+fn rain_renderer_on(preset: &str, scene: &rainforge_runtime::Scene, w: u32, h: u32) -> Renderer {
+    let p = library::get(preset).unwrap();
+    let m = material_of_preset(&p, Path::new(".")).unwrap();
+    let mut r = Renderer::new(gpu(), &m, scene, w, h).unwrap();
     // the rain alone (the presets' splashes, spray and glows have tests of
     // their own)
     let rain: Vec<_> = effects_of_preset(&p, Path::new("."))
@@ -272,7 +289,7 @@ fn streaks(on: &image::RgbaImage, off: &image::RgbaImage) -> (f64, f64, f64) {
 fn rain_at_night_is_thin_streaks_along_the_fall_tilted_by_the_wind_and_the_camera_motion() {
     let _g = lock();
     let (w, h) = (480, 270);
-    let r = rain_renderer("wet-night-road", false, w, h);
+    let r = rain_renderer_on("wet-night-road", &open_street(), w, h);
     // each frame a fresh start (more than the effects' gap apart), so the
     // rain of each wind is simulated from its own prewarm
     let at = std::cell::Cell::new(3600.0f32);
@@ -336,7 +353,7 @@ fn rain_at_night_is_thin_streaks_along_the_fall_tilted_by_the_wind_and_the_camer
             .unwrap();
         r.read_rgba(gpu()).unwrap()
     };
-    let other = rain_renderer("wet-night-road", false, w, h);
+    let other = rain_renderer_on("wet-night-road", &open_street(), w, h);
     assert_eq!(image(&r), image(&other));
 }
 

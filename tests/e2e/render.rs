@@ -988,6 +988,7 @@ fn bench_prints_its_figures_as_json_with_stable_scene_ids() {
             "puddles",
             "night",
             "scene-1m",
+            "rain-map",
             "ripples",
             "ripples-off",
             "ripple-step",

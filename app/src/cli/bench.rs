@@ -255,6 +255,29 @@ fn big_scene_row(b: &mut Bench, triangles: usize) -> Result<f64, Failure> {
         median_of(times),
         pass_ms(&passes),
     );
+    // the rain map drawn again each frame: the wind turns between frames
+    let mut map_ms = Vec::new();
+    let mut last = Vec::new();
+    for k in 0..b.frames.max(2) {
+        let mut s = state;
+        s.weather.wind = [if k % 2 == 0 { 4.0 } else { -4.0 }, 1.0];
+        let passes = renderer.render_timed(b.gpu, &s).map_err(usage)?;
+        if let Some((_, d)) = passes.iter().find(|(n, _)| *n == "rain map") {
+            map_ms.push(d.as_secs_f64() * 1e3);
+        }
+        last = passes;
+    }
+    if !map_ms.is_empty() {
+        push(
+            &mut b.rows,
+            "rain-map",
+            "the rain map of that scene, drawn again as the wind turns".to_string(),
+            preset.name.clone(),
+            renderer.triangles(),
+            median_of(map_ms),
+            pass_ms(&last),
+        );
+    }
     Ok(import_ms)
 }
 

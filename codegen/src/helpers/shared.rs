@@ -956,37 +956,23 @@ fn rf_rain_map_at(p: vec3<f32>) -> vec3<f32> {
         name: "rf_sheltered",
         deps: &["rf_rain_map"],
         code: r#"// How covered `p` is from the rain, 0 open .. 1 under cover, soft over a
-// few texels at the edge of a cover (a 4 x 4 texel filter); `n` lifts the
-// point off its own surface.
+// texel at the edge of a cover (the four texels around it, weighted as a
+// bilinear filter weighs them); `n` lifts the point off its own surface.
 fn rf_sheltered(p: vec3<f32>, n: vec3<f32>) -> f32 {
-    if rf_rain_map.params.y < 0.5 {
-        return 0.0;
-    }
     let q = p + n * 0.05;
     let c = rf_rain_map.view_proj * vec4<f32>(q, 1.0);
     let uv = vec2<f32>(c.x * 0.5 + 0.5, 0.5 - c.y * 0.5);
-    if any(uv < vec2<f32>(0.0)) || any(uv >= vec2<f32>(1.0)) {
-        return 0.0;
-    }
-    let size = rf_rain_map.params.x;
-    let f = uv * size - 0.5;
-    let base = vec2<i32>(floor(f)) - vec2<i32>(1);
+    let open = rf_rain_map.params.y < 0.5 || any(uv < vec2<f32>(0.0)) || any(uv >= vec2<f32>(1.0));
+    let f = uv * rf_rain_map.params.x - 0.5;
+    let t = vec2<i32>(floor(f));
     let w = fract(f);
-    let bias = 0.1 / max(rf_rain_map.params.z, 1.0);
-    var covered = 0.0;
-    var total = 0.0;
-    for (var y = 0; y < 4; y = y + 1) {
-        for (var x = 0; x < 4; x = x + 1) {
-            // a tent over the 4 x 4 texels
-            let wx = select(select(1.0, 1.0 - w.x, x == 0), w.x, x == 3);
-            let wy = select(select(1.0, 1.0 - w.y, y == 0), w.y, y == 3);
-            let k = wx * wy;
-            let d = rf_rain_texel(base + vec2<i32>(x, y));
-            covered += k * select(0.0, 1.0, c.z > d + bias);
-            total += k;
-        }
-    }
-    return covered / total;
+    let z = c.z - 0.1 / max(rf_rain_map.params.z, 1.0);
+    let c00 = select(0.0, 1.0, z > rf_rain_texel(t));
+    let c10 = select(0.0, 1.0, z > rf_rain_texel(t + vec2<i32>(1, 0)));
+    let c01 = select(0.0, 1.0, z > rf_rain_texel(t + vec2<i32>(0, 1)));
+    let c11 = select(0.0, 1.0, z > rf_rain_texel(t + vec2<i32>(1, 1)));
+    let covered = mix(mix(c00, c10, w.x), mix(c01, c11, w.x), w.y);
+    return select(covered, 0.0, open);
 }
 "#,
     },
