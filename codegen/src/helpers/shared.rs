@@ -957,9 +957,11 @@ fn rf_rain_map_at(p: vec3<f32>) -> vec3<f32> {
         deps: &["rf_rain_map"],
         code: r#"// How covered `p` is from the rain, 0 open .. 1 under cover, soft over a
 // texel at the edge of a cover (the four texels around it, weighted as a
-// bilinear filter weighs them); `n` lifts the point off its own surface.
+// bilinear filter weighs them).
 fn rf_sheltered(p: vec3<f32>, n: vec3<f32>) -> f32 {
-    let q = p + n * 0.05;
+    // lifted off its own surface by more than a texel (12.5 cm), so that a
+    // wall is not under the edge of its own roof
+    let q = p + n * 0.2;
     let c = rf_rain_map.view_proj * vec4<f32>(q, 1.0);
     let uv = vec2<f32>(c.x * 0.5 + 0.5, 0.5 - c.y * 0.5);
     let open = rf_rain_map.params.y < 0.5 || any(uv < vec2<f32>(0.0)) || any(uv >= vec2<f32>(1.0));
