@@ -694,9 +694,11 @@ fn percent_decode(s: &str) -> String {
     let mut out = Vec::with_capacity(b.len());
     let mut i = 0;
     while i < b.len() {
+        // on bytes: a '%' before a multi-byte character is left as it is
         if b[i] == b'%'
-            && i + 2 < b.len() + 0
-            && let Ok(v) = u8::from_str_radix(&s[i + 1..i + 3], 16)
+            && i + 2 < b.len()
+            && let Ok(hex) = std::str::from_utf8(&b[i + 1..i + 3])
+            && let Ok(v) = u8::from_str_radix(hex, 16)
         {
             out.push(v);
             i += 3;
@@ -750,6 +752,15 @@ mod tests {
             "/meshes/3/primitives/0/attributes"
         );
         assert_eq!(pointer_of("nodes[12]"), "/nodes/12");
+    }
+
+    #[test]
+    fn uris_decode_without_panicking_on_any_text() {
+        assert_eq!(percent_decode("a%20b.png"), "a b.png");
+        assert_eq!(percent_decode("%é.png"), "%é.png");
+        assert_eq!(percent_decode("x%4"), "x%4");
+        // a multi-byte character inside the two digits
+        assert_eq!(percent_decode("%aé"), "%aé");
     }
 
     #[test]
