@@ -172,7 +172,7 @@ struct EffectFrame {
     lights_pos: array<vec4<f32>, 12>,   // xyz position, w range m
     lights_color: array<vec4<f32>, 12>, // rgb radiant intensity, w: cosine of the spot cone (-2 omni)
     lights_dir: array<vec4<f32>, 12>,   // xyz spot direction
-    cars: array<vec4<f32>, 16>,         // x, z of the car's ground centre, w: 1
+    cars: array<vec4<f32>, 16>,         // xy: the car's ground centre (world x, z), z: its heading (radians from +z towards +x), w: its ground's height
     surface: vec4<f32>,         // x: extinction 1/m (rain and fog), y: water film above the road texture mm, z: water held in the texture mm, w: puddle depth at a full water level mm
     sources: vec4<u32>,         // x: wheels, y: glows (lit lights)
     wheels: array<Source, 64>,  // the wheels of the cars nearest the camera

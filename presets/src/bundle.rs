@@ -7,6 +7,7 @@
 //! - `effects/NAME.ron`, `effects/NAME.wgsl`, `effects/NAME.interface.ron` —
 //!   each effect the preset runs: its graph (the preset's parameter values
 //!   as defaults), its compiled module and its interface;
+//! - `scene/NAME.glb` — the scene the preset is drawn on, where it names one;
 //! - `manifest.ron` — bundle version, tool version, and every file with its
 //!   size and SHA-256.
 //!
@@ -234,6 +235,30 @@ pub fn export(
         ));
     }
     let (textures, baked) = texture_sources(preset, base_dir, &compiled, fields, &label)?;
+    // the scene: a glTF binary is whole in one file, and travels as it is
+    let scene = match &preset.scene {
+        None => None,
+        Some(rel) => {
+            let src = base_dir.join(rel);
+            let glb = src
+                .extension()
+                .is_some_and(|e| e.eq_ignore_ascii_case("glb"));
+            if !glb {
+                return Err(invalid(
+                    &label,
+                    format!(
+                        "scene {rel:?}: a bundle carries a scene as one .glb file (a .gltf's buffers and images, or a binding's graphs, would be left behind)"
+                    ),
+                ));
+            }
+            check_file_size(&src, MAX_FILE_BYTES)?;
+            let file = src
+                .file_name()
+                .map(|n| n.to_string_lossy().to_string())
+                .unwrap_or_else(|| "scene.glb".into());
+            Some((format!("scene/{file}"), src))
+        }
+    };
 
     let parent = match out.parent() {
         Some(p) if !p.as_os_str().is_empty() => p.to_path_buf(),
@@ -308,6 +333,11 @@ pub fn export(
                 effect: graph_rel,
                 parameters: r.parameters.clone(),
             });
+        }
+        if let Some((rel, src)) = &scene {
+            let bytes = std::fs::read(src).map_err(io(src))?;
+            write(rel, &bytes)?;
+            bundled.scene = Some(rel.clone());
         }
         write(PRESET, bundled.to_ron().as_bytes())?;
         write(SHADER, compiled.wgsl.as_bytes())?;
@@ -612,6 +642,14 @@ pub fn load(dir: &Path) -> Result<Bundle, BundleError> {
         let path = dir.join(rel);
         texture_dimensions(&path)?;
         textures.insert(t.name.clone(), path);
+    }
+    if let Some(rel) = &loaded.preset.scene
+        && !contents.contains_key(rel)
+    {
+        return Err(invalid(
+            &manifest_path,
+            format!("the scene {rel:?} the preset names is not listed"),
+        ));
     }
     let mut effects = Vec::new();
     for (i, r) in loaded.preset.effects.iter().enumerate() {

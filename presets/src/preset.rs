@@ -103,6 +103,11 @@ pub struct Preset {
     /// unless the preset says otherwise).
     #[serde(default, skip_serializing_if = "Traffic::is_default")]
     pub traffic: Traffic,
+    /// The scene the preset is drawn on instead of the built-in street: a
+    /// glTF file (`.gltf`, `.glb`) or a scene binding (`.ron`), relative to
+    /// the preset's file; `--scene` takes its place.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub scene: Option<String>,
     /// The effects the preset runs, in the order they are drawn.
     #[serde(default)]
     pub effects: Vec<EffectRef>,
@@ -282,6 +287,7 @@ pub(crate) fn upgrade_1_to_2(v1: PresetV1) -> Result<(Preset, String), PresetErr
             seed: v1.seed,
             textures: v1.textures,
             traffic: Traffic::default(),
+            scene: None,
             effects: Vec::new(),
             fields: Vec::new(),
             water: Default::default(),
@@ -356,6 +362,7 @@ impl Preset {
             seed: 0,
             textures: BTreeMap::new(),
             traffic: Traffic::default(),
+            scene: None,
             effects: vec![EffectRef::builtin(crate::effects::RAIN)],
             fields: Vec::new(),
             water: Default::default(),
@@ -370,6 +377,16 @@ impl Preset {
         bad.extend(self.water.check());
         if self.name.trim().is_empty() {
             bad.push("name is empty".into());
+        }
+        if let Some(scene) = &self.scene {
+            let ext = std::path::Path::new(scene)
+                .extension()
+                .map(|e| e.to_string_lossy().to_ascii_lowercase());
+            if !matches!(ext.as_deref(), Some("gltf" | "glb" | "ron")) {
+                bad.push(format!(
+                    "scene {scene:?}: a scene is a .gltf, .glb or .ron (scene binding) file"
+                ));
+            }
         }
         for (name, v) in &self.parameters {
             match self.graph.parameter(name) {

@@ -512,6 +512,14 @@ impl Renderer {
         self.cars.iter().map(|c| c.at(time, film_mm)).collect()
     }
 
+    /// The name of the lane car `id` drives.
+    pub fn lane_of(&self, id: u32) -> Option<&str> {
+        self.cars
+            .iter()
+            .find(|c| c.id == id)
+            .map(|c| c.lane.name.as_str())
+    }
+
     /// The cars of a frame: at its time, its traffic speed, over its film.
     pub fn cars_of(&self, f: &FrameState) -> Vec<CarState> {
         self.cars

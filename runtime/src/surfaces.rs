@@ -1,4 +1,5 @@
-//! The scene's surfaces on the GPU: a vertex buffer per surface, and per
+//! The scene's surfaces on the GPU: a vertex and an index buffer per
+//! surface (drawn indexed, so a vertex its triangles share is shaded once), and per
 //! surface the group the material contract's `input.surface` reads (group
 //! [`rainforge_codegen::contract::SURFACE_GROUP`]: its glTF factors and
 //! textures). Surfaces drawn by one graph share its pipeline; what differs
@@ -41,6 +42,7 @@ impl SurfaceBlock {
 pub(crate) struct SurfaceDraw {
     pub(crate) slot: Slot,
     buffer: wgpu::Buffer,
+    index: wgpu::Buffer,
     count: u32,
     block: wgpu::Buffer,
     pub(crate) group: wgpu::BindGroup,
@@ -129,7 +131,7 @@ impl Surfaces {
         }
         let mut draws = Vec::new();
         for (s, slot) in scene.surfaces.iter().zip(slots) {
-            if s.vertices.is_empty() {
+            if s.indices.is_empty() {
                 continue;
             }
             let m = scene.materials.get(s.material).ok_or_else(|| {
@@ -180,10 +182,16 @@ impl Surfaces {
                 contents: bytemuck::cast_slice(&s.vertices),
                 usage: wgpu::BufferUsages::VERTEX,
             });
+            let index = device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
+                label: Some("surface indices"),
+                contents: bytemuck::cast_slice(&s.indices),
+                usage: wgpu::BufferUsages::INDEX,
+            });
             draws.push(SurfaceDraw {
                 slot: *slot,
                 buffer,
-                count: s.vertices.len() as u32,
+                index,
+                count: s.indices.len() as u32,
                 block,
                 group,
                 material: s.material,
@@ -237,9 +245,16 @@ impl Surfaces {
             if let Some(g) = group {
                 pass.set_bind_group(g, &d.group, &[]);
             }
-            pass.set_vertex_buffer(0, d.buffer.slice(..));
-            pass.draw(0..d.count, 0..1);
+            d.draw(pass);
         }
+    }
+}
+
+impl SurfaceDraw {
+    fn draw(&self, pass: &mut wgpu::RenderPass<'_>) {
+        pass.set_vertex_buffer(0, self.buffer.slice(..));
+        pass.set_index_buffer(self.index.slice(..), wgpu::IndexFormat::Uint32);
+        pass.draw_indexed(0..self.count, 0, 0..1);
     }
 }
 
@@ -249,8 +264,7 @@ impl Surfaces {
     pub(crate) fn draw_every(&self, pass: &mut wgpu::RenderPass<'_>, view_proj: Mat4) {
         for d in &self.draws {
             if visible(view_proj, d.bounds) {
-                pass.set_vertex_buffer(0, d.buffer.slice(..));
-                pass.draw(0..d.count, 0..1);
+                d.draw(pass);
             }
         }
     }

@@ -1493,7 +1493,10 @@ fn the_built_in_splash_spray_and_glow_effects_open_change_and_preview() {
         speed_kmh: 90.0,
         ..Default::default()
     };
-    let car = rainforge_runtime::traffic::cars(1, &traffic)[0];
+    let car =
+        rainforge_runtime::traffic::cars(1, &traffic, &rainforge_runtime::traffic::builtin_lanes())
+            [0]
+        .clone();
     let span = 400.0 - 5.0 - rainforge_runtime::traffic::EGO_GAP;
     let ahead = (15.0 - rainforge_runtime::traffic::EGO_GAP - car.start - car.speed * 900.0)
         .rem_euclid(span);

@@ -1,6 +1,7 @@
 //! Scenes beyond the built-in street: the street exported as glTF and read
 //! back, a facade of an imported scene wet by the rain, and the errors a
-//! bad scene gets (the file and a JSON pointer into it, nothing written).
+//! bad scene gets (the file and a JSON pointer into it, nothing written),
+//! and cars on a scene's own lane.
 
 use crate::cli::run;
 use crate::render::{colour_score, gpu, lock, looks_the_same, preset_state};
@@ -60,6 +61,18 @@ fn the_exported_street_renders_like_the_built_in_one() {
     }
 }
 
+/// The metadata `render` wrote for frame `k` in `dir`.
+fn frame_json(dir: &Path, k: u32) -> serde_json::Value {
+    let file = dir.join(format!("frame_{k:04}.json"));
+    serde_json::from_str(&std::fs::read_to_string(file).unwrap()).unwrap()
+}
+
+/// A JSON [x, y, z].
+fn v3(j: &serde_json::Value) -> Vec3 {
+    let a: Vec<f32> = serde_json::from_value(j.clone()).unwrap();
+    Vec3::new(a[0], a[1], a[2])
+}
+
 /// A scene of `m`'s surfaces alone: no lights, cars or cameras.
 fn scene_of(m: Meshes) -> Scene {
     let (surfaces, materials) = m.into_surfaces();
@@ -67,8 +80,10 @@ fn scene_of(m: Meshes) -> Scene {
         surfaces,
         materials,
         lights: Vec::new(),
+        lanes: Vec::new(),
         cars: Vec::new(),
         cameras: Vec::new(),
+        camera_paths: Vec::new(),
     }
 }
 
@@ -294,6 +309,26 @@ fn bad_scenes_are_refused_naming_the_file_and_the_place() {
     assert_eq!(r.code, 2, "{}", r.err);
     assert!(r.err.contains("driver, roadside, top"), "{}", r.err);
     assert!(!out.exists());
+    // lanes: one point in a node's extras, a point that is not [x, y, z],
+    // and a binding's lane of no length
+    let f = gltf_with(
+        d,
+        "lane.gltf",
+        serde_json::json!({"scenes": [{"nodes": [0]}], "nodes": [{"name": "l", "extras": {"lane": [[0, 0, 0]]}}]}),
+    );
+    refused(&f, &["/nodes/0/extras/lane", "at least two"]);
+    let f = gltf_with(
+        d,
+        "lane2.gltf",
+        serde_json::json!({"scenes": [{"nodes": [0]}], "nodes": [{"extras": {"lane": [[0, 0, 0], [0, "up", 9]]}}]}),
+    );
+    refused(&f, &["/nodes/0/extras/lane", "point 1 is not [x, y, z]"]);
+    std::fs::write(
+        &binding,
+        r#"(gltf: "street.glb", lanes: [(name: "here", points: [(1, 0, 1), (1, 0, 1)])])"#,
+    )
+    .unwrap();
+    refused(&binding, &["lanes[0]", "\"here\"", "at least 1 m"]);
 }
 
 #[test]
@@ -320,17 +355,8 @@ fn the_ego_camera_drives_and_the_frames_record_its_pose_and_velocity() {
         out.to_str().unwrap(),
     ]);
     assert_eq!(r.code, 0, "{}", r.err);
-    let frame = |k: u32| -> serde_json::Value {
-        serde_json::from_str(
-            &std::fs::read_to_string(out.join(format!("frame_{k:04}.json"))).unwrap(),
-        )
-        .unwrap()
-    };
+    let frame = |k: u32| frame_json(&out, k);
     let (a, b) = (frame(0), frame(1));
-    let v3 = |j: &serde_json::Value| -> Vec3 {
-        let a: Vec<f32> = serde_json::from_value(j.clone()).unwrap();
-        Vec3::new(a[0], a[1], a[2])
-    };
     let (pa, pb) = (
         v3(&a["camera_pose"]["position"]),
         v3(&b["camera_pose"]["position"]),
@@ -545,4 +571,388 @@ fn the_ground_under_a_balcony_stays_dry() {
         (w_under - d_under).abs() < 0.05 * d_under,
         "under the balcony it stays dry: {w_under} against {d_under}"
     );
+}
+
+/// A flat square of road, 200 m a side, around the origin.
+fn open_road() -> Scene {
+    let mut m = Meshes::default();
+    m.cuboid(
+        Vec3::new(-100.0, -0.1, -100.0),
+        Vec3::new(100.0, 0.0, 100.0),
+        SurfaceMaterial::plain("Road", Vec3::splat(0.08), 0.6),
+    );
+    scene_of(m)
+}
+
+#[test]
+fn cars_drive_a_scene_lane_and_the_ego_camera_rides_it() {
+    use rainforge_runtime::traffic::Lane;
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    // the glTF holds a straight lane; the binding puts a bend in its place
+    let mut road = open_road();
+    road.lanes = vec![
+        Lane::new(
+            "straight",
+            vec![Vec3::new(-3.0, 0.0, -80.0), Vec3::new(-3.0, 0.0, 80.0)],
+        )
+        .unwrap(),
+    ];
+    std::fs::write(d.join("road.glb"), to_glb(&road)).unwrap();
+    let info = run(&["scene", "info", d.join("road.glb").to_str().unwrap()]);
+    assert_eq!(info.code, 0, "{}", info.err);
+    assert!(
+        info.stdout()
+            .contains("lanes: straight (2 points, 160.0 m)"),
+        "{}",
+        info.stdout()
+    );
+    // a short leg along +z, a long one along +x
+    let bend = [
+        Vec3::new(0.0, 0.0, -60.0),
+        Vec3::new(0.0, 0.0, -50.0),
+        Vec3::new(90.0, 0.0, -50.0),
+    ];
+    std::fs::write(
+        d.join("road.ron"),
+        "(gltf: \"road.glb\", lanes: [(name: \"bend\", points: [(0, 0, -60), (0, 0, -50), (90, 0, -50)])])",
+    )
+    .unwrap();
+    let lane = Lane::new("bend", bend.to_vec()).unwrap();
+    let _g = lock();
+    let shot = |name: &str, camera: &[&str], extra: &[&str]| {
+        let out = d.join(name);
+        let scene = d.join("road.ron");
+        let mut args = vec![
+            "render",
+            "dry-asphalt",
+            "--scene",
+            scene.to_str().unwrap(),
+            "--car-speed",
+            "36",
+            "--size",
+            "128x72",
+            "--no-effects",
+            "--no-simulation",
+            "--out",
+            out.to_str().unwrap(),
+        ];
+        args.extend_from_slice(camera);
+        args.extend_from_slice(extra);
+        let r = run(&args);
+        assert_eq!(r.code, 0, "{}", r.err);
+        out
+    };
+    let with = shot(
+        "cars",
+        &["--camera", "ego"],
+        &["--time", "4", "--frames", "2", "--fps", "10"],
+    );
+    let json = |k: u32| frame_json(&with, k);
+    let frame = json(1);
+    let pose = &frame["camera_pose"];
+    let eye = v3(&pose["position"]);
+    // the same view without the cars
+    let (t, fov) = (v3(&pose["target"]), pose["fov_y_deg"].as_f64().unwrap());
+    let path = format!(
+        "0:{},{},{}>{},{},{},{fov}",
+        eye.x, eye.y, eye.z, t.x, t.y, t.z
+    );
+    let without = shot(
+        "empty",
+        &["--camera-path", &path],
+        &["--time", "4.1", "--no-cars"],
+    );
+    let image = |dir: &Path, k: u32| {
+        image::open(dir.join(format!("frame_{k:04}.png")))
+            .unwrap()
+            .to_rgba8()
+    };
+    let (a, b) = (image(&with, 1), image(&without, 0));
+    let cars = frame["cars"].as_array().unwrap();
+    assert_eq!(cars.len(), 5);
+    // the ego camera rides the bend 1.25 m over it at the traffic's speed
+    let (along, off) = lane.nearest(eye - Vec3::Y * 1.25);
+    assert!(off < 1e-3, "the camera is {off} m off the lane");
+    let speed = v3(&pose["velocity"]);
+    assert!((speed.length() - 10.0).abs() < 1e-3, "{speed}");
+    assert!(
+        speed.dot(lane.heading_at(along, 1.4) * 10.0) > 99.0,
+        "{speed}"
+    );
+    let camera = Camera {
+        position: eye,
+        target: v3(&pose["target"]),
+        up: v3(&pose["up"]),
+        fov_y: pose["fov_y_deg"].as_f64().unwrap() as f32,
+    };
+    let vp = camera.view_proj(128.0 / 72.0);
+    let pixel = |p: Vec3| -> Option<(u32, u32)> {
+        let c = vp * p.extend(1.0);
+        let (x, y) = (c.x / c.w, c.y / c.w);
+        (c.w > 0.5 && x.abs() < 0.95 && y.abs() < 0.95)
+            .then(|| (((x + 1.0) * 64.0) as u32, ((1.0 - y) * 36.0) as u32))
+    };
+    let drawn = |(px, py): (u32, u32)| -> i32 {
+        (0..3)
+            .map(|i| (a.get_pixel(px, py)[i] as i32 - b.get_pixel(px, py)[i] as i32).abs())
+            .sum()
+    };
+    let mut seen = 0;
+    for c in cars {
+        assert_eq!(c["lane"], "bend");
+        let at = v3(&c["position"]);
+        let (along, off) = lane.nearest(at);
+        assert!(off < 1e-3, "car {} is {off} m off its lane", c["id"]);
+        let forward = v3(&c["forward"]);
+        assert!(
+            forward.dot(lane.heading_at(along, 1.4)) > 0.9999,
+            "car {}: {forward}",
+            c["id"]
+        );
+        for w in c["wheels"].as_array().unwrap() {
+            assert!(
+                v3(&w["contact"]).y.abs() < 1e-4,
+                "a wheel off the road: {w}"
+            );
+        }
+        // where the lane puts a car in view, the frame shows it
+        let Some(p) = pixel(at + Vec3::Y * 0.6) else {
+            continue;
+        };
+        assert!(drawn(p) > 12, "car {} at pixel {p:?} is not drawn", c["id"]);
+        seen += 1;
+        // the car ahead of the camera, seen from behind on the long leg,
+        // is as wide as a car across its lane (turned with it, not 4.4 m
+        // across as it would be along +z)
+        if eye.distance(at) < 12.0 {
+            assert!(
+                forward.distance(Vec3::X) < 1e-4,
+                "the lead car is not on the long leg"
+            );
+            let right = Vec3::new(forward.z, 0.0, -forward.x);
+            let inside = pixel(at + Vec3::Y * 0.6 + right * 0.6).unwrap();
+            let beside = pixel(at + Vec3::Y * 0.6 + right * 1.6).unwrap();
+            assert!(drawn(inside) > 12, "the lead car's side at {inside:?}");
+            assert!(
+                drawn(beside) < 6,
+                "beside the lead car at {beside:?}: {}",
+                drawn(beside)
+            );
+            seen += 10;
+        }
+    }
+    assert!(seen >= 11, "the lead car is not in view ({seen})");
+}
+
+#[test]
+fn a_preset_names_its_scene_and_its_bundle_carries_it() {
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    let mut road = open_road();
+    road.cameras = vec![(
+        "low".to_string(),
+        Camera {
+            position: Vec3::new(0.0, 1.5, 0.0),
+            target: Vec3::new(0.0, 0.5, 20.0),
+            up: Vec3::Y,
+            fov_y: 55.0,
+        },
+    )];
+    std::fs::create_dir(d.join("scenes")).unwrap();
+    std::fs::write(d.join("scenes/road.glb"), to_glb(&road)).unwrap();
+    let mut p = library::get("wet-asphalt").unwrap();
+    p.scene = Some("scenes/road.glb".into());
+    std::fs::write(d.join("mine.ron"), p.to_ron()).unwrap();
+    let _g = lock();
+    let shot = |source: &Path, name: &str, extra: &[&str]| {
+        let out = d.join(name);
+        let mut args = vec![
+            "render",
+            source.to_str().unwrap(),
+            "--camera",
+            "low",
+            "--size",
+            "64x36",
+            "--no-effects",
+            "--no-simulation",
+            "--out",
+            out.to_str().unwrap(),
+        ];
+        args.extend_from_slice(extra);
+        let r = run(&args);
+        assert_eq!(r.code, 0, "{}", r.err);
+        let json = frame_json(&out, 0);
+        let image = image::open(out.join("frame_0000.png")).unwrap().to_rgba8();
+        (json, image)
+    };
+    // the preset's own scene: its camera is there, and the frame says so
+    let (json, own) = shot(&d.join("mine.ron"), "own", &[]);
+    assert!(
+        json["scene"].as_str().unwrap().ends_with("road.glb"),
+        "{}",
+        json["scene"]
+    );
+    // --scene gives the same scene the same picture
+    let glb = d.join("scenes/road.glb");
+    let (_, flag) = shot(
+        &d.join("mine.ron"),
+        "flag",
+        &["--scene", glb.to_str().unwrap()],
+    );
+    assert!(looks_the_same(colour_score(&own, &flag)));
+    // the bundle carries the scene and renders as the preset does
+    let bundle = d.join("bundle");
+    let r = run(&[
+        "export",
+        d.join("mine.ron").to_str().unwrap(),
+        "--out",
+        bundle.to_str().unwrap(),
+    ]);
+    assert_eq!(r.code, 0, "{}", r.err);
+    assert!(bundle.join("scene/road.glb").exists());
+    let manifest = std::fs::read_to_string(bundle.join("manifest.ron")).unwrap();
+    assert!(manifest.contains("scene/road.glb"), "{manifest}");
+    let (_, bundled) = shot(&bundle, "bundled", &[]);
+    assert!(looks_the_same(colour_score(&own, &bundled)));
+    // on the built-in street there is no camera "low"
+    let r = run(&[
+        "render",
+        "wet-asphalt",
+        "--camera",
+        "low",
+        "--size",
+        "64x36",
+        "--out",
+        d.join("x").to_str().unwrap(),
+    ]);
+    assert_eq!(r.code, 2, "{}", r.err);
+    // a bundle carries a .glb scene only; a scene that is not a scene file
+    // is refused naming the field
+    p.scene = Some("scenes/road.gltf".into());
+    std::fs::write(d.join("split.ron"), p.to_ron()).unwrap();
+    let r = run(&[
+        "export",
+        d.join("split.ron").to_str().unwrap(),
+        "--out",
+        d.join("b2").to_str().unwrap(),
+    ]);
+    assert_eq!(r.code, 1, "{}", r.err);
+    assert!(r.err.contains("one .glb file"), "{}", r.err);
+    assert!(!d.join("b2").exists());
+    p.scene = Some("scenes/road.png".into());
+    std::fs::write(d.join("odd.ron"), p.to_ron()).unwrap();
+    let r = run(&["validate", d.join("odd.ron").to_str().unwrap()]);
+    assert_eq!(r.code, 1, "{}", r.err);
+    assert!(r.err.contains("scene \"scenes/road.png\""), "{}", r.err);
+}
+
+/// A glTF of a 40 m quad of road and a camera "dolly" whose animation
+/// drives it 10 m along +z in a second (linear) and turns it half-way.
+fn animated_camera_gltf(dir: &Path) -> std::path::PathBuf {
+    let f = |v: &[f32]| v.iter().flat_map(|x| x.to_le_bytes()).collect::<Vec<u8>>();
+    let mut bin = Vec::new();
+    bin.extend(f(&[0.0, 1.0])); // 0: key times
+    bin.extend(f(&[0.0, 1.5, 0.0, 0.0, 1.5, 10.0])); // 8: translations
+    // 32: rotations: looking down +z (a half turn about y), then a little left
+    let turned = glam::Quat::from_rotation_y(std::f32::consts::PI + 0.3);
+    let ahead = glam::Quat::from_rotation_y(std::f32::consts::PI);
+    bin.extend(f(&ahead.to_array()));
+    bin.extend(f(&turned.to_array()));
+    // 64: the quad
+    bin.extend(f(&[
+        -20.0, 0.0, -20.0, 20.0, 0.0, -20.0, 20.0, 0.0, 20.0, -20.0, 0.0, 20.0,
+    ]));
+    // 112: its indices
+    bin.extend([0u16, 2, 1, 0, 3, 2].iter().flat_map(|i| i.to_le_bytes()));
+    std::fs::write(dir.join("anim.bin"), &bin).unwrap();
+    gltf_with(
+        dir,
+        "anim.gltf",
+        serde_json::json!({
+            "scenes": [{"nodes": [0, 1]}],
+            "nodes": [
+                {"name": "Road", "mesh": 0},
+                {"name": "dolly", "camera": 0, "translation": [0, 1.5, 0], "rotation": ahead.to_array()},
+            ],
+            "cameras": [{"name": "dolly", "type": "perspective", "perspective": {"yfov": 0.9, "znear": 0.1}}],
+            "meshes": [{"primitives": [{"attributes": {"POSITION": 3}, "indices": 4}]}],
+            "buffers": [{"uri": "anim.bin", "byteLength": bin.len()}],
+            "bufferViews": [
+                {"buffer": 0, "byteOffset": 0, "byteLength": 8},
+                {"buffer": 0, "byteOffset": 8, "byteLength": 24},
+                {"buffer": 0, "byteOffset": 32, "byteLength": 32},
+                {"buffer": 0, "byteOffset": 64, "byteLength": 48},
+                {"buffer": 0, "byteOffset": 112, "byteLength": 12},
+            ],
+            "accessors": [
+                {"bufferView": 0, "componentType": 5126, "count": 2, "type": "SCALAR", "min": [0.0], "max": [1.0]},
+                {"bufferView": 1, "componentType": 5126, "count": 2, "type": "VEC3"},
+                {"bufferView": 2, "componentType": 5126, "count": 2, "type": "VEC4"},
+                {"bufferView": 3, "componentType": 5126, "count": 4, "type": "VEC3", "min": [-20.0, 0.0, -20.0], "max": [20.0, 0.0, 20.0]},
+                {"bufferView": 4, "componentType": 5123, "count": 6, "type": "SCALAR"},
+            ],
+            "animations": [{
+                "channels": [
+                    {"sampler": 0, "target": {"node": 1, "path": "translation"}},
+                    {"sampler": 1, "target": {"node": 1, "path": "rotation"}},
+                ],
+                "samplers": [
+                    {"input": 0, "output": 1, "interpolation": "LINEAR"},
+                    {"input": 0, "output": 2, "interpolation": "LINEAR"},
+                ],
+            }],
+        }),
+    )
+}
+
+#[test]
+fn a_camera_the_gltf_animates_moves_along_its_animation() {
+    let dir = tempfile::tempdir().unwrap();
+    let file = animated_camera_gltf(dir.path());
+    let info = run(&["scene", "info", file.to_str().unwrap()]);
+    assert_eq!(info.code, 0, "{}", info.err);
+    assert!(
+        info.stdout().contains("dolly (animated, 0.00 to 1.00 s)"),
+        "{}",
+        info.stdout()
+    );
+    let out = dir.path().join("frames");
+    let _g = lock();
+    let r = run(&[
+        "render",
+        "wet-asphalt",
+        "--scene",
+        file.to_str().unwrap(),
+        "--camera",
+        "dolly",
+        "--frames",
+        "3",
+        "--fps",
+        "2",
+        "--size",
+        "32x18",
+        "--no-effects",
+        "--no-simulation",
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    assert_eq!(r.code, 0, "{}", r.err);
+    let pose = |k: u32| frame_json(&out, k)["camera_pose"].clone();
+    // at 0 s, half-way at 0.5 s, and held at its end at 1 s
+    for (k, z) in [(0, 0.0), (1, 5.0), (2, 10.0)] {
+        let p = v3(&pose(k)["position"]);
+        assert!(
+            (p - Vec3::new(0.0, 1.5, z)).length() < 1e-3,
+            "frame {k}: {p}"
+        );
+    }
+    // moving at 10 m/s while the keys last
+    let v = v3(&pose(1)["velocity"]);
+    assert!((v - Vec3::new(0.0, 0.0, 10.0)).length() < 0.05, "{v}");
+    // looking down +z, then turned by the slerp: half of 0.3 rad at 0.5 s
+    let look = |k: u32| (v3(&pose(k)["target"]) - v3(&pose(k)["position"])).normalize();
+    assert!(look(0).distance(Vec3::Z) < 1e-3, "{}", look(0));
+    let half = glam::Quat::from_rotation_y(std::f32::consts::PI + 0.15) * Vec3::NEG_Z;
+    assert!(look(1).distance(half) < 1e-3, "{} vs {half}", look(1));
 }

@@ -230,7 +230,7 @@ fn street_tops() -> &'static [([f32; 4], f32)] {
         let street = rainforge_runtime::scene::build(&rainforge_runtime::SceneOptions::default());
         let mut tops = Vec::new();
         for s in &street.surfaces {
-            for t in s.vertices.chunks_exact(3) {
+            for t in s.triangles() {
                 if t[0].normal[1] > 0.9 {
                     let xs = t.iter().map(|v| v.position[0]);
                     let zs = t.iter().map(|v| v.position[2]);

@@ -201,9 +201,7 @@ fn big_scene_row(b: &mut Bench, triangles: usize) -> Result<f64, Failure> {
     const MESHES: usize = 500;
     // a box of n x n quads a face: 12 n^2 triangles
     let n = ((triangles as f64 / MESHES as f64 / 12.0).sqrt().round() as usize).max(1);
-    let street = scene::build(&SceneOptions::default());
-    let mut m = Meshes::default();
-    let mut scene = street.clone();
+    let mut scene = scene::build(&SceneOptions::default());
     let mut rng = 0x2545_f491_4f6c_dd1du64;
     let mut next = || {
         rng ^= rng << 13;
@@ -219,15 +217,27 @@ fn big_scene_row(b: &mut Bench, triangles: usize) -> Result<f64, Failure> {
         let tone = 0.2 + 0.5 * (i % 50) as f32 / 50.0;
         let material =
             SurfaceMaterial::plain(&format!("Detail.{:02}", i % 50), Vec3::splat(tone), 0.8);
+        // a mesh of its own (culled on its own), its material shared
+        let mut m = Meshes::default();
         m.subdivided_box(Vec3::new(x, 0.0, z), size, n, material);
+        let (surfaces, materials) = m.into_surfaces();
+        let index = match scene
+            .materials
+            .iter()
+            .position(|x| x.name == materials[0].name)
+        {
+            Some(k) => k,
+            None => {
+                scene.materials.push(materials[0].clone());
+                scene.materials.len() - 1
+            }
+        };
+        scene.surfaces.extend(surfaces.into_iter().map(|mut s| {
+            s.name = format!("Detail.{i:03}");
+            s.material = index;
+            s
+        }));
     }
-    let (surfaces, materials) = m.into_surfaces();
-    let offset = scene.materials.len();
-    scene.materials.extend(materials);
-    scene.surfaces.extend(surfaces.into_iter().map(|mut s| {
-        s.material += offset;
-        s
-    }));
     let file = std::env::temp_dir().join(format!("rainforge-scene-1m-{}.glb", std::process::id()));
     std::fs::write(&file, rainforge_runtime::scene::gltf_export::to_glb(&scene))
         .map_err(|e| io_error("cannot write", &file, e))?;

@@ -58,7 +58,15 @@ pub fn edit(io: &mut Io, args: &EditArgs) -> Result<(), Failure> {
         })?,
         (None, None) => Doc::untitled(),
     };
-    let scene = match &args.scene {
+    // --scene, or the scene the preset names (beside its file)
+    let named = doc.preset.scene.as_ref().map(|s| {
+        doc.path
+            .as_ref()
+            .and_then(|p| p.parent())
+            .unwrap_or(std::path::Path::new("."))
+            .join(s)
+    });
+    let scene = match args.scene.as_ref().or(named.as_ref()) {
         Some(path) => Some(super::scene::load_scene(io, path)?),
         None => None,
     };

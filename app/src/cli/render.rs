@@ -26,7 +26,9 @@ pub struct RenderArgs {
     #[arg(long, default_value = "1280x720", value_parser = super::flags::size)]
     size: (u32, u32),
     /// driver, roadside or top, a camera of the scene by name, or ego: the
-    /// driver's seat riding along the road at the traffic's speed.
+    /// driver's seat riding along the road at the traffic's speed (in a
+    /// scene without a "driver" camera: riding its first lane, 9 m behind
+    /// the lane's first car).
     #[arg(long, default_value = "driver")]
     camera: String,
     /// A camera path for sequences instead of --camera:
@@ -101,7 +103,12 @@ pub(crate) fn resolve(io: &mut Io, source: &str) -> Result<Resolved, Failure> {
         return Ok((preset, material, effects, hash));
     }
     match load_document(io, path)? {
-        Document::Preset(loaded, base) => {
+        Document::Preset(mut loaded, base) => {
+            // the scene it names, beside it
+            loaded.preset.scene = loaded
+                .preset
+                .scene
+                .map(|s| base.join(s).to_string_lossy().to_string());
             let m = material_of_preset(&loaded.preset, &base)
                 .and_then(|m| Ok((m, effects_of_preset(&loaded.preset, &base)?)));
             let hash = rainforge_presets::preset::graph_hash(&loaded.preset.graph);
@@ -124,7 +131,11 @@ pub(crate) fn resolve(io: &mut Io, source: &str) -> Result<Resolved, Failure> {
             match material_of_bundle(&b) {
                 Ok(m) => {
                     let fx = effects_of_bundle(&b);
-                    Ok((b.preset, m, fx, hash))
+                    let mut preset = b.preset;
+                    preset.scene = preset
+                        .scene
+                        .map(|s| b.dir.join(s).to_string_lossy().to_string());
+                    Ok((preset, m, fx, hash))
                 }
                 Err(e) => {
                     let _ = writeln!(io.err, "{source}: error: {e}");
@@ -197,6 +208,11 @@ impl RenderSettings {
                 problem.replace("traffic.speed_kmh", "--car-speed"),
             ));
         }
+        // --scene, or the scene the preset names
+        let scene = a
+            .scene
+            .clone()
+            .or_else(|| preset.scene.as_ref().map(PathBuf::from));
         Ok(RenderSettings {
             traffic: rainforge_runtime::traffic::Traffic {
                 cars: traffic.cars,
@@ -217,7 +233,7 @@ impl RenderSettings {
                 ),
                 None => None,
             },
-            scene: a.scene.clone(),
+            scene,
             frames: a.frames,
             fps: a.fps,
             exposure: a.exposure,
@@ -247,7 +263,9 @@ fn renderer_of(
 ) -> Result<(Renderer, CameraRig), Failure> {
     let (scene, bindings, bound) = match &s.scene {
         Some(path) => {
-            let loaded = super::scene::load_scene(io, path)?;
+            let mut loaded = super::scene::load_scene(io, path)?;
+            // the traffic drives the scene's lanes
+            loaded.scene.drive(s.seed, s.cars.then_some(&s.traffic));
             (loaded.scene, loaded.bindings, loaded.bound)
         }
         None => (
@@ -264,17 +282,39 @@ fn renderer_of(
     let rig = if let Some(path) = &s.camera_path {
         Some(path.clone())
     } else if s.camera == "ego" {
-        // the driver's seat, moving with the traffic of its lane
-        let seat = named("driver").unwrap_or(rainforge_runtime::scene::Camera::preset(
-            CameraPreset::Driver,
-        ));
-        Some(CameraRig::Ego {
-            seat,
-            speed: s.traffic.speed_kmh / 3.6,
-            start: s.weather.time,
-        })
+        let speed = s.traffic.speed_kmh / 3.6;
+        match (named("driver"), scene.lanes.first()) {
+            // the driver's seat, moving with the traffic of its lane
+            (Some(seat), _) => Some(CameraRig::Ego {
+                seat,
+                speed,
+                start: s.weather.time,
+            }),
+            // a scene of its own: riding its first lane, 9 m behind the
+            // lane's first car
+            (None, Some(lane)) => {
+                let lead = scene.cars.iter().find(|c| c.lane.name == lane.name);
+                let distance = lead.map_or(0.0, |c| {
+                    c.start + c.speed * s.weather.time - rainforge_runtime::traffic::EGO_GAP
+                });
+                Some(CameraRig::Lane {
+                    lane: std::sync::Arc::new(lane.clone()),
+                    distance,
+                    speed,
+                    start: s.weather.time,
+                    fov_y: 55.0,
+                })
+            }
+            (None, None) => {
+                return Err(Failure::Usage(
+                    "--camera ego: the scene has neither a camera named \"driver\" nor a lane to ride"
+                        .into(),
+                ));
+            }
+        }
     } else {
-        named(&s.camera).map(CameraRig::Fixed)
+        // a camera of the scene, moving where the scene animates it
+        scene.camera_rig(&s.camera)
     };
     let camera = rig.ok_or_else(|| {
         let names: Vec<&str> = scene.cameras.iter().map(|(n, _)| n.as_str()).collect();
@@ -354,10 +394,10 @@ fn run(io: &mut Io, source: &str, s: &RenderSettings) -> Result<(), Failure> {
         let t = s.weather.time + k as f32 / s.fps;
         let (wk, derived) = weather_at(&s.weather, t);
         let mut state = frame_state(&wk, &derived, CameraPreset::Driver, s.reflections);
-        // a path's keys count from the first frame
-        let pose = match &s.camera_path {
-            Some(_) => camera.at(t - s.weather.time),
-            None => camera.at(t),
+        // a path's keys (keyed or animated) count from the first frame
+        let pose = match &camera {
+            CameraRig::Path(_) => camera.at(t - s.weather.time),
+            _ => camera.at(t),
         };
         state.camera = pose.camera;
         state.camera_velocity = pose.velocity;
@@ -437,6 +477,7 @@ fn frame_metadata(
     Ok(serde_json::json!({
         "preset": s.preset.name,
         "preset_hash": s.hash,
+        "scene": s.scene.as_ref().map(|p| p.display().to_string()),
         "frame": f.index,
         "frame_time_s": f.time,
         "fps": s.fps,
@@ -468,7 +509,9 @@ fn frame_metadata(
             .iter()
             .map(|c| serde_json::json!({
                 "id": c.id,
+                "lane": renderer.lane_of(c.id),
                 "position": c.position.to_array(),
+                "forward": c.forward.to_array(),
                 "velocity": c.velocity.to_array(),
                 "speed_kmh": c.speed_kmh,
                 "wheels": c.wheels.iter().map(|w| serde_json::json!({

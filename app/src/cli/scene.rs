@@ -10,7 +10,8 @@ use std::path::{Path, PathBuf};
 #[derive(Subcommand, Debug)]
 pub enum SceneCommand {
     /// Write the built-in street as a glTF binary (.glb): its surfaces and
-    /// materials, lamps and cameras (the cars drive; they are not in it).
+    /// materials, lamps, cameras and lanes (the cars drive the lanes; they
+    /// are not in it).
     Export {
         /// The .glb file to write.
         #[arg(long)]
@@ -60,8 +61,40 @@ pub fn scene(io: &mut Io, c: &SceneCommand) -> Result<(), Failure> {
                 s.lights.len(),
                 s.triangles()
             );
-            let names: Vec<&str> = s.cameras.iter().map(|(n, _)| n.as_str()).collect();
+            let names: Vec<String> = s
+                .cameras
+                .iter()
+                .map(|(n, _)| match s.camera_paths.iter().find(|(p, _)| p == n) {
+                    Some((_, keys)) => format!(
+                        "{n} (animated, {:.2} to {:.2} s)",
+                        keys.first().map_or(0.0, |k| k.0),
+                        keys.last().map_or(0.0, |k| k.0)
+                    ),
+                    None => n.clone(),
+                })
+                .collect();
             let _ = writeln!(io.out, "cameras: {}", names.join(", "));
+            let lanes: Vec<String> = s
+                .lanes
+                .iter()
+                .map(|l| {
+                    format!(
+                        "{} ({} points, {:.1} m)",
+                        l.name,
+                        l.points().len(),
+                        l.length()
+                    )
+                })
+                .collect();
+            let _ = writeln!(
+                io.out,
+                "lanes: {}",
+                if lanes.is_empty() {
+                    "none (no cars drive)".to_string()
+                } else {
+                    lanes.join(", ")
+                }
+            );
             for (surface, slot) in s.surfaces.iter().zip(slots) {
                 let drawn = match slot {
                     scene::binding::Slot::Road => "the preset's material".to_string(),
@@ -75,7 +108,7 @@ pub fn scene(io: &mut Io, c: &SceneCommand) -> Result<(), Failure> {
                     s.materials
                         .get(surface.material)
                         .map_or("", |m| m.name.as_str()),
-                    surface.vertices.len() / 3
+                    surface.triangle_count()
                 );
             }
             Ok(())

@@ -375,6 +375,9 @@ fn preview_loop(rx: Receiver<(u64, PreviewMsg)>, tx: Sender<PreviewEvent>, wake:
                 PreviewMsg::Frame(f, w, h) => frame = Some((f, w, h)),
                 PreviewMsg::Scene(loaded) => {
                     scene = loaded.scene;
+                    // the built-in street's traffic, on the scene's lanes
+                    let options = SceneOptions::default();
+                    scene.drive(options.seed, Some(&options.traffic));
                     bindings = loaded.bindings;
                     bound = loaded.bound;
                     // built again with the next material

@@ -217,8 +217,9 @@ fn rf_particle_attributes(p: Particle) -> RfAttributes {
 // What is under the point: the first surface of the scene a drop falling
 // along the rain map's direction meets (the runtime's rain-occlusion map:
 // the road, kerbs, roofs, balconies), and the cars of the frame (a body
-// 1.8 x 0.95 x 4.4 m, a cabin up to 1.45 m). `height`: the top of what is
-// under the point. Without `with_cars`, the scene's surfaces only.
+// 1.8 x 0.95 x 4.4 m along its heading, a cabin up to 1.45 m over its
+// ground). `height`: the top of what is under the point. Without
+// `with_cars`, the scene's surfaces only.
 fn rf_collision(p: vec3<f32>, with_cars: bool) -> RfCollision {
     let m = rf_rain_map_at(p);
     // the surface under the point, along the fall
@@ -227,10 +228,13 @@ fn rf_collision(p: vec3<f32>, with_cars: bool) -> RfCollision {
     let cars = select(0u, u32(fx.wind.w), with_cars);
     for (var i = 0u; i < min(cars, 16u); i = i + 1u) {
         let c = fx.cars[i];
-        let d = abs(p.xz - c.xy);
+        // the point in the car's frame: across and along it
+        let ahead = vec2<f32>(sin(c.z), cos(c.z));
+        let q = p.xz - c.xy;
+        let d = abs(vec2<f32>(dot(q, vec2<f32>(ahead.y, -ahead.x)), dot(q, ahead)));
         if d.x < 0.9 && d.y < 2.2 {
             let cabin = d.x < 0.8 && d.y < 1.05;
-            let car_top = select(0.95, 1.45, cabin);
+            let car_top = c.w + select(0.95, 1.45, cabin);
             if p.y <= car_top && !hit {
                 hit = true;
                 top = car_top;

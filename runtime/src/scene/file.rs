@@ -9,8 +9,16 @@
 //!         (match: "Road*", material: "wet-asphalt"),
 //!         (match: "Facade*", material: "porous_wet.ron"),
 //!     ],
+//!     lanes: [
+//!         (name: "north", points: [(1.75, 0.0, 9.0), (1.75, 0.0, 120.0), (30.0, 0.0, 150.0)]),
+//!     ],
 //! )
 //! ```
+//!
+//! Lanes are paths on the road's surface in metres, driven from the first
+//! point to the last ([`super::traffic::Lane`]); any given take the place
+//! of the lanes the glTF holds (nodes whose extras hold `"lane": [[x, y, z],
+//! ...]`).
 //!
 //! A material is a built-in preset's name, or a graph, preset or bundle
 //! file relative to the binding. Surfaces no binding names go to the
@@ -32,6 +40,14 @@ pub struct SurfaceSpec {
     pub material: String,
 }
 
+/// A lane of a scene binding.
+#[derive(Debug, Clone, serde::Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct LaneSpec {
+    pub name: String,
+    pub points: Vec<(f32, f32, f32)>,
+}
+
 /// A scene binding file.
 #[derive(Debug, Clone, serde::Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -39,6 +55,9 @@ pub struct SceneSpec {
     pub gltf: String,
     #[serde(default)]
     pub surfaces: Vec<SurfaceSpec>,
+    /// Empty: the glTF's own lanes.
+    #[serde(default)]
+    pub lanes: Vec<LaneSpec>,
 }
 
 /// A scene read from a file with its bindings and their compiled graphs.
@@ -87,7 +106,25 @@ pub fn load(path: &Path) -> Result<LoadedScene, SceneError> {
         message: format!("{}:{}: {}", e.span.start.line, e.span.start.col, e.code),
     })?;
     let base = path.parent().unwrap_or(Path::new("."));
-    let imported = import(&base.join(&spec.gltf))?;
+    let mut imported = import(&base.join(&spec.gltf))?;
+    if !spec.lanes.is_empty() {
+        imported.scene.lanes = spec
+            .lanes
+            .iter()
+            .enumerate()
+            .map(|(i, l)| {
+                let points = l
+                    .points
+                    .iter()
+                    .map(|&(x, y, z)| glam::Vec3::new(x, y, z))
+                    .collect();
+                super::traffic::Lane::new(&l.name, points).map_err(|m| SceneError::Binding {
+                    file: file.clone(),
+                    message: format!("lanes[{i}]: {m}"),
+                })
+            })
+            .collect::<Result<_, _>>()?;
+    }
     let mut bindings = Vec::new();
     let mut bound = Vec::new();
     for (i, s) in spec.surfaces.iter().enumerate() {

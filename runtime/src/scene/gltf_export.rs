@@ -3,7 +3,8 @@
 //! of its name, its material's metallic-roughness factors (emission above 1
 //! as `KHR_materials_emissive_strength`, lamps lit at night as the
 //! material's extras `{"night_only": true}`), the lights as
-//! `KHR_lights_punctual` point and spot lights in candela, and the cameras.
+//! `KHR_lights_punctual` point and spot lights in candela, the cameras, and
+//! the lanes (empty nodes whose extras hold `"lane": [[x, y, z], ...]`).
 //! [`super::gltf_import`] reads it back to the same scene.
 
 use crate::scene::{CANDELA_PER_UNIT, Scene};
@@ -16,18 +17,22 @@ pub fn to_glb(scene: &Scene) -> Vec<u8> {
     let mut views = Vec::new();
     let mut accessors = Vec::new();
     // one buffer view and accessor per attribute of a surface
-    let mut attribute = |data: Vec<f32>, components: usize, bounds: Option<(Vec3, Vec3)>| {
+    // f32 attributes of 2 to 4 components, or (1 component) u32 indices
+    let mut attribute = |data: Vec<u32>, components: usize, bounds: Option<(Vec3, Vec3)>| {
         let offset = bin.len();
-        bin.extend(data.iter().flat_map(|f| f.to_le_bytes()));
-        views.push(json!({"buffer": 0, "byteOffset": offset, "byteLength": data.len() * 4, "target": 34962}));
+        let indices = components == 1;
+        bin.extend(data.iter().flat_map(|w| w.to_le_bytes()));
+        let target = if indices { 34963 } else { 34962 };
+        views.push(json!({"buffer": 0, "byteOffset": offset, "byteLength": data.len() * 4, "target": target}));
         let ty = match components {
+            1 => "SCALAR",
             2 => "VEC2",
             3 => "VEC3",
             _ => "VEC4",
         };
         let mut a = json!({
             "bufferView": views.len() - 1,
-            "componentType": 5126,
+            "componentType": if indices { 5125 } else { 5126 },
             "count": data.len() / components,
             "type": ty,
         });
@@ -42,18 +47,25 @@ pub fn to_glb(scene: &Scene) -> Vec<u8> {
     let mut nodes = Vec::new();
     for s in &scene.surfaces {
         let v = &s.vertices;
+        let bits = |f: f32| f.to_bits();
         let pos = attribute(
-            v.iter().flat_map(|v| v.position).collect(),
+            v.iter().flat_map(|v| v.position.map(bits)).collect(),
             3,
             Some(s.bounds()),
         );
-        let nor = attribute(v.iter().flat_map(|v| v.normal).collect(), 3, None);
-        let uv = attribute(v.iter().flat_map(|v| v.uv).collect(), 2, None);
-        let tan = attribute(v.iter().flat_map(|v| v.tangent).collect(), 4, None);
+        let nor = attribute(v.iter().flat_map(|v| v.normal.map(bits)).collect(), 3, None);
+        let uv = attribute(v.iter().flat_map(|v| v.uv.map(bits)).collect(), 2, None);
+        let tan = attribute(
+            v.iter().flat_map(|v| v.tangent.map(bits)).collect(),
+            4,
+            None,
+        );
+        let ind = attribute(s.indices.clone(), 1, None);
         meshes.push(json!({
             "name": s.name,
             "primitives": [{
                 "attributes": {"POSITION": pos, "NORMAL": nor, "TEXCOORD_0": uv, "TANGENT": tan},
+                "indices": ind,
                 "material": s.material,
             }],
         }));
@@ -128,7 +140,12 @@ pub fn to_glb(scene: &Scene) -> Vec<u8> {
             "rotation": r.to_array(),
         }));
     }
-    while bin.len() % 4 != 0 {
+    // the lanes, as nodes with their path in the extras
+    for lane in &scene.lanes {
+        let points: Vec<[f32; 3]> = lane.points().iter().map(|p| p.to_array()).collect();
+        nodes.push(json!({"name": lane.name, "extras": {"lane": points}}));
+    }
+    while !bin.len().is_multiple_of(4) {
         bin.push(0);
     }
     let root = json!({
@@ -146,7 +163,7 @@ pub fn to_glb(scene: &Scene) -> Vec<u8> {
         "buffers": [{"byteLength": bin.len()}],
     });
     let mut text = serde_json::to_vec(&root).expect("a scene always serialises");
-    while text.len() % 4 != 0 {
+    while !text.len().is_multiple_of(4) {
         text.push(b' ');
     }
     let total = 12 + 8 + text.len() + 8 + bin.len();

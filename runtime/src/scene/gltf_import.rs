@@ -175,8 +175,10 @@ pub fn import_with(path: &Path, limits: &Limits) -> Result<Imported, ImportError
         surfaces: Vec::new(),
         materials,
         lights: Vec::new(),
+        lanes: Vec::new(),
         cars: Vec::new(),
         cameras: Vec::new(),
+        camera_paths: Vec::new(),
     };
     scene.materials.push(SurfaceMaterial {
         metallic: 1.0,
@@ -194,6 +196,10 @@ pub fn import_with(path: &Path, limits: &Limits) -> Result<Imported, ImportError
         .map(|n| (n, Mat4::IDENTITY))
         .collect();
     let mut visited = 0usize;
+    // each camera node's parent transform and its camera's name and field
+    // of view, for its animation
+    let mut camera_nodes: std::collections::HashMap<usize, (Mat4, String, f32)> =
+        Default::default();
     while let Some((node, parent)) = todo.pop() {
         visited += 1;
         if visited > limits.nodes {
@@ -213,8 +219,9 @@ pub fn import_with(path: &Path, limits: &Limits) -> Result<Imported, ImportError
                     ));
                     continue;
                 }
-                let vertices = read_primitive(&prim, &buffers, world).map_err(|m| fail(&at, m))?;
-                triangles += vertices.len() / 3;
+                let (vertices, indices) =
+                    read_primitive(&prim, &buffers, world).map_err(|m| fail(&at, m))?;
+                triangles += indices.len() / 3;
                 if triangles > limits.triangles {
                     return Err(fail(
                         &at,
@@ -233,8 +240,18 @@ pub fn import_with(path: &Path, limits: &Limits) -> Result<Imported, ImportError
                     name,
                     material: prim.material().index().unwrap_or(default_material),
                     vertices,
+                    indices,
                 });
             }
+        }
+        if let Some(points) = extras_value(node.extras(), "lane") {
+            let at = format!("/nodes/{}/extras/lane", node.index());
+            let name = node
+                .name()
+                .map(String::from)
+                .unwrap_or_else(|| format!("lane.{}", node.index()));
+            let lane = lane_of(&points, world, &name).map_err(|m| fail(&at, m))?;
+            scene.lanes.push(lane);
         }
         if let Some(cam) = node.camera() {
             match cam.projection() {
@@ -247,13 +264,15 @@ pub fn import_with(path: &Path, limits: &Limits) -> Result<Imported, ImportError
                         .or(node.name())
                         .map(String::from)
                         .unwrap_or_else(|| format!("camera.{}", cam.index()));
+                    let fov_y = p.yfov().to_degrees().clamp(1.0, 170.0);
+                    camera_nodes.insert(node.index(), (parent, name.clone(), fov_y));
                     scene.cameras.push((
                         name,
                         Camera {
                             position,
                             target: position + forward,
                             up,
-                            fov_y: p.yfov().to_degrees().clamp(1.0, 170.0),
+                            fov_y,
                         },
                     ));
                 }
@@ -299,6 +318,8 @@ pub fn import_with(path: &Path, limits: &Limits) -> Result<Imported, ImportError
             todo.push((child, world));
         }
     }
+    scene.camera_paths = camera_animations(doc, &buffers, &camera_nodes, &mut warnings, &file)
+        .map_err(|(pointer, message)| fail(&pointer, message))?;
     if scene
         .surfaces
         .iter()
@@ -307,6 +328,192 @@ pub fn import_with(path: &Path, limits: &Limits) -> Result<Imported, ImportError
         scene.materials.pop();
     }
     Ok(Imported { scene, warnings })
+}
+
+/// Keys of one animated property: times (s) and values.
+struct Track<T> {
+    times: Vec<f32>,
+    values: Vec<T>,
+    step: bool,
+}
+
+impl<T: Copy> Track<T> {
+    /// The value at `t`: held before the first key and after the last,
+    /// the last key's at or before `t` for a step track, `mix` between
+    /// the two around it otherwise.
+    fn at(&self, t: f32, mix: impl Fn(T, T, f32) -> T) -> T {
+        let i = self.times.partition_point(|&k| k <= t);
+        if i == 0 {
+            return self.values[0];
+        }
+        if i == self.times.len() || self.step {
+            return self.values[i - 1];
+        }
+        let (t0, t1) = (self.times[i - 1], self.times[i]);
+        mix(self.values[i - 1], self.values[i], (t - t0) / (t1 - t0))
+    }
+}
+
+/// A camera's name and its keys (seconds, camera).
+type CameraPath = (String, Vec<(f32, Camera)>);
+
+/// Keys between which the camera's path is linear: each animation key and
+/// this many points between two (a turn is a slerp in glTF).
+const CAMERA_SUBKEYS: usize = 8;
+
+/// The camera paths of animations that move camera nodes (translation and
+/// rotation; the node's other transforms and its parents' as they stand),
+/// by camera name. An error is a JSON pointer and a message.
+fn camera_animations(
+    doc: &gltf::Document,
+    buffers: &[gltf::buffer::Data],
+    cameras: &std::collections::HashMap<usize, (Mat4, String, f32)>,
+    warnings: &mut Vec<String>,
+    file: &str,
+) -> Result<Vec<CameraPath>, (String, String)> {
+    use glam::Quat;
+    use gltf::animation::util::ReadOutputs;
+    use gltf::animation::{Interpolation, Property};
+    type Tracks = (Option<Track<Vec3>>, Option<Track<Quat>>);
+    let mut moved: std::collections::BTreeMap<usize, Tracks> = Default::default();
+    for anim in doc.animations() {
+        for channel in anim.channels() {
+            let node = channel.target().node().index();
+            if !cameras.contains_key(&node) {
+                continue;
+            }
+            let sampler = channel.sampler();
+            let at = format!("/animations/{}/samplers/{}", anim.index(), sampler.index());
+            let reader = channel.reader(|b| buffers.get(b.index()).map(|d| &d.0[..]));
+            let times: Vec<f32> = reader
+                .read_inputs()
+                .ok_or((
+                    format!("{at}/input"),
+                    "cannot read the key times".to_string(),
+                ))?
+                .collect();
+            if times.is_empty() || times.windows(2).any(|w| !(w[1] > w[0])) || !times[0].is_finite()
+            {
+                return Err((
+                    format!("{at}/input"),
+                    "key times must be finite and rise strictly".into(),
+                ));
+            }
+            let cubic = sampler.interpolation() == Interpolation::CubicSpline;
+            if cubic {
+                warnings.push(format!(
+                    "{file}: {at}: cubic-spline keys are read as linear between their values"
+                ));
+            }
+            let step = sampler.interpolation() == Interpolation::Step;
+            // a cubic spline's outputs are (in-tangent, value, out-tangent)
+            fn pick<T: Copy>(v: Vec<T>, cubic: bool) -> Vec<T> {
+                if cubic {
+                    v.chunks(3).filter_map(|c| c.get(1).copied()).collect()
+                } else {
+                    v
+                }
+            }
+            let wrong = || {
+                (
+                    format!("{at}/output"),
+                    format!(
+                        "holds another number of keys than its {} times",
+                        times.len()
+                    ),
+                )
+            };
+            let entry = moved.entry(node).or_insert((None, None));
+            match (channel.target().property(), reader.read_outputs()) {
+                (Property::Translation, Some(ReadOutputs::Translations(t))) => {
+                    let values: Vec<Vec3> = pick(t.map(Vec3::from).collect(), cubic);
+                    if values.len() != times.len() {
+                        return Err(wrong());
+                    }
+                    entry.0 = Some(Track {
+                        times,
+                        values,
+                        step,
+                    });
+                }
+                (Property::Rotation, Some(ReadOutputs::Rotations(r))) => {
+                    let values: Vec<Quat> = pick(
+                        r.into_f32()
+                            .map(|q| Quat::from_array(q).normalize())
+                            .collect(),
+                        cubic,
+                    );
+                    if values.len() != times.len() {
+                        return Err(wrong());
+                    }
+                    entry.1 = Some(Track {
+                        times,
+                        values,
+                        step,
+                    });
+                }
+                (Property::Scale, _) => {}
+                (p, _) => warnings.push(format!(
+                    "{file}: {at}: a camera's {p:?} animation is not read"
+                )),
+            }
+        }
+    }
+    let mut paths = Vec::new();
+    for (node, (translation, rotation)) in moved {
+        if translation.is_none() && rotation.is_none() {
+            continue;
+        }
+        let (parent, name, fov_y) = &cameras[&node];
+        let (scale, r0, t0) = doc
+            .nodes()
+            .nth(node)
+            .map(|n| {
+                let (t, r, s) = n.transform().decomposed();
+                (Vec3::from(s), Quat::from_array(r), Vec3::from(t))
+            })
+            .unwrap_or((Vec3::ONE, Quat::IDENTITY, Vec3::ZERO));
+        let mut keys: Vec<f32> = translation
+            .iter()
+            .flat_map(|t| t.times.iter().copied())
+            .chain(rotation.iter().flat_map(|r| r.times.iter().copied()))
+            .collect();
+        keys.sort_by(f32::total_cmp);
+        keys.dedup();
+        let mut times = Vec::new();
+        for w in keys.windows(2) {
+            for k in 0..=CAMERA_SUBKEYS {
+                times.push(w[0] + (w[1] - w[0]) * k as f32 / (CAMERA_SUBKEYS + 1) as f32);
+            }
+        }
+        times.push(*keys.last().unwrap());
+        let path = times
+            .into_iter()
+            .map(|t| {
+                let p = translation
+                    .as_ref()
+                    .map_or(t0, |tr| tr.at(t, |a, b, s| a.lerp(b, s)));
+                let q = rotation
+                    .as_ref()
+                    .map_or(r0, |tr| tr.at(t, |a, b, s| a.slerp(b, s)));
+                let world = *parent * Mat4::from_scale_rotation_translation(scale, q, p);
+                let position = world.transform_point3(Vec3::ZERO);
+                let forward = world.transform_vector3(Vec3::NEG_Z).normalize_or_zero();
+                let up = world.transform_vector3(Vec3::Y).normalize_or_zero();
+                (
+                    t,
+                    Camera {
+                        position,
+                        target: position + forward,
+                        up,
+                        fov_y: *fov_y,
+                    },
+                )
+            })
+            .collect();
+        paths.push((name.clone(), path));
+    }
+    Ok(paths)
 }
 
 /// The first index of the asset that refers past the array it indexes.
@@ -462,19 +669,56 @@ fn validate(json: &gltf::json::Root) -> Result<(), gltf::Error> {
 }
 
 fn extras_flag(extras: &gltf::json::Extras, key: &str) -> bool {
-    extras
-        .as_ref()
-        .and_then(|raw| serde_json::from_str::<serde_json::Value>(raw.get()).ok())
-        .and_then(|v| v.get(key).and_then(|b| b.as_bool()))
+    extras_value(extras, key)
+        .and_then(|b| b.as_bool())
         .unwrap_or(false)
 }
 
-/// The triangles of a primitive in world space, unindexed.
+fn extras_value(extras: &gltf::json::Extras, key: &str) -> Option<serde_json::Value> {
+    extras
+        .as_ref()
+        .and_then(|raw| serde_json::from_str::<serde_json::Value>(raw.get()).ok())
+        .and_then(|mut v| v.get_mut(key).map(serde_json::Value::take))
+}
+
+/// A lane from a node's extras: `"lane": [[x, y, z], ...]`, points on the
+/// road's surface in the node's space, driven from the first to the last.
+fn lane_of(
+    points: &serde_json::Value,
+    world: Mat4,
+    name: &str,
+) -> Result<crate::scene::traffic::Lane, String> {
+    let list = points
+        .as_array()
+        .ok_or("a lane is a list of [x, y, z] points")?;
+    let mut out = Vec::with_capacity(list.len());
+    for (i, p) in list.iter().enumerate() {
+        let xyz: Option<Vec<f32>> = p.as_array().filter(|a| a.len() == 3).map(|a| {
+            a.iter()
+                .filter_map(|v| v.as_f64())
+                .map(|v| v as f32)
+                .collect()
+        });
+        match xyz {
+            Some(v) if v.len() == 3 => {
+                out.push(world.transform_point3(Vec3::new(v[0], v[1], v[2])))
+            }
+            _ => return Err(format!("point {i} is not [x, y, z] in metres")),
+        }
+    }
+    crate::scene::traffic::Lane::new(name, out)
+}
+
+/// The triangles of a primitive in world space: its vertices shared as the
+/// asset shares them where it gives every attribute the vertex stage reads
+/// (normals, uvs, tangents), three of their own a triangle where the flat
+/// normals, planar uvs or tangents are made here. Degenerate triangles are
+/// left out.
 fn read_primitive(
     prim: &gltf::Primitive,
     buffers: &[gltf::buffer::Data],
     world: Mat4,
-) -> Result<Vec<RoadVertex>, String> {
+) -> Result<(Vec<RoadVertex>, Vec<u32>), String> {
     let reader = prim.reader(|b| buffers.get(b.index()).map(|d| &d.0[..]));
     let positions: Vec<Vec3> = reader
         .read_positions()
@@ -508,6 +752,34 @@ fn read_primitive(
     let normal_matrix = Mat3::from_mat4(world).inverse().transpose();
     // a mirroring transform turns the winding
     let flip = Mat3::from_mat4(world).determinant() < 0.0;
+    if let (Some(normals), Some(uvs), Some(tangents)) = (&normals, &uvs, &tangents) {
+        let p: Vec<Vec3> = positions
+            .iter()
+            .map(|q| world.transform_point3(*q))
+            .collect();
+        let vertices = (0..n)
+            .map(|i| {
+                let normal = (normal_matrix * normals[i]).normalize_or_zero();
+                let d = (Mat3::from_mat4(world) * tangents[i].truncate()).normalize_or_zero();
+                RoadVertex {
+                    position: p[i].to_array(),
+                    normal: normal.to_array(),
+                    uv: uvs[i].to_array(),
+                    tangent: [d.x, d.y, d.z, tangents[i].w],
+                }
+            })
+            .collect();
+        let mut kept = Vec::with_capacity(indices.len());
+        for tri in indices.chunks_exact(3) {
+            let [a, b, c] = [tri[0], tri[1], tri[2]];
+            let (pa, pb, pc) = (p[a as usize], p[b as usize], p[c as usize]);
+            if (pb - pa).cross(pc - pa).normalize_or_zero() == Vec3::ZERO {
+                continue;
+            }
+            kept.extend(if flip { [a, c, b] } else { [a, b, c] });
+        }
+        return Ok((vertices, kept));
+    }
     let mut out = Vec::with_capacity(indices.len());
     for tri in indices.chunks_exact(3) {
         let mut tri = [tri[0] as usize, tri[1] as usize, tri[2] as usize];
@@ -561,7 +833,8 @@ fn read_primitive(
             });
         }
     }
-    Ok(out)
+    let indices = (0..out.len() as u32).collect();
+    Ok((out, indices))
 }
 
 /// A triangle's tangent along +u and the sign of its bitangent (+v).

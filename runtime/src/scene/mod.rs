@@ -219,10 +219,40 @@ pub struct Surface {
     pub name: String,
     /// Index into [`Scene::materials`].
     pub material: usize,
+    /// The vertices, shared between triangles where they agree.
     pub vertices: Vec<RoadVertex>,
+    /// Three indices into `vertices` a triangle, counter-clockwise seen
+    /// from outside.
+    pub indices: Vec<u32>,
 }
 
 impl Surface {
+    /// A surface of unshared vertices, three a triangle.
+    pub fn unindexed(name: &str, material: usize, vertices: Vec<RoadVertex>) -> Surface {
+        let indices = (0..vertices.len() as u32).collect();
+        Surface {
+            name: name.to_string(),
+            material,
+            vertices,
+            indices,
+        }
+    }
+
+    pub fn triangle_count(&self) -> usize {
+        self.indices.len() / 3
+    }
+
+    /// The triangles' corners.
+    pub fn triangles(&self) -> impl Iterator<Item = [RoadVertex; 3]> + '_ {
+        self.indices.chunks_exact(3).map(|t| {
+            [
+                self.vertices[t[0] as usize],
+                self.vertices[t[1] as usize],
+                self.vertices[t[2] as usize],
+            ]
+        })
+    }
+
     /// The surface's bounding box (min, max).
     pub fn bounds(&self) -> (Vec3, Vec3) {
         self.vertices.iter().fold(
@@ -244,21 +274,40 @@ pub struct Scene {
     pub materials: Vec<SurfaceMaterial>,
     /// The lights that stand still.
     pub lights: Vec<Light>,
+    /// The paths cars drive ([`traffic::Lane`]).
+    pub lanes: Vec<traffic::Lane>,
     /// The cars; where they are depends on the time ([`crate::traffic`]).
     pub cars: Vec<CarSpec>,
     /// The scene's own cameras, by name.
     pub cameras: Vec<(String, Camera)>,
+    /// The cameras that move (a glTF animation of a camera node), by name:
+    /// keys of (seconds from the first frame, camera), linear between.
+    pub camera_paths: Vec<(String, Vec<(f32, Camera)>)>,
 }
 
 impl Scene {
     pub fn triangles(&self) -> usize {
-        (self
-            .surfaces
-            .iter()
-            .map(|s| s.vertices.len())
-            .sum::<usize>()
+        (self.surfaces.iter().map(|s| s.indices.len()).sum::<usize>()
             + self.cars.len() * crate::scene::traffic::vertices_per_car())
             / 3
+    }
+
+    /// Puts `traffic`'s cars on the scene's lanes (seeded), or takes them
+    /// off.
+    pub fn drive(&mut self, seed: u64, traffic: Option<&Traffic>) {
+        self.cars = match traffic {
+            Some(t) => traffic::cars(seed, t, &self.lanes),
+            None => Vec::new(),
+        };
+    }
+
+    /// How the camera named `name` moves: along its animation, or standing
+    /// where it is.
+    pub fn camera_rig(&self, name: &str) -> Option<rig::CameraRig> {
+        if let Some((_, keys)) = self.camera_paths.iter().find(|(n, _)| n == name) {
+            return Some(rig::CameraRig::Path(keys.clone()));
+        }
+        self.camera(name).map(rig::CameraRig::Fixed)
     }
 
     /// The scene's camera named `name`.
@@ -391,6 +440,7 @@ impl Props {
 pub struct Meshes {
     materials: Vec<SurfaceMaterial>,
     vertices: Vec<Vec<RoadVertex>>,
+    indices: Vec<Vec<u32>>,
 }
 
 impl Meshes {
@@ -401,14 +451,22 @@ impl Meshes {
         }
         self.materials.push(m);
         self.vertices.push(Vec::new());
+        self.indices.push(Vec::new());
         self.materials.len() - 1
+    }
+
+    /// A quad of material slot `i`: its corners counter-clockwise seen from
+    /// outside, two triangles (0 1 2, 0 2 3).
+    fn quad(&mut self, i: usize, corners: [RoadVertex; 4]) {
+        let first = self.vertices[i].len() as u32;
+        self.vertices[i].extend(corners);
+        self.indices[i].extend([0, 1, 2, 0, 2, 3].map(|k| first + k));
     }
 
     /// An axis-aligned box from `min` to `max` of material `m`, its faces
     /// mapped in metres (u and v along the face's two axes).
     pub fn cuboid(&mut self, min: Vec3, max: Vec3, m: SurfaceMaterial) {
         let i = self.material(m);
-        let out = &mut self.vertices[i];
         for axis in 0..3 {
             for positive in [false, true] {
                 // the face's normal, and its u and v axes
@@ -436,15 +494,13 @@ impl Meshes {
                 if (q[1] - q[0]).cross(q[2] - q[0]).dot(n) < 0.0 {
                     q.reverse();
                 }
-                for k in [0, 1, 2, 0, 2, 3] {
-                    let p = q[k];
-                    out.push(RoadVertex {
-                        position: p.to_array(),
-                        normal: n.to_array(),
-                        uv: [p[ua], p[va]],
-                        tangent: [t.x, t.y, t.z, w],
-                    });
-                }
+                let corners = q.map(|p| RoadVertex {
+                    position: p.to_array(),
+                    normal: n.to_array(),
+                    uv: [p[ua], p[va]],
+                    tangent: [t.x, t.y, t.z, w],
+                });
+                self.quad(i, corners);
             }
         }
     }
@@ -453,7 +509,6 @@ impl Meshes {
     /// face `n` x `n` quads (12 n² triangles), of material `m`.
     pub fn subdivided_box(&mut self, base: Vec3, size: Vec3, n: usize, m: SurfaceMaterial) {
         let i = self.material(m);
-        let out = &mut self.vertices[i];
         let lo = base - Vec3::new(size.x / 2.0, 0.0, size.z / 2.0);
         let n = n.max(1);
         for axis in 0..3 {
@@ -474,27 +529,30 @@ impl Meshes {
                 let t = Vec3::AXES[ua];
                 let w = normal.cross(t).dot(Vec3::AXES[va]).signum();
                 let step = 1.0 / n as f32;
+                // the face's (n + 1)² grid of vertices, shared by its quads
+                let first = self.vertices[i].len() as u32;
+                for a in 0..=n {
+                    for b in 0..=n {
+                        let p = at(a as f32 * step, b as f32 * step);
+                        self.vertices[i].push(RoadVertex {
+                            position: p.to_array(),
+                            normal: normal.to_array(),
+                            uv: [p[ua], p[va]],
+                            tangent: [t.x, t.y, t.z, w],
+                        });
+                    }
+                }
+                let g = |a: usize, b: usize| first + (a * (n + 1) + b) as u32;
+                // counter-clockwise seen from outside
+                let (p0, p1, p2) = (at(0.0, 0.0), at(step, 0.0), at(step, step));
+                let reversed = (p1 - p0).cross(p2 - p0).dot(normal) < 0.0;
                 for a in 0..n {
                     for b in 0..n {
-                        let (u0, v0) = (a as f32 * step, b as f32 * step);
-                        let mut q = [
-                            at(u0, v0),
-                            at(u0 + step, v0),
-                            at(u0 + step, v0 + step),
-                            at(u0, v0 + step),
-                        ];
-                        if (q[1] - q[0]).cross(q[2] - q[0]).dot(normal) < 0.0 {
+                        let mut q = [g(a, b), g(a + 1, b), g(a + 1, b + 1), g(a, b + 1)];
+                        if reversed {
                             q.reverse();
                         }
-                        for k in [0, 1, 2, 0, 2, 3] {
-                            let p = q[k];
-                            out.push(RoadVertex {
-                                position: p.to_array(),
-                                normal: normal.to_array(),
-                                uv: [p[ua], p[va]],
-                                tangent: [t.x, t.y, t.z, w],
-                            });
-                        }
+                        self.indices[i].extend([0, 1, 2, 0, 2, 3].map(|k| q[k]));
                     }
                 }
             }
@@ -505,12 +563,14 @@ impl Meshes {
         let surfaces = self
             .vertices
             .into_iter()
+            .zip(self.indices)
             .enumerate()
-            .filter(|(_, v)| !v.is_empty())
-            .map(|(i, vertices)| Surface {
+            .filter(|(_, (_, i))| !i.is_empty())
+            .map(|(i, (vertices, indices))| Surface {
                 name: self.materials[i].name.clone(),
                 material: i,
                 vertices,
+                indices,
             })
             .collect();
         (surfaces, self.materials)
@@ -546,7 +606,8 @@ pub fn build(options: &SceneOptions) -> Scene {
             tangent: [1.0, 0.0, 0.0, 1.0],
         };
         let (a, b, c, d) = (v(-half, z), v(half, z), v(half, z1), v(-half, z1));
-        m.vertices[road].extend([a, d, c, a, c, b]);
+        // a d c, a c b
+        m.quad(road, [a, d, c, b]);
         z = z1;
     }
 
@@ -665,17 +726,16 @@ pub fn build(options: &SceneOptions) -> Scene {
         i += 1;
     }
 
-    let cars = if options.cars {
-        crate::scene::traffic::cars(options.seed, &options.traffic)
-    } else {
-        Vec::new()
-    };
     let (surfaces, materials) = m.into_surfaces();
-    Scene {
+    let mut scene = Scene {
         surfaces,
         materials,
         lights,
-        cars,
+        lanes: traffic::builtin_lanes(),
+        cars: Vec::new(),
         cameras: preset_cameras(),
-    }
+        camera_paths: Vec::new(),
+    };
+    scene.drive(options.seed, options.cars.then_some(&options.traffic));
+    scene
 }

@@ -18,6 +18,16 @@ pub enum CameraRig {
         speed: f32,
         start: f32,
     },
+    /// Rides along a lane at `speed` m/s from `distance` metres along it
+    /// at time `start` s (wrapping at its end as the cars do): the eye
+    /// 1.25 m over the lane, looking 30 m ahead along it.
+    Lane {
+        lane: std::sync::Arc<crate::scene::traffic::Lane>,
+        distance: f32,
+        speed: f32,
+        start: f32,
+        fov_y: f32,
+    },
     /// Keyframes (time s, camera) in time order; position, target, up and
     /// field of view linear between them, held before the first and after
     /// the last.
@@ -49,6 +59,32 @@ impl CameraRig {
                         ..*seat
                     },
                     velocity: Vec3::Z * *speed,
+                }
+            }
+            CameraRig::Lane {
+                lane,
+                distance,
+                speed,
+                start,
+                fov_y,
+            } => {
+                let d = (distance + speed * (t - start)).rem_euclid(lane.length());
+                let forward = lane.heading_at(d, 1.4);
+                let eye = lane.point_at(d) + Vec3::Y * 1.25;
+                // looking ahead along the lane, or straight on past its end
+                let ahead = if d + 30.0 <= lane.length() {
+                    lane.point_at(d + 30.0)
+                } else {
+                    lane.point_at(d) + forward * 30.0
+                };
+                CameraAt {
+                    camera: Camera {
+                        position: eye,
+                        target: ahead + Vec3::Y * 0.85,
+                        up: Vec3::Y,
+                        fov_y: *fov_y,
+                    },
+                    velocity: forward * *speed,
                 }
             }
             CameraRig::Path(keys) => {

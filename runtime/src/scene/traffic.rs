@@ -1,19 +1,24 @@
-//! Traffic: cars that drive along the two lanes, both directions, at a set
-//! speed. Where a car is is a pure function of the scene seed and the time,
-//! so a frame at time t looks the same however it was reached (a sequence,
-//! a single frame, another frame rate). Each car's wheels (contact point,
-//! velocity, the water film under them) are what tyre spray and puddle
-//! waves read.
+//! Traffic: cars that drive along a scene's lanes at a set speed. Where a
+//! car is is a pure function of the scene seed and the time, so a frame at
+//! time t looks the same however it was reached (a sequence, a single frame,
+//! another frame rate). Each car's wheels (contact point, velocity, the
+//! water film under them) are what tyre spray and puddle waves read.
 //!
-//! The road runs along +z; the right lane (x = +1.75 m) drives towards +z,
-//! the left lane (x = -1.75 m) towards -z. Cars leave the far end of the
-//! modelled road and come back at its start, spaced evenly along the lane.
-//! The driver camera is the ego car, standing in the right lane at z = 0:
-//! cars of its lane drive ahead of it, from [`EGO_GAP`] metres in front
-//! (they never drive through it); oncoming cars use the whole road.
+//! A lane is a path of points on the road's surface, driven from its first
+//! point to its last; cars that reach its end come back at its start,
+//! spaced evenly along it. A car points along the chord between its axles
+//! (so it turns with a bend), stands at the lane's height, and its wheels
+//! touch the lane where they are.
+//!
+//! The built-in street has two: the right lane (x = +1.75 m) towards +z,
+//! the left lane (x = -1.75 m) towards -z. The driver camera is the ego
+//! car, standing in the right lane at z = 0: cars of its lane drive ahead
+//! of it, from [`EGO_GAP`] metres in front (they never drive through it);
+//! oncoming cars use the whole road.
 
 use crate::scene::{Light, PropVertex, Props, ROAD_END, ROAD_START};
 use glam::Vec3;
+use std::sync::Arc;
 
 /// The thesis's traffic: five cars at 45 km/h.
 pub const DEFAULT_CARS: u32 = 5;
@@ -27,17 +32,145 @@ const LOOP_START: f32 = ROAD_START + 5.0;
 const LOOP_END: f32 = ROAD_END - 5.0;
 /// Where the right lane's cars start, ahead of the ego car at z = 0.
 pub const EGO_GAP: f32 = 9.0;
+/// Half the distance between a car's axles, metres.
+const HALF_WHEELBASE: f32 = 1.4;
+/// Wheel centres relative to the car's ground centre (x to its right, z
+/// ahead).
+const AXLES: [(f32, f32); 4] = [
+    (-0.7, HALF_WHEELBASE),
+    (0.7, HALF_WHEELBASE),
+    (-0.7, -HALF_WHEELBASE),
+    (0.7, -HALF_WHEELBASE),
+];
+/// Most points a lane holds.
+pub const MAX_LANE_POINTS: usize = 4096;
 
-/// The stretch of road a lane's cars loop over: (start, end) along +z.
-fn lane_span(dir: f32) -> (f32, f32) {
-    if dir > 0.0 {
-        (EGO_GAP, LOOP_END)
-    } else {
-        (LOOP_START, LOOP_END)
+/// A path cars drive along, from its first point to its last.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Lane {
+    pub name: String,
+    points: Vec<Vec3>,
+    /// Distance from the start to each point.
+    along: Vec<f32>,
+}
+
+impl Lane {
+    /// A lane through `points` (at least two, at least 1 m long, finite).
+    pub fn new(name: &str, points: Vec<Vec3>) -> Result<Lane, String> {
+        if points.len() < 2 {
+            return Err(format!(
+                "lane {name:?} has {} point(s): a lane needs at least two",
+                points.len()
+            ));
+        }
+        if points.len() > MAX_LANE_POINTS {
+            return Err(format!(
+                "lane {name:?} has {} points, more than the {MAX_LANE_POINTS} a lane may hold",
+                points.len()
+            ));
+        }
+        if let Some(i) = points.iter().position(|p| !p.is_finite()) {
+            return Err(format!("lane {name:?}: point {i} is not a finite number"));
+        }
+        let mut along = vec![0.0];
+        for w in points.windows(2) {
+            along.push(along.last().unwrap() + w[0].distance(w[1]));
+        }
+        if *along.last().unwrap() < 1.0 {
+            return Err(format!(
+                "lane {name:?} is {:.2} m long: a lane needs at least 1 m",
+                along.last().unwrap()
+            ));
+        }
+        Ok(Lane {
+            name: name.to_string(),
+            points,
+            along,
+        })
+    }
+
+    pub fn points(&self) -> &[Vec3] {
+        &self.points
+    }
+
+    /// Length along the path, metres.
+    pub fn length(&self) -> f32 {
+        *self.along.last().unwrap()
+    }
+
+    /// The point `d` metres along the path, held at its ends.
+    pub fn point_at(&self, d: f32) -> Vec3 {
+        let d = d.clamp(0.0, self.length());
+        let i = self
+            .along
+            .partition_point(|&a| a <= d)
+            .clamp(1, self.points.len() - 1);
+        let (a0, a1) = (self.along[i - 1], self.along[i]);
+        let s = if a1 > a0 { (d - a0) / (a1 - a0) } else { 0.0 };
+        // a + (b - a) s: exact along an axis-aligned segment
+        self.points[i - 1] + (self.points[i] - self.points[i - 1]) * s
+    }
+
+    /// The horizontal direction of travel over `d - half .. d + half`
+    /// (the chord between a car's axles), held at the ends.
+    pub fn heading_at(&self, d: f32, half: f32) -> Vec3 {
+        let l = self.length();
+        let (a, b) = ((d - half).clamp(0.0, l), (d + half).clamp(0.0, l));
+        let chord = self.point_at(b) - self.point_at(a);
+        let flat = Vec3::new(chord.x, 0.0, chord.z);
+        if flat.length() > 1e-4 {
+            flat.normalize()
+        } else {
+            Vec3::Z
+        }
+    }
+
+    /// How far along the path the point nearest `p` is, and how far from
+    /// the path `p` is.
+    pub fn nearest(&self, p: Vec3) -> (f32, f32) {
+        let mut best = (0.0, f32::INFINITY);
+        for (i, w) in self.points.windows(2).enumerate() {
+            let (a, b) = (w[0], w[1]);
+            let ab = b - a;
+            let s = if ab.length_squared() > 0.0 {
+                ((p - a).dot(ab) / ab.length_squared()).clamp(0.0, 1.0)
+            } else {
+                0.0
+            };
+            let dist = p.distance(a + ab * s);
+            if dist < best.1 {
+                best = (
+                    self.along[i] + s * (self.along[i + 1] - self.along[i]),
+                    dist,
+                );
+            }
+        }
+        best
     }
 }
-/// Wheel centres relative to the car's ground centre (x across, z along).
-const AXLES: [(f32, f32); 4] = [(-0.7, 1.4), (0.7, 1.4), (-0.7, -1.4), (0.7, -1.4)];
+
+/// The built-in street's two lanes: the right one towards +z from ahead of
+/// the ego car, the left one towards -z over the whole road.
+pub fn builtin_lanes() -> Vec<Lane> {
+    vec![
+        Lane::new(
+            "right",
+            vec![
+                Vec3::new(LANE_X, 0.0, EGO_GAP),
+                Vec3::new(LANE_X, 0.0, LOOP_END),
+            ],
+        )
+        .expect("the right lane is valid"),
+        Lane::new(
+            "left",
+            vec![
+                Vec3::new(-LANE_X, 0.0, LOOP_END),
+                Vec3::new(-LANE_X, 0.0, LOOP_START),
+            ],
+        )
+        .expect("the left lane is valid"),
+    ]
+}
 
 /// How many cars drive and how fast.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -56,11 +189,11 @@ impl Default for Traffic {
 }
 
 /// One car of the scene, as the seed made it.
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone, PartialEq)]
 pub struct CarSpec {
     pub id: u32,
-    /// +1: right lane, towards +z; -1: left lane, towards -z.
-    pub dir: f32,
+    /// The lane it drives.
+    pub lane: Arc<Lane>,
     /// Distance along its lane at time 0, metres from the lane's start.
     pub start: f32,
     /// Metres per second.
@@ -88,16 +221,20 @@ pub struct CarState {
     pub position: Vec3,
     pub velocity: Vec3,
     pub speed_kmh: f32,
-    pub dir: f32,
+    /// The horizontal direction it points (unit).
+    pub forward: Vec3,
     pub paint: Vec3,
     /// Distance driven since time 0, metres.
     pub distance: f32,
     pub wheels: [Wheel; 4],
 }
 
-/// The cars of a scene: alternating lanes, evenly spaced with a seeded
-/// jitter, seeded paint.
-pub fn cars(seed: u64, traffic: &Traffic) -> Vec<CarSpec> {
+/// The cars of a scene: car i drives lane i mod the lanes, evenly spaced
+/// along it with a seeded jitter, seeded paint. No lanes: no cars.
+pub fn cars(seed: u64, traffic: &Traffic, lanes: &[Lane]) -> Vec<CarSpec> {
+    if lanes.is_empty() {
+        return Vec::new();
+    }
     let mut state = seed ^ 0x7a3f_1c2b_9d4e_5a61;
     let mut rand = move || {
         // SplitMix64
@@ -107,14 +244,17 @@ pub fn cars(seed: u64, traffic: &Traffic) -> Vec<CarSpec> {
         z = (z ^ (z >> 27)).wrapping_mul(0x94d0_49bb_1331_11eb);
         ((z ^ (z >> 31)) >> 40) as f32 / (1u64 << 24) as f32
     };
+    let lanes: Vec<Arc<Lane>> = lanes.iter().cloned().map(Arc::new).collect();
     let n = traffic.cars.min(MAX_CARS);
-    let per_lane = [n.div_ceil(2), n / 2];
+    let count = lanes.len() as u32;
     (0..n)
         .map(|i| {
-            let dir = if i % 2 == 0 { 1.0 } else { -1.0 };
-            let (a, b) = lane_span(dir);
-            let k = (i / 2) as f32;
-            let spacing = (b - a) / per_lane[(i % 2) as usize].max(1) as f32;
+            let j = i % count;
+            let lane = lanes[j as usize].clone();
+            // the cars of lane j
+            let per_lane = (n + count - 1 - j) / count;
+            let k = (i / count) as f32;
+            let spacing = lane.length() / per_lane.max(1) as f32;
             let start = (k + 0.6 * rand()) * spacing;
             let paint = Vec3::new(
                 0.05 + 0.55 * rand(),
@@ -123,7 +263,7 @@ pub fn cars(seed: u64, traffic: &Traffic) -> Vec<CarSpec> {
             );
             CarSpec {
                 id: i,
-                dir,
+                lane,
                 start,
                 speed: traffic.speed_kmh.max(0.0) / 3.6,
                 paint,
@@ -137,30 +277,34 @@ impl CarSpec {
     pub fn with_speed(&self, kmh: Option<f32>) -> CarSpec {
         CarSpec {
             speed: kmh.map_or(self.speed, |k| k.max(0.0) / 3.6),
-            ..*self
+            ..self.clone()
         }
     }
 
     /// The car at `time` seconds, over a water film of `film_mm`.
     pub fn at(&self, time: f32, film_mm: f32) -> CarState {
         let distance = self.speed * time;
-        let (a, b) = lane_span(self.dir);
-        let along = (self.start + distance).rem_euclid(b - a);
-        let z = if self.dir > 0.0 { a + along } else { b - along };
-        let position = Vec3::new(LANE_X * self.dir, 0.0, z);
-        let velocity = Vec3::new(0.0, 0.0, self.speed * self.dir);
-        let wheels = AXLES.map(|(x, zz)| Wheel {
-            contact: position + Vec3::new(x * self.dir, 0.0, zz * self.dir),
-            velocity,
-            angle: distance / WHEEL_RADIUS,
-            water_film_mm: film_mm,
+        let lane = &self.lane;
+        let along = (self.start + distance).rem_euclid(lane.length());
+        let position = lane.point_at(along);
+        let forward = lane.heading_at(along, HALF_WHEELBASE);
+        let right = Vec3::new(forward.z, 0.0, -forward.x);
+        let velocity = forward * self.speed;
+        let wheels = AXLES.map(|(x, zz)| {
+            let on = position + right * x + forward * zz;
+            Wheel {
+                contact: Vec3::new(on.x, lane.point_at(along + zz).y, on.z),
+                velocity,
+                angle: distance / WHEEL_RADIUS,
+                water_film_mm: film_mm,
+            }
         });
         CarState {
             id: self.id,
             position,
             velocity,
             speed_kmh: self.speed * 3.6,
-            dir: self.dir,
+            forward,
             paint: self.paint,
             distance,
             wheels,
@@ -184,7 +328,7 @@ pub fn vertices_per_car() -> usize {
         let (mut v, mut l) = (Vec::new(), Vec::new());
         let spec = CarSpec {
             id: 0,
-            dir: 1.0,
+            lane: Arc::new(builtin_lanes().remove(0)),
             start: 0.0,
             speed: 0.0,
             paint: Vec3::ONE,
@@ -194,37 +338,42 @@ pub fn vertices_per_car() -> usize {
     })
 }
 
+/// A car's frame: its ground centre, right, up and forward axes.
+fn frame_of(c: &CarState) -> impl Fn(Vec3) -> Vec3 + Copy {
+    let (at, f) = (c.position, c.forward);
+    let right = Vec3::new(f.z, 0.0, -f.x);
+    move |local: Vec3| at + right * local.x + Vec3::Y * local.y + f * local.z
+}
+
 fn car(p: &mut Props, lights: &mut Vec<Light>, c: &CarState) {
-    let at = c.position;
-    let dir = c.dir;
+    // built about the origin facing +z, then turned and moved to the car
+    let first = p.0.len();
     let none = Vec3::ZERO;
     let (hw, hl) = (0.9, 2.2);
     p.cuboid(
-        at + Vec3::new(-hw, 0.3, -hl),
-        at + Vec3::new(hw, 0.95, hl),
+        Vec3::new(-hw, 0.3, -hl),
+        Vec3::new(hw, 0.95, hl),
         c.paint,
         0.3,
         none,
         false,
     );
     p.cuboid(
-        at + Vec3::new(-0.8, 0.95, -1.1),
-        at + Vec3::new(0.8, 1.45, 1.0),
+        Vec3::new(-0.8, 0.95, -1.1),
+        Vec3::new(0.8, 1.45, 1.0),
         Vec3::splat(0.05),
         0.1,
         none,
         false,
     );
-    for w in &c.wheels {
-        wheel(
-            p,
-            w.contact + Vec3::new(0.0, WHEEL_RADIUS, 0.0),
-            w.angle * dir,
-        );
+    // each wheel on the lane where it is (a slope lifts or drops it)
+    for ((x, z), w) in AXLES.iter().zip(&c.wheels) {
+        let lift = w.contact.y - c.position.y;
+        wheel(p, Vec3::new(*x, WHEEL_RADIUS + lift, *z), w.angle);
     }
     for x in [-0.7f32, 0.7] {
-        let front = at + Vec3::new(x, 0.7, hl * dir);
-        let back = at + Vec3::new(x, 0.75, -hl * dir);
+        let front = Vec3::new(x, 0.7, hl);
+        let back = Vec3::new(x, 0.75, -hl);
         p.cuboid(
             front - Vec3::new(0.18, 0.07, 0.03),
             front + Vec3::new(0.18, 0.07, 0.03),
@@ -242,24 +391,29 @@ fn car(p: &mut Props, lights: &mut Vec<Light>, c: &CarState) {
             true,
         );
     }
+    let place = frame_of(c);
+    let turn = |n: [f32; 3]| (place(Vec3::from(n)) - place(Vec3::ZERO)).to_array();
+    for v in &mut p.0[first..] {
+        v.position = place(Vec3::from(v.position)).to_array();
+        v.normal = turn(v.normal);
+    }
     lights_of(c, lights);
 }
 
 /// A car's headlights and tail lights (lit at night).
 pub fn lights_of(c: &CarState, lights: &mut Vec<Light>) {
-    let (at, dir, hl) = (c.position, c.dir, 2.2);
+    let place = frame_of(c);
+    let (f, hl) = (c.forward, 2.2);
     for x in [-0.7f32, 0.7] {
-        let front = at + Vec3::new(x, 0.7, hl * dir);
-        let back = at + Vec3::new(x, 0.75, -hl * dir);
         lights.push(Light {
-            position: front + Vec3::new(0.0, 0.0, 0.1 * dir),
+            position: place(Vec3::new(x, 0.7, hl + 0.1)),
             color: Vec3::new(1.0, 0.97, 0.9) * 300.0,
             range: 60.0,
-            spot: Some((Vec3::new(0.0, -0.08, dir).normalize(), 0.82)),
+            spot: Some(((f - Vec3::Y * 0.08).normalize(), 0.82)),
             night_only: true,
         });
         lights.push(Light {
-            position: back - Vec3::new(0.0, 0.0, 0.1 * dir),
+            position: place(Vec3::new(x, 0.75, -hl - 0.1)),
             color: Vec3::new(1.0, 0.05, 0.02) * 6.0,
             range: 10.0,
             spot: None,
@@ -321,7 +475,7 @@ mod tests {
     #[test]
     fn cars_drive_speed_times_time_along_their_lane() {
         let t = Traffic::default();
-        for spec in cars(7, &t) {
+        for spec in cars(7, &t, &builtin_lanes()) {
             let (a, b) = (spec.at(0.0, 0.0), spec.at(1.0, 0.0));
             let moved = (b.position - a.position).length();
             let expected = 45.0 / 3.6;
@@ -332,7 +486,9 @@ mod tests {
                 (moved - expected).abs() <= 0.01 * expected,
                 "{moved} vs {expected}"
             );
-            assert_eq!(b.velocity.z.signum(), spec.dir);
+            let dir = if spec.lane.name == "right" { 1.0 } else { -1.0 };
+            assert_eq!(b.velocity.z.signum(), dir);
+            assert_eq!(b.forward, Vec3::new(0.0, 0.0, dir));
             assert!((b.speed_kmh - 45.0).abs() < 1e-3);
         }
     }
@@ -345,6 +501,7 @@ mod tests {
                 cars: 12,
                 speed_kmh: 90.0,
             },
+            &builtin_lanes(),
         ) {
             for k in 0..2000 {
                 let c = spec.at(k as f32 * 0.05, 0.0);
@@ -357,8 +514,76 @@ mod tests {
     #[test]
     fn the_same_seed_gives_the_same_traffic() {
         let t = Traffic::default();
-        assert_eq!(cars(3, &t), cars(3, &t));
-        assert_ne!(cars(3, &t), cars(4, &t));
-        assert_eq!(cars(3, &t).len(), 5);
+        let l = builtin_lanes();
+        assert_eq!(cars(3, &t, &l), cars(3, &t, &l));
+        assert_ne!(cars(3, &t, &l), cars(4, &t, &l));
+        assert_eq!(cars(3, &t, &l).len(), 5);
+        assert!(cars(3, &t, &[]).is_empty());
+    }
+
+    /// An L-shaped lane that climbs 2 m over its second leg.
+    fn bend() -> Lane {
+        Lane::new(
+            "bend",
+            vec![
+                Vec3::new(0.0, 0.0, 0.0),
+                Vec3::new(0.0, 0.0, 40.0),
+                Vec3::new(40.0, 2.0, 40.0),
+            ],
+        )
+        .unwrap()
+    }
+
+    #[test]
+    fn cars_follow_a_bent_sloping_lane_and_turn_with_it() {
+        let lane = bend();
+        let t = Traffic {
+            cars: 3,
+            speed_kmh: 36.0,
+        };
+        for spec in cars(5, &t, std::slice::from_ref(&lane)) {
+            for k in 0..80 {
+                let c = spec.at(k as f32 * 0.1, 0.0);
+                let (along, off) = lane.nearest(c.position);
+                assert!(off < 1e-3, "{c:?} is {off} m off its lane");
+                // the heading is the chord between the axles: along the
+                // first leg before the bend, along the second after it
+                if along < 38.0 {
+                    assert!(c.forward.distance(Vec3::Z) < 1e-4, "{c:?}");
+                } else if along > 42.0 {
+                    assert!(c.forward.distance(Vec3::X) < 1e-4, "{c:?}");
+                    // the wheels touch the slope where they are
+                    for w in &c.wheels {
+                        let (_, off) = lane.nearest(Vec3::new(w.contact.x, 0.0, w.contact.z));
+                        let y = lane.point_at(lane.nearest(w.contact).0).y;
+                        assert!((w.contact.y - y).abs() < 0.05, "{w:?} vs {y} ({off})");
+                    }
+                } else {
+                    let mid = (Vec3::Z + Vec3::X).normalize();
+                    assert!(c.forward.dot(mid) > 0.7, "{c:?} in the bend");
+                }
+                assert!((c.velocity.length() - 10.0).abs() < 1e-3);
+            }
+        }
+    }
+
+    #[test]
+    fn lanes_with_too_few_points_or_no_length_are_refused() {
+        assert!(
+            Lane::new("a", vec![Vec3::ZERO])
+                .unwrap_err()
+                .contains("two")
+        );
+        assert!(
+            Lane::new("a", vec![Vec3::ZERO, Vec3::ZERO])
+                .unwrap_err()
+                .contains("1 m")
+        );
+        assert!(
+            Lane::new("a", vec![Vec3::ZERO, Vec3::splat(f32::NAN)])
+                .unwrap_err()
+                .contains("finite")
+        );
+        assert_eq!(bend().length(), 40.0 + (1600.0f32 + 4.0).sqrt());
     }
 }

@@ -267,7 +267,11 @@ impl EffectsPass {
         states.sort_by_key(|c| c.id);
         let cars: Vec<[f32; 4]> = states
             .iter()
-            .map(|c| [c.position.x, c.position.z, 0.0, 1.0])
+            .map(|c| {
+                // where, which way (radians from +z towards +x), how high
+                let heading = c.forward.x.atan2(c.forward.z);
+                [c.position.x, c.position.z, heading, c.position.y]
+            })
             .collect();
         u.surface = [
             f.extinction,
@@ -330,12 +334,13 @@ fn wheel_sources(
 ) -> Vec<SourceRecord> {
     let mut out = Vec::new();
     for c in cars {
-        let forward = glam::Vec3::new(0.0, 0.0, c.dir);
+        let forward = c.forward;
+        let right = glam::Vec3::new(forward.z, 0.0, -forward.x);
         for w in &c.wheels {
             if out.len() == fx::MAX_SOURCES {
                 return out;
             }
-            let side = (w.contact.x - c.position.x).signum();
+            let side = right * (w.contact - c.position).dot(right).signum();
             let puddle =
                 water.map_or(0.0, |p| p.depth(&f.surface_at(w.contact))) * f.puddle_depth_mm;
             let film = w.water_film_mm.max(0.0);
@@ -360,7 +365,7 @@ fn wheel_sources(
                     forward.z,
                     crate::scene::traffic::TYRE_WIDTH,
                 ],
-                outward: [side, 0.0, 0.0, index],
+                outward: [side.x, side.y, side.z, index],
                 water: [texture + film + puddle, puddle, film, texture],
                 light: [0.0, 0.0, 0.0, -2.0],
             });
