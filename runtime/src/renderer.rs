@@ -16,14 +16,12 @@ pub use crate::material::Material;
 use crate::material::{MaterialPass, material_pass};
 use crate::passes::{self, Pass};
 use crate::scene::traffic::{CarSpec, CarState};
-use crate::scene::{Light, PropVertex, Scene};
+use crate::scene::{Light, Scene};
 pub use crate::targets::{MAX_SIZE, OUTPUT};
 use crate::targets::{Targets, make_targets};
 use rainforge_codegen::Interface;
 use rainforge_graph::Value;
 use std::collections::BTreeMap;
-use std::sync::atomic::Ordering;
-use wgpu::util::DeviceExt;
 
 /// A renderer of one material on one scene at one size.
 pub struct Renderer {
@@ -179,24 +177,9 @@ impl Renderer {
             ]
         })?;
 
-        let vertex_buffer = |label, bytes: &[u8]| {
-            device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
-                label: Some(label),
-                contents: bytes,
-                usage: wgpu::BufferUsages::VERTEX,
-            })
-        };
-        let _ = vertex_buffer;
+        let paints: Vec<glam::Vec3> = scene.cars.iter().map(|c| c.paint).collect();
         let geometry = Geometry {
-            cars: device.create_buffer(&wgpu::BufferDescriptor {
-                label: Some("cars"),
-                size: (scene.cars.len().max(1)
-                    * crate::scene::traffic::vertices_per_car()
-                    * std::mem::size_of::<PropVertex>()) as u64,
-                usage: wgpu::BufferUsages::VERTEX | wgpu::BufferUsages::COPY_DST,
-                mapped_at_creation: false,
-            }),
-            car_vertices: std::sync::atomic::AtomicU32::new(0),
+            cars: crate::surfaces::CarSurfaces::new(gpu, &surface_layout, &paints)?,
         };
         let targets = make_targets(device, width, height);
         let mut r = Renderer {
@@ -492,13 +475,7 @@ impl Renderer {
         let mut car_lights = Vec::new();
         let cars = self.cars_of(f);
         crate::scene::traffic::geometry(&cars, &mut car_vertices, &mut car_lights);
-        if !car_vertices.is_empty() {
-            gpu.queue
-                .write_buffer(&self.geometry.cars, 0, bytemuck::cast_slice(&car_vertices));
-        }
-        self.geometry
-            .car_vertices
-            .store(car_vertices.len() as u32, Ordering::Relaxed);
+        self.geometry.cars.write(gpu, &car_vertices, f.night);
         self.surfaces.write(gpu, f.night);
         let u = lighting_uniform(f, self.lights.iter().chain(&car_lights), w, h);
         gpu.queue
@@ -510,6 +487,22 @@ impl Renderer {
     /// they are, how fast, and their wheels.
     pub fn cars_at(&self, time: f32, film_mm: f32) -> Vec<CarState> {
         self.cars.iter().map(|c| c.at(time, film_mm)).collect()
+    }
+
+    /// Whether far surfaces are drawn at coarser levels of detail (on
+    /// unless turned off; [`crate::scene::lod`]).
+    pub fn set_lod(&self, on: bool) {
+        self.surfaces
+            .lod
+            .store(on, std::sync::atomic::Ordering::Relaxed);
+    }
+
+    /// Triangles of the scene's surfaces drawn (every pass) since this was
+    /// last asked.
+    pub fn take_drawn_triangles(&self) -> u64 {
+        self.surfaces
+            .drawn
+            .swap(0, std::sync::atomic::Ordering::Relaxed)
     }
 
     /// The name of the lane car `id` drives.

@@ -38,12 +38,54 @@ impl SurfaceBlock {
     }
 }
 
-/// One surface ready to draw.
-pub(crate) struct SurfaceDraw {
-    pub(crate) slot: Slot,
+/// A level of detail on the GPU: its error (metres; 0 for the surface as
+/// it is), vertices and indices.
+struct LevelDraw {
+    error: f32,
     buffer: wgpu::Buffer,
     index: wgpu::Buffer,
     count: u32,
+}
+
+/// How fine a draw must be: the largest error of a level it may take.
+#[derive(Debug, Clone, Copy)]
+pub(crate) enum Detail {
+    /// A perspective view from `eye`, `focal_px` pixels per metre at 1 m:
+    /// a level whose error covers at most [`LOD_PIXELS`] there.
+    Perspective { eye: Vec3, focal_px: f32 },
+    /// An orthographic view of texels of so many metres.
+    Texel(f32),
+}
+
+/// The most pixels a level's error may cover where it is drawn.
+pub(crate) const LOD_PIXELS: f32 = 1.0;
+
+impl Detail {
+    /// A perspective view of `camera` onto `height` pixels.
+    pub(crate) fn of_camera(eye: Vec3, fov_y_deg: f32, height: u32) -> Detail {
+        Detail::Perspective {
+            eye,
+            focal_px: height as f32 / 2.0 / (fov_y_deg.to_radians() / 2.0).tan().max(1e-3),
+        }
+    }
+
+    /// The largest error acceptable for a box.
+    fn error_for(&self, (lo, hi): (Vec3, Vec3)) -> f32 {
+        match *self {
+            Detail::Perspective { eye, focal_px } => {
+                let nearest = eye.clamp(lo, hi);
+                eye.distance(nearest) / focal_px.max(1e-3) * LOD_PIXELS
+            }
+            Detail::Texel(m) => m,
+        }
+    }
+}
+
+/// One surface ready to draw.
+pub(crate) struct SurfaceDraw {
+    pub(crate) slot: Slot,
+    /// The surface as it is, then its coarser levels (rising cells).
+    levels: Vec<LevelDraw>,
     block: wgpu::Buffer,
     pub(crate) group: wgpu::BindGroup,
     material: usize,
@@ -58,6 +100,10 @@ pub(crate) struct Surfaces {
     materials: Vec<SurfaceMaterial>,
     /// Whether the groups were last written for the night (none: not yet).
     written: std::sync::Mutex<Option<bool>>,
+    /// Whether far surfaces are drawn at their coarser levels.
+    pub(crate) lod: std::sync::atomic::AtomicBool,
+    /// Triangles drawn since this was last taken.
+    pub(crate) drawn: std::sync::atomic::AtomicU64,
 }
 
 /// The layout of the surface group.
@@ -75,23 +121,17 @@ pub(crate) fn surface_layout(device: &wgpu::Device) -> wgpu::BindGroupLayout {
     })
 }
 
-/// A texture of one texel.
-fn texel(gpu: &Gpu, label: &str, rgba: [u8; 4]) -> wgpu::TextureView {
-    let img =
-        image::DynamicImage::ImageRgba8(image::RgbaImage::from_pixel(1, 1, image::Rgba(rgba)));
-    crate::material::upload_texture(gpu, label, &img, false)
+/// What every surface group shares: the sampler, and the textures a
+/// material without its own takes (white, a flat normal map).
+pub(crate) struct GroupKit {
+    sampler: wgpu::Sampler,
+    white: wgpu::TextureView,
+    flat: wgpu::TextureView,
 }
 
-impl Surfaces {
-    /// The surfaces of `scene`, each drawn in `slots[i]`.
-    pub(crate) fn new(
-        gpu: &Gpu,
-        layout: wgpu::BindGroupLayout,
-        scene: &Scene,
-        slots: &[Slot],
-    ) -> Result<Surfaces, RenderError> {
-        let device = &gpu.device;
-        let sampler = device.create_sampler(&wgpu::SamplerDescriptor {
+impl GroupKit {
+    pub(crate) fn new(gpu: &Gpu) -> GroupKit {
+        let sampler = gpu.device.create_sampler(&wgpu::SamplerDescriptor {
             label: Some("surface sampler"),
             address_mode_u: wgpu::AddressMode::Repeat,
             address_mode_v: wgpu::AddressMode::Repeat,
@@ -112,6 +152,187 @@ impl Surfaces {
             )),
             false,
         );
+        GroupKit {
+            sampler,
+            white,
+            flat,
+        }
+    }
+
+    /// A surface group of `block` and a material's textures (base colour,
+    /// metallic-roughness, normal, emission; white or flat where none).
+    pub(crate) fn group(
+        &self,
+        gpu: &Gpu,
+        layout: &wgpu::BindGroupLayout,
+        block: &wgpu::Buffer,
+        views: &[Option<wgpu::TextureView>; 4],
+    ) -> Result<wgpu::BindGroup, RenderError> {
+        let pick =
+            |i: usize, default: &wgpu::TextureView| views[i].clone().unwrap_or(default.clone());
+        let textures = [
+            pick(0, &self.white),
+            pick(1, &self.white),
+            pick(2, &self.flat),
+            pick(3, &self.white),
+        ];
+        let mut entries = vec![
+            wgpu::BindGroupEntry {
+                binding: 0,
+                resource: block.as_entire_binding(),
+            },
+            wgpu::BindGroupEntry {
+                binding: 1,
+                resource: wgpu::BindingResource::Sampler(&self.sampler),
+            },
+        ];
+        for (i, t) in textures.iter().enumerate() {
+            entries.push(wgpu::BindGroupEntry {
+                binding: 2 + i as u32,
+                resource: wgpu::BindingResource::TextureView(t),
+            });
+        }
+        gpu.checked("a surface's bindings", || {
+            gpu.device.create_bind_group(&wgpu::BindGroupDescriptor {
+                label: Some("surface"),
+                layout,
+                entries: &entries,
+            })
+        })
+    }
+}
+
+/// The cars on the GPU: their triangles, written again each frame, and a
+/// surface group for each part of each car (its paint its own), so the wet
+/// layer draws them over their materials as it draws the scene's surfaces.
+pub(crate) struct CarSurfaces {
+    buffer: wgpu::Buffer,
+    /// Per car and part: its group and its vertices in the buffer.
+    draws: Vec<(usize, std::ops::Range<u32>)>,
+    groups: Vec<wgpu::BindGroup>,
+    blocks: Vec<(wgpu::Buffer, SurfaceMaterial)>,
+    /// Vertices in use this frame.
+    pub(crate) vertices: std::sync::atomic::AtomicU32,
+    written: std::sync::Mutex<Option<bool>>,
+}
+
+impl CarSurfaces {
+    /// Room and groups for `cars` (their paints).
+    pub(crate) fn new(
+        gpu: &Gpu,
+        layout: &wgpu::BindGroupLayout,
+        paints: &[Vec3],
+    ) -> Result<CarSurfaces, RenderError> {
+        use crate::scene::traffic::{CarPart, part_vertices, vertices_per_car};
+        let kit = GroupKit::new(gpu);
+        let device = &gpu.device;
+        let none: [Option<wgpu::TextureView>; 4] = Default::default();
+        let mut blocks = Vec::new();
+        let mut groups = Vec::new();
+        let mut add = |m: SurfaceMaterial| -> Result<usize, RenderError> {
+            let block = device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
+                label: Some("car part block"),
+                contents: bytemuck::bytes_of(&SurfaceBlock::of(&m, false)),
+                usage: wgpu::BufferUsages::UNIFORM | wgpu::BufferUsages::COPY_DST,
+            });
+            groups.push(kit.group(gpu, layout, &block, &none)?);
+            blocks.push((block, m));
+            Ok(groups.len() - 1)
+        };
+        // the parts every car shares, then each car's paint
+        let mut shared = Vec::new();
+        for part in CarPart::ALL {
+            shared.push(match part {
+                CarPart::Paint => None,
+                p => Some(add(p.material(Vec3::ONE))?),
+            });
+        }
+        let counts = part_vertices();
+        let per_car = vertices_per_car() as u32;
+        let mut draws = Vec::new();
+        for (i, paint) in paints.iter().enumerate() {
+            let mut at = i as u32 * per_car;
+            for (k, part) in CarPart::ALL.iter().enumerate() {
+                let group = match shared[k] {
+                    Some(g) => g,
+                    None => add(part.material(*paint))?,
+                };
+                let n = counts[k] as u32;
+                draws.push((group, at..at + n));
+                at += n;
+            }
+        }
+        let buffer = device.create_buffer(&wgpu::BufferDescriptor {
+            label: Some("cars"),
+            size: (paints.len().max(1) as u64)
+                * per_car as u64
+                * std::mem::size_of::<crate::scene::RoadVertex>() as u64,
+            usage: wgpu::BufferUsages::VERTEX | wgpu::BufferUsages::COPY_DST,
+            mapped_at_creation: false,
+        });
+        Ok(CarSurfaces {
+            buffer,
+            draws,
+            groups,
+            blocks,
+            vertices: std::sync::atomic::AtomicU32::new(0),
+            written: std::sync::Mutex::new(Some(false)),
+        })
+    }
+
+    /// Writes the frame's car triangles, and the lamps' groups where the
+    /// night came or went.
+    pub(crate) fn write(&self, gpu: &Gpu, vertices: &[crate::scene::RoadVertex], night: bool) {
+        if !vertices.is_empty() {
+            gpu.queue
+                .write_buffer(&self.buffer, 0, bytemuck::cast_slice(vertices));
+        }
+        self.vertices
+            .store(vertices.len() as u32, std::sync::atomic::Ordering::Relaxed);
+        let mut written = self.written.lock().unwrap_or_else(|e| e.into_inner());
+        if *written != Some(night) {
+            *written = Some(night);
+            for (b, m) in &self.blocks {
+                gpu.queue
+                    .write_buffer(b, 0, bytemuck::bytes_of(&SurfaceBlock::of(m, night)));
+            }
+        }
+    }
+
+    /// Draws the cars with the pipeline set, each part's group at `group`.
+    pub(crate) fn draw(&self, pass: &mut wgpu::RenderPass<'_>, group: u32) {
+        let n = self.vertices.load(std::sync::atomic::Ordering::Relaxed);
+        if n == 0 {
+            return;
+        }
+        pass.set_vertex_buffer(0, self.buffer.slice(..));
+        for (g, range) in &self.draws {
+            if range.end > n {
+                break;
+            }
+            pass.set_bind_group(group, &self.groups[*g], &[]);
+            pass.draw(range.clone(), 0..1);
+        }
+    }
+}
+
+/// A texture of one texel.
+fn texel(gpu: &Gpu, label: &str, rgba: [u8; 4]) -> wgpu::TextureView {
+    let img =
+        image::DynamicImage::ImageRgba8(image::RgbaImage::from_pixel(1, 1, image::Rgba(rgba)));
+    crate::material::upload_texture(gpu, label, &img, false)
+}
+
+impl Surfaces {
+    /// The surfaces of `scene`, each drawn in `slots[i]`.
+    pub(crate) fn new(
+        gpu: &Gpu,
+        layout: wgpu::BindGroupLayout,
+        scene: &Scene,
+        slots: &[Slot],
+    ) -> Result<Surfaces, RenderError> {
+        let device = &gpu.device;
+        let kit = GroupKit::new(gpu);
         // a material's textures, uploaded once however many surfaces use it
         let mut views: Vec<[Option<wgpu::TextureView>; 4]> = Vec::new();
         for m in &scene.materials {
@@ -145,53 +366,29 @@ impl Surfaces {
                 contents: bytemuck::bytes_of(&SurfaceBlock::of(m, false)),
                 usage: wgpu::BufferUsages::UNIFORM | wgpu::BufferUsages::COPY_DST,
             });
-            let v = &views[s.material];
-            let pick =
-                |i: usize, default: &wgpu::TextureView| v[i].clone().unwrap_or(default.clone());
-            let textures = [
-                pick(0, &white),
-                pick(1, &white),
-                pick(2, &flat),
-                pick(3, &white),
-            ];
-            let mut entries = vec![
-                wgpu::BindGroupEntry {
-                    binding: 0,
-                    resource: block.as_entire_binding(),
-                },
-                wgpu::BindGroupEntry {
-                    binding: 1,
-                    resource: wgpu::BindingResource::Sampler(&sampler),
-                },
-            ];
-            for (i, t) in textures.iter().enumerate() {
-                entries.push(wgpu::BindGroupEntry {
-                    binding: 2 + i as u32,
-                    resource: wgpu::BindingResource::TextureView(t),
-                });
+            let group = kit.group(gpu, &layout, &block, &views[s.material])?;
+            let upload =
+                |error: f32, vertices: &[crate::scene::RoadVertex], indices: &[u32]| LevelDraw {
+                    error,
+                    buffer: device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
+                        label: Some("surface vertices"),
+                        contents: bytemuck::cast_slice(vertices),
+                        usage: wgpu::BufferUsages::VERTEX,
+                    }),
+                    index: device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
+                        label: Some("surface indices"),
+                        contents: bytemuck::cast_slice(indices),
+                        usage: wgpu::BufferUsages::INDEX,
+                    }),
+                    count: indices.len() as u32,
+                };
+            let mut levels = vec![upload(0.0, &s.vertices, &s.indices)];
+            for l in crate::scene::lod::levels(&s.vertices, &s.indices) {
+                levels.push(upload(l.error, &l.vertices, &l.indices));
             }
-            let group = gpu.checked("a surface's bindings", || {
-                device.create_bind_group(&wgpu::BindGroupDescriptor {
-                    label: Some("surface"),
-                    layout: &layout,
-                    entries: &entries,
-                })
-            })?;
-            let buffer = device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
-                label: Some("surface vertices"),
-                contents: bytemuck::cast_slice(&s.vertices),
-                usage: wgpu::BufferUsages::VERTEX,
-            });
-            let index = device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
-                label: Some("surface indices"),
-                contents: bytemuck::cast_slice(&s.indices),
-                usage: wgpu::BufferUsages::INDEX,
-            });
             draws.push(SurfaceDraw {
                 slot: *slot,
-                buffer,
-                index,
-                count: s.indices.len() as u32,
+                levels,
                 block,
                 group,
                 material: s.material,
@@ -203,6 +400,8 @@ impl Surfaces {
             draws,
             materials: scene.materials.clone(),
             written: std::sync::Mutex::new(Some(false)),
+            lod: std::sync::atomic::AtomicBool::new(true),
+            drawn: std::sync::atomic::AtomicU64::new(0),
         })
     }
 
@@ -229,13 +428,15 @@ impl Surfaces {
         s
     }
 
-    /// Draws the surfaces of `slot` that `view_proj` sees, with the
-    /// pipeline set; their groups at `group` where given.
+    /// Draws the surfaces of `slot` that `view_proj` sees, each at the
+    /// coarsest level `detail` allows, with the pipeline set; their groups
+    /// at `group` where given.
     pub(crate) fn draw(
         &self,
         pass: &mut wgpu::RenderPass<'_>,
         slot: Slot,
         view_proj: Mat4,
+        detail: Detail,
         group: Option<u32>,
     ) {
         for d in self.draws.iter().filter(|d| d.slot == slot) {
@@ -245,26 +446,42 @@ impl Surfaces {
             if let Some(g) = group {
                 pass.set_bind_group(g, &d.group, &[]);
             }
-            d.draw(pass);
+            self.draw_one(pass, d, detail);
         }
     }
-}
 
-impl SurfaceDraw {
-    fn draw(&self, pass: &mut wgpu::RenderPass<'_>) {
-        pass.set_vertex_buffer(0, self.buffer.slice(..));
-        pass.set_index_buffer(self.index.slice(..), wgpu::IndexFormat::Uint32);
-        pass.draw_indexed(0..self.count, 0, 0..1);
+    fn draw_one(&self, pass: &mut wgpu::RenderPass<'_>, d: &SurfaceDraw, detail: Detail) {
+        use std::sync::atomic::Ordering;
+        let level = if self.lod.load(Ordering::Relaxed) {
+            let most = detail.error_for(d.bounds);
+            d.levels
+                .iter()
+                .rev()
+                .find(|l| l.error <= most)
+                .unwrap_or(&d.levels[0])
+        } else {
+            &d.levels[0]
+        };
+        pass.set_vertex_buffer(0, level.buffer.slice(..));
+        pass.set_index_buffer(level.index.slice(..), wgpu::IndexFormat::Uint32);
+        pass.draw_indexed(0..level.count, 0, 0..1);
+        self.drawn
+            .fetch_add(level.count as u64 / 3, Ordering::Relaxed);
     }
 }
 
 impl Surfaces {
     /// Draws every surface that `view_proj` sees, whatever graph draws it,
     /// with a pipeline set that reads only positions (the rain map).
-    pub(crate) fn draw_every(&self, pass: &mut wgpu::RenderPass<'_>, view_proj: Mat4) {
+    pub(crate) fn draw_every(
+        &self,
+        pass: &mut wgpu::RenderPass<'_>,
+        view_proj: Mat4,
+        detail: Detail,
+    ) {
         for d in &self.draws {
             if visible(view_proj, d.bounds) {
-                d.draw(pass);
+                self.draw_one(pass, d, detail);
             }
         }
     }

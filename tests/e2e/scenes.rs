@@ -956,3 +956,115 @@ fn a_camera_the_gltf_animates_moves_along_its_animation() {
     let half = glam::Quat::from_rotation_y(std::f32::consts::PI + 0.15) * Vec3::NEG_Z;
     assert!(look(1).distance(half) < 1e-3, "{} vs {half}", look(1));
 }
+
+#[test]
+fn far_meshes_draw_coarser_and_look_the_same() {
+    // boxes of 1,200 triangles down both sides, 20 to 300 m away
+    let mut m = Meshes::default();
+    m.cuboid(
+        Vec3::new(-100.0, -0.1, -50.0),
+        Vec3::new(100.0, 0.0, 350.0),
+        SurfaceMaterial::plain("Road", Vec3::splat(0.08), 0.6),
+    );
+    let (mut surfaces, mut materials) = m.into_surfaces();
+    for i in 0..40 {
+        let mut b = Meshes::default();
+        let side = if i % 2 == 0 { 1.0 } else { -1.0 };
+        b.subdivided_box(
+            Vec3::new(side * 9.0, 0.0, 20.0 + 7.0 * i as f32),
+            Vec3::new(2.0, 3.0 + (i % 5) as f32, 2.5),
+            10,
+            SurfaceMaterial::plain(
+                &format!("Box.{i}"),
+                Vec3::new(0.2 + 0.015 * i as f32, 0.3, 0.5),
+                0.7,
+            ),
+        );
+        let (s, mm) = b.into_surfaces();
+        surfaces.extend(s.into_iter().map(|mut s| {
+            s.material = materials.len();
+            s
+        }));
+        materials.extend(mm);
+    }
+    let scene = Scene {
+        surfaces,
+        materials,
+        ..scene_of(Meshes::default())
+    };
+    let p = library::get("wet-asphalt").unwrap();
+    let material = material_of_preset(&p, Path::new(".")).unwrap();
+    let _g = lock();
+    let (w, h) = (320, 180);
+    let r = Renderer::new(gpu(), &material, &scene, w, h).unwrap();
+    let state = preset_state("wet-asphalt", CameraPreset::Driver);
+    let shot = |lod: bool| {
+        r.set_lod(lod);
+        r.take_drawn_triangles();
+        r.render(gpu(), &state).unwrap();
+        (r.read_rgba(gpu()).unwrap(), r.take_drawn_triangles())
+    };
+    let (full, all) = shot(false);
+    let (coarse, fewer) = shot(true);
+    assert!(
+        fewer * 2 < all,
+        "{fewer} triangles drawn with levels of detail, {all} without"
+    );
+    // the band of the picture the boxes stand in
+    let band = |i: &image::RgbaImage| image::imageops::crop_imm(i, 0, 60, w, 45).to_image();
+    let score = colour_score(&band(&full), &band(&coarse));
+    assert!(looks_the_same(score), "{score:?}");
+}
+
+#[test]
+fn the_traffic_s_cars_are_wet_by_the_wet_layer_over_their_paint() {
+    // parked cars on the built-in street, a camera over the first one's roof
+    let mut scene = scene::build(&SceneOptions {
+        traffic: rainforge_runtime::traffic::Traffic {
+            cars: 5,
+            speed_kmh: 0.0,
+        },
+        ..Default::default()
+    });
+    // a red car
+    scene.cars[0].paint = Vec3::new(0.5, 0.08, 0.05);
+    let car = scene.cars[0].at(0.0, 0.0);
+    let mut dry = preset_state("dry-asphalt", CameraPreset::Driver);
+    dry.car_speed_kmh = Some(0.0);
+    dry.camera = Camera {
+        position: car.position + Vec3::new(0.0, 6.0, -3.0),
+        target: car.position + Vec3::new(0.0, 1.45, 0.0),
+        up: Vec3::Y,
+        fov_y: 40.0,
+    };
+    let mut wet = dry;
+    wet.weather.wetness = 1.0;
+    wet.weather.rain_rate = 20.0;
+    let _g = lock();
+    let (_, dry_hdr) = render(&scene, "dry-asphalt", &dry);
+    let (_, wet_hdr) = render(&scene, "dry-asphalt", &wet);
+    // the cabin's roof, then the bonnet ahead of it (the paint)
+    let at = |p: Vec3, hdr: &[[f32; 4]]| {
+        let c = dry.camera.view_proj(W as f32 / H as f32).project_point3(p);
+        let (x, y) = (
+            ((c.x + 1.0) * 0.5 * W as f32) as u32,
+            ((1.0 - c.y) * 0.5 * H as f32) as u32,
+        );
+        hdr[(y * W + x) as usize]
+    };
+    let bonnet = car.position + car.forward * 1.7 + Vec3::Y * 0.95;
+    let (d, w) = (at(bonnet, &dry_hdr), at(bonnet, &wet_hdr));
+    let lum = |p: [f32; 4]| 0.2126 * p[0] + 0.7152 * p[1] + 0.0722 * p[2];
+    assert!(lum(d) > 0.05, "the bonnet is lit: {d:?}");
+    // car paint is not porous: rain does not darken it as it darkens
+    // asphalt (no constant tint); it beads on it
+    assert!(lum(w) > 0.8 * lum(d), "wet {w:?} against dry {d:?}");
+    // the body shows its own paint: red over green as the paint's (the
+    // sky's blue reflects in the paint's coat)
+    let paint = scene.cars[0].paint;
+    let (pr, dr) = (paint.x / paint.y, d[0] / d[1]);
+    assert!(
+        (dr / pr - 1.0).abs() < 0.25,
+        "paint {paint} against the pixel {d:?}"
+    );
+}

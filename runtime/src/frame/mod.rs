@@ -106,23 +106,17 @@ pub struct FrameContext<'a> {
     pub(crate) lighting: &'a crate::frame::uniforms::LightingUniform,
 }
 
-/// The cars' vertex buffer (the scene's surfaces are in
-/// [`crate::surfaces`]).
+/// The cars' triangles and their parts' groups (the scene's surfaces are
+/// in [`crate::surfaces`]).
 pub struct Geometry {
-    /// The cars of the frame, rewritten from the frame's time before each
-    /// frame, and how many of its vertices are in use.
-    pub cars: wgpu::Buffer,
-    pub car_vertices: std::sync::atomic::AtomicU32,
+    pub(crate) cars: crate::surfaces::CarSurfaces,
 }
 
 impl Geometry {
-    /// Draws the cars with the pipeline set.
-    pub fn draw_cars(&self, pass: &mut wgpu::RenderPass<'_>) {
-        let n = self.car_vertices.load(std::sync::atomic::Ordering::Relaxed);
-        if n > 0 {
-            pass.set_vertex_buffer(0, self.cars.slice(..));
-            pass.draw(0..n, 0..1);
-        }
+    /// Draws the cars with the pipeline set, their parts' surface groups at
+    /// `group`.
+    pub fn draw_cars(&self, pass: &mut wgpu::RenderPass<'_>, group: u32) {
+        self.cars.draw(pass, group);
     }
 }
 
@@ -138,19 +132,8 @@ pub struct Shared<'a> {
     pub rain_map: &'a crate::resources::rain_map::RainMap,
 }
 
-/// The vertex layout of props (and cars).
-pub(crate) fn prop_layout() -> wgpu::VertexBufferLayout<'static> {
-    const ATTRS: [wgpu::VertexAttribute; 4] =
-        wgpu::vertex_attr_array![0 => Float32x3, 1 => Float32x3, 2 => Float32x4, 3 => Float32x4];
-    wgpu::VertexBufferLayout {
-        array_stride: std::mem::size_of::<crate::scene::PropVertex>() as u64,
-        step_mode: wgpu::VertexStepMode::Vertex,
-        attributes: &ATTRS,
-    }
-}
-
-/// The vertex layout of the scene's surfaces (the material contract's
-/// vertex stage: position, normal, uv, tangent).
+/// The vertex layout of the scene's surfaces and the cars (the material
+/// contract's vertex stage: position, normal, uv, tangent).
 pub(crate) fn surface_vertex_layout() -> wgpu::VertexBufferLayout<'static> {
     const ATTRS: [wgpu::VertexAttribute; 4] =
         wgpu::vertex_attr_array![0 => Float32x3, 1 => Float32x3, 2 => Float32x2, 3 => Float32x4];

@@ -1,39 +1,19 @@
-//! The G-buffer: the cars with their own fragment stage (`props.wgsl`),
-//! then the scene's surfaces, each with its graph's generated `fs_material`
-//! (the wet layer, a bound graph; the road's last) (its pipeline
+//! The G-buffer: the cars, then the scene's surfaces, each with its graph's
+//! generated `fs_material` (the cars' parts and the surfaces not bound to a
+//! graph the wet layer's, a bound graph; the road's last) (its pipeline
 //! lives in [`crate::material`], so a material swap touches nothing here),
 //! into the contract's four targets and the depth.
 
-use super::{FrameContext, PROPS, Pass, Resource, Shared};
-use crate::frame::COMMON;
-use crate::frame::prop_layout;
-use crate::gpu::{PipelineSpec, begin, clear, clear_depth, depth_state, module, pipeline, target};
+use super::{FrameContext, Pass, Resource, Shared};
+use crate::gpu::{begin, clear, clear_depth};
 use crate::scene::binding::Slot;
-use crate::targets::GBUFFER;
-use rainforge_codegen::contract::{PRELUDE, SURFACE_GROUP};
+use rainforge_codegen::contract::SURFACE_GROUP;
 
-pub struct GBufferPass {
-    props: wgpu::RenderPipeline,
-}
+pub struct GBufferPass;
 
 impl GBufferPass {
-    pub fn new(s: &Shared) -> GBufferPass {
-        let props_module = module(s.device, "props", format!("{PRELUDE}{COMMON}{PROPS}"));
-        let targets: Vec<_> = GBUFFER.iter().map(|f| target(*f)).collect();
-        let props = pipeline(
-            s.device,
-            PipelineSpec {
-                label: "props",
-                module: &props_module,
-                vs: "vs_props",
-                fs: "fs_props_gbuffer",
-                buffers: &[Some(prop_layout())],
-                layouts: &[Some(s.frame_layout)],
-                targets: &targets,
-                depth: depth_state(true, wgpu::CompareFunction::Less),
-            },
-        );
-        GBufferPass { props }
+    pub fn new(_: &Shared) -> GBufferPass {
+        GBufferPass
     }
 }
 
@@ -55,9 +35,16 @@ impl Pass for GBufferPass {
         pass.set_bind_group(0, ctx.frame_group, &[]);
         // the cars and what stands beside the road first: they hide much
         // of the road's fragments
-        pass.set_pipeline(&self.props);
-        ctx.geometry.draw_cars(&mut pass);
+        let wet = &ctx.surface_materials[0];
+        pass.set_pipeline(&wet.pipeline);
+        if let Some(g) = &wet.group {
+            pass.set_bind_group(1, g, &[]);
+        }
+        ctx.geometry.draw_cars(&mut pass, SURFACE_GROUP);
         let vp = glam::Mat4::from_cols_array_2d(&ctx.frame.view_proj);
+        let cam = &ctx.state.camera;
+        let detail =
+            crate::surfaces::Detail::of_camera(cam.position, cam.fov_y, ctx.targets.height);
         let mut slots = ctx.surfaces.slots();
         slots.sort_by_key(|s| *s == Slot::Road);
         for slot in slots {
@@ -70,8 +57,13 @@ impl Pass for GBufferPass {
             if let Some(g) = &m.group {
                 pass.set_bind_group(1, g, &[]);
             }
-            ctx.surfaces
-                .draw(&mut pass, slot, vp, m.surface.then_some(SURFACE_GROUP));
+            ctx.surfaces.draw(
+                &mut pass,
+                slot,
+                vp,
+                detail,
+                m.surface.then_some(SURFACE_GROUP),
+            );
         }
     }
 }

@@ -1,12 +1,11 @@
 //! The planar reflection (thesis 4.4.1): the sky, the surfaces standing on the road and the cars mirrored in
 //! the road plane y = 0, shaded forward at half resolution. The lighting
 //! pass reads it where the road reflects. The sky's fragment stage is in
-//! `fullscreen.wgsl`, the cars' in `props.wgsl`, the surfaces' vertex stage
-//! in `surface_forward.wgsl`.
+//! `fullscreen.wgsl`, the cars' and surfaces' in `surface_forward.wgsl`
+//! (over the forward shading of `props.wgsl`).
 
 use super::{FrameContext, PROPS, Pass, Resource, SURFACE_FORWARD, Shared};
 use crate::frame::FrameState;
-use crate::frame::prop_layout;
 use crate::frame::{COMMON, FULLSCREEN};
 use crate::gpu::{PipelineSpec, begin, clear, clear_depth, depth_state, module, pipeline, target};
 use crate::targets::HDR;
@@ -14,14 +13,12 @@ use rainforge_codegen::contract::PRELUDE;
 
 pub struct ReflectionPass {
     sky: wgpu::RenderPipeline,
-    props: wgpu::RenderPipeline,
     surfaces: wgpu::RenderPipeline,
 }
 
 impl ReflectionPass {
     pub fn new(s: &Shared) -> ReflectionPass {
         let sky_module = module(s.device, "sky", format!("{PRELUDE}{COMMON}{FULLSCREEN}"));
-        let props_module = module(s.device, "props", format!("{PRELUDE}{COMMON}{PROPS}"));
         let sky = pipeline(
             s.device,
             PipelineSpec {
@@ -33,19 +30,6 @@ impl ReflectionPass {
                 layouts: &[Some(s.frame_layout)],
                 targets: &[target(HDR)],
                 depth: depth_state(false, wgpu::CompareFunction::Always),
-            },
-        );
-        let props = pipeline(
-            s.device,
-            PipelineSpec {
-                label: "props (reflected)",
-                module: &props_module,
-                vs: "vs_props",
-                fs: "fs_props_forward",
-                buffers: &[Some(prop_layout())],
-                layouts: &[Some(s.frame_layout)],
-                targets: &[target(HDR)],
-                depth: depth_state(true, wgpu::CompareFunction::Less),
             },
         );
         let surface_module = module(
@@ -66,11 +50,7 @@ impl ReflectionPass {
                 depth: depth_state(true, wgpu::CompareFunction::Less),
             },
         );
-        ReflectionPass {
-            sky,
-            props,
-            surfaces,
-        }
+        ReflectionPass { sky, surfaces }
     }
 }
 
@@ -98,14 +78,19 @@ impl Pass for ReflectionPass {
         pass.set_bind_group(0, ctx.reflect_frame_group, &[]);
         pass.set_pipeline(&self.sky);
         pass.draw(0..3, 0..1);
-        pass.set_pipeline(&self.props);
-        ctx.geometry.draw_cars(&mut pass);
-        // what stands on the road, not the road (the mirror's plane)
+        // the cars and what stands on the road, not the road (the mirror's
+        // plane), each from its material's factors
         pass.set_pipeline(&self.surfaces);
+        ctx.geometry.draw_cars(&mut pass, 3);
         let vp = glam::Mat4::from_cols_array_2d(&ctx.reflect_frame.view_proj);
+        // the mirrored eye, onto the half-height target
+        let cam = &ctx.state.camera;
+        let eye = cam.position * glam::Vec3::new(1.0, -1.0, 1.0);
+        let detail =
+            crate::surfaces::Detail::of_camera(eye, cam.fov_y, ctx.targets.height.div_ceil(2));
         for slot in ctx.surfaces.slots() {
             if slot != crate::scene::binding::Slot::Road {
-                ctx.surfaces.draw(&mut pass, slot, vp, Some(3));
+                ctx.surfaces.draw(&mut pass, slot, vp, detail, Some(3));
             }
         }
     }

@@ -10,6 +10,7 @@ pub mod binding;
 pub mod file;
 pub mod gltf_export;
 pub mod gltf_import;
+pub mod lod;
 pub mod rig;
 pub mod traffic;
 
@@ -38,17 +39,6 @@ pub struct RoadVertex {
     pub normal: [f32; 3],
     pub uv: [f32; 2],
     pub tangent: [f32; 4],
-}
-
-/// A vertex of a prop.
-#[repr(C)]
-#[derive(Debug, Clone, Copy, Pod, Zeroable)]
-pub struct PropVertex {
-    pub position: [f32; 3],
-    pub normal: [f32; 3],
-    pub albedo_roughness: [f32; 4],
-    /// rgb emission; w = 1 when lit only at night.
-    pub emission: [f32; 4],
 }
 
 /// A light of the scene.
@@ -255,14 +245,19 @@ impl Surface {
 
     /// The surface's bounding box (min, max).
     pub fn bounds(&self) -> (Vec3, Vec3) {
-        self.vertices.iter().fold(
-            (Vec3::splat(f32::INFINITY), Vec3::splat(f32::NEG_INFINITY)),
-            |(lo, hi), v| {
-                let p = Vec3::from(v.position);
-                (lo.min(p), hi.max(p))
-            },
-        )
+        bounds_of(&self.vertices)
     }
+}
+
+/// The bounding box (min, max) of vertices.
+pub fn bounds_of(vertices: &[RoadVertex]) -> (Vec3, Vec3) {
+    vertices.iter().fold(
+        (Vec3::splat(f32::INFINITY), Vec3::splat(f32::NEG_INFINITY)),
+        |(lo, hi), v| {
+            let p = Vec3::from(v.position);
+            (lo.min(p), hi.max(p))
+        },
+    )
 }
 
 /// The geometry, materials, lights and cameras of a scene.
@@ -334,103 +329,6 @@ impl Rng {
     }
     fn range(&mut self, a: f32, b: f32) -> f32 {
         a + (b - a) * self.next()
-    }
-}
-
-pub(crate) struct Props(pub(crate) Vec<PropVertex>);
-
-impl Props {
-    /// An axis-aligned box from `min` to `max`.
-    pub(crate) fn cuboid(
-        &mut self,
-        min: Vec3,
-        max: Vec3,
-        albedo: Vec3,
-        roughness: f32,
-        emission: Vec3,
-        night_only: bool,
-    ) {
-        let e = [
-            emission.x,
-            emission.y,
-            emission.z,
-            if night_only { 1.0 } else { 0.0 },
-        ];
-        let ar = [albedo.x, albedo.y, albedo.z, roughness];
-        let c = |x: bool, y: bool, z: bool| {
-            Vec3::new(
-                if x { max.x } else { min.x },
-                if y { max.y } else { min.y },
-                if z { max.z } else { min.z },
-            )
-        };
-        // (normal, four corners counter-clockwise seen from outside)
-        let faces = [
-            (
-                Vec3::X,
-                [
-                    c(true, false, false),
-                    c(true, true, false),
-                    c(true, true, true),
-                    c(true, false, true),
-                ],
-            ),
-            (
-                -Vec3::X,
-                [
-                    c(false, false, true),
-                    c(false, true, true),
-                    c(false, true, false),
-                    c(false, false, false),
-                ],
-            ),
-            (
-                Vec3::Y,
-                [
-                    c(false, true, false),
-                    c(false, true, true),
-                    c(true, true, true),
-                    c(true, true, false),
-                ],
-            ),
-            (
-                -Vec3::Y,
-                [
-                    c(false, false, true),
-                    c(false, false, false),
-                    c(true, false, false),
-                    c(true, false, true),
-                ],
-            ),
-            (
-                Vec3::Z,
-                [
-                    c(true, false, true),
-                    c(true, true, true),
-                    c(false, true, true),
-                    c(false, false, true),
-                ],
-            ),
-            (
-                -Vec3::Z,
-                [
-                    c(false, false, false),
-                    c(false, true, false),
-                    c(true, true, false),
-                    c(true, false, false),
-                ],
-            ),
-        ];
-        for (n, q) in faces {
-            for i in [0, 1, 2, 0, 2, 3] {
-                self.0.push(PropVertex {
-                    position: q[i].to_array(),
-                    normal: n.to_array(),
-                    albedo_roughness: ar,
-                    emission: e,
-                });
-            }
-        }
     }
 }
 

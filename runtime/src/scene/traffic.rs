@@ -16,7 +16,7 @@
 //! of it, from [`EGO_GAP`] metres in front (they never drive through it);
 //! oncoming cars use the whole road.
 
-use crate::scene::{Light, PropVertex, Props, ROAD_END, ROAD_START};
+use crate::scene::{Light, ROAD_END, ROAD_START, RoadVertex};
 use glam::Vec3;
 use std::sync::Arc;
 
@@ -312,30 +312,141 @@ impl CarSpec {
     }
 }
 
-/// The geometry and lights of cars at one instant.
-pub fn geometry(cars: &[CarState], out: &mut Vec<PropVertex>, lights: &mut Vec<Light>) {
-    let mut p = Props(std::mem::take(out));
-    for c in cars {
-        car(&mut p, lights, c);
+/// The parts of a car, each drawn by the wet layer over its own material.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum CarPart {
+    /// The body, in the car's paint.
+    Paint,
+    /// The cabin's windows.
+    Glass,
+    Tyre,
+    /// The spokes of the wheels.
+    Rim,
+    Headlight,
+    Taillight,
+}
+
+impl CarPart {
+    pub const ALL: [CarPart; 6] = [
+        CarPart::Paint,
+        CarPart::Glass,
+        CarPart::Tyre,
+        CarPart::Rim,
+        CarPart::Headlight,
+        CarPart::Taillight,
+    ];
+
+    /// The part's material (the paint's colour for the body): the
+    /// metallic-roughness factors an imported car's would have.
+    pub fn material(self, paint: Vec3) -> crate::scene::SurfaceMaterial {
+        use crate::scene::SurfaceMaterial;
+        let lamp = |name: &str, rgb: Vec3| SurfaceMaterial {
+            emissive: rgb.to_array(),
+            night_only: true,
+            ..SurfaceMaterial::plain(name, Vec3::splat(0.2), 0.1)
+        };
+        match self {
+            CarPart::Paint => SurfaceMaterial::plain("CarPaint", paint, 0.3),
+            CarPart::Glass => SurfaceMaterial::plain("CarGlass", Vec3::splat(0.05), 0.1),
+            CarPart::Tyre => SurfaceMaterial::plain("CarTyre", Vec3::splat(0.03), 0.9),
+            CarPart::Rim => SurfaceMaterial {
+                metallic: 1.0,
+                ..SurfaceMaterial::plain("CarRim", Vec3::new(0.35, 0.35, 0.36), 0.4)
+            },
+            CarPart::Headlight => lamp("CarHeadlight", Vec3::new(1.0, 0.97, 0.9) * 30.0),
+            CarPart::Taillight => lamp("CarTaillight", Vec3::new(1.0, 0.05, 0.02) * 12.0),
+        }
     }
-    *out = p.0;
+}
+
+/// A car's triangles by part, in the car's frame (built once: a car moves
+/// and its wheels turn, its shape stays).
+struct CarParts([Vec<RoadVertex>; 6]);
+
+impl CarParts {
+    fn part(&mut self, p: CarPart) -> &mut Vec<RoadVertex> {
+        &mut self.0[CarPart::ALL.iter().position(|q| *q == p).unwrap()]
+    }
+
+    /// A triangle of part `p`, uvs planar in metres.
+    fn tri(&mut self, p: CarPart, [a, b, c]: [Vec3; 3]) {
+        let n = (b - a).cross(c - a).normalize_or_zero();
+        let t = if n.y.abs() > 0.9 {
+            Vec3::X
+        } else {
+            Vec3::Y.cross(n).normalize_or(Vec3::X)
+        };
+        let out = self.part(p);
+        for v in [a, b, c] {
+            out.push(RoadVertex {
+                position: v.to_array(),
+                normal: n.to_array(),
+                uv: [v.dot(t), v.dot(n.cross(t))],
+                tangent: [t.x, t.y, t.z, 1.0],
+            });
+        }
+    }
+
+    /// An axis-aligned box, faces outward.
+    fn cuboid(&mut self, p: CarPart, min: Vec3, max: Vec3) {
+        let c = |x: bool, y: bool, z: bool| {
+            Vec3::new(
+                if x { max.x } else { min.x },
+                if y { max.y } else { min.y },
+                if z { max.z } else { min.z },
+            )
+        };
+        let centre = (min + max) * 0.5;
+        for axis in 0..3 {
+            for positive in [false, true] {
+                let corner = |u: bool, v: bool| {
+                    let mut k = [false; 3];
+                    k[axis] = positive;
+                    k[(axis + 1) % 3] = u;
+                    k[(axis + 2) % 3] = v;
+                    c(k[0], k[1], k[2])
+                };
+                let mut q = [
+                    corner(false, false),
+                    corner(true, false),
+                    corner(true, true),
+                    corner(false, true),
+                ];
+                if (q[1] - q[0]).cross(q[2] - q[0]).dot(q[0] - centre) < 0.0 {
+                    q.reverse();
+                }
+                self.tri(p, [q[0], q[1], q[2]]);
+                self.tri(p, [q[0], q[2], q[3]]);
+            }
+        }
+    }
+}
+
+/// Vertices a car's wheel takes: eight segments of tread and two faces.
+const WHEEL_SEGMENTS: usize = 8;
+
+/// The geometry and lights of cars at one instant: for each car, its
+/// parts' triangles one after the other in [`CarPart::ALL`]'s order
+/// ([`part_vertices`] of each), in world space.
+pub fn geometry(cars: &[CarState], out: &mut Vec<RoadVertex>, lights: &mut Vec<Light>) {
+    for c in cars {
+        car(out, c);
+        lights_of(c, lights);
+    }
+}
+
+/// Vertices of each part of one car, in [`CarPart::ALL`]'s order.
+pub fn part_vertices() -> [usize; 6] {
+    static N: std::sync::OnceLock<[usize; 6]> = std::sync::OnceLock::new();
+    *N.get_or_init(|| {
+        let parts = shape(&[0.0; 4], &[0.0; 4]);
+        parts.0.each_ref().map(|p| p.len())
+    })
 }
 
 /// Vertices one car takes (for sizing buffers).
 pub fn vertices_per_car() -> usize {
-    static N: std::sync::OnceLock<usize> = std::sync::OnceLock::new();
-    *N.get_or_init(|| {
-        let (mut v, mut l) = (Vec::new(), Vec::new());
-        let spec = CarSpec {
-            id: 0,
-            lane: Arc::new(builtin_lanes().remove(0)),
-            start: 0.0,
-            speed: 0.0,
-            paint: Vec3::ONE,
-        };
-        geometry(&[spec.at(0.0, 0.0)], &mut v, &mut l);
-        v.len()
-    })
+    part_vertices().iter().sum()
 }
 
 /// A car's frame: its ground centre, right, up and forward axes.
@@ -345,59 +456,59 @@ fn frame_of(c: &CarState) -> impl Fn(Vec3) -> Vec3 + Copy {
     move |local: Vec3| at + right * local.x + Vec3::Y * local.y + f * local.z
 }
 
-fn car(p: &mut Props, lights: &mut Vec<Light>, c: &CarState) {
-    // built about the origin facing +z, then turned and moved to the car
-    let first = p.0.len();
-    let none = Vec3::ZERO;
+/// A car's parts in its frame (facing +z on its ground centre), its
+/// wheels lifted by `lift` (where the lane under each is higher) and turned
+/// by `angle`.
+fn shape(lift: &[f32; 4], angle: &[f32; 4]) -> CarParts {
+    let mut p = CarParts(Default::default());
     let (hw, hl) = (0.9, 2.2);
     p.cuboid(
+        CarPart::Paint,
         Vec3::new(-hw, 0.3, -hl),
         Vec3::new(hw, 0.95, hl),
-        c.paint,
-        0.3,
-        none,
-        false,
     );
     p.cuboid(
+        CarPart::Glass,
         Vec3::new(-0.8, 0.95, -1.1),
         Vec3::new(0.8, 1.45, 1.0),
-        Vec3::splat(0.05),
-        0.1,
-        none,
-        false,
     );
-    // each wheel on the lane where it is (a slope lifts or drops it)
-    for ((x, z), w) in AXLES.iter().zip(&c.wheels) {
-        let lift = w.contact.y - c.position.y;
-        wheel(p, Vec3::new(*x, WHEEL_RADIUS + lift, *z), w.angle);
+    for (i, (x, z)) in AXLES.iter().enumerate() {
+        wheel(&mut p, Vec3::new(*x, WHEEL_RADIUS + lift[i], *z), angle[i]);
     }
     for x in [-0.7f32, 0.7] {
         let front = Vec3::new(x, 0.7, hl);
         let back = Vec3::new(x, 0.75, -hl);
         p.cuboid(
+            CarPart::Headlight,
             front - Vec3::new(0.18, 0.07, 0.03),
             front + Vec3::new(0.18, 0.07, 0.03),
-            Vec3::splat(0.2),
-            0.1,
-            Vec3::new(1.0, 0.97, 0.9) * 30.0,
-            true,
         );
         p.cuboid(
+            CarPart::Taillight,
             back - Vec3::new(0.16, 0.06, 0.03),
             back + Vec3::new(0.16, 0.06, 0.03),
-            Vec3::splat(0.2),
-            0.1,
-            Vec3::new(1.0, 0.05, 0.02) * 12.0,
-            true,
         );
     }
+    p
+}
+
+/// One car's parts at its place, appended to `out`.
+fn car(out: &mut Vec<RoadVertex>, c: &CarState) {
+    let lift = std::array::from_fn(|i| c.wheels[i].contact.y - c.position.y);
+    let angle = std::array::from_fn(|i| c.wheels[i].angle);
     let place = frame_of(c);
-    let turn = |n: [f32; 3]| (place(Vec3::from(n)) - place(Vec3::ZERO)).to_array();
-    for v in &mut p.0[first..] {
-        v.position = place(Vec3::from(v.position)).to_array();
-        v.normal = turn(v.normal);
+    let turn = |v: [f32; 3]| (place(Vec3::from(v)) - place(Vec3::ZERO)).to_array();
+    for part in shape(&lift, &angle).0 {
+        out.extend(part.into_iter().map(|v| RoadVertex {
+            position: place(Vec3::from(v.position)).to_array(),
+            normal: turn(v.normal),
+            uv: v.uv,
+            tangent: {
+                let t = turn([v.tangent[0], v.tangent[1], v.tangent[2]]);
+                [t[0], t[1], t[2], v.tangent[3]]
+            },
+        }));
     }
-    lights_of(c, lights);
 }
 
 /// A car's headlights and tail lights (lit at night).
@@ -424,45 +535,32 @@ pub fn lights_of(c: &CarState, lights: &mut Vec<Light>) {
 
 /// A wheel: an octagonal prism about an axle along x, turned by `angle`,
 /// with a light spoke on each face so the turning shows.
-fn wheel(p: &mut Props, centre: Vec3, angle: f32) {
-    const N: usize = 8;
-    let tyre = [0.03, 0.03, 0.03, 0.9];
-    let rim = [0.35, 0.35, 0.36, 0.4];
+fn wheel(p: &mut CarParts, centre: Vec3, angle: f32) {
+    const N: usize = WHEEL_SEGMENTS;
     let hw = TYRE_WIDTH / 2.0;
     let point = |k: f32, x: f32, r: f32| {
         let a = angle + k * std::f32::consts::TAU / N as f32;
         centre + Vec3::new(x, r * a.sin(), r * a.cos())
-    };
-    let mut tri = |a: Vec3, b: Vec3, c: Vec3, ar: [f32; 4]| {
-        let n = (b - a).cross(c - a).normalize_or_zero();
-        for v in [a, b, c] {
-            p.0.push(PropVertex {
-                position: v.to_array(),
-                normal: n.to_array(),
-                albedo_roughness: ar,
-                emission: [0.0; 4],
-            });
-        }
     };
     for i in 0..N {
         let (k0, k1) = (i as f32, i as f32 + 1.0);
         // tread
         let (a, b) = (point(k0, -hw, WHEEL_RADIUS), point(k1, -hw, WHEEL_RADIUS));
         let (c, d) = (point(k1, hw, WHEEL_RADIUS), point(k0, hw, WHEEL_RADIUS));
-        tri(a, b, c, tyre);
-        tri(a, c, d, tyre);
+        p.tri(CarPart::Tyre, [a, b, c]);
+        p.tri(CarPart::Tyre, [a, c, d]);
         // the two faces; segment 0 is the spoke
         for (x, flip) in [(-hw, true), (hw, false)] {
-            let ar = if i == 0 { rim } else { tyre };
+            let part = if i == 0 { CarPart::Rim } else { CarPart::Tyre };
             let (o, e0, e1) = (
                 centre + Vec3::new(x, 0.0, 0.0),
                 point(k0, x, WHEEL_RADIUS),
                 point(k1, x, WHEEL_RADIUS),
             );
             if flip {
-                tri(o, e0, e1, ar);
+                p.tri(part, [o, e0, e1]);
             } else {
-                tri(o, e1, e0, ar);
+                p.tri(part, [o, e1, e0]);
             }
         }
     }
