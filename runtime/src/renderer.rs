@@ -43,6 +43,8 @@ pub struct Renderer {
     /// What binding the material's fields did (baked or cached).
     field_reports: Vec<crate::fields::FieldReport>,
     water_probe: Option<std::sync::Arc<crate::material::WaterProbe>>,
+    /// The water under the wheels, from the graph of the surface each is on.
+    wheel_water: crate::scene::ground::WheelWater,
     material_swaps: u64,
     /// The passes of the road scene (reflection, G-buffer, lighting), the
     /// water simulations and the effects; `order` is the order the passes
@@ -139,6 +141,14 @@ impl Renderer {
         }
         let mut surface_materials = Vec::new();
         let wet_layer = crate::preset::wet_layer()?;
+        let wheel_water = crate::scene::ground::WheelWater::new(
+            scene,
+            &slots,
+            std::iter::once(&wet_layer)
+                .chain(bound)
+                .map(|m| m.water.clone())
+                .collect(),
+        );
         for m in std::iter::once(&wet_layer).chain(bound) {
             let (m, _) = crate::fields::bind(gpu, m)?;
             surface_materials.push(material_pass(
@@ -195,6 +205,7 @@ impl Renderer {
             rain_map,
             material_interface: material.interface.clone(),
             water_probe: material.water.clone(),
+            wheel_water,
             material_swaps: 0,
             field_reports,
             passes,
@@ -505,6 +516,13 @@ impl Renderer {
             .swap(0, std::sync::atomic::Ordering::Relaxed)
     }
 
+    /// The standing water (0 to 1 of the frame's puddle depth) under a
+    /// wheel touching `at`: the graph of the surface there evaluated at its
+    /// uv (the road's material on a road surface or the ground plane).
+    pub fn puddle_under(&self, f: &FrameState, at: glam::Vec3) -> f32 {
+        self.wheel_water.puddle(f, self.water_probe.as_deref(), at)
+    }
+
     /// The name of the lane car `id` drives.
     pub fn lane_of(&self, id: u32) -> Option<&str> {
         self.cars
@@ -563,6 +581,7 @@ impl Renderer {
             surface_materials: &self.surface_materials,
             surfaces: &self.surfaces,
             water: self.water_probe.as_deref(),
+            wheel_water: &self.wheel_water,
             landing_feed: self.water_pass().landing_feed(f, &self.material),
             material_generation: self.material_swaps,
             frame: &frame,

@@ -67,6 +67,28 @@ fn frame_json(dir: &Path, k: u32) -> serde_json::Value {
     serde_json::from_str(&std::fs::read_to_string(file).unwrap()).unwrap()
 }
 
+/// `render PRESET --scene SCENE --camera CAMERA` at 32 x 18 without the
+/// effects and simulations into `out`, `extra` flags after; it must exit 0.
+fn render_small(preset: &str, scene: &Path, camera: &str, out: &Path, extra: &[&str]) {
+    let mut args = vec![
+        "render",
+        preset,
+        "--scene",
+        scene.to_str().unwrap(),
+        "--camera",
+        camera,
+        "--size",
+        "32x18",
+        "--no-effects",
+        "--no-simulation",
+        "--out",
+        out.to_str().unwrap(),
+    ];
+    args.extend_from_slice(extra);
+    let r = run(&args);
+    assert_eq!(r.code, 0, "{}", r.err);
+}
+
 /// A JSON [x, y, z].
 fn v3(j: &serde_json::Value) -> Vec3 {
     let a: Vec<f32> = serde_json::from_value(j.clone()).unwrap();
@@ -79,11 +101,7 @@ fn scene_of(m: Meshes) -> Scene {
     Scene {
         surfaces,
         materials,
-        lights: Vec::new(),
-        lanes: Vec::new(),
-        cars: Vec::new(),
-        cameras: Vec::new(),
-        camera_paths: Vec::new(),
+        ..Default::default()
     }
 }
 
@@ -919,25 +937,13 @@ fn a_camera_the_gltf_animates_moves_along_its_animation() {
     );
     let out = dir.path().join("frames");
     let _g = lock();
-    let r = run(&[
-        "render",
+    render_small(
         "wet-asphalt",
-        "--scene",
-        file.to_str().unwrap(),
-        "--camera",
+        &file,
         "dolly",
-        "--frames",
-        "3",
-        "--fps",
-        "2",
-        "--size",
-        "32x18",
-        "--no-effects",
-        "--no-simulation",
-        "--out",
-        out.to_str().unwrap(),
-    ]);
-    assert_eq!(r.code, 0, "{}", r.err);
+        &out,
+        &["--frames", "3", "--fps", "2"],
+    );
     let pose = |k: u32| frame_json(&out, k)["camera_pose"].clone();
     // at 0 s, half-way at 0.5 s, and held at its end at 1 s
     for (k, z) in [(0, 0.0), (1, 5.0), (2, 10.0)] {
@@ -1067,4 +1073,61 @@ fn the_traffic_s_cars_are_wet_by_the_wet_layer_over_their_paint() {
         (dr / pr - 1.0).abs() < 0.25,
         "paint {paint} against the pixel {d:?}"
     );
+}
+
+#[test]
+fn the_water_under_a_wheel_comes_from_the_graph_of_the_surface_it_is_on() {
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    // two strips of road side by side: the left drawn by the preset's
+    // puddles, the right bound to a dry graph; a lane on each
+    let mut m = Meshes::default();
+    m.cuboid(
+        Vec3::new(-8.0, -0.1, -50.0),
+        Vec3::new(0.0, 0.0, 150.0),
+        SurfaceMaterial::plain("WetRoad", Vec3::splat(0.08), 0.6),
+    );
+    m.cuboid(
+        Vec3::new(0.0, -0.1, -50.0),
+        Vec3::new(8.0, 0.0, 150.0),
+        SurfaceMaterial::plain("DryRoad", Vec3::splat(0.08), 0.6),
+    );
+    let mut road = scene_of(m);
+    road.lanes = vec![
+        rainforge_runtime::traffic::Lane::new(
+            "wet",
+            vec![Vec3::new(-4.0, 0.0, -40.0), Vec3::new(-4.0, 0.0, 140.0)],
+        )
+        .unwrap(),
+        rainforge_runtime::traffic::Lane::new(
+            "dry",
+            vec![Vec3::new(4.0, 0.0, 140.0), Vec3::new(4.0, 0.0, -40.0)],
+        )
+        .unwrap(),
+    ];
+    road.cameras = vec![("over".into(), Camera::preset(CameraPreset::Top))];
+    std::fs::write(d.join("road.glb"), to_glb(&road)).unwrap();
+    std::fs::write(
+        d.join("road.ron"),
+        r#"(gltf: "road.glb", surfaces: [(match: "DryRoad", material: "dry-asphalt")])"#,
+    )
+    .unwrap();
+    let out = d.join("frames");
+    let _g = lock();
+    render_small("deep-puddles", &d.join("road.ron"), "over", &out, &[]);
+    let frame = frame_json(&out, 0);
+    let (mut wet, mut dry) = (Vec::new(), Vec::new());
+    for c in frame["cars"].as_array().unwrap() {
+        for w in c["wheels"].as_array().unwrap() {
+            let mm = w["puddle_mm"].as_f64().unwrap();
+            match c["lane"].as_str().unwrap() {
+                "wet" => wet.push(mm),
+                _ => dry.push(mm),
+            }
+        }
+    }
+    assert!(!wet.is_empty() && !dry.is_empty());
+    // the puddles' graph holds water under some wheels; the dry graph none
+    assert!(wet.iter().any(|mm| *mm > 0.1), "{wet:?}");
+    assert!(dry.iter().all(|mm| *mm == 0.0), "{dry:?}");
 }

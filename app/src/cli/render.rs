@@ -518,6 +518,7 @@ fn frame_metadata(
                     "contact": w.contact.to_array(),
                     "velocity": w.velocity.to_array(),
                     "water_film_mm": w.water_film_mm,
+                    "puddle_mm": renderer.puddle_under(f.state, w.contact) * f.state.puddle_depth_mm,
                 })).collect::<Vec<_>>(),
             }))
             .collect::<Vec<_>>(),

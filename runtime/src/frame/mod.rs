@@ -95,6 +95,8 @@ pub struct FrameContext<'a> {
     pub(crate) surfaces: &'a crate::surfaces::Surfaces,
     /// Where the material holds standing water.
     pub(crate) water: Option<&'a crate::material::WaterProbe>,
+    /// The water under a wheel, from the surface it stands on.
+    pub(crate) wheel_water: &'a crate::scene::ground::WheelWater,
     /// Where this frame's landings of the effects' drops strike the
     /// ripples, as the water runs them; none: they strike nothing.
     pub(crate) landing_feed: Option<crate::resources::landings::LandingFeed>,

@@ -172,13 +172,8 @@ pub fn import_with(path: &Path, limits: &Limits) -> Result<Imported, ImportError
     let materials = read_materials(doc, base, &buffers, limits, &fail)?;
     let default_material = materials.len();
     let mut scene = Scene {
-        surfaces: Vec::new(),
         materials,
-        lights: Vec::new(),
-        lanes: Vec::new(),
-        cars: Vec::new(),
-        cameras: Vec::new(),
-        camera_paths: Vec::new(),
+        ..Default::default()
     };
     scene.materials.push(SurfaceMaterial {
         metallic: 1.0,

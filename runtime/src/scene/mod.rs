@@ -10,6 +10,7 @@ pub mod binding;
 pub mod file;
 pub mod gltf_export;
 pub mod gltf_import;
+pub mod ground;
 pub mod lod;
 pub mod rig;
 pub mod traffic;
@@ -261,7 +262,7 @@ pub fn bounds_of(vertices: &[RoadVertex]) -> (Vec3, Vec3) {
 }
 
 /// The geometry, materials, lights and cameras of a scene.
-#[derive(Debug, Clone)]
+#[derive(Debug, Clone, Default)]
 pub struct Scene {
     /// What stands still, each surface bound to a material graph when the
     /// scene is drawn ([`binding`]).

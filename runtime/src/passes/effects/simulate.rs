@@ -281,9 +281,9 @@ impl EffectsPass {
         ];
         match emitter {
             "wheels" => {
-                let wheels = wheel_cache
-                    .entry(step_time.to_bits())
-                    .or_insert_with(|| wheel_sources(&states, f, ctx.water));
+                let wheels = wheel_cache.entry(step_time.to_bits()).or_insert_with(|| {
+                    wheel_sources(&states, f, |at| ctx.wheel_water.puddle(f, ctx.water, at))
+                });
                 u.sources[0] = wheels.len() as u32;
                 u.wheels[..wheels.len()].copy_from_slice(wheels);
             }
@@ -326,11 +326,12 @@ impl EffectsPass {
 
 /// The wheels of the cars as sources: contact, velocity, travel direction,
 /// tyre, the outward side, and the water under each (held in the texture,
-/// the film above it, the material's puddle there).
+/// the film above it, the puddle of the surface's graph there: `puddle_at`,
+/// 0 to 1 of the frame's puddle depth).
 fn wheel_sources(
     cars: &[crate::scene::traffic::CarState],
     f: &crate::frame::FrameState,
-    water: Option<&crate::material::WaterProbe>,
+    puddle_at: impl Fn(glam::Vec3) -> f32,
 ) -> Vec<SourceRecord> {
     let mut out = Vec::new();
     for c in cars {
@@ -341,8 +342,7 @@ fn wheel_sources(
                 return out;
             }
             let side = right * (w.contact - c.position).dot(right).signum();
-            let puddle =
-                water.map_or(0.0, |p| p.depth(&f.surface_at(w.contact))) * f.puddle_depth_mm;
+            let puddle = puddle_at(w.contact) * f.puddle_depth_mm;
             let film = w.water_film_mm.max(0.0);
             let texture = f.texture_water_mm.max(0.0);
             let index = out.len() as f32;
