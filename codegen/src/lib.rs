@@ -265,6 +265,19 @@ pub struct Options {
 }
 
 /// Compiles a graph against the built-in library.
+/// The WGSL of the named shared helpers and of those they depend on, in
+/// emission order: for a runtime shader that shades as a node does (the
+/// planar reflection's wet surfaces call `rf_wet_porous`, the
+/// `wet.porous` node's function).
+pub fn helper_source(names: &[&'static str]) -> String {
+    let used: std::collections::BTreeSet<&'static str> = names.iter().copied().collect();
+    helpers::closure(&used)
+        .iter()
+        .map(|h| h.code)
+        .collect::<Vec<_>>()
+        .join("\n")
+}
+
 pub fn compile(graph: &Graph) -> Result<CompiledShader, CompileError> {
     compile_with(graph, rainforge_graph::library(), &Options::default())
 }

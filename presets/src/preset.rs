@@ -108,6 +108,11 @@ pub struct Preset {
     /// the preset's file; `--scene` takes its place.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub scene: Option<String>,
+    /// The camera's keyframes for sequences, as `render --camera-path`
+    /// reads them (`"T:X,Y,Z>TX,TY,TZ[,FOV];..."`); `--camera` or
+    /// `--camera-path` take their place.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub camera_path: Option<String>,
     /// The effects the preset runs, in the order they are drawn.
     #[serde(default)]
     pub effects: Vec<EffectRef>,
@@ -288,6 +293,7 @@ pub(crate) fn upgrade_1_to_2(v1: PresetV1) -> Result<(Preset, String), PresetErr
             textures: v1.textures,
             traffic: Traffic::default(),
             scene: None,
+            camera_path: None,
             effects: Vec::new(),
             fields: Vec::new(),
             water: Default::default(),
@@ -363,6 +369,7 @@ impl Preset {
             textures: BTreeMap::new(),
             traffic: Traffic::default(),
             scene: None,
+            camera_path: None,
             effects: vec![EffectRef::builtin(crate::effects::RAIN)],
             fields: Vec::new(),
             water: Default::default(),

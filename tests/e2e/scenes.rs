@@ -1,7 +1,7 @@
 //! Scenes beyond the built-in street: the street exported as glTF and read
 //! back, a facade of an imported scene wet by the rain, and the errors a
 //! bad scene gets (the file and a JSON pointer into it, nothing written),
-//! and cars on a scene's own lane.
+//! cars on a scene's own lane, and instanced meshes drawn in batches.
 
 use crate::cli::run;
 use crate::render::{colour_score, gpu, lock, looks_the_same, preset_state};
@@ -863,6 +863,40 @@ fn a_preset_names_its_scene_and_its_bundle_carries_it() {
     let r = run(&["validate", d.join("odd.ron").to_str().unwrap()]);
     assert_eq!(r.code, 1, "{}", r.err);
     assert!(r.err.contains("scene \"scenes/road.png\""), "{}", r.err);
+    // the preset keys its camera: 10 m along +z in a second
+    p.scene = Some("scenes/road.glb".into());
+    p.camera_path = Some("0:0,1.5,0>0,0.5,20;1:0,1.5,10>0,0.5,30".into());
+    std::fs::write(d.join("path.ron"), p.to_ron()).unwrap();
+    let out = d.join("path");
+    let r = run(&[
+        "render",
+        d.join("path.ron").to_str().unwrap(),
+        "--frames",
+        "2",
+        "--fps",
+        "2",
+        "--size",
+        "32x18",
+        "--no-effects",
+        "--no-simulation",
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    assert_eq!(r.code, 0, "{}", r.err);
+    let at = v3(&frame_json(&out, 1)["camera_pose"]["position"]);
+    assert!((at - Vec3::new(0.0, 1.5, 5.0)).length() < 1e-3, "{at}");
+    // a path that does not read is the preset's error, naming the field
+    p.camera_path = Some("0:0,1.5,0>0,0.5".into());
+    std::fs::write(d.join("badpath.ron"), p.to_ron()).unwrap();
+    let r = run(&[
+        "render",
+        d.join("badpath.ron").to_str().unwrap(),
+        "--out",
+        d.join("bp").to_str().unwrap(),
+    ]);
+    assert_eq!(r.code, 1, "{}", r.err);
+    assert!(r.err.contains("camera_path"), "{}", r.err);
+    assert!(!d.join("bp").exists());
 }
 
 /// A glTF of a 40 m quad of road and a camera "dolly" whose animation
@@ -1130,4 +1164,79 @@ fn the_water_under_a_wheel_comes_from_the_graph_of_the_surface_it_is_on() {
     // the puddles' graph holds water under some wheels; the dry graph none
     assert!(wet.iter().any(|mm| *mm > 0.1), "{wet:?}");
     assert!(dry.iter().all(|mm| *mm == 0.0), "{dry:?}");
+}
+
+/// A glTF of 40 upright tiles (2 x 1 m, facing -z) in a grid 4 m apart:
+/// every node an instance of one mesh, or (`shared: false`) each with a
+/// mesh of its own over the same data.
+fn tiles_gltf(dir: &Path, name: &str, shared: bool) -> std::path::PathBuf {
+    let f = |v: &[f32]| v.iter().flat_map(|x| x.to_le_bytes()).collect::<Vec<u8>>();
+    let mut bin = f(&[-0.5, 0.0, 0.0, 0.5, 0.0, 0.0, 0.5, 2.0, 0.0, -0.5, 2.0, 0.0]);
+    bin.extend([0u16, 2, 1, 0, 3, 2].iter().flat_map(|i| i.to_le_bytes()));
+    std::fs::write(dir.join("tile.bin"), &bin).unwrap();
+    let mut nodes = Vec::new();
+    let mut meshes = Vec::new();
+    for i in 0..40 {
+        let (x, z) = (-6.0 + 4.0 * (i % 4) as f32, 10.0 + 4.0 * (i / 4) as f32);
+        let mesh = if shared { 0 } else { i };
+        nodes.push(serde_json::json!({"name": "Tile", "mesh": mesh, "translation": [x, 0.0, z]}));
+        if !shared || i == 0 {
+            meshes.push(serde_json::json!({"name": "Tile", "primitives": [{"attributes": {"POSITION": 0}, "indices": 1, "material": 0}]}));
+        }
+    }
+    gltf_with(
+        dir,
+        name,
+        serde_json::json!({
+            "scenes": [{"nodes": (0..40).collect::<Vec<_>>()}],
+            "nodes": nodes,
+            "meshes": meshes,
+            "materials": [{"name": "Tile", "pbrMetallicRoughness": {"baseColorFactor": [0.6, 0.3, 0.2, 1.0]}}],
+            "buffers": [{"uri": "tile.bin", "byteLength": bin.len()}],
+            "bufferViews": [
+                {"buffer": 0, "byteOffset": 0, "byteLength": 48},
+                {"buffer": 0, "byteOffset": 48, "byteLength": 12},
+            ],
+            "accessors": [
+                {"bufferView": 0, "componentType": 5126, "count": 4, "type": "VEC3", "min": [-0.5, 0.0, 0.0], "max": [0.5, 2.0, 0.0]},
+                {"bufferView": 1, "componentType": 5123, "count": 6, "type": "SCALAR"},
+            ],
+        }),
+    )
+}
+
+#[test]
+fn instances_of_a_mesh_draw_as_one_per_square_and_look_as_copies_do() {
+    let dir = tempfile::tempdir().unwrap();
+    let shared = import(&tiles_gltf(dir.path(), "shared.gltf", true))
+        .unwrap()
+        .scene;
+    let copies = import(&tiles_gltf(dir.path(), "copies.gltf", false))
+        .unwrap()
+        .scene;
+    // 40 meshes of their own stay 40 surfaces; 40 instances of one mesh
+    // are one draw for each 32 m square they stand in (two across, two
+    // along)
+    assert_eq!(copies.surfaces.len(), 40);
+    assert_eq!(shared.surfaces.len(), 4);
+    assert_eq!(shared.triangles(), copies.triangles());
+    assert_eq!(shared.triangles(), 80);
+    let mut state = preset_state("dry-asphalt", CameraPreset::Driver);
+    state.camera = Camera {
+        position: Vec3::new(0.0, 1.0, 0.0),
+        target: Vec3::new(0.0, 1.0, 20.0),
+        up: Vec3::Y,
+        fov_y: 60.0,
+    };
+    let _g = lock();
+    let (a, _) = render(&shared, "dry-asphalt", &state);
+    let (b, _) = render(&copies, "dry-asphalt", &state);
+    let score = colour_score(&a, &b);
+    assert!(looks_the_same(score), "{score:?}");
+    // the tiles are there: the middle of the view is not the sky's colour
+    let mid = a.get_pixel(W / 2 + 8, H / 2);
+    assert!(
+        mid[0] > mid[2],
+        "a tile's terracotta at the centre: {mid:?}"
+    );
 }

@@ -29,6 +29,10 @@ pub struct BenchArgs {
     /// of 50 materials, beside the street), written as glTF and imported.
     #[arg(long, value_name = "N", default_value_t = 1_000_000)]
     scene_triangles: usize,
+    /// Also measure this scene (.gltf, .glb or a .ron binding), drawn with
+    /// deep-puddles from its first camera: the row `scene`.
+    #[arg(long, value_name = "FILE")]
+    scene: Option<std::path::PathBuf>,
 }
 
 /// Each pass's time in ms.
@@ -183,11 +187,58 @@ pub fn bench(io: &mut Io, a: &BenchArgs) -> Result<(), Failure> {
     );
     scene_rows(&mut b)?;
     let import_ms = big_scene_row(&mut b, settings.scene_triangles)?;
+    if let Some(path) = &a.scene {
+        let loaded = super::scene::load_scene(io, path)?;
+        user_scene_row(&mut b, &loaded)?;
+    }
     water_rows(&mut b)?;
     let renderer = effect_rows(&mut b)?;
     update_row(&mut b, renderer)?;
     bake_rows(&mut b)?;
     report(io, &b, &settings, base_ms, import_ms)
+}
+
+/// The user's scene, its bindings and traffic, drawn with deep-puddles
+/// from its first camera (the driver's where it has none): the `scene`
+/// row.
+fn user_scene_row(
+    b: &mut Bench,
+    loaded: &rainforge_runtime::scene::file::LoadedScene,
+) -> Result<(), Failure> {
+    let mut scene = loaded.scene.clone();
+    scene.drive(1, Some(&rainforge_runtime::traffic::Traffic::default()));
+    let preset = library::get("deep-puddles").expect("built-in preset");
+    let material = material_of_preset(&preset, Path::new(".")).map_err(usage)?;
+    let renderer = Renderer::with_bindings(
+        b.gpu,
+        &material,
+        &scene,
+        &loaded.bindings,
+        &loaded.bound,
+        b.size.0,
+        b.size.1,
+    )
+    .map_err(usage)?;
+    let (wk, d) = weather_at(&preset.weather, preset.weather.time);
+    let mut state = frame_state(&wk, &d, CameraPreset::Driver, true);
+    if let Some((_, c)) = scene.cameras.first() {
+        state.camera = *c;
+    }
+    let (times, passes) = time_sequence(&renderer, b.gpu, &|_| state, b.frames)?;
+    push(
+        &mut b.rows,
+        "scene",
+        format!(
+            "the scene given, {} triangles, {} surfaces (deep-puddles)",
+            scene.triangles(),
+            scene.surfaces.len()
+        ),
+        preset.name.clone(),
+        renderer.triangles(),
+        median_of(times),
+        pass_ms(&passes),
+    );
+    Ok(())
 }
 
 /// A generated scene of `triangles` triangles in 500 meshes (subdivided

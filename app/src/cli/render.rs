@@ -28,9 +28,10 @@ pub struct RenderArgs {
     /// driver, roadside or top, a camera of the scene by name, or ego: the
     /// driver's seat riding along the road at the traffic's speed (in a
     /// scene without a "driver" camera: riding its first lane, 9 m behind
-    /// the lane's first car).
-    #[arg(long, default_value = "driver")]
-    camera: String,
+    /// the lane's first car). Default: the preset's camera_path where it
+    /// has one, else driver.
+    #[arg(long)]
+    camera: Option<String>,
     /// A camera path for sequences instead of --camera:
     /// "T:X,Y,Z>TX,TY,TZ[,FOV];..." (seconds from the first frame, the
     /// position and the point looked at, metres; the vertical field of view,
@@ -208,6 +209,20 @@ impl RenderSettings {
                 problem.replace("traffic.speed_kmh", "--car-speed"),
             ));
         }
+        // --camera-path, or (unless --camera names one) the preset's path
+        let camera_path = match (&a.camera_path, &a.camera, &preset.camera_path) {
+            (Some(text), _, _) => Some(
+                rainforge_runtime::scene::rig::parse_path(text)
+                    .map_err(|e| Failure::Usage(format!("--camera-path: {e}")))?,
+            ),
+            (None, None, Some(text)) => Some(
+                rainforge_runtime::scene::rig::parse_path(text).map_err(|e| {
+                    let _ = writeln!(io.err, "{}: error: camera_path: {e}", a.source);
+                    Failure::Invalid
+                })?,
+            ),
+            _ => None,
+        };
         // --scene, or the scene the preset names
         let scene = a
             .scene
@@ -225,14 +240,8 @@ impl RenderSettings {
             weather,
             seed,
             size: a.size,
-            camera: a.camera.clone(),
-            camera_path: match &a.camera_path {
-                Some(text) => Some(
-                    rainforge_runtime::scene::rig::parse_path(text)
-                        .map_err(|e| Failure::Usage(format!("--camera-path: {e}")))?,
-                ),
-                None => None,
-            },
+            camera: a.camera.clone().unwrap_or_else(|| "driver".into()),
+            camera_path,
             scene,
             frames: a.frames,
             fps: a.fps,

@@ -46,8 +46,17 @@ use crate::targets::Targets;
 use rainforge_codegen::contract::PRELUDE;
 
 use crate::frame::{COMMON, FULLSCREEN};
-pub(crate) const PROPS: &str = include_str!("props.wgsl");
-pub(crate) const SURFACE_FORWARD: &str = include_str!("surface_forward.wgsl");
+const PROPS: &str = include_str!("props.wgsl");
+const SURFACE_FORWARD: &str = include_str!("surface_forward.wgsl");
+
+/// The planar reflection's module: the forward shading of `props.wgsl`
+/// over the `wet.porous` node's helper, and the surfaces' vertex stage.
+pub(crate) fn reflected_surfaces_source() -> String {
+    format!(
+        "{PRELUDE}{COMMON}{}{PROPS}{SURFACE_FORWARD}",
+        rainforge_codegen::helper_source(&["rf_wet_porous"])
+    )
+}
 
 /// A target passes read and write.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord)]
@@ -191,13 +200,9 @@ fn stage_order(
 
 /// The shaders of the runtime, without a material, as one WGSL text per
 /// module (for validation and tests).
-pub fn runtime_modules() -> [(&'static str, String); 5] {
+pub fn runtime_modules() -> [(&'static str, String); 4] {
     [
-        ("props", format!("{PRELUDE}{COMMON}{PROPS}")),
-        (
-            "surfaces (reflected)",
-            format!("{PRELUDE}{COMMON}{PROPS}{SURFACE_FORWARD}"),
-        ),
+        ("surfaces (reflected)", reflected_surfaces_source()),
         ("sky", format!("{PRELUDE}{COMMON}{FULLSCREEN}")),
         (
             "lighting",

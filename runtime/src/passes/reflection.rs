@@ -4,7 +4,7 @@
 //! `fullscreen.wgsl`, the cars' and surfaces' in `surface_forward.wgsl`
 //! (over the forward shading of `props.wgsl`).
 
-use super::{FrameContext, PROPS, Pass, Resource, SURFACE_FORWARD, Shared};
+use super::{FrameContext, Pass, Resource, Shared, reflected_surfaces_source};
 use crate::frame::FrameState;
 use crate::frame::{COMMON, FULLSCREEN};
 use crate::gpu::{PipelineSpec, begin, clear, clear_depth, depth_state, module, pipeline, target};
@@ -35,7 +35,7 @@ impl ReflectionPass {
         let surface_module = module(
             s.device,
             "surfaces (reflected)",
-            format!("{PRELUDE}{COMMON}{PROPS}{SURFACE_FORWARD}"),
+            reflected_surfaces_source(),
         );
         let surfaces = pipeline(
             s.device,

@@ -1,7 +1,7 @@
 // ---- rainforge runtime: scene surfaces shaded forward (the planar reflection)
 // The mirrored image is half resolution and blurred by the road's
 // roughness: surfaces are shaded here from their own material's factors
-// (not their graphs), darkened by the weather's wetness as props are.
+// (not their graphs), wet by the porous model of props.wgsl.
 struct SurfaceBlock {
     base_color: vec4<f32>,
     pbr: vec4<f32>,
@@ -24,6 +24,6 @@ fn vs_surface(v: SurfaceIn) -> PropOut {
     o.world_position = v.position;
     o.normal = v.normal;
     o.albedo_roughness = vec4<f32>(surface_block.base_color.rgb, surface_block.pbr.y);
-    o.emission = surface_block.emission.rgb;
+    o.emission = vec4<f32>(surface_block.emission.rgb, surface_block.pbr.x);
     return o;
 }

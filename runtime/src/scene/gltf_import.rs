@@ -195,6 +195,8 @@ pub fn import_with(path: &Path, limits: &Limits) -> Result<Imported, ImportError
     // of view, for its animation
     let mut camera_nodes: std::collections::HashMap<usize, (Mat4, String, f32)> =
         Default::default();
+    // the mesh and primitive each surface is an instance of
+    let mut instance_of: Vec<(usize, usize)> = Vec::new();
     while let Some((node, parent)) = todo.pop() {
         visited += 1;
         if visited > limits.nodes {
@@ -231,6 +233,7 @@ pub fn import_with(path: &Path, limits: &Limits) -> Result<Imported, ImportError
                     .or(node.name())
                     .map(String::from)
                     .unwrap_or_else(|| format!("mesh.{}", mesh.index()));
+                instance_of.push((mesh.index(), prim.index()));
                 scene.surfaces.push(Surface {
                     name,
                     material: prim.material().index().unwrap_or(default_material),
@@ -313,6 +316,7 @@ pub fn import_with(path: &Path, limits: &Limits) -> Result<Imported, ImportError
             todo.push((child, world));
         }
     }
+    scene.surfaces = batch_instances(std::mem::take(&mut scene.surfaces), &instance_of);
     scene.camera_paths = camera_animations(doc, &buffers, &camera_nodes, &mut warnings, &file)
         .map_err(|(pointer, message)| fail(&pointer, message))?;
     if scene
@@ -323,6 +327,52 @@ pub fn import_with(path: &Path, limits: &Limits) -> Result<Imported, ImportError
         scene.materials.pop();
     }
     Ok(Imported { scene, warnings })
+}
+
+/// Side of the squares (metres, over x and z) whose instances of a mesh
+/// are drawn as one.
+pub const BATCH_M: f32 = 32.0;
+
+/// The instances of a mesh (nodes that share a mesh primitive, of one
+/// material and name) joined into one surface per [`BATCH_M`] square their
+/// centres stand in: one draw each, culled and made coarser square by
+/// square. Surfaces no other shares a primitive with stay as they are, in
+/// order; a batch takes the place of its first instance.
+fn batch_instances(surfaces: Vec<Surface>, instance_of: &[(usize, usize)]) -> Vec<Surface> {
+    use std::collections::HashMap;
+    let mut count: HashMap<(usize, usize), usize> = HashMap::new();
+    for k in instance_of {
+        *count.entry(*k).or_default() += 1;
+    }
+    type Key = ((usize, usize), usize, String, (i64, i64));
+    let mut batch_at: HashMap<Key, usize> = HashMap::new();
+    let mut out: Vec<Surface> = Vec::new();
+    for (s, k) in surfaces.into_iter().zip(instance_of) {
+        if count[k] < 2 {
+            out.push(s);
+            continue;
+        }
+        let (lo, hi) = s.bounds();
+        let c = (lo + hi) * 0.5;
+        let square = (
+            (c.x / BATCH_M).floor() as i64,
+            (c.z / BATCH_M).floor() as i64,
+        );
+        let key = (*k, s.material, s.name.clone(), square);
+        match batch_at.get(&key) {
+            Some(&i) => {
+                let b = &mut out[i];
+                let first = b.vertices.len() as u32;
+                b.vertices.extend_from_slice(&s.vertices);
+                b.indices.extend(s.indices.iter().map(|i| first + i));
+            }
+            None => {
+                batch_at.insert(key, out.len());
+                out.push(s);
+            }
+        }
+    }
+    out
 }
 
 /// Keys of one animated property: times (s) and values.
