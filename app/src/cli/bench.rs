@@ -741,6 +741,11 @@ fn report(
         s.push_str(&format!(" {id} {r:.2}x"));
     }
     s.push('\n');
+    if let Some(r) = scene_ratio {
+        s.push_str(&format!(
+            "scene-1m / puddles: {r:.2}x; the scene's import: {import_ms:.0} ms\n"
+        ));
+    }
     s.push_str("\nper pass, one frame, each pass waited for (ms):\n");
     for Row { label, passes, .. } in rows.iter().skip(1) {
         let split: Vec<String> = passes
