@@ -422,7 +422,7 @@ impl CarParts {
     }
 }
 
-/// Vertices a car's wheel takes: eight segments of tread and two faces.
+/// Segments of a wheel: each a quad of tread and a triangle of each face.
 const WHEEL_SEGMENTS: usize = 8;
 
 /// The geometry and lights of cars at one instant: for each car, its
