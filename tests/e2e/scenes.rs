@@ -607,8 +607,11 @@ fn cars_drive_a_scene_lane_and_the_ego_camera_rides_it() {
     use rainforge_runtime::traffic::Lane;
     let dir = tempfile::tempdir().unwrap();
     let d = dir.path();
-    // the glTF holds a straight lane; the binding puts a bend in its place
+    // the glTF holds a straight lane; the binding puts a bend in its place.
+    // It has a driver's camera too: the ego rides the scene's own lane
+    // (a seat moving straight on would meet its cars)
     let mut road = open_road();
+    road.cameras = vec![("driver".into(), Camera::preset(CameraPreset::Driver))];
     road.lanes = vec![
         Lane::new(
             "straight",

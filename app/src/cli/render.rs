@@ -27,9 +27,9 @@ pub struct RenderArgs {
     size: (u32, u32),
     /// driver, roadside or top, a camera of the scene by name, or ego: the
     /// driver's seat riding along the road at the traffic's speed (in a
-    /// scene without a "driver" camera: riding its first lane, 9 m behind
-    /// the lane's first car). Default: the preset's camera_path where it
-    /// has one, else driver.
+    /// scene with lanes of its own: riding its first lane, 9 m behind the
+    /// lane's first car). Default: the preset's camera_path where it has
+    /// one, else driver.
     #[arg(long)]
     camera: Option<String>,
     /// A camera path for sequences instead of --camera:
@@ -292,7 +292,10 @@ fn renderer_of(
         Some(path.clone())
     } else if s.camera == "ego" {
         let speed = s.traffic.speed_kmh / 3.6;
-        match (named("driver"), scene.lanes.first()) {
+        // a scene's own lanes are ridden (its cars would drive through a
+        // seat moving straight on); the built-in street's from the seat
+        let own_lanes = scene.lanes != rainforge_runtime::traffic::builtin_lanes();
+        match (named("driver").filter(|_| !own_lanes), scene.lanes.first()) {
             // the driver's seat, moving with the traffic of its lane
             (Some(seat), _) => Some(CameraRig::Ego {
                 seat,
@@ -314,6 +317,11 @@ fn renderer_of(
                     fov_y: 55.0,
                 })
             }
+            (None, None) if named("driver").is_some() => Some(CameraRig::Ego {
+                seat: named("driver").unwrap(),
+                speed,
+                start: s.weather.time,
+            }),
             (None, None) => {
                 return Err(Failure::Usage(
                     "--camera ego: the scene has neither a camera named \"driver\" nor a lane to ride"
