@@ -28,6 +28,7 @@
 
 pub mod bake;
 pub mod bench;
+pub mod dataset;
 pub mod fields;
 pub mod frame;
 pub mod gpu;

@@ -52,6 +52,8 @@ pub struct Renderer {
     passes: Vec<Box<dyn Pass>>,
     water: passes::water::WaterPass,
     effects: Option<passes::effects::EffectsPass>,
+    /// The labels, where the frame is labelled ([`Renderer::set_labels`]).
+    labels: Option<passes::labels::LabelPass>,
     order: passes::Order,
     geometry: Geometry,
     lights: Vec<Light>,
@@ -211,6 +213,7 @@ impl Renderer {
             passes,
             water,
             effects: None,
+            labels: None,
             order: passes::Order::default(),
             geometry,
             lights: scene.lights.clone(),
@@ -233,6 +236,9 @@ impl Renderer {
         if let Some(e) = &self.effects {
             list.push(e);
         }
+        if let Some(l) = &self.labels {
+            list.push(l);
+        }
         list
     }
 
@@ -245,7 +251,19 @@ impl Renderer {
         Ok(())
     }
 
+    /// What the passes share when they are built.
+    fn shared<'a>(&'a self, gpu: &'a Gpu) -> Shared<'a> {
+        Shared {
+            device: &gpu.device,
+            frame_layout: &self.frame_layout,
+            linear_clamp: &self.linear_clamp,
+            surface_layout: &self.surfaces.layout,
+            rain_map: &self.rain_map,
+        }
+    }
+
     fn bind_passes(&mut self, gpu: &Gpu) {
+        // the fields, not `shared`: the passes are borrowed to bind
         let shared = Shared {
             device: &gpu.device,
             frame_layout: &self.frame_layout,
@@ -259,6 +277,9 @@ impl Renderer {
         }
         if let Some(e) = &mut self.effects {
             e.bind(&shared, &self.targets);
+        }
+        if let Some(l) = &mut self.labels {
+            l.bind(&shared, &self.targets);
         }
     }
 
@@ -282,8 +303,99 @@ impl Renderer {
             return Err(RenderError::Size(width, height));
         }
         self.targets = make_targets(&gpu.device, width, height);
+        if self.labels.is_some() {
+            self.make_labels(gpu)?;
+        }
         self.bind_passes(gpu);
         Ok(())
+    }
+
+    /// Whether frames are labelled: their ids, depth, the effects'
+    /// opacity, wetness and water, and the frame without its effects, for
+    /// [`Renderer::read_labels`] ([`passes::labels`]).
+    pub fn set_labels(&mut self, gpu: &Gpu, on: bool) -> Result<(), RenderError> {
+        if on {
+            self.make_labels(gpu)?;
+        } else {
+            self.labels = None;
+            self.targets.labels = None;
+        }
+        self.order_passes()?;
+        self.bind_passes(gpu);
+        Ok(())
+    }
+
+    /// The label pass and targets for the effects the frame has.
+    fn make_labels(&mut self, gpu: &Gpu) -> Result<(), RenderError> {
+        let effects = self.effect_names().len() as u32;
+        if effects > passes::labels::MAX_LABELLED_EFFECTS {
+            return Err(RenderError::Gpu {
+                what: "the labels",
+                message: format!(
+                    "a labelled frame tells at most {} effects apart; it has {effects}",
+                    passes::labels::MAX_LABELLED_EFFECTS
+                ),
+            });
+        }
+        let (w, h) = self.size();
+        let shared = self.shared(gpu);
+        let pass = gpu.checked("the label pipelines", || {
+            passes::labels::LabelPass::new(&shared, effects)
+        })?;
+        self.targets.labels = Some(crate::targets::make_label_targets(
+            &gpu.device,
+            w,
+            h,
+            effects,
+        ));
+        self.labels = Some(pass);
+        Ok(())
+    }
+
+    /// Starts the effects and the water simulations again at the next
+    /// frame, with their random numbers drawn from `seed` (a dataset's
+    /// sample: what it shows depends on its seed and time, never on the
+    /// frames before it).
+    pub fn restart(&self, seed: u64) {
+        if let Some(e) = &self.effects {
+            e.restart(seed);
+        }
+        self.water.restart(seed);
+    }
+
+    /// The labels of the last frame ([`Renderer::set_labels`]).
+    pub fn read_labels(&self, gpu: &Gpu) -> Result<crate::dataset::FrameLabels, RenderError> {
+        let Some(l) = &self.targets.labels else {
+            return Err(RenderError::Gpu {
+                what: "the labels",
+                message: "the frame is not labelled".into(),
+            });
+        };
+        let (w, h) = self.size();
+        let ids = read_texture(gpu, &l.ids, w, h, 4)?;
+        let values = read_texture(gpu, &l.values, w, h, 16)?;
+        let effects = read_texture(gpu, &l.effects, w, h, 8)?;
+        let wet = read_texture(gpu, &l.wet, w, h, 4)?;
+        let f32s = |b: &[u8]| -> [f32; 4] {
+            std::array::from_fn(|i| {
+                f32::from_le_bytes([b[4 * i], b[4 * i + 1], b[4 * i + 2], b[4 * i + 3]])
+            })
+        };
+        let f16s = |b: &[u8]| -> [f32; 4] {
+            std::array::from_fn(|i| half::f16::from_le_bytes([b[2 * i], b[2 * i + 1]]).to_f32())
+        };
+        Ok(crate::dataset::FrameLabels {
+            width: w,
+            height: h,
+            ids: ids
+                .chunks_exact(4)
+                .map(|b| u32::from_le_bytes([b[0], b[1], b[2], b[3]]))
+                .collect(),
+            values: values.chunks_exact(16).map(f32s).collect(),
+            effects: effects.chunks_exact(8).map(f16s).collect(),
+            wet: image::RgbaImage::from_raw(w, h, wet).expect("the buffer holds the whole image"),
+            effect_names: self.effect_names(),
+        })
     }
 
     /// Sets the material's exposed parameters (by name) without rebuilding
@@ -331,13 +443,7 @@ impl Renderer {
         gpu: &Gpu,
         effects: &[passes::effects::EffectModule],
     ) -> Result<(), RenderError> {
-        let shared = Shared {
-            device: &gpu.device,
-            frame_layout: &self.frame_layout,
-            linear_clamp: &self.linear_clamp,
-            surface_layout: &self.surfaces.layout,
-            rain_map: &self.rain_map,
-        };
+        let shared = self.shared(gpu);
         let built = passes::effects::EffectsPass::new(
             gpu,
             &shared,
@@ -349,6 +455,9 @@ impl Renderer {
         let before = self.effects.replace(built);
         if effects.is_empty() {
             self.effects = None;
+        }
+        if self.labels.is_some() {
+            self.make_labels(gpu)?;
         }
         if let Err(e) = self.order_passes() {
             self.effects = before;

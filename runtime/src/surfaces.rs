@@ -90,6 +90,8 @@ pub(crate) struct SurfaceDraw {
     pub(crate) group: wgpu::BindGroup,
     material: usize,
     bounds: (Vec3, Vec3),
+    /// Its semantic class ([`crate::dataset::classes`]).
+    class: u8,
 }
 
 /// Every surface of a scene, with the materials their groups are written
@@ -300,6 +302,16 @@ impl CarSurfaces {
     }
 
     /// Draws the cars with the pipeline set, each part's group at `group`.
+    /// Draws every car's vertices in one draw, with the pipeline set (the
+    /// labels' ids: a car is the vertices' index over its count).
+    pub(crate) fn draw_all(&self, pass: &mut wgpu::RenderPass<'_>) {
+        let n = self.vertices.load(std::sync::atomic::Ordering::Relaxed);
+        if n > 0 {
+            pass.set_vertex_buffer(0, self.buffer.slice(..));
+            pass.draw(0..n, 0..1);
+        }
+    }
+
     pub(crate) fn draw(&self, pass: &mut wgpu::RenderPass<'_>, group: u32) {
         let n = self.vertices.load(std::sync::atomic::Ordering::Relaxed);
         if n == 0 {
@@ -393,6 +405,7 @@ impl Surfaces {
                 group,
                 material: s.material,
                 bounds: s.bounds(),
+                class: crate::dataset::classes::of_surface(&s.name, &m.name, *slot == Slot::Road),
             });
         }
         Ok(Surfaces {
@@ -446,11 +459,17 @@ impl Surfaces {
             if let Some(g) = group {
                 pass.set_bind_group(g, &d.group, &[]);
             }
-            self.draw_one(pass, d, detail);
+            self.draw_one(pass, d, detail, 0..1);
         }
     }
 
-    fn draw_one(&self, pass: &mut wgpu::RenderPass<'_>, d: &SurfaceDraw, detail: Detail) {
+    fn draw_one(
+        &self,
+        pass: &mut wgpu::RenderPass<'_>,
+        d: &SurfaceDraw,
+        detail: Detail,
+        instances: std::ops::Range<u32>,
+    ) {
         use std::sync::atomic::Ordering;
         let level = if self.lod.load(Ordering::Relaxed) {
             let most = detail.error_for(d.bounds);
@@ -464,7 +483,7 @@ impl Surfaces {
         };
         pass.set_vertex_buffer(0, level.buffer.slice(..));
         pass.set_index_buffer(level.index.slice(..), wgpu::IndexFormat::Uint32);
-        pass.draw_indexed(0..level.count, 0, 0..1);
+        pass.draw_indexed(0..level.count, 0, instances);
         self.drawn
             .fetch_add(level.count as u64 / 3, Ordering::Relaxed);
     }
@@ -472,16 +491,20 @@ impl Surfaces {
 
 impl Surfaces {
     /// Draws every surface that `view_proj` sees, whatever graph draws it,
-    /// with a pipeline set that reads only positions (the rain map).
+    /// with a pipeline set that reads only positions (the rain map), or
+    /// with `classes` each as the one instance numbered by its class (what
+    /// the labels' id pipeline reads).
     pub(crate) fn draw_every(
         &self,
         pass: &mut wgpu::RenderPass<'_>,
         view_proj: Mat4,
         detail: Detail,
+        classes: bool,
     ) {
         for d in &self.draws {
             if visible(view_proj, d.bounds) {
-                self.draw_one(pass, d, detail);
+                let first = if classes { d.class as u32 } else { 0 };
+                self.draw_one(pass, d, detail, first..first + 1);
             }
         }
     }

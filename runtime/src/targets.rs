@@ -33,6 +33,109 @@ pub struct Targets {
     /// The tone-mapped sRGB image.
     pub output: wgpu::Texture,
     pub output_view: wgpu::TextureView,
+    /// The labels' targets, where the frame is labelled
+    /// ([`crate::passes::labels`]).
+    pub labels: Option<LabelTargets>,
+}
+
+/// Per pixel id of what is drawn: class in the low 8 bits, the car's
+/// instance (1 up) above them.
+pub const IDS: wgpu::TextureFormat = wgpu::TextureFormat::R32Uint;
+/// The labels' values: raw depth, the effects' opacity, wetness, water.
+pub const LABEL_VALUES: wgpu::TextureFormat = wgpu::TextureFormat::Rgba32Float;
+/// Which effect covers a pixel most, and how much.
+pub const LABEL_EFFECTS: wgpu::TextureFormat = wgpu::TextureFormat::Rgba16Float;
+
+/// The targets of a labelled frame: the ids (and their own depth), the
+/// radiance before the effects and after each of them, the values the
+/// labels are made of, and the frame without its effects, tone mapped.
+pub struct LabelTargets {
+    pub ids: wgpu::Texture,
+    pub ids_view: wgpu::TextureView,
+    pub ids_depth: wgpu::TextureView,
+    /// Layer 0: the radiance before the effects; layer k: after effect k.
+    pub snapshots: wgpu::Texture,
+    pub snapshots_view: wgpu::TextureView,
+    /// Layer 0 alone.
+    pub before_effects: wgpu::TextureView,
+    pub layers: u32,
+    pub values: wgpu::Texture,
+    pub values_view: wgpu::TextureView,
+    pub effects: wgpu::Texture,
+    pub effects_view: wgpu::TextureView,
+    /// The frame without its effects (sRGB, as the output).
+    pub wet: wgpu::Texture,
+    pub wet_view: wgpu::TextureView,
+}
+
+/// The label targets at `width` x `height` for a frame of `effects` effects.
+pub fn make_label_targets(
+    device: &wgpu::Device,
+    width: u32,
+    height: u32,
+    effects: u32,
+) -> LabelTargets {
+    let copy = wgpu::TextureUsages::COPY_SRC;
+    let ids = texture(device, "ids", width, height, IDS, copy);
+    let ids_depth = texture(
+        device,
+        "ids depth",
+        width,
+        height,
+        DEPTH,
+        wgpu::TextureUsages::empty(),
+    )
+    .create_view(&Default::default());
+    let layers = effects + 1;
+    let snapshots = device.create_texture(&wgpu::TextureDescriptor {
+        label: Some("radiance after each effect"),
+        size: wgpu::Extent3d {
+            width,
+            height,
+            depth_or_array_layers: layers,
+        },
+        mip_level_count: 1,
+        sample_count: 1,
+        dimension: wgpu::TextureDimension::D2,
+        format: HDR,
+        usage: wgpu::TextureUsages::COPY_DST | wgpu::TextureUsages::TEXTURE_BINDING,
+        view_formats: &[],
+    });
+    let snapshots_view = snapshots.create_view(&wgpu::TextureViewDescriptor {
+        dimension: Some(wgpu::TextureViewDimension::D2Array),
+        ..Default::default()
+    });
+    let before_effects = snapshots.create_view(&wgpu::TextureViewDescriptor {
+        dimension: Some(wgpu::TextureViewDimension::D2),
+        base_array_layer: 0,
+        array_layer_count: Some(1),
+        ..Default::default()
+    });
+    let values = texture(device, "label values", width, height, LABEL_VALUES, copy);
+    let effects_t = texture(device, "label effects", width, height, LABEL_EFFECTS, copy);
+    let wet = texture(
+        device,
+        "without effects",
+        width,
+        height,
+        OUTPUT,
+        copy | wgpu::TextureUsages::COPY_DST,
+    );
+    LabelTargets {
+        ids_view: ids.create_view(&Default::default()),
+        ids,
+        ids_depth,
+        snapshots_view,
+        before_effects,
+        snapshots,
+        layers,
+        values_view: values.create_view(&Default::default()),
+        values,
+        effects_view: effects_t.create_view(&Default::default()),
+        effects: effects_t,
+        wet_view: wet.create_view(&Default::default()),
+        wet,
+    }
 }
 
 pub(crate) fn texture(
@@ -112,5 +215,6 @@ pub fn make_targets(device: &wgpu::Device, width: u32, height: u32) -> Targets {
         hdr_texture,
         output,
         output_view,
+        labels: None,
     }
 }

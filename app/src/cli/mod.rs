@@ -6,6 +6,7 @@ mod bake;
 mod bench;
 mod common;
 mod compile;
+mod dataset;
 mod edit;
 mod export;
 mod flags;
@@ -91,6 +92,9 @@ enum Command {
         #[command(subcommand)]
         command: scene::SceneCommand,
     },
+    /// Render a dataset: samples of a spec with their labels (depth,
+    /// classes, cars, rain, water) and metadata, resumable and sharded.
+    Dataset(dataset::DatasetArgs),
     /// Bake a field graph to textures (one per output) and bake.json.
     Bake(bake::BakeArgs),
     /// Measure frame times of the road scene on the adapter found.
@@ -143,6 +147,7 @@ fn dispatch(args: impl IntoIterator<Item = OsString>, io: &mut Io) -> Result<(),
         Command::Render(args) => render::render(io, &args),
         Command::Bench(args) => bench::bench(io, &args),
         Command::Bake(args) => bake::bake(io, &args),
+        Command::Dataset(args) => dataset::dataset(io, &args),
         Command::Scene { command } => scene::scene(io, &command),
         Command::Edit(args) => edit::edit(io, &args),
     }

@@ -262,65 +262,80 @@ pub fn render(io: &mut Io, a: &RenderArgs) -> Result<(), Failure> {
     run(io, source, &settings)
 }
 
-/// The renderer of the settings' scene, material, effects and water; an
-/// error names the source.
-fn renderer_of(
+/// The scene a render draws: the file at `path` (a glTF or a binding) or
+/// the built-in street, with `traffic`'s cars on its lanes (none: no cars),
+/// its bindings and the graphs they bind.
+pub(crate) fn scene_of(
     io: &mut Io,
-    gpu: &Gpu,
-    source: &str,
-    s: &RenderSettings,
-) -> Result<(Renderer, CameraRig), Failure> {
-    let (scene, bindings, bound) = match &s.scene {
+    path: Option<&Path>,
+    seed: u64,
+    traffic: Option<&rainforge_runtime::traffic::Traffic>,
+) -> Result<
+    (
+        rainforge_runtime::Scene,
+        Vec<rainforge_runtime::scene::binding::Binding>,
+        Vec<Material>,
+    ),
+    Failure,
+> {
+    Ok(match path {
         Some(path) => {
             let mut loaded = super::scene::load_scene(io, path)?;
             // the traffic drives the scene's lanes
-            loaded.scene.drive(s.seed, s.cars.then_some(&s.traffic));
+            loaded.scene.drive(seed, traffic);
             (loaded.scene, loaded.bindings, loaded.bound)
         }
         None => (
             scene::build(&SceneOptions {
-                seed: s.seed,
-                cars: s.cars,
-                traffic: s.traffic,
+                seed,
+                cars: traffic.is_some(),
+                traffic: traffic.copied().unwrap_or_default(),
             }),
             Vec::new(),
             Vec::new(),
         ),
-    };
+    })
+}
+
+/// How camera `camera` of `scene` moves (`path` instead where given): a
+/// camera of the scene, or ego riding at `speed_kmh` from `start` s.
+pub(crate) fn camera_rig(
+    scene: &rainforge_runtime::Scene,
+    camera: &str,
+    path: Option<&CameraRig>,
+    speed_kmh: f32,
+    start: f32,
+) -> Result<CameraRig, Failure> {
     let named = |name: &str| scene.camera(name);
-    let rig = if let Some(path) = &s.camera_path {
+    let rig = if let Some(path) = path {
         Some(path.clone())
-    } else if s.camera == "ego" {
-        let speed = s.traffic.speed_kmh / 3.6;
+    } else if camera == "ego" {
+        let speed = speed_kmh / 3.6;
         // a scene's own lanes are ridden (its cars would drive through a
         // seat moving straight on); the built-in street's from the seat
         let own_lanes = scene.lanes != rainforge_runtime::traffic::builtin_lanes();
         match (named("driver").filter(|_| !own_lanes), scene.lanes.first()) {
             // the driver's seat, moving with the traffic of its lane
-            (Some(seat), _) => Some(CameraRig::Ego {
-                seat,
-                speed,
-                start: s.weather.time,
-            }),
+            (Some(seat), _) => Some(CameraRig::Ego { seat, speed, start }),
             // a scene of its own: riding its first lane, 9 m behind the
             // lane's first car
             (None, Some(lane)) => {
                 let lead = scene.cars.iter().find(|c| c.lane.name == lane.name);
                 let distance = lead.map_or(0.0, |c| {
-                    c.start + c.speed * s.weather.time - rainforge_runtime::traffic::EGO_GAP
+                    c.start + c.speed * start - rainforge_runtime::traffic::EGO_GAP
                 });
                 Some(CameraRig::Lane {
                     lane: std::sync::Arc::new(lane.clone()),
                     distance,
                     speed,
-                    start: s.weather.time,
+                    start,
                     fov_y: 55.0,
                 })
             }
             (None, None) if named("driver").is_some() => Some(CameraRig::Ego {
                 seat: named("driver").unwrap(),
                 speed,
-                start: s.weather.time,
+                start,
             }),
             (None, None) => {
                 return Err(Failure::Usage(
@@ -331,16 +346,34 @@ fn renderer_of(
         }
     } else {
         // a camera of the scene, moving where the scene animates it
-        scene.camera_rig(&s.camera)
+        scene.camera_rig(camera)
     };
-    let camera = rig.ok_or_else(|| {
+    rig.ok_or_else(|| {
         let names: Vec<&str> = scene.cameras.iter().map(|(n, _)| n.as_str()).collect();
         Failure::Usage(format!(
-            "--camera: unknown camera {:?}: the scene has none of that name (it has {})",
-            s.camera,
+            "--camera: unknown camera {camera:?}: the scene has none of that name (it has {})",
             names.join(", ")
         ))
-    })?;
+    })
+}
+
+/// The renderer of the settings' scene, material, effects and water; an
+/// error names the source.
+fn renderer_of(
+    io: &mut Io,
+    gpu: &Gpu,
+    source: &str,
+    s: &RenderSettings,
+) -> Result<(Renderer, CameraRig), Failure> {
+    let (scene, bindings, bound) =
+        scene_of(io, s.scene.as_deref(), s.seed, s.cars.then_some(&s.traffic))?;
+    let camera = camera_rig(
+        &scene,
+        &s.camera,
+        s.camera_path.as_ref(),
+        s.traffic.speed_kmh,
+        s.weather.time,
+    )?;
     let (w, h) = s.size;
     let mut invalid = |e: rainforge_runtime::RenderError| {
         let _ = writeln!(io.err, "{source}: error: {e}");
@@ -548,7 +581,7 @@ fn frame_metadata(
 /// The frame's camera: its pose (position, the point looked at, up, the
 /// world-to-camera matrix, row-major, camera looking down -z), its
 /// velocity, and its pinhole intrinsics in pixels (y down from the top row).
-fn camera_json(f: &rainforge_runtime::FrameState, w: u32, h: u32) -> serde_json::Value {
+pub(crate) fn camera_json(f: &rainforge_runtime::FrameState, w: u32, h: u32) -> serde_json::Value {
     let c = &f.camera;
     let fy = 0.5 * h as f32 / (0.5 * c.fov_y.to_radians()).tan();
     let view = glam::Mat4::look_at_rh(c.position, c.target, c.up);

@@ -50,6 +50,9 @@ pub struct FrameState {
     pub simulation: bool,
     /// Drops through a horizontal m² per second (the weather model's).
     pub drop_flux_m2_s: f32,
+    /// Whether a renderer that labels its frames labels this one
+    /// ([`crate::Renderer::set_labels`]).
+    pub labels: bool,
 }
 
 /// The default exposure time of the camera, s.

@@ -37,6 +37,7 @@
 
 pub mod effects;
 pub mod gbuffer;
+pub mod labels;
 pub mod lighting;
 pub mod reflection;
 pub mod water;
@@ -79,6 +80,8 @@ pub enum Resource {
     Particles,
     /// The rain-occlusion map ([`crate::resources::rain_map`]).
     RainMap,
+    /// The frame's labels ([`labels`]): ids, depth, the effects' opacity.
+    Labels,
 }
 
 /// One pass of the frame.
@@ -200,7 +203,7 @@ fn stage_order(
 
 /// The shaders of the runtime, without a material, as one WGSL text per
 /// module (for validation and tests).
-pub fn runtime_modules() -> [(&'static str, String); 4] {
+pub fn runtime_modules() -> [(&'static str, String); 6] {
     [
         ("surfaces (reflected)", reflected_surfaces_source()),
         ("sky", format!("{PRELUDE}{COMMON}{FULLSCREEN}")),
@@ -212,6 +215,8 @@ pub fn runtime_modules() -> [(&'static str, String); 4] {
             "tonemap",
             format!("{PRELUDE}{COMMON}{FULLSCREEN}{}", effects::TONEMAP),
         ),
+        ("label ids", labels::ids_source()),
+        ("label values", labels::values_source()),
     ]
 }
 

@@ -261,7 +261,7 @@ impl RainMap {
             pass.set_bind_group(0, &group, &[]);
             // no level coarser than a texel
             let texel = 2.0 * HALF_SIDE_M / TEXELS as f32;
-            surfaces.draw_every(&mut pass, vp, crate::surfaces::Detail::Texel(texel));
+            surfaces.draw_every(&mut pass, vp, crate::surfaces::Detail::Texel(texel), false);
         }
         gpu.queue
             .write_buffer(&self.uniform, 0, bytemuck::bytes_of(&u));

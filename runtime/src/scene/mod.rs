@@ -55,6 +55,10 @@ pub struct Light {
     pub night_only: bool,
 }
 
+/// The cameras' near and far planes, metres.
+pub const NEAR_M: f32 = 0.1;
+pub const FAR_M: f32 = 800.0;
+
 /// Camera presets.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum CameraPreset {
@@ -135,7 +139,7 @@ impl Camera {
     }
 
     pub fn view_proj(&self, aspect: f32) -> Mat4 {
-        let proj = Mat4::perspective_rh(self.fov_y.to_radians(), aspect, 0.1, 800.0);
+        let proj = Mat4::perspective_rh(self.fov_y.to_radians(), aspect, NEAR_M, FAR_M);
         proj * Mat4::look_at_rh(self.position, self.target, self.up)
     }
 }

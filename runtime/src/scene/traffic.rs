@@ -449,6 +449,23 @@ pub fn vertices_per_car() -> usize {
     part_vertices().iter().sum()
 }
 
+/// A car's bounding box in its own frame (x right, y up, z forward, from
+/// its ground centre), metres: its body, glass, wheels and lamps.
+pub const CAR_BOX: ([f32; 3], [f32; 3]) = ([-0.9, 0.0, -2.23], [0.9, 1.45, 2.23]);
+
+/// The eight corners of car `c`'s box ([`CAR_BOX`]) in the world.
+pub fn box_corners(c: &CarState) -> [Vec3; 8] {
+    let place = frame_of(c);
+    let (lo, hi) = CAR_BOX;
+    std::array::from_fn(|i| {
+        place(Vec3::new(
+            if i & 1 == 0 { lo[0] } else { hi[0] },
+            if i & 2 == 0 { lo[1] } else { hi[1] },
+            if i & 4 == 0 { lo[2] } else { hi[2] },
+        ))
+    })
+}
+
 /// A car's frame: its ground centre, right, up and forward axes.
 fn frame_of(c: &CarState) -> impl Fn(Vec3) -> Vec3 + Copy {
     let (at, f) = (c.position, c.forward);

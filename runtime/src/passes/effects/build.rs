@@ -198,6 +198,7 @@ pub(super) fn build(
         landing: None,
         sim: Mutex::new(Sim {
             started: false,
+            seed: 0,
             epoch: 0.0,
             steps: 0,
             last_time: 0.0,
@@ -336,14 +337,21 @@ fn pipelines(
         bind_group_layouts: &[Some(frame_layout), Some(params_layout), Some(draw_layout)],
         immediate_size: 0,
     });
-    // premultiplied radiance into the HDR target
+    // premultiplied radiance into the HDR target; its alpha (1 where the
+    // lighting wrote it) keeps what the effects let through of the scene
+    // behind them: the product of their (1 - opacity), which the rain's
+    // opacity label reads
     let premultiplied = wgpu::BlendState {
         color: wgpu::BlendComponent {
             src_factor: wgpu::BlendFactor::One,
             dst_factor: wgpu::BlendFactor::OneMinusSrcAlpha,
             operation: wgpu::BlendOperation::Add,
         },
-        alpha: wgpu::BlendComponent::OVER,
+        alpha: wgpu::BlendComponent {
+            src_factor: wgpu::BlendFactor::Zero,
+            dst_factor: wgpu::BlendFactor::OneMinusSrcAlpha,
+            operation: wgpu::BlendOperation::Add,
+        },
     };
     let targets = [Some(wgpu::ColorTargetState {
         format: crate::targets::HDR,

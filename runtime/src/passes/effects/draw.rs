@@ -7,7 +7,13 @@ impl EffectsPass {
     /// Encodes the frame's draws of every effect.
     pub(super) fn draw(&self, ctx: &FrameContext, enc: &mut wgpu::CommandEncoder) {
         let frame_offset = (STEPS_PER_SUBMIT as u64 * SLOT) as u32;
-        for e in &self.effects {
+        // a labelled frame keeps the radiance before the effects and after
+        // each of them, for the labels to tell what each one covers
+        let labels = ctx.targets.labels.as_ref();
+        if let Some(l) = labels {
+            crate::passes::labels::snapshot(enc, ctx.targets, l, 0);
+        }
+        for (k, e) in self.effects.iter().enumerate() {
             {
                 let mut pass = enc.begin_compute_pass(&wgpu::ComputePassDescriptor {
                     label: Some("effect draw list"),
@@ -48,6 +54,23 @@ impl EffectsPass {
             pass.set_bind_group(1, &e.params_group, &[]);
             pass.set_bind_group(fx::DRAW_GROUP, &e.draw_group, &[]);
             pass.draw_indirect(&e.indirect, fx::DRAW_ARGS_OFFSET);
+            drop(pass);
+            if let Some(l) = labels {
+                crate::passes::labels::snapshot(enc, ctx.targets, l, k as u32 + 1);
+            }
+        }
+        // and the frame without them, tone mapped as the frame is
+        if let (Some(l), Some(group)) = (labels, &self.wet_group) {
+            let mut pass = crate::gpu::begin(
+                enc,
+                "tone map without effects",
+                &[crate::gpu::clear(&l.wet_view)],
+                None,
+            );
+            pass.set_pipeline(&self.tonemap);
+            pass.set_bind_group(0, ctx.frame_group, &[]);
+            pass.set_bind_group(1, group, &[]);
+            pass.draw(0..3, 0..1);
         }
         // the frame with its effects, tone mapped into the output
         let mut pass = crate::gpu::begin(

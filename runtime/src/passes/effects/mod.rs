@@ -131,10 +131,14 @@ struct StepAt {
     dt: f64,
     offset: f32,
     step: u64,
+    seed: u32,
 }
 
 struct Sim {
     started: bool,
+    /// Added to the step numbers the random numbers are drawn from
+    /// ([`EffectsPass::restart`]; 0 unless a sample sets it).
+    seed: u32,
     /// Time of step 0, s.
     epoch: f64,
     /// Steps done.
@@ -189,6 +193,9 @@ pub struct EffectsPass {
     tonemap: wgpu::RenderPipeline,
     tonemap_layout: wgpu::BindGroupLayout,
     tonemap_group: Option<wgpu::BindGroup>,
+    /// The tone map's input in a labelled frame: the radiance before the
+    /// effects.
+    wet_group: Option<wgpu::BindGroup>,
     landings: crate::resources::landings::Landings,
 }
 
@@ -299,8 +306,21 @@ impl EffectsPass {
             tonemap,
             tonemap_layout,
             tonemap_group: None,
+            wet_group: None,
             landings: landings.clone(),
         })
+    }
+
+    /// Starts every effect again at the next frame (with its prewarm),
+    /// its random numbers drawn from `seed`.
+    pub fn restart(&self, seed: u64) {
+        let mixed = (seed ^ (seed >> 32)) as u32;
+        for e in &self.effects {
+            if let Ok(mut s) = e.sim.lock() {
+                s.started = false;
+                s.seed = mixed.wrapping_mul(0x9E37_79B9);
+            }
+        }
     }
 
     pub fn names(&self) -> Vec<&str> {
@@ -393,6 +413,16 @@ impl Pass for EffectsPass {
                 resource: wgpu::BindingResource::TextureView(&t.hdr),
             }],
         }));
+        self.wet_group = t.labels.as_ref().map(|l| {
+            s.device.create_bind_group(&wgpu::BindGroupDescriptor {
+                label: Some("tone map input without effects"),
+                layout: &self.tonemap_layout,
+                entries: &[wgpu::BindGroupEntry {
+                    binding: 0,
+                    resource: wgpu::BindingResource::TextureView(&l.before_effects),
+                }],
+            })
+        });
     }
     fn encode(&self, ctx: &FrameContext, enc: &mut wgpu::CommandEncoder) {
         self.draw(ctx, enc);

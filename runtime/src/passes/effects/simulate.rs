@@ -89,6 +89,7 @@ impl EffectsPass {
                     dt: dt(e),
                     offset: 0.0,
                     step,
+                    seed: sims[i].seed,
                 },
                 &e.interface.emitter,
                 &mut wheels,
@@ -154,6 +155,7 @@ impl EffectsPass {
                     dt: dt(e),
                     offset: offset as f32,
                     step: sim.steps,
+                    seed: sim.seed,
                 },
                 "none",
                 &mut wheels,
@@ -243,6 +245,7 @@ impl EffectsPass {
             dt,
             offset,
             step,
+            seed,
         } = at;
         u.time = [step_time as f32, dt as f32, offset, 0.0];
         let block = f.weather_block();
@@ -313,7 +316,7 @@ impl EffectsPass {
             (l.ambient_up[i] + l.ambient_horizon[i] * 2.0 + l.ambient_ground[i]) * 0.25 * l.sky[3]
         };
         u.ambient = [mean(0), mean(1), mean(2), 0.0];
-        u.counters = [step as u32, 0, 0, 0];
+        u.counters = [(step as u32).wrapping_add(seed), 0, 0, 0];
         u.lights_pos = l.lights_pos;
         u.lights_color = l.lights_color;
         u.lights_dir = l.lights_dir;

@@ -119,7 +119,8 @@ fn restart_epoch(t: f64, hz: f64) -> i64 {
 /// G-buffer, which samples its maps).
 pub struct WaterPass {
     settings: WaterSim,
-    seed: u64,
+    /// Draws the drops' impacts ([`WaterPass::restart`] sets it).
+    seed: std::sync::atomic::AtomicU64,
     ripples: GridSim,
     waves: GridSim,
     impacts: wgpu::ComputePipeline,
@@ -166,6 +167,15 @@ pub(crate) fn frame_entries() -> [wgpu::BindGroupLayoutEntry; 4] {
 }
 
 impl WaterPass {
+    /// Starts the simulations again at the next frame, their drops drawn
+    /// from `seed`.
+    pub(crate) fn restart(&self, seed: u64) {
+        self.seed.store(seed, std::sync::atomic::Ordering::Relaxed);
+        if let Ok(mut s) = self.sim.lock() {
+            s.started = false;
+        }
+    }
+
     /// Builds the simulations of `settings` (checked: see
     /// [`WaterSim::check`]; settings that do not check are refused here too).
     pub fn new(
@@ -277,7 +287,7 @@ impl WaterPass {
             }
             WaterPass {
                 settings: *settings,
-                seed,
+                seed: std::sync::atomic::AtomicU64::new(seed),
                 ripples,
                 waves,
                 impacts: compute("cs_impacts"),

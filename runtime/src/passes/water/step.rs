@@ -335,7 +335,7 @@ impl WaterPass {
                 ripple_impacts(
                     &self.settings.ripples,
                     self.settings.step_hz,
-                    self.seed,
+                    self.seed.load(std::sync::atomic::Ordering::Relaxed),
                     epoch + s as i64 + 1,
                     f.drop_flux_m2_s,
                     f.weather.rain_rate,
