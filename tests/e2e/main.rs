@@ -3,6 +3,7 @@
 
 mod cli;
 mod conformance;
+mod datasets;
 mod determinism;
 mod differential;
 mod effects;

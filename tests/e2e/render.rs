@@ -818,9 +818,8 @@ fn render_child() {
     std::process::exit(r.code as i32);
 }
 
-/// Runs the CLI in a child process with extra environment variables (wgpu
-/// reads them once per process); returns the exit code and standard error.
-fn run_child(args: &[&str], env: &[(&str, &str)]) -> (i32, String) {
+/// The CLI with `args` as a child process of the test binary.
+pub(crate) fn child_command(args: &[&str]) -> std::process::Command {
     let mut cmd = std::process::Command::new(std::env::current_exe().unwrap());
     cmd.args([
         "render::render_child",
@@ -829,6 +828,13 @@ fn run_child(args: &[&str], env: &[(&str, &str)]) -> (i32, String) {
         "--nocapture",
     ])
     .env("RAINFORGE_CHILD_ARGS", args.join("\u{1f}"));
+    cmd
+}
+
+/// Runs the CLI in a child process with extra environment variables (wgpu
+/// reads them once per process); returns the exit code and standard error.
+fn run_child(args: &[&str], env: &[(&str, &str)]) -> (i32, String) {
+    let mut cmd = child_command(args);
     for (k, v) in env {
         cmd.env(k, v);
     }

@@ -761,7 +761,7 @@ const FILE_DOCS: [(&str, &str, &str); 9] = [
     (
         "depth_exr",
         "_depth.exr",
-        "float32 depth along the view axis in metres, channel Z; +inf for the sky",
+        "float32 depth along the view axis in metres, one channel Y; +inf for the sky",
     ),
     (
         "semantic_file_name",

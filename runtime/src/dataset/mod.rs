@@ -163,14 +163,14 @@ impl Labels {
         image::ImageBuffer::from_raw(self.width, self.height, v).expect("one value per pixel")
     }
 
-    /// `_depth.exr`: one float channel `Z`, metres along the view axis,
-    /// +inf for the sky.
+    /// `_depth.exr`: one float channel `Y` (what OpenCV reads as a grey
+    /// image), metres along the view axis, +inf for the sky.
     pub fn depth_exr(&self) -> Result<Vec<u8>, String> {
         use exr::prelude::*;
         let w = self.width as usize;
         let depth = &self.depth_m;
         let channels = SpecificChannels::build()
-            .with_channel("Z")
+            .with_channel("Y")
             .with_pixel_fn(|p: Vec2<usize>| (depth[p.y() * w + p.x()],));
         let image = Image::from_channels((w, self.height as usize), channels);
         let mut bytes = std::io::Cursor::new(Vec::new());
