@@ -192,6 +192,7 @@ pub fn bench(io: &mut Io, a: &BenchArgs) -> Result<(), Failure> {
         user_scene_row(&mut b, &loaded)?;
     }
     water_rows(&mut b)?;
+    dataset_rows(&mut b)?;
     let renderer = effect_rows(&mut b)?;
     update_row(&mut b, renderer)?;
     bake_rows(&mut b)?;
@@ -456,6 +457,134 @@ fn water_rows(b: &mut Bench) -> Result<(), Failure> {
     Ok(())
 }
 
+/// A dataset's sample against the rainy frame alone, in the same run, of
+/// heavy-rain at 10 mm/h by day with all its effects, the frames 1/30 s
+/// apart: `render-1080` renders the frame, reads it back and encodes its
+/// PNG, as `render` does; `dataset-labels` does the same with the frame
+/// labelled, reads the labels back and encodes every label file and the
+/// wet pair; `dataset-clean` renders the clean pair and encodes it;
+/// `dataset-1080` is a whole sample (the two together); `dataset-restart`
+/// is a sample's start: the effects and water started again from its seed
+/// (their prewarm) and its frame.
+fn dataset_rows(b: &mut Bench) -> Result<(), Failure> {
+    let preset = library::get("heavy-rain").expect("built-in preset");
+    let material = material_of_preset(&preset, Path::new(".")).map_err(usage)?;
+    let effects = effects_of_preset(&preset, Path::new(".")).map_err(usage)?;
+    let mut renderer =
+        Renderer::new(b.gpu, &material, &b.scene, b.size.0, b.size.1).map_err(usage)?;
+    renderer.set_effects(b.gpu, &effects).map_err(usage)?;
+    let mut weather = preset.weather.clone();
+    weather.set_constant_rate(10.0);
+    let t0 = weather.time;
+    let weather_at_k = |k: u32| {
+        let mut w = weather.clone();
+        w.time = t0 + k as f32 / 30.0;
+        w
+    };
+    let state_at = |k: u32| {
+        let w = weather_at_k(k);
+        let (wk, d) = weather_at(&w, w.time);
+        frame_state(&wk, &d, CameraPreset::Driver, true)
+    };
+    let ms = |t: std::time::Instant| t.elapsed().as_secs_f64() * 1e3;
+    let png = |img: image::RgbaImage| -> Result<usize, Failure> {
+        let mut bytes = Vec::new();
+        image::DynamicImage::ImageRgba8(img)
+            .write_to(
+                &mut std::io::Cursor::new(&mut bytes),
+                image::ImageFormat::Png,
+            )
+            .map_err(usage)?;
+        Ok(bytes.len())
+    };
+    // the rainy frame alone (after the frame that pays the prewarm)
+    renderer.render(b.gpu, &state_at(0)).map_err(usage)?;
+    let mut frame_ms = Vec::new();
+    for k in 1..=b.frames {
+        let t = std::time::Instant::now();
+        renderer.render(b.gpu, &state_at(k)).map_err(usage)?;
+        png(renderer.read_rgba(b.gpu).map_err(usage)?)?;
+        frame_ms.push(ms(t));
+    }
+    let passes = renderer
+        .render_timed(b.gpu, &state_at(b.frames + 1))
+        .map_err(usage)?;
+    let (w, h) = b.size;
+    push(
+        &mut b.rows,
+        "render-1080",
+        format!("the rainy frame, read and encoded, {w}x{h} (heavy-rain, 10 mm/h)"),
+        preset.name.clone(),
+        renderer.triangles(),
+        median_of(frame_ms),
+        pass_ms(&passes),
+    );
+    renderer.set_labels(b.gpu, true).map_err(usage)?;
+    let (mut labelled_ms, mut clean_ms, mut sample_ms) = (Vec::new(), Vec::new(), Vec::new());
+    let base = b.frames + 2;
+    for k in base..base + b.frames {
+        let state = state_at(k);
+        let t = std::time::Instant::now();
+        renderer.render(b.gpu, &state).map_err(usage)?;
+        let rainy = renderer.read_rgba(b.gpu).map_err(usage)?;
+        let fl = renderer.read_labels(b.gpu).map_err(usage)?;
+        let labels = fl.labels(state.puddle_depth_mm);
+        super::dataset::sample_files("000000", rainy, None, true, &fl, &labels)?;
+        labelled_ms.push(ms(t));
+        let t = std::time::Instant::now();
+        renderer
+            .render(
+                b.gpu,
+                &super::dataset::clean_state(&weather_at_k(k), &state),
+            )
+            .map_err(usage)?;
+        png(renderer.read_rgba(b.gpu).map_err(usage)?)?;
+        clean_ms.push(ms(t));
+        sample_ms.push(labelled_ms.last().unwrap() + clean_ms.last().unwrap());
+    }
+    let passes = renderer
+        .render_timed(b.gpu, &state_at(base + b.frames))
+        .map_err(usage)?;
+    for (id, label, v) in [
+        ("dataset-1080", "a dataset sample: every output", sample_ms),
+        (
+            "dataset-labels",
+            "the rainy frame labelled, every label file and the wet pair",
+            labelled_ms,
+        ),
+        (
+            "dataset-clean",
+            "the clean pair, rendered and encoded",
+            clean_ms,
+        ),
+    ] {
+        push(
+            &mut b.rows,
+            id,
+            format!("{label}, {w}x{h} (heavy-rain)"),
+            preset.name.clone(),
+            renderer.triangles(),
+            median_of(v),
+            pass_ms(&passes),
+        );
+    }
+    let t = std::time::Instant::now();
+    renderer.restart(7);
+    renderer
+        .render(b.gpu, &state_at(base + b.frames + 1))
+        .map_err(usage)?;
+    push(
+        &mut b.rows,
+        "dataset-restart",
+        "a sample's start: effects and water from its seed (the prewarm)".to_string(),
+        preset.name.clone(),
+        renderer.triangles(),
+        ms(t),
+        vec![],
+    );
+    Ok(())
+}
+
 /// Effects, on and off in the same run: the night wet road at 25 mm/h
 /// with its rain alone, and at 10 mm/h with every effect (rain, splashes,
 /// tyre spray and mist, glows) and the cars at 90 km/h; the frames advance
@@ -682,6 +811,12 @@ fn report(
         .filter_map(|id| Some((*id, ms_of(id)? / ms_of(&format!("{id}-off"))?)))
         .collect();
     let scene_ratio = ms_of("scene-1m").zip(ms_of("puddles")).map(|(a, b)| a / b);
+    let dataset_ratio = ms_of("dataset-1080")
+        .zip(ms_of("render-1080"))
+        .map(|(a, b)| a / b);
+    let labels_ratio = ms_of("dataset-labels")
+        .zip(ms_of("render-1080"))
+        .map(|(a, b)| a / b);
     if settings.json {
         let scenes: Vec<serde_json::Value> = rows
             .iter()
@@ -703,6 +838,8 @@ fn report(
             "scenes": scenes,
             "scene_1m_over_puddles": scene_ratio,
             "scene_1m_import_ms": import_ms,
+            "dataset_over_render": dataset_ratio,
+            "labels_over_render": labels_ratio,
             "effects_on_over_off": effect_ratios
                 .iter()
                 .map(|(id, r)| (id.to_string(), serde_json::json!(r)))
@@ -744,6 +881,13 @@ fn report(
     if let Some(r) = scene_ratio {
         s.push_str(&format!(
             "scene-1m / puddles: {r:.2}x; the scene's import: {import_ms:.0} ms\n"
+        ));
+    }
+    if let (Some(d), Some(l)) = (dataset_ratio, labels_ratio) {
+        s.push_str(&format!(
+            "dataset-1080 / render-1080: {d:.2}x; the frame labelled with every label file / the frame alone: {l:.2}x; the clean pair: {:.0} ms; a sample's start (prewarm): {:.0} ms\n",
+            ms_of("dataset-clean").unwrap_or(0.0),
+            ms_of("dataset-restart").unwrap_or(0.0)
         ));
     }
     s.push_str("\nper pass, one frame, each pass waited for (ms):\n");

@@ -306,6 +306,7 @@ impl Job {
                     "done": done + 1,
                     "of": todo.len(),
                     "shard": [k, n],
+                    "rss_mib": memory_mib("VmRSS"),
                 });
                 let _ = writeln!(io.out, "{line}");
             }
@@ -316,11 +317,12 @@ impl Job {
         let total = started.elapsed().as_secs_f64();
         let _ = writeln!(
             io.err,
-            "rendered {} sample(s) of shard {k}/{n} ({skipped} already complete) at {}x{} on {adapter} in {total:.1} s (the first done at {:.1} s)",
+            "rendered {} sample(s) of shard {k}/{n} ({skipped} already complete) at {}x{} on {adapter} in {total:.1} s (the first done at {:.1} s; peak memory {})",
             todo.len(),
             self.spec.size.0,
             self.spec.size.1,
             first_sample.unwrap_or(0.0),
+            memory_mib("VmHWM").map_or("unknown".into(), |m| format!("{m:.0} MiB")),
         );
         if n == 1 {
             merge(io, &self.out)?;
@@ -531,74 +533,22 @@ impl Job {
         let cars = self.cars_json(r, &state, &labels);
         // the clean pair: no rain at all, the same camera, cars and time
         let clean = if self.spec.outputs.clean {
-            let mut dry = weather.clone();
-            dry.set_constant_rate(0.0);
-            dry.overrides = Default::default();
-            dry.time = t;
-            let (dk, dd) = weather_at(&dry, t);
-            let mut cs = frame_state(&dk, &dd, CameraPreset::Driver, true);
-            cs.camera = state.camera;
-            cs.camera_velocity = state.camera_velocity;
-            cs.car_speed_kmh = state.car_speed_kmh;
-            cs.effects = false;
-            cs.simulation = false;
-            cs.labels = false;
-            r.render(gpu, &cs).map_err(gpu_error)?;
+            r.render(gpu, &clean_state(&weather, &state))
+                .map_err(gpu_error)?;
             Some(r.read_rgba(gpu).map_err(gpu_error)?)
         } else {
             None
         };
         let (w, h) = self.spec.size;
         let stem = format!("{:06}", s.id);
-        let mut files = Vec::new();
-        let png = |img: image::DynamicImage| encode(img, image::ImageFormat::Png);
-        files.push(("image_file_name", format!("{stem}.png"), png(rainy.into())?));
-        if let Some(c) = clean {
-            files.push((
-                "clean_file_name",
-                format!("{stem}_clean.png"),
-                png(c.into())?,
-            ));
-        }
-        if self.spec.outputs.wet {
-            files.push((
-                "wet_file_name",
-                format!("{stem}_wet.png"),
-                png(frame_labels.wet.clone().into())?,
-            ));
-        }
-        files.push((
-            "depth_file_name",
-            format!("{stem}_depth.png"),
-            png(labels.depth_png().into())?,
-        ));
-        files.push((
-            "depth_exr",
-            format!("{stem}_depth.exr"),
-            labels
-                .depth_exr()
-                .map_err(|e| Failure::Usage(format!("encoding the depth: {e}")))?,
-        ));
-        files.push((
-            "semantic_file_name",
-            format!("{stem}_semantic.png"),
-            png(labels.semantic_png().into())?,
-        ));
-        files.push((
-            "instance_file_name",
-            format!("{stem}_instance.png"),
-            png(labels.instance_png().into())?,
-        ));
-        files.push((
-            "rain_file_name",
-            format!("{stem}_rain.png"),
-            png(labels.rain_png().into())?,
-        ));
-        files.push((
-            "water_png",
-            format!("{stem}_water.png"),
-            png(image::DynamicImage::ImageRgb16(labels.water_png()))?,
-        ));
+        let files = sample_files(
+            &stem,
+            rainy,
+            clean,
+            self.spec.outputs.wet,
+            &frame_labels,
+            &labels,
+        )?;
         let preset_source = &self.presets[s.preset].0;
         let mut row = serde_json::Map::new();
         for (column, name, bytes) in &files {
@@ -715,6 +665,89 @@ impl Job {
     }
 }
 
+/// The frame state of a sample's clean pair: no rain at all (dry, no
+/// particles, no fog from the rain), the same time, camera and cars.
+pub(crate) fn clean_state(weather: &Weather, state: &FrameState) -> FrameState {
+    let mut dry = weather.clone();
+    dry.set_constant_rate(0.0);
+    dry.overrides = Default::default();
+    let (dk, dd) = weather_at(&dry, weather.time);
+    let mut cs = frame_state(&dk, &dd, CameraPreset::Driver, state.reflections);
+    cs.camera = state.camera;
+    cs.camera_velocity = state.camera_velocity;
+    cs.car_speed_kmh = state.car_speed_kmh;
+    cs.exposure = state.exposure;
+    cs.effects = false;
+    cs.simulation = false;
+    cs.labels = false;
+    cs
+}
+
+/// A file of a sample: its metadata column, its name, its bytes.
+pub(crate) type SampleFile = (&'static str, String, Vec<u8>);
+
+/// A sample's files, encoded: the rainy frame, its clean pair where given,
+/// its wet pair where asked for, and the labels.
+pub(crate) fn sample_files(
+    stem: &str,
+    rainy: image::RgbaImage,
+    clean: Option<image::RgbaImage>,
+    wet: bool,
+    frame_labels: &rainforge_runtime::dataset::FrameLabels,
+    labels: &Labels,
+) -> Result<Vec<SampleFile>, Failure> {
+    let mut files = Vec::new();
+    let png = |img: image::DynamicImage| encode(img, image::ImageFormat::Png);
+    files.push(("image_file_name", format!("{stem}.png"), png(rainy.into())?));
+    if let Some(c) = clean {
+        files.push((
+            "clean_file_name",
+            format!("{stem}_clean.png"),
+            png(c.into())?,
+        ));
+    }
+    if wet {
+        files.push((
+            "wet_file_name",
+            format!("{stem}_wet.png"),
+            png(frame_labels.wet.clone().into())?,
+        ));
+    }
+    files.push((
+        "depth_file_name",
+        format!("{stem}_depth.png"),
+        png(labels.depth_png().into())?,
+    ));
+    files.push((
+        "depth_exr",
+        format!("{stem}_depth.exr"),
+        labels
+            .depth_exr()
+            .map_err(|e| Failure::Usage(format!("encoding the depth: {e}")))?,
+    ));
+    files.push((
+        "semantic_file_name",
+        format!("{stem}_semantic.png"),
+        png(labels.semantic_png().into())?,
+    ));
+    files.push((
+        "instance_file_name",
+        format!("{stem}_instance.png"),
+        png(labels.instance_png().into())?,
+    ));
+    files.push((
+        "rain_file_name",
+        format!("{stem}_rain.png"),
+        png(labels.rain_png().into())?,
+    ));
+    files.push((
+        "water_png",
+        format!("{stem}_water.png"),
+        png(image::DynamicImage::ImageRgb16(labels.water_png()))?,
+    ));
+    Ok(files)
+}
+
 /// What a sample's renderer depends on.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord)]
 struct Key {
@@ -829,6 +862,15 @@ fn project_box(vp: glam::Mat4, corners: &[glam::Vec3; 8], w: u32, h: u32) -> Opt
         b[3].min(h as f32),
     ];
     (clipped[0] < clipped[2] && clipped[1] < clipped[3]).then_some(clipped)
+}
+
+/// A figure of the process's memory from /proc/self/status (VmRSS now,
+/// VmHWM its peak), MiB; none where the system gives none.
+fn memory_mib(field: &str) -> Option<f64> {
+    let status = std::fs::read_to_string("/proc/self/status").ok()?;
+    let line = status.lines().find(|l| l.starts_with(field))?;
+    let kib: f64 = line.split_whitespace().nth(1)?.parse().ok()?;
+    Some(kib / 1024.0)
 }
 
 fn encode(img: image::DynamicImage, format: image::ImageFormat) -> Result<Vec<u8>, Failure> {
