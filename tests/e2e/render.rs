@@ -999,6 +999,11 @@ fn bench_prints_its_figures_as_json_with_stable_scene_ids() {
             "ripples-off",
             "ripple-step",
             "puddle-step",
+            "render-1080",
+            "dataset-1080",
+            "dataset-labels",
+            "dataset-clean",
+            "dataset-restart",
             "rain-25",
             "rain-25-off",
             "spray-90",
@@ -1025,6 +1030,9 @@ fn bench_prints_its_figures_as_json_with_stable_scene_ids() {
         assert!(s["ms"].as_f64().unwrap() > 0.0, "{id}");
         assert!(s["passes"]["bake pass 0"].as_f64().unwrap() > 0.0, "{id}");
     }
+    // a dataset's sample over the rainy frame alone
+    assert!(doc["dataset_over_render"].as_f64().unwrap() > 1.0);
+    assert!(doc["labels_over_render"].as_f64().unwrap() > 0.0);
     // each effects-on frame over the same frame with its effects off
     for id in ["rain-25", "spray-90", "ripples"] {
         assert!(
@@ -1099,4 +1107,45 @@ fn the_cpu_sky_and_the_wgsl_sky_agree() {
             );
         }
     }
+}
+
+/// Frames do not grow the process: on llvmpipe a shader whose control flow
+/// hangs on a uniform (a loop to the light count, a branch on the sky's
+/// mode) was compiled again at every draw, its code kept: about 2 MB a
+/// frame, which a dataset of a thousand samples cannot afford.
+#[test]
+fn frames_do_not_grow_the_memory() {
+    let Ok(_) = std::fs::read_to_string("/proc/self/maps") else {
+        return;
+    };
+    let maps = || {
+        std::fs::read_to_string("/proc/self/maps")
+            .unwrap()
+            .lines()
+            .count()
+    };
+    let preset = library::get("wet-night-road").unwrap();
+    let material = material_of_preset(&preset, Path::new(".")).unwrap();
+    let scene = scene::build(&SceneOptions::default());
+    let mut r = Renderer::new(gpu(), &material, &scene, 64, 36).unwrap();
+    r.set_labels(gpu(), true).unwrap();
+    let state = |k: u32| {
+        let (wk, d) = weather_at(&preset.weather, preset.weather.time + k as f32 / 30.0);
+        let mut s = frame_state(&wk, &d, CameraPreset::Driver, true);
+        s.effects = false;
+        s
+    };
+    for k in 0..20 {
+        r.render(gpu(), &state(k)).unwrap();
+    }
+    let before = maps();
+    for k in 20..120 {
+        r.render(gpu(), &state(k)).unwrap();
+        r.read_labels(gpu()).unwrap();
+    }
+    let after = maps();
+    assert!(
+        after <= before + 10,
+        "100 frames grew the process's mappings from {before} to {after}"
+    );
 }

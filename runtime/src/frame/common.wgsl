@@ -24,18 +24,19 @@ fn night_factor() -> f32 {
 }
 
 // Analytic sky: clear gradient with sun disk and glow, overcast grey, or night.
+// (One return at the end: llvmpipe compiles a fragment shader again at
+// every draw when a function it inlines returns early, and keeps the code.)
 fn sky_radiance(d_in: vec3<f32>) -> vec3<f32> {
     let d = normalize(d_in);
     let up = d.y;
     let cloud = lighting.sky.x;
-    if lighting.sun_color.w > 1.5 {
-        let g = 1.0 - saturate(abs(up));
-        let g2 = g * g;
-        let glow = vec3<f32>(0.012, 0.009, 0.006) * (g2 * g2 * g2);
-        return mix(vec3<f32>(0.002, 0.0025, 0.005), vec3<f32>(0.0006, 0.0008, 0.002), saturate(up)) + glow;
-    }
-    // powers by multiplication and sqrt: transcendental functions are slow
-    // on software rasterisers
+    // night: a dark gradient and a glow at the horizon
+    let g = 1.0 - saturate(abs(up));
+    let g2 = g * g;
+    let glow = vec3<f32>(0.012, 0.009, 0.006) * (g2 * g2 * g2);
+    let night = mix(vec3<f32>(0.002, 0.0025, 0.005), vec3<f32>(0.0006, 0.0008, 0.002), saturate(up)) + glow;
+    // day: powers by multiplication and sqrt (transcendental functions
+    // are slow on software rasterisers)
     let h = sqrt(saturate(up));
     let clear = mix(vec3<f32>(0.75, 0.82, 0.92), vec3<f32>(0.22, 0.4, 0.78), h) * 0.6;
     let overcast = vec3<f32>(0.62, 0.64, 0.68) * (0.55 + 0.45 * saturate(up)) * 0.55;
@@ -48,11 +49,12 @@ fn sky_radiance(d_in: vec3<f32>) -> vec3<f32> {
     m48 = m48 * m48;
     m48 = m48 * m48;
     col += sun * (smoothstep(0.99985, 0.99995, mu) * 60.0 + m48 * 0.6) * (1.0 - cloud);
-    if up < 0.0 {
-        // below the horizon: the ground's bounce light
-        col = mix(col, vec3<f32>(0.18, 0.17, 0.16) * (0.4 + 0.6 * lighting.sun_dir.w), saturate(-up * 8.0));
-    }
-    return col;
+    // below the horizon: the ground's bounce light
+    let ground = vec3<f32>(0.18, 0.17, 0.16) * (0.4 + 0.6 * lighting.sun_dir.w);
+    col = mix(col, ground, saturate(-up * 8.0));
+    // (both are computed and one chosen: llvmpipe compiles a fragment
+    // shader again at every draw where it branches here, and keeps the code)
+    return select(col, night, lighting.sun_color.w > 1.5);
 }
 
 // Irradiance-like ambient from the sky for a normal: the sky's radiance
@@ -62,25 +64,25 @@ fn sky_ambient(n: vec3<f32>) -> vec3<f32> {
     return mix(lighting.ambient_ground.rgb, mix(lighting.ambient_horizon.rgb, lighting.ambient_up.rgb, saturate(n.y)), t) * lighting.sky.w;
 }
 
-// Radiance arriving from light `i` at `p` (w; 0 out of range), and its direction.
+// Radiance arriving from light `i` at `p` (w; 0 out of range), and its
+// direction (one return, as in `sky_radiance`).
 fn light_at(i: u32, p: vec3<f32>) -> vec4<f32> {
     let lp = lighting.lights_pos[i];
     let to = lp.xyz - p;
     let d2 = max(dot(to, to), 1e-4);
-    if d2 >= lp.w * lp.w {
-        return vec4<f32>(0.0, 1.0, 0.0, 0.0);
-    }
-    let lc = lighting.lights_color[i];
-    let d = sqrt(d2);
-    let l = to / d;
-    let x = d2 / (lp.w * lp.w);
-    let window = (1.0 - x * x) * (1.0 - x * x);
-    var spot = 1.0;
-    if lc.w > -1.5 {
+    var out = vec4<f32>(0.0, 1.0, 0.0, 0.0);
+    if d2 < lp.w * lp.w {
+        let lc = lighting.lights_color[i];
+        let d = sqrt(d2);
+        let l = to / d;
+        let x = d2 / (lp.w * lp.w);
+        let window = (1.0 - x * x) * (1.0 - x * x);
+        // omni lights (w -2) have no cone
         let c = dot(-l, lighting.lights_dir[i].xyz);
-        spot = smoothstep(lc.w, mix(lc.w, 1.0, 0.3), c);
+        let spot = select(1.0, smoothstep(lc.w, mix(lc.w, 1.0, 0.3), c), lc.w > -1.5);
+        out = vec4<f32>(l, window * spot / d2);
     }
-    return vec4<f32>(l, window * spot / d2);
+    return out;
 }
 
 // Narkowicz's fit of the ACES filmic curve.

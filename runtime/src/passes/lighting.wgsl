@@ -77,10 +77,19 @@ fn fs_lighting(s: Screen) -> Lit {
     let near = view_ray(s.uv, 0.0);
     let far_p = view_ray(s.uv, 1.0);
     let ray = normalize(far_p - near);
+    // nothing was drawn where the depth is 1: the sky (one return: see
+    // `sky_radiance`)
+    var col: vec3<f32>;
     if depth >= 1.0 {
-        // nothing was drawn here: the sky
-        return lit(sky_with_fog(ray));
+        col = sky_with_fog(ray);
+    } else {
+        col = shade_surface(s, px, depth);
     }
+    return lit(col);
+}
+
+// The lit radiance of the surface the G-buffer holds at `px`.
+fn shade_surface(s: Screen, px: vec2<i32>, depth: f32) -> vec3<f32> {
     let p = view_ray(s.uv, depth);
     let water = textureLoad(g_water, px, 0);
     let a = textureLoad(g_albedo, px, 0);
@@ -106,10 +115,12 @@ fn fs_lighting(s: Screen) -> Lit {
     let sun_rad = lighting.sun_color.rgb * lighting.sun_dir.w * (1.0 - 0.85 * lighting.sky.x) * PI;
     col += brdf(n, v, l, nv, roughness, f0, diffuse_color) * sun_rad;
     // lamps and headlights
+    // a loop of a fixed count (one bounded by the uniform count makes
+    // llvmpipe compile the shader again at every draw, keeping the code)
     let count = u32(lighting.params.x);
-    for (var i = 0u; i < count; i++) {
+    for (var i = 0u; i < MAX_LIGHTS; i++) {
         let li = light_at(i, p);
-        if li.w > 0.0 {
+        if i < count && li.w > 0.0 {
             col += brdf(n, v, li.xyz, nv, roughness, f0, diffuse_color) * lighting.lights_color[i].rgb * li.w;
         }
     }
@@ -129,18 +140,20 @@ fn fs_lighting(s: Screen) -> Lit {
     col += env * fr * spec_occlusion;
     col += em.rgb;
     col = fog(col, length(p - cam));
-    return lit(col);
+    return col;
 }
 
 fn brdf(n: vec3<f32>, v: vec3<f32>, l: vec3<f32>, nv: f32, roughness: f32, f0: vec3<f32>, diffuse_color: vec3<f32>) -> vec3<f32> {
+    // one return (see `sky_radiance`)
     let nl = dot(n, l);
-    if nl <= 0.0 {
-        return vec3<f32>(0.0);
+    var out = vec3<f32>(0.0);
+    if nl > 0.0 {
+        let h = normalize(v + l);
+        let nh = max(dot(n, h), 0.0);
+        let f = f_schlick(f0, dot(h, v));
+        let spec = d_ggx(nh, roughness * roughness) * g_smith(nv, nl, roughness) * f / (4.0 * nv * nl + 1e-4);
+        let diffuse = (1.0 - f) * diffuse_color / PI;
+        out = (diffuse + spec) * nl;
     }
-    let h = normalize(v + l);
-    let nh = max(dot(n, h), 0.0);
-    let f = f_schlick(f0, dot(h, v));
-    let spec = d_ggx(nh, roughness * roughness) * g_smith(nv, nl, roughness) * f / (4.0 * nv * nl + 1e-4);
-    let diffuse = (1.0 - f) * diffuse_color / PI;
-    return (diffuse + spec) * nl;
+    return out;
 }
