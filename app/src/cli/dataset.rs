@@ -136,7 +136,7 @@ fn checked_shard(
 
 pub fn dataset(io: &mut Io, a: &DatasetArgs) -> Result<(), Failure> {
     if let Some(DatasetCommand::Merge { dir }) = &a.command {
-        return merge(io, dir);
+        return merge(io, dir, None);
     }
     let (Some(spec_path), Some(out)) = (&a.spec, &a.out) else {
         return Err(Failure::Usage(
@@ -325,7 +325,8 @@ impl Job {
             memory_mib("VmHWM").map_or("unknown".into(), |m| format!("{m:.0} MiB")),
         );
         if n == 1 {
-            merge(io, &self.out)?;
+            // the samples this run was asked for
+            merge(io, &self.out, Some(self.spec.samples))?;
         } else {
             let _ = writeln!(
                 io.err,
@@ -687,7 +688,8 @@ pub(crate) fn clean_state(weather: &Weather, state: &FrameState) -> FrameState {
 pub(crate) type SampleFile = (&'static str, String, Vec<u8>);
 
 /// A sample's files, encoded: the rainy frame, its clean pair where given,
-/// its wet pair where asked for, and the labels.
+/// its wet pair where asked for, and the labels; each on a thread of its
+/// own (the encoders are most of a sample's time on the CPU).
 pub(crate) fn sample_files(
     stem: &str,
     rainy: image::RgbaImage,
@@ -696,56 +698,73 @@ pub(crate) fn sample_files(
     frame_labels: &rainforge_runtime::dataset::FrameLabels,
     labels: &Labels,
 ) -> Result<Vec<SampleFile>, Failure> {
-    let mut files = Vec::new();
-    let png = |img: image::DynamicImage| encode(img, image::ImageFormat::Png);
-    files.push(("image_file_name", format!("{stem}.png"), png(rainy.into())?));
+    type Encode<'a> = Box<dyn FnOnce() -> Result<Vec<u8>, Failure> + Send + 'a>;
+    let png = |img: image::DynamicImage| -> Encode { Box::new(move || encode_png(img)) };
+    let mut jobs: Vec<(&'static str, String, Encode)> =
+        vec![("image_file_name", format!("{stem}.png"), png(rainy.into()))];
     if let Some(c) = clean {
-        files.push((
+        jobs.push((
             "clean_file_name",
             format!("{stem}_clean.png"),
-            png(c.into())?,
+            png(c.into()),
         ));
     }
     if wet {
-        files.push((
+        jobs.push((
             "wet_file_name",
             format!("{stem}_wet.png"),
-            png(frame_labels.wet.clone().into())?,
+            png(frame_labels.wet.clone().into()),
         ));
     }
-    files.push((
+    jobs.push((
         "depth_file_name",
         format!("{stem}_depth.png"),
-        png(labels.depth_png().into())?,
+        Box::new(|| encode_png(labels.depth_png().into())),
     ));
-    files.push((
+    jobs.push((
         "depth_exr",
         format!("{stem}_depth.exr"),
-        labels
-            .depth_exr()
-            .map_err(|e| Failure::Usage(format!("encoding the depth: {e}")))?,
+        Box::new(|| {
+            labels
+                .depth_exr()
+                .map_err(|e| Failure::Usage(format!("encoding the depth: {e}")))
+        }),
     ));
-    files.push((
+    jobs.push((
         "semantic_file_name",
         format!("{stem}_semantic.png"),
-        png(labels.semantic_png().into())?,
+        Box::new(|| encode_png(labels.semantic_png().into())),
     ));
-    files.push((
+    jobs.push((
         "instance_file_name",
         format!("{stem}_instance.png"),
-        png(labels.instance_png().into())?,
+        Box::new(|| encode_png(labels.instance_png().into())),
     ));
-    files.push((
+    jobs.push((
         "rain_file_name",
         format!("{stem}_rain.png"),
-        png(labels.rain_png().into())?,
+        Box::new(|| encode_png(labels.rain_png().into())),
     ));
-    files.push((
+    jobs.push((
         "water_png",
         format!("{stem}_water.png"),
-        png(image::DynamicImage::ImageRgb16(labels.water_png()))?,
+        Box::new(|| encode_png(image::DynamicImage::ImageRgb16(labels.water_png()))),
     ));
-    Ok(files)
+    std::thread::scope(|scope| {
+        let running: Vec<_> = jobs
+            .into_iter()
+            .map(|(column, name, job)| (column, name, scope.spawn(job)))
+            .collect();
+        running
+            .into_iter()
+            .map(|(column, name, h)| {
+                let bytes = h
+                    .join()
+                    .map_err(|_| Failure::Usage(format!("encoding {name} failed")))??;
+                Ok((column, name, bytes))
+            })
+            .collect()
+    })
 }
 
 /// What a sample's renderer depends on.
@@ -873,9 +892,13 @@ fn memory_mib(field: &str) -> Option<f64> {
     Some(kib / 1024.0)
 }
 
-fn encode(img: image::DynamicImage, format: image::ImageFormat) -> Result<Vec<u8>, Failure> {
+/// A PNG of `img`, compressed fast (a dataset writes many).
+fn encode_png(img: image::DynamicImage) -> Result<Vec<u8>, Failure> {
+    use image::codecs::png::{CompressionType, FilterType, PngEncoder};
     let mut bytes = Vec::new();
-    img.write_to(&mut std::io::Cursor::new(&mut bytes), format)
+    let encoder =
+        PngEncoder::new_with_quality(&mut bytes, CompressionType::Fast, FilterType::Adaptive);
+    img.write_with_encoder(encoder)
         .map_err(|e| Failure::Usage(format!("encoding an image: {e}")))?;
     Ok(bytes)
 }
@@ -932,11 +955,12 @@ fn dataset_json(out: &Path) -> Result<serde_json::Value, Failure> {
     serde_json::from_str(&text).map_err(|e| Failure::Usage(format!("{}: {e}", path.display())))
 }
 
-/// Joins the records into `metadata.jsonl` per split, sorted by id; names
-/// the missing samples (exit 1 when any is).
-fn merge(io: &mut Io, out: &Path) -> Result<(), Failure> {
+/// Joins the records of the first `samples` ids (the dataset's count where
+/// none is given) into `metadata.jsonl` per split, sorted by id; names the
+/// missing samples (exit 1 when any is).
+fn merge(io: &mut Io, out: &Path, samples: Option<u64>) -> Result<(), Failure> {
     let doc = dataset_json(out)?;
-    let samples = doc["spec"]["samples"].as_u64().unwrap_or(0);
+    let samples = samples.unwrap_or(doc["spec"]["samples"].as_u64().unwrap_or(0));
     let splits: Vec<String> = doc["spec"]["splits"]
         .as_array()
         .into_iter()
