@@ -376,23 +376,17 @@ impl Renderer {
         let values = read_texture(gpu, &l.values, w, h, 16)?;
         let effects = read_texture(gpu, &l.effects, w, h, 8)?;
         let wet = read_texture(gpu, &l.wet, w, h, 4)?;
-        let f32s = |b: &[u8]| -> [f32; 4] {
-            std::array::from_fn(|i| {
-                f32::from_le_bytes([b[4 * i], b[4 * i + 1], b[4 * i + 2], b[4 * i + 3]])
-            })
-        };
-        let f16s = |b: &[u8]| -> [f32; 4] {
-            std::array::from_fn(|i| half::f16::from_le_bytes([b[2 * i], b[2 * i + 1]]).to_f32())
-        };
+        // the targets' texels are little-endian, as the CPUs we run on
+        let halves: Vec<u16> = bytemuck::pod_collect_to_vec(&effects);
         Ok(crate::dataset::FrameLabels {
             width: w,
             height: h,
-            ids: ids
+            ids: bytemuck::pod_collect_to_vec(&ids),
+            values: bytemuck::pod_collect_to_vec(&values),
+            effects: halves
                 .chunks_exact(4)
-                .map(|b| u32::from_le_bytes([b[0], b[1], b[2], b[3]]))
+                .map(|c| std::array::from_fn(|i| half::f16::from_bits(c[i]).to_f32()))
                 .collect(),
-            values: values.chunks_exact(16).map(f32s).collect(),
-            effects: effects.chunks_exact(8).map(f16s).collect(),
             wet: image::RgbaImage::from_raw(w, h, wet).expect("the buffer holds the whole image"),
             effect_names: self.effect_names(),
         })

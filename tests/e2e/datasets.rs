@@ -587,3 +587,62 @@ fn bad_dataset_input_is_refused_naming_the_field() {
         .collect();
     assert!(left.is_empty(), "left behind: {left:?}");
 }
+
+#[test]
+fn a_spec_draws_on_a_scene_of_its_own() {
+    let dir = tempfile::tempdir().unwrap();
+    let glb = dir.path().join("street.glb");
+    let r = run(&["scene", "export", "--out", glb.to_str().unwrap()]);
+    assert_eq!(r.code, 0, "{}", r.err);
+    let s = spec(
+        dir.path(),
+        "on_glb.ron",
+        r#"presets: ["dry-asphalt"], scene: Some("street.glb"), cameras: ["driver"], cars: Fixed(4.0),
+        size: (96, 54), samples: 1, splits: [(name: "train", fraction: 1.0)]"#,
+    );
+    let out = dir.path().join("ds");
+    let r = run(&[
+        "dataset",
+        s.to_str().unwrap(),
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    assert_eq!(r.code, 0, "{}", r.err);
+    let row = &rows(&out, "train")[0];
+    assert!(
+        row["scene"].as_str().unwrap().ends_with("street.glb"),
+        "{}",
+        row["scene"]
+    );
+    // the exported street's surfaces keep their classes
+    let sem = image::open(
+        out.join("train")
+            .join(row["semantic_file_name"].as_str().unwrap()),
+    )
+    .unwrap()
+    .to_luma8();
+    let count = |c: u8| sem.pixels().filter(|p| p[0] == c).count();
+    assert!(
+        count(ROAD) > 500 && count(5) > 500 && count(SKY) > 50,
+        "road {} building {} sky {}",
+        count(ROAD),
+        count(5),
+        count(SKY)
+    );
+    assert_eq!(row["cars"].as_array().unwrap().len(), 4);
+    // a scene that is not there is refused naming the flag
+    let r = run(&[
+        "dataset",
+        s.to_str().unwrap(),
+        "--out",
+        out.to_str().unwrap(),
+        "--scene",
+        "/no/such.glb",
+    ]);
+    assert_eq!(r.code, 1, "{}", r.err);
+    assert!(
+        r.err.contains("--scene: /no/such.glb does not exist"),
+        "{}",
+        r.err
+    );
+}

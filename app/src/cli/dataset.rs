@@ -230,6 +230,10 @@ impl Job {
                 &format!("{field}: {} does not exist", s.display()),
             ));
         }
+        // a scene given on the command line is part of what the samples are
+        if let Some(s) = &a.scene {
+            spec.scene = Some(s.display().to_string());
+        }
         let shard = match a.shard {
             Some(s) => {
                 let _ = writeln!(io.err, "shard {}/{} (from --shard)", s.0, s.1);
