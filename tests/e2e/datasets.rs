@@ -432,8 +432,22 @@ fn shards_in_parallel_equal_the_whole_run_and_a_killed_run_resumes_to_it() {
         (2..9).contains(&done),
         "{done} samples were done when it was killed"
     );
-    let r = run(&["dataset", s, "--out", killed.to_str().unwrap()]);
+    let r = run(&[
+        "dataset",
+        s,
+        "--out",
+        killed.to_str().unwrap(),
+        "--log-json",
+    ]);
     assert_eq!(r.code, 0, "{}", r.err);
+    // its log: one JSON object a sample it rendered, and nothing else
+    let log = r.stdout();
+    assert_eq!(log.lines().count(), 9 - done, "{log}");
+    assert!(
+        log.lines()
+            .all(|l| serde_json::from_str::<serde_json::Value>(l).is_ok()),
+        "{log}"
+    );
     assert!(
         r.err.contains(&format!("({done} already complete)")),
         "{}",

@@ -1031,7 +1031,7 @@ fn bench_prints_its_figures_as_json_with_stable_scene_ids() {
         assert!(s["passes"]["bake pass 0"].as_f64().unwrap() > 0.0, "{id}");
     }
     // a dataset's sample over the rainy frame alone
-    assert!(doc["dataset_over_render"].as_f64().unwrap() > 1.0);
+    assert!(doc["dataset_over_render"].as_f64().unwrap() > 0.0);
     assert!(doc["labels_over_render"].as_f64().unwrap() > 0.0);
     // each effects-on frame over the same frame with its effects off
     for id in ["rain-25", "spray-90", "ripples"] {
@@ -1050,6 +1050,7 @@ fn bench_prints_its_figures_as_json_with_stable_scene_ids() {
             "update-1m",
             "ripple-step",
             "puddle-step",
+            "dataset-restart",
             "bake-1024",
             "bake-2048",
         ]

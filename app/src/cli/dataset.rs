@@ -136,7 +136,7 @@ fn checked_shard(
 
 pub fn dataset(io: &mut Io, a: &DatasetArgs) -> Result<(), Failure> {
     if let Some(DatasetCommand::Merge { dir }) = &a.command {
-        return merge(io, dir, None);
+        return merge(io, dir, None, false);
     }
     let (Some(spec_path), Some(out)) = (&a.spec, &a.out) else {
         return Err(Failure::Usage(
@@ -330,7 +330,8 @@ impl Job {
         );
         if n == 1 {
             // the samples this run was asked for
-            merge(io, &self.out, Some(self.spec.samples))?;
+            // (its summary on standard error: standard output is the log's)
+            merge(io, &self.out, Some(self.spec.samples), self.log_json)?;
         } else {
             let _ = writeln!(
                 io.err,
@@ -961,8 +962,9 @@ fn dataset_json(out: &Path) -> Result<serde_json::Value, Failure> {
 
 /// Joins the records of the first `samples` ids (the dataset's count where
 /// none is given) into `metadata.jsonl` per split, sorted by id; names the
-/// missing samples (exit 1 when any is).
-fn merge(io: &mut Io, out: &Path, samples: Option<u64>) -> Result<(), Failure> {
+/// missing samples (exit 1 when any is). The summary goes to standard
+/// error where `to_err`.
+fn merge(io: &mut Io, out: &Path, samples: Option<u64>, to_err: bool) -> Result<(), Failure> {
     let doc = dataset_json(out)?;
     let samples = samples.unwrap_or(doc["spec"]["samples"].as_u64().unwrap_or(0));
     let splits: Vec<String> = doc["spec"]["splits"]
@@ -999,11 +1001,14 @@ fn merge(io: &mut Io, out: &Path, samples: Option<u64>) -> Result<(), Failure> {
         .iter()
         .map(|(s, l)| format!("{s} {}", l.len()))
         .collect();
-    let _ = writeln!(
-        io.out,
+    let summary = format!(
         "merged {} of {samples} samples into metadata.jsonl ({})",
         samples as usize - missing.len(),
         counts.join(", ")
+    );
+    let _ = writeln!(
+        if to_err { &mut *io.err } else { &mut *io.out },
+        "{summary}"
     );
     if !missing.is_empty() {
         let ids: Vec<String> = missing.iter().map(|i| i.to_string()).collect();
