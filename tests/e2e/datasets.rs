@@ -22,6 +22,18 @@ fn gray16(p: &Path) -> image::ImageBuffer<image::Luma<u16>, Vec<u16>> {
     image::open(p).unwrap().to_luma16()
 }
 
+/// `rainforge dataset SPEC --out OUT` with `extra` flags, in-process.
+fn dataset(spec: &Path, out: &Path, extra: &[&str]) -> crate::cli::Run {
+    let mut args = vec![
+        "dataset",
+        spec.to_str().unwrap(),
+        "--out",
+        out.to_str().unwrap(),
+    ];
+    args.extend_from_slice(extra);
+    run(&args)
+}
+
 /// Every file under `dir` (relative path to bytes).
 fn tree(dir: &Path) -> BTreeMap<PathBuf, Vec<u8>> {
     let mut out = BTreeMap::new();
@@ -139,12 +151,7 @@ fn labels_agree_with_the_geometry_and_the_rain_with_the_pairs() {
         splits: [(name: "train", fraction: 1.0)]"#,
     );
     let out = dir.path().join("ds");
-    let r = run(&[
-        "dataset",
-        s.to_str().unwrap(),
-        "--out",
-        out.to_str().unwrap(),
-    ]);
+    let r = dataset(&s, &out, &[]);
     assert_eq!(r.code, 0, "{}", r.err);
     let row = &rows(&out, "train")[0];
     let file = |col: &str| out.join("train").join(row[col].as_str().unwrap());
@@ -615,12 +622,7 @@ fn a_spec_draws_on_a_scene_of_its_own() {
         size: (96, 54), samples: 1, splits: [(name: "train", fraction: 1.0)]"#,
     );
     let out = dir.path().join("ds");
-    let r = run(&[
-        "dataset",
-        s.to_str().unwrap(),
-        "--out",
-        out.to_str().unwrap(),
-    ]);
+    let r = dataset(&s, &out, &[]);
     assert_eq!(r.code, 0, "{}", r.err);
     let row = &rows(&out, "train")[0];
     assert!(
