@@ -34,8 +34,10 @@
 use serde::{Deserialize, Serialize};
 
 /// Version of this contract; the runtime reads every version up to this
-/// one (a version 1 module collides with the built-in street's ground).
-pub const CONTRACT_VERSION: u32 = 2;
+/// one (a version 1 module collides with the built-in street's ground; a
+/// version 2 one updates its whole ring at every step and cannot start
+/// steady).
+pub const CONTRACT_VERSION: u32 = 3;
 pub const FRAME_GROUP: u32 = 0;
 pub const PARAMS_GROUP: u32 = 1;
 pub const STORAGE_GROUP: u32 = 2;
@@ -82,6 +84,14 @@ pub const SOURCE_STATE_BINDING: u32 = 8;
 pub const COMPACT_ENTRY: &str = "cs_compact";
 pub const VERTEX_ENTRY: &str = "vs_effect";
 pub const FRAGMENT_ENTRY: &str = "fs_effect";
+/// A rain layer's entry points (a full-screen triangle).
+pub const LAYER_VERTEX_ENTRY: &str = "vs_layer";
+pub const LAYER_FRAGMENT_ENTRY: &str = "fs_layer";
+/// The layer's binding of the scene's depth, in the draw group.
+pub const LAYER_DEPTH_BINDING: u32 = 10;
+/// A rain layer's count of the drops it stands for (`state.layer_drops`),
+/// once a frame.
+pub const LAYER_COUNT_ENTRY: &str = "cs_layer_count";
 
 /// What the runtime needs to know of an effect module, besides its
 /// parameter block.
@@ -93,8 +103,14 @@ pub struct EffectInterface {
     pub capacity: u32,
     /// Fixed simulation steps per second.
     pub step_hz: u32,
-    /// Simulated before the first frame, ms.
+    /// Before the first frame, ms: simulated, or the span of a steady start.
     pub prewarm_ms: u32,
+    /// How the effect starts (spawn's `prewarm`): "simulate" (its
+    /// `prewarm_ms` stepped through) or "steady" (one step that starts
+    /// the ring with the births of `prewarm_ms`, aged at random: the
+    /// runtime sets the frame's `time.w` to the span at that step).
+    #[serde(default = "simulate", skip_serializing_if = "is_simulate")]
+    pub prewarm: String,
     pub workgroup: u32,
     /// Workgroups of the per-slot entry points: capacity / workgroup, rounded up.
     pub groups: u32,
@@ -118,12 +134,42 @@ pub struct EffectInterface {
     /// simulation (update's `landings`: `ripples`).
     #[serde(default, skip_serializing_if = "std::ops::Not::not")]
     pub landings: bool,
+    /// How many full-resolution pixels a side of the pixels its particles
+    /// are drawn at covers (the output's `resolution`): 1, 2 (half) or 4
+    /// (quarter).
+    #[serde(default = "full", skip_serializing_if = "is_full")]
+    pub resolution: u32,
+    /// Depth slices of the module's rain layer (its `rain.layer` output:
+    /// the [`LAYER`] entry points, drawn full screen after its particles);
+    /// 0 for none.
+    #[serde(default, skip_serializing_if = "is_zero")]
+    pub layer_slices: u32,
     pub vertex: String,
     pub fragment: String,
 }
 
 fn no_emitter() -> String {
     "none".into()
+}
+
+fn full() -> u32 {
+    1
+}
+
+fn is_full(n: &u32) -> bool {
+    *n == 1
+}
+
+fn is_zero(n: &u32) -> bool {
+    *n == 0
+}
+
+fn simulate() -> String {
+    "simulate".into()
+}
+
+fn is_simulate(s: &String) -> bool {
+    s == "simulate"
 }
 
 /// Types, the frame uniform and the storage every effect module starts with.
@@ -163,10 +209,10 @@ struct EffectFrame {
     camera_forward: vec4<f32>,  // xyz: horizontal forward, w: tan(vertical fov / 2)
     camera_right: vec4<f32>,    // xyz: horizontal right, w: viewport height px
     camera_velocity: vec4<f32>, // xyz: m/s, w: viewport width px
-    time: vec4<f32>,            // x: time of the step s, y: step s, z: frame time - step time s
+    time: vec4<f32>,            // x: time of the step s, y: step s, z: frame time - step time s, w: at a steady start's step, the span of births it starts with s (0 at every other step)
     weather: vec4<f32>,         // rain rate mm/h, wetness, water level, tone-map exposure
     wind: vec4<f32>,            // xy: wind (x, z) m/s, z: lights, w: cars
-    rain: vec4<f32>,            // x: drop scale, y: splash probability
+    rain: vec4<f32>,            // x: drop scale, y: splash probability, z: 1 where rain is drawn drop by drop all the way (full detail)
     ambient: vec4<f32>,         // rgb: mean sky light around the camera
     counters: vec4<u32>,        // x: step number
     lights_pos: array<vec4<f32>, 12>,   // xyz position, w range m
@@ -177,6 +223,7 @@ struct EffectFrame {
     sources: vec4<u32>,         // x: wheels, y: glows (lit lights)
     wheels: array<Source, 64>,  // the wheels of the cars nearest the camera
     glows: array<Source, 64>,   // the lit lamps, headlights and tail lights nearest the camera
+    inverse_view_proj: mat4x4<f32>, // clip space to world space (a rain layer's rays)
 }
 
 @group(0) @binding(0) var<uniform> fx: EffectFrame;
@@ -268,11 +315,11 @@ struct EffectState {
     events: u32,      // events raised at the last step (compacted in `events`)
     event_births: u32, // births this step from the source effect's events
     dispatch: vec4<u32>, // workgroups of this step's initialize (xyz), copied to the indirect dispatch buffer
-    update_dispatch: vec4<u32>, // workgroups of its update: the slots births have reached (xyz), copied beside it
+    update_dispatch: vec4<u32>, // workgroups of its update, its events and the frame's draw list: the slots from `window` to the last birth (xyz), copied beside it
     event_carry: f32,   // fraction of a birth from events carried to the next step
     sources_used: u32,  // sources spawn ran for this step
-    pad0: u32,
-    pad1: u32,
+    window: u32,        // the first birth number (a multiple of 64) of the slots update runs over: the oldest whose workgroup may hold a live particle
+    layer_drops: f32,   // the drops its rain layer stands for this frame (the rain box's beyond its particles), 0 without one
     source_carry: array<f32, 64>, // per source: fraction of a birth carried
     source_end: array<u32, 64>,   // per source: births of this step's rate up to and including it
 }
@@ -336,10 +383,12 @@ fn cs_spawn() {
     var rate_sum = 0.0;
     var per_event = 0.0;
     var ns = 0u;
+    // a steady start: the births of its whole span at once
+    let span = dt + max(fx.time.w, 0.0);
     if RF_EMITTER == 0u {
         let out = effect_spawn(rf_effect_input(rf_no_particle()));
         let rate = rf_count(out.rate);
-        let total = state.carry + rate * dt + floor(rf_count(out.burst));
+        let total = state.carry + rate * span + floor(rf_count(out.burst));
         let n = min(floor(total), f32(RF_CAPACITY));
         state.carry = clamp(total - n, 0.0, 1.0);
         births = u32(n);
@@ -351,7 +400,7 @@ fn cs_spawn() {
         for (var s = 0u; s < ns; s = s + 1u) {
             let out = effect_spawn(rf_effect_input_of(rf_no_particle(), rf_no_event(), rf_source(s)));
             let rate = rf_count(out.rate);
-            let total = state.source_carry[s] + rate * dt + floor(rf_count(out.burst));
+            let total = state.source_carry[s] + rate * span + floor(rf_count(out.burst));
             let n = min(floor(total), f32(RF_CAPACITY));
             state.source_carry[s] = clamp(total - n, 0.0, 1.0);
             births = min(births + u32(n), RF_CAPACITY);
@@ -372,18 +421,41 @@ fn cs_spawn() {
     }
     state.event_births = from_events;
     let count = min(births + from_events, RF_CAPACITY);
-    state.spawn_base = state.spawned;
+    let before = state.spawned;
+    state.spawn_base = before;
     state.spawn_count = count;
-    state.spawned = state.spawned + count;
+    state.spawned = before + count;
     state.rate = rate_sum;
     state.dispatch = vec4<u32>((count + 63u) / 64u, 1u, 1u, 0u);
-    // only slots a birth has reached can hold a particle: a ring not yet
-    // filled (a prewarm, a dry sky) updates only those
-    var used = RF_CAPACITY;
-    if state.spawned < RF_CAPACITY && state.spawned >= count {
-        used = state.spawned;
+    // Update runs over the slots from the oldest workgroup that may hold a
+    // live particle to the last birth, so that a step costs what is alive,
+    // not the ring: births fill the ring in order, and a workgroup whose
+    // particles all died at the last update (it ran over every workgroup
+    // from the window on) holds none until births come round to it again.
+    var groups_run = RF_GROUPS;
+    if RF_CAPACITY % 64u == 0u {
+        var first = state.window;
+        if before > RF_CAPACITY && first < before - RF_CAPACITY {
+            first = ((before - RF_CAPACITY) / 64u) * 64u;
+        }
+        // whole workgroups only: births still to come land in the last one
+        while first + 64u <= before && groups[(first / 64u) % RF_GROUPS] == 0u {
+            // it raised nothing either (its raised count is not run again)
+            groups[2u * RF_GROUPS + (first / 64u) % RF_GROUPS] = 0u;
+            first = first + 64u;
+        }
+        state.window = first;
+        groups_run = min((state.spawned - first + 63u) / 64u, RF_GROUPS);
+    } else {
+        state.window = 0u;
     }
-    state.update_dispatch = vec4<u32>((used + 63u) / 64u, 1u, 1u, 0u);
+    state.update_dispatch = vec4<u32>(groups_run, 1u, 1u, 0u);
+}
+
+// The slot of the update dispatch's invocation `i` (from the window on,
+// round the ring).
+fn rf_window_slot(i: u32) -> u32 {
+    return (state.window + i) % RF_CAPACITY;
 }
 
 fn rf_source_count() -> u32 {
@@ -435,7 +507,23 @@ fn cs_initialize(@builtin(global_invocation_id) gid: vec3<u32>) {
     p.size = o.size;
     p.color = o.color;
     p.custom = o.custom;
+    if fx.time.w > 0.0 {
+        // a steady start: born at a random time in the span, moved since
+        // (the span the ring holds where the births of the whole would
+        // overfill it: its newest births, as stepping would leave it)
+        let span = min(fx.time.w, f32(state.spawn_count) / max(state.rate, 1e-6));
+        let age = span * f32(rf_steady_hash(p.id ^ (fx.counters.x * 2654435761u)) >> 8u) * (1.0 / 16777216.0);
+        p.position = p.position + p.velocity * age;
+        p.age = age;
+    }
     particles[p.id % RF_CAPACITY] = p;
+}
+
+// PCG hash of a word (a steady start's ages).
+fn rf_steady_hash(x: u32) -> u32 {
+    let s = x * 747796405u + 2891336453u;
+    let w = ((s >> ((s >> 28u) + 4u)) ^ s) * 277803737u;
+    return (w >> 22u) ^ w;
 }
 
 var<workgroup> rf_live: atomic<u32>;
@@ -448,13 +536,15 @@ fn cs_update(@builtin(global_invocation_id) gid: vec3<u32>, @builtin(local_invoc
         atomicStore(&rf_raised, 0u);
     }
     workgroupBarrier();
-    let slot = gid.x;
-    if slot < RF_CAPACITY && particles[slot].alive != 0u {
+    let slot = rf_window_slot(gid.x);
+    let g = slot / 64u;
+    if gid.x < RF_CAPACITY && particles[slot].alive != 0u {
         var p = particles[slot];
         let o = effect_update(rf_effect_input(p));
-        // an event where it is now, before the step moves it
+        // an event where it is now, before the step moves it (none at a
+        // steady start: the events of its span are not replayed)
         p.raised = 0u;
-        if o.event > 0.5 {
+        if o.event > 0.5 && fx.time.w <= 0.0 {
             p.raised = fx.counters.x + 1u;
             atomicAdd(&rf_raised, 1u);
         }
@@ -473,9 +563,9 @@ fn cs_update(@builtin(global_invocation_id) gid: vec3<u32>, @builtin(local_invoc
         }
     }
     workgroupBarrier();
-    if li == 0u {
-        groups[wid.x] = atomicLoad(&rf_live);
-        groups[2u * RF_GROUPS + wid.x] = atomicLoad(&rf_raised);
+    if li == 0u && gid.x < RF_CAPACITY {
+        groups[g] = atomicLoad(&rf_live);
+        groups[2u * RF_GROUPS + g] = atomicLoad(&rf_raised);
     }
 }
 
@@ -551,9 +641,9 @@ fn rf_rank(li: u32, flag: u32) -> u32 {
 // The events raised at this step, in slot order.
 @compute @workgroup_size(64)
 fn cs_event_compact(@builtin(global_invocation_id) gid: vec3<u32>, @builtin(local_invocation_index) li: u32, @builtin(workgroup_id) wid: vec3<u32>) {
-    let slot = gid.x;
+    let slot = rf_window_slot(gid.x);
     var raised = 0u;
-    if slot < RF_CAPACITY && particles[slot].raised == fx.counters.x + 1u {
+    if gid.x < RF_CAPACITY && particles[slot].raised == fx.counters.x + 1u {
         raised = 1u;
     }
     let before = rf_rank(li, raised);
@@ -561,7 +651,7 @@ fn cs_event_compact(@builtin(global_invocation_id) gid: vec3<u32>, @builtin(loca
         let p = particles[slot];
         // where it was when it raised the event: one step back
         let at = p.position - p.velocity * fx.time.y;
-        events[groups[3u * RF_GROUPS + wid.x] + before] = EventRecord(at, p.size, p.velocity, 0.0, p.custom);
+        events[groups[3u * RF_GROUPS + slot / 64u] + before] = EventRecord(at, p.size, p.velocity, 0.0, p.custom);
     }
 }
 
@@ -569,9 +659,9 @@ fn cs_event_compact(@builtin(global_invocation_id) gid: vec3<u32>, @builtin(loca
 // where the particle is at the frame's time (between two steps).
 @compute @workgroup_size(64)
 fn cs_compact(@builtin(global_invocation_id) gid: vec3<u32>, @builtin(local_invocation_index) li: u32, @builtin(workgroup_id) wid: vec3<u32>) {
-    let slot = gid.x;
+    let slot = rf_window_slot(gid.x);
     var live = 0u;
-    if slot < RF_CAPACITY && particles[slot].alive != 0u {
+    if gid.x < RF_CAPACITY && particles[slot].alive != 0u {
         live = 1u;
     }
     let before = rf_rank(li, live);
@@ -579,13 +669,13 @@ fn cs_compact(@builtin(global_invocation_id) gid: vec3<u32>, @builtin(local_invo
         var p = particles[slot];
         p.position = p.position + p.velocity * fx.time.z;
         let o = effect_output(rf_effect_input(p));
-        draws[groups[RF_GROUPS + wid.x] + before] = rf_draw_item(p.position, o);
+        draws[groups[RF_GROUPS + slot / 64u] + before] = rf_draw_item(p.position, o);
     }
 }
 
 // A camera-facing quad from the particle's head back along its streak;
-// thinner than a pixel, it is drawn a pixel wide with its opacity scaled by
-// its coverage, so that it keeps its weight.
+// thinner or shorter than a pixel, it is drawn a pixel wide or long with
+// its opacity scaled by its coverage, so that it keeps its weight.
 fn rf_draw_item(head: vec3<f32>, o: DrawOutput) -> DrawItem {
     let centre = head - 0.5 * o.streak;
     let to_camera = fx.camera_pos.xyz - centre;
@@ -604,14 +694,20 @@ fn rf_draw_item(head: vec3<f32>, o: DrawOutput) -> DrawItem {
             side = normalize(s);
         }
     }
+    // a streak shorter than it is drawn keeps its weight too (as long as
+    // it is wide, at least: a drop standing still is a disc)
+    var along = 1.0;
     if len < drawn {
         // shorter than it is wide: a square around the centre
         axis = normalize(cross(view, side)) * drawn;
+        if RF_SHAPE == 0u {
+            along = max(len, width) / drawn;
+        }
     }
     let start = centre + 0.5 * axis;
     let end = centre - 0.5 * axis;
     let half = side * (0.5 * drawn);
-    let alpha = saturate(o.alpha) * width / drawn;
+    let alpha = saturate(o.alpha) * width / drawn * along;
     let color = max(o.color, vec3<f32>(0.0));
     let c0 = fx.view_proj * vec4<f32>(start - half, 1.0);
     let c1 = fx.view_proj * vec4<f32>(start + half, 1.0);
@@ -691,5 +787,275 @@ fn fs_effect(v: EffectVertex) -> @location(0) vec4<f32> {
     let a = saturate(v.color.a * 1.5 * (1.0 - v.across * v.across));
     // premultiplied radiance, blended over the lit scene's radiance
     return vec4<f32>(v.color.rgb * a, a);
+}
+"#;
+
+/// The entry points of a rain layer (a module with a `rain.layer` output,
+/// its `effect_layer` function, and `RF_LAYER_SLICES` declared before):
+/// per pixel, the drops of each depth slice along its ray, drawn as the
+/// streaks the particles would draw, blended as they are.
+pub const LAYER: &str = r#"
+// ---- rainforge effect contract v3: the rain layer --------------------------
+struct LayerOutput {
+    start: f32,
+    band: f32,
+    near: f32,
+    depth: f32,
+    width: f32,
+    top: f32,
+    far_density: f32,
+    min_diameter: f32,
+    max_diameter: f32,
+    brightness: f32,
+    opacity: f32,
+}
+
+@group(2) @binding(10) var rf_scene_depth: texture_depth_2d;
+
+// Once a frame, before the draws: the drops the layer stands for, those
+// the whole rain box holds beyond the box of particles (which ends at
+// start + band), as the box's density profile gives them.
+@compute @workgroup_size(1)
+fn cs_layer_count() {
+    let o = effect_layer(rf_effect_input(rf_no_particle()));
+    let whole = max(o.depth, 0.1);
+    let end = o.near + whole;
+    let begin = clamp(max(o.start, 0.0) + max(o.band, 0.0), o.near, end);
+    let far = clamp(o.far_density, 0.01, 1.0);
+    let a = begin - o.near;
+    let along = (whole - a) + (far - 1.0) / whole * 0.5 * (whole * whole - a * a);
+    let lo = max(o.min_diameter, 0.05);
+    let hi = max(o.max_diameter, lo + 1e-3);
+    state.layer_drops = rf_layer_density(fx.weather.x, lo, hi) * fx.rain.x * max(o.width, 0.0) * max(o.top, 0.0) * along * (1.0 - fx.rain.z);
+}
+
+@vertex
+fn vs_layer(@builtin(vertex_index) vi: u32) -> @builtin(position) vec4<f32> {
+    let uv = vec2<f32>(f32((vi << 1u) & 2u), f32(vi & 2u));
+    return vec4<f32>(uv * 2.0 - 1.0, 0.0, 1.0);
+}
+
+fn rf_layer_world(ndc: vec2<f32>, depth: f32) -> vec3<f32> {
+    let w = fx.inverse_view_proj * vec4<f32>(ndc, depth, 1.0);
+    return w.xyz / w.w;
+}
+
+// A drop's radiance at p (Garg & Nayar, as rain.drop_radiance): the sky
+// light and the lamps and headlights within their range. The loop runs to
+// the contract's 12 lights (a loop bounded by the frame's light count
+// costs some software rasterisers a shader compile per draw).
+fn rf_layer_radiance(p: vec3<f32>) -> vec3<f32> {
+    var e = vec3<f32>(0.0);
+    let n = u32(fx.wind.z);
+    for (var i = 0u; i < 12u; i = i + 1u) {
+        let lp = fx.lights_pos[i];
+        let to = lp.xyz - p;
+        let d2 = max(dot(to, to), 0.04);
+        let lc = fx.lights_color[i];
+        let l = to * inverseSqrt(d2);
+        let x = min(d2 / max(lp.w * lp.w, 1e-6), 1.0);
+        let cone = smoothstep(lc.w, mix(lc.w, 1.0, 0.3) + 1e-4, dot(-l, fx.lights_dir[i].xyz));
+        let spot = select(cone, 1.0, lc.w <= -1.5);
+        let on = select(0.0, 1.0, i < n);
+        e = e + on * lc.rgb * ((1.0 - x * x) * (1.0 - x * x) * spot / d2);
+    }
+    return 0.94 * (fx.ambient.rgb + e / 3.14159265);
+}
+
+fn rf_layer_random(cell: vec2<i32>, slice: u32) -> vec4<f32> {
+    var h = rf_steady_hash(bitcast<u32>(cell.x) ^ rf_steady_hash(bitcast<u32>(cell.y) ^ rf_steady_hash(slice * 0x9E3779B9u + 0x2545F491u)));
+    var out = vec4<f32>(0.0);
+    for (var i = 0u; i < 4u; i = i + 1u) {
+        out[i] = f32(h >> 8u) * (1.0 / 16777216.0);
+        h = rf_steady_hash(h);
+    }
+    return out;
+}
+
+// Drops per m3 with diameters in [lo, hi] mm at the rate (Marshall-Palmer).
+fn rf_layer_density(rate: f32, lo: f32, hi: f32) -> f32 {
+    let l = 4.1 * pow(max(rate, 0.001), -0.21);
+    return 8000.0 / l * max(exp(-l * lo) - exp(-l * hi), 0.0) * select(0.0, 1.0, rate > 0.0);
+}
+
+// A diameter in [lo, hi] mm drawn from N(D) (by number) for u in [0, 1).
+fn rf_layer_diameter(u: f32, rate: f32, lo: f32, hi: f32) -> f32 {
+    let l = 4.1 * pow(max(rate, 0.001), -0.21);
+    let a = exp(-l * lo);
+    let b = exp(-l * hi);
+    return clamp(-log(max(a - u * (a - b), 1e-30)) / l, lo, hi);
+}
+
+// Whether a drop at height y whose birth point is `born` (from the
+// camera) was born in the box: across it, and along it from near to end.
+fn rf_layer_inside(born: vec3<f32>, y: f32, o: LayerOutput, end: f32) -> f32 {
+    let z = dot(born, fx.camera_forward.xyz);
+    let ok = abs(dot(born, fx.camera_right.xyz)) <= 0.5 * o.width && y <= o.top && z >= o.near && z <= end;
+    return select(0.0, 1.0, ok);
+}
+
+// The share of the drops' weight (D² N(D) on [lo, hi]: a gamma of shape 3
+// in lambda D) at `rel` from the camera, height y, that was born in the
+// box. A drop of fall speed v was born (top - y) / v ago, the wind and the
+// camera's motion carrying it since: the box holds the drops whose age
+// lies in an interval, so whose speed, so whose diameter (the fall speed
+// here Atlas et al.'s fit to Gunn & Kinzer, 9.65 - 10.3 exp(-0.6 D)).
+fn rf_layer_inside_share(rel: vec3<f32>, y: f32, o: LayerOutput, end: f32, lambda: f32, lo: f32, hi: f32) -> f32 {
+    let h = vec3<f32>(fx.wind.x, 0.0, fx.wind.y) - vec3<f32>(fx.camera_velocity.x, 0.0, fx.camera_velocity.z);
+    let x0 = dot(rel, fx.camera_right.xyz);
+    let z0 = dot(rel, fx.camera_forward.xyz);
+    let vx = dot(h, fx.camera_right.xyz);
+    let vz = dot(h, fx.camera_forward.xyz);
+    let fall = max(o.top - y, 0.0);
+    // ages s with |x0 - vx s| <= width / 2 and near <= z0 - vz s <= end
+    var s0 = 0.0;
+    var s1 = 1e9;
+    let hw = 0.5 * o.width;
+    if abs(vx) > 1e-6 {
+        let a = (x0 - hw) / vx;
+        let b = (x0 + hw) / vx;
+        s0 = max(s0, min(a, b));
+        s1 = min(s1, max(a, b));
+    } else if abs(x0) > hw {
+        s1 = -1.0;
+    }
+    if abs(vz) > 1e-6 {
+        let a = (z0 - end) / vz;
+        let b = (z0 - o.near) / vz;
+        s0 = max(s0, min(a, b));
+        s1 = min(s1, max(a, b));
+    } else if z0 < o.near || z0 > end {
+        s1 = -1.0;
+    }
+    if s1 < s0 || y > o.top {
+        return 0.0;
+    }
+    if fall < 1e-4 {
+        return select(0.0, 1.0, s0 <= 0.0);
+    }
+    // speeds fall / s1 .. fall / s0, diameters from them
+    let v_lo = fall / max(s1, 1e-6);
+    let v_hi = fall / max(s0, 1e-6);
+    let d_lo = clamp(-log(clamp((9.65 - v_lo) / 10.3, 1e-6, 1.0)) / 0.6, lo, hi);
+    let d_hi = clamp(-log(clamp((9.65 - v_hi) / 10.3, 1e-6, 1.0)) / 0.6, lo, hi);
+    let g = vec4<f32>(lo, hi, d_lo, d_hi) * lambda;
+    let cdf = vec4<f32>(1.0) - exp(-g) * (vec4<f32>(1.0) + g + 0.5 * g * g);
+    return clamp((cdf.w - cdf.z) / max(cdf.y - cdf.x, 1e-9), 0.0, 1.0);
+}
+
+// The mean of D² (mm²) over N(D) on [lo, hi] mm (by number).
+fn rf_layer_mean_d2(rate: f32, lo: f32, hi: f32) -> f32 {
+    let l = 4.1 * pow(max(rate, 0.001), -0.21);
+    let a = exp(-l * lo);
+    let b = exp(-l * hi);
+    let fa = a * (lo * lo / l + 2.0 * lo / (l * l) + 2.0 / (l * l * l));
+    let fb = b * (hi * hi / l + 2.0 * hi / (l * l) + 2.0 / (l * l * l));
+    return (fa - fb) / max((a - b) / l, 1e-30);
+}
+
+@fragment
+fn fs_layer(@builtin(position) frag: vec4<f32>) -> @location(0) vec4<f32> {
+    let o = effect_layer(rf_effect_input(rf_no_particle()));
+    let size = vec2<f32>(fx.camera_velocity.w, fx.camera_right.w);
+    let ndc = vec2<f32>(frag.x / size.x * 2.0 - 1.0, 1.0 - frag.y / size.y * 2.0);
+    let cam = fx.camera_pos.xyz;
+    let fwd = fx.camera_forward.xyz;
+    let right = fx.camera_right.xyz;
+    let near_p = rf_layer_world(ndc, 0.0);
+    let ray = normalize(rf_layer_world(ndc, 1.0) - near_p);
+    let along = max(dot(ray, fwd), 1e-3);
+    // how deep the scene is along the view at this pixel
+    let scene = rf_layer_world(ndc, textureLoad(rf_scene_depth, vec2<i32>(frag.xy), 0));
+    let scene_z = dot(scene - cam, fwd);
+    let rate = fx.weather.x;
+    let lo = max(o.min_diameter, 0.05);
+    let hi = max(o.max_diameter, lo + 1e-3);
+    let count = rf_layer_density(rate, lo, hi) * fx.rain.x;
+    let exposure = fx.camera_pos.w;
+    let time = fx.time.x + fx.time.z;
+    let pixel = 2.0 * fx.camera_forward.w / max(size.y, 1.0);
+    // the streaks' axis: a drop of the median diameter relative to the camera
+    let d_mid = rf_layer_diameter(0.5, rate, lo, hi);
+    let mean_d2 = rf_layer_mean_d2(rate, lo, hi) * 1e-6;
+    let lambda = 4.1 * pow(max(rate, 0.001), -0.21);
+    let v_mid = vec3<f32>(fx.wind.x, -rf_terminal_velocity(d_mid), fx.wind.y) - fx.camera_velocity.xyz;
+    let speed_mid = max(length(v_mid), 1e-3);
+    let e_b = v_mid / speed_mid;
+    var e_a = cross(e_b, fwd);
+    e_a = select(right, normalize(e_a), length(e_a) > 1e-3);
+    let start = max(o.start, 0.05);
+    let end = max(o.near + o.depth, start);
+    let ratio = end / start;
+    let band = max(o.band, 1e-3);
+    let whole = max(o.depth, 0.1);
+    let far = clamp(o.far_density, 0.01, 1.0);
+    let slices = f32(RF_LAYER_SLICES);
+    // the light around the drops at the nearest and furthest slices
+    let z_first = start * pow(ratio, 0.5 / slices);
+    let z_last = start * pow(ratio, (slices - 0.5) / slices);
+    let light_first = rf_layer_radiance(cam + ray * (min(z_first, scene_z) / along));
+    let light_last = rf_layer_radiance(cam + ray * (min(z_last, scene_z) / along));
+    var color = vec3<f32>(0.0);
+    var through = 1.0;
+    for (var i = 0u; i < RF_LAYER_SLICES; i = i + 1u) {
+        let z0 = start * pow(ratio, f32(i) / slices);
+        let z1 = start * pow(ratio, f32(i + 1u) / slices);
+        let zm = 0.5 * (z0 + z1);
+        // the share of the slice in front of the scene, faded in over the band
+        let shown = clamp((scene_z - z0) / max(z1 - z0, 1e-4), 0.0, 1.0);
+        let fade = (smoothstep(start, start + band, z0) + 4.0 * smoothstep(start, start + band, zm) + smoothstep(start, start + band, z1)) / 6.0;
+        // the box's density at the slice, and the drops drawn that much
+        // larger there
+        let density = 1.0 + (far - 1.0) * clamp((zm - o.near) / whole, 0.0, 1.0);
+        let scale = 1.0 / density;
+        // the weight the slice holds goes as the integral of 1 / density
+        // over it (the drops N density, each scale² heavier), not as its
+        // middle's
+        let k = (far - 1.0) / whole;
+        let r0 = 1.0 + (far - 1.0) * clamp((z0 - o.near) / whole, 0.0, 1.0);
+        let r1 = 1.0 + (far - 1.0) * clamp((z1 - o.near) / whole, 0.0, 1.0);
+        let exact = select(log(r1 / r0) / k, (z1 - z0) / r0, abs(r1 - r0) < 1e-5);
+        let weight = exact / max((z1 - z0) * scale, 1e-9);
+        let p = cam + ray * (zm / along);
+        // a lattice of cells on the slice, fixed in the world and falling
+        // with the drops: each holds one drawn drop, standing for the
+        // drops the slice holds over the cell
+        let foot = zm * pixel;
+        let cell = vec2<f32>(2.0 * max(hi * 0.001 * scale, foot), 2.0 * max(speed_mid * exposure, foot));
+        let q = vec2<f32>(dot(p, e_a), dot(p, e_b) - speed_mid * time);
+        let c = floor(q / cell);
+        let local = q - c * cell;
+        let r = rf_layer_random(vec2<i32>(c), i);
+        let expected = count * density * (z1 - z0) * cell.x * cell.y;
+        let present = select(0.0, 1.0, r.x < expected);
+        // past one a cell, the other drops over it as their mean cover
+        // (they overlap in the pixel: more streaks would not be seen)
+        let veil = max(expected - 1.0, 0.0) * mean_d2 * scale * scale / (cell.x * cell.y);
+        let diameter = rf_layer_diameter(r.y, rate, lo, hi);
+        let d = diameter * 0.001 * scale;
+        let fall = rf_terminal_velocity(diameter);
+        let v = vec3<f32>(fx.wind.x, -fall, fx.wind.y) - fx.camera_velocity.xyz;
+        let len = length(v) * exposure;
+        // where the drop was born on the box's top (the box follows the
+        // camera; the wind and the camera's motion carry the drop off it
+        // as it falls): it is in the box if that is
+        let age = max(o.top - p.y, 0.0) / max(fall, 0.1);
+        let born = p - cam - vec3<f32>(v.x, 0.0, v.z) * age;
+        let born_z = dot(born, fwd);
+        let inside = rf_layer_inside(born, p.y, o, end);
+        // and the veil's drops: the share of their weight born in the box
+        let inside_veil = rf_layer_inside_share(p - cam, p.y, o, end, lambda, lo, hi);
+        // drawn at least a pixel wide and long, keeping its weight d²
+        let w = min(max(d, foot), cell.x);
+        let h = min(max(len, foot), cell.y);
+        let centre = vec2<f32>(0.5 * w + r.z * (cell.x - w), 0.5 * h + r.w * (cell.y - h));
+        let hit = select(0.0, 1.0, abs(local.x - centre.x) <= 0.5 * w && abs(local.y - centre.y) <= 0.5 * h);
+        let a = clamp(o.opacity * weight * (present * d * d / (w * h) * hit * inside + veil * inside_veil) * shown * fade, 0.0, 1.0);
+        let light = mix(light_first, light_last, (f32(i) + 0.5) / slices);
+        color = color + through * a * light * o.brightness;
+        through = through * (1.0 - a);
+    }
+    // premultiplied, blended as the particles are
+    return vec4<f32>(color, 1.0 - through);
 }
 "#;

@@ -377,6 +377,9 @@ pub const EFFECT_CONTEXTS: [(Stage, &str); 4] = [
     (Stage::Update, "effect.update"),
     (Stage::Output, "effect.output"),
 ];
+/// The kind id of a rain effect's optional layer (an output context read
+/// once a frame, [`EFFECT_CONTEXTS`] being the required ones).
+pub const RAIN_LAYER: &str = "rain.layer";
 
 // ---------------------------------------------------------------------------
 // The evaluation interface: what a node's CPU evaluation receives.
@@ -466,6 +469,11 @@ pub struct EffectPoint {
     pub source: [[f32; 4]; 6],
     /// Extinction of the air, 1/m.
     pub extinction: f32,
+    /// The view's height per pixel at 1 m: 2 tan(fov / 2) / height (0:
+    /// unknown, every drop resolved).
+    pub pixel_angle: f32,
+    /// Whether rain is drawn drop by drop all the way (`rain.lod`).
+    pub full_detail: bool,
 }
 
 /// Textures a graph samples, by binding name.

@@ -340,3 +340,46 @@ mod tests {
         }
     }
 }
+
+/// Furthest the rain's level of detail puts the start of its layer, m
+/// (full detail, or a view without a known pixel size).
+pub const LOD_FAR: f32 = 1.0e4;
+
+/// What [`lod`] reads: the whole rain box, the drop it is worked out for,
+/// the frame's pixel size.
+#[derive(Debug, Clone, Copy)]
+pub struct LodInput {
+    pub near: f32,
+    pub depth: f32,
+    pub far_density: f32,
+    /// mm.
+    pub diameter: f32,
+    pub pixels: f32,
+    pub band: f32,
+    /// The view's height per pixel at 1 m.
+    pub pixel_angle: f32,
+    pub full_detail: bool,
+}
+
+/// The rain's level of detail (`rain.lod`): where a drop of the diameter
+/// is `pixels` wide (the layer's start, m), the box of particles that ends
+/// at start + band (its depth, and its far density so that it keeps the
+/// whole box's density profile), and the weight of a particle at `offset`
+/// from the camera (1 before the start, 0 past start + band).
+pub fn lod(i: LodInput, offset: [f32; 3], forward: [f32; 3]) -> (f32, f32, f32, f32) {
+    let resolved = i.pixel_angle * i.pixels;
+    let start = if i.full_detail || resolved <= 1e-9 {
+        LOD_FAR
+    } else {
+        (i.diameter * 0.001 / resolved).min(LOD_FAR)
+    };
+    let band = i.band.max(0.0);
+    let whole = i.depth.max(0.1);
+    let depth = (start + band - i.near).clamp(0.1, whole);
+    let far = 1.0 + (i.far_density.clamp(0.01, 1.0) - 1.0) * depth / whole;
+    let z = offset[0] * forward[0] + offset[1] * forward[1] + offset[2] * forward[2];
+    let e1 = start + band.max(1e-3);
+    let t = ((z - start) / (e1 - start)).clamp(0.0, 1.0);
+    let weight = 1.0 - t * t * (3.0 - 2.0 * t);
+    (start, depth, far, weight)
+}

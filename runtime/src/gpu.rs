@@ -112,10 +112,12 @@ impl Gpu {
                 adapter_info.name, adapter_info.backend, adapter_info.device_type
             )));
         }
+        // 32-bit float radiance where the adapter blends and filters it
+        let features = adapter.features() & crate::targets::HDR_FEATURES;
         let (device, queue) = pollster::block_on(
             adapter.request_device(&wgpu::DeviceDescriptor {
                 label: Some("rainforge"),
-                required_features: wgpu::Features::empty(),
+                required_features: features,
                 // effects bind their particle rings whole: as large as the
                 // adapter allows
                 required_limits: wgpu::Limits {
@@ -350,6 +352,19 @@ pub(crate) fn clear(view: &wgpu::TextureView) -> Option<wgpu::RenderPassColorAtt
         resolve_target: None,
         ops: wgpu::Operations {
             load: wgpu::LoadOp::Clear(wgpu::Color::TRANSPARENT),
+            store: wgpu::StoreOp::Store,
+        },
+    })
+}
+
+/// A colour attachment drawn over (what it holds kept).
+pub(crate) fn over(view: &wgpu::TextureView) -> Option<wgpu::RenderPassColorAttachment<'_>> {
+    Some(wgpu::RenderPassColorAttachment {
+        view,
+        depth_slice: None,
+        resolve_target: None,
+        ops: wgpu::Operations {
+            load: wgpu::LoadOp::Load,
             store: wgpu::StoreOp::Store,
         },
     })

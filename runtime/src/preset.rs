@@ -212,6 +212,7 @@ pub fn frame_state(
         exposure: crate::frame::DEFAULT_EXPOSURE_S,
         camera_velocity: Vec3::ZERO,
         effects: true,
+        full_rain_detail: false,
         simulation: true,
         // the ripples' drops: the flux, scaled by a pinned ripple rate
         drop_flux_m2_s: (derived.drop_flux_m2_s.value * derived.ripple_scale) as f32,

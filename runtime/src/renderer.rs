@@ -743,6 +743,13 @@ impl Renderer {
     /// Reads the linear HDR radiance before tone mapping, RGBA per pixel.
     pub fn read_hdr(&self, gpu: &Gpu) -> Result<Vec<[f32; 4]>, RenderError> {
         let (w, h) = self.size();
+        if self.targets.hdr_texture.format() == wgpu::TextureFormat::Rgba32Float {
+            let bytes = read_texture(gpu, &self.targets.hdr_texture, w, h, 16)?;
+            return Ok(bytemuck::pod_collect_to_vec(&bytes)
+                .chunks_exact(4)
+                .map(|p: &[f32]| [p[0], p[1], p[2], p[3]])
+                .collect());
+        }
         let bytes = read_texture(gpu, &self.targets.hdr_texture, w, h, 8)?;
         Ok(bytes
             .chunks_exact(8)

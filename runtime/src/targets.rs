@@ -3,7 +3,23 @@
 /// Largest output side, pixels.
 pub const MAX_SIZE: u32 = 8192;
 pub const DEPTH: wgpu::TextureFormat = wgpu::TextureFormat::Depth32Float;
-pub const HDR: wgpu::TextureFormat = wgpu::TextureFormat::Rgba16Float;
+/// The features that let the linear radiance be 32-bit floats.
+pub const HDR_FEATURES: wgpu::Features =
+    wgpu::Features::FLOAT32_BLENDABLE.union(wgpu::Features::FLOAT32_FILTERABLE);
+
+/// The linear radiance: 32-bit floats where the device blends and filters
+/// them (the effects blend many faint particles into it, and half floats
+/// round each blend of a faint far drop to a step of the half's precision,
+/// which adds up), else half floats.
+pub fn hdr(device: &wgpu::Device) -> wgpu::TextureFormat {
+    if device.features().contains(HDR_FEATURES) {
+        wgpu::TextureFormat::Rgba32Float
+    } else {
+        wgpu::TextureFormat::Rgba16Float
+    }
+}
+/// The planar reflection's radiance (a mirror image, drawn once).
+pub const REFLECTION: wgpu::TextureFormat = wgpu::TextureFormat::Rgba16Float;
 /// The output: 8-bit sRGB, encoded by the store (read back as sRGB bytes).
 pub const OUTPUT: wgpu::TextureFormat = wgpu::TextureFormat::Rgba8UnormSrgb;
 /// G-buffer formats: 8 bits where the values are in 0..1 and smooth (albedo
@@ -97,7 +113,7 @@ pub fn make_label_targets(
         mip_level_count: 1,
         sample_count: 1,
         dimension: wgpu::TextureDimension::D2,
-        format: HDR,
+        format: hdr(device),
         usage: wgpu::TextureUsages::COPY_DST | wgpu::TextureUsages::TEXTURE_BINDING,
         view_formats: &[],
     });
@@ -184,14 +200,14 @@ pub fn make_targets(device: &wgpu::Device, width: u32, height: u32) -> Targets {
         .collect();
     let depth = view(texture(device, "depth", width, height, DEPTH, none));
     let (rw, rh) = (width.div_ceil(2), height.div_ceil(2));
-    let reflection = view(texture(device, "reflection", rw, rh, HDR, none));
+    let reflection = view(texture(device, "reflection", rw, rh, REFLECTION, none));
     let reflection_depth = view(texture(device, "reflection depth", rw, rh, DEPTH, none));
     let hdr_texture = texture(
         device,
         "hdr",
         width,
         height,
-        HDR,
+        hdr(device),
         wgpu::TextureUsages::COPY_SRC,
     );
     let hdr = hdr_texture.create_view(&Default::default());

@@ -34,9 +34,13 @@ fn rain_renderer(preset: &str, cars: bool, w: u32, h: u32) -> Renderer {
 /// The street without its buildings: a crosswind's rain reaches the road
 /// (with them, the buildings upwind shelter it from the slanting drops).
 fn open_street() -> rainforge_runtime::Scene {
+    open_street_with(false)
+}
+
+fn open_street_with(cars: bool) -> rainforge_runtime::Scene {
     let mut s = scene::build(&SceneOptions {
         seed: 1,
-        cars: false,
+        cars,
         ..SceneOptions::default()
     });
     s.surfaces
@@ -90,11 +94,13 @@ fn marshall_palmer_count(rate: f64) -> f64 {
     per_m3 * w * d * (1.0 + far) / 2.0 * top
 }
 
-fn live(r: &Renderer) -> u32 {
+/// The drops of the whole rain box: its particles and the drops its
+/// layer stands for.
+fn live(r: &Renderer) -> f64 {
     let stats = r.effect_stats(gpu()).unwrap();
     let (name, s) = &stats[0];
     assert!(name.contains("rain"), "{name}");
-    s.live
+    s.live as f64 + s.layer_drops as f64
 }
 
 #[test]
@@ -111,7 +117,7 @@ fn live_drops_follow_marshall_palmer_at_2_10_and_25_mm_h() {
             &state("heavy-rain", rate, (0.0, 0.0), 100.0 + rate - 1.0),
         )
         .unwrap();
-        let n = live(&r) as f64;
+        let n = live(&r);
         let want = marshall_palmer_count(rate as f64);
         eprintln!("{rate} mm/h: {n} live drops, Marshall-Palmer {want:.0}");
         assert!(
@@ -124,7 +130,7 @@ fn live_drops_follow_marshall_palmer_at_2_10_and_25_mm_h() {
     // the count follows the rate continuously, not in classes
     r.render(gpu(), &state("heavy-rain", 11.0, (0.0, 0.0), 300.0))
         .unwrap();
-    let n11 = live(&r) as f64;
+    let n11 = live(&r);
     assert!(
         n11 > counts[1] * 1.02 && n11 < counts[2],
         "{n11} vs {counts:?}"
@@ -132,7 +138,19 @@ fn live_drops_follow_marshall_palmer_at_2_10_and_25_mm_h() {
     // no rain, no drops
     r.render(gpu(), &state("heavy-rain", 0.0, (0.0, 0.0), 400.0))
         .unwrap();
-    assert_eq!(live(&r), 0);
+    assert_eq!(live(&r), 0.0);
+    // drawn drop by drop all the way, the particles alone are the count
+    let mut s = state("heavy-rain", 25.0, (0.0, 0.0), 500.0);
+    s.full_rain_detail = true;
+    r.render(gpu(), &s).unwrap();
+    let stats = r.effect_stats(gpu()).unwrap();
+    let full = stats[0].1.live as f64;
+    assert_eq!(stats[0].1.layer_drops, 0.0);
+    assert!(
+        (full - counts[2]).abs() <= 0.03 * counts[2],
+        "25 mm/h: {full} particles at full detail, {} particles and layer drops",
+        counts[2]
+    );
 }
 
 fn alive(r: &Renderer) -> Vec<ParticleData> {
@@ -150,7 +168,9 @@ fn drops_fall_at_gunn_kinzer_speeds_with_marshall_palmer_sizes_and_end_at_the_su
     let rate = 10.0;
     // wind along the road at 5 m/s (across it, the buildings upwind would
     // shelter the street from the slanting rain)
-    let s = state("heavy-rain", rate, (5.0, 0.0), 50.0);
+    let mut s = state("heavy-rain", rate, (5.0, 0.0), 50.0);
+    // every drop a particle: the whole box
+    s.full_rain_detail = true;
     r.render(gpu(), &s).unwrap();
     let drops = alive(&r);
     assert!(drops.len() > 100_000, "{}", drops.len());
@@ -211,19 +231,17 @@ fn thirty_and_sixty_fps_reach_the_same_particle_state() {
     let a = rain_renderer("heavy-rain", true, 32, 18);
     let b = rain_renderer("heavy-rain", true, 32, 18);
     let t0 = 20.0f32;
+    // every drop a particle: the whole box's state
+    let at = |t: f32| {
+        let mut s = state("heavy-rain", 10.0, (3.0, 45.0), t);
+        s.full_rain_detail = true;
+        s
+    };
     for k in 0..=10 {
-        a.render(
-            gpu(),
-            &state("heavy-rain", 10.0, (3.0, 45.0), t0 + k as f32 / 30.0),
-        )
-        .unwrap();
+        a.render(gpu(), &at(t0 + k as f32 / 30.0)).unwrap();
     }
     for k in 0..=20 {
-        b.render(
-            gpu(),
-            &state("heavy-rain", 10.0, (3.0, 45.0), t0 + k as f32 / 60.0),
-        )
-        .unwrap();
+        b.render(gpu(), &at(t0 + k as f32 / 60.0)).unwrap();
     }
     let (pa, pb) = (
         a.effect_particles(gpu(), 0).unwrap(),
@@ -297,6 +315,9 @@ fn rain_at_night_is_thin_streaks_along_the_fall_tilted_by_the_wind_and_the_camer
         at.set(at.get() + 100.0);
         let mut s = state("wet-night-road", 25.0, wind, at.get());
         s.effects = effects;
+        // the streaks of the particles (the rain layer's lean against
+        // theirs has a test of its own)
+        s.full_rain_detail = true;
         // still water: the frames lie 100 s apart, and the rings in the
         // puddles would differ too
         s.simulation = false;
@@ -332,6 +353,7 @@ fn rain_at_night_is_thin_streaks_along_the_fall_tilted_by_the_wind_and_the_camer
         at.set(at.get() + 100.0);
         let mut s = state("wet-night-road", 25.0, (0.0, 0.0), at.get());
         s.simulation = false;
+        s.full_rain_detail = true;
         s.camera_velocity = glam::Vec3::new(vx, 0.0, 0.0);
         r.render(gpu(), &s).unwrap();
         r.read_rgba(gpu()).unwrap()
@@ -372,6 +394,170 @@ fn heavy_rain_by_day_has_rain_in_the_air() {
     let (changed, coherence, _) = streaks(&on, &off);
     eprintln!("heavy rain by day: {changed:.3} changed, coherence {coherence:.2}");
     assert!(changed > 0.01, "heavy-rain shows no rain: {changed}");
+}
+
+/// A frame: its image and its linear radiance.
+type Shot = (image::RgbaImage, Vec<[f32; 4]>);
+
+/// The mean of `on - off` in linear luminance (the radiance the rain
+/// adds, before tone mapping and 8 bits round the faint far drops away),
+/// over the image and over 8 horizontal bands.
+fn contribution(on: &Shot, off: &Shot) -> (f64, Vec<f64>) {
+    let (w, h) = on.0.dimensions();
+    let y = |p: &[f32; 4]| 0.2126 * p[0] as f64 + 0.7152 * p[1] as f64 + 0.0722 * p[2] as f64;
+    let mut bands = vec![0.0; 8];
+    for (i, (a, b)) in on.1.iter().zip(&off.1).enumerate() {
+        let row = i as u32 / w;
+        bands[(row * 8 / h) as usize] += (y(a) - y(b)) / (w as f64 * (h as f64 / 8.0));
+    }
+    (bands.iter().sum::<f64>() / 8.0, bands)
+}
+
+/// The rain effect with its layer's slices set (0: no layer).
+fn rain_with_slices(slices: i64) -> rainforge_runtime::passes::effects::EffectModule {
+    let mut g = rain_graph();
+    let layer = g.nodes.iter_mut().find(|n| n.kind == "rain.layer").unwrap();
+    layer.settings.insert(
+        "slices".into(),
+        rainforge_graph::document::Setting::Int(slices),
+    );
+    let c = rainforge_codegen::compile(&g).unwrap();
+    rainforge_runtime::passes::effects::EffectModule {
+        name: "rain".into(),
+        wgsl: c.wgsl,
+        interface: c.interface,
+        parameters: Default::default(),
+    }
+}
+
+/// A frame of the rain effect alone at 25 mm/h in a crosswind, at full
+/// detail or layered (or without effects), and the rain's figures.
+fn rain_frame(
+    r: &Renderer,
+    preset: &str,
+    t: f32,
+    effects: bool,
+    full: bool,
+) -> (Shot, rainforge_runtime::passes::effects::EffectStats) {
+    let mut s = state(preset, 25.0, (6.0, 90.0), t);
+    s.effects = effects;
+    s.full_rain_detail = full;
+    s.simulation = false;
+    r.render(gpu(), &s).unwrap();
+    let stats = r.effect_stats(gpu()).unwrap();
+    (
+        (r.read_rgba(gpu()).unwrap(), r.read_hdr(gpu()).unwrap()),
+        stats[0].1,
+    )
+}
+
+#[test]
+fn the_rain_layer_draws_the_rain_full_detail_draws_with_fewer_particles() {
+    let _g = lock();
+    let (w, h) = (320, 180);
+    for preset in ["heavy-rain", "wet-night-road"] {
+        // an open street (a crosswind's drops reach the road) with its
+        // cars: they and the kerbs hide the rain behind them
+        let r = rain_renderer_on(preset, &open_street_with(true), w, h);
+        let t = 1000.0;
+        let (off, _) = rain_frame(&r, preset, t, false, false);
+        let (full, full_stats) = rain_frame(&r, preset, t, true, true);
+        let (layered, stats) = rain_frame(&r, preset, t, true, false);
+        let (c_full, bands_full) = contribution(&full, &off);
+        let (c_layer, bands_layer) = contribution(&layered, &off);
+        eprintln!(
+            "{preset}: the rain adds {c_full:.5} at full detail ({} particles), {c_layer:.5} layered ({} particles, {:.0} in the layer)",
+            full_stats.live, stats.live, stats.layer_drops
+        );
+        eprintln!("  bands full    {bands_full:.5?}\n  bands layered {bands_layer:.5?}");
+        let (_, _, tilt_full) = streaks(&full.0, &off.0);
+        let (_, coherence, tilt_layer) = streaks(&layered.0, &off.0);
+        eprintln!(
+            "  tilt: full {tilt_full:.1}, layered {tilt_layer:.1} (coherence {coherence:.2})"
+        );
+        // far fewer particles, the same drops in all
+        assert!(
+            stats.live * 2 < full_stats.live,
+            "{} {}",
+            stats.live,
+            full_stats.live
+        );
+        let all = stats.live as f64 + stats.layer_drops as f64;
+        assert!(
+            (all - full_stats.live as f64).abs() < 0.05 * full_stats.live as f64,
+            "{all} drops layered, {} at full detail",
+            full_stats.live
+        );
+        // by day the drops darken the sky and lighten the road: the bands
+        // are held to the size of the rain's change, not to their sum
+        let scale = bands_full.iter().map(|b| b.abs()).sum::<f64>() / 8.0;
+        assert!(scale > 1e-4, "{preset}: no rain to compare: {bands_full:?}");
+        if preset == "wet-night-road" {
+            assert!(
+                (c_layer - c_full).abs() <= 0.1 * c_full,
+                "{preset}: the layered rain adds {c_layer:.5} to the frame, full detail {c_full:.5}"
+            );
+        }
+        for (i, (a, b)) in bands_layer.iter().zip(&bands_full).enumerate() {
+            assert!(
+                (a - b).abs() <= 0.15 * b.abs().max(scale),
+                "{preset}: band {i}: layered {a:.5}, full detail {b:.5}"
+            );
+        }
+        // the same streak direction in the wind
+        assert!(
+            tilt_full.abs() > 5.0,
+            "{preset}: the wind does not tilt the rain: {tilt_full}"
+        );
+        assert!(
+            (tilt_layer - tilt_full).abs() <= 5.0,
+            "{preset}: layered streaks lean {tilt_layer:.1} degrees, full detail {tilt_full:.1}"
+        );
+        if preset != "wet-night-road" {
+            continue;
+        }
+        // no seam: moving the boundary (how wide a drop must be to be a
+        // particle) moves nothing in the rain's contribution
+        let mut params = std::collections::BTreeMap::new();
+        for (k, pixels) in [0.25f32, 4.0].into_iter().enumerate() {
+            params.insert(
+                "detail_pixels".to_string(),
+                rainforge_graph::Value::F32(pixels),
+            );
+            r.set_effect_parameters(gpu(), "rain", &params);
+            // another time: the cars have moved (the rain at full detail
+            // there is the reference)
+            let t = 2000.0 + 100.0 * k as f32;
+            let (off, _) = rain_frame(&r, preset, t, false, false);
+            let (full, _) = rain_frame(&r, preset, t, true, true);
+            let (on, s) = rain_frame(&r, preset, t, true, false);
+            let (c, _) = contribution(&on, &off);
+            let (f, _) = contribution(&full, &off);
+            eprintln!(
+                "  detail_pixels {pixels}: {} particles, the rain adds {c:.5}, {f:.5} at full detail",
+                s.live
+            );
+            assert!(
+                (c - f).abs() <= 0.1 * f,
+                "{preset}: with the boundary moved (detail_pixels {pixels}): layered {c:.5}, full {f:.5}"
+            );
+        }
+        // without the layer in the graph, only the near particles are left
+        let mut bare = rain_renderer_on(preset, &open_street_with(true), w, h);
+        bare.set_effects(gpu(), &[rain_with_slices(0)]).unwrap();
+        let (near_only, s) = rain_frame(&bare, preset, t, true, false);
+        let (c_near, _) = contribution(&near_only, &off);
+        eprintln!(
+            "  no layer: the rain adds {c_near:.5}, {} particles",
+            s.live
+        );
+        assert_eq!(s.layer_drops, 0.0);
+        assert_eq!(s.live, stats.live);
+        assert!(
+            c_near < 0.6 * c_layer && c_near > 0.0,
+            "without its layer the rain adds {c_near:.5}, with it {c_layer:.5}"
+        );
+    }
 }
 
 #[test]
@@ -662,7 +848,12 @@ fn rain_renders_from_the_command_line_and_from_an_exported_bundle() {
         assert!(effects.contains_key(name), "no {name}: {effects:?}");
     }
     let rain = &effects["rain"];
-    assert!(rain["live"].as_u64().unwrap() > 100_000, "{rain}");
+    // the near drops as particles, the rest in the rain layer
+    assert!(rain["live"].as_u64().unwrap() > 10_000, "{rain}");
+    assert!(
+        rain["live"].as_f64().unwrap() + rain["layer_drops"].as_f64().unwrap() > 100_000.0,
+        "{rain}"
+    );
     assert!(rain["spawned_per_s"].as_f64().unwrap() > 1000.0, "{rain}");
     // --no-effects: none
     let out2 = dir.path().join("off");

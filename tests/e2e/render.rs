@@ -1005,6 +1005,7 @@ fn bench_prints_its_figures_as_json_with_stable_scene_ids() {
             "dataset-clean",
             "dataset-restart",
             "rain-25",
+            "rain-25-full",
             "rain-25-off",
             "spray-90",
             "spray-90-off",
@@ -1034,7 +1035,7 @@ fn bench_prints_its_figures_as_json_with_stable_scene_ids() {
     assert!(doc["dataset_over_render"].as_f64().unwrap() > 0.0);
     assert!(doc["labels_over_render"].as_f64().unwrap() > 0.0);
     // each effects-on frame over the same frame with its effects off
-    for id in ["rain-25", "spray-90", "ripples"] {
+    for id in ["rain-25", "rain-25-full", "spray-90", "ripples"] {
         assert!(
             doc["effects_on_over_off"][id].as_f64().unwrap() > 0.0,
             "{id}"

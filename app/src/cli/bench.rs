@@ -610,6 +610,7 @@ fn effect_rows(b: &mut Bench) -> Result<Renderer, Failure> {
     let effect_cases = [
         (
             "rain-25",
+            Some("rain-25-full"),
             "rain-25-off",
             25.0,
             &b.scene,
@@ -619,6 +620,7 @@ fn effect_rows(b: &mut Bench) -> Result<Renderer, Failure> {
         ),
         (
             "spray-90",
+            None,
             "spray-90-off",
             10.0,
             &fast,
@@ -628,29 +630,39 @@ fn effect_rows(b: &mut Bench) -> Result<Renderer, Failure> {
         ),
     ];
     let mut renderer = None;
-    for (on_id, off_id, rate, scene, effects, what, label) in effect_cases {
+    for (on_id, full_id, off_id, rate, scene, effects, what, label) in effect_cases {
         let r = Renderer::new(b.gpu, &material, scene, b.size.0, b.size.1).map_err(usage)?;
         renderer = Some(r);
         let renderer = renderer.as_mut().expect("just set");
         renderer.set_effects(b.gpu, effects).map_err(usage)?;
         rain_weather.rain_rate = rate;
-        for (id, on) in [(on_id, true), (off_id, false)] {
+        // on (the rain layered), every drop a particle (the reference), off
+        let modes = [
+            (Some(on_id), true, false),
+            (full_id, true, true),
+            (Some(off_id), false, false),
+        ];
+        for (id, on, full) in modes {
+            let Some(id) = id else { continue };
             let t0 = rain_weather.time;
             let state_at = |k: u32| {
                 let (wk, d) = weather_at(&rain_weather, t0 + k as f32 / 30.0);
                 let mut s = frame_state(&wk, &d, CameraPreset::Driver, true);
                 s.effects = on;
+                s.full_rain_detail = full;
                 s
             };
             let (times, passes) = time_sequence(renderer, b.gpu, &state_at, b.frames)?;
             let label = if on {
-                let live: u32 = renderer
-                    .effect_stats(b.gpu)
-                    .map_err(usage)?
-                    .iter()
-                    .map(|(_, s)| s.live)
-                    .sum();
-                format!("{label}, effects on, {live} {what} (wet-night-road)")
+                let stats = renderer.effect_stats(b.gpu).map_err(usage)?;
+                let live: u32 = stats.iter().map(|(_, s)| s.live).sum();
+                let layer: f64 = stats.iter().map(|(_, s)| s.layer_drops as f64).sum();
+                let detail = if full {
+                    "every drop a particle".to_string()
+                } else {
+                    format!("{layer:.0} drops in the rain layer")
+                };
+                format!("{label}, effects on, {live} {what}, {detail} (wet-night-road)")
             } else {
                 format!("{label}, effects off (wet-night-road)")
             };
@@ -705,7 +717,10 @@ fn update_row(b: &mut Bench, mut renderer: Renderer) -> Result<(), Failure> {
     let t0 = rain_weather.time;
     let at = |t: f32| {
         let (wk, d) = weather_at(&rain_weather, t);
-        frame_state(&wk, &d, CameraPreset::Driver, true)
+        let mut s = frame_state(&wk, &d, CameraPreset::Driver, true);
+        // the whole box as particles: the ring full
+        s.full_rain_detail = true;
+        s
     };
     renderer.render(b.gpu, &at(t0)).map_err(usage)?;
     for k in 1..=b.frames {
@@ -806,10 +821,15 @@ fn report(
     let rows = &b.rows;
     // each effects-on frame against the same scene with its effects off
     let ms_of = |id: &str| rows.iter().find(|r| r.id == id).map(|r| r.ms);
-    let effect_ratios: Vec<(&str, f64)> = ["rain-25", "spray-90", "ripples"]
-        .iter()
-        .filter_map(|id| Some((*id, ms_of(id)? / ms_of(&format!("{id}-off"))?)))
-        .collect();
+    let effect_ratios: Vec<(&str, f64)> = [
+        ("rain-25", "rain-25-off"),
+        ("rain-25-full", "rain-25-off"),
+        ("spray-90", "spray-90-off"),
+        ("ripples", "ripples-off"),
+    ]
+    .iter()
+    .filter_map(|(id, off)| Some((*id, ms_of(id)? / ms_of(off)?)))
+    .collect();
     let scene_ratio = ms_of("scene-1m").zip(ms_of("puddles")).map(|(a, b)| a / b);
     let dataset_ratio = ms_of("dataset-1080")
         .zip(ms_of("render-1080"))

@@ -65,6 +65,12 @@ pub struct RenderArgs {
     /// Leave out the effects (rain in the air).
     #[arg(long)]
     no_effects: bool,
+    /// How rain is drawn: layered (drops too far away to be a pixel wide
+    /// drawn as a rain layer of depth slices, the effect graph's
+    /// rain.layer) or full (every drop as a particle: the reference the
+    /// layer is held to; slower).
+    #[arg(long, value_enum, default_value_t = RainDetail::Layered)]
+    rain_detail: RainDetail,
     /// Leave out the water simulations (rain ripples, puddle waves): the
     /// water stays still but for its ambient waves.
     #[arg(long)]
@@ -78,6 +84,15 @@ pub struct RenderArgs {
     /// Output folder for frame_NNNN.png and frame_NNNN.json.
     #[arg(long)]
     out: PathBuf,
+}
+
+/// How rain is drawn (`--rain-detail`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+pub(crate) enum RainDetail {
+    /// Near drops as particles, the rest as the effect's rain layer.
+    Layered,
+    /// Every drop as a particle.
+    Full,
 }
 
 /// What a render source gives: the preset, its material, its effects and
@@ -172,6 +187,8 @@ struct RenderSettings {
     reflections: bool,
     cars: bool,
     effects_on: bool,
+    /// Every drop drawn as a particle (`--rain-detail full`).
+    full_rain_detail: bool,
     simulation: bool,
     hdr: bool,
     out: PathBuf,
@@ -249,6 +266,7 @@ impl RenderSettings {
             reflections: !a.no_reflections,
             cars: !a.no_cars,
             effects_on: !a.no_effects,
+            full_rain_detail: a.rain_detail == RainDetail::Full,
             simulation: !a.no_simulation,
             hdr: a.hdr,
             out: a.out.clone(),
@@ -453,6 +471,7 @@ fn run(io: &mut Io, source: &str, s: &RenderSettings) -> Result<(), Failure> {
         state.camera_velocity = pose.velocity;
         state.exposure = s.exposure;
         state.effects = s.effects_on;
+        state.full_rain_detail = s.full_rain_detail;
         state.simulation = s.simulation;
         renderer
             .render(&gpu, &state)
@@ -516,6 +535,7 @@ fn frame_metadata(
                 name.clone(),
                 serde_json::json!({
                     "live": s.live,
+                    "layer_drops": s.layer_drops.round(),
                     "spawned_per_s": s.spawned_per_s,
                     "from_events_per_s": s.from_events_per_s,
                     "events": s.events,

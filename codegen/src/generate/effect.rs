@@ -12,8 +12,25 @@ pub(crate) fn effect(graph: &Graph, lib: &Library, analysis: &Analysis) -> Gener
     let s = emit::SURFACE;
     let mut functions: Vec<(String, Body)> = Vec::new();
     let mut spawn = None;
+    // the rain layer and its slices (none: 0, and no code for it)
+    let layer = analysis.roots.iter().map(|r| r.1).find(|&id| {
+        graph
+            .node(id)
+            .is_some_and(|n| n.kind == rainforge_graph::library::RAIN_LAYER)
+    });
+    let layer_slices = layer
+        .and_then(|id| graph.node(id))
+        .and_then(|n| lib.get(&n.kind).map(|d| d.int_setting(n, "slices")))
+        .unwrap_or(0)
+        .clamp(0, 16) as u32;
     for &(stage, root) in &analysis.roots {
         let (name, ret_ty): (&str, &str) = match stage {
+            _ if Some(root) == layer => {
+                if layer_slices == 0 {
+                    continue;
+                }
+                ("effect_layer", "LayerOutput")
+            }
             Stage::Spawn => {
                 spawn = Some(root);
                 ("effect_spawn", "SpawnOutput")
@@ -60,6 +77,14 @@ pub(crate) fn effect(graph: &Graph, lib: &Library, analysis: &Analysis) -> Gener
             .unwrap_or_default()
     };
     let shape = (context_setting(Stage::Output, "shape") == "soft") as u32;
+    // a soft blob is drawn at half resolution unless its output says
+    let resolution = match context_setting(Stage::Output, "resolution").as_str() {
+        "full" => 1,
+        "half" => 2,
+        "quarter" => 4,
+        _ if shape == 1 => 2,
+        _ => 1,
+    };
     let events_of = spawn_def.text_setting(spawn_node, "events_of");
     let events_of = (!events_of.is_empty()).then_some(events_of);
     let raises_events = analysis
@@ -76,6 +101,10 @@ pub(crate) fn effect(graph: &Graph, lib: &Library, analysis: &Analysis) -> Gener
         });
 
     let landings = context_setting(Stage::Update, "landings") == "ripples";
+    if layer_slices > 0 {
+        // the layer's streaks fall at the drops' speeds
+        em.helpers_used.insert("rf_terminal_velocity");
+    }
 
     let mut wgsl = module_head(graph, fx::PRELUDE, &uniforms, &em.helpers_used, "contexts");
     let mut spans = Vec::new();
@@ -108,6 +137,14 @@ pub(crate) fn effect(graph: &Graph, lib: &Library, analysis: &Analysis) -> Gener
         ),
     }
     wgsl.push_str(fx::EPILOGUE);
+    if layer_slices > 0 {
+        let _ = write!(
+            wgsl,
+            "\n// The rain layer (node {}): depth slices.\nconst RF_LAYER_SLICES: u32 = {layer_slices}u;\n",
+            layer.expect("a layer has a node").0
+        );
+        wgsl.push_str(fx::LAYER);
+    }
 
     Generated::new(
         wgsl,
@@ -123,6 +160,11 @@ pub(crate) fn effect(graph: &Graph, lib: &Library, analysis: &Analysis) -> Gener
                 capacity,
                 step_hz: int("step_hz").max(1),
                 prewarm_ms: int("prewarm_ms"),
+                prewarm: match spawn_def.text_setting(spawn_node, "prewarm").as_str() {
+                    "steady" => "steady",
+                    _ => "simulate",
+                }
+                .into(),
                 workgroup: fx::WORKGROUP,
                 groups,
                 particle_stride: fx::PARTICLE_STRIDE,
@@ -141,6 +183,8 @@ pub(crate) fn effect(graph: &Graph, lib: &Library, analysis: &Analysis) -> Gener
                 emitter: ["none", "wheels", "lights"][emitter].into(),
                 events_of,
                 landings,
+                layer_slices,
+                resolution,
                 vertex: fx::VERTEX_ENTRY.into(),
                 fragment: fx::FRAGMENT_ENTRY.into(),
             }),

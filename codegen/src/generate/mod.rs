@@ -24,7 +24,7 @@ use crate::{Interface, SourceMap, SourceSpan, Stats, TextureBinding, UniformBloc
 use rainforge_graph::document::{Graph, NodeId, Setting};
 use rainforge_graph::library::{Library, PortType, Stage};
 use rainforge_graph::{Analysis, ValueType};
-use std::collections::{BTreeSet, HashMap};
+use std::collections::{BTreeSet, HashMap, HashSet};
 use std::fmt::Write as _;
 use std::ops::Range;
 
@@ -147,16 +147,30 @@ impl<'g> Emitter<'g> {
         let mut spans: Vec<(Range<usize>, Vec<NodeId>)> = Vec::new();
         let mut atoms: HashMap<(NodeId, &str), (String, ValueType)> = HashMap::new();
         let mut shared: HashMap<String, (usize, String)> = HashMap::new();
+        // an effect's context reads the nodes its root reads (its output
+        // context and its rain layer, both per frame, read their own)
+        let effect = self.graph.kind == rainforge_graph::document::GraphKind::Effect;
+        let mut upstream: HashSet<NodeId> = HashSet::from([root]);
+        let mut todo = vec![root];
+        while let Some(n) = todo.pop() {
+            for l in self.graph.links.iter().filter(|l| l.to.node == n) {
+                if upstream.insert(l.from.node) {
+                    todo.push(l.from.node);
+                }
+            }
+        }
         let order: Vec<NodeId> = self
             .analysis
             .order
             .iter()
             .copied()
             .filter(|id| {
-                self.analysis
-                    .stages
-                    .get(id)
-                    .is_some_and(|s| s.contains(&stage))
+                (!effect || upstream.contains(id))
+                    && self
+                        .analysis
+                        .stages
+                        .get(id)
+                        .is_some_and(|s| s.contains(&stage))
                     && self.only.as_ref().is_none_or(|o| o.contains(id))
             })
             .collect();

@@ -288,6 +288,35 @@ fn rf_rain_container(u: vec2<f32>, width: f32, depth: f32, near: f32, top: f32, 
 "#,
     },
     Helper {
+        name: "rf_rain_lod",
+        deps: &[],
+        code: r#"struct RfRainLod {
+    start: f32,
+    box_depth: f32,
+    box_far_density: f32,
+    weight: f32,
+}
+
+// The rain's level of detail: where a drop of `diameter` mm is `pixels`
+// wide at the frame's pixel size (the layer's start along the view), the
+// box of particles ending at start + band with the whole box's density
+// profile, and a particle's weight there (fading out over the band). Full
+// detail (the frame's rain.z) puts the start out of reach.
+fn rf_rain_lod(near: f32, depth: f32, far_in: f32, diameter: f32, pixels: f32, band_in: f32, p: vec3<f32>, cam: Camera) -> RfRainLod {
+    let resolved = 2.0 * fx.camera_forward.w / max(fx.camera_right.w, 1.0) * pixels;
+    var start = min(diameter * 0.001 / max(resolved, 1e-9), 1e4);
+    start = select(start, 1e4, fx.rain.z > 0.5 || resolved <= 1e-9);
+    let band = max(band_in, 0.0);
+    let whole = max(depth, 0.1);
+    let d = clamp(start + band - near, 0.1, whole);
+    let far = 1.0 + (clamp(far_in, 0.01, 1.0) - 1.0) * d / whole;
+    let z = dot(p - cam.position, cam.forward);
+    let t = clamp((z - start) / max(band, 1e-3), 0.0, 1.0);
+    return RfRainLod(start, d, far, 1.0 - t * t * (3.0 - 2.0 * t));
+}
+"#,
+    },
+    Helper {
         name: "rf_drop_radiance",
         deps: &[],
         code: r#"// Radiance of a drop (Garg & Nayar): it refracts a ~165 degree view of

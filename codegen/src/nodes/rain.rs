@@ -29,6 +29,11 @@ pub(super) fn emit(def: &NodeDef, node: &Node, _t: ValueType, a: &[String]) -> O
             call(def, "rf_rain_container", &args)
         }
         "rain.drop_radiance" => call(def, "rf_drop_radiance", a),
+        "rain.lod" => {
+            let mut args = a.to_vec();
+            args.push(format!("{s}.camera"));
+            call(def, "rf_rain_lod", &args)
+        }
         "rain.splash_fraction" => call(def, "rf_splash_fraction", a),
         "rain.extinction" => single(def, "fx.surface.x".into()),
         "spray.water" => call(def, "rf_spray_water", a),

@@ -35,6 +35,21 @@ pub(super) fn roots(cx: &mut Pass) {
             } else {
                 cx.a.roots.clear();
             }
+            // the optional rain layer: an output context of its own
+            let layers: Vec<NodeId> = cx
+                .outputs
+                .iter()
+                .copied()
+                .filter(|id| cx.defs[id].kind == crate::library::RAIN_LAYER)
+                .collect();
+            if layers.len() > 1 {
+                cx.errors.push(GraphError::MultipleContexts {
+                    context: Stage::Output,
+                    nodes: layers,
+                });
+            } else if let (Some(&layer), false) = (layers.first(), cx.a.roots.is_empty()) {
+                cx.a.roots.push((Stage::Output, layer));
+            }
         }
         // every output is one of a function's results or a texture of a
         // bake, named once

@@ -32,7 +32,8 @@ pub(super) fn definitions() -> Vec<NodeDef> {
             .r("burst", F, f(0.0), (0.0, 100_000.0), "Births every step (per source of the emitter), besides the rate: 1 keeps one particle per source alive when it lives one step.")
             .s("capacity", SettingKind::Int { min: 1, max: MAX_CAPACITY }, Setting::Int(65_536), "Particle budget: most particles alive at once. Past it the oldest are replaced.")
             .s("step_hz", SettingKind::Int { min: 10, max: 480 }, Setting::Int(60), "Simulation steps per second (fixed, independent of the frame rate).")
-            .s("prewarm_ms", SettingKind::Int { min: 0, max: 60_000 }, Setting::Int(0), "Milliseconds simulated before the first frame, so that a steady effect (rain) is already in its steady state.")
+            .s("prewarm_ms", SettingKind::Int { min: 0, max: 60_000 }, Setting::Int(0), "Milliseconds before the first frame: simulated step by step (prewarm simulate), or, with prewarm steady, the span of births the ring starts with.")
+            .s("prewarm", SettingKind::Choice(&["simulate", "steady"]), Setting::Text("simulate".into()), "How the effect starts. simulate: it runs prewarm_ms of steps before the first frame. steady: it starts at its steady state, in one step: the births of prewarm_ms at once, each of a random age in it and moved that far at its initial velocity (exact for particles that keep their velocity, as drops at their terminal speed), those that would have hit something or outlived their lifetime ending at that step, which raises no events; effects spawning on its events then run their own prewarm on it.")
             .s("events_of", SettingKind::EffectName, Setting::Text(String::new()), "The effect (by name, earlier in the preset, at the same step rate) whose events spawn particles here (per_event each), besides the rate; empty for none. The new particle reads its event with Particle event.")
             .s("emitter", SettingKind::Choice(&["none", "wheels", "lights"]), Setting::Text("none".into()), "What spawn runs for: none: once a step; wheels: each wheel of the cars nearest the camera; lights: each lit street lamp, headlight and tail light nearest it. Source reads the one spawn runs for, and the one a particle was born from.")
             .only(&[Stage::Spawn]).0,
@@ -53,12 +54,27 @@ pub(super) fn definitions() -> Vec<NodeDef> {
             .r("event", F, f(0.0), (0.0, 1.0), "The particle raises the effect's event this step where event > 0.5 (a collision, a death): an effect that spawns on this one's events gets a particle for it, at its position.")
             .s("landings", SettingKind::Choice(&["none", "ripples"]), Setting::Text("none".into()), "none: the events are for other effects only; ripples: they are drops landing, and those on the road (below 0.25 m) in the ripple tile ahead of the camera strike the rain-ripple simulation where they land, with the energy of their diameter (custom.x in mm where positive, else size) and speed, in place of as many of its seeded drops (rings spread where the drawn drops land on standing water). Needs the event input.")
             .only(UPDATE).0,
+        node("rain.layer", "Rain layer", Output, "Optional output of a rain effect: the drops beyond its particles, drawn per pixel in `slices` depth slices from start to the box's far end (near + depth), each slice holding the drops along the pixel's ray that the box holds there (its density, as rain.container gives it, x N(D) on [min, max] x the slice's volume), as streaks of their fall speed with the wind and the camera's motion over the exposure, with the particles' weight (a drop of diameter D covers D² of the view, spread over its streak) and radiance (Garg & Nayar: the sky light, and the lamps and headlights at the nearest and furthest slice), scrolling with the parallax of their depth, hidden behind the scene, fading in over the band where rain.lod fades the particles out. Its inputs are read once a frame (particle attributes are zero here). Leave it out, or set slices to 0, and the effect draws its particles alone.")
+            .r("start", F, f(2.0), (0.0, 10_000.0), "Where it starts along the view, m (rain.lod's start).")
+            .r("band", F, f(1.0), (0.0, 50.0), "Depth over which it fades in, m (rain.lod's band).")
+            .r("near", F, f(-1.0), (-50.0, 50.0), "The rain box's near end along the view, m.")
+            .r("depth", F, f(10.0), (0.1, 400.0), "The rain box's depth along the view, m: the layer ends at near + depth.")
+            .r("width", F, f(8.0), (0.1, 200.0), "The rain box's width across the view, m.")
+            .r("top", F, f(6.0), (0.1, 100.0), "Height the drops fall from, m.")
+            .r("far_density", F, f(0.25), (0.01, 1.0), "The box's density at its far end relative to its near end (its drops drawn 1 / density larger).")
+            .r("min", F, f(0.5), (0.05, 8.0), "Smallest diameter, mm.")
+            .r("max", F, f(6.0), (0.05, 8.0), "Largest diameter, mm.")
+            .r("brightness", F, f(1.0), (0.0, 10.0), "Gain on the drops' radiance.")
+            .r("opacity", F, f(1.0), (0.0, 20.0), "Gain on the streaks' opacity.")
+            .s("slices", SettingKind::Int { min: 0, max: 16 }, Setting::Int(6), "Depth slices, spaced geometrically (0: no layer).")
+            .only(&[Stage::Output]).0,
         node("effect.output", "Output", Output, "Output context: how a live particle is drawn each frame, as a camera-facing quad stretched along `streak` (a motion-blurred streak) or, for a zero streak, a square. Blended over the lit scene before tone mapping, hidden behind geometry.")
             .i("color", V3, vec3(1.0, 1.0, 1.0), "Radiance of the particle (linear RGB, the units of the lit scene).")
             .r("alpha", F, f(1.0), (0.0, 1.0), "Opacity where the particle covers the pixel fully.")
             .r("width", F, f(0.001), (0.0, 1.0), "Width, m. Thinner than a pixel, it is drawn a pixel wide with its opacity scaled down, so that it keeps its weight.")
             .i("streak", V3, vec3(0.0, 0.0, 0.0), "World-space segment the particle covers behind its position (velocity x exposure).")
             .s("shape", SettingKind::Choice(&["streak", "soft"]), Setting::Text("streak".into()), "streak: a quad along `streak` with a soft edge across, colour blended by alpha; soft: a round blob `width` wide whose colour is radiance added (over a profile of mean 1) and alpha how much of what is behind it hides (a glow: alpha 0; a mist: both).")
+            .s("resolution", SettingKind::Choice(&["auto", "full", "half", "quarter"]), Setting::Text("auto".into()), "The resolution the particles are drawn at, composited over the frame with an upsample that keeps to the scene's depth edges (off-screen particles): full; half or quarter (a quarter or a sixteenth of the pixels, for large soft blobs whose fill is most of their cost); auto: half for soft blobs, full for streaks (thin, they need every pixel).")
             .only(&[Stage::Output]).0,
     ]
 }
@@ -71,7 +87,7 @@ pub(super) fn eval(kind: &str) -> Option<EvalFn> {
         // the material output: its inputs, as the runtime receives them
         crate::definition::MATERIAL_OUTPUT => |a| a.inputs.to_vec(),
         // effect contexts: likewise
-        "effect.spawn" | "effect.initialize" | "effect.update" | "effect.output" => {
+        "effect.spawn" | "effect.initialize" | "effect.update" | "effect.output" | "rain.layer" => {
             |a| a.inputs.to_vec()
         }
         _ => return None,

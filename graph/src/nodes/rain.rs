@@ -34,6 +34,19 @@ pub(super) fn definitions() -> Vec<NodeDef> {
             .o("scale", OF, "1 / relative density at that point.")
             .o("area", OF, "Density-weighted top area, m².")
             .helper().only(&[Stage::Spawn, Stage::Initialize]).0,
+        node("rain.lod", "Rain level of detail", Rain, "Where rain stops being drawn drop by drop: the distance along the view at which a drop of `diameter` is `pixels` wide at the frame's resolution and field of view, so that it follows the image size and the camera. Gives the rain box that holds only the nearer drops (its depth, ending at start + band, and its far density, so that its drops keep the density the whole box gives them) and a particle's weight, 1 before start, fading to 0 at start + band, where rain.layer takes over. With full rain detail (render --rain-detail full) the start is infinitely far: the box and the weights are as given.")
+            .r("near", F, f(-1.0), (-50.0, 50.0), "The whole box's near end along the view, m.")
+            .r("depth", F, f(10.0), (0.1, 400.0), "The whole box's depth along the view, m.")
+            .r("far_density", F, f(0.25), (0.01, 1.0), "The whole box's density at its far end, relative to its near end.")
+            .r("diameter", F, f(1.5), (0.05, 8.0), "The diameter the distance is worked out for, mm.")
+            .r("pixels", F, f(1.0), (0.05, 100.0), "How many pixels wide that drop is at the start (larger: fewer particles, more layer).")
+            .r("band", F, f(1.0), (0.0, 50.0), "Depth over which the particles fade out and the layer in, m.")
+            .i("position", V3, vec3(0.0, 0.0, 0.0), "A particle's position, for its weight.")
+            .o("start", OF, "Where the layer starts along the view, m.")
+            .o("box_depth", OF, "Depth of the box of particles, m: to start + band, at most the whole box's.")
+            .o("box_far_density", OF, "That box's far density: the whole box's density where it ends.")
+            .o("weight", OF, "The particle's weight: 1 before start, 0 past start + band (smooth between).")
+            .helper().only(&Stage::EFFECT).0,
         node("rain.splash_fraction", "Splash fraction", Rain, "Fraction of the drops landing that splash, after the thesis (Table 4.4): 0.5 for light rain (2 mm/h and below), 0.33 for moderate (5 mm/h), 0.25 for heavy (10 mm/h and above), interpolated in log R between; 0 without rain. The weather model's splash probability is the same function.")
             .r("rain_rate", F, f(10.0), (0.0, 300.0), "Rain rate, mm/h.")
             .o("fraction", OF, "Splashing fraction, 0 to 1.").helper().0,
@@ -85,6 +98,7 @@ pub(super) fn eval(kind: &str) -> Option<EvalFn> {
         "rain.drop_flux" => |a| vec![f(crate::rain::drop_flux(a.f(0), a.f(1), a.f(2)))],
         "rain.drop_density" => |a| vec![f(crate::rain::drop_density(a.f(0), a.f(1), a.f(2)))],
         "rain.container" => rain_container,
+        "rain.lod" => rain_lod,
         "rain.splash_fraction" => |a| vec![f(crate::rain::splash_fraction(a.f(0)))],
         "rain.extinction" => |a| vec![f(a.surface.effect.extinction)],
         "spray.water" => |a| {
@@ -111,6 +125,27 @@ pub(super) fn eval(kind: &str) -> Option<EvalFn> {
         _ => return None,
     };
     Some(e)
+}
+
+fn rain_lod(a: &Args) -> Vec<Value> {
+    let (near, depth, far, diameter, pixels, band, p) =
+        (a.f(0), a.f(1), a.f(2), a.f(3), a.f(4), a.f(5), a.v3(6));
+    let e = &a.surface.effect;
+    let (start, box_depth, box_far, weight) = crate::rain::lod(
+        crate::rain::LodInput {
+            near,
+            depth,
+            far_density: far,
+            diameter,
+            pixels,
+            band,
+            pixel_angle: e.pixel_angle,
+            full_detail: e.full_detail,
+        },
+        std::array::from_fn(|i| p[i] - e.camera_position[i]),
+        e.camera_forward,
+    );
+    vec![f(start), f(box_depth), f(box_far), f(weight)]
 }
 
 fn rain_container(a: &Args) -> Vec<Value> {

@@ -45,6 +45,9 @@ pub struct FrameState {
     pub camera_velocity: Vec3,
     /// Whether the effects run (`render --no-effects` turns them off).
     pub effects: bool,
+    /// Whether rain is drawn drop by drop all the way, its layer left out
+    /// (`render --rain-detail full`, the reference the layer is held to).
+    pub full_rain_detail: bool,
     /// Whether the water simulations run (`render --no-simulation` turns
     /// them off; the preset's `water.simulation` too).
     pub simulation: bool,

@@ -7,7 +7,7 @@ use crate::frame::{COMMON, FULLSCREEN};
 use crate::gpu::{
     FLOAT, PipelineSpec, begin, clear, module, pipeline, sampler_entry, target, texture_entry,
 };
-use crate::targets::{HDR, OUTPUT, Targets};
+use crate::targets::{OUTPUT, Targets};
 use rainforge_codegen::contract::PRELUDE;
 
 pub(crate) const WGSL: &str = include_str!("lighting.wgsl");
@@ -48,7 +48,7 @@ impl LightingPass {
                 fs: "fs_lighting",
                 buffers: &[],
                 layouts: &[Some(s.frame_layout), Some(&layout)],
-                targets: &[target(HDR), target(OUTPUT)],
+                targets: &[target(crate::targets::hdr(s.device)), target(OUTPUT)],
                 depth: None,
             },
         );

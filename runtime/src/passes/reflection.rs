@@ -8,7 +8,7 @@ use super::{FrameContext, Pass, Resource, Shared, reflected_surfaces_source};
 use crate::frame::FrameState;
 use crate::frame::{COMMON, FULLSCREEN};
 use crate::gpu::{PipelineSpec, begin, clear, clear_depth, depth_state, module, pipeline, target};
-use crate::targets::HDR;
+use crate::targets::REFLECTION;
 use rainforge_codegen::contract::PRELUDE;
 
 pub struct ReflectionPass {
@@ -28,7 +28,7 @@ impl ReflectionPass {
                 fs: "fs_sky",
                 buffers: &[],
                 layouts: &[Some(s.frame_layout)],
-                targets: &[target(HDR)],
+                targets: &[target(REFLECTION)],
                 depth: depth_state(false, wgpu::CompareFunction::Always),
             },
         );
@@ -46,7 +46,7 @@ impl ReflectionPass {
                 fs: "fs_props_forward",
                 buffers: &[Some(crate::frame::surface_vertex_layout())],
                 layouts: &[Some(s.frame_layout), None, None, Some(s.surface_layout)],
-                targets: &[target(HDR)],
+                targets: &[target(REFLECTION)],
                 depth: depth_state(true, wgpu::CompareFunction::Less),
             },
         );

@@ -162,6 +162,27 @@ pub(super) fn build(
         &module,
         [&frame_layout, &params_layout, &storage_layout, &draw_layout],
     );
+    let layer = (interface.layer_slices > 0).then(|| {
+        let (draw, depth) = layer_pipeline(device, &module, &frame_layout, &params_layout);
+        let layout = device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
+            label: Some("rain layer count"),
+            bind_group_layouts: &[
+                Some(&frame_layout),
+                Some(&params_layout),
+                Some(&storage_layout),
+            ],
+            immediate_size: 0,
+        });
+        let count = device.create_compute_pipeline(&wgpu::ComputePipelineDescriptor {
+            label: Some("rain layer count"),
+            layout: Some(&layout),
+            module: &module,
+            entry_point: Some(fx::LAYER_COUNT_ENTRY),
+            compilation_options: Default::default(),
+            cache: None,
+        });
+        Layer { draw, depth, count }
+    });
     scopes
         .finish(gpu, "the effect's pipelines")
         .map_err(|e| match e {
@@ -196,12 +217,15 @@ pub(super) fn build(
         events,
         gather_events: false,
         landing: None,
+        layer,
+        layer_group: None,
         sim: Mutex::new(Sim {
             started: false,
             seed: 0,
             epoch: 0.0,
             steps: 0,
             last_time: 0.0,
+            full: false,
         }),
     })
 }
@@ -337,27 +361,7 @@ fn pipelines(
         bind_group_layouts: &[Some(frame_layout), Some(params_layout), Some(draw_layout)],
         immediate_size: 0,
     });
-    // premultiplied radiance into the HDR target; its alpha (1 where the
-    // lighting wrote it) keeps what the effects let through of the scene
-    // behind them: the product of their (1 - opacity), which the rain's
-    // opacity label reads
-    let premultiplied = wgpu::BlendState {
-        color: wgpu::BlendComponent {
-            src_factor: wgpu::BlendFactor::One,
-            dst_factor: wgpu::BlendFactor::OneMinusSrcAlpha,
-            operation: wgpu::BlendOperation::Add,
-        },
-        alpha: wgpu::BlendComponent {
-            src_factor: wgpu::BlendFactor::Zero,
-            dst_factor: wgpu::BlendFactor::OneMinusSrcAlpha,
-            operation: wgpu::BlendOperation::Add,
-        },
-    };
-    let targets = [Some(wgpu::ColorTargetState {
-        format: crate::targets::HDR,
-        blend: Some(premultiplied),
-        write_mask: wgpu::ColorWrites::ALL,
-    })];
+    let targets = premultiplied(device);
     let draw = device.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
         label: Some("effect draw"),
         layout: Some(&render_layout),
@@ -389,6 +393,60 @@ fn pipelines(
         event_compact,
         draw,
     }
+}
+
+/// The premultiplied blend of the effects' draws: radiance into the HDR
+/// target; its alpha (1 where the lighting wrote it) keeps what the
+/// effects let through of the scene behind them, the product of their
+/// (1 - opacity), which the rain's opacity label reads.
+pub(super) fn premultiplied(device: &wgpu::Device) -> [Option<wgpu::ColorTargetState>; 1] {
+    [Some(wgpu::ColorTargetState {
+        format: crate::targets::hdr(device),
+        blend: Some(wgpu::BlendState {
+            color: wgpu::BlendComponent {
+                src_factor: wgpu::BlendFactor::One,
+                dst_factor: wgpu::BlendFactor::OneMinusSrcAlpha,
+                operation: wgpu::BlendOperation::Add,
+            },
+            alpha: wgpu::BlendComponent {
+                src_factor: wgpu::BlendFactor::Zero,
+                dst_factor: wgpu::BlendFactor::OneMinusSrcAlpha,
+                operation: wgpu::BlendOperation::Add,
+            },
+        }),
+        write_mask: wgpu::ColorWrites::ALL,
+    })]
+}
+
+/// A rain layer's full-screen draw (over the frame, parameter and scene
+/// depth groups), blended as the particles are, and its depth's layout.
+fn layer_pipeline(
+    device: &wgpu::Device,
+    module: &wgpu::ShaderModule,
+    frame_layout: &wgpu::BindGroupLayout,
+    params_layout: &wgpu::BindGroupLayout,
+) -> (wgpu::RenderPipeline, wgpu::BindGroupLayout) {
+    let depth_layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
+        label: Some("rain layer depth"),
+        entries: &[crate::gpu::texture_entry(
+            fx::LAYER_DEPTH_BINDING,
+            wgpu::TextureSampleType::Depth,
+        )],
+    });
+    let pipeline = crate::gpu::pipeline(
+        device,
+        crate::gpu::PipelineSpec {
+            label: "rain layer",
+            module,
+            vs: fx::LAYER_VERTEX_ENTRY,
+            fs: fx::LAYER_FRAGMENT_ENTRY,
+            buffers: &[],
+            layouts: &[Some(frame_layout), Some(params_layout), Some(&depth_layout)],
+            targets: &premultiplied(device),
+            depth: None,
+        },
+    );
+    (pipeline, depth_layout)
 }
 
 /// The bind group layouts of an effect: its frame uniform, its parameter

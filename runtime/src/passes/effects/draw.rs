@@ -13,6 +13,8 @@ impl EffectsPass {
         if let Some(l) = labels {
             crate::passes::labels::snapshot(enc, ctx.targets, l, 0);
         }
+        // each lower resolution's depth, once, before its first effect
+        let mut depth_done = vec![false; self.offscreen.len()];
         for (k, e) in self.effects.iter().enumerate() {
             {
                 let mut pass = enc.begin_compute_pass(&wgpu::ComputePassDescriptor {
@@ -24,22 +26,43 @@ impl EffectsPass {
                 pass.set_bind_group(2, &e.storage_group, &[]);
                 pass.set_pipeline(&e.scan);
                 pass.dispatch_workgroups(1, 1, 1);
+                // over the slots the last step's update ran over
                 pass.set_pipeline(&e.compact);
-                pass.dispatch_workgroups(e.interface.groups, 1, 1);
+                pass.dispatch_workgroups_indirect(&e.dispatch, 16);
+                if let Some(l) = &e.layer {
+                    pass.set_pipeline(&l.count);
+                    pass.dispatch_workgroups(1, 1, 1);
+                }
             }
             let t = ctx.targets;
+            let low = self
+                .offscreen
+                .iter()
+                .position(|o| o.factor == e.interface.resolution);
+            if let Some(i) = low {
+                let o = &self.offscreen[i];
+                if !depth_done[i] {
+                    o.encode_depth(enc);
+                    depth_done[i] = true;
+                }
+                if let Some(mut pass) = o.begin(enc) {
+                    pass.set_pipeline(&e.draw);
+                    pass.set_bind_group(0, &e.frame_group, &[frame_offset]);
+                    pass.set_bind_group(1, &e.params_group, &[]);
+                    pass.set_bind_group(fx::DRAW_GROUP, &e.draw_group, &[]);
+                    pass.draw_indirect(&e.indirect, fx::DRAW_ARGS_OFFSET);
+                }
+                o.encode_composite(enc, &t.hdr);
+                self.draw_layer(e, ctx, enc, frame_offset);
+                if let Some(l) = labels {
+                    crate::passes::labels::snapshot(enc, ctx.targets, l, k as u32 + 1);
+                }
+                continue;
+            }
             let mut pass = crate::gpu::begin(
                 enc,
                 "effect",
-                &[Some(wgpu::RenderPassColorAttachment {
-                    view: &t.hdr,
-                    depth_slice: None,
-                    resolve_target: None,
-                    ops: wgpu::Operations {
-                        load: wgpu::LoadOp::Load,
-                        store: wgpu::StoreOp::Store,
-                    },
-                })],
+                &[crate::gpu::over(&t.hdr)],
                 Some(wgpu::RenderPassDepthStencilAttachment {
                     view: &t.depth,
                     depth_ops: Some(wgpu::Operations {
@@ -55,6 +78,7 @@ impl EffectsPass {
             pass.set_bind_group(fx::DRAW_GROUP, &e.draw_group, &[]);
             pass.draw_indirect(&e.indirect, fx::DRAW_ARGS_OFFSET);
             drop(pass);
+            self.draw_layer(e, ctx, enc, frame_offset);
             if let Some(l) = labels {
                 crate::passes::labels::snapshot(enc, ctx.targets, l, k as u32 + 1);
             }
@@ -87,5 +111,28 @@ impl EffectsPass {
             &[],
         );
         pass.draw(0..3, 0..1);
+    }
+
+    /// A rain layer's draw (the drops beyond its particles, per pixel, at
+    /// full resolution), where the effect has one and rain is layered.
+    fn draw_layer(
+        &self,
+        e: &Effect,
+        ctx: &FrameContext,
+        enc: &mut wgpu::CommandEncoder,
+        frame_offset: u32,
+    ) {
+        let t = ctx.targets;
+        // the rain beyond the particles, per pixel
+        if let (Some(Layer { draw: pipeline, .. }), Some(group), false) =
+            (&e.layer, &e.layer_group, ctx.state.full_rain_detail)
+        {
+            let mut pass = crate::gpu::begin(enc, "rain layer", &[crate::gpu::over(&t.hdr)], None);
+            pass.set_pipeline(pipeline);
+            pass.set_bind_group(0, &e.frame_group, &[frame_offset]);
+            pass.set_bind_group(1, &e.params_group, &[]);
+            pass.set_bind_group(2, group, &[]);
+            pass.draw(0..3, 0..1);
+        }
     }
 }

@@ -17,6 +17,7 @@
 
 mod build;
 mod draw;
+mod offscreen;
 mod simulate;
 
 use super::{FrameContext, Pass, Resource};
@@ -29,6 +30,9 @@ use rainforge_codegen::effect_contract::{self as fx, EffectInterface};
 use rainforge_graph::Value;
 use std::collections::BTreeMap;
 use std::sync::Mutex;
+
+/// The u32 word of `EffectState::layer_drops`.
+const LAYER_DROPS_WORD: usize = 19;
 
 /// A frame later than this after the last one restarts the effects.
 pub const MAX_GAP_S: f64 = 10.0;
@@ -64,6 +68,10 @@ pub struct EffectStats {
     /// Births from another effect's events per second at the last step
     /// (part of `spawned_per_s`).
     pub from_events_per_s: f32,
+    /// Drops its rain layer stands for at the frame (beyond its
+    /// particles; 0 without a layer or at full detail): with `live`, the
+    /// drops of the whole rain box.
+    pub layer_drops: f32,
 }
 
 /// One particle as the GPU holds it (the contract's `Particle`).
@@ -105,6 +113,7 @@ pub(crate) struct EffectFrameUniform {
     pub(crate) sources: [u32; 4],
     pub(crate) wheels: [SourceRecord; fx::MAX_SOURCES],
     pub(crate) glows: [SourceRecord; fx::MAX_SOURCES],
+    pub(crate) inverse_view_proj: [[f32; 4]; 4],
 }
 
 /// The contract's `Source`: a wheel or a light a spawn context runs for.
@@ -132,6 +141,8 @@ struct StepAt {
     offset: f32,
     step: u64,
     seed: u32,
+    /// At a steady start's step, the span of births it starts with, s.
+    steady: f32,
 }
 
 struct Sim {
@@ -144,6 +155,16 @@ struct Sim {
     /// Steps done.
     steps: u64,
     last_time: f64,
+    /// The rain detail it started at (full: every drop a particle).
+    full: bool,
+}
+
+/// A rain layer's pipelines: its draw, the layout of the scene depth it
+/// reads, and its count of the drops it stands for.
+struct Layer {
+    draw: wgpu::RenderPipeline,
+    depth: wgpu::BindGroupLayout,
+    count: wgpu::ComputePipeline,
 }
 
 struct Effect {
@@ -178,6 +199,10 @@ struct Effect {
     /// Where its events are drops landing on the ripples (update's
     /// `landings`): their bindings and the ring of their step uniforms.
     landing: Option<(wgpu::BindGroup, wgpu::Buffer)>,
+    /// The rain layer's draw and its scene-depth layout, where the module
+    /// has one; its group, once bound to the targets.
+    layer: Option<Layer>,
+    layer_group: Option<wgpu::BindGroup>,
     sim: Mutex<Sim>,
 }
 
@@ -197,6 +222,8 @@ pub struct EffectsPass {
     /// effects.
     wet_group: Option<wgpu::BindGroup>,
     landings: crate::resources::landings::Landings,
+    /// The lower resolutions effects are drawn at (one per factor used).
+    offscreen: Vec<offscreen::Offscreen>,
 }
 
 pub(crate) const TONEMAP: &str = include_str!("tonemap.wgsl");
@@ -299,7 +326,19 @@ impl EffectsPass {
             );
             (p, layout)
         })?;
+        let mut factors: Vec<u32> = effects
+            .iter()
+            .map(|e| e.interface.resolution)
+            .filter(|&f| f > 1)
+            .collect();
+        factors.sort_unstable();
+        factors.dedup();
+        let offscreen = factors
+            .into_iter()
+            .map(|f| offscreen::Offscreen::new(shared.device, f))
+            .collect();
         Ok(EffectsPass {
+            offscreen,
             effects,
             cars: cars.to_vec(),
             lights: lights.to_vec(),
@@ -344,6 +383,7 @@ impl EffectsPass {
                     spawned: word(0),
                     steps,
                     from_events_per_s: word(7) as f32 * e.interface.step_hz as f32,
+                    layer_drops: f32::from_bits(word(LAYER_DROPS_WORD)),
                 },
             ));
         }
@@ -405,6 +445,21 @@ impl Pass for EffectsPass {
         EffectsPass::prepare(self, gpu, ctx)
     }
     fn bind(&mut self, s: &super::Shared, t: &crate::targets::Targets) {
+        for o in &mut self.offscreen {
+            o.bind(s.device, t);
+        }
+        for e in &mut self.effects {
+            e.layer_group = e.layer.as_ref().map(|l| {
+                s.device.create_bind_group(&wgpu::BindGroupDescriptor {
+                    label: Some("rain layer depth"),
+                    layout: &l.depth,
+                    entries: &[wgpu::BindGroupEntry {
+                        binding: fx::LAYER_DEPTH_BINDING,
+                        resource: wgpu::BindingResource::TextureView(&t.depth),
+                    }],
+                })
+            });
+        }
         self.tonemap_group = Some(s.device.create_bind_group(&wgpu::BindGroupDescriptor {
             label: Some("tone map input"),
             layout: &self.tonemap_layout,
@@ -459,7 +514,7 @@ pub(crate) mod tests {
         }
         let rust = offsets!(EffectFrameUniform: view_proj, camera_pos, camera_forward, camera_right,
             camera_velocity, time, weather, wind, rain, ambient, counters, lights_pos, lights_color,
-            lights_dir, cars, surface, sources, wheels, glows);
+            lights_dir, cars, surface, sources, wheels, glows, inverse_view_proj);
         assert_eq!(members, rust);
         let (size, members) = naga_layout("Source");
         assert_eq!(size as usize, size_of::<SourceRecord>());

@@ -24,9 +24,11 @@ impl EffectsPass {
         }
         let dt = |e: &Effect| 1.0 / e.interface.step_hz.max(1) as f64;
         // one effect starting again starts them all: events couple them
-        let restart = sims
-            .iter()
-            .any(|s| !s.started || t < s.last_time - 1e-9 || t - s.last_time > MAX_GAP_S);
+        // and so does a change of rain detail (another box of particles)
+        let full = ctx.state.full_rain_detail;
+        let restart = sims.iter().any(|s| {
+            !s.started || t < s.last_time - 1e-9 || t - s.last_time > MAX_GAP_S || s.full != full
+        });
         let mut enc = gpu
             .device
             .create_command_encoder(&wgpu::CommandEncoderDescriptor {
@@ -43,11 +45,23 @@ impl EffectsPass {
         let mut landing_bytes: Vec<Vec<u8>> = vec![Vec::new(); self.effects.len()];
         if restart {
             for (e, sim) in self.effects.iter().zip(sims.iter_mut()) {
-                let prewarm = (e.interface.prewarm_ms as f64 / 1000.0 / dt(e)).ceil();
-                sim.epoch = t - prewarm * dt(e);
+                let mut steps = (self.start_ms(e) as f64 / 1000.0 / dt(e)).ceil();
+                if e.interface.prewarm == "steady" {
+                    // its first step fills the ring
+                    steps = steps.max(1.0);
+                }
+                sim.epoch = t - steps * dt(e);
                 sim.steps = 0;
                 sim.started = true;
-                for b in [&e.particles, &e.state, &e.indirect, &e.groups, &e.events] {
+                sim.full = full;
+                for b in [
+                    &e.particles,
+                    &e.state,
+                    &e.indirect,
+                    &e.dispatch,
+                    &e.groups,
+                    &e.events,
+                ] {
                     enc.clear_buffer(b, 0, None);
                 }
             }
@@ -82,6 +96,11 @@ impl EffectsPass {
             let e = &self.effects[i];
             let step = sims[i].steps;
             let step_time = sims[i].epoch + step as f64 * dt(e);
+            let steady = if step == 0 && e.interface.prewarm == "steady" {
+                e.interface.prewarm_ms as f32 / 1000.0
+            } else {
+                0.0
+            };
             let u = self.frame_uniform(
                 ctx,
                 StepAt {
@@ -90,6 +109,7 @@ impl EffectsPass {
                     offset: 0.0,
                     step,
                     seed: sims[i].seed,
+                    steady,
                 },
                 &e.interface.emitter,
                 &mut wheels,
@@ -156,6 +176,7 @@ impl EffectsPass {
                     offset: offset as f32,
                     step: sim.steps,
                     seed: sim.seed,
+                    steady: 0.0,
                 },
                 "none",
                 &mut wheels,
@@ -205,12 +226,29 @@ impl EffectsPass {
         if e.gather_events || land.is_some() {
             pass.set_pipeline(&e.event_scan);
             pass.dispatch_workgroups(1, 1, 1);
+            // over the slots update ran over
             pass.set_pipeline(&e.event_compact);
-            pass.dispatch_workgroups(e.interface.groups, 1, 1);
+            pass.dispatch_workgroups_indirect(&e.dispatch, 16);
         }
         if let (Some(slot), Some((group, _))) = (land, &e.landing) {
             self.landings.encode_append(&mut pass, group, slot);
         }
+    }
+
+    /// How long before the first frame an effect starts, ms: its prewarm,
+    /// simulated; for a steady start, the longest prewarm of the effects
+    /// spawning on its events (they start on its steady state), its
+    /// first step (at least one) filling the ring.
+    fn start_ms(&self, e: &Effect) -> u32 {
+        if e.interface.prewarm != "steady" {
+            return e.interface.prewarm_ms;
+        }
+        self.effects
+            .iter()
+            .filter(|o| o.interface.events_of.as_deref() == Some(e.name.as_str()))
+            .map(|o| self.start_ms(o))
+            .max()
+            .unwrap_or(0)
     }
 
     fn frame_uniform(
@@ -231,6 +269,7 @@ impl EffectsPass {
         let right = fwd.cross(glam::Vec3::Y).normalize();
         let mut u = EffectFrameUniform::zeroed();
         u.view_proj = ctx.frame.view_proj;
+        u.inverse_view_proj = ctx.lighting.inv_view_proj;
         u.camera_pos = [cam.position.x, cam.position.y, cam.position.z, f.exposure];
         u.camera_forward = [fwd.x, fwd.y, fwd.z, (cam.fov_y.to_radians() * 0.5).tan()];
         u.camera_right = [right.x, right.y, right.z, h as f32];
@@ -246,11 +285,13 @@ impl EffectsPass {
             offset,
             step,
             seed,
+            steady,
         } = at;
-        u.time = [step_time as f32, dt as f32, offset, 0.0];
+        u.time = [step_time as f32, dt as f32, offset, steady];
         let block = f.weather_block();
         u.weather = block.packed(l.sky[1], [0.0, 0.0]).0;
         u.rain = block.packed(0.0, [0.0, 0.0]).2;
+        u.rain[2] = f32::from(u8::from(f.full_rain_detail));
         // the cars nearest the camera, in the order of the scene (a
         // source keeps its index from step to step)
         let mut states: Vec<_> = self
