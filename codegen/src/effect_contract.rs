@@ -144,12 +144,30 @@ pub struct EffectInterface {
     /// 0 for none.
     #[serde(default, skip_serializing_if = "is_zero")]
     pub layer_slices: u32,
+    /// Full-resolution pixels per side of the rain layer's pixels (its
+    /// `resolution`: 1, 2 or 4; 0: auto, by the frame's height, see
+    /// [`layer_factor`]); its draw reads the scene's depth at that
+    /// resolution.
+    #[serde(default = "full", skip_serializing_if = "is_full")]
+    pub layer_resolution: u32,
     pub vertex: String,
     pub fragment: String,
 }
 
 fn no_emitter() -> String {
     "none".into()
+}
+
+/// The rain layer's pixels per side at a frame `height` pixels high for
+/// its `layer_resolution`: as set, or for auto (0) full below 720 lines,
+/// half from 720, quarter from 2160.
+pub fn layer_factor(resolution: u32, height: u32) -> u32 {
+    match resolution {
+        0 if height >= 2160 => 4,
+        0 if height >= 720 => 2,
+        0 => 1,
+        f => f,
+    }
 }
 
 fn full() -> u32 {
@@ -956,7 +974,8 @@ fn rf_layer_mean_d2(rate: f32, lo: f32, hi: f32) -> f32 {
 @fragment
 fn fs_layer(@builtin(position) frag: vec4<f32>) -> @location(0) vec4<f32> {
     let o = effect_layer(rf_effect_input(rf_no_particle()));
-    let size = vec2<f32>(fx.camera_velocity.w, fx.camera_right.w);
+    // the pixels it is drawn at (the scene's depth is bound at that size)
+    let size = vec2<f32>(textureDimensions(rf_scene_depth));
     let ndc = vec2<f32>(frag.x / size.x * 2.0 - 1.0, 1.0 - frag.y / size.y * 2.0);
     let cam = fx.camera_pos.xyz;
     let fwd = fx.camera_forward.xyz;

@@ -390,6 +390,121 @@ fn glows_around_the_lamps_grow_with_the_rain_and_vanish_in_clear_air() {
     );
 }
 
+/// A built-in effect with its output drawn at `resolution` (full, half,
+/// quarter).
+fn at_resolution(name: &str, resolution: &str) -> EffectModule {
+    let mut g = rainforge_presets::effects::builtin(name).unwrap();
+    let out = g
+        .nodes
+        .iter_mut()
+        .find(|n| n.kind == "effect.output")
+        .unwrap();
+    out.settings.insert(
+        "resolution".into(),
+        rainforge_graph::Setting::Text(resolution.into()),
+    );
+    let c = rainforge_codegen::compile(&g).unwrap();
+    EffectModule {
+        name: name.into(),
+        wgsl: c.wgsl,
+        interface: c.interface,
+        parameters: BTreeMap::new(),
+    }
+}
+
+#[test]
+fn soft_particles_at_half_resolution_match_full_resolution_away_from_depth_edges() {
+    let _g = lock();
+    let p = library::get("wet-night-road").unwrap();
+    let m = material_of_preset(&p, Path::new(".")).unwrap();
+    let scene = scene::build(&SceneOptions {
+        seed: 1,
+        cars: false,
+        ..SceneOptions::default()
+    });
+    let (w, h) = (320u32, 180u32);
+    let s = state_of(&p, 25.0, 3600.0);
+    // the glows' halos: large soft blobs, what half resolution is for
+    let frame = |fx: &[EffectModule]| {
+        let mut r = Renderer::new(gpu(), &m, &scene, w, h).unwrap();
+        r.set_labels(gpu(), true).unwrap();
+        r.set_effects(gpu(), fx).unwrap();
+        r.render(gpu(), &s).unwrap();
+        (r.read_hdr(gpu()).unwrap(), r.read_labels(gpu()).unwrap())
+    };
+    let (off, labels) = frame(&[]);
+    let (full, _) = frame(&[at_resolution("glow", "full")]);
+    let (half, _) = frame(&[at_resolution("glow", "half")]);
+    assert_eq!(
+        rainforge_presets::effects::builtin("glow")
+            .map(|g| rainforge_codegen::compile(&g).unwrap().interface)
+            .unwrap()
+            .effect
+            .unwrap()
+            .resolution,
+        2,
+        "a soft output is drawn at half resolution by default"
+    );
+    // away from depth edges: the view depth varies by under 3 % within 3
+    // pixels (a half-resolution pixel and its neighbours)
+    let near = rainforge_runtime::scene::NEAR_M;
+    let far = rainforge_runtime::scene::FAR_M;
+    let z = |i: usize| {
+        let d = labels.values[i][0];
+        near * far / (far - d * (far - near))
+    };
+    let (mut sum_full, mut sum_half, mut diff, mut size, mut kept) =
+        ([0.0f64; 3], [0.0f64; 3], 0.0, 0.0, 0usize);
+    for y in 3..h - 3 {
+        for x in 3..w - 3 {
+            let i = (y * w + x) as usize;
+            let edge = (-3i32..=3).any(|dy| {
+                (-3i32..=3).any(|dx| {
+                    let j = ((y as i32 + dy) as u32 * w + (x as i32 + dx) as u32) as usize;
+                    (z(j) - z(i)).abs() > 0.03 * z(i)
+                })
+            });
+            if edge {
+                continue;
+            }
+            kept += 1;
+            for c in 0..3 {
+                let a = (full[i][c] - off[i][c]) as f64;
+                let b = (half[i][c] - off[i][c]) as f64;
+                sum_full[c] += a;
+                sum_half[c] += b;
+                diff += (a - b).abs();
+                size += a.abs();
+            }
+        }
+    }
+    eprintln!(
+        "glows at full resolution add {sum_full:.2?}, at half {sum_half:.2?} over {kept} pixels; per pixel they differ by {:.3} of what they add",
+        diff / size.max(1e-9)
+    );
+    assert!(
+        kept > (w * h / 5) as usize,
+        "{kept} pixels away from depth edges"
+    );
+    assert!(
+        sum_full.iter().all(|v| *v > 1.0),
+        "no glow to compare: {sum_full:?}"
+    );
+    for c in 0..3 {
+        assert!(
+            (sum_half[c] - sum_full[c]).abs() <= 0.05 * sum_full[c],
+            "channel {c}: half resolution adds {:.3}, full {:.3}",
+            sum_half[c],
+            sum_full[c]
+        );
+    }
+    assert!(
+        diff <= 0.15 * size,
+        "half resolution differs from full by {:.3} of the light the glows add, per pixel",
+        diff / size
+    );
+}
+
 #[test]
 fn the_night_road_with_every_effect_renders_the_same_frame_twice() {
     let _g = lock();

@@ -101,6 +101,16 @@ pub(crate) fn effect(graph: &Graph, lib: &Library, analysis: &Analysis) -> Gener
         });
 
     let landings = context_setting(Stage::Update, "landings") == "ripples";
+    let layer_resolution = match layer
+        .and_then(|id| graph.node(id))
+        .and_then(|n| lib.get(&n.kind).map(|d| d.text_setting(n, "resolution")))
+        .as_deref()
+    {
+        Some("full") => 1,
+        Some("half") => 2,
+        Some("quarter") => 4,
+        _ => 0,
+    };
     if layer_slices > 0 {
         // the layer's streaks fall at the drops' speeds
         em.helpers_used.insert("rf_terminal_velocity");
@@ -184,6 +194,11 @@ pub(crate) fn effect(graph: &Graph, lib: &Library, analysis: &Analysis) -> Gener
                 events_of,
                 landings,
                 layer_slices,
+                layer_resolution: if layer_slices > 0 {
+                    layer_resolution
+                } else {
+                    1
+                },
                 resolution,
                 vertex: fx::VERTEX_ENTRY.into(),
                 fragment: fx::FRAGMENT_ENTRY.into(),

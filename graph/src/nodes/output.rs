@@ -67,6 +67,7 @@ pub(super) fn definitions() -> Vec<NodeDef> {
             .r("brightness", F, f(1.0), (0.0, 10.0), "Gain on the drops' radiance.")
             .r("opacity", F, f(1.0), (0.0, 20.0), "Gain on the streaks' opacity.")
             .s("slices", SettingKind::Int { min: 0, max: 16 }, Setting::Int(6), "Depth slices, spaced geometrically (0: no layer).")
+            .s("resolution", SettingKind::Choice(&["auto", "full", "half", "quarter"]), Setting::Text("auto".into()), "The resolution it is drawn at, composited over the frame with an upsample that keeps to the scene's depth edges: its far drops are a pixel wide at that resolution (half: a quarter of the pixels to draw). auto: full below 720 lines (a smaller image has no pixels to spare for the streaks), half from 720, quarter from 2160.")
             .only(&[Stage::Output]).0,
         node("effect.output", "Output", Output, "Output context: how a live particle is drawn each frame, as a camera-facing quad stretched along `streak` (a motion-blurred streak) or, for a zero streak, a square. Blended over the lit scene before tone mapping, hidden behind geometry.")
             .i("color", V3, vec3(1.0, 1.0, 1.0), "Radiance of the particle (linear RGB, the units of the lit scene).")

@@ -219,6 +219,7 @@ pub(super) fn build(
         landing: None,
         layer,
         layer_group: None,
+        layer_factor: 1,
         sim: Mutex::new(Sim {
             started: false,
             seed: 0,

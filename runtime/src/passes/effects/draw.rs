@@ -53,7 +53,7 @@ impl EffectsPass {
                     pass.draw_indirect(&e.indirect, fx::DRAW_ARGS_OFFSET);
                 }
                 o.encode_composite(enc, &t.hdr);
-                self.draw_layer(e, ctx, enc, frame_offset);
+                self.draw_layer(e, ctx, enc, frame_offset, &mut depth_done);
                 if let Some(l) = labels {
                     crate::passes::labels::snapshot(enc, ctx.targets, l, k as u32 + 1);
                 }
@@ -78,7 +78,7 @@ impl EffectsPass {
             pass.set_bind_group(fx::DRAW_GROUP, &e.draw_group, &[]);
             pass.draw_indirect(&e.indirect, fx::DRAW_ARGS_OFFSET);
             drop(pass);
-            self.draw_layer(e, ctx, enc, frame_offset);
+            self.draw_layer(e, ctx, enc, frame_offset, &mut depth_done);
             if let Some(l) = labels {
                 crate::passes::labels::snapshot(enc, ctx.targets, l, k as u32 + 1);
             }
@@ -114,25 +114,50 @@ impl EffectsPass {
     }
 
     /// A rain layer's draw (the drops beyond its particles, per pixel, at
-    /// full resolution), where the effect has one and rain is layered.
+    /// its resolution: off screen and composited where that is below the
+    /// frame's), where the effect has one and rain is layered.
     fn draw_layer(
         &self,
         e: &Effect,
         ctx: &FrameContext,
         enc: &mut wgpu::CommandEncoder,
         frame_offset: u32,
+        depth_done: &mut [bool],
     ) {
         let t = ctx.targets;
-        // the rain beyond the particles, per pixel
-        if let (Some(Layer { draw: pipeline, .. }), Some(group), false) =
+        let (Some(Layer { draw: pipeline, .. }), Some(group), false) =
             (&e.layer, &e.layer_group, ctx.state.full_rain_detail)
-        {
-            let mut pass = crate::gpu::begin(enc, "rain layer", &[crate::gpu::over(&t.hdr)], None);
+        else {
+            return;
+        };
+        let low = self
+            .offscreen
+            .iter()
+            .position(|o| o.factor == e.layer_factor);
+        let draw = |pass: &mut wgpu::RenderPass<'_>| {
             pass.set_pipeline(pipeline);
             pass.set_bind_group(0, &e.frame_group, &[frame_offset]);
             pass.set_bind_group(1, &e.params_group, &[]);
             pass.set_bind_group(2, group, &[]);
             pass.draw(0..3, 0..1);
+        };
+        match low {
+            Some(i) => {
+                let o = &self.offscreen[i];
+                if !depth_done[i] {
+                    o.encode_depth(enc);
+                    depth_done[i] = true;
+                }
+                if let Some(mut pass) = o.begin_color(enc) {
+                    draw(&mut pass);
+                }
+                o.encode_composite(enc, &t.hdr);
+            }
+            None => {
+                let mut pass =
+                    crate::gpu::begin(enc, "rain layer", &[crate::gpu::over(&t.hdr)], None);
+                draw(&mut pass);
+            }
         }
     }
 }

@@ -203,6 +203,8 @@ struct Effect {
     /// has one; its group, once bound to the targets.
     layer: Option<Layer>,
     layer_group: Option<wgpu::BindGroup>,
+    /// The layer's pixels per side at the bound targets' size.
+    layer_factor: u32,
     sim: Mutex<Sim>,
 }
 
@@ -328,7 +330,15 @@ impl EffectsPass {
         })?;
         let mut factors: Vec<u32> = effects
             .iter()
-            .map(|e| e.interface.resolution)
+            .flat_map(|e| {
+                // auto: half or quarter by the frame's height
+                let layer: &[u32] = match (&e.layer, e.interface.layer_resolution) {
+                    (None, _) => &[],
+                    (Some(_), 0) => &[2, 4],
+                    (Some(_), _) => std::slice::from_ref(&e.interface.layer_resolution),
+                };
+                std::iter::once(e.interface.resolution).chain(layer.iter().copied())
+            })
             .filter(|&f| f > 1)
             .collect();
         factors.sort_unstable();
@@ -449,13 +459,21 @@ impl Pass for EffectsPass {
             o.bind(s.device, t);
         }
         for e in &mut self.effects {
+            // the scene's depth at the layer's resolution
+            e.layer_factor = fx::layer_factor(e.interface.layer_resolution, t.height);
+            let depth = self
+                .offscreen
+                .iter()
+                .find(|o| o.factor == e.layer_factor)
+                .and_then(|o| o.depth())
+                .unwrap_or(&t.depth);
             e.layer_group = e.layer.as_ref().map(|l| {
                 s.device.create_bind_group(&wgpu::BindGroupDescriptor {
                     label: Some("rain layer depth"),
                     layout: &l.depth,
                     entries: &[wgpu::BindGroupEntry {
                         binding: fx::LAYER_DEPTH_BINDING,
-                        resource: wgpu::BindingResource::TextureView(&t.depth),
+                        resource: wgpu::BindingResource::TextureView(depth),
                     }],
                 })
             });

@@ -132,6 +132,11 @@ impl Offscreen {
         });
     }
 
+    /// Its depth target (the scene's depth at this resolution), once bound.
+    pub(super) fn depth(&self) -> Option<&wgpu::TextureView> {
+        self.bound.as_ref().map(|b| &b.depth)
+    }
+
     /// The scene's depth brought down to this resolution (once a frame,
     /// before the first effect drawn at it).
     pub(super) fn encode_depth(&self, enc: &mut wgpu::CommandEncoder) {
@@ -160,7 +165,31 @@ impl Offscreen {
         &self,
         enc: &'e mut wgpu::CommandEncoder,
     ) -> Option<wgpu::RenderPass<'e>> {
+        self.pass(enc, true)
+    }
+
+    /// The same without its depth (a draw that reads it: a rain layer).
+    pub(super) fn begin_color<'e>(
+        &self,
+        enc: &'e mut wgpu::CommandEncoder,
+    ) -> Option<wgpu::RenderPass<'e>> {
+        self.pass(enc, false)
+    }
+
+    fn pass<'e>(
+        &self,
+        enc: &'e mut wgpu::CommandEncoder,
+        with_depth: bool,
+    ) -> Option<wgpu::RenderPass<'e>> {
         let b = self.bound.as_ref()?;
+        let depth = with_depth.then(|| wgpu::RenderPassDepthStencilAttachment {
+            view: &b.depth,
+            depth_ops: Some(wgpu::Operations {
+                load: wgpu::LoadOp::Load,
+                store: wgpu::StoreOp::Store,
+            }),
+            stencil_ops: None,
+        });
         Some(crate::gpu::begin(
             enc,
             "off-screen effect",
@@ -178,14 +207,7 @@ impl Offscreen {
                     store: wgpu::StoreOp::Store,
                 },
             })],
-            Some(wgpu::RenderPassDepthStencilAttachment {
-                view: &b.depth,
-                depth_ops: Some(wgpu::Operations {
-                    load: wgpu::LoadOp::Load,
-                    store: wgpu::StoreOp::Store,
-                }),
-                stencil_ops: None,
-            }),
+            depth,
         ))
     }
 
