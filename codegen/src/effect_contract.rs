@@ -828,7 +828,9 @@ struct LayerOutput {
     opacity: f32,
 }
 
-@group(2) @binding(10) var rf_scene_depth: texture_depth_2d;
+// (a depth texture read as unfilterable floats: every shading language
+// loads those)
+@group(2) @binding(10) var rf_scene_depth: texture_2d<f32>;
 
 // Once a frame, before the draws: the drops the layer stands for, those
 // the whole rain box holds beyond the box of particles (which ends at
@@ -984,7 +986,7 @@ fn fs_layer(@builtin(position) frag: vec4<f32>) -> @location(0) vec4<f32> {
     let ray = normalize(rf_layer_world(ndc, 1.0) - near_p);
     let along = max(dot(ray, fwd), 1e-3);
     // how deep the scene is along the view at this pixel
-    let scene = rf_layer_world(ndc, textureLoad(rf_scene_depth, vec2<i32>(frag.xy), 0));
+    let scene = rf_layer_world(ndc, textureLoad(rf_scene_depth, vec2<i32>(frag.xy), 0).x);
     let scene_z = dot(scene - cam, fwd);
     let rate = fx.weather.x;
     let lo = max(o.min_diameter, 0.05);

@@ -1120,6 +1120,8 @@ fn frames_do_not_grow_the_memory() {
     let Ok(_) = std::fs::read_to_string("/proc/self/maps") else {
         return;
     };
+    // the process's mappings: no other render test's pipelines meanwhile
+    let _g = lock();
     let maps = || {
         std::fs::read_to_string("/proc/self/maps")
             .unwrap()

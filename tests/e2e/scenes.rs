@@ -468,6 +468,9 @@ fn drops_stop_on_a_roof_and_splash_there() {
     let (w, d) = rainforge_runtime::preset::weather_at(&weather, 3600.0);
     let mut s = rainforge_runtime::preset::frame_state(&w, &d, CameraPreset::Driver, false);
     s.simulation = false;
+    // the particles on and around the roof (layered, the roof lies in the
+    // rain layer)
+    s.full_rain_detail = true;
     r.render(gpu(), &s).unwrap();
     let names = r.effect_names();
     let of = |name: &str| {

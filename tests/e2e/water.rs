@@ -40,6 +40,10 @@ fn state_at(p: &Preset, rain_rate: f32, time: f32) -> FrameState {
     let (w, d) = weather_at(&weather, 3600.0);
     let mut s = frame_state(&w, &d, CameraPreset::Driver, false);
     s.time = time;
+    // every drop a particle: the drawn drops over the ripple tile ahead
+    // (layered, only the nearest are drawn; the ripples take the rest of
+    // the flux from their own seeded drops)
+    s.full_rain_detail = true;
     s
 }
 

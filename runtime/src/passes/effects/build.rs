@@ -431,7 +431,7 @@ fn layer_pipeline(
         label: Some("rain layer depth"),
         entries: &[crate::gpu::texture_entry(
             fx::LAYER_DEPTH_BINDING,
-            wgpu::TextureSampleType::Depth,
+            wgpu::TextureSampleType::Float { filterable: false },
         )],
     });
     let pipeline = crate::gpu::pipeline(
