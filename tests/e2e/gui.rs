@@ -2255,3 +2255,43 @@ fn a_node_preview_shows_its_output_and_follows_an_upstream_literal() {
     h.run_steps(2);
     assert!(!h.state().previews.drawn.contains(&tone));
 }
+
+#[test]
+fn an_effect_opens_framed_on_its_particles_with_the_street_one_click_away() {
+    // splashes: the road just ahead, where the drops land
+    let (_s, mut h) = settled_example("examples/effects/splash.ron");
+    let view = h
+        .state()
+        .live
+        .effect_view
+        .expect("a close-up of the splashes");
+    assert_eq!(h.state().live.camera.close_up, Some(view));
+    assert!(view.target.y.abs() < 0.01 && view.target.z > view.position.z);
+    assert!((view.target - view.position).length() < 5.0, "{view:?}");
+    // the street views one click away, the close-up one back
+    h.get_by_label("driver").click();
+    h.run_steps(2);
+    assert_eq!(h.state().live.camera.close_up, None);
+    h.get_by_label("effect").click();
+    h.run_steps(2);
+    assert_eq!(h.state().live.camera.close_up, Some(view));
+    // spray: a lane's wheels from its pavement, at wheel height
+    let (_s, h) = settled_example("examples/effects/spray.ron");
+    let view = h
+        .state()
+        .live
+        .effect_view
+        .expect("a close-up of the wheels");
+    assert!(
+        view.position.y < 1.0 && (view.target.x - 1.75).abs() < 0.5,
+        "{view:?}"
+    );
+    // glows: a street lamp
+    let (_s, h) = settled_example("examples/effects/glow.ron");
+    let view = h.state().live.effect_view.expect("a close-up of a lamp");
+    assert!(view.target.y > 5.0, "{view:?}");
+    // the rain fills the view: the street
+    let (_s, h) = settled_example("examples/effects/rain.ron");
+    assert_eq!(h.state().live.effect_view, None);
+    assert_eq!(h.state().live.camera.close_up, None);
+}

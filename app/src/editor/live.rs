@@ -14,10 +14,14 @@ use std::collections::BTreeMap;
 use std::path::Path;
 use std::time::{Duration, Instant};
 
-/// The preview's camera: a preset, turned and pulled by orbit drags.
+/// The preview's camera: a preset, or an effect's close-up, turned and
+/// pulled by orbit drags.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct PreviewCamera {
     pub preset: CameraPreset,
+    /// An effect graph's close-up (`Camera::effect_view`) in place of the
+    /// preset's camera.
+    pub close_up: Option<rainforge_runtime::scene::Camera>,
     pub yaw: f32,
     pub pitch: f32,
     pub zoom: f32,
@@ -27,14 +31,24 @@ impl PreviewCamera {
     fn of(preset: CameraPreset) -> PreviewCamera {
         PreviewCamera {
             preset,
+            close_up: None,
             yaw: 0.0,
             pitch: 0.0,
             zoom: 1.0,
         }
     }
 
+    fn close_up(c: rainforge_runtime::scene::Camera) -> PreviewCamera {
+        PreviewCamera {
+            close_up: Some(c),
+            ..PreviewCamera::of(CameraPreset::Driver)
+        }
+    }
+
     fn camera(&self) -> rainforge_runtime::scene::Camera {
-        let mut c = rainforge_runtime::scene::Camera::preset(self.preset);
+        let mut c = self
+            .close_up
+            .unwrap_or_else(|| rainforge_runtime::scene::Camera::preset(self.preset));
         let arm = c.position - c.target;
         let rot = glam::Quat::from_rotation_y(self.yaw);
         let side = arm.cross(c.up).normalize_or_zero();
@@ -98,6 +112,9 @@ pub struct LivePreview {
     pub playing: bool,
     pub reflections: bool,
     pub camera: PreviewCamera,
+    /// The close-up of the effect graph being edited (none for materials
+    /// and for effects that fill the view).
+    pub effect_view: Option<rainforge_runtime::scene::Camera>,
 }
 
 impl LivePreview {
@@ -132,6 +149,7 @@ impl LivePreview {
             playing: false,
             reflections: true,
             camera: PreviewCamera::of(CameraPreset::Driver),
+            effect_view: None,
         }
     }
 
@@ -183,6 +201,19 @@ impl LivePreview {
     /// Sends the newest compilation to the preview. Returns a problem to
     /// show.
     pub fn send_compiled(&mut self, session: &Session) -> Option<String> {
+        // an effect graph opens framed on its particles (a new close-up
+        // replaces the view; the street views stay one click away)
+        if let Some(good) = session.good() {
+            let view = good.shader.interface.effect.as_ref().and_then(|fx| {
+                rainforge_runtime::scene::Camera::effect_view(fx, || preview_street().lights)
+            });
+            if view != self.effect_view {
+                self.effect_view = view;
+                if let Some(c) = view {
+                    self.camera = PreviewCamera::close_up(c);
+                }
+            }
+        }
         let (Some(p), Some(good)) = (&self.worker, session.good()) else {
             return None;
         };
@@ -433,6 +464,16 @@ impl LivePreview {
 
     fn camera_presets(&mut self, ui: &mut egui::Ui) {
         ui.horizontal(|ui| {
+            if let Some(view) = self.effect_view {
+                let close = PreviewCamera::close_up(view);
+                if ui
+                    .selectable_label(self.camera == close, "effect")
+                    .on_hover_text("a close-up of where the effect's particles are")
+                    .clicked()
+                {
+                    self.camera = close;
+                }
+            }
             for (name, c) in CameraPreset::ALL {
                 if ui
                     .selectable_label(self.camera == PreviewCamera::of(c), name)
@@ -533,6 +574,11 @@ impl LivePreview {
             self.sent = Some(state);
         }
     }
+}
+
+/// The street the preview draws (its lamps frame a light effect).
+fn preview_street() -> rainforge_runtime::Scene {
+    rainforge_runtime::scene::build(&rainforge_runtime::SceneOptions::default())
 }
 
 /// The name the preview runs an edited effect graph under.

@@ -115,6 +115,54 @@ impl Camera {
         }
     }
 
+    /// A close-up framing where an effect's particles are, for its
+    /// preview: the road just ahead, where drops land (an effect spawning
+    /// on another's events: splashes), the right lane from its pavement at
+    /// wheel height (a wheel emitter: spray), the street lamp nearest the
+    /// driver's seat (a light emitter: glows); none for an effect that
+    /// fills the view (the rain), which the street views show.
+    /// `lights` are the scene's (read for a light emitter only).
+    pub fn effect_view(
+        effect: &rainforge_codegen::effect_contract::EffectInterface,
+        lights: impl FnOnce() -> Vec<Light>,
+    ) -> Option<Camera> {
+        let driver = Camera::preset(CameraPreset::Driver);
+        if effect.events_of.is_some() {
+            return Some(Camera {
+                position: Vec3::new(1.2, 1.0, 0.0),
+                target: Vec3::new(1.75, 0.0, 3.0),
+                up: Vec3::Y,
+                fov_y: 50.0,
+            });
+        }
+        match effect.emitter.as_str() {
+            "wheels" => Some(Camera {
+                position: Vec3::new(ROAD_WIDTH * 0.5 + 1.5, 0.9, 10.0),
+                target: Vec3::new(1.75, 0.35, 16.0),
+                up: Vec3::Y,
+                fov_y: 55.0,
+            }),
+            "lights" => {
+                let lights = lights();
+                let lamp = lights
+                    .iter()
+                    .filter(|l| l.night_only && l.position.z > driver.position.z + 4.0)
+                    .min_by(|a, b| {
+                        a.position
+                            .distance_squared(driver.position)
+                            .total_cmp(&b.position.distance_squared(driver.position))
+                    })?;
+                Some(Camera {
+                    position: Vec3::new(driver.position.x, 1.5, lamp.position.z - 10.0),
+                    target: lamp.position,
+                    up: Vec3::Y,
+                    fov_y: 45.0,
+                })
+            }
+            _ => None,
+        }
+    }
+
     pub fn preset(p: CameraPreset) -> Camera {
         match p {
             CameraPreset::Driver => Camera {
