@@ -89,6 +89,9 @@ pub const LAYER_VERTEX_ENTRY: &str = "vs_layer";
 pub const LAYER_FRAGMENT_ENTRY: &str = "fs_layer";
 /// The layer's binding of the scene's depth, in the draw group.
 pub const LAYER_DEPTH_BINDING: u32 = 10;
+/// The helpers the rain layer calls: the drop sizes, counts and fall
+/// speeds, and a drop's radiance, as the rain nodes compute them.
+pub const LAYER_HELPERS: [&str; 3] = ["rf_rain", "rf_drop_radiance", "rf_random4"];
 /// A rain layer's count of the drops it stands for (`state.layer_drops`),
 /// once a frame.
 pub const LAYER_COUNT_ENTRY: &str = "cs_layer_count";
@@ -391,7 +394,7 @@ fn rf_finite3(v: vec3<f32>) -> bool {
 "#;
 
 /// The entry points every effect module ends with. `RF_CAPACITY` and
-/// `RF_GROUPS` are declared just before.
+/// `RF_GROUPS` are declared just before, and the `rf_hash_u32` helper.
 pub const EPILOGUE: &str = r#"
 // ---- rainforge effect contract v1: entry points ---------------------------
 @compute @workgroup_size(1)
@@ -530,18 +533,11 @@ fn cs_initialize(@builtin(global_invocation_id) gid: vec3<u32>) {
         // (the span the ring holds where the births of the whole would
         // overfill it: its newest births, as stepping would leave it)
         let span = min(fx.time.w, f32(state.spawn_count) / max(state.rate, 1e-6));
-        let age = span * f32(rf_steady_hash(p.id ^ (fx.counters.x * 2654435761u)) >> 8u) * (1.0 / 16777216.0);
+        let age = span * f32(rf_hash_u32(p.id ^ (fx.counters.x * 2654435761u)) >> 8u) * (1.0 / 16777216.0);
         p.position = p.position + p.velocity * age;
         p.age = age;
     }
     particles[p.id % RF_CAPACITY] = p;
-}
-
-// PCG hash of a word (a steady start's ages).
-fn rf_steady_hash(x: u32) -> u32 {
-    let s = x * 747796405u + 2891336453u;
-    let w = ((s >> ((s >> 28u) + 4u)) ^ s) * 277803737u;
-    return (w >> 22u) ^ w;
 }
 
 var<workgroup> rf_live: atomic<u32>;
@@ -809,7 +805,8 @@ fn fs_effect(v: EffectVertex) -> @location(0) vec4<f32> {
 "#;
 
 /// The entry points of a rain layer (a module with a `rain.layer` output,
-/// its `effect_layer` function, and `RF_LAYER_SLICES` declared before):
+/// its `effect_layer` function, `RF_LAYER_SLICES` and the helpers of
+/// [`LAYER_HELPERS`] declared before):
 /// per pixel, the drops of each depth slice along its ray, drawn as the
 /// streaks the particles would draw, blended as they are.
 pub const LAYER: &str = r#"
@@ -846,7 +843,7 @@ fn cs_layer_count() {
     let along = (whole - a) + (far - 1.0) / whole * 0.5 * (whole * whole - a * a);
     let lo = max(o.min_diameter, 0.05);
     let hi = max(o.max_diameter, lo + 1e-3);
-    state.layer_drops = rf_layer_density(fx.weather.x, lo, hi) * fx.rain.x * max(o.width, 0.0) * max(o.top, 0.0) * along * (1.0 - fx.rain.z);
+    state.layer_drops = rf_drop_density(fx.weather.x, lo, hi) * fx.rain.x * max(o.width, 0.0) * max(o.top, 0.0) * along * (1.0 - fx.rain.z);
 }
 
 @vertex
@@ -858,52 +855,6 @@ fn vs_layer(@builtin(vertex_index) vi: u32) -> @builtin(position) vec4<f32> {
 fn rf_layer_world(ndc: vec2<f32>, depth: f32) -> vec3<f32> {
     let w = fx.inverse_view_proj * vec4<f32>(ndc, depth, 1.0);
     return w.xyz / w.w;
-}
-
-// A drop's radiance at p (Garg & Nayar, as rain.drop_radiance): the sky
-// light and the lamps and headlights within their range. The loop runs to
-// the contract's 12 lights (a loop bounded by the frame's light count
-// costs some software rasterisers a shader compile per draw).
-fn rf_layer_radiance(p: vec3<f32>) -> vec3<f32> {
-    var e = vec3<f32>(0.0);
-    let n = u32(fx.wind.z);
-    for (var i = 0u; i < 12u; i = i + 1u) {
-        let lp = fx.lights_pos[i];
-        let to = lp.xyz - p;
-        let d2 = max(dot(to, to), 0.04);
-        let lc = fx.lights_color[i];
-        let l = to * inverseSqrt(d2);
-        let x = min(d2 / max(lp.w * lp.w, 1e-6), 1.0);
-        let cone = smoothstep(lc.w, mix(lc.w, 1.0, 0.3) + 1e-4, dot(-l, fx.lights_dir[i].xyz));
-        let spot = select(cone, 1.0, lc.w <= -1.5);
-        let on = select(0.0, 1.0, i < n);
-        e = e + on * lc.rgb * ((1.0 - x * x) * (1.0 - x * x) * spot / d2);
-    }
-    return 0.94 * (fx.ambient.rgb + e / 3.14159265);
-}
-
-fn rf_layer_random(cell: vec2<i32>, slice: u32) -> vec4<f32> {
-    var h = rf_steady_hash(bitcast<u32>(cell.x) ^ rf_steady_hash(bitcast<u32>(cell.y) ^ rf_steady_hash(slice * 0x9E3779B9u + 0x2545F491u)));
-    var out = vec4<f32>(0.0);
-    for (var i = 0u; i < 4u; i = i + 1u) {
-        out[i] = f32(h >> 8u) * (1.0 / 16777216.0);
-        h = rf_steady_hash(h);
-    }
-    return out;
-}
-
-// Drops per m3 with diameters in [lo, hi] mm at the rate (Marshall-Palmer).
-fn rf_layer_density(rate: f32, lo: f32, hi: f32) -> f32 {
-    let l = 4.1 * pow(max(rate, 0.001), -0.21);
-    return 8000.0 / l * max(exp(-l * lo) - exp(-l * hi), 0.0) * select(0.0, 1.0, rate > 0.0);
-}
-
-// A diameter in [lo, hi] mm drawn from N(D) (by number) for u in [0, 1).
-fn rf_layer_diameter(u: f32, rate: f32, lo: f32, hi: f32) -> f32 {
-    let l = 4.1 * pow(max(rate, 0.001), -0.21);
-    let a = exp(-l * lo);
-    let b = exp(-l * hi);
-    return clamp(-log(max(a - u * (a - b), 1e-30)) / l, lo, hi);
 }
 
 // Whether a drop at height y whose birth point is `born` (from the
@@ -965,7 +916,7 @@ fn rf_layer_inside_share(rel: vec3<f32>, y: f32, o: LayerOutput, end: f32, lambd
 
 // The mean of D² (mm²) over N(D) on [lo, hi] mm (by number).
 fn rf_layer_mean_d2(rate: f32, lo: f32, hi: f32) -> f32 {
-    let l = 4.1 * pow(max(rate, 0.001), -0.21);
+    let l = rf_lambda(rate);
     let a = exp(-l * lo);
     let b = exp(-l * hi);
     let fa = a * (lo * lo / l + 2.0 * lo / (l * l) + 2.0 / (l * l * l));
@@ -991,14 +942,14 @@ fn fs_layer(@builtin(position) frag: vec4<f32>) -> @location(0) vec4<f32> {
     let rate = fx.weather.x;
     let lo = max(o.min_diameter, 0.05);
     let hi = max(o.max_diameter, lo + 1e-3);
-    let count = rf_layer_density(rate, lo, hi) * fx.rain.x;
+    let count = rf_drop_density(rate, lo, hi) * fx.rain.x;
     let exposure = fx.camera_pos.w;
     let time = fx.time.x + fx.time.z;
     let pixel = 2.0 * fx.camera_forward.w / max(size.y, 1.0);
     // the streaks' axis: a drop of the median diameter relative to the camera
-    let d_mid = rf_layer_diameter(0.5, rate, lo, hi);
+    let d_mid = rf_drop_diameter(0.5, rate, lo, hi, false);
     let mean_d2 = rf_layer_mean_d2(rate, lo, hi) * 1e-6;
-    let lambda = 4.1 * pow(max(rate, 0.001), -0.21);
+    let lambda = rf_lambda(rate);
     let v_mid = vec3<f32>(fx.wind.x, -rf_terminal_velocity(d_mid), fx.wind.y) - fx.camera_velocity.xyz;
     let speed_mid = max(length(v_mid), 1e-3);
     let e_b = v_mid / speed_mid;
@@ -1014,8 +965,8 @@ fn fs_layer(@builtin(position) frag: vec4<f32>) -> @location(0) vec4<f32> {
     // the light around the drops at the nearest and furthest slices
     let z_first = start * pow(ratio, 0.5 / slices);
     let z_last = start * pow(ratio, (slices - 0.5) / slices);
-    let light_first = rf_layer_radiance(cam + ray * (min(z_first, scene_z) / along));
-    let light_last = rf_layer_radiance(cam + ray * (min(z_last, scene_z) / along));
+    let light_first = rf_drop_radiance(cam + ray * (min(z_first, scene_z) / along));
+    let light_last = rf_drop_radiance(cam + ray * (min(z_last, scene_z) / along));
     var color = vec3<f32>(0.0);
     var through = 1.0;
     for (var i = 0u; i < RF_LAYER_SLICES; i = i + 1u) {
@@ -1046,13 +997,13 @@ fn fs_layer(@builtin(position) frag: vec4<f32>) -> @location(0) vec4<f32> {
         let q = vec2<f32>(dot(p, e_a), dot(p, e_b) - speed_mid * time);
         let c = floor(q / cell);
         let local = q - c * cell;
-        let r = rf_layer_random(vec2<i32>(c), i);
+        let r = rf_random4(bitcast<u32>(i32(c.x)), bitcast<u32>(i32(c.y)), i * 0x9E3779B9u + 0x2545F491u);
         let expected = count * density * (z1 - z0) * cell.x * cell.y;
         let present = select(0.0, 1.0, r.x < expected);
         // past one a cell, the other drops over it as their mean cover
         // (they overlap in the pixel: more streaks would not be seen)
         let veil = max(expected - 1.0, 0.0) * mean_d2 * scale * scale / (cell.x * cell.y);
-        let diameter = rf_layer_diameter(r.y, rate, lo, hi);
+        let diameter = rf_drop_diameter(r.y, rate, lo, hi, false);
         let d = diameter * 0.001 * scale;
         let fall = rf_terminal_velocity(diameter);
         let v = vec3<f32>(fx.wind.x, -fall, fx.wind.y) - fx.camera_velocity.xyz;

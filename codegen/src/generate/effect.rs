@@ -111,9 +111,11 @@ pub(crate) fn effect(graph: &Graph, lib: &Library, analysis: &Analysis) -> Gener
         Some("quarter") => 4,
         _ => 0,
     };
+    // the entry points hash (a steady start's ages)
+    em.helpers_used.insert("rf_hash_u32");
     if layer_slices > 0 {
-        // the layer's streaks fall at the drops' speeds
-        em.helpers_used.insert("rf_terminal_velocity");
+        // the layer's drops are the rain nodes' drops
+        em.helpers_used.extend(fx::LAYER_HELPERS);
     }
 
     let mut wgsl = module_head(graph, fx::PRELUDE, &uniforms, &em.helpers_used, "contexts");

@@ -322,14 +322,17 @@ fn rf_rain_lod(near: f32, depth: f32, far_in: f32, diameter: f32, pixels: f32, b
         code: r#"// Radiance of a drop (Garg & Nayar): it refracts a ~165 degree view of
 // its surroundings and passes ~94 % of it: 0.94 x (sky light + the
 // irradiance of the lamps and headlights at the drop / pi).
+// The loop runs to the contract's 12 lights with a guard: one bounded by
+// the frame's light count costs some software rasterisers a shader compile
+// per draw where it runs per fragment (a rain layer).
 fn rf_drop_radiance(p: vec3<f32>) -> vec3<f32> {
     var e = vec3<f32>(0.0);
     let n = u32(fx.wind.z);
-    for (var i = 0u; i < min(n, 12u); i = i + 1u) {
+    for (var i = 0u; i < 12u; i = i + 1u) {
         let lp = fx.lights_pos[i];
         let to = lp.xyz - p;
         let d2 = max(dot(to, to), 0.04);
-        if d2 < lp.w * lp.w {
+        if i < n && d2 < lp.w * lp.w {
             let lc = fx.lights_color[i];
             let l = to * inverseSqrt(d2);
             let x = d2 / (lp.w * lp.w);

@@ -345,8 +345,12 @@ impl EffectsPass {
         factors.dedup();
         let offscreen = factors
             .into_iter()
-            .map(|f| offscreen::Offscreen::new(shared.device, f))
-            .collect();
+            .map(|f| {
+                gpu.checked("the off-screen particles' pipelines", || {
+                    offscreen::Offscreen::new(shared.device, f)
+                })
+            })
+            .collect::<Result<_, _>>()?;
         Ok(EffectsPass {
             offscreen,
             effects,
@@ -455,12 +459,24 @@ impl Pass for EffectsPass {
         EffectsPass::prepare(self, gpu, ctx)
     }
     fn bind(&mut self, s: &super::Shared, t: &crate::targets::Targets) {
+        // the layers' resolutions at this size, and the targets of the
+        // resolutions drawn at it (an auto layer uses one of two)
+        for e in &mut self.effects {
+            e.layer_factor = fx::layer_factor(e.interface.layer_resolution, t.height);
+        }
         for o in &mut self.offscreen {
-            o.bind(s.device, t);
+            let used = self.effects.iter().any(|e| {
+                e.interface.resolution == o.factor
+                    || (e.layer.is_some() && e.layer_factor == o.factor)
+            });
+            if used {
+                o.bind(s.device, t);
+            } else {
+                o.unbind();
+            }
         }
         for e in &mut self.effects {
             // the scene's depth at the layer's resolution
-            e.layer_factor = fx::layer_factor(e.interface.layer_resolution, t.height);
             let depth = self
                 .offscreen
                 .iter()
@@ -515,7 +531,7 @@ pub(crate) mod tests {
     /// The effect contract with stub contexts: a module naga lays out.
     pub(crate) fn contract_module() -> String {
         format!(
-            "{}\nconst RF_CAPACITY: u32 = 64u;\nconst RF_GROUPS: u32 = 1u;\nconst RF_EMITTER: u32 = 0u;\nconst RF_SHAPE: u32 = 0u;\nfn rf_event_count() -> u32 {{ return 0u; }}\nfn rf_source_event(i: u32) -> EventRecord {{ return rf_no_event(); }}\nfn effect_spawn(s: EffectInput) -> SpawnOutput {{ return SpawnOutput(0.0, 0.0, 0.0); }}\nfn effect_initialize(s: EffectInput) -> InitializeOutput {{ return InitializeOutput(vec3<f32>(0.0), vec3<f32>(0.0), 1.0, 0.0, vec3<f32>(0.0), vec4<f32>(0.0)); }}\nfn effect_update(s: EffectInput) -> UpdateOutput {{ return UpdateOutput(vec3<f32>(0.0), 0.0, vec3<f32>(0.0), vec4<f32>(0.0), 0.0, 0.0); }}\nfn effect_output(s: EffectInput) -> DrawOutput {{ return DrawOutput(vec3<f32>(0.0), 0.0, 0.0, vec3<f32>(0.0)); }}\n{}",
+            "{}\nconst RF_CAPACITY: u32 = 64u;\nconst RF_GROUPS: u32 = 1u;\nconst RF_EMITTER: u32 = 0u;\nconst RF_SHAPE: u32 = 0u;\nfn rf_event_count() -> u32 {{ return 0u; }}\nfn rf_source_event(i: u32) -> EventRecord {{ return rf_no_event(); }}\nfn effect_spawn(s: EffectInput) -> SpawnOutput {{ return SpawnOutput(0.0, 0.0, 0.0); }}\nfn effect_initialize(s: EffectInput) -> InitializeOutput {{ return InitializeOutput(vec3<f32>(0.0), vec3<f32>(0.0), 1.0, 0.0, vec3<f32>(0.0), vec4<f32>(0.0)); }}\nfn effect_update(s: EffectInput) -> UpdateOutput {{ return UpdateOutput(vec3<f32>(0.0), 0.0, vec3<f32>(0.0), vec4<f32>(0.0), 0.0, 0.0); }}\nfn effect_output(s: EffectInput) -> DrawOutput {{ return DrawOutput(vec3<f32>(0.0), 0.0, 0.0, vec3<f32>(0.0)); }}\nfn rf_hash_u32(x: u32) -> u32 {{ return x; }}\n{}",
             fx::PRELUDE,
             fx::EPILOGUE
         )

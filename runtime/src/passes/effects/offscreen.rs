@@ -132,6 +132,12 @@ impl Offscreen {
         });
     }
 
+    /// Drops its targets (no effect draws at this resolution at the
+    /// targets' size).
+    pub(super) fn unbind(&mut self) {
+        self.bound = None;
+    }
+
     /// Its depth target (the scene's depth at this resolution), once bound.
     pub(super) fn depth(&self) -> Option<&wgpu::TextureView> {
         self.bound.as_ref().map(|b| &b.depth)
