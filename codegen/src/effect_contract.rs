@@ -52,7 +52,7 @@ pub const PARTICLE_STRIDE: u32 = 80;
 /// Bytes per drawn particle (the WGSL `DrawItem`).
 pub const DRAW_ITEM_STRIDE: u32 = 80;
 /// Bytes of the WGSL `EffectState`.
-pub const STATE_SIZE: u32 = 592;
+pub const STATE_SIZE: u32 = 608;
 /// Byte offset of `EffectState::dispatch` (then `update_dispatch`): the
 /// runtime copies both into an indirect-dispatch buffer between `cs_spawn`
 /// and `cs_initialize` (a buffer bound for storage cannot be an indirect
@@ -343,6 +343,7 @@ struct EffectState {
     layer_drops: f32,   // the drops its rain layer stands for this frame (the rain box's beyond its particles), 0 without one
     source_carry: array<f32, 64>, // per source: fraction of a birth carried
     source_end: array<u32, 64>,   // per source: births of this step's rate up to and including it
+    unseen_drops: f32,  // the drops of the rain box nearer than its layer that are not particles (out of the view: the particles live in rain.lod's view box), 0 without a layer
 }
 
 @group(2) @binding(0) var<storage, read_write> particles: array<Particle>;
@@ -831,7 +832,8 @@ struct LayerOutput {
 
 // Once a frame, before the draws: the drops the layer stands for, those
 // the whole rain box holds beyond the box of particles (which ends at
-// start + band), as the box's density profile gives them.
+// start + band), as the box's density profile gives them, and the drops
+// nearer than that which are not particles.
 @compute @workgroup_size(1)
 fn cs_layer_count() {
     let o = effect_layer(rf_effect_input(rf_no_particle()));
@@ -839,11 +841,19 @@ fn cs_layer_count() {
     let end = o.near + whole;
     let begin = clamp(max(o.start, 0.0) + max(o.band, 0.0), o.near, end);
     let far = clamp(o.far_density, 0.01, 1.0);
+    let k = (far - 1.0) / whole;
+    // the density-weighted depth of [a, b] along the view
     let a = begin - o.near;
-    let along = (whole - a) + (far - 1.0) / whole * 0.5 * (whole * whole - a * a);
+    let along = (whole - a) + k * 0.5 * (whole * whole - a * a);
     let lo = max(o.min_diameter, 0.05);
     let hi = max(o.max_diameter, lo + 1e-3);
-    state.layer_drops = rf_drop_density(fx.weather.x, lo, hi) * fx.rain.x * max(o.width, 0.0) * max(o.top, 0.0) * along * (1.0 - fx.rain.z);
+    let per_m3 = rf_drop_density(fx.weather.x, lo, hi) * fx.rain.x * (1.0 - fx.rain.z);
+    state.layer_drops = per_m3 * max(o.width, 0.0) * max(o.top, 0.0) * along;
+    // the drops of the box's part nearer than that which are not particles
+    // (out of the view: the particles live in rain.lod's view box); after
+    // the frame's scan, so `live` is the particles drawn
+    let near_part = a + k * 0.5 * a * a;
+    state.unseen_drops = max(per_m3 * max(o.width, 0.0) * max(o.top, 0.0) * near_part - f32(state.live), 0.0);
 }
 
 @vertex

@@ -474,6 +474,9 @@ pub struct EffectPoint {
     pub pixel_angle: f32,
     /// Whether rain is drawn drop by drop all the way (`rain.lod`).
     pub full_detail: bool,
+    /// Directions of the view's four corner rays, world space (all zero:
+    /// not known; `rain.lod` then keeps the whole box).
+    pub view_corners: [[f32; 3]; 4],
 }
 
 /// Textures a graph samples, by binding name.

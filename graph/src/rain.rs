@@ -346,7 +346,7 @@ mod tests {
 pub const LOD_FAR: f32 = 1.0e4;
 
 /// What [`lod`] reads: the whole rain box, the drop it is worked out for,
-/// the frame's pixel size.
+/// the frame's pixel size and view.
 #[derive(Debug, Clone, Copy)]
 pub struct LodInput {
     pub near: f32,
@@ -356,17 +356,67 @@ pub struct LodInput {
     pub diameter: f32,
     pub pixels: f32,
     pub band: f32,
+    /// The whole box's width across the view and its top, m.
+    pub width: f32,
+    pub top: f32,
+    /// The smallest drop of the box, mm (the slowest: the longest drift).
+    pub min_diameter: f32,
     /// The view's height per pixel at 1 m.
     pub pixel_angle: f32,
     pub full_detail: bool,
 }
 
+/// What the view adds to [`LodInput`] for the part of the box it sees:
+/// the camera, the directions of its four corner rays (all zero: not
+/// known, the whole box), the drops' motion relative to the box (the wind
+/// less the camera's velocity, m/s), the exposure and the step, s.
+#[derive(Debug, Clone, Copy, Default)]
+pub struct LodView {
+    pub position: [f32; 3],
+    pub forward: [f32; 3],
+    pub right: [f32; 3],
+    pub corners: [[f32; 3]; 4],
+    pub drift: [f32; 2],
+    pub exposure: f32,
+    pub dt: f32,
+    /// The camera's velocity, m/s.
+    pub velocity: [f32; 3],
+}
+
+/// What [`lod`] gives: where the layer starts, the box of the drops nearer
+/// than start + band (from the whole box's near end), the part of it the
+/// view holds (a box of its own: near end, depth, width, offset across,
+/// top, its density at its near end relative to the whole box's and its
+/// far density relative to that), and a particle's weight.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Lod {
+    pub start: f32,
+    pub box_depth: f32,
+    pub box_far_density: f32,
+    pub weight: f32,
+    pub view_near: f32,
+    pub view_depth: f32,
+    pub view_width: f32,
+    pub view_across: f32,
+    pub view_top: f32,
+    pub view_density: f32,
+    pub view_far_density: f32,
+    pub born_inside: f32,
+}
+
+fn dot3(a: [f32; 3], b: [f32; 3]) -> f32 {
+    a[0] * b[0] + a[1] * b[1] + a[2] * b[2]
+}
+
 /// The rain's level of detail (`rain.lod`): where a drop of the diameter
 /// is `pixels` wide (the layer's start, m), the box of particles that ends
 /// at start + band (its depth, and its far density so that it keeps the
-/// whole box's density profile), and the weight of a particle at `offset`
-/// from the camera (1 before the start, 0 past start + band).
-pub fn lod(i: LodInput, offset: [f32; 3], forward: [f32; 3]) -> (f32, f32, f32, f32) {
+/// whole box's density profile), the part of that box the view can see
+/// (the view's pyramid to start + band, widened upwind by the drift of the
+/// slowest drop as it falls from the top and by a margin for a streak and
+/// a step), and the weight of a particle at `offset` from the camera (1
+/// before the start, 0 past start + band).
+pub fn lod(i: LodInput, offset: [f32; 3], v: &LodView, velocity: [f32; 3]) -> Lod {
     let resolved = i.pixel_angle * i.pixels;
     let start = if i.full_detail || resolved <= 1e-9 {
         LOD_FAR
@@ -376,10 +426,249 @@ pub fn lod(i: LodInput, offset: [f32; 3], forward: [f32; 3]) -> (f32, f32, f32, 
     let band = i.band.max(0.0);
     let whole = i.depth.max(0.1);
     let depth = (start + band - i.near).clamp(0.1, whole);
-    let far = 1.0 + (i.far_density.clamp(0.01, 1.0) - 1.0) * depth / whole;
-    let z = offset[0] * forward[0] + offset[1] * forward[1] + offset[2] * forward[2];
+    let far_in = i.far_density.clamp(0.01, 1.0);
+    let far = 1.0 + (far_in - 1.0) * depth / whole;
+    let z = dot3(offset, v.forward);
     let e1 = start + band.max(1e-3);
     let t = ((z - start) / (e1 - start)).clamp(0.0, 1.0);
     let weight = 1.0 - t * t * (3.0 - 2.0 * t);
-    (start, depth, far, weight)
+    // where a drop at the offset left the whole box's top, from the camera
+    // then (the box follows it)
+    let fall = -velocity[1];
+    let born_inside = if fall > 1e-3 {
+        let age = (i.top - (v.position[1] + offset[1])).max(0.0) / fall;
+        let rel = [
+            (velocity[0] - v.velocity[0]) * age,
+            0.0,
+            (velocity[2] - v.velocity[2]) * age,
+        ];
+        let born = [offset[0] - rel[0], offset[1], offset[2] - rel[2]];
+        let (bx, bz) = (dot3(born, v.right), dot3(born, v.forward));
+        let ok = bx.abs() <= 0.5 * i.width.max(0.0)
+            && bz >= i.near - 1e-4
+            && bz <= i.near + whole + 1e-4;
+        if ok { 1.0 } else { 0.0 }
+    } else {
+        1.0
+    };
+    // the whole box nearer than start + band, unless the view says less
+    let mut out = Lod {
+        start,
+        box_depth: depth,
+        box_far_density: far,
+        weight,
+        view_near: i.near,
+        view_depth: depth,
+        view_width: i.width.max(0.0),
+        view_across: 0.0,
+        view_top: i.top,
+        view_density: 1.0,
+        view_far_density: far,
+        born_inside,
+    };
+    let end = i.near + depth;
+    // the view's pyramid from the camera to the plane at `end` along the
+    // view, bounded in the box's axes (from the camera)
+    let (mut x0, mut x1, mut y0, mut y1) = (0.0f32, 0.0f32, 0.0f32, 0.0f32);
+    for c in v.corners {
+        let along = dot3(c, v.forward);
+        if along.is_nan() || along <= 1e-4 || start >= LOD_FAR {
+            return out;
+        }
+        let k = end.max(0.0) / along;
+        let x = dot3(c, v.right) * k;
+        let y = c[1] * k;
+        x0 = x0.min(x);
+        x1 = x1.max(x);
+        y0 = y0.min(y);
+        y1 = y1.max(y);
+    }
+    let top = i.top;
+    let fastest = terminal_velocity(8.0);
+    let slowest = terminal_velocity(i.min_diameter.max(0.05)).max(0.05);
+    let drift = [v.drift[0], 0.0, v.drift[1]];
+    let (dx, dz) = (dot3(drift, v.right), dot3(drift, v.forward));
+    // a streak's length and a step's fall, and a little more
+    let margin =
+        0.1 + (fastest + (dx * dx + dz * dz).sqrt()) * (v.exposure.max(0.0) + v.dt.max(0.0));
+    let view_top = (v.position[1] + y1 + margin).min(top);
+    // a drop seen at height y was born at the top (y_top - y) / v ago, the
+    // drift carrying it since: the box reaches upwind that far
+    let age = (view_top - (v.position[1] + y0 - margin)).max(0.0) / slowest;
+    let (ax, az) = (-dx * age, -dz * age);
+    let hw = 0.5 * i.width.max(0.0);
+    let lo_x = (x0 + ax.min(0.0) - margin).max(-hw);
+    let hi_x = (x1 + ax.max(0.0) + margin).min(hw);
+    let near = (az.min(0.0) - margin).max(i.near);
+    let far_z = (end + az.max(0.0)).min(i.near + whole);
+    let density = |z: f32| 1.0 + (far_in - 1.0) * ((z - i.near) / whole).clamp(0.0, 1.0);
+    if hi_x <= lo_x || far_z <= near {
+        return out;
+    }
+    out.view_near = near;
+    out.view_depth = far_z - near;
+    out.view_width = hi_x - lo_x;
+    out.view_across = 0.5 * (lo_x + hi_x);
+    out.view_top = view_top;
+    out.view_density = density(near);
+    out.view_far_density = density(far_z) / density(near);
+    out
+}
+
+#[cfg(test)]
+mod lod_tests {
+    use super::*;
+
+    /// A driver's view: 1.25 m up, looking along +z, 55 degrees high,
+    /// 16:9, at 1080 lines.
+    fn driver() -> (LodInput, LodView) {
+        let (ty, tx) = (
+            27.5f32.to_radians().tan(),
+            27.5f32.to_radians().tan() * 16.0 / 9.0,
+        );
+        let corners = [
+            [-tx, -ty, 1.0],
+            [tx, -ty, 1.0],
+            [-tx, ty, 1.0],
+            [tx, ty, 1.0],
+        ];
+        (
+            LodInput {
+                near: -1.0,
+                depth: 10.0,
+                far_density: 0.25,
+                diameter: 1.5,
+                pixels: 1.0,
+                band: 1.0,
+                width: 8.0,
+                top: 6.0,
+                min_diameter: 0.5,
+                pixel_angle: 2.0 * ty / 1080.0,
+                full_detail: false,
+            },
+            LodView {
+                position: [0.0, 1.25, 0.0],
+                forward: [0.0, 0.0, 1.0],
+                right: [1.0, 0.0, 0.0],
+                corners,
+                drift: [0.0, 0.0],
+                exposure: 1.0 / 60.0,
+                dt: 1.0 / 30.0,
+                velocity: [0.0; 3],
+            },
+        )
+    }
+
+    /// Whether a point (from the camera) lies in the view box.
+    fn in_box(l: &Lod, v: &LodView, p: [f32; 3]) -> bool {
+        let x = dot3(p, v.right) - l.view_across;
+        let z = dot3(p, v.forward);
+        x.abs() <= 0.5 * l.view_width + 1e-4
+            && z >= l.view_near - 1e-4
+            && z <= l.view_near + l.view_depth + 1e-4
+            && v.position[1] + p[1] <= l.view_top + 1e-4
+    }
+
+    /// Points of the view's pyramid to `end` along the view.
+    fn pyramid(v: &LodView, end: f32) -> Vec<[f32; 3]> {
+        let mut out = Vec::new();
+        for i in 0..=10 {
+            for j in 0..=10 {
+                for k in 1..=10 {
+                    let (a, b) = (i as f32 / 10.0, j as f32 / 10.0);
+                    let c = |n: usize| v.corners[n];
+                    let d: [f32; 3] = std::array::from_fn(|m| {
+                        (1.0 - a) * (1.0 - b) * c(0)[m]
+                            + a * (1.0 - b) * c(1)[m]
+                            + (1.0 - a) * b * c(2)[m]
+                            + a * b * c(3)[m]
+                    });
+                    let t = end * k as f32 / 10.0 / dot3(d, v.forward);
+                    out.push(d.map(|x| x * t));
+                }
+            }
+        }
+        out
+    }
+
+    #[test]
+    fn the_view_box_holds_what_the_view_sees_and_far_less_than_the_whole_box() {
+        let (i, v) = driver();
+        let l = lod(i, [0.0; 3], &v, [0.0; 3]);
+        let end = l.start + i.band;
+        // a 1.5 mm drop is a pixel wide there
+        assert!((l.start * i.pixel_angle - 1.5e-3).abs() < 1e-6, "{l:?}");
+        for p in pyramid(&v, end) {
+            assert!(in_box(&l, &v, p), "{p:?} outside {l:?}");
+        }
+        // inside the whole box's part, and much smaller
+        assert!(l.view_near >= i.near && l.view_near + l.view_depth <= i.near + l.box_depth + 1e-4);
+        assert!(l.view_width <= i.width && l.view_top < 0.6 * i.top, "{l:?}");
+        let whole = i.width * i.top * l.box_depth;
+        let view = l.view_width * (l.view_top) * l.view_depth;
+        assert!(view < 0.35 * whole, "{view} of {whole}: {l:?}");
+        // its density where it starts is the whole box's there
+        let rho = 1.0 + (i.far_density - 1.0) * (l.view_near - i.near) / i.depth;
+        assert!((l.view_density - rho).abs() < 1e-5, "{l:?}");
+    }
+
+    #[test]
+    fn a_crosswind_widens_the_view_box_upwind_and_a_drop_blown_in_from_outside_is_not_born_inside()
+    {
+        let (i, mut v) = driver();
+        let still = lod(i, [0.0; 3], &v, [0.0; 3]);
+        v.drift = [2.0, 0.0]; // to the right: the drops come from the left
+        let windy = lod(i, [0.0; 3], &v, [0.0; 3]);
+        let left = |l: &Lod| l.view_across - 0.5 * l.view_width;
+        let right = |l: &Lod| l.view_across + 0.5 * l.view_width;
+        assert!(left(&windy) < left(&still) - 0.5, "{still:?} {windy:?}");
+        assert!(right(&windy) >= right(&still) - 1e-3 && right(&windy) <= right(&still) + 0.2);
+        for p in pyramid(&v, windy.start + i.band) {
+            assert!(in_box(&windy, &v, p), "{p:?} outside {windy:?}");
+        }
+        // a drop on the view box's top: where it left the whole box's top
+        let top = windy.view_top - v.position[1];
+        let fall = [2.0, -4.0, 0.0];
+        let at = |x: f32| lod(i, [x, top, 1.0], &v, fall).born_inside;
+        // (6 - view top) / 4 s ago it was 2 m/s x that further left
+        let back = 2.0 * (i.top - windy.view_top) / 4.0;
+        assert_eq!(at(0.0), 1.0);
+        assert_eq!(at(-4.0 + back + 0.05), 1.0);
+        assert_eq!(at(-4.0 + back - 0.05), 0.0);
+        // no velocity given: inside
+        assert_eq!(lod(i, [-3.9, top, 1.0], &v, [0.0; 3]).born_inside, 1.0);
+    }
+
+    #[test]
+    fn without_a_view_or_at_full_detail_the_view_box_is_the_whole_part() {
+        let (i, mut v) = driver();
+        let check = |l: Lod| {
+            assert_eq!(l.view_near, i.near);
+            assert_eq!(l.view_depth, l.box_depth);
+            assert_eq!(l.view_width, i.width);
+            assert_eq!(l.view_across, 0.0);
+            assert_eq!(l.view_top, i.top);
+            assert_eq!(l.view_density, 1.0);
+            assert_eq!(l.view_far_density, l.box_far_density);
+        };
+        check(lod(
+            LodInput {
+                full_detail: true,
+                ..i
+            },
+            [0.0; 3],
+            &v,
+            [0.0; 3],
+        ));
+        // looking straight down: no end along the view
+        v.corners = [
+            [-0.5, -1.0, -0.5],
+            [0.5, -1.0, -0.5],
+            [-0.5, -1.0, 0.5],
+            [0.5, -1.0, 0.5],
+        ];
+        check(lod(i, [0.0; 3], &v, [0.0; 3]));
+        v.corners = [[0.0; 3]; 4];
+        check(lod(i, [0.0; 3], &v, [0.0; 3]));
+    }
 }

@@ -94,13 +94,13 @@ fn marshall_palmer_count(rate: f64) -> f64 {
     per_m3 * w * d * (1.0 + far) / 2.0 * top
 }
 
-/// The drops of the whole rain box: its particles and the drops its
-/// layer stands for.
+/// The drops of the whole rain box: its particles, the drops its layer
+/// stands for and those out of the view.
 fn live(r: &Renderer) -> f64 {
     let stats = r.effect_stats(gpu()).unwrap();
     let (name, s) = &stats[0];
     assert!(name.contains("rain"), "{name}");
-    s.live as f64 + s.layer_drops as f64
+    s.live as f64 + s.layer_drops as f64 + s.unseen_drops as f64
 }
 
 #[test]
@@ -146,6 +146,7 @@ fn live_drops_follow_marshall_palmer_at_2_10_and_25_mm_h() {
     let stats = r.effect_stats(gpu()).unwrap();
     let full = stats[0].1.live as f64;
     assert_eq!(stats[0].1.layer_drops, 0.0);
+    assert_eq!(stats[0].1.unseen_drops, 0.0);
     assert!(
         (full - counts[2]).abs() <= 0.03 * counts[2],
         "25 mm/h: {full} particles at full detail, {} particles and layer drops",
@@ -482,7 +483,7 @@ fn the_rain_layer_draws_the_rain_full_detail_draws_with_fewer_particles() {
             stats.live,
             full_stats.live
         );
-        let all = stats.live as f64 + stats.layer_drops as f64;
+        let all = stats.live as f64 + stats.layer_drops as f64 + stats.unseen_drops as f64;
         assert!(
             (all - full_stats.live as f64).abs() < 0.05 * full_stats.live as f64,
             "{all} drops layered, {} at full detail",
@@ -848,10 +849,15 @@ fn rain_renders_from_the_command_line_and_from_an_exported_bundle() {
         assert!(effects.contains_key(name), "no {name}: {effects:?}");
     }
     let rain = &effects["rain"];
-    // the near drops as particles, the rest in the rain layer
-    assert!(rain["live"].as_u64().unwrap() > 10_000, "{rain}");
+    // the near drops the view sees as particles (a metre at 64x36), the
+    // rest in the rain layer or out of the view
+    assert!(rain["live"].as_u64().unwrap() > 3_000, "{rain}");
+    assert!(rain["unseen_drops"].as_f64().unwrap() > 1_000.0, "{rain}");
     assert!(
-        rain["live"].as_f64().unwrap() + rain["layer_drops"].as_f64().unwrap() > 100_000.0,
+        rain["live"].as_f64().unwrap()
+            + rain["layer_drops"].as_f64().unwrap()
+            + rain["unseen_drops"].as_f64().unwrap()
+            > 100_000.0,
         "{rain}"
     );
     assert!(rain["spawned_per_s"].as_f64().unwrap() > 1000.0, "{rain}");

@@ -33,6 +33,30 @@ pub struct BenchArgs {
     /// deep-puddles from its first camera: the row `scene`.
     #[arg(long, value_name = "FILE")]
     scene: Option<std::path::PathBuf>,
+    /// Measure only these groups of rows (besides the trivial pass), comma
+    /// separated: scenes, scene-1m, water, dataset, effects, update, bake.
+    #[arg(long, value_delimiter = ',', value_enum, value_name = "GROUPS")]
+    only: Vec<Group>,
+}
+
+/// A group of bench rows, for `--only`.
+#[derive(clap::ValueEnum, Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Group {
+    /// The presets on the street (and the user's `--scene`).
+    Scenes,
+    /// The generated glTF scene and its rain map.
+    #[value(name = "scene-1m")]
+    Scene1m,
+    /// Puddles with the simulations on and off, and their steps.
+    Water,
+    /// A dataset sample, its labels, the clean pair and a start.
+    Dataset,
+    /// The rain and the spray, on, at full detail and off.
+    Effects,
+    /// One simulation step over a million particles.
+    Update,
+    /// Field bakes.
+    Bake,
 }
 
 /// Each pass's time in ms.
@@ -185,17 +209,33 @@ pub fn bench(io: &mut Io, a: &BenchArgs) -> Result<(), Failure> {
         base_ms,
         vec![],
     );
-    scene_rows(&mut b)?;
-    let import_ms = big_scene_row(&mut b, settings.scene_triangles)?;
-    if let Some(path) = &a.scene {
+    let wants = |g: Group| a.only.is_empty() || a.only.contains(&g);
+    if wants(Group::Scenes) {
+        scene_rows(&mut b)?;
+    }
+    let mut import_ms = None;
+    if wants(Group::Scene1m) {
+        import_ms = Some(big_scene_row(&mut b, settings.scene_triangles)?);
+    }
+    if let (Some(path), true) = (&a.scene, wants(Group::Scenes)) {
         let loaded = super::scene::load_scene(io, path)?;
         user_scene_row(&mut b, &loaded)?;
     }
-    water_rows(&mut b)?;
-    dataset_rows(&mut b)?;
-    let renderer = effect_rows(&mut b)?;
-    update_row(&mut b, renderer)?;
-    bake_rows(&mut b)?;
+    if wants(Group::Water) {
+        water_rows(&mut b)?;
+    }
+    if wants(Group::Dataset) {
+        dataset_rows(&mut b)?;
+    }
+    if wants(Group::Effects) {
+        effect_rows(&mut b)?;
+    }
+    if wants(Group::Update) {
+        update_row(&mut b)?;
+    }
+    if wants(Group::Bake) {
+        bake_rows(&mut b)?;
+    }
     report(io, &b, &settings, base_ms, import_ms)
 }
 
@@ -588,8 +628,8 @@ fn dataset_rows(b: &mut Bench) -> Result<(), Failure> {
 /// Effects, on and off in the same run: the night wet road at 25 mm/h
 /// with its rain alone, and at 10 mm/h with every effect (rain, splashes,
 /// tyre spray and mist, glows) and the cars at 90 km/h; the frames advance
-/// at 30 fps, so each runs one simulation step. Returns the last renderer.
-fn effect_rows(b: &mut Bench) -> Result<Renderer, Failure> {
+/// at 30 fps, so each runs one simulation step.
+fn effect_rows(b: &mut Bench) -> Result<(), Failure> {
     let night = library::get("wet-night-road").expect("built-in preset");
     let material = material_of_preset(&night, Path::new(".")).map_err(usage)?;
     let all_effects = effects_of_preset(&night, Path::new(".")).map_err(usage)?;
@@ -629,11 +669,9 @@ fn effect_rows(b: &mut Bench) -> Result<Renderer, Failure> {
             "night, wet, 10 mm/h, cars at 90 km/h, rain, splashes, spray, glows",
         ),
     ];
-    let mut renderer = None;
     for (on_id, full_id, off_id, rate, scene, effects, what, label) in effect_cases {
-        let r = Renderer::new(b.gpu, &material, scene, b.size.0, b.size.1).map_err(usage)?;
-        renderer = Some(r);
-        let renderer = renderer.as_mut().expect("just set");
+        let mut r = Renderer::new(b.gpu, &material, scene, b.size.0, b.size.1).map_err(usage)?;
+        let renderer = &mut r;
         renderer.set_effects(b.gpu, effects).map_err(usage)?;
         rain_weather.rain_rate = rate;
         // on (the rain layered), every drop a particle (the reference), off
@@ -677,14 +715,17 @@ fn effect_rows(b: &mut Bench) -> Result<Renderer, Failure> {
             );
         }
     }
-    Ok(renderer.expect("the effect cases ran"))
+    Ok(())
 }
 
 /// One simulation step over a million particles: the rain effect with a
 /// budget of 2^20 and a box wide enough to fill it at 25 mm/h; the time of
 /// the steps of frames that advance one step each.
-fn update_row(b: &mut Bench, mut renderer: Renderer) -> Result<(), Failure> {
+fn update_row(b: &mut Bench) -> Result<(), Failure> {
     let night = library::get("wet-night-road").expect("built-in preset");
+    let material = material_of_preset(&night, Path::new(".")).map_err(usage)?;
+    let mut renderer =
+        Renderer::new(b.gpu, &material, &b.scene, b.size.0, b.size.1).map_err(usage)?;
     let mut rain_weather = night.weather.clone();
     rain_weather.stopped_after = None;
     rain_weather.rain_rate = 10.0;
@@ -815,7 +856,7 @@ fn report(
     b: &Bench,
     settings: &BenchSettings,
     base_ms: f64,
-    import_ms: f64,
+    import_ms: Option<f64>,
 ) -> Result<(), Failure> {
     let (w, h) = b.size;
     let rows = &b.rows;
@@ -898,7 +939,7 @@ fn report(
         s.push_str(&format!(" {id} {r:.2}x"));
     }
     s.push('\n');
-    if let Some(r) = scene_ratio {
+    if let (Some(r), Some(import_ms)) = (scene_ratio, import_ms) {
         s.push_str(&format!(
             "scene-1m / puddles: {r:.2}x; the scene's import: {import_ms:.0} ms\n"
         ));

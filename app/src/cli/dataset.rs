@@ -580,6 +580,7 @@ impl Job {
             "effects": effects.iter().map(|(name, e)| (name.clone(), serde_json::json!({
                 "live": e.live,
                 "layer_drops": e.layer_drops.round(),
+                "unseen_drops": e.unseen_drops.round(),
                 "spawned_per_s": e.spawned_per_s,
                 "from_events_per_s": e.from_events_per_s,
             }))).collect::<serde_json::Map<_, _>>(),

@@ -536,6 +536,7 @@ fn frame_metadata(
                 serde_json::json!({
                     "live": s.live,
                     "layer_drops": s.layer_drops.round(),
+                    "unseen_drops": s.unseen_drops.round(),
                     "spawned_per_s": s.spawned_per_s,
                     "from_events_per_s": s.from_events_per_s,
                     "events": s.events,

@@ -128,6 +128,7 @@ pub fn run(report: &mut dyn Write, nodes: usize, frames: u32) -> Result<(), Stri
         }
     }
     let _ = std::fs::remove_dir_all(&state);
+    rain_preview(report, &ctx)?;
     let _ = writeln!(
         report,
         "editor UI frame, {n} nodes, 1400x860 points, median of {frames} (layout + tessellation, no window)"
@@ -185,5 +186,63 @@ pub fn run(report: &mut dyn Write, nodes: usize, frames: u32) -> Result<(), Stri
             editor.live.swaps
         );
     }
+    Ok(())
+}
+
+/// The live preview of a rain preset (heavy-rain, its effects on) with the
+/// rain clock playing, in real time: UI frames at about 60 a second, each
+/// advancing the clock by its own time as a window would; the preview
+/// frames that arrive in 10 s, at the size the panel gives them.
+fn rain_preview(report: &mut dyn Write, ctx: &egui::Context) -> Result<(), String> {
+    let state = std::env::temp_dir().join(format!("rainforge-bench-rain-{}", std::process::id()));
+    let doc = Doc::builtin("heavy-rain").ok_or("no preset")?;
+    let mut editor = Editor::new(
+        doc,
+        Options {
+            preview: true,
+            state_dir: state.clone(),
+        },
+        Arc::new(|| {}),
+    );
+    let start = Instant::now();
+    let now = |s: &Instant| 1000.0 + s.elapsed().as_secs_f64();
+    for _ in 0..5 {
+        frame(ctx, &mut editor, now(&start), egui::pos2(600.0, 400.0));
+    }
+    editor.wait_for_compile(Duration::from_secs(60));
+    // the first frame (the effects' start) before the clock plays
+    let seen = editor.live.frames;
+    frame(ctx, &mut editor, now(&start), egui::pos2(600.0, 400.0));
+    editor.wait_for_preview(ctx, seen, Duration::from_secs(120));
+    editor.live.paused = false;
+    editor.live.playing = true;
+    let clock = editor.session.doc().preset.weather.time;
+    let before = editor.live.frames;
+    let t0 = Instant::now();
+    let mut renders = Vec::new();
+    while t0.elapsed() < Duration::from_secs(10) {
+        let seen = editor.live.frames;
+        frame(ctx, &mut editor, now(&start), egui::pos2(600.0, 400.0));
+        if editor.live.frames > seen {
+            renders.extend(editor.live.render);
+        }
+        std::thread::sleep(Duration::from_millis(16));
+    }
+    let secs = t0.elapsed().as_secs_f64();
+    let shown = editor.live.frames - before;
+    let rain_s = editor.session.doc().preset.weather.time - clock;
+    renders.sort();
+    let median = renders
+        .get(renders.len() / 2)
+        .map(|d| format!("{:.0} ms", d.as_secs_f64() * 1e3))
+        .unwrap_or_else(|| "none".into());
+    let [w, h] = editor.live.last_size;
+    let _ = writeln!(
+        report,
+        "live preview of heavy-rain, its effects on, the rain clock playing ({rain_s:.0} s of rain in {secs:.1} s): {shown} frames, {:.2} frames a second at {w}x{h} (median render {median}; {})",
+        shown as f64 / secs,
+        editor.live.status
+    );
+    let _ = std::fs::remove_dir_all(&state);
     Ok(())
 }

@@ -98,6 +98,8 @@ pub struct LivePreview {
     pub hash: u64,
     pub status: String,
     pub render: Option<Duration>,
+    /// The last frame's size in pixels.
+    pub last_size: [usize; 2],
     /// Render time of the last frame at full resolution, and that width.
     full_render: Option<Duration>,
     full_width: u32,
@@ -143,6 +145,7 @@ impl LivePreview {
             full_width: 0,
             rect: None,
             sent: None,
+            last_size: [0, 0],
             field_output: 0,
             field_seed: 0,
             paused: false,
@@ -338,6 +341,7 @@ impl LivePreview {
                 }
                 self.frames += 1;
                 self.render = Some(render);
+                self.last_size = size;
                 if image.width() == self.full_width {
                     self.full_render = Some(render);
                 }

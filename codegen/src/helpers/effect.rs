@@ -269,50 +269,138 @@ fn rf_drag(v: vec3<f32>, target_v: vec3<f32>, tau: f32, dt: f32) -> vec3<f32> {
     area: f32,
 }
 
-// A point on the top of the box that follows the camera, denser near it
-// (density falling linearly to far along the view), 1 / density, and the
+// A point on the top of the box that follows the camera (its middle
+// `across` to the right), denser near it (density falling linearly from
+// `near_density` to that x far along the view), 1 / density, and the
 // density-weighted top area.
-fn rf_rain_container(u: vec2<f32>, width: f32, depth: f32, near: f32, top: f32, far_in: f32, cam: Camera) -> RfContainer {
+fn rf_rain_container(u: vec2<f32>, width: f32, depth: f32, near: f32, top: f32, far_in: f32, across: f32, near_in: f32, cam: Camera) -> RfContainer {
     let far = clamp(far_in, 0.01, 1.0);
+    let near_density = clamp(near_in, 0.01, 1.0);
     var z01 = u.y;
     if abs(1.0 - far) >= 1e-4 {
         let b = far - 1.0;
         z01 = (-1.0 + sqrt(max(1.0 + 2.0 * b * u.y * (1.0 + far) * 0.5, 0.0))) / b;
     }
-    let density = 1.0 + (far - 1.0) * z01;
-    let x = (u.x - 0.5) * width;
+    let density = near_density * (1.0 + (far - 1.0) * z01);
+    let x = across + (u.x - 0.5) * width;
     let z = near + z01 * depth;
     let p = cam.position + cam.right * x + cam.forward * z;
-    return RfContainer(vec3<f32>(p.x, top, p.z), 1.0 / density, width * depth * (1.0 + far) * 0.5);
+    return RfContainer(vec3<f32>(p.x, top, p.z), 1.0 / density, width * depth * (1.0 + far) * 0.5 * near_density);
 }
 "#,
     },
     Helper {
         name: "rf_rain_lod",
-        deps: &[],
+        deps: &["rf_terminal_velocity"],
         code: r#"struct RfRainLod {
     start: f32,
     box_depth: f32,
     box_far_density: f32,
     weight: f32,
+    view_near: f32,
+    view_depth: f32,
+    view_width: f32,
+    view_across: f32,
+    view_top: f32,
+    view_density: f32,
+    view_far_density: f32,
+    born_inside: f32,
 }
 
 // The rain's level of detail: where a drop of `diameter` mm is `pixels`
 // wide at the frame's pixel size (the layer's start along the view), the
-// box of particles ending at start + band with the whole box's density
-// profile, and a particle's weight there (fading out over the band). Full
-// detail (the frame's rain.z) puts the start out of reach.
-fn rf_rain_lod(near: f32, depth: f32, far_in: f32, diameter: f32, pixels: f32, band_in: f32, p: vec3<f32>, cam: Camera) -> RfRainLod {
+// box ending at start + band with the whole box's density profile, the
+// part of it the view sees (its pyramid to there, widened upwind by the
+// drift of the slowest drop as it falls from the top and by a streak and
+// a step), a particle's weight there (fading out over the band), and
+// whether a drop at p moving at `vel` was born in the whole box (left its
+// top inside it: the drops a box born lower takes from the whole one).
+// Full detail (the frame's rain.z) puts the start out of reach.
+fn rf_rain_lod(near: f32, depth: f32, far_in: f32, diameter: f32, pixels: f32, band_in: f32, p: vec3<f32>, width: f32, top: f32, min_diameter: f32, vel: vec3<f32>, cam: Camera) -> RfRainLod {
     let resolved = 2.0 * fx.camera_forward.w / max(fx.camera_right.w, 1.0) * pixels;
     var start = min(diameter * 0.001 / max(resolved, 1e-9), 1e4);
     start = select(start, 1e4, fx.rain.z > 0.5 || resolved <= 1e-9);
     let band = max(band_in, 0.0);
     let whole = max(depth, 0.1);
+    let far_d = clamp(far_in, 0.01, 1.0);
     let d = clamp(start + band - near, 0.1, whole);
-    let far = 1.0 + (clamp(far_in, 0.01, 1.0) - 1.0) * d / whole;
+    let far = 1.0 + (far_d - 1.0) * d / whole;
     let z = dot(p - cam.position, cam.forward);
     let t = clamp((z - start) / max(band, 1e-3), 0.0, 1.0);
-    return RfRainLod(start, d, far, 1.0 - t * t * (3.0 - 2.0 * t));
+    let v = rf_rain_view(start, band, near, whole, far_d, width, top, min_diameter, cam);
+    // where the drop left the whole box's top, from the camera then (the
+    // box follows it)
+    var inside = 1.0;
+    let fall = -vel.y;
+    if fall > 1e-3 {
+        let age = max(top - p.y, 0.0) / fall;
+        let born = p - cam.position - vec3<f32>(vel.x - cam.velocity.x, 0.0, vel.z - cam.velocity.z) * age;
+        let bx = dot(born, cam.right);
+        let bz = dot(born, cam.forward);
+        inside = select(0.0, 1.0, abs(bx) <= 0.5 * max(width, 0.0) && bz >= near - 1e-4 && bz <= near + whole + 1e-4);
+    }
+    return RfRainLod(start, d, far, 1.0 - t * t * (3.0 - 2.0 * t), v.near, v.depth, v.width, v.across, v.top, v.density, v.far_density, inside);
+}
+
+struct RfRainView {
+    near: f32,
+    depth: f32,
+    width: f32,
+    across: f32,
+    top: f32,
+    density: f32,
+    far_density: f32,
+}
+
+// The part of the whole box (near, depth, far density, width, top)
+// nearer than start + band that the view sees: its pyramid from the
+// camera to there, bounded in the box's axes, widened upwind by the drift
+// of the slowest drop as it falls from the top and by a streak and a step
+// (the whole part where the view is not known or looks back or down).
+fn rf_rain_view(start: f32, band: f32, near: f32, whole: f32, far_d: f32, width: f32, top: f32, min_diameter: f32, cam: Camera) -> RfRainView {
+    let end = near + clamp(start + band - near, 0.1, whole);
+    let far = 1.0 + (far_d - 1.0) * (end - near) / whole;
+    var out = RfRainView(near, end - near, max(width, 0.0), 0.0, top, 1.0, far);
+    var lo = vec3<f32>(0.0);
+    var hi = vec3<f32>(0.0);
+    var seen = start < 1e4;
+    for (var k = 0u; k < 4u; k = k + 1u) {
+        let ndc = vec2<f32>(select(-1.0, 1.0, (k & 1u) != 0u), select(-1.0, 1.0, (k & 2u) != 0u));
+        let a = fx.inverse_view_proj * vec4<f32>(ndc, 0.0, 1.0);
+        let b = fx.inverse_view_proj * vec4<f32>(ndc, 1.0, 1.0);
+        let c = b.xyz / b.w - a.xyz / a.w;
+        let along = dot(c, cam.forward);
+        seen = seen && along > 1e-4;
+        let q = c * (max(end, 0.0) / max(along, 1e-4));
+        let e = vec3<f32>(dot(q, cam.right), q.y, 0.0);
+        lo = min(lo, e);
+        hi = max(hi, e);
+    }
+    if !seen {
+        return out;
+    }
+    let drift = vec3<f32>(fx.wind.x - cam.velocity.x, 0.0, fx.wind.y - cam.velocity.z);
+    let dx = dot(drift, cam.right);
+    let dz = dot(drift, cam.forward);
+    // a streak's length and a step's fall, and a little more
+    let margin = 0.1 + (rf_terminal_velocity(8.0) + sqrt(dx * dx + dz * dz)) * (max(cam.exposure, 0.0) + max(fx.time.y, 0.0));
+    let view_top = min(cam.position.y + hi.y + margin, top);
+    // a drop seen at height y was born at the top (top - y) / v ago, the
+    // drift carrying it since: the box reaches upwind that far
+    let age = max(view_top - (cam.position.y + lo.y - margin), 0.0) / max(rf_terminal_velocity(max(min_diameter, 0.05)), 0.05);
+    let ax = -dx * age;
+    let az = -dz * age;
+    let hw = 0.5 * max(width, 0.0);
+    let lo_x = max(lo.x + min(ax, 0.0) - margin, -hw);
+    let hi_x = min(hi.x + max(ax, 0.0) + margin, hw);
+    let n = max(min(az, 0.0) - margin, near);
+    let f = min(end + max(az, 0.0), near + whole);
+    if hi_x <= lo_x || f <= n {
+        return out;
+    }
+    let dn = 1.0 + (far_d - 1.0) * clamp((n - near) / whole, 0.0, 1.0);
+    let df = 1.0 + (far_d - 1.0) * clamp((f - near) / whole, 0.0, 1.0);
+    return RfRainView(n, f - n, hi_x - lo_x, 0.5 * (lo_x + hi_x), view_top, dn, df / dn);
 }
 "#,
     },

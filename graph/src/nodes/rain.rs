@@ -30,6 +30,8 @@ pub(super) fn definitions() -> Vec<NodeDef> {
             .r("near", F, f(-1.0), (-50.0, 50.0), "Where the box starts along the view from the camera, m (negative: behind it).")
             .r("top", F, f(6.0), (0.1, 100.0), "Height of the box's top above the road, m.")
             .r("far_density", F, f(0.25), (0.01, 1.0), "Density at the far end relative to the near end.")
+            .r("across", F, f(0.0), (-100.0, 100.0), "Offset of the box's middle across the view, m (right positive).")
+            .r("density", F, f(1.0), (0.01, 1.0), "Density at the near end, relative to the drop density (a box cut from a larger one starts where that one is thinner).")
             .o("position", OV3, "A point on the box's top, world space.")
             .o("scale", OF, "1 / relative density at that point.")
             .o("area", OF, "Density-weighted top area, m².")
@@ -42,10 +44,22 @@ pub(super) fn definitions() -> Vec<NodeDef> {
             .r("pixels", F, f(1.0), (0.05, 100.0), "How many pixels wide that drop is at the start (larger: fewer particles, more layer).")
             .r("band", F, f(1.0), (0.0, 50.0), "Depth over which the particles fade out and the layer in, m.")
             .i("position", V3, vec3(0.0, 0.0, 0.0), "A particle's position, for its weight.")
+            .r("width", F, f(8.0), (0.1, 200.0), "The whole box's width across the view, m.")
+            .r("top", F, f(6.0), (0.1, 100.0), "The whole box's top, m.")
+            .r("min_diameter", F, f(0.5), (0.05, 8.0), "The smallest drop of the box, mm (the slowest, which the wind carries furthest as it falls).")
+            .i("velocity", V3, vec3(0.0, 0.0, 0.0), "A drop's velocity at `position`, for born_inside (zero: inside).")
             .o("start", OF, "Where the layer starts along the view, m.")
-            .o("box_depth", OF, "Depth of the box of particles, m: to start + band, at most the whole box's.")
-            .o("box_far_density", OF, "That box's far density: the whole box's density where it ends.")
+            .o("box_depth", OF, "Depth of the whole box's part nearer than start + band, m (at most the whole box's).")
+            .o("box_far_density", OF, "That part's far density: the whole box's density where it ends.")
             .o("weight", OF, "The particle's weight: 1 before start, 0 past start + band (smooth between).")
+            .o("view_near", OF, "The box of particles: the part of the box nearer than start + band that the view sees (its pyramid, widened upwind by the slowest drop's drift as it falls from the top, and by a streak and a step); where it starts along the view, m.")
+            .o("view_depth", OF, "Its depth along the view, m.")
+            .o("view_width", OF, "Its width across the view, m.")
+            .o("view_across", OF, "Its middle's offset across the view, m.")
+            .o("view_top", OF, "Its top, m: the drops are born there (the whole box's top, or lower where the view sees no higher).")
+            .o("view_density", OF, "The whole box's density at its near end (for rain.container's density).")
+            .o("view_far_density", OF, "Its density at its far end relative to its near end.")
+            .o("born_inside", OF, "1 if a drop at `position` falling at `velocity` (relative to the camera's motion) left the whole box's top inside it, else 0: a drop born lower, on the view box's top, stands for one of the whole box's only then (its lifetime times this), so that both hold the same drops.")
             .helper().only(&Stage::EFFECT).0,
         node("rain.splash_fraction", "Splash fraction", Rain, "Fraction of the drops landing that splash, after the thesis (Table 4.4): 0.5 for light rain (2 mm/h and below), 0.33 for moderate (5 mm/h), 0.25 for heavy (10 mm/h and above), interpolated in log R between; 0 without rain. The weather model's splash probability is the same function.")
             .r("rain_rate", F, f(10.0), (0.0, 300.0), "Rain rate, mm/h.")
@@ -130,8 +144,10 @@ pub(super) fn eval(kind: &str) -> Option<EvalFn> {
 fn rain_lod(a: &Args) -> Vec<Value> {
     let (near, depth, far, diameter, pixels, band, p) =
         (a.f(0), a.f(1), a.f(2), a.f(3), a.f(4), a.f(5), a.v3(6));
+    let (width, top, min_diameter, velocity) = (a.f(7), a.f(8), a.f(9), a.v3(10));
     let e = &a.surface.effect;
-    let (start, box_depth, box_far, weight) = crate::rain::lod(
+    let wind = a.surface.weather.wind;
+    let l = crate::rain::lod(
         crate::rain::LodInput {
             near,
             depth,
@@ -139,17 +155,50 @@ fn rain_lod(a: &Args) -> Vec<Value> {
             diameter,
             pixels,
             band,
+            width,
+            top,
+            min_diameter,
             pixel_angle: e.pixel_angle,
             full_detail: e.full_detail,
         },
         std::array::from_fn(|i| p[i] - e.camera_position[i]),
-        e.camera_forward,
+        &crate::rain::LodView {
+            position: e.camera_position,
+            forward: e.camera_forward,
+            right: e.camera_right,
+            corners: e.view_corners,
+            drift: [
+                wind[0] - e.camera_velocity[0],
+                wind[1] - e.camera_velocity[2],
+            ],
+            exposure: e.exposure,
+            dt: e.dt,
+            velocity: e.camera_velocity,
+        },
+        velocity,
     );
-    vec![f(start), f(box_depth), f(box_far), f(weight)]
+    [
+        l.start,
+        l.box_depth,
+        l.box_far_density,
+        l.weight,
+        l.view_near,
+        l.view_depth,
+        l.view_width,
+        l.view_across,
+        l.view_top,
+        l.view_density,
+        l.view_far_density,
+        l.born_inside,
+    ]
+    .into_iter()
+    .map(f)
+    .collect()
 }
 
 fn rain_container(a: &Args) -> Vec<Value> {
     let (u, width, depth, near, top, far) = (a.v2(0), a.f(1), a.f(2), a.f(3), a.f(4), a.f(5));
+    let (across, near_density) = (a.f(6), clamp(a.f(7), k(0.01), 1.0));
     let p = &a.surface.effect;
     let far = clamp(far, k(0.01), 1.0);
     // density along the view falls linearly from 1 to `far`: sample z by
@@ -160,8 +209,8 @@ fn rain_container(a: &Args) -> Vec<Value> {
         let b = far - 1.0;
         (-1.0 + (1.0 + 2.0 * b * u[1] * (1.0 + far) * 0.5).max(0.0).sqrt()) / b
     };
-    let density = 1.0 + (far - 1.0) * z01;
-    let x = (u[0] - 0.5) * width;
+    let density = near_density * (1.0 + (far - 1.0) * z01);
+    let x = across + (u[0] - 0.5) * width;
     let z = near + z01 * depth;
     let (c, fw, r) = (p.camera_position, p.camera_forward, p.camera_right);
     let position = [
@@ -172,6 +221,6 @@ fn rain_container(a: &Args) -> Vec<Value> {
     vec![
         v3(position),
         f(1.0 / density),
-        f(width * depth * (1.0 + far) * 0.5),
+        f(width * depth * (1.0 + far) * 0.5 * near_density),
     ]
 }

@@ -33,6 +33,9 @@ use std::sync::Mutex;
 
 /// The u32 word of `EffectState::layer_drops`.
 const LAYER_DROPS_WORD: usize = 19;
+/// The u32 word of `EffectState::unseen_drops` (after the per-source
+/// arrays; a module of an earlier contract leaves it 0).
+const UNSEEN_DROPS_WORD: usize = 148;
 
 /// A frame later than this after the last one restarts the effects.
 pub const MAX_GAP_S: f64 = 10.0;
@@ -70,8 +73,13 @@ pub struct EffectStats {
     pub from_events_per_s: f32,
     /// Drops its rain layer stands for at the frame (beyond its
     /// particles; 0 without a layer or at full detail): with `live`, the
-    /// drops of the whole rain box.
+    /// drops of the whole rain box, with `unseen_drops`.
     pub layer_drops: f32,
+    /// Drops of the rain box nearer than its layer that are not particles:
+    /// out of the view (the particles live in `rain.lod`'s view box, not
+    /// behind the camera, above or beside what it sees); 0 without a layer
+    /// or at full detail.
+    pub unseen_drops: f32,
 }
 
 /// One particle as the GPU holds it (the contract's `Particle`).
@@ -398,6 +406,7 @@ impl EffectsPass {
                     steps,
                     from_events_per_s: word(7) as f32 * e.interface.step_hz as f32,
                     layer_drops: f32::from_bits(word(LAYER_DROPS_WORD)),
+                    unseen_drops: f32::from_bits(word(UNSEEN_DROPS_WORD)),
                 },
             ));
         }
@@ -554,8 +563,16 @@ pub(crate) mod tests {
         assert_eq!(size as usize, size_of::<SourceRecord>());
         let rust = offsets!(SourceRecord: position, velocity, direction, outward, water, light);
         assert_eq!(members, rust);
-        let (size, _) = naga_layout("EffectState");
+        let (size, members) = naga_layout("EffectState");
         assert_eq!(size, fx::STATE_SIZE);
+        let word = |name: &str| {
+            members
+                .iter()
+                .find(|(n, _)| n == name)
+                .map(|(_, o)| *o as usize / 4)
+        };
+        assert_eq!(word("layer_drops"), Some(LAYER_DROPS_WORD));
+        assert_eq!(word("unseen_drops"), Some(UNSEEN_DROPS_WORD));
         let (size, _) = naga_layout("Particle");
         assert_eq!(size, fx::PARTICLE_STRIDE);
     }
