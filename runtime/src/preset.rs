@@ -217,5 +217,6 @@ pub fn frame_state(
         // the ripples' drops: the flux, scaled by a pinned ripple rate
         drop_flux_m2_s: (derived.drop_flux_m2_s.value * derived.ripple_scale) as f32,
         labels: true,
+        continuous: false,
     }
 }

@@ -621,3 +621,54 @@ fn the_water_probe_reads_the_graphs_parameters_at_their_values() {
     assert_eq!(none, 0);
     assert!(some > 100 && more > some, "{none} {some} {more}");
 }
+
+#[test]
+fn a_continuous_frame_carries_the_water_and_the_effects_on_a_step_instead_of_starting_again() {
+    let _g = lock();
+    let p = library::get("deep-puddles").unwrap();
+    let mut r = renderer_of(&p, true, &WaterSim::default(), 32, 18);
+    r.set_effects(gpu(), &rain_effect(true)).unwrap();
+    let steps = |r: &Renderer| {
+        let water: Vec<u64> = r
+            .simulation_stats(gpu())
+            .unwrap()
+            .iter()
+            .map(|(_, s)| s.steps)
+            .collect();
+        let rain = r.effect_stats(gpu()).unwrap()[0].1.steps;
+        (water, rain)
+    };
+    let at = |t: f32, continuous: bool| {
+        let mut s = state_at(&p, 10.0, t);
+        s.continuous = continuous;
+        s
+    };
+    r.render(gpu(), &at(100.0, false)).unwrap();
+    let (water0, rain0) = steps(&r);
+    assert!(
+        water0.len() == 2 && water0.iter().all(|&n| n >= 59),
+        "{water0:?}"
+    );
+    // a minute on, continuous: one more step of each, nothing started again
+    r.render(gpu(), &at(160.0, true)).unwrap();
+    let (water1, rain1) = steps(&r);
+    assert_eq!(
+        water1,
+        water0.iter().map(|n| n + 1).collect::<Vec<_>>(),
+        "{water0:?}"
+    );
+    assert_eq!(rain1, rain0 + 1);
+    // and a frame a step on runs that step only
+    r.render(gpu(), &at(160.0 + 1.0 / 30.0, true)).unwrap();
+    let (water2, rain2) = steps(&r);
+    assert_eq!(water2, water1.iter().map(|n| n + 1).collect::<Vec<_>>());
+    assert_eq!(rain2, rain1 + 1);
+    // the same jump of a render starts them again at the frame: its prewarm
+    r.render(gpu(), &at(220.0, false)).unwrap();
+    let (water3, rain3) = steps(&r);
+    assert_eq!(water3, water0, "a render's state at a time is its own");
+    assert_eq!(rain3, rain0);
+    // continuous or not, a clock going back starts again too
+    r.render(gpu(), &at(200.0, true)).unwrap();
+    assert_eq!(steps(&r).0, water0);
+}

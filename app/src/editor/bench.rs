@@ -9,6 +9,16 @@ use std::sync::Arc;
 use std::time::{Duration, Instant};
 
 fn frame(ctx: &egui::Context, editor: &mut Editor, t: f64, hover: egui::Pos2) -> Duration {
+    frame_and_delay(ctx, editor, t, hover).0
+}
+
+/// A UI frame's time and the delay it asks before the next one.
+fn frame_and_delay(
+    ctx: &egui::Context,
+    editor: &mut Editor,
+    t: f64,
+    hover: egui::Pos2,
+) -> (Duration, Duration) {
     let input = egui::RawInput {
         screen_rect: Some(egui::Rect::from_min_size(
             egui::Pos2::ZERO,
@@ -23,7 +33,12 @@ fn frame(ctx: &egui::Context, editor: &mut Editor, t: f64, hover: egui::Pos2) ->
     let _ = ctx.tessellate(std::mem::take(&mut out.shapes), out.pixels_per_point);
     // no painter here: the texture updates are measured as made, then dropped
     out.textures_delta.clear();
-    start.elapsed()
+    let delay = out
+        .viewport_output
+        .get(&egui::ViewportId::ROOT)
+        .map(|v| v.repaint_delay)
+        .unwrap_or(Duration::MAX);
+    (start.elapsed(), delay)
 }
 
 /// Measures and writes the figures to `report`; the error says what was asked
@@ -190,9 +205,10 @@ pub fn run(report: &mut dyn Write, nodes: usize, frames: u32) -> Result<(), Stri
 }
 
 /// The live preview of a rain preset (heavy-rain, its effects on) with the
-/// rain clock playing, in real time: UI frames at about 60 a second, each
-/// advancing the clock by its own time as a window would; the preview
-/// frames that arrive in 10 s, at the size the panel gives them.
+/// rain clock playing, in real time: UI frames as a window runs them (when
+/// the UI asks for one, at most 60 a second, or when a preview frame
+/// arrives), each advancing the clock by its own time; the preview frames
+/// that arrive in 10 s, at the size the panel gives them.
 fn rain_preview(report: &mut dyn Write, ctx: &egui::Context) -> Result<(), String> {
     let state = std::env::temp_dir().join(format!("rainforge-bench-rain-{}", std::process::id()));
     let doc = Doc::builtin("heavy-rain").ok_or("no preset")?;
@@ -220,13 +236,28 @@ fn rain_preview(report: &mut dyn Write, ctx: &egui::Context) -> Result<(), Strin
     let before = editor.live.frames;
     let t0 = Instant::now();
     let mut renders = Vec::new();
+    let mut counted = editor.live.frames;
     while t0.elapsed() < Duration::from_secs(10) {
-        let seen = editor.live.frames;
-        frame(ctx, &mut editor, now(&start), egui::pos2(600.0, 400.0));
-        if editor.live.frames > seen {
+        let (_, delay) = frame_and_delay(ctx, &mut editor, now(&start), egui::pos2(600.0, 400.0));
+        if editor.live.frames > counted {
+            counted = editor.live.frames;
             renders.extend(editor.live.render);
         }
-        std::thread::sleep(Duration::from_millis(16));
+        // the next UI frame: when asked, or when the next preview frame
+        // arrives (a window wakes for it)
+        let next = Instant::now() + delay.clamp(Duration::from_millis(16), Duration::from_secs(1));
+        let frames = editor.live.frames;
+        while Instant::now() < next && t0.elapsed() < Duration::from_secs(10) {
+            let left = next.saturating_duration_since(Instant::now());
+            let arrived = editor.wait_for_preview(ctx, frames, left.min(Duration::from_millis(20)));
+            if editor.live.frames > counted {
+                counted = editor.live.frames;
+                renders.extend(editor.live.render);
+            }
+            if arrived {
+                break;
+            }
+        }
     }
     let secs = t0.elapsed().as_secs_f64();
     let shown = editor.live.frames - before;

@@ -572,6 +572,9 @@ impl LivePreview {
         let mut f = frame_state(&wt, &d, self.camera.preset, self.reflections);
         f.camera = self.camera.camera();
         f.car_speed_kmh = Some(session.doc().preset.traffic.speed_kmh);
+        // the clock playing a minute of rain a second: the effects and the
+        // water carry on from frame to frame instead of starting again
+        f.continuous = self.playing;
         let state = (f, w, h);
         if self.sent.as_ref() != Some(&state) {
             p.render(f, w, h);

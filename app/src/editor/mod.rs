@@ -619,8 +619,12 @@ impl Editor {
         }
         let view = &self.view;
         self.previews.request(&self.session, |id| view.in_view(id));
-        if self.session.compile_pending() || self.live.playing || self.previews.busy() {
+        if self.session.compile_pending() || self.previews.busy() {
             ctx.request_repaint_after(Duration::from_millis(30));
+        } else if self.live.playing {
+            // the clock advances by the time between frames: the preview,
+            // which frames arrive to wake the UI, gets the machine
+            ctx.request_repaint_after(Duration::from_millis(100));
         }
         ctx.request_repaint_after(AUTOSAVE_EVERY);
     }

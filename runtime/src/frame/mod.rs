@@ -56,7 +56,17 @@ pub struct FrameState {
     /// Whether a renderer that labels its frames labels this one
     /// ([`crate::Renderer::set_labels`]).
     pub labels: bool,
+    /// A clock running faster than the frames (the editor's preview playing
+    /// a minute of rain a second): a frame later than the last carries the
+    /// effects and the water on from where they were, a few steps, instead
+    /// of simulating every step between or starting them again. Such a
+    /// frame is not the one a render at that time gives; off for renders.
+    pub continuous: bool,
 }
+
+/// The most steps a continuous frame ([`FrameState::continuous`]) runs of
+/// each simulation.
+pub const CONTINUOUS_STEPS: u64 = 1;
 
 /// The default exposure time of the camera, s.
 pub const DEFAULT_EXPOSURE_S: f32 = 1.0 / 60.0;

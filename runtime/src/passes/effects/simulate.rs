@@ -26,8 +26,12 @@ impl EffectsPass {
         // one effect starting again starts them all: events couple them
         // and so does a change of rain detail (another box of particles)
         let full = ctx.state.full_rain_detail;
+        let continuous = ctx.state.continuous;
         let restart = sims.iter().any(|s| {
-            !s.started || t < s.last_time - 1e-9 || t - s.last_time > MAX_GAP_S || s.full != full
+            !s.started
+                || t < s.last_time - 1e-9
+                || (t - s.last_time > MAX_GAP_S && !continuous)
+                || s.full != full
         });
         let mut enc = gpu
             .device
@@ -66,6 +70,17 @@ impl EffectsPass {
                 }
             }
             encoded = true;
+        }
+        if continuous && !restart {
+            // carried on: the step clock moved up to the frame, so that
+            // only its last few steps run
+            for (e, sim) in self.effects.iter().zip(sims.iter_mut()) {
+                let behind = ((t - sim.epoch) / dt(e)).floor() - sim.steps as f64;
+                let skip = behind - crate::frame::CONTINUOUS_STEPS as f64;
+                if skip > 0.0 {
+                    sim.epoch += skip * dt(e);
+                }
+            }
         }
         let targets: Vec<u64> = self
             .effects

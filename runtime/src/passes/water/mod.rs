@@ -89,7 +89,7 @@ struct SimState {
     last_time: f64,
     origin: [f32; 2],
     used: [bool; 2],
-    mask_key: Option<(u64, [u32; 5])>,
+    mask_key: Option<(u64, [u32; 6])>,
     /// The waves' mask on the CPU (water depth 0..1 per cell).
     depth: Vec<f32>,
     stats: [SimStats; 2],
@@ -100,10 +100,10 @@ struct SimState {
 
 impl SimState {
     /// Whether a frame at time `t` starts the simulations again.
-    fn restarts(&self, t: f64, origin: [f32; 2], used: [bool; 2]) -> bool {
+    fn restarts(&self, t: f64, origin: [f32; 2], used: [bool; 2], continuous: bool) -> bool {
         !self.started
             || t < self.last_time - 1e-9
-            || t - self.last_time > super::effects::MAX_GAP_S
+            || (t - self.last_time > super::effects::MAX_GAP_S && !continuous)
             || self.origin != origin
             || self.used != used
     }
@@ -353,7 +353,16 @@ impl WaterPass {
         let used = material.samples_water;
         let (t, hz) = (f.time as f64, self.settings.step_hz as f64);
         let first_step = match self.sim.lock() {
-            Ok(sim) if !sim.restarts(t, origin, used) => sim.epoch + sim.steps as i64 + 1,
+            Ok(sim) if !sim.restarts(t, origin, used, f.continuous) => {
+                let next = sim.epoch + sim.steps as i64 + 1;
+                if f.continuous {
+                    // a continuous frame runs only its last few steps
+                    let last = (t * hz + 1e-6).floor() as i64;
+                    next.max(last - crate::frame::CONTINUOUS_STEPS as i64 + 1)
+                } else {
+                    next
+                }
+            }
             _ => restart_epoch(t, hz) + 1,
         };
         Some(crate::resources::landings::LandingFeed {

@@ -12,12 +12,12 @@ impl WaterPass {
         probe: Option<&crate::material::WaterProbe>,
         f: &crate::frame::FrameState,
         origin: [f32; 2],
+        m: usize,
     ) -> Vec<f32> {
         let n = self.waves.cells() as usize;
         let Some(probe) = probe else {
             return vec![0.0; n * n];
         };
-        let m = MASK_SAMPLES;
         let side = self.settings.waves.size_m;
         let at = |i: usize, j: usize| {
             let x = origin[0] + (i as f32 + 0.5) / m as f32 * side;
@@ -112,7 +112,7 @@ impl WaterPass {
             .create_command_encoder(&wgpu::CommandEncoderDescriptor {
                 label: Some("water steps"),
             });
-        let restart = sim.restarts(t, origin, used);
+        let restart = sim.restarts(t, origin, used, f.continuous);
         if restart {
             sim.started = true;
             sim.epoch = restart_epoch(t, hz);
@@ -132,7 +132,14 @@ impl WaterPass {
         // f32 frame times: a time on the step grid may come a rounding
         // error short of it
         let slack = 1e-6 + 2.0 * t.abs() * f32::EPSILON as f64 * hz;
-        let target = ((t * hz + slack).floor() as i64 - sim.epoch).max(0) as u64;
+        let mut target = ((t * hz + slack).floor() as i64 - sim.epoch).max(0) as u64;
+        if f.continuous && !restart {
+            // carried on: the step numbers moved up to the frame, so that
+            // only its last few steps run
+            let skip = target.saturating_sub(sim.steps + crate::frame::CONTINUOUS_STEPS);
+            sim.epoch += skip as i64;
+            target -= skip;
+        }
         let first = sim.steps;
         let first_k = sim.epoch + first as i64 + 1;
         // the seeded drops of every step of the frame, and the plan of the
@@ -288,7 +295,15 @@ impl WaterPass {
         // material's water depth under the weather in steps of 1/200, so
         // the mask of a frame depends on its weather alone, not on the
         // frames before it
-        let q = |x: f32| (x.max(0.0) * 200.0).round() as u32;
+        // (a continuous frame, a clock playing fast: a coarser mask, of
+        // coarser steps of the weather, as each costs a graph evaluation
+        // per sample on the CPU)
+        let (steps, samples) = if f.continuous {
+            (10.0, MASK_SAMPLES / 4)
+        } else {
+            (200.0, MASK_SAMPLES)
+        };
+        let q = |x: f32| (x.max(0.0) * steps).round() as u32;
         let key = (
             ctx.material_generation,
             [
@@ -297,10 +312,11 @@ impl WaterPass {
                 q(f.weather.rain_rate),
                 origin[0].to_bits(),
                 origin[1].to_bits(),
+                samples as u32,
             ],
         );
         if sim.mask_key != Some(key) {
-            let [level, wetness, rain, _, _] = key.1.map(|v| v as f32 / 200.0);
+            let [level, wetness, rain] = [key.1[0], key.1[1], key.1[2]].map(|v| v as f32 / steps);
             let weather = crate::frame::FrameState {
                 weather: rainforge_graph::WeatherBlock {
                     water_level: level,
@@ -310,7 +326,7 @@ impl WaterPass {
                 },
                 ..*f
             };
-            sim.depth = self.depth_grid(ctx.water, &weather, origin);
+            sim.depth = self.depth_grid(ctx.water, &weather, origin, samples);
             let mask: Vec<f32> = sim
                 .depth
                 .iter()
