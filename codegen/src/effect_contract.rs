@@ -979,9 +979,16 @@ fn fs_layer(@builtin(position) frag: vec4<f32>) -> @location(0) vec4<f32> {
     let light_last = rf_drop_radiance(cam + ray * (min(z_last, scene_z) / along));
     var color = vec3<f32>(0.0);
     var through = 1.0;
+    // the slices' ends, geometric: each step is the same ratio
+    let step = pow(ratio, 1.0 / slices);
+    var z1 = start;
     for (var i = 0u; i < RF_LAYER_SLICES; i = i + 1u) {
-        let z0 = start * pow(ratio, f32(i) / slices);
-        let z1 = start * pow(ratio, f32(i + 1u) / slices);
+        let z0 = z1;
+        z1 = z0 * step;
+        // the slices behind the scene show nothing
+        if z0 >= scene_z {
+            break;
+        }
         let zm = 0.5 * (z0 + z1);
         // the share of the slice in front of the scene, faded in over the band
         let shown = clamp((scene_z - z0) / max(z1 - z0, 1e-4), 0.0, 1.0);
