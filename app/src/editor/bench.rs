@@ -143,7 +143,20 @@ pub fn run(report: &mut dyn Write, nodes: usize, frames: u32) -> Result<(), Stri
         }
     }
     let _ = std::fs::remove_dir_all(&state);
-    rain_preview(report, &ctx)?;
+    // (the UI's clock goes on from the frames above)
+    let clock = Instant::now();
+    let base = t + 1.0;
+    let rain = Doc::builtin("heavy-rain").ok_or("no preset")?;
+    rain_preview(
+        report,
+        &ctx,
+        (clock, base),
+        rain,
+        "heavy-rain, its effects on",
+    )?;
+    let splash = Doc::builtin_effect("splash").ok_or("no effect")?;
+    let what = "the splash effect graph, framed on it";
+    rain_preview(report, &ctx, (clock, base), splash, what)?;
     let _ = writeln!(
         report,
         "editor UI frame, {n} nodes, 1400x860 points, median of {frames} (layout + tessellation, no window)"
@@ -204,14 +217,19 @@ pub fn run(report: &mut dyn Write, nodes: usize, frames: u32) -> Result<(), Stri
     Ok(())
 }
 
-/// The live preview of a rain preset (heavy-rain, its effects on) with the
+/// The live preview of a document (a rain preset, an effect graph) with the
 /// rain clock playing, in real time: UI frames as a window runs them (when
 /// the UI asks for one, at most 60 a second, or when a preview frame
 /// arrives), each advancing the clock by its own time; the preview frames
 /// that arrive in 10 s, at the size the panel gives them.
-fn rain_preview(report: &mut dyn Write, ctx: &egui::Context) -> Result<(), String> {
+fn rain_preview(
+    report: &mut dyn Write,
+    ctx: &egui::Context,
+    (start, base): (Instant, f64),
+    doc: Doc,
+    what: &str,
+) -> Result<(), String> {
     let state = std::env::temp_dir().join(format!("rainforge-bench-rain-{}", std::process::id()));
-    let doc = Doc::builtin("heavy-rain").ok_or("no preset")?;
     let mut editor = Editor::new(
         doc,
         Options {
@@ -220,8 +238,7 @@ fn rain_preview(report: &mut dyn Write, ctx: &egui::Context) -> Result<(), Strin
         },
         Arc::new(|| {}),
     );
-    let start = Instant::now();
-    let now = |s: &Instant| 1000.0 + s.elapsed().as_secs_f64();
+    let now = |s: &Instant| base + s.elapsed().as_secs_f64();
     for _ in 0..5 {
         frame(ctx, &mut editor, now(&start), egui::pos2(600.0, 400.0));
     }
@@ -270,7 +287,7 @@ fn rain_preview(report: &mut dyn Write, ctx: &egui::Context) -> Result<(), Strin
     let [w, h] = editor.live.last_size;
     let _ = writeln!(
         report,
-        "live preview of heavy-rain, its effects on, the rain clock playing ({rain_s:.0} s of rain in {secs:.1} s): {shown} frames, {:.2} frames a second at {w}x{h} (median render {median}; {})",
+        "live preview of {what}, the rain clock playing ({rain_s:.0} s of rain in {secs:.1} s): {shown} frames, {:.2} frames a second at {w}x{h} (median render {median}; {})",
         shown as f64 / secs,
         editor.live.status
     );
