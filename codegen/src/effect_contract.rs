@@ -95,6 +95,9 @@ pub const LAYER_HELPERS: [&str; 3] = ["rf_rain", "rf_drop_radiance", "rf_random4
 /// A rain layer's count of the drops it stands for (`state.layer_drops`),
 /// once a frame.
 pub const LAYER_COUNT_ENTRY: &str = "cs_layer_count";
+/// Vertices of a rain layer's draw: a grid of 32 x 18 cells of two
+/// triangles over the frame (`RF_LAYER_GRID_X`, `RF_LAYER_GRID_Y`).
+pub const LAYER_VERTICES: u32 = 32 * 18 * 6;
 
 /// What the runtime needs to know of an effect module, besides its
 /// parameter block.
@@ -856,10 +859,44 @@ fn cs_layer_count() {
     state.unseen_drops = max(per_m3 * max(o.width, 0.0) * max(o.top, 0.0) * near_part - f32(state.live), 0.0);
 }
 
+// The layer is drawn as a grid over the frame, RF_LAYER_GRID_X x
+// RF_LAYER_GRID_Y cells of two triangles: the light around the drops (the
+// lamps' and headlights' irradiance, a loop over the lights) is worked out
+// at its vertices and interpolated, as it changes slowly across the view.
+const RF_LAYER_GRID_X: u32 = 32u;
+const RF_LAYER_GRID_Y: u32 = 18u;
+
+struct LayerVertex {
+    @builtin(position) position: vec4<f32>,
+    // the light at the nearest and the furthest slice along the ray
+    @location(0) light_first: vec3<f32>,
+    @location(1) light_last: vec3<f32>,
+}
+
 @vertex
-fn vs_layer(@builtin(vertex_index) vi: u32) -> @builtin(position) vec4<f32> {
-    let uv = vec2<f32>(f32((vi << 1u) & 2u), f32(vi & 2u));
-    return vec4<f32>(uv * 2.0 - 1.0, 0.0, 1.0);
+fn vs_layer(@builtin(vertex_index) vi: u32) -> LayerVertex {
+    let cell = vi / 6u;
+    let corner = vi % 6u;
+    // two triangles a cell: (0 0) (1 0) (0 1), (0 1) (1 0) (1 1)
+    let cx = select(0u, 1u, corner == 1u || corner == 4u || corner == 5u);
+    let cy = select(0u, 1u, corner == 2u || corner == 3u || corner == 5u);
+    let g = vec2<f32>(f32(cell % RF_LAYER_GRID_X + cx), f32(cell / RF_LAYER_GRID_X + cy));
+    let ndc = g / vec2<f32>(f32(RF_LAYER_GRID_X), f32(RF_LAYER_GRID_Y)) * 2.0 - 1.0;
+    let o = effect_layer(rf_effect_input(rf_no_particle()));
+    let cam = fx.camera_pos.xyz;
+    let near_p = rf_layer_world(ndc, 0.0);
+    let ray = normalize(rf_layer_world(ndc, 1.0) - near_p);
+    let along = max(dot(ray, fx.camera_forward.xyz), 1e-3);
+    let start = max(o.start, 0.05);
+    let ratio = max(o.near + o.depth, start) / start;
+    let slices = f32(RF_LAYER_SLICES);
+    let z_first = start * pow(ratio, 0.5 / slices);
+    let z_last = start * pow(ratio, (slices - 0.5) / slices);
+    var out: LayerVertex;
+    out.position = vec4<f32>(ndc, 0.0, 1.0);
+    out.light_first = rf_drop_radiance(cam + ray * (z_first / along));
+    out.light_last = rf_drop_radiance(cam + ray * (z_last / along));
+    return out;
 }
 
 fn rf_layer_world(ndc: vec2<f32>, depth: f32) -> vec3<f32> {
@@ -935,7 +972,8 @@ fn rf_layer_mean_d2(rate: f32, lo: f32, hi: f32) -> f32 {
 }
 
 @fragment
-fn fs_layer(@builtin(position) frag: vec4<f32>) -> @location(0) vec4<f32> {
+fn fs_layer(vert: LayerVertex) -> @location(0) vec4<f32> {
+    let frag = vert.position;
     let o = effect_layer(rf_effect_input(rf_no_particle()));
     // the pixels it is drawn at (the scene's depth is bound at that size)
     let size = vec2<f32>(textureDimensions(rf_scene_depth));
@@ -972,11 +1010,10 @@ fn fs_layer(@builtin(position) frag: vec4<f32>) -> @location(0) vec4<f32> {
     let whole = max(o.depth, 0.1);
     let far = clamp(o.far_density, 0.01, 1.0);
     let slices = f32(RF_LAYER_SLICES);
-    // the light around the drops at the nearest and furthest slices
-    let z_first = start * pow(ratio, 0.5 / slices);
-    let z_last = start * pow(ratio, (slices - 0.5) / slices);
-    let light_first = rf_drop_radiance(cam + ray * (min(z_first, scene_z) / along));
-    let light_last = rf_drop_radiance(cam + ray * (min(z_last, scene_z) / along));
+    // the light around the drops at the nearest and furthest slices (from
+    // the grid's vertices)
+    let light_first = vert.light_first;
+    let light_last = vert.light_last;
     var color = vec3<f32>(0.0);
     var through = 1.0;
     // the slices' ends, geometric: each step is the same ratio

@@ -139,7 +139,7 @@ impl EffectsPass {
             pass.set_bind_group(0, &e.frame_group, &[frame_offset]);
             pass.set_bind_group(1, &e.params_group, &[]);
             pass.set_bind_group(2, group, &[]);
-            pass.draw(0..3, 0..1);
+            pass.draw(0..fx::LAYER_VERTICES, 0..1);
         };
         match low {
             Some(i) => {
