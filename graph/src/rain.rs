@@ -488,18 +488,20 @@ pub fn lod(i: LodInput, offset: [f32; 3], v: &LodView, velocity: [f32; 3]) -> Lo
     let slowest = terminal_velocity(i.min_diameter.max(0.05)).max(0.05);
     let drift = [v.drift[0], 0.0, v.drift[1]];
     let (dx, dz) = (dot3(drift, v.right), dot3(drift, v.forward));
-    // a streak's length and a step's fall, and a little more
-    let margin =
-        0.1 + (fastest + (dx * dx + dz * dz).sqrt()) * (v.exposure.max(0.0) + v.dt.max(0.0));
+    // above: a streak's length and a step's fall, and a little more; on
+    // the sides, the drift over them (the streaks are as wide as a drop)
+    let span = v.exposure.max(0.0) + v.dt.max(0.0);
+    let margin = 0.1 + (fastest + (dx * dx + dz * dz).sqrt()) * span;
+    let side = 0.1 + (dx * dx + dz * dz).sqrt() * span;
     let view_top = (v.position[1] + y1 + margin).min(top);
     // a drop seen at height y was born at the top (y_top - y) / v ago, the
     // drift carrying it since: the box reaches upwind that far
     let age = (view_top - (v.position[1] + y0 - margin)).max(0.0) / slowest;
     let (ax, az) = (-dx * age, -dz * age);
     let hw = 0.5 * i.width.max(0.0);
-    let lo_x = (x0 + ax.min(0.0) - margin).max(-hw);
-    let hi_x = (x1 + ax.max(0.0) + margin).min(hw);
-    let near = (az.min(0.0) - margin).max(i.near);
+    let lo_x = (x0 + ax.min(0.0) - side).max(-hw);
+    let hi_x = (x1 + ax.max(0.0) + side).min(hw);
+    let near = (az.min(0.0) - side).max(i.near);
     let far_z = (end + az.max(0.0)).min(i.near + whole);
     let density = |z: f32| 1.0 + (far_in - 1.0) * ((z - i.near) / whole).clamp(0.0, 1.0);
     if hi_x <= lo_x || far_z <= near {

@@ -355,7 +355,8 @@ struct RfRainView {
 // The part of the whole box (near, depth, far density, width, top)
 // nearer than start + band that the view sees: its pyramid from the
 // camera to there, bounded in the box's axes, widened upwind by the drift
-// of the slowest drop as it falls from the top and by a streak and a step
+// of the slowest drop as it falls from the top, raised by a streak and a
+// step and widened by the drift over them
 // (the whole part where the view is not known or looks back or down).
 fn rf_rain_view(start: f32, band: f32, near: f32, whole: f32, far_d: f32, width: f32, top: f32, min_diameter: f32, cam: Camera) -> RfRainView {
     let end = near + clamp(start + band - near, 0.1, whole);
@@ -382,8 +383,11 @@ fn rf_rain_view(start: f32, band: f32, near: f32, whole: f32, far_d: f32, width:
     let drift = vec3<f32>(fx.wind.x - cam.velocity.x, 0.0, fx.wind.y - cam.velocity.z);
     let dx = dot(drift, cam.right);
     let dz = dot(drift, cam.forward);
-    // a streak's length and a step's fall, and a little more
-    let margin = 0.1 + (rf_terminal_velocity(8.0) + sqrt(dx * dx + dz * dz)) * (max(cam.exposure, 0.0) + max(fx.time.y, 0.0));
+    // above: a streak's length and a step's fall, and a little more; on
+    // the sides, the drift over them (the streaks are as wide as a drop)
+    let span = max(cam.exposure, 0.0) + max(fx.time.y, 0.0);
+    let margin = 0.1 + (rf_terminal_velocity(8.0) + sqrt(dx * dx + dz * dz)) * span;
+    let side = 0.1 + sqrt(dx * dx + dz * dz) * span;
     let view_top = min(cam.position.y + hi.y + margin, top);
     // a drop seen at height y was born at the top (top - y) / v ago, the
     // drift carrying it since: the box reaches upwind that far
@@ -391,9 +395,9 @@ fn rf_rain_view(start: f32, band: f32, near: f32, whole: f32, far_d: f32, width:
     let ax = -dx * age;
     let az = -dz * age;
     let hw = 0.5 * max(width, 0.0);
-    let lo_x = max(lo.x + min(ax, 0.0) - margin, -hw);
-    let hi_x = min(hi.x + max(ax, 0.0) + margin, hw);
-    let n = max(min(az, 0.0) - margin, near);
+    let lo_x = max(lo.x + min(ax, 0.0) - side, -hw);
+    let hi_x = min(hi.x + max(ax, 0.0) + side, hw);
+    let n = max(min(az, 0.0) - side, near);
     let f = min(end + max(az, 0.0), near + whole);
     if hi_x <= lo_x || f <= n {
         return out;

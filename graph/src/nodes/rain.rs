@@ -52,7 +52,7 @@ pub(super) fn definitions() -> Vec<NodeDef> {
             .o("box_depth", OF, "Depth of the whole box's part nearer than start + band, m (at most the whole box's).")
             .o("box_far_density", OF, "That part's far density: the whole box's density where it ends.")
             .o("weight", OF, "The particle's weight: 1 before start, 0 past start + band (smooth between).")
-            .o("view_near", OF, "The box of particles: the part of the box nearer than start + band that the view sees (its pyramid, widened upwind by the slowest drop's drift as it falls from the top, and by a streak and a step); where it starts along the view, m.")
+            .o("view_near", OF, "The box of particles: the part of the box nearer than start + band that the view sees (its pyramid, widened upwind by the slowest drop's drift as it falls from the top, raised by a streak and a step); where it starts along the view, m.")
             .o("view_depth", OF, "Its depth along the view, m.")
             .o("view_width", OF, "Its width across the view, m.")
             .o("view_across", OF, "Its middle's offset across the view, m.")
