@@ -41,6 +41,19 @@ fn frame_and_delay(
     (start.elapsed(), delay)
 }
 
+/// An editor on `doc` with its live preview on, keeping its state in
+/// `state`.
+fn previewing(doc: Doc, state: &std::path::Path) -> Editor {
+    Editor::new(
+        doc,
+        Options {
+            preview: true,
+            state_dir: state.to_path_buf(),
+        },
+        Arc::new(|| {}),
+    )
+}
+
 /// Measures and writes the figures to `report`; the error says what was asked
 /// wrong.
 pub fn run(report: &mut dyn Write, nodes: usize, frames: u32) -> Result<(), String> {
@@ -53,14 +66,7 @@ pub fn run(report: &mut dyn Write, nodes: usize, frames: u32) -> Result<(), Stri
     let mut doc = Doc::builtin("wet-asphalt").ok_or("no preset")?;
     doc.preset.graph = graph;
     let ctx = egui::Context::default();
-    let mut editor = Editor::new(
-        doc,
-        Options {
-            preview: true,
-            state_dir: state.clone(),
-        },
-        Arc::new(|| {}),
-    );
+    let mut editor = previewing(doc, &state);
     let mut t = 0.0;
     // warm up: compile, first preview frame, fonts
     for _ in 0..5 {
@@ -230,14 +236,7 @@ fn rain_preview(
     what: &str,
 ) -> Result<(), String> {
     let state = std::env::temp_dir().join(format!("rainforge-bench-rain-{}", std::process::id()));
-    let mut editor = Editor::new(
-        doc,
-        Options {
-            preview: true,
-            state_dir: state.clone(),
-        },
-        Arc::new(|| {}),
-    );
+    let mut editor = previewing(doc, &state);
     let now = |s: &Instant| base + s.elapsed().as_secs_f64();
     for _ in 0..5 {
         frame(ctx, &mut editor, now(&start), egui::pos2(600.0, 400.0));
