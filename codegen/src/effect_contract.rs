@@ -156,8 +156,26 @@ pub struct EffectInterface {
     /// resolution.
     #[serde(default = "full", skip_serializing_if = "is_full")]
     pub layer_resolution: u32,
+    /// Where its particles live (the output context's space): "world", or
+    /// "lens" (a `lens.output`: on the glass before the camera, in glass
+    /// coordinates, drawn over the frame by [`LENS`]'s entry points).
+    #[serde(default = "world", skip_serializing_if = "is_world")]
+    pub space: String,
+    /// Whether drops that touch merge before each update (a lens effect
+    /// whose update context holds `lens.merge`: the
+    /// [`LENS_MERGE_ENTRIES`] run between initialize and update).
+    #[serde(default, skip_serializing_if = "std::ops::Not::not")]
+    pub merge: bool,
     pub vertex: String,
     pub fragment: String,
+}
+
+fn world() -> String {
+    "world".into()
+}
+
+fn is_world(s: &String) -> bool {
+    s == "world"
 }
 
 fn no_emitter() -> String {
@@ -673,7 +691,11 @@ fn cs_event_compact(@builtin(global_invocation_id) gid: vec3<u32>, @builtin(loca
     }
 }
 
-// The live particles in slot order, each with its output context evaluated
+"#;
+
+/// The draw of a world effect, after [`EPILOGUE`]: its live particles'
+/// draw items (the output context per particle) and their quads.
+pub const WORLD_DRAW: &str = r#"// The live particles in slot order, each with its output context evaluated
 // where the particle is at the frame's time (between two steps).
 @compute @workgroup_size(64)
 fn cs_compact(@builtin(global_invocation_id) gid: vec3<u32>, @builtin(local_invocation_index) li: u32, @builtin(workgroup_id) wid: vec3<u32>) {
@@ -1083,5 +1105,397 @@ fn fs_layer(vert: LayerVertex) -> @location(0) vec4<f32> {
     }
     // premultiplied, blended as the particles are
     return vec4<f32>(color, 1.0 - through);
+}
+"#;
+
+/// The binding (storage group) of a lens effect's frame sums and merge
+/// grid ([`LENS`]'s `LensStore`: the share of the frame its drops cover,
+/// then the grid's cells).
+pub const LENS_STATE_BINDING: u32 = 9;
+/// Bytes of `LensStore`'s sums (before its grid).
+pub const LENS_STATE_SIZE: u64 = 16;
+/// The share of the frame `LensState::covered` counts in one unit.
+pub const LENS_COVER_UNIT: f64 = 1e-7;
+/// The merge stage's records per slot (storage group), where the update
+/// context merges drops ([`LENS_MERGE`]).
+pub const LENS_MERGES_BINDING: u32 = 12;
+/// Cells per side of the merge grid, and bytes of a merge record.
+pub const LENS_GRID: u32 = 256;
+pub const LENS_MERGE_STRIDE: u32 = 16;
+/// The most particles of a lens effect that merges (a slot takes 20 bits
+/// of a merge key).
+pub const LENS_MERGE_CAPACITY: u32 = 1 << 20;
+/// The scene colour a lens draw refracts, and its sampler (draw group).
+pub const LENS_SCENE_BINDING: u32 = 13;
+pub const LENS_SAMPLER_BINDING: u32 = 14;
+pub const LENS_VERTEX_ENTRY: &str = "vs_lens";
+pub const LENS_FRAGMENT_ENTRY: &str = "fs_lens";
+/// The merge stage's entry points, in the order a step runs them before
+/// the update.
+pub const LENS_MERGE_ENTRIES: [&str; 5] = [
+    "cs_lens_clear",
+    "cs_lens_bin",
+    "cs_lens_pick",
+    "cs_lens_give",
+    "cs_lens_apply",
+];
+/// The helpers a lens module's entry points call.
+pub const LENS_HELPERS: [&str; 1] = ["rf_lens_cap"];
+
+/// The draw of a lens effect (a `lens.output` context, space: lens), after
+/// [`EPILOGUE`]: each live particle a drop on the glass before the camera
+/// (its position in glass coordinates), drawn over the frame as a thick
+/// lens refracting a copy of it.
+pub const LENS: &str = r#"
+// ---- rainforge effect contract v3: lens effects (space: lens) ---------------
+struct LensOutput {
+    diameter: f32,
+    tint: vec3<f32>,
+    alpha: f32,
+    trail: vec3<f32>,
+    refraction: f32,
+    blur: f32,
+    glint: f32,
+    distance: f32,
+    tilt: f32,
+}
+
+// What a frame's drops add up: the share of the frame they cover (in
+// units of 1e-7) and how many are drawn; then the merge stage's grid of
+// cell owners (where drops merge).
+struct LensStore {
+    covered: atomic<u32>,
+    drops: atomic<u32>,
+    pad0: u32,
+    pad1: u32,
+    grid: array<atomic<u32>>,
+}
+
+@group(2) @binding(9) var<storage, read_write> lens: LensStore;
+
+// A point of the glass (x right, y up along it, m) in the world.
+fn rf_lens_world(q: vec2<f32>, distance: f32, tilt: f32) -> vec3<f32> {
+    let t = radians(tilt);
+    let s = sin(t);
+    let c = cos(t);
+    let fwd = fx.camera_forward.xyz;
+    let up = vec3<f32>(-c * fwd.x, s - c * fwd.y, -c * fwd.z);
+    return fx.camera_pos.xyz + distance * fwd + q.x * fx.camera_right.xyz + q.y * up;
+}
+
+fn rf_lens_ndc(w: vec3<f32>) -> vec2<f32> {
+    let c = fx.view_proj * vec4<f32>(w, 1.0);
+    return c.xy / max(c.w, 1e-6);
+}
+
+// A drop's draw item: corners[0] its centre and its trail's end (NDC),
+// corners[1] its two radii along the glass's axes (NDC), corners[2] its
+// blur (in radii), refraction and where its glint sits (in radii),
+// corners[3] the glint's radiance and the drop's opacity; color its tint.
+fn rf_lens_item(at: vec3<f32>, o: LensOutput) -> DrawItem {
+    let r = 0.5 * max(o.diameter, 0.0);
+    let c = rf_lens_ndc(rf_lens_world(at.xy, o.distance, o.tilt));
+    let ax = rf_lens_ndc(rf_lens_world(at.xy + vec2<f32>(r, 0.0), o.distance, o.tilt)) - c;
+    let ay = rf_lens_ndc(rf_lens_world(at.xy + vec2<f32>(0.0, r), o.distance, o.tilt)) - c;
+    let te = rf_lens_ndc(rf_lens_world(at.xy + o.trail.xy, o.distance, o.tilt));
+    let b = max(o.blur, 0.0) / max(2.0 * r, 1e-6);
+    let alpha = saturate(o.alpha);
+    let reach = (1.0 + b) * (abs(ax) + abs(ay));
+    let lo = min(c, te) - reach;
+    let hi = max(c, te) + reach;
+    if r <= 0.0 || alpha <= 0.0 || any(hi < vec2<f32>(-1.0)) || any(lo > vec2<f32>(1.0)) || !(abs(c.x) < 1e6) || !(abs(c.y) < 1e6) {
+        let away = vec4<f32>(4.0, 4.0, 4.0, 4.0);
+        return DrawItem(array<vec4<f32>, 4>(away, vec4<f32>(0.0), vec4<f32>(0.0), vec4<f32>(0.0)), vec4<f32>(0.0));
+    }
+    // the share of the frame it covers (NDC spans 2 x 2)
+    let area = 3.14159265 * abs(ax.x * ay.y - ax.y * ay.x) * 0.25 * alpha;
+    atomicAdd(&lens.covered, u32(min(area, 1.0) / 1e-7));
+    atomicAdd(&lens.drops, 1u);
+    // the glint of the brightest lamp: on the drop's side towards it
+    let world = rf_lens_world(at.xy, o.distance, o.tilt);
+    var glint = vec3<f32>(0.0);
+    var towards = vec2<f32>(0.0, 0.5);
+    var best = 0.0;
+    let lights = u32(fx.wind.z);
+    for (var i = 0u; i < min(lights, 12u); i = i + 1u) {
+        let d = fx.lights_pos[i].xyz - world;
+        let e = max(fx.lights_color[i].rgb, vec3<f32>(0.0)) / max(dot(d, d), 0.01);
+        let lum = dot(e, vec3<f32>(0.2126, 0.7152, 0.0722));
+        if lum > best {
+            best = lum;
+            glint = e;
+            let ln = rf_lens_ndc(fx.lights_pos[i].xyz) - c;
+            // in the drop's radii
+            let det = ax.x * ay.y - ax.y * ay.x;
+            let lq = vec2<f32>(ln.x * ay.y - ln.y * ay.x, ax.x * ln.y - ax.y * ln.x) / select(det, 1e-9, abs(det) < 1e-12);
+            towards = 0.55 * lq / max(length(lq), 1e-6);
+        }
+    }
+    // a specular share of the lamps' light: a point highlight whose mean over
+    // its spot is that share
+    glint = glint * max(o.glint, 0.0) * 0.02;
+    return DrawItem(
+        array<vec4<f32>, 4>(
+            vec4<f32>(c, te),
+            vec4<f32>(ax, ay),
+            vec4<f32>(b, max(o.refraction, 0.0), towards),
+            vec4<f32>(glint, alpha),
+        ),
+        vec4<f32>(max(o.tint, vec3<f32>(0.0)), 1.0),
+    );
+}
+
+// The live drops in slot order, each with its output context evaluated
+// where it is at the frame's time (between two steps).
+@compute @workgroup_size(64)
+fn cs_compact(@builtin(global_invocation_id) gid: vec3<u32>, @builtin(local_invocation_index) li: u32, @builtin(workgroup_id) wid: vec3<u32>) {
+    let slot = rf_window_slot(gid.x);
+    var live = 0u;
+    if gid.x < RF_CAPACITY && particles[slot].alive != 0u {
+        live = 1u;
+    }
+    let before = rf_rank(li, live);
+    if live == 1u {
+        var p = particles[slot];
+        p.position = p.position + p.velocity * fx.time.z;
+        let o = effect_output(rf_effect_input(p));
+        draws[groups[RF_GROUPS + slot / 64u] + before] = rf_lens_item(p.position, o);
+    }
+}
+
+@group(2) @binding(13) var rf_lens_scene: texture_2d<f32>;
+@group(2) @binding(14) var rf_lens_sampler: sampler;
+
+struct LensVertex {
+    @builtin(position) clip: vec4<f32>,
+    @location(0) q: vec2<f32>,                        // in the drop's radii
+    @location(1) @interpolate(flat) trail: vec2<f32>, // the trail's end, in radii
+    @location(2) @interpolate(flat) centre: vec2<f32>, // NDC
+    @location(3) @interpolate(flat) look: vec4<f32>,  // blur, refraction, glint's place
+    @location(4) @interpolate(flat) glint: vec4<f32>, // its radiance, the drop's opacity
+    @location(5) @interpolate(flat) tint: vec3<f32>,
+}
+
+// One triangle per drop around the disc of its blurred radius and its trail.
+@vertex
+fn vs_lens(@builtin(vertex_index) vi: u32) -> LensVertex {
+    let item = draw_items[vi / 3u];
+    let c = item.corners[0].xy;
+    let ax = item.corners[1].xy;
+    let ay = item.corners[1].zw;
+    let t = item.corners[0].zw - c;
+    let det = ax.x * ay.y - ax.y * ay.x;
+    var out: LensVertex;
+    if abs(det) < 1e-14 || item.corners[0].x > 3.0 {
+        out.clip = vec4<f32>(4.0, 4.0, 0.5, 1.0);
+        return out;
+    }
+    let tq = vec2<f32>(t.x * ay.y - t.y * ay.x, ax.x * t.y - ax.y * t.x) / det;
+    let k = 1.1 + item.corners[2].x;
+    let lo = min(vec2<f32>(0.0), tq) - vec2<f32>(k);
+    let hi = max(vec2<f32>(0.0), tq) + vec2<f32>(k);
+    let size = hi - lo;
+    let q = array<vec2<f32>, 3>(lo, lo + vec2<f32>(2.0 * size.x, 0.0), lo + vec2<f32>(0.0, 2.0 * size.y))[vi % 3u];
+    out.clip = vec4<f32>(c + q.x * ax + q.y * ay, 0.0, 1.0);
+    out.q = q;
+    out.trail = tq;
+    out.centre = c;
+    out.look = item.corners[2];
+    out.glint = item.corners[3];
+    out.tint = item.color.rgb;
+    return out;
+}
+
+fn rf_lens_sample(ndc: vec2<f32>) -> vec3<f32> {
+    let uv = clamp(vec2<f32>(0.5 + 0.5 * ndc.x, 0.5 - 0.5 * ndc.y), vec2<f32>(0.0), vec2<f32>(1.0));
+    return textureSampleLevel(rf_lens_scene, rf_lens_sampler, uv, 0.0).rgb;
+}
+
+@fragment
+fn fs_lens(v: LensVertex) -> @location(0) vec4<f32> {
+    let rq = length(v.q);
+    let blur = v.look.x;
+    let edge = max(blur, max(fwidth(rq), 0.02));
+    // the drop: a disc of its radius, its edge spread by the defocus (its
+    // light spread with it)
+    let spread = 1.0 / ((1.0 + blur) * (1.0 + blur));
+    let drop_a = smoothstep(1.0 + edge, 1.0 - edge, rq) * min(1.0, spread * (1.0 + edge) * (1.0 + edge)) * v.glint.w;
+    // its trail: a film most of its width, thinning to nothing at its end
+    let tl = dot(v.trail, v.trail);
+    var trail_a = 0.0;
+    if tl > 1e-6 {
+        let s = clamp(dot(v.q, v.trail) / tl, 0.0, 1.0);
+        let d = length(v.q - s * v.trail);
+        trail_a = 0.6 * smoothstep(0.7 + edge, 0.7 - edge, d) * (1.0 - s) * v.glint.w;
+    }
+    if drop_a <= 0.0 && trail_a <= 0.0 {
+        discard;
+    }
+    // a thick lens: the frame behind it, small and upside down (the point
+    // at q from the centre shows the scene at -q x refraction), its edge
+    // darker (light bent out of the view), blurred by the defocus
+    let refraction = v.look.y;
+    let q = v.q / max(rq, 1.0);
+    let at = v.centre - q * refraction * (1.0 + 0.25 * dot(q, q));
+    let b = 0.35 * refraction * min(blur, 2.0) + 0.004;
+    var image = 0.4 * rf_lens_sample(at);
+    image = image + 0.15 * (rf_lens_sample(at + vec2<f32>(b, 0.0)) + rf_lens_sample(at - vec2<f32>(b, 0.0)) + rf_lens_sample(at + vec2<f32>(0.0, b)) + rf_lens_sample(at - vec2<f32>(0.0, b)));
+    let rim = 1.0 - 0.65 * smoothstep(0.55, 1.0, min(rq, 1.0));
+    let g = v.glint.rgb * exp(-dot(q - v.look.zw, q - v.look.zw) / 0.015) / 0.047;
+    let drop_c = v.tint * image * rim + g + 0.04 * fx.ambient.rgb * (1.0 - rim);
+    // the film: the frame a little out of place and dimmed
+    let here = vec2<f32>(2.0 * v.clip.x / max(fx.camera_velocity.w, 1.0) - 1.0, 1.0 - 2.0 * v.clip.y / max(fx.camera_right.w, 1.0));
+    let film_c = 0.85 * v.tint * rf_lens_sample(here + 0.08 * (here - v.centre));
+    let a = drop_a + trail_a * (1.0 - drop_a);
+    let c = drop_c * drop_a + film_c * trail_a * (1.0 - drop_a);
+    return vec4<f32>(c, saturate(a));
+}
+"#;
+
+/// A lens effect's merge stage (its update context holds `lens.merge`),
+/// after [`LENS`]: before each update, drops that touch a larger one give
+/// it their volume and momentum. `RF_LENS_CONTACT` (degrees) is declared
+/// before.
+pub const LENS_MERGE: &str = r#"
+// ---- rainforge effect contract v3: drops merging on the glass --------------
+const RF_LENS_GRID: u32 = 256u;
+const RF_LENS_CELL: f32 = 0.008;
+// a merge record's volume unit, m3, and its momentum's velocity unit, m/s
+const RF_LENS_VOLUME: f32 = 1e-13;
+const RF_LENS_SPEED: f32 = 0.01;
+
+struct LensMerge {
+    volume: atomic<u32>,
+    mx: atomic<i32>,
+    my: atomic<i32>,
+    into: u32, // the merge key of the drop it gives itself to, 0 for none
+}
+
+@group(2) @binding(12) var<storage, read_write> lens_merges: array<LensMerge>;
+
+fn rf_lens_radius(d: f32) -> f32 {
+    return rf_lens_cap(d, radians(RF_LENS_CONTACT)).x;
+}
+
+// A drop's key: its size, then its slot, plus one (0: an empty cell).
+fn rf_lens_key(p: Particle, slot: u32) -> u32 {
+    let rank = u32(clamp(p.size / 0.02, 0.0, 1.0) * 2047.0);
+    return ((rank << 20u) | (slot & 1048575u)) + 1u;
+}
+
+fn rf_lens_cell(p: vec3<f32>) -> vec2<i32> {
+    return vec2<i32>(floor(p.xy / RF_LENS_CELL)) + vec2<i32>(i32(RF_LENS_GRID / 2u));
+}
+
+fn rf_lens_inside(c: vec2<i32>) -> bool {
+    return all(c >= vec2<i32>(0)) && all(c < vec2<i32>(i32(RF_LENS_GRID)));
+}
+
+fn rf_lens_volume(d: f32) -> f32 {
+    return 3.14159265 * d * d * d / 6.0 / RF_LENS_VOLUME;
+}
+
+@compute @workgroup_size(64)
+fn cs_lens_clear(@builtin(global_invocation_id) gid: vec3<u32>) {
+    if gid.x < RF_LENS_GRID * RF_LENS_GRID {
+        atomicStore(&lens.grid[gid.x], 0u);
+    }
+}
+
+// Each cell's owner: its largest drop.
+@compute @workgroup_size(64)
+fn cs_lens_bin(@builtin(global_invocation_id) gid: vec3<u32>) {
+    let slot = rf_window_slot(gid.x);
+    if gid.x >= RF_CAPACITY {
+        return;
+    }
+    atomicStore(&lens_merges[slot].volume, 0u);
+    atomicStore(&lens_merges[slot].mx, 0);
+    atomicStore(&lens_merges[slot].my, 0);
+    lens_merges[slot].into = 0u;
+    let p = particles[slot];
+    let c = rf_lens_cell(p.position);
+    if p.alive == 0u || !rf_lens_inside(c) {
+        return;
+    }
+    atomicMax(&lens.grid[u32(c.y) * RF_LENS_GRID + u32(c.x)], rf_lens_key(p, slot));
+}
+
+// The largest owner near a drop that is larger than it and touches it.
+@compute @workgroup_size(64)
+fn cs_lens_pick(@builtin(global_invocation_id) gid: vec3<u32>) {
+    let slot = rf_window_slot(gid.x);
+    if gid.x >= RF_CAPACITY || particles[slot].alive == 0u {
+        return;
+    }
+    let p = particles[slot];
+    let key = rf_lens_key(p, slot);
+    let a = rf_lens_radius(p.size);
+    let c = rf_lens_cell(p.position);
+    var best = 0u;
+    for (var dy = -2; dy <= 2; dy = dy + 1) {
+        for (var dx = -2; dx <= 2; dx = dx + 1) {
+            let n = c + vec2<i32>(dx, dy);
+            if !rf_lens_inside(n) {
+                continue;
+            }
+            let k = atomicLoad(&lens.grid[u32(n.y) * RF_LENS_GRID + u32(n.x)]);
+            if k <= key || k <= best {
+                continue;
+            }
+            let q = particles[(k - 1u) & 1048575u];
+            if q.alive != 0u && distance(q.position.xy, p.position.xy) < a + rf_lens_radius(q.size) {
+                best = k;
+            }
+        }
+    }
+    lens_merges[slot].into = best;
+}
+
+// A drop gives itself to the one it touches, unless that one gives itself
+// on too (then it waits a step): no volume is lost.
+@compute @workgroup_size(64)
+fn cs_lens_give(@builtin(global_invocation_id) gid: vec3<u32>) {
+    let slot = rf_window_slot(gid.x);
+    if gid.x >= RF_CAPACITY || particles[slot].alive == 0u {
+        return;
+    }
+    let into = lens_merges[slot].into;
+    if into == 0u {
+        return;
+    }
+    let q = (into - 1u) & 1048575u;
+    if lens_merges[q].into != 0u {
+        return;
+    }
+    let p = particles[slot];
+    let v = rf_lens_volume(p.size);
+    let units = u32(round(v));
+    atomicAdd(&lens_merges[q].volume, units);
+    atomicAdd(&lens_merges[q].mx, i32(round(f32(units) * clamp(p.velocity.x / RF_LENS_SPEED, -1000.0, 1000.0) / 16.0)));
+    atomicAdd(&lens_merges[q].my, i32(round(f32(units) * clamp(p.velocity.y / RF_LENS_SPEED, -1000.0, 1000.0) / 16.0)));
+    particles[slot].alive = 0u;
+}
+
+// A drop that took others in: their volume added (its size the diameter
+// of a sphere of the sum), their momentum too.
+@compute @workgroup_size(64)
+fn cs_lens_apply(@builtin(global_invocation_id) gid: vec3<u32>) {
+    let slot = rf_window_slot(gid.x);
+    if gid.x >= RF_CAPACITY || particles[slot].alive == 0u {
+        return;
+    }
+    let units = atomicLoad(&lens_merges[slot].volume);
+    if units == 0u {
+        return;
+    }
+    var p = particles[slot];
+    let own = rf_lens_volume(p.size);
+    let total = own + f32(units);
+    let m = vec2<f32>(f32(atomicLoad(&lens_merges[slot].mx)), f32(atomicLoad(&lens_merges[slot].my))) * 16.0 * RF_LENS_SPEED;
+    p.velocity = vec3<f32>((own * p.velocity.xy + m) / total, 0.0);
+    p.size = pow(total * RF_LENS_VOLUME * 6.0 / 3.14159265, 1.0 / 3.0);
+    p.pad1 = fx.counters.x + 1u;
+    particles[slot] = p;
 }
 "#;

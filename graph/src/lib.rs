@@ -9,6 +9,7 @@ pub mod document;
 pub mod edit;
 pub mod eval;
 pub mod function;
+pub mod lens;
 pub mod library;
 pub mod nodes;
 pub mod ops;

@@ -16,6 +16,14 @@ pub const BUILTIN: &[(&str, &str)] = &[
         include_str!("../../examples/effects/spray_mist.ron"),
     ),
     ("glow", include_str!("../../examples/effects/glow.ron")),
+    (
+        "windscreen",
+        include_str!("../../examples/effects/windscreen.ron"),
+    ),
+    (
+        "lens_drops",
+        include_str!("../../examples/effects/lens_drops.ron"),
+    ),
 ];
 
 /// The built-in effect every built-in preset runs, and that presets of

@@ -11,6 +11,7 @@ mod fields;
 mod functions;
 mod golden;
 mod gui;
+mod lens;
 mod presets;
 mod random_graphs;
 mod render;

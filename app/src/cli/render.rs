@@ -65,6 +65,10 @@ pub struct RenderArgs {
     /// Leave out the effects (rain in the air).
     #[arg(long)]
     no_effects: bool,
+    /// Leave out the camera effects: the drops on the lens or windscreen
+    /// (the effects whose output draws on the glass, space: lens).
+    #[arg(long)]
+    no_lens: bool,
     /// How rain is drawn: layered (drops too far away to be a pixel wide
     /// drawn as a rain layer of depth slices, the effect graph's
     /// rain.layer) or full (every drop as a particle: the reference the
@@ -252,7 +256,16 @@ impl RenderSettings {
             },
             preset,
             material,
-            effects,
+            effects: effects
+                .into_iter()
+                .filter(|m| {
+                    !a.no_lens
+                        || m.interface
+                            .effect
+                            .as_ref()
+                            .is_none_or(|e| e.space != "lens")
+                })
+                .collect(),
             hash,
             weather,
             seed,
@@ -531,9 +544,7 @@ fn frame_metadata(
     let effects_json: serde_json::Map<String, serde_json::Value> = effect_stats
         .iter()
         .map(|(name, s)| {
-            (
-                name.clone(),
-                serde_json::json!({
+            let mut json = serde_json::json!({
                     "live": s.live,
                     "layer_drops": s.layer_drops.round(),
                     "unseen_drops": s.unseen_drops.round(),
@@ -541,8 +552,13 @@ fn frame_metadata(
                     "from_events_per_s": s.from_events_per_s,
                     "events": s.events,
                     "steps": s.steps,
-                }),
-            )
+            });
+            // a lens effect's births are its drops hitting the glass
+            if let (Some(covered), Some(o)) = (s.covered_fraction, json.as_object_mut()) {
+                o.insert("impacts_per_s".into(), s.spawned_per_s.into());
+                o.insert("covered_fraction".into(), covered.into());
+            }
+            (name.clone(), json)
         })
         .collect();
     Ok(serde_json::json!({

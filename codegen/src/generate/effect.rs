@@ -23,6 +23,20 @@ pub(crate) fn effect(graph: &Graph, lib: &Library, analysis: &Analysis) -> Gener
         .and_then(|n| lib.get(&n.kind).map(|d| d.int_setting(n, "slices")))
         .unwrap_or(0)
         .clamp(0, 16) as u32;
+    // a camera effect: its output context draws on the glass (space: lens)
+    let lens = analysis.roots.iter().map(|r| r.1).find(|&id| {
+        graph
+            .node(id)
+            .is_some_and(|n| n.kind == rainforge_graph::nodes::LENS_OUTPUT)
+    });
+    // and drops that touch merge before its update
+    let merge = graph
+        .nodes
+        .iter()
+        .find(|n| n.kind == rainforge_graph::nodes::LENS_MERGE);
+    let merge_contact = merge
+        .and_then(|n| lib.get(&n.kind).map(|d| d.int_setting(n, "contact_angle")))
+        .map(|a| a.clamp(5, 175));
     for &(stage, root) in &analysis.roots {
         let (name, ret_ty): (&str, &str) = match stage {
             _ if Some(root) == layer => {
@@ -37,6 +51,7 @@ pub(crate) fn effect(graph: &Graph, lib: &Library, analysis: &Analysis) -> Gener
             }
             Stage::Initialize => ("effect_initialize", "InitializeOutput"),
             Stage::Update => ("effect_update", "UpdateOutput"),
+            _ if lens == Some(root) => ("effect_output", "LensOutput"),
             _ => ("effect_output", "DrawOutput"),
         };
         // an update input left unconnected keeps the attribute
@@ -117,6 +132,9 @@ pub(crate) fn effect(graph: &Graph, lib: &Library, analysis: &Analysis) -> Gener
         // the layer's drops are the rain nodes' drops
         em.helpers_used.extend(fx::LAYER_HELPERS);
     }
+    if merge_contact.is_some() {
+        em.helpers_used.extend(fx::LENS_HELPERS);
+    }
 
     let mut wgsl = module_head(graph, fx::PRELUDE, &uniforms, &em.helpers_used, "contexts");
     let mut spans = Vec::new();
@@ -149,6 +167,19 @@ pub(crate) fn effect(graph: &Graph, lib: &Library, analysis: &Analysis) -> Gener
         ),
     }
     wgsl.push_str(fx::EPILOGUE);
+    if lens.is_some() {
+        wgsl.push_str(fx::LENS);
+        if let Some(angle) = merge_contact {
+            let _ = write!(
+                wgsl,
+                "\n// Drops merge on contact (node {}): their contact angle, degrees.\nconst RF_LENS_CONTACT: f32 = {angle}.0;\n",
+                merge.expect("a merge has a node").id.0
+            );
+            wgsl.push_str(fx::LENS_MERGE);
+        }
+    } else {
+        wgsl.push_str(fx::WORLD_DRAW);
+    }
     if layer_slices > 0 {
         let _ = write!(
             wgsl,
@@ -189,8 +220,14 @@ pub(crate) fn effect(graph: &Graph, lib: &Library, analysis: &Analysis) -> Gener
                     fx::SCAN_ENTRY,
                     fx::COMPACT_ENTRY,
                 ]
-                .map(String::from)
-                .to_vec(),
+                .iter()
+                .chain(if merge_contact.is_some() && lens.is_some() {
+                    &fx::LENS_MERGE_ENTRIES[..]
+                } else {
+                    &[]
+                })
+                .map(|e| e.to_string())
+                .collect(),
                 raises_events,
                 emitter: ["none", "wheels", "lights"][emitter].into(),
                 events_of,
@@ -202,8 +239,20 @@ pub(crate) fn effect(graph: &Graph, lib: &Library, analysis: &Analysis) -> Gener
                     1
                 },
                 resolution,
-                vertex: fx::VERTEX_ENTRY.into(),
-                fragment: fx::FRAGMENT_ENTRY.into(),
+                space: if lens.is_some() { "lens" } else { "world" }.into(),
+                merge: lens.is_some() && merge_contact.is_some(),
+                vertex: if lens.is_some() {
+                    fx::LENS_VERTEX_ENTRY
+                } else {
+                    fx::VERTEX_ENTRY
+                }
+                .into(),
+                fragment: if lens.is_some() {
+                    fx::LENS_FRAGMENT_ENTRY
+                } else {
+                    fx::FRAGMENT_ENTRY
+                }
+                .into(),
             }),
             field: None,
             simulations: Vec::new(),

@@ -169,6 +169,219 @@ fn rf_splash_fraction(r: f32) -> f32 {{
     ))
 }
 
+/// The lens helpers: the glass, the impacts on it, a drop sliding, a wiper
+/// (`rainforge_graph::lens` is their f32 reference).
+fn lens_impacts() -> &'static str {
+    let n0 = crate::emit::decimal(N0);
+    leak(format!(
+        r#"struct RfLensImpacts {{
+    rate: f32,
+    diameter: f32,
+}}
+
+// The speed at which drops of diameter d mm cross a glass of normal n
+// moving at velocity in a wind (x, z).
+fn rf_lens_crossing(d: f32, wind: vec2<f32>, velocity: vec3<f32>, n: vec3<f32>) -> f32 {{
+    let rel = vec3<f32>(wind.x - velocity.x, -rf_terminal_velocity(d) - velocity.y, wind.y - velocity.z);
+    return abs(dot(rel, n));
+}}
+
+// Impacts per second on a glass (area x (1 - shelter) x the integral of
+// N(D) |(v(D) - v_glass) . n| dD over [lo, hi]), and a diameter drawn from
+// them for u in [0, 1).
+fn rf_lens_impacts(rain_rate: f32, lo: f32, hi_in: f32, wind: vec2<f32>, velocity: vec3<f32>, normal: vec3<f32>, area: f32, shelter: f32, u: f32) -> RfLensImpacts {{
+    let hi = max(hi_in, lo);
+    if rain_rate <= 0.0 || hi <= lo {{
+        return RfLensImpacts(0.0, lo);
+    }}
+    let l = rf_lambda(rain_rate);
+    let w = (hi - lo) / {bins}.0;
+    var total = 0.0;
+    for (var i = 0u; i < {bins}u; i = i + 1u) {{
+        let bin = rf_exp_bin(l, lo + f32(i) * w, w);
+        total = total + bin.x * rf_lens_crossing(bin.y, wind, velocity, normal);
+    }}
+    let rate = {n0} * total * max(area, 0.0) * (1.0 - clamp(shelter, 0.0, 1.0));
+    let target_weight = clamp(u, 0.0, 0.999999) * total;
+    var acc = 0.0;
+    var diameter = hi;
+    for (var i = 0u; i < {bins}u; i = i + 1u) {{
+        let bin = rf_exp_bin(l, lo + f32(i) * w, w);
+        let wi = bin.x * rf_lens_crossing(bin.y, wind, velocity, normal);
+        if acc + wi > target_weight || i == {bins}u - 1u {{
+            let t = clamp((target_weight - acc) / max(wi, 1e-30), 0.0, 1.0);
+            diameter = lo + (f32(i) + t) * w;
+            break;
+        }}
+        acc = acc + wi;
+    }}
+    return RfLensImpacts(rate, diameter);
+}}
+"#,
+        bins = BINS
+    ))
+}
+
+const LENS: &[Helper] = &[
+    Helper {
+        name: "rf_lens_glass",
+        deps: &[],
+        code: r#"struct RfLensGlass {
+    normal: vec3<f32>,
+    up: vec3<f32>,
+    right: vec3<f32>,
+    centre: vec3<f32>,
+    area: f32,
+    gravity: vec3<f32>,
+    air: vec3<f32>,
+    outside: f32,
+}
+
+// The glass before the camera (distance m ahead along its horizontal
+// forward, tilt degrees from the horizontal), and gravity and the air
+// stream along it at a point (glass coordinates).
+fn rf_lens_glass(distance: f32, tilt: f32, width: f32, height: f32, at: vec3<f32>, spread: f32, cam: Camera, wind: vec2<f32>) -> RfLensGlass {
+    let t = radians(tilt);
+    let s = sin(t);
+    let c = cos(t);
+    let fwd = cam.forward;
+    let normal = vec3<f32>(s * fwd.x, c + s * fwd.y, s * fwd.z);
+    let up = vec3<f32>(-c * fwd.x, s - c * fwd.y, -c * fwd.z);
+    let v = cam.velocity;
+    let rel = vec3<f32>(wind.x - v.x, -v.y, wind.y - v.z);
+    let along = dot(rel, up);
+    let across = dot(rel, cam.right);
+    let side = clamp(at.x / max(0.5 * width, 0.001), -1.0, 1.0);
+    return RfLensGlass(
+        normal,
+        up,
+        cam.right,
+        cam.position + distance * fwd,
+        width * height,
+        vec3<f32>(0.0, -9.81 * s, 0.0),
+        vec3<f32>(across + spread * side * abs(along), along, 0.0),
+        select(0.0, 1.0, abs(at.x) > 0.5 * width || abs(at.y) > 0.5 * height),
+    );
+}
+"#,
+    },
+    Helper {
+        name: "rf_lens_impacts",
+        deps: &["rf_rain", "rf_terminal_velocity"],
+        code: "",
+    },
+    Helper {
+        name: "rf_lens_cap",
+        deps: &[],
+        code: r#"// The contact radius (x, m) and height (y) of a spherical cap of contact
+// angle theta (radians) holding a sphere of diameter d m.
+fn rf_lens_cap(d: f32, theta: f32) -> vec2<f32> {
+    let s = max(sin(theta), 0.001);
+    let c = cos(theta);
+    let f = (2.0 - 3.0 * c + c * c * c) / (s * s * s);
+    let a = d * pow(0.5 / max(f, 0.000001), 1.0 / 3.0);
+    return vec2<f32>(a, a * (1.0 - c) / s);
+}
+"#,
+    },
+    Helper {
+        name: "rf_lens_slide",
+        deps: &["rf_lens_cap"],
+        code: r#"struct RfLensSlide {
+    velocity: vec3<f32>,
+    sliding: f32,
+    critical: f32,
+}
+
+// A drop on the glass over a step: its weight and the air's drag against
+// the hold of contact-angle hysteresis (Furmidge), slowed by friction when
+// it slides; and the diameter (mm) above which drops slide there.
+fn rf_lens_slide(d_in: f32, velocity: vec3<f32>, gravity: vec3<f32>, air: vec3<f32>, share: f32, contact_angle: f32, hysteresis: f32, drag: f32, friction: f32, dt: f32) -> RfLensSlide {
+    let d = max(d_in, 0.000001);
+    let theta = radians(clamp(contact_angle, 5.0, 175.0));
+    let cap = rf_lens_cap(d, theta);
+    let a = cap.x;
+    let h = cap.y;
+    let volume = 3.14159265 * d * d * d / 6.0;
+    let m = 1000.0 * volume;
+    let frontal = 0.5 * 3.14159265 * a * h;
+    let u = vec2<f32>(share * air.x - velocity.x, share * air.y - velocity.y);
+    let speed = sqrt(u.x * u.x + u.y * u.y);
+    let k_air = 0.5 * 1.2 * max(drag, 0.0) * frontal * speed;
+    let force = vec2<f32>(m * gravity.x + k_air * u.x, m * gravity.y + k_air * u.y);
+    let f = sqrt(force.x * force.x + force.y * force.y);
+    let hold = 0.072 * 2.0 * a * max(hysteresis, 0.0);
+    let sliding = f > hold;
+    var v = vec3<f32>(0.0);
+    if sliding {
+        // the drag and the friction implicit in the new velocity
+        let kk = k_air / m;
+        let held = hold / (f * m);
+        let k = 1.0 / (1.0 + dt * (kk + max(friction, 0.0)));
+        v = vec3<f32>((velocity.x + dt * (gravity.x + kk * share * air.x - force.x * held)) * k, (velocity.y + dt * (gravity.y + kk * share * air.y - force.y * held)) * k, 0.0);
+    }
+    let c1 = a / d;
+    let c2 = h / d;
+    let g = sqrt(gravity.x * gravity.x + gravity.y * gravity.y);
+    let ua = share * sqrt(air.x * air.x + air.y * air.y);
+    let k3 = 1000.0 * 3.14159265 / 6.0 * g;
+    let k2 = 0.5 * 1.2 * max(drag, 0.0) * 0.5 * 3.14159265 * c1 * c2 * ua * ua;
+    let k1 = 0.072 * 2.0 * c1 * max(hysteresis, 0.0);
+    var critical = 1.0;
+    if k3 > 1e-9 {
+        critical = (-k2 + sqrt(k2 * k2 + 4.0 * k3 * k1)) / (2.0 * k3);
+    } else if k2 > 1e-12 {
+        critical = k1 / k2;
+    }
+    return RfLensSlide(v, select(0.0, 1.0, sliding), min(critical * 1000.0, 1000.0));
+}
+"#,
+    },
+    Helper {
+        name: "rf_lens_wiper",
+        deps: &[],
+        code: r#"struct RfLensWiper {
+    swept: f32,
+    angle: f32,
+}
+
+// A wiper's angle (radians) at time t: out from rest by sweep degrees and
+// back once a period (0: parked).
+fn rf_lens_wiper_angle(t: f32, period: f32, rest: f32, sweep: f32) -> f32 {
+    var phase = 0.0;
+    if period > 0.0 {
+        phase = 0.5 - 0.5 * cos(6.28318531 * t / period);
+    }
+    return radians(rest + sweep * phase);
+}
+
+// Whether the blade passed over a point during the step that ends at t.
+fn rf_lens_wiper(p: vec3<f32>, pivot: vec3<f32>, reach: f32, width: f32, rest: f32, sweep: f32, period: f32, t: f32, dt: f32) -> RfLensWiper {
+    let a1 = rf_lens_wiper_angle(t, period, rest, sweep);
+    let a0 = rf_lens_wiper_angle(t - dt, period, rest, sweep);
+    let dx = p.x - pivot.x;
+    let dy = p.y - pivot.y;
+    let r = sqrt(dx * dx + dy * dy);
+    if period <= 0.0 || r > reach || r < 0.0001 {
+        return RfLensWiper(0.0, a1);
+    }
+    let phi = atan2(dy, dx);
+    let margin = 0.5 * width / r;
+    let lo = min(a0, a1) - margin;
+    let hi = max(a0, a1) + margin;
+    var swept = 0.0;
+    for (var k = -1; k <= 1; k = k + 1) {
+        let q = phi + f32(k) * 6.28318531;
+        if q >= lo && q <= hi {
+            swept = 1.0;
+        }
+    }
+    return RfLensWiper(swept, a1);
+}
+"#,
+    },
+];
+
 const EFFECT: &[Helper] = &[
     Helper {
         name: "rf_random4",
@@ -526,11 +739,12 @@ pub fn helpers() -> &'static [Helper] {
                 code: rain_functions(),
             },
         ];
-        v.extend(EFFECT.iter().map(|h| Helper {
+        v.extend(EFFECT.iter().chain(LENS).map(|h| Helper {
             name: h.name,
             deps: h.deps,
             code: match h.name {
                 "rf_splash_fraction" => splash_fraction(),
+                "rf_lens_impacts" => lens_impacts(),
                 _ => h.code,
             },
         }));

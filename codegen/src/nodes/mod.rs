@@ -17,6 +17,7 @@ mod field;
 mod force;
 mod function;
 mod input;
+mod lens;
 mod math;
 mod noise;
 mod normal;
@@ -48,6 +49,7 @@ pub fn emit(def: &NodeDef, node: &Node, t: ValueType, a: &[String]) -> Option<No
         Category::Particle => particle::emit,
         Category::Force => force::emit,
         Category::Rain => rain::emit,
+        Category::Lens => lens::emit,
         Category::Field => field::emit,
         Category::Function => function::emit,
         Category::Utility => utility::emit,

@@ -16,7 +16,12 @@ pub(super) fn roots(cx: &mut Pass) {
                     .outputs
                     .iter()
                     .copied()
-                    .filter(|id| cx.defs[id].kind == kind)
+                    // the output context draws in the world or on the
+                    // glass before the camera (a lens effect)
+                    .filter(|id| {
+                        let k = cx.defs[id].kind;
+                        k == kind || (stage == Stage::Output && k == crate::nodes::LENS_OUTPUT)
+                    })
                     .collect();
                 match found.len() {
                     0 => cx.errors.push(GraphError::MissingContext {

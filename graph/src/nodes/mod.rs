@@ -19,6 +19,7 @@ mod field;
 mod force;
 mod function;
 mod input;
+mod lens;
 mod math;
 mod noise;
 mod normal;
@@ -34,6 +35,7 @@ mod wet;
 
 pub use field::{field_seed, period};
 pub use force::{KERB_AND_PAVEMENT, KERB_HEIGHT, ROAD_HALF_WIDTH, ground_height};
+pub use lens::{LENS_MERGE, LENS_OUTPUT};
 pub use noise::{cellular, fbm, gradient_noise, value_noise};
 pub use particle::random4;
 
@@ -55,6 +57,7 @@ const CATEGORIES: &[(&str, Definitions, Evaluations)] = &[
     ("particle", particle::definitions, particle::eval),
     ("force", force::definitions, force::eval),
     ("rain", rain::definitions, rain::eval),
+    ("lens", lens::definitions, lens::eval),
     ("field", field::definitions, field::eval),
     ("function", function::definitions, function::eval),
     ("utility", utility::definitions, utility::eval),

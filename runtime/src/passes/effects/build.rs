@@ -24,8 +24,20 @@ pub(super) fn build(
         label: Some("effect"),
         source: wgpu::ShaderSource::Wgsl(m.wgsl.as_str().into()),
     });
+    let lens = interface.space == "lens";
+    let merge = lens && interface.merge;
+    if merge && interface.capacity > fx::LENS_MERGE_CAPACITY {
+        return Err(RenderError::Material(format!(
+            "effect {:?}: node #{} (effect.spawn): drops that merge (lens.merge) keep at most {} particles; its budget is {}",
+            m.name,
+            interface.spawn_node,
+            fx::LENS_MERGE_CAPACITY,
+            interface.capacity
+        )));
+    }
     let [frame_layout, params_layout, storage_layout, draw_layout] =
-        layouts(device, m, source.is_some());
+        layouts(device, m, source.is_some(), lens, merge);
+    let lens_draw_layout = lens.then(|| lens_draw_layout(device));
     let frames = device.create_buffer(&wgpu::BufferDescriptor {
         label: Some("effect frames"),
         size: SLOT * (STEPS_PER_SUBMIT as u64 + 1),
@@ -129,6 +141,25 @@ pub(super) fn build(
         bound.push((fx::SOURCE_EVENTS_BINDING, &src.events));
         bound.push((fx::SOURCE_STATE_BINDING, &src.state));
     }
+    // its sums, then the merge grid's cells
+    let lens_state = storage(
+        device,
+        "lens state",
+        fx::LENS_STATE_SIZE + (fx::LENS_GRID * fx::LENS_GRID * 4) as u64,
+        wgpu::BufferUsages::COPY_SRC,
+    );
+    let lens_merges = storage(
+        device,
+        "lens merges",
+        interface.capacity as u64 * fx::LENS_MERGE_STRIDE as u64,
+        wgpu::BufferUsages::empty(),
+    );
+    if lens {
+        bound.push((fx::LENS_STATE_BINDING, &lens_state));
+    }
+    if merge {
+        bound.push((fx::LENS_MERGES_BINDING, &lens_merges));
+    }
     let storage_group = device.create_bind_group(&wgpu::BindGroupDescriptor {
         label: Some("effect storage"),
         layout: &storage_layout,
@@ -160,8 +191,48 @@ pub(super) fn build(
     } = pipelines(
         device,
         &module,
-        [&frame_layout, &params_layout, &storage_layout, &draw_layout],
+        [
+            &frame_layout,
+            &params_layout,
+            &storage_layout,
+            lens_draw_layout.as_ref().unwrap_or(&draw_layout),
+        ],
+        &interface,
     );
+    let lens = lens_draw_layout.map(|draw_layout| {
+        let layout = device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
+            label: Some("lens merge"),
+            bind_group_layouts: &[
+                Some(&frame_layout),
+                Some(&params_layout),
+                Some(&storage_layout),
+            ],
+            immediate_size: 0,
+        });
+        let merge = if merge {
+            fx::LENS_MERGE_ENTRIES
+                .iter()
+                .map(|entry| {
+                    device.create_compute_pipeline(&wgpu::ComputePipelineDescriptor {
+                        label: Some("lens merge"),
+                        layout: Some(&layout),
+                        module: &module,
+                        entry_point: Some(entry),
+                        compilation_options: Default::default(),
+                        cache: None,
+                    })
+                })
+                .collect()
+        } else {
+            Vec::new()
+        };
+        LensParts {
+            state: lens_state,
+            merge,
+            draw_layout,
+            draw_group: None,
+        }
+    });
     let layer = (interface.layer_slices > 0).then(|| {
         let (draw, depth) = layer_pipeline(device, &module, &frame_layout, &params_layout);
         let layout = device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
@@ -211,6 +282,7 @@ pub(super) fn build(
         draw_group,
         particles,
         state,
+        draws,
         indirect,
         dispatch,
         groups,
@@ -220,6 +292,7 @@ pub(super) fn build(
         layer,
         layer_group: None,
         layer_factor: 1,
+        lens,
         sim: Mutex::new(Sim {
             started: false,
             seed: 0,
@@ -330,6 +403,7 @@ fn pipelines(
     device: &wgpu::Device,
     module: &wgpu::ShaderModule,
     [frame_layout, params_layout, storage_layout, draw_layout]: [&wgpu::BindGroupLayout; 4],
+    interface: &EffectInterface,
 ) -> Pipelines {
     let compute_layout = device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
         label: Some("effect compute"),
@@ -363,21 +437,27 @@ fn pipelines(
         immediate_size: 0,
     });
     let targets = premultiplied(device);
+    // a lens effect draws over the whole frame, in front of everything
+    let lens = interface.space == "lens";
     let draw = device.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
         label: Some("effect draw"),
         layout: Some(&render_layout),
         vertex: wgpu::VertexState {
             module,
-            entry_point: Some(fx::VERTEX_ENTRY),
+            entry_point: Some(interface.vertex.as_str()),
             compilation_options: Default::default(),
             buffers: &[],
         },
         primitive: wgpu::PrimitiveState::default(),
-        depth_stencil: crate::gpu::depth_state(false, wgpu::CompareFunction::Less),
+        depth_stencil: if lens {
+            None
+        } else {
+            crate::gpu::depth_state(false, wgpu::CompareFunction::Less)
+        },
         multisample: Default::default(),
         fragment: Some(wgpu::FragmentState {
             module,
-            entry_point: Some(fx::FRAGMENT_ENTRY),
+            entry_point: Some(interface.fragment.as_str()),
             compilation_options: Default::default(),
             targets: &targets,
         }),
@@ -457,6 +537,8 @@ fn layouts(
     device: &wgpu::Device,
     m: &EffectModule,
     spawns_on_events: bool,
+    lens: bool,
+    merge: bool,
 ) -> [wgpu::BindGroupLayout; 4] {
     let all =
         wgpu::ShaderStages::COMPUTE | wgpu::ShaderStages::VERTEX | wgpu::ShaderStages::FRAGMENT;
@@ -492,6 +574,22 @@ fn layouts(
             storage_entries.push(buffer_entry(b, wgpu::ShaderStages::COMPUTE, ro, false));
         }
     }
+    if lens {
+        storage_entries.push(buffer_entry(
+            fx::LENS_STATE_BINDING,
+            wgpu::ShaderStages::COMPUTE,
+            rw,
+            false,
+        ));
+    }
+    if merge {
+        storage_entries.push(buffer_entry(
+            fx::LENS_MERGES_BINDING,
+            wgpu::ShaderStages::COMPUTE,
+            rw,
+            false,
+        ));
+    }
     let storage_layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
         label: Some("effect storage"),
         entries: &storage_entries,
@@ -506,4 +604,30 @@ fn layouts(
         )],
     });
     [frame_layout, params_layout, storage_layout, draw_layout]
+}
+
+/// A lens draw's group: its draw items, the copy of the frame it refracts
+/// and that copy's sampler.
+fn lens_draw_layout(device: &wgpu::Device) -> wgpu::BindGroupLayout {
+    device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
+        label: Some("lens draw"),
+        entries: &[
+            buffer_entry(
+                fx::DRAW_BINDING,
+                wgpu::ShaderStages::VERTEX,
+                wgpu::BufferBindingType::Storage { read_only: true },
+                false,
+            ),
+            crate::gpu::texture_entry(
+                fx::LENS_SCENE_BINDING,
+                wgpu::TextureSampleType::Float { filterable: true },
+            ),
+            wgpu::BindGroupLayoutEntry {
+                binding: fx::LENS_SAMPLER_BINDING,
+                visibility: wgpu::ShaderStages::FRAGMENT,
+                ty: wgpu::BindingType::Sampler(wgpu::SamplerBindingType::Filtering),
+                count: None,
+            },
+        ],
+    })
 }

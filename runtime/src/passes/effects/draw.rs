@@ -16,6 +16,10 @@ impl EffectsPass {
         // each lower resolution's depth, once, before its first effect
         let mut depth_done = vec![false; self.offscreen.len()];
         for (k, e) in self.effects.iter().enumerate() {
+            // the lens effects after the world's: they refract its frame
+            if e.lens.is_some() {
+                continue;
+            }
             {
                 let mut pass = enc.begin_compute_pass(&wgpu::ComputePassDescriptor {
                     label: Some("effect draw list"),
@@ -83,6 +87,7 @@ impl EffectsPass {
                 crate::passes::labels::snapshot(enc, ctx.targets, l, k as u32 + 1);
             }
         }
+        self.draw_lens(ctx, enc, frame_offset);
         // and the frame without them, tone mapped as the frame is
         if let (Some(l), Some(group)) = (labels, &self.wet_group) {
             let mut pass = crate::gpu::begin(
@@ -111,6 +116,58 @@ impl EffectsPass {
             &[],
         );
         pass.draw(0..3, 0..1);
+    }
+
+    /// The lens effects' draws: the frame so far copied, then each one's
+    /// drops over it, refracting the copy.
+    fn draw_lens(&self, ctx: &FrameContext, enc: &mut wgpu::CommandEncoder, frame_offset: u32) {
+        let Some((scene, _)) = &self.lens_scene else {
+            return;
+        };
+        let t = ctx.targets;
+        enc.copy_texture_to_texture(
+            t.hdr_texture.as_image_copy(),
+            scene.as_image_copy(),
+            wgpu::Extent3d {
+                width: t.width,
+                height: t.height,
+                depth_or_array_layers: 1,
+            },
+        );
+        for (k, e) in self.effects.iter().enumerate() {
+            let Some(LensParts {
+                state,
+                draw_group: Some(group),
+                ..
+            }) = &e.lens
+            else {
+                continue;
+            };
+            enc.clear_buffer(state, 0, Some(fx::LENS_STATE_SIZE));
+            {
+                let mut pass = enc.begin_compute_pass(&wgpu::ComputePassDescriptor {
+                    label: Some("lens draw list"),
+                    timestamp_writes: None,
+                });
+                pass.set_bind_group(0, &e.frame_group, &[frame_offset]);
+                pass.set_bind_group(1, &e.params_group, &[]);
+                pass.set_bind_group(2, &e.storage_group, &[]);
+                pass.set_pipeline(&e.scan);
+                pass.dispatch_workgroups(1, 1, 1);
+                pass.set_pipeline(&e.compact);
+                pass.dispatch_workgroups_indirect(&e.dispatch, 16);
+            }
+            let mut pass = crate::gpu::begin(enc, "lens", &[crate::gpu::over(&t.hdr)], None);
+            pass.set_pipeline(&e.draw);
+            pass.set_bind_group(0, &e.frame_group, &[frame_offset]);
+            pass.set_bind_group(1, &e.params_group, &[]);
+            pass.set_bind_group(2, group, &[]);
+            pass.draw_indirect(&e.indirect, fx::DRAW_ARGS_OFFSET);
+            drop(pass);
+            if let Some(l) = ctx.targets.labels.as_ref() {
+                crate::passes::labels::snapshot(enc, ctx.targets, l, k as u32 + 1);
+            }
+        }
     }
 
     /// A rain layer's draw (the drops beyond its particles, per pixel, at

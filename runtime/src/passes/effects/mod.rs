@@ -80,6 +80,10 @@ pub struct EffectStats {
     /// behind the camera, above or beside what it sees); 0 without a layer
     /// or at full detail.
     pub unseen_drops: f32,
+    /// A lens effect's (space: lens) share of the frame its drops cover at
+    /// the frame (the sum of their discs, before their blur); none for an
+    /// effect in the world.
+    pub covered_fraction: Option<f32>,
 }
 
 /// One particle as the GPU holds it (the contract's `Particle`).
@@ -175,6 +179,17 @@ struct Layer {
     count: wgpu::ComputePipeline,
 }
 
+/// What a lens effect adds to an effect: its frame sums, its merge stage
+/// and its draw's group over the copy of the frame it refracts.
+struct LensParts {
+    state: wgpu::Buffer,
+    /// The merge stage's pipelines ([`fx::LENS_MERGE_ENTRIES`]; none where
+    /// drops do not merge).
+    merge: Vec<wgpu::ComputePipeline>,
+    draw_layout: wgpu::BindGroupLayout,
+    draw_group: Option<wgpu::BindGroup>,
+}
+
 struct Effect {
     name: String,
     interface: EffectInterface,
@@ -196,6 +211,8 @@ struct Effect {
     draw_group: wgpu::BindGroup,
     particles: wgpu::Buffer,
     state: wgpu::Buffer,
+    /// Its draw items (the lens draw's group binds them at the targets).
+    draws: wgpu::Buffer,
     indirect: wgpu::Buffer,
     dispatch: wgpu::Buffer,
     groups: wgpu::Buffer,
@@ -213,6 +230,8 @@ struct Effect {
     layer_group: Option<wgpu::BindGroup>,
     /// The layer's pixels per side at the bound targets' size.
     layer_factor: u32,
+    /// Its lens parts, where it is a camera effect.
+    lens: Option<LensParts>,
     sim: Mutex<Sim>,
 }
 
@@ -234,6 +253,10 @@ pub struct EffectsPass {
     landings: crate::resources::landings::Landings,
     /// The lower resolutions effects are drawn at (one per factor used).
     offscreen: Vec<offscreen::Offscreen>,
+    /// The frame the lens effects refract (a copy of the radiance after
+    /// the world's effects), where there are lens effects; and its sampler.
+    lens_scene: Option<(wgpu::Texture, wgpu::TextureView)>,
+    lens_sampler: wgpu::Sampler,
 }
 
 pub(crate) const TONEMAP: &str = include_str!("tonemap.wgsl");
@@ -283,7 +306,18 @@ impl EffectsPass {
         landings: &crate::resources::landings::Landings,
     ) -> Result<EffectsPass, RenderError> {
         let mut effects: Vec<Effect> = Vec::new();
-        for m in modules {
+        // the lens effects last: they refract the frame the world's made
+        let lens = |m: &&EffectModule| {
+            m.interface
+                .effect
+                .as_ref()
+                .is_some_and(|e| e.space == "lens")
+        };
+        let ordered = modules
+            .iter()
+            .filter(|m| !lens(m))
+            .chain(modules.iter().filter(lens));
+        for m in ordered {
             let mut e = build::build(gpu, m, &effects, shared.rain_map)?;
             if e.interface.landings && e.interface.raises_events {
                 e.landing = Some(landings.effect_group(
@@ -359,8 +393,16 @@ impl EffectsPass {
                 })
             })
             .collect::<Result<_, _>>()?;
+        let lens_sampler = shared.device.create_sampler(&wgpu::SamplerDescriptor {
+            label: Some("lens scene"),
+            mag_filter: wgpu::FilterMode::Linear,
+            min_filter: wgpu::FilterMode::Linear,
+            ..Default::default()
+        });
         Ok(EffectsPass {
             offscreen,
+            lens_scene: None,
+            lens_sampler,
             effects,
             cars: cars.to_vec(),
             lights: lights.to_vec(),
@@ -396,6 +438,14 @@ impl EffectsPass {
             let word =
                 |i: usize| u32::from_le_bytes(bytes[4 * i..4 * i + 4].try_into().expect("4 bytes"));
             let steps = e.sim.lock().map(|s| s.steps).unwrap_or(0);
+            let covered_fraction = match &e.lens {
+                Some(l) => {
+                    let b = crate::gpu::read_buffer(gpu, &l.state, fx::LENS_STATE_SIZE)?;
+                    let units = u32::from_le_bytes(b[0..4].try_into().expect("4 bytes"));
+                    Some((units as f64 * fx::LENS_COVER_UNIT) as f32)
+                }
+                None => None,
+            };
             out.push((
                 e.name.clone(),
                 EffectStats {
@@ -407,6 +457,7 @@ impl EffectsPass {
                     from_events_per_s: word(7) as f32 * e.interface.step_hz as f32,
                     layer_drops: f32::from_bits(word(LAYER_DROPS_WORD)),
                     unseen_drops: f32::from_bits(word(UNSEEN_DROPS_WORD)),
+                    covered_fraction,
                 },
             ));
         }
@@ -503,6 +554,48 @@ impl Pass for EffectsPass {
                 })
             });
         }
+        // the copy of the frame the lens effects refract, at its size
+        self.lens_scene = self.effects.iter().any(|e| e.lens.is_some()).then(|| {
+            let texture = s.device.create_texture(&wgpu::TextureDescriptor {
+                label: Some("lens scene"),
+                size: wgpu::Extent3d {
+                    width: t.width,
+                    height: t.height,
+                    depth_or_array_layers: 1,
+                },
+                mip_level_count: 1,
+                sample_count: 1,
+                dimension: wgpu::TextureDimension::D2,
+                format: crate::targets::hdr(s.device),
+                usage: wgpu::TextureUsages::TEXTURE_BINDING | wgpu::TextureUsages::COPY_DST,
+                view_formats: &[],
+            });
+            let view = texture.create_view(&Default::default());
+            (texture, view)
+        });
+        for e in &mut self.effects {
+            let (Some(l), Some((_, view))) = (&mut e.lens, &self.lens_scene) else {
+                continue;
+            };
+            l.draw_group = Some(s.device.create_bind_group(&wgpu::BindGroupDescriptor {
+                label: Some("lens draw"),
+                layout: &l.draw_layout,
+                entries: &[
+                    wgpu::BindGroupEntry {
+                        binding: fx::DRAW_BINDING,
+                        resource: e.draws.as_entire_binding(),
+                    },
+                    wgpu::BindGroupEntry {
+                        binding: fx::LENS_SCENE_BINDING,
+                        resource: wgpu::BindingResource::TextureView(view),
+                    },
+                    wgpu::BindGroupEntry {
+                        binding: fx::LENS_SAMPLER_BINDING,
+                        resource: wgpu::BindingResource::Sampler(&self.lens_sampler),
+                    },
+                ],
+            }));
+        }
         self.tonemap_group = Some(s.device.create_bind_group(&wgpu::BindGroupDescriptor {
             label: Some("tone map input"),
             layout: &self.tonemap_layout,
@@ -542,7 +635,7 @@ pub(crate) mod tests {
         format!(
             "{}\nconst RF_CAPACITY: u32 = 64u;\nconst RF_GROUPS: u32 = 1u;\nconst RF_EMITTER: u32 = 0u;\nconst RF_SHAPE: u32 = 0u;\nfn rf_event_count() -> u32 {{ return 0u; }}\nfn rf_source_event(i: u32) -> EventRecord {{ return rf_no_event(); }}\nfn effect_spawn(s: EffectInput) -> SpawnOutput {{ return SpawnOutput(0.0, 0.0, 0.0); }}\nfn effect_initialize(s: EffectInput) -> InitializeOutput {{ return InitializeOutput(vec3<f32>(0.0), vec3<f32>(0.0), 1.0, 0.0, vec3<f32>(0.0), vec4<f32>(0.0)); }}\nfn effect_update(s: EffectInput) -> UpdateOutput {{ return UpdateOutput(vec3<f32>(0.0), 0.0, vec3<f32>(0.0), vec4<f32>(0.0), 0.0, 0.0); }}\nfn effect_output(s: EffectInput) -> DrawOutput {{ return DrawOutput(vec3<f32>(0.0), 0.0, 0.0, vec3<f32>(0.0)); }}\nfn rf_hash_u32(x: u32) -> u32 {{ return x; }}\n{}",
             fx::PRELUDE,
-            fx::EPILOGUE
+            format!("{}{}", fx::EPILOGUE, fx::WORLD_DRAW)
         )
     }
 

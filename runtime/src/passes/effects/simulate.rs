@@ -236,6 +236,18 @@ impl EffectsPass {
         bind(&mut pass);
         pass.set_pipeline(&e.initialize);
         pass.dispatch_workgroups_indirect(&e.dispatch, 0);
+        // drops on the glass that touch merge before the update: the grid
+        // cleared, then its owners, each drop's pick, the gifts, the sums
+        if let Some(l) = &e.lens {
+            for (i, p) in l.merge.iter().enumerate() {
+                pass.set_pipeline(p);
+                if i == 0 {
+                    pass.dispatch_workgroups(fx::LENS_GRID * fx::LENS_GRID / fx::WORKGROUP, 1, 1);
+                } else {
+                    pass.dispatch_workgroups_indirect(&e.dispatch, 16);
+                }
+            }
+        }
         pass.set_pipeline(&e.update);
         pass.dispatch_workgroups_indirect(&e.dispatch, 16);
         if e.gather_events || land.is_some() {
