@@ -328,6 +328,7 @@ impl Renderer {
     /// The label pass and targets for the effects the frame has.
     fn make_labels(&mut self, gpu: &Gpu) -> Result<(), RenderError> {
         let effects = self.effect_names().len() as u32;
+        let lens = self.effects().map_or(0, |e| e.lens_count()) as u32;
         if effects > passes::labels::MAX_LABELLED_EFFECTS {
             return Err(RenderError::Gpu {
                 what: "the labels",
@@ -340,7 +341,7 @@ impl Renderer {
         let (w, h) = self.size();
         let shared = self.shared(gpu);
         let pass = gpu.checked("the label pipelines", || {
-            passes::labels::LabelPass::new(&shared, effects)
+            passes::labels::LabelPass::new(&shared, effects, lens)
         })?;
         self.targets.labels = Some(crate::targets::make_label_targets(
             &gpu.device,
@@ -376,6 +377,7 @@ impl Renderer {
         let values = read_texture(gpu, &l.values, w, h, 16)?;
         let effects = read_texture(gpu, &l.effects, w, h, 8)?;
         let wet = read_texture(gpu, &l.wet, w, h, 4)?;
+        let lens = read_texture(gpu, &l.lens, w, h, 4)?;
         // the targets' texels are little-endian, as the CPUs we run on
         let halves: Vec<u16> = bytemuck::pod_collect_to_vec(&effects);
         Ok(crate::dataset::FrameLabels {
@@ -388,6 +390,8 @@ impl Renderer {
                 .map(|c| std::array::from_fn(|i| half::f16::from_bits(c[i]).to_f32()))
                 .collect(),
             wet: image::RgbaImage::from_raw(w, h, wet).expect("the buffer holds the whole image"),
+            lens: bytemuck::pod_collect_to_vec(&lens),
+            lens_effects: self.effects().map_or(0, |e| e.lens_count()),
             effect_names: self.effect_names(),
         })
     }
@@ -533,7 +537,8 @@ impl Renderer {
         }
     }
 
-    /// The particle ring of effect `index` (for tests and tools).
+    /// The particle ring of effect `index` (for tests and tools), in the
+    /// order of [`Renderer::effect_names`] (the lens effects last).
     pub fn effect_particles(
         &self,
         gpu: &Gpu,

@@ -61,6 +61,8 @@ pub const IDS: wgpu::TextureFormat = wgpu::TextureFormat::R32Uint;
 pub const LABEL_VALUES: wgpu::TextureFormat = wgpu::TextureFormat::Rgba32Float;
 /// Which effect covers a pixel most, and how much.
 pub const LABEL_EFFECTS: wgpu::TextureFormat = wgpu::TextureFormat::Rgba16Float;
+/// The opacity of the drops on the glass (the lens effects) over a pixel.
+pub const LABEL_LENS: wgpu::TextureFormat = wgpu::TextureFormat::R32Float;
 
 /// The targets of a labelled frame: the ids (and their own depth), the
 /// radiance before the effects and after each of them, the values the
@@ -79,6 +81,9 @@ pub struct LabelTargets {
     pub values_view: wgpu::TextureView,
     pub effects: wgpu::Texture,
     pub effects_view: wgpu::TextureView,
+    /// The opacity of the drops on the glass (the lens effects).
+    pub lens: wgpu::Texture,
+    pub lens_view: wgpu::TextureView,
     /// The frame without its effects (sRGB, as the output).
     pub wet: wgpu::Texture,
     pub wet_view: wgpu::TextureView,
@@ -129,6 +134,7 @@ pub fn make_label_targets(
     });
     let values = texture(device, "label values", width, height, LABEL_VALUES, copy);
     let effects_t = texture(device, "label effects", width, height, LABEL_EFFECTS, copy);
+    let lens = texture(device, "label lens", width, height, LABEL_LENS, copy);
     let wet = texture(
         device,
         "without effects",
@@ -149,6 +155,8 @@ pub fn make_label_targets(
         values,
         effects_view: effects_t.create_view(&Default::default()),
         effects: effects_t,
+        lens_view: lens.create_view(&Default::default()),
+        lens,
         wet_view: wet.create_view(&Default::default()),
         wet,
     }

@@ -662,3 +662,89 @@ fn a_spec_draws_on_a_scene_of_its_own() {
         r.err
     );
 }
+
+#[test]
+fn the_lens_mask_is_where_the_drops_on_the_glass_change_the_frame() {
+    let dir = tempfile::tempdir().unwrap();
+    // the windscreen preset, and the same without its windscreen
+    let text = std::fs::read_to_string(crate::root().join("examples/presets/windscreen_night.ron"))
+        .unwrap();
+    let block = "        (\n            effect: \"windscreen\",\n        ),\n";
+    assert!(text.contains(block));
+    std::fs::write(dir.path().join("glass.ron"), &text).unwrap();
+    std::fs::write(dir.path().join("bare.ron"), text.replace(block, "")).unwrap();
+    let fields = |preset: &str| {
+        format!(
+            r#"presets: ["{preset}"], cameras: ["driver"], cars: Fixed(0.0), size: (160, 90), samples: 1,
+            splits: [(name: "train", fraction: 1.0)]"#
+        )
+    };
+    let run = |preset: &str| {
+        let s = spec(dir.path(), &format!("{preset}.spec.ron"), &fields(preset));
+        let out = dir.path().join(format!("{preset}.out"));
+        let r = dataset(&s, &out, &[]);
+        assert_eq!(r.code, 0, "{}", r.err);
+        let row = rows(&out, "train")[0].clone();
+        let file = |col: &str| out.join("train").join(row[col].as_str().unwrap());
+        (
+            image::open(file("image_file_name")).unwrap().to_rgba8(),
+            gray16(&file("lens_file_name")),
+            gray16(&file("rain_file_name")),
+            image::open(file("semantic_file_name")).unwrap().to_luma8(),
+        )
+    };
+    let (frame, lens, rain, semantic) = run("glass.ron");
+    let (bare, no_lens, bare_rain, _) = run("bare.ron");
+    assert!(
+        no_lens.pixels().all(|p| p[0] == 0),
+        "no glass, no lens mask"
+    );
+    let n = lens.pixels().count();
+    let wet: Vec<usize> = (0..n).filter(|&i| lens.as_raw()[i] > 0).collect();
+    assert!(
+        wet.len() * 200 > n,
+        "{} of {n} pixels hold water",
+        wet.len()
+    );
+    let differs = |i: usize| {
+        let (a, b) = (
+            &frame.as_raw()[4 * i..4 * i + 3],
+            &bare.as_raw()[4 * i..4 * i + 3],
+        );
+        a.iter().zip(b).any(|(x, y)| x.abs_diff(*y) > 2)
+    };
+    // where the glass is dry the frame is the one without the glass
+    let dry_changed = (0..n)
+        .filter(|&i| lens.as_raw()[i] == 0 && differs(i))
+        .count();
+    assert_eq!(
+        dry_changed, 0,
+        "pixels changed where the lens mask says dry"
+    );
+    // where a drop covers most of the pixel, it shows
+    let covered: Vec<usize> = (0..n).filter(|&i| lens.as_raw()[i] > 40_000).collect();
+    assert!(!covered.is_empty());
+    let shown = covered.iter().filter(|&&i| differs(i)).count();
+    assert!(
+        shown * 10 > covered.len() * 7,
+        "{shown} of {} covered pixels show a drop",
+        covered.len()
+    );
+    // the rain mask is the world's particles alone, the same either way
+    assert!(rain == bare_rain, "the rain mask moved with the glass");
+    // and the drops have their own class where they hide the scene
+    // (a pixel takes an effect's class where it hides a tenth of it, or
+    // adds most of its light: a drop's edge refracting a lamp)
+    let class = semantic.as_raw();
+    let lens_class: Vec<usize> = (0..n).filter(|&i| class[i] == 15).collect();
+    assert!(!lens_class.is_empty());
+    assert!(
+        lens_class.iter().all(|&i| lens.as_raw()[i] > 0),
+        "a lens_drop pixel where the glass is dry"
+    );
+    let opaque: Vec<usize> = (0..n).filter(|&i| lens.as_raw()[i] > 60_000).collect();
+    assert!(
+        opaque.iter().all(|&i| class[i] == 15),
+        "an opaque drop without its class"
+    );
+}

@@ -1528,29 +1528,62 @@ fn the_built_in_splash_spray_and_glow_effects_open_change_and_preview() {
             "glow" => assert_eq!(p.weather.sky, rainforge_presets::weather::Sky::Night),
             _ => {}
         }
-        let ctx = h.ctx.clone();
+        the_preview_follows(&mut h, effect, parameter, value);
+    }
+}
+
+/// Waits for an effect's first preview frame, sets `parameter` to `value`
+/// as an artist would, and waits for a frame that differs.
+fn the_preview_follows(h: &mut Harness<'_, Editor>, effect: &str, parameter: &str, value: f32) {
+    let ctx = h.ctx.clone();
+    assert!(
+        h.state_mut()
+            .wait_for_preview(&ctx, 0, Duration::from_secs(120)),
+        "{effect}: a preview frame arrives: {}",
+        h.state().live.status
+    );
+    h.run_steps(2);
+    let (frames, hash) = (h.state().live.frames, h.state().live.hash);
+    // an artist's change: the preview follows
+    set_parameter(h, parameter, Value::F32(value));
+    h.run_steps(2);
+    assert!(
+        h.state_mut()
+            .wait_for_preview(&ctx, frames, Duration::from_secs(120)),
+        "{effect}: no new frame"
+    );
+    h.run_steps(2);
+    assert_ne!(
+        h.state().live.hash,
+        hash,
+        "{effect}: {parameter} changed nothing"
+    );
+}
+
+#[test]
+fn the_built_in_lens_effects_open_change_and_preview() {
+    let _gpu = crate::render::lock();
+    crate::render::gpu();
+    for (effect, parameter, value) in [
+        ("windscreen", "refraction", 1.5),
+        ("lens_drops", "opacity", 0.1),
+    ] {
+        let state = tempfile::tempdir().unwrap();
+        let doc = Doc::builtin_effect(effect).unwrap();
+        // behind glass at night in heavy rain, at motorway speed
+        assert_eq!(doc.preset.traffic.speed_kmh, 90.0);
+        assert_eq!(
+            doc.preset.weather.sky,
+            rainforge_presets::weather::Sky::Night
+        );
+        let mut h = harness(editor(doc, state.path(), true));
+        settle(&mut h);
         assert!(
-            h.state_mut()
-                .wait_for_preview(&ctx, 0, Duration::from_secs(120)),
-            "{effect}: a preview frame arrives: {}",
-            h.state().live.status
+            h.state().session.failed().is_none(),
+            "{effect}: {:?}",
+            h.state().session.failed()
         );
-        h.run_steps(2);
-        let (frames, hash) = (h.state().live.frames, h.state().live.hash);
-        // an artist's change: the preview follows
-        set_parameter(&mut h, parameter, Value::F32(value));
-        h.run_steps(2);
-        assert!(
-            h.state_mut()
-                .wait_for_preview(&ctx, frames, Duration::from_secs(120)),
-            "{effect}: no new frame"
-        );
-        h.run_steps(2);
-        assert_ne!(
-            h.state().live.hash,
-            hash,
-            "{effect}: {parameter} changed nothing"
-        );
+        the_preview_follows(&mut h, effect, parameter, value);
     }
 }
 

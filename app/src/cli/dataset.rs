@@ -753,6 +753,11 @@ pub(crate) fn sample_files(
         Box::new(|| encode_png(labels.rain_png().into())),
     ));
     jobs.push((
+        "lens_file_name",
+        format!("{stem}_lens.png"),
+        Box::new(|| encode_png(labels.lens_png().into())),
+    ));
+    jobs.push((
         "water_png",
         format!("{stem}_water.png"),
         Box::new(|| encode_png(image::DynamicImage::ImageRgb16(labels.water_png()))),
@@ -796,7 +801,7 @@ struct SampleFiles {
 }
 
 /// The files of a sample: their column, suffix and what they hold.
-const FILE_DOCS: [(&str, &str, &str); 9] = [
+const FILE_DOCS: [(&str, &str, &str); 10] = [
     (
         "image_file_name",
         ".png",
@@ -835,7 +840,12 @@ const FILE_DOCS: [(&str, &str, &str); 9] = [
     (
         "rain_file_name",
         "_rain.png",
-        "16-bit opacity of the particles (streaks, splashes, spray) over the pixel x 65535: rainy ~ wet x (1 - a) + their light",
+        "16-bit opacity of the particles (streaks, splashes, spray) over the pixel x 65535: rainy ~ wet x (1 - a) + their light; the drops on the glass are apart, in _lens.png",
+    ),
+    (
+        "lens_file_name",
+        "_lens.png",
+        "16-bit opacity of the drops on the glass before the camera (the lens effects: windscreen, lens_drops) over the pixel x 65535; 0 everywhere without them",
     ),
     (
         "water_png",

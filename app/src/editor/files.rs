@@ -102,6 +102,13 @@ impl Doc {
             Some("lights") => preset.weather.sky = rainforge_presets::weather::Sky::Night,
             _ => {}
         }
+        // drops on the glass: heavy rain at night, driven at motorway speed
+        // (the lamps glint and refract in them, the air stream runs them up)
+        if rainforge_graph::nodes::is_lens_effect(&preset.graph) {
+            preset.weather = Weather::raining(25.0, 900.0);
+            preset.weather.sky = rainforge_presets::weather::Sky::Night;
+            preset.traffic.speed_kmh = 90.0;
+        }
         Doc {
             path,
             kind: DocKind::Graph,

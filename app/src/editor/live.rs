@@ -572,6 +572,15 @@ impl LivePreview {
         let mut f = frame_state(&wt, &d, self.camera.preset, self.reflections);
         f.camera = self.camera.camera();
         f.car_speed_kmh = Some(session.doc().preset.traffic.speed_kmh);
+        // a camera effect previews behind glass driven at the traffic's
+        // speed (the street stands still: the glass meets the air and the
+        // rain as the moving car's does)
+        if rainforge_graph::nodes::is_lens_effect(session.graph()) {
+            let c = f.camera;
+            let ahead = c.target - c.position;
+            let ahead = glam::Vec3::new(ahead.x, 0.0, ahead.z).normalize_or_zero();
+            f.camera_velocity = ahead * session.doc().preset.traffic.speed_kmh / 3.6;
+        }
         // the clock playing a minute of rain a second: the effects and the
         // water carry on from frame to frame instead of starting again
         f.continuous = self.playing;

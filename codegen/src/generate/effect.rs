@@ -193,7 +193,12 @@ pub(crate) fn effect(graph: &Graph, lib: &Library, analysis: &Analysis) -> Gener
         wgsl,
         Interface {
             contract_version: fx::CONTRACT_VERSION,
-            entry_point: fx::FRAGMENT_ENTRY.into(),
+            entry_point: if lens.is_some() {
+                fx::LENS_FRAGMENT_ENTRY
+            } else {
+                fx::FRAGMENT_ENTRY
+            }
+            .into(),
             gbuffer_targets: 0,
             uniforms,
             sampler: None,

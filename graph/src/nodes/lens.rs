@@ -14,6 +14,13 @@ pub const LENS_OUTPUT: &str = "lens.output";
 /// The kind id of the node that merges touching drops on the glass.
 pub const LENS_MERGE: &str = "lens.merge";
 
+/// Whether a graph is a camera effect: its output context draws on the
+/// glass before the camera.
+pub fn is_lens_effect(graph: &crate::Graph) -> bool {
+    graph.kind == crate::document::GraphKind::Effect
+        && graph.nodes.iter().any(|n| n.kind == LENS_OUTPUT)
+}
+
 pub(super) fn definitions() -> Vec<NodeDef> {
     vec![
         node("lens.glass", "Glass", Lens, "The glass before the camera, in the world: a plane `distance` m ahead of the eye along the camera's horizontal forward, tilted `tilt` degrees from the horizontal (90: an upright lens cover; 25-35: a raked windscreen), `width` x `height` m around the point straight ahead. Its normal, up (along the glass) and right axes, its area; gravity along it and the air stream over it at a point (glass coordinates: x right, y up along the glass, m), from the wind and the camera's velocity: a car at speed drives the air up the windscreen, spreading out by `spread` at its sides.")

@@ -35,7 +35,7 @@ mod wet;
 
 pub use field::{field_seed, period};
 pub use force::{KERB_AND_PAVEMENT, KERB_HEIGHT, ROAD_HALF_WIDTH, ground_height};
-pub use lens::{LENS_MERGE, LENS_OUTPUT};
+pub use lens::{LENS_MERGE, LENS_OUTPUT, is_lens_effect};
 pub use noise::{cellular, fbm, gradient_noise, value_noise};
 pub use particle::random4;
 

@@ -25,9 +25,11 @@ pub const SPLASH: u8 = 11;
 pub const SPRAY: u8 = 12;
 pub const GLOW: u8 = 13;
 pub const OTHER: u8 = 14;
+/// Water on the glass before the camera (a lens effect's drops).
+pub const LENS_DROP: u8 = 15;
 
 /// Every class, by id.
-pub const CLASSES: [Class; 15] = [
+pub const CLASSES: [Class; 16] = [
     Class {
         id: UNLABELLED,
         name: "unlabelled",
@@ -102,6 +104,11 @@ pub const CLASSES: [Class; 15] = [
         id: OTHER,
         name: "other",
         color: [110, 90, 60],
+    },
+    Class {
+        id: LENS_DROP,
+        name: "lens_drop",
+        color: [0, 90, 255],
     },
 ];
 

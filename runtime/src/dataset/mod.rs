@@ -41,6 +41,10 @@ pub struct FrameLabels {
     pub wet: image::RgbaImage,
     /// The frame's effects, in the order of their numbers.
     pub effect_names: Vec<String>,
+    /// Per pixel: the opacity of the drops on the glass.
+    pub lens: Vec<f32>,
+    /// How many of the effects (the last ones) are lens effects.
+    pub lens_effects: usize,
 }
 
 /// The label images of a frame.
@@ -59,6 +63,9 @@ pub struct Labels {
     pub wetness: Vec<f32>,
     /// Standing water, mm.
     pub water_mm: Vec<f32>,
+    /// The opacity of the drops on the glass before the camera (the lens
+    /// effects), 0 to 1; `rain` leaves them out.
+    pub lens: Vec<f32>,
 }
 
 /// Metres along the view axis of a raw depth `d` (0 at the near plane, 1 at
@@ -75,7 +82,14 @@ impl FrameLabels {
     /// The label images, with standing water in mm of `puddle_depth_mm`.
     pub fn labels(&self, puddle_depth_mm: f32) -> Labels {
         let n = self.ids.len();
-        let effect_class: Vec<u8> = self.effect_names.iter().map(|e| of_effect(e)).collect();
+        // the lens effects (the last ones) are water on the glass
+        let world = self.effect_names.len().saturating_sub(self.lens_effects);
+        let effect_class: Vec<u8> = self
+            .effect_names
+            .iter()
+            .enumerate()
+            .map(|(i, e)| if i >= world { LENS_DROP } else { of_effect(e) })
+            .collect();
         let of_effect_number =
             |k: usize| k.checked_sub(1).and_then(|i| effect_class.get(i).copied());
         let mut out = Labels {
@@ -87,6 +101,7 @@ impl FrameLabels {
             rain: Vec::with_capacity(n),
             wetness: Vec::with_capacity(n),
             water_mm: Vec::with_capacity(n),
+            lens: Vec::with_capacity(n),
         };
         for i in 0..n {
             let id = self.ids[i];
@@ -125,6 +140,8 @@ impl FrameLabels {
             out.semantic.push(class);
             out.instance.push(instance);
             out.rain.push(opacity.clamp(0.0, 1.0));
+            out.lens
+                .push(self.lens.get(i).copied().unwrap_or(0.0).clamp(0.0, 1.0));
             out.wetness
                 .push(if drawn { wetness.clamp(0.0, 1.0) } else { 0.0 });
             out.water_mm.push(if drawn {
@@ -197,6 +214,13 @@ impl Labels {
     /// `_rain.png`: 16-bit opacity of the effects (65535: opaque).
     pub fn rain_png(&self) -> image::ImageBuffer<image::Luma<u16>, Vec<u16>> {
         image::ImageBuffer::from_raw(self.width, self.height, u16s(&self.rain, 65535.0))
+            .expect("one value per pixel")
+    }
+
+    /// `_lens.png`: 16-bit opacity of the drops on the glass (65535:
+    /// opaque).
+    pub fn lens_png(&self) -> image::ImageBuffer<image::Luma<u16>, Vec<u16>> {
+        image::ImageBuffer::from_raw(self.width, self.height, u16s(&self.lens, 65535.0))
             .expect("one value per pixel")
     }
 

@@ -4,19 +4,22 @@
 // effects' opacity (1 - what they let through, which the HDR alpha
 // carries), the wetness and the standing water; which effect hides most of
 // the pixel and how much, which adds the largest share of its light
-// without hiding it (a glow) and that share, and the albedo's luminance.
+// without hiding it (a glow) and that share, and the albedo's luminance;
+// and apart, the opacity of the drops on the glass (the lens effects, the
+// last ones drawn): the world's effects' opacity leaves them out.
 
 @group(0) @binding(0) var snapshots: texture_2d_array<f32>;
 @group(0) @binding(1) var depth_map: texture_depth_2d;
 @group(0) @binding(2) var g_albedo: texture_2d<f32>;
 @group(0) @binding(3) var g_emission: texture_2d<f32>;
 @group(0) @binding(4) var g_water: texture_2d<f32>;
-// x: effects drawn this frame
+// x: effects drawn this frame, y: the first lens effect's number (0: none)
 @group(0) @binding(5) var<uniform> info: vec4<u32>;
 
 struct Values {
     @location(0) values: vec4<f32>,
     @location(1) effects: vec4<f32>,
+    @location(2) lens: vec4<f32>,
 }
 
 @vertex
@@ -41,7 +44,11 @@ fn fs_values(@builtin(position) position: vec4<f32>) -> Values {
     var hider = 0.0;
     var adds = 0.0;
     var adder = 0.0;
+    var world = 1.0;
     for (var k = 1u; k <= info.x; k++) {
+        if k == info.y {
+            world = before.a;
+        }
         let after = textureLoad(snapshots, px, k, 0);
         let through = after.a / max(before.a, 1e-6);
         let opacity = saturate(1.0 - through);
@@ -57,9 +64,15 @@ fn fs_values(@builtin(position) position: vec4<f32>) -> Values {
         }
         before = after;
     }
-    let opacity = saturate(1.0 - before.a);
+    var opacity = saturate(1.0 - before.a);
+    var lens = 0.0;
+    if info.y > 0u && info.y <= info.x {
+        opacity = saturate(1.0 - world);
+        lens = saturate(1.0 - before.a / max(world, 1e-6));
+    }
     return Values(
         vec4<f32>(depth, opacity, wetness, water),
         vec4<f32>(hider + 32.0 * adder, hides, adds, luminance(albedo.rgb)),
+        vec4<f32>(lens, 0.0, 0.0, 0.0),
     );
 }

@@ -8,6 +8,9 @@
 //!   the effects' opacity over the pixel (the HDR alpha after the effects:
 //!   the product of what each let through), the G-buffer's wetness and
 //!   standing water;
+//! - **lens** ([`crate::targets::LABEL_LENS`]): the opacity of the drops
+//!   on the glass (the lens effects, drawn last; the values' opacity is
+//!   then the world's effects');
 //! - **effects** ([`crate::targets::LABEL_EFFECTS`]): which effect hides
 //!   most of the pixel and how much, which adds the largest share of its
 //!   light without hiding it (a glow), the albedo's luminance (paint).
@@ -51,10 +54,12 @@ pub struct LabelPass {
     info: wgpu::Buffer,
     /// The effects the frame has.
     effects: u32,
+    /// How many of them are lens effects (drawn last).
+    lens: u32,
 }
 
 impl LabelPass {
-    pub fn new(s: &Shared, effects: u32) -> LabelPass {
+    pub fn new(s: &Shared, effects: u32, lens: u32) -> LabelPass {
         let device = s.device;
         let ids = module(device, "label ids", ids_source());
         let id_pipeline = |vs: &'static str| {
@@ -107,6 +112,7 @@ impl LabelPass {
                 targets: &[
                     crate::gpu::target(crate::targets::LABEL_VALUES),
                     crate::gpu::target(crate::targets::LABEL_EFFECTS),
+                    crate::gpu::target(crate::targets::LABEL_LENS),
                 ],
                 depth: None,
             },
@@ -125,6 +131,7 @@ impl LabelPass {
             group: None,
             info,
             effects,
+            lens: lens.min(effects),
         }
     }
 
@@ -222,7 +229,14 @@ impl Pass for LabelPass {
         gpu: &crate::gpu::Gpu,
         ctx: &FrameContext,
     ) -> Result<(), crate::gpu::RenderError> {
-        let info = [self.drawn(ctx.state), 0, 0, 0];
+        // the lens effects are the last ones drawn
+        let drawn = self.drawn(ctx.state);
+        let lens_from = if drawn > 0 && self.lens > 0 {
+            drawn - self.lens + 1
+        } else {
+            0
+        };
+        let info = [drawn, lens_from, 0, 0];
         gpu.queue
             .write_buffer(&self.info, 0, bytemuck::cast_slice(&info));
         Ok(())
@@ -267,6 +281,7 @@ impl Pass for LabelPass {
             &[
                 crate::gpu::clear(&l.values_view),
                 crate::gpu::clear(&l.effects_view),
+                crate::gpu::clear(&l.lens_view),
             ],
             None,
         );

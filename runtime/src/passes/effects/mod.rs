@@ -426,6 +426,14 @@ impl EffectsPass {
         }
     }
 
+    /// How many of the effects are lens effects (the last ones, drawn
+    /// over the frame the others made).
+    pub fn lens_count(&self) -> usize {
+        self.effects.iter().filter(|e| e.lens.is_some()).count()
+    }
+
+    /// The effects' names, in the order they are drawn: the world's, then
+    /// the lens effects.
     pub fn names(&self) -> Vec<&str> {
         self.effects.iter().map(|e| e.name.as_str()).collect()
     }
