@@ -1274,6 +1274,7 @@ struct LensVertex {
     @location(3) @interpolate(flat) look: vec4<f32>,  // blur, refraction, glint's place
     @location(4) @interpolate(flat) glint: vec4<f32>, // its radiance, the drop's opacity
     @location(5) @interpolate(flat) tint: vec3<f32>,
+    @location(6) @interpolate(flat) axes: vec4<f32>,  // its radii in NDC
 }
 
 // One triangle per drop around the disc of its blurred radius and its trail.
@@ -1291,11 +1292,20 @@ fn vs_lens(@builtin(vertex_index) vi: u32) -> LensVertex {
         return out;
     }
     let tq = vec2<f32>(t.x * ay.y - t.y * ay.x, ax.x * t.y - ax.y * t.x) / det;
+    // a triangle along the trail, its base behind the disc of the blurred
+    // drop (its sides clear of the disc) and its apex past the trail's end
+    // (the trail tapers to it)
     let k = 1.1 + item.corners[2].x;
-    let lo = min(vec2<f32>(0.0), tq) - vec2<f32>(k);
-    let hi = max(vec2<f32>(0.0), tq) + vec2<f32>(k);
-    let size = hi - lo;
-    let q = array<vec2<f32>, 3>(lo, lo + vec2<f32>(2.0 * size.x, 0.0), lo + vec2<f32>(0.0, 2.0 * size.y))[vi % 3u];
+    let l = length(tq);
+    var along = vec2<f32>(0.0, 1.0);
+    if l > 1e-4 {
+        along = tq / l;
+    }
+    let across = vec2<f32>(-along.y, along.x);
+    let apex = max(l + 0.2, 2.0 * k);
+    let h = k * (apex + k) / sqrt(apex * apex - k * k);
+    let r = array<vec2<f32>, 3>(vec2<f32>(-k, -h), vec2<f32>(-k, h), vec2<f32>(apex, 0.0))[vi % 3u];
+    let q = r.x * along + r.y * across;
     out.clip = vec4<f32>(c + q.x * ax + q.y * ay, 0.0, 1.0);
     out.q = q;
     out.trail = tq;
@@ -1303,6 +1313,7 @@ fn vs_lens(@builtin(vertex_index) vi: u32) -> LensVertex {
     out.look = item.corners[2];
     out.glint = item.corners[3];
     out.tint = item.color.rgb;
+    out.axes = item.corners[1];
     return out;
 }
 
@@ -1320,13 +1331,16 @@ fn fs_lens(v: LensVertex) -> @location(0) vec4<f32> {
     // light spread with it)
     let spread = 1.0 / ((1.0 + blur) * (1.0 + blur));
     let drop_a = smoothstep(1.0 + edge, 1.0 - edge, rq) * min(1.0, spread * (1.0 + edge) * (1.0 + edge)) * v.glint.w;
-    // its trail: a film most of its width, thinning to nothing at its end
+    // its trail: a film most of its width, tapering to nothing at its end
     let tl = dot(v.trail, v.trail);
     var trail_a = 0.0;
+    // where the trail's film is, from its middle line (in radii)
+    var off = vec2<f32>(0.0);
     if tl > 1e-6 {
         let s = clamp(dot(v.q, v.trail) / tl, 0.0, 1.0);
-        let d = length(v.q - s * v.trail);
-        trail_a = 0.6 * smoothstep(0.7 + edge, 0.7 - edge, d) * (1.0 - s) * v.glint.w;
+        off = v.q - s * v.trail;
+        let half = 0.7 * (1.0 - s);
+        trail_a = 0.6 * smoothstep(half + edge, half - edge, length(off)) * (1.0 - s) * v.glint.w;
     }
     if drop_a <= 0.0 && trail_a <= 0.0 {
         discard;
@@ -1337,15 +1351,21 @@ fn fs_lens(v: LensVertex) -> @location(0) vec4<f32> {
     let refraction = v.look.y;
     let q = v.q / max(rq, 1.0);
     let at = v.centre - q * refraction * (1.0 + 0.25 * dot(q, q));
-    let b = 0.35 * refraction * min(blur, 2.0) + 0.004;
-    var image = 0.4 * rf_lens_sample(at);
-    image = image + 0.15 * (rf_lens_sample(at + vec2<f32>(b, 0.0)) + rf_lens_sample(at - vec2<f32>(b, 0.0)) + rf_lens_sample(at + vec2<f32>(0.0, b)) + rf_lens_sample(at - vec2<f32>(0.0, b)));
+    var image = rf_lens_sample(at);
+    if drop_a > 0.0 && blur > 0.25 {
+        // out of focus: its image blurred too (four more samples)
+        let b = 0.35 * refraction * min(blur, 2.0);
+        image = 0.4 * image + 0.15 * (rf_lens_sample(at + vec2<f32>(b, 0.0)) + rf_lens_sample(at - vec2<f32>(b, 0.0)) + rf_lens_sample(at + vec2<f32>(0.0, b)) + rf_lens_sample(at - vec2<f32>(0.0, b)));
+    }
     let rim = 1.0 - 0.65 * smoothstep(0.55, 1.0, min(rq, 1.0));
     let g = v.glint.rgb * exp(-dot(q - v.look.zw, q - v.look.zw) / 0.015) / 0.047;
     let drop_c = v.tint * image * rim + g + 0.04 * fx.ambient.rgb * (1.0 - rim);
-    // the film: the frame a little out of place and dimmed
+    // the film: a thin cylindrical lens along the trail, the frame beside it
+    // mirrored across its middle line and dimmed
     let here = vec2<f32>(2.0 * v.clip.x / max(fx.camera_velocity.w, 1.0) - 1.0, 1.0 - 2.0 * v.clip.y / max(fx.camera_right.w, 1.0));
-    let film_c = 0.85 * v.tint * rf_lens_sample(here + 0.08 * (here - v.centre));
+    let across = off.x * v.axes.xy + off.y * v.axes.zw;
+    // and the lamps' glint running along it
+    let film_c = 0.85 * v.tint * rf_lens_sample(here - 4.0 * refraction * across) + 0.03 * v.glint.rgb / 0.047;
     let a = drop_a + trail_a * (1.0 - drop_a);
     let c = drop_c * drop_a + film_c * trail_a * (1.0 - drop_a);
     return vec4<f32>(c, saturate(a));

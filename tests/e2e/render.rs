@@ -965,6 +965,10 @@ fn cars_drive_at_the_set_speed_from_the_seed_and_the_time() {
     assert!(r.err.contains("--car-speed"), "{}", r.err);
 }
 
+fn passes_of(scenes: &[serde_json::Value], id: &str) -> serde_json::Value {
+    scenes.iter().find(|s| s["id"] == id).unwrap()["passes"].clone()
+}
+
 #[test]
 fn bench_prints_its_figures_as_json_with_stable_scene_ids() {
     let _g = lock();
@@ -1009,6 +1013,8 @@ fn bench_prints_its_figures_as_json_with_stable_scene_ids() {
             "rain-25-off",
             "spray-90",
             "spray-90-off",
+            "spray-90-ego",
+            "lens-90",
             "update-1m",
             "bake-1024",
             "bake-2048"
@@ -1034,6 +1040,9 @@ fn bench_prints_its_figures_as_json_with_stable_scene_ids() {
     // a dataset's sample over the rainy frame alone
     assert!(doc["dataset_over_render"].as_f64().unwrap() > 0.0);
     assert!(doc["labels_over_render"].as_f64().unwrap() > 0.0);
+    // the windscreen's frame over the same frame without it
+    assert!(doc["lens_over_without"].as_f64().unwrap() > 0.0);
+    assert!(passes_of(scenes, "lens-90")["effects"].as_f64().unwrap() > 0.0);
     // each effects-on frame over the same frame with its effects off
     for id in ["rain-25", "rain-25-full", "spray-90", "ripples"] {
         assert!(

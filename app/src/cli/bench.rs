@@ -715,6 +715,60 @@ fn effect_rows(b: &mut Bench) -> Result<(), Failure> {
             );
         }
     }
+    // the windscreen: spray-90's frame seen from a driver riding at 90 km/h
+    // (the glass meets the air and the rain at that speed), with the drops
+    // on the glass and without them
+    rain_weather.rain_rate = 10.0;
+    let windscreen = effects_of_preset(
+        &rainforge_presets::Preset {
+            effects: vec![rainforge_presets::preset::EffectRef::builtin("windscreen")],
+            ..night.clone()
+        },
+        Path::new("."),
+    )
+    .map_err(usage)?;
+    for (id, with_glass) in [("spray-90-ego", false), ("lens-90", true)] {
+        let mut renderer =
+            Renderer::new(b.gpu, &material, &fast, b.size.0, b.size.1).map_err(usage)?;
+        let mut effects = all_effects.clone();
+        if with_glass {
+            effects.extend(windscreen.iter().cloned());
+        }
+        renderer.set_effects(b.gpu, &effects).map_err(usage)?;
+        let t0 = rain_weather.time;
+        let state_at = |k: u32| {
+            let (wk, d) = weather_at(&rain_weather, t0 + k as f32 / 30.0);
+            let mut s = frame_state(&wk, &d, CameraPreset::Driver, true);
+            let ahead = s.camera.target - s.camera.position;
+            s.camera_velocity = glam::Vec3::new(ahead.x, 0.0, ahead.z).normalize() * 25.0;
+            s
+        };
+        let (times, passes) = time_sequence(&renderer, b.gpu, &state_at, b.frames)?;
+        let stats = renderer.effect_stats(b.gpu).map_err(usage)?;
+        let glass = stats
+            .iter()
+            .find(|(n, _)| n == "windscreen")
+            .map(|(_, s)| {
+                format!(
+                    ", windscreen: {} drops, {:.0} impacts/s, {:.1} % of the frame covered",
+                    s.live,
+                    s.spawned_per_s,
+                    100.0 * s.covered_fraction.unwrap_or(0.0)
+                )
+            })
+            .unwrap_or_default();
+        push(
+            &mut b.rows,
+            id,
+            format!(
+                "night, wet, 10 mm/h, cars and camera at 90 km/h, rain, splashes, spray, glows{glass} (wet-night-road)"
+            ),
+            night.name.clone(),
+            renderer.triangles(),
+            median_of(times),
+            pass_ms(&passes),
+        );
+    }
     Ok(())
 }
 
@@ -871,6 +925,10 @@ fn report(
     .iter()
     .filter_map(|(id, off)| Some((*id, ms_of(id)? / ms_of(off)?)))
     .collect();
+    // the drops on the windscreen against the same frame without them
+    let lens_ratio = ms_of("lens-90")
+        .zip(ms_of("spray-90-ego"))
+        .map(|(a, b)| a / b);
     let scene_ratio = ms_of("scene-1m").zip(ms_of("puddles")).map(|(a, b)| a / b);
     let dataset_ratio = ms_of("dataset-1080")
         .zip(ms_of("render-1080"))
@@ -901,6 +959,7 @@ fn report(
             "scene_1m_import_ms": import_ms,
             "dataset_over_render": dataset_ratio,
             "labels_over_render": labels_ratio,
+            "lens_over_without": lens_ratio,
             "effects_on_over_off": effect_ratios
                 .iter()
                 .map(|(id, r)| (id.to_string(), serde_json::json!(r)))
@@ -939,6 +998,11 @@ fn report(
         s.push_str(&format!(" {id} {r:.2}x"));
     }
     s.push('\n');
+    if let Some(r) = lens_ratio {
+        s.push_str(&format!(
+            "lens-90 / spray-90-ego (the same frame without the windscreen): {r:.2}x\n"
+        ));
+    }
     if let (Some(r), Some(import_ms)) = (scene_ratio, import_ms) {
         s.push_str(&format!(
             "scene-1m / puddles: {r:.2}x; the scene's import: {import_ms:.0} ms\n"
