@@ -315,14 +315,14 @@ mod tests {
                 [0.0, 0.0],
                 [0.0, 0.0, speed],
                 g.normal,
-                1.2,
+                1.12,
                 0.0,
                 0.5,
             )
             .rate
         };
         for speed in [0.0f32, 10.0, 25.0] {
-            let r = reference(25.0, [0.0, 0.0, speed as f64], g.normal, 1.2);
+            let r = reference(25.0, [0.0, 0.0, speed as f64], g.normal, 1.12);
             let got = at(speed) as f64;
             assert!(
                 (got / r - 1.0).abs() < 0.01,
@@ -347,8 +347,10 @@ mod tests {
             "{} against {flux}",
             flat.rate
         );
-        // at 90 km/h several times the parked car's
+        // at 90 km/h several times the parked car's: 23,800 against 4,900 a
+        // second on the built-in windscreen's 1.12 m²
         assert!(at(25.0) > 3.0 * at(0.0), "{} against {}", at(25.0), at(0.0));
+        assert!((4800.0..5000.0).contains(&at(0.0)) && (23_700.0..23_900.0).contains(&at(25.0)));
         // a shelter takes its share
         let half = impacts(
             25.0,
@@ -357,7 +359,7 @@ mod tests {
             [0.0, 0.0],
             [0.0; 3],
             g.normal,
-            1.2,
+            1.12,
             0.5,
             0.5,
         );
@@ -477,6 +479,25 @@ mod tests {
         assert!(parked.velocity[1] < 0.0, "parked: down");
         assert!(fast.velocity[1] > 0.0, "at 90 km/h: up");
         assert!(fast.critical < parked.critical);
+        // the built-in windscreen's figures (its air share 0.7): parked a
+        // drop slides above 3.4 mm, at 90 km/h above 0.4 mm
+        let critical = |speed: f32| {
+            slide(
+                1e-3,
+                [0.0; 3],
+                gravity,
+                air_at(speed),
+                0.7,
+                50.0,
+                0.23,
+                1.0,
+                30.0,
+                0.03,
+            )
+            .critical
+        };
+        assert!((3.2..3.6).contains(&critical(0.0)), "{}", critical(0.0));
+        assert!((0.3..0.5).contains(&critical(25.0)), "{}", critical(25.0));
     }
 
     #[test]

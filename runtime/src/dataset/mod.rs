@@ -282,6 +282,8 @@ mod tests {
             effects,
             wet: image::RgbaImage::new(1, 1),
             effect_names: vec!["rain".into(), "glow".into()],
+            lens: Vec::new(),
+            lens_effects: 0,
         }
     }
 
@@ -330,5 +332,21 @@ mod tests {
         assert_eq!(l.instance_boxes(), vec![(3, 1, [4, 0, 4, 0])]);
         let exr = l.depth_exr().unwrap();
         assert!(exr.starts_with(&[0x76, 0x2f, 0x31, 0x01]));
+    }
+
+    #[test]
+    fn the_lens_effects_are_drops_on_the_glass_with_their_own_mask() {
+        // the second effect drawn on the glass, whatever its name
+        let mut f = frame(
+            vec![ROAD as u32, ROAD as u32],
+            vec![[0.9, 0.2, 0.0, 0.0]; 2],
+            vec![[2.0, 0.5, 0.0, 0.3], [1.0, 0.5, 0.0, 0.3]],
+        );
+        f.lens = vec![0.5, 0.0];
+        f.lens_effects = 1;
+        let l = f.labels(10.0);
+        assert_eq!(l.semantic, [LENS_DROP, RAIN_STREAK]);
+        assert_eq!(l.lens_png().as_raw(), &[32768, 0]);
+        assert_eq!(l.rain_png().as_raw()[0], 13107);
     }
 }
