@@ -1,6 +1,7 @@
 //! Water on the glass before the camera: the glass, the impacts of the
-//! rain on it, the drops sliding, merging and wiped, and the lens output
-//! context that draws them (`crate::lens` holds their physics).
+//! rain on it, the drops sliding, merging and wiped (`crate::lens` holds
+//! their physics). The lens output context that draws them is an output
+//! node (`output.rs`).
 //!
 //! Each node's definition (ports, defaults, ranges, docs) in [`definitions`],
 //! what it computes on the CPU in [`eval`], keyed by kind; its WGSL is in
@@ -88,17 +89,6 @@ pub(super) fn definitions() -> Vec<NodeDef> {
             .o("merged", OF, "1 where the drop took in others at this step.")
             .preview_note("Merging needs the drops around: the preview shows 0.")
             .only(UPDATE).0,
-        node(LENS_OUTPUT, "Lens output", Output, "Output context of a camera effect (space: lens): each live particle is a drop on the glass at its position (glass coordinates), drawn in front of the frame as a thick lens: the frame behind it seen small and upside down through it (the scene colour sampled through the drop), blurred by its defocus, smeared along its trail, glinting with the lamps and headlights.")
-            .r("diameter", F, f(0.003), (0.0, 0.2), "The drop's contact diameter on the glass, m.")
-            .color("tint", vec3(1.0, 1.0, 1.0), "What the water lets through (linear RGB).")
-            .r("alpha", F, f(1.0), (0.0, 1.0), "Opacity of the drop's image over the frame.")
-            .i("trail", V3, vec3(0.0, 0.0, 0.0), "The wet trail it leaves behind it on the glass (glass coordinates, m: its far end from the drop).")
-            .r("refraction", F, f(0.3), (0.0, 2.0), "How much of the frame a drop shows: the drop's radius spans this share of the frame's half width, inverted.")
-            .r("blur", F, f(0.0), (0.0, 0.2), "The defocus blur's diameter on the glass, m (Defocus).")
-            .r("glint", F, f(1.0), (0.0, 20.0), "Gain on the glints of the lamps and headlights.")
-            .r("distance", F, f(0.7), (0.005, 5.0), "From the eye to the glass, m (Glass's).")
-            .r("tilt", F, f(30.0), (5.0, 90.0), "The glass's angle from the horizontal, degrees (Glass's).")
-            .only(&[Stage::Output]).0,
     ]
 }
 
@@ -188,7 +178,6 @@ pub(super) fn eval(kind: &str) -> Option<EvalFn> {
         },
         // the neighbours are the GPU's
         LENS_MERGE => |_| vec![f(0.0)],
-        LENS_OUTPUT => |a| a.inputs.to_vec(),
         _ => return None,
     };
     Some(e)

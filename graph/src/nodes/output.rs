@@ -69,6 +69,17 @@ pub(super) fn definitions() -> Vec<NodeDef> {
             .s("slices", SettingKind::Int { min: 0, max: 16 }, Setting::Int(6), "Depth slices, spaced geometrically (0: no layer).")
             .s("resolution", SettingKind::Choice(&["auto", "full", "half", "quarter"]), Setting::Text("auto".into()), "The resolution it is drawn at, composited over the frame with an upsample that keeps to the scene's depth edges: its far drops are a pixel wide at that resolution (half: a quarter of the pixels to draw). auto: full below 720 lines (a smaller image has no pixels to spare for the streaks), half from 720, quarter from 2160.")
             .only(&[Stage::Output]).0,
+        node(super::LENS_OUTPUT, "Lens output", Output, "Output context of a camera effect (space: lens): each live particle is a drop on the glass at its position (glass coordinates), drawn in front of the frame as a thick lens: the frame behind it seen small and upside down through it (the scene colour sampled through the drop), blurred by its defocus, smeared along its trail, glinting with the lamps and headlights.")
+            .r("diameter", F, f(0.003), (0.0, 0.2), "The drop's contact diameter on the glass, m.")
+            .color("tint", vec3(1.0, 1.0, 1.0), "What the water lets through (linear RGB).")
+            .r("alpha", F, f(1.0), (0.0, 1.0), "Opacity of the drop's image over the frame.")
+            .i("trail", V3, vec3(0.0, 0.0, 0.0), "The wet trail it leaves behind it on the glass (glass coordinates, m: its far end from the drop).")
+            .r("refraction", F, f(0.3), (0.0, 2.0), "How much of the frame a drop shows: the drop's radius spans this share of the frame's half width, inverted.")
+            .r("blur", F, f(0.0), (0.0, 0.2), "The defocus blur's diameter on the glass, m (Defocus).")
+            .r("glint", F, f(1.0), (0.0, 20.0), "Gain on the glints of the lamps and headlights.")
+            .r("distance", F, f(0.7), (0.005, 5.0), "From the eye to the glass, m (Glass's).")
+            .r("tilt", F, f(30.0), (5.0, 90.0), "The glass's angle from the horizontal, degrees (Glass's).")
+            .only(&[Stage::Output]).0,
         node("effect.output", "Output", Output, "Output context: how a live particle is drawn each frame, as a camera-facing quad stretched along `streak` (a motion-blurred streak) or, for a zero streak, a square. Blended over the lit scene before tone mapping, hidden behind geometry.")
             .i("color", V3, vec3(1.0, 1.0, 1.0), "Radiance of the particle (linear RGB, the units of the lit scene).")
             .r("alpha", F, f(1.0), (0.0, 1.0), "Opacity where the particle covers the pixel fully.")
@@ -88,9 +99,12 @@ pub(super) fn eval(kind: &str) -> Option<EvalFn> {
         // the material output: its inputs, as the runtime receives them
         crate::definition::MATERIAL_OUTPUT => |a| a.inputs.to_vec(),
         // effect contexts: likewise
-        "effect.spawn" | "effect.initialize" | "effect.update" | "effect.output" | "rain.layer" => {
-            |a| a.inputs.to_vec()
-        }
+        "effect.spawn"
+        | "effect.initialize"
+        | "effect.update"
+        | "effect.output"
+        | "rain.layer"
+        | super::LENS_OUTPUT => |a| a.inputs.to_vec(),
         _ => return None,
     };
     Some(e)
