@@ -426,7 +426,19 @@ fn shards_in_parallel_equal_the_whole_run_and_a_killed_run_resumes_to_it() {
     .spawn()
     .unwrap();
     let records = killed.join(".rainforge/records");
-    let count = || std::fs::read_dir(&records).map(|d| d.count()).unwrap_or(0);
+    // the records written (not a record being written: its temporary file,
+    // `.NNNNNN.json.tmp-PID`, is in the same folder until it is renamed)
+    let count = || {
+        std::fs::read_dir(&records)
+            .map(|d| {
+                d.filter(|e| {
+                    e.as_ref()
+                        .is_ok_and(|e| !e.file_name().to_string_lossy().starts_with('.'))
+                })
+                .count()
+            })
+            .unwrap_or(0)
+    };
     let start = std::time::Instant::now();
     while count() < 2 && start.elapsed().as_secs() < 300 {
         std::thread::sleep(std::time::Duration::from_millis(5));

@@ -13,7 +13,8 @@
 @group(0) @binding(2) var g_albedo: texture_2d<f32>;
 @group(0) @binding(3) var g_emission: texture_2d<f32>;
 @group(0) @binding(4) var g_water: texture_2d<f32>;
-// x: effects drawn this frame, y: the first lens effect's number (0: none)
+// x: effects drawn this frame (RF_LENS_FROM, the first lens effect's
+// number, 0 for none, is declared before)
 @group(0) @binding(5) var<uniform> info: vec4<u32>;
 
 struct Values {
@@ -44,11 +45,7 @@ fn fs_values(@builtin(position) position: vec4<f32>) -> Values {
     var hider = 0.0;
     var adds = 0.0;
     var adder = 0.0;
-    var world = 1.0;
     for (var k = 1u; k <= info.x; k++) {
-        if k == info.y {
-            world = before.a;
-        }
         let after = textureLoad(snapshots, px, k, 0);
         let through = after.a / max(before.a, 1e-6);
         let opacity = saturate(1.0 - through);
@@ -64,12 +61,13 @@ fn fs_values(@builtin(position) position: vec4<f32>) -> Values {
         }
         before = after;
     }
-    var opacity = saturate(1.0 - before.a);
-    var lens = 0.0;
-    if info.y > 0u && info.y <= info.x {
-        opacity = saturate(1.0 - world);
-        lens = saturate(1.0 - before.a / max(world, 1e-6));
-    }
+    // what the world's effects let through: the layer before the first
+    // lens effect (a constant of the module: a second uniform in the
+    // shader's arithmetic made llvmpipe compile it again at every draw)
+    let world = textureLoad(snapshots, px, max(RF_LENS_FROM, 1u) - 1u, 0).a;
+    let has_lens = (RF_LENS_FROM > 0u) & (RF_LENS_FROM <= info.x);
+    let opacity = select(saturate(1.0 - before.a), saturate(1.0 - world), has_lens);
+    let lens = select(0.0, saturate(1.0 - before.a / max(world, 1e-6)), has_lens);
     return Values(
         vec4<f32>(depth, opacity, wetness, water),
         vec4<f32>(hider + 32.0 * adder, hides, adds, luminance(albedo.rgb)),

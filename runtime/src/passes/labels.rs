@@ -40,9 +40,10 @@ pub fn ids_source() -> String {
     )
 }
 
-/// The values module.
-pub fn values_source() -> String {
-    VALUES_WGSL.to_string()
+/// The values module for a frame whose lens effects start at effect
+/// number `lens_from` (0: none).
+pub fn values_source(lens_from: u32) -> String {
+    format!("const RF_LENS_FROM: u32 = {lens_from}u;\n{VALUES_WGSL}")
 }
 
 pub struct LabelPass {
@@ -54,8 +55,6 @@ pub struct LabelPass {
     info: wgpu::Buffer,
     /// The effects the frame has.
     effects: u32,
-    /// How many of them are lens effects (drawn last).
-    lens: u32,
 }
 
 impl LabelPass {
@@ -99,7 +98,10 @@ impl LabelPass {
                 uniform_entry(5),
             ],
         });
-        let values_module = module(device, "label values", values_source());
+        // the lens effects are the last ones drawn
+        let lens = lens.min(effects);
+        let lens_from = if lens > 0 { effects - lens + 1 } else { 0 };
+        let values_module = module(device, "label values", values_source(lens_from));
         let values = pipeline(
             device,
             PipelineSpec {
@@ -131,7 +133,6 @@ impl LabelPass {
             group: None,
             info,
             effects,
-            lens: lens.min(effects),
         }
     }
 
@@ -229,14 +230,7 @@ impl Pass for LabelPass {
         gpu: &crate::gpu::Gpu,
         ctx: &FrameContext,
     ) -> Result<(), crate::gpu::RenderError> {
-        // the lens effects are the last ones drawn
-        let drawn = self.drawn(ctx.state);
-        let lens_from = if drawn > 0 && self.lens > 0 {
-            drawn - self.lens + 1
-        } else {
-            0
-        };
-        let info = [drawn, lens_from, 0, 0];
+        let info = [self.drawn(ctx.state), 0, 0, 0];
         gpu.queue
             .write_buffer(&self.info, 0, bytemuck::cast_slice(&info));
         Ok(())

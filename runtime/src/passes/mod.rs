@@ -203,7 +203,7 @@ fn stage_order(
 
 /// The shaders of the runtime, without a material, as one WGSL text per
 /// module (for validation and tests).
-pub fn runtime_modules() -> [(&'static str, String); 6] {
+pub fn runtime_modules() -> [(&'static str, String); 7] {
     [
         ("surfaces (reflected)", reflected_surfaces_source()),
         ("sky", format!("{PRELUDE}{COMMON}{FULLSCREEN}")),
@@ -216,7 +216,8 @@ pub fn runtime_modules() -> [(&'static str, String); 6] {
             format!("{PRELUDE}{COMMON}{FULLSCREEN}{}", effects::TONEMAP),
         ),
         ("label ids", labels::ids_source()),
-        ("label values", labels::values_source()),
+        ("label values", labels::values_source(0)),
+        ("label values with lens effects", labels::values_source(3)),
     ]
 }
 
