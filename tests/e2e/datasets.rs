@@ -427,7 +427,7 @@ fn shards_in_parallel_equal_the_whole_run_and_a_killed_run_resumes_to_it() {
     .unwrap();
     let records = killed.join(".rainforge/records");
     // the records written (not a record being written: its temporary file,
-    // `.NNNNNN.json.tmp-PID`, is in the same folder until it is renamed)
+    // `.NNNNNN.json.PID.tmp`, is in the same folder until it is renamed)
     let count = || {
         std::fs::read_dir(&records)
             .map(|d| {
