@@ -158,7 +158,7 @@ pub struct EffectInterface {
     pub layer_resolution: u32,
     /// Where its particles live (the output context's space): "world", or
     /// "lens" (a `lens.output`: on the glass before the camera, in glass
-    /// coordinates, drawn over the frame by [`LENS`]'s entry points).
+    /// coordinates, drawn over the frame by [`lens_draw`]'s entry points).
     #[serde(default = "world", skip_serializing_if = "is_world")]
     pub space: String,
     /// Whether drops that touch merge before each update (a lens effect
@@ -693,9 +693,15 @@ fn cs_event_compact(@builtin(global_invocation_id) gid: vec3<u32>, @builtin(loca
 
 "#;
 
-/// The draw of a world effect, after [`EPILOGUE`]: its live particles'
-/// draw items (the output context per particle) and their quads.
-pub const WORLD_DRAW: &str = r#"// The live particles in slot order, each with its output context evaluated
+/// The compute entry point that writes the frame's draw items: the live
+/// particles in slot order, each with its output context evaluated where it
+/// is at the frame's time, made a draw item by the WGSL function `item`
+/// (`rf_draw_item` in the world, `rf_lens_item` on the glass).
+fn compact_entry(item: &str) -> String {
+    COMPACT.replace("rf_draw_item", item)
+}
+
+const COMPACT: &str = r#"// The live particles in slot order, each with its output context evaluated
 // where the particle is at the frame's time (between two steps).
 @compute @workgroup_size(64)
 fn cs_compact(@builtin(global_invocation_id) gid: vec3<u32>, @builtin(local_invocation_index) li: u32, @builtin(workgroup_id) wid: vec3<u32>) {
@@ -712,7 +718,16 @@ fn cs_compact(@builtin(global_invocation_id) gid: vec3<u32>, @builtin(local_invo
         draws[groups[RF_GROUPS + slot / 64u] + before] = rf_draw_item(p.position, o);
     }
 }
+"#;
 
+/// The draw of a world effect, after [`EPILOGUE`]: its live particles'
+/// draw items (the output context per particle) and their quads.
+pub fn world_draw() -> String {
+    format!("{}{WORLD_QUADS}", compact_entry("rf_draw_item"))
+}
+
+/// The world's quads, after its draw items' entry point.
+const WORLD_QUADS: &str = r#"
 // A camera-facing quad from the particle's head back along its streak;
 // thinner or shorter than a pixel, it is drawn a pixel wide or long with
 // its opacity scaled by its coverage, so that it keeps its weight.
@@ -1109,7 +1124,7 @@ fn fs_layer(vert: LayerVertex) -> @location(0) vec4<f32> {
 "#;
 
 /// The binding (storage group) of a lens effect's frame sums and merge
-/// grid ([`LENS`]'s `LensStore`: the share of the frame its drops cover,
+/// grid ([`lens_draw`]'s `LensStore`: the share of the frame its drops cover,
 /// then the grid's cells).
 pub const LENS_STATE_BINDING: u32 = 9;
 /// Bytes of `LensStore`'s sums (before its grid).
@@ -1146,7 +1161,12 @@ pub const LENS_HELPERS: [&str; 1] = ["rf_lens_cap"];
 /// [`EPILOGUE`]: each live particle a drop on the glass before the camera
 /// (its position in glass coordinates), drawn over the frame as a thick
 /// lens refracting a copy of it.
-pub const LENS: &str = r#"
+pub fn lens_draw() -> String {
+    format!("{LENS_ITEMS}{}{LENS_QUADS}", compact_entry("rf_lens_item"))
+}
+
+/// A lens effect's output, its frame sums and its draw items.
+const LENS_ITEMS: &str = r#"
 // ---- rainforge effect contract v3: lens effects (space: lens) ---------------
 struct LensOutput {
     diameter: f32,
@@ -1245,24 +1265,10 @@ fn rf_lens_item(at: vec3<f32>, o: LensOutput) -> DrawItem {
     );
 }
 
-// The live drops in slot order, each with its output context evaluated
-// where it is at the frame's time (between two steps).
-@compute @workgroup_size(64)
-fn cs_compact(@builtin(global_invocation_id) gid: vec3<u32>, @builtin(local_invocation_index) li: u32, @builtin(workgroup_id) wid: vec3<u32>) {
-    let slot = rf_window_slot(gid.x);
-    var live = 0u;
-    if gid.x < RF_CAPACITY && particles[slot].alive != 0u {
-        live = 1u;
-    }
-    let before = rf_rank(li, live);
-    if live == 1u {
-        var p = particles[slot];
-        p.position = p.position + p.velocity * fx.time.z;
-        let o = effect_output(rf_effect_input(p));
-        draws[groups[RF_GROUPS + slot / 64u] + before] = rf_lens_item(p.position, o);
-    }
-}
+"#;
 
+/// A lens effect's drops, after its draw items' entry point.
+const LENS_QUADS: &str = r#"
 @group(2) @binding(13) var rf_lens_scene: texture_2d<f32>;
 @group(2) @binding(14) var rf_lens_sampler: sampler;
 
@@ -1373,7 +1379,7 @@ fn fs_lens(v: LensVertex) -> @location(0) vec4<f32> {
 "#;
 
 /// A lens effect's merge stage (its update context holds `lens.merge`),
-/// after [`LENS`]: before each update, drops that touch a larger one give
+/// after [`lens_draw`]: before each update, drops that touch a larger one give
 /// it their volume and momentum. `RF_LENS_CONTACT` (degrees) is declared
 /// before.
 pub const LENS_MERGE: &str = r#"

@@ -99,19 +99,24 @@ pub fn impacts(
     }
     let l = lambda(rain_rate);
     let w = (hi - lo) / BINS as f32;
+    // each bin's drops x their crossing speed
+    let weights: Vec<f32> = (0..BINS)
+        .map(|i| {
+            let (mass, d) = exp_bin(l, lo + i as f32 * w, w);
+            mass * crossing(d, wind, velocity, normal)
+        })
+        .collect();
     let mut total = 0.0;
-    for i in 0..BINS {
-        let (mass, d) = exp_bin(l, lo + i as f32 * w, w);
-        total += mass * crossing(d, wind, velocity, normal);
+    for wi in &weights {
+        total += wi;
     }
     let rate = N0 * total * area.max(0.0) * (1.0 - shelter.clamp(0.0, 1.0));
     // the bin the number falls in, then uniform in it
     let target = u.clamp(0.0, 0.999_999) * total;
     let mut acc = 0.0;
     let mut diameter = hi;
-    for i in 0..BINS {
-        let (mass, d) = exp_bin(l, lo + i as f32 * w, w);
-        let wi = mass * crossing(d, wind, velocity, normal);
+    for (i, &wi) in weights.iter().enumerate() {
+        let i = i as u32;
         if acc + wi > target || i == BINS - 1 {
             let t = ((target - acc) / wi.max(1e-30)).clamp(0.0, 1.0);
             diameter = lo + (i as f32 + t) * w;

@@ -168,7 +168,7 @@ pub(crate) fn effect(graph: &Graph, lib: &Library, analysis: &Analysis) -> Gener
     }
     wgsl.push_str(fx::EPILOGUE);
     if lens.is_some() {
-        wgsl.push_str(fx::LENS);
+        wgsl.push_str(&fx::lens_draw());
         if let Some(angle) = merge_contact {
             let _ = write!(
                 wgsl,
@@ -178,7 +178,7 @@ pub(crate) fn effect(graph: &Graph, lib: &Library, analysis: &Analysis) -> Gener
             wgsl.push_str(fx::LENS_MERGE);
         }
     } else {
-        wgsl.push_str(fx::WORLD_DRAW);
+        wgsl.push_str(&fx::world_draw());
     }
     if layer_slices > 0 {
         let _ = write!(

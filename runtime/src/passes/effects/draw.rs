@@ -25,14 +25,7 @@ impl EffectsPass {
                     label: Some("effect draw list"),
                     timestamp_writes: None,
                 });
-                pass.set_bind_group(0, &e.frame_group, &[frame_offset]);
-                pass.set_bind_group(1, &e.params_group, &[]);
-                pass.set_bind_group(2, &e.storage_group, &[]);
-                pass.set_pipeline(&e.scan);
-                pass.dispatch_workgroups(1, 1, 1);
-                // over the slots the last step's update ran over
-                pass.set_pipeline(&e.compact);
-                pass.dispatch_workgroups_indirect(&e.dispatch, 16);
+                draw_list(&mut pass, e, frame_offset);
                 if let Some(l) = &e.layer {
                     pass.set_pipeline(&l.count);
                     pass.dispatch_workgroups(1, 1, 1);
@@ -149,13 +142,7 @@ impl EffectsPass {
                     label: Some("lens draw list"),
                     timestamp_writes: None,
                 });
-                pass.set_bind_group(0, &e.frame_group, &[frame_offset]);
-                pass.set_bind_group(1, &e.params_group, &[]);
-                pass.set_bind_group(2, &e.storage_group, &[]);
-                pass.set_pipeline(&e.scan);
-                pass.dispatch_workgroups(1, 1, 1);
-                pass.set_pipeline(&e.compact);
-                pass.dispatch_workgroups_indirect(&e.dispatch, 16);
+                draw_list(&mut pass, e, frame_offset);
             }
             let mut pass = crate::gpu::begin(enc, "lens", &[crate::gpu::over(&t.hdr)], None);
             pass.set_pipeline(&e.draw);
@@ -217,4 +204,17 @@ impl EffectsPass {
             }
         }
     }
+}
+
+/// An effect's draw list for the frame: its live count scanned, then its
+/// live particles' draw items written over the slots the last step's update
+/// ran over.
+fn draw_list(pass: &mut wgpu::ComputePass<'_>, e: &Effect, frame_offset: u32) {
+    pass.set_bind_group(0, &e.frame_group, &[frame_offset]);
+    pass.set_bind_group(1, &e.params_group, &[]);
+    pass.set_bind_group(2, &e.storage_group, &[]);
+    pass.set_pipeline(&e.scan);
+    pass.dispatch_workgroups(1, 1, 1);
+    pass.set_pipeline(&e.compact);
+    pass.dispatch_workgroups_indirect(&e.dispatch, 16);
 }
