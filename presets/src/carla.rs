@@ -26,49 +26,46 @@
 
 use crate::weather::{Overrides, Sky, Sun, Weather, Wind};
 
-/// CARLA's parameters that rainforge does not model, kept with an imported
-/// weather (`weather.carla`) and written back on export.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields, default)]
-pub struct CarlaKept {
-    pub fog_distance: f32,
-    pub fog_falloff: f32,
-    pub scattering_intensity: f32,
-    pub mie_scattering_scale: f32,
-    pub rayleigh_scattering_scale: f32,
-    pub dust_storm: f32,
-}
+pub use crate::kept::CarlaKept;
+use std::collections::BTreeMap;
 
-impl Default for CarlaKept {
-    fn default() -> Self {
-        let d = CarlaWeather::default();
-        CarlaKept::of(&d)
+/// The parameters of `c` that rainforge does not model.
+fn kept_of(c: &CarlaWeather) -> CarlaKept {
+    CarlaKept {
+        fog_distance: c.fog_distance,
+        fog_falloff: c.fog_falloff,
+        scattering_intensity: c.scattering_intensity,
+        mie_scattering_scale: c.mie_scattering_scale,
+        rayleigh_scattering_scale: c.rayleigh_scattering_scale,
+        dust_storm: c.dust_storm,
+        outside: BTreeMap::new(),
     }
 }
 
-impl CarlaKept {
-    fn of(c: &CarlaWeather) -> CarlaKept {
-        CarlaKept {
-            fog_distance: c.fog_distance,
-            fog_falloff: c.fog_falloff,
-            scattering_intensity: c.scattering_intensity,
-            mie_scattering_scale: c.mie_scattering_scale,
-            rayleigh_scattering_scale: c.rayleigh_scattering_scale,
-            dust_storm: c.dust_storm,
-        }
-    }
+/// The knobs rainforge maps, with the range in which CARLA reads them as
+/// amounts; a value outside it means something else to CARLA (its
+/// `Default` preset's -1: the map's own value).
+const RANGED: [(&str, f32, f32); 7] = [
+    ("cloudiness", 0.0, 100.0),
+    ("precipitation", 0.0, 100.0),
+    ("precipitation_deposits", 0.0, 100.0),
+    ("wind_intensity", 0.0, 100.0),
+    ("fog_density", 0.0, 100.0),
+    ("wetness", 0.0, 100.0),
+    ("sun_altitude_angle", -90.0, 90.0),
+];
 
-    /// (name, value) of each field, for messages and checks.
-    pub fn fields(&self) -> [(&'static str, f32); 6] {
-        [
-            ("fog_distance", self.fog_distance),
-            ("fog_falloff", self.fog_falloff),
-            ("scattering_intensity", self.scattering_intensity),
-            ("mie_scattering_scale", self.mie_scattering_scale),
-            ("rayleigh_scattering_scale", self.rayleigh_scattering_scale),
-            ("dust_storm", self.dust_storm),
-        ]
-    }
+fn knob<'a>(c: &'a mut CarlaWeather, name: &str) -> Option<&'a mut f32> {
+    Some(match name {
+        "cloudiness" => &mut c.cloudiness,
+        "precipitation" => &mut c.precipitation,
+        "precipitation_deposits" => &mut c.precipitation_deposits,
+        "wind_intensity" => &mut c.wind_intensity,
+        "fog_density" => &mut c.fog_density,
+        "wetness" => &mut c.wetness,
+        "sun_altitude_angle" => &mut c.sun_altitude_angle,
+        _ => return None,
+    })
 }
 use serde::{Deserialize, Serialize};
 
@@ -153,8 +150,25 @@ pub fn precipitation_of_rain_rate(r: f32) -> f32 {
 /// What an import could not carry over, as messages for the user.
 pub fn import(c: &CarlaWeather) -> (Weather, Vec<String>) {
     let mut notes = Vec::new();
-    let kept = CarlaKept::of(c);
+    let mut kept = kept_of(c);
     let d = CarlaKept::default();
+    // a value outside its knob's range: read as the nearest amount, and
+    // given back as it came while the weather still gives that amount
+    let mut c = c.clone();
+    for (name, lo, hi) in RANGED {
+        let Some(v) = knob(&mut c, name) else {
+            continue;
+        };
+        if !(lo..=hi).contains(v) {
+            let read = v.clamp(lo, hi);
+            notes.push(format!(
+                "CARLA {name} = {v} is outside {lo} to {hi} (CARLA's -1: the map's own value): read as {read}, and written back as {v} by --to-carla while it stays {read}"
+            ));
+            kept.outside.insert(name.to_string(), [*v, read]);
+            *v = read;
+        }
+    }
+    let c = &c;
     for ((name, v), (_, dv)) in kept.fields().into_iter().zip(d.fields()) {
         if v != dv {
             notes.push(format!(
@@ -201,8 +215,23 @@ pub fn import(c: &CarlaWeather) -> (Weather, Vec<String>) {
 /// Our weather as CARLA parameters: the derived wetness and water level go
 /// into CARLA's independent knobs, so CARLA shows a coupled state.
 pub fn export(w: &Weather) -> CarlaWeather {
+    let mut c = export_amounts(w);
+    if let Some(k) = &w.carla {
+        for (name, [given, read]) in &k.outside {
+            if let Some(v) = knob(&mut c, name)
+                && (*v - read).abs() <= 1e-3 * read.abs().max(1.0)
+            {
+                *v = *given;
+            }
+        }
+    }
+    c
+}
+
+/// [`export`] but for the values CARLA gave outside its knobs' ranges.
+fn export_amounts(w: &Weather) -> CarlaWeather {
     let d = w.derive();
-    let k = w.carla.unwrap_or_default();
+    let k = w.carla.clone().unwrap_or_default();
     let kept = CarlaWeather {
         fog_distance: k.fog_distance,
         fog_falloff: k.fog_falloff,
@@ -229,5 +258,40 @@ pub fn export(w: &Weather) -> CarlaWeather {
         fog_density: (w.fog_extinction / FOG_FULL_PER_M * 100.0).clamp(0.0, 100.0),
         wetness: (d.wetness.value * 100.0) as f32,
         ..kept
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_maps_own_value_comes_back_until_the_weather_changes_it() {
+        let given = CarlaWeather {
+            cloudiness: -1.0,
+            wind_intensity: -1.0,
+            wetness: -1.0,
+            ..CarlaWeather::default()
+        };
+        let (mut w, notes) = import(&given);
+        assert!(
+            notes.iter().any(|n| n.contains("cloudiness = -1")),
+            "{notes:?}"
+        );
+        assert_eq!(w.cloudiness, 0.0);
+        let back = export(&w);
+        assert_eq!(
+            (back.cloudiness, back.wind_intensity, back.wetness),
+            (-1.0, -1.0, -1.0)
+        );
+        // what the user set wins
+        w.cloudiness = 0.5;
+        w.wind.speed = 10.0;
+        let back = export(&w);
+        assert_eq!((back.cloudiness, back.wind_intensity), (50.0, 50.0));
+        assert_eq!(back.wetness, -1.0);
+        // in range, nothing is kept
+        let (w, _) = import(&CarlaWeather::default());
+        assert!(w.carla.is_none());
     }
 }

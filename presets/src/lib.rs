@@ -16,6 +16,7 @@ pub mod control;
 pub mod document;
 pub mod effects;
 pub mod fields;
+pub mod kept;
 pub mod library;
 pub mod physics;
 pub mod preset;

@@ -321,7 +321,7 @@ pub struct Weather {
     /// CARLA's parameters that rainforge does not model, kept from an
     /// import (`weather --from-carla`) for the way back (`--to-carla`).
     #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub carla: Option<crate::carla::CarlaKept>,
+    pub carla: Option<crate::kept::CarlaKept>,
 }
 
 fn is_default_surface(s: &SurfaceModel) -> bool {

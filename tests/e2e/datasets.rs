@@ -545,6 +545,11 @@ fn bad_dataset_input_is_refused_naming_the_field() {
             "splits: the fractions sum to 0.7",
         ),
         ("samples: 2", "samples: 2, colour: 3", "colour"),
+        (
+            "samples: 2",
+            r#"samples: 2, cameras: ["driver", "nosuch"]"#,
+            "cameras[1]: unknown camera \"nosuch\"",
+        ),
     ] {
         let text = ok.replace(change, to);
         assert_ne!(text, ok);
@@ -580,12 +585,28 @@ fn bad_dataset_input_is_refused_naming_the_field() {
     assert_eq!(r.code, 0, "{}", r.err);
     let row = &rows(&out, "train")[0];
     assert_eq!(row["size"], serde_json::json!([48, 27]));
-    // a merge names the samples that are missing
+    // a rerun at another size names the field that differs, not the file
+    let r = run(&["dataset", other, "--out", out_s, "--size", "64x36"]);
+    assert_eq!(r.code, 1, "{}", r.err);
+    assert!(
+        r.err
+            .contains("they differ in size: [64,36] here, [48,27] there"),
+        "{}",
+        r.err
+    );
+    // a merge names the samples that are missing, and leaves the index a
+    // user had as it was
+    let index = std::fs::read(out.join("train/metadata.jsonl")).unwrap();
     std::fs::remove_file(out.join(".rainforge/records/000001.json")).unwrap();
     let r = run(&["dataset", "merge", out_s]);
     assert_eq!(r.code, 1, "{}", r.err);
     assert!(r.err.contains("1 sample(s) missing: 1"), "{}", r.err);
-    assert_eq!(rows(&out, "train").len(), 1);
+    assert_eq!(
+        std::fs::read(out.join("train/metadata.jsonl")).unwrap(),
+        index,
+        "a merge that failed rewrote the index"
+    );
+    assert_eq!(rows(&out, "train").len(), 2);
 
     // a full disk: the sample in flight is removed, the run exits 2 naming
     // the file (a file-size limit makes the writes fail as a full disk does)
@@ -759,4 +780,57 @@ fn the_lens_mask_is_where_the_drops_on_the_glass_change_the_frame() {
         opaque.iter().all(|&i| class[i] == 15),
         "an opaque drop without its class"
     );
+}
+
+/// The loader's view of a split (Hugging Face `datasets`' ImageFolder):
+/// the table type its rows unify to, as Arrow's JSON reader infers it.
+fn split_type(rows: &[serde_json::Value]) -> String {
+    use rainforge_runtime::dataset::columns::{table_type, unify};
+    rows.iter()
+        .map(table_type)
+        .try_fold("null".to_string(), |a, b| unify(&a, &b))
+        .expect("the rows of a split share a table")
+}
+
+/// Every row of a dataset has the same columns of the same types, whatever
+/// its preset or split: a split whose samples have no splashes still has
+/// the splash columns, or the loader refuses the folder ("Metadata files
+/// ... have different features").
+#[test]
+fn every_split_of_a_dataset_has_the_same_columns() {
+    let dir = tempfile::tempdir().unwrap();
+    let s = spec(
+        dir.path(),
+        "mixed.ron",
+        r#"presets: ["dry-asphalt", "heavy-rain"], light: [Day], cameras: ["driver"],
+        cars: Fixed(2.0), seed: 3, size: (64, 36), samples: 4,
+        splits: [(name: "train", fraction: 0.5), (name: "validation", fraction: 0.5)]"#,
+    );
+    let out = dir.path().join("ds");
+    let r = dataset(&s, &out, &[]);
+    assert_eq!(r.code, 0, "{}", r.err);
+    let (train, validation) = (rows(&out, "train"), rows(&out, "validation"));
+    let all: Vec<_> = train.iter().chain(&validation).collect();
+    let presets: std::collections::BTreeSet<&str> =
+        all.iter().map(|r| r["preset"].as_str().unwrap()).collect();
+    assert_eq!(presets.len(), 2, "both presets drawn: {presets:?}");
+    assert!(!train.is_empty() && !validation.is_empty());
+    // each row alone already has the type of the whole: no column that
+    // one preset has and another lacks, no null
+    let whole = split_type(&all.iter().map(|r| (*r).clone()).collect::<Vec<_>>());
+    for r in &all {
+        assert_eq!(
+            split_type(std::slice::from_ref(*r)),
+            whole,
+            "sample {} ({}) has other columns",
+            r["id"],
+            r["preset"]
+        );
+        assert_eq!(
+            r["effects"]["splash"]["present"],
+            r["preset"] == "heavy-rain"
+        );
+    }
+    assert_eq!(split_type(&train), split_type(&validation));
+    assert!(!whole.contains("null"), "{whole}");
 }

@@ -512,7 +512,9 @@ fn weather_plot_draws_the_storm_where_its_keys_are() {
 /// along in `weather.carla`.
 #[test]
 fn carla_weather_survives_a_round_trip() {
-    for name in ["hard_rain_sunset", "mid_rain_night"] {
+    // `default` is CARLA's Default preset: -1 in its knobs, "the map's own
+    // value", comes back as -1
+    for name in ["hard_rain_sunset", "mid_rain_night", "default"] {
         let path = crate::root().join(format!("tests/data/carla/{name}.json"));
         let given: serde_json::Value =
             serde_json::from_str(&std::fs::read_to_string(&path).unwrap()).unwrap();
@@ -533,6 +535,14 @@ fn carla_weather_survives_a_round_trip() {
             assert!(
                 (a - b).abs() <= 1e-4 * a.abs().max(1.0),
                 "{name}: {k} {a} came back as {b}"
+            );
+        }
+        if name == "default" {
+            assert!(
+                r.err.contains("CARLA cloudiness = -1 is outside 0 to 100")
+                    && r.err.contains("wind_intensity = -1"),
+                "{}",
+                r.err
             );
         }
         // the weather holds them

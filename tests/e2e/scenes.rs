@@ -1246,3 +1246,86 @@ fn instances_of_a_mesh_draw_as_one_per_square_and_look_as_copies_do() {
         "a tile's terracotta at the centre: {mid:?}"
     );
 }
+
+/// A glTF with no cameras renders by default: from the driver's seat over
+/// its first lane where it has lanes, else from a view that frames it; a
+/// camera it lacks is refused saying how to give one.
+#[test]
+fn a_scene_without_cameras_renders_from_a_default_view() {
+    use rainforge_runtime::traffic::Lane;
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    let mut road = open_road();
+    assert!(road.cameras.is_empty());
+    // a box standing on the road, for the view of the bounds
+    let plain = d.join("plain.glb");
+    std::fs::write(&plain, to_glb(&road)).unwrap();
+    road.lanes = vec![
+        Lane::new(
+            "east",
+            vec![Vec3::new(-40.0, 0.0, 2.0), Vec3::new(40.0, 0.0, 2.0)],
+        )
+        .unwrap(),
+    ];
+    let laned = d.join("laned.glb");
+    std::fs::write(&laned, to_glb(&road)).unwrap();
+    let render_default = |scene: &Path, out: &Path| {
+        let r = run(&[
+            "render",
+            "wet-asphalt",
+            "--scene",
+            scene.to_str().unwrap(),
+            "--size",
+            "32x18",
+            "--no-effects",
+            "--no-simulation",
+            "--no-cars",
+            "--out",
+            out.to_str().unwrap(),
+        ]);
+        assert_eq!(r.code, 0, "{}", r.err);
+        frame_json(out, 0)
+    };
+    // the seat over the lane's start, looking along it (+x)
+    let f = render_default(&laned, &d.join("laned"));
+    let (eye, target) = (
+        v3(&f["camera_pose"]["position"]),
+        v3(&f["camera_pose"]["target"]),
+    );
+    assert!((eye - Vec3::new(-40.0, 1.25, 2.0)).length() < 1e-3, "{eye}");
+    assert!((target - eye).normalize().x > 0.9, "{eye} -> {target}");
+    // no lane: above the road, looking down at its middle
+    let f = render_default(&plain, &d.join("plain"));
+    let (eye, target) = (
+        v3(&f["camera_pose"]["position"]),
+        v3(&f["camera_pose"]["target"]),
+    );
+    assert!(target.length() < 1.0, "{target}");
+    assert!(eye.y > 50.0 && eye.y > target.y, "{eye}");
+    let img = image::open(d.join("plain/frame_0000.png"))
+        .unwrap()
+        .to_rgba8();
+    let centre = img.get_pixel(16, 9);
+    assert!(
+        centre[0] < 200,
+        "the road fills the middle of the view: {centre:?}"
+    );
+    // a camera it does not have: what to do instead
+    let r = run(&[
+        "render",
+        "wet-asphalt",
+        "--scene",
+        plain.to_str().unwrap(),
+        "--camera",
+        "roadside",
+        "--out",
+        d.join("bad").to_str().unwrap(),
+    ]);
+    assert_eq!(r.code, 2, "{}", r.err);
+    assert!(
+        r.err.contains("the scene has no cameras") && r.err.contains("--camera-path"),
+        "{}",
+        r.err
+    );
+    assert!(!d.join("bad").exists());
+}

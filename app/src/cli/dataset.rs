@@ -13,7 +13,7 @@ use super::common::*;
 use clap::{Args, Subcommand};
 use rainforge_presets::weather::{Sky, Weather};
 use rainforge_runtime::dataset::spec::{Light, Sample, Spec};
-use rainforge_runtime::dataset::{Labels, classes};
+use rainforge_runtime::dataset::{Labels, classes, columns};
 use rainforge_runtime::preset::{frame_state, weather_at};
 use rainforge_runtime::scene::rig::CameraRig;
 use rainforge_runtime::{CameraPreset, FrameState, Gpu, Renderer};
@@ -156,6 +156,8 @@ struct Job {
     spec: Spec,
     spec_path: PathBuf,
     presets: Vec<(String, super::render::Resolved)>,
+    /// Every effect of every preset, sorted: the effect columns of a row.
+    effect_names: Vec<String>,
     scene: Option<PathBuf>,
     out: PathBuf,
     shard: (u64, u64),
@@ -230,6 +232,30 @@ impl Job {
                 &format!("{field}: {} does not exist", s.display()),
             ));
         }
+        // every camera on every scene a sample can draw on, before the
+        // folder is claimed
+        let mut scenes: Vec<Option<PathBuf>> = Vec::new();
+        for (_, (preset, ..)) in &presets {
+            let s = scene
+                .clone()
+                .or_else(|| preset.scene.as_ref().map(PathBuf::from));
+            if !scenes.contains(&s) {
+                scenes.push(s);
+            }
+        }
+        for path in &scenes {
+            let (loaded, ..) = super::render::scene_of(io, path.as_deref(), 1, None)?;
+            for (i, c) in spec.cameras.iter().enumerate() {
+                if let Err(m) = rainforge_runtime::scene::rig::rig_of(&loaded, c, 50.0, 0.0) {
+                    let on = path
+                        .as_ref()
+                        .map_or("the built-in street".to_string(), |p| {
+                            p.display().to_string()
+                        });
+                    return Err(invalid(io, &format!("cameras[{i}]: {m} (on {on})")));
+                }
+            }
+        }
         // a scene given on the command line is part of what the samples are
         if let Some(s) = &a.scene {
             spec.scene = Some(s.display().to_string());
@@ -247,10 +273,15 @@ impl Job {
                 None => (0, 1),
             },
         };
+        let effect_names: std::collections::BTreeSet<String> = presets
+            .iter()
+            .flat_map(|(_, (_, _, effects, _))| effects.iter().map(|e| e.name.clone()))
+            .collect();
         Ok(Job {
             spec,
             spec_path: spec_path.to_path_buf(),
             presets,
+            effect_names: effect_names.into_iter().collect(),
             scene,
             out: out.to_path_buf(),
             shard,
@@ -351,12 +382,17 @@ impl Job {
             let old: serde_json::Value = serde_json::from_str(&text).unwrap_or_default();
             let same = old["identity"].as_str() == Some(identity.as_str());
             if !same && !self.force {
+                let mut differs = self.spec.differences(&old["spec"]);
+                if differs.is_empty() {
+                    differs.push("the version of the spec format".into());
+                }
                 let _ = writeln!(
                     io.err,
-                    "{}: error: {} holds a dataset of another spec ({}); choose another --out, or --force to replace it",
+                    "{}: error: {} holds a dataset of another spec (from {}); they differ in {}; choose another --out, or --force to replace it",
                     self.spec_path.display(),
                     self.out.display(),
-                    old["spec_file"].as_str().unwrap_or("unknown")
+                    old["spec_file"].as_str().unwrap_or("unknown"),
+                    differs.join("; ")
                 );
                 return Err(Failure::Invalid);
             }
@@ -556,6 +592,7 @@ impl Job {
             &labels,
         )?;
         let preset_source = &self.presets[s.preset].0;
+        let (derived_values, pinned) = columns::derived_columns(&derived);
         let mut row = serde_json::Map::new();
         for (column, name, bytes) in &files {
             row.insert(column.to_string(), name.clone().into());
@@ -568,7 +605,8 @@ impl Job {
             "preset": b.preset.name,
             "preset_source": preset_source,
             "preset_hash": b.hash,
-            "scene": b.scene_path.as_ref().map(|p| p.display().to_string()),
+            // the built-in street: "" (a column is never null)
+            "scene": b.scene_path.as_ref().map_or(String::new(), |p| p.display().to_string()),
             "scene_seed": self.key_of(s).seed,
             "camera": s.camera,
             "light": s.light,
@@ -577,15 +615,10 @@ impl Job {
             "exposure_s": state.exposure,
             "car_speed_kmh": state.car_speed_kmh.unwrap_or(b.preset.traffic.speed_kmh),
             "cars": cars,
-            "effects": effects.iter().map(|(name, e)| (name.clone(), serde_json::json!({
-                "live": e.live,
-                "layer_drops": e.layer_drops.round(),
-                "unseen_drops": e.unseen_drops.round(),
-                "spawned_per_s": e.spawned_per_s,
-                "from_events_per_s": e.from_events_per_s,
-            }))).collect::<serde_json::Map<_, _>>(),
-            "weather": wk,
-            "derived": derived,
+            "effects": columns::effects_columns(&self.effect_names, &effects),
+            "weather": columns::weather_columns(&wk, &derived),
+            "derived": derived_values,
+            "pinned": pinned,
             "size": [w, h],
             "rainforge_version": env!("CARGO_PKG_VERSION"),
             "adapter": adapter,
@@ -643,9 +676,11 @@ impl Job {
                         "heading_rad": c.forward.x.atan2(c.forward.z),
                         "corners": corners.iter().map(|p| p.to_array()).collect::<Vec<_>>(),
                     },
-                    "box_2d": projected,
+                    // all zero where it projects to nothing (behind the
+                    // camera, or off the image): a column is never null
+                    "box_2d": projected.unwrap_or([0.0; 4]),
                     "visible_pixels": visible.map_or(0, |v| v.0),
-                    "visible_box_2d": visible.map(|v| v.1),
+                    "visible_box_2d": visible.map_or([0; 4], |v| v.1),
                 })
             })
             .collect()
@@ -1000,7 +1035,9 @@ fn merge(io: &mut Io, out: &Path, samples: Option<u64>, to_err: bool) -> Result<
             None => missing.push(id),
         }
     }
-    for (split, lines) in &rows {
+    // an index only of the whole: a merge that finds samples missing
+    // leaves the metadata.jsonl there is as it was
+    for (split, lines) in rows.iter().filter(|_| missing.is_empty()) {
         if lines.is_empty() && !out.join(split).exists() {
             continue;
         }
@@ -1013,11 +1050,18 @@ fn merge(io: &mut Io, out: &Path, samples: Option<u64>, to_err: bool) -> Result<
         .iter()
         .map(|(s, l)| format!("{s} {}", l.len()))
         .collect();
-    let summary = format!(
-        "merged {} of {samples} samples into metadata.jsonl ({})",
-        samples as usize - missing.len(),
-        counts.join(", ")
-    );
+    let summary = if missing.is_empty() {
+        format!(
+            "merged {samples} samples into metadata.jsonl ({})",
+            counts.join(", ")
+        )
+    } else {
+        format!(
+            "found {} of {samples} samples complete ({}); metadata.jsonl left as it was",
+            samples as usize - missing.len(),
+            counts.join(", ")
+        )
+    };
     let _ = writeln!(
         if to_err { &mut *io.err } else { &mut *io.out },
         "{summary}"

@@ -328,8 +328,8 @@ pub(crate) fn scene_of(
     })
 }
 
-/// How camera `camera` of `scene` moves (`path` instead where given): a
-/// camera of the scene, or ego riding at `speed_kmh` from `start` s.
+/// How camera `camera` of `scene` moves (`path` instead where given):
+/// [`rainforge_runtime::scene::rig::rig_of`], its message as `--camera`'s.
 pub(crate) fn camera_rig(
     scene: &rainforge_runtime::Scene,
     camera: &str,
@@ -337,55 +337,11 @@ pub(crate) fn camera_rig(
     speed_kmh: f32,
     start: f32,
 ) -> Result<CameraRig, Failure> {
-    let named = |name: &str| scene.camera(name);
-    let rig = if let Some(path) = path {
-        Some(path.clone())
-    } else if camera == "ego" {
-        let speed = speed_kmh / 3.6;
-        // a scene's own lanes are ridden (its cars would drive through a
-        // seat moving straight on); the built-in street's from the seat
-        let own_lanes = scene.lanes != rainforge_runtime::traffic::builtin_lanes();
-        match (named("driver").filter(|_| !own_lanes), scene.lanes.first()) {
-            // the driver's seat, moving with the traffic of its lane
-            (Some(seat), _) => Some(CameraRig::Ego { seat, speed, start }),
-            // a scene of its own: riding its first lane, 9 m behind the
-            // lane's first car
-            (None, Some(lane)) => {
-                let lead = scene.cars.iter().find(|c| c.lane.name == lane.name);
-                let distance = lead.map_or(0.0, |c| {
-                    c.start + c.speed * start - rainforge_runtime::traffic::EGO_GAP
-                });
-                Some(CameraRig::Lane {
-                    lane: std::sync::Arc::new(lane.clone()),
-                    distance,
-                    speed,
-                    start,
-                    fov_y: 55.0,
-                })
-            }
-            (None, None) if named("driver").is_some() => Some(CameraRig::Ego {
-                seat: named("driver").unwrap(),
-                speed,
-                start,
-            }),
-            (None, None) => {
-                return Err(Failure::Usage(
-                    "--camera ego: the scene has neither a camera named \"driver\" nor a lane to ride"
-                        .into(),
-                ));
-            }
-        }
-    } else {
-        // a camera of the scene, moving where the scene animates it
-        scene.camera_rig(camera)
-    };
-    rig.ok_or_else(|| {
-        let names: Vec<&str> = scene.cameras.iter().map(|(n, _)| n.as_str()).collect();
-        Failure::Usage(format!(
-            "--camera: unknown camera {camera:?}: the scene has none of that name (it has {})",
-            names.join(", ")
-        ))
-    })
+    match path {
+        Some(path) => Ok(path.clone()),
+        None => rainforge_runtime::scene::rig::rig_of(scene, camera, speed_kmh, start)
+            .map_err(|m| Failure::Usage(format!("--camera: {m}"))),
+    }
 }
 
 /// The renderer of the settings' scene, material, effects and water; an

@@ -3,6 +3,7 @@
 //! [`Labels`]) and the classes they name ([`classes`]).
 
 pub mod classes;
+pub mod columns;
 pub mod spec;
 
 use classes::*;

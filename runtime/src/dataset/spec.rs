@@ -305,6 +305,30 @@ impl Spec {
         format!("{:016x}", fnv(text.as_bytes()))
     }
 
+    /// The fields in which this spec differs from `other` (a spec as
+    /// JSON, as a dataset's folder records it), but the count: each as
+    /// `field: this here, that there`.
+    pub fn differences(&self, other: &serde_json::Value) -> Vec<String> {
+        let mine = serde_json::to_value(self).unwrap_or_default();
+        let empty = serde_json::Map::new();
+        let (a, b) = (
+            mine.as_object().unwrap_or(&empty),
+            other.as_object().unwrap_or(&empty),
+        );
+        let mut keys: Vec<&String> = a.keys().chain(b.keys()).collect();
+        keys.sort();
+        keys.dedup();
+        keys.into_iter()
+            .filter(|k| *k != "samples" && a.get(*k) != b.get(*k))
+            .map(|k| {
+                let show = |v: Option<&serde_json::Value>| {
+                    v.map_or("nothing".to_string(), |v| v.to_string())
+                };
+                format!("{k}: {} here, {} there", show(a.get(k)), show(b.get(k)))
+            })
+            .collect()
+    }
+
     /// Sample `id`, drawn.
     pub fn sample(&self, id: u64) -> Sample {
         let u = |salt: u64| unit(self.seed, id, salt);

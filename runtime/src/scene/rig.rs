@@ -244,4 +244,171 @@ mod tests {
             assert!(parse_path(bad).is_err(), "{bad:?}");
         }
     }
+
+    #[test]
+    fn a_scene_without_cameras_gets_a_view_that_frames_it() {
+        use crate::scene::SceneOptions;
+        let street = crate::scene::build(&SceneOptions::default());
+        let mut bare = street.clone();
+        bare.cameras.clear();
+        // lanes: the driver's seat over the first, looking along it
+        let rig = rig_of(&bare, DEFAULT_CAMERA, 50.0, 0.0).unwrap();
+        let lane = &bare.lanes[0];
+        let at = rig.at(3.0).camera;
+        assert!((at.position - (lane.point_at(0.0) + Vec3::Y * 1.25)).length() < 1e-4);
+        assert!((at.target - at.position).dot(lane.heading_at(0.0, 1.4)) > 0.0);
+        // no lanes: the bounds, whole, in the view
+        bare.lanes.clear();
+        let CameraRig::Fixed(c) = rig_of(&bare, DEFAULT_CAMERA, 50.0, 0.0).unwrap() else {
+            panic!("a view of the bounds stands still");
+        };
+        let vp = c.view_proj(16.0 / 9.0);
+        for s in &bare.surfaces {
+            for v in &s.vertices {
+                let p = vp * Vec3::from(v.position).extend(1.0);
+                let inside = p.w > 0.0 && (p.x / p.w).abs() <= 1.0 && (p.y / p.w).abs() <= 1.0;
+                assert!(inside, "{:?} is out of the view", v.position);
+            }
+        }
+        // a name that is not there: what to do instead
+        let e = rig_of(&bare, "roadside", 50.0, 0.0).unwrap_err();
+        assert!(
+            e.contains("no cameras") && e.contains("--camera-path"),
+            "{e}"
+        );
+        // the built-in street's names, ego among them
+        let e = rig_of(&street, "nosuch", 50.0, 0.0).unwrap_err();
+        for n in ["driver", "roadside", "top", "ego"] {
+            assert!(e.contains(n), "{n} missing from {e}");
+        }
+    }
+}
+
+/// The cameras a user may name for `scene`: its own, and `ego` (the
+/// driver's seat or its first lane, ridden).
+pub fn camera_names(scene: &crate::scene::Scene) -> Vec<String> {
+    let mut names: Vec<String> = scene.cameras.iter().map(|(n, _)| n.clone()).collect();
+    for (n, _) in &scene.camera_paths {
+        if !names.contains(n) {
+            names.push(n.clone());
+        }
+    }
+    if scene.cameras.is_empty() {
+        names.push(DEFAULT_CAMERA.into());
+    }
+    if !names.iter().any(|n| n == "ego") {
+        names.push("ego".into());
+    }
+    names
+}
+
+/// The camera a render looks through unless told otherwise.
+pub const DEFAULT_CAMERA: &str = "driver";
+
+/// How camera `camera` of `scene` moves: a camera of the scene (moving
+/// where the scene animates it), or `ego` riding at `speed_kmh` from
+/// `start` s. A scene without cameras has a default `driver`
+/// ([`default_view`]). An unknown name's message lists the names there
+/// are, or says how to give a camera.
+pub fn rig_of(
+    scene: &crate::scene::Scene,
+    camera: &str,
+    speed_kmh: f32,
+    start: f32,
+) -> Result<CameraRig, String> {
+    let named = |name: &str| scene.camera(name);
+    if camera == "ego" {
+        let speed = speed_kmh / 3.6;
+        // a scene's own lanes are ridden (its cars would drive through a
+        // seat moving straight on); the built-in street's from the seat
+        let own_lanes = scene.lanes != crate::scene::traffic::builtin_lanes();
+        return match (named("driver").filter(|_| !own_lanes), scene.lanes.first()) {
+            // the driver's seat, moving with the traffic of its lane
+            (Some(seat), _) => Ok(CameraRig::Ego { seat, speed, start }),
+            // a scene of its own: riding its first lane, 9 m behind the
+            // lane's first car
+            (None, Some(lane)) => {
+                let lead = scene.cars.iter().find(|c| c.lane.name == lane.name);
+                let distance = lead.map_or(0.0, |c| {
+                    c.start + c.speed * start - crate::scene::traffic::EGO_GAP
+                });
+                Ok(CameraRig::Lane {
+                    lane: std::sync::Arc::new(lane.clone()),
+                    distance,
+                    speed,
+                    start,
+                    fov_y: 55.0,
+                })
+            }
+            (None, None) => match named("driver") {
+                Some(seat) => Ok(CameraRig::Ego { seat, speed, start }),
+                None => Err(
+                    "ego: the scene has neither a camera named \"driver\" nor a lane to ride"
+                        .into(),
+                ),
+            },
+        };
+    }
+    if let Some(rig) = scene.camera_rig(camera) {
+        return Ok(rig);
+    }
+    if scene.cameras.is_empty() && scene.camera_paths.is_empty() {
+        if camera == DEFAULT_CAMERA {
+            return Ok(default_view(scene));
+        }
+        return Err(format!(
+            "unknown camera {camera:?}: the scene has no cameras; use {DEFAULT_CAMERA} (a view that frames it) or ego, or give one with --camera-path"
+        ));
+    }
+    Err(format!(
+        "unknown camera {camera:?}: the scene has none of that name (it has {})",
+        camera_names(scene).join(", ")
+    ))
+}
+
+/// The view of a scene that has no cameras: the driver's seat at the
+/// start of its first lane (1.25 m over it, looking along it), or, without
+/// lanes, a view of its bounds from above one corner that frames them.
+pub fn default_view(scene: &crate::scene::Scene) -> CameraRig {
+    if let Some(lane) = scene.lanes.first() {
+        return CameraRig::Lane {
+            lane: std::sync::Arc::new(lane.clone()),
+            distance: 0.0,
+            speed: 0.0,
+            start: 0.0,
+            fov_y: 55.0,
+        };
+    }
+    let bounds = scene.surfaces.iter().map(|s| s.bounds()).fold(
+        (Vec3::splat(f32::INFINITY), Vec3::splat(f32::NEG_INFINITY)),
+        |(lo, hi), (a, b)| (lo.min(a), hi.max(b)),
+    );
+    CameraRig::Fixed(bounds_view(bounds))
+}
+
+/// A camera that frames the box `(lo, hi)`: looking at its centre from
+/// 35 degrees above one corner, far enough that its bounding sphere fits
+/// the vertical field of view.
+pub fn bounds_view((lo, hi): (Vec3, Vec3)) -> Camera {
+    let fov_y = 55.0f32;
+    let (lo, hi) = if lo.is_finite() && hi.is_finite() && lo.cmple(hi).all() {
+        (lo, hi)
+    } else {
+        (Vec3::splat(-1.0), Vec3::splat(1.0))
+    };
+    let centre = 0.5 * (lo + hi);
+    let radius = (0.5 * (hi - lo).length()).max(0.5);
+    let distance = radius / (0.5 * fov_y.to_radians()).sin();
+    let (elevation, azimuth) = (35f32.to_radians(), 225f32.to_radians());
+    let dir = Vec3::new(
+        elevation.cos() * azimuth.sin(),
+        elevation.sin(),
+        elevation.cos() * azimuth.cos(),
+    );
+    Camera {
+        position: centre + dir * distance,
+        target: centre,
+        up: Vec3::Y,
+        fov_y,
+    }
 }
