@@ -24,6 +24,11 @@ pub enum Document {
     Preset(Loaded, PathBuf),
     /// An exported bundle folder (its functions are read with it).
     Bundle(Box<Bundle>),
+    /// A dataset spec (`rainforge dataset`), checked.
+    DatasetSpec(Box<crate::dataset::Spec>),
+    /// A scene binding (`--scene`): the glTF it names and what it binds,
+    /// with the folder its paths start from.
+    SceneBinding(crate::scene_binding::SceneSpec, PathBuf),
 }
 
 /// Why a document could not be opened; every variant names the file.
@@ -44,6 +49,10 @@ pub enum OpenError {
     /// A function the graph calls is missing, broken or recursive.
     #[error("{}: {error}", path.display())]
     Functions { path: PathBuf, error: FunctionError },
+    /// A dataset spec or scene binding that does not parse or check: the
+    /// message names the line or the field.
+    #[error("{}: {message}", path.display())]
+    Invalid { path: PathBuf, message: String },
 }
 
 impl Document {
@@ -99,6 +108,26 @@ impl Document {
     /// document not saved yet, named by an empty path in errors).
     pub fn from_text(text: &str, path: Option<&Path>) -> Result<Document, OpenError> {
         let named = path.map(Path::to_path_buf).unwrap_or_default();
+        let invalid = |message: String| OpenError::Invalid {
+            path: named.clone(),
+            message,
+        };
+        match kind_of_text(text) {
+            TextKind::DatasetSpec => {
+                let spec =
+                    crate::dataset::Spec::from_ron(text).map_err(|e| invalid(e.to_string()))?;
+                spec.check().map_err(|e| invalid(e.to_string()))?;
+                return Ok(Document::DatasetSpec(Box::new(spec)));
+            }
+            TextKind::SceneBinding => {
+                let spec = crate::scene_binding::SceneSpec::from_ron(text).map_err(invalid)?;
+                return Ok(Document::SceneBinding(
+                    spec,
+                    path.map(folder_of).unwrap_or_else(|| PathBuf::from(".")),
+                ));
+            }
+            TextKind::Other => {}
+        }
         if !crate::preset::is_preset_text(text) {
             return Graph::from_ron(text)
                 .map(Document::Graph)
@@ -126,8 +155,48 @@ impl Document {
             Document::Preset(loaded, _) => {
                 rainforge_graph::function::load(&mut loaded.preset.graph, &dir, None)
             }
-            Document::Bundle(_) => Ok(()),
+            Document::Bundle(_) | Document::DatasetSpec(_) | Document::SceneBinding(..) => Ok(()),
         }
+    }
+
+    /// What the document is, for messages ("a dataset spec").
+    pub fn kind_name(&self) -> &'static str {
+        match self {
+            Document::Graph(_) => "a graph",
+            Document::Preset(..) => "a preset",
+            Document::Bundle(_) => "a bundle",
+            Document::DatasetSpec(_) => "a dataset spec",
+            Document::SceneBinding(..) => "a scene binding",
+        }
+    }
+}
+
+/// What a document's text holds, told by its top-level fields: a dataset
+/// spec has `presets` and `splits`, a scene binding `gltf`; anything else
+/// is a graph or a preset (whose own readers give their errors).
+enum TextKind {
+    DatasetSpec,
+    SceneBinding,
+    Other,
+}
+
+fn kind_of_text(text: &str) -> TextKind {
+    let Ok(ron::Value::Map(fields)) = ron::from_str::<ron::Value>(text) else {
+        return TextKind::Other;
+    };
+    let has = |name: &str| {
+        fields
+            .keys()
+            .any(|k| matches!(k, ron::Value::String(s) if s == name))
+    };
+    if has("nodes") || has("schema_version") {
+        TextKind::Other
+    } else if has("presets") && has("splits") {
+        TextKind::DatasetSpec
+    } else if has("gltf") {
+        TextKind::SceneBinding
+    } else {
+        TextKind::Other
     }
 }
 

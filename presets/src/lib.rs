@@ -13,6 +13,7 @@ pub mod bundle;
 pub mod carla;
 pub mod common;
 pub mod control;
+pub mod dataset;
 pub mod document;
 pub mod effects;
 pub mod fields;
@@ -20,6 +21,7 @@ pub mod kept;
 pub mod library;
 pub mod physics;
 pub mod preset;
+pub mod scene_binding;
 pub mod water;
 pub mod weather;
 

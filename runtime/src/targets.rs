@@ -1,7 +1,7 @@
 //! The render targets a frame uses, and their formats.
 
 /// Largest output side, pixels.
-pub const MAX_SIZE: u32 = 8192;
+pub const MAX_SIZE: u32 = rainforge_presets::dataset::MAX_SIZE;
 pub const DEPTH: wgpu::TextureFormat = wgpu::TextureFormat::Depth32Float;
 /// The features that let the linear radiance be 32-bit floats.
 pub const HDR_FEATURES: wgpu::Features =

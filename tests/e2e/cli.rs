@@ -355,3 +355,90 @@ fn a_field_graph_compiles_to_every_target_from_the_command_line() {
             .contains("#version 450")
     );
 }
+
+/// `validate` knows every document a user writes: a folder that is not a
+/// bundle is checked document by document (a dataset spec, a scene
+/// binding, graphs and presets), and what is wrong names its file and
+/// field.
+#[test]
+fn validate_checks_dataset_specs_scene_bindings_and_folders() {
+    let r = run(&["validate", &path("examples/")]);
+    assert_eq!(r.code, 0, "{}", r.err);
+    let out = r.stdout();
+    assert!(
+        out.contains("rain-sweep.ron: ok (a dataset spec: 100 samples at 640x360"),
+        "{out}"
+    );
+    assert!(out.contains("storm.ron: ok (a preset"), "{out}");
+    assert!(!out.contains("manifest.ron"), "{out}");
+
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    let glb = d.join("street.glb");
+    let r = run(&["scene", "export", "--out", glb.to_str().unwrap()]);
+    assert_eq!(r.code, 0, "{}", r.err);
+    let binding = d.join("street.ron");
+    std::fs::write(
+        &binding,
+        r#"(gltf: "street.glb", surfaces: [(match: "Facade*", material: "wet-asphalt")])"#,
+    )
+    .unwrap();
+    let spec = |name: &str, text: &str| {
+        let p = d.join(name);
+        std::fs::write(&p, text).unwrap();
+        p.display().to_string()
+    };
+    let good = spec(
+        "good.ron",
+        r#"(format_version: 1, presets: ["dry-asphalt"], scene: Some("street.ron"), cameras: ["roadside"],
+        size: (64, 36), samples: 2, splits: [(name: "train", fraction: 1.0)])"#,
+    );
+    let r = run(&[
+        "validate",
+        binding.to_str().unwrap(),
+        glb.to_str().unwrap(),
+        &good,
+    ]);
+    assert_eq!(r.code, 0, "{}", r.err);
+    let out = r.stdout();
+    assert!(out.contains("street.ron: ok (a scene binding: "), "{out}");
+    assert!(out.contains("1 bound graphs"), "{out}");
+    assert!(out.contains("street.glb: ok (a glTF scene: "), "{out}");
+    assert!(
+        out.contains("good.ron: ok (a dataset spec: 2 samples"),
+        "{out}"
+    );
+
+    for (name, text, needle) in [
+        (
+            "fraction.ron",
+            r#"(format_version: 1, presets: ["dry-asphalt"], size: (64, 36), samples: 2, splits: [(name: "train", fraction: 0.5)])"#,
+            "splits: the fractions sum to 0.5",
+        ),
+        (
+            "camera.ron",
+            r#"(format_version: 1, presets: ["dry-asphalt"], cameras: ["helicopter"], size: (64, 36), samples: 2, splits: [(name: "train", fraction: 1.0)])"#,
+            "cameras[0]: unknown camera \"helicopter\"",
+        ),
+        (
+            "preset.ron",
+            r#"(format_version: 1, presets: ["nosuch"], size: (64, 36), samples: 2, splits: [(name: "train", fraction: 1.0)])"#,
+            "presets[0]: unknown preset \"nosuch\"",
+        ),
+        (
+            "binding.ron",
+            r#"(gltf: "street.glb", surfaces: [(match: "Facade*", material: "nosuch.ron")])"#,
+            "nosuch.ron",
+        ),
+        ("field.ron", r#"(gltf: "street.glb", colour: 3)"#, "colour"),
+    ] {
+        let p = spec(name, text);
+        let r = run(&["validate", &p]);
+        assert_eq!(r.code, 1, "{name}: {}", r.err);
+        assert!(
+            r.err.contains(&p) && r.err.contains(needle),
+            "{name}: {needle:?} not in {}",
+            r.err
+        );
+    }
+}

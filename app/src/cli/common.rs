@@ -123,12 +123,30 @@ pub(crate) fn compile_file(
     io: &mut Io,
     path: &Path,
 ) -> Result<(Graph, rainforge_codegen::CompiledShader), Failure> {
-    let graph = match load_document(io, path)? {
-        Document::Graph(g) => g,
-        Document::Preset(loaded, _) => loaded.preset.graph_with_values(),
-        Document::Bundle(b) => b.preset.graph_with_values(),
+    let doc = load_document(io, path)?;
+    let graph = match graph_of_document(doc) {
+        Ok(g) => g,
+        Err(kind) => {
+            let _ = writeln!(
+                io.err,
+                "{}: error: {kind}, not a graph or preset: nothing to compile",
+                path.display()
+            );
+            return Err(Failure::Invalid);
+        }
     };
     compile_graph(io, path, graph)
+}
+
+/// The graph a graph, preset or bundle holds (with the preset's values);
+/// what the document is where it holds none.
+pub(crate) fn graph_of_document(doc: Document) -> Result<Graph, &'static str> {
+    match doc {
+        Document::Graph(g) => Ok(g),
+        Document::Preset(loaded, _) => Ok(loaded.preset.graph_with_values()),
+        Document::Bundle(b) => Ok(b.preset.graph_with_values()),
+        other => Err(other.kind_name()),
+    }
 }
 
 /// Compiles a graph read from `path`, printing its warnings, or its errors
@@ -237,6 +255,9 @@ fn report_open_error(io: &mut Io, path: &Path, e: OpenError) -> Failure {
         OpenError::Bundle(e) => return report_bundle_error(io, &e, None),
         OpenError::Functions { error, .. } => {
             let _ = writeln!(io.err, "{}: error: {error}", path.display());
+        }
+        OpenError::Invalid { message, .. } => {
+            let _ = writeln!(io.err, "{}: error: {message}", path.display());
         }
     }
     Failure::Invalid

@@ -150,6 +150,40 @@ pub fn dataset(io: &mut Io, a: &DatasetArgs) -> Result<(), Failure> {
     job.run(io)
 }
 
+/// Checks the spec at `path` as a run does before it renders anything (its
+/// fields, its presets, its cameras on its scenes); a summary of it, or
+/// its errors printed naming the file and field.
+pub(crate) fn check_spec(io: &mut Io, path: &Path) -> Result<String, Failure> {
+    let a = DatasetArgs {
+        command: None,
+        spec: Some(path.to_path_buf()),
+        out: None,
+        samples: None,
+        size: None,
+        scene: None,
+        shard: None,
+        force: false,
+        log_json: false,
+        verify: false,
+    };
+    let job = Job::resolve(io, &a, path, Path::new("")).map_err(|e| match e {
+        Failure::Usage(m) => {
+            let _ = writeln!(io.err, "{}: error: {m}", path.display());
+            Failure::Invalid
+        }
+        other => other,
+    })?;
+    let s = &job.spec;
+    Ok(format!(
+        "{} samples at {}x{} of {} ({} splits)",
+        s.samples,
+        s.size.0,
+        s.size.1,
+        s.presets.join(", "),
+        s.splits.len()
+    ))
+}
+
 /// What a run renders: the spec (with the flags' overrides), its presets
 /// resolved, the shard.
 struct Job {

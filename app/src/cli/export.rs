@@ -76,5 +76,10 @@ pub fn export_file(io: &mut Io, file: &Path, out: &Path, force: bool) -> Result<
             "{} is a bundle already",
             file.display()
         ))),
+        other => Err(Failure::Usage(format!(
+            "{} is {}, not a graph or preset",
+            file.display(),
+            other.kind_name()
+        ))),
     }
 }

@@ -166,6 +166,12 @@ pub(crate) fn resolve(io: &mut Io, source: &str) -> Result<Resolved, Failure> {
         Document::Graph(_) => Err(Failure::Usage(format!(
             "{source} is a graph; render a preset or a bundle (`rainforge export {source} --out DIR` makes one)"
         ))),
+        Document::DatasetSpec(_) => Err(Failure::Usage(format!(
+            "{source} is a dataset spec; render it with `rainforge dataset {source} --out DIR`"
+        ))),
+        Document::SceneBinding(..) => Err(Failure::Usage(format!(
+            "{source} is a scene binding; render a preset on it with `rainforge render PRESET --scene {source}`"
+        ))),
     }
 }
 

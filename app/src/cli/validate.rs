@@ -1,20 +1,21 @@
 //! `rainforge validate`: graphs, presets and bundles checked through to
-//! naga.
+//! naga; dataset specs checked as a run would before it renders (fields,
+//! presets, cameras on their scenes); scene bindings and glTF scenes read
+//! with the graphs they bind. A folder that is not a bundle is checked
+//! document by document.
 
 use super::common::*;
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 
-pub(super) fn validate(io: &mut Io, files: &[PathBuf]) -> Result<(), Failure> {
+pub(super) fn validate(io: &mut Io, given: &[PathBuf]) -> Result<(), Failure> {
+    let mut files = Vec::new();
+    for f in given {
+        documents_in(f, &mut files);
+    }
     let (mut invalid, mut unreadable) = (0, 0);
-    for f in files {
-        match compile_file(io, f) {
-            Ok((_, c)) => drop(writeln!(
-                io.out,
-                "{}: ok ({} nodes, {} naga expressions)",
-                f.display(),
-                c.stats.nodes,
-                c.stats.naga_expressions
-            )),
+    for f in &files {
+        match validate_one(io, f) {
+            Ok(summary) => drop(writeln!(io.out, "{}: ok ({summary})", f.display())),
             Err(Failure::Invalid) => invalid += 1,
             Err(e) => {
                 e.report(io);
@@ -33,4 +34,69 @@ pub(super) fn validate(io: &mut Io, files: &[PathBuf]) -> Result<(), Failure> {
     } else {
         Ok(())
     }
+}
+
+/// `path` itself where it is a file or a bundle (a folder with a
+/// manifest), else the documents in it (RON files and glTF scenes, in
+/// its folders too), sorted.
+fn documents_in(path: &Path, out: &mut Vec<PathBuf>) {
+    if !path.is_dir() || path.join("manifest.ron").exists() {
+        out.push(path.to_path_buf());
+        return;
+    }
+    let mut entries: Vec<PathBuf> = std::fs::read_dir(path)
+        .map(|d| d.filter_map(|e| e.ok().map(|e| e.path())).collect())
+        .unwrap_or_default();
+    entries.sort();
+    for p in entries {
+        let document = p.extension().is_some_and(|e| {
+            ["ron", "gltf", "glb"]
+                .iter()
+                .any(|x| e.eq_ignore_ascii_case(x))
+        });
+        if p.is_dir() || document {
+            documents_in(&p, out);
+        }
+    }
+}
+
+/// Checks one document; its summary, or its errors printed naming it.
+fn validate_one(io: &mut Io, path: &Path) -> Result<String, Failure> {
+    let gltf = path
+        .extension()
+        .is_some_and(|e| e.eq_ignore_ascii_case("gltf") || e.eq_ignore_ascii_case("glb"));
+    if gltf {
+        return scene_summary(io, path, "a glTF scene");
+    }
+    let doc = load_document(io, path)?;
+    match doc {
+        Document::DatasetSpec(_) => {
+            let checked = super::dataset::check_spec(io, path)?;
+            Ok(format!("a dataset spec: {checked}"))
+        }
+        Document::SceneBinding(..) => scene_summary(io, path, "a scene binding"),
+        doc => {
+            let kind = doc.kind_name();
+            let graph = graph_of_document(doc).map_err(|_| Failure::Invalid)?;
+            let (_, c) = compile_graph(io, path, graph)?;
+            Ok(format!(
+                "{kind}: {} nodes, {} naga expressions",
+                c.stats.nodes, c.stats.naga_expressions
+            ))
+        }
+    }
+}
+
+/// A scene file read with the graphs it binds.
+fn scene_summary(io: &mut Io, path: &Path, kind: &str) -> Result<String, Failure> {
+    let loaded = super::scene::load_scene(io, path)?;
+    let s = &loaded.scene;
+    Ok(format!(
+        "{kind}: {} surfaces, {} bound graphs, {} lanes, {} cameras, {} lights",
+        s.surfaces.len(),
+        loaded.bound.len(),
+        s.lanes.len(),
+        s.cameras.len(),
+        s.lights.len()
+    ))
 }

@@ -54,8 +54,11 @@ pub fn weather(io: &mut Io, a: &WeatherArgs) -> Result<(), Failure> {
             match load_document(io, path)? {
                 Document::Preset(l, _) => l.preset.weather,
                 Document::Bundle(b) => b.preset.weather,
-                Document::Graph(_) => {
-                    return Err(Failure::Usage(format!("{p} is a graph, not a preset")));
+                other => {
+                    return Err(Failure::Usage(format!(
+                        "{p} is {}, not a preset",
+                        other.kind_name()
+                    )));
                 }
             }
         } else {

@@ -222,7 +222,14 @@ impl Doc {
         match Document::from_text(text, path.as_deref()) {
             Ok(Document::Graph(g)) => Ok(Doc::from_graph(path, g)),
             Ok(Document::Preset(loaded, _)) => Ok(Doc::of_preset(path, loaded.preset)),
-            Ok(Document::Bundle(_)) => Err(format!("{label}: a bundle, not a document")),
+            Ok(
+                other @ (Document::Bundle(_)
+                | Document::DatasetSpec(_)
+                | Document::SceneBinding(..)),
+            ) => Err(format!(
+                "{label}: {}, not a graph or preset",
+                other.kind_name()
+            )),
             Err(OpenError::Graph { error: e, .. }) => {
                 Err(format!("{label}:{}:{}: {}", e.line, e.column, e.message))
             }

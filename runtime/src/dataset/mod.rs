@@ -4,7 +4,7 @@
 
 pub mod classes;
 pub mod columns;
-pub mod spec;
+pub use rainforge_presets::dataset as spec;
 
 use classes::*;
 

@@ -31,34 +31,7 @@ use crate::scene::binding::Binding;
 use crate::scene::gltf_import::{ImportError, import};
 use std::path::Path;
 
-/// One binding of a scene file.
-#[derive(Debug, Clone, serde::Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct SurfaceSpec {
-    #[serde(rename = "match")]
-    pub pattern: String,
-    pub material: String,
-}
-
-/// A lane of a scene binding.
-#[derive(Debug, Clone, serde::Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct LaneSpec {
-    pub name: String,
-    pub points: Vec<(f32, f32, f32)>,
-}
-
-/// A scene binding file.
-#[derive(Debug, Clone, serde::Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct SceneSpec {
-    pub gltf: String,
-    #[serde(default)]
-    pub surfaces: Vec<SurfaceSpec>,
-    /// Empty: the glTF's own lanes.
-    #[serde(default)]
-    pub lanes: Vec<LaneSpec>,
-}
+pub use rainforge_presets::scene_binding::{LaneSpec, SceneSpec, SurfaceSpec};
 
 /// A scene read from a file with its bindings and their compiled graphs.
 #[derive(Clone)]
@@ -101,9 +74,9 @@ pub fn load(path: &Path) -> Result<LoadedScene, SceneError> {
         file: file.clone(),
         message: e.to_string(),
     })?;
-    let spec: SceneSpec = ron::from_str(&text).map_err(|e| SceneError::Binding {
+    let spec = SceneSpec::from_ron(&text).map_err(|message| SceneError::Binding {
         file: file.clone(),
-        message: format!("{}:{}: {}", e.span.start.line, e.span.start.col, e.code),
+        message,
     })?;
     let base = path.parent().unwrap_or(Path::new("."));
     let mut imported = import(&base.join(&spec.gltf))?;
@@ -188,5 +161,9 @@ fn material_named(name: &str, base: &Path) -> Result<Material, String> {
             crate::preset::material_of_preset(&loaded.preset, &dir).map_err(|e| e.to_string())
         }
         Document::Bundle(b) => crate::preset::material_of_bundle(&b).map_err(|e| e.to_string()),
+        other => Err(format!(
+            "material {name:?} is {}, not a graph, preset or bundle",
+            other.kind_name()
+        )),
     }
 }

@@ -24,7 +24,7 @@ use std::sync::Arc;
 pub const DEFAULT_CARS: u32 = 5;
 pub const DEFAULT_SPEED_KMH: f32 = 45.0;
 /// Most cars a scene takes.
-pub const MAX_CARS: u32 = 64;
+pub const MAX_CARS: u32 = rainforge_presets::preset::Traffic::MAX_CARS;
 pub const WHEEL_RADIUS: f32 = 0.33;
 pub const TYRE_WIDTH: f32 = 0.205;
 const LANE_X: f32 = 1.75;

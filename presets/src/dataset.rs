@@ -5,6 +5,10 @@
 
 use serde::{Deserialize, Serialize};
 
+/// Largest image side a spec may ask for, pixels (the renderer's targets'
+/// limit).
+pub const MAX_SIZE: u32 = 8192;
+
 /// The spec's format version this build reads.
 pub const FORMAT_VERSION: u32 = 1;
 
@@ -243,16 +247,13 @@ impl Spec {
             return Err(field("cameras", "the list is empty"));
         }
         self.cars
-            .check("cars", 0.0, crate::scene::traffic::MAX_CARS as f64)?;
+            .check("cars", 0.0, crate::preset::Traffic::MAX_CARS as f64)?;
         self.car_speed_kmh.check("car_speed_kmh", 0.0, 250.0)?;
         let (w, h) = self.size;
-        if w == 0 || h == 0 || w > crate::targets::MAX_SIZE || h > crate::targets::MAX_SIZE {
+        if w == 0 || h == 0 || w > MAX_SIZE || h > MAX_SIZE {
             return Err(field(
                 "size",
-                format!(
-                    "{w}x{h}: each side must be 1 to {}",
-                    crate::targets::MAX_SIZE
-                ),
+                format!("{w}x{h}: each side must be 1 to {}", MAX_SIZE),
             ));
         }
         if self.samples == 0 || self.samples > 1_000_000 {
