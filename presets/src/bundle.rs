@@ -498,7 +498,9 @@ pub struct BundledEffect {
 fn read_manifest(dir: &Path) -> Result<(PathBuf, Manifest), BundleError> {
     let manifest_path = dir.join(MANIFEST);
     check_file_size(&manifest_path, MAX_MANIFEST_BYTES)?;
-    let text = std::fs::read_to_string(&manifest_path).map_err(io(&manifest_path))?;
+    let bytes = std::fs::read(&manifest_path).map_err(io(&manifest_path))?;
+    // damaged content is the bundle's fault, not the disk's
+    let text = String::from_utf8(bytes).map_err(|_| invalid(&manifest_path, "not UTF-8 text"))?;
     #[derive(Deserialize)]
     struct Peek {
         bundle_version: u32,

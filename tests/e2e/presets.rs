@@ -774,6 +774,11 @@ fn refuse_bundle(name: &str, needle: &str, f: impl FnOnce(&Path)) {
         "{name}: {needle:?} not in {}",
         r.err
     );
+    assert!(
+        !r.err.contains("could not be written or read"),
+        "{name}: {}",
+        r.err
+    );
     assert_eq!(files_in(&out), before, "{name}: loading wrote something");
     assert!(bundle::load(&out).is_err(), "{name}");
 }
@@ -888,6 +893,14 @@ fn bad_bundles_are_refused_with_their_own_message() {
             .unwrap()
             .replace("fn material(", "fn material(x: f32, ");
         rewrite_listed(b, "shader.wgsl", text.as_bytes());
+    });
+    // a damaged byte in the manifest is damaged content (exit 1, naming
+    // the file), not a disk that cannot be read
+    refuse_bundle("damaged manifest", "manifest.ron: not UTF-8 text", |b| {
+        let p = b.join("manifest.ron");
+        let mut t = std::fs::read(&p).unwrap();
+        t[10] = 0xff;
+        std::fs::write(&p, t).unwrap();
     });
     refuse_bundle("link", "link", |b| {
         let target = b.join("../outside.wgsl");

@@ -208,7 +208,13 @@ fn bad_scenes_are_refused_naming_the_file_and_the_place() {
     // malformed
     let bad = d.join("bad.gltf");
     std::fs::write(&bad, "{\"asset\": {\"version\": ").unwrap();
-    refused(&bad, &["not a glTF 2.0 asset"]);
+    refused(&bad, &["not a glTF 2.0 asset", "cut short"]);
+    let info = run(&["scene", "info", bad.to_str().unwrap()]);
+    assert!(
+        info.err.contains(&format!("{}: not a glTF", bad.display())),
+        "no empty pointer: {}",
+        info.err
+    );
     // a buffer that is not there
     let f = gltf_with(
         d,

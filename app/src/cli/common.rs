@@ -207,17 +207,19 @@ pub(crate) fn report_bundle_error(io: &mut Io, e: &BundleError, source: Option<&
     let prefix = source
         .map(|p| format!("{}: ", p.display()))
         .unwrap_or_default();
+    // a file that cannot be read or written is said once, naming it and
+    // the system's reason (exit 2); a bundle whose content is wrong names
+    // the file and what is wrong with it (exit 1)
+    if e.is_io() {
+        return Failure::Usage(format!("{prefix}{e}"));
+    }
     match e {
         BundleError::Preset { path, error } => report_preset_error(io, path, error),
         other => {
             let _ = writeln!(io.err, "{prefix}error: {other}");
         }
     }
-    if e.is_io() {
-        Failure::Usage("the bundle could not be written or read".into())
-    } else {
-        Failure::Invalid
-    }
+    Failure::Invalid
 }
 
 /// Opens a graph file, a preset file (any schema version) or a bundle

@@ -53,7 +53,7 @@ pub struct Imported {
 
 /// Why a scene cannot be read: the file, the place in it, what is wrong.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
-#[error("{file}: {pointer}: {message}")]
+#[error("{file}: {}{message}", if pointer.is_empty() { String::new() } else { format!("{pointer}: ") })]
 pub struct ImportError {
     pub file: String,
     /// A JSON pointer into the asset ("" for the whole file).
@@ -98,8 +98,19 @@ pub fn import_with(path: &Path, limits: &Limits) -> Result<Imported, ImportError
         message,
     };
     let bytes = std::fs::read(path).map_err(|e| fail("", format!("cannot read: {e}")))?;
-    let gltf = gltf::Gltf::from_slice_without_validation(&bytes)
-        .map_err(|e| fail("", format!("not a glTF 2.0 asset: {e}")))?;
+    let gltf = gltf::Gltf::from_slice_without_validation(&bytes).map_err(|e| {
+        let cut = match &e {
+            gltf::Error::Deserialize(j) => j.is_eof(),
+            gltf::Error::Binary(_) => true,
+            _ => false,
+        };
+        let hint = if cut {
+            " (the file ends before its content does: cut short or damaged?)"
+        } else {
+            ""
+        };
+        fail("", format!("not a glTF 2.0 asset: {e}{hint}"))
+    })?;
     let doc = &gltf.document;
     let mut warnings = Vec::new();
     for (i, ext) in doc.extensions_required().enumerate() {
