@@ -29,6 +29,9 @@ pub const ROAD_END: f32 = 400.0;
 const KERB_HEIGHT: f32 = 0.15;
 const KERB_WIDTH: f32 = 0.2;
 const PAVEMENT_WIDTH: f32 = 3.0;
+/// The ground beyond the pavement on each side, m: under the buildings'
+/// setback (up to 2.5 m) and their 12 m depth, and a margin behind them.
+const GROUND_WIDTH: f32 = 20.0;
 const LAMP_SPACING: f32 = 30.0;
 const LAMP_HEIGHT: f32 = 6.5;
 
@@ -564,6 +567,7 @@ pub fn build(options: &SceneOptions) -> Scene {
 
     let concrete = Vec3::new(0.32, 0.31, 0.3);
     let kerb = Vec3::new(0.42, 0.41, 0.4);
+    let forecourt = Vec3::new(0.28, 0.27, 0.26);
     let mut building = 0;
     for side in [-1.0f32, 1.0] {
         let inner = half * side;
@@ -580,6 +584,16 @@ pub fn build(options: &SceneOptions) -> Scene {
             Vec3::new(x0, -0.05, ROAD_START),
             Vec3::new(x1, KERB_HEIGHT - 0.01, ROAD_END),
             SurfaceMaterial::plain("Pavement", concrete, 0.8),
+        );
+        // the ground from the pavement's edge under the buildings' setback,
+        // their gaps and behind them: paved, at the pavement's height (no
+        // hole for the sky to show through at the pavement's far edge)
+        let ground_outer = (half + KERB_WIDTH + PAVEMENT_WIDTH + GROUND_WIDTH) * side;
+        let (x0, x1) = (pave_outer.min(ground_outer), pave_outer.max(ground_outer));
+        m.cuboid(
+            Vec3::new(x0, -0.05, ROAD_START),
+            Vec3::new(x1, KERB_HEIGHT - 0.01, ROAD_END),
+            SurfaceMaterial::plain("Pavement.Forecourt", forecourt, 0.85),
         );
         // buildings
         let mut z = ROAD_START;
@@ -689,4 +703,55 @@ pub fn build(options: &SceneOptions) -> Scene {
     };
     scene.drive(options.seed, options.cars.then_some(&options.traffic));
     scene
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Whether an upward-facing triangle of `scene` lies under (x, z).
+    fn ground_under(scene: &Scene, x: f32, z: f32) -> bool {
+        scene.surfaces.iter().any(|s| {
+            s.triangles().any(|t| {
+                let p: Vec<Vec3> = t.iter().map(|v| Vec3::from(v.position)).collect();
+                let n = (p[1] - p[0]).cross(p[2] - p[0]);
+                if n.y.abs() < 1e-6 {
+                    return false;
+                }
+                // barycentric in the xz plane
+                let d = |a: Vec3, b: Vec3| (b.x - a.x) * (z - a.z) - (b.z - a.z) * (x - a.x);
+                let (d0, d1, d2) = (d(p[0], p[1]), d(p[1], p[2]), d(p[2], p[0]));
+                (d0 >= 0.0 && d1 >= 0.0 && d2 >= 0.0) || (d0 <= 0.0 && d1 <= 0.0 && d2 <= 0.0)
+            })
+        })
+    }
+
+    #[test]
+    fn the_built_in_street_has_ground_from_the_road_past_the_buildings() {
+        let scene = build(&SceneOptions {
+            cars: false,
+            ..SceneOptions::default()
+        });
+        // to the far face of the deepest-set building (2.5 m setback, 12 m
+        // deep) and a metre on
+        let outer = ROAD_WIDTH / 2.0 + KERB_WIDTH + PAVEMENT_WIDTH + 2.5 + 12.0 + 1.0;
+        let mut holes = Vec::new();
+        let mut z = ROAD_START + 0.3;
+        while z < ROAD_START + 120.0 {
+            let mut x = -outer + 0.05;
+            while x < outer {
+                if !ground_under(&scene, x, z) {
+                    holes.push((x, z));
+                }
+                x += 0.25;
+            }
+            z += 1.7;
+        }
+        assert!(
+            holes.is_empty(),
+            "{} holes, the first at {:?}",
+            holes.len(),
+            &holes[..holes.len().min(5)]
+        );
+    }
 }
