@@ -48,6 +48,32 @@ pub use scene::{Camera, CameraPreset, Scene, SceneOptions};
 
 use rainforge_codegen::CompiledShader;
 
+/// The shaders of the runtime, without a material, as one WGSL text per
+/// module (for validation and tests).
+pub fn runtime_modules() -> [(&'static str, String); 7] {
+    use frame::{COMMON, FULLSCREEN};
+    use passes::{effects, labels, lighting, reflection};
+    use rainforge_codegen::contract::PRELUDE;
+    [
+        (
+            "surfaces (reflected)",
+            reflection::reflected_surfaces_source(),
+        ),
+        ("sky", format!("{PRELUDE}{COMMON}{FULLSCREEN}")),
+        (
+            "lighting",
+            format!("{PRELUDE}{COMMON}{FULLSCREEN}{}", lighting::WGSL),
+        ),
+        (
+            "tonemap",
+            format!("{PRELUDE}{COMMON}{FULLSCREEN}{}", effects::TONEMAP),
+        ),
+        ("label ids", labels::ids_source()),
+        ("label values", labels::values_source(0)),
+        ("label values with lens effects", labels::values_source(3)),
+    ]
+}
+
 /// Entry point name of the vertex stage.
 pub const VERTEX_ENTRY: &str = "vs_main";
 
@@ -134,7 +160,7 @@ mod tests {
 
     #[test]
     fn runtime_shaders_validate() {
-        for (name, src) in passes::runtime_modules() {
+        for (name, src) in runtime_modules() {
             rainforge_codegen::validate_wgsl(&src).unwrap_or_else(|e| panic!("{name}:\n{e}"));
         }
     }

@@ -69,9 +69,10 @@ pub(crate) fn material_pass(
         pipeline,
         group,
         uniform,
-        // the simulations the compiled interface says the material samples
-        samples_water: [crate::passes::water::RIPPLES, crate::passes::water::WAVES]
-            .map(|name| material.interface.simulations.iter().any(|s| s == name)),
+        // the simulations the compiled interface says the material samples,
+        // in the contract's order (the water pass binds them so)
+        samples_water: rainforge_codegen::SIMULATIONS
+            .map(|(name, _)| material.interface.simulations.iter().any(|s| s == name)),
         surface: material.interface.surface,
     })
 }

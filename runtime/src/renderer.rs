@@ -7,7 +7,6 @@
 pub use crate::frame::uniforms::MAX_LIGHTS;
 use crate::frame::uniforms::{FrameUniform, LightingUniform, frame_uniforms, lighting_uniform};
 pub use crate::frame::{DEFAULT_EXPOSURE_S, FrameState};
-use crate::frame::{FrameContext, Geometry, Shared};
 use crate::gpu::read_texture;
 use crate::gpu::uniform_bytes;
 use crate::gpu::uniform_entry;
@@ -15,6 +14,7 @@ pub use crate::gpu::{Gpu, RenderError, Scopes};
 pub use crate::material::Material;
 use crate::material::{MaterialPass, material_pass};
 use crate::passes::{self, Pass};
+use crate::passes::{FrameContext, Geometry, Shared};
 use crate::scene::traffic::{CarSpec, CarState};
 use crate::scene::{Light, Scene};
 pub use crate::targets::{MAX_SIZE, OUTPUT};
@@ -181,8 +181,7 @@ impl Renderer {
         };
         let passes: Vec<Box<dyn Pass>> = gpu.checked("the runtime pipelines", || {
             vec![
-                Box::new(crate::resources::rain_map::RainMapPass(rain_map.clone()))
-                    as Box<dyn Pass>,
+                Box::new(crate::passes::rain_map::RainMapPass(rain_map.clone())) as Box<dyn Pass>,
                 Box::new(passes::reflection::ReflectionPass::new(&shared)),
                 Box::new(passes::gbuffer::GBufferPass::new(&shared)),
                 Box::new(passes::lighting::LightingPass::new(&shared)),

@@ -347,7 +347,12 @@ pub(crate) mod tests {
 
     #[test]
     fn uniform_structs_match_the_wgsl_layout() {
-        let wgsl = &crate::passes::runtime_modules()[2].1;
+        // the frame's own WGSL, which declares both
+        let wgsl = &format!(
+            "{}{}",
+            rainforge_codegen::contract::PRELUDE,
+            super::super::COMMON
+        );
         let (size, members) = naga_layout(wgsl, "Lighting");
         assert_eq!(size as usize, size_of::<LightingUniform>());
         let rust = [

@@ -172,20 +172,26 @@ pub(crate) fn snapshot(enc: &mut wgpu::CommandEncoder, t: &Targets, l: &LabelTar
     );
 }
 
+/// What the labels read: the G-buffer and depth (ids, depth), the frame
+/// (the rain's opacity), and the effects' snapshots of it.
+pub const READS: &[Resource] = &[
+    Resource::GBuffer,
+    Resource::Depth,
+    Resource::Hdr,
+    Resource::Output,
+    Resource::LabelSnapshots,
+];
+
 impl Pass for LabelPass {
     fn name(&self) -> &'static str {
         "labels"
     }
     fn reads(&self) -> &'static [Resource] {
-        &[
-            Resource::GBuffer,
-            Resource::Depth,
-            Resource::Hdr,
-            Resource::Output,
-        ]
+        READS
     }
     fn writes(&self) -> &'static [Resource] {
-        &[Resource::Labels]
+        // without effects it takes the one snapshot itself
+        &[Resource::Labels, Resource::LabelSnapshots]
     }
     fn enabled(&self, f: &crate::frame::FrameState) -> bool {
         f.labels && self.group.is_some()

@@ -35,29 +35,19 @@
 //!    blended over the linear radiance, which it then tone maps into the
 //!    output again.
 
+pub mod context;
 pub mod effects;
 pub mod gbuffer;
 pub mod labels;
 pub mod lighting;
+pub mod rain_map;
 pub mod reflection;
 pub mod water;
 
-use crate::frame::{FrameContext, FrameState, Shared};
+pub use context::{FrameContext, Geometry, Shared};
+
+use crate::frame::FrameState;
 use crate::targets::Targets;
-use rainforge_codegen::contract::PRELUDE;
-
-use crate::frame::{COMMON, FULLSCREEN};
-const PROPS: &str = include_str!("props.wgsl");
-const SURFACE_FORWARD: &str = include_str!("surface_forward.wgsl");
-
-/// The planar reflection's module: the forward shading of `props.wgsl`
-/// over the `wet.porous` node's helper, and the surfaces' vertex stage.
-pub(crate) fn reflected_surfaces_source() -> String {
-    format!(
-        "{PRELUDE}{COMMON}{}{PROPS}{SURFACE_FORWARD}",
-        rainforge_codegen::helper_source(&["rf_wet_porous"])
-    )
-}
 
 /// A target passes read and write.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord)]
@@ -82,6 +72,10 @@ pub enum Resource {
     RainMap,
     /// The frame's labels ([`labels`]): ids, depth, the effects' opacity.
     Labels,
+    /// The layers of the labels' snapshots: the frame's radiance before
+    /// the effects and after each ([`labels::snapshot`]), written by the
+    /// effects as they draw, read by the labels.
+    LabelSnapshots,
 }
 
 /// One pass of the frame.
@@ -158,7 +152,10 @@ pub fn order(passes: &[&dyn Pass]) -> Result<Order, String> {
         for r in p.reads() {
             let drawn = others(r, |p| p.writes());
             let prepared = passes.iter().any(|q| q.prepare_writes().contains(r));
-            if drawn.is_empty() && !prepared {
+            // a pass may read what it writes itself when no other does (the
+            // labels' snapshot of a frame without effects)
+            let own = p.writes().contains(r);
+            if drawn.is_empty() && !prepared && !own {
                 return Err(format!(
                     "pass {:?} reads {r:?}, which no pass writes",
                     p.name()
@@ -199,26 +196,6 @@ fn stage_order(
         }
     }
     Ok(out)
-}
-
-/// The shaders of the runtime, without a material, as one WGSL text per
-/// module (for validation and tests).
-pub fn runtime_modules() -> [(&'static str, String); 7] {
-    [
-        ("surfaces (reflected)", reflected_surfaces_source()),
-        ("sky", format!("{PRELUDE}{COMMON}{FULLSCREEN}")),
-        (
-            "lighting",
-            format!("{PRELUDE}{COMMON}{FULLSCREEN}{}", lighting::WGSL),
-        ),
-        (
-            "tonemap",
-            format!("{PRELUDE}{COMMON}{FULLSCREEN}{}", effects::TONEMAP),
-        ),
-        ("label ids", labels::ids_source()),
-        ("label values", labels::values_source(0)),
-        ("label values with lens effects", labels::values_source(3)),
-    ]
 }
 
 #[cfg(test)]
@@ -318,6 +295,34 @@ mod tests {
         // and without effects the water reads no landings
         let bare: [&dyn Pass; 4] = [&WATER, &LIT, &GBUF, &REFLECT];
         assert_eq!(prepared(&bare)[0], "water");
+    }
+
+    /// The labels read the snapshots the effects take as they draw: a
+    /// declared resource orders them, whatever else both touch.
+    #[test]
+    fn the_labels_come_after_the_effects_that_snapshot_for_them() {
+        assert!(effects::WRITES.contains(&LabelSnapshots));
+        assert!(labels::READS.contains(&LabelSnapshots));
+        // with only the snapshots between them
+        let fx = Fake("effects", &[], &[LabelSnapshots], &[], &[]);
+        let lb = Fake("labels", &[LabelSnapshots], &[Labels], &[], &[]);
+        assert_eq!(drawn(&[&lb, &fx]), ["effects", "labels"]);
+        // and the real declarations, the labels listed first
+        let fx = Fake(
+            "effects",
+            effects::READS,
+            effects::WRITES,
+            &[],
+            &[Landings, Particles],
+        );
+        let lb = Fake("labels", labels::READS, &[Labels], &[], &[]);
+        let list: [&dyn Pass; 6] = [&lb, &WATER, &LIT, &GBUF, &REFLECT, &fx];
+        let d = drawn(&list);
+        assert_eq!(d.last(), Some(&"labels"), "{d:?}");
+        // without effects the labels snapshot the frame themselves
+        let lb = Fake("labels", labels::READS, &[Labels, LabelSnapshots], &[], &[]);
+        let bare: [&dyn Pass; 5] = [&lb, &WATER, &LIT, &GBUF, &REFLECT];
+        assert_eq!(drawn(&bare).last(), Some(&"labels"));
     }
 
     #[test]

@@ -4,12 +4,24 @@
 //! `fullscreen.wgsl`, the cars' and surfaces' in `surface_forward.wgsl`
 //! (over the forward shading of `props.wgsl`).
 
-use super::{FrameContext, Pass, Resource, Shared, reflected_surfaces_source};
+use super::{FrameContext, Pass, Resource, Shared};
 use crate::frame::FrameState;
 use crate::frame::{COMMON, FULLSCREEN};
 use crate::gpu::{PipelineSpec, begin, clear, clear_depth, depth_state, module, pipeline, target};
 use crate::targets::REFLECTION;
 use rainforge_codegen::contract::PRELUDE;
+
+const PROPS: &str = include_str!("props.wgsl");
+const SURFACE_FORWARD: &str = include_str!("surface_forward.wgsl");
+
+/// The planar reflection's module: the forward shading of `props.wgsl`
+/// over the `wet.porous` node's helper, and the surfaces' vertex stage.
+pub(crate) fn reflected_surfaces_source() -> String {
+    format!(
+        "{PRELUDE}{COMMON}{}{PROPS}{SURFACE_FORWARD}",
+        rainforge_codegen::helper_source(&["rf_wet_porous"])
+    )
+}
 
 pub struct ReflectionPass {
     sky: wgpu::RenderPipeline,

@@ -312,29 +312,3 @@ pub(crate) fn layout_entries(stages: wgpu::ShaderStages) -> [wgpu::BindGroupLayo
         },
     ]
 }
-
-/// The pass that draws the map before the effects step and the surfaces
-/// are drawn.
-pub struct RainMapPass(pub(crate) std::sync::Arc<RainMap>);
-
-impl crate::passes::Pass for RainMapPass {
-    fn name(&self) -> &'static str {
-        "rain map"
-    }
-    fn reads(&self) -> &'static [crate::passes::Resource] {
-        &[]
-    }
-    fn writes(&self) -> &'static [crate::passes::Resource] {
-        &[]
-    }
-    fn prepare_writes(&self) -> &'static [crate::passes::Resource] {
-        &[crate::passes::Resource::RainMap]
-    }
-    fn prepare_name(&self) -> Option<&'static str> {
-        Some("rain map")
-    }
-    fn prepare(&self, gpu: &Gpu, ctx: &crate::frame::FrameContext) -> Result<(), RenderError> {
-        self.0.update(gpu, ctx.state, ctx.surfaces)
-    }
-    fn encode(&self, _: &crate::frame::FrameContext, _: &mut wgpu::CommandEncoder) {}
-}

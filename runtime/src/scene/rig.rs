@@ -3,7 +3,7 @@
 //! motion relative to the camera (thesis 4.3.4: rain leans towards a camera
 //! that drives into it).
 
-use crate::scene::Camera;
+use crate::scene::parts::Camera;
 use glam::Vec3;
 
 /// How the camera moves over a sequence.
@@ -109,7 +109,7 @@ impl CameraRig {
 
 fn path_pose(keys: &[(f32, Camera)], t: f32) -> Camera {
     let Some(first) = keys.first() else {
-        return Camera::preset(crate::scene::CameraPreset::Driver);
+        return Camera::preset(crate::scene::parts::CameraPreset::Driver);
     };
     if t <= first.0 {
         return first.1;
@@ -302,6 +302,15 @@ pub fn camera_names(scene: &crate::scene::Scene) -> Vec<String> {
     names
 }
 
+/// How the camera of `scene` named `name` moves: along its animation, or
+/// standing where it is.
+pub fn named_rig(scene: &crate::scene::Scene, name: &str) -> Option<CameraRig> {
+    if let Some((_, keys)) = scene.camera_paths.iter().find(|(n, _)| n == name) {
+        return Some(CameraRig::Path(keys.clone()));
+    }
+    scene.camera(name).map(CameraRig::Fixed)
+}
+
 /// The camera a render looks through unless told otherwise.
 pub const DEFAULT_CAMERA: &str = "driver";
 
@@ -349,7 +358,7 @@ pub fn rig_of(
             },
         };
     }
-    if let Some(rig) = scene.camera_rig(camera) {
+    if let Some(rig) = named_rig(scene, camera) {
         return Ok(rig);
     }
     if scene.cameras.is_empty() && scene.camera_paths.is_empty() {

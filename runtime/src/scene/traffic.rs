@@ -16,7 +16,7 @@
 //! of it, from [`EGO_GAP`] metres in front (they never drive through it);
 //! oncoming cars use the whole road.
 
-use crate::scene::{Light, ROAD_END, ROAD_START, RoadVertex};
+use crate::scene::parts::{Light, ROAD_END, ROAD_START, RoadVertex};
 use glam::Vec3;
 use std::sync::Arc;
 
@@ -338,8 +338,8 @@ impl CarPart {
 
     /// The part's material (the paint's colour for the body): the
     /// metallic-roughness factors an imported car's would have.
-    pub fn material(self, paint: Vec3) -> crate::scene::SurfaceMaterial {
-        use crate::scene::SurfaceMaterial;
+    pub fn material(self, paint: Vec3) -> crate::scene::parts::SurfaceMaterial {
+        use crate::scene::parts::SurfaceMaterial;
         let lamp = |name: &str, rgb: Vec3| SurfaceMaterial {
             emissive: rgb.to_array(),
             night_only: true,

@@ -351,8 +351,8 @@ impl EffectsPass {
                 format!(
                     "{}{}{}{TONEMAP}",
                     rainforge_codegen::contract::PRELUDE,
-                    super::COMMON,
-                    super::FULLSCREEN
+                    crate::frame::COMMON,
+                    crate::frame::FULLSCREEN
                 ),
             );
             let p = crate::gpu::pipeline(
@@ -494,20 +494,26 @@ impl EffectsPass {
     }
 }
 
+/// What the effects' drawing reads.
+pub const READS: &[Resource] = &[
+    Resource::Particles,
+    Resource::Depth,
+    Resource::Hdr,
+    Resource::Output,
+];
+/// What it writes: the particles blended over the radiance and the output,
+/// and the labels' snapshot of the frame before each effect.
+pub const WRITES: &[Resource] = &[Resource::Hdr, Resource::Output, Resource::LabelSnapshots];
+
 impl Pass for EffectsPass {
     fn name(&self) -> &'static str {
         "effects"
     }
     fn reads(&self) -> &'static [Resource] {
-        &[
-            Resource::Particles,
-            Resource::Depth,
-            Resource::Hdr,
-            Resource::Output,
-        ]
+        READS
     }
     fn writes(&self) -> &'static [Resource] {
-        &[Resource::Hdr, Resource::Output]
+        WRITES
     }
     // the systems step at a fixed rate before the frame is drawn
     fn prepare_reads(&self) -> &'static [Resource] {
