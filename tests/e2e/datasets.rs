@@ -10,6 +10,8 @@ const SKY: u8 = 8;
 const ROAD: u8 = 1;
 const PUDDLE: u8 = 9;
 const CAR: u8 = 6;
+const PAVEMENT: u8 = 3;
+const KERB: u8 = 4;
 
 /// Writes a spec of `fields` (RON fields after the version) to `dir`.
 fn spec(dir: &Path, name: &str, fields: &str) -> PathBuf {
@@ -166,7 +168,7 @@ fn labels_agree_with_the_geometry_and_the_rain_with_the_pairs() {
 
     // road pixels lie on the road, at the depth its plane gives
     let half = rainforge_runtime::scene::ROAD_WIDTH / 2.0;
-    let (mut road, mut checked) = (0, 0);
+    let (mut road, mut checked, mut off_axis) = (0, 0, 0);
     for y in 0..h {
         for x in 0..w {
             let c = sem.get_pixel(x, y)[0];
@@ -182,15 +184,21 @@ fn labels_agree_with_the_geometry_and_the_rain_with_the_pairs() {
                 );
                 let png = depth.get_pixel(x, y)[0] as f32 / 256.0;
                 let metres = exr[(y * w + x) as usize];
+                // depth along the view axis, not along the ray: off the
+                // axis the two differ by a quarter at this view's corners
+                // (a 32-bit depth buffer holds it to 1e-4 here)
                 assert!(
-                    (metres / z - 1.0).abs() < 0.01,
+                    (metres / z - 1.0).abs() < 2e-3,
                     "({x}, {y}): {metres} m, the plane {z} m"
                 );
                 if z < 250.0 {
                     assert!(
-                        (png / z - 1.0).abs() < 0.01,
+                        (png - z).abs() <= 1.0 / 256.0 + 2e-3 * z,
                         "({x}, {y}): png {png} m, the plane {z} m"
                     );
+                }
+                if cam.ray(x, y).dot(cam.fwd) < 0.95 {
+                    off_axis += 1;
                 }
                 checked += 1;
             }
@@ -213,6 +221,84 @@ fn labels_agree_with_the_geometry_and_the_rain_with_the_pairs() {
     }
     assert!(road > (w * h / 20) as usize, "{road} road pixels");
     assert!(checked > 0);
+    assert!(off_axis > 50, "{off_axis} road pixels off the axis");
+
+    // kerb pixels lie on a kerb (its top, or its face towards the road),
+    // pavement pixels on the pavements' top beyond the kerbs, each at the
+    // depth its plane gives
+    use rainforge_runtime::scene::{KERB_HEIGHT, KERB_WIDTH};
+    let kerb_out = half + KERB_WIDTH;
+    let at_height = |x: u32, y: u32, height: f32| {
+        let d = cam.ray(x, y);
+        (d.y < -1e-4).then(|| {
+            let t = (height - cam.pos.y) / d.y;
+            (cam.pos + d * t, t * d.dot(cam.fwd))
+        })
+    };
+    let (mut kerbs, mut pavements) = (0, 0);
+    for y in 0..h {
+        for x in 0..w {
+            let c = sem.get_pixel(x, y)[0];
+            let metres = exr[(y * w + x) as usize];
+            if c == KERB {
+                kerbs += 1;
+                let d = cam.ray(x, y);
+                let top = at_height(x, y, KERB_HEIGHT)
+                    .filter(|(p, _)| (half..=kerb_out).contains(&p.x.abs()));
+                // the face at |x| = half, seen from the road
+                let face = (d.x.abs() > 1e-4)
+                    .then(|| {
+                        let t = (half * d.x.signum() - cam.pos.x) / d.x;
+                        (cam.pos + d * t, t * d.dot(cam.fwd))
+                    })
+                    .filter(|(p, z)| *z > 0.0 && p.y > -0.05 && p.y <= KERB_HEIGHT);
+                // what the ray meets first
+                let hit = match (top, face) {
+                    (Some(a), Some(b)) => {
+                        if a.1 < b.1 {
+                            a
+                        } else {
+                            b
+                        }
+                    }
+                    (a, b) => a
+                        .or(b)
+                        .unwrap_or_else(|| panic!("kerb at ({x}, {y}) where no kerb is")),
+                };
+                assert!(
+                    (metres / hit.1 - 1.0).abs() < 0.01,
+                    "kerb at ({x}, {y}): {metres} m, the kerb {} m",
+                    hit.1
+                );
+            }
+            if c == PAVEMENT {
+                pavements += 1;
+                let (p, z) = at_height(x, y, KERB_HEIGHT - 0.01)
+                    .unwrap_or_else(|| panic!("pavement at ({x}, {y}) above the horizon"));
+                assert!(
+                    p.x.abs() >= kerb_out - 0.05,
+                    "pavement at ({x}, {y}) is at x {}",
+                    p.x
+                );
+                assert!(
+                    (metres / z - 1.0).abs() < 0.01,
+                    "pavement at ({x}, {y}): {metres} m, its plane {z} m"
+                );
+            }
+            // a puddle beyond the road is on a pavement, at its height
+            if c == PUDDLE
+                && let Some((p, z)) = at_height(x, y, KERB_HEIGHT - 0.01)
+                && p.x.abs() >= kerb_out
+                && (metres / z - 1.0).abs() < 0.01
+            {
+                pavements += 1;
+            }
+        }
+    }
+    assert!(
+        kerbs > 20 && pavements > 100,
+        "{kerbs} kerb, {pavements} pavement (or pavement puddle) pixels"
+    );
 
     // each car's pixels lie inside its projected box, in front of its box
     let cars = row["cars"].as_array().unwrap();

@@ -318,6 +318,24 @@ fn bad_scenes_are_refused_naming_the_file_and_the_place() {
         listing.contains("Facade.001 (material \"Facade.001\", 12 triangles): bound graph 1"),
         "{listing}"
     );
+    // the lights, each where it stands
+    let count: usize = listing
+        .lines()
+        .find_map(|l| l.strip_prefix("lights: "))
+        .and_then(|n| n.parse().ok())
+        .unwrap_or_else(|| panic!("no light count in {listing}"));
+    let built = scene::build(&SceneOptions::default());
+    assert_eq!(count, built.lights.len(), "{listing}");
+    let listed: Vec<&str> = listing
+        .lines()
+        .filter(|l| l.starts_with("  point at (") || l.starts_with("  spot towards ("))
+        .collect();
+    assert_eq!(listed.len(), count, "{listing}");
+    let p = built.lights[0].position;
+    assert!(
+        listed[0].contains(&format!("at ({:.2}, {:.2}, {:.2})", p.x, p.y, p.z)),
+        "{listing}"
+    );
     let r = run(&[
         "render",
         "wet-asphalt",
@@ -1334,4 +1352,103 @@ fn a_scene_without_cameras_renders_from_a_default_view() {
         r.err
     );
     assert!(!d.join("bad").exists());
+}
+
+/// Node transforms compose parent first, for meshes, cameras and lights
+/// alike: a mesh, a camera and a spot light nested under a rotated,
+/// translated parent (the mesh's node rotated and moved itself) land where
+/// the hierarchy puts them.
+#[test]
+fn nested_rotated_nodes_place_meshes_cameras_and_lights() {
+    use glam::{Mat4, Quat};
+    let dir = tempfile::tempdir().unwrap();
+    // one triangle, not on any axis of symmetry
+    let tri: [[f32; 3]; 3] = [[0.0, 0.0, 0.0], [2.0, 0.0, 0.0], [0.0, 1.0, 0.5]];
+    let bytes: Vec<u8> = tri.iter().flatten().flat_map(|v| v.to_le_bytes()).collect();
+    std::fs::write(dir.path().join("tri.bin"), &bytes).unwrap();
+    let parent_r = Quat::from_rotation_y(90f32.to_radians());
+    let child_r = Quat::from_rotation_x(30f32.to_radians());
+    let q = |r: Quat| serde_json::json!([r.x, r.y, r.z, r.w]);
+    let file = gltf_with(
+        dir.path(),
+        "nested.gltf",
+        serde_json::json!({
+            "extensionsUsed": ["KHR_lights_punctual"],
+            "extensions": {"KHR_lights_punctual": {"lights": [
+                {"type": "spot", "intensity": 500.0, "spot": {"outerConeAngle": 0.5}}
+            ]}},
+            "buffers": [{"byteLength": bytes.len(), "uri": "tri.bin"}],
+            "bufferViews": [{"buffer": 0, "byteLength": bytes.len()}],
+            "accessors": [{"bufferView": 0, "componentType": 5126, "count": 3, "type": "VEC3",
+                "min": [0.0, 0.0, 0.0], "max": [2.0, 1.0, 0.5]}],
+            "meshes": [{"name": "Tri", "primitives": [{"attributes": {"POSITION": 0}}]}],
+            "cameras": [{"name": "nested", "type": "perspective",
+                "perspective": {"yfov": 0.9, "znear": 0.1}}],
+            "nodes": [
+                {"name": "Parent", "translation": [10.0, 0.0, 0.0], "rotation": q(parent_r),
+                 "children": [1, 2, 3]},
+                {"name": "Child", "translation": [0.0, 0.0, 5.0], "rotation": q(child_r), "mesh": 0},
+                {"translation": [0.0, 2.0, 0.0], "camera": 0},
+                {"translation": [1.0, 3.0, 0.0], "rotation": q(Quat::from_rotation_x(-1.0)),
+                 "extensions": {"KHR_lights_punctual": {"light": 0}}}
+            ],
+            "scenes": [{"nodes": [0]}],
+            "scene": 0,
+        }),
+    );
+    let read = import(&file).unwrap_or_else(|e| panic!("{e}"));
+    let parent = Mat4::from_rotation_translation(parent_r, Vec3::new(10.0, 0.0, 0.0));
+    let near = |a: Vec3, b: Vec3, what: &str| {
+        assert!(
+            (a - b).length() < 1e-4,
+            "{what}: {a} where the hierarchy puts {b}"
+        );
+    };
+    // the mesh: parent * child * vertex
+    let child = Mat4::from_rotation_translation(child_r, Vec3::new(0.0, 0.0, 5.0));
+    let surface = read
+        .scene
+        .surfaces
+        .iter()
+        .find(|s| s.name == "Tri")
+        .expect("the triangle");
+    let got: Vec<Vec3> = surface
+        .vertices
+        .iter()
+        .map(|v| Vec3::from(v.position))
+        .collect();
+    for p in tri {
+        let want = (parent * child).transform_point3(Vec3::from(p));
+        assert!(
+            got.iter().any(|g| (*g - want).length() < 1e-4),
+            "vertex {p:?} should be at {want}, got {got:?}"
+        );
+    }
+    // the camera: at the parent's point (0, 2, 0), looking along the
+    // parent's -z
+    let cam = read.scene.camera("nested").expect("the camera");
+    near(
+        cam.position,
+        parent.transform_point3(Vec3::new(0.0, 2.0, 0.0)),
+        "camera",
+    );
+    near(
+        (cam.target - cam.position).normalize(),
+        parent.transform_vector3(Vec3::NEG_Z),
+        "camera forward",
+    );
+    // the light: at the parent's (1, 3, 0), its -z turned by its own
+    // rotation, then the parent's
+    let light = read.scene.lights.first().expect("the light");
+    near(
+        light.position,
+        parent.transform_point3(Vec3::new(1.0, 3.0, 0.0)),
+        "light",
+    );
+    let (dir_got, _) = light.spot.expect("a spot");
+    near(
+        dir_got,
+        (parent * Mat4::from_quat(Quat::from_rotation_x(-1.0))).transform_vector3(Vec3::NEG_Z),
+        "spot direction",
+    );
 }

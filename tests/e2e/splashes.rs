@@ -128,7 +128,9 @@ fn tyres_throw_spray_above_48_km_h_growing_with_speed_and_none_on_a_dry_road() {
     let mut spawned = BTreeMap::new();
     // heavy rain at 10 mm/h; the dry and the damp road as their presets are
     for (name, p) in [("wet", &wet), ("dry", &dry), ("damp", &damp)] {
-        for kmh in [20.0f32, 90.0, 120.0] {
+        // 44 km/h: under the onset the literature gives (no measurable
+        // spray below about 48 km/h), whatever the graph's constant says
+        for kmh in [44.0f32, 90.0, 120.0] {
             let r = renderer(p, true, kmh, &fx);
             let t = p.weather.time.max(60.0);
             let at = |t: f32| {
@@ -155,20 +157,20 @@ fn tyres_throw_spray_above_48_km_h_growing_with_speed_and_none_on_a_dry_road() {
             }
         }
     }
-    let (s20, m20) = spawned[&("wet", 20)];
+    let (s44, m44) = spawned[&("wet", 44)];
     let (s90, m90) = spawned[&("wet", 90)];
     let (s120, m120) = spawned[&("wet", 120)];
     assert_eq!(
-        (s20.live, m20.live, s20.spawned, m20.spawned),
+        (s44.live, m44.live, s44.spawned, m44.spawned),
         (0, 0, 0, 0),
-        "spray at 20 km/h"
+        "spray at 44 km/h"
     );
     assert!(s90.live > 1000 && m90.live > 100, "{s90:?} {m90:?}");
     assert!(
         s120.spawned_per_s > 1.2 * s90.spawned_per_s && m120.spawned_per_s > m90.spawned_per_s,
         "120 km/h: {s120:?} {m120:?}, 90 km/h: {s90:?} {m90:?}"
     );
-    for kmh in [20, 90, 120] {
+    for kmh in [44, 90, 120] {
         let (s, m) = spawned[&("dry", kmh)];
         assert_eq!((s.spawned, m.spawned), (0, 0), "dry road at {kmh} km/h");
     }
@@ -186,7 +188,9 @@ fn splashes_follow_the_drop_flux_times_the_splash_probability() {
     let p = library::get("heavy-rain").unwrap();
     let fx = effects(&["rain", "splash"]);
     let droplets = 4.0; // the splash graph's default
-    for rate in [2.0f32, 10.0, 25.0] {
+    // the thesis's splash fractions (Table 4.4): light rain 0.5, heavy
+    // (10 mm/h and above) 0.25; written here, not read back from the model
+    for (rate, thesis_fraction) in [(2.0f32, 0.5), (10.0, 0.25), (25.0, 0.25)] {
         let r = renderer(&p, false, 45.0, &fx);
         let t0 = 200.0 + rate;
         let at = |t: f32| state_of(&p, rate, t);
@@ -207,10 +211,11 @@ fn splashes_follow_the_drop_flux_times_the_splash_probability() {
         w.rain_rate = rate;
         w.stopped_after = None;
         let (_, d) = weather_at(&w, t0);
-        let expected = d.splash_rate_m2_s.value;
+        let expected = d.drop_flux_m2_s.value * thesis_fraction;
         assert!(
-            (d.drop_flux_m2_s.value * d.splash_probability.value - expected).abs()
-                < 1e-9 * expected
+            (d.splash_rate_m2_s.value - expected).abs() < 1e-6 * expected,
+            "{rate} mm/h: the model's splash rate {} against the thesis's {expected}",
+            d.splash_rate_m2_s.value
         );
         assert!(
             (measured - expected).abs() < 0.10 * expected,

@@ -52,8 +52,11 @@ enum Command {
         #[arg(long, value_name = "OUT")]
         interface: Option<PathBuf>,
         /// Write only this entry point (GLSL takes one per file; an effect
-        /// has several: cs_spawn, cs_initialize, cs_update, cs_scan,
-        /// cs_compact, vs_effect, fs_effect).
+        /// has several: cs_spawn, cs_initialize, cs_update, cs_event_scan,
+        /// cs_event_compact, cs_scan, cs_compact, vs_effect, fs_effect;
+        /// with a rain layer cs_layer_count, vs_layer, fs_layer; a lens
+        /// effect vs_lens, fs_lens and, where it merges, cs_lens_clear,
+        /// cs_lens_bin, cs_lens_pick, cs_lens_give, cs_lens_apply).
         #[arg(long, value_name = "NAME")]
         entry: Option<String>,
         /// Print compilation statistics on standard error.

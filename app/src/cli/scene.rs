@@ -74,6 +74,32 @@ pub fn scene(io: &mut Io, c: &SceneCommand) -> Result<(), Failure> {
                 })
                 .collect();
             let _ = writeln!(io.out, "cameras: {}", names.join(", "));
+            let _ = writeln!(io.out, "lights: {}", s.lights.len());
+            for l in &s.lights {
+                let p = l.position;
+                let kind = match l.spot {
+                    Some((d, cos)) => format!(
+                        "spot towards ({:.2}, {:.2}, {:.2}), cone {:.0} deg",
+                        d.x,
+                        d.y,
+                        d.z,
+                        2.0 * cos.clamp(-1.0, 1.0).acos().to_degrees()
+                    ),
+                    None => "point".into(),
+                };
+                let _ = writeln!(
+                    io.out,
+                    "  {kind} at ({:.2}, {:.2}, {:.2}), intensity ({:.1}, {:.1}, {:.1}), range {:.1} m{}",
+                    p.x,
+                    p.y,
+                    p.z,
+                    l.color.x,
+                    l.color.y,
+                    l.color.z,
+                    l.range,
+                    if l.night_only { ", at night only" } else { "" }
+                );
+            }
             let lanes: Vec<String> = s
                 .lanes
                 .iter()
