@@ -220,3 +220,142 @@ pub fn frame_state(
         continuous: false,
     }
 }
+
+/// A weather state at a time, with what it derives and the frame it gives.
+#[derive(Debug, Clone)]
+pub struct WeatherFrame {
+    /// The weather at the time.
+    pub weather: Weather,
+    pub derived: Derived,
+    pub state: FrameState,
+}
+
+/// The frame of `weather` at `time` seconds since the rain began, from
+/// camera preset `camera`: the one call from a preset's weather and a time
+/// to what a frame draws and reports ([`weather_at`] then [`frame_state`]).
+pub fn frame_at(
+    weather: &Weather,
+    time: f32,
+    camera: CameraPreset,
+    reflections: bool,
+) -> WeatherFrame {
+    let (w, d) = weather_at(weather, time);
+    let state = frame_state(&w, &d, camera, reflections);
+    WeatherFrame {
+        weather: w,
+        derived: d,
+        state,
+    }
+}
+
+/// What a render source gives: the preset (its scene's path made relative
+/// to where the command runs), its material, its effects, the hash reports
+/// name it by, and what opening it said (upgrades, notes).
+pub struct Source {
+    pub preset: Preset,
+    pub material: Material,
+    pub effects: Vec<crate::passes::effects::EffectModule>,
+    pub hash: String,
+    pub notes: Vec<String>,
+}
+
+/// Why a render source gives nothing.
+#[derive(Debug, thiserror::Error)]
+pub enum SourceError {
+    /// Not a file and no built-in preset, or a document that is no preset
+    /// or bundle (usage).
+    #[error("{0}")]
+    Usage(String),
+    /// The file could not be opened or read as a document.
+    #[error(transparent)]
+    Open(#[from] rainforge_presets::OpenError),
+    /// Its material or effects do not compile (the message names the
+    /// source).
+    #[error("{name}: {error}")]
+    Render { name: String, error: RenderError },
+}
+
+/// The preset, material and effects behind a render source: a built-in
+/// preset's name, a preset file or a bundle folder.
+pub fn resolve_source(source: &str) -> Result<Source, SourceError> {
+    use rainforge_presets::Document;
+    let render = |error: RenderError| SourceError::Render {
+        name: source.to_string(),
+        error,
+    };
+    let path = Path::new(source);
+    if !path.exists() {
+        let preset = rainforge_presets::library::get(source).ok_or_else(|| {
+            SourceError::Usage(format!(
+                "{source:?} is neither a file, a bundle folder nor a built-in preset ({})",
+                rainforge_presets::library::names().join(", ")
+            ))
+        })?;
+        let material = material_of_preset(&preset, Path::new(".")).map_err(render)?;
+        let effects = effects_of_preset(&preset, Path::new(".")).map_err(render)?;
+        let hash = preset.metadata.graph_hash.clone();
+        return Ok(Source {
+            preset,
+            material,
+            effects,
+            hash,
+            notes: Vec::new(),
+        });
+    }
+    match Document::open(path)? {
+        Document::Preset(mut loaded, base) => {
+            // the scene it names, beside it
+            loaded.preset.scene = loaded
+                .preset
+                .scene
+                .map(|s| base.join(s).to_string_lossy().to_string());
+            let material = material_of_preset(&loaded.preset, &base).map_err(render)?;
+            let effects = effects_of_preset(&loaded.preset, &base).map_err(render)?;
+            let hash = rainforge_presets::preset::graph_hash(&loaded.preset.graph);
+            let notes = loaded
+                .migrations
+                .iter()
+                .map(|m| format!("upgraded: {m}"))
+                .chain(loaded.notes.iter().map(|n| format!("note: {n}")))
+                .collect();
+            Ok(Source {
+                preset: loaded.preset,
+                material,
+                effects,
+                hash,
+                notes,
+            })
+        }
+        Document::Bundle(b) => {
+            let hash = b
+                .manifest
+                .files
+                .iter()
+                .find(|f| f.path == "preset.ron")
+                .map(|f| f.sha256.clone())
+                .unwrap_or_default();
+            let material = material_of_bundle(&b).map_err(render)?;
+            let effects = effects_of_bundle(&b);
+            let mut preset = b.preset;
+            preset.scene = preset
+                .scene
+                .map(|s| b.dir.join(s).to_string_lossy().to_string());
+            Ok(Source {
+                preset,
+                material,
+                effects,
+                hash,
+                notes: Vec::new(),
+            })
+        }
+        Document::Graph(_) => Err(SourceError::Usage(format!(
+            "{source} is a graph; render a preset or a bundle (`rainforge export {source} --out DIR` makes one)"
+        ))),
+        Document::DatasetSpec(_) => Err(SourceError::Usage(format!(
+            "{source} is a dataset spec; render it with `rainforge dataset {source} --out DIR`"
+        ))),
+        Document::SceneBinding(..) => Err(SourceError::Usage(format!(
+            "{source} is a scene binding; render a preset on it with `rainforge render PRESET --scene {source}`"
+        ))),
+    }
+}

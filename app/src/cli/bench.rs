@@ -4,7 +4,7 @@
 use super::common::*;
 use clap::Args;
 use rainforge_presets::{Preset, library};
-use rainforge_runtime::preset::{effects_of_preset, frame_state, material_of_preset, weather_at};
+use rainforge_runtime::preset::{effects_of_preset, frame_at, material_of_preset};
 use rainforge_runtime::{CameraPreset, Gpu, Renderer, SceneOptions, scene};
 use std::path::Path;
 
@@ -260,8 +260,13 @@ fn user_scene_row(
         b.size.1,
     )
     .map_err(usage)?;
-    let (wk, d) = weather_at(&preset.weather, preset.weather.time);
-    let mut state = frame_state(&wk, &d, CameraPreset::Driver, true);
+    let mut state = frame_at(
+        &preset.weather,
+        preset.weather.time,
+        CameraPreset::Driver,
+        true,
+    )
+    .state;
     if let Some((_, c)) = scene.cameras.first() {
         state.camera = *c;
     }
@@ -342,8 +347,13 @@ fn big_scene_row(b: &mut Bench, triangles: usize) -> Result<f64, Failure> {
     let material = material_of_preset(&preset, Path::new(".")).map_err(usage)?;
     let renderer =
         Renderer::new(b.gpu, &material, &imported.scene, b.size.0, b.size.1).map_err(usage)?;
-    let (wk, d) = weather_at(&preset.weather, preset.weather.time);
-    let state = frame_state(&wk, &d, CameraPreset::Driver, true);
+    let state = frame_at(
+        &preset.weather,
+        preset.weather.time,
+        CameraPreset::Driver,
+        true,
+    )
+    .state;
     let (times, passes) = time_sequence(&renderer, b.gpu, &|_| state, b.frames)?;
     push(
         &mut b.rows,
@@ -414,8 +424,13 @@ fn scene_rows(b: &mut Bench) -> Result<(), Failure> {
         let material = material_of_preset(&preset, Path::new(".")).map_err(usage)?;
         let renderer =
             Renderer::new(b.gpu, &material, &b.scene, b.size.0, b.size.1).map_err(usage)?;
-        let (wk, d) = weather_at(&preset.weather, preset.weather.time);
-        let state = frame_state(&wk, &d, CameraPreset::Driver, reflections);
+        let state = frame_at(
+            &preset.weather,
+            preset.weather.time,
+            CameraPreset::Driver,
+            reflections,
+        )
+        .state;
         renderer.render(b.gpu, &state).map_err(usage)?;
         let mut times = Vec::new();
         for _ in 0..b.frames {
@@ -453,8 +468,13 @@ fn water_rows(b: &mut Bench) -> Result<(), Failure> {
     for (id, on) in [("ripples", true), ("ripples-off", false)] {
         let t0 = water_weather.time;
         let state_at = |k: u32| {
-            let (wk, d) = weather_at(&water_weather, t0 + k as f32 / 30.0);
-            let mut s = frame_state(&wk, &d, CameraPreset::Driver, true);
+            let mut s = frame_at(
+                &water_weather,
+                t0 + k as f32 / 30.0,
+                CameraPreset::Driver,
+                true,
+            )
+            .state;
             s.simulation = on;
             s
         };
@@ -523,8 +543,7 @@ fn dataset_rows(b: &mut Bench) -> Result<(), Failure> {
     };
     let state_at = |k: u32| {
         let w = weather_at_k(k);
-        let (wk, d) = weather_at(&w, w.time);
-        frame_state(&wk, &d, CameraPreset::Driver, true)
+        frame_at(&w, w.time, CameraPreset::Driver, true).state
     };
     let ms = |t: std::time::Instant| t.elapsed().as_secs_f64() * 1e3;
     let png = |img: image::RgbaImage| -> Result<usize, Failure> {
@@ -569,13 +588,14 @@ fn dataset_rows(b: &mut Bench) -> Result<(), Failure> {
         let rainy = renderer.read_rgba(b.gpu).map_err(usage)?;
         let fl = renderer.read_labels(b.gpu).map_err(usage)?;
         let labels = fl.labels(state.puddle_depth_mm);
-        super::dataset::sample_files("000000", rainy, None, true, &fl, &labels)?;
+        rainforge_runtime::dataset::sample::sample_files("000000", rainy, None, true, &fl, &labels)
+            .map_err(Failure::Usage)?;
         labelled_ms.push(ms(t));
         let t = std::time::Instant::now();
         renderer
             .render(
                 b.gpu,
-                &super::dataset::clean_state(&weather_at_k(k), &state),
+                &rainforge_runtime::dataset::sample::clean_state(&weather_at_k(k), &state),
             )
             .map_err(usage)?;
         png(renderer.read_rgba(b.gpu).map_err(usage)?)?;
@@ -684,8 +704,13 @@ fn effect_rows(b: &mut Bench) -> Result<(), Failure> {
             let Some(id) = id else { continue };
             let t0 = rain_weather.time;
             let state_at = |k: u32| {
-                let (wk, d) = weather_at(&rain_weather, t0 + k as f32 / 30.0);
-                let mut s = frame_state(&wk, &d, CameraPreset::Driver, true);
+                let mut s = frame_at(
+                    &rain_weather,
+                    t0 + k as f32 / 30.0,
+                    CameraPreset::Driver,
+                    true,
+                )
+                .state;
                 s.effects = on;
                 s.full_rain_detail = full;
                 s
@@ -737,8 +762,13 @@ fn effect_rows(b: &mut Bench) -> Result<(), Failure> {
         renderer.set_effects(b.gpu, &effects).map_err(usage)?;
         let t0 = rain_weather.time;
         let state_at = |k: u32| {
-            let (wk, d) = weather_at(&rain_weather, t0 + k as f32 / 30.0);
-            let mut s = frame_state(&wk, &d, CameraPreset::Driver, true);
+            let mut s = frame_at(
+                &rain_weather,
+                t0 + k as f32 / 30.0,
+                CameraPreset::Driver,
+                true,
+            )
+            .state;
             let ahead = s.camera.target - s.camera.position;
             s.camera_velocity = glam::Vec3::new(ahead.x, 0.0, ahead.z).normalize() * 25.0;
             s
@@ -811,8 +841,7 @@ fn update_row(b: &mut Bench) -> Result<(), Failure> {
     let mut steps = Vec::new();
     let t0 = rain_weather.time;
     let at = |t: f32| {
-        let (wk, d) = weather_at(&rain_weather, t);
-        let mut s = frame_state(&wk, &d, CameraPreset::Driver, true);
+        let mut s = frame_at(&rain_weather, t, CameraPreset::Driver, true).state;
         // the whole box as particles: the ring full
         s.full_rain_detail = true;
         s

@@ -238,6 +238,76 @@ pub(crate) fn load_document(io: &mut Io, path: &Path) -> Result<Document, Failur
     Ok(doc)
 }
 
+/// The scene a frame draws ([`rainforge_runtime::scene::file::scene_for`]),
+/// its warnings printed; an invalid scene exits 1 naming the file and the
+/// place in it, a missing one 2.
+pub(crate) fn scene_of(
+    io: &mut Io,
+    path: Option<&Path>,
+    seed: u64,
+    traffic: Option<&rainforge_runtime::traffic::Traffic>,
+) -> Result<rainforge_runtime::scene::file::LoadedScene, Failure> {
+    if let Some(p) = path
+        && !p.exists()
+    {
+        return Err(Failure::Usage(format!("no scene file {}", p.display())));
+    }
+    let loaded = rainforge_runtime::scene::file::scene_for(path, seed, traffic).map_err(|e| {
+        let _ = writeln!(io.err, "error: {e}");
+        Failure::Invalid
+    })?;
+    for w in &loaded.warnings {
+        let _ = writeln!(io.err, "warning: {w}");
+    }
+    Ok(loaded)
+}
+
+/// How camera `camera` of `scene` moves (`path` instead where given):
+/// [`rainforge_runtime::scene::rig::rig_of`], its message as `--camera`'s.
+pub(crate) fn camera_rig(
+    scene: &rainforge_runtime::Scene,
+    camera: &str,
+    path: Option<&rainforge_runtime::scene::rig::CameraRig>,
+    speed_kmh: f32,
+    start: f32,
+) -> Result<rainforge_runtime::scene::rig::CameraRig, Failure> {
+    match path {
+        Some(path) => Ok(path.clone()),
+        None => rainforge_runtime::scene::rig::rig_of(scene, camera, speed_kmh, start)
+            .map_err(|m| Failure::Usage(format!("--camera: {m}"))),
+    }
+}
+
+/// What a render source gives: the preset, its material, its effects and
+/// the hash reports name it by.
+pub(crate) type Resolved = (
+    Preset,
+    rainforge_runtime::Material,
+    Vec<rainforge_runtime::passes::effects::EffectModule>,
+    String,
+);
+
+/// The preset, material and effects behind a render source
+/// ([`rainforge_runtime::preset::resolve_source`]), printing what opening
+/// it said, or its error naming the source.
+pub(crate) fn resolve(io: &mut Io, source: &str) -> Result<Resolved, Failure> {
+    use rainforge_runtime::preset::{SourceError, resolve_source};
+    match resolve_source(source) {
+        Ok(s) => {
+            for n in &s.notes {
+                let _ = writeln!(io.err, "{source}: {n}");
+            }
+            Ok((s.preset, s.material, s.effects, s.hash))
+        }
+        Err(SourceError::Usage(m)) => Err(Failure::Usage(m)),
+        Err(SourceError::Open(e)) => Err(report_open_error(io, Path::new(source), e)),
+        Err(SourceError::Render { error, .. }) => {
+            let _ = writeln!(io.err, "{source}: error: {error}");
+            Err(Failure::Invalid)
+        }
+    }
+}
+
 /// Prints why a document could not be opened, naming the file (and the
 /// line and column of a syntax error).
 fn report_open_error(io: &mut Io, path: &Path, e: OpenError) -> Failure {

@@ -12,9 +12,12 @@
 use super::common::*;
 use clap::{Args, Subcommand};
 use rainforge_presets::weather::{Sky, Weather};
+use rainforge_runtime::dataset::sample::{
+    FILE_DOCS, clean_state, file_key, project_box, sample_files,
+};
 use rainforge_runtime::dataset::spec::{Light, Sample, Spec};
 use rainforge_runtime::dataset::{Labels, classes, columns};
-use rainforge_runtime::preset::{frame_state, weather_at};
+use rainforge_runtime::preset::{WeatherFrame, frame_at};
 use rainforge_runtime::scene::rig::CameraRig;
 use rainforge_runtime::{CameraPreset, FrameState, Gpu, Renderer};
 use sha2::{Digest, Sha256};
@@ -189,7 +192,7 @@ pub(crate) fn check_spec(io: &mut Io, path: &Path) -> Result<String, Failure> {
 struct Job {
     spec: Spec,
     spec_path: PathBuf,
-    presets: Vec<(String, super::render::Resolved)>,
+    presets: Vec<(String, Resolved)>,
     /// Every effect of every preset, sorted: the effect columns of a row.
     effect_names: Vec<String>,
     scene: Option<PathBuf>,
@@ -238,7 +241,7 @@ impl Job {
                     ),
                 ));
             };
-            let resolved = super::render::resolve(io, &source).map_err(|e| match e {
+            let resolved = resolve(io, &source).map_err(|e| match e {
                 Failure::Usage(m) => invalid(io, &format!("presets[{i}]: {m}")),
                 other => other,
             })?;
@@ -278,7 +281,7 @@ impl Job {
             }
         }
         for path in &scenes {
-            let (loaded, ..) = super::render::scene_of(io, path.as_deref(), 1, None)?;
+            let loaded = scene_of(io, path.as_deref(), 1, None)?.scene;
             for (i, c) in spec.cameras.iter().enumerate() {
                 if let Err(m) = rainforge_runtime::scene::rig::rig_of(&loaded, c, 50.0, 0.0) {
                     let on = path
@@ -497,7 +500,12 @@ impl Job {
             .scene
             .clone()
             .or_else(|| preset.scene.as_ref().map(PathBuf::from));
-        let (scene, bindings, bound) = super::render::scene_of(
+        let rainforge_runtime::scene::file::LoadedScene {
+            scene,
+            bindings,
+            bound,
+            ..
+        } = scene_of(
             io,
             scene_path.as_deref(),
             key.seed,
@@ -574,7 +582,7 @@ impl Job {
         let gpu_error = |e: rainforge_runtime::RenderError| Failure::Usage(e.to_string());
         let weather = self.weather_of(b, s)?;
         let t = weather.time;
-        let rig = super::render::camera_rig(
+        let rig = camera_rig(
             &b.scene,
             &s.camera,
             None,
@@ -594,8 +602,11 @@ impl Job {
             CameraRig::Path(_) => rig.at(0.0),
             _ => rig.at(t),
         };
-        let (wk, derived) = weather_at(&weather, t);
-        let mut state = frame_state(&wk, &derived, CameraPreset::Driver, true);
+        let WeatherFrame {
+            weather: wk,
+            derived,
+            mut state,
+        } = frame_at(&weather, t, CameraPreset::Driver, true);
         state.camera = pose.camera;
         state.camera_velocity = pose.velocity;
         state.car_speed_kmh = s.car_speed_kmh.map(|v| v as f32);
@@ -624,7 +635,8 @@ impl Job {
             self.spec.outputs.wet,
             &frame_labels,
             &labels,
-        )?;
+        )
+        .map_err(Failure::Usage)?;
         let preset_source = &self.presets[s.preset].0;
         let (derived_values, pinned) = columns::derived_columns(&derived);
         let mut row = serde_json::Map::new();
@@ -645,7 +657,7 @@ impl Job {
             "camera": s.camera,
             "light": s.light,
             "time_s": t,
-            "camera_pose": super::render::camera_json(&state, w, h),
+            "camera_pose": rainforge_runtime::dataset::sample::camera_pose(&state, w, h),
             "exposure_s": state.exposure,
             "car_speed_kmh": state.car_speed_kmh.unwrap_or(b.preset.traffic.speed_kmh),
             "cars": cars,
@@ -742,112 +754,6 @@ impl Job {
     }
 }
 
-/// The frame state of a sample's clean pair: no rain at all (dry, no
-/// particles, no fog from the rain), the same time, camera and cars.
-pub(crate) fn clean_state(weather: &Weather, state: &FrameState) -> FrameState {
-    let mut dry = weather.clone();
-    dry.set_constant_rate(0.0);
-    dry.overrides = Default::default();
-    let (dk, dd) = weather_at(&dry, weather.time);
-    let mut cs = frame_state(&dk, &dd, CameraPreset::Driver, state.reflections);
-    cs.camera = state.camera;
-    cs.camera_velocity = state.camera_velocity;
-    cs.car_speed_kmh = state.car_speed_kmh;
-    cs.exposure = state.exposure;
-    cs.effects = false;
-    cs.simulation = false;
-    cs.labels = false;
-    cs
-}
-
-/// A file of a sample: its metadata column, its name, its bytes.
-pub(crate) type SampleFile = (&'static str, String, Vec<u8>);
-
-/// A sample's files, encoded: the rainy frame, its clean pair where given,
-/// its wet pair where asked for, and the labels; each on a thread of its
-/// own (the encoders are most of a sample's time on the CPU).
-pub(crate) fn sample_files(
-    stem: &str,
-    rainy: image::RgbaImage,
-    clean: Option<image::RgbaImage>,
-    wet: bool,
-    frame_labels: &rainforge_runtime::dataset::FrameLabels,
-    labels: &Labels,
-) -> Result<Vec<SampleFile>, Failure> {
-    type Encode<'a> = Box<dyn FnOnce() -> Result<Vec<u8>, Failure> + Send + 'a>;
-    let png = |img: image::DynamicImage| -> Encode { Box::new(move || encode_png(img)) };
-    let mut jobs: Vec<(&'static str, String, Encode)> =
-        vec![("image_file_name", format!("{stem}.png"), png(rainy.into()))];
-    if let Some(c) = clean {
-        jobs.push((
-            "clean_file_name",
-            format!("{stem}_clean.png"),
-            png(c.into()),
-        ));
-    }
-    if wet {
-        jobs.push((
-            "wet_file_name",
-            format!("{stem}_wet.png"),
-            png(frame_labels.wet.clone().into()),
-        ));
-    }
-    jobs.push((
-        "depth_file_name",
-        format!("{stem}_depth.png"),
-        Box::new(|| encode_png(labels.depth_png().into())),
-    ));
-    jobs.push((
-        "depth_exr",
-        format!("{stem}_depth.exr"),
-        Box::new(|| {
-            labels
-                .depth_exr()
-                .map_err(|e| Failure::Usage(format!("encoding the depth: {e}")))
-        }),
-    ));
-    jobs.push((
-        "semantic_file_name",
-        format!("{stem}_semantic.png"),
-        Box::new(|| encode_png(labels.semantic_png().into())),
-    ));
-    jobs.push((
-        "instance_file_name",
-        format!("{stem}_instance.png"),
-        Box::new(|| encode_png(labels.instance_png().into())),
-    ));
-    jobs.push((
-        "rain_file_name",
-        format!("{stem}_rain.png"),
-        Box::new(|| encode_png(labels.rain_png().into())),
-    ));
-    jobs.push((
-        "lens_file_name",
-        format!("{stem}_lens.png"),
-        Box::new(|| encode_png(labels.lens_png().into())),
-    ));
-    jobs.push((
-        "water_png",
-        format!("{stem}_water.png"),
-        Box::new(|| encode_png(image::DynamicImage::ImageRgb16(labels.water_png()))),
-    ));
-    std::thread::scope(|scope| {
-        let running: Vec<_> = jobs
-            .into_iter()
-            .map(|(column, name, job)| (column, name, scope.spawn(job)))
-            .collect();
-        running
-            .into_iter()
-            .map(|(column, name, h)| {
-                let bytes = h
-                    .join()
-                    .map_err(|_| Failure::Usage(format!("encoding {name} failed")))??;
-                Ok((column, name, bytes))
-            })
-            .collect()
-    })
-}
-
 /// What a sample's renderer depends on.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord)]
 struct Key {
@@ -869,104 +775,11 @@ struct SampleFiles {
     row: serde_json::Value,
 }
 
-/// The files of a sample: their column, suffix and what they hold.
-const FILE_DOCS: [(&str, &str, &str); 10] = [
-    (
-        "image_file_name",
-        ".png",
-        "the rainy frame (sRGB): ImageFolder's file_name, spelled so because with more image columns beside it the datasets loader (5.2) hands a bare file_name to whichever column it reads first",
-    ),
-    (
-        "clean_file_name",
-        "_clean.png",
-        "the same state with no rain at all: dry, no particles, no fog from the rain (sRGB)",
-    ),
-    (
-        "wet_file_name",
-        "_wet.png",
-        "the rainy frame without its particles: the wet road, the puddles and the rain's extinction (sRGB)",
-    ),
-    (
-        "depth_file_name",
-        "_depth.png",
-        "16-bit depth along the view axis x 256 (KITTI); 0 where unknown: the sky, beyond 255.996 m",
-    ),
-    (
-        "depth_exr",
-        "_depth.exr",
-        "float32 depth along the view axis in metres, one channel Y; +inf for the sky",
-    ),
-    (
-        "semantic_file_name",
-        "_semantic.png",
-        "8-bit class ids (classes, palette)",
-    ),
-    (
-        "instance_file_name",
-        "_instance.png",
-        "16-bit car instances (a car's `instance`), 0 elsewhere",
-    ),
-    (
-        "rain_file_name",
-        "_rain.png",
-        "16-bit opacity of the particles (streaks, splashes, spray) over the pixel x 65535: rainy ~ wet x (1 - a) + their light; the drops on the glass are apart, in _lens.png",
-    ),
-    (
-        "lens_file_name",
-        "_lens.png",
-        "16-bit opacity of the drops on the glass before the camera (the lens effects: windscreen, lens_drops) over the pixel x 65535; 0 everywhere without them",
-    ),
-    (
-        "water_png",
-        "_water.png",
-        "16-bit RGB: R wetness x 65535, G standing water in micrometres, B 0 (read it with OpenCV's IMREAD_UNCHANGED or imageio: PIL, and so the datasets loader, reads 16-bit RGB as 8-bit, so it is a path, not an image column)",
-    ),
-];
-
-/// A file's key in a record's `files`: its column without `_file_name`
-/// (`rainy` for the frame's `image_file_name`).
-fn file_key(column: &str) -> String {
-    match column {
-        "image_file_name" => "rainy".into(),
-        c => c.trim_end_matches("_file_name").to_string(),
-    }
-}
-
 fn is_plain(name: &str) -> bool {
     !name.is_empty()
         && name
             .chars()
             .all(|c| c.is_ascii_alphanumeric() || c == '-' || c == '_')
-}
-
-/// The projected box of `corners` in pixels (x0, y0, x1, y1), clipped to
-/// the image, from the corners in front of the camera; none where none
-/// is, or the box lies outside the image.
-fn project_box(vp: glam::Mat4, corners: &[glam::Vec3; 8], w: u32, h: u32) -> Option<[f32; 4]> {
-    let mut b = [
-        f32::INFINITY,
-        f32::INFINITY,
-        f32::NEG_INFINITY,
-        f32::NEG_INFINITY,
-    ];
-    for p in corners {
-        let c = vp * p.extend(1.0);
-        if c.w <= rainforge_runtime::scene::NEAR_M {
-            continue;
-        }
-        let (x, y) = (
-            (c.x / c.w * 0.5 + 0.5) * w as f32,
-            (0.5 - c.y / c.w * 0.5) * h as f32,
-        );
-        b = [b[0].min(x), b[1].min(y), b[2].max(x), b[3].max(y)];
-    }
-    let clipped = [
-        b[0].max(0.0),
-        b[1].max(0.0),
-        b[2].min(w as f32),
-        b[3].min(h as f32),
-    ];
-    (clipped[0] < clipped[2] && clipped[1] < clipped[3]).then_some(clipped)
 }
 
 /// A figure of the process's memory from /proc/self/status (VmRSS now,
@@ -976,17 +789,6 @@ fn memory_mib(field: &str) -> Option<f64> {
     let line = status.lines().find(|l| l.starts_with(field))?;
     let kib: f64 = line.split_whitespace().nth(1)?.parse().ok()?;
     Some(kib / 1024.0)
-}
-
-/// A PNG of `img`, compressed fast (a dataset writes many).
-fn encode_png(img: image::DynamicImage) -> Result<Vec<u8>, Failure> {
-    use image::codecs::png::{CompressionType, FilterType, PngEncoder};
-    let mut bytes = Vec::new();
-    let encoder =
-        PngEncoder::new_with_quality(&mut bytes, CompressionType::Fast, FilterType::Adaptive);
-    img.write_with_encoder(encoder)
-        .map_err(|e| Failure::Usage(format!("encoding an image: {e}")))?;
-    Ok(bytes)
 }
 
 fn hex(bytes: &[u8]) -> String {

@@ -4,16 +4,13 @@
 use super::common::*;
 use super::flags::RainFlags;
 use clap::Args;
+use rainforge_presets::Preset;
 use rainforge_presets::weather::Weather;
-use rainforge_presets::{Preset, library};
 use rainforge_runtime::passes::effects::EffectModule;
-use rainforge_runtime::preset::{
-    effects_of_bundle, effects_of_preset, frame_state, material_of_bundle, material_of_preset,
-    weather_at,
-};
+use rainforge_runtime::preset::{WeatherFrame, frame_at};
 use rainforge_runtime::scene::rig::CameraRig;
-use rainforge_runtime::{CameraPreset, Gpu, Material, Renderer, SceneOptions, scene};
-use std::path::{Path, PathBuf};
+use rainforge_runtime::{CameraPreset, Gpu, Material, Renderer};
+use std::path::PathBuf;
 
 #[derive(Args, Debug)]
 pub struct RenderArgs {
@@ -97,82 +94,6 @@ pub(crate) enum RainDetail {
     Layered,
     /// Every drop as a particle.
     Full,
-}
-
-/// What a render source gives: the preset, its material, its effects and
-/// the hash reports name it by.
-pub(crate) type Resolved = (Preset, Material, Vec<EffectModule>, String);
-
-/// The preset, material and effects behind a render source.
-pub(crate) fn resolve(io: &mut Io, source: &str) -> Result<Resolved, Failure> {
-    let path = Path::new(source);
-    if !path.exists() {
-        let preset = library::get(source).ok_or_else(|| {
-            Failure::Usage(format!(
-                "{source:?} is neither a file, a bundle folder nor a built-in preset ({})",
-                library::names().join(", ")
-            ))
-        })?;
-        let invalid = |io: &mut Io, e: rainforge_runtime::RenderError| {
-            let _ = writeln!(io.err, "{source}: error: {e}");
-            Failure::Invalid
-        };
-        let material = material_of_preset(&preset, Path::new(".")).map_err(|e| invalid(io, e))?;
-        let effects = effects_of_preset(&preset, Path::new(".")).map_err(|e| invalid(io, e))?;
-        let hash = preset.metadata.graph_hash.clone();
-        return Ok((preset, material, effects, hash));
-    }
-    match load_document(io, path)? {
-        Document::Preset(mut loaded, base) => {
-            // the scene it names, beside it
-            loaded.preset.scene = loaded
-                .preset
-                .scene
-                .map(|s| base.join(s).to_string_lossy().to_string());
-            let m = material_of_preset(&loaded.preset, &base)
-                .and_then(|m| Ok((m, effects_of_preset(&loaded.preset, &base)?)));
-            let hash = rainforge_presets::preset::graph_hash(&loaded.preset.graph);
-            match m {
-                Ok((m, fx)) => Ok((loaded.preset, m, fx, hash)),
-                Err(e) => {
-                    let _ = writeln!(io.err, "{source}: error: {e}");
-                    Err(Failure::Invalid)
-                }
-            }
-        }
-        Document::Bundle(b) => {
-            let hash = b
-                .manifest
-                .files
-                .iter()
-                .find(|f| f.path == "preset.ron")
-                .map(|f| f.sha256.clone())
-                .unwrap_or_default();
-            match material_of_bundle(&b) {
-                Ok(m) => {
-                    let fx = effects_of_bundle(&b);
-                    let mut preset = b.preset;
-                    preset.scene = preset
-                        .scene
-                        .map(|s| b.dir.join(s).to_string_lossy().to_string());
-                    Ok((preset, m, fx, hash))
-                }
-                Err(e) => {
-                    let _ = writeln!(io.err, "{source}: error: {e}");
-                    Err(Failure::Invalid)
-                }
-            }
-        }
-        Document::Graph(_) => Err(Failure::Usage(format!(
-            "{source} is a graph; render a preset or a bundle (`rainforge export {source} --out DIR` makes one)"
-        ))),
-        Document::DatasetSpec(_) => Err(Failure::Usage(format!(
-            "{source} is a dataset spec; render it with `rainforge dataset {source} --out DIR`"
-        ))),
-        Document::SceneBinding(..) => Err(Failure::Usage(format!(
-            "{source} is a scene binding; render a preset on it with `rainforge render PRESET --scene {source}`"
-        ))),
-    }
 }
 
 /// What `render` was asked for, checked and resolved from its flags
@@ -299,57 +220,6 @@ pub fn render(io: &mut Io, a: &RenderArgs) -> Result<(), Failure> {
     run(io, source, &settings)
 }
 
-/// The scene a render draws: the file at `path` (a glTF or a binding) or
-/// the built-in street, with `traffic`'s cars on its lanes (none: no cars),
-/// its bindings and the graphs they bind.
-pub(crate) fn scene_of(
-    io: &mut Io,
-    path: Option<&Path>,
-    seed: u64,
-    traffic: Option<&rainforge_runtime::traffic::Traffic>,
-) -> Result<
-    (
-        rainforge_runtime::Scene,
-        Vec<rainforge_runtime::scene::binding::Binding>,
-        Vec<Material>,
-    ),
-    Failure,
-> {
-    Ok(match path {
-        Some(path) => {
-            let mut loaded = super::scene::load_scene(io, path)?;
-            // the traffic drives the scene's lanes
-            loaded.scene.drive(seed, traffic);
-            (loaded.scene, loaded.bindings, loaded.bound)
-        }
-        None => (
-            scene::build(&SceneOptions {
-                seed,
-                cars: traffic.is_some(),
-                traffic: traffic.copied().unwrap_or_default(),
-            }),
-            Vec::new(),
-            Vec::new(),
-        ),
-    })
-}
-
-/// How camera `camera` of `scene` moves (`path` instead where given):
-/// [`rainforge_runtime::scene::rig::rig_of`], its message as `--camera`'s.
-pub(crate) fn camera_rig(
-    scene: &rainforge_runtime::Scene,
-    camera: &str,
-    path: Option<&CameraRig>,
-    speed_kmh: f32,
-    start: f32,
-) -> Result<CameraRig, Failure> {
-    match path {
-        Some(path) => Ok(path.clone()),
-        None => rainforge_runtime::scene::rig::rig_of(scene, camera, speed_kmh, start)
-            .map_err(|m| Failure::Usage(format!("--camera: {m}"))),
-    }
-}
-
 /// The renderer of the settings' scene, material, effects and water; an
 /// error names the source.
 fn renderer_of(
@@ -358,8 +228,12 @@ fn renderer_of(
     source: &str,
     s: &RenderSettings,
 ) -> Result<(Renderer, CameraRig), Failure> {
-    let (scene, bindings, bound) =
-        scene_of(io, s.scene.as_deref(), s.seed, s.cars.then_some(&s.traffic))?;
+    let rainforge_runtime::scene::file::LoadedScene {
+        scene,
+        bindings,
+        bound,
+        ..
+    } = scene_of(io, s.scene.as_deref(), s.seed, s.cars.then_some(&s.traffic))?;
     let camera = camera_rig(
         &scene,
         &s.camera,
@@ -435,8 +309,11 @@ fn run(io: &mut Io, source: &str, s: &RenderSettings) -> Result<(), Failure> {
     });
     for k in 0..s.frames {
         let t = s.weather.time + k as f32 / s.fps;
-        let (wk, derived) = weather_at(&s.weather, t);
-        let mut state = frame_state(&wk, &derived, CameraPreset::Driver, s.reflections);
+        let WeatherFrame {
+            weather: wk,
+            derived,
+            mut state,
+        } = frame_at(&s.weather, t, CameraPreset::Driver, s.reflections);
         // a path's keys (keyed or animated) count from the first frame
         let pose = match &camera {
             CameraRig::Path(_) => camera.at(t - s.weather.time),
@@ -532,7 +409,7 @@ fn frame_metadata(
         "fps": s.fps,
         "seed": s.seed,
         "camera": if s.camera_path.is_some() { "path" } else { s.camera.as_str() },
-        "camera_pose": camera_json(f.state, w, h),
+        "camera_pose": rainforge_runtime::dataset::sample::camera_pose(f.state, w, h),
         "size": [w, h],
         "adapter": adapter,
         "reflections": s.reflections,
@@ -575,27 +452,6 @@ fn frame_metadata(
         "weather": f.weather,
         "derived": f.derived,
     }))
-}
-
-/// The frame's camera: its pose (position, the point looked at, up, the
-/// world-to-camera matrix, row-major, camera looking down -z), its
-/// velocity, and its pinhole intrinsics in pixels (y down from the top row).
-pub(crate) fn camera_json(f: &rainforge_runtime::FrameState, w: u32, h: u32) -> serde_json::Value {
-    let c = &f.camera;
-    let fy = 0.5 * h as f32 / (0.5 * c.fov_y.to_radians()).tan();
-    let view = glam::Mat4::look_at_rh(c.position, c.target, c.up);
-    let rows: Vec<[f32; 4]> = (0..4).map(|r| view.row(r).to_array()).collect();
-    serde_json::json!({
-        "position": c.position.to_array(),
-        "target": c.target.to_array(),
-        "up": c.up.to_array(),
-        "velocity": f.camera_velocity.to_array(),
-        "fov_y_deg": c.fov_y,
-        "intrinsics": {"fx": fy, "fy": fy, "cx": 0.5 * w as f32, "cy": 0.5 * h as f32, "width": w, "height": h},
-        "world_to_camera": rows,
-        "near_m": 0.1,
-        "far_m": 800.0,
-    })
 }
 
 /// Writes frame `k`: its PNG, its EXR when asked, and its metadata (each

@@ -7,7 +7,7 @@ use super::session::{Good, Session};
 use super::worker::{self, MaterialSource, Preview, PreviewEvent};
 use egui::{Color32, Pos2, Rect, Vec2};
 use rainforge_graph::{Graph, Value};
-use rainforge_runtime::preset::{frame_state, weather_at};
+use rainforge_runtime::preset::frame_at;
 use rainforge_runtime::renderer::FrameState;
 use rainforge_runtime::scene::CameraPreset;
 use std::collections::BTreeMap;
@@ -568,8 +568,7 @@ impl LivePreview {
         }
         let h = (w * 9 / 16).max(36);
         let weather = &session.doc().preset.weather;
-        let (wt, d) = weather_at(weather, weather.time);
-        let mut f = frame_state(&wt, &d, self.camera.preset, self.reflections);
+        let mut f = frame_at(weather, weather.time, self.camera.preset, self.reflections).state;
         f.camera = self.camera.camera();
         f.car_speed_kmh = Some(session.doc().preset.traffic.speed_kmh);
         // a camera effect previews behind glass driven at the traffic's

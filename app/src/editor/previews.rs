@@ -361,7 +361,7 @@ impl NodePreviews {
 
     /// Asks for the previews of the previewed nodes in view (`in_view`)
     /// when the graph or the set changed since the last request.
-    pub fn request(&mut self, session: &super::Session, in_view: impl Fn(NodeId) -> bool) {
+    pub fn request(&mut self, session: &super::session::Session, in_view: impl Fn(NodeId) -> bool) {
         let mut nodes: Vec<NodeId> = session
             .graph()
             .nodes

@@ -4,6 +4,7 @@
 
 pub mod classes;
 pub mod columns;
+pub mod sample;
 pub use rainforge_presets::dataset as spec;
 
 use classes::*;

@@ -167,3 +167,31 @@ fn material_named(name: &str, base: &Path) -> Result<Material, String> {
         )),
     }
 }
+
+/// The scene a frame draws: the file at `path` (a glTF or a binding, read
+/// with [`load`]) or the built-in street, with `traffic`'s cars on its
+/// lanes (none: no cars), its bindings and the graphs they bind.
+pub fn scene_for(
+    path: Option<&Path>,
+    seed: u64,
+    traffic: Option<&crate::scene::traffic::Traffic>,
+) -> Result<LoadedScene, SceneError> {
+    match path {
+        Some(path) => {
+            let mut loaded = load(path)?;
+            // the traffic drives the scene's lanes
+            loaded.scene.drive(seed, traffic);
+            Ok(loaded)
+        }
+        None => Ok(LoadedScene {
+            scene: crate::scene::build(&crate::scene::SceneOptions {
+                seed,
+                cars: traffic.is_some(),
+                traffic: traffic.copied().unwrap_or_default(),
+            }),
+            bindings: Vec::new(),
+            bound: Vec::new(),
+            warnings: Vec::new(),
+        }),
+    }
+}

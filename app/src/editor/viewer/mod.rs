@@ -7,12 +7,12 @@
 
 mod node;
 
-use super::ops::{self, check_link, def_of};
 use egui::emath::TSTransform;
 use egui::{Color32, Pos2, Rect, Ui};
 use egui_snarl::ui::{AnyPins, PinInfo, SnarlViewer};
 use egui_snarl::{InPin, NodeId as SnarlId, OutPin, Snarl};
 use rainforge_graph::library::PortType;
+use rainforge_graph::ops::{self, check_link, def_of};
 use rainforge_graph::{Analysis, Edit, Graph, Library, NodeId, PortRef, ValueType};
 use std::collections::BTreeMap;
 
@@ -114,7 +114,7 @@ const CULL_MARGIN: f32 = 24.0;
 impl<'a> Viewer<'a> {
     /// A viewer over the document for one frame (or one hook call).
     pub fn new(
-        session: &'a super::Session,
+        session: &'a super::session::Session,
         transform: TSTransform,
         query: &'a mut String,
     ) -> Viewer<'a> {
