@@ -17,6 +17,7 @@ pub mod dataset;
 pub mod document;
 pub mod effects;
 pub mod fields;
+pub mod fsutil;
 pub mod kept;
 pub mod library;
 pub mod physics;

@@ -11,16 +11,14 @@
 
 use super::common::*;
 use clap::{Args, Subcommand};
-use rainforge_presets::weather::{Sky, Weather};
-use rainforge_runtime::dataset::sample::{
-    FILE_DOCS, clean_state, file_key, project_box, sample_files,
-};
-use rainforge_runtime::dataset::spec::{Light, Sample, Spec};
-use rainforge_runtime::dataset::{Labels, classes, columns};
+use rainforge_presets::weather::Weather;
+use rainforge_runtime::dataset::folder::{self, FolderError, complete, is_plain, sha256};
+use rainforge_runtime::dataset::sample::{self, FILE_DOCS, clean_state, file_key, sample_files};
+use rainforge_runtime::dataset::spec::{Sample, Spec};
+use rainforge_runtime::dataset::{classes, columns, shard};
 use rainforge_runtime::preset::{WeatherFrame, frame_at};
 use rainforge_runtime::scene::rig::CameraRig;
-use rainforge_runtime::{CameraPreset, FrameState, Gpu, Renderer};
-use sha2::{Digest, Sha256};
+use rainforge_runtime::{CameraPreset, Gpu, Renderer};
 use std::path::{Path, PathBuf};
 
 #[derive(Args, Debug)]
@@ -47,7 +45,7 @@ pub struct DatasetArgs {
     /// JOB_COMPLETION_INDEX of RAINFORGE_SHARDS (a Kubernetes Indexed Job),
     /// or SLURM_ARRAY_TASK_ID of SLURM_ARRAY_TASK_COUNT (a Slurm array,
     /// counted from SLURM_ARRAY_TASK_MIN), else the whole dataset.
-    #[arg(long, value_name = "K/N", value_parser = shard)]
+    #[arg(long, value_name = "K/N", value_parser = rainforge_runtime::dataset::shard::parse)]
     shard: Option<(u64, u64)>,
     /// Replace a dataset of another spec in the folder.
     #[arg(long)]
@@ -70,71 +68,6 @@ enum DatasetCommand {
         /// The dataset's folder.
         dir: PathBuf,
     },
-}
-
-fn shard(s: &str) -> Result<(u64, u64), String> {
-    let bad = || "expected K/N with 0 <= K < N".to_string();
-    let (k, n) = s.split_once('/').ok_or_else(bad)?;
-    let (k, n): (u64, u64) = (
-        k.trim().parse().map_err(|_| bad())?,
-        n.trim().parse().map_err(|_| bad())?,
-    );
-    if n == 0 || k >= n {
-        return Err(bad());
-    }
-    Ok((k, n))
-}
-
-/// The shard the environment gives, and where it came from.
-fn shard_of_env(
-    var: impl Fn(&str) -> Option<String>,
-) -> Result<Option<((u64, u64), &'static str)>, Failure> {
-    let num = |name: &str| -> Result<Option<u64>, Failure> {
-        match var(name) {
-            None => Ok(None),
-            Some(v) => v
-                .trim()
-                .parse()
-                .map(Some)
-                .map_err(|_| Failure::Usage(format!("{name}={v:?} is not a whole number"))),
-        }
-    };
-    if let Some(k) = num("JOB_COMPLETION_INDEX")? {
-        let n = num("RAINFORGE_SHARDS")?.ok_or_else(|| {
-            Failure::Usage(
-                "JOB_COMPLETION_INDEX is set but RAINFORGE_SHARDS (the job's completions) is not"
-                    .into(),
-            )
-        })?;
-        return checked_shard(k, n, "JOB_COMPLETION_INDEX of RAINFORGE_SHARDS").map(Some);
-    }
-    if let Some(id) = num("SLURM_ARRAY_TASK_ID")? {
-        let n = num("SLURM_ARRAY_TASK_COUNT")?.ok_or_else(|| {
-            Failure::Usage("SLURM_ARRAY_TASK_ID is set but SLURM_ARRAY_TASK_COUNT is not".into())
-        })?;
-        let min = num("SLURM_ARRAY_TASK_MIN")?.unwrap_or(0);
-        let k = id.checked_sub(min).ok_or_else(|| {
-            Failure::Usage(format!(
-                "SLURM_ARRAY_TASK_ID {id} is below SLURM_ARRAY_TASK_MIN {min}"
-            ))
-        })?;
-        return checked_shard(k, n, "SLURM_ARRAY_TASK_ID of SLURM_ARRAY_TASK_COUNT").map(Some);
-    }
-    Ok(None)
-}
-
-fn checked_shard(
-    k: u64,
-    n: u64,
-    from: &'static str,
-) -> Result<((u64, u64), &'static str), Failure> {
-    if n == 0 || k >= n {
-        return Err(Failure::Usage(format!(
-            "{from}: shard {k} of {n} is not one of 0 to {}",
-            n.saturating_sub(1)
-        )));
-    }
-    Ok(((k, n), from))
 }
 
 pub fn dataset(io: &mut Io, a: &DatasetArgs) -> Result<(), Failure> {
@@ -302,7 +235,7 @@ impl Job {
                 let _ = writeln!(io.err, "shard {}/{} (from --shard)", s.0, s.1);
                 s
             }
-            None => match shard_of_env(|k| std::env::var(k).ok())? {
+            None => match shard::of_env(|k| std::env::var(k).ok()).map_err(Failure::Usage)? {
                 Some((s, from)) => {
                     let _ = writeln!(io.err, "shard {}/{} (from {from})", s.0, s.1);
                     s
@@ -532,42 +465,9 @@ impl Job {
         })
     }
 
-    /// The weather of a sample: the preset's with the sample's rain, time
-    /// and light.
+    /// The weather of a sample ([`sample::weather_of`]).
     fn weather_of(&self, b: &Built, s: &Sample) -> Result<Weather, Failure> {
-        let mut w = b.preset.weather.clone();
-        if let Some(r) = s.rain_rate {
-            w.set_constant_rate(r as f32);
-        }
-        if let Some(t) = s.time_s {
-            w.time = t as f32;
-        }
-        if let Some(f) = s.stopped_for_s
-            && w.rain_timeline.is_none()
-        {
-            w.stopped_after = Some((w.time - f as f32).max(0.0));
-        }
-        match s.light {
-            Light::Preset => {}
-            Light::Day => {
-                w.sky = Sky::Day;
-                w.sun.altitude_deg = w.sun.altitude_deg.max(20.0);
-            }
-            Light::Overcast => {
-                w.sky = Sky::Overcast;
-                w.sun.altitude_deg = w.sun.altitude_deg.max(20.0);
-            }
-            Light::Night => w.sky = Sky::Night,
-        }
-        let problems = w.check();
-        if !problems.is_empty() {
-            return Err(Failure::Usage(format!(
-                "sample {}: the weather it draws is invalid: {}",
-                s.id,
-                problems.join("; ")
-            )));
-        }
-        Ok(w)
+        sample::weather_of(&b.preset.weather, s).map_err(Failure::Usage)
     }
 
     /// Renders a sample: the rainy frame with its labels, the clean frame;
@@ -617,7 +517,7 @@ impl Job {
         let frame_labels = r.read_labels(gpu).map_err(gpu_error)?;
         let labels = frame_labels.labels(state.puddle_depth_mm);
         let effects = r.effect_stats(gpu).map_err(gpu_error)?;
-        let cars = self.cars_json(r, &state, &labels);
+        let cars = sample::cars(r, &state, &labels, self.spec.size);
         // the clean pair: no rain at all, the same camera, cars and time
         let clean = if self.spec.outputs.clean {
             r.render(gpu, &clean_state(&weather, &state))
@@ -673,7 +573,7 @@ impl Job {
             "files": files.iter().map(|(column, name, bytes)| (file_key(column), serde_json::json!({
                 "path": name,
                 "bytes": bytes.len(),
-                "sha256": hex(&Sha256::digest(bytes)),
+                "sha256": sha256(bytes),
             }))).collect::<serde_json::Map<_, _>>(),
         });
         if let serde_json::Value::Object(m) = extra {
@@ -685,72 +585,10 @@ impl Job {
         })
     }
 
-    /// Each car: its id, instance, 3D box (world corners, centre, size,
-    /// heading), its projected box and the box and count of its pixels.
-    fn cars_json(
-        &self,
-        r: &Renderer,
-        state: &FrameState,
-        labels: &Labels,
-    ) -> Vec<serde_json::Value> {
-        let (w, h) = self.spec.size;
-        let vp = state.camera.view_proj(w as f32 / h as f32);
-        let seen: std::collections::BTreeMap<u16, (u64, [u32; 4])> = labels
-            .instance_boxes()
-            .into_iter()
-            .map(|(k, n, b)| (k, (n, b)))
-            .collect();
-        r.cars_of(state)
-            .iter()
-            .enumerate()
-            .map(|(i, c)| {
-                let instance = i as u16 + 1;
-                let corners = rainforge_runtime::traffic::box_corners(c);
-                let (lo, hi) = rainforge_runtime::traffic::CAR_BOX;
-                let projected = project_box(vp, &corners, w, h);
-                let visible = seen.get(&instance);
-                serde_json::json!({
-                    "id": c.id,
-                    "instance": instance,
-                    "lane": r.lane_of(c.id),
-                    "speed_kmh": c.speed_kmh,
-                    "velocity": c.velocity.to_array(),
-                    "box_3d": {
-                        "centre": (c.position + glam::Vec3::Y * 0.5 * (lo[1] + hi[1])).to_array(),
-                        "size": [hi[0] - lo[0], hi[1] - lo[1], hi[2] - lo[2]],
-                        "forward": c.forward.to_array(),
-                        "heading_rad": c.forward.x.atan2(c.forward.z),
-                        "corners": corners.iter().map(|p| p.to_array()).collect::<Vec<_>>(),
-                    },
-                    // all zero where it projects to nothing (behind the
-                    // camera, or off the image): a column is never null
-                    "box_2d": projected.unwrap_or([0.0; 4]),
-                    "visible_pixels": visible.map_or(0, |v| v.0),
-                    "visible_box_2d": visible.map_or([0; 4], |v| v.1),
-                })
-            })
-            .collect()
-    }
-
     /// Writes a sample's files, then its record; on a failure the files
     /// written are removed and the run stops naming the file.
     fn write_sample(&self, s: &Sample, f: SampleFiles) -> Result<(), Failure> {
-        let dir = self.out.join(&s.split);
-        let mut written = Vec::new();
-        let fail = |written: &[PathBuf], path: &Path, e: std::io::Error| {
-            for p in written {
-                let _ = std::fs::remove_file(p);
-            }
-            io_error("cannot write", path, e)
-        };
-        for (name, bytes) in &f.files {
-            let path = dir.join(name);
-            crate::write_atomic(&path, bytes).map_err(|e| fail(&written, &path, e))?;
-            written.push(path);
-        }
-        let record = record_path(&self.out, s.id);
-        let text = serde_json::to_string(&f.row).expect("serialises") + "\n";
-        crate::write_atomic(&record, text.as_bytes()).map_err(|e| fail(&written, &record, e))
+        folder::write_sample(&self.out, &s.split, s.id, &f.files, &f.row).map_err(folder_error)
     }
 }
 
@@ -775,13 +613,6 @@ struct SampleFiles {
     row: serde_json::Value,
 }
 
-fn is_plain(name: &str) -> bool {
-    !name.is_empty()
-        && name
-            .chars()
-            .all(|c| c.is_ascii_alphanumeric() || c == '-' || c == '_')
-}
-
 /// A figure of the process's memory from /proc/self/status (VmRSS now,
 /// VmHWM its peak), MiB; none where the system gives none.
 fn memory_mib(field: &str) -> Option<f64> {
@@ -791,110 +622,33 @@ fn memory_mib(field: &str) -> Option<f64> {
     Some(kib / 1024.0)
 }
 
-fn hex(bytes: &[u8]) -> String {
-    bytes.iter().map(|b| format!("{b:02x}")).collect()
+/// A folder's error as the command says it: a file that cannot be read or
+/// written exits 2, a `dataset.json` that does not parse 2 as well.
+fn folder_error(e: FolderError) -> Failure {
+    match e {
+        FolderError::Read { path, error } => io_error("cannot read", &path, error),
+        FolderError::Write { path, error } => io_error("cannot write", &path, error),
+        FolderError::Parse { .. } => Failure::Usage(e.to_string()),
+    }
 }
 
-fn record_path(out: &Path, id: u64) -> PathBuf {
-    out.join(".rainforge")
-        .join("records")
-        .join(format!("{id:06}.json"))
-}
-
-/// A sample's record, where it is written and reads.
-fn record(out: &Path, id: u64) -> Option<serde_json::Value> {
-    let text = std::fs::read_to_string(record_path(out, id)).ok()?;
-    serde_json::from_str(&text).ok()
-}
-
-/// The files a record names: (path, bytes, sha256).
-fn recorded_files(out: &Path, row: &serde_json::Value) -> Vec<(PathBuf, u64, String)> {
-    let split = row["split"].as_str().unwrap_or_default();
-    row["files"]
-        .as_object()
-        .into_iter()
-        .flatten()
-        .map(|(_, f)| {
-            (
-                out.join(split).join(f["path"].as_str().unwrap_or_default()),
-                f["bytes"].as_u64().unwrap_or(u64::MAX),
-                f["sha256"].as_str().unwrap_or_default().to_string(),
-            )
-        })
-        .collect()
-}
-
-/// Whether sample `id` is complete: its record, and the files it names
-/// at the sizes it recorded.
-fn complete(out: &Path, id: u64) -> bool {
-    let Some(row) = record(out, id) else {
-        return false;
-    };
-    is_plain(row["split"].as_str().unwrap_or_default())
-        && recorded_files(out, &row)
-            .iter()
-            .all(|(p, bytes, _)| std::fs::metadata(p).is_ok_and(|m| m.len() == *bytes))
-}
-
-/// The folder's dataset.json, or an error naming it.
-fn dataset_json(out: &Path) -> Result<serde_json::Value, Failure> {
-    let path = out.join("dataset.json");
-    let text = std::fs::read_to_string(&path).map_err(|e| io_error("cannot read", &path, e))?;
-    serde_json::from_str(&text).map_err(|e| Failure::Usage(format!("{}: {e}", path.display())))
-}
-
-/// Joins the records of the first `samples` ids (the dataset's count where
-/// none is given) into `metadata.jsonl` per split, sorted by id; names the
-/// missing samples (exit 1 when any is). The summary goes to standard
-/// error where `to_err`.
+/// Joins what the shards wrote ([`folder::merge`]); names the missing
+/// samples (exit 1 when any is). The summary goes to standard error where
+/// `to_err`.
 fn merge(io: &mut Io, out: &Path, samples: Option<u64>, to_err: bool) -> Result<(), Failure> {
-    let doc = dataset_json(out)?;
-    let samples = samples.unwrap_or(doc["spec"]["samples"].as_u64().unwrap_or(0));
-    let splits: Vec<String> = doc["spec"]["splits"]
-        .as_array()
-        .into_iter()
-        .flatten()
-        .filter_map(|s| s["name"].as_str().map(String::from))
-        .filter(|s| is_plain(s))
-        .collect();
-    let mut rows: std::collections::BTreeMap<String, Vec<String>> =
-        splits.iter().map(|s| (s.clone(), Vec::new())).collect();
-    let mut missing = Vec::new();
-    for id in 0..samples {
-        match record(out, id).filter(|_| complete(out, id)) {
-            Some(row) => {
-                let split = row["split"].as_str().unwrap_or_default().to_string();
-                rows.entry(split)
-                    .or_default()
-                    .push(serde_json::to_string(&row).expect("serialises"));
-            }
-            None => missing.push(id),
-        }
-    }
-    // an index only of the whole: a merge that finds samples missing
-    // leaves the metadata.jsonl there is as it was
-    for (split, lines) in rows.iter().filter(|_| missing.is_empty()) {
-        if lines.is_empty() && !out.join(split).exists() {
-            continue;
-        }
-        let path = out.join(split).join("metadata.jsonl");
-        let text: String = lines.iter().map(|l| format!("{l}\n")).collect();
-        crate::write_atomic(&path, text.as_bytes())
-            .map_err(|e| io_error("cannot write", &path, e))?;
-    }
-    let counts: Vec<String> = rows
-        .iter()
-        .map(|(s, l)| format!("{s} {}", l.len()))
-        .collect();
-    let summary = if missing.is_empty() {
+    let m = folder::merge(out, samples).map_err(folder_error)?;
+    let counts: Vec<String> = m.counts.iter().map(|(s, n)| format!("{s} {n}")).collect();
+    let summary = if m.missing.is_empty() {
         format!(
-            "merged {samples} samples into metadata.jsonl ({})",
+            "merged {} samples into metadata.jsonl ({})",
+            m.samples,
             counts.join(", ")
         )
     } else {
         format!(
-            "found {} of {samples} samples complete ({}); metadata.jsonl left as it was",
-            samples as usize - missing.len(),
+            "found {} of {} samples complete ({}); metadata.jsonl left as it was",
+            m.samples as usize - m.missing.len(),
+            m.samples,
             counts.join(", ")
         )
     };
@@ -902,13 +656,13 @@ fn merge(io: &mut Io, out: &Path, samples: Option<u64>, to_err: bool) -> Result<
         if to_err { &mut *io.err } else { &mut *io.out },
         "{summary}"
     );
-    if !missing.is_empty() {
-        let ids: Vec<String> = missing.iter().map(|i| i.to_string()).collect();
+    if !m.missing.is_empty() {
+        let ids: Vec<String> = m.missing.iter().map(|i| i.to_string()).collect();
         let _ = writeln!(
             io.err,
             "{}: error: {} sample(s) missing: {}",
             out.display(),
-            missing.len(),
+            m.missing.len(),
             ids.join(" ")
         );
         return Err(Failure::Invalid);
@@ -916,104 +670,23 @@ fn merge(io: &mut Io, out: &Path, samples: Option<u64>, to_err: bool) -> Result<
     Ok(())
 }
 
-/// Re-checks every recorded file's size and hash; lists what is missing
-/// or changed (exit 1 when anything is).
+/// Re-checks every recorded file ([`folder::verify`]); lists what is
+/// missing or changed (exit 1 when anything is).
 fn verify(io: &mut Io, out: &Path) -> Result<(), Failure> {
-    let doc = dataset_json(out)?;
-    let samples = doc["spec"]["samples"].as_u64().unwrap_or(0);
-    let mut problems = Vec::new();
-    let mut files = 0;
-    for id in 0..samples {
-        let Some(row) = record(out, id) else {
-            problems.push(format!("sample {id}: missing"));
-            continue;
-        };
-        for (path, bytes, sha) in recorded_files(out, &row) {
-            files += 1;
-            match std::fs::read(&path) {
-                Err(_) => problems.push(format!("{}: missing", path.display())),
-                Ok(b) if b.len() as u64 != bytes => problems.push(format!(
-                    "{}: changed ({} bytes, recorded {bytes})",
-                    path.display(),
-                    b.len()
-                )),
-                Ok(b) if hex(&Sha256::digest(&b)) != sha => {
-                    problems.push(format!("{}: changed (its hash differs)", path.display()))
-                }
-                Ok(_) => {}
-            }
-        }
-    }
-    for p in &problems {
+    let v = folder::verify(out).map_err(folder_error)?;
+    for p in &v.problems {
         let _ = writeln!(io.err, "{}: error: {p}", out.display());
     }
     let _ = writeln!(
         io.out,
-        "verified {files} file(s) of {samples} sample(s): {} problem(s)",
-        problems.len()
+        "verified {} file(s) of {} sample(s): {} problem(s)",
+        v.files,
+        v.samples,
+        v.problems.len()
     );
-    if problems.is_empty() {
+    if v.problems.is_empty() {
         Ok(())
     } else {
         Err(Failure::Invalid)
-    }
-}
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    #[test]
-    fn the_shard_comes_from_the_flag_or_the_cluster() {
-        assert_eq!(shard("2/3"), Ok((2, 3)));
-        assert!(shard("3/3").is_err() && shard("1/0").is_err() && shard("x").is_err());
-        let env = |pairs: &'static [(&'static str, &'static str)]| {
-            move |k: &str| {
-                pairs
-                    .iter()
-                    .find(|(n, _)| *n == k)
-                    .map(|(_, v)| v.to_string())
-            }
-        };
-        let got = |pairs| shard_of_env(env(pairs)).ok().flatten().map(|(s, _)| s);
-        assert_eq!(got(&[]), None);
-        assert_eq!(
-            got(&[("JOB_COMPLETION_INDEX", "3"), ("RAINFORGE_SHARDS", "4")]),
-            Some((3, 4))
-        );
-        assert_eq!(
-            got(&[
-                ("SLURM_ARRAY_TASK_ID", "5"),
-                ("SLURM_ARRAY_TASK_COUNT", "4"),
-                ("SLURM_ARRAY_TASK_MIN", "2")
-            ]),
-            Some((3, 4))
-        );
-        assert!(shard_of_env(env(&[("JOB_COMPLETION_INDEX", "3")])).is_err());
-        assert!(
-            shard_of_env(env(&[
-                ("SLURM_ARRAY_TASK_ID", "4"),
-                ("SLURM_ARRAY_TASK_COUNT", "4")
-            ]))
-            .is_err()
-        );
-    }
-
-    #[test]
-    fn a_box_behind_the_camera_projects_to_none() {
-        let cam = rainforge_runtime::Camera::preset(CameraPreset::Driver);
-        let vp = cam.view_proj(2.0);
-        let at = |z: f32| -> [glam::Vec3; 8] {
-            std::array::from_fn(|i| {
-                glam::Vec3::new(
-                    1.0 + (i & 1) as f32,
-                    (i >> 1 & 1) as f32,
-                    z + (i >> 2) as f32,
-                )
-            })
-        };
-        let b = project_box(vp, &at(20.0), 200, 100).unwrap();
-        assert!(b[0] >= 0.0 && b[2] <= 200.0 && b[0] < b[2] && b[1] < b[3]);
-        assert_eq!(project_box(vp, &at(-20.0), 200, 100), None);
     }
 }

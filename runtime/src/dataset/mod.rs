@@ -4,7 +4,9 @@
 
 pub mod classes;
 pub mod columns;
+pub mod folder;
 pub mod sample;
+pub mod shard;
 pub use rainforge_presets::dataset as spec;
 
 use classes::*;

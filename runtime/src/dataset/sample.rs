@@ -7,7 +7,8 @@ use super::{FrameLabels, Labels};
 use crate::FrameState;
 use crate::preset::frame_at;
 use crate::scene::CameraPreset;
-use rainforge_presets::weather::Weather;
+use rainforge_presets::dataset::{Light, Sample};
+use rainforge_presets::weather::{Sky, Weather};
 
 /// The frame state of a sample's clean pair: no rain at all (dry, no
 /// particles, no fog from the rain), the same time, camera and cars.
@@ -237,4 +238,111 @@ pub fn camera_pose(f: &FrameState, w: u32, h: u32) -> serde_json::Value {
         "near_m": 0.1,
         "far_m": 800.0,
     })
+}
+
+/// The weather of sample `s`: its preset's (`preset`) with the sample's
+/// rain, time and light.
+pub fn weather_of(preset: &Weather, s: &Sample) -> Result<Weather, String> {
+    let mut w = preset.clone();
+    if let Some(r) = s.rain_rate {
+        w.set_constant_rate(r as f32);
+    }
+    if let Some(t) = s.time_s {
+        w.time = t as f32;
+    }
+    if let Some(f) = s.stopped_for_s
+        && w.rain_timeline.is_none()
+    {
+        w.stopped_after = Some((w.time - f as f32).max(0.0));
+    }
+    match s.light {
+        Light::Preset => {}
+        Light::Day => {
+            w.sky = Sky::Day;
+            w.sun.altitude_deg = w.sun.altitude_deg.max(20.0);
+        }
+        Light::Overcast => {
+            w.sky = Sky::Overcast;
+            w.sun.altitude_deg = w.sun.altitude_deg.max(20.0);
+        }
+        Light::Night => w.sky = Sky::Night,
+    }
+    let problems = w.check();
+    if !problems.is_empty() {
+        return Err(format!(
+            "sample {}: the weather it draws is invalid: {}",
+            s.id,
+            problems.join("; ")
+        ));
+    }
+    Ok(w)
+}
+
+/// Each car: its id, instance, 3D box (world corners, centre, size,
+/// heading), its projected box and the box and count of its pixels.
+pub fn cars(
+    r: &crate::Renderer,
+    state: &FrameState,
+    labels: &Labels,
+    (w, h): (u32, u32),
+) -> Vec<serde_json::Value> {
+    let vp = state.camera.view_proj(w as f32 / h as f32);
+    let seen: std::collections::BTreeMap<u16, (u64, [u32; 4])> = labels
+        .instance_boxes()
+        .into_iter()
+        .map(|(k, n, b)| (k, (n, b)))
+        .collect();
+    r.cars_of(state)
+        .iter()
+        .enumerate()
+        .map(|(i, c)| {
+            let instance = i as u16 + 1;
+            let corners = crate::traffic::box_corners(c);
+            let (lo, hi) = crate::traffic::CAR_BOX;
+            let projected = project_box(vp, &corners, w, h);
+            let visible = seen.get(&instance);
+            serde_json::json!({
+                "id": c.id,
+                "instance": instance,
+                "lane": r.lane_of(c.id),
+                "speed_kmh": c.speed_kmh,
+                "velocity": c.velocity.to_array(),
+                "box_3d": {
+                    "centre": (c.position + glam::Vec3::Y * 0.5 * (lo[1] + hi[1])).to_array(),
+                    "size": [hi[0] - lo[0], hi[1] - lo[1], hi[2] - lo[2]],
+                    "forward": c.forward.to_array(),
+                    "heading_rad": c.forward.x.atan2(c.forward.z),
+                    "corners": corners.iter().map(|p| p.to_array()).collect::<Vec<_>>(),
+                },
+                // all zero where it projects to nothing (behind the
+                // camera, or off the image): a column is never null
+                "box_2d": projected.unwrap_or([0.0; 4]),
+                "visible_pixels": visible.map_or(0, |v| v.0),
+                "visible_box_2d": visible.map_or([0; 4], |v| v.1),
+            })
+        })
+        .collect()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_box_behind_the_camera_projects_to_none() {
+        let cam = crate::Camera::preset(CameraPreset::Driver);
+        let vp = cam.view_proj(2.0);
+        let at = |z: f32| -> [glam::Vec3; 8] {
+            std::array::from_fn(|i| {
+                glam::Vec3::new(
+                    1.0 + (i & 1) as f32,
+                    (i >> 1 & 1) as f32,
+                    z + (i >> 2) as f32,
+                )
+            })
+        };
+        let b = project_box(vp, &at(20.0), 200, 100).unwrap();
+        assert!(b[0] >= 0.0 && b[2] <= 200.0 && b[0] < b[2] && b[1] < b[3]);
+        assert_eq!(project_box(vp, &at(-20.0), 200, 100), None);
+    }
 }
