@@ -4,7 +4,7 @@
 //! one copy; the node library's f32 evaluation, which the differential test
 //! runs against this WGSL, is tested against the same functions in f64.
 
-use super::Helper;
+use super::helper::Helper;
 use rainforge_graph::rain::{BINS, GUNN_KINZER, N0};
 use std::sync::OnceLock;
 

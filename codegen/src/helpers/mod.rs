@@ -6,11 +6,8 @@
 mod effect;
 mod shared;
 
-pub struct Helper {
-    pub name: &'static str,
-    pub deps: &'static [&'static str],
-    pub code: &'static str,
-}
+mod helper;
+pub use helper::Helper;
 
 /// Every helper, in emission order: the material helpers, then those of
 /// effects and rain.

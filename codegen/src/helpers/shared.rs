@@ -1,7 +1,7 @@
 //! The WGSL helpers of the material and field nodes (noise, road, normals,
 //! wet surfaces, water, fields), in emission order.
 
-use super::Helper;
+use super::helper::Helper;
 
 pub const HELPERS: &[Helper] = &[
     Helper {

@@ -4,7 +4,7 @@
 //! what it computes on the CPU in [`eval`], keyed by kind; its WGSL is in
 //! `codegen/src/nodes/input.rs`.
 
-use super::*;
+use super::build::*;
 
 pub(super) fn definitions() -> Vec<NodeDef> {
     vec![

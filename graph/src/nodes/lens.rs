@@ -7,7 +7,7 @@
 //! what it computes on the CPU in [`eval`], keyed by kind; its WGSL is in
 //! `codegen/src/nodes/lens.rs`.
 
-use super::*;
+use super::build::*;
 use crate::lens;
 
 /// The kind id of a lens effect's output context.

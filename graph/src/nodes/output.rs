@@ -4,7 +4,7 @@
 //! what it computes on the CPU in [`eval`], keyed by kind; its WGSL is in
 //! `codegen/src/nodes/output.rs`.
 
-use super::*;
+use super::build::*;
 
 pub(super) fn definitions() -> Vec<NodeDef> {
     vec![
@@ -69,7 +69,7 @@ pub(super) fn definitions() -> Vec<NodeDef> {
             .s("slices", SettingKind::Int { min: 0, max: 16 }, Setting::Int(6), "Depth slices, spaced geometrically (0: no layer).")
             .s("resolution", SettingKind::Choice(&["auto", "full", "half", "quarter"]), Setting::Text("auto".into()), "The resolution it is drawn at, composited over the frame with an upsample that keeps to the scene's depth edges: its far drops are a pixel wide at that resolution (half: a quarter of the pixels to draw). auto: full below 720 lines (a smaller image has no pixels to spare for the streaks), half from 720, quarter from 2160.")
             .only(&[Stage::Output]).0,
-        node(super::LENS_OUTPUT, "Lens output", Output, "Output context of a camera effect (space: lens): each live particle is a drop on the glass at its position (glass coordinates), drawn in front of the frame as a thick lens: the frame behind it seen small and upside down through it (the scene colour sampled through the drop), blurred by its defocus, smeared along its trail, glinting with the lamps and headlights.")
+        node(super::lens::LENS_OUTPUT, "Lens output", Output, "Output context of a camera effect (space: lens): each live particle is a drop on the glass at its position (glass coordinates), drawn in front of the frame as a thick lens: the frame behind it seen small and upside down through it (the scene colour sampled through the drop), blurred by its defocus, smeared along its trail, glinting with the lamps and headlights.")
             .r("diameter", F, f(0.003), (0.0, 0.2), "The drop's contact diameter on the glass, m.")
             .color("tint", vec3(1.0, 1.0, 1.0), "What the water lets through (linear RGB).")
             .r("alpha", F, f(1.0), (0.0, 1.0), "Opacity of the drop's image over the frame.")
@@ -104,7 +104,7 @@ pub(super) fn eval(kind: &str) -> Option<EvalFn> {
         | "effect.update"
         | "effect.output"
         | "rain.layer"
-        | super::LENS_OUTPUT => |a| a.inputs.to_vec(),
+        | super::lens::LENS_OUTPUT => |a| a.inputs.to_vec(),
         _ => return None,
     };
     Some(e)

@@ -2,34 +2,10 @@
 //! exporting, autosave and recovery.
 
 use super::Session;
+use super::state::FunctionContext;
 use crate::editor::files::{Doc, Recovery};
-use rainforge_graph::{Graph, History, NodeId};
+use rainforge_graph::{History, NodeId};
 use std::path::Path;
-
-/// Where a function being edited is used: the graph the editor entered it
-/// from (with its functions), and the path of calls down to this one.
-#[derive(Debug, Clone)]
-pub struct FunctionContext {
-    pub root: Graph,
-    pub chain: Vec<String>,
-}
-
-impl FunctionContext {
-    /// The root graph with the function at the end of the chain replaced by
-    /// `function`.
-    pub fn with(&self, function: &Graph) -> Graph {
-        let mut root = self.root.clone();
-        let mut at = &mut root;
-        for key in &self.chain {
-            match at.functions.get_mut(key) {
-                Some(f) => at = f,
-                None => return root,
-            }
-        }
-        *at = function.clone();
-        root
-    }
-}
 
 impl Session {
     // ------------------------------------------------------------------

@@ -1,58 +1,10 @@
 //! The session's commands and its one undo history: graph edits, graph
 //! commands and preset-level states, interleaved.
 
+use super::state::{Scene, Step};
 use super::{Change, Session};
-use rainforge_graph::{Edit, Graph, History, NodeId, PortRef, Value, ops};
-use rainforge_presets::Preset;
-use std::collections::BTreeMap;
+use rainforge_graph::{Edit, Graph, History, NodeId, PortRef, ops};
 use std::path::{Path, PathBuf};
-
-/// Everything of a preset but its graph: what the weather, traffic, water
-/// and texture controls edit, and what one of their undo steps restores.
-#[derive(Debug, Clone, PartialEq)]
-pub struct Scene {
-    pub weather: rainforge_presets::weather::Weather,
-    pub seed: u64,
-    pub textures: BTreeMap<String, String>,
-    pub traffic: rainforge_presets::preset::Traffic,
-    pub effects: Vec<rainforge_presets::effects::EffectRef>,
-    pub fields: Vec<rainforge_presets::fields::FieldRef>,
-    pub water: rainforge_presets::water::WaterSim,
-    pub parameters: BTreeMap<String, Value>,
-}
-
-impl Scene {
-    pub fn of(p: &Preset) -> Scene {
-        Scene {
-            weather: p.weather.clone(),
-            seed: p.seed,
-            textures: p.textures.clone(),
-            traffic: p.traffic,
-            effects: p.effects.clone(),
-            fields: p.fields.clone(),
-            water: p.water,
-            parameters: p.parameters.clone(),
-        }
-    }
-
-    fn put(self, p: &mut Preset) {
-        p.weather = self.weather;
-        p.seed = self.seed;
-        p.textures = self.textures;
-        p.traffic = self.traffic;
-        p.effects = self.effects;
-        p.fields = self.fields;
-        p.water = self.water;
-        p.parameters = self.parameters;
-    }
-}
-
-/// One step of the session's history: a step of the graph's own history,
-/// or the preset-level state before (for undo) or after (for redo) an edit.
-pub(super) enum Step {
-    Graph,
-    Scene(Box<Scene>),
-}
 
 impl Session {
     // ------------------------------------------------------------------

@@ -10,14 +10,14 @@
 mod documents;
 mod edits;
 
-pub use documents::FunctionContext;
-pub use edits::Scene;
+mod state;
+pub use state::{FunctionContext, Scene};
 
 use super::files::{Doc, Recent};
 use super::worker::{CompileOutcome, Compiler};
-use edits::Step;
 use rainforge_codegen::{CompileError, CompiledShader};
 use rainforge_graph::{Analysis, Graph, History, Library, NodeId, Value, ops};
+use state::Step;
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 use std::sync::Arc;
