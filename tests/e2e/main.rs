@@ -11,6 +11,7 @@ mod fields;
 mod functions;
 mod golden;
 mod gui;
+mod layers;
 mod lens;
 mod presets;
 mod random_graphs;

@@ -1,7 +1,7 @@
 //! An effect module: one function per context, around the effect
 //! contract.
 
-use super::*;
+use super::emitter::*;
 
 /// An effect module: the effect contract's prelude, parameters, helpers,
 /// one function per context, the budget constants and the entry points.

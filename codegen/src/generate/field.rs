@@ -1,6 +1,6 @@
 //! A field module: its outputs compiled to compute passes by level.
 
-use super::*;
+use super::emitter::*;
 
 /// A field module: the field contract's prelude, parameters, helpers, one
 /// function per pass computing the pass's outputs (and the intermediates

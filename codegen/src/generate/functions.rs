@@ -1,7 +1,7 @@
 //! Function graphs: each written once as a WGSL function returning a
 //! struct of its outputs, and a function graph compiled alone.
 
-use super::*;
+use super::emitter::*;
 
 /// The WGSL functions a graph calls, each once, callees before callers: the
 /// text, with the helpers and textures their code uses merged into `into`.

@@ -1,7 +1,8 @@
 //! A material module: the material contract around one function over the
 //! surface.
 
-use super::*;
+use super::emitter::*;
+use super::functions::functions;
 
 /// A material module: the contract prelude, parameters, textures, helpers,
 /// `material()` and the G-buffer entry point.

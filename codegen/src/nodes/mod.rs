@@ -7,12 +7,10 @@
 //! name here (built with [`crate::emit`]'s `single`, `call` and `fields`,
 //! with a helper from [`crate::helpers`] where it needs one).
 
-use crate::emit::*;
-use rainforge_graph::ValueType;
-use rainforge_graph::document::Node;
-use rainforge_graph::library::{Category, NodeDef};
+use prelude::*;
 
 mod constant;
+mod prelude;
 mod field;
 mod force;
 mod function;

@@ -1,6 +1,6 @@
 //! The WGSL of the normal nodes (`graph/src/nodes/normal.rs` defines them).
 
-use super::*;
+use super::prelude::*;
 
 /// The code of a node of this file's kinds; `None` for another kind (or
 /// one whose code the compiler writes).

@@ -1,6 +1,6 @@
 //! The WGSL of the output nodes (`graph/src/nodes/output.rs` defines them).
 
-use super::*;
+use super::prelude::*;
 
 /// The code of a node of this file's kinds; `None` for another kind (or
 /// one whose code the compiler writes).

@@ -1,6 +1,6 @@
 //! The WGSL of the wet nodes (`graph/src/nodes/wet.rs` defines them).
 
-use super::*;
+use super::prelude::*;
 
 /// The code of a node of this file's kinds; `None` for another kind (or
 /// one whose code the compiler writes).

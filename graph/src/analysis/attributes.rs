@@ -1,7 +1,7 @@
 //! What an effect's particles read: attributes some context writes, the
 //! event or source they are born from; what filters and landings need.
 
-use super::*;
+use super::pass::*;
 
 /// The checks of this file, on the used nodes.
 pub(super) fn check(cx: &mut Pass) {

@@ -2,7 +2,7 @@
 //! rules on constant arguments, a spawn's rates, and the values of
 //! settings.
 
-use super::*;
+use super::pass::*;
 use crate::document::{Node, Setting, is_identifier};
 use crate::library::{ConstRule, PortType, SettingKind};
 use crate::types::Value;

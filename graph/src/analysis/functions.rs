@@ -1,6 +1,6 @@
 //! The function graphs a graph calls: loaded, and compiling.
 
-use super::*;
+use super::pass::*;
 use crate::document::Node;
 
 /// A call names a function that was loaded with the graph.
@@ -27,7 +27,7 @@ pub(super) fn call<'g>(cx: &mut Pass<'g>, n: &'g Node) {
     {
         // a call compiles only when its function does
         let messages = cx.called.entry(path).or_insert_with(|| {
-            analyze(f, cx.lib)
+            (cx.analyze)(f, cx.lib)
                 .blocking_errors()
                 .iter()
                 .map(|e| e.to_string())

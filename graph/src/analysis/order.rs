@@ -2,7 +2,7 @@
 //! definition order, so that the order depends only on the structure (not
 //! on ids or file order); every cycle is reported once, naming its nodes.
 
-use super::*;
+use super::pass::*;
 
 /// Every node in dependency order, and the cycles.
 pub(super) fn sort(cx: &mut Pass) {

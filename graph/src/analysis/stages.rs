@@ -2,7 +2,7 @@
 //! function's or a field's named outputs, a material's one output), and
 //! that every node runs only in the stages its definition allows.
 
-use super::*;
+use super::pass::*;
 use crate::document::{GraphKind, Setting};
 use crate::library::EFFECT_CONTEXTS;
 

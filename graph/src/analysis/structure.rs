@@ -1,7 +1,8 @@
 //! The document's structure: its format version, parameters, nodes (ids,
 //! kinds, versions, ports, literals, settings) and links.
 
-use super::*;
+use super::pass::*;
+use super::{constants, functions};
 use crate::document::{Node, Setting, is_identifier};
 use crate::library::{PortType, SettingKind};
 
