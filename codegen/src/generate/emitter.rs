@@ -4,7 +4,9 @@
 
 pub(super) use crate::emit;
 pub(super) use crate::helpers;
-pub(super) use crate::{Interface, SourceMap, SourceSpan, Stats, TextureBinding, UniformBlock, UniformField};
+pub(super) use crate::{
+    Interface, SourceMap, SourceSpan, Stats, TextureBinding, UniformBlock, UniformField,
+};
 pub(super) use rainforge_graph::document::{Graph, NodeId, Setting};
 pub(super) use rainforge_graph::library::{Library, PortType, Stage};
 pub(super) use rainforge_graph::{Analysis, ValueType};

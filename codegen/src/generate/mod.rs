@@ -15,10 +15,10 @@ mod functions;
 mod material;
 
 pub(crate) use effect::effect;
+pub(crate) use emitter::*;
 pub(crate) use field::field;
 pub(crate) use functions::function_module;
 pub(crate) use material::material;
-pub(crate) use emitter::*;
 use rainforge_graph::Analysis;
 use rainforge_graph::document::Graph;
 use rainforge_graph::library::Library;
@@ -32,4 +32,3 @@ pub(crate) fn generate(graph: &Graph, lib: &Library, analysis: &Analysis) -> Gen
         _ => material(graph, lib, analysis),
     }
 }
-

@@ -10,7 +10,6 @@
 use prelude::*;
 
 mod constant;
-mod prelude;
 mod field;
 mod force;
 mod function;
@@ -21,6 +20,7 @@ mod noise;
 mod normal;
 mod output;
 mod particle;
+mod prelude;
 mod rain;
 mod road;
 mod texture;

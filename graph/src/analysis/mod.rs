@@ -29,10 +29,10 @@ pub use error::{Direction, GraphError, LinkText, supported_formats};
 
 mod pass;
 
-pub use pass::{Analysis, output_port_type};
 use crate::document::Graph;
 use crate::library::Library;
 use pass::Pass;
+pub use pass::{Analysis, output_port_type};
 
 /// Checks and types a graph against a node library.
 pub fn analyze(graph: &Graph, lib: &Library) -> Analysis {

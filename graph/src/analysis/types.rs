@@ -2,8 +2,8 @@
 //! the widest type among its generic inputs, and every value must convert
 //! to the port it flows into (a scalar splats, a vector truncates).
 
-use super::pass::*;
 use super::constants;
+use super::pass::*;
 use crate::document::Setting;
 use crate::library::PortType;
 

@@ -1,6 +1,6 @@
 //! An effect's buffers, bind groups and pipelines, built from its module.
 
-use super::*;
+use super::parts::*;
 
 pub(super) fn build(
     gpu: &Gpu,

@@ -1,7 +1,8 @@
 //! The effects' draws: the live particles' draw items, drawn into the
 //! linear radiance, and the frame tone mapped again into the output.
 
-use super::*;
+use super::EffectsPass;
+use super::parts::*;
 
 impl EffectsPass {
     /// Encodes the frame's draws of every effect.

@@ -4,7 +4,7 @@
 //! composited over the frame's radiance with an upsample that keeps to the
 //! scene's depth edges (`offscreen.wgsl`).
 
-use super::*;
+use super::build;
 
 const WGSL: &str = include_str!("offscreen.wgsl");
 

@@ -2,7 +2,8 @@
 //! prewarm of an effect that starts), each a spawn, an initialize and an
 //! update dispatch, with the frame uniforms and emitter sources they read.
 
-use super::*;
+use super::EffectsPass;
+use super::parts::*;
 
 impl EffectsPass {
     /// Runs the steps up to the frame's time (and the prewarm of effects

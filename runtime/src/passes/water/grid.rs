@@ -1,7 +1,7 @@
 //! One simulation grid (the ripples' tile or the puddle waves' section):
 //! its height fields, impulses, uniforms and the dispatches of a step.
 
-use super::*;
+use super::parts::*;
 
 pub(super) struct GridSim {
     pub(super) name: &'static str,
@@ -181,7 +181,7 @@ impl GridSim {
     pub(super) fn encode_step(
         &self,
         enc: &mut wgpu::CommandEncoder,
-        pass: &WaterPass,
+        pass: &StepPipelines,
         parity: usize,
         slot: usize,
         impacts: u32,
@@ -194,14 +194,14 @@ impl GridSim {
         let offset = (slot as u64 * SLOT) as u32;
         c.set_bind_group(0, &self.groups[parity], &[offset]);
         if impacts > 0 {
-            c.set_pipeline(&pass.impacts);
+            c.set_pipeline(pass.impacts);
             c.dispatch_workgroups(impacts.div_ceil(64), 1, 1);
         }
         if let Some(j) = planned {
-            c.set_pipeline(&pass.land);
-            c.dispatch_workgroups_indirect(&pass.plan.args, j as u64 * 16);
+            c.set_pipeline(pass.land);
+            c.dispatch_workgroups_indirect(pass.plan_args, j as u64 * 16);
         }
-        c.set_pipeline(&pass.step);
+        c.set_pipeline(pass.step);
         let g = self.cells().div_ceil(8);
         c.dispatch_workgroups(g, g, 1);
     }
@@ -209,7 +209,7 @@ impl GridSim {
     pub(super) fn encode_pack(
         &self,
         enc: &mut wgpu::CommandEncoder,
-        pass: &WaterPass,
+        pass: &StepPipelines,
         parity: usize,
     ) {
         let mut c = enc.begin_compute_pass(&wgpu::ComputePassDescriptor {
@@ -218,7 +218,7 @@ impl GridSim {
         });
         let offset = (STEPS_PER_SUBMIT as u64 * SLOT) as u32;
         c.set_bind_group(0, &self.groups[parity], &[offset]);
-        c.set_pipeline(&pass.pack);
+        c.set_pipeline(pass.pack);
         let g = self.cells().div_ceil(8);
         c.dispatch_workgroups(g, g, 1);
     }

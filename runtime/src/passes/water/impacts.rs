@@ -2,7 +2,7 @@
 //! a seeded generator keyed by the step (not by the frame that runs it),
 //! and where the puddle waves' section lies.
 
-use super::*;
+use super::parts::*;
 
 /// SplitMix64 of a word.
 fn mix64(mut z: u64) -> u64 {

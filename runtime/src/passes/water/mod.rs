@@ -24,47 +24,13 @@ mod grid;
 mod impacts;
 mod step;
 
-use super::{FrameContext, Pass, Resource};
-use crate::gpu::{Gpu, RenderError};
-use crate::scene::traffic::CarSpec;
+mod parts;
+
 use grid::{GridSim, storage_entry};
 use impacts::drop_energy;
 pub use impacts::{ripple_impacts, waves_origin};
-use rainforge_presets::water::{Grid, WaterSim};
-use std::sync::Mutex;
-
-/// The name of the rain-ripple simulation (as compiled interfaces list it).
-pub const RIPPLES: &str = rainforge_codegen::SIMULATIONS[0].0;
-/// The name of the puddle-wave simulation.
-pub const WAVES: &str = rainforge_codegen::SIMULATIONS[1].0;
-/// Seconds of water simulated before the first frame.
-pub const PREWARM_S: f64 = 1.0;
-/// Most impacts of one step (a cloudburst on a 2 x 2 m tile has ~1,300 at
-/// 60 steps a second).
-pub const MAX_IMPACTS_PER_STEP: usize = 4096;
-/// Most wheels that push waves.
-pub const MAX_WHEELS: usize = 64;
-const STEPS_PER_SUBMIT: usize = 64;
-/// Bytes of one step uniform (`Step` of water.wgsl), and between two in the
-/// ring (a multiple of the dynamic-offset alignment).
-const STEP_BYTES: usize = 64 + 2 * MAX_WHEELS * 16;
-const SLOT: u64 = 2304;
-/// Samples along each side of the waves' water mask (the material's water
-/// depth, evaluated on the CPU).
-const MASK_SAMPLES: usize = 64;
-/// Depth of the crater a 2 mm drop pushes, mm (strength 1): about its
-/// diameter.
-const DROP_PUSH_MM: f32 = 2.5;
-/// Share of the water under a tyre it pushes down per step at 10 m/s (up to
-/// twice that at 20 m/s and above).
-const WHEEL_PUSH: f32 = 0.6;
-
-const SHADER: &str = include_str!("water.wgsl");
-/// Bytes of the impacts' counters after the cells' pushes (all struck,
-/// those of drawn drops, 2 spare).
-const COUNTER_BYTES: u64 = 16;
-/// The plan of a step that landings do not strike.
-const NOT_PLANNED: [i32; 3] = [-1, 0, 0];
+use parts::*;
+pub use parts::{MAX_IMPACTS_PER_STEP, MAX_WHEELS, PREWARM_S, RIPPLES, WAVES};
 
 /// A simulation's figures at the last frame.
 #[derive(Debug, Clone, Copy, Default, PartialEq)]
@@ -167,6 +133,17 @@ pub(crate) fn frame_entries() -> [wgpu::BindGroupLayoutEntry; 4] {
 }
 
 impl WaterPass {
+    /// The pipelines a grid's step and pack run.
+    fn pipelines(&self) -> StepPipelines<'_> {
+        StepPipelines {
+            impacts: &self.impacts,
+            land: &self.land,
+            step: &self.step,
+            pack: &self.pack,
+            plan_args: &self.plan.args,
+        }
+    }
+
     /// Starts the simulations again at the next frame, their drops drawn
     /// from `seed`.
     pub(crate) fn restart(&self, seed: u64) {
@@ -472,9 +449,9 @@ impl WaterPass {
             let start = std::time::Instant::now();
             let mut enc = gpu.device.create_command_encoder(&Default::default());
             for s in 0..n {
-                g.encode_step(&mut enc, self, s % 2, s, 0, None);
+                g.encode_step(&mut enc, &self.pipelines(), s % 2, s, 0, None);
             }
-            g.encode_pack(&mut enc, self, n % 2);
+            g.encode_pack(&mut enc, &self.pipelines(), n % 2);
             gpu.queue.submit([enc.finish()]);
             wait()?;
             out[i] = start.elapsed().as_secs_f64() * 1000.0 / n as f64;

@@ -201,7 +201,7 @@ impl WaterPass {
             if used[0] {
                 self.ripples.encode_step(
                     &mut enc,
-                    self,
+                    &self.pipelines(),
                     parity,
                     pending,
                     hits.len() as u32,
@@ -210,7 +210,7 @@ impl WaterPass {
             }
             if used[1] {
                 self.waves
-                    .encode_step(&mut enc, self, parity, pending, 0, None);
+                    .encode_step(&mut enc, &self.pipelines(), parity, pending, 0, None);
             }
             sim.steps += 1;
             pending += 1;
@@ -245,10 +245,11 @@ impl WaterPass {
         self.landings.encode_start(&mut enc);
         let parity = (sim.steps % 2) as usize;
         if used[0] {
-            self.ripples.encode_pack(&mut enc, self, parity);
+            self.ripples
+                .encode_pack(&mut enc, &self.pipelines(), parity);
         }
         if used[1] {
-            self.waves.encode_pack(&mut enc, self, parity);
+            self.waves.encode_pack(&mut enc, &self.pipelines(), parity);
         }
         gpu.queue.submit([enc.finish()]);
         let ran = sim.steps - first;
