@@ -3,7 +3,7 @@
 
 use super::common::*;
 use clap::Subcommand;
-use rainforge_runtime::scene::file::{LoadedScene, load};
+use rainforge_runtime::scene::file::LoadedScene;
 use rainforge_runtime::{SceneOptions, scene};
 use std::path::{Path, PathBuf};
 
@@ -145,15 +145,6 @@ pub fn scene(io: &mut Io, c: &SceneCommand) -> Result<(), Failure> {
 /// Loads a scene file, printing its warnings; an invalid scene exits 1
 /// naming the file and the place in it.
 pub(crate) fn load_scene(io: &mut Io, path: &Path) -> Result<LoadedScene, Failure> {
-    if !path.exists() {
-        return Err(Failure::Usage(format!("no scene file {}", path.display())));
-    }
-    let loaded = load(path).map_err(|e| {
-        let _ = writeln!(io.err, "error: {e}");
-        Failure::Invalid
-    })?;
-    for w in &loaded.warnings {
-        let _ = writeln!(io.err, "warning: {w}");
-    }
-    Ok(loaded)
+    // as a frame draws it, without traffic
+    scene_of(io, Some(path), 0, None)
 }
