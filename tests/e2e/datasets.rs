@@ -895,6 +895,8 @@ fn every_split_of_a_dataset_has_the_same_columns() {
     let out = dir.path().join("ds");
     let r = dataset(&s, &out, &[]);
     assert_eq!(r.code, 0, "{}", r.err);
+    // the merge finds no column typed differently between the splits
+    assert!(!r.err.contains("warning: the splits"), "{}", r.err);
     let (train, validation) = (rows(&out, "train"), rows(&out, "validation"));
     let all: Vec<_> = train.iter().chain(&validation).collect();
     let presets: std::collections::BTreeSet<&str> =

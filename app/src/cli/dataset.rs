@@ -656,6 +656,13 @@ fn merge(io: &mut Io, out: &Path, samples: Option<u64>, to_err: bool) -> Result<
         if to_err { &mut *io.err } else { &mut *io.out },
         "{summary}"
     );
+    for d in &m.differing {
+        let _ = writeln!(
+            io.err,
+            "{}: warning: the splits' metadata.jsonl type {d}; a table reader (the datasets loader) refuses splits that differ",
+            out.display()
+        );
+    }
     if !m.missing.is_empty() {
         let ids: Vec<String> = m.missing.iter().map(|i| i.to_string()).collect();
         let _ = writeln!(

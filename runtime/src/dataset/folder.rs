@@ -138,6 +138,45 @@ pub struct Merged {
     pub samples: u64,
     pub counts: BTreeMap<String, usize>,
     pub missing: Vec<u64>,
+    /// The columns whose type differs between splits as a table reader
+    /// infers it (a split none of whose samples has a car holds `cars: []`
+    /// in every row), each as `column: split type, split type`.
+    pub differing: Vec<String>,
+}
+
+/// The columns of the splits' rows (JSON text) whose table types differ
+/// between splits ([`super::columns::table_type`], unified over a split).
+fn differing_columns(rows: &BTreeMap<String, Vec<String>>) -> Vec<String> {
+    use super::columns::{table_type, unify};
+    let mut types: BTreeMap<String, BTreeMap<String, String>> = BTreeMap::new();
+    for (split, lines) in rows.iter().filter(|(_, l)| !l.is_empty()) {
+        for line in lines {
+            let Ok(Value::Object(row)) = serde_json::from_str::<Value>(line) else {
+                continue;
+            };
+            for (column, v) in row {
+                let t = table_type(&v);
+                let at = types.entry(column).or_default();
+                let merged = match at.get(split) {
+                    Some(old) => unify(old, &t).unwrap_or_else(|| format!("{old} | {t}")),
+                    None => t,
+                };
+                at.insert(split.clone(), merged);
+            }
+        }
+    }
+    types
+        .into_iter()
+        .filter(|(_, by_split)| {
+            let mut ts = by_split.values();
+            let first = ts.next();
+            ts.any(|t| Some(t) != first)
+        })
+        .map(|(column, by_split)| {
+            let each: Vec<String> = by_split.iter().map(|(s, t)| format!("{s} {t}")).collect();
+            format!("{column}: {}", each.join(", "))
+        })
+        .collect()
 }
 
 /// Joins the records of the first `samples` ids (the dataset's count where
@@ -180,6 +219,7 @@ pub fn merge(out: &Path, samples: Option<u64>) -> Result<Merged, FolderError> {
         samples,
         counts: rows.iter().map(|(s, l)| (s.clone(), l.len())).collect(),
         missing,
+        differing: differing_columns(&rows),
     })
 }
 
@@ -263,6 +303,30 @@ mod tests {
             before,
             "the index was rewritten"
         );
+    }
+
+    #[test]
+    fn a_column_typed_differently_in_two_splits_is_named() {
+        let row = |cars: &str| format!(r#"{{"id": 1, "cars": {cars}, "rate": 2.5}}"#);
+        let rows: BTreeMap<String, Vec<String>> = [
+            ("train".to_string(), vec![row(r#"[{"id": 0}]"#), row("[]")]),
+            ("validation".to_string(), vec![row("[]")]),
+        ]
+        .into_iter()
+        .collect();
+        let d = differing_columns(&rows);
+        assert_eq!(d.len(), 1, "{d:?}");
+        assert!(
+            d[0].starts_with("cars: train list<struct<id: int>>, validation list<null>"),
+            "{d:?}"
+        );
+        let same: BTreeMap<String, Vec<String>> = [
+            ("train".to_string(), vec![row("[]")]),
+            ("test".to_string(), vec![row("[]")]),
+        ]
+        .into_iter()
+        .collect();
+        assert!(differing_columns(&same).is_empty());
     }
 
     #[test]
