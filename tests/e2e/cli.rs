@@ -393,6 +393,14 @@ fn validate_checks_dataset_specs_scene_bindings_and_folders() {
         r#"(format_version: 1, presets: ["dry-asphalt"], scene: Some("street.ron"), cameras: ["roadside"],
         size: (64, 36), samples: 2, splits: [(name: "train", fraction: 1.0)])"#,
     );
+    // a folder holding a link back up is read once, not round the loop
+    let looped = d.join("looped");
+    std::fs::create_dir(&looped).unwrap();
+    std::fs::copy(path("examples/wet_asphalt.ron"), looped.join("a.ron")).unwrap();
+    std::os::unix::fs::symlink("..", looped.join("up")).unwrap();
+    let r = run(&["validate", looped.to_str().unwrap()]);
+    assert_eq!(r.code, 0, "{}", r.err);
+    assert_eq!(r.stdout().lines().count(), 1, "{}", r.stdout());
     let r = run(&[
         "validate",
         binding.to_str().unwrap(),

@@ -180,6 +180,13 @@ fn usage(e: impl std::fmt::Display) -> Failure {
     Failure::Usage(e.to_string())
 }
 
+/// Frame `k` of a 30 fps sequence from `weather`'s time, from the
+/// driver's seat with reflections.
+fn frame_k(weather: &rainforge_presets::Weather, k: u32) -> rainforge_runtime::FrameState {
+    let t = weather.time + k as f32 / 30.0;
+    frame_at(weather, t, CameraPreset::Driver, true).state
+}
+
 pub fn bench(io: &mut Io, a: &BenchArgs) -> Result<(), Failure> {
     let settings = BenchSettings::resolve(a)?;
     if let Some(n) = a.editor {
@@ -466,15 +473,8 @@ fn water_rows(b: &mut Bench) -> Result<(), Failure> {
         .set_water(b.gpu, &puddles.water, puddles.seed)
         .map_err(usage)?;
     for (id, on) in [("ripples", true), ("ripples-off", false)] {
-        let t0 = water_weather.time;
         let state_at = |k: u32| {
-            let mut s = frame_at(
-                &water_weather,
-                t0 + k as f32 / 30.0,
-                CameraPreset::Driver,
-                true,
-            )
-            .state;
+            let mut s = frame_k(&water_weather, k);
             s.simulation = on;
             s
         };
@@ -702,15 +702,8 @@ fn effect_rows(b: &mut Bench) -> Result<(), Failure> {
         ];
         for (id, on, full) in modes {
             let Some(id) = id else { continue };
-            let t0 = rain_weather.time;
             let state_at = |k: u32| {
-                let mut s = frame_at(
-                    &rain_weather,
-                    t0 + k as f32 / 30.0,
-                    CameraPreset::Driver,
-                    true,
-                )
-                .state;
+                let mut s = frame_k(&rain_weather, k);
                 s.effects = on;
                 s.full_rain_detail = full;
                 s
@@ -760,15 +753,8 @@ fn effect_rows(b: &mut Bench) -> Result<(), Failure> {
             effects.extend(windscreen.iter().cloned());
         }
         renderer.set_effects(b.gpu, &effects).map_err(usage)?;
-        let t0 = rain_weather.time;
         let state_at = |k: u32| {
-            let mut s = frame_at(
-                &rain_weather,
-                t0 + k as f32 / 30.0,
-                CameraPreset::Driver,
-                true,
-            )
-            .state;
+            let mut s = frame_k(&rain_weather, k);
             let ahead = s.camera.target - s.camera.position;
             s.camera_velocity = glam::Vec3::new(ahead.x, 0.0, ahead.z).normalize() * 25.0;
             s

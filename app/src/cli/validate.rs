@@ -49,6 +49,10 @@ fn documents_in(path: &Path, out: &mut Vec<PathBuf>) {
         .unwrap_or_default();
     entries.sort();
     for p in entries {
+        // a link to a folder is not followed (it may lead back up)
+        if std::fs::symlink_metadata(&p).is_ok_and(|m| m.file_type().is_symlink()) && p.is_dir() {
+            continue;
+        }
         let document = p.extension().is_some_and(|e| {
             ["ron", "gltf", "glb"]
                 .iter()
