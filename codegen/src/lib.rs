@@ -38,6 +38,7 @@ use std::time::{Duration, Instant};
 
 pub use emit::{decimal, literal};
 pub mod probe;
+pub mod ray;
 
 /// Why a graph did not compile.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]

@@ -35,6 +35,7 @@ pub mod gpu;
 pub mod material;
 pub mod passes;
 pub mod preset;
+pub mod reference;
 pub mod renderer;
 pub mod resources;
 pub mod scene;

@@ -22,6 +22,11 @@ pub(crate) struct MaterialPass {
     pub(crate) samples_water: [bool; 2],
     /// Whether the material reads the surface's own material (group 3).
     pub(crate) surface: bool,
+    /// The layout of `group` (none: the material binds nothing), and the
+    /// module's WGSL: what the reference tracer builds the material's ray
+    /// module from ([`crate::reference`]).
+    pub(crate) layout: Option<wgpu::BindGroupLayout>,
+    pub(crate) wgsl: String,
 }
 
 pub(crate) fn material_pass(
@@ -74,6 +79,8 @@ pub(crate) fn material_pass(
         samples_water: rainforge_codegen::SIMULATIONS
             .map(|(name, _)| material.interface.simulations.iter().any(|s| s == name)),
         surface: material.interface.surface,
+        layout,
+        wgsl: material.wgsl.clone(),
     })
 }
 

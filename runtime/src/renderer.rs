@@ -25,18 +25,18 @@ use std::collections::BTreeMap;
 
 /// A renderer of one material on one scene at one size.
 pub struct Renderer {
-    frame_layout: wgpu::BindGroupLayout,
+    pub(crate) frame_layout: wgpu::BindGroupLayout,
     frame_buffer: wgpu::Buffer,
     reflect_frame_buffer: wgpu::Buffer,
     lighting_buffer: wgpu::Buffer,
-    frame_group: wgpu::BindGroup,
+    pub(crate) frame_group: wgpu::BindGroup,
     reflect_frame_group: wgpu::BindGroup,
     /// The road's material (the preset's, which `set_material` swaps).
-    material: MaterialPass,
+    pub(crate) material: MaterialPass,
     /// The wet layer and the graphs the scene binds, in that order: the
     /// pipelines of the surfaces that are not the road.
-    surface_materials: Vec<MaterialPass>,
-    surfaces: crate::surfaces::Surfaces,
+    pub(crate) surface_materials: Vec<MaterialPass>,
+    pub(crate) surfaces: crate::surfaces::Surfaces,
     rain_map: std::sync::Arc<crate::resources::rain_map::RainMap>,
     /// The interface that lays out the material's parameter block.
     material_interface: Interface,
@@ -55,7 +55,7 @@ pub struct Renderer {
     /// The labels, where the frame is labelled ([`Renderer::set_labels`]).
     labels: Option<passes::labels::LabelPass>,
     order: passes::Order,
-    geometry: Geometry,
+    pub(crate) geometry: Geometry,
     lights: Vec<Light>,
     cars: Vec<CarSpec>,
     linear_clamp: wgpu::Sampler,
@@ -96,7 +96,7 @@ impl Renderer {
         let device = &gpu.device;
         let [w2, w3, w4, w5] = passes::water::frame_entries();
         let [r6, r7] = crate::resources::rain_map::layout_entries(
-            wgpu::ShaderStages::VERTEX | wgpu::ShaderStages::FRAGMENT,
+            wgpu::ShaderStages::VERTEX | wgpu::ShaderStages::FRAGMENT | wgpu::ShaderStages::COMPUTE,
         );
         let frame_layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
             label: Some("frame"),

@@ -210,8 +210,8 @@ impl GroupKit {
 pub(crate) struct CarSurfaces {
     buffer: wgpu::Buffer,
     /// Per car and part: its group and its vertices in the buffer.
-    draws: Vec<(usize, std::ops::Range<u32>)>,
-    groups: Vec<wgpu::BindGroup>,
+    pub(crate) draws: Vec<(usize, std::ops::Range<u32>)>,
+    pub(crate) groups: Vec<wgpu::BindGroup>,
     blocks: Vec<(wgpu::Buffer, SurfaceMaterial)>,
     /// Vertices in use this frame.
     pub(crate) vertices: std::sync::atomic::AtomicU32,

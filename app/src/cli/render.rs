@@ -82,6 +82,18 @@ pub struct RenderArgs {
     /// Also write the linear HDR radiance before tone mapping as frame_NNNN.exr.
     #[arg(long)]
     hdr: bool,
+    /// Render the reference instead of the realtime frame: a path tracer
+    /// from the same scene, cameras, lights and material graphs (the
+    /// effects are left out). Writes frame_NNNN.exr as well.
+    #[arg(long)]
+    reference: bool,
+    /// Samples a pixel of the reference.
+    #[arg(long, value_name = "N", default_value_t = 64, requires = "reference")]
+    spp: u32,
+    /// Stop the reference early once its estimated noise (the standard
+    /// error of a pixel's luminance over the image's mean) is at most T.
+    #[arg(long, value_name = "T", requires = "reference")]
+    noise: Option<f32>,
     /// Output folder for frame_NNNN.png and frame_NNNN.json.
     #[arg(long)]
     out: PathBuf,
@@ -122,6 +134,8 @@ struct RenderSettings {
     full_rain_detail: bool,
     simulation: bool,
     hdr: bool,
+    /// The reference's samples and noise goal, where it is asked for.
+    reference: Option<rainforge_runtime::reference::ReferenceOptions>,
     out: PathBuf,
 }
 
@@ -141,6 +155,14 @@ impl RenderSettings {
             return Err(Failure::Usage(
                 "--exposure must be above 0 and at most 1 second".into(),
             ));
+        }
+        if a.reference && !(1..=65_536).contains(&a.spp) {
+            return Err(Failure::Usage("--spp must be 1 to 65536".into()));
+        }
+        if let Some(t) = a.noise
+            && !(t.is_finite() && t > 0.0)
+        {
+            return Err(Failure::Usage("--noise must be above 0".into()));
         }
         let (preset, mut material, effects, hash) = resolve(io, &a.source)?;
         let mut weather: Weather = preset.weather.clone();
@@ -208,7 +230,15 @@ impl RenderSettings {
             effects_on: !a.no_effects,
             full_rain_detail: a.rain_detail == RainDetail::Full,
             simulation: !a.no_simulation,
-            hdr: a.hdr,
+            hdr: a.hdr || a.reference,
+            reference: a
+                .reference
+                .then(|| rainforge_runtime::reference::ReferenceOptions {
+                    spp: a.spp,
+                    noise: a.noise,
+                    seed,
+                    ..Default::default()
+                }),
             out: a.out.clone(),
         })
     }
@@ -227,7 +257,7 @@ fn renderer_of(
     gpu: &Gpu,
     source: &str,
     s: &RenderSettings,
-) -> Result<(Renderer, CameraRig), Failure> {
+) -> Result<(Renderer, CameraRig, rainforge_runtime::Scene), Failure> {
     let rainforge_runtime::scene::file::LoadedScene {
         scene,
         bindings,
@@ -256,7 +286,7 @@ fn renderer_of(
     renderer
         .set_water(gpu, &s.preset.water, s.seed)
         .map_err(&mut invalid)?;
-    Ok((renderer, camera))
+    Ok((renderer, camera, scene))
 }
 
 /// Where each of the material's fields came from, said on standard error
@@ -293,7 +323,7 @@ fn run(io: &mut Io, source: &str, s: &RenderSettings) -> Result<(), Failure> {
     // the adapter first: a machine that cannot render gets no empty folder
     let gpu = Gpu::new().map_err(|e| Failure::Usage(e.to_string()))?;
     // and the scene: an invalid one gets no folder either
-    let (renderer, camera) = renderer_of(io, &gpu, source, s)?;
+    let (renderer, camera, scene) = renderer_of(io, &gpu, source, s)?;
     std::fs::create_dir_all(&s.out).map_err(|e| io_error("cannot create", &s.out, e))?;
     let adapter = gpu.adapter_name();
     let fields_json = field_reports(io, &renderer);
@@ -325,9 +355,15 @@ fn run(io: &mut Io, source: &str, s: &RenderSettings) -> Result<(), Failure> {
         state.effects = s.effects_on;
         state.full_rain_detail = s.full_rain_detail;
         state.simulation = s.simulation;
-        renderer
-            .render(&gpu, &state)
-            .map_err(|e| Failure::Usage(e.to_string()))?;
+        let traced = match &s.reference {
+            Some(opts) => Some(reference_frame(io, &gpu, &renderer, &scene, &state, opts)?),
+            None => {
+                renderer
+                    .render(&gpu, &state)
+                    .map_err(|e| Failure::Usage(e.to_string()))?;
+                None
+            }
+        };
         let frame = Frame {
             index: k,
             time: t,
@@ -335,8 +371,21 @@ fn run(io: &mut Io, source: &str, s: &RenderSettings) -> Result<(), Failure> {
             weather: &wk,
             derived: &derived,
         };
-        let meta = frame_metadata(&gpu, &renderer, s, &frame, &adapter, &fields_json)?;
-        write_frame(&gpu, &renderer, s, k, &meta)?;
+        let mut meta = frame_metadata(&gpu, &renderer, s, &frame, &adapter, &fields_json)?;
+        if let (Some(img), Some(o)) = (&traced, meta.as_object_mut()) {
+            o.insert(
+                "reference".into(),
+                serde_json::json!({
+                    "spp": img.spp,
+                    "noise": img.noise,
+                    "seconds": img.seconds,
+                    "samples_per_s": img.spp as f64 * (img.width * img.height) as f64 / img.seconds.max(1e-9),
+                    "triangles": img.triangles,
+                    "effects": "not traced",
+                }),
+            );
+        }
+        write_frame(&gpu, &renderer, s, k, &meta, traced.as_ref())?;
         if let Some(bar) = &progress {
             bar.inc(1);
         }
@@ -462,11 +511,15 @@ fn write_frame(
     s: &RenderSettings,
     k: u32,
     meta: &serde_json::Value,
+    traced: Option<&rainforge_runtime::reference::ReferenceImage>,
 ) -> Result<(), Failure> {
     let (w, h) = s.size;
-    let image = renderer
-        .read_rgba(gpu)
-        .map_err(|e| Failure::Usage(e.to_string()))?;
+    let image = match traced {
+        Some(t) => t.to_rgba(),
+        None => renderer
+            .read_rgba(gpu)
+            .map_err(|e| Failure::Usage(e.to_string()))?,
+    };
     let stem = format!("frame_{k:04}");
     let png_path = s.out.join(format!("{stem}.png"));
     write_image(
@@ -476,9 +529,12 @@ fn write_frame(
     )?;
     if s.hdr {
         let exr_path = s.out.join(format!("{stem}.exr"));
-        let radiance = renderer
-            .read_hdr(gpu)
-            .map_err(|e| Failure::Usage(e.to_string()))?;
+        let radiance = match traced {
+            Some(t) => t.radiance.iter().map(|c| [c[0], c[1], c[2], 1.0]).collect(),
+            None => renderer
+                .read_hdr(gpu)
+                .map_err(|e| Failure::Usage(e.to_string()))?,
+        };
         let flat: Vec<f32> = radiance
             .iter()
             .flat_map(|p| [p[0], p[1], p[2], 1.0])
@@ -494,4 +550,42 @@ fn write_frame(
     let text = serde_json::to_string_pretty(meta).expect("metadata serialises") + "\n";
     crate::write_atomic(&json_path, text.as_bytes())
         .map_err(|e| io_error("cannot write", &json_path, e))
+}
+
+/// The reference of one frame, with a progress bar of its samples.
+fn reference_frame(
+    io: &mut Io,
+    gpu: &Gpu,
+    renderer: &Renderer,
+    scene: &rainforge_runtime::Scene,
+    state: &rainforge_runtime::FrameState,
+    opts: &rainforge_runtime::reference::ReferenceOptions,
+) -> Result<rainforge_runtime::reference::ReferenceImage, Failure> {
+    let bar = indicatif::ProgressBar::new(opts.spp as u64);
+    bar.set_style(
+        indicatif::ProgressStyle::with_template(
+            "{bar:40} {pos}/{len} samples, {per_sec}, eta {eta}",
+        )
+        .expect("a valid template"),
+    );
+    let img = rainforge_runtime::reference::render_reference(
+        gpu,
+        renderer,
+        scene,
+        state,
+        opts,
+        &mut |done, _| bar.set_position(done as u64),
+    )
+    .map_err(|e| Failure::Usage(e.to_string()))?;
+    bar.finish_and_clear();
+    let (w, h) = (img.width, img.height);
+    let _ = writeln!(
+        io.err,
+        "reference: {} samples a pixel in {:.1} s ({:.0} samples/s), noise {:.3}",
+        img.spp,
+        img.seconds,
+        img.spp as f64 * (w * h) as f64 / img.seconds.max(1e-9),
+        img.noise
+    );
+    Ok(img)
 }

@@ -90,11 +90,7 @@ pub(crate) fn lighting_uniform<'a>(
     let (mode, _, sun_intensity) = sky_params(f);
     u.sun_dir = Vec4::from((f.sun_dir.normalize(), sun_intensity)).to_array();
     u.sun_color = [1.0, 0.95, 0.88, mode];
-    let exposure = if f.night {
-        2.5
-    } else {
-        1.1 + 0.5 * f.cloudiness
-    };
+    let exposure = exposure_of(f);
     let ambient = if f.night {
         1.0
     } else {
@@ -139,6 +135,15 @@ pub(crate) fn lighting_uniform<'a>(
         u.lights_dir[i] = [dir.x, dir.y, dir.z, 0.0];
     }
     u
+}
+
+/// The exposure a frame's radiance is scaled by before the tone curve.
+pub fn exposure_of(f: &FrameState) -> f32 {
+    if f.night {
+        2.5
+    } else {
+        1.1 + 0.5 * f.cloudiness
+    }
 }
 
 /// The sky of a frame as `sky_radiance` of `common.wgsl` sees it: (mode,

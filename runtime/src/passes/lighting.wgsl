@@ -7,30 +7,6 @@
 @group(1) @binding(5) var reflection: texture_2d<f32>;
 @group(1) @binding(6) var linear_clamp: sampler;
 
-fn d_ggx(nh: f32, a: f32) -> f32 {
-    let a2 = a * a;
-    let d = nh * nh * (a2 - 1.0) + 1.0;
-    return a2 / (PI * d * d);
-}
-
-fn g_smith(nv: f32, nl: f32, roughness: f32) -> f32 {
-    let k = (roughness + 1.0) * (roughness + 1.0) / 8.0;
-    return (nv / (nv * (1.0 - k) + k)) * (nl / (nl * (1.0 - k) + k));
-}
-
-fn pow5(x: f32) -> f32 {
-    let x2 = x * x;
-    return x2 * x2 * x;
-}
-
-fn f_schlick(f0: vec3<f32>, c: f32) -> vec3<f32> {
-    return f0 + (1.0 - f0) * pow5(1.0 - saturate(c));
-}
-
-fn f_schlick_rough(f0: vec3<f32>, c: f32, roughness: f32) -> vec3<f32> {
-    return f0 + (max(vec3<f32>(1.0 - roughness), f0) - f0) * pow5(1.0 - saturate(c));
-}
-
 // Planar reflection, blurred along the screen's vertical in proportion to
 // roughness and more so at grazing angles: glossy wet roads stretch the
 // reflections of lamps and headlights towards the viewer.
@@ -141,19 +117,4 @@ fn shade_surface(s: Screen, px: vec2<i32>, depth: f32) -> vec3<f32> {
     col += em.rgb;
     col = fog(col, length(p - cam));
     return col;
-}
-
-fn brdf(n: vec3<f32>, v: vec3<f32>, l: vec3<f32>, nv: f32, roughness: f32, f0: vec3<f32>, diffuse_color: vec3<f32>) -> vec3<f32> {
-    // one return (see `sky_radiance`)
-    let nl = dot(n, l);
-    var out = vec3<f32>(0.0);
-    if nl > 0.0 {
-        let h = normalize(v + l);
-        let nh = max(dot(n, h), 0.0);
-        let f = f_schlick(f0, dot(h, v));
-        let spec = d_ggx(nh, roughness * roughness) * g_smith(nv, nl, roughness) * f / (4.0 * nv * nl + 1e-4);
-        let diffuse = (1.0 - f) * diffuse_color / PI;
-        out = (diffuse + spec) * nl;
-    }
-    return out;
 }

@@ -108,7 +108,8 @@ pub const FRAME_BYTES: u64 = 32;
 
 /// The frame-group layout entries of the water (bindings 2 to 5).
 pub(crate) fn frame_entries() -> [wgpu::BindGroupLayoutEntry; 4] {
-    let fragment = wgpu::ShaderStages::FRAGMENT;
+    // and compute: the reference tracer's materials sample them too
+    let fragment = wgpu::ShaderStages::FRAGMENT | wgpu::ShaderStages::COMPUTE;
     let map = |binding| wgpu::BindGroupLayoutEntry {
         binding,
         visibility: fragment,
