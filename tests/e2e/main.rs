@@ -15,6 +15,7 @@ mod layers;
 mod lens;
 mod presets;
 mod random_graphs;
+mod reference;
 mod render;
 mod scenes;
 mod splashes;

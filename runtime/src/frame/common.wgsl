@@ -96,6 +96,18 @@ fn fog(col: vec3<f32>, dist: f32) -> vec3<f32> {
 }
 
 // ---- the BRDF of the lighting pass and the reference tracer ---------------
+// Fresnel reflectance of a dielectric (both polarisations averaged) for the
+// cosine `c_in` on the side of relative index `eta`: water is 1.33.
+fn fresnel_dielectric(c_in: f32, eta: f32) -> f32 {
+    let c = saturate(c_in);
+    let s2 = (1.0 - c * c) / (eta * eta);
+    let ct = sqrt(max(0.0, 1.0 - s2));
+    let rs = (c - eta * ct) / (c + eta * ct);
+    let rp = (eta * c - ct) / (eta * c + ct);
+    // past the critical angle (from inside) everything is reflected
+    return select(0.5 * (rs * rs + rp * rp), 1.0, s2 >= 1.0);
+}
+
 fn d_ggx(nh: f32, a: f32) -> f32 {
     let a2 = a * a;
     let d = nh * nh * (a2 - 1.0) + 1.0;

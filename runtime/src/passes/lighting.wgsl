@@ -101,7 +101,9 @@ fn shade_surface(s: Screen, px: vec2<i32>, depth: f32) -> vec3<f32> {
         }
     }
     // ambient: sky light, and the mirrored scene where the road reflects
-    let fr = f_schlick_rough(f0, nv, roughness);
+    // standing water reflects as water does (Fresnel at n = 1.33; Schlick's
+    // fit is 14 % low at 60 degrees)
+    let fr = mix(f_schlick_rough(f0, nv, roughness), vec3<f32>(fresnel_dielectric(nv, 1.33)), puddle);
     col += diffuse_color * (1.0 - fr) * sky_ambient(n);
     var env: vec3<f32>;
     if lighting.params.y > 0.5 && p.y < 0.05 {

@@ -231,19 +231,12 @@ fn cs_trace(@builtin(global_invocation_id) gid: vec3<u32>) {
     hits[i] = rec;
 }
 
-// Fresnel reflectance of a dielectric for the cosine `c` on the side of
-// relative index `eta` (1 for total internal reflection).
-fn fresnel(c_in: f32, eta: f32) -> f32 {
-    let c = saturate(c_in);
-    let s2 = (1.0 - c * c) / (eta * eta);
-    var r = 1.0;
-    if s2 < 1.0 {
-        let ct = sqrt(1.0 - s2);
-        let rs = (c - eta * ct) / (c + eta * ct);
-        let rp = (eta * c - ct) / (eta * c + ct);
-        r = 0.5 * (rs * rs + rp * rp);
-    }
-    return r;
+// Smith's masking and shadowing for GGX of width `a` (separable): a
+// smooth mirror reflects all Fresnel gives it (the lighting pass's remapped
+// k darkens smooth surfaces away from the normal).
+fn smith_ggx(nv: f32, nl: f32, a: f32) -> f32 {
+    let a2 = a * a;
+    return (2.0 * nv / (nv + sqrt(a2 + (1.0 - a2) * nv * nv))) * (2.0 * nl / (nl + sqrt(a2 + (1.0 - a2) * nl * nl)));
 }
 
 struct Bsdf {
@@ -265,9 +258,9 @@ fn wet_brdf(b: Bsdf, v: vec3<f32>, l: vec3<f32>) -> vec3<f32> {
     if nl > 0.0 {
         let h = normalize(v + l);
         let a = b.r_w * b.r_w;
-        let f = fresnel(dot(h, v), WATER_N);
-        out += vec3<f32>(d_ggx(max(dot(b.n_w, h), 0.0), a) * g_smith(nv, nl, b.r_w) * f / (4.0 * nv * nl + 1e-4) * nl);
-        let through = (1.0 - fresnel(nl, WATER_N)) * (1.0 - fresnel(nv, WATER_N));
+        let f = fresnel_dielectric(dot(h, v), WATER_N);
+        out += vec3<f32>(d_ggx(max(dot(b.n_w, h), 0.0), a) * smith_ggx(nv, nl, a) * f / (4.0 * nv * nl + 1e-4) * nl);
+        let through = (1.0 - fresnel_dielectric(nl, WATER_N)) * (1.0 - fresnel_dielectric(nv, WATER_N));
         let nld = max(dot(b.n_d, l), 0.0);
         let rho = b.albedo * (1.0 - b.metallic);
         let diffuse = rho / (PI * WATER_N * WATER_N * (1.0 - rho * WATER_INTERNAL)) * nld;
