@@ -63,6 +63,9 @@ pub struct Renderer {
     triangles: usize,
     /// The effects' drops landing on the ripple tile, for the water.
     landings: crate::resources::landings::Landings,
+    /// The height of the road's plane, which the planar reflection mirrors
+    /// ([`crate::scene::mirror_height`]).
+    pub(crate) mirror_y: f32,
 }
 
 impl Renderer {
@@ -221,6 +224,7 @@ impl Renderer {
             targets,
             triangles: scene.triangles(),
             landings,
+            mirror_y: crate::scene::mirror_height(scene, &slots),
         };
         r.order_passes()?;
         r.bind_passes(gpu);
@@ -580,7 +584,7 @@ impl Renderer {
         f: &FrameState,
     ) -> (Vec<CarState>, FrameUniform, FrameUniform, LightingUniform) {
         let (w, h) = self.size();
-        let (frame, reflected) = frame_uniforms(f, w, h);
+        let (frame, reflected) = frame_uniforms(f, w, h, self.mirror_y);
         gpu.queue
             .write_buffer(&self.frame_buffer, 0, bytemuck::bytes_of(&frame));
         gpu.queue.write_buffer(
@@ -595,7 +599,8 @@ impl Renderer {
         crate::scene::traffic::geometry(&cars, &mut car_vertices, &mut car_lights);
         self.geometry.cars.write(gpu, &car_vertices, f.night);
         self.surfaces.write(gpu, f.night);
-        let u = lighting_uniform(f, self.lights.iter().chain(&car_lights), w, h);
+        let mut u = lighting_uniform(f, self.lights.iter().chain(&car_lights), w, h);
+        u.fog_color[3] = self.mirror_y;
         gpu.queue
             .write_buffer(&self.lighting_buffer, 0, bytemuck::bytes_of(&u));
         (cars, frame, reflected, u)

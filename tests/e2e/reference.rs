@@ -226,3 +226,85 @@ fn the_same_seed_and_samples_give_the_same_reference() {
     assert_eq!(a, run(7));
     assert_ne!(a, run(8));
 }
+
+/// The built-in street (no cars) under `preset` with its rain at `rate`
+/// mm/h, effects off, at 64 x 36: a renderer that labels its frames, and
+/// the frame.
+fn street(preset: &str, rate: f32) -> (Scene, Renderer, FrameState) {
+    use rainforge_runtime::preset::{frame_state, material_of_preset, weather_at};
+    let p = rainforge_presets::library::get(preset).unwrap();
+    let m = material_of_preset(&p, std::path::Path::new(".")).unwrap();
+    let scene = rainforge_runtime::scene::build(&rainforge_runtime::SceneOptions {
+        cars: false,
+        ..Default::default()
+    });
+    let mut r = Renderer::new(gpu(), &m, &scene, 64, 36).unwrap();
+    r.set_labels(gpu(), true).unwrap();
+    let mut weather = p.weather.clone();
+    weather.rain_rate = rate;
+    let (w, d) = weather_at(&weather, weather.time);
+    let mut f = frame_state(&w, &d, CameraPreset::Driver, true);
+    f.effects = false;
+    (scene, r, f)
+}
+
+/// Per class: (realtime, reference) mean luminance.
+fn by_class(
+    r: &Renderer,
+    img: &rainforge_runtime::reference::ReferenceImage,
+) -> Vec<(&'static str, f64, f64)> {
+    let hdr = r.read_hdr(gpu()).unwrap();
+    let labels = r.read_labels(gpu()).unwrap();
+    rainforge_runtime::reference::luminance_by_class(&labels.ids, &hdr, &img.radiance, 20)
+        .iter()
+        .map(|c| (c.class, c.realtime, c.reference))
+        .collect()
+}
+
+#[test]
+fn the_wet_street_agrees_with_its_reference_surface_by_surface() {
+    let _g = lock();
+    let (scene, r, f) = street("heavy-rain", 25.0);
+    let opts = ReferenceOptions {
+        spp: 64,
+        ..Default::default()
+    };
+    let img = render_reference(gpu(), &r, &scene, &f, &opts, &mut |_, _| {}).unwrap();
+    let table = by_class(&r, &img);
+    for class in ["road", "pavement", "building"] {
+        let (rt, re) = table
+            .iter()
+            .find(|c| c.0 == class)
+            .map(|c| (c.1, c.2))
+            .unwrap_or_else(|| panic!("no {class} in {table:?}"));
+        let ratio = rt / re;
+        assert!(
+            (0.8..1.25).contains(&ratio),
+            "{class}: realtime {rt:.4}, reference {re:.4} ({ratio:.2}x); {table:?}"
+        );
+    }
+}
+
+#[test]
+fn porous_surfaces_are_darker_wet_than_dry_in_the_realtime_frame() {
+    let _g = lock();
+    let mean_of = |rate: f32| {
+        let (_, r, f) = street("heavy-rain", rate);
+        r.render(gpu(), &f).unwrap();
+        let hdr = r.read_hdr(gpu()).unwrap();
+        let labels = r.read_labels(gpu()).unwrap();
+        rainforge_runtime::reference::luminance_by_class(
+            &labels.ids,
+            &hdr,
+            &vec![[0.0; 3]; hdr.len()],
+            20,
+        )
+    };
+    let dry = mean_of(0.0);
+    let wet = mean_of(25.0);
+    for class in ["road", "pavement"] {
+        let d = dry.iter().find(|c| c.class == class).unwrap().realtime;
+        let w = wet.iter().find(|c| c.class == class).unwrap().realtime;
+        assert!(w < d, "{class}: wet {w:.4}, dry {d:.4}");
+    }
+}

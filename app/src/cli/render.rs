@@ -94,6 +94,11 @@ pub struct RenderArgs {
     /// error of a pixel's luminance over the image's mean) is at most T.
     #[arg(long, value_name = "T", requires = "reference")]
     noise: Option<f32>,
+    /// With --reference: also render the realtime frame (effects off in
+    /// both), and say per class of surface the mean luminance of each and
+    /// their ratio (on standard error, and as the frame JSON's "compare").
+    #[arg(long, requires = "reference")]
+    compare: bool,
     /// Output folder for frame_NNNN.png and frame_NNNN.json.
     #[arg(long)]
     out: PathBuf,
@@ -136,6 +141,7 @@ struct RenderSettings {
     hdr: bool,
     /// The reference's samples and noise goal, where it is asked for.
     reference: Option<rainforge_runtime::reference::ReferenceOptions>,
+    compare: bool,
     out: PathBuf,
 }
 
@@ -239,6 +245,7 @@ impl RenderSettings {
                     seed,
                     ..Default::default()
                 }),
+            compare: a.compare,
             out: a.out.clone(),
         })
     }
@@ -323,7 +330,12 @@ fn run(io: &mut Io, source: &str, s: &RenderSettings) -> Result<(), Failure> {
     // the adapter first: a machine that cannot render gets no empty folder
     let gpu = Gpu::new().map_err(|e| Failure::Usage(e.to_string()))?;
     // and the scene: an invalid one gets no folder either
-    let (renderer, camera, scene) = renderer_of(io, &gpu, source, s)?;
+    let (mut renderer, camera, scene) = renderer_of(io, &gpu, source, s)?;
+    if s.compare {
+        renderer
+            .set_labels(&gpu, true)
+            .map_err(|e| Failure::Usage(e.to_string()))?;
+    }
     std::fs::create_dir_all(&s.out).map_err(|e| io_error("cannot create", &s.out, e))?;
     let adapter = gpu.adapter_name();
     let fields_json = field_reports(io, &renderer);
@@ -352,7 +364,8 @@ fn run(io: &mut Io, source: &str, s: &RenderSettings) -> Result<(), Failure> {
         state.camera = pose.camera;
         state.camera_velocity = pose.velocity;
         state.exposure = s.exposure;
-        state.effects = s.effects_on;
+        // the reference leaves the effects out: so does what it is compared with
+        state.effects = s.effects_on && !s.compare;
         state.full_rain_detail = s.full_rain_detail;
         state.simulation = s.simulation;
         let traced = match &s.reference {
@@ -372,6 +385,10 @@ fn run(io: &mut Io, source: &str, s: &RenderSettings) -> Result<(), Failure> {
             derived: &derived,
         };
         let mut meta = frame_metadata(&gpu, &renderer, s, &frame, &adapter, &fields_json)?;
+        if let (true, Some(img), Some(o)) = (s.compare, &traced, meta.as_object_mut()) {
+            let table = compare(io, &gpu, &renderer, img)?;
+            o.insert("compare".into(), serde_json::json!(table));
+        }
         if let (Some(img), Some(o)) = (&traced, meta.as_object_mut()) {
             o.insert(
                 "reference".into(),
@@ -588,4 +605,47 @@ fn reference_frame(
         img.noise
     );
     Ok(img)
+}
+
+/// The realtime frame (rendered before the reference, of the same state)
+/// against the reference, per class of surface; a table on standard error.
+fn compare(
+    io: &mut Io,
+    gpu: &Gpu,
+    renderer: &Renderer,
+    img: &rainforge_runtime::reference::ReferenceImage,
+) -> Result<Vec<serde_json::Value>, Failure> {
+    let usage = |e: rainforge_runtime::RenderError| Failure::Usage(e.to_string());
+    let hdr = renderer.read_hdr(gpu).map_err(usage)?;
+    let labels = renderer.read_labels(gpu).map_err(usage)?;
+    let table =
+        rainforge_runtime::reference::luminance_by_class(&labels.ids, &hdr, &img.radiance, 1);
+    let _ = writeln!(
+        io.err,
+        "{:<14} {:>7} {:>10} {:>10} {:>6}",
+        "class", "pixels", "realtime", "reference", "ratio"
+    );
+    for c in &table {
+        let _ = writeln!(
+            io.err,
+            "{:<14} {:>7} {:>10.4} {:>10.4} {:>6.2}",
+            c.class,
+            c.pixels,
+            c.realtime,
+            c.reference,
+            c.ratio()
+        );
+    }
+    Ok(table
+        .iter()
+        .map(|c| {
+            serde_json::json!({
+                "class": c.class,
+                "pixels": c.pixels,
+                "realtime": c.realtime,
+                "reference": c.reference,
+                "ratio": c.ratio(),
+            })
+        })
+        .collect())
 }

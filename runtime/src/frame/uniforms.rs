@@ -38,11 +38,12 @@ pub(crate) struct LightingUniform {
 }
 
 /// The frame uniform for the camera, and for the camera mirrored in the
-/// road plane y = 0 (the reflection pass).
+/// road's plane y = `mirror_y` (the reflection pass).
 pub(crate) fn frame_uniforms(
     f: &FrameState,
     width: u32,
     height: u32,
+    mirror_y: f32,
 ) -> (FrameUniform, FrameUniform) {
     let vp = f.camera.view_proj(width as f32 / height as f32);
     let cam = f.camera.position;
@@ -54,10 +55,11 @@ pub(crate) fn frame_uniforms(
         wind,
         rain,
     };
-    let mirror = Mat4::from_scale(Vec3::new(1.0, -1.0, 1.0));
+    let mirror = Mat4::from_translation(Vec3::new(0.0, 2.0 * mirror_y, 0.0))
+        * Mat4::from_scale(Vec3::new(1.0, -1.0, 1.0));
     let reflected = FrameUniform {
         view_proj: mat(vp * mirror),
-        camera_time: [cam.x, -cam.y, cam.z, f.time],
+        camera_time: [cam.x, 2.0 * mirror_y - cam.y, cam.z, f.time],
         weather,
         wind,
         rain,
@@ -111,6 +113,8 @@ pub(crate) fn lighting_uniform<'a>(
             0.62 * (1.0 - 0.2 * f.cloudiness),
         ]
     };
+    // w: the height of the road's plane, which the planar reflection
+    // mirrors (the renderer sets it from its scene)
     u.fog_color = [fog[0], fog[1], fog[2], 0.0];
     let sky = |d: Vec3| sky_radiance(d, mode, f.cloudiness.clamp(0.0, 1.0), sun_intensity);
     u.ambient_up = Vec4::from((sky(Vec3::Y), 0.0)).to_array();
@@ -215,7 +219,7 @@ pub fn wgsl_sky(
                 depth: None,
             },
         );
-        let (frame, _) = frame_uniforms(f, n, 1);
+        let (frame, _) = frame_uniforms(f, n, 1, 0.0);
         let lighting = lighting_uniform(f, std::iter::empty(), n, 1);
         let buf = |label, bytes: &[u8], usage| {
             device.create_buffer_init(&wgpu::util::BufferInitDescriptor {

@@ -106,8 +106,10 @@ fn shade_surface(s: Screen, px: vec2<i32>, depth: f32) -> vec3<f32> {
     let fr = mix(f_schlick_rough(f0, nv, roughness), vec3<f32>(fresnel_dielectric(nv, 1.33)), puddle);
     col += diffuse_color * (1.0 - fr) * sky_ambient(n);
     var env: vec3<f32>;
-    if lighting.params.y > 0.5 && p.y < 0.05 {
-        // the road plane: the mirrored scene, displaced by the normal
+    // the flat surfaces facing up near the road's plane (the road, the
+    // pavements and kerbs' tops): the mirrored scene, displaced by the normal
+    let mirror_y = lighting.fog_color.w;
+    if lighting.params.y > 0.5 && abs(p.y - mirror_y) < 0.4 && n.y > 0.8 {
         let offset = n.xz * vec2<f32>(0.08, -0.08);
         env = planar_reflection(s.uv, s.position.xy, offset, roughness, nv);
     } else {

@@ -1,6 +1,8 @@
 //! The planar reflection (thesis 4.4.1): the sky, the surfaces standing on the road and the cars mirrored in
-//! the road plane y = 0, shaded forward at half resolution. The lighting
-//! pass reads it where the road reflects. The sky's fragment stage is in
+//! the road's plane (its height found from the scene:
+//! [`crate::scene::mirror_height`]), shaded forward at half resolution. The
+//! lighting pass reads it where the surfaces facing up near that plane
+//! reflect (the road, the pavements, the kerbs' tops). The sky's fragment stage is in
 //! `fullscreen.wgsl`, the cars' and surfaces' in `surface_forward.wgsl`
 //! (over the forward shading of `props.wgsl`).
 
@@ -97,7 +99,11 @@ impl Pass for ReflectionPass {
         let vp = glam::Mat4::from_cols_array_2d(&ctx.reflect_frame.view_proj);
         // the mirrored eye, onto the half-height target
         let cam = &ctx.state.camera;
-        let eye = cam.position * glam::Vec3::new(1.0, -1.0, 1.0);
+        let eye = glam::Vec3::new(
+            cam.position.x,
+            2.0 * ctx.lighting.fog_color[3] - cam.position.y,
+            cam.position.z,
+        );
         let detail =
             crate::surfaces::Detail::of_camera(eye, cam.fov_y, ctx.targets.height.div_ceil(2));
         for slot in ctx.surfaces.slots() {

@@ -544,3 +544,52 @@ fn resolve(sums: &[[f32; 8]]) -> (Vec<[f32; 3]>, f32) {
     let noise = ((var / k).sqrt() / (mean / k).max(1e-6)) as f32;
     (image, noise)
 }
+
+/// The mean luminance of one class of surface in a realtime frame and in
+/// its reference.
+#[derive(Debug, Clone, PartialEq, serde::Serialize)]
+pub struct ClassLuminance {
+    pub class: &'static str,
+    pub pixels: usize,
+    pub realtime: f64,
+    pub reference: f64,
+}
+
+impl ClassLuminance {
+    /// realtime / reference.
+    pub fn ratio(&self) -> f64 {
+        self.realtime / self.reference.max(1e-9)
+    }
+}
+
+/// Per class of the frame's labels (`ids`, as [`crate::dataset::FrameLabels`]
+/// has them), the mean linear luminance of the realtime radiance and of the
+/// reference's, over the classes that cover at least `min_pixels`.
+pub fn luminance_by_class(
+    ids: &[u32],
+    realtime: &[[f32; 4]],
+    reference: &[[f32; 3]],
+    min_pixels: usize,
+) -> Vec<ClassLuminance> {
+    let y = |c: [f32; 3]| (0.2126 * c[0] + 0.7152 * c[1] + 0.0722 * c[2]) as f64;
+    let mut sums = [(0usize, 0.0f64, 0.0f64); 256];
+    for ((id, a), b) in ids.iter().zip(realtime).zip(reference) {
+        let s = &mut sums[(id & 0xff) as usize];
+        s.0 += 1;
+        s.1 += y([a[0], a[1], a[2]]);
+        s.2 += y(*b);
+    }
+    crate::dataset::classes::CLASSES
+        .iter()
+        .filter(|c| c.id != crate::dataset::classes::UNLABELLED)
+        .filter_map(|c| {
+            let (n, a, b) = sums[c.id as usize];
+            (n >= min_pixels.max(1)).then(|| ClassLuminance {
+                class: c.name,
+                pixels: n,
+                realtime: a / n as f64,
+                reference: b / n as f64,
+            })
+        })
+        .collect()
+}
