@@ -38,6 +38,8 @@ pub struct Renderer {
     pub(crate) surface_materials: Vec<MaterialPass>,
     pub(crate) surfaces: crate::surfaces::Surfaces,
     rain_map: std::sync::Arc<crate::resources::rain_map::RainMap>,
+    /// The sun's shadow map (the rain map's drawing, along the sunlight).
+    sun_map: std::sync::Arc<crate::resources::rain_map::RainMap>,
     /// The interface that lays out the material's parameter block.
     material_interface: Interface,
     /// What binding the material's fields did (baked or cached).
@@ -101,11 +103,30 @@ impl Renderer {
         let [r6, r7] = crate::resources::rain_map::layout_entries(
             wgpu::ShaderStages::VERTEX | wgpu::ShaderStages::FRAGMENT | wgpu::ShaderStages::COMPUTE,
         );
+        let [s8, s9] = crate::resources::rain_map::layout_entries_of(
+            crate::resources::rain_map::MapKind::Sun,
+            wgpu::ShaderStages::FRAGMENT,
+        );
         let frame_layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
             label: Some("frame"),
-            entries: &[uniform_entry(0), uniform_entry(1), w2, w3, w4, w5, r6, r7],
+            entries: &[
+                uniform_entry(0),
+                uniform_entry(1),
+                w2,
+                w3,
+                w4,
+                w5,
+                r6,
+                r7,
+                s8,
+                s9,
+            ],
         });
         let rain_map = std::sync::Arc::new(crate::resources::rain_map::RainMap::new(gpu)?);
+        let sun_map = std::sync::Arc::new(crate::resources::rain_map::RainMap::of_kind(
+            gpu,
+            crate::resources::rain_map::MapKind::Sun,
+        )?);
         let uniform = |label, size: usize| {
             device.create_buffer(&wgpu::BufferDescriptor {
                 label: Some(label),
@@ -131,7 +152,7 @@ impl Renderer {
             [&frame_buffer, &reflect_frame_buffer],
             &lighting_buffer,
             &water,
-            &rain_map,
+            [&rain_map, &sun_map],
         );
         let surface_layout = crate::surfaces::surface_layout(device);
         let (material, field_reports) = crate::fields::bind(gpu, material)?;
@@ -185,6 +206,7 @@ impl Renderer {
         let passes: Vec<Box<dyn Pass>> = gpu.checked("the runtime pipelines", || {
             vec![
                 Box::new(crate::passes::rain_map::RainMapPass(rain_map.clone())) as Box<dyn Pass>,
+                Box::new(crate::passes::rain_map::RainMapPass(sun_map.clone())),
                 Box::new(passes::reflection::ReflectionPass::new(&shared)),
                 Box::new(passes::gbuffer::GBufferPass::new(&shared)),
                 Box::new(passes::lighting::LightingPass::new(&shared)),
@@ -207,6 +229,7 @@ impl Renderer {
             surface_materials,
             surfaces,
             rain_map,
+            sun_map,
             material_interface: material.interface.clone(),
             water_probe: material.water.clone(),
             wheel_water,
@@ -485,7 +508,7 @@ impl Renderer {
             [&self.frame_buffer, &self.reflect_frame_buffer],
             &self.lighting_buffer,
             &water,
-            &self.rain_map,
+            [&self.rain_map, &self.sun_map],
         );
         self.frame_group = a;
         self.reflect_frame_group = b;
@@ -777,11 +800,12 @@ fn frame_groups(
     frames: [&wgpu::Buffer; 2],
     lighting: &wgpu::Buffer,
     water: &passes::water::WaterPass,
-    rain_map: &crate::resources::rain_map::RainMap,
+    [rain_map, sun_map]: [&crate::resources::rain_map::RainMap; 2],
 ) -> (wgpu::BindGroup, wgpu::BindGroup) {
     let group = |buf: &wgpu::Buffer| {
         let [w2, w3, w4, w5] = water.frame_bindings();
         let [r6, r7] = rain_map.bindings();
+        let [s8, s9] = sun_map.bindings();
         device.create_bind_group(&wgpu::BindGroupDescriptor {
             label: Some("frame"),
             layout,
@@ -800,6 +824,8 @@ fn frame_groups(
                 w5,
                 r6,
                 r7,
+                s8,
+                s9,
             ],
         })
     };

@@ -286,25 +286,40 @@ fn the_wet_street_agrees_with_its_reference_surface_by_surface() {
 }
 
 #[test]
-fn porous_surfaces_are_darker_wet_than_dry_in_the_realtime_frame() {
+fn porous_surfaces_are_darker_wet_than_dry_in_both_renderers() {
     let _g = lock();
-    let mean_of = |rate: f32| {
-        let (_, r, f) = street("heavy-rain", rate);
-        r.render(gpu(), &f).unwrap();
-        let hdr = r.read_hdr(gpu()).unwrap();
-        let labels = r.read_labels(gpu()).unwrap();
-        rainforge_runtime::reference::luminance_by_class(
-            &labels.ids,
-            &hdr,
-            &vec![[0.0; 3]; hdr.len()],
-            20,
-        )
+    // the same sky, sun and exposure, no haze: only the water differs
+    let (scene, r, mut wet) = street("heavy-rain", 25.0);
+    wet.extinction = 0.0;
+    let mut dry = wet;
+    dry.weather.rain_rate = 0.0;
+    dry.weather.wetness = 0.0;
+    dry.weather.water_level = 0.0;
+    dry.water_film_mm = 0.0;
+    dry.texture_water_mm = 0.0;
+    let opts = ReferenceOptions {
+        spp: 32,
+        ..Default::default()
     };
-    let dry = mean_of(0.0);
-    let wet = mean_of(25.0);
+    let mut means = Vec::new();
+    for f in [&dry, &wet] {
+        let img = render_reference(gpu(), &r, &scene, f, &opts, &mut |_, _| {}).unwrap();
+        means.push(by_class(&r, &img));
+    }
     for class in ["road", "pavement"] {
-        let d = dry.iter().find(|c| c.class == class).unwrap().realtime;
-        let w = wet.iter().find(|c| c.class == class).unwrap().realtime;
-        assert!(w < d, "{class}: wet {w:.4}, dry {d:.4}");
+        let at = |k: usize| *means[k].iter().find(|c| c.0 == class).unwrap();
+        let (d, w) = (at(0), at(1));
+        assert!(
+            w.1 < d.1,
+            "realtime {class}: wet {:.4}, dry {:.4}",
+            w.1,
+            d.1
+        );
+        assert!(
+            w.2 < d.2,
+            "reference {class}: wet {:.4}, dry {:.4}",
+            w.2,
+            d.2
+        );
     }
 }

@@ -286,6 +286,19 @@ fn rf_wet_porous(albedo: vec3<f32>, roughness: f32, metallic: f32, wetness: f32)
 "#,
     },
     Helper {
+        name: "rf_wet_film",
+        deps: &["rf_wet"],
+        code: r#"// A water film over the surface (Lekner & Dorf): the diffuse light under
+// it crosses it twice and is trapped by total internal reflection.
+fn rf_wet_film(albedo: vec3<f32>, roughness: f32, metallic: f32, wetness: f32) -> RfWet {
+    let w = saturate(wetness) * (1.0 - saturate(metallic));
+    let film = 0.5175 / (1.0 - 0.472 * saturate(albedo));
+    let smoothness = min(1.0, (1.0 - roughness) * mix(1.0, 2.5, saturate(wetness)));
+    return RfWet(albedo * mix(vec3<f32>(1.0), film, w), 1.0 - smoothness);
+}
+"#,
+    },
+    Helper {
         name: "rf_puddle_mask",
         deps: &[],
         code: r#"struct RfPuddle {

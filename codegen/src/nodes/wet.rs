@@ -8,6 +8,7 @@ pub(super) fn emit(def: &NodeDef, _node: &Node, _t: ValueType, a: &[String]) -> 
     Some(match def.kind {
         "wet.darken_gloss" => call(def, "rf_wet_darken_gloss", a),
         "wet.porous" => call(def, "rf_wet_porous", a),
+        "wet.film" => call(def, "rf_wet_film", a),
         "wet.puddle_mask" => call(def, "rf_puddle_mask", a),
         "wet.puddle_surface" => call(def, "rf_puddle_surface", a),
         "wet.fresnel_schlick" => call(def, "rf_fresnel_schlick", a),

@@ -21,6 +21,13 @@ pub(super) fn definitions() -> Vec<NodeDef> {
             .r("wetness", F, f(0.0), (0.0, 1.0), "Wetness, 0 to 1.")
             .o("albedo", OV3, "Wet albedo.")
             .o("roughness", OF, "Wet roughness.").0,
+        node("wet.film", "Water film", Wet, "A water film (n = 1.33) over the surface, as physics darkens it (Lekner & Dorf 1988): the diffuse light under the film crosses it twice and is trapped by total internal reflection, so the albedo seen at normal incidence is 0.5175 a / (1 - 0.472 a) per channel (0.472: the share of diffuse light the water-air interface reflects back from inside); dark surfaces darken most (a = 0.1 to 0.055, a = 0.6 to 0.43). Metals keep their colour. The film smooths the surface: smoothness = min(1, smoothness * lerp(1, 2.5, wetness)). What the reference renderer's film gives a Lambertian surface.")
+            .color("albedo", vec3(0.5, 0.5, 0.5), "Dry albedo.")
+            .r("roughness", F, f(0.8), (0.0, 1.0), "Dry roughness.")
+            .r("metallic", F, f(0.0), (0.0, 1.0), "Metalness.")
+            .r("wetness", F, f(0.0), (0.0, 1.0), "The share of the surface under the film, 0 to 1.")
+            .o("albedo", OV3, "Wet albedo.")
+            .o("roughness", OF, "Wet roughness.").0,
         node("wet.puddle_mask", "Puddle mask", Wet, "Thesis puddles: blends a large puddle map with the road height, then puddle = saturate((water_level - blended) / softness). Also gives water depth for the output.")
             .r("puddle_map", F, f(0.5), (0.0, 1.0), "Large-scale puddle map (noise), 0 high, 1 low.")
             .r("height", F, f(0.0), (-1.0, 1.0), "Road height (ruts, cracks): negative is low.")
@@ -52,6 +59,7 @@ pub(super) fn eval(kind: &str) -> Option<EvalFn> {
     let e: EvalFn = match kind {
         "wet.darken_gloss" => wet_darken_gloss,
         "wet.porous" => wet_porous,
+        "wet.film" => wet_film,
         "wet.puddle_mask" => puddle_mask,
         "wet.puddle_surface" => puddle_surface,
         "wet.fresnel_schlick" => fresnel_schlick,
@@ -75,6 +83,17 @@ fn wet_porous(a: &Args) -> Vec<Value> {
     let factor = mix(1.0, 0.2, (1.0 - metallic) * porosity);
     let wet_gloss = mix(1.0, gloss, mix(1.0, factor, 0.5 * w));
     vec![v3(scale3(albedo, mix(1.0, factor, w))), f(1.0 - wet_gloss)]
+}
+
+fn wet_film(a: &Args) -> Vec<Value> {
+    let (albedo, roughness, metallic, wetness) = (a.v3(0), a.f(1), a.f(2), a.f(3));
+    let w = saturate(wetness) * (1.0 - saturate(metallic));
+    let film = |c: f32| c * mix(1.0, 0.5175 / (1.0 - 0.472 * c.clamp(0.0, 1.0)), w);
+    let smoothness = ((1.0 - roughness) * mix(1.0, 2.5, saturate(wetness))).min(1.0);
+    vec![
+        v3([film(albedo[0]), film(albedo[1]), film(albedo[2])]),
+        f(1.0 - smoothness),
+    ]
 }
 
 fn puddle_mask(a: &Args) -> Vec<Value> {

@@ -72,7 +72,12 @@ impl Pass for LightingPass {
         "lighting"
     }
     fn reads(&self) -> &'static [Resource] {
-        &[Resource::GBuffer, Resource::Depth, Resource::Reflection]
+        &[
+            Resource::GBuffer,
+            Resource::Depth,
+            Resource::Reflection,
+            Resource::SunMap,
+        ]
     }
     fn writes(&self) -> &'static [Resource] {
         &[Resource::Hdr, Resource::Output]

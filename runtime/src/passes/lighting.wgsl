@@ -7,6 +7,41 @@
 @group(1) @binding(5) var reflection: texture_2d<f32>;
 @group(1) @binding(6) var linear_clamp: sampler;
 
+// The sun's shadow map (frame group bindings 8, 9): the depth along the
+// sunlight of the first surface, over a square around the camera.
+struct SunMap {
+    view_proj: mat4x4<f32>,
+    params: vec4<f32>, // x: texels on a side, y: 1 once drawn, z: depth range m
+    dir: vec4<f32>,    // xyz: the sunlight's direction (unit, down)
+}
+@group(0) @binding(8) var<uniform> sun_map: SunMap;
+@group(0) @binding(9) var sun_depth: texture_2d<f32>;
+
+// How much of the sun reaches `p` (normal `n`): 1 lit .. 0 in shadow, the
+// four texels around it weighed as a bilinear filter weighs them; lit
+// outside the map. Lifted off its surface along the normal by a texel.
+fn sun_light(p: vec3<f32>, n: vec3<f32>) -> f32 {
+    let texel = 2.0 * 96.0 / max(sun_map.params.x, 1.0);
+    let c = sun_map.view_proj * vec4<f32>(p + n * 1.5 * texel, 1.0);
+    let uv = vec2<f32>(c.x * 0.5 + 0.5, 0.5 - c.y * 0.5);
+    let size = sun_map.params.x;
+    let inside = sun_map.params.y > 0.5 && all(uv >= vec2<f32>(0.0)) && all(uv < vec2<f32>(1.0)) && c.z <= 1.0;
+    let at = uv * size - 0.5;
+    let base = vec2<i32>(floor(at));
+    let f = fract(at);
+    let bias = 0.02 / max(sun_map.params.z, 1.0);
+    let nmax = i32(size) - 1;
+    var lit = 0.0;
+    for (var k = 0; k < 4; k++) {
+        let o = vec2<i32>(k & 1, k >> 1u);
+        let t = clamp(base + o, vec2<i32>(0), vec2<i32>(nmax));
+        let d = textureLoad(sun_depth, t, 0).x;
+        let w = mix(1.0 - f.x, f.x, f32(o.x)) * mix(1.0 - f.y, f.y, f32(o.y));
+        lit += select(0.0, w, c.z <= d + bias);
+    }
+    return select(1.0, lit, inside);
+}
+
 // Planar reflection, blurred along the screen's vertical in proportion to
 // roughness and more so at grazing angles: glossy wet roads stretch the
 // reflections of lamps and headlights towards the viewer.
@@ -89,7 +124,7 @@ fn shade_surface(s: Screen, px: vec2<i32>, depth: f32) -> vec3<f32> {
     // sun
     let l = normalize(lighting.sun_dir.xyz);
     let sun_rad = lighting.sun_color.rgb * lighting.sun_dir.w * (1.0 - 0.85 * lighting.sky.x) * PI;
-    col += brdf(n, v, l, nv, roughness, f0, diffuse_color) * sun_rad;
+    col += brdf(n, v, l, nv, roughness, f0, diffuse_color) * sun_rad * sun_light(p, n);
     // lamps and headlights
     // a loop of a fixed count (one bounded by the uniform count makes
     // llvmpipe compile the shader again at every draw, keeping the code)

@@ -70,6 +70,8 @@ pub enum Resource {
     Particles,
     /// The rain-occlusion map ([`crate::resources::rain_map`]).
     RainMap,
+    /// The sun's shadow map (the same drawing along the sunlight).
+    SunMap,
     /// The frame's labels ([`labels`]): ids, depth, the effects' opacity.
     Labels,
     /// The layers of the labels' snapshots: the frame's radiance before

@@ -52,6 +52,9 @@ const WATER_N: f32 = 1.33;
 // of the external reflectance at n = 1.33
 const WATER_INTERNAL: f32 = 0.4720;
 const EPS: f32 = 2e-3;
+// how far around a point light its fixture reaches (a street lamp's head
+// holds its light 0.37 m from its farthest corner)
+const LIGHT_CLEARANCE: f32 = 0.45;
 
 // ---- random numbers (PCG hash) -------------------------------------------
 fn pcg(v: u32) -> u32 {
@@ -305,14 +308,20 @@ fn sample_ggx(n: vec3<f32>, r: f32, v: vec3<f32>, u: vec2<f32>) -> vec3<f32> {
     return reflect(-v, h);
 }
 
-fn sample_bsdf(i: u32, b: Bsdf, v: vec3<f32>) -> vec3<f32> {
+// Which lobe a sample draws from: 0 the water's, 1 the surface's specular,
+// 2 its diffuse light.
+fn sample_lobe(i: u32, b: Bsdf) -> u32 {
     let p = lobes(b);
     let pick = rand(i);
+    return select(select(2u, 1u, pick < p.x + p.y), 0u, pick < p.x);
+}
+
+fn sample_bsdf(i: u32, b: Bsdf, v: vec3<f32>, lobe: u32) -> vec3<f32> {
     let u = vec2<f32>(rand(i), rand(i));
     var l: vec3<f32>;
-    if pick < p.x {
+    if lobe == 0u {
         l = sample_ggx(b.n_w, b.r_w, v, u);
-    } else if pick < p.x + p.y {
+    } else if lobe == 1u {
         l = sample_ggx(b.n_d, b.r_d, v, u);
     } else {
         let r = sqrt(u.x);
@@ -361,7 +370,12 @@ fn cs_shade(@builtin(global_invocation_id) gid: vec3<u32>) {
     b.r_d = clamp(s.dry_normal_roughness.w, 0.02, 1.0);
     b.albedo = s.dry_albedo_metallic.rgb;
     b.metallic = s.dry_albedo_metallic.w;
-    rad += thr * s.emission_wetness.rgb;
+    // emission is seen along camera rays and mirror-like bounces; the light
+    // it casts on the rest of the scene is the lamps' and headlights' own
+    // (their point lights), as in the realtime frame, not counted twice
+    if paths[i].state.w == 0u {
+        rad += thr * s.emission_wetness.rgb;
+    }
     let o = p + ng * EPS;
     if !uniform_sky {
         // the sun
@@ -376,14 +390,20 @@ fn cs_shade(@builtin(global_invocation_id) gid: vec3<u32>) {
             let li = light_at(k, p);
             if li.w > 0.0 && dot(ng, li.xyz) > 0.0 {
                 let dist = length(lighting.lights_pos[k].xyz - p);
-                if !occluded(o, li.xyz, dist - 2.0 * EPS) {
+                // a lamp's light sits in its head: the last LIGHT_CLEARANCE
+                // of the way is the fixture's, which the light leaves by
+                if !occluded(o, li.xyz, max(dist - LIGHT_CLEARANCE, 0.0)) {
                     rad += thr * eval_bsdf(b, v, li.xyz) * lighting.lights_color[k].rgb * li.w;
                 }
             }
         }
     }
     // the next direction
-    let l = sample_bsdf(i, b, v);
+    let pick = sample_lobe(i, b);
+    let l = sample_bsdf(i, b, v, pick);
+    // after a diffuse or rough bounce, emission is no longer seen
+    let rough = select(b.r_d, b.r_w, pick == 0u) > 0.25 || pick == 2u;
+    paths[i].state.w = select(0u, 1u, rough || paths[i].state.w == 1u);
     let pdf = pdf_bsdf(b, v, l);
     var alive = dot(ng, l) > 0.0 && pdf > 1e-8;
     if alive {

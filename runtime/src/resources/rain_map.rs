@@ -9,6 +9,10 @@
 //! Frame group bindings 6 (its projection) and 7 (the depth), in the
 //! materials' and the effects' group 0 alike; declared by the `rf_rain_map`
 //! helper only in modules that read it.
+//!
+//! The same map drawn along the sunlight ([`MapKind::Sun`], bindings 8 and
+//! 9, over a wider square) is the sun's shadow map, which the lighting
+//! pass reads.
 
 use crate::frame::FrameState;
 use crate::gpu::{Gpu, RenderError};
@@ -29,6 +33,48 @@ const SNAP_M: f32 = 8.0;
 
 pub const PROJECTION_BINDING: u32 = 6;
 pub const DEPTH_BINDING: u32 = 7;
+pub const SUN_PROJECTION_BINDING: u32 = 8;
+pub const SUN_DEPTH_BINDING: u32 = 9;
+/// Half the side of the square the sun's map covers, m.
+pub const SUN_HALF_SIDE_M: f32 = 96.0;
+
+/// Along what a map looks at the scene.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum MapKind {
+    /// The rain's fall (tilted by the wind).
+    Rain,
+    /// The sunlight: the sun's shadow map.
+    Sun,
+}
+
+impl MapKind {
+    fn direction(self, f: &FrameState) -> Vec3 {
+        match self {
+            MapKind::Rain => fall_direction(f),
+            // a sun lower than about 5 degrees casts shadows longer than the
+            // map: looked at from that height
+            MapKind::Sun => {
+                let d = -f.sun_dir.normalize_or(Vec3::Y);
+                Vec3::new(d.x, d.y.min(-0.09), d.z).normalize()
+            }
+        }
+    }
+
+    fn half_side(self) -> f32 {
+        match self {
+            MapKind::Rain => HALF_SIDE_M,
+            MapKind::Sun => SUN_HALF_SIDE_M,
+        }
+    }
+
+    /// Its bindings in the frame group: the projection, the depth.
+    pub fn bindings(self) -> (u32, u32) {
+        match self {
+            MapKind::Rain => (PROJECTION_BINDING, DEPTH_BINDING),
+            MapKind::Sun => (SUN_PROJECTION_BINDING, SUN_DEPTH_BINDING),
+        }
+    }
+}
 
 /// `RfRainMap` of the `rf_rain_map` helper.
 #[repr(C)]
@@ -50,9 +96,9 @@ struct Placement {
 }
 
 impl Placement {
-    fn of(f: &FrameState) -> Placement {
-        let c = f.camera.ground_ahead(HALF_SIDE_M * 0.35);
-        let d = fall_direction(f);
+    fn of(f: &FrameState, kind: MapKind) -> Placement {
+        let c = f.camera.ground_ahead(kind.half_side() * 0.35);
+        let d = kind.direction(f);
         Placement {
             centre: [(c.x / SNAP_M).round() as i32, (c.y / SNAP_M).round() as i32],
             fall: [
@@ -72,7 +118,7 @@ impl Placement {
         .normalize()
     }
 
-    fn view_proj(&self) -> Mat4 {
+    fn view_proj(&self, half_side: f32) -> Mat4 {
         let centre = Vec3::new(
             self.centre[0] as f32 * SNAP_M,
             0.0,
@@ -81,7 +127,7 @@ impl Placement {
         let d = self.direction();
         let eye = centre - d * (HEIGHT_M / -d.y);
         let view = Mat4::look_at_rh(eye, eye + d, Vec3::Z);
-        let s = HALF_SIDE_M;
+        let s = half_side;
         Mat4::orthographic_rh(-s, s, -s, s, 0.0, 2.0 * HEIGHT_M / -d.y) * view
     }
 }
@@ -94,6 +140,7 @@ pub fn fall_direction(f: &FrameState) -> Vec3 {
 
 /// The map and what it was last drawn for.
 pub struct RainMap {
+    kind: MapKind,
     pub(crate) uniform: wgpu::Buffer,
     pub(crate) view: wgpu::TextureView,
     depth: wgpu::TextureView,
@@ -124,6 +171,11 @@ const FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::R32Float;
 
 impl RainMap {
     pub fn new(gpu: &Gpu) -> Result<RainMap, RenderError> {
+        RainMap::of_kind(gpu, MapKind::Rain)
+    }
+
+    /// A map along what `kind` says.
+    pub fn of_kind(gpu: &Gpu, kind: MapKind) -> Result<RainMap, RenderError> {
         let device = &gpu.device;
         gpu.checked("the rain map", || {
             let size = wgpu::Extent3d {
@@ -193,6 +245,7 @@ impl RainMap {
                 cache: None,
             });
             RainMap {
+                kind,
                 uniform,
                 view: texture.create_view(&Default::default()),
                 depth: depth.create_view(&Default::default()),
@@ -204,6 +257,11 @@ impl RainMap {
         })
     }
 
+    /// Along what the map looks.
+    pub fn kind(&self) -> MapKind {
+        self.kind
+    }
+
     /// Draws the map for frame `f` where it moved since it was last drawn.
     pub(crate) fn update(
         &self,
@@ -211,12 +269,12 @@ impl RainMap {
         f: &FrameState,
         surfaces: &crate::surfaces::Surfaces,
     ) -> Result<(), RenderError> {
-        let place = Placement::of(f);
+        let place = Placement::of(f, self.kind);
         let mut drawn = self.drawn.lock().unwrap_or_else(|e| e.into_inner());
         if *drawn == Some(place) {
             return Ok(());
         }
-        let vp = place.view_proj();
+        let vp = place.view_proj(self.kind.half_side());
         let d = place.direction();
         let u = RainMapUniform {
             view_proj: vp.to_cols_array_2d(),
@@ -260,7 +318,7 @@ impl RainMap {
             pass.set_pipeline(&self.pipeline);
             pass.set_bind_group(0, &group, &[]);
             // no level coarser than a texel
-            let texel = 2.0 * HALF_SIDE_M / TEXELS as f32;
+            let texel = 2.0 * self.kind.half_side() / TEXELS as f32;
             surfaces.draw_every(&mut pass, vp, crate::surfaces::Detail::Texel(texel), false);
         }
         gpu.queue
@@ -272,15 +330,17 @@ impl RainMap {
         Ok(())
     }
 
-    /// The frame group's entries for the map (bindings 6 and 7).
+    /// The frame group's entries for the map (bindings 6 and 7; the sun's
+    /// 8 and 9).
     pub(crate) fn bindings(&self) -> [wgpu::BindGroupEntry<'_>; 2] {
+        let (projection, depth) = self.kind.bindings();
         [
             wgpu::BindGroupEntry {
-                binding: PROJECTION_BINDING,
+                binding: projection,
                 resource: self.uniform.as_entire_binding(),
             },
             wgpu::BindGroupEntry {
-                binding: DEPTH_BINDING,
+                binding: depth,
                 resource: wgpu::BindingResource::TextureView(&self.view),
             },
         ]
@@ -289,9 +349,18 @@ impl RainMap {
 
 /// The layout entries of bindings 6 and 7, visible to `stages`.
 pub(crate) fn layout_entries(stages: wgpu::ShaderStages) -> [wgpu::BindGroupLayoutEntry; 2] {
+    layout_entries_of(MapKind::Rain, stages)
+}
+
+/// The layout entries of a map's bindings, visible to `stages`.
+pub(crate) fn layout_entries_of(
+    kind: MapKind,
+    stages: wgpu::ShaderStages,
+) -> [wgpu::BindGroupLayoutEntry; 2] {
+    let (projection, depth) = kind.bindings();
     [
         wgpu::BindGroupLayoutEntry {
-            binding: PROJECTION_BINDING,
+            binding: projection,
             visibility: stages,
             ty: wgpu::BindingType::Buffer {
                 ty: wgpu::BufferBindingType::Uniform,
@@ -301,7 +370,7 @@ pub(crate) fn layout_entries(stages: wgpu::ShaderStages) -> [wgpu::BindGroupLayo
             count: None,
         },
         wgpu::BindGroupLayoutEntry {
-            binding: DEPTH_BINDING,
+            binding: depth,
             visibility: stages,
             ty: wgpu::BindingType::Texture {
                 sample_type: wgpu::TextureSampleType::Float { filterable: false },
