@@ -705,24 +705,7 @@ impl Renderer {
                     message: e.to_string(),
                 })
         };
-        let ctx = FrameContext {
-            targets: &self.targets,
-            state: f,
-            frame_group: &self.frame_group,
-            reflect_frame_group: &self.reflect_frame_group,
-            geometry: &self.geometry,
-            cars: &cars,
-            material: &self.material,
-            surface_materials: &self.surface_materials,
-            surfaces: &self.surfaces,
-            water: self.water_probe.as_deref(),
-            wheel_water: &self.wheel_water,
-            landing_feed: self.water_pass().landing_feed(f, &self.material),
-            material_generation: self.material_swaps,
-            frame: &frame,
-            reflect_frame: &reflect_frame,
-            lighting: &lighting,
-        };
+        let ctx = self.context(f, &cars, [&frame, &reflect_frame], &lighting);
         let mut times = Vec::new();
         let list = self.passes();
         for &i in &self.order.prepare {
@@ -763,6 +746,106 @@ impl Renderer {
         wait()?;
         scopes.finish(gpu, "the frame")?;
         Ok(times)
+    }
+
+    /// What the passes read of frame `f`.
+    fn context<'a>(
+        &'a self,
+        f: &'a FrameState,
+        cars: &'a [CarState],
+        [frame, reflect_frame]: [&'a FrameUniform; 2],
+        lighting: &'a LightingUniform,
+    ) -> FrameContext<'a> {
+        FrameContext {
+            targets: &self.targets,
+            state: f,
+            frame_group: &self.frame_group,
+            reflect_frame_group: &self.reflect_frame_group,
+            geometry: &self.geometry,
+            cars,
+            material: &self.material,
+            surface_materials: &self.surface_materials,
+            surfaces: &self.surfaces,
+            water: self.water_probe.as_deref(),
+            wheel_water: &self.wheel_water,
+            landing_feed: self.water_pass().landing_feed(f, &self.material),
+            material_generation: self.material_swaps,
+            frame,
+            reflect_frame,
+            lighting,
+        }
+    }
+
+    /// Draws the effects of the last frame (`f`, rendered last) again, over
+    /// `radiance` instead of that frame's surfaces (linear, a pixel each,
+    /// row by row: the reference's traced image), without stepping them:
+    /// [`Renderer::read_hdr`] and [`Renderer::read_rgba`] then give the
+    /// composite. Nothing is drawn where the frame has no effects.
+    pub fn composite_effects(
+        &self,
+        gpu: &Gpu,
+        f: &FrameState,
+        radiance: &[[f32; 3]],
+    ) -> Result<bool, RenderError> {
+        let Some(effects) = &self.effects else {
+            return Ok(false);
+        };
+        if !effects.enabled(f) {
+            return Ok(false);
+        }
+        let (w, h) = self.size();
+        if radiance.len() != (w * h) as usize {
+            return Err(RenderError::Size(w, h));
+        }
+        let texture = &self.targets.hdr_texture;
+        let bytes: Vec<u8> = if texture.format() == wgpu::TextureFormat::Rgba32Float {
+            bytemuck::cast_slice(
+                &radiance
+                    .iter()
+                    .flat_map(|c| [c[0], c[1], c[2], 1.0])
+                    .collect::<Vec<f32>>(),
+            )
+            .to_vec()
+        } else {
+            radiance
+                .iter()
+                .flat_map(|c| [c[0], c[1], c[2], 1.0])
+                .flat_map(|v| half::f16::from_f32(v).to_le_bytes())
+                .collect()
+        };
+        let texel = bytes.len() as u32 / (w * h);
+        let scopes = gpu.scopes();
+        gpu.queue.write_texture(
+            texture.as_image_copy(),
+            &bytes,
+            wgpu::TexelCopyBufferLayout {
+                offset: 0,
+                bytes_per_row: Some(texel * w),
+                rows_per_image: Some(h),
+            },
+            wgpu::Extent3d {
+                width: w,
+                height: h,
+                depth_or_array_layers: 1,
+            },
+        );
+        let (cars, frame, reflect_frame, lighting) = self.write_uniforms(gpu, f);
+        let ctx = self.context(f, &cars, [&frame, &reflect_frame], &lighting);
+        let mut enc = gpu
+            .device
+            .create_command_encoder(&wgpu::CommandEncoderDescriptor {
+                label: Some("effects over the reference"),
+            });
+        effects.encode(&ctx, &mut enc);
+        gpu.queue.submit([enc.finish()]);
+        gpu.device
+            .poll(wgpu::PollType::wait_indefinitely())
+            .map_err(|e| RenderError::Gpu {
+                what: "waiting for the effects",
+                message: e.to_string(),
+            })?;
+        scopes.finish(gpu, "the effects over the reference")?;
+        Ok(true)
     }
 
     /// Reads the output back (sRGB-encoded RGBA8).

@@ -216,7 +216,9 @@ pub fn make_targets(device: &wgpu::Device, width: u32, height: u32) -> Targets {
         width,
         height,
         hdr(device),
-        wgpu::TextureUsages::COPY_SRC,
+        // written: the reference's traced image, which the effects are
+        // composited over
+        wgpu::TextureUsages::COPY_SRC | wgpu::TextureUsages::COPY_DST,
     );
     let hdr = hdr_texture.create_view(&Default::default());
     let output = texture(

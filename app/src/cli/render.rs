@@ -83,8 +83,9 @@ pub struct RenderArgs {
     #[arg(long)]
     hdr: bool,
     /// Render the reference instead of the realtime frame: a path tracer
-    /// from the same scene, cameras, lights and material graphs (the
-    /// effects are left out). Writes frame_NNNN.exr as well.
+    /// from the same scene, cameras, lights and material graphs, with the
+    /// frame's effects composited over it as the realtime frame draws
+    /// them. Writes frame_NNNN.exr as well.
     #[arg(long)]
     reference: bool,
     /// Samples a pixel of the reference.
@@ -398,7 +399,7 @@ fn run(io: &mut Io, source: &str, s: &RenderSettings) -> Result<(), Failure> {
                     "seconds": img.seconds,
                     "samples_per_s": img.spp as f64 * (img.width * img.height) as f64 / img.seconds.max(1e-9),
                     "triangles": img.triangles,
-                    "effects": "not traced",
+                    "effects": if img.effects { "composited" } else { "none" },
                 }),
             );
         }

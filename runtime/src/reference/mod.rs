@@ -10,11 +10,18 @@
 //! code with a compute entry point), bound as the G-buffer binds it: the
 //! frame group, the material's group and the surface's group.
 //!
-//! The effects (rain, splashes, spray, lens drops) are not traced: they are
-//! the realtime frame's, composited over the traced image by the caller
-//! where it wants them (a thin streak averaged over the shutter is what the
-//! effects pass already draws; tracing it would take the particles into the
-//! BVH every sample).
+//! The effects (rain, splashes, spray, lens drops) are not traced: the
+//! realtime frame's effects are composited over the traced image
+//! ([`ReferenceOptions::effects`]), drawn as the realtime frame draws them
+//! over its own surfaces. A drop is a streak averaged over the shutter, a
+//! fraction of a pixel wide: the effects pass already integrates it over
+//! the exposure, and tracing it would put every particle into the BVH at
+//! every sample's time. What the reference checks is the light the
+//! surfaces give, which the effects are drawn over.
+//!
+//! The camera moves over the shutter (each sample at its own time in the
+//! exposure, along the camera's velocity); the cars stand where the
+//! frame's time puts them.
 
 use crate::gpu::{Gpu, RenderError, storage_entry, uniform_entry};
 use crate::renderer::Renderer;
@@ -50,6 +57,9 @@ pub struct ReferenceOptions {
     /// A sky of this radiance in every direction, with no sun, lamps or
     /// fog: for checks against closed forms.
     pub uniform_sky: Option<[f32; 3]>,
+    /// Composite the frame's effects over the traced image (where the frame
+    /// has effects).
+    pub effects: bool,
 }
 
 impl Default for ReferenceOptions {
@@ -60,6 +70,7 @@ impl Default for ReferenceOptions {
             seed: 1,
             bounces: 5,
             uniform_sky: None,
+            effects: true,
         }
     }
 }
@@ -84,6 +95,8 @@ pub struct ReferenceImage {
     pub seconds: f64,
     /// Triangles traced.
     pub triangles: usize,
+    /// Whether the frame's effects were composited over it.
+    pub effects: bool,
 }
 
 impl ReferenceImage {
@@ -123,6 +136,8 @@ struct Params {
     size: [u32; 4],
     opts: [u32; 4],
     sky: [f32; 4],
+    /// xyz: how far the camera moves over the exposure, m.
+    motion: [f32; 4],
 }
 
 /// What a hit on a draw is shaded with: a material (0 the road's, then the
@@ -451,6 +466,10 @@ pub fn render_reference(
                 0,
             ],
             sky: [sky[0], sky[1], sky[2], pixel_angle],
+            motion: {
+                let m = f.camera_velocity * f.exposure;
+                [m.x, m.y, m.z, 0.0]
+            },
         };
         gpu.queue
             .write_buffer(&params_buf, 0, bytemuck::bytes_of(&p));
@@ -514,14 +533,25 @@ pub fn render_reference(
             }
         }
     }
+    let seconds = start.elapsed().as_secs_f64();
+    let mut effects = false;
+    if opts.effects && opts.uniform_sky.is_none() && r.composite_effects(gpu, f, &image)? {
+        effects = true;
+        image = r
+            .read_hdr(gpu)?
+            .iter()
+            .map(|p| [p[0], p[1], p[2]])
+            .collect();
+    }
     Ok(ReferenceImage {
         width: w,
         height: h,
+        effects,
         radiance: image,
         spp: done,
         noise,
         exposure,
-        seconds: start.elapsed().as_secs_f64(),
+        seconds,
         triangles: t.corners.len(),
     })
 }

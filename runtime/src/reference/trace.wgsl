@@ -35,6 +35,7 @@ struct Params {
     size: vec4<u32>,  // width, height, paths a batch, the batch's first sample
     opts: vec4<u32>,  // x: seed, y: most bounces, z: 1 under a uniform sky
     sky: vec4<f32>,   // rgb: the uniform sky, w: the pixel's angle (rad)
+    motion: vec4<f32>, // xyz: the camera's travel over the exposure (m)
 }
 
 @group(1) @binding(0) var<storage, read> nodes: array<Node>;
@@ -193,7 +194,9 @@ fn cs_camera(@builtin(global_invocation_id) gid: vec3<u32>) {
     paths[i].state = vec4<u32>(pcg(pcg(pcg(params.opts.x) ^ pixel) ^ (sample * 0x9e3779b9u)), pixel, 0u, 0u);
     let jitter = vec2<f32>(rand(i), rand(i));
     let px = vec2<f32>(f32(pixel % params.size.x), f32(pixel / params.size.x)) + jitter;
-    paths[i].origin = vec4<f32>(frame.camera_time.xyz, 0.0);
+    // each sample at its own time in the shutter
+    let shutter = rand(i) - 0.5;
+    paths[i].origin = vec4<f32>(frame.camera_time.xyz + params.motion.xyz * shutter, 0.0);
     paths[i].dir = vec4<f32>(camera_dir(px), 1.0);
     paths[i].throughput = vec4<f32>(1.0);
     paths[i].radiance = vec4<f32>(0.0);
