@@ -25,3 +25,12 @@ pub fn base_graph(name: &str) -> Option<Graph> {
         .find(|(n, _)| *n == name)
         .map(|(_, text)| Graph::from_ron(text).expect("built-in graphs parse"))
 }
+
+/// The base graphs as they were before a change of their look: (name, the
+/// graph's hash then, what changed). A preset saved on one of them (schema
+/// 3) is an instance of that base, and its migration says what changed.
+pub const FORMER_BASE_GRAPHS: &[(&str, &str, &str)] = &[(
+    "puddles",
+    "21e80626711852fef2b90955be8ac3b85f5c9b752d2dbf8c9a4d5073d73ad00a",
+    "its wetness now darkens the asphalt as a water film does (wet.film), no longer by the thesis's 0.3",
+)];

@@ -313,8 +313,11 @@ pub(crate) fn upgrade_3_to_4(mut p: Preset) -> (Preset, String) {
     let base = crate::base::BASE_GRAPHS
         .iter()
         .find(|(name, _)| crate::base::base_graph(name).is_some_and(|g| graph_hash(&g) == hash));
-    match base {
-        Some((name, _)) => {
+    let former = crate::base::FORMER_BASE_GRAPHS
+        .iter()
+        .find(|(_, h, _)| *h == hash);
+    match (base, former) {
+        (Some((name, _)), _) => {
             p.parent = Some(name.to_string());
             (
                 p,
@@ -323,7 +326,17 @@ pub(crate) fn upgrade_3_to_4(mut p: Preset) -> (Preset, String) {
                 ),
             )
         }
-        None => (
+        (None, Some((name, _, changed))) => {
+            p.parent = Some(name.to_string());
+            p.graph = crate::base::base_graph(name).expect("a former base is a base");
+            (
+                p,
+                format!(
+                    "schema 3 -> 4: the graph is the built-in {name:?} as it was: the preset is an instance of it (parent: {name:?}), whose look has changed since: {changed}"
+                ),
+            )
+        }
+        (None, None) => (
             p,
             "schema 3 -> 4: no field changed (a preset may now name a parent)".into(),
         ),

@@ -66,7 +66,7 @@ pub struct Renderer {
     /// The effects' drops landing on the ripple tile, for the water.
     landings: crate::resources::landings::Landings,
     /// The height of the road's plane, which the planar reflection mirrors
-    /// ([`crate::scene::mirror_height`]).
+    /// ([`crate::scene::binding::mirror_height`]).
     pub(crate) mirror_y: f32,
 }
 
@@ -247,7 +247,7 @@ impl Renderer {
             targets,
             triangles: scene.triangles(),
             landings,
-            mirror_y: crate::scene::mirror_height(scene, &slots),
+            mirror_y: crate::scene::binding::mirror_height(scene, &slots),
         };
         r.order_passes()?;
         r.bind_passes(gpu);

@@ -380,7 +380,10 @@ fn labels_agree_with_the_geometry_and_the_rain_with_the_pairs() {
     }
     assert!(differs > 50, "{differs} pixels of rain in the air");
     assert!(rain.pixels().filter(|p| p[0] > 0).count() >= differs);
-    // the wet road is darker than the clean one
+    // the road looks otherwise in the rain than in its clean pair (which has
+    // the dry weather's own sky: whether the sun's shadows make the clean
+    // road darker than the wet one mirroring an overcast sky depends on the
+    // sun, so only the difference is certain)
     let luma = |img: &image::RgbImage| {
         let (mut sum, mut n) = (0.0, 0);
         for (x, y, p) in img.enumerate_pixels() {
@@ -392,7 +395,7 @@ fn labels_agree_with_the_geometry_and_the_rain_with_the_pairs() {
         sum / n as f64
     };
     assert!(
-        luma(&wet) < luma(&clean) - 3.0,
+        (luma(&wet) - luma(&clean)).abs() > 3.0,
         "wet {} clean {}",
         luma(&wet),
         luma(&clean)

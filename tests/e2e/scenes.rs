@@ -160,11 +160,16 @@ fn a_facade_of_an_imported_scene_is_darker_wet_than_dry() {
     let (_, wet_hdr) = render(&read, "dry-asphalt", &wet);
     let (d, w) = (centre_luminance(&dry_hdr), centre_luminance(&wet_hdr));
     assert!(d > 0.05, "the wall is lit: {d}");
-    // porous plaster on a wall: the wet layer's darkening at the wall's
-    // exposure (0.6) is 0.58 of the albedo
-    assert!(w < 0.8 * d, "wet {w} against dry {d}");
-    assert!(w > 0.3 * d, "wet {w} against dry {d}: not black");
-    // a metal wall does not darken (Lagarde): the wet layer reads the
+    // porous plaster (albedo 0.6, roughness 0.85: porosity 0.875) on a
+    // wall: the water film's darkening (wet.film) at the wall's exposure
+    // (0.6) leaves lerp(1, 0.5175 / (1 - 0.472 x 0.6), 0.6 x 0.875) = 0.85
+    // of the albedo
+    assert!(w < 0.9 * d, "wet {w} against dry {d}");
+    assert!(
+        w > 0.75 * d,
+        "wet {w} against dry {d}: darker than a film makes it"
+    );
+    // a metal wall does not darken (a film traps no light over a metal): the wet layer reads the
     // surface's own metallic
     let metal = wall_scene(SurfaceMaterial {
         metallic: 1.0,
@@ -1125,7 +1130,8 @@ fn the_traffic_s_cars_are_wet_by_the_wet_layer_over_their_paint() {
     let bonnet = car.position + car.forward * 1.7 + Vec3::Y * 0.95;
     let (d, w) = (at(bonnet, &dry_hdr), at(bonnet, &wet_hdr));
     let lum = |p: [f32; 4]| 0.2126 * p[0] + 0.7152 * p[1] + 0.0722 * p[2];
-    assert!(lum(d) > 0.05, "the bonnet is lit: {d:?}");
+    // (in the buildings' shadow: lit by the sky)
+    assert!(lum(d) > 0.02, "the bonnet is lit: {d:?}");
     // car paint is not porous: rain does not darken it as it darkens
     // asphalt (no constant tint); it beads on it
     assert!(lum(w) > 0.8 * lum(d), "wet {w:?} against dry {d:?}");

@@ -37,6 +37,11 @@ pub struct BenchArgs {
     /// separated: scenes, scene-1m, water, dataset, effects, update, bake.
     #[arg(long, value_delimiter = ',', value_enum, value_name = "GROUPS")]
     only: Vec<Group>,
+    /// Samples a pixel of the reference row at 320x180 (the group
+    /// `reference`); its time to 256 samples is measured where this is at
+    /// least 256, else said at the measured rate.
+    #[arg(long, value_name = "N", default_value_t = 32)]
+    reference_spp: u32,
 }
 
 /// A group of bench rows, for `--only`.
@@ -57,6 +62,10 @@ pub enum Group {
     Update,
     /// Field bakes.
     Bake,
+    /// The reference path tracer's samples a second, and the realtime
+    /// frame against the reference per class of surface: the built-in and
+    /// the side street, dry and at 25 mm/h, by day and at night.
+    Reference,
 }
 
 /// Each pass's time in ms.
@@ -149,6 +158,8 @@ struct Bench<'a> {
     size: (u32, u32),
     frames: u32,
     rows: Vec<Row>,
+    /// The realtime frame against the reference, per case.
+    luminance: Vec<(String, Vec<rainforge_runtime::reference::ClassLuminance>)>,
 }
 
 /// Adds a row.
@@ -199,6 +210,7 @@ pub fn bench(io: &mut Io, a: &BenchArgs) -> Result<(), Failure> {
         size: settings.size,
         frames: settings.frames,
         rows: Vec::new(),
+        luminance: Vec::new(),
     };
     let baseline = rainforge_runtime::bench::TrivialPass::new(&gpu, b.size.0, b.size.1);
     baseline.run(&gpu); // warm-up
@@ -242,6 +254,12 @@ pub fn bench(io: &mut Io, a: &BenchArgs) -> Result<(), Failure> {
     }
     if wants(Group::Bake) {
         bake_rows(&mut b)?;
+    }
+    if wants(Group::Reference) {
+        if !(1..=65_536).contains(&a.reference_spp) {
+            return Err(Failure::Usage("--reference-spp must be 1 to 65536".into()));
+        }
+        reference_rows(&mut b, a.reference_spp)?;
     }
     report(io, &b, &settings, base_ms, import_ms)
 }
@@ -919,6 +937,91 @@ fn bake_rows(b: &mut Bench) -> Result<(), Failure> {
     Ok(())
 }
 
+/// A frame of `preset` with its rain at `rate` mm/h (its own weather
+/// otherwise), from the driver's seat, effects off.
+fn weather_frame(preset: &Preset, rate: f32) -> rainforge_runtime::FrameState {
+    let mut weather = preset.weather.clone();
+    weather.rain_rate = rate;
+    let mut f = frame_at(&weather, weather.time, CameraPreset::Driver, true).state;
+    f.effects = false;
+    f
+}
+
+/// The reference at 320x180 (`reference-320`: `spp` samples a pixel of the
+/// street under heavy rain, 25 mm/h), and the luminance tables: the
+/// built-in street and the side street (`examples/scenes/side_street.glb`'s
+/// scene), dry and at 25 mm/h, by day (heavy-rain) and at night
+/// (wet-night-road), at 96x54 and 64 samples a pixel.
+fn reference_rows(b: &mut Bench, spp: u32) -> Result<(), Failure> {
+    use rainforge_runtime::reference::{ReferenceOptions, luminance_by_class, render_reference};
+    let heavy = library::get("heavy-rain").expect("built-in preset");
+    let material = material_of_preset(&heavy, Path::new(".")).map_err(usage)?;
+    let renderer = Renderer::new(b.gpu, &material, &b.scene, 320, 180).map_err(usage)?;
+    let f = weather_frame(&heavy, 25.0);
+    let opts = ReferenceOptions {
+        spp,
+        effects: false,
+        ..Default::default()
+    };
+    let img =
+        render_reference(b.gpu, &renderer, &b.scene, &f, &opts, &mut |_, _| {}).map_err(usage)?;
+    let rate = img.spp as f64 * (320.0 * 180.0) / img.seconds.max(1e-9);
+    let to_256 = if img.spp >= 256 {
+        format!(
+            "256 spp measured: {:.0} s",
+            img.seconds * 256.0 / img.spp as f64
+        )
+    } else {
+        format!(
+            "256 spp at this rate: {:.0} s",
+            256.0 * 320.0 * 180.0 / rate
+        )
+    };
+    push(
+        &mut b.rows,
+        "reference-320",
+        format!("reference 320x180, {spp} spp ({rate:.0} samples/s; {to_256})"),
+        heavy.name.clone(),
+        img.triangles,
+        img.seconds * 1e3,
+        vec![],
+    );
+    let night = library::get("wet-night-road").expect("built-in preset");
+    let side = rainforge_runtime::scene::side_street::side_street();
+    let driver = side.camera("driver").expect("the side street has a driver");
+    let streets = [
+        ("street", &b.scene, None),
+        ("side street", &side, Some(driver)),
+    ];
+    for (street, scene, camera) in streets {
+        for preset in [&heavy, &night] {
+            let material = material_of_preset(preset, Path::new(".")).map_err(usage)?;
+            let mut r = Renderer::new(b.gpu, &material, scene, 96, 54).map_err(usage)?;
+            r.set_labels(b.gpu, true).map_err(usage)?;
+            for rate in [0.0, 25.0] {
+                let mut f = weather_frame(preset, rate);
+                if let Some(c) = camera {
+                    f.camera = c;
+                }
+                let opts = ReferenceOptions {
+                    spp: 64,
+                    effects: false,
+                    ..Default::default()
+                };
+                let img =
+                    render_reference(b.gpu, &r, scene, &f, &opts, &mut |_, _| {}).map_err(usage)?;
+                let hdr = r.read_hdr(b.gpu).map_err(usage)?;
+                let labels = r.read_labels(b.gpu).map_err(usage)?;
+                b.luminance.push((
+                    format!("{street}, {} at {rate} mm/h", preset.name),
+                    luminance_by_class(&labels.ids, &hdr, &img.radiance, 20),
+                ));
+            }
+        }
+    }
+    Ok(())
+}
+
 /// The figures, as text or JSON.
 fn report(
     io: &mut Io,
@@ -979,6 +1082,16 @@ fn report(
                 .iter()
                 .map(|(id, r)| (id.to_string(), serde_json::json!(r)))
                 .collect::<serde_json::Map<_, _>>(),
+            "reference_luminance": b.luminance.iter().map(|(case, classes)| serde_json::json!({
+                "case": case,
+                "classes": classes.iter().map(|c| serde_json::json!({
+                    "class": c.class,
+                    "pixels": c.pixels,
+                    "realtime": c.realtime,
+                    "reference": c.reference,
+                    "ratio": c.ratio(),
+                })).collect::<Vec<_>>(),
+            })).collect::<Vec<_>>(),
         });
         let text = serde_json::to_string_pretty(&doc).expect("figures serialise") + "\n";
         return io
@@ -1029,6 +1142,18 @@ fn report(
             ms_of("dataset-clean").unwrap_or(0.0),
             ms_of("dataset-restart").unwrap_or(0.0)
         ));
+    }
+    if !b.luminance.is_empty() {
+        s.push_str(
+            "\nmean luminance per class of surface, realtime / reference (96x54, 64 spp):\n",
+        );
+        for (case, classes) in &b.luminance {
+            let cells: Vec<String> = classes
+                .iter()
+                .map(|c| format!("{} {:.2}", c.class, c.ratio()))
+                .collect();
+            s.push_str(&format!("  {case}: {}\n", cells.join(", ")));
+        }
     }
     s.push_str("\nper pass, one frame, each pass waited for (ms):\n");
     for Row { label, passes, .. } in rows.iter().skip(1) {

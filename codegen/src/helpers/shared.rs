@@ -289,9 +289,11 @@ fn rf_wet_porous(albedo: vec3<f32>, roughness: f32, metallic: f32, wetness: f32)
         name: "rf_wet_film",
         deps: &["rf_wet"],
         code: r#"// A water film over the surface (Lekner & Dorf): the diffuse light under
-// it crosses it twice and is trapped by total internal reflection.
+// it crosses it twice and is trapped by total internal reflection, where
+// the surface is rough (porous) enough for the water to meet it.
 fn rf_wet_film(albedo: vec3<f32>, roughness: f32, metallic: f32, wetness: f32) -> RfWet {
-    let w = saturate(wetness) * (1.0 - saturate(metallic));
+    let porosity = saturate((roughness - 0.5) / 0.4);
+    let w = saturate(wetness) * porosity * (1.0 - saturate(metallic));
     let film = 0.5175 / (1.0 - 0.472 * saturate(albedo));
     let smoothness = min(1.0, (1.0 - roughness) * mix(1.0, 2.5, saturate(wetness)));
     return RfWet(albedo * mix(vec3<f32>(1.0), film, w), 1.0 - smoothness);

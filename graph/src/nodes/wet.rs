@@ -21,7 +21,7 @@ pub(super) fn definitions() -> Vec<NodeDef> {
             .r("wetness", F, f(0.0), (0.0, 1.0), "Wetness, 0 to 1.")
             .o("albedo", OV3, "Wet albedo.")
             .o("roughness", OF, "Wet roughness.").0,
-        node("wet.film", "Water film", Wet, "A water film (n = 1.33) over the surface, as physics darkens it (Lekner & Dorf 1988): the diffuse light under the film crosses it twice and is trapped by total internal reflection, so the albedo seen at normal incidence is 0.5175 a / (1 - 0.472 a) per channel (0.472: the share of diffuse light the water-air interface reflects back from inside); dark surfaces darken most (a = 0.1 to 0.055, a = 0.6 to 0.43). Metals keep their colour. The film smooths the surface: smoothness = min(1, smoothness * lerp(1, 2.5, wetness)). What the reference renderer's film gives a Lambertian surface.")
+        node("wet.film", "Water film", Wet, "A water film (n = 1.33) over the surface, darkening it as physics does (Lekner & Dorf 1988): the diffuse light under the film crosses it twice and is trapped by total internal reflection, so where the film meets a rough (porous) surface the albedo seen at normal incidence is 0.5175 a / (1 - 0.472 a) per channel (0.472: the share of diffuse light the water-air interface reflects back from inside); dark surfaces darken most (a = 0.1 to 0.055, a = 0.6 to 0.43). A smooth surface (paint, glass: its colour under its own coat) and a metal keep their albedo: porosity = sat((roughness - 0.5) / 0.4) (Lagarde's), albedo *= lerp(1, film, wetness * porosity * (1 - metallic)). The film smooths the surface: smoothness = min(1, smoothness * lerp(1, 2.5, wetness)). The reference renderer's film over a surface gives the same.")
             .color("albedo", vec3(0.5, 0.5, 0.5), "Dry albedo.")
             .r("roughness", F, f(0.8), (0.0, 1.0), "Dry roughness.")
             .r("metallic", F, f(0.0), (0.0, 1.0), "Metalness.")
@@ -87,7 +87,8 @@ fn wet_porous(a: &Args) -> Vec<Value> {
 
 fn wet_film(a: &Args) -> Vec<Value> {
     let (albedo, roughness, metallic, wetness) = (a.v3(0), a.f(1), a.f(2), a.f(3));
-    let w = saturate(wetness) * (1.0 - saturate(metallic));
+    let porosity = saturate((roughness - 0.5) / 0.4);
+    let w = saturate(wetness) * porosity * (1.0 - saturate(metallic));
     let film = |c: f32| c * mix(1.0, 0.5175 / (1.0 - 0.472 * c.clamp(0.0, 1.0)), w);
     let smoothness = ((1.0 - roughness) * mix(1.0, 2.5, saturate(wetness))).min(1.0);
     vec![

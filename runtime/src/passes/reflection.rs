@@ -1,6 +1,6 @@
 //! The planar reflection (thesis 4.4.1): the sky, the surfaces standing on the road and the cars mirrored in
 //! the road's plane (its height found from the scene:
-//! [`crate::scene::mirror_height`]), shaded forward at half resolution. The
+//! [`crate::scene::binding::mirror_height`]), shaded forward at half resolution. The
 //! lighting pass reads it where the surfaces facing up near that plane
 //! reflect (the road, the pavements, the kerbs' tops). The sky's fragment stage is in
 //! `fullscreen.wgsl`, the cars' and surfaces' in `surface_forward.wgsl`

@@ -269,7 +269,13 @@ fn wet_brdf(b: Bsdf, v: vec3<f32>, l: vec3<f32>) -> vec3<f32> {
         let through = (1.0 - fresnel_dielectric(nl, WATER_N)) * (1.0 - fresnel_dielectric(nv, WATER_N));
         let nld = max(dot(b.n_d, l), 0.0);
         let rho = b.albedo * (1.0 - b.metallic);
-        let diffuse = rho / (PI * WATER_N * WATER_N * (1.0 - rho * WATER_INTERNAL)) * nld;
+        // where the water meets a rough (porous) surface, the light it
+        // scatters is trapped in the film; a smooth one (paint, glass)
+        // scatters under its own coat, which the film barely changes
+        let porosity = saturate((b.r_d - 0.5) / 0.4);
+        let trapped = rho / (PI * WATER_N * WATER_N * (1.0 - rho * WATER_INTERNAL));
+        let coated = rho / PI;
+        let diffuse = mix(coated, trapped, porosity) * nld;
         let metal = b.metallic * brdf(b.n_d, v, l, max(dot(b.n_d, v), 1e-3), b.r_d, b.albedo, vec3<f32>(0.0));
         out += through * (diffuse + metal);
     }

@@ -78,6 +78,28 @@ pub fn slots(scene: &Scene, bindings: &[Binding]) -> Vec<Slot> {
         .collect()
 }
 
+/// The height of the plane the planar reflection mirrors: the mean height
+/// of the road's upward-facing triangles, weighted by their area (0 for a
+/// scene without a road).
+pub fn mirror_height(scene: &Scene, slots: &[Slot]) -> f32 {
+    let (mut sum, mut area) = (0.0f64, 0.0f64);
+    for (s, slot) in scene.surfaces.iter().zip(slots) {
+        if *slot != Slot::Road {
+            continue;
+        }
+        for t in s.triangles() {
+            let [a, b, c] = t.map(|v| glam::Vec3::from(v.position));
+            let n = (b - a).cross(c - a);
+            let twice = n.length();
+            if twice > 0.0 && n.y / twice > 0.9 {
+                sum += (twice * (a.y + b.y + c.y) / 3.0) as f64;
+                area += twice as f64;
+            }
+        }
+    }
+    if area > 0.0 { (sum / area) as f32 } else { 0.0 }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
