@@ -127,6 +127,19 @@ pub struct Spec {
     pub splits: Vec<Split>,
     #[serde(default)]
     pub outputs: Outputs,
+    /// Each sample's image from the reference path tracer (`render
+    /// --reference`, the frame's effects composited over it) instead of
+    /// the realtime frame; the labels are the realtime frame's, of the same
+    /// geometry.
+    #[serde(default)]
+    pub reference: bool,
+    /// Samples a pixel of the reference (1 to 65536).
+    #[serde(default = "reference_spp")]
+    pub reference_spp: u32,
+}
+
+fn reference_spp() -> u32 {
+    64
 }
 
 fn preset_draw() -> Draw {
@@ -254,6 +267,12 @@ impl Spec {
             return Err(field(
                 "size",
                 format!("{w}x{h}: each side must be 1 to {}", MAX_SIZE),
+            ));
+        }
+        if !(1..=65_536).contains(&self.reference_spp) {
+            return Err(field(
+                "reference_spp",
+                format!("{} is outside 1 to 65536", self.reference_spp),
             ));
         }
         if self.samples == 0 || self.samples > 1_000_000 {

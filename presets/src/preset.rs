@@ -329,6 +329,7 @@ pub(crate) fn upgrade_3_to_4(mut p: Preset) -> (Preset, String) {
         (None, Some((name, _, changed))) => {
             p.parent = Some(name.to_string());
             p.graph = crate::base::base_graph(name).expect("a former base is a base");
+            p.metadata.graph_hash = graph_hash(&p.graph);
             (
                 p,
                 format!(

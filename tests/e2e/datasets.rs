@@ -925,3 +925,41 @@ fn every_split_of_a_dataset_has_the_same_columns() {
     assert_eq!(split_type(&train), split_type(&validation));
     assert!(!whole.contains("null"), "{whole}");
 }
+
+#[test]
+fn a_spec_can_draw_its_images_with_the_reference() {
+    let dir = tempfile::tempdir().unwrap();
+    let fields = |reference: bool| {
+        format!(
+            r#"presets: ["heavy-rain"], rain_rate: Fixed(25.0), cars: Fixed(0.0), size: (32, 18),
+            samples: 1, splits: [(name: "train", fraction: 1.0)], reference: {reference},
+            reference_spp: 4"#
+        )
+    };
+    let mut images = Vec::new();
+    for reference in [false, true] {
+        let s = spec(dir.path(), &format!("{reference}.ron"), &fields(reference));
+        let out = dir.path().join(format!("ds-{reference}"));
+        let r = dataset(&s, &out, &[]);
+        assert_eq!(r.code, 0, "{}", r.err);
+        let row = &rows(&out, "train")[0];
+        let want = if reference { "reference" } else { "realtime" };
+        assert_eq!(row["renderer"], want, "{row}");
+        assert_eq!(row["reference_spp"], if reference { 4 } else { 0 }, "{row}");
+        let image = image::open(
+            out.join("train")
+                .join(row["image_file_name"].as_str().unwrap()),
+        )
+        .unwrap()
+        .to_rgb8();
+        assert_eq!(image.dimensions(), (32, 18));
+        images.push(image);
+    }
+    // the traced image is another picture of the same street
+    let differ = images[0]
+        .pixels()
+        .zip(images[1].pixels())
+        .filter(|(a, b)| a.0.iter().zip(b.0).any(|(x, y)| x.abs_diff(y) > 8))
+        .count();
+    assert!(differ > 32, "{differ} pixels differ");
+}

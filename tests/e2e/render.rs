@@ -241,12 +241,13 @@ fn wet_road_is_darker_by_the_wet_formula() {
     // The wet formula keeps 0.3 of the diffuse light (albedo * lerp(1, 0.3,
     // 1)): that is the floor. On top of it the glossier wet surface (its
     // roughness falls from 0.85 to 0.625) mirrors more of the overcast sky
-    // (F0 = 0.04), which adds about 0.19 of the dry radiance: 0.490 on
-    // llvmpipe (LLVM 15, Mesa 22.3). The band is +-0.035 around that: a
-    // darkening factor of 0.4 instead of 0.3 gives 0.543, none gives 1 or
-    // more; other adapters round the lighting within a few thousandths.
+    // (F0 = 0.04), which the buildings' shadow on part of the lanes (the
+    // overcast sun's share) leaves a larger part of: 0.548 on llvmpipe
+    // (LLVM 15, Mesa 22.3). The band is +-0.03 around that: a darkening
+    // factor of 0.4 instead of 0.3 gives 0.602, none gives 1 or more; other
+    // adapters round the lighting within a few thousandths.
     assert!(
-        (0.455..0.525).contains(&ratio),
+        (0.518..0.578).contains(&ratio),
         "wet/dry radiance {ratio:.3} (dry {dry:.4}, wet {wet:.4})"
     );
     let half = road(0.5);

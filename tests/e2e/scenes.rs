@@ -1106,6 +1106,9 @@ fn the_traffic_s_cars_are_wet_by_the_wet_layer_over_their_paint() {
     let car = scene.cars[0].at(0.0, 0.0);
     let mut dry = preset_state("dry-asphalt", CameraPreset::Driver);
     dry.car_speed_kmh = Some(0.0);
+    // the sun high over the street: the car in the sun, not the buildings'
+    // shadow
+    dry.sun_dir = Vec3::new(0.1, 1.0, 0.2).normalize();
     dry.camera = Camera {
         position: car.position + Vec3::new(0.0, 6.0, -3.0),
         target: car.position + Vec3::new(0.0, 1.45, 0.0),
@@ -1130,8 +1133,7 @@ fn the_traffic_s_cars_are_wet_by_the_wet_layer_over_their_paint() {
     let bonnet = car.position + car.forward * 1.7 + Vec3::Y * 0.95;
     let (d, w) = (at(bonnet, &dry_hdr), at(bonnet, &wet_hdr));
     let lum = |p: [f32; 4]| 0.2126 * p[0] + 0.7152 * p[1] + 0.0722 * p[2];
-    // (in the buildings' shadow: lit by the sky)
-    assert!(lum(d) > 0.02, "the bonnet is lit: {d:?}");
+    assert!(lum(d) > 0.05, "the bonnet is lit: {d:?}");
     // car paint is not porous: rain does not darken it as it darkens
     // asphalt (no constant tint); it beads on it
     assert!(lum(w) > 0.8 * lum(d), "wet {w:?} against dry {d:?}");

@@ -64,7 +64,8 @@ pub enum Group {
     Bake,
     /// The reference path tracer's samples a second, and the realtime
     /// frame against the reference per class of surface: the built-in and
-    /// the side street, dry and at 25 mm/h, by day and at night.
+    /// the side street, dry and at 25 mm/h, by day and at night (minutes:
+    /// measured only when `--only` names it).
     Reference,
 }
 
@@ -255,7 +256,8 @@ pub fn bench(io: &mut Io, a: &BenchArgs) -> Result<(), Failure> {
     if wants(Group::Bake) {
         bake_rows(&mut b)?;
     }
-    if wants(Group::Reference) {
+    // the reference takes minutes: measured only when asked for
+    if a.only.contains(&Group::Reference) {
         if !(1..=65_536).contains(&a.reference_spp) {
             return Err(Failure::Usage("--reference-spp must be 1 to 65536".into()));
         }

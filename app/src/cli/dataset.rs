@@ -512,8 +512,32 @@ impl Job {
         state.car_speed_kmh = s.car_speed_kmh.map(|v| v as f32);
         let r = &b.renderer;
         r.restart(s.seed);
-        r.render(gpu, &state).map_err(gpu_error)?;
-        let rainy = r.read_rgba(gpu).map_err(gpu_error)?;
+        // the realtime frame (its labels), or its reference
+        let traced = if self.spec.reference {
+            let opts = rainforge_runtime::reference::ReferenceOptions {
+                spp: self.spec.reference_spp,
+                seed: s.seed,
+                ..Default::default()
+            };
+            Some(
+                rainforge_runtime::reference::render_reference(
+                    gpu,
+                    r,
+                    &b.scene,
+                    &state,
+                    &opts,
+                    &mut |_, _| {},
+                )
+                .map_err(gpu_error)?,
+            )
+        } else {
+            r.render(gpu, &state).map_err(gpu_error)?;
+            None
+        };
+        let rainy = match &traced {
+            Some(t) => t.to_rgba(),
+            None => r.read_rgba(gpu).map_err(gpu_error)?,
+        };
         let frame_labels = r.read_labels(gpu).map_err(gpu_error)?;
         let labels = frame_labels.labels(state.puddle_depth_mm);
         let effects = r.effect_stats(gpu).map_err(gpu_error)?;
@@ -556,6 +580,11 @@ impl Job {
             "scene_seed": self.key_of(s).seed,
             "camera": s.camera,
             "light": s.light,
+            // what drew the image: the realtime frame, or the reference
+            // with its samples and the noise left (0 for the realtime)
+            "renderer": if traced.is_some() { "reference" } else { "realtime" },
+            "reference_spp": traced.as_ref().map_or(0, |t| t.spp),
+            "reference_noise": traced.as_ref().map_or(0.0, |t| t.noise as f64),
             "time_s": t,
             "camera_pose": rainforge_runtime::dataset::sample::camera_pose(&state, w, h),
             "exposure_s": state.exposure,
