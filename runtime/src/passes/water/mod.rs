@@ -26,7 +26,8 @@ mod step;
 
 mod parts;
 
-use grid::{GridSim, storage_entry};
+use crate::gpu::storage_entry;
+use grid::GridSim;
 use impacts::drop_energy;
 pub use impacts::{ripple_impacts, waves_origin};
 use parts::*;
