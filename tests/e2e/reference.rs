@@ -323,3 +323,51 @@ fn porous_surfaces_are_darker_wet_than_dry_in_both_renderers() {
         );
     }
 }
+
+#[test]
+fn render_reference_writes_the_traced_frame_its_hdr_and_its_figures() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("ref");
+    let o = out.to_str().unwrap();
+    let r = crate::cli::run(&[
+        "render",
+        "heavy-rain",
+        "--reference",
+        "--spp",
+        "2",
+        "--compare",
+        "--size",
+        "16x9",
+        "--out",
+        o,
+    ]);
+    assert_eq!(r.code, 0, "{}", r.err);
+    assert!(
+        r.err.contains("realtime") && r.err.contains("reference"),
+        "{}",
+        r.err
+    );
+    for f in ["frame_0000.png", "frame_0000.exr", "frame_0000.json"] {
+        assert!(out.join(f).exists(), "{f}");
+    }
+    let meta: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("frame_0000.json")).unwrap())
+            .unwrap();
+    assert_eq!(meta["reference"]["spp"], 2, "{meta}");
+    assert!(meta["reference"]["samples_per_s"].as_f64().unwrap() > 0.0);
+    assert!(!meta["compare"].as_array().unwrap().is_empty(), "{meta}");
+    // bad samples are refused before anything is rendered
+    let bad = dir.path().join("bad");
+    let r = crate::cli::run(&[
+        "render",
+        "heavy-rain",
+        "--reference",
+        "--spp",
+        "0",
+        "--out",
+        bad.to_str().unwrap(),
+    ]);
+    assert_eq!(r.code, 2, "{}", r.err);
+    assert!(r.err.contains("--spp"), "{}", r.err);
+    assert!(!bad.exists());
+}
