@@ -504,5 +504,13 @@ mod tests {
         assert!(e.starts_with("stopped.share:"), "{e}");
         let e = bad("samples: 400", "samples: 400, colour: 3");
         assert!(e.contains("colour"), "{e}");
+        let e = bad(
+            "samples: 400",
+            "samples: 400, reference: true, reference_spp: 0",
+        );
+        assert!(e.starts_with("reference_spp:"), "{e}");
+        // the reference is off unless asked for, at 64 samples a pixel
+        let spec = Spec::from_ron(SPEC).unwrap();
+        assert!(!spec.reference && spec.reference_spp == 64);
     }
 }
