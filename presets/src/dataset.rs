@@ -133,7 +133,8 @@ pub struct Spec {
     /// geometry.
     #[serde(default)]
     pub reference: bool,
-    /// Samples a pixel of the reference (1 to 65536).
+    /// Samples a pixel of the reference (2 to 65536: one sample gives no
+    /// estimate of the noise left).
     #[serde(default = "reference_spp")]
     pub reference_spp: u32,
 }
@@ -269,10 +270,13 @@ impl Spec {
                 format!("{w}x{h}: each side must be 1 to {}", MAX_SIZE),
             ));
         }
-        if !(1..=65_536).contains(&self.reference_spp) {
+        if !(2..=65_536).contains(&self.reference_spp) {
             return Err(field(
                 "reference_spp",
-                format!("{} is outside 1 to 65536", self.reference_spp),
+                format!(
+                    "{} is outside 2 to 65536 (one sample gives no estimate of the noise)",
+                    self.reference_spp
+                ),
             ));
         }
         if self.samples == 0 || self.samples > 1_000_000 {

@@ -154,7 +154,7 @@ fn a_dry_plane_under_a_uniform_sky_returns_the_light_its_brdf_says() {
         );
     }
     assert_eq!(img.spp, 256);
-    assert!(img.noise.is_finite() && img.noise < 0.05, "{}", img.noise);
+    assert!(img.noise.is_some_and(|n| n < 0.05), "{:?}", img.noise);
 }
 
 #[test]
@@ -225,6 +225,18 @@ fn the_same_seed_and_samples_give_the_same_reference() {
     let a = run(7);
     assert_eq!(a, run(7));
     assert_ne!(a, run(8));
+    // traced a range of pixels at a time (as a frame too large for the
+    // buffers is), the image is the same
+    let opts = ReferenceOptions {
+        spp: 8,
+        seed: 7,
+        paths: 100,
+        ..Default::default()
+    };
+    let ranged = render_reference(gpu(), &r, &scene, &state, &opts, &mut |_, _| {})
+        .unwrap()
+        .radiance;
+    assert_eq!(a, ranged);
 }
 
 /// The built-in street (no cars) under `preset` with its rain at `rate`

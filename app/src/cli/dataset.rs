@@ -584,7 +584,8 @@ impl Job {
             // with its samples and the noise left (0 for the realtime)
             "renderer": if traced.is_some() { "reference" } else { "realtime" },
             "reference_spp": traced.as_ref().map_or(0, |t| t.spp),
-            "reference_noise": traced.as_ref().map_or(0.0, |t| t.noise as f64),
+            // (specs take two samples or more: there is always an estimate)
+            "reference_noise": traced.as_ref().and_then(|t| t.noise).map_or(0.0, f64::from),
             "time_s": t,
             "camera_pose": rainforge_runtime::dataset::sample::camera_pose(&state, w, h),
             "exposure_s": state.exposure,

@@ -599,11 +599,12 @@ fn reference_frame(
     let (w, h) = (img.width, img.height);
     let _ = writeln!(
         io.err,
-        "reference: {} samples a pixel in {:.1} s ({:.0} samples/s), noise {:.3}",
+        "reference: {} samples a pixel in {:.1} s ({:.0} samples/s), noise {}",
         img.spp,
         img.seconds,
         img.spp as f64 * (w * h) as f64 / img.seconds.max(1e-9),
         img.noise
+            .map_or("unknown from one sample".into(), |n| format!("{n:.3}"))
     );
     Ok(img)
 }

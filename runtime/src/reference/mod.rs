@@ -38,8 +38,9 @@ const TRACE: &str = include_str!("trace.wgsl");
 const PATH_BYTES: u64 = 80;
 const HIT_BYTES: u64 = 80;
 const SURFACE_BYTES: u64 = 96;
-/// The most paths traced at once (their buffers take 256 bytes a path).
-const MAX_PATHS: u32 = 1 << 17;
+/// The most paths traced at once by default (their buffers take 256 bytes
+/// a path: 32 MiB).
+pub const MAX_PATHS: u32 = 1 << 17;
 
 /// How a reference frame is rendered.
 #[derive(Debug, Clone, PartialEq)]
@@ -60,6 +61,10 @@ pub struct ReferenceOptions {
     /// Composite the frame's effects over the traced image (where the frame
     /// has effects).
     pub effects: bool,
+    /// The most paths traced at once (256 bytes of buffers a path): a
+    /// larger image is traced a range of pixels at a time. The image does
+    /// not depend on it.
+    pub paths: u32,
 }
 
 impl Default for ReferenceOptions {
@@ -71,6 +76,7 @@ impl Default for ReferenceOptions {
             bounces: 5,
             uniform_sky: None,
             effects: true,
+            paths: MAX_PATHS,
         }
     }
 }
@@ -85,8 +91,9 @@ pub struct ReferenceImage {
     /// Samples each pixel took.
     pub spp: u32,
     /// The noise left: the standard error of a pixel's luminance over the
-    /// image's mean luminance (root mean square over the pixels).
-    pub noise: f32,
+    /// image's mean luminance (root mean square over the pixels); none
+    /// from a single sample, which gives no estimate.
+    pub noise: Option<f32>,
     /// The realtime frame's exposure, which [`ReferenceImage::to_rgba`]
     /// applies before the tone curve.
     pub exposure: f32,
@@ -138,6 +145,8 @@ struct Params {
     sky: [f32; 4],
     /// xyz: how far the camera moves over the exposure, m.
     motion: [f32; 4],
+    /// x: the batch's first pixel, y: its pixels.
+    range: [u32; 4],
 }
 
 /// What a hit on a draw is shaded with: a material (0 the road's, then the
@@ -320,8 +329,12 @@ pub fn render_reference(
         }
     }
     let pixels = w * h;
-    let per_batch = (MAX_PATHS / pixels).clamp(1, opts.spp.max(1));
-    let paths = (pixels * per_batch) as u64;
+    // a batch: some samples of a range of pixels (the whole image where its
+    // paths fit the buffers: a 1920x1080 frame takes 16 ranges)
+    let most = opts.paths.max(64);
+    let chunk = pixels.min(most);
+    let per_batch = (most / chunk).clamp(1, opts.spp.max(1));
+    let paths = (chunk * per_batch) as u64;
 
     let scopes = gpu.scopes();
     let node_buf = storage(gpu, "reference nodes", bytemuck::cast_slice(&nodes));
@@ -451,74 +464,79 @@ pub fn render_reference(
     let start = std::time::Instant::now();
     let mut done = 0u32;
     let target = opts.spp.max(1);
-    let mut noise = f32::INFINITY;
+    let mut noise = None;
     let mut image = Vec::new();
     while done < target {
         let batch = per_batch.min(target - done);
-        let n = (pixels * batch) as u64;
-        let sky = opts.uniform_sky.unwrap_or([0.0; 3]);
-        let p = Params {
-            size: [w, h, batch, done],
-            opts: [
-                (opts.seed ^ (opts.seed >> 32)) as u32,
-                opts.bounces.max(1),
-                opts.uniform_sky.is_some() as u32,
-                0,
-            ],
-            sky: [sky[0], sky[1], sky[2], pixel_angle],
-            motion: {
-                let m = f.camera_velocity * f.exposure;
-                [m.x, m.y, m.z, 0.0]
-            },
-        };
-        gpu.queue
-            .write_buffer(&params_buf, 0, bytemuck::bytes_of(&p));
-        let scopes = gpu.scopes();
-        let mut enc = device.create_command_encoder(&wgpu::CommandEncoderDescriptor {
-            label: Some("reference batch"),
-        });
-        {
-            let mut c = enc.begin_compute_pass(&wgpu::ComputePassDescriptor {
-                label: Some("reference"),
-                timestamp_writes: None,
-            });
-            let tracer = |c: &mut wgpu::ComputePass, pipeline: &wgpu::ComputePipeline, n: u64| {
-                c.set_pipeline(pipeline);
-                c.set_bind_group(0, &r.frame_group, &[]);
-                c.set_bind_group(1, &tracer_group, &[]);
-                c.dispatch_workgroups(groups(n), 1, 1);
+        for first in (0..pixels).step_by(chunk as usize) {
+            let count = chunk.min(pixels - first);
+            let n = (count * batch) as u64;
+            let sky = opts.uniform_sky.unwrap_or([0.0; 3]);
+            let p = Params {
+                size: [w, h, batch, done],
+                opts: [
+                    (opts.seed ^ (opts.seed >> 32)) as u32,
+                    opts.bounces.max(1),
+                    opts.uniform_sky.is_some() as u32,
+                    0,
+                ],
+                sky: [sky[0], sky[1], sky[2], pixel_angle],
+                motion: {
+                    let m = f.camera_velocity * f.exposure;
+                    [m.x, m.y, m.z, 0.0]
+                },
+                range: [first, count, 0, 0],
             };
-            tracer(&mut c, &camera, n);
-            for _ in 0..opts.bounces.max(1) {
-                tracer(&mut c, &trace, n);
-                for (d, draw) in t.draws.iter().enumerate() {
-                    if !used[d] {
-                        continue;
+            gpu.queue
+                .write_buffer(&params_buf, 0, bytemuck::bytes_of(&p));
+            let scopes = gpu.scopes();
+            let mut enc = device.create_command_encoder(&wgpu::CommandEncoderDescriptor {
+                label: Some("reference batch"),
+            });
+            {
+                let mut c = enc.begin_compute_pass(&wgpu::ComputePassDescriptor {
+                    label: Some("reference"),
+                    timestamp_writes: None,
+                });
+                let tracer =
+                    |c: &mut wgpu::ComputePass, pipeline: &wgpu::ComputePipeline, n: u64| {
+                        c.set_pipeline(pipeline);
+                        c.set_bind_group(0, &r.frame_group, &[]);
+                        c.set_bind_group(1, &tracer_group, &[]);
+                        c.dispatch_workgroups(groups(n), 1, 1);
+                    };
+                tracer(&mut c, &camera, n);
+                for _ in 0..opts.bounces.max(1) {
+                    tracer(&mut c, &trace, n);
+                    for (d, draw) in t.draws.iter().enumerate() {
+                        if !used[d] {
+                            continue;
+                        }
+                        let m = passes[draw.material];
+                        c.set_pipeline(&materials[draw.material]);
+                        c.set_bind_group(0, &r.frame_group, &[]);
+                        if let Some(g) = &m.group {
+                            c.set_bind_group(1, g, &[]);
+                        }
+                        c.set_bind_group(2, &draw_groups[d], &[]);
+                        if m.surface {
+                            c.set_bind_group(3, draw.group, &[]);
+                        }
+                        c.dispatch_workgroups(groups(n), 1, 1);
                     }
-                    let m = passes[draw.material];
-                    c.set_pipeline(&materials[draw.material]);
-                    c.set_bind_group(0, &r.frame_group, &[]);
-                    if let Some(g) = &m.group {
-                        c.set_bind_group(1, g, &[]);
-                    }
-                    c.set_bind_group(2, &draw_groups[d], &[]);
-                    if m.surface {
-                        c.set_bind_group(3, draw.group, &[]);
-                    }
-                    c.dispatch_workgroups(groups(n), 1, 1);
+                    tracer(&mut c, &shade, n);
                 }
-                tracer(&mut c, &shade, n);
+                tracer(&mut c, &accumulate, count as u64);
             }
-            tracer(&mut c, &accumulate, pixels as u64);
+            gpu.queue.submit([enc.finish()]);
+            gpu.device
+                .poll(wgpu::PollType::wait_indefinitely())
+                .map_err(|e| RenderError::Gpu {
+                    what: "waiting for the reference",
+                    message: e.to_string(),
+                })?;
+            scopes.finish(gpu, "a reference batch")?;
         }
-        gpu.queue.submit([enc.finish()]);
-        gpu.device
-            .poll(wgpu::PollType::wait_indefinitely())
-            .map_err(|e| RenderError::Gpu {
-                what: "waiting for the reference",
-                message: e.to_string(),
-            })?;
-        scopes.finish(gpu, "a reference batch")?;
         done += batch;
         progress(done, target);
         let last = done >= target;
@@ -528,7 +546,10 @@ pub fn render_reference(
             let (img, nz) = resolve(&sums);
             image = img;
             noise = nz;
-            if opts.noise.is_some_and(|limit| noise <= limit) && done >= 4 {
+            if let (Some(limit), Some(left)) = (opts.noise, noise)
+                && left <= limit
+                && done >= 4
+            {
                 break;
             }
         }
@@ -556,8 +577,8 @@ pub fn render_reference(
     })
 }
 
-/// Each pixel's mean, and the image's noise.
-fn resolve(sums: &[[f32; 8]]) -> (Vec<[f32; 3]>, f32) {
+/// Each pixel's mean, and the image's noise (none from one sample).
+fn resolve(sums: &[[f32; 8]]) -> (Vec<[f32; 3]>, Option<f32>) {
     let mut image = Vec::with_capacity(sums.len());
     let mut var = 0.0f64;
     let mut mean = 0.0f64;
@@ -572,7 +593,8 @@ fn resolve(sums: &[[f32; 8]]) -> (Vec<[f32; 3]>, f32) {
     }
     let k = sums.len().max(1) as f64;
     let noise = ((var / k).sqrt() / (mean / k).max(1e-6)) as f32;
-    (image, noise)
+    let sampled = sums.iter().all(|s| s[3] >= 2.0);
+    (image, sampled.then_some(noise))
 }
 
 /// The mean luminance of one class of surface in a realtime frame and in

@@ -1,6 +1,7 @@
 // ---- rainforge runtime: the reference path tracer ---------------------------
 // A wavefront path tracer: every path of a batch is a ray through a pixel
-// (jittered), its throughput and its radiance. Each bounce the paths are
+// (jittered), its throughput and its radiance. A batch is some samples of
+// a range of pixels (the whole image where it fits the buffers). Each bounce the paths are
 // traced through the scene's BVH (`cs_trace`), the material graphs of the
 // surfaces they hit evaluate there (their ray modules, `cs_material`, one
 // dispatch a draw), and `cs_shade` lights the hit and draws the next
@@ -36,6 +37,7 @@ struct Params {
     opts: vec4<u32>,  // x: seed, y: most bounces, z: 1 under a uniform sky
     sky: vec4<f32>,   // rgb: the uniform sky, w: the pixel's angle (rad)
     motion: vec4<f32>, // xyz: the camera's travel over the exposure (m)
+    range: vec4<u32>,  // x: the batch's first pixel, y: its pixels
 }
 
 @group(1) @binding(0) var<storage, read> nodes: array<Node>;
@@ -185,11 +187,11 @@ fn camera_dir(px: vec2<f32>) -> vec3<f32> {
 @compute @workgroup_size(64)
 fn cs_camera(@builtin(global_invocation_id) gid: vec3<u32>) {
     let i = gid.x;
-    let pixels = params.size.x * params.size.y;
+    let pixels = params.range.y;
     if i >= pixels * params.size.z {
         return;
     }
-    let pixel = i % pixels;
+    let pixel = params.range.x + i % pixels;
     let sample = i / pixels + params.size.w;
     paths[i].state = vec4<u32>(pcg(pcg(pcg(params.opts.x) ^ pixel) ^ (sample * 0x9e3779b9u)), pixel, 0u, 0u);
     let jitter = vec2<f32>(rand(i), rand(i));
@@ -205,7 +207,7 @@ fn cs_camera(@builtin(global_invocation_id) gid: vec3<u32>) {
 @compute @workgroup_size(64)
 fn cs_trace(@builtin(global_invocation_id) gid: vec3<u32>) {
     let i = gid.x;
-    if i >= params.size.x * params.size.y * params.size.z {
+    if i >= params.range.y * params.size.z {
         return;
     }
     let path = paths[i];
@@ -347,7 +349,7 @@ fn sky(d: vec3<f32>) -> vec3<f32> {
 @compute @workgroup_size(64)
 fn cs_shade(@builtin(global_invocation_id) gid: vec3<u32>) {
     let i = gid.x;
-    if i >= params.size.x * params.size.y * params.size.z || paths[i].dir.w < 0.5 {
+    if i >= params.range.y * params.size.z || paths[i].dir.w < 0.5 {
         return;
     }
     let h = hits[i];
@@ -441,15 +443,16 @@ fn cs_shade(@builtin(global_invocation_id) gid: vec3<u32>) {
 // then the squared luminance (x).
 @compute @workgroup_size(64)
 fn cs_accumulate(@builtin(global_invocation_id) gid: vec3<u32>) {
-    let pixel = gid.x;
-    let pixels = params.size.x * params.size.y;
-    if pixel >= pixels {
+    let j = gid.x;
+    let pixels = params.range.y;
+    if j >= pixels {
         return;
     }
+    let pixel = params.range.x + j;
     var sum = accum[2u * pixel];
     var sq = accum[2u * pixel + 1u];
     for (var s = 0u; s < params.size.z; s++) {
-        let r = paths[pixel + s * pixels].radiance.rgb;
+        let r = paths[j + s * pixels].radiance.rgb;
         // a sample that went wrong (not a number) counts as black
         let ok = all(r == r) && all(abs(r) < vec3<f32>(1.0e30));
         let c = select(vec3<f32>(0.0), r, ok);
