@@ -383,3 +383,33 @@ fn render_reference_writes_the_traced_frame_its_hdr_and_its_figures() {
     assert!(r.err.contains("--spp"), "{}", r.err);
     assert!(!bad.exists());
 }
+
+#[test]
+fn the_reference_tone_maps_as_the_realtime_frame_does() {
+    // the realtime frame's own radiance through the reference's tone map
+    // gives the realtime frame's pixels
+    let _g = lock();
+    let (_, r, f) = street("heavy-rain", 25.0);
+    r.render(gpu(), &f).unwrap();
+    let hdr = r.read_hdr(gpu()).unwrap();
+    let img = rainforge_runtime::reference::ReferenceImage {
+        width: 64,
+        height: 36,
+        radiance: hdr.iter().map(|p| [p[0], p[1], p[2]]).collect(),
+        spp: 1,
+        noise: None,
+        exposure: rainforge_runtime::uniforms::exposure_of(&f),
+        seconds: 0.0,
+        triangles: 0,
+        effects: false,
+    };
+    let ours = img.to_rgba();
+    let theirs = r.read_rgba(gpu()).unwrap();
+    let worst = ours
+        .pixels()
+        .zip(theirs.pixels())
+        .flat_map(|(a, b)| (0..3).map(move |k| a[k].abs_diff(b[k])))
+        .max()
+        .unwrap();
+    assert!(worst <= 2, "{worst} levels apart");
+}
