@@ -963,3 +963,28 @@ fn a_spec_can_draw_its_images_with_the_reference() {
         .count();
     assert!(differ > 32, "{differ} pixels differ");
 }
+
+#[test]
+fn a_traced_sample_s_wet_image_is_its_traced_surfaces() {
+    // the rain stopped 20 minutes ago, no cars: no particles over the
+    // traced frame, so the image is its `_wet.png` (the traced surfaces,
+    // not the realtime frame's)
+    let dir = tempfile::tempdir().unwrap();
+    let s = spec(
+        dir.path(),
+        "stopped.ron",
+        r#"presets: ["heavy-rain"], rain_rate: Fixed(25.0), cars: Fixed(0.0), size: (32, 18),
+        stopped: Some((share: 1.0, for_s: Fixed(1200.0))), samples: 1,
+        splits: [(name: "train", fraction: 1.0)], reference: true, reference_spp: 4"#,
+    );
+    let out = dir.path().join("ds");
+    let r = dataset(&s, &out, &[]);
+    assert_eq!(r.code, 0, "{}", r.err);
+    let row = &rows(&out, "train")[0];
+    let file = |col: &str| out.join("train").join(row[col].as_str().unwrap());
+    let image = image::open(file("image_file_name")).unwrap().to_rgb8();
+    let wet = image::open(file("wet_file_name")).unwrap().to_rgb8();
+    let rain = gray16(&file("rain_file_name"));
+    assert!(rain.pixels().all(|p| p[0] == 0), "particles over the frame");
+    assert_eq!(image, wet);
+}

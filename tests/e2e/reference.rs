@@ -396,6 +396,7 @@ fn the_reference_tone_maps_as_the_realtime_frame_does() {
         width: 64,
         height: 36,
         radiance: hdr.iter().map(|p| [p[0], p[1], p[2]]).collect(),
+        surfaces: Vec::new(),
         spp: 1,
         noise: None,
         exposure: rainforge_runtime::uniforms::exposure_of(&f),

@@ -538,7 +538,12 @@ impl Job {
             Some(t) => t.to_rgba(),
             None => r.read_rgba(gpu).map_err(gpu_error)?,
         };
-        let frame_labels = r.read_labels(gpu).map_err(gpu_error)?;
+        let mut frame_labels = r.read_labels(gpu).map_err(gpu_error)?;
+        // a traced image's surfaces without the particles: the `_wet.png`
+        // its rain opacity composes with (rainy = wet x (1 - a) + light)
+        if let Some(t) = &traced {
+            frame_labels.wet = t.surfaces_rgba();
+        }
         let labels = frame_labels.labels(state.puddle_depth_mm);
         let effects = r.effect_stats(gpu).map_err(gpu_error)?;
         let cars = sample::cars(r, &state, &labels, self.spec.size);

@@ -88,6 +88,9 @@ pub struct ReferenceImage {
     pub height: u32,
     /// Linear radiance per pixel, row by row from the top.
     pub radiance: Vec<[f32; 3]>,
+    /// The traced surfaces alone: `radiance` before the effects were
+    /// composited over it (the same where they were not).
+    pub surfaces: Vec<[f32; 3]>,
     /// Samples each pixel took.
     pub spp: u32,
     /// The noise left: the standard error of a pixel's luminance over the
@@ -110,6 +113,16 @@ impl ReferenceImage {
     /// Tone mapped as the realtime frame is (exposure, Narkowicz's ACES
     /// fit), sRGB-encoded.
     pub fn to_rgba(&self) -> image::RgbaImage {
+        self.tone_mapped(&self.radiance)
+    }
+
+    /// The traced surfaces before the effects were composited over them,
+    /// tone mapped (what a dataset's `_wet.png` holds).
+    pub fn surfaces_rgba(&self) -> image::RgbaImage {
+        self.tone_mapped(&self.surfaces)
+    }
+
+    fn tone_mapped(&self, radiance: &[[f32; 3]]) -> image::RgbaImage {
         let aces =
             |x: f32| ((x * (2.51 * x + 0.03)) / (x * (2.43 * x + 0.59) + 0.14)).clamp(0.0, 1.0);
         let srgb = |c: f32| {
@@ -121,7 +134,7 @@ impl ReferenceImage {
             (v * 255.0 + 0.5).clamp(0.0, 255.0) as u8
         };
         image::RgbaImage::from_fn(self.width, self.height, |x, y| {
-            let c = self.radiance[(y * self.width + x) as usize];
+            let c = radiance[(y * self.width + x) as usize];
             let m = |v: f32| srgb(aces(v * self.exposure));
             image::Rgba([m(c[0]), m(c[1]), m(c[2]), 255])
         })
@@ -555,6 +568,7 @@ pub fn render_reference(
         }
     }
     let seconds = start.elapsed().as_secs_f64();
+    let surfaces = image.clone();
     let mut effects = false;
     if opts.effects && opts.uniform_sky.is_none() && r.composite_effects(gpu, f, &image)? {
         effects = true;
@@ -568,6 +582,7 @@ pub fn render_reference(
         width: w,
         height: h,
         effects,
+        surfaces,
         radiance: image,
         spp: done,
         noise,
