@@ -37,6 +37,7 @@ use std::ops::Range;
 use std::time::{Duration, Instant};
 
 pub use emit::{decimal, literal};
+pub mod host;
 pub mod probe;
 pub mod ray;
 
@@ -615,31 +616,10 @@ impl CompiledShader {
                 w.write().map_err(|e| err(&e))?;
                 out.into_bytes()
             }
-            Target::Hlsl => {
-                let options = naga::back::hlsl::Options::default();
-                let pipeline = naga::back::hlsl::PipelineOptions {
-                    entry_point: (!all).then_some((stage, entry)),
-                };
-                let mut out = String::new();
-                let mut w = naga::back::hlsl::Writer::new(&mut out, &options, &pipeline);
-                w.write(&self.module, &self.info, None)
-                    .map_err(|e| err(&e))?;
-                out.into_bytes()
-            }
-            Target::Msl => {
-                let options = naga::back::msl::Options {
-                    lang_version: (2, 0),
-                    ..Default::default()
-                };
-                let pipeline = naga::back::msl::PipelineOptions {
-                    entry_point: (!all).then_some((stage, entry)),
-                    ..Default::default()
-                };
-                let (out, _) =
-                    naga::back::msl::write_string(&self.module, &self.info, &options, &pipeline)
-                        .map_err(|e| err(&e))?;
-                out.into_bytes()
-            }
+            Target::Hlsl => write_hlsl(&self.module, &self.info, (!all).then_some((stage, entry)))
+                .map_err(|e| err(&e))?,
+            Target::Msl => write_msl(&self.module, &self.info, (!all).then_some((stage, entry)))
+                .map_err(|e| err(&e))?,
         })
     }
 
@@ -647,6 +627,59 @@ impl CompiledShader {
     pub fn module(&self) -> &naga::Module {
         &self.module
     }
+}
+
+/// HLSL of a validated module: one entry point, or all of them (none: its
+/// functions alone).
+pub(crate) fn write_hlsl(
+    module: &naga::Module,
+    info: &naga::valid::ModuleInfo,
+    entry: Option<(naga::ShaderStage, String)>,
+) -> Result<Vec<u8>, naga::back::hlsl::Error> {
+    let options = naga::back::hlsl::Options::default();
+    let pipeline = naga::back::hlsl::PipelineOptions { entry_point: entry };
+    let mut out = String::new();
+    let mut w = naga::back::hlsl::Writer::new(&mut out, &options, &pipeline);
+    w.write(module, info, None)?;
+    Ok(out.into_bytes())
+}
+
+/// MSL 2.0 of a validated module: one entry point, or all of them.
+pub(crate) fn write_msl(
+    module: &naga::Module,
+    info: &naga::valid::ModuleInfo,
+    entry: Option<(naga::ShaderStage, String)>,
+) -> Result<Vec<u8>, naga::back::msl::Error> {
+    let options = naga::back::msl::Options {
+        lang_version: (2, 0),
+        ..Default::default()
+    };
+    let pipeline = naga::back::msl::PipelineOptions {
+        entry_point: entry,
+        ..Default::default()
+    };
+    let (out, _) = naga::back::msl::write_string(module, info, &options, &pipeline)?;
+    Ok(out.into_bytes())
+}
+
+/// Parses and validates WGSL that the compiler derived from a compiled
+/// module (no source map: the error names no node).
+pub(crate) fn parse_derived(
+    wgsl: &str,
+) -> Result<(naga::Module, naga::valid::ModuleInfo), CompileError> {
+    let module = naga::front::wgsl::parse_str(wgsl).map_err(|e| CompileError::Shader {
+        nodes: vec![],
+        message: e.message().to_string(),
+        rendered: e.emit_to_string(wgsl),
+    })?;
+    let info = validator()
+        .validate(&module)
+        .map_err(|e| CompileError::Shader {
+            nodes: vec![],
+            message: describe_validation(e.as_inner()),
+            rendered: e.emit_to_string(wgsl),
+        })?;
+    Ok((module, info))
 }
 
 /// Counts the naga expressions of a WGSL module's function named `function`

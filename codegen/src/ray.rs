@@ -184,23 +184,12 @@ pub fn ray_module(material_wgsl: &str) -> Result<String, CompileError> {
         &format!("{RAY_TYPES}\n// the width a pixel covers at the hit being shaded (m)\nvar<private> rf_ray_footprint: f32;\n"),
     );
     wgsl.push_str(RAY_EPILOGUE);
-    let module = naga::front::wgsl::parse_str(&wgsl).map_err(|e| CompileError::Shader {
-        nodes: vec![],
-        message: e.message().to_string(),
-        rendered: e.emit_to_string(&wgsl),
-    })?;
-    crate::validator()
-        .validate(&module)
-        .map_err(|e| CompileError::Shader {
-            nodes: vec![],
-            message: crate::describe_validation(e.as_inner()),
-            rendered: e.emit_to_string(&wgsl),
-        })?;
+    crate::parse_derived(&wgsl)?;
     Ok(wgsl)
 }
 
 /// Where `name(` is called as a function (not as the end of a longer name).
-fn find_call(wgsl: &str, name: &str) -> Option<usize> {
+pub(crate) fn find_call(wgsl: &str, name: &str) -> Option<usize> {
     let pat = format!("{name}(");
     wgsl.match_indices(&pat).map(|(i, _)| i).find(|&i| {
         !wgsl[..i]

@@ -155,6 +155,18 @@ impl Gpu {
         })
     }
 
+    /// The host's own device and queue (an embedding: [`crate::looks`]).
+    /// Its uncaptured-error handler stays the host's: every call of the
+    /// runtime on it runs inside error scopes of its own.
+    pub fn of_host(device: &wgpu::Device, queue: &wgpu::Queue) -> Gpu {
+        Gpu {
+            device: device.clone(),
+            queue: queue.clone(),
+            adapter_info: device.adapter_info(),
+            uncaptured: Default::default(),
+        }
+    }
+
     /// Pushes error scopes for validation, out-of-memory and internal errors.
     pub fn scopes(&self) -> Scopes {
         Scopes {

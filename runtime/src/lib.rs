@@ -32,6 +32,7 @@ pub mod dataset;
 pub mod fields;
 pub mod frame;
 pub mod gpu;
+pub mod looks;
 pub mod material;
 pub mod passes;
 pub mod preset;
@@ -44,6 +45,7 @@ pub mod targets;
 pub use frame::uniforms;
 pub use scene::traffic;
 
+pub use looks::{HostCar, HostFrame, HostLighting, HostMaterial, Looks, LooksTargets};
 pub use renderer::{FrameState, Gpu, Material, RenderError, Renderer};
 pub use scene::{Camera, CameraPreset, Scene, SceneOptions};
 

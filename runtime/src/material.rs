@@ -282,17 +282,7 @@ fn material_bindings(gpu: &Gpu, m: &Material) -> Result<MaterialBindings, Render
         });
         (buffer, u.binding)
     });
-    let sampler = device.create_sampler(&wgpu::SamplerDescriptor {
-        label: Some("material sampler"),
-        address_mode_u: wgpu::AddressMode::Repeat,
-        address_mode_v: wgpu::AddressMode::Repeat,
-        mag_filter: wgpu::FilterMode::Linear,
-        min_filter: wgpu::FilterMode::Linear,
-        // trilinear; anisotropic filtering cost the G-buffer pass 3x on
-        // lavapipe
-        mipmap_filter: wgpu::MipmapFilterMode::Linear,
-        ..Default::default()
-    });
+    let sampler = material_sampler(device);
     let mut views = Vec::new();
     for t in &iface.textures {
         let img = m.textures.get(&t.name).ok_or_else(|| {
@@ -330,6 +320,21 @@ fn material_bindings(gpu: &Gpu, m: &Material) -> Result<MaterialBindings, Render
         })
     })?;
     Ok((Some(layout), Some(group), uniform.map(|(b, _)| b)))
+}
+
+/// The sampler of a material's textures: repeating, trilinear.
+pub(crate) fn material_sampler(device: &wgpu::Device) -> wgpu::Sampler {
+    device.create_sampler(&wgpu::SamplerDescriptor {
+        label: Some("material sampler"),
+        address_mode_u: wgpu::AddressMode::Repeat,
+        address_mode_v: wgpu::AddressMode::Repeat,
+        mag_filter: wgpu::FilterMode::Linear,
+        min_filter: wgpu::FilterMode::Linear,
+        // trilinear; anisotropic filtering cost the G-buffer pass 3x on
+        // lavapipe
+        mipmap_filter: wgpu::MipmapFilterMode::Linear,
+        ..Default::default()
+    })
 }
 
 /// Uploads a texture with its full mip chain: 8 bits per channel as RGBA8

@@ -748,6 +748,69 @@ impl Renderer {
         Ok(times)
     }
 
+    /// For an embedding ([`crate::looks`]): the frame's uniforms written,
+    /// and the water simulations and the effects stepped to its time. No
+    /// pass of the scene runs (the host draws its own).
+    pub(crate) fn host_prepare(&self, gpu: &Gpu, f: &FrameState) -> Result<(), RenderError> {
+        let (cars, frame, reflect_frame, lighting) = self.write_uniforms(gpu, f);
+        let scopes = gpu.scopes();
+        let ctx = self.context(f, &cars, [&frame, &reflect_frame], &lighting);
+        let list = self.passes();
+        // the list: the water, the scene's passes, the effects, the labels
+        let scene = 1..=self.passes.len();
+        for &i in self.order.prepare.iter().filter(|i| !scene.contains(i)) {
+            if list[i].enabled(f) {
+                list[i].prepare(gpu, &ctx)?;
+            }
+        }
+        scopes.finish(gpu, "the looks' steps")
+    }
+
+    /// For an embedding: the effects of frame `f` (prepared last) encoded
+    /// over the renderer's radiance and depth, which the embedding filled
+    /// from the host's frame. Returns whether there were any.
+    pub(crate) fn host_encode_effects(
+        &self,
+        gpu: &Gpu,
+        f: &FrameState,
+        enc: &mut wgpu::CommandEncoder,
+    ) -> bool {
+        let Some(effects) = self.effects.as_ref().filter(|e| e.enabled(f)) else {
+            return false;
+        };
+        let (cars, frame, reflect_frame, lighting) = self.write_uniforms(gpu, f);
+        let ctx = self.context(f, &cars, [&frame, &reflect_frame], &lighting);
+        effects.encode(&ctx, enc);
+        true
+    }
+
+    /// The cars of an embedding's host at a time, which the effects' wheel
+    /// emitters read instead of the scene's (none: the scene's).
+    pub(crate) fn set_host_cars(&self, cars: Option<(f32, Vec<CarState>)>) {
+        if let Some(e) = &self.effects
+            && let Ok(mut h) = e.host_cars.lock()
+        {
+            *h = cars;
+        }
+    }
+
+    /// The rain-occlusion map (for an embedding, which draws it from the
+    /// host's depth).
+    pub(crate) fn rain_map(&self) -> &crate::resources::rain_map::RainMap {
+        &self.rain_map
+    }
+
+    /// The render targets (for an embedding, which fills the radiance and
+    /// the depth from the host's frame).
+    pub(crate) fn targets(&self) -> &Targets {
+        &self.targets
+    }
+
+    /// The frame group (group 0: the frame and lighting uniforms).
+    pub(crate) fn frame_group(&self) -> &wgpu::BindGroup {
+        &self.frame_group
+    }
+
     /// What the passes read of frame `f`.
     fn context<'a>(
         &'a self,

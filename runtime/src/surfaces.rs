@@ -133,15 +133,7 @@ pub(crate) struct GroupKit {
 
 impl GroupKit {
     pub(crate) fn new(gpu: &Gpu) -> GroupKit {
-        let sampler = gpu.device.create_sampler(&wgpu::SamplerDescriptor {
-            label: Some("surface sampler"),
-            address_mode_u: wgpu::AddressMode::Repeat,
-            address_mode_v: wgpu::AddressMode::Repeat,
-            mag_filter: wgpu::FilterMode::Linear,
-            min_filter: wgpu::FilterMode::Linear,
-            mipmap_filter: wgpu::MipmapFilterMode::Linear,
-            ..Default::default()
-        });
+        let sampler = crate::material::material_sampler(&gpu.device);
         let white = texel(gpu, "white", [255; 4]);
         // a flat normal map, exact in half floats (128 / 255 is not 0.5)
         let flat = crate::material::upload_texture(

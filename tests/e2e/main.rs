@@ -11,6 +11,7 @@ mod fields;
 mod functions;
 mod golden;
 mod gui;
+mod host;
 mod layers;
 mod lens;
 mod presets;

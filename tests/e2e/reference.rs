@@ -58,6 +58,7 @@ fn view_at(theta: f32) -> FrameState {
         target: Vec3::ZERO,
         up: if theta < 1.0 { Vec3::Z } else { Vec3::Y },
         fov_y: 3.0,
+        projection: None,
     };
     f.extinction = 0.0;
     f.effects = false;

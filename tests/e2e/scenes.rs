@@ -151,6 +151,7 @@ fn a_facade_of_an_imported_scene_is_darker_wet_than_dry() {
         target: Vec3::new(0.0, 3.0, 12.0),
         up: Vec3::Y,
         fov_y: 50.0,
+        projection: None,
     };
     let mut wet = dry;
     wet.weather.wetness = 1.0;
@@ -426,6 +427,7 @@ fn the_ego_camera_drives_and_the_frames_record_its_pose_and_velocity() {
         target: v3(&pose["target"]),
         up: v3(&pose["up"]),
         fov_y: f(&pose["fov_y_deg"]),
+        projection: None,
     };
     let vp = camera.view_proj(64.0 / 36.0);
     for p in [
@@ -586,6 +588,7 @@ fn the_ground_under_a_balcony_stays_dry() {
         target: Vec3::new(0.0, 0.0, 8.0),
         up: Vec3::Y,
         fov_y: 60.0,
+        projection: None,
     };
     dry.reflections = false;
     let mut wet = dry;
@@ -738,6 +741,7 @@ fn cars_drive_a_scene_lane_and_the_ego_camera_rides_it() {
         target: v3(&pose["target"]),
         up: v3(&pose["up"]),
         fov_y: pose["fov_y_deg"].as_f64().unwrap() as f32,
+        projection: None,
     };
     let vp = camera.view_proj(128.0 / 72.0);
     let pixel = |p: Vec3| -> Option<(u32, u32)> {
@@ -810,6 +814,7 @@ fn a_preset_names_its_scene_and_its_bundle_carries_it() {
             target: Vec3::new(0.0, 0.5, 20.0),
             up: Vec3::Y,
             fov_y: 55.0,
+            projection: None,
         },
     )];
     std::fs::create_dir(d.join("scenes")).unwrap();
@@ -1114,6 +1119,7 @@ fn the_traffic_s_cars_are_wet_by_the_wet_layer_over_their_paint() {
         target: car.position + Vec3::new(0.0, 1.45, 0.0),
         up: Vec3::Y,
         fov_y: 40.0,
+        projection: None,
     };
     let mut wet = dry;
     wet.weather.wetness = 1.0;
@@ -1265,6 +1271,7 @@ fn instances_of_a_mesh_draw_as_one_per_square_and_look_as_copies_do() {
         target: Vec3::new(0.0, 1.0, 20.0),
         up: Vec3::Y,
         fov_y: 60.0,
+        projection: None,
     };
     let _g = lock();
     let (a, _) = render(&shared, "dry-asphalt", &state);

@@ -72,14 +72,50 @@ pub(super) fn compile(
         write_atomic(ipath, compiled.interface.to_ron().as_bytes())
             .map_err(|e| io_error("cannot write", ipath, e))?;
     }
-    match output {
-        Some(out) => write_atomic(out, &bytes).map_err(|e| io_error("cannot write", out, e))?,
-        None => {
-            io.out
-                .write_all(&bytes)
-                .and_then(|_| io.out.flush())
-                .map_err(|e| Failure::Usage(format!("cannot write to standard output: {e}")))?;
-        }
+    write_output(io, output, &bytes)
+}
+
+/// `compile --module`: the material as a function for a host's shaders,
+/// and the JSON of what it reads.
+pub(super) fn compile_module(
+    io: &mut Io,
+    path: &Path,
+    output: Option<&Path>,
+    target: Target,
+    interface: Option<&Path>,
+    group: u32,
+) -> Result<(), Failure> {
+    let (_, compiled) = compile_file(io, path)?;
+    let module = rainforge_codegen::host::host_module(&compiled, group).map_err(|e| {
+        let _ = writeln!(io.err, "{}: error: {e}", path.display());
+        Failure::Invalid
+    })?;
+    // what the language cannot hold is a usage error (exit 2)
+    let bytes = module
+        .emit(target)
+        .map_err(|e| Failure::Usage(format!("{}: {e}", path.display())))?;
+    let json_path = interface.map(Path::to_path_buf).or_else(|| {
+        output.map(|o| {
+            let mut name = o.as_os_str().to_owned();
+            name.push(".json");
+            name.into()
+        })
+    });
+    if let Some(j) = &json_path {
+        write_atomic(j, module.interface_json().as_bytes())
+            .map_err(|e| io_error("cannot write", j, e))?;
     }
-    Ok(())
+    write_output(io, output, &bytes)
+}
+
+/// The shader into its file (atomically), or onto standard output.
+fn write_output(io: &mut Io, output: Option<&Path>, bytes: &[u8]) -> Result<(), Failure> {
+    match output {
+        Some(out) => write_atomic(out, bytes).map_err(|e| io_error("cannot write", out, e)),
+        None => io
+            .out
+            .write_all(bytes)
+            .and_then(|_| io.out.flush())
+            .map_err(|e| Failure::Usage(format!("cannot write to standard output: {e}"))),
+    }
 }

@@ -62,6 +62,16 @@ enum Command {
         /// Print compilation statistics on standard error.
         #[arg(long)]
         stats: bool,
+        /// Write the material as a function for another renderer's shaders:
+        /// the contract's structs, the helpers and `fn material`, with no
+        /// entry point and no binding of rainforge's; its resources in one
+        /// bind group (--group). What each binding holds is written as JSON
+        /// to --interface, or beside -o as FILE.json.
+        #[arg(long, conflicts_with = "entry")]
+        module: bool,
+        /// The bind group a --module's resources are declared in.
+        #[arg(long, default_value_t = 1, requires = "module", value_parser = clap::value_parser!(u32).range(0..=7))]
+        group: u32,
     },
     /// Check graphs, presets and bundles: structure, types, cycles, values,
     /// hashes, and naga validation.
@@ -133,15 +143,27 @@ fn dispatch(args: impl IntoIterator<Item = OsString>, io: &mut Io) -> Result<(),
             interface,
             entry,
             stats,
-        } => compile::compile(
-            io,
-            &file,
-            output.as_deref(),
-            target.into(),
-            interface.as_deref(),
-            entry.as_deref(),
-            stats,
-        ),
+            module,
+            group,
+        } => match module {
+            true => compile::compile_module(
+                io,
+                &file,
+                output.as_deref(),
+                target.into(),
+                interface.as_deref(),
+                group,
+            ),
+            false => compile::compile(
+                io,
+                &file,
+                output.as_deref(),
+                target.into(),
+                interface.as_deref(),
+                entry.as_deref(),
+                stats,
+            ),
+        },
         Command::Validate { files } => validate::validate(io, &files),
         Command::Nodes { query } => nodes::nodes(io, &query.join(" ")),
         Command::Presets { command } => presets::presets(io, command),

@@ -274,13 +274,7 @@ impl RainMap {
         if *drawn == Some(place) {
             return Ok(());
         }
-        let vp = place.view_proj(self.kind.half_side());
-        let d = place.direction();
-        let u = RainMapUniform {
-            view_proj: vp.to_cols_array_2d(),
-            params: [TEXELS as f32, 1.0, 2.0 * HEIGHT_M / -d.y, 0.0],
-            fall: [d.x, d.y, d.z, 0.0],
-        };
+        let (vp, u) = self.uniform_of(&place);
         let device = &gpu.device;
         let draw_uniform = device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
             label: Some("rain map draw"),
@@ -299,22 +293,7 @@ impl RainMap {
             label: Some("rain map"),
         });
         {
-            // cleared to the far end: the open sky
-            let colour = wgpu::RenderPassColorAttachment {
-                view: &self.view,
-                resolve_target: None,
-                depth_slice: None,
-                ops: wgpu::Operations {
-                    load: wgpu::LoadOp::Clear(wgpu::Color::WHITE),
-                    store: wgpu::StoreOp::Store,
-                },
-            };
-            let mut pass = crate::gpu::begin(
-                &mut enc,
-                "rain map",
-                &[Some(colour)],
-                crate::gpu::clear_depth(&self.depth),
-            );
+            let mut pass = self.begin(&mut enc, "rain map");
             pass.set_pipeline(&self.pipeline);
             pass.set_bind_group(0, &group, &[]);
             // no level coarser than a texel
@@ -328,6 +307,41 @@ impl RainMap {
             .fetch_add(1, std::sync::atomic::Ordering::Relaxed);
         *drawn = Some(place);
         Ok(())
+    }
+
+    /// The map's projection at `place`, and its uniform.
+    fn uniform_of(&self, place: &Placement) -> (Mat4, RainMapUniform) {
+        let vp = place.view_proj(self.kind.half_side());
+        let d = place.direction();
+        let u = RainMapUniform {
+            view_proj: vp.to_cols_array_2d(),
+            params: [TEXELS as f32, 1.0, 2.0 * HEIGHT_M / -d.y, 0.0],
+            fall: [d.x, d.y, d.z, 0.0],
+        };
+        (vp, u)
+    }
+
+    /// A pass drawing the map, cleared to the far end: the open sky.
+    fn begin<'e>(
+        &self,
+        enc: &'e mut wgpu::CommandEncoder,
+        label: &'static str,
+    ) -> wgpu::RenderPass<'e> {
+        let colour = wgpu::RenderPassColorAttachment {
+            view: &self.view,
+            resolve_target: None,
+            depth_slice: None,
+            ops: wgpu::Operations {
+                load: wgpu::LoadOp::Clear(wgpu::Color::WHITE),
+                store: wgpu::StoreOp::Store,
+            },
+        };
+        crate::gpu::begin(
+            enc,
+            label,
+            &[Some(colour)],
+            crate::gpu::clear_depth(&self.depth),
+        )
     }
 
     /// The frame group's entries for the map (bindings 6 and 7; the sun's
@@ -380,4 +394,187 @@ pub(crate) fn layout_entries_of(
             count: None,
         },
     ]
+}
+
+/// Grid cells across the host's depth a [`DepthMesh`] draws (and down:
+/// in proportion to the frame).
+pub const DEPTH_MESH_COLUMNS: u32 = 192;
+
+/// The rain map drawn from another renderer's depth ([`crate::looks`]):
+/// the host's depth, unprojected, as a mesh of a grid over its frame,
+/// seen along the fall as the scene's surfaces are. A cell whose corners
+/// lie at distances more than a quarter apart spans an edge (a car's
+/// outline against the road behind it), and is left out, as is the sky.
+pub(crate) struct DepthMesh {
+    pipeline: wgpu::RenderPipeline,
+    layout: wgpu::BindGroupLayout,
+    uniform: wgpu::Buffer,
+}
+
+#[repr(C)]
+#[derive(Clone, Copy, Pod, Zeroable)]
+struct DepthMeshUniform {
+    map_view_proj: [[f32; 4]; 4],
+    inv_view_proj: [[f32; 4]; 4],
+    /// x, y: grid columns and rows; z, w: the depth's size in pixels.
+    grid: [f32; 4],
+    /// xyz: the host's camera.
+    eye: [f32; 4],
+}
+
+const DEPTH_MESH_SHADER: &str = r#"
+struct DepthMeshDraw {
+    map_view_proj: mat4x4<f32>,
+    inv_view_proj: mat4x4<f32>,
+    grid: vec4<f32>,
+    eye: vec4<f32>,
+}
+@group(0) @binding(0) var<uniform> d: DepthMeshDraw;
+@group(0) @binding(1) var host_depth: texture_depth_2d;
+
+// The world position under grid corner c; w: 1 where the depth holds a
+// surface (not the far plane).
+fn corner(c: vec2<u32>) -> vec4<f32> {
+    let size = d.grid.zw;
+    let px = min(vec2<f32>(c) / d.grid.xy * size, size - vec2<f32>(1.0));
+    let z = textureLoad(host_depth, vec2<i32>(px), 0);
+    let centre = (px + vec2<f32>(0.5)) / size;
+    let ndc = vec4<f32>(centre.x * 2.0 - 1.0, 1.0 - centre.y * 2.0, z, 1.0);
+    let w = d.inv_view_proj * ndc;
+    return vec4<f32>(w.xyz / w.w, select(0.0, 1.0, z < 1.0));
+}
+
+@vertex
+fn vs_depth_mesh(@builtin(vertex_index) i: u32) -> @builtin(position) vec4<f32> {
+    let tri = i / 3u;
+    let cell = tri / 2u;
+    let cols = u32(d.grid.x);
+    let a = vec2<u32>(cell % cols, cell / cols);
+    var c = array<vec2<u32>, 3>(a, a + vec2<u32>(1u, 0u), a + vec2<u32>(0u, 1u));
+    if tri % 2u == 1u {
+        c = array<vec2<u32>, 3>(a + vec2<u32>(1u, 0u), a + vec2<u32>(1u, 1u), a + vec2<u32>(0u, 1u));
+    }
+    let p0 = corner(c[0]);
+    let p1 = corner(c[1]);
+    let p2 = corner(c[2]);
+    let r0 = distance(p0.xyz, d.eye.xyz);
+    let r1 = distance(p1.xyz, d.eye.xyz);
+    let r2 = distance(p2.xyz, d.eye.xyz);
+    let near = min(r0, min(r1, r2));
+    let far = max(r0, max(r1, r2));
+    let whole = p0.w * p1.w * p2.w > 0.5 && far < near * 1.25;
+    var p = array<vec3<f32>, 3>(p0.xyz, p1.xyz, p2.xyz);
+    // a cell left out: its three corners at one point outside the map
+    let out = vec4<f32>(2.0, 2.0, 2.0, 1.0);
+    return select(out, d.map_view_proj * vec4<f32>(p[i % 3u], 1.0), whole);
+}
+
+@fragment
+fn fs_depth_mesh(@builtin(position) p: vec4<f32>) -> @location(0) vec4<f32> {
+    return vec4<f32>(p.z, 0.0, 0.0, 1.0);
+}
+"#;
+
+impl DepthMesh {
+    pub(crate) fn new(gpu: &Gpu) -> Result<DepthMesh, RenderError> {
+        let device = &gpu.device;
+        gpu.checked("the rain map of the host's depth", || {
+            let layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
+                label: Some("host depth mesh"),
+                entries: &[
+                    crate::gpu::uniform_entry(0),
+                    wgpu::BindGroupLayoutEntry {
+                        binding: 1,
+                        visibility: wgpu::ShaderStages::VERTEX,
+                        ty: wgpu::BindingType::Texture {
+                            sample_type: wgpu::TextureSampleType::Depth,
+                            view_dimension: wgpu::TextureViewDimension::D2,
+                            multisampled: false,
+                        },
+                        count: None,
+                    },
+                ],
+            });
+            let module = crate::gpu::module(device, "host depth mesh", DEPTH_MESH_SHADER.into());
+            let pipeline = crate::gpu::pipeline(
+                device,
+                crate::gpu::PipelineSpec {
+                    label: "host depth mesh",
+                    module: &module,
+                    vs: "vs_depth_mesh",
+                    fs: "fs_depth_mesh",
+                    buffers: &[],
+                    layouts: &[Some(&layout)],
+                    targets: &[Some(FORMAT.into())],
+                    depth: crate::gpu::depth_state(true, wgpu::CompareFunction::Less),
+                },
+            );
+            let uniform = device.create_buffer(&wgpu::BufferDescriptor {
+                label: Some("host depth mesh"),
+                size: std::mem::size_of::<DepthMeshUniform>() as u64,
+                usage: wgpu::BufferUsages::UNIFORM | wgpu::BufferUsages::COPY_DST,
+                mapped_at_creation: false,
+            });
+            DepthMesh {
+                pipeline,
+                layout,
+                uniform,
+            }
+        })
+    }
+}
+
+impl RainMap {
+    /// Encodes the map of frame `f` drawn from a host's depth (`depth`, of
+    /// `size` pixels, seen through the frame's camera): what the effects'
+    /// next steps collide with. The map's projection is written now.
+    pub(crate) fn encode_from_depth(
+        &self,
+        gpu: &Gpu,
+        enc: &mut wgpu::CommandEncoder,
+        f: &FrameState,
+        mesh: &DepthMesh,
+        depth: &wgpu::TextureView,
+        size: (u32, u32),
+    ) {
+        let place = Placement::of(f, self.kind);
+        let (vp, u) = self.uniform_of(&place);
+        let (w, h) = size;
+        let rows = (DEPTH_MESH_COLUMNS * h).div_ceil(w.max(1)).max(1);
+        let camera = f.camera.view_proj(w as f32 / h.max(1) as f32);
+        let eye = f.camera.position;
+        let m = DepthMeshUniform {
+            map_view_proj: vp.to_cols_array_2d(),
+            inv_view_proj: camera.inverse().to_cols_array_2d(),
+            grid: [DEPTH_MESH_COLUMNS as f32, rows as f32, w as f32, h as f32],
+            eye: [eye.x, eye.y, eye.z, 0.0],
+        };
+        gpu.queue
+            .write_buffer(&mesh.uniform, 0, bytemuck::bytes_of(&m));
+        gpu.queue
+            .write_buffer(&self.uniform, 0, bytemuck::bytes_of(&u));
+        let group = gpu.device.create_bind_group(&wgpu::BindGroupDescriptor {
+            label: Some("host depth mesh"),
+            layout: &mesh.layout,
+            entries: &[
+                wgpu::BindGroupEntry {
+                    binding: 0,
+                    resource: mesh.uniform.as_entire_binding(),
+                },
+                wgpu::BindGroupEntry {
+                    binding: 1,
+                    resource: wgpu::BindingResource::TextureView(depth),
+                },
+            ],
+        });
+        let mut pass = self.begin(enc, "rain map of the host's depth");
+        pass.set_pipeline(&mesh.pipeline);
+        pass.set_bind_group(0, &group, &[]);
+        pass.draw(0..DEPTH_MESH_COLUMNS * rows * 6, 0..1);
+        drop(pass);
+        self.draws
+            .fetch_add(1, std::sync::atomic::Ordering::Relaxed);
+        // the scene's own drawing (none in a host) would start again
+        *self.drawn.lock().unwrap_or_else(|e| e.into_inner()) = None;
+    }
 }

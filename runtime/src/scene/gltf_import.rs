@@ -282,6 +282,7 @@ pub fn import_with(path: &Path, limits: &Limits) -> Result<Imported, ImportError
                             target: position + forward,
                             up,
                             fov_y,
+                            projection: None,
                         },
                     ));
                 }
@@ -563,6 +564,7 @@ fn camera_animations(
                         target: position + forward,
                         up,
                         fov_y: *fov_y,
+                        projection: None,
                     },
                 )
             })

@@ -84,6 +84,11 @@ pub struct Camera {
     pub up: Vec3,
     /// Vertical field of view, degrees.
     pub fov_y: f32,
+    /// A projection of the camera's own (clip depth 0 at the near plane to
+    /// 1 at the far one, as wgpu's): a host renderer's, or a recorded
+    /// camera's intrinsics. None: the perspective of `fov_y` at the frame's
+    /// aspect, from [`NEAR_M`] to [`FAR_M`].
+    pub projection: Option<Mat4>,
 }
 
 impl Camera {
@@ -120,6 +125,7 @@ impl Camera {
                 target: Vec3::new(1.75, 0.0, 3.0),
                 up: Vec3::Y,
                 fov_y: 50.0,
+                projection: None,
             });
         }
         match effect.emitter.as_str() {
@@ -128,6 +134,7 @@ impl Camera {
                 target: Vec3::new(1.75, 0.35, 16.0),
                 up: Vec3::Y,
                 fov_y: 55.0,
+                projection: None,
             }),
             "lights" => {
                 let lights = lights();
@@ -144,6 +151,7 @@ impl Camera {
                     target: lamp.position,
                     up: Vec3::Y,
                     fov_y: 45.0,
+                    projection: None,
                 })
             }
             _ => None,
@@ -157,25 +165,48 @@ impl Camera {
                 target: Vec3::new(1.6, 0.85, 30.0),
                 up: Vec3::Y,
                 fov_y: 55.0,
+                projection: None,
             },
             CameraPreset::Roadside => Camera {
                 position: Vec3::new(-5.2, 1.7, 6.0),
                 target: Vec3::new(1.5, 0.2, 28.0),
                 up: Vec3::Y,
                 fov_y: 55.0,
+                projection: None,
             },
             CameraPreset::Top => Camera {
                 position: Vec3::new(0.0, 25.0, 20.0),
                 target: Vec3::new(0.0, 0.0, 20.0),
                 up: Vec3::Z,
                 fov_y: 40.0,
+                projection: None,
             },
         }
     }
 
     pub fn view_proj(&self, aspect: f32) -> Mat4 {
-        let proj = Mat4::perspective_rh(self.fov_y.to_radians(), aspect, NEAR_M, FAR_M);
+        let proj = self.projection.unwrap_or_else(|| {
+            Mat4::perspective_rh(self.fov_y.to_radians(), aspect, NEAR_M, FAR_M)
+        });
         proj * Mat4::look_at_rh(self.position, self.target, self.up)
+    }
+
+    /// The camera of a view matrix (world to view, right-handed, looking
+    /// down -z) and a projection: where it is, what it looks at, its up,
+    /// the vertical field of view the projection gives.
+    pub fn of_matrices(view: Mat4, projection: Mat4) -> Camera {
+        let world = view.inverse();
+        let position = world.w_axis.truncate();
+        let forward = -world.z_axis.truncate().normalize_or(Vec3::NEG_Z);
+        let up = world.y_axis.truncate().normalize_or(Vec3::Y);
+        let fov_y = (2.0 * (1.0 / projection.y_axis.y.abs().max(1e-6)).atan()).to_degrees();
+        Camera {
+            position,
+            target: position + forward,
+            up,
+            fov_y,
+            projection: Some(projection),
+        }
     }
 }
 

@@ -83,6 +83,7 @@ impl CameraRig {
                         target: ahead + Vec3::Y * 0.85,
                         up: Vec3::Y,
                         fov_y: *fov_y,
+                        projection: None,
                     },
                     velocity: forward * *speed,
                 }
@@ -123,6 +124,7 @@ fn path_pose(keys: &[(f32, Camera)], t: f32) -> Camera {
                 target: a.target.lerp(b.target, s),
                 up: a.up.lerp(b.up, s).normalize_or(Vec3::Y),
                 fov_y: a.fov_y + (b.fov_y - a.fov_y) * s,
+                projection: None,
             };
         }
     }
@@ -194,6 +196,7 @@ pub fn parse_path(text: &str) -> Result<CameraRig, String> {
                 target,
                 up: Vec3::Y,
                 fov_y: fov,
+                projection: None,
             },
         ));
     }
@@ -419,5 +422,6 @@ pub fn bounds_view((lo, hi): (Vec3, Vec3)) -> Camera {
         target: centre,
         up: Vec3::Y,
         fov_y,
+        projection: None,
     }
 }

@@ -106,6 +106,7 @@ pub fn side_street() -> Scene {
                 target: Vec3::new(-0.6, 1.0, 30.0),
                 up: Vec3::Y,
                 fov_y: 50.0,
+                projection: None,
             },
         )],
         ..Default::default()

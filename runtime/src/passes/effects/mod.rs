@@ -33,6 +33,9 @@ pub use parts::{EffectModule, EffectStats, MAX_GAP_S, ParticleData};
 pub struct EffectsPass {
     effects: Vec<Effect>,
     cars: Vec<CarSpec>,
+    /// The cars of an embedding's host at a time, instead of the scene's:
+    /// where they are at each step, moved on by their velocities.
+    pub(crate) host_cars: std::sync::Mutex<Option<(f32, Vec<crate::scene::traffic::CarState>)>>,
     /// The scene's fixed lights (street lamps).
     lights: Vec<crate::scene::Light>,
     tonemap: wgpu::RenderPipeline,
@@ -162,6 +165,7 @@ impl EffectsPass {
             lens_sampler,
             effects,
             cars: cars.to_vec(),
+            host_cars: Default::default(),
             lights: lights.to_vec(),
             tonemap,
             tonemap_layout,

@@ -322,14 +322,29 @@ impl EffectsPass {
         u.rain[2] = f32::from(u8::from(f.full_rain_detail));
         // the cars nearest the camera, in the order of the scene (a
         // source keeps its index from step to step)
-        let mut states: Vec<_> = self
-            .cars
-            .iter()
-            .map(|c| {
-                c.with_speed(f.car_speed_kmh)
-                    .at(step_time as f32, f.water_film_mm)
-            })
-            .collect();
+        let host = self.host_cars.lock().ok().and_then(|h| h.clone());
+        let mut states: Vec<_> = match host {
+            // a host's cars, moved on to the step's time
+            Some((at, cars)) => cars
+                .into_iter()
+                .map(|mut c| {
+                    let d = c.velocity * (step_time as f32 - at);
+                    c.position += d;
+                    for w in &mut c.wheels {
+                        w.contact += d;
+                    }
+                    c
+                })
+                .collect(),
+            None => self
+                .cars
+                .iter()
+                .map(|c| {
+                    c.with_speed(f.car_speed_kmh)
+                        .at(step_time as f32, f.water_film_mm)
+                })
+                .collect(),
+        };
         states.sort_by(|a, b| {
             a.position
                 .distance_squared(cam.position)
