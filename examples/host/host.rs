@@ -558,7 +558,8 @@ pub fn render(o: &Options) -> Result<Frame, Box<dyn std::error::Error>> {
         }
         queue.submit([enc.finish()]);
     }
-    let image = read_back(&device, &queue, &output, w, h)?;
+    let image = image::RgbaImage::from_raw(w, h, read_back(&device, &queue, &output, 4)?)
+        .expect("the whole image");
     // the block's outline and the horizon, by the host's own camera
     let vp = projection * view;
     let screen = |p: Vec3| {
@@ -596,14 +597,16 @@ pub fn render(o: &Options) -> Result<Frame, Box<dyn std::error::Error>> {
     })
 }
 
-fn read_back(
+/// A texture's texels read back, row by row without padding
+/// (`texel` bytes each).
+pub fn read_back(
     device: &wgpu::Device,
     queue: &wgpu::Queue,
     texture: &wgpu::Texture,
-    w: u32,
-    h: u32,
-) -> Result<image::RgbaImage, Box<dyn std::error::Error>> {
-    let row = (4 * w).div_ceil(256) * 256;
+    texel: u32,
+) -> Result<Vec<u8>, Box<dyn std::error::Error>> {
+    let (w, h) = (texture.width(), texture.height());
+    let row = (texel * w).div_ceil(256) * 256;
     let buffer = device.create_buffer(&wgpu::BufferDescriptor {
         label: Some("host readback"),
         size: (row * h) as u64,
@@ -631,10 +634,10 @@ fn read_back(
     buffer.slice(..).map_async(wgpu::MapMode::Read, |_| {});
     device.poll(wgpu::PollType::wait_indefinitely())?;
     let data = buffer.slice(..).get_mapped_range()?.to_vec();
-    let mut pixels = Vec::with_capacity((4 * w * h) as usize);
+    let mut texels = Vec::with_capacity((texel * w * h) as usize);
     for y in 0..h {
         let start = (y * row) as usize;
-        pixels.extend_from_slice(&data[start..start + (4 * w) as usize]);
+        texels.extend_from_slice(&data[start..start + (texel * w) as usize]);
     }
-    Ok(image::RgbaImage::from_raw(w, h, pixels).expect("the whole image"))
+    Ok(texels)
 }

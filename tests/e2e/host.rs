@@ -266,3 +266,300 @@ fn the_looks_refuse_a_draw_before_a_frame_is_prepared() {
         .to_string();
     assert!(e.contains("prepare"), "{e}");
 }
+
+/// A test shader of its own that calls the `--module` function and writes
+/// what rainforge's G-buffer entry point writes, from the same inputs.
+const OWN_SHADER: &str = r#"
+struct TestFrame {
+    view_proj: mat4x4<f32>,
+    camera_time: vec4<f32>,
+    weather: vec4<f32>,
+    wind: vec4<f32>,
+    rain: vec4<f32>,
+}
+@group(0) @binding(0) var<uniform> test_frame: TestFrame;
+
+struct TestIn {
+    @location(0) position: vec3<f32>,
+    @location(1) normal: vec3<f32>,
+    @location(2) uv: vec2<f32>,
+    @location(3) tangent: vec4<f32>,
+}
+struct TestOut {
+    @builtin(position) clip: vec4<f32>,
+    @location(0) world: vec3<f32>,
+    @location(1) uv: vec2<f32>,
+    @location(2) normal: vec3<f32>,
+    @location(3) tangent: vec4<f32>,
+}
+@vertex
+fn test_vs(v: TestIn) -> TestOut {
+    return TestOut(test_frame.view_proj * vec4<f32>(v.position, 1.0), v.position, v.uv, v.normal, v.tangent);
+}
+
+struct TestTargets {
+    @location(0) a: vec4<f32>,
+    @location(1) b: vec4<f32>,
+    @location(2) c: vec4<f32>,
+    @location(3) d: vec4<f32>,
+}
+@fragment
+fn test_fs(v: TestOut) -> TestTargets {
+    let n = normalize(v.normal);
+    let f = test_frame;
+    let m = material(MaterialInput(v.world, v.uv, n, normalize(f.camera_time.xyz - v.world), f.camera_time.w,
+        Weather(f.weather.x, f.weather.y, f.weather.z, f.wind.xy, f.rain.x, f.rain.y)));
+    let t = normalize(v.tangent.xyz - n * dot(n, v.tangent.xyz));
+    let b = cross(n, t) * v.tangent.w;
+    let wn = normalize(t * m.normal.x + b * m.normal.y + n * m.normal.z);
+    return TestTargets(
+        vec4<f32>(m.base_color, saturate(m.metallic)),
+        vec4<f32>(wn * 0.5 + 0.5, saturate(m.roughness)),
+        vec4<f32>(m.emission, saturate(m.wetness)),
+        vec4<f32>(max(m.water_depth, 0.0), 1.0, 0.0, 0.0),
+    );
+}
+"#;
+
+/// An IEEE half float's value.
+fn half_to_f32(h: u16) -> f32 {
+    let sign = if h >> 15 == 1 { -1.0 } else { 1.0 };
+    let exp = ((h >> 10) & 0x1f) as i32;
+    let frac = (h & 0x3ff) as f32;
+    sign * match exp {
+        0 => frac * 2f32.powi(-24),
+        31 => f32::INFINITY,
+        e => (1.0 + frac / 1024.0) * 2f32.powi(e - 15),
+    }
+}
+
+/// Draws a ground quad filling a 64x36 frame with a pipeline of `wgsl`
+/// (entry points `vs`, `fs`) into four float targets, and reads them.
+fn draw_ground(
+    gpu: &rainforge_runtime::Gpu,
+    wgsl: &str,
+    (vs, fs): (&str, &str),
+    material: &rainforge_runtime::HostMaterial,
+    frame: &wgpu::Buffer,
+) -> Vec<f32> {
+    use wgpu::util::DeviceExt;
+    let device = &gpu.device;
+    let module = device.create_shader_module(wgpu::ShaderModuleDescriptor {
+        label: Some("test ground"),
+        source: wgpu::ShaderSource::Wgsl(wgsl.into()),
+    });
+    let frame_layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
+        label: None,
+        entries: &[wgpu::BindGroupLayoutEntry {
+            binding: 0,
+            visibility: wgpu::ShaderStages::VERTEX | wgpu::ShaderStages::FRAGMENT,
+            ty: wgpu::BindingType::Buffer {
+                ty: wgpu::BufferBindingType::Uniform,
+                has_dynamic_offset: false,
+                min_binding_size: None,
+            },
+            count: None,
+        }],
+    });
+    let frame_group = device.create_bind_group(&wgpu::BindGroupDescriptor {
+        label: None,
+        layout: &frame_layout,
+        entries: &[wgpu::BindGroupEntry {
+            binding: 0,
+            resource: frame.as_entire_binding(),
+        }],
+    });
+    let layout = device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
+        label: None,
+        bind_group_layouts: &[Some(&frame_layout), Some(&material.layout)],
+        immediate_size: 0,
+    });
+    // half floats: four targets of 32-bit floats pass the bytes a sample
+    // may have
+    let format = wgpu::TextureFormat::Rgba16Float;
+    let targets: Vec<_> = (0..4)
+        .map(|_| Some(wgpu::ColorTargetState::from(format)))
+        .collect();
+    let pipeline = device.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
+        label: None,
+        layout: Some(&layout),
+        vertex: wgpu::VertexState {
+            module: &module,
+            entry_point: Some(vs),
+            compilation_options: Default::default(),
+            buffers: &[Some(wgpu::VertexBufferLayout {
+                array_stride: rainforge_runtime::VERTEX_STRIDE,
+                step_mode: wgpu::VertexStepMode::Vertex,
+                attributes: &wgpu::vertex_attr_array![0 => Float32x3, 1 => Float32x3, 2 => Float32x2, 3 => Float32x4],
+            })],
+        },
+        primitive: wgpu::PrimitiveState::default(),
+        depth_stencil: None,
+        multisample: Default::default(),
+        fragment: Some(wgpu::FragmentState {
+            module: &module,
+            entry_point: Some(fs),
+            compilation_options: Default::default(),
+            targets: &targets,
+        }),
+        multiview_mask: None,
+        cache: None,
+    });
+    // the ground x 0..8, z 0..4.5 m, its uv in metres, tangent +x
+    let corner = |x: f32, z: f32| [x, 0.0, z, 0.0, 1.0, 0.0, x, z, 1.0, 0.0, 0.0, 1.0];
+    let vertices: Vec<f32> = [
+        (0.0, 0.0),
+        (8.0, 0.0),
+        (8.0, 4.5),
+        (0.0, 0.0),
+        (8.0, 4.5),
+        (0.0, 4.5),
+    ]
+    .iter()
+    .flat_map(|&(x, z)| corner(x, z))
+    .collect();
+    let vb = device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
+        label: None,
+        contents: bytemuck::cast_slice(&vertices),
+        usage: wgpu::BufferUsages::VERTEX,
+    });
+    let textures: Vec<wgpu::Texture> = (0..4)
+        .map(|_| {
+            device.create_texture(&wgpu::TextureDescriptor {
+                label: None,
+                size: wgpu::Extent3d {
+                    width: 64,
+                    height: 36,
+                    depth_or_array_layers: 1,
+                },
+                mip_level_count: 1,
+                sample_count: 1,
+                dimension: wgpu::TextureDimension::D2,
+                format,
+                usage: wgpu::TextureUsages::RENDER_ATTACHMENT | wgpu::TextureUsages::COPY_SRC,
+                view_formats: &[],
+            })
+        })
+        .collect();
+    let views: Vec<_> = textures
+        .iter()
+        .map(|t| t.create_view(&Default::default()))
+        .collect();
+    let attachments: Vec<_> = views
+        .iter()
+        .map(|view| {
+            Some(wgpu::RenderPassColorAttachment {
+                view,
+                depth_slice: None,
+                resolve_target: None,
+                ops: wgpu::Operations {
+                    load: wgpu::LoadOp::Clear(wgpu::Color::TRANSPARENT),
+                    store: wgpu::StoreOp::Store,
+                },
+            })
+        })
+        .collect();
+    let mut enc = device.create_command_encoder(&Default::default());
+    {
+        let mut pass = enc.begin_render_pass(&wgpu::RenderPassDescriptor {
+            label: None,
+            color_attachments: &attachments,
+            depth_stencil_attachment: None,
+            timestamp_writes: None,
+            occlusion_query_set: None,
+            multiview_mask: None,
+        });
+        pass.set_pipeline(&pipeline);
+        pass.set_bind_group(0, &frame_group, &[]);
+        pass.set_bind_group(material.group_index(), &material.group, &[]);
+        pass.set_vertex_buffer(0, vb.slice(..));
+        pass.draw(0..6, 0..1);
+    }
+    gpu.queue.submit([enc.finish()]);
+    if let Some(e) = gpu.take_uncaptured() {
+        panic!("{e}");
+    }
+    textures
+        .iter()
+        .flat_map(|t| {
+            let bytes = host_example::read_back(device, &gpu.queue, t, 8).unwrap();
+            bytes
+                .chunks_exact(2)
+                .map(|h| half_to_f32(u16::from_le_bytes([h[0], h[1]])))
+                .collect::<Vec<f32>>()
+        })
+        .collect()
+}
+
+#[test]
+fn the_module_in_a_shader_of_ones_own_gives_what_rainforge_s_material_pass_gives() {
+    use wgpu::util::DeviceExt;
+    let gpu = crate::render::gpu();
+    let source = rainforge_runtime::preset::resolve_source("wet-asphalt").unwrap();
+    assert!(
+        !source.material.interface.textures.is_empty(),
+        "a material with textures"
+    );
+    let targets = rainforge_runtime::LooksTargets {
+        color: wgpu::TextureFormat::Rgba16Float,
+        depth: wgpu::TextureFormat::Depth32Float,
+        width: 64,
+        height: 36,
+    };
+    let looks =
+        rainforge_runtime::Looks::of_source(&gpu.device, &gpu.queue, targets, &source).unwrap();
+    let material = looks.material(1).unwrap();
+    // the frame: the ground seen from above, filling the frame; a wet
+    // weather, as the runtime's `Frame` lays it out
+    let view_proj = glam::Mat4::from_cols(
+        glam::Vec4::new(0.25, 0.0, 0.0, 0.0),
+        glam::Vec4::ZERO,
+        glam::Vec4::new(0.0, 1.0 / 2.25, 0.0, 0.0),
+        glam::Vec4::new(-1.0, -1.0, 0.5, 1.0),
+    );
+    let mut words: Vec<f32> = view_proj.to_cols_array().to_vec();
+    words.extend([
+        4.0, 6.0, 2.25, 3.0, 5.0, 0.8, 0.3, 0.0, 1.0, 0.5, 0.0, 0.0, 1.0, 0.4, 0.0, 0.0,
+    ]);
+    let frame = gpu
+        .device
+        .create_buffer_init(&wgpu::util::BufferInitDescriptor {
+            label: None,
+            contents: bytemuck::cast_slice(&words),
+            usage: wgpu::BufferUsages::UNIFORM,
+        });
+    let own = draw_ground(
+        gpu,
+        &format!("{}{OWN_SHADER}", material.module.wgsl),
+        ("test_vs", "test_fs"),
+        &material,
+        &frame,
+    );
+    // rainforge's own material pass: the compiled module, its vertex stage
+    // and G-buffer entry point
+    let rainforge = draw_ground(
+        gpu,
+        &rainforge_runtime::linked_source(&source.material.wgsl),
+        (
+            rainforge_runtime::VERTEX_ENTRY,
+            rainforge_codegen::contract::FRAGMENT_ENTRY,
+        ),
+        &material,
+        &frame,
+    );
+    assert_eq!(own.len(), rainforge.len());
+    let worst = own
+        .iter()
+        .zip(&rainforge)
+        .map(|(a, b)| (a - b).abs())
+        .fold(0.0f32, f32::max);
+    assert!(worst < 1e-3, "the two differ by {worst}");
+    // and what they agree on is a textured, wet surface, not a constant
+    let albedo: Vec<f32> = own[..64 * 36 * 4].chunks(4).map(|p| p[0]).collect();
+    let (lo, hi) = albedo
+        .iter()
+        .fold((f32::MAX, f32::MIN), |(l, h), v| (l.min(*v), h.max(*v)));
+    assert!(hi - lo > 0.01, "albedo {lo}..{hi}");
+    let wetness = own[2 * 64 * 36 * 4 + 3];
+    assert!(wetness > 0.1, "wetness {wetness}");
+}
