@@ -8,6 +8,7 @@
 //! [`library`] holds the built-in presets; [`carla`] maps to and from
 //! CARLA's weather parameters.
 
+pub mod augment;
 pub mod base;
 pub mod bundle;
 pub mod carla;

@@ -290,6 +290,18 @@ pub(crate) fn read_texture(
     h: u32,
     bytes_per_pixel: u32,
 ) -> Result<Vec<u8>, RenderError> {
+    read_texture_layer(gpu, texture, w, h, bytes_per_pixel, 0)
+}
+
+/// Copies layer `layer` of a texture to the CPU as tightly packed rows.
+pub(crate) fn read_texture_layer(
+    gpu: &Gpu,
+    texture: &wgpu::Texture,
+    w: u32,
+    h: u32,
+    bytes_per_pixel: u32,
+    layer: u32,
+) -> Result<Vec<u8>, RenderError> {
     let row = bytes_per_pixel * w;
     let padded =
         row.div_ceil(wgpu::COPY_BYTES_PER_ROW_ALIGNMENT) * wgpu::COPY_BYTES_PER_ROW_ALIGNMENT;
@@ -302,7 +314,11 @@ pub(crate) fn read_texture(
                 wgpu::TexelCopyTextureInfo {
                     texture,
                     mip_level: 0,
-                    origin: wgpu::Origin3d::ZERO,
+                    origin: wgpu::Origin3d {
+                        x: 0,
+                        y: 0,
+                        z: layer,
+                    },
                     aspect: wgpu::TextureAspect::All,
                 },
                 wgpu::TexelCopyBufferInfo {

@@ -26,6 +26,7 @@
 //! one naga module, so a vertex stage and a material that link here agree on
 //! every location and type.
 
+pub mod augment;
 pub mod bake;
 pub mod bench;
 pub mod dataset;
@@ -45,7 +46,7 @@ pub mod targets;
 pub use frame::uniforms;
 pub use scene::traffic;
 
-pub use looks::{HostCar, HostFrame, HostLighting, HostMaterial, Looks, LooksTargets};
+pub use looks::{HostCar, HostFrame, HostLighting, HostMaterial, Looks, LooksTargets, Masks};
 pub use renderer::{FrameState, Gpu, Material, RenderError, Renderer};
 pub use scene::{Camera, CameraPreset, Scene, SceneOptions};
 

@@ -114,6 +114,18 @@ impl HostFrame {
     }
 }
 
+/// What the effects of the last frame drawn cover, per pixel, row by row:
+/// the opacity of the world's effects (rain, splashes, spray: 1 - what
+/// they let through of the host's frame) and of the drops on the glass
+/// (the lens effects, drawn over them).
+#[derive(Debug, Clone, PartialEq)]
+pub struct Masks {
+    pub width: u32,
+    pub height: u32,
+    pub rain: Vec<f32>,
+    pub lens: Vec<f32>,
+}
+
 /// The light of a frame in the looks' units, for a host that lights its
 /// own scene as rainforge lights the rain: the sun, the sky's ambient
 /// light from above, the horizon and the ground, and the exposure
@@ -163,6 +175,8 @@ pub struct Looks {
     state: Option<FrameState>,
     /// The time of the last frame prepared.
     last_time: Option<f32>,
+    /// The seed the effects start from (again, at a cut).
+    seed: std::sync::atomic::AtomicU64,
 }
 
 impl Looks {
@@ -233,6 +247,7 @@ impl Looks {
             mesh,
             state: None,
             last_time: None,
+            seed: preset.seed.into(),
         })
     }
 
@@ -257,7 +272,15 @@ impl Looks {
     /// Starts the effects and the water again at the next frame, their
     /// random numbers drawn from `seed`.
     pub fn restart(&self, seed: u64) {
+        self.seed.store(seed, std::sync::atomic::Ordering::Relaxed);
         self.renderer.restart(seed);
+    }
+
+    /// Each effect's figures at the last frame (waits for the GPU).
+    pub fn effect_stats(
+        &self,
+    ) -> Result<Vec<(String, crate::passes::effects::EffectStats)>, RenderError> {
+        self.renderer.effect_stats(&self.gpu)
     }
 
     /// The names of the effects the looks draw.
@@ -296,9 +319,12 @@ impl Looks {
         self.state.as_ref()
     }
 
-    /// The rainforge frame state of a host frame: its camera, time and
-    /// weather through the weather model.
-    pub fn frame_of(&self, host: &HostFrame) -> FrameState {
+    /// The weather of a host frame (the preset's, or the frame's, with its
+    /// rain rate) at its time, and what the weather model derives from it.
+    pub fn weather_of(
+        &self,
+        host: &HostFrame,
+    ) -> (Weather, rainforge_presets::weather::Derived) {
         let mut weather = host
             .weather
             .clone()
@@ -307,7 +333,13 @@ impl Looks {
             weather.rain_rate = rate.max(0.0);
             weather.rain_timeline = None;
         }
-        let (w, d) = crate::preset::weather_at(&weather, host.time);
+        crate::preset::weather_at(&weather, host.time)
+    }
+
+    /// The rainforge frame state of a host frame: its camera, time and
+    /// weather through the weather model.
+    pub fn frame_of(&self, host: &HostFrame) -> FrameState {
+        let (w, d) = self.weather_of(host);
         let mut f = crate::preset::frame_state(&w, &d, crate::CameraPreset::Driver, false);
         f.camera = crate::Camera::of_matrices(host.view, host.projection);
         f.camera_velocity = host.camera_velocity;
@@ -329,7 +361,8 @@ impl Looks {
         if let Some(last) = self.last_time
             && (host.time - (last + host.dt)).abs() > 1e-3
         {
-            self.renderer.restart(self.preset.seed);
+            self.renderer
+                .restart(self.seed.load(std::sync::atomic::Ordering::Relaxed));
         }
         self.last_time = Some(host.time);
         let cars: Vec<crate::traffic::CarState> = host
@@ -432,6 +465,62 @@ impl Looks {
             pass.draw(0..3, 0..1);
         }
         scopes.finish(&self.gpu, "the looks' draw")
+    }
+
+    /// Whether the looks keep what their effects cover ([`Looks::read_masks`]);
+    /// off unless turned on (it copies the frame after each effect).
+    pub fn set_masks(&mut self, on: bool) -> Result<(), RenderError> {
+        self.renderer.set_labels(&self.gpu, on)
+    }
+
+    /// What the effects of the last frame drawn cover (after the host
+    /// submitted it; waits for the GPU). Masks must be on.
+    pub fn read_masks(&self) -> Result<Masks, RenderError> {
+        let Some(l) = &self.renderer.targets().labels else {
+            return Err(RenderError::Gpu {
+                what: "the looks' masks",
+                message: "masks are off (Looks::set_masks)".into(),
+            });
+        };
+        let (w, h) = self.size();
+        let texel =
+            if self.renderer.targets().hdr_texture.format() == wgpu::TextureFormat::Rgba32Float {
+                16
+            } else {
+                8
+            };
+        let alpha = |layer: u32| -> Result<Vec<f32>, RenderError> {
+            let bytes =
+                crate::gpu::read_texture_layer(&self.gpu, &l.snapshots, w, h, texel, layer)?;
+            Ok(bytes
+                .chunks_exact(texel as usize)
+                .map(|p| match texel {
+                    16 => f32::from_le_bytes([p[12], p[13], p[14], p[15]]),
+                    _ => half::f16::from_le_bytes([p[6], p[7]]).to_f32(),
+                })
+                .collect())
+        };
+        // layer 0: before the effects; k: after effect k (the lens ones last)
+        let effects = self.renderer.effect_names().len() as u32;
+        let lens = self.renderer.lens_count() as u32;
+        let before = alpha(0)?;
+        let world = alpha(effects - lens)?;
+        let after = alpha(effects)?;
+        let through = |a: f32, b: f32| (1.0 - a / b.max(1e-6)).clamp(0.0, 1.0);
+        Ok(Masks {
+            width: w,
+            height: h,
+            rain: world
+                .iter()
+                .zip(&before)
+                .map(|(a, b)| through(*a, *b))
+                .collect(),
+            lens: after
+                .iter()
+                .zip(&world)
+                .map(|(a, b)| through(*a, *b))
+                .collect(),
+        })
     }
 
     /// The preset's material for the host's shaders, its resources in bind

@@ -794,6 +794,11 @@ impl Renderer {
         }
     }
 
+    /// How many of the effects are lens effects (drawn last).
+    pub(crate) fn lens_count(&self) -> usize {
+        self.effects().map_or(0, |e| e.lens_count())
+    }
+
     /// The rain-occlusion map (for an embedding, which draws it from the
     /// host's depth).
     pub(crate) fn rain_map(&self) -> &crate::resources::rain_map::RainMap {

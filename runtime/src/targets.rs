@@ -119,7 +119,10 @@ pub fn make_label_targets(
         sample_count: 1,
         dimension: wgpu::TextureDimension::D2,
         format: hdr(device),
-        usage: wgpu::TextureUsages::COPY_DST | wgpu::TextureUsages::TEXTURE_BINDING,
+        // and read back: the embedding's masks (crate::looks::Looks::read_masks)
+        usage: wgpu::TextureUsages::COPY_DST
+            | wgpu::TextureUsages::TEXTURE_BINDING
+            | wgpu::TextureUsages::COPY_SRC,
         view_formats: &[],
     });
     let snapshots_view = snapshots.create_view(&wgpu::TextureViewDescriptor {

@@ -650,7 +650,7 @@ struct SampleFiles {
 
 /// A figure of the process's memory from /proc/self/status (VmRSS now,
 /// VmHWM its peak), MiB; none where the system gives none.
-fn memory_mib(field: &str) -> Option<f64> {
+pub(super) fn memory_mib(field: &str) -> Option<f64> {
     let status = std::fs::read_to_string("/proc/self/status").ok()?;
     let line = status.lines().find(|l| l.starts_with(field))?;
     let kib: f64 = line.split_whitespace().nth(1)?.parse().ok()?;
@@ -659,7 +659,7 @@ fn memory_mib(field: &str) -> Option<f64> {
 
 /// A folder's error as the command says it: a file that cannot be read or
 /// written exits 2, a `dataset.json` that does not parse 2 as well.
-fn folder_error(e: FolderError) -> Failure {
+pub(super) fn folder_error(e: FolderError) -> Failure {
     match e {
         FolderError::Read { path, error } => io_error("cannot read", &path, error),
         FolderError::Write { path, error } => io_error("cannot write", &path, error),
@@ -670,7 +670,7 @@ fn folder_error(e: FolderError) -> Failure {
 /// Joins what the shards wrote ([`folder::merge`]); names the missing
 /// samples (exit 1 when any is). The summary goes to standard error where
 /// `to_err`.
-fn merge(io: &mut Io, out: &Path, samples: Option<u64>, to_err: bool) -> Result<(), Failure> {
+pub(super) fn merge(io: &mut Io, out: &Path, samples: Option<u64>, to_err: bool) -> Result<(), Failure> {
     let m = folder::merge(out, samples).map_err(folder_error)?;
     let counts: Vec<String> = m.counts.iter().map(|(s, n)| format!("{s} {n}")).collect();
     let summary = if m.missing.is_empty() {

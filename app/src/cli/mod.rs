@@ -2,6 +2,7 @@
 //! lives in its own file; what they share (loading documents, reporting
 //! errors, exit codes) is in `common`, typed flag values in `flags`.
 
+mod augment;
 mod bake;
 mod bench;
 mod common;
@@ -108,6 +109,10 @@ enum Command {
     /// Render a dataset: samples of a spec with their labels (depth,
     /// classes, cars, rain, water) and metadata, resumable and sharded.
     Dataset(dataset::DatasetArgs),
+    /// Rain on frames recorded elsewhere (RGB, depth, classes: CARLA's or
+    /// KITTI's folders): the road and pavement wet, fog, rain, splashes and
+    /// lens drops, with their masks, written as `dataset` writes samples.
+    Augment(augment::AugmentArgs),
     /// Bake a field graph to textures (one per output) and bake.json.
     Bake(bake::BakeArgs),
     /// Measure frame times of the road scene on the adapter found.
@@ -173,6 +178,7 @@ fn dispatch(args: impl IntoIterator<Item = OsString>, io: &mut Io) -> Result<(),
         Command::Bench(args) => bench::bench(io, &args),
         Command::Bake(args) => bake::bake(io, &args),
         Command::Dataset(args) => dataset::dataset(io, &args),
+        Command::Augment(args) => augment::augment(io, &args),
         Command::Scene { command } => scene::scene(io, &command),
         Command::Edit(args) => edit::edit(io, &args),
     }
