@@ -124,6 +124,9 @@ pub struct Masks {
     pub height: u32,
     pub rain: Vec<f32>,
     pub lens: Vec<f32>,
+    /// The host's frame as the looks drew it before their effects (after
+    /// the fog): linear radiance.
+    pub before: Vec<[f32; 3]>,
 }
 
 /// The light of a frame in the looks' units, for a host that lights its
@@ -321,10 +324,7 @@ impl Looks {
 
     /// The weather of a host frame (the preset's, or the frame's, with its
     /// rain rate) at its time, and what the weather model derives from it.
-    pub fn weather_of(
-        &self,
-        host: &HostFrame,
-    ) -> (Weather, rainforge_presets::weather::Derived) {
+    pub fn weather_of(&self, host: &HostFrame) -> (Weather, rainforge_presets::weather::Derived) {
         let mut weather = host
             .weather
             .clone()
@@ -489,21 +489,29 @@ impl Looks {
             } else {
                 8
             };
-        let alpha = |layer: u32| -> Result<Vec<f32>, RenderError> {
+        let rgba = |layer: u32| -> Result<Vec<[f32; 4]>, RenderError> {
             let bytes =
                 crate::gpu::read_texture_layer(&self.gpu, &l.snapshots, w, h, texel, layer)?;
             Ok(bytes
                 .chunks_exact(texel as usize)
-                .map(|p| match texel {
-                    16 => f32::from_le_bytes([p[12], p[13], p[14], p[15]]),
-                    _ => half::f16::from_le_bytes([p[6], p[7]]).to_f32(),
+                .map(|p| {
+                    std::array::from_fn(|k| match texel {
+                        16 => {
+                            f32::from_le_bytes([p[4 * k], p[4 * k + 1], p[4 * k + 2], p[4 * k + 3]])
+                        }
+                        _ => half::f16::from_le_bytes([p[2 * k], p[2 * k + 1]]).to_f32(),
+                    })
                 })
                 .collect())
+        };
+        let alpha = |layer: u32| -> Result<Vec<f32>, RenderError> {
+            Ok(rgba(layer)?.iter().map(|p| p[3]).collect())
         };
         // layer 0: before the effects; k: after effect k (the lens ones last)
         let effects = self.renderer.effect_names().len() as u32;
         let lens = self.renderer.lens_count() as u32;
-        let before = alpha(0)?;
+        let first = rgba(0)?;
+        let before: Vec<f32> = first.iter().map(|p| p[3]).collect();
         let world = alpha(effects - lens)?;
         let after = alpha(effects)?;
         let through = |a: f32, b: f32| (1.0 - a / b.max(1e-6)).clamp(0.0, 1.0);
@@ -520,6 +528,7 @@ impl Looks {
                 .zip(&world)
                 .map(|(a, b)| through(*a, *b))
                 .collect(),
+            before: first.iter().map(|p| [p[0], p[1], p[2]]).collect(),
         })
     }
 

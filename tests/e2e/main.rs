@@ -1,6 +1,7 @@
 //! End-to-end tests across the crates. One test binary (each links the whole
 //! stack), with a module per area.
 
+mod augment;
 mod cli;
 mod conformance;
 mod datasets;

@@ -38,18 +38,31 @@ pub struct AugmentArgs {
 }
 
 /// The files a frame writes: (suffix, what it holds).
-pub const FILES: [(&str, &str); 4] = [
-    ("", "the frame with the rain: the road and pavement wet, fog, rain, splashes, lens drops"),
-    ("_rain", "16-bit opacity of the world's effects (65535: opaque)"),
+pub const FILES: [(&str, &str); 5] = [
+    (
+        "",
+        "the frame with the rain: the road and pavement wet, fog, rain, splashes, lens drops",
+    ),
+    (
+        "_wet",
+        "the same frame without its particles: wet and fogged",
+    ),
+    (
+        "_rain",
+        "16-bit opacity of the world's effects (65535: opaque)",
+    ),
     ("_lens", "16-bit opacity of the drops on the glass"),
-    ("_water", "16-bit RGB: wetness x 65535, standing water in µm, 0"),
+    (
+        "_water",
+        "16-bit RGB: wetness x 65535, standing water in µm, 0",
+    ),
 ];
 
 pub fn augment(io: &mut Io, a: &AugmentArgs) -> Result<(), Failure> {
     let started = std::time::Instant::now();
     let spec_path = &a.spec;
-    let text = std::fs::read_to_string(spec_path)
-        .map_err(|e| io_error("cannot read", spec_path, e))?;
+    let text =
+        std::fs::read_to_string(spec_path).map_err(|e| io_error("cannot read", spec_path, e))?;
     let spec = AugmentSpec::from_ron(&text).map_err(|e| {
         let _ = writeln!(io.err, "{}: error: {e}", spec_path.display());
         Failure::Invalid
@@ -59,8 +72,7 @@ pub fn augment(io: &mut Io, a: &AugmentArgs) -> Result<(), Failure> {
         .map(Path::to_path_buf)
         .unwrap_or_else(|| PathBuf::from("."));
     let frames_dir = base.join(&spec.frames);
-    let mut frames = input::list(&frames_dir, &spec)
-        .map_err(|e| Failure::Usage(e.to_string()))?;
+    let mut frames = input::list(&frames_dir, &spec).map_err(|e| Failure::Usage(e.to_string()))?;
     if let Some(n) = a.frames {
         frames.truncate(n as usize);
     }
@@ -76,7 +88,11 @@ pub fn augment(io: &mut Io, a: &AugmentArgs) -> Result<(), Failure> {
     let poses = match &spec.poses {
         Some(p) => Some(input::read_poses(&frames_dir.join(p)).map_err(|e| {
             let _ = writeln!(io.err, "{e}");
-            if e.io { Failure::Usage(String::new()) } else { Failure::Invalid }
+            if e.io {
+                Failure::Usage(String::new())
+            } else {
+                Failure::Invalid
+            }
         })?),
         None => None,
     };
@@ -86,7 +102,9 @@ pub fn augment(io: &mut Io, a: &AugmentArgs) -> Result<(), Failure> {
         let _ = writeln!(
             io.err,
             "{}: error: frame {}: no pose for it",
-            frames_dir.join(spec.poses.as_deref().unwrap_or_default()).display(),
+            frames_dir
+                .join(spec.poses.as_deref().unwrap_or_default())
+                .display(),
             f.stem
         );
         return Err(Failure::Invalid);
@@ -123,8 +141,10 @@ pub fn augment(io: &mut Io, a: &AugmentArgs) -> Result<(), Failure> {
     let progress = (!a.log_json).then(|| {
         let bar = indicatif::ProgressBar::new(todo.len() as u64);
         bar.set_style(
-            indicatif::ProgressStyle::with_template("{bar:40} {pos}/{len} frames, {per_sec}, eta {eta}")
-                .expect("a valid template"),
+            indicatif::ProgressStyle::with_template(
+                "{bar:40} {pos}/{len} frames, {per_sec}, eta {eta}",
+            )
+            .expect("a valid template"),
         );
         bar
     });
@@ -145,11 +165,16 @@ pub fn augment(io: &mut Io, a: &AugmentArgs) -> Result<(), Failure> {
         let aug = match &mut augmenter {
             Some(x) => x,
             None => augmenter.insert(
-                Augmenter::new(gpu.take().expect("once"), &source, frame.width, frame.height)
-                    .map_err(|e| {
-                        let _ = writeln!(io.err, "{}: error: {e}", spec_path.display());
-                        Failure::Invalid
-                    })?,
+                Augmenter::new(
+                    gpu.take().expect("once"),
+                    &source,
+                    frame.width,
+                    frame.height,
+                )
+                .map_err(|e| {
+                    let _ = writeln!(io.err, "{}: error: {e}", spec_path.display());
+                    Failure::Invalid
+                })?,
             ),
         };
         let projection = augment::projection(spec.intrinsics, frame.width, frame.height);
@@ -186,12 +211,19 @@ pub fn augment(io: &mut Io, a: &AugmentArgs) -> Result<(), Failure> {
             },
         };
         let out = aug.frame(&frame, &shot, &spec).map_err(|e| {
-            let _ = writeln!(io.err, "{}: frame {}: error: {e}", files.rgb.display(), files.stem);
+            let _ = writeln!(
+                io.err,
+                "{}: frame {}: error: {e}",
+                files.rgb.display(),
+                files.stem
+            );
             Failure::Invalid
         })?;
         previous = Some((*id, position));
         let (weather, derived) = aug.looks().weather_of(&aug.host_frame(&shot, &spec));
-        write_frame(a, &spec, *id, files, &frame, &out, &weather, &derived, height)?;
+        write_frame(
+            a, &spec, *id, files, &frame, &out, &weather, &derived, height,
+        )?;
         if let Some(bar) = &progress {
             bar.inc(1);
         } else {
@@ -211,7 +243,10 @@ pub fn augment(io: &mut Io, a: &AugmentArgs) -> Result<(), Failure> {
     if let Some(bar) = progress {
         bar.finish_and_clear();
     }
-    let adapter = augmenter.as_ref().map(|x| x.adapter_name()).unwrap_or_default();
+    let adapter = augmenter
+        .as_ref()
+        .map(|x| x.adapter_name())
+        .unwrap_or_default();
     let _ = writeln!(
         io.err,
         "augmented {} frame(s) of shard {k}/{n} ({skipped} already complete, {} refused) on {adapter} in {:.1} s (peak memory {})",
@@ -244,7 +279,12 @@ pub fn augment(io: &mut Io, a: &AugmentArgs) -> Result<(), Failure> {
 
 /// Writes `dataset.json`, or checks that the folder holds frames of this
 /// spec (another needs --force, which clears it).
-fn claim_folder(io: &mut Io, a: &AugmentArgs, spec: &AugmentSpec, frames: u64) -> Result<(), Failure> {
+fn claim_folder(
+    io: &mut Io,
+    a: &AugmentArgs,
+    spec: &AugmentSpec,
+    frames: u64,
+) -> Result<(), Failure> {
     let path = a.out.join("dataset.json");
     let identity = format!("augment:{}", spec.identity());
     if let Ok(old) = folder::dataset_json(&a.out) {
@@ -293,14 +333,18 @@ fn write_frame(
 ) -> Result<(), Failure> {
     let (w, h) = (frame.width, frame.height);
     let sixteen = |v: &[f32], scale: f32| -> Vec<u16> {
-        v.iter().map(|x| (x * scale).round().clamp(0.0, 65535.0) as u16).collect()
+        v.iter()
+            .map(|x| (x * scale).round().clamp(0.0, 65535.0) as u16)
+            .collect()
     };
     let png = |img: image::DynamicImage| {
         rainforge_runtime::dataset::sample::encode_png(img)
             .map_err(|e| Failure::Usage(format!("encoding frame {}: {e}", files.stem)))
     };
     let gray = |v: Vec<u16>| {
-        image::DynamicImage::ImageLuma16(image::ImageBuffer::from_raw(w, h, v).expect("a value per pixel"))
+        image::DynamicImage::ImageLuma16(
+            image::ImageBuffer::from_raw(w, h, v).expect("a value per pixel"),
+        )
     };
     let water: Vec<u16> = sixteen(&out.wetness, 65535.0)
         .into_iter()
@@ -309,9 +353,22 @@ fn write_frame(
         .collect();
     let stem = &files.stem;
     let named: Vec<(String, Vec<u8>)> = vec![
-        (format!("{stem}.png"), png(image::DynamicImage::ImageRgba8(out.image.clone()))?),
-        (format!("{stem}_rain.png"), png(gray(sixteen(&out.masks.rain, 65535.0)))?),
-        (format!("{stem}_lens.png"), png(gray(sixteen(&out.masks.lens, 65535.0)))?),
+        (
+            format!("{stem}.png"),
+            png(image::DynamicImage::ImageRgba8(out.image.clone()))?,
+        ),
+        (
+            format!("{stem}_wet.png"),
+            png(image::DynamicImage::ImageRgba8(out.wet_image.clone()))?,
+        ),
+        (
+            format!("{stem}_rain.png"),
+            png(gray(sixteen(&out.masks.rain, 65535.0)))?,
+        ),
+        (
+            format!("{stem}_lens.png"),
+            png(gray(sixteen(&out.masks.lens, 65535.0)))?,
+        ),
         (
             format!("{stem}_water.png"),
             png(image::DynamicImage::ImageRgb16(
@@ -319,9 +376,19 @@ fn write_frame(
             ))?,
         ),
     ];
-    let keys = ["file_name", "rain_file_name", "lens_file_name", "water_file_name"];
+    let keys = [
+        "file_name",
+        "wet_file_name",
+        "rain_file_name",
+        "lens_file_name",
+        "water_file_name",
+    ];
     let names: Vec<String> = out.effects.iter().map(|(n, _)| n.clone()).collect();
-    let covered = |v: &[f32]| v.iter().filter(|x| **x > rainforge_runtime::dataset::EFFECT_OPACITY).count();
+    let covered = |v: &[f32]| {
+        v.iter()
+            .filter(|x| **x > rainforge_runtime::dataset::EFFECT_OPACITY)
+            .count()
+    };
     let row = serde_json::json!({
         "id": id,
         "split": SPLIT,

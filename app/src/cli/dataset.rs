@@ -670,7 +670,12 @@ pub(super) fn folder_error(e: FolderError) -> Failure {
 /// Joins what the shards wrote ([`folder::merge`]); names the missing
 /// samples (exit 1 when any is). The summary goes to standard error where
 /// `to_err`.
-pub(super) fn merge(io: &mut Io, out: &Path, samples: Option<u64>, to_err: bool) -> Result<(), Failure> {
+pub(super) fn merge(
+    io: &mut Io,
+    out: &Path,
+    samples: Option<u64>,
+    to_err: bool,
+) -> Result<(), Failure> {
     let m = folder::merge(out, samples).map_err(folder_error)?;
     let counts: Vec<String> = m.counts.iter().map(|(s, n)| format!("{s} {n}")).collect();
     let summary = if m.missing.is_empty() {

@@ -81,10 +81,10 @@ pub fn list(dir: &Path, spec: &AugmentSpec) -> Result<Vec<FrameFiles>, InputErro
         .map(|stem| FrameFiles {
             rgb: find(&rgb_dir, &stem, &IMAGE_EXTENSIONS).expect("listed"),
             depth: find(&dir.join(&spec.depth.folder), &stem, depth_ext),
-            classes: spec
-                .classes
-                .as_ref()
-                .map(|c| find(&dir.join(&c.folder), &stem, &["png"]).unwrap_or_else(|| dir.join(&c.folder).join(format!("{stem}.png")))),
+            classes: spec.classes.as_ref().map(|c| {
+                find(&dir.join(&c.folder), &stem, &["png"])
+                    .unwrap_or_else(|| dir.join(&c.folder).join(format!("{stem}.png")))
+            }),
             stem,
         })
         .collect())
@@ -117,7 +117,11 @@ pub fn read(files: &FrameFiles, spec: &AugmentSpec) -> Result<FrameInput, InputE
             .and_then(|p| p.parent())
             .map(|p| p.join(&spec.depth.folder))
             .unwrap_or_default();
-        return Err(fail(&dir.join(format!("{stem}.*")), stem, "no depth for this frame"));
+        return Err(fail(
+            &dir.join(format!("{stem}.*")),
+            stem,
+            "no depth for this frame",
+        ));
     };
     let depth_m = read_depth(depth_path, stem, spec.depth.encoding)?;
     let (dw, dh, depth_m) = depth_m;
@@ -151,8 +155,8 @@ fn read_depth(
     if encoding == DepthEncoding::Exr {
         return read_exr_depth(path, stem);
     }
-    let img = image::open(path)
-        .map_err(|e| fail(path, stem, format!("cannot read the depth: {e}")))?;
+    let img =
+        image::open(path).map_err(|e| fail(path, stem, format!("cannot read the depth: {e}")))?;
     let (w, h) = (img.width(), img.height());
     let metres = match (encoding, &img) {
         (DepthEncoding::Kitti, image::DynamicImage::ImageLuma16(g)) => {
@@ -175,8 +179,8 @@ fn read_depth(
             .to_rgb8()
             .pixels()
             .map(|p| {
-                let n = (p[0] as f64 + 256.0 * p[1] as f64 + 65536.0 * p[2] as f64)
-                    / (16_777_215.0);
+                let n =
+                    (p[0] as f64 + 256.0 * p[1] as f64 + 65536.0 * p[2] as f64) / (16_777_215.0);
                 (1000.0 * n) as f32
             })
             .collect(),
@@ -228,8 +232,8 @@ fn read_roles(
     ids: &ClassIds,
     (w, h): (u32, u32),
 ) -> Result<Vec<u8>, InputError> {
-    let img = image::open(path)
-        .map_err(|e| fail(path, stem, format!("cannot read the classes: {e}")))?;
+    let img =
+        image::open(path).map_err(|e| fail(path, stem, format!("cannot read the classes: {e}")))?;
     if img.dimensions_wh() != (w, h) {
         return Err(fail(
             path,
@@ -292,10 +296,13 @@ pub fn read_poses(path: &Path) -> Result<BTreeMap<String, Mat4>, InputError> {
         io: true,
     })?;
     let mut out = BTreeMap::new();
-    for (n, line) in text.lines().enumerate().filter(|(_, l)| !l.trim().is_empty()) {
+    for (n, line) in text
+        .lines()
+        .enumerate()
+        .filter(|(_, l)| !l.trim().is_empty())
+    {
         let at = |m: String| fail(path, "-", format!("line {}: {m}", n + 1));
-        let v: serde_json::Value =
-            serde_json::from_str(line).map_err(|e| at(e.to_string()))?;
+        let v: serde_json::Value = serde_json::from_str(line).map_err(|e| at(e.to_string()))?;
         let frame = v["frame"]
             .as_str()
             .map(String::from)
@@ -303,10 +310,17 @@ pub fn read_poses(path: &Path) -> Result<BTreeMap<String, Mat4>, InputError> {
             .ok_or_else(|| at("no \"frame\"".into()))?;
         let m: Vec<f32> = v["camera_to_world"]
             .as_array()
-            .map(|a| a.iter().filter_map(|x| x.as_f64()).map(|x| x as f32).collect())
+            .map(|a| {
+                a.iter()
+                    .filter_map(|x| x.as_f64())
+                    .map(|x| x as f32)
+                    .collect()
+            })
             .unwrap_or_default();
         if m.len() != 16 || m.iter().any(|x| !x.is_finite()) {
-            return Err(at("\"camera_to_world\" must be 16 numbers (column-major)".into()));
+            return Err(at(
+                "\"camera_to_world\" must be 16 numbers (column-major)".into()
+            ));
         }
         out.insert(frame, Mat4::from_cols_slice(&m));
     }

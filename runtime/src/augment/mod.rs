@@ -97,7 +97,8 @@ pub fn projection(intrinsics: Intrinsics, w: u32, h: u32) -> Mat4 {
 
 /// The camera over level ground at `height`, looking along +z.
 pub fn level_camera(height: f32) -> Mat4 {
-    Mat4::from_translation(Vec3::new(0.0, height, 0.0)) * Mat4::from_rotation_y(std::f32::consts::PI)
+    Mat4::from_translation(Vec3::new(0.0, height, 0.0))
+        * Mat4::from_rotation_y(std::f32::consts::PI)
 }
 
 /// The camera's height over the road, from the road's (and pavement's)
@@ -128,6 +129,9 @@ pub fn road_height(frame: &FrameInput, projection: Mat4) -> Option<f32> {
 /// wetness and standing water (mm) per pixel, and the effects' figures.
 pub struct Augmented {
     pub image: image::RgbaImage,
+    /// The same frame without the effects (wet, fogged), as `dataset`'s
+    /// `_wet.png`.
+    pub wet_image: image::RgbaImage,
     pub masks: Masks,
     pub wetness: Vec<f32>,
     pub water_mm: Vec<f32>,
@@ -193,7 +197,12 @@ pub struct Shot {
 
 impl Augmenter {
     /// The looks of `source` over frames of `width` x `height`.
-    pub fn new(gpu: Gpu, source: &crate::preset::Source, width: u32, height: u32) -> Result<Augmenter, RenderError> {
+    pub fn new(
+        gpu: Gpu,
+        source: &crate::preset::Source,
+        width: u32,
+        height: u32,
+    ) -> Result<Augmenter, RenderError> {
         let targets = LooksTargets {
             color: COLOR,
             depth: DEPTH,
@@ -227,8 +236,14 @@ impl Augmenter {
                             min_binding_size: None,
                         },
                     ),
-                    entry(1, texture(wgpu::TextureSampleType::Float { filterable: false })),
-                    entry(2, texture(wgpu::TextureSampleType::Float { filterable: false })),
+                    entry(
+                        1,
+                        texture(wgpu::TextureSampleType::Float { filterable: false }),
+                    ),
+                    entry(
+                        2,
+                        texture(wgpu::TextureSampleType::Float { filterable: false }),
+                    ),
                     entry(3, texture(wgpu::TextureSampleType::Uint)),
                 ],
             });
@@ -294,7 +309,11 @@ impl Augmenter {
     }
 
     fn targets_for(&mut self, w: u32, h: u32) -> Result<(), RenderError> {
-        if self.frame.as_ref().is_some_and(|f| (f.width, f.height) == (w, h)) {
+        if self
+            .frame
+            .as_ref()
+            .is_some_and(|f| (f.width, f.height) == (w, h))
+        {
             return Ok(());
         }
         self.looks.resize(w, h)?;
@@ -323,7 +342,11 @@ impl Augmenter {
         let depth_m = tex("augment depth m", wgpu::TextureFormat::R32Float, input);
         let roles = tex("augment roles", wgpu::TextureFormat::R8Uint, input);
         let color = tex("augment colour", COLOR, attach);
-        let depth = tex("augment depth", DEPTH, attach - wgpu::TextureUsages::COPY_SRC);
+        let depth = tex(
+            "augment depth",
+            DEPTH,
+            attach - wgpu::TextureUsages::COPY_SRC,
+        );
         let wet = tex("augment wet", WET, attach);
         let view = |t: &wgpu::Texture| t.create_view(&Default::default());
         let group = device.create_bind_group(&wgpu::BindGroupDescriptor {
@@ -365,7 +388,12 @@ impl Augmenter {
     }
 
     /// Augments one frame.
-    pub fn frame(&mut self, input: &FrameInput, shot: &Shot, spec: &AugmentSpec) -> Result<Augmented, RenderError> {
+    pub fn frame(
+        &mut self,
+        input: &FrameInput,
+        shot: &Shot,
+        spec: &AugmentSpec,
+    ) -> Result<Augmented, RenderError> {
         let (w, h) = (input.width, input.height);
         self.targets_for(w, h)?;
         let host = self.host_frame(shot, spec);
@@ -382,7 +410,10 @@ impl Augmenter {
             .flat_map(|(i, p)| {
                 let c = [0, 1, 2].map(|k| aces_inverse(srgb_to_linear(p[k])) / exposure);
                 let is_sky = input.depth_m[i] <= 0.0
-                    || input.roles.as_ref().is_some_and(|r| input::is(r[i], Role::Sky));
+                    || input
+                        .roles
+                        .as_ref()
+                        .is_some_and(|r| input::is(r[i], Role::Sky));
                 if is_sky {
                     for k in 0..3 {
                         sky[k] += c[k] as f64;
@@ -421,7 +452,12 @@ impl Augmenter {
         let light = {
             // the light of the frame's weather, for where no sky is seen
             let u = crate::frame::uniforms::lighting_uniform(&state, std::iter::empty(), w, h);
-            [u.ambient_horizon[0], u.ambient_horizon[1], u.ambient_horizon[2], 0.0]
+            [
+                u.ambient_horizon[0],
+                u.ambient_horizon[1],
+                u.ambient_horizon[2],
+                0.0,
+            ]
         };
         let wb = state.weather;
         let eye = shot.camera_to_world.w_axis;
@@ -440,7 +476,12 @@ impl Augmenter {
             view_to_world: shot.camera_to_world.to_cols_array_2d(),
             camera: [eye.x, eye.y, eye.z, state.time],
             weather: [wb.rain_rate, wb.wetness, wb.water_level, wb.drop_scale],
-            wind: [wb.wind[0], wb.wind[1], wb.splash_probability, state.puddle_depth_mm],
+            wind: [
+                wb.wind[0],
+                wb.wind[1],
+                wb.splash_probability,
+                state.puddle_depth_mm,
+            ],
             sky: sky_mean,
             horizon: light,
             size: [w as f32, h as f32, FAR_M, 0.0],
@@ -465,7 +506,10 @@ impl Augmenter {
                 let mut pass = crate::gpu::begin(
                     &mut enc,
                     "augment relight",
-                    &[crate::gpu::clear(&f.color_view), crate::gpu::clear(&f.wet_view)],
+                    &[
+                        crate::gpu::clear(&f.color_view),
+                        crate::gpu::clear(&f.wet_view),
+                    ],
                     crate::gpu::clear_depth(&f.depth),
                 );
                 pass.set_pipeline(&self.pipeline);
@@ -486,12 +530,19 @@ impl Augmenter {
             let c = [0, 1, 2].map(|k| linear_to_srgb(aces(half(&color, 4 * i + k) * exposure)));
             *px = image::Rgba([c[0], c[1], c[2], 255]);
         }
+        let masks = self.looks.read_masks()?;
+        let mut wet_image = image::RgbaImage::new(w, h);
+        for (px, c) in wet_image.pixels_mut().zip(&masks.before) {
+            let c = c.map(|v| linear_to_srgb(aces(v * exposure)));
+            *px = image::Rgba([c[0], c[1], c[2], 255]);
+        }
         let n = (w * h) as usize;
         let wetness = (0..n).map(|i| half(&wet, 4 * i)).collect();
         let water_mm = (0..n).map(|i| half(&wet, 4 * i + 1)).collect();
         Ok(Augmented {
             image,
-            masks: self.looks.read_masks()?,
+            wet_image,
+            masks,
             wetness,
             water_mm,
             effects: self.looks.effect_stats()?,
@@ -515,15 +566,30 @@ mod tests {
 
     #[test]
     fn the_intrinsics_project_their_principal_point_and_focal_length() {
-        let p = projection(Intrinsics::Pinhole { fx: 700.0, fy: 710.0, cx: 600.0, cy: 180.0 }, 1242, 375);
+        let p = projection(
+            Intrinsics::Pinhole {
+                fx: 700.0,
+                fy: 710.0,
+                cx: 600.0,
+                cy: 180.0,
+            },
+            1242,
+            375,
+        );
         // a point on the axis through the principal point
         let c = p.project_point3(Vec3::new(0.0, 0.0, -10.0));
         let px = ((c.x * 0.5 + 0.5) * 1242.0, (0.5 - c.y * 0.5) * 375.0);
-        assert!((px.0 - 600.0).abs() < 1e-3 && (px.1 - 180.0).abs() < 1e-3, "{px:?}");
+        assert!(
+            (px.0 - 600.0).abs() < 1e-3 && (px.1 - 180.0).abs() < 1e-3,
+            "{px:?}"
+        );
         // one metre right and down at 10 m: 70 and 71 pixels off
         let c = p.project_point3(Vec3::new(1.0, -1.0, -10.0));
         let px = ((c.x * 0.5 + 0.5) * 1242.0, (0.5 - c.y * 0.5) * 375.0);
-        assert!((px.0 - 670.0).abs() < 1e-2 && (px.1 - 251.0).abs() < 1e-2, "{px:?}");
+        assert!(
+            (px.0 - 670.0).abs() < 1e-2 && (px.1 - 251.0).abs() < 1e-2,
+            "{px:?}"
+        );
         assert!((c.z - p.project_point3(Vec3::new(0.0, 0.0, -10.0)).z).abs() < 1e-6);
     }
 }

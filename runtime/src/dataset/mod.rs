@@ -187,20 +187,7 @@ impl Labels {
     /// `_depth.exr`: one float channel `Y` (what OpenCV reads as a grey
     /// image), metres along the view axis, +inf for the sky.
     pub fn depth_exr(&self) -> Result<Vec<u8>, String> {
-        use exr::prelude::*;
-        let w = self.width as usize;
-        let depth = &self.depth_m;
-        let channels = SpecificChannels::build()
-            .with_channel("Y")
-            .with_pixel_fn(|p: Vec2<usize>| (depth[p.y() * w + p.x()],));
-        let image = Image::from_channels((w, self.height as usize), channels);
-        let mut bytes = std::io::Cursor::new(Vec::new());
-        image
-            .write()
-            .non_parallel()
-            .to_buffered(&mut bytes)
-            .map_err(|e| e.to_string())?;
-        Ok(bytes.into_inner())
+        depth_exr(self.width, self.height, &self.depth_m)
     }
 
     /// `_semantic.png`: 8-bit class ids ([`classes::CLASSES`]).
@@ -353,4 +340,21 @@ mod tests {
         assert_eq!(l.lens_png().as_raw(), &[32768, 0]);
         assert_eq!(l.rain_png().as_raw()[0], 13107);
     }
+}
+
+/// A depth EXR: one float channel `Y`, metres, row by row.
+pub fn depth_exr(width: u32, height: u32, depth: &[f32]) -> Result<Vec<u8>, String> {
+    use exr::prelude::*;
+    let w = width as usize;
+    let channels = SpecificChannels::build()
+        .with_channel("Y")
+        .with_pixel_fn(|p: Vec2<usize>| (depth[p.y() * w + p.x()],));
+    let image = Image::from_channels((w, height as usize), channels);
+    let mut bytes = std::io::Cursor::new(Vec::new());
+    image
+        .write()
+        .non_parallel()
+        .to_buffered(&mut bytes)
+        .map_err(|e| e.to_string())?;
+    Ok(bytes.into_inner())
 }

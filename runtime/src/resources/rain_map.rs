@@ -404,7 +404,9 @@ pub const DEPTH_MESH_COLUMNS: u32 = 192;
 /// the host's depth, unprojected, as a mesh of a grid over its frame,
 /// seen along the fall as the scene's surfaces are. A cell whose corners
 /// lie at distances more than a quarter apart spans an edge (a car's
-/// outline against the road behind it), and is left out, as is the sky.
+/// outline against the road behind it), and is left out, as is the sky,
+/// and so is a cell steeper than 60 degrees: drops run down a wall, and
+/// splash where a surface faces up.
 pub(crate) struct DepthMesh {
     pipeline: wgpu::RenderPipeline,
     layout: wgpu::BindGroupLayout,
@@ -462,7 +464,10 @@ fn vs_depth_mesh(@builtin(vertex_index) i: u32) -> @builtin(position) vec4<f32> 
     let r2 = distance(p2.xyz, d.eye.xyz);
     let near = min(r0, min(r1, r2));
     let far = max(r0, max(r1, r2));
-    let whole = p0.w * p1.w * p2.w > 0.5 && far < near * 1.25;
+    // what faces up: a wall stops no drop (they run down it), and no
+    // splash starts on it
+    let n = normalize(cross(p1.xyz - p0.xyz, p2.xyz - p0.xyz));
+    let whole = p0.w * p1.w * p2.w > 0.5 && far < near * 1.25 && abs(n.y) > 0.5;
     var p = array<vec3<f32>, 3>(p0.xyz, p1.xyz, p2.xyz);
     // a cell left out: its three corners at one point outside the map
     let out = vec4<f32>(2.0, 2.0, 2.0, 1.0);
