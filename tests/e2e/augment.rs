@@ -40,8 +40,8 @@ fn scene_at(x: u32, y: u32) -> (f32, u8, [u8; 3]) {
     }
 }
 
-/// Writes `frames` frames of the known scene into `dir` in CARLA's layout,
-/// and a spec beside them.
+/// Writes `frames` frames of the known scene into `dir` in the layout
+/// `examples/carla/record.py` writes, and the example's spec beside them.
 fn write_frames(dir: &Path, frames: u32) {
     for sub in ["rgb", "depth", "semantic"] {
         std::fs::create_dir_all(dir.join("drive").join(sub)).unwrap();
@@ -70,17 +70,11 @@ fn write_frames(dir: &Path, frames: u32) {
             .save(dir.join("drive/semantic").join(&name))
             .unwrap();
     }
-    std::fs::write(
+    // the spec that examples/carla/ ships beside record.py, which writes
+    // this layout
+    std::fs::copy(
+        crate::root().join("examples/carla/spec.ron"),
         dir.join("spec.ron"),
-        r#"(
-    format_version: 1,
-    preset: "heavy-rain",
-    frames: "drive",
-    depth: (folder: "depth", encoding: Carla),
-    classes: Some((folder: "semantic", ids: Carla)),
-    intrinsics: Fov(90.0),
-)
-"#,
     )
     .unwrap();
 }
