@@ -28,6 +28,8 @@ pub struct Options {
     /// Frames drawn before the one kept, 1/30 s apart (the first lays the
     /// host's depth into what the drops stop on).
     pub warmup: u32,
+    /// Whether each frame is waited for and timed ([`Frame::frame_ms`]).
+    pub timed: bool,
 }
 
 impl Default for Options {
@@ -40,6 +42,7 @@ impl Default for Options {
             rain_mm_h: None,
             looks: true,
             warmup: 2,
+            timed: false,
         }
     }
 }
@@ -53,6 +56,9 @@ pub struct Frame {
     pub horizon_row: u32,
     /// The adapter it ran on.
     pub adapter: String,
+    /// Each frame's time (scene, looks, tone map, submitted and waited
+    /// for), ms, where timed; the first one pays the effects' prewarm.
+    pub frame_ms: Vec<f64>,
 }
 
 const FRAME_DT: f32 = 1.0 / 30.0;
@@ -466,7 +472,9 @@ pub fn render(o: &Options) -> Result<Frame, Box<dyn std::error::Error>> {
 
     let (view, projection, eye) = camera(w, h);
     let frames = o.warmup + 1;
+    let mut frame_ms = Vec::new();
     for k in 0..frames {
+        let started = std::time::Instant::now();
         let time = o.time - (frames - 1 - k) as f32 * FRAME_DT;
         let mut frame = HostFrame::new(view, projection, time, FRAME_DT);
         frame.rain_mm_h = o.rain_mm_h;
@@ -557,6 +565,10 @@ pub fn render(o: &Options) -> Result<Frame, Box<dyn std::error::Error>> {
             pass.draw(0..3, 0..1);
         }
         queue.submit([enc.finish()]);
+        if o.timed {
+            device.poll(wgpu::PollType::wait_indefinitely())?;
+            frame_ms.push(started.elapsed().as_secs_f64() * 1e3);
+        }
     }
     let image = image::RgbaImage::from_raw(w, h, read_back(&device, &queue, &output, 4)?)
         .expect("the whole image");
@@ -594,6 +606,7 @@ pub fn render(o: &Options) -> Result<Frame, Box<dyn std::error::Error>> {
         block,
         horizon_row,
         adapter: adapter.get_info().name,
+        frame_ms,
     })
 }
 

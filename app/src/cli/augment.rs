@@ -150,7 +150,6 @@ pub fn augment(io: &mut Io, a: &AugmentArgs) -> Result<(), Failure> {
     });
     let mut failed = Vec::new();
     let mut previous: Option<(u64, glam::Vec3)> = None;
-    let mut gpu = Some(gpu);
     for (done, (id, files)) in todo.iter().enumerate() {
         let t0 = std::time::Instant::now();
         let frame = match input::read(files, &spec) {
@@ -165,13 +164,7 @@ pub fn augment(io: &mut Io, a: &AugmentArgs) -> Result<(), Failure> {
         let aug = match &mut augmenter {
             Some(x) => x,
             None => augmenter.insert(
-                Augmenter::new(
-                    gpu.take().expect("once"),
-                    &source,
-                    frame.width,
-                    frame.height,
-                )
-                .map_err(|e| {
+                Augmenter::new(&gpu, &source, frame.width, frame.height).map_err(|e| {
                     let _ = writeln!(io.err, "{}: error: {e}", spec_path.display());
                     Failure::Invalid
                 })?,

@@ -67,6 +67,11 @@ pub enum Group {
     /// the side street, dry and at 25 mm/h, by day and at night (minutes:
     /// measured only when `--only` names it).
     Reference,
+    /// The looks elsewhere: `augment` of a frame of known geometry against
+    /// the rainy frame rendered at that size, and the example host's frame
+    /// with the looks against the same frame without them (measured only
+    /// when `--only` names it).
+    Looks,
 }
 
 /// Each pass's time in ms.
@@ -263,7 +268,133 @@ pub fn bench(io: &mut Io, a: &BenchArgs) -> Result<(), Failure> {
         }
         reference_rows(&mut b, a.reference_spp)?;
     }
+    if a.only.contains(&Group::Looks) {
+        looks_rows(&mut b)?;
+    }
     report(io, &b, &settings, base_ms, import_ms)
+}
+
+#[path = "../../../examples/host/host.rs"]
+#[allow(dead_code)]
+mod host_example;
+
+/// `augment` of a frame of known geometry (a standalone frame: drawn twice,
+/// its depth laid down first; and a frame of a sequence), against the
+/// rainy frame of the same preset rendered and read at the bench's size;
+/// the example host's frame with the looks and without.
+fn looks_rows(b: &mut Bench) -> Result<(), Failure> {
+    use rainforge_runtime::augment;
+    let (w, h) = b.size;
+    let source = rainforge_runtime::preset::resolve_source("heavy-rain").map_err(usage)?;
+    let spec = rainforge_presets::augment::AugmentSpec::from_ron(
+        r#"(format_version: 1, preset: "heavy-rain", frames: ".", depth: (folder: "depth", encoding: Carla), intrinsics: Fov(90.0), rain_mm_h: Some(10.0))"#,
+    )
+    .map_err(usage)?;
+    let frame = augment::known_frame(w, h);
+    let mut aug = augment::Augmenter::new(b.gpu, &source, w, h).map_err(usage)?;
+    let projection = augment::projection(spec.intrinsics, w, h);
+    let shot = |k: u32, follows: bool| augment::Shot {
+        camera_to_world: augment::level_camera(1.6),
+        projection,
+        time: spec.time_s + k as f32 / spec.fps,
+        velocity: glam::Vec3::ZERO,
+        follows,
+        seed: 1,
+    };
+    let ms = |t: std::time::Instant| t.elapsed().as_secs_f64() * 1e3;
+    aug.frame(&frame, &shot(0, false), &spec).map_err(usage)?;
+    let (mut alone, mut sequence) = (Vec::new(), Vec::new());
+    for k in 1..=b.frames {
+        let t = std::time::Instant::now();
+        aug.frame(&frame, &shot(1000 + k, false), &spec)
+            .map_err(usage)?;
+        alone.push(ms(t));
+    }
+    for k in 1..=b.frames {
+        let t = std::time::Instant::now();
+        aug.frame(&frame, &shot(k, true), &spec).map_err(usage)?;
+        sequence.push(ms(t));
+    }
+    push(
+        &mut b.rows,
+        "augment",
+        format!("augment: a frame alone, {w}x{h}, read back with its masks (heavy-rain, 10 mm/h)"),
+        "heavy-rain".into(),
+        0,
+        median_of(alone),
+        vec![],
+    );
+    push(
+        &mut b.rows,
+        "augment-sequence",
+        format!("augment: a frame following the last, {w}x{h}"),
+        "heavy-rain".into(),
+        0,
+        median_of(sequence),
+        vec![],
+    );
+    drop(aug);
+    // the rainy frame of the same preset, rendered and read at that size
+    let mut renderer = Renderer::new(b.gpu, &source.material, &b.scene, w, h).map_err(usage)?;
+    renderer
+        .set_effects(b.gpu, &source.effects)
+        .map_err(usage)?;
+    let mut weather = source.preset.weather.clone();
+    weather.set_constant_rate(10.0);
+    let state_at = |k: u32| {
+        frame_at(
+            &weather,
+            spec.time_s + k as f32 / 30.0,
+            CameraPreset::Driver,
+            true,
+        )
+        .state
+    };
+    renderer.render(b.gpu, &state_at(0)).map_err(usage)?;
+    let mut render = Vec::new();
+    for k in 1..=b.frames {
+        let t = std::time::Instant::now();
+        renderer.render(b.gpu, &state_at(k)).map_err(usage)?;
+        renderer.read_rgba(b.gpu).map_err(usage)?;
+        render.push(ms(t));
+    }
+    push(
+        &mut b.rows,
+        "looks-render",
+        format!("the rainy frame rendered and read, {w}x{h} (heavy-rain, 10 mm/h)"),
+        "heavy-rain".into(),
+        renderer.triangles(),
+        median_of(render),
+        vec![],
+    );
+    drop(renderer);
+    // the example host, its own frame with the looks and without
+    for (id, looks) in [("host-plain", false), ("host-looks", true)] {
+        let frame = host_example::render(&host_example::Options {
+            width: w,
+            height: h,
+            looks,
+            warmup: b.frames,
+            timed: true,
+            ..Default::default()
+        })
+        .map_err(|e| Failure::Usage(e.to_string()))?;
+        // the first frame pays the effects' prewarm
+        let times = frame.frame_ms[1..].to_vec();
+        push(
+            &mut b.rows,
+            id,
+            format!(
+                "the example host's frame, {w}x{h}, {} the looks",
+                if looks { "with" } else { "without" }
+            ),
+            "heavy-rain".into(),
+            0,
+            median_of(times),
+            vec![],
+        );
+    }
+    Ok(())
 }
 
 /// The user's scene, its bindings and traffic, drawn with deep-puddles

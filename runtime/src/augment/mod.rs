@@ -198,11 +198,12 @@ pub struct Shot {
 impl Augmenter {
     /// The looks of `source` over frames of `width` x `height`.
     pub fn new(
-        gpu: Gpu,
+        gpu: &Gpu,
         source: &crate::preset::Source,
         width: u32,
         height: u32,
     ) -> Result<Augmenter, RenderError> {
+        let gpu = Gpu::of_host(&gpu.device, &gpu.queue);
         let targets = LooksTargets {
             color: COLOR,
             depth: DEPTH,
@@ -591,5 +592,45 @@ mod tests {
             "{px:?}"
         );
         assert!((c.z - p.project_point3(Vec3::new(0.0, 0.0, -10.0)).z).abs() < 1e-6);
+    }
+}
+
+/// A frame of known geometry for benchmarks and checks: from a camera 1.6 m
+/// over level ground (90 degrees across), a road 8 m wide between
+/// pavements, a wall 3 m wide 4 m ahead, the sky above.
+pub fn known_frame(width: u32, height: u32) -> FrameInput {
+    let f = 0.5 * width as f32 / (0.25 * std::f32::consts::PI).tan();
+    let mut rgb = image::RgbaImage::new(width, height);
+    let mut depth_m = Vec::with_capacity((width * height) as usize);
+    let mut roles = Vec::with_capacity((width * height) as usize);
+    for y in 0..height {
+        for x in 0..width {
+            let dx = (x as f32 + 0.5 - 0.5 * width as f32) / f;
+            let dy = -(y as f32 + 0.5 - 0.5 * height as f32) / f;
+            let ground = if dy < 0.0 { 1.6 / -dy } else { f32::INFINITY };
+            let wall_y = 1.6 + dy * 4.0;
+            let (d, role, c) =
+                if (dx * 4.0).abs() < 1.5 && (0.0..=6.0).contains(&wall_y) && ground > 4.0 {
+                    (4.0, Role::Building, [150, 120, 100])
+                } else if ground < 400.0 {
+                    match (dx * ground).abs() < 4.0 {
+                        true => (ground, Role::Road, [95, 95, 98]),
+                        false => (ground, Role::Pavement, [130, 128, 125]),
+                    }
+                } else {
+                    (0.0, Role::Sky, [190, 200, 215])
+                };
+            rgb.put_pixel(x, y, image::Rgba([c[0], c[1], c[2], 255]));
+            depth_m.push(d);
+            roles.push(role.code());
+        }
+    }
+    FrameInput {
+        stem: "known".into(),
+        width,
+        height,
+        rgb,
+        depth_m,
+        roles: Some(roles),
     }
 }
