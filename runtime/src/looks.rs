@@ -532,6 +532,29 @@ impl Looks {
         })
     }
 
+    /// Lays a host frame's depth into what the effects' drops stop on,
+    /// without stepping or drawing anything: for a frame that stands alone
+    /// (a recorded one), whose drops must stop on its own depth from its
+    /// first step. [`Looks::draw`] does this for the next frame anyway.
+    pub fn lay_depth(
+        &self,
+        encoder: &mut wgpu::CommandEncoder,
+        host: &HostFrame,
+        depth: &wgpu::TextureView,
+    ) -> Result<(), RenderError> {
+        let f = self.frame_of(host);
+        let scopes = self.gpu.scopes();
+        self.renderer.rain_map().encode_from_depth(
+            &self.gpu,
+            encoder,
+            &f,
+            &self.mesh,
+            depth,
+            self.renderer.size(),
+        );
+        scopes.finish(&self.gpu, "the looks' rain map")
+    }
+
     /// The preset's material for the host's shaders, its resources in bind
     /// group `group` of the host's pipeline layout. A material that reads
     /// the scene surface's own glTF material (`input.surface`) is refused:

@@ -563,3 +563,109 @@ fn the_module_in_a_shader_of_ones_own_gives_what_rainforge_s_material_pass_gives
     let wetness = own[2 * 64 * 36 * 4 + 3];
     assert!(wetness > 0.1, "wetness {wetness}");
 }
+
+#[test]
+fn the_looks_of_an_exported_bundle_draw_into_a_host_frame() {
+    let gpu = crate::render::gpu();
+    let dir = tempfile::tempdir().unwrap();
+    let bundle_dir = dir.path().join("heavy");
+    let r = run(&[
+        "export",
+        &path("presets/library/heavy-rain.ron"),
+        "--out",
+        bundle_dir.to_str().unwrap(),
+    ]);
+    assert_eq!(r.code, 0, "{}", r.err);
+    let bundle = rainforge_presets::bundle::load(&bundle_dir).unwrap();
+    let targets = rainforge_runtime::LooksTargets {
+        color: wgpu::TextureFormat::Rgba16Float,
+        depth: wgpu::TextureFormat::Depth32Float,
+        width: 48,
+        height: 27,
+    };
+    let mut looks =
+        rainforge_runtime::Looks::new(&gpu.device, &gpu.queue, targets, &bundle).unwrap();
+    assert!(
+        looks.effect_names().iter().any(|n| n == "rain"),
+        "{:?}",
+        looks.effect_names()
+    );
+    let material = looks.material(1).unwrap();
+    assert!(material.module.wgsl.contains("fn material("));
+    let tex = |format| {
+        gpu.device.create_texture(&wgpu::TextureDescriptor {
+            label: None,
+            size: wgpu::Extent3d {
+                width: 48,
+                height: 27,
+                depth_or_array_layers: 1,
+            },
+            mip_level_count: 1,
+            sample_count: 1,
+            dimension: wgpu::TextureDimension::D2,
+            format,
+            usage: wgpu::TextureUsages::RENDER_ATTACHMENT | wgpu::TextureUsages::TEXTURE_BINDING,
+            view_formats: &[],
+        })
+    };
+    let color = tex(targets.color).create_view(&Default::default());
+    let depth = tex(targets.depth).create_view(&Default::default());
+    let view = glam::Mat4::look_at_rh(
+        glam::Vec3::new(0.0, 1.5, 0.0),
+        glam::Vec3::new(0.0, 1.0, 10.0),
+        glam::Vec3::Y,
+    );
+    let projection = glam::Mat4::perspective_rh(1.0, 48.0 / 27.0, 0.1, 300.0);
+    looks.set_masks(true).unwrap();
+    for k in 0..2 {
+        looks
+            .prepare(
+                &gpu.queue,
+                &rainforge_runtime::HostFrame::new(
+                    view,
+                    projection,
+                    600.0 + k as f32 / 30.0,
+                    1.0 / 30.0,
+                ),
+            )
+            .unwrap();
+        let mut enc = gpu.device.create_command_encoder(&Default::default());
+        // the host's frame: a clear sky, nothing near
+        {
+            let _pass = enc.begin_render_pass(&wgpu::RenderPassDescriptor {
+                label: None,
+                color_attachments: &[Some(wgpu::RenderPassColorAttachment {
+                    view: &color,
+                    depth_slice: None,
+                    resolve_target: None,
+                    ops: wgpu::Operations {
+                        load: wgpu::LoadOp::Clear(wgpu::Color::BLUE),
+                        store: wgpu::StoreOp::Store,
+                    },
+                })],
+                depth_stencil_attachment: Some(wgpu::RenderPassDepthStencilAttachment {
+                    view: &depth,
+                    depth_ops: Some(wgpu::Operations {
+                        load: wgpu::LoadOp::Clear(1.0),
+                        store: wgpu::StoreOp::Store,
+                    }),
+                    stencil_ops: None,
+                }),
+                timestamp_writes: None,
+                occlusion_query_set: None,
+                multiview_mask: None,
+            });
+        }
+        looks.draw(&mut enc, &color, &depth).unwrap();
+        gpu.queue.submit([enc.finish()]);
+    }
+    let masks = looks.read_masks().unwrap();
+    assert!(
+        masks.rain.iter().any(|o| *o > 0.01),
+        "the bundle's rain covers something"
+    );
+    assert!(
+        masks.before.iter().all(|c| c[2] > 0.5),
+        "the host's blue sky is what the looks drew over"
+    );
+}

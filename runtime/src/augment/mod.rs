@@ -488,39 +488,41 @@ impl Augmenter {
             size: [w as f32, h as f32, FAR_M, 0.0],
         };
         q.write_buffer(&self.uniform, 0, bytemuck::bytes_of(&u));
-        // a frame that stands alone is drawn twice: the first lays its
-        // depth into what the drops stop on, the second starts the rain
-        // again from its seed over it
+        // a frame that stands alone first lays its depth into what the
+        // drops stop on, then starts the rain again from its seed over it
         let follows = shot.follows
             && self
                 .last
                 .is_some_and(|t| (shot.time - t - host.dt).abs() < 1e-3);
-        let passes = if follows { 1 } else { 2 };
-        for _ in 0..passes {
-            if !follows {
-                self.looks.restart(shot.seed);
-            }
-            self.looks.prepare(q, &host)?;
-            let f = self.frame.as_ref().expect("made above");
-            let mut enc = self.gpu.device.create_command_encoder(&Default::default());
-            {
-                let mut pass = crate::gpu::begin(
-                    &mut enc,
-                    "augment relight",
-                    &[
-                        crate::gpu::clear(&f.color_view),
-                        crate::gpu::clear(&f.wet_view),
-                    ],
-                    crate::gpu::clear_depth(&f.depth),
-                );
-                pass.set_pipeline(&self.pipeline);
-                pass.set_bind_group(0, &f.group, &[]);
-                pass.set_bind_group(self.material.group_index(), &self.material.group, &[]);
-                pass.draw(0..3, 0..1);
-            }
-            self.looks.draw(&mut enc, &f.color_view, &f.depth)?;
+        let relight = |enc: &mut wgpu::CommandEncoder, f: &Frame| {
+            let mut pass = crate::gpu::begin(
+                enc,
+                "augment relight",
+                &[
+                    crate::gpu::clear(&f.color_view),
+                    crate::gpu::clear(&f.wet_view),
+                ],
+                crate::gpu::clear_depth(&f.depth),
+            );
+            pass.set_pipeline(&self.pipeline);
+            pass.set_bind_group(0, &f.group, &[]);
+            pass.set_bind_group(self.material.group_index(), &self.material.group, &[]);
+            pass.draw(0..3, 0..1);
+        };
+        let f = self.frame.as_ref().expect("made above");
+        let mut enc = self.gpu.device.create_command_encoder(&Default::default());
+        relight(&mut enc, f);
+        if !follows {
+            self.looks.lay_depth(&mut enc, &host, &f.depth)?;
             self.gpu.queue.submit([enc.finish()]);
+            enc = self.gpu.device.create_command_encoder(&Default::default());
+            self.looks.restart(shot.seed);
         }
+        // the frame relit stays in the host's targets for the looks
+        self.looks.prepare(q, &host)?;
+        let f = self.frame.as_ref().expect("made above");
+        self.looks.draw(&mut enc, &f.color_view, &f.depth)?;
+        self.gpu.queue.submit([enc.finish()]);
         self.last = Some(shot.time);
         let f = self.frame.as_ref().expect("made above");
         let color = crate::gpu::read_texture(&self.gpu, &f.color, w, h, 8)?;
