@@ -6,7 +6,7 @@
 //! calls `material` from a fragment shader of its own.
 //!
 //! What the material reads is declared in one bind group the host chooses
-//! ([`HostModule::group`]): its parameter block, sampler and textures at
+//! ([`HostInterface::group`]): its parameter block, sampler and textures at
 //! the bindings the material contract gives them (0, 1, then one per
 //! texture), then, where the graph samples them, the runtime's resources
 //! it reads (the water simulations, the rain-occlusion map, the scene
@@ -17,6 +17,8 @@
 //! The graph's own code is unchanged word for word. A module that takes
 //! screen-space derivatives (lane markings, `normal.from_height`, the
 //! water maps' resolution) must be called from a fragment stage.
+
+#![warn(missing_docs)]
 
 use crate::contract::{EPILOGUE, PRELUDE};
 use crate::{CompileError, CompiledShader, Target};
@@ -37,6 +39,7 @@ pub fn host_prelude() -> &'static str {
 /// What one binding of a host module's group holds.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct HostBinding {
+    /// Its binding number in the host's group.
     pub binding: u32,
     /// The variable's name in the module.
     pub name: String,
@@ -58,6 +61,7 @@ pub struct HostBinding {
     pub resource: Option<String>,
     /// The group and binding this has in rainforge's own renderer.
     pub runtime_group: u32,
+    /// See `runtime_group`.
     pub runtime_binding: u32,
 }
 
@@ -66,12 +70,17 @@ pub struct HostBinding {
 /// simulations the runtime runs for it.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct HostInterface {
+    /// [`HOST_INTERFACE_VERSION`].
     pub version: u32,
-    /// The function to call, and the structs it takes and gives.
+    /// The function to call (`material`).
     pub function: String,
+    /// The struct it takes (`MaterialInput`).
     pub input: String,
+    /// The struct it gives (`MaterialOutput`).
     pub output: String,
+    /// The bind group every binding is in.
     pub group: u32,
+    /// Each binding of the group.
     pub bindings: Vec<HostBinding>,
     /// The parameter block (binding 0 of the group), as naga laid it out.
     pub uniforms: Option<crate::UniformBlock>,
@@ -86,7 +95,9 @@ pub struct HostInterface {
 /// A material as a module for a host's shaders.
 #[derive(Debug, Clone)]
 pub struct HostModule {
+    /// The module: the structs, the resources, the helpers, `material`.
     pub wgsl: String,
+    /// What it reads ([`HostModule::interface_json`]).
     pub interface: HostInterface,
     module: naga::Module,
     info: naga::valid::ModuleInfo,

@@ -7,6 +7,8 @@
 //! classes are encoded, the camera's intrinsics, the poses where there are
 //! any, and the rain: the preset, the rate, the time, the seed.
 
+#![warn(missing_docs)]
+
 use crate::dataset::SpecError;
 use serde::{Deserialize, Serialize};
 use std::collections::BTreeMap;
@@ -32,8 +34,11 @@ pub enum DepthEncoding {
 pub enum Role {
     /// Wetted by the preset's material, mirrors what the frame shows.
     Road,
+    /// Wetted as the road is.
     Pavement,
+    /// Kept as it is (the looks' rain falls in front of it).
     Building,
+    /// Kept as it is.
     Vehicle,
     /// Far away: the fog's sky.
     Sky,
@@ -42,6 +47,7 @@ pub enum Role {
 }
 
 impl Role {
+    /// Every role, in the order of their codes.
     pub const ALL: [Role; 6] = [
         Role::Road,
         Role::Pavement,
@@ -51,6 +57,7 @@ impl Role {
         Role::Other,
     ];
 
+    /// Its name in metadata.
     pub fn name(self) -> &'static str {
         match self {
             Role::Road => "road",
@@ -214,7 +221,9 @@ const CITYSCAPES: [(u8, Role); 34] = [
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct Classes {
+    /// The class images' sub-folder.
     pub folder: String,
+    /// How they number their classes.
     pub ids: ClassIds,
 }
 
@@ -222,7 +231,9 @@ pub struct Classes {
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct Depth {
+    /// The depth images' sub-folder.
     pub folder: String,
+    /// How they hold metres.
     pub encoding: DepthEncoding,
 }
 
@@ -232,15 +243,26 @@ pub enum Intrinsics {
     /// A horizontal field of view, degrees, centred (CARLA's cameras).
     Fov(f32),
     /// Focal lengths and principal point, pixels (KITTI's calibration).
-    Pinhole { fx: f32, fy: f32, cx: f32, cy: f32 },
+    Pinhole {
+        /// Focal length across, pixels.
+        fx: f32,
+        /// Focal length down, pixels.
+        fy: f32,
+        /// Principal point from the left edge, pixels.
+        cx: f32,
+        /// Principal point from the top edge, pixels.
+        cy: f32,
+    },
 }
 
 /// An augment spec.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct AugmentSpec {
+    /// [`FORMAT_VERSION`].
     pub format_version: u32,
     #[serde(default)]
+    /// A name, for people.
     pub name: String,
     /// A built-in preset, a preset file or a bundle folder (relative to
     /// the spec).
@@ -250,9 +272,12 @@ pub struct AugmentSpec {
     /// The RGB images' sub-folder.
     #[serde(default = "default_rgb")]
     pub rgb: String,
+    /// Where the depth is and how it is encoded.
     pub depth: Depth,
     #[serde(default)]
+    /// Where the classes are, if anywhere (without: what lies level below the camera is road).
     pub classes: Option<Classes>,
+    /// The camera's intrinsics.
     pub intrinsics: Intrinsics,
     /// A JSON-lines file of camera poses (relative to the frames' folder):
     /// `{"frame": STEM, "camera_to_world": [16 numbers, column-major]}`,
@@ -276,6 +301,7 @@ pub struct AugmentSpec {
     #[serde(default = "default_time")]
     pub time_s: f32,
     #[serde(default)]
+    /// The seed of the rain (a frame that stands alone adds its number to it).
     pub seed: u64,
 }
 

@@ -34,6 +34,8 @@
 //! read and written, so it needs `TEXTURE_BINDING` and `RENDER_ATTACHMENT`;
 //! the depth is read only, so it needs `TEXTURE_BINDING`.
 
+#![warn(missing_docs)]
+
 use crate::frame::FrameState;
 use crate::gpu::{Gpu, RenderError};
 use crate::material::Material;
@@ -53,7 +55,9 @@ pub struct LooksTargets {
     pub color: wgpu::TextureFormat,
     /// A depth format (its depth aspect is read).
     pub depth: wgpu::TextureFormat,
+    /// Pixels across.
     pub width: u32,
+    /// Pixels down.
     pub height: u32,
 }
 
@@ -120,9 +124,13 @@ impl HostFrame {
 /// (the lens effects, drawn over them).
 #[derive(Debug, Clone, PartialEq)]
 pub struct Masks {
+    /// Pixels across.
     pub width: u32,
+    /// Pixels down.
     pub height: u32,
+    /// The world's effects' opacity, 0 to 1.
     pub rain: Vec<f32>,
+    /// The lens effects' opacity, 0 to 1.
     pub lens: Vec<f32>,
     /// The host's frame as the looks drew it before their effects (after
     /// the fog): linear radiance.
@@ -141,10 +149,15 @@ pub struct HostLighting {
     /// takes it: a Lambert surface of albedo a reflects a · sun · cos θ / π
     /// of it. 0 at night.
     pub sun: Vec3,
+    /// The sky's light from above (a surface facing up reflects albedo times it).
     pub ambient_up: Vec3,
+    /// The sky's light from the horizon.
     pub ambient_horizon: Vec3,
+    /// The light from the ground.
     pub ambient_ground: Vec3,
+    /// The exposure rainforge's tone map applies (`aces(radiance * exposure)`).
     pub exposure: f32,
+    /// Whether it is night (the street lamps and headlights on).
     pub night: bool,
 }
 
@@ -152,8 +165,11 @@ pub struct HostLighting {
 /// function and what it reads, as `compile --module` writes them), and
 /// the bind group of those resources, in the module's group.
 pub struct HostMaterial {
+    /// The module and its interface.
     pub module: rainforge_codegen::host::HostModule,
+    /// The layout of [`HostMaterial::group`], for the host's pipeline layout.
     pub layout: wgpu::BindGroupLayout,
+    /// What the module reads, bound.
     pub group: wgpu::BindGroup,
     params: Option<wgpu::Buffer>,
 }

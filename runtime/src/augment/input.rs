@@ -2,6 +2,8 @@
 //! and reading them (RGB, depth in metres, each pixel's role). Every error
 //! names the file and the frame; nothing is read half.
 
+#![warn(missing_docs)]
+
 use glam::Mat4;
 use rainforge_presets::augment::{AugmentSpec, ClassIds, DepthEncoding, Role};
 use std::collections::BTreeMap;
@@ -12,8 +14,11 @@ use std::path::{Path, PathBuf};
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 #[error("{}: frame {frame}: {message}", file.display())]
 pub struct InputError {
+    /// The file at fault.
     pub file: PathBuf,
+    /// The frame's stem (`-` for the folder's own files).
     pub frame: String,
+    /// What is wrong.
     pub message: String,
     /// Whether it is the disk's (a folder that cannot be listed) rather
     /// than the frame's.
@@ -34,9 +39,11 @@ fn fail(file: &Path, frame: &str, message: impl Into<String>) -> InputError {
 pub struct FrameFiles {
     /// The file stem the files share.
     pub stem: String,
+    /// The RGB image.
     pub rgb: PathBuf,
     /// None: no depth file of that stem (an error when read).
     pub depth: Option<PathBuf>,
+    /// The class image, where the spec names classes.
     pub classes: Option<PathBuf>,
 }
 
@@ -95,11 +102,17 @@ pub fn list(dir: &Path, spec: &AugmentSpec) -> Result<Vec<FrameFiles>, InputErro
 /// ([`Role::code`]; none without classes).
 #[derive(Debug, Clone)]
 pub struct FrameInput {
+    /// The file stem.
     pub stem: String,
+    /// Pixels across.
     pub width: u32,
+    /// Pixels down.
     pub height: u32,
+    /// The recorded image.
     pub rgb: image::RgbaImage,
+    /// Metres along the view axis per pixel, row by row.
     pub depth_m: Vec<f32>,
+    /// Each pixel's role code, row by row.
     pub roles: Option<Vec<u8>>,
 }
 

@@ -20,6 +20,8 @@
 //! The camera is the spec's intrinsics; its pose the spec's (a sequence)
 //! or the camera over level ground at the height the road pixels say.
 
+#![warn(missing_docs)]
+
 pub mod input;
 
 use crate::gpu::{Gpu, RenderError};
@@ -33,6 +35,7 @@ pub const RELIGHT: &str = include_str!("relight.wgsl");
 
 /// Near and far planes of an augmented frame's projection, m.
 pub const NEAR_M: f32 = 0.1;
+/// See [`NEAR_M`].
 pub const FAR_M: f32 = 2000.0;
 
 /// The host colour's and depth's formats.
@@ -128,13 +131,18 @@ pub fn road_height(frame: &FrameInput, projection: Mat4) -> Option<f32> {
 /// A frame augmented: the rainy image (sRGB), what its effects cover, the
 /// wetness and standing water (mm) per pixel, and the effects' figures.
 pub struct Augmented {
+    /// The rainy frame (sRGB).
     pub image: image::RgbaImage,
     /// The same frame without the effects (wet, fogged), as `dataset`'s
     /// `_wet.png`.
     pub wet_image: image::RgbaImage,
+    /// What the effects cover.
     pub masks: Masks,
+    /// The wetness per pixel, 0 to 1.
     pub wetness: Vec<f32>,
+    /// The standing water per pixel, mm.
     pub water_mm: Vec<f32>,
+    /// Each effect's figures.
     pub effects: Vec<(String, crate::passes::effects::EffectStats)>,
     /// The frame's weather block and exposure.
     pub state: crate::FrameState,
@@ -184,14 +192,18 @@ struct RelightUniform {
 /// How one frame is seen: its camera and its time.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Shot {
+    /// Where the camera is (metres, y up; looking down its -z).
     pub camera_to_world: Mat4,
+    /// Its projection ([`projection`] of the intrinsics).
     pub projection: Mat4,
+    /// Seconds since the rain began.
     pub time: f32,
     /// The camera's velocity, m/s.
     pub velocity: Vec3,
     /// Whether the frame follows the last one drawn, 1/fps later (the
     /// rain moves on), or stands alone (the rain starts from its seed).
     pub follows: bool,
+    /// The seed the rain starts from where the frame stands alone.
     pub seed: u64,
 }
 

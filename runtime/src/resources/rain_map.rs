@@ -396,7 +396,7 @@ pub(crate) fn layout_entries_of(
     ]
 }
 
-/// Grid cells across the host's depth a [`DepthMesh`] draws (and down:
+/// Grid cells across the host's depth the depth mesh draws (and down:
 /// in proportion to the frame).
 pub const DEPTH_MESH_COLUMNS: u32 = 192;
 
