@@ -669,3 +669,77 @@ fn the_looks_of_an_exported_bundle_draw_into_a_host_frame() {
         "the host's blue sky is what the looks drew over"
     );
 }
+
+/// Spray from a host's wheels: the looks' wheel emitters read the host's
+/// cars, moved on by their velocity over each step.
+#[test]
+fn the_looks_spray_from_the_host_s_wheels() {
+    let gpu = crate::render::gpu();
+    let source = rainforge_runtime::preset::resolve_source("wet-night-road").unwrap();
+    let targets = rainforge_runtime::LooksTargets {
+        color: wgpu::TextureFormat::Rgba16Float,
+        depth: wgpu::TextureFormat::Depth32Float,
+        width: 48,
+        height: 27,
+    };
+    let view = glam::Mat4::look_at_rh(
+        glam::Vec3::new(0.0, 1.5, 0.0),
+        glam::Vec3::new(0.0, 1.0, 10.0),
+        glam::Vec3::Y,
+    );
+    let projection = glam::Mat4::perspective_rh(1.0, 48.0 / 27.0, 0.1, 300.0);
+    let spray_with = |cars: Vec<rainforge_runtime::HostCar>| {
+        let looks =
+            rainforge_runtime::Looks::of_source(&gpu.device, &gpu.queue, targets, &source).unwrap();
+        let mut looks = looks;
+        for k in 0..3 {
+            let mut f = rainforge_runtime::HostFrame::new(
+                view,
+                projection,
+                3600.0 + k as f32 / 30.0,
+                1.0 / 30.0,
+            );
+            // the car where it is at this frame
+            f.cars = cars
+                .iter()
+                .map(|c| {
+                    let d = c.velocity * (k as f32 / 30.0);
+                    rainforge_runtime::HostCar {
+                        position: c.position + d,
+                        wheels: c.wheels.map(|w| w + d),
+                        ..*c
+                    }
+                })
+                .collect();
+            looks.prepare(&gpu.queue, &f).unwrap();
+        }
+        looks
+            .effect_stats()
+            .unwrap()
+            .into_iter()
+            .find(|(n, _)| n == "spray")
+            // births: the live count is scanned when a frame is drawn
+            .map(|(_, s)| s.spawned)
+            .unwrap()
+    };
+    let at = glam::Vec3::new(1.5, 0.0, 12.0);
+    let wheel = |x: f32, z: f32| at + glam::Vec3::new(x, 0.0, z);
+    let car = rainforge_runtime::HostCar {
+        position: at,
+        velocity: glam::Vec3::new(0.0, 0.0, 20.0),
+        forward: glam::Vec3::Z,
+        wheels: [
+            wheel(-0.8, 1.3),
+            wheel(0.8, 1.3),
+            wheel(-0.8, -1.3),
+            wheel(0.8, -1.3),
+        ],
+    };
+    let none = spray_with(Vec::new());
+    let some = spray_with(vec![car]);
+    assert_eq!(none, 0, "no wheels, no spray");
+    assert!(
+        some > 100,
+        "spray behind a car at 72 km/h on a drenched road: {some} droplets"
+    );
+}
