@@ -29,6 +29,9 @@ pub enum Document {
     /// A scene binding (`--scene`): the glTF it names and what it binds,
     /// with the folder its paths start from.
     SceneBinding(crate::scene_binding::SceneSpec, PathBuf),
+    /// An augment spec (`rainforge augment`), checked, with the folder its
+    /// paths start from.
+    AugmentSpec(Box<crate::augment::AugmentSpec>, PathBuf),
 }
 
 /// Why a document could not be opened; every variant names the file.
@@ -119,6 +122,14 @@ impl Document {
                 spec.check().map_err(|e| invalid(e.to_string()))?;
                 return Ok(Document::DatasetSpec(Box::new(spec)));
             }
+            TextKind::AugmentSpec => {
+                let spec = crate::augment::AugmentSpec::from_ron(text)
+                    .map_err(|e| invalid(e.to_string()))?;
+                return Ok(Document::AugmentSpec(
+                    Box::new(spec),
+                    path.map(folder_of).unwrap_or_else(|| PathBuf::from(".")),
+                ));
+            }
             TextKind::SceneBinding => {
                 let spec = crate::scene_binding::SceneSpec::from_ron(text).map_err(invalid)?;
                 return Ok(Document::SceneBinding(
@@ -155,7 +166,10 @@ impl Document {
             Document::Preset(loaded, _) => {
                 rainforge_graph::function::load(&mut loaded.preset.graph, &dir, None)
             }
-            Document::Bundle(_) | Document::DatasetSpec(_) | Document::SceneBinding(..) => Ok(()),
+            Document::Bundle(_)
+            | Document::DatasetSpec(_)
+            | Document::SceneBinding(..)
+            | Document::AugmentSpec(..) => Ok(()),
         }
     }
 
@@ -167,15 +181,18 @@ impl Document {
             Document::Bundle(_) => "a bundle",
             Document::DatasetSpec(_) => "a dataset spec",
             Document::SceneBinding(..) => "a scene binding",
+            Document::AugmentSpec(..) => "an augment spec",
         }
     }
 }
 
 /// What a document's text holds, told by its top-level fields: a dataset
-/// spec has `presets` and `splits`, a scene binding `gltf`; anything else
-/// is a graph or a preset (whose own readers give their errors).
+/// spec has `presets` and `splits`, an augment spec `frames` and
+/// `intrinsics`, a scene binding `gltf`; anything else is a graph or a
+/// preset (whose own readers give their errors).
 enum TextKind {
     DatasetSpec,
+    AugmentSpec,
     SceneBinding,
     Other,
 }
@@ -193,6 +210,8 @@ fn kind_of_text(text: &str) -> TextKind {
         TextKind::Other
     } else if has("presets") && has("splits") {
         TextKind::DatasetSpec
+    } else if has("frames") && has("intrinsics") {
+        TextKind::AugmentSpec
     } else if has("gltf") {
         TextKind::SceneBinding
     } else {

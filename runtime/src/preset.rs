@@ -357,5 +357,8 @@ pub fn resolve_source(source: &str) -> Result<Source, SourceError> {
         Document::SceneBinding(..) => Err(SourceError::Usage(format!(
             "{source} is a scene binding; render a preset on it with `rainforge render PRESET --scene {source}`"
         ))),
+        Document::AugmentSpec(..) => Err(SourceError::Usage(format!(
+            "{source} is an augment spec; run it with `rainforge augment {source} --out DIR`"
+        ))),
     }
 }

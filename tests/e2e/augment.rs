@@ -370,3 +370,78 @@ fn augment_reads_kitti_and_exr_depth() {
     let g = rainforge_runtime::augment::input::read(&files[0], &spec).unwrap();
     assert_eq!(g.depth_m, f.depth_m);
 }
+
+#[test]
+fn augment_moves_the_rain_on_through_a_sequence_with_poses() {
+    let _ = crate::render::gpu();
+    let dir = tempfile::tempdir().unwrap();
+    write_frames(dir.path(), 3);
+    // the camera moving on 1 m a frame at 10 frames a second: 10 m/s, in
+    // rainforge's world, looking along +z (its -z turned about y)
+    let mut poses = String::new();
+    for k in 0..3 {
+        let m = glam::Mat4::from_translation(glam::Vec3::new(0.0, CAMERA_M, k as f32))
+            * glam::Mat4::from_rotation_y(std::f32::consts::PI);
+        poses +=
+            &serde_json::json!({"frame": format!("{k:06}"), "camera_to_world": m.to_cols_array()})
+                .to_string();
+        poses.push('\n');
+    }
+    std::fs::write(dir.path().join("drive/poses.jsonl"), poses).unwrap();
+    let spec = std::fs::read_to_string(dir.path().join("spec.ron")).unwrap();
+    let spec = spec.replace(
+        "seed: 1,",
+        "seed: 1,\n    poses: Some(\"poses.jsonl\"),\n    fps: 10.0,",
+    );
+    std::fs::write(dir.path().join("spec.ron"), spec).unwrap();
+    let out = dir.path().join("out");
+    let r = run(&[
+        "augment",
+        dir.path().join("spec.ron").to_str().unwrap(),
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    assert_eq!(r.code, 0, "{}", r.err);
+    let rows: Vec<serde_json::Value> = std::fs::read_to_string(out.join("frames/metadata.jsonl"))
+        .unwrap()
+        .lines()
+        .map(|l| serde_json::from_str(l).unwrap())
+        .collect();
+    assert_eq!(rows.len(), 3);
+    let follows: Vec<bool> = rows
+        .iter()
+        .map(|r| r["follows"].as_bool().unwrap())
+        .collect();
+    assert_eq!(
+        follows,
+        [false, true, true],
+        "the rain moves on from frame to frame"
+    );
+    for (k, row) in rows.iter().enumerate() {
+        assert_eq!(
+            row["camera_position"][2].as_f64().unwrap(),
+            k as f64,
+            "frame {k}'s pose"
+        );
+        // a tenth of a second apart
+        let t = row["weather"]["time_s"].as_f64().unwrap();
+        let t0 = rows[0]["weather"]["time_s"].as_f64().unwrap();
+        assert!((t - t0 - 0.1 * k as f64).abs() < 1e-3, "frame {k} at {t}");
+    }
+    // the same drops a tenth of a second on: another image, as much rain
+    let rain = |k: usize| opacity(&out.join(format!("frames/{k:06}_rain.png")));
+    let (a, b) = (rain(1), rain(2));
+    let differ = a
+        .iter()
+        .zip(&b)
+        .filter(|(x, y)| (*x - *y).abs() > 0.002)
+        .count();
+    assert!(differ > 50, "the rain moved: {differ} pixels");
+    let mean = |v: &[f32]| v.iter().sum::<f32>() / v.len() as f32;
+    assert!(
+        (mean(&a) - mean(&b)).abs() < 0.5 * mean(&a),
+        "{} {}",
+        mean(&a),
+        mean(&b)
+    );
+}

@@ -370,6 +370,10 @@ fn validate_checks_dataset_specs_scene_bindings_and_folders() {
         "{out}"
     );
     assert!(out.contains("storm.ron: ok (a preset"), "{out}");
+    assert!(
+        out.contains("carla/spec.ron: ok (an augment spec: heavy-rain over no frames yet"),
+        "{out}"
+    );
     assert!(!out.contains("manifest.ron"), "{out}");
 
     let dir = tempfile::tempdir().unwrap();

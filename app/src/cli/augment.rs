@@ -215,7 +215,14 @@ pub fn augment(io: &mut Io, a: &AugmentArgs) -> Result<(), Failure> {
         previous = Some((*id, position));
         let (weather, derived) = aug.looks().weather_of(&aug.host_frame(&shot, &spec));
         write_frame(
-            a, &spec, *id, files, &frame, &out, &weather, &derived, height,
+            a,
+            &spec,
+            *id,
+            files,
+            &frame,
+            &out,
+            (&weather, &derived),
+            (position, height),
         )?;
         if let Some(bar) = &progress {
             bar.inc(1);
@@ -270,6 +277,32 @@ pub fn augment(io: &mut Io, a: &AugmentArgs) -> Result<(), Failure> {
     Ok(())
 }
 
+/// Checks an augment spec as a run does before it reads a frame: its
+/// preset resolves; a summary with the frames its folder holds.
+pub(super) fn check_spec(
+    io: &mut Io,
+    path: &Path,
+    spec: &AugmentSpec,
+    base: &Path,
+) -> Result<String, Failure> {
+    let preset_path = base.join(&spec.preset);
+    let source = if preset_path.exists() {
+        preset_path.display().to_string()
+    } else {
+        spec.preset.clone()
+    };
+    if let Err(e) = rainforge_runtime::preset::resolve_source(&source) {
+        let _ = writeln!(io.err, "{}: error: preset: {e}", path.display());
+        return Err(Failure::Invalid);
+    }
+    let dir = base.join(&spec.frames);
+    let frames = match input::list(&dir, spec) {
+        Ok(f) => format!("{} frames in {}", f.len(), dir.join(&spec.rgb).display()),
+        Err(_) => format!("no frames yet at {}", dir.join(&spec.rgb).display()),
+    };
+    Ok(format!("an augment spec: {} over {frames}", spec.preset))
+}
+
 /// Writes `dataset.json`, or checks that the folder holds frames of this
 /// spec (another needs --force, which clears it).
 fn claim_folder(
@@ -320,9 +353,11 @@ fn write_frame(
     files: &input::FrameFiles,
     frame: &input::FrameInput,
     out: &augment::Augmented,
-    weather: &rainforge_presets::Weather,
-    derived: &rainforge_presets::weather::Derived,
-    height: Option<f32>,
+    (weather, derived): (
+        &rainforge_presets::Weather,
+        &rainforge_presets::weather::Derived,
+    ),
+    (position, height): (glam::Vec3, Option<f32>),
 ) -> Result<(), Failure> {
     let (w, h) = (frame.width, frame.height);
     let sixteen = |v: &[f32], scale: f32| -> Vec<u16> {
@@ -396,7 +431,11 @@ fn write_frame(
         "rain_pixels": covered(&out.masks.rain),
         "lens_pixels": covered(&out.masks.lens),
         "wet_pixels": out.wetness.iter().filter(|x| **x > 0.05).count(),
+        // -1 where a pose placed the camera
         "camera_height_m": height.unwrap_or(-1.0),
+        "camera_position": position.to_array(),
+        // the rain moved on from the frame before (a sequence with poses)
+        "follows": out.followed,
         "exposure": rainforge_runtime::frame::uniforms::exposure_of(&out.state),
         "files": keys.iter().zip(&named).map(|(k, (name, bytes))| (k.to_string(), serde_json::json!({
             "path": name,

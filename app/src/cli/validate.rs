@@ -79,6 +79,7 @@ fn validate_one(io: &mut Io, path: &Path) -> Result<String, Failure> {
             Ok(format!("a dataset spec: {checked}"))
         }
         Document::SceneBinding(..) => scene_summary(io, path, "a scene binding"),
+        Document::AugmentSpec(spec, base) => super::augment::check_spec(io, path, &spec, &base),
         doc => {
             let kind = doc.kind_name();
             let graph = graph_of_document(doc).map_err(|_| Failure::Invalid)?;

@@ -225,7 +225,8 @@ impl Doc {
             Ok(
                 other @ (Document::Bundle(_)
                 | Document::DatasetSpec(_)
-                | Document::SceneBinding(..)),
+                | Document::SceneBinding(..)
+                | Document::AugmentSpec(..)),
             ) => Err(format!(
                 "{label}: {}, not a graph or preset",
                 other.kind_name()

@@ -146,6 +146,9 @@ pub struct Augmented {
     pub effects: Vec<(String, crate::passes::effects::EffectStats)>,
     /// The frame's weather block and exposure.
     pub state: crate::FrameState,
+    /// Whether its rain moved on from the last frame's (a sequence), or
+    /// started from its seed.
+    pub followed: bool,
 }
 
 /// The relight pass and the targets of one frame size.
@@ -562,6 +565,7 @@ impl Augmenter {
             water_mm,
             effects: self.looks.effect_stats()?,
             state: self.looks.frame_state().copied().unwrap_or(state),
+            followed: follows,
         })
     }
 }
