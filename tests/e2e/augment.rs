@@ -79,6 +79,16 @@ fn write_frames(dir: &Path, frames: u32) {
     .unwrap();
 }
 
+/// `rainforge augment DIR/spec.ron --out OUT`.
+fn augment_into(dir: &Path, out: &Path) -> crate::cli::Run {
+    run(&[
+        "augment",
+        dir.join("spec.ron").to_str().unwrap(),
+        "--out",
+        out.to_str().unwrap(),
+    ])
+}
+
 /// One folder augmented, shared by the tests that read it.
 fn augmented() -> &'static (tempfile::TempDir, String) {
     static A: OnceLock<(tempfile::TempDir, String)> = OnceLock::new();
@@ -87,12 +97,7 @@ fn augmented() -> &'static (tempfile::TempDir, String) {
         let dir = tempfile::tempdir().unwrap();
         write_frames(dir.path(), 1);
         let out = dir.path().join("out");
-        let r = run(&[
-            "augment",
-            dir.path().join("spec.ron").to_str().unwrap(),
-            "--out",
-            out.to_str().unwrap(),
-        ]);
+        let r = augment_into(dir.path(), &out);
         assert_eq!(r.code, 0, "{}", r.err);
         (dir, r.err)
     })
@@ -269,12 +274,7 @@ fn refused(spoil: impl FnOnce(&Path)) -> (crate::cli::Run, std::path::PathBuf) {
     write_frames(dir.path(), 2);
     spoil(&dir.path().join("drive"));
     let out = dir.path().join("out");
-    let r = run(&[
-        "augment",
-        dir.path().join("spec.ron").to_str().unwrap(),
-        "--out",
-        out.to_str().unwrap(),
-    ]);
+    let r = augment_into(dir.path(), &out);
     // nothing of frame 1, and frame 0 as it should be
     assert!(!out.join("frames/000001.png").exists(), "frame 1 written");
     assert!(
@@ -395,12 +395,7 @@ fn augment_moves_the_rain_on_through_a_sequence_with_poses() {
     );
     std::fs::write(dir.path().join("spec.ron"), spec).unwrap();
     let out = dir.path().join("out");
-    let r = run(&[
-        "augment",
-        dir.path().join("spec.ron").to_str().unwrap(),
-        "--out",
-        out.to_str().unwrap(),
-    ]);
+    let r = augment_into(dir.path(), &out);
     assert_eq!(r.code, 0, "{}", r.err);
     let rows: Vec<serde_json::Value> = std::fs::read_to_string(out.join("frames/metadata.jsonl"))
         .unwrap()
