@@ -4,6 +4,7 @@
 pub mod cli;
 pub mod editor;
 mod fsutil;
+pub mod watch;
 mod window;
 
 pub use fsutil::write_atomic;

@@ -22,6 +22,7 @@ mod render;
 mod scenes;
 mod splashes;
 mod thesis;
+mod watch;
 mod water;
 
 use std::path::PathBuf;

@@ -103,6 +103,15 @@ pub struct RenderArgs {
     /// Output folder for frame_NNNN.png and frame_NNNN.json.
     #[arg(long)]
     out: PathBuf,
+    /// Render again into the same folder whenever a file the render reads
+    /// changes (the preset or graph, its functions, effects, textures and
+    /// fields, the scene): a line per render, until interrupted. A file that
+    /// fails to read keeps the last frames, and its error names it.
+    #[arg(long)]
+    watch: bool,
+    /// With --watch: stop after this many renders (for scripts).
+    #[arg(long, value_name = "N", requires = "watch")]
+    watch_renders: Option<u32>,
 }
 
 /// How rain is drawn (`--rain-detail`).
@@ -253,9 +262,62 @@ impl RenderSettings {
 }
 
 pub fn render(io: &mut Io, a: &RenderArgs) -> Result<(), Failure> {
+    if a.watch {
+        return watch(io, a);
+    }
     let settings = RenderSettings::resolve(io, a)?;
     let source = a.source.as_str();
     run(io, source, &settings)
+}
+
+/// `render --watch`: renders, then again after each change to a file the
+/// render reads.
+fn watch(io: &mut Io, a: &RenderArgs) -> Result<(), Failure> {
+    let folders = crate::watch::folders_of(&a.source, a.scene.as_deref());
+    if folders.is_empty() {
+        return Err(Failure::Usage(format!(
+            "--watch watches files: {:?} is a built-in preset (export it, or copy presets/library/{}.ron, and render that)",
+            a.source, a.source
+        )));
+    }
+    let watch =
+        crate::watch::Watch::new(&folders, std::slice::from_ref(&a.out)).map_err(Failure::Usage)?;
+    let watched: Vec<String> = folders.iter().map(|f| f.display().to_string()).collect();
+    let _ = writeln!(io.err, "watching {}", watched.join(", "));
+    let mut renders = 0u32;
+    let mut cause = String::new();
+    loop {
+        let started = std::time::Instant::now();
+        match RenderSettings::resolve(io, a).and_then(|s| run(io, &a.source, &s)) {
+            Ok(()) => {
+                renders += 1;
+                let _ = writeln!(
+                    io.err,
+                    "render {renders}: {} in {:.1} s{cause}",
+                    a.out.display(),
+                    started.elapsed().as_secs_f64()
+                );
+            }
+            Err(e) => {
+                e.report(io);
+                let _ = writeln!(
+                    io.err,
+                    "the frames rendered last stay in {}; waiting for the next change",
+                    a.out.display()
+                );
+            }
+        }
+        if a.watch_renders.is_some_and(|n| renders >= n) {
+            return Ok(());
+        }
+        let changed = loop {
+            if let Some(c) = watch.next(std::time::Duration::from_secs(3600)) {
+                break c;
+            }
+        };
+        let names: Vec<String> = changed.iter().map(|p| p.display().to_string()).collect();
+        cause = format!(" (after a change to {})", names.join(", "));
+    }
 }
 
 /// The renderer of the settings' scene, material, effects and water; an
