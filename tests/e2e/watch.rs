@@ -88,7 +88,11 @@ fn render_watch_renders_again_for_each_change_and_keeps_the_last_good_frames() {
     );
     // the broken file's error names it and its line
     assert!(r.err.contains("mine.ron:9:"), "{}", r.err);
-    assert!(r.err.contains("the frames rendered last stay"), "{}", r.err);
+    assert!(
+        r.err.contains("what the last render wrote stays"),
+        "{}",
+        r.err
+    );
     assert_ne!(
         std::fs::read(out.join("frame_0000.png")).unwrap(),
         png,
@@ -108,4 +112,57 @@ fn render_watch_of_a_built_in_preset_is_a_usage_error() {
     ]);
     assert_eq!(r.code, 2);
     assert!(r.err.contains("built-in"), "{}", r.err);
+}
+
+#[test]
+fn bake_watch_bakes_again_when_the_graph_changes() {
+    let _ = crate::render::gpu();
+    let dir = tempfile::tempdir().unwrap();
+    let graph = dir.path().join("a.ron");
+    let original =
+        std::fs::read_to_string(crate::root().join("examples/fields/asphalt.ron")).unwrap();
+    let from = r#""scale": F32(96.0), "gain": F32(0.55)"#;
+    assert!(original.contains(from));
+    std::fs::write(&graph, &original).unwrap();
+    let out = dir.path().join("out");
+    let (g, o) = (graph.clone(), out.clone());
+    let watcher = std::thread::spawn(move || {
+        crate::cli::run(&[
+            "bake",
+            g.to_str().unwrap(),
+            "--size",
+            "16",
+            "--out",
+            o.to_str().unwrap(),
+            "--watch",
+            "--watch-bakes",
+            "2",
+        ])
+    });
+    let hash = || -> Option<String> {
+        let text = std::fs::read_to_string(out.join("bake.json")).ok()?;
+        let v: serde_json::Value = serde_json::from_str(&text).ok()?;
+        v["graph_hash"].as_str().map(String::from)
+    };
+    wait_for("the first bake", || hash().is_some());
+    let first = hash().unwrap();
+    let height = std::fs::read(out.join("height.png")).unwrap();
+    std::fs::write(
+        &graph,
+        original.replace(from, r#""scale": F32(40.0), "gain": F32(0.55)"#),
+    )
+    .unwrap();
+    let r = watcher.join().unwrap();
+    assert_eq!(r.code, 0, "{}", r.err);
+    assert_ne!(hash().unwrap(), first);
+    assert_ne!(
+        std::fs::read(out.join("height.png")).unwrap(),
+        height,
+        "another height field"
+    );
+    assert!(
+        r.err.contains("bake 2:") && r.err.contains("a.ron"),
+        "{}",
+        r.err
+    );
 }

@@ -32,6 +32,14 @@ pub struct BakeArgs {
     /// The folder to write into (made if missing).
     #[arg(long)]
     pub out: PathBuf,
+    /// Bake again into the same folder whenever the graph, a function it
+    /// calls or an image it reads changes: a line per bake, until
+    /// interrupted. A graph that fails keeps the last textures.
+    #[arg(long)]
+    pub watch: bool,
+    /// With --watch: stop after this many bakes (for scripts).
+    #[arg(long, value_name = "N", requires = "watch")]
+    pub watch_bakes: Option<u32>,
 }
 
 #[derive(Clone, Copy, Debug, clap::ValueEnum)]
@@ -100,6 +108,22 @@ fn parse_set(graph: &rainforge_graph::Graph, arg: &str) -> Result<(String, Value
 }
 
 pub fn bake(io: &mut Io, a: &BakeArgs) -> Result<(), Failure> {
+    if a.watch {
+        return watch(io, a);
+    }
+    bake_once(io, a)
+}
+
+/// `bake --watch`: bakes, then again after each change to a file the
+/// bake reads.
+fn watch(io: &mut Io, a: &BakeArgs) -> Result<(), Failure> {
+    let folders = crate::watch::folders_of(&a.file.display().to_string(), None);
+    repeat_on_change(io, "bake", &folders, &a.out, a.watch_bakes, |io| {
+        bake_once(io, a)
+    })
+}
+
+fn bake_once(io: &mut Io, a: &BakeArgs) -> Result<(), Failure> {
     let graph = load(io, &a.file)?;
     if graph.kind != GraphKind::Field {
         let _ = writeln!(

@@ -364,3 +364,55 @@ pub(crate) fn write_image(
         crate::fsutil::ImageWriteError::Io(e) => io_error("cannot write", path, e),
     })
 }
+
+/// Runs `once`, then again after each change to the files of `folders`
+/// (leaving out what lies under `out`, which `once` writes): a line per
+/// run naming what changed; a run that fails is reported and the next
+/// change waited for (what it wrote last stays). Stops after `limit`
+/// runs that succeeded, where one is given.
+pub(super) fn repeat_on_change(
+    io: &mut Io,
+    what: &str,
+    folders: &[std::path::PathBuf],
+    out: &Path,
+    limit: Option<u32>,
+    mut once: impl FnMut(&mut Io) -> Result<(), Failure>,
+) -> Result<(), Failure> {
+    let watch = crate::watch::Watch::new(folders, &[out.to_path_buf()]).map_err(Failure::Usage)?;
+    let watched: Vec<String> = folders.iter().map(|f| f.display().to_string()).collect();
+    let _ = writeln!(io.err, "watching {}", watched.join(", "));
+    let mut runs = 0u32;
+    let mut cause = String::new();
+    loop {
+        let started = std::time::Instant::now();
+        match once(io) {
+            Ok(()) => {
+                runs += 1;
+                let _ = writeln!(
+                    io.err,
+                    "{what} {runs}: {} in {:.1} s{cause}",
+                    out.display(),
+                    started.elapsed().as_secs_f64()
+                );
+            }
+            Err(e) => {
+                e.report(io);
+                let _ = writeln!(
+                    io.err,
+                    "what the last {what} wrote stays in {}; waiting for the next change",
+                    out.display()
+                );
+            }
+        }
+        if limit.is_some_and(|n| runs >= n) {
+            return Ok(());
+        }
+        let changed = loop {
+            if let Some(c) = watch.next(std::time::Duration::from_secs(3600)) {
+                break c;
+            }
+        };
+        let names: Vec<String> = changed.iter().map(|p| p.display().to_string()).collect();
+        cause = format!(" (after a change to {})", names.join(", "));
+    }
+}

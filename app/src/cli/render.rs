@@ -280,44 +280,9 @@ fn watch(io: &mut Io, a: &RenderArgs) -> Result<(), Failure> {
             a.source, a.source
         )));
     }
-    let watch =
-        crate::watch::Watch::new(&folders, std::slice::from_ref(&a.out)).map_err(Failure::Usage)?;
-    let watched: Vec<String> = folders.iter().map(|f| f.display().to_string()).collect();
-    let _ = writeln!(io.err, "watching {}", watched.join(", "));
-    let mut renders = 0u32;
-    let mut cause = String::new();
-    loop {
-        let started = std::time::Instant::now();
-        match RenderSettings::resolve(io, a).and_then(|s| run(io, &a.source, &s)) {
-            Ok(()) => {
-                renders += 1;
-                let _ = writeln!(
-                    io.err,
-                    "render {renders}: {} in {:.1} s{cause}",
-                    a.out.display(),
-                    started.elapsed().as_secs_f64()
-                );
-            }
-            Err(e) => {
-                e.report(io);
-                let _ = writeln!(
-                    io.err,
-                    "the frames rendered last stay in {}; waiting for the next change",
-                    a.out.display()
-                );
-            }
-        }
-        if a.watch_renders.is_some_and(|n| renders >= n) {
-            return Ok(());
-        }
-        let changed = loop {
-            if let Some(c) = watch.next(std::time::Duration::from_secs(3600)) {
-                break c;
-            }
-        };
-        let names: Vec<String> = changed.iter().map(|p| p.display().to_string()).collect();
-        cause = format!(" (after a change to {})", names.join(", "));
-    }
+    repeat_on_change(io, "render", &folders, &a.out, a.watch_renders, |io| {
+        RenderSettings::resolve(io, a).and_then(|s| run(io, &a.source, &s))
+    })
 }
 
 /// The renderer of the settings' scene, material, effects and water; an
