@@ -98,6 +98,10 @@ pub struct HostFrame {
     pub exposure_s: Option<f32>,
     /// The host's cars, if any.
     pub cars: Vec<HostCar>,
+    /// The host's lights (street lamps, shop fronts; its cars' headlights
+    /// come with `cars`): what the rain is lit by, and where the glow
+    /// effects glow. Those marked `night_only` light only at night.
+    pub lights: Vec<crate::scene::Light>,
 }
 
 impl HostFrame {
@@ -114,6 +118,7 @@ impl HostFrame {
             rain_mm_h: None,
             exposure_s: None,
             cars: Vec::new(),
+            lights: Vec::new(),
         }
     }
 }
@@ -388,6 +393,7 @@ impl Looks {
             .map(|(i, c)| host_car(i, c, f.water_film_mm))
             .collect();
         self.renderer.set_host_cars(Some((host.time, cars)));
+        self.renderer.set_lights(&host.lights);
         self.renderer.host_prepare(&self.gpu, &f)?;
         self.state = Some(f);
         Ok(())

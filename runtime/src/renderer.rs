@@ -794,6 +794,17 @@ impl Renderer {
         }
     }
 
+    /// The lights that stand still (an embedding's host's), instead of the
+    /// scene's: what lights the frame and the effects, and what glows.
+    pub(crate) fn set_lights(&mut self, lights: &[Light]) {
+        if self.lights != lights {
+            self.lights = lights.to_vec();
+            if let Some(e) = &mut self.effects {
+                e.lights = lights.to_vec();
+            }
+        }
+    }
+
     /// How many of the effects are lens effects (drawn last).
     pub(crate) fn lens_count(&self) -> usize {
         self.effects().map_or(0, |e| e.lens_count())

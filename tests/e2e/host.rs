@@ -670,10 +670,11 @@ fn the_looks_of_an_exported_bundle_draw_into_a_host_frame() {
     );
 }
 
-/// Spray from a host's wheels: the looks' wheel emitters read the host's
+/// Spray from a host's wheels and glows round its lamps: the looks' wheel
+/// and light emitters read the host's cars and lights; the cars
 /// cars, moved on by their velocity over each step.
 #[test]
-fn the_looks_spray_from_the_host_s_wheels() {
+fn the_looks_spray_from_the_host_s_wheels_and_glow_around_its_lamps() {
     let gpu = crate::render::gpu();
     let source = rainforge_runtime::preset::resolve_source("wet-night-road").unwrap();
     let targets = rainforge_runtime::LooksTargets {
@@ -688,7 +689,9 @@ fn the_looks_spray_from_the_host_s_wheels() {
         glam::Vec3::Y,
     );
     let projection = glam::Mat4::perspective_rh(1.0, 48.0 / 27.0, 0.1, 300.0);
-    let spray_with = |cars: Vec<rainforge_runtime::HostCar>| {
+    let births_with = |cars: Vec<rainforge_runtime::HostCar>,
+                       lights: Vec<rainforge_runtime::scene::Light>,
+                       effect: &str| {
         let looks =
             rainforge_runtime::Looks::of_source(&gpu.device, &gpu.queue, targets, &source).unwrap();
         let mut looks = looks;
@@ -711,17 +714,19 @@ fn the_looks_spray_from_the_host_s_wheels() {
                     }
                 })
                 .collect();
+            f.lights = lights.clone();
             looks.prepare(&gpu.queue, &f).unwrap();
         }
         looks
             .effect_stats()
             .unwrap()
             .into_iter()
-            .find(|(n, _)| n == "spray")
+            .find(|(n, _)| n == effect)
             // births: the live count is scanned when a frame is drawn
             .map(|(_, s)| s.spawned)
             .unwrap()
     };
+    let spray_with = |cars: Vec<rainforge_runtime::HostCar>| births_with(cars, Vec::new(), "spray");
     let at = glam::Vec3::new(1.5, 0.0, 12.0);
     let wheel = |x: f32, z: f32| at + glam::Vec3::new(x, 0.0, z);
     let car = rainforge_runtime::HostCar {

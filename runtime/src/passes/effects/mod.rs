@@ -37,7 +37,7 @@ pub struct EffectsPass {
     /// where they are at each step, moved on by their velocities.
     pub(crate) host_cars: std::sync::Mutex<Option<(f32, Vec<crate::scene::traffic::CarState>)>>,
     /// The scene's fixed lights (street lamps).
-    lights: Vec<crate::scene::Light>,
+    pub(crate) lights: Vec<crate::scene::Light>,
     tonemap: wgpu::RenderPipeline,
     tonemap_layout: wgpu::BindGroupLayout,
     tonemap_group: Option<wgpu::BindGroup>,
