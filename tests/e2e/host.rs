@@ -671,8 +671,8 @@ fn the_looks_of_an_exported_bundle_draw_into_a_host_frame() {
 }
 
 /// Spray from a host's wheels and glows round its lamps: the looks' wheel
-/// and light emitters read the host's cars and lights; the cars
-/// cars, moved on by their velocity over each step.
+/// and light emitters read the host's cars (moved on by their velocity over
+/// each step) and lights.
 #[test]
 fn the_looks_spray_from_the_host_s_wheels_and_glow_around_its_lamps() {
     let gpu = crate::render::gpu();
