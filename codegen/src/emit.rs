@@ -102,6 +102,11 @@ pub fn convert(atom: &str, from: ValueType, to: ValueType) -> String {
     }
 }
 
+/// The WGSL variable of the image a `field.image` node reads.
+pub(crate) fn image_var(node: u32) -> String {
+    format!("rf_image_n{node}")
+}
+
 pub(crate) fn single(def: &NodeDef, expr: String) -> NodeCode {
     NodeCode {
         expr,

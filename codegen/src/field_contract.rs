@@ -74,6 +74,24 @@ pub struct FieldIntermediate {
 pub const WRITE_BINDING_OFFSET: u32 = 100;
 /// And where a pass reads them, here.
 pub const READ_BINDING_OFFSET: u32 = 200;
+/// Where the images of `field.image` nodes are bound (every pass binds them
+/// all), one each in the order of [`FieldInterface::images`].
+pub const IMAGE_BINDING_OFFSET: u32 = 300;
+
+/// An image a field reads (a `field.image` node's file).
+#[derive(Debug, Clone, PartialEq, Eq, Serialize, Deserialize)]
+pub struct FieldImage {
+    /// The node that reads it.
+    pub node: u32,
+    /// The file, relative to the graph's file.
+    pub file: String,
+    /// Whether its colour is sRGB-encoded (decoded to linear on upload).
+    pub srgb: bool,
+    /// Its binding in [`OUTPUT_GROUP`], from [`IMAGE_BINDING_OFFSET`]: a
+    /// `texture_2d<f32>` of 32-bit floats (exact for 16-bit files), read
+    /// with `textureLoad`.
+    pub binding: u32,
+}
 
 /// One compute pass of a bake: its entry point, the outputs and
 /// intermediates it writes and the intermediates it reads.
@@ -98,6 +116,9 @@ pub struct FieldInterface {
     /// The passes, in the order they run.
     pub passes: Vec<FieldPass>,
     pub workgroup: u32,
+    /// The images the field reads (its `field.image` nodes).
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub images: Vec<FieldImage>,
 }
 
 /// Types and the frame binding every field module starts with.

@@ -75,6 +75,9 @@ pub enum SettingKind {
     /// The path of a function graph file (`.ron`), relative to the file of
     /// the graph that calls it.
     FunctionPath,
+    /// The path of an image file (`.png`, 8 or 16 bits, or `.exr`),
+    /// relative to the graph's file.
+    ImagePath,
 }
 
 #[derive(Debug, Clone, PartialEq)]

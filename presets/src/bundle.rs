@@ -178,6 +178,10 @@ pub struct BakedField {
     pub record: String,
     /// Texture binding -> PNG bytes of the output that feeds it.
     pub textures: BTreeMap<String, Vec<u8>>,
+    /// The pictures its `field.image` nodes read: file (relative to the
+    /// graph) -> bytes, copied beside the graph (and hashed in the
+    /// manifest with every file).
+    pub images: BTreeMap<String, Vec<u8>>,
 }
 
 /// Exports `preset` (whose textures are relative to `base_dir`) as a bundle
@@ -318,6 +322,18 @@ pub fn export(
         for f in fields {
             write(&format!("fields/{}.ron", f.stem), f.graph.as_bytes())?;
             write(&format!("fields/{}.bake.json", f.stem), f.record.as_bytes())?;
+            for (file, bytes) in &f.images {
+                if !crate::common::is_safe_relative_path(file) {
+                    return Err(BundleError::Preset {
+                        path: label.clone(),
+                        error: PresetError::Invalid(vec![format!(
+                            "field {:?} reads the image {file:?}, which is no path inside its folder",
+                            f.stem
+                        )]),
+                    });
+                }
+                write(&format!("fields/{file}"), bytes)?;
+            }
         }
         bundled.fields = Vec::new();
         bundled.effects = Vec::new();

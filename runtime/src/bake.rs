@@ -145,9 +145,77 @@ fn channels_of(s: &str) -> usize {
     }
 }
 
+/// The images a field reads (its `field.image` nodes), by the file name its
+/// interface gives.
+pub type FieldImages = BTreeMap<String, std::sync::Arc<image::DynamicImage>>;
+
+/// Reads the images a field's interface names, relative to `base` (the
+/// graph file's folder). An error names the file.
+pub fn load_images(
+    interface: &Interface,
+    base: &std::path::Path,
+) -> Result<FieldImages, RenderError> {
+    let mut out = FieldImages::new();
+    for i in interface.field.iter().flat_map(|f| &f.images) {
+        if out.contains_key(&i.file) {
+            continue;
+        }
+        let path = base.join(&i.file);
+        let img = image::open(&path).map_err(|e| {
+            RenderError::Material(format!(
+                "{}: cannot read the image of node #{} (field.image): {e}",
+                path.display(),
+                i.node
+            ))
+        })?;
+        out.insert(i.file.clone(), std::sync::Arc::new(img));
+    }
+    Ok(out)
+}
+
+/// An image's texels as 32-bit floats, RGBA, row by row: 8 and 16 bits
+/// over their largest value (exact for 16 bits), floats as they are; an
+/// sRGB colour decoded to linear.
+fn image_texels(img: &image::DynamicImage, srgb: bool) -> Vec<f32> {
+    let decode = |c: f32| {
+        if c <= 0.04045 {
+            c / 12.92
+        } else {
+            ((c + 0.055) / 1.055).powf(2.4)
+        }
+    };
+    let rgba: Vec<f32> = match img {
+        image::DynamicImage::ImageRgb32F(_) | image::DynamicImage::ImageRgba32F(_) => {
+            img.to_rgba32f().into_raw()
+        }
+        image::DynamicImage::ImageLuma16(_)
+        | image::DynamicImage::ImageLumaA16(_)
+        | image::DynamicImage::ImageRgb16(_)
+        | image::DynamicImage::ImageRgba16(_) => img
+            .to_rgba16()
+            .into_raw()
+            .into_iter()
+            .map(|v| v as f32 / 65535.0)
+            .collect(),
+        _ => img
+            .to_rgba8()
+            .into_raw()
+            .into_iter()
+            .map(|v| v as f32 / 255.0)
+            .collect(),
+    };
+    if !srgb {
+        return rgba;
+    }
+    rgba.chunks_exact(4)
+        .flat_map(|p| [decode(p[0]), decode(p[1]), decode(p[2]), p[3]])
+        .collect()
+}
+
 /// Bakes a field module at `size` texels a side with `seed`, its exposed
 /// parameters at `values` (defaults for those not named), each output at
-/// the channels and bits its node sets (see [`at_bits`]).
+/// the channels and bits its node sets (see [`at_bits`]). A field that
+/// reads images bakes with [`bake_with`].
 pub fn bake(
     gpu: &Gpu,
     wgsl: &str,
@@ -156,6 +224,27 @@ pub fn bake(
     seed: u32,
     values: &BTreeMap<String, Value>,
 ) -> Result<Bake, RenderError> {
+    bake_with(
+        gpu,
+        wgsl,
+        interface,
+        size,
+        seed,
+        values,
+        &FieldImages::new(),
+    )
+}
+
+/// [`bake`], with the images the field reads ([`load_images`]).
+pub fn bake_with(
+    gpu: &Gpu,
+    wgsl: &str,
+    interface: &Interface,
+    size: u32,
+    seed: u32,
+    values: &BTreeMap<String, Value>,
+    images: &FieldImages,
+) -> Result<Bake, RenderError> {
     let Some(field) = &interface.field else {
         return Err(RenderError::Material(
             "the module is not a field (its interface has no field part)".into(),
@@ -163,6 +252,12 @@ pub fn bake(
     };
     if !size.is_power_of_two() || !(MIN_SIZE..=MAX_SIZE).contains(&size) {
         return Err(RenderError::Size(size, size));
+    }
+    if let Some(i) = field.images.iter().find(|i| !images.contains_key(&i.file)) {
+        return Err(RenderError::Material(format!(
+            "node #{} (field.image) reads {}, which was not given to the bake",
+            i.node, i.file
+        )));
     }
     let device = &gpu.device;
     let tile = size.min(TILE);
@@ -250,6 +345,36 @@ pub fn bake(
                 )
             })
             .collect();
+        // the images, whole, as floats
+        let pictures: Vec<(wgpu::Texture, wgpu::TextureView)> = field
+            .images
+            .iter()
+            .filter_map(|i| images.get(&i.file).map(|img| (i, img)))
+            .map(|(i, img)| {
+                let t = wgpu::util::DeviceExt::create_texture_with_data(
+                    device,
+                    &gpu.queue,
+                    &wgpu::TextureDescriptor {
+                        label: Some("field image"),
+                        size: wgpu::Extent3d {
+                            width: img.width(),
+                            height: img.height(),
+                            depth_or_array_layers: 1,
+                        },
+                        mip_level_count: 1,
+                        sample_count: 1,
+                        dimension: wgpu::TextureDimension::D2,
+                        format: wgpu::TextureFormat::Rgba32Float,
+                        usage: wgpu::TextureUsages::TEXTURE_BINDING,
+                        view_formats: &[],
+                    },
+                    wgpu::util::TextureDataOrder::LayerMajor,
+                    bytemuck::cast_slice(&image_texels(img, i.srgb)),
+                );
+                let v = t.create_view(&Default::default());
+                (t, v)
+            })
+            .collect();
         let passes: Vec<(String, wgpu::ComputePipeline, wgpu::BindGroup)> = field
             .passes
             .iter()
@@ -257,6 +382,7 @@ pub fn bake(
                 let targets = PassTargets {
                     outputs: &textures,
                     mids: &mids,
+                    images: &pictures,
                 };
                 let layouts = [Some(&frame_layout), params.as_ref().map(|p| &p.0)];
                 pass_pipeline(device, &module, field, p, &targets, layouts)
@@ -398,6 +524,8 @@ fn read_tile(
 struct PassTargets<'a> {
     outputs: &'a [(wgpu::Texture, wgpu::TextureView)],
     mids: &'a [(wgpu::Texture, wgpu::TextureView)],
+    /// The images, in the order of the interface's.
+    images: &'a [(wgpu::Texture, wgpu::TextureView)],
 }
 
 /// A compute binding of a bake.
@@ -464,6 +592,21 @@ fn pass_pipeline(
             binding: offset + mid(k).binding,
             resource: wgpu::BindingResource::TextureView(&t.mids[k].1),
         }));
+    }
+    // every pass binds every image
+    for (i, (_, view)) in field.images.iter().zip(t.images) {
+        entries.push(compute_entry(
+            i.binding,
+            wgpu::BindingType::Texture {
+                sample_type: wgpu::TextureSampleType::Float { filterable: false },
+                view_dimension: wgpu::TextureViewDimension::D2,
+                multisampled: false,
+            },
+        ));
+        resources.push(wgpu::BindGroupEntry {
+            binding: i.binding,
+            resource: wgpu::BindingResource::TextureView(view),
+        });
     }
     let layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
         label: Some("field outputs"),

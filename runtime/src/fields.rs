@@ -238,13 +238,14 @@ pub fn textures_in(
         remember(&src.key, &t);
         return Ok((t, report(Source::Disk)));
     }
-    let bake = crate::bake::bake(
+    let bake = crate::bake::bake_with(
         gpu,
         &src.wgsl,
         &src.interface,
         src.size,
         src.seed,
         &BTreeMap::new(),
+        &src.images,
     )
     .map_err(|e| RenderError::Material(format!("field {:?}: {e}", src.name)))?;
     let images = FieldTextures {
@@ -361,11 +362,19 @@ pub fn bake_for_bundle(
             src.key,
             bindings.join(", "),
         );
+        let mut images = BTreeMap::new();
+        for (file, path) in &src.image_files {
+            let bytes = std::fs::read(path).map_err(|e| {
+                RenderError::Material(format!("{}: cannot read: {e}", path.display()))
+            })?;
+            images.insert(file.clone(), bytes);
+        }
         out.push(rainforge_presets::bundle::BakedField {
             stem,
             graph: src.graph.to_ron(),
             record,
             textures,
+            images,
         });
     }
     Ok(out)

@@ -435,6 +435,10 @@ pub struct FieldSource {
     pub graph: rainforge_graph::Graph,
     /// Texture binding -> output.
     pub textures: BTreeMap<String, String>,
+    /// The images its `field.image` nodes read (their content is in `key`).
+    pub images: crate::bake::FieldImages,
+    /// Their files (for a bundle, which copies them).
+    pub image_files: BTreeMap<String, std::path::PathBuf>,
 }
 
 impl FieldSource {
@@ -449,6 +453,10 @@ impl FieldSource {
         let compiled = rainforge_codegen::compile(&resolved.graph)
             .map_err(|e| format!("field {:?}: {e}", r.field))?;
         let seed = r.seed_under(preset_seed);
+        // the images, beside the field's file
+        let folder = rainforge_presets::document::folder_of(&base_dir.join(&r.field));
+        let images = crate::bake::load_images(&compiled.interface, &folder)
+            .map_err(|e| format!("field {:?}: {e}", r.field))?;
         Ok(FieldSource {
             name: resolved.name,
             wgsl: compiled.wgsl,
@@ -456,9 +464,14 @@ impl FieldSource {
             size: r.size,
             seed,
             follows_seed: r.seed.is_none(),
-            key: rainforge_presets::fields::cache_key(&resolved.graph, r.size, seed),
+            key: keyed(
+                rainforge_presets::fields::cache_key(&resolved.graph, r.size, seed),
+                &images,
+            ),
             graph: resolved.graph,
             textures: r.textures.clone(),
+            image_files: images.keys().map(|f| (f.clone(), folder.join(f))).collect(),
+            images,
         })
     }
 
@@ -471,8 +484,28 @@ impl FieldSource {
         let seed = (preset_seed ^ (preset_seed >> 32)) as u32;
         FieldSource {
             seed,
-            key: rainforge_presets::fields::cache_key(&self.graph, self.size, seed),
+            key: keyed(
+                rainforge_presets::fields::cache_key(&self.graph, self.size, seed),
+                &self.images,
+            ),
             ..self.clone()
         }
     }
+}
+
+/// A field's cache key with the content of the images it reads: a picture
+/// edited elsewhere bakes again.
+fn keyed(key: String, images: &crate::bake::FieldImages) -> String {
+    if images.is_empty() {
+        return key;
+    }
+    use sha2::{Digest, Sha256};
+    let mut h = Sha256::new();
+    for (file, img) in images {
+        h.update(file.as_bytes());
+        h.update(img.as_bytes());
+    }
+    let digest = h.finalize();
+    let hex: String = digest[..8].iter().map(|b| format!("{b:02x}")).collect();
+    format!("{key}-{hex}")
 }

@@ -502,9 +502,12 @@ fn every_field_node_kind_bakes_what_the_reference_evaluator_computes() {
     let mut rng = Rng(5);
     let mut checked = 0;
     for def in lib.defs() {
+        // (a field.image reads a file, which the reference evaluator does
+        // not: its own test bakes a known picture)
         let generator = def.allowed_in(Stage::Field)
             && !def.allowed_in(Stage::Surface)
             && !def.is_output()
+            && def.kind != "field.image"
             && rainforge_graph::library::neighbour_port(def.kind).is_none();
         if !generator {
             continue;
@@ -1266,5 +1269,282 @@ fn a_distance_is_zero_on_the_mask_and_grows_away_from_it_to_the_radius() {
             "u {u}: {got} vs {want}"
         );
         assert_eq!(got, out.value(x, 40, 0), "the same down the field");
+    }
+}
+
+/// A 16-bit grey image of known texels, 16 x 16: 250 (16 y + x) + 17.
+fn known_image(dir: &std::path::Path, name: &str) -> Vec<u16> {
+    let values: Vec<u16> = (0..256u16).map(|i| 250 * i + 17).collect();
+    image::ImageBuffer::<image::Luma<u16>, _>::from_raw(16, 16, values.clone())
+        .unwrap()
+        .save(dir.join(name))
+        .unwrap();
+    values
+}
+
+/// A field graph of one `field.image` node into a 16-bit grey output.
+fn image_graph(file: &str, tiling: &str, inputs: &str) -> Graph {
+    Graph::from_ron(&format!(
+        r#"(format_version: 1, kind: field, name: "picture", nodes: [
+            (id: 1, kind: "field.image", inputs: {{{inputs}}}, settings: {{"file": Text("{file}"), "color_space": Text("linear"), "tiling": Text("{tiling}")}}),
+            (id: 2, kind: "field.output", settings: {{"name": Text("height"), "bits": Text("16")}}),
+        ], links: [(from: (node: 1, port: "value"), to: (node: 2, port: "value"))])"#
+    ))
+    .unwrap()
+}
+
+/// What the image gives at field texel (x, y) of a bake of `size`, as the
+/// node's definition says: the field's coordinates turned, scaled and
+/// offset, read bilinearly, beyond the image by `tiling`.
+fn image_at(
+    v: &[u16],
+    x: u32,
+    y: u32,
+    size: u32,
+    [ox, oy, sx, sy, deg]: [f64; 5],
+    tiling: &str,
+) -> f64 {
+    let (u, w) = (
+        (x as f64 + 0.5) / size as f64,
+        (y as f64 + 0.5) / size as f64,
+    );
+    let (sin, cos) = deg.to_radians().sin_cos();
+    let d = [u - 0.5, w - 0.5];
+    let r = [cos * d[0] - sin * d[1], sin * d[0] + cos * d[1]];
+    let q = [r[0] * sx + 0.5 + ox, r[1] * sy + 0.5 + oy];
+    let p = [q[0] * 16.0 - 0.5, q[1] * 16.0 - 0.5];
+    let i = [p[0].floor() as i64, p[1].floor() as i64];
+    let f = [p[0] - p[0].floor(), p[1] - p[1].floor()];
+    let wrap = |c: i64| -> i64 {
+        match tiling {
+            "clamp" => c.clamp(0, 15),
+            "mirror" => {
+                let m = c.rem_euclid(32);
+                if m >= 16 { 31 - m } else { m }
+            }
+            _ => c.rem_euclid(16),
+        }
+    };
+    let t =
+        |dx: i64, dy: i64| v[(wrap(i[1] + dy) * 16 + wrap(i[0] + dx)) as usize] as f64 / 65535.0;
+    let a = t(0, 0) * (1.0 - f[0]) + t(1, 0) * f[0];
+    let b = t(0, 1) * (1.0 - f[0]) + t(1, 1) * f[0];
+    a * (1.0 - f[1]) + b * f[1]
+}
+
+#[test]
+fn a_field_image_bakes_a_16_bit_picture_through_its_tiling_and_transform_exactly() {
+    let _g = lock();
+    let dir = tempfile::tempdir().unwrap();
+    let v = known_image(dir.path(), "known.png");
+    let cases: [(&str, &str, [f64; 5], u32); 6] = [
+        // the picture texel for texel
+        ("repeat", "", [0.0, 0.0, 1.0, 1.0, 0.0], 16),
+        // twice across, shifted by a quarter: repeated
+        (
+            "repeat",
+            r#""offset": Vec2((0.25, -0.125)), "scale": Vec2((2.0, 2.0))"#,
+            [0.25, -0.125, 2.0, 2.0, 0.0],
+            16,
+        ),
+        // shifted out past its edge: held there
+        (
+            "clamp",
+            r#""offset": Vec2((0.3, 0.6))"#,
+            [0.3, 0.6, 1.0, 1.0, 0.0],
+            16,
+        ),
+        // mirrored at each edge
+        (
+            "mirror",
+            r#""offset": Vec2((0.5, 0.0)), "scale": Vec2((3.0, 1.0))"#,
+            [0.5, 0.0, 3.0, 1.0, 0.0],
+            16,
+        ),
+        // half as many texels: between them, bilinear
+        (
+            "repeat",
+            r#""scale": Vec2((0.5, 0.5))"#,
+            [0.0, 0.0, 0.5, 0.5, 0.0],
+            16,
+        ),
+        // a quarter turn, then a slant
+        (
+            "repeat",
+            r#""rotation": F32(90.0)"#,
+            [0.0, 0.0, 1.0, 1.0, 90.0],
+            16,
+        ),
+    ];
+    for (tiling, inputs, t, size) in cases {
+        let g = image_graph("known.png", tiling, inputs);
+        let c = rainforge_codegen::compile(&g).unwrap();
+        let images = bake::load_images(&c.interface, dir.path()).unwrap();
+        let out = bake::bake_with(
+            gpu(),
+            &c.wgsl,
+            &c.interface,
+            size,
+            0,
+            &BTreeMap::new(),
+            &images,
+        )
+        .unwrap()
+        .outputs;
+        for y in 0..size {
+            for x in 0..size {
+                let want = image_at(&v, x, y, size, t, tiling);
+                let got = out[0].value(x, y, 0) as f64;
+                assert!(
+                    (got - want).abs() <= 1.0 / 65535.0,
+                    "{tiling} {inputs}: texel ({x}, {y}) is {got}, the picture gives {want}"
+                );
+            }
+        }
+    }
+    // texel for texel, the picture's own values
+    let g = image_graph("known.png", "repeat", "");
+    let c = rainforge_codegen::compile(&g).unwrap();
+    let images = bake::load_images(&c.interface, dir.path()).unwrap();
+    let out = bake::bake_with(
+        gpu(),
+        &c.wgsl,
+        &c.interface,
+        16,
+        0,
+        &BTreeMap::new(),
+        &images,
+    )
+    .unwrap();
+    let bytes: Vec<u16> = out.outputs[0]
+        .data
+        .chunks_exact(2)
+        .map(|b| u16::from_le_bytes([b[0], b[1]]))
+        .collect();
+    assert_eq!(bytes, v);
+}
+
+#[test]
+fn bake_names_a_missing_image_and_exits_1() {
+    let dir = tempfile::tempdir().unwrap();
+    let graph = dir.path().join("picture.ron");
+    let g = image_graph("nowhere.png", "repeat", "");
+    std::fs::write(&graph, g.to_ron()).unwrap();
+    let r = crate::cli::run(&[
+        "bake",
+        graph.to_str().unwrap(),
+        "--size",
+        "16",
+        "--out",
+        dir.path().join("out").to_str().unwrap(),
+    ]);
+    assert_eq!(r.code, 1, "{}", r.err);
+    assert!(
+        r.err.contains("nowhere.png") && r.err.contains("cannot read"),
+        "{}",
+        r.err
+    );
+    assert!(!dir.path().join("out").exists(), "nothing written");
+    // and a path that is no image file is refused by validation, naming the node
+    let g = image_graph("notes.txt", "repeat", "");
+    let e = rainforge_codegen::compile(&g).unwrap_err().to_string();
+    assert!(e.contains("notes.txt") && e.contains("image"), "{e}");
+}
+
+#[test]
+fn a_preset_on_a_picture_renders_and_its_bundle_carries_the_picture() {
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    std::fs::create_dir_all(d.join("fields")).unwrap();
+    for f in ["photo_asphalt.ron", "asphalt_photo.png"] {
+        std::fs::copy(
+            crate::root().join("examples/fields").join(f),
+            d.join("fields").join(f),
+        )
+        .unwrap();
+    }
+    let preset = std::fs::read_to_string(crate::root().join("presets/library/wet-asphalt.ron"))
+        .unwrap()
+        .replace(
+            r#"field: "asphalt","#,
+            r#"field: "fields/photo_asphalt.ron","#,
+        )
+        .replace("size: 1024,", "size: 256,");
+    assert!(preset.contains("photo_asphalt"));
+    let path = d.join("photo.ron");
+    std::fs::write(&path, preset).unwrap();
+    let r = crate::cli::run(&[
+        "render",
+        path.to_str().unwrap(),
+        "--size",
+        "64x36",
+        "--no-effects",
+        "--out",
+        d.join("out").to_str().unwrap(),
+    ]);
+    assert_eq!(r.code, 0, "{}", r.err);
+    let bundle = d.join("bundle");
+    let r = crate::cli::run(&[
+        "export",
+        path.to_str().unwrap(),
+        "--out",
+        bundle.to_str().unwrap(),
+    ]);
+    assert_eq!(r.code, 0, "{}", r.err);
+    // the picture beside the field graph, as it was, and in the manifest
+    let copied = std::fs::read(bundle.join("fields/asphalt_photo.png")).unwrap();
+    assert_eq!(
+        copied,
+        std::fs::read(d.join("fields/asphalt_photo.png")).unwrap()
+    );
+    let manifest = std::fs::read_to_string(bundle.join("manifest.ron")).unwrap();
+    assert!(manifest.contains("fields/asphalt_photo.png"), "{manifest}");
+    // an edited picture bakes again: another cache key
+    let src = rainforge_runtime::preset::resolve_source(path.to_str().unwrap()).unwrap();
+    let key = src.material.fields[0].key.clone();
+    let mut img = image::open(d.join("fields/asphalt_photo.png"))
+        .unwrap()
+        .to_rgb8();
+    img.put_pixel(0, 0, image::Rgb([255, 255, 255]));
+    img.save(d.join("fields/asphalt_photo.png")).unwrap();
+    let src = rainforge_runtime::preset::resolve_source(path.to_str().unwrap()).unwrap();
+    assert_ne!(src.material.fields[0].key, key);
+}
+
+#[test]
+fn the_example_picture_field_tiles_seamlessly() {
+    let _g = lock();
+    let g = field("photo_asphalt");
+    let c = rainforge_codegen::compile(&g).unwrap();
+    let images = bake::load_images(&c.interface, &crate::root().join("examples/fields")).unwrap();
+    let out = bake::bake_with(
+        gpu(),
+        &c.wgsl,
+        &c.interface,
+        128,
+        0,
+        &BTreeMap::new(),
+        &images,
+    )
+    .unwrap();
+    // the picture (which tiles: scripts/asphalt_photo.py draws it periodic)
+    // repeats whole, twice across: the field repeats with it, so that its
+    // seams are the picture's own
+    for o in out.outputs.iter().filter(|o| o.name != "puddle_map") {
+        let n = o.size;
+        let mut worst = 0.0f32;
+        for y in 0..n {
+            for x in 0..n {
+                let a = o.value(x, y, 0);
+                worst = worst
+                    .max((a - o.value((x + n / 2) % n, y, 0)).abs())
+                    .max((a - o.value(x, (y + n / 2) % n, 0)).abs());
+            }
+        }
+        assert!(
+            worst <= 1.5 / 255.0,
+            "{}: a half field apart, texels differ by {worst}",
+            o.name
+        );
     }
 }

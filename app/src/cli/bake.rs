@@ -147,14 +147,25 @@ fn bake_once(io: &mut Io, a: &BakeArgs) -> Result<(), Failure> {
         None => graph,
     };
     let (graph, compiled) = compile_graph(io, &a.file, graph)?;
+    // the images its field.image nodes read, beside it: one missing or
+    // unreadable is the input's fault (exit 1), named
+    let images = bake::load_images(
+        &compiled.interface,
+        &rainforge_presets::document::folder_of(&a.file),
+    )
+    .map_err(|e| {
+        let _ = writeln!(io.err, "{}: error: {e}", a.file.display());
+        Failure::Invalid
+    })?;
     let gpu = Gpu::new().map_err(|e| Failure::Usage(e.to_string()))?;
-    let baked = bake::bake(
+    let baked = bake::bake_with(
         &gpu,
         &compiled.wgsl,
         &compiled.interface,
         a.size,
         a.seed,
         &values,
+        &images,
     )
     .map_err(|e| Failure::Usage(e.to_string()))?;
     std::fs::create_dir_all(&a.out).map_err(|e| io_error("cannot create", &a.out, e))?;

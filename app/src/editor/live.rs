@@ -247,7 +247,7 @@ impl LivePreview {
             p.set_effects(effects);
         } else {
             let base = doc.base_dir();
-            let textures = interface
+            let mut textures: std::collections::BTreeMap<String, std::path::PathBuf> = interface
                 .textures
                 .iter()
                 .filter_map(|t| {
@@ -257,6 +257,10 @@ impl LivePreview {
                         .map(|rel| (t.name.clone(), base.join(rel)))
                 })
                 .collect();
+            // a field graph's pictures (field.image), by their file name
+            for i in interface.field.iter().flat_map(|f| &f.images) {
+                textures.insert(i.file.clone(), base.join(&i.file));
+            }
             let fields = match rainforge_runtime::preset::fields_of_preset(&doc.preset, &base) {
                 Ok(f) => f,
                 Err(e) => {

@@ -403,13 +403,23 @@ fn preview_loop(rx: Receiver<(u64, PreviewMsg)>, tx: Sender<PreviewEvent>, wake:
             }
             let start = Instant::now();
             if field_bake.is_none() {
-                match rainforge_runtime::bake::bake(
+                // its pictures came as the material's textures
+                let images: rainforge_runtime::bake::FieldImages = f
+                    .textures
+                    .iter()
+                    .filter_map(|(k, path)| {
+                        let img = rainforge_runtime::preset::load_texture(path).ok()?;
+                        Some((k.clone(), std::sync::Arc::new(img)))
+                    })
+                    .collect();
+                match rainforge_runtime::bake::bake_with(
                     &gpu,
                     &f.wgsl,
                     &f.interface,
                     FIELD_PREVIEW_SIZE,
                     field_seed,
                     &params,
+                    &images,
                 ) {
                     Ok(b) => field_bake = Some(b),
                     Err(e) => {

@@ -139,6 +139,38 @@ pub(crate) fn field(graph: &Graph, lib: &Library, analysis: &Analysis) -> Genera
         wgsl.push_str(&body.text);
         let _ = writeln!(wgsl, "    return FieldPass{p}({});\n}}", values.join(", "));
     }
+    // the images of the field.image nodes the passes read
+    let mut image_nodes: Vec<&rainforge_graph::Node> = graph
+        .nodes
+        .iter()
+        .filter(|n| n.kind == "field.image" && em.names.contains_key(&n.id))
+        .collect();
+    image_nodes.sort_by_key(|n| n.id);
+    let images: Vec<fc::FieldImage> = image_nodes
+        .iter()
+        .enumerate()
+        .map(|(k, n)| {
+            let def = node_def(n.id).1;
+            fc::FieldImage {
+                node: n.id.0,
+                file: def.text_setting(n, "file"),
+                srgb: def.text_setting(n, "color_space") != "linear",
+                binding: fc::IMAGE_BINDING_OFFSET + k as u32,
+            }
+        })
+        .collect();
+    if !images.is_empty() {
+        wgsl.push_str("\n// The images the field reads (field.image nodes).\n");
+        for i in &images {
+            let _ = writeln!(
+                wgsl,
+                "@group({}) @binding({}) var {}: texture_2d<f32>;",
+                fc::OUTPUT_GROUP,
+                i.binding,
+                crate::emit::image_var(i.node)
+            );
+        }
+    }
     write_bindings_and_entries(&mut wgsl, &outputs, &intermediates, &passes);
 
     Generated::new(
@@ -156,6 +188,7 @@ pub(crate) fn field(graph: &Graph, lib: &Library, analysis: &Analysis) -> Genera
                 intermediates,
                 passes,
                 workgroup: fc::WORKGROUP,
+                images,
             }),
             simulations: Vec::new(),
             surface: false,

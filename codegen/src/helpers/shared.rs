@@ -547,6 +547,48 @@ fn rf_tiled_fbm(uv: vec2<f32>, period: i32, octaves: i32, gain: f32, seed: u32, 
 "#,
     },
     Helper {
+        name: "rf_field_image",
+        deps: &[],
+        code: r#"struct RfImage {
+    color: vec4<f32>,
+    value: f32,
+}
+
+// An image's texel at integer coordinates c beyond its edges as the
+// tiling says: 0 repeat, 1 clamp to the edge, 2 mirror at each edge.
+fn rf_image_texel(t: texture_2d<f32>, c: vec2<i32>, tiling: u32) -> vec4<f32> {
+    let n = vec2<i32>(textureDimensions(t));
+    var q = ((c % n) + n) % n;
+    if tiling == 1u {
+        q = clamp(c, vec2<i32>(0), n - vec2<i32>(1));
+    } else if tiling == 2u {
+        let p = 2 * n;
+        let m = ((c % p) + p) % p;
+        q = select(m, p - vec2<i32>(1) - m, m >= n);
+    }
+    return textureLoad(t, q, 0);
+}
+
+// An image over the field: the field's coordinates turned by `rotation`
+// degrees about the centre, times `scale`, plus `offset`, read bilinearly.
+fn rf_field_image(t: texture_2d<f32>, uv: vec2<f32>, offset: vec2<f32>, scale: vec2<f32>, rotation: f32, tiling: u32) -> RfImage {
+    let a = radians(rotation);
+    let d = uv - vec2<f32>(0.5);
+    let r = vec2<f32>(cos(a) * d.x - sin(a) * d.y, sin(a) * d.x + cos(a) * d.y);
+    let q = r * scale + vec2<f32>(0.5) + offset;
+    let p = q * vec2<f32>(textureDimensions(t)) - vec2<f32>(0.5);
+    let i = vec2<i32>(floor(p));
+    let f = p - floor(p);
+    let c00 = rf_image_texel(t, i, tiling);
+    let c10 = rf_image_texel(t, i + vec2<i32>(1, 0), tiling);
+    let c01 = rf_image_texel(t, i + vec2<i32>(0, 1), tiling);
+    let c11 = rf_image_texel(t, i + vec2<i32>(1, 1), tiling);
+    let c = mix(mix(c00, c10, f.x), mix(c01, c11, f.x), f.y);
+    return RfImage(c, c.x);
+}
+"#,
+    },
+    Helper {
         name: "rf_field_bricks",
         deps: &["rf_tiled_cell", "rf_field_seed"],
         code: r#"struct RfBricks {

@@ -9,6 +9,23 @@ pub(super) fn emit(def: &NodeDef, node: &Node, t: ValueType, a: &[String]) -> Op
     let s = SURFACE;
     Some(match def.kind {
         "field.uv" => single(def, format!("{s}.uv")),
+        "field.image" => call(
+            def,
+            "rf_field_image",
+            &[
+                crate::emit::image_var(node.id.0),
+                format!("{s}.uv"),
+                a[0].clone(),
+                a[1].clone(),
+                a[2].clone(),
+                match def.text_setting(node, "tiling").as_str() {
+                    "clamp" => "1u",
+                    "mirror" => "2u",
+                    _ => "0u",
+                }
+                .into(),
+            ],
+        ),
         "field.noise" => call(
             def,
             "rf_tiled_fbm",

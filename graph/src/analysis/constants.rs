@@ -178,6 +178,12 @@ pub(super) fn setting(kind: &SettingKind, value: &Setting) -> Option<String> {
         (SettingKind::FunctionPath, Setting::Text(s)) => (!s.ends_with(".ron")
             || s.chars().any(char::is_control))
         .then(|| format!("{s:?} is not the path of a function graph file (.ron)")),
+        (SettingKind::ImagePath, Setting::Text(s)) => {
+            let lower = s.to_ascii_lowercase();
+            (!(lower.ends_with(".png") || lower.ends_with(".exr"))
+                || s.chars().any(char::is_control))
+            .then(|| format!("{s:?} is not the path of an image file (.png or .exr)"))
+        }
         (SettingKind::Choice(options), Setting::Text(s)) => (!options.contains(&s.as_str()))
             .then(|| format!("{s:?} is not one of {}", options.join(", "))),
         (SettingKind::Int { .. }, _) => Some("expects an integer, e.g. Int(3)".into()),

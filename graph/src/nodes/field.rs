@@ -133,6 +133,15 @@ pub(super) fn definitions() -> Vec<NodeDef> {
             .i("mask", F, f(0.0), "The mask.")
             .r("radius", F, f(0.05), (0.0, 0.5), "How far to search, in fields.")
             .o("distance", OF, "Distance to the mask over the radius, 0 to 1.").helper().only(FIELD).0,
+        node("field.image", "Image", Field, "A picture over the field (a scanned asphalt, a photographed crack map): a PNG of 8 or 16 bits or an EXR, given relative to the graph's file. The image's coordinates are the field's turned by rotation about the centre, times scale, plus offset; between texels it is bilinear, beyond the image as tiling says. An sRGB file's colour is decoded to linear values; a linear one (heights, masks, 16-bit or EXR data) is read as it is. An image that tiles, at whole scales and quarter turns with repeat or mirror, keeps the field tiling. Read when the field is baked: the CPU reference evaluation sees black.")
+            .i("offset", V2, vec2(0.0, 0.0), "Shift of the image, in images.")
+            .i("scale", V2, vec2(1.0, 1.0), "Images across the field, along u and v.")
+            .r("rotation", F, f(0.0), (-360.0, 360.0), "Turn of the image about the field's centre, degrees.")
+            .s("file", SettingKind::ImagePath, Setting::Text("image.png".into()), "The image file, relative to this graph's file.")
+            .s("color_space", SettingKind::Choice(&["srgb", "linear"]), Setting::Text("srgb".into()), "srgb: colour as photographs store it, decoded to linear; linear: values as they are (16-bit heights and masks, EXR).")
+            .s("tiling", SettingKind::Choice(&["repeat", "clamp", "mirror"]), Setting::Text("repeat".into()), "Beyond the image: repeat it, hold its edge texels, or mirror it at each edge.")
+            .o("color", OV4, "The image's RGBA (linear).")
+            .o("value", OF, "Its first channel (red, or the grey level).").helper().only(FIELD).0,
     ]
 }
 
@@ -200,6 +209,8 @@ pub(super) fn eval(kind: &str) -> Option<EvalFn> {
         "field.edge_detect" => |a| vec![a.map(&[0], |_| 0.0)],
         "field.distance" => |a| vec![f(if a.f(0) >= 0.5 { 0.0 } else { 1.0 })],
         "field.normal" => |_| vec![v3([0.0, 0.0, 1.0]), v3([0.5, 0.5, 1.0])],
+        // the image is read when the field is baked
+        "field.image" => |_| vec![Value::Vec4([0.0; 4]), f(0.0)],
         _ => return None,
     };
     Some(e)
