@@ -2328,3 +2328,100 @@ fn an_effect_opens_framed_on_its_particles_with_the_street_one_click_away() {
     assert_eq!(h.state().live.effect_view, None);
     assert_eq!(h.state().live.camera.close_up, None);
 }
+
+/// Steps the editor until `done` holds, waiting on the file watcher (a
+/// 300 ms debounce) between frames; false after 20 s.
+fn step_until(h: &mut Harness<'_, Editor>, mut done: impl FnMut(&Editor) -> bool) -> bool {
+    let start = std::time::Instant::now();
+    while start.elapsed() < Duration::from_secs(20) {
+        h.step();
+        if done(h.state()) {
+            return true;
+        }
+        std::thread::sleep(Duration::from_millis(50));
+    }
+    false
+}
+
+#[test]
+fn a_preset_changed_on_disk_reloads_as_one_undo_step_and_a_broken_one_keeps_the_look() {
+    let dir = tempfile::tempdir().unwrap();
+    let path = dir.path().join("mine.ron");
+    let original =
+        std::fs::read_to_string(crate::root().join("presets/library/wet-asphalt.ron")).unwrap();
+    assert!(original.contains("        rain_rate: 5.0,"));
+    std::fs::write(&path, &original).unwrap();
+    let e = editor(Doc::open(&path).unwrap(), dir.path(), true);
+    let mut h = harness(e);
+    settle(&mut h);
+    let ctx = h.ctx.clone();
+    assert!(
+        h.state_mut()
+            .wait_for_preview(&ctx, 0, Duration::from_secs(60)),
+        "a preview frame arrives: {}",
+        h.state().live.status
+    );
+    h.run_steps(2);
+    let (frames, hash) = (h.state().live.frames, h.state().live.hash);
+    let rate = |e: &Editor| e.doc().preset.weather.rain_rate;
+    // another program changes the rain rate
+    std::fs::write(
+        &path,
+        original.replace("        rain_rate: 5.0,", "        rain_rate: 9.0,"),
+    )
+    .unwrap();
+    assert!(
+        step_until(&mut h, |e| rate(e) == 9.0),
+        "the editor took the file's version"
+    );
+    // and the preview follows: a wetter road
+    assert!(
+        h.state_mut()
+            .wait_for_preview(&ctx, frames, Duration::from_secs(60))
+    );
+    h.run_steps(2);
+    assert_ne!(h.state().live.hash, hash, "the preview changed");
+    assert!(!h.state().is_dirty(), "the document is the file");
+    // one undo step takes it back, and redo again
+    h.state_mut().undo();
+    assert_eq!(rate(h.state()), 5.0);
+    h.state_mut().redo();
+    assert_eq!(rate(h.state()), 9.0);
+    // a version that does not read keeps the look and names the line
+    std::fs::write(
+        &path,
+        original.replace("        rain_rate: 5.0,", "        rain_rate: 9.0,,,"),
+    )
+    .unwrap();
+    assert!(
+        step_until(&mut h, |e| e
+            .panels
+            .status
+            .as_ref()
+            .is_some_and(|(m, _)| m.contains("mine.ron:9:"))),
+        "the broken file's error names its line: {:?}",
+        h.state().panels.status
+    );
+    assert_eq!(rate(h.state()), 9.0, "the last good look stays");
+    // over unsaved edits, the editor asks first
+    h.state_mut().session.advance_clock(1.0);
+    std::fs::write(
+        &path,
+        original.replace("        rain_rate: 5.0,", "        rain_rate: 12.0,"),
+    )
+    .unwrap();
+    let asked = step_until(&mut h, |e| {
+        matches!(
+            e.panels.prompt,
+            Some(rainforge::editor::panels::Prompt::FileChanged(_))
+        )
+    });
+    assert!(asked, "a prompt over the unsaved edits");
+    assert_eq!(rate(h.state()), 9.0, "nothing taken before the answer");
+    // the modal laid out where it stays
+    h.run_steps(3);
+    h.get_by_label("Take the file's version").click();
+    h.run_steps(3);
+    assert!(h.state().panels.prompt.is_none(), "answered");
+    assert_eq!(rate(h.state()), 12.0, "{:?}", h.state().panels.status);
+}

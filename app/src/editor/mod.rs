@@ -77,6 +77,16 @@ pub struct Editor {
     pub quit: bool,
     /// UI frames drawn; the view is framed on the graph once node sizes are known.
     frames: u64,
+    /// The files the open document reads, watched for what other programs
+    /// change in them.
+    watched: Option<Watched>,
+}
+
+/// A watch over the open document's folders (see [`crate::watch`]).
+pub struct Watched {
+    /// The document's file.
+    doc: PathBuf,
+    watch: crate::watch::Watch,
 }
 
 impl Editor {
@@ -96,6 +106,7 @@ impl Editor {
             pointer_group_open: false,
             quit: false,
             frames: 0,
+            watched: None,
         };
         e.sync_view();
         e.send_preview_context();
@@ -212,6 +223,76 @@ impl Editor {
 
     // ------------------------------------------------------------------
     // commands
+
+    /// What other programs changed in the open document's files: the
+    /// document's own file reloads (one undo step; asked first over unsaved
+    /// edits; a version that does not read keeps the look and says why),
+    /// the others (functions, textures, pictures, fields, scene) bind the
+    /// material again.
+    fn poll_files(&mut self) {
+        let path = self.session.doc().path.clone();
+        if self.watched.as_ref().map(|w| &w.doc) != path.as_ref() {
+            self.watched = path.as_ref().and_then(|p| {
+                let folders = crate::watch::folders_of(&p.display().to_string(), None);
+                let watch = crate::watch::Watch::new(&folders, &[]).ok()?;
+                Some(Watched {
+                    doc: p.clone(),
+                    watch,
+                })
+            });
+        }
+        let Some(w) = &self.watched else {
+            return;
+        };
+        let Some(changed) = w.watch.next(std::time::Duration::ZERO) else {
+            return;
+        };
+        let file = w.doc.clone();
+        let doc = crate::watch::canonical(&file);
+        let (own, others): (Vec<PathBuf>, Vec<PathBuf>) = changed
+            .into_iter()
+            .partition(|c| crate::watch::canonical(c) == doc);
+        if !others.is_empty() {
+            let c = self.session.reload_resources();
+            self.after(c);
+            let names: Vec<String> = others.iter().map(|p| p.display().to_string()).collect();
+            self.set_status(format!("reloaded after a change to {}", names.join(", ")));
+        }
+        if !own.is_empty() {
+            self.file_changed(&file);
+        }
+    }
+
+    /// The document's file changed on disk.
+    fn file_changed(&mut self, path: &std::path::Path) {
+        let doc = match Doc::open(path) {
+            Ok(d) => d,
+            Err(e) => {
+                // the last good look stays
+                self.set_status(format!("{e} (the look stays as it was)"));
+                return;
+            }
+        };
+        if doc.to_text() == self.session.saved_text() {
+            // what this editor saved, or the same again
+            return;
+        }
+        if self.is_dirty() {
+            self.panels.prompt = Some(Prompt::FileChanged(path.to_path_buf()));
+        } else {
+            self.take_file_version(doc);
+        }
+    }
+
+    /// Takes the file's version of the document (one undo step).
+    pub(crate) fn take_file_version(&mut self, doc: Doc) {
+        let c = self.session.take_file_version(doc);
+        self.after(c);
+        self.set_status(format!(
+            "{} changed on disk: reloaded (undo takes it back)",
+            self.session.doc().title()
+        ));
+    }
 
     pub fn set_status(&mut self, msg: impl Into<String>) {
         self.panels.status = Some((msg.into(), Instant::now()));
@@ -561,6 +642,7 @@ impl Editor {
     pub fn ui(&mut self, ui: &mut egui::Ui) {
         let ctx = ui.ctx().clone();
         self.poll_workers(&ctx);
+        self.poll_files();
         self.take_dropped_files(&ctx);
         self.pointer_grouping(&ctx);
         self.shortcuts(&ctx);

@@ -24,6 +24,8 @@ pub enum Prompt {
     Recover(Box<Recovery>),
     /// A path to open, save to or export to.
     Path(PathAction, String),
+    /// The document's file changed on disk while it has unsaved edits.
+    FileChanged(PathBuf),
 }
 
 #[derive(Debug, Clone, PartialEq)]

@@ -34,6 +34,25 @@ impl Editor {
                     }
                 });
             }
+            Prompt::FileChanged(path) => {
+                ui.heading("The file changed on disk");
+                ui.label(format!(
+                    "Another program changed {}. Take its version? Your unsaved edits would go (undo takes them back).",
+                    path.display()
+                ));
+                ui.horizontal(|ui| {
+                    if ui.button("Take the file's version").clicked() {
+                        keep = false;
+                        match crate::editor::files::Doc::open(path) {
+                            Ok(doc) => self.take_file_version(doc),
+                            Err(e) => self.set_status(format!("{e} (the look stays as it was)")),
+                        }
+                    }
+                    if ui.button("Keep mine").clicked() {
+                        keep = false;
+                    }
+                });
+            }
             Prompt::Recover(r) => {
                 ui.heading("Recover unsaved work?");
                 let what = r

@@ -3,6 +3,7 @@
 
 use super::state::{Scene, Step};
 use super::{Change, Session};
+use crate::editor::files::Doc;
 use rainforge_graph::{Edit, Graph, History, NodeId, PortRef, ops};
 use std::path::{Path, PathBuf};
 
@@ -265,7 +266,93 @@ impl Session {
                 other.put(&mut self.doc.preset);
                 Some(self.scene_changed())
             }
+            Step::Reload(other) => {
+                to.push(Step::Reload(Box::new(Scene::of(&self.doc.preset))));
+                let g = &mut self.doc.preset.graph;
+                if back {
+                    self.history.undo(g);
+                } else {
+                    self.history.redo(g);
+                }
+                self.known_graph_steps = self.history.undo_len();
+                other.put(&mut self.doc.preset);
+                Some(self.scene_changed())
+            }
         }
+    }
+
+    /// Reads again what the document reads besides its own file (the
+    /// functions it calls, its textures, pictures and fields): a file of
+    /// theirs changed on disk. No undo step: the document is the same.
+    pub fn reload_resources(&mut self) -> Change {
+        self.doc.preset.graph.functions.clear();
+        self.revision += 1;
+        self.last_compile_key = None;
+        self.changed();
+        Change::Scene
+    }
+
+    /// Takes the version of the document's file that another program wrote
+    /// as one undo step: the graph edited into the file's (its nodes, links,
+    /// parameters and comments) and the preset-level state set to the
+    /// file's. The document is then as saved.
+    pub fn take_file_version(&mut self, file: Doc) -> Change {
+        let before = self.scene();
+        let cur = self.graph().clone();
+        let new = &file.preset.graph;
+        let same_graph = cur.nodes == new.nodes
+            && cur.links == new.links
+            && cur.parameters == new.parameters
+            && cur.comments == new.comments
+            && cur.layout == new.layout;
+        self.sync_steps();
+        let graph_steps = self.undo_steps.len();
+        let mut change = Change::Layout;
+        if !same_graph {
+            let mut edits = Vec::new();
+            for c in &cur.comments {
+                edits.push(Edit::SetComment {
+                    id: c.id,
+                    comment: None,
+                });
+            }
+            edits.extend(cur.nodes.iter().map(|n| Edit::RemoveNode(n.id)));
+            edits.extend(
+                cur.parameters
+                    .iter()
+                    .map(|p| Edit::RemoveParameter(p.name.clone())),
+            );
+            edits.extend(new.parameters.iter().cloned().map(Edit::AddParameter));
+            edits.extend(new.nodes.iter().map(|n| Edit::AddNode {
+                node: n.clone(),
+                layout: new.layout.get(&n.id).cloned(),
+            }));
+            edits.extend(new.links.iter().cloned().map(Edit::Connect));
+            edits.extend(new.comments.iter().map(|c| Edit::SetComment {
+                id: c.id,
+                comment: Some(c.clone()),
+            }));
+            change = self.apply_group(edits).0;
+            self.sync_steps();
+        }
+        let after = Scene::of(&file.preset);
+        if after != before {
+            after.put(&mut self.doc.preset);
+            // one step: the graph's (if it changed) with the scene before
+            let graph_step = self.undo_steps.len() > graph_steps;
+            if graph_step {
+                self.undo_steps.pop();
+                self.undo_steps.push(Step::Reload(Box::new(before)));
+            } else {
+                self.undo_steps.push(Step::Scene(Box::new(before)));
+            }
+            self.redo_steps.clear();
+            change = self.scene_changed();
+        }
+        self.doc.preset.name = file.preset.name.clone();
+        self.doc.preset.description = file.preset.description.clone();
+        self.mark_saved();
+        change
     }
 
     fn scene_changed(&mut self) -> Change {

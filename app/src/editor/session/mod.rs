@@ -234,6 +234,11 @@ impl Session {
     }
 
     /// Marks the current text as saved.
+    /// The document's text as last saved (or opened).
+    pub fn saved_text(&self) -> &str {
+        &self.saved_text
+    }
+
     pub fn mark_saved(&mut self) {
         self.saved_text = self.doc.to_text();
         self.scene_dirty = false;

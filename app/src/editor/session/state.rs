@@ -76,4 +76,7 @@ impl Scene {
 pub(super) enum Step {
     Graph,
     Scene(Box<Scene>),
+    /// A step of the graph's history and the preset-level state from
+    /// before it, undone together: the file's version taken from disk.
+    Reload(Box<Scene>),
 }
