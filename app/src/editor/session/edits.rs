@@ -252,13 +252,7 @@ impl Session {
         match from.pop()? {
             Step::Graph => {
                 to.push(Step::Graph);
-                let g = &mut self.doc.preset.graph;
-                if back {
-                    self.history.undo(g);
-                } else {
-                    self.history.redo(g);
-                }
-                self.known_graph_steps = self.history.undo_len();
+                self.graph_step(back);
                 Some(self.changed())
             }
             Step::Scene(other) => {
@@ -268,17 +262,22 @@ impl Session {
             }
             Step::Reload(other) => {
                 to.push(Step::Reload(Box::new(Scene::of(&self.doc.preset))));
-                let g = &mut self.doc.preset.graph;
-                if back {
-                    self.history.undo(g);
-                } else {
-                    self.history.redo(g);
-                }
-                self.known_graph_steps = self.history.undo_len();
+                self.graph_step(back);
                 other.put(&mut self.doc.preset);
                 Some(self.scene_changed())
             }
         }
+    }
+
+    /// Undoes (or redoes) the newest step of the graph's own history.
+    fn graph_step(&mut self, back: bool) {
+        let g = &mut self.doc.preset.graph;
+        if back {
+            self.history.undo(g);
+        } else {
+            self.history.redo(g);
+        }
+        self.known_graph_steps = self.history.undo_len();
     }
 
     /// Reads again what the document reads besides its own file (the
