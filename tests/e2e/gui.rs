@@ -14,6 +14,7 @@ fn options(state: &Path, preview: bool) -> Options {
     Options {
         preview,
         state_dir: state.to_path_buf(),
+        play: false,
     }
 }
 
@@ -2424,4 +2425,43 @@ fn a_preset_changed_on_disk_reloads_as_one_undo_step_and_a_broken_one_keeps_the_
     h.run_steps(3);
     assert!(h.state().panels.prompt.is_none(), "answered");
     assert_eq!(rate(h.state()), 12.0, "{:?}", h.state().panels.status);
+}
+
+#[test]
+fn the_rain_clock_plays_where_it_rains_without_editing_the_document() {
+    let dir = tempfile::tempdir().unwrap();
+    let opened = |name: &str| {
+        Editor::new(
+            Doc::builtin(name).unwrap(),
+            Options {
+                preview: false,
+                state_dir: dir.path().to_path_buf(),
+                play: true,
+            },
+            Arc::new(|| {}),
+        )
+    };
+    let dry = harness(opened("dry-asphalt"));
+    assert!(!dry.state().live.playing, "no rain, no clock");
+    let mut h = harness(opened("heavy-rain"));
+    assert!(h.state().live.playing, "it rains: the clock plays");
+    let time = h.state().doc().preset.weather.time;
+    for _ in 0..5 {
+        h.step();
+        std::thread::sleep(Duration::from_millis(20));
+    }
+    assert!(h.state().live.clock_s > 0.0, "the preview's clock ran");
+    assert_eq!(
+        h.state().doc().preset.weather.time,
+        time,
+        "the document's time stays"
+    );
+    assert!(!h.state().is_dirty(), "a playing clock is no edit");
+    // the control sits on the preview
+    h.get_by_label("⏸ rain clock").click();
+    h.run_steps(2);
+    assert!(!h.state().live.playing);
+    h.get_by_label("▶ rain clock").click();
+    h.run_steps(2);
+    assert!(h.state().live.playing);
 }

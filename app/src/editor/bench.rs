@@ -49,6 +49,7 @@ fn previewing(doc: Doc, state: &std::path::Path) -> Editor {
         Options {
             preview: true,
             state_dir: state.to_path_buf(),
+            play: false,
         },
         Arc::new(|| {}),
     )
@@ -248,7 +249,7 @@ fn rain_preview(
     editor.wait_for_preview(ctx, seen, Duration::from_secs(120));
     editor.live.paused = false;
     editor.live.playing = true;
-    let clock = editor.session.doc().preset.weather.time;
+    let clock = editor.live.clock_s;
     let before = editor.live.frames;
     let t0 = Instant::now();
     let mut renders = Vec::new();

@@ -31,6 +31,12 @@ pub struct Doc {
 }
 
 impl Doc {
+    /// Whether its weather rains at some time (a rate, or a storm).
+    pub fn has_rain(&self) -> bool {
+        let w = &self.preset.weather;
+        w.rain_rate > 0.0 || w.rain_timeline.is_some()
+    }
+
     /// A new document: one material output with its defaults.
     pub fn untitled() -> Doc {
         let mut graph = Graph::new();

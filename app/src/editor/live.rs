@@ -111,7 +111,12 @@ pub struct LivePreview {
     /// The seed the field preview bakes with (as `bake --seed`).
     field_seed: u32,
     pub paused: bool,
+    /// Whether the rain clock runs (a minute of rain a second).
     pub playing: bool,
+    /// How far the rain clock has run ahead of the document's time, s: the
+    /// preview's own, so that a playing clock edits nothing (the time
+    /// slider sets the document's time and starts the clock from it).
+    pub clock_s: f32,
     pub reflections: bool,
     pub camera: PreviewCamera,
     /// The close-up of the effect graph being edited (none for materials
@@ -150,6 +155,7 @@ impl LivePreview {
             field_seed: 0,
             paused: false,
             playing: false,
+            clock_s: 0.0,
             reflections: true,
             camera: PreviewCamera::of(CameraPreset::Driver),
             effect_view: None,
@@ -387,6 +393,21 @@ impl LivePreview {
         ui.horizontal(|ui| {
             ui.heading("Preview");
             ui.checkbox(&mut self.paused, "pause");
+            // the rain clock, on the preview itself
+            if !field {
+                let label = if self.playing {
+                    "⏸ rain clock"
+                } else {
+                    "▶ rain clock"
+                };
+                if ui
+                    .button(label)
+                    .on_hover_text("run the rain clock: a minute of rain a second")
+                    .clicked()
+                {
+                    self.playing = !self.playing;
+                }
+            }
             // a field is shown flat: no road to reflect in, no camera
             if !field {
                 ui.checkbox(&mut self.reflections, "reflections");
@@ -418,7 +439,7 @@ impl LivePreview {
             let dt = ui.input(|i| i.stable_dt).min(0.1);
             // one second of the rain clock per 1/60 of a second shown: a
             // minute of rain a second
-            session.advance_clock(dt * 60.0);
+            self.clock_s += dt * 60.0;
         }
         self.send_frame(ui, session, size);
     }
@@ -572,7 +593,13 @@ impl LivePreview {
         }
         let h = (w * 9 / 16).max(36);
         let weather = &session.doc().preset.weather;
-        let mut f = frame_at(weather, weather.time, self.camera.preset, self.reflections).state;
+        let mut f = frame_at(
+            weather,
+            weather.time + self.clock_s,
+            self.camera.preset,
+            self.reflections,
+        )
+        .state;
         f.camera = self.camera.camera();
         f.car_speed_kmh = Some(session.doc().preset.traffic.speed_kmh);
         // a camera effect previews behind glass driven at the traffic's

@@ -51,6 +51,10 @@ pub struct Options {
     pub preview: bool,
     /// Where recent files and the recovery file live.
     pub state_dir: PathBuf,
+    /// Whether the preview's rain clock plays when a document with rain
+    /// opens (the window's; off in UI tests, which step the clock
+    /// themselves).
+    pub play: bool,
 }
 
 impl Default for Options {
@@ -58,6 +62,7 @@ impl Default for Options {
         Options {
             preview: true,
             state_dir: files::state_dir(),
+            play: true,
         }
     }
 }
@@ -80,6 +85,8 @@ pub struct Editor {
     /// The files the open document reads, watched for what other programs
     /// change in them.
     watched: Option<Watched>,
+    /// Whether the rain clock plays when a document with rain opens.
+    play: bool,
 }
 
 /// A watch over the open document's folders (see [`crate::watch`]).
@@ -107,7 +114,9 @@ impl Editor {
             quit: false,
             frames: 0,
             watched: None,
+            play: options.play,
         };
+        e.live.playing = e.play && e.session.doc().has_rain();
         e.sync_view();
         e.send_preview_context();
         e
@@ -415,6 +424,10 @@ impl Editor {
     /// A fresh widget state for a new document: no stale selection, framed
     /// on the new graph.
     fn reset_view(&mut self) {
+        // the preview's clock from the new document's time, playing where
+        // it rains
+        self.live.clock_s = 0.0;
+        self.live.playing = self.play && self.session.doc().has_rain();
         self.view.reset(self.session.graph(), self.lib);
         self.send_preview_context();
         self.frames = 0;

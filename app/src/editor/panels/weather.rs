@@ -35,7 +35,15 @@ impl Editor {
         ui.horizontal(|ui| {
             ui.label("time");
             let end = w.plot_span().max(7200.0);
-            ui.add(egui::Slider::new(&mut w.time, 0.0..=end).suffix(" s"));
+            // the document's time; the preview's clock runs on from it
+            let mut shown = w.time + self.live.clock_s;
+            if ui
+                .add(egui::Slider::new(&mut shown, 0.0..=end).suffix(" s"))
+                .changed()
+            {
+                w.time = shown;
+                self.live.clock_s = 0.0;
+            }
             let label = if self.live.playing { "⏸" } else { "▶" };
             if ui
                 .button(label)
