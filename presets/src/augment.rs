@@ -328,24 +328,14 @@ fn field(field: &str, message: impl Into<String>) -> SpecError {
 impl AugmentSpec {
     /// Parses a spec and checks it.
     pub fn from_ron(text: &str) -> Result<AugmentSpec, SpecError> {
-        let spec: AugmentSpec = ron::Options::default()
-            .from_str(text)
-            .map_err(|e| SpecError::Parse(format!("{}: {}", e.span.start, e.code)))?;
+        let spec: AugmentSpec = crate::dataset::parse_spec(text)?;
         spec.check()?;
         Ok(spec)
     }
 
     /// Checks every field.
     pub fn check(&self) -> Result<(), SpecError> {
-        if self.format_version != FORMAT_VERSION {
-            return Err(field(
-                "format_version",
-                format!(
-                    "version {} is not one this build reads ({FORMAT_VERSION})",
-                    self.format_version
-                ),
-            ));
-        }
+        crate::dataset::check_version(self.format_version, FORMAT_VERSION)?;
         if self.preset.is_empty() {
             return Err(field("preset", "name a preset"));
         }

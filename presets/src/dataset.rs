@@ -213,27 +213,35 @@ impl Draw {
     }
 }
 
+/// A spec's RON text parsed (a syntax error names its line and column).
+pub(crate) fn parse_spec<T: serde::de::DeserializeOwned>(text: &str) -> Result<T, SpecError> {
+    ron::Options::default()
+        .from_str(text)
+        .map_err(|e| SpecError::Parse(format!("{}: {}", e.span.start, e.code)))
+}
+
+/// A spec's `format_version` against the one this build reads.
+pub(crate) fn check_version(version: u32, reads: u32) -> Result<(), SpecError> {
+    if version == reads {
+        return Ok(());
+    }
+    Err(field(
+        "format_version",
+        format!("version {version} is not one this build reads ({reads})"),
+    ))
+}
+
 impl Spec {
     /// Parses a spec and checks it.
     pub fn from_ron(text: &str) -> Result<Spec, SpecError> {
-        let spec: Spec = ron::Options::default()
-            .from_str(text)
-            .map_err(|e| SpecError::Parse(format!("{}: {}", e.span.start, e.code)))?;
+        let spec: Spec = parse_spec(text)?;
         spec.check()?;
         Ok(spec)
     }
 
     /// Checks every field: the version, the ranges, the splits.
     pub fn check(&self) -> Result<(), SpecError> {
-        if self.format_version != FORMAT_VERSION {
-            return Err(field(
-                "format_version",
-                format!(
-                    "version {} is not one this build reads ({FORMAT_VERSION})",
-                    self.format_version
-                ),
-            ));
-        }
+        check_version(self.format_version, FORMAT_VERSION)?;
         if self.presets.is_empty() {
             return Err(field("presets", "the list is empty"));
         }
