@@ -168,6 +168,17 @@ pub fn load_images(
                 i.node
             ))
         })?;
+        // a picture larger than a texture's side is the file's fault
+        let side = MAX_SIZE;
+        if img.width() > side || img.height() > side || img.width() == 0 || img.height() == 0 {
+            return Err(RenderError::Material(format!(
+                "{}: the image of node #{} (field.image) is {}x{}: each side must be 1 to {side} pixels",
+                path.display(),
+                i.node,
+                img.width(),
+                img.height()
+            )));
+        }
         out.insert(i.file.clone(), std::sync::Arc::new(img));
     }
     Ok(out)

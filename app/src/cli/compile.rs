@@ -101,11 +101,13 @@ pub(super) fn compile_module(
             name.into()
         })
     });
+    // the module first: a JSON is never left beside no module
+    write_output(io, output, &bytes)?;
     if let Some(j) = &json_path {
         write_atomic(j, module.interface_json().as_bytes())
             .map_err(|e| io_error("cannot write", j, e))?;
     }
-    write_output(io, output, &bytes)
+    Ok(())
 }
 
 /// The shader into its file (atomically), or onto standard output.

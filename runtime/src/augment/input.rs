@@ -137,7 +137,14 @@ pub fn read(files: &FrameFiles, spec: &AugmentSpec) -> Result<FrameInput, InputE
         ));
     };
     let depth_m = read_depth(depth_path, stem, spec.depth.encoding)?;
-    let (dw, dh, depth_m) = depth_m;
+    // what measured nothing (NaN, infinities, below zero) is no surface:
+    // the sky's 0
+    let (dw, dh, mut depth_m) = depth_m;
+    for d in &mut depth_m {
+        if !(d.is_finite() && *d > 0.0) {
+            *d = 0.0;
+        }
+    }
     if (dw, dh) != (w, h) {
         return Err(fail(
             depth_path,
