@@ -989,6 +989,78 @@ fn home_frames_the_whole_graph() {
     assert!(e.node_screen_rect(far).is_some());
 }
 
+#[test]
+fn the_editor_opens_with_every_node_in_view_and_its_text_readable() {
+    let state = tempfile::tempdir().unwrap();
+    for (preset, whole_fits) in [("heavy-rain", false), ("untitled", true)] {
+        let doc = Doc::builtin(preset).unwrap_or_else(Doc::untitled);
+        let e = editor(doc, state.path(), false);
+        let mut h = Harness::builder()
+            .with_size(egui::vec2(1600.0, 1000.0))
+            .with_max_steps(40)
+            .build_ui_state(|ui, e: &mut Editor| e.ui(ui), e);
+        h.run_steps(4);
+        let e = h.state();
+        let view = e.graph_view_rect();
+        for n in &e.graph().nodes {
+            let r = e.node_screen_rect(n.id).expect("drawn");
+            assert!(
+                view.contains_rect(r),
+                "{preset}: node #{} at {r:?} is outside the view {view:?}",
+                n.id.0
+            );
+        }
+        // no text under 12 points: a graph too large to read whole shows
+        // its nodes in overview (titles at 12 points), a small one at 100 %
+        let smallest = e.view.smallest_text.expect("text drawn");
+        assert!(smallest >= 12.0 - 1e-3, "{preset}: text {smallest} points");
+        let n = e.graph().nodes.len();
+        if whole_fits {
+            assert_eq!(e.view.overviewed, 0, "{preset}: drawn in full");
+        } else {
+            assert_eq!(e.view.overviewed, n, "{preset}: in overview");
+            // closer in, the nodes are drawn in full, at 12 points or more
+            let out = node_of(e, "output.material");
+            h.state_mut().frame_nodes(&[out]);
+            h.run_steps(3);
+            let e = h.state();
+            assert_eq!(e.view.overviewed, 0);
+            let smallest = e.view.smallest_text.unwrap();
+            assert!(smallest >= 12.0 - 1e-3, "{preset} close: {smallest}");
+            assert!(title_shown(&h, out));
+        }
+    }
+}
+
+#[test]
+fn the_interface_scale_follows_ctrl_plus_minus_zero_and_is_saved() {
+    let state = tempfile::tempdir().unwrap();
+    let mut h = harness(editor(Doc::untitled(), state.path(), false));
+    h.run_steps(2);
+    assert_eq!(h.ctx.zoom_factor(), 1.0);
+    h.key_press_modifiers(egui::Modifiers::COMMAND, egui::Key::Plus);
+    h.run_steps(2);
+    h.key_press_modifiers(egui::Modifiers::COMMAND, egui::Key::Plus);
+    h.run_steps(2);
+    assert!((h.ctx.zoom_factor() - 1.2).abs() < 1e-4);
+    assert!((h.state().settings.ui_scale - 1.2).abs() < 1e-4);
+    // a new editor opens at the saved scale
+    let again = editor(Doc::untitled(), state.path(), false);
+    assert!((again.settings.ui_scale - 1.2).abs() < 1e-4);
+    let mut h2 = harness(again);
+    h2.run_steps(2);
+    assert!((h2.ctx.zoom_factor() - 1.2).abs() < 1e-4);
+    // Ctrl - then Ctrl 0: back to 100 %, saved
+    h2.key_press_modifiers(egui::Modifiers::COMMAND, egui::Key::Minus);
+    h2.run_steps(2);
+    assert!((h2.state().settings.ui_scale - 1.1).abs() < 1e-4);
+    h2.key_press_modifiers(egui::Modifiers::COMMAND, egui::Key::Num0);
+    h2.run_steps(2);
+    assert_eq!(h2.ctx.zoom_factor(), 1.0);
+    let saved = rainforge::editor::files::Settings::load(state.path());
+    assert_eq!(saved.ui_scale, 1.0);
+}
+
 /// Node rectangles in graph space, by node.
 fn node_rects(e: &Editor) -> Vec<(NodeId, egui::Rect)> {
     e.graph()
@@ -1009,7 +1081,10 @@ fn nodes_outside_the_view_keep_their_place_and_size_without_being_drawn() {
     doc.preset.graph = rainforge_graph::ops::big_graph(150);
     let mut h = harness(editor(doc, state.path(), false));
     settle(&mut h);
-    h.state_mut().opening_view();
+    // close up on one node (the graph opens whole, in overview)
+    let first = h.state().graph().nodes[0].id;
+    let close = h.state().graph_rect_of(first).unwrap().center();
+    h.state_mut().view.look_at(close, 1.0);
     h.run_steps(3);
     for previews in [false, true] {
         h.state_mut().previews.all = previews;
@@ -1057,7 +1132,8 @@ fn nodes_outside_the_view_keep_their_place_and_size_without_being_drawn() {
         h.state_mut().frame_nodes(&[]);
         h.run_steps(3);
         assert_eq!(h.state().view.culled, 0);
-        assert!(title_shown(&h, outside[0]));
+        // too many to read whole: each in overview, at full size
+        assert_eq!(h.state().view.overviewed, h.state().graph().nodes.len());
         let (given, wires) = h.state().view.wires_given();
         assert_eq!(given, wires);
         let all = node_rects(h.state());
@@ -1068,7 +1144,7 @@ fn nodes_outside_the_view_keep_their_place_and_size_without_being_drawn() {
                 id.0
             );
         }
-        h.state_mut().opening_view();
+        h.state_mut().view.look_at(close, 1.0);
         h.run_steps(3);
     }
 }
@@ -1423,6 +1499,8 @@ fn an_effect_graph_opens_with_its_contexts_and_previews_live() {
     // the contexts show as nodes
     for (kind, name) in [("effect.spawn", "Spawn"), ("effect.update", "Update")] {
         let id = node_of(h.state(), kind);
+        h.state_mut().frame_nodes(&[id]);
+        h.run_steps(2);
         h.get_by_label(&format!("#{} {name}", id.0));
     }
     // the palette offers effect nodes and no material-only ones

@@ -97,6 +97,7 @@ pub fn run(report: &mut dyn Write, nodes: usize, frames: u32) -> Result<(), Stri
     // every node on screen at once (Home)
     editor.frame_nodes(&[]);
     let culled = editor.view.culled;
+    let overviewed = editor.view.overviewed;
     let (given, wires) = editor.view.wires_given();
     let all_paused = measure(&mut editor, true);
     let all_running = measure(&mut editor, false);
@@ -170,7 +171,7 @@ pub fn run(report: &mut dyn Write, nodes: usize, frames: u32) -> Result<(), Stri
     );
     let _ = writeln!(
         report,
-        "(at the opening view {culled} of the {n} nodes are outside it and only take their room; {given} of the {wires} wires may show there and are drawn)"
+        "(the opening view frames the whole graph: {overviewed} of the {n} nodes are drawn in overview, their titles readable and their rows as room, {culled} lie outside it and only take their room; {given} of the {wires} wires may show there and are drawn)"
     );
     let _ = writeln!(report, "{:<30} {:>9} {:>7}", "view, preview", "ms", "FPS");
     for (label, ms) in [

@@ -334,6 +334,52 @@ impl Recent {
     }
 }
 
+/// The editor's own settings, kept beside the recent files: what the user
+/// set once and expects back next time.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(default)]
+pub struct Settings {
+    /// The scale of the whole interface (Ctrl + / Ctrl - / Ctrl 0), 1 for
+    /// 100 %.
+    pub ui_scale: f32,
+}
+
+impl Default for Settings {
+    fn default() -> Self {
+        Settings { ui_scale: 1.0 }
+    }
+}
+
+impl Settings {
+    /// The scales the interface takes (as egui's keyboard zoom).
+    pub const SCALES: std::ops::RangeInclusive<f32> = 0.5..=3.0;
+
+    /// The settings saved in `dir` (the defaults where there are none or
+    /// they do not read).
+    pub fn load(dir: &Path) -> Settings {
+        let s: Settings = std::fs::read_to_string(dir.join("settings.ron"))
+            .ok()
+            .and_then(|t| ron::from_str(&t).ok())
+            .unwrap_or_default();
+        Settings {
+            ui_scale: if s.ui_scale.is_finite() {
+                s.ui_scale.clamp(*Self::SCALES.start(), *Self::SCALES.end())
+            } else {
+                1.0
+            },
+        }
+    }
+
+    /// Writes the settings into `dir` (atomically).
+    pub fn save(&self, dir: &Path) -> Result<(), String> {
+        let text = ron::ser::to_string_pretty(self, ron::ser::PrettyConfig::default())
+            .map_err(|e| e.to_string())?;
+        std::fs::create_dir_all(dir).map_err(|e| format!("{}: {e}", dir.display()))?;
+        let path = dir.join("settings.ron");
+        write_atomic(&path, text.as_bytes()).map_err(|e| format!("{}: {e}", path.display()))
+    }
+}
+
 /// Unsaved work, written every few seconds while the document has changes.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct Recovery {

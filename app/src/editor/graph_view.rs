@@ -67,6 +67,11 @@ pub struct GraphView {
     parts_key: Option<PartsKey>,
     /// Nodes outside the view drawn as room only in the last frame.
     pub culled: usize,
+    /// Nodes drawn in overview in the last frame (zoomed out so far that
+    /// their text would be unreadable).
+    pub overviewed: usize,
+    /// The smallest text the last frame drew in the graph, in points.
+    pub smallest_text: Option<f32>,
 }
 
 impl Default for GraphView {
@@ -90,6 +95,8 @@ impl Default for GraphView {
             parts: Default::default(),
             parts_key: None,
             culled: 0,
+            overviewed: 0,
+            smallest_text: None,
         }
     }
 }
@@ -348,6 +355,13 @@ impl GraphView {
         self.set_transform = Some(TSTransform::new(translation, scale));
     }
 
+    /// Makes the view show graph point `at` in its middle at zoom `scale`.
+    pub fn look_at(&mut self, at: Pos2, scale: f32) {
+        let scale = scale.clamp(MIN_SCALE, MAX_SCALE);
+        let translation = self.graph_rect.center().to_vec2() - at.to_vec2() * scale;
+        self.set_transform = Some(TSTransform::new(translation, scale));
+    }
+
     /// The moves that lay the graph out tidily (see [`ops::arrange`]),
     /// using the sizes the nodes were drawn at.
     pub fn arranged(&self, graph: &Graph, lib: &Library) -> Vec<Edit> {
@@ -474,10 +488,14 @@ impl GraphView {
             previews_drawn,
             parts,
             culled,
+            overviewed,
+            smallest_text,
             ..
         } = viewer;
         self.parts = parts;
         self.culled = culled;
+        self.overviewed = overviewed;
+        self.smallest_text = smallest_text;
         previews.drawn = previews_drawn;
         self.transform = transform;
         self.rects = rects;

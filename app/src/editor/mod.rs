@@ -87,6 +87,10 @@ pub struct Editor {
     watched: Option<Watched>,
     /// Whether the rain clock plays when a document with rain opens.
     play: bool,
+    /// The editor's settings (the UI scale), as saved.
+    pub settings: files::Settings,
+    /// Whether the saved UI scale was given to egui yet.
+    scale_applied: bool,
 }
 
 /// A watch over the open document's folders (see [`crate::watch`]).
@@ -101,6 +105,7 @@ impl Editor {
     /// result is ready (the window requests a repaint with it).
     pub fn new(doc: Doc, options: Options, wake: std::sync::Arc<dyn Fn() + Send + Sync>) -> Editor {
         let recovery = Recovery::find(&options.state_dir);
+        let settings = files::Settings::load(&options.state_dir);
         let session = Session::new(doc, options.state_dir, wake.clone());
         let mut e = Editor {
             lib: session.lib(),
@@ -115,6 +120,8 @@ impl Editor {
             frames: 0,
             watched: None,
             play: options.play,
+            settings,
+            scale_applied: false,
         };
         e.live.playing = e.play && e.session.doc().has_rain();
         e.sync_view();
@@ -303,6 +310,35 @@ impl Editor {
         ));
     }
 
+    /// The interface's scale: the saved one at the start; a change made
+    /// with Ctrl + / Ctrl - / Ctrl 0 (egui's keyboard zoom) is saved.
+    fn ui_scale(&mut self, ctx: &egui::Context) {
+        if !self.scale_applied {
+            self.scale_applied = true;
+            ctx.set_zoom_factor(self.settings.ui_scale);
+            return;
+        }
+        let now = ctx.zoom_factor();
+        if (now - self.settings.ui_scale).abs() < 1e-4 {
+            return;
+        }
+        let clamped = now.clamp(
+            *files::Settings::SCALES.start(),
+            *files::Settings::SCALES.end(),
+        );
+        if clamped != now {
+            ctx.set_zoom_factor(clamped);
+        }
+        self.settings.ui_scale = clamped;
+        match self.settings.save(self.session.state_dir()) {
+            Ok(()) => self.set_status(format!(
+                "interface at {:.0} % (Ctrl 0 for 100 %)",
+                clamped * 100.0
+            )),
+            Err(e) => self.set_status(format!("the UI scale is not saved: {e}")),
+        }
+    }
+
     pub fn set_status(&mut self, msg: impl Into<String>) {
         self.panels.status = Some((msg.into(), Instant::now()));
     }
@@ -395,11 +431,12 @@ impl Editor {
         self.view.node_pos(self.graph(), id)
     }
 
-    /// The view a document opens with: text at its native size, a large
-    /// graph at its output end.
+    /// The view a document opens with: the whole graph, at most at its
+    /// native size (a graph too large to read whole opens in overview,
+    /// its titles readable).
     pub fn opening_view(&mut self) {
         self.view
-            .frame_nodes(self.session.graph(), self.lib, &[], 0.5, 0.8);
+            .frame_nodes(self.session.graph(), self.lib, &[], MIN_SCALE, 1.0);
     }
 
     /// Makes the view show these nodes (all nodes when empty).
@@ -654,6 +691,7 @@ impl Editor {
     /// Draws one frame. Call once per frame with the window's root `Ui`.
     pub fn ui(&mut self, ui: &mut egui::Ui) {
         let ctx = ui.ctx().clone();
+        self.ui_scale(&ctx);
         self.poll_workers(&ctx);
         self.poll_files();
         self.take_dropped_files(&ctx);
@@ -696,8 +734,7 @@ impl Editor {
         self.prompt_window(&ctx);
         self.frames += 1;
         if self.frames == 2 {
-            // text at its native size (the graph widget renders text at
-            // twice the scale): a large graph opens at its output end
+            // once the nodes were drawn (and measured) the graph is framed
             self.opening_view();
             ctx.request_repaint();
         }

@@ -138,6 +138,26 @@ impl Editor {
                     self.frame_nodes(&[]);
                     ui.close();
                 }
+                ui.separator();
+                let ctx = ui.ctx().clone();
+                if ui.button("Larger interface   Ctrl +").clicked() {
+                    egui::gui_zoom::zoom_in(&ctx);
+                    ui.close();
+                }
+                if ui.button("Smaller interface   Ctrl -").clicked() {
+                    egui::gui_zoom::zoom_out(&ctx);
+                    ui.close();
+                }
+                if ui
+                    .button(format!(
+                        "Interface at 100 % (now {:.0} %)   Ctrl 0",
+                        ctx.zoom_factor() * 100.0
+                    ))
+                    .clicked()
+                {
+                    ctx.set_zoom_factor(1.0);
+                    ui.close();
+                }
             });
             ui.checkbox(&mut self.previews.all, "Node previews")
                 .on_hover_text(

@@ -90,6 +90,10 @@ pub struct Viewer<'a> {
     pub parts: PartSizes,
     /// Nodes drawn as room only this frame (outside the view).
     pub culled: usize,
+    /// Nodes drawn in overview this frame (see [`Viewer::overview`]).
+    pub overviewed: usize,
+    /// The smallest text drawn this frame, in screen points.
+    pub smallest_text: Option<f32>,
     /// Where each node is in the graph's list, and its definition, as the
     /// frame began (looked up for every pin of every node).
     index: std::collections::HashMap<NodeId, (usize, Option<&'a rainforge_graph::NodeDef>)>,
@@ -110,6 +114,14 @@ pub type PartSizes = std::collections::HashMap<(NodeId, Part), egui::Vec2>;
 /// How far outside the view a node still has its contents drawn (graph
 /// units).
 const CULL_MARGIN: f32 = 24.0;
+
+/// The smallest text the graph view draws, in screen points: below the
+/// zoom at which the nodes' text would be smaller, nodes are drawn in
+/// overview (their titles at this size, their pins as dots).
+pub const READABLE_TEXT: f32 = 12.0;
+
+/// The size of the nodes' text (egui's body and button styles) at zoom 1.
+pub const NODE_TEXT: f32 = 12.5;
 
 impl<'a> Viewer<'a> {
     /// A viewer over the document for one frame (or one hook call).
@@ -145,6 +157,8 @@ impl<'a> Viewer<'a> {
             viewport: None,
             parts: PartSizes::new(),
             culled: 0,
+            overviewed: 0,
+            smallest_text: None,
         }
     }
 
@@ -196,9 +210,122 @@ impl<'a> Viewer<'a> {
             }
             return None;
         }
+        if self.overview() {
+            // the room the part takes at full detail (measured unseen when
+            // it was not drawn yet), so that the node keeps its size and
+            // shape at every zoom
+            let size = match self.parts.get(&(id, part)) {
+                Some(size) => {
+                    let (_, _) = ui.allocate_exact_size(*size, egui::Sense::hover());
+                    *size
+                }
+                None => {
+                    let r = ui.scope(|ui| {
+                        ui.set_invisible();
+                        draw(self, ui)
+                    });
+                    r.response.rect.size()
+                }
+            };
+            self.parts.insert((id, part), size);
+            match part {
+                Part::Header => {
+                    self.overviewed += 1;
+                    self.overview_title(id, ui);
+                }
+                // a node's preview is a picture: it shows at any zoom
+                Part::Body => self.overview_preview(id, ui),
+                _ => {}
+            }
+            return None;
+        }
         let r = ui.scope(|ui| draw(self, ui));
         self.parts.insert((id, part), r.response.rect.size());
+        self.saw_text(NODE_TEXT);
         Some(r.inner)
+    }
+
+    /// Whether the view is zoomed out so far that the nodes' text would be
+    /// smaller than [`READABLE_TEXT`]: the nodes are then drawn in
+    /// overview, their titles at a readable size over them and their pins
+    /// as dots (as node editors do at a distance).
+    pub fn overview(&self) -> bool {
+        NODE_TEXT * self.transform.scaling < READABLE_TEXT - 1e-3
+    }
+
+    /// Notes text of `size` graph units drawn.
+    fn saw_text(&mut self, size: f32) {
+        let px = size * self.transform.scaling;
+        self.smallest_text = Some(self.smallest_text.map_or(px, |s| s.min(px)));
+    }
+
+    /// A node's preview in overview, where the body draws it in full.
+    fn overview_preview(&mut self, id: NodeId, ui: &mut Ui) {
+        let Some(p) = self.previews.as_ref().filter(|p| p.shows(id)) else {
+            return;
+        };
+        let Some((tex, uv)) = p.atlas.and_then(|(a, tex)| a.uv_of(id).map(|uv| (tex, uv))) else {
+            return;
+        };
+        let tint = if p.stale {
+            Color32::from_gray(130)
+        } else {
+            Color32::WHITE
+        };
+        let at = ui.min_rect().left_top();
+        let rect = Rect::from_min_size(at, egui::Vec2::splat(node::PREVIEW_SIZE));
+        ui.painter().image(tex, rect, uv, tint);
+        self.previews_drawn.push(id);
+    }
+
+    /// A node's title in overview: at [`READABLE_TEXT`] on screen, wrapped
+    /// to the node's width over its rows (which show no labels).
+    fn overview_title(&mut self, id: NodeId, ui: &mut Ui) {
+        let scale = self.transform.scaling.max(1e-3);
+        let size = READABLE_TEXT / scale;
+        let Some(node) = self.last_rects.get(&id).copied() else {
+            return;
+        };
+        let at = ui.min_rect().left_top();
+        let width = (node.right() - at.x - 4.0 / scale).max(size * 2.0);
+        let color = if self.errors.contains_key(&id) {
+            Color32::from_rgb(255, 90, 80)
+        } else {
+            ui.visuals().strong_text_color()
+        };
+        // the node's name without its number (the full title is there
+        // when zoomed in), on as many lines as the node has room for
+        let name = self
+            .def(id)
+            .map(|d| d.name.to_string())
+            .unwrap_or_else(|| self.title_of(id));
+        let name = match self.graph.node(id) {
+            Some(n) if n.kind == rainforge_graph::library::REROUTE => return,
+            Some(n) if n.kind == rainforge_graph::library::FUNCTION_CALL => {
+                format!("ƒ {}", self.title_of(id))
+            }
+            _ => name,
+        };
+        let title = match self.errors.contains_key(&id) {
+            true => format!("⚠ {name}"),
+            false => name,
+        };
+        let font = egui::FontId::proportional(size);
+        let line = ui.fonts_mut(|f| f.row_height(&font));
+        let rows = ((node.bottom() - at.y) / line).floor().max(1.0) as usize;
+        let mut job =
+            egui::text::LayoutJob::single_section(title, egui::TextFormat::simple(font, color));
+        job.wrap = egui::text::TextWrapping {
+            max_width: width,
+            max_rows: rows,
+            break_anywhere: false,
+            overflow_character: Some('…'),
+        };
+        let galley = ui.painter().layout_job(job);
+        ui.painter()
+            .with_clip_rect(node.intersect(ui.clip_rect()))
+            .galley(at, galley, color);
+        self.saw_text(size);
     }
 
     /// Asks for an edit (one undo step).

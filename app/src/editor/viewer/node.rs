@@ -8,6 +8,9 @@ use rainforge_graph::library::{Hint, SettingKind};
 use rainforge_graph::ops::node_label;
 use rainforge_graph::{Edit, NodeId, PortRef, Setting, Value, ValueType};
 
+/// The side of a node's preview, in graph units.
+pub(super) const PREVIEW_SIZE: f32 = 96.0;
+
 impl Viewer<'_> {
     /// The palette: a search field and the kinds matching it; `filter`
     /// narrows the list (compatible kinds for a dropped wire).
@@ -202,7 +205,7 @@ impl Viewer<'_> {
         };
         let Some(n) = self.graph.node(id) else { return };
         if let Some(p) = self.previews.as_ref().filter(|p| p.shows(id)) {
-            let size = egui::vec2(96.0, 96.0);
+            let size = egui::Vec2::splat(PREVIEW_SIZE);
             match p.atlas.and_then(|(a, tex)| a.uv_of(id).map(|uv| (tex, uv))) {
                 Some((tex, uv)) => {
                     let tint = if p.stale {
@@ -216,7 +219,7 @@ impl Viewer<'_> {
                             r.rect.left_top() + egui::vec2(4.0, 2.0),
                             egui::Align2::LEFT_TOP,
                             "updating",
-                            egui::FontId::proportional(11.0),
+                            egui::FontId::proportional(super::READABLE_TEXT),
                             Color32::WHITE,
                         );
                     }
@@ -224,7 +227,7 @@ impl Viewer<'_> {
                         ui.scope(|ui| {
                             ui.set_max_width(size.x);
                             ui.add(
-                                egui::Label::new(egui::RichText::new(note).small().weak())
+                                egui::Label::new(egui::RichText::new(note).weak())
                                     .wrap()
                                     .selectable(false),
                             )
@@ -241,7 +244,7 @@ impl Viewer<'_> {
                         r.left_top() + egui::vec2(4.0, 2.0),
                         egui::Align2::LEFT_TOP,
                         "preview…",
-                        egui::FontId::proportional(11.0),
+                        egui::FontId::proportional(super::READABLE_TEXT),
                         ui.visuals().weak_text_color(),
                     );
                 }
