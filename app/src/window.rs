@@ -134,8 +134,9 @@ pub struct WindowOptions {
     pub any_thread: bool,
     /// Every node's preview on from the start.
     pub node_previews: bool,
-    /// The scene the live preview draws instead of the built-in street.
-    pub scene: Option<rainforge_runtime::scene::file::LoadedScene>,
+    /// The scene file the live preview draws instead of the preset's (or
+    /// the built-in street), read.
+    pub scene: Option<(PathBuf, rainforge_runtime::scene::file::LoadedScene)>,
 }
 
 /// Opens the editor on `doc` in a window and returns when it closes.
@@ -170,8 +171,8 @@ pub fn open(doc: Doc, options: &WindowOptions) -> Result<(), String> {
             let wake: Arc<dyn Fn() + Send + Sync> = Arc::new(move || ctx.request_repaint());
             let mut editor = Editor::new(doc, Options::default(), wake);
             editor.previews.all = node_previews;
-            if let Some(s) = scene.lock().ok().and_then(|mut s| s.take()) {
-                editor.live.set_scene(s);
+            if let Some((path, s)) = scene.lock().ok().and_then(|mut s| s.take()) {
+                editor.set_scene_file(path, s);
             }
             Ok(Box::new(App {
                 editor,

@@ -977,16 +977,21 @@ fn home_frames_the_whole_graph() {
     h.key_press(egui::Key::Home);
     h.run_steps(3);
     let e = h.state();
+    assert_every_node_in_view(e, "puddles");
+    assert!(e.node_screen_rect(far).is_some());
+}
+
+/// Every node of the graph drawn, and inside the graph view.
+fn assert_every_node_in_view(e: &Editor, what: &str) {
     let view = e.graph_view_rect();
     for n in &e.graph().nodes {
         let r = e.node_screen_rect(n.id).expect("drawn");
         assert!(
             view.contains_rect(r),
-            "node #{} at {r:?} is in view",
+            "{what}: node #{} at {r:?} is outside the view {view:?}",
             n.id.0
         );
     }
-    assert!(e.node_screen_rect(far).is_some());
 }
 
 #[test]
@@ -1001,15 +1006,7 @@ fn the_editor_opens_with_every_node_in_view_and_its_text_readable() {
             .build_ui_state(|ui, e: &mut Editor| e.ui(ui), e);
         h.run_steps(4);
         let e = h.state();
-        let view = e.graph_view_rect();
-        for n in &e.graph().nodes {
-            let r = e.node_screen_rect(n.id).expect("drawn");
-            assert!(
-                view.contains_rect(r),
-                "{preset}: node #{} at {r:?} is outside the view {view:?}",
-                n.id.0
-            );
-        }
+        assert_every_node_in_view(e, preset);
         // no text under 12 points: a graph too large to read whole shows
         // its nodes in overview (titles at 12 points), a small one at 100 %
         let smallest = e.view.smallest_text.expect("text drawn");
@@ -2542,4 +2539,95 @@ fn the_rain_clock_plays_where_it_rains_without_editing_the_document() {
     h.get_by_label("▶ rain clock").click();
     h.run_steps(2);
     assert!(h.state().live.playing);
+}
+
+#[test]
+fn the_preview_looks_through_the_presets_camera_path_and_its_scenes_cameras() {
+    use rainforge::editor::live::View;
+    use rainforge_runtime::scene::rig::{camera_names, parse_path};
+    let dir = tempfile::tempdir().unwrap();
+    for sub in ["presets", "scenes"] {
+        std::fs::create_dir_all(dir.path().join(sub)).unwrap();
+    }
+    let preset = dir.path().join("presets/drive.ron");
+    let glb = dir.path().join("scenes/side_street.glb");
+    std::fs::copy(
+        crate::root().join("examples/presets/side_street_drive.ron"),
+        &preset,
+    )
+    .unwrap();
+    std::fs::copy(crate::root().join("examples/scenes/side_street.glb"), &glb).unwrap();
+    let state = tempfile::tempdir().unwrap();
+    let mut h = harness(editor(Doc::open(&preset).unwrap(), state.path(), false));
+    h.run_steps(3);
+    // the preset's scene is drawn: its cameras are the views
+    assert_eq!(camera_names(h.state().live.scene()), ["driver", "ego"]);
+    // it opens on its camera path, as render follows it
+    assert_eq!(h.state().live.camera.view, View::Path);
+    let text = h.state().doc().preset.camera_path.clone().unwrap();
+    let rig = parse_path(&text).unwrap();
+    let frame_at = |h: &mut Harness<'_, Editor>, t: f32| {
+        h.state_mut().live.ride_s = t;
+        let e = h.state();
+        e.live.frame(&e.session)
+    };
+    for t in [0.0, 3.0, 8.0, 12.0] {
+        let f = frame_at(&mut h, t);
+        let want = rig.at(t);
+        assert!((f.camera.position - want.camera.position).length() < 1e-4);
+        assert!((f.camera.target - want.camera.target).length() < 1e-4);
+        assert_eq!(f.camera_velocity, want.velocity, "at {t} s");
+    }
+    // halfway between the first two keys (0 s and 6 s), moving at 5 m/s
+    let f = frame_at(&mut h, 3.0);
+    assert!((f.camera.position - glam::Vec3::new(-1.5, 1.3, 15.0)).length() < 1e-3);
+    assert!(
+        (f.camera_velocity.z - 5.0).abs() < 1e-3,
+        "{:?}",
+        f.camera_velocity
+    );
+    // the camera's clock runs with the frames' time (the rain clock a
+    // minute a second) while the rain clock plays
+    h.state_mut().live.ride_s = 0.0;
+    h.state_mut().live.clock_s = 0.0;
+    h.state_mut().live.playing = true;
+    h.run_steps(5);
+    let (ride, rain) = (h.state().live.ride_s, h.state().live.clock_s);
+    assert!(
+        ride > 0.0 && (rain / ride - 60.0).abs() < 0.01,
+        "{ride} s, {rain} s"
+    );
+    h.state_mut().live.playing = false;
+    // the scene's own camera
+    h.get_by_label("driver").click();
+    h.run_steps(2);
+    let f = frame_at(&mut h, 5.0);
+    let driver = h.state().live.scene().camera("driver").unwrap();
+    assert_eq!(f.camera.position, driver.position);
+    assert_eq!(f.camera_velocity, glam::Vec3::ZERO);
+    // riding ego: the seat moving at the traffic's speed
+    h.get_by_label("ego").click();
+    h.run_steps(2);
+    let f = frame_at(&mut h, 2.0);
+    let speed = h.state().doc().preset.traffic.speed_kmh / 3.6;
+    assert!((f.camera.position.z - (driver.position.z + 2.0 * speed)).abs() < 1e-3);
+    // the scene changed on disk: read again, its cameras are the views
+    let r = crate::cli::run(&["scene", "export", "--out", &glb.display().to_string()]);
+    assert_eq!(r.code, 0, "{}", r.err);
+    assert!(
+        step_until(&mut h, |e| camera_names(e.live.scene())
+            .contains(&"roadside".to_string())),
+        "the new scene's cameras: {:?}",
+        camera_names(h.state().live.scene())
+    );
+    // a scene that does not read keeps the last one and names the file
+    std::fs::write(&glb, b"not a glTF").unwrap();
+    assert!(
+        step_until(&mut h, |e| e.panels.status.as_ref().is_some_and(
+            |(m, _)| m.contains("side_street.glb") && m.contains("stays")
+        )),
+        "{:?}",
+        h.state().panels.status
+    );
+    assert!(camera_names(h.state().live.scene()).contains(&"roadside".to_string()));
 }

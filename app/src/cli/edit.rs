@@ -58,16 +58,15 @@ pub fn edit(io: &mut Io, args: &EditArgs) -> Result<(), Failure> {
         })?,
         (None, None) => Doc::untitled(),
     };
-    // --scene, or the scene the preset names (beside its file)
-    let named = doc.preset.scene.as_ref().map(|s| {
-        doc.path
-            .as_ref()
-            .and_then(|p| p.parent())
-            .unwrap_or(std::path::Path::new("."))
-            .join(s)
-    });
-    let scene = match args.scene.as_ref().or(named.as_ref()) {
-        Some(path) => Some(super::scene::load_scene(io, path)?),
+    // --scene in place of the scene the preset names (the editor reads
+    // that one, and again when it changes); either must read to start
+    if let Some(named) = &doc.preset.scene
+        && args.scene.is_none()
+    {
+        super::scene::load_scene(io, &doc.base_dir().join(named))?;
+    }
+    let scene = match &args.scene {
+        Some(path) => Some((path.clone(), super::scene::load_scene(io, path)?)),
         None => None,
     };
     crate::window::open(

@@ -25,8 +25,9 @@ pub struct RenderArgs {
     /// driver, roadside or top, a camera of the scene by name, or ego: the
     /// driver's seat riding along the road at the traffic's speed (in a
     /// scene with lanes of its own: riding its first lane, 9 m behind the
-    /// lane's first car). Default: the preset's camera_path where it has
-    /// one, else driver.
+    /// lane's first car), or lane:NAME: riding that lane of the scene from
+    /// its start. Default: the preset's camera_path where it has one, else
+    /// driver.
     #[arg(long)]
     camera: Option<String>,
     /// A camera path for sequences instead of --camera:

@@ -14,13 +14,25 @@ use std::collections::BTreeMap;
 use std::path::Path;
 use std::time::{Duration, Instant};
 
-/// The preview's camera: a preset, or an effect's close-up, turned and
+/// What the preview looks through: a camera of the scene it draws (one the
+/// scene animates moves along its animation; `ego` rides the traffic's
+/// lane), or the preset's `camera_path`.
+#[derive(Debug, Clone, PartialEq)]
+pub enum View {
+    /// A camera of the scene by name, or `ego`
+    /// ([`rainforge_runtime::scene::rig::rig_of`], as `render --camera`).
+    Named(String),
+    /// The preset's `camera_path` (as `render` follows it).
+    Path,
+}
+
+/// The preview's camera: a view, or an effect's close-up, turned and
 /// pulled by orbit drags.
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone, PartialEq)]
 pub struct PreviewCamera {
-    pub preset: CameraPreset,
+    pub view: View,
     /// An effect graph's close-up (`Camera::effect_view`) in place of the
-    /// preset's camera.
+    /// view's camera.
     pub close_up: Option<rainforge_runtime::scene::Camera>,
     pub yaw: f32,
     pub pitch: f32,
@@ -28,9 +40,9 @@ pub struct PreviewCamera {
 }
 
 impl PreviewCamera {
-    fn of(preset: CameraPreset) -> PreviewCamera {
+    pub fn of(view: View) -> PreviewCamera {
         PreviewCamera {
-            preset,
+            view,
             close_up: None,
             yaw: 0.0,
             pitch: 0.0,
@@ -38,17 +50,27 @@ impl PreviewCamera {
         }
     }
 
+    fn named(name: &str) -> PreviewCamera {
+        PreviewCamera::of(View::Named(name.into()))
+    }
+
     fn close_up(c: rainforge_runtime::scene::Camera) -> PreviewCamera {
         PreviewCamera {
             close_up: Some(c),
-            ..PreviewCamera::of(CameraPreset::Driver)
+            ..PreviewCamera::named(DEFAULT_CAMERA)
         }
     }
 
-    fn camera(&self) -> rainforge_runtime::scene::Camera {
-        let mut c = self
-            .close_up
-            .unwrap_or_else(|| rainforge_runtime::scene::Camera::preset(self.preset));
+    /// Whether this is the view `other` picks (whatever the orbit).
+    fn shows(&self, other: &PreviewCamera) -> bool {
+        self.view == other.view && self.close_up == other.close_up
+    }
+
+    /// `c` turned and pulled by the orbit drags about its target.
+    fn orbit(&self, mut c: rainforge_runtime::scene::Camera) -> rainforge_runtime::scene::Camera {
+        if self.yaw == 0.0 && self.pitch == 0.0 && self.zoom == 1.0 {
+            return c;
+        }
         let arm = c.position - c.target;
         let rot = glam::Quat::from_rotation_y(self.yaw);
         let side = arm.cross(c.up).normalize_or_zero();
@@ -65,6 +87,8 @@ impl PreviewCamera {
         c
     }
 }
+
+use rainforge_runtime::scene::rig::{CameraAt, CameraRig, DEFAULT_CAMERA};
 
 /// How long a structural edit took to reach the screen: compiling the graph
 /// (off the UI thread), building the new material pipeline, one frame.
@@ -119,16 +143,97 @@ pub struct LivePreview {
     pub clock_s: f32,
     pub reflections: bool,
     pub camera: PreviewCamera,
+    /// The camera's clock, s: how far a moving view (a camera path, a
+    /// scene's animated camera, `ego`) has gone; it runs in real time while
+    /// the rain clock plays.
+    pub ride_s: f32,
+    /// The scene the preview draws (its cameras, animations and lanes are
+    /// the views).
+    scene: std::sync::Arc<rainforge_runtime::Scene>,
     /// The close-up of the effect graph being edited (none for materials
     /// and for effects that fill the view).
     pub effect_view: Option<rainforge_runtime::scene::Camera>,
 }
 
 impl LivePreview {
-    /// Draws `scene` instead of the built-in street.
-    pub fn set_scene(&self, scene: rainforge_runtime::scene::file::LoadedScene) {
+    /// Draws `scene` instead of the built-in street; a view it has not
+    /// gives way to its default one.
+    pub fn set_scene(&mut self, scene: rainforge_runtime::scene::file::LoadedScene) {
+        let mut views = scene.scene.clone();
+        let options = rainforge_runtime::SceneOptions::default();
+        views.drive(options.seed, Some(&options.traffic));
+        self.scene = std::sync::Arc::new(views);
+        if let View::Named(n) = &self.camera.view
+            && !rainforge_runtime::scene::rig::camera_names(&self.scene).contains(n)
+        {
+            self.camera = PreviewCamera::named(DEFAULT_CAMERA);
+        }
+        self.sent = None;
         if let Some(w) = &self.worker {
             w.set_scene(scene);
+        }
+    }
+
+    /// The view a document opens with: its camera path where it has one
+    /// (as `render` follows it), else the scene's driver, from the start.
+    pub fn open_view(&mut self, session: &Session) {
+        self.camera = match session.doc().preset.camera_path {
+            Some(_) => PreviewCamera::of(View::Path),
+            None => PreviewCamera::named(DEFAULT_CAMERA),
+        };
+        self.ride_s = 0.0;
+        self.sent = None;
+    }
+
+    /// The scene the preview draws.
+    pub fn scene(&self) -> &rainforge_runtime::Scene {
+        &self.scene
+    }
+
+    /// How the view moves: the preset's camera path, or the scene's camera
+    /// of that name (`ego` riding at the traffic's speed); the problem when
+    /// it cannot be followed.
+    pub fn rig(&self, session: &Session) -> Result<CameraRig, String> {
+        let preset = &session.doc().preset;
+        match &self.camera.view {
+            View::Path => match &preset.camera_path {
+                Some(text) => rainforge_runtime::scene::rig::parse_path(text)
+                    .map_err(|e| format!("camera_path: {e}")),
+                None => Err("the preset has no camera_path".into()),
+            },
+            View::Named(name) => rainforge_runtime::scene::rig::rig_of(
+                &self.scene,
+                name,
+                preset.traffic.speed_kmh,
+                0.0,
+            ),
+        }
+    }
+
+    /// Where the preview's camera is now and how fast it moves: the
+    /// effect's close-up, or the view at the camera's clock, turned by the
+    /// orbit drags. A view that cannot be followed stands at the scene's
+    /// default one.
+    pub fn frame_camera(&self, session: &Session) -> CameraAt {
+        if let Some(c) = self.camera.close_up {
+            return CameraAt {
+                camera: self.camera.orbit(c),
+                velocity: glam::Vec3::ZERO,
+            };
+        }
+        let at = self
+            .rig(session)
+            .or_else(|_| {
+                rainforge_runtime::scene::rig::rig_of(&self.scene, DEFAULT_CAMERA, 0.0, 0.0)
+            })
+            .map(|r| r.at(self.ride_s))
+            .unwrap_or(CameraAt {
+                camera: rainforge_runtime::scene::Camera::preset(CameraPreset::Driver),
+                velocity: glam::Vec3::ZERO,
+            });
+        CameraAt {
+            camera: self.camera.orbit(at.camera),
+            velocity: at.velocity,
         }
     }
 
@@ -157,7 +262,9 @@ impl LivePreview {
             playing: false,
             clock_s: 0.0,
             reflections: true,
-            camera: PreviewCamera::of(CameraPreset::Driver),
+            camera: PreviewCamera::named(DEFAULT_CAMERA),
+            ride_s: 0.0,
+            scene: std::sync::Arc::new(preview_street()),
             effect_view: None,
         }
     }
@@ -415,7 +522,7 @@ impl LivePreview {
         });
         self.field_controls(ui, session);
         if !field {
-            self.camera_presets(ui);
+            self.views(ui, session);
         }
         let size = self.image(ui, session);
         // the reason there is no preview is shown in its place
@@ -438,8 +545,9 @@ impl LivePreview {
         if self.playing {
             let dt = ui.input(|i| i.stable_dt).min(0.1);
             // one second of the rain clock per 1/60 of a second shown: a
-            // minute of rain a second
+            // minute of rain a second; the camera moves in real time
             self.clock_s += dt * 60.0;
+            self.ride_s += dt;
         }
         self.send_frame(ui, session, size);
     }
@@ -491,27 +599,82 @@ impl LivePreview {
         });
     }
 
-    fn camera_presets(&mut self, ui: &mut egui::Ui) {
-        ui.horizontal(|ui| {
+    /// The views: the effect's close-up, the scene's cameras (`ego` among
+    /// them) and the preset's camera path; for a moving one, its clock.
+    fn views(&mut self, ui: &mut egui::Ui, session: &Session) {
+        let mut pick = None;
+        ui.horizontal_wrapped(|ui| {
             if let Some(view) = self.effect_view {
                 let close = PreviewCamera::close_up(view);
                 if ui
-                    .selectable_label(self.camera == close, "effect")
+                    .selectable_label(self.camera.shows(&close), "effect")
                     .on_hover_text("a close-up of where the effect's particles are")
                     .clicked()
                 {
-                    self.camera = close;
+                    pick = Some(close);
                 }
             }
-            for (name, c) in CameraPreset::ALL {
+            for name in rainforge_runtime::scene::rig::camera_names(&self.scene) {
+                let c = PreviewCamera::named(&name);
+                let hint = if name == "ego" {
+                    "ride with the traffic at its speed".to_string()
+                } else if let Some(lane) =
+                    name.strip_prefix(rainforge_runtime::scene::rig::LANE_PREFIX)
+                {
+                    format!("ride lane {lane} from its start at the traffic's speed")
+                } else if self.scene.camera_paths.iter().any(|(n, _)| *n == name) {
+                    format!("the scene's camera {name}, along its animation")
+                } else {
+                    format!("the scene's camera {name}")
+                };
                 if ui
-                    .selectable_label(self.camera == PreviewCamera::of(c), name)
+                    .selectable_label(self.camera.shows(&c), &name)
+                    .on_hover_text(hint)
                     .clicked()
                 {
-                    self.camera = PreviewCamera::of(c);
+                    pick = Some(c);
+                }
+            }
+            if session.doc().preset.camera_path.is_some() {
+                let c = PreviewCamera::of(View::Path);
+                if ui
+                    .selectable_label(self.camera.shows(&c), "path")
+                    .on_hover_text("the preset's camera_path, as render follows it")
+                    .clicked()
+                {
+                    pick = Some(c);
                 }
             }
         });
+        if let Some(c) = pick {
+            self.camera = c;
+        }
+        if self.camera.close_up.is_some() {
+            return;
+        }
+        match self.rig(session) {
+            Ok(rig) => {
+                if let Some(end) = ride_length(&rig) {
+                    ui.horizontal(|ui| {
+                        ui.label("camera at");
+                        ui.add(
+                            egui::Slider::new(&mut self.ride_s, 0.0..=end)
+                                .suffix(" s")
+                                .clamping(egui::SliderClamping::Never),
+                        )
+                        .on_hover_text(
+                            "where the moving camera is: it runs in real time while the rain clock plays",
+                        );
+                        if ui.small_button("⏮").on_hover_text("back to the start").clicked() {
+                            self.ride_s = 0.0;
+                        }
+                    });
+                }
+            }
+            Err(e) => {
+                ui.colored_label(Color32::from_rgb(230, 190, 80), e);
+            }
+        }
     }
 
     /// The image, orbited by drags and zoomed by scrolling; its size.
@@ -572,6 +735,38 @@ impl LivePreview {
         size
     }
 
+    /// The frame the preview renders now: the document's weather at the
+    /// rain clock, through the view's camera at the camera's clock.
+    pub fn frame(&self, session: &Session) -> FrameState {
+        let weather = &session.doc().preset.weather;
+        let mut f = frame_at(
+            weather,
+            weather.time + self.clock_s,
+            CameraPreset::Driver,
+            self.reflections,
+        )
+        .state;
+        let at = self.frame_camera(session);
+        f.camera = at.camera;
+        f.camera_velocity = at.velocity;
+        f.car_speed_kmh = Some(session.doc().preset.traffic.speed_kmh);
+        // a camera effect previews behind glass driven at the traffic's
+        // speed (the street stands still: the glass meets the air and the
+        // rain as the moving car's does)
+        if rainforge_graph::nodes::is_lens_effect(session.graph())
+            && at.velocity == glam::Vec3::ZERO
+        {
+            let c = f.camera;
+            let ahead = c.target - c.position;
+            let ahead = glam::Vec3::new(ahead.x, 0.0, ahead.z).normalize_or_zero();
+            f.camera_velocity = ahead * session.doc().preset.traffic.speed_kmh / 3.6;
+        }
+        // the clock playing a minute of rain a second: the effects and the
+        // water carry on from frame to frame instead of starting again
+        f.continuous = self.playing;
+        f
+    }
+
     /// Sends the frame to render when it differs from the last one sent.
     fn send_frame(&mut self, ui: &egui::Ui, session: &Session, size: Vec2) {
         let Some(p) = &self.worker else { return };
@@ -592,33 +787,23 @@ impl LivePreview {
             w = (w / 2).max(64);
         }
         let h = (w * 9 / 16).max(36);
-        let weather = &session.doc().preset.weather;
-        let mut f = frame_at(
-            weather,
-            weather.time + self.clock_s,
-            self.camera.preset,
-            self.reflections,
-        )
-        .state;
-        f.camera = self.camera.camera();
-        f.car_speed_kmh = Some(session.doc().preset.traffic.speed_kmh);
-        // a camera effect previews behind glass driven at the traffic's
-        // speed (the street stands still: the glass meets the air and the
-        // rain as the moving car's does)
-        if rainforge_graph::nodes::is_lens_effect(session.graph()) {
-            let c = f.camera;
-            let ahead = c.target - c.position;
-            let ahead = glam::Vec3::new(ahead.x, 0.0, ahead.z).normalize_or_zero();
-            f.camera_velocity = ahead * session.doc().preset.traffic.speed_kmh / 3.6;
-        }
-        // the clock playing a minute of rain a second: the effects and the
-        // water carry on from frame to frame instead of starting again
-        f.continuous = self.playing;
+        let f = self.frame(session);
         let state = (f, w, h);
         if self.sent.as_ref() != Some(&state) {
             p.render(f, w, h);
             self.sent = Some(state);
         }
+    }
+}
+
+/// How long a moving view runs before it wraps or holds, s (none for one
+/// that stands still): a path's last key, a minute of riding.
+fn ride_length(rig: &CameraRig) -> Option<f32> {
+    match rig {
+        CameraRig::Fixed(_) => None,
+        CameraRig::Lane { speed, .. } | CameraRig::Ego { speed, .. } if *speed == 0.0 => None,
+        CameraRig::Path(keys) => keys.last().map(|(t, _)| t.max(1.0)),
+        CameraRig::Ego { .. } | CameraRig::Lane { .. } => Some(60.0),
     }
 }
 

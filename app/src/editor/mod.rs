@@ -87,16 +87,23 @@ pub struct Editor {
     watched: Option<Watched>,
     /// Whether the rain clock plays when a document with rain opens.
     play: bool,
+    /// The scene file given in place of the preset's (`edit --scene`).
+    scene_override: Option<PathBuf>,
+    /// The scene file the preview draws (none: the built-in street).
+    scene_loaded: Option<PathBuf>,
     /// The editor's settings (the UI scale), as saved.
     pub settings: files::Settings,
     /// Whether the saved UI scale was given to egui yet.
     scale_applied: bool,
 }
 
-/// A watch over the open document's folders (see [`crate::watch`]).
+/// A watch over the open document's folders and its scene's (see
+/// [`crate::watch`]).
 pub struct Watched {
     /// The document's file.
-    doc: PathBuf,
+    doc: Option<PathBuf>,
+    /// The scene file.
+    scene: Option<PathBuf>,
     watch: crate::watch::Watch,
 }
 
@@ -122,8 +129,12 @@ impl Editor {
             play: options.play,
             settings,
             scale_applied: false,
+            scene_override: None,
+            // the preview starts on the built-in street
+            scene_loaded: None,
         };
         e.live.playing = e.play && e.session.doc().has_rain();
+        e.live.open_view(&e.session);
         e.sync_view();
         e.send_preview_context();
         e
@@ -247,35 +258,105 @@ impl Editor {
     /// material again.
     fn poll_files(&mut self) {
         let path = self.session.doc().path.clone();
-        if self.watched.as_ref().map(|w| &w.doc) != path.as_ref() {
-            self.watched = path.as_ref().and_then(|p| {
-                let folders = crate::watch::folders_of(&p.display().to_string(), None);
-                let watch = crate::watch::Watch::new(&folders, &[]).ok()?;
-                Some(Watched {
-                    doc: p.clone(),
+        let scene = self.scene_wanted();
+        if self
+            .watched
+            .as_ref()
+            .is_none_or(|w| w.doc != path || w.scene != scene)
+        {
+            let source = path
+                .as_ref()
+                .map(|p| p.display().to_string())
+                .unwrap_or_default();
+            let folders = crate::watch::folders_of(&source, scene.as_deref());
+            self.watched = crate::watch::Watch::new(&folders, &[])
+                .ok()
+                .map(|watch| Watched {
+                    doc: path.clone(),
+                    scene: scene.clone(),
                     watch,
-                })
-            });
+                });
         }
-        let Some(w) = &self.watched else {
+        // the scene the document names now (a reload may name another)
+        if self.scene_loaded != scene {
+            self.load_scene(scene.clone());
+        }
+        let Some(changed) = self
+            .watched
+            .as_ref()
+            .and_then(|w| w.watch.next(std::time::Duration::ZERO))
+        else {
             return;
         };
-        let Some(changed) = w.watch.next(std::time::Duration::ZERO) else {
-            return;
-        };
-        let file = w.doc.clone();
-        let doc = crate::watch::canonical(&file);
+        let doc = path.as_deref().map(crate::watch::canonical);
         let (own, others): (Vec<PathBuf>, Vec<PathBuf>) = changed
             .into_iter()
-            .partition(|c| crate::watch::canonical(c) == doc);
+            .partition(|c| Some(crate::watch::canonical(c)) == doc);
         if !others.is_empty() {
+            // a change beside the scene (its glTF, binding, graphs or
+            // pictures) reads the scene again
+            let mut scene_read = true;
+            if let Some(file) = &scene {
+                let folder = crate::watch::canonical(&rainforge_presets::document::folder_of(file));
+                if others.iter().any(|c| {
+                    c.parent()
+                        .is_some_and(|p| crate::watch::canonical(p) == folder)
+                }) {
+                    scene_read = self.load_scene(scene.clone());
+                }
+            }
             let c = self.session.reload_resources();
             self.after(c);
-            let names: Vec<String> = others.iter().map(|p| p.display().to_string()).collect();
-            self.set_status(format!("reloaded after a change to {}", names.join(", ")));
+            if scene_read {
+                let names: Vec<String> = others.iter().map(|p| p.display().to_string()).collect();
+                self.set_status(format!("reloaded after a change to {}", names.join(", ")));
+            }
         }
-        if !own.is_empty() {
+        if let (false, Some(file)) = (own.is_empty(), path) {
             self.file_changed(&file);
+        }
+    }
+
+    /// The scene file the preview should draw: `edit --scene`'s, or the one
+    /// the preset names (beside its file); none for the built-in street.
+    pub fn scene_wanted(&self) -> Option<PathBuf> {
+        self.scene_override.clone().or_else(|| {
+            let doc = self.session.doc();
+            doc.preset.scene.as_ref().map(|s| doc.base_dir().join(s))
+        })
+    }
+
+    /// Draws the scene in `path` (the built-in street for none) from now
+    /// on, in place of `edit --scene`'s or the preset's.
+    pub fn set_scene_file(
+        &mut self,
+        path: PathBuf,
+        loaded: rainforge_runtime::scene::file::LoadedScene,
+    ) {
+        self.scene_override = Some(path.clone());
+        self.scene_loaded = Some(path);
+        self.live.set_scene(loaded);
+    }
+
+    /// Reads the scene file (the built-in street for none) into the
+    /// preview; one that does not read leaves the scene as it was and says
+    /// why (false).
+    fn load_scene(&mut self, path: Option<PathBuf>) -> bool {
+        self.scene_loaded = path.clone();
+        match rainforge_runtime::scene::file::scene_for(path.as_deref(), 0, None) {
+            Ok(loaded) => {
+                if let Some(w) = loaded.warnings.first() {
+                    self.set_status(format!("scene: {w}"));
+                } else if let Some(p) = &path {
+                    self.set_status(format!("scene {} read", p.display()));
+                }
+                self.live.set_scene(loaded);
+                true
+            }
+            Err(e) => {
+                self.set_status(format!("{e} (the scene stays as it was)"));
+                false
+            }
         }
     }
 
@@ -465,6 +546,7 @@ impl Editor {
         // it rains
         self.live.clock_s = 0.0;
         self.live.playing = self.play && self.session.doc().has_rain();
+        self.live.open_view(&self.session);
         self.view.reset(self.session.graph(), self.lib);
         self.send_preview_context();
         self.frames = 0;

@@ -228,6 +228,22 @@ mod tests {
     }
 
     #[test]
+    fn a_lane_camera_rides_its_lane_from_the_start_at_the_traffic_speed() {
+        let street = crate::scene::build(&crate::scene::SceneOptions::default());
+        let names = camera_names(&street);
+        assert!(names.contains(&"lane:right".to_string()), "{names:?}");
+        let rig = rig_of(&street, "lane:left", 36.0, 2.0).unwrap();
+        let lane = street.lanes.iter().find(|l| l.name == "left").unwrap();
+        let at = rig.at(5.0);
+        // 3 s at 10 m/s along the lane, 1.25 m over it
+        let want = lane.point_at(30.0) + Vec3::Y * 1.25;
+        assert!((at.camera.position - want).length() < 1e-3, "{at:?}");
+        assert!((at.velocity.length() - 10.0).abs() < 1e-3);
+        let e = rig_of(&street, "lane:nosuch", 36.0, 0.0).unwrap_err();
+        assert!(e.contains("lane:right") && e.contains("lane:left"), "{e}");
+    }
+
+    #[test]
     fn a_path_moves_linearly_between_its_keys() {
         let rig = parse_path("0:0,1.5,0>0,1.5,10; 4:8,1.5,0>8,1.5,10,40").unwrap();
         let mid = rig.at(2.0);
@@ -302,8 +318,18 @@ pub fn camera_names(scene: &crate::scene::Scene) -> Vec<String> {
     if !names.iter().any(|n| n == "ego") {
         names.push("ego".into());
     }
+    for lane in &scene.lanes {
+        let name = format!("{LANE_PREFIX}{}", lane.name);
+        if !names.contains(&name) {
+            names.push(name);
+        }
+    }
     names
 }
+
+/// A camera named `lane:NAME` rides lane NAME from its start at the
+/// traffic's speed (1.25 m over it, looking 30 m ahead along it).
+pub const LANE_PREFIX: &str = "lane:";
 
 /// How the camera of `scene` named `name` moves: along its animation, or
 /// standing where it is.
@@ -363,6 +389,30 @@ pub fn rig_of(
     }
     if let Some(rig) = named_rig(scene, camera) {
         return Ok(rig);
+    }
+    if let Some(name) = camera.strip_prefix(LANE_PREFIX) {
+        return match scene.lanes.iter().find(|l| l.name == name) {
+            Some(lane) => Ok(CameraRig::Lane {
+                lane: std::sync::Arc::new(lane.clone()),
+                distance: 0.0,
+                speed: speed_kmh / 3.6,
+                start,
+                fov_y: 55.0,
+            }),
+            None => Err(format!(
+                "unknown lane {name:?}: the scene has {}",
+                if scene.lanes.is_empty() {
+                    "no lanes".to_string()
+                } else {
+                    scene
+                        .lanes
+                        .iter()
+                        .map(|l| format!("{LANE_PREFIX}{}", l.name))
+                        .collect::<Vec<_>>()
+                        .join(", ")
+                }
+            )),
+        };
     }
     if scene.cameras.is_empty() && scene.camera_paths.is_empty() {
         if camera == DEFAULT_CAMERA {
