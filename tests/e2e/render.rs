@@ -739,7 +739,7 @@ fn render_command_writes_frames_and_metadata() {
         (
             vec!["render", "light-rain", "--camera", "helicopter"],
             2,
-            "unknown camera \"helicopter\": the scene has none of that name (it has driver, roadside, top, ego)",
+            "unknown camera \"helicopter\": the scene has none of that name (it has driver, roadside, top, ego, lane:right, lane:left)",
         ),
         (vec!["render", "light-rain", "--size", "0x10"], 2, "--size"),
         (

@@ -120,6 +120,9 @@ const CULL_MARGIN: f32 = 24.0;
 /// overview (their titles at this size, their pins as dots).
 pub const READABLE_TEXT: f32 = 12.0;
 
+/// The side of a node's preview, in graph units.
+const PREVIEW_SIZE: f32 = 96.0;
+
 /// The size of the nodes' text (egui's body and button styles) at zoom 1.
 pub const NODE_TEXT: f32 = 12.5;
 
@@ -273,7 +276,7 @@ impl<'a> Viewer<'a> {
             Color32::WHITE
         };
         let at = ui.min_rect().left_top();
-        let rect = Rect::from_min_size(at, egui::Vec2::splat(node::PREVIEW_SIZE));
+        let rect = Rect::from_min_size(at, egui::Vec2::splat(PREVIEW_SIZE));
         ui.painter().image(tex, rect, uv, tint);
         self.previews_drawn.push(id);
     }

@@ -8,9 +8,6 @@ use rainforge_graph::library::{Hint, SettingKind};
 use rainforge_graph::ops::node_label;
 use rainforge_graph::{Edit, NodeId, PortRef, Setting, Value, ValueType};
 
-/// The side of a node's preview, in graph units.
-pub(super) const PREVIEW_SIZE: f32 = 96.0;
-
 impl Viewer<'_> {
     /// The palette: a search field and the kinds matching it; `filter`
     /// narrows the list (compatible kinds for a dropped wire).
@@ -205,7 +202,7 @@ impl Viewer<'_> {
         };
         let Some(n) = self.graph.node(id) else { return };
         if let Some(p) = self.previews.as_ref().filter(|p| p.shows(id)) {
-            let size = egui::Vec2::splat(PREVIEW_SIZE);
+            let size = egui::Vec2::splat(super::PREVIEW_SIZE);
             match p.atlas.and_then(|(a, tex)| a.uv_of(id).map(|uv| (tex, uv))) {
                 Some((tex, uv)) => {
                     let tint = if p.stale {
