@@ -852,6 +852,7 @@ impl Renderer {
             frame,
             reflect_frame,
             lighting,
+            tone_mapped_later: self.effects().is_some_and(|e| passes::Pass::enabled(e, f)),
         }
     }
 

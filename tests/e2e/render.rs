@@ -1009,6 +1009,8 @@ fn bench_prints_its_figures_as_json_with_stable_scene_ids() {
             "dataset-labels",
             "dataset-clean",
             "dataset-restart",
+            "dataset-sweep-640",
+            "dataset-sweep-720",
             "rain-25",
             "rain-25-full",
             "rain-25-off",
@@ -1040,6 +1042,20 @@ fn bench_prints_its_figures_as_json_with_stable_scene_ids() {
     }
     // a dataset's sample over the rainy frame alone
     assert!(doc["dataset_over_render"].as_f64().unwrap() > 0.0);
+    // the example dataset by the hour, and its samples' starts
+    for id in ["dataset-sweep-640", "dataset-sweep-720"] {
+        let sweep = &doc["dataset_samples_per_hour"][id];
+        let per_hour = sweep["samples_per_hour"].as_f64().unwrap();
+        let ms = scenes.iter().find(|s| s["id"] == id).unwrap()["ms"]
+            .as_f64()
+            .unwrap();
+        assert!(
+            (per_hour * ms / 1000.0 - 3600.0).abs() < 1.0,
+            "{id}: {sweep}"
+        );
+        let share = sweep["start_share_percent"].as_f64().unwrap();
+        assert!((0.0..=100.0).contains(&share), "{id}: {sweep}");
+    }
     assert!(doc["labels_over_render"].as_f64().unwrap() > 0.0);
     // the windscreen's frame over the same frame without it
     assert!(doc["lens_over_without"].as_f64().unwrap() > 0.0);
@@ -1062,6 +1078,8 @@ fn bench_prints_its_figures_as_json_with_stable_scene_ids() {
             "ripple-step",
             "puddle-step",
             "dataset-restart",
+            "dataset-sweep-640",
+            "dataset-sweep-720",
             "bake-1024",
             "bake-2048",
         ]

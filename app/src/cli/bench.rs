@@ -166,6 +166,9 @@ struct Bench<'a> {
     rows: Vec<Row>,
     /// The realtime frame against the reference, per case.
     luminance: Vec<(String, Vec<rainforge_runtime::reference::ClassLuminance>)>,
+    /// The example dataset's samples an hour and the start's share of a
+    /// sample (%), per row.
+    sweeps: Vec<(&'static str, f64, f64)>,
 }
 
 /// Adds a row.
@@ -217,6 +220,7 @@ pub fn bench(io: &mut Io, a: &BenchArgs) -> Result<(), Failure> {
         frames: settings.frames,
         rows: Vec::new(),
         luminance: Vec::new(),
+        sweeps: Vec::new(),
     };
     let baseline = rainforge_runtime::bench::TrivialPass::new(&gpu, b.size.0, b.size.1);
     baseline.run(&gpu); // warm-up
@@ -781,8 +785,8 @@ fn dataset_rows(b: &mut Bench) -> Result<(), Failure> {
     }
     let t = std::time::Instant::now();
     renderer.restart(7);
-    renderer
-        .render(b.gpu, &state_at(base + b.frames + 1))
+    let passes = renderer
+        .render_timed(b.gpu, &state_at(base + b.frames + 1))
         .map_err(usage)?;
     push(
         &mut b.rows,
@@ -791,8 +795,86 @@ fn dataset_rows(b: &mut Bench) -> Result<(), Failure> {
         preset.name.clone(),
         renderer.triangles(),
         ms(t),
-        vec![],
+        pass_ms(&passes),
     );
+    drop(renderer);
+    sweep_rows(b)
+}
+
+/// The example dataset (`examples/datasets/rain-sweep.ron`), as `dataset`
+/// renders it in one process: at its own size, 640x360, and at 1280x720
+/// (each no larger than the bench's `--size`), as
+/// many samples as frames are measured (at least three), from a fresh
+/// folder, renderers built as it needs them. A row's time is the run's per
+/// sample; its samples an hour follow, and the share of a sample that its
+/// start takes: at that size, heavy-rain's frame after the effects and the
+/// water started again from a seed (their prewarm) less the same frame
+/// carried on.
+fn sweep_rows(b: &mut Bench) -> Result<(), Failure> {
+    const SPEC: &str = include_str!("../../../examples/datasets/rain-sweep.ron");
+    // a folder of its own, removed when done
+    struct Scratch(std::path::PathBuf);
+    impl Drop for Scratch {
+        fn drop(&mut self) {
+            let _ = std::fs::remove_dir_all(&self.0);
+        }
+    }
+    let dir =
+        Scratch(std::env::temp_dir().join(format!("rainforge-bench-sweep-{}", std::process::id())));
+    std::fs::create_dir_all(&dir.0).map_err(usage)?;
+    let spec = dir.0.join("rain-sweep.ron");
+    std::fs::write(&spec, SPEC).map_err(usage)?;
+    let samples = b.frames.max(3) as u64;
+    let preset = library::get("heavy-rain").expect("built-in preset");
+    let material = material_of_preset(&preset, Path::new(".")).map_err(usage)?;
+    let effects = effects_of_preset(&preset, Path::new(".")).map_err(usage)?;
+    let mut weather = preset.weather.clone();
+    weather.set_constant_rate(10.0);
+    // (no larger than the bench's size: a small bench stays small)
+    let at_most = |(w, h): (u32, u32)| (w.min(b.size.0), h.min(b.size.1));
+    for (id, size) in [
+        ("dataset-sweep-640", at_most((640, 360))),
+        ("dataset-sweep-720", at_most((1280, 720))),
+    ] {
+        let out = dir.0.join(id);
+        let (each, total) = super::dataset::timed_run(&spec, &out, samples, Some(size))?;
+        let per_sample = total / each.len().max(1) as f64;
+        let mut r = Renderer::new(b.gpu, &material, &b.scene, size.0, size.1).map_err(usage)?;
+        r.set_effects(b.gpu, &effects).map_err(usage)?;
+        let state = |k: u32| frame_k(&weather, k);
+        r.render(b.gpu, &state(0)).map_err(usage)?;
+        let (mut carried, mut started) = (Vec::new(), Vec::new());
+        for k in 1..=3 {
+            let t = std::time::Instant::now();
+            r.render(b.gpu, &state(k)).map_err(usage)?;
+            carried.push(t.elapsed().as_secs_f64());
+            r.restart(k as u64);
+            let t = std::time::Instant::now();
+            r.render(b.gpu, &state(k)).map_err(usage)?;
+            started.push(t.elapsed().as_secs_f64());
+        }
+        let start = (median_of(started) - median_of(carried)).max(0.0);
+        let share = 100.0 * start / per_sample.max(1e-9);
+        push(
+            &mut b.rows,
+            id,
+            format!(
+                "rain-sweep at {}x{}: {} samples in one process, {:.0} samples an hour (median sample {:.2} s, slowest {:.2} s), a sample's start {:.0} % of it",
+                size.0,
+                size.1,
+                each.len(),
+                3600.0 / per_sample.max(1e-9),
+                median_of(each.clone()),
+                each.iter().copied().fold(0.0, f64::max),
+                share
+            ),
+            "rain-sweep".into(),
+            0,
+            per_sample * 1e3,
+            vec![],
+        );
+        b.sweeps.push((id, 3600.0 / per_sample.max(1e-9), share));
+    }
     Ok(())
 }
 
@@ -1211,6 +1293,10 @@ fn report(
             "dataset_over_render": dataset_ratio,
             "labels_over_render": labels_ratio,
             "lens_over_without": lens_ratio,
+            "dataset_samples_per_hour": b.sweeps.iter().map(|(id, per_hour, share)| (id.to_string(), serde_json::json!({
+                "samples_per_hour": per_hour,
+                "start_share_percent": share,
+            }))).collect::<serde_json::Map<_, _>>(),
             "effects_on_over_off": effect_ratios
                 .iter()
                 .map(|(id, r)| (id.to_string(), serde_json::json!(r)))

@@ -312,6 +312,7 @@ impl Job {
                     "of": todo.len(),
                     "shard": [k, n],
                     "rss_mib": memory_mib("VmRSS"),
+                    "peak_mib": memory_mib("VmHWM"),
                 });
                 let _ = writeln!(io.out, "{line}");
             }
@@ -646,6 +647,51 @@ struct Built {
 struct SampleFiles {
     files: Vec<(String, Vec<u8>)>,
     row: serde_json::Value,
+}
+
+/// What `bench` reads of a run of `dataset` in this process: the seconds
+/// each sample took (the log's) and the whole run's, rendering `samples`
+/// samples of the spec at `spec` (at `size` instead of its own) into `out`,
+/// which it replaces.
+pub(super) fn timed_run(
+    spec: &Path,
+    out: &Path,
+    samples: u64,
+    size: Option<(u32, u32)>,
+) -> Result<(Vec<f64>, f64), Failure> {
+    let args = DatasetArgs {
+        command: None,
+        spec: Some(spec.to_path_buf()),
+        out: Some(out.to_path_buf()),
+        samples: Some(samples),
+        size,
+        scene: None,
+        shard: Some((0, 1)),
+        force: true,
+        log_json: true,
+        verify: false,
+    };
+    let (mut log, mut err) = (Vec::new(), Vec::new());
+    let started = std::time::Instant::now();
+    let run = dataset(
+        &mut Io {
+            out: &mut log,
+            err: &mut err,
+        },
+        &args,
+    );
+    let total = started.elapsed().as_secs_f64();
+    run.map_err(|e| match e {
+        Failure::Invalid => Failure::Usage(String::from_utf8_lossy(&err).trim().to_string()),
+        other => other,
+    })?;
+    let seconds = String::from_utf8_lossy(&log)
+        .lines()
+        .filter_map(|l| serde_json::from_str::<serde_json::Value>(l).ok())
+        .filter(|v| v["event"] == "sample")
+        .filter_map(|v| v["seconds"].as_f64())
+        .collect();
+    Ok((seconds, total))
 }
 
 /// A figure of the process's memory from /proc/self/status (VmRSS now,

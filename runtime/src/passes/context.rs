@@ -37,6 +37,10 @@ pub struct FrameContext<'a> {
     /// The frame uniform of the camera mirrored in the road.
     pub(crate) reflect_frame: &'a crate::frame::uniforms::FrameUniform,
     pub(crate) lighting: &'a crate::frame::uniforms::LightingUniform,
+    /// Whether a pass after the lighting tone maps the frame (the effects,
+    /// which draw into the linear radiance first): the lighting then writes
+    /// the radiance alone, and the frame is tone mapped once.
+    pub(crate) tone_mapped_later: bool,
 }
 
 /// The cars' triangles and their parts' groups (the scene's surfaces are

@@ -1,6 +1,7 @@
 //! Deferred lighting (`lighting.wgsl`): reads the G-buffer, the depth and
 //! the planar reflection; writes linear radiance and, tone mapped (exposure,
-//! ACES), the sRGB output.
+//! ACES), the sRGB output; the radiance alone where the effects draw into
+//! it and tone map the frame after them (the frame is tone mapped once).
 
 use super::{FrameContext, Pass, Resource, Shared};
 use crate::frame::{COMMON, FULLSCREEN};
@@ -15,6 +16,8 @@ pub(crate) const WGSL: &str = include_str!("lighting.wgsl");
 pub struct LightingPass {
     layout: wgpu::BindGroupLayout,
     pipeline: wgpu::RenderPipeline,
+    /// The radiance alone, for a frame a later pass tone maps.
+    radiance_only: wgpu::RenderPipeline,
     group: Option<wgpu::BindGroup>,
 }
 
@@ -39,22 +42,26 @@ impl LightingPass {
             "lighting",
             format!("{PRELUDE}{COMMON}{FULLSCREEN}{WGSL}"),
         );
-        let pipeline = pipeline(
-            s.device,
-            PipelineSpec {
-                label: "lighting",
-                module: &m,
-                vs: "vs_fullscreen",
-                fs: "fs_lighting",
-                buffers: &[],
-                layouts: &[Some(s.frame_layout), Some(&layout)],
-                targets: &[target(crate::targets::hdr(s.device)), target(OUTPUT)],
-                depth: None,
-            },
-        );
+        let layouts = [Some(s.frame_layout), Some(&layout)];
+        let hdr = target(crate::targets::hdr(s.device));
+        let both = [hdr.clone(), target(OUTPUT)];
+        let radiance = [hdr];
+        let spec = |fs, targets| PipelineSpec {
+            label: "lighting",
+            module: &m,
+            vs: "vs_fullscreen",
+            fs,
+            buffers: &[],
+            layouts: &layouts,
+            targets,
+            depth: None,
+        };
+        let pipeline_both = pipeline(s.device, spec("fs_lighting", &both));
+        let radiance_only = pipeline(s.device, spec("fs_lighting_radiance", &radiance));
         LightingPass {
             layout,
-            pipeline,
+            pipeline: pipeline_both,
+            radiance_only,
             group: None,
         }
     }
@@ -102,15 +109,17 @@ impl Pass for LightingPass {
     }
     fn encode(&self, ctx: &FrameContext, enc: &mut wgpu::CommandEncoder) {
         let t = ctx.targets;
-        let mut pass = begin(
-            enc,
-            "lighting",
-            &[clear(&t.hdr), clear(&t.output_view)],
-            None,
-        );
+        // tone mapped here, beside the radiance, unless a later pass (the
+        // effects, drawn into the radiance) tone maps the frame
+        let (targets, pipeline) = if ctx.tone_mapped_later {
+            (&[clear(&t.hdr)][..], &self.radiance_only)
+        } else {
+            (&[clear(&t.hdr), clear(&t.output_view)][..], &self.pipeline)
+        };
+        let mut pass = begin(enc, "lighting", targets, None);
         pass.set_bind_group(0, ctx.frame_group, &[]);
         pass.set_bind_group(1, self.group.as_ref().expect("bound to the targets"), &[]);
-        pass.set_pipeline(&self.pipeline);
+        pass.set_pipeline(pipeline);
         pass.draw(0..3, 0..1);
     }
 }

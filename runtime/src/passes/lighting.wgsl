@@ -83,6 +83,11 @@ fn lit(col: vec3<f32>) -> Lit {
 
 @fragment
 fn fs_lighting(s: Screen) -> Lit {
+    return lit(radiance(s));
+}
+
+// The lit radiance at the fragment: the surface there, or the sky.
+fn radiance(s: Screen) -> vec3<f32> {
     let px = vec2<i32>(s.position.xy);
     let depth = textureLoad(g_depth, px, 0);
     let near = view_ray(s.uv, 0.0);
@@ -96,7 +101,13 @@ fn fs_lighting(s: Screen) -> Lit {
     } else {
         col = shade_surface(s, px, depth);
     }
-    return lit(col);
+    return col;
+}
+
+// The linear radiance alone, for a frame tone mapped after its effects.
+@fragment
+fn fs_lighting_radiance(s: Screen) -> @location(0) vec4<f32> {
+    return vec4<f32>(radiance(s), 1.0);
 }
 
 // The lit radiance of the surface the G-buffer holds at `px`.
@@ -127,12 +138,16 @@ fn shade_surface(s: Screen, px: vec2<i32>, depth: f32) -> vec3<f32> {
     col += brdf(n, v, l, nv, roughness, f0, diffuse_color) * sun_rad * sun_light(p, n);
     // lamps and headlights
     // a loop of a fixed count (one bounded by the uniform count makes
-    // llvmpipe compile the shader again at every draw, keeping the code)
+    // llvmpipe compile the shader again at every draw, keeping the code);
+    // the lights past the count are skipped by a uniform branch, so that a
+    // frame pays for the lights it has only
     let count = u32(lighting.params.x);
     for (var i = 0u; i < MAX_LIGHTS; i++) {
-        let li = light_at(i, p);
-        if i < count && li.w > 0.0 {
-            col += brdf(n, v, li.xyz, nv, roughness, f0, diffuse_color) * lighting.lights_color[i].rgb * li.w;
+        if i < count {
+            let li = light_at(i, p);
+            if li.w > 0.0 {
+                col += brdf(n, v, li.xyz, nv, roughness, f0, diffuse_color) * lighting.lights_color[i].rgb * li.w;
+            }
         }
     }
     // ambient: sky light, and the mirrored scene where the road reflects

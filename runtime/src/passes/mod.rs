@@ -30,10 +30,11 @@
 //!    headlights, energy-conserving diffuse, sky ambient, the planar reflection
 //!    (distorted by the normal, stretched by roughness), standing water as
 //!    water (its waves are the material's normal), extinction from the rain; then exposure and the ACES
-//!    fit into the sRGB output, beside the linear radiance;
+//!    fit into the sRGB output, beside the linear radiance (the radiance
+//!    alone when the frame has effects);
 //! 4. [`effects`] (when the frame has effects): the particles drawn and
 //!    blended over the linear radiance, which it then tone maps into the
-//!    output again.
+//!    output: every frame is tone mapped once.
 
 pub mod context;
 pub mod effects;

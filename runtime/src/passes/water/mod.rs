@@ -63,6 +63,10 @@ struct SimState {
     /// The steps of the last frame the ripples ran, until the impacts it
     /// struck are read back.
     unread: Option<u64>,
+    /// Whether each grid is still at rest since it started (both of its
+    /// states all zero): a step that strikes it with nothing leaves it so,
+    /// and is not run.
+    at_rest: [bool; 2],
 }
 
 impl SimState {

@@ -24,7 +24,24 @@ impl WaterPass {
             let z = origin[1] + (j as f32 + 0.5) / m as f32 * side;
             probe.depth(&f.surface_at(glam::Vec3::new(x, 0.0, z)))
         };
-        let coarse: Vec<f32> = (0..m * m).map(|k| at(k % m, k / m)).collect();
+        // each sample a graph evaluation on the CPU: in bands of rows, one
+        // a thread (the same values in any split)
+        let threads = std::thread::available_parallelism()
+            .map_or(1, |n| n.get())
+            .clamp(1, m.max(1));
+        let rows = m.div_ceil(threads);
+        let mut coarse = vec![0.0f32; m * m];
+        std::thread::scope(|scope| {
+            for (band, out) in coarse.chunks_mut(rows * m).enumerate() {
+                let at = &at;
+                scope.spawn(move || {
+                    for (k, v) in out.iter_mut().enumerate() {
+                        let k = band * rows * m + k;
+                        *v = at(k % m, k / m);
+                    }
+                });
+            }
+        });
         let sample = |u: f32, v: f32| {
             let x = (u * m as f32 - 0.5).clamp(0.0, (m - 1) as f32);
             let y = (v * m as f32 - 0.5).clamp(0.0, (m - 1) as f32);
@@ -121,6 +138,7 @@ impl WaterPass {
             sim.used = used;
             sim.mask_key = None;
             sim.stats = Default::default();
+            sim.at_rest = [true, true];
             self.ripples.clear(&mut enc);
             self.waves.clear(&mut enc);
             self.landings.encode_restart(&mut enc);
@@ -198,7 +216,12 @@ impl WaterPass {
                 NOT_PLANNED,
                 &wheels,
             ));
-            if used[0] {
+            // a grid at rest that nothing strikes this step stays at rest
+            // (the step of zero states with no push gives zeros): the
+            // start of a sample does not pay for the still water before
+            // the first drop or wheel
+            if used[0] && !(sim.at_rest[0] && hits.is_empty()) {
+                sim.at_rest[0] = false;
                 self.ripples.encode_step(
                     &mut enc,
                     &self.pipelines(),
@@ -208,7 +231,8 @@ impl WaterPass {
                     plan_of_step,
                 );
             }
-            if used[1] {
+            if used[1] && !(sim.at_rest[1] && wheels.is_empty()) {
+                sim.at_rest[1] = false;
                 self.waves
                     .encode_step(&mut enc, &self.pipelines(), parity, pending, 0, None);
             }

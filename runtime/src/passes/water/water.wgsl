@@ -156,6 +156,13 @@ fn cs_step(@builtin(global_invocation_id) id: vec3<u32>) {
     for (var k = 0u; k < grid_step.grid.w; k++) {
         let seg = grid_step.wheels[2u * k];
         let tyre = grid_step.wheels[2u * k + 1u];
+        // a cell outside the box around the wheel's path and tyre is
+        // further than the tyre from it: untouched
+        let lo = min(seg.xy, seg.zw) - tyre.x;
+        let hi = max(seg.xy, seg.zw) + tyre.x;
+        if any(p < lo) || any(p > hi) {
+            continue;
+        }
         let d = segment_distance(p, seg.xy, seg.zw) / max(tyre.x, 1e-4);
         if d < 1.0 {
             z -= tyre.y * (1.0 - d * d) * (1.0 - d * d);
