@@ -104,7 +104,8 @@ pub struct Watched {
     doc: Option<PathBuf>,
     /// The scene file.
     scene: Option<PathBuf>,
-    watch: crate::watch::Watch,
+    /// None where the folders could not be watched.
+    watch: Option<crate::watch::Watch>,
 }
 
 impl Editor {
@@ -269,13 +270,17 @@ impl Editor {
                 .map(|p| p.display().to_string())
                 .unwrap_or_default();
             let folders = crate::watch::folders_of(&source, scene.as_deref());
-            self.watched = crate::watch::Watch::new(&folders, &[])
-                .ok()
-                .map(|watch| Watched {
-                    doc: path.clone(),
-                    scene: scene.clone(),
-                    watch,
-                });
+            // (a folder that cannot be watched is not tried again until the
+            // document or its scene changes)
+            let watch = crate::watch::Watch::new(&folders, &[]);
+            if let Err(e) = &watch {
+                self.set_status(format!("{e}: changes on disk are not followed"));
+            }
+            self.watched = Some(Watched {
+                doc: path.clone(),
+                scene: scene.clone(),
+                watch: watch.ok(),
+            });
         }
         // the scene the document names now (a reload may name another)
         if self.scene_loaded != scene {
@@ -284,7 +289,8 @@ impl Editor {
         let Some(changed) = self
             .watched
             .as_ref()
-            .and_then(|w| w.watch.next(std::time::Duration::ZERO))
+            .and_then(|w| w.watch.as_ref())
+            .and_then(|w| w.next(std::time::Duration::ZERO))
         else {
             return;
         };
