@@ -292,7 +292,9 @@ impl Job {
             let t0 = std::time::Instant::now();
             let key = self.key_of(sample);
             if built.as_ref().map(|(k, _)| k) != Some(&key) {
-                drop(built.take());
+                if built.take().is_some() {
+                    release_freed_memory();
+                }
                 built = Some((key, self.build(io, &gpu, &key)?));
             }
             let b = &built.as_ref().expect("built above").1;
@@ -692,6 +694,17 @@ pub(super) fn timed_run(
         .filter_map(|v| v["seconds"].as_f64())
         .collect();
     Ok((seconds, total))
+}
+
+/// Hands the memory a dropped renderer freed back to the system (glibc
+/// keeps freed heap for the process otherwise, and a long dataset's peak
+/// grows with every renderer it builds); nothing elsewhere.
+fn release_freed_memory() {
+    #[cfg(all(target_os = "linux", target_env = "gnu"))]
+    // SAFETY: malloc_trim only returns free heap pages to the system.
+    unsafe {
+        libc::malloc_trim(0);
+    }
 }
 
 /// A figure of the process's memory from /proc/self/status (VmRSS now,
