@@ -629,14 +629,7 @@ fn preview_renders_and_parameter_changes_do_not_recompile() {
         "{:?}",
         h.state().session.failed()
     );
-    let ctx = h.ctx.clone();
-    assert!(
-        h.state_mut()
-            .wait_for_preview(&ctx, 0, Duration::from_secs(60)),
-        "a preview frame arrives: {}",
-        h.state().live.status
-    );
-    h.run_steps(2);
+    let ctx = first_preview(&mut h, 60);
     let frames = h.state().live.frames;
     assert!(frames >= 1);
     let compiled = h.state().session.good().unwrap().revision;
@@ -1514,14 +1507,7 @@ fn an_effect_graph_opens_with_its_contexts_and_previews_live() {
     h.run_steps(2);
 
     // the preview renders the rain over the road
-    let ctx = h.ctx.clone();
-    assert!(
-        h.state_mut()
-            .wait_for_preview(&ctx, 0, Duration::from_secs(120)),
-        "a preview frame arrives: {}",
-        h.state().live.status
-    );
-    h.run_steps(2);
+    let ctx = first_preview(&mut h, 120);
     let (frames, hash) = (h.state().live.frames, h.state().live.hash);
     let revision = h.state().session.good().unwrap().revision;
     // a parameter edit: new uniforms only, a different frame
@@ -1611,14 +1597,7 @@ fn the_built_in_splash_spray_and_glow_effects_open_change_and_preview() {
 /// Waits for an effect's first preview frame, sets `parameter` to `value`
 /// as an artist would, and waits for a frame that differs.
 fn the_preview_follows(h: &mut Harness<'_, Editor>, effect: &str, parameter: &str, value: f32) {
-    let ctx = h.ctx.clone();
-    assert!(
-        h.state_mut()
-            .wait_for_preview(&ctx, 0, Duration::from_secs(120)),
-        "{effect}: a preview frame arrives: {}",
-        h.state().live.status
-    );
-    h.run_steps(2);
+    let ctx = first_preview(h, 120);
     let (frames, hash) = (h.state().live.frames, h.state().live.hash);
     // an artist's change: the preview follows
     set_parameter(h, parameter, Value::F32(value));
@@ -2405,6 +2384,20 @@ fn an_effect_opens_framed_on_its_particles_with_the_street_one_click_away() {
     assert_eq!(h.state().live.camera.close_up, None);
 }
 
+/// Waits up to `secs` for the live preview's first frame, then lets the UI
+/// take it; the context to wait for later frames with.
+fn first_preview(h: &mut Harness<'_, Editor>, secs: u64) -> egui::Context {
+    let ctx = h.ctx.clone();
+    assert!(
+        h.state_mut()
+            .wait_for_preview(&ctx, 0, Duration::from_secs(secs)),
+        "a preview frame arrives: {}",
+        h.state().live.status
+    );
+    h.run_steps(2);
+    ctx
+}
+
 /// Steps the editor until `done` holds, waiting on the file watcher (a
 /// 300 ms debounce) between frames; false after 20 s.
 fn step_until(h: &mut Harness<'_, Editor>, mut done: impl FnMut(&Editor) -> bool) -> bool {
@@ -2430,14 +2423,7 @@ fn a_preset_changed_on_disk_reloads_as_one_undo_step_and_a_broken_one_keeps_the_
     let e = editor(Doc::open(&path).unwrap(), dir.path(), true);
     let mut h = harness(e);
     settle(&mut h);
-    let ctx = h.ctx.clone();
-    assert!(
-        h.state_mut()
-            .wait_for_preview(&ctx, 0, Duration::from_secs(60)),
-        "a preview frame arrives: {}",
-        h.state().live.status
-    );
-    h.run_steps(2);
+    let ctx = first_preview(&mut h, 60);
     let (frames, hash) = (h.state().live.frames, h.state().live.hash);
     let rate = |e: &Editor| e.doc().preset.weather.rain_rate;
     // another program changes the rain rate
