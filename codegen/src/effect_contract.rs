@@ -908,6 +908,19 @@ struct LayerVertex {
     // the light at the nearest and the furthest slice along the ray
     @location(0) light_first: vec3<f32>,
     @location(1) light_last: vec3<f32>,
+    // what is the same over the whole frame (the layer's output and the
+    // drop distribution), worked out at the vertices rather than at every
+    // pixel: start, end, band, near
+    @location(2) @interpolate(flat) box: vec4<f32>,
+    // the whole box's depth, far density, top, width
+    @location(3) @interpolate(flat) shape: vec4<f32>,
+    // the smallest and largest diameter, lambda, the mean of D² (m²)
+    @location(4) @interpolate(flat) sizes: vec4<f32>,
+    // drops per m³, opacity, brightness, the slices' depth ratio
+    @location(5) @interpolate(flat) look: vec4<f32>,
+    // the streaks' axes: across (and the median drop's speed), along
+    @location(6) @interpolate(flat) axis_a: vec4<f32>,
+    @location(7) @interpolate(flat) axis_b: vec4<f32>,
 }
 
 @vertex
@@ -933,6 +946,23 @@ fn vs_layer(@builtin(vertex_index) vi: u32) -> LayerVertex {
     out.position = vec4<f32>(ndc, 0.0, 1.0);
     out.light_first = rf_drop_radiance(cam + ray * (z_first / along));
     out.light_last = rf_drop_radiance(cam + ray * (z_last / along));
+    let rate = fx.weather.x;
+    let lo = max(o.min_diameter, 0.05);
+    let hi = max(o.max_diameter, lo + 1e-3);
+    let end = max(o.near + o.depth, start);
+    out.box = vec4<f32>(start, end, max(o.band, 1e-3), o.near);
+    out.shape = vec4<f32>(max(o.depth, 0.1), clamp(o.far_density, 0.01, 1.0), o.top, o.width);
+    out.sizes = vec4<f32>(lo, hi, rf_lambda(rate), rf_layer_mean_d2(rate, lo, hi) * 1e-6);
+    out.look = vec4<f32>(rf_drop_density(rate, lo, hi) * fx.rain.x, o.opacity, o.brightness, pow(end / start, 1.0 / slices));
+    // the streaks' axis: a drop of the median diameter relative to the camera
+    let d_mid = rf_drop_diameter(0.5, rate, lo, hi, false);
+    let v_mid = vec3<f32>(fx.wind.x, -rf_terminal_velocity(d_mid), fx.wind.y) - fx.camera_velocity.xyz;
+    let speed_mid = max(length(v_mid), 1e-3);
+    let e_b = v_mid / speed_mid;
+    var e_a = cross(e_b, fx.camera_forward.xyz);
+    e_a = select(fx.camera_right.xyz, normalize(e_a), length(e_a) > 1e-3);
+    out.axis_a = vec4<f32>(e_a, speed_mid);
+    out.axis_b = vec4<f32>(e_b, 0.0);
     return out;
 }
 
@@ -1011,41 +1041,45 @@ fn rf_layer_mean_d2(rate: f32, lo: f32, hi: f32) -> f32 {
 @fragment
 fn fs_layer(vert: LayerVertex) -> @location(0) vec4<f32> {
     let frag = vert.position;
-    let o = effect_layer(rf_effect_input(rf_no_particle()));
+    var o: LayerOutput;
+    o.start = vert.box.x;
+    o.band = vert.box.z;
+    o.near = vert.box.w;
+    o.depth = vert.shape.x;
+    o.far_density = vert.shape.y;
+    o.top = vert.shape.z;
+    o.width = vert.shape.w;
+    o.min_diameter = vert.sizes.x;
+    o.max_diameter = vert.sizes.y;
+    o.opacity = vert.look.y;
+    o.brightness = vert.look.z;
     // the pixels it is drawn at (the scene's depth is bound at that size)
     let size = vec2<f32>(textureDimensions(rf_scene_depth));
     let ndc = vec2<f32>(frag.x / size.x * 2.0 - 1.0, 1.0 - frag.y / size.y * 2.0);
     let cam = fx.camera_pos.xyz;
     let fwd = fx.camera_forward.xyz;
-    let right = fx.camera_right.xyz;
     let near_p = rf_layer_world(ndc, 0.0);
     let ray = normalize(rf_layer_world(ndc, 1.0) - near_p);
     let along = max(dot(ray, fwd), 1e-3);
     // how deep the scene is along the view at this pixel
     let scene = rf_layer_world(ndc, textureLoad(rf_scene_depth, vec2<i32>(frag.xy), 0).x);
     let scene_z = dot(scene - cam, fwd);
-    let rate = fx.weather.x;
-    let lo = max(o.min_diameter, 0.05);
-    let hi = max(o.max_diameter, lo + 1e-3);
-    let count = rf_drop_density(rate, lo, hi) * fx.rain.x;
+    let lo = vert.sizes.x;
+    let hi = vert.sizes.y;
+    let lambda = vert.sizes.z;
+    let mean_d2 = vert.sizes.w;
+    let count = vert.look.x;
     let exposure = fx.camera_pos.w;
     let time = fx.time.x + fx.time.z;
     let pixel = 2.0 * fx.camera_forward.w / max(size.y, 1.0);
-    // the streaks' axis: a drop of the median diameter relative to the camera
-    let d_mid = rf_drop_diameter(0.5, rate, lo, hi, false);
-    let mean_d2 = rf_layer_mean_d2(rate, lo, hi) * 1e-6;
-    let lambda = rf_lambda(rate);
-    let v_mid = vec3<f32>(fx.wind.x, -rf_terminal_velocity(d_mid), fx.wind.y) - fx.camera_velocity.xyz;
-    let speed_mid = max(length(v_mid), 1e-3);
-    let e_b = v_mid / speed_mid;
-    var e_a = cross(e_b, fwd);
-    e_a = select(right, normalize(e_a), length(e_a) > 1e-3);
-    let start = max(o.start, 0.05);
-    let end = max(o.near + o.depth, start);
-    let ratio = end / start;
-    let band = max(o.band, 1e-3);
-    let whole = max(o.depth, 0.1);
-    let far = clamp(o.far_density, 0.01, 1.0);
+    let e_a = vert.axis_a.xyz;
+    let speed_mid = vert.axis_a.w;
+    let e_b = vert.axis_b.xyz;
+    let start = vert.box.x;
+    let end = vert.box.y;
+    let band = vert.box.z;
+    let whole = o.depth;
+    let far = o.far_density;
     let slices = f32(RF_LAYER_SLICES);
     // the light around the drops at the nearest and furthest slices (from
     // the grid's vertices)
@@ -1054,7 +1088,8 @@ fn fs_layer(vert: LayerVertex) -> @location(0) vec4<f32> {
     var color = vec3<f32>(0.0);
     var through = 1.0;
     // the slices' ends, geometric: each step is the same ratio
-    let step = pow(ratio, 1.0 / slices);
+    let step = vert.look.w;
+    let k = (far - 1.0) / whole;
     var z1 = start;
     for (var i = 0u; i < RF_LAYER_SLICES; i = i + 1u) {
         let z0 = z1;
@@ -1074,7 +1109,6 @@ fn fs_layer(vert: LayerVertex) -> @location(0) vec4<f32> {
         // the weight the slice holds goes as the integral of 1 / density
         // over it (the drops N density, each scale² heavier), not as its
         // middle's
-        let k = (far - 1.0) / whole;
         let r0 = 1.0 + (far - 1.0) * clamp((z0 - o.near) / whole, 0.0, 1.0);
         let r1 = 1.0 + (far - 1.0) * clamp((z1 - o.near) / whole, 0.0, 1.0);
         let exact = select(log(r1 / r0) / k, (z1 - z0) / r0, abs(r1 - r0) < 1e-5);
@@ -1090,30 +1124,35 @@ fn fs_layer(vert: LayerVertex) -> @location(0) vec4<f32> {
         let local = q - c * cell;
         let r = rf_random4(bitcast<u32>(i32(c.x)), bitcast<u32>(i32(c.y)), i * 0x9E3779B9u + 0x2545F491u);
         let expected = count * density * (z1 - z0) * cell.x * cell.y;
-        let present = select(0.0, 1.0, r.x < expected);
+        // the cell's drop, where it has one
+        var cover = 0.0;
+        if r.x < expected {
+            let diameter = clamp(rf_drop_inverse(clamp(r.y, 0.0, 0.999999), lo, hi, lambda), lo, hi);
+            let d = diameter * 0.001 * scale;
+            let fall = rf_terminal_velocity(diameter);
+            let v = vec3<f32>(fx.wind.x, -fall, fx.wind.y) - fx.camera_velocity.xyz;
+            let len = length(v) * exposure;
+            // where the drop was born on the box's top (the box follows the
+            // camera; the wind and the camera's motion carry the drop off it
+            // as it falls): it is in the box if that is
+            let age = max(o.top - p.y, 0.0) / max(fall, 0.1);
+            let born = p - cam - vec3<f32>(v.x, 0.0, v.z) * age;
+            let inside = rf_layer_inside(born, p.y, o, end);
+            // drawn at least a pixel wide and long, keeping its weight d²
+            let w = min(max(d, foot), cell.x);
+            let h = min(max(len, foot), cell.y);
+            let centre = vec2<f32>(0.5 * w + r.z * (cell.x - w), 0.5 * h + r.w * (cell.y - h));
+            let hit = select(0.0, 1.0, abs(local.x - centre.x) <= 0.5 * w && abs(local.y - centre.y) <= 0.5 * h);
+            cover = d * d / (w * h) * hit * inside;
+        }
         // past one a cell, the other drops over it as their mean cover
-        // (they overlap in the pixel: more streaks would not be seen)
+        // (they overlap in the pixel: more streaks would not be seen), the
+        // share of their weight born in the box
         let veil = max(expected - 1.0, 0.0) * mean_d2 * scale * scale / (cell.x * cell.y);
-        let diameter = rf_drop_diameter(r.y, rate, lo, hi, false);
-        let d = diameter * 0.001 * scale;
-        let fall = rf_terminal_velocity(diameter);
-        let v = vec3<f32>(fx.wind.x, -fall, fx.wind.y) - fx.camera_velocity.xyz;
-        let len = length(v) * exposure;
-        // where the drop was born on the box's top (the box follows the
-        // camera; the wind and the camera's motion carry the drop off it
-        // as it falls): it is in the box if that is
-        let age = max(o.top - p.y, 0.0) / max(fall, 0.1);
-        let born = p - cam - vec3<f32>(v.x, 0.0, v.z) * age;
-        let born_z = dot(born, fwd);
-        let inside = rf_layer_inside(born, p.y, o, end);
-        // and the veil's drops: the share of their weight born in the box
-        let inside_veil = rf_layer_inside_share(p - cam, p.y, o, end, lambda, lo, hi);
-        // drawn at least a pixel wide and long, keeping its weight d²
-        let w = min(max(d, foot), cell.x);
-        let h = min(max(len, foot), cell.y);
-        let centre = vec2<f32>(0.5 * w + r.z * (cell.x - w), 0.5 * h + r.w * (cell.y - h));
-        let hit = select(0.0, 1.0, abs(local.x - centre.x) <= 0.5 * w && abs(local.y - centre.y) <= 0.5 * h);
-        let a = clamp(o.opacity * weight * (present * d * d / (w * h) * hit * inside + veil * inside_veil) * shown * fade, 0.0, 1.0);
+        if veil > 0.0 {
+            cover = cover + veil * rf_layer_inside_share(p - cam, p.y, o, end, lambda, lo, hi);
+        }
+        let a = clamp(o.opacity * weight * cover * shown * fade, 0.0, 1.0);
         let light = mix(light_first, light_last, (f32(i) + 0.5) / slices);
         color = color + through * a * light * o.brightness;
         through = through * (1.0 - a);
