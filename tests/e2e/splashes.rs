@@ -440,6 +440,35 @@ fn soft_particles_at_half_resolution_match_full_resolution_away_from_depth_edges
     let (off, labels) = frame(&[]);
     let (full, _) = frame(&[at_resolution("glow", "full")]);
     let (half, _) = frame(&[at_resolution("glow", "half")]);
+    // two effects at half resolution share its target and its one
+    // composite: the second draws over the first, which it keeps
+    let mut second = at_resolution("glow", "half");
+    second.name = "glow again".into();
+    let (twice, _) = frame(&[at_resolution("glow", "half"), second]);
+    // and a frame without labels is the same frame (the labels composite
+    // what waits at half resolution into their own copies)
+    let unlabelled = {
+        let mut r = Renderer::new(gpu(), &m, &scene, w, h).unwrap();
+        r.set_effects(gpu(), &[at_resolution("glow", "half")])
+            .unwrap();
+        r.render(gpu(), &s).unwrap();
+        r.read_hdr(gpu()).unwrap()
+    };
+    assert!(
+        unlabelled == half,
+        "the frame with labels differs from the frame without them"
+    );
+    let added = |img: &[[f32; 4]]| -> f64 {
+        img.iter()
+            .zip(&off)
+            .map(|(a, b)| (0..3).map(|c| (a[c] - b[c]) as f64).sum::<f64>())
+            .sum()
+    };
+    let (one, two) = (added(&half), added(&twice));
+    assert!(
+        one > 1.0 && (two / one - 2.0).abs() < 0.05,
+        "two glows at half resolution add {two:.2}, one adds {one:.2}"
+    );
     assert_eq!(
         rainforge_presets::effects::builtin("glow")
             .map(|g| rainforge_codegen::compile(&g).unwrap().interface)

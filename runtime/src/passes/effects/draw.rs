@@ -14,8 +14,13 @@ impl EffectsPass {
         if let Some(l) = labels {
             crate::passes::labels::snapshot(enc, ctx.targets, l, 0);
         }
-        // each lower resolution's depth, once, before its first effect
+        // each lower resolution's depth, once, before its first effect;
+        // what the effects draw at it waits there (each draw over the
+        // last), composited over the frame once, after the last of the
+        // world's effects (off-screen particles: one composite a
+        // resolution, however many effects draw at it)
         let mut depth_done = vec![false; self.offscreen.len()];
+        let mut drawn = vec![false; self.offscreen.len()];
         for (k, e) in self.effects.iter().enumerate() {
             // the lens effects after the world's: they refract its frame
             if e.lens.is_some() {
@@ -43,43 +48,49 @@ impl EffectsPass {
                     o.encode_depth(enc);
                     depth_done[i] = true;
                 }
-                if let Some(mut pass) = o.begin(enc) {
+                if let Some(mut pass) = o.begin(enc, !drawn[i]) {
                     pass.set_pipeline(&e.draw);
                     pass.set_bind_group(0, &e.frame_group, &[frame_offset]);
                     pass.set_bind_group(1, &e.params_group, &[]);
                     pass.set_bind_group(fx::DRAW_GROUP, &e.draw_group, &[]);
                     pass.draw_indirect(&e.indirect, fx::DRAW_ARGS_OFFSET);
                 }
-                o.encode_composite(enc, &t.hdr);
-                self.draw_layer(e, ctx, enc, frame_offset, &mut depth_done);
-                if let Some(l) = labels {
-                    crate::passes::labels::snapshot(enc, ctx.targets, l, k as u32 + 1);
-                }
-                continue;
-            }
-            let mut pass = crate::gpu::begin(
-                enc,
-                "effect",
-                &[crate::gpu::over(&t.hdr)],
-                Some(wgpu::RenderPassDepthStencilAttachment {
-                    view: &t.depth,
-                    depth_ops: Some(wgpu::Operations {
-                        load: wgpu::LoadOp::Load,
-                        store: wgpu::StoreOp::Store,
+                drawn[i] = true;
+            } else {
+                let mut pass = crate::gpu::begin(
+                    enc,
+                    "effect",
+                    &[crate::gpu::over(&t.hdr)],
+                    Some(wgpu::RenderPassDepthStencilAttachment {
+                        view: &t.depth,
+                        depth_ops: Some(wgpu::Operations {
+                            load: wgpu::LoadOp::Load,
+                            store: wgpu::StoreOp::Store,
+                        }),
+                        stencil_ops: None,
                     }),
-                    stencil_ops: None,
-                }),
-            );
-            pass.set_pipeline(&e.draw);
-            pass.set_bind_group(0, &e.frame_group, &[frame_offset]);
-            pass.set_bind_group(1, &e.params_group, &[]);
-            pass.set_bind_group(fx::DRAW_GROUP, &e.draw_group, &[]);
-            pass.draw_indirect(&e.indirect, fx::DRAW_ARGS_OFFSET);
-            drop(pass);
-            self.draw_layer(e, ctx, enc, frame_offset, &mut depth_done);
-            if let Some(l) = labels {
-                crate::passes::labels::snapshot(enc, ctx.targets, l, k as u32 + 1);
+                );
+                pass.set_pipeline(&e.draw);
+                pass.set_bind_group(0, &e.frame_group, &[frame_offset]);
+                pass.set_bind_group(1, &e.params_group, &[]);
+                pass.set_bind_group(fx::DRAW_GROUP, &e.draw_group, &[]);
+                pass.draw_indirect(&e.indirect, fx::DRAW_ARGS_OFFSET);
             }
+            self.draw_layer(e, ctx, enc, frame_offset, &mut depth_done, &mut drawn);
+            if let Some(l) = labels {
+                let layer = k as u32 + 1;
+                crate::passes::labels::snapshot(enc, t, l, layer);
+                // and what waits at the lower resolutions, as the frame
+                // will have it
+                if let Some(view) = l.snapshot_layers.get(layer as usize) {
+                    for (o, _) in self.offscreen.iter().zip(&drawn).filter(|(_, d)| **d) {
+                        o.encode_composite(enc, view);
+                    }
+                }
+            }
+        }
+        for (o, _) in self.offscreen.iter().zip(&drawn).filter(|(_, d)| **d) {
+            o.encode_composite(enc, &ctx.targets.hdr);
         }
         self.draw_lens(ctx, enc, frame_offset);
         // and the frame without them, tone mapped as the frame is
@@ -168,6 +179,7 @@ impl EffectsPass {
         enc: &mut wgpu::CommandEncoder,
         frame_offset: u32,
         depth_done: &mut [bool],
+        drawn: &mut [bool],
     ) {
         let t = ctx.targets;
         let (Some(Layer { draw: pipeline, .. }), Some(group), false) =
@@ -193,10 +205,10 @@ impl EffectsPass {
                     o.encode_depth(enc);
                     depth_done[i] = true;
                 }
-                if let Some(mut pass) = o.begin_color(enc) {
+                if let Some(mut pass) = o.begin_color(enc, !drawn[i]) {
                     draw(&mut pass);
                 }
-                o.encode_composite(enc, &t.hdr);
+                drawn[i] = true;
             }
             None => {
                 let mut pass =

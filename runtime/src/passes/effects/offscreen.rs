@@ -165,27 +165,31 @@ impl Offscreen {
         pass.draw(0..3, 0..1);
     }
 
-    /// A pass drawing into this resolution's radiance (cleared: nothing
-    /// added, everything let through) against its depth.
+    /// A pass drawing into this resolution's radiance against its depth:
+    /// cleared first (nothing added, everything let through) where `clear`,
+    /// else over what the frame's earlier effects drew at it.
     pub(super) fn begin<'e>(
         &self,
         enc: &'e mut wgpu::CommandEncoder,
+        clear: bool,
     ) -> Option<wgpu::RenderPass<'e>> {
-        self.pass(enc, true)
+        self.pass(enc, true, clear)
     }
 
     /// The same without its depth (a draw that reads it: a rain layer).
     pub(super) fn begin_color<'e>(
         &self,
         enc: &'e mut wgpu::CommandEncoder,
+        clear: bool,
     ) -> Option<wgpu::RenderPass<'e>> {
-        self.pass(enc, false)
+        self.pass(enc, false, clear)
     }
 
     fn pass<'e>(
         &self,
         enc: &'e mut wgpu::CommandEncoder,
         with_depth: bool,
+        clear: bool,
     ) -> Option<wgpu::RenderPass<'e>> {
         let b = self.bound.as_ref()?;
         let depth = with_depth.then(|| wgpu::RenderPassDepthStencilAttachment {
@@ -204,12 +208,16 @@ impl Offscreen {
                 depth_slice: None,
                 resolve_target: None,
                 ops: wgpu::Operations {
-                    load: wgpu::LoadOp::Clear(wgpu::Color {
-                        r: 0.0,
-                        g: 0.0,
-                        b: 0.0,
-                        a: 1.0,
-                    }),
+                    load: if clear {
+                        wgpu::LoadOp::Clear(wgpu::Color {
+                            r: 0.0,
+                            g: 0.0,
+                            b: 0.0,
+                            a: 1.0,
+                        })
+                    } else {
+                        wgpu::LoadOp::Load
+                    },
                     store: wgpu::StoreOp::Store,
                 },
             })],
@@ -218,10 +226,14 @@ impl Offscreen {
     }
 
     /// What was drawn at this resolution, over the frame's radiance.
-    pub(super) fn encode_composite(&self, enc: &mut wgpu::CommandEncoder, hdr: &wgpu::TextureView) {
+    pub(super) fn encode_composite(
+        &self,
+        enc: &mut wgpu::CommandEncoder,
+        onto: &wgpu::TextureView,
+    ) {
         let Some(b) = &self.bound else { return };
         let mut pass =
-            crate::gpu::begin(enc, "off-screen composite", &[crate::gpu::over(hdr)], None);
+            crate::gpu::begin(enc, "off-screen composite", &[crate::gpu::over(onto)], None);
         pass.set_pipeline(&self.composite);
         pass.set_bind_group(0, &b.composite_group, &[]);
         pass.draw(0..3, 0..1);
