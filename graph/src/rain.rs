@@ -402,6 +402,9 @@ pub struct Lod {
     pub view_density: f32,
     pub view_far_density: f32,
     pub born_inside: f32,
+    /// 1 if the drop comes near enough the view's pyramid to be seen
+    /// before it falls below it, else 0.
+    pub in_view: f32,
 }
 
 fn dot3(a: [f32; 3], b: [f32; 3]) -> f32 {
@@ -465,6 +468,7 @@ pub fn lod(i: LodInput, offset: [f32; 3], v: &LodView, velocity: [f32; 3]) -> Lo
         view_density: 1.0,
         view_far_density: far,
         born_inside,
+        in_view: 1.0,
     };
     let end = i.near + depth;
     // the view's pyramid from the camera to the plane at `end` along the
@@ -493,6 +497,7 @@ pub fn lod(i: LodInput, offset: [f32; 3], v: &LodView, velocity: [f32; 3]) -> Lo
     let span = v.exposure.max(0.0) + v.dt.max(0.0);
     let margin = 0.1 + (fastest + (dx * dx + dz * dz).sqrt()) * span;
     let side = 0.1 + (dx * dx + dz * dz).sqrt() * span;
+    out.in_view = in_view(offset, velocity, v, end, margin, y0 - margin);
     let view_top = (v.position[1] + y1 + margin).min(top);
     // a drop seen at height y was born at the top (y_top - y) / v ago, the
     // drift carrying it since: the box reaches upwind that far
@@ -515,6 +520,66 @@ pub fn lod(i: LodInput, offset: [f32; 3], v: &LodView, velocity: [f32; 3]) -> Lo
     out.view_density = density(near);
     out.view_far_density = density(far_z) / density(near);
     out
+}
+
+/// Whether a drop at `offset` from the camera, moving at `velocity`,
+/// comes within `margin` of the view's pyramid to `end` along the view
+/// (the pyramid's planes moved out by it) before it falls `low` below the
+/// camera, as low as the pyramid reaches: 1 if it does, 0 if it is never
+/// seen. Its path relative to the camera is clipped by the planes.
+fn in_view(
+    offset: [f32; 3],
+    velocity: [f32; 3],
+    v: &LodView,
+    end: f32,
+    margin: f32,
+    low: f32,
+) -> f32 {
+    let d: [f32; 3] = std::array::from_fn(|i| velocity[i] - v.velocity[i]);
+    let fall = -d[1];
+    let t_end = if fall > 1e-3 {
+        ((offset[1] - low) / fall).max(0.0)
+    } else {
+        0.0
+    };
+    let c = v.corners;
+    let centre: [f32; 3] = std::array::from_fn(|i| c[0][i] + c[1][i] + c[2][i] + c[3][i]);
+    let mut planes: Vec<([f32; 3], f32)> = Vec::with_capacity(6);
+    for (a, b) in [(0, 1), (1, 3), (3, 2), (2, 0)] {
+        let (p, q) = (c[a], c[b]);
+        let n = [
+            p[1] * q[2] - p[2] * q[1],
+            p[2] * q[0] - p[0] * q[2],
+            p[0] * q[1] - p[1] * q[0],
+        ];
+        let len = dot3(n, n).sqrt();
+        if len < 1e-9 {
+            continue;
+        }
+        let s = if dot3(n, centre) < 0.0 { -1.0 } else { 1.0 } / len;
+        planes.push((n.map(|x| x * s), margin));
+    }
+    planes.push((v.forward.map(|x| -x), end + margin));
+    planes.push((v.forward, margin));
+    let (mut t0, mut t1) = (0.0f32, t_end);
+    for (n, off) in planes {
+        // n . (offset + t d) + off >= 0
+        let a = dot3(n, offset) + off;
+        let b = dot3(n, d);
+        if b.abs() < 1e-9 {
+            if a < 0.0 {
+                return 0.0;
+            }
+            continue;
+        }
+        let t = -a / b;
+        if b > 0.0 {
+            t0 = t0.max(t);
+        } else {
+            t1 = t1.min(t);
+        }
+    }
+    if t0 <= t1 { 1.0 } else { 0.0 }
 }
 
 #[cfg(test)]
@@ -639,6 +704,87 @@ mod lod_tests {
         assert_eq!(at(-4.0 + back - 0.05), 0.0);
         // no velocity given: inside
         assert_eq!(lod(i, [-3.9, top, 1.0], &v, [0.0; 3]).born_inside, 1.0);
+    }
+
+    /// Whether a point (from the camera) is in the view's pyramid to
+    /// `end` along the view (no margin).
+    fn in_pyramid(v: &LodView, end: f32, p: [f32; 3]) -> bool {
+        let z = dot3(p, v.forward);
+        if z <= 1e-4 || z > end {
+            return false;
+        }
+        // the point's direction, as a mix of the corner rays at depth z
+        let c = v.corners;
+        let at = |k: usize| c[k].map(|x| x * z / dot3(c[k], v.forward));
+        let (x0, x1) = (dot3(at(0), v.right), dot3(at(1), v.right));
+        let (y0, y1) = (at(0)[1], at(2)[1]);
+        let (x, y) = (dot3(p, v.right), p[1]);
+        x >= x0 && x <= x1 && y >= y0 && y <= y1
+    }
+
+    #[test]
+    fn a_drop_the_view_never_sees_is_not_in_view_and_one_blown_into_it_is() {
+        let (i, mut v) = driver();
+        for (drift, camera) in [([0.0, 0.0], 0.0), ([2.0, 0.0], 0.0), ([0.0, 0.0], 2.0)] {
+            v.drift = [drift[0], drift[1] - camera];
+            v.velocity = [0.0, 0.0, camera];
+            let l = lod(i, [0.0; 3], &v, [0.0; 3]);
+            let end = l.start + i.band;
+            // drops on the view box's top, over a grid of it, falling at
+            // 4 m/s with the wind
+            let (mut killed, mut kept, mut entering) = (0, 0, 0);
+            for a in 0..40 {
+                for b in 0..40 {
+                    let x = l.view_across + (a as f32 / 39.0 - 0.5) * l.view_width;
+                    let z = l.view_near + b as f32 / 39.0 * l.view_depth;
+                    let p = [x, l.view_top - v.position[1], z];
+                    let vel = [drift[0], -4.0, drift[1]];
+                    let seen = lod(i, p, &v, vel).in_view;
+                    let rel = [vel[0], vel[1], vel[2] - camera];
+                    // its path relative to the camera, down to the road
+                    let mut enters = false;
+                    for k in 0..=400 {
+                        let t = k as f32 / 400.0 * (p[1] + v.position[1]) / 4.0;
+                        let q = [p[0] + rel[0] * t, p[1] + rel[1] * t, p[2] + rel[2] * t];
+                        enters |= in_pyramid(&v, end, q);
+                    }
+                    entering += enters as u32;
+                    if seen == 0.0 {
+                        killed += 1;
+                        assert!(
+                            !enters,
+                            "a drop at {p:?} enters the view, yet is not in view"
+                        );
+                    } else {
+                        kept += 1;
+                    }
+                }
+            }
+            // most of the box is out of the pyramid, and some of it in
+            assert!(
+                killed > 400 && kept > 100 && entering > 50,
+                "{killed} out of view, {kept} in it, {entering} entering it ({drift:?}, {camera} m/s)"
+            );
+        }
+        // a drop left of the view, blown right into it as it falls
+        v.drift = [3.0, 0.0];
+        v.velocity = [0.0; 3];
+        let l = lod(i, [0.0; 3], &v, [0.0; 3]);
+        let top = l.view_top - v.position[1];
+        let z = 0.8 * (l.start + i.band);
+        let edge = z * 27.5f32.to_radians().tan() * 16.0 / 9.0;
+        let still = lod(i, [-edge - 1.0, top, z], &v, [0.0, -4.0, 0.0]).in_view;
+        let blown = lod(i, [-edge - 1.0, top, z], &v, [3.0, -4.0, 0.0]).in_view;
+        assert_eq!((still, blown), (0.0, 1.0));
+        // at full detail every drop is
+        let full = LodInput {
+            full_detail: true,
+            ..i
+        };
+        assert_eq!(
+            lod(full, [-edge - 1.0, top, z], &v, [0.0, -4.0, 0.0]).in_view,
+            1.0
+        );
     }
 
     #[test]

@@ -195,17 +195,20 @@ fn splashes_follow_the_drop_flux_times_the_splash_probability() {
         let t0 = 200.0 + rate;
         let at = |t: f32| state_of(&p, rate, t);
         r.render(gpu(), &at(t0)).unwrap();
-        let (mut births, mut rain_births, mut n) = (0.0f64, 0.0f64, 0.0f64);
+        let (mut births, mut landings, mut n) = (0.0f64, 0.0f64, 0.0f64);
         for k in 1..=24 {
             r.render(gpu(), &at(t0 + k as f32 / 30.0)).unwrap();
             births += stats(&r, "splash").from_events_per_s as f64;
-            rain_births += stats(&r, "rain").spawned_per_s as f64;
+            // the rain's landings a second (a step a frame, at 30 Hz)
+            landings += stats(&r, "rain").events as f64 * 30.0;
             n += 1.0;
         }
-        // the ground the rain covers: its births over the flux of the sizes it draws
+        // the ground the rain's landing particles cover: their landings
+        // over the flux of the sizes it draws (the drops the view never
+        // sees are not particles, and land nowhere)
         let drawn =
             physics::drop_flux_above(rate as f64, 0.5) - physics::drop_flux_above(rate as f64, 6.0);
-        let area = rain_births / n / drawn;
+        let area = landings / n / drawn;
         let measured = births / n / droplets / area;
         let mut w = p.weather.clone();
         w.rain_rate = rate;

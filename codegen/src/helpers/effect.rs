@@ -518,6 +518,7 @@ fn rf_rain_container(u: vec2<f32>, width: f32, depth: f32, near: f32, top: f32, 
     view_density: f32,
     view_far_density: f32,
     born_inside: f32,
+    in_view: f32,
 }
 
 // The rain's level of detail: where a drop of `diameter` mm is `pixels`
@@ -527,7 +528,8 @@ fn rf_rain_container(u: vec2<f32>, width: f32, depth: f32, near: f32, top: f32, 
 // drift of the slowest drop as it falls from the top and by a streak and
 // a step), a particle's weight there (fading out over the band), and
 // whether a drop at p moving at `vel` was born in the whole box (left its
-// top inside it: the drops a box born lower takes from the whole one).
+// top inside it: the drops a box born lower takes from the whole one),
+// and whether it comes near the view's pyramid before it falls below it.
 // Full detail (the frame's rain.z) puts the start out of reach.
 fn rf_rain_lod(near: f32, depth: f32, far_in: f32, diameter: f32, pixels: f32, band_in: f32, p: vec3<f32>, width: f32, top: f32, min_diameter: f32, vel: vec3<f32>, cam: Camera) -> RfRainLod {
     let resolved = 2.0 * fx.camera_forward.w / max(fx.camera_right.w, 1.0) * pixels;
@@ -552,7 +554,77 @@ fn rf_rain_lod(near: f32, depth: f32, far_in: f32, diameter: f32, pixels: f32, b
         let bz = dot(born, cam.forward);
         inside = select(0.0, 1.0, abs(bx) <= 0.5 * max(width, 0.0) && bz >= near - 1e-4 && bz <= near + whole + 1e-4);
     }
-    return RfRainLod(start, d, far, 1.0 - t * t * (3.0 - 2.0 * t), v.near, v.depth, v.width, v.across, v.top, v.density, v.far_density, inside);
+    let seen = rf_rain_in_view(p - cam.position, vel, near + d, start, cam);
+    return RfRainLod(start, d, far, 1.0 - t * t * (3.0 - 2.0 * t), v.near, v.depth, v.width, v.across, v.top, v.density, v.far_density, inside, seen);
+}
+
+// Whether a drop at `rel` from the camera moving at `vel` comes within a
+// streak and a step of the view's pyramid to `end` along the view (its
+// planes moved out by that) before it falls below the pyramid's lowest
+// point: its path relative to the camera clipped by the planes. 1 where
+// the view is not known or looks back, or at full detail.
+fn rf_rain_in_view(rel: vec3<f32>, vel: vec3<f32>, end: f32, start: f32, cam: Camera) -> f32 {
+    var c: array<vec3<f32>, 4>;
+    var low = 0.0;
+    var seen = start < 1e4;
+    for (var k = 0u; k < 4u; k = k + 1u) {
+        let ndc = vec2<f32>(select(-1.0, 1.0, (k & 1u) != 0u), select(-1.0, 1.0, (k & 2u) != 0u));
+        let a = fx.inverse_view_proj * vec4<f32>(ndc, 0.0, 1.0);
+        let b = fx.inverse_view_proj * vec4<f32>(ndc, 1.0, 1.0);
+        c[k] = b.xyz / b.w - a.xyz / a.w;
+        let along = dot(c[k], cam.forward);
+        seen = seen && along > 1e-4;
+        low = min(low, c[k].y * (max(end, 0.0) / max(along, 1e-4)));
+    }
+    if !seen {
+        return 1.0;
+    }
+    let drift = vec3<f32>(fx.wind.x - cam.velocity.x, 0.0, fx.wind.y - cam.velocity.z);
+    let span = max(cam.exposure, 0.0) + max(fx.time.y, 0.0);
+    let margin = 0.1 + (rf_terminal_velocity(8.0) + length(drift)) * span;
+    let d = vel - cam.velocity;
+    let fall = -d.y;
+    var t1 = 0.0;
+    if fall > 1e-3 {
+        t1 = max((rel.y - (low - margin)) / fall, 0.0);
+    }
+    var t0 = 0.0;
+    let centre = c[0] + c[1] + c[2] + c[3];
+    // the four sides (corner pairs), the far end and the camera's plane
+    for (var k = 0u; k < 6u; k = k + 1u) {
+        var n = -cam.forward;
+        var off = end + margin;
+        if k == 5u {
+            n = cam.forward;
+            off = margin;
+        } else if k < 4u {
+            var ends = array<vec2<u32>, 4>(vec2<u32>(0u, 1u), vec2<u32>(1u, 3u), vec2<u32>(3u, 2u), vec2<u32>(2u, 0u));
+            let e = ends[k];
+            n = cross(c[e.x], c[e.y]);
+            let len = length(n);
+            if len < 1e-9 {
+                continue;
+            }
+            n = n * (select(1.0, -1.0, dot(n, centre) < 0.0) / len);
+            off = margin;
+        }
+        // n . (rel + t d) + off >= 0
+        let a = dot(n, rel) + off;
+        let b = dot(n, d);
+        if abs(b) < 1e-9 {
+            if a < 0.0 {
+                return 0.0;
+            }
+            continue;
+        }
+        let t = -a / b;
+        if b > 0.0 {
+            t0 = max(t0, t);
+        } else {
+            t1 = min(t1, t);
+        }
+    }
+    return select(0.0, 1.0, t0 <= t1);
 }
 
 struct RfRainView {

@@ -60,6 +60,7 @@ pub(super) fn definitions() -> Vec<NodeDef> {
             .o("view_density", OF, "The whole box's density at its near end (for rain.container's density).")
             .o("view_far_density", OF, "Its density at its far end relative to its near end.")
             .o("born_inside", OF, "1 if a drop at `position` falling at `velocity` (relative to the camera's motion) left the whole box's top inside it, else 0: a drop born lower, on the view box's top, stands for one of the whole box's only then (its lifetime times this), so that both hold the same drops.")
+            .o("in_view", OF, "1 if a drop at `position` falling at `velocity` (relative to the camera's motion) comes within a streak and a step of the view's pyramid to start + band before it falls below the pyramid's lowest point, else 0: a drop the view never sees need not be a particle (its lifetime times this). 1 where the view is not known or at full detail.")
             .helper().only(&Stage::EFFECT).0,
         node("rain.splash_fraction", "Splash fraction", Rain, "Fraction of the drops landing that splash, after the thesis (Table 4.4): 0.5 for light rain (2 mm/h and below), 0.33 for moderate (5 mm/h), 0.25 for heavy (10 mm/h and above), interpolated in log R between; 0 without rain. The weather model's splash probability is the same function.")
             .r("rain_rate", F, f(10.0), (0.0, 300.0), "Rain rate, mm/h.")
@@ -190,6 +191,7 @@ fn rain_lod(a: &Args) -> Vec<Value> {
         l.view_density,
         l.view_far_density,
         l.born_inside,
+        l.in_view,
     ]
     .into_iter()
     .map(f)
