@@ -441,8 +441,18 @@ fn soft_particles_at_half_resolution_match_full_resolution_away_from_depth_edges
         (r.read_hdr(gpu()).unwrap(), r.read_labels(gpu()).unwrap())
     };
     let (off, labels) = frame(&[]);
-    let (full, _) = frame(&[at_resolution("glow", "full")]);
-    let (half, _) = frame(&[at_resolution("glow", "half")]);
+    let (full, full_labels) = frame(&[at_resolution("glow", "full")]);
+    let (half, half_labels) = frame(&[at_resolution("glow", "half")]);
+    // the labels see the glows drawn at half resolution as they see them
+    // at full: the pixels where they add a tenth of the light or more
+    let lit = |l: &rainforge_runtime::dataset::FrameLabels| {
+        l.effects.iter().filter(|e| e[2] > 0.1).count() as f64
+    };
+    let (lit_full, lit_half) = (lit(&full_labels), lit(&half_labels));
+    assert!(
+        lit_full > 100.0 && (lit_half / lit_full - 1.0).abs() < 0.15,
+        "the labels see glows over {lit_half} pixels at half resolution, {lit_full} at full"
+    );
     // two effects at half resolution share its target and its one
     // composite: the second draws over the first, which it keeps
     let mut second = at_resolution("glow", "half");

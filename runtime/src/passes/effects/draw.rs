@@ -21,6 +21,8 @@ impl EffectsPass {
         // resolution, however many effects draw at it)
         let mut depth_done = vec![false; self.offscreen.len()];
         let mut drawn = vec![false; self.offscreen.len()];
+        // whether a lower resolution drew since its last gathering
+        let mut gathered = true;
         for (k, e) in self.effects.iter().enumerate() {
             // the lens effects after the world's: they refract its frame
             if e.lens.is_some() {
@@ -56,6 +58,7 @@ impl EffectsPass {
                     pass.draw_indirect(&e.indirect, fx::DRAW_ARGS_OFFSET);
                 }
                 drawn[i] = true;
+                gathered = false;
             } else {
                 let mut pass = crate::gpu::begin(
                     enc,
@@ -76,16 +79,22 @@ impl EffectsPass {
                 pass.set_bind_group(fx::DRAW_GROUP, &e.draw_group, &[]);
                 pass.draw_indirect(&e.indirect, fx::DRAW_ARGS_OFFSET);
             }
-            self.draw_layer(e, ctx, enc, frame_offset, &mut depth_done, &mut drawn);
+            if self.draw_layer(e, ctx, enc, frame_offset, &mut depth_done, &mut drawn) {
+                gathered = false;
+            }
             if let Some(l) = labels {
                 let layer = k as u32 + 1;
                 crate::passes::labels::snapshot(enc, t, l, layer);
                 // and what waits at the lower resolutions, as the frame
-                // will have it
-                if let Some(view) = l.snapshot_layers.get(layer as usize) {
-                    for (o, _) in self.offscreen.iter().zip(&drawn).filter(|(_, d)| **d) {
-                        o.encode_composite(enc, view);
+                // will have it (composited once each time it changes)
+                let waiting = drawn.iter().any(|d| *d);
+                if let (Some(view), true) = (l.snapshot_layers.get(layer as usize), waiting) {
+                    if !gathered {
+                        let low = self.offscreen.iter().zip(&drawn).filter(|(_, d)| **d);
+                        self.pending.gather(enc, low.map(|(o, _)| o));
+                        gathered = true;
                     }
+                    self.pending.encode_over(enc, view);
                 }
             }
         }
@@ -171,7 +180,8 @@ impl EffectsPass {
 
     /// A rain layer's draw (the drops beyond its particles, per pixel, at
     /// its resolution: off screen and composited where that is below the
-    /// frame's), where the effect has one and rain is layered.
+    /// frame's), where the effect has one and rain is layered: whether it
+    /// drew at a lower resolution.
     fn draw_layer(
         &self,
         e: &Effect,
@@ -180,12 +190,12 @@ impl EffectsPass {
         frame_offset: u32,
         depth_done: &mut [bool],
         drawn: &mut [bool],
-    ) {
+    ) -> bool {
         let t = ctx.targets;
         let (Some(Layer { draw: pipeline, .. }), Some(group), false) =
             (&e.layer, &e.layer_group, ctx.state.full_rain_detail)
         else {
-            return;
+            return false;
         };
         let low = self
             .offscreen
@@ -209,11 +219,13 @@ impl EffectsPass {
                     draw(&mut pass);
                 }
                 drawn[i] = true;
+                true
             }
             None => {
                 let mut pass =
                     crate::gpu::begin(enc, "rain layer", &[crate::gpu::over(&t.hdr)], None);
                 draw(&mut pass);
+                false
             }
         }
     }

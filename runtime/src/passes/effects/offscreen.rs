@@ -239,3 +239,114 @@ impl Offscreen {
         pass.draw(0..3, 0..1);
     }
 }
+
+/// A labelled frame's snapshots of what waits at the lower resolutions:
+/// their composite into a frame-sized target (once each time they change),
+/// laid over each snapshot (a copy, not a composite, a snapshot).
+pub(super) struct Pending {
+    over: wgpu::RenderPipeline,
+    layout: wgpu::BindGroupLayout,
+    bound: Option<(wgpu::TextureView, wgpu::BindGroup)>,
+}
+
+impl Pending {
+    pub(super) fn new(device: &wgpu::Device) -> Pending {
+        let layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
+            label: Some("pending effects"),
+            entries: &[crate::gpu::texture_entry(
+                0,
+                wgpu::TextureSampleType::Float { filterable: false },
+            )],
+        });
+        let module = crate::gpu::module(
+            device,
+            "pending effects",
+            include_str!("pending.wgsl").to_string(),
+        );
+        let over = crate::gpu::pipeline(
+            device,
+            crate::gpu::PipelineSpec {
+                label: "pending effects over a snapshot",
+                module: &module,
+                vs: "vs_pending",
+                fs: "fs_pending_over",
+                buffers: &[],
+                layouts: &[Some(&layout)],
+                targets: &build::premultiplied(device),
+                depth: None,
+            },
+        );
+        Pending {
+            over,
+            layout,
+            bound: None,
+        }
+    }
+
+    /// Its target at the frame's size, where the frame is labelled.
+    pub(super) fn bind(&mut self, device: &wgpu::Device, t: &crate::targets::Targets) {
+        self.bound = t.labels.is_some().then(|| {
+            let view = crate::targets::texture(
+                device,
+                "pending effects",
+                t.width,
+                t.height,
+                crate::targets::hdr(device),
+                wgpu::TextureUsages::empty(),
+            )
+            .create_view(&Default::default());
+            let group = device.create_bind_group(&wgpu::BindGroupDescriptor {
+                label: Some("pending effects"),
+                layout: &self.layout,
+                entries: &[wgpu::BindGroupEntry {
+                    binding: 0,
+                    resource: wgpu::BindingResource::TextureView(&view),
+                }],
+            });
+            (view, group)
+        });
+    }
+
+    /// Composites what the resolutions hold into its target, over nothing.
+    pub(super) fn gather<'a>(
+        &self,
+        enc: &mut wgpu::CommandEncoder,
+        drawn: impl Iterator<Item = &'a Offscreen>,
+    ) {
+        let Some((view, _)) = &self.bound else { return };
+        drop(crate::gpu::begin(
+            enc,
+            "pending effects cleared",
+            &[Some(wgpu::RenderPassColorAttachment {
+                view,
+                depth_slice: None,
+                resolve_target: None,
+                ops: wgpu::Operations {
+                    load: wgpu::LoadOp::Clear(wgpu::Color {
+                        r: 0.0,
+                        g: 0.0,
+                        b: 0.0,
+                        a: 1.0,
+                    }),
+                    store: wgpu::StoreOp::Store,
+                },
+            })],
+            None,
+        ));
+        for o in drawn {
+            o.encode_composite(enc, view);
+        }
+    }
+
+    /// Lays what it gathered over `onto`.
+    pub(super) fn encode_over(&self, enc: &mut wgpu::CommandEncoder, onto: &wgpu::TextureView) {
+        let Some((_, group)) = &self.bound else {
+            return;
+        };
+        let mut pass =
+            crate::gpu::begin(enc, "pending effects over", &[crate::gpu::over(onto)], None);
+        pass.set_pipeline(&self.over);
+        pass.set_bind_group(0, group, &[]);
+        pass.draw(0..3, 0..1);
+    }
+}
