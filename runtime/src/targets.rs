@@ -76,8 +76,6 @@ pub struct LabelTargets {
     pub snapshots_view: wgpu::TextureView,
     /// Layer 0 alone.
     pub before_effects: wgpu::TextureView,
-    /// Each layer alone, to draw into.
-    pub snapshot_layers: Vec<wgpu::TextureView>,
     pub layers: u32,
     pub values: wgpu::Texture,
     pub values_view: wgpu::TextureView,
@@ -122,24 +120,11 @@ pub fn make_label_targets(
         dimension: wgpu::TextureDimension::D2,
         format: hdr(device),
         // and read back: the embedding's masks (crate::looks::Looks::read_masks)
-        // (the effects drawn at a lower resolution are composited over
-        // each snapshot they belong in)
         usage: wgpu::TextureUsages::COPY_DST
             | wgpu::TextureUsages::TEXTURE_BINDING
-            | wgpu::TextureUsages::COPY_SRC
-            | wgpu::TextureUsages::RENDER_ATTACHMENT,
+            | wgpu::TextureUsages::COPY_SRC,
         view_formats: &[],
     });
-    let snapshot_layers = (0..layers)
-        .map(|k| {
-            snapshots.create_view(&wgpu::TextureViewDescriptor {
-                dimension: Some(wgpu::TextureViewDimension::D2),
-                base_array_layer: k,
-                array_layer_count: Some(1),
-                ..Default::default()
-            })
-        })
-        .collect();
     let snapshots_view = snapshots.create_view(&wgpu::TextureViewDescriptor {
         dimension: Some(wgpu::TextureViewDimension::D2Array),
         ..Default::default()
@@ -167,7 +152,6 @@ pub fn make_label_targets(
         ids_depth,
         snapshots_view,
         before_effects,
-        snapshot_layers,
         snapshots,
         layers,
         values_view: values.create_view(&Default::default()),

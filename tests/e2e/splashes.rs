@@ -458,8 +458,8 @@ fn soft_particles_at_half_resolution_match_full_resolution_away_from_depth_edges
     let mut second = at_resolution("glow", "half");
     second.name = "glow again".into();
     let (twice, _) = frame(&[at_resolution("glow", "half"), second]);
-    // and a frame without labels is the same frame (the labels composite
-    // what waits at half resolution into their own copies)
+    // and a frame without labels is the same frame (one effect: composited
+    // at once or after the last, the same)
     let unlabelled = {
         let mut r = Renderer::new(gpu(), &m, &scene, w, h).unwrap();
         r.set_effects(gpu(), &[at_resolution("glow", "half")])

@@ -18,11 +18,15 @@ impl EffectsPass {
         // what the effects draw at it waits there (each draw over the
         // last), composited over the frame once, after the last of the
         // world's effects (off-screen particles: one composite a
-        // resolution, however many effects draw at it)
+        // resolution, however many effects draw at it). A labelled frame
+        // composites each draw at once instead, so that the snapshot after
+        // each effect holds it: the order of what lies over what then
+        // follows the effects', and the frame may differ from the one
+        // without labels by that (a level of an 8-bit image at most, in
+        // the frames measured).
+        let at_once = labels.is_some();
         let mut depth_done = vec![false; self.offscreen.len()];
         let mut drawn = vec![false; self.offscreen.len()];
-        // whether a lower resolution drew since its last gathering
-        let mut gathered = true;
         for (k, e) in self.effects.iter().enumerate() {
             // the lens effects after the world's: they refract its frame
             if e.lens.is_some() {
@@ -58,7 +62,10 @@ impl EffectsPass {
                     pass.draw_indirect(&e.indirect, fx::DRAW_ARGS_OFFSET);
                 }
                 drawn[i] = true;
-                gathered = false;
+                if at_once {
+                    o.encode_composite(enc, &t.hdr);
+                    drawn[i] = false;
+                }
             } else {
                 let mut pass = crate::gpu::begin(
                     enc,
@@ -79,23 +86,17 @@ impl EffectsPass {
                 pass.set_bind_group(fx::DRAW_GROUP, &e.draw_group, &[]);
                 pass.draw_indirect(&e.indirect, fx::DRAW_ARGS_OFFSET);
             }
-            if self.draw_layer(e, ctx, enc, frame_offset, &mut depth_done, &mut drawn) {
-                gathered = false;
-            }
+            self.draw_layer(
+                e,
+                ctx,
+                enc,
+                frame_offset,
+                &mut depth_done,
+                &mut drawn,
+                at_once,
+            );
             if let Some(l) = labels {
-                let layer = k as u32 + 1;
-                crate::passes::labels::snapshot(enc, t, l, layer);
-                // and what waits at the lower resolutions, as the frame
-                // will have it (composited once each time it changes)
-                let waiting = drawn.iter().any(|d| *d);
-                if let (Some(view), true) = (l.snapshot_layers.get(layer as usize), waiting) {
-                    if !gathered {
-                        let low = self.offscreen.iter().zip(&drawn).filter(|(_, d)| **d);
-                        self.pending.gather(enc, low.map(|(o, _)| o));
-                        gathered = true;
-                    }
-                    self.pending.encode_over(enc, view);
-                }
+                crate::passes::labels::snapshot(enc, t, l, k as u32 + 1);
             }
         }
         for (o, _) in self.offscreen.iter().zip(&drawn).filter(|(_, d)| **d) {
@@ -180,8 +181,7 @@ impl EffectsPass {
 
     /// A rain layer's draw (the drops beyond its particles, per pixel, at
     /// its resolution: off screen and composited where that is below the
-    /// frame's), where the effect has one and rain is layered: whether it
-    /// drew at a lower resolution.
+    /// frame's), where the effect has one and rain is layered.
     fn draw_layer(
         &self,
         e: &Effect,
@@ -190,12 +190,13 @@ impl EffectsPass {
         frame_offset: u32,
         depth_done: &mut [bool],
         drawn: &mut [bool],
-    ) -> bool {
+        at_once: bool,
+    ) {
         let t = ctx.targets;
         let (Some(Layer { draw: pipeline, .. }), Some(group), false) =
             (&e.layer, &e.layer_group, ctx.state.full_rain_detail)
         else {
-            return false;
+            return;
         };
         let low = self
             .offscreen
@@ -219,13 +220,15 @@ impl EffectsPass {
                     draw(&mut pass);
                 }
                 drawn[i] = true;
-                true
+                if at_once {
+                    o.encode_composite(enc, &t.hdr);
+                    drawn[i] = false;
+                }
             }
             None => {
                 let mut pass =
                     crate::gpu::begin(enc, "rain layer", &[crate::gpu::over(&t.hdr)], None);
                 draw(&mut pass);
-                false
             }
         }
     }

@@ -47,8 +47,6 @@ pub struct EffectsPass {
     landings: crate::resources::landings::Landings,
     /// The lower resolutions effects are drawn at (one per factor used).
     offscreen: Vec<offscreen::Offscreen>,
-    /// What waits at them, for a labelled frame's snapshots.
-    pending: offscreen::Pending,
     /// The frame the lens effects refract (a copy of the radiance after
     /// the world's effects), where there are lens effects; and its sampler.
     lens_scene: Option<(wgpu::Texture, wgpu::TextureView)>,
@@ -161,12 +159,8 @@ impl EffectsPass {
             min_filter: wgpu::FilterMode::Linear,
             ..Default::default()
         });
-        let pending = gpu.checked("the off-screen particles' pipelines", || {
-            offscreen::Pending::new(shared.device)
-        })?;
         Ok(EffectsPass {
             offscreen,
-            pending,
             lens_scene: None,
             lens_sampler,
             effects,
@@ -316,7 +310,6 @@ impl Pass for EffectsPass {
                 o.unbind();
             }
         }
-        self.pending.bind(s.device, t);
         for e in &mut self.effects {
             // the scene's depth at the layer's resolution
             let depth = self
