@@ -2,6 +2,7 @@
 //! linear radiance, and the frame tone mapped again into the output.
 
 use super::EffectsPass;
+use super::offscreen::Offscreen;
 use super::parts::*;
 
 impl EffectsPass {
@@ -24,9 +25,7 @@ impl EffectsPass {
         // follows the effects', and the frame may differ from the one
         // without labels by that (a level of an 8-bit image at most, in
         // the frames measured).
-        let at_once = labels.is_some();
-        let mut depth_done = vec![false; self.offscreen.len()];
-        let mut drawn = vec![false; self.offscreen.len()];
+        let mut low = LowFrame::new(self.offscreen.len(), labels.is_some());
         for (k, e) in self.effects.iter().enumerate() {
             // the lens effects after the world's: they refract its frame
             if e.lens.is_some() {
@@ -44,28 +43,21 @@ impl EffectsPass {
                 }
             }
             let t = ctx.targets;
-            let low = self
+            let at = self
                 .offscreen
                 .iter()
                 .position(|o| o.factor == e.interface.resolution);
-            if let Some(i) = low {
+            if let Some(i) = at {
                 let o = &self.offscreen[i];
-                if !depth_done[i] {
-                    o.encode_depth(enc);
-                    depth_done[i] = true;
-                }
-                if let Some(mut pass) = o.begin(enc, !drawn[i]) {
+                let clear = low.before_draw(o, i, enc);
+                if let Some(mut pass) = o.begin(enc, clear) {
                     pass.set_pipeline(&e.draw);
                     pass.set_bind_group(0, &e.frame_group, &[frame_offset]);
                     pass.set_bind_group(1, &e.params_group, &[]);
                     pass.set_bind_group(fx::DRAW_GROUP, &e.draw_group, &[]);
                     pass.draw_indirect(&e.indirect, fx::DRAW_ARGS_OFFSET);
                 }
-                drawn[i] = true;
-                if at_once {
-                    o.encode_composite(enc, &t.hdr);
-                    drawn[i] = false;
-                }
+                low.after_draw(o, i, enc, &t.hdr);
             } else {
                 let mut pass = crate::gpu::begin(
                     enc,
@@ -86,22 +78,12 @@ impl EffectsPass {
                 pass.set_bind_group(fx::DRAW_GROUP, &e.draw_group, &[]);
                 pass.draw_indirect(&e.indirect, fx::DRAW_ARGS_OFFSET);
             }
-            self.draw_layer(
-                e,
-                ctx,
-                enc,
-                frame_offset,
-                &mut depth_done,
-                &mut drawn,
-                at_once,
-            );
+            self.draw_layer(e, ctx, enc, frame_offset, &mut low);
             if let Some(l) = labels {
                 crate::passes::labels::snapshot(enc, t, l, k as u32 + 1);
             }
         }
-        for (o, _) in self.offscreen.iter().zip(&drawn).filter(|(_, d)| **d) {
-            o.encode_composite(enc, &ctx.targets.hdr);
-        }
+        low.finish(&self.offscreen, enc, &ctx.targets.hdr);
         self.draw_lens(ctx, enc, frame_offset);
         // and the frame without them, tone mapped as the frame is
         if let (Some(l), Some(group)) = (labels, &self.wet_group) {
@@ -188,9 +170,7 @@ impl EffectsPass {
         ctx: &FrameContext,
         enc: &mut wgpu::CommandEncoder,
         frame_offset: u32,
-        depth_done: &mut [bool],
-        drawn: &mut [bool],
-        at_once: bool,
+        low: &mut LowFrame,
     ) {
         let t = ctx.targets;
         let (Some(Layer { draw: pipeline, .. }), Some(group), false) =
@@ -198,7 +178,7 @@ impl EffectsPass {
         else {
             return;
         };
-        let low = self
+        let at = self
             .offscreen
             .iter()
             .position(|o| o.factor == e.layer_factor);
@@ -209,21 +189,14 @@ impl EffectsPass {
             pass.set_bind_group(2, group, &[]);
             pass.draw(0..fx::LAYER_VERTICES, 0..1);
         };
-        match low {
+        match at {
             Some(i) => {
                 let o = &self.offscreen[i];
-                if !depth_done[i] {
-                    o.encode_depth(enc);
-                    depth_done[i] = true;
-                }
-                if let Some(mut pass) = o.begin_color(enc, !drawn[i]) {
+                let clear = low.before_draw(o, i, enc);
+                if let Some(mut pass) = o.begin_color(enc, clear) {
                     draw(&mut pass);
                 }
-                drawn[i] = true;
-                if at_once {
-                    o.encode_composite(enc, &t.hdr);
-                    drawn[i] = false;
-                }
+                low.after_draw(o, i, enc, &t.hdr);
             }
             None => {
                 let mut pass =
@@ -245,4 +218,59 @@ fn draw_list(pass: &mut wgpu::ComputePass<'_>, e: &Effect, frame_offset: u32) {
     pass.dispatch_workgroups(1, 1, 1);
     pass.set_pipeline(&e.compact);
     pass.dispatch_workgroups_indirect(&e.dispatch, 16);
+}
+
+/// A frame's lower resolutions, as its effects draw at them: whether each
+/// has the scene's depth brought down yet, and whether it holds draws not
+/// yet composited (a labelled frame composites each draw at once).
+struct LowFrame {
+    depth_done: Vec<bool>,
+    drawn: Vec<bool>,
+    at_once: bool,
+}
+
+impl LowFrame {
+    fn new(resolutions: usize, at_once: bool) -> LowFrame {
+        LowFrame {
+            depth_done: vec![false; resolutions],
+            drawn: vec![false; resolutions],
+            at_once,
+        }
+    }
+
+    /// Before a draw at resolution `i`: its depth brought down once;
+    /// whether the draw clears its target (nothing waits there).
+    fn before_draw(&mut self, o: &Offscreen, i: usize, enc: &mut wgpu::CommandEncoder) -> bool {
+        if !self.depth_done[i] {
+            o.encode_depth(enc);
+            self.depth_done[i] = true;
+        }
+        !self.drawn[i]
+    }
+
+    /// After it: waiting, or composited over `hdr` at once.
+    fn after_draw(
+        &mut self,
+        o: &Offscreen,
+        i: usize,
+        enc: &mut wgpu::CommandEncoder,
+        hdr: &wgpu::TextureView,
+    ) {
+        self.drawn[i] = !self.at_once;
+        if self.at_once {
+            o.encode_composite(enc, hdr);
+        }
+    }
+
+    /// After the world's effects: what waits, composited over `hdr`.
+    fn finish(
+        &self,
+        offscreen: &[Offscreen],
+        enc: &mut wgpu::CommandEncoder,
+        hdr: &wgpu::TextureView,
+    ) {
+        for (o, _) in offscreen.iter().zip(&self.drawn).filter(|(_, d)| **d) {
+            o.encode_composite(enc, hdr);
+        }
+    }
 }
