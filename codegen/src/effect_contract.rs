@@ -36,8 +36,10 @@ use serde::{Deserialize, Serialize};
 /// Version of this contract; the runtime reads every version up to this
 /// one (a version 1 module collides with the built-in street's ground; a
 /// version 2 one updates its whole ring at every step and cannot start
-/// steady).
-pub const CONTRACT_VERSION: u32 = 3;
+/// steady; before version 4 every particle stands for one, and the
+/// module reports neither what its particles stand for nor how many it
+/// draws).
+pub const CONTRACT_VERSION: u32 = 4;
 pub const FRAME_GROUP: u32 = 0;
 pub const PARAMS_GROUP: u32 = 1;
 pub const STORAGE_GROUP: u32 = 2;
@@ -280,7 +282,7 @@ struct Particle {
     size: f32,
     custom: vec4<f32>,
     id: u32,     // birth number
-    alive: u32,
+    alive: u32,  // 0: a free slot; else the bits of the particle's weight (an f32 > 0: what it stands for, initialize's weight)
     raised: u32, // 1 + the step it raised an event at, 0 for none
     pad1: u32,
 }
@@ -320,6 +322,7 @@ struct InitializeOutput {
     size: f32,
     color: vec3<f32>,
     custom: vec4<f32>,
+    weight: f32,
 }
 
 struct UpdateOutput {
@@ -365,6 +368,8 @@ struct EffectState {
     source_carry: array<f32, 64>, // per source: fraction of a birth carried
     source_end: array<u32, 64>,   // per source: births of this step's rate up to and including it
     unseen_drops: f32,  // the drops of the rain box nearer than its layer that are not particles (out of the view: the particles live in rain.lod's view box), 0 without a layer
+    represented: atomic<u32>, // the live particles' weights summed at the frame's draw list (what they stand for), whole units
+    drawn: atomic<u32>,       // the live particles the frame's draw list puts in the view
 }
 
 @group(2) @binding(0) var<storage, read_write> particles: array<Particle>;
@@ -526,7 +531,7 @@ fn cs_initialize(@builtin(global_invocation_id) gid: vec3<u32>) {
     }
     var p = rf_no_particle();
     p.id = state.spawn_base + i;
-    p.alive = 1u;
+    p.alive = bitcast<u32>(1.0);
     var ev = rf_no_event();
     var src = rf_no_source();
     let events = rf_event_count();
@@ -550,6 +555,8 @@ fn cs_initialize(@builtin(global_invocation_id) gid: vec3<u32>) {
     p.size = o.size;
     p.color = o.color;
     p.custom = o.custom;
+    // what it stands for: none (not born) at 0 or below, at most 1024
+    p.alive = select(0u, bitcast<u32>(min(o.weight, 1024.0)), o.weight > 0.0);
     if fx.time.w > 0.0 {
         // a steady start: born at a random time in the span, moved since
         // (the span the ring holds where the births of the whole would
@@ -645,6 +652,9 @@ fn cs_scan(@builtin(local_invocation_index) li: u32) {
     let total = rf_scan(li, 0u);
     if li == 0u {
         state.live = total;
+        // the draw list that follows sums them again
+        atomicStore(&state.represented, 0u);
+        atomicStore(&state.drawn, 0u);
         indirect[4] = 3u * total;
         indirect[5] = 1u;
         indirect[6] = 0u;
@@ -711,12 +721,37 @@ fn cs_compact(@builtin(global_invocation_id) gid: vec3<u32>, @builtin(local_invo
         live = 1u;
     }
     let before = rf_rank(li, live);
+    if li == 0u {
+        atomicStore(&rf_weights, 0u);
+        atomicStore(&rf_drawn, 0u);
+    }
+    workgroupBarrier();
     if live == 1u {
         var p = particles[slot];
         p.position = p.position + p.velocity * fx.time.z;
         let o = effect_output(rf_effect_input(p));
-        draws[groups[RF_GROUPS + slot / 64u] + before] = rf_draw_item(p.position, o);
+        let weight = rf_weight(p);
+        let item = rf_draw_item(p.position, o, weight);
+        draws[groups[RF_GROUPS + slot / 64u] + before] = item;
+        // sixteenths of a particle: whole units once a workgroup
+        atomicAdd(&rf_weights, u32(round(weight * 16.0)));
+        if any(item.color != vec4<f32>(0.0)) {
+            atomicAdd(&rf_drawn, 1u);
+        }
     }
+    workgroupBarrier();
+    if li == 0u {
+        atomicAdd(&state.represented, (atomicLoad(&rf_weights) + 8u) / 16u);
+        atomicAdd(&state.drawn, atomicLoad(&rf_drawn));
+    }
+}
+
+var<workgroup> rf_weights: atomic<u32>;
+var<workgroup> rf_drawn: atomic<u32>;
+
+// What a live particle stands for (initialize's weight).
+fn rf_weight(p: Particle) -> f32 {
+    return bitcast<f32>(p.alive);
 }
 "#;
 
@@ -730,8 +765,10 @@ pub fn world_draw() -> String {
 const WORLD_QUADS: &str = r#"
 // A camera-facing quad from the particle's head back along its streak;
 // thinner or shorter than a pixel, it is drawn a pixel wide or long with
-// its opacity scaled by its coverage, so that it keeps its weight.
-fn rf_draw_item(head: vec3<f32>, o: DrawOutput) -> DrawItem {
+// its opacity scaled by its coverage, so that it keeps its weight; a
+// particle standing for `weight` of them has that much more of it (their
+// opacities add where they are faint, as sub-pixel particles are).
+fn rf_draw_item(head: vec3<f32>, o: DrawOutput, weight: f32) -> DrawItem {
     let centre = head - 0.5 * o.streak;
     let to_camera = fx.camera_pos.xyz - centre;
     let dist = max(length(to_camera), 1e-3);
@@ -762,7 +799,7 @@ fn rf_draw_item(head: vec3<f32>, o: DrawOutput) -> DrawItem {
     let start = centre + 0.5 * axis;
     let end = centre - 0.5 * axis;
     let half = side * (0.5 * drawn);
-    let alpha = saturate(o.alpha) * width / drawn * along;
+    let alpha = saturate(o.alpha) * width / drawn * along * weight;
     let color = max(o.color, vec3<f32>(0.0));
     let c0 = fx.view_proj * vec4<f32>(start - half, 1.0);
     let c1 = fx.view_proj * vec4<f32>(start + half, 1.0);
@@ -1251,7 +1288,8 @@ fn rf_lens_ndc(w: vec3<f32>) -> vec2<f32> {
 // corners[1] its two radii along the glass's axes (NDC), corners[2] its
 // blur (in radii), refraction and where its glint sits (in radii),
 // corners[3] the glint's radiance and the drop's opacity; color its tint.
-fn rf_lens_item(at: vec3<f32>, o: LensOutput) -> DrawItem {
+// (a drop on the glass is one drop: `weight` is not used)
+fn rf_lens_item(at: vec3<f32>, o: LensOutput, weight: f32) -> DrawItem {
     let r = 0.5 * max(o.diameter, 0.0);
     let c = rf_lens_ndc(rf_lens_world(at.xy, o.distance, o.tilt));
     let ax = rf_lens_ndc(rf_lens_world(at.xy + vec2<f32>(r, 0.0), o.distance, o.tilt)) - c;

@@ -452,6 +452,8 @@ pub struct EffectPoint {
     pub custom: [f32; 4],
     /// Birth number of the particle.
     pub id: u32,
+    /// What it stands for (initialize's weight).
+    pub weight: f32,
     /// Number of the simulation step.
     pub step: u32,
     /// Seconds per step.

@@ -407,6 +407,46 @@ pub struct Lod {
     pub in_view: f32,
 }
 
+/// A particle's level of detail (`particle.lod`).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ParticleLod {
+    /// 1 if the particle is born, else 0.
+    pub born: f32,
+    /// What a particle born stands for: 1 / fraction.
+    pub weight: f32,
+    /// The share of the particles born at its distance.
+    pub fraction: f32,
+}
+
+/// Fewer, heavier particles where what they draw is small in the view
+/// (`particle.lod`): at `position`, a `width` (m) narrower than `pixels`
+/// pixels is born with the probability width / (pixels' width there), at
+/// least 1 / max_weight, and a particle born stands for 1 / that. Every
+/// particle is born, each for one, at full detail or where the pixel's
+/// size is not known.
+pub fn particle_lod(
+    position: [f32; 3],
+    width: f32,
+    pixels: f32,
+    max_weight: f32,
+    random: f32,
+    e: &crate::definition::EffectPoint,
+) -> ParticleLod {
+    let to: [f32; 3] = std::array::from_fn(|i| position[i] - e.camera_position[i]);
+    let dist = dot3(to, to).sqrt().max(1e-3);
+    let resolved = e.pixel_angle * dist * pixels.max(0.01);
+    let fraction = if e.full_detail || resolved <= 1e-9 {
+        1.0
+    } else {
+        (width.max(0.0) / resolved).clamp(1.0 / max_weight.clamp(1.0, 1024.0), 1.0)
+    };
+    ParticleLod {
+        born: if random < fraction { 1.0 } else { 0.0 },
+        weight: 1.0 / fraction,
+        fraction,
+    }
+}
+
 fn dot3(a: [f32; 3], b: [f32; 3]) -> f32 {
     a[0] * b[0] + a[1] * b[1] + a[2] * b[2]
 }
@@ -585,6 +625,57 @@ fn in_view(
 #[cfg(test)]
 mod lod_tests {
     use super::*;
+
+    #[test]
+    fn a_particle_small_in_the_view_is_born_as_often_as_it_is_resolved_and_stands_for_the_rest() {
+        // a 1 mm drop, resolved at a tenth of a pixel, at 1080 lines
+        let e = crate::definition::EffectPoint {
+            pixel_angle: 2.0 * 27.5f32.to_radians().tan() / 1080.0,
+            camera_position: [0.0, 1.25, 0.0],
+            ..Default::default()
+        };
+        let at = |z: f32, u: f32, e: &crate::definition::EffectPoint| {
+            particle_lod([0.0, 1.25, z], 0.001, 0.1, 4.0, u, e)
+        };
+        // near: every particle, each for one
+        let near = at(0.5, 0.999, &e);
+        assert_eq!((near.born, near.weight, near.fraction), (1.0, 1.0, 1.0));
+        // where a tenth of a pixel is 2 mm: half of them, each for two
+        let z = 0.001 / (0.1 * e.pixel_angle) * 2.0;
+        let half = at(z, 0.25, &e);
+        assert!(
+            (half.fraction - 0.5).abs() < 1e-4 && (half.weight - 2.0).abs() < 1e-3,
+            "{half:?}"
+        );
+        assert_eq!((half.born, at(z, 0.75, &e).born), (1.0, 0.0));
+        // far: one in max_weight, for four
+        let far = at(500.0, 0.2, &e);
+        assert_eq!((far.born, far.weight, far.fraction), (1.0, 4.0, 0.25));
+        assert_eq!(at(500.0, 0.3, &e).born, 0.0);
+        // over many random numbers the particles born stand for all of them
+        let n = 10_000;
+        let stood: f32 = (0..n)
+            .map(|i| {
+                let l = at(z, (i as f32 + 0.5) / n as f32, &e);
+                l.born * l.weight
+            })
+            .sum();
+        assert!((stood / n as f32 - 1.0).abs() < 1e-3, "{stood}");
+        // full detail, or a pixel of no known size: every particle, for one
+        for e in [
+            crate::definition::EffectPoint {
+                full_detail: true,
+                ..e
+            },
+            crate::definition::EffectPoint {
+                pixel_angle: 0.0,
+                ..e
+            },
+        ] {
+            let l = at(500.0, 0.999, &e);
+            assert_eq!((l.born, l.weight), (1.0, 1.0));
+        }
+    }
 
     /// A driver's view: 1.25 m up, looking along +z, 55 degrees high,
     /// 16:9, at 1080 lines.

@@ -182,6 +182,127 @@ fn tyres_throw_spray_above_48_km_h_growing_with_speed_and_none_on_a_dry_road() {
     );
 }
 
+/// The light the effects add to the frame's linear radiance: the frame
+/// `with` less the frame `without`, luminance summed over the pixels.
+fn light_added(with: &[[f32; 4]], without: &[[f32; 4]]) -> f64 {
+    with.iter()
+        .zip(without)
+        .map(|(a, b)| {
+            let l =
+                |p: &[f32; 4]| 0.2126 * p[0] as f64 + 0.7152 * p[1] as f64 + 0.0722 * p[2] as f64;
+            l(a) - l(b)
+        })
+        .sum()
+}
+
+#[test]
+fn small_spray_drops_and_splash_crowns_are_fewer_heavier_particles_with_the_same_light() {
+    let _g = lock();
+    let p = library::get("heavy-rain").unwrap();
+    let t0 = p.weather.time.max(60.0);
+    // from the pavement, where the cars pass near
+    let at = |t: f32| {
+        let (w, d) = weather_at(&p.weather, t);
+        frame_state(&w, &d, CameraPreset::Roadside, false)
+    };
+    // each effect with its level of detail, and with it turned off (every
+    // drop drawn; a crown narrower than a tenth of a pixel: none at 64x36
+    // within the rain box); the splashes need the rain's landings
+    let cases = [
+        ("spray", vec!["spray"], ("max_weight", 1.0f32), 4.0f32),
+        ("splash", vec!["rain", "splash"], ("crown_pixels", 0.1), 4.0),
+    ];
+    for (name, names, (lod, off), max_weight) in cases {
+        let dark = BTreeMap::from([
+            ("brightness".to_string(), Value::F32(0.0)),
+            ("opacity".to_string(), Value::F32(0.0)),
+        ]);
+        // (live, represented, drawn, the light it adds, its ring)
+        let mut runs = Vec::new();
+        for (value, full) in [(None, false), (Some(off), false), (None, true)] {
+            let mut fx = effects(&names);
+            if let Some(v) = value {
+                let e = fx.iter_mut().find(|e| e.name == name).unwrap();
+                e.parameters.insert(lod.to_string(), Value::F32(v));
+            }
+            let r = renderer(&p, true, 90.0, &fx);
+            let state = |t: f32| FrameState {
+                full_rain_detail: full,
+                ..at(t)
+            };
+            let s = run_frames(&r, &state, t0, 3);
+            let with = r.read_hdr(gpu()).unwrap();
+            let st = stats(&r, name);
+            r.set_effect_parameters(gpu(), name, &dark);
+            r.render(gpu(), &s).unwrap();
+            let without = r.read_hdr(gpu()).unwrap();
+            let index = names.iter().position(|n| *n == name).unwrap();
+            let ring = r.effect_particles(gpu(), index).unwrap();
+            runs.push((st, light_added(&with, &without), ring));
+        }
+        let [
+            (lod_s, lod_light, lod_ring),
+            (all_s, all_light, all_ring),
+            (full_s, _, full_ring),
+        ] = &runs[..]
+        else {
+            unreachable!()
+        };
+        // every drop drawn: each particle stands for one
+        for (what, s, ring) in [("off", all_s, all_ring), ("full detail", full_s, full_ring)] {
+            assert_eq!(s.represented, s.live, "{name} {what}: {s:?}");
+            assert!(
+                ring.iter()
+                    .filter(|q| q.alive != 0)
+                    .all(|q| q.weight() == 1.0),
+                "{name} {what}: a particle standing for more than one"
+            );
+        }
+        assert!(
+            all_s.live > 1000 && *all_light > 0.0,
+            "{name}: {all_s:?}, light {all_light}"
+        );
+        // fewer particles, standing for as many
+        assert!(
+            (lod_s.live as f64) < 0.6 * all_s.live as f64,
+            "{name}: {} live with its level of detail, {} without",
+            lod_s.live,
+            all_s.live
+        );
+        let rel = |a: f64, b: f64| (a - b).abs() / b;
+        assert!(
+            rel(lod_s.represented as f64, all_s.live as f64) < 0.05,
+            "{name}: {lod_s:?} stands for {} drawn one by one",
+            all_s.live
+        );
+        assert!(lod_s.drawn <= lod_s.live && all_s.drawn <= all_s.live && lod_s.drawn > 0);
+        // the particles kept are the same particles, each for at most max_weight
+        let mut heavy = 0;
+        for (q, a) in lod_ring.iter().zip(all_ring).filter(|(q, _)| q.alive != 0) {
+            assert!(
+                a.alive != 0 && q.id == a.id && q.position == a.position,
+                "{name}: {q:?} {a:?}"
+            );
+            let w = q.weight();
+            assert!(
+                (1.0..=max_weight * 1.0001).contains(&w),
+                "{name}: weight {w}"
+            );
+            heavy += (w > 1.5) as usize;
+        }
+        assert!(
+            heavy > lod_s.live as usize / 4,
+            "{name}: {heavy} heavy of {}",
+            lod_s.live
+        );
+        // and they carry the same light
+        assert!(
+            rel(*lod_light, *all_light) < 0.10,
+            "{name}: the light added {lod_light} with its level of detail, {all_light} without"
+        );
+    }
+}
+
 #[test]
 fn splashes_follow_the_drop_flux_times_the_splash_probability() {
     let _g = lock();

@@ -480,6 +480,8 @@ fn frame_metadata(
         .map(|(name, s)| {
             let mut json = serde_json::json!({
                     "live": s.live,
+                    "represented": s.represented,
+                    "drawn": s.drawn,
                     "layer_drops": s.layer_drops.round(),
                     "unseen_drops": s.unseen_drops.round(),
                     "spawned_per_s": s.spawned_per_s,

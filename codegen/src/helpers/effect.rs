@@ -411,10 +411,36 @@ fn rf_random4(seed: u32, id: u32, salt: u32) -> vec4<f32> {
     color: vec3<f32>,
     custom: vec4<f32>,
     id: f32,
+    weight: f32,
 }
 
 fn rf_particle_attributes(p: Particle) -> RfAttributes {
-    return RfAttributes(p.position, p.velocity, p.age, p.lifetime, saturate(p.age / max(p.lifetime, 1e-6)), p.size, p.color, p.custom, f32(p.id));
+    let weight = select(0.0, bitcast<f32>(p.alive), p.alive != 0u);
+    return RfAttributes(p.position, p.velocity, p.age, p.lifetime, saturate(p.age / max(p.lifetime, 1e-6)), p.size, p.color, p.custom, f32(p.id), weight);
+}
+"#,
+    },
+    Helper {
+        name: "rf_particle_lod",
+        deps: &[],
+        code: r#"struct RfParticleLod {
+    born: f32,
+    weight: f32,
+    fraction: f32,
+}
+
+// Fewer, heavier particles where what they draw is small in the view: at
+// p, a width (m) narrower than `pixels` pixels is born with the
+// probability width / (pixels' width there), at least 1 / max_weight, and
+// a particle born stands for 1 / that. Every particle is born, each for
+// one, at full detail (the frame's rain.z) or where the pixel's size is
+// not known.
+fn rf_particle_lod(p: vec3<f32>, width: f32, pixels: f32, max_weight: f32, u: f32, camera: vec3<f32>) -> RfParticleLod {
+    let dist = max(length(p - camera), 1e-3);
+    let resolved = 2.0 * fx.camera_forward.w / max(fx.camera_right.w, 1.0) * dist * max(pixels, 0.01);
+    var fraction = clamp(max(width, 0.0) / max(resolved, 1e-30), 1.0 / clamp(max_weight, 1.0, 1024.0), 1.0);
+    fraction = select(fraction, 1.0, fx.rain.z > 0.5 || resolved <= 1e-9);
+    return RfParticleLod(select(0.0, 1.0, u < fraction), 1.0 / fraction, fraction);
 }
 "#,
     },

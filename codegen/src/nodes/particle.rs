@@ -10,6 +10,11 @@ pub(super) fn emit(def: &NodeDef, node: &Node, _t: ValueType, _a: &[String]) -> 
     Some(match def.kind {
         // ---- effects: `surface` is the context's EffectInput
         "particle.attributes" => call(def, "rf_particle_attributes", &[format!("{s}.particle")]),
+        "particle.lod" => {
+            let mut args = _a.to_vec();
+            args.push(format!("{s}.camera.position"));
+            call(def, "rf_particle_lod", &args)
+        }
         "particle.random" => {
             let salt = if def.text_setting(node, "vary") == "step" {
                 format!("{s}.step + 1u")

@@ -44,6 +44,7 @@ pub(super) fn definitions() -> Vec<NodeDef> {
             .r("size", F, f(0.001), (0.0, 1.0), "Size (a drop's diameter), m.")
             .color("color", vec3(1.0, 1.0, 1.0), "Colour (linear RGB).")
             .i("custom", PortType::Fixed(ValueType::Vec4), Value::Vec4([0.0; 4]), "A free attribute for the effect's own use.")
+            .r("weight", F, f(1.0), (0.0, 1024.0), "What the particle stands for: drawn for this many (its opacity that many times its own, where it is faint), and counted so in the frame's `represented`. 0 or less: it is not born. Particle level of detail gives it.")
             .only(&[Stage::Initialize]).0,
         node("effect.update", "Update", Output, "Update context: runs per particle each simulation step. A connected input replaces the attribute; an unconnected one keeps it. Then the position moves by velocity x step, the age grows, and the particle dies when kill > 0.5 or its age passes its lifetime.")
             .i("velocity", V3, vec3(0.0, 0.0, 0.0), "New velocity, m/s (forces act here).")

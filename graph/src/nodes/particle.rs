@@ -18,7 +18,18 @@ pub(super) fn definitions() -> Vec<NodeDef> {
             .o("color", OV3, "Colour (written by initialize or update).")
             .o("custom", OV4, "The custom attribute (written by initialize or update).")
             .o("id", OF, "The particle's birth number (exact below 2^24).")
+            .o("weight", OF, "What it stands for (initialize's weight).")
             .only(&[Stage::Update, Stage::Output]).0,
+        node("particle.lod", "Particle level of detail", Particle, "Fewer, heavier particles where what they draw is small in the view: a particle at `position` whose `width` (m: a droplet's diameter, a crown's span) is narrower than `pixels` pixels at the frame's resolution and field of view is born with the probability of that ratio (at least 1 / max_weight), and a particle born so stands for 1 / that probability (its weight). The light and opacity the particles carry stay the same on average, and their count falls as the square of the distance. With full detail (render --rain-detail full) every particle is born, each for one.")
+            .i("position", V3, vec3(0.0, 0.0, 0.0), "Where the particle is born, world space.")
+            .r("width", F, f(0.001), (0.0, 100.0), "What it must resolve, m.")
+            .r("pixels", F, f(1.0), (0.01, 100.0), "How many pixels wide that is where every particle is born.")
+            .r("max_weight", F, f(8.0), (1.0, 1024.0), "The most a particle stands for.")
+            .r("random", F, f(0.5), (0.0, 1.0), "A random number in [0, 1) of the particle's own (Random).")
+            .o("born", OF, "1 where the particle is born, else 0 (a factor on its lifetime).")
+            .o("weight", OF, "What a particle born stands for (initialize's weight).")
+            .o("fraction", OF, "The share of the particles born at this distance.")
+            .only(&[Stage::Initialize]).0,
         node("particle.random", "Random", Particle, "Random numbers in [0, 1), stable per particle and seed: the same particle gets the same numbers on every machine and at every frame rate. `vary` per step gives new numbers each simulation step.")
             .o("value", OF, "One number.")
             .o("vector", OV3, "Three independent numbers.")
@@ -64,7 +75,19 @@ pub(super) fn eval(kind: &str) -> Option<EvalFn> {
                 v3(p.color),
                 Value::Vec4(p.custom),
                 f(p.id as f32),
+                f(p.weight),
             ]
+        },
+        "particle.lod" => |a| {
+            let l = crate::rain::particle_lod(
+                a.v3(0),
+                a.f(1),
+                a.f(2),
+                a.f(3),
+                a.f(4),
+                &a.surface.effect,
+            );
+            vec![f(l.born), f(l.weight), f(l.fraction)]
         },
         "particle.random" => |a| {
             let p = &a.surface.effect;

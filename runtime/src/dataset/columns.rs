@@ -63,6 +63,8 @@ pub fn derived_columns(d: &Derived) -> (Value, Value) {
 pub fn effect_columns(stats: Option<&EffectStats>) -> Value {
     let s = stats.copied().unwrap_or(EffectStats {
         live: 0,
+        represented: 0,
+        drawn: 0,
         spawned_per_s: 0.0,
         events: 0,
         spawned: 0,
@@ -75,6 +77,8 @@ pub fn effect_columns(stats: Option<&EffectStats>) -> Value {
     json!({
         "present": stats.is_some(),
         "live": s.live as u64,
+        "represented": s.represented as u64,
+        "drawn": s.drawn as u64,
         "layer_drops": s.layer_drops.round() as f64,
         "unseen_drops": s.unseen_drops.round() as f64,
         "spawned_per_s": s.spawned_per_s as f64,
@@ -175,6 +179,8 @@ mod tests {
     fn an_absent_effect_has_the_columns_of_a_present_one() {
         let s = EffectStats {
             live: 12,
+            represented: 20,
+            drawn: 9,
             spawned_per_s: 3.5,
             events: 0,
             spawned: 40,

@@ -215,10 +215,19 @@ impl EffectsPass {
                 }
                 None => None,
             };
+            // before contract 4 a particle stands for one, and the
+            // module counts neither
+            let (represented, drawn) = if e.module_interface.contract_version >= 4 {
+                (word(REPRESENTED_WORD), word(DRAWN_WORD))
+            } else {
+                (word(3), word(3))
+            };
             out.push((
                 e.name.clone(),
                 EffectStats {
                     live: word(3),
+                    represented,
+                    drawn,
                     spawned_per_s: word(2) as f32 * e.interface.step_hz as f32,
                     events: word(6),
                     spawned: word(0),
@@ -442,6 +451,8 @@ pub(crate) mod tests {
         };
         assert_eq!(word("layer_drops"), Some(LAYER_DROPS_WORD));
         assert_eq!(word("unseen_drops"), Some(UNSEEN_DROPS_WORD));
+        assert_eq!(word("represented"), Some(REPRESENTED_WORD));
+        assert_eq!(word("drawn"), Some(DRAWN_WORD));
         let (size, _) = naga_layout("Particle");
         assert_eq!(size, fx::PARTICLE_STRIDE);
     }

@@ -18,6 +18,10 @@ pub(super) const LAYER_DROPS_WORD: usize = 19;
 /// The u32 word of `EffectState::unseen_drops` (after the per-source
 /// arrays; a module of an earlier contract leaves it 0).
 pub(super) const UNSEEN_DROPS_WORD: usize = 148;
+/// The u32 words of `EffectState::represented` and `drawn` (a module of
+/// an earlier contract leaves them 0).
+pub(super) const REPRESENTED_WORD: usize = 149;
+pub(super) const DRAWN_WORD: usize = 150;
 
 /// A frame later than this after the last one restarts the effects.
 pub const MAX_GAP_S: f64 = 10.0;
@@ -40,6 +44,14 @@ pub struct EffectModule {
 pub struct EffectStats {
     /// Particles alive at the frame.
     pub live: u32,
+    /// What they stand for: the sum of their weights (initialize's
+    /// weight: a particle drawn for several where they are small in the
+    /// view stands for them all), at the frame. `live` where every
+    /// particle stands for one.
+    pub represented: u32,
+    /// The live particles the frame draws in the view (the others lie
+    /// wholly outside it, or are of no weight).
+    pub drawn: u32,
     /// Births per second at the last step (its births x the step rate,
     /// births from events included).
     pub spawned_per_s: f32,
@@ -80,8 +92,20 @@ pub struct ParticleData {
     pub size: f32,
     pub custom: [f32; 4],
     pub id: u32,
+    /// 0 for a free slot, else the bits of the particle's weight.
     pub alive: u32,
     pub pad: [u32; 2],
+}
+
+impl ParticleData {
+    /// What a live particle stands for (its weight; 0 for a free slot).
+    pub fn weight(&self) -> f32 {
+        if self.alive == 0 {
+            0.0
+        } else {
+            f32::from_bits(self.alive)
+        }
+    }
 }
 
 /// The contract's `EffectFrame`.
