@@ -945,13 +945,17 @@ fn effect_rows(b: &mut Bench) -> Result<(), Failure> {
             let label = if on {
                 let stats = renderer.effect_stats(b.gpu).map_err(usage)?;
                 let live: u32 = stats.iter().map(|(_, s)| s.live).sum();
+                let represented: u32 = stats.iter().map(|(_, s)| s.represented).sum();
+                let drawn: u32 = stats.iter().map(|(_, s)| s.drawn).sum();
                 let layer: f64 = stats.iter().map(|(_, s)| s.layer_drops as f64).sum();
                 let detail = if full {
                     "every drop a particle".to_string()
                 } else {
                     format!("{layer:.0} drops in the rain layer")
                 };
-                format!("{label}, effects on, {live} {what}, {detail} (wet-night-road)")
+                format!(
+                    "{label}, effects on, {live} {what} standing for {represented}, {drawn} in the view, {detail} (wet-night-road)"
+                )
             } else {
                 format!("{label}, effects off (wet-night-road)")
             };

@@ -162,9 +162,12 @@ pub fn run(report: &mut dyn Write, nodes: usize, frames: u32) -> Result<(), Stri
         rain,
         "heavy-rain, its effects on",
     )?;
-    let splash = Doc::builtin_effect("splash").ok_or("no effect")?;
-    let what = "the splash effect graph, framed on it";
-    rain_preview(report, &ctx, (clock, base), splash, what)?;
+    // every built-in effect graph, framed on its particles
+    for (name, _) in rainforge_presets::effects::BUILTIN {
+        let doc = Doc::builtin_effect(name).ok_or("no effect")?;
+        let what = format!("the {name} effect graph, framed on it");
+        rain_preview(report, &ctx, (clock, base), doc, &what)?;
+    }
     let _ = writeln!(
         report,
         "editor UI frame, {n} nodes, 1400x860 points, median of {frames} (layout + tessellation, no window)"

@@ -127,6 +127,9 @@ pub struct LivePreview {
     /// Render time of the last frame at full resolution, and that width.
     full_render: Option<Duration>,
     full_width: u32,
+    /// Render time of the last frame at full resolution with the rain
+    /// clock running (the effects carrying on, not starting).
+    playing_render: Option<Duration>,
     /// Where the image is on screen.
     pub rect: Option<Rect>,
     sent: Option<(FrameState, u32, u32)>,
@@ -252,6 +255,7 @@ impl LivePreview {
             status: "starting".into(),
             render: None,
             full_render: None,
+            playing_render: None,
             full_width: 0,
             rect: None,
             sent: None,
@@ -461,6 +465,9 @@ impl LivePreview {
                 self.last_size = size;
                 if image.width() == self.full_width {
                     self.full_render = Some(render);
+                    if self.playing {
+                        self.playing_render = Some(render);
+                    }
                 }
             }
             PreviewEvent::Error(m) => self.status = m,
@@ -775,17 +782,23 @@ impl LivePreview {
         }
         let ppp = ui.ctx().pixels_per_point();
         let mut w = ((size.x * ppp) as u32).clamp(64, 960);
-        // while something is being dragged or the rain clock runs, a slow
-        // adapter (software rendering) previews at half resolution so the
-        // picture keeps up; full resolution once it settles
-        let busy = self.playing || ui.input(|i| i.pointer.any_down());
-        self.full_width = w;
-        let slow = self
-            .full_render
-            .is_some_and(|d| d > Duration::from_millis(50));
-        if busy && slow {
-            w = (w / 2).max(64);
+        // while something is being dragged, a slow adapter (software
+        // rendering: a frame over 50 ms) previews at half resolution so the
+        // picture follows the hand; while the rain clock runs, only where
+        // the pane's size cannot play 4 frames a second; full resolution
+        // once it settles
+        let dragging = ui.input(|i| i.pointer.any_down());
+        if w != self.full_width {
+            self.playing_render = None;
         }
+        self.full_width = w;
+        w = preview_width(
+            w,
+            dragging,
+            self.playing,
+            self.full_render,
+            self.playing_render,
+        );
         let h = (w * 9 / 16).max(36);
         let f = self.frame(session);
         let state = (f, w, h);
@@ -793,6 +806,32 @@ impl LivePreview {
             p.render(f, w, h);
             self.sent = Some(state);
         }
+    }
+}
+
+/// The longest frame the preview plays at the pane's size with the rain
+/// clock running (4 frames a second); slower, it plays at half the size.
+const PLAYING_FRAME_MS: u64 = 250;
+
+/// The width the preview renders at, for the pane's `full` width: half of
+/// it while something is dragged on an adapter slower than 50 ms a frame
+/// at full width (`full_render`), or while the rain clock plays where a
+/// full-width frame played slower than 4 frames a second
+/// (`playing_render`); else the pane's.
+fn preview_width(
+    full: u32,
+    dragging: bool,
+    playing: bool,
+    full_render: Option<Duration>,
+    playing_render: Option<Duration>,
+) -> u32 {
+    let slower = |d: Option<Duration>, ms: u64| d.is_some_and(|d| d > Duration::from_millis(ms));
+    if (dragging && slower(full_render, 50))
+        || (playing && slower(playing_render, PLAYING_FRAME_MS))
+    {
+        (full / 2).max(64)
+    } else {
+        full
     }
 }
 
@@ -818,5 +857,26 @@ fn effect_name(graph: &Graph) -> String {
         "effect".into()
     } else {
         graph.name.clone()
+    }
+}
+
+#[cfg(test)]
+mod width_tests {
+    use super::*;
+
+    #[test]
+    fn the_playing_preview_keeps_the_pane_s_size_while_it_plays_4_frames_a_second() {
+        let ms = |m: u64| Some(Duration::from_millis(m));
+        // the start (effects prewarming) was slow, but no playing frame yet
+        assert_eq!(preview_width(402, false, true, ms(900), None), 402);
+        // playing at 5 frames a second: the pane's size
+        assert_eq!(preview_width(402, false, true, ms(900), ms(200)), 402);
+        // slower than 4: half
+        assert_eq!(preview_width(402, false, true, ms(200), ms(300)), 201);
+        // dragging on a slow adapter: half; on a fast one, or settled: full
+        assert_eq!(preview_width(402, true, false, ms(60), None), 201);
+        assert_eq!(preview_width(402, true, false, ms(30), None), 402);
+        assert_eq!(preview_width(402, false, false, ms(900), ms(900)), 402);
+        assert_eq!(preview_width(100, true, false, ms(60), None), 64);
     }
 }
