@@ -1276,9 +1276,10 @@ fn report(
     if settings.json {
         let scenes: Vec<serde_json::Value> = rows
             .iter()
-            .map(|Row { id, preset, triangles: tris, ms, passes, .. }| {
+            .map(|Row { id, label, preset, triangles: tris, ms, passes }| {
                 serde_json::json!({
                     "id": id,
+                    "label": label,
                     "preset": if preset.is_empty() { serde_json::Value::Null } else { preset.as_str().into() },
                     "ms": ms,
                     "ratio": ms / base_ms,

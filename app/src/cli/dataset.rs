@@ -293,6 +293,10 @@ impl Job {
             let key = self.key_of(sample);
             if built.as_ref().map(|(k, _)| k) != Some(&key) {
                 if built.take().is_some() {
+                    // the samples of a renderer run in a row: its field
+                    // bakes are not asked for again (a seed of its own),
+                    // and the disk cache keeps them
+                    rainforge_runtime::fields::forget_memory();
                     release_freed_memory();
                 }
                 built = Some((key, self.build(io, &gpu, &key)?));
@@ -300,6 +304,9 @@ impl Job {
             let b = &built.as_ref().expect("built above").1;
             let files = self.render_sample(&gpu, b, sample, &adapter)?;
             self.write_sample(sample, files)?;
+            // what the sample's images and their encoding took goes back
+            // too (each encoder thread frees into a heap arena of its own)
+            release_freed_memory();
             let seconds = t0.elapsed().as_secs_f64();
             first_sample.get_or_insert(started.elapsed().as_secs_f64());
             if let Some(bar) = &progress {
