@@ -418,6 +418,15 @@ pub struct ParticleLod {
     pub fraction: f32,
 }
 
+/// The view a particle's level of detail is worked out for.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct PixelView {
+    pub camera_position: [f32; 3],
+    /// The view's height per pixel at 1 m (0: unknown).
+    pub pixel_angle: f32,
+    pub full_detail: bool,
+}
+
 /// Fewer, heavier particles where what they draw is small in the view
 /// (`particle.lod`): at `position`, a `width` (m) narrower than `pixels`
 /// pixels is born with the probability width / (pixels' width there), at
@@ -430,7 +439,7 @@ pub fn particle_lod(
     pixels: f32,
     max_weight: f32,
     random: f32,
-    e: &crate::definition::EffectPoint,
+    e: &PixelView,
 ) -> ParticleLod {
     let to: [f32; 3] = std::array::from_fn(|i| position[i] - e.camera_position[i]);
     let dist = dot3(to, to).sqrt().max(1e-3);
@@ -629,14 +638,13 @@ mod lod_tests {
     #[test]
     fn a_particle_small_in_the_view_is_born_as_often_as_it_is_resolved_and_stands_for_the_rest() {
         // a 1 mm drop, resolved at a tenth of a pixel, at 1080 lines
-        let e = crate::definition::EffectPoint {
+        let e = PixelView {
             pixel_angle: 2.0 * 27.5f32.to_radians().tan() / 1080.0,
             camera_position: [0.0, 1.25, 0.0],
             ..Default::default()
         };
-        let at = |z: f32, u: f32, e: &crate::definition::EffectPoint| {
-            particle_lod([0.0, 1.25, z], 0.001, 0.1, 4.0, u, e)
-        };
+        let at =
+            |z: f32, u: f32, e: &PixelView| particle_lod([0.0, 1.25, z], 0.001, 0.1, 4.0, u, e);
         // near: every particle, each for one
         let near = at(0.5, 0.999, &e);
         assert_eq!((near.born, near.weight, near.fraction), (1.0, 1.0, 1.0));
@@ -663,11 +671,11 @@ mod lod_tests {
         assert!((stood / n as f32 - 1.0).abs() < 1e-3, "{stood}");
         // full detail, or a pixel of no known size: every particle, for one
         for e in [
-            crate::definition::EffectPoint {
+            PixelView {
                 full_detail: true,
                 ..e
             },
-            crate::definition::EffectPoint {
+            PixelView {
                 pixel_angle: 0.0,
                 ..e
             },

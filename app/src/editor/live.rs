@@ -862,7 +862,8 @@ fn effect_name(graph: &Graph) -> String {
 
 #[cfg(test)]
 mod width_tests {
-    use super::*;
+    use crate::editor::live::preview_width;
+    use std::time::Duration;
 
     #[test]
     fn the_playing_preview_keeps_the_pane_s_size_while_it_plays_4_frames_a_second() {

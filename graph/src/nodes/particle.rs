@@ -79,14 +79,13 @@ pub(super) fn eval(kind: &str) -> Option<EvalFn> {
             ]
         },
         "particle.lod" => |a| {
-            let l = crate::rain::particle_lod(
-                a.v3(0),
-                a.f(1),
-                a.f(2),
-                a.f(3),
-                a.f(4),
-                &a.surface.effect,
-            );
+            let e = &a.surface.effect;
+            let view = crate::rain::PixelView {
+                camera_position: e.camera_position,
+                pixel_angle: e.pixel_angle,
+                full_detail: e.full_detail,
+            };
+            let l = crate::rain::particle_lod(a.v3(0), a.f(1), a.f(2), a.f(3), a.f(4), &view);
             vec![f(l.born), f(l.weight), f(l.fraction)]
         },
         "particle.random" => |a| {
