@@ -531,7 +531,7 @@ fn cs_initialize(@builtin(global_invocation_id) gid: vec3<u32>) {
     }
     var p = rf_no_particle();
     p.id = state.spawn_base + i;
-    p.alive = bitcast<u32>(1.0);
+    p.alive = bitcast<u32>(1.0f);
     var ev = rf_no_event();
     var src = rf_no_source();
     let events = rf_event_count();

@@ -156,7 +156,7 @@ pub(crate) fn effect(graph: &Graph, lib: &Library, analysis: &Analysis) -> Gener
         Some(source) => {
             let _ = write!(
                 wgsl,
-                "\n// Births from the events of effect \"{}\".\n@group(2) @binding({}) var<storage, read> source_events: array<EventRecord>;\n@group(2) @binding({}) var<storage, read> source_state: EffectState;\n\nfn rf_event_count() -> u32 {{\n    return source_state.events;\n}}\n\nfn rf_source_event(i: u32) -> EventRecord {{\n    return source_events[i];\n}}\n",
+                "\n// Births from the events of effect \"{}\".\n@group(2) @binding({}) var<storage, read> source_events: array<EventRecord>;\n// What is read of that effect's state: its first words (its counts\n// are atomic in its own module, and an atomic cannot be read-only).\nstruct RfSourceState {{\n    spawned: u32,\n    spawn_base: u32,\n    spawn_count: u32,\n    live: u32,\n    carry: f32,\n    rate: f32,\n    events: u32,\n}}\n\n@group(2) @binding({}) var<storage, read> source_state: RfSourceState;\n\nfn rf_event_count() -> u32 {{\n    return source_state.events;\n}}\n\nfn rf_source_event(i: u32) -> EventRecord {{\n    return source_events[i];\n}}\n",
                 crate::comment_text(source),
                 fx::SOURCE_EVENTS_BINDING,
                 fx::SOURCE_STATE_BINDING
