@@ -292,11 +292,14 @@ impl Job {
             let t0 = std::time::Instant::now();
             let key = self.key_of(sample);
             if built.as_ref().map(|(k, _)| k) != Some(&key) {
-                if built.take().is_some() {
-                    // the samples of a renderer run in a row: its field
-                    // bakes are not asked for again (a seed of its own),
-                    // and the disk cache keeps them
-                    rainforge_runtime::fields::forget_memory();
+                if let Some((old, _)) = built.take() {
+                    // the samples run in the order of their renderers: a
+                    // preset's field bakes at a seed are not asked for
+                    // again once the next renderer has another (the disk
+                    // cache keeps them)
+                    if (old.preset, old.seed) != (key.preset, key.seed) {
+                        rainforge_runtime::fields::forget_memory();
+                    }
                     release_freed_memory();
                 }
                 built = Some((key, self.build(io, &gpu, &key)?));
